@@ -1,0 +1,48 @@
+// The CLI: main.cpp owns the global options and the error boundary; each subcommand lives in
+// its own cmd_<name>.cpp and registers itself through one of these functions.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <optional>
+#include <string>
+
+#include "luxfield/basis/dual.h"
+#include "luxfield/basis/filters.h"
+
+namespace luxfield::cli {
+
+void addBasisCommand(CLI::App& app);
+void addFiltersCommand(CLI::App& app);
+void addDemoCommand(CLI::App& app);
+
+
+
+// Options that override a basis's default dual space (shared by basis and filters).
+struct DualOptions {
+  std::optional<double> halfWidth;
+  std::optional<int> degree, continuity, knotsPerUnit;
+  std::optional<std::string> criterion;
+  bool noPartitionOfUnity = false;
+};
+void addDualOptions(CLI::App* cmd, DualOptions& o);
+DualSpec resolveDualSpec(const Basis1D& basis, const DualOptions& o);
+BasisPair makeBasisPairFromOptions(const std::string& name, const DualOptions& o);
+
+struct FiltersArgs {
+  std::string basis = "bellq";
+  std::string dualWidth = "30mm";
+  double dpi = 1016;
+  std::string out;
+  std::string filmRange;
+  int filmLevels = 4096;
+  DualOptions dual;
+};
+// Writes DIR/dual_positive.png, dual_negative.png, dual_ideal.exr and filters.json, all or
+// nothing.
+FilterSlides writeFilters(const FiltersArgs& a);
+
+// Writes the Figure-4 style plot (primal and dual) for a basis pair.
+void writeBasisPlot(const BasisPair& pair, const std::string& path);
+
+}  // namespace luxfield::cli

@@ -1,0 +1,37 @@
+// luxfield: from measured light sources to physically based rendering.
+#include <cstdio>
+#include <exception>
+
+#include "commands.h"
+#include "luxfield/util/error.h"
+#include "luxfield/util/parallel.h"
+#include "luxfield/util/progress.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"luxfield: accurate light source acquisition and rendering (Goesele et al. 2003)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "luxfield 0.1.0");
+  bool quietFlag = false;
+  int threads = 0;
+  app.add_flag("-q,--quiet", quietFlag, "No progress bars or summaries");
+  app.add_option("--threads", threads, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  app.parse_complete_callback([&] {
+    luxfield::setQuiet(quietFlag);
+    luxfield::setThreadCount(threads);
+  });
+  luxfield::cli::addBasisCommand(app);
+  luxfield::cli::addFiltersCommand(app);
+  luxfield::cli::addDemoCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const luxfield::Error& e) {
+    std::fprintf(stderr, "luxfield: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "luxfield: internal error: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

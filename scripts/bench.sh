@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Runs every benchmark and writes its tables into docs/PERFORMANCE.md, between the markers
+# "bench:begin" and "bench:end" (the rest of the page is kept as it is).
+# Usage: scripts/bench.sh [BUILD_DIR]
+set -euo pipefail
+build=${1:-build}
+cd "$(dirname "$0")/.."
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+machine="$(nproc) cores, $(free -g | awk '/Mem:/{print $2}') GiB, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')"
+{
+  echo "<!-- bench:begin (written by scripts/bench.sh) -->"
+  echo
+  echo "Measured $(date -u +%Y-%m-%d) on: ${machine}. Command: \`make bench\`."
+  echo
+  for exe in "$build"/bench/bench_*; do
+    name=$(basename "$exe")
+    echo "running $name" >&2
+    "$exe" --benchmark_format=csv --benchmark_min_time=0.2 > "$tmp/$name.csv" 2>/dev/null
+    echo "### $name"
+    echo
+    echo "| benchmark | time per iteration | throughput |"
+    echo "|---|---|---|"
+    # CSV: name,iterations,real_time,cpu_time,time_unit,bytes_per_second,items_per_second,...
+    awk -F, 'NR > 1 && $1 != "" {
+      gsub(/"/, "", $1);
+      thr = ($7 != "") ? sprintf("%.1f M items/s", $7 / 1e6) : "";
+      printf "| %s | %.3g %s | %s |\n", $1, $3, $5, thr }' "$tmp/$name.csv"
+    echo
+  done
+  echo "<!-- bench:end -->"
+} > "$tmp/tables.md"
+
+doc=docs/PERFORMANCE.md
+if [ -f "$doc" ] && grep -q "bench:begin" "$doc"; then
+  awk -v tables="$tmp/tables.md" '
+    /<!-- bench:begin/ { while ((getline line < tables) > 0) print line; skip = 1; next }
+    /<!-- bench:end -->/ { skip = 0; next }
+    !skip { print }' "$doc" > "$tmp/doc.md"
+  cp "$tmp/doc.md" "$doc"
+else
+  cat "$tmp/tables.md" >> "$doc"
+fi
+cat "$tmp/tables.md"

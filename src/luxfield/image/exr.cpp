@@ -1,0 +1,84 @@
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfOutputFile.h>
+
+#include <algorithm>
+#include <exception>
+#include <map>
+
+#include "luxfield/image/io.h"
+#include "luxfield/util/error.h"
+#include "luxfield/util/fileio.h"
+
+namespace luxfield {
+
+void writeExr(const fs::path& path, const Image& image) {
+  if (image.empty()) fail("{}: refusing to write an empty image", path.string());
+  AtomicOutput out(path);
+  try {
+    Imf::Header header(image.width(), image.height());
+    header.compression() = Imf::ZIP_COMPRESSION;
+    const auto& names = image.channelNames();
+    for (const auto& n : names) header.channels().insert(n, Imf::Channel(Imf::FLOAT));
+    Imf::OutputFile file(out.tempPath().c_str(), header);
+    Imf::FrameBuffer fb;
+    const size_t xStride = sizeof(float) * static_cast<size_t>(image.channels());
+    const size_t yStride = xStride * static_cast<size_t>(image.width());
+    auto* base = const_cast<char*>(reinterpret_cast<const char*>(image.data().data()));
+    for (int c = 0; c < image.channels(); ++c)
+      fb.insert(names[static_cast<size_t>(c)],
+                Imf::Slice(Imf::FLOAT, base + sizeof(float) * static_cast<size_t>(c), xStride, yStride));
+    file.setFrameBuffer(fb);
+    file.writePixels(image.height());
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    fail("{}: cannot write EXR: {}", path.string(), e.what());
+  }
+  out.commit();
+}
+
+Image readExr(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) fail("{}: no such file", path.string());
+  try {
+    Imf::InputFile file(path.c_str());
+    const Imath::Box2i dw = file.header().dataWindow();
+    const long w = static_cast<long>(dw.max.x) - dw.min.x + 1;
+    const long h = static_cast<long>(dw.max.y) - dw.min.y + 1;
+    if (w <= 0 || h <= 0 || w > 1 << 20 || h > 1 << 20 || w * h > (1L << 31))
+      fail("{}: implausible EXR size {}x{}", path.string(), w, h);
+    // Order: R,G,B,A or Y(,A) when present, else the file's channel order.
+    std::vector<std::string> names;
+    for (auto it = file.header().channels().begin(); it != file.header().channels().end(); ++it)
+      names.emplace_back(it.name());
+    if (names.empty()) fail("{}: EXR has no channels", path.string());
+    static const std::map<std::string, int> order = {{"R", 0}, {"G", 1}, {"B", 2}, {"Y", 0}, {"A", 3}};
+    std::stable_sort(names.begin(), names.end(), [](const std::string& a, const std::string& b) {
+      const auto ia = order.find(a), ib = order.find(b);
+      const int ra = ia == order.end() ? 4 : ia->second, rb = ib == order.end() ? 4 : ib->second;
+      return ra < rb;
+    });
+    Image image(static_cast<int>(w), static_cast<int>(h), static_cast<int>(names.size()));
+    image.setChannelNames(names);
+    Imf::FrameBuffer fb;
+    const size_t xStride = sizeof(float) * names.size();
+    const size_t yStride = xStride * static_cast<size_t>(w);
+    char* base = reinterpret_cast<char*>(image.data().data()) -
+                 (static_cast<long>(dw.min.x) * static_cast<long>(xStride)) -
+                 (static_cast<long>(dw.min.y) * static_cast<long>(yStride));
+    for (size_t c = 0; c < names.size(); ++c)
+      fb.insert(names[c], Imf::Slice(Imf::FLOAT, base + sizeof(float) * c, xStride, yStride));
+    file.setFrameBuffer(fb);
+    file.readPixels(dw.min.y, dw.max.y);
+    return image;
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    fail("{}: cannot read EXR: {}", path.string(), e.what());
+  }
+}
+
+}  // namespace luxfield

@@ -1,0 +1,61 @@
+#include "luxfield/image/image.h"
+
+#include <cmath>
+
+#include "luxfield/util/error.h"
+
+namespace luxfield {
+
+std::vector<std::string> defaultChannelNames(int channels) {
+  switch (channels) {
+    case 1: return {"Y"};
+    case 2: return {"Y", "A"};
+    case 3: return {"R", "G", "B"};
+    case 4: return {"R", "G", "B", "A"};
+    default: {
+      std::vector<std::string> n;
+      for (int c = 0; c < channels; ++c) n.push_back(fmt::format("C{}", c));
+      return n;
+    }
+  }
+}
+
+Image::Image(int width, int height, int channels, float fill)
+    : width_(width), height_(height), channels_(channels) {
+  if (width < 0 || height < 0 || channels < 1)
+    fail("invalid image size {}x{} with {} channels", width, height, channels);
+  data_.assign(pixelCount() * static_cast<size_t>(channels), fill);
+  names_ = defaultChannelNames(channels);
+}
+
+void Image::setChannelNames(std::vector<std::string> names) {
+  LUXFIELD_CHECK(static_cast<int>(names.size()) == channels_);
+  names_ = std::move(names);
+}
+
+Image Image::downsampleBox(int fx, int fy) const {
+  if (fx < 1 || fy < 1 || width_ % fx != 0 || height_ % fy != 0)
+    fail("cannot box-downsample a {}x{} image by {}x{}: not a divisor", width_, height_, fx, fy);
+  Image out(width_ / fx, height_ / fy, channels_);
+  out.names_ = names_;
+  const double norm = 1.0 / (fx * fy);
+  for (int y = 0; y < out.height_; ++y)
+    for (int x = 0; x < out.width_; ++x)
+      for (int c = 0; c < channels_; ++c) {
+        double sum = 0;
+        for (int j = 0; j < fy; ++j)
+          for (int i = 0; i < fx; ++i) sum += at(x * fx + i, y * fy + j, c);
+        out.at(x, y, c) = static_cast<float>(sum * norm);
+      }
+  return out;
+}
+
+double srgbToLinear(double v) {
+  return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+}
+
+double linearToSrgb(double v) {
+  return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
+}
+
+}  // namespace luxfield

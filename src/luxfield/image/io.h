@@ -1,0 +1,39 @@
+// Image files: OpenEXR (float32, any channels), PNG (8 or 16 bit, grey/grey+alpha/RGB/RGBA,
+// with the pHYs resolution chunk) and PFM (float32 grey or RGB). Every write is atomic.
+// Every read validates sizes against the file and reports problems with the file name.
+#pragma once
+
+#include <filesystem>
+
+#include "luxfield/image/image.h"
+
+namespace luxfield {
+
+struct PngWriteOptions {
+  int bitDepth = 8;         // 8 or 16
+  bool srgbEncode = false;  // apply the sRGB curve to linear values (for display images)
+  double dpi = 0;           // > 0: record the resolution in the pHYs chunk (pixels per metre)
+};
+
+struct PngInfo {
+  int bitDepth = 0;
+  double dpiX = 0, dpiY = 0;  // from pHYs; 0 when absent
+  bool hasPhys = false;
+  uint32_t pixelsPerMetreX = 0, pixelsPerMetreY = 0;
+};
+
+void writeExr(const std::filesystem::path& path, const Image& image);
+Image readExr(const std::filesystem::path& path);
+
+void writePng(const std::filesystem::path& path, const Image& image, const PngWriteOptions& opt = {});
+// Values are scaled to [0,1] (value / (2^bitDepth - 1)); no transfer function is undone.
+Image readPng(const std::filesystem::path& path, PngInfo* info = nullptr);
+
+void writePfm(const std::filesystem::path& path, const Image& image);
+Image readPfm(const std::filesystem::path& path);
+
+// By extension: .exr, .png (16-bit, values as they are: no transfer curve), .pfm.
+void writeImage(const std::filesystem::path& path, const Image& image);
+Image readImage(const std::filesystem::path& path);
+
+}  // namespace luxfield

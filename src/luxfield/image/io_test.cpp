@@ -1,0 +1,166 @@
+#include "luxfield/image/io.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "luxfield/image/plot.h"
+#include "luxfield/util/error.h"
+#include "luxfield/util/fileio.h"
+#include "luxfield/util/rng.h"
+
+namespace luxfield {
+
+class ImageIo : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("luxfield_imageio_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override { fs::remove_all(dir); }
+
+  static Image randomImage(int w, int h, int c, double lo, double hi, uint64_t seed) {
+    Image img(w, h, c);
+    Rng rng(seed);
+    for (float& v : img.data()) v = static_cast<float>(lo + (hi - lo) * rng.uniform());
+    return img;
+  }
+  fs::path dir;
+};
+
+TEST_F(ImageIo, ExrRoundTripIsExactForEveryChannelCount) {
+  for (int c : {1, 2, 3, 4, 5}) {
+    const Image img = randomImage(37, 23, c, -2.0, 50.0, static_cast<uint64_t>(c));
+    const fs::path p = dir / ("img" + std::to_string(c) + ".exr");
+    writeExr(p, img);
+    const Image back = readExr(p);
+    ASSERT_EQ(back.width(), 37);
+    ASSERT_EQ(back.height(), 23);
+    ASSERT_EQ(back.channels(), c);
+    EXPECT_EQ(back.channelNames(), img.channelNames());
+    EXPECT_EQ(back.data(), img.data());  // float32 stored as float32: bit exact, signs kept
+  }
+}
+
+TEST_F(ImageIo, PfmRoundTripIsExactAndRowsAreFlipped) {
+  for (int c : {1, 3}) {
+    Image img = randomImage(19, 11, c, -1.0, 1e6, 9);
+    img.at(0, 0, 0) = 123.0f;  // top-left
+    const fs::path p = dir / "img.pfm";
+    writePfm(p, img);
+    EXPECT_EQ(readPfm(p).data(), img.data());
+  }
+  EXPECT_THROW(writePfm(dir / "x.pfm", Image(2, 2, 2)), Error);
+}
+
+TEST_F(ImageIo, PngRoundTripWithinQuantization) {
+  for (int bits : {8, 16})
+    for (int c : {1, 2, 3, 4}) {
+      const Image img = randomImage(31, 17, c, 0.0, 1.0, static_cast<uint64_t>(bits * 10 + c));
+      const fs::path p = dir / "img.png";
+      writePng(p, img, {.bitDepth = bits});
+      PngInfo info;
+      const Image back = readPng(p, &info);
+      ASSERT_EQ(back.channels(), c);
+      EXPECT_EQ(info.bitDepth, bits);
+      const double step = 1.0 / ((1 << bits) - 1);
+      for (size_t i = 0; i < img.data().size(); ++i)
+        ASSERT_NEAR(back.data()[i], img.data()[i], 0.5 * step + 1e-7) << bits << " bit, " << c;
+    }
+}
+
+TEST_F(ImageIo, PngSrgbEncodingAndClamping) {
+  Image img(3, 1, 1);
+  img.at(0, 0) = 0.18f;
+  img.at(1, 0) = -1.0f;
+  img.at(2, 0) = 7.0f;
+  const fs::path p = dir / "s.png";
+  writePng(p, img, {.bitDepth = 16, .srgbEncode = true});
+  const Image back = readPng(p);
+  EXPECT_NEAR(srgbToLinear(back.at(0, 0)), 0.18, 1e-4);
+  EXPECT_EQ(back.at(1, 0), 0.0f);
+  EXPECT_EQ(back.at(2, 0), 1.0f);
+}
+
+TEST_F(ImageIo, PngRecordsDpiInPhys) {
+  const fs::path p = dir / "dpi.png";
+  writePng(p, Image(8, 8, 1, 0.5f), {.bitDepth = 16, .dpi = 1016});
+  PngInfo info;
+  readPng(p, &info);
+  ASSERT_TRUE(info.hasPhys);
+  EXPECT_EQ(info.pixelsPerMetreX, 40000u);  // 1016 dpi = 40000 pixels per metre exactly
+  EXPECT_EQ(info.pixelsPerMetreY, 40000u);
+  EXPECT_NEAR(info.dpiX, 1016, 1e-9);
+}
+
+TEST_F(ImageIo, CorruptOrMissingFilesFailWithTheirName) {
+  const fs::path junk = dir / "junk.png";
+  std::ofstream(junk) << "not an image at all";
+  for (const fs::path& p : {junk, dir / "missing.png", dir / "missing.exr"}) {
+    try {
+      readImage(p);
+      ADD_FAILURE() << "read " << p;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(p.filename().string()), std::string::npos) << e.what();
+    }
+  }
+  // A truncated PNG and a truncated PFM.
+  writePng(dir / "t.png", randomImage(64, 64, 3, 0, 1, 1), {.bitDepth = 16});
+  fs::resize_file(dir / "t.png", fs::file_size(dir / "t.png") / 2);
+  EXPECT_THROW(readPng(dir / "t.png"), Error);
+  writePfm(dir / "t.pfm", randomImage(8, 8, 3, 0, 1, 1));
+  fs::resize_file(dir / "t.pfm", fs::file_size(dir / "t.pfm") - 4);
+  EXPECT_THROW(readPfm(dir / "t.pfm"), Error);
+  std::ofstream(dir / "huge.pfm") << "PF\n100000000 100000000\n-1.0\n";
+  EXPECT_THROW(readPfm(dir / "huge.pfm"), Error);
+  std::ofstream(dir / "t.exr") << "v/1\x01 not really";
+  EXPECT_THROW(readExr(dir / "t.exr"), Error);
+  EXPECT_THROW(writeImage(dir / "x.bmp", Image(2, 2, 1)), Error);
+}
+
+TEST_F(ImageIo, FailedWriteLeavesNothingBehind) {
+  EXPECT_THROW(writeExr(dir / "nodir" / "a.exr", Image(4, 4, 3)), Error);
+  EXPECT_THROW(writePng(dir / "a.png", Image(4, 4, 3), {.bitDepth = 12}), Error);
+  EXPECT_THROW(writePng(dir / "b.png", Image(4, 4, 5)), Error);
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
+TEST_F(ImageIo, BoxDownsampleAveragesBlocks) {
+  Image img(4, 2, 1);
+  for (int x = 0; x < 4; ++x)
+    for (int y = 0; y < 2; ++y) img.at(x, y) = static_cast<float>(x + 10 * y);
+  const Image d = img.downsampleBox(2, 2);
+  ASSERT_EQ(d.width(), 2);
+  EXPECT_FLOAT_EQ(d.at(0, 0), 5.5f);
+  EXPECT_FLOAT_EQ(d.at(1, 0), 7.5f);
+  EXPECT_THROW(img.downsampleBox(3, 1), Error);
+}
+
+TEST_F(ImageIo, PlotsAreWrittenAsSvgAndPng) {
+  Plot plot;
+  plot.title = "test";
+  plot.xLabel = "x (mm)";
+  plot.yLabel = "y";
+  PlotSeries s;
+  s.label = "line";
+  for (int i = 0; i < 100; ++i) {
+    s.x.push_back(i);
+    s.y.push_back(std::sin(i * 0.1));
+  }
+  plot.series = {s};
+  writePlot(dir / "p.svg", plot);
+  writePlot(dir / "p.png", plot);
+  EXPECT_NE(readTextFile(dir / "p.svg").find("<svg"), std::string::npos);
+  const Image png = readPng(dir / "p.png");
+  EXPECT_EQ(png.width(), 800);
+  EXPECT_EQ(png.height(), 500);
+  // Not blank: the curve and the axes put dark pixels on the white page.
+  int dark = 0;
+  for (int y = 0; y < png.height(); ++y)
+    for (int x = 0; x < png.width(); ++x) dark += png.at(x, y, 0) < 0.5f;
+  EXPECT_GT(dark, 1000);
+  EXPECT_THROW(writePlot(dir / "p.jpg", plot), Error);
+}
+
+}  // namespace luxfield

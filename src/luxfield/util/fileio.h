@@ -1,0 +1,57 @@
+// Output files are written atomically: into a temporary file beside the target, renamed onto
+// it only when complete. A failed or interrupted run leaves no half-written file.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace luxfield {
+
+namespace fs = std::filesystem;
+
+class AtomicOutput {
+ public:
+  // Fails with a clear error when the target's folder does not exist or is not writable,
+  // or when the target is a folder.
+  explicit AtomicOutput(fs::path target);
+  ~AtomicOutput();  // removes the temporary file unless committed
+  AtomicOutput(const AtomicOutput&) = delete;
+  AtomicOutput& operator=(const AtomicOutput&) = delete;
+  AtomicOutput(AtomicOutput&&) noexcept;
+
+  const fs::path& tempPath() const { return temp_; }
+  const fs::path& target() const { return target_; }
+  void commit();  // rename onto the target
+
+ private:
+  fs::path target_, temp_;
+  bool committed_ = false;
+};
+
+// Several outputs that appear together or not at all: write each to stage(target), then
+// commitAll() renames them onto their targets. Uncommitted staged files are removed.
+class OutputBatch {
+ public:
+  OutputBatch() = default;
+  OutputBatch(const OutputBatch&) = delete;
+  OutputBatch& operator=(const OutputBatch&) = delete;
+  // A temporary path beside target (same extension) to write the file to.
+  fs::path stage(const fs::path& target);
+  void commitAll();
+
+ private:
+  std::vector<AtomicOutput> outputs_;
+};
+
+void writeTextFileAtomic(const fs::path& path, std::string_view text);
+std::string readTextFile(const fs::path& path);
+
+// Creates the folder (and parents) when missing; fails clearly when that is impossible or the
+// folder is not writable.
+void ensureOutputDirectory(const fs::path& dir);
+// Fails clearly unless `path` could be written as a file: its folder exists and is writable.
+void checkOutputFile(const fs::path& path);
+
+}  // namespace luxfield

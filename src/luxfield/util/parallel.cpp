@@ -1,0 +1,40 @@
+#include "luxfield/util/parallel.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+#include <tbb/parallel_for.h>
+
+#include <memory>
+
+#include "luxfield/util/error.h"
+
+namespace luxfield {
+namespace {
+std::unique_ptr<tbb::global_control>& control() {
+  static std::unique_ptr<tbb::global_control> c;
+  return c;
+}
+}  // namespace
+
+void setThreadCount(int threads) {
+  if (threads < 0) fail("thread count must be >= 0, got {}", threads);
+  control().reset();
+  if (threads > 0)
+    control() = std::make_unique<tbb::global_control>(
+        tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
+}
+
+int threadCount() {
+  return static_cast<int>(
+      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+}
+
+void parallelForRange(int64_t begin, int64_t end, int64_t grain,
+                      const std::function<void(int64_t, int64_t)>& body) {
+  if (end <= begin) return;
+  tbb::parallel_for(tbb::blocked_range<int64_t>(begin, end, static_cast<size_t>(std::max<int64_t>(grain, 1))),
+                    [&](const tbb::blocked_range<int64_t>& r) { body(r.begin(), r.end()); });
+}
+
+}  // namespace luxfield

@@ -1,0 +1,11 @@
+# Tests that cross layers or drive the CLI binary (the per-layer unit tests sit beside the code).
+add_executable(cli_tests cli_test.cpp)
+target_link_libraries(cli_tests PRIVATE luxfield_basis GTest::gtest GTest::gtest_main)
+target_compile_definitions(cli_tests PRIVATE LUXFIELD_BIN="$<TARGET_FILE:luxfield>")
+add_dependencies(cli_tests luxfield)
+gtest_discover_tests(cli_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# The layering of docs/ARCHITECTURE.md, checked on every #include.
+add_test(NAME Architecture.LayersOnlyLookDown
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
+set_tests_properties(Architecture.LayersOnlyLookDown PROPERTIES LABELS unit)

@@ -1,0 +1,131 @@
+// The CLI as a user meets it: the documented outputs, and bad arguments that must fail with
+// one clear line, a non-zero exit and no output files.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int status = -1;
+  std::string out, err;
+};
+
+Result run(const std::string& args) {
+  const fs::path errFile = fs::temp_directory_path() / ("luxfield_cli_err_" + std::to_string(::getpid()));
+  const std::string cmd = std::string(LUXFIELD_BIN) + " " + args + " 2>" + errFile.string();
+  Result r;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf{};
+  size_t n = 0;
+  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.out.append(buf.data(), n);
+  const int status = ::pclose(pipe);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream e(errFile);
+  std::stringstream s;
+  s << e.rdbuf();
+  r.err = s.str();
+  fs::remove(errFile);
+  return r;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("luxfield_cli_" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override { fs::remove_all(dir); }
+  fs::path dir;
+};
+
+void expectOneLineError(const Result& r, const std::string& mention) {
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find(mention), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+}  // namespace
+
+TEST_F(Cli, BasisJsonHasTheDocumentedShape) {
+  for (const std::string name : {"box", "hat", "bellq"}) {
+    const Result r = run("basis " + name + " --json");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j.size(), 3u);
+    EXPECT_EQ(j["basis"], name);
+    for (const char* part : {"primal", "dual"}) {
+      const auto& x = j[part]["x"];
+      const auto& y = j[part]["y"];
+      ASSERT_EQ(j[part].size(), 2u);
+      ASSERT_GE(x.size(), 2001u);
+      ASSERT_EQ(x.size(), y.size());
+      EXPECT_EQ(y.front().get<double>(), 0.0) << name << " " << part;
+      EXPECT_EQ(y.back().get<double>(), 0.0) << name << " " << part;
+      for (size_t i = 1; i < x.size(); ++i) ASSERT_LT(x[i - 1].get<double>(), x[i].get<double>());
+    }
+    // The samples cover the whole support: bellq's dual lives on [-2, 2], its primal on [-1, 1].
+    if (name == "bellq") {
+      EXPECT_LE(j["dual"]["x"].front().get<double>(), -2.0);
+      EXPECT_GE(j["dual"]["x"].back().get<double>(), 2.0);
+      EXPECT_LE(j["primal"]["x"].front().get<double>(), -1.0);
+      EXPECT_GE(j["primal"]["x"].back().get<double>(), 1.0);
+      double peak = 0;
+      for (const auto& v : j["dual"]["y"]) peak = std::max(peak, v.get<double>());
+      EXPECT_NEAR(peak, 1.4, 0.05);
+    }
+  }
+}
+
+TEST_F(Cli, BasisPlotWritesSvgAndPng) {
+  ASSERT_EQ(run("basis bellq --plot " + (dir / "b.svg").string()).status, 0);
+  ASSERT_EQ(run("basis bellq --plot " + (dir / "b.png").string()).status, 0);
+  EXPECT_GT(fs::file_size(dir / "b.svg"), 1000u);
+  EXPECT_GT(fs::file_size(dir / "b.png"), 1000u);
+}
+
+TEST_F(Cli, FiltersWritesTheSlidesAndJson) {
+  const Result r = run("filters --basis bellq --dual-width 30mm --dpi 1016 --out " + (dir / "f").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* f : {"dual_positive.png", "dual_negative.png", "filters.json"})
+    EXPECT_TRUE(fs::exists(dir / "f" / f)) << f;
+  std::ifstream in(dir / "f" / "filters.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["pixels"], 1200);
+  EXPECT_GT(j["slides"]["negative"]["scale"].get<double>(), 0);
+}
+
+TEST_F(Cli, BadArgumentsFailCleanlyAndWriteNothing) {
+  const std::string out = " --out " + (dir / "f").string();
+  expectOneLineError(run("filters --basis nope" + out), "nope");
+  expectOneLineError(run("filters --dual-width -30mm" + out), "--dual-width");
+  expectOneLineError(run("filters --dual-width 30" + out), "unit");
+  expectOneLineError(run("filters --dpi 0" + out), "--dpi");
+  EXPECT_FALSE(fs::exists(dir / "f"));
+  std::ofstream(dir / "file") << "x";
+  expectOneLineError(run("filters --out " + (dir / "file" / "sub").string()), "file");
+  expectOneLineError(run("basis gauss --json"), "gauss");
+  expectOneLineError(run("basis bellq --dual-criterion prettiest"), "prettiest");
+  expectOneLineError(run("basis bellq --plot " + (dir / "p.jpg").string()), "p.jpg");
+  EXPECT_NE(run("frobnicate").status, 0);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // only "file"
+}
+
+TEST_F(Cli, QuietPrintsNothing) {
+  const Result r = run("--quiet filters --out " + (dir / "q").string());
+  ASSERT_EQ(r.status, 0);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "");
+}
