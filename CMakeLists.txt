@@ -41,6 +41,7 @@ include(cmake/LuxfieldLayer.cmake)
 luxfield_layer(util  DEPS fmt::fmt TBB::tbb nlohmann_json::nlohmann_json Eigen3::Eigen)
 luxfield_layer(image DEPS luxfield_util OpenEXR::OpenEXR PNG::PNG PkgConfig::CAIRO)
 luxfield_layer(basis DEPS luxfield_util luxfield_image)
+luxfield_layer(lightfield DEPS luxfield_basis)
 
 add_subdirectory(apps/luxfield)
 

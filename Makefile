@@ -1,5 +1,6 @@
 # luxfield: the two commands a new user needs are `make demo` and `make test`.
 # Each installs missing system packages, configures and builds in build/ first.
+MAKEFLAGS += --no-print-directory
 BUILD    ?= build
 TYPE     ?= Release
 JOBS     ?= $(shell nproc)
@@ -11,6 +12,8 @@ ifdef SANITIZE
 BUILD    := build-asan
 TYPE     := RelWithDebInfo
 SANFLAGS := -DLUXFIELD_SANITIZE=ON
+export LSAN_OPTIONS := suppressions=$(CURDIR)/scripts/lsan.supp
+export UBSAN_OPTIONS := print_stacktrace=1
 endif
 
 .PHONY: all deps configure build demo test test-all bench clean

@@ -1,0 +1,252 @@
+#include "luxfield/lightfield/format.h"
+
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfOutputFile.h>
+#include <ImfStandardAttributes.h>
+#include <ImfStringAttribute.h>
+
+#include <cmath>
+
+#include "luxfield/util/error.h"
+#include "luxfield/util/fileio.h"
+
+namespace luxfield {
+namespace {
+
+using nlohmann::json;
+
+const json& key(const json& j, const char* name, const std::string& where) {
+  if (!j.is_object() || !j.contains(name)) fail("{}: missing key '{}'", where, name);
+  return j.at(name);
+}
+
+double number(const json& j, const char* name, const std::string& where) {
+  const json& v = key(j, name, where);
+  if (!v.is_number()) fail("{}: '{}' must be a number", where, name);
+  const double x = v.get<double>();
+  if (!std::isfinite(x)) fail("{}: '{}' is not finite", where, name);
+  return x;
+}
+
+std::pair<double, double> numberPair(const json& j, const char* name, const std::string& where) {
+  const json& v = key(j, name, where);
+  if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
+    fail("{}: '{}' must be an array of two numbers", where, name);
+  const double a = v[0].get<double>(), b = v[1].get<double>();
+  if (!std::isfinite(a) || !std::isfinite(b)) fail("{}: '{}' is not finite", where, name);
+  return {a, b};
+}
+
+std::pair<int, int> intPair(const json& j, const char* name, const std::string& where) {
+  const json& v = key(j, name, where);
+  if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() || !v[1].is_number_integer())
+    fail("{}: '{}' must be an array of two integers", where, name);
+  const auto a = v[0].get<int64_t>(), b = v[1].get<int64_t>();
+  if (std::abs(a) > (1 << 20) || std::abs(b) > (1 << 20)) fail("{}: '{}' is absurd ({}, {})", where, name, a, b);
+  return {static_cast<int>(a), static_cast<int>(b)};
+}
+
+std::string text(const json& j, const char* name, const std::string& where) {
+  const json& v = key(j, name, where);
+  if (!v.is_string()) fail("{}: '{}' must be a string", where, name);
+  return v.get<std::string>();
+}
+
+}  // namespace
+
+json lightFieldHeader(const LightField& lf) {
+  const LightFieldGeometry& g = lf.geometry();
+  const LightFieldInfo& i = lf.info();
+  return {
+      {"format", kLightFieldFormat},
+      {"version", kLightFieldVersion},
+      {"units", "metres"},
+      {"geometry",
+       {{"zS", g.zS},
+        {"d", g.d},
+        {"views", {g.Nu, g.Nv}},
+        {"spacing", {g.du, g.dv}},
+        {"centre", {g.centre.x, g.centre.y}},
+        {"window", {g.W, g.H}},
+        {"pitch", {g.ds, g.dt}},
+        {"shift", {g.sw, g.sh}},
+        {"mCentre", {g.mCentre.x, g.mCentre.y}}}},
+      {"basis", i.basis},
+      {"dual",
+       {{"halfWidth", i.dualSpec.halfWidth},
+        {"degree", i.dualSpec.degree},
+        {"continuity", i.dualSpec.continuity},
+        {"knotsPerGridStep", i.dualSpec.knotsPerUnit},
+        {"criterion", toString(i.dualSpec.criterion)},
+        {"partitionOfUnity", i.dualSpec.partitionOfUnity}}},
+      {"prefilter", i.prefilter},
+      {"channels", i.channels},
+      {"unit", i.unit},
+      {"absoluteScale", i.absoluteScale},
+      {"storage", toString(lf.storageKind())},
+      {"provenance", i.provenance},
+      {"description", i.description},
+  };
+}
+
+void writeLightField(const fs::path& path, const LightField& lf) {
+  const LightFieldGeometry& g = lf.geometry();
+  const int width = g.Nu * g.W, height = g.Nv * g.H;
+  // Mosaic in image order: tile (m, Nv - 1 - n), row H - 1 - j within the tile.
+  std::vector<float> mosaic(static_cast<size_t>(width) * static_cast<size_t>(height) * 3);
+  for (int n = 0; n < g.Nv; ++n)
+    for (int m = 0; m < g.Nu; ++m)
+      for (int j = 0; j < g.H; ++j) {
+        const size_t y = static_cast<size_t>((g.Nv - 1 - n) * g.H + (g.H - 1 - j));
+        for (int k = 0; k < g.W; ++k) {
+          const Rgb e = lf.E(m, n, k, j);
+          float* p = &mosaic[(y * static_cast<size_t>(width) + static_cast<size_t>(m * g.W + k)) * 3];
+          p[0] = e.r;
+          p[1] = e.g;
+          p[2] = e.b;
+        }
+      }
+  AtomicOutput out(path);
+  try {
+    Imf::Header header(width, height);
+    header.compression() = Imf::ZIP_COMPRESSION;
+    for (const char* c : {"R", "G", "B"}) header.channels().insert(c, Imf::Channel(Imf::FLOAT));
+    header.insert("luxfield", Imf::StringAttribute(lightFieldHeader(lf).dump()));
+    Imf::OutputFile file(out.tempPath().c_str(), header);
+    Imf::FrameBuffer fb;
+    char* base = reinterpret_cast<char*>(mosaic.data());
+    const size_t xs = 3 * sizeof(float), ys = xs * static_cast<size_t>(width);
+    fb.insert("R", Imf::Slice(Imf::FLOAT, base, xs, ys));
+    fb.insert("G", Imf::Slice(Imf::FLOAT, base + 4, xs, ys));
+    fb.insert("B", Imf::Slice(Imf::FLOAT, base + 8, xs, ys));
+    file.setFrameBuffer(fb);
+    file.writePixels(height);
+  } catch (const std::exception& e) {
+    fail("{}: cannot write light field: {}", path.string(), e.what());
+  }
+  out.commit();
+}
+
+LightField readLightField(const fs::path& path, StorageKind storage) {
+  const std::string where = path.string();
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) fail("{}: no such file", where);
+  const auto fileSize = fs::file_size(path, ec);
+  try {
+    Imf::InputFile file(path.c_str());
+    const Imf::Header& h = file.header();
+    const auto* attr = h.findTypedAttribute<Imf::StringAttribute>("luxfield");
+    if (!attr) fail("{}: not a luxfield light field (no 'luxfield' header attribute)", where);
+    json j;
+    try {
+      j = json::parse(attr->value());
+    } catch (const json::exception& e) {
+      fail("{}: header JSON is malformed: {}", where, e.what());
+    }
+    const std::string hw = where + ": header";
+    if (text(j, "format", hw) != kLightFieldFormat) fail("{}: 'format' is not '{}'", hw, kLightFieldFormat);
+    const double version = number(j, "version", hw);
+    if (version != kLightFieldVersion)
+      fail("{}: version {} is not supported (this build reads version {})", hw, version, kLightFieldVersion);
+
+    const json& jg = key(j, "geometry", hw);
+    const std::string gw = hw + ": geometry";
+    LightFieldGeometry g;
+    g.zS = number(jg, "zS", gw);
+    g.d = number(jg, "d", gw);
+    std::tie(g.Nu, g.Nv) = intPair(jg, "views", gw);
+    std::tie(g.du, g.dv) = numberPair(jg, "spacing", gw);
+    const auto [cx, cy] = numberPair(jg, "centre", gw);
+    g.centre = {cx, cy};
+    std::tie(g.W, g.H) = intPair(jg, "window", gw);
+    std::tie(g.ds, g.dt) = numberPair(jg, "pitch", gw);
+    std::tie(g.sw, g.sh) = intPair(jg, "shift", gw);
+    const auto [mx, my] = numberPair(jg, "mCentre", gw);
+    g.mCentre = {mx, my};
+    try {
+      g.validate();
+    } catch (const Error& e) {
+      throw e.in(where);
+    }
+
+    LightFieldInfo info;
+    info.basis = text(j, "basis", hw);
+    const json& jd = key(j, "dual", hw);
+    const std::string dw = hw + ": dual";
+    info.dualSpec.halfWidth = number(jd, "halfWidth", dw);
+    info.dualSpec.degree = static_cast<int>(number(jd, "degree", dw));
+    info.dualSpec.continuity = static_cast<int>(number(jd, "continuity", dw));
+    info.dualSpec.knotsPerUnit = static_cast<int>(number(jd, "knotsPerGridStep", dw));
+    info.dualSpec.criterion = parseDualCriterion(text(jd, "criterion", dw));
+    const json& pou = key(jd, "partitionOfUnity", dw);
+    if (!pou.is_boolean()) fail("{}: 'partitionOfUnity' must be true or false", dw);
+    info.dualSpec.partitionOfUnity = pou.get<bool>();
+    info.prefilter = text(j, "prefilter", hw);
+    const json& ch = key(j, "channels", hw);
+    if (!ch.is_array() || ch.size() != 3) fail("{}: 'channels' must name three channels", hw);
+    for (size_t c = 0; c < 3; ++c) {
+      if (!ch[c].is_string()) fail("{}: 'channels' must be strings", hw);
+      info.channels[c] = ch[c].get<std::string>();
+    }
+    info.unit = text(j, "unit", hw);
+    info.absoluteScale = number(j, "absoluteScale", hw);
+    if (j.contains("provenance")) info.provenance = j["provenance"];
+    if (j.contains("description") && j["description"].is_string()) info.description = j["description"];
+
+    // The image must be the mosaic the header describes, and the file large enough to hold it.
+    const Imath::Box2i dw2 = h.dataWindow();
+    const long width = static_cast<long>(dw2.max.x) - dw2.min.x + 1, height = static_cast<long>(dw2.max.y) - dw2.min.y + 1;
+    if (width != static_cast<long>(g.Nu) * g.W || height != static_cast<long>(g.Nv) * g.H)
+      fail("{}: image is {}x{} pixels but {}x{} views of {}x{} need {}x{}", where, width, height,
+           g.Nu, g.Nv, g.W, g.H, static_cast<long>(g.Nu) * g.W, static_cast<long>(g.Nv) * g.H);
+    for (const char* c : {"R", "G", "B"}) {
+      const Imf::Channel* channel = h.channels().findChannel(c);
+      if (!channel) fail("{}: channel {} is missing", where, c);
+      if (channel->xSampling != 1 || channel->ySampling != 1) fail("{}: channel {} is subsampled", where, c);
+    }
+    const double raw = static_cast<double>(width) * static_cast<double>(height) * 12.0;
+    if (raw > 1100.0 * static_cast<double>(fileSize))  // zlib cannot compress beyond ~1032:1
+      fail("{}: {} bytes cannot hold {}x{} float pixels (truncated?)", where, fileSize, width, height);
+
+    std::vector<float> mosaic(static_cast<size_t>(width) * static_cast<size_t>(height) * 3);
+    Imf::FrameBuffer fb;
+    const size_t xs = 3 * sizeof(float), ys = xs * static_cast<size_t>(width);
+    char* base = reinterpret_cast<char*>(mosaic.data()) - (static_cast<long>(dw2.min.x) * static_cast<long>(xs)) -
+                 (static_cast<long>(dw2.min.y) * static_cast<long>(ys));
+    fb.insert("R", Imf::Slice(Imf::FLOAT, base, xs, ys));
+    fb.insert("G", Imf::Slice(Imf::FLOAT, base + 4, xs, ys));
+    fb.insert("B", Imf::Slice(Imf::FLOAT, base + 8, xs, ys));
+    file.setFrameBuffer(fb);
+    if (!file.isComplete()) fail("{}: file is incomplete (truncated)", where);
+    file.readPixels(dw2.min.y, dw2.max.y);
+
+    std::vector<float> views(mosaic.size());
+    size_t i = 0;
+    for (int n = 0; n < g.Nv; ++n)
+      for (int m = 0; m < g.Nu; ++m)
+        for (int jj = 0; jj < g.H; ++jj) {
+          const size_t y = static_cast<size_t>((g.Nv - 1 - n) * g.H + (g.H - 1 - jj));
+          for (int k = 0; k < g.W; ++k) {
+            const float* p = &mosaic[(y * static_cast<size_t>(width) + static_cast<size_t>(m * g.W + k)) * 3];
+            for (int c = 0; c < 3; ++c) {
+              if (!std::isfinite(p[c])) fail("{}: non-finite value in view ({}, {}) pixel ({}, {})", where, m, n, k, jj);
+              views[i++] = p[c];
+            }
+          }
+        }
+    try {
+      return LightField(g, info, views, storage);
+    } catch (const Error& e) {
+      throw e.in(where);
+    }
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    fail("{}: cannot read light field: {}", where, e.what());
+  }
+}
+
+}  // namespace luxfield

@@ -1,0 +1,24 @@
+// The light field file (docs/FORMAT.md): one OpenEXR image holding all views as a mosaic
+// (view (m, n) is the tile in column m, row Nv - 1 - n, so any EXR viewer shows the grid of views
+// as seen from behind the luminaire), float32 R, G, B, with the geometry and metadata as JSON in
+// the string attribute "luxfield".
+#pragma once
+
+#include <filesystem>
+
+#include "luxfield/lightfield/lightfield.h"
+
+namespace luxfield {
+
+inline constexpr const char* kLightFieldFormat = "luxfield-lightfield";
+inline constexpr int kLightFieldVersion = 1;
+
+void writeLightField(const std::filesystem::path& path, const LightField& lf);
+// Validates the header against the file before allocating; every problem is an Error naming
+// the file and the key or value.
+LightField readLightField(const std::filesystem::path& path, StorageKind storage = StorageKind::Float32);
+
+// The JSON header on its own (for `luxfield info` and tests).
+nlohmann::json lightFieldHeader(const LightField& lf);
+
+}  // namespace luxfield

@@ -1,0 +1,83 @@
+// A measured light field: the geometry, one RGB image E_mn per view on M, the basis it is
+// reconstructed in, and what is known about where it came from.
+//
+// Units. Filters are transmittances phiDual((u - u_m) / du) phiDual((v - v_n) / dv): numbers,
+// with biorthogonality in grid units. In metres the filter and the basis integrate to
+//   integral phiDual_m(u) phi_i(u) du = du delta_mi,
+// so a light field L = R^4 / d^2 sum_ij phi_ij(u, v) l_ij(s, t) (Eq. 6) measures as
+//   E_mn(s, t) = integral cos^2 / R^2 phiDual_mn L du dv = du dv l_mn(s, t)         (Eq. 7)
+// and is reconstructed exactly (Eq. 8) as
+//   L(u, v, s, t) = R^4 / (d^2 du dv) sum_mn phi_mn(u, v) E_mn(s, t).
+// E is irradiance on M (W/m^2 when the unit is radiometric), L radiance (W/(m^2 sr)).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "luxfield/basis/dual.h"
+#include "luxfield/lightfield/geometry.h"
+#include "luxfield/lightfield/storage.h"
+
+namespace luxfield {
+
+struct LightFieldInfo {
+  std::string basis = "bellq";
+  DualSpec dualSpec;            // the dual the filters were made from (provenance)
+  std::string prefilter = "dual";  // dual, box or pinhole
+  std::array<std::string, 3> channels{"R", "G", "B"};
+  std::string unit = "W/m^2";   // of E on M; radiance is this per steradian
+  double absoluteScale = 1;     // multiply E by this for absolute units (1 when already absolute)
+  nlohmann::json provenance = nlohmann::json::object();
+  std::string description;
+};
+
+enum class Reconstruction { Exact, Approximate };
+std::string toString(Reconstruction r);
+Reconstruction parseReconstruction(const std::string& s);  // "exact", "approx"
+
+class LightField {
+ public:
+  // views: Nu * Nv * W * H * 3 floats, view-major (view index n * Nu + m), then j (bottom row
+  // first), then k, then channel.
+  LightField(LightFieldGeometry g, LightFieldInfo info, const std::vector<float>& views,
+             StorageKind storage = StorageKind::Float32);
+
+  const LightFieldGeometry& geometry() const { return g_; }
+  const LightFieldInfo& info() const { return info_; }
+  const BasisPair& basis() const { return basis_; }
+  StorageKind storageKind() const { return store_.kind(); }
+  size_t memoryBytes() const { return store_.bytes(); }
+
+  // E_mn at window pixel (k, j), j from the bottom.
+  Rgb E(int m, int n, int k, int j) const { return store_.get(index(m, n, k, j)); }
+  std::vector<float> viewData() const { return store_.toFloat(); }
+
+  // Radiance along (u, v, s, t): Eq. 8 (exact) or Eq. 16 with the deconvolution of Eq. 15
+  // (approximate). Unclamped: negative coefficients may give negative values.
+  std::array<double, 3> radianceUnclamped(const TwoPlaneRay& r, Reconstruction method) const;
+  // The same, clamped at 0 (PAPER.md section 4: clamp only after reconstruction).
+  std::array<double, 3> radiance(const TwoPlaneRay& r, Reconstruction method = Reconstruction::Exact) const;
+  // A ray in the luminaire frame (w.z > 0).
+  std::array<double, 3> radiance(Vec3 origin, Vec3 direction, Reconstruction method = Reconstruction::Exact) const;
+
+  // Eq. 10 in closed form: the geometric term cancels against Eq. 8's, leaving
+  //   Phi = (integral phi)^2 sum_mn sum_kl E_mn[k, l] ds dt.
+  std::array<double, 3> totalFlux() const;
+
+ private:
+  size_t index(int m, int n, int k, int j) const {
+    return ((static_cast<size_t>(n) * static_cast<size_t>(g_.Nu) + static_cast<size_t>(m)) *
+                static_cast<size_t>(g_.H) + static_cast<size_t>(j)) * static_cast<size_t>(g_.W) +
+           static_cast<size_t>(k);
+  }
+
+  LightFieldGeometry g_;
+  LightFieldInfo info_;
+  BasisPair basis_;
+  PixelStore store_;
+};
+
+}  // namespace luxfield

@@ -1,0 +1,245 @@
+// The light field model: geometry checks, signed RGBE, exact reconstruction of a light field in
+// the span of the basis, the approximate method's error against Appendix A's trend, Eq. 10.
+#include "luxfield/lightfield/lightfield.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "luxfield/lightfield/synthetic.h"
+#include "luxfield/util/error.h"
+#include "luxfield/util/rng.h"
+
+namespace luxfield {
+
+// A small Setup-A-like geometry: 5x5 views 1 mm apart, windows of 24 x 20 pixels of 0.25 mm
+// that move 4 pixels per view.
+LightFieldGeometry smallGeometry() {
+  LightFieldGeometry g;
+  g.zS = 0.02;
+  g.d = 0.035;
+  g.Nu = g.Nv = 5;
+  g.du = g.dv = 1e-3;
+  g.W = 24;
+  g.H = 20;
+  g.ds = g.dt = 0.25e-3;
+  g.sw = g.sh = 4;
+  return g;
+}
+
+// l_ij(s, t): smooth, signed, different per channel, varying over views.
+Rgb testCoefficients(double u, double v, double s, double t) {
+  const double a = 1 + 0.6 * std::sin(900 * s + 300 * u) * std::cos(700 * t - 200 * v);
+  return {static_cast<float>(a), static_cast<float>(0.5 * a - 0.2), static_cast<float>(2 - a)};
+}
+
+TEST(Geometry, WindowShiftMustBeAnIntegerNumberOfPixels) {
+  // The paper: grid step 5.068 mm / 4 = 1.267 mm over 27.15 mm / 150 pixels = exactly 7.
+  EXPECT_EQ(movingWindowShift(5.068e-3 / 4, 27.15e-3 / 150, "s"), 7);
+  try {
+    movingWindowShift(1.267e-3, 0.2e-3, "s");
+    FAIL();
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("not an integer"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("211.2 um (6 px)"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("181 um (7 px)"), std::string::npos) << msg;
+  }
+  LightFieldGeometry g = smallGeometry();
+  g.validate();
+  g.d = std::nan("");
+  EXPECT_THROW(g.validate(), Error);
+  g = smallGeometry();
+  g.Nu = 0;
+  EXPECT_THROW(g.validate(), Error);
+  g = smallGeometry();
+  g.ds = -1;
+  EXPECT_THROW(g.validate(), Error);
+}
+
+TEST(Geometry, WindowsSitOnOneGlobalGridCentredOnTheirFilters) {
+  const LightFieldGeometry g = smallGeometry();
+  EXPECT_EQ(g.globalWidth(), 24 + 4 * 4);
+  for (int m = 0; m < g.Nu; ++m) {
+    const double windowCentre = g.s0() + (g.offsetS(m) + 0.5 * g.W) * g.ds;
+    EXPECT_NEAR(windowCentre, g.uView(m), 1e-15);  // the window moves with the filter
+  }
+  LightFieldGeometry fixed = g;
+  fixed.sw = fixed.sh = 0;
+  EXPECT_EQ(fixed.offsetS(3), 0);
+  LightFieldGeometry reversed = g;
+  reversed.sw = -4;
+  EXPECT_EQ(reversed.offsetS(0), 16);
+  EXPECT_EQ(reversed.offsetS(4), 0);
+}
+
+TEST(SignedRgbe, RelativeErrorWithinHalfAMantissaStep) {
+  Rng rng(3);
+  const int bias = signedRgbeBias(1e3);
+  double worst = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const double mag = std::pow(10.0, -5 + 8 * rng.uniform());  // within 2^27 of the bias's top
+    Rgb v{static_cast<float>(mag * (2 * rng.uniform() - 1)), static_cast<float>(mag * (2 * rng.uniform() - 1)),
+          static_cast<float>(mag * (2 * rng.uniform() - 1))};
+    const Rgb back = decodeSignedRgbe(encodeSignedRgbe(v, bias), bias);
+    const double maxAbs = std::max({std::abs(v.r), std::abs(v.g), std::abs(v.b)});
+    if (maxAbs < std::ldexp(1.0, bias)) {  // below the range: flushed to black
+      ASSERT_EQ(back.r, 0.0f);
+      continue;
+    }
+    for (auto [a, b] : {std::pair{v.r, back.r}, std::pair{v.g, back.g}, std::pair{v.b, back.b}}) {
+      worst = std::max(worst, std::abs(a - b) / maxAbs);
+      ASSERT_TRUE(a * b >= 0) << "sign lost";
+    }
+  }
+  EXPECT_LE(worst, 1 / 255.5);  // half a step of 2^(e-8), e one higher when the largest rounds to 256
+  EXPECT_GT(worst, std::ldexp(1.0, -10));  // the bound is not vacuous
+  EXPECT_EQ(encodeSignedRgbe({0, 0, 0}, bias), 0u);
+  const Rgb neg = decodeSignedRgbe(encodeSignedRgbe({-1, 0.5f, -0.25f}, bias), bias);
+  EXPECT_EQ(neg.r, -1.0f);
+  EXPECT_EQ(neg.g, 0.5f);
+  EXPECT_EQ(neg.b, -0.25f);
+  // 2^31 below the maximum: flushed to zero.
+  const Rgb tiny = decodeSignedRgbe(encodeSignedRgbe({1e3f * 0x1p-32f, 0, 0}, bias), bias);
+  EXPECT_EQ(tiny.r, 0.0f);
+}
+
+// Eq. 6 evaluated by brute force over every view: the truth the reconstruction must return.
+std::array<double, 3> spanTruth(const LightFieldGeometry& g, const Basis1D& phi, const TwoPlaneRay& r) {
+  std::array<double, 3> L{0, 0, 0};
+  const int K = static_cast<int>(std::floor((r.s - g.s0()) / g.ds)), J = static_cast<int>(std::floor((r.t - g.t0()) / g.dt));
+  for (int n = 0; n < g.Nv; ++n)
+    for (int m = 0; m < g.Nu; ++m) {
+      const int k = K - g.offsetS(m), j = J - g.offsetT(n);
+      if (k < 0 || k >= g.W || j < 0 || j >= g.H) continue;
+      const double w = phi((r.u - g.uView(m)) / g.du) * phi((r.v - g.vView(n)) / g.dv);
+      const Rgb c = testCoefficients(g.uView(m), g.vView(n), g.s0() + (K + 0.5) * g.ds, g.t0() + (J + 0.5) * g.dt);
+      L[0] += w * c.r;
+      L[1] += w * c.g;
+      L[2] += w * c.b;
+    }
+  const double R2 = (r.s - r.u) * (r.s - r.u) + (r.t - r.v) * (r.t - r.v) + g.d * g.d;
+  for (double& v : L) v *= R2 * R2 / (g.d * g.d);
+  return L;
+}
+
+TEST(Reconstruction, ExactMethodReproducesALightFieldInTheBasisSpan) {
+  for (const std::string basis : {"bellq", "hat", "box"}) {
+    const LightFieldGeometry g = smallGeometry();
+    LightFieldInfo info;
+    info.basis = basis;
+    info.dualSpec = makeBasis(basis).defaultDualSpec();
+    const LightField lf = makeSpanLightField(g, info, testCoefficients);
+    const Basis1D phi = makeBasis(basis);
+    Rng rng(17);
+    double worst = 0, peak = 0;
+    int nonzero = 0;
+    for (int i = 0; i < 4000; ++i) {
+      const TwoPlaneRay r{g.uView(0) - g.du + (g.Nu + 1) * g.du * rng.uniform(),
+                          g.vView(0) - g.dv + (g.Nv + 1) * g.dv * rng.uniform(),
+                          g.s0() + g.globalWidth() * g.ds * rng.uniform(),
+                          g.t0() + g.globalHeight() * g.dt * rng.uniform()};
+      const auto L = lf.radianceUnclamped(r, Reconstruction::Exact);
+      const auto T = spanTruth(g, phi, r);
+      for (int c = 0; c < 3; ++c) {
+        worst = std::max(worst, std::abs(L[c] - T[c]));
+        peak = std::max(peak, std::abs(T[c]));
+        nonzero += T[c] != 0;
+      }
+      // Clamping happens after reconstruction only.
+      const auto Lc = lf.radiance(r);
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(Lc[c], std::max(L[c], 0.0));
+    }
+    EXPECT_GT(nonzero, 2000) << basis;
+    EXPECT_LE(worst, 3e-7 * peak) << basis;  // float32 storage: machine precision
+  }
+}
+
+TEST(Reconstruction, LuminaireFrameRaysMeetTheTwoPlanes) {
+  const LightFieldGeometry g = smallGeometry();
+  const LightField lf = makeSpanLightField(g, {}, testCoefficients);
+  const Vec3 o(0.3e-3, -0.2e-3, 0.0), w = normalize(Vec3(0.01, 0.02, 1));
+  const TwoPlaneRay r = toTwoPlane(g, o, w);
+  EXPECT_NEAR(r.u, o.x + w.x / w.z * g.zS, 1e-15);
+  EXPECT_NEAR(r.s, o.x + w.x / w.z * (g.zS + g.d), 1e-15);
+  EXPECT_EQ(lf.radiance(o, w), lf.radiance(r));
+  EXPECT_EQ(lf.radiance(o, Vec3(0, 0, -1)), (std::array<double, 3>{0, 0, 0}));
+}
+
+// Mean relative difference of the approximate (Eq. 16) from the exact (Eq. 8) reconstruction
+// for a beam measured with dual filter width / d = ratio. The rays go through M pixel centres,
+// where the two methods' geometric terms agree, so what remains is Eq. 13's assumption: a
+// geometric term constant over the filter's support.
+double approximationError(double ratio) {
+  LightFieldGeometry g;
+  g.du = g.dv = 1e-3;  // dual filter 4 mm
+  g.d = 4e-3 / ratio;
+  g.zS = 0.02;
+  g.Nu = g.Nv = 7;
+  g.ds = g.dt = g.d / 100;  // the same angular resolution at every d
+  g.W = g.H = 100;          // +-0.5 rad
+  g.sw = g.sh = 0;
+  const LightField lf = makeSpanLightField(g, {}, beamCoefficients(3e-3, 0.25, g.d));
+  Rng rng(5);
+  double sum = 0;
+  int count = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const double u = 5e-3 * (rng.uniform() - 0.5), v = 5e-3 * (rng.uniform() - 0.5);
+    const int K = static_cast<int>(g.W * rng.uniform()), J = static_cast<int>(g.H * rng.uniform());
+    const TwoPlaneRay r{u, v, g.s0() + (K + 0.5) * g.ds, g.t0() + (J + 0.5) * g.dt};
+    const double exact = lf.radianceUnclamped(r, Reconstruction::Exact)[0];
+    if (exact < 0.1) continue;
+    sum += std::abs(lf.radianceUnclamped(r, Reconstruction::Approximate)[0] - exact) / exact;
+    ++count;
+  }
+  EXPECT_GT(count, 1000);
+  return sum / count;
+}
+
+TEST(Reconstruction, ApproximateMethodFollowsAppendixA) {
+  // Heidrich & Goesele 2001 bound the error: below 10% when the filter is 10% of d, about 1%
+  // at 2%. Measured here (mean over a +-0.5 rad beam): 0.64%, 0.32%, 0.16%, 0.06% at 0.2, 0.1,
+  // 0.05, 0.02: inside the bound and linear in filter / d.
+  const double e20 = approximationError(0.2), e10 = approximationError(0.1),
+               e5 = approximationError(0.05), e2 = approximationError(0.02);
+  RecordProperty("error_at_0.2", std::to_string(e20));
+  RecordProperty("error_at_0.1", std::to_string(e10));
+  RecordProperty("error_at_0.02", std::to_string(e2));
+  std::printf("approximate vs exact, mean relative difference: filter/d 0.2: %.4f  0.1: %.4f  "
+              "0.05: %.4f  0.02: %.4f\n", e20, e10, e5, e2);
+  EXPECT_GT(e20, e10);
+  EXPECT_GT(e10, e5);
+  EXPECT_GT(e5, e2);
+  EXPECT_LT(e10, 0.10);
+  EXPECT_LT(e2, 0.01);
+  EXPECT_GT(e10, 0.0005);       // the approximation is not accidentally exact
+  EXPECT_NEAR(e10 / e2, 5, 2);  // linear in the ratio
+  EXPECT_NEAR(e20 / e10, 2, 0.5);
+}
+
+TEST(Reconstruction, TotalFluxInClosedForm) {
+  const LightFieldGeometry g = smallGeometry();
+  const LightField lf = makeSpanLightField(g, {}, testCoefficients);
+  double sum = 0;
+  for (int n = 0; n < g.Nv; ++n)
+    for (int m = 0; m < g.Nu; ++m)
+      for (int j = 0; j < g.H; ++j)
+        for (int k = 0; k < g.W; ++k) sum += lf.E(m, n, k, j).r;
+  EXPECT_NEAR(lf.totalFlux()[0], sum * g.ds * g.dt, 1e-12 * std::abs(sum * g.ds * g.dt));
+}
+
+TEST(Storage, RgbeUsesAQuarterOfTheMemoryWithinItsError) {
+  const LightFieldGeometry g = smallGeometry();
+  const LightField f = makeSpanLightField(g, {}, testCoefficients, StorageKind::Float32);
+  const LightField r = makeSpanLightField(g, {}, testCoefficients, StorageKind::SignedRgbe);
+  EXPECT_EQ(f.memoryBytes(), g.viewCount() * g.pixelsPerView() * 12);
+  EXPECT_EQ(r.memoryBytes(), g.viewCount() * g.pixelsPerView() * 4);
+  for (int k = 0; k < g.W; ++k) {
+    const Rgb a = f.E(2, 3, k, 7), b = r.E(2, 3, k, 7);
+    const double maxAbs = std::max({std::abs(a.r), std::abs(a.g), std::abs(a.b)});
+    EXPECT_LE(std::abs(a.r - b.r), maxAbs / 255.5);
+    EXPECT_LE(std::abs(a.b - b.b), maxAbs / 255.5);
+  }
+}
+
+}  // namespace luxfield
