@@ -129,3 +129,47 @@ TEST_F(Cli, QuietPrintsNothing) {
   EXPECT_EQ(r.out, "");
   EXPECT_EQ(r.err, "");
 }
+
+TEST_F(Cli, SynthInfoProjectPipeline) {
+  const std::string lf = (dir / "beam.lf.exr").string();
+  ASSERT_EQ(run("synth --views 5x5 --window 24x24 --out " + lf).status, 0);
+  const Result info = run("info " + lf + " --json");
+  ASSERT_EQ(info.status, 0) << info.err;
+  const nlohmann::json j = nlohmann::json::parse(info.out);
+  EXPECT_EQ(j["summary"]["views"], nlohmann::json::array({5, 5}));
+  EXPECT_EQ(j["summary"]["window"], nlohmann::json::array({24, 24}));
+  EXPECT_DOUBLE_EQ(j["summary"]["zS"].get<double>(), 0.02);
+  EXPECT_DOUBLE_EQ(j["summary"]["d"].get<double>(), 0.035);
+  EXPECT_EQ(j["summary"]["basis"], "bellq");
+  EXPECT_EQ(j["summary"]["prefilter"], "dual");
+  EXPECT_EQ(j["summary"]["memoryBytes"], 5 * 5 * 24 * 24 * 12);
+  EXPECT_GT(j["summary"]["totalFlux"][0].get<double>(), 0);
+  const Result rgbe = run("info " + lf + " --json --storage rgbe");
+  EXPECT_EQ(nlohmann::json::parse(rgbe.out)["summary"]["memoryBytes"], 5 * 5 * 24 * 24 * 4);
+  EXPECT_EQ(run("info " + lf).status, 0);
+  for (const char* ext : {"exr", "pfm", "png"}) {
+    const std::string out = (dir / (std::string("p.") + ext)).string();
+    const Result p = run("project " + lf + " --distance 750mm --size 0.2mx0.1m --res 32x16 --out " + out);
+    ASSERT_EQ(p.status, 0) << p.err;
+    EXPECT_TRUE(fs::exists(out));
+  }
+  EXPECT_EQ(run("project " + lf + " --method approx --distance 300mm --size 0.1mx0.1m --res 8x8 --out " +
+                (dir / "a.exr").string()).status, 0);
+}
+
+TEST_F(Cli, LightFieldCommandsRejectBadInput) {
+  const std::string lf = (dir / "beam.lf.exr").string();
+  ASSERT_EQ(run("synth --views 3x3 --window 12x12 --out " + lf).status, 0);
+  expectOneLineError(run("synth --spacing 1mm --pitch 0.3mm --out " + (dir / "x.exr").string()), "not an integer");
+  expectOneLineError(run("info " + (dir / "nope.exr").string()), "nope.exr");
+  std::ofstream(dir / "junk.exr") << "junk";
+  expectOneLineError(run("info " + (dir / "junk.exr").string()), "junk.exr");
+  const std::string out = " --out " + (dir / "p.exr").string();
+  expectOneLineError(run("project " + lf + " --distance 20mm" + out), "sampling plane");
+  expectOneLineError(run("project " + lf + " --distance 1" + out), "unit");
+  expectOneLineError(run("project " + lf + " --method fancy" + out), "fancy");
+  expectOneLineError(run("project " + lf + " --res 0x10" + out), "--res");
+  expectOneLineError(run("project " + lf + " --out " + (dir / "p.tif").string()), "p.tif");
+  EXPECT_FALSE(fs::exists(dir / "p.exr"));
+  EXPECT_FALSE(fs::exists(dir / "x.exr"));
+}

@@ -1,5 +1,6 @@
 // luxfield demo --out out/: runs the pipeline as far as it exists on the built-in defaults.
-// Today: the bases with their duals (plots and JSON) and the bellq filter slides.
+// Today: the bases with their duals, the bellq filter slides, and a synthetic light field with
+// projections from the lens outwards.
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -7,6 +8,9 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "luxfield/lightfield/format.h"
+#include "luxfield/lightfield/projection.h"
+#include "luxfield/lightfield/synthetic.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/progress.h"
@@ -47,6 +51,33 @@ void run(const DemoArgs& a) {
     f.out = (out / "filters_film").string();
     f.filmRange = "1:50000";
     writeFilters(f);
+  });
+  // A synthetic beam whose radiance lies in the basis span, projected from the lens outwards.
+  LightFieldGeometry g;
+  g.Nu = g.Nv = 15;
+  g.du = g.dv = 1e-3;
+  g.W = g.H = 64;
+  g.ds = g.dt = 0.25e-3;
+  g.sw = g.sh = 4;
+  LightFieldInfo info;
+  info.unit = "relative";
+  info.description = "demo: synthetic tilted beam in the span of bellq";
+  stage("synthetic beam light field, 15x15 views (beam.lf.exr)", [&] {
+    const LightField lf = makeSpanLightField(g, info, beamCoefficients(5e-3, 0.06, g.d, 0.03, 0.0));
+    writeLightField(out / "beam.lf.exr", lf);
+  });
+  stage("projections z = 0, 55 mm, 200 mm, 750 mm (projection_*.exr/.png)", [&] {
+    const LightField lf = readLightField(out / "beam.lf.exr");
+    for (double z : {0.0, 0.055, 0.2, 0.75}) {
+      ProjectionSpec p;
+      p.distance = z;
+      p.width = p.height = 0.02 + 0.3 * z;
+      p.resX = p.resY = 192;
+      const Image img = project(lf, p);
+      const std::string name = fmt::format("projection_{:03.0f}mm", z * 1e3);
+      writeProjection(out / (name + ".exr"), img);
+      writeProjection(out / (name + ".png"), img);
+    }
   });
 }
 

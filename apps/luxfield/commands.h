@@ -15,6 +15,7 @@ namespace luxfield::cli {
 void addBasisCommand(CLI::App& app);
 void addFiltersCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
+void addLightFieldCommands(CLI::App& app);
 
 
 

@@ -165,7 +165,7 @@ Image projectByQuadrature(const LightField& lf, const ProjectionSpec& p, double 
   const double x0 = p.centre.x - 0.5 * p.width, y0 = p.centre.y - 0.5 * p.height;
   const int ss = p.supersample;
   Image out(p.resX, p.resY, 3);
-  Progress progress("project (approx, quadrature)", p.resY);
+  Progress progress("project (quadrature)", p.resY);
   parallelFor(0, p.resY, [&](int64_t Y) {
     for (int X = 0; X < p.resX; ++X) {
       double sum[3] = {0, 0, 0};
@@ -207,7 +207,8 @@ Image project(const LightField& lf, const ProjectionSpec& p) {
     fail("--res: must be between 1x1 and 16384x16384, got {}x{}", p.resX, p.resY);
   if (p.quadrature < 1 || p.quadrature > 16) fail("--quadrature: must be in [1, 16]");
   if (p.supersample < 1 || p.supersample > 16) fail("--supersample: must be in [1, 16]");
-  Image img = p.method == Reconstruction::Exact ? projectExact(lf, p, D) : projectByQuadrature(lf, p, D);
+  Image img = p.method == Reconstruction::Exact && !p.forceQuadrature ? projectExact(lf, p, D)
+                                                                      : projectByQuadrature(lf, p, D);
   if (p.clamp)
     for (float& v : img.data()) v = std::max(v, 0.0f);
   return img;

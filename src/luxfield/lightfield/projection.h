@@ -30,6 +30,7 @@ struct ProjectionSpec {
   int quadrature = 3;   // approx only
   int supersample = 2;  // approx only
   bool clamp = true;    // clamp negative irradiance (from negative coefficients) at 0
+  bool forceQuadrature = false;  // integrate the exact method by quadrature too (for checks)
 };
 
 Image project(const LightField& lf, const ProjectionSpec& spec);

@@ -1,0 +1,192 @@
+// luxfield info FILE [--json]; luxfield project FILE ...; luxfield synth ... --out FILE
+#include <cstdio>
+#include <memory>
+
+#include "commands.h"
+#include "luxfield/lightfield/format.h"
+#include "luxfield/lightfield/projection.h"
+#include "luxfield/lightfield/synthetic.h"
+#include "luxfield/util/error.h"
+#include "luxfield/util/fileio.h"
+#include "luxfield/util/progress.h"
+#include "luxfield/util/units.h"
+
+namespace luxfield::cli {
+namespace {
+
+struct InfoArgs {
+  std::string file, storage = "float32";
+  bool json = false;
+};
+
+nlohmann::json infoJson(const LightField& lf, const std::string& file) {
+  const LightFieldGeometry& g = lf.geometry();
+  const auto flux = lf.totalFlux();
+  nlohmann::json j = lightFieldHeader(lf);
+  j["file"] = file;
+  j["summary"] = {
+      {"views", {g.Nu, g.Nv}},
+      {"window", {g.W, g.H}},
+      {"spacing", {g.du, g.dv}},
+      {"pitch", {g.ds, g.dt}},
+      {"shift", {g.sw, g.sh}},
+      {"zS", g.zS},
+      {"d", g.d},
+      {"globalGrid", {g.globalWidth(), g.globalHeight()}},
+      {"basis", lf.info().basis},
+      {"prefilter", lf.info().prefilter},
+      {"totalFlux", flux},
+      {"totalFluxUnit", lf.info().unit == "W/m^2" ? "W" : lf.info().unit + " m^2"},
+      {"memoryBytes", lf.memoryBytes()},
+      {"storage", toString(lf.storageKind())},
+  };
+  return j;
+}
+
+void runInfo(const InfoArgs& a) {
+  const LightField lf = readLightField(a.file, parseStorageKind(a.storage));
+  const nlohmann::json j = infoJson(lf, a.file);
+  if (a.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  const LightFieldGeometry& g = lf.geometry();
+  const auto flux = lf.totalFlux();
+  std::printf("%s\n", a.file.c_str());
+  if (!lf.info().description.empty()) std::printf("  %s\n", lf.info().description.c_str());
+  std::printf("  views       %d x %d, spacing %s x %s on S (zS = %s)\n", g.Nu, g.Nv,
+              formatLength(g.du).c_str(), formatLength(g.dv).c_str(), formatLength(g.zS).c_str());
+  std::printf("  window      %d x %d pixels of %s x %s on M (d = %s), shift %d x %d px per view\n",
+              g.W, g.H, formatLength(g.ds).c_str(), formatLength(g.dt).c_str(),
+              formatLength(g.d).c_str(), g.sw, g.sh);
+  std::printf("  basis       %s (dual: %s), prefilter %s\n", lf.info().basis.c_str(),
+              toString(lf.info().dualSpec.criterion).c_str(), lf.info().prefilter.c_str());
+  std::printf("  total flux  %.6g %.6g %.6g %s (Eq. 10)\n", flux[0], flux[1], flux[2],
+              j["summary"]["totalFluxUnit"].get<std::string>().c_str());
+  std::printf("  memory      %.1f MiB as %s\n", static_cast<double>(lf.memoryBytes()) / (1 << 20),
+              toString(lf.storageKind()).c_str());
+}
+
+struct ProjectArgs {
+  std::string file, out, distance = "750mm", size = "1.2mx1.2m", res = "256x256", method = "exact";
+  std::string centre = "0mx0m";
+  std::string storage = "float32";
+  int quadrature = 3, supersample = 2;
+  double exposure = 0;
+  bool noClamp = false;
+};
+
+void runProject(const ProjectArgs& a) {
+  checkOutputFile(a.out);
+  ProjectionSpec p;
+  p.distance = parseLength(a.distance, "--distance");
+  std::tie(p.width, p.height) = parseLengthPair(a.size, "--size");
+  std::tie(p.resX, p.resY) = parseCountPair(a.res, "--res");
+  const auto cx = a.centre.find('x');
+  if (cx == std::string::npos) fail("--centre: write XxY with units, e.g. 10mmx0mm");
+  p.centre = {parseLength(a.centre.substr(0, cx), "--centre"), parseLength(a.centre.substr(cx + 1), "--centre")};
+  p.method = parseReconstruction(a.method);
+  p.quadrature = a.quadrature;
+  p.supersample = a.supersample;
+  p.clamp = !a.noClamp;
+  const LightField lf = readLightField(a.file, parseStorageKind(a.storage));
+  const Image img = project(lf, p);
+  writeProjection(a.out, img, a.exposure);
+  if (quiet()) return;
+  double sum = 0;
+  for (size_t i = 0; i < img.data().size(); i += 3) sum += img.data()[i];
+  const double captured = sum * (p.width / p.resX) * (p.height / p.resY);
+  std::printf("wrote %s: %dx%d irradiance on z = %s (%s x %s), %s reconstruction; flux through it %.6g "
+              "of %.6g total (channel 0)\n",
+              a.out.c_str(), p.resX, p.resY, formatLength(p.distance).c_str(), formatLength(p.width).c_str(),
+              formatLength(p.height).c_str(), a.method.c_str(), captured, lf.totalFlux()[0]);
+}
+
+struct SynthArgs {
+  std::string out, views = "9x9", spacing = "1mm", window = "60x60", pitch = "0.25mm";
+  std::string gap = "20mm", distance = "35mm", aperture = "3mm", tilt = "0x0";
+  std::string basis = "bellq", storage = "float32";
+  double spread = 0.08;
+  bool fixedWindow = false;
+};
+
+void runSynth(const SynthArgs& a) {
+  checkOutputFile(a.out);
+  LightFieldGeometry g;
+  std::tie(g.Nu, g.Nv) = parseCountPair(a.views, "--views");
+  std::tie(g.W, g.H) = parseCountPair(a.window, "--window");
+  g.du = g.dv = parsePositiveLength(a.spacing, "--spacing");
+  g.ds = g.dt = parsePositiveLength(a.pitch, "--pitch");
+  g.zS = parsePositiveLength(a.gap, "--gap");
+  g.d = parsePositiveLength(a.distance, "--sensor-distance");
+  if (!a.fixedWindow) {
+    g.sw = movingWindowShift(g.du, g.ds, "s");
+    g.sh = movingWindowShift(g.dv, g.dt, "t");
+  }
+  const auto tx = a.tilt.find('x');
+  if (tx == std::string::npos) fail("--tilt: write XxY in radians, e.g. 0.05x0");
+  const double tiltX = parseNumber(a.tilt.substr(0, tx), "--tilt"), tiltY = parseNumber(a.tilt.substr(tx + 1), "--tilt");
+  if (!(a.spread > 0)) fail("--spread: must be positive radians, got {}", a.spread);
+  LightFieldInfo info;
+  info.basis = a.basis;
+  info.dualSpec = makeBasis(a.basis).defaultDualSpec();
+  info.unit = "relative";
+  info.description = "synthetic beam in the span of the basis (ground truth known exactly)";
+  info.provenance = {{"generator", "luxfield synth"}, {"aperture", a.aperture}, {"spread", a.spread},
+                     {"tilt", {tiltX, tiltY}}};
+  const LightField lf = makeSpanLightField(
+      g, info, beamCoefficients(parsePositiveLength(a.aperture, "--aperture"), a.spread, g.d, tiltX, tiltY),
+      parseStorageKind(a.storage));
+  writeLightField(a.out, lf);
+  if (!quiet()) std::printf("wrote %s: %d x %d views of %d x %d pixels\n", a.out.c_str(), g.Nu, g.Nv, g.W, g.H);
+}
+
+}  // namespace
+
+void addLightFieldCommands(CLI::App& app) {
+  {
+    auto a = std::make_shared<InfoArgs>();
+    CLI::App* cmd = app.add_subcommand("info", "Summarise a light field file");
+    cmd->add_option("file", a->file, "Light field (.exr)")->required();
+    cmd->add_flag("--json", a->json, "Print the summary as JSON");
+    cmd->add_option("--storage", a->storage, "Hold the data as float32 or rgbe (memory reported)")->capture_default_str();
+    cmd->callback([a] { runInfo(*a); });
+  }
+  {
+    auto a = std::make_shared<ProjectArgs>();
+    CLI::App* cmd = app.add_subcommand("project", "Irradiance of a light field on a plane parallel to S");
+    cmd->add_option("file", a->file, "Light field (.exr)")->required();
+    cmd->add_option("--distance", a->distance, "Plane's z from the front reference plane")->capture_default_str();
+    cmd->add_option("--size", a->size, "Plane's width x height")->capture_default_str();
+    cmd->add_option("--res", a->res, "Pixels, e.g. 256x256")->capture_default_str();
+    cmd->add_option("--centre", a->centre, "Plane centre XxY")->capture_default_str();
+    cmd->add_option("--method", a->method, "Reconstruction: exact (Eq. 8) or approx (Eq. 16)")->capture_default_str();
+    cmd->add_option("--quadrature", a->quadrature, "approx: Gauss nodes per half grid step")->capture_default_str();
+    cmd->add_option("--supersample", a->supersample, "approx: samples per pixel axis")->capture_default_str();
+    cmd->add_option("--exposure", a->exposure, "PNG: exposure in stops")->capture_default_str();
+    cmd->add_option("--storage", a->storage, "Hold the data as float32 or rgbe")->capture_default_str();
+    cmd->add_flag("--no-clamp", a->noClamp, "Keep negative irradiance (from negative coefficients)");
+    cmd->add_option("--out", a->out, "Output image: .exr, .pfm (linear W/m^2) or .png (tone-mapped)")->required();
+    cmd->callback([a] { runProject(*a); });
+  }
+  {
+    auto a = std::make_shared<SynthArgs>();
+    CLI::App* cmd = app.add_subcommand("synth", "Write a synthetic light field whose true radiance is known");
+    cmd->add_option("--views", a->views, "View grid")->capture_default_str();
+    cmd->add_option("--spacing", a->spacing, "Filter spacing on S")->capture_default_str();
+    cmd->add_option("--window", a->window, "Pixels per view")->capture_default_str();
+    cmd->add_option("--pitch", a->pitch, "Pixel pitch on M")->capture_default_str();
+    cmd->add_option("--gap", a->gap, "zS: front reference plane to S")->capture_default_str();
+    cmd->add_option("--sensor-distance", a->distance, "d: S to M")->capture_default_str();
+    cmd->add_option("--aperture", a->aperture, "Beam aperture radius on S")->capture_default_str();
+    cmd->add_option("--spread", a->spread, "Beam angular spread (radians, Gaussian sigma)")->capture_default_str();
+    cmd->add_option("--tilt", a->tilt, "Beam tilt XxY (radians)")->capture_default_str();
+    cmd->add_option("--basis", a->basis, "Reconstruction basis")->capture_default_str();
+    cmd->add_option("--storage", a->storage, "float32 or rgbe")->capture_default_str();
+    cmd->add_flag("--fixed-window", a->fixedWindow, "The sensor does not move with the filter (shift 0)");
+    cmd->add_option("--out", a->out, "Light field file (.exr)")->required();
+    cmd->callback([a] { runSynth(*a); });
+  }
+}
+
+}  // namespace luxfield::cli
