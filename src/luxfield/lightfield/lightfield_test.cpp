@@ -155,6 +155,71 @@ TEST(Reconstruction, ExactMethodReproducesALightFieldInTheBasisSpan) {
   }
 }
 
+TEST(Reconstruction, MeasurementThroughAPrintedFilterInMetres) {
+  // Units end to end, without makeSpanLightField: L = R^4 / d^2 f(u) g(v) c(s, t) with f, g in
+  // the primal span (metres), measured by Eq. 5 through the printed transmittance
+  // phiDual((u - u_m) / du) phiDual((v - v_n) / dv), integrated numerically in metres. The
+  // geometric terms cancel (cos^2 / R^2 * R^4 / d^2 = 1), so E_mn = c * int phiDual_m f du *
+  // int phiDual_n g dv. A missing du, dv or grid-unit factor anywhere breaks the comparison.
+  LightFieldGeometry g = smallGeometry();
+  g.du = 1.5e-3;
+  g.dv = 0.8e-3;  // anisotropic, so du and dv cannot be confused
+  g.ds = 0.3e-3;
+  g.dt = 0.2e-3;
+  g.sw = 5;
+  g.sh = 4;
+  const BasisPair pair = makeBasisPair("bellq");
+  Rng rng(23);
+  std::vector<double> a(static_cast<size_t>(g.Nu)), b(static_cast<size_t>(g.Nv));
+  for (double& x : a) x = 0.5 + rng.uniform();
+  for (double& x : b) x = 0.5 + rng.uniform();
+  auto f = [&](double u) {
+    double sum = 0;
+    for (int i = 0; i < g.Nu; ++i) sum += a[static_cast<size_t>(i)] * pair.primal((u - g.uView(i)) / g.du);
+    return sum;
+  };
+  auto gv = [&](double v) {
+    double sum = 0;
+    for (int j = 0; j < g.Nv; ++j) sum += b[static_cast<size_t>(j)] * pair.primal((v - g.vView(j)) / g.dv);
+    return sum;
+  };
+  auto c = [&](int K, int J) { return 1.0 + 0.01 * K + 0.02 * J; };  // per global M pixel
+  // Midpoint rule in metres over each filter's support (4 grid steps), 4000 points.
+  auto measure = [&](auto&& fn, double centre, double step) {
+    const int N = 4000;
+    double sum = 0;
+    for (int i = 0; i < N; ++i) {
+      const double x = centre - 2 * step + (i + 0.5) * 4 * step / N;
+      sum += pair.dual.phiDual((x - centre) / step) * fn(x);
+    }
+    return sum * 4 * step / N;
+  };
+  std::vector<float> views(g.viewCount() * g.pixelsPerView() * 3);
+  for (int n = 0; n < g.Nv; ++n)
+    for (int m = 0; m < g.Nu; ++m) {
+      const double Ef = measure(f, g.uView(m), g.du), Eg = measure(gv, g.vView(n), g.dv);
+      for (int j = 0; j < g.H; ++j)
+        for (int k = 0; k < g.W; ++k) {
+          const size_t i = ((static_cast<size_t>(n * g.Nu + m) * static_cast<size_t>(g.H) + static_cast<size_t>(j)) *
+                                static_cast<size_t>(g.W) + static_cast<size_t>(k)) * 3;
+          views[i] = views[i + 1] = views[i + 2] =
+              static_cast<float>(c(k + g.offsetS(m), j + g.offsetT(n)) * Ef * Eg);
+        }
+    }
+  const LightField lf(g, {}, views);
+  double worst = 0;
+  for (int i = 0; i < 2000; ++i) {
+    // Rays from the central S region into the region of M every overlapping window covers.
+    const TwoPlaneRay r{g.uView(1) + 2 * g.du * rng.uniform(), g.vView(1) + 2 * g.dv * rng.uniform(),
+                        g.uView(2) + 0.5 * g.du * (rng.uniform() - 0.5), g.vView(2) + 0.5 * g.dv * (rng.uniform() - 0.5)};
+    const int K = static_cast<int>(std::floor((r.s - g.s0()) / g.ds)), J = static_cast<int>(std::floor((r.t - g.t0()) / g.dt));
+    const double R2 = (r.s - r.u) * (r.s - r.u) + (r.t - r.v) * (r.t - r.v) + g.d * g.d;
+    const double truth = R2 * R2 / (g.d * g.d) * f(r.u) * gv(r.v) * c(K, J);
+    worst = std::max(worst, std::abs(lf.radiance(r)[0] / truth - 1));
+  }
+  EXPECT_LT(worst, 1e-6);
+}
+
 TEST(Reconstruction, LuminaireFrameRaysMeetTheTwoPlanes) {
   const LightFieldGeometry g = smallGeometry();
   const LightField lf = makeSpanLightField(g, {}, testCoefficients);
