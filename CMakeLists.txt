@@ -42,6 +42,7 @@ luxfield_layer(util  DEPS fmt::fmt TBB::tbb nlohmann_json::nlohmann_json Eigen3:
 luxfield_layer(image DEPS luxfield_util OpenEXR::OpenEXR PNG::PNG PkgConfig::CAIRO)
 luxfield_layer(basis DEPS luxfield_util luxfield_image)
 luxfield_layer(lightfield DEPS luxfield_basis)
+luxfield_layer(luminaire DEPS luxfield_lightfield)
 
 add_subdirectory(apps/luxfield)
 

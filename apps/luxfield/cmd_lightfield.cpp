@@ -1,11 +1,13 @@
 // luxfield info FILE [--json]; luxfield project FILE ...; luxfield synth ... --out FILE
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "commands.h"
 #include "luxfield/lightfield/format.h"
 #include "luxfield/lightfield/projection.h"
 #include "luxfield/lightfield/synthetic.h"
+#include "luxfield/luminaire/groundtruth.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/progress.h"
@@ -74,10 +76,39 @@ struct ProjectArgs {
   int quadrature = 3, supersample = 2;
   double exposure = 0;
   bool noClamp = false;
+  // Ground truth from a luminaire model instead of a light field file.
+  std::string luminaire;
+  std::vector<std::string> params;  // key=value
+  std::string focalLength, aperture, slideWidth, focus, slide, focusOffset;
+  std::optional<double> radiance;
+  double accuracy = 0.005;
+  int maxSamples = 1 << 16;
+  uint64_t seed = 1;
 };
+
+nlohmann::json luminaireParams(const ProjectArgs& a) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const std::string& kv : a.params) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) fail("--param: '{}' is not key=value", kv);
+    j[kv.substr(0, eq)] = kv.substr(eq + 1);
+  }
+  auto set = [&](const char* key, const std::string& v) {
+    if (!v.empty()) j[key] = v;
+  };
+  set("focal-length", a.focalLength);
+  set("aperture", a.aperture);
+  set("slide-width", a.slideWidth);
+  set("focus", a.focus);
+  set("slide", a.slide);
+  set("focus-offset", a.focusOffset);
+  if (a.radiance) j["radiance"] = *a.radiance;
+  return j;
+}
 
 void runProject(const ProjectArgs& a) {
   checkOutputFile(a.out);
+  if (a.file.empty() == a.luminaire.empty()) fail("project: give either a light field FILE or --luminaire NAME");
   ProjectionSpec p;
   p.distance = parseLength(a.distance, "--distance");
   std::tie(p.width, p.height) = parseLengthPair(a.size, "--size");
@@ -89,6 +120,27 @@ void runProject(const ProjectArgs& a) {
   p.quadrature = a.quadrature;
   p.supersample = a.supersample;
   p.clamp = !a.noClamp;
+  if (!a.luminaire.empty()) {
+    const auto lum = makeLuminaire(a.luminaire, luminaireParams(a));
+    GroundTruthSpec spec;
+    spec.plane = p;
+    if (!(a.accuracy > 0) || a.accuracy > 1) fail("--accuracy: a relative RMSE in (0, 1], got {}", a.accuracy);
+    spec.targetRelativeRmse = a.accuracy;
+    spec.maxSamplesPerPixel = a.maxSamples;
+    spec.minSamplesPerPixel = std::min(64, a.maxSamples);
+    spec.seed = a.seed;
+    const GroundTruthResult gt = projectLuminaire(*lum, spec);
+    writeProjection(a.out, gt.irradiance, a.exposure);
+    if (!quiet())
+      std::printf("wrote %s: %dx%d ground-truth irradiance of %s on z = %s (%s x %s); estimated relative "
+                  "RMSE %.3g%% with %d samples per pixel%s\n",
+                  a.out.c_str(), p.resX, p.resY, a.luminaire.c_str(), formatLength(p.distance).c_str(),
+                  formatLength(p.width).c_str(), formatLength(p.height).c_str(), 100 * gt.relativeRmse,
+                  gt.samplesPerPixel, gt.relativeRmse > a.accuracy ? " (sample limit reached: above the target)" : "");
+    return;
+  }
+  if (!a.params.empty() || !a.focalLength.empty() || !a.aperture.empty() || !a.slide.empty())
+    fail("project: model options need --luminaire");
   const LightField lf = readLightField(a.file, parseStorageKind(a.storage));
   const Image img = project(lf, p);
   writeProjection(a.out, img, a.exposure);
@@ -155,7 +207,19 @@ void addLightFieldCommands(CLI::App& app) {
   {
     auto a = std::make_shared<ProjectArgs>();
     CLI::App* cmd = app.add_subcommand("project", "Irradiance of a light field on a plane parallel to S");
-    cmd->add_option("file", a->file, "Light field (.exr)")->required();
+    cmd->add_option("file", a->file, "Light field (.exr); or use --luminaire");
+    cmd->add_option("--luminaire", a->luminaire, "Ground truth straight from a luminaire model instead");
+    cmd->add_option("--param", a->params, "Model parameter key=value (repeatable)");
+    cmd->add_option("--focal-length", a->focalLength, "slide-projector: lens focal length (59mm)");
+    cmd->add_option("--aperture", a->aperture, "slide-projector: aperture diameter (50mm)");
+    cmd->add_option("--slide-width", a->slideWidth, "slide-projector: slide width (36mm)");
+    cmd->add_option("--focus", a->focus, "slide-projector: focus distance (1m)");
+    cmd->add_option("--radiance", a->radiance, "slide-projector: backlight radiance (1)");
+    cmd->add_option("--slide", a->slide, "slide-projector: slide image (PNG, sRGB)");
+    cmd->add_option("--focus-offset", a->focusOffset, "maglite: filament offset from the reflector focus");
+    cmd->add_option("--accuracy", a->accuracy, "Ground truth: target relative RMSE")->capture_default_str();
+    cmd->add_option("--max-samples", a->maxSamples, "Ground truth: sample limit per pixel")->capture_default_str();
+    cmd->add_option("--seed", a->seed, "Ground truth: random seed")->capture_default_str();
     cmd->add_option("--distance", a->distance, "Plane's z from the front reference plane")->capture_default_str();
     cmd->add_option("--size", a->size, "Plane's width x height")->capture_default_str();
     cmd->add_option("--res", a->res, "Pixels, e.g. 256x256")->capture_default_str();

@@ -1,0 +1,144 @@
+#include "luxfield/luminaire/groundtruth.h"
+
+#include <cmath>
+#include <mutex>
+
+#include "luxfield/util/error.h"
+#include "luxfield/util/parallel.h"
+#include "luxfield/util/progress.h"
+
+namespace luxfield {
+namespace {
+
+constexpr int kReplicates = 8;
+
+// The R4 sequence (Roberts 2018): alpha_i = g^-i with g the real root of x^5 = x + 1.
+constexpr double kG = 1.1673039782614187;
+constexpr double kAlpha[4] = {1 / kG, 1 / (kG * kG), 1 / (kG * kG * kG), 1 / (kG * kG * kG * kG)};
+
+double frac(double x) { return x - std::floor(x); }
+
+uint64_t mix(uint64_t x) {  // splitmix64 finaliser
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+}  // namespace
+
+GroundTruthResult projectLuminaire(const Luminaire& lum, const GroundTruthSpec& spec) {
+  const ProjectionSpec& p = spec.plane;
+  if (!(p.distance > 0) || !std::isfinite(p.distance))
+    fail("--distance: the ground truth needs a plane in front of the luminaire (z > 0), got {} m", p.distance);
+  if (!(p.width > 0) || !(p.height > 0)) fail("--size: must be positive");
+  if (p.resX < 1 || p.resY < 1 || p.resX > 8192 || p.resY > 8192) fail("--res: must be between 1x1 and 8192x8192");
+  if (spec.minSamplesPerPixel < kReplicates || spec.maxSamplesPerPixel < spec.minSamplesPerPixel)
+    fail("ground truth: samples per pixel must be >= {} and max >= min", kReplicates);
+  const ExitRegion ex = lum.exitRegion();
+  const double exitArea = (ex.xMax - ex.xMin) * (ex.yMax - ex.yMin);
+  const double px = p.width / p.resX, py = p.height / p.resY;
+  const double x0 = p.centre.x - 0.5 * p.width, y0 = p.centre.y - 0.5 * p.height, z = p.distance;
+  const size_t pixels = static_cast<size_t>(p.resX) * static_cast<size_t>(p.resY);
+
+  // Per pixel and replicate: running sums of the estimator (3 channels).
+  std::vector<double> sum(pixels * kReplicates * 3, 0.0);
+  int done = 0;  // samples per replicate so far
+  int perReplicate = spec.minSamplesPerPixel / kReplicates;
+  GroundTruthResult result;
+  Progress progress("ground truth", 1);
+  for (;;) {
+    const int from = done, to = done + perReplicate;
+    parallelFor(0, p.resY, [&](int64_t Y) {
+      for (int X = 0; X < p.resX; ++X) {
+        const size_t pix = static_cast<size_t>(Y) * static_cast<size_t>(p.resX) + static_cast<size_t>(X);
+        for (int rep = 0; rep < kReplicates; ++rep) {
+          uint64_t h = mix(spec.seed ^ mix(pix * kReplicates + static_cast<uint64_t>(rep)));
+          double shift[4];
+          for (double& s : shift) {
+            h = mix(h);
+            s = static_cast<double>(h >> 11) * 0x1.0p-53;
+          }
+          double acc[3] = {0, 0, 0};
+          for (int i = from; i < to; ++i) {
+            const double u0 = frac(shift[0] + i * kAlpha[0]), u1 = frac(shift[1] + i * kAlpha[1]);
+            const double u2 = frac(shift[2] + i * kAlpha[2]), u3 = frac(shift[3] + i * kAlpha[3]);
+            // x in the pixel (image row 0 is the top: +y), q in the exit region.
+            const Vec3 x(x0 + (X + u0) * px, y0 + p.height - (static_cast<double>(Y) + u1) * py, z);
+            const Vec3 q(ex.xMin + u2 * (ex.xMax - ex.xMin), ex.yMin + u3 * (ex.yMax - ex.yMin), 0);
+            const Vec3 d = x - q;
+            const double R2 = dot(d, d);
+            const Spectrum L = lum.radiance(q, d / std::sqrt(R2));
+            if (L[0] == 0 && L[1] == 0 && L[2] == 0) continue;
+            const double geo = z * z / (R2 * R2) * exitArea;  // cos^2 / R^2 over the uniform pdf
+            for (int c = 0; c < 3; ++c) acc[c] += L[static_cast<size_t>(c)] * geo;
+          }
+          double* s = &sum[(pix * kReplicates + static_cast<size_t>(rep)) * 3];
+          for (int c = 0; c < 3; ++c) s[c] += acc[c];
+        }
+      }
+    });
+    done = to;
+    // Estimate: per pixel mean over replicates and the variance of that mean (channel means).
+    double sumVar = 0, sumSq = 0;
+    for (size_t pix = 0; pix < pixels; ++pix) {
+      double m = 0, m2 = 0;
+      for (int rep = 0; rep < kReplicates; ++rep) {
+        const double* s = &sum[(pix * kReplicates + static_cast<size_t>(rep)) * 3];
+        const double v = (s[0] + s[1] + s[2]) / (3.0 * done);
+        m += v;
+        m2 += v * v;
+      }
+      m /= kReplicates;
+      const double var = std::max(0.0, (m2 / kReplicates - m * m)) / (kReplicates - 1);
+      sumVar += var;
+      sumSq += m * m;
+    }
+    result.relativeRmse = sumSq > 0 ? std::sqrt(sumVar / sumSq) : 0;
+    result.samplesPerPixel = done * kReplicates;
+    if (result.relativeRmse <= spec.targetRelativeRmse || 2 * result.samplesPerPixel > spec.maxSamplesPerPixel) break;
+    perReplicate = done;  // double
+  }
+  progress.done();
+  result.irradiance = Image(p.resX, p.resY, 3);
+  for (size_t pix = 0; pix < pixels; ++pix)
+    for (int c = 0; c < 3; ++c) {
+      double m = 0;
+      for (int rep = 0; rep < kReplicates; ++rep) m += sum[(pix * kReplicates + static_cast<size_t>(rep)) * 3 + static_cast<size_t>(c)];
+      result.irradiance.data()[pix * 3 + static_cast<size_t>(c)] = static_cast<float>(m / (static_cast<double>(done) * kReplicates));
+    }
+  return result;
+}
+
+Image splatLuminaire(const Luminaire& lum, const ProjectionSpec& p, int64_t photons, uint64_t seed) {
+  if (!(p.distance > 0)) fail("splat: plane must be at z > 0");
+  constexpr int64_t kChunk = 1 << 16;
+  const int64_t chunks = (photons + kChunk - 1) / kChunk;
+  const double px = p.width / p.resX, py = p.height / p.resY;
+  const double x0 = p.centre.x - 0.5 * p.width, yTop = p.centre.y + 0.5 * p.height;
+  std::vector<double> acc(static_cast<size_t>(p.resX) * static_cast<size_t>(p.resY) * 3, 0.0);
+  std::mutex mutex;
+  parallelFor(0, chunks, [&](int64_t chunk) {
+    Rng rng(seed, static_cast<uint64_t>(chunk));
+    std::vector<double> local(acc.size(), 0.0);
+    const int64_t n = std::min(kChunk, photons - chunk * kChunk);
+    for (int64_t i = 0; i < n; ++i) {
+      const auto ray = lum.sample(rng);
+      if (!ray) continue;
+      const double t = p.distance / ray->direction.z;
+      const double x = ray->origin.x + ray->direction.x * t, y = ray->origin.y + ray->direction.y * t;
+      const int X = static_cast<int>(std::floor((x - x0) / px)), Y = static_cast<int>(std::floor((yTop - y) / py));
+      if (X < 0 || X >= p.resX || Y < 0 || Y >= p.resY) continue;
+      double* a = &local[(static_cast<size_t>(Y) * static_cast<size_t>(p.resX) + static_cast<size_t>(X)) * 3];
+      for (int c = 0; c < 3; ++c) a[c] += ray->power[static_cast<size_t>(c)];
+    }
+    std::lock_guard lock(mutex);
+    for (size_t i = 0; i < acc.size(); ++i) acc[i] += local[i];
+  });
+  Image img(p.resX, p.resY, 3);
+  const double norm = 1.0 / (static_cast<double>(photons) * px * py);
+  for (size_t i = 0; i < acc.size(); ++i) img.data()[i] = static_cast<float>(acc[i] * norm);
+  return img;
+}
+
+}  // namespace luxfield

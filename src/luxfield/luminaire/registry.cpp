@@ -1,0 +1,68 @@
+// The luminaire registry: adding a model is one line here (plus its .h/.cpp and test).
+#include <fmt/ranges.h>
+
+#include "luxfield/luminaire/luminaire.h"
+#include "luxfield/luminaire/projector.h"
+#include "luxfield/util/error.h"
+#include "luxfield/util/units.h"
+
+namespace luxfield {
+
+const std::vector<LuminaireEntry>& luminaireRegistry() {
+  static const std::vector<LuminaireEntry> r = {
+      {"slide-projector", "ideal thin-lens slide projector (PAPER.md 6.1)", makeSlideProjector},
+  };
+  return r;
+}
+
+std::unique_ptr<Luminaire> makeLuminaire(const std::string& name, const nlohmann::json& params) {
+  std::vector<std::string> names;
+  for (const auto& e : luminaireRegistry()) {
+    if (e.name == name) return e.make(params);
+    names.push_back(e.name);
+  }
+  fail("unknown luminaire '{}' (known: {})", name, fmt::join(names, ", "));
+}
+
+Params::Params(std::string luminaire, const nlohmann::json& j) : luminaire_(std::move(luminaire)), j_(j) {
+  if (!j_.is_object()) fail("luminaire {}: parameters must be a JSON object", luminaire_);
+}
+
+double Params::length(const std::string& key, double def) {
+  used_.push_back(key);
+  if (!j_.contains(key)) return def;
+  const auto& v = j_[key];
+  const std::string what = fmt::format("luminaire {}: {}", luminaire_, key);
+  if (v.is_number()) {
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) fail("{}: not finite", what);
+    return x;
+  }
+  if (v.is_string()) return parseLength(v.get<std::string>(), what);
+  fail("{}: must be a length such as \"59mm\"", what);
+}
+
+double Params::number(const std::string& key, double def) {
+  used_.push_back(key);
+  if (!j_.contains(key)) return def;
+  const auto& v = j_[key];
+  const std::string what = fmt::format("luminaire {}: {}", luminaire_, key);
+  if (v.is_number()) return v.get<double>();
+  if (v.is_string()) return parseNumber(v.get<std::string>(), what);
+  fail("{}: must be a number", what);
+}
+
+std::string Params::text(const std::string& key, const std::string& def) {
+  used_.push_back(key);
+  if (!j_.contains(key)) return def;
+  if (!j_[key].is_string()) fail("luminaire {}: {}: must be a string", luminaire_, key);
+  return j_[key].get<std::string>();
+}
+
+void Params::finish() const {
+  for (auto it = j_.begin(); it != j_.end(); ++it)
+    if (std::find(used_.begin(), used_.end(), it.key()) == used_.end())
+      fail("luminaire {}: unknown parameter '{}' (known: {})", luminaire_, it.key(), fmt::join(used_, ", "));
+}
+
+}  // namespace luxfield
