@@ -83,6 +83,8 @@ struct ProjectArgs {
   std::optional<double> radiance;
   double accuracy = 0.005;
   int maxSamples = 1 << 16;
+  int64_t maxPhotons = int64_t{1} << 30;
+  std::string groundTruth = "forward";
   uint64_t seed = 1;
 };
 
@@ -129,14 +131,20 @@ void runProject(const ProjectArgs& a) {
     spec.maxSamplesPerPixel = a.maxSamples;
     spec.minSamplesPerPixel = std::min(64, a.maxSamples);
     spec.seed = a.seed;
+    spec.method = parseGroundTruthMethod(a.groundTruth);
+    if (a.maxPhotons < 8) fail("--max-photons: at least 8, got {}", a.maxPhotons);
+    spec.maxPhotons = a.maxPhotons;
+    spec.minPhotons = std::min<int64_t>(spec.minPhotons, a.maxPhotons);
     const GroundTruthResult gt = projectLuminaire(*lum, spec);
     writeProjection(a.out, gt.irradiance, a.exposure);
     if (!quiet())
-      std::printf("wrote %s: %dx%d ground-truth irradiance of %s on z = %s (%s x %s); estimated relative "
-                  "RMSE %.3g%% with %d samples per pixel%s\n",
+      std::printf("wrote %s: %dx%d ground-truth irradiance of %s on z = %s (%s x %s), %s; estimated relative "
+                  "RMSE %.3g%% with %lld %s%s\n",
                   a.out.c_str(), p.resX, p.resY, a.luminaire.c_str(), formatLength(p.distance).c_str(),
-                  formatLength(p.width).c_str(), formatLength(p.height).c_str(), 100 * gt.relativeRmse,
-                  gt.samplesPerPixel, gt.relativeRmse > a.accuracy ? " (sample limit reached: above the target)" : "");
+                  formatLength(p.width).c_str(), formatLength(p.height).c_str(), a.groundTruth.c_str(),
+                  100 * gt.relativeRmse, static_cast<long long>(gt.samples),
+                  spec.method == GroundTruthMethod::Forward ? "photons" : "samples per pixel",
+                  gt.relativeRmse > a.accuracy ? " (limit reached: above the target)" : "");
     return;
   }
   if (!a.params.empty() || !a.focalLength.empty() || !a.aperture.empty() || !a.slide.empty())
@@ -218,7 +226,9 @@ void addLightFieldCommands(CLI::App& app) {
     cmd->add_option("--slide", a->slide, "slide-projector: slide image (PNG, sRGB)");
     cmd->add_option("--focus-offset", a->focusOffset, "maglite: filament offset from the reflector focus");
     cmd->add_option("--accuracy", a->accuracy, "Ground truth: target relative RMSE")->capture_default_str();
-    cmd->add_option("--max-samples", a->maxSamples, "Ground truth: sample limit per pixel")->capture_default_str();
+    cmd->add_option("--ground-truth", a->groundTruth, "Ground truth estimator: forward (photons) or backward (traced radiance)")->capture_default_str();
+    cmd->add_option("--max-samples", a->maxSamples, "Backward ground truth: sample limit per pixel")->capture_default_str();
+    cmd->add_option("--max-photons", a->maxPhotons, "Forward ground truth: photon limit")->capture_default_str();
     cmd->add_option("--seed", a->seed, "Ground truth: random seed")->capture_default_str();
     cmd->add_option("--distance", a->distance, "Plane's z from the front reference plane")->capture_default_str();
     cmd->add_option("--size", a->size, "Plane's width x height")->capture_default_str();

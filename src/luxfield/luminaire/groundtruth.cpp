@@ -27,12 +27,78 @@ uint64_t mix(uint64_t x) {  // splitmix64 finaliser
 
 }  // namespace
 
-GroundTruthResult projectLuminaire(const Luminaire& lum, const GroundTruthSpec& spec) {
-  const ProjectionSpec& p = spec.plane;
+std::string toString(GroundTruthMethod m) { return m == GroundTruthMethod::Forward ? "forward" : "backward"; }
+
+GroundTruthMethod parseGroundTruthMethod(const std::string& s) {
+  if (s == "forward") return GroundTruthMethod::Forward;
+  if (s == "backward") return GroundTruthMethod::Backward;
+  fail("unknown ground-truth method '{}' (use forward or backward)", s);
+}
+
+namespace {
+
+void checkPlane(const ProjectionSpec& p) {
   if (!(p.distance > 0) || !std::isfinite(p.distance))
     fail("--distance: the ground truth needs a plane in front of the luminaire (z > 0), got {} m", p.distance);
   if (!(p.width > 0) || !(p.height > 0)) fail("--size: must be positive");
   if (p.resX < 1 || p.resY < 1 || p.resX > 8192 || p.resY > 8192) fail("--res: must be between 1x1 and 8192x8192");
+}
+
+// Mean and standard error per pixel from K replicate images; relative RMSE of the mean.
+GroundTruthResult combine(const std::vector<Image>& reps, int64_t samples) {
+  GroundTruthResult r;
+  const Image& first = reps.front();
+  r.irradiance = Image(first.width(), first.height(), 3);
+  r.standardError = Image(first.width(), first.height(), 3);
+  const double K = static_cast<double>(reps.size());
+  double sumVar = 0, sumSq = 0;
+  for (size_t i = 0; i < first.data().size(); ++i) {
+    double m = 0, m2 = 0;
+    for (const Image& im : reps) {
+      m += im.data()[i];
+      m2 += static_cast<double>(im.data()[i]) * im.data()[i];
+    }
+    m /= K;
+    const double var = std::max(0.0, m2 / K - m * m) / (K - 1);
+    r.irradiance.data()[i] = static_cast<float>(m);
+    r.standardError.data()[i] = static_cast<float>(std::sqrt(var));
+    sumVar += var;
+    sumSq += m * m;
+  }
+  r.relativeRmse = sumSq > 0 ? std::sqrt(sumVar / sumSq) : 0;
+  r.samples = samples;
+  return r;
+}
+
+GroundTruthResult projectForward(const Luminaire& lum, const GroundTruthSpec& spec) {
+  const ProjectionSpec& p = spec.plane;
+  if (spec.minPhotons < kReplicates || spec.maxPhotons < spec.minPhotons) fail("ground truth: photon counts invalid");
+  std::vector<Image> reps(kReplicates, Image(p.resX, p.resY, 3));
+  int64_t perRep = spec.minPhotons / kReplicates, done = 0;
+  GroundTruthResult result;
+  for (int round = 0;; ++round) {
+    for (int k = 0; k < kReplicates; ++k) {
+      // A fresh seed per round and replicate; the accumulated image is the photon-weighted mean.
+      const Image add = splatLuminaire(lum, p, perRep, mix(spec.seed ^ mix(static_cast<uint64_t>(round * kReplicates + k))));
+      const double wOld = static_cast<double>(done) / static_cast<double>(done + perRep);
+      for (size_t i = 0; i < add.data().size(); ++i)
+        reps[static_cast<size_t>(k)].data()[i] =
+            static_cast<float>(wOld * reps[static_cast<size_t>(k)].data()[i] + (1 - wOld) * add.data()[i]);
+    }
+    done += perRep;
+    result = combine(reps, done * kReplicates);
+    if (result.relativeRmse <= spec.targetRelativeRmse || 2 * done * kReplicates > spec.maxPhotons) break;
+    perRep = done;
+  }
+  return result;
+}
+
+}  // namespace
+
+GroundTruthResult projectLuminaire(const Luminaire& lum, const GroundTruthSpec& spec) {
+  checkPlane(spec.plane);
+  if (spec.method == GroundTruthMethod::Forward) return projectForward(lum, spec);
+  const ProjectionSpec& p = spec.plane;
   if (spec.minSamplesPerPixel < kReplicates || spec.maxSamplesPerPixel < spec.minSamplesPerPixel)
     fail("ground truth: samples per pixel must be >= {} and max >= min", kReplicates);
   const ExitRegion ex = lum.exitRegion();
@@ -79,34 +145,18 @@ GroundTruthResult projectLuminaire(const Luminaire& lum, const GroundTruthSpec& 
       }
     });
     done = to;
-    // Estimate: per pixel mean over replicates and the variance of that mean (channel means).
-    double sumVar = 0, sumSq = 0;
-    for (size_t pix = 0; pix < pixels; ++pix) {
-      double m = 0, m2 = 0;
-      for (int rep = 0; rep < kReplicates; ++rep) {
-        const double* s = &sum[(pix * kReplicates + static_cast<size_t>(rep)) * 3];
-        const double v = (s[0] + s[1] + s[2]) / (3.0 * done);
-        m += v;
-        m2 += v * v;
-      }
-      m /= kReplicates;
-      const double var = std::max(0.0, (m2 / kReplicates - m * m)) / (kReplicates - 1);
-      sumVar += var;
-      sumSq += m * m;
-    }
-    result.relativeRmse = sumSq > 0 ? std::sqrt(sumVar / sumSq) : 0;
-    result.samplesPerPixel = done * kReplicates;
-    if (result.relativeRmse <= spec.targetRelativeRmse || 2 * result.samplesPerPixel > spec.maxSamplesPerPixel) break;
+    // The replicate images so far, and their combined estimate.
+    std::vector<Image> reps(kReplicates, Image(p.resX, p.resY, 3));
+    for (size_t pix = 0; pix < pixels; ++pix)
+      for (int rep = 0; rep < kReplicates; ++rep)
+        for (int c = 0; c < 3; ++c)
+          reps[static_cast<size_t>(rep)].data()[pix * 3 + static_cast<size_t>(c)] = static_cast<float>(
+              sum[(pix * kReplicates + static_cast<size_t>(rep)) * 3 + static_cast<size_t>(c)] / done);
+    result = combine(reps, static_cast<int64_t>(done) * kReplicates);
+    if (result.relativeRmse <= spec.targetRelativeRmse || 2 * result.samples > spec.maxSamplesPerPixel) break;
     perReplicate = done;  // double
   }
   progress.done();
-  result.irradiance = Image(p.resX, p.resY, 3);
-  for (size_t pix = 0; pix < pixels; ++pix)
-    for (int c = 0; c < 3; ++c) {
-      double m = 0;
-      for (int rep = 0; rep < kReplicates; ++rep) m += sum[(pix * kReplicates + static_cast<size_t>(rep)) * 3 + static_cast<size_t>(c)];
-      result.irradiance.data()[pix * 3 + static_cast<size_t>(c)] = static_cast<float>(m / (static_cast<double>(done) * kReplicates));
-    }
   return result;
 }
 

@@ -76,6 +76,7 @@ TEST(SlideProjector, FocusPlaneShowsTheSlideMagnifiedInvertedTimesTheApertureFal
   spec.plane.resX = W;
   spec.plane.resY = H;
   spec.targetRelativeRmse = 0.001;
+  spec.method = GroundTruthMethod::Backward;
   const GroundTruthResult gt = projectLuminaire(proj, spec);
   EXPECT_LE(gt.relativeRmse, 0.001);
   const QuadratureRule& g = gaussLegendre(4);
@@ -120,6 +121,7 @@ TEST(SlideProjector, ForwardPowerEqualsTheFluxAndTheProjectedIntegral) {
     spec.plane.width = spec.plane.height = 2 * (0.025 + z * std::tan(proj.exitRegion().maxAngle)) * 1.1;
     spec.plane.resX = spec.plane.resY = 64;
     spec.targetRelativeRmse = 0.005;
+    spec.method = GroundTruthMethod::Backward;
     const GroundTruthResult gt = projectLuminaire(proj, spec);
     EXPECT_NEAR(integral(gt.irradiance, spec.plane, 0) / flux[0], 1.0, 0.005) << "z = " << z;
   }
@@ -137,6 +139,7 @@ TEST(SlideProjector, ForwardSplatsMatchTheBackwardProjection) {
   GroundTruthSpec spec;
   spec.plane = plane;
   spec.targetRelativeRmse = 0.003;
+  spec.method = GroundTruthMethod::Backward;
   const Image truth = projectLuminaire(proj, spec).irradiance;
   const Image splat = splatLuminaire(proj, plane, 2000000, 3);
   double num = 0, den = 0;

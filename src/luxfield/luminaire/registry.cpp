@@ -1,6 +1,7 @@
 // The luminaire registry: adding a model is one line here (plus its .h/.cpp and test).
 #include <fmt/ranges.h>
 
+#include "luxfield/luminaire/flashlights.h"
 #include "luxfield/luminaire/luminaire.h"
 #include "luxfield/luminaire/projector.h"
 #include "luxfield/util/error.h"
@@ -11,6 +12,9 @@ namespace luxfield {
 const std::vector<LuminaireEntry>& luminaireRegistry() {
   static const std::vector<LuminaireEntry> r = {
       {"slide-projector", "ideal thin-lens slide projector (PAPER.md 6.1)", makeSlideProjector},
+      {"maglite", "incandescent filament in a parabolic reflector, flat glass (Mini Mag-Lite)", makeMaglite},
+      {"led-flashlight", "three LEDs in parabolic cups: a triangular cone", makeLedFlashlight},
+      {"bike-light", "50 x 25 mm opening, lenslet strips at its edges: vertical stripes", makeBikeLight},
   };
   return r;
 }
