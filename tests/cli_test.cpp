@@ -173,3 +173,20 @@ TEST_F(Cli, LightFieldCommandsRejectBadInput) {
   EXPECT_FALSE(fs::exists(dir / "p.exr"));
   EXPECT_FALSE(fs::exists(dir / "x.exr"));
 }
+
+TEST_F(Cli, GroundTruthProjectionOfLuminaireModels) {
+  const std::string out = (dir / "gt.exr").string();
+  const Result r = run("project --luminaire slide-projector --focus 1m --distance 1m --size 0.6mx0.4m "
+                       "--res 24x16 --out " + out);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("estimated relative RMSE"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(out));
+  EXPECT_EQ(run("project --luminaire bike-light --ground-truth backward --max-samples 256 --distance 750mm "
+                "--size 1mx1m --res 8x8 --out " + (dir / "b.pfm").string()).status, 0);
+  expectOneLineError(run("project --luminaire lantern --distance 1m --out " + out), "lantern");
+  expectOneLineError(run("project --luminaire maglite --param colour=red --distance 1m --out " + out), "colour");
+  expectOneLineError(run("project --luminaire maglite --focus-offset 30mm --distance 1m --out " + out), "filament");
+  expectOneLineError(run("project --luminaire maglite --distance 0m --out " + out), "--distance");
+  expectOneLineError(run("project --luminaire maglite --ground-truth sideways --distance 1m --out " + out), "sideways");
+  expectOneLineError(run("project " + out + " --luminaire maglite --distance 1m --out " + out), "either");
+}
