@@ -43,6 +43,7 @@ luxfield_layer(image DEPS luxfield_util OpenEXR::OpenEXR PNG::PNG PkgConfig::CAI
 luxfield_layer(basis DEPS luxfield_util luxfield_image)
 luxfield_layer(lightfield DEPS luxfield_basis)
 luxfield_layer(luminaire DEPS luxfield_lightfield)
+luxfield_layer(acquire DEPS luxfield_luminaire)
 
 add_subdirectory(apps/luxfield)
 

@@ -77,10 +77,7 @@ struct ProjectArgs {
   double exposure = 0;
   bool noClamp = false;
   // Ground truth from a luminaire model instead of a light field file.
-  std::string luminaire;
-  std::vector<std::string> params;  // key=value
-  std::string focalLength, aperture, slideWidth, focus, slide, focusOffset;
-  std::optional<double> radiance;
+  LuminaireOptions lum;
   double accuracy = 0.005;
   int maxSamples = 1 << 16;
   int64_t maxPhotons = int64_t{1} << 30;
@@ -88,29 +85,9 @@ struct ProjectArgs {
   uint64_t seed = 1;
 };
 
-nlohmann::json luminaireParams(const ProjectArgs& a) {
-  nlohmann::json j = nlohmann::json::object();
-  for (const std::string& kv : a.params) {
-    const auto eq = kv.find('=');
-    if (eq == std::string::npos || eq == 0) fail("--param: '{}' is not key=value", kv);
-    j[kv.substr(0, eq)] = kv.substr(eq + 1);
-  }
-  auto set = [&](const char* key, const std::string& v) {
-    if (!v.empty()) j[key] = v;
-  };
-  set("focal-length", a.focalLength);
-  set("aperture", a.aperture);
-  set("slide-width", a.slideWidth);
-  set("focus", a.focus);
-  set("slide", a.slide);
-  set("focus-offset", a.focusOffset);
-  if (a.radiance) j["radiance"] = *a.radiance;
-  return j;
-}
-
 void runProject(const ProjectArgs& a) {
   checkOutputFile(a.out);
-  if (a.file.empty() == a.luminaire.empty()) fail("project: give either a light field FILE or --luminaire NAME");
+  if (a.file.empty() == a.lum.name.empty()) fail("project: give either a light field FILE or --luminaire NAME");
   ProjectionSpec p;
   p.distance = parseLength(a.distance, "--distance");
   std::tie(p.width, p.height) = parseLengthPair(a.size, "--size");
@@ -122,8 +99,8 @@ void runProject(const ProjectArgs& a) {
   p.quadrature = a.quadrature;
   p.supersample = a.supersample;
   p.clamp = !a.noClamp;
-  if (!a.luminaire.empty()) {
-    const auto lum = makeLuminaire(a.luminaire, luminaireParams(a));
+  if (!a.lum.name.empty()) {
+    const auto lum = makeLuminaire(a.lum.name, a.lum.params());
     GroundTruthSpec spec;
     spec.plane = p;
     if (!(a.accuracy > 0) || a.accuracy > 1) fail("--accuracy: a relative RMSE in (0, 1], got {}", a.accuracy);
@@ -140,15 +117,14 @@ void runProject(const ProjectArgs& a) {
     if (!quiet())
       std::printf("wrote %s: %dx%d ground-truth irradiance of %s on z = %s (%s x %s), %s; estimated relative "
                   "RMSE %.3g%% with %lld %s%s\n",
-                  a.out.c_str(), p.resX, p.resY, a.luminaire.c_str(), formatLength(p.distance).c_str(),
+                  a.out.c_str(), p.resX, p.resY, a.lum.name.c_str(), formatLength(p.distance).c_str(),
                   formatLength(p.width).c_str(), formatLength(p.height).c_str(), a.groundTruth.c_str(),
                   100 * gt.relativeRmse, static_cast<long long>(gt.samples),
                   spec.method == GroundTruthMethod::Forward ? "photons" : "samples per pixel",
                   gt.relativeRmse > a.accuracy ? " (limit reached: above the target)" : "");
     return;
   }
-  if (!a.params.empty() || !a.focalLength.empty() || !a.aperture.empty() || !a.slide.empty())
-    fail("project: model options need --luminaire");
+  if (a.lum.anyModelOption()) fail("project: model options need --luminaire");
   const LightField lf = readLightField(a.file, parseStorageKind(a.storage));
   const Image img = project(lf, p);
   writeProjection(a.out, img, a.exposure);
@@ -216,15 +192,7 @@ void addLightFieldCommands(CLI::App& app) {
     auto a = std::make_shared<ProjectArgs>();
     CLI::App* cmd = app.add_subcommand("project", "Irradiance of a light field on a plane parallel to S");
     cmd->add_option("file", a->file, "Light field (.exr); or use --luminaire");
-    cmd->add_option("--luminaire", a->luminaire, "Ground truth straight from a luminaire model instead");
-    cmd->add_option("--param", a->params, "Model parameter key=value (repeatable)");
-    cmd->add_option("--focal-length", a->focalLength, "slide-projector: lens focal length (59mm)");
-    cmd->add_option("--aperture", a->aperture, "slide-projector: aperture diameter (50mm)");
-    cmd->add_option("--slide-width", a->slideWidth, "slide-projector: slide width (36mm)");
-    cmd->add_option("--focus", a->focus, "slide-projector: focus distance (1m)");
-    cmd->add_option("--radiance", a->radiance, "slide-projector: backlight radiance (1)");
-    cmd->add_option("--slide", a->slide, "slide-projector: slide image (PNG, sRGB)");
-    cmd->add_option("--focus-offset", a->focusOffset, "maglite: filament offset from the reflector focus");
+    addLuminaireOptions(cmd, a->lum, "Ground truth straight from a luminaire model instead");
     cmd->add_option("--accuracy", a->accuracy, "Ground truth: target relative RMSE")->capture_default_str();
     cmd->add_option("--ground-truth", a->groundTruth, "Ground truth estimator: forward (photons) or backward (traced radiance)")->capture_default_str();
     cmd->add_option("--max-samples", a->maxSamples, "Backward ground truth: sample limit per pixel")->capture_default_str();

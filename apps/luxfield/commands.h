@@ -4,6 +4,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include <optional>
 #include <string>
 
@@ -16,6 +18,7 @@ void addBasisCommand(CLI::App& app);
 void addFiltersCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
 void addLightFieldCommands(CLI::App& app);
+void addAcquireCommands(CLI::App& app);
 
 
 
@@ -42,6 +45,17 @@ struct FiltersArgs {
 // Writes DIR/dual_positive.png, dual_negative.png, dual_ideal.exr and filters.json, all or
 // nothing.
 FilterSlides writeFilters(const FiltersArgs& a);
+
+// A luminaire model and its parameters from the command line (project, simulate).
+struct LuminaireOptions {
+  std::string name;
+  std::vector<std::string> keyValues;  // --param key=value
+  std::string focalLength, aperture, slideWidth, focus, slide, focusOffset;
+  std::optional<double> radiance;
+  nlohmann::json params() const;
+  bool anyModelOption() const;
+};
+void addLuminaireOptions(CLI::App* cmd, LuminaireOptions& o, const std::string& nameHelp);
 
 // Writes the Figure-4 style plot (primal and dual) for a basis pair.
 void writeBasisPlot(const BasisPair& pair, const std::string& path);

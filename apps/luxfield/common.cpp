@@ -2,6 +2,7 @@
 
 #include "commands.h"
 #include "luxfield/image/plot.h"
+#include "luxfield/util/error.h"
 
 namespace luxfield::cli {
 
@@ -34,6 +35,43 @@ BasisPair makeBasisPairFromOptions(const std::string& name, const DualOptions& o
   const DualSpec spec = resolveDualSpec(primal, o);
   DualSolution dual = solveDual(primal, spec);
   return BasisPair{std::move(primal), std::move(dual)};
+}
+
+nlohmann::json LuminaireOptions::params() const {
+  nlohmann::json j = nlohmann::json::object();
+  for (const std::string& kv : keyValues) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) fail("--param: '{}' is not key=value", kv);
+    j[kv.substr(0, eq)] = kv.substr(eq + 1);
+  }
+  auto set = [&](const char* key, const std::string& v) {
+    if (!v.empty()) j[key] = v;
+  };
+  set("focal-length", focalLength);
+  set("aperture", aperture);
+  set("slide-width", slideWidth);
+  set("focus", focus);
+  set("slide", slide);
+  set("focus-offset", focusOffset);
+  if (radiance) j["radiance"] = *radiance;
+  return j;
+}
+
+bool LuminaireOptions::anyModelOption() const {
+  return !keyValues.empty() || !focalLength.empty() || !aperture.empty() || !slideWidth.empty() ||
+         !focus.empty() || !slide.empty() || !focusOffset.empty() || radiance.has_value();
+}
+
+void addLuminaireOptions(CLI::App* cmd, LuminaireOptions& o, const std::string& nameHelp) {
+  cmd->add_option("--luminaire", o.name, nameHelp);
+  cmd->add_option("--param", o.keyValues, "Model parameter key=value (repeatable; docs/LUMINAIRES.md)");
+  cmd->add_option("--focal-length", o.focalLength, "slide-projector: lens focal length (59mm)");
+  cmd->add_option("--aperture", o.aperture, "slide-projector: aperture diameter (50mm)");
+  cmd->add_option("--slide-width", o.slideWidth, "slide-projector: slide width (36mm)");
+  cmd->add_option("--focus", o.focus, "slide-projector: focus distance (1m)");
+  cmd->add_option("--radiance", o.radiance, "slide-projector / models: radiance scale (1)");
+  cmd->add_option("--slide", o.slide, "slide-projector: slide image (PNG, sRGB)");
+  cmd->add_option("--focus-offset", o.focusOffset, "maglite: filament offset from the reflector focus (0.8mm)");
 }
 
 void writeBasisPlot(const BasisPair& pair, const std::string& path) {

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   luxfield::cli::addBasisCommand(app);
   luxfield::cli::addFiltersCommand(app);
   luxfield::cli::addLightFieldCommands(app);
+  luxfield::cli::addAcquireCommands(app);
   luxfield::cli::addDemoCommand(app);
   try {
     app.parse(argc, argv);

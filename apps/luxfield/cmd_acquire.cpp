@@ -1,0 +1,169 @@
+// luxfield simulate ... --out FILE: measure a virtual luminaire as setup A or B would.
+// luxfield compare A B [--json]: relative RMSE, PSNR and maximum error of two images.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "commands.h"
+#include "luxfield/acquire/simulate.h"
+#include "luxfield/image/io.h"
+#include "luxfield/lightfield/format.h"
+#include "luxfield/luminaire/luminaire.h"
+#include "luxfield/util/error.h"
+#include "luxfield/util/fileio.h"
+#include "luxfield/util/progress.h"
+#include "luxfield/util/units.h"
+
+namespace luxfield::cli {
+namespace {
+
+struct SimulateArgs {
+  LuminaireOptions lum;
+  std::string setup = "A", views = "41x41", dualWidth = "5.068mm", gap = "20mm";
+  std::string sensorDistance = "35mm", sensor = "27.15mmx18.1mm", sensorRes = "150x100";
+  std::string screenDistance = "750mm", screen = "1.2mx1.2m", screenRes = "300x300";
+  std::string basis = "bellq", prefilter = "dual", out;
+  bool snapPitch = false, idealFilter = false;
+  double printDpi = 1016, accuracy = 0.005;
+  int maxSamples = 4096;
+  uint64_t seed = 1;
+  bool noise = false, median = false;
+  double fullWell = 40000, readNoise = 8, darkCurrent = 20;
+  int bits = 12;
+  double albedo = 0.8;
+  std::string cameraDistance = "1m";
+};
+
+void runSimulate(const SimulateArgs& a) {
+  if (a.out.empty()) fail("simulate: --out FILE is required");
+  checkOutputFile(a.out);
+  if (a.lum.name.empty()) fail("simulate: --luminaire NAME is required");
+  if (a.setup != "A" && a.setup != "B") fail("--setup: A or B, got '{}'", a.setup);
+  const bool b = a.setup == "B";
+  SimulationSpec spec;
+  spec.setup = b ? Setup::B : Setup::A;
+  spec.basis = a.basis;
+  spec.prefilter = parsePrefilter(a.prefilter);
+  spec.idealFilter = a.idealFilter;
+  spec.printDpi = a.printDpi;
+  spec.accuracy = a.accuracy;
+  spec.maxSamplesPerPixel = a.maxSamples;
+  spec.seed = a.seed;
+  spec.noise = {a.noise, a.fullWell, a.readNoise, a.darkCurrent, a.bits, a.median};
+  if (a.median && !a.noise) fail("--median: needs --noise");
+  spec.screenAlbedo = a.albedo;
+  spec.cameraDistance = parsePositiveLength(a.cameraDistance, "--camera-distance");
+
+  LightFieldGeometry& g = spec.geometry;
+  std::tie(g.Nu, g.Nv) = parseCountPair(a.views, "--views");
+  const BasisPair pair = makeBasisPair(a.basis);
+  g.du = g.dv = parsePositiveLength(a.dualWidth, "--dual-width") / pair.dualWidthInSteps();
+  g.zS = parsePositiveLength(a.gap, "--gap");
+  g.d = parsePositiveLength(b ? a.screenDistance : a.sensorDistance, b ? "--screen-distance" : "--sensor-distance");
+  const auto [sw, sh] = parseLengthPair(b ? a.screen : a.sensor, b ? "--screen" : "--sensor");
+  std::tie(g.W, g.H) = parseCountPair(b ? a.screenRes : a.sensorRes, b ? "--screen-res" : "--sensor-res");
+  g.ds = sw / g.W;
+  g.dt = sh / g.H;
+  if (a.snapPitch) {
+    for (auto [pitch, axis] : {std::pair{&g.ds, "s"}, std::pair{&g.dt, "t"}}) {
+      const double n = std::max(1.0, std::round(g.du / *pitch));
+      const double snapped = g.du / n;
+      if (std::abs(snapped - *pitch) > 1e-12 && !quiet())
+        std::printf("--snap-pitch: pixel pitch along %s %s -> %s (%g pixels per grid step)\n", axis,
+                    formatLength(*pitch).c_str(), formatLength(snapped).c_str(), n);
+      *pitch = snapped;
+    }
+  }
+  g.sw = movingWindowShift(g.du, g.ds, "s");
+  g.sh = movingWindowShift(g.dv, g.dt, "t");
+
+  const auto lum = makeLuminaire(a.lum.name, a.lum.params());
+  SimulationReport report;
+  const LightField lf = simulate(*lum, spec, &report);
+  writeLightField(a.out, lf);
+  if (!quiet())
+    std::printf("wrote %s: %s, setup %s, %s prefilter, %d x %d views of %d x %d pixels; sampling error "
+                "%.3g%% relative RMSE (%d samples per pixel%s), %.1f s\n",
+                a.out.c_str(), a.lum.name.c_str(), a.setup.c_str(), a.prefilter.c_str(), g.Nu, g.Nv, g.W, g.H,
+                100 * report.relativeError, report.samplesPerPixel,
+                report.relativeError > a.accuracy ? "; above the target: raise --max-samples" : "", report.seconds);
+}
+
+struct CompareArgs {
+  std::string a, b;
+  bool json = false;
+};
+
+void runCompare(const CompareArgs& c) {
+  const Image A = readImage(c.a), B = readImage(c.b);
+  if (A.width() != B.width() || A.height() != B.height() || A.channels() != B.channels())
+    fail("compare: {} is {}x{}x{} but {} is {}x{}x{}", c.a, A.width(), A.height(), A.channels(), c.b,
+         B.width(), B.height(), B.channels());
+  double diff2 = 0, ref2 = 0, maxErr = 0, peak = 0;
+  for (size_t i = 0; i < A.data().size(); ++i) {
+    const double e = static_cast<double>(A.data()[i]) - B.data()[i];
+    diff2 += e * e;
+    ref2 += static_cast<double>(B.data()[i]) * B.data()[i];
+    maxErr = std::max(maxErr, std::abs(e));
+    peak = std::max(peak, static_cast<double>(std::abs(B.data()[i])));
+  }
+  const double n = static_cast<double>(A.data().size());
+  const double rel = ref2 > 0 ? std::sqrt(diff2 / ref2) : (diff2 > 0 ? INFINITY : 0);
+  const double mse = diff2 / n;
+  const double psnr = mse > 0 ? 10 * std::log10(peak * peak / mse) : INFINITY;
+  if (c.json) {
+    const nlohmann::json j = {{"a", c.a}, {"b", c.b}, {"relativeRmse", rel}, {"psnr", std::isfinite(psnr) ? nlohmann::json(psnr) : nlohmann::json("inf")},
+                              {"maxError", maxErr}, {"peak", peak}};
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  std::printf("relative RMSE %.6g  PSNR %.2f dB  max error %.6g (reference peak %.6g)\n", rel, psnr, maxErr, peak);
+}
+
+}  // namespace
+
+void addAcquireCommands(CLI::App& app) {
+  {
+    auto a = std::make_shared<SimulateArgs>();
+    CLI::App* cmd = app.add_subcommand("simulate", "Measure a virtual luminaire in setup A or B");
+    addLuminaireOptions(cmd, a->lum, "The luminaire to measure (slide-projector, maglite, led-flashlight, bike-light)");
+    cmd->add_option("--setup", a->setup, "A (camera with the filter as lens) or B (screen + camera)")->capture_default_str();
+    cmd->add_option("--views", a->views, "View grid")->capture_default_str();
+    cmd->add_option("--dual-width", a->dualWidth, "Width of the dual filter (grid step = width / 4 for bellq)")->capture_default_str();
+    cmd->add_option("--gap", a->gap, "zS: front reference plane to S")->capture_default_str();
+    cmd->add_option("--sensor-distance", a->sensorDistance, "Setup A: S to the sensor")->capture_default_str();
+    cmd->add_option("--sensor", a->sensor, "Setup A: sensor size")->capture_default_str();
+    cmd->add_option("--sensor-res", a->sensorRes, "Setup A: output pixels")->capture_default_str();
+    cmd->add_option("--screen-distance", a->screenDistance, "Setup B: S to the screen")->capture_default_str();
+    cmd->add_option("--screen", a->screen, "Setup B: screen window size")->capture_default_str();
+    cmd->add_option("--screen-res", a->screenRes, "Setup B: output pixels")->capture_default_str();
+    cmd->add_flag("--snap-pitch", a->snapPitch, "Adjust the pixel pitch so one grid step is a whole number of pixels");
+    cmd->add_option("--basis", a->basis, "Reconstruction basis (hat for the quadrilinear baselines)")->capture_default_str();
+    cmd->add_option("--prefilter", a->prefilter, "dual, box or pinhole")->capture_default_str();
+    cmd->add_flag("--ideal-filter", a->idealFilter, "dual: the exact signed filter instead of the printed slides");
+    cmd->add_option("--print-dpi", a->printDpi, "dual: print resolution of the slides")->capture_default_str();
+    cmd->add_option("--accuracy", a->accuracy, "Target relative RMSE of the sampling")->capture_default_str();
+    cmd->add_option("--max-samples", a->maxSamples, "Sample limit per pixel")->capture_default_str();
+    cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
+    cmd->add_flag("--noise", a->noise, "Add sensor noise (shot, dark current, read noise, ADC)");
+    cmd->add_option("--full-well", a->fullWell, "Noise: electrons at saturation")->capture_default_str();
+    cmd->add_option("--read-noise", a->readNoise, "Noise: read noise, electrons RMS")->capture_default_str();
+    cmd->add_option("--dark-current", a->darkCurrent, "Noise: dark electrons per exposure")->capture_default_str();
+    cmd->add_option("--bits", a->bits, "Noise: ADC bit depth")->capture_default_str();
+    cmd->add_flag("--median", a->median, "Noise, setup B: 5x5 median filter");
+    cmd->add_option("--albedo", a->albedo, "Setup B: screen albedo")->capture_default_str();
+    cmd->add_option("--camera-distance", a->cameraDistance, "Setup B: camera above the screen")->capture_default_str();
+    cmd->add_option("--out", a->out, "Light field file (.exr)")->required();
+    cmd->callback([a] { runSimulate(*a); });
+  }
+  {
+    auto c = std::make_shared<CompareArgs>();
+    CLI::App* cmd = app.add_subcommand("compare", "Relative RMSE (||A-B|| / ||B||), PSNR and max error of two images");
+    cmd->add_option("a", c->a, "Image A (.exr, .pfm, .png)")->required();
+    cmd->add_option("b", c->b, "Image B, the reference")->required();
+    cmd->add_flag("--json", c->json, "Print as JSON");
+    cmd->callback([c] { runCompare(*c); });
+  }
+}
+
+}  // namespace luxfield::cli

@@ -1,0 +1,435 @@
+#include "luxfield/acquire/simulate.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+
+#include "luxfield/basis/filters.h"
+#include "luxfield/util/error.h"
+#include "luxfield/util/parallel.h"
+#include "luxfield/util/progress.h"
+#include "luxfield/util/rng.h"
+
+namespace luxfield {
+
+std::string toString(Setup s) { return s == Setup::A ? "A" : "B"; }
+std::string toString(Prefilter p) {
+  return p == Prefilter::Dual ? "dual" : p == Prefilter::Box ? "box" : "pinhole";
+}
+Prefilter parsePrefilter(const std::string& s) {
+  if (s == "dual") return Prefilter::Dual;
+  if (s == "box") return Prefilter::Box;
+  if (s == "pinhole") return Prefilter::Pinhole;
+  fail("unknown prefilter '{}' (use dual, box or pinhole)", s);
+}
+
+namespace {
+
+constexpr int kReplicates = 4;
+constexpr double kG = 1.1673039782614187;  // R4 sequence (Roberts 2018)
+constexpr double kAlpha[4] = {1 / kG, 1 / (kG * kG), 1 / (kG * kG * kG), 1 / (kG * kG * kG * kG)};
+
+uint64_t mix(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+double frac(double x) { return x - std::floor(x); }
+
+// The transmittance of one view's filter, centred at the origin (metres): positive and negative
+// parts with their scale factors, T = pos - neg.
+struct FilterModel {
+  Prefilter kind;
+  double du, dv, halfU, halfV;
+  const PiecewisePolynomial* dual = nullptr;  // ideal dual
+  const FilterSlides* slides = nullptr;        // printed dual
+  double integralPos = 0, integralNeg = 0;     // of pos and neg over the filter, m^2
+
+  void eval(double x, double y, double& pos, double& neg) const {
+    pos = neg = 0;
+    if (std::abs(x) >= halfU || std::abs(y) >= halfV) return;
+    if (kind == Prefilter::Box) {
+      pos = 1;
+      return;
+    }
+    if (slides) {
+      const double w = slides->dualWidth, p = slides->pixelPitch;
+      const int c = std::min(slides->side - 1, static_cast<int>((x + w / 2) / p));
+      const int r = std::min(slides->side - 1, static_cast<int>((w / 2 - y) / p));
+      pos = slides->scalePositive * slides->positive.at(c, r);
+      neg = slides->scaleNegative * slides->negative.at(c, r);
+      return;
+    }
+    const double t = (*dual)(x / du) * (*dual)(y / dv);
+    if (t >= 0) pos = t;
+    else neg = -t;
+  }
+};
+
+// Importance sampling of one filter axis (grid units, [-h, h]): a piecewise-constant density
+// proportional to |phiDual| mixed with 5 % uniform (so printed pixels where the ideal dual is 0
+// are still reached), tabulated on 4096 cells and inverted exactly.
+struct AxisSampler {
+  double h = 0;
+  std::vector<double> cdf, density;  // per cell; density in 1 / grid unit
+  void build(const PiecewisePolynomial* dual, double halfWidth) {
+    h = halfWidth;
+    constexpr int kCells = 4096;
+    const double w = 2 * h / kCells;
+    density.assign(kCells, 0.0);
+    cdf.assign(kCells + 1, 0.0);
+    double total = 0;
+    for (int i = 0; i < kCells; ++i) {
+      const double x = -h + (i + 0.5) * w;
+      density[static_cast<size_t>(i)] = dual ? std::abs((*dual)(x)) : 1.0;
+      total += density[static_cast<size_t>(i)] * w;
+    }
+    for (int i = 0; i < kCells; ++i) {
+      double& d = density[static_cast<size_t>(i)];
+      d = 0.95 * d / total + 0.05 / (2 * h);
+      cdf[static_cast<size_t>(i) + 1] = cdf[static_cast<size_t>(i)] + d * w;
+    }
+  }
+  // x in [-h, h] from u in [0, 1), with its density.
+  double sample(double u, double& pdf) const {
+    const double target = u * cdf.back();
+    const auto it = std::upper_bound(cdf.begin(), cdf.end(), target);
+    const size_t i = std::min(density.size() - 1, static_cast<size_t>(std::max<long>(0, it - cdf.begin() - 1)));
+    const double w = 2 * h / static_cast<double>(density.size());
+    pdf = density[i];
+    return -h + (static_cast<double>(i) + (target - cdf[i]) / (density[i] * w)) * w;
+  }
+};
+
+struct PixelEstimate {
+  double pos[3], neg[3];
+  double variance;  // of the combined estimate's channel mean
+};
+
+class Simulator {
+ public:
+  Simulator(const Luminaire& lum, const SimulationSpec& spec, const FilterModel& filter)
+      : lum_(lum), s_(spec), g_(spec.geometry), f_(filter) {
+    if (filter.kind == Prefilter::Dual) {
+      axisU_.build(filter.dual, filter.halfU / filter.du);
+      axisV_.build(filter.dual, filter.halfV / filter.dv);
+    }
+  }
+
+  // With the control variate, each sample also evaluates the ray from the filter centre to the
+  // same sensor point, whose filter integral is known exactly:
+  //   E = I T f(centre) + integral T (f - f(centre)):  no variance when f is constant over the filter.
+  PixelEstimate pixel(int m, int n, int k, int j, int samples, bool controlVariate) const {
+    const double um = g_.uView(m), vn = g_.vView(n);
+    const double sk = g_.s0() + (g_.offsetS(m) + k) * g_.ds, tj = g_.t0() + (g_.offsetT(n) + j) * g_.dt;
+    const double d = g_.d, d2 = d * d;
+    const uint64_t id = ((static_cast<uint64_t>(n) * g_.Nu + m) * g_.H + j) * g_.W + k;
+    PixelEstimate e{};
+    double repMean[kReplicates];
+    const double filterArea = 4 * f_.halfU * f_.halfV;
+    const bool importance = f_.kind == Prefilter::Dual;
+    for (int rep = 0; rep < kReplicates; ++rep) {
+      uint64_t h = mix(s_.seed ^ mix(id * kReplicates + rep));
+      double shift[4];
+      for (double& x : shift) {
+        h = mix(h);
+        x = static_cast<double>(h >> 11) * 0x1.0p-53;
+      }
+      double pos[3] = {0, 0, 0}, neg[3] = {0, 0, 0};
+      for (int i = 0; i < samples; ++i) {
+        const double s = sk + frac(shift[0] + i * kAlpha[0]) * g_.ds;
+        const double t = tj + frac(shift[1] + i * kAlpha[1]) * g_.dt;
+        double u = um, v = vn, wp = g_.du * g_.dv, wn = 0;  // pinhole: a point, scaled by du dv
+        if (f_.kind != Prefilter::Pinhole) {
+          double x, y, invPdf = filterArea;
+          if (importance) {  // samples where the dual is large (metres: density / du)
+            double px = 0, py = 0;
+            x = axisU_.sample(frac(shift[2] + i * kAlpha[2]), px) * g_.du;
+            y = axisV_.sample(frac(shift[3] + i * kAlpha[3]), py) * g_.dv;
+            invPdf = g_.du * g_.dv / (px * py);
+          } else {
+            x = (2 * frac(shift[2] + i * kAlpha[2]) - 1) * f_.halfU;
+            y = (2 * frac(shift[3] + i * kAlpha[3]) - 1) * f_.halfV;
+          }
+          f_.eval(x, y, wp, wn);
+          wp *= invPdf;
+          wn *= invPdf;
+          u = um + x;
+          v = vn + y;
+        }
+        Spectrum L{0, 0, 0};
+        double geo = 0;
+        if (wp != 0 || wn != 0) {
+          const Vec3 dir(s - u, t - v, d);
+          const double R2 = dot(dir, dir);
+          L = lum_.radiance({u, v, g_.zS}, dir / std::sqrt(R2));
+          geo = d2 / (R2 * R2);  // Eq. 5: cos^2 / R^2
+        }
+        if (controlVariate) {
+          const Vec3 dir(s - um, t - vn, d);
+          const double R2 = dot(dir, dir);
+          const Spectrum Lc = lum_.radiance({um, vn, g_.zS}, dir / std::sqrt(R2));
+          const double geoC = d2 / (R2 * R2);
+          for (int c = 0; c < 3; ++c) {
+            const double fc = geoC * Lc[static_cast<size_t>(c)];
+            pos[c] += f_.integralPos * fc - wp * fc;
+            neg[c] += f_.integralNeg * fc - wn * fc;
+          }
+        }
+        for (int c = 0; c < 3; ++c) {
+          pos[c] += wp * geo * L[static_cast<size_t>(c)];
+          neg[c] += wn * geo * L[static_cast<size_t>(c)];
+        }
+      }
+      double sum = 0;
+      for (int c = 0; c < 3; ++c) {
+        e.pos[c] += pos[c] / samples / kReplicates;
+        e.neg[c] += neg[c] / samples / kReplicates;
+        sum += (pos[c] - neg[c]) / samples;
+      }
+      repMean[rep] = sum / 3;
+    }
+    double mean = 0, m2 = 0;
+    for (double x : repMean) {
+      mean += x / kReplicates;
+      m2 += x * x / kReplicates;
+    }
+    e.variance = std::max(0.0, m2 - mean * mean) / (kReplicates - 1);
+    return e;
+  }
+
+ private:
+  const Luminaire& lum_;
+  const SimulationSpec& s_;
+  const LightFieldGeometry& g_;
+  const FilterModel& f_;
+  AxisSampler axisU_, axisV_;
+};
+
+// Median of each 5 x 5 neighbourhood (clamped at the edges), per channel.
+void median5x5(float* view, int W, int H) {
+  std::vector<float> src(view, view + static_cast<size_t>(W) * H * 3), window;
+  for (int j = 0; j < H; ++j)
+    for (int k = 0; k < W; ++k)
+      for (int c = 0; c < 3; ++c) {
+        window.clear();
+        for (int dj = -2; dj <= 2; ++dj)
+          for (int dk = -2; dk <= 2; ++dk) {
+            const int jj = std::clamp(j + dj, 0, H - 1), kk = std::clamp(k + dk, 0, W - 1);
+            window.push_back(src[(static_cast<size_t>(jj) * W + kk) * 3 + c]);
+          }
+        std::nth_element(window.begin(), window.begin() + 12, window.end());
+        view[(static_cast<size_t>(j) * W + k) * 3 + c] = window[12];
+      }
+}
+
+}  // namespace
+
+LightField simulate(const Luminaire& lum, const SimulationSpec& spec, SimulationReport* report) {
+  const auto start = std::chrono::steady_clock::now();
+  const LightFieldGeometry& g = spec.geometry;
+  g.validate();
+  if (!(spec.accuracy > 0) || spec.accuracy > 1) fail("--accuracy: must be in (0, 1], got {}", spec.accuracy);
+  if (spec.maxSamplesPerPixel < 16) fail("--max-samples: at least 16");
+  if (spec.noise.enabled && (spec.noise.bits < 1 || spec.noise.bits > 24)) fail("--bits: must be in [1, 24]");
+  if (spec.noise.median5x5 && spec.setup != Setup::B) fail("--median: the 5x5 median filter belongs to Setup B");
+
+  const BasisPair pair = makeBasisPair(spec.basis);
+  FilterModel filter{spec.prefilter, g.du, g.dv, 0, 0};
+  std::optional<FilterSlides> slides;
+  if (spec.prefilter == Prefilter::Dual) {
+    const auto [lo, hi] = pair.dual.phiDual.support();
+    filter.halfU = std::max(-lo, hi) * g.du;
+    filter.halfV = std::max(-lo, hi) * g.dv;
+    filter.dual = &pair.dual.phiDual;
+    if (!spec.idealFilter) {
+      if (std::abs(g.du - g.dv) > 1e-12 * g.du)
+        fail("simulate: printed slides are square; use equal filter spacing or --ideal-filter");
+      slides = makeFilterSlides(pair, {.dualWidth = (hi - lo) * g.du, .dpi = spec.printDpi});
+      filter.slides = &*slides;
+    }
+  } else {
+    filter.halfU = 0.5 * g.du;
+    filter.halfV = 0.5 * g.dv;
+  }
+
+  // The filter's exact integrals (for the control variate).
+  if (spec.prefilter == Prefilter::Dual && filter.slides) {
+    const FilterSlides& fs = *filter.slides;
+    double sp = 0, sn = 0;
+    for (float v : fs.positive.data()) sp += v;
+    for (float v : fs.negative.data()) sn += v;
+    const double area = fs.pixelPitch * fs.pixelPitch;
+    filter.integralPos = fs.scalePositive * sp * area;
+    filter.integralNeg = fs.scaleNegative * sn * area;
+  } else if (spec.prefilter == Prefilter::Dual) {
+    // 1D positive and negative masses P, N: the 2D positive part is P^2 + N^2, the negative 2PN.
+    const auto [lo, hi] = pair.dual.phiDual.support();
+    double P = 0, N = 0;
+    constexpr int kCells = 1 << 16;
+    const double w = (hi - lo) / kCells;
+    for (int i = 0; i < kCells; ++i) {
+      const double v = pair.dual.phiDual(lo + (i + 0.5) * w) * w;
+      (v > 0 ? P : N) += std::abs(v);
+    }
+    filter.integralPos = (P * P + N * N) * g.du * g.dv;
+    filter.integralNeg = 2 * P * N * g.du * g.dv;
+  } else {
+    filter.integralPos = g.du * g.dv;
+  }
+  const Simulator sim(lum, spec, filter);
+  const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
+
+  // 1. Pilot on a subset of views, with and without the control variate: the cheaper way to the
+  //    target error, and the sample count for it.
+  const int pilotSamples = 32;
+  const int viewStride = std::max(1, static_cast<int>(g.viewCount() / 40));
+  std::mutex mutex;
+  auto pilot = [&](bool cv) {
+    double pilotVar = 0, pilotSq = 0;
+    parallelFor(0, static_cast<int64_t>(g.viewCount()), [&](int64_t v) {
+      if (v % viewStride != 0) return;
+      const int m = static_cast<int>(v % g.Nu), n = static_cast<int>(v / g.Nu);
+      double var = 0, sq = 0;
+      for (int j = 0; j < g.H; j += 2)
+        for (int k = 0; k < g.W; k += 2) {
+          const PixelEstimate e = sim.pixel(m, n, k, j, pilotSamples, cv);
+          var += e.variance;
+          const double mean = (e.pos[0] + e.pos[1] + e.pos[2] - e.neg[0] - e.neg[1] - e.neg[2]) / 3;
+          sq += mean * mean;
+        }
+      std::lock_guard lock(mutex);
+      pilotVar += var;
+      pilotSq += sq;
+    });
+    return pilotSq > 0 ? std::sqrt(pilotVar / pilotSq) : 0.0;
+  };
+  const double errorPlain = pilot(false);
+  const double errorCv = spec.prefilter == Prefilter::Pinhole ? errorPlain : pilot(true);
+  // The control variate costs a second radiance query per sample: worth it below 1/sqrt(2).
+  const bool controlVariate = spec.prefilter != Prefilter::Pinhole && errorCv < errorPlain / std::sqrt(2.0);
+  const double pilotError = controlVariate ? errorCv : errorPlain;
+  int samples = pilotSamples;
+  if (pilotError > spec.accuracy) {
+    const double factor = (pilotError / spec.accuracy) * (pilotError / spec.accuracy);
+    while (samples < pilotSamples * factor && samples * kReplicates * 2 <= spec.maxSamplesPerPixel) samples *= 2;
+  }
+
+  // 2. Every view, every pixel: the positive and negative parts measured separately.
+  std::vector<float> pos(g.viewCount() * W * H * 3), neg(pos.size());
+  double totalVar = 0, totalSq = 0;
+  Progress progress(fmt::format("simulate setup {} ({})", toString(spec.setup), toString(spec.prefilter)),
+                    static_cast<int64_t>(g.viewCount()));
+  parallelFor(0, static_cast<int64_t>(g.viewCount()), [&](int64_t v) {
+    const int m = static_cast<int>(v % g.Nu), n = static_cast<int>(v / g.Nu);
+    double var = 0, sq = 0;
+    for (int j = 0; j < g.H; ++j)
+      for (int k = 0; k < g.W; ++k) {
+        const PixelEstimate e = sim.pixel(m, n, k, j, samples, controlVariate);
+        const size_t i = ((static_cast<size_t>(v) * H + static_cast<size_t>(j)) * W + static_cast<size_t>(k)) * 3;
+        for (int c = 0; c < 3; ++c) {
+          pos[i + static_cast<size_t>(c)] = static_cast<float>(e.pos[c]);
+          neg[i + static_cast<size_t>(c)] = static_cast<float>(e.neg[c]);
+        }
+        var += e.variance;
+        const double mean = (e.pos[0] + e.pos[1] + e.pos[2] - e.neg[0] - e.neg[1] - e.neg[2]) / 3;
+        sq += mean * mean;
+      }
+    {
+      std::lock_guard lock(mutex);
+      totalVar += var;
+      totalSq += sq;
+    }
+    progress.advance();
+  });
+  progress.done();
+
+  // 3. Setup B: the screen's radiance as the camera records it (albedo / pi, natural cos^4
+  //    vignetting), noise on that signal, then the calibration back to irradiance on M.
+  auto cameraFactor = [&](size_t v, size_t j, size_t k) {
+    if (spec.setup != Setup::B) return 1.0;
+    const double x = (static_cast<double>(k) + 0.5 - 0.5 * g.W) * g.ds, y = (static_cast<double>(j) + 0.5 - 0.5 * g.H) * g.dt;
+    (void)v;
+    const double c = spec.cameraDistance / std::sqrt(x * x + y * y + spec.cameraDistance * spec.cameraDistance);
+    return spec.screenAlbedo / kPi * c * c * c * c;
+  };
+  for (std::vector<float>* part : {&pos, &neg})
+    for (size_t v = 0; v < g.viewCount(); ++v)
+      for (size_t j = 0; j < H; ++j)
+        for (size_t k = 0; k < W; ++k)
+          for (size_t c = 0; c < 3; ++c) {
+            float& x = (*part)[((v * H + j) * W + k) * 3 + c];
+            x = static_cast<float>(x * cameraFactor(v, j, k));
+          }
+
+  // 4. Sensor noise: shot noise, dark current (subtracted by a dark frame), read noise, ADC.
+  if (spec.noise.enabled) {
+    const NoiseSpec& ns = spec.noise;
+    for (std::vector<float>* part : {&pos, &neg}) {
+      float peak = 0;
+      for (float x : *part) peak = std::max(peak, x);
+      if (!(peak > 0)) continue;
+      const double gain = 0.8 * ns.fullWell / peak;  // electrons per unit
+      const double levels = std::ldexp(1.0, ns.bits) - 1;
+      const uint64_t partSeed = spec.seed ^ (part == &pos ? 0x9051ULL : 0x4e6ULL);
+      parallelFor(0, static_cast<int64_t>(g.viewCount()), [&](int64_t v) {
+        Rng rng(partSeed, static_cast<uint64_t>(v));
+        auto normal = [&] {  // Box-Muller
+          const double a = std::max(rng.uniform(), 1e-300), b = rng.uniform();
+          return std::sqrt(-2 * std::log(a)) * std::cos(2 * kPi * b);
+        };
+        float* view = &(*part)[static_cast<size_t>(v) * W * H * 3];
+        for (size_t i = 0; i < W * H * 3; ++i) {
+          const double electrons = view[i] * gain + ns.darkCurrent;
+          double raw = electrons + std::sqrt(electrons) * normal() + ns.readNoise * normal();
+          raw = std::clamp(raw, 0.0, ns.fullWell);
+          const double adc = std::round(raw / ns.fullWell * levels) * ns.fullWell / levels;
+          view[i] = static_cast<float>((adc - ns.darkCurrent) / gain);
+        }
+        if (ns.median5x5) median5x5(view, g.W, g.H);
+      });
+    }
+  }
+
+  // 5. Calibration (Setup B) and the software correction: E = sP E+ - sN E- (the scale factors
+  //    are already in pos and neg).
+  std::vector<float> views(pos.size());
+  for (size_t v = 0; v < g.viewCount(); ++v)
+    for (size_t j = 0; j < H; ++j)
+      for (size_t k = 0; k < W; ++k)
+        for (size_t c = 0; c < 3; ++c) {
+          const size_t i = ((v * H + j) * W + k) * 3 + c;
+          views[i] = static_cast<float>((static_cast<double>(pos[i]) - neg[i]) / cameraFactor(v, j, k));
+        }
+
+  const double error = totalSq > 0 ? std::sqrt(totalVar / totalSq) : 0;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (report) *report = {error, samples * kReplicates, seconds};
+  LightFieldInfo info;
+  info.basis = spec.basis;
+  info.dualSpec = pair.dual.spec;
+  info.prefilter = toString(spec.prefilter);
+  info.unit = "W/m^2";
+  info.description = fmt::format("{} measured in setup {} with the {} prefilter (simulated)", lum.name(),
+                                 toString(spec.setup), toString(spec.prefilter));
+  info.provenance = {
+      {"luminaire", lum.name()},
+      {"luminaireParameters", lum.parameters()},
+      {"simulator",
+       {{"setup", toString(spec.setup)},
+        {"prefilter", toString(spec.prefilter)},
+        {"printedSlides", spec.prefilter == Prefilter::Dual && !spec.idealFilter},
+        {"printDpi", spec.printDpi},
+        {"samplesPerPixel", samples * kReplicates},
+        {"controlVariate", controlVariate},
+        {"samplingRelativeRmse", error},
+        {"seed", spec.seed},
+        {"noise", spec.noise.enabled},
+        {"seconds", seconds}}},
+  };
+  return LightField(g, info, views);
+}
+
+}  // namespace luxfield

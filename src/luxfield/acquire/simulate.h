@@ -1,0 +1,71 @@
+// Simulated acquisition (PAPER.md sections 2-4): a virtual luminaire measured exactly as the
+// paper's two setups would.
+//
+// Setup A: a camera whose lens is the filter at S; the sensor is M at distance d behind it and
+// moves with the filter. Setup B: the filter in an opaque board, a Lambertian screen at the
+// screen distance photographed by a calibrated camera; the light source moves on a translation
+// stage, so relative to it the filter and the screen window move together. In both, view
+// (m, n) integrates Eq. 5 over the whole filter support and each sensor pixel's area:
+//
+//   E_mn[k, j] = 1 / A_pixel  integral_pixel integral_S  T_mn(u, v) L(u, v, s, t) cos^2 / R^2  du dv ds dt
+//
+// with the prefilter's transmittance T_mn:
+//   dual:    the basis's dual, printed as a positive and a negative slide (filters.h) measured
+//            separately and combined E = sP E+ - sN E- (or the ideal signed filter, --ideal-filter);
+//   box:     an open square aperture one grid step wide (Levoy-Hanrahan / Halle's low-pass);
+//   pinhole: a point aperture at the filter centre (classical near-field photometry), scaled
+//            by du dv so that all three estimate the same quantity.
+// The 4D integral per pixel uses randomized quasi-Monte Carlo with 4 independent replicates; a
+// pilot on a subset of views picks the sample count for the target relative RMSE, and the
+// achieved error over all pixels is reported.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "luxfield/lightfield/lightfield.h"
+#include "luxfield/luminaire/luminaire.h"
+
+namespace luxfield {
+
+enum class Setup { A, B };
+enum class Prefilter { Dual, Box, Pinhole };
+std::string toString(Setup s);
+std::string toString(Prefilter p);
+Prefilter parsePrefilter(const std::string& s);
+
+struct NoiseSpec {
+  bool enabled = false;
+  double fullWell = 40000;   // electrons at saturation; the brightest pixel is exposed to 80 %
+  double readNoise = 8;      // electrons RMS
+  double darkCurrent = 20;   // electrons per pixel per exposure (subtracted by a dark frame)
+  int bits = 12;             // ADC over the full well
+  bool median5x5 = false;    // Setup B's 5x5 median filter against dark-current noise
+};
+
+struct SimulationSpec {
+  Setup setup = Setup::A;
+  LightFieldGeometry geometry;  // complete (views, spacing, window, pitch, shift, zS, d)
+  std::string basis = "bellq";
+  Prefilter prefilter = Prefilter::Dual;
+  bool idealFilter = false;  // dual: the exact signed filter instead of the printed slides
+  double printDpi = 1016;    // dual: resolution of the printed slides
+  double accuracy = 0.005;   // target relative RMSE of the sampling
+  int maxSamplesPerPixel = 4096;
+  uint64_t seed = 1;
+  NoiseSpec noise;
+  // Setup B only: the screen's albedo and the camera's distance above it (for its cos^4 falloff,
+  // removed again by the calibration).
+  double screenAlbedo = 0.8, cameraDistance = 1.0;
+};
+
+struct SimulationReport {
+  double relativeError = 0;  // estimated relative RMSE of the sampling
+  int samplesPerPixel = 0;
+  double seconds = 0;
+};
+
+// Fails with a clear error for an impossible geometry or option.
+LightField simulate(const Luminaire& lum, const SimulationSpec& spec, SimulationReport* report = nullptr);
+
+}  // namespace luxfield

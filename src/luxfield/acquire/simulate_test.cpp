@@ -1,0 +1,173 @@
+// Simulated acquisition: exact measurement of a light field in the basis span, flux against the
+// luminaire's own forward light, Setup A = Setup B for matching geometry, and the printed
+// positive/negative split invisible in the result.
+#include "luxfield/acquire/simulate.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "luxfield/lightfield/synthetic.h"
+#include "luxfield/util/error.h"
+
+namespace luxfield {
+namespace {
+
+// A luminaire whose radiance is a light field in the basis span (test only: no forward sampler).
+class SpanLuminaire final : public Luminaire {
+ public:
+  explicit SpanLuminaire(LightField lf) : lf_(std::move(lf)) {}
+  std::string name() const override { return "span"; }
+  nlohmann::json parameters() const override { return nlohmann::json::object(); }
+  Spectrum radiance(Vec3 o, Vec3 w) const override {
+    if (!(w.z > 0)) return {0, 0, 0};
+    return lf_.radianceUnclamped(toTwoPlane(lf_.geometry(), o, w), Reconstruction::Exact);
+  }
+  std::optional<EmittedRay> sample(Rng&) const override { return std::nullopt; }
+  Spectrum totalFlux() const override { return lf_.totalFlux(); }
+  ExitRegion exitRegion() const override { return {-1, 1, -1, 1, 1}; }
+  const LightField& lightField() const { return lf_; }
+
+ private:
+  LightField lf_;
+};
+
+LightFieldGeometry smallGeometry() {
+  LightFieldGeometry g;
+  g.zS = 0.01;
+  g.d = 0.03;
+  g.Nu = g.Nv = 5;
+  g.du = g.dv = 2e-3;
+  g.W = g.H = 20;
+  g.ds = g.dt = 0.5e-3;
+  g.sw = g.sh = 4;
+  return g;
+}
+
+double relativeL2(const std::vector<float>& a, const std::vector<float>& b) {
+  double num = 0, den = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    num += (static_cast<double>(a[i]) - b[i]) * (static_cast<double>(a[i]) - b[i]);
+    den += static_cast<double>(b[i]) * b[i];
+  }
+  return std::sqrt(num / den);
+}
+
+}  // namespace
+
+TEST(Simulate, ALightFieldInTheBasisSpanIsMeasuredExactly) {
+  const LightFieldGeometry g = smallGeometry();
+  const SpanLuminaire lum(makeSpanLightField(g, {}, beamCoefficients(4e-3, 0.15, g.d, 0.05, -0.03)));
+  SimulationSpec spec;
+  spec.geometry = g;
+  spec.idealFilter = true;
+  spec.accuracy = 0.01;
+  spec.maxSamplesPerPixel = 4096;
+  SimulationReport report;
+  const LightField measured = simulate(lum, spec, &report);
+  RecordProperty("sampling_error", std::to_string(report.relativeError));
+  // Exact up to the sampling error, which the simulator estimates correctly.
+  EXPECT_LT(report.relativeError, 0.01);
+  const double actual = relativeL2(measured.viewData(), lum.lightField().viewData());
+  EXPECT_LT(actual, 1.5 * report.relativeError + 1e-4);
+  EXPECT_GT(actual, 0.5 * report.relativeError);
+  // Provenance and metadata travel with the data.
+  EXPECT_EQ(measured.info().prefilter, "dual");
+  EXPECT_EQ(measured.info().provenance["simulator"]["setup"], "A");
+}
+
+TEST(Simulate, FluxEqualsTheLuminairesLightThroughTheMeasuredRegion) {
+  // Eq. 10 of the simulated light field against the luminaire's own forward photons, each
+  // weighted by sum_mn T_mn(u) [s in window mn]: the flux the views measured.
+  const auto lum = makeLuminaire("maglite");
+  LightFieldGeometry g;
+  g.zS = 0.005;
+  g.d = 0.03;
+  g.Nu = g.Nv = 7;
+  g.du = g.dv = 4e-3;
+  g.W = g.H = 24;
+  g.ds = g.dt = 1e-3;
+  g.sw = g.sh = 4;
+  SimulationSpec spec;
+  spec.geometry = g;
+  spec.idealFilter = true;
+  spec.maxSamplesPerPixel = 256;
+  SimulationReport report;
+  const LightField lf = simulate(*lum, spec, &report);
+  const double simulated = lf.totalFlux()[1];
+
+  const BasisPair pair = makeBasisPair("bellq");
+  Rng rng(3);
+  double sum = 0;
+  const int n = 400000;
+  for (int i = 0; i < n; ++i) {
+    const auto ray = lum->sample(rng);
+    if (!ray) continue;
+    const TwoPlaneRay r = toTwoPlane(g, ray->origin, ray->direction);
+    const int K = static_cast<int>(std::floor((r.s - g.s0()) / g.ds)), J = static_cast<int>(std::floor((r.t - g.t0()) / g.dt));
+    double w = 0;
+    for (int nn = 0; nn < g.Nv; ++nn)
+      for (int m = 0; m < g.Nu; ++m) {
+        const int k = K - g.offsetS(m), j = J - g.offsetT(nn);
+        if (k < 0 || k >= g.W || j < 0 || j >= g.H) continue;
+        w += pair.dual.phiDual((r.u - g.uView(m)) / g.du) * pair.dual.phiDual((r.v - g.vView(nn)) / g.dv);
+      }
+    sum += w * ray->power[1];
+  }
+  const double forward = sum / n;
+  ASSERT_GT(forward, 0);
+  EXPECT_NEAR(simulated / forward, 1, 0.02 + 3 * report.relativeError);
+}
+
+TEST(Simulate, SetupsAAndBAgreeForMatchingGeometry) {
+  const LightFieldGeometry g = smallGeometry();
+  const SpanLuminaire lum(makeSpanLightField(g, {}, beamCoefficients(4e-3, 0.15, g.d)));
+  SimulationSpec a;
+  a.geometry = g;
+  a.idealFilter = true;
+  a.maxSamplesPerPixel = 64;
+  SimulationSpec b = a;
+  b.setup = Setup::B;
+  b.cameraDistance = 0.02;  // strong cos^4 vignetting, removed by the calibration
+  const LightField la = simulate(lum, a), lb = simulate(lum, b);
+  EXPECT_LT(relativeL2(lb.viewData(), la.viewData()), 1e-6);
+  EXPECT_EQ(lb.info().provenance["simulator"]["setup"], "B");
+}
+
+TEST(Simulate, PositiveNegativeSplitIsInvisible) {
+  const LightFieldGeometry g = smallGeometry();
+  const SpanLuminaire lum(makeSpanLightField(g, {}, beamCoefficients(4e-3, 0.15, g.d)));
+  SimulationSpec ideal;
+  ideal.geometry = g;
+  ideal.idealFilter = true;
+  ideal.maxSamplesPerPixel = 256;
+  SimulationSpec printed = ideal;
+  printed.idealFilter = false;
+  printed.printDpi = 4000;  // 8 mm filter: 1260 pixels
+  const LightField li = simulate(lum, ideal), lp = simulate(lum, printed);
+  EXPECT_LT(relativeL2(lp.viewData(), li.viewData()), 2e-3);
+  EXPECT_EQ(lp.info().provenance["simulator"]["printedSlides"], true);
+}
+
+TEST(Simulate, NoiseIsSeededAndMedianBelongsToSetupB) {
+  const LightFieldGeometry g = smallGeometry();
+  const SpanLuminaire lum(makeSpanLightField(g, {}, beamCoefficients(4e-3, 0.15, g.d)));
+  SimulationSpec s;
+  s.geometry = g;
+  s.idealFilter = true;
+  s.maxSamplesPerPixel = 64;
+  const LightField clean = simulate(lum, s);
+  s.noise.enabled = true;
+  const LightField n1 = simulate(lum, s), n2 = simulate(lum, s);
+  EXPECT_EQ(n1.viewData(), n2.viewData());  // same seed, same noise
+  const double err = relativeL2(n1.viewData(), clean.viewData());
+  EXPECT_GT(err, 1e-4);
+  EXPECT_LT(err, 0.1);
+  s.noise.median5x5 = true;
+  EXPECT_THROW(simulate(lum, s), Error);  // Setup A has no screen
+  s.setup = Setup::B;
+  const LightField med = simulate(lum, s);
+  EXPECT_NE(med.viewData(), n1.viewData());
+}
+
+}  // namespace luxfield
