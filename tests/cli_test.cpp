@@ -190,3 +190,42 @@ TEST_F(Cli, GroundTruthProjectionOfLuminaireModels) {
   expectOneLineError(run("project --luminaire maglite --ground-truth sideways --distance 1m --out " + out), "sideways");
   expectOneLineError(run("project " + out + " --luminaire maglite --distance 1m --out " + out), "either");
 }
+
+TEST_F(Cli, SimulateAndCompare) {
+  const std::string lf = (dir / "sim.lf.exr").string();
+  const Result r = run("simulate --luminaire maglite --setup A --views 3x3 --dual-width 8mm --gap 10mm "
+                       "--sensor-distance 30mm --sensor 10mmx10mm --sensor-res 20x20 --max-samples 64 --out " + lf);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("sampling error"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(run("info " + lf + " --json").out);
+  EXPECT_EQ(j["summary"]["views"], nlohmann::json::array({3, 3}));
+  EXPECT_EQ(j["provenance"]["luminaire"], "maglite");
+  EXPECT_EQ(j["provenance"]["simulator"]["setup"], "A");
+  // Setup B, pinhole prefilter, snapped pitch and noise.
+  const Result b = run("simulate --luminaire maglite --setup B --views 3x3 --dual-width 8mm --screen-distance 100mm "
+                       "--screen 30mmx30mm --screen-res 16x16 --snap-pitch --prefilter pinhole --basis hat --noise --median "
+                       "--max-samples 16 --out " + (dir / "b.lf.exr").string());
+  ASSERT_EQ(b.status, 0) << b.err;
+  EXPECT_NE(b.out.find("--snap-pitch"), std::string::npos) << b.out;
+  // compare: an image against itself, and against another.
+  const std::string p1 = (dir / "p1.exr").string(), p2 = (dir / "p2.exr").string();
+  ASSERT_EQ(run("project " + lf + " --distance 200mm --size 0.2mx0.2m --res 16x16 --out " + p1).status, 0);
+  ASSERT_EQ(run("project " + lf + " --distance 210mm --size 0.2mx0.2m --res 16x16 --out " + p2).status, 0);
+  const nlohmann::json same = nlohmann::json::parse(run("compare " + p1 + " " + p1 + " --json").out);
+  EXPECT_EQ(same["relativeRmse"], 0.0);
+  EXPECT_EQ(same["maxError"], 0.0);
+  const nlohmann::json diff = nlohmann::json::parse(run("compare " + p1 + " " + p2 + " --json").out);
+  EXPECT_GT(diff["relativeRmse"].get<double>(), 0);
+  EXPECT_TRUE(diff["psnr"].is_number());
+}
+
+TEST_F(Cli, SimulateRejectsBadInput) {
+  const std::string out = " --out " + (dir / "x.exr").string();
+  expectOneLineError(run("simulate --luminaire maglite --setup C" + out), "--setup");
+  expectOneLineError(run("simulate --luminaire maglite --prefilter lens" + out), "lens");
+  expectOneLineError(run("simulate --luminaire maglite --sensor-res 151x100" + out), "not an integer");
+  expectOneLineError(run("simulate --setup A" + out), "--luminaire");
+  expectOneLineError(run("simulate --luminaire maglite --median" + out), "--median");
+  expectOneLineError(run("compare " + (dir / "nope.exr").string() + " " + (dir / "nope2.exr").string()), "nope.exr");
+  EXPECT_FALSE(fs::exists(dir / "x.exr"));
+}
