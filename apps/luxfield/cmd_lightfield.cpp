@@ -76,6 +76,7 @@ struct ProjectArgs {
   int quadrature = 3, supersample = 2;
   double exposure = 0;
   bool noClamp = false;
+  std::string preview;  // also write a tone-mapped PNG
   // Ground truth from a luminaire model instead of a light field file.
   LuminaireOptions lum;
   double accuracy = 0.005;
@@ -87,6 +88,10 @@ struct ProjectArgs {
 
 void runProject(const ProjectArgs& a) {
   checkOutputFile(a.out);
+  if (!a.preview.empty()) {
+    checkOutputFile(a.preview);
+    if (fs::path(a.preview).extension() != ".png") fail("--preview: {} must be a .png", a.preview);
+  }
   if (a.file.empty() == a.lum.name.empty()) fail("project: give either a light field FILE or --luminaire NAME");
   ProjectionSpec p;
   p.distance = parseLength(a.distance, "--distance");
@@ -114,6 +119,7 @@ void runProject(const ProjectArgs& a) {
     spec.minPhotons = std::min<int64_t>(spec.minPhotons, a.maxPhotons);
     const GroundTruthResult gt = projectLuminaire(*lum, spec);
     writeProjection(a.out, gt.irradiance, a.exposure);
+    if (!a.preview.empty()) writeProjection(a.preview, gt.irradiance, a.exposure);
     if (!quiet())
       std::printf("wrote %s: %dx%d ground-truth irradiance of %s on z = %s (%s x %s), %s; estimated relative "
                   "RMSE %.3g%% with %lld %s%s\n",
@@ -128,6 +134,7 @@ void runProject(const ProjectArgs& a) {
   const LightField lf = readLightField(a.file, parseStorageKind(a.storage));
   const Image img = project(lf, p);
   writeProjection(a.out, img, a.exposure);
+  if (!a.preview.empty()) writeProjection(a.preview, img, a.exposure);
   if (quiet()) return;
   double sum = 0;
   for (size_t i = 0; i < img.data().size(); i += 3) sum += img.data()[i];
@@ -209,6 +216,7 @@ void addLightFieldCommands(CLI::App& app) {
     cmd->add_option("--storage", a->storage, "Hold the data as float32 or rgbe")->capture_default_str();
     cmd->add_flag("--no-clamp", a->noClamp, "Keep negative irradiance (from negative coefficients)");
     cmd->add_option("--out", a->out, "Output image: .exr, .pfm (linear W/m^2) or .png (tone-mapped)")->required();
+    cmd->add_option("--preview", a->preview, "Also write the tone-mapped PNG here");
     cmd->callback([a] { runProject(*a); });
   }
   {
