@@ -9,6 +9,7 @@
 #include "luxfield/util/error.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/progress.h"
+#include "luxfield/util/qmc.h"
 #include "luxfield/util/rng.h"
 
 namespace luxfield {
@@ -27,16 +28,6 @@ Prefilter parsePrefilter(const std::string& s) {
 namespace {
 
 constexpr int kReplicates = 4;
-constexpr double kG = 1.1673039782614187;  // R4 sequence (Roberts 2018)
-constexpr double kAlpha[4] = {1 / kG, 1 / (kG * kG), 1 / (kG * kG * kG), 1 / (kG * kG * kG * kG)};
-
-uint64_t mix(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-double frac(double x) { return x - std::floor(x); }
 
 // The transmittance of one view's filter, centred at the origin (metres): positive and negative
 // parts with their scale factors, T = pos - neg.
@@ -131,27 +122,22 @@ class Simulator {
     const double filterArea = 4 * f_.halfU * f_.halfV;
     const bool importance = f_.kind == Prefilter::Dual;
     for (int rep = 0; rep < kReplicates; ++rep) {
-      uint64_t h = mix(s_.seed ^ mix(id * kReplicates + rep));
-      double shift[4];
-      for (double& x : shift) {
-        h = mix(h);
-        x = static_cast<double>(h >> 11) * 0x1.0p-53;
-      }
+      const R4Sequence seq(mixBits(s_.seed ^ mixBits(id * kReplicates + static_cast<uint64_t>(rep))));
       double pos[3] = {0, 0, 0}, neg[3] = {0, 0, 0};
       for (int i = 0; i < samples; ++i) {
-        const double s = sk + frac(shift[0] + i * kAlpha[0]) * g_.ds;
-        const double t = tj + frac(shift[1] + i * kAlpha[1]) * g_.dt;
+        const double s = sk + seq(i, 0) * g_.ds;
+        const double t = tj + seq(i, 1) * g_.dt;
         double u = um, v = vn, wp = g_.du * g_.dv, wn = 0;  // pinhole: a point, scaled by du dv
         if (f_.kind != Prefilter::Pinhole) {
           double x, y, invPdf = filterArea;
           if (importance) {  // samples where the dual is large (metres: density / du)
             double px = 0, py = 0;
-            x = axisU_.sample(frac(shift[2] + i * kAlpha[2]), px) * g_.du;
-            y = axisV_.sample(frac(shift[3] + i * kAlpha[3]), py) * g_.dv;
+            x = axisU_.sample(seq(i, 2), px) * g_.du;
+            y = axisV_.sample(seq(i, 3), py) * g_.dv;
             invPdf = g_.du * g_.dv / (px * py);
           } else {
-            x = (2 * frac(shift[2] + i * kAlpha[2]) - 1) * f_.halfU;
-            y = (2 * frac(shift[3] + i * kAlpha[3]) - 1) * f_.halfV;
+            x = (2 * seq(i, 2) - 1) * f_.halfU;
+            y = (2 * seq(i, 3) - 1) * f_.halfV;
           }
           f_.eval(x, y, wp, wn);
           wp *= invPdf;

@@ -6,24 +6,12 @@
 #include "luxfield/util/error.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/progress.h"
+#include "luxfield/util/qmc.h"
 
 namespace luxfield {
 namespace {
 
 constexpr int kReplicates = 8;
-
-// The R4 sequence (Roberts 2018): alpha_i = g^-i with g the real root of x^5 = x + 1.
-constexpr double kG = 1.1673039782614187;
-constexpr double kAlpha[4] = {1 / kG, 1 / (kG * kG), 1 / (kG * kG * kG), 1 / (kG * kG * kG * kG)};
-
-double frac(double x) { return x - std::floor(x); }
-
-uint64_t mix(uint64_t x) {  // splitmix64 finaliser
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
 
 }  // namespace
 
@@ -79,7 +67,7 @@ GroundTruthResult projectForward(const Luminaire& lum, const GroundTruthSpec& sp
   for (int round = 0;; ++round) {
     for (int k = 0; k < kReplicates; ++k) {
       // A fresh seed per round and replicate; the accumulated image is the photon-weighted mean.
-      const Image add = splatLuminaire(lum, p, perRep, mix(spec.seed ^ mix(static_cast<uint64_t>(round * kReplicates + k))));
+      const Image add = splatLuminaire(lum, p, perRep, mixBits(spec.seed ^ mixBits(static_cast<uint64_t>(round * kReplicates + k))));
       const double wOld = static_cast<double>(done) / static_cast<double>(done + perRep);
       for (size_t i = 0; i < add.data().size(); ++i)
         reps[static_cast<size_t>(k)].data()[i] =
@@ -119,16 +107,10 @@ GroundTruthResult projectLuminaire(const Luminaire& lum, const GroundTruthSpec& 
       for (int X = 0; X < p.resX; ++X) {
         const size_t pix = static_cast<size_t>(Y) * static_cast<size_t>(p.resX) + static_cast<size_t>(X);
         for (int rep = 0; rep < kReplicates; ++rep) {
-          uint64_t h = mix(spec.seed ^ mix(pix * kReplicates + static_cast<uint64_t>(rep)));
-          double shift[4];
-          for (double& s : shift) {
-            h = mix(h);
-            s = static_cast<double>(h >> 11) * 0x1.0p-53;
-          }
+          const R4Sequence seq(mixBits(spec.seed ^ mixBits(pix * kReplicates + static_cast<uint64_t>(rep))));
           double acc[3] = {0, 0, 0};
           for (int i = from; i < to; ++i) {
-            const double u0 = frac(shift[0] + i * kAlpha[0]), u1 = frac(shift[1] + i * kAlpha[1]);
-            const double u2 = frac(shift[2] + i * kAlpha[2]), u3 = frac(shift[3] + i * kAlpha[3]);
+            const double u0 = seq(i, 0), u1 = seq(i, 1), u2 = seq(i, 2), u3 = seq(i, 3);
             // x in the pixel (image row 0 is the top: +y), q in the exit region.
             const Vec3 x(x0 + (X + u0) * px, y0 + p.height - (static_cast<double>(Y) + u1) * py, z);
             const Vec3 q(ex.xMin + u2 * (ex.xMax - ex.xMin), ex.yMin + u3 * (ex.yMax - ex.yMin), 0);
