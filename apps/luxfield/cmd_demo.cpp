@@ -1,6 +1,7 @@
 // luxfield demo --out out/: runs the pipeline as far as it exists on the built-in defaults.
 // Today: the bases with their duals, the bellq filter slides, and a synthetic light field with
-// projections from the lens outwards.
+// projections from the lens outwards; a virtual Mag-Lite's ground truth, simulated measurement
+// and reconstruction.
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -8,7 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "luxfield/acquire/simulate.h"
 #include "luxfield/lightfield/format.h"
+#include "luxfield/luminaire/groundtruth.h"
 #include "luxfield/lightfield/projection.h"
 #include "luxfield/lightfield/synthetic.h"
 #include "luxfield/util/error.h"
@@ -78,6 +81,38 @@ void run(const DemoArgs& a) {
       writeProjection(out / (name + ".exr"), img);
       writeProjection(out / (name + ".png"), img);
     }
+  });
+  // A virtual Mag-Lite measured in setup A and reconstructed, beside its ground truth.
+  const auto maglite = makeLuminaire("maglite");
+  ProjectionSpec plane;
+  plane.distance = 0.75;
+  plane.width = plane.height = 1.2;
+  plane.resX = plane.resY = 128;
+  stage("maglite ground truth at 75 cm (maglite_truth_750mm.exr/.png)", [&] {
+    GroundTruthSpec gt;
+    gt.plane = plane;
+    gt.targetRelativeRmse = 0.01;
+    const GroundTruthResult r = projectLuminaire(*maglite, gt);
+    writeProjection(out / "maglite_truth_750mm.exr", r.irradiance);
+    writeProjection(out / "maglite_truth_750mm.png", r.irradiance);
+  });
+  stage("maglite simulated, setup A, 9x9 views (maglite.lf.exr)", [&] {
+    SimulationSpec sim;
+    LightFieldGeometry& mg = sim.geometry;
+    mg.zS = 0.02;
+    mg.d = 0.035;
+    mg.Nu = mg.Nv = 9;
+    mg.du = mg.dv = 3e-3;
+    mg.W = mg.H = 80;
+    mg.ds = mg.dt = 0.5e-3;
+    mg.sw = mg.sh = 6;
+    sim.maxSamplesPerPixel = 128;
+    writeLightField(out / "maglite.lf.exr", simulate(*maglite, sim));
+  });
+  stage("maglite reconstructed at 75 cm (maglite_recon_750mm.exr/.png)", [&] {
+    const Image img = project(readLightField(out / "maglite.lf.exr"), plane);
+    writeProjection(out / "maglite_recon_750mm.exr", img);
+    writeProjection(out / "maglite_recon_750mm.png", img);
   });
 }
 
