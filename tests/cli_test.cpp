@@ -174,6 +174,16 @@ TEST_F(Cli, LightFieldCommandsRejectBadInput) {
   EXPECT_FALSE(fs::exists(dir / "x.exr"));
 }
 
+TEST_F(Cli, LuminairesAreListed) {
+  const Result r = run("luminaires --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j.size(), 4u);
+  EXPECT_EQ(j[0]["name"], "slide-projector");
+  EXPECT_DOUBLE_EQ(j[0]["parameters"]["focal-length"].get<double>(), 0.059);
+  EXPECT_GT(j[1]["totalFlux"][1].get<double>(), 0);
+}
+
 TEST_F(Cli, GroundTruthProjectionOfLuminaireModels) {
   const std::string out = (dir / "gt.exr").string();
   const Result r = run("project --luminaire slide-projector --focus 1m --distance 1m --size 0.6mx0.4m "

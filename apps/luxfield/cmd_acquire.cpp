@@ -124,6 +124,25 @@ void runCompare(const CompareArgs& c) {
 
 void addAcquireCommands(CLI::App& app) {
   {
+    CLI::App* cmd = app.add_subcommand("luminaires", "List the virtual luminaires and their parameters");
+    auto json = std::make_shared<bool>(false);
+    cmd->add_flag("--json", *json, "Print as JSON");
+    cmd->callback([json] {
+      nlohmann::json all = nlohmann::json::array();
+      for (const LuminaireEntry& e : luminaireRegistry()) {
+        const auto lum = e.make(nlohmann::json::object());
+        const Spectrum flux = lum->totalFlux();
+        all.push_back({{"name", e.name}, {"description", e.description}, {"parameters", lum->parameters()},
+                       {"totalFlux", flux}});
+        if (!*json) {
+          std::printf("%-16s %s\n", e.name.c_str(), e.description.c_str());
+          std::printf("%-16s defaults: %s\n", "", lum->parameters().dump().c_str());
+        }
+      }
+      if (*json) std::printf("%s\n", all.dump(2).c_str());
+    });
+  }
+  {
     auto a = std::make_shared<SimulateArgs>();
     CLI::App* cmd = app.add_subcommand("simulate", "Measure a virtual luminaire in setup A or B");
     addLuminaireOptions(cmd, a->lum, "The luminaire to measure (slide-projector, maglite, led-flashlight, bike-light)");

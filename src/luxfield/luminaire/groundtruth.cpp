@@ -64,6 +64,7 @@ GroundTruthResult projectForward(const Luminaire& lum, const GroundTruthSpec& sp
   std::vector<Image> reps(kReplicates, Image(p.resX, p.resY, 3));
   int64_t perRep = spec.minPhotons / kReplicates, done = 0;
   GroundTruthResult result;
+  Progress progress("ground truth (forward)", 1);
   for (int round = 0;; ++round) {
     for (int k = 0; k < kReplicates; ++k) {
       // A fresh seed per round and replicate; the accumulated image is the photon-weighted mean.
@@ -78,6 +79,7 @@ GroundTruthResult projectForward(const Luminaire& lum, const GroundTruthSpec& sp
     if (result.relativeRmse <= spec.targetRelativeRmse || 2 * done * kReplicates > spec.maxPhotons) break;
     perRep = done;
   }
+  progress.done();
   return result;
 }
 
