@@ -4,6 +4,7 @@
 
 #include "luxfield/acquire/simulate.h"
 #include "luxfield/util/progress.h"
+#include "paper_geometry.h"
 
 namespace luxfield {
 
@@ -11,14 +12,8 @@ static void BM_SimulateProjector5x5Views(benchmark::State& state) {
   setQuiet(true);
   const auto lum = makeLuminaire("slide-projector");
   SimulationSpec spec;
-  LightFieldGeometry& g = spec.geometry;
-  g.Nu = g.Nv = 5;
-  g.du = g.dv = 5.068e-3 / 4;
-  g.W = 150;
-  g.H = 100;
-  g.ds = 27.15e-3 / 150;
-  g.dt = 18.1e-3 / 100;
-  g.sw = g.sh = 7;
+  spec.geometry = paperGeometry(5);
+  const LightFieldGeometry& g = spec.geometry;
   spec.accuracy = 1e-9;  // always the maximum below
   spec.maxSamplesPerPixel = static_cast<int>(state.range(0));
   SimulationReport report;

@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include "luxfield/lightfield/projection.h"
+#include "paper_geometry.h"
 #include "luxfield/lightfield/synthetic.h"
 #include "luxfield/util/rng.h"
 
@@ -11,16 +12,7 @@ namespace {
 
 const LightField& paperLightField(StorageKind storage) {
   static auto make = [](StorageKind s) {
-    LightFieldGeometry g;
-    g.zS = 0.02;
-    g.d = 0.035;
-    g.Nu = g.Nv = 41;
-    g.du = g.dv = 5.068e-3 / 4;
-    g.W = 150;
-    g.H = 100;
-    g.ds = 27.15e-3 / 150;
-    g.dt = 18.1e-3 / 100;
-    g.sw = g.sh = 7;
+    const LightFieldGeometry g = paperGeometry(41);
     return makeSpanLightField(g, {}, beamCoefficients(20e-3, 0.15, g.d), s);
   };
   static const LightField f = make(StorageKind::Float32);

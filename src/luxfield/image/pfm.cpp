@@ -68,14 +68,6 @@ Image readPfm(const fs::path& path) {
   return image;
 }
 
-namespace {
-std::string lowerExtension(const fs::path& p) {
-  std::string e = p.extension().string();
-  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return e;
-}
-}  // namespace
-
 void writeImage(const fs::path& path, const Image& image) {
   const std::string e = lowerExtension(path);
   if (e == ".exr") return writeExr(path, image);

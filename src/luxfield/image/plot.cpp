@@ -151,8 +151,7 @@ void draw(cairo_t* cr, const Plot& p) {
 }  // namespace
 
 void writePlot(const fs::path& path, const Plot& plot) {
-  std::string ext = path.extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = lowerExtension(path);
   if (ext != ".svg" && ext != ".png")
     fail("{}: plots are written as .svg or .png, not '{}'", path.string(), ext);
   if (plot.width < 100 || plot.height < 100) fail("{}: plot too small", path.string());

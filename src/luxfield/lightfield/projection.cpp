@@ -5,6 +5,7 @@
 
 #include "luxfield/image/io.h"
 #include "luxfield/util/error.h"
+#include "luxfield/util/fileio.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/progress.h"
 #include "luxfield/util/quadrature.h"
@@ -37,7 +38,6 @@ std::vector<std::vector<AxisWeights>> axisWeights(const AxisSetup& a, const Piec
   const auto [plo, phi1] = phi.support();
   const double beta = a.alpha - 1;
   const int points = phi.degree() / 2 + 2;
-  const QuadratureRule& rule = gaussLegendre(points);
   std::vector<std::vector<AxisWeights>> out(static_cast<size_t>(a.res), std::vector<AxisWeights>(static_cast<size_t>(a.views)));
   parallelFor(0, a.res, [&](int64_t X) {
     const double xa = a.lo + static_cast<double>(X) * a.pitch, xb = xa + a.pitch;
@@ -68,22 +68,12 @@ std::vector<std::vector<AxisWeights>> axisWeights(const AxisSetup& a, const Piec
         auto overlap = [&](double u) {
           return std::max(0.0, std::min(xb, c2 - beta * u) - std::max(xa, c1 - beta * u));
         };
+        // The integrand is a polynomial between phi's breakpoints and the overlap's kinks.
         std::vector<double> cuts = br;
         if (beta != 0)
           for (double c : {c1 - xa, c1 - xb, c2 - xa, c2 - xb}) cuts.push_back(c / beta);
-        cuts.push_back(ua);
-        cuts.push_back(ub);
-        std::sort(cuts.begin(), cuts.end());
-        double sum = 0;
-        for (size_t i = 0; i + 1 < cuts.size(); ++i) {
-          const double lo = std::max(ua, cuts[i]), hi = std::min(ub, cuts[i + 1]);
-          if (!(hi > lo)) continue;
-          const double half = 0.5 * (hi - lo), mid = 0.5 * (hi + lo);
-          for (size_t q = 0; q < rule.nodes.size(); ++q) {
-            const double u = mid + half * rule.nodes[q];
-            sum += rule.weights[q] * half * phi((u - um) / a.spacing) * overlap(u);
-          }
-        }
+        const double sum = integratePiecewise(
+            [&](double u) { return phi((u - um) / a.spacing) * overlap(u); }, ua, ub, cuts, points);
         aw.w[static_cast<size_t>(K - K0)] = sum / (a.pitch * a.spacing);
       }
     }
@@ -215,8 +205,7 @@ Image project(const LightField& lf, const ProjectionSpec& p) {
 }
 
 void writeProjection(const std::filesystem::path& path, const Image& irradiance, double exposure) {
-  std::string ext = path.extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const std::string ext = lowerExtension(path);
   if (ext == ".exr") return writeExr(path, irradiance);
   if (ext == ".pfm") return writePfm(path, irradiance);
   if (ext != ".png") fail("{}: write the projection as .exr, .pfm or .png", path.string());

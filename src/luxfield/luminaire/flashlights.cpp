@@ -3,7 +3,6 @@
 #include <cmath>
 
 #include "luxfield/util/error.h"
-#include "luxfield/util/parallel.h"
 
 namespace luxfield {
 namespace {
@@ -105,17 +104,7 @@ BikeLight::BikeLight(const Params& p) : p_(p) {
   if (p.lenslets < 1 || p.lenslets > 1000) fail("luminaire bike-light: lenslets must be in [1, 1000]");
   if (2 * p.slot > p.height) fail("luminaire bike-light: two slots of {} m do not fit in the height", p.slot);
   // Flux by forward sampling: every sample has a valid path, so this converges quickly.
-  constexpr int64_t n = 1 << 21;
-  std::vector<Spectrum> partial(64, Spectrum{0, 0, 0});
-  parallelFor(0, 64, [&](int64_t c) {
-    Rng rng(kFluxSeed, static_cast<uint64_t>(c));
-    for (int64_t i = 0; i < n / 64; ++i)
-      if (const auto r = sample(rng))
-        for (int k = 0; k < 3; ++k) partial[static_cast<size_t>(c)][static_cast<size_t>(k)] += r->power[static_cast<size_t>(k)];
-  });
-  flux_ = {0, 0, 0};
-  for (const Spectrum& s : partial)
-    for (int k = 0; k < 3; ++k) flux_[static_cast<size_t>(k)] += s[static_cast<size_t>(k)] / n;
+  flux_ = meanSampledPower([this](Rng& rng) { return sample(rng); }, int64_t{1} << 21, kFluxSeed);
 }
 
 nlohmann::json BikeLight::parameters() const {

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -54,6 +55,11 @@ class Luminaire {
   virtual Spectrum totalFlux() const = 0;
   virtual ExitRegion exitRegion() const = 0;
 };
+
+// Mean power of `samples` forward samples (absorbed ones count zero): the flux, by Monte Carlo.
+// Deterministic for the seed (one Rng stream per chunk, whatever the threads).
+Spectrum meanSampledPower(const std::function<std::optional<EmittedRay>(Rng&)>& sample, int64_t samples,
+                          uint64_t seed);
 
 // The registry.
 struct LuminaireEntry {

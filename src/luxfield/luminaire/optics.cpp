@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "luxfield/util/parallel.h"
 
 namespace luxfield {
 namespace {
@@ -203,23 +202,7 @@ std::optional<EmittedRay> ReflectorLamp::sample(Rng& rng) const {
 }
 
 Spectrum ReflectorLamp::estimateFlux(int64_t samples, uint64_t seed) const {
-  constexpr int64_t kChunk = 1 << 15;
-  const int64_t chunks = (samples + kChunk - 1) / kChunk;
-  std::vector<Spectrum> partial(static_cast<size_t>(chunks), Spectrum{0, 0, 0});
-  parallelFor(0, chunks, [&](int64_t c) {
-    Rng rng(seed, static_cast<uint64_t>(c));
-    Spectrum s{0, 0, 0};
-    const int64_t n = std::min(kChunk, samples - c * kChunk);
-    for (int64_t i = 0; i < n; ++i)
-      if (const auto ray = sample(rng))
-        for (int k = 0; k < 3; ++k) s[static_cast<size_t>(k)] += ray->power[static_cast<size_t>(k)];
-    partial[static_cast<size_t>(c)] = s;
-  });
-  Spectrum total{0, 0, 0};
-  for (const Spectrum& s : partial)
-    for (int k = 0; k < 3; ++k) total[static_cast<size_t>(k)] += s[static_cast<size_t>(k)];
-  for (double& v : total) v /= static_cast<double>(samples);
-  return total;
+  return meanSampledPower([this](Rng& rng) { return sample(rng); }, samples, seed);
 }
 
 double ReflectorLamp::maxExitAngle() const {

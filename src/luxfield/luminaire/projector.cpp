@@ -151,9 +151,7 @@ Image builtinSlide() {
 }
 
 Image loadSlide(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  if (ext != ".png") fail("{}: the slide must be a PNG (8 or 16 bit)", path);
+  if (lowerExtension(path) != ".png") fail("{}: the slide must be a PNG (8 or 16 bit)", path);
   const Image img = readPng(path);
   Image rgb(img.width(), img.height(), 3);
   for (int r = 0; r < img.height(); ++r)

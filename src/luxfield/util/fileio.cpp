@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
@@ -88,6 +89,12 @@ void writeTextFileAtomic(const fs::path& path, std::string_view text) {
     if (!f) fail("{}: write failed", path.string());
   }
   out.commit();
+}
+
+std::string lowerExtension(const fs::path& path) {
+  std::string e = path.extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
 }
 
 std::string readTextFile(const fs::path& path) {

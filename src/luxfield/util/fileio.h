@@ -47,6 +47,8 @@ class OutputBatch {
 
 void writeTextFileAtomic(const fs::path& path, std::string_view text);
 std::string readTextFile(const fs::path& path);
+// The extension, lower case, with its dot: "A.EXR" -> ".exr".
+std::string lowerExtension(const fs::path& path);
 
 // Creates the folder (and parents) when missing; fails clearly when that is impossible or the
 // folder is not writable.
