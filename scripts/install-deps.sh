@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev          # Eigen 3: linear algebra
   libopenexr-dev         # OpenEXR 3: HDR images
   libpng-dev zlib1g-dev  # PNG (8/16 bit)
+  libtiff-dev            # TIFF (8/16 bit, float): camera images of real captures
   libtbb-dev             # oneTBB: parallel loops
   libcli11-dev           # CLI11: command line
   nlohmann-json3-dev     # JSON

@@ -240,6 +240,35 @@ TEST_F(Cli, SimulateRejectsBadInput) {
   EXPECT_FALSE(fs::exists(dir / "x.exr"));
 }
 
+TEST_F(Cli, WriteCaptureThenProcess) {
+  const std::string cap = (dir / "cap").string(), lf = (dir / "p.lf.exr").string();
+  const std::string sim = "simulate --luminaire maglite --setup B --views 3x3 --dual-width 8mm --screen-distance 100mm "
+                          "--screen 24mmx24mm --screen-res 12x12 --max-samples 32 --camera-res 120x120 --capture-oversample 1 ";
+  const Result w = run(sim + "--write-capture " + cap);
+  ASSERT_EQ(w.status, 0) << w.err;
+  EXPECT_NE(w.out.find("54 images"), std::string::npos) << w.out;
+  EXPECT_TRUE(fs::exists(dir / "cap" / "capture.json"));
+  EXPECT_TRUE(fs::exists(dir / "cap" / "calibration.png"));
+  // The folder is never overwritten.
+  expectOneLineError(run(sim + "--write-capture " + cap), "not an empty folder");
+  const Result p = run("process " + cap + " --out " + lf + " --json");
+  ASSERT_EQ(p.status, 0) << p.err;
+  const nlohmann::json j = nlohmann::json::parse(p.out);
+  EXPECT_EQ(j["views"], 9);
+  EXPECT_EQ(j["images"], 54);
+  EXPECT_EQ(j["response"], "debevec");
+  const nlohmann::json info = nlohmann::json::parse(run("info " + lf + " --json").out);
+  EXPECT_EQ(info["summary"]["views"], nlohmann::json::array({3, 3}));
+  EXPECT_EQ(info["provenance"]["simulated"]["luminaire"], "maglite");
+  // Bad folders: one line naming the file, and no output.
+  const std::string bad = (dir / "bad.lf.exr").string();
+  expectOneLineError(run("process " + (dir / "nope").string() + " --out " + bad), "nope");
+  expectOneLineError(run("process " + cap + " --out " + bad + " --response magic"), "magic");
+  fs::remove(dir / "cap" / "views" / "v01_01_negative_2.png");
+  expectOneLineError(run("process " + cap + " --out " + bad), "v01_01_negative_2.png");
+  EXPECT_FALSE(fs::exists(bad));
+}
+
 TEST_F(Cli, RaysIesAndTheirInfo) {
   const std::string lf = (dir / "beam.lf.exr").string();
   ASSERT_EQ(run("synth --views 5x5 --window 24x24 --spread 0.2 --out " + lf).status, 0);

@@ -9,6 +9,7 @@
 #include "luxfield/image/io.h"
 #include "luxfield/lightfield/format.h"
 #include "luxfield/luminaire/luminaire.h"
+#include "luxfield/process/camerasim.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/progress.h"
@@ -32,11 +33,16 @@ struct SimulateArgs {
   int bits = 12;
   double albedo = 0.8;
   std::string cameraDistance = "1m";
+  // The camera simulator (--write-capture).
+  std::string writeCapture, cameraRes, captureFormat = "png8", captureCameraDistance = "1.5m", tilt = "5deg";
+  int exposures = 3, captureOversample = 2;
+  double exposureRatio = 4, k1 = -0.06, k2 = 0.015, darkRate = 200, aperture = 8, iso = 100;
+  bool noCaptureNoise = false;
 };
 
 void runSimulate(const SimulateArgs& a) {
-  if (a.out.empty()) fail("simulate: --out FILE is required");
-  checkOutputFile(a.out);
+  if (a.out.empty() && a.writeCapture.empty()) fail("simulate: --out FILE (or --write-capture DIR) is required");
+  if (!a.out.empty()) checkOutputFile(a.out);
   if (a.lum.name.empty()) fail("simulate: --luminaire NAME is required");
   if (a.setup != "A" && a.setup != "B") fail("--setup: A or B, got '{}'", a.setup);
   const bool b = a.setup == "B";
@@ -78,6 +84,33 @@ void runSimulate(const SimulateArgs& a) {
   g.sh = movingWindowShift(g.dv, g.dt, "t");
 
   const auto lum = makeLuminaire(a.lum.name, a.lum.params());
+  if (!a.writeCapture.empty()) {
+    CameraSimSpec cam;
+    if (!a.cameraRes.empty()) std::tie(cam.width, cam.height) = parseCountPair(a.cameraRes, "--camera-res");
+    cam.oversample = a.captureOversample;
+    cam.exposures = a.exposures;
+    cam.ratio = a.exposureRatio;
+    cam.format = a.captureFormat;
+    cam.noise = !a.noCaptureNoise;
+    cam.fullWell = a.fullWell;
+    cam.readNoise = a.readNoise;
+    cam.darkRate = a.darkRate;
+    cam.aperture = a.aperture;
+    cam.iso = a.iso;
+    cam.cameraDistance = parsePositiveLength(a.captureCameraDistance, "--capture-camera-distance");
+    cam.tilt = parseAngle(a.tilt, "--tilt");
+    cam.k1 = a.k1;
+    cam.k2 = a.k2;
+    cam.seed = a.seed;
+    CameraSimReport cr;
+    writeSimulatedCapture(*lum, spec, cam, a.writeCapture, &cr);
+    if (!quiet())
+      std::printf("wrote %s: capture folder of %d images and %d dark frames (%s, setup %s); simulation %.1f s, "
+                  "camera %.1f s; sampling error %.3g%%\n",
+                  a.writeCapture.c_str(), cr.images, cr.darkFrames, a.captureFormat.c_str(), a.setup.c_str(),
+                  cr.measureSeconds, cr.writeSeconds, 100 * cr.samplingError);
+    if (a.out.empty()) return;
+  }
   SimulationReport report;
   const LightField lf = simulate(*lum, spec, &report);
   writeLightField(a.out, lf);
@@ -186,7 +219,21 @@ void addAcquireCommands(CLI::App& app) {
     cmd->add_flag("--median", a->median, "Noise, setup B: 5x5 median filter");
     cmd->add_option("--albedo", a->albedo, "Setup B: screen albedo")->capture_default_str();
     cmd->add_option("--camera-distance", a->cameraDistance, "Setup B: camera above the screen")->capture_default_str();
-    cmd->add_option("--out", a->out, "Light field file (.exr)")->required();
+    cmd->add_option("--out", a->out, "Light field file (.exr)");
+    cmd->add_option("--write-capture", a->writeCapture, "Camera simulator: write a capture folder (new or empty) for `luxfield process`");
+    cmd->add_option("--camera-res", a->cameraRes, "Capture: camera pixels (default A: output x oversample, B: 2000x2000)");
+    cmd->add_option("--capture-oversample", a->captureOversample, "Capture: simulated irradiance resolution / output")->capture_default_str();
+    cmd->add_option("--exposures", a->exposures, "Capture: bracketed exposures per slide")->capture_default_str();
+    cmd->add_option("--exposure-ratio", a->exposureRatio, "Capture: ratio between successive exposures")->capture_default_str();
+    cmd->add_option("--capture-format", a->captureFormat, "Capture: png8 (nonlinear response), png16, tiff16 or exr (linear)")->capture_default_str();
+    cmd->add_flag("--no-capture-noise", a->noCaptureNoise, "Capture: no shot, read or dark noise");
+    cmd->add_option("--dark-rate", a->darkRate, "Capture: dark current, electrons per second")->capture_default_str();
+    cmd->add_option("--f-number", a->aperture, "Capture: the camera lens's f-number")->capture_default_str();
+    cmd->add_option("--iso", a->iso, "Capture: ISO")->capture_default_str();
+    cmd->add_option("--capture-camera-distance", a->captureCameraDistance, "Capture, setup B: camera in front of the screen")->capture_default_str();
+    cmd->add_option("--tilt", a->tilt, "Capture, setup B: camera tilt")->capture_default_str();
+    cmd->add_option("--k1", a->k1, "Capture, setup B: radial distortion k1")->capture_default_str();
+    cmd->add_option("--k2", a->k2, "Capture, setup B: radial distortion k2")->capture_default_str();
     cmd->callback([a] { runSimulate(*a); });
   }
   {

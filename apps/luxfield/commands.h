@@ -19,6 +19,7 @@ void addFiltersCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
 void addLightFieldCommands(CLI::App& app);
 void addAcquireCommands(CLI::App& app);
+void addProcessCommand(CLI::App& app);
 void addSamplingCommands(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 // `luxfield info` of a TM-25 ray file or an IES LM-63 file.

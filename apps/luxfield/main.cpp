@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   luxfield::cli::addFiltersCommand(app);
   luxfield::cli::addLightFieldCommands(app);
   luxfield::cli::addAcquireCommands(app);
+  luxfield::cli::addProcessCommand(app);
   luxfield::cli::addSamplingCommands(app);
   luxfield::cli::addRenderCommand(app);
   luxfield::cli::addDemoCommand(app);

@@ -213,7 +213,7 @@ void median5x5(float* view, int W, int H) {
 
 }  // namespace
 
-LightField simulate(const Luminaire& lum, const SimulationSpec& spec, SimulationReport* report) {
+MeasuredSlides measureSlides(const Luminaire& lum, const SimulationSpec& spec) {
   const auto start = std::chrono::steady_clock::now();
   const LightFieldGeometry& g = spec.geometry;
   g.validate();
@@ -332,6 +332,42 @@ LightField simulate(const Luminaire& lum, const SimulationSpec& spec, Simulation
   });
   progress.done();
 
+  MeasuredSlides out;
+  out.geometry = g;
+  out.hasNegative = spec.prefilter == Prefilter::Dual;
+  if (filter.slides) {
+    out.scalePositive = filter.slides->scalePositive;
+    out.scaleNegative = filter.slides->scaleNegative;
+  }
+  const float invP = static_cast<float>(1 / out.scalePositive), invN = static_cast<float>(1 / out.scaleNegative);
+  for (float& x : pos) x *= invP;
+  for (float& x : neg) x *= invN;
+  out.positive = std::move(pos);
+  if (out.hasNegative) out.negative = std::move(neg);
+  else out.negative.assign(out.positive.size(), 0.0f);
+  out.relativeError = totalSq > 0 ? std::sqrt(totalVar / totalSq) : 0;
+  out.samplesPerPixel = samples * kReplicates;
+  out.controlVariate = controlVariate;
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+LightField simulate(const Luminaire& lum, const SimulationSpec& spec, SimulationReport* report) {
+  const auto start = std::chrono::steady_clock::now();
+  MeasuredSlides parts = measureSlides(lum, spec);
+  const LightFieldGeometry& g = spec.geometry;
+  const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
+  const BasisPair pair = makeBasisPair(spec.basis);
+  std::vector<float>& pos = parts.positive;
+  std::vector<float>& neg = parts.negative;
+  {
+    const float sp = static_cast<float>(parts.scalePositive), sn = static_cast<float>(parts.scaleNegative);
+    for (float& x : pos) x *= sp;
+    for (float& x : neg) x *= sn;
+  }
+  const int samples = parts.samplesPerPixel / kReplicates;
+  const bool controlVariate = parts.controlVariate;
+
   // 3. Setup B: the screen's radiance as the camera records it (albedo / pi, natural cos^4
   //    vignetting), noise on that signal, then the calibration back to irradiance on M.
   auto cameraFactor = [&](size_t v, size_t j, size_t k) {
@@ -390,7 +426,7 @@ LightField simulate(const Luminaire& lum, const SimulationSpec& spec, Simulation
           views[i] = static_cast<float>((static_cast<double>(pos[i]) - neg[i]) / cameraFactor(v, j, k));
         }
 
-  const double error = totalSq > 0 ? std::sqrt(totalVar / totalSq) : 0;
+  const double error = parts.relativeError;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (report) *report = {error, samples * kReplicates, seconds};
   LightFieldInfo info;

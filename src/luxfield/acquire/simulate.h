@@ -22,6 +22,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "luxfield/lightfield/lightfield.h"
 #include "luxfield/luminaire/luminaire.h"
@@ -64,6 +65,23 @@ struct SimulationReport {
   int samplesPerPixel = 0;
   double seconds = 0;
 };
+
+// The measurement before any camera: for every view the irradiance on M through the positive
+// and the negative slide (for printed slides without their scale factors, so that
+// E = scalePositive positive - scaleNegative negative; for the ideal signed filter its positive
+// and negative parts with scale 1; box and pinhole have no negative part: zeros). Noise free.
+// Layout as LightField's views. This is what a camera simulator photographs (process layer).
+struct MeasuredSlides {
+  LightFieldGeometry geometry;
+  std::vector<float> positive, negative;
+  bool hasNegative = false;
+  double scalePositive = 1, scaleNegative = 1;
+  double relativeError = 0;  // of the sampling, as SimulationReport
+  int samplesPerPixel = 0;
+  bool controlVariate = false;
+  double seconds = 0;
+};
+MeasuredSlides measureSlides(const Luminaire& lum, const SimulationSpec& spec);
 
 // Fails with a clear error for an impossible geometry or option.
 LightField simulate(const Luminaire& lum, const SimulationSpec& spec, SimulationReport* report = nullptr);

@@ -1,5 +1,5 @@
 // Image files: OpenEXR (float32, any channels), PNG (8 or 16 bit, grey/grey+alpha/RGB/RGBA,
-// with the pHYs resolution chunk) and PFM (float32 grey or RGB). Every write is atomic.
+// with the pHYs resolution chunk), TIFF (8/16-bit, float) and PFM (float32 grey or RGB). Every write is atomic.
 // Every read validates sizes against the file and reports problems with the file name.
 #pragma once
 
@@ -29,10 +29,19 @@ void writePng(const std::filesystem::path& path, const Image& image, const PngWr
 // Values are scaled to [0,1] (value / (2^bitDepth - 1)); no transfer function is undone.
 Image readPng(const std::filesystem::path& path, PngInfo* info = nullptr);
 
+// TIFF: 8/16-bit unsigned (values scaled to [0,1] as for PNG) or 32-bit float samples.
+struct TiffInfo {
+  int bitDepth = 0;
+  bool isFloat = false;
+};
+Image readTiff(const std::filesystem::path& path, TiffInfo* info = nullptr);
+void writeTiff(const std::filesystem::path& path, const Image& image, int bitDepth = 16);  // 8, 16, 32 (float)
+
 void writePfm(const std::filesystem::path& path, const Image& image);
 Image readPfm(const std::filesystem::path& path);
 
-// By extension: .exr, .png (16-bit, values as they are: no transfer curve), .pfm.
+// By extension: .exr, .png (16-bit, values as they are: no transfer curve), .pfm; reading also
+// .tif/.tiff.
 void writeImage(const std::filesystem::path& path, const Image& image);
 Image readImage(const std::filesystem::path& path);
 

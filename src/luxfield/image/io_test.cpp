@@ -70,6 +70,35 @@ TEST_F(ImageIo, PngRoundTripWithinQuantization) {
     }
 }
 
+TEST_F(ImageIo, TiffRoundTripFor8And16BitAndFloat) {
+  for (int bits : {8, 16, 32})
+    for (int c : {1, 3, 4}) {
+      const Image img = randomImage(29, 13, c, 0.0, 1.0, static_cast<uint64_t>(bits * 7 + c));
+      const fs::path p = dir / ("img" + std::to_string(bits) + "_" + std::to_string(c) + ".tif");
+      writeTiff(p, img, bits);
+      TiffInfo info;
+      const Image back = readTiff(p, &info);
+      ASSERT_EQ(back.width(), 29);
+      ASSERT_EQ(back.height(), 13);
+      ASSERT_EQ(back.channels(), c);
+      EXPECT_EQ(info.bitDepth, bits);
+      EXPECT_EQ(info.isFloat, bits == 32);
+      const double tol = bits == 32 ? 0 : 0.5 / ((1 << bits) - 1) + 1e-7;
+      for (size_t i = 0; i < img.data().size(); ++i) ASSERT_NEAR(back.data()[i], img.data()[i], tol);
+    }
+  // The same through readImage, and a damaged file names itself.
+  writeTiff(dir / "a.tiff", randomImage(8, 8, 3, 0, 1, 3), 16);
+  EXPECT_EQ(readImage(dir / "a.tiff").width(), 8);
+  std::ofstream(dir / "bad.tif") << "II*\0 garbage";
+  try {
+    readImage(dir / "bad.tif");
+    ADD_FAILURE() << "read a damaged TIFF";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.tif"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(writeTiff(dir / "x.tif", Image(2, 2, 3), 12), Error);
+}
+
 TEST_F(ImageIo, PngSrgbEncodingAndClamping) {
   Image img(3, 1, 1);
   img.at(0, 0) = 0.18f;

@@ -81,7 +81,8 @@ Image readImage(const fs::path& path) {
   if (e == ".exr") return readExr(path);
   if (e == ".png") return readPng(path);
   if (e == ".pfm") return readPfm(path);
-  fail("{}: unknown image extension '{}' (use .exr, .png or .pfm)", path.string(), e);
+  if (e == ".tif" || e == ".tiff") return readTiff(path);
+  fail("{}: unknown image extension '{}' (use .exr, .png, .tif or .pfm)", path.string(), e);
 }
 
 }  // namespace luxfield

@@ -1,0 +1,104 @@
+#include "luxfield/process/camera.h"
+
+#include <Eigen/SVD>
+
+#include <cmath>
+
+#include "luxfield/util/error.h"
+
+namespace luxfield {
+
+Vec2 Intrinsics::distort(Vec2 n) const {
+  const double r2 = n.x * n.x + n.y * n.y;
+  const double f = 1 + k1 * r2 + k2 * r2 * r2;
+  return {focal * f * n.x + cx, focal * f * n.y + cy};
+}
+
+Vec2 Intrinsics::undistort(Vec2 pixel) const {
+  const Vec2 d = fromIdealPixel(pixel);
+  const double rd = std::sqrt(d.x * d.x + d.y * d.y);
+  if (rd == 0 || (k1 == 0 && k2 == 0)) return d;
+  // Solve r (1 + k1 r^2 + k2 r^4) = rd for r by Newton from r = rd.
+  double r = rd;
+  for (int it = 0; it < 50; ++it) {
+    const double r2 = r * r;
+    const double g = r * (1 + k1 * r2 + k2 * r2 * r2) - rd;
+    const double dg = 1 + 3 * k1 * r2 + 5 * k2 * r2 * r2;
+    if (!(dg > 1e-6)) fail("camera: pixel ({:.1f}, {:.1f}) is outside the range where the distortion (k1 {}, k2 {}) is invertible",
+                           pixel.x, pixel.y, k1, k2);
+    const double step = g / dg;
+    r -= step;
+    if (std::abs(step) < 1e-15 * (1 + r)) break;
+  }
+  return d * (r / rd);
+}
+
+Vec2 Homography::apply(Vec2 p) const {
+  const Eigen::Vector3d q = H * Eigen::Vector3d(p.x, p.y, 1);
+  return {q.x() / q.z(), q.y() / q.z()};
+}
+
+namespace {
+
+// Translate to the centroid and scale to mean distance sqrt(2) (Hartley 1997).
+Eigen::Matrix3d normaliser(const std::vector<Vec2>& pts) {
+  Vec2 c{0, 0};
+  for (Vec2 p : pts) c += p;
+  c = c / static_cast<double>(pts.size());
+  double mean = 0;
+  for (Vec2 p : pts) mean += std::hypot(p.x - c.x, p.y - c.y);
+  mean /= static_cast<double>(pts.size());
+  if (!(mean > 0)) fail("homography: the points coincide");
+  const double s = std::sqrt(2.0) / mean;
+  Eigen::Matrix3d T;
+  T << s, 0, -s * c.x, 0, s, -s * c.y, 0, 0, 1;
+  return T;
+}
+
+}  // namespace
+
+Homography fitHomography(const std::vector<Vec2>& from, const std::vector<Vec2>& to) {
+  if (from.size() != to.size()) fail("homography: {} source and {} target points", from.size(), to.size());
+  if (from.size() < 4) fail("homography: needs at least 4 point pairs, got {}", from.size());
+  const Eigen::Matrix3d Tf = normaliser(from), Tt = normaliser(to);
+  const auto n = static_cast<Eigen::Index>(from.size());
+  Eigen::MatrixXd A(2 * n, 9);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d p = Tf * Eigen::Vector3d(from[static_cast<size_t>(i)].x, from[static_cast<size_t>(i)].y, 1);
+    const Eigen::Vector3d q = Tt * Eigen::Vector3d(to[static_cast<size_t>(i)].x, to[static_cast<size_t>(i)].y, 1);
+    const double x = p.x() / p.z(), y = p.y() / p.z(), u = q.x() / q.z(), v = q.y() / q.z();
+    A.row(2 * i) << -x, -y, -1, 0, 0, 0, u * x, u * y, u;
+    A.row(2 * i + 1) << 0, 0, 0, -x, -y, -1, v * x, v * y, v;
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+  const Eigen::VectorXd sv = svd.singularValues();
+  // A unique solution needs rank 8: the second-smallest singular value clearly above zero.
+  if (!(sv(7) > 1e-8 * sv(0))) fail("homography: the points are degenerate (collinear or repeated)");
+  const Eigen::VectorXd h = svd.matrixV().col(8);
+  Eigen::Matrix3d Hn;
+  Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
+  Eigen::Matrix3d H = Tt.inverse() * Hn * Tf;
+  H /= H(2, 2) != 0 ? H(2, 2) : H.norm();
+  // Degenerate configurations with exactly four points (three collinear) still give rank 8
+  // but a singular map.
+  if (!(std::abs(H.determinant()) > 1e-12 * std::pow(H.norm(), 3)))
+    fail("homography: the points are degenerate (three of them on a line)");
+  return {H};
+}
+
+bool sampleBilinear(const Image& img, Vec2 p, float* out) {
+  const double x = p.x - 0.5, y = p.y - 0.5;
+  if (!(x >= -0.5 && y >= -0.5 && x <= img.width() - 0.5 && y <= img.height() - 0.5)) return false;
+  const int x0 = std::clamp(static_cast<int>(std::floor(x)), 0, img.width() - 1);
+  const int y0 = std::clamp(static_cast<int>(std::floor(y)), 0, img.height() - 1);
+  const int x1 = std::min(x0 + 1, img.width() - 1), y1 = std::min(y0 + 1, img.height() - 1);
+  const double fx = std::clamp(x - x0, 0.0, 1.0), fy = std::clamp(y - y0, 0.0, 1.0);
+  for (int c = 0; c < img.channels(); ++c) {
+    const double top = (1 - fx) * img.at(x0, y0, c) + fx * img.at(x1, y0, c);
+    const double bottom = (1 - fx) * img.at(x0, y1, c) + fx * img.at(x1, y1, c);
+    out[c] = static_cast<float>((1 - fy) * top + fy * bottom);
+  }
+  return true;
+}
+
+}  // namespace luxfield

@@ -1,0 +1,285 @@
+// Capture folders: rectification, the camera simulator -> process round trip in both setups
+// (against the direct simulation and the exact answer), and every malformed folder.
+#include "luxfield/process/capture.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <functional>
+
+#include "luxfield/image/io.h"
+#include "luxfield/lightfield/projection.h"
+#include "luxfield/lightfield/synthetic.h"
+#include "luxfield/luminaire/luminaire.h"
+#include "luxfield/process/camerasim.h"
+#include "luxfield/util/error.h"
+#include "luxfield/util/fileio.h"
+#include "luxfield/util/rng.h"
+
+namespace luxfield {
+namespace {
+
+// A luminaire whose radiance is a light field in the basis span: measured exactly by the
+// simulator, so every difference after the camera is the camera's and the processing's.
+class SpanLuminaire final : public Luminaire {
+ public:
+  explicit SpanLuminaire(LightField lf) : lf_(std::move(lf)) {}
+  std::string name() const override { return "span"; }
+  nlohmann::json parameters() const override { return nlohmann::json::object(); }
+  Spectrum radiance(Vec3 o, Vec3 w) const override {
+    if (!(w.z > 0)) return {0, 0, 0};
+    return lf_.radianceUnclamped(toTwoPlane(lf_.geometry(), o, w), Reconstruction::Exact);
+  }
+  std::optional<EmittedRay> sample(Rng&) const override { return std::nullopt; }
+  Spectrum totalFlux() const override { return lf_.totalFlux(); }
+  ExitRegion exitRegion() const override { return {-1, 1, -1, 1, 1}; }
+  const LightField& lightField() const { return lf_; }
+
+ private:
+  LightField lf_;
+};
+
+LightFieldGeometry smallGeometry(Setup setup) {
+  LightFieldGeometry g;
+  g.zS = 0.01;
+  g.d = setup == Setup::A ? 0.03 : 0.06;
+  g.Nu = g.Nv = 5;
+  g.du = g.dv = 2e-3;
+  g.W = g.H = 20;
+  g.ds = g.dt = 0.5e-3;
+  g.sw = g.sh = 4;
+  return g;
+}
+
+double relativeL2(const std::vector<float>& a, const std::vector<float>& b) {
+  double num = 0, den = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    num += (static_cast<double>(a[i]) - b[i]) * (static_cast<double>(a[i]) - b[i]);
+    den += static_cast<double>(b[i]) * b[i];
+  }
+  return std::sqrt(num / den);
+}
+
+class Capture : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root = fs::temp_directory_path() / ("luxfield_capture_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(root);
+    fs::create_directories(root);
+  }
+  void TearDown() override { fs::remove_all(root); }
+  fs::path root;
+};
+
+SimulationSpec spanSpec(Setup setup) {
+  SimulationSpec s;
+  s.setup = setup;
+  s.geometry = smallGeometry(setup);
+  s.maxSamplesPerPixel = 64;  // the camera photographs the same measurement the direct run makes
+  return s;
+}
+
+SpanLuminaire spanLuminaire(Setup setup) {
+  const LightFieldGeometry g = smallGeometry(setup);
+  return SpanLuminaire(makeSpanLightField(g, {}, beamCoefficients(3e-3, 0.12, g.d)));
+}
+
+Image projectAt(const LightField& lf, double distance) {
+  ProjectionSpec p;
+  p.distance = distance;
+  p.width = p.height = 0.04 * distance / 0.1;
+  p.resX = p.resY = 48;
+  return project(lf, p);
+}
+
+}  // namespace
+
+TEST(ScreenMappingTest, RectificationPutsKnownScreenPointsWithinAFractionOfAPixel) {
+  LightFieldGeometry g;
+  g.W = g.H = 300;
+  g.ds = g.dt = 4e-3;  // the paper's 1.2 m screen
+  CameraSimSpec cam;
+  cam.k1 = -0.08;
+  cam.k2 = 0.02;
+  cam.tilt = 0.12;
+  const ScreenMapping truth = simulatedScreenMapping(g, cam, 2000, 2000);
+  // The undistortion inverts the distortion everywhere in the frame.
+  for (double x = 0; x <= 2000; x += 250)
+    for (double y = 0; y <= 2000; y += 250) {
+      const Vec2 p{x, y};
+      const Vec2 back = truth.intrinsics.distort(truth.intrinsics.undistort(p));
+      ASSERT_NEAR(back.x, x, 1e-6);
+      ASSERT_NEAR(back.y, y, 1e-6);
+    }
+  // Reference points clicked with 0.1 px of error; four corners and a 3 x 3 grid.
+  Rng rng(5);
+  for (int layout = 0; layout < 2; ++layout) {
+    std::vector<Vec2> screen, image;
+    const int n = layout == 0 ? 1 : 2;
+    for (int b = 0; b <= n; ++b)
+      for (int a = 0; a <= n; ++a) {
+        const Vec2 P{1.2 * a / n, 1.2 * b / n};
+        screen.push_back(P);
+        image.push_back(truth.toImage(P) + Vec2{0.1 * (rng.uniform() - 0.5), 0.1 * (rng.uniform() - 0.5)});
+      }
+    const ScreenMapping fit = fitScreenMapping(truth.intrinsics, image, screen);
+    EXPECT_LT(fit.rmsResidual, 0.1);
+    double worst = 0;
+    for (int i = 0; i < 200; ++i) {
+      const Vec2 P{1.2 * rng.uniform(), 1.2 * rng.uniform()};
+      const Vec2 d = fit.toImage(P) - truth.toImage(P);
+      worst = std::max(worst, std::hypot(d.x, d.y));
+      const Vec2 back = fit.toScreen(truth.toImage(P)) - P;  // metres; one pixel is ~0.7 mm here
+      ASSERT_LT(std::hypot(back.x, back.y), 0.25 * 1.2 / 1700);
+    }
+    EXPECT_LT(worst, 0.1) << "layout " << layout;
+  }
+  // Degenerate reference points are an error.
+  EXPECT_THROW(fitScreenMapping(truth.intrinsics, {{0, 0}, {1, 1}, {2, 2}, {3, 3}}, {{0, 0}, {1, 1}, {2, 2}, {3, 3}}), Error);
+}
+
+TEST(HomographyTest, FourPointsGiveTheExactMap) {
+  Homography H;
+  H.H << 1.2, 0.1, 30, -0.05, 0.9, 12, 1e-4, -2e-4, 1;
+  std::vector<Vec2> from = {{0, 0}, {100, 0}, {100, 80}, {0, 80}}, to;
+  for (Vec2 p : from) to.push_back(H.apply(p));
+  const Homography fit = fitHomography(from, to);
+  for (Vec2 p : {Vec2{50, 40}, Vec2{-20, 130}, Vec2{77, 3}}) {
+    EXPECT_NEAR(fit.apply(p).x, H.apply(p).x, 1e-8);
+    EXPECT_NEAR(fit.apply(p).y, H.apply(p).y, 1e-8);
+  }
+  EXPECT_THROW(fitHomography({{0, 0}, {1, 0}, {2, 0}, {0, 1}}, to), Error);  // three on a line
+  EXPECT_THROW(fitHomography({{0, 0}, {1, 0}, {2, 0}}, {{0, 0}, {1, 0}, {2, 0}}), Error);
+}
+
+// simulate -> write-capture -> process against the direct simulation and the exact answer.
+TEST_F(Capture, EndToEndInBothSetupsMatchesTheDirectSimulationWithinTheCameraNoise) {
+  struct Case {
+    luxfield::Setup setup;
+    std::string format;
+    int camera;
+    double tolerance;  // relative L2 of the views, from the camera's noise and resampling
+  };
+  // Measured: 1.7 % (A, 8 bit), 0.5 % (A, linear 16 bit), 2.3 % (B, 8 bit), 0.6 % (B, float).
+  for (const Case& c : {Case{Setup::A, "png8", 20, 0.03}, Case{Setup::A, "tiff16", 40, 0.012},
+                        Case{Setup::B, "png8", 240, 0.04}, Case{Setup::B, "exr", 240, 0.012}}) {
+    SCOPED_TRACE(toString(c.setup) + " " + c.format);
+    const SimulationSpec spec = spanSpec(c.setup);
+    const SpanLuminaire lum = spanLuminaire(c.setup);
+    CameraSimSpec cam;
+    cam.width = cam.height = c.camera;
+    cam.format = c.format;
+    cam.oversample = 1;  // the same measurement as the direct simulation's (same seed)
+    const fs::path dir = root / (toString(c.setup) + c.format);
+    CameraSimReport cr;
+    const CaptureSpec capture = writeSimulatedCapture(lum, spec, cam, dir, &cr);
+    EXPECT_EQ(cr.images, 5 * 5 * 2 * 3);
+    ProcessReport rep;
+    const LightField processed = processCapture(capture, {}, &rep);
+    EXPECT_EQ(rep.images, cr.images);
+    EXPECT_EQ(processed.info().unit, "W/m^2");
+    const LightField direct = simulate(lum, spec);
+    const double views = relativeL2(processed.viewData(), direct.viewData());
+    EXPECT_LT(views, c.tolerance);
+    // Flux (Eq. 10) within 1 % for linear images, 2 % through a recovered response (its
+    // curve is good to about 1 % between codes 24 and 240).
+    EXPECT_NEAR(processed.totalFlux()[1] / direct.totalFlux()[1], 1, c.format == "png8" ? 0.02 : 0.01);
+    // The projections at the sensor distance and four times it, against the exact answer (the
+    // light field itself): within the camera tolerance on top of the direct simulation's error.
+    for (double z : {spec.geometry.zS + spec.geometry.d, 4 * (spec.geometry.zS + spec.geometry.d)}) {
+      const Image truth = projectAt(lum.lightField(), z);
+      const double ep = relativeL2(projectAt(processed, z).data(), truth.data());
+      const double ed = relativeL2(projectAt(direct, z).data(), truth.data());
+      EXPECT_LT(ep, ed + c.tolerance) << "z " << z;
+    }
+    if (c.setup == Setup::B) {
+      EXPECT_LT(rep.homographyRmsPixels, 1e-3);
+    }
+
+  }
+}
+
+TEST_F(Capture, RobertsonAndTheMedianFilterAlsoWork) {
+  const SimulationSpec spec = spanSpec(Setup::A);
+  const SpanLuminaire lum = spanLuminaire(Setup::A);
+  CameraSimSpec cam;
+  cam.width = cam.height = 20;
+  cam.oversample = 1;
+  const CaptureSpec capture = writeSimulatedCapture(lum, spec, cam, root / "a");
+  const LightField direct = simulate(lum, spec);
+  const LightField robertson = processCapture(capture, {.response = "robertson"});
+  // Robertson has no smoothness term of its own, and with a constant exposure ratio (as every
+  // camera's auto-bracketing has) its fixed point wanders along the ratio's periodic ambiguity:
+  // about +-6 % in the curve, 8 % in the views here, against Debevec-Malik's 1.7 %.
+  EXPECT_LT(relativeL2(robertson.viewData(), direct.viewData()), 0.11);
+  // A 5 x 5 median on 20 x 20 pixel images blurs the beam: worse, but the same light field.
+  const LightField median = processCapture(capture, {.median5x5 = true});
+  EXPECT_LT(relativeL2(median.viewData(), direct.viewData()), 0.25);
+  EXPECT_THROW(processCapture(capture, {.response = "linear"}), Error);
+}
+
+TEST_F(Capture, EveryMalformedFolderNamesTheFile) {
+  const SimulationSpec spec = spanSpec(Setup::A);
+  const SpanLuminaire lum = spanLuminaire(Setup::A);
+  CameraSimSpec cam;
+  cam.width = cam.height = 20;
+  cam.oversample = 1;
+  cam.exposures = 2;
+  const fs::path good = root / "good";
+  writeSimulatedCapture(lum, spec, cam, good);
+  // Nothing is overwritten: a second capture into the same folder fails.
+  EXPECT_THROW(writeSimulatedCapture(lum, spec, cam, good), Error);
+  const nlohmann::json original = nlohmann::json::parse(readTextFile(good / "capture.json"));
+  const std::string firstImage = original["images"][0]["exposures"][0]["file"];
+
+  struct Case {
+    std::string name, expect;  // expect: a piece of the message (the file, the key)
+    std::function<void(const fs::path&, nlohmann::json&)> mutate;
+  };
+  const std::vector<Case> cases = {
+      {"missing image", firstImage, [&](const fs::path& d, nlohmann::json&) { fs::remove(d / firstImage); }},
+      {"unreadable image", firstImage, [&](const fs::path& d, nlohmann::json&) { std::ofstream(d / firstImage) << "garbage"; }},
+      {"wrong size", firstImage, [&](const fs::path& d, nlohmann::json&) { writePng(d / firstImage, Image(7, 5, 3, 0.5f)); }},
+      {"16-bit for a recovered response", firstImage,
+       [&](const fs::path& d, nlohmann::json&) { writePng(d / firstImage, Image(20, 20, 3, 0.5f), {.bitDepth = 16}); }},
+      {"exposure time missing", "images[0].exposures[0].time", [](const fs::path&, nlohmann::json& j) { j["images"][0]["exposures"][0].erase("time"); }},
+      {"negative time", "images[0].exposures[0].time", [](const fs::path&, nlohmann::json& j) { j["images"][0]["exposures"][0]["time"] = -1; }},
+      {"view missing", "has no negative slide", [](const fs::path&, nlohmann::json& j) { j["images"].erase(1); }},
+      {"duplicate slide", "second", [](const fs::path&, nlohmann::json& j) { j["images"][1]["slide"] = "positive"; }},
+      {"view outside the grid", "images[0].view[0]", [](const fs::path&, nlohmann::json& j) { j["images"][0]["view"] = {7, 0}; }},
+      {"grid too small", "images[", [](const fs::path&, nlohmann::json& j) { j["geometry"]["views"] = {3, 3}; }},
+      {"one exposure for debevec", "images[0].exposures", [](const fs::path&, nlohmann::json& j) { j["images"][0]["exposures"].erase(1); }},
+      {"no dark frame", "no dark frame", [](const fs::path&, nlohmann::json& j) { j["darkFrames"].erase(0); }},
+      {"unknown key", "geometry.colour", [](const fs::path&, nlohmann::json& j) { j["geometry"]["colour"] = 1; }},
+      {"length without unit", "geometry.gap", [](const fs::path&, nlohmann::json& j) { j["geometry"]["gap"] = "20"; }},
+      {"bad setup", "setup", [](const fs::path&, nlohmann::json& j) { j["setup"] = "C"; }},
+      {"no slides", "slides", [](const fs::path&, nlohmann::json& j) { j.erase("slides"); }},
+      {"bad response", "camera.response", [](const fs::path&, nlohmann::json& j) { j["camera"]["response"] = "magic"; }},
+      {"B without intrinsics", "camera.intrinsics", [](const fs::path&, nlohmann::json& j) { j["setup"] = "B"; j["screen"] = {{"albedo", 0.8}}; }},
+      {"non-integer window shift", "not an integer", [](const fs::path&, nlohmann::json& j) { j["geometry"]["resolution"] = {21, 20}; }},
+      {"invalid JSON", "capture.json", [](const fs::path& d, nlohmann::json&) { std::ofstream(d / "capture.json") << "{ nope"; }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const fs::path dir = root / "bad";
+    fs::remove_all(dir);
+    fs::copy(good, dir, fs::copy_options::recursive);
+    nlohmann::json j = original;
+    c.mutate(dir, j);
+    if (j != original) writeTextFileAtomic(dir / "capture.json", j.dump(1));
+    try {
+      processCapture(readCapture(dir), {});
+      ADD_FAILURE() << "accepted";
+    } catch (const Error& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(c.expect), std::string::npos) << msg;
+      EXPECT_NE(msg.find(c.name == "wrong size" || c.name.find("image") != std::string::npos || c.name.find("16") != std::string::npos
+                             ? firstImage.substr(6) : std::string("capture.json")),
+                std::string::npos) << msg;
+    }
+  }
+  EXPECT_THROW(readCapture(root / "nothing-here"), Error);
+}
+
+}  // namespace luxfield
