@@ -33,9 +33,10 @@ build: configure
 demo: build
 	@$(BUILD)/bin/luxfield demo --out $(OUT)
 
-# The default suite: every test labelled `unit` (quick).
+# The default suite: every test labelled `unit` (quick) and the report check (`report`: the quick
+# demo's out/report.html in headless Chromium).
 test: build
-	@cd $(BUILD) && ctest -L unit --output-on-failure -j $(JOBS)
+	@cd $(BUILD) && ctest -L 'unit|report' --output-on-failure -j $(JOBS)
 
 # Everything, including the heavy statistical tests.
 test-all: build

@@ -20,8 +20,8 @@ machine="$(nproc) cores, $(free -g | awk '/Mem:/{print $2}') GiB, $(grep -m1 'mo
     "$exe" --benchmark_format=csv --benchmark_min_time=0.2 > "$tmp/$name.csv" 2>/dev/null
     echo "### $name"
     echo
-    echo "| benchmark | time per iteration | throughput | counters |"
-    echo "|---|---|---|---|"
+    echo "| benchmark | time per iteration | throughput | counters | paper (1 GHz Pentium III, 2003) |"
+    echo "|---|---|---|---|---|"
     # CSV: name,iterations,real_time,cpu_time,time_unit,bytes_per_second,items_per_second,label,
     # error_occurred,error_message, then one column per user counter.
     awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) { h[i] = $i; gsub(/"/, "", h[i]) } next }
@@ -30,7 +30,13 @@ machine="$(nproc) cores, $(free -g | awk '/Mem:/{print $2}') GiB, $(grep -m1 'mo
       thr = ($7 != "") ? sprintf("%.1f M items/s", $7 / 1e6) : "";
       extra = "";
       for (i = 11; i <= NF; ++i) if ($i != "") extra = extra sprintf("%s%s = %.4g", extra == "" ? "" : ", ", h[i], $i);
-      printf "| %s | %.3g %s | %s | %s |\n", $1, $3, $5, thr, extra }' "$tmp/$name.csv"
+      paper = "";
+      if ($1 ~ /^BM_TableBuildPaper/) paper = "2 min (32 x 32 x 128 x 128 table)";
+      else if ($1 ~ /^BM_PhotonMapCloister/) paper = "cloister: table 37 s, emission 12 s, render 30 min";
+      else if ($1 ~ /^BM_Photon/) paper = "4 s per 40,000 photons (100 us each)";
+      else if ($1 ~ /^BM_ProcessSetupB/) paper = "1-2 min per view, by hand";
+      else if ($1 ~ /^BM_Simulate/) paper = "(simulated data: no time given)";
+      printf "| %s | %.3g %s | %s | %s | %s |\n", $1, $3, $5, thr, extra, paper }' "$tmp/$name.csv"
     echo
   done
   echo "<!-- bench:end -->"

@@ -20,6 +20,7 @@ packages=(
   libnanoflann-dev       # nanoflann: only to benchmark our photon kd-tree against it
   libcairo2-dev          # plots with axes and labels, as SVG and PNG
   fonts-dejavu-core      # the font the plots' text is set in
+  chromium               # headless check that out/report.html loads with every image (label report)
 )
 
 missing=()

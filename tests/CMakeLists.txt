@@ -9,3 +9,10 @@ gtest_discover_tests(cli_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 add_test(NAME Architecture.LayersOnlyLookDown
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
 set_tests_properties(Architecture.LayersOnlyLookDown PROPERTIES LABELS unit)
+
+# The demo's report in headless Chromium (label `report`, part of `make test`): the quick demo
+# writes it, scripts/check_report.sh checks that it loads without errors with every image.
+add_test(NAME Report.DemoReportLoadsInChromium
+         COMMAND bash -c "rm -rf \"$1\" && \"$0\" --quiet demo --quick --out \"$1\" && bash \"$2\" \"$1/report.html\""
+                 $<TARGET_FILE:luxfield> ${CMAKE_CURRENT_BINARY_DIR}/report_demo ${PROJECT_SOURCE_DIR}/scripts/check_report.sh)
+set_tests_properties(Report.DemoReportLoadsInChromium PROPERTIES LABELS report TIMEOUT 900)

@@ -1,154 +1,696 @@
-// luxfield demo --out out/: runs the pipeline as far as it exists on the built-in defaults.
-// Today: the bases with their duals, the bellq filter slides, and a synthetic light field with
-// projections from the lens outwards; a virtual Mag-Lite's ground truth, simulated measurement
-// and reconstruction; its emission table, a TM-25 ray file and its LM-63 far field.
+// luxfield demo --out out/: the whole pipeline on built-in defaults, and out/report.html.
+//
+// Print-ready filters -> simulated acquisition of the slide projector and the Mag-Lite (setup
+// A with the dual, box and pinhole prefilters; setup B; a camera-simulator capture processed
+// back) -> exact and approximate reconstruction -> projections beside the ground truth with
+// error maps -> importance table, emission, sampling histograms -> TM-25 and IES export, near
+// against far field -> renders (Cornell room, crypt with photon maps, the beam on a screen).
+// Every stage reports its time; --quick shrinks every size (the report test uses it).
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <functional>
 #include <memory>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "luxfield/acquire/simulate.h"
+#include "luxfield/image/io.h"
+#include "luxfield/image/plot.h"
 #include "luxfield/lightfield/format.h"
-#include "luxfield/luminaire/groundtruth.h"
 #include "luxfield/lightfield/projection.h"
 #include "luxfield/lightfield/synthetic.h"
+#include "luxfield/luminaire/groundtruth.h"
 #include "luxfield/photometry/export.h"
+#include "luxfield/photometry/ies.h"
+#include "luxfield/photometry/tm25.h"
+#include "luxfield/process/camerasim.h"
+#include "luxfield/process/capture.h"
 #include "luxfield/render/pathtracer.h"
-#include "luxfield/image/io.h"
+#include "luxfield/render/photonmap.h"
+#include "luxfield/sampling/chisquare.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/progress.h"
+#include "luxfield/util/rng.h"
+#include "report.h"
 
 namespace luxfield::cli {
 namespace {
 
 // scenes/cornell.json with the light field beside it.
 constexpr const char* kCornell = R"json({"camera": {"type": "pinhole", "eye": [0, 1.0, 0.25], "target": [0, 0.9, 3], "up": [0, 1, 0], "fov": 62, "resolution": [240, 180]}, "materials": {"white": {"type": "diffuse", "albedo": 0.75}, "red": {"type": "diffuse", "albedo": [0.7, 0.12, 0.1]}, "green": {"type": "diffuse", "albedo": [0.15, 0.6, 0.15]}, "glass": {"type": "dielectric", "eta": 1.5}, "mirror": {"type": "mirror", "reflectance": 0.9}, "metal": {"type": "glossy", "reflectance": [0.9, 0.75, 0.45], "roughness": 0.15}}, "shapes": [{"type": "box", "min": [-1, 0, 0], "max": [1, 2, 3], "inward": true, "material": "white"}, {"type": "quad", "corner": [-0.999, 0, 0], "edge1": [0, 0, 3], "edge2": [0, 2, 0], "material": "red"}, {"type": "quad", "corner": [0.999, 0, 0], "edge1": [0, 2, 0], "edge2": [0, 0, 3], "material": "green"}, {"type": "sphere", "centre": [-0.45, 0.35, 2.2], "radius": 0.35, "material": "glass"}, {"type": "sphere", "centre": [0.5, 0.3, 2.5], "radius": 0.3, "material": "metal"}, {"type": "box", "min": [0.1, 0, 1.5], "max": [0.45, 0.5, 1.85], "material": "mirror"}], "lights": [{"type": "lightfield", "file": "maglite.lf.exr", "transform": {"position": [0.3, 1.6, 0.3], "aim": [-0.1, 0.6, 2.9]}}]})json";
+// scenes/crypt.json and scenes/screen.json, likewise.
+constexpr const char* kCrypt = R"json({"camera": {"type": "pinhole", "eye": [1.2, 1.6, 1.0], "target": [9, 2.4, 9], "up": [0, 1, 0], "fov": 70, "resolution": [320, 240]}, "materials": {"stone": {"type": "diffuse", "albedo": [0.62, 0.58, 0.52]}}, "shapes": [{"type": "crypt", "bay": 3, "baysX": 4, "baysZ": 3, "height": 2.6, "tessellation": 24, "material": "stone"}], "lights": [{"type": "lightfield", "file": "maglite.lf.exr", "transform": {"position": [1.5, 1.4, 1.2], "aim": [7.5, 2.2, 7.5]}}]})json";
+constexpr const char* kScreen = R"json({"camera": {"type": "orthographic", "eye": [0, 0, 0.5], "target": [0, 0, 1], "up": [0, 1, 0], "width": 1.2, "resolution": [192, 192]}, "materials": {"screen": {"type": "diffuse", "albedo": 0.8}}, "shapes": [{"type": "quad", "corner": [-5, -5, 0.75], "edge1": [10, 0, 0], "edge2": [0, 10, 0], "material": "screen"}], "lights": [{"type": "lightfield", "file": "maglite.lf.exr", "transform": {"position": [0, 0, 0], "direction": [0, 0, 1]}}]})json";
 
 struct DemoArgs {
   std::string out = "out";
+  bool quick = false;
 };
 
-template <typename F>
-void stage(const char* what, F&& f) {
-  const auto t0 = std::chrono::steady_clock::now();
-  f();
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!quiet()) std::printf("  %-52s %7.2f s\n", what, s);
+double luminance(const float* p, int channels) {
+  return channels >= 3 ? 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2] : p[0];
 }
 
-void run(const DemoArgs& a) {
-  const fs::path out(a.out);
-  ensureOutputDirectory(out);
-  if (!quiet()) std::printf("luxfield demo -> %s/\n", a.out.c_str());
-  for (const std::string& name : basisNames()) {
-    stage(fmt::format("basis {}: dual, plots (basis_{}.svg/.png)", name, name).c_str(), [&] {
-      const BasisPair pair = makeBasisPair(name);
-      writeBasisPlot(pair, (out / fmt::format("basis_{}.svg", name)).string());
-      writeBasisPlot(pair, (out / fmt::format("basis_{}.png", name)).string());
-    });
+// ||Y(a) - Y(b)|| / ||Y(b)||.
+double relativeRmse(const Image& a, const Image& b) {
+  if (a.width() != b.width() || a.height() != b.height()) fail("demo: comparing images of different sizes");
+  double num = 0, den = 0;
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x) {
+      const double ya = luminance(a.pixel(x, y), a.channels()), yb = luminance(b.pixel(x, y), b.channels());
+      num += (ya - yb) * (ya - yb);
+      den += yb * yb;
+    }
+  return den > 0 ? std::sqrt(num / den) : 0;
+}
+
+// The exposure that maps the 99.5th percentile of the luminance to 1 (docs/FORMAT.md).
+double toneScale(const Image& img) {
+  std::vector<double> y;
+  for (int r = 0; r < img.height(); ++r)
+    for (int c = 0; c < img.width(); ++c) y.push_back(luminance(img.pixel(c, r), img.channels()));
+  if (y.empty()) return 1;
+  const size_t k = std::min(y.size() - 1, static_cast<size_t>(0.995 * static_cast<double>(y.size())));
+  std::nth_element(y.begin(), y.begin() + static_cast<long>(k), y.end());
+  return y[k] > 0 ? 1 / y[k] : 1;
+}
+
+// Linear RGB times scale, sRGB-encoded 8-bit PNG: pictures that share a scale compare honestly.
+void writeScaled(const fs::path& path, const Image& img, double scale) {
+  Image o(img.width(), img.height(), 3);
+  for (int y = 0; y < img.height(); ++y)
+    for (int x = 0; x < img.width(); ++x)
+      for (int c = 0; c < 3; ++c)
+        o.at(x, y, c) = static_cast<float>(std::max(0.0, scale * img.at(x, y, img.channels() >= 3 ? c : 0)));
+  writePng(path, o, {.bitDepth = 8, .srgbEncode = true});
+}
+
+// |Y(a) - Y(truth)| / max Y(truth), 0 to 25 % mapped black -> blue -> red -> yellow -> white.
+void writeErrorMap(const fs::path& path, const Image& a, const Image& truth) {
+  double peak = 0;
+  for (int y = 0; y < truth.height(); ++y)
+    for (int x = 0; x < truth.width(); ++x) peak = std::max(peak, luminance(truth.pixel(x, y), truth.channels()));
+  Image o(a.width(), a.height(), 3);
+  const double stops[5][3] = {{0, 0, 0}, {0.1, 0.2, 0.9}, {0.9, 0.1, 0.1}, {1, 0.85, 0.1}, {1, 1, 1}};
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x) {
+      const double e = peak > 0 ? std::abs(luminance(a.pixel(x, y), a.channels()) - luminance(truth.pixel(x, y), truth.channels())) / peak : 0;
+      const double t = std::clamp(e / 0.25, 0.0, 1.0) * 4;
+      const int i = std::min(3, static_cast<int>(t));
+      const double f = t - i;
+      for (int c = 0; c < 3; ++c) o.at(x, y, c) = static_cast<float>((1 - f) * stops[i][c] + f * stops[i + 1][c]);
+    }
+  writePng(path, o, {.bitDepth = 8});
+}
+
+// All views of a light field side by side (view (0, 0) bottom-left), one tone scale.
+Image viewMosaic(const LightField& lf, int gap) {
+  const LightFieldGeometry& g = lf.geometry();
+  Image m(g.Nu * (g.W + gap) - gap, g.Nv * (g.H + gap) - gap, 3, 0.0f);
+  for (int n = 0; n < g.Nv; ++n)
+    for (int mm = 0; mm < g.Nu; ++mm)
+      for (int j = 0; j < g.H; ++j)
+        for (int k = 0; k < g.W; ++k) {
+          const Rgb e = lf.E(mm, n, k, j);
+          float* p = m.pixel(mm * (g.W + gap) + k, (g.Nv - 1 - n) * (g.H + gap) + (g.H - 1 - j));
+          p[0] = std::max(0.0f, e.r);
+          p[1] = std::max(0.0f, e.g);
+          p[2] = std::max(0.0f, e.b);
+        }
+  return m;
+}
+
+std::string fmtSeconds(double s) { return s < 10 ? fmt::format("{:.2f} s", s) : fmt::format("{:.0f} s", s); }
+
+class Demo {
+ public:
+  Demo(fs::path out, bool quick) : out_(std::move(out)), quick_(quick), report_("luxfield: accurate light source acquisition and rendering") {}
+
+  // A timed stage; `paper` is the paper's figure for the same step, where it has one.
+  void stage(const std::string& what, const std::string& paper, const std::function<void()>& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    timings_.push_back({what, fmtSeconds(s), paper});
+    total_ += s;
+    if (!quiet()) std::printf("  %-62s %8.2f s\n", what.c_str(), s);
   }
-  stage("bellq filter slides, 30 mm at 1016 dpi (filters/)", [&] {
+
+  int q(int full, int small) const { return quick_ ? small : full; }
+  const fs::path& out() const { return out_; }
+  Report& report() { return report_; }
+
+  void run();
+
+ private:
+  void bases();
+  void projector();
+  void maglite();
+  void capture();
+  void sampling();
+  void nearFar();
+  void renders();
+
+  struct PrefilterRun {
+    std::string name;  // dual_8mm, box, pinhole
+    LightField lf;
+  };
+  LightField simulateSetupA(const Luminaire& lum, const std::string& basis, Prefilter pre, double dualWidth,
+                            double sensor, int res, int views);
+  // Truth, reconstructions and error maps on one plane; returns the errors in order.
+  std::vector<double> compareOnPlane(const std::string& prefix, const Luminaire& lum, const ProjectionSpec& plane,
+                                     const std::vector<std::pair<std::string, const LightField*>>& lfs,
+                                     const std::string& label);
+
+  fs::path out_;
+  bool quick_;
+  Report report_;
+  std::vector<std::vector<std::string>> timings_;
+  double total_ = 0;
+  std::vector<std::vector<std::string>> errorRows_;
+  std::unique_ptr<LightField> magliteA_;
+};
+
+LightField Demo::simulateSetupA(const Luminaire& lum, const std::string& basis, Prefilter pre, double dualWidth,
+                                double sensor, int res, int views) {
+  SimulationSpec sim;
+  sim.basis = basis;
+  sim.prefilter = pre;
+  LightFieldGeometry& g = sim.geometry;
+  g.zS = 0.02;
+  g.d = 0.035;
+  g.Nu = g.Nv = views;
+  g.du = g.dv = dualWidth / makeBasisPair("bellq").dualWidthInSteps();
+  g.W = g.H = res;
+  g.ds = g.dt = sensor / res;
+  g.sw = movingWindowShift(g.du, g.ds, "s");
+  g.sh = movingWindowShift(g.dv, g.dt, "t");
+  sim.accuracy = 0.01;
+  sim.maxSamplesPerPixel = q(128, 32);
+  return simulate(lum, sim);
+}
+
+std::vector<double> Demo::compareOnPlane(const std::string& prefix, const Luminaire& lum, const ProjectionSpec& plane,
+                                         const std::vector<std::pair<std::string, const LightField*>>& lfs,
+                                         const std::string& label) {
+  GroundTruthSpec gt;
+  gt.plane = plane;
+  gt.targetRelativeRmse = quick_ ? 0.05 : 0.015;
+  gt.maxPhotons = int64_t{1} << (quick_ ? 24 : 28);
+  const Image truth = projectLuminaire(lum, gt).irradiance;
+  const double scale = toneScale(truth);
+  writeExr(out_ / (prefix + "_truth.exr"), truth);
+  writeScaled(out_ / (prefix + "_truth.png"), truth, scale);
+  std::vector<Report::Picture> pics{{prefix + "_truth.png", "ground truth"}}, errs;
+  std::vector<double> e;
+  // A strip of the truth and every reconstruction, for documents (prefix_row.png).
+  const int gap = 4;
+  Image row(static_cast<int>(lfs.size() + 1) * (truth.width() + gap) - gap, truth.height(), 3, 1.0f);
+  auto paste = [&](const Image& img, size_t slot) {
+    for (int y = 0; y < img.height(); ++y)
+      for (int x = 0; x < img.width(); ++x)
+        for (int c = 0; c < 3; ++c)
+          row.at(static_cast<int>(slot) * (truth.width() + gap) + x, y, c) = static_cast<float>(scale * img.at(x, y, c));
+  };
+  paste(truth, 0);
+  for (const auto& [name, lf] : lfs) {
+    const Image img = project(*lf, plane);
+    paste(img, pics.size());
+    writeExr(out_ / fmt::format("{}_{}.exr", prefix, name), img);
+    writeScaled(out_ / fmt::format("{}_{}.png", prefix, name), img, scale);
+    writeErrorMap(out_ / fmt::format("{}_{}_error.png", prefix, name), img, truth);
+    e.push_back(relativeRmse(img, truth));
+    pics.push_back({fmt::format("{}_{}.png", prefix, name), fmt::format("{}: {:.3f}", name, e.back())});
+    errs.push_back({fmt::format("{}_{}_error.png", prefix, name), fmt::format("{} error", name)});
+  }
+  writePng(out_ / (prefix + "_row.png"), row, {.bitDepth = 8, .srgbEncode = true});
+  report_.figure(pics, htmlEscape(label) + ": reconstructions (exact, Eq. 8) beside the ground truth, one tone "
+                                           "scale; the number is the relative RMSE of the luminance.", 200);
+  report_.figure(errs, "Error maps |Y - Y<sub>truth</sub>| / max Y<sub>truth</sub>, black (0) to white (25 %).", 200);
+  return e;
+}
+
+void Demo::bases() {
+  report_.section("bases", "1. Bases, duals and printable filters",
+                  "The light field is measured by projecting it optically into a finite basis: each view "
+                  "photographs the lamp through a printed <em>dual</em> filter. The C<sup>1</sup> piecewise-quadratic "
+                  "basis (bellq) and its dual, computed numerically for any basis (docs/BASES.md), are the "
+                  "paper's Figure 4. A dual has negative lobes, so it is printed as a positive and a negative slide "
+                  "photographed separately and subtracted with their scale factors.");
+  for (const std::string& name : basisNames())
+    stage(fmt::format("basis {}: dual and plots", name), "", [&] {
+      const BasisPair pair = makeBasisPair(name);
+      writeBasisPlot(pair, (out_ / fmt::format("basis_{}.svg", name)).string());
+      writeBasisPlot(pair, (out_ / fmt::format("basis_{}.png", name)).string());
+    });
+  report_.figure({{"basis_bellq.svg", "bellq and its dual (Fig. 4)"}, {"basis_hat.svg", "hat and its dual"}},
+                 "Basis functions (solid) and their duals (dashed), in grid units.", 420);
+  FilterSlides slides;
+  stage("bellq filter slides, 30 mm at 1016 dpi (filters/)", "", [&] {
     FiltersArgs f;
-    f.out = (out / "filters").string();
-    writeFilters(f);
+    f.out = (out_ / "filters").string();
+    slides = writeFilters(f);
   });
-  stage("bellq filter slides on 1:50000 film (filters_film/)", [&] {
+  stage("the same on 1:50000 film (filters_film/)", "", [&] {
     FiltersArgs f;
-    f.out = (out / "filters_film").string();
+    f.out = (out_ / "filters_film").string();
     f.filmRange = "1:50000";
     writeFilters(f);
   });
-  // A synthetic beam whose radiance lies in the basis span, projected from the lens outwards.
-  LightFieldGeometry g;
-  g.Nu = g.Nv = 15;
-  g.du = g.dv = 1e-3;
-  g.W = g.H = 64;
-  g.ds = g.dt = 0.25e-3;
-  g.sw = g.sh = 4;
-  LightFieldInfo info;
-  info.unit = "relative";
-  info.description = "demo: synthetic tilted beam in the span of bellq";
-  stage("synthetic beam light field, 15x15 views (beam.lf.exr)", [&] {
-    const LightField lf = makeSpanLightField(g, info, beamCoefficients(5e-3, 0.06, g.d, 0.03, 0.0));
-    writeLightField(out / "beam.lf.exr", lf);
-  });
-  stage("projections z = 0, 55 mm, 200 mm, 750 mm (projection_*.exr/.png)", [&] {
-    const LightField lf = readLightField(out / "beam.lf.exr");
-    for (double z : {0.0, 0.055, 0.2, 0.75}) {
+  report_.figure({{"filters/dual_positive.png", "positive slide"}, {"filters/dual_negative.png", "negative slide"}},
+                 fmt::format("The print-ready slides of a 30 mm bellq dual at 1016 dpi ({0} x {0} pixels, 16-bit, "
+                             "with the print resolution in the file): E = {1:.4f} E<sub>+</sub> - {2:.4f} "
+                             "E<sub>-</sub>. <code>filters/filters.json</code> has the scale factors and the error "
+                             "analysis of the printed result.",
+                             slides.side, slides.scalePositive, slides.scaleNegative),
+                 260);
+}
+
+void Demo::projector() {
+  report_.section("projector", "2. The slide projector: prefiltering against point sampling",
+                  "A virtual slide projector (a reduced one: 10 mm aperture, so a 9 x 9 view grid covers it) "
+                  "measured in setup A with the paper's dual filter and bellq basis, an open square aperture (box, "
+                  "the low-pass filter of Levoy-Hanrahan and Halle) and a point aperture (pinhole, classical "
+                  "near-field photometry), both reconstructed quadrilinearly (hat), at equal view counts; and a "
+                  "wider dual filter, which blurs more (the paper's 20 mm against 30 mm observation).");
+  const auto lum = makeLuminaire("slide-projector", {{"aperture", "10mm"}});
+  const int views = q(9, 5), res = q(80, 40);
+  std::vector<PrefilterRun> runs;
+  for (auto [name, basis, pre, width] :
+       {std::tuple{"dual_8mm", "bellq", Prefilter::Dual, 8e-3}, std::tuple{"box", "hat", Prefilter::Box, 8e-3},
+        std::tuple{"pinhole", "hat", Prefilter::Pinhole, 8e-3}, std::tuple{"dual_12mm", "bellq", Prefilter::Dual, 12e-3}})
+    stage(fmt::format("projector: simulate setup A, {}, {}x{} views", name, views, views), "", [&] {
+      runs.push_back({name, simulateSetupA(*lum, basis, pre, width, 20e-3, res, views)});
+    });
+  writeLightField(out_ / "projector.lf.exr", runs[0].lf);
+  // Fig. 6: from the lens to the focus plane.
+  stage("projector: projections from the lens to the focus plane (Fig. 6)", "", [&] {
+    std::vector<Report::Picture> pics;
+    for (double z : {0.03, 0.06, 0.125, 0.25, 0.5, 1.0}) {
       ProjectionSpec p;
       p.distance = z;
-      p.width = p.height = 0.02 + 0.3 * z;
-      p.resX = p.resY = 192;
-      const Image img = project(lf, p);
-      const std::string name = fmt::format("projection_{:03.0f}mm", z * 1e3);
-      writeProjection(out / (name + ".exr"), img);
-      writeProjection(out / (name + ".png"), img);
+      p.width = std::max(0.04, 0.6 * z);
+      p.height = p.width * 2 / 3;
+      p.resX = q(180, 90);
+      p.resY = q(120, 60);
+      const Image img = project(runs[0].lf, p);
+      const std::string name = fmt::format("projector_sequence_{:04.0f}mm.png", z * 1e3);
+      writeScaled(out_ / name, img, toneScale(img));
+      pics.push_back({name, fmt::format("{:.0f} mm ({:.2f} m wide)", z * 1e3, p.width)});
     }
+    report_.figure(pics, "Projections of the measured light field onto planes from just past the lens to the "
+                         "focus plane at 1 m (each tone-mapped on its own): the slide comes into focus only at "
+                         "the far end, the directional structure a far-field diagram cannot hold.", 180);
   });
-  // A virtual Mag-Lite measured in setup A and reconstructed, beside its ground truth.
-  const auto maglite = makeLuminaire("maglite");
-  ProjectionSpec plane;
-  plane.distance = 0.75;
-  plane.width = plane.height = 1.2;
-  plane.resX = plane.resY = 128;
-  stage("maglite ground truth at 75 cm (maglite_truth_750mm.exr/.png)", [&] {
-    GroundTruthSpec gt;
-    gt.plane = plane;
-    gt.targetRelativeRmse = 0.01;
-    const GroundTruthResult r = projectLuminaire(*maglite, gt);
-    writeProjection(out / "maglite_truth_750mm.exr", r.irradiance);
-    writeProjection(out / "maglite_truth_750mm.png", r.irradiance);
+  std::vector<std::pair<std::string, const LightField*>> lfs;
+  for (const PrefilterRun& r : runs) lfs.push_back({r.name, &r.lf});
+  for (auto [label, z, w, h] : {std::tuple{"focus plane, 1 m", 1.0, 0.6, 0.4}, std::tuple{"a quarter: 250 mm", 0.25, 0.16, 0.11}}) {
+    ProjectionSpec p;
+    p.distance = z;
+    p.width = w;
+    p.height = h;
+    p.resX = q(150, 60);
+    p.resY = q(100, 40);
+    std::vector<double> e;
+    stage(fmt::format("projector: truth and reconstructions at {:.0f} mm", z * 1e3), "", [&] {
+      e = compareOnPlane(fmt::format("projector_{:04.0f}mm", z * 1e3), *lum, p, lfs, std::string("projector, ") + label);
+    });
+    for (size_t i = 0; i < runs.size(); ++i)
+      errorRows_.push_back({"projector", label, runs[i].name, fmt::format("{}x{}", views, views), fmt::format("{:.3f}", e[i])});
+  }
+}
+
+void Demo::maglite() {
+  report_.section("maglite", "3. The Mag-Lite: setups A and B, exact and approximate reconstruction",
+                  "A virtual Mag-Lite (parabolic reflector, filament 0.8 mm off focus: the dark ring in the centre "
+                  "of its beam) measured in setup A (camera with the filter as lens) with the three prefilters, "
+                  "and in setup B (the filter in a board, a Lambertian screen photographed by a calibrated camera; "
+                  "sensor noise and the paper's 5 x 5 median filter), then reconstructed exactly (Eq. 8) and "
+                  "approximately (Eq. 16).");
+  const auto lum = makeLuminaire("maglite");
+  const int views = q(9, 5), res = q(80, 40);
+  std::vector<PrefilterRun> runs;
+  for (auto [name, basis, pre] : {std::tuple{"dual", "bellq", Prefilter::Dual}, std::tuple{"box", "hat", Prefilter::Box},
+                                  std::tuple{"pinhole", "hat", Prefilter::Pinhole}})
+    stage(fmt::format("maglite: simulate setup A, {}, {}x{} views", name, views, views), "", [&] {
+      runs.push_back({name, simulateSetupA(*lum, basis, pre, 12e-3, 40e-3, res, views)});
+    });
+  magliteA_ = std::make_unique<LightField>(runs[0].lf);
+  writeLightField(out_ / "maglite.lf.exr", runs[0].lf);
+  stage("maglite: mosaic of the measured views", "", [&] {
+    const Image m = viewMosaic(runs[0].lf, 2);
+    writeScaled(out_ / "maglite_views.png", m, toneScale(m));
   });
-  stage("maglite simulated, setup A, 9x9 views (maglite.lf.exr)", [&] {
-    SimulationSpec sim;
-    LightFieldGeometry& mg = sim.geometry;
-    mg.zS = 0.02;
-    mg.d = 0.035;
-    mg.Nu = mg.Nv = 9;
-    mg.du = mg.dv = 3e-3;
-    mg.W = mg.H = 80;
-    mg.ds = mg.dt = 0.5e-3;
-    mg.sw = mg.sh = 6;
-    sim.maxSamplesPerPixel = 128;
-    writeLightField(out / "maglite.lf.exr", simulate(*maglite, sim));
+  report_.figure({{"maglite_views.png", "setup A, dual filter: every view"}},
+                 fmt::format("The {0} x {0} measured views E<sub>mn</sub> on M (view (0, 0) bottom left; "
+                             "positive-minus-negative combinations, clamped at 0 for display). Each is the lamp "
+                             "seen through one filter position; the window moves with the filter.", views),
+                 q(640, 320));
+  SimulationSpec b;
+  b.setup = Setup::B;
+  LightFieldGeometry& g = b.geometry;
+  g.zS = 0.02;
+  g.d = 0.2;
+  g.Nu = g.Nv = q(7, 5);
+  g.du = g.dv = 20e-3 / 4;  // the paper's "Mag-Lite Medium": 7 x 7 views, 20 mm dual
+  g.W = g.H = q(40, 20);
+  g.ds = g.dt = 0.1 / g.W;
+  g.sw = movingWindowShift(g.du, g.ds, "s");
+  g.sh = movingWindowShift(g.dv, g.dt, "t");
+  b.maxSamplesPerPixel = q(128, 32);
+  b.noise.enabled = true;
+  b.noise.median5x5 = true;
+  b.seed = 3;
+  stage(fmt::format("maglite: simulate setup B, noise, 5x5 median, {}x{} views", g.Nu, g.Nv), "", [&] {
+    runs.push_back({"setupB", simulate(*lum, b)});
   });
-  stage("maglite reconstructed at 75 cm (maglite_recon_750mm.exr/.png)", [&] {
-    const Image img = project(readLightField(out / "maglite.lf.exr"), plane);
-    writeProjection(out / "maglite_recon_750mm.exr", img);
-    writeProjection(out / "maglite_recon_750mm.png", img);
+  std::vector<std::pair<std::string, const LightField*>> lfs;
+  for (const PrefilterRun& r : runs) lfs.push_back({r.name, &r.lf});
+  for (auto [label, z, w] : {std::tuple{"75 cm", 0.75, 1.2}, std::tuple{"a quarter: 187.5 mm", 0.1875, 0.3}}) {
+    ProjectionSpec p;
+    p.distance = z;
+    p.width = p.height = w;
+    p.resX = p.resY = q(128, 48);
+    std::vector<double> e;
+    stage(fmt::format("maglite: truth and reconstructions at {:.1f} mm", z * 1e3), "", [&] {
+      e = compareOnPlane(fmt::format("maglite_{:04.0f}mm", z * 1e3), *lum, p, lfs, std::string("Mag-Lite, ") + label);
+    });
+    for (size_t i = 0; i < runs.size(); ++i)
+      errorRows_.push_back({"maglite", label, runs[i].name == "setupB" ? "dual (setup B)" : runs[i].name,
+                            fmt::format("{}x{}", runs[i].lf.geometry().Nu, runs[i].lf.geometry().Nv), fmt::format("{:.3f}", e[i])});
+  }
+  // Exact against approximate reconstruction.
+  stage("maglite: approximate reconstruction (Eq. 16) at 75 cm", "", [&] {
+    ProjectionSpec p;
+    p.distance = 0.75;
+    p.width = p.height = 1.2;
+    p.resX = p.resY = q(128, 48);
+    const Image exact = project(runs[0].lf, p);
+    p.method = Reconstruction::Approximate;
+    const Image approx = project(runs[0].lf, p);
+    const Image truth = readExr(out_ / "maglite_0750mm_truth.exr");
+    const double scale = toneScale(truth);
+    writeScaled(out_ / "maglite_0750mm_approx.png", approx, scale);
+    report_.figure({{"maglite_0750mm_truth.png", "ground truth"},
+                    {"maglite_0750mm_dual.png", fmt::format("exact: {:.3f}", relativeRmse(exact, truth))},
+                    {"maglite_0750mm_approx.png", fmt::format("approximate: {:.3f}", relativeRmse(approx, truth))}},
+                   fmt::format("Exact (Eq. 8) against approximate (Eq. 16: the measured views taken as the "
+                               "coefficients, deconvolved) reconstruction at 75 cm; they differ by {:.3f} (relative "
+                               "RMSE).", relativeRmse(approx, exact)),
+                   200);
   });
-  stage("maglite emission: table, 1M rays, far field (maglite.tm25/.ies)", [&] {
-    const LightField lf = readLightField(out / "maglite.lf.exr");
-    const EmissionSampler sampler = EmissionSampler::open(lf, out / "maglite.lf.exr.sampler", {});
-    writeTm25(out / "maglite.tm25", emitRays(sampler, {.count = 1000000, .seed = 1, .source = "maglite.lf.exr"}));
-    writeIes(out / "maglite.ies", farFieldIes(sampler, {.resolutionDeg = 1, .rays = 4000000, .source = "maglite.lf.exr"}));
+}
+
+void Demo::capture() {
+  report_.section("capture", "4. From photographs: a capture folder processed back",
+                  "What a lab would have on disk: the camera simulator photographs every slide of a small setup-B "
+                  "measurement of the Mag-Lite as 8-bit brackets through a nonlinear camera response, with shot "
+                  "and read noise, dark current and dark frames, seen by an oblique camera with a shift lens and "
+                  "radial distortion; <code>luxfield process</code> recovers the response (Debevec-Malik), merges "
+                  "the brackets, rectifies the screen and assembles the light field (docs/CAPTURE.md).");
+  const auto lum = makeLuminaire("maglite");
+  SimulationSpec b;
+  b.setup = Setup::B;
+  LightFieldGeometry& g = b.geometry;
+  g.zS = 0.02;
+  g.d = 0.1;
+  g.Nu = g.Nv = 5;
+  g.du = g.dv = 2e-3;
+  g.W = g.H = q(24, 12);
+  g.ds = g.dt = q(2, 1) * 1e-3;  // one or two pixels per grid step
+  g.sw = movingWindowShift(g.du, g.ds, "s");
+  g.sh = movingWindowShift(g.dv, g.dt, "t");
+  b.maxSamplesPerPixel = q(64, 16);
+  CameraSimSpec cam;
+  cam.width = cam.height = q(600, 240);
+  cam.oversample = 1;
+  const fs::path dir = out_ / "capture";
+  // Replace only the demo's own capture from an earlier run.
+  if (fs::exists(dir)) {
+    bool ours = false;
+    try {
+      ours = nlohmann::json::parse(readTextFile(dir / "capture.json")).contains("simulated");
+    } catch (const std::exception&) {
+    }
+    if (!ours) fail("demo: {} exists and is not a capture the demo wrote; move it away", dir.string());
+    fs::remove_all(dir);
+  }
+  CameraSimReport cr;
+  stage(fmt::format("capture: camera simulator, setup B, {} images", g.Nu * g.Nv * 2 * cam.exposures), "", [&] {
+    writeSimulatedCapture(*lum, b, cam, dir, &cr);
   });
-  stage("maglite far field (IES) at 75 cm (maglite_ies_750mm.exr/.png)", [&] {
-    const Image img = projectIes(readIes(out / "maglite.ies"), plane);
-    writeProjection(out / "maglite_ies_750mm.exr", img);
-    writeProjection(out / "maglite_ies_750mm.png", img);
+  ProcessReport pr;
+  std::unique_ptr<LightField> processed;
+  stage("capture: luxfield process (HDR, rectification, assembly)", "1-2 min per view by hand", [&] {
+    processed = std::make_unique<LightField>(processCapture(readCapture(dir), {}, &pr));
+    writeLightField(out_ / "capture.lf.exr", *processed);
   });
-  // The built-in Cornell room (scenes/cornell.json) lit by the measured Mag-Lite.
-  stage("cornell room lit by the maglite light field (cornell.json/.exr/.png)", [&] {
-    const nlohmann::json scene = nlohmann::json::parse(kCornell);
-    writeTextFileAtomic(out / "cornell.json", scene.dump(2) + "\n");
-    const auto s = loadScene(out / "cornell.json");
-    const Image img = renderPath(*s, {.spp = 32, .seed = 1});
-    writeImage(out / "cornell.exr", img);
-    writeProjection(out / "cornell.png", img);
+  const LightField direct = simulate(*lum, b);
+  double num = 0, den = 0;
+  const std::vector<float> a = processed->viewData(), d = direct.viewData();
+  for (size_t i = 0; i < a.size(); ++i) {
+    num += (static_cast<double>(a[i]) - d[i]) * (static_cast<double>(a[i]) - d[i]);
+    den += static_cast<double>(d[i]) * d[i];
+  }
+  // The camera image of the centre view's positive slide, as a lab would see it.
+  const CaptureSpec spec = readCapture(dir);
+  std::string centre;
+  for (const CaptureShot& s : spec.shots)
+    if (s.m == 2 && s.n == 2 && s.slide == "positive") centre = (fs::path("capture") / s.exposures[1].file).string();
+  report_.figure({{"capture/calibration.png", "calibration target (reference points)"},
+                  {centre, "view [2, 2], positive slide, middle exposure"}},
+                 fmt::format("Two of the capture's {} camera images ({} x {} pixels, 8-bit). The processed light "
+                             "field differs from the direct simulation of the same measurement by {:.2f} % "
+                             "(relative L2 of the views); the homography's residual is {:.3f} px; flux {:.4g} "
+                             "against {:.4g} W.",
+                             cr.images, cam.width, cam.height, 100 * std::sqrt(num / den), pr.homographyRmsPixels,
+                             processed->totalFlux()[1], direct.totalFlux()[1]),
+                 300);
+}
+
+void Demo::sampling() {
+  report_.section("sampling", "5. Importance sampling and export",
+                  "The 4D cell table (one S interval between filter centres times one pixel of M; probabilities "
+                  "integrated from the basis) makes a photon in constant time from 4 random numbers. The "
+                  "histograms compare sampled photon positions on S with the density the table claims; the "
+                  "chi-square test pools bins below 5 expected counts.");
+  const LightField& lf = *magliteA_;
+  std::unique_ptr<EmissionSampler> sampler;
+  stage("maglite: emission table (maglite.lf.exr.sampler)", "2 min (32x32x128x128 table, 1 GHz Pentium III)", [&] {
+    sampler = std::make_unique<EmissionSampler>(EmissionSampler::open(lf, out_ / "maglite.lf.exr.sampler", {}));
   });
+  const int N = q(1000000, 100000);
+  stage(fmt::format("maglite: {} photons to a TM-25 ray file (maglite.tm25)", N), "4 s per 40,000 photons", [&] {
+    writeTm25(out_ / "maglite.tm25", emitRays(*sampler, {.count = static_cast<uint64_t>(N), .seed = 1, .source = "maglite.lf.exr"}));
+  });
+  const std::array<double, 3> flux = lf.totalFlux();
+  const double fluxY = 0.2126 * flux[0] + 0.7152 * flux[1] + 0.0722 * flux[2];
+  stage("maglite: far field as IES LM-63-2019 (maglite.ies)", "", [&] {
+    // Scaled so that its luminous flux in lm is numerically the light field's Y flux in W: the
+    // far and near fields then compare in the same numbers (section 6).
+    writeIes(out_ / "maglite.ies", farFieldIes(*sampler, {.resolutionDeg = 1, .rays = static_cast<uint64_t>(q(4000000, 400000)),
+                                                          .luminousFlux = fluxY, .source = "maglite.lf.exr"}));
+  });
+  stage("maglite: sampling histograms and chi-square", "", [&] {
+    const LightFieldGeometry& g = lf.geometry();
+    const double u0 = g.uView(0) - 2 * g.du, u1 = g.uView(g.Nu - 1) + 2 * g.du;
+    const double v0 = g.vView(0) - 2 * g.dv, v1 = g.vView(g.Nv - 1) + 2 * g.dv;
+    const int bins = 24, n = q(400000, 60000);
+    std::vector<double> hist(static_cast<size_t>(bins * bins), 0.0), expected(hist.size(), 0.0);
+    Rng rng(7);
+    for (int i = 0; i < n; ++i) {
+      const EmissionSample s = sampler->sample({rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()});
+      const int bx = static_cast<int>((s.ray.u - u0) / (u1 - u0) * bins), by = static_cast<int>((s.ray.v - v0) / (v1 - v0) * bins);
+      if (bx >= 0 && bx < bins && by >= 0 && by < bins) hist[static_cast<size_t>(by * bins + bx)] += 1;
+    }
+    const int sub = 6;
+    const double cell = (u1 - u0) / bins * (v1 - v0) / bins / (sub * sub);
+    for (int by = 0; by < bins; ++by)
+      for (int bx = 0; bx < bins; ++bx)
+        for (int b = 0; b < sub; ++b)
+          for (int a = 0; a < sub; ++a) {
+            const double u = u0 + (bx + (a + 0.5) / sub) * (u1 - u0) / bins, v = v0 + (by + (b + 0.5) / sub) * (v1 - v0) / bins;
+            expected[static_cast<size_t>(by * bins + bx)] += n * sampler->positionPdf(u, v) * cell;
+          }
+    const ChiSquareResult chi = chiSquareTest(hist, expected);
+    // Marginals along u and v: histogram against density, in photons per mm.
+    for (int axis = 0; axis < 2; ++axis) {
+      Plot plot;
+      plot.title = axis == 0 ? "Photon positions on S along u" : "Photon positions on S along v";
+      plot.xLabel = axis == 0 ? "u (mm)" : "v (mm)";
+      plot.yLabel = "photons per bin";
+      PlotSeries h{{}, {}, "sampled", 0x1f77b4, 2.0, false}, d{{}, {}, "density of the table", 0xd62728, 2.0, true};
+      const double lo = axis == 0 ? u0 : v0, hi = axis == 0 ? u1 : v1;
+      for (int i = 0; i < bins; ++i) {
+        double sh = 0, se = 0;
+        for (int j = 0; j < bins; ++j) {
+          const size_t k = axis == 0 ? static_cast<size_t>(j * bins + i) : static_cast<size_t>(i * bins + j);
+          sh += hist[k];
+          se += expected[k];
+        }
+        const double x0 = (lo + i * (hi - lo) / bins) * 1e3, x1 = (lo + (i + 1) * (hi - lo) / bins) * 1e3;
+        for (double x : {x0, x1}) {
+          h.x.push_back(x);
+          h.y.push_back(sh);
+        }
+        d.x.push_back(0.5 * (x0 + x1));
+        d.y.push_back(se);
+      }
+      plot.series = {h, d};
+      writePlot(out_ / (axis == 0 ? "sampling_u.svg" : "sampling_v.svg"), plot);
+    }
+    report_.figure({{"sampling_u.svg", "u marginal"}, {"sampling_v.svg", "v marginal"}},
+                   fmt::format("{} photons from the table of the setup-A Mag-Lite, binned on S ({} x {} bins), "
+                               "against the position density the sampler reports (its pdf integrated over each bin). "
+                               "Chi-square: {:.1f} with {} degrees of freedom, p = {:.3f}.",
+                               n, bins, bins, chi.statistic, chi.degreesOfFreedom, chi.pValue),
+                   420);
+  });
+  const IesProfile ies = readIes(out_ / "maglite.ies");
+  const RaySet rays = readTm25(out_ / "maglite.tm25");
+  report_.paragraph(fmt::format(
+      "Export: <code>maglite.tm25</code> ({} equal-power rays starting on S, IES TM-25-13, {:.1f} MB; {} of "
+      "the file's own header) and <code>maglite.ies</code> (LM-63-2019, type C, 1 degree steps, its centre on S "
+      "recorded; scaled so its zonal flux, {:.4g}, is the light field's Eq. 10 flux in Y, {:.4g}).",
+      N, static_cast<double>(fs::file_size(out_ / "maglite.tm25")) / 1e6, rays.header.rayCount == static_cast<uint64_t>(N) ? "the ray count" : "NOT the ray count",
+      ies.totalFlux(), fluxY));
+}
+
+void Demo::nearFar() {
+  report_.section("nearfar", "6. Near field against far field",
+                  "An IES file is a far field: the light of a point at the lamp's centre. The measured light field "
+                  "keeps where on the lamp each ray starts. Both projected onto planes at k times the lamp's size "
+                  "(its 30 mm opening) beyond S, the far field's error against the light field falls with "
+                  "distance: it is a good description only far away.");
+  stage("near field against far field, with the truth (nearfar.svg)", "", [&] {
+    const auto lum = makeLuminaire("maglite");
+    const IesProfile ies = readIes(out_ / "maglite.ies");
+    PlotSeries sf{{}, {}, "far field (IES) against the truth", 0x1f77b4, 2.0, false},
+        sn{{}, {}, "light field against the truth", 0x2ca02c, 2.0, false},
+        sfn{{}, {}, "far field against the light field", 0xd62728, 2.0, true};
+    std::vector<std::vector<std::string>> rows;
+    for (double k : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0}) {
+      ProjectionSpec p;
+      p.distance = magliteA_->geometry().zS + 0.03 * k;
+      p.width = p.height = 0.03 * (1 + 1.6 * k);
+      p.resX = p.resY = q(64, 24);
+      GroundTruthSpec gt;
+      gt.plane = p;
+      gt.targetRelativeRmse = quick_ ? 0.05 : 0.02;
+      gt.maxPhotons = int64_t{1} << (quick_ ? 22 : 26);
+      const Image truth = projectLuminaire(*lum, gt).irradiance;
+      const Image near = project(*magliteA_, p), far = projectIes(ies, p);
+      const double ef = relativeRmse(far, truth), en = relativeRmse(near, truth), efn = relativeRmse(far, near);
+      for (auto [series, e] : {std::pair{&sf, ef}, std::pair{&sn, en}, std::pair{&sfn, efn}}) {
+        series->x.push_back(std::log10(k));
+        series->y.push_back(e);
+      }
+      rows.push_back({fmt::format("{:g}", k), fmt::format("{:.0f} mm", p.distance * 1e3), fmt::format("{:.3f}", en),
+                      fmt::format("{:.3f}", ef), fmt::format("{:.3f}", efn)});
+    }
+    Plot plot;
+    plot.title = "Near field and far field against distance (Mag-Lite)";
+    plot.xLabel = "log10 of the distance beyond S in lamp sizes (30 mm)";
+    plot.yLabel = "relative RMSE of the luminance";
+    plot.yMin = 0;
+    plot.series = {sn, sf, sfn};
+    writePlot(out_ / "nearfar.svg", plot);
+    report_.figure({{"nearfar.svg", "error against distance"}},
+                   "Relative RMSE of the luminance on planes at k lamp sizes, each 1 + 1.6 k sizes wide.", 560);
+    report_.table({"lamp sizes k", "plane (from the front)", "light field vs truth", "far field vs truth", "far vs light field"}, rows);
+  });
+}
+
+void Demo::renders() {
+  report_.section("renders", "7. Rendering with the measured light",
+                  "The setup-A Mag-Lite as a light in scenes: a Cornell room with glass, metal and a mirror "
+                  "(reference path tracer); the crypt of the paper lit by it through photon maps (direct and global "
+                  "maps, one-sided tangent-plane density estimation, final gathering); and its beam on a screen "
+                  "at 75 cm.");
+  std::vector<Report::Picture> pics;
+  auto writeScene = [&](const char* json, const std::string& name, int w, int h) {
+    nlohmann::json scene = nlohmann::json::parse(json);
+    scene["camera"]["resolution"] = {w, h};
+    writeTextFileAtomic(out_ / (name + ".json"), scene.dump(2) + "\n");
+    return loadScene(out_ / (name + ".json"));
+  };
+  stage("render: cornell room, path tracer (cornell.exr/.png)", "", [&] {
+    const auto s = writeScene(kCornell, "cornell", q(240, 96), q(180, 72));
+    const Image img = renderPath(*s, {.spp = q(32, 4), .seed = 1});
+    writeImage(out_ / "cornell.exr", img);
+    writeProjection(out_ / "cornell.png", img);
+    pics.push_back({"cornell.png", "Cornell room, path traced"});
+  });
+  PhotonRenderStats st;
+  stage("render: crypt, photon maps (crypt.exr/.png)", "crypt: table 20 s, emission 40 s, render 20 min", [&] {
+    const auto s = writeScene(kCrypt, "crypt", q(320, 96), q(240, 72));
+    PhotonRenderOptions o;
+    o.photons = {q(1000000, 20000), q(1000000, 20000), 0};
+    o.spp = q(4, 1);
+    o.gatherRays = q(64, 8);
+    const Image img = renderPhotonMap(*s, o, &st);
+    writeImage(out_ / "crypt.exr", img);
+    writeProjection(out_ / "crypt.png", img);
+    pics.push_back({"crypt.png", fmt::format("crypt, photon maps ({} photons)", st.emitted)});
+  });
+  stage("render: the beam on a screen at 75 cm (screen.exr/.png)", "", [&] {
+    const auto s = writeScene(kScreen, "screen", q(192, 64), q(192, 64));
+    const Image img = renderPath(*s, {.spp = q(16, 2), .seed = 1});
+    writeImage(out_ / "screen.exr", img);
+    writeProjection(out_ / "screen.png", img);
+    pics.push_back({"screen.png", "the beam on a screen"});
+  });
+  report_.figure(pics, fmt::format("Renders (tone-mapped). The crypt's photon map: table {:.2f} s, emission and "
+                                   "tracing {:.2f} s, rendering {:.1f} s on this machine.",
+                                   st.tableSeconds, st.emitSeconds, st.renderSeconds),
+                 320);
+}
+
+void Demo::run() {
+  ensureOutputDirectory(out_);
+  if (!quiet()) std::printf("luxfield demo -> %s/%s\n", out_.string().c_str(), quick_ ? " (quick)" : "");
+  report_.paragraph(
+      "luxfield takes real light sources from measurement to physically based rendering, after Goesele, Granier, "
+      "Heidrich and Seidel, <em>Accurate Light Source Acquisition and Rendering</em> (SIGGRAPH 2003). A lamp's "
+      "near field, its full 4D light field, is measured by projecting it optically into a finite basis: printed "
+      "dual filters on a plane S in front of the lamp, irradiance recorded on a plane M behind them. From those "
+      "images the light field is reconstructed exactly, stored, importance-sampled in constant time and rendered. "
+      "Everything on this page was computed by <code>luxfield demo</code>" +
+      std::string(quick_ ? " in its quick mode (every size reduced)" : "") + "; every picture is a file beside it.");
+  bases();
+  projector();
+  maglite();
+  report_.section("errors", "Error table: dual against box against pinhole",
+                  "Relative RMSE of the luminance against the ground truth computed straight from the luminaire "
+                  "model, at equal view counts. The paper's claim is that optical prefiltering with the dual "
+                  "avoids the aliasing of point sampling.");
+  report_.table({"luminaire", "plane", "prefilter", "views", "relative RMSE"}, errorRows_);
+  capture();
+  sampling();
+  nearFar();
+  renders();
+  report_.section("timings", "Timings",
+                  fmt::format("Every stage of this run on this machine ({} threads), beside the paper's figure for "
+                              "the same step where it gives one (a 1 GHz Pentium III, 2003). Total {}.",
+                              std::thread::hardware_concurrency(), fmtSeconds(total_)));
+  report_.table({"stage", "time here", "paper"}, timings_);
+  report_.write(out_ / "report.html");
+  if (!quiet()) std::printf("wrote %s (%s in all)\n", (out_ / "report.html").string().c_str(), fmtSeconds(total_).c_str());
 }
 
 }  // namespace
 
 void addDemoCommand(CLI::App& app) {
   auto a = std::make_shared<DemoArgs>();
-  CLI::App* cmd = app.add_subcommand("demo", "Run the pipeline on the built-in defaults");
+  CLI::App* cmd = app.add_subcommand("demo", "Run the whole pipeline on the built-in defaults and write report.html");
   cmd->add_option("--out", a->out, "Output folder")->capture_default_str();
-  cmd->callback([a] { run(*a); });
+  cmd->add_flag("--quick", a->quick, "Every size reduced (about a minute; what the report test runs)");
+  cmd->callback([a] { Demo(a->out, a->quick).run(); });
 }
 
 }  // namespace luxfield::cli
