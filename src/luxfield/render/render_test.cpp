@@ -358,6 +358,34 @@ TEST(Scene, BuiltInArchitectureHasAbout15000Primitives) {
   EXPECT_LT(cloister.indices.size() / 3, 20000u);
 }
 
+TEST(Scene, PartialVertexAttributesAreDroppedAtBuild) {
+  // A quad (with texture coordinates) followed by a bare triangle: the mesh has fewer uvs than
+  // vertices. Reading them would run off the array (ASan caught it on the crypt); build() drops
+  // them, and a hit reports barycentric coordinates instead.
+  Scene scene;
+  TriangleMesh m;
+  appendQuad(m, {0, 0, 1}, {1, 0, 0}, {0, 1, 0});
+  const auto base = static_cast<uint32_t>(m.positions.size());
+  m.positions.insert(m.positions.end(), {{2, 0, 1}, {3, 0, 1}, {2, 1, 1}});
+  m.indices.insert(m.indices.end(), {base, base + 1, base + 2});
+  ASSERT_EQ(m.uvs.size(), 4u);
+  scene.meshes.push_back(m);
+  scene.build();
+  EXPECT_TRUE(scene.meshes[0].uvs.empty());
+  SurfaceHit h;
+  double t = 0;
+  ASSERT_TRUE(scene.intersect({{2.2, 0.2, 0}, {0, 0, 1}, 0, 10}, h, t));
+  EXPECT_NEAR(h.uv.x + h.uv.y, 0.4, 1e-6);
+  // An index beyond the vertices is an error, not a crash.
+  Scene bad;
+  TriangleMesh b = m;
+  b.indices.push_back(99);
+  b.indices.push_back(0);
+  b.indices.push_back(1);
+  bad.meshes.push_back(b);
+  EXPECT_THROW(bad.build(), Error);
+}
+
 TEST(Scene, BadScenesGiveClearErrors) {
   const json cam = {{"eye", {0, 0, 0}}, {"target", {0, 0, 1}}};
   const json quad = {{"type", "quad"}, {"corner", {0, 0, 1}}, {"edge1", {1, 0, 0}}, {"edge2", {0, 1, 0}}, {"material", "m"}};

@@ -46,6 +46,13 @@ int Scene::addMaterial(const std::string& name, std::unique_ptr<Material> m) {
 void Scene::build() {
   if (built_) fail("scene: built twice");
   for (size_t i = 0; i < meshes.size(); ++i) {
+    // Per-vertex attributes hold one entry per vertex or none (a mesh assembled from quads and
+    // other pieces may have texture coordinates for some vertices only: then none are used).
+    TriangleMesh& mesh = meshes[i];
+    if (mesh.uvs.size() != mesh.positions.size()) mesh.uvs.clear();
+    if (mesh.normals.size() != mesh.positions.size()) mesh.normals.clear();
+    for (uint32_t v : mesh.indices)
+      if (v >= mesh.positions.size()) fail("scene: mesh {} has a triangle index {} beyond its {} vertices", i, v, mesh.positions.size());
     const uint32_t id = accel_.addTriangles(meshes[i].positions, meshes[i].indices);
     if (id != geometry_.size()) fail("scene: unexpected Embree geometry id");
     geometry_.push_back({false, i});
