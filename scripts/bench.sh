@@ -27,7 +27,7 @@ machine="$(nproc) cores, $(free -g | awk '/Mem:/{print $2}') GiB, $(grep -m1 'mo
     awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) { h[i] = $i; gsub(/"/, "", h[i]) } next }
       $1 != "" {
       gsub(/"/, "", $1);
-      thr = ($7 != "") ? sprintf("%.1f M items/s", $7 / 1e6) : "";
+      thr = ($7 == "") ? "" : ($7 >= 1e5 ? sprintf("%.1f M items/s", $7 / 1e6) : sprintf("%.3g items/s", $7));
       extra = "";
       for (i = 11; i <= NF; ++i) if ($i != "") extra = extra sprintf("%s%s = %.4g", extra == "" ? "" : ", ", h[i], $i);
       paper = "";
