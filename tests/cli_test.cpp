@@ -269,6 +269,14 @@ TEST_F(Cli, WriteCaptureThenProcess) {
   EXPECT_FALSE(fs::exists(bad));
 }
 
+TEST_F(Cli, DemoNeverReplacesAFolderItDidNotWrite) {
+  fs::create_directories(dir / "out" / "capture");
+  std::ofstream(dir / "out" / "capture" / "mine.txt") << "a user's file";
+  expectOneLineError(run("demo --quick --out " + (dir / "out").string()), "not a capture the demo wrote");
+  EXPECT_TRUE(fs::exists(dir / "out" / "capture" / "mine.txt"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "report.html"));
+}
+
 TEST_F(Cli, RaysIesAndTheirInfo) {
   const std::string lf = (dir / "beam.lf.exr").string();
   ASSERT_EQ(run("synth --views 5x5 --window 24x24 --spread 0.2 --out " + lf).status, 0);

@@ -152,6 +152,7 @@ class Demo {
   void projector();
   void maglite();
   void capture();
+  bool ownCaptureFolder() const;
   void sampling();
   void nearFar();
   void renders();
@@ -406,6 +407,19 @@ void Demo::maglite() {
   });
 }
 
+// out/capture may be replaced only when it is a capture this demo wrote; checked before any work.
+bool Demo::ownCaptureFolder() const {
+  const fs::path dir = out_ / "capture";
+  if (!fs::exists(dir)) return false;
+  bool ours = false;
+  try {
+    ours = nlohmann::json::parse(readTextFile(dir / "capture.json")).contains("simulated");
+  } catch (const std::exception&) {
+  }
+  if (!ours) fail("demo: {} exists and is not a capture the demo wrote; move it away", dir.string());
+  return true;
+}
+
 void Demo::capture() {
   report_.section("capture", "4. From photographs: a capture folder processed back",
                   "What a lab would have on disk: the camera simulator photographs every slide of a small setup-B "
@@ -430,16 +444,7 @@ void Demo::capture() {
   cam.width = cam.height = q(600, 240);
   cam.oversample = 1;
   const fs::path dir = out_ / "capture";
-  // Replace only the demo's own capture from an earlier run.
-  if (fs::exists(dir)) {
-    bool ours = false;
-    try {
-      ours = nlohmann::json::parse(readTextFile(dir / "capture.json")).contains("simulated");
-    } catch (const std::exception&) {
-    }
-    if (!ours) fail("demo: {} exists and is not a capture the demo wrote; move it away", dir.string());
-    fs::remove_all(dir);
-  }
+  if (ownCaptureFolder()) fs::remove_all(dir);  // the demo's own capture from an earlier run
   CameraSimReport cr;
   stage(fmt::format("capture: camera simulator, setup B, {} images", g.Nu * g.Nv * 2 * cam.exposures), "", [&] {
     writeSimulatedCapture(*lum, b, cam, dir, &cr);
@@ -653,6 +658,7 @@ void Demo::renders() {
 
 void Demo::run() {
   ensureOutputDirectory(out_);
+  ownCaptureFolder();
   if (!quiet()) std::printf("luxfield demo -> %s/%s\n", out_.string().c_str(), quick_ ? " (quick)" : "");
   report_.paragraph(
       "luxfield takes real light sources from measurement to physically based rendering, after Goesele, Granier, "
