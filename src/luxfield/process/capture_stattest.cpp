@@ -58,11 +58,9 @@ TEST(CaptureStat, OversampledCaptureMatchesAnIndependentDirectSimulation) {
     spec.setup = setup;
     spec.geometry = g;
     spec.accuracy = 0.005;
-    if (getenv("DBGMAX")) spec.maxSamplesPerPixel = atoi(getenv("DBGMAX"));
     CameraSimSpec cam;
     cam.width = cam.height = setup == Setup::A ? 40 : 240;
-    cam.oversample = getenv("DBGOS") ? atoi(getenv("DBGOS")) : 2;
-    if (getenv("DBGFMT")) cam.format = getenv("DBGFMT");
+    cam.oversample = 2;
     CameraSimReport cr;
     const CaptureSpec capture = writeSimulatedCapture(lum, spec, cam, root / toString(setup), &cr);
     const LightField processed = processCapture(capture, {});
@@ -72,12 +70,9 @@ TEST(CaptureStat, OversampledCaptureMatchesAnIndependentDirectSimulation) {
     EXPECT_LT(relativeL2(processed.viewData(), lf.viewData()),
               camera + 3 * std::hypot(cr.samplingError, direct.relativeError));
     EXPECT_NEAR(processed.totalFlux()[1] / lf.totalFlux()[1], 1, 0.02);
-    if (getenv("DBGFMT")) {
-      std::printf("flux %.4f views %.4f sampling %.4f %.4f\n", processed.totalFlux()[1] / lf.totalFlux()[1],
-                  relativeL2(processed.viewData(), lf.viewData()), cr.samplingError, direct.relativeError);
-    }
+
   }
-  if (!getenv("DBGKEEP")) fs::remove_all(root);
+  fs::remove_all(root);
 }
 
 }  // namespace luxfield
