@@ -278,7 +278,9 @@ void Demo::projector() {
                   "measured in setup A with the paper's dual filter and bellq basis, an open square aperture (box, "
                   "the low-pass filter of Levoy-Hanrahan and Halle) and a point aperture (pinhole, classical "
                   "near-field photometry), both reconstructed quadrilinearly (hat), at equal view counts; and a "
-                  "wider dual filter, which blurs more (the paper's 20 mm against 30 mm observation).");
+                  "wider dual filter, which blurs more (the paper's 20 mm against 30 mm observation); and the dual "
+                  "filter in setup B (a screen 10 cm behind the filter, photographed; sensor noise and the 5 x 5 "
+                  "median).");
   const auto lum = makeLuminaire("slide-projector", {{"aperture", "10mm"}});
   const int views = q(9, 5), res = q(80, 40);
   std::vector<PrefilterRun> runs;
@@ -288,6 +290,28 @@ void Demo::projector() {
     stage(fmt::format("projector: simulate setup A, {}, {}x{} views", name, views, views), "", [&] {
       runs.push_back({name, simulateSetupA(*lum, basis, pre, width, 20e-3, res, views)});
     });
+  {
+    // Setup B: the filter in a board, a screen 10 cm behind it photographed by a calibrated
+    // camera, with sensor noise and the 5 x 5 median.
+    SimulationSpec b;
+    b.setup = Setup::B;
+    LightFieldGeometry& g = b.geometry;
+    g.zS = 0.02;
+    g.d = 0.1;
+    g.Nu = g.Nv = views;
+    g.du = g.dv = 8e-3 / 4;
+    g.W = g.H = q(80, 40);
+    g.ds = g.dt = 0.08 / g.W;
+    g.sw = movingWindowShift(g.du, g.ds, "s");
+    g.sh = movingWindowShift(g.dv, g.dt, "t");
+    b.maxSamplesPerPixel = q(128, 32);
+    b.noise.enabled = true;
+    b.noise.median5x5 = true;
+    b.seed = 5;
+    stage(fmt::format("projector: simulate setup B, noise, 5x5 median, {}x{} views", views, views), "", [&] {
+      runs.push_back({"setupB", simulate(*lum, b)});
+    });
+  }
   writeLightField(out_ / "projector.lf.exr", runs[0].lf);
   // Fig. 6: from the lens to the focus plane.
   stage("projector: projections from the lens to the focus plane (Fig. 6)", "", [&] {
@@ -322,7 +346,8 @@ void Demo::projector() {
       e = compareOnPlane(fmt::format("projector_{:04.0f}mm", z * 1e3), *lum, p, lfs, std::string("projector, ") + label);
     });
     for (size_t i = 0; i < runs.size(); ++i)
-      errorRows_.push_back({"projector", label, runs[i].name, fmt::format("{}x{}", views, views), fmt::format("{:.3f}", e[i])});
+      errorRows_.push_back({"projector", label, runs[i].name == "setupB" ? "dual_8mm (setup B)" : runs[i].name,
+                            fmt::format("{}x{}", views, views), fmt::format("{:.3f}", e[i])});
   }
 }
 
