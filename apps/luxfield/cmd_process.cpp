@@ -9,12 +9,13 @@
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/progress.h"
+#include "luxfield/util/units.h"
 
 namespace luxfield::cli {
 namespace {
 
 struct ProcessArgs {
-  std::string dir, out, response, weighting = "exposure";
+  std::string dir, out, response, weighting = "exposure", resolution;
   bool median = false, json = false, snapPitch = false;
   int supersample = 0;
 };
@@ -25,6 +26,7 @@ void runProcess(const ProcessArgs& a) {
   ProcessReport rep;
   ProcessOptions opt{a.median, a.response, a.supersample, a.snapPitch};
   opt.weighting = parseMergeWeighting(a.weighting);
+  if (!a.resolution.empty()) opt.resolution = parseCountPair(a.resolution, "--resolution");
   const LightField lf = processCapture(spec, opt, &rep);
   writeLightField(a.out, lf);
   if (a.json) {
@@ -55,6 +57,7 @@ void addProcessCommand(CLI::App& app) {
   cmd->add_option("--weighting", a->weighting, "HDR merge weights: hat (Debevec-Malik), exposure (hat x exposure), robertson (hat x exposure^2)")->capture_default_str();
   cmd->add_flag("--median", a->median, "5x5 median filter on each merged camera image (setup B's dark-current noise)");
   cmd->add_option("--supersample", a->supersample, "Setup B: samples per output pixel and axis (default: automatic)");
+  cmd->add_option("--resolution", a->resolution, "Output pixels WxH instead of capture.json's geometry.resolution (the window shift must stay whole pixels)");
   cmd->add_flag("--snap-pitch", a->snapPitch, "Setup B: resample the screen at a pitch that makes the window shift whole pixels");
   cmd->add_flag("--json", a->json, "Print the summary as JSON");
   cmd->callback([a] { runProcess(*a); });

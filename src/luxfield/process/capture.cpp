@@ -219,6 +219,15 @@ CaptureSpec readCapture(const fs::path& dir) {
     s.onlyKeys({"albedo", "size"});
     c.albedo = s.at("albedo").positive();
     if (c.albedo > 1) s.at("albedo").error("must be <= 1");
+    if (s.has("size")) {
+      const Node sz = s.at("size");
+      if (sz.size() != 2) sz.error("must be [width, height] with units");
+      c.screenSize = Vec2{sz.item(0).length(), sz.item(1).length()};
+      const double Wm = c.geometry.W * c.geometry.ds, Hm = c.geometry.H * c.geometry.dt;
+      if (Wm > c.screenSize->x * (1 + 1e-9) || Hm > c.screenSize->y * (1 + 1e-9))
+        sz.error(fmt::format("the window ({} x {}) does not fit on the screen ({} x {})", formatLength(Wm),
+                             formatLength(Hm), formatLength(c.screenSize->x), formatLength(c.screenSize->y)));
+    }
   }
 
   auto checkFile = [&](const Node& n) {
@@ -412,6 +421,15 @@ LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt, Pr
   if (linear != (spec.response == "linear"))
     fail("--response {}: {}'s images are {}", responseMethod, (spec.dir / "capture.json").string(),
          spec.response == "linear" ? "linear (no response to recover)" : "nonlinear (their response must be recovered)");
+  if (opt.resolution) {
+    const auto [w, h] = *opt.resolution;
+    if (w < 1 || h < 1) fail("--resolution: {}x{} is not a resolution", w, h);
+    g.ds = g.ds * g.W / w;
+    g.dt = g.dt * g.H / h;
+    g.W = w;
+    g.H = h;
+    rep.notes.push_back(fmt::format("--resolution: {} x {} pixels over the same window", w, h));
+  }
   if (opt.snapPitch) {
     if (spec.setup != Setup::B) fail("--snap-pitch: only Setup B's screen can be resampled at another pitch");
     for (auto [pitch, count, step, axis] :

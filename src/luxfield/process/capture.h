@@ -18,7 +18,7 @@
 //              "screenCorners": [[x, y] x 4]  (window corners in the image: bottom-left,
 //                                              bottom-right, top-right, top-left as seen on M)
 //              or "referencePoints": [{"image": [x, y], "screen": ["0.1m", "0.2m"]}, ...]},  (B)
-//   "screen": {"albedo": 0.8},                                        (B)
+//   "screen": {"albedo": 0.8, "size": ["1.2m", "1.2m"]},              (B; size optional)
 //   "darkFrames": [{"file": "dark/t0.01.png", "time": 0.01, "iso": 100}, ...],
 //   "images": [{"view": [m, n], "slide": "positive" | "negative" | "open",
 //               "exposures": [{"file": "...", "time": 0.01, "aperture": 8, "iso": 100}, ...]}, ...]
@@ -69,6 +69,7 @@ struct CaptureSpec {
   Intrinsics intrinsics;
   std::vector<Vec2> imagePoints, screenPoints;  // screen: metres from the window's bottom-left corner
   double albedo = 0.8;
+  std::optional<Vec2> screenSize;  // B: the screen's physical size (the window must fit on it)
   std::vector<CaptureDark> darks;
   std::vector<CaptureShot> shots;
   nlohmann::json raw;  // the file as read (kept in the light field's provenance)
@@ -86,6 +87,7 @@ struct ProcessOptions {
   int supersample = 0;       // B: samples per output pixel and axis (0: enough for every camera pixel)
   bool snapPitch = false;    // adjust the output pitch so the window shift is whole pixels
   std::optional<ResponseCurve> knownResponse;  // a response calibrated before (skips recovery)
+  std::optional<std::pair<int, int>> resolution;  // output pixels instead of geometry.resolution (same window)
   MergeWeighting weighting = MergeWeighting::HatExposure;
 };
 

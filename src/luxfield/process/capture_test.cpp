@@ -219,6 +219,26 @@ TEST_F(Capture, RobertsonAndTheMedianFilterAlsoWork) {
   EXPECT_THROW(processCapture(capture, {.response = "linear"}), Error);
 }
 
+TEST_F(Capture, AnotherOutputResolutionKeepsTheFluxAndTheGeometry) {
+  const SimulationSpec spec = spanSpec(Setup::A);
+  const SpanLuminaire lum = spanLuminaire(Setup::A);
+  CameraSimSpec cam;
+  cam.width = cam.height = 20;
+  cam.oversample = 1;
+  cam.format = "tiff16";
+  const CaptureSpec capture = writeSimulatedCapture(lum, spec, cam, root / "a");
+  const LightField full = processCapture(capture, {});
+  ProcessOptions half;
+  half.resolution = std::pair{10, 10};
+  const LightField coarse = processCapture(capture, half);
+  EXPECT_EQ(coarse.geometry().W, 10);
+  EXPECT_EQ(coarse.geometry().sw, 2);  // the window still moves by whole pixels
+  EXPECT_NEAR(coarse.geometry().ds, 2 * full.geometry().ds, 1e-15);
+  EXPECT_NEAR(coarse.totalFlux()[1] / full.totalFlux()[1], 1, 1e-4);
+  half.resolution = std::pair{14, 14};  // 0.714 mm pixels against a 2 mm grid step: 2.8 pixels
+  EXPECT_THROW(processCapture(capture, half), Error);
+}
+
 TEST_F(Capture, EveryMalformedFolderNamesTheFile) {
   const SimulationSpec spec = spanSpec(Setup::A);
   const SpanLuminaire lum = spanLuminaire(Setup::A);
@@ -258,6 +278,12 @@ TEST_F(Capture, EveryMalformedFolderNamesTheFile) {
       {"bad response", "camera.response", [](const fs::path&, nlohmann::json& j) { j["camera"]["response"] = "magic"; }},
       {"B without intrinsics", "camera.intrinsics", [](const fs::path&, nlohmann::json& j) { j["setup"] = "B"; j["screen"] = {{"albedo", 0.8}}; }},
       {"non-integer window shift", "not an integer", [](const fs::path&, nlohmann::json& j) { j["geometry"]["resolution"] = {21, 20}; }},
+      {"window larger than the screen", "does not fit", [](const fs::path&, nlohmann::json& j) {
+         j["setup"] = "B";
+         j["camera"]["intrinsics"] = {{"focalLength", 100}, {"principalPoint", {10, 10}}};
+         j["camera"]["screenCorners"] = {{0, 20}, {20, 20}, {20, 0}, {0, 0}};
+         j["screen"] = {{"albedo", 0.8}, {"size", {"5mm", "5mm"}}};
+       }},
       {"invalid JSON", "capture.json", [](const fs::path& d, nlohmann::json&) { std::ofstream(d / "capture.json") << "{ nope"; }},
   };
   for (const Case& c : cases) {
