@@ -125,6 +125,27 @@ Image viewMosaic(const LightField& lf, int gap) {
   return m;
 }
 
+// Setup B: the filter (grid step du) in a board, a screen window of `window` metres at W x W
+// pixels, d behind S, the luminaire 20 mm in front; optionally with sensor noise and the median.
+SimulationSpec setupB(double d, int views, double du, int W, double window, int maxSamples, bool noisy, uint64_t seed) {
+  SimulationSpec b;
+  b.setup = Setup::B;
+  LightFieldGeometry& g = b.geometry;
+  g.zS = 0.02;
+  g.d = d;
+  g.Nu = g.Nv = views;
+  g.du = g.dv = du;
+  g.W = g.H = W;
+  g.ds = g.dt = window / W;
+  g.sw = movingWindowShift(g.du, g.ds, "s");
+  g.sh = movingWindowShift(g.dv, g.dt, "t");
+  b.maxSamplesPerPixel = maxSamples;
+  b.noise.enabled = noisy;
+  b.noise.median5x5 = noisy;
+  b.seed = seed;
+  return b;
+}
+
 std::string fmtSeconds(double s) { return s < 10 ? fmt::format("{:.2f} s", s) : fmt::format("{:.0f} s", s); }
 
 class Demo {
@@ -293,21 +314,7 @@ void Demo::projector() {
   {
     // Setup B: the filter in a board, a screen 10 cm behind it photographed by a calibrated
     // camera, with sensor noise and the 5 x 5 median.
-    SimulationSpec b;
-    b.setup = Setup::B;
-    LightFieldGeometry& g = b.geometry;
-    g.zS = 0.02;
-    g.d = 0.1;
-    g.Nu = g.Nv = views;
-    g.du = g.dv = 8e-3 / 4;
-    g.W = g.H = q(80, 40);
-    g.ds = g.dt = 0.08 / g.W;
-    g.sw = movingWindowShift(g.du, g.ds, "s");
-    g.sh = movingWindowShift(g.dv, g.dt, "t");
-    b.maxSamplesPerPixel = q(128, 32);
-    b.noise.enabled = true;
-    b.noise.median5x5 = true;
-    b.seed = 5;
+    const SimulationSpec b = setupB(0.1, views, 8e-3 / 4, q(80, 40), 0.08, q(128, 32), true, 5);
     stage(fmt::format("projector: simulate setup B, noise, 5x5 median, {}x{} views", views, views), "", [&] {
       runs.push_back({"setupB", simulate(*lum, b)});
     });
@@ -377,21 +384,9 @@ void Demo::maglite() {
                              "positive-minus-negative combinations, clamped at 0 for display). Each is the lamp "
                              "seen through one filter position; the window moves with the filter.", views),
                  q(640, 320));
-  SimulationSpec b;
-  b.setup = Setup::B;
-  LightFieldGeometry& g = b.geometry;
-  g.zS = 0.02;
-  g.d = 0.2;
-  g.Nu = g.Nv = q(7, 5);
-  g.du = g.dv = 20e-3 / 4;  // the paper's "Mag-Lite Medium": 7 x 7 views, 20 mm dual
-  g.W = g.H = q(40, 20);
-  g.ds = g.dt = 0.1 / g.W;
-  g.sw = movingWindowShift(g.du, g.ds, "s");
-  g.sh = movingWindowShift(g.dv, g.dt, "t");
-  b.maxSamplesPerPixel = q(128, 32);
-  b.noise.enabled = true;
-  b.noise.median5x5 = true;
-  b.seed = 3;
+  // The paper's "Mag-Lite Medium": 7 x 7 views, 20 mm dual.
+  const SimulationSpec b = setupB(0.2, q(7, 5), 20e-3 / 4, q(40, 20), 0.1, q(128, 32), true, 3);
+  const LightFieldGeometry& g = b.geometry;
   stage(fmt::format("maglite: simulate setup B, noise, 5x5 median, {}x{} views", g.Nu, g.Nv), "", [&] {
     runs.push_back({"setupB", simulate(*lum, b)});
   });
@@ -453,18 +448,9 @@ void Demo::capture() {
                   "radial distortion; <code>luxfield process</code> recovers the response (Debevec-Malik), merges "
                   "the brackets, rectifies the screen and assembles the light field (docs/CAPTURE.md).");
   const auto lum = makeLuminaire("maglite");
-  SimulationSpec b;
-  b.setup = Setup::B;
-  LightFieldGeometry& g = b.geometry;
-  g.zS = 0.02;
-  g.d = 0.1;
-  g.Nu = g.Nv = 5;
-  g.du = g.dv = 2e-3;
-  g.W = g.H = q(24, 12);
-  g.ds = g.dt = q(2, 1) * 1e-3;  // one or two pixels per grid step
-  g.sw = movingWindowShift(g.du, g.ds, "s");
-  g.sh = movingWindowShift(g.dv, g.dt, "t");
-  b.maxSamplesPerPixel = q(64, 16);
+  // One or two pixels per grid step.
+  const SimulationSpec b = setupB(0.1, 5, 2e-3, q(24, 12), q(48, 12) * 1e-3, q(64, 16), false, 1);
+  const LightFieldGeometry& g = b.geometry;
   CameraSimSpec cam;
   cam.width = cam.height = q(600, 240);
   cam.oversample = 1;

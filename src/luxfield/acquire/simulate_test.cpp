@@ -7,51 +7,18 @@
 
 #include <cmath>
 
+#include "luxfield/acquire/acquire_testutil.h"
 #include "luxfield/lightfield/synthetic.h"
 #include "luxfield/util/error.h"
 
 namespace luxfield {
 namespace {
 
-// A luminaire whose radiance is a light field in the basis span (test only: no forward sampler).
-class SpanLuminaire final : public Luminaire {
- public:
-  explicit SpanLuminaire(LightField lf) : lf_(std::move(lf)) {}
-  std::string name() const override { return "span"; }
-  nlohmann::json parameters() const override { return nlohmann::json::object(); }
-  Spectrum radiance(Vec3 o, Vec3 w) const override {
-    if (!(w.z > 0)) return {0, 0, 0};
-    return lf_.radianceUnclamped(toTwoPlane(lf_.geometry(), o, w), Reconstruction::Exact);
-  }
-  std::optional<EmittedRay> sample(Rng&) const override { return std::nullopt; }
-  Spectrum totalFlux() const override { return lf_.totalFlux(); }
-  ExitRegion exitRegion() const override { return {-1, 1, -1, 1, 1}; }
-  const LightField& lightField() const { return lf_; }
+using testing::relativeL2;
+using testing::SpanLuminaire;
 
- private:
-  LightField lf_;
-};
+using testing::smallGeometry;
 
-LightFieldGeometry smallGeometry() {
-  LightFieldGeometry g;
-  g.zS = 0.01;
-  g.d = 0.03;
-  g.Nu = g.Nv = 5;
-  g.du = g.dv = 2e-3;
-  g.W = g.H = 20;
-  g.ds = g.dt = 0.5e-3;
-  g.sw = g.sh = 4;
-  return g;
-}
-
-double relativeL2(const std::vector<float>& a, const std::vector<float>& b) {
-  double num = 0, den = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    num += (static_cast<double>(a[i]) - b[i]) * (static_cast<double>(a[i]) - b[i]);
-    den += static_cast<double>(b[i]) * b[i];
-  }
-  return std::sqrt(num / den);
-}
 
 }  // namespace
 

@@ -3,6 +3,7 @@
 // the camera tolerance plus both runs' sampling errors. Heavy: label `statistical`.
 #include <gtest/gtest.h>
 
+#include "luxfield/acquire/acquire_testutil.h"
 #include "luxfield/lightfield/synthetic.h"
 #include "luxfield/luminaire/luminaire.h"
 #include "luxfield/process/camerasim.h"
@@ -12,31 +13,9 @@
 namespace luxfield {
 namespace {
 
-class SpanLuminaire final : public Luminaire {
- public:
-  explicit SpanLuminaire(LightField lf) : lf_(std::move(lf)) {}
-  std::string name() const override { return "span"; }
-  nlohmann::json parameters() const override { return nlohmann::json::object(); }
-  Spectrum radiance(Vec3 o, Vec3 w) const override {
-    if (!(w.z > 0)) return {0, 0, 0};
-    return lf_.radianceUnclamped(toTwoPlane(lf_.geometry(), o, w), Reconstruction::Exact);
-  }
-  std::optional<EmittedRay> sample(Rng&) const override { return std::nullopt; }
-  Spectrum totalFlux() const override { return lf_.totalFlux(); }
-  ExitRegion exitRegion() const override { return {-1, 1, -1, 1, 1}; }
+using testing::relativeL2;
+using testing::SpanLuminaire;
 
- private:
-  LightField lf_;
-};
-
-double relativeL2(const std::vector<float>& a, const std::vector<float>& b) {
-  double num = 0, den = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    num += (static_cast<double>(a[i]) - b[i]) * (static_cast<double>(a[i]) - b[i]);
-    den += static_cast<double>(b[i]) * b[i];
-  }
-  return std::sqrt(num / den);
-}
 
 }  // namespace
 
@@ -45,14 +24,7 @@ TEST(CaptureStat, OversampledCaptureMatchesAnIndependentDirectSimulation) {
   fs::remove_all(root);
   for (luxfield::Setup setup : {luxfield::Setup::A, luxfield::Setup::B}) {
     SCOPED_TRACE(toString(setup));
-    LightFieldGeometry g;
-    g.zS = 0.01;
-    g.d = setup == Setup::A ? 0.03 : 0.06;
-    g.Nu = g.Nv = 5;
-    g.du = g.dv = 2e-3;
-    g.W = g.H = 20;
-    g.ds = g.dt = 0.5e-3;
-    g.sw = g.sh = 4;
+    const LightFieldGeometry g = testing::smallGeometry(setup == Setup::A ? 0.03 : 0.06);
     const SpanLuminaire lum(makeSpanLightField(g, {}, beamCoefficients(3e-3, 0.12, g.d)));
     SimulationSpec spec;
     spec.setup = setup;
