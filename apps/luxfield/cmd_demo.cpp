@@ -69,17 +69,6 @@ double relativeRmse(const Image& a, const Image& b) {
   return den > 0 ? std::sqrt(num / den) : 0;
 }
 
-// The exposure that maps the 99.5th percentile of the luminance to 1 (docs/FORMAT.md).
-double toneScale(const Image& img) {
-  std::vector<double> y;
-  for (int r = 0; r < img.height(); ++r)
-    for (int c = 0; c < img.width(); ++c) y.push_back(luminance(img.pixel(c, r), img.channels()));
-  if (y.empty()) return 1;
-  const size_t k = std::min(y.size() - 1, static_cast<size_t>(0.995 * static_cast<double>(y.size())));
-  std::nth_element(y.begin(), y.begin() + static_cast<long>(k), y.end());
-  return y[k] > 0 ? 1 / y[k] : 1;
-}
-
 // Linear RGB times scale, sRGB-encoded 8-bit PNG: pictures that share a scale compare honestly.
 void writeScaled(const fs::path& path, const Image& img, double scale) {
   Image o(img.width(), img.height(), 3);
@@ -225,7 +214,7 @@ std::vector<double> Demo::compareOnPlane(const std::string& prefix, const Lumina
   gt.targetRelativeRmse = quick_ ? 0.05 : 0.015;
   gt.maxPhotons = int64_t{1} << (quick_ ? 24 : 28);
   const Image truth = projectLuminaire(lum, gt).irradiance;
-  const double scale = toneScale(truth);
+  const double scale = toneMapScale(truth);
   writeExr(out_ / (prefix + "_truth.exr"), truth);
   writeScaled(out_ / (prefix + "_truth.png"), truth, scale);
   std::vector<Report::Picture> pics{{prefix + "_truth.png", "ground truth"}}, errs;
@@ -332,7 +321,7 @@ void Demo::projector() {
       p.resY = q(120, 60);
       const Image img = project(runs[0].lf, p);
       const std::string name = fmt::format("projector_sequence_{:04.0f}mm.png", z * 1e3);
-      writeScaled(out_ / name, img, toneScale(img));
+      writeScaled(out_ / name, img, toneMapScale(img));
       pics.push_back({name, fmt::format("{:.0f} mm ({:.2f} m wide)", z * 1e3, p.width)});
     }
     report_.figure(pics, "Projections of the measured light field onto planes from just past the lens to the "
@@ -377,7 +366,7 @@ void Demo::maglite() {
   writeLightField(out_ / "maglite.lf.exr", runs[0].lf);
   stage("maglite: mosaic of the measured views", "", [&] {
     const Image m = viewMosaic(runs[0].lf, 2);
-    writeScaled(out_ / "maglite_views.png", m, toneScale(m));
+    writeScaled(out_ / "maglite_views.png", m, toneMapScale(m));
   });
   report_.figure({{"maglite_views.png", "setup A, dual filter: every view"}},
                  fmt::format("The {0} x {0} measured views E<sub>mn</sub> on M (view (0, 0) bottom left; "
@@ -415,7 +404,7 @@ void Demo::maglite() {
     p.method = Reconstruction::Approximate;
     const Image approx = project(runs[0].lf, p);
     const Image truth = readExr(out_ / "maglite_0750mm_truth.exr");
-    const double scale = toneScale(truth);
+    const double scale = toneMapScale(truth);
     writeScaled(out_ / "maglite_0750mm_approx.png", approx, scale);
     report_.figure({{"maglite_0750mm_truth.png", "ground truth"},
                     {"maglite_0750mm_dual.png", fmt::format("exact: {:.3f}", relativeRmse(exact, truth))},

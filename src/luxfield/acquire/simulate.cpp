@@ -398,14 +398,10 @@ LightField simulate(const Luminaire& lum, const SimulationSpec& spec, Simulation
       const uint64_t partSeed = spec.seed ^ (part == &pos ? 0x9051ULL : 0x4e6ULL);
       parallelFor(0, static_cast<int64_t>(g.viewCount()), [&](int64_t v) {
         Rng rng(partSeed, static_cast<uint64_t>(v));
-        auto normal = [&] {  // Box-Muller
-          const double a = std::max(rng.uniform(), 1e-300), b = rng.uniform();
-          return std::sqrt(-2 * std::log(a)) * std::cos(2 * kPi * b);
-        };
         float* view = &(*part)[static_cast<size_t>(v) * W * H * 3];
         for (size_t i = 0; i < W * H * 3; ++i) {
           const double electrons = view[i] * gain + ns.darkCurrent;
-          double raw = electrons + std::sqrt(electrons) * normal() + ns.readNoise * normal();
+          double raw = electrons + std::sqrt(electrons) * rng.normal() + ns.readNoise * rng.normal();
           raw = std::clamp(raw, 0.0, ns.fullWell);
           const double adc = std::round(raw / ns.fullWell * levels) * ns.fullWell / levels;
           view[i] = static_cast<float>((adc - ns.darkCurrent) / gain);

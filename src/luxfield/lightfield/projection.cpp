@@ -204,12 +204,8 @@ Image project(const LightField& lf, const ProjectionSpec& p) {
   return img;
 }
 
-void writeProjection(const std::filesystem::path& path, const Image& irradiance, double exposure) {
-  const std::string ext = lowerExtension(path);
-  if (ext == ".exr") return writeExr(path, irradiance);
-  if (ext == ".pfm") return writePfm(path, irradiance);
-  if (ext != ".png") fail("{}: write the projection as .exr, .pfm or .png", path.string());
-  // Tone map: the 99.5th percentile of the luminance maps to 1.
+double toneMapScale(const Image& irradiance) {
+  // The 99.5th percentile of the luminance maps to 1.
   std::vector<float> lum;
   lum.reserve(irradiance.pixelCount());
   for (int y = 0; y < irradiance.height(); ++y)
@@ -217,9 +213,18 @@ void writeProjection(const std::filesystem::path& path, const Image& irradiance,
       const float* p = irradiance.pixel(x, y);
       lum.push_back(0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2]);
     }
-  std::sort(lum.begin(), lum.end());
-  const float ref = lum.empty() ? 1.0f : lum[static_cast<size_t>(0.995 * static_cast<double>(lum.size() - 1))];
-  const double scale = (ref > 0 ? 1.0 / ref : 1.0) * std::exp2(exposure);
+  if (lum.empty()) return 1;
+  const auto k = static_cast<size_t>(0.995 * static_cast<double>(lum.size() - 1));
+  std::nth_element(lum.begin(), lum.begin() + static_cast<long>(k), lum.end());
+  return lum[k] > 0 ? 1.0 / lum[k] : 1.0;
+}
+
+void writeProjection(const std::filesystem::path& path, const Image& irradiance, double exposure) {
+  const std::string ext = lowerExtension(path);
+  if (ext == ".exr") return writeExr(path, irradiance);
+  if (ext == ".pfm") return writePfm(path, irradiance);
+  if (ext != ".png") fail("{}: write the projection as .exr, .pfm or .png", path.string());
+  const double scale = toneMapScale(irradiance) * std::exp2(exposure);
   Image mapped = irradiance;
   for (float& v : mapped.data()) v = static_cast<float>(v * scale);
   writePng(path, mapped, {.bitDepth = 8, .srgbEncode = true});

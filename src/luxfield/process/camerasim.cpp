@@ -21,8 +21,6 @@ double simulatedResponse(double x) {
   return g * (1.15 - 0.15 * g);
 }
 
-namespace {
-
 double inverseSimulatedResponse(double y) {
   double lo = 0, hi = 1;
   for (int i = 0; i < 60; ++i) {
@@ -31,6 +29,8 @@ double inverseSimulatedResponse(double y) {
   }
   return 0.5 * (lo + hi);
 }
+
+namespace {
 
 // The camera's shutter speeds: 1/3 stops, 1/8000 s to 30 s; the nearest one at or below t.
 double ladder(double t) {
@@ -134,11 +134,12 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
   std::vector<char> onScreen(screenAt.size(), 1);
   if (B) {
     mapping = simulatedScreenMapping(g, cam, camW, camH);
+    const Homography idealToScreen = mapping.screenToIdeal.inverse();
     parallelFor(0, camH, [&](int64_t y) {
       for (int x = 0; x < camW; ++x) {
         const size_t i = static_cast<size_t>(y) * camW + x;
         const Vec2 n = mapping.intrinsics.undistort({x + 0.5, static_cast<double>(y) + 0.5});
-        screenAt[i] = mapping.screenToIdeal.inverse().apply(mapping.intrinsics.toIdealPixel(n));
+        screenAt[i] = idealToScreen.apply(mapping.intrinsics.toIdealPixel(n));
         vignette[i] = static_cast<float>(Intrinsics::cos4(n) * simIn.screenAlbedo / kPi);
         onScreen[i] = screenAt[i].x >= 0 && screenAt[i].y >= 0 && screenAt[i].x <= Wm && screenAt[i].y <= Hm;
       }
@@ -186,10 +187,6 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
     else if (cam.format == "tiff16") writeTiff(path, out, 16);
     else writeExr(path, out);
   };
-  auto gaussian = [](Rng& rng) {
-    const double a = std::max(rng.uniform(), 1e-300), b = rng.uniform();
-    return std::sqrt(-2 * std::log(a)) * std::cos(2 * kPi * b);
-  };
 
   std::map<double, int> darkTimes;  // time -> index
   std::mutex darkMutex;
@@ -227,7 +224,7 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
         double el = signal.data()[i] * X;
         if (cam.noise) {
           el += cam.darkRate * t;
-          el += std::sqrt(std::max(el, 0.0)) * gaussian(rng) + cam.readNoise * gaussian(rng);
+          el += std::sqrt(std::max(el, 0.0)) * rng.normal() + cam.readNoise * rng.normal();
         }
         e.data()[i] = static_cast<float>(el);
       }
@@ -250,7 +247,7 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
   for (const auto& [t, index] : darkTimes) {
     Rng rng(cam.seed ^ 0xda4c, static_cast<uint64_t>(index));
     Image e(camW, camH, 3);
-    for (float& x : e.data()) x = static_cast<float>(cam.darkRate * t + std::sqrt(cam.darkRate * t) * gaussian(rng) + cam.readNoise * gaussian(rng));
+    for (float& x : e.data()) x = static_cast<float>(cam.darkRate * t + std::sqrt(cam.darkRate * t) * rng.normal() + cam.readNoise * rng.normal());
     const std::string name = fmt::format("dark/t{:02}{}", index, ext);
     encode(dir / name, e);
     darks.push_back({{"file", name}, {"time", t}});
@@ -284,7 +281,6 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
       }
     writePng(dir / "calibration.png", target, {.bitDepth = 8});
   }
-  const BasisPair pair = makeBasisPair(simIn.basis);
   nlohmann::json j = {
       {"format", "luxfield-capture"},
       {"version", 1},
@@ -311,7 +307,6 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
         {"samplingRelativeRmse", parts.relativeError},
         {"noise", cam.noise}}},
   };
-  (void)pair;
   if (dual) j["slides"] = {{"scalePositive", parts.scalePositive}, {"scaleNegative", parts.scaleNegative}};
   if (B) j["screen"] = {{"albedo", simIn.screenAlbedo}};
   writeTextFileAtomic(dir / "capture.json", j.dump(1) + "\n");

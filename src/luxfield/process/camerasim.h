@@ -42,6 +42,8 @@ struct CameraSimSpec {
 // The camera's response: code / 255 = f(x), x = electrons / full well (a gamma curve with a
 // linear toe and a soft shoulder, like a consumer camera's JPEG curve).
 double simulatedResponse(double x);
+// Its inverse: x for code / 255 = y (bisection).
+double inverseSimulatedResponse(double y);
 
 struct CameraSimReport {
   int images = 0, darkFrames = 0;

@@ -334,11 +334,7 @@ namespace {
 // Camera images as the merge wants them: 8-bit codes (0..255) for a nonlinear response, raw
 // values for linear inputs. Problems name the file.
 Image loadCameraImage(const fs::path& path, bool linear, int& width, int& height, std::mutex& sizeMutex) {
-  const std::string ext = [&] {
-    std::string e = path.extension().string();
-    std::transform(e.begin(), e.end(), e.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-    return e;
-  }();
+  const std::string ext = lowerExtension(path);
   Image img;
   int bits = 32;
   if (ext == ".png") {

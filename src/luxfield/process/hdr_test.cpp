@@ -4,28 +4,16 @@
 
 #include <cmath>
 
-#include "luxfield/process/camera.h"
+#include "luxfield/process/camerasim.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/rng.h"
 
 namespace luxfield {
 namespace {
 
-// A camera with a known, clearly nonlinear response: a gamma curve with a linear toe and a soft
-// shoulder, f(x) for x = exposure / saturation exposure in [0, 1].
-double response(double x) {
-  x = std::clamp(x, 0.0, 1.0);
-  const double g = x < 0.002 ? std::pow(0.002, 1 / 2.2) * x / 0.002 : std::pow(x, 1 / 2.2);
-  return g * (1.15 - 0.15 * g);
-}
-double inverseResponse(double code) {  // by bisection
-  double lo = 0, hi = 1;
-  for (int i = 0; i < 60; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (response(mid) * 255 < code ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
+// A camera with a known, clearly nonlinear response: the camera simulator's (a gamma curve with
+// a linear toe and a soft shoulder), codes 0..255.
+double inverseResponse(double code) { return inverseSimulatedResponse(code / 255); }
 
 struct Scene {
   Image radiance;  // true, 3 channels
@@ -51,10 +39,8 @@ Scene makeScene(int W, int H, double range, const std::vector<double>& exposures
       for (int x = 0; x < W; ++x)
         for (int c = 0; c < 3; ++c) {
           double e = s.radiance.at(x, y, c) * X * fullWell;  // electrons
-          const double a = std::max(rng.uniform(), 1e-300), b = rng.uniform();
-          const double gauss = std::sqrt(-2 * std::log(a)) * std::cos(2 * kPi * b);
-          e += noise * std::sqrt(e + 25) * gauss;
-          shot.codes.at(x, y, c) = static_cast<float>(std::round(255 * response(e / fullWell)));
+          e += noise * std::sqrt(e + 25) * rng.normal();
+          shot.codes.at(x, y, c) = static_cast<float>(std::round(255 * simulatedResponse(e / fullWell)));
         }
     s.shots.push_back(std::move(shot));
   }

@@ -4,6 +4,9 @@
 // per task (seed, taskIndex) so results do not depend on the thread schedule.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+
 #include <cstdint>
 
 namespace luxfield {
@@ -46,6 +49,12 @@ class Rng {
   }
 
   float uniformFloat() { return static_cast<float>(nextU32() >> 8) * 0x1.0p-24f; }
+
+  // Standard normal (Box-Muller, one of the pair; two uniforms per call).
+  double normal() {
+    const double a = std::max(uniform(), 1e-300), b = uniform();
+    return std::sqrt(-2 * std::log(a)) * std::cos(2 * 3.14159265358979323846 * b);
+  }
 
   // Jump ahead by delta steps in O(log delta) (Brown 1994, "Random number generation with
   // arbitrary strides").
