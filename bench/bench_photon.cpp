@@ -1,17 +1,23 @@
 // Issue 8: the cloister at 1280 x 720 lit by the bike light (its light field, simulated in setup A
 // with 17 x 9 views, as a measurement would give it): photons emitted and traced per second, and
-// the photon-map render time, with the image's error against a path-traced reference (320 x 180,
-// 1024 samples per pixel) over 16 x 9 regions, beside the difference between two such references
-// (their own noise). The paper needed 30 minutes on a 1 GHz Pentium III.
+// the photon-map render time, with the image's error over 16 x 9 regions against a converged
+// path-traced reference: 160 x 90 pixels (10 x 10 per region), two independent halves of 24,576
+// samples per pixel each (seeds 7 and 8; 0.7 G paths, about 10 minutes here the first time, then
+// kept in the benchmark data folder). The halves' difference gives the reference's own error.
+// The paper needed 30 minutes on a 1 GHz Pentium III.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+
+#include <fmt/core.h>
 
 #include "luxfield/acquire/simulate.h"
 #include "luxfield/lightfield/format.h"
 #include "luxfield/render/pathtracer.h"
 #include "luxfield/render/photonmap.h"
+#include "luxfield/image/io.h"
 #include "luxfield/util/progress.h"
+#include "bench_data.h"
 
 namespace luxfield {
 namespace {
@@ -44,13 +50,22 @@ std::unique_ptr<Scene> cloisterScene(int w, int h) {
   return parseScene(j, ".", "bench");
 }
 
+// One half of the reference, rendered once and kept.
+Image cachedReference(uint64_t seed) {
+  constexpr int kSpp = 24576;
+  const std::filesystem::path p = benchDataDir() / fmt::format("cloister_bike_ref_160x90_{}spp_seed{}.exr", kSpp, seed);
+  if (std::filesystem::exists(p)) return readExr(p);
+  auto scene = cloisterScene(160, 90);
+  const Image img = renderPath(*scene, {.spp = kSpp, .seed = seed});
+  writeExr(p, img);
+  return img;
+}
+
 }  // namespace
 
 static void BM_PhotonMapCloisterBikeLight1280x720(benchmark::State& state) {
   setQuiet(true);
-  auto ref = cloisterScene(320, 180);
-  const Image reference = renderPath(*ref, {.spp = 1024, .seed = 7});
-  const Image reference2 = renderPath(*ref, {.spp = 1024, .seed = 8});  // the reference's own noise
+  const Image reference = cachedReference(7), reference2 = cachedReference(8);
   auto scene = cloisterScene(1280, 720);
   PhotonRenderOptions o;
   // Direct light from the direct map: the paper's choice for highly directional sources.
@@ -61,30 +76,35 @@ static void BM_PhotonMapCloisterBikeLight1280x720(benchmark::State& state) {
   PhotonRenderStats stats;
   Image img;
   for (auto _ : state) img = renderPhotonMap(*scene, o, &stats);
-  // Regions of 80 x 80 pixels (20 x 20 of the reference); those with at least 5 % of the
-  // brightest region's light.
+  // Regions of 80 x 80 pixels (10 x 10 of the reference); those with at least 5 % of the
+  // brightest region's light. The reference is the mean of its halves; its own error per region
+  // is estimated as half their difference.
   std::vector<double> a(16 * 9, 0), b(16 * 9, 0), c(16 * 9, 0);
   for (int y = 0; y < 720; ++y)
     for (int x = 0; x < 1280; ++x) a[static_cast<size_t>(y / 80) * 16 + x / 80] += img.at(x, y, 1) / 16.0;
-  for (int y = 0; y < 180; ++y)
-    for (int x = 0; x < 320; ++x) {
-      b[static_cast<size_t>(y / 20) * 16 + x / 20] += reference.at(x, y, 1);
-      c[static_cast<size_t>(y / 20) * 16 + x / 20] += reference2.at(x, y, 1);
+  for (int y = 0; y < 90; ++y)
+    for (int x = 0; x < 160; ++x) {
+      b[static_cast<size_t>(y / 10) * 16 + x / 10] += 4 * reference.at(x, y, 1);
+      c[static_cast<size_t>(y / 10) * 16 + x / 10] += 4 * reference2.at(x, y, 1);
     }
   const double peak = *std::max_element(b.begin(), b.end());
   double worst = 0, mean = 0, refWorst = 0, refMean = 0;
   int n = 0;
   for (size_t i = 0; i < a.size(); ++i)
     if (b[i] > 0.05 * peak) {
-      const double e = std::abs(a[i] / b[i] - 1), r = std::abs(c[i] / b[i] - 1);
+      const double ref = 0.5 * (b[i] + c[i]);
+      const double e = std::abs(a[i] / ref - 1), r = 0.5 * std::abs(c[i] / b[i] - 1);
       worst = std::max(worst, e);
+      if (std::getenv("LUXFIELD_BENCH_VERBOSE"))
+        fmt::print(stderr, "region {:3d}: reference {:.4g} (+-{:.2f} %), photon map {:+.2f} %\n", i, ref, 100 * r,
+                   100 * (a[i] / ref - 1));
       mean += e;
       refWorst = std::max(refWorst, r);
       refMean += r;
       ++n;
     }
-  state.counters["ref_vs_ref_mean_pct"] = 100 * refMean / std::max(1, n);
-  state.counters["ref_vs_ref_worst_pct"] = 100 * refWorst;
+  state.counters["ref_err_mean_pct"] = 100 * refMean / std::max(1, n);
+  state.counters["ref_err_worst_pct"] = 100 * refWorst;
   state.counters["photons_per_s"] = static_cast<double>(stats.emitted) / stats.emitSeconds;
   state.counters["emit_s"] = stats.emitSeconds;
   state.counters["precompute_s"] = stats.precomputeSeconds;

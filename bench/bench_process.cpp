@@ -11,17 +11,15 @@
 #include "luxfield/process/camerasim.h"
 #include "luxfield/process/capture.h"
 #include "luxfield/util/progress.h"
+#include "bench_data.h"
 
 namespace luxfield {
 namespace fs = std::filesystem;
 
 static fs::path captureDir() {
-  const char* env = std::getenv("LUXFIELD_BENCH_DATA");
-  const fs::path base = env ? fs::path(env) : fs::read_symlink("/proc/self/exe").parent_path() / "data";
-  const fs::path dir = base / "capture_b_9x7_2000";
+  const fs::path dir = benchDataDir() / "capture_b_9x7_2000";
   if (fs::exists(dir / "capture.json")) return dir;
   fs::remove_all(dir);
-  fs::create_directories(base);
   const auto lum = makeLuminaire("maglite");
   SimulationSpec sim;
   sim.setup = Setup::B;

@@ -35,6 +35,7 @@ machine="$(nproc) cores, $(free -g | awk '/Mem:/{print $2}') GiB, $(grep -m1 'mo
       else if ($1 ~ /^BM_PhotonMapCloister/) paper = "cloister: table 37 s, emission 12 s, render 30 min";
       else if ($1 ~ /^BM_Photon/) paper = "4 s per 40,000 photons (100 us each)";
       else if ($1 ~ /^BM_ProcessSetupB/) paper = "1-2 min per view, by hand";
+      else if ($1 ~ /^BM_SimulateProjectorPaper41x41/) paper = "(simulated data: no time given); target here: 2 min";
       else if ($1 ~ /^BM_Simulate/) paper = "(simulated data: no time given)";
       printf "| %s | %.3g %s | %s | %s | %s |\n", $1, $3, $5, thr, extra, paper }' "$tmp/$name.csv"
     echo

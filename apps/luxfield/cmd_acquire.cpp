@@ -23,7 +23,7 @@ struct SimulateArgs {
   std::string setup = "A", views = "41x41", dualWidth = "5.068mm", gap = "20mm";
   std::string sensorDistance = "35mm", sensor = "27.15mmx18.1mm", sensorRes = "150x100";
   std::string screenDistance = "750mm", screen = "1.2mx1.2m", screenRes = "300x300";
-  std::string basis = "bellq", prefilter = "dual", out;
+  std::string basis = "bellq", prefilter = "dual", integrator = "auto", out;
   bool snapPitch = false, idealFilter = false;
   double printDpi = 1016, accuracy = 0.005;
   int maxSamples = 4096;
@@ -53,6 +53,7 @@ void runSimulate(const SimulateArgs& a) {
   spec.idealFilter = a.idealFilter;
   spec.printDpi = a.printDpi;
   spec.accuracy = a.accuracy;
+  spec.integrator = parseIntegrator(a.integrator);
   spec.maxSamplesPerPixel = a.maxSamples;
   spec.seed = a.seed;
   spec.noise = {a.noise, a.fullWell, a.readNoise, a.darkCurrent, a.bits, a.median};
@@ -114,7 +115,14 @@ void runSimulate(const SimulateArgs& a) {
   SimulationReport report;
   const LightField lf = simulate(*lum, spec, &report);
   writeLightField(a.out, lf);
-  if (!quiet())
+  if (!quiet() && report.exact)
+    std::printf("wrote %s: %s, setup %s, %s prefilter, %d x %d views of %d x %d pixels; exact integral, "
+                "estimated error %.3g%% relative RMSE (the same integral on pixels split 4 x 4; Monte Carlo on %d "
+                "pixels differs by %.3g%%, its own noise %.3g%%)%s, %.1f s\n",
+                a.out.c_str(), a.lum.name.c_str(), a.setup.c_str(), a.prefilter.c_str(), g.Nu, g.Nv, g.W, g.H,
+                100 * report.relativeError, report.checkPixels, 100 * report.checkDifference, 100 * report.checkNoise,
+                report.relativeError > a.accuracy ? "; above the target: use --integrator mc" : "", report.seconds);
+  else if (!quiet())
     std::printf("wrote %s: %s, setup %s, %s prefilter, %d x %d views of %d x %d pixels; sampling error "
                 "%.3g%% relative RMSE (%d samples per pixel%s), %.1f s\n",
                 a.out.c_str(), a.lum.name.c_str(), a.setup.c_str(), a.prefilter.c_str(), g.Nu, g.Nv, g.W, g.H,
@@ -209,6 +217,9 @@ void addAcquireCommands(CLI::App& app) {
     cmd->add_flag("--ideal-filter", a->idealFilter, "dual: the exact signed filter instead of the printed slides");
     cmd->add_option("--print-dpi", a->printDpi, "dual: print resolution of the slides")->capture_default_str();
     cmd->add_option("--accuracy", a->accuracy, "Target relative RMSE of the sampling")->capture_default_str();
+    cmd->add_option("--integrator", a->integrator,
+                    "auto (exact where it exists: the slide projector), exact, or mc (Monte Carlo)")
+        ->capture_default_str();
     cmd->add_option("--max-samples", a->maxSamples, "Sample limit per pixel")->capture_default_str();
     cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
     cmd->add_flag("--noise", a->noise, "Add sensor noise (shot, dark current, read noise, ADC)");

@@ -1,10 +1,12 @@
 #include "luxfield/acquire/simulate.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <mutex>
 
+#include "luxfield/acquire/projector_exact.h"
 #include "luxfield/basis/filters.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/parallel.h"
@@ -17,6 +19,15 @@ namespace luxfield {
 std::string toString(Setup s) { return s == Setup::A ? "A" : "B"; }
 std::string toString(Prefilter p) {
   return p == Prefilter::Dual ? "dual" : p == Prefilter::Box ? "box" : "pinhole";
+}
+std::string toString(Integrator i) {
+  return i == Integrator::Auto ? "auto" : i == Integrator::Exact ? "exact" : "mc";
+}
+Integrator parseIntegrator(const std::string& s) {
+  if (s == "auto") return Integrator::Auto;
+  if (s == "exact") return Integrator::Exact;
+  if (s == "mc") return Integrator::MonteCarlo;
+  fail("--integrator: unknown integrator '{}' (use auto, exact or mc)", s);
 }
 Prefilter parsePrefilter(const std::string& s) {
   if (s == "dual") return Prefilter::Dual;
@@ -211,6 +222,102 @@ void median5x5(float* view, int W, int H) {
       }
 }
 
+// The exact integral for the slide projector, with two checks on a sample of pixels: the same
+// integral with every pixel split 4 x 4 finer (what the per-pixel approximations cost, see
+// projector_exact.h), and Monte Carlo (independent, with its own noise). Where the first says the
+// error is above half the target accuracy (large pixels), every pixel is split 2 x 2, 4 x 4, ...
+// until it is not.
+MeasuredSlides measureExact(const SlideProjector& projector, const SimulationSpec& spec, const BasisPair& pair,
+                            const FilterModel& filter, const Simulator& sim,
+                            std::chrono::steady_clock::time_point start) {
+  const LightFieldGeometry& g = spec.geometry;
+  const SeparableFilter sf = separableFilter(spec, pair, filter.slides);
+  MeasuredSlides out;
+  out.geometry = g;
+  const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
+  constexpr int kCheckPixels = 48, kCheckSamples = 2048, kMaxSplit = 16;
+  std::vector<std::array<int, 4>> picks;  // (m, n, k, j) with light
+  std::vector<double> value, finer;
+  double refine = 0;
+  ExactStats stats;
+  for (int split = 1;; split *= 2) {
+    measureSlideProjectorExact(projector, g, sf, out.positive, out.negative, &stats, true, split);
+    if (picks.empty()) {
+      Rng rng(spec.seed, 0xe4ac7);
+      for (int tries = 0; tries < 100 * kCheckPixels && static_cast<int>(picks.size()) < kCheckPixels; ++tries) {
+        const int m = std::min(g.Nu - 1, static_cast<int>(rng.uniform() * g.Nu));
+        const int n = std::min(g.Nv - 1, static_cast<int>(rng.uniform() * g.Nv));
+        const int k = std::min(g.W - 1, static_cast<int>(rng.uniform() * g.W));
+        const int j = std::min(g.H - 1, static_cast<int>(rng.uniform() * g.H));
+        const size_t i = (((static_cast<size_t>(n) * g.Nu + m) * H + j) * W + k) * 3;
+        if (out.positive[i] + out.positive[i + 1] + out.positive[i + 2] > 0) picks.push_back({m, n, k, j});
+      }
+    }
+    value.assign(picks.size(), 0.0);
+    finer.assign(picks.size(), 0.0);
+    parallelFor(0, static_cast<int64_t>(picks.size()), [&](int64_t p) {
+      const auto [m, n, k, j] = picks[static_cast<size_t>(p)];
+      const size_t i = (((static_cast<size_t>(n) * g.Nu + m) * H + j) * W + k) * 3;
+      for (int c = 0; c < 3; ++c)
+        value[static_cast<size_t>(p)] += (static_cast<double>(out.positive[i + c]) - out.negative[i + c]) / 3;
+      // The pixel alone, split 4 x 4 finer.
+      LightFieldGeometry one = g;
+      one.Nu = one.Nv = 1;
+      one.centre = {g.uView(m), g.vView(n)};
+      one.W = one.H = 1;
+      one.sw = one.sh = 0;
+      one.mCentre = {g.s0() + (g.offsetS(m) + k + 0.5) * g.ds, g.t0() + (g.offsetT(n) + j + 0.5) * g.dt};
+      std::vector<float> sp, sn;
+      measureSlideProjectorExact(projector, one, sf, sp, sn, nullptr, false, 4 * split);
+      finer[static_cast<size_t>(p)] = (static_cast<double>(sp[0]) - sn[0] + sp[1] - sn[1] + sp[2] - sn[2]) / 3;
+    });
+    double sq = 0, diff = 0;
+    for (size_t p = 0; p < picks.size(); ++p) {
+      sq += finer[p] * finer[p];
+      diff += (value[p] - finer[p]) * (value[p] - finer[p]);
+    }
+    refine = sq > 0 ? std::sqrt(diff / sq) : 0;
+    out.pixelSplit = split;
+    if (refine <= 0.5 * spec.accuracy || 2 * split > kMaxSplit ||
+        g.viewCount() * W * H * static_cast<size_t>(4 * split * split) > (size_t{1} << 28))
+      break;
+    if (!quiet())
+      fmt::print(stderr, "simulate: the exact integral's per-pixel error is {:.2g} % with pixels split {} x {}; "
+                         "splitting {} x {}\n", 100 * refine, split, split, 2 * split, 2 * split);
+  }
+  // Monte Carlo on the same pixels.
+  std::vector<double> mc(picks.size()), mcVar(picks.size());
+  parallelFor(0, static_cast<int64_t>(picks.size()), [&](int64_t p) {
+    const auto [m, n, k, j] = picks[static_cast<size_t>(p)];
+    const PixelEstimate e = sim.pixel(m, n, k, j, kCheckSamples, false);
+    mc[static_cast<size_t>(p)] = (e.pos[0] + e.pos[1] + e.pos[2] - e.neg[0] - e.neg[1] - e.neg[2]) / 3;
+    mcVar[static_cast<size_t>(p)] = e.variance;
+  });
+  double sq = 0, dMc = 0, var = 0;
+  for (size_t p = 0; p < picks.size(); ++p) {
+    sq += finer[p] * finer[p];
+    dMc += (value[p] - mc[p]) * (value[p] - mc[p]);
+    var += mcVar[p];
+  }
+  out.exact = true;
+  out.relativeError = std::sqrt(refine * refine + stats.geometryError * stats.geometryError +
+                                stats.filterResidual * stats.filterResidual);
+  out.checkDifference = sq > 0 ? std::sqrt(dMc / sq) : 0;
+  out.checkNoise = sq > 0 ? std::sqrt(var / sq) : 0;
+  out.checkPixels = static_cast<int>(picks.size());
+  out.hasNegative = spec.prefilter == Prefilter::Dual;
+  if (filter.slides) {
+    out.scalePositive = filter.slides->scalePositive;
+    out.scaleNegative = filter.slides->scaleNegative;
+  }
+  const float invP = static_cast<float>(1 / out.scalePositive), invN = static_cast<float>(1 / out.scaleNegative);
+  for (float& x : out.positive) x *= invP;
+  for (float& x : out.negative) x *= invN;
+  if (!out.hasNegative) std::fill(out.negative.begin(), out.negative.end(), 0.0f);
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
 }  // namespace
 
 MeasuredSlides measureSlides(const Luminaire& lum, const SimulationSpec& spec) {
@@ -267,6 +374,13 @@ MeasuredSlides measureSlides(const Luminaire& lum, const SimulationSpec& spec) {
   }
   const Simulator sim(lum, spec, filter);
   const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
+
+  const auto* projector = dynamic_cast<const SlideProjector*>(&lum);
+  if (spec.integrator == Integrator::Exact && !projector)
+    fail("--integrator exact: only the slide projector has an exact integral (its thin lens makes Eq. 5 "
+         "separable); use auto or mc for '{}'", lum.name());
+  if (projector && spec.integrator != Integrator::MonteCarlo)
+    return measureExact(*projector, spec, pair, filter, sim, start);
 
   // 1. Pilot on a subset of views, with and without the control variate: the cheaper way to the
   //    target error, and the sample count for it.
@@ -424,7 +538,9 @@ LightField simulate(const Luminaire& lum, const SimulationSpec& spec, Simulation
 
   const double error = parts.relativeError;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (report) *report = {error, samples * kReplicates, seconds};
+  if (report)
+    *report = {error, parts.exact ? 0 : samples * kReplicates, seconds, parts.exact, parts.checkDifference,
+               parts.checkNoise, parts.checkPixels, parts.pixelSplit};
   LightFieldInfo info;
   info.basis = spec.basis;
   info.dualSpec = pair.dual.spec;
@@ -440,9 +556,11 @@ LightField simulate(const Luminaire& lum, const SimulationSpec& spec, Simulation
         {"prefilter", toString(spec.prefilter)},
         {"printedSlides", spec.prefilter == Prefilter::Dual && !spec.idealFilter},
         {"printDpi", spec.printDpi},
-        {"samplesPerPixel", samples * kReplicates},
+        {"integrator", parts.exact ? "exact" : "mc"},
+        {"pixelSplit", parts.pixelSplit},
+        {"samplesPerPixel", parts.exact ? 0 : samples * kReplicates},
         {"controlVariate", controlVariate},
-        {"samplingRelativeRmse", error},
+        {parts.exact ? "integralRelativeError" : "samplingRelativeRmse", error},
         {"seed", spec.seed},
         {"noise", spec.noise.enabled},
         {"seconds", seconds}}},

@@ -31,9 +31,14 @@ namespace luxfield {
 
 enum class Setup { A, B };
 enum class Prefilter { Dual, Box, Pinhole };
+// How Eq. 5 is integrated: Monte Carlo for any luminaire, or exactly (projector_exact.h) for the
+// thin-lens slide projector; auto picks the exact integral where it exists.
+enum class Integrator { Auto, Exact, MonteCarlo };
 std::string toString(Setup s);
 std::string toString(Prefilter p);
+std::string toString(Integrator i);
 Prefilter parsePrefilter(const std::string& s);
+Integrator parseIntegrator(const std::string& s);
 
 struct NoiseSpec {
   bool enabled = false;
@@ -52,6 +57,7 @@ struct SimulationSpec {
   bool idealFilter = false;  // dual: the exact signed filter instead of the printed slides
   double printDpi = 1016;    // dual: resolution of the printed slides
   double accuracy = 0.005;   // target relative RMSE of the sampling
+  Integrator integrator = Integrator::Auto;
   int maxSamplesPerPixel = 4096;
   uint64_t seed = 1;
   NoiseSpec noise;
@@ -61,9 +67,15 @@ struct SimulationSpec {
 };
 
 struct SimulationReport {
-  double relativeError = 0;  // estimated relative RMSE of the sampling
-  int samplesPerPixel = 0;
+  double relativeError = 0;  // estimated relative RMSE of the sampling (or of the exact integral)
+  int samplesPerPixel = 0;   // Monte Carlo; 0 for the exact integral
   double seconds = 0;
+  bool exact = false;
+  // The exact integral checked against Monte Carlo on a sample of pixels: their relative RMS
+  // difference and the Monte Carlo estimate's own relative error there.
+  double checkDifference = 0, checkNoise = 0;
+  int checkPixels = 0;
+  int pixelSplit = 1;  // exact: every pixel integrated as pixelSplit x pixelSplit
 };
 
 // The measurement before any camera: for every view the irradiance on M through the positive
@@ -80,6 +92,10 @@ struct MeasuredSlides {
   int samplesPerPixel = 0;
   bool controlVariate = false;
   double seconds = 0;
+  bool exact = false;
+  double checkDifference = 0, checkNoise = 0;
+  int checkPixels = 0;
+  int pixelSplit = 1;  // exact: every pixel integrated as pixelSplit x pixelSplit
 };
 MeasuredSlides measureSlides(const Luminaire& lum, const SimulationSpec& spec);
 

@@ -41,6 +41,7 @@ class SlideProjector final : public Luminaire {
   Spectrum totalFlux() const override { return flux_; }
   ExitRegion exitRegion() const override;
 
+  const SlideProjectorParams& params() const { return p_; }
   double slideDistance() const { return a_; }  // a
   double slideHeight() const { return h_; }
   const Image& slide() const { return slide_; }

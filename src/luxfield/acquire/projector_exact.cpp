@@ -1,0 +1,499 @@
+#include "luxfield/acquire/projector_exact.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <optional>
+
+#include <Eigen/Dense>
+
+#include "luxfield/util/error.h"
+#include "luxfield/util/parallel.h"
+#include "luxfield/util/progress.h"
+#include "luxfield/util/quadrature.h"
+
+namespace luxfield {
+
+SeparableFilter separableFilter(const SimulationSpec& spec, const BasisPair& pair, const FilterSlides* slides) {
+  const LightFieldGeometry& g = spec.geometry;
+  SeparableFilter f;
+  auto uniform = [](double lo, double hi, int n) {
+    std::vector<double> e(static_cast<size_t>(n) + 1);
+    for (int i = 0; i <= n; ++i) e[static_cast<size_t>(i)] = lo + (hi - lo) * i / n;
+    return e;
+  };
+  switch (spec.prefilter) {
+    case Prefilter::Pinhole: {
+      // A point, weighted by du dv: one interval too narrow to see anything across it.
+      const double eu = 1e-6 * g.du, ev = 1e-6 * g.dv;
+      f.edgesX = {-eu, eu};
+      f.edgesY = {-ev, ev};
+      f.terms.push_back({{g.du / (2 * eu)}, {g.dv / (2 * ev)}, false});
+      return f;
+    }
+    case Prefilter::Box: {
+      f.edgesX = uniform(-0.5 * g.du, 0.5 * g.du, 64);
+      f.edgesY = uniform(-0.5 * g.dv, 0.5 * g.dv, 64);
+      f.terms.push_back({std::vector<double>(64, 1.0), std::vector<double>(64, 1.0), false});
+      return f;
+    }
+    case Prefilter::Dual: break;
+  }
+  if (!slides) {
+    // The ideal signed dual phi(x) phi(y): positive part phi+ phi+ + phi- phi-, negative part
+    // phi+ phi- + phi- phi+, on intervals of 1/64 grid step (the dual's knots among the edges).
+    const auto [lo, hi] = pair.dual.phiDual.support();
+    const int n = static_cast<int>(std::lround((hi - lo) * 64));
+    f.edgesX = uniform(lo * g.du, hi * g.du, n);
+    f.edgesY = uniform(lo * g.dv, hi * g.dv, n);
+    std::vector<double> plus(static_cast<size_t>(n)), minus(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      const double v = pair.dual.phiDual(lo + (hi - lo) * (i + 0.5) / n);
+      plus[static_cast<size_t>(i)] = std::max(v, 0.0);
+      minus[static_cast<size_t>(i)] = std::max(-v, 0.0);
+    }
+    f.terms = {{plus, plus, false}, {minus, minus, false}, {plus, minus, true}, {minus, plus, true}};
+    return f;
+  }
+  // Printed slides: each one's singular value decomposition, as many terms (up to 4) as it takes
+  // to leave less than 1e-4 of its norm. What is left is the quantization (16-bit: ~1e-5, white,
+  // so its effect on a measurement averages down further); film's coarser levels leave more, and
+  // the residual is reported.
+  const int n = slides->side;
+  const double w = slides->dualWidth;
+  f.edgesX = uniform(-w / 2, w / 2, n);
+  f.edgesY = f.edgesX;
+  double leftSq = 0, totalSq = 0;
+  for (const bool negative : {false, true}) {
+    const Image& img = negative ? slides->negative : slides->positive;
+    const double scale = negative ? slides->scaleNegative : slides->scalePositive;
+    Eigen::MatrixXd M(n, n);  // (row from the top, column)
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < n; ++c) M(r, c) = scale * img.at(c, r);
+    const Eigen::BDCSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const Eigen::VectorXd& sv = svd.singularValues();
+    const double norm2 = sv.squaredNorm();
+    totalSq += norm2;
+    if (!(norm2 > 0)) continue;
+    double kept = 0;
+    for (int k = 0; k < std::min<int>(4, static_cast<int>(sv.size())); ++k) {
+      if (1 - kept / norm2 < 1e-8) break;
+      SeparableFilter::Term t;
+      t.negative = negative;
+      const double root = std::sqrt(sv(k));
+      t.x.resize(static_cast<size_t>(n));
+      t.y.resize(static_cast<size_t>(n));
+      for (int i = 0; i < n; ++i) {
+        t.x[static_cast<size_t>(i)] = root * svd.matrixV()(i, k);
+        t.y[static_cast<size_t>(i)] = root * svd.matrixU()(n - 1 - i, k);  // interval i from the bottom
+      }
+      f.terms.push_back(std::move(t));
+      kept += sv(k) * sv(k);
+    }
+    leftSq += std::max(0.0, norm2 - kept);
+  }
+  f.residual = totalSq > 0 ? std::sqrt(leftSq / totalSq) : 0;
+  return f;
+}
+
+namespace {
+
+// One axis of the measurement: slide cell xi = Au u + As s + B, lens coordinate q = beta u - zeta s,
+// the pixel's box |As| ds cells wide.
+struct Axis {
+  double Au = 0, As = 0, B = 0, box = 0;
+};
+
+// The slide's rows with their first and second cumulative sums along the columns (cells of unit
+// width in xi), radiance included.
+struct SlideRows {
+  int W = 0, H = 0;
+  std::vector<double> S, C1, C2;  // [row][i][rgb]: S for i < W, C1 and C2 for i <= W
+  std::vector<char> empty;
+
+  // Second cumulative sum at xi (0 left of the slide, linear right of it).
+  void c2(int r, double xi, double out[3]) const {
+    if (xi <= 0) {
+      out[0] = out[1] = out[2] = 0;
+      return;
+    }
+    const size_t base = static_cast<size_t>(r) * (W + 1);
+    if (xi >= W) {
+      for (int c = 0; c < 3; ++c)
+        out[c] = C2[(base + W) * 3 + c] + C1[(base + W) * 3 + c] * (xi - W);
+      return;
+    }
+    const int i = static_cast<int>(xi);
+    const double f = xi - i;
+    const size_t a = (base + i) * 3, s = (static_cast<size_t>(r) * W + i) * 3;
+    for (int c = 0; c < 3; ++c) out[c] = C2[a + c] + f * (C1[a + c] + 0.5 * f * S[s + c]);
+  }
+  void c1(int r, double xi, double out[3]) const {
+    if (xi <= 0) {
+      out[0] = out[1] = out[2] = 0;
+      return;
+    }
+    const size_t base = static_cast<size_t>(r) * (W + 1);
+    const int i = std::min(W, static_cast<int>(xi));
+    const double f = i < W ? xi - i : 0;
+    for (int c = 0; c < 3; ++c)
+      out[c] = C1[(base + i) * 3 + c] + (i < W ? f * S[(static_cast<size_t>(r) * W + i) * 3 + c] : 0);
+  }
+  // Integral of the box-averaged slide row (box `w` cells, centred) from -inf to xi.
+  void k(int r, double xi, double w, double out[3]) const {
+    if (w < 1e-9) return c1(r, xi, out);
+    double a[3], b[3];
+    c2(r, xi + 0.5 * w, a);
+    c2(r, xi - 0.5 * w, b);
+    for (int c = 0; c < 3; ++c) out[c] = (a[c] - b[c]) / w;
+  }
+};
+
+// The same for the indicator of row r: integral from -inf to xi of the box-averaged indicator.
+double rowK(int r, double xi, double w) {
+  auto c1 = [](double z) { return std::clamp(z, 0.0, 1.0); };
+  if (w < 1e-9) return c1(xi - r);
+  auto r2 = [](double z) { return z > 0 ? 0.5 * z * z : 0.0; };
+  auto c2 = [&](double z) { return r2(z) - r2(z - 1); };
+  return (c2(xi + 0.5 * w - r) - c2(xi - 0.5 * w - r)) / w;
+}
+
+}  // namespace
+
+namespace {
+
+void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, const SeparableFilter& filter,
+                 std::vector<float>& pos, std::vector<float>& neg, ExactStats* stats, bool showProgress) {
+  const SlideProjectorParams& p = projector.params();
+  const double zf = p.focus, a = projector.slideDistance(), R = 0.5 * p.aperture;
+  if (!(g.zS >= 0)) fail("simulate: the exact projector integrator needs S in front of the lens (zS >= 0)");
+  const Image& slide = projector.slide();
+  SlideRows rows;
+  rows.W = slide.width();
+  rows.H = slide.height();
+  const double pw = p.slideWidth / rows.W, ph = projector.slideHeight() / rows.H;
+
+  // The axes (PAPER.md's setup: S at zS, M at zS + d; the lens at z = 0 images the slide plane
+  // onto the focus plane z = zf with the slide point p = -(a / zf) p').
+  const double c = (zf - g.zS) / g.d, beta = 1 + g.zS / g.d, zeta = g.zS / g.d;
+  Axis ax, ay;
+  {
+    const double alphaX = -(a / zf) / pw, alphaY = (a / zf) / ph;
+    ax = {alphaX * (1 - c), alphaX * c, 0.5 * p.slideWidth / pw, std::abs(alphaX * c) * g.ds};
+    ay = {alphaY * (1 - c), alphaY * c, 0.5 * projector.slideHeight() / ph, std::abs(alphaY * c) * g.dt};
+  }
+
+  // Slide tables (radiance times transmittance).
+  const size_t W1 = static_cast<size_t>(rows.W) + 1;
+  rows.S.assign(static_cast<size_t>(rows.W) * rows.H * 3, 0.0);
+  rows.C1.assign(W1 * rows.H * 3, 0.0);
+  rows.C2.assign(W1 * rows.H * 3, 0.0);
+  rows.empty.assign(static_cast<size_t>(rows.H), 1);
+  for (int r = 0; r < rows.H; ++r)
+    for (int i = 0; i < rows.W; ++i)
+      for (int ch = 0; ch < 3; ++ch) {
+        const double v = p.radiance * slide.at(i, r, ch);
+        const size_t s = (static_cast<size_t>(r) * rows.W + i) * 3 + ch;
+        const size_t k0 = (static_cast<size_t>(r) * W1 + i) * 3 + ch, k1 = k0 + 3;
+        rows.S[s] = v;
+        rows.C1[k1] = rows.C1[k0] + v;
+        rows.C2[k1] = rows.C2[k0] + rows.C1[k0] + 0.5 * v;
+        if (v != 0) rows.empty[static_cast<size_t>(r)] = 0;
+      }
+
+  // The geometry term d^2 / z^2, z = d^2 + a^2 + b^2, as an exponential sum over the range of z.
+  const double hwX = std::max(std::abs(filter.edgesX.front()), std::abs(filter.edgesX.back()));
+  const double hwY = std::max(std::abs(filter.edgesY.front()), std::abs(filter.edgesY.back()));
+  double aMin = 1e300, aMax = 0, bMin = 1e300, bMax = 0;
+  for (int m = 0; m < g.Nu; ++m)
+    for (int k : {0, g.W - 1}) {
+      const double a0 = g.s0() + (g.offsetS(m) + k + 0.5) * g.ds - g.uView(m);
+      aMax = std::max(aMax, std::abs(a0) + hwX + g.ds);
+    }
+  for (int m = 0; m < g.Nu; ++m)
+    for (int k = 0; k < g.W; ++k) {
+      const double a0 = g.s0() + (g.offsetS(m) + k + 0.5) * g.ds - g.uView(m);
+      aMin = std::min(aMin, std::max(0.0, std::abs(a0) - hwX - g.ds));
+    }
+  for (int n = 0; n < g.Nv; ++n)
+    for (int j = 0; j < g.H; ++j) {
+      const double b0 = g.t0() + (g.offsetT(n) + j + 0.5) * g.dt - g.vView(n);
+      bMax = std::max(bMax, std::abs(b0) + hwY + g.dt);
+      bMin = std::min(bMin, std::max(0.0, std::abs(b0) - hwY - g.dt));
+    }
+  const double d2 = g.d * g.d;
+  const ExpSum es = inverseSquareExpSum(d2 + aMin * aMin + bMin * bMin, d2 + aMax * aMax + bMax * bMax, 1e-6);
+  const int K = static_cast<int>(es.w.size());
+  std::vector<double> termWeight(static_cast<size_t>(K));
+  for (int i = 0; i < K; ++i) termWeight[static_cast<size_t>(i)] = d2 * es.w[static_cast<size_t>(i)] * std::exp(-es.t[static_cast<size_t>(i)] * d2);
+
+  // Functions f = (filter term, exponential term), positive-slide terms first.
+  std::vector<int> order;
+  for (int pass = 0; pass < 2; ++pass)
+    for (size_t t = 0; t < filter.terms.size(); ++t)
+      if (filter.terms[t].negative == (pass == 1)) order.push_back(static_cast<int>(t));
+  const int nT = static_cast<int>(order.size()), nf = nT * K;
+  if (std::getenv("LUXFIELD_DEBUG_EXACT"))
+    fmt::print(stderr, "exact: {} filter terms (residual {:.3g}), {} geometry terms (error {:.3g}), z in [{:.4g}, {:.4g}]\n", nT,
+               filter.residual, K, es.maxRelativeError, d2 + aMin * aMin + bMin * bMin, d2 + aMax * aMax + bMax * bMax);
+  int nfPos = 0;
+  for (int t : order) nfPos += filter.terms[static_cast<size_t>(t)].negative ? 0 : K;
+
+  const int Ex = static_cast<int>(filter.edgesX.size()) - 1, Ey = static_cast<int>(filter.edgesY.size()) - 1;
+  std::vector<double> midX(static_cast<size_t>(Ex)), midY(static_cast<size_t>(Ey));
+  for (int e = 0; e < Ex; ++e) midX[static_cast<size_t>(e)] = 0.5 * (filter.edgesX[static_cast<size_t>(e)] + filter.edgesX[static_cast<size_t>(e) + 1]);
+  for (int e = 0; e < Ey; ++e) midY[static_cast<size_t>(e)] = 0.5 * (filter.edgesY[static_cast<size_t>(e)] + filter.edgesY[static_cast<size_t>(e) + 1]);
+
+  // 1. Per (n, j): the Y weights of every slide row its footprint touches, with the exponential
+  //    weights folded in, and where each row lies on the lens.
+  struct RowWeights {
+    int r0 = 0, count = 0;
+    std::vector<float> w;       // [row - r0][f][rgb]: the weight of f, repeated per channel
+    std::vector<double> qy;     // lens y at the row's centre
+    double qLo = 0, qHi = 0;    // lens y range of the filter
+  };
+  const int NJ = g.Nv * g.H;
+  std::vector<RowWeights> yw(static_cast<size_t>(NJ));
+  parallelFor(0, NJ, [&](int64_t idx) {
+    const int n = static_cast<int>(idx / g.H), j = static_cast<int>(idx % g.H);
+    const double vn = g.vView(n), tc = g.t0() + (g.offsetT(n) + j + 0.5) * g.dt;
+    const double xic = ay.Au * vn + ay.As * tc + ay.B, b0 = tc - vn, q0 = beta * vn - zeta * tc;
+    RowWeights& rw = yw[static_cast<size_t>(idx)];
+    const double x0 = xic + ay.Au * filter.edgesY.front(), x1 = xic + ay.Au * filter.edgesY.back();
+    const int r0 = std::max(0, static_cast<int>(std::floor(std::min(x0, x1) - 0.5 * ay.box)));
+    const int r1 = std::min(rows.H - 1, static_cast<int>(std::floor(std::max(x0, x1) + 0.5 * ay.box)));
+    rw.qLo = q0 + beta * filter.edgesY.front();
+    rw.qHi = q0 + beta * filter.edgesY.back();
+    if (r1 < r0) return;
+    rw.r0 = r0;
+    rw.count = r1 - r0 + 1;
+    rw.w.assign(static_cast<size_t>(rw.count) * nf * 3, 0.0f);
+    rw.qy.resize(static_cast<size_t>(rw.count));
+    for (int r = r0; r <= r1; ++r)
+      rw.qy[static_cast<size_t>(r - r0)] =
+          std::abs(ay.Au) > 1e-12 ? q0 + beta * (r + 0.5 - xic) / ay.Au : q0;
+    std::vector<double> acc(static_cast<size_t>(rw.count) * nf, 0.0), coef(static_cast<size_t>(nf));
+    for (int e = 0; e < Ey; ++e) {
+      const double y0 = filter.edgesY[static_cast<size_t>(e)], y1 = filter.edgesY[static_cast<size_t>(e) + 1];
+      const double xa = xic + ay.Au * y0, xb = xic + ay.Au * y1, ym = midY[static_cast<size_t>(e)];
+      bool any = false;
+      for (int t = 0; t < nT; ++t)
+        for (int i = 0; i < K; ++i) {
+          const double v = filter.terms[static_cast<size_t>(order[static_cast<size_t>(t)])].y[static_cast<size_t>(e)] *
+                           termWeight[static_cast<size_t>(i)] * std::exp(-es.t[static_cast<size_t>(i)] * (b0 - ym) * (b0 - ym));
+          coef[static_cast<size_t>(t * K + i)] = v;
+          any = any || v != 0;
+        }
+      if (!any) continue;
+      const int ra = std::max(r0, static_cast<int>(std::floor(std::min(xa, xb) - 0.5 * ay.box)));
+      const int rb = std::min(r1, static_cast<int>(std::floor(std::max(xa, xb) + 0.5 * ay.box)));
+      for (int r = ra; r <= rb; ++r) {
+        double integral;
+        if (std::abs(xb - xa) > 1e-7) integral = (rowK(r, xb, ay.box) - rowK(r, xa, ay.box)) / ay.Au;
+        else {  // the filter interval does not move across the slide: the box average at its centre
+          const double xm = 0.5 * (xa + xb), h = 1e-4;
+          integral = (rowK(r, xm + h, ay.box) - rowK(r, xm - h, ay.box)) / (2 * h) * (y1 - y0);
+        }
+        if (integral == 0) continue;
+        double* out = &acc[static_cast<size_t>(r - r0) * nf];
+        for (int f = 0; f < nf; ++f) out[f] += coef[static_cast<size_t>(f)] * integral;
+      }
+    }
+    for (size_t i = 0; i < acc.size(); ++i)
+      for (size_t ch = 0; ch < 3; ++ch) rw.w[i * 3 + ch] = static_cast<float>(acc[i]);
+  });
+
+  // 2. Per (m, k): every slide row's cumulative X integral along the filter, then every (n, j).
+  const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
+  pos.assign(g.viewCount() * W * H * 3, 0.0f);
+  neg.assign(pos.size(), 0.0f);
+  const int MK = g.Nu * g.W;
+  std::atomic<int64_t> nInside{0}, nClipped{0}, nOutside{0};
+  std::optional<Progress> progress;
+  if (showProgress) progress.emplace("simulate (exact projector integral)", MK);
+  const size_t rowStride = static_cast<size_t>(Ex + 1) * nf * 3;  // floats per slide row of the table
+  const int nf3 = nf * 3;
+  parallelForRange(0, MK, std::max<int64_t>(1, MK / 64), [&](int64_t begin, int64_t end) {
+    thread_local std::vector<float> cd, rx;
+    cd.resize(static_cast<size_t>(rows.H) * rowStride);
+    rx.resize(static_cast<size_t>(rows.H) * nf * 3);
+    std::vector<double> coef(static_cast<size_t>(Ex) * nf * 3), kPrev(3), kNext(3), xi(static_cast<size_t>(Ex) + 1);
+    std::vector<double> v3(static_cast<size_t>(nf) * 3);
+    std::vector<double> run(static_cast<size_t>(nf) * 3);
+    int64_t cIn = 0, cClip = 0, cOut = 0;
+    for (int64_t mk = begin; mk < end; ++mk) {
+      const int m = static_cast<int>(mk / g.W), k = static_cast<int>(mk % g.W);
+      const double um = g.uView(m), sc = g.s0() + (g.offsetS(m) + k + 0.5) * g.ds;
+      const double xic = ax.Au * um + ax.As * sc + ax.B, a0 = sc - um, q0 = beta * um - zeta * sc;
+      for (int e = 0; e < Ex; ++e) {
+        const double xm = midX[static_cast<size_t>(e)];
+        for (int t = 0; t < nT; ++t)
+          for (int i = 0; i < K; ++i)
+          for (int ch = 0; ch < 3; ++ch)
+            coef[(static_cast<size_t>(e) * nf + t * K + i) * 3 + ch] =
+                filter.terms[static_cast<size_t>(order[static_cast<size_t>(t)])].x[static_cast<size_t>(e)] *
+                std::exp(-es.t[static_cast<size_t>(i)] * (a0 - xm) * (a0 - xm));
+      }
+      for (int e = 0; e <= Ex; ++e) xi[static_cast<size_t>(e)] = xic + ax.Au * filter.edgesX[static_cast<size_t>(e)];
+      for (int r = 0; r < rows.H; ++r) {
+        float* table = &cd[static_cast<size_t>(r) * rowStride];
+        float* sum = &rx[static_cast<size_t>(r) * nf * 3];
+        if (rows.empty[static_cast<size_t>(r)] || std::max(xi.front(), xi.back()) + ax.box < 0 ||
+            std::min(xi.front(), xi.back()) - ax.box > rows.W) {
+          std::fill(table, table + rowStride, 0.0f);
+          std::fill(sum, sum + nf * 3, 0.0f);
+          continue;
+        }
+        std::fill(run.begin(), run.end(), 0.0);
+        std::fill(table, table + nf * 3, 0.0f);
+        rows.k(r, xi[0], ax.box, kPrev.data());
+        for (int e = 0; e < Ex; ++e) {
+          double v[3];
+          const double xa = xi[static_cast<size_t>(e)], xb = xi[static_cast<size_t>(e) + 1];
+          const double len = filter.edgesX[static_cast<size_t>(e) + 1] - filter.edgesX[static_cast<size_t>(e)];
+          rows.k(r, xb, ax.box, kNext.data());
+          if (std::abs(xb - xa) > 1e-7) {
+            for (int ch = 0; ch < 3; ++ch) v[ch] = (kNext[static_cast<size_t>(ch)] - kPrev[static_cast<size_t>(ch)]) / ax.Au;
+          } else {
+            double hi[3], lo[3];
+            const double xm = 0.5 * (xa + xb), h = 1e-4;
+            rows.k(r, xm + h, ax.box, hi);
+            rows.k(r, xm - h, ax.box, lo);
+            for (int ch = 0; ch < 3; ++ch) v[ch] = (hi[ch] - lo[ch]) / (2 * h) * len;
+          }
+          std::swap(kPrev, kNext);
+          float* out = table + static_cast<size_t>(e + 1) * nf3;
+          const double* cf = &coef[static_cast<size_t>(e) * nf3];
+          for (int i = 0; i < nf3; i += 3) {
+            v3[i] = v[0];
+            v3[i + 1] = v[1];
+            v3[i + 2] = v[2];
+          }
+          double* acc = run.data();
+          for (int i = 0; i < nf3; ++i) {
+            acc[i] += cf[i] * v3[i];
+            out[i] = static_cast<float>(acc[i]);
+          }
+        }
+        std::copy(table + static_cast<size_t>(Ex) * nf * 3, table + rowStride, sum);
+      }
+      // The cumulative X integral of row r up to filter-local x (linear within an interval).
+      const std::vector<double>& ex = filter.edgesX;
+      auto cumulative = [&](int r, double x, float* out) {
+        const float* table = &cd[static_cast<size_t>(r) * rowStride];
+        if (x <= ex.front()) {
+          std::fill(out, out + nf * 3, 0.0f);
+          return;
+        }
+        if (x >= ex.back()) {
+          std::copy(table + static_cast<size_t>(Ex) * nf * 3, table + rowStride, out);
+          return;
+        }
+        const int e = std::clamp(static_cast<int>(std::upper_bound(ex.begin(), ex.end(), x) - ex.begin()) - 1, 0, Ex - 1);
+        const float f = static_cast<float>((x - ex[static_cast<size_t>(e)]) / (ex[static_cast<size_t>(e) + 1] - ex[static_cast<size_t>(e)]));
+        const float* lo = table + static_cast<size_t>(e) * nf * 3;
+        const float* hi = lo + nf * 3;
+        for (int i = 0; i < nf * 3; ++i) out[i] = lo[i] + f * (hi[i] - lo[i]);
+      };
+      std::vector<float> cHi(static_cast<size_t>(nf) * 3), cLo(static_cast<size_t>(nf) * 3), accF(static_cast<size_t>(nf) * 3);
+      const double qxLo = q0 + beta * ex.front(), qxHi = q0 + beta * ex.back();
+      const double qxFar = std::max(std::abs(qxLo), std::abs(qxHi));
+      const double qxNear = qxLo > 0 ? qxLo : qxHi < 0 ? -qxHi : 0.0;
+      for (int n = 0; n < g.Nv; ++n) {
+        const size_t v = static_cast<size_t>(n) * g.Nu + static_cast<size_t>(m);
+        for (int j = 0; j < g.H; ++j) {
+          const RowWeights& rw = yw[static_cast<size_t>(n) * g.H + static_cast<size_t>(j)];
+          if (rw.count == 0) continue;
+          const double qyFar = std::max(std::abs(rw.qLo), std::abs(rw.qHi));
+          const double qyNear = rw.qLo > 0 ? rw.qLo : rw.qHi < 0 ? -rw.qHi : 0.0;
+          if (qxNear * qxNear + qyNear * qyNear >= R * R) {
+            ++cOut;
+            continue;
+          }
+          const bool inside = qxFar * qxFar + qyFar * qyFar <= R * R;
+          // sum over rows of weight x row integral, per (f, channel); then f summed per slide.
+          std::fill(accF.begin(), accF.end(), 0.0f);
+          float* af = accF.data();
+          for (int rr = 0; rr < rw.count; ++rr) {
+            const int r = rw.r0 + rr;
+            if (rows.empty[static_cast<size_t>(r)]) continue;
+            const float* wv = &rw.w[static_cast<size_t>(rr) * nf3];
+            const float* x;
+            if (inside) x = &rx[static_cast<size_t>(r) * nf3];
+            else {
+              // The lens disc's chord at this row.
+              const double qy = rw.qy[static_cast<size_t>(rr)], h2 = R * R - qy * qy;
+              if (h2 <= 0) continue;
+              const double h = std::sqrt(h2), xl = (-h - q0) / beta, xr = (h - q0) / beta;
+              if (xr <= ex.front() || xl >= ex.back()) continue;
+              cumulative(r, xr, cHi.data());
+              cumulative(r, xl, cLo.data());
+              for (int i = 0; i < nf3; ++i) cHi[static_cast<size_t>(i)] -= cLo[static_cast<size_t>(i)];
+              x = cHi.data();
+            }
+            for (int i = 0; i < nf3; ++i) af[i] += wv[i] * x[i];
+          }
+          double acc[2][3] = {{0, 0, 0}, {0, 0, 0}};
+          for (int f = 0; f < nf; ++f)
+            for (int ch = 0; ch < 3; ++ch) acc[f < nfPos ? 0 : 1][ch] += af[f * 3 + ch];
+          (inside ? cIn : cClip)++;
+          const size_t o = ((v * H + static_cast<size_t>(j)) * W + static_cast<size_t>(k)) * 3;
+          for (int ch = 0; ch < 3; ++ch) {
+            pos[o + static_cast<size_t>(ch)] = static_cast<float>(acc[0][ch]);
+            neg[o + static_cast<size_t>(ch)] = static_cast<float>(acc[1][ch]);
+          }
+        }
+      }
+      if (progress) progress->advance();
+    }
+    nInside += cIn;
+    nClipped += cClip;
+    nOutside += cOut;
+  });
+  if (progress) progress->done();
+  if (stats) {
+    stats->geometryTerms = K;
+    stats->geometryError = es.maxRelativeError;
+    stats->filterTerms = nT;
+    stats->filterResidual = filter.residual;
+    stats->inside = nInside;
+    stats->clipped = nClipped;
+    stats->outside = nOutside;
+  }
+}
+
+}  // namespace
+
+void measureSlideProjectorExact(const SlideProjector& projector, const LightFieldGeometry& g,
+                                const SeparableFilter& filter, std::vector<float>& pos, std::vector<float>& neg,
+                                ExactStats* stats, bool showProgress, int split) {
+  if (split < 1 || split > 64) fail("simulate: pixel split {} out of range [1, 64]", split);
+  if (split == 1) return measureCore(projector, g, filter, pos, neg, stats, showProgress);
+  // Every pixel as split x split smaller ones (the same windows and shifts), averaged.
+  LightFieldGeometry fine = g;
+  fine.W *= split;
+  fine.H *= split;
+  fine.ds /= split;
+  fine.dt /= split;
+  fine.sw *= split;
+  fine.sh *= split;
+  std::vector<float> fp, fn;
+  measureCore(projector, fine, filter, fp, fn, stats, showProgress);
+  const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H), FW = W * split, FH = H * split;
+  pos.assign(g.viewCount() * W * H * 3, 0.0f);
+  neg.assign(pos.size(), 0.0f);
+  const float scale = 1.0f / static_cast<float>(split * split);
+  parallelFor(0, static_cast<int64_t>(g.viewCount()), [&](int64_t v) {
+    for (size_t fj = 0; fj < FH; ++fj)
+      for (size_t fk = 0; fk < FW; ++fk)
+        for (size_t c = 0; c < 3; ++c) {
+          const size_t src = ((static_cast<size_t>(v) * FH + fj) * FW + fk) * 3 + c;
+          const size_t dst = ((static_cast<size_t>(v) * H + fj / split) * W + fk / split) * 3 + c;
+          pos[dst] += scale * fp[src];
+          neg[dst] += scale * fn[src];
+        }
+  });
+}
+
+}  // namespace luxfield
