@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <memory>
 #include <optional>
 
 #include <Eigen/Dense>
@@ -159,6 +160,94 @@ double rowK(int r, double xi, double w) {
   return (c2(xi + 0.5 * w - r) - c2(xi - 0.5 * w - r)) / w;
 }
 
+// The inner loops, compiled for AVX2 + FMA (Haswell and later) as well where the compiler can,
+// picked at run time.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define LUXFIELD_SIMD_CLONES __attribute__((target_clones("arch=haswell", "default")))
+#else
+#define LUXFIELD_SIMD_CLONES
+#endif
+
+constexpr int kMaxFunctions3 = 1024;
+
+// table[e + 1][i] = table[e][i] + coef[e][i] * v[e][i % 3] for the Ex intervals of one row
+// (table[0] = 0), i < n3, rows of `stride` floats; in double, stored as float.
+LUXFIELD_SIMD_CLONES void cumulativeRow(float* __restrict table, const double* __restrict coef,
+                                        const double* __restrict v, int Ex, int n3, int stride) {
+  double run[kMaxFunctions3];
+  for (int i = 0; i < n3; ++i) run[i] = 0;
+  for (int i = 0; i < stride; ++i) table[i] = 0;
+  for (int e = 0; e < Ex; ++e) {
+    const double* cf = coef + static_cast<ptrdiff_t>(e) * stride;
+    const double v0 = v[3 * e], v1 = v[3 * e + 1], v2 = v[3 * e + 2];
+    float* out = table + static_cast<ptrdiff_t>(e + 1) * stride;
+    for (int i = n3; i < stride; ++i) out[i] = 0;
+    for (int i = 0; i < n3; i += 3) {
+      run[i] += cf[i] * v0;
+      run[i + 1] += cf[i + 1] * v1;
+      run[i + 2] += cf[i + 2] * v2;
+    }
+    for (int i = 0; i < n3; ++i) out[i] = static_cast<float>(run[i]);
+  }
+}
+
+// sum[i] = sum over the Ex intervals of coef[e][i] * v[e][i % 3] (a row's whole X integral).
+LUXFIELD_SIMD_CLONES void sumRow(float* __restrict sum, const double* __restrict coef, const double* __restrict v,
+                                 int Ex, int n3, int stride) {
+  double run[kMaxFunctions3];
+  for (int i = 0; i < n3; ++i) run[i] = 0;
+  for (int e = 0; e < Ex; ++e) {
+    const double* cf = coef + static_cast<ptrdiff_t>(e) * stride;
+    const double v0 = v[3 * e], v1 = v[3 * e + 1], v2 = v[3 * e + 2];
+    for (int i = 0; i < n3; i += 3) {
+      run[i] += cf[i] * v0;
+      run[i + 1] += cf[i + 1] * v1;
+      run[i + 2] += cf[i + 2] * v2;
+    }
+  }
+  for (int i = 0; i < n3; ++i) sum[i] = static_cast<float>(run[i]);
+}
+
+// acc[i] += sum over rows of w[r][i] * x[r][i], i < NB * 8: NB independent accumulators of 8.
+template <int NB>
+inline __attribute__((always_inline)) void dotRowsN(float* __restrict acc, const float* __restrict w,
+                                                    const float* __restrict x, int count) {
+  // Two rows at a time into separate accumulators: twice the independent chains for the
+  // multiply-add latency.
+  float s[NB * 8] = {}, t[NB * 8] = {};
+  int r = 0;
+  for (; r + 2 <= count; r += 2) {
+    const float* wr = w + static_cast<ptrdiff_t>(r) * NB * 8;
+    const float* xr = x + static_cast<ptrdiff_t>(r) * NB * 8;
+    for (int i = 0; i < NB * 8; ++i) s[i] += wr[i] * xr[i];
+    for (int i = 0; i < NB * 8; ++i) t[i] += wr[NB * 8 + i] * xr[NB * 8 + i];
+  }
+  if (r < count) {
+    const float* wr = w + static_cast<ptrdiff_t>(r) * NB * 8;
+    const float* xr = x + static_cast<ptrdiff_t>(r) * NB * 8;
+    for (int i = 0; i < NB * 8; ++i) s[i] += wr[i] * xr[i];
+  }
+  for (int i = 0; i < NB * 8; ++i) acc[i] += s[i] + t[i];
+}
+
+// The same for n a multiple of 8.
+LUXFIELD_SIMD_CLONES void dotRows(float* __restrict acc, const float* __restrict w, const float* __restrict x,
+                                  int count, int n) {
+  switch (n / 8) {
+    case 1: return dotRowsN<1>(acc, w, x, count);
+    case 2: return dotRowsN<2>(acc, w, x, count);
+    case 3: return dotRowsN<3>(acc, w, x, count);
+    case 4: return dotRowsN<4>(acc, w, x, count);
+    case 5: return dotRowsN<5>(acc, w, x, count);
+    case 6: return dotRowsN<6>(acc, w, x, count);
+    case 7: return dotRowsN<7>(acc, w, x, count);
+    case 8: return dotRowsN<8>(acc, w, x, count);
+    default:
+      for (int r = 0; r < count; ++r)
+        for (int i = 0; i < n; ++i) acc[i] += w[static_cast<ptrdiff_t>(r) * n + i] * x[static_cast<ptrdiff_t>(r) * n + i];
+  }
+}
+
 }  // namespace
 
 namespace {
@@ -239,6 +328,10 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
                filter.residual, K, es.maxRelativeError, d2 + aMin * aMin + bMin * bMin, d2 + aMax * aMax + bMax * bMax);
   int nfPos = 0;
   for (int t : order) nfPos += filter.terms[static_cast<size_t>(t)].negative ? 0 : K;
+  // Per row: nf functions x 3 channels, padded to a multiple of 8 floats (zero weights) for the
+  // vector loops.
+  const int nf3 = nf * 3, n8 = (nf3 + 7) / 8 * 8;
+  LUXFIELD_CHECK(n8 <= kMaxFunctions3);
 
   const int Ex = static_cast<int>(filter.edgesX.size()) - 1, Ey = static_cast<int>(filter.edgesY.size()) - 1;
   std::vector<double> midX(static_cast<size_t>(Ex)), midY(static_cast<size_t>(Ey));
@@ -268,7 +361,7 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
     if (r1 < r0) return;
     rw.r0 = r0;
     rw.count = r1 - r0 + 1;
-    rw.w.assign(static_cast<size_t>(rw.count) * nf * 3, 0.0f);
+    rw.w.assign(static_cast<size_t>(rw.count) * n8, 0.0f);
     rw.qy.resize(static_cast<size_t>(rw.count));
     for (int r = r0; r <= r1; ++r)
       rw.qy[static_cast<size_t>(r - r0)] =
@@ -300,152 +393,166 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
         for (int f = 0; f < nf; ++f) out[f] += coef[static_cast<size_t>(f)] * integral;
       }
     }
-    for (size_t i = 0; i < acc.size(); ++i)
-      for (size_t ch = 0; ch < 3; ++ch) rw.w[i * 3 + ch] = static_cast<float>(acc[i]);
+    for (int rr = 0; rr < rw.count; ++rr)
+      for (int f = 0; f < nf; ++f)
+        for (int ch = 0; ch < 3; ++ch)
+          rw.w[static_cast<size_t>(rr) * n8 + f * 3 + ch] = static_cast<float>(acc[static_cast<size_t>(rr) * nf + f]);
   });
 
-  // 2. Per (m, k): every slide row's cumulative X integral along the filter, then every (n, j).
+  // 2. Per (m, k) ("column"): every slide row's X integral along the filter (its cumulative
+  //    table only for rows that a clipped pixel needs), then every (n, j). Columns go in blocks
+  //    of kBlock so that each (n, j)'s Y weights are read once per block, not once per column.
   const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
   pos.assign(g.viewCount() * W * H * 3, 0.0f);
   neg.assign(pos.size(), 0.0f);
   const int MK = g.Nu * g.W;
+  constexpr int kBlock = 8;
+  const int blocks = (MK + kBlock - 1) / kBlock;
   std::atomic<int64_t> nInside{0}, nClipped{0}, nOutside{0};
   std::optional<Progress> progress;
   if (showProgress) progress.emplace("simulate (exact projector integral)", MK);
-  const size_t rowStride = static_cast<size_t>(Ex + 1) * nf * 3;  // floats per slide row of the table
-  const int nf3 = nf * 3;
-  parallelForRange(0, MK, std::max<int64_t>(1, MK / 64), [&](int64_t begin, int64_t end) {
-    thread_local std::vector<float> cd, rx;
-    cd.resize(static_cast<size_t>(rows.H) * rowStride);
-    rx.resize(static_cast<size_t>(rows.H) * nf * 3);
-    std::vector<double> coef(static_cast<size_t>(Ex) * nf * 3), kPrev(3), kNext(3), xi(static_cast<size_t>(Ex) + 1);
-    std::vector<double> v3(static_cast<size_t>(nf) * 3);
-    std::vector<double> run(static_cast<size_t>(nf) * 3);
+  const size_t rowStride = static_cast<size_t>(Ex + 1) * n8;  // floats per slide row of the table
+  const std::vector<double>& ex = filter.edgesX;
+  struct Column {
+    int m = 0, k = 0;
+    double q0 = 0, qxNear = 0, qxFar = 0;
+    std::vector<float> rx;          // [row][n8]: whole X integrals
+    std::vector<double> coef, vals;  // [interval][n8], [row][interval][rgb]
+    std::vector<char> state;        // per row: 0 nothing, 1 sum only, 2 cumulative table built
+    std::unique_ptr<float[]> cd;    // [row][edge][n8], built row by row on demand
+  };
+  parallelForRange(0, blocks, 1, [&](int64_t begin, int64_t end) {
+    std::vector<Column> cols(kBlock);
+    for (Column& column : cols) {
+      column.rx.assign(static_cast<size_t>(rows.H) * n8, 0.0f);
+      column.coef.assign(static_cast<size_t>(Ex) * n8, 0.0);
+      column.vals.resize(static_cast<size_t>(rows.H) * Ex * 3);
+      column.state.assign(static_cast<size_t>(rows.H), 0);
+      column.cd.reset(new float[static_cast<size_t>(rows.H) * rowStride]);
+    }
+    std::vector<double> kPrev(3), kNext(3), xi(static_cast<size_t>(Ex) + 1);
+    std::vector<float> clippedRows, cLo(static_cast<size_t>(n8)), accF(static_cast<size_t>(n8));
     int64_t cIn = 0, cClip = 0, cOut = 0;
-    for (int64_t mk = begin; mk < end; ++mk) {
-      const int m = static_cast<int>(mk / g.W), k = static_cast<int>(mk % g.W);
-      const double um = g.uView(m), sc = g.s0() + (g.offsetS(m) + k + 0.5) * g.ds;
-      const double xic = ax.Au * um + ax.As * sc + ax.B, a0 = sc - um, q0 = beta * um - zeta * sc;
-      for (int e = 0; e < Ex; ++e) {
-        const double xm = midX[static_cast<size_t>(e)];
-        for (int t = 0; t < nT; ++t)
-          for (int i = 0; i < K; ++i)
-          for (int ch = 0; ch < 3; ++ch)
-            coef[(static_cast<size_t>(e) * nf + t * K + i) * 3 + ch] =
-                filter.terms[static_cast<size_t>(order[static_cast<size_t>(t)])].x[static_cast<size_t>(e)] *
-                std::exp(-es.t[static_cast<size_t>(i)] * (a0 - xm) * (a0 - xm));
-      }
-      for (int e = 0; e <= Ex; ++e) xi[static_cast<size_t>(e)] = xic + ax.Au * filter.edgesX[static_cast<size_t>(e)];
-      for (int r = 0; r < rows.H; ++r) {
-        float* table = &cd[static_cast<size_t>(r) * rowStride];
-        float* sum = &rx[static_cast<size_t>(r) * nf * 3];
-        if (rows.empty[static_cast<size_t>(r)] || std::max(xi.front(), xi.back()) + ax.box < 0 ||
-            std::min(xi.front(), xi.back()) - ax.box > rows.W) {
-          std::fill(table, table + rowStride, 0.0f);
-          std::fill(sum, sum + nf * 3, 0.0f);
-          continue;
-        }
-        std::fill(run.begin(), run.end(), 0.0);
-        std::fill(table, table + nf * 3, 0.0f);
-        rows.k(r, xi[0], ax.box, kPrev.data());
+    for (int64_t blk = begin; blk < end; ++blk) {
+      const int c0 = static_cast<int>(blk) * kBlock, nc = std::min(kBlock, MK - c0);
+      for (int ci = 0; ci < nc; ++ci) {
+        Column& col = cols[static_cast<size_t>(ci)];
+        const int mk = c0 + ci;
+        col.m = mk / g.W;
+        col.k = mk % g.W;
+        const double um = g.uView(col.m), sc = g.s0() + (g.offsetS(col.m) + col.k + 0.5) * g.ds;
+        const double xic = ax.Au * um + ax.As * sc + ax.B, a0 = sc - um;
+        col.q0 = beta * um - zeta * sc;
+        const double qxLo = col.q0 + beta * ex.front(), qxHi = col.q0 + beta * ex.back();
+        col.qxFar = std::max(std::abs(qxLo), std::abs(qxHi));
+        col.qxNear = qxLo > 0 ? qxLo : qxHi < 0 ? -qxHi : 0.0;
         for (int e = 0; e < Ex; ++e) {
-          double v[3];
-          const double xa = xi[static_cast<size_t>(e)], xb = xi[static_cast<size_t>(e) + 1];
-          const double len = filter.edgesX[static_cast<size_t>(e) + 1] - filter.edgesX[static_cast<size_t>(e)];
-          rows.k(r, xb, ax.box, kNext.data());
-          if (std::abs(xb - xa) > 1e-7) {
-            for (int ch = 0; ch < 3; ++ch) v[ch] = (kNext[static_cast<size_t>(ch)] - kPrev[static_cast<size_t>(ch)]) / ax.Au;
-          } else {
-            double hi[3], lo[3];
-            const double xm = 0.5 * (xa + xb), h = 1e-4;
-            rows.k(r, xm + h, ax.box, hi);
-            rows.k(r, xm - h, ax.box, lo);
-            for (int ch = 0; ch < 3; ++ch) v[ch] = (hi[ch] - lo[ch]) / (2 * h) * len;
-          }
-          std::swap(kPrev, kNext);
-          float* out = table + static_cast<size_t>(e + 1) * nf3;
-          const double* cf = &coef[static_cast<size_t>(e) * nf3];
-          for (int i = 0; i < nf3; i += 3) {
-            v3[i] = v[0];
-            v3[i + 1] = v[1];
-            v3[i + 2] = v[2];
-          }
-          double* acc = run.data();
-          for (int i = 0; i < nf3; ++i) {
-            acc[i] += cf[i] * v3[i];
-            out[i] = static_cast<float>(acc[i]);
-          }
+          const double xm = midX[static_cast<size_t>(e)];
+          for (int t = 0; t < nT; ++t)
+            for (int i = 0; i < K; ++i)
+              for (int ch = 0; ch < 3; ++ch)
+                col.coef[static_cast<size_t>(e) * n8 + (t * K + i) * 3 + ch] =
+                    filter.terms[static_cast<size_t>(order[static_cast<size_t>(t)])].x[static_cast<size_t>(e)] *
+                    std::exp(-es.t[static_cast<size_t>(i)] * (a0 - xm) * (a0 - xm));
         }
-        std::copy(table + static_cast<size_t>(Ex) * nf * 3, table + rowStride, sum);
+        for (int e = 0; e <= Ex; ++e) xi[static_cast<size_t>(e)] = xic + ax.Au * ex[static_cast<size_t>(e)];
+        for (int r = 0; r < rows.H; ++r) {
+          float* sum = &col.rx[static_cast<size_t>(r) * n8];
+          if (rows.empty[static_cast<size_t>(r)] || std::max(xi.front(), xi.back()) + ax.box < 0 ||
+              std::min(xi.front(), xi.back()) - ax.box > rows.W) {
+            std::fill(sum, sum + n8, 0.0f);
+            col.state[static_cast<size_t>(r)] = 0;
+            continue;
+          }
+          rows.k(r, xi[0], ax.box, kPrev.data());
+          for (int e = 0; e < Ex; ++e) {
+            double* v = &col.vals[(static_cast<size_t>(r) * Ex + e) * 3];
+            const double xa = xi[static_cast<size_t>(e)], xb = xi[static_cast<size_t>(e) + 1];
+            rows.k(r, xb, ax.box, kNext.data());
+            if (std::abs(xb - xa) > 1e-7) {
+              for (int ch = 0; ch < 3; ++ch) v[ch] = (kNext[static_cast<size_t>(ch)] - kPrev[static_cast<size_t>(ch)]) / ax.Au;
+            } else {  // the interval does not move across the slide: the box average at its centre
+              double hi[3], lo[3];
+              const double xm = 0.5 * (xa + xb), h = 1e-4, len = ex[static_cast<size_t>(e) + 1] - ex[static_cast<size_t>(e)];
+              rows.k(r, xm + h, ax.box, hi);
+              rows.k(r, xm - h, ax.box, lo);
+              for (int ch = 0; ch < 3; ++ch) v[ch] = (hi[ch] - lo[ch]) / (2 * h) * len;
+            }
+            std::swap(kPrev, kNext);
+          }
+          sumRow(sum, col.coef.data(), col.vals.data() + static_cast<size_t>(r) * Ex * 3, Ex, nf3, n8);
+          col.state[static_cast<size_t>(r)] = 1;
+        }
       }
-      // The cumulative X integral of row r up to filter-local x (linear within an interval).
-      const std::vector<double>& ex = filter.edgesX;
-      auto cumulative = [&](int r, double x, float* out) {
-        const float* table = &cd[static_cast<size_t>(r) * rowStride];
+      // The cumulative X integral of a column's row r up to filter-local x (linear within an interval).
+      auto cumulative = [&](Column& col, int r, double x, float* out) {
+        float* table = &col.cd[static_cast<size_t>(r) * rowStride];
+        if (col.state[static_cast<size_t>(r)] == 1) {
+          cumulativeRow(table, col.coef.data(), col.vals.data() + static_cast<size_t>(r) * Ex * 3, Ex, nf3, n8);
+          col.state[static_cast<size_t>(r)] = 2;
+        }
         if (x <= ex.front()) {
-          std::fill(out, out + nf * 3, 0.0f);
+          std::fill(out, out + n8, 0.0f);
           return;
         }
         if (x >= ex.back()) {
-          std::copy(table + static_cast<size_t>(Ex) * nf * 3, table + rowStride, out);
+          std::copy(table + static_cast<size_t>(Ex) * n8, table + rowStride, out);
           return;
         }
         const int e = std::clamp(static_cast<int>(std::upper_bound(ex.begin(), ex.end(), x) - ex.begin()) - 1, 0, Ex - 1);
         const float f = static_cast<float>((x - ex[static_cast<size_t>(e)]) / (ex[static_cast<size_t>(e) + 1] - ex[static_cast<size_t>(e)]));
-        const float* lo = table + static_cast<size_t>(e) * nf * 3;
-        const float* hi = lo + nf * 3;
-        for (int i = 0; i < nf * 3; ++i) out[i] = lo[i] + f * (hi[i] - lo[i]);
+        const float* lo = table + static_cast<size_t>(e) * n8;
+        const float* hi = lo + n8;
+        for (int i = 0; i < n8; ++i) out[i] = lo[i] + f * (hi[i] - lo[i]);
       };
-      std::vector<float> cHi(static_cast<size_t>(nf) * 3), cLo(static_cast<size_t>(nf) * 3), accF(static_cast<size_t>(nf) * 3);
-      const double qxLo = q0 + beta * ex.front(), qxHi = q0 + beta * ex.back();
-      const double qxFar = std::max(std::abs(qxLo), std::abs(qxHi));
-      const double qxNear = qxLo > 0 ? qxLo : qxHi < 0 ? -qxHi : 0.0;
-      for (int n = 0; n < g.Nv; ++n) {
-        const size_t v = static_cast<size_t>(n) * g.Nu + static_cast<size_t>(m);
+      for (int n = 0; n < g.Nv; ++n)
         for (int j = 0; j < g.H; ++j) {
           const RowWeights& rw = yw[static_cast<size_t>(n) * g.H + static_cast<size_t>(j)];
           if (rw.count == 0) continue;
           const double qyFar = std::max(std::abs(rw.qLo), std::abs(rw.qHi));
           const double qyNear = rw.qLo > 0 ? rw.qLo : rw.qHi < 0 ? -rw.qHi : 0.0;
-          if (qxNear * qxNear + qyNear * qyNear >= R * R) {
-            ++cOut;
-            continue;
-          }
-          const bool inside = qxFar * qxFar + qyFar * qyFar <= R * R;
-          // sum over rows of weight x row integral, per (f, channel); then f summed per slide.
-          std::fill(accF.begin(), accF.end(), 0.0f);
-          float* af = accF.data();
-          for (int rr = 0; rr < rw.count; ++rr) {
-            const int r = rw.r0 + rr;
-            if (rows.empty[static_cast<size_t>(r)]) continue;
-            const float* wv = &rw.w[static_cast<size_t>(rr) * nf3];
-            const float* x;
-            if (inside) x = &rx[static_cast<size_t>(r) * nf3];
-            else {
-              // The lens disc's chord at this row.
-              const double qy = rw.qy[static_cast<size_t>(rr)], h2 = R * R - qy * qy;
-              if (h2 <= 0) continue;
-              const double h = std::sqrt(h2), xl = (-h - q0) / beta, xr = (h - q0) / beta;
-              if (xr <= ex.front() || xl >= ex.back()) continue;
-              cumulative(r, xr, cHi.data());
-              cumulative(r, xl, cLo.data());
-              for (int i = 0; i < nf3; ++i) cHi[static_cast<size_t>(i)] -= cLo[static_cast<size_t>(i)];
-              x = cHi.data();
+          for (int ci = 0; ci < nc; ++ci) {
+            Column& col = cols[static_cast<size_t>(ci)];
+            if (col.qxNear * col.qxNear + qyNear * qyNear >= R * R) {
+              ++cOut;
+              continue;
             }
-            for (int i = 0; i < nf3; ++i) af[i] += wv[i] * x[i];
-          }
-          double acc[2][3] = {{0, 0, 0}, {0, 0, 0}};
-          for (int f = 0; f < nf; ++f)
-            for (int ch = 0; ch < 3; ++ch) acc[f < nfPos ? 0 : 1][ch] += af[f * 3 + ch];
-          (inside ? cIn : cClip)++;
-          const size_t o = ((v * H + static_cast<size_t>(j)) * W + static_cast<size_t>(k)) * 3;
-          for (int ch = 0; ch < 3; ++ch) {
-            pos[o + static_cast<size_t>(ch)] = static_cast<float>(acc[0][ch]);
-            neg[o + static_cast<size_t>(ch)] = static_cast<float>(acc[1][ch]);
+            const bool inside = col.qxFar * col.qxFar + qyFar * qyFar <= R * R;
+            // Sum over rows of weight x row integral, per (f, channel); then f summed per slide.
+            std::fill(accF.begin(), accF.end(), 0.0f);
+            if (inside) {
+              dotRows(accF.data(), rw.w.data(), &col.rx[static_cast<size_t>(rw.r0) * n8], rw.count, n8);
+            } else {
+              // The lens disc's chord at each row.
+              clippedRows.resize(static_cast<size_t>(rw.count) * n8);
+              for (int rr = 0; rr < rw.count; ++rr) {
+                const int r = rw.r0 + rr;
+                float* x = &clippedRows[static_cast<size_t>(rr) * n8];
+                const double qy = rw.qy[static_cast<size_t>(rr)], h2 = R * R - qy * qy;
+                const double h = std::sqrt(std::max(h2, 0.0)), xl = (-h - col.q0) / beta, xr = (h - col.q0) / beta;
+                if (col.state[static_cast<size_t>(r)] == 0 || h2 <= 0 || xr <= ex.front() || xl >= ex.back()) {
+                  std::fill(x, x + n8, 0.0f);
+                  continue;
+                }
+                cumulative(col, r, xr, x);
+                cumulative(col, r, xl, cLo.data());
+                for (int i = 0; i < n8; ++i) x[i] -= cLo[static_cast<size_t>(i)];
+              }
+              dotRows(accF.data(), rw.w.data(), clippedRows.data(), rw.count, n8);
+            }
+            double acc[2][3] = {{0, 0, 0}, {0, 0, 0}};
+            for (int f = 0; f < nf; ++f)
+              for (int ch = 0; ch < 3; ++ch) acc[f < nfPos ? 0 : 1][ch] += accF[static_cast<size_t>(f) * 3 + ch];
+            (inside ? cIn : cClip)++;
+            const size_t v = static_cast<size_t>(n) * g.Nu + static_cast<size_t>(col.m);
+            const size_t o = ((v * H + static_cast<size_t>(j)) * W + static_cast<size_t>(col.k)) * 3;
+            for (int ch = 0; ch < 3; ++ch) {
+              pos[o + static_cast<size_t>(ch)] = static_cast<float>(acc[0][ch]);
+              neg[o + static_cast<size_t>(ch)] = static_cast<float>(acc[1][ch]);
+            }
           }
         }
-      }
-      if (progress) progress->advance();
+      if (progress) progress->advance(nc);
     }
     nInside += cIn;
     nClipped += cClip;
