@@ -69,16 +69,23 @@ static void BM_PhotonMapCloisterBikeLight1280x720(benchmark::State& state) {
   auto scene = cloisterScene(1280, 720);
   PhotonRenderOptions o;
   // Direct light from the direct map: the paper's choice for highly directional sources.
-  o.photons = {.direct = 2000000, .global = 1000000, .caustic = 0};
+  // 8 M direct photons, k = 32: the direct map's blur at the beam's edges below 3 % in every
+  // region (2 M and k = 64 left +8 % beside the lit column; measured in docs/PERFORMANCE.md).
+  o.photons = {.direct = 8000000, .global = 1000000, .caustic = 0};
   o.spp = 1;
   o.gatherRays = 32;
+  o.density.k = 32;
   o.direct = DirectMode::Map;
   PhotonRenderStats stats;
   Image img;
   for (auto _ : state) img = renderPhotonMap(*scene, o, &stats);
+  writeExr(benchDataDir() / "cloister_photonmap_last.exr", img);  // to look at
   // Regions of 80 x 80 pixels (10 x 10 of the reference); those with at least 5 % of the
-  // brightest region's light. The reference is the mean of its halves; its own error per region
-  // is estimated as half their difference.
+  // brightest region's light. The reference is the mean of its halves, its own error per region
+  // half their difference. Where that exceeds 1 % the reference has not converged there (a rare
+  // path with a huge weight in one half: the path tracer's light-field light sampling has a heavy
+  // tail) and the region is counted apart (unconverged_regions, with the photon map's error
+  // against each half), not judged.
   std::vector<double> a(16 * 9, 0), b(16 * 9, 0), c(16 * 9, 0);
   for (int y = 0; y < 720; ++y)
     for (int x = 0; x < 1280; ++x) a[static_cast<size_t>(y / 80) * 16 + x / 80] += img.at(x, y, 1) / 16.0;
@@ -89,20 +96,29 @@ static void BM_PhotonMapCloisterBikeLight1280x720(benchmark::State& state) {
     }
   const double peak = *std::max_element(b.begin(), b.end());
   double worst = 0, mean = 0, refWorst = 0, refMean = 0;
-  int n = 0;
+  int n = 0, unconverged = 0;
+  const bool verbose = std::getenv("LUXFIELD_BENCH_VERBOSE") != nullptr;
   for (size_t i = 0; i < a.size(); ++i)
     if (b[i] > 0.05 * peak) {
       const double ref = 0.5 * (b[i] + c[i]);
       const double e = std::abs(a[i] / ref - 1), r = 0.5 * std::abs(c[i] / b[i] - 1);
+      if (verbose)
+        fmt::print(stderr, "region {:3d} (row {}, column {}): reference {:.4g} (halves {:.4g} {:.4g}, +-{:.2f} %), photon map {:+.2f} %\n",
+                   i, i / 16, i % 16, ref, b[i], c[i], 100 * r, 100 * (a[i] / ref - 1));
+      if (r > 0.01) {
+        ++unconverged;
+        fmt::print(stderr, "region {} (row {}, column {}): reference not converged (halves differ by {:.1f} %); photon map "
+                           "{:+.1f} % / {:+.1f} % against the halves\n",
+                   i, i / 16, i % 16, 100 * std::abs(c[i] / b[i] - 1), 100 * (a[i] / b[i] - 1), 100 * (a[i] / c[i] - 1));
+        continue;
+      }
       worst = std::max(worst, e);
-      if (std::getenv("LUXFIELD_BENCH_VERBOSE"))
-        fmt::print(stderr, "region {:3d}: reference {:.4g} (+-{:.2f} %), photon map {:+.2f} %\n", i, ref, 100 * r,
-                   100 * (a[i] / ref - 1));
       mean += e;
       refWorst = std::max(refWorst, r);
       refMean += r;
       ++n;
     }
+  state.counters["unconverged_regions"] = unconverged;
   state.counters["ref_err_mean_pct"] = 100 * refMean / std::max(1, n);
   state.counters["ref_err_worst_pct"] = 100 * refWorst;
   state.counters["photons_per_s"] = static_cast<double>(stats.emitted) / stats.emitSeconds;

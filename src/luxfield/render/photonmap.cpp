@@ -138,8 +138,12 @@ void PhotonMap::nearest(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out
   }
   std::sort_heap(heap.begin(), heap.end());
   // Fewer than k photons within the largest radius: the estimate's area is the search disc
-  // (otherwise an isolated photon close by would give an unbounded density).
+  // (otherwise an isolated photon close by would give an unbounded density). With k, the disc
+  // reaches the k-th photon, which then lies on its edge and is left out: k / (pi r_k^2)
+  // overestimates a uniform density by k / (k - 1) (1.6 % at k = 64), (k - 1) / (pi r_k^2) is
+  // unbiased for it.
   out.radius2 = heap.size() < k ? r2max : heap.back().first;
+  if (heap.size() == k && k > 1) heap.pop_back();
   for (const Entry& e : heap) {
     out.dist2.push_back(e.first);
     out.index.push_back(e.second);
@@ -256,12 +260,16 @@ class PhotonRenderer {
   }
 
   // Irradiance at photon positions (Christensen 1999): every 4th stored photon of all maps
-  // gets the total irradiance of the three maps there, for the final gathering lookups.
+  // gets the total irradiance of the three maps there, for the final gathering lookups; with
+  // more than o_.irradiancePoints of them, every n-th, n chosen to keep to that number.
   void precompute() {
     std::vector<Photon> points, all;
+    size_t total = 0;
+    for (const PhotonMap* m : {&maps_.direct, &maps_.global, &maps_.caustic}) total += m->size();
+    const size_t stride = std::max<size_t>(4, o_.irradiancePoints > 0 ? (total + o_.irradiancePoints - 1) / o_.irradiancePoints : 4);
     for (const PhotonMap* m : {&maps_.direct, &maps_.global, &maps_.caustic}) {
       all.insert(all.end(), m->photons().begin(), m->photons().end());
-      for (size_t i = 0; i < m->size(); i += 4) points.push_back(m->photons()[i]);
+      for (size_t i = 0; i < m->size(); i += stride) points.push_back(m->photons()[i]);
     }
     // The three maps' irradiance is the irradiance of their union: one search per point.
     const PhotonMap union_(std::move(all));

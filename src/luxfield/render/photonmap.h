@@ -103,6 +103,9 @@ struct PhotonRenderOptions {
   uint64_t seed = 1;
   int maxDepth = 32;
   bool finalGather = true;   // false: read the maps straight at the first diffuse hit
+  // Precomputed irradiance for final gathering: at every 4th stored photon, thinned further to
+  // at most this many points (0: no limit).
+  size_t irradiancePoints = 500000;
 };
 
 struct PhotonRenderStats {

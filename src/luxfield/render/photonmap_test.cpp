@@ -57,8 +57,10 @@ TEST(PhotonMap, KdTreeFindsTheTrueNearestNeighbours) {
     std::vector<double> all;
     for (const Photon& p : ph) all.push_back(dot(p.p - x, p.p - x));
     std::sort(all.begin(), all.end());
-    ASSERT_EQ(nb.index.size(), 20u);
-    for (size_t i = 0; i < 20; ++i) ASSERT_NEAR(nb.dist2[i], all[i], 1e-6);  // float positions
+    // The 19 nearest, and the radius through the 20th (left out of the estimate: on its edge).
+    ASSERT_EQ(nb.index.size(), 19u);
+    for (size_t i = 0; i < 19; ++i) ASSERT_NEAR(nb.dist2[i], all[i], 1e-6);  // float positions
+    ASSERT_NEAR(nb.radius2, all[19], 1e-6);
   }
 }
 
