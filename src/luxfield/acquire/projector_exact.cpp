@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdlib>
 #include <memory>
 #include <optional>
 
@@ -323,9 +322,6 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
     for (size_t t = 0; t < filter.terms.size(); ++t)
       if (filter.terms[t].negative == (pass == 1)) order.push_back(static_cast<int>(t));
   const int nT = static_cast<int>(order.size()), nf = nT * K;
-  if (std::getenv("LUXFIELD_DEBUG_EXACT"))
-    fmt::print(stderr, "exact: {} filter terms (residual {:.3g}), {} geometry terms (error {:.3g}), z in [{:.4g}, {:.4g}]\n", nT,
-               filter.residual, K, es.maxRelativeError, d2 + aMin * aMin + bMin * bMin, d2 + aMax * aMax + bMax * bMax);
   int nfPos = 0;
   for (int t : order) nfPos += filter.terms[static_cast<size_t>(t)].negative ? 0 : K;
   // Per row: nf functions x 3 channels, padded to a multiple of 8 floats (zero weights) for the
