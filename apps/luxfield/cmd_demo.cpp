@@ -129,6 +129,7 @@ SimulationSpec setupB(double d, int views, double du, int W, double window, int 
   g.sw = movingWindowShift(g.du, g.ds, "s");
   g.sh = movingWindowShift(g.dv, g.dt, "t");
   b.maxSamplesPerPixel = maxSamples;
+  b.accuracy = 0.01;  // as setup A's runs (the noise is larger still)
   b.noise.enabled = noisy;
   b.noise.median5x5 = noisy;
   b.seed = seed;
