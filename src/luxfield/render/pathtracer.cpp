@@ -91,9 +91,12 @@ Color PathTracer::Li(Ray ray, Rng& rng) const {
     if (beta.isBlack()) break;
     specular = bs->delta;
     prevPdf = bs->pdf;
-    prevP = h.p;
     const Vec3 dir = frame.toWorld(bs->wi);
     ray = spawnRay(h.p, h.ng, dir);
+    // MIS asks the light for the pdf of the very ray that may hit it: from the surface point
+    // instead, a ray passing the edge of a light field's impostor could hit it while the pdf
+    // query missed, weighting the hit 1 (a path a million times the pixel's mean, and a bias).
+    prevP = ray.o;
     if (depth >= 3) {
       const double q = std::min(0.95, beta.max());
       if (rng.uniform() >= q) break;
