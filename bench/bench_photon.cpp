@@ -82,10 +82,9 @@ static void BM_PhotonMapCloisterBikeLight1280x720(benchmark::State& state) {
   writeExr(benchDataDir() / "cloister_photonmap_last.exr", img);  // to look at
   // Regions of 80 x 80 pixels (10 x 10 of the reference); those with at least 5 % of the
   // brightest region's light. The reference is the mean of its halves, its own error per region
-  // half their difference. Where that exceeds 1 % the reference has not converged there (a rare
-  // path with a huge weight in one half: the path tracer's light-field light sampling has a heavy
-  // tail) and the region is counted apart (unconverged_regions, with the photon map's error
-  // against each half), not judged.
+  // half their difference. Where that exceeds 1 % the reference has not converged there (say, a
+  // rare path with a huge weight in one half) and the region is counted apart
+  // (unconverged_regions, with the photon map's error against each half), not judged.
   std::vector<double> a(16 * 9, 0), b(16 * 9, 0), c(16 * 9, 0);
   for (int y = 0; y < 720; ++y)
     for (int x = 0; x < 1280; ++x) a[static_cast<size_t>(y / 80) * 16 + x / 80] += img.at(x, y, 1) / 16.0;
