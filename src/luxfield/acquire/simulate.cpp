@@ -240,36 +240,51 @@ MeasuredSlides measureExact(const SlideProjector& projector, const SimulationSpe
   std::vector<double> value, finer;
   double refine = 0;
   ExactStats stats;
-  for (int split = 1;; split *= 2) {
-    measureSlideProjectorExact(projector, g, sf, out.positive, out.negative, &stats, true, split);
-    if (picks.empty()) {
-      Rng rng(spec.seed, 0xe4ac7);
-      for (int tries = 0; tries < 100 * kCheckPixels && static_cast<int>(picks.size()) < kCheckPixels; ++tries) {
-        const int m = std::min(g.Nu - 1, static_cast<int>(rng.uniform() * g.Nu));
-        const int n = std::min(g.Nv - 1, static_cast<int>(rng.uniform() * g.Nv));
-        const int k = std::min(g.W - 1, static_cast<int>(rng.uniform() * g.W));
-        const int j = std::min(g.H - 1, static_cast<int>(rng.uniform() * g.H));
-        const size_t i = (((static_cast<size_t>(n) * g.Nu + m) * H + j) * W + k) * 3;
-        if (out.positive[i] + out.positive[i + 1] + out.positive[i + 2] > 0) picks.push_back({m, n, k, j});
-      }
+  // One pixel alone, integrated with its pixel split `split` x `split`: (positive + negative,
+  // positive - negative), channel means.
+  auto onePixel = [&](const std::array<int, 4>& pick, int split) {
+    const auto [m, n, k, j] = pick;
+    LightFieldGeometry one = g;
+    one.Nu = one.Nv = 1;
+    one.centre = {g.uView(m), g.vView(n)};
+    one.W = one.H = 1;
+    one.sw = one.sh = 0;
+    one.mCentre = {g.s0() + (g.offsetS(m) + k + 0.5) * g.ds, g.t0() + (g.offsetT(n) + j + 0.5) * g.dt};
+    std::vector<float> sp, sn;
+    measureSlideProjectorExact(projector, one, sf, sp, sn, nullptr, false, split);
+    return std::pair{(static_cast<double>(sp[0]) + sp[1] + sp[2]) / 3,
+                     (static_cast<double>(sp[0]) - sn[0] + sp[1] - sn[1] + sp[2] - sn[2]) / 3};
+  };
+  // The check pixels: random ones with light through the positive part.
+  {
+    Rng rng(spec.seed, 0xe4ac7);
+    std::vector<std::array<int, 4>> candidates(100 * kCheckPixels);
+    for (auto& c : candidates)
+      c = {std::min(g.Nu - 1, static_cast<int>(rng.uniform() * g.Nu)), std::min(g.Nv - 1, static_cast<int>(rng.uniform() * g.Nv)),
+           std::min(g.W - 1, static_cast<int>(rng.uniform() * g.W)), std::min(g.H - 1, static_cast<int>(rng.uniform() * g.H))};
+    for (size_t first = 0; first < candidates.size() && static_cast<int>(picks.size()) < kCheckPixels;
+         first += 2 * kCheckPixels) {
+      const size_t count = std::min(candidates.size() - first, size_t{2} * kCheckPixels);
+      std::vector<std::pair<double, double>> v(count);
+      parallelFor(0, static_cast<int64_t>(count), [&](int64_t i) { v[static_cast<size_t>(i)] = onePixel(candidates[first + static_cast<size_t>(i)], 1); });
+      for (size_t i = 0; i < count && static_cast<int>(picks.size()) < kCheckPixels; ++i)
+        if (v[i].first > 0) {
+          picks.push_back(candidates[first + i]);
+          value.push_back(v[i].second);
+        }
     }
-    value.assign(picks.size(), 0.0);
+  }
+  // The pixel split: the smallest whose result the same integral split 4 x 4 finer confirms to
+  // half the target accuracy (decided on the check pixels, then the whole measurement once).
+  int split = 1;
+  for (;; split *= 2) {
+    if (split > 1)
+      parallelFor(0, static_cast<int64_t>(picks.size()), [&](int64_t p) {
+        value[static_cast<size_t>(p)] = onePixel(picks[static_cast<size_t>(p)], split).second;
+      });
     finer.assign(picks.size(), 0.0);
     parallelFor(0, static_cast<int64_t>(picks.size()), [&](int64_t p) {
-      const auto [m, n, k, j] = picks[static_cast<size_t>(p)];
-      const size_t i = (((static_cast<size_t>(n) * g.Nu + m) * H + j) * W + k) * 3;
-      for (int c = 0; c < 3; ++c)
-        value[static_cast<size_t>(p)] += (static_cast<double>(out.positive[i + c]) - out.negative[i + c]) / 3;
-      // The pixel alone, split 4 x 4 finer.
-      LightFieldGeometry one = g;
-      one.Nu = one.Nv = 1;
-      one.centre = {g.uView(m), g.vView(n)};
-      one.W = one.H = 1;
-      one.sw = one.sh = 0;
-      one.mCentre = {g.s0() + (g.offsetS(m) + k + 0.5) * g.ds, g.t0() + (g.offsetT(n) + j + 0.5) * g.dt};
-      std::vector<float> sp, sn;
-      measureSlideProjectorExact(projector, one, sf, sp, sn, nullptr, false, 4 * split);
-      finer[static_cast<size_t>(p)] = (static_cast<double>(sp[0]) - sn[0] + sp[1] - sn[1] + sp[2] - sn[2]) / 3;
+      finer[static_cast<size_t>(p)] = onePixel(picks[static_cast<size_t>(p)], 4 * split).second;
     });
     double sq = 0, diff = 0;
     for (size_t p = 0; p < picks.size(); ++p) {
@@ -277,7 +292,6 @@ MeasuredSlides measureExact(const SlideProjector& projector, const SimulationSpe
       diff += (value[p] - finer[p]) * (value[p] - finer[p]);
     }
     refine = sq > 0 ? std::sqrt(diff / sq) : 0;
-    out.pixelSplit = split;
     if (refine <= 0.5 * spec.accuracy || 2 * split > kMaxSplit ||
         g.viewCount() * W * H * static_cast<size_t>(4 * split * split) > (size_t{1} << 28))
       break;
@@ -285,6 +299,8 @@ MeasuredSlides measureExact(const SlideProjector& projector, const SimulationSpe
       fmt::print(stderr, "simulate: the exact integral's per-pixel error is {:.2g} % with pixels split {} x {}; "
                          "splitting {} x {}\n", 100 * refine, split, split, 2 * split, 2 * split);
   }
+  out.pixelSplit = split;
+  measureSlideProjectorExact(projector, g, sf, out.positive, out.negative, &stats, true, split);
   // Monte Carlo on the same pixels.
   std::vector<double> mc(picks.size()), mcVar(picks.size());
   parallelFor(0, static_cast<int64_t>(picks.size()), [&](int64_t p) {
