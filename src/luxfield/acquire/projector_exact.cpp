@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <memory>
+#include <mutex>
 #include <optional>
 
 #include <Eigen/Dense>
@@ -417,15 +418,32 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
     std::vector<char> state;        // per row: 0 nothing, 1 sum only, 2 cumulative table built
     std::unique_ptr<float[]> cd;    // [row][edge][n8], built row by row on demand
   };
+  // Column buffers are large (the cumulative tables alone are rows x filter intervals x n8 floats
+  // per column) and every entry that is read is written first for its column, so they are
+  // allocated once per worker and reused by every range it takes: allocating them per range
+  // spent most of the time zero-filling fresh pages.
+  std::mutex poolMutex;
+  std::vector<std::unique_ptr<std::vector<Column>>> pool;
   parallelForRange(0, blocks, 1, [&](int64_t begin, int64_t end) {
-    std::vector<Column> cols(kBlock);
-    for (Column& column : cols) {
-      column.rx.assign(static_cast<size_t>(rows.H) * n8, 0.0f);
-      column.coef.assign(static_cast<size_t>(Ex) * n8, 0.0);
-      column.vals.resize(static_cast<size_t>(rows.H) * Ex * 3);
-      column.state.assign(static_cast<size_t>(rows.H), 0);
-      column.cd.reset(new float[static_cast<size_t>(rows.H) * rowStride]);
+    std::unique_ptr<std::vector<Column>> owned;
+    {
+      std::lock_guard lock(poolMutex);
+      if (!pool.empty()) {
+        owned = std::move(pool.back());
+        pool.pop_back();
+      }
     }
+    if (!owned) {
+      owned = std::make_unique<std::vector<Column>>(static_cast<size_t>(std::min(kBlock, MK)));
+      for (Column& column : *owned) {
+        column.rx.assign(static_cast<size_t>(rows.H) * n8, 0.0f);
+        column.coef.assign(static_cast<size_t>(Ex) * n8, 0.0);
+        column.vals.resize(static_cast<size_t>(rows.H) * Ex * 3);
+        column.state.assign(static_cast<size_t>(rows.H), 0);
+        column.cd.reset(new float[static_cast<size_t>(rows.H) * rowStride]);
+      }
+    }
+    std::vector<Column>& cols = *owned;
     std::vector<double> kPrev(3), kNext(3), xi(static_cast<size_t>(Ex) + 1);
     std::vector<float> clippedRows, cLo(static_cast<size_t>(n8)), accF(static_cast<size_t>(n8));
     int64_t cIn = 0, cClip = 0, cOut = 0;
@@ -553,6 +571,8 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
     nInside += cIn;
     nClipped += cClip;
     nOutside += cOut;
+    std::lock_guard lock(poolMutex);
+    pool.push_back(std::move(owned));
   });
   if (progress) progress->done();
   if (stats) {
