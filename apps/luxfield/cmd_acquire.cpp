@@ -27,6 +27,7 @@ struct SimulateArgs {
   bool snapPitch = false, idealFilter = false;
   double printDpi = 1016, accuracy = 0.005;
   int maxSamples = 4096;
+  int64_t maxPhotons = int64_t{1} << 28;
   uint64_t seed = 1;
   bool noise = false, median = false;
   double fullWell = 40000, readNoise = 8, darkCurrent = 20;
@@ -55,6 +56,7 @@ void runSimulate(const SimulateArgs& a) {
   spec.accuracy = a.accuracy;
   spec.integrator = parseIntegrator(a.integrator);
   spec.maxSamplesPerPixel = a.maxSamples;
+  spec.maxPhotons = a.maxPhotons;
   spec.seed = a.seed;
   spec.noise = {a.noise, a.fullWell, a.readNoise, a.darkCurrent, a.bits, a.median};
   if (a.median && !a.noise) fail("--median: needs --noise");
@@ -122,6 +124,12 @@ void runSimulate(const SimulateArgs& a) {
                 a.out.c_str(), a.lum.name.c_str(), a.setup.c_str(), a.prefilter.c_str(), g.Nu, g.Nv, g.W, g.H,
                 100 * report.relativeError, report.checkPixels, 100 * report.checkDifference, 100 * report.checkNoise,
                 report.relativeError > a.accuracy ? "; above the target: use --integrator mc" : "", report.seconds);
+  else if (!quiet() && report.photons > 0)
+    std::printf("wrote %s: %s, setup %s, %s prefilter, %d x %d views of %d x %d pixels; forward photons, sampling "
+                "error %.3g%% relative RMSE (%lld photons%s), %.1f s\n",
+                a.out.c_str(), a.lum.name.c_str(), a.setup.c_str(), a.prefilter.c_str(), g.Nu, g.Nv, g.W, g.H,
+                100 * report.relativeError, static_cast<long long>(report.photons),
+                report.relativeError > a.accuracy ? "; above the target: raise --max-photons" : "", report.seconds);
   else if (!quiet())
     std::printf("wrote %s: %s, setup %s, %s prefilter, %d x %d views of %d x %d pixels; sampling error "
                 "%.3g%% relative RMSE (%d samples per pixel%s), %.1f s\n",
@@ -218,9 +226,11 @@ void addAcquireCommands(CLI::App& app) {
     cmd->add_option("--print-dpi", a->printDpi, "dual: print resolution of the slides")->capture_default_str();
     cmd->add_option("--accuracy", a->accuracy, "Target relative RMSE of the sampling")->capture_default_str();
     cmd->add_option("--integrator", a->integrator,
-                    "auto (exact where it exists: the slide projector), exact, or mc (Monte Carlo)")
+                    "auto (exact where it exists: the slide projector; mc otherwise), exact, mc (backward Monte "
+                    "Carlo per pixel) or forward (the model's photons splatted into every view they pass)")
         ->capture_default_str();
     cmd->add_option("--max-samples", a->maxSamples, "Sample limit per pixel")->capture_default_str();
+    cmd->add_option("--max-photons", a->maxPhotons, "forward: photon limit")->capture_default_str();
     cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
     cmd->add_flag("--noise", a->noise, "Add sensor noise (shot, dark current, read noise, ADC)");
     cmd->add_option("--full-well", a->fullWell, "Noise: electrons at saturation")->capture_default_str();

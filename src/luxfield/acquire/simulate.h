@@ -31,9 +31,12 @@ namespace luxfield {
 
 enum class Setup { A, B };
 enum class Prefilter { Dual, Box, Pinhole };
-// How Eq. 5 is integrated: Monte Carlo for any luminaire, or exactly (projector_exact.h) for the
-// thin-lens slide projector; auto picks the exact integral where it exists.
-enum class Integrator { Auto, Exact, MonteCarlo };
+// How Eq. 5 is integrated: backward Monte Carlo for any luminaire (per pixel, over the filter),
+// forward photon splatting for any luminaire with an area filter (the model's own emitted rays,
+// each added to every view whose filter it passes: efficient for small emitters behind
+// collimating optics), or exactly (projector_exact.h) for the thin-lens slide projector; auto
+// picks the exact integral where it exists and backward Monte Carlo otherwise.
+enum class Integrator { Auto, Exact, MonteCarlo, Forward };
 std::string toString(Setup s);
 std::string toString(Prefilter p);
 std::string toString(Integrator i);
@@ -59,6 +62,7 @@ struct SimulationSpec {
   double accuracy = 0.005;   // target relative RMSE of the sampling
   Integrator integrator = Integrator::Auto;
   int maxSamplesPerPixel = 4096;
+  int64_t maxPhotons = int64_t{1} << 28;  // forward: the most photons emitted
   uint64_t seed = 1;
   NoiseSpec noise;
   // Setup B only: the screen's albedo and the camera's distance above it (for its cos^4 falloff,
@@ -76,6 +80,7 @@ struct SimulationReport {
   double checkDifference = 0, checkNoise = 0;
   int checkPixels = 0;
   int pixelSplit = 1;  // exact: every pixel integrated as pixelSplit x pixelSplit
+  int64_t photons = 0;  // forward: photons emitted
 };
 
 // The measurement before any camera: for every view the irradiance on M through the positive
@@ -96,6 +101,7 @@ struct MeasuredSlides {
   double checkDifference = 0, checkNoise = 0;
   int checkPixels = 0;
   int pixelSplit = 1;  // exact: every pixel integrated as pixelSplit x pixelSplit
+  int64_t photons = 0;  // forward: photons emitted
 };
 MeasuredSlides measureSlides(const Luminaire& lum, const SimulationSpec& spec);
 

@@ -137,4 +137,49 @@ TEST(Simulate, NoiseIsSeededAndMedianBelongsToSetupB) {
   EXPECT_NE(med.viewData(), n1.viewData());
 }
 
+// Forward photon splatting against backward Monte Carlo on the same measurement (the Mag-Lite,
+// printed dual and the box): the two agree within their combined noise, the forward estimate's
+// own error figure is honest (two seeds differ by sqrt(2) times it), a seed gives the same data.
+TEST(Simulate, ForwardPhotonsAgreeWithBackwardMonteCarloAndEstimateTheirError) {
+  const auto lum = makeLuminaire("maglite");
+  LightFieldGeometry g;
+  g.zS = 0.005;
+  g.d = 0.03;
+  g.Nu = g.Nv = 7;
+  g.du = g.dv = 4e-3;
+  g.W = g.H = 24;
+  g.ds = g.dt = 1e-3;
+  g.sw = g.sh = 4;
+  for (Prefilter pre : {Prefilter::Dual, Prefilter::Box}) {
+    SCOPED_TRACE(toString(pre));
+    SimulationSpec spec;
+    spec.geometry = g;
+    spec.prefilter = pre;
+    spec.basis = pre == Prefilter::Dual ? "bellq" : "hat";
+    spec.accuracy = 0.03;
+    spec.maxSamplesPerPixel = 1024;
+    SimulationReport rb, rf1, rf2;
+    const LightField backward = simulate(*lum, spec, &rb);
+    spec.integrator = Integrator::Forward;
+    const LightField f1 = simulate(*lum, spec, &rf1);
+    EXPECT_GT(rf1.photons, 0);
+    EXPECT_LT(rf1.relativeError, 0.031);
+    EXPECT_EQ(f1.info().provenance["simulator"]["integrator"], "forward");
+    const LightField again = simulate(*lum, spec);
+    EXPECT_EQ(relativeL2(again.viewData(), f1.viewData()), 0.0);
+    spec.seed = 2;
+    const LightField f2 = simulate(*lum, spec, &rf2);
+    const double spread = relativeL2(f1.viewData(), f2.viewData()) / std::sqrt(2.0);
+    EXPECT_GT(spread, 0.6 * rf1.relativeError);
+    EXPECT_LT(spread, 1.6 * rf1.relativeError);
+    const double diff = relativeL2(f1.viewData(), backward.viewData());
+    EXPECT_LT(diff, 2.5 * std::hypot(rf1.relativeError, rb.relativeError) + 2e-3);
+  }
+  SimulationSpec pin;
+  pin.geometry = g;
+  pin.prefilter = Prefilter::Pinhole;
+  pin.integrator = Integrator::Forward;
+  EXPECT_THROW(simulate(*lum, pin), Error);
+}
+
 }  // namespace luxfield
