@@ -3,8 +3,11 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
+#include <algorithm>
 
 #include "commands.h"
+#include "luxfield/acquire/accuracy.h"
 #include "luxfield/acquire/simulate.h"
 #include "luxfield/image/io.h"
 #include "luxfield/lightfield/format.h"
@@ -39,7 +42,56 @@ struct SimulateArgs {
   int exposures = 3, captureOversample = 2;
   double exposureRatio = 4, k1 = -0.06, k2 = 0.015, darkRate = 200, aperture = 8, iso = 100;
   bool noCaptureNoise = false;
+  // The error budget (--budget).
+  bool budget = false, json = false;
+  std::string evaluate;
+  int evaluateRes = 300;
+  double truthAccuracy = 0.005;
 };
+
+}  // namespace
+
+// The planes the budget is judged on: --evaluate "250mm,1m" (far first or not: named by order of
+// distance) or the luminaire's far plane and a quarter of it.
+std::vector<EvaluationPlane> budgetPlanes(const Luminaire& lum, const std::string& evaluate, int res, double zS) {
+  if (res < 8 || res > 4096) fail("--evaluate-res: {} is outside [8, 4096]", res);
+  if (evaluate.empty()) return defaultEvaluationPlanes(lum, res, zS);
+  std::vector<double> z;
+  size_t start = 0;
+  while (start <= evaluate.size()) {
+    const size_t comma = evaluate.find(',', start);
+    const std::string part = evaluate.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const double v = parsePositiveLength(part, "--evaluate");
+    if (!(v > zS)) fail("--evaluate: {} is not beyond S ({} from the front)", part, formatLength(zS));
+    z.push_back(v);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (z.size() > 8) fail("--evaluate: at most 8 planes");
+  std::sort(z.begin(), z.end());
+  const BeamExtent beam = beamExtent(lum, zS);
+  std::vector<EvaluationPlane> planes;
+  for (size_t i = 0; i < z.size(); ++i)
+    planes.push_back(evaluationPlane(lum, z.size() == 1 ? "plane" : i + 1 == z.size() ? "far" : i == 0 ? "near" : fmt::format("plane {}", i + 1),
+                                     z[i], res, beam, zS));
+  return planes;
+}
+
+void printBudget(const ErrorBudget& b) {
+  auto pct = [](double x) { return fmt::format("{:.3g} %", 100 * x); };
+  std::printf("error budget: relative RMSE of the luminance against the model's truth (%d simulation%s, %.0f s)\n",
+              b.simulations, b.simulations == 1 ? "" : "s", b.seconds);
+  std::printf("  %-16s %10s %12s %10s %10s %10s %10s\n", "plane", "total", "basis limit", "print", "noise", "sampling", "truth");
+  for (const PlaneBudget& p : b.planes)
+    std::printf("  %-16s %10s %12s %10s %10s %10s %10s\n", fmt::format("{} {}", p.name, formatLength(p.distance)).c_str(),
+                pct(p.total).c_str(), pct(p.basisLimit).c_str(), pct(p.print).c_str(), pct(p.noise).c_str(),
+                pct(p.sampling).c_str(), pct(p.truthError).c_str());
+  std::printf("  truncation: %s of the model's flux falls outside the measured views and windows; sampling error "
+              "per view pixel %s (%s)\n",
+              pct(b.truncation).c_str(), pct(b.samplingRelativeRmse).c_str(), b.integrator.c_str());
+}
+
+namespace {
 
 void runSimulate(const SimulateArgs& a) {
   if (a.out.empty() && a.writeCapture.empty()) fail("simulate: --out FILE (or --write-capture DIR) is required");
@@ -116,7 +168,31 @@ void runSimulate(const SimulateArgs& a) {
   }
   SimulationReport report;
   const LightField lf = simulate(*lum, spec, &report);
+  // The budget before the file is written: a failure leaves no output.
+  std::optional<ErrorBudget> budget;
+  if (a.budget) {
+    const std::vector<EvaluationPlane> planes = budgetPlanes(*lum, a.evaluate, a.evaluateRes, g.zS);
+    BudgetOptions bo;
+    bo.truthAccuracy = a.truthAccuracy;
+    budget = errorBudget(*lum, spec, lf, planes, bo);
+  }
   writeLightField(a.out, lf);
+  if (a.json) {
+    nlohmann::json j = {{"out", a.out},
+                        {"luminaire", a.lum.name},
+                        {"setup", a.setup},
+                        {"prefilter", a.prefilter},
+                        {"views", {g.Nu, g.Nv}},
+                        {"windowPixels", {g.W, g.H}},
+                        {"integrator", lf.info().provenance["simulator"]["integrator"]},
+                        {"samplingRelativeRmse", report.relativeError},
+                        {"photons", report.photons},
+                        {"samplesPerPixel", report.samplesPerPixel},
+                        {"seconds", report.seconds}};
+    if (budget) j["budget"] = budget->toJson();
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
   if (!quiet() && report.exact)
     std::printf("wrote %s: %s, setup %s, %s prefilter, %d x %d views of %d x %d pixels; exact integral, "
                 "estimated error %.3g%% relative RMSE (the same integral on pixels split 4 x 4; Monte Carlo on %d "
@@ -136,12 +212,55 @@ void runSimulate(const SimulateArgs& a) {
                 a.out.c_str(), a.lum.name.c_str(), a.setup.c_str(), a.prefilter.c_str(), g.Nu, g.Nv, g.W, g.H,
                 100 * report.relativeError, report.samplesPerPixel,
                 report.relativeError > a.accuracy ? "; above the target: raise --max-samples" : "", report.seconds);
+  if (budget && !quiet()) printBudget(*budget);
 }
 
 struct CompareArgs {
   std::string a, b;
   bool json = false, luminance = false;
+  // A light field against a virtual luminaire's truth (--luminaire).
+  LuminaireOptions lum;
+  std::string evaluate;
+  int evaluateRes = 300;
+  double truthAccuracy = 0.005;
 };
+
+// compare LF.lf.exr --luminaire NAME: the light field's error on the evaluation planes and, when
+// its provenance holds the simulation that made it from this model, the whole error budget.
+void runCompareLuminaire(const CompareArgs& c) {
+  if (!c.b.empty()) fail("compare --luminaire: give one light field, not two files");
+  const LightField lf = readLightField(c.a);
+  const auto lum = makeLuminaire(c.lum.name, c.lum.params());
+  const std::vector<EvaluationPlane> planes = budgetPlanes(*lum, c.evaluate, c.evaluateRes, lf.geometry().zS);
+  const nlohmann::json& prov = lf.info().provenance;
+  SimulationSpec spec;
+  spec.geometry = lf.geometry();
+  spec.basis = lf.info().basis;
+  const std::string pre = lf.info().prefilter;
+  spec.prefilter = pre == "box" ? Prefilter::Box : pre == "pinhole" ? Prefilter::Pinhole : Prefilter::Dual;
+  BudgetOptions bo;
+  bo.truthAccuracy = c.truthAccuracy;
+  bo.parts = false;
+  const bool same = prov.contains("simulator") && prov["simulator"].contains("spec") &&
+                    prov.value("luminaire", "") == lum->name() && prov.value("luminaireParameters", nlohmann::json()) == lum->parameters();
+  if (same) {
+    spec = simulationSpecFromJson(prov["simulator"]["spec"], lf.geometry());
+    bo.parts = true;
+  }
+  const ErrorBudget b = errorBudget(*lum, spec, lf, planes, bo);
+  if (c.json) {
+    nlohmann::json j = b.toJson();
+    j["lightField"] = c.a;
+    j["luminaire"] = lum->name();
+    j["parts"] = same;
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  if (!same)
+    std::printf("%s was not simulated from this %s with these parameters: total and truncation only\n", c.a.c_str(),
+                lum->name().c_str());
+  printBudget(b);
+}
 
 // Y = 0.2126 R + 0.7152 G + 0.0722 B of an RGB image (one channel), the image itself otherwise.
 Image luminanceOf(const Image& img, const std::string& name) {
@@ -154,6 +273,8 @@ Image luminanceOf(const Image& img, const std::string& name) {
 }
 
 void runCompare(const CompareArgs& c) {
+  if (!c.lum.name.empty()) return runCompareLuminaire(c);
+  if (c.b.empty()) fail("compare: two images A B (or a light field and --luminaire NAME)");
   Image A = readImage(c.a), B = readImage(c.b);
   if (c.luminance) {
     A = luminanceOf(A, c.a);
@@ -241,6 +362,12 @@ void addAcquireCommands(CLI::App& app) {
     cmd->add_option("--albedo", a->albedo, "Setup B: screen albedo")->capture_default_str();
     cmd->add_option("--camera-distance", a->cameraDistance, "Setup B: camera above the screen")->capture_default_str();
     cmd->add_option("--out", a->out, "Light field file (.exr)");
+    cmd->add_flag("--budget", a->budget, "Error budget against the model's truth: total, basis limit, print, noise, "
+                                          "sampling, truncation (docs/ACCURACY.md)");
+    cmd->add_option("--evaluate", a->evaluate, "--budget: planes, e.g. 250mm,1m (default: the far plane and a quarter)");
+    cmd->add_option("--evaluate-res", a->evaluateRes, "--budget: evaluation pixels across each plane")->capture_default_str();
+    cmd->add_option("--truth-accuracy", a->truthAccuracy, "--budget: relative RMSE of the ground truth")->capture_default_str();
+    cmd->add_flag("--json", a->json, "Print the summary (and budget) as JSON");
     cmd->add_option("--write-capture", a->writeCapture, "Camera simulator: write a capture folder (new or empty) for `luxfield process`");
     cmd->add_option("--camera-res", a->cameraRes, "Capture: camera pixels (default A: output x oversample, B: 2000x2000)");
     cmd->add_option("--capture-oversample", a->captureOversample, "Capture: simulated irradiance resolution / output")->capture_default_str();
@@ -260,9 +387,13 @@ void addAcquireCommands(CLI::App& app) {
   {
     auto c = std::make_shared<CompareArgs>();
     CLI::App* cmd = app.add_subcommand("compare", "Relative RMSE (||A-B|| / ||B||), PSNR and max error of two images");
-    cmd->add_option("a", c->a, "Image A (.exr, .pfm, .png)")->required();
-    cmd->add_option("b", c->b, "Image B, the reference")->required();
+    cmd->add_option("a", c->a, "Image A (.exr, .pfm, .png), or a light field with --luminaire")->required();
+    cmd->add_option("b", c->b, "Image B, the reference (not with --luminaire)");
     cmd->add_flag("--json", c->json, "Print as JSON");
+    addLuminaireOptions(cmd, c->lum, "A is a light field: compare it with this virtual luminaire's truth (error budget)");
+    cmd->add_option("--evaluate", c->evaluate, "--luminaire: planes, e.g. 250mm,1m (default: the far plane and a quarter)");
+    cmd->add_option("--evaluate-res", c->evaluateRes, "--luminaire: evaluation pixels across each plane")->capture_default_str();
+    cmd->add_option("--truth-accuracy", c->truthAccuracy, "--luminaire: relative RMSE of the ground truth")->capture_default_str();
     cmd->add_flag("--luminance", c->luminance, "Compare the luminance Y = 0.2126 R + 0.7152 G + 0.0722 B only");
     cmd->callback([c] { runCompare(*c); });
   }

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "luxfield/acquire/accuracy.h"
 #include "luxfield/basis/dual.h"
 #include "luxfield/basis/filters.h"
 
@@ -22,6 +23,8 @@ void addAcquireCommands(CLI::App& app);
 void addProcessCommand(CLI::App& app);
 void addSamplingCommands(CLI::App& app);
 void addRenderCommand(CLI::App& app);
+void addPlanCommand(CLI::App& app);
+void addStudyCommand(CLI::App& app);
 // `luxfield info` of a TM-25 ray file or an IES LM-63 file.
 void printRaysInfo(const std::string& file, bool json);
 void printIesInfo(const std::string& file, bool json);
@@ -65,5 +68,38 @@ void addLuminaireOptions(CLI::App* cmd, LuminaireOptions& o, const std::string& 
 
 // Writes the Figure-4 style plot (primal and dual) for a basis pair.
 void writeBasisPlot(const BasisPair& pair, const std::string& path);
+
+// The error budget (acquire/accuracy.h) on the command line: the planes from --evaluate (or the
+// luminaire's far plane and a quarter), and the printed table.
+std::vector<EvaluationPlane> budgetPlanes(const Luminaire& lum, const std::string& evaluate, int res, double zS);
+void printBudget(const ErrorBudget& b);
+// The convergence study (luxfield study convergence; the demo runs a small one).
+struct ConvergenceOptions {
+  std::vector<std::string> luminaires, setups, prefilters;
+  std::vector<int> levels;
+  int resolution = 100;
+  double gap = 0.02, sensorDistance = 0.035, samplingAccuracy = 0.05, truthAccuracy = 0.01, maxCost = 2e8;
+  uint64_t seed = 1;
+};
+struct ConvergenceRun {
+  std::string luminaire, setup, prefilter, skipped;
+  int views = 0, photographs = 0;
+  double pixelViews = 0, seconds = 0;
+  std::vector<double> error;  // far, near
+};
+struct ConvergenceResult {
+  std::vector<ConvergenceRun> runs;
+};
+ConvergenceResult runConvergenceStudy(const ConvergenceOptions& o);
+// convergence.json, convergence.md (tables with the fitted rates) and the log-log plots
+// convergence_<luminaire>_<setup>_<far|near>{.svg,.png,_photos.svg} in dir.
+void writeConvergence(const ConvergenceOptions& o, const ConvergenceResult& r, const std::filesystem::path& dir);
+double convergenceRate(const std::vector<std::pair<double, double>>& xe);
+
+// "3%" or "0.03".
+double parseFraction(const std::string& text, const std::string& what);
+// The simulate command line of a planned measurement (every option spelled out, no --out).
+std::vector<std::string> simulateCommandLine(const std::string& luminaire, const nlohmann::json& params,
+                                             const SimulationSpec& spec);
 
 }  // namespace luxfield::cli

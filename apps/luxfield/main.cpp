@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
   luxfield::cli::addProcessCommand(app);
   luxfield::cli::addSamplingCommands(app);
   luxfield::cli::addRenderCommand(app);
+  luxfield::cli::addPlanCommand(app);
+  luxfield::cli::addStudyCommand(app);
   luxfield::cli::addDemoCommand(app);
   try {
     app.parse(argc, argv);

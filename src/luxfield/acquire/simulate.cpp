@@ -7,6 +7,7 @@
 #include <cmath>
 #include <mutex>
 
+#include "luxfield/acquire/accuracy.h"
 #include "luxfield/acquire/projector_exact.h"
 #include "luxfield/basis/filters.h"
 #include "luxfield/util/error.h"
@@ -738,7 +739,8 @@ LightField simulate(const Luminaire& lum, const SimulationSpec& spec, Simulation
         {parts.exact ? "integralRelativeError" : "samplingRelativeRmse", error},
         {"seed", spec.seed},
         {"noise", spec.noise.enabled},
-        {"seconds", seconds}}},
+        {"seconds", seconds},
+        {"spec", simulationSpecToJson(spec)}}},
   };
   return LightField(g, info, views);
 }
