@@ -17,6 +17,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "luxfield/acquire/accuracy.h"
+#include "luxfield/acquire/plan.h"
 #include "luxfield/acquire/simulate.h"
 #include "luxfield/image/io.h"
 #include "luxfield/image/plot.h"
@@ -162,6 +164,8 @@ class Demo {
   void bases();
   void projector();
   void maglite();
+  void accurate();
+  void convergence();
   void capture();
   bool ownCaptureFolder() const;
   void sampling();
@@ -186,6 +190,7 @@ class Demo {
   double total_ = 0;
   std::vector<std::vector<std::string>> errorRows_;
   std::unique_ptr<LightField> magliteA_;
+  std::unique_ptr<LightField> magliteAccurate_;  // the planned measurement (accurate())
 };
 
 LightField Demo::simulateSetupA(const Luminaire& lum, const std::string& basis, Prefilter pre, double dualWidth,
@@ -417,6 +422,88 @@ void Demo::maglite() {
   });
 }
 
+
+// Planned measurements: `luxfield plan` for 3 % on the far and near planes, the simulation it
+// recommends, and the result beside the truth.
+void Demo::accurate() {
+  report_.section("accurate", "4. Planned measurements that reach 3 %",
+                  "The reduced configurations above illustrate the prefilters; they are far from accurate. Here "
+                  "<code>luxfield plan</code> chooses the measurement for a target of 3 % relative RMSE of the "
+                  "luminance on the far plane (the projector's focus plane, 75 cm for the Mag-Lite) and a quarter of "
+                  "it: setup B with the screen on the far plane (there the reconstruction is the truth averaged over "
+                  "the screen's pixels), screen pixels of the far plane's evaluation pitch, and the coarsest grid "
+                  "step whose blur on the near plane, predicted from the model's own truth, stays within 70 % of the "
+                  "target (docs/ACCURACY.md). The full projector (50 mm aperture) and the Mag-Lite, each simulated "
+                  "as planned, are shown beside the truth.");
+  const double target = quick_ ? 0.15 : 0.03;
+  std::vector<std::vector<std::string>> rows;
+  for (auto [name, res] : {std::pair{"slide-projector", q(300, 40)}, std::pair{"maglite", q(150, 32)}}) {
+    const auto lum = makeLuminaire(name);
+    PlanRequest req;
+    req.accuracy = target;
+    req.resX = res;
+    req.maxViews = q(65, 17);
+    Plan plan;
+    stage(fmt::format("{}: plan for {:.0f} %", name, 100 * target), "", [&] { plan = planMeasurement(*lum, req); });
+    if (quick_) {  // the quick report only shows the way: ideal filters, a looser integral
+      plan.chosen.spec.idealFilter = true;
+      plan.chosen.spec.accuracy = std::max(plan.chosen.spec.accuracy, 0.05);
+    }
+    const LightFieldGeometry& g = plan.chosen.spec.geometry;
+    SimulationReport rep;
+    std::unique_ptr<LightField> lf;
+    stage(fmt::format("{}: simulate the plan, setup {}, {}x{} views of {}x{}", name, toString(plan.chosen.setup), g.Nu, g.Nv, g.W, g.H), "",
+          [&] { lf = std::make_unique<LightField>(simulate(*lum, plan.chosen.spec, &rep)); });
+    const std::string short_ = std::string(name) == "maglite" ? "maglite" : "projector";
+    writeLightField(out_ / (short_ + "_planned.lf.exr"), *lf);
+    for (const EvaluationPlane& e : plan.planes) {
+      std::vector<double> err;
+      stage(fmt::format("{}: planned measurement against the truth at {:.0f} mm", name, e.plane.distance * 1e3), "", [&] {
+        err = compareOnPlane(fmt::format("{}_planned_{:04.0f}mm", short_, e.plane.distance * 1e3), *lum, e.plane,
+                             {{"planned", lf.get()}},
+                             fmt::format("{}, planned measurement, {} plane {:.0f} mm ({} x {} px)", name, e.name,
+                                         e.plane.distance * 1e3, e.plane.resX, e.plane.resY));
+      });
+      const size_t i = &e == &plan.planes[0] ? 0 : 1;
+      rows.push_back({name, fmt::format("{} {:.0f} mm", e.name, e.plane.distance * 1e3),
+                      fmt::format("setup {}, {}x{} views, {} mm step, {}x{} px of {:.2f} mm, d = {:.0f} mm", toString(plan.chosen.setup),
+                                  g.Nu, g.Nv, fmt::format("{:.2f}", g.du * 1e3), g.W, g.H, g.ds * 1e3, g.d * 1e3),
+                      fmt::format("{:.2f} %", 100 * plan.chosen.predicted[i]), fmt::format("{:.2f} %", 100 * err[0]),
+                      err[0] <= target ? "met" : "MISSED"});
+      errorRows_.push_back({name, fmt::format("{} {:.0f} mm", e.name, e.plane.distance * 1e3), "dual (planned, setup B)",
+                            fmt::format("{}x{}", g.Nu, g.Nv), fmt::format("{:.3f}", err[0])});
+    }
+    if (std::string(name) == "maglite") magliteAccurate_ = std::move(lf);
+  }
+  report_.table({"luminaire", "plane", "planned measurement", "predicted blur", "measured vs truth", fmt::format("{:.0f} %", 100 * target)},
+                rows);
+}
+
+// A small convergence study (luxfield study convergence; the full one: scripts/convergence.sh).
+void Demo::convergence() {
+  report_.section("convergence", "5. Convergence",
+                  "The error against the view grid N x N (filter width chosen so the views cover the lamp), setup B "
+                  "with the screen on the far plane, for the dual, box and pinhole prefilters, on the far plane and a "
+                  "quarter of it; the rate is the fitted slope of log error against log N. The full study over "
+                  "every virtual luminaire and both setups is in docs/RESULTS.md (<code>scripts/convergence.sh</code>).");
+  ConvergenceOptions o;
+  o.luminaires = {"slide-projector", "maglite"};
+  o.setups = {"B"};
+  o.prefilters = {"dual", "box", "pinhole"};
+  o.levels = quick_ ? std::vector<int>{3, 5} : std::vector<int>{3, 5, 9, 17};
+  o.resolution = q(48, 24);
+  o.truthAccuracy = quick_ ? 0.05 : 0.01;
+  o.maxCost = quick_ ? 2e6 : 6e7;
+  ConvergenceResult r;
+  stage("convergence study (convergence/)", "", [&] { r = runConvergenceStudy(o); });
+  writeConvergence(o, r, out_ / "convergence");
+  std::vector<Report::Picture> pics;
+  for (const std::string& l : o.luminaires)
+    for (const char* plane : {"far", "near"})
+      pics.push_back({fmt::format("convergence/convergence_{}_B_{}.svg", l, plane), fmt::format("{}, {} plane", l, plane)});
+  report_.figure(pics, "Relative RMSE of the luminance against the views per axis (log-log), per prefilter with its fitted rate.", 420);
+}
+
 // out/capture may be replaced only when it is a capture this demo wrote; checked before any work.
 bool Demo::ownCaptureFolder() const {
   const fs::path dir = out_ / "capture";
@@ -431,7 +518,7 @@ bool Demo::ownCaptureFolder() const {
 }
 
 void Demo::capture() {
-  report_.section("capture", "4. From photographs: a capture folder processed back",
+  report_.section("capture", "6. From photographs: a capture folder processed back",
                   "What a lab would have on disk: the camera simulator photographs every slide of a small setup-B "
                   "measurement of the Mag-Lite as 8-bit brackets through a nonlinear camera response, with shot "
                   "and read noise, dark current and dark frames, seen by an oblique camera with a shift lens and "
@@ -480,7 +567,7 @@ void Demo::capture() {
 }
 
 void Demo::sampling() {
-  report_.section("sampling", "5. Importance sampling and export",
+  report_.section("sampling", "7. Importance sampling and export",
                   "The 4D cell table (one S interval between filter centres times one pixel of M; probabilities "
                   "integrated from the basis) makes a photon in constant time from 4 random numbers. The "
                   "histograms compare sampled photon positions on S with the density the table claims; the "
@@ -568,11 +655,13 @@ void Demo::sampling() {
 }
 
 void Demo::nearFar() {
-  report_.section("nearfar", "6. Near field against far field",
+  report_.section("nearfar", "8. Near field against far field",
                   "An IES file is a far field: the light of a point at the lamp's centre. The measured light field "
                   "keeps where on the lamp each ray starts. Both projected onto planes at k times the lamp's size "
                   "(its 30 mm opening) beyond S, the far field's error against the light field falls with "
-                  "distance: it is a good description only far away.");
+                  "distance: it is a good description only far away. The light field is the planned measurement of "
+                  "section 4 (3 % on its far and near planes); the IES file is the far field of the setup-A "
+                  "measurement (section 7).");
   stage("near field against far field, with the truth (nearfar.svg)", "", [&] {
     const auto lum = makeLuminaire("maglite");
     const IesProfile ies = readIes(out_ / "maglite.ies");
@@ -580,9 +669,11 @@ void Demo::nearFar() {
         sn{{}, {}, "light field against the truth", 0x2ca02c, 2.0, false},
         sfn{{}, {}, "far field against the light field", 0xd62728, 2.0, true};
     std::vector<std::vector<std::string>> rows;
-    for (double k : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0}) {
+    // The planned (accurate) measurement of section 4; the setup-A one where that did not run.
+    const LightField& lf = magliteAccurate_ ? *magliteAccurate_ : *magliteA_;
+    for (double k : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 300.0}) {
       ProjectionSpec p;
-      p.distance = magliteA_->geometry().zS + 0.03 * k;
+      p.distance = lf.geometry().zS + 0.03 * k;
       p.width = p.height = 0.03 * (1 + 1.6 * k);
       p.resX = p.resY = q(64, 24);
       GroundTruthSpec gt;
@@ -590,7 +681,7 @@ void Demo::nearFar() {
       gt.targetRelativeRmse = quick_ ? 0.05 : 0.02;
       gt.maxPhotons = int64_t{1} << (quick_ ? 22 : 26);
       const Image truth = projectLuminaire(*lum, gt).irradiance;
-      const Image near = project(*magliteA_, p), far = projectIes(ies, p);
+      const Image near = project(lf, p), far = projectIes(ies, p);
       const double ef = relativeRmse(far, truth), en = relativeRmse(near, truth), efn = relativeRmse(far, near);
       for (auto [series, e] : {std::pair{&sf, ef}, std::pair{&sn, en}, std::pair{&sfn, efn}}) {
         series->x.push_back(std::log10(k));
@@ -613,7 +704,7 @@ void Demo::nearFar() {
 }
 
 void Demo::renders() {
-  report_.section("renders", "7. Rendering with the measured light",
+  report_.section("renders", "9. Rendering with the measured light",
                   "The setup-A Mag-Lite as a light in scenes: a Cornell room with glass, metal and a mirror "
                   "(reference path tracer); the crypt of the paper lit by it through photon maps (direct and global "
                   "maps, one-sided tangent-plane density estimation, final gathering); and its beam on a screen "
@@ -672,11 +763,13 @@ void Demo::run() {
   bases();
   projector();
   maglite();
+  accurate();
   report_.section("errors", "Error table: dual against box against pinhole",
                   "Relative RMSE of the luminance against the ground truth computed straight from the luminaire "
-                  "model, at equal view counts. The paper's claim is that optical prefiltering with the dual "
-                  "avoids the aliasing of point sampling.");
+                  "model, at equal view counts (and the planned measurements of section 4). The paper's claim is "
+                  "that optical prefiltering with the dual avoids the aliasing of point sampling.");
   report_.table({"luminaire", "plane", "prefilter", "views", "relative RMSE"}, errorRows_);
+  convergence();
   capture();
   sampling();
   nearFar();
