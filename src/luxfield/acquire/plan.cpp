@@ -216,7 +216,7 @@ Plan planMeasurement(const Luminaire& lum, const PlanRequest& req) {
   };
   for (Setup s : {Setup::A, Setup::B})
     if (req.setup == "auto" || req.setup == setupName(s))
-      for (int k = 1; k <= 4; k *= 2) {
+      for (int k = 1; k <= 8; k *= 2) {
         plan.considered.push_back(tryOption(s, k));
         if (plan.considered.back().feasible) break;
       }
