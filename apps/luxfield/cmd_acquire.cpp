@@ -69,7 +69,7 @@ std::vector<EvaluationPlane> budgetPlanes(const Luminaire& lum, const std::strin
   }
   if (z.size() > 8) fail("--evaluate: at most 8 planes");
   std::sort(z.begin(), z.end());
-  const BeamExtent beam = beamExtent(lum, zS);
+  const BeamExtent beam = beamExtent(lum, zS, kCoverageQuantile);
   std::vector<EvaluationPlane> planes;
   for (size_t i = 0; i < z.size(); ++i)
     planes.push_back(evaluationPlane(lum, z.size() == 1 ? "plane" : i + 1 == z.size() ? "far" : i == 0 ? "near" : fmt::format("plane {}", i + 1),

@@ -181,7 +181,7 @@ class Demo {
   // Truth, reconstructions and error maps on one plane; returns the errors in order.
   std::vector<double> compareOnPlane(const std::string& prefix, const Luminaire& lum, const ProjectionSpec& plane,
                                      const std::vector<std::pair<std::string, const LightField*>>& lfs,
-                                     const std::string& label);
+                                     const std::string& label, double truthAccuracy = 0);
 
   fs::path out_;
   bool quick_;
@@ -214,10 +214,10 @@ LightField Demo::simulateSetupA(const Luminaire& lum, const std::string& basis, 
 
 std::vector<double> Demo::compareOnPlane(const std::string& prefix, const Luminaire& lum, const ProjectionSpec& plane,
                                          const std::vector<std::pair<std::string, const LightField*>>& lfs,
-                                         const std::string& label) {
+                                         const std::string& label, double truthAccuracy) {
   GroundTruthSpec gt;
   gt.plane = plane;
-  gt.targetRelativeRmse = quick_ ? 0.05 : 0.015;
+  gt.targetRelativeRmse = truthAccuracy > 0 ? truthAccuracy : quick_ ? 0.05 : 0.015;
   gt.maxPhotons = int64_t{1} << (quick_ ? 24 : 28);
   const Image truth = projectLuminaire(lum, gt).irradiance;
   const double scale = toneMapScale(truth);
@@ -432,7 +432,7 @@ void Demo::accurate() {
                   "luminance on the far plane (the projector's focus plane, 75 cm for the Mag-Lite) and a quarter of "
                   "it: setup B with the screen on the far plane (there the reconstruction is the truth averaged over "
                   "the screen's pixels), screen pixels of the far plane's evaluation pitch, and the coarsest grid "
-                  "step whose blur on the near plane, predicted from the model's own truth, stays within 70 % of the "
+                  "step whose blur on the near plane, predicted from the model's own truth, stays within half of the "
                   "target (docs/ACCURACY.md). The full projector (50 mm aperture) and the Mag-Lite, each simulated "
                   "as planned, are shown beside the truth.");
   const double target = quick_ ? 0.15 : 0.03;
@@ -462,7 +462,8 @@ void Demo::accurate() {
         err = compareOnPlane(fmt::format("{}_planned_{:04.0f}mm", short_, e.plane.distance * 1e3), *lum, e.plane,
                              {{"planned", lf.get()}},
                              fmt::format("{}, planned measurement, {} plane {:.0f} mm ({} x {} px)", name, e.name,
-                                         e.plane.distance * 1e3, e.plane.resX, e.plane.resY));
+                                         e.plane.distance * 1e3, e.plane.resX, e.plane.resY),
+                             quick_ ? 0.05 : 0.007);
       });
       const size_t i = &e == &plan.planes[0] ? 0 : 1;
       rows.push_back({name, fmt::format("{} {:.0f} mm", e.name, e.plane.distance * 1e3),

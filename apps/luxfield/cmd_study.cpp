@@ -44,7 +44,7 @@ ConvergenceResult runConvergenceStudy(const ConvergenceOptions& o) {
     const auto lum = makeLuminaire(name);
     const bool isProjector = dynamic_cast<const SlideProjector*>(lum.get()) != nullptr;
     const double far = farPlaneDistance(*lum);
-    const BeamExtent planesBeam = beamExtent(*lum, o.gap);
+    const BeamExtent planesBeam = beamExtent(*lum, o.gap, kCoverageQuantile);
     const std::vector<EvaluationPlane> planes = {evaluationPlane(*lum, "far", far, o.resolution, planesBeam, o.gap),
                                                  evaluationPlane(*lum, "near", far / 4, o.resolution, planesBeam, o.gap)};
     std::vector<Image> truth;
@@ -55,7 +55,7 @@ ConvergenceResult runConvergenceStudy(const ConvergenceOptions& o) {
       gt.maxPhotons = int64_t{1} << 28;
       truth.push_back(projectLuminaire(*lum, gt).irradiance);
     }
-    const BeamExtent b = beamExtent(*lum, o.gap, 2e-3);
+    const BeamExtent b = beamExtent(*lum, o.gap, kCoverageQuantile), tails = beamExtent(*lum, o.gap, 5e-5);
     const double half = std::max({std::abs(b.uMin), std::abs(b.uMax), std::abs(b.vMin), std::abs(b.vMax)});
     const double pFar = planes[0].plane.width / planes[0].plane.resX;
     for (const std::string& setupName : o.setups)
@@ -90,9 +90,9 @@ ConvergenceResult runConvergenceStudy(const ConvergenceOptions& o) {
           g.sw = g.sh = n;
           spec.idealFilter = true;  // the print's part is negligible (the budget measures it) and the exact integral is faster
           const double dualHalf = spec.prefilter == Prefilter::Dual ? 2.0 : 0.5;
-          const double slopeX = std::min(std::max(std::abs(b.sxMin), std::abs(b.sxMax)),
+          const double slopeX = std::min(std::max(std::abs(tails.sxMin), std::abs(tails.sxMax)),
                                          (0.5 * planes[0].plane.width + half) / (far - o.gap));
-          const double slopeY = std::min(std::max(std::abs(b.syMin), std::abs(b.syMax)),
+          const double slopeY = std::min(std::max(std::abs(tails.syMin), std::abs(tails.syMax)),
                                          (0.5 * planes[0].plane.height + half) / (far - o.gap));
           g.W = 2 * static_cast<int>(std::ceil((g.d * slopeX + dualHalf * du + 2 * g.ds) / g.ds));
           g.H = 2 * static_cast<int>(std::ceil((g.d * slopeY + dualHalf * du + 2 * g.ds) / g.ds));

@@ -126,7 +126,7 @@ EvaluationPlane evaluationPlane(const Luminaire& lum, const std::string& name, d
 }
 
 std::vector<EvaluationPlane> defaultEvaluationPlanes(const Luminaire& lum, int resX, double zS) {
-  const BeamExtent beam = beamExtent(lum, zS);
+  const BeamExtent beam = beamExtent(lum, zS, kCoverageQuantile);
   const double far = farPlaneDistance(lum);
   return {evaluationPlane(lum, "far", far, resX, beam, zS), evaluationPlane(lum, "near", far / 4, resX, beam, zS)};
 }

@@ -42,6 +42,10 @@ BeamExtent beamExtent(const Luminaire& lum, double zS, double quantile = 5e-4, i
                       uint64_t seed = 7);
 
 
+// The views cover the beam's [q, 1 - q] extent on S with this q (the planner, the study and the
+// default evaluation planes use the same).
+inline constexpr double kCoverageQuantile = 2e-3;
+
 struct EvaluationPlane {
   std::string name;  // "far", "near"
   ProjectionSpec plane;

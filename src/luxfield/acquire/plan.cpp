@@ -51,7 +51,7 @@ std::string setupName(Setup s) { return s == Setup::A ? "A" : "B"; }
 
 // The share of the target the blur model's prediction may take; the rest (in quadrature) is for
 // sampling, print, truncation and what the model leaves out.
-constexpr double kBlurShare = 0.7;
+constexpr double kBlurShare = 0.5;
 
 }  // namespace
 
@@ -73,7 +73,7 @@ Plan planMeasurement(const Luminaire& lum, const PlanRequest& req) {
   const double zNear = req.zNear > 0 ? req.zNear : zFar / 4;
   if (!(zNear < zFar)) fail("--distances: the near plane ({} m) must be before the far plane ({} m)", zNear, zFar);
   if (!(zNear > req.gap)) fail("--distances: the near plane ({} m) must lie beyond S (--gap {} m)", zNear, req.gap);
-  plan.beam = beamExtent(lum, req.gap, 2e-3);
+  plan.beam = beamExtent(lum, req.gap, kCoverageQuantile);
   plan.planes = {evaluationPlane(lum, "far", zFar, req.resX, plan.beam, req.gap),
                  evaluationPlane(lum, "near", zNear, req.resX, plan.beam, req.gap)};
   std::vector<Image> truth, noise;
@@ -102,9 +102,12 @@ Plan planMeasurement(const Luminaire& lum, const PlanRequest& req) {
   const double halfV = std::max({std::abs(b.vMin), std::abs(b.vMax), 1e-4});
   // The windows hold what reaches the far plane's picture (light beyond it is truncation, which
   // the budget reports).
-  const double slopeX = std::min(std::max(std::abs(b.sxMin), std::abs(b.sxMax)),
+  // Slopes from the beam's extreme tails (5e-5 of the flux): the rays to a slide's corners through
+  // the far side of a lens matter on the far plane however little flux they carry.
+  const BeamExtent tails = beamExtent(lum, req.gap, 5e-5);
+  const double slopeX = std::min(std::max(std::abs(tails.sxMin), std::abs(tails.sxMax)),
                                  (0.5 * plan.planes[0].plane.width + halfU) / (zFar - req.gap));
-  const double slopeY = std::min(std::max(std::abs(b.syMin), std::abs(b.syMax)),
+  const double slopeY = std::min(std::max(std::abs(tails.syMin), std::abs(tails.syMax)),
                                  (0.5 * plan.planes[0].plane.height + halfV) / (zFar - req.gap));
   const double pFar = plan.planes[0].plane.width / plan.planes[0].plane.resX;
 
