@@ -430,9 +430,9 @@ void Demo::accurate() {
                   "The reduced configurations above illustrate the prefilters; they are far from accurate. Here "
                   "<code>luxfield plan</code> chooses the measurement for a target of 3 % relative RMSE of the "
                   "luminance on the far plane (the projector's focus plane, 75 cm for the Mag-Lite) and a quarter of "
-                  "it: setup B with the screen on the far plane (there the reconstruction is the truth averaged over "
+                  "it (the projector planned for 1.7 %, see docs/ACCURACY.md; judged against a 0.7 % truth): setup B with the screen on the far plane (there the reconstruction is the truth averaged over "
                   "the screen's pixels), screen pixels of the far plane's evaluation pitch, and the coarsest grid "
-                  "step whose blur on the near plane, predicted from the model's own truth, stays within half of the "
+                  "step whose blur on the near plane, predicted from the model's own truth, stays within 70 % of the "
                   "target (docs/ACCURACY.md). The full projector (50 mm aperture) and the Mag-Lite, each simulated "
                   "as planned, are shown beside the truth.");
   const double target = quick_ ? 0.15 : 0.03;
@@ -440,7 +440,9 @@ void Demo::accurate() {
   for (auto [name, res] : {std::pair{"slide-projector", q(300, 40)}, std::pair{"maglite", q(150, 32)}}) {
     const auto lum = makeLuminaire(name);
     PlanRequest req;
-    req.accuracy = target;
+    // The projector planned with a margin: its exact integral is off by about 2 % with M on the
+    // focus plane (docs/ACCURACY.md), which the blur model does not know.
+    req.accuracy = quick_ ? target : std::string(name) == "maglite" ? 0.03 : 0.017;
     req.resX = res;
     req.maxViews = q(65, 17);
     Plan plan;

@@ -155,7 +155,7 @@ void runPlan(const PlanArgs& a) {
                 formatLength(g.du * makeBasisPair(req.basis).dualWidthInSteps()).c_str(), formatLength(g.zS).c_str(),
                 o.setup == Setup::B ? "screen" : "sensor", formatLength(g.d).c_str(), formatLength(g.W * g.ds).c_str(),
                 formatLength(g.H * g.dt).c_str(), g.W, g.H, formatLength(g.ds).c_str());
-    std::printf("  predicted by the blur model: %.3g %% far, %.3g %% near (its share: 50 %% of the target)\n",
+    std::printf("  predicted by the blur model: %.3g %% far, %.3g %% near (its share: 70 %% of the target)\n",
                 100 * o.predicted[0], 100 * o.predicted[1]);
     std::printf("  cost: %d photographs (%d views x %d slides x %d exposures), light field %s, photographs %s; "
                 "acquisition about %s at %g s per photograph, processing about %s, simulation about %s\n",

@@ -60,7 +60,7 @@ TEST(Plan, RecommendsSetupBWithTheScreenOnTheFarPlane) {
   EXPECT_EQ(plan.chosen.setup, Setup::B);  // setup A cannot put M on the far plane
   EXPECT_NEAR(plan.chosen.spec.geometry.d, 1.0 - req.gap, 1e-12);
   EXPECT_EQ(plan.chosen.spec.integrator, Integrator::Exact);
-  for (double p : plan.chosen.predicted) EXPECT_LE(p, 0.5 * req.accuracy);
+  for (double p : plan.chosen.predicted) EXPECT_LE(p, 0.7 * req.accuracy);
   // A tighter target needs a finer grid.
   PlanRequest tight = req;
   tight.accuracy = 0.08;

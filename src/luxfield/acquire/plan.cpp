@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "luxfield/basis/dual.h"
 #include "luxfield/luminaire/groundtruth.h"
@@ -51,7 +52,7 @@ std::string setupName(Setup s) { return s == Setup::A ? "A" : "B"; }
 
 // The share of the target the blur model's prediction may take; the rest (in quadrature) is for
 // sampling, print, truncation and what the model leaves out.
-constexpr double kBlurShare = 0.5;
+constexpr double kBlurShare = 0.7;
 
 }  // namespace
 
@@ -211,18 +212,31 @@ Plan planMeasurement(const Luminaire& lum, const PlanRequest& req) {
       o.photons = static_cast<int64_t>(std::min(photons, static_cast<double>(s.maxPhotons)));
       o.simulationSeconds = static_cast<double>(o.photons) * 1.35e-6 / cores;
     }
-    if (o.lightFieldBytes > 8e9 && o.feasible) {
+    // The simulation holds the views several times over (forward photons: 64-bit sums of both
+    // slides, 6 x the float32 light field; the others about 3 x).
+    const double memory = o.lightFieldBytes * (s.integrator == Integrator::Forward ? 7 : 3);
+    if (memory > 8e9 && o.feasible) {
       o.feasible = false;
-      o.reason = fmt::format("the light field would take {:.1f} GB", o.lightFieldBytes / 1e9);
+      o.reason = fmt::format("{} x {} views of {} x {} pixels: the simulation would need {:.1f} GB", g.Nu, g.Nv, g.W, g.H,
+                             memory / 1e9);
     }
     return o;
   };
+  // Every split k of the far pitch (the grid step is a whole number of M pixels, so k sets which
+  // steps are possible); per setup the feasible option with the fewest photographs (then the least
+  // simulation) is kept, or the last one tried when none is.
+  auto better = [](const PlanOption& x, const PlanOption& y) {
+    return x.photographs < y.photographs || (x.photographs == y.photographs && x.simulationSeconds < y.simulationSeconds);
+  };
   for (Setup s : {Setup::A, Setup::B})
-    if (req.setup == "auto" || req.setup == setupName(s))
-      for (int k = 1; k <= 8; k *= 2) {
-        plan.considered.push_back(tryOption(s, k));
-        if (plan.considered.back().feasible) break;
+    if (req.setup == "auto" || req.setup == setupName(s)) {
+      std::optional<PlanOption> keep;
+      for (int k = 1; k <= 8; ++k) {
+        PlanOption o = tryOption(s, k);
+        if (!keep || (o.feasible && (!keep->feasible || better(o, *keep)))) keep = o;
       }
+      plan.considered.push_back(*keep);
+    }
   const PlanOption* best = nullptr;
   for (const PlanOption& o : plan.considered)
     if (o.feasible && (!best || o.photographs < best->photographs ||

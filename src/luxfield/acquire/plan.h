@@ -12,7 +12,7 @@
 //    its pixel grid aligned with the evaluation pixels;
 //  - the spatial resolution is set by du, which blurs every plane off M by |1 - D / d| du: the
 //    grid step is the largest whole number of M pixels whose predicted error, the truth itself
-//    blurred by the model (predictedReconstruction) at each plane, is at most 50 % of the target;
+//    blurred by the model (predictedReconstruction) at each plane, is at most 70 % of the target;
 //  - the views cover the beam on S (its flux-weighted 0.05-99.95 % extent from the model's own
 //    photons), the windows hold its slopes over the filter support; the remaining 80 % of the
 //    target in quadrature is left to sampling (forward photons to 60 % of the target per view
