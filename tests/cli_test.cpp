@@ -360,3 +360,38 @@ TEST_F(Cli, RenderWritesExrAndPngAndRejectsBadScenes) {
   EXPECT_FALSE(fs::exists(dir / "b.exr"));
   EXPECT_FALSE(fs::exists(dir / "b.png"));
 }
+
+// issue 16: plan, the budget and the study on the command line.
+TEST_F(Cli, PlanPrintsARecommendationAndItsSimulateLine) {
+  // A lamp without a model: a recommendation, no simulate line (there is nothing to simulate).
+  Result r = run("plan --aperture 20mm --beam 20deg --accuracy 20% --resolution 24 --max-views 9 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["luminaire"], "cone");
+  EXPECT_TRUE(j["recommended"]["feasible"].get<bool>());
+  EXPECT_FALSE(j.contains("simulate"));
+  // A virtual luminaire: the simulate line runs as it is (with --out appended).
+  r = run("plan --luminaire maglite --focus-offset 0.5mm --accuracy 20% --resolution 24 --max-views 9 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.contains("simulate"));
+  std::string line;
+  for (size_t i = 1; i < j["simulate"].size(); ++i) line += " " + j["simulate"][i].get<std::string>();
+  EXPECT_NE(line.find("--param focus-offset=0.5mm"), std::string::npos) << line;
+  const Result s = run(line + " --out " + (dir / "p.lf.exr").string());
+  EXPECT_EQ(s.status, 0) << s.err;
+  EXPECT_TRUE(fs::exists(dir / "p.lf.exr"));
+  // Errors.
+  expectOneLineError(run("plan"), "--luminaire");
+  expectOneLineError(run("plan --luminaire maglite --accuracy 0"), "--accuracy");
+  expectOneLineError(run("plan --luminaire maglite --distances 1m"), "--distances");
+  expectOneLineError(run("plan --luminaire maglite --distances 1m..250mm"), "near plane");
+  expectOneLineError(run("plan --aperture 20mm --beam 20deg --verify"), "--verify");
+  expectOneLineError(run("plan --luminaire maglite --setup C"), "--setup");
+  expectOneLineError(run("simulate --luminaire maglite --views 3x3 --budget --evaluate 1cubit --out " +
+                         (dir / "b.lf.exr").string()),
+                     "--evaluate");
+  EXPECT_FALSE(fs::exists(dir / "b.lf.exr"));
+  expectOneLineError(run("study convergence --levels 5 --out " + (dir / "c").string()), "--levels");
+  expectOneLineError(run("compare " + (dir / "p.lf.exr").string() + " x.exr --luminaire maglite"), "one light field");
+}

@@ -166,12 +166,15 @@ void runSimulate(const SimulateArgs& a) {
                   cr.measureSeconds, cr.writeSeconds, 100 * cr.samplingError);
     if (a.out.empty()) return;
   }
+  // The budget's planes are checked before any work, and the budget computed before the file is
+  // written: a failure leaves no output.
+  std::vector<EvaluationPlane> planes;
+  if (a.budget) planes = budgetPlanes(*lum, a.evaluate, a.evaluateRes, g.zS);
+  else if (!a.evaluate.empty()) fail("--evaluate: needs --budget");
   SimulationReport report;
   const LightField lf = simulate(*lum, spec, &report);
-  // The budget before the file is written: a failure leaves no output.
   std::optional<ErrorBudget> budget;
   if (a.budget) {
-    const std::vector<EvaluationPlane> planes = budgetPlanes(*lum, a.evaluate, a.evaluateRes, g.zS);
     BudgetOptions bo;
     bo.truthAccuracy = a.truthAccuracy;
     budget = errorBudget(*lum, spec, lf, planes, bo);
