@@ -681,8 +681,8 @@ void Demo::nearFar() {
       p.resX = p.resY = q(64, 24);
       GroundTruthSpec gt;
       gt.plane = p;
-      gt.targetRelativeRmse = quick_ ? 0.05 : 0.02;
-      gt.maxPhotons = int64_t{1} << (quick_ ? 22 : 26);
+      gt.targetRelativeRmse = quick_ ? 0.05 : 0.01;  // the truth's own noise is part of every column
+      gt.maxPhotons = int64_t{1} << (quick_ ? 22 : 28);
       const Image truth = projectLuminaire(*lum, gt).irradiance;
       const Image near = project(lf, p), far = projectIes(ies, p);
       const double ef = relativeRmse(far, truth), en = relativeRmse(near, truth), efn = relativeRmse(far, near);
