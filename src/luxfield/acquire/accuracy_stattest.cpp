@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
 #include "luxfield/acquire/plan.h"
+#include "luxfield/image/io.h"
 #include "luxfield/luminaire/groundtruth.h"
 #include "luxfield/util/error.h"
 
@@ -122,6 +124,53 @@ TEST(Plan, AQuickPlanMeetsItsTargetWhenVerified) {
   bad = req;
   bad.setup = "C";
   EXPECT_THROW(planMeasurement(*lum, bad), Error);
+}
+
+}  // namespace luxfield
+
+namespace luxfield {
+
+// A plan must hold for whatever the model is given: a slide the planner has never seen (random
+// rectangles and bars, another aspect ratio) and another filament offset, each planned for 3 % and
+// verified on both planes.
+TEST(Plan, HoldsForASlideAndAFilamentItHasNotSeen) {
+  const std::filesystem::path slide = std::filesystem::temp_directory_path() / "luxfield_unseen_slide.png";
+  {
+    Image img(360, 270, 3, 0.0f);
+    Rng rng(77);
+    for (int k = 0; k < 40; ++k) {
+      const int x0 = static_cast<int>(rng.uniform() * 330), y0 = static_cast<int>(rng.uniform() * 240);
+      const int w = 4 + static_cast<int>(rng.uniform() * 60), h = 4 + static_cast<int>(rng.uniform() * 40);
+      const float v = static_cast<float>(0.2 + 0.8 * rng.uniform());
+      for (int y = y0; y < std::min(270, y0 + h); ++y)
+        for (int x = x0; x < std::min(360, x0 + w); ++x)
+          for (int c = 0; c < 3; ++c) img.at(x, y, c) = v;
+    }
+    for (int x = 20; x < 200; x += 6)  // bars of 3 pixels
+      for (int y = 200; y < 250; ++y)
+        for (int dx = 0; dx < 3; ++dx)
+          for (int c = 0; c < 3; ++c) img.at(x + dx, y, c) = 1.0f;
+    writePng(slide, img, {.bitDepth = 8, .srgbEncode = true});
+  }
+  const std::vector<std::pair<std::string, nlohmann::json>> models = {
+      {"slide-projector", {{"slide", slide.string()}}}, {"maglite", {{"focus-offset", "0.4mm"}}}};
+  for (const auto& [name, params] : models) {
+    SCOPED_TRACE(name);
+    const auto lum = makeLuminaire(name, params);
+    PlanRequest req;
+    req.accuracy = 0.03;
+    req.resX = name == "maglite" ? 150 : 300;
+    const Plan plan = planMeasurement(*lum, req);
+    const LightField lf = simulate(*lum, plan.chosen.spec);
+    BudgetOptions bo;
+    bo.parts = false;
+    const ErrorBudget b = errorBudget(*lum, plan.chosen.spec, lf, plan.planes, bo);
+    for (const PlaneBudget& p : b.planes) {
+      RecordProperty(name + "_" + p.name, std::to_string(p.total));
+      EXPECT_LE(p.total, req.accuracy) << p.name;
+    }
+  }
+  std::filesystem::remove(slide);
 }
 
 }  // namespace luxfield
