@@ -58,19 +58,6 @@ double luminance(const float* p, int channels) {
   return channels >= 3 ? 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2] : p[0];
 }
 
-// ||Y(a) - Y(b)|| / ||Y(b)||.
-double relativeRmse(const Image& a, const Image& b) {
-  if (a.width() != b.width() || a.height() != b.height()) fail("demo: comparing images of different sizes");
-  double num = 0, den = 0;
-  for (int y = 0; y < a.height(); ++y)
-    for (int x = 0; x < a.width(); ++x) {
-      const double ya = luminance(a.pixel(x, y), a.channels()), yb = luminance(b.pixel(x, y), b.channels());
-      num += (ya - yb) * (ya - yb);
-      den += yb * yb;
-    }
-  return den > 0 ? std::sqrt(num / den) : 0;
-}
-
 // Linear RGB times scale, sRGB-encoded 8-bit PNG: pictures that share a scale compare honestly.
 void writeScaled(const fs::path& path, const Image& img, double scale) {
   Image o(img.width(), img.height(), 3);
@@ -241,7 +228,7 @@ std::vector<double> Demo::compareOnPlane(const std::string& prefix, const Lumina
     writeExr(out_ / fmt::format("{}_{}.exr", prefix, name), img);
     writeScaled(out_ / fmt::format("{}_{}.png", prefix, name), img, scale);
     writeErrorMap(out_ / fmt::format("{}_{}_error.png", prefix, name), img, truth);
-    e.push_back(relativeRmse(img, truth));
+    e.push_back(relativeRmseY(img, truth));
     pics.push_back({fmt::format("{}_{}.png", prefix, name), fmt::format("{}: {:.3f}", name, e.back())});
     errs.push_back({fmt::format("{}_{}_error.png", prefix, name), fmt::format("{} error", name)});
   }
@@ -413,11 +400,11 @@ void Demo::maglite() {
     const double scale = toneMapScale(truth);
     writeScaled(out_ / "maglite_0750mm_approx.png", approx, scale);
     report_.figure({{"maglite_0750mm_truth.png", "ground truth"},
-                    {"maglite_0750mm_dual.png", fmt::format("exact: {:.3f}", relativeRmse(exact, truth))},
-                    {"maglite_0750mm_approx.png", fmt::format("approximate: {:.3f}", relativeRmse(approx, truth))}},
+                    {"maglite_0750mm_dual.png", fmt::format("exact: {:.3f}", relativeRmseY(exact, truth))},
+                    {"maglite_0750mm_approx.png", fmt::format("approximate: {:.3f}", relativeRmseY(approx, truth))}},
                    fmt::format("Exact (Eq. 8) against approximate (Eq. 16: the measured views taken as the "
                                "coefficients, deconvolved) reconstruction at 75 cm; they differ by {:.3f} (relative "
-                               "RMSE).", relativeRmse(approx, exact)),
+                               "RMSE).", relativeRmseY(approx, exact)),
                    200);
   });
 }
@@ -685,7 +672,7 @@ void Demo::nearFar() {
       gt.maxPhotons = int64_t{1} << (quick_ ? 22 : 28);
       const Image truth = projectLuminaire(*lum, gt).irradiance;
       const Image near = project(lf, p), far = projectIes(ies, p);
-      const double ef = relativeRmse(far, truth), en = relativeRmse(near, truth), efn = relativeRmse(far, near);
+      const double ef = relativeRmseY(far, truth), en = relativeRmseY(near, truth), efn = relativeRmseY(far, near);
       for (auto [series, e] : {std::pair{&sf, ef}, std::pair{&sn, en}, std::pair{&sfn, efn}}) {
         series->x.push_back(std::log10(k));
         series->y.push_back(e);

@@ -30,7 +30,7 @@ std::vector<std::string> simulateCommandLine(const std::string& luminaire, const
                                              const SimulationSpec& s) {
   const LightFieldGeometry& g = s.geometry;
   const BasisPair pair = makeBasisPair(s.basis);
-  const double width = s.prefilter == Prefilter::Dual ? g.du * pair.dualWidthInSteps() : g.du * pair.dualWidthInSteps();
+  const double width = g.du * pair.dualWidthInSteps();
   std::vector<std::string> a = {"luxfield", "simulate", "--luminaire", luminaire};
   for (const auto& [k, v] : params.items()) {
     a.push_back("--param");

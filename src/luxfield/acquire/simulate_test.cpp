@@ -19,6 +19,19 @@ using testing::SpanLuminaire;
 
 using testing::smallGeometry;
 
+// 7 x 7 views 4 mm apart of 24 x 24 pixels of 1 mm, 30 mm behind S, S 5 mm before the Mag-Lite.
+LightFieldGeometry magliteGeometry() {
+  LightFieldGeometry g;
+  g.zS = 0.005;
+  g.d = 0.03;
+  g.Nu = g.Nv = 7;
+  g.du = g.dv = 4e-3;
+  g.W = g.H = 24;
+  g.ds = g.dt = 1e-3;
+  g.sw = g.sh = 4;
+  return g;
+}
+
 
 }  // namespace
 
@@ -47,14 +60,7 @@ TEST(Simulate, FluxEqualsTheLuminairesLightThroughTheMeasuredRegion) {
   // Eq. 10 of the simulated light field against the luminaire's own forward photons, each
   // weighted by sum_mn T_mn(u) [s in window mn]: the flux the views measured.
   const auto lum = makeLuminaire("maglite");
-  LightFieldGeometry g;
-  g.zS = 0.005;
-  g.d = 0.03;
-  g.Nu = g.Nv = 7;
-  g.du = g.dv = 4e-3;
-  g.W = g.H = 24;
-  g.ds = g.dt = 1e-3;
-  g.sw = g.sh = 4;
+  const LightFieldGeometry g = magliteGeometry();
   SimulationSpec spec;
   spec.geometry = g;
   spec.idealFilter = true;
@@ -142,14 +148,7 @@ TEST(Simulate, NoiseIsSeededAndMedianBelongsToSetupB) {
 // own error figure is honest (two seeds differ by sqrt(2) times it), a seed gives the same data.
 TEST(Simulate, ForwardPhotonsAgreeWithBackwardMonteCarloAndEstimateTheirError) {
   const auto lum = makeLuminaire("maglite");
-  LightFieldGeometry g;
-  g.zS = 0.005;
-  g.d = 0.03;
-  g.Nu = g.Nv = 7;
-  g.du = g.dv = 4e-3;
-  g.W = g.H = 24;
-  g.ds = g.dt = 1e-3;
-  g.sw = g.sh = 4;
+  const LightFieldGeometry g = magliteGeometry();
   for (Prefilter pre : {Prefilter::Dual, Prefilter::Box}) {
     SCOPED_TRACE(toString(pre));
     SimulationSpec spec;
