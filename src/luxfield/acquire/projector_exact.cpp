@@ -337,12 +337,21 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
 
   // 1. Per (n, j): the Y weights of every slide row its footprint touches, with the exponential
   //    weights folded in, and where each row lies on the lens.
+  //    Where the aperture edge cuts a pixel's filter, each row's lens chord is taken at one lens y,
+  //    so the weights are kept in segments too: a row's share of a group of kGroup filter
+  //    intervals, with the lens y at the middle of the part of the filter where the two overlap.
+  //    Far from focus a slide row is a thin strip of the filter (one segment per row); near the
+  //    focus plane a row covers much of it (the ray's slide point barely moves with u), and one
+  //    chord at the row's centre would be wrong by the whole change of the disc's width over it.
   struct RowWeights {
     int r0 = 0, count = 0;
     std::vector<float> w;       // [row - r0][f][rgb]: the weight of f, repeated per channel
-    std::vector<double> qy;     // lens y at the row's centre
+    std::vector<int> segRow;    // per segment: its slide row
+    std::vector<double> segQy;  // per segment: lens y of its middle
+    std::vector<float> segW;    // [segment][f][rgb]
     double qLo = 0, qHi = 0;    // lens y range of the filter
   };
+  constexpr int kGroup = 4;
   const int NJ = g.Nv * g.H;
   std::vector<RowWeights> yw(static_cast<size_t>(NJ));
   parallelFor(0, NJ, [&](int64_t idx) {
@@ -359,12 +368,42 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
     rw.r0 = r0;
     rw.count = r1 - r0 + 1;
     rw.w.assign(static_cast<size_t>(rw.count) * n8, 0.0f);
-    rw.qy.resize(static_cast<size_t>(rw.count));
-    for (int r = r0; r <= r1; ++r)
-      rw.qy[static_cast<size_t>(r - r0)] =
-          std::abs(ay.Au) > 1e-12 ? q0 + beta * (r + 0.5 - xic) / ay.Au : q0;
     std::vector<double> acc(static_cast<size_t>(rw.count) * nf, 0.0), coef(static_cast<size_t>(nf));
+    std::vector<double> gacc(static_cast<size_t>(rw.count) * nf, 0.0);  // the current group's
+    int gLo = rw.count, gHi = -1;  // rows (- r0) the current group touched
+    // The filter y range where row r (box included) and the group [ya, yb] overlap: its middle.
+    auto segmentY = [&](int r, double ya, double yb) {
+      if (std::abs(ay.Au) > 1e-12) {
+        double lo = (r - 0.5 * ay.box - xic) / ay.Au, hi = (r + 1 + 0.5 * ay.box - xic) / ay.Au;
+        if (lo > hi) std::swap(lo, hi);
+        lo = std::max(lo, ya);
+        hi = std::min(hi, yb);
+        if (lo <= hi) return 0.5 * (lo + hi);
+      }
+      return 0.5 * (ya + yb);
+    };
+    auto flushGroup = [&](int e0, int e1) {
+      const double ya = filter.edgesY[static_cast<size_t>(e0)], yb = filter.edgesY[static_cast<size_t>(e1)];
+      for (int rr = gLo; rr <= gHi; ++rr) {
+        double* ga = &gacc[static_cast<size_t>(rr) * nf];
+        bool any = false;
+        for (int f = 0; f < nf; ++f) any = any || ga[f] != 0;
+        if (!any) continue;
+        rw.segRow.push_back(r0 + rr);
+        rw.segQy.push_back(q0 + beta * segmentY(r0 + rr, ya, yb));
+        const size_t at = rw.segW.size();
+        rw.segW.resize(at + static_cast<size_t>(n8), 0.0f);
+        for (int f = 0; f < nf; ++f) {
+          for (int ch = 0; ch < 3; ++ch) rw.segW[at + static_cast<size_t>(f) * 3 + ch] = static_cast<float>(ga[f]);
+          acc[static_cast<size_t>(rr) * nf + f] += ga[f];
+          ga[f] = 0;
+        }
+      }
+      gLo = rw.count;
+      gHi = -1;
+    };
     for (int e = 0; e < Ey; ++e) {
+      if (e > 0 && e % kGroup == 0) flushGroup(e - kGroup, e);
       const double y0 = filter.edgesY[static_cast<size_t>(e)], y1 = filter.edgesY[static_cast<size_t>(e) + 1];
       const double xa = xic + ay.Au * y0, xb = xic + ay.Au * y1, ym = midY[static_cast<size_t>(e)];
       bool any = false;
@@ -386,10 +425,13 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
           integral = (rowK(r, xm + h, ay.box) - rowK(r, xm - h, ay.box)) / (2 * h) * (y1 - y0);
         }
         if (integral == 0) continue;
-        double* out = &acc[static_cast<size_t>(r - r0) * nf];
+        double* out = &gacc[static_cast<size_t>(r - r0) * nf];
         for (int f = 0; f < nf; ++f) out[f] += coef[static_cast<size_t>(f)] * integral;
+        gLo = std::min(gLo, r - r0);
+        gHi = std::max(gHi, r - r0);
       }
     }
+    flushGroup((Ey - 1) / kGroup * kGroup, Ey);
     for (int rr = 0; rr < rw.count; ++rr)
       for (int f = 0; f < nf; ++f)
         for (int ch = 0; ch < 3; ++ch)
@@ -537,12 +579,13 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
             if (inside) {
               dotRows(accF.data(), rw.w.data(), &col.rx[static_cast<size_t>(rw.r0) * n8], rw.count, n8);
             } else {
-              // The lens disc's chord at each row.
-              clippedRows.resize(static_cast<size_t>(rw.count) * n8);
-              for (int rr = 0; rr < rw.count; ++rr) {
-                const int r = rw.r0 + rr;
-                float* x = &clippedRows[static_cast<size_t>(rr) * n8];
-                const double qy = rw.qy[static_cast<size_t>(rr)], h2 = R * R - qy * qy;
+              // The lens disc's chord at each segment.
+              const int nSeg = static_cast<int>(rw.segRow.size());
+              clippedRows.resize(static_cast<size_t>(nSeg) * n8);
+              for (int sg = 0; sg < nSeg; ++sg) {
+                const int r = rw.segRow[static_cast<size_t>(sg)];
+                float* x = &clippedRows[static_cast<size_t>(sg) * n8];
+                const double qy = rw.segQy[static_cast<size_t>(sg)], h2 = R * R - qy * qy;
                 const double h = std::sqrt(std::max(h2, 0.0)), xl = (-h - col.q0) / beta, xr = (h - col.q0) / beta;
                 if (col.state[static_cast<size_t>(r)] == 0 || h2 <= 0 || xr <= ex.front() || xl >= ex.back()) {
                   std::fill(x, x + n8, 0.0f);
@@ -552,7 +595,7 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
                 cumulative(col, r, xl, cLo.data());
                 for (int i = 0; i < n8; ++i) x[i] -= cLo[static_cast<size_t>(i)];
               }
-              dotRows(accF.data(), rw.w.data(), clippedRows.data(), rw.count, n8);
+              dotRows(accF.data(), rw.segW.data(), clippedRows.data(), nSeg, n8);
             }
             double acc[2][3] = {{0, 0, 0}, {0, 0, 0}};
             for (int f = 0; f < nf; ++f)

@@ -139,4 +139,22 @@ TEST(ProjectorExact, AutoPicksItForTheProjectorOnlyAndExactRefusesOthers) {
   EXPECT_THROW(parseIntegrator("quadrature"), Error);
 }
 
+// Setup B with the screen at and near the focus plane, a 20 mm lens and filters of 4 mm, the view
+// where the lens edge cuts them: there a slide row covers much of the filter (the ray's slide
+// point barely moves with u), so the lens chord must follow the filter's y within the row (one
+// chord per row was 22 % off at d = 0.9 m).
+TEST(ProjectorExact, AgreesWithMonteCarloWhereTheApertureCutsTheFilterNearFocus) {
+  const auto lum = makeLuminaire("slide-projector", {{"aperture", 0.02}});
+  for (const double d : {0.9, 0.98}) {
+    SimulationSpec spec;
+    spec.setup = Setup::B;
+    spec.geometry = oneView(0.008, 0.0, d, 0.004);
+    spec.geometry.du = spec.geometry.dv = 0.004;
+    spec.idealFilter = true;
+    const Comparison c = compare(*lum, spec, 1 << 14);
+    EXPECT_LT(c.difference, 1.5 * c.noise + 1e-3) << "d " << d << " noise " << c.noise;
+    EXPECT_LT(std::abs(c.bias), 3 * c.noise / std::sqrt(24.0) + 1e-3) << "d " << d;
+  }
+}
+
 }  // namespace luxfield
