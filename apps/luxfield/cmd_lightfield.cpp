@@ -13,6 +13,7 @@
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/progress.h"
 #include "luxfield/util/units.h"
+#include "luxfield/image/io.h"
 
 namespace luxfield::cli {
 namespace {
@@ -47,8 +48,9 @@ nlohmann::json infoJson(const LightField& lf, const std::string& file) {
 }
 
 void runInfo(const InfoArgs& a) {
-  if (lowerExtension(a.file) == ".tm25") return printRaysInfo(a.file, a.json);
-  if (lowerExtension(a.file) == ".ies") return printIesInfo(a.file, a.json);
+  const InputKind kind = inputKind(a.file);
+  if (kind == InputKind::RayFile) return printRaysInfo(a.file, a.json);
+  if (kind == InputKind::Ies) return printIesInfo(a.file, a.json);
   const LightField lf = readLightField(a.file, parseStorageKind(a.storage));
   const nlohmann::json j = infoJson(lf, a.file);
   if (a.json) {
@@ -80,6 +82,7 @@ struct ProjectArgs {
   double exposure = 0;
   bool noClamp = false;
   std::string preview;  // also write a tone-mapped PNG
+  std::string counts;   // ray files: the rays per pixel (EXR)
   // Ground truth from a luminaire model instead of a light field file.
   LuminaireOptions lum;
   double accuracy = 0.005;
@@ -134,7 +137,32 @@ void runProject(const ProjectArgs& a) {
     return;
   }
   if (a.lum.anyModelOption()) fail("project: model options need --luminaire");
-  if (lowerExtension(a.file) == ".ies") {
+  const InputKind kind = inputKind(a.file);
+  if (!a.counts.empty() && kind != InputKind::RayFile) fail("--counts: only for a ray file");
+  if (kind == InputKind::RayFile) {
+    // The rays' own irradiance: every ray propagated straight to the plane, binned with its flux.
+    if (!a.counts.empty()) {
+      checkOutputFile(a.counts);
+      if (lowerExtension(a.counts) != ".exr") fail("--counts: {} must be an .exr", a.counts);
+    }
+    const RaySet set = readTm25(a.file);
+    const RayProjection rp = projectRays(toRayList(set), p);
+    OutputBatch batch;
+    writeProjection(batch.stage(a.out), rp.irradiance, a.exposure);
+    if (!a.preview.empty()) writeProjection(batch.stage(a.preview), rp.irradiance, a.exposure);
+    if (!a.counts.empty()) writeImage(batch.stage(a.counts), rp.counts);
+    batch.commitAll();
+    if (!quiet())
+      std::printf("wrote %s: %dx%d irradiance (%s/m^2, %s) of the %llu rays of %s on z = %s (%s x %s): %lld rays on "
+                  "it, %g to %g (median) per lit pixel; estimated relative RMSE %.3g%% (the rays' own noise)\n",
+                  a.out.c_str(), p.resX, p.resY, rayFluxUnit(set).c_str(),
+                  set.header.radiantFluxFlag ? "radiometric" : "photometric",
+                  static_cast<unsigned long long>(set.size()), a.file.c_str(), formatLength(p.distance).c_str(),
+                  formatLength(p.width).c_str(), formatLength(p.height).c_str(), static_cast<long long>(rp.raysOnPlane),
+                  rp.minRaysLit, rp.medianRaysLit, 100 * rp.relativeNoise);
+    return;
+  }
+  if (kind == InputKind::Ies) {
     // A far-field point light at the file's photometric centre: I cos / r^2.
     const Image img = projectIes(readIes(a.file), p);
     writeProjection(a.out, img, a.exposure);
@@ -203,8 +231,8 @@ void runSynth(const SynthArgs& a) {
 void addLightFieldCommands(CLI::App& app) {
   {
     auto a = std::make_shared<InfoArgs>();
-    CLI::App* cmd = app.add_subcommand("info", "Summarise a light field (.exr), ray file (.tm25) or IES file (.ies)");
-    cmd->add_option("file", a->file, "Light field (.exr), TM-25 ray file (.tm25) or LM-63 file (.ies)")->required();
+    CLI::App* cmd = app.add_subcommand("info", "Summarise a light field, TM-25 ray file or IES file (recognised by content)");
+    cmd->add_option("file", a->file, "Light field (.exr), TM-25 ray file (.tm25, .TM25RAY, .ray) or LM-63 file (.ies)")->required();
     cmd->add_flag("--json", a->json, "Print the summary as JSON");
     cmd->add_option("--storage", a->storage, "Hold the data as float32 or rgbe (memory reported)")->capture_default_str();
     cmd->callback([a] { runInfo(*a); });
@@ -212,7 +240,7 @@ void addLightFieldCommands(CLI::App& app) {
   {
     auto a = std::make_shared<ProjectArgs>();
     CLI::App* cmd = app.add_subcommand("project", "Irradiance of a light field on a plane parallel to S");
-    cmd->add_option("file", a->file, "Light field (.exr) or far-field IES file (.ies); or use --luminaire");
+    cmd->add_option("file", a->file, "Light field (.exr), TM-25 ray file (the rays binned) or far-field IES file; or use --luminaire");
     addLuminaireOptions(cmd, a->lum, "Ground truth straight from a luminaire model instead");
     cmd->add_option("--accuracy", a->accuracy, "Ground truth: target relative RMSE")->capture_default_str();
     cmd->add_option("--ground-truth", a->groundTruth, "Ground truth estimator: forward (photons) or backward (traced radiance)")->capture_default_str();
@@ -231,6 +259,7 @@ void addLightFieldCommands(CLI::App& app) {
     cmd->add_flag("--no-clamp", a->noClamp, "Keep negative irradiance (from negative coefficients)");
     cmd->add_option("--out", a->out, "Output image: .exr, .pfm (linear W/m^2) or .png (tone-mapped)")->required();
     cmd->add_option("--preview", a->preview, "Also write the tone-mapped PNG here");
+    cmd->add_option("--counts", a->counts, "Ray file: also write the rays per pixel (.exr)");
     cmd->callback([a] { runProject(*a); });
   }
   {

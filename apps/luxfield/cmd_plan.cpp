@@ -59,7 +59,7 @@ struct PlanArgs {
   LuminaireOptions lum;
   std::string beam, accuracy = "3%", distances, setup = "auto", basis = "bellq", prefilter = "dual", gap = "20mm";
   std::string sensorDistance = "35mm", verifyOut;
-  int resolution = 300, maxViews = 65, exposures = 3;
+  int resolution = 300, maxViews = 65, exposures = 3, pilots = 2;
   double secondsPerPhoto = 20;
   uint64_t seed = 1;
   bool json = false, verify = false;
@@ -99,6 +99,8 @@ void runPlan(const PlanArgs& a) {
   if (!(a.secondsPerPhoto >= 0)) fail("--seconds-per-photo: must be >= 0");
   req.secondsPerPhoto = a.secondsPerPhoto;
   req.seed = a.seed;
+  if (a.pilots < 0 || a.pilots > 5) fail("--pilots: {} is outside [0, 5]", a.pilots);
+  req.pilots = a.pilots;
   std::unique_ptr<Luminaire> lum;
   nlohmann::json params = nlohmann::json::object();
   if (!a.lum.name.empty()) {
@@ -155,8 +157,19 @@ void runPlan(const PlanArgs& a) {
                 formatLength(g.du * makeBasisPair(req.basis).dualWidthInSteps()).c_str(), formatLength(g.zS).c_str(),
                 o.setup == Setup::B ? "screen" : "sensor", formatLength(g.d).c_str(), formatLength(g.W * g.ds).c_str(),
                 formatLength(g.H * g.dt).c_str(), g.W, g.H, formatLength(g.ds).c_str());
-    std::printf("  predicted by the blur model: %.3g %% far, %.3g %% near (its share: 70 %% of the target)\n",
-                100 * o.predicted[0], 100 * o.predicted[1]);
+    for (const PilotRun& r : plan.pilots)
+      std::printf("  pilot (ideal filter, no sensor noise; %d views %s apart, %.0f s): predicted %.3g %% far, %.3g %% "
+                  "near; simulated %.3g %% far, %.3g %% near\n",
+                  r.views, formatLength(r.du).c_str(), r.seconds, 100 * r.predicted[0], 100 * r.predicted[1],
+                  100 * r.measured[0], 100 * r.measured[1]);
+    if (plan.pilots.empty())
+      std::printf("  predicted by the blur model: %.3g %% far, %.3g %% near (its share: 70 %% of the target)\n",
+                  100 * o.predicted[0], 100 * o.predicted[1]);
+    else
+      std::printf("  predicted: %.3g %% far, %.3g %% near (%s; its share: 80 %% of the target)\n", 100 * o.predicted[0],
+                  100 * o.predicted[1],
+                  plan.pilotConfirmed ? "confirmed by the last pilot"
+                                      : "the blur model corrected by the last pilot, not simulated again: --verify checks it");
     std::printf("  cost: %d photographs (%d views x %d slides x %d exposures), light field %s, photographs %s; "
                 "acquisition about %s at %g s per photograph, processing about %s, simulation about %s\n",
                 o.photographs, g.Nu * g.Nv, req.prefilter == Prefilter::Dual ? 2 : 1, req.exposures,
@@ -194,6 +207,9 @@ void addPlanCommand(CLI::App& app) {
   cmd->add_option("--exposures", a->exposures, "Bracketed exposures per slide")->capture_default_str();
   cmd->add_option("--seconds-per-photo", a->secondsPerPhoto, "Acquisition time per photograph")->capture_default_str();
   cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
+  cmd->add_option("--pilots", a->pilots,
+                  "Pilot simulations that check and correct the blur model (0: the blur model alone, instant)")
+      ->capture_default_str();
   cmd->add_flag("--json", a->json, "Print as JSON, with the simulate command line");
   cmd->add_flag("--verify", a->verify, "Run the planned simulation and its error budget; exit 1 if the target is missed");
   cmd->add_option("--verify-out", a->verifyOut, "--verify: keep the light field");

@@ -10,6 +10,8 @@
 #include <string>
 
 #include "luxfield/acquire/accuracy.h"
+#include "luxfield/acquire/rays.h"
+#include "luxfield/photometry/tm25.h"
 #include "luxfield/basis/dual.h"
 #include "luxfield/basis/filters.h"
 
@@ -26,7 +28,13 @@ void addRenderCommand(CLI::App& app);
 void addPlanCommand(CLI::App& app);
 void addStudyCommand(CLI::App& app);
 // `luxfield info` of a TM-25 ray file or an IES LM-63 file.
+void addImportCommand(CLI::App& app);
 void printRaysInfo(const std::string& file, bool json);
+// A TM-25 ray set as the acquisition layer's ray list (flux in every channel), its flux unit
+// ("W" or "lm") and its provenance (the file's header fields).
+RayList toRayList(const RaySet& set);
+std::string rayFluxUnit(const RaySet& set);
+nlohmann::json rayFileProvenance(const std::string& file, const RaySet& set);
 void printIesInfo(const std::string& file, bool json);
 
 

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   luxfield::cli::addRenderCommand(app);
   luxfield::cli::addPlanCommand(app);
   luxfield::cli::addStudyCommand(app);
+  luxfield::cli::addImportCommand(app);
   luxfield::cli::addDemoCommand(app);
   try {
     app.parse(argc, argv);

@@ -55,8 +55,10 @@ TEST(Plan, RecommendsSetupBWithTheScreenOnTheFarPlane) {
   req.accuracy = 0.15;
   req.resX = 40;
   req.maxViews = 17;
+  req.pilots = 0;  // the blur model alone (the pilot: Plan.APilotCorrectsTheBlurModel...)
   const Plan plan = planMeasurement(*lum, req);
   ASSERT_TRUE(plan.chosen.feasible);
+  EXPECT_TRUE(plan.pilots.empty());
   EXPECT_EQ(plan.chosen.setup, Setup::B);  // setup A cannot put M on the far plane
   EXPECT_NEAR(plan.chosen.spec.geometry.d, 1.0 - req.gap, 1e-12);
   EXPECT_EQ(plan.chosen.spec.integrator, Integrator::Exact);

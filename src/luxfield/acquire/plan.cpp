@@ -1,10 +1,12 @@
 #include "luxfield/acquire/plan.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <optional>
 
 #include "luxfield/basis/dual.h"
+#include "luxfield/lightfield/projection.h"
 #include "luxfield/luminaire/groundtruth.h"
 #include "luxfield/luminaire/projector.h"
 #include "luxfield/util/error.h"
@@ -53,6 +55,9 @@ std::string setupName(Setup s) { return s == Setup::A ? "A" : "B"; }
 // The share of the target the blur model's prediction may take; the rest (in quadrature) is for
 // sampling, print, truncation and what the model leaves out.
 constexpr double kBlurShare = 0.7;
+// The share of the target a pilot-corrected prediction may take (the pilot holds the aliasing and
+// the sampling noise; print, sensor noise and truncation have the rest).
+constexpr double kPilotShare = 0.8;
 
 }  // namespace
 
@@ -111,6 +116,10 @@ Plan planMeasurement(const Luminaire& lum, const PlanRequest& req) {
   const double slopeY = std::min(std::max(std::abs(tails.syMin), std::abs(tails.syMax)),
                                  (0.5 * plan.planes[0].plane.height + halfV) / (zFar - req.gap));
   const double pFar = plan.planes[0].plane.width / plan.planes[0].plane.resX;
+  // The pilot's corrections of the blur model per plane (1 and 0 before any pilot): its error
+  // times `factor`, at least `floor`; and the share of the target the prediction may take.
+  std::vector<double> factor(plan.planes.size(), 1.0), floor(plan.planes.size(), 0.0);
+  double share = kBlurShare;
 
   // One option: the setup with M pixels of pFar / k projected on the far plane (k = 1 aligns them
   // with its evaluation pixels; finer ones allow finer grid steps, which are whole pixels).
@@ -129,12 +138,13 @@ Plan planMeasurement(const Luminaire& lum, const PlanRequest& req) {
         // The blur also smooths the truth's own noise: take out what it removes of that.
         const double gain = relativeRmseY(
             predictedReconstruction(noise[i], plan.planes[i].plane, kernel, n * ds, ds, d, req.gap, aligned), noise[i]);
-        e.push_back(std::sqrt(std::max(0.0, blur * blur - gain * gain * truthError[i] * truthError[i])));
+        const double model = std::sqrt(std::max(0.0, blur * blur - gain * gain * truthError[i] * truthError[i]));
+        e.push_back(std::max(factor[i] * model, floor[i]));
       }
       return e;
     };
     auto ok = [&](const std::vector<double>& e) {
-      return std::all_of(e.begin(), e.end(), [&](double x) { return x <= kBlurShare * req.accuracy; });
+      return std::all_of(e.begin(), e.end(), [&](double x) { return x <= share * req.accuracy; });
     };
     // n from the coarsest grid (3 views) to the finest the view limit allows; the error grows
     // with n: the largest n that meets the share of the target.
@@ -228,26 +238,79 @@ Plan planMeasurement(const Luminaire& lum, const PlanRequest& req) {
   auto better = [](const PlanOption& x, const PlanOption& y) {
     return x.photographs < y.photographs || (x.photographs == y.photographs && x.simulationSeconds < y.simulationSeconds);
   };
-  for (Setup s : {Setup::A, Setup::B})
-    if (req.setup == "auto" || req.setup == setupName(s)) {
+  // Chooses among the setups given (each one's entry in plan.considered replaced).
+  auto choose = [&](std::vector<Setup> setups) {
+    for (Setup s : setups) {
       std::optional<PlanOption> keep;
       for (int k = 1; k <= 8; ++k) {
         PlanOption o = tryOption(s, k);
         if (!keep || (o.feasible && (!keep->feasible || better(o, *keep)))) keep = o;
       }
-      plan.considered.push_back(*keep);
+      auto same = std::find_if(plan.considered.begin(), plan.considered.end(),
+                               [&](const PlanOption& c) { return c.setup == s; });
+      if (same != plan.considered.end()) *same = *keep;
+      else plan.considered.push_back(*keep);
     }
-  const PlanOption* best = nullptr;
-  for (const PlanOption& o : plan.considered)
-    if (o.feasible && (!best || o.photographs < best->photographs ||
-                       (o.photographs == best->photographs && o.simulationSeconds < best->simulationSeconds)))
-      best = &o;
-  if (!best) {
-    std::string why;
-    for (const PlanOption& o : plan.considered) why += fmt::format("{}setup {}: {}", why.empty() ? "" : "; ", setupName(o.setup), o.reason);
-    fail("plan: {:.3g} % at {:.0f} mm and {:.0f} mm cannot be reached: {}", 100 * req.accuracy, 1e3 * zNear, 1e3 * zFar, why);
+    const PlanOption* best = nullptr;
+    for (const PlanOption& o : plan.considered)
+      if (o.feasible && std::find(setups.begin(), setups.end(), o.setup) != setups.end() && (!best || better(o, *best)))
+        best = &o;
+    if (!best) {
+      std::string why;
+      for (const PlanOption& o : plan.considered)
+        why += fmt::format("{}setup {}: {}", why.empty() ? "" : "; ", setupName(o.setup), o.reason);
+      fail("plan: {:.3g} % at {:.0f} mm and {:.0f} mm cannot be reached{}: {}", 100 * req.accuracy, 1e3 * zNear,
+           1e3 * zFar, plan.pilots.empty() ? "" : " (with the pilot's corrections)", why);
+    }
+    plan.chosen = *best;
+  };
+  std::vector<Setup> setups;
+  for (Setup s : {Setup::A, Setup::B})
+    if (req.setup == "auto" || req.setup == setupName(s)) setups.push_back(s);
+  choose(setups);
+  // The pilot: the chosen measurement simulated with the ideal filter and no sensor noise, judged
+  // on the planes. What it finds beyond the blur model (aliasing: the model averages over the
+  // grid's shifts; a light field sharp in 4D but smooth on a plane, like a defocused slide, is
+  // where that matters) corrects the model per plane, and the grid is chosen again, at most
+  // req.pilots times. Sampling noise is in the pilot's figure (the planned photon count), so the
+  // corrected prediction may take kPilotShare of the target; print, sensor noise and truncation
+  // have the rest.
+  for (int round = 0; round < req.pilots; ++round) {
+    const auto start = std::chrono::steady_clock::now();
+    SimulationSpec s = plan.chosen.spec;
+    s.idealFilter = true;
+    s.noise.enabled = false;
+    s.noise.median5x5 = false;
+    const LightField lf = simulate(lum, s);
+    PilotRun run;
+    run.spec = s;
+    run.du = s.geometry.du;
+    run.views = s.geometry.Nu * s.geometry.Nv;
+    run.predicted = plan.chosen.predicted;
+    bool met = true;
+    for (size_t i = 0; i < plan.planes.size(); ++i) {
+      const double e = relativeRmseY(project(lf, plan.planes[i].plane), truth[i]);
+      const double m = std::sqrt(std::max(0.0, e * e - truthError[i] * truthError[i]));
+      run.measured.push_back(m);
+      met = met && m <= kPilotShare * req.accuracy;
+    }
+    run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    plan.pilots.push_back(run);
+    if (met) break;
+    // Correct the model where the pilot found more than it predicts: a factor where the prediction
+    // is of the error's size, a floor where it is not (a plane on M, predicted ~0).
+    for (size_t i = 0; i < plan.planes.size(); ++i) {
+      const double p = run.predicted[i], m = run.measured[i];
+      if (p > 0.1 * req.accuracy) factor[i] = std::max(factor[i], m / p * 1.05);
+      else floor[i] = std::max(floor[i], m);
+    }
+    share = kPilotShare;
+    const Setup pinned = plan.chosen.setup;
+    choose({pinned});
   }
-  plan.chosen = *best;
+  plan.pilotConfirmed = !plan.pilots.empty() &&
+                        std::all_of(plan.pilots.back().measured.begin(), plan.pilots.back().measured.end(),
+                                    [&](double m) { return m <= kPilotShare * req.accuracy; });
   return plan;
 }
 
@@ -285,6 +348,10 @@ nlohmann::json Plan::toJson() const {
                       {"res", {e.plane.resX, e.plane.resY}}});
   nlohmann::json jc = nlohmann::json::array();
   for (const PlanOption& o : considered) jc.push_back(option(o));
+  nlohmann::json jpil = nlohmann::json::array();
+  for (const PilotRun& r : pilots)
+    jpil.push_back({{"gridStep", r.du}, {"views", r.views}, {"predicted", r.predicted}, {"measured", r.measured},
+                    {"seconds", r.seconds}});
   return {{"luminaire", luminaire},
           {"accuracy", request.accuracy},
           {"planes", jp},
@@ -294,6 +361,8 @@ nlohmann::json Plan::toJson() const {
             {"slopeX", {beam.sxMin, beam.sxMax}},
             {"slopeY", {beam.syMin, beam.syMax}}}},
           {"recommended", option(chosen)},
+          {"pilots", jpil},
+          {"pilotConfirmed", pilotConfirmed},
           {"considered", jc}};
 }
 

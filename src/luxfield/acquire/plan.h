@@ -46,6 +46,19 @@ struct PlanRequest {
   int exposures = 3;
   double secondsPerPhoto = 20;    // acquisition: positioning and exposure per photograph
   uint64_t seed = 1;
+  // Pilot simulations (the chosen measurement with the ideal filter, judged on the planes) that
+  // correct the blur model where it under-predicts, the grid chosen again after each; 0: the
+  // blur model alone.
+  int pilots = 2;
+};
+
+// One pilot: the measurement it simulated, what the model predicted for it and what it gave.
+struct PilotRun {
+  SimulationSpec spec;  // what it simulated
+  double du = 0;
+  int views = 0;
+  std::vector<double> predicted, measured;  // per plane
+  double seconds = 0;
 };
 
 struct PlanOption {
@@ -68,6 +81,8 @@ struct Plan {
   BeamExtent beam;
   PlanOption chosen;
   std::vector<PlanOption> considered;    // every setup tried, the chosen one among them
+  std::vector<PilotRun> pilots;          // in order; the chosen option follows the last one
+  bool pilotConfirmed = false;           // the last pilot simulated the chosen option and met the target
   nlohmann::json toJson() const;
 };
 

@@ -345,7 +345,31 @@ MeasuredSlides measureExact(const SlideProjector& projector, const SimulationSpe
 // 2^-30 of the largest single contribution seen in the pilot), so the result is the same for a
 // seed whatever the threads and their order. The error estimate is the photon-noise variance
 // sum_pixels (sum_i x_i^2 - (sum_i x_i)^2 / N) / N^2 against sum_pixels mean^2.
-MeasuredSlides measureForward(const Luminaire& lum, const SimulationSpec& spec, const FilterModel& filter,
+// Where the photons come from: the model's own emission (random, as many as the accuracy needs)
+// or a fixed ray set (a measured ray file: every ray once, each with its own flux; the same
+// estimator with P_i = N flux_i).
+struct PhotonSource {
+  const Luminaire* lum = nullptr;
+  const RayList* rays = nullptr;
+  double rayScale = 0;  // rays: N, the photon count the sums are divided by
+
+  bool next(Rng& rng, int64_t index, EmittedRay& r) const {
+    if (lum) {
+      const auto ray = lum->sample(rng);
+      if (!ray) return false;
+      r = *ray;
+      return true;
+    }
+    if (index < 0 || static_cast<size_t>(index) >= rays->size()) return false;
+    const size_t i = static_cast<size_t>(index);
+    r.origin = rays->origins[i];
+    r.direction = rays->directions[i];
+    for (size_t c = 0; c < 3; ++c) r.power[c] = rays->flux[i][c] * rayScale;
+    return true;
+  }
+};
+
+MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& spec, const FilterModel& filter,
                               std::chrono::steady_clock::time_point start) {
   const LightFieldGeometry& g = spec.geometry;
   if (spec.prefilter == Prefilter::Pinhole)
@@ -388,14 +412,20 @@ MeasuredSlides measureForward(const Luminaire& lum, const SimulationSpec& spec, 
     }
   };
   // Pilot: the largest contribution (for the fixed-point quantum) and the error per photon count.
-  const int64_t pilotPhotons = std::min<int64_t>(spec.maxPhotons, int64_t{1} << 18);
+  const bool fixed = source.rays != nullptr;
+  const int64_t fixedChunks = fixed ? std::max<int64_t>(1, (static_cast<int64_t>(source.rays->size()) + kChunk - 1) / kChunk) : 0;
+  PhotonSource src = source;
+  if (fixed) src.rayScale = static_cast<double>(fixedChunks * kChunk);
+  const int64_t pilotPhotons =
+      fixed ? static_cast<int64_t>(source.rays->size()) : std::min<int64_t>(spec.maxPhotons, int64_t{1} << 18);
   double maxContribution = 0;
   {
     Rng rng(spec.seed, 0xf0a1d);
     std::vector<Splat> sp;
+    EmittedRay r;
+    const EmittedRay* ray = &r;
     for (int64_t i = 0; i < pilotPhotons; ++i) {
-      const auto ray = lum.sample(rng);
-      if (!ray) continue;
+      if (!src.next(rng, i, r)) continue;
       splats(ray->origin, ray->direction, sp);
       const double p = std::max({ray->power[0], ray->power[1], ray->power[2]});
       for (const Splat& x : sp) maxContribution = std::max(maxContribution, p * std::max(x.pos, x.neg) / pixelArea);
@@ -428,9 +458,10 @@ MeasuredSlides measureForward(const Luminaire& lum, const SimulationSpec& spec, 
       Rng rng(spec.seed, static_cast<uint64_t>(c));
       std::vector<Splat> sp;
       double sq = 0;
+      EmittedRay r;
+      const EmittedRay* ray = &r;
       for (int64_t i = 0; i < kChunk; ++i) {
-        const auto ray = lum.sample(rng);
-        if (!ray) continue;
+        if (!src.next(rng, c * kChunk + i, r)) continue;
         splats(ray->origin, ray->direction, sp);
         for (const Splat& x : sp) {
           double mean = 0;
@@ -465,11 +496,17 @@ MeasuredSlides measureForward(const Luminaire& lum, const SimulationSpec& spec, 
     const double var = std::max(0.0, sq - sumMean2 / N) / (N * N);
     return sumMean2 > 0 ? std::sqrt(var / (sumMean2 / (N * N))) : 0.0;
   };
-  const int64_t maxChunks = std::max<int64_t>(1, spec.maxPhotons / kChunk);
-  int64_t chunks = std::min<int64_t>(maxChunks, 32);
-  emit(0, chunks, nullptr);
+  const int64_t maxChunks = fixed ? fixedChunks : std::max<int64_t>(1, spec.maxPhotons / kChunk);
+  int64_t chunks = fixed ? fixedChunks : std::min<int64_t>(maxChunks, 32);
+  if (fixed) {
+    Progress progress("import (rays through the filters)", chunks);
+    emit(0, chunks, &progress);
+    progress.done();
+  } else {
+    emit(0, chunks, nullptr);
+  }
   double err = error(chunks);
-  if (err > spec.accuracy && chunks < maxChunks) {
+  if (!fixed && err > spec.accuracy && chunks < maxChunks) {
     const double need = static_cast<double>(chunks) * (err / spec.accuracy) * (err / spec.accuracy) * 1.1;
     const int64_t target = std::min<int64_t>(maxChunks, static_cast<int64_t>(std::ceil(need)));
     Progress progress(fmt::format("simulate setup {} ({}, forward photons)", toString(spec.setup), toString(spec.prefilter)),
@@ -487,14 +524,15 @@ MeasuredSlides measureForward(const Luminaire& lum, const SimulationSpec& spec, 
                           : 0.0f;
   }
   out.relativeError = err;
-  out.photons = chunks * kChunk;
+  out.photons = fixed ? static_cast<int64_t>(source.rays->size()) : chunks * kChunk;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
 
 }  // namespace
 
-MeasuredSlides measureSlides(const Luminaire& lum, const SimulationSpec& spec) {
+// The measurement of a luminaire model (lum) or of a fixed ray set (rays, forward splatting only).
+static MeasuredSlides measureSlidesFrom(const Luminaire* lumPtr, const RayList* rays, const SimulationSpec& spec) {
   const auto start = std::chrono::steady_clock::now();
   const LightFieldGeometry& g = spec.geometry;
   g.validate();
@@ -546,6 +584,8 @@ MeasuredSlides measureSlides(const Luminaire& lum, const SimulationSpec& spec) {
   } else {
     filter.integralPos = g.du * g.dv;
   }
+  if (rays) return measureForward(PhotonSource{nullptr, rays}, spec, filter, start);
+  const Luminaire& lum = *lumPtr;
   const Simulator sim(lum, spec, filter);
   const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
 
@@ -553,7 +593,7 @@ MeasuredSlides measureSlides(const Luminaire& lum, const SimulationSpec& spec) {
   if (spec.integrator == Integrator::Exact && !projector)
     fail("--integrator exact: only the slide projector has an exact integral (its thin lens makes Eq. 5 "
          "separable); use auto or mc for '{}'", lum.name());
-  if (spec.integrator == Integrator::Forward) return measureForward(lum, spec, filter, start);
+  if (spec.integrator == Integrator::Forward) return measureForward(PhotonSource{&lum, nullptr}, spec, filter, start);
   if (projector && spec.integrator != Integrator::MonteCarlo)
     return measureExact(*projector, spec, pair, filter, sim, start);
 
@@ -639,6 +679,16 @@ MeasuredSlides measureSlides(const Luminaire& lum, const SimulationSpec& spec) {
   out.controlVariate = controlVariate;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
+}
+
+MeasuredSlides measureSlides(const Luminaire& lum, const SimulationSpec& spec) {
+  return measureSlidesFrom(&lum, nullptr, spec);
+}
+
+MeasuredSlides measureRays(const RayList& rays, const SimulationSpec& spec) {
+  LUXFIELD_CHECK(rays.origins.size() == rays.directions.size() && rays.origins.size() == rays.flux.size());
+  if (spec.prefilter == Prefilter::Pinhole) fail("import: a pinhole has no area for rays to pass through");
+  return measureSlidesFrom(nullptr, &rays, spec);
 }
 
 LightField simulate(const Luminaire& lum, const SimulationSpec& spec, SimulationReport* report) {

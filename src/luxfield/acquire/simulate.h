@@ -105,6 +105,19 @@ struct MeasuredSlides {
 };
 MeasuredSlides measureSlides(const Luminaire& lum, const SimulationSpec& spec);
 
+// A fixed ray set in the luminaire's frame (a measured ray file): every ray once, with its flux.
+struct RayList {
+  std::vector<Vec3> origins, directions;  // metres; unit directions
+  std::vector<Spectrum> flux;             // per ray, in the set's unit (W, or lm)
+  size_t size() const { return origins.size(); }
+};
+
+// The same measurement of a ray set, by forward splatting (the estimator of Integrator::Forward
+// with each ray's own flux): every ray adds its flux times the filter's weight at its point on S
+// to the M pixel it crosses, in every view it passes. No camera, no noise; the spec's
+// integrator, setup and noise are not used. relativeError is the rays' own noise per view pixel.
+MeasuredSlides measureRays(const RayList& rays, const SimulationSpec& spec);
+
 // Fails with a clear error for an impossible geometry or option.
 LightField simulate(const Luminaire& lum, const SimulationSpec& spec, SimulationReport* report = nullptr);
 

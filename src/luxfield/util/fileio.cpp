@@ -105,4 +105,36 @@ std::string readTextFile(const fs::path& path) {
   return s.str();
 }
 
+bool isRayFileExtension(const fs::path& path) {
+  const std::string e = lowerExtension(path);
+  return e == ".tm25" || e == ".tm25ray" || e == ".ray";
+}
+
+InputKind inputKind(const fs::path& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) fail("{}: is a directory, not a light field, ray file or IES file", path.string());
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail("{}: cannot open it for reading", path.string());
+  std::string head(65536, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<size_t>(in.gcount()));
+  if (head.size() >= 4 && static_cast<unsigned char>(head[0]) == 0x76 && static_cast<unsigned char>(head[1]) == 0x2f &&
+      static_cast<unsigned char>(head[2]) == 0x31 && static_cast<unsigned char>(head[3]) == 0x01)
+    return InputKind::LightField;
+  if (head.size() >= 4 && head.compare(0, 4, "TM25") == 0) return InputKind::RayFile;
+  std::string start = head.substr(0, std::min<size_t>(head.size(), 5));
+  if (head.size() >= 3 && static_cast<unsigned char>(head[0]) == 0xef) start = head.substr(3, 5);  // UTF-8 BOM
+  if (start == "IESNA") return InputKind::Ies;
+  for (size_t at = 0; (at = head.find("TILT", at)) != std::string::npos; ++at)
+    if ((at == 0 || head[at - 1] == '\n' || head[at - 1] == '\r') && head.find('=', at) == at + 4) return InputKind::Ies;
+  const std::string ext = lowerExtension(path);
+  fail("{}: not a file luxfield reads: looked for an OpenEXR light field (magic 76 2f 31 01), an IES TM-25 "
+       "ray file ('TM25' at the start) and an IES LM-63 file (an IESNA first line or a TILT= line){}",
+       path.string(),
+       head.empty() ? " (the file is empty)"
+       : ext == ".exr" || isRayFileExtension(path) || ext == ".ies"
+           ? fmt::format(" (its extension {} says otherwise: damaged or not what it is named)", ext)
+           : "");
+}
+
 }  // namespace luxfield

@@ -50,6 +50,15 @@ std::string readTextFile(const fs::path& path);
 // The extension, lower case, with its dot: "A.EXR" -> ".exr".
 std::string lowerExtension(const fs::path& path);
 
+// What an input file is, by its content (the extension only breaks a tie): an OpenEXR light
+// field (magic 76 2f 31 01), an IES TM-25 ray file ("TM25" magic), an IES LM-63 photometric file
+// (an "IESNA" first line or a "TILT=" line in its first 64 kB).
+enum class InputKind { LightField, RayFile, Ies };
+// Fails naming the file and what was looked for when it is none of them, or cannot be read.
+InputKind inputKind(const fs::path& path);
+// Ray file extensions, case-insensitive: .tm25, .tm25ray, .ray.
+bool isRayFileExtension(const fs::path& path);
+
 // Creates the folder (and parents) when missing; fails clearly when that is impossible or the
 // folder is not writable.
 void ensureOutputDirectory(const fs::path& dir);
