@@ -62,6 +62,10 @@ void runSampler(const SamplerArgs& a) {
               static_cast<double>(s.memoryBytes()) / (1 << 20), a.lookup.c_str());
   const auto flux = lf.totalFlux();
   std::printf("  proposal flux %.6g (Eq. 10 flux %.6g %.6g %.6g)\n", s.proposalFlux(), flux[0], flux[1], flux[2]);
+  std::printf("  clamped reconstruction's flux %.6g %.6g %.6g: photon powers scaled by %.6g %.6g %.6g to carry the "
+              "Eq. 10 flux\n",
+              s.clampedFlux()[0], s.clampedFlux()[1], s.clampedFlux()[2], s.fluxScale()[0], s.fluxScale()[1],
+              s.fluxScale()[2]);
   // Negative coefficients and how far photon powers spread (1 for all photons when there are none).
   size_t negative = 0, total = 0;
   for (int n = 0; n < g.Nv; ++n)

@@ -82,6 +82,16 @@ RaySet emitRays(const EmissionSampler& sampler, const RayExport& options) {
   progress.done();
   double total = 0;
   for (double f : blockFlux) total += f;
+  // The ray file carries the measured flux exactly (what photometric software trusts first): the
+  // photons' sum, an estimate of it, is scaled onto the Eq. 10 flux (mean of R, G, B).
+  const auto eq10 = lf.totalFlux();
+  const double target = (eq10[0] + eq10[1] + eq10[2]) / 3;
+  if (total > 0 && target > 0) {
+    const double k = target / total;
+    for (size_t i = 0; i < options.count; ++i) rays.data[i * items + 6] = static_cast<float>(rays.data[i * items + 6] * k);
+    total = 0;
+    for (size_t i = 0; i < options.count; ++i) total += rays.data[i * items + 6];
+  }
   h.radiantFlux = static_cast<float>(total);
   return rays;
 }

@@ -22,8 +22,9 @@ struct RayExport {
 };
 
 // N photons from the sampler, positions in mm on S in the luminaire frame, unit directions,
-// radiant flux per ray (mean of R, G, B of the photon's power / N): the fluxes sum to the
-// sampler's flux estimate. Deterministic for a seed (parallel, one random stream per block).
+// radiant flux per ray (mean of R, G, B of the photon's power / N), scaled so that the fluxes sum
+// to the light field's Eq. 10 flux (mean of R, G, B) exactly. Deterministic for a seed (parallel,
+// one random stream per block).
 RaySet emitRays(const EmissionSampler& sampler, const RayExport& options);
 
 struct FarFieldSpec {

@@ -145,6 +145,21 @@ TEST(Ies, BadFilesGiveClearErrors) {
 
 // ---- TM-25 ---------------------------------------------------------------------------------
 
+// With negative coefficients photons come from the clamped reconstruction, which holds more
+// flux than Eq. 10 (about 10 % more for this light field); the ray file still carries Eq. 10.
+TEST(Tm25, RaysOfALightFieldWithNegativeCoefficientsSumToItsEq10Flux) {
+  const LightField lf = testing::testLightField(testing::Kind::Negative);
+  const auto f = lf.totalFlux();
+  const double eq10 = (f[0] + f[1] + f[2]) / 3;
+  for (const CellSampling cell : {CellSampling::Exact, CellSampling::Uniform}) {
+    const EmissionSampler s(lf, {Lookup::Alias, cell});
+    ASSERT_GT(s.clampedFlux()[0], 1.01 * f[0]);
+    const RaySet rays = emitRays(s, {.count = 20000, .seed = 5, .source = "negative"});
+    EXPECT_NEAR(rays.totalFlux(), eq10, 1e-3 * eq10) << toString(cell);
+    EXPECT_NEAR(rays.header.radiantFlux, eq10, 1e-3 * eq10);
+  }
+}
+
 TEST(Tm25, LightFieldRaysRoundTripAndSumToTheFlux) {
   const LightField lf = testing::testLightField(testing::Kind::Beam);
   const EmissionSampler s(lf, {Lookup::Alias, CellSampling::Exact});

@@ -212,6 +212,34 @@ void EmissionSampler::buildTables() {
   computeSweep();
   // Eq. 10 for the proposal: sum of A A E+ ds dt over all cells (grid-unit A, so du dv cancel).
   proposalFlux_ = totalWeight_ * g.ds * g.dt;
+  computeFluxScale();
+}
+
+void EmissionSampler::computeFluxScale() {
+  fluxScale_ = {1, 1, 1};
+  const std::array<double, 3> eq10 = lf_->totalFlux();
+  clampedFlux_ = eq10;
+  const std::vector<float> data = lf_->viewData();
+  if (std::none_of(data.begin(), data.end(), [](float x) { return x < 0; }) || !(totalWeight_ > 0)) return;
+  // The mean photon power over a fixed quasi-random point set: the clamped light field's flux.
+  constexpr int64_t kPoints = int64_t{1} << 18, kBlock = 4096;
+  std::vector<std::array<double, 3>> partial(static_cast<size_t>(kPoints / kBlock));
+  const R4Sequence seq(0xf1c5);
+  parallelFor(0, kPoints / kBlock, [&](int64_t b) {
+    std::array<double, 3> sum{0, 0, 0};
+    for (int64_t i = b * kBlock; i < (b + 1) * kBlock; ++i) {
+      const EmissionSample e = sample({seq(i, 0), seq(i, 1), seq(i, 2), seq(i, 3)});
+      for (size_t c = 0; c < 3; ++c) sum[c] += e.power[c];
+    }
+    partial[static_cast<size_t>(b)] = sum;
+  });
+  std::array<double, 3> total{0, 0, 0};
+  for (const auto& p : partial)
+    for (size_t c = 0; c < 3; ++c) total[c] += p[c];
+  for (size_t c = 0; c < 3; ++c) {
+    clampedFlux_[c] = total[c] / static_cast<double>(kPoints);
+    fluxScale_[c] = clampedFlux_[c] > 0 && eq10[c] > 0 ? eq10[c] / clampedFlux_[c] : 1.0;
+  }
 }
 
 void EmissionSampler::computeViewMass() {
@@ -492,7 +520,7 @@ EmissionSample EmissionSampler::sample(const std::array<double, 4>& u) const {
   // Flux density sum phi phi E / (du dv), clamped, over the pdf.
   for (size_t c = 0; c < 3; ++c) {
     const double f = std::max(0.0, rgb[c]) / (g.du * g.dv);
-    out.power[c] = out.pdf4 > 0 ? f / out.pdf4 : 0;
+    out.power[c] = out.pdf4 > 0 ? fluxScale_[c] * f / out.pdf4 : 0;
   }
   const Vec3 d(out.ray.s - out.ray.u, out.ray.t - out.ray.v, g.d);
   const double R = length(d);
@@ -650,6 +678,7 @@ std::optional<EmissionSampler> EmissionSampler::load(const LightField& lf, const
     readVector(in, l.probability, options.lookup == Lookup::Alias ? n : 0, fmt::format("level {} alias probabilities", i), path);
     readVector(in, l.table, options.lookup == Lookup::Binary ? 0 : n, fmt::format("level {} lookup table", i), path);
   }
+  s.computeFluxScale();
   return s;
 }
 

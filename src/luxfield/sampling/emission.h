@@ -110,6 +110,13 @@ class EmissionSampler {
 
   // The integral of the proposal (W): the Eq. 10 flux of the positive parts (mean of RGB).
   double proposalFlux() const { return proposalFlux_; }
+  // Photons carry the measured (Eq. 10) flux. With negative coefficients the clamped
+  // reconstruction that photons are drawn from holds more flux than Eq. 10 (the clamp removes
+  // negative light); every photon's power is scaled by fluxScale = Eq. 10 / clamped per channel
+  // (clamped estimated at build by 2^18 points of the R4 sequence), so emitted powers sum to the
+  // Eq. 10 flux in expectation. Without negative coefficients the scale is 1 and nothing is estimated.
+  const std::array<double, 3>& clampedFlux() const { return clampedFlux_; }
+  const std::array<double, 3>& fluxScale() const { return fluxScale_; }
   // Cell probability (grid interval I, J; global pixel K, L), for tests.
   double cellProbability(int I, int J, int K, int L) const;
   int intervalsU() const { return NI_; }
@@ -138,6 +145,7 @@ class EmissionSampler {
   };
   EmissionSampler(const LightField& lf, SamplerOptions options, bool build);
   void layout();
+  void computeFluxScale();
   void buildTables();
   void buildLookup(int level, size_t offset, size_t n);
   DiscreteSample pick(int level, size_t offset, size_t n, double u) const;
@@ -173,6 +181,7 @@ class EmissionSampler {
   void computeSweep();
   Buffer<float> sweep_;
   double proposalFlux_ = 0, totalWeight_ = 0;
+  std::array<double, 3> clampedFlux_{0, 0, 0}, fluxScale_{1, 1, 1};
   double buildSeconds_ = 0;
   mutable uint64_t key_ = 0;  // computed when first needed (saving)
 };

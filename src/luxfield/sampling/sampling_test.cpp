@@ -210,11 +210,39 @@ TEST(EmissionSampler, NegativeCoefficientsAreWeightedByTheClampedReconstruction)
     const std::array<double, 3> L = lf.radiance(e.ray);
     const Vec3 d(e.ray.s - e.ray.u, e.ray.t - e.ray.v, g.d);
     const double R2 = dot(d, d), geo = g.d * g.d / (R2 * R2);
-    for (size_t c = 0; c < 3; ++c) ASSERT_NEAR(e.power[c], L[c] * geo / e.pdf4, 1e-6 * (std::abs(e.power[c]) + 1e-12));
+    for (size_t c = 0; c < 3; ++c)
+      ASSERT_NEAR(e.power[c], s.fluxScale()[c] * L[c] * geo / e.pdf4, 1e-6 * (std::abs(e.power[c]) + 1e-12));
     lo = std::min(lo, e.power[0]);
     hi = std::max(hi, e.power[0]);
   }
   EXPECT_GT(hi, lo);  // powers spread once coefficients are negative
+}
+
+// Photons carry the measured (Eq. 10) flux, not the clamped reconstruction's (which is larger
+// with negative coefficients): the mean photon power over independent random numbers matches
+// Eq. 10 within its noise, and the clamped flux is where the scale comes from.
+TEST(EmissionSampler, PhotonsCarryTheEq10FluxWithNegativeCoefficients) {
+  const LightField lf = testLightField(Kind::Negative);
+  const auto eq10 = lf.totalFlux();
+  for (const CellSampling cell : {CellSampling::Exact, CellSampling::Uniform}) {
+    const EmissionSampler s(lf, {Lookup::Alias, cell});
+    EXPECT_GT(s.clampedFlux()[0], 1.01 * eq10[0]);  // the clamp adds light here
+    Rng rng(99);
+    constexpr int kN = 400000;
+    double sum = 0, sq = 0;
+    for (int i = 0; i < kN; ++i) {
+      const double p = s.sample(uniform4(rng)).power[0];
+      sum += p;
+      sq += p * p;
+    }
+    const double mean = sum / kN, sigma = std::sqrt(std::max(0.0, sq / kN - mean * mean) / kN);
+    EXPECT_NEAR(mean, eq10[0], 4 * sigma + 1e-4 * eq10[0]) << toString(cell);
+    EXPECT_NEAR(s.clampedFlux()[0] * s.fluxScale()[0], eq10[0], 1e-9 * eq10[0]);
+  }
+  // Without negative coefficients nothing is scaled.
+  const LightField plain = testLightField(Kind::Beam);
+  const EmissionSampler p(plain);
+  EXPECT_EQ(p.fluxScale()[0], 1.0);
 }
 
 // ---- chi-square tests on the position marginal and the direction distribution -------------
