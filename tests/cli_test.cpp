@@ -395,3 +395,42 @@ TEST_F(Cli, PlanPrintsARecommendationAndItsSimulateLine) {
   expectOneLineError(run("study convergence --levels 5 --out " + (dir / "c").string()), "--levels");
   expectOneLineError(run("compare " + (dir / "p.lf.exr").string() + " x.exr --luminaire maglite"), "one light field");
 }
+
+// Ray files are recognised by what they are, whatever their name; a manufacturer's measured file
+// is imported into a light field that keeps its flux and its header; the rays' own irradiance is
+// `project RAYFILE`.
+TEST_F(Cli, RayFilesAreRecognisedByContentImportedAndProjected) {
+  const fs::path real = fs::path(LUXFIELD_TEST_DATA) / "tm25" / "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY";
+  const Result info = run("info " + real.string() + " --json");
+  ASSERT_EQ(info.status, 0) << info.err;
+  EXPECT_EQ(nlohmann::json::parse(info.out)["rays"], 100000);
+  // The content decides: the same bytes named .ray, .tm25ray and even .exr.
+  for (const char* name : {"led.ray", "led.tm25ray", "led.exr"}) {
+    fs::copy_file(real, dir / name);
+    EXPECT_EQ(run("info " + (dir / name).string()).status, 0) << name;
+  }
+  std::ofstream(dir / "junk.TM25RAY") << "hello";
+  expectOneLineError(run("info " + (dir / "junk.TM25RAY").string()), "looked for");
+  // Import: the flux captured, the header kept.
+  const std::string lf = (dir / "led.lf.exr").string();
+  const Result imp = run("import " + real.string() + " --out " + lf);
+  ASSERT_EQ(imp.status, 0) << imp.err;
+  EXPECT_NE(imp.out.find("captured"), std::string::npos) << imp.out;
+  const nlohmann::json j = nlohmann::json::parse(run("info " + lf + " --json").out);
+  EXPECT_EQ(j["summary"]["totalFluxUnit"], "lm");
+  const double flux = j["summary"]["totalFlux"][0].get<double>();
+  EXPECT_NEAR(flux, 337 * 0.99, 0.01 * 337);  // about 1 % is steeper than 80 degrees
+  const nlohmann::json prov = j["provenance"]["source"];
+  EXPECT_EQ(prov["creationMethod"], "measurement");
+  EXPECT_NEAR(prov["luminousFluxHeader"].get<double>(), 337, 1e-3);
+  // The rays' own irradiance, with their counts.
+  const Result pr = run("project " + real.string() + " --distance 100mm --size 150mmx150mm --res 8x8 --out " +
+                        (dir / "rays.exr").string() + " --counts " + (dir / "counts.exr").string());
+  ASSERT_EQ(pr.status, 0) << pr.err;
+  EXPECT_NE(pr.out.find("lm/m^2, photometric"), std::string::npos) << pr.out;
+  EXPECT_TRUE(fs::exists(dir / "counts.exr"));
+  // Refused: an output over the input, a light field as a ray file.
+  expectOneLineError(run("import " + (dir / "led.ray").string() + " --out " + (dir / "led.ray").string()), "--out");
+  expectOneLineError(run("import " + lf + " --out " + (dir / "again.lf.exr").string()), "not a TM-25 ray file");
+  EXPECT_FALSE(fs::exists(dir / "again.lf.exr"));
+}

@@ -40,7 +40,8 @@ nlohmann::json infoJson(const LightField& lf, const std::string& file) {
       {"basis", lf.info().basis},
       {"prefilter", lf.info().prefilter},
       {"totalFlux", flux},
-      {"totalFluxUnit", lf.info().unit == "W/m^2" ? "W" : lf.info().unit + " m^2"},
+      {"totalFluxUnit", lf.info().unit.ends_with("/m^2") ? lf.info().unit.substr(0, lf.info().unit.size() - 4)
+                                                           : lf.info().unit + " m^2"},
       {"memoryBytes", lf.memoryBytes()},
       {"storage", toString(lf.storageKind())},
   };

@@ -106,7 +106,7 @@ struct RaysArgs {
 
 void runRays(const RaysArgs& a) {
   checkOutputFile(a.out);
-  if (lowerExtension(a.out) != ".tm25") fail("--out: {} must end in .tm25", a.out);
+  if (!isRayFileExtension(a.out)) fail("--out: {} must end in .tm25, .tm25ray or .ray", a.out);
   const LightField lf = readLightField(a.sampler.file);
   const EmissionSampler s = openSampler(lf, a.sampler);
   const RaySet rays = emitRays(s, {.count = a.count, .seed = a.seed, .source = a.sampler.file});
