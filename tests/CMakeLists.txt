@@ -1,5 +1,5 @@
 # Tests that cross layers or drive the CLI binary (the per-layer unit tests sit beside the code).
-add_executable(cli_tests cli_test.cpp)
+add_executable(cli_tests cli_test.cpp rayfile_test.cpp)
 target_link_libraries(cli_tests PRIVATE luxfield_acquire luxfield_process luxfield_photometry luxfield_render GTest::gtest GTest::gtest_main)
 target_compile_definitions(cli_tests PRIVATE LUXFIELD_BIN="$<TARGET_FILE:luxfield>" LUXFIELD_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
 add_dependencies(cli_tests luxfield)

@@ -19,6 +19,7 @@
 #include "commands.h"
 #include "luxfield/acquire/accuracy.h"
 #include "luxfield/acquire/plan.h"
+#include "luxfield/acquire/rays.h"
 #include "luxfield/acquire/simulate.h"
 #include "luxfield/image/io.h"
 #include "luxfield/image/plot.h"
@@ -38,6 +39,7 @@
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/progress.h"
 #include "luxfield/util/rng.h"
+#include "luxfield/util/units.h"
 #include "report.h"
 
 namespace luxfield::cli {
@@ -157,6 +159,7 @@ class Demo {
   bool ownCaptureFolder() const;
   void sampling();
   void nearFar();
+  void rayFile();
   void renders();
 
   struct PrefilterRun {
@@ -693,8 +696,130 @@ void Demo::nearFar() {
   });
 }
 
+// A manufacturer's measured ray file (tests/data/tm25, kept in the repository): imported into the
+// basis, its projections beside the rays' own binned irradiance, its far field beside the rays'.
+void Demo::rayFile() {
+  report_.section("rayfile", "9. A manufacturer's ray file: the OSRAM LERTDUW S2WP imported",
+                  "LED makers publish their near fields as IES TM-25 ray files. <code>luxfield import</code> "
+                  "measures the rays into the basis as the paper measures a lamp, in software: every ray adds its "
+                  "flux times the dual filter's weight on S to the M pixel it crosses (docs/RAYFILES.md). The file "
+                  "is the maker's own measurement (100,000 rays, 337 lm), nobody here wrote it.");
+  const fs::path file = fs::path(LUXFIELD_SOURCE_DATA) / "tm25" / "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY";
+  std::error_code ec;
+  if (!fs::exists(file, ec)) {
+    report_.paragraph(fmt::format("The ray file {} is not there (a binary moved away from its source tree): skipped.",
+                                  htmlEscape(file.string())));
+    return;
+  }
+  std::optional<RaySet> set;
+  std::optional<RayList> rays;
+  std::optional<RayImportPlan> plan;
+  std::unique_ptr<LightField> lf;
+  RayImportReport rep;
+  const RayImportOptions options;
+  stage("ray file: import the OSRAM LED (led.lf.exr)", "", [&] {
+    set.emplace(readTm25(file));
+    rays.emplace(toRayList(*set));
+    plan.emplace(planRayImport(*rays, options));
+    lf = std::make_unique<LightField>(importRays(*rays, *plan, options, "lm/m^2", "OSRAM LERTDUW S2WP (maker's ray file)",
+                                                 rayFileProvenance(file.string(), *set), &rep));
+    writeLightField(out_ / "led.lf.exr", *lf);
+  });
+  const LightFieldGeometry& g = plan->geometry;
+  const double total = set->totalFlux(), captured = rep.capturedFlux[0];
+  report_.paragraph(fmt::format(
+      "Chosen from the data: S {} beyond the rays' start box ({} across), {} x {} views {} apart, M {} beyond S with "
+      "windows of {} x {} pixels of {} (slopes to &plusmn;{:.2f}); {:.1f} rays per coefficient, {:.1f} % noise per "
+      "view pixel. Flux: {:.2f} lm of the file's {:.2f} lm captured ({:.2f} %); {:.2f} % go backward or steeper than "
+      "80&deg; (outside the two-plane parameterisation).",
+      formatLength(g.zS - plan->sourceZMax), formatLength(plan->sourceSize), g.Nu, g.Nv, formatLength(g.du),
+      formatLength(g.d), g.W, g.H, formatLength(g.ds), plan->slopeX, plan->raysPerCoefficient, 100 * rep.relativeNoise,
+      captured, total, 100 * captured / total, 100 * (plan->backwardShare + plan->steepShare)));
+  std::vector<std::vector<std::string>> rows;
+  std::vector<Report::Picture> pics;
+  stage("ray file: projections at 1, 5, 20 and 100 source sizes against the binned rays", "", [&] {
+    for (const double k : {1.0, 5.0, 20.0, 100.0}) {
+      const RayComparison c = compareWithRays(*lf, *rays, k * plan->sourceSize, 0.5 * plan->sourceSize);
+      const double scale = toneMapScale(c.reference);
+      const std::string name = fmt::format("led_{:g}", k);
+      writeExr(out_ / (name + "_rays.exr"), c.reference);
+      writeExr(out_ / (name + "_lf.exr"), c.measured);
+      // Each picture enlarged to 192 pixels (nearest neighbour): the comparison's pixels are coarse.
+      auto enlarged = [&](const Image& img) {
+        const int f = std::max(1, 192 / img.width());
+        Image big(img.width() * f, img.height() * f, 3, 0.0f);
+        for (int y = 0; y < big.height(); ++y)
+          for (int x = 0; x < big.width(); ++x)
+            for (int ch = 0; ch < 3; ++ch) big.at(x, y, ch) = img.at(x / f, y / f, ch);
+        return big;
+      };
+      writeScaled(out_ / (name + "_rays.png"), enlarged(c.reference), scale);
+      writeScaled(out_ / (name + "_lf.png"), enlarged(c.measured), scale);
+      pics.push_back({name + "_rays.png", fmt::format("{:g} sizes: the rays binned", k)});
+      pics.push_back({name + "_lf.png", fmt::format("{:g} sizes: the light field ({:.1f} %)", k, 100 * c.error)});
+      rows.push_back({fmt::format("{:g}", k), formatLength(c.plane.distance), fmt::format("{} x {}", c.plane.resX, c.plane.resY),
+                      fmt::format("{:.0f}", c.minRaysLit), fmt::format("{:.2f} %", 100 * c.referenceNoise),
+                      fmt::format("{:.2f} %", 100 * c.error), fmt::format("{:.2f} %", 100 * c.bound),
+                      std::string(c.error <= c.bound ? "met" : "MISSED")});
+    }
+  });
+  report_.figure(pics, "The LED's irradiance (lm/m<sup>2</sup>) on planes at k source sizes, each reaching 40&deg; "
+                       "off the axis: the maker's rays binned beside the imported light field (exact reconstruction), "
+                       "one tone scale per plane, at the finest resolution where every lit pixel of the binned rays "
+                       "holds at least 400 rays.", 192);
+  report_.table({"sizes k", "plane", "pixels", "rays per lit pixel (min)", "rays' own noise", "light field vs rays",
+                 "bound sqrt(n&sup2; + 3 %&sup2;)", ""},
+                rows);
+  // The far field: the imported light field's IES against the rays binned by direction.
+  stage("ray file: far field of the light field against the rays' (led.ies, led_rays.ies)", "", [&] {
+    FarFieldSpec spec;
+    spec.resolutionDeg = 5;
+    spec.rays = q(4000000, 400000);
+    spec.source = "led.lf.exr";
+    const EmissionSampler sampler(*lf);
+    const IesProfile mine = farFieldIes(sampler, spec);
+    spec.source = file.filename().string();
+    const IesProfile theirs = farFieldIesOfRays(*set, spec);
+    writeIes(out_ / "led.ies", mine);
+    writeIes(out_ / "led_rays.ies", theirs);
+    PlotSeries a{{}, {}, "rays binned by direction", 0x1f77b4, 2.0, false}, b{{}, {}, "imported light field", 0xd62728, 2.0, true};
+    const size_t nv = mine.vertical.size(), nh = mine.horizontal.size();
+    double num = 0, den = 0;
+    for (size_t i = 0; i < nv; ++i) {
+      double sa = 0, sb = 0;
+      for (size_t j = 0; j + 1 < nh; ++j) {
+        sa += theirs.candela[j * nv + i];
+        sb += mine.candela[j * nv + i];
+      }
+      sa /= static_cast<double>(nh - 1);
+      sb /= static_cast<double>(nh - 1);
+      a.x.push_back(mine.vertical[i]);
+      a.y.push_back(sa);
+      b.x.push_back(mine.vertical[i]);
+      b.y.push_back(sb);
+      if (mine.vertical[i] <= 80) {
+        num += (sa - sb) * (sa - sb);
+        den += sa * sa;
+      }
+    }
+    Plot plot;
+    plot.title = "OSRAM LERTDUW S2WP: intensity against the angle from the axis (mean over azimuth)";
+    plot.xLabel = "angle from the axis (deg)";
+    plot.yLabel = "intensity (cd)";
+    plot.yMin = 0;
+    plot.series = {a, b};
+    writePlot(out_ / "led_farfield.svg", plot);
+    report_.figure({{"led_farfield.svg", "far field"}},
+                   fmt::format("Far field (5&deg; bins) of the imported light field (<code>luxfield ies led.lf.exr</code>, "
+                               "{:.1f} lm) against the maker's rays binned by direction (<code>luxfield ies RAYFILE</code>, "
+                               "{:.1f} lm): they differ by {:.2f} % (relative RMS of the azimuth mean up to 80&deg;).",
+                               mine.totalFlux(), theirs.totalFlux(), 100 * std::sqrt(num / den)),
+                   560);
+  });
+}
+
 void Demo::renders() {
-  report_.section("renders", "9. Rendering with the measured light",
+  report_.section("renders", "10. Rendering with the measured light",
                   "The setup-A Mag-Lite as a light in scenes: a Cornell room with glass, metal and a mirror "
                   "(reference path tracer); the crypt of the paper lit by it through photon maps (direct and global "
                   "maps, one-sided tangent-plane density estimation, final gathering); and its beam on a screen "
@@ -763,6 +888,7 @@ void Demo::run() {
   capture();
   sampling();
   nearFar();
+  rayFile();
   renders();
   report_.section("timings", "Timings",
                   fmt::format("Every stage of this run on this machine ({} threads), beside the paper's figure for "

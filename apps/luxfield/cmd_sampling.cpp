@@ -125,8 +125,13 @@ struct IesArgs {
 void runIes(const IesArgs& a) {
   checkOutputFile(a.out);
   if (lowerExtension(a.out) != ".ies") fail("--out: {} must end in .ies", a.out);
-  const LightField lf = readLightField(a.sampler.file);
-  const EmissionSampler s = openSampler(lf, a.sampler);
+  const bool rayFile = inputKind(a.sampler.file) == InputKind::RayFile;
+  std::optional<LightField> lf;
+  std::optional<EmissionSampler> s;
+  if (!rayFile) {
+    lf.emplace(readLightField(a.sampler.file));
+    s.emplace(openSampler(*lf, a.sampler));
+  }
   FarFieldSpec spec;
   spec.resolutionDeg = parseAngle(a.resolution, "--resolution") * 180 / kPi;
   spec.rays = a.rays;
@@ -136,7 +141,8 @@ void runIes(const IesArgs& a) {
     spec.luminousFlux = parseQuantity(a.luminousFlux, "lm", "--luminous-flux");
     if (!(spec.luminousFlux > 0)) fail("--luminous-flux: must be positive, got {}", a.luminousFlux);
   }
-  const IesProfile p = farFieldIes(s, spec);
+  // A ray file's own far field: its rays binned by direction.
+  const IesProfile p = rayFile ? farFieldIesOfRays(readTm25(a.sampler.file), spec) : farFieldIes(*s, spec);
   writeIes(a.out, p);
   if (!quiet())
     std::printf("wrote %s: type C, %zu x %zu angles, zonal flux %.6g lm, luminous opening %s x %s\n", a.out.c_str(),
@@ -241,14 +247,14 @@ void addSamplingCommands(CLI::App& app) {
     cmd->add_option("file", a->sampler.file, "Light field (.exr)")->required();
     cmd->add_option("--count", a->count, "Number of rays")->capture_default_str();
     cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
-    cmd->add_option("--out", a->out, "Ray file (.tm25)")->required();
+    cmd->add_option("--out", a->out, "Ray file (.tm25, .tm25ray or .ray)")->required();
     addSamplerOptions(cmd, a->sampler);
     cmd->callback([a] { runRays(*a); });
   }
   {
     auto a = std::make_shared<IesArgs>();
-    CLI::App* cmd = app.add_subcommand("ies", "Write the far field of a light field as an IES LM-63-2019 file");
-    cmd->add_option("file", a->sampler.file, "Light field (.exr)")->required();
+    CLI::App* cmd = app.add_subcommand("ies", "Write the far field of a light field (or of a TM-25 ray file's rays) as an IES LM-63-2019 file");
+    cmd->add_option("file", a->sampler.file, "Light field (.exr), or a TM-25 ray file (its rays binned by direction)")->required();
     cmd->add_option("--out", a->out, "Photometric file (.ies)")->required();
     cmd->add_option("--resolution", a->resolution, "Angular step (must divide 90 deg)")->capture_default_str();
     cmd->add_option("--luminous-flux", a->luminousFlux, "Absolute scale, e.g. 250lm (default: 683 lm/W on Y)");

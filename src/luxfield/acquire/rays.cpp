@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "luxfield/acquire/accuracy.h"
 #include "luxfield/basis/dual.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/units.h"
@@ -276,6 +277,26 @@ RayProjection projectRays(const RayList& rays, const ProjectionSpec& p) {
     out.medianRaysLit = lit[lit.size() / 2];
   }
   return out;
+}
+
+RayComparison compareWithRays(const LightField& lf, const RayList& rays, double distance, double sourceHalf,
+                              double halfAngle, double minRays) {
+  RayComparison c;
+  c.plane.distance = distance;
+  c.plane.width = c.plane.height = 2 * (sourceHalf + distance * std::tan(halfAngle));
+  RayProjection ref;
+  for (const int res : {64, 48, 32, 24, 16, 12, 8, 6, 4}) {
+    c.plane.resX = c.plane.resY = res;
+    ref = projectRays(rays, c.plane);
+    if (ref.minRaysLit >= minRays) break;
+  }
+  c.referenceNoise = ref.relativeNoise;
+  c.minRaysLit = ref.minRaysLit;
+  c.reference = std::move(ref.irradiance);
+  c.measured = project(lf, c.plane);
+  c.error = relativeRmseY(c.measured, c.reference);
+  c.bound = std::sqrt(c.referenceNoise * c.referenceNoise + 0.03 * 0.03);
+  return c;
 }
 
 }  // namespace luxfield

@@ -74,4 +74,20 @@ struct RayProjection {
 };
 RayProjection projectRays(const RayList& rays, const ProjectionSpec& plane);
 
+// An imported light field against the rays' own binned irradiance on the plane z = distance,
+// square, centred on the axis, reaching halfAngle off the axis beyond the source (half width
+// sourceHalf + distance tan(halfAngle)), at the finest resolution (of 64, 48, 32, 24, 16, 12, 8, 6,
+// 4 pixels across) whose every lit reference pixel holds at least minRays rays. The bound is the
+// acceptance of docs/RAYFILES.md: sqrt(noise^2 + 0.03^2), noise the reference's own.
+struct RayComparison {
+  ProjectionSpec plane;
+  double referenceNoise = 0;  // relative RMSE of the binned rays (their own noise)
+  double error = 0;           // relative RMSE of the luminance, light field against the rays
+  double bound = 0;
+  double minRaysLit = 0;
+  Image reference, measured;
+};
+RayComparison compareWithRays(const LightField& lf, const RayList& rays, double distance, double sourceHalf,
+                              double halfAngle = 40.0 * 3.14159265358979323846 / 180, double minRays = 400);
+
 }  // namespace luxfield

@@ -96,72 +96,24 @@ RaySet emitRays(const EmissionSampler& sampler, const RayExport& options) {
   return rays;
 }
 
-IesProfile farFieldIes(const EmissionSampler& sampler, const FarFieldSpec& spec) {
-  const double res = spec.resolutionDeg;
-  if (!(res > 0) || res > 45 || std::abs(90 / res - std::round(90 / res)) > 1e-9)
-    fail("ies: --resolution {} deg must divide 90 degrees", res);
-  if (spec.rays < 1000) fail("ies: --rays {} is too few (at least 1000)", spec.rays);
-  if (spec.luminousFlux < 0) fail("ies: --luminous-flux must be positive");
-  const LightField& lf = sampler.lightField();
-  const LightFieldGeometry& g = lf.geometry();
-  const int nv = static_cast<int>(std::round(90 / res)) + 1, nh = static_cast<int>(std::round(360 / res)) + 1;
-  const int hb = nh - 1;  // distinct horizontal bins (360 repeats 0)
+namespace {
+
+// The LM-63 type C profile of direction bins (vertical i covers [gamma_i - res/2, gamma_i + res/2]
+// within [0, 90], i = 0 the cap; nv x hb bins of flux), candela = scale * flux / solid angle.
+IesProfile profileOfBins(const std::vector<double>& bins, double res, double scale,
+                         std::vector<std::pair<std::string, std::string>> keywords, double length, double width) {
   constexpr double kDeg = kPi / 180;
-  // Bins: vertical i covers [gamma_i - res/2, gamma_i + res/2] within [0, 90]; i = 0 is the cap.
-  std::vector<double> bins(static_cast<size_t>(nv) * hb, 0.0);
-  std::mutex mutex;
-  const auto n = static_cast<int64_t>(spec.rays);
-  const int64_t blocks = (n + kBlock - 1) / kBlock;
-  double totalY = 0;
-  Progress progress("far field", blocks);
-  parallelFor(0, blocks, [&](int64_t b) {
-    std::vector<double> local(bins.size(), 0.0);
-    double y = 0;
-    const R4Sequence seq(mixBits(spec.seed * 0x9e3779b97f4a7c15ULL));
-    for (int64_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
-      const EmissionSample e = sampler.sample({seq(i, 0), seq(i, 1), seq(i, 2), seq(i, 3)});
-      const double Y = (0.2126 * e.power[0] + 0.7152 * e.power[1] + 0.0722 * e.power[2]) / static_cast<double>(n);
-      if (!(Y > 0)) continue;
-      const double gamma = std::acos(std::clamp(e.direction.z, -1.0, 1.0)) / kDeg;
-      const int vi = std::min(nv - 1, static_cast<int>(std::floor(gamma / res + 0.5)));
-      double c = std::atan2(e.direction.y, e.direction.x) / kDeg;
-      if (c < 0) c += 360;
-      const int hi = vi == 0 ? 0 : static_cast<int>(std::floor(c / res + 0.5)) % hb;
-      local[static_cast<size_t>(vi) * hb + static_cast<size_t>(hi)] += Y;
-      y += Y;
-    }
-    std::lock_guard lock(mutex);
-    for (size_t k = 0; k < bins.size(); ++k) bins[k] += local[k];
-    totalY += y;
-    progress.advance();
-  });
-  progress.done();
-  if (!(totalY > 0)) fail("ies: the light field emits no light");
-  // W/m^2 is radiometric (683 lm/W on Y); lx and lm/m^2 are photometric already; any other unit
-  // (e.g. "relative") is written as is.
-  const bool radiometric = lf.info().unit == "W/m^2";
-  const double scale = spec.luminousFlux > 0 ? spec.luminousFlux / totalY : radiometric ? kPeakEfficacy : 1.0;
+  const int nv = static_cast<int>(std::round(90 / res)) + 1, nh = static_cast<int>(std::round(360 / res)) + 1;
+  const int hb = nh - 1;
   IesProfile p;
   p.version = "IES:LM-63-2019";
-  p.keywords = {{"TEST", spec.source.empty() ? "luxfield far field" : fmt::format("luxfield far field of {}", spec.source)},
-                {"TESTLAB", "luxfield (computed from a measured light field)"},
-                {"ISSUEDATE", isoNow().substr(0, 10)},
-                {"MANUFAC", "luxfield"},
-                {"LUMINAIRE", lf.info().description.empty() ? std::string("light field") : lf.info().description},
-                {"FILEGENINFO", fmt::format("far field of a two-plane light field ({} basis, {} x {} views), {} rays, "
-                                            "bins of {} deg; {}",
-                                            lf.info().basis, g.Nu, g.Nv, spec.rays, res,
-                                            spec.luminousFlux > 0 ? fmt::format("scaled to {} lm", spec.luminousFlux)
-                                            : radiometric ? std::string("683 lm/W on the luminance Y")
-                                                          : fmt::format("unit of E: {}, written unscaled", lf.info().unit))},
-                {"_LUXFIELD_CENTRE", fmt::format("{} {} {}", g.centre.x, g.centre.y, g.zS)}};
+  p.keywords = std::move(keywords);
   p.lumensPerLamp = -1;
   p.multiplier = 1;
   p.photometricType = 1;
   p.unitsType = 2;
-  const auto [lo, hi] = lf.basis().primal.support();
-  p.length = (g.Nu - 1 + hi - lo) * g.du;  // along C0-C180 (x)
-  p.width = (g.Nv - 1 + hi - lo) * g.dv;   // along C90-C270 (y)
+  p.length = length;  // along C0-C180 (x)
+  p.width = width;    // along C90-C270 (y)
   p.height = 0;
   p.ballastFactor = 1;
   p.futureUse = 1.00001;  // LM-63-2019 file generation type: undefined
@@ -175,10 +127,127 @@ IesProfile farFieldIes(const EmissionSampler& sampler, const FarFieldSpec& spec)
     for (int j = 0; j < nh; ++j) {
       const double flux = i == 0 ? bins[0] : bins[static_cast<size_t>(i) * hb + static_cast<size_t>(j % hb)];
       const double omega = i == 0 ? 2 * kPi * band : band * res * kDeg;
-      p.candela[static_cast<size_t>(j) * nv + static_cast<size_t>(i)] = scale * flux / omega;
+      p.candela[static_cast<size_t>(j) * nv + static_cast<size_t>(i)] = std::max(0.0, scale * flux / omega);
     }
   }
   return p;
+}
+
+// The bin of a direction (z > 0 hemisphere; gamma beyond 90 degrees is not binned): -1 outside.
+int farFieldBin(const Vec3& w, double res) {
+  constexpr double kDeg = kPi / 180;
+  const int nv = static_cast<int>(std::round(90 / res)) + 1, hb = static_cast<int>(std::round(360 / res));
+  const double gamma = std::acos(std::clamp(w.z, -1.0, 1.0)) / kDeg;
+  if (gamma > 90 + 0.5 * res) return -1;
+  const int vi = std::min(nv - 1, static_cast<int>(std::floor(gamma / res + 0.5)));
+  double c = std::atan2(w.y, w.x) / kDeg;
+  if (c < 0) c += 360;
+  const int hi = vi == 0 ? 0 : static_cast<int>(std::floor(c / res + 0.5)) % hb;
+  return vi * hb + hi;
+}
+
+void checkFarFieldResolution(double res) {
+  if (!(res > 0) || res > 45 || std::abs(90 / res - std::round(90 / res)) > 1e-9)
+    fail("ies: --resolution {} deg must divide 90 degrees", res);
+}
+
+}  // namespace
+
+IesProfile farFieldIes(const EmissionSampler& sampler, const FarFieldSpec& spec) {
+  const double res = spec.resolutionDeg;
+  checkFarFieldResolution(res);
+  if (spec.rays < 1000) fail("ies: --rays {} is too few (at least 1000)", spec.rays);
+  if (spec.luminousFlux < 0) fail("ies: --luminous-flux must be positive");
+  const LightField& lf = sampler.lightField();
+  const LightFieldGeometry& g = lf.geometry();
+  const int nv = static_cast<int>(std::round(90 / res)) + 1, nh = static_cast<int>(std::round(360 / res)) + 1;
+  const int hb = nh - 1;  // distinct horizontal bins (360 repeats 0)
+  // Bins: vertical i covers [gamma_i - res/2, gamma_i + res/2] within [0, 90]; i = 0 is the cap.
+  std::vector<double> bins(static_cast<size_t>(nv) * hb, 0.0);
+  std::mutex mutex;
+  const auto n = static_cast<int64_t>(spec.rays);
+  const int64_t blocks = (n + kBlock - 1) / kBlock;
+  double totalY = 0;
+  Progress progress("far field", blocks);
+  parallelFor(0, blocks, [&](int64_t b) {
+    std::vector<double> local(bins.size(), 0.0);
+    double y = 0;
+    const R4Sequence seq(mixBits(spec.seed * 0x9e3779b97f4a7c15ULL));
+    for (int64_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+      const EmissionSample e = sampler.sample({seq(i, 0), seq(i, 1), seq(i, 2), seq(i, 3)});
+      // The signed reconstruction's power: a far field is an integral of the light field, clamped
+      // after integration (bins with net negative light are 0), as projections are.
+      const double Y =
+          (0.2126 * e.signedPower[0] + 0.7152 * e.signedPower[1] + 0.0722 * e.signedPower[2]) / static_cast<double>(n);
+      if (Y == 0) continue;
+      const int bin = farFieldBin(e.direction, res);
+      if (bin < 0) continue;
+      local[static_cast<size_t>(bin)] += Y;
+      y += Y;
+    }
+    std::lock_guard lock(mutex);
+    for (size_t k = 0; k < bins.size(); ++k) bins[k] += local[k];
+    totalY += y;
+    progress.advance();
+  });
+  progress.done();
+  if (!(totalY > 0)) fail("ies: the light field emits no light");
+  // W/m^2 is radiometric (683 lm/W on Y); lx and lm/m^2 are photometric already; any other unit
+  // (e.g. "relative") is written as is.
+  const bool radiometric = lf.info().unit == "W/m^2";
+  const double scale = spec.luminousFlux > 0 ? spec.luminousFlux / totalY : radiometric ? kPeakEfficacy : 1.0;
+  const auto [lo, hi] = lf.basis().primal.support();
+  IesProfile p = profileOfBins(
+      bins, res, scale,
+      {{"TEST", spec.source.empty() ? "luxfield far field" : fmt::format("luxfield far field of {}", spec.source)},
+       {"TESTLAB", "luxfield (computed from a measured light field)"},
+       {"ISSUEDATE", isoNow().substr(0, 10)},
+       {"MANUFAC", "luxfield"},
+       {"LUMINAIRE", lf.info().description.empty() ? std::string("light field") : lf.info().description},
+       {"FILEGENINFO", fmt::format("far field of a two-plane light field ({} basis, {} x {} views), {} rays, "
+                                   "bins of {} deg; {}",
+                                   lf.info().basis, g.Nu, g.Nv, spec.rays, res,
+                                   spec.luminousFlux > 0 ? fmt::format("scaled to {} lm", spec.luminousFlux)
+                                   : radiometric ? std::string("683 lm/W on the luminance Y")
+                                                 : fmt::format("unit of E: {}, written unscaled", lf.info().unit))},
+       {"_LUXFIELD_CENTRE", fmt::format("{} {} {}", g.centre.x, g.centre.y, g.zS)}},
+      (g.Nu - 1 + hi - lo) * g.du, (g.Nv - 1 + hi - lo) * g.dv);
+  return p;
+}
+
+IesProfile farFieldIesOfRays(const RaySet& rays, const FarFieldSpec& spec) {
+  const double res = spec.resolutionDeg;
+  checkFarFieldResolution(res);
+  if (spec.luminousFlux < 0) fail("ies: --luminous-flux must be positive");
+  const int nv = static_cast<int>(std::round(90 / res)) + 1, hb = static_cast<int>(std::round(360 / res));
+  std::vector<double> bins(static_cast<size_t>(nv) * hb, 0.0);
+  double total = 0;
+  Vec3 lo(1e300, 1e300, 1e300), hi(-1e300, -1e300, -1e300);
+  for (size_t i = 0; i < rays.size(); ++i) {
+    const Vec3 p = rays.position(i);
+    lo = Vec3(std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z));
+    hi = Vec3(std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z));
+    const int bin = farFieldBin(rays.direction(i), res);
+    if (bin < 0) continue;
+    bins[static_cast<size_t>(bin)] += rays.flux(i);
+    total += rays.flux(i);
+  }
+  if (!(total > 0)) fail("ies: the ray file sends no light into the +z hemisphere");
+  const bool radiometric = rays.header.radiantFluxFlag;
+  const double scale = spec.luminousFlux > 0 ? spec.luminousFlux / total : radiometric ? kPeakEfficacy : 1.0;
+  const Tm25Header& h = rays.header;
+  return profileOfBins(
+      bins, res, scale,
+      {{"TEST", spec.source.empty() ? "luxfield far field of a ray file" : fmt::format("luxfield far field of {}", spec.source)},
+       {"TESTLAB", "luxfield (the rays binned by direction)"},
+       {"ISSUEDATE", isoNow().substr(0, 10)},
+       {"MANUFAC", h.description[1].empty() ? std::string("unknown") : h.description[1]},
+       {"LUMINAIRE", h.description[0].empty() ? std::string("TM-25 ray set") : h.description[0]},
+       {"FILEGENINFO", fmt::format("far field of a TM-25 ray set ({} rays), bins of {} deg; {}", rays.size(), res,
+                                   spec.luminousFlux > 0 ? fmt::format("scaled to {} lm", spec.luminousFlux)
+                                   : radiometric ? std::string("683 lm/W on the radiant flux")
+                                                 : std::string("luminous flux as in the file"))}},
+      hi.x - lo.x, hi.y - lo.y);
 }
 
 }  // namespace luxfield

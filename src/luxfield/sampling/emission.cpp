@@ -521,6 +521,7 @@ EmissionSample EmissionSampler::sample(const std::array<double, 4>& u) const {
   for (size_t c = 0; c < 3; ++c) {
     const double f = std::max(0.0, rgb[c]) / (g.du * g.dv);
     out.power[c] = out.pdf4 > 0 ? fluxScale_[c] * f / out.pdf4 : 0;
+    out.signedPower[c] = out.pdf4 > 0 ? rgb[c] / (g.du * g.dv) / out.pdf4 : 0;
   }
   const Vec3 d(out.ray.s - out.ray.u, out.ray.t - out.ray.v, g.d);
   const double R = length(d);

@@ -55,6 +55,10 @@ struct EmissionSample {
   Vec3 origin;                      // on S, luminaire frame (metres)
   Vec3 direction;                   // unit
   std::array<double, 3> power{};    // W (per channel): flux estimate of this one sample
+  // The same for the signed reconstruction (not clamped, not scaled): its expectation is the
+  // Eq. 10 flux of any region of rays, so integrals of the light field (a far field, a
+  // projection) are estimated from it and clamped only after integration.
+  std::array<double, 3> signedPower{};
   double pdf4 = 0;                  // du dv ds dt
   double pdf = 0;                   // area on S x solid angle
 };
