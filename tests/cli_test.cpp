@@ -12,6 +12,8 @@
 #include <sstream>
 #include <string>
 
+#include "luxfield/image/io.h"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -429,6 +431,24 @@ TEST_F(Cli, RayFilesAreRecognisedByContentImportedAndProjected) {
   ASSERT_EQ(pr.status, 0) << pr.err;
   EXPECT_NE(pr.out.find("lm/m^2, photometric"), std::string::npos) << pr.out;
   EXPECT_TRUE(fs::exists(dir / "counts.exr"));
+  // The imported LED lights a scene: a diffuse screen 100 mm in front of it, path traced.
+  std::ofstream(dir / "led_screen.json") << R"({
+    "camera": {"type": "orthographic", "eye": [0, 0, 0.05], "target": [0, 0, 1], "width": 0.15, "resolution": [12, 12]},
+    "materials": {"screen": {"type": "diffuse", "albedo": 0.8}},
+    "shapes": [{"type": "quad", "corner": [-1, -1, 0.1], "edge1": [2, 0, 0], "edge2": [0, 2, 0], "material": "screen"}],
+    "lights": [{"type": "lightfield", "file": "led.lf.exr"}]
+  })";
+  const Result rr = run("--quiet render " + (dir / "led_screen.json").string() + " --spp 8 --out " + (dir / "led.exr").string());
+  ASSERT_EQ(rr.status, 0) << rr.err;
+  EXPECT_TRUE(fs::exists(dir / "led.png"));
+  // Its mean radiance is albedo / pi times the mean irradiance the rays themselves put there.
+  auto mean = [](const luxfield::Image& img) {
+    double sum = 0;
+    for (float x : img.data()) sum += x;
+    return sum / static_cast<double>(img.data().size());
+  };
+  const double rendered = mean(luxfield::readExr(dir / "led.exr")), binned = mean(luxfield::readExr(dir / "rays.exr"));
+  EXPECT_NEAR(rendered, 0.8 / 3.14159265358979 * binned, 0.05 * 0.8 / 3.14159265358979 * binned);
   // Refused: an output over the input, a light field as a ray file.
   expectOneLineError(run("import " + (dir / "led.ray").string() + " --out " + (dir / "led.ray").string()), "--out");
   expectOneLineError(run("import " + lf + " --out " + (dir / "again.lf.exr").string()), "not a TM-25 ray file");

@@ -183,7 +183,13 @@ class LightFieldLight final : public Light {
     box_ = {g.uView(0) + lo * g.du, g.uView(g.Nu - 1) + hi * g.du, g.vView(0) + lo * g.dv, g.vView(g.Nv - 1) + hi * g.dv, g.zS};
   }
   std::string kind() const override { return "lightfield"; }
-  Color radiance(Vec3 pLocal, Vec3 wLocal) const { return Color(lf_->radiance(pLocal, wLocal)) * scale_; }
+  // The clamped reconstruction scaled onto the Eq. 10 flux (EmissionSampler::fluxScale: 1 without
+  // negative coefficients), as the photons are: both integrators emit the measured flux.
+  Color radiance(Vec3 pLocal, Vec3 wLocal) const {
+    const auto L = lf_->radiance(pLocal, wLocal);
+    const auto& k = sampler_->fluxScale();
+    return Color(std::array<double, 3>{L[0] * k[0], L[1] * k[1], L[2] * k[2]}) * scale_;
+  }
   std::optional<LightSample> sampleLi(Vec3 x, const std::array<double, 3>& u) const override {
     const Vec3 xLocal = toLocal_.point(x);
     const EmissionSampler::PositionSample ps = sampler_->samplePositionTowards(xLocal, u);
