@@ -3,14 +3,19 @@
 # over the virtual luminaires, setups A and B, the dual, box and pinhole prefilters and the view
 # grids N x N of --levels, on the far plane and a quarter of it.
 # Usage: scripts/convergence.sh [BUILD_DIR] [extra study options, e.g. --luminaires maglite --setups B]
+# CONVERGENCE_REUSE=1 writes the section from the folder's results without running the study.
 set -euo pipefail
 build=${1:-build}
 shift || true
 cd "$(dirname "$0")/.."
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+# The study's folder is kept (it is rewritten after each luminaire, so an interrupted study keeps
+# what it has done): $CONVERGENCE_DIR or BUILD_DIR/convergence.
+work=${CONVERGENCE_DIR:-$build/convergence}
+mkdir -p "$work"
 start=$(date +%s)
-"$build/bin/luxfield" study convergence --out "$work" --resolution 48 --levels 5,9,17,33 "$@"
+if [ -z "${CONVERGENCE_REUSE:-}" ]; then
+  "$build/bin/luxfield" study convergence --out "$work" --resolution 48 --levels 5,9,17,33 "$@"
+fi
 elapsed=$(( $(date +%s) - start ))
 mkdir -p docs/images
 cp "$work"/convergence_*.svg docs/images/

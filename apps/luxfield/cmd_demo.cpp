@@ -420,21 +420,21 @@ void Demo::accurate() {
                   "The reduced configurations above illustrate the prefilters; they are far from accurate. Here "
                   "<code>luxfield plan</code> chooses the measurement for a target of 3 % relative RMSE of the "
                   "luminance on the far plane (the projector's focus plane, 75 cm for the Mag-Lite) and a quarter of "
-                  "it (the projector planned for 1.7 %, see docs/ACCURACY.md; judged against a 0.7 % truth): setup B with the screen on the far plane (there the reconstruction is the truth averaged over "
+                  "it (judged against a 0.7 % truth): setup B with the screen on the far plane (there the reconstruction is the truth averaged over "
                   "the screen's pixels), screen pixels of the far plane's evaluation pitch, and the coarsest grid "
                   "step whose blur on the near plane, predicted from the model's own truth, stays within 70 % of the "
-                  "target (docs/ACCURACY.md). The full projector (50 mm aperture) and the Mag-Lite, each simulated "
+                  "target; a pilot simulation of that choice (ideal filter, no sensor noise) corrects the prediction "
+                  "where it finds more (aliasing) and the grid is chosen again (docs/ACCURACY.md). The full projector (50 mm aperture) and the Mag-Lite, each simulated "
                   "as planned, are shown beside the truth.");
   const double target = quick_ ? 0.15 : 0.03;
   std::vector<std::vector<std::string>> rows;
   for (auto [name, res] : {std::pair{"slide-projector", q(300, 40)}, std::pair{"maglite", q(150, 32)}}) {
     const auto lum = makeLuminaire(name);
     PlanRequest req;
-    // The projector planned with a margin: its exact integral is off by about 2 % with M on the
-    // focus plane (docs/ACCURACY.md), which the blur model does not know.
-    req.accuracy = quick_ ? target : std::string(name) == "maglite" ? 0.03 : 0.017;
+    req.accuracy = target;
     req.resX = res;
     req.maxViews = q(65, 17);
+    req.pilots = 1;  // one pilot checks the blur model by simulation and corrects it; the measurement below verifies
     Plan plan;
     stage(fmt::format("{}: plan for {:.0f} %", name, 100 * target), "", [&] { plan = planMeasurement(*lum, req); });
     if (quick_) {  // the quick report only shows the way: ideal filters, a looser integral
@@ -461,14 +461,16 @@ void Demo::accurate() {
       rows.push_back({name, fmt::format("{} {:.0f} mm", e.name, e.plane.distance * 1e3),
                       fmt::format("setup {}, {}x{} views, {} mm step, {}x{} px of {:.2f} mm, d = {:.0f} mm", toString(plan.chosen.setup),
                                   g.Nu, g.Nv, fmt::format("{:.2f}", g.du * 1e3), g.W, g.H, g.ds * 1e3, g.d * 1e3),
-                      fmt::format("{:.2f} %", 100 * plan.chosen.predicted[i]), fmt::format("{:.2f} %", 100 * err[0]),
-                      err[0] <= target ? "met" : "MISSED"});
+                      fmt::format("{:.2f} %", 100 * plan.chosen.predicted[i]),
+                      plan.pilotConfirmed ? fmt::format("{:.2f} %", 100 * plan.pilots.back().measured[i]) : std::string("-"),
+                      fmt::format("{:.2f} %", 100 * err[0]), err[0] <= target ? "met" : "MISSED"});
       errorRows_.push_back({name, fmt::format("{} {:.0f} mm", e.name, e.plane.distance * 1e3), "dual (planned, setup B)",
                             fmt::format("{}x{}", g.Nu, g.Nv), fmt::format("{:.3f}", err[0])});
     }
     if (std::string(name) == "maglite") magliteAccurate_ = std::move(lf);
   }
-  report_.table({"luminaire", "plane", "planned measurement", "predicted blur", "measured vs truth", fmt::format("{:.0f} %", 100 * target)},
+  report_.table({"luminaire", "plane", "planned measurement", "predicted", "pilot (ideal filter)", "measured vs truth",
+                 fmt::format("{:.0f} %", 100 * target)},
                 rows);
 }
 

@@ -38,7 +38,8 @@ std::vector<std::string> splitList(const std::string& s, const std::string& what
 
 }  // namespace
 
-ConvergenceResult runConvergenceStudy(const ConvergenceOptions& o) {
+ConvergenceResult runConvergenceStudy(const ConvergenceOptions& o,
+                                      const std::function<void(const ConvergenceResult&)>& afterLuminaire) {
   ConvergenceResult result;
   for (const std::string& name : o.luminaires) {
     const auto lum = makeLuminaire(name);
@@ -107,6 +108,7 @@ ConvergenceResult runConvergenceStudy(const ConvergenceOptions& o) {
           } else {
             spec.integrator = Integrator::Forward;
             spec.accuracy = o.samplingAccuracy;
+            spec.maxPhotons = o.maxPhotons;
           }
           const double cost = run.pixelViews * (spec.integrator == Integrator::MonteCarlo ? 64.0 : 1.0);
           if (cost > o.maxCost) {
@@ -124,6 +126,7 @@ ConvergenceResult runConvergenceStudy(const ConvergenceOptions& o) {
                         preName.c_str(), N, N, run.error[0], run.error[1], run.seconds);
           result.runs.push_back(run);
         }
+    if (afterLuminaire) afterLuminaire(result);
   }
   return result;
 }
@@ -230,6 +233,7 @@ struct StudyArgs {
                    prefilters = "dual,box,pinhole", levels = "5,9,17,33", gap = "20mm";
   int resolution = 100;
   double samplingAccuracy = 0.05, truthAccuracy = 0.01, maxCost = 2e8;
+  int64_t maxPhotons = int64_t{1} << 25;
   uint64_t seed = 1;
 };
 
@@ -257,7 +261,9 @@ void runStudy(const StudyArgs& a) {
   o.maxCost = a.maxCost;
   o.seed = a.seed;
   ensureOutputDirectory(a.out);
-  const ConvergenceResult r = runConvergenceStudy(o);
+  if (a.maxPhotons < (int64_t{1} << 16)) fail("--max-photons: at least 65536");
+  o.maxPhotons = a.maxPhotons;
+  const ConvergenceResult r = runConvergenceStudy(o, [&](const ConvergenceResult& sofar) { writeConvergence(o, sofar, a.out); });
   writeConvergence(o, r, a.out);
   if (!quiet()) std::printf("wrote %s/convergence.{json,md} and the plots\n", a.out.c_str());
 }
@@ -279,6 +285,7 @@ void addStudyCommand(CLI::App& app) {
   cmd->add_option("--sampling-accuracy", a->samplingAccuracy, "Monte Carlo / photon accuracy per view pixel")->capture_default_str();
   cmd->add_option("--truth-accuracy", a->truthAccuracy, "Ground truth accuracy")->capture_default_str();
   cmd->add_option("--max-cost", a->maxCost, "Skip runs above this many view pixels (x64 for backward Monte Carlo)")->capture_default_str();
+  cmd->add_option("--max-photons", a->maxPhotons, "Forward photons per run at most")->capture_default_str();
   cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
   cmd->callback([a] { runStudy(*a); });
 }

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -87,6 +88,7 @@ struct ConvergenceOptions {
   std::vector<int> levels;
   int resolution = 100;
   double gap = 0.02, sensorDistance = 0.035, samplingAccuracy = 0.05, truthAccuracy = 0.01, maxCost = 2e8;
+  int64_t maxPhotons = int64_t{1} << 25;  // forward photons per run (the sampling accuracy is reached or this)
   uint64_t seed = 1;
 };
 struct ConvergenceRun {
@@ -98,7 +100,10 @@ struct ConvergenceRun {
 struct ConvergenceResult {
   std::vector<ConvergenceRun> runs;
 };
-ConvergenceResult runConvergenceStudy(const ConvergenceOptions& o);
+// `afterLuminaire` (optional) sees the runs so far after each luminaire (the CLI writes them, so a
+// long study keeps what it has done).
+ConvergenceResult runConvergenceStudy(const ConvergenceOptions& o,
+                                      const std::function<void(const ConvergenceResult&)>& afterLuminaire = {});
 // convergence.json, convergence.md (tables with the fitted rates) and the log-log plots
 // convergence_<luminaire>_<setup>_<far|near>{.svg,.png,_photos.svg} in dir.
 void writeConvergence(const ConvergenceOptions& o, const ConvergenceResult& r, const std::filesystem::path& dir);

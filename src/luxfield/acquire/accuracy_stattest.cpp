@@ -173,4 +173,25 @@ TEST(Plan, HoldsForASlideAndAFilamentItHasNotSeen) {
   std::filesystem::remove(slide);
 }
 
+// The other two virtual luminaires, planned for 3 % on planes of 100 pixels (the Mag-Lite and the
+// projector are above and in make demo), verified with printed slides.
+TEST(Plan, MeetsItsTargetForTheLedFlashlightAndTheBikeLight) {
+  for (const char* name : {"led-flashlight", "bike-light"}) {
+    SCOPED_TRACE(name);
+    const auto lum = makeLuminaire(name);
+    PlanRequest req;
+    req.accuracy = 0.03;
+    req.resX = 100;
+    const Plan plan = planMeasurement(*lum, req);
+    const LightField lf = simulate(*lum, plan.chosen.spec);
+    BudgetOptions bo;
+    bo.parts = false;
+    const ErrorBudget b = errorBudget(*lum, plan.chosen.spec, lf, plan.planes, bo);
+    for (const PlaneBudget& p : b.planes) {
+      RecordProperty(std::string(name) + "_" + p.name, std::to_string(p.total));
+      EXPECT_LE(p.total, req.accuracy) << p.name;
+    }
+  }
+}
+
 }  // namespace luxfield
