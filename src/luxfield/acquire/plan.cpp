@@ -157,10 +157,11 @@ Plan planMeasurement(const Luminaire& lum, const PlanRequest& req) {
     std::vector<double> pred = eMin;
     if (!ok(eMin)) {
       o.feasible = false;
-      o.reason = fmt::format("{:.3g} % of the target {:.3g} % predicted at the finest grid the {} x {} view limit allows "
-                             "({} views of {:.3g} mm)",
-                             100 * *std::max_element(eMin.begin(), eMin.end()), 100 * req.accuracy, req.maxViews,
-                             req.maxViews, std::max(views(nMin, halfU), views(nMin, halfV)), 1e3 * nMin * ds);
+      o.reason = fmt::format("{:.3g} % predicted (more than the {:.3g} % the model may take of the {:.3g} % target) at "
+                             "the finest grid the {} x {} view limit allows ({} views of {:.3g} mm)",
+                             100 * *std::max_element(eMin.begin(), eMin.end()), 100 * share * req.accuracy,
+                             100 * req.accuracy, req.maxViews, req.maxViews,
+                             std::max(views(nMin, halfU), views(nMin, halfV)), 1e3 * nMin * ds);
     } else {
       o.feasible = true;
       int lo = nMin, hi = nMax;  // ok(lo) holds
