@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -157,6 +158,27 @@ TEST(Tm25, RaysOfALightFieldWithNegativeCoefficientsSumToItsEq10Flux) {
     const RaySet rays = emitRays(s, {.count = 20000, .seed = 5, .source = "negative"});
     EXPECT_NEAR(rays.totalFlux(), eq10, 1e-3 * eq10) << toString(cell);
     EXPECT_NEAR(rays.header.radiantFlux, eq10, 1e-3 * eq10);
+  }
+}
+
+// A description holding what is not a Unicode scalar value (issue 18: info --json failed with a
+// JSON type error) is read as valid UTF-8 with U+FFFD in its place.
+TEST(Tm25, InvalidUtf32InTheDescriptionIsReplaced) {
+  const LightField lf = testing::testLightField(testing::Kind::Beam);
+  const EmissionSampler s(lf);
+  RaySet rays = emitRays(s, {.count = 10, .seed = 1, .source = "beam"});
+  rays.header.description[0] = "ab";
+  const fs::path path = tempDir() / "utf32.tm25";
+  writeTm25(path, rays);
+  for (const uint32_t bad : {0x00110000u, 0x0000d800u, 0xffffffffu}) {
+    {
+      std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+      f.seekp(256 + 32 + 4);  // description 1, its second character
+      f.write(reinterpret_cast<const char*>(&bad), 4);
+    }
+    const RaySet back = readTm25(path);
+    EXPECT_EQ(back.header.description[0], "a\xef\xbf\xbd") << std::hex << bad;
+    EXPECT_NO_THROW(nlohmann::json(back.header.description[0]).dump());
   }
 }
 

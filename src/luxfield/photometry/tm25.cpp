@@ -36,6 +36,9 @@ std::string toUtf8(const std::u32string& s) {
   std::string out;
   for (char32_t c : s) {
     if (c == 0) break;
+    // What is not a Unicode scalar value (past U+10FFFF, or a surrogate) becomes U+FFFD, so that
+    // the text is valid UTF-8 wherever it goes (JSON, the light field's provenance).
+    if (c > 0x10ffff || (c >= 0xd800 && c <= 0xdfff)) c = 0xfffd;
     if (c < 0x80) out.push_back(static_cast<char>(c));
     else if (c < 0x800) {
       out.push_back(static_cast<char>(0xc0 | (c >> 6)));
