@@ -296,6 +296,25 @@ TEST(Scene, ObjWithMtlLoads) {
   EXPECT_NEAR(h.material->albedo({0, 0}).g, 0.1, 1e-6);
 }
 
+// Face indices past the vertex, normal or texture lists (issue 18: heap reads, garbage geometry)
+// are an error naming the file, the face and the index.
+TEST(Scene, ObjIndicesOutOfRangeAreRefused) {
+  const fs::path dir = tempDir();
+  const nlohmann::json cam = {{"eye", {0.3, 0.3, 1}}, {"target", {0.3, 0.3, 0}}};
+  const nlohmann::json light = {{{"type", "point"}, {"position", {0, 0, 1}}, {"intensity", 1}}};
+  for (const auto& [name, text, mention] :
+       {std::tuple{"v.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "names vertex 9 of 3"},
+        std::tuple{"n.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//5\n", "names normal 5 of 1"},
+        std::tuple{"t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/7 3/1\n", "names texture coordinate 7 of 1"}}) {
+    std::ofstream(dir / name) << text;
+    const std::string e = errorOf([&] {
+      sceneFrom({{"camera", cam}, {"shapes", {{{"type", "obj"}, {"file", name}}}}, {"lights", light}});
+    });
+    EXPECT_NE(e.find(mention), std::string::npos) << e;
+    EXPECT_NE(e.find(name), std::string::npos) << e;
+  }
+}
+
 TEST(Scene, StandardCornellBoxObjLoads) {
   // The classic Cornell box (millimetres) scaled to metres; its 18 quads become 36 triangles.
   const fs::path obj = fs::path(LUXFIELD_TEST_DATA) / "obj" / "cornell_box.obj";

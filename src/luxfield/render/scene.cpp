@@ -345,6 +345,17 @@ void loadObj(Scene& scene, const std::filesystem::path& path, int materialOverri
       m.material = material;
       for (int k = 0; k < 3; ++k) {
         const tinyobj::index_t id = ix[3 * f + static_cast<size_t>(k)];
+        // Every index within its list (tinyobjloader resolves negative ones but checks nothing).
+        const auto within = [](int i, size_t count) { return i >= 0 && static_cast<size_t>(i) < count; };
+        if (!within(id.vertex_index, attrib.vertices.size() / 3))
+          fail("{}: {}: {}: face {} of shape '{}' names vertex {} of {}", file, where, path.string(), f + 1, shape.name,
+               id.vertex_index + 1, attrib.vertices.size() / 3);
+        if (id.normal_index >= 0 && !within(id.normal_index, attrib.normals.size() / 3))
+          fail("{}: {}: {}: face {} of shape '{}' names normal {} of {}", file, where, path.string(), f + 1, shape.name,
+               id.normal_index + 1, attrib.normals.size() / 3);
+        if (id.texcoord_index >= 0 && !within(id.texcoord_index, attrib.texcoords.size() / 2))
+          fail("{}: {}: {}: face {} of shape '{}' names texture coordinate {} of {}", file, where, path.string(), f + 1,
+               shape.name, id.texcoord_index + 1, attrib.texcoords.size() / 2);
         m.positions.emplace_back(attrib.vertices[3 * static_cast<size_t>(id.vertex_index)],
                                  attrib.vertices[3 * static_cast<size_t>(id.vertex_index) + 1],
                                  attrib.vertices[3 * static_cast<size_t>(id.vertex_index) + 2]);
