@@ -454,3 +454,37 @@ TEST_F(Cli, RayFilesAreRecognisedByContentImportedAndProjected) {
   expectOneLineError(run("import " + lf + " --out " + (dir / "again.lf.exr").string()), "not a TM-25 ray file");
   EXPECT_FALSE(fs::exists(dir / "again.lf.exr"));
 }
+
+// No command writes over one of its inputs (issue 18 class 4), whatever the path's spelling; the
+// table cache replaces only a table.
+TEST_F(Cli, NoCommandWritesOverItsInput) {
+  const std::string lf = (dir / "a.lf.exr").string();
+  ASSERT_EQ(run("synth --views 3x3 --window 12x12 --out " + lf).status, 0);
+  const auto size = fs::file_size(lf);
+  expectOneLineError(run("project " + lf + " --out " + lf), "is an input");
+  expectOneLineError(run("project " + lf + " --out " + (dir / "." / "a.lf.exr").string()), "is an input");
+  fs::create_hard_link(lf, dir / "b.lf.exr");
+  expectOneLineError(run("project " + lf + " --out " + (dir / "b.lf.exr").string()), "is an input");
+  // The scene's own light field is an input of render.
+  std::ofstream(dir / "s.json") << R"({
+    "camera": {"type": "orthographic", "eye": [0, 0, 0.3], "target": [0, 0, 1], "width": 0.3, "resolution": [8, 8]},
+    "materials": {"screen": {"type": "diffuse", "albedo": 0.8}},
+    "shapes": [{"type": "quad", "corner": [-1, -1, 0.6], "edge1": [2, 0, 0], "edge2": [0, 2, 0], "material": "screen"}],
+    "lights": [{"type": "lightfield", "file": "a.lf.exr"}]
+  })";
+  expectOneLineError(run("render " + (dir / "s.json").string() + " --spp 1 --out " + lf), "is an input");
+  // A table may not replace another file.
+  std::ofstream(dir / "notes.txt") << "mine";
+  expectOneLineError(run("sampler " + lf + " --table " + (dir / "notes.txt").string() + " --rebuild"), "not a luxfield emission table");
+  expectOneLineError(run("sampler " + lf + " --table " + lf + " --rebuild"), "is an input");
+  // process: nothing of the capture folder.
+  fs::create_directories(dir / "cap");
+  std::ofstream(dir / "cap" / "capture.json") << "{}";
+  expectOneLineError(run("process " + (dir / "cap").string() + " --out " + (dir / "cap" / "capture.json").string()), "is an input");
+  EXPECT_EQ(fs::file_size(dir / "cap" / "capture.json"), 2u);
+  EXPECT_EQ(fs::file_size(lf), size);
+  std::ifstream notes(dir / "notes.txt");
+  std::string text;
+  notes >> text;
+  EXPECT_EQ(text, "mine");
+}

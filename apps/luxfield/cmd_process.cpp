@@ -22,6 +22,14 @@ struct ProcessArgs {
 
 void runProcess(const ProcessArgs& a) {
   checkOutputFile(a.out);
+  {
+    // Nothing of the capture folder is written over (capture.json, any image or dark frame).
+    std::vector<fs::path> inputs;
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(a.dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+      if (it->is_regular_file(ec)) inputs.push_back(it->path());
+    checkNotAnInput(a.out, inputs);
+  }
   const CaptureSpec spec = readCapture(a.dir);
   ProcessReport rep;
   ProcessOptions opt{a.median, a.response, a.supersample, a.snapPitch};

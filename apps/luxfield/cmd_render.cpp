@@ -1,4 +1,5 @@
 // luxfield render SCENE.json --integrator path --spp N --out img.exr [--seed S]
+#include <functional>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -42,6 +43,31 @@ void runRender(const RenderArgs& a) {
   const std::string ext = lowerExtension(a.out);
   if (ext != ".exr" && ext != ".pfm") fail("--out: {} must be .exr or .pfm (a tone-mapped .png is written beside it)", a.out);
   checkOutputFile(a.out);
+  {
+    // The scene and every file it names (light fields, their tables, meshes, textures, IES and
+    // ray files) are inputs: neither the image nor its PNG may replace one.
+    std::vector<fs::path> inputs{a.scene};
+    std::error_code ec;
+    const fs::path base = fs::path(a.scene).parent_path();
+    std::function<void(const nlohmann::json&)> collect = [&](const nlohmann::json& j) {
+      if (j.is_string()) {
+        const fs::path f = fs::path(j.get<std::string>()).is_absolute() ? fs::path(j.get<std::string>()) : base / j.get<std::string>();
+        if (fs::is_regular_file(f, ec)) {
+          inputs.push_back(f);
+          inputs.push_back(fs::path(f.string() + ".sampler"));
+        }
+      } else if (j.is_object() || j.is_array()) {
+        for (const auto& x : j) collect(x);
+      }
+    };
+    try {
+      collect(nlohmann::json::parse(readTextFile(a.scene)));
+    } catch (const nlohmann::json::exception&) {
+      // loadScene below reports what is wrong with the file
+    }
+    checkNotAnInput(a.out, inputs);
+    checkNotAnInput(fs::path(a.out).replace_extension(".png"), inputs, "--out (its PNG)");
+  }
   if (a.integrator != "path" && a.integrator != "photonmap") fail("--integrator: '{}' is unknown (path or photonmap)", a.integrator);
   if (a.exposure != "auto") (void)parseNumber(a.exposure, "--exposure");
   auto scene = loadScene(a.scene);

@@ -31,6 +31,10 @@ SamplerOptions samplerOptions(const SamplerArgs& a) { return {parseLookup(a.look
 EmissionSampler openSampler(const LightField& lf, const SamplerArgs& a) {
   const SamplerOptions o = samplerOptions(a);
   if (a.noCache) return EmissionSampler(lf, o);
+  // The table is a cache: it may replace only a table (or nothing), never another file.
+  checkNotAnInput(tablePath(a), {a.file}, "--table");
+  if (fs::exists(tablePath(a)) && !isEmissionTableFile(tablePath(a)))
+    fail("--table: {} exists and is not a luxfield emission table; it is not replaced", tablePath(a).string());
   if (a.rebuild && fs::exists(tablePath(a))) {
     EmissionSampler s(lf, o);
     s.save(tablePath(a));
@@ -106,6 +110,7 @@ struct RaysArgs {
 
 void runRays(const RaysArgs& a) {
   checkOutputFile(a.out);
+  checkNotAnInput(a.out, {a.sampler.file, tablePath(a.sampler)});
   if (!isRayFileExtension(a.out)) fail("--out: {} must end in .tm25, .tm25ray or .ray", a.out);
   const LightField lf = readLightField(a.sampler.file);
   const EmissionSampler s = openSampler(lf, a.sampler);
@@ -125,6 +130,7 @@ struct IesArgs {
 void runIes(const IesArgs& a) {
   checkOutputFile(a.out);
   if (lowerExtension(a.out) != ".ies") fail("--out: {} must end in .ies", a.out);
+  checkNotAnInput(a.out, {a.sampler.file, tablePath(a.sampler)});
   const bool rayFile = inputKind(a.sampler.file) == InputKind::RayFile;
   std::optional<LightField> lf;
   std::optional<EmissionSampler> s;

@@ -702,4 +702,11 @@ EmissionSampler EmissionSampler::open(const LightField& lf, const std::filesyste
   return s;
 }
 
+bool isEmissionTableFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[sizeof kMagic];
+  in.read(magic, sizeof magic);
+  return in && std::memcmp(magic, kMagic, sizeof magic) == 0;
+}
+
 }  // namespace luxfield

@@ -68,6 +68,9 @@ struct SamplerOptions {
   CellSampling cell = CellSampling::Exact;
 };
 
+// Whether the file starts as a luxfield emission table does (its magic), whatever its state.
+bool isEmissionTableFile(const std::filesystem::path& path);
+
 class EmissionSampler {
  public:
   // Builds the table (in parallel). The light field must outlive the sampler.

@@ -31,6 +31,18 @@ void checkOutputFile(const fs::path& path) {
     fail("{}: folder '{}' is not writable ({})", path.string(), dir.string(), std::strerror(errno));
 }
 
+void checkNotAnInput(const fs::path& output, const std::vector<fs::path>& inputs, const std::string& option) {
+  std::error_code ec;
+  const fs::path out = fs::weakly_canonical(output, ec);
+  for (const fs::path& in : inputs) {
+    if (in.empty()) continue;
+    std::error_code e1, e2;
+    const bool same = (fs::exists(output, e1) && fs::exists(in, e2) && fs::equivalent(output, in, ec)) ||
+                      (!out.empty() && fs::weakly_canonical(in, e1) == out);
+    if (same) fail("{}: {} is an input of this command ({}); write to another file", option, output.string(), in.string());
+  }
+}
+
 void ensureOutputDirectory(const fs::path& dir) {
   if (dir.empty()) fail("output folder is empty");
   std::error_code ec;

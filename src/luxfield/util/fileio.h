@@ -64,5 +64,8 @@ bool isRayFileExtension(const fs::path& path);
 void ensureOutputDirectory(const fs::path& dir);
 // Fails clearly unless `path` could be written as a file: its folder exists and is writable.
 void checkOutputFile(const fs::path& path);
+// Fails (naming the option) when `output` is one of `inputs`: the same file by identity (hard
+// links, symbolic links, "./a" and "a") or by resolved path. No command writes over its input.
+void checkNotAnInput(const fs::path& output, const std::vector<fs::path>& inputs, const std::string& option = "--out");
 
 }  // namespace luxfield
