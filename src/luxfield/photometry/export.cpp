@@ -39,6 +39,10 @@ RaySet emitRays(const EmissionSampler& sampler, const RayExport& options) {
   if (options.count > (uint64_t{1} << 31)) fail("rays: --count {} is more than 2^31 rays", options.count);
   const LightField& lf = sampler.lightField();
   const LightFieldGeometry& g = lf.geometry();
+  // A light field that emits nothing has no rays to give (they would have no direction).
+  if (!(sampler.proposalFlux() > 0))
+    fail("rays: {} emits no light (no positive coefficient): there are no rays to write",
+         options.source.empty() ? std::string("the light field") : options.source);
   RaySet rays;
   Tm25Header& h = rays.header;
   h.creationMethod = simulated(lf) ? 0 : 1;

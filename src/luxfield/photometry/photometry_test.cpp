@@ -182,6 +182,15 @@ TEST(Tm25, InvalidUtf32InTheDescriptionIsReplaced) {
   }
 }
 
+// A light field with no emission is refused (issue 18: it wrote zero-direction rays, exit 0).
+TEST(Tm25, ALightFieldThatEmitsNothingHasNoRays) {
+  const LightField beam = testing::testLightField(testing::Kind::Beam);
+  const LightField dark(beam.geometry(), beam.info(), std::vector<float>(beam.viewData().size(), 0.0f));
+  const EmissionSampler s(dark);
+  EXPECT_NE(errorOf([&] { emitRays(s, {.count = 10, .seed = 1, .source = "dark.lf.exr"}); }).find("dark.lf.exr emits no light"),
+            std::string::npos);
+}
+
 TEST(Tm25, LightFieldRaysRoundTripAndSumToTheFlux) {
   const LightField lf = testing::testLightField(testing::Kind::Beam);
   const EmissionSampler s(lf, {Lookup::Alias, CellSampling::Exact});
