@@ -315,6 +315,18 @@ TEST(Scene, ObjIndicesOutOfRangeAreRefused) {
   }
 }
 
+// A flag that is not true or false names its key (issue 18: "inward": "yes" was an internal error).
+TEST(Scene, AFlagThatIsNotABooleanNamesItsKey) {
+  const nlohmann::json cam = {{"eye", {0.5, 0.5, 0.5}}, {"target", {0.5, 0.5, 0}}};
+  const std::string e = errorOf([&] {
+    sceneFrom({{"camera", cam},
+               {"materials", {{"wall", {{"type", "diffuse"}, {"albedo", 0.5}}}}},
+               {"shapes", {{{"type", "box"}, {"min", {0, 0, 0}}, {"max", {1, 1, 1}}, {"inward", "yes"}, {"material", "wall"}}}},
+               {"lights", {{{"type", "point"}, {"position", {0.5, 0.5, 0.5}}, {"intensity", 1}}}}});
+  });
+  EXPECT_NE(e.find("inward: must be true or false"), std::string::npos) << e;
+}
+
 TEST(Scene, StandardCornellBoxObjLoads) {
   // The classic Cornell box (millimetres) scaled to metres; its 18 quads become 36 triangles.
   const fs::path obj = fs::path(LUXFIELD_TEST_DATA) / "obj" / "cornell_box.obj";

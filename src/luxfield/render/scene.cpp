@@ -209,6 +209,15 @@ class JObj {
     if (c.r < 0 || c.g < 0 || c.b < 0) fail("{}: {}: must not be negative", file_, at(key));
     return c;
   }
+  bool boolean(const std::string& key, std::optional<bool> def = std::nullopt) {
+    if (!has(key)) {
+      if (def) return *def;
+      fail("{}: {}: missing", file_, at(key));
+    }
+    const auto& v = raw(key);
+    if (!v.is_boolean()) fail("{}: {}: must be true or false", file_, at(key));
+    return v.get<bool>();
+  }
   std::string text(const std::string& key, std::optional<std::string> def = std::nullopt) {
     if (!has(key)) {
       if (def) return *def;
@@ -453,7 +462,7 @@ std::unique_ptr<Scene> parseScene(const nlohmann::json& j, const std::filesystem
       } else if (type == "box") {
         const Vec3 lo = s.vec3("min"), hi = s.vec3("max");
         if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z)) s.error("max must exceed min on every axis");
-        appendBox(m, lo, hi, s.has("inward") ? s.raw("inward").get<bool>() : false);
+        appendBox(m, lo, hi, s.boolean("inward", false));
       } else if (type == "crypt") {
         const int mat = m.material;
         m = makeCrypt(s.positive("bay", 4), static_cast<int>(s.positive("baysX", 4)), static_cast<int>(s.positive("baysZ", 3)),
