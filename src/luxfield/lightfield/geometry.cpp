@@ -23,9 +23,11 @@ void LightFieldGeometry::validate() const {
   checkLength(dv, "dv (filter spacing)");
   checkLength(ds, "ds (pixel pitch)");
   checkLength(dt, "dt (pixel pitch)");
-  if (!std::isfinite(centre.x) || !std::isfinite(centre.y) || !std::isfinite(mCentre.x) ||
-      !std::isfinite(mCentre.y))
-    fail("geometry: view grid and M grid centres must be finite");
+  // Within 1,000 km of the axis (finite is not enough: rays built from 1e308 overflow).
+  constexpr double kMaxCentre = 1e6;
+  for (const double c : {centre.x, centre.y, mCentre.x, mCentre.y})
+    if (!std::isfinite(c) || std::abs(c) > kMaxCentre)
+      fail("geometry: view grid and M grid centres must be finite and within {:g} m, got {}", kMaxCentre, c);
   constexpr int kMaxViews = 4096, kMaxPixels = 1 << 16;
   if (Nu < 1 || Nv < 1 || Nu > kMaxViews || Nv > kMaxViews)
     fail("geometry: views must be between 1x1 and {}x{}, got {}x{}", kMaxViews, kMaxViews, Nu, Nv);

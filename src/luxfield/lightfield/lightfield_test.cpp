@@ -55,6 +55,13 @@ TEST(Geometry, WindowShiftMustBeAnIntegerNumberOfPixels) {
   g = smallGeometry();
   g.ds = -1;
   EXPECT_THROW(g.validate(), Error);
+  // Finite is not enough for a centre (issue 18: 1e308 reached Embree).
+  g = smallGeometry();
+  g.centre.x = 1e308;
+  EXPECT_THROW(g.validate(), Error);
+  g = smallGeometry();
+  g.mCentre.y = -2e6;
+  EXPECT_THROW(g.validate(), Error);
 }
 
 TEST(Geometry, WindowsSitOnOneGlobalGridCentredOnTheirFilters) {

@@ -191,6 +191,17 @@ TEST(Tm25, ALightFieldThatEmitsNothingHasNoRays) {
             std::string::npos);
 }
 
+// A position of 3e38 mm is finite but no position (issue 18: Embree asserted on it).
+TEST(Tm25, HugePositionsAreRefused) {
+  const LightField lf = testing::testLightField(testing::Kind::Beam);
+  const EmissionSampler s(lf);
+  RaySet rays = emitRays(s, {.count = 10, .seed = 1, .source = "beam"});
+  rays.data[7 * 3 + 1] = 3e38f;  // ray 3, y
+  const fs::path path = tempDir() / "huge.tm25";
+  writeTm25(path, rays);
+  EXPECT_NE(errorOf([&] { readTm25(path); }).find("ray 3 has a position of"), std::string::npos);
+}
+
 TEST(Tm25, LightFieldRaysRoundTripAndSumToTheFlux) {
   const LightField lf = testing::testLightField(testing::Kind::Beam);
   const EmissionSampler s(lf, {Lookup::Alias, CellSampling::Exact});

@@ -264,6 +264,9 @@ RaySet readTm25(const std::filesystem::path& path) {
     const float* ray = &rays.data[i * items];
     for (int k = 0; k < 6; ++k)
       if (!std::isfinite(ray[k])) fail("{}: ray {} has a non-finite position or direction", path.string(), i);
+    // Positions in mm: within 1,000 km (finite is not enough: 3e38 mm overflows every ray built from it).
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(ray[k]) > 1e9f) fail("{}: ray {} has a position of {} mm (more than 1,000 km)", path.string(), i, ray[k]);
     if (ray[3] * ray[3] + ray[4] * ray[4] + ray[5] * ray[5] < 1e-12f) fail("{}: ray {} has no direction", path.string(), i);
     if (!(ray[fluxItem] >= 0) || !std::isfinite(ray[fluxItem])) fail("{}: ray {} has flux {}", path.string(), i, ray[fluxItem]);
   }

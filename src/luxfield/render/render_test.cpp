@@ -327,6 +327,17 @@ TEST(Scene, AFlagThatIsNotABooleanNamesItsKey) {
   EXPECT_NE(e.find("inward: must be true or false"), std::string::npos) << e;
 }
 
+// Huge but finite coordinates are refused where they are read (issue 18: Embree's assertion).
+TEST(Scene, HugeCoordinatesAreRefusedNamingTheKey) {
+  const std::string e = errorOf([&] {
+    sceneFrom({{"camera", {{"eye", {1e30, 0, 0}}, {"target", {0, 0, 0}}}},
+               {"materials", {{"wall", {{"type", "diffuse"}, {"albedo", 0.5}}}}},
+               {"shapes", {{{"type", "box"}, {"min", {0, 0, 0}}, {"max", {1, 1, 1}}, {"material", "wall"}}}},
+               {"lights", {{{"type", "point"}, {"position", {0.5, 0.5, 0.5}}, {"intensity", 1}}}}});
+  });
+  EXPECT_NE(e.find("camera.eye: 1e+30 is not a coordinate"), std::string::npos) << e;
+}
+
 TEST(Scene, StandardCornellBoxObjLoads) {
   // The classic Cornell box (millimetres) scaled to metres; its 18 quads become 36 triangles.
   const fs::path obj = fs::path(LUXFIELD_TEST_DATA) / "obj" / "cornell_box.obj";

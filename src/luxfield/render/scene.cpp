@@ -157,6 +157,8 @@ std::string trimNewline(std::string s) {
 
 // ---- JSON with paths ------------------------------------------------------------------------
 
+constexpr double kMaxCoordinate = 1e7;
+
 class JObj {
  public:
   JObj(const nlohmann::json& j, std::string path, const std::string& file) : j_(j), path_(std::move(path)), file_(file) {
@@ -194,6 +196,13 @@ class JObj {
     const auto& v = raw(key);
     if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
       fail("{}: {}: must be [x, y, z]", file_, at(key));
+    // Positions, directions and scales of a scene: finite and within 10,000 km (a ray tracer in
+    // single precision has nothing to do with larger ones, and Embree asserts on them).
+    for (int i = 0; i < 3; ++i) {
+      const double x = v[static_cast<size_t>(i)].get<double>();
+      if (!std::isfinite(x) || std::abs(x) > kMaxCoordinate)
+        fail("{}: {}: {} is not a coordinate (finite, at most {:g} m)", file_, at(key), x, kMaxCoordinate);
+    }
     return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
   }
   Color color(const std::string& key, std::optional<Color> def = std::nullopt) {
