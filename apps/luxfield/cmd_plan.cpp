@@ -166,7 +166,7 @@ void runPlan(const PlanArgs& a) {
       std::printf("  predicted by the blur model: %.3g %% far, %.3g %% near (its share: 70 %% of the target)\n",
                   100 * o.predicted[0], 100 * o.predicted[1]);
     else
-      std::printf("  predicted: %.3g %% far, %.3g %% near (%s; its share: 80 %% of the target)\n", 100 * o.predicted[0],
+      std::printf("  predicted: %.3g %% far, %.3g %% near (%s; its share: 90 %% of the target)\n", 100 * o.predicted[0],
                   100 * o.predicted[1],
                   plan.pilotConfirmed ? "confirmed by the last pilot"
                                       : "the blur model corrected by the last pilot, not simulated again: --verify checks it");

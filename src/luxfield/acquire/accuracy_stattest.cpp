@@ -96,7 +96,7 @@ TEST(Plan, AQuickPlanMeetsItsTargetWhenVerified) {
   ASSERT_TRUE(plan.chosen.feasible);
   EXPECT_EQ(plan.chosen.setup, Setup::B);  // setup A cannot put M on the far plane
   EXPECT_NEAR(plan.chosen.spec.geometry.d, 1.0 - req.gap, 1e-12);
-  for (double p : plan.chosen.predicted) EXPECT_LE(p, 0.8 * req.accuracy);
+  for (double p : plan.chosen.predicted) EXPECT_LE(p, 0.9 * req.accuracy);
   EXPECT_GT(plan.chosen.photographs, 0);
   EXPECT_GT(plan.chosen.lightFieldBytes, 0);
   SimulationSpec spec = plan.chosen.spec;

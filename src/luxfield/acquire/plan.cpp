@@ -56,8 +56,8 @@ std::string setupName(Setup s) { return s == Setup::A ? "A" : "B"; }
 // sampling, print, truncation and what the model leaves out.
 constexpr double kBlurShare = 0.7;
 // The share of the target a pilot-corrected prediction may take (the pilot holds the aliasing and
-// the sampling noise; print, sensor noise and truncation have the rest).
-constexpr double kPilotShare = 0.8;
+// the sampling noise; print, sensor noise and truncation have the rest, in quadrature: 44 %).
+constexpr double kPilotShare = 0.9;
 
 }  // namespace
 
