@@ -13,25 +13,10 @@
 #include "luxfield/sampling/emission.h"
 
 namespace luxfield {
-namespace {
-
-RayList listOf(const RaySet& set) {
-  RayList r;
-  for (size_t i = 0; i < set.size(); ++i) {
-    r.origins.push_back(set.position(i));
-    r.directions.push_back(set.direction(i));
-    const double f = set.flux(i);
-    r.flux.push_back({f, f, f});
-  }
-  return r;
-}
-
-}  // namespace
-
 TEST(RayFile, TheMakersLedFileIsImportedWithinItsOwnNoise) {
   const RaySet set = readTm25(std::filesystem::path(LUXFIELD_TEST_DATA) / "tm25" /
                               "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY");
-  const RayList rays = listOf(set);
+  const RayList rays = set.rayList();
   const RayImportOptions options;
   const RayImportPlan plan = planRayImport(rays, options);
   RayImportReport rep;
@@ -54,7 +39,7 @@ TEST(RayFile, TheMakersLedFileIsImportedWithinItsOwnNoise) {
   // clamp redistributes light, measured 4.2 % and 6.0 % at 5 and 100 sizes (docs/RAYFILES.md).
   const EmissionSampler sampler(lf);
   const RaySet back = emitRays(sampler, {.count = 400000, .seed = 1, .source = "led"});
-  const RayList backList = listOf(back);
+  const RayList backList = back.rayList();
   EXPECT_NEAR(back.totalFlux(), rep.capturedFlux[0], 1e-3 * rep.capturedFlux[0]);
   for (const double k : {5.0, 100.0}) {
     const RayComparison file = compareWithRays(lf, rays, k * size, 0.5 * size);

@@ -721,7 +721,7 @@ void Demo::rayFile() {
   const RayImportOptions options;
   stage("ray file: import the OSRAM LED (led.lf.exr)", "", [&] {
     set.emplace(readTm25(file));
-    rays.emplace(toRayList(*set));
+    rays.emplace(set->rayList());
     plan.emplace(planRayImport(*rays, options));
     lf = std::make_unique<LightField>(importRays(*rays, *plan, options, "lm/m^2", "OSRAM LERTDUW S2WP (maker's ray file)",
                                                  rayFileProvenance(file.string(), *set), &rep));

@@ -20,20 +20,6 @@ namespace {
 double meanOf3(const Spectrum& s) { return (s[0] + s[1] + s[2]) / 3; }
 }  // namespace
 
-RayList toRayList(const RaySet& set) {
-  RayList r;
-  r.origins.reserve(set.size());
-  r.directions.reserve(set.size());
-  r.flux.reserve(set.size());
-  for (size_t i = 0; i < set.size(); ++i) {
-    r.origins.push_back(set.position(i));
-    r.directions.push_back(set.direction(i));
-    const double f = set.flux(i);
-    r.flux.push_back({f, f, f});
-  }
-  return r;
-}
-
 std::string rayFluxUnit(const RaySet& set) { return set.header.radiantFluxFlag ? "W" : "lm"; }
 
 nlohmann::json rayFileProvenance(const std::string& file, const RaySet& set) {
@@ -72,7 +58,7 @@ void runImport(const ImportArgs& a) {
     fail("--out: {} is the input ray file; give another name", a.out);
   if (inputKind(a.file) != InputKind::RayFile) fail("import: {} is not a TM-25 ray file", a.file);
   const RaySet set = readTm25(a.file);
-  const RayList rays = toRayList(set);
+  const RayList rays = set.rayList();
   RayImportOptions o;
   if (!a.gap.empty()) o.gap = parseLength(a.gap, "--gap");
   if (o.gap < -1e-300 && !a.gap.empty()) fail("--gap: must be >= 0, got {}", a.gap);

@@ -150,7 +150,7 @@ void runProject(const ProjectArgs& a) {
       if (lowerExtension(a.counts) != ".exr") fail("--counts: {} must be an .exr", a.counts);
     }
     const RaySet set = readTm25(a.file);
-    const RayProjection rp = projectRays(toRayList(set), p);
+    const RayProjection rp = projectRays(set.rayList(), p);
     OutputBatch batch;
     writeProjection(batch.stage(a.out), rp.irradiance, a.exposure);
     if (!a.preview.empty()) writeProjection(batch.stage(a.preview), rp.irradiance, a.exposure);

@@ -31,9 +31,7 @@ void addStudyCommand(CLI::App& app);
 // `luxfield info` of a TM-25 ray file or an IES LM-63 file.
 void addImportCommand(CLI::App& app);
 void printRaysInfo(const std::string& file, bool json);
-// A TM-25 ray set as the acquisition layer's ray list (flux in every channel), its flux unit
-// ("W" or "lm") and its provenance (the file's header fields).
-RayList toRayList(const RaySet& set);
+// A TM-25 ray set's flux unit ("W" or "lm") and its provenance (the file's header fields).
 std::string rayFluxUnit(const RaySet& set);
 nlohmann::json rayFileProvenance(const std::string& file, const RaySet& set);
 void printIesInfo(const std::string& file, bool json);

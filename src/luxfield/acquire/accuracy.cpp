@@ -14,7 +14,12 @@ namespace luxfield {
 
 namespace {
 
-// Flux-weighted quantiles [q, 1 - q] of values with weights.
+double luminanceOf(const float* p, int channels) {
+  return channels >= 3 ? 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2] : p[0];
+}
+
+}  // namespace
+
 std::pair<double, double> weightedRange(std::vector<std::pair<double, double>>& vw, double q) {
   if (vw.empty()) return {0, 0};
   std::sort(vw.begin(), vw.end());
@@ -35,12 +40,6 @@ std::pair<double, double> weightedRange(std::vector<std::pair<double, double>>& 
   }
   return {lo, hi};
 }
-
-double luminanceOf(const float* p, int channels) {
-  return channels >= 3 ? 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2] : p[0];
-}
-
-}  // namespace
 
 double BeamExtent::halfWidthAt(double z, double zS) const {
   const double t = z - zS;

@@ -38,6 +38,9 @@ struct BeamExtent {
   double halfWidthAt(double z, double zS) const;
   double halfHeightAt(double z, double zS) const;
 };
+// The flux-weighted q and 1 - q quantiles of values with weights (value, weight); sorts vw.
+std::pair<double, double> weightedRange(std::vector<std::pair<double, double>>& vw, double q);
+
 BeamExtent beamExtent(const Luminaire& lum, double zS, double quantile = 5e-4, int64_t photons = 1 << 18,
                       uint64_t seed = 7);
 

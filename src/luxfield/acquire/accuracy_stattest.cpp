@@ -130,6 +130,27 @@ TEST(Plan, AQuickPlanMeetsItsTargetWhenVerified) {
 
 namespace luxfield {
 
+namespace {
+
+// Plans lum for 3 % on planes resX pixels across, simulates the plan as recommended (printed
+// slides) and expects its total error within the target on both planes.
+void expectPlanMeetsThreePercent(const Luminaire& lum, const std::string& name, int resX) {
+  PlanRequest req;
+  req.accuracy = 0.03;
+  req.resX = resX;
+  const Plan plan = planMeasurement(lum, req);
+  const LightField lf = simulate(lum, plan.chosen.spec);
+  BudgetOptions bo;
+  bo.parts = false;
+  const ErrorBudget b = errorBudget(lum, plan.chosen.spec, lf, plan.planes, bo);
+  for (const PlaneBudget& p : b.planes) {
+    ::testing::Test::RecordProperty(name + "_" + p.name, std::to_string(p.total));
+    EXPECT_LE(p.total, req.accuracy) << p.name;
+  }
+}
+
+}  // namespace
+
 // A plan must hold for whatever the model is given: a slide the planner has never seen (random
 // rectangles and bars, another aspect ratio) and another filament offset, each planned for 3 % and
 // verified on both planes.
@@ -156,19 +177,7 @@ TEST(Plan, HoldsForASlideAndAFilamentItHasNotSeen) {
       {"slide-projector", {{"slide", slide.string()}}}, {"maglite", {{"focus-offset", "0.4mm"}}}};
   for (const auto& [name, params] : models) {
     SCOPED_TRACE(name);
-    const auto lum = makeLuminaire(name, params);
-    PlanRequest req;
-    req.accuracy = 0.03;
-    req.resX = name == "maglite" ? 150 : 300;
-    const Plan plan = planMeasurement(*lum, req);
-    const LightField lf = simulate(*lum, plan.chosen.spec);
-    BudgetOptions bo;
-    bo.parts = false;
-    const ErrorBudget b = errorBudget(*lum, plan.chosen.spec, lf, plan.planes, bo);
-    for (const PlaneBudget& p : b.planes) {
-      RecordProperty(name + "_" + p.name, std::to_string(p.total));
-      EXPECT_LE(p.total, req.accuracy) << p.name;
-    }
+    expectPlanMeetsThreePercent(*makeLuminaire(name, params), name, name == "maglite" ? 150 : 300);
   }
   std::filesystem::remove(slide);
 }
@@ -178,19 +187,7 @@ TEST(Plan, HoldsForASlideAndAFilamentItHasNotSeen) {
 TEST(Plan, MeetsItsTargetForTheLedFlashlightAndTheBikeLight) {
   for (const char* name : {"led-flashlight", "bike-light"}) {
     SCOPED_TRACE(name);
-    const auto lum = makeLuminaire(name);
-    PlanRequest req;
-    req.accuracy = 0.03;
-    req.resX = 100;
-    const Plan plan = planMeasurement(*lum, req);
-    const LightField lf = simulate(*lum, plan.chosen.spec);
-    BudgetOptions bo;
-    bo.parts = false;
-    const ErrorBudget b = errorBudget(*lum, plan.chosen.spec, lf, plan.planes, bo);
-    for (const PlaneBudget& p : b.planes) {
-      RecordProperty(std::string(name) + "_" + p.name, std::to_string(p.total));
-      EXPECT_LE(p.total, req.accuracy) << p.name;
-    }
+    expectPlanMeetsThreePercent(*makeLuminaire(name), name, 100);
   }
 }
 

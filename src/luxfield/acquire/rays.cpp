@@ -18,28 +18,6 @@ double meanOf(const Spectrum& s) { return (s[0] + s[1] + s[2]) / 3; }
 // Window pixels across the slopes per grid step across the footprint (the automatic grid).
 constexpr double kDirectional = 8;
 
-// The flux-weighted q and 1 - q quantiles of x.
-std::pair<double, double> quantiles(std::vector<std::pair<double, double>>& xw, double q) {
-  if (xw.empty()) return {0, 0};
-  std::sort(xw.begin(), xw.end());
-  double total = 0;
-  for (const auto& p : xw) total += p.second;
-  double lo = xw.front().first, hi = xw.back().first, run = 0;
-  bool haveLo = false;
-  for (const auto& [x, w] : xw) {
-    run += w;
-    if (!haveLo && run >= q * total) {
-      lo = x;
-      haveLo = true;
-    }
-    if (run >= (1 - q) * total) {
-      hi = x;
-      break;
-    }
-  }
-  return {lo, hi};
-}
-
 }  // namespace
 
 nlohmann::json RayImportPlan::toJson() const {
@@ -122,16 +100,16 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
     sx.push_back({w.x / w.z, f});
     sy.push_back({w.y / w.z, f});
   }
-  const auto [sx0, sx1] = quantiles(sx, 0.25 * o.lost);
-  const auto [sy0, sy1] = quantiles(sy, 0.25 * o.lost);
+  const auto [sx0, sx1] = weightedRange(sx, 0.25 * o.lost);
+  const auto [sy0, sy1] = weightedRange(sy, 0.25 * o.lost);
   plan.slopeX = std::min(maxSlope, std::max(0.5 * (sx1 - sx0), 1e-3));
   plan.slopeY = std::min(maxSlope, std::max(0.5 * (sy1 - sy0), 1e-3));
   const double slopeCx = std::clamp(0.5 * (sx0 + sx1), -maxSlope, maxSlope);
   const double slopeCy = std::clamp(0.5 * (sy0 + sy1), -maxSlope, maxSlope);
   // The footprint: where all but 0.1 % of the kept flux crosses S (steep rays from deep in a
   // package spread far on S with little flux; the views' filters beyond still catch most of it).
-  const auto [u0, u1] = quantiles(pu, 5e-4);
-  const auto [v0, v1] = quantiles(pv, 5e-4);
+  const auto [u0, u1] = weightedRange(pu, 5e-4);
+  const auto [v0, v1] = weightedRange(pv, 5e-4);
   const double fu = std::max(u1 - u0, 1e-6), fv = std::max(v1 - v0, 1e-6);
   g.centre = {0.5 * (u0 + u1), 0.5 * (v0 + v1)};
 
@@ -216,17 +194,15 @@ LightField importRays(const RayList& rays, const RayImportPlan& plan, const RayI
   info.unit = unit;
   info.description = description;
   if (!provenance.is_object()) provenance = nlohmann::json::object();
-  LightField lf(plan.geometry, info, views);
-  const auto captured = lf.totalFlux();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   provenance["import"] = plan.toJson();
   provenance["import"]["relativeNoisePerViewPixel"] = parts.relativeError;
-  provenance["import"]["capturedFlux"] = captured;
   provenance["import"]["seconds"] = seconds;
   provenance["import"]["lost"] = options.lost;
   provenance["import"]["maxAngle"] = options.maxAngle;
-  info.provenance = provenance;
+  info.provenance = provenance;  // the captured flux is the light field's own (Eq. 10, info's totalFlux)
   LightField out(plan.geometry, info, views);
+  const auto captured = out.totalFlux();
   if (report) {
     report->seconds = seconds;
     report->relativeNoise = parts.relativeError;

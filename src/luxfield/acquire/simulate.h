@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "luxfield/lightfield/lightfield.h"
+#include "luxfield/lightfield/raylist.h"
 #include "luxfield/luminaire/luminaire.h"
 
 namespace luxfield {
@@ -104,13 +105,6 @@ struct MeasuredSlides {
   int64_t photons = 0;  // forward: photons emitted
 };
 MeasuredSlides measureSlides(const Luminaire& lum, const SimulationSpec& spec);
-
-// A fixed ray set in the luminaire's frame (a measured ray file): every ray once, with its flux.
-struct RayList {
-  std::vector<Vec3> origins, directions;  // metres; unit directions
-  std::vector<Spectrum> flux;             // per ray, in the set's unit (W, or lm)
-  size_t size() const { return origins.size(); }
-};
 
 // The same measurement of a ray set, by forward splatting (the estimator of Integrator::Forward
 // with each ray's own flux): every ray adds its flux times the filter's weight at its point on S

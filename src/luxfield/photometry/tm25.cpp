@@ -129,6 +129,20 @@ double RaySet::flux(size_t i) const {
   return data[i * static_cast<size_t>(header.itemsPerRay()) + static_cast<size_t>(item)];
 }
 
+RayList RaySet::rayList() const {
+  RayList r;
+  r.origins.reserve(size());
+  r.directions.reserve(size());
+  r.flux.reserve(size());
+  for (size_t i = 0; i < size(); ++i) {
+    r.origins.push_back(position(i));
+    r.directions.push_back(direction(i));
+    const double f = flux(i);
+    r.flux.push_back({f, f, f});
+  }
+  return r;
+}
+
 double RaySet::totalFlux() const {
   double sum = 0;
   for (size_t i = 0; i < size(); ++i) sum += flux(i);

@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "luxfield/lightfield/raylist.h"
 #include "luxfield/util/math.h"
 
 namespace luxfield {
@@ -67,6 +68,8 @@ struct RaySet {
   // Radiant flux when present, else luminous flux.
   double flux(size_t i) const;
   double totalFlux() const;
+  // The rays as plain arrays (metres, unit directions, flux() in every channel).
+  RayList rayList() const;
 };
 
 // Atomic. Fails when the header and data disagree.

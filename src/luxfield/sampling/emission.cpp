@@ -219,8 +219,9 @@ void EmissionSampler::computeFluxScale() {
   fluxScale_ = {1, 1, 1};
   const std::array<double, 3> eq10 = lf_->totalFlux();
   clampedFlux_ = eq10;
-  const std::vector<float> data = lf_->viewData();
-  if (std::none_of(data.begin(), data.end(), [](float x) { return x < 0; }) || !(totalWeight_ > 0)) return;
+  // Without negative coefficients the proposal (the mean over R, G, B of max(E, 0)) is the mean of
+  // E, so its flux is the mean Eq. 10 flux; only a larger one says some coefficient is negative.
+  if (!(totalWeight_ > 0) || proposalFlux_ <= (eq10[0] + eq10[1] + eq10[2]) / 3 * (1 + 1e-6)) return;
   // The mean photon power over a fixed quasi-random point set: the clamped light field's flux.
   constexpr int64_t kPoints = int64_t{1} << 18, kBlock = 4096;
   std::vector<std::array<double, 3>> partial(static_cast<size_t>(kPoints / kBlock));
