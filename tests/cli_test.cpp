@@ -488,3 +488,79 @@ TEST_F(Cli, NoCommandWritesOverItsInput) {
   notes >> text;
   EXPECT_EQ(text, "mine");
 }
+
+// Every size has an upper bound where it is parsed, the same from the CLI and from files (issue 18
+// class 6: these ended in bad_alloc naming nothing, wrapped to 1 x 1, or ran for ever).
+TEST_F(Cli, EverySizeIsBoundedWhereItIsParsed) {
+  const std::string lf = (dir / "a.lf.exr").string();
+  ASSERT_EQ(run("synth --views 3x3 --window 12x12 --out " + lf).status, 0);
+  const std::string out = (dir / "x").string();
+  expectOneLineError(run("ies " + lf + " --resolution 0.001deg --out " + out + ".ies"), "--resolution");
+  expectOneLineError(run("ies " + lf + " --rays 18446744073709551615 --out " + out + ".ies"), "--rays");
+  expectOneLineError(run("sampler " + lf + " --photons 18446744073709551615"), "--photons");
+  expectOneLineError(run("rays " + lf + " --count 18446744073709551615 --out " + out + ".tm25"), "--count");
+  expectOneLineError(run("project " + lf + " --distance 1m --size 1mx1m --res 4294967297x1 --out " + out + ".exr"), "--res");
+  expectOneLineError(run("simulate --luminaire maglite --sensor-res 100000x100 --out " + out + ".lf.exr"), "--sensor-res");
+  expectOneLineError(run("simulate --luminaire maglite --max-photons 9223372036854775807 --out " + out + ".lf.exr"),
+                     "--max-photons");
+  expectOneLineError(run("process " + dir.string() + " --supersample 100000 --out " + out + ".lf.exr"), "--supersample");
+  std::ofstream(dir / "s.json") << R"({
+    "camera": {"type": "orthographic", "eye": [0, 0, 0.3], "target": [0, 0, 1], "width": 0.3, "resolution": [8, 8]},
+    "materials": {"screen": {"type": "diffuse", "albedo": 0.8}},
+    "shapes": [{"type": "quad", "corner": [-1, -1, 0.6], "edge1": [2, 0, 0], "edge2": [0, 2, 0], "material": "screen"}],
+    "lights": [{"type": "lightfield", "file": "a.lf.exr"}]
+  })";
+  expectOneLineError(run("render " + (dir / "s.json").string() + " --res 100000x100000 --out " + out + ".exr"), "16384");
+  expectOneLineError(run("render " + (dir / "s.json").string() + " --integrator photonmap --photons 18446744073709551615 --out " +
+                         out + ".exr"), "--photons");
+  // The scene file's resolution is read as 64-bit before it is narrowed: [4294967297, 1] wrapped to 1 x 1.
+  std::ofstream(dir / "wrap.json") << R"({
+    "camera": {"type": "orthographic", "eye": [0, 0, 0.3], "target": [0, 0, 1], "width": 0.3, "resolution": [4294967297, 1]},
+    "materials": {"screen": {"type": "diffuse", "albedo": 0.8}},
+    "shapes": [{"type": "quad", "corner": [-1, -1, 0.6], "edge1": [2, 0, 0], "edge2": [0, 2, 0], "material": "screen"}],
+    "lights": [{"type": "lightfield", "file": "a.lf.exr"}]
+  })";
+  expectOneLineError(run("render " + (dir / "wrap.json").string() + " --spp 1 --out " + out + ".exr"), "camera.resolution");
+  // A bad option is one line and exit 1, like every other error.
+  const Result bad = run("sampler " + lf + " --photons -3");
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  EXPECT_FALSE(fs::exists(out + ".exr"));
+  EXPECT_FALSE(fs::exists(out + ".ies"));
+  EXPECT_FALSE(fs::exists(out + ".tm25"));
+}
+
+// An output's extension matches what is written: a light field is an .exr (issue 18 class 4:
+// synth --out a.png wrote an OpenEXR file named .png), refused before any work.
+TEST_F(Cli, ALightFieldIsWrittenOnlyUnderAnExrName) {
+  expectOneLineError(run("synth --views 3x3 --window 8x8 --out " + (dir / "a.png").string()), ".exr");
+  expectOneLineError(run("simulate --luminaire maglite --out " + (dir / "a.txt").string()), ".exr");
+  expectOneLineError(run("import " + (fs::path(LUXFIELD_TEST_DATA) / "tm25" / "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY").string() + " --out " +
+                         (dir / "a.tm25").string()), ".exr");
+  EXPECT_FALSE(fs::exists(dir / "a.png"));
+  EXPECT_FALSE(fs::exists(dir / "a.txt"));
+  EXPECT_FALSE(fs::exists(dir / "a.tm25"));
+  ASSERT_EQ(run("synth --views 3x3 --window 8x8 --out " + (dir / "a.LF.EXR").string()).status, 0);
+}
+
+// What bounds cannot catch (a request larger than this machine) is still one line naming the
+// command, exit 1 (issue 18 class 6: "internal error: std::bad_alloc"). Not under ASan, which
+// reserves more address space than the limit.
+#if !defined(__SANITIZE_ADDRESS__)
+TEST_F(Cli, OutOfMemoryIsOneLineNamingTheCommand) {
+  const std::string lf = (dir / "a.lf.exr").string();
+  ASSERT_EQ(run("synth --views 3x3 --window 12x12 --out " + lf).status, 0);
+  const fs::path err = dir / "err.txt";
+  const std::string cmd = "ulimit -v 1500000; " + std::string(LUXFIELD_BIN) + " -q project " + lf +
+                          " --distance 1m --size 1mx1m --res 16384x16384 --out " + (dir / "big.exr").string() + " 2>" +
+                          err.string();
+  const int status = std::system(("sh -c '" + cmd + "'").c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  std::ifstream in(err);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(text.find("out of memory running `luxfield -q project"), std::string::npos) << text;
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
+  EXPECT_FALSE(fs::exists(dir / "big.exr"));
+}
+#endif

@@ -95,7 +95,7 @@ namespace {
 
 void runSimulate(const SimulateArgs& a) {
   if (a.out.empty() && a.writeCapture.empty()) fail("simulate: --out FILE (or --write-capture DIR) is required");
-  if (!a.out.empty()) checkOutputFile(a.out);
+  if (!a.out.empty()) checkLightFieldOutput(a.out);
   if (a.lum.name.empty()) fail("simulate: --luminaire NAME is required");
   if (a.setup != "A" && a.setup != "B") fail("--setup: A or B, got '{}'", a.setup);
   const bool b = a.setup == "B";
@@ -353,8 +353,9 @@ void addAcquireCommands(CLI::App& app) {
                     "auto (exact where it exists: the slide projector; mc otherwise), exact, mc (backward Monte "
                     "Carlo per pixel) or forward (the model's photons splatted into every view they pass)")
         ->capture_default_str();
-    cmd->add_option("--max-samples", a->maxSamples, "Sample limit per pixel")->capture_default_str();
-    cmd->add_option("--max-photons", a->maxPhotons, "forward: photon limit")->capture_default_str();
+    cmd->add_option("--max-samples", a->maxSamples, "Sample limit per pixel")->capture_default_str()->check(CLI::Range(1, 1 << 24));
+    cmd->add_option("--max-photons", a->maxPhotons, "forward: photon limit")->capture_default_str()
+        ->check(CLI::Range(int64_t{1}, static_cast<int64_t>(kMaxStreamedPhotons)));
     cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
     cmd->add_flag("--noise", a->noise, "Add sensor noise (shot, dark current, read noise, ADC)");
     cmd->add_option("--full-well", a->fullWell, "Noise: electrons at saturation")->capture_default_str();

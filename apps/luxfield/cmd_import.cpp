@@ -51,11 +51,8 @@ struct ImportArgs {
 };
 
 void runImport(const ImportArgs& a) {
-  checkOutputFile(a.out);
-  if (!a.out.ends_with(".exr")) fail("--out: {} must be a light field file (.lf.exr or .exr)", a.out);
-  std::error_code ec;
-  if (fs::exists(a.out, ec) && fs::equivalent(a.file, a.out, ec))
-    fail("--out: {} is the input ray file; give another name", a.out);
+  checkNotAnInput(a.out, {a.file});
+  checkLightFieldOutput(a.out);
   if (inputKind(a.file) != InputKind::RayFile) fail("import: {} is not a TM-25 ray file", a.file);
   const RaySet set = readTm25(a.file);
   const RayList rays = set.rayList();

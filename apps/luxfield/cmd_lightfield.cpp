@@ -200,7 +200,7 @@ struct SynthArgs {
 };
 
 void runSynth(const SynthArgs& a) {
-  checkOutputFile(a.out);
+  checkLightFieldOutput(a.out);
   LightFieldGeometry g;
   std::tie(g.Nu, g.Nv) = parseCountPair(a.views, "--views");
   std::tie(g.W, g.H) = parseCountPair(a.window, "--window");

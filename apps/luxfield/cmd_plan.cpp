@@ -115,7 +115,7 @@ void runPlan(const PlanArgs& a) {
     lum = makeConeBeam(parsePositiveLength(a.lum.aperture, "--aperture"), parseAngle(a.beam, "--beam"));
   }
   if (a.verify && a.lum.name.empty()) fail("plan --verify: needs a virtual luminaire (--luminaire NAME) to check against");
-  if (!a.verifyOut.empty()) checkOutputFile(a.verifyOut);
+  if (!a.verifyOut.empty()) checkLightFieldOutput(a.verifyOut);
   const Plan plan = planMeasurement(*lum, req);
   const PlanOption& o = plan.chosen;
   const LightFieldGeometry& g = o.spec.geometry;

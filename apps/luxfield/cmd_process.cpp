@@ -21,7 +21,6 @@ struct ProcessArgs {
 };
 
 void runProcess(const ProcessArgs& a) {
-  checkOutputFile(a.out);
   {
     // Nothing of the capture folder is written over (capture.json, any image or dark frame).
     std::vector<fs::path> inputs;
@@ -30,6 +29,7 @@ void runProcess(const ProcessArgs& a) {
       if (it->is_regular_file(ec)) inputs.push_back(it->path());
     checkNotAnInput(a.out, inputs);
   }
+  checkLightFieldOutput(a.out);
   const CaptureSpec spec = readCapture(a.dir);
   ProcessReport rep;
   ProcessOptions opt{a.median, a.response, a.supersample, a.snapPitch};
@@ -64,7 +64,8 @@ void addProcessCommand(CLI::App& app) {
   cmd->add_option("--response", a->response, "Override camera.response: debevec or robertson (8-bit), linear");
   cmd->add_option("--weighting", a->weighting, "HDR merge weights: hat (Debevec-Malik), exposure (hat x exposure), robertson (hat x exposure^2)")->capture_default_str();
   cmd->add_flag("--median", a->median, "5x5 median filter on each merged camera image (setup B's dark-current noise)");
-  cmd->add_option("--supersample", a->supersample, "Setup B: samples per output pixel and axis (default: automatic)");
+  cmd->add_option("--supersample", a->supersample, "Setup B: samples per output pixel and axis (default: automatic)")
+      ->check(CLI::Range(0, 64));
   cmd->add_option("--resolution", a->resolution, "Output pixels WxH instead of capture.json's geometry.resolution (the window shift must stay whole pixels)");
   cmd->add_flag("--snap-pitch", a->snapPitch, "Setup B: resample the screen at a pitch that makes the window shift whole pixels");
   cmd->add_flag("--json", a->json, "Print the summary as JSON");

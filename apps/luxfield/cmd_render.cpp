@@ -125,19 +125,22 @@ void addRenderCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("render", "Render a scene (docs/SCENE.md) with the reference path tracer");
   cmd->add_option("scene", a->scene, "Scene (.json)")->required();
   cmd->add_option("--integrator", a->integrator, "path (the reference) or photonmap")->capture_default_str();
-  cmd->add_option("--spp", a->spp, "Samples per pixel (camera rays)")->capture_default_str();
-  cmd->add_option("--photons", a->photons, "photonmap: photons emitted for the direct map (and, by default, the global map)")->capture_default_str();
-  cmd->add_option("--global-photons", a->globalPhotons, "photonmap: photons for the global map (default: --photons)");
-  cmd->add_option("--caustic-photons", a->causticPhotons, "photonmap: photons for the caustic map (default: --photons / 4)");
+  cmd->add_option("--spp", a->spp, "Samples per pixel (camera rays)")->capture_default_str()->check(CLI::Range(1, 1 << 20));
+  cmd->add_option("--photons", a->photons, "photonmap: photons emitted for the direct map (and, by default, the global map)")->capture_default_str()
+      ->check(CLI::Range(int64_t{0}, static_cast<int64_t>(kMaxStoredPhotons)));
+  cmd->add_option("--global-photons", a->globalPhotons, "photonmap: photons for the global map (default: --photons)")
+      ->check(CLI::Range(int64_t{0}, static_cast<int64_t>(kMaxStoredPhotons)));
+  cmd->add_option("--caustic-photons", a->causticPhotons, "photonmap: photons for the caustic map (default: --photons / 4)")
+      ->check(CLI::Range(int64_t{0}, static_cast<int64_t>(kMaxStoredPhotons)));
   cmd->add_option("--direct", a->direct, "photonmap: direct light from the map, by light sampling, or guided by the direct map")->capture_default_str();
-  cmd->add_option("--k", a->k, "photonmap: photons per density estimate")->capture_default_str();
+  cmd->add_option("--k", a->k, "photonmap: photons per density estimate")->capture_default_str()->check(CLI::Range(1, 1 << 16));
   cmd->add_option("--radius", a->radius, "photonmap: largest search radius")->capture_default_str();
-  cmd->add_option("--gather", a->gather, "photonmap: final-gathering rays per camera sample")->capture_default_str();
-  cmd->add_option("--light-samples", a->lightSamples, "photonmap: light samples per camera sample")->capture_default_str();
+  cmd->add_option("--gather", a->gather, "photonmap: final-gathering rays per camera sample")->capture_default_str()->check(CLI::Range(0, 1 << 16));
+  cmd->add_option("--light-samples", a->lightSamples, "photonmap: light samples per camera sample")->capture_default_str()->check(CLI::Range(0, 1 << 16));
   cmd->add_flag("--no-final-gather", a->noFinalGather, "photonmap: read the global map at the first diffuse hit");
   cmd->add_flag("--plain-distance", a->plainDistance, "photonmap: 3D distance instead of the tangent-plane distance");
   cmd->add_flag("--two-sided", a->twoSided, "photonmap: accept photons from both sides of a surface");
-  cmd->add_option("--max-depth", a->maxDepth, "Longest path (bounces)")->capture_default_str();
+  cmd->add_option("--max-depth", a->maxDepth, "Longest path (bounces)")->capture_default_str()->check(CLI::Range(0, 1 << 16));
   cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
   cmd->add_option("--res", a->res, "Override the camera's resolution, e.g. 320x240");
   cmd->add_option("--exposure", a->exposure, "PNG: stops, or auto (99.5th percentile -> white)")->capture_default_str();

@@ -243,7 +243,8 @@ void addSamplingCommands(CLI::App& app) {
     cmd->add_option("file", a->file, "Light field (.exr)")->required();
     addSamplerOptions(cmd, *a);
     cmd->add_flag("--rebuild", a->rebuild, "Rebuild even when a valid table exists");
-    cmd->add_option("--photons", a->photons, "Photons for the power statistics (0: none)")->capture_default_str();
+    cmd->add_option("--photons", a->photons, "Photons for the power statistics (0: none)")->capture_default_str()
+        ->check(CLI::Range(uint64_t{0}, kMaxStreamedPhotons));
     cmd->add_option("--seed", a->seed, "Random seed of those photons")->capture_default_str();
     cmd->callback([a] { runSampler(*a); });
   }
@@ -251,7 +252,7 @@ void addSamplingCommands(CLI::App& app) {
     auto a = std::make_shared<RaysArgs>();
     CLI::App* cmd = app.add_subcommand("rays", "Write an IES TM-25 ray file of photons from a light field");
     cmd->add_option("file", a->sampler.file, "Light field (.exr)")->required();
-    cmd->add_option("--count", a->count, "Number of rays")->capture_default_str();
+    cmd->add_option("--count", a->count, "Number of rays")->capture_default_str()->check(CLI::Range(uint64_t{1}, kMaxStoredPhotons));
     cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
     cmd->add_option("--out", a->out, "Ray file (.tm25, .tm25ray or .ray)")->required();
     addSamplerOptions(cmd, a->sampler);
@@ -264,7 +265,8 @@ void addSamplingCommands(CLI::App& app) {
     cmd->add_option("--out", a->out, "Photometric file (.ies)")->required();
     cmd->add_option("--resolution", a->resolution, "Angular step (must divide 90 deg)")->capture_default_str();
     cmd->add_option("--luminous-flux", a->luminousFlux, "Absolute scale, e.g. 250lm (default: 683 lm/W on Y)");
-    cmd->add_option("--rays", a->rays, "Photons binned into directions")->capture_default_str();
+    cmd->add_option("--rays", a->rays, "Photons binned into directions")->capture_default_str()
+        ->check(CLI::Range(uint64_t{1000}, kMaxStreamedPhotons));
     cmd->add_option("--seed", a->seed, "Random seed of the quasi-Monte Carlo shift")->capture_default_str();
     addSamplerOptions(cmd, a->sampler);
     cmd->callback([a] { runIes(*a); });

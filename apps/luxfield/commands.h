@@ -11,6 +11,7 @@
 #include <string>
 
 #include "luxfield/acquire/accuracy.h"
+#include "luxfield/util/limits.h"
 #include "luxfield/acquire/rays.h"
 #include "luxfield/photometry/tm25.h"
 #include "luxfield/basis/dual.h"

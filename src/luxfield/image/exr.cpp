@@ -40,6 +40,24 @@ void writeExr(const fs::path& path, const Image& image) {
   out.commit();
 }
 
+namespace detail {
+ImageHeader readExrHeader(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) fail("{}: no such file", path.string());
+  try {
+    Imf::InputFile file(path.c_str());
+    const Imath::Box2i dw = file.header().dataWindow();
+    const long long w = static_cast<long long>(dw.max.x) - dw.min.x + 1, h = static_cast<long long>(dw.max.y) - dw.min.y + 1;
+    checkImageSize(path, w, h);
+    return {static_cast<int>(w), static_cast<int>(h)};
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    fail("{}: not a readable EXR file ({})", path.string(), e.what());
+  }
+}
+}  // namespace detail
+
 Image readExr(const fs::path& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) fail("{}: no such file", path.string());
@@ -48,8 +66,7 @@ Image readExr(const fs::path& path) {
     const Imath::Box2i dw = file.header().dataWindow();
     const long w = static_cast<long>(dw.max.x) - dw.min.x + 1;
     const long h = static_cast<long>(dw.max.y) - dw.min.y + 1;
-    if (w <= 0 || h <= 0 || w > 1 << 20 || h > 1 << 20 || w * h > (1L << 31))
-      fail("{}: implausible EXR size {}x{}", path.string(), w, h);
+    checkImageSize(path, w, h);
     // Order: R,G,B,A or Y(,A) when present, else the file's channel order.
     std::vector<std::string> names;
     for (auto it = file.header().channels().begin(); it != file.header().channels().end(); ++it)

@@ -22,6 +22,22 @@ struct PngInfo {
   uint32_t pixelsPerMetreX = 0, pixelsPerMetreY = 0;
 };
 
+// The largest image any reader decodes (pixels): 2^28, a 16384 x 16384 picture (1 GiB as grey
+// float). Every reader checks the header's size against it before it allocates or decodes.
+inline constexpr size_t kMaxImagePixels = size_t{1} << 28;
+// Fails naming the file when width x height is not a size a reader may decode.
+void checkImageSize(const std::filesystem::path& path, long long width, long long height);
+
+// The size of an image from its header alone (PNG, TIFF, EXR or PFM by content), nothing decoded.
+struct ImageHeader {
+  int width = 0, height = 0;
+};
+ImageHeader readImageHeader(const std::filesystem::path& path);
+namespace detail {
+ImageHeader readTiffHeader(const std::filesystem::path& path);
+ImageHeader readExrHeader(const std::filesystem::path& path);
+}  // namespace detail
+
 void writeExr(const std::filesystem::path& path, const Image& image);
 Image readExr(const std::filesystem::path& path);
 

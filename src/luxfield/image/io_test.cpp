@@ -148,6 +148,49 @@ TEST_F(ImageIo, CorruptOrMissingFilesFailWithTheirName) {
   EXPECT_THROW(writeImage(dir / "x.bmp", Image(2, 2, 1)), Error);
 }
 
+// The header's size is known and checked before anything is decoded (issue 18: a 2.6 MB PNG that
+// declared 30000 x 30000 pixels was decoded in full, 15-20 s, then bad_alloc).
+TEST_F(ImageIo, HeadersAreReadAloneAndHugeImagesRefusedBeforeDecoding) {
+  for (const char* name : {"h.png", "h.exr", "h.pfm"}) writeImage(dir / name, randomImage(13, 7, 3, 0, 1, 2));
+  writeTiff(dir / "h.tif", randomImage(13, 7, 3, 0, 1, 2), 16);
+  for (const char* name : {"h.png", "h.exr", "h.pfm", "h.tif"}) {
+    const ImageHeader h = readImageHeader(dir / name);
+    EXPECT_EQ(h.width, 13) << name;
+    EXPECT_EQ(h.height, 7) << name;
+  }
+  // A PNG whose IHDR says 30000 x 30000 (the CRC made right, so libpng accepts the chunk).
+  std::string png;
+  {
+    std::ifstream in(dir / "h.png", std::ios::binary);
+    png.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  auto be32 = [&](size_t at, uint32_t v) {
+    for (int i = 0; i < 4; ++i) png[at + static_cast<size_t>(i)] = static_cast<char>((v >> (24 - 8 * i)) & 0xff);
+  };
+  be32(16, 30000);
+  be32(20, 30000);
+  uint32_t crc = 0xffffffffu;  // CRC-32 of "IHDR" and its 13 data bytes
+  for (size_t i = 12; i < 12 + 4 + 13; ++i) {
+    crc ^= static_cast<unsigned char>(png[i]);
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+  }
+  be32(29, ~crc);
+  std::ofstream(dir / "huge.png", std::ios::binary).write(png.data(), static_cast<std::streamsize>(png.size()));
+  for (auto read : {+[](const fs::path& p) { (void)readImageHeader(p); }, +[](const fs::path& p) { (void)readPng(p); }}) {
+    try {
+      read(dir / "huge.png");
+      ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("huge.png"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("30000x30000"), std::string::npos) << e.what();
+    }
+  }
+  std::ofstream(dir / "huge.pfm") << "PF\n30000 30000\n-1.0\n";
+  EXPECT_THROW(readImageHeader(dir / "huge.pfm"), Error);
+  std::ofstream(dir / "junk.img") << "neither";
+  EXPECT_THROW(readImageHeader(dir / "junk.img"), Error);
+}
+
 TEST_F(ImageIo, FailedWriteLeavesNothingBehind) {
   EXPECT_THROW(writeExr(dir / "nodir" / "a.exr", Image(4, 4, 3)), Error);
   EXPECT_THROW(writePng(dir / "a.png", Image(4, 4, 3), {.bitDepth = 12}), Error);

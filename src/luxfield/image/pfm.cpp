@@ -42,8 +42,9 @@ Image readPfm(const fs::path& path) {
   double scale = 0;
   header >> magic >> w >> h >> scale;
   if (!header || (magic != "PF" && magic != "Pf")) fail("{}: not a PFM file", path.string());
-  if (w <= 0 || h <= 0 || w > 1 << 20 || h > 1 << 20 || !std::isfinite(scale) || scale == 0)
+  if (w <= 0 || h <= 0 || !std::isfinite(scale) || scale == 0)
     fail("{}: implausible PFM header ({}x{}, scale {})", path.string(), w, h, scale);
+  checkImageSize(path, w, h);
   header.get();  // the single whitespace byte after the scale
   const auto offset = static_cast<size_t>(header.tellg());
   const int channels = magic == "PF" ? 3 : 1;
@@ -74,6 +75,44 @@ void writeImage(const fs::path& path, const Image& image) {
   if (e == ".png") return writePng(path, image, {.bitDepth = 16});
   if (e == ".pfm") return writePfm(path, image);
   fail("{}: unknown image extension '{}' (use .exr, .png or .pfm)", path.string(), e);
+}
+
+void checkImageSize(const fs::path& path, long long width, long long height) {
+  if (width < 1 || height < 1 || width > (1 << 20) || height > (1 << 20) ||
+      static_cast<unsigned long long>(width) * static_cast<unsigned long long>(height) > kMaxImagePixels)
+    fail("{}: {}x{} pixels: not an image luxfield decodes (at most {} pixels, 2^28)", path.string(), width, height,
+         kMaxImagePixels);
+}
+
+ImageHeader readImageHeader(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail("{}: cannot open", path.string());
+  char head[64] = {0};
+  in.read(head, sizeof head);
+  const size_t n = static_cast<size_t>(in.gcount());
+  const auto* u = reinterpret_cast<const unsigned char*>(head);
+  auto be32 = [&](size_t at) {
+    return (uint32_t{u[at]} << 24) | (uint32_t{u[at + 1]} << 16) | (uint32_t{u[at + 2]} << 8) | uint32_t{u[at + 3]};
+  };
+  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (n >= 8 && std::memcmp(u, kPng, 8) == 0) {  // the IHDR chunk comes first: length, "IHDR", width, height
+    if (n < 24 || std::memcmp(head + 12, "IHDR", 4) != 0) fail("{}: corrupt PNG: no IHDR chunk", path.string());
+    const long long w = be32(16), h = be32(20);
+    checkImageSize(path, w, h);
+    return {static_cast<int>(w), static_cast<int>(h)};
+  }
+  if (n >= 4 && (std::memcmp(head, "II*\0", 4) == 0 || std::memcmp(head, "MM\0*", 4) == 0)) return detail::readTiffHeader(path);
+  if (n >= 4 && u[0] == 0x76 && u[1] == 0x2f && u[2] == 0x31 && u[3] == 0x01) return detail::readExrHeader(path);
+  if (n >= 2 && head[0] == 'P' && (head[1] == 'F' || head[1] == 'f')) {
+    std::istringstream header(std::string(head, n));
+    std::string magic;
+    long long w = 0, h = 0;
+    header >> magic >> w >> h;
+    if (!header || (magic != "PF" && magic != "Pf")) fail("{}: not a PFM file", path.string());
+    checkImageSize(path, w, h);
+    return {static_cast<int>(w), static_cast<int>(h)};
+  }
+  fail("{}: not a PNG, TIFF, EXR or PFM image", path.string());
 }
 
 Image readImage(const fs::path& path) {

@@ -136,6 +136,12 @@ bool readPngRaw(FILE* file, PngReadBuffers& buf, PngErrorState& state) {
   png_read_info(png, info);
   buf.width = png_get_image_width(png, info);
   buf.height = png_get_image_height(png, info);
+  if (static_cast<uint64_t>(buf.width) * buf.height > kMaxImagePixels) {  // before anything is allocated or decoded
+    std::snprintf(state.message, sizeof(state.message), "%ux%u pixels, more than the %zu pixels luxfield decodes",
+                  static_cast<unsigned>(buf.width), static_cast<unsigned>(buf.height), kMaxImagePixels);
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
   const int colorType = png_get_color_type(png, info);
   int bitDepth = png_get_bit_depth(png, info);
   if (colorType == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);

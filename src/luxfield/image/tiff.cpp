@@ -45,6 +45,20 @@ struct HandlerScope {
 
 }  // namespace
 
+namespace detail {
+ImageHeader readTiffHeader(const fs::path& path) {
+  const HandlerScope handlers;
+  std::unique_ptr<TIFF, TiffCloser> tif(TIFFOpen(path.c_str(), "r"));
+  if (!tif) fail("{}: not a readable TIFF file ({})", path.string(), tiffMessage.empty() ? "open failed" : tiffMessage);
+  uint32_t w = 0, h = 0;
+  TIFFGetField(tif.get(), TIFFTAG_IMAGEWIDTH, &w);
+  TIFFGetField(tif.get(), TIFFTAG_IMAGELENGTH, &h);
+  if (w == 0 || h == 0) fail("{}: TIFF has no pixels", path.string());
+  checkImageSize(path, w, h);
+  return {static_cast<int>(w), static_cast<int>(h)};
+}
+}  // namespace detail
+
 Image readTiff(const fs::path& path, TiffInfo* info) {
   const HandlerScope scope;
   if (!fs::exists(path)) fail("{}: no such file", path.string());
@@ -59,6 +73,7 @@ Image readTiff(const fs::path& path, TiffInfo* info) {
   TIFFGetFieldDefaulted(tif.get(), TIFFTAG_SAMPLEFORMAT, &format);
   TIFFGetFieldDefaulted(tif.get(), TIFFTAG_PLANARCONFIG, &planar);
   if (w == 0 || h == 0) fail("{}: TIFF has no pixels", path.string());
+  checkImageSize(path, w, h);
   if (spp < 1 || spp > 4) fail("{}: TIFF with {} samples per pixel (1 to 4 supported)", path.string(), spp);
   const bool isFloat = format == SAMPLEFORMAT_IEEEFP;
   if (isFloat ? bps != 32 : !((bps == 8 || bps == 16) && format == SAMPLEFORMAT_UINT))

@@ -92,7 +92,15 @@ json lightFieldHeader(const LightField& lf) {
   };
 }
 
+void checkLightFieldOutput(const fs::path& path) {
+  // A light field is an OpenEXR file: its name says so (issue 18: an output's extension matches what is written).
+  if (lowerExtension(path) != ".exr")
+    fail("{}: a light field is written as OpenEXR; name it .exr (e.g. lamp.lf.exr)", path.string());
+  checkOutputFile(path);
+}
+
 void writeLightField(const fs::path& path, const LightField& lf) {
+  checkLightFieldOutput(path);
   const LightFieldGeometry& g = lf.geometry();
   const int width = g.Nu * g.W, height = g.Nv * g.H;
   // Mosaic in image order: tile (m, Nv - 1 - n), row H - 1 - j within the tile.

@@ -5,6 +5,7 @@
 
 #include "luxfield/image/io.h"
 #include "luxfield/util/error.h"
+#include "luxfield/util/limits.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/progress.h"
@@ -193,8 +194,8 @@ Image project(const LightField& lf, const ProjectionSpec& p) {
          "meets; choose another distance", p.distance);
   if (!(p.width > 0) || !(p.height > 0) || !std::isfinite(p.width) || !std::isfinite(p.height))
     fail("--size: must be positive, got {}x{} m", p.width, p.height);
-  if (p.resX < 1 || p.resY < 1 || p.resX > 16384 || p.resY > 16384)
-    fail("--res: must be between 1x1 and 16384x16384, got {}x{}", p.resX, p.resY);
+  if (p.resX < 1 || p.resY < 1 || p.resX > kMaxImageSide || p.resY > kMaxImageSide)
+    fail("--res: must be between 1x1 and {}x{}, got {}x{}", kMaxImageSide, kMaxImageSide, p.resX, p.resY);
   if (p.quadrature < 1 || p.quadrature > 16) fail("--quadrature: must be in [1, 16]");
   if (p.supersample < 1 || p.supersample > 16) fail("--supersample: must be in [1, 16]");
   Image img = p.method == Reconstruction::Exact && !p.forceQuadrature ? projectExact(lf, p, D)

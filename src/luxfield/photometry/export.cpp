@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "luxfield/util/error.h"
+#include "luxfield/util/limits.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/progress.h"
 #include "luxfield/util/qmc.h"
@@ -151,7 +152,10 @@ int farFieldBin(const Vec3& w, double res) {
 }
 
 void checkFarFieldResolution(double res) {
-  if (!(res > 0) || res > 45 || std::abs(90 / res - std::round(90 / res)) > 1e-9)
+  // 0.1 deg is finer than any published photometry (LM-63 files use 0.5 to 5 deg) and keeps
+  // the 901 x 3600 bins a few MB; finer steps would allocate without bound.
+  if (!(res >= 0.1)) fail("ies: --resolution {} deg is finer than 0.1 deg (the finest allowed)", res);
+  if (res > 45 || std::abs(90 / res - std::round(90 / res)) > 1e-9)
     fail("ies: --resolution {} deg must divide 90 degrees", res);
 }
 
@@ -161,6 +165,7 @@ IesProfile farFieldIes(const EmissionSampler& sampler, const FarFieldSpec& spec)
   const double res = spec.resolutionDeg;
   checkFarFieldResolution(res);
   if (spec.rays < 1000) fail("ies: --rays {} is too few (at least 1000)", spec.rays);
+  if (spec.rays > kMaxStreamedPhotons) fail("ies: --rays {} is more than {} (2^36, hours of work)", spec.rays, kMaxStreamedPhotons);
   if (spec.luminousFlux < 0) fail("ies: --luminous-flux must be positive");
   const LightField& lf = sampler.lightField();
   const LightFieldGeometry& g = lf.geometry();

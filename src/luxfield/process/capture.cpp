@@ -335,6 +335,15 @@ namespace {
 // values for linear inputs. Problems name the file.
 Image loadCameraImage(const fs::path& path, bool linear, int& width, int& height, std::mutex& sizeMutex) {
   const std::string ext = lowerExtension(path);
+  // The size from the header first: an image of another size (or a huge one) is refused before
+  // anything is decoded.
+  const ImageHeader header = readImageHeader(path);
+  {
+    std::lock_guard lock(sizeMutex);
+    if (width != 0 && (header.width != width || header.height != height))
+      fail("{}: {}x{} pixels, but the other images of this capture are {}x{}", path.string(), header.width, header.height,
+           width, height);
+  }
   Image img;
   int bits = 32;
   if (ext == ".png") {

@@ -12,6 +12,7 @@
 #include "luxfield/image/io.h"
 #include "luxfield/lightfield/format.h"
 #include "luxfield/util/error.h"
+#include "luxfield/util/limits.h"
 #include "luxfield/util/fileio.h"
 
 namespace luxfield {
@@ -416,11 +417,17 @@ std::unique_ptr<Scene> parseScene(const nlohmann::json& j, const std::filesystem
     if (cam.fovY >= kPi) c.error("fov must be below 180 degrees");
     if (c.has("resolution")) {
       const auto& r = c.raw("resolution");
-      if (!r.is_array() || r.size() != 2 || !r[0].is_number_integer() || !r[1].is_number_integer() || r[0].get<int>() < 1 ||
-          r[1].get<int>() < 1 || r[0].get<int>() > 16384 || r[1].get<int>() > 16384)
-        fail("{}: camera.resolution: must be [width, height] in 1..16384", file);
-      cam.resX = r[0].get<int>();
-      cam.resY = r[1].get<int>();
+      // Read as what JSON holds (64-bit) before narrowing: [4294967297, 1] wrapped to 1 x 1.
+      auto side = [&](const nlohmann::json& x) -> int {
+        if (!x.is_number_integer() || (x.is_number_unsigned() && x.get<uint64_t>() > uint64_t{kMaxImageSide}) ||
+            x.get<int64_t>() < 1 || x.get<int64_t>() > kMaxImageSide)
+          fail("{}: camera.resolution: must be [width, height] in 1..{}, got {}", file, kMaxImageSide, r.dump());
+        return static_cast<int>(x.get<int64_t>());
+      };
+      if (!r.is_array() || r.size() != 2)
+        fail("{}: camera.resolution: must be [width, height] in 1..{}, got {}", file, kMaxImageSide, r.dump());
+      cam.resX = side(r[0]);
+      cam.resY = side(r[1]);
     }
     cam.width = c.positive("width", 1);
     cam.apertureRadius = c.number("aperture", 0);

@@ -26,7 +26,7 @@ CellSampling parseCellSampling(const std::string& s) {
 namespace {
 
 constexpr char kMagic[8] = {'L', 'X', 'F', 'S', 'A', 'M', 'P', '1'};
-constexpr uint32_t kTableVersion = 1;
+constexpr uint32_t kTableVersion = 2;  // 2: a checksum of the contents ends the file
 
 // x in [a, b] with F(x) = target for the antiderivative F of phi >= 0 (Newton, kept inside a
 // bisection bracket).
@@ -599,25 +599,57 @@ size_t EmissionSampler::memoryBytes() const {
 }
 
 // ---- persistence ---------------------------------------------------------------------------
+//
+// Layout: magic, version, lookup, key (the light field's data hash), the total weight, then the
+// proposal and per level the cumulative table, the alias probabilities and the lookup table (each
+// as a 64-bit count and its entries), then a 64-bit checksum of everything after the key. A table
+// is a cache: load() validates it completely (every count, every value's range, every index, the
+// checksum, no trailing bytes) before anything samples from it, and open() rebuilds a damaged one.
 
 namespace {
 
+// A hash of a byte range: 8-byte words in chunks hashed in parallel, combined in order.
+uint64_t hashBytes(const void* data, size_t bytes, uint64_t h) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  constexpr size_t kChunk = size_t{1} << 20;
+  const size_t chunks = (bytes + kChunk - 1) / kChunk;
+  std::vector<uint64_t> parts(chunks);
+  parallelFor(0, static_cast<int64_t>(chunks), [&](int64_t c) {
+    const size_t begin = static_cast<size_t>(c) * kChunk, end = std::min(bytes, begin + kChunk);
+    uint64_t a = mixBits(static_cast<uint64_t>(c) + 1);
+    size_t i = begin;
+    for (; i + 8 <= end; i += 8) {
+      uint64_t w;
+      std::memcpy(&w, p + i, 8);
+      a = mixBits(a ^ w);
+    }
+    for (; i < end; ++i) a = mixBits(a ^ p[i]);
+    parts[static_cast<size_t>(c)] = a;
+  });
+  for (uint64_t x : parts) h = mixBits(h ^ x);
+  return mixBits(h ^ bytes);
+}
+
 template <typename V>
-void writeVector(std::ofstream& out, const V& v) {
+void writeVector(std::ofstream& out, const V& v, uint64_t& checksum) {
   using T = std::remove_cvref_t<decltype(v[0])>;
   const uint64_t n = v.size();
   out.write(reinterpret_cast<const char*>(&n), sizeof n);
   out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+  checksum = hashBytes(v.data(), n * sizeof(T), mixBits(checksum ^ n));
 }
 
 template <typename T>
-void readVector(std::ifstream& in, Buffer<T>& v, size_t expected, const std::string& what, const std::filesystem::path& path) {
+void readVector(std::ifstream& in, Buffer<T>& v, size_t expected, const std::string& what, const std::filesystem::path& path,
+                uint64_t& checksum) {
   uint64_t n = 0;
   in.read(reinterpret_cast<char*>(&n), sizeof n);
-  if (!in || n != expected) fail("{}: {} has {} entries, the light field needs {}", path.string(), what, n, expected);
+  if (!in) fail("{}: truncated before {}", path.string(), what);
+  if (n != expected) fail("{}: {} has {} entries, the light field needs {}", path.string(), what, n, expected);
   v.allocate(expected);
   in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(expected * sizeof(T)));
   if (!in) fail("{}: truncated in {}", path.string(), what);
+  checksum = hashBytes(v.data(), expected * sizeof(T), mixBits(checksum ^ n));
 }
 
 }  // namespace
@@ -633,15 +665,66 @@ void EmissionSampler::save(const std::filesystem::path& path) const {
     out.write(reinterpret_cast<const char*>(&lookup), sizeof lookup);
     out.write(reinterpret_cast<const char*>(&key_), sizeof key_);
     out.write(reinterpret_cast<const char*>(&totalWeight_), sizeof totalWeight_);
-    writeVector(out, proposal_);
+    uint64_t checksum = hashBytes(&totalWeight_, sizeof totalWeight_, key_);
+    writeVector(out, proposal_, checksum);
     for (const Level& l : levels_) {
-      writeVector(out, l.cdf);
-      writeVector(out, l.probability);
-      writeVector(out, l.table);
+      writeVector(out, l.cdf, checksum);
+      writeVector(out, l.probability, checksum);
+      writeVector(out, l.table, checksum);
     }
+    out.write(reinterpret_cast<const char*>(&checksum), sizeof checksum);
     if (!out) fail("{}: write failed", path.string());
   }
   output.commit();
+}
+
+// Every value sample() and pdf() read, checked against what buildTables() makes: proposal
+// coefficients finite and >= 0; per distribution a cumulative table finite, non-decreasing,
+// in [0, 1] and ending at 1; alias probabilities in [0, 1] and alias or guide indices inside
+// their own distribution. Empty when valid, else what is wrong.
+std::string EmissionSampler::validate() const {
+  if (!std::isfinite(totalWeight_) || totalWeight_ < 0) return fmt::format("total weight {} is not finite and >= 0", totalWeight_);
+  for (size_t i = 0; i < proposal_.size(); ++i)
+    if (!(proposal_[i] >= 0) || !std::isfinite(proposal_[i]))
+      return fmt::format("proposal entry {} is {} (must be finite and >= 0)", i, proposal_[i]);
+  std::string problem;
+  auto check = [&](int level, size_t offset, size_t n) {
+    if (!problem.empty() || n == 0) return;
+    const Level& l = levels_[static_cast<size_t>(level)];
+    double previous = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const double c = l.cdf[offset + i];
+      if (!(c >= previous) || !(c <= 1)) {
+        problem = fmt::format("level {} cumulative entry {} is {} (must rise from 0 to 1)", level, offset + i, c);
+        return;
+      }
+      previous = c;
+      if (options_.lookup == Lookup::Alias) {
+        const float q = l.probability[offset + i];
+        if (!(q >= 0 && q <= 1)) {
+          problem = fmt::format("level {} alias probability {} is {} (must be in [0, 1])", level, offset + i, q);
+          return;
+        }
+      }
+      if (options_.lookup != Lookup::Binary && l.table[offset + i] >= n) {
+        problem = fmt::format("level {} {} index {} is {} (the distribution has {} entries)", level,
+                              options_.lookup == Lookup::Alias ? "alias" : "guide", offset + i, l.table[offset + i], n);
+        return;
+      }
+    }
+    if (previous != 1) problem = fmt::format("level {} distribution at {} ends at {}, not 1", level, offset, previous);
+  };
+  check(0, 0, static_cast<size_t>(NI_));
+  for (int I = 0; I < NI_; ++I) {
+    check(1, static_cast<size_t>(I) * NJ_, static_cast<size_t>(NJ_));
+    for (int J = 0; J < NJ_; ++J) {
+      const size_t b = static_cast<size_t>(I) * NJ_ + J;
+      const size_t Ws = static_cast<size_t>(Ws_[static_cast<size_t>(I)]), Hs = static_cast<size_t>(Hs_[static_cast<size_t>(J)]);
+      check(2, offset2_[b], Ws);
+      for (size_t K = 0; K < Ws; ++K) check(3, offset3_[b] + K * Hs, Hs);
+    }
+  }
+  return problem;
 }
 
 std::optional<EmissionSampler> EmissionSampler::load(const LightField& lf, const std::filesystem::path& path,
@@ -661,25 +744,33 @@ std::optional<EmissionSampler> EmissionSampler::load(const LightField& lf, const
   in.read(reinterpret_cast<char*>(&key), sizeof key);
   in.read(reinterpret_cast<char*>(&total), sizeof total);
   if (!in) fail("{}: truncated header", path.string());
-  if (version != kTableVersion) fail("{}: table version {} (this build reads {})", path.string(), version, kTableVersion);
-  if (key != dataKey(lf) || lookup != static_cast<uint32_t>(options.lookup)) {
+  // Another version's table, another light field's or another lookup's: out of date, not damaged.
+  if (version != kTableVersion || key != dataKey(lf) || lookup != static_cast<uint32_t>(options.lookup)) {
     if (stale) *stale = true;
     return std::nullopt;
   }
   EmissionSampler s(lf, options, false);
   s.key_ = key;
   s.totalWeight_ = total;
-  s.proposalFlux_ = total * lf.geometry().ds * lf.geometry().dt;
-  readVector(in, s.proposal_, lf.geometry().viewCount() * lf.geometry().pixelsPerView(), "the proposal", path);
-  s.computeViewMass();
-  s.computeSweep();
+  uint64_t checksum = hashBytes(&total, sizeof total, key);
+  readVector(in, s.proposal_, lf.geometry().viewCount() * lf.geometry().pixelsPerView(), "the proposal", path, checksum);
   for (size_t i = 0; i < 4; ++i) {
     Level& l = s.levels_[i];
     const size_t n = l.cdf.size();
-    readVector(in, l.cdf, n, fmt::format("level {} cumulative table", i), path);
-    readVector(in, l.probability, options.lookup == Lookup::Alias ? n : 0, fmt::format("level {} alias probabilities", i), path);
-    readVector(in, l.table, options.lookup == Lookup::Binary ? 0 : n, fmt::format("level {} lookup table", i), path);
+    readVector(in, l.cdf, n, fmt::format("level {} cumulative table", i), path, checksum);
+    readVector(in, l.probability, options.lookup == Lookup::Alias ? n : 0, fmt::format("level {} alias probabilities", i), path,
+               checksum);
+    readVector(in, l.table, options.lookup == Lookup::Binary ? 0 : n, fmt::format("level {} lookup table", i), path, checksum);
   }
+  uint64_t stored = 0;
+  in.read(reinterpret_cast<char*>(&stored), sizeof stored);
+  if (!in) fail("{}: truncated before its checksum", path.string());
+  if (in.peek() != std::char_traits<char>::eof()) fail("{}: trailing bytes after the table", path.string());
+  if (const std::string problem = s.validate(); !problem.empty()) fail("{}: damaged table: {}", path.string(), problem);
+  if (stored != checksum) fail("{}: damaged table: checksum mismatch", path.string());
+  s.proposalFlux_ = total * lf.geometry().ds * lf.geometry().dt;
+  s.computeViewMass();
+  s.computeSweep();
   s.computeFluxScale();
   return s;
 }
@@ -687,12 +778,17 @@ std::optional<EmissionSampler> EmissionSampler::load(const LightField& lf, const
 EmissionSampler EmissionSampler::open(const LightField& lf, const std::filesystem::path& tablePath, SamplerOptions options,
                                       std::string* status) {
   bool stale = false;
-  if (std::optional<EmissionSampler> s = load(lf, tablePath, options, &stale)) {
-    if (status) *status = fmt::format("loaded {}", tablePath.string());
-    return std::move(*s);
+  std::string damage;
+  try {
+    if (std::optional<EmissionSampler> s = load(lf, tablePath, options, &stale)) {
+      if (status) *status = fmt::format("loaded {}", tablePath.string());
+      return std::move(*s);
+    }
+  } catch (const Error& e) {
+    damage = e.what();  // a damaged cache: rebuilt and replaced below
   }
   EmissionSampler s(lf, options);
-  std::string note = stale ? "stale table replaced" : "built";
+  std::string note = !damage.empty() ? fmt::format("damaged table replaced ({})", damage) : stale ? "stale table replaced" : "built";
   try {
     s.save(tablePath);
     note += fmt::format(", saved {}", tablePath.string());

@@ -82,8 +82,9 @@ class EmissionSampler {
   static EmissionSampler open(const LightField& lf, const std::filesystem::path& tablePath, SamplerOptions options,
                               std::string* status = nullptr);
   void save(const std::filesystem::path& path) const;
-  // Empty when the file is missing; fails clearly when it is malformed. `stale` tells whether a
-  // well-formed file was rejected because its key does not match.
+  // Empty when the file is missing; fails clearly when it is malformed or damaged (every count,
+  // value range and index is validated, then a checksum of the contents; open() rebuilds such a
+  // table). `stale` tells whether a file was rejected because its key, lookup or version differ.
   static std::optional<EmissionSampler> load(const LightField& lf, const std::filesystem::path& path,
                                              SamplerOptions options, bool* stale = nullptr);
   // A 64-bit hash of the light field's header and data (the table's key).
@@ -154,6 +155,7 @@ class EmissionSampler {
   void layout();
   void computeFluxScale();
   void buildTables();
+  std::string validate() const;  // empty when every stored value is in range
   void buildLookup(int level, size_t offset, size_t n);
   DiscreteSample pick(int level, size_t offset, size_t n, double u) const;
   double pmf(int level, size_t offset, uint32_t i) const;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <cstring>
 #include <fstream>
 
 #include "luxfield/lightfield/projection.h"
@@ -570,6 +571,73 @@ TEST(EmissionSampler, SavedTableIsLoadedAndAStaleOneRebuilt) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("lf.sampler"), std::string::npos) << e.what();
   }
+  std::filesystem::remove_all(dir);
+}
+
+// Issue 18, class 1: a table whose header and key are intact but whose contents are damaged was
+// used as it was (segfaults, NaN or zero-direction photons). Each damage is refused by load()
+// naming the file and what is wrong, and open() rebuilds the table, whose photons are then right.
+TEST(EmissionSampler, ADamagedTableIsRefusedAndRebuilt) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "luxfield_sampler_damage_test";
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path table = dir / "lf.sampler";
+  const LightField lf = testLightField(Kind::Beam);
+  const SamplerOptions o{Lookup::Alias, CellSampling::Exact};
+  std::filesystem::remove(table);
+  const EmissionSampler reference = EmissionSampler::open(lf, table, o);
+  std::string pristine;
+  {
+    std::ifstream in(table, std::ios::binary);
+    pristine.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  // Offsets of the stored arrays: the 32-byte header, then (count, entries) for the proposal and
+  // per level the cumulative table (8 bytes), alias probabilities (4) and alias indices (4).
+  std::vector<size_t> begin;
+  size_t at = 32;
+  const size_t sizes[13] = {4, 8, 4, 4, 8, 4, 4, 8, 4, 4, 8, 4, 4};
+  for (size_t a = 0; a < 13; ++a) {
+    uint64_t n = 0;
+    std::memcpy(&n, pristine.data() + at, 8);
+    begin.push_back(at + 8);
+    at += 8 + n * sizes[a];
+  }
+  ASSERT_EQ(at + 8, pristine.size());  // then the checksum
+  auto damaged = [&](const std::string& what, auto&& edit, const std::string& expected) {
+    SCOPED_TRACE(what);
+    std::string bytes = pristine;
+    edit(bytes);
+    {
+      std::ofstream out(table, std::ios::binary | std::ios::trunc);
+      out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    }
+    try {
+      (void)EmissionSampler::load(lf, table, o);
+      ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("lf.sampler"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+    std::string status;
+    const EmissionSampler rebuilt = EmissionSampler::open(lf, table, o, &status);
+    EXPECT_NE(status.find("damaged table replaced"), std::string::npos) << status;
+    Rng a(3), b(3);
+    for (int i = 0; i < 200; ++i) {
+      const EmissionSample x = reference.sample(uniform4(a)), y = rebuilt.sample(uniform4(b));
+      ASSERT_EQ(x.direction.z, y.direction.z);
+      ASSERT_EQ(x.power[0], y.power[0]);
+    }
+    EXPECT_NO_THROW((void)EmissionSampler::load(lf, table, o));  // the rebuilt table was saved
+  };
+  auto put = [](std::string& bytes, size_t offset, auto value) { std::memcpy(bytes.data() + offset, &value, sizeof value); };
+  const uint32_t huge = 0xfffffff0u;
+  damaged("alias index out of range", [&](std::string& b) { put(b, begin[12] + 4, huge); }, "alias index");
+  damaged("NaN in a cumulative entry", [&](std::string& b) { put(b, begin[10] + 8, std::nan("")); }, "cumulative entry");
+  damaged("NaN in the proposal", [&](std::string& b) { put(b, begin[0] + 4, std::nanf("")); }, "proposal entry");
+  damaged("alias probability > 1", [&](std::string& b) { put(b, begin[11], 7.0f); }, "alias probability");
+  damaged("count changed", [&](std::string& b) { put(b, begin[4] - 8, uint64_t{1} << 60); }, "entries");
+  damaged("a flipped low bit", [&](std::string& b) { b[begin[0] + 4 * 5] ^= 1; }, "checksum");
+  damaged("trailing bytes", [&](std::string& b) { b += "xyz"; }, "trailing bytes");
+  damaged("truncated", [&](std::string& b) { b.resize(b.size() - 100); }, "truncated");
   std::filesystem::remove_all(dir);
 }
 

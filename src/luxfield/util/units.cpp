@@ -90,15 +90,17 @@ std::pair<double, double> parseLengthPair(std::string_view text, std::string_vie
           parsePositiveLength(text.substr(x + 1), what)};
 }
 
-std::pair<int, int> parseCountPair(std::string_view text, std::string_view what) {
+std::pair<int, int> parseCountPair(std::string_view text, std::string_view what, int max) {
   auto one = [&](std::string_view part) {
     part = trim(part);
-    int v = 0;
+    long long v = 0;
     const auto [ptr, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
+    if (ec == std::errc::result_out_of_range || (ec == std::errc() && ptr == part.data() + part.size() && v > max))
+      fail("{}: '{}' is more than {} (the largest allowed)", what, text, max);
     if (ec != std::errc() || ptr != part.data() + part.size() || part.empty())
       fail("{}: '{}' is not a count (write e.g. 41x41)", what, text);
     if (v < 1) fail("{}: counts must be at least 1, got '{}'", what, text);
-    return v;
+    return static_cast<int>(v);
   };
   const size_t x = text.find('x');
   if (x == std::string_view::npos) {

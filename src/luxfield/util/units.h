@@ -3,6 +3,8 @@
 // m, cm, mm, um (or µm), nm, in, ft.
 #pragma once
 
+#include "luxfield/util/limits.h"
+
 #include <string>
 #include <string_view>
 #include <utility>
@@ -14,8 +16,8 @@ double parseLength(std::string_view text, std::string_view what = "length");
 double parsePositiveLength(std::string_view text, std::string_view what = "length");
 // "27.15mmx18.1mm" -> {0.02715, 0.0181}; both parts need units, both must be > 0.
 std::pair<double, double> parseLengthPair(std::string_view text, std::string_view what = "size");
-// "41x41" -> {41, 41}; a single "41" means 41x41. Both must be >= 1.
-std::pair<int, int> parseCountPair(std::string_view text, std::string_view what = "count");
+// "41x41" -> {41, 41}; a single "41" means 41x41. Both must be in [1, max].
+std::pair<int, int> parseCountPair(std::string_view text, std::string_view what = "count", int max = kMaxImageSide);
 // "1:50000" -> 50000 (the second number over the first), must be > 1.
 double parseRatio(std::string_view text, std::string_view what = "ratio");
 // Plain number (no unit) with the same strictness: no trailing garbage, finite.

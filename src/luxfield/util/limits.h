@@ -1,0 +1,21 @@
+// The upper bounds of every size a user can ask for, in one place (issue 18, class 6). A size is
+// checked against its bound where it is parsed, with the same bound whether it comes from the
+// command line, a scene or capture file or the library's API, so no request ends in an
+// allocation failure or a run that never ends.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace luxfield {
+
+// The largest image side made or read from a size (pixels): renders, projections, simulated
+// sensors and screens, printed slides, plots.
+inline constexpr int kMaxImageSide = 16384;
+// Photons or rays that are streamed (counted, binned, written) rather than kept: 2^36, hours of
+// work at the sampler's speed.
+inline constexpr uint64_t kMaxStreamedPhotons = uint64_t{1} << 36;
+// Photons kept in memory (a photon map, a ray file written from memory): 2^31, tens of GB.
+inline constexpr uint64_t kMaxStoredPhotons = uint64_t{1} << 31;
+
+}  // namespace luxfield
