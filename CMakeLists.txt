@@ -11,6 +11,7 @@ endif()
 
 option(LUXFIELD_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(LUXFIELD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(LUXFIELD_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang; ASan + UBSan; make fuzz)" OFF)
 option(LUXFIELD_BUILD_TESTS "Build the tests" ON)
 option(LUXFIELD_BUILD_BENCH "Build the benchmarks" ON)
 
@@ -21,6 +22,13 @@ if(LUXFIELD_WERROR)
 endif()
 if(LUXFIELD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(LUXFIELD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "LUXFIELD_FUZZ needs clang (make fuzz sets CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -52,7 +60,9 @@ luxfield_layer(sampling DEPS luxfield_lightfield)
 luxfield_layer(photometry DEPS luxfield_sampling)
 luxfield_layer(render DEPS luxfield_luminaire luxfield_photometry embree tinyobjloader::tinyobjloader)
 
-add_subdirectory(apps/luxfield)
+if(NOT LUXFIELD_FUZZ)  # the fuzz build (clang) needs only the library
+  add_subdirectory(apps/luxfield)
+endif()
 
 if(LUXFIELD_BUILD_TESTS)
   enable_testing()
@@ -60,6 +70,10 @@ if(LUXFIELD_BUILD_TESTS)
   include(GoogleTest)
   luxfield_layer_tests()
   add_subdirectory(tests)
+endif()
+
+if(LUXFIELD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(LUXFIELD_BUILD_BENCH)

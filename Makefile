@@ -12,11 +12,11 @@ ifdef SANITIZE
 BUILD    := build-asan
 TYPE     := RelWithDebInfo
 SANFLAGS := -DLUXFIELD_SANITIZE=ON
-export LSAN_OPTIONS := suppressions=$(CURDIR)/scripts/lsan.supp
+export LSAN_OPTIONS := suppressions=$(CURDIR)/scripts/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS := print_stacktrace=1
 endif
 
-.PHONY: all deps configure build demo test test-all bench clean
+.PHONY: all deps configure build demo test test-all bench fuzz fuzz-build clean
 
 all: build
 
@@ -45,5 +45,20 @@ test-all: build
 bench: build
 	@bash scripts/bench.sh $(BUILD)
 
+# libFuzzer harnesses (fuzz/, docs/RELIABILITY.md), built with clang, ASan and UBSan in build-fuzz/;
+# not part of `make test`. `make fuzz` builds them and runs each for FUZZ_SECONDS (default 60) on
+# its seed corpus; scripts/fuzz.sh HARNESS SECONDS runs one for a campaign.
+FUZZ_SECONDS ?= 60
+fuzz-build:
+	@bash scripts/install-deps.sh --fuzz
+	@CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLUXFIELD_FUZZ=ON \
+	  -DLUXFIELD_BUILD_TESTS=OFF -DLUXFIELD_BUILD_BENCH=OFF > build-fuzz.configure.log 2>&1 \
+	  || (cat build-fuzz.configure.log; exit 1)
+	@cmake --build build-fuzz -j $(JOBS)
+
+fuzz: fuzz-build
+	@for h in lightfield sampler_table tm25 ies scene capture image; do \
+	  bash scripts/fuzz.sh $$h $(FUZZ_SECONDS) || exit 1; done
+
 clean:
-	rm -rf build build-asan build.configure.log build-asan.configure.log
+	rm -rf build build-asan build-fuzz build.configure.log build-asan.configure.log build-fuzz.configure.log

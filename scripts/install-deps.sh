@@ -23,6 +23,11 @@ packages=(
   chromium               # headless check that out/report.html loads with every image (label report)
 )
 
+# `install-deps.sh --fuzz` (make fuzz): also clang with libFuzzer and the sanitizer runtimes.
+if [ "${1:-}" = "--fuzz" ]; then
+  packages+=(clang libclang-rt-dev)
+fi
+
 missing=()
 for p in "${packages[@]}"; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

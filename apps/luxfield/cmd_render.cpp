@@ -26,6 +26,7 @@ struct RenderArgs {
   int64_t photons = 200000, globalPhotons = -1, causticPhotons = -1;
   std::string direct = "sample", radius = "0.25m";
   int k = 64, gather = 64, lightSamples = 1;
+  double normalCos = -1;
   bool noFinalGather = false, plainDistance = false, twoSided = false;
 };
 
@@ -91,6 +92,7 @@ void runRender(const RenderArgs& a) {
     o.density.k = a.k;
     o.density.maxRadius = parsePositiveLength(a.radius, "--radius");
     o.density.tangentPlane = !a.plainDistance;
+    o.density.minNormalCos = a.normalCos;
     o.density.oneSided = !a.twoSided;
     o.spp = a.spp;
     o.gatherRays = a.gather;
@@ -135,9 +137,12 @@ void addRenderCommand(CLI::App& app) {
   cmd->add_option("--direct", a->direct, "photonmap: direct light from the map, by light sampling, or guided by the direct map")->capture_default_str();
   cmd->add_option("--k", a->k, "photonmap: photons per density estimate")->capture_default_str()->check(CLI::Range(1, 1 << 16));
   cmd->add_option("--radius", a->radius, "photonmap: largest search radius")->capture_default_str();
-  cmd->add_option("--gather", a->gather, "photonmap: final-gathering rays per camera sample")->capture_default_str()->check(CLI::Range(0, 1 << 16));
-  cmd->add_option("--light-samples", a->lightSamples, "photonmap: light samples per camera sample")->capture_default_str()->check(CLI::Range(0, 1 << 16));
+  cmd->add_option("--gather", a->gather, "photonmap: final-gathering rays per camera sample")->capture_default_str()->check(CLI::Range(1, 1 << 16));
+  cmd->add_option("--light-samples", a->lightSamples, "photonmap: light samples per camera sample")->capture_default_str()->check(CLI::Range(1, 1 << 16));
   cmd->add_flag("--no-final-gather", a->noFinalGather, "photonmap: read the global map at the first diffuse hit");
+  cmd->add_option("--normal-cos", a->normalCos, "photonmap: count only photons whose surface normal is within acos(C) "
+                                               "of the query's (Jensen's test; -1, the default, counts all)")
+      ->capture_default_str()->check(CLI::Range(-1.0, 1.0));
   cmd->add_flag("--plain-distance", a->plainDistance, "photonmap: 3D distance instead of the tangent-plane distance");
   cmd->add_flag("--two-sided", a->twoSided, "photonmap: accept photons from both sides of a surface");
   cmd->add_option("--max-depth", a->maxDepth, "Longest path (bounces)")->capture_default_str()->check(CLI::Range(0, 1 << 16));

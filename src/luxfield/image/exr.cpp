@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <exception>
+#include <fstream>
 #include <map>
 
 #include "luxfield/image/io.h"
@@ -40,15 +41,62 @@ void writeExr(const fs::path& path, const Image& image) {
   out.commit();
 }
 
+void checkExrHeader(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail("{}: cannot open", path.string());
+  std::error_code ec;
+  const auto size = static_cast<long long>(fs::file_size(path, ec));
+  if (ec) fail("{}: cannot read its size", path.string());
+  unsigned char head[8];
+  if (!in.read(reinterpret_cast<char*>(head), 8) || head[0] != 0x76 || head[1] != 0x2f || head[2] != 0x31 || head[3] != 0x01)
+    fail("{}: not an OpenEXR file", path.string());
+  long long at = 8;
+  auto name = [&](std::string& out) {
+    out.clear();
+    for (char c; in.get(c);) {
+      ++at;
+      if (c == 0) return true;
+      if (out.size() >= 255) return false;
+      out += c;
+    }
+    return false;
+  };
+  for (int count = 0;; ++count) {
+    std::string attribute, type;
+    if (!name(attribute)) fail("{}: damaged EXR header (an attribute name runs past 255 bytes or the file)", path.string());
+    if (attribute.empty()) return;  // the end of the (first part's) header
+    int32_t bytes = 0;
+    if (count > 10000 || !name(type) || !in.read(reinterpret_cast<char*>(&bytes), 4))
+      fail("{}: damaged EXR header at attribute '{}'", path.string(), attribute);
+    at += 4;
+    if (bytes < 0 || bytes > size - at)
+      fail("{}: damaged EXR header: attribute '{}' declares {} bytes, the file has {} left", path.string(), attribute, bytes,
+           size - at);
+    if (attribute == "dataWindow" && type == "box2i" && bytes == 16) {
+      int32_t box[4];
+      in.read(reinterpret_cast<char*>(box), 16);
+      const long long w = static_cast<long long>(box[2]) - box[0] + 1, h = static_cast<long long>(box[3]) - box[1] + 1;
+      checkImageSize(path, w, h);
+      checkDeclaredPixels(path, w, h);
+    } else {
+      in.seekg(bytes, std::ios::cur);
+    }
+    at += bytes;
+    if (!in) fail("{}: damaged EXR header at attribute '{}'", path.string(), attribute);
+  }
+}
+
 namespace detail {
 ImageHeader readExrHeader(const fs::path& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) fail("{}: no such file", path.string());
+  checkExrHeader(path);
   try {
     Imf::InputFile file(path.c_str());
     const Imath::Box2i dw = file.header().dataWindow();
     const long long w = static_cast<long long>(dw.max.x) - dw.min.x + 1, h = static_cast<long long>(dw.max.y) - dw.min.y + 1;
     checkImageSize(path, w, h);
+    checkDeclaredPixels(path, w, h);
     return {static_cast<int>(w), static_cast<int>(h)};
   } catch (const Error&) {
     throw;
@@ -61,12 +109,14 @@ ImageHeader readExrHeader(const fs::path& path) {
 Image readExr(const fs::path& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) fail("{}: no such file", path.string());
+  checkExrHeader(path);
   try {
     Imf::InputFile file(path.c_str());
     const Imath::Box2i dw = file.header().dataWindow();
     const long w = static_cast<long>(dw.max.x) - dw.min.x + 1;
     const long h = static_cast<long>(dw.max.y) - dw.min.y + 1;
     checkImageSize(path, w, h);
+    checkDeclaredPixels(path, w, h);
     // Order: R,G,B,A or Y(,A) when present, else the file's channel order.
     std::vector<std::string> names;
     for (auto it = file.header().channels().begin(); it != file.header().channels().end(); ++it)

@@ -27,6 +27,17 @@ struct PngInfo {
 inline constexpr size_t kMaxImagePixels = size_t{1} << 28;
 // Fails naming the file when width x height is not a size a reader may decode.
 void checkImageSize(const std::filesystem::path& path, long long width, long long height);
+// Fails when a header declares more pixels than its file can hold: every compression an image
+// format uses (deflate, RLE, PIZ, B44, DWA) is bounded by deflate's 1032:1, so pixels of at least
+// one byte each cannot exceed 2048 x the file's size (a few bytes of header declaring a huge
+// image allocated and zeroed gigabytes before the reader found the data missing).
+void checkDeclaredPixels(const std::filesystem::path& path, long long width, long long height);
+
+// Walks an OpenEXR file's header before OpenEXR reads it: every attribute's declared size must
+// fit in the file, and the data window must pass checkImageSize and checkDeclaredPixels
+// (OpenEXR 3.1 allocates what a header declares, a string of gigabytes or an offset table of
+// billions of lines, before it notices the file is short: found by fuzzing).
+void checkExrHeader(const std::filesystem::path& path);
 
 // The size of an image from its header alone (PNG, TIFF, EXR or PFM by content), nothing decoded.
 struct ImageHeader {

@@ -185,6 +185,23 @@ TEST_F(ImageIo, HeadersAreReadAloneAndHugeImagesRefusedBeforeDecoding) {
       EXPECT_NE(std::string(e.what()).find("30000x30000"), std::string::npos) << e.what();
     }
   }
+  // 10000 x 10000 is under the pixel limit, but no 500-byte file holds it (fuzzing found such
+  // headers allocating and zeroing gigabytes before the reader noticed the data missing).
+  be32(16, 10000);
+  be32(20, 10000);
+  crc = 0xffffffffu;
+  for (size_t i = 12; i < 12 + 4 + 13; ++i) {
+    crc ^= static_cast<unsigned char>(png[i]);
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+  }
+  be32(29, ~crc);
+  std::ofstream(dir / "big.png", std::ios::binary).write(png.data(), static_cast<std::streamsize>(png.size()));
+  try {
+    (void)readPng(dir / "big.png");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("more than a file of"), std::string::npos) << e.what();
+  }
   std::ofstream(dir / "huge.pfm") << "PF\n30000 30000\n-1.0\n";
   EXPECT_THROW(readImageHeader(dir / "huge.pfm"), Error);
   std::ofstream(dir / "junk.img") << "neither";

@@ -84,6 +84,16 @@ void checkImageSize(const fs::path& path, long long width, long long height) {
          kMaxImagePixels);
 }
 
+void checkDeclaredPixels(const fs::path& path, long long width, long long height) {
+  std::error_code ec;
+  const auto bytes = fs::file_size(path, ec);
+  if (ec) fail("{}: cannot read its size ({})", path.string(), ec.message());
+  const unsigned long long pixels = static_cast<unsigned long long>(width) * static_cast<unsigned long long>(height);
+  if (pixels > 2048ull * bytes + (1ull << 16))
+    fail("{}: the header declares {}x{} pixels, more than a file of {} bytes can hold: the file is damaged", path.string(),
+         width, height, bytes);
+}
+
 ImageHeader readImageHeader(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) fail("{}: cannot open", path.string());
@@ -99,6 +109,7 @@ ImageHeader readImageHeader(const fs::path& path) {
     if (n < 24 || std::memcmp(head + 12, "IHDR", 4) != 0) fail("{}: corrupt PNG: no IHDR chunk", path.string());
     const long long w = be32(16), h = be32(20);
     checkImageSize(path, w, h);
+    checkDeclaredPixels(path, w, h);
     return {static_cast<int>(w), static_cast<int>(h)};
   }
   if (n >= 4 && (std::memcmp(head, "II*\0", 4) == 0 || std::memcmp(head, "MM\0*", 4) == 0)) return detail::readTiffHeader(path);

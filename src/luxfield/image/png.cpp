@@ -178,6 +178,7 @@ Image readPng(const fs::path& path, PngInfo* infoOut) {
   unsigned char signature[8] = {0};
   if (std::fread(signature, 1, 8, file.get()) != 8 || png_sig_cmp(signature, 0, 8) != 0)
     fail("{}: not a PNG file", path.string());
+  (void)readImageHeader(path);  // the size, checked before libpng allocates or decodes anything
   PngErrorState state;
   PngReadBuffers buf;
   if (!readPngRaw(file.get(), buf, state)) fail("{}: corrupt PNG: {}", path.string(), state.message);

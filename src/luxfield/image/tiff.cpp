@@ -55,6 +55,7 @@ ImageHeader readTiffHeader(const fs::path& path) {
   TIFFGetField(tif.get(), TIFFTAG_IMAGELENGTH, &h);
   if (w == 0 || h == 0) fail("{}: TIFF has no pixels", path.string());
   checkImageSize(path, w, h);
+  checkDeclaredPixels(path, w, h);
   return {static_cast<int>(w), static_cast<int>(h)};
 }
 }  // namespace detail
@@ -74,6 +75,7 @@ Image readTiff(const fs::path& path, TiffInfo* info) {
   TIFFGetFieldDefaulted(tif.get(), TIFFTAG_PLANARCONFIG, &planar);
   if (w == 0 || h == 0) fail("{}: TIFF has no pixels", path.string());
   checkImageSize(path, w, h);
+  checkDeclaredPixels(path, w, h);
   if (spp < 1 || spp > 4) fail("{}: TIFF with {} samples per pixel (1 to 4 supported)", path.string(), spp);
   const bool isFloat = format == SAMPLEFORMAT_IEEEFP;
   if (isFloat ? bps != 32 : !((bps == 8 || bps == 16) && format == SAMPLEFORMAT_UINT))

@@ -10,6 +10,7 @@
 
 #include <cmath>
 
+#include "luxfield/image/io.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 
@@ -143,6 +144,7 @@ LightField readLightField(const fs::path& path, StorageKind storage) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) fail("{}: no such file", where);
   const auto fileSize = fs::file_size(path, ec);
+  checkExrHeader(path);
   try {
     Imf::InputFile file(path.c_str());
     const Imf::Header& h = file.header();

@@ -10,6 +10,8 @@
 #include <ImfStringAttribute.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include <fstream>
 
 #include "luxfield/image/io.h"
@@ -181,6 +183,21 @@ TEST_F(LightFieldFile, RejectsTruncatedAndMutatedFilesWithoutCrashing) {
   }
   EXPECT_GT(rejected, 50);
   RecordProperty("mutations_accepted", accepted);
+}
+
+// Reproducers the fuzz campaign found (fuzz/, docs/RELIABILITY.md), each refused quickly now.
+TEST_F(LightFieldFile, FuzzFindingsAreRefusedQuickly) {
+  // A string attribute declaring about 2 GB in a 1 kB file: OpenEXR resized a string to it
+  // (timeout, then out of memory) before it noticed the file was short.
+  const fs::path file = fs::path(LUXFIELD_TEST_DATA) / "fuzz" / "lightfield-huge-string-attribute.lf.exr";
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    (void)readLightField(file);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("damaged EXR header"), std::string::npos) << e.what();
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
 }
 
 TEST_F(LightFieldFile, WriteIsAtomic) {

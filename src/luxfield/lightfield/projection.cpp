@@ -36,7 +36,7 @@ struct AxisSetup {
 // A[X, m, k] = 1 / (pitch du) * integral over u and x in pixel X of phi_m(u) [s(u, x) in pixel k],
 // with s = (x + (alpha - 1) u) / alpha.
 std::vector<std::vector<AxisWeights>> axisWeights(const AxisSetup& a, const PiecewisePolynomial& phi) {
-  const auto [plo, phi1] = phi.support();
+  const double plo = phi.support().first, phi1 = phi.support().second;
   const double beta = a.alpha - 1;
   const int points = phi.degree() / 2 + 2;
   std::vector<std::vector<AxisWeights>> out(static_cast<size_t>(a.res), std::vector<AxisWeights>(static_cast<size_t>(a.views)));
@@ -137,7 +137,7 @@ Image projectExact(const LightField& lf, const ProjectionSpec& p, double D) {
 
 Image projectByQuadrature(const LightField& lf, const ProjectionSpec& p, double D) {
   const LightFieldGeometry& g = lf.geometry();
-  const auto [plo, phi1] = lf.basis().primal.support();
+  const double plo = lf.basis().primal.support().first, phi1 = lf.basis().primal.support().second;
   const QuadratureRule& rule = gaussLegendre(p.quadrature);
   // Half grid steps covering every view's support, each with the Gauss nodes.
   auto nodes = [&](double first, double spacing, int count) {

@@ -81,9 +81,11 @@ struct Node {
   }
   void onlyKeys(std::initializer_list<const char*> keys) const {
     if (!j.is_object()) error("must be an object");
-    for (const auto& [k, v] : j.items())
+    for (const auto& item : j.items()) {
+      const std::string& k = item.key();
       if (std::find_if(keys.begin(), keys.end(), [&](const char* a) { return k == a; }) == keys.end())
         fail("{}: {}: unknown key", file, path.empty() ? k : path + "." + k);
+    }
   }
 };
 

@@ -25,6 +25,34 @@ DirectMode parseDirectMode(const std::string& s) {
 
 // ---- the kd-tree -----------------------------------------------------------------------------
 
+namespace {
+
+// Octahedral encoding of a unit vector in 2 x 16 bits (Cigolle et al. 2014).
+uint32_t encodeNormal(Vec3 n) {
+  const double l1 = std::abs(n.x) + std::abs(n.y) + std::abs(n.z);
+  double u = l1 > 0 ? n.x / l1 : 0, v = l1 > 0 ? n.y / l1 : 0;
+  if (n.z < 0) {
+    const double uu = (1 - std::abs(v)) * (u >= 0 ? 1 : -1), vv = (1 - std::abs(u)) * (v >= 0 ? 1 : -1);
+    u = uu;
+    v = vv;
+  }
+  auto q = [](double x) { return static_cast<uint32_t>(std::lround((std::clamp(x, -1.0, 1.0) * 0.5 + 0.5) * 65535)); };
+  return q(u) | (q(v) << 16);
+}
+
+Vec3 decodeNormal(uint32_t e) {
+  const double u = (e & 0xffff) / 65535.0 * 2 - 1, v = (e >> 16) / 65535.0 * 2 - 1;
+  Vec3 n(u, v, 1 - std::abs(u) - std::abs(v));
+  if (n.z < 0) {
+    const double x = (1 - std::abs(v)) * (u >= 0 ? 1 : -1), y = (1 - std::abs(u)) * (v >= 0 ? 1 : -1);
+    n.x = x;
+    n.y = y;
+  }
+  return normalize(n);
+}
+
+}  // namespace
+
 PhotonMap::PhotonMap(std::vector<Photon> photons) : photons_(std::move(photons)), axis_(photons_.size(), 0) {
   build(0, photons_.size());
   nodes_.resize(photons_.size());
@@ -32,7 +60,7 @@ PhotonMap::PhotonMap(std::vector<Photon> photons) : photons_(std::move(photons))
     const Photon& p = photons_[i];
     nodes_[i] = {{static_cast<float>(p.p.x), static_cast<float>(p.p.y), static_cast<float>(p.p.z)},
                  {static_cast<float>(p.d.x), static_cast<float>(p.d.y), static_cast<float>(p.d.z)},
-                 axis_[i], 0.0f};
+                 axis_[i], encodeNormal(p.n)};
   }
   axis_ = {};  // the nodes hold the split axes now
 }
@@ -105,6 +133,13 @@ void PhotonMap::nearest(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out
   };
   const float nx = static_cast<float>(n.x), ny = static_cast<float>(n.y), nz = static_cast<float>(n.z);
   auto facing = [&](const Node& nd) { return nd.d[0] * nx + nd.d[1] * ny + nd.d[2] * nz; };
+  // The photon's own surface agrees with the query's (both normals on the side light arrives from;
+  // two-sided lookups accept either orientation).
+  auto sameSurface = [&](const Node& nd) {
+    if (o.minNormalCos <= -1) return true;
+    const double c = dot(decodeNormal(nd.normal), n);
+    return (o.oneSided ? c : std::abs(c)) >= o.minNormalCos;
+  };
   // Pass 1: the k nearest by 3D distance, in growing balls (a sixteenth of the largest radius,
   // doubling): a search in the largest ball at once visits far more nodes.
   const double r2max = o.maxRadius * o.maxRadius;
@@ -112,7 +147,7 @@ void PhotonMap::nearest(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out
     heap.clear();
     const double r2 = r * r;
     rangeSearch(0, nodes_.size(), x, r2, [&](size_t i, double d2) {
-      if (!o.oneSided || facing(nodes_[i]) < 0) push(d2, static_cast<uint32_t>(i));
+      if ((!o.oneSided || facing(nodes_[i]) < 0) && sameSurface(nodes_[i])) push(d2, static_cast<uint32_t>(i));
       return heap.size() == k ? heap.front().first : r2;
     });
     if (heap.size() == k || r >= o.maxRadius) break;
@@ -125,7 +160,7 @@ void PhotonMap::nearest(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out
     rangeSearch(0, nodes_.size(), x, R2, [&](size_t i, double d2) {
       const Node& nd = nodes_[i];
       const double dn = facing(nd);
-      if (o.oneSided && !(dn < 0)) return R2;
+      if ((o.oneSided && !(dn < 0)) || !sameSurface(nd)) return R2;
       double t2 = d2;
       if (std::abs(dn) > minCos) {
         const double vx = x.x - nd.p[0], vy = x.y - nd.p[1], vz = x.z - nd.p[2];
@@ -367,8 +402,14 @@ class PhotonRenderer {
         const Frame fy = Frame::fromNormal(shadingNormal(y, ray.d));
         const Vec3 woY = fy.toLocal(-ray.d);
         if (!y.material->delta()) {
-          sum += beta * gatherLookup(y, fy);
-          break;
+          if (!y.material->albedo(y.uv).isBlack()) {  // diffuse: the precomputed irradiance, reflected
+            sum += beta * gatherLookup(y, fy);
+            break;
+          }
+          // Glossy: what it sends towards h depends on where its light comes from, which the
+          // irradiance (and the albedo, 0) cannot say. Its direct light and caustics as at a camera
+          // hit, then the gather path goes on by its BSDF to the surface its reflection sees.
+          sum += beta * (directLight(y, fy, woY, rng) + estimate(maps_.caustic, y, fy, woY));
         }
         const auto b2 = y.material->sample(woY, y.uv, rng.uniform(), {rng.uniform(), rng.uniform()});
         if (!b2 || !(b2->pdf > 0)) break;

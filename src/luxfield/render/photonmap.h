@@ -36,6 +36,13 @@ struct DensityOptions {
   // their direction onto the tangent plane is unstable there (measured in docs/PHOTONS.md).
   // 0 gives the paper's rule for every photon.
   double tangentMinCos = 0.5;
+  // Photons whose own surface normal is further than acos(this) from the query's are not
+  // counted (Jensen 2001: photons on another surface, e.g. the top face of a block seen from its
+  // lit side just below a convex edge). Off (-1) by default: measured in a room with a block lit
+  // on its top and front, rejecting them leaves the disc's other half empty while its area still
+  // counts, and the error below the edge grows (worst 8 x 8 region 1.7 % -> 4.1 %, worst 8 x 1
+  // strip 4.2 % -> 9.9 %; photonmap_test.cpp, docs/PHOTONS.md). `render --normal-cos 0.5` turns it on.
+  double minNormalCos = -1;
 };
 
 class PhotonMap {
@@ -63,12 +70,13 @@ class PhotonMap {
   template <typename F>
   void rangeSearch(size_t lo, size_t hi, Vec3 x, double r2, F&& visit) const;
 
-  // The tree in compact form for the searches (32 bytes a node, same order as photons_).
+  // The tree in compact form for the searches (32 bytes a node, same order as photons_): the
+  // photon's surface normal octahedrally encoded in 2 x 16 bits (error below 0.01 deg).
   struct Node {
     float p[3];
     float d[3];
     uint32_t axis;
-    float pad;
+    uint32_t normal;
   };
   std::vector<Photon> photons_;
   std::vector<uint8_t> axis_;  // split axes while building

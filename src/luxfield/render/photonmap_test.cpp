@@ -115,6 +115,74 @@ TEST(PhotonMap, AgreesWithThePathTracerRegionByRegion) {
   EXPECT_LT(worst, 0.03);
 }
 
+// Relative error of the sums over blocks of bw x bh pixels (channel 0), the worst block.
+double worstBlock(const Image& a, const Image& b, int bw, int bh) {
+  double worst = 0;
+  for (int y0 = 0; y0 + bh <= a.height(); y0 += bh)
+    for (int x0 = 0; x0 + bw <= a.width(); x0 += bw) {
+      double sa = 0, sb = 0;
+      for (int y = y0; y < y0 + bh; ++y)
+        for (int x = x0; x < x0 + bw; ++x) {
+          sa += a.at(x, y, 0);
+          sb += b.at(x, y, 0);
+        }
+      if (sb > 0) worst = std::max(worst, std::abs(sa / sb - 1));
+    }
+  return worst;
+}
+
+// The paper's direct mode (direct light from the direct photon map) below a block's lit top edge
+// (issue 19 reported 8 % in the worst region and +35 % in the pixel row under the edge, photons of
+// the top face counted on the front face). With the light in front of the block (top and front
+// both lit, so those photons pass the one-sided test) the map agrees with the path tracer in
+// every region and every 8 x 1 strip; Jensen's rejection of photons whose normal disagrees
+// (`minNormalCos`) makes the edge worse with this estimator (the disc's area still counts the
+// half beyond the edge), so it stays off by default and is measured here.
+TEST(PhotonMap, TheDirectMapAgreesWithThePathTracerBelowAConvexEdge) {
+  setQuiet(true);
+  json j = room(0.6, true);
+  j["lights"][0]["position"] = {0.45, 0.85, 0.15};
+  auto scene = sceneFrom(j);
+  const Image ref = renderPath(*scene, {.spp = 1024, .seed = 1});
+  PhotonRenderOptions o;
+  o.photons = {.direct = 400000, .global = 300000, .caustic = 0};
+  o.spp = 8;
+  o.gatherRays = 64;
+  o.direct = DirectMode::Map;
+  const Image pm = renderPhotonMap(*scene, o);
+  const double regions = worstBlock(pm, ref, 8, 8), strips = worstBlock(pm, ref, 8, 1);
+  std::printf("[ direct map ] worst region of 12: %.2f %%, worst 8 x 1 strip: %.2f %%\n", 100 * regions, 100 * strips);
+  EXPECT_LT(regions, 0.03);
+  EXPECT_LT(strips, 0.06);
+  o.density.minNormalCos = 0.5;
+  const Image rejecting = renderPhotonMap(*scene, o);
+  const double rRegions = worstBlock(rejecting, ref, 8, 8), rStrips = worstBlock(rejecting, ref, 8, 1);
+  std::printf("[ direct map ] rejecting photons of other surfaces (cos < 0.5): worst region %.2f %%, strip %.2f %%\n",
+              100 * rRegions, 100 * rStrips);
+  EXPECT_GT(rStrips, strips);  // what the default's comment says, kept true
+}
+
+// Light that reaches a diffuse surface over glossy walls (issue 19): final gathering reflected the
+// precomputed irradiance with albedo(), 0 for glossy, so gather rays that met a glossy wall
+// returned nothing. Now they take its direct light and go on by its BSDF.
+TEST(PhotonMap, FinalGatheringSeesLightOverGlossyWalls) {
+  setQuiet(true);
+  json j = room(0.6, true);
+  j["materials"]["gloss"] = {{"type", "glossy"}, {"reflectance", 0.8}, {"roughness", 0.3}};
+  for (const double x : {0.002, 0.998})
+    j["shapes"].push_back({{"type", "quad"}, {"corner", {x, 0.0, 0.0}}, {"edge1", {0, 0, 1}}, {"edge2", {0, 1, 0}}, {"material", "gloss"}});
+  auto scene = sceneFrom(j);
+  const Image ref = renderPath(*scene, {.spp = 1024, .seed = 1});
+  PhotonRenderOptions o;
+  o.photons = {.direct = 300000, .global = 300000, .caustic = 0};
+  o.spp = 8;
+  o.gatherRays = 64;
+  o.direct = DirectMode::Sample;
+  const double worst = worstBlock(renderPhotonMap(*scene, o), ref, 8, 8);
+  std::printf("[ glossy walls ] worst region of 12: %.2f %%\n", 100 * worst);
+  EXPECT_LT(worst, 0.03);
+}
+
 TEST(PhotonMap, OneSidedSearchStopsLeaksThroughAThinWall) {
   setQuiet(true);
   // Two rooms split by a zero-thickness wall at x = 0.5; the light is in the left one.

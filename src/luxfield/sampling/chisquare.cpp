@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "luxfield/util/error.h"
+#include "luxfield/util/rng.h"
 
 namespace luxfield {
 
@@ -88,6 +89,41 @@ ChiSquareResult chiSquareTest(std::span<const double> observed, std::span<const 
 double sidakLevel(double alpha, int tests) {
   if (!(alpha > 0 && alpha < 1) || tests < 1) fail("sidakLevel: alpha in (0, 1) and tests >= 1");
   return 1 - std::pow(1 - alpha, 1.0 / tests);
+}
+
+ChiSquareResult chiSquareDirections(const DirectionSampler& sample, const DirectionPdf& pdf, const DirectionTest& t) {
+  const size_t bins = static_cast<size_t>(t.cosBins) * static_cast<size_t>(t.phiBins);
+  auto binOf = [&](Vec3 w) {
+    const double z = std::clamp(w.z, -1.0, 1.0);
+    double phi = std::atan2(w.y, w.x);
+    if (phi < 0) phi += 2 * kPi;
+    const int i = std::min(t.cosBins - 1, static_cast<int>((z + 1) / 2 * t.cosBins));
+    const int j = std::min(t.phiBins - 1, static_cast<int>(phi / (2 * kPi) * t.phiBins));
+    return static_cast<size_t>(i) * static_cast<size_t>(t.phiBins) + static_cast<size_t>(j);
+  };
+  std::vector<double> observed(bins, 0.0), expected(bins, 0.0);
+  Rng rng(t.seed);
+  for (int64_t s = 0; s < t.samples; ++s) {
+    const double u1 = rng.uniform();
+    const Vec2 u2(rng.uniform(), rng.uniform());
+    if (const std::optional<Vec3> w = sample(u1, u2)) observed[binOf(*w)] += 1;
+  }
+  // d omega = d(cos theta) d phi: the midpoint rule in those coordinates integrates the pdf over the bin.
+  const double dz = 2.0 / t.cosBins, dphi = 2 * kPi / t.phiBins;
+  const int q = t.quadrature;
+  for (int i = 0; i < t.cosBins; ++i)
+    for (int j = 0; j < t.phiBins; ++j) {
+      double sum = 0;
+      for (int a = 0; a < q; ++a)
+        for (int b = 0; b < q; ++b) {
+          const double z = -1 + dz * (i + (a + 0.5) / q), phi = dphi * (j + (b + 0.5) / q);
+          const double r = std::sqrt(std::max(0.0, 1 - z * z));
+          sum += pdf(Vec3(r * std::cos(phi), r * std::sin(phi), z));
+        }
+      expected[static_cast<size_t>(i) * static_cast<size_t>(t.phiBins) + static_cast<size_t>(j)] =
+          sum * dz * dphi / (q * q) * static_cast<double>(t.samples);
+    }
+  return chiSquareTest(observed, expected);
 }
 
 }  // namespace luxfield

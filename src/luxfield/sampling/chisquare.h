@@ -5,8 +5,13 @@
 // Sidak correction for the number of tests run.
 #pragma once
 
+#include <cstdint>
+#include <functional>
+#include <optional>
 #include <span>
 #include <string>
+
+#include "luxfield/util/math.h"
 
 namespace luxfield {
 
@@ -32,5 +37,20 @@ ChiSquareResult chiSquareTest(std::span<const double> observed, std::span<const 
 
 // The per-test significance for an overall level alpha over `tests` independent tests.
 double sidakLevel(double alpha, int tests);
+
+// Any (sample, pdf) pair of directions, tested as Mitsuba 3 tests its warps and BSDFs: `samples`
+// draws of sample(u1, u2) (three uniform numbers; empty for a sample that fails, which the pdf
+// must not count either) binned over the sphere in cosBins equal steps of cos(theta) x phiBins
+// of phi, against N times the solid-angle pdf integrated over each bin (a quadrature x quadrature
+// midpoint rule in (cos theta, phi), exact for the bins' measure).
+struct DirectionTest {
+  int cosBins = 20, phiBins = 40;
+  int64_t samples = 400000;
+  int quadrature = 12;
+  uint64_t seed = 1;
+};
+using DirectionSampler = std::function<std::optional<Vec3>(double u1, Vec2 u2)>;
+using DirectionPdf = std::function<double(Vec3)>;
+ChiSquareResult chiSquareDirections(const DirectionSampler& sample, const DirectionPdf& pdf, const DirectionTest& t = {});
 
 }  // namespace luxfield

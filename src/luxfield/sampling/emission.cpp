@@ -59,7 +59,7 @@ EmissionSampler::EmissionSampler(const LightField& lf, SamplerOptions options, b
 void EmissionSampler::layout() {
   const LightFieldGeometry& g = lf_->geometry();
   const Basis1D& basis = lf_->basis().primal;
-  const auto [lo, hi] = basis.support();
+  const double lo = basis.support().first, hi = basis.support().second;
   const PiecewisePolynomial& phi = basis.function();
   auto axis = [&](int views, double& first, std::vector<std::vector<Overlap>>& overlaps) {
     first = std::floor(lo);
