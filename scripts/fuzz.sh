@@ -26,8 +26,8 @@ set +e
   -print_final_stats=1 -artifact_prefix="$findings/" "$@" "$work" "$root/fuzz/corpus/$harness" "${extra[@]}" > "$log" 2>&1
 status=$?
 set -e
-runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
-edges=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*')
+runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1 || true)
+edges=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || true)
 found=$(find "$findings" -type f | wc -l)
 printf '%-14s %10s executions  %6s edges  %s findings  (%s s, log %s)\n' "$harness" "${runs:-?}" "${edges:-?}" "$found" "$seconds" "$log"
 [ "$status" -eq 0 ] && [ "$found" -eq 0 ]

@@ -15,4 +15,10 @@ set_tests_properties(Architecture.LayersOnlyLookDown PROPERTIES LABELS unit)
 add_test(NAME Report.DemoReportLoadsInChromium
          COMMAND bash -c "rm -rf \"$1\" && \"$0\" --quiet demo --quick --out \"$1\" && bash \"$2\" \"$1/report.html\""
                  $<TARGET_FILE:luxfield> ${CMAKE_CURRENT_BINARY_DIR}/report_demo ${PROJECT_SOURCE_DIR}/scripts/check_report.sh)
-set_tests_properties(Report.DemoReportLoadsInChromium PROPERTIES LABELS report TIMEOUT 900)
+# Under ASan + UBSan (make test SANITIZE=1) the quick demo runs several times slower.
+if(LUXFIELD_SANITIZE)
+  set(report_timeout 5400)
+else()
+  set(report_timeout 900)
+endif()
+set_tests_properties(Report.DemoReportLoadsInChromium PROPERTIES LABELS report TIMEOUT ${report_timeout})

@@ -76,12 +76,15 @@ void runRender(const RenderArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   Image img;
   PhotonRenderStats stats;
+  int64_t nonFinite = 0;
   if (a.integrator == "path") {
     PathOptions o;
     o.spp = a.spp;
     o.maxDepth = a.maxDepth;
     o.seed = a.seed;
-    img = renderPath(*scene, o);
+    PathRenderStats ps;
+    img = renderPath(*scene, o, &ps);
+    nonFinite = ps.nonFinite;
   } else {
     PhotonRenderOptions o;
     if (a.photons < 1) fail("--photons: at least 1");
@@ -101,6 +104,7 @@ void runRender(const RenderArgs& a) {
     o.seed = a.seed;
     o.maxDepth = a.maxDepth;
     img = renderPhotonMap(*scene, o, &stats);
+    nonFinite = stats.nonFinite;
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const fs::path png = fs::path(a.out).replace_extension(".png");
@@ -118,6 +122,12 @@ void runRender(const RenderArgs& a) {
                 stats.tableSeconds, stats.emitSeconds, static_cast<long long>(stats.emitted), stats.stored,
                 stats.emitSeconds > 0 ? static_cast<double>(stats.emitted) / stats.emitSeconds / 1e6 : 0.0,
                 stats.precomputeSeconds, stats.renderSeconds);
+  // A NaN or infinite sample is a bug (a pdf of 0, a division by a zero cosine): never silent.
+  if (nonFinite > 0)
+    std::fprintf(stderr, "luxfield: warning: %lld camera samples were NaN or infinite and were dropped\n",
+                 static_cast<long long>(nonFinite));
+  else if (!quiet())
+    std::printf("  non-finite samples: 0\n");
 }
 
 }  // namespace

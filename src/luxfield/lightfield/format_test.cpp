@@ -96,7 +96,7 @@ TEST_F(LightFieldFile, Float32RoundTripIsBitExact) {
   EXPECT_EQ(back.info().provenance["seed"], 7);
 }
 
-TEST_F(LightFieldFile, MosaicShowsTheViewsAsSeenFromBehind) {
+TEST_F(LightFieldFile, MosaicDrawsTheViewsInThePlanesCoordinates) {
   // View (m, n) is the tile in column m, row Nv - 1 - n; window row j is tile row H - 1 - j.
   const LightField lf = makeSpanLightField(geometry(), {}, signedPattern);
   writeLightField(dir / "m.exr", lf);

@@ -1,5 +1,7 @@
 #include "luxfield/render/pathtracer.h"
 
+#include <atomic>
+
 #include <cmath>
 
 #include "luxfield/util/error.h"
@@ -106,7 +108,7 @@ Color PathTracer::Li(Ray ray, Rng& rng) const {
   return L;
 }
 
-Image renderPath(const Scene& scene, const PathOptions& o) {
+Image renderPath(const Scene& scene, const PathOptions& o, PathRenderStats* stats) {
   if (o.spp < 1) fail("render: --spp must be at least 1");
   if (o.maxDepth < 1) fail("render: --max-depth must be at least 1");
   const PathTracer pt(scene, o.maxDepth);
@@ -114,6 +116,7 @@ Image renderPath(const Scene& scene, const PathOptions& o) {
   const int W = cam.resX, H = cam.resY;
   const int passes = o.passes > 0 ? std::min(o.passes, o.spp) : std::min(o.spp, 8);
   std::vector<double> sum(static_cast<size_t>(W) * H * 3, 0.0);
+  std::atomic<int64_t> nonFinite{0};
   Progress progress("render (path)", static_cast<int64_t>(passes) * H);
   int done = 0;
   for (int pass = 0; pass < passes; ++pass) {
@@ -127,6 +130,7 @@ Image renderPath(const Scene& scene, const PathOptions& o) {
           const Ray r = cam.generate(x + rng.uniform(), static_cast<double>(y) + rng.uniform(), {rng.uniform(), rng.uniform()});
           const Color l = pt.Li(r, rng);
           if (std::isfinite(l.r) && std::isfinite(l.g) && std::isfinite(l.b)) c += l;
+          else nonFinite.fetch_add(1, std::memory_order_relaxed);
         }
         double* p = &sum[(static_cast<size_t>(y) * W + static_cast<size_t>(x)) * 3];
         p[0] += c.r;
@@ -140,6 +144,7 @@ Image renderPath(const Scene& scene, const PathOptions& o) {
   progress.done();
   Image img(W, H, 3);
   for (size_t i = 0; i < sum.size(); ++i) img.data()[i] = static_cast<float>(sum[i] / done);
+  if (stats) stats->nonFinite = nonFinite.load();
   return img;
 }
 

@@ -35,8 +35,12 @@ class PathTracer {
   int maxDepth_;
 };
 
+struct PathRenderStats {
+  int64_t nonFinite = 0;  // camera samples whose radiance was NaN or infinite (dropped; a bug if not 0)
+};
+
 // Mean radiance per pixel (W / (m^2 sr)), RGB.
-Image renderPath(const Scene& scene, const PathOptions& options);
+Image renderPath(const Scene& scene, const PathOptions& options, PathRenderStats* stats = nullptr);
 
 inline double powerHeuristic(double a, double b) {
   const double a2 = a * a, b2 = b * b;

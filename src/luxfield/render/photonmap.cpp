@@ -1,6 +1,7 @@
 #include "luxfield/render/photonmap.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <mutex>
@@ -470,6 +471,7 @@ Image renderPhotonMap(const Scene& scene, const PhotonRenderOptions& o, PhotonRe
   Image img(W, H, 3);
   Progress progress("render (photon map)", H);
   const uint64_t seed = o.seed ^ 0x72656e646572ULL;
+  std::atomic<int64_t> nonFinite{0};
   parallelFor(0, H, [&](int64_t y) {
     for (int x = 0; x < W; ++x) {
       Rng rng(seed, static_cast<uint64_t>(y) * static_cast<uint64_t>(W) + static_cast<uint64_t>(x));
@@ -478,6 +480,7 @@ Image renderPhotonMap(const Scene& scene, const PhotonRenderOptions& o, PhotonRe
         const Ray r = cam.generate(x + rng.uniform(), static_cast<double>(y) + rng.uniform(), {rng.uniform(), rng.uniform()});
         const Color l = renderer.Li(r, rng);
         if (std::isfinite(l.r) && std::isfinite(l.g) && std::isfinite(l.b)) c += l;
+        else nonFinite.fetch_add(1, std::memory_order_relaxed);
       }
       c = c / o.spp;
       float* p = img.pixel(x, static_cast<int>(y));
@@ -496,6 +499,7 @@ Image renderPhotonMap(const Scene& scene, const PhotonRenderOptions& o, PhotonRe
     stats->renderSeconds = std::chrono::duration<double>(t3 - t2).count();
     stats->emitted = maps.emitted;
     stats->stored = maps.stored();
+    stats->nonFinite = nonFinite.load();
   }
   return img;
 }

@@ -40,8 +40,9 @@ struct DensityOptions {
   // counted (Jensen 2001: photons on another surface, e.g. the top face of a block seen from its
   // lit side just below a convex edge). Off (-1) by default: measured in a room with a block lit
   // on its top and front, rejecting them leaves the disc's other half empty while its area still
-  // counts, and the error below the edge grows (worst 8 x 8 region 1.7 % -> 4.1 %, worst 8 x 1
-  // strip 4.2 % -> 9.9 %; photonmap_test.cpp, docs/PHOTONS.md). `render --normal-cos 0.5` turns it on.
+  // counts, and the error below the edge does not shrink (worst 8 x 8 region 2.27 % -> 2.31 %,
+  // worst 8 x 1 strip 6.6 % -> 7.8 %; photonmap_test.cpp, docs/PHOTONS.md; at 128 x 96 the rows
+  // just below the edge read 13-16 % dark with it). `render --normal-cos 0.5` turns it on.
   double minNormalCos = -1;
 };
 
@@ -123,6 +124,7 @@ struct PhotonRenderStats {
   double renderSeconds = 0;
   int64_t emitted = 0;
   size_t stored = 0;
+  int64_t nonFinite = 0;  // camera samples whose radiance was NaN or infinite (dropped; a bug if not 0)
 };
 
 Image renderPhotonMap(const Scene& scene, const PhotonRenderOptions& o, PhotonRenderStats* stats = nullptr);

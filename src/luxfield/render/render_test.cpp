@@ -10,10 +10,12 @@
 #include "luxfield/luminaire/groundtruth.h"
 #include "luxfield/photometry/export.h"
 #include "luxfield/render/pathtracer.h"
+#include "luxfield/render/photonmap.h"
 #include "luxfield/render/scene.h"
 #include "luxfield/sampling/sampling_testutil.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/parallel.h"
+#include "luxfield/util/progress.h"
 
 namespace luxfield {
 namespace {
@@ -124,6 +126,20 @@ TEST(PathTracer, ClosedRoomIrradianceIsPowerOverAreaTimesOneMinusAlbedo) {
 }
 
 // ---- screens -------------------------------------------------------------------------------
+//
+// Handedness (docs/SCENE.md): scenes are right-handed, so a camera beside the luminaire looking
+// along +z with +y up has +x on its left; `project` draws the plane in its own coordinates (x
+// to the right, y up: as seen from beyond it, looking back along -z). The render of a lit
+// screen is therefore project's image mirrored left-right, which these tests check with a light
+// field and a luminaire that are not symmetric.
+
+Image mirroredLeftRight(const Image& a) {
+  Image m(a.width(), a.height(), a.channels());
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x)
+      for (int c = 0; c < a.channels(); ++c) m.at(x, y, c) = a.at(a.width() - 1 - x, y, c);
+  return m;
+}
 
 TEST(PathTracer, ScreenRenderOfALightFieldIsItsProjection) {
   const double distance = 0.12, width = 0.08;
@@ -135,8 +151,9 @@ TEST(PathTracer, ScreenRenderOfALightFieldIsItsProjection) {
   spec.width = spec.height = width;
   spec.resX = spec.resY = res;
   const Image truth = project(readLightField(beamFile()), spec);
-  // A diffuse screen of albedo 0.8 shows radiance 0.8 E / pi.
-  EXPECT_LT(relativeRmse(img, truth, kPi / 0.8), 0.03);
+  // A diffuse screen of albedo 0.8 shows radiance 0.8 E / pi; the beam is tilted towards +x and -y.
+  EXPECT_LT(relativeRmse(img, mirroredLeftRight(truth), kPi / 0.8), 0.03);
+  EXPECT_GT(relativeRmse(img, truth, kPi / 0.8), 0.1);  // the orientation is tested
 }
 
 TEST(PathTracer, ScreenRenderWithALuminaireLightIsItsGroundTruth) {
@@ -152,7 +169,7 @@ TEST(PathTracer, ScreenRenderWithALuminaireLightIsItsGroundTruth) {
   gt.targetRelativeRmse = 0.005;
   const GroundTruthResult r = projectLuminaire(*makeLuminaire("slide-projector"), gt);
   // Within the renders' own noise (measured from two seeds) and the ground truth's 0.5 %.
-  const NoisyComparison c = compareNoisy(img, img2, r.irradiance, kPi / 0.8);
+  const NoisyComparison c = compareNoisy(img, img2, mirroredLeftRight(r.irradiance), kPi / 0.8);
   EXPECT_LT(c.error, 1.5 * c.noise + 0.01) << "noise " << c.noise;
   EXPECT_LT(c.noise, 0.1);
 }
@@ -294,6 +311,58 @@ TEST(Scene, ObjWithMtlLoads) {
   ASSERT_NE(h.material, nullptr);
   EXPECT_NEAR(h.material->albedo({0, 0}).r, 0.8, 1e-6);
   EXPECT_NEAR(h.material->albedo({0, 0}).g, 0.1, 1e-6);
+}
+
+// A luminaire light's slide is opened relative to the scene file's folder, like every file a
+// scene names (issue 19: it was opened relative to the current folder).
+TEST(Scene, ALuminaireSlideIsRelativeToTheSceneFile) {
+  const fs::path d = tempDir() / "slide_scene";
+  fs::create_directories(d);
+  Image slide(8, 4, 3, 0.5f);
+  slide.at(1, 1, 0) = 1.0f;
+  writePng(d / "my_slide.png", slide);
+  const json j = screenScene(1.0, {{"type", "luminaire"}, {"name", "slide-projector"}, {"params", {{"slide", "my_slide.png"}}}}, 0.6, 8);
+  std::ofstream(d / "scene.json") << j.dump();
+  ASSERT_NE(fs::current_path(), d);
+  const auto scene = loadScene(d / "scene.json");
+  ASSERT_EQ(scene->lights.size(), 1u);
+  fs::remove_all(d);
+}
+
+// No camera sample of the built-in OBJ scene or the test room is NaN or infinite, in either
+// renderer (issue 19: they were dropped silently; now they are counted and reported).
+TEST(Render, NoSampleIsNonFiniteOnTheBuiltInScenes) {
+  setQuiet(true);
+  auto obj = loadScene(fs::path(LUXFIELD_TEST_DATA).parent_path().parent_path() / "scenes" / "cornell_obj.json");
+  obj->camera.resX = obj->camera.resY = 24;
+  PathRenderStats ps;
+  (void)renderPath(*obj, {.spp = 16, .seed = 2}, &ps);
+  EXPECT_EQ(ps.nonFinite, 0);
+  PhotonRenderOptions o;
+  o.photons = {.direct = 20000, .global = 20000, .caustic = 5000};
+  o.spp = 2;
+  o.gatherRays = 8;
+  PhotonRenderStats st;
+  (void)renderPhotonMap(*obj, o, &st);
+  EXPECT_EQ(st.nonFinite, 0);
+}
+
+// The standard Cornell box OBJ renders as every published image shows it: the red wall (x = 556 mm)
+// on the left, the green one (x = 0) on the right, seen from z = -800 mm looking along +z
+// (issue 19: the left-handed camera mirrored it).
+TEST(Scene, TheCornellBoxObjRendersAsPublished) {
+  setQuiet(true);
+  auto scene = loadScene(fs::path(LUXFIELD_TEST_DATA).parent_path().parent_path() / "scenes" / "cornell_obj.json");
+  scene->camera.resX = scene->camera.resY = 24;
+  const Image img = renderPath(*scene, {.spp = 16, .seed = 3});
+  auto mean = [&](int x0, int x1, int c) {
+    double s = 0;
+    for (int y = 4; y < 20; ++y)
+      for (int x = x0; x < x1; ++x) s += img.at(x, y, c);
+    return s;
+  };
+  EXPECT_GT(mean(0, 3, 0), 2 * mean(0, 3, 1));    // left edge: red
+  EXPECT_GT(mean(21, 24, 1), 2 * mean(21, 24, 0));  // right edge: green
 }
 
 // Face indices past the vertex, normal or texture lists (issue 18: heap reads, garbage geometry)

@@ -21,7 +21,10 @@ namespace luxfield {
 
 Ray Camera::generate(double px, double py, Vec2 u) const {
   const double aspect = static_cast<double>(resX) / resY;
-  const double sx = 2 * px / resX - 1, sy = 1 - 2 * py / resY;  // [-1, 1], y up
+  // [-1, 1] across the image, y up. The scene is right-handed (as OBJ, Blender, glTF and
+  // Mitsuba 3): the camera frame has x = up x forward, so a camera looking along -z with +y up
+  // has +x on its right, and image right is -x of that frame.
+  const double sx = 1 - 2 * px / resX, sy = 1 - 2 * py / resY;
   if (type == Type::Orthographic) {
     const double h = width / aspect;
     const Vec3 o = toWorld.point({0.5 * width * sx, 0.5 * h * sy, 0});
@@ -263,7 +266,7 @@ Transform parseTransform(JObj& parent, const std::string& key, const std::string
     if (!(length(dir) > 0)) t.error("the direction is zero");
     Vec3 up = t.vec3("up", Vec3(0, 1, 0));
     if (length(cross(up, dir)) < 1e-9 * length(up) * length(dir)) up = std::abs(dir.y) < 0.9 * length(dir) ? Vec3(0, 1, 0) : Vec3(1, 0, 0);
-    // lookAt maps local (x right, y up, z forward); the luminaire frame is x right, y up, z forward too.
+    // lookAt maps local x = up x forward, y up, z forward: the luminaire frame, right-handed.
     out = Transform::lookAt(pos, pos + dir, up);
   } else {
     const Vec3 tr = t.vec3("translate", Vec3(0, 0, 0));
@@ -535,7 +538,12 @@ std::unique_ptr<Scene> parseScene(const nlohmann::json& j, const std::filesystem
         light = makeLightFieldLight(lf, sampler, t, scale);
       } else if (type == "luminaire") {
         const Transform t = parseTransform(l, "transform", file, true);
-        const nlohmann::json params = l.has("params") ? l.raw("params") : nlohmann::json::object();
+        nlohmann::json params = l.has("params") ? l.raw("params") : nlohmann::json::object();
+        // File parameters (the projector's slide) are relative to the scene file's folder, as
+        // every file a scene names (issue 19: it was opened relative to the current folder).
+        if (params.is_object() && params.contains("slide") && params["slide"].is_string() &&
+            !params["slide"].get<std::string>().empty())
+          params["slide"] = resolve(base, params["slide"].get<std::string>()).string();
         light = makeLuminaireLight(std::shared_ptr<const Luminaire>(makeLuminaire(l.text("name"), params)), t, scale);
       } else if (type == "tm25") {
         const Transform t = parseTransform(l, "transform", file, true);
