@@ -564,3 +564,57 @@ TEST_F(Cli, OutOfMemoryIsOneLineNamingTheCommand) {
   EXPECT_FALSE(fs::exists(dir / "big.exr"));
 }
 #endif
+
+// Every option of every subcommand appears in the README or docs/ (issue 19: 21 were documented
+// nowhere). Subcommands come from `luxfield --help`, options from each one's `--help`.
+TEST_F(Cli, EveryOptionOfEverySubcommandIsDocumented) {
+  const fs::path root = fs::path(LUXFIELD_TEST_DATA).parent_path().parent_path();
+  std::string docs;
+  auto append = [&](const fs::path& p) {
+    std::ifstream in(p);
+    docs.append(std::istreambuf_iterator<char>(in), {});
+  };
+  append(root / "README.md");
+  for (const auto& e : fs::directory_iterator(root / "docs"))
+    if (e.path().extension() == ".md") append(e.path());
+  const Result top = run("--help");
+  ASSERT_EQ(top.status, 0);
+  std::vector<std::string> subcommands;
+  {
+    std::istringstream in(top.out);
+    bool listing = false;
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("Subcommands:", 0) == 0) {
+        listing = true;
+        continue;
+      }
+      std::istringstream words(line);
+      std::string first;
+      if (listing && line.size() > 2 && line[0] == ' ' && (words >> first)) subcommands.push_back(first);
+    }
+  }
+  ASSERT_GE(subcommands.size(), 15u) << top.out;
+  std::vector<std::string> missing;
+  int options = 0;
+  for (const std::string& sub : subcommands) {
+    const Result help = run(sub + " --help");
+    ASSERT_EQ(help.status, 0) << sub;
+    std::istringstream in(help.out);
+    for (std::string line; std::getline(in, line);) {
+      // Option lines start with spaces, then "-x," or "--name".
+      std::istringstream words(line);
+      std::string first;
+      if (line.empty() || line[0] != ' ' || !(words >> first)) continue;
+      if (first.size() == 3 && first[0] == '-' && first[2] == ',' && !(words >> first)) continue;
+      if (first.rfind("--", 0) != 0 || first.find(':') != std::string::npos) continue;  // not a wrapped description
+      const std::string name = first.substr(0, first.find_first_of(" ="));
+      if (name == "--help") continue;
+      ++options;
+      if (docs.find(name) == std::string::npos) missing.push_back(sub + " " + name);
+    }
+  }
+  EXPECT_GT(options, 150);
+  std::string list;
+  for (const std::string& m : missing) list += "\n  " + m;
+  EXPECT_TRUE(missing.empty()) << "options documented nowhere:" << list;
+}

@@ -907,7 +907,7 @@ void addDemoCommand(CLI::App& app) {
   auto a = std::make_shared<DemoArgs>();
   CLI::App* cmd = app.add_subcommand("demo", "Run the whole pipeline on the built-in defaults and write report.html");
   cmd->add_option("--out", a->out, "Output folder")->capture_default_str();
-  cmd->add_flag("--quick", a->quick, "Every size reduced (about a minute; what the report test runs)");
+  cmd->add_flag("--quick", a->quick, "Every size reduced (about 100 s on 2 cores; what the report test runs)");
   cmd->callback([a] { Demo(a->out, a->quick).run(); });
 }
 

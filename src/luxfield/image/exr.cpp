@@ -72,7 +72,24 @@ void checkExrHeader(const fs::path& path) {
     if (bytes < 0 || bytes > size - at)
       fail("{}: damaged EXR header: attribute '{}' declares {} bytes, the file has {} left", path.string(), attribute, bytes,
            size - at);
-    if (attribute == "dataWindow" && type == "box2i" && bytes == 16) {
+    if (type == "chlist") {
+      // OpenEXR reads a channel list up to its terminating empty name whatever its declared
+      // size: it must end exactly there, or the two readings of the header part ways.
+      std::string list(static_cast<size_t>(bytes), '\0');
+      in.read(list.data(), bytes);
+      size_t p = 0;
+      bool ok = false;
+      while (p < list.size()) {
+        const size_t end = list.find('\0', p);
+        if (end == std::string::npos || end - p > 255) break;
+        if (end == p) {
+          ok = end + 1 == list.size();
+          break;
+        }
+        p = end + 1 + 16;  // pixel type, pLinear + 3 reserved, x and y sampling
+      }
+      if (!ok) fail("{}: damaged EXR header: the channel list does not end where its size says", path.string());
+    } else if (attribute == "dataWindow" && type == "box2i" && bytes == 16) {
       int32_t box[4];
       in.read(reinterpret_cast<char*>(box), 16);
       const long long w = static_cast<long long>(box[2]) - box[0] + 1, h = static_cast<long long>(box[3]) - box[1] + 1;

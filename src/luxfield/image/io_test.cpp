@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <fstream>
 
 #include "luxfield/image/plot.h"
@@ -206,6 +207,18 @@ TEST_F(ImageIo, HeadersAreReadAloneAndHugeImagesRefusedBeforeDecoding) {
   EXPECT_THROW(readImageHeader(dir / "huge.pfm"), Error);
   std::ofstream(dir / "junk.img") << "neither";
   EXPECT_THROW(readImageHeader(dir / "junk.img"), Error);
+}
+
+// Fuzz findings (fuzz/, docs/RELIABILITY.md): EXR headers whose channel list or attribute sizes
+// made OpenEXR allocate and zero gigabytes (over 10 s each) before failing; refused at once now.
+TEST_F(ImageIo, FuzzFoundExrHeadersAreRefusedAtOnce) {
+  for (const char* name : {"image-slow-exr-header-1.exr", "image-slow-exr-header-2.exr"}) {
+    const fs::path file = fs::path(LUXFIELD_TEST_DATA) / "fuzz" / name;
+    const auto start = std::chrono::steady_clock::now();
+    EXPECT_THROW((void)readExr(file), Error) << name;
+    EXPECT_THROW((void)readImageHeader(file), Error) << name;
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0) << name;
+  }
 }
 
 TEST_F(ImageIo, FailedWriteLeavesNothingBehind) {

@@ -198,6 +198,15 @@ TEST_F(LightFieldFile, FuzzFindingsAreRefusedQuickly) {
     EXPECT_NE(std::string(e.what()).find("damaged EXR header"), std::string::npos) << e.what();
   }
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+  // A channel list whose entries run past its declared size: OpenEXR read on to its terminator,
+  // so its reading of the header parted from ours and reached a string of 1.8 GB (19 s).
+  const fs::path overrun = fs::path(LUXFIELD_TEST_DATA) / "fuzz" / "lightfield-channel-list-overrun.lf.exr";
+  try {
+    (void)readLightField(overrun);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("channel list"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(LightFieldFile, WriteIsAtomic) {

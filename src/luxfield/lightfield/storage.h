@@ -7,7 +7,7 @@
 //
 // The exponent is shared (that of the largest |channel|), so every channel is exact to half a
 // mantissa step: |decoded - value| <= max(|R|, |G|, |B|) / 255.5 of that pixel. The per-data-set
-// bias puts the largest pixel at e5 = 31; pixels 2^30 times darker than it become 0.
+// bias puts the largest pixel at e5 = 30 (31 is kept for rounding up); pixels 2^30 times darker than it become 0.
 #pragma once
 
 #include <array>

@@ -32,7 +32,7 @@ struct DensityOptions {
   double maxRadius = 0.25;    // metres; no photon beyond it counts
   bool oneSided = true;       // only photons with d . n < 0
   bool tangentPlane = true;   // the paper's distance; false: plain 3D distance
-  // Photons arriving within acos(this) of grazing keep their 3D distance: moving them along
+  // Photons arriving within asin(this) of grazing (30 deg at 0.5: |cos| <= this) keep their 3D distance: moving them along
   // their direction onto the tangent plane is unstable there (measured in docs/PHOTONS.md).
   // 0 gives the paper's rule for every photon.
   double tangentMinCos = 0.5;
