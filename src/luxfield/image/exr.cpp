@@ -72,6 +72,16 @@ void checkExrHeader(const fs::path& path) {
     if (bytes < 0 || bytes > size - at)
       fail("{}: damaged EXR header: attribute '{}' declares {} bytes, the file has {} left", path.string(), attribute, bytes,
            size - at);
+    // OpenEXR reads fixed-size attribute types by their type, whatever size the header declares:
+    // a lineOrder declared 9 bytes long made its reading part from ours (found by fuzzing).
+    static const std::map<std::string, int32_t> fixedSize = {
+        {"box2i", 16}, {"box2f", 16}, {"compression", 1}, {"lineOrder", 1}, {"envmap", 1}, {"int", 4},
+        {"float", 4}, {"double", 8}, {"v2i", 8}, {"v2f", 8}, {"v2d", 16}, {"v3i", 12}, {"v3f", 12}, {"v3d", 24},
+        {"m33f", 36}, {"m33d", 72}, {"m44f", 64}, {"m44d", 128}, {"rational", 8}, {"timecode", 8}, {"keycode", 28},
+        {"tiledesc", 9}, {"chromaticities", 32}, {"deepImageState", 1}};
+    if (const auto it = fixedSize.find(type); it != fixedSize.end() && bytes != it->second)
+      fail("{}: damaged EXR header: attribute '{}' of type {} declares {} bytes, the type has {}", path.string(), attribute,
+           type, bytes, it->second);
     if (type == "chlist") {
       // OpenEXR reads a channel list up to its terminating empty name whatever its declared
       // size: it must end exactly there, or the two readings of the header part ways.

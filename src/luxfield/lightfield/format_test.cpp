@@ -207,6 +207,15 @@ TEST_F(LightFieldFile, FuzzFindingsAreRefusedQuickly) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("channel list"), std::string::npos) << e.what();
   }
+  // A lineOrder attribute declared 9 bytes long: OpenEXR reads the one byte its type has, and
+  // its reading parted from ours again (13 s).
+  const fs::path fixed = fs::path(LUXFIELD_TEST_DATA) / "fuzz" / "lightfield-fixed-size-attribute.lf.exr";
+  try {
+    (void)readLightField(fixed);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("lineOrder"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(LightFieldFile, WriteIsAtomic) {
