@@ -65,6 +65,9 @@ void checkExrHeader(const fs::path& path) {
     std::string attribute, type;
     if (!name(attribute)) fail("{}: damaged EXR header (an attribute name runs past 255 bytes or the file)", path.string());
     if (attribute.empty()) return;  // the end of the (first part's) header
+    // Names go into messages: anything but printable ASCII shown as '?' (damaged names are bytes).
+    for (char& c : attribute)
+      if (c < 0x20 || c > 0x7e) c = '?';
     int32_t bytes = 0;
     if (count > 10000 || !name(type) || !in.read(reinterpret_cast<char*>(&bytes), 4))
       fail("{}: damaged EXR header at attribute '{}'", path.string(), attribute);
