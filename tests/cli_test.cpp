@@ -53,6 +53,15 @@ class Cli : public ::testing::Test {
   fs::path dir;
 };
 
+// A diffuse screen 0.6 m away lit by the light field a.lf.exr beside the scene, seen by an
+// orthographic camera of the given resolution (JSON text, e.g. "8, 8").
+std::string screenScene(const std::string& resolution) {
+  return R"({"camera": {"type": "orthographic", "eye": [0, 0, 0.3], "target": [0, 0, 1], "width": 0.3, "resolution": [)" +
+         resolution + R"(]}, "materials": {"screen": {"type": "diffuse", "albedo": 0.8}},
+    "shapes": [{"type": "quad", "corner": [-1, -1, 0.6], "edge1": [2, 0, 0], "edge2": [0, 2, 0], "material": "screen"}],
+    "lights": [{"type": "lightfield", "file": "a.lf.exr"}]})";
+}
+
 void expectOneLineError(const Result& r, const std::string& mention) {
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.err.find(mention), std::string::npos) << r.err;
@@ -466,12 +475,7 @@ TEST_F(Cli, NoCommandWritesOverItsInput) {
   fs::create_hard_link(lf, dir / "b.lf.exr");
   expectOneLineError(run("project " + lf + " --out " + (dir / "b.lf.exr").string()), "is an input");
   // The scene's own light field is an input of render.
-  std::ofstream(dir / "s.json") << R"({
-    "camera": {"type": "orthographic", "eye": [0, 0, 0.3], "target": [0, 0, 1], "width": 0.3, "resolution": [8, 8]},
-    "materials": {"screen": {"type": "diffuse", "albedo": 0.8}},
-    "shapes": [{"type": "quad", "corner": [-1, -1, 0.6], "edge1": [2, 0, 0], "edge2": [0, 2, 0], "material": "screen"}],
-    "lights": [{"type": "lightfield", "file": "a.lf.exr"}]
-  })";
+  std::ofstream(dir / "s.json") << screenScene("8, 8");
   expectOneLineError(run("render " + (dir / "s.json").string() + " --spp 1 --out " + lf), "is an input");
   // A table may not replace another file.
   std::ofstream(dir / "notes.txt") << "mine";
@@ -504,22 +508,12 @@ TEST_F(Cli, EverySizeIsBoundedWhereItIsParsed) {
   expectOneLineError(run("simulate --luminaire maglite --max-photons 9223372036854775807 --out " + out + ".lf.exr"),
                      "--max-photons");
   expectOneLineError(run("process " + dir.string() + " --supersample 100000 --out " + out + ".lf.exr"), "--supersample");
-  std::ofstream(dir / "s.json") << R"({
-    "camera": {"type": "orthographic", "eye": [0, 0, 0.3], "target": [0, 0, 1], "width": 0.3, "resolution": [8, 8]},
-    "materials": {"screen": {"type": "diffuse", "albedo": 0.8}},
-    "shapes": [{"type": "quad", "corner": [-1, -1, 0.6], "edge1": [2, 0, 0], "edge2": [0, 2, 0], "material": "screen"}],
-    "lights": [{"type": "lightfield", "file": "a.lf.exr"}]
-  })";
+  std::ofstream(dir / "s.json") << screenScene("8, 8");
   expectOneLineError(run("render " + (dir / "s.json").string() + " --res 100000x100000 --out " + out + ".exr"), "16384");
   expectOneLineError(run("render " + (dir / "s.json").string() + " --integrator photonmap --photons 18446744073709551615 --out " +
                          out + ".exr"), "--photons");
   // The scene file's resolution is read as 64-bit before it is narrowed: [4294967297, 1] wrapped to 1 x 1.
-  std::ofstream(dir / "wrap.json") << R"({
-    "camera": {"type": "orthographic", "eye": [0, 0, 0.3], "target": [0, 0, 1], "width": 0.3, "resolution": [4294967297, 1]},
-    "materials": {"screen": {"type": "diffuse", "albedo": 0.8}},
-    "shapes": [{"type": "quad", "corner": [-1, -1, 0.6], "edge1": [2, 0, 0], "edge2": [0, 2, 0], "material": "screen"}],
-    "lights": [{"type": "lightfield", "file": "a.lf.exr"}]
-  })";
+  std::ofstream(dir / "wrap.json") << screenScene("4294967297, 1");
   expectOneLineError(run("render " + (dir / "wrap.json").string() + " --spp 1 --out " + out + ".exr"), "camera.resolution");
   // A bad option is one line and exit 1, like every other error.
   const Result bad = run("sampler " + lf + " --photons -3");

@@ -41,7 +41,7 @@ void writeExr(const fs::path& path, const Image& image) {
   out.commit();
 }
 
-void checkExrHeader(const fs::path& path) {
+ImageHeader checkExrHeader(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) fail("{}: cannot open", path.string());
   std::error_code ec;
@@ -51,6 +51,7 @@ void checkExrHeader(const fs::path& path) {
   if (!in.read(reinterpret_cast<char*>(head), 8) || head[0] != 0x76 || head[1] != 0x2f || head[2] != 0x31 || head[3] != 0x01)
     fail("{}: not an OpenEXR file", path.string());
   long long at = 8;
+  ImageHeader header;
   auto name = [&](std::string& out) {
     out.clear();
     for (char c; in.get(c);) {
@@ -64,7 +65,10 @@ void checkExrHeader(const fs::path& path) {
   for (int count = 0;; ++count) {
     std::string attribute, type;
     if (!name(attribute)) fail("{}: damaged EXR header (an attribute name runs past 255 bytes or the file)", path.string());
-    if (attribute.empty()) return;  // the end of the (first part's) header
+    if (attribute.empty()) {  // the end of the (first part's) header
+      if (header.width == 0) fail("{}: damaged EXR header: no dataWindow", path.string());
+      return header;
+    }
     // Names go into messages: anything but printable ASCII shown as '?' (damaged names are bytes).
     for (char& c : attribute)
       if (c < 0x20 || c > 0x7e) c = '?';
@@ -108,6 +112,7 @@ void checkExrHeader(const fs::path& path) {
       const long long w = static_cast<long long>(box[2]) - box[0] + 1, h = static_cast<long long>(box[3]) - box[1] + 1;
       checkImageSize(path, w, h);
       checkDeclaredPixels(path, w, h);
+      header = {static_cast<int>(w), static_cast<int>(h)};
     } else {
       in.seekg(bytes, std::ios::cur);
     }
@@ -120,33 +125,19 @@ namespace detail {
 ImageHeader readExrHeader(const fs::path& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) fail("{}: no such file", path.string());
-  checkExrHeader(path);
-  try {
-    Imf::InputFile file(path.c_str());
-    const Imath::Box2i dw = file.header().dataWindow();
-    const long long w = static_cast<long long>(dw.max.x) - dw.min.x + 1, h = static_cast<long long>(dw.max.y) - dw.min.y + 1;
-    checkImageSize(path, w, h);
-    checkDeclaredPixels(path, w, h);
-    return {static_cast<int>(w), static_cast<int>(h)};
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    fail("{}: not a readable EXR file ({})", path.string(), e.what());
-  }
+  return checkExrHeader(path);  // the data window, checked, without opening the file twice
 }
 }  // namespace detail
 
 Image readExr(const fs::path& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) fail("{}: no such file", path.string());
-  checkExrHeader(path);
+  checkExrHeader(path);  // the data window's size is checked there
   try {
     Imf::InputFile file(path.c_str());
     const Imath::Box2i dw = file.header().dataWindow();
     const long w = static_cast<long>(dw.max.x) - dw.min.x + 1;
     const long h = static_cast<long>(dw.max.y) - dw.min.y + 1;
-    checkImageSize(path, w, h);
-    checkDeclaredPixels(path, w, h);
     // Order: R,G,B,A or Y(,A) when present, else the file's channel order.
     std::vector<std::string> names;
     for (auto it = file.header().channels().begin(); it != file.header().channels().end(); ++it)

@@ -33,17 +33,17 @@ void checkImageSize(const std::filesystem::path& path, long long width, long lon
 // image allocated and zeroed gigabytes before the reader found the data missing).
 void checkDeclaredPixels(const std::filesystem::path& path, long long width, long long height);
 
-// Walks an OpenEXR file's header before OpenEXR reads it: every attribute's declared size must
-// fit in the file, and the data window must pass checkImageSize and checkDeclaredPixels
-// (OpenEXR 3.1 allocates what a header declares, a string of gigabytes or an offset table of
-// billions of lines, before it notices the file is short: found by fuzzing).
-void checkExrHeader(const std::filesystem::path& path);
-
 // The size of an image from its header alone (PNG, TIFF, EXR or PFM by content), nothing decoded.
 struct ImageHeader {
   int width = 0, height = 0;
 };
 ImageHeader readImageHeader(const std::filesystem::path& path);
+// Walks an OpenEXR file's header before OpenEXR reads it: every attribute's declared size must
+// fit in the file, and the data window must pass checkImageSize and checkDeclaredPixels
+// (OpenEXR 3.1 allocates what a header declares, a string of gigabytes or an offset table of
+// billions of lines, before it notices the file is short: found by fuzzing).
+ImageHeader checkExrHeader(const std::filesystem::path& path);  // returns the data window's size
+
 namespace detail {
 ImageHeader readTiffHeader(const std::filesystem::path& path);
 ImageHeader readExrHeader(const std::filesystem::path& path);
