@@ -446,6 +446,7 @@ void Demo::accurate() {
     std::unique_ptr<LightField> lf;
     stage(fmt::format("{}: simulate the plan, setup {}, {}x{} views of {}x{}", name, toString(plan.chosen.setup), g.Nu, g.Nv, g.W, g.H), "",
           [&] { lf = std::make_unique<LightField>(simulate(*lum, plan.chosen.spec, &rep)); });
+    const double truncation = truncatedFlux(*lum, g, plan.chosen.spec.basis, plan.chosen.spec.prefilter);
     const std::string short_ = std::string(name) == "maglite" ? "maglite" : "projector";
     writeLightField(out_ / (short_ + "_planned.lf.exr"), *lf);
     for (const EvaluationPlane& e : plan.planes) {
@@ -463,14 +464,15 @@ void Demo::accurate() {
                                   g.Nu, g.Nv, fmt::format("{:.2f}", g.du * 1e3), g.W, g.H, g.ds * 1e3, g.d * 1e3),
                       fmt::format("{:.2f} %", 100 * plan.chosen.predicted[i]),
                       plan.pilotConfirmed ? fmt::format("{:.2f} %", 100 * plan.pilots.back().measured[i]) : std::string("-"),
-                      fmt::format("{:.2f} %", 100 * err[0]), err[0] <= target ? "met" : "MISSED"});
+                      fmt::format("{:.2f} %", 100 * err[0]), err[0] <= target ? "met" : "MISSED",
+                      fmt::format("{:.1f} %", 100 * truncation)});
       errorRows_.push_back({name, fmt::format("{} {:.0f} mm", e.name, e.plane.distance * 1e3), "dual (planned, setup B)",
                             fmt::format("{}x{}", g.Nu, g.Nv), fmt::format("{:.3f}", err[0])});
     }
     if (std::string(name) == "maglite") magliteAccurate_ = std::move(lf);
   }
   report_.table({"luminaire", "plane", "planned measurement", "predicted", "pilot (ideal filter)", "measured vs truth",
-                 fmt::format("{:.0f} %", 100 * target)},
+                 fmt::format("{:.0f} %", 100 * target), "flux outside the windows"},
                 rows);
 }
 
@@ -662,7 +664,8 @@ void Demo::nearFar() {
     const IesProfile ies = readIes(out_ / "maglite.ies");
     PlotSeries sf{{}, {}, "far field (IES) against the truth", 0x1f77b4, 2.0, false},
         sn{{}, {}, "light field against the truth", 0x2ca02c, 2.0, false},
-        sfn{{}, {}, "far field against the light field", 0xd62728, 2.0, true};
+        sfn{{}, {}, "far field against the light field", 0xd62728, 2.0, true},
+        sw{{}, {}, "light field against the truth, whole plane", 0x2ca02c, 1.0, true};
     std::vector<std::vector<std::string>> rows;
     // The planned (accurate) measurement of section 4; the setup-A one where that did not run.
     const LightField& lf = magliteAccurate_ ? *magliteAccurate_ : *magliteA_;
@@ -677,24 +680,43 @@ void Demo::nearFar() {
       gt.maxPhotons = int64_t{1} << (quick_ ? 22 : 28);
       const Image truth = projectLuminaire(*lum, gt).irradiance;
       const Image near = project(lf, p), far = projectIes(ies, p);
-      const double ef = relativeRmseY(far, truth), en = relativeRmseY(near, truth), efn = relativeRmseY(far, near);
-      for (auto [series, e] : {std::pair{&sf, ef}, std::pair{&sn, en}, std::pair{&sfn, efn}}) {
+      // Judged on the beam (the box brighter than 2 % of the truth's peak, the rule that sizes the
+      // planner's planes and so its windows); the whole plane also holds the wide spill of the bare
+      // filament, beyond the planned windows.
+      const PixelBox beam = beamBox(truth);
+      const double ef = relativeRmseY(far, truth, beam), en = relativeRmseY(near, truth, beam),
+                   efn = relativeRmseY(far, near, beam), whole = relativeRmseY(near, truth);
+      for (auto [series, e] : {std::pair{&sf, ef}, std::pair{&sn, en}, std::pair{&sfn, efn}, std::pair{&sw, whole}}) {
         series->x.push_back(std::log10(k));
         series->y.push_back(e);
       }
-      rows.push_back({fmt::format("{:g}", k), fmt::format("{:.0f} mm", p.distance * 1e3), fmt::format("{:.3f}", en),
-                      fmt::format("{:.3f}", ef), fmt::format("{:.3f}", efn)});
+      rows.push_back({fmt::format("{:g}", k), fmt::format("{:.0f} mm", p.distance * 1e3),
+                      fmt::format("{:.0f} x {:.0f} mm", (beam.x1 - beam.x0) * p.width / p.resX * 1e3,
+                                  (beam.y1 - beam.y0) * p.height / p.resY * 1e3),
+                      fmt::format("{:.3f}", en), fmt::format("{:.3f}", ef), fmt::format("{:.3f}", efn),
+                      fmt::format("{:.3f}", whole), fmt::format("{:.1f} %", 100 * luminanceShareOutside(truth, beam))});
     }
     Plot plot;
     plot.title = "Near field and far field against distance (Mag-Lite)";
     plot.xLabel = "log10 of the distance beyond S in lamp sizes (30 mm)";
     plot.yLabel = "relative RMSE of the luminance";
     plot.yMin = 0;
-    plot.series = {sn, sf, sfn};
+    plot.series = {sn, sw, sf, sfn};
     writePlot(out_ / "nearfar.svg", plot);
     report_.figure({{"nearfar.svg", "error against distance"}},
-                   "Relative RMSE of the luminance on planes at k lamp sizes, each 1 + 1.6 k sizes wide.", 560);
-    report_.table({"lamp sizes k", "plane (from the front)", "light field vs truth", "far field vs truth", "far vs light field"}, rows);
+                   "Relative RMSE of the luminance in the beam on planes at k lamp sizes (each plane 1 + 1.6 k "
+                   "sizes wide; the beam: the box brighter than 2 % of the truth's peak).", 560);
+    report_.table({"lamp sizes k", "plane (from the front)", "beam box", "light field vs truth", "far field vs truth",
+                   "far vs light field", "light field vs truth, whole plane", "truth's light beyond the beam box"},
+                  rows);
+    report_.paragraph(
+        "The planned measurement's windows hold the beam (what is brighter than 2 % of the peak on its far plane, "
+        "as the planner's evaluation planes); the bare filament's direct light leaves the lamp's opening at up to "
+        "50 degrees, dim but wide, and lies beyond them. It is the difference between the beam column and the "
+        "whole plane's (the last but one): a truncation, which the error budget reports as the share of the flux "
+        "outside the measured windows (section 4), not an error of the reconstruction. A plan for the whole "
+        "plane needs windows to the plane's edge (<code>luxfield plan --distances</code> with a far plane that "
+        "wide, or setup B with the screen nearer).");
   });
 }
 

@@ -13,7 +13,8 @@
 //   tm25:       a ray file as a source: emission only (photon tracing, issue 8); the path tracer
 //               cannot evaluate it and says so.
 // Impostors (lightfield, luminaire) are seen from their front only and neither block nor
-// reflect light: the luminaire's body is not part of the scene.
+// reflect light, for every ray (Scene::forEachImpostor): the luminaire's body is not part of the
+// scene.
 #pragma once
 
 #include <array>

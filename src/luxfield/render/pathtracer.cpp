@@ -41,9 +41,6 @@ Color PathTracer::Li(Ray ray, Rng& rng) const {
     SurfaceHit h;
     double tSurf = 0;
     const bool hitSurf = scene_.intersect(ray, h, tSurf);
-    // Impostors in front of the surface.
-    Color LeImp;
-    const int impostor = scene_.firstImpostor(ray, hitSurf ? tSurf : ray.tmax, LeImp);
     auto emitted = [&](int light, Color Le) {
       double w = 1;
       if (!specular) {
@@ -52,10 +49,8 @@ Color PathTracer::Li(Ray ray, Rng& rng) const {
       }
       L += beta * Le * w;
     };
-    if (impostor >= 0) {
-      emitted(impostor, LeImp);
-      break;
-    }
+    // Impostors in front of the surface: their light, and the path goes on through them.
+    scene_.forEachImpostor(ray, hitSurf ? tSurf : ray.tmax, emitted);
     if (!hitSurf) break;
     if (h.light >= 0) {
       emitted(h.light, scene_.lights[static_cast<size_t>(h.light)]->surfaceLe(h.ng, ray.d));

@@ -428,9 +428,8 @@ class PhotonRenderer {
       SurfaceHit h;
       double tSurf = 0;
       const bool hitSurf = scene_.intersect(ray, h, tSurf);
-      Color LeImp;
-      const int impostor = scene_.firstImpostor(ray, hitSurf ? tSurf : ray.tmax, LeImp);
-      if (impostor >= 0) return L + beta * LeImp;  // seen directly or through specular surfaces
+      // Impostors seen directly or through specular surfaces; the ray goes on through them.
+      scene_.forEachImpostor(ray, hitSurf ? tSurf : ray.tmax, [&](int, Color Le) { L += beta * Le; });
       if (!hitSurf) break;
       if (h.light >= 0) return L + beta * scene_.lights[static_cast<size_t>(h.light)]->surfaceLe(h.ng, ray.d);
       if (!h.material) break;

@@ -156,6 +156,41 @@ TEST(PathTracer, ScreenRenderOfALightFieldIsItsProjection) {
   EXPECT_GT(relativeRmse(img, truth, kPi / 0.8), 0.1);  // the orientation is tested
 }
 
+// Impostors neither block nor reflect, for every kind of ray: a wall behind a light field's S
+// rectangle, lit by a point light, is seen through the rectangle. The render with the wall minus
+// the render with a black wall is the wall's own light, which must equal the render of the wall
+// without the light field (before the one rule, camera and bounce rays stopped at the rectangle:
+// the wall was missing behind it).
+TEST(Render, ImpostorsAreTransparentToCameraRaysInBothRenderers) {
+  auto sceneOf = [&](double albedo, bool withLightField) {
+    json lights = json::array({{{"type", "point"}, {"position", {0.004, 0.003, 0.3}}, {"intensity", 2.0}}});
+    if (withLightField) lights.push_back({{"type", "lightfield"}, {"file", beamFile().string()}});
+    return sceneFrom({{"camera", {{"type", "orthographic"}, {"eye", {0, 0, 0.5}}, {"target", {0, 0, -0.5}},
+                                  {"width", 0.02}, {"resolution", {16, 16}}}},
+                      {"materials", {{"wall", {{"type", "diffuse"}, {"albedo", albedo}}}}},
+                      {"shapes", {{{"type", "quad"}, {"corner", {-1, -1, -0.05}}, {"edge1", {2, 0, 0}},
+                                   {"edge2", {0, 2, 0}}, {"material", "wall"}}}},
+                      {"lights", lights}});
+  };
+  const auto lit = sceneOf(0.8, true), black = sceneOf(0, true), alone = sceneOf(0.8, false);
+  auto wallError = [](const Image& withWall, const Image& withBlackWall, const Image& wallAlone) {
+    Image wall = withWall;
+    for (size_t i = 0; i < wall.data().size(); ++i) wall.data()[i] -= withBlackWall.data()[i];
+    return relativeRmse(wall, wallAlone, 1);
+  };
+  {
+    const PathOptions o{.spp = 64, .seed = 2};
+    EXPECT_LT(wallError(renderPath(*lit, o), renderPath(*black, o), renderPath(*alone, o)), 0.05);
+  }
+  {
+    PhotonRenderOptions o;
+    o.photons = {.direct = 0, .global = 2000, .caustic = 0};
+    o.finalGather = false;
+    o.spp = 16;
+    EXPECT_LT(wallError(renderPhotonMap(*lit, o), renderPhotonMap(*black, o), renderPhotonMap(*alone, o)), 0.05);
+  }
+}
+
 TEST(PathTracer, ScreenRenderWithALuminaireLightIsItsGroundTruth) {
   // The slide projector at its focus plane: every aperture point reaches every lit screen point.
   const double distance = 1.0, width = 0.6;

@@ -102,22 +102,6 @@ bool Scene::intersect(const Ray& ray, SurfaceHit& h, double& t) const {
   return true;
 }
 
-int Scene::firstImpostor(const Ray& ray, double tmax, Color& Le) const {
-  Ray probe = ray;
-  probe.tmax = tmax;
-  int found = -1;
-  for (size_t i = 0; i < lights.size(); ++i) {
-    double t = 0;
-    Color le;
-    if (lights[i]->hitImpostor(probe, t, le)) {
-      probe.tmax = t;
-      found = static_cast<int>(i);
-      Le = le;
-    }
-  }
-  return found;
-}
-
 Vec3 spawnPoint(Vec3 p, Vec3 ng, Vec3 dir) {
   const double eps = 1e-4 * (1 + std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}));
   return p + ng * (dot(dir, ng) > 0 ? eps : -eps);

@@ -61,8 +61,20 @@ class Scene {
   void build();
   bool intersect(const Ray& ray, SurfaceHit& hit, double& t) const;
   bool visible(Vec3 from, Vec3 to) const;  // shadow ray between two points (impostors do not block)
-  // The light whose impostor the ray reaches first before tmax (and its radiance), or -1.
-  int firstImpostor(const Ray& ray, double tmax, Color& Le) const;
+  // Impostors are transparent emitters for every ray (camera, bounce, shadow, photon and gather
+  // rays alike): a ray crossing one from its front before tmax picks up its radiance, where the
+  // estimator counts emission, and goes on to what lies behind it. Calls f(light index, Le) for
+  // each impostor crossed (at most one per light: each is one flat, one-sided rectangle).
+  template <class F>
+  void forEachImpostor(const Ray& ray, double tmax, F&& f) const {
+    Ray probe = ray;
+    probe.tmax = tmax;
+    for (size_t i = 0; i < lights.size(); ++i) {
+      double t = 0;
+      Color le;
+      if (lights[i]->hitImpostor(probe, t, le)) f(static_cast<int>(i), le);
+    }
+  }
   const Distribution1D& lightSelection() const { return lightSelection_; }
   double lightSelectionPdf(int light) const { return lightSelection_.pmf(static_cast<uint32_t>(light)); }
   size_t primitiveCount() const { return accel_.primitiveCount(); }
