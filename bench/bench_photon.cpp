@@ -53,7 +53,7 @@ std::unique_ptr<Scene> cloisterScene(int w, int h) {
 // One half of the reference, rendered once and kept.
 Image cachedReference(uint64_t seed) {
   constexpr int kSpp = 24576;
-  const std::filesystem::path p = benchDataDir() / fmt::format("cloister_bike_ref_rh_160x90_{}spp_seed{}.exr", kSpp, seed);
+  const std::filesystem::path p = benchDataDir() / fmt::format("cloister_bike_ref_rh_transparent_160x90_{}spp_seed{}.exr", kSpp, seed);
   if (std::filesystem::exists(p)) return readExr(p);
   auto scene = cloisterScene(160, 90);
   const Image img = renderPath(*scene, {.spp = kSpp, .seed = seed});
