@@ -11,6 +11,7 @@
 #include "luxfield/luminaire/projector.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/parallel.h"
+#include "luxfield/util/warp.h"
 
 namespace luxfield {
 
@@ -28,13 +29,11 @@ class ConeBeam final : public Luminaire {
     return x * x + y * y <= R_ * R_ ? Spectrum{1, 1, 1} : Spectrum{0, 0, 0};
   }
   std::optional<EmittedRay> sample(Rng& rng) const override {
-    const double r = R_ * std::sqrt(rng.uniform()), a = 2 * kPi * rng.uniform();
+    const Vec2 disk = sampleUniformDisk({rng.uniform(), rng.uniform()});
     const double s2 = std::sin(beta_) * std::sin(beta_);
-    const double cz = std::sqrt(1 - rng.uniform() * s2), sz = std::sqrt(std::max(0.0, 1 - cz * cz));
-    const double b = 2 * kPi * rng.uniform();
     EmittedRay ray;
-    ray.origin = {r * std::cos(a), r * std::sin(a), 0};
-    ray.direction = {sz * std::cos(b), sz * std::sin(b), cz};
+    ray.origin = {R_ * disk.x, R_ * disk.y, 0};
+    ray.direction = sampleCosineCone({rng.uniform(), rng.uniform()}, s2);
     const double flux = kPi * R_ * R_ * kPi * s2;
     ray.power = {flux, flux, flux};
     ray.pdf = 1 / (kPi * R_ * R_ * kPi * s2);

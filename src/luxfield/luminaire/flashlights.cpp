@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "luxfield/util/error.h"
+#include "luxfield/util/warp.h"
 
 namespace luxfield {
 namespace {
@@ -136,8 +137,8 @@ Spectrum BikeLight::radiance(Vec3 o, Vec3 w) const {
 
 std::optional<EmittedRay> BikeLight::sample(Rng& rng) const {
   // 1. A uniform point of the LED disc and of the two slots.
-  const double r = p_.ledRadius * std::sqrt(rng.uniform()), phi = 2 * kPi * rng.uniform();
-  const double px = r * std::cos(phi), py = r * std::sin(phi);
+  const Vec2 disk = sampleUniformDisk({rng.uniform(), rng.uniform()});
+  const double px = p_.ledRadius * disk.x, py = p_.ledRadius * disk.y;
   const double qx = (rng.uniform() - 0.5) * p_.width;
   const double band = p_.height / 2 - p_.slot * rng.uniform();
   const double qy = rng.uniform() < 0.5 ? band : -band;

@@ -1,4 +1,5 @@
 #include "luxfield/luminaire/optics.h"
+#include "luxfield/util/warp.h"
 
 #include <cmath>
 
@@ -160,8 +161,7 @@ std::optional<EmittedRay> ReflectorLamp::sample(Rng& rng) const {
   for (const Sphere& s : spheres) {
     const double w = (s.radiance[0] + s.radiance[1] + s.radiance[2]) / 3 * 4 * kPi * s.radius * s.radius;
     if (!chosen && pick < w) {
-      const double z = 1 - 2 * rng.uniform(), phi = 2 * kPi * rng.uniform(), r = std::sqrt(std::max(0.0, 1 - z * z));
-      n = Vec3(r * std::cos(phi), r * std::sin(phi), z);
+      n = sampleUniformSphere({rng.uniform(), rng.uniform()});
       p = s.centre + n * s.radius;
       L = s.radiance;
       prob = w / total;
@@ -184,9 +184,8 @@ std::optional<EmittedRay> ReflectorLamp::sample(Rng& rng) const {
     pick -= w;
   }
   if (!chosen) return std::nullopt;
-  const double r = std::sqrt(rng.uniform()), phi = 2 * kPi * rng.uniform();
   const Frame frame = Frame::fromNormal(n);
-  Vec3 d = frame.toWorld(Vec3(r * std::cos(phi), r * std::sin(phi), std::sqrt(std::max(0.0, 1 - r * r))));
+  Vec3 d = frame.toWorld(sampleCosineHemisphere({rng.uniform(), rng.uniform()}));
   // pdf (area x projected solid angle) = prob / area / pi; power = L / pdf.
   const double pdf = prob / (area * kPi);
   double throughput = 1;

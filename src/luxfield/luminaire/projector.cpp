@@ -8,6 +8,7 @@
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/quadrature.h"
+#include "luxfield/util/warp.h"
 
 namespace luxfield {
 
@@ -100,9 +101,10 @@ std::optional<EmittedRay> SlideProjector::sample(Rng& rng) const {
   const Vec3 p(-p_.slideWidth / 2 + (c + rng.uniform()) * pw, h_ / 2 - (r + rng.uniform()) * ph, -a_);
   const double pdfP = (cdf_[k + 1] - cdf_[k]) / totalWeight_ / (pw * ph);
   // 2. A uniform point on the aperture.
-  const double R = p_.aperture / 2, rad = R * std::sqrt(rng.uniform()), phi = 2 * kPi * rng.uniform();
-  const Vec3 q(rad * std::cos(phi), rad * std::sin(phi), 0);
-  const double pdfQ = 1 / (kPi * R * R);
+  const double R = p_.aperture / 2;
+  const Vec2 disk = sampleUniformDisk({rng.uniform(), rng.uniform()});
+  const Vec3 q(R * disk.x, R * disk.y, 0);
+  const double pdfQ = uniformDiskPdf() / (R * R);
   // 3. The outgoing ray towards the image point p', with the image-side geometry (see header).
   const double m = p_.focus / a_;
   const Vec3 image(-m * p.x, -m * p.y, p_.focus);

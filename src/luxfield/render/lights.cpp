@@ -4,15 +4,11 @@
 
 #include "luxfield/util/error.h"
 #include "luxfield/util/rng.h"
+#include "luxfield/util/warp.h"
 
 namespace luxfield {
 
 namespace {
-
-Vec3 uniformSphere(double u1, double u2) {
-  const double z = 1 - 2 * u1, r = std::sqrt(std::max(0.0, 1 - z * z)), phi = 2 * kPi * u2;
-  return {r * std::cos(phi), r * std::sin(phi), z};
-}
 
 double smoothstep(double x, double a, double b) {
   if (a == b) return x < a ? 0 : 1;
@@ -36,7 +32,7 @@ class PointLight final : public Light {
   Color power() const override { return I_ * (4 * kPi); }
   std::optional<LightEmission> sampleEmission(Rng& rng) const override {
     const std::array<double, 4> u = {rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()};
-    return LightEmission{p_, uniformSphere(u[0], u[1]), I_ * (4 * kPi)};
+    return LightEmission{p_, sampleUniformSphere({u[0], u[1]}), I_ * (4 * kPi)};
   }
 
  private:
@@ -65,10 +61,8 @@ class SpotLight final : public Light {
   Color power() const override { return I_ * (2 * kPi * ((1 - cosInner_) + 0.5 * (cosInner_ - cosOuter_))); }
   std::optional<LightEmission> sampleEmission(Rng& rng) const override {
     const std::array<double, 4> u = {rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()};
-    // Uniform in the cone.
-    const double z = 1 - u[0] * (1 - cosOuter_), r = std::sqrt(std::max(0.0, 1 - z * z)), phi = 2 * kPi * u[1];
-    const Vec3 w(r * std::cos(phi), r * std::sin(phi), z);
-    const double pdf = 1 / (2 * kPi * (1 - cosOuter_));
+    const Vec3 w = sampleUniformCone({u[0], u[1]}, cosOuter_);
+    const double pdf = uniformConePdf(w, cosOuter_);
     return LightEmission{p_, frame_.toWorld(w), I_ * (falloff(w) / pdf)};
   }
 
@@ -114,12 +108,8 @@ class AreaLight final : public Light {
   std::optional<LightEmission> sampleEmission(Rng& rng) const override {
     const std::array<double, 4> u = {rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()};
     const Vec3 p = c_ + e1_ * u[0] + e2_ * u[1];
-    const Vec3 w = Frame::fromNormal(n_).toWorld(sampleCosineHemisphereLocal(u[2], u[3]));
+    const Vec3 w = Frame::fromNormal(n_).toWorld(sampleCosineHemisphere({u[2], u[3]}));
     return LightEmission{p, w, L_ * (kPi * area_)};
-  }
-  static Vec3 sampleCosineHemisphereLocal(double a, double b) {
-    const double r = std::sqrt(a), phi = 2 * kPi * b;
-    return {r * std::cos(phi), r * std::sin(phi), std::sqrt(std::max(0.0, 1 - a))};
   }
   QuadGeometry quad() const { return {c_, e1_, e2_}; }
 
@@ -150,7 +140,7 @@ class IesLight final : public Light {
   Color power() const override { return Color(scale_ * profile_->totalFlux()); }
   std::optional<LightEmission> sampleEmission(Rng& rng) const override {
     const std::array<double, 4> u = {rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()};
-    const Vec3 w = uniformSphere(u[0], u[1]);
+    const Vec3 w = sampleUniformSphere({u[0], u[1]});
     return LightEmission{centre_, w, Color(intensity(w) * 4 * kPi)};
   }
 

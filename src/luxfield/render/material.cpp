@@ -5,21 +5,9 @@
 
 #include "luxfield/luminaire/optics.h"
 #include "luxfield/util/error.h"
+#include "luxfield/util/warp.h"
 
 namespace luxfield {
-
-Vec3 sampleCosineHemisphere(Vec2 u) {
-  const double r = std::sqrt(u.x), phi = 2 * kPi * u.y;
-  return {r * std::cos(phi), r * std::sin(phi), std::sqrt(std::max(0.0, 1 - u.x))};
-}
-
-double cosineHemispherePdf(Vec3 w) { return w.z > 0 ? w.z / kPi : 0; }
-
-Vec2 invertCosineHemisphere(Vec3 w) {
-  double phi = std::atan2(w.y, w.x);
-  if (phi < 0) phi += 2 * kPi;
-  return {std::clamp(w.x * w.x + w.y * w.y, 0.0, 1.0), std::min(phi / (2 * kPi), std::nextafter(1.0, 0.0))};
-}
 
 namespace {
 

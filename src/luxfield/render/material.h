@@ -50,10 +50,5 @@ std::unique_ptr<Material> makeMirror(Color reflectance);
 std::unique_ptr<Material> makeDielectric(double eta, Color tint = Color(1));
 std::unique_ptr<Material> makeGlossy(Color reflectance, double alpha);
 
-// Cosine-weighted hemisphere direction (local frame), pdf cos / pi, and its inverse: the u that
-// maps to w (w.z > 0), so sampleCosineHemisphere(invertCosineHemisphere(w)) == w.
-Vec3 sampleCosineHemisphere(Vec2 u);
-double cosineHemispherePdf(Vec3 w);
-Vec2 invertCosineHemisphere(Vec3 w);
 
 }  // namespace luxfield

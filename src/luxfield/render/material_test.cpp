@@ -14,6 +14,7 @@
 #include "luxfield/sampling/chisquare.h"
 #include "luxfield/util/quadrature.h"
 #include "luxfield/util/rng.h"
+#include "luxfield/util/warp.h"
 
 namespace luxfield {
 namespace {
@@ -176,22 +177,6 @@ TEST(Material, GgxAlbedoAgreesWithAnIndependentIntegral) {
         EXPECT_LT(integral, 0.9);
       }
     }
-}
-
-TEST(Material, CosineWarpHasItsPdfAndInverse) {
-  Rng rng(10);
-  for (int i = 0; i < 10000; ++i) {
-    const Vec2 u(rng.uniform(), rng.uniform());
-    const Vec3 w = sampleCosineHemisphere(u);
-    ASSERT_NEAR(length(w), 1, 1e-12);
-    const Vec2 back = invertCosineHemisphere(w);
-    ASSERT_NEAR(back.x, u.x, 1e-9);
-    ASSERT_NEAR(back.y, u.y, 1e-9);
-    ASSERT_NEAR(cosineHemispherePdf(w), w.z / kPi, 1e-15);
-  }
-  const ChiSquareResult r = chiSquareDirections([](double, Vec2 u2) -> std::optional<Vec3> { return sampleCosineHemisphere(u2); },
-                                                [](Vec3 w) { return cosineHemispherePdf(w); });
-  EXPECT_GT(r.pValue, 0.001) << r.summary();
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "luxfield/sampling/sampling_testutil.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/parallel.h"
+#include "luxfield/util/warp.h"
 #include "luxfield/util/progress.h"
 
 namespace luxfield {

@@ -14,6 +14,7 @@
 #include "luxfield/util/error.h"
 #include "luxfield/util/limits.h"
 #include "luxfield/util/fileio.h"
+#include "luxfield/util/warp.h"
 
 namespace luxfield {
 
@@ -34,8 +35,8 @@ Ray Camera::generate(double px, double py, Vec2 u) const {
   const Vec3 dir(sx * th * aspect, sy * th, 1);
   if (type == Type::Pinhole || apertureRadius <= 0) return {toWorld.point({0, 0, 0}), normalize(toWorld.vector(dir)), 0, 1e30};
   // Thin lens: through a point of the aperture towards the point in focus.
-  const double r = apertureRadius * std::sqrt(u.x), phi = 2 * kPi * u.y;
-  const Vec3 lens(r * std::cos(phi), r * std::sin(phi), 0), focus = dir * focusDistance;
+  const Vec2 disk = sampleUniformDisk(u);
+  const Vec3 lens(apertureRadius * disk.x, apertureRadius * disk.y, 0), focus = dir * focusDistance;
   return {toWorld.point(lens), normalize(toWorld.vector(focus - lens)), 0, 1e30};
 }
 
