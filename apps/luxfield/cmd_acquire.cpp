@@ -268,11 +268,7 @@ void runCompareLuminaire(const CompareArgs& c) {
 // Y = 0.2126 R + 0.7152 G + 0.0722 B of an RGB image (one channel), the image itself otherwise.
 Image luminanceOf(const Image& img, const std::string& name) {
   if (img.channels() < 3) fail("compare --luminance: {} has {} channels, not RGB", name, img.channels());
-  Image y(img.width(), img.height(), 1);
-  for (int r = 0; r < img.height(); ++r)
-    for (int c = 0; c < img.width(); ++c)
-      y.at(c, r, 0) = 0.2126f * img.at(c, r, 0) + 0.7152f * img.at(c, r, 1) + 0.0722f * img.at(c, r, 2);
-  return y;
+  return luminanceImage(img);
 }
 
 void runCompare(const CompareArgs& c) {
@@ -286,18 +282,8 @@ void runCompare(const CompareArgs& c) {
   if (A.width() != B.width() || A.height() != B.height() || A.channels() != B.channels())
     fail("compare: {} is {}x{}x{} but {} is {}x{}x{}", c.a, A.width(), A.height(), A.channels(), c.b,
          B.width(), B.height(), B.channels());
-  double diff2 = 0, ref2 = 0, maxErr = 0, peak = 0;
-  for (size_t i = 0; i < A.data().size(); ++i) {
-    const double e = static_cast<double>(A.data()[i]) - B.data()[i];
-    diff2 += e * e;
-    ref2 += static_cast<double>(B.data()[i]) * B.data()[i];
-    maxErr = std::max(maxErr, std::abs(e));
-    peak = std::max(peak, static_cast<double>(std::abs(B.data()[i])));
-  }
-  const double n = static_cast<double>(A.data().size());
-  const double rel = ref2 > 0 ? std::sqrt(diff2 / ref2) : (diff2 > 0 ? INFINITY : 0);
-  const double mse = diff2 / n;
-  const double psnr = mse > 0 ? 10 * std::log10(peak * peak / mse) : INFINITY;
+  const ImageComparison m = compareImages(A, B);
+  const double rel = m.relativeRmse, psnr = m.psnr, maxErr = m.maxError, peak = m.peak;
   if (c.json) {
     const nlohmann::json j = {{"a", c.a}, {"b", c.b}, {"relativeRmse", rel}, {"psnr", std::isfinite(psnr) ? nlohmann::json(psnr) : nlohmann::json("inf")},
                               {"maxError", maxErr}, {"peak", peak}};

@@ -56,9 +56,6 @@ struct DemoArgs {
   bool quick = false;
 };
 
-double luminance(const float* p, int channels) {
-  return channels >= 3 ? 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2] : p[0];
-}
 
 // Linear RGB times scale, sRGB-encoded 8-bit PNG: pictures that share a scale compare honestly.
 void writeScaled(const fs::path& path, const Image& img, double scale) {
@@ -74,12 +71,12 @@ void writeScaled(const fs::path& path, const Image& img, double scale) {
 void writeErrorMap(const fs::path& path, const Image& a, const Image& truth) {
   double peak = 0;
   for (int y = 0; y < truth.height(); ++y)
-    for (int x = 0; x < truth.width(); ++x) peak = std::max(peak, luminance(truth.pixel(x, y), truth.channels()));
+    for (int x = 0; x < truth.width(); ++x) peak = std::max(peak, luminanceOf(truth.pixel(x, y), truth.channels()));
   Image o(a.width(), a.height(), 3);
   const double stops[5][3] = {{0, 0, 0}, {0.1, 0.2, 0.9}, {0.9, 0.1, 0.1}, {1, 0.85, 0.1}, {1, 1, 1}};
   for (int y = 0; y < a.height(); ++y)
     for (int x = 0; x < a.width(); ++x) {
-      const double e = peak > 0 ? std::abs(luminance(a.pixel(x, y), a.channels()) - luminance(truth.pixel(x, y), truth.channels())) / peak : 0;
+      const double e = peak > 0 ? std::abs(luminanceOf(a.pixel(x, y), a.channels()) - luminanceOf(truth.pixel(x, y), truth.channels())) / peak : 0;
       const double t = std::clamp(e / 0.25, 0.0, 1.0) * 4;
       const int i = std::min(3, static_cast<int>(t));
       const double f = t - i;
@@ -579,7 +576,7 @@ void Demo::sampling() {
     writeTm25(out_ / "maglite.tm25", emitRays(*sampler, {.count = static_cast<uint64_t>(N), .seed = 1, .source = "maglite.lf.exr"}));
   });
   const std::array<double, 3> flux = lf.totalFlux();
-  const double fluxY = 0.2126 * flux[0] + 0.7152 * flux[1] + 0.0722 * flux[2];
+  const double fluxY = luminance(flux[0], flux[1], flux[2]);
   stage("maglite: far field as IES LM-63-2019 (maglite.ies)", "", [&] {
     // Scaled so that its luminous flux in lm is numerically the light field's Y flux in W: the
     // far and near fields then compare in the same numbers (section 6).

@@ -14,9 +14,6 @@ namespace luxfield {
 
 namespace {
 
-double luminanceOf(const float* p, int channels) {
-  return channels >= 3 ? 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2] : p[0];
-}
 
 }  // namespace
 
@@ -123,49 +120,6 @@ std::vector<EvaluationPlane> defaultEvaluationPlanes(const Luminaire& lum, int r
   const BeamExtent beam = beamExtent(lum, zS, kCoverageQuantile);
   const double far = farPlaneDistance(lum);
   return {evaluationPlane(lum, "far", far, resX, beam, zS), evaluationPlane(lum, "near", far / 4, resX, beam, zS)};
-}
-
-double relativeRmseY(const Image& a, const Image& b) { return relativeRmseY(a, b, {0, 0, b.width(), b.height()}); }
-
-double relativeRmseY(const Image& a, const Image& b, const PixelBox& box) {
-  if (a.width() != b.width() || a.height() != b.height()) fail("comparing images of different sizes");
-  if (box.x0 < 0 || box.y0 < 0 || box.x1 > b.width() || box.y1 > b.height()) fail("comparison box outside the image");
-  double num = 0, den = 0;
-  for (int y = box.y0; y < box.y1; ++y)
-    for (int x = box.x0; x < box.x1; ++x) {
-      const double ya = luminanceOf(a.pixel(x, y), a.channels()), yb = luminanceOf(b.pixel(x, y), b.channels());
-      num += (ya - yb) * (ya - yb);
-      den += yb * yb;
-    }
-  return den > 0 ? std::sqrt(num / den) : 0;
-}
-
-double luminanceShareOutside(const Image& img, const PixelBox& box) {
-  double inside = 0, all = 0;
-  for (int y = 0; y < img.height(); ++y)
-    for (int x = 0; x < img.width(); ++x) {
-      const double l = luminanceOf(img.pixel(x, y), img.channels());
-      all += l;
-      if (x >= box.x0 && x < box.x1 && y >= box.y0 && y < box.y1) inside += l;
-    }
-  return all > 0 ? 1 - inside / all : 0;
-}
-
-PixelBox beamBox(const Image& img, double fraction) {
-  double peak = 0;
-  for (int y = 0; y < img.height(); ++y)
-    for (int x = 0; x < img.width(); ++x) peak = std::max(peak, luminanceOf(img.pixel(x, y), img.channels()));
-  PixelBox box{img.width(), img.height(), 0, 0};
-  if (!(peak > 0)) return {};
-  for (int y = 0; y < img.height(); ++y)
-    for (int x = 0; x < img.width(); ++x)
-      if (luminanceOf(img.pixel(x, y), img.channels()) > fraction * peak) {
-        box.x0 = std::min(box.x0, x);
-        box.y0 = std::min(box.y0, y);
-        box.x1 = std::max(box.x1, x + 1);
-        box.y1 = std::max(box.y1, y + 1);
-      }
-  return box;
 }
 
 namespace {

@@ -21,6 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "luxfield/image/metrics.h"
 #include "luxfield/acquire/simulate.h"
 #include "luxfield/image/image.h"
 #include "luxfield/lightfield/projection.h"
@@ -62,22 +63,6 @@ EvaluationPlane evaluationPlane(const Luminaire& lum, const std::string& name, d
                                 const BeamExtent& beam, double zS);
 // far and near (a quarter of far) planes.
 std::vector<EvaluationPlane> defaultEvaluationPlanes(const Luminaire& lum, int resX = 300, double zS = 0.02);
-
-// ||Y(a) - Y(b)|| / ||Y(b)||, Y the luminance of RGB (the one channel otherwise).
-double relativeRmseY(const Image& a, const Image& b);
-
-// Pixels [x0, x1) x [y0, y1) of an image.
-struct PixelBox {
-  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-  bool empty() const { return x1 <= x0 || y1 <= y0; }
-};
-// The beam of a picture: the smallest box of the pixels whose luminance is above `fraction` of
-// the peak (the rule that sizes the evaluation planes); empty for a black picture.
-PixelBox beamBox(const Image& img, double fraction = 0.02);
-// relativeRmseY over the pixels of `box` only.
-double relativeRmseY(const Image& a, const Image& b, const PixelBox& box);
-// The share of the picture's luminance outside `box` (0 for a black picture).
-double luminanceShareOutside(const Image& img, const PixelBox& box);
 
 struct PlaneBudget {
   std::string name;

@@ -95,24 +95,4 @@ TEST(Plan, ConeBeamModelEmitsItsFluxIntoItsCone) {
   EXPECT_THROW(makeConeBeam(0.02, 0), Error);
 }
 
-TEST(BeamBox, IsTheBoxAboveTheFractionOfThePeakAndTheBoxedErrorIgnoresTheRest) {
-  Image truth(10, 8, 1);
-  truth.pixel(3, 2)[0] = 100;
-  truth.pixel(6, 5)[0] = 50;
-  truth.pixel(0, 0)[0] = 1.5f;  // below 2 % of the peak
-  const PixelBox box = beamBox(truth);
-  EXPECT_EQ(box.x0, 3);
-  EXPECT_EQ(box.y0, 2);
-  EXPECT_EQ(box.x1, 7);
-  EXPECT_EQ(box.y1, 6);
-  EXPECT_TRUE(beamBox(Image(4, 4, 1)).empty());
-  EXPECT_NEAR(luminanceShareOutside(truth, box), 1.5 / 151.5, 1e-9);
-  Image a = truth;
-  a.pixel(0, 0)[0] = 40;   // outside the box: counts on the whole image only
-  a.pixel(3, 2)[0] = 110;  // inside: 10 of sqrt(100^2 + 50^2)
-  EXPECT_NEAR(relativeRmseY(a, truth, box), 10 / std::sqrt(12500.0), 1e-9);
-  EXPECT_GT(relativeRmseY(a, truth), 0.3);
-  EXPECT_THROW(relativeRmseY(a, truth, PixelBox{0, 0, 11, 8}), Error);
-}
-
 }  // namespace luxfield

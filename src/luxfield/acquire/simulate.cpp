@@ -208,21 +208,12 @@ class Simulator {
   AxisSampler axisU_, axisV_;
 };
 
-// Median of each 5 x 5 neighbourhood (clamped at the edges), per channel.
+// The 5 x 5 median (image/image.h) of one view of W x H RGB pixels, in place.
 void median5x5(float* view, int W, int H) {
-  std::vector<float> src(view, view + static_cast<size_t>(W) * H * 3), window;
-  for (int j = 0; j < H; ++j)
-    for (int k = 0; k < W; ++k)
-      for (int c = 0; c < 3; ++c) {
-        window.clear();
-        for (int dj = -2; dj <= 2; ++dj)
-          for (int dk = -2; dk <= 2; ++dk) {
-            const int jj = std::clamp(j + dj, 0, H - 1), kk = std::clamp(k + dk, 0, W - 1);
-            window.push_back(src[(static_cast<size_t>(jj) * W + kk) * 3 + c]);
-          }
-        std::nth_element(window.begin(), window.begin() + 12, window.end());
-        view[(static_cast<size_t>(j) * W + k) * 3 + c] = window[12];
-      }
+  Image img(W, H, 3);
+  std::copy(view, view + img.data().size(), img.data().begin());
+  const Image filtered = median5x5(img);
+  std::copy(filtered.data().begin(), filtered.data().end(), view);
 }
 
 // The exact integral for the slide projector, with two checks on a sample of pixels: the same

@@ -1,8 +1,10 @@
 #include "luxfield/image/image.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "luxfield/util/error.h"
+#include "luxfield/util/parallel.h"
 
 namespace luxfield {
 
@@ -56,6 +58,31 @@ double srgbToLinear(double v) {
 
 double linearToSrgb(double v) {
   return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
+}
+
+Image luminanceImage(const Image& img) {
+  Image y(img.width(), img.height(), 1);
+  for (int r = 0; r < img.height(); ++r)
+    for (int c = 0; c < img.width(); ++c) y.at(c, r, 0) = static_cast<float>(luminanceOf(img.pixel(c, r), img.channels()));
+  return y;
+}
+
+Image median5x5(const Image& src) {
+  Image out(src.width(), src.height(), src.channels());
+  const int W = src.width(), H = src.height();
+  parallelFor(0, H, [&](int64_t yy) {
+    const int y = static_cast<int>(yy);
+    float window[25];
+    for (int x = 0; x < W; ++x)
+      for (int c = 0; c < src.channels(); ++c) {
+        int k = 0;
+        for (int dy = -2; dy <= 2; ++dy)
+          for (int dx = -2; dx <= 2; ++dx) window[k++] = src.at(std::clamp(x + dx, 0, W - 1), std::clamp(y + dy, 0, H - 1), c);
+        std::nth_element(window, window + 12, window + 25);
+        out.at(x, y, c) = window[12];
+      }
+  });
+  return out;
 }
 
 }  // namespace luxfield

@@ -50,6 +50,19 @@ class Image {
 
 std::vector<std::string> defaultChannelNames(int channels);
 
+// The luminance Y of linear Rec. 709 / sRGB primaries (ITU-R BT.709), the one place its weights
+// are written: every relative RMSE "of the luminance", the photometric exports' lumens and the
+// tone mapping use it.
+constexpr double luminance(double r, double g, double b) { return 0.2126 * r + 0.7152 * g + 0.0722 * b; }
+// Y of one pixel of `channels` channels: RGB (the first three), or the only channel itself.
+inline double luminanceOf(const float* p, int channels) { return channels >= 3 ? luminance(p[0], p[1], p[2]) : p[0]; }
+// Y of an RGB image as a one-channel image (an image of fewer channels: its first channel).
+Image luminanceImage(const Image& img);
+
+// The median of each 5 x 5 neighbourhood (clamped at the edges), per channel: the screen
+// camera's filter against dark-current noise (setup B, the paper's section 5.2).
+Image median5x5(const Image& src);
+
 // sRGB transfer function (IEC 61966-2-1).
 double srgbToLinear(double v);
 double linearToSrgb(double v);

@@ -212,7 +212,7 @@ double toneMapScale(const Image& irradiance) {
   for (int y = 0; y < irradiance.height(); ++y)
     for (int x = 0; x < irradiance.width(); ++x) {
       const float* p = irradiance.pixel(x, y);
-      lum.push_back(0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2]);
+      lum.push_back(static_cast<float>(luminance(p[0], p[1], p[2])));
     }
   if (lum.empty()) return 1;
   const auto k = static_cast<size_t>(0.995 * static_cast<double>(lum.size() - 1));

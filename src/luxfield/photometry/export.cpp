@@ -187,7 +187,7 @@ IesProfile farFieldIes(const EmissionSampler& sampler, const FarFieldSpec& spec)
       // The signed reconstruction's power: a far field is an integral of the light field, clamped
       // after integration (bins with net negative light are 0), as projections are.
       const double Y =
-          (0.2126 * e.signedPower[0] + 0.7152 * e.signedPower[1] + 0.0722 * e.signedPower[2]) / static_cast<double>(n);
+          luminance(e.signedPower[0], e.signedPower[1], e.signedPower[2]) / static_cast<double>(n);
       if (Y == 0) continue;
       const int bin = farFieldBin(e.direction, res);
       if (bin < 0) continue;

@@ -381,24 +381,6 @@ Image loadCameraImage(const fs::path& path, bool linear, int& width, int& height
   return img;
 }
 
-Image median5x5(const Image& src) {
-  Image out(src.width(), src.height(), src.channels());
-  const int W = src.width(), H = src.height();
-  parallelFor(0, H, [&](int64_t yy) {
-    const int y = static_cast<int>(yy);
-    float window[25];
-    for (int x = 0; x < W; ++x)
-      for (int c = 0; c < src.channels(); ++c) {
-        int k = 0;
-        for (int dy = -2; dy <= 2; ++dy)
-          for (int dx = -2; dx <= 2; ++dx) window[k++] = src.at(std::clamp(x + dx, 0, W - 1), std::clamp(y + dy, 0, H - 1), c);
-        std::nth_element(window, window + 12, window + 25);
-        out.at(x, y, c) = window[12];
-      }
-  });
-  return out;
-}
-
 // Box-filter resampling weights of n input cells onto m output cells covering the same extent:
 // each output cell averages the input cells it overlaps, weighted by the overlap.
 struct BoxWeights {

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <array>
 
+#include "luxfield/image/image.h"
+
 namespace luxfield {
 
 struct Color {
@@ -22,7 +24,7 @@ struct Color {
   constexpr Color& operator*=(double s) { r *= s; g *= s; b *= s; return *this; }
   constexpr double max() const { return std::max({r, g, b}); }
   constexpr double mean() const { return (r + g + b) / 3; }
-  constexpr double luminance() const { return 0.2126 * r + 0.7152 * g + 0.0722 * b; }
+  constexpr double luminance() const { return luxfield::luminance(r, g, b); }
   constexpr bool isBlack() const { return r == 0 && g == 0 && b == 0; }
 };
 constexpr Color operator*(double s, Color c) { return c * s; }

@@ -214,7 +214,7 @@ TEST(PathTracer, FarIesLightAndFarLightFieldAgree) {
   const LightField lf = readLightField(beamFile());
   const EmissionSampler s(lf);
   const auto flux = lf.totalFlux();
-  const IesProfile ies = farFieldIes(s, {.resolutionDeg = 1, .rays = 4000000, .luminousFlux = 0.2126 * flux[0] + 0.7152 * flux[1] + 0.0722 * flux[2]});
+  const IesProfile ies = farFieldIes(s, {.resolutionDeg = 1, .rays = 4000000, .luminousFlux = luminance(flux[0], flux[1], flux[2])});
   writeIes(tempDir() / "beam.ies", ies);
   const double size = std::max(ies.length, ies.width), distance = lf.geometry().zS + 40 * size, width = 0.3;
   const int res = 12;

@@ -1,0 +1,75 @@
+#include "luxfield/image/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "luxfield/util/error.h"
+
+namespace luxfield {
+
+ImageComparison compareImages(const Image& a, const Image& ref) {
+  if (a.width() != ref.width() || a.height() != ref.height() || a.channels() != ref.channels())
+    fail("comparing a {}x{}x{} image with a {}x{}x{} one", a.width(), a.height(), a.channels(), ref.width(), ref.height(),
+         ref.channels());
+  double diff2 = 0, ref2 = 0;
+  ImageComparison c;
+  for (size_t i = 0; i < a.data().size(); ++i) {
+    const double e = static_cast<double>(a.data()[i]) - ref.data()[i];
+    diff2 += e * e;
+    ref2 += static_cast<double>(ref.data()[i]) * ref.data()[i];
+    c.maxError = std::max(c.maxError, std::abs(e));
+    c.peak = std::max(c.peak, static_cast<double>(std::abs(ref.data()[i])));
+  }
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double n = static_cast<double>(std::max<size_t>(1, a.data().size()));
+  c.relativeRmse = ref2 > 0 ? std::sqrt(diff2 / ref2) : (diff2 > 0 ? kInf : 0);
+  const double mse = diff2 / n;
+  c.psnr = mse > 0 ? 10 * std::log10(c.peak * c.peak / mse) : kInf;
+  return c;
+}
+
+double relativeRmseY(const Image& a, const Image& b) { return relativeRmseY(a, b, {0, 0, b.width(), b.height()}); }
+
+double relativeRmseY(const Image& a, const Image& b, const PixelBox& box) {
+  if (a.width() != b.width() || a.height() != b.height()) fail("comparing images of different sizes");
+  if (box.x0 < 0 || box.y0 < 0 || box.x1 > b.width() || box.y1 > b.height()) fail("comparison box outside the image");
+  double num = 0, den = 0;
+  for (int y = box.y0; y < box.y1; ++y)
+    for (int x = box.x0; x < box.x1; ++x) {
+      const double ya = luminanceOf(a.pixel(x, y), a.channels()), yb = luminanceOf(b.pixel(x, y), b.channels());
+      num += (ya - yb) * (ya - yb);
+      den += yb * yb;
+    }
+  return den > 0 ? std::sqrt(num / den) : 0;
+}
+
+double luminanceShareOutside(const Image& img, const PixelBox& box) {
+  double inside = 0, all = 0;
+  for (int y = 0; y < img.height(); ++y)
+    for (int x = 0; x < img.width(); ++x) {
+      const double l = luminanceOf(img.pixel(x, y), img.channels());
+      all += l;
+      if (x >= box.x0 && x < box.x1 && y >= box.y0 && y < box.y1) inside += l;
+    }
+  return all > 0 ? 1 - inside / all : 0;
+}
+
+PixelBox beamBox(const Image& img, double fraction) {
+  double peak = 0;
+  for (int y = 0; y < img.height(); ++y)
+    for (int x = 0; x < img.width(); ++x) peak = std::max(peak, luminanceOf(img.pixel(x, y), img.channels()));
+  PixelBox box{img.width(), img.height(), 0, 0};
+  if (!(peak > 0)) return {};
+  for (int y = 0; y < img.height(); ++y)
+    for (int x = 0; x < img.width(); ++x)
+      if (luminanceOf(img.pixel(x, y), img.channels()) > fraction * peak) {
+        box.x0 = std::min(box.x0, x);
+        box.y0 = std::min(box.y0, y);
+        box.x1 = std::max(box.x1, x + 1);
+        box.y1 = std::max(box.y1, y + 1);
+      }
+  return box;
+}
+
+}  // namespace luxfield

@@ -1,0 +1,35 @@
+// Comparing images: the relative RMSE, PSNR and maximum error `luxfield compare` prints, and the
+// relative RMSE of the luminance (optionally over a box) that every accuracy figure of the
+// project is (docs/ACCURACY.md).
+#pragma once
+
+#include "luxfield/image/image.h"
+
+namespace luxfield {
+
+// Every channel of `a` against the reference `ref` (same size and channels).
+struct ImageComparison {
+  double relativeRmse = 0;  // ||a - ref|| / ||ref|| (infinite when ref is 0 and a is not)
+  double psnr = 0;          // 10 log10(peak^2 / MSE), peak = max |ref| (infinite for equal images)
+  double maxError = 0;      // max |a - ref|
+  double peak = 0;          // max |ref|
+};
+ImageComparison compareImages(const Image& a, const Image& ref);
+
+// ||Y(a) - Y(b)|| / ||Y(b)||, Y the luminance of RGB (the one channel otherwise).
+double relativeRmseY(const Image& a, const Image& b);
+
+// Pixels [x0, x1) x [y0, y1) of an image.
+struct PixelBox {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  bool empty() const { return x1 <= x0 || y1 <= y0; }
+};
+// The beam of a picture: the smallest box of the pixels whose luminance is above `fraction` of
+// the peak (the rule that sizes the evaluation planes); empty for a black picture.
+PixelBox beamBox(const Image& img, double fraction = 0.02);
+// relativeRmseY over the pixels of `box` only.
+double relativeRmseY(const Image& a, const Image& b, const PixelBox& box);
+// The share of the picture's luminance outside `box` (0 for a black picture).
+double luminanceShareOutside(const Image& img, const PixelBox& box);
+
+}  // namespace luxfield
