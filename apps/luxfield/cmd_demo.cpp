@@ -666,6 +666,7 @@ void Demo::nearFar() {
     std::vector<std::vector<std::string>> rows;
     // The planned (accurate) measurement of section 4; the setup-A one where that did not run.
     const LightField& lf = magliteAccurate_ ? *magliteAccurate_ : *magliteA_;
+    const double nearPlanned = farPlaneDistance(*lum) / 4;  // the plan's near plane (section 4)
     for (double k : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 300.0}) {
       ProjectionSpec p;
       p.distance = lf.geometry().zS + 0.03 * k;
@@ -691,7 +692,8 @@ void Demo::nearFar() {
                       fmt::format("{:.0f} x {:.0f} mm", (beam.x1 - beam.x0) * p.width / p.resX * 1e3,
                                   (beam.y1 - beam.y0) * p.height / p.resY * 1e3),
                       fmt::format("{:.3f}", en), fmt::format("{:.3f}", ef), fmt::format("{:.3f}", efn),
-                      fmt::format("{:.3f}", whole), fmt::format("{:.1f} %", 100 * luminanceShareOutside(truth, beam))});
+                      fmt::format("{:.3f}", whole), fmt::format("{:.1f} %", 100 * luminanceShareOutside(truth, beam)),
+                      p.distance >= nearPlanned - 1e-9 ? "yes" : "no: nearer than its near plane"});
     }
     Plot plot;
     plot.title = "Near field and far field against distance (Mag-Lite)";
@@ -704,7 +706,8 @@ void Demo::nearFar() {
                    "Relative RMSE of the luminance in the beam on planes at k lamp sizes (each plane 1 + 1.6 k "
                    "sizes wide; the beam: the box brighter than 2 % of the truth's peak).", 560);
     report_.table({"lamp sizes k", "plane (from the front)", "beam box", "light field vs truth", "far field vs truth",
-                   "far vs light field", "light field vs truth, whole plane", "truth's light beyond the beam box"},
+                   "far vs light field", "light field vs truth, whole plane", "truth's light beyond the beam box",
+                   "within the plan's distances"},
                   rows);
     report_.paragraph(
         "The planned measurement's windows hold the beam (what is brighter than 2 % of the peak on its far plane, "
@@ -713,7 +716,10 @@ void Demo::nearFar() {
         "whole plane's (the last but one): a truncation, which the error budget reports as the share of the flux "
         "outside the measured windows (section 4), not an error of the reconstruction. A plan for the whole "
         "plane needs windows to the plane's edge (<code>luxfield plan --distances</code> with a far plane that "
-        "wide, or setup B with the screen nearer).");
+        "wide, or setup B with the screen nearer). The plan was made for its far plane and a quarter of it "
+        "(187.5 mm from the front, k = 5.6): nearer than that (k = 1, 2) its grid step blurs the reflector's "
+        "structure and the error grows; a plan for 3 % at 50 mm is beyond the 65-view limit (<code>luxfield plan "
+        "--distances 50mm..750mm</code> says so and why).");
   });
 }
 
