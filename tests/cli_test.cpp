@@ -238,6 +238,14 @@ TEST_F(Cli, SimulateAndCompare) {
   const nlohmann::json diff = nlohmann::json::parse(run("compare " + p1 + " " + p2 + " --json").out);
   EXPECT_GT(diff["relativeRmse"].get<double>(), 0);
   EXPECT_TRUE(diff["psnr"].is_number());
+  // --beam: only the box where B is brighter than the share of its peak; the box is reported.
+  const nlohmann::json beam = nlohmann::json::parse(run("compare " + p1 + " " + p2 + " --json --beam 0.5").out);
+  ASSERT_TRUE(beam.contains("beam")) << beam.dump();
+  const auto box = beam["beam"]["box"];
+  EXPECT_LT(box[2].get<int>() - box[0].get<int>(), 16);
+  EXPECT_GT(beam["beam"]["luminanceOutside"].get<double>(), 0);
+  EXPECT_NE(beam["relativeRmse"].get<double>(), diff["relativeRmse"].get<double>());
+  expectOneLineError(run("compare " + p1 + " " + p2 + " --beam 2"), "--beam");
 }
 
 TEST_F(Cli, SimulateRejectsBadInput) {

@@ -221,6 +221,7 @@ void runSimulate(const SimulateArgs& a) {
 struct CompareArgs {
   std::string a, b;
   bool json = false, luminance = false;
+  double beam = 0;  // > 0: only the box where B's luminance is above this share of its peak
   // A light field against a virtual luminaire's truth (--luminaire).
   LuminaireOptions lum;
   std::string evaluate;
@@ -282,15 +283,32 @@ void runCompare(const CompareArgs& c) {
   if (A.width() != B.width() || A.height() != B.height() || A.channels() != B.channels())
     fail("compare: {} is {}x{}x{} but {} is {}x{}x{}", c.a, A.width(), A.height(), A.channels(), c.b,
          B.width(), B.height(), B.channels());
+  std::optional<PixelBox> box;
+  double outside = 0;
+  if (c.beam > 0) {
+    box = beamBox(B, c.beam);
+    if (box->empty()) fail("compare --beam: {} is black", c.b);
+    outside = luminanceShareOutside(B, *box);
+    A = crop(A, *box);
+    B = crop(B, *box);
+  }
   const ImageComparison m = compareImages(A, B);
   const double rel = m.relativeRmse, psnr = m.psnr, maxErr = m.maxError, peak = m.peak;
   if (c.json) {
     const nlohmann::json j = {{"a", c.a}, {"b", c.b}, {"relativeRmse", rel}, {"psnr", std::isfinite(psnr) ? nlohmann::json(psnr) : nlohmann::json("inf")},
                               {"maxError", maxErr}, {"peak", peak}};
-    std::printf("%s\n", j.dump(2).c_str());
+    nlohmann::json out = j;
+    if (box) {
+      out["beam"] = {{"fraction", c.beam}, {"box", {box->x0, box->y0, box->x1, box->y1}}, {"luminanceOutside", outside}};
+    }
+    std::printf("%s\n", out.dump(2).c_str());
     return;
   }
   std::printf("relative RMSE %.6g  PSNR %.2f dB  max error %.6g (reference peak %.6g)\n", rel, psnr, maxErr, peak);
+  if (box)
+    std::printf("in the beam: pixels [%d, %d) x [%d, %d) of B, where it is brighter than %.3g of its peak; %.2f %% of B's "
+                "luminance lies outside\n",
+                box->x0, box->x1, box->y0, box->y1, c.beam, 100 * outside);
 }
 
 }  // namespace
@@ -385,6 +403,9 @@ void addAcquireCommands(CLI::App& app) {
     cmd->add_option("--evaluate-res", c->evaluateRes, "--luminaire: evaluation pixels across each plane")->capture_default_str();
     cmd->add_option("--truth-accuracy", c->truthAccuracy, "--luminaire: relative RMSE of the ground truth")->capture_default_str();
     cmd->add_flag("--luminance", c->luminance, "Compare the luminance Y = 0.2126 R + 0.7152 G + 0.0722 B only");
+    cmd->add_option("--beam", c->beam,
+                    "Compare only the box where B's luminance is above this share of its peak (e.g. 0.02, the planner's beam)")
+        ->check(CLI::Range(0.0, 1.0));
     cmd->callback([c] { runCompare(*c); });
   }
 }

@@ -57,15 +57,8 @@ struct DemoArgs {
 };
 
 
-// Linear RGB times scale, sRGB-encoded 8-bit PNG: pictures that share a scale compare honestly.
-void writeScaled(const fs::path& path, const Image& img, double scale) {
-  Image o(img.width(), img.height(), 3);
-  for (int y = 0; y < img.height(); ++y)
-    for (int x = 0; x < img.width(); ++x)
-      for (int c = 0; c < 3; ++c)
-        o.at(x, y, c) = static_cast<float>(std::max(0.0, scale * img.at(x, y, img.channels() >= 3 ? c : 0)));
-  writePng(path, o, {.bitDepth = 8, .srgbEncode = true});
-}
+// Pictures that share a scale compare honestly (image/tonemap.h).
+void writeScaled(const fs::path& path, const Image& img, double scale) { writeToneMapped(path, img, scale); }
 
 // |Y(a) - Y(truth)| / max Y(truth), 0 to 25 % mapped black -> blue -> red -> yellow -> white.
 void writeErrorMap(const fs::path& path, const Image& a, const Image& truth) {

@@ -34,10 +34,7 @@ struct RenderArgs {
 // --exposure auto the 99.5th percentile of the luminance maps to 1.
 void writePreview(const fs::path& png, const Image& img, const std::string& exposure) {
   if (exposure == "auto") return writeProjection(png, img, 0);
-  const double stops = parseNumber(exposure, "--exposure");
-  Image mapped = img;
-  for (float& v : mapped.data()) v = static_cast<float>(v * std::exp2(stops));
-  writePng(png, mapped, {.bitDepth = 8, .srgbEncode = true});
+  writeToneMapped(png, img, std::exp2(parseNumber(exposure, "--exposure")));
 }
 
 void runRender(const RenderArgs& a) {

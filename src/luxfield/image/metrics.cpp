@@ -72,4 +72,14 @@ PixelBox beamBox(const Image& img, double fraction) {
   return box;
 }
 
+Image crop(const Image& img, const PixelBox& box) {
+  if (box.empty() || box.x0 < 0 || box.y0 < 0 || box.x1 > img.width() || box.y1 > img.height())
+    fail("crop box [{}, {}) x [{}, {}) is not inside the {}x{} image", box.x0, box.x1, box.y0, box.y1, img.width(), img.height());
+  Image out(box.x1 - box.x0, box.y1 - box.y0, img.channels());
+  for (int y = box.y0; y < box.y1; ++y)
+    for (int x = box.x0; x < box.x1; ++x)
+      for (int c = 0; c < img.channels(); ++c) out.at(x - box.x0, y - box.y0, c) = img.at(x, y, c);
+  return out;
+}
+
 }  // namespace luxfield

@@ -29,6 +29,8 @@ struct PixelBox {
 PixelBox beamBox(const Image& img, double fraction = 0.02);
 // relativeRmseY over the pixels of `box` only.
 double relativeRmseY(const Image& a, const Image& b, const PixelBox& box);
+// The pixels of `box` as an image of their own.
+Image crop(const Image& img, const PixelBox& box);
 // The share of the picture's luminance outside `box` (0 for a black picture).
 double luminanceShareOutside(const Image& img, const PixelBox& box);
 

@@ -64,6 +64,12 @@ TEST(BeamBox, IsTheBoxAboveTheFractionOfThePeakAndTheBoxedErrorIgnoresTheRest) {
   EXPECT_NEAR(relativeRmseY(a, truth, box), 10 / std::sqrt(12500.0), 1e-9);
   EXPECT_GT(relativeRmseY(a, truth), 0.3);
   EXPECT_THROW(relativeRmseY(a, truth, PixelBox{0, 0, 11, 8}), Error);
+  const Image inner = crop(a, box);
+  EXPECT_EQ(inner.width(), 4);
+  EXPECT_EQ(inner.height(), 4);
+  EXPECT_EQ(inner.at(0, 0), 110);
+  EXPECT_DOUBLE_EQ(relativeRmseY(inner, crop(truth, box)), relativeRmseY(a, truth, box));
+  EXPECT_THROW(crop(a, PixelBox{2, 2, 2, 5}), Error);
 }
 
 }  // namespace

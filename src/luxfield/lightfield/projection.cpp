@@ -205,30 +205,12 @@ Image project(const LightField& lf, const ProjectionSpec& p) {
   return img;
 }
 
-double toneMapScale(const Image& irradiance) {
-  // The 99.5th percentile of the luminance maps to 1.
-  std::vector<float> lum;
-  lum.reserve(irradiance.pixelCount());
-  for (int y = 0; y < irradiance.height(); ++y)
-    for (int x = 0; x < irradiance.width(); ++x) {
-      const float* p = irradiance.pixel(x, y);
-      lum.push_back(static_cast<float>(luminance(p[0], p[1], p[2])));
-    }
-  if (lum.empty()) return 1;
-  const auto k = static_cast<size_t>(0.995 * static_cast<double>(lum.size() - 1));
-  std::nth_element(lum.begin(), lum.begin() + static_cast<long>(k), lum.end());
-  return lum[k] > 0 ? 1.0 / lum[k] : 1.0;
-}
-
 void writeProjection(const std::filesystem::path& path, const Image& irradiance, double exposure) {
   const std::string ext = lowerExtension(path);
   if (ext == ".exr") return writeExr(path, irradiance);
   if (ext == ".pfm") return writePfm(path, irradiance);
   if (ext != ".png") fail("{}: write the projection as .exr, .pfm or .png", path.string());
-  const double scale = toneMapScale(irradiance) * std::exp2(exposure);
-  Image mapped = irradiance;
-  for (float& v : mapped.data()) v = static_cast<float>(v * scale);
-  writePng(path, mapped, {.bitDepth = 8, .srgbEncode = true});
+  writeToneMapped(path, irradiance, toneMapScale(irradiance) * std::exp2(exposure));
 }
 
 }  // namespace luxfield

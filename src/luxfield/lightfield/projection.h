@@ -17,6 +17,7 @@
 #pragma once
 
 #include "luxfield/image/image.h"
+#include "luxfield/image/tonemap.h"
 #include "luxfield/lightfield/lightfield.h"
 
 namespace luxfield {
@@ -39,8 +40,5 @@ Image project(const LightField& lf, const ProjectionSpec& spec);
 // (docs/FORMAT.md: scaled so the 99.5th percentile of the luminance is 1, times 2^exposure,
 // clamped, sRGB-encoded, 8 bit).
 void writeProjection(const std::filesystem::path& path, const Image& irradiance, double exposure = 0);
-// The tone-mapping scale writeProjection uses: 1 / the 99.5th percentile of the luminance (1 for
-// a black image). Pictures meant to be compared can share one.
-double toneMapScale(const Image& irradiance);
 
 }  // namespace luxfield

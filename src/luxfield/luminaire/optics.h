@@ -8,15 +8,10 @@
 #include <vector>
 
 #include "luxfield/luminaire/luminaire.h"
+#include "luxfield/util/optics.h"
 
 namespace luxfield {
 
-Vec3 reflect(Vec3 d, Vec3 n);  // d incoming, n unit normal (either side)
-// Refraction of unit d through a surface with unit normal n (either side), relative index
-// eta = n_incident / n_transmitted; nothing on total internal reflection.
-std::optional<Vec3> refract(Vec3 d, Vec3 n, double eta);
-// Unpolarized Fresnel reflectance at a dielectric interface, cosI = |cos| of the incident angle.
-double fresnelDielectric(double cosI, double eta);
 
 // A lamp: emitters (spheres and squares, Lambertian; a square emits from its front face along
 // `axis`), paraboloid reflector cups (vertex, axis, focal length; r < holeRadius is the black

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "luxfield/luminaire/optics.h"
+#include "luxfield/util/optics.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/warp.h"
 
