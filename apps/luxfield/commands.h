@@ -19,6 +19,10 @@
 
 namespace luxfield::cli {
 
+// The command-line flag of a library parameter (ParameterError::parameter): "max photons" ->
+// "--max-photons", and the few whose flag is spelled otherwise ("plane resolution" -> "--res").
+std::string flagOf(const std::string& parameter);
+
 void addBasisCommand(CLI::App& app);
 void addFiltersCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);

@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <map>
 #include <vector>
 
 #include "commands.h"
@@ -98,6 +100,17 @@ void writeBasisPlot(const BasisPair& pair, const std::string& path) {
   plot.yLabel = "phi(x), phi~(x)";
   plot.series = {primal, dual};
   writePlot(path, plot);
+}
+
+std::string flagOf(const std::string& parameter) {
+  static const std::map<std::string, std::string> kSpelledOtherwise = {
+      {"max samples per pixel", "--max-samples"}, {"median filter", "--median"},        {"lost share", "--lost"},
+      {"capture folder", "--write-capture"},      {"camera resolution", "--camera-res"}, {"plane resolution", "--res"},
+      {"direct mode", "--direct"},                {"angular resolution", "--resolution"}};
+  if (const auto it = kSpelledOtherwise.find(parameter); it != kSpelledOtherwise.end()) return it->second;
+  std::string flag = "--" + parameter;
+  std::replace(flag.begin(), flag.end(), ' ', '-');
+  return flag;
 }
 
 }  // namespace luxfield::cli

@@ -44,6 +44,10 @@ int main(int argc, char** argv) {
     // A bad option or value: one line naming it, exit 1, like every other error.
     std::fprintf(stderr, "luxfield: error: %s (see luxfield --help)\n", e.what());
     return 1;
+  } catch (const luxfield::ParameterError& e) {
+    // The library names the quantity; the command line names its flag.
+    std::fprintf(stderr, "luxfield: error: %s: %s\n", luxfield::cli::flagOf(e.parameter()).c_str(), e.problem().c_str());
+    return 1;
   } catch (const luxfield::Error& e) {
     std::fprintf(stderr, "luxfield: error: %s\n", e.what());
     return 1;

@@ -61,23 +61,23 @@ constexpr double kPilotShare = 0.9;
 }  // namespace
 
 std::unique_ptr<Luminaire> makeConeBeam(double aperture, double beamFullAngle) {
-  if (!(aperture > 0) || !std::isfinite(aperture)) fail("--aperture: must be a positive length");
-  if (!(beamFullAngle > 0) || !(beamFullAngle < kPi * 0.9)) fail("--beam: must be in (0, 162deg)");
+  if (!(aperture > 0) || !std::isfinite(aperture)) failParameter("aperture", "must be a positive length");
+  if (!(beamFullAngle > 0) || !(beamFullAngle < kPi * 0.9)) failParameter("beam", "must be in (0, 162deg)");
   return std::make_unique<ConeBeam>(aperture, beamFullAngle);
 }
 
 Plan planMeasurement(const Luminaire& lum, const PlanRequest& req) {
-  if (!(req.accuracy > 0) || req.accuracy >= 1) fail("--accuracy: must be in (0, 100%), got {}", req.accuracy);
-  if (!(req.gap > 0)) fail("--gap: must be positive");
-  if (req.maxViews < 3) fail("--max-views: at least 3");
-  if (req.setup != "auto" && req.setup != "A" && req.setup != "B") fail("--setup: auto, A or B, got '{}'", req.setup);
+  if (!(req.accuracy > 0) || req.accuracy >= 1) failParameter("accuracy", "must be in (0, 100%), got {}", req.accuracy);
+  if (!(req.gap > 0)) failParameter("gap", "must be positive");
+  if (req.maxViews < 3) failParameter("max views", "at least 3");
+  if (req.setup != "auto" && req.setup != "A" && req.setup != "B") failParameter("setup", "auto, A or B, got '{}'", req.setup);
   Plan plan;
   plan.request = req;
   plan.luminaire = lum.name();
   const double zFar = req.zFar > 0 ? req.zFar : farPlaneDistance(lum);
   const double zNear = req.zNear > 0 ? req.zNear : zFar / 4;
-  if (!(zNear < zFar)) fail("--distances: the near plane ({} m) must be before the far plane ({} m)", zNear, zFar);
-  if (!(zNear > req.gap)) fail("--distances: the near plane ({} m) must lie beyond S (--gap {} m)", zNear, req.gap);
+  if (!(zNear < zFar)) failParameter("distances", "the near plane ({} m) must be before the far plane ({} m)", zNear, zFar);
+  if (!(zNear > req.gap)) failParameter("distances", "the near plane ({} m) must lie beyond S (the gap, {} m)", zNear, req.gap);
   plan.beam = beamExtent(lum, req.gap, kCoverageQuantile);
   plan.planes = {evaluationPlane(lum, "far", zFar, req.resX, plan.beam, req.gap),
                  evaluationPlane(lum, "near", zNear, req.resX, plan.beam, req.gap)};

@@ -40,10 +40,10 @@ nlohmann::json RayImportPlan::toJson() const {
 
 RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
   if (rays.size() == 0) fail("import: the ray set has no rays");
-  if (!(o.lost >= 0) || o.lost >= 0.5) fail("--lost: must be in [0, 50%), got {}", o.lost);
+  if (!(o.lost >= 0) || o.lost >= 0.5) failParameter("lost share", "must be in [0, 50%), got {}", o.lost);
   if (!(o.maxAngle > 0) || o.maxAngle >= 0.5 * 3.14159265358979323846)
-    fail("--max-angle: must be in (0, 90deg)");
-  if (!(o.raysPerCoefficient > 0)) fail("--rays-per-coefficient: must be positive");
+    failParameter("max angle", "must be in (0, 90deg)");
+  if (!(o.raysPerCoefficient > 0)) failParameter("rays per coefficient", "must be positive");
   RayImportPlan plan;
   plan.rays = static_cast<int64_t>(rays.size());
   const BasisPair pair = makeBasisPair(o.basis);
@@ -71,15 +71,15 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
   if (!(total > 0)) fail("import: the ray set carries no flux");
   plan.backwardShare = backward / total;
   plan.steepShare = steep / total;
-  if (!(total - backward - steep > 0)) fail("import: no ray goes forward within --max-angle of the +z axis");
+  if (!(total - backward - steep > 0)) failParameter("max angle", "no ray goes forward within it of the +z axis");
   plan.sourceSize = std::max({x1 - x0, y1 - y0, 1e-6});
   plan.sourceZMax = zMax;
   LightFieldGeometry& g = plan.geometry;
   const double gap = o.gap >= 0 ? o.gap : 0.05 * plan.sourceSize;
   g.zS = zMax + gap;
   if (!(g.zS > 0))
-    fail("import: S would lie at z = {} (the rays start up to z = {} and --gap is {}): the front plane z = 0 "
-         "must lie behind S; give a larger --gap",
+    fail("import: S would lie at z = {} (the rays start up to z = {} and the gap is {}): the front plane z = 0 "
+         "must lie behind S; give a larger gap",
          formatLength(g.zS), formatLength(zMax), formatLength(gap));
 
   // Footprint on S and the slopes of the kept rays.

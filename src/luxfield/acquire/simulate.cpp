@@ -30,7 +30,7 @@ Integrator parseIntegrator(const std::string& s) {
   if (s == "exact") return Integrator::Exact;
   if (s == "mc") return Integrator::MonteCarlo;
   if (s == "forward") return Integrator::Forward;
-  fail("--integrator: unknown integrator '{}' (use auto, exact, mc or forward)", s);
+  failParameter("integrator", "unknown integrator '{}' (use auto, exact, mc or forward)", s);
 }
 Prefilter parsePrefilter(const std::string& s) {
   if (s == "dual") return Prefilter::Dual;
@@ -364,8 +364,8 @@ MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& 
                               std::chrono::steady_clock::time_point start) {
   const LightFieldGeometry& g = spec.geometry;
   if (spec.prefilter == Prefilter::Pinhole)
-    fail("--integrator forward: a pinhole has no area for photons to pass through; use mc or auto");
-  if (spec.maxPhotons < (int64_t{1} << 16)) fail("--max-photons: at least 65536");
+    failParameter("integrator", "forward: a pinhole has no area for photons to pass through; use mc or auto");
+  if (spec.maxPhotons < (int64_t{1} << 16)) failParameter("max photons", "at least 65536");
   const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
   const size_t n = g.viewCount() * W * H * 3;
   const double pixelArea = g.ds * g.dt;
@@ -527,10 +527,10 @@ static MeasuredSlides measureSlidesFrom(const Luminaire* lumPtr, const RayList* 
   const auto start = std::chrono::steady_clock::now();
   const LightFieldGeometry& g = spec.geometry;
   g.validate();
-  if (!(spec.accuracy > 0) || spec.accuracy > 1) fail("--accuracy: must be in (0, 1], got {}", spec.accuracy);
-  if (spec.maxSamplesPerPixel < 16) fail("--max-samples: at least 16");
-  if (spec.noise.enabled && (spec.noise.bits < 1 || spec.noise.bits > 24)) fail("--bits: must be in [1, 24]");
-  if (spec.noise.median5x5 && spec.setup != Setup::B) fail("--median: the 5x5 median filter belongs to Setup B");
+  if (!(spec.accuracy > 0) || spec.accuracy > 1) failParameter("accuracy", "must be in (0, 1], got {}", spec.accuracy);
+  if (spec.maxSamplesPerPixel < 16) failParameter("max samples per pixel", "at least 16");
+  if (spec.noise.enabled && (spec.noise.bits < 1 || spec.noise.bits > 24)) failParameter("bits", "must be in [1, 24]");
+  if (spec.noise.median5x5 && spec.setup != Setup::B) failParameter("median filter", "the 5x5 median filter belongs to Setup B");
 
   const BasisPair pair = makeBasisPair(spec.basis);
   FilterModel filter{spec.prefilter, g.du, g.dv, 0, 0};
@@ -542,7 +542,7 @@ static MeasuredSlides measureSlidesFrom(const Luminaire* lumPtr, const RayList* 
     filter.dual = &pair.dual.phiDual;
     if (!spec.idealFilter) {
       if (std::abs(g.du - g.dv) > 1e-12 * g.du)
-        fail("simulate: printed slides are square; use equal filter spacing or --ideal-filter");
+        failParameter("ideal filter", "printed slides are square: use equal filter spacing or ideal filters");
       slides = makeFilterSlides(pair, {.dualWidth = (hi - lo) * g.du, .dpi = spec.printDpi});
       filter.slides = &*slides;
     }
@@ -582,7 +582,7 @@ static MeasuredSlides measureSlidesFrom(const Luminaire* lumPtr, const RayList* 
 
   const auto* projector = dynamic_cast<const SlideProjector*>(&lum);
   if (spec.integrator == Integrator::Exact && !projector)
-    fail("--integrator exact: only the slide projector has an exact integral (its thin lens makes Eq. 5 "
+    failParameter("integrator", "exact: only the slide projector has an exact integral (its thin lens makes Eq. 5 "
          "separable); use auto or mc for '{}'", lum.name());
   if (spec.integrator == Integrator::Forward) return measureForward(PhotonSource{&lum, nullptr}, spec, filter, start);
   if (projector && spec.integrator != Integrator::MonteCarlo)

@@ -56,6 +56,31 @@ TEST(Simulate, ALightFieldInTheBasisSpanIsMeasuredExactly) {
   EXPECT_EQ(measured.info().provenance["simulator"]["setup"], "A");
 }
 
+// The library names the quantity in its own terms, not a CLI flag (the CLI maps it: --max-samples).
+TEST(Simulate, BadParametersNameTheQuantityNotAFlag) {
+  const LightFieldGeometry g = smallGeometry();
+  const SpanLuminaire lum(makeSpanLightField(g, {}, beamCoefficients(4e-3, 0.15, g.d, 0.05, -0.03)));
+  SimulationSpec spec;
+  spec.geometry = g;
+  spec.maxSamplesPerPixel = 8;
+  try {
+    (void)simulate(lum, spec);
+    ADD_FAILURE() << "8 samples per pixel were accepted";
+  } catch (const ParameterError& e) {
+    EXPECT_EQ(e.parameter(), "max samples per pixel");
+    EXPECT_EQ(std::string(e.what()), "max samples per pixel: at least 16");
+  }
+  spec.maxSamplesPerPixel = 64;
+  spec.accuracy = 2;
+  try {
+    (void)simulate(lum, spec);
+    ADD_FAILURE() << "an accuracy of 2 was accepted";
+  } catch (const ParameterError& e) {
+    EXPECT_EQ(e.parameter(), "accuracy");
+    EXPECT_EQ(std::string(e.what()).find("--"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Simulate, FluxEqualsTheLuminairesLightThroughTheMeasuredRegion) {
   // Eq. 10 of the simulated light field against the luminaire's own forward photons, each
   // weighted by sum_mn T_mn(u) [s in window mn]: the flux the views measured.

@@ -55,20 +55,20 @@ double pixelBiorthogonality(const Image& f, const PiecewisePolynomial& phi,
 
 FilterSlides makeFilterSlides(const BasisPair& basis, const FilterOptions& o) {
   if (!(o.dualWidth > 0) || !std::isfinite(o.dualWidth) || o.dualWidth > 1)
-    fail("--dual-width: must be a positive length up to 1 m, got {} m", o.dualWidth);
+    failParameter("dual width", "must be a positive length up to 1 m, got {} m", o.dualWidth);
   if (!(o.dpi > 0) || !std::isfinite(o.dpi) || o.dpi > 1e5)
-    fail("--dpi: must be in (0, 100000], got {}", o.dpi);
+    failParameter("dpi", "must be in (0, 100000], got {}", o.dpi);
   const long side = std::lround(o.dualWidth * o.dpi / kMetresPerInch);
   if (side < 8)
-    fail("--dpi: {} dpi gives only {} pixels across a {} mm filter; need at least 8", o.dpi, side,
+    failParameter("dpi", "{} dpi gives only {} pixels across a {} mm filter; need at least 8", o.dpi, side,
          o.dualWidth * 1e3);
   if (side > kMaxSide)
-    fail("--dpi: {} dpi gives {} pixels across a {} mm filter; at most {} are supported", o.dpi,
+    failParameter("dpi", "{} dpi gives {} pixels across a {} mm filter; at most {} are supported", o.dpi,
          side, o.dualWidth * 1e3, kMaxSide);
   if (o.filmDensityRange && !(*o.filmDensityRange > 1))
-    fail("--film-density-range: must be 1:N with N > 1");
+    failParameter("film density range", "must be 1:N with N > 1");
   if (o.filmLevels < 2 || o.filmLevels > 1 << 20)
-    fail("--film-levels: must be in [2, {}], got {}", 1 << 20, o.filmLevels);
+    failParameter("film levels", "must be in [2, {}], got {}", 1 << 20, o.filmLevels);
 
   const PiecewisePolynomial& dual = basis.dual.phiDual;
   const auto [lo, hi] = dual.support();

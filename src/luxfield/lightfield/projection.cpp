@@ -187,17 +187,17 @@ Image projectByQuadrature(const LightField& lf, const ProjectionSpec& p, double 
 
 Image project(const LightField& lf, const ProjectionSpec& p) {
   const LightFieldGeometry& g = lf.geometry();
-  if (!std::isfinite(p.distance) || p.distance < 0) fail("--distance: must be >= 0, got {} m", p.distance);
+  if (!std::isfinite(p.distance) || p.distance < 0) failParameter("distance", "must be >= 0, got {} m", p.distance);
   const double D = p.distance - g.zS;
   if (std::abs(D) < 1e-6 * g.d)
-    fail("--distance: {} m is the sampling plane S itself, where every ray through a point of S "
+    failParameter("distance", "{} m is the sampling plane S itself, where every ray through a point of S "
          "meets; choose another distance", p.distance);
   if (!(p.width > 0) || !(p.height > 0) || !std::isfinite(p.width) || !std::isfinite(p.height))
-    fail("--size: must be positive, got {}x{} m", p.width, p.height);
+    failParameter("size", "must be positive, got {}x{} m", p.width, p.height);
   if (p.resX < 1 || p.resY < 1 || p.resX > kMaxImageSide || p.resY > kMaxImageSide)
-    fail("--res: must be between 1x1 and {}x{}, got {}x{}", kMaxImageSide, kMaxImageSide, p.resX, p.resY);
-  if (p.quadrature < 1 || p.quadrature > 16) fail("--quadrature: must be in [1, 16]");
-  if (p.supersample < 1 || p.supersample > 16) fail("--supersample: must be in [1, 16]");
+    failParameter("plane resolution", "must be between 1x1 and {}x{}, got {}x{}", kMaxImageSide, kMaxImageSide, p.resX, p.resY);
+  if (p.quadrature < 1 || p.quadrature > 16) failParameter("quadrature", "must be in [1, 16]");
+  if (p.supersample < 1 || p.supersample > 16) failParameter("supersample", "must be in [1, 16]");
   Image img = p.method == Reconstruction::Exact && !p.forceQuadrature ? projectExact(lf, p, D)
                                                                       : projectByQuadrature(lf, p, D);
   if (p.clamp)

@@ -27,9 +27,9 @@ namespace {
 
 void checkPlane(const ProjectionSpec& p) {
   if (!(p.distance > 0) || !std::isfinite(p.distance))
-    fail("--distance: the ground truth needs a plane in front of the luminaire (z > 0), got {} m", p.distance);
-  if (!(p.width > 0) || !(p.height > 0)) fail("--size: must be positive");
-  if (p.resX < 1 || p.resY < 1 || p.resX > 8192 || p.resY > 8192) fail("--res: must be between 1x1 and 8192x8192");
+    failParameter("distance", "the ground truth needs a plane in front of the luminaire (z > 0), got {} m", p.distance);
+  if (!(p.width > 0) || !(p.height > 0)) failParameter("size", "must be positive");
+  if (p.resX < 1 || p.resY < 1 || p.resX > 8192 || p.resY > 8192) failParameter("plane resolution", "must be between 1x1 and 8192x8192");
 }
 
 // Mean and standard error per pixel from K replicate images; relative RMSE of the mean.

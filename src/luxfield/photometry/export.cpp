@@ -36,8 +36,8 @@ constexpr int64_t kBlock = 1 << 16;
 }  // namespace
 
 RaySet emitRays(const EmissionSampler& sampler, const RayExport& options) {
-  if (options.count == 0) fail("rays: --count must be at least 1");
-  if (options.count > (uint64_t{1} << 31)) fail("rays: --count {} is more than 2^31 rays", options.count);
+  if (options.count == 0) failParameter("count", "must be at least 1");
+  if (options.count > (uint64_t{1} << 31)) failParameter("count", "{} is more than 2^31 rays", options.count);
   const LightField& lf = sampler.lightField();
   const LightFieldGeometry& g = lf.geometry();
   // A light field that emits nothing has no rays to give (they would have no direction).
@@ -154,9 +154,9 @@ int farFieldBin(const Vec3& w, double res) {
 void checkFarFieldResolution(double res) {
   // 0.1 deg is finer than any published photometry (LM-63 files use 0.5 to 5 deg) and keeps
   // the 901 x 3600 bins a few MB; finer steps would allocate without bound.
-  if (!(res >= 0.1)) fail("ies: --resolution {} deg is finer than 0.1 deg (the finest allowed)", res);
+  if (!(res >= 0.1)) failParameter("angular resolution", "{} deg is finer than 0.1 deg (the finest allowed)", res);
   if (res > 45 || std::abs(90 / res - std::round(90 / res)) > 1e-9)
-    fail("ies: --resolution {} deg must divide 90 degrees", res);
+    failParameter("angular resolution", "{} deg must divide 90 degrees", res);
 }
 
 }  // namespace
@@ -164,9 +164,9 @@ void checkFarFieldResolution(double res) {
 IesProfile farFieldIes(const EmissionSampler& sampler, const FarFieldSpec& spec) {
   const double res = spec.resolutionDeg;
   checkFarFieldResolution(res);
-  if (spec.rays < 1000) fail("ies: --rays {} is too few (at least 1000)", spec.rays);
-  if (spec.rays > kMaxStreamedPhotons) fail("ies: --rays {} is more than {} (2^36, hours of work)", spec.rays, kMaxStreamedPhotons);
-  if (spec.luminousFlux < 0) fail("ies: --luminous-flux must be positive");
+  if (spec.rays < 1000) failParameter("rays", "{} is too few (at least 1000)", spec.rays);
+  if (spec.rays > kMaxStreamedPhotons) failParameter("rays", "{} is more than {} (2^36, hours of work)", spec.rays, kMaxStreamedPhotons);
+  if (spec.luminousFlux < 0) failParameter("luminous flux", "must be positive");
   const LightField& lf = sampler.lightField();
   const LightFieldGeometry& g = lf.geometry();
   const int nv = static_cast<int>(std::round(90 / res)) + 1, nh = static_cast<int>(std::round(360 / res)) + 1;
@@ -227,7 +227,7 @@ IesProfile farFieldIes(const EmissionSampler& sampler, const FarFieldSpec& spec)
 IesProfile farFieldIesOfRays(const RaySet& rays, const FarFieldSpec& spec) {
   const double res = spec.resolutionDeg;
   checkFarFieldResolution(res);
-  if (spec.luminousFlux < 0) fail("ies: --luminous-flux must be positive");
+  if (spec.luminousFlux < 0) failParameter("luminous flux", "must be positive");
   const int nv = static_cast<int>(std::round(90 / res)) + 1, hb = static_cast<int>(std::round(360 / res));
   std::vector<double> bins(static_cast<size_t>(nv) * hb, 0.0);
   double total = 0;

@@ -296,7 +296,7 @@ TEST(FarField, BadOptionsAreErrors) {
   const EmissionSampler s(lf);
   EXPECT_NE(errorOf([&] { farFieldIes(s, {.resolutionDeg = 7}); }).find("must divide 90"), std::string::npos);
   EXPECT_NE(errorOf([&] { farFieldIes(s, {.resolutionDeg = 1, .rays = 10}); }).find("too few"), std::string::npos);
-  EXPECT_NE(errorOf([&] { emitRays(s, {.count = 0}); }).find("--count"), std::string::npos);
+  EXPECT_NE(errorOf([&] { emitRays(s, {.count = 0}); }).find("count: must be at least 1"), std::string::npos);
 }
 
 }  // namespace

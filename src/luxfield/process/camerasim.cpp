@@ -97,20 +97,20 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
                                   const fs::path& dir, CameraSimReport* report) {
   const auto start = std::chrono::steady_clock::now();
   if (fs::exists(dir) && !(fs::is_directory(dir) && fs::is_empty(dir)))
-    fail("--write-capture: {} exists and is not an empty folder (nothing is overwritten)", dir.string());
-  if (cam.oversample < 1 || cam.oversample > 16) fail("--capture-oversample: must be in [1, 16]");
-  if (cam.exposures < 1 || cam.exposures > 12) fail("--exposures: must be in [1, 12]");
-  if (!(cam.ratio > 1)) fail("--exposure-ratio: must be > 1");
+    failParameter("capture folder", "{} exists and is not an empty folder (nothing is overwritten)", dir.string());
+  if (cam.oversample < 1 || cam.oversample > 16) failParameter("capture oversample", "must be in [1, 16]");
+  if (cam.exposures < 1 || cam.exposures > 12) failParameter("exposures", "must be in [1, 12]");
+  if (!(cam.ratio > 1)) failParameter("exposure ratio", "must be > 1");
   const bool png8 = cam.format == "png8";
   if (!png8 && cam.format != "png16" && cam.format != "tiff16" && cam.format != "exr")
-    fail("--capture-format: png8, png16, tiff16 or exr, got '{}'", cam.format);
-  if (png8 && cam.exposures < 2) fail("--exposures: png8 needs at least 2 (the response is recovered from brackets)");
+    failParameter("capture format", "png8, png16, tiff16 or exr, got '{}'", cam.format);
+  if (png8 && cam.exposures < 2) failParameter("exposures", "png8 needs at least 2 (the response is recovered from brackets)");
   const LightFieldGeometry& g = simIn.geometry;
   g.validate();
   const bool B = simIn.setup == Setup::B;
   const int camW = cam.width > 0 ? cam.width : (B ? 2000 : g.W * cam.oversample);
   const int camH = cam.height > 0 ? cam.height : (B ? 2000 : g.H * cam.oversample);
-  if (camW < 8 || camH < 8 || camW > 20000 || camH > 20000) fail("--camera-res: {}x{} is out of range", camW, camH);
+  if (camW < 8 || camH < 8 || camW > 20000 || camH > 20000) failParameter("camera resolution", "{}x{} is out of range", camW, camH);
 
   // 1. The irradiance through every slide, finer than the output.
   SimulationSpec sim = simIn;
@@ -157,7 +157,7 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
   for (float v : parts.positive) peak = std::max(peak, static_cast<double>(v));
   for (float v : parts.negative) peak = std::max(peak, static_cast<double>(v));
   if (B) peak *= simIn.screenAlbedo / kPi;
-  if (!(peak > 0)) fail("--write-capture: the luminaire sends no light through the filters");
+  if (!(peak > 0)) failParameter("capture folder", "the luminaire sends no light through the filters");
   const double Xref = (1.0 / 60) * (cam.iso / 100) / (cam.aperture * cam.aperture);
   const double K = 0.5 * cam.fullWell / (peak * Xref);
   const double norm = png8 ? inverseSimulatedResponse(128.0 / 255) : 1.0;

@@ -405,29 +405,29 @@ LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt, Pr
   LightFieldGeometry g = spec.geometry;
   const std::string responseMethod = opt.response.empty() ? spec.response : opt.response;
   if (responseMethod != "debevec" && responseMethod != "robertson" && responseMethod != "linear")
-    fail("--response: debevec, robertson or linear, got '{}'", responseMethod);
+    failParameter("response", "debevec, robertson or linear, got '{}'", responseMethod);
   const bool linear = responseMethod == "linear";
   if (linear != (spec.response == "linear"))
-    fail("--response {}: {}'s images are {}", responseMethod, (spec.dir / "capture.json").string(),
+    failParameter("response", "{}: {}'s images are {}", responseMethod, (spec.dir / "capture.json").string(),
          spec.response == "linear" ? "linear (no response to recover)" : "nonlinear (their response must be recovered)");
   if (opt.resolution) {
     const auto [w, h] = *opt.resolution;
-    if (w < 1 || h < 1) fail("--resolution: {}x{} is not a resolution", w, h);
+    if (w < 1 || h < 1) failParameter("resolution", "{}x{} is not a resolution", w, h);
     g.ds = g.ds * g.W / w;
     g.dt = g.dt * g.H / h;
     g.W = w;
     g.H = h;
-    rep.notes.push_back(fmt::format("--resolution: {} x {} pixels over the same window", w, h));
+    rep.notes.push_back(fmt::format("resolution: {} x {} pixels over the same window", w, h));
   }
   if (opt.snapPitch) {
-    if (spec.setup != Setup::B) fail("--snap-pitch: only Setup B's screen can be resampled at another pitch");
+    if (spec.setup != Setup::B) failParameter("snap pitch", "only Setup B's screen can be resampled at another pitch");
     for (auto [pitch, count, step, axis] :
          {std::tuple{&g.ds, &g.W, g.du, "s"}, std::tuple{&g.dt, &g.H, g.dv, "t"}}) {
       const double size = *pitch * *count;
       const double n = std::max(1.0, std::round(step / *pitch));
       *pitch = step / n;
       *count = std::max(1, static_cast<int>(std::lround(size / *pitch)));
-      rep.notes.push_back(fmt::format("--snap-pitch: pitch along {} {} ({} pixels, window {})", axis, formatLength(*pitch),
+      rep.notes.push_back(fmt::format("snap pitch: pitch along {} {} ({} pixels, window {})", axis, formatLength(*pitch),
                                       *count, formatLength(*pitch * *count)));
     }
   }

@@ -224,7 +224,7 @@ MergeWeighting parseMergeWeighting(const std::string& s) {
   if (s == "hat") return MergeWeighting::Hat;
   if (s == "exposure") return MergeWeighting::HatExposure;
   if (s == "robertson") return MergeWeighting::Robertson;
-  fail("--weighting: hat, exposure or robertson, got '{}'", s);
+  failParameter("weighting", "hat, exposure or robertson, got '{}'", s);
 }
 
 Image mergeHdr(const std::vector<Shot>& shots, const ResponseCurve& response, const std::vector<const Image*>& darks,

@@ -104,8 +104,8 @@ Color PathTracer::Li(Ray ray, Rng& rng) const {
 }
 
 Image renderPath(const Scene& scene, const PathOptions& o, PathRenderStats* stats) {
-  if (o.spp < 1) fail("render: --spp must be at least 1");
-  if (o.maxDepth < 1) fail("render: --max-depth must be at least 1");
+  if (o.spp < 1) failParameter("spp", "must be at least 1");
+  if (o.maxDepth < 1) failParameter("max depth", "must be at least 1");
   const PathTracer pt(scene, o.maxDepth);
   const Camera& cam = scene.camera;
   const int W = cam.resX, H = cam.resY;

@@ -292,7 +292,7 @@ class PhotonRenderer {
       : scene_(scene), maps_(maps), o_(o) {
     for (size_t i = 0; i < scene.lights.size(); ++i)
       if (!scene.lights[i]->pathTraceable() && o.direct != DirectMode::Map)
-        fail("scene: lights[{}] ({}) can only be emitted: use --direct map", i, scene.lights[i]->kind());
+        failParameter("direct mode", "lights[{}] ({}) can only be emitted: direct light from the direct photon map (map) is the only mode for it", i, scene.lights[i]->kind());
   }
 
   // Irradiance at photon positions (Christensen 1999): every 4th stored photon of all maps
@@ -458,7 +458,7 @@ class PhotonRenderer {
 }  // namespace
 
 Image renderPhotonMap(const Scene& scene, const PhotonRenderOptions& o, PhotonRenderStats* stats) {
-  if (o.spp < 1 || o.gatherRays < 1 || o.lightSamples < 1) fail("photonmap: --spp, gather rays and light samples must be at least 1");
+  if (o.spp < 1 || o.gatherRays < 1 || o.lightSamples < 1) failParameter("spp", "camera samples, gather rays and light samples must each be at least 1");
   if (o.density.k < 1 || !(o.density.maxRadius > 0)) fail("photonmap: k must be at least 1 and the radius positive");
   const PhotonMaps maps = tracePhotons(scene, o.photons, o.seed, o.maxDepth);
   PhotonRenderer renderer(scene, maps, o);

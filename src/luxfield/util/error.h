@@ -26,6 +26,25 @@ template <typename... Args>
   throw Error(fmt::format(format, std::forward<Args>(args)...));
 }
 
+// A bad value of one parameter, named in the library's own terms ("max photons", "dual width"):
+// the message reads "max photons: at least 65536". The library does not know who set it (a CLI
+// flag, a scene file, the demo); the CLI maps the name to its flag (apps/luxfield/common.cpp).
+class ParameterError : public Error {
+ public:
+  ParameterError(std::string parameter, const std::string& problem)
+      : Error(parameter + ": " + problem), parameter_(std::move(parameter)), problem_(problem) {}
+  const std::string& parameter() const { return parameter_; }
+  const std::string& problem() const { return problem_; }
+
+ private:
+  std::string parameter_, problem_;
+};
+
+template <typename... Args>
+[[noreturn]] void failParameter(std::string parameter, fmt::format_string<Args...> format, Args&&... args) {
+  throw ParameterError(std::move(parameter), fmt::format(format, std::forward<Args>(args)...));
+}
+
 [[noreturn]] void checkFailed(const char* expr, const char* file, int line);
 
 }  // namespace luxfield
