@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -647,11 +648,23 @@ void Demo::nearFar() {
                   "keeps where on the lamp each ray starts. Both projected onto planes at k times the lamp's size "
                   "(its 30 mm opening) beyond S, the far field's error against the light field falls with "
                   "distance: it is a good description only far away. The light field is the planned measurement of "
-                  "section 4 (3 % on its far and near planes); the IES file is the far field of the setup-A "
-                  "measurement (section 7).");
+                  "section 4 (3 % on its far and near planes); the IES file is that measurement's own far field "
+                  "(<code>maglite_planned.ies</code>, 1 degree steps).");
+  std::optional<IesProfile> plannedIes;
+  if (magliteAccurate_)
+    stage("maglite: far field of the planned measurement (maglite_planned.ies)", "", [&] {
+      // The far field of the same measurement as the light field, so the columns compare the
+      // models (a point against the near field), not two measurements.
+      const EmissionSampler sampler(*magliteAccurate_);
+      const std::array<double, 3> flux = magliteAccurate_->totalFlux();
+      writeIes(out_ / "maglite_planned.ies",
+               farFieldIes(sampler, {.resolutionDeg = 1, .rays = static_cast<uint64_t>(q(4000000, 400000)),
+                                     .luminousFlux = luminance(flux[0], flux[1], flux[2]), .source = "maglite_planned.lf.exr"}));
+      plannedIes = readIes(out_ / "maglite_planned.ies");
+    });
   stage("near field against far field, with the truth (nearfar.svg)", "", [&] {
     const auto lum = makeLuminaire("maglite");
-    const IesProfile ies = readIes(out_ / "maglite.ies");
+    const IesProfile ies = plannedIes ? *plannedIes : readIes(out_ / "maglite.ies");
     PlotSeries sf{{}, {}, "far field (IES) against the truth", 0x1f77b4, 2.0, false},
         sn{{}, {}, "light field against the truth", 0x2ca02c, 2.0, false},
         sfn{{}, {}, "far field against the light field", 0xd62728, 2.0, true},
