@@ -85,20 +85,20 @@ irradiance over the light field's on the axis (a patch a tenth of the size wide)
 |---|---|---|---|---|---|---|---|
 ${rows}
 The far-field model puts all light at one point, so close to the lamp it loses the beam's size
-and the reflector's ring structure, and it converges to the light field only with distance. The
-"five times the luminaire size" rule of photometry holds for broad, diffuse sources (the unit
-test \`FarField.ZonalFluxIsTheLightFieldFluxAndTheAxisAgreesAt20Sizes\` checks a Gaussian beam
+and the reflector's ring structure; against its own measurement's light field it converges only
+with distance (the IES column: 0.66 at 5 sizes, 0.19 at 20, 0.05 at 100, 0.04 at 300 in this run).
+The "five times the luminaire size" rule of photometry holds for broad, diffuse sources (the unit
+test `FarField.ZonalFluxIsTheLightFieldFluxAndTheAxisAgreesAt20Sizes` checks a Gaussian beam
 from a disc: within 2 % at 20 sizes); a focused reflector such as the Mag-Lite forms its beam
-over a much longer distance: the table shows the on-axis far-field prediction 40 % low at 20
-sizes, 9 % at a hundred and within 2 % only at three hundred (9 m). This is the paper's case for
-measuring near fields. Far away the remaining IES-against-light-field difference (about 0.1) is
-the far field's 1-degree binning and export noise against structure of that angular size. The
-planned light field holds 3 % in the beam from its near plane (187.5 mm from the front, 5.6
-sizes) out to 300 sizes; nearer than the plane it was planned for, its grid step blurs the
-reflector's rings (a 3 % plan at 50 mm is beyond the 65-view limit: \`luxfield plan --distances
-50mm..750mm\` says so). On the whole plane it is about 4 % off: the bare filament's direct light
-leaves the opening at up to 50 degrees, dim but wide, beyond the planned windows (the truth's
-light outside the beam; the error budget counts it as truncation, about a fifth of the flux).
+over a much longer distance: on the axis the far field gives a hundredth of the light field's
+irradiance at 5 and 10 sizes, 12 % too little at 20 and still 13-18 % too much from 50 to 300
+(the last column; its 1-degree bins average the beam's centre). This is the paper's case for measuring near fields. The planned light field
+holds 3 % in the beam from its near plane (187.5 mm from the front, 5.6 sizes) out to 300 sizes;
+nearer than the plane it was planned for, its grid step blurs the reflector's rings (a 3 % plan at
+50 mm is beyond the 65-view limit: `luxfield plan --distances 50mm..750mm` says so). On the whole
+plane it is about 4 % off: the bare filament's direct light leaves the opening at up to 50
+degrees, dim but wide, beyond the planned windows (the truth's light outside the beam; the error
+budget counts it as truncation, about a fifth of the flux).
 
 | k | truth | light field | IES far field |
 |---|---|---|---|
