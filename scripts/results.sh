@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates docs/RESULTS.md: the prefilter comparison (PAPER.md section 8, issue 5).
+# Regenerates docs/RESULTS.md: the prefilter comparison (the paper's section 8, issue 5).
 # For the slide projector and the Mag-Lite: simulate setup A with dual/bellq, box/hat and
 # pinhole/hat at equal view counts (and two dual filter widths), reconstruct projections at
 # the focus plane (or 75 cm) and a quarter of that distance, and compare them with the ground

@@ -12,7 +12,7 @@
 //    flux that no view and window measures.
 //  - The blur model behind the planner (plan.h): a light field in the two-plane basis seen on a
 //    plane at distance D beyond S is the truth blurred by the basis-and-filter kernel on S scaled
-//    by |1 - D / d| and the pixel kernel on M scaled by D / d (PAPER.md section 2: the ray
+//    by |1 - D / d| and the pixel kernel on M scaled by D / d (docs/METHOD.md section 1: the ray
 //    through u on S and s on M meets the plane at u + (s - u) D / d).
 #pragma once
 

@@ -263,7 +263,7 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
   rows.H = slide.height();
   const double pw = p.slideWidth / rows.W, ph = projector.slideHeight() / rows.H;
 
-  // The axes (PAPER.md's setup: S at zS, M at zS + d; the lens at z = 0 images the slide plane
+  // The axes (docs/METHOD.md section 1: S at zS, M at zS + d; the lens at z = 0 images the slide plane
   // onto the focus plane z = zf with the slide point p = -(a / zf) p').
   const double c = (zf - g.zS) / g.d, beta = 1 + g.zS / g.d, zeta = g.zS / g.d;
   Axis ax, ay;

@@ -1,4 +1,4 @@
-// Simulated acquisition (PAPER.md sections 2-4): a virtual luminaire measured exactly as the
+// Simulated acquisition (docs/METHOD.md sections 1-3): a virtual luminaire measured exactly as the
 // paper's two setups would.
 //
 // Setup A: a camera whose lens is the filter at S; the sensor is M at distance d behind it and

@@ -1,6 +1,6 @@
 // A 1D reconstruction basis {phi_i(x) = phi(x - i)} on a unit grid (one grid step = 1), and
 // the description of the space in which its biorthogonal dual is computed (dual.h).
-// The 2D and 4D bases are tensor products of this one (PAPER.md Eq. 2, 3).
+// The 2D and 4D bases are tensor products of this one (docs/METHOD.md, Eq. 2, 3).
 #pragma once
 
 #include <string>

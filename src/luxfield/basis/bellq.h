@@ -1,7 +1,7 @@
 #pragma once
 #include "luxfield/basis/basis.h"
 namespace luxfield {
-// The paper's C1 piecewise-quadratic basis (PAPER.md Eq. 9):
+// The paper's C1 piecewise-quadratic basis (docs/METHOD.md, Eq. 9):
 //   phi(x) = 1 - 2 x^2         |x| <= 1/2
 //            2 (|x| - 1)^2     1/2 < |x| <= 1
 //            0                 otherwise

@@ -1,4 +1,4 @@
-// The biorthogonal dual of a basis, computed numerically (PAPER.md Eq. 4):
+// The biorthogonal dual of a basis, computed numerically (docs/METHOD.md, Eq. 4):
 //
 //   integral phiDual(x) phi(x - k) dx = delta_k      for every integer shift k,
 //   sum_k phiDual(x - k) = 1                         for every x (partition of unity),

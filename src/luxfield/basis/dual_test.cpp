@@ -1,5 +1,5 @@
 // The computed duals: biorthogonality, partition of unity, flux conservation of narrow beams,
-// and exact reproduction of every function in the primal span (PAPER.md Eq. 4-8 in 1D and 2D).
+// and exact reproduction of every function in the primal span (docs/METHOD.md, Eq. 4-8 in 1D and 2D).
 #include "luxfield/basis/dual.h"
 
 #include <gtest/gtest.h>

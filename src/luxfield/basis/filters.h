@@ -1,4 +1,4 @@
-// Printable dual filters (PAPER.md section 3): the 2D dual phiDual(u) phiDual(v) has negative
+// Printable dual filters (docs/METHOD.md section 2): the 2D dual phiDual(u) phiDual(v) has negative
 // lobes and values above 1, so it cannot be printed as one transparency. It is split into
 //
 //   phiDual = scalePositive * T+  -  scaleNegative * T-,      T+, T- in [0, 1],

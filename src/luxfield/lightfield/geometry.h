@@ -1,4 +1,4 @@
-// The two-plane geometry of a measured light field (PAPER.md section 2), in the luminaire
+// The two-plane geometry of a measured light field (docs/METHOD.md section 1), in the luminaire
 // frame: z is the emission axis, x right, y up, z = 0 the luminaire's front reference plane.
 // The sampling plane S is z = zS > 0, the measurement plane M is z = zS + d.
 //

@@ -58,7 +58,7 @@ class LightField {
   // Radiance along (u, v, s, t): Eq. 8 (exact) or Eq. 16 with the deconvolution of Eq. 15
   // (approximate). Unclamped: negative coefficients may give negative values.
   std::array<double, 3> radianceUnclamped(const TwoPlaneRay& r, Reconstruction method) const;
-  // The same, clamped at 0 (PAPER.md section 4: clamp only after reconstruction).
+  // The same, clamped at 0 (docs/METHOD.md section 3: clamp only after reconstruction).
   std::array<double, 3> radiance(const TwoPlaneRay& r, Reconstruction method = Reconstruction::Exact) const;
   // A ray in the luminaire frame (w.z > 0).
   std::array<double, 3> radiance(Vec3 origin, Vec3 direction, Reconstruction method = Reconstruction::Exact) const;

@@ -1,4 +1,4 @@
-// Virtual luminaires with ground truth (PAPER.md section 6.1), in the luminaire frame of the
+// Virtual luminaires with ground truth (docs/LUMINAIRES.md), in the luminaire frame of the
 // light field (z the emission axis, x right, y up, z = 0 the front reference plane: a
 // projector's lens, a flashlight's glass). All light leaves through z = 0 towards +z.
 //

@@ -31,7 +31,7 @@ Spectrum meanSampledPower(const std::function<std::optional<EmittedRay>(Rng&)>& 
 
 const std::vector<LuminaireEntry>& luminaireRegistry() {
   static const std::vector<LuminaireEntry> r = {
-      {"slide-projector", "ideal thin-lens slide projector (PAPER.md 6.1)", makeSlideProjector},
+      {"slide-projector", "ideal thin-lens slide projector (the paper's section 6.1)", makeSlideProjector},
       {"maglite", "incandescent filament in a parabolic reflector, flat glass (Mini Mag-Lite)", makeMaglite},
       {"led-flashlight", "three LEDs in parabolic cups: a triangular cone", makeLedFlashlight},
       {"bike-light", "50 x 25 mm opening, lenslet strips at its edges: vertical stripes", makeBikeLight},

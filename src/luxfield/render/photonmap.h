@@ -1,4 +1,4 @@
-// Photon maps (PAPER.md section 7): photons from all lights in proportion to their power
+// Photon maps (docs/METHOD.md section 6): photons from all lights in proportion to their power
 // (measured light fields through the constant-time emission sampler), stored in three maps:
 //   direct:  first impacts from the lights (L D),
 //   caustic: impacts after specular bounces only (L S+ D),

@@ -1,4 +1,4 @@
-// Emission sampling of a measured light field (PAPER.md section 6, Appendix B), generalised to
+// Emission sampling of a measured light field (docs/METHOD.md section 5), generalised to
 // any basis, view grid and window shift.
 //
 // Cells. In grid units (view m at gu = m) the S axis is cut into unit intervals
