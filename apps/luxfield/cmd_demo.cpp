@@ -723,8 +723,8 @@ void Demo::nearFar() {
         "outside the measured windows (section 4), not an error of the reconstruction. A plan for the whole "
         "plane needs windows to the plane's edge (<code>luxfield plan --distances</code> with a far plane that "
         "wide, or setup B with the screen nearer). The plan was made for its far plane and a quarter of it "
-        "(187.5 mm from the front, k = 5.6): nearer than that (k = 1, 2) its grid step blurs the reflector's "
-        "structure and the error grows; a plan for 3 % at 50 mm is beyond the 65-view limit (<code>luxfield plan "
+        "(187.5 mm from the front, k = 5.6): nearer than that (k = 5 and below, the last column) its grid step "
+        "blurs the reflector's structure and the error grows as the plane nears the lamp; a plan for 3 % at 50 mm is beyond the 65-view limit (<code>luxfield plan "
         "--distances 50mm..750mm</code> says so and why).");
   });
 }
