@@ -293,18 +293,16 @@ void runCompare(const CompareArgs& c) {
     B = crop(B, *box);
   }
   const ImageComparison m = compareImages(A, B);
-  const double rel = m.relativeRmse, psnr = m.psnr, maxErr = m.maxError, peak = m.peak;
   if (c.json) {
-    const nlohmann::json j = {{"a", c.a}, {"b", c.b}, {"relativeRmse", rel}, {"psnr", std::isfinite(psnr) ? nlohmann::json(psnr) : nlohmann::json("inf")},
-                              {"maxError", maxErr}, {"peak", peak}};
-    nlohmann::json out = j;
-    if (box) {
-      out["beam"] = {{"fraction", c.beam}, {"box", {box->x0, box->y0, box->x1, box->y1}}, {"luminanceOutside", outside}};
-    }
-    std::printf("%s\n", out.dump(2).c_str());
+    nlohmann::json j = {{"a", c.a}, {"b", c.b}, {"relativeRmse", m.relativeRmse},
+                        {"psnr", std::isfinite(m.psnr) ? nlohmann::json(m.psnr) : nlohmann::json("inf")},
+                        {"maxError", m.maxError}, {"peak", m.peak}};
+    if (box) j["beam"] = {{"fraction", c.beam}, {"box", {box->x0, box->y0, box->x1, box->y1}}, {"luminanceOutside", outside}};
+    std::printf("%s\n", j.dump(2).c_str());
     return;
   }
-  std::printf("relative RMSE %.6g  PSNR %.2f dB  max error %.6g (reference peak %.6g)\n", rel, psnr, maxErr, peak);
+  std::printf("relative RMSE %.6g  PSNR %.2f dB  max error %.6g (reference peak %.6g)\n", m.relativeRmse, m.psnr, m.maxError,
+              m.peak);
   if (box)
     std::printf("in the beam: pixels [%d, %d) x [%d, %d) of B, where it is brighter than %.3g of its peak; %.2f %% of B's "
                 "luminance lies outside\n",

@@ -57,10 +57,6 @@ struct DemoArgs {
   bool quick = false;
 };
 
-
-// Pictures that share a scale compare honestly (image/tonemap.h).
-void writeScaled(const fs::path& path, const Image& img, double scale) { writeToneMapped(path, img, scale); }
-
 // |Y(a) - Y(truth)| / max Y(truth), 0 to 25 % mapped black -> blue -> red -> yellow -> white.
 void writeErrorMap(const fs::path& path, const Image& a, const Image& truth) {
   double peak = 0;
@@ -203,7 +199,7 @@ std::vector<double> Demo::compareOnPlane(const std::string& prefix, const Lumina
   const Image truth = projectLuminaire(lum, gt).irradiance;
   const double scale = toneMapScale(truth);
   writeExr(out_ / (prefix + "_truth.exr"), truth);
-  writeScaled(out_ / (prefix + "_truth.png"), truth, scale);
+  writeToneMapped(out_ / (prefix + "_truth.png"), truth, scale);
   std::vector<Report::Picture> pics{{prefix + "_truth.png", "ground truth"}}, errs;
   std::vector<double> e;
   // A strip of the truth and every reconstruction, for documents (prefix_row.png).
@@ -220,7 +216,7 @@ std::vector<double> Demo::compareOnPlane(const std::string& prefix, const Lumina
     const Image img = project(*lf, plane);
     paste(img, pics.size());
     writeExr(out_ / fmt::format("{}_{}.exr", prefix, name), img);
-    writeScaled(out_ / fmt::format("{}_{}.png", prefix, name), img, scale);
+    writeToneMapped(out_ / fmt::format("{}_{}.png", prefix, name), img, scale);
     writeErrorMap(out_ / fmt::format("{}_{}_error.png", prefix, name), img, truth);
     e.push_back(relativeRmseY(img, truth));
     pics.push_back({fmt::format("{}_{}.png", prefix, name), fmt::format("{}: {:.3f}", name, e.back())});
@@ -308,7 +304,7 @@ void Demo::projector() {
       p.resY = q(120, 60);
       const Image img = project(runs[0].lf, p);
       const std::string name = fmt::format("projector_sequence_{:04.0f}mm.png", z * 1e3);
-      writeScaled(out_ / name, img, toneMapScale(img));
+      writeToneMapped(out_ / name, img, toneMapScale(img));
       pics.push_back({name, fmt::format("{:.0f} mm ({:.2f} m wide)", z * 1e3, p.width)});
     }
     report_.figure(pics, "Projections of the measured light field onto planes from just past the lens to the "
@@ -353,7 +349,7 @@ void Demo::maglite() {
   writeLightField(out_ / "maglite.lf.exr", runs[0].lf);
   stage("maglite: mosaic of the measured views", "", [&] {
     const Image m = viewMosaic(runs[0].lf, 2);
-    writeScaled(out_ / "maglite_views.png", m, toneMapScale(m));
+    writeToneMapped(out_ / "maglite_views.png", m, toneMapScale(m));
   });
   report_.figure({{"maglite_views.png", "setup A, dual filter: every view"}},
                  fmt::format("The {0} x {0} measured views E<sub>mn</sub> on M (view (0, 0) bottom left; "
@@ -392,7 +388,7 @@ void Demo::maglite() {
     const Image approx = project(runs[0].lf, p);
     const Image truth = readExr(out_ / "maglite_0750mm_truth.exr");
     const double scale = toneMapScale(truth);
-    writeScaled(out_ / "maglite_0750mm_approx.png", approx, scale);
+    writeToneMapped(out_ / "maglite_0750mm_approx.png", approx, scale);
     report_.figure({{"maglite_0750mm_truth.png", "ground truth"},
                     {"maglite_0750mm_dual.png", fmt::format("exact: {:.3f}", relativeRmseY(exact, truth))},
                     {"maglite_0750mm_approx.png", fmt::format("approximate: {:.3f}", relativeRmseY(approx, truth))}},
@@ -657,10 +653,9 @@ void Demo::nearFar() {
       // models (a point against the near field), not two measurements.
       const EmissionSampler sampler(*magliteAccurate_);
       const std::array<double, 3> flux = magliteAccurate_->totalFlux();
-      writeIes(out_ / "maglite_planned.ies",
-               farFieldIes(sampler, {.resolutionDeg = 1, .rays = static_cast<uint64_t>(q(4000000, 400000)),
-                                     .luminousFlux = luminance(flux[0], flux[1], flux[2]), .source = "maglite_planned.lf.exr"}));
-      plannedIes = readIes(out_ / "maglite_planned.ies");
+      plannedIes = farFieldIes(sampler, {.resolutionDeg = 1, .rays = static_cast<uint64_t>(q(4000000, 400000)),
+                                         .luminousFlux = luminance(flux[0], flux[1], flux[2]), .source = "maglite_planned.lf.exr"});
+      writeIes(out_ / "maglite_planned.ies", *plannedIes);
     });
   stage("near field against far field, with the truth (nearfar.svg)", "", [&] {
     const auto lum = makeLuminaire("maglite");
@@ -786,8 +781,8 @@ void Demo::rayFile() {
             for (int ch = 0; ch < 3; ++ch) big.at(x, y, ch) = img.at(x / f, y / f, ch);
         return big;
       };
-      writeScaled(out_ / (name + "_rays.png"), enlarged(c.reference), scale);
-      writeScaled(out_ / (name + "_lf.png"), enlarged(c.measured), scale);
+      writeToneMapped(out_ / (name + "_rays.png"), enlarged(c.reference), scale);
+      writeToneMapped(out_ / (name + "_lf.png"), enlarged(c.measured), scale);
       pics.push_back({name + "_rays.png", fmt::format("{:g} sizes: the rays binned", k)});
       pics.push_back({name + "_lf.png", fmt::format("{:g} sizes: the light field ({:.1f} %)", k, 100 * c.error)});
       rows.push_back({fmt::format("{:g}", k), formatLength(c.plane.distance), fmt::format("{} x {}", c.plane.resX, c.plane.resY),

@@ -12,11 +12,6 @@
 
 namespace luxfield {
 
-namespace {
-
-
-}  // namespace
-
 std::pair<double, double> weightedRange(std::vector<std::pair<double, double>>& vw, double q) {
   if (vw.empty()) return {0, 0};
   std::sort(vw.begin(), vw.end());

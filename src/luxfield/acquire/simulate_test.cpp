@@ -56,6 +56,16 @@ TEST(Simulate, ALightFieldInTheBasisSpanIsMeasuredExactly) {
   EXPECT_EQ(measured.info().provenance["simulator"]["setup"], "A");
 }
 
+// The parameter error simulate refuses `spec` with (empty parameter when it accepts it).
+static ParameterError parameterErrorOf(const Luminaire& lum, const SimulationSpec& spec) {
+  try {
+    (void)simulate(lum, spec);
+  } catch (const ParameterError& e) {
+    return e;
+  }
+  return ParameterError("", "accepted");
+}
+
 // The library names the quantity in its own terms, not a CLI flag (the CLI maps it: --max-samples).
 TEST(Simulate, BadParametersNameTheQuantityNotAFlag) {
   const LightFieldGeometry g = smallGeometry();
@@ -63,22 +73,14 @@ TEST(Simulate, BadParametersNameTheQuantityNotAFlag) {
   SimulationSpec spec;
   spec.geometry = g;
   spec.maxSamplesPerPixel = 8;
-  try {
-    (void)simulate(lum, spec);
-    ADD_FAILURE() << "8 samples per pixel were accepted";
-  } catch (const ParameterError& e) {
-    EXPECT_EQ(e.parameter(), "max samples per pixel");
-    EXPECT_EQ(std::string(e.what()), "max samples per pixel: at least 16");
-  }
+  const ParameterError samples = parameterErrorOf(lum, spec);
+  EXPECT_EQ(samples.parameter(), "max samples per pixel");
+  EXPECT_EQ(std::string(samples.what()), "max samples per pixel: at least 16");
   spec.maxSamplesPerPixel = 64;
   spec.accuracy = 2;
-  try {
-    (void)simulate(lum, spec);
-    ADD_FAILURE() << "an accuracy of 2 was accepted";
-  } catch (const ParameterError& e) {
-    EXPECT_EQ(e.parameter(), "accuracy");
-    EXPECT_EQ(std::string(e.what()).find("--"), std::string::npos) << e.what();
-  }
+  const ParameterError accuracy = parameterErrorOf(lum, spec);
+  EXPECT_EQ(accuracy.parameter(), "accuracy");
+  EXPECT_EQ(std::string(accuracy.what()).find("--"), std::string::npos) << accuracy.what();
 }
 
 TEST(Simulate, FluxEqualsTheLuminairesLightThroughTheMeasuredRegion) {

@@ -185,37 +185,33 @@ TEST_F(LightFieldFile, RejectsTruncatedAndMutatedFilesWithoutCrashing) {
   RecordProperty("mutations_accepted", accepted);
 }
 
-// Reproducers the fuzz campaign found (fuzz/, docs/RELIABILITY.md), each refused quickly now.
-TEST_F(LightFieldFile, FuzzFindingsAreRefusedQuickly) {
-  // A string attribute declaring about 2 GB in a 1 kB file: OpenEXR resized a string to it
-  // (timeout, then out of memory) before it noticed the file was short.
-  const fs::path file = fs::path(LUXFIELD_TEST_DATA) / "fuzz" / "lightfield-huge-string-attribute.lf.exr";
-  const auto start = std::chrono::steady_clock::now();
+// The message readLightField refuses a file with ("" when it reads it).
+static std::string refusalOf(const fs::path& file) {
   try {
     (void)readLightField(file);
-    ADD_FAILURE() << "no error";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("damaged EXR header"), std::string::npos) << e.what();
+    return e.what();
   }
+  return "";
+}
+
+// Reproducers the fuzz campaign found (fuzz/, docs/RELIABILITY.md), each refused quickly now.
+TEST_F(LightFieldFile, FuzzFindingsAreRefusedQuickly) {
+  const fs::path fuzzDir = fs::path(LUXFIELD_TEST_DATA) / "fuzz";
+  const auto start = std::chrono::steady_clock::now();
+  // A string attribute declaring about 2 GB in a 1 kB file: OpenEXR resized a string to it
+  // (timeout, then out of memory) before it noticed the file was short.
+  const std::string huge = refusalOf(fuzzDir / "lightfield-huge-string-attribute.lf.exr");
+  EXPECT_NE(huge.find("damaged EXR header"), std::string::npos) << huge;
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
   // A channel list whose entries run past its declared size: OpenEXR read on to its terminator,
   // so its reading of the header parted from ours and reached a string of 1.8 GB (19 s).
-  const fs::path overrun = fs::path(LUXFIELD_TEST_DATA) / "fuzz" / "lightfield-channel-list-overrun.lf.exr";
-  try {
-    (void)readLightField(overrun);
-    ADD_FAILURE() << "no error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("channel list"), std::string::npos) << e.what();
-  }
+  const std::string overrun = refusalOf(fuzzDir / "lightfield-channel-list-overrun.lf.exr");
+  EXPECT_NE(overrun.find("channel list"), std::string::npos) << overrun;
   // A lineOrder attribute declared 9 bytes long: OpenEXR reads the one byte its type has, and
   // its reading parted from ours again (13 s).
-  const fs::path fixed = fs::path(LUXFIELD_TEST_DATA) / "fuzz" / "lightfield-fixed-size-attribute.lf.exr";
-  try {
-    (void)readLightField(fixed);
-    ADD_FAILURE() << "no error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("lineOrder"), std::string::npos) << e.what();
-  }
+  const std::string fixed = refusalOf(fuzzDir / "lightfield-fixed-size-attribute.lf.exr");
+  EXPECT_NE(fixed.find("lineOrder"), std::string::npos) << fixed;
 }
 
 TEST_F(LightFieldFile, WriteIsAtomic) {
