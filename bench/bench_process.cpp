@@ -8,7 +8,7 @@
 #include <filesystem>
 
 #include "luxfield/luminaire/luminaire.h"
-#include "luxfield/process/camerasim.h"
+#include "luxfield/acquire/camerasim.h"
 #include "luxfield/process/capture.h"
 #include "luxfield/util/progress.h"
 #include "bench_data.h"

@@ -1,6 +1,6 @@
 // Capture descriptions (capture.json of a capture folder, docs/CAPTURE.md).
 #include "fuzz_util.h"
-#include "luxfield/process/capture.h"
+#include "luxfield/capture/format.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace luxfield;

@@ -5,6 +5,16 @@ target_compile_definitions(cli_tests PRIVATE LUXFIELD_BIN="$<TARGET_FILE:luxfiel
 add_dependencies(cli_tests luxfield)
 gtest_discover_tests(cli_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
+# The capture folder from the camera simulator (acquire) through processing (process).
+add_executable(pipeline_tests capture_test.cpp)
+add_executable(pipeline_stattests capture_stattest.cpp)
+foreach(target pipeline_tests pipeline_stattests)
+  target_link_libraries(${target} PRIVATE luxfield_acquire luxfield_process GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${target} PRIVATE LUXFIELD_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
+endforeach()
+gtest_discover_tests(pipeline_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(pipeline_stattests PROPERTIES LABELS statistical DISCOVERY_TIMEOUT 60)
+
 # The layering of docs/ARCHITECTURE.md, checked on every #include.
 add_test(NAME Architecture.LayersOnlyLookDown
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)

@@ -1,14 +1,15 @@
 # Fails when a file in src/luxfield/<layer>/ includes a header of a layer it may not use
 # (docs/ARCHITECTURE.md). Run as: cmake -DSOURCE_DIR=... -P check_layers.cmake
-set(order util image basis lightfield luminaire acquire process sampling photometry render)
+set(order util image basis lightfield capture luminaire acquire process sampling photometry render)
 # Allowed lower layers per layer (everything below it in the pipeline, except where noted).
 set(allowed_util "")
 set(allowed_image util)
 set(allowed_basis util image)
 set(allowed_lightfield util image basis)
+set(allowed_capture util image basis lightfield)
 set(allowed_luminaire util image basis lightfield)
-set(allowed_acquire util image basis lightfield luminaire)
-set(allowed_process util image basis lightfield luminaire acquire)
+set(allowed_acquire util image basis lightfield capture luminaire)
+set(allowed_process util image basis lightfield capture)
 set(allowed_sampling util image basis lightfield)
 set(allowed_photometry util image basis lightfield sampling)
 set(allowed_render util image basis lightfield luminaire sampling photometry)

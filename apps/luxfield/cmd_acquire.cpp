@@ -12,7 +12,7 @@
 #include "luxfield/image/io.h"
 #include "luxfield/lightfield/format.h"
 #include "luxfield/luminaire/luminaire.h"
-#include "luxfield/process/camerasim.h"
+#include "luxfield/acquire/camerasim.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/progress.h"
@@ -240,8 +240,7 @@ void runCompareLuminaire(const CompareArgs& c) {
   SimulationSpec spec;
   spec.geometry = lf.geometry();
   spec.basis = lf.info().basis;
-  const std::string pre = lf.info().prefilter;
-  spec.prefilter = pre == "box" ? Prefilter::Box : pre == "pinhole" ? Prefilter::Pinhole : Prefilter::Dual;
+  spec.prefilter = lf.info().prefilter;
   BudgetOptions bo;
   bo.truthAccuracy = c.truthAccuracy;
   bo.parts = false;

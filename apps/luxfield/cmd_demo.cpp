@@ -31,7 +31,7 @@
 #include "luxfield/photometry/export.h"
 #include "luxfield/photometry/ies.h"
 #include "luxfield/photometry/tm25.h"
-#include "luxfield/process/camerasim.h"
+#include "luxfield/acquire/camerasim.h"
 #include "luxfield/process/capture.h"
 #include "luxfield/render/pathtracer.h"
 #include "luxfield/render/photonmap.h"

@@ -38,7 +38,7 @@ nlohmann::json infoJson(const LightField& lf, const std::string& file) {
       {"d", g.d},
       {"globalGrid", {g.globalWidth(), g.globalHeight()}},
       {"basis", lf.info().basis},
-      {"prefilter", lf.info().prefilter},
+      {"prefilter", toString(lf.info().prefilter)},
       {"totalFlux", flux},
       {"totalFluxUnit", lf.info().unit.ends_with("/m^2") ? lf.info().unit.substr(0, lf.info().unit.size() - 4)
                                                            : lf.info().unit + " m^2"},
@@ -68,7 +68,7 @@ void runInfo(const InfoArgs& a) {
               g.W, g.H, formatLength(g.ds).c_str(), formatLength(g.dt).c_str(),
               formatLength(g.d).c_str(), g.sw, g.sh);
   std::printf("  basis       %s (dual: %s), prefilter %s\n", lf.info().basis.c_str(),
-              toString(lf.info().dualSpec.criterion).c_str(), lf.info().prefilter.c_str());
+              toString(lf.info().dualSpec.criterion).c_str(), toString(lf.info().prefilter).c_str());
   std::printf("  total flux  %.6g %.6g %.6g %s (Eq. 10)\n", flux[0], flux[1], flux[2],
               j["summary"]["totalFluxUnit"].get<std::string>().c_str());
   std::printf("  memory      %.1f MiB as %s\n", static_cast<double>(lf.memoryBytes()) / (1 << 20),

@@ -32,7 +32,8 @@ void runProcess(const ProcessArgs& a) {
   checkLightFieldOutput(a.out);
   const CaptureSpec spec = readCapture(a.dir);
   ProcessReport rep;
-  ProcessOptions opt{a.median, a.response, a.supersample, a.snapPitch};
+  ProcessOptions opt{a.median, std::nullopt, a.supersample, a.snapPitch};
+  if (!a.response.empty()) opt.response = parseResponseMethod(a.response);
   opt.weighting = parseMergeWeighting(a.weighting);
   if (!a.resolution.empty()) opt.resolution = parseCountPair(a.resolution, "--resolution");
   const LightField lf = processCapture(spec, opt, &rep);

@@ -207,11 +207,12 @@ SimulationSpec simulationSpecFromJson(const nlohmann::json& j, const LightFieldG
     s.geometry = geometry;
     s.setup = j.at("setup").get<std::string>() == "B" ? Setup::B : Setup::A;
     s.basis = j.at("basis").get<std::string>();
-    s.prefilter = parsePrefilter(j.at("prefilter").get<std::string>());
+    s.prefilter = withContext("provenance: simulator.spec", [&] { return parsePrefilter(j.at("prefilter").get<std::string>()); });
     s.idealFilter = j.at("idealFilter").get<bool>();
     s.printDpi = j.at("printDpi").get<double>();
     s.accuracy = j.at("accuracy").get<double>();
-    s.integrator = parseIntegrator(j.at("integrator").get<std::string>());
+    s.integrator =
+        withContext("provenance: simulator.spec", [&] { return parseIntegrator(j.at("integrator").get<std::string>()); });
     s.maxSamplesPerPixel = j.at("maxSamplesPerPixel").get<int>();
     s.maxPhotons = j.at("maxPhotons").get<int64_t>();
     s.seed = j.at("seed").get<uint64_t>();

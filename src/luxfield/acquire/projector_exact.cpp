@@ -252,28 +252,29 @@ LUXFIELD_SIMD_CLONES void dotRows(float* __restrict acc, const float* __restrict
 
 namespace {
 
-void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, const SeparableFilter& filter,
-                 std::vector<float>& pos, std::vector<float>& neg, ExactStats* stats, bool showProgress) {
-  const SlideProjectorParams& p = projector.params();
-  const double zf = p.focus, a = projector.slideDistance(), R = 0.5 * p.aperture;
-  if (!(g.zS >= 0)) fail("simulate: the exact projector integrator needs S in front of the lens (zS >= 0)");
+// Everything the two passes share: the slide's tables, the two axes, the geometry term as an
+// exponential sum and the layout of the functions f = (filter term, exponential term) in a row.
+struct ExactSetup {
+  SlideRows rows;
+  Axis ax, ay;
+  double beta = 0, zeta = 0, R = 0;  // lens q = beta u - zeta s; the aperture radius
+  ExpSum es;
+  std::vector<double> termWeight;  // d^2 w_i e^{-t_i d^2}
+  int K = 0;                        // exponential terms
+  std::vector<int> order;           // filter terms, positive-slide terms first
+  int nT = 0, nf = 0, nfPos = 0;    // filter terms, functions, functions of the positive slide
+  int nf3 = 0, n8 = 0;              // nf x 3 channels, padded to a multiple of 8 floats
+  int Ex = 0, Ey = 0;               // filter intervals per axis
+  std::vector<double> midX, midY;   // their middles
+};
+
+// The slide's rows (radiance times transmittance) with their cumulative sums.
+SlideRows slideRows(const SlideProjector& projector) {
   const Image& slide = projector.slide();
+  const double radiance = projector.params().radiance;
   SlideRows rows;
   rows.W = slide.width();
   rows.H = slide.height();
-  const double pw = p.slideWidth / rows.W, ph = projector.slideHeight() / rows.H;
-
-  // The axes (docs/METHOD.md section 1: S at zS, M at zS + d; the lens at z = 0 images the slide plane
-  // onto the focus plane z = zf with the slide point p = -(a / zf) p').
-  const double c = (zf - g.zS) / g.d, beta = 1 + g.zS / g.d, zeta = g.zS / g.d;
-  Axis ax, ay;
-  {
-    const double alphaX = -(a / zf) / pw, alphaY = (a / zf) / ph;
-    ax = {alphaX * (1 - c), alphaX * c, 0.5 * p.slideWidth / pw, std::abs(alphaX * c) * g.ds};
-    ay = {alphaY * (1 - c), alphaY * c, 0.5 * projector.slideHeight() / ph, std::abs(alphaY * c) * g.dt};
-  }
-
-  // Slide tables (radiance times transmittance).
   const size_t W1 = static_cast<size_t>(rows.W) + 1;
   rows.S.assign(static_cast<size_t>(rows.W) * rows.H * 3, 0.0);
   rows.C1.assign(W1 * rows.H * 3, 0.0);
@@ -282,7 +283,7 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
   for (int r = 0; r < rows.H; ++r)
     for (int i = 0; i < rows.W; ++i)
       for (int ch = 0; ch < 3; ++ch) {
-        const double v = p.radiance * slide.at(i, r, ch);
+        const double v = radiance * slide.at(i, r, ch);
         const size_t s = (static_cast<size_t>(r) * rows.W + i) * 3 + ch;
         const size_t k0 = (static_cast<size_t>(r) * W1 + i) * 3 + ch, k1 = k0 + 3;
         rows.S[s] = v;
@@ -290,8 +291,12 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
         rows.C2[k1] = rows.C2[k0] + rows.C1[k0] + 0.5 * v;
         if (v != 0) rows.empty[static_cast<size_t>(r)] = 0;
       }
+  return rows;
+}
 
-  // The geometry term d^2 / z^2, z = d^2 + a^2 + b^2, as an exponential sum over the range of z.
+// The geometry term d^2 / z^2, z = d^2 + a^2 + b^2, as an exponential sum over the range of z
+// that the views' pixels and the filter reach.
+ExpSum geometryTermSum(const LightFieldGeometry& g, const SeparableFilter& filter) {
   const double hwX = std::max(std::abs(filter.edgesX.front()), std::abs(filter.edgesX.back()));
   const double hwY = std::max(std::abs(filter.edgesY.front()), std::abs(filter.edgesY.back()));
   double aMin = 1e300, aMax = 0, bMin = 1e300, bMax = 0;
@@ -312,135 +317,326 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
       bMin = std::min(bMin, std::max(0.0, std::abs(b0) - hwY - g.dt));
     }
   const double d2 = g.d * g.d;
-  const ExpSum es = inverseSquareExpSum(d2 + aMin * aMin + bMin * bMin, d2 + aMax * aMax + bMax * bMax, 1e-6);
-  const int K = static_cast<int>(es.w.size());
-  std::vector<double> termWeight(static_cast<size_t>(K));
-  for (int i = 0; i < K; ++i) termWeight[static_cast<size_t>(i)] = d2 * es.w[static_cast<size_t>(i)] * std::exp(-es.t[static_cast<size_t>(i)] * d2);
+  return inverseSquareExpSum(d2 + aMin * aMin + bMin * bMin, d2 + aMax * aMax + bMax * bMax, 1e-6);
+}
 
-  // Functions f = (filter term, exponential term), positive-slide terms first.
-  std::vector<int> order;
+ExactSetup exactSetup(const SlideProjector& projector, const LightFieldGeometry& g, const SeparableFilter& filter) {
+  const SlideProjectorParams& p = projector.params();
+  const double zf = p.focus, a = projector.slideDistance();
+  if (!(g.zS >= 0)) fail("simulate: the exact projector integrator needs S in front of the lens (zS >= 0)");
+  ExactSetup s;
+  s.rows = slideRows(projector);
+  s.R = 0.5 * p.aperture;
+  const double pw = p.slideWidth / s.rows.W, ph = projector.slideHeight() / s.rows.H;
+
+  // The axes (docs/METHOD.md section 1: S at zS, M at zS + d; the lens at z = 0 images the slide
+  // plane onto the focus plane z = zf with the slide point p = -(a / zf) p').
+  const double c = (zf - g.zS) / g.d;
+  s.beta = 1 + g.zS / g.d;
+  s.zeta = g.zS / g.d;
+  const double alphaX = -(a / zf) / pw, alphaY = (a / zf) / ph;
+  s.ax = {alphaX * (1 - c), alphaX * c, 0.5 * p.slideWidth / pw, std::abs(alphaX * c) * g.ds};
+  s.ay = {alphaY * (1 - c), alphaY * c, 0.5 * projector.slideHeight() / ph, std::abs(alphaY * c) * g.dt};
+
+  s.es = geometryTermSum(g, filter);
+  s.K = static_cast<int>(s.es.w.size());
+  const double d2 = g.d * g.d;
+  s.termWeight.resize(static_cast<size_t>(s.K));
+  for (int i = 0; i < s.K; ++i)
+    s.termWeight[static_cast<size_t>(i)] = d2 * s.es.w[static_cast<size_t>(i)] * std::exp(-s.es.t[static_cast<size_t>(i)] * d2);
+
   for (int pass = 0; pass < 2; ++pass)
     for (size_t t = 0; t < filter.terms.size(); ++t)
-      if (filter.terms[t].negative == (pass == 1)) order.push_back(static_cast<int>(t));
-  const int nT = static_cast<int>(order.size()), nf = nT * K;
-  int nfPos = 0;
-  for (int t : order) nfPos += filter.terms[static_cast<size_t>(t)].negative ? 0 : K;
+      if (filter.terms[t].negative == (pass == 1)) s.order.push_back(static_cast<int>(t));
+  s.nT = static_cast<int>(s.order.size());
+  s.nf = s.nT * s.K;
+  for (int t : s.order) s.nfPos += filter.terms[static_cast<size_t>(t)].negative ? 0 : s.K;
   // Per row: nf functions x 3 channels, padded to a multiple of 8 floats (zero weights) for the
   // vector loops.
-  const int nf3 = nf * 3, n8 = (nf3 + 7) / 8 * 8;
-  LUXFIELD_CHECK(n8 <= kMaxFunctions3);
+  s.nf3 = s.nf * 3;
+  s.n8 = (s.nf3 + 7) / 8 * 8;
+  LUXFIELD_CHECK(s.n8 <= kMaxFunctions3);
 
-  const int Ex = static_cast<int>(filter.edgesX.size()) - 1, Ey = static_cast<int>(filter.edgesY.size()) - 1;
-  std::vector<double> midX(static_cast<size_t>(Ex)), midY(static_cast<size_t>(Ey));
-  for (int e = 0; e < Ex; ++e) midX[static_cast<size_t>(e)] = 0.5 * (filter.edgesX[static_cast<size_t>(e)] + filter.edgesX[static_cast<size_t>(e) + 1]);
-  for (int e = 0; e < Ey; ++e) midY[static_cast<size_t>(e)] = 0.5 * (filter.edgesY[static_cast<size_t>(e)] + filter.edgesY[static_cast<size_t>(e) + 1]);
+  s.Ex = static_cast<int>(filter.edgesX.size()) - 1;
+  s.Ey = static_cast<int>(filter.edgesY.size()) - 1;
+  s.midX.resize(static_cast<size_t>(s.Ex));
+  s.midY.resize(static_cast<size_t>(s.Ey));
+  for (int e = 0; e < s.Ex; ++e)
+    s.midX[static_cast<size_t>(e)] = 0.5 * (filter.edgesX[static_cast<size_t>(e)] + filter.edgesX[static_cast<size_t>(e) + 1]);
+  for (int e = 0; e < s.Ey; ++e)
+    s.midY[static_cast<size_t>(e)] = 0.5 * (filter.edgesY[static_cast<size_t>(e)] + filter.edgesY[static_cast<size_t>(e) + 1]);
+  return s;
+}
 
-  // 1. Per (n, j): the Y weights of every slide row its footprint touches, with the exponential
-  //    weights folded in, and where each row lies on the lens.
-  //    Where the aperture edge cuts a pixel's filter, each row's lens chord is taken at one lens y,
-  //    so the weights are kept in segments too: a row's share of a group of kGroup filter
-  //    intervals, with the lens y at the middle of the part of the filter where the two overlap.
-  //    Far from focus a slide row is a thin strip of the filter (one segment per row); near the
-  //    focus plane a row covers much of it (the ray's slide point barely moves with u), and one
-  //    chord at the row's centre would be wrong by the whole change of the disc's width over it.
-  struct RowWeights {
-    int r0 = 0, count = 0;
-    std::vector<float> w;       // [row - r0][f][rgb]: the weight of f, repeated per channel
-    std::vector<int> segRow;    // per segment: its slide row
-    std::vector<double> segQy;  // per segment: lens y of its middle
-    std::vector<float> segW;    // [segment][f][rgb]
-    double qLo = 0, qHi = 0;    // lens y range of the filter
-  };
+// Pass 1, per (n, j): the Y weights of every slide row its footprint touches, with the
+// exponential weights folded in, and where each row lies on the lens.
+// Where the aperture edge cuts a pixel's filter, each row's lens chord is taken at one lens y, so
+// the weights are kept in segments too: a row's share of a group of kGroup filter intervals, with
+// the lens y at the middle of the part of the filter where the two overlap. Far from focus a slide
+// row is a thin strip of the filter (one segment per row); near the focus plane a row covers much
+// of it (the ray's slide point barely moves with u), and one chord at the row's centre would be
+// wrong by the whole change of the disc's width over it.
+struct RowWeights {
+  int r0 = 0, count = 0;
+  std::vector<float> w;       // [row - r0][f][rgb]: the weight of f, repeated per channel
+  std::vector<int> segRow;    // per segment: its slide row
+  std::vector<double> segQy;  // per segment: lens y of its middle
+  std::vector<float> segW;    // [segment][f][rgb]
+  double qLo = 0, qHi = 0;    // lens y range of the filter
+};
+
+RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g, const SeparableFilter& filter, int n, int j) {
   constexpr int kGroup = 4;
+  const Axis& ay = s.ay;
+  const int nf = s.nf, n8 = s.n8;
+  const double vn = g.vView(n), tc = g.t0() + (g.offsetT(n) + j + 0.5) * g.dt;
+  const double xic = ay.Au * vn + ay.As * tc + ay.B, b0 = tc - vn, q0 = s.beta * vn - s.zeta * tc;
+  RowWeights rw;
+  const double x0 = xic + ay.Au * filter.edgesY.front(), x1 = xic + ay.Au * filter.edgesY.back();
+  const int r0 = std::max(0, static_cast<int>(std::floor(std::min(x0, x1) - 0.5 * ay.box)));
+  const int r1 = std::min(s.rows.H - 1, static_cast<int>(std::floor(std::max(x0, x1) + 0.5 * ay.box)));
+  rw.qLo = q0 + s.beta * filter.edgesY.front();
+  rw.qHi = q0 + s.beta * filter.edgesY.back();
+  if (r1 < r0) return rw;
+  rw.r0 = r0;
+  rw.count = r1 - r0 + 1;
+  rw.w.assign(static_cast<size_t>(rw.count) * n8, 0.0f);
+  std::vector<double> acc(static_cast<size_t>(rw.count) * nf, 0.0), coef(static_cast<size_t>(nf));
+  std::vector<double> gacc(static_cast<size_t>(rw.count) * nf, 0.0);  // the current group's
+  int gLo = rw.count, gHi = -1;  // rows (- r0) the current group touched
+  // The filter y range where row r (box included) and the group [ya, yb] overlap: its middle.
+  auto segmentY = [&](int r, double ya, double yb) {
+    if (std::abs(ay.Au) > 1e-12) {
+      double lo = (r - 0.5 * ay.box - xic) / ay.Au, hi = (r + 1 + 0.5 * ay.box - xic) / ay.Au;
+      if (lo > hi) std::swap(lo, hi);
+      lo = std::max(lo, ya);
+      hi = std::min(hi, yb);
+      if (lo <= hi) return 0.5 * (lo + hi);
+    }
+    return 0.5 * (ya + yb);
+  };
+  auto flushGroup = [&](int e0, int e1) {
+    const double ya = filter.edgesY[static_cast<size_t>(e0)], yb = filter.edgesY[static_cast<size_t>(e1)];
+    for (int rr = gLo; rr <= gHi; ++rr) {
+      double* ga = &gacc[static_cast<size_t>(rr) * nf];
+      bool any = false;
+      for (int f = 0; f < nf; ++f) any = any || ga[f] != 0;
+      if (!any) continue;
+      rw.segRow.push_back(r0 + rr);
+      rw.segQy.push_back(q0 + s.beta * segmentY(r0 + rr, ya, yb));
+      const size_t at = rw.segW.size();
+      rw.segW.resize(at + static_cast<size_t>(n8), 0.0f);
+      for (int f = 0; f < nf; ++f) {
+        for (int ch = 0; ch < 3; ++ch) rw.segW[at + static_cast<size_t>(f) * 3 + ch] = static_cast<float>(ga[f]);
+        acc[static_cast<size_t>(rr) * nf + f] += ga[f];
+        ga[f] = 0;
+      }
+    }
+    gLo = rw.count;
+    gHi = -1;
+  };
+  for (int e = 0; e < s.Ey; ++e) {
+    if (e > 0 && e % kGroup == 0) flushGroup(e - kGroup, e);
+    const double y0 = filter.edgesY[static_cast<size_t>(e)], y1 = filter.edgesY[static_cast<size_t>(e) + 1];
+    const double xa = xic + ay.Au * y0, xb = xic + ay.Au * y1, ym = s.midY[static_cast<size_t>(e)];
+    bool any = false;
+    for (int t = 0; t < s.nT; ++t)
+      for (int i = 0; i < s.K; ++i) {
+        const double v = filter.terms[static_cast<size_t>(s.order[static_cast<size_t>(t)])].y[static_cast<size_t>(e)] *
+                         s.termWeight[static_cast<size_t>(i)] *
+                         std::exp(-s.es.t[static_cast<size_t>(i)] * (b0 - ym) * (b0 - ym));
+        coef[static_cast<size_t>(t * s.K + i)] = v;
+        any = any || v != 0;
+      }
+    if (!any) continue;
+    const int ra = std::max(r0, static_cast<int>(std::floor(std::min(xa, xb) - 0.5 * ay.box)));
+    const int rb = std::min(r1, static_cast<int>(std::floor(std::max(xa, xb) + 0.5 * ay.box)));
+    for (int r = ra; r <= rb; ++r) {
+      double integral;
+      if (std::abs(xb - xa) > 1e-7) integral = (rowK(r, xb, ay.box) - rowK(r, xa, ay.box)) / ay.Au;
+      else {  // the filter interval does not move across the slide: the box average at its centre
+        const double xm = 0.5 * (xa + xb), h = 1e-4;
+        integral = (rowK(r, xm + h, ay.box) - rowK(r, xm - h, ay.box)) / (2 * h) * (y1 - y0);
+      }
+      if (integral == 0) continue;
+      double* out = &gacc[static_cast<size_t>(r - r0) * nf];
+      for (int f = 0; f < nf; ++f) out[f] += coef[static_cast<size_t>(f)] * integral;
+      gLo = std::min(gLo, r - r0);
+      gHi = std::max(gHi, r - r0);
+    }
+  }
+  flushGroup((s.Ey - 1) / kGroup * kGroup, s.Ey);
+  for (int rr = 0; rr < rw.count; ++rr)
+    for (int f = 0; f < nf; ++f)
+      for (int ch = 0; ch < 3; ++ch)
+        rw.w[static_cast<size_t>(rr) * n8 + f * 3 + ch] = static_cast<float>(acc[static_cast<size_t>(rr) * nf + f]);
+  return rw;
+}
+
+// Pass 2, per (m, k) ("column"): every slide row's X integral along the filter, and its
+// cumulative table for the rows a clipped pixel needs. The buffers are allocated once per worker
+// (allocate) and refilled for every column it takes (integrate).
+struct Column {
+  int m = 0, k = 0;
+  double q0 = 0, qxNear = 0, qxFar = 0;  // lens x of the filter's centre, nearest and farthest
+  std::vector<float> rx;                 // [row][n8]: whole X integrals
+  std::vector<double> coef, vals;        // [interval][n8], [row][interval][rgb]
+  std::vector<double> xi;                // per filter edge: its slide cell
+  std::vector<char> state;               // per row: 0 nothing, 1 sum only, 2 cumulative table built
+  std::unique_ptr<float[]> cd;           // [row][edge][n8], built row by row on demand
+
+  void allocate(const ExactSetup& s) {
+    rx.assign(static_cast<size_t>(s.rows.H) * s.n8, 0.0f);
+    coef.assign(static_cast<size_t>(s.Ex) * s.n8, 0.0);
+    vals.resize(static_cast<size_t>(s.rows.H) * s.Ex * 3);
+    xi.resize(static_cast<size_t>(s.Ex) + 1);
+    state.assign(static_cast<size_t>(s.rows.H), 0);
+    cd.reset(new float[static_cast<size_t>(s.rows.H) * rowStride(s)]);
+  }
+  static size_t rowStride(const ExactSetup& s) { return static_cast<size_t>(s.Ex + 1) * s.n8; }
+
+  void integrate(const ExactSetup& s, const LightFieldGeometry& g, const SeparableFilter& filter, int mk);
+  void cumulative(const ExactSetup& s, const std::vector<double>& ex, int r, double x, float* out);
+};
+
+void Column::integrate(const ExactSetup& s, const LightFieldGeometry& g, const SeparableFilter& filter, int mk) {
+  const Axis& ax = s.ax;
+  const std::vector<double>& ex = filter.edgesX;
+  const int Ex = s.Ex, n8 = s.n8;
+  m = mk / g.W;
+  k = mk % g.W;
+  const double um = g.uView(m), sc = g.s0() + (g.offsetS(m) + k + 0.5) * g.ds;
+  const double xic = ax.Au * um + ax.As * sc + ax.B, a0 = sc - um;
+  q0 = s.beta * um - s.zeta * sc;
+  const double qxLo = q0 + s.beta * ex.front(), qxHi = q0 + s.beta * ex.back();
+  qxFar = std::max(std::abs(qxLo), std::abs(qxHi));
+  qxNear = qxLo > 0 ? qxLo : qxHi < 0 ? -qxHi : 0.0;
+  for (int e = 0; e < Ex; ++e) {
+    const double xm = s.midX[static_cast<size_t>(e)];
+    for (int t = 0; t < s.nT; ++t)
+      for (int i = 0; i < s.K; ++i)
+        for (int ch = 0; ch < 3; ++ch)
+          coef[static_cast<size_t>(e) * n8 + (t * s.K + i) * 3 + ch] =
+              filter.terms[static_cast<size_t>(s.order[static_cast<size_t>(t)])].x[static_cast<size_t>(e)] *
+              std::exp(-s.es.t[static_cast<size_t>(i)] * (a0 - xm) * (a0 - xm));
+  }
+  double* xs = xi.data();
+  for (int e = 0; e <= Ex; ++e) xs[e] = xic + ax.Au * ex[static_cast<size_t>(e)];
+  double kPrev[3], kNext[3];
+  for (int r = 0; r < s.rows.H; ++r) {
+    float* sum = &rx[static_cast<size_t>(r) * n8];
+    if (s.rows.empty[static_cast<size_t>(r)] || std::max(xs[0], xs[Ex]) + ax.box < 0 ||
+        std::min(xs[0], xs[Ex]) - ax.box > s.rows.W) {
+      std::fill(sum, sum + n8, 0.0f);
+      state[static_cast<size_t>(r)] = 0;
+      continue;
+    }
+    s.rows.k(r, xs[0], ax.box, kPrev);
+    for (int e = 0; e < Ex; ++e) {
+      double* v = &vals[(static_cast<size_t>(r) * Ex + e) * 3];
+      const double xa = xs[e], xb = xs[e + 1];
+      s.rows.k(r, xb, ax.box, kNext);
+      if (std::abs(xb - xa) > 1e-7) {
+        for (int ch = 0; ch < 3; ++ch) v[ch] = (kNext[ch] - kPrev[ch]) / ax.Au;
+      } else {  // the interval does not move across the slide: the box average at its centre
+        double hi[3], lo[3];
+        const double xm = 0.5 * (xa + xb), h = 1e-4, len = ex[static_cast<size_t>(e) + 1] - ex[static_cast<size_t>(e)];
+        s.rows.k(r, xm + h, ax.box, hi);
+        s.rows.k(r, xm - h, ax.box, lo);
+        for (int ch = 0; ch < 3; ++ch) v[ch] = (hi[ch] - lo[ch]) / (2 * h) * len;
+      }
+      std::copy(kNext, kNext + 3, kPrev);
+    }
+    sumRow(sum, coef.data(), vals.data() + static_cast<size_t>(r) * Ex * 3, Ex, s.nf3, n8);
+    state[static_cast<size_t>(r)] = 1;
+  }
+}
+
+// The cumulative X integral of row r up to filter-local x (linear within an interval); the row's
+// table is built the first time it is asked for.
+void Column::cumulative(const ExactSetup& s, const std::vector<double>& ex, int r, double x, float* out) {
+  const int Ex = s.Ex, n8 = s.n8;
+  float* table = &cd[static_cast<size_t>(r) * rowStride(s)];
+  if (state[static_cast<size_t>(r)] == 1) {
+    cumulativeRow(table, coef.data(), vals.data() + static_cast<size_t>(r) * Ex * 3, Ex, s.nf3, n8);
+    state[static_cast<size_t>(r)] = 2;
+  }
+  if (x <= ex.front()) {
+    std::fill(out, out + n8, 0.0f);
+    return;
+  }
+  if (x >= ex.back()) {
+    std::copy(table + static_cast<size_t>(Ex) * n8, table + rowStride(s), out);
+    return;
+  }
+  const int e = std::clamp(static_cast<int>(std::upper_bound(ex.begin(), ex.end(), x) - ex.begin()) - 1, 0, Ex - 1);
+  const float f = static_cast<float>((x - ex[static_cast<size_t>(e)]) / (ex[static_cast<size_t>(e) + 1] - ex[static_cast<size_t>(e)]));
+  const float* lo = table + static_cast<size_t>(e) * n8;
+  const float* hi = lo + n8;
+  for (int i = 0; i < n8; ++i) out[i] = lo[i] + f * (hi[i] - lo[i]);
+}
+
+// Where the aperture edge falls for one pixel-view.
+enum class ApertureCut { Outside, Inside, Clipped };
+
+// A worker's scratch for pixelIrradiance.
+struct PixelScratch {
+  std::vector<float> clippedRows, cLo, accF;
+};
+
+// One pixel-view's irradiance through the positive and the negative part: the sum over slide
+// rows of Y weight x X integral per (function, channel), over the lens disc's chord at each
+// segment where the aperture clips the filter, then the functions summed per slide.
+ApertureCut pixelIrradiance(const ExactSetup& s, const std::vector<double>& ex, const RowWeights& rw, Column& col,
+                            PixelScratch& scratch, double out[2][3]) {
+  const int n8 = s.n8;
+  const double R = s.R;
+  const double qyFar = std::max(std::abs(rw.qLo), std::abs(rw.qHi));
+  const double qyNear = rw.qLo > 0 ? rw.qLo : rw.qHi < 0 ? -rw.qHi : 0.0;
+  if (col.qxNear * col.qxNear + qyNear * qyNear >= R * R) return ApertureCut::Outside;
+  const bool inside = col.qxFar * col.qxFar + qyFar * qyFar <= R * R;
+  std::vector<float>& accF = scratch.accF;
+  accF.assign(static_cast<size_t>(n8), 0.0f);
+  if (inside) {
+    dotRows(accF.data(), rw.w.data(), &col.rx[static_cast<size_t>(rw.r0) * n8], rw.count, n8);
+  } else {
+    const int nSeg = static_cast<int>(rw.segRow.size());
+    scratch.clippedRows.resize(static_cast<size_t>(nSeg) * n8);
+    scratch.cLo.resize(static_cast<size_t>(n8));
+    for (int sg = 0; sg < nSeg; ++sg) {
+      const int r = rw.segRow[static_cast<size_t>(sg)];
+      float* x = &scratch.clippedRows[static_cast<size_t>(sg) * n8];
+      const double qy = rw.segQy[static_cast<size_t>(sg)], h2 = R * R - qy * qy;
+      const double h = std::sqrt(std::max(h2, 0.0)), xl = (-h - col.q0) / s.beta, xr = (h - col.q0) / s.beta;
+      if (col.state[static_cast<size_t>(r)] == 0 || h2 <= 0 || xr <= ex.front() || xl >= ex.back()) {
+        std::fill(x, x + n8, 0.0f);
+        continue;
+      }
+      col.cumulative(s, ex, r, xr, x);
+      col.cumulative(s, ex, r, xl, scratch.cLo.data());
+      for (int i = 0; i < n8; ++i) x[i] -= scratch.cLo[static_cast<size_t>(i)];
+    }
+    dotRows(accF.data(), rw.segW.data(), scratch.clippedRows.data(), nSeg, n8);
+  }
+  for (int p = 0; p < 2; ++p)
+    for (int ch = 0; ch < 3; ++ch) out[p][ch] = 0;
+  for (int f = 0; f < s.nf; ++f)
+    for (int ch = 0; ch < 3; ++ch) out[f < s.nfPos ? 0 : 1][ch] += accF[static_cast<size_t>(f) * 3 + ch];
+  return inside ? ApertureCut::Inside : ApertureCut::Clipped;
+}
+
+void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, const SeparableFilter& filter,
+                 std::vector<float>& pos, std::vector<float>& neg, ExactStats* stats, bool showProgress) {
+  const ExactSetup s = exactSetup(projector, g, filter);
+
   const int NJ = g.Nv * g.H;
   std::vector<RowWeights> yw(static_cast<size_t>(NJ));
   parallelFor(0, NJ, [&](int64_t idx) {
-    const int n = static_cast<int>(idx / g.H), j = static_cast<int>(idx % g.H);
-    const double vn = g.vView(n), tc = g.t0() + (g.offsetT(n) + j + 0.5) * g.dt;
-    const double xic = ay.Au * vn + ay.As * tc + ay.B, b0 = tc - vn, q0 = beta * vn - zeta * tc;
-    RowWeights& rw = yw[static_cast<size_t>(idx)];
-    const double x0 = xic + ay.Au * filter.edgesY.front(), x1 = xic + ay.Au * filter.edgesY.back();
-    const int r0 = std::max(0, static_cast<int>(std::floor(std::min(x0, x1) - 0.5 * ay.box)));
-    const int r1 = std::min(rows.H - 1, static_cast<int>(std::floor(std::max(x0, x1) + 0.5 * ay.box)));
-    rw.qLo = q0 + beta * filter.edgesY.front();
-    rw.qHi = q0 + beta * filter.edgesY.back();
-    if (r1 < r0) return;
-    rw.r0 = r0;
-    rw.count = r1 - r0 + 1;
-    rw.w.assign(static_cast<size_t>(rw.count) * n8, 0.0f);
-    std::vector<double> acc(static_cast<size_t>(rw.count) * nf, 0.0), coef(static_cast<size_t>(nf));
-    std::vector<double> gacc(static_cast<size_t>(rw.count) * nf, 0.0);  // the current group's
-    int gLo = rw.count, gHi = -1;  // rows (- r0) the current group touched
-    // The filter y range where row r (box included) and the group [ya, yb] overlap: its middle.
-    auto segmentY = [&](int r, double ya, double yb) {
-      if (std::abs(ay.Au) > 1e-12) {
-        double lo = (r - 0.5 * ay.box - xic) / ay.Au, hi = (r + 1 + 0.5 * ay.box - xic) / ay.Au;
-        if (lo > hi) std::swap(lo, hi);
-        lo = std::max(lo, ya);
-        hi = std::min(hi, yb);
-        if (lo <= hi) return 0.5 * (lo + hi);
-      }
-      return 0.5 * (ya + yb);
-    };
-    auto flushGroup = [&](int e0, int e1) {
-      const double ya = filter.edgesY[static_cast<size_t>(e0)], yb = filter.edgesY[static_cast<size_t>(e1)];
-      for (int rr = gLo; rr <= gHi; ++rr) {
-        double* ga = &gacc[static_cast<size_t>(rr) * nf];
-        bool any = false;
-        for (int f = 0; f < nf; ++f) any = any || ga[f] != 0;
-        if (!any) continue;
-        rw.segRow.push_back(r0 + rr);
-        rw.segQy.push_back(q0 + beta * segmentY(r0 + rr, ya, yb));
-        const size_t at = rw.segW.size();
-        rw.segW.resize(at + static_cast<size_t>(n8), 0.0f);
-        for (int f = 0; f < nf; ++f) {
-          for (int ch = 0; ch < 3; ++ch) rw.segW[at + static_cast<size_t>(f) * 3 + ch] = static_cast<float>(ga[f]);
-          acc[static_cast<size_t>(rr) * nf + f] += ga[f];
-          ga[f] = 0;
-        }
-      }
-      gLo = rw.count;
-      gHi = -1;
-    };
-    for (int e = 0; e < Ey; ++e) {
-      if (e > 0 && e % kGroup == 0) flushGroup(e - kGroup, e);
-      const double y0 = filter.edgesY[static_cast<size_t>(e)], y1 = filter.edgesY[static_cast<size_t>(e) + 1];
-      const double xa = xic + ay.Au * y0, xb = xic + ay.Au * y1, ym = midY[static_cast<size_t>(e)];
-      bool any = false;
-      for (int t = 0; t < nT; ++t)
-        for (int i = 0; i < K; ++i) {
-          const double v = filter.terms[static_cast<size_t>(order[static_cast<size_t>(t)])].y[static_cast<size_t>(e)] *
-                           termWeight[static_cast<size_t>(i)] * std::exp(-es.t[static_cast<size_t>(i)] * (b0 - ym) * (b0 - ym));
-          coef[static_cast<size_t>(t * K + i)] = v;
-          any = any || v != 0;
-        }
-      if (!any) continue;
-      const int ra = std::max(r0, static_cast<int>(std::floor(std::min(xa, xb) - 0.5 * ay.box)));
-      const int rb = std::min(r1, static_cast<int>(std::floor(std::max(xa, xb) + 0.5 * ay.box)));
-      for (int r = ra; r <= rb; ++r) {
-        double integral;
-        if (std::abs(xb - xa) > 1e-7) integral = (rowK(r, xb, ay.box) - rowK(r, xa, ay.box)) / ay.Au;
-        else {  // the filter interval does not move across the slide: the box average at its centre
-          const double xm = 0.5 * (xa + xb), h = 1e-4;
-          integral = (rowK(r, xm + h, ay.box) - rowK(r, xm - h, ay.box)) / (2 * h) * (y1 - y0);
-        }
-        if (integral == 0) continue;
-        double* out = &gacc[static_cast<size_t>(r - r0) * nf];
-        for (int f = 0; f < nf; ++f) out[f] += coef[static_cast<size_t>(f)] * integral;
-        gLo = std::min(gLo, r - r0);
-        gHi = std::max(gHi, r - r0);
-      }
-    }
-    flushGroup((Ey - 1) / kGroup * kGroup, Ey);
-    for (int rr = 0; rr < rw.count; ++rr)
-      for (int f = 0; f < nf; ++f)
-        for (int ch = 0; ch < 3; ++ch)
-          rw.w[static_cast<size_t>(rr) * n8 + f * 3 + ch] = static_cast<float>(acc[static_cast<size_t>(rr) * nf + f]);
+    yw[static_cast<size_t>(idx)] = rowWeights(s, g, filter, static_cast<int>(idx / g.H), static_cast<int>(idx % g.H));
   });
 
-  // 2. Per (m, k) ("column"): every slide row's X integral along the filter (its cumulative
-  //    table only for rows that a clipped pixel needs), then every (n, j). Columns go in blocks
-  //    of kBlock so that each (n, j)'s Y weights are read once per block, not once per column.
+  // Columns go in blocks of kBlock so that each (n, j)'s Y weights are read once per block, not
+  // once per column.
   const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
   pos.assign(g.viewCount() * W * H * 3, 0.0f);
   neg.assign(pos.size(), 0.0f);
@@ -450,16 +646,6 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
   std::atomic<int64_t> nInside{0}, nClipped{0}, nOutside{0};
   std::optional<Progress> progress;
   if (showProgress) progress.emplace("simulate (exact projector integral)", MK);
-  const size_t rowStride = static_cast<size_t>(Ex + 1) * n8;  // floats per slide row of the table
-  const std::vector<double>& ex = filter.edgesX;
-  struct Column {
-    int m = 0, k = 0;
-    double q0 = 0, qxNear = 0, qxFar = 0;
-    std::vector<float> rx;          // [row][n8]: whole X integrals
-    std::vector<double> coef, vals;  // [interval][n8], [row][interval][rgb]
-    std::vector<char> state;        // per row: 0 nothing, 1 sum only, 2 cumulative table built
-    std::unique_ptr<float[]> cd;    // [row][edge][n8], built row by row on demand
-  };
   // Column buffers are large (the cumulative tables alone are rows x filter intervals x n8 floats
   // per column) and every entry that is read is written first for its column, so they are
   // allocated once per worker and reused by every range it takes: allocating them per range
@@ -477,151 +663,45 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
     }
     if (!owned) {
       owned = std::make_unique<std::vector<Column>>(static_cast<size_t>(std::min(kBlock, MK)));
-      for (Column& column : *owned) {
-        column.rx.assign(static_cast<size_t>(rows.H) * n8, 0.0f);
-        column.coef.assign(static_cast<size_t>(Ex) * n8, 0.0);
-        column.vals.resize(static_cast<size_t>(rows.H) * Ex * 3);
-        column.state.assign(static_cast<size_t>(rows.H), 0);
-        column.cd.reset(new float[static_cast<size_t>(rows.H) * rowStride]);
-      }
+      for (Column& column : *owned) column.allocate(s);
     }
     std::vector<Column>& cols = *owned;
-    std::vector<double> kPrev(3), kNext(3), xi(static_cast<size_t>(Ex) + 1);
-    std::vector<float> clippedRows, cLo(static_cast<size_t>(n8)), accF(static_cast<size_t>(n8));
-    int64_t cIn = 0, cClip = 0, cOut = 0;
+    PixelScratch scratch;
+    int64_t count[3] = {0, 0, 0};  // by ApertureCut
     for (int64_t blk = begin; blk < end; ++blk) {
       const int c0 = static_cast<int>(blk) * kBlock, nc = std::min(kBlock, MK - c0);
-      for (int ci = 0; ci < nc; ++ci) {
-        Column& col = cols[static_cast<size_t>(ci)];
-        const int mk = c0 + ci;
-        col.m = mk / g.W;
-        col.k = mk % g.W;
-        const double um = g.uView(col.m), sc = g.s0() + (g.offsetS(col.m) + col.k + 0.5) * g.ds;
-        const double xic = ax.Au * um + ax.As * sc + ax.B, a0 = sc - um;
-        col.q0 = beta * um - zeta * sc;
-        const double qxLo = col.q0 + beta * ex.front(), qxHi = col.q0 + beta * ex.back();
-        col.qxFar = std::max(std::abs(qxLo), std::abs(qxHi));
-        col.qxNear = qxLo > 0 ? qxLo : qxHi < 0 ? -qxHi : 0.0;
-        for (int e = 0; e < Ex; ++e) {
-          const double xm = midX[static_cast<size_t>(e)];
-          for (int t = 0; t < nT; ++t)
-            for (int i = 0; i < K; ++i)
-              for (int ch = 0; ch < 3; ++ch)
-                col.coef[static_cast<size_t>(e) * n8 + (t * K + i) * 3 + ch] =
-                    filter.terms[static_cast<size_t>(order[static_cast<size_t>(t)])].x[static_cast<size_t>(e)] *
-                    std::exp(-es.t[static_cast<size_t>(i)] * (a0 - xm) * (a0 - xm));
-        }
-        for (int e = 0; e <= Ex; ++e) xi[static_cast<size_t>(e)] = xic + ax.Au * ex[static_cast<size_t>(e)];
-        for (int r = 0; r < rows.H; ++r) {
-          float* sum = &col.rx[static_cast<size_t>(r) * n8];
-          if (rows.empty[static_cast<size_t>(r)] || std::max(xi.front(), xi.back()) + ax.box < 0 ||
-              std::min(xi.front(), xi.back()) - ax.box > rows.W) {
-            std::fill(sum, sum + n8, 0.0f);
-            col.state[static_cast<size_t>(r)] = 0;
-            continue;
-          }
-          rows.k(r, xi[0], ax.box, kPrev.data());
-          for (int e = 0; e < Ex; ++e) {
-            double* v = &col.vals[(static_cast<size_t>(r) * Ex + e) * 3];
-            const double xa = xi[static_cast<size_t>(e)], xb = xi[static_cast<size_t>(e) + 1];
-            rows.k(r, xb, ax.box, kNext.data());
-            if (std::abs(xb - xa) > 1e-7) {
-              for (int ch = 0; ch < 3; ++ch) v[ch] = (kNext[static_cast<size_t>(ch)] - kPrev[static_cast<size_t>(ch)]) / ax.Au;
-            } else {  // the interval does not move across the slide: the box average at its centre
-              double hi[3], lo[3];
-              const double xm = 0.5 * (xa + xb), h = 1e-4, len = ex[static_cast<size_t>(e) + 1] - ex[static_cast<size_t>(e)];
-              rows.k(r, xm + h, ax.box, hi);
-              rows.k(r, xm - h, ax.box, lo);
-              for (int ch = 0; ch < 3; ++ch) v[ch] = (hi[ch] - lo[ch]) / (2 * h) * len;
-            }
-            std::swap(kPrev, kNext);
-          }
-          sumRow(sum, col.coef.data(), col.vals.data() + static_cast<size_t>(r) * Ex * 3, Ex, nf3, n8);
-          col.state[static_cast<size_t>(r)] = 1;
-        }
-      }
-      // The cumulative X integral of a column's row r up to filter-local x (linear within an interval).
-      auto cumulative = [&](Column& col, int r, double x, float* out) {
-        float* table = &col.cd[static_cast<size_t>(r) * rowStride];
-        if (col.state[static_cast<size_t>(r)] == 1) {
-          cumulativeRow(table, col.coef.data(), col.vals.data() + static_cast<size_t>(r) * Ex * 3, Ex, nf3, n8);
-          col.state[static_cast<size_t>(r)] = 2;
-        }
-        if (x <= ex.front()) {
-          std::fill(out, out + n8, 0.0f);
-          return;
-        }
-        if (x >= ex.back()) {
-          std::copy(table + static_cast<size_t>(Ex) * n8, table + rowStride, out);
-          return;
-        }
-        const int e = std::clamp(static_cast<int>(std::upper_bound(ex.begin(), ex.end(), x) - ex.begin()) - 1, 0, Ex - 1);
-        const float f = static_cast<float>((x - ex[static_cast<size_t>(e)]) / (ex[static_cast<size_t>(e) + 1] - ex[static_cast<size_t>(e)]));
-        const float* lo = table + static_cast<size_t>(e) * n8;
-        const float* hi = lo + n8;
-        for (int i = 0; i < n8; ++i) out[i] = lo[i] + f * (hi[i] - lo[i]);
-      };
+      for (int ci = 0; ci < nc; ++ci) cols[static_cast<size_t>(ci)].integrate(s, g, filter, c0 + ci);
       for (int n = 0; n < g.Nv; ++n)
         for (int j = 0; j < g.H; ++j) {
           const RowWeights& rw = yw[static_cast<size_t>(n) * g.H + static_cast<size_t>(j)];
           if (rw.count == 0) continue;
-          const double qyFar = std::max(std::abs(rw.qLo), std::abs(rw.qHi));
-          const double qyNear = rw.qLo > 0 ? rw.qLo : rw.qHi < 0 ? -rw.qHi : 0.0;
           for (int ci = 0; ci < nc; ++ci) {
             Column& col = cols[static_cast<size_t>(ci)];
-            if (col.qxNear * col.qxNear + qyNear * qyNear >= R * R) {
-              ++cOut;
-              continue;
-            }
-            const bool inside = col.qxFar * col.qxFar + qyFar * qyFar <= R * R;
-            // Sum over rows of weight x row integral, per (f, channel); then f summed per slide.
-            std::fill(accF.begin(), accF.end(), 0.0f);
-            if (inside) {
-              dotRows(accF.data(), rw.w.data(), &col.rx[static_cast<size_t>(rw.r0) * n8], rw.count, n8);
-            } else {
-              // The lens disc's chord at each segment.
-              const int nSeg = static_cast<int>(rw.segRow.size());
-              clippedRows.resize(static_cast<size_t>(nSeg) * n8);
-              for (int sg = 0; sg < nSeg; ++sg) {
-                const int r = rw.segRow[static_cast<size_t>(sg)];
-                float* x = &clippedRows[static_cast<size_t>(sg) * n8];
-                const double qy = rw.segQy[static_cast<size_t>(sg)], h2 = R * R - qy * qy;
-                const double h = std::sqrt(std::max(h2, 0.0)), xl = (-h - col.q0) / beta, xr = (h - col.q0) / beta;
-                if (col.state[static_cast<size_t>(r)] == 0 || h2 <= 0 || xr <= ex.front() || xl >= ex.back()) {
-                  std::fill(x, x + n8, 0.0f);
-                  continue;
-                }
-                cumulative(col, r, xr, x);
-                cumulative(col, r, xl, cLo.data());
-                for (int i = 0; i < n8; ++i) x[i] -= cLo[static_cast<size_t>(i)];
-              }
-              dotRows(accF.data(), rw.segW.data(), clippedRows.data(), nSeg, n8);
-            }
-            double acc[2][3] = {{0, 0, 0}, {0, 0, 0}};
-            for (int f = 0; f < nf; ++f)
-              for (int ch = 0; ch < 3; ++ch) acc[f < nfPos ? 0 : 1][ch] += accF[static_cast<size_t>(f) * 3 + ch];
-            (inside ? cIn : cClip)++;
+            double e[2][3];
+            const ApertureCut cut = pixelIrradiance(s, filter.edgesX, rw, col, scratch, e);
+            ++count[static_cast<int>(cut)];
+            if (cut == ApertureCut::Outside) continue;
             const size_t v = static_cast<size_t>(n) * g.Nu + static_cast<size_t>(col.m);
             const size_t o = ((v * H + static_cast<size_t>(j)) * W + static_cast<size_t>(col.k)) * 3;
             for (int ch = 0; ch < 3; ++ch) {
-              pos[o + static_cast<size_t>(ch)] = static_cast<float>(acc[0][ch]);
-              neg[o + static_cast<size_t>(ch)] = static_cast<float>(acc[1][ch]);
+              pos[o + static_cast<size_t>(ch)] = static_cast<float>(e[0][ch]);
+              neg[o + static_cast<size_t>(ch)] = static_cast<float>(e[1][ch]);
             }
           }
         }
       if (progress) progress->advance(nc);
     }
-    nInside += cIn;
-    nClipped += cClip;
-    nOutside += cOut;
+    nOutside += count[static_cast<int>(ApertureCut::Outside)];
+    nInside += count[static_cast<int>(ApertureCut::Inside)];
+    nClipped += count[static_cast<int>(ApertureCut::Clipped)];
     std::lock_guard lock(poolMutex);
     pool.push_back(std::move(owned));
   });
   if (progress) progress->done();
   if (stats) {
-    stats->geometryTerms = K;
-    stats->geometryError = es.maxRelativeError;
-    stats->filterTerms = nT;
+    stats->geometryTerms = s.K;
+    stats->geometryError = s.es.maxRelativeError;
+    stats->filterTerms = s.nT;
     stats->filterResidual = filter.residual;
     stats->inside = nInside;
     stats->clipped = nClipped;

@@ -190,7 +190,7 @@ LightField importRays(const RayList& rays, const RayImportPlan& plan, const RayI
   LightFieldInfo info;
   info.basis = options.basis;
   info.dualSpec = pair.dual.spec;
-  info.prefilter = "dual";
+  info.prefilter = Prefilter::Dual;
   info.unit = unit;
   info.description = description;
   if (!provenance.is_object()) provenance = nlohmann::json::object();

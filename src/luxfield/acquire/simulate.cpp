@@ -10,6 +10,7 @@
 #include "luxfield/acquire/accuracy.h"
 #include "luxfield/acquire/projector_exact.h"
 #include "luxfield/basis/filters.h"
+#include "luxfield/util/enums.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/progress.h"
@@ -18,26 +19,11 @@
 
 namespace luxfield {
 
-std::string toString(Setup s) { return s == Setup::A ? "A" : "B"; }
-std::string toString(Prefilter p) {
-  return p == Prefilter::Dual ? "dual" : p == Prefilter::Box ? "box" : "pinhole";
-}
-std::string toString(Integrator i) {
-  return i == Integrator::Auto ? "auto" : i == Integrator::Exact ? "exact" : i == Integrator::Forward ? "forward" : "mc";
-}
-Integrator parseIntegrator(const std::string& s) {
-  if (s == "auto") return Integrator::Auto;
-  if (s == "exact") return Integrator::Exact;
-  if (s == "mc") return Integrator::MonteCarlo;
-  if (s == "forward") return Integrator::Forward;
-  failParameter("integrator", "unknown integrator '{}' (use auto, exact, mc or forward)", s);
-}
-Prefilter parsePrefilter(const std::string& s) {
-  if (s == "dual") return Prefilter::Dual;
-  if (s == "box") return Prefilter::Box;
-  if (s == "pinhole") return Prefilter::Pinhole;
-  fail("unknown prefilter '{}' (use dual, box or pinhole)", s);
-}
+constexpr EnumNames<Integrator, 4> kIntegratorNames{
+    "integrator",
+    {{{Integrator::Auto, "auto"}, {Integrator::Exact, "exact"}, {Integrator::MonteCarlo, "mc"}, {Integrator::Forward, "forward"}}}};
+std::string toString(Integrator i) { return kIntegratorNames.name(i); }
+Integrator parseIntegrator(const std::string& s) { return kIntegratorNames.parse(s); }
 
 namespace {
 
@@ -360,6 +346,67 @@ struct PhotonSource {
   }
 };
 
+// Where one photon lands in the forward estimate: every view whose filter it passes on S, with the
+// filter's weights there, and the pixel it reaches on M.
+struct Splat {
+  size_t index;     // into the view arrays (channel 0)
+  double pos, neg;  // transmittances (with the slides' scale factors)
+};
+class ForwardSplatter {
+ public:
+  ForwardSplatter(const LightFieldGeometry& g, const FilterModel& filter) : g_(g), filter_(filter) {}
+  void splats(const Vec3& o, const Vec3& w, std::vector<Splat>& out) const {
+    const LightFieldGeometry& g = g_;
+    out.clear();
+    if (!(w.z > 0)) return;
+    const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
+    const double tS = (g.zS - o.z) / w.z;
+    const double u = o.x + w.x * tS, v = o.y + w.y * tS;
+    const double s = u + w.x * g.d / w.z, t = v + w.y * g.d / w.z;
+    const double u0 = g.uView(0), v0 = g.vView(0);
+    const int m0 = std::max(0, static_cast<int>(std::ceil((u - filter_.halfU - u0) / g.du))),
+              m1 = std::min(g.Nu - 1, static_cast<int>(std::floor((u + filter_.halfU - u0) / g.du)));
+    const int n0 = std::max(0, static_cast<int>(std::ceil((v - filter_.halfV - v0) / g.dv))),
+              n1 = std::min(g.Nv - 1, static_cast<int>(std::floor((v + filter_.halfV - v0) / g.dv)));
+    const double ks = std::floor((s - g.s0()) / g.ds), jt = std::floor((t - g.t0()) / g.dt);
+    if (!std::isfinite(ks) || !std::isfinite(jt)) return;
+    for (int nn = n0; nn <= n1; ++nn) {
+      const double j = jt - g.offsetT(nn);
+      if (j < 0 || j >= g.H) continue;
+      for (int mm = m0; mm <= m1; ++mm) {
+        const double k = ks - g.offsetS(mm);
+        if (k < 0 || k >= g.W) continue;
+        double wp = 0, wn = 0;
+        filter_.eval(u - g.uView(mm), v - g.vView(nn), wp, wn);
+        if (wp == 0 && wn == 0) continue;
+        const size_t view = static_cast<size_t>(nn) * g.Nu + static_cast<size_t>(mm);
+        out.push_back({((view * H + static_cast<size_t>(j)) * W + static_cast<size_t>(k)) * 3, wp, wn});
+      }
+    }
+  }
+
+ private:
+  const LightFieldGeometry& g_;
+  const FilterModel& filter_;
+};
+
+// The largest irradiance one photon adds to one pixel, over a pilot run (for the fixed-point
+// quantum of the sums).
+double largestContribution(const PhotonSource& src, const ForwardSplatter& splatter, int64_t photons, uint64_t seed,
+                           double pixelArea) {
+  double maxContribution = 0;
+  Rng rng(seed, 0xf0a1d);
+  std::vector<Splat> sp;
+  EmittedRay r;
+  for (int64_t i = 0; i < photons; ++i) {
+    if (!src.next(rng, i, r)) continue;
+    splatter.splats(r.origin, r.direction, sp);
+    const double p = std::max({r.power[0], r.power[1], r.power[2]});
+    for (const Splat& x : sp) maxContribution = std::max(maxContribution, p * std::max(x.pos, x.neg) / pixelArea);
+  }
+  return maxContribution;
+}
+
 MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& spec, const FilterModel& filter,
                               std::chrono::steady_clock::time_point start) {
   const LightFieldGeometry& g = spec.geometry;
@@ -370,38 +417,7 @@ MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& 
   const size_t n = g.viewCount() * W * H * 3;
   const double pixelArea = g.ds * g.dt;
   constexpr int64_t kChunk = 1 << 15;
-  struct Splat {
-    size_t index;        // into the view arrays (channel 0)
-    double pos, neg;     // transmittances (with the slides' scale factors)
-  };
-  // The views a photon at (u, v) on S passes, with the filter's weights.
-  auto splats = [&](const Vec3& o, const Vec3& w, std::vector<Splat>& out) {
-    out.clear();
-    if (!(w.z > 0)) return;
-    const double tS = (g.zS - o.z) / w.z;
-    const double u = o.x + w.x * tS, v = o.y + w.y * tS;
-    const double s = u + w.x * g.d / w.z, t = v + w.y * g.d / w.z;
-    const double u0 = g.uView(0), v0 = g.vView(0);
-    const int m0 = std::max(0, static_cast<int>(std::ceil((u - filter.halfU - u0) / g.du))),
-              m1 = std::min(g.Nu - 1, static_cast<int>(std::floor((u + filter.halfU - u0) / g.du)));
-    const int n0 = std::max(0, static_cast<int>(std::ceil((v - filter.halfV - v0) / g.dv))),
-              n1 = std::min(g.Nv - 1, static_cast<int>(std::floor((v + filter.halfV - v0) / g.dv)));
-    const double ks = std::floor((s - g.s0()) / g.ds), jt = std::floor((t - g.t0()) / g.dt);
-    if (!std::isfinite(ks) || !std::isfinite(jt)) return;
-    for (int nn = n0; nn <= n1; ++nn) {
-      const double j = jt - g.offsetT(nn);
-      if (j < 0 || j >= g.H) continue;
-      for (int mm = m0; mm <= m1; ++mm) {
-        const double k = ks - g.offsetS(mm);
-        if (k < 0 || k >= g.W) continue;
-        double wp = 0, wn = 0;
-        filter.eval(u - g.uView(mm), v - g.vView(nn), wp, wn);
-        if (wp == 0 && wn == 0) continue;
-        const size_t view = static_cast<size_t>(nn) * g.Nu + static_cast<size_t>(mm);
-        out.push_back({((view * H + static_cast<size_t>(j)) * W + static_cast<size_t>(k)) * 3, wp, wn});
-      }
-    }
-  };
+  const ForwardSplatter splatter(g, filter);
   // Pilot: the largest contribution (for the fixed-point quantum) and the error per photon count.
   const bool fixed = source.rays != nullptr;
   const int64_t fixedChunks = fixed ? std::max<int64_t>(1, (static_cast<int64_t>(source.rays->size()) + kChunk - 1) / kChunk) : 0;
@@ -409,19 +425,7 @@ MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& 
   if (fixed) src.rayScale = static_cast<double>(fixedChunks * kChunk);
   const int64_t pilotPhotons =
       fixed ? static_cast<int64_t>(source.rays->size()) : std::min<int64_t>(spec.maxPhotons, int64_t{1} << 18);
-  double maxContribution = 0;
-  {
-    Rng rng(spec.seed, 0xf0a1d);
-    std::vector<Splat> sp;
-    EmittedRay r;
-    const EmittedRay* ray = &r;
-    for (int64_t i = 0; i < pilotPhotons; ++i) {
-      if (!src.next(rng, i, r)) continue;
-      splats(ray->origin, ray->direction, sp);
-      const double p = std::max({ray->power[0], ray->power[1], ray->power[2]});
-      for (const Splat& x : sp) maxContribution = std::max(maxContribution, p * std::max(x.pos, x.neg) / pixelArea);
-    }
-  }
+  const double maxContribution = largestContribution(src, splatter, pilotPhotons, spec.seed, pixelArea);
   MeasuredSlides out;
   out.geometry = g;
   out.hasNegative = spec.prefilter == Prefilter::Dual;
@@ -453,7 +457,7 @@ MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& 
       const EmittedRay* ray = &r;
       for (int64_t i = 0; i < kChunk; ++i) {
         if (!src.next(rng, c * kChunk + i, r)) continue;
-        splats(ray->origin, ray->direction, sp);
+        splatter.splats(ray->origin, ray->direction, sp);
         for (const Splat& x : sp) {
           double mean = 0;
           for (int ch = 0; ch < 3; ++ch) {
@@ -520,39 +524,36 @@ MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& 
   return out;
 }
 
-}  // namespace
+// The steps of measureSlides.
 
-// The measurement of a luminaire model (lum) or of a fixed ray set (rays, forward splatting only).
-static MeasuredSlides measureSlidesFrom(const Luminaire* lumPtr, const RayList* rays, const SimulationSpec& spec) {
-  const auto start = std::chrono::steady_clock::now();
-  const LightFieldGeometry& g = spec.geometry;
-  g.validate();
+void checkSimulationSpec(const SimulationSpec& spec) {
+  spec.geometry.validate();
   if (!(spec.accuracy > 0) || spec.accuracy > 1) failParameter("accuracy", "must be in (0, 1], got {}", spec.accuracy);
   if (spec.maxSamplesPerPixel < 16) failParameter("max samples per pixel", "at least 16");
   if (spec.noise.enabled && (spec.noise.bits < 1 || spec.noise.bits > 24)) failParameter("bits", "must be in [1, 24]");
   if (spec.noise.median5x5 && spec.setup != Setup::B) failParameter("median filter", "the 5x5 median filter belongs to Setup B");
+}
 
-  const BasisPair pair = makeBasisPair(spec.basis);
+// The prefilter as the estimators see it: its support, the printed slides (made into `slides`)
+// or the ideal dual, and its exact positive and negative integrals (for the control variate).
+FilterModel filterModel(const SimulationSpec& spec, const BasisPair& pair, std::optional<FilterSlides>& slides) {
+  const LightFieldGeometry& g = spec.geometry;
   FilterModel filter{spec.prefilter, g.du, g.dv, 0, 0};
-  std::optional<FilterSlides> slides;
-  if (spec.prefilter == Prefilter::Dual) {
-    const auto [lo, hi] = pair.dual.phiDual.support();
-    filter.halfU = std::max(-lo, hi) * g.du;
-    filter.halfV = std::max(-lo, hi) * g.dv;
-    filter.dual = &pair.dual.phiDual;
-    if (!spec.idealFilter) {
-      if (std::abs(g.du - g.dv) > 1e-12 * g.du)
-        failParameter("ideal filter", "printed slides are square: use equal filter spacing or ideal filters");
-      slides = makeFilterSlides(pair, {.dualWidth = (hi - lo) * g.du, .dpi = spec.printDpi});
-      filter.slides = &*slides;
-    }
-  } else {
+  if (spec.prefilter != Prefilter::Dual) {
     filter.halfU = 0.5 * g.du;
     filter.halfV = 0.5 * g.dv;
+    filter.integralPos = g.du * g.dv;
+    return filter;
   }
-
-  // The filter's exact integrals (for the control variate).
-  if (spec.prefilter == Prefilter::Dual && filter.slides) {
+  const auto [lo, hi] = pair.dual.phiDual.support();
+  filter.halfU = std::max(-lo, hi) * g.du;
+  filter.halfV = std::max(-lo, hi) * g.dv;
+  filter.dual = &pair.dual.phiDual;
+  if (!spec.idealFilter) {
+    if (std::abs(g.du - g.dv) > 1e-12 * g.du)
+      failParameter("ideal filter", "printed slides are square: use equal filter spacing or ideal filters");
+    slides = makeFilterSlides(pair, {.dualWidth = (hi - lo) * g.du, .dpi = spec.printDpi});
+    filter.slides = &*slides;
     const FilterSlides& fs = *filter.slides;
     double sp = 0, sn = 0;
     for (float v : fs.positive.data()) sp += v;
@@ -560,36 +561,29 @@ static MeasuredSlides measureSlidesFrom(const Luminaire* lumPtr, const RayList* 
     const double area = fs.pixelPitch * fs.pixelPitch;
     filter.integralPos = fs.scalePositive * sp * area;
     filter.integralNeg = fs.scaleNegative * sn * area;
-  } else if (spec.prefilter == Prefilter::Dual) {
-    // 1D positive and negative masses P, N: the 2D positive part is P^2 + N^2, the negative 2PN.
-    const auto [lo, hi] = pair.dual.phiDual.support();
-    double P = 0, N = 0;
-    constexpr int kCells = 1 << 16;
-    const double w = (hi - lo) / kCells;
-    for (int i = 0; i < kCells; ++i) {
-      const double v = pair.dual.phiDual(lo + (i + 0.5) * w) * w;
-      (v > 0 ? P : N) += std::abs(v);
-    }
-    filter.integralPos = (P * P + N * N) * g.du * g.dv;
-    filter.integralNeg = 2 * P * N * g.du * g.dv;
-  } else {
-    filter.integralPos = g.du * g.dv;
+    return filter;
   }
-  if (rays) return measureForward(PhotonSource{nullptr, rays}, spec, filter, start);
-  const Luminaire& lum = *lumPtr;
-  const Simulator sim(lum, spec, filter);
-  const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
+  // 1D positive and negative masses P, N: the 2D positive part is P^2 + N^2, the negative 2PN.
+  double P = 0, N = 0;
+  constexpr int kCells = 1 << 16;
+  const double w = (hi - lo) / kCells;
+  for (int i = 0; i < kCells; ++i) {
+    const double v = pair.dual.phiDual(lo + (i + 0.5) * w) * w;
+    (v > 0 ? P : N) += std::abs(v);
+  }
+  filter.integralPos = (P * P + N * N) * g.du * g.dv;
+  filter.integralNeg = 2 * P * N * g.du * g.dv;
+  return filter;
+}
 
-  const auto* projector = dynamic_cast<const SlideProjector*>(&lum);
-  if (spec.integrator == Integrator::Exact && !projector)
-    failParameter("integrator", "exact: only the slide projector has an exact integral (its thin lens makes Eq. 5 "
-         "separable); use auto or mc for '{}'", lum.name());
-  if (spec.integrator == Integrator::Forward) return measureForward(PhotonSource{&lum, nullptr}, spec, filter, start);
-  if (projector && spec.integrator != Integrator::MonteCarlo)
-    return measureExact(*projector, spec, pair, filter, sim, start);
-
-  // 1. Pilot on a subset of views, with and without the control variate: the cheaper way to the
-  //    target error, and the sample count for it.
+// Backward Monte Carlo's plan: whether to use the control variate and how many samples per
+// pixel reach the target error, from a pilot on a subset of views with and without it.
+struct MonteCarloPlan {
+  bool controlVariate = false;
+  int samples = 32;
+};
+MonteCarloPlan planMonteCarlo(const Simulator& sim, const SimulationSpec& spec) {
+  const LightFieldGeometry& g = spec.geometry;
   const int pilotSamples = 32;
   const int viewStride = std::max(1, static_cast<int>(g.viewCount() / 40));
   std::mutex mutex;
@@ -614,18 +608,29 @@ static MeasuredSlides measureSlidesFrom(const Luminaire* lumPtr, const RayList* 
   };
   const double errorPlain = pilot(false);
   const double errorCv = spec.prefilter == Prefilter::Pinhole ? errorPlain : pilot(true);
+  MonteCarloPlan plan;
   // The control variate costs a second radiance query per sample: worth it below 1/sqrt(2).
-  const bool controlVariate = spec.prefilter != Prefilter::Pinhole && errorCv < errorPlain / std::sqrt(2.0);
-  const double pilotError = controlVariate ? errorCv : errorPlain;
-  int samples = pilotSamples;
+  plan.controlVariate = spec.prefilter != Prefilter::Pinhole && errorCv < errorPlain / std::sqrt(2.0);
+  const double pilotError = plan.controlVariate ? errorCv : errorPlain;
+  plan.samples = pilotSamples;
   if (pilotError > spec.accuracy) {
     const double factor = (pilotError / spec.accuracy) * (pilotError / spec.accuracy);
-    while (samples < pilotSamples * factor && samples * kReplicates * 2 <= spec.maxSamplesPerPixel) samples *= 2;
+    while (plan.samples < pilotSamples * factor && plan.samples * kReplicates * 2 <= spec.maxSamplesPerPixel)
+      plan.samples *= 2;
   }
+  return plan;
+}
 
-  // 2. Every view, every pixel: the positive and negative parts measured separately.
+// Every view, every pixel by backward Monte Carlo: the positive and negative parts measured
+// separately.
+MeasuredSlides measureMonteCarlo(const Simulator& sim, const SimulationSpec& spec, const FilterModel& filter,
+                                 std::chrono::steady_clock::time_point start) {
+  const LightFieldGeometry& g = spec.geometry;
+  const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
+  const MonteCarloPlan plan = planMonteCarlo(sim, spec);
   std::vector<float> pos(g.viewCount() * W * H * 3), neg(pos.size());
   double totalVar = 0, totalSq = 0;
+  std::mutex mutex;
   Progress progress(fmt::format("simulate setup {} ({})", toString(spec.setup), toString(spec.prefilter)),
                     static_cast<int64_t>(g.viewCount()));
   parallelFor(0, static_cast<int64_t>(g.viewCount()), [&](int64_t v) {
@@ -633,7 +638,7 @@ static MeasuredSlides measureSlidesFrom(const Luminaire* lumPtr, const RayList* 
     double var = 0, sq = 0;
     for (int j = 0; j < g.H; ++j)
       for (int k = 0; k < g.W; ++k) {
-        const PixelEstimate e = sim.pixel(m, n, k, j, samples, controlVariate);
+        const PixelEstimate e = sim.pixel(m, n, k, j, plan.samples, plan.controlVariate);
         const size_t i = ((static_cast<size_t>(v) * H + static_cast<size_t>(j)) * W + static_cast<size_t>(k)) * 3;
         for (int c = 0; c < 3; ++c) {
           pos[i + static_cast<size_t>(c)] = static_cast<float>(e.pos[c]);
@@ -666,11 +671,34 @@ static MeasuredSlides measureSlidesFrom(const Luminaire* lumPtr, const RayList* 
   if (out.hasNegative) out.negative = std::move(neg);
   else out.negative.assign(out.positive.size(), 0.0f);
   out.relativeError = totalSq > 0 ? std::sqrt(totalVar / totalSq) : 0;
-  out.samplesPerPixel = samples * kReplicates;
-  out.controlVariate = controlVariate;
+  out.samplesPerPixel = plan.samples * kReplicates;
+  out.controlVariate = plan.controlVariate;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
+
+// The measurement of a luminaire model (lum) or of a fixed ray set (rays, forward splatting
+// only), by the integrator the spec picks.
+MeasuredSlides measureSlidesFrom(const Luminaire* lumPtr, const RayList* rays, const SimulationSpec& spec) {
+  const auto start = std::chrono::steady_clock::now();
+  checkSimulationSpec(spec);
+  const BasisPair pair = makeBasisPair(spec.basis);
+  std::optional<FilterSlides> slides;
+  const FilterModel filter = filterModel(spec, pair, slides);
+  if (rays) return measureForward(PhotonSource{nullptr, rays}, spec, filter, start);
+  const Luminaire& lum = *lumPtr;
+  const Simulator sim(lum, spec, filter);
+  const auto* projector = dynamic_cast<const SlideProjector*>(&lum);
+  if (spec.integrator == Integrator::Exact && !projector)
+    failParameter("integrator", "exact: only the slide projector has an exact integral (its thin lens makes Eq. 5 "
+         "separable); use auto or mc for '{}'", lum.name());
+  if (spec.integrator == Integrator::Forward) return measureForward(PhotonSource{&lum, nullptr}, spec, filter, start);
+  if (projector && spec.integrator != Integrator::MonteCarlo)
+    return measureExact(*projector, spec, pair, filter, sim, start);
+  return measureMonteCarlo(sim, spec, filter, start);
+}
+
+}  // namespace
 
 MeasuredSlides measureSlides(const Luminaire& lum, const SimulationSpec& spec) {
   return measureSlidesFrom(&lum, nullptr, spec);
@@ -760,7 +788,7 @@ LightField simulate(const Luminaire& lum, const SimulationSpec& spec, Simulation
   LightFieldInfo info;
   info.basis = spec.basis;
   info.dualSpec = pair.dual.spec;
-  info.prefilter = toString(spec.prefilter);
+  info.prefilter = spec.prefilter;
   info.unit = "W/m^2";
   info.description = fmt::format("{} measured in setup {} with the {} prefilter (simulated)", lum.name(),
                                  toString(spec.setup), toString(spec.prefilter));

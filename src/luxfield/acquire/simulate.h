@@ -24,24 +24,20 @@
 #include <string>
 #include <vector>
 
+#include "luxfield/capture/format.h"
 #include "luxfield/lightfield/lightfield.h"
 #include "luxfield/lightfield/raylist.h"
 #include "luxfield/luminaire/luminaire.h"
 
 namespace luxfield {
 
-enum class Setup { A, B };
-enum class Prefilter { Dual, Box, Pinhole };
 // How Eq. 5 is integrated: backward Monte Carlo for any luminaire (per pixel, over the filter),
 // forward photon splatting for any luminaire with an area filter (the model's own emitted rays,
 // each added to every view whose filter it passes: efficient for small emitters behind
 // collimating optics), or exactly (projector_exact.h) for the thin-lens slide projector; auto
 // picks the exact integral where it exists and backward Monte Carlo otherwise.
 enum class Integrator { Auto, Exact, MonteCarlo, Forward };
-std::string toString(Setup s);
-std::string toString(Prefilter p);
 std::string toString(Integrator i);
-Prefilter parsePrefilter(const std::string& s);
 Integrator parseIntegrator(const std::string& s);
 
 struct NoiseSpec {

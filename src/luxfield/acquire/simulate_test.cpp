@@ -52,7 +52,7 @@ TEST(Simulate, ALightFieldInTheBasisSpanIsMeasuredExactly) {
   EXPECT_LT(actual, 1.5 * report.relativeError + 1e-4);
   EXPECT_GT(actual, 0.5 * report.relativeError);
   // Provenance and metadata travel with the data.
-  EXPECT_EQ(measured.info().prefilter, "dual");
+  EXPECT_EQ(measured.info().prefilter, Prefilter::Dual);
   EXPECT_EQ(measured.info().provenance["simulator"]["setup"], "A");
 }
 

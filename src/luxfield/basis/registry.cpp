@@ -6,6 +6,7 @@
 #include "luxfield/basis/bellq.h"
 #include "luxfield/basis/box.h"
 #include "luxfield/basis/hat.h"
+#include "luxfield/util/enums.h"
 #include "luxfield/util/error.h"
 
 #include <fmt/ranges.h>
@@ -36,19 +37,10 @@ Basis1D makeBasis(const std::string& name) {
   fail("unknown basis '{}' (known: {})", name, fmt::join(basisNames(), ", "));
 }
 
-std::string toString(DualCriterion c) {
-  switch (c) {
-    case DualCriterion::MinNorm: return "min-norm";
-    case DualCriterion::Smooth: return "smooth";
-    case DualCriterion::Smoothest: return "smoothest";
-  }
-  return "?";
-}
-
-DualCriterion parseDualCriterion(const std::string& name) {
-  for (DualCriterion c : {DualCriterion::MinNorm, DualCriterion::Smooth, DualCriterion::Smoothest})
-    if (toString(c) == name) return c;
-  fail("unknown dual criterion '{}' (known: min-norm, smooth, smoothest)", name);
-}
+constexpr EnumNames<DualCriterion, 3> kDualCriterionNames{
+    "dual criterion",
+    {{{DualCriterion::MinNorm, "min-norm"}, {DualCriterion::Smooth, "smooth"}, {DualCriterion::Smoothest, "smoothest"}}}};
+std::string toString(DualCriterion c) { return kDualCriterionNames.name(c); }
+DualCriterion parseDualCriterion(const std::string& name) { return kDualCriterionNames.parse(name); }
 
 }  // namespace luxfield

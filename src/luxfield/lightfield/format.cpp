@@ -13,48 +13,31 @@
 #include "luxfield/image/io.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
+#include "luxfield/util/json.h"
 
 namespace luxfield {
 namespace {
 
 using nlohmann::json;
 
-const json& key(const json& j, const char* name, const std::string& where) {
-  if (!j.is_object() || !j.contains(name)) fail("{}: missing key '{}'", where, name);
-  return j.at(name);
-}
+// The header's members through the one JSON reader (util/json.h); `where` is "file: header".
+const json& key(const json& j, const char* name, const std::string& where) { return JsonNode(j, where).raw(name); }
 
-double number(const json& j, const char* name, const std::string& where) {
-  const json& v = key(j, name, where);
-  if (!v.is_number()) fail("{}: '{}' must be a number", where, name);
-  const double x = v.get<double>();
-  if (!std::isfinite(x)) fail("{}: '{}' is not finite", where, name);
-  return x;
-}
+double number(const json& j, const char* name, const std::string& where) { return JsonNode(j, where).at(name).number(); }
 
 std::pair<double, double> numberPair(const json& j, const char* name, const std::string& where) {
-  const json& v = key(j, name, where);
-  if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
-    fail("{}: '{}' must be an array of two numbers", where, name);
-  const double a = v[0].get<double>(), b = v[1].get<double>();
-  if (!std::isfinite(a) || !std::isfinite(b)) fail("{}: '{}' is not finite", where, name);
-  return {a, b};
+  const JsonNode v = JsonNode(j, where).at(name);
+  if (v.size() != 2) v.error("must be an array of two numbers");
+  return {v.item(0).number(), v.item(1).number()};
 }
 
 std::pair<int, int> intPair(const json& j, const char* name, const std::string& where) {
-  const json& v = key(j, name, where);
-  if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() || !v[1].is_number_integer())
-    fail("{}: '{}' must be an array of two integers", where, name);
-  const auto a = v[0].get<int64_t>(), b = v[1].get<int64_t>();
-  if (std::abs(a) > (1 << 20) || std::abs(b) > (1 << 20)) fail("{}: '{}' is absurd ({}, {})", where, name, a, b);
-  return {static_cast<int>(a), static_cast<int>(b)};
+  const JsonNode v = JsonNode(j, where).at(name);
+  if (v.size() != 2) v.error("must be an array of two integers");
+  return {v.item(0).integer(-(1 << 20), 1 << 20), v.item(1).integer(-(1 << 20), 1 << 20)};
 }
 
-std::string text(const json& j, const char* name, const std::string& where) {
-  const json& v = key(j, name, where);
-  if (!v.is_string()) fail("{}: '{}' must be a string", where, name);
-  return v.get<std::string>();
-}
+std::string text(const json& j, const char* name, const std::string& where) { return JsonNode(j, where).at(name).string(); }
 
 }  // namespace
 
@@ -83,7 +66,7 @@ json lightFieldHeader(const LightField& lf) {
         {"knotsPerGridStep", i.dualSpec.knotsPerUnit},
         {"criterion", toString(i.dualSpec.criterion)},
         {"partitionOfUnity", i.dualSpec.partitionOfUnity}}},
-      {"prefilter", i.prefilter},
+      {"prefilter", toString(i.prefilter)},
       {"channels", i.channels},
       {"unit", i.unit},
       {"absoluteScale", i.absoluteScale},
@@ -190,11 +173,9 @@ LightField readLightField(const fs::path& path, StorageKind storage) {
     info.dualSpec.degree = static_cast<int>(number(jd, "degree", dw));
     info.dualSpec.continuity = static_cast<int>(number(jd, "continuity", dw));
     info.dualSpec.knotsPerUnit = static_cast<int>(number(jd, "knotsPerGridStep", dw));
-    info.dualSpec.criterion = parseDualCriterion(text(jd, "criterion", dw));
-    const json& pou = key(jd, "partitionOfUnity", dw);
-    if (!pou.is_boolean()) fail("{}: 'partitionOfUnity' must be true or false", dw);
-    info.dualSpec.partitionOfUnity = pou.get<bool>();
-    info.prefilter = text(j, "prefilter", hw);
+    info.dualSpec.criterion = withContext(dw, [&] { return parseDualCriterion(text(jd, "criterion", dw)); });
+    info.dualSpec.partitionOfUnity = JsonNode(jd, dw).at("partitionOfUnity").boolean();
+    info.prefilter = withContext(hw, [&] { return parsePrefilter(text(j, "prefilter", hw)); });
     const json& ch = key(j, "channels", hw);
     if (!ch.is_array() || ch.size() != 3) fail("{}: 'channels' must name three channels", hw);
     for (size_t c = 0; c < 3; ++c) {

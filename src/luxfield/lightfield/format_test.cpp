@@ -132,8 +132,8 @@ TEST_F(LightFieldFile, RejectsBadHeaders) {
   };
   expectRejected(rawFile("magic.exr", with([](auto& j) { j["format"] = "something-else"; }), w, h), "format");
   expectRejected(rawFile("version.exr", with([](auto& j) { j["version"] = 2; }), w, h), "version 2");
-  expectRejected(rawFile("nokey.exr", with([](auto& j) { j["geometry"].erase("d"); }), w, h), "'d'");
-  expectRejected(rawFile("nan.exr", with([](auto& j) { j["geometry"]["d"] = nullptr; }), w, h), "'d'");
+  expectRejected(rawFile("nokey.exr", with([](auto& j) { j["geometry"].erase("d"); }), w, h), "geometry: d: missing");
+  expectRejected(rawFile("nan.exr", with([](auto& j) { j["geometry"]["d"] = nullptr; }), w, h), "geometry: d: must be a number");
   expectRejected(rawFile("negative.exr", with([](auto& j) { j["geometry"]["views"] = {-4, 3}; }), w, h), "views");
   expectRejected(rawFile("huge.exr", with([](auto& j) { j["geometry"]["window"] = {100000, 8}; }), w, h), "window");
   expectRejected(rawFile("zero.exr", with([](auto& j) { j["geometry"]["pitch"] = {0.0, 1e-4}; }), w, h), "pitch");
@@ -142,7 +142,7 @@ TEST_F(LightFieldFile, RejectsBadHeaders) {
   expectRejected(rawFile("basis.exr", with([](auto& j) { j["basis"] = "gauss"; }), w, h), "gauss");
   expectRejected(rawFile("prefilter.exr", with([](auto& j) { j["prefilter"] = "lens"; }), w, h), "lens");
   expectRejected(rawFile("json.exr", "{not json", w, h), "malformed");
-  expectRejected(rawFile("array.exr", "[1,2,3]", w, h), "format");
+  expectRejected(rawFile("array.exr", "[1,2,3]", w, h), "header: (top level): must be an object");
   // A plain EXR without our attribute, and files that are not EXR at all.
   writeImage(dir / "plain.exr", Image(4, 4, 3));
   expectRejected(dir / "plain.exr", "not a luxfield light field");

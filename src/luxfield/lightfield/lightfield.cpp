@@ -2,17 +2,20 @@
 
 #include <cmath>
 
+#include "luxfield/util/enums.h"
 #include "luxfield/util/error.h"
 
 namespace luxfield {
 
-std::string toString(Reconstruction r) { return r == Reconstruction::Exact ? "exact" : "approx"; }
+constexpr EnumNames<Reconstruction, 2> kReconstructionNames{
+    "reconstruction", {{{Reconstruction::Exact, "exact"}, {Reconstruction::Approximate, "approx"}}}};
+std::string toString(Reconstruction r) { return kReconstructionNames.name(r); }
+Reconstruction parseReconstruction(const std::string& s) { return kReconstructionNames.parse(s); }
 
-Reconstruction parseReconstruction(const std::string& s) {
-  if (s == "exact") return Reconstruction::Exact;
-  if (s == "approx") return Reconstruction::Approximate;
-  fail("unknown reconstruction method '{}' (use exact or approx)", s);
-}
+constexpr EnumNames<Prefilter, 3> kPrefilterNames{
+    "prefilter", {{{Prefilter::Dual, "dual"}, {Prefilter::Box, "box"}, {Prefilter::Pinhole, "pinhole"}}}};
+std::string toString(Prefilter p) { return kPrefilterNames.name(p); }
+Prefilter parsePrefilter(const std::string& s) { return kPrefilterNames.parse(s); }
 
 LightField::LightField(LightFieldGeometry g, LightFieldInfo info, const std::vector<float>& views,
                        StorageKind storage)
@@ -21,8 +24,6 @@ LightField::LightField(LightFieldGeometry g, LightFieldInfo info, const std::vec
   const size_t expected = g_.viewCount() * g_.pixelsPerView() * 3;
   if (views.size() != expected)
     fail("light field: {} values given, the geometry needs {}", views.size(), expected);
-  if (info_.prefilter != "dual" && info_.prefilter != "box" && info_.prefilter != "pinhole")
-    fail("light field: unknown prefilter '{}' (dual, box or pinhole)", info_.prefilter);
   if (!std::isfinite(info_.absoluteScale) || !(info_.absoluteScale > 0))
     fail("light field: absolute scale must be positive, got {}", info_.absoluteScale);
   store_ = PixelStore(views, storage);

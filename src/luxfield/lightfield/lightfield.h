@@ -23,10 +23,16 @@
 
 namespace luxfield {
 
+// The filter a light field was measured through (docs/METHOD.md): the basis's dual (printed
+// as a positive and a negative slide), an open square one grid step wide, or a point.
+enum class Prefilter { Dual, Box, Pinhole };
+std::string toString(Prefilter p);
+Prefilter parsePrefilter(const std::string& s);  // "dual", "box", "pinhole"
+
 struct LightFieldInfo {
   std::string basis = "bellq";
   DualSpec dualSpec;            // the dual the filters were made from (provenance)
-  std::string prefilter = "dual";  // dual, box or pinhole
+  Prefilter prefilter = Prefilter::Dual;
   std::array<std::string, 3> channels{"R", "G", "B"};
   std::string unit = "W/m^2";   // of E on M; radiance is this per steradian
   double absoluteScale = 1;     // multiply E by this for absolute units (1 when already absolute)

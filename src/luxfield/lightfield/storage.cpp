@@ -3,17 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
+#include "luxfield/util/enums.h"
 #include "luxfield/util/error.h"
 
 namespace luxfield {
 
-std::string toString(StorageKind k) { return k == StorageKind::Float32 ? "float32" : "rgbe"; }
-
-StorageKind parseStorageKind(const std::string& s) {
-  if (s == "float32") return StorageKind::Float32;
-  if (s == "rgbe") return StorageKind::SignedRgbe;
-  fail("unknown storage '{}' (use float32 or rgbe)", s);
-}
+constexpr EnumNames<StorageKind, 2> kStorageNames{
+    "storage", {{{StorageKind::Float32, "float32"}, {StorageKind::SignedRgbe, "rgbe"}}}};
+std::string toString(StorageKind k) { return kStorageNames.name(k); }
+StorageKind parseStorageKind(const std::string& s) { return kStorageNames.parse(s); }
 
 int signedRgbeBias(double maxMagnitude) {
   if (!(maxMagnitude > 0) || !std::isfinite(maxMagnitude)) return 0;

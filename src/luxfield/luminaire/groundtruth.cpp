@@ -3,6 +3,7 @@
 #include <cmath>
 #include <mutex>
 
+#include "luxfield/util/enums.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/progress.h"
@@ -15,13 +16,10 @@ constexpr int kReplicates = 8;
 
 }  // namespace
 
-std::string toString(GroundTruthMethod m) { return m == GroundTruthMethod::Forward ? "forward" : "backward"; }
-
-GroundTruthMethod parseGroundTruthMethod(const std::string& s) {
-  if (s == "forward") return GroundTruthMethod::Forward;
-  if (s == "backward") return GroundTruthMethod::Backward;
-  fail("unknown ground-truth method '{}' (use forward or backward)", s);
-}
+constexpr EnumNames<GroundTruthMethod, 2> kGroundTruthNames{
+    "ground truth", {{{GroundTruthMethod::Forward, "forward"}, {GroundTruthMethod::Backward, "backward"}}}};
+std::string toString(GroundTruthMethod m) { return kGroundTruthNames.name(m); }
+GroundTruthMethod parseGroundTruthMethod(const std::string& s) { return kGroundTruthNames.parse(s); }
 
 namespace {
 

@@ -21,6 +21,7 @@
 
 #include "luxfield/util/math.h"
 #include "luxfield/util/rng.h"
+#include "luxfield/util/json.h"
 
 namespace luxfield {
 
@@ -69,10 +70,13 @@ struct LuminaireEntry {
 const std::vector<LuminaireEntry>& luminaireRegistry();
 std::unique_ptr<Luminaire> makeLuminaire(const std::string& name, const nlohmann::json& params = nlohmann::json::object());
 
-// Parameter helpers for the models: unknown keys are errors naming the luminaire and key.
+// Parameter helpers for the models (on the one JSON reader, util/json.h): unknown keys are
+// errors naming the luminaire and key.
 class Params {
  public:
   Params(std::string luminaire, const nlohmann::json& j);
+  Params(const Params&) = delete;
+  Params& operator=(const Params&) = delete;
   double length(const std::string& key, double defaultMetres);  // "59mm" or a number in metres
   double number(const std::string& key, double defaultValue);
   std::string text(const std::string& key, const std::string& defaultValue);
@@ -82,6 +86,7 @@ class Params {
  private:
   std::string luminaire_;
   nlohmann::json j_;
+  JsonNode node_;  // reads j_ (util/json.h: one reader, one unit policy)
   std::vector<std::string> used_;
 };
 

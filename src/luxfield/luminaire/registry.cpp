@@ -3,6 +3,8 @@
 
 #include "luxfield/luminaire/flashlights.h"
 #include "luxfield/luminaire/luminaire.h"
+
+#include "luxfield/util/json.h"
 #include "luxfield/luminaire/projector.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/parallel.h"
@@ -48,39 +50,30 @@ std::unique_ptr<Luminaire> makeLuminaire(const std::string& name, const nlohmann
   fail("unknown luminaire '{}' (known: {})", name, fmt::join(names, ", "));
 }
 
-Params::Params(std::string luminaire, const nlohmann::json& j) : luminaire_(std::move(luminaire)), j_(j) {
+Params::Params(std::string luminaire, const nlohmann::json& j)
+    : luminaire_(std::move(luminaire)), j_(j), node_(j_, "luminaire " + luminaire_) {
   if (!j_.is_object()) fail("luminaire {}: parameters must be a JSON object", luminaire_);
 }
 
+// The one reader's unit policy (util/json.h): "59mm" or a number in metres.
 double Params::length(const std::string& key, double def) {
   used_.push_back(key);
-  if (!j_.contains(key)) return def;
-  const auto& v = j_[key];
-  const std::string what = fmt::format("luminaire {}: {}", luminaire_, key);
-  if (v.is_number()) {
-    const double x = v.get<double>();
-    if (!std::isfinite(x)) fail("{}: not finite", what);
-    return x;
-  }
-  if (v.is_string()) return parseLength(v.get<std::string>(), what);
-  fail("{}: must be a length such as \"59mm\"", what);
+  if (!node_.has(key)) return def;
+  return node_.at(key).signedLength();
 }
 
+// Numbers may come as strings too ("1.5"), as the CLI's --param key=value writes them.
 double Params::number(const std::string& key, double def) {
   used_.push_back(key);
-  if (!j_.contains(key)) return def;
-  const auto& v = j_[key];
-  const std::string what = fmt::format("luminaire {}: {}", luminaire_, key);
-  if (v.is_number()) return v.get<double>();
-  if (v.is_string()) return parseNumber(v.get<std::string>(), what);
-  fail("{}: must be a number", what);
+  if (!node_.has(key)) return def;
+  const JsonNode v = node_.at(key);
+  if (v.json().is_string()) return parseNumber(v.string(), fmt::format("luminaire {}: {}", luminaire_, key));
+  return v.number();
 }
 
 std::string Params::text(const std::string& key, const std::string& def) {
   used_.push_back(key);
-  if (!j_.contains(key)) return def;
-  if (!j_[key].is_string()) fail("luminaire {}: {}: must be a string", luminaire_, key);
-  return j_[key].get<std::string>();
+  return node_.text(key, def);
 }
 
 void Params::finish() const {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "luxfield/util/enums.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/rng.h"
@@ -220,12 +221,10 @@ ResponseCurve recoverResponseRobertson(const std::vector<Shot>& shots, const Res
   return recoverResponseRobertson(data, opt);
 }
 
-MergeWeighting parseMergeWeighting(const std::string& s) {
-  if (s == "hat") return MergeWeighting::Hat;
-  if (s == "exposure") return MergeWeighting::HatExposure;
-  if (s == "robertson") return MergeWeighting::Robertson;
-  failParameter("weighting", "hat, exposure or robertson, got '{}'", s);
-}
+constexpr EnumNames<MergeWeighting, 3> kMergeWeightingNames{
+    "weighting", {{{MergeWeighting::Hat, "hat"}, {MergeWeighting::HatExposure, "exposure"}, {MergeWeighting::Robertson, "robertson"}}}};
+MergeWeighting parseMergeWeighting(const std::string& s) { return kMergeWeightingNames.parse(s); }
+std::string toString(MergeWeighting w) { return kMergeWeightingNames.name(w); }
 
 Image mergeHdr(const std::vector<Shot>& shots, const ResponseCurve& response, const std::vector<const Image*>& darks,
                const MergeOptions& opt, MergeStats* stats) {

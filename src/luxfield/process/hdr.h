@@ -76,6 +76,7 @@ ResponseCurve recoverResponseRobertson(const std::vector<Shot>& shots, const Res
 //   Robertson:   w(z) X^2, Robertson et al.'s weighting.
 enum class MergeWeighting { Hat, HatExposure, Robertson };
 MergeWeighting parseMergeWeighting(const std::string& s);  // hat, exposure, robertson
+std::string toString(MergeWeighting w);
 
 struct MergeOptions {
   // Codes at or below `underexposed` and at or above `saturated` get no weight; for linear

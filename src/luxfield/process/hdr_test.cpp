@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "luxfield/process/camerasim.h"
+#include "luxfield/capture/camera.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/rng.h"
 

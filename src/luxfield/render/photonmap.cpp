@@ -8,6 +8,7 @@
 #include <queue>
 
 #include "luxfield/render/pathtracer.h"
+#include "luxfield/util/enums.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/progress.h"
@@ -15,14 +16,10 @@
 
 namespace luxfield {
 
-std::string toString(DirectMode m) { return m == DirectMode::Map ? "map" : m == DirectMode::Sample ? "sample" : "guided"; }
-
-DirectMode parseDirectMode(const std::string& s) {
-  if (s == "map") return DirectMode::Map;
-  if (s == "sample") return DirectMode::Sample;
-  if (s == "guided") return DirectMode::Guided;
-  fail("unknown direct mode '{}' (use map, sample or guided)", s);
-}
+constexpr EnumNames<DirectMode, 3> kDirectModeNames{
+    "direct mode", {{{DirectMode::Map, "map"}, {DirectMode::Sample, "sample"}, {DirectMode::Guided, "guided"}}}};
+std::string toString(DirectMode m) { return kDirectModeNames.name(m); }
+DirectMode parseDirectMode(const std::string& s) { return kDirectModeNames.parse(s); }
 
 // ---- the kd-tree -----------------------------------------------------------------------------
 

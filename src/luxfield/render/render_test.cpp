@@ -533,6 +533,26 @@ TEST(Scene, PartialVertexAttributesAreDroppedAtBuild) {
   EXPECT_THROW(bad.build(), Error);
 }
 
+TEST(Scene, LengthsTakeTheirUnitOrAreMetres) {
+  const json mats = {{"m", {{"type", "diffuse"}}}};
+  auto withUnits = sceneFrom({{"camera", {{"eye", {0, 0, 0}}, {"target", {0, 0, 1}}, {"focus", "75cm"}, {"aperture", "5mm"}}},
+                              {"materials", mats},
+                              {"shapes", {{{"type", "sphere"}, {"centre", {0, 0, 2}}, {"radius", "25cm"}, {"material", "m"}}}}});
+  auto inMetres = sceneFrom({{"camera", {{"eye", {0, 0, 0}}, {"target", {0, 0, 1}}, {"focus", 0.75}, {"aperture", 0.005}}},
+                             {"materials", mats},
+                             {"shapes", {{{"type", "sphere"}, {"centre", {0, 0, 2}}, {"radius", 0.25}, {"material", "m"}}}}});
+  EXPECT_DOUBLE_EQ(withUnits->spheres.at(0).radius, 0.25);
+  EXPECT_DOUBLE_EQ(withUnits->spheres.at(0).radius, inMetres->spheres.at(0).radius);
+  EXPECT_DOUBLE_EQ(withUnits->camera.focusDistance, inMetres->camera.focusDistance);
+  EXPECT_DOUBLE_EQ(withUnits->camera.apertureRadius, 0.005);
+  EXPECT_NE(errorOf([&] {
+              sceneFrom({{"camera", {{"eye", {0, 0, 0}}, {"target", {0, 0, 1}}}},
+                         {"materials", mats},
+                         {"shapes", {{{"type", "sphere"}, {"centre", {0, 0, 2}}, {"radius", "25"}, {"material", "m"}}}}});
+            }).find("test.json"),
+            std::string::npos);
+}
+
 TEST(Scene, BadScenesGiveClearErrors) {
   const json cam = {{"eye", {0, 0, 0}}, {"target", {0, 0, 1}}};
   const json quad = {{"type", "quad"}, {"corner", {0, 0, 1}}, {"edge1", {1, 0, 0}}, {"edge2", {0, 1, 0}}, {"material", "m"}};

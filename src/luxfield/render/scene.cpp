@@ -12,6 +12,7 @@
 #include "luxfield/image/io.h"
 #include "luxfield/lightfield/format.h"
 #include "luxfield/util/error.h"
+#include "luxfield/util/json.h"
 #include "luxfield/util/limits.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/warp.h"
@@ -144,102 +145,29 @@ std::string trimNewline(std::string s) {
   return s;
 }
 
-// ---- JSON with paths ------------------------------------------------------------------------
+// ---- JSON with paths (util/json.h) ---------------------------------------------------------
 
-constexpr double kMaxCoordinate = 1e7;
+// A colour: one number (grey) or [r, g, b], not negative.
+Color color(const JsonNode& o, const std::string& key, std::optional<Color> def = std::nullopt) {
+  if (!o.has(key) && def) {
+    (void)o.number(key, 0.0);  // marks the key as known
+    return *def;
+  }
+  const JsonNode n = o.at(key);
+  const auto& v = n.json();
+  if (v.is_number()) return Color(n.number());
+  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
+    n.error("must be a number or [r, g, b]");
+  const Color c(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
+  if (!std::isfinite(c.r) || !std::isfinite(c.g) || !std::isfinite(c.b)) n.error("must be finite");
+  if (c.r < 0 || c.g < 0 || c.b < 0) n.error("must not be negative");
+  return c;
+}
 
-class JObj {
- public:
-  JObj(const nlohmann::json& j, std::string path, const std::string& file) : j_(j), path_(std::move(path)), file_(file) {
-    if (!j.is_object()) error("must be an object");
-  }
-  [[noreturn]] void error(const std::string& msg) const { fail("{}: {}: {}", file_, path_.empty() ? "(top)" : path_, msg); }
-  std::string at(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-  bool has(const std::string& key) const { return j_.contains(key); }
-  const nlohmann::json& raw(const std::string& key) {
-    used_.insert(key);
-    if (!j_.contains(key)) fail("{}: {}: missing", file_, at(key));
-    return j_.at(key);
-  }
-  double number(const std::string& key, std::optional<double> def = std::nullopt) {
-    if (!has(key)) {
-      if (def) return *def;
-      fail("{}: {}: missing", file_, at(key));
-    }
-    const auto& v = raw(key);
-    if (!v.is_number()) fail("{}: {}: must be a number", file_, at(key));
-    const double x = v.get<double>();
-    if (!std::isfinite(x)) fail("{}: {}: must be finite", file_, at(key));
-    return x;
-  }
-  double positive(const std::string& key, std::optional<double> def = std::nullopt) {
-    const double x = number(key, def);
-    if (!(x > 0)) fail("{}: {}: must be positive, got {}", file_, at(key), x);
-    return x;
-  }
-  Vec3 vec3(const std::string& key, std::optional<Vec3> def = std::nullopt) {
-    if (!has(key)) {
-      if (def) return *def;
-      fail("{}: {}: missing", file_, at(key));
-    }
-    const auto& v = raw(key);
-    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
-      fail("{}: {}: must be [x, y, z]", file_, at(key));
-    // Positions, directions and scales of a scene: finite and within 10,000 km (a ray tracer in
-    // single precision has nothing to do with larger ones, and Embree asserts on them).
-    for (int i = 0; i < 3; ++i) {
-      const double x = v[static_cast<size_t>(i)].get<double>();
-      if (!std::isfinite(x) || std::abs(x) > kMaxCoordinate)
-        fail("{}: {}: {} is not a coordinate (finite, at most {:g} m)", file_, at(key), x, kMaxCoordinate);
-    }
-    return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
-  }
-  Color color(const std::string& key, std::optional<Color> def = std::nullopt) {
-    if (!has(key)) {
-      if (def) return *def;
-      fail("{}: {}: missing", file_, at(key));
-    }
-    const auto& v = raw(key);
-    if (v.is_number()) return Color(v.get<double>());
-    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
-      fail("{}: {}: must be a number or [r, g, b]", file_, at(key));
-    const Color c(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
-    if (c.r < 0 || c.g < 0 || c.b < 0) fail("{}: {}: must not be negative", file_, at(key));
-    return c;
-  }
-  bool boolean(const std::string& key, std::optional<bool> def = std::nullopt) {
-    if (!has(key)) {
-      if (def) return *def;
-      fail("{}: {}: missing", file_, at(key));
-    }
-    const auto& v = raw(key);
-    if (!v.is_boolean()) fail("{}: {}: must be true or false", file_, at(key));
-    return v.get<bool>();
-  }
-  std::string text(const std::string& key, std::optional<std::string> def = std::nullopt) {
-    if (!has(key)) {
-      if (def) return *def;
-      fail("{}: {}: missing", file_, at(key));
-    }
-    const auto& v = raw(key);
-    if (!v.is_string()) fail("{}: {}: must be a string", file_, at(key));
-    return v.get<std::string>();
-  }
-  void finish() const {
-    for (auto it = j_.begin(); it != j_.end(); ++it)
-      if (!used_.count(it.key())) fail("{}: {}: unknown key", file_, at(it.key()));
-  }
-
- private:
-  const nlohmann::json& j_;
-  std::string path_;
-  const std::string& file_;
-  std::set<std::string> used_;
-};
-
-Transform parseTransform(JObj& parent, const std::string& key, const std::string& file, bool rigidLight) {
+Transform parseTransform(const JsonNode& parent, const std::string& key, const std::string& file, bool rigidLight) {
   if (!parent.has(key)) return Transform();
-  JObj t(parent.raw(key), parent.at(key), file);
+  const JsonNode t(parent.raw(key), file, parent.pathOf(key));
+  t.object();
   Transform out;
   if (rigidLight || t.has("position")) {
     // Lights: position, and the luminaire's +z towards "aim" (a point) or along "direction".
@@ -258,9 +186,10 @@ Transform parseTransform(JObj& parent, const std::string& key, const std::string
     Transform rot;
     if (t.has("rotate")) {
       const auto& list = t.raw("rotate");
-      if (!list.is_array()) fail("{}: {}: rotate must be a list of {{\"axis\", \"angle\"}}", file, t.at("rotate"));
+      if (!list.is_array()) fail("{}: {}: rotate must be a list of {{\"axis\", \"angle\"}}", file, t.pathOf("rotate"));
       for (size_t i = 0; i < list.size(); ++i) {
-        JObj r(list[i], t.at("rotate") + "[" + std::to_string(i) + "]", file);
+        const JsonNode r(list[i], file, t.pathOf("rotate") + "[" + std::to_string(i) + "]");
+        r.object();
         const Vec3 axis = r.vec3("axis");
         const double angle = r.number("angle") * kPi / 180;
         r.finish();
@@ -293,20 +222,20 @@ std::shared_ptr<const Image> loadTexture(const std::filesystem::path& path) {
   return std::make_shared<const Image>(std::move(img));
 }
 
-std::unique_ptr<Material> parseMaterial(JObj& m, const std::filesystem::path& base) {
+std::unique_ptr<Material> parseMaterial(const JsonNode& m, const std::filesystem::path& base) {
   const std::string type = m.text("type");
   std::unique_ptr<Material> out;
   if (type == "diffuse") {
-    const Color a = m.color("albedo", Color(0.8));
+    const Color a = color(m, "albedo", Color(0.8));
     std::shared_ptr<const Image> tex;
     if (m.has("texture")) tex = loadTexture(resolve(base, m.text("texture")));
     out = makeDiffuse(a, tex);
   } else if (type == "mirror") {
-    out = makeMirror(m.color("reflectance", Color(1)));
+    out = makeMirror(color(m, "reflectance", Color(1)));
   } else if (type == "dielectric") {
-    out = makeDielectric(m.positive("eta", 1.5), m.color("tint", Color(1)));
+    out = makeDielectric(m.positive("eta", 1.5), color(m, "tint", Color(1)));
   } else if (type == "glossy") {
-    out = makeGlossy(m.color("reflectance", Color(0.9)), m.positive("roughness", 0.2));
+    out = makeGlossy(color(m, "reflectance", Color(0.9)), m.positive("roughness", 0.2));
   } else {
     m.error("unknown material type '" + type + "' (diffuse, mirror, dielectric, glossy)");
   }
@@ -384,159 +313,190 @@ void loadObj(Scene& scene, const std::filesystem::path& path, int materialOverri
   }
 }
 
-}  // namespace
+// The steps of parseScene, one section of the scene file each.
 
-std::unique_ptr<Scene> parseScene(const nlohmann::json& j, const std::filesystem::path& base, const std::string& file) {
-  auto scene = std::make_unique<Scene>();
-  JObj top(j, "", file);
-  // Camera.
-  {
-    JObj c(top.raw("camera"), "camera", file);
-    Camera& cam = scene->camera;
-    const std::string type = c.text("type", "pinhole");
-    if (type == "pinhole") cam.type = Camera::Type::Pinhole;
-    else if (type == "thinlens") cam.type = Camera::Type::ThinLens;
-    else if (type == "orthographic") cam.type = Camera::Type::Orthographic;
-    else c.error("unknown camera type '" + type + "' (pinhole, thinlens, orthographic)");
-    const Vec3 eye = c.vec3("eye"), target = c.vec3("target"), up = c.vec3("up", Vec3(0, 1, 0));
-    if (!(length(target - eye) > 0) || length(cross(up, target - eye)) < 1e-12) c.error("eye, target and up must define a view");
-    cam.toWorld = Transform::lookAt(eye, target, up);
-    cam.fovY = c.positive("fov", 40) * kPi / 180;
-    if (cam.fovY >= kPi) c.error("fov must be below 180 degrees");
-    if (c.has("resolution")) {
-      const auto& r = c.raw("resolution");
-      // Read as what JSON holds (64-bit) before narrowing: [4294967297, 1] wrapped to 1 x 1.
-      auto side = [&](const nlohmann::json& x) -> int {
-        if (!x.is_number_integer() || (x.is_number_unsigned() && x.get<uint64_t>() > uint64_t{kMaxImageSide}) ||
-            x.get<int64_t>() < 1 || x.get<int64_t>() > kMaxImageSide)
-          fail("{}: camera.resolution: must be [width, height] in 1..{}, got {}", file, kMaxImageSide, r.dump());
-        return static_cast<int>(x.get<int64_t>());
-      };
-      if (!r.is_array() || r.size() != 2)
+Camera parseCamera(const JsonNode& c, const std::string& file) {
+  Camera cam;
+  const std::string type = c.text("type", "pinhole");
+  if (type == "pinhole") cam.type = Camera::Type::Pinhole;
+  else if (type == "thinlens") cam.type = Camera::Type::ThinLens;
+  else if (type == "orthographic") cam.type = Camera::Type::Orthographic;
+  else c.error("unknown camera type '" + type + "' (pinhole, thinlens, orthographic)");
+  const Vec3 eye = c.vec3("eye"), target = c.vec3("target"), up = c.vec3("up", Vec3(0, 1, 0));
+  if (!(length(target - eye) > 0) || length(cross(up, target - eye)) < 1e-12) c.error("eye, target and up must define a view");
+  cam.toWorld = Transform::lookAt(eye, target, up);
+  cam.fovY = c.positive("fov", 40) * kPi / 180;
+  if (cam.fovY >= kPi) c.error("fov must be below 180 degrees");
+  if (c.has("resolution")) {
+    const auto& r = c.raw("resolution");
+    // Read as what JSON holds (64-bit) before narrowing: [4294967297, 1] wrapped to 1 x 1.
+    auto side = [&](const nlohmann::json& x) -> int {
+      if (!x.is_number_integer() || (x.is_number_unsigned() && x.get<uint64_t>() > uint64_t{kMaxImageSide}) ||
+          x.get<int64_t>() < 1 || x.get<int64_t>() > kMaxImageSide)
         fail("{}: camera.resolution: must be [width, height] in 1..{}, got {}", file, kMaxImageSide, r.dump());
-      cam.resX = side(r[0]);
-      cam.resY = side(r[1]);
-    }
-    cam.width = c.positive("width", 1);
-    cam.apertureRadius = c.number("aperture", 0);
-    if (cam.apertureRadius < 0) c.error("aperture must not be negative");
-    cam.focusDistance = c.positive("focus", length(target - eye));
-    c.finish();
+      return static_cast<int>(x.get<int64_t>());
+    };
+    if (!r.is_array() || r.size() != 2)
+      fail("{}: camera.resolution: must be [width, height] in 1..{}, got {}", file, kMaxImageSide, r.dump());
+    cam.resX = side(r[0]);
+    cam.resY = side(r[1]);
   }
-  // Materials.
-  std::map<std::string, int> materialIds;
-  if (top.has("materials")) {
+  cam.width = c.length("width", 1);
+  cam.apertureRadius = c.has("aperture") ? c.at("aperture").signedLength() : c.number("aperture", 0.0);
+  if (cam.apertureRadius < 0) c.error("aperture must not be negative");
+  cam.focusDistance = c.length("focus", length(target - eye));
+  c.finish();
+  return cam;
+}
+
+// The scene's named materials, by name -> index.
+class MaterialNames {
+ public:
+  MaterialNames(Scene& scene, const JsonNode& top, const std::filesystem::path& base, const std::string& file) : file_(file) {
+    if (!top.has("materials")) return;
     const auto& ms = top.raw("materials");
     if (!ms.is_object()) fail("{}: materials: must be an object of named materials", file);
     for (auto it = ms.begin(); it != ms.end(); ++it) {
-      JObj m(it.value(), "materials." + it.key(), file);
-      materialIds[it.key()] = scene->addMaterial(it.key(), parseMaterial(m, base));
+      const JsonNode m(it.value(), file, "materials." + it.key());
+      m.object();
+      ids_[it.key()] = scene.addMaterial(it.key(), parseMaterial(m, base));
     }
   }
-  auto materialRef = [&](JObj& o, bool optional) -> int {
+  // The material an object names (-1: none, where that is allowed).
+  int of(const JsonNode& o, bool optional) const {
     if (!o.has("material")) {
       if (optional) return -1;
       o.error("missing material");
     }
     const std::string name = o.text("material");
-    const auto it = materialIds.find(name);
-    if (it == materialIds.end()) fail("{}: {}: unknown material '{}'", file, o.at("material"), name);
+    const auto it = ids_.find(name);
+    if (it == ids_.end()) fail("{}: {}: unknown material '{}'", file_, o.pathOf("material"), name);
     return it->second;
-  };
-  // Shapes.
+  }
+
+ private:
+  std::string file_;
+  std::map<std::string, int> ids_;
+};
+
+void parseShape(Scene& scene, const JsonNode& s, const MaterialNames& materials, const std::filesystem::path& base,
+                const std::string& file, const std::string& where) {
+  const std::string type = s.text("type");
+  if (type == "obj") {
+    const int mat = materials.of(s, true);
+    const Transform t = parseTransform(s, "transform", file, false);
+    loadObj(scene, resolve(base, s.text("file")), mat, t, file, where);
+  } else if (type == "sphere") {
+    const int mat = materials.of(s, false);
+    scene.spheres.push_back({s.vec3("centre"), s.length("radius"), mat});
+  } else {
+    TriangleMesh m;
+    m.material = materials.of(s, false);
+    if (type == "quad") {
+      appendQuad(m, s.vec3("corner"), s.vec3("edge1"), s.vec3("edge2"));
+      if (!(length(cross(m.positions[1] - m.positions[0], m.positions[3] - m.positions[0])) > 0)) s.error("degenerate quad");
+    } else if (type == "box") {
+      const Vec3 lo = s.vec3("min"), hi = s.vec3("max");
+      if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z)) s.error("max must exceed min on every axis");
+      appendBox(m, lo, hi, s.boolean("inward", false));
+    } else if (type == "crypt") {
+      const int mat = m.material;
+      m = makeCrypt(s.length("bay", 4), static_cast<int>(s.positive("baysX", 4)), static_cast<int>(s.positive("baysZ", 3)),
+                    s.length("height", 3), static_cast<int>(s.positive("tessellation", 24)));
+      m.material = mat;
+    } else if (type == "cloister") {
+      const int mat = m.material;
+      m = makeCloister(s.length("side", 20), static_cast<int>(s.positive("arches", 7)), s.length("height", 4),
+                       static_cast<int>(s.positive("tessellation", 18)));
+      m.material = mat;
+    } else {
+      s.error("unknown shape type '" + type + "' (obj, quad, box, sphere, crypt, cloister)");
+    }
+    transformMesh(m, parseTransform(s, "transform", file, false));
+    scene.meshes.push_back(std::move(m));
+  }
+  s.finish();
+}
+
+// One light; an area light also adds its emitting quad to the scene's meshes.
+std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l, const std::filesystem::path& base, const std::string& file) {
+  const std::string type = l.text("type");
+  const double scale = l.has("scale") ? l.positive("scale") : 1.0;
+  std::unique_ptr<Light> light;
+  if (type == "point") {
+    if (l.has("power") == l.has("intensity")) l.error("give either intensity (W/sr) or power (W)");
+    const Color I = l.has("power") ? color(l, "power") / (4 * kPi) : color(l, "intensity");
+    light = makePointLight(l.vec3("position"), I * scale);
+  } else if (type == "spot") {
+    const double outer = l.positive("angle", 30) * kPi / 180,
+                 inner = l.number("inner", l.has("angle") ? 0.8 * outer * 180 / kPi : 24) * kPi / 180;
+    light = makeSpotLight(l.vec3("position"), l.vec3("direction"), color(l, "intensity") * scale, outer, inner);
+  } else if (type == "area") {
+    const Vec3 c = l.vec3("corner"), e1 = l.vec3("edge1"), e2 = l.vec3("edge2");
+    light = makeAreaLight(c, e1, e2, color(l, "radiance") * scale);
+    TriangleMesh m;
+    appendQuad(m, c, e1, e2);
+    m.light = static_cast<int>(scene.lights.size());
+    scene.meshes.push_back(std::move(m));
+  } else if (type == "ies") {
+    const Transform t = parseTransform(l, "transform", file, true);
+    light = makeIesLight(std::make_shared<const IesProfile>(readIes(resolve(base, l.text("file")))), t, scale);
+  } else if (type == "lightfield") {
+    const Transform t = parseTransform(l, "transform", file, true);
+    const std::filesystem::path f = resolve(base, l.text("file"));
+    auto lf = std::make_shared<const LightField>(readLightField(f));
+    const Lookup lookup = withContext(file + ": " + l.pathOf("lookup"), [&] { return parseLookup(l.text("lookup", "alias")); });
+    const SamplerOptions o{lookup, CellSampling::Exact};
+    const auto t0 = std::chrono::steady_clock::now();
+    auto sampler = std::make_shared<const EmissionSampler>(EmissionSampler::open(*lf, f.string() + ".sampler", o));
+    scene.tableSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    light = makeLightFieldLight(lf, sampler, t, scale);
+  } else if (type == "luminaire") {
+    const Transform t = parseTransform(l, "transform", file, true);
+    nlohmann::json params = l.has("params") ? l.raw("params") : nlohmann::json::object();
+    // File parameters (the projector's slide) are relative to the scene file's folder, as every
+    // file a scene names.
+    if (params.is_object() && params.contains("slide") && params["slide"].is_string() &&
+        !params["slide"].get<std::string>().empty())
+      params["slide"] = resolve(base, params["slide"].get<std::string>()).string();
+    light = makeLuminaireLight(std::shared_ptr<const Luminaire>(makeLuminaire(l.text("name"), params)), t, scale);
+  } else if (type == "tm25") {
+    const Transform t = parseTransform(l, "transform", file, true);
+    light = makeTm25Light(std::make_shared<const RaySet>(readTm25(resolve(base, l.text("file")))), t, scale);
+  } else {
+    l.error("unknown light type '" + type + "' (point, spot, area, ies, lightfield, luminaire, tm25)");
+  }
+  l.finish();
+  return light;
+}
+
+}  // namespace
+
+std::unique_ptr<Scene> parseScene(const nlohmann::json& j, const std::filesystem::path& base, const std::string& file) {
+  auto scene = std::make_unique<Scene>();
+  const JsonNode top(j, file);
+  top.object();
+  {
+    const JsonNode c = top.at("camera");
+    c.object();
+    scene->camera = parseCamera(c, file);
+  }
+  const MaterialNames materials(*scene, top, base, file);
   const auto& shapes = top.raw("shapes");
   if (!shapes.is_array() || shapes.empty()) fail("{}: shapes: must be a non-empty list", file);
   for (size_t i = 0; i < shapes.size(); ++i) {
     const std::string where = "shapes[" + std::to_string(i) + "]";
-    JObj s(shapes[i], where, file);
-    const std::string type = s.text("type");
-    if (type == "obj") {
-      const int mat = materialRef(s, true);
-      const Transform t = parseTransform(s, "transform", file, false);
-      loadObj(*scene, resolve(base, s.text("file")), mat, t, file, where);
-    } else if (type == "sphere") {
-      const int mat = materialRef(s, false);
-      scene->spheres.push_back({s.vec3("centre"), s.positive("radius"), mat});
-    } else {
-      TriangleMesh m;
-      m.material = materialRef(s, false);
-      if (type == "quad") {
-        appendQuad(m, s.vec3("corner"), s.vec3("edge1"), s.vec3("edge2"));
-        if (!(length(cross(m.positions[1] - m.positions[0], m.positions[3] - m.positions[0])) > 0)) s.error("degenerate quad");
-      } else if (type == "box") {
-        const Vec3 lo = s.vec3("min"), hi = s.vec3("max");
-        if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z)) s.error("max must exceed min on every axis");
-        appendBox(m, lo, hi, s.boolean("inward", false));
-      } else if (type == "crypt") {
-        const int mat = m.material;
-        m = makeCrypt(s.positive("bay", 4), static_cast<int>(s.positive("baysX", 4)), static_cast<int>(s.positive("baysZ", 3)),
-                      s.positive("height", 3), static_cast<int>(s.positive("tessellation", 24)));
-        m.material = mat;
-      } else if (type == "cloister") {
-        const int mat = m.material;
-        m = makeCloister(s.positive("side", 20), static_cast<int>(s.positive("arches", 7)), s.positive("height", 4),
-                         static_cast<int>(s.positive("tessellation", 18)));
-        m.material = mat;
-      } else {
-        s.error("unknown shape type '" + type + "' (obj, quad, box, sphere, crypt, cloister)");
-      }
-      transformMesh(m, parseTransform(s, "transform", file, false));
-      scene->meshes.push_back(std::move(m));
-    }
-    s.finish();
+    const JsonNode s(shapes[i], file, where);
+    s.object();
+    parseShape(*scene, s, materials, base, file, where);
   }
-  // Lights.
   if (top.has("lights")) {
     const auto& ls = top.raw("lights");
     if (!ls.is_array()) fail("{}: lights: must be a list", file);
     for (size_t i = 0; i < ls.size(); ++i) {
-      const std::string where = "lights[" + std::to_string(i) + "]";
-      JObj l(ls[i], where, file);
-      const std::string type = l.text("type");
-      const double scale = l.has("scale") ? l.positive("scale") : 1.0;
-      std::unique_ptr<Light> light;
-      if (type == "point") {
-        if (l.has("power") == l.has("intensity")) l.error("give either intensity (W/sr) or power (W)");
-        const Color I = l.has("power") ? l.color("power") / (4 * kPi) : l.color("intensity");
-        light = makePointLight(l.vec3("position"), I * scale);
-      } else if (type == "spot") {
-        const double outer = l.positive("angle", 30) * kPi / 180, inner = l.number("inner", l.has("angle") ? 0.8 * outer * 180 / kPi : 24) * kPi / 180;
-        light = makeSpotLight(l.vec3("position"), l.vec3("direction"), l.color("intensity") * scale, outer, inner);
-      } else if (type == "area") {
-        const Vec3 c = l.vec3("corner"), e1 = l.vec3("edge1"), e2 = l.vec3("edge2");
-        light = makeAreaLight(c, e1, e2, l.color("radiance") * scale);
-        TriangleMesh m;
-        appendQuad(m, c, e1, e2);
-        m.light = static_cast<int>(scene->lights.size());
-        scene->meshes.push_back(std::move(m));
-      } else if (type == "ies") {
-        const Transform t = parseTransform(l, "transform", file, true);
-        light = makeIesLight(std::make_shared<const IesProfile>(readIes(resolve(base, l.text("file")))), t, scale);
-      } else if (type == "lightfield") {
-        const Transform t = parseTransform(l, "transform", file, true);
-        const std::filesystem::path f = resolve(base, l.text("file"));
-        auto lf = std::make_shared<const LightField>(readLightField(f));
-        const SamplerOptions o{parseLookup(l.text("lookup", "alias")), CellSampling::Exact};
-        const auto t0 = std::chrono::steady_clock::now();
-        auto sampler = std::make_shared<const EmissionSampler>(EmissionSampler::open(*lf, f.string() + ".sampler", o));
-        scene->tableSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        light = makeLightFieldLight(lf, sampler, t, scale);
-      } else if (type == "luminaire") {
-        const Transform t = parseTransform(l, "transform", file, true);
-        nlohmann::json params = l.has("params") ? l.raw("params") : nlohmann::json::object();
-        // File parameters (the projector's slide) are relative to the scene file's folder, as
-        // every file a scene names (issue 19: it was opened relative to the current folder).
-        if (params.is_object() && params.contains("slide") && params["slide"].is_string() &&
-            !params["slide"].get<std::string>().empty())
-          params["slide"] = resolve(base, params["slide"].get<std::string>()).string();
-        light = makeLuminaireLight(std::shared_ptr<const Luminaire>(makeLuminaire(l.text("name"), params)), t, scale);
-      } else if (type == "tm25") {
-        const Transform t = parseTransform(l, "transform", file, true);
-        light = makeTm25Light(std::make_shared<const RaySet>(readTm25(resolve(base, l.text("file")))), t, scale);
-      } else {
-        l.error("unknown light type '" + type + "' (point, spot, area, ies, lightfield, luminaire, tm25)");
-      }
-      l.finish();
+      const JsonNode l(ls[i], file, "lights[" + std::to_string(i) + "]");
+      l.object();
+      auto light = parseLight(*scene, l, base, file);
       scene->lights.push_back(std::move(light));
     }
   }
@@ -547,12 +507,7 @@ std::unique_ptr<Scene> parseScene(const nlohmann::json& j, const std::filesystem
 
 std::unique_ptr<Scene> loadScene(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) fail("{}: scene file not found", path.string());
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(readTextFile(path));
-  } catch (const nlohmann::json::exception& e) {
-    fail("{}: not valid JSON: {}", path.string(), e.what());
-  }
+  const nlohmann::json j = parseJsonText(readTextFile(path), path.string());
   return parseScene(j, path.parent_path(), path.string());
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "luxfield/util/enums.h"
 #include "luxfield/util/error.h"
 
 namespace luxfield {
@@ -12,16 +13,10 @@ constexpr double kOneBelow = 1.0 - 0x1.0p-53;
 double clampRemainder(double r) { return std::clamp(r, 0.0, kOneBelow); }
 }  // namespace
 
-std::string toString(Lookup l) {
-  return l == Lookup::Binary ? "binary" : l == Lookup::Inverted ? "inverted" : "alias";
-}
-
-Lookup parseLookup(const std::string& s) {
-  if (s == "binary") return Lookup::Binary;
-  if (s == "inverted") return Lookup::Inverted;
-  if (s == "alias") return Lookup::Alias;
-  fail("unknown lookup '{}' (use binary, inverted or alias)", s);
-}
+constexpr EnumNames<Lookup, 3> kLookupNames{
+    "lookup", {{{Lookup::Binary, "binary"}, {Lookup::Inverted, "inverted"}, {Lookup::Alias, "alias"}}}};
+std::string toString(Lookup l) { return kLookupNames.name(l); }
+Lookup parseLookup(const std::string& s) { return kLookupNames.parse(s); }
 
 double buildCumulative(std::span<const double> weights, std::span<double> cdf) {
   LUXFIELD_CHECK(weights.size() == cdf.size() && !cdf.empty());

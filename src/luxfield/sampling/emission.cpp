@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "luxfield/lightfield/format.h"
+#include "luxfield/util/enums.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/parallel.h"
@@ -15,13 +16,10 @@
 
 namespace luxfield {
 
-std::string toString(CellSampling c) { return c == CellSampling::Uniform ? "uniform" : "exact"; }
-
-CellSampling parseCellSampling(const std::string& s) {
-  if (s == "uniform") return CellSampling::Uniform;
-  if (s == "exact") return CellSampling::Exact;
-  fail("unknown cell sampling '{}' (use uniform or exact)", s);
-}
+constexpr EnumNames<CellSampling, 2> kCellSamplingNames{
+    "cell sampling", {{{CellSampling::Uniform, "uniform"}, {CellSampling::Exact, "exact"}}}};
+std::string toString(CellSampling c) { return kCellSamplingNames.name(c); }
+CellSampling parseCellSampling(const std::string& s) { return kCellSamplingNames.parse(s); }
 
 namespace {
 

@@ -45,6 +45,17 @@ template <typename... Args>
   throw ParameterError(std::move(parameter), fmt::format(format, std::forward<Args>(args)...));
 }
 
+// Runs f with `context` in front of any error it throws, as a plain Error: a value read from a
+// file is the file's problem, not a command-line flag's (a ParameterError loses its parameter).
+template <typename F>
+auto withContext(const std::string& context, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const Error& e) {
+    throw e.in(context);
+  }
+}
+
 [[noreturn]] void checkFailed(const char* expr, const char* file, int line);
 
 }  // namespace luxfield

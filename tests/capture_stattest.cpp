@@ -6,7 +6,7 @@
 #include "luxfield/acquire/acquire_testutil.h"
 #include "luxfield/lightfield/synthetic.h"
 #include "luxfield/luminaire/luminaire.h"
-#include "luxfield/process/camerasim.h"
+#include "luxfield/acquire/camerasim.h"
 #include "luxfield/process/capture.h"
 #include "luxfield/util/fileio.h"
 

@@ -1,12 +1,28 @@
-#include "luxfield/process/camera.h"
+#include "luxfield/capture/camera.h"
 
 #include <Eigen/SVD>
 
+#include <algorithm>
 #include <cmath>
 
 #include "luxfield/util/error.h"
 
 namespace luxfield {
+
+double simulatedResponse(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  const double g = x < 0.002 ? std::pow(0.002, 1 / 2.2) * x / 0.002 : std::pow(x, 1 / 2.2);
+  return g * (1.15 - 0.15 * g);
+}
+
+double inverseSimulatedResponse(double y) {
+  double lo = 0, hi = 1;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (simulatedResponse(mid) < y ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
 
 Vec2 Intrinsics::distort(Vec2 n) const {
   const double r2 = n.x * n.x + n.y * n.y;
@@ -99,6 +115,28 @@ bool sampleBilinear(const Image& img, Vec2 p, float* out) {
     out[c] = static_cast<float>((1 - fy) * top + fy * bottom);
   }
   return true;
+}
+
+// ---- Setup B's camera mapping ----------------------------------------------------------------
+
+Vec2 ScreenMapping::toImage(Vec2 screen) const { return intrinsics.distort(normalised(screen)); }
+Vec2 ScreenMapping::normalised(Vec2 screen) const { return intrinsics.fromIdealPixel(screenToIdeal.apply(screen)); }
+Vec2 ScreenMapping::toScreen(Vec2 pixel) const {
+  return screenToIdeal.inverse().apply(intrinsics.toIdealPixel(intrinsics.undistort(pixel)));
+}
+
+ScreenMapping fitScreenMapping(const Intrinsics& K, const std::vector<Vec2>& imagePoints,
+                               const std::vector<Vec2>& screenPoints) {
+  std::vector<Vec2> ideal;
+  for (Vec2 p : imagePoints) ideal.push_back(K.toIdealPixel(K.undistort(p)));
+  ScreenMapping m{K, fitHomography(screenPoints, ideal), 0};
+  double sq = 0;
+  for (size_t i = 0; i < imagePoints.size(); ++i) {
+    const Vec2 d = m.toImage(screenPoints[i]) - imagePoints[i];
+    sq += d.x * d.x + d.y * d.y;
+  }
+  m.rmsResidual = std::sqrt(sq / static_cast<double>(imagePoints.size()));
+  return m;
 }
 
 }  // namespace luxfield

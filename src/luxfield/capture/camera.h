@@ -17,6 +17,13 @@
 
 namespace luxfield {
 
+// A typical camera's response (the camera simulator's, and a known curve for the tests of
+// response recovery): code / 255 = f(x), x = electrons / full well (a gamma curve with a
+// linear toe and a soft shoulder, like a consumer camera's JPEG curve).
+double simulatedResponse(double x);
+// Its inverse: x for code / 255 = y (bisection).
+double inverseSimulatedResponse(double y);
+
 struct Intrinsics {
   double focal = 1000;    // pixels
   double cx = 0, cy = 0;  // principal point, pixels
@@ -53,5 +60,18 @@ Homography fitHomography(const std::vector<Vec2>& from, const std::vector<Vec2>&
 // Bilinear interpolation of an image at a continuous pixel position (pixel centres at + 0.5);
 // outside the image: false.
 bool sampleBilinear(const Image& img, Vec2 pixel, float* out);
+
+// The camera's view of the screen (Setup B): from the window's metres to distorted pixels,
+// fitted from the reference points (undistorted first, then a least-squares homography).
+struct ScreenMapping {
+  Intrinsics intrinsics;
+  Homography screenToIdeal;  // screen metres -> undistorted pixels
+  Vec2 toImage(Vec2 screen) const;             // screen metres -> distorted pixel
+  Vec2 toScreen(Vec2 imagePixel) const;        // distorted pixel -> screen metres
+  Vec2 normalised(Vec2 screen) const;          // screen metres -> normalised camera coordinates
+  double rmsResidual = 0;                      // pixels, over the reference points
+};
+ScreenMapping fitScreenMapping(const Intrinsics& K, const std::vector<Vec2>& imagePoints,
+                               const std::vector<Vec2>& screenPoints);
 
 }  // namespace luxfield

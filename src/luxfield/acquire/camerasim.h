@@ -18,7 +18,10 @@
 #include <filesystem>
 #include <string>
 
-#include "luxfield/process/capture.h"
+#include "luxfield/acquire/simulate.h"
+#include "luxfield/capture/camera.h"
+#include "luxfield/capture/format.h"
+#include "luxfield/luminaire/luminaire.h"
 
 namespace luxfield {
 
@@ -39,11 +42,6 @@ struct CameraSimSpec {
   uint64_t seed = 1;
 };
 
-// The camera's response: code / 255 = f(x), x = electrons / full well (a gamma curve with a
-// linear toe and a soft shoulder, like a consumer camera's JPEG curve).
-double simulatedResponse(double x);
-// Its inverse: x for code / 255 = y (bisection).
-double inverseSimulatedResponse(double y);
 
 struct CameraSimReport {
   int images = 0, darkFrames = 0;

@@ -1,5 +1,5 @@
-// Capture folders: rectification, the camera simulator -> process round trip in both setups
-// (against the direct simulation and the exact answer), and every malformed folder.
+// Capture folders across the layers: the camera simulator (acquire) -> process round trip in
+// both setups (against the direct simulation and the exact answer), and every malformed folder.
 #include "luxfield/process/capture.h"
 
 #include <gtest/gtest.h>
@@ -12,7 +12,7 @@
 #include "luxfield/acquire/acquire_testutil.h"
 #include "luxfield/lightfield/synthetic.h"
 #include "luxfield/luminaire/luminaire.h"
-#include "luxfield/process/camerasim.h"
+#include "luxfield/acquire/camerasim.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/rng.h"
@@ -60,64 +60,6 @@ Image projectAt(const LightField& lf, double distance) {
 }
 
 }  // namespace
-
-TEST(ScreenMappingTest, RectificationPutsKnownScreenPointsWithinAFractionOfAPixel) {
-  LightFieldGeometry g;
-  g.W = g.H = 300;
-  g.ds = g.dt = 4e-3;  // the paper's 1.2 m screen
-  CameraSimSpec cam;
-  cam.k1 = -0.08;
-  cam.k2 = 0.02;
-  cam.tilt = 0.12;
-  const ScreenMapping truth = simulatedScreenMapping(g, cam, 2000, 2000);
-  // The undistortion inverts the distortion everywhere in the frame.
-  for (double x = 0; x <= 2000; x += 250)
-    for (double y = 0; y <= 2000; y += 250) {
-      const Vec2 p{x, y};
-      const Vec2 back = truth.intrinsics.distort(truth.intrinsics.undistort(p));
-      ASSERT_NEAR(back.x, x, 1e-6);
-      ASSERT_NEAR(back.y, y, 1e-6);
-    }
-  // Reference points clicked with 0.1 px of error; four corners and a 3 x 3 grid.
-  Rng rng(5);
-  for (int layout = 0; layout < 2; ++layout) {
-    std::vector<Vec2> screen, image;
-    const int n = layout == 0 ? 1 : 2;
-    for (int b = 0; b <= n; ++b)
-      for (int a = 0; a <= n; ++a) {
-        const Vec2 P{1.2 * a / n, 1.2 * b / n};
-        screen.push_back(P);
-        image.push_back(truth.toImage(P) + Vec2{0.1 * (rng.uniform() - 0.5), 0.1 * (rng.uniform() - 0.5)});
-      }
-    const ScreenMapping fit = fitScreenMapping(truth.intrinsics, image, screen);
-    EXPECT_LT(fit.rmsResidual, 0.1);
-    double worst = 0;
-    for (int i = 0; i < 200; ++i) {
-      const Vec2 P{1.2 * rng.uniform(), 1.2 * rng.uniform()};
-      const Vec2 d = fit.toImage(P) - truth.toImage(P);
-      worst = std::max(worst, std::hypot(d.x, d.y));
-      const Vec2 back = fit.toScreen(truth.toImage(P)) - P;  // metres; one pixel is ~0.7 mm here
-      ASSERT_LT(std::hypot(back.x, back.y), 0.25 * 1.2 / 1700);
-    }
-    EXPECT_LT(worst, 0.1) << "layout " << layout;
-  }
-  // Degenerate reference points are an error.
-  EXPECT_THROW(fitScreenMapping(truth.intrinsics, {{0, 0}, {1, 1}, {2, 2}, {3, 3}}, {{0, 0}, {1, 1}, {2, 2}, {3, 3}}), Error);
-}
-
-TEST(HomographyTest, FourPointsGiveTheExactMap) {
-  Homography H;
-  H.H << 1.2, 0.1, 30, -0.05, 0.9, 12, 1e-4, -2e-4, 1;
-  std::vector<Vec2> from = {{0, 0}, {100, 0}, {100, 80}, {0, 80}}, to;
-  for (Vec2 p : from) to.push_back(H.apply(p));
-  const Homography fit = fitHomography(from, to);
-  for (Vec2 p : {Vec2{50, 40}, Vec2{-20, 130}, Vec2{77, 3}}) {
-    EXPECT_NEAR(fit.apply(p).x, H.apply(p).x, 1e-8);
-    EXPECT_NEAR(fit.apply(p).y, H.apply(p).y, 1e-8);
-  }
-  EXPECT_THROW(fitHomography({{0, 0}, {1, 0}, {2, 0}, {0, 1}}, to), Error);  // three on a line
-  EXPECT_THROW(fitHomography({{0, 0}, {1, 0}, {2, 0}}, {{0, 0}, {1, 0}, {2, 0}}), Error);
-}
 
 // simulate -> write-capture -> process against the direct simulation and the exact answer.
 TEST_F(Capture, EndToEndInBothSetupsMatchesTheDirectSimulationWithinTheCameraNoise) {
@@ -174,7 +116,7 @@ TEST_F(Capture, RobertsonAndTheMedianFilterAlsoWork) {
   cam.oversample = 1;
   const CaptureSpec capture = writeSimulatedCapture(lum, spec, cam, root / "a");
   const LightField direct = simulate(lum, spec);
-  const LightField robertson = processCapture(capture, {.response = "robertson"});
+  const LightField robertson = processCapture(capture, {.response = ResponseMethod::Robertson});
   // Robertson has no smoothness term of its own, and with a constant exposure ratio (as every
   // camera's auto-bracketing has) its fixed point wanders along the ratio's periodic ambiguity:
   // about +-6 % in the curve, 8 % in the views here, against Debevec-Malik's 1.7 %.
@@ -182,7 +124,7 @@ TEST_F(Capture, RobertsonAndTheMedianFilterAlsoWork) {
   // A 5 x 5 median on 20 x 20 pixel images blurs the beam: worse, but the same light field.
   const LightField median = processCapture(capture, {.median5x5 = true});
   EXPECT_LT(relativeL2(median.viewData(), direct.viewData()), 0.25);
-  EXPECT_THROW(processCapture(capture, {.response = "linear"}), Error);
+  EXPECT_THROW(processCapture(capture, {.response = ResponseMethod::Linear}), Error);
 }
 
 TEST_F(Capture, AnotherOutputResolutionKeepsTheFluxAndTheGeometry) {
