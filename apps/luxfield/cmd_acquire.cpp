@@ -319,7 +319,7 @@ void addAcquireCommands(CLI::App& app) {
       nlohmann::json all = nlohmann::json::array();
       for (const LuminaireEntry& e : luminaireRegistry()) {
         const auto lum = e.make(nlohmann::json::object());
-        const Spectrum flux = lum->totalFlux();
+        const Color flux = lum->totalFlux();
         all.push_back({{"name", e.name}, {"description", e.description}, {"parameters", lum->parameters()},
                        {"totalFlux", flux}});
         if (!*json) {

@@ -83,11 +83,11 @@ Image viewMosaic(const LightField& lf, int gap) {
     for (int mm = 0; mm < g.Nu; ++mm)
       for (int j = 0; j < g.H; ++j)
         for (int k = 0; k < g.W; ++k) {
-          const Rgb e = lf.E(mm, n, k, j);
+          const Color e = lf.E(mm, n, k, j);
           float* p = m.pixel(mm * (g.W + gap) + k, (g.Nv - 1 - n) * (g.H + gap) + (g.H - 1 - j));
-          p[0] = std::max(0.0f, e.r);
-          p[1] = std::max(0.0f, e.g);
-          p[2] = std::max(0.0f, e.b);
+          p[0] = static_cast<float>(std::max(0.0, e.r));
+          p[1] = static_cast<float>(std::max(0.0, e.g));
+          p[2] = static_cast<float>(std::max(0.0, e.b));
         }
   return m;
 }
@@ -565,7 +565,7 @@ void Demo::sampling() {
   stage(fmt::format("maglite: {} photons to a TM-25 ray file (maglite.tm25)", N), "4 s per 40,000 photons", [&] {
     writeTm25(out_ / "maglite.tm25", emitRays(*sampler, {.count = static_cast<uint64_t>(N), .seed = 1, .source = "maglite.lf.exr"}));
   });
-  const std::array<double, 3> flux = lf.totalFlux();
+  const Color flux = lf.totalFlux();
   const double fluxY = luminance(flux[0], flux[1], flux[2]);
   stage("maglite: far field as IES LM-63-2019 (maglite.ies)", "", [&] {
     // Scaled so that its luminous flux in lm is numerically the light field's Y flux in W: the
@@ -652,7 +652,7 @@ void Demo::nearFar() {
       // The far field of the same measurement as the light field, so the columns compare the
       // models (a point against the near field), not two measurements.
       const EmissionSampler sampler(*magliteAccurate_);
-      const std::array<double, 3> flux = magliteAccurate_->totalFlux();
+      const Color flux = magliteAccurate_->totalFlux();
       plannedIes = farFieldIes(sampler, {.resolutionDeg = 1, .rays = static_cast<uint64_t>(q(4000000, 400000)),
                                          .luminousFlux = luminance(flux[0], flux[1], flux[2]), .source = "maglite_planned.lf.exr"});
       writeIes(out_ / "maglite_planned.ies", *plannedIes);

@@ -17,7 +17,7 @@
 
 namespace luxfield::cli {
 namespace {
-double meanOf3(const Spectrum& s) { return (s[0] + s[1] + s[2]) / 3; }
+double meanOf3(const Color& s) { return (s[0] + s[1] + s[2]) / 3; }
 }  // namespace
 
 std::string rayFluxUnit(const RaySet& set) { return set.header.radiantFluxFlag ? "W" : "lm"; }

@@ -76,7 +76,7 @@ void runSampler(const SamplerArgs& a) {
     for (int m = 0; m < g.Nu; ++m)
       for (int j = 0; j < g.H; ++j)
         for (int k = 0; k < g.W; ++k) {
-          const Rgb e = lf.E(m, n, k, j);
+          const Color e = lf.E(m, n, k, j);
           negative += (e.r < 0) + (e.g < 0) + (e.b < 0);
           total += 3;
         }

@@ -16,12 +16,12 @@ class SpanLuminaire final : public Luminaire {
   explicit SpanLuminaire(LightField lf) : lf_(std::move(lf)) {}
   std::string name() const override { return "span"; }
   nlohmann::json parameters() const override { return nlohmann::json::object(); }
-  Spectrum radiance(Vec3 o, Vec3 w) const override {
+  Color radiance(Vec3 o, Vec3 w) const override {
     if (!(w.z > 0)) return {0, 0, 0};
     return lf_.radianceUnclamped(toTwoPlane(lf_.geometry(), o, w), Reconstruction::Exact);
   }
   std::optional<EmittedRay> sample(Rng&) const override { return std::nullopt; }
-  Spectrum totalFlux() const override { return lf_.totalFlux(); }
+  Color totalFlux() const override { return lf_.totalFlux(); }
   ExitRegion exitRegion() const override { return {-1, 1, -1, 1, 1}; }
   const LightField& lightField() const { return lf_; }
 

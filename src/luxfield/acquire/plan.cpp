@@ -22,11 +22,11 @@ class ConeBeam final : public Luminaire {
   ConeBeam(double aperture, double beam) : R_(aperture / 2), beta_(beam / 2) {}
   std::string name() const override { return "cone"; }
   nlohmann::json parameters() const override { return {{"aperture", 2 * R_}, {"beam", 2 * beta_}}; }
-  Spectrum radiance(Vec3 o, Vec3 w) const override {
+  Color radiance(Vec3 o, Vec3 w) const override {
     if (!(w.z > 0) || w.z < std::cos(beta_)) return {0, 0, 0};
     const double t = o.z / w.z;
     const double x = o.x - w.x * t, y = o.y - w.y * t;
-    return x * x + y * y <= R_ * R_ ? Spectrum{1, 1, 1} : Spectrum{0, 0, 0};
+    return x * x + y * y <= R_ * R_ ? Color{1, 1, 1} : Color{0, 0, 0};
   }
   std::optional<EmittedRay> sample(Rng& rng) const override {
     const Vec2 disk = sampleUniformDisk({rng.uniform(), rng.uniform()});
@@ -39,7 +39,7 @@ class ConeBeam final : public Luminaire {
     ray.pdf = 1 / (kPi * R_ * R_ * kPi * s2);
     return ray;
   }
-  Spectrum totalFlux() const override {
+  Color totalFlux() const override {
     const double f = kPi * R_ * R_ * kPi * std::sin(beta_) * std::sin(beta_);
     return {f, f, f};
   }

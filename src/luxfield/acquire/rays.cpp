@@ -13,7 +13,7 @@
 namespace luxfield {
 namespace {
 
-double meanOf(const Spectrum& s) { return (s[0] + s[1] + s[2]) / 3; }
+double meanOf(const Color& s) { return (s[0] + s[1] + s[2]) / 3; }
 
 // Window pixels across the slopes per grid step across the footprint (the automatic grid).
 constexpr double kDirectional = 8;

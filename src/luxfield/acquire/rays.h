@@ -38,7 +38,7 @@ struct RayImportPlan {
   double sourceSize = 0;              // the larger side of the rays' start box (x, y), metres
   double sourceZMax = 0;              // the start box's front, metres
   double slopeX = 0, slopeY = 0;      // half ranges of the window's slopes
-  Spectrum totalFlux{0, 0, 0};        // every ray
+  Color totalFlux{0, 0, 0};        // every ray
   double backwardShare = 0;           // flux of rays that do not go forward (dz <= 0)
   double steepShare = 0;              // flux of forward rays steeper than maxAngle
   double outsideShare = 0;            // flux of the rest outside the views and windows
@@ -52,7 +52,7 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& options
 struct RayImportReport {
   double seconds = 0;
   double relativeNoise = 0;  // per view pixel (the rays' own photon noise)
-  Spectrum capturedFlux{0, 0, 0};  // the light field's Eq. 10 flux
+  Color capturedFlux{0, 0, 0};  // the light field's Eq. 10 flux
 };
 
 // The light field of the ray set on the plan's geometry (ideal dual, no camera): unit is the rays'

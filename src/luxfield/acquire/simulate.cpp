@@ -145,7 +145,7 @@ class Simulator {
           u = um + x;
           v = vn + y;
         }
-        Spectrum L{0, 0, 0};
+        Color L{0, 0, 0};
         double geo = 0;
         if (wp != 0 || wn != 0) {
           const Vec3 dir(s - u, t - v, d);
@@ -156,7 +156,7 @@ class Simulator {
         if (controlVariate) {
           const Vec3 dir(s - um, t - vn, d);
           const double R2 = dot(dir, dir);
-          const Spectrum Lc = lum_.radiance({um, vn, g_.zS}, dir / std::sqrt(R2));
+          const Color Lc = lum_.radiance({um, vn, g_.zS}, dir / std::sqrt(R2));
           const double geoC = d2 / (R2 * R2);
           for (int c = 0; c < 3; ++c) {
             const double fc = geoC * Lc[static_cast<size_t>(c)];

@@ -94,7 +94,7 @@ void writeLightField(const fs::path& path, const LightField& lf) {
       for (int j = 0; j < g.H; ++j) {
         const size_t y = static_cast<size_t>((g.Nv - 1 - n) * g.H + (g.H - 1 - j));
         for (int k = 0; k < g.W; ++k) {
-          const Rgb e = lf.E(m, n, k, j);
+          const Color e = lf.E(m, n, k, j);
           float* p = &mosaic[(y * static_cast<size_t>(width) + static_cast<size_t>(m * g.W + k)) * 3];
           p[0] = e.r;
           p[1] = e.g;

@@ -35,7 +35,7 @@ LightFieldGeometry geometry() {
   return g;
 }
 
-Rgb signedPattern(double u, double v, double s, double t) {
+Color signedPattern(double u, double v, double s, double t) {
   return {static_cast<float>(1e3 * s + u), static_cast<float>(-2e3 * t + v), static_cast<float>(0.5 - 1e6 * s * t)};
 }
 

@@ -29,14 +29,14 @@ LightField::LightField(LightFieldGeometry g, LightFieldInfo info, const std::vec
   store_ = PixelStore(views, storage);
 }
 
-std::array<double, 3> LightField::radianceUnclamped(const TwoPlaneRay& r, Reconstruction method) const {
+Color LightField::radianceUnclamped(const TwoPlaneRay& r, Reconstruction method) const {
   const auto [lo, hi] = basis_.primal.support();
   const PiecewisePolynomial& phi = basis_.primal.function();
   // Grid coordinates on S: view m sits at gu = m.
   const double gu = (r.u - g_.uView(0)) / g_.du, gv = (r.v - g_.vView(0)) / g_.dv;
   const int m0 = std::max(0, static_cast<int>(std::ceil(gu - hi))), m1 = std::min(g_.Nu - 1, static_cast<int>(std::floor(gu - lo)));
   const int n0 = std::max(0, static_cast<int>(std::ceil(gv - hi))), n1 = std::min(g_.Nv - 1, static_cast<int>(std::floor(gv - lo)));
-  std::array<double, 3> sum{0, 0, 0};
+  Color sum{0, 0, 0};
   if (m0 > m1 || n0 > n1) return sum;
   // Global M pixel of (s, t).
   const double fs = (r.s - g_.s0()) / g_.ds, ft = (r.t - g_.t0()) / g_.dt;
@@ -60,7 +60,7 @@ std::array<double, 3> LightField::radianceUnclamped(const TwoPlaneRay& r, Recons
         const double Rc2 = dx * dx + dy * dy + d2;
         w *= Rc2 * Rc2 / d2;
       }
-      const Rgb e = E(m, n, k, j);
+      const Color e = E(m, n, k, j);
       sum[0] += w * e.r;
       sum[1] += w * e.g;
       sum[2] += w * e.b;
@@ -73,33 +73,29 @@ std::array<double, 3> LightField::radianceUnclamped(const TwoPlaneRay& r, Recons
     const double R2 = dx * dx + dy * dy + d2;
     factor *= R2 * R2 / d2;
   }
-  for (double& v : sum) v *= factor;
-  return sum;
+  return sum * factor;
 }
 
-std::array<double, 3> LightField::radiance(const TwoPlaneRay& r, Reconstruction method) const {
-  std::array<double, 3> L = radianceUnclamped(r, method);
-  for (double& v : L) v = std::max(v, 0.0);
-  return L;
+Color LightField::radiance(const TwoPlaneRay& r, Reconstruction method) const {
+  return radianceUnclamped(r, method).positivePart();
 }
 
-std::array<double, 3> LightField::radiance(Vec3 o, Vec3 w, Reconstruction method) const {
+Color LightField::radiance(Vec3 o, Vec3 w, Reconstruction method) const {
   if (!(w.z > 0)) return {0, 0, 0};
   return radiance(toTwoPlane(g_, o, w), method);
 }
 
-std::array<double, 3> LightField::totalFlux() const {
-  std::array<double, 3> sum{0, 0, 0};
+Color LightField::totalFlux() const {
+  Color sum{0, 0, 0};
   const size_t n = store_.size();
   for (size_t i = 0; i < n; ++i) {
-    const Rgb e = store_.get(i);
+    const Color e = store_.get(i);
     sum[0] += e.r;
     sum[1] += e.g;
     sum[2] += e.b;
   }
   const double basisIntegral = basis_.primal.integral();
-  for (double& v : sum) v *= g_.ds * g_.dt * basisIntegral * basisIntegral;
-  return sum;
+  return sum * (g_.ds * g_.dt * basisIntegral * basisIntegral);
 }
 
 }  // namespace luxfield

@@ -19,6 +19,7 @@
 
 #include "luxfield/basis/dual.h"
 #include "luxfield/lightfield/geometry.h"
+#include "luxfield/image/color.h"
 #include "luxfield/lightfield/storage.h"
 
 namespace luxfield {
@@ -58,20 +59,20 @@ class LightField {
   size_t memoryBytes() const { return store_.bytes(); }
 
   // E_mn at window pixel (k, j), j from the bottom.
-  Rgb E(int m, int n, int k, int j) const { return store_.get(index(m, n, k, j)); }
+  Color E(int m, int n, int k, int j) const { return store_.get(index(m, n, k, j)); }
   std::vector<float> viewData() const { return store_.toFloat(); }
 
   // Radiance along (u, v, s, t): Eq. 8 (exact) or Eq. 16 with the deconvolution of Eq. 15
   // (approximate). Unclamped: negative coefficients may give negative values.
-  std::array<double, 3> radianceUnclamped(const TwoPlaneRay& r, Reconstruction method) const;
+  Color radianceUnclamped(const TwoPlaneRay& r, Reconstruction method) const;
   // The same, clamped at 0 (docs/METHOD.md section 3: clamp only after reconstruction).
-  std::array<double, 3> radiance(const TwoPlaneRay& r, Reconstruction method = Reconstruction::Exact) const;
+  Color radiance(const TwoPlaneRay& r, Reconstruction method = Reconstruction::Exact) const;
   // A ray in the luminaire frame (w.z > 0).
-  std::array<double, 3> radiance(Vec3 origin, Vec3 direction, Reconstruction method = Reconstruction::Exact) const;
+  Color radiance(Vec3 origin, Vec3 direction, Reconstruction method = Reconstruction::Exact) const;
 
   // Eq. 10 in closed form: the geometric term cancels against Eq. 8's, leaving
   //   Phi = (integral phi)^2 sum_mn sum_kl E_mn[k, l] ds dt.
-  std::array<double, 3> totalFlux() const;
+  Color totalFlux() const;
 
  private:
   size_t index(int m, int n, int k, int j) const {

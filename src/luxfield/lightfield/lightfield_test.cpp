@@ -28,7 +28,7 @@ LightFieldGeometry smallGeometry() {
 }
 
 // l_ij(s, t): smooth, signed, different per channel, varying over views.
-Rgb testCoefficients(double u, double v, double s, double t) {
+Color testCoefficients(double u, double v, double s, double t) {
   const double a = 1 + 0.6 * std::sin(900 * s + 300 * u) * std::cos(700 * t - 200 * v);
   return {static_cast<float>(a), static_cast<float>(0.5 * a - 0.2), static_cast<float>(2 - a)};
 }
@@ -86,9 +86,9 @@ TEST(SignedRgbe, RelativeErrorWithinHalfAMantissaStep) {
   double worst = 0;
   for (int i = 0; i < 100000; ++i) {
     const double mag = std::pow(10.0, -5 + 8 * rng.uniform());  // within 2^27 of the bias's top
-    Rgb v{static_cast<float>(mag * (2 * rng.uniform() - 1)), static_cast<float>(mag * (2 * rng.uniform() - 1)),
+    Color v{static_cast<float>(mag * (2 * rng.uniform() - 1)), static_cast<float>(mag * (2 * rng.uniform() - 1)),
           static_cast<float>(mag * (2 * rng.uniform() - 1))};
-    const Rgb back = decodeSignedRgbe(encodeSignedRgbe(v, bias), bias);
+    const Color back = decodeSignedRgbe(encodeSignedRgbe(v, bias), bias);
     const double maxAbs = std::max({std::abs(v.r), std::abs(v.g), std::abs(v.b)});
     if (maxAbs < std::ldexp(1.0, bias)) {  // below the range: flushed to black
       ASSERT_EQ(back.r, 0.0f);
@@ -102,31 +102,31 @@ TEST(SignedRgbe, RelativeErrorWithinHalfAMantissaStep) {
   EXPECT_LE(worst, 1 / 255.5);  // half a step of 2^(e-8), e one higher when the largest rounds to 256
   EXPECT_GT(worst, std::ldexp(1.0, -10));  // the bound is not vacuous
   EXPECT_EQ(encodeSignedRgbe({0, 0, 0}, bias), 0u);
-  const Rgb neg = decodeSignedRgbe(encodeSignedRgbe({-1, 0.5f, -0.25f}, bias), bias);
+  const Color neg = decodeSignedRgbe(encodeSignedRgbe({-1, 0.5f, -0.25f}, bias), bias);
   EXPECT_EQ(neg.r, -1.0f);
   EXPECT_EQ(neg.g, 0.5f);
   EXPECT_EQ(neg.b, -0.25f);
   // 2^31 below the maximum: flushed to zero.
-  const Rgb tiny = decodeSignedRgbe(encodeSignedRgbe({1e3f * 0x1p-32f, 0, 0}, bias), bias);
+  const Color tiny = decodeSignedRgbe(encodeSignedRgbe({1e3f * 0x1p-32f, 0, 0}, bias), bias);
   EXPECT_EQ(tiny.r, 0.0f);
 }
 
 // Eq. 6 evaluated by brute force over every view: the truth the reconstruction must return.
-std::array<double, 3> spanTruth(const LightFieldGeometry& g, const Basis1D& phi, const TwoPlaneRay& r) {
-  std::array<double, 3> L{0, 0, 0};
+Color spanTruth(const LightFieldGeometry& g, const Basis1D& phi, const TwoPlaneRay& r) {
+  Color L{0, 0, 0};
   const int K = static_cast<int>(std::floor((r.s - g.s0()) / g.ds)), J = static_cast<int>(std::floor((r.t - g.t0()) / g.dt));
   for (int n = 0; n < g.Nv; ++n)
     for (int m = 0; m < g.Nu; ++m) {
       const int k = K - g.offsetS(m), j = J - g.offsetT(n);
       if (k < 0 || k >= g.W || j < 0 || j >= g.H) continue;
       const double w = phi((r.u - g.uView(m)) / g.du) * phi((r.v - g.vView(n)) / g.dv);
-      const Rgb c = testCoefficients(g.uView(m), g.vView(n), g.s0() + (K + 0.5) * g.ds, g.t0() + (J + 0.5) * g.dt);
+      const Color c = testCoefficients(g.uView(m), g.vView(n), g.s0() + (K + 0.5) * g.ds, g.t0() + (J + 0.5) * g.dt);
       L[0] += w * c.r;
       L[1] += w * c.g;
       L[2] += w * c.b;
     }
   const double R2 = (r.s - r.u) * (r.s - r.u) + (r.t - r.v) * (r.t - r.v) + g.d * g.d;
-  for (double& v : L) v *= R2 * R2 / (g.d * g.d);
+  L *= R2 * R2 / (g.d * g.d);
   return L;
 }
 
@@ -235,7 +235,7 @@ TEST(Reconstruction, LuminaireFrameRaysMeetTheTwoPlanes) {
   EXPECT_NEAR(r.u, o.x + w.x / w.z * g.zS, 1e-15);
   EXPECT_NEAR(r.s, o.x + w.x / w.z * (g.zS + g.d), 1e-15);
   EXPECT_EQ(lf.radiance(o, w), lf.radiance(r));
-  EXPECT_EQ(lf.radiance(o, Vec3(0, 0, -1)), (std::array<double, 3>{0, 0, 0}));
+  EXPECT_EQ(lf.radiance(o, Vec3(0, 0, -1)), (Color{0, 0, 0}));
 }
 
 // Mean relative difference of the approximate (Eq. 16) from the exact (Eq. 8) reconstruction
@@ -307,7 +307,7 @@ TEST(Storage, RgbeUsesAQuarterOfTheMemoryWithinItsError) {
   EXPECT_EQ(f.memoryBytes(), g.viewCount() * g.pixelsPerView() * 12);
   EXPECT_EQ(r.memoryBytes(), g.viewCount() * g.pixelsPerView() * 4);
   for (int k = 0; k < g.W; ++k) {
-    const Rgb a = f.E(2, 3, k, 7), b = r.E(2, 3, k, 7);
+    const Color a = f.E(2, 3, k, 7), b = r.E(2, 3, k, 7);
     const double maxAbs = std::max({std::abs(a.r), std::abs(a.g), std::abs(a.b)});
     EXPECT_LE(std::abs(a.r - b.r), maxAbs / 255.5);
     EXPECT_LE(std::abs(a.b - b.b), maxAbs / 255.5);

@@ -3,6 +3,7 @@
 // (photometry/tm25.h, RaySet::rayList).
 #pragma once
 
+#include "luxfield/image/color.h"
 #include <array>
 #include <vector>
 
@@ -12,7 +13,7 @@ namespace luxfield {
 
 struct RayList {
   std::vector<Vec3> origins, directions;        // metres; unit directions
-  std::vector<std::array<double, 3>> flux;      // per ray and channel, in the set's unit (W, or lm)
+  std::vector<Color> flux;      // per ray and channel, in the set's unit (W, or lm)
   size_t size() const { return origins.size(); }
 };
 

@@ -20,8 +20,8 @@ int signedRgbeBias(double maxMagnitude) {
   return e + 1 - 31;             // leave one code of headroom for rounding up
 }
 
-uint32_t encodeSignedRgbe(Rgb v, int bias) {
-  const float c[3] = {v.r, v.g, v.b};
+uint32_t encodeSignedRgbe(Color v, int bias) {
+  const float c[3] = {static_cast<float>(v.r), static_cast<float>(v.g), static_cast<float>(v.b)};
   double maxAbs = 0;
   for (float x : c) maxAbs = std::max(maxAbs, std::abs(static_cast<double>(x)));
   if (!(maxAbs > 0) || !std::isfinite(maxAbs)) return 0;
@@ -49,7 +49,7 @@ uint32_t encodeSignedRgbe(Rgb v, int bias) {
   return out | (top << 24);
 }
 
-Rgb decodeSignedRgbe(uint32_t code, int bias) {
+Color decodeSignedRgbe(uint32_t code, int bias) {
   const uint32_t top = code >> 24;
   const int e5 = static_cast<int>(top & 31);
   if (e5 == 0) return {};
@@ -79,7 +79,7 @@ std::vector<float> PixelStore::toFloat() const {
   if (kind_ == StorageKind::Float32) return floats_;
   std::vector<float> out(3 * count_);
   for (size_t i = 0; i < count_; ++i) {
-    const Rgb v = get(i);
+    const Color v = get(i);
     out[3 * i] = v.r;
     out[3 * i + 1] = v.g;
     out[3 * i + 2] = v.b;

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <string>
 #include <vector>
+#include "luxfield/image/color.h"
 
 namespace luxfield {
 
@@ -21,13 +22,10 @@ enum class StorageKind { Float32, SignedRgbe };
 std::string toString(StorageKind k);
 StorageKind parseStorageKind(const std::string& s);  // "float32", "rgbe"
 
-struct Rgb {
-  float r = 0, g = 0, b = 0;
-};
 
 // Signed RGBE for one pixel with the given bias.
-uint32_t encodeSignedRgbe(Rgb v, int bias);
-Rgb decodeSignedRgbe(uint32_t code, int bias);
+uint32_t encodeSignedRgbe(Color v, int bias);
+Color decodeSignedRgbe(uint32_t code, int bias);
 // The bias that puts a pixel of the given largest magnitude at the top exponent code.
 int signedRgbeBias(double maxMagnitude);
 
@@ -41,7 +39,7 @@ class PixelStore {
   size_t size() const { return count_; }
   size_t bytes() const { return kind_ == StorageKind::Float32 ? floats_.size() * 4 : codes_.size() * 4; }
 
-  Rgb get(size_t i) const {
+  Color get(size_t i) const {
     if (kind_ == StorageKind::Float32) return {floats_[3 * i], floats_[3 * i + 1], floats_[3 * i + 2]};
     return decodeSignedRgbe(codes_[i], bias_);
   }

@@ -18,7 +18,7 @@ LightField makeSpanLightField(const LightFieldGeometry& g, const LightFieldInfo&
         for (int k = 0; k < g.W; ++k) {
           const double s = g.s0() + (g.offsetS(m) + k + 0.5) * g.ds;
           const double t = g.t0() + (g.offsetT(n) + j + 0.5) * g.dt;
-          const Rgb c = l(g.uView(m), g.vView(n), s, t);
+          const Color c = l(g.uView(m), g.vView(n), s, t);
           const size_t i = (((static_cast<size_t>(n) * static_cast<size_t>(g.Nu) + static_cast<size_t>(m)) *
                                  static_cast<size_t>(g.H) + static_cast<size_t>(j)) * static_cast<size_t>(g.W) +
                             static_cast<size_t>(k)) * 3;
@@ -33,13 +33,13 @@ LightField makeSpanLightField(const LightFieldGeometry& g, const LightFieldInfo&
 CoefficientFunction beamCoefficients(double apertureRadius, double spread, double d, double tiltX, double tiltY) {
   return [=](double u, double v, double s, double t) {
     const double r2 = u * u + v * v;
-    if (r2 > apertureRadius * apertureRadius) return Rgb{};
+    if (r2 > apertureRadius * apertureRadius) return Color{};
     const double ax = std::atan2(s - u, d) - tiltX, ay = std::atan2(t - v, d) - tiltY;
     // Radiance L = R^4 / d^2 l (Eq. 6 at the view and pixel centres): l = L d^2 / R^4.
     const double R2 = (s - u) * (s - u) + (t - v) * (t - v) + d * d;
     const double L = std::exp(-0.5 * (ax * ax + ay * ay) / (spread * spread));
     const auto value = static_cast<float>(L * d * d / (R2 * R2));
-    return Rgb{value, value, value};
+    return Color{value, value, value};
   };
 }
 

@@ -12,7 +12,7 @@
 namespace luxfield {
 
 // l(u_i, v_j, s, t) at the view's filter centre and the pixel's centre.
-using CoefficientFunction = std::function<Rgb(double ui, double vj, double s, double t)>;
+using CoefficientFunction = std::function<Color(double ui, double vj, double s, double t)>;
 
 LightField makeSpanLightField(const LightFieldGeometry& g, const LightFieldInfo& info,
                               const CoefficientFunction& l, StorageKind storage = StorageKind::Float32);

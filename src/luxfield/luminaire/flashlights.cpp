@@ -9,10 +9,10 @@ namespace luxfield {
 namespace {
 constexpr int64_t kFluxSamples = 4'000'000;
 constexpr uint64_t kFluxSeed = 0x5eed;
-const Spectrum kWarmWhite{1.0, 0.70, 0.40};  // incandescent, linear RGB
-const Spectrum kCoolWhite{0.92, 1.0, 1.08};  // phosphor LED
+const Color kWarmWhite{1.0, 0.70, 0.40};  // incandescent, linear RGB
+const Color kCoolWhite{0.92, 1.0, 1.08};  // phosphor LED
 
-Spectrum scaled(const Spectrum& s, double k) { return {s[0] * k, s[1] * k, s[2] * k}; }
+Color scaled(const Color& s, double k) { return {s[0] * k, s[1] * k, s[2] * k}; }
 
 void requirePositive(const char* lum, const char* key, double v) {
   if (!(v > 0) || !std::isfinite(v)) fail("luminaire {}: {} must be positive, got {}", lum, key, v);
@@ -122,7 +122,7 @@ bool BikeLight::lensletAt(double x, double y, double& centreX) const {
   return true;
 }
 
-Spectrum BikeLight::radiance(Vec3 o, Vec3 w) const {
+Color BikeLight::radiance(Vec3 o, Vec3 w) const {
   if (!(w.z > 0)) return {0, 0, 0};
   const Vec3 q = o - w * (o.z / w.z);
   double xc = 0;
@@ -152,7 +152,7 @@ std::optional<EmittedRay> BikeLight::sample(Rng& rng) const {
   //    LED point at rate 1/h in both axes), so the radiance of the backward trace is honoured.
   const double c4 = w.z * w.z * w.z * w.z;
   const double k = c4 / (p_.ledDistance * p_.ledDistance) / pdf;
-  const Spectrum L = scaled(kCoolWhite, p_.radiance);
+  const Color L = scaled(kCoolWhite, p_.radiance);
   return EmittedRay{{qx, qy, 0}, w, {L[0] * k, L[1] * k, L[2] * k}, pdf};
 }
 

@@ -20,9 +20,9 @@ class LampLuminaire final : public Luminaire {
   LampLuminaire(std::string name, nlohmann::json params, ReflectorLamp lamp);
   std::string name() const override { return name_; }
   nlohmann::json parameters() const override { return params_; }
-  Spectrum radiance(Vec3 origin, Vec3 w) const override { return lamp_.radiance(origin, w); }
+  Color radiance(Vec3 origin, Vec3 w) const override { return lamp_.radiance(origin, w); }
   std::optional<EmittedRay> sample(Rng& rng) const override { return lamp_.sample(rng); }
-  Spectrum totalFlux() const override { return flux_; }
+  Color totalFlux() const override { return flux_; }
   ExitRegion exitRegion() const override;
   const ReflectorLamp& lamp() const { return lamp_; }
 
@@ -30,7 +30,7 @@ class LampLuminaire final : public Luminaire {
   std::string name_;
   nlohmann::json params_;
   ReflectorLamp lamp_;
-  Spectrum flux_;
+  Color flux_;
 };
 
 class BikeLight final : public Luminaire {
@@ -43,15 +43,15 @@ class BikeLight final : public Luminaire {
   explicit BikeLight(const Params& p);
   std::string name() const override { return "bike-light"; }
   nlohmann::json parameters() const override;
-  Spectrum radiance(Vec3 origin, Vec3 w) const override;
+  Color radiance(Vec3 origin, Vec3 w) const override;
   std::optional<EmittedRay> sample(Rng& rng) const override;
-  Spectrum totalFlux() const override { return flux_; }
+  Color totalFlux() const override { return flux_; }
   ExitRegion exitRegion() const override;
 
  private:
   bool lensletAt(double x, double y, double& centreX) const;
   Params p_;
-  Spectrum flux_;
+  Color flux_;
 };
 
 std::unique_ptr<Luminaire> makeMaglite(const nlohmann::json& params);

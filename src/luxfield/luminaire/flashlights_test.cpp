@@ -71,7 +71,7 @@ class Models : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(Models, ForwardPowerEqualsTheBackwardProjectionAtTwoDistances) {
   const auto lum = makeLuminaire(GetParam());
-  const Spectrum flux = lum->totalFlux();
+  const Color flux = lum->totalFlux();
   ASSERT_GT(flux[1], 0);
   // The forward sampler, fresh seed, against the model's own flux.
   Rng rng(777);

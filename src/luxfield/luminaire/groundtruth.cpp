@@ -116,7 +116,7 @@ GroundTruthResult projectLuminaire(const Luminaire& lum, const GroundTruthSpec& 
             const Vec3 q(ex.xMin + u2 * (ex.xMax - ex.xMin), ex.yMin + u3 * (ex.yMax - ex.yMin), 0);
             const Vec3 d = x - q;
             const double R2 = dot(d, d);
-            const Spectrum L = lum.radiance(q, d / std::sqrt(R2));
+            const Color L = lum.radiance(q, d / std::sqrt(R2));
             if (L[0] == 0 && L[1] == 0 && L[2] == 0) continue;
             const double geo = z * z / (R2 * R2) * exitArea;  // cos^2 / R^2 over the uniform pdf
             for (int c = 0; c < 3; ++c) acc[c] += L[static_cast<size_t>(c)] * geo;

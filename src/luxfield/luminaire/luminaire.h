@@ -20,17 +20,17 @@
 #include <vector>
 
 #include "luxfield/util/math.h"
+#include "luxfield/image/color.h"
 #include "luxfield/util/rng.h"
 #include "luxfield/util/json.h"
 
 namespace luxfield {
 
-using Spectrum = std::array<double, 3>;  // linear RGB
 
 struct EmittedRay {
   Vec3 origin;     // on z = 0
   Vec3 direction;  // unit, z > 0
-  Spectrum power;  // W (or model units) carried by this sample: flux / pdf of the whole path
+  Color power;  // W (or model units) carried by this sample: flux / pdf of the whole path
   double pdf = 0;  // density of the emitter sample (area x projected solid angle measure)
 };
 
@@ -49,17 +49,17 @@ class Luminaire {
 
   // Radiance leaving along the line through `origin` with direction `w` (w.z > 0). The line is
   // what matters: origin may be anywhere on it.
-  virtual Spectrum radiance(Vec3 origin, Vec3 w) const = 0;
+  virtual Color radiance(Vec3 origin, Vec3 w) const = 0;
   // One emitted ray, or nothing when the sampled light is absorbed inside the luminaire.
   virtual std::optional<EmittedRay> sample(Rng& rng) const = 0;
   // Total flux through z = 0, computed by the model (analytically or by its own integration).
-  virtual Spectrum totalFlux() const = 0;
+  virtual Color totalFlux() const = 0;
   virtual ExitRegion exitRegion() const = 0;
 };
 
 // Mean power of `samples` forward samples (absorbed ones count zero): the flux, by Monte Carlo.
 // Deterministic for the seed (one Rng stream per chunk, whatever the threads).
-Spectrum meanSampledPower(const std::function<std::optional<EmittedRay>(Rng&)>& sample, int64_t samples,
+Color meanSampledPower(const std::function<std::optional<EmittedRay>(Rng&)>& sample, int64_t samples,
                           uint64_t seed);
 
 // The registry.

@@ -18,7 +18,7 @@ double ReflectorLamp::glassTransmittance(double cosAir) const {
 ReflectorLamp::HitInfo ReflectorLamp::nearest(Vec3 o, Vec3 d) const {
   HitInfo best;
   best.t = 1e30;
-  auto consider = [&](double t, Hit type, Vec3 n, Spectrum L, double refl) {
+  auto consider = [&](double t, Hit type, Vec3 n, Color L, double refl) {
     if (t > kEps && t < best.t) best = {type, t, n, L, refl};
   };
   // Paraboloid cups, in each cup's frame (vertex at the origin, axis z): z = r^2 / (4 f).
@@ -111,7 +111,7 @@ ReflectorLamp::HitInfo ReflectorLamp::follow(Vec3& o, Vec3& d, double& throughpu
   return {};
 }
 
-Spectrum ReflectorLamp::radiance(Vec3 origin, Vec3 w) const {
+Color ReflectorLamp::radiance(Vec3 origin, Vec3 w) const {
   if (!(w.z > 0)) return {0, 0, 0};
   const Vec3 q = origin - w * (origin.z / w.z);  // on z = 0
   if (q.x * q.x + q.y * q.y > glassRadius * glassRadius) return {0, 0, 0};
@@ -136,7 +136,7 @@ std::optional<EmittedRay> ReflectorLamp::sample(Rng& rng) const {
   for (const Square& q : squares) total += (q.radiance[0] + q.radiance[1] + q.radiance[2]) / 3 * 4 * q.halfSize * q.halfSize;
   double pick = rng.uniform() * total, prob = 0, area = 0;
   Vec3 p, n;
-  Spectrum L{};
+  Color L{};
   bool chosen = false;
   for (const Sphere& s : spheres) {
     const double w = (s.radiance[0] + s.radiance[1] + s.radiance[2]) / 3 * 4 * kPi * s.radius * s.radius;
@@ -180,7 +180,7 @@ std::optional<EmittedRay> ReflectorLamp::sample(Rng& rng) const {
   return EmittedRay{{top.x, top.y, 0}, d, {L[0] * throughput / pdf, L[1] * throughput / pdf, L[2] * throughput / pdf}, pdf};
 }
 
-Spectrum ReflectorLamp::estimateFlux(int64_t samples, uint64_t seed) const {
+Color ReflectorLamp::estimateFlux(int64_t samples, uint64_t seed) const {
   return meanSampledPower([this](Rng& rng) { return sample(rng); }, samples, seed);
 }
 

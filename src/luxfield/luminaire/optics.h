@@ -28,13 +28,13 @@ struct ReflectorLamp {
   struct Sphere {
     Vec3 centre;
     double radius;
-    Spectrum radiance;
+    Color radiance;
   };
   struct Square {
     Vec3 centre;
     Vec3 axis;  // unit normal of the emitting face
     double halfSize;
-    Spectrum radiance;
+    Color radiance;
   };
   std::vector<Cup> cups;
   std::vector<Sphere> spheres;
@@ -44,11 +44,11 @@ struct ReflectorLamp {
   int maxBounces = 6;
 
   // Backward: radiance leaving along the line (origin, w).
-  Spectrum radiance(Vec3 origin, Vec3 w) const;
+  Color radiance(Vec3 origin, Vec3 w) const;
   // Forward: one emitted ray, or nothing when the light is absorbed.
   std::optional<EmittedRay> sample(Rng& rng) const;
   // Flux by forward sampling (deterministic for the seed).
-  Spectrum estimateFlux(int64_t samples, uint64_t seed) const;
+  Color estimateFlux(int64_t samples, uint64_t seed) const;
   double maxExitAngle() const;
 
  private:
@@ -57,7 +57,7 @@ struct ReflectorLamp {
     Hit type = Hit::None;
     double t = 0;
     Vec3 normal;
-    Spectrum radiance{0, 0, 0};
+    Color radiance{0, 0, 0};
     double reflectance = 0;
   };
   HitInfo nearest(Vec3 o, Vec3 d) const;

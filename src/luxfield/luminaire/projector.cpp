@@ -76,7 +76,7 @@ bool SlideProjector::slidePixel(double px, double py, int& col, int& row) const 
   return true;
 }
 
-Spectrum SlideProjector::radiance(Vec3 o, Vec3 w) const {
+Color SlideProjector::radiance(Vec3 o, Vec3 w) const {
   if (!(w.z > 0)) return {0, 0, 0};
   const Vec3 q = o - w * (o.z / w.z);  // on the lens plane z = 0
   const double R = p_.aperture / 2;

@@ -36,9 +36,9 @@ class SlideProjector final : public Luminaire {
 
   std::string name() const override { return "slide-projector"; }
   nlohmann::json parameters() const override;
-  Spectrum radiance(Vec3 origin, Vec3 w) const override;
+  Color radiance(Vec3 origin, Vec3 w) const override;
   std::optional<EmittedRay> sample(Rng& rng) const override;
-  Spectrum totalFlux() const override { return flux_; }
+  Color totalFlux() const override { return flux_; }
   ExitRegion exitRegion() const override;
 
   const SlideProjectorParams& params() const { return p_; }
@@ -52,7 +52,7 @@ class SlideProjector final : public Luminaire {
   SlideProjectorParams p_;
   Image slide_;  // linear RGB transmittance
   double a_ = 0, h_ = 0;
-  Spectrum flux_{0, 0, 0};
+  Color flux_{0, 0, 0};
   std::vector<double> cdf_;  // over slide pixels, by mean transmittance
   double totalWeight_ = 0;
 };

@@ -57,7 +57,7 @@ TEST(SlideProjector, TracedBackRaysLandOnTheRightSlidePixel) {
     const double rad = 0.025 * std::sqrt(rng.uniform()), phi = 2 * kPi * rng.uniform();
     const Vec3 q(rad * std::cos(phi), rad * std::sin(phi), 0);
     const Vec3 w = normalize(image - q);
-    const Spectrum L = proj.radiance(q + w * 0.37, w);  // any point of the line
+    const Color L = proj.radiance(q + w * 0.37, w);  // any point of the line
     ASSERT_FLOAT_EQ(static_cast<float>(L[0]), static_cast<float>(3.0 * proj.slide().at(c, r, 0))) << c << "," << r;
     ASSERT_FLOAT_EQ(static_cast<float>(L[2]), static_cast<float>(3.0 * proj.slide().at(c, r, 2)));
   }
@@ -98,7 +98,7 @@ TEST(SlideProjector, FocusPlaneShowsTheSlideMagnifiedInvertedTimesTheApertureFal
 
 TEST(SlideProjector, ForwardPowerEqualsTheFluxAndTheProjectedIntegral) {
   const SlideProjector proj({}, builtinSlide());
-  const Spectrum flux = proj.totalFlux();
+  const Color flux = proj.totalFlux();
   // Forward: mean sample power.
   Rng rng(8);
   double sum = 0, sumSq = 0;

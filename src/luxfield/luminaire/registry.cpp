@@ -12,21 +12,21 @@
 
 namespace luxfield {
 
-Spectrum meanSampledPower(const std::function<std::optional<EmittedRay>(Rng&)>& sample, int64_t samples,
+Color meanSampledPower(const std::function<std::optional<EmittedRay>(Rng&)>& sample, int64_t samples,
                           uint64_t seed) {
   constexpr int64_t kChunk = 1 << 15;
   const int64_t chunks = (samples + kChunk - 1) / kChunk;
-  std::vector<Spectrum> partial(static_cast<size_t>(chunks), Spectrum{0, 0, 0});
+  std::vector<Color> partial(static_cast<size_t>(chunks), Color{0, 0, 0});
   parallelFor(0, chunks, [&](int64_t c) {
     Rng rng(seed, static_cast<uint64_t>(c));
-    Spectrum& s = partial[static_cast<size_t>(c)];
+    Color& s = partial[static_cast<size_t>(c)];
     const int64_t n = std::min(kChunk, samples - c * kChunk);
     for (int64_t i = 0; i < n; ++i)
       if (const auto ray = sample(rng))
         for (size_t k = 0; k < 3; ++k) s[k] += ray->power[k];
   });
-  Spectrum total{0, 0, 0};
-  for (const Spectrum& s : partial)
+  Color total{0, 0, 0};
+  for (const Color& s : partial)
     for (size_t k = 0; k < 3; ++k) total[k] += s[k] / static_cast<double>(samples);
   return total;
 }

@@ -21,7 +21,7 @@ class PointLight final : public Light {
   PointLight(Vec3 p, Color I) : p_(p), I_(I) {}
   std::string kind() const override { return "point"; }
   bool delta() const override { return true; }
-  std::optional<LightSample> sampleLi(Vec3 x, const std::array<double, 3>&) const override {
+  std::optional<LightSample> sampleLi(Vec3 x, const Uniform3&) const override {
     const Vec3 d = p_ - x;
     const double r2 = dot(d, d);
     if (!(r2 > 0)) return std::nullopt;
@@ -47,7 +47,7 @@ class SpotLight final : public Light {
   std::string kind() const override { return "spot"; }
   bool delta() const override { return true; }
   double falloff(Vec3 wLocal) const { return smoothstep(wLocal.z, cosOuter_, cosInner_); }
-  std::optional<LightSample> sampleLi(Vec3 x, const std::array<double, 3>&) const override {
+  std::optional<LightSample> sampleLi(Vec3 x, const Uniform3&) const override {
     const Vec3 d = p_ - x;
     const double r2 = dot(d, d);
     if (!(r2 > 0)) return std::nullopt;
@@ -82,7 +82,7 @@ class AreaLight final : public Light {
     n_ = n / area_;
   }
   std::string kind() const override { return "area"; }
-  std::optional<LightSample> sampleLi(Vec3 x, const std::array<double, 3>& u) const override {
+  std::optional<LightSample> sampleLi(Vec3 x, const Uniform3& u) const override {
     const Vec3 p = c_ + e1_ * u[0] + e2_ * u[1];
     const Vec3 d = p - x;
     const double r2 = dot(d, d), r = std::sqrt(r2);
@@ -128,7 +128,7 @@ class IesLight final : public Light {
   std::string kind() const override { return "ies"; }
   bool delta() const override { return true; }
   double intensity(Vec3 wWorld) const { return scale_ * profile_->intensity(toLocal_.vector(wWorld)); }
-  std::optional<LightSample> sampleLi(Vec3 x, const std::array<double, 3>&) const override {
+  std::optional<LightSample> sampleLi(Vec3 x, const Uniform3&) const override {
     const Vec3 d = centre_ - x;
     const double r2 = dot(d, d);
     if (!(r2 > 0)) return std::nullopt;
@@ -178,9 +178,9 @@ class LightFieldLight final : public Light {
   Color radiance(Vec3 pLocal, Vec3 wLocal) const {
     const auto L = lf_->radiance(pLocal, wLocal);
     const auto& k = sampler_->fluxScale();
-    return Color(std::array<double, 3>{L[0] * k[0], L[1] * k[1], L[2] * k[2]}) * scale_;
+    return Color{L[0] * k[0], L[1] * k[1], L[2] * k[2]} * scale_;
   }
-  std::optional<LightSample> sampleLi(Vec3 x, const std::array<double, 3>& u) const override {
+  std::optional<LightSample> sampleLi(Vec3 x, const Uniform3& u) const override {
     const Vec3 xLocal = toLocal_.point(x);
     const EmissionSampler::PositionSample ps = sampler_->samplePositionTowards(xLocal, u);
     if (!(ps.pdfArea > 0)) return std::nullopt;
@@ -233,7 +233,7 @@ class LuminaireLight final : public Light {
   }
   std::string kind() const override { return "luminaire"; }
   Color radiance(Vec3 pLocal, Vec3 wLocal) const { return Color(lum_->radiance(pLocal, wLocal)) * scale_; }
-  std::optional<LightSample> sampleLi(Vec3 x, const std::array<double, 3>& u) const override {
+  std::optional<LightSample> sampleLi(Vec3 x, const Uniform3& u) const override {
     const Vec3 p(box_.x0 + u[0] * (box_.x1 - box_.x0), box_.y0 + u[1] * (box_.y1 - box_.y0), 0);
     const Vec3 d = toLocal_.point(x) - p;
     const double r2 = dot(d, d), r = std::sqrt(r2);
@@ -277,7 +277,7 @@ class Tm25Light final : public Light {
   }
   std::string kind() const override { return "tm25"; }
   bool pathTraceable() const override { return false; }
-  std::optional<LightSample> sampleLi(Vec3, const std::array<double, 3>&) const override { return std::nullopt; }
+  std::optional<LightSample> sampleLi(Vec3, const Uniform3&) const override { return std::nullopt; }
   double pdfLi(Vec3, Vec3) const override { return 0; }
   Color power() const override { return Color(total_ * scale_); }
   // A ray chosen uniformly, carrying flux * N (its share times the count: the flux estimate).

@@ -22,12 +22,13 @@
 #include <optional>
 #include <string>
 
+#include "luxfield/util/warp.h"
 #include "luxfield/lightfield/lightfield.h"
 #include "luxfield/luminaire/luminaire.h"
 #include "luxfield/photometry/ies.h"
 #include "luxfield/photometry/tm25.h"
 #include "luxfield/render/accel.h"
-#include "luxfield/render/color.h"
+#include "luxfield/image/color.h"
 #include "luxfield/sampling/emission.h"
 #include "luxfield/util/rng.h"
 
@@ -50,7 +51,7 @@ class Light {
   virtual ~Light() = default;
   virtual std::string kind() const = 0;
   virtual bool delta() const { return false; }
-  virtual std::optional<LightSample> sampleLi(Vec3 x, const std::array<double, 3>& u) const = 0;
+  virtual std::optional<LightSample> sampleLi(Vec3 x, const Uniform3& u) const = 0;
   // The solid-angle pdf sampleLi would give for direction wi from x (for MIS); 0 for delta lights.
   virtual double pdfLi(Vec3 x, Vec3 wi) const = 0;
   // Analytic emitters (impostors): the nearest front hit before ray.tmax and its radiance.

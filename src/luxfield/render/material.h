@@ -15,7 +15,7 @@
 #include <string>
 
 #include "luxfield/image/image.h"
-#include "luxfield/render/color.h"
+#include "luxfield/image/color.h"
 #include "luxfield/util/math.h"
 
 namespace luxfield {

@@ -158,7 +158,7 @@ void EmissionSampler::buildTables() {
     const int m = static_cast<int>(v % g.Nu), n = static_cast<int>(v / g.Nu);
     for (int j = 0; j < g.H; ++j)
       for (int k = 0; k < g.W; ++k) {
-        const Rgb e = lf_->E(m, n, k, j);
+        const Color e = lf_->E(m, n, k, j);
         proposal_[((static_cast<size_t>(v)) * g.H + j) * g.W + k] =
             static_cast<float>((std::max(0.0, double{e.r}) + std::max(0.0, double{e.g}) + std::max(0.0, double{e.b})) / 3);
       }
@@ -215,24 +215,24 @@ void EmissionSampler::buildTables() {
 
 void EmissionSampler::computeFluxScale() {
   fluxScale_ = {1, 1, 1};
-  const std::array<double, 3> eq10 = lf_->totalFlux();
+  const Color eq10 = lf_->totalFlux();
   clampedFlux_ = eq10;
   // Without negative coefficients the proposal (the mean over R, G, B of max(E, 0)) is the mean of
   // E, so its flux is the mean Eq. 10 flux; only a larger one says some coefficient is negative.
   if (!(totalWeight_ > 0) || proposalFlux_ <= (eq10[0] + eq10[1] + eq10[2]) / 3 * (1 + 1e-6)) return;
   // The mean photon power over a fixed quasi-random point set: the clamped light field's flux.
   constexpr int64_t kPoints = int64_t{1} << 18, kBlock = 4096;
-  std::vector<std::array<double, 3>> partial(static_cast<size_t>(kPoints / kBlock));
+  std::vector<Color> partial(static_cast<size_t>(kPoints / kBlock));
   const R4Sequence seq(0xf1c5);
   parallelFor(0, kPoints / kBlock, [&](int64_t b) {
-    std::array<double, 3> sum{0, 0, 0};
+    Color sum{0, 0, 0};
     for (int64_t i = b * kBlock; i < (b + 1) * kBlock; ++i) {
       const EmissionSample e = sample({seq(i, 0), seq(i, 1), seq(i, 2), seq(i, 3)});
       for (size_t c = 0; c < 3; ++c) sum[c] += e.power[c];
     }
     partial[static_cast<size_t>(b)] = sum;
   });
-  std::array<double, 3> total{0, 0, 0};
+  Color total{0, 0, 0};
   for (const auto& p : partial)
     for (size_t c = 0; c < 3; ++c) total[c] += p[c];
   for (size_t c = 0; c < 3; ++c) {
@@ -284,7 +284,7 @@ std::optional<EmissionSampler::MixturePick> EmissionSampler::pickViews(int I, in
                      std::clamp((target - before) / chosen, 0.0, 1.0 - 0x1.0p-53)};
 }
 
-EmissionSampler::PositionSample EmissionSampler::samplePosition(const std::array<double, 3>& u) const {
+EmissionSampler::PositionSample EmissionSampler::samplePosition(const Uniform3& u) const {
   const LightFieldGeometry& g = lf_->geometry();
   PositionSample out;
   if (!(totalWeight_ > 0)) return out;
@@ -368,7 +368,7 @@ double EmissionSampler::towardsWeights(Vec3 x, std::vector<double>& w) const {
   return total;
 }
 
-EmissionSampler::PositionSample EmissionSampler::samplePositionTowards(Vec3 x, const std::array<double, 3>& u) const {
+EmissionSampler::PositionSample EmissionSampler::samplePositionTowards(Vec3 x, const Uniform3& u) const {
   const LightFieldGeometry& g = lf_->geometry();
   if (u[2] < 0.5) {
     PositionSample p = samplePosition({u[0], u[1], 2 * u[2]});
@@ -451,7 +451,7 @@ double EmissionSampler::cellProbability(int I, int J, int K, int L) const {
          pmf(2, offset2_[b], static_cast<uint32_t>(k)) * pmf(3, offset3_[b] + static_cast<size_t>(k) * Hs, static_cast<uint32_t>(l));
 }
 
-void EmissionSampler::evaluate(int I, int J, int K, int L, double gu, double gv, std::array<double, 3>& rgb,
+void EmissionSampler::evaluate(int I, int J, int K, int L, double gu, double gv, Color& rgb,
                                double* proposal) const {
   const LightFieldGeometry& g = lf_->geometry();
   const PiecewisePolynomial& phi = lf_->basis().primal.function();
@@ -465,7 +465,7 @@ void EmissionSampler::evaluate(int I, int J, int K, int L, double gu, double gv,
       const int k = K - g.offsetS(ou.view);
       const double w = phi(gu - ou.view) * wv;
       if (k < 0 || k >= g.W || w == 0) continue;
-      const Rgb e = lf_->E(ou.view, ov.view, k, j);
+      const Color e = lf_->E(ou.view, ov.view, k, j);
       rgb[0] += w * e.r;
       rgb[1] += w * e.g;
       rgb[2] += w * e.b;
@@ -474,7 +474,7 @@ void EmissionSampler::evaluate(int I, int J, int K, int L, double gu, double gv,
   }
 }
 
-EmissionSample EmissionSampler::sample(const std::array<double, 4>& u) const {
+EmissionSample EmissionSampler::sample(const Uniform4& u) const {
   const LightFieldGeometry& g = lf_->geometry();
   EmissionSample out;
   if (!(totalWeight_ > 0)) return out;
@@ -505,7 +505,7 @@ EmissionSample EmissionSampler::sample(const std::array<double, 4>& u) const {
   out.ray.v = g.vView(0) + gv * g.dv;
   out.ray.s = g.s0() + (K + sK.remainder) * g.ds;
   out.ray.t = g.t0() + (L + rt) * g.dt;
-  std::array<double, 3> rgb;
+  Color rgb;
   double proposal = 0;
   const bool exact = options_.cell == CellSampling::Exact;
   evaluate(I, J, K, L, gu, gv, rgb, exact ? &proposal : nullptr);
@@ -552,7 +552,7 @@ double EmissionSampler::pdf4(const TwoPlaneRay& r) const {
   const LightFieldGeometry& g = lf_->geometry();
   const double cellVolume = g.du * g.dv * g.ds * g.dt;
   if (options_.cell == CellSampling::Uniform) return cellProbability(I, J, K, L) / cellVolume;
-  std::array<double, 3> rgb;
+  Color rgb;
   double proposal = 0;
   evaluate(I, J, K, L, gu, gv, rgb, &proposal);
   return proposal / (totalWeight_ * cellVolume);
@@ -567,7 +567,7 @@ double EmissionSampler::pdf(Vec3 origin, Vec3 direction) const {
   return pdf4(r) * R * R * R / g.d;
 }
 
-std::optional<std::array<double, 4>> EmissionSampler::invert(const TwoPlaneRay& r) const {
+std::optional<Uniform4> EmissionSampler::invert(const TwoPlaneRay& r) const {
   if (options_.cell != CellSampling::Uniform || options_.lookup == Lookup::Alias)
     fail("emission sampler: only uniform cell sampling with binary or inverted lookups has an inverse");
   int I, J, K, L;

@@ -39,6 +39,7 @@
 #include <string>
 #include <vector>
 
+#include "luxfield/util/warp.h"
 #include "luxfield/lightfield/lightfield.h"
 #include "luxfield/sampling/distribution.h"
 #include "luxfield/util/buffer.h"
@@ -54,11 +55,11 @@ struct EmissionSample {
   TwoPlaneRay ray;                  // (u, v) on S, (s, t) on M
   Vec3 origin;                      // on S, luminaire frame (metres)
   Vec3 direction;                   // unit
-  std::array<double, 3> power{};    // W (per channel): flux estimate of this one sample
+  Color power{};    // W (per channel): flux estimate of this one sample
   // The same for the signed reconstruction (not clamped, not scaled): its expectation is the
   // Eq. 10 flux of any region of rays, so integrals of the light field (a far field, a
   // projection) are estimated from it and clamped only after integration.
-  std::array<double, 3> signedPower{};
+  Color signedPower{};
   double pdf4 = 0;                  // du dv ds dt
   double pdf = 0;                   // area on S x solid angle
 };
@@ -92,10 +93,10 @@ class EmissionSampler {
 
   // From 4 uniform numbers in [0, 1). Photons outside any cell (an all-zero light field) get
   // zero power.
-  EmissionSample sample(const std::array<double, 4>& u) const;
+  EmissionSample sample(const Uniform4& u) const;
   // Uniform cell sampling only (the exact one mixes views): the numbers that sample() maps to
   // this ray, for binary and inverted lookups. Empty outside the table's support.
-  std::optional<std::array<double, 4>> invert(const TwoPlaneRay& r) const;
+  std::optional<Uniform4> invert(const TwoPlaneRay& r) const;
 
   // A point of S by the emission's position marginal (for light sampling towards a given point:
   // next-event estimation), sum_mn phi_m phi_n M_mn / normaliser with M_mn = sum over the view's
@@ -104,13 +105,13 @@ class EmissionSampler {
   struct PositionSample {
     double u = 0, v = 0, pdfArea = 0;
   };
-  PositionSample samplePosition(const std::array<double, 3>& u) const;
+  PositionSample samplePosition(const Uniform3& u) const;
   double positionPdf(double u, double v) const;
   // A point of S for light arriving at x (luminaire frame, beyond S): half the time by the
   // views' coefficients in the pixels that the lines from their filter centres to x cross
   // (view (m, n) by E+_mn there, then phi_m phi_n), half by the position marginal above, which
   // keeps the density positive wherever light can come from. O(views) per call.
-  PositionSample samplePositionTowards(Vec3 x, const std::array<double, 3>& u) const;
+  PositionSample samplePositionTowards(Vec3 x, const Uniform3& u) const;
   double positionPdfTowards(Vec3 x, double u, double v) const;
 
   double pdf4(const TwoPlaneRay& r) const;
@@ -123,8 +124,8 @@ class EmissionSampler {
   // negative light); every photon's power is scaled by fluxScale = Eq. 10 / clamped per channel
   // (clamped estimated at build by 2^18 points of the R4 sequence), so emitted powers sum to the
   // Eq. 10 flux in expectation. Without negative coefficients the scale is 1 and nothing is estimated.
-  const std::array<double, 3>& clampedFlux() const { return clampedFlux_; }
-  const std::array<double, 3>& fluxScale() const { return fluxScale_; }
+  const Color& clampedFlux() const { return clampedFlux_; }
+  const Color& fluxScale() const { return fluxScale_; }
   // Cell probability (grid interval I, J; global pixel K, L), for tests.
   double cellProbability(int I, int J, int K, int L) const;
   int intervalsU() const { return NI_; }
@@ -160,7 +161,7 @@ class EmissionSampler {
   DiscreteSample pick(int level, size_t offset, size_t n, double u) const;
   double pmf(int level, size_t offset, uint32_t i) const;
   // sum phi_m phi_n E_mn (RGB) and (when asked) sum phi_m phi_n E+_mn at grid point (gu, gv), global pixel (K, L).
-  void evaluate(int I, int J, int K, int L, double gu, double gv, std::array<double, 3>& rgb, double* proposal) const;
+  void evaluate(int I, int J, int K, int L, double gu, double gv, Color& rgb, double* proposal) const;
   double proposalCoefficient(int m, int n, int K, int L) const;
   // In interval pair (I, J): one pair of overlapping views chosen with probability
   // A_Im A_Jn weight(m, n) / sum by u, then the grid point from their basis functions on the
@@ -190,7 +191,7 @@ class EmissionSampler {
   void computeSweep();
   Buffer<float> sweep_;
   double proposalFlux_ = 0, totalWeight_ = 0;
-  std::array<double, 3> clampedFlux_{0, 0, 0}, fluxScale_{1, 1, 1};
+  Color clampedFlux_{0, 0, 0}, fluxScale_{1, 1, 1};
   double buildSeconds_ = 0;
   mutable uint64_t key_ = 0;  // computed when first needed (saving)
 };

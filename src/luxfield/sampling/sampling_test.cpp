@@ -208,7 +208,7 @@ TEST(EmissionSampler, NegativeCoefficientsAreWeightedByTheClampedReconstruction)
   double lo = 1e300, hi = 0;
   for (int i = 0; i < 5000; ++i) {
     const EmissionSample e = s.sample(uniform4(rng));
-    const std::array<double, 3> L = lf.radiance(e.ray);
+    const Color L = lf.radiance(e.ray);
     const Vec3 d(e.ray.s - e.ray.u, e.ray.t - e.ray.v, g.d);
     const double R2 = dot(d, d), geo = g.d * g.d / (R2 * R2);
     for (size_t c = 0; c < 3; ++c)
@@ -276,8 +276,8 @@ std::vector<double> expectedPositions(const EmissionSampler& s, const Histogram&
       for (int m = 0; m < g.Nu; ++m)
         for (int j = 0; j < g.H; ++j)
           for (int k = 0; k < g.W; ++k) {
-            const Rgb e = lf.E(m, n, k, j);
-            const double ep = (std::max(0.0f, e.r) + std::max(0.0f, e.g) + std::max(0.0f, e.b)) / 3.0;
+            const Color e = lf.E(m, n, k, j);
+            const double ep = (std::max(0.0, e.r) + std::max(0.0, e.g) + std::max(0.0, e.b)) / 3.0;
             viewMass[static_cast<size_t>(n) * g.Nu + m] += ep;
             total += ep;
           }
@@ -358,8 +358,8 @@ std::vector<double> expectedDirections(const EmissionSampler& s, const Histogram
       for (int m = 0; m < g.Nu; ++m)
         for (int j = 0; j < g.H; ++j)
           for (int k = 0; k < g.W; ++k) {
-            const Rgb e = lf.E(m, n, k, j);
-            const double ep = (std::max(0.0f, e.r) + std::max(0.0f, e.g) + std::max(0.0f, e.b)) / 3.0;
+            const Color e = lf.E(m, n, k, j);
+            const double ep = (std::max(0.0, e.r) + std::max(0.0, e.g) + std::max(0.0, e.b)) / 3.0;
             total += ep;
             accumulate(m, n, k + g.offsetS(m), j + g.offsetT(n), ep);
           }

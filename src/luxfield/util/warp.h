@@ -5,9 +5,16 @@
 // u with sampleX(u) == p. The chi-square tests of each against its pdf: sampling/sampling_test.cpp.
 #pragma once
 
+#include <array>
+
 #include "luxfield/util/math.h"
 
 namespace luxfield {
+
+// Uniform random numbers in [0, 1): their own types, not colours or points.
+using Uniform2 = std::array<double, 2>;
+using Uniform3 = std::array<double, 3>;
+using Uniform4 = std::array<double, 4>;
 
 // The unit disc in polar form: r = sqrt(u.x), phi = 2 pi u.y; density 1 / pi.
 Vec2 sampleUniformDisk(Vec2 u);
