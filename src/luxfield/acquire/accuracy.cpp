@@ -117,23 +117,6 @@ std::vector<EvaluationPlane> defaultEvaluationPlanes(const Luminaire& lum, int r
   return {evaluationPlane(lum, "far", far, resX, beam, zS), evaluationPlane(lum, "near", far / 4, resX, beam, zS)};
 }
 
-namespace {
-
-// ||Y(a) - Y(b)|| / ||Y(ref)||.
-double relativeDifference(const Image& a, const Image& b, const Image& ref) {
-  double num = 0, den = 0;
-  for (int y = 0; y < a.height(); ++y)
-    for (int x = 0; x < a.width(); ++x) {
-      const double d = luminanceOf(a.pixel(x, y), a.channels()) - luminanceOf(b.pixel(x, y), b.channels());
-      const double r = luminanceOf(ref.pixel(x, y), ref.channels());
-      num += d * d;
-      den += r * r;
-    }
-  return den > 0 ? std::sqrt(num / den) : 0;
-}
-
-}  // namespace
-
 double truncatedFlux(const Luminaire& lum, const LightFieldGeometry& g, const std::string& basis, Prefilter prefilter,
                      int64_t photons, uint64_t seed) {
   const BasisPair pair = makeBasisPair(basis);
@@ -287,7 +270,7 @@ ErrorBudget errorBudget(const Luminaire& lum, const SimulationSpec& spec, const 
       s.noise.median5x5 = false;
       quiet = projections(simulate(lum, s));
       ++out.simulations;
-      for (size_t i = 0; i < planes.size(); ++i) out.planes[i].noise = relativeDifference(total[i], quiet[i], truth[i]);
+      for (size_t i = 0; i < planes.size(); ++i) out.planes[i].noise = relativeDifferenceY(total[i], quiet[i], truth[i]);
     }
     // The ideal dual instead of the printed slides.
     std::vector<Image> ideal = quiet;
@@ -295,7 +278,7 @@ ErrorBudget errorBudget(const Luminaire& lum, const SimulationSpec& spec, const 
       s.idealFilter = true;
       ideal = projections(simulate(lum, s));
       ++out.simulations;
-      for (size_t i = 0; i < planes.size(); ++i) out.planes[i].print = relativeDifference(quiet[i], ideal[i], truth[i]);
+      for (size_t i = 0; i < planes.size(); ++i) out.planes[i].print = relativeDifferenceY(quiet[i], ideal[i], truth[i]);
     }
     // The sampling error: the ideal measurement again with another seed.
     if (!exact) {
@@ -305,7 +288,7 @@ ErrorBudget errorBudget(const Luminaire& lum, const SimulationSpec& spec, const 
       const std::vector<Image> other = projections(simulate(lum, s2));
       ++out.simulations;
       for (size_t i = 0; i < planes.size(); ++i)
-        out.planes[i].sampling = relativeDifference(ideal[i], other[i], truth[i]) / std::sqrt(2.0);
+        out.planes[i].sampling = relativeDifferenceY(ideal[i], other[i], truth[i]) / std::sqrt(2.0);
     }
     for (size_t i = 0; i < planes.size(); ++i) {
       PlaneBudget& b = out.planes[i];

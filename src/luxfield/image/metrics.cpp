@@ -31,17 +31,30 @@ ImageComparison compareImages(const Image& a, const Image& ref) {
 
 double relativeRmseY(const Image& a, const Image& b) { return relativeRmseY(a, b, {0, 0, b.width(), b.height()}); }
 
-double relativeRmseY(const Image& a, const Image& b, const PixelBox& box) {
-  if (a.width() != b.width() || a.height() != b.height()) fail("comparing images of different sizes");
+namespace {
+
+// ||Y(a) - Y(b)|| / ||Y(ref)|| over `box`.
+double relativeNormY(const Image& a, const Image& b, const Image& ref, const PixelBox& box) {
+  if (a.width() != b.width() || a.height() != b.height() || ref.width() != b.width() || ref.height() != b.height())
+    fail("comparing images of different sizes");
   if (box.x0 < 0 || box.y0 < 0 || box.x1 > b.width() || box.y1 > b.height()) fail("comparison box outside the image");
   double num = 0, den = 0;
   for (int y = box.y0; y < box.y1; ++y)
     for (int x = box.x0; x < box.x1; ++x) {
       const double ya = luminanceOf(a.pixel(x, y), a.channels()), yb = luminanceOf(b.pixel(x, y), b.channels());
+      const double yr = luminanceOf(ref.pixel(x, y), ref.channels());
       num += (ya - yb) * (ya - yb);
-      den += yb * yb;
+      den += yr * yr;
     }
   return den > 0 ? std::sqrt(num / den) : 0;
+}
+
+}  // namespace
+
+double relativeRmseY(const Image& a, const Image& b, const PixelBox& box) { return relativeNormY(a, b, b, box); }
+
+double relativeDifferenceY(const Image& a, const Image& b, const Image& reference) {
+  return relativeNormY(a, b, reference, {0, 0, reference.width(), reference.height()});
 }
 
 double luminanceShareOutside(const Image& img, const PixelBox& box) {

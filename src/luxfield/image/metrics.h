@@ -29,6 +29,8 @@ struct PixelBox {
 PixelBox beamBox(const Image& img, double fraction = 0.02);
 // relativeRmseY over the pixels of `box` only.
 double relativeRmseY(const Image& a, const Image& b, const PixelBox& box);
+// ||Y(a) - Y(b)|| / ||Y(reference)||: the difference two changes make, relative to the truth.
+double relativeDifferenceY(const Image& a, const Image& b, const Image& reference);
 // The pixels of `box` as an image of their own.
 Image crop(const Image& img, const PixelBox& box);
 // The share of the picture's luminance outside `box` (0 for a black picture).

@@ -27,6 +27,17 @@ TEST(ImageMetrics, CompareImagesGivesTheHandComputedFigures) {
   EXPECT_THROW(compareImages(ref, Image(2, 1, 3)), Error);
 }
 
+TEST(ImageMetrics, RelativeDifferenceIsAgainstTheReference) {
+  Image a(2, 1, 1), b(2, 1, 1), ref(2, 1, 1);
+  a.at(0, 0) = 3;
+  b.at(0, 0) = 1;
+  ref.at(0, 0) = 4;
+  ref.at(1, 0) = 3;  // ||ref|| = 5, ||a - b|| = 2
+  EXPECT_DOUBLE_EQ(relativeDifferenceY(a, b, ref), 0.4);
+  EXPECT_DOUBLE_EQ(relativeRmseY(a, ref), relativeDifferenceY(a, ref, ref));
+  EXPECT_THROW(relativeDifferenceY(a, b, Image(3, 1, 1)), Error);
+}
+
 TEST(ImageMetrics, LuminanceIsRec709) {
   EXPECT_DOUBLE_EQ(luminance(1, 1, 1), 1);
   Image rgb(1, 1, 3);
