@@ -14,6 +14,9 @@ option(LUXFIELD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(LUXFIELD_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang; ASan + UBSan; make fuzz)" OFF)
 option(LUXFIELD_BUILD_TESTS "Build the tests" ON)
 option(LUXFIELD_BUILD_BENCH "Build the benchmarks" ON)
+option(LUXFIELD_PYTHON "Build the Python module (python/, docs/PYTHON.md)" ON)
+# The layers are linked into the Python module (a shared object) as well as the binary.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wconversion
                     -Wno-sign-conversion -Wno-missing-field-initializers)
@@ -63,6 +66,13 @@ luxfield_layer(render DEPS luxfield_luminaire luxfield_photometry embree tinyobj
 
 if(NOT LUXFIELD_FUZZ)  # the fuzz build (clang) needs only the library
   add_subdirectory(apps/luxfield)
+endif()
+
+if(LUXFIELD_PYTHON AND NOT LUXFIELD_FUZZ AND NOT LUXFIELD_SANITIZE)  # a sanitized module needs a sanitized interpreter
+  if(LUXFIELD_BUILD_TESTS)
+    enable_testing()
+  endif()
+  add_subdirectory(python)
 endif()
 
 if(LUXFIELD_BUILD_TESTS)

@@ -21,6 +21,8 @@ packages=(
   libcairo2-dev          # plots with axes and labels, as SVG and PNG
   fonts-dejavu-core      # the font the plots' text is set in
   chromium               # headless check that out/report.html loads with every image (label report)
+  pybind11-dev python3-dev  # the Python module (import luxfield), against Debian's /usr/bin/python3
+  python3-numpy python3-pytest python3-matplotlib  # its arrays, its tests, its examples' plots
 )
 
 # `install-deps.sh --fuzz` (make fuzz): also clang with libFuzzer and the sanitizer runtimes.

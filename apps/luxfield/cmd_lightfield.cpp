@@ -16,12 +16,6 @@
 #include "luxfield/image/io.h"
 
 namespace luxfield::cli {
-namespace {
-
-struct InfoArgs {
-  std::string file, storage = "float32";
-  bool json = false;
-};
 
 nlohmann::json infoJson(const LightField& lf, const std::string& file) {
   const LightFieldGeometry& g = lf.geometry();
@@ -47,6 +41,14 @@ nlohmann::json infoJson(const LightField& lf, const std::string& file) {
   };
   return j;
 }
+
+namespace {
+
+struct InfoArgs {
+  std::string file, storage = "float32";
+  bool json = false;
+};
+
 
 void runInfo(const InfoArgs& a) {
   const InputKind kind = inputKind(a.file);

@@ -13,6 +13,7 @@
 #include "luxfield/acquire/accuracy.h"
 #include "luxfield/util/limits.h"
 #include "luxfield/acquire/rays.h"
+#include "luxfield/lightfield/lightfield.h"
 #include "luxfield/photometry/tm25.h"
 #include "luxfield/basis/dual.h"
 #include "luxfield/basis/filters.h"
@@ -40,6 +41,8 @@ void printRaysInfo(const std::string& file, bool json);
 std::string rayFluxUnit(const RaySet& set);
 nlohmann::json rayFileProvenance(const std::string& file, const RaySet& set);
 void printIesInfo(const std::string& file, bool json);
+// What `luxfield info --json` prints for a light field (its header and a summary).
+nlohmann::json infoJson(const LightField& lf, const std::string& file);
 
 
 

@@ -3,53 +3,28 @@
 #include <exception>
 #include <new>
 #include <string>
+#include <vector>
 
-#include "commands.h"
+#include "cli.h"
 #include "luxfield/util/error.h"
-#include "luxfield/util/parallel.h"
-#include "luxfield/util/progress.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"luxfield: accurate light source acquisition and rendering (Goesele et al. 2003)"};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", "luxfield 0.1.0");
-  bool quietFlag = false;
-  int threads = 0;
-  app.add_flag("-q,--quiet", quietFlag, "No progress bars or summaries");
-  app.add_option("--threads", threads, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
-  app.parse_complete_callback([&] {
-    luxfield::setQuiet(quietFlag);
-    luxfield::setThreadCount(threads);
-  });
-  luxfield::cli::addBasisCommand(app);
-  luxfield::cli::addFiltersCommand(app);
-  luxfield::cli::addLightFieldCommands(app);
-  luxfield::cli::addAcquireCommands(app);
-  luxfield::cli::addProcessCommand(app);
-  luxfield::cli::addSamplingCommands(app);
-  luxfield::cli::addRenderCommand(app);
-  luxfield::cli::addPlanCommand(app);
-  luxfield::cli::addStudyCommand(app);
-  luxfield::cli::addImportCommand(app);
-  luxfield::cli::addDemoCommand(app);
+  auto app = luxfield::cli::makeApp();
   try {
-    app.parse(argc, argv);
+    app->parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
+    return app->exit(e);
   } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
+    return app->exit(e);
   } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
+    return app->exit(e);
   } catch (const CLI::ParseError& e) {
     // A bad option or value: one line naming it, exit 1, like every other error.
     std::fprintf(stderr, "luxfield: error: %s (see luxfield --help)\n", e.what());
     return 1;
-  } catch (const luxfield::ParameterError& e) {
-    // The library names the quantity; the command line names its flag.
-    std::fprintf(stderr, "luxfield: error: %s: %s\n", luxfield::cli::flagOf(e.parameter()).c_str(), e.problem().c_str());
-    return 1;
   } catch (const luxfield::Error& e) {
-    std::fprintf(stderr, "luxfield: error: %s\n", e.what());
+    // A ParameterError names the flag of the library's quantity.
+    std::fprintf(stderr, "luxfield: error: %s\n", luxfield::cli::errorMessage(e).c_str());
     return 1;
   } catch (const std::bad_alloc&) {
     // Every size is bounded where it is parsed; what is left is a request larger than this

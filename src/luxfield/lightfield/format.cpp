@@ -96,9 +96,9 @@ void writeLightField(const fs::path& path, const LightField& lf) {
         for (int k = 0; k < g.W; ++k) {
           const Color e = lf.E(m, n, k, j);
           float* p = &mosaic[(y * static_cast<size_t>(width) + static_cast<size_t>(m * g.W + k)) * 3];
-          p[0] = e.r;
-          p[1] = e.g;
-          p[2] = e.b;
+          p[0] = static_cast<float>(e.r);
+          p[1] = static_cast<float>(e.g);
+          p[2] = static_cast<float>(e.b);
         }
       }
   AtomicOutput out(path);

@@ -61,6 +61,9 @@ class LightField {
   // E_mn at window pixel (k, j), j from the bottom.
   Color E(int m, int n, int k, int j) const { return store_.get(index(m, n, k, j)); }
   std::vector<float> viewData() const { return store_.toFloat(); }
+  // The stored coefficients themselves (the layout of the constructor's views) for float32
+  // storage, without a copy; nullptr for other storage.
+  const float* floatData() const { return store_.kind() == StorageKind::Float32 ? store_.floatData() : nullptr; }
 
   // Radiance along (u, v, s, t): Eq. 8 (exact) or Eq. 16 with the deconvolution of Eq. 15
   // (approximate). Unclamped: negative coefficients may give negative values.

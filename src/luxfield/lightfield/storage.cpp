@@ -80,9 +80,9 @@ std::vector<float> PixelStore::toFloat() const {
   std::vector<float> out(3 * count_);
   for (size_t i = 0; i < count_; ++i) {
     const Color v = get(i);
-    out[3 * i] = v.r;
-    out[3 * i + 1] = v.g;
-    out[3 * i + 2] = v.b;
+    out[3 * i] = static_cast<float>(v.r);
+    out[3 * i + 1] = static_cast<float>(v.g);
+    out[3 * i + 2] = static_cast<float>(v.b);
   }
   return out;
 }

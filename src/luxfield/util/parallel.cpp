@@ -5,7 +5,10 @@
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 
+#include <atomic>
+#include <chrono>
 #include <memory>
+#include <thread>
 
 #include "luxfield/util/error.h"
 
@@ -15,7 +18,26 @@ std::unique_ptr<tbb::global_control>& control() {
   static std::unique_ptr<tbb::global_control> c;
   return c;
 }
+std::atomic<InterruptCheck> gInterruptCheck{nullptr};
+std::thread::id gInterruptThread;
+std::atomic<int64_t> gLastCheck{0};  // steady clock, ns
+
 }  // namespace
+
+void checkInterrupt() {
+  const InterruptCheck check = gInterruptCheck.load(std::memory_order_relaxed);
+  if (!check || std::this_thread::get_id() != gInterruptThread) return;
+  const int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::steady_clock::now().time_since_epoch()).count();
+  if (now - gLastCheck.load(std::memory_order_relaxed) < 50'000'000) return;
+  gLastCheck.store(now, std::memory_order_relaxed);
+  if (check()) throw Interrupted();
+}
+
+void setInterruptCheck(InterruptCheck check) {
+  gInterruptThread = std::this_thread::get_id();
+  gInterruptCheck = check;
+}
 
 void setThreadCount(int threads) {
   if (threads < 0) fail("thread count must be >= 0, got {}", threads);
@@ -34,7 +56,10 @@ void parallelForRange(int64_t begin, int64_t end, int64_t grain,
                       const std::function<void(int64_t, int64_t)>& body) {
   if (end <= begin) return;
   tbb::parallel_for(tbb::blocked_range<int64_t>(begin, end, static_cast<size_t>(std::max<int64_t>(grain, 1))),
-                    [&](const tbb::blocked_range<int64_t>& r) { body(r.begin(), r.end()); });
+                    [&](const tbb::blocked_range<int64_t>& r) {
+                      checkInterrupt();
+                      body(r.begin(), r.end());
+                    });
 }
 
 }  // namespace luxfield

@@ -5,7 +5,22 @@
 #include <cstdint>
 #include <functional>
 
+#include "luxfield/util/error.h"
+
 namespace luxfield {
+
+// Long work can be interrupted (the Python module: Ctrl-C): a check that the parallel loops and
+// Progress::advance call on the thread that installed it, at most every 50 ms; when it says so,
+// they throw Interrupted, which ends the loops and unwinds the work (nothing half-written stays:
+// outputs are atomic). nullptr removes it. Costs a thread-id compare per loop index elsewhere.
+using InterruptCheck = bool (*)();
+void setInterruptCheck(InterruptCheck check);
+class Interrupted : public Error {
+ public:
+  Interrupted() : Error("interrupted") {}
+};
+// Throws Interrupted when the check installed says so (a no-op on other threads or without one).
+void checkInterrupt();
 
 // Limits the worker threads for the rest of the process (0 = all cores).
 void setThreadCount(int threads);
@@ -19,7 +34,10 @@ void parallelForRange(int64_t begin, int64_t end, int64_t grain,
 template <typename F>
 void parallelFor(int64_t begin, int64_t end, F&& body, int64_t grain = 1) {
   parallelForRange(begin, end, grain, [&](int64_t b, int64_t e) {
-    for (int64_t i = b; i < e; ++i) body(i);
+    for (int64_t i = b; i < e; ++i) {
+      checkInterrupt();
+      body(i);
+    }
   });
 }
 

@@ -1,5 +1,7 @@
 #include "luxfield/util/progress.h"
 
+#include "luxfield/util/parallel.h"
+
 #include <unistd.h>
 
 #include <cstdio>
@@ -7,7 +9,8 @@
 namespace luxfield {
 namespace {
 std::atomic<bool> gQuiet{false};
-}
+}  // namespace
+
 
 void setQuiet(bool q) { gQuiet = q; }
 bool quiet() { return gQuiet; }
@@ -26,6 +29,7 @@ Progress::~Progress() { done(); }
 
 void Progress::advance(int64_t n) {
   const int64_t c = current_.fetch_add(n) + n;
+  checkInterrupt();
   if (!enabled_) return;
   const auto now = std::chrono::steady_clock::now();
   if (now - lastDraw_ < std::chrono::milliseconds(100)) return;

@@ -18,6 +18,7 @@ bool quiet();
 // True when progress bars would be drawn (terminal and not quiet).
 bool progressEnabled();
 
+
 class Progress {
  public:
   Progress(std::string title, int64_t total);

@@ -1,0 +1,56 @@
+#include "cli.h"
+
+#include <algorithm>
+
+#include "commands.h"
+#include "luxfield/util/error.h"
+#include "luxfield/util/parallel.h"
+#include "luxfield/util/progress.h"
+
+namespace luxfield::cli {
+
+namespace {
+// The global options as parsed (CLI11 keeps pointers to them): one command line at a time.
+struct GlobalOptions {
+  bool quiet = false;
+  int threads = 0;
+};
+}  // namespace
+
+std::unique_ptr<CLI::App> makeApp() {
+  auto app = std::make_unique<CLI::App>("luxfield: accurate light source acquisition and rendering (Goesele et al. 2003)");
+  app->require_subcommand(1);
+  app->set_version_flag("--version", "luxfield 0.1.0");
+  auto globals = std::make_shared<GlobalOptions>();
+  app->add_flag("-q,--quiet", globals->quiet, "No progress bars or summaries");
+  app->add_option("--threads", globals->threads, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  app->parse_complete_callback([globals] {
+    setQuiet(globals->quiet || quiet());
+    setThreadCount(globals->threads);
+  });
+  addBasisCommand(*app);
+  addFiltersCommand(*app);
+  addLightFieldCommands(*app);
+  addAcquireCommands(*app);
+  addProcessCommand(*app);
+  addSamplingCommands(*app);
+  addRenderCommand(*app);
+  addPlanCommand(*app);
+  addStudyCommand(*app);
+  addImportCommand(*app);
+  addDemoCommand(*app);
+  return app;
+}
+
+void run(const std::vector<std::string>& args) {
+  auto app = makeApp();
+  std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them last first
+  app->parse(reversed);
+}
+
+std::string errorMessage(const std::exception& e) {
+  if (const auto* p = dynamic_cast<const ParameterError*>(&e)) return flagOf(p->parameter()) + ": " + p->problem();
+  return e.what();
+}
+
+}  // namespace luxfield::cli

@@ -1,0 +1,188 @@
+"""Every binding against the CLI binary's result for the same input: the same numbers."""
+import math
+import os
+
+import numpy as np
+import pytest
+
+import luxfield
+from conftest import DATA, cli, cli_json
+
+TM25 = os.path.join(DATA, "tm25", "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY")
+IES = os.path.join(DATA, "ies", "1.ies")
+
+
+def test_light_field_attributes_and_info_are_the_clis(synth_path):
+    lf = luxfield.LightField.open(synth_path)
+    info = cli_json("info", synth_path, "--json")
+    assert lf.info() == info
+    s = info["summary"]
+    assert lf.views == tuple(s["views"]) == (5, 5)
+    assert lf.window == tuple(s["window"])
+    assert lf.spacing == pytest.approx(tuple(s["spacing"]))
+    assert lf.pitch == pytest.approx(tuple(s["pitch"]))
+    assert lf.shift == tuple(s["shift"])
+    assert (lf.zS, lf.d) == pytest.approx((s["zS"], s["d"]))
+    assert (lf.basis, lf.prefilter, lf.storage) == (s["basis"], s["prefilter"], "float32")
+    assert lf.total_flux == pytest.approx(tuple(s["totalFlux"]), rel=1e-12)
+
+
+def test_coefficients_are_the_stored_data_without_a_copy(synth_path):
+    lf = luxfield.LightField.open(synth_path)
+    a, b = lf.coefficients, lf.coefficients
+    assert a.shape == (5, 5, 24, 24, 3) and a.dtype == np.float32
+    assert np.shares_memory(a, b), "two reads of float32 storage must be views of the same memory"
+    assert not a.flags.writeable
+    with pytest.raises(ValueError):
+        a[0, 0, 0, 0, 0] = 1
+    # Eq. 10 from the array: the flux is the sum of E times ds dt (integral phi)^2 = ds dt for bellq.
+    ds, dt = lf.pitch
+    assert a.sum(axis=(0, 1, 2, 3)) * ds * dt == pytest.approx(lf.total_flux, rel=1e-5)
+    # The array outlives the Python object it came from.
+    del lf
+    assert np.isfinite(a).all()
+    rgbe = luxfield.LightField.open(synth_path, storage="rgbe")
+    c = rgbe.coefficients
+    assert c.flags.owndata or c.base is not None
+    assert np.abs(c - b).max() <= 0.01 * np.abs(b).max()
+
+
+def test_projection_is_the_clis_pixel_for_pixel(synth_path, tmp_path):
+    lf = luxfield.LightField.open(synth_path)
+    out = tmp_path / "p.exr"
+    cli("project", synth_path, "--distance", "100mm", "--size", "40mmx30mm", "--res", "32x24", "--out", out)
+    ref = luxfield.read_image(str(out))
+    for distance, size in ((0.1, (0.04, 0.03)), ("100mm", ("40mm", "30mm"))):
+        img = lf.project(distance, size, (32, 24))
+        assert img.shape == ref.shape == (24, 32, 3)
+        np.testing.assert_allclose(img, ref, rtol=1e-6, atol=1e-9 * ref.max())
+    approx = lf.project(0.1, (0.04, 0.03), (32, 24), method="approx")
+    assert abs(approx.sum() / ref.sum() - 1) < 0.05
+
+
+def test_radiance_is_vectorised_and_zero_backwards(synth_path):
+    lf = luxfield.LightField.open(synth_path)
+    rng = np.random.default_rng(3)
+    n = 200
+    origins = np.column_stack([rng.uniform(-2e-3, 2e-3, n), rng.uniform(-2e-3, 2e-3, n), np.zeros(n)])
+    directions = np.column_stack([rng.normal(0, 0.05, n), rng.normal(0, 0.05, n), np.ones(n)])
+    L = lf.radiance(origins, directions)
+    assert L.shape == (n, 3) and (L >= 0).all() and L.max() > 0
+    one = np.vstack([lf.radiance(origins[i:i + 1], directions[i:i + 1]) for i in range(n)])
+    np.testing.assert_array_equal(L, one)
+    # Directions are normalised; light never goes backwards.
+    np.testing.assert_allclose(lf.radiance(origins, 7 * directions), L)
+    assert (lf.radiance(origins, -directions) == 0).all()
+
+
+def test_sampler_powers_add_up_to_the_flux_and_its_pdf_is_its_own(synth_path):
+    lf = luxfield.LightField.open(synth_path)
+    sampler = luxfield.EmissionSampler(lf)
+    u = np.random.default_rng(7).random((200000, 4))
+    o, d, p = sampler.sample(u)
+    assert o.shape == d.shape == p.shape == (200000, 3)
+    np.testing.assert_allclose(np.linalg.norm(d, axis=1), 1, rtol=1e-9)
+    np.testing.assert_allclose(o[:, 2], lf.zS, atol=1e-12)
+    assert p.mean(axis=0) == pytest.approx(lf.total_flux, rel=0.02)
+    # The same numbers give the same photons, in a batch or alone.
+    o2, d2, p2 = sampler.sample(u[:50])
+    np.testing.assert_array_equal(o2, o[:50])
+    np.testing.assert_array_equal(p2, p[:50])
+    # Power = L cos / pdf per photon (the estimator the C++ sampler documents).
+    pdf = sampler.pdf(o[:2000], d[:2000])
+    L = lf.radiance(o[:2000], d[:2000])
+    ok = pdf > 0
+    assert ok.mean() > 0.99
+    est = (L[ok].mean(axis=1) * d[:2000][ok, 2] / pdf[ok])
+    assert np.median(est / p[:2000][ok].mean(axis=1)) == pytest.approx(1, rel=0.05)
+    with pytest.raises(luxfield.Error):
+        sampler.sample(np.full((3, 4), 1.0))
+
+
+def test_tm25_as_the_cli_reads_it_and_round_trip(tmp_path):
+    rays = luxfield.read_tm25(TM25)
+    info = cli_json("info", TM25, "--json")
+    assert rays["positions"].shape == (100000, 3)
+    assert len(rays["flux"]) == info["rays"]
+    assert rays["flux"].sum() == pytest.approx(info["fluxOfRays"], rel=1e-6)
+    assert rays["flux_unit"] == info["fluxUnit"]
+    np.testing.assert_allclose(np.linalg.norm(rays["directions"], axis=1), 1, rtol=1e-5)
+    out = tmp_path / "copy.tm25"
+    luxfield.write_tm25(str(out), rays["positions"], rays["directions"], rays["flux"], luminous=rays["flux_unit"] == "lm")
+    back = luxfield.read_tm25(str(out))
+    np.testing.assert_allclose(back["positions"], rays["positions"], rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(back["flux"], rays["flux"], rtol=1e-6)
+    assert cli_json("info", out, "--json")["rays"] == 100000
+
+
+def test_ies_as_the_cli_reads_it_and_round_trip(tmp_path):
+    ies = luxfield.read_ies(IES)
+    info = cli_json("info", IES, "--json")
+    assert ies["lumens"] == pytest.approx(info["zonalLumens"], rel=1e-9)
+    assert ies["multiplier"] == pytest.approx(info["multiplier"])
+    assert ies["candela"].shape == (len(ies["horizontal"]), len(ies["vertical"]))
+    out = tmp_path / "copy.ies"
+    luxfield.write_ies(str(out), ies["vertical"], ies["horizontal"], ies["candela"] * ies["multiplier"])
+    again = luxfield.read_ies(str(out))
+    assert again["lumens"] == pytest.approx(ies["lumens"], rel=1e-6)
+    np.testing.assert_allclose(again["candela"] * again["multiplier"], ies["candela"] * ies["multiplier"], rtol=1e-5)
+
+
+def test_simulate_from_keywords_is_the_clis_command(tmp_path):
+    opts = dict(luminaire="led-flashlight", views=(3, 3), dual_width="8mm", sensor_res=(30, 20), snap_pitch=True,
+                accuracy=0.05, seed=4, ideal_filter=False)
+    lf = luxfield.simulate(**opts)
+    out = tmp_path / "cli.lf.exr"
+    cli("simulate", "--luminaire", "led-flashlight", "--views", "3x3", "--dual-width", "8mm", "--sensor-res", "30x20",
+        "--snap-pitch", "--accuracy", "0.05", "--seed", "4", "--out", out)
+    ref = luxfield.LightField.open(str(out))
+    np.testing.assert_array_equal(lf.coefficients, ref.coefficients)
+    # Lengths as floats of metres.
+    lf2 = luxfield.simulate(**{**opts, "dual_width": 0.008})
+    np.testing.assert_array_equal(lf2.coefficients, ref.coefficients)
+
+
+def test_luminaire_ground_truth_and_parameters():
+    names = luxfield.luminaire_names()
+    assert set(names) >= {"slide-projector", "maglite", "led-flashlight", "bike-light"}
+    m = luxfield.luminaire("maglite", focus_offset="1mm")
+    assert m.name == "maglite"
+    assert m.parameters["focus-offset"] == pytest.approx(0.001)
+    img = m.project(0.75, 0.6, 24, accuracy=0.05)
+    assert img.shape == (24, 24, 3) and img.max() > 0
+    # Irradiance on a plane that catches nearly all of it integrates to at most the flux.
+    ds = 0.6 / 24
+    assert img.sum(axis=(0, 1)).mean() * ds * ds <= 1.02 * np.mean(m.total_flux)
+
+
+def test_errors_are_luxfield_errors_with_the_clis_message(tmp_path):
+    assert issubclass(luxfield.Error, ValueError)
+    missing = str(tmp_path / "missing.lf.exr")
+    with pytest.raises(luxfield.Error) as e:
+        luxfield.LightField.open(missing)
+    _, _, err = cli("rays", missing, "--out", tmp_path / "x.tm25", check=False)
+    assert err.strip() == "luxfield: error: " + str(e.value)
+    with pytest.raises(luxfield.Error) as e:
+        luxfield.run(["simulate", "--luminaire", "maglite", "--max-photons", "5", "--integrator", "forward",
+                      "--out", str(tmp_path / "x.lf.exr")])
+    _, _, err = cli("simulate", "--luminaire", "maglite", "--max-photons", "5", "--integrator", "forward",
+                    "--out", tmp_path / "x.lf.exr", check=False)
+    assert err.strip() == "luxfield: error: " + str(e.value)
+    assert not (tmp_path / "x.lf.exr").exists()
+    with pytest.raises(luxfield.Error):
+        luxfield.simulate(no_such_option=1)
+    with pytest.raises(luxfield.Error):
+        luxfield.luminaire("maglite", focal_lenght="1mm")
+    with pytest.raises(luxfield.Error):
+        luxfield.LightField.open(missing).project(0.1, 0.1)
+
+
+def test_render_and_project_commands_return_the_image(tmp_path, synth_path):
+    scene = os.path.join(os.environ.get("LUXFIELD_SOURCE", "."), "scenes", "cornell.json")
+    out = tmp_path / "cli.exr"
+    cli("render", scene, "--spp", "1", "--seed", "3", "--res", "64x48", "--out", out)
+    ref = luxfield.read_image(str(out))
+    img = luxfield.render(scene, spp=1, seed=3, res=(64, 48))
+    np.testing.assert_array_equal(img, ref)
+    p = luxfield.project(synth_path, distance=0.1, size=(0.04, 0.03), res=(32, 24))
+    np.testing.assert_allclose(p, luxfield.LightField.open(synth_path).project(0.1, (0.04, 0.03), (32, 24)), rtol=1e-6)
