@@ -1,5 +1,5 @@
 """Every binding against the CLI binary's result for the same input: the same numbers."""
-import math
+import json
 import os
 
 import numpy as np
@@ -178,7 +178,14 @@ def test_errors_are_luxfield_errors_with_the_clis_message(tmp_path):
 
 
 def test_render_and_project_commands_return_the_image(tmp_path, synth_path):
-    scene = os.path.join(os.environ.get("LUXFIELD_SOURCE", "."), "scenes", "cornell.json")
+    scene = str(tmp_path / "room.json")
+    with open(scene, "w") as f:
+        json.dump({"camera": {"eye": [0, 0, -2], "target": [0, 0, 0], "fov": 40},
+                   "materials": {"white": {"type": "diffuse", "albedo": 0.8}},
+                   "shapes": [{"type": "quad", "corner": [-1, -1, 0.5], "edge1": [2, 0, 0], "edge2": [0, 2, 0],
+                               "material": "white"},
+                              {"type": "sphere", "centre": [0, 0, 0], "radius": "20cm", "material": "white"}],
+                   "lights": [{"type": "point", "position": [0.3, 0.5, -1], "power": 40}]}, f)
     out = tmp_path / "cli.exr"
     cli("render", scene, "--spp", "1", "--seed", "3", "--res", "64x48", "--out", out)
     ref = luxfield.read_image(str(out))
