@@ -246,7 +246,7 @@ void bindLightField(py::module_& mod) {
            "Builds the 4D cell table; lookup 'alias', 'inverted' or 'binary', cell 'exact' or 'uniform'.")
       .def(
           "sample",
-          [](const PySampler& s, const Doubles& u) {
+          [](const PySampler& s, const Doubles& u, bool signedPower) {
             if (u.ndim() != 2 || u.shape(1) != 4) fail("u: must be an (N, 4) array of uniform numbers in [0, 1)");
             const size_t n = static_cast<size_t>(u.shape(0));
             const double* p = u.data();
@@ -262,15 +262,18 @@ void bindLightField(py::module_& mod) {
                 for (size_t k = 0; k < 3; ++k) {
                   o[3 * i + k] = e.origin[static_cast<int>(k)];
                   d[3 * i + k] = e.direction[static_cast<int>(k)];
-                  w[3 * i + k] = e.power[k];
+                  w[3 * i + k] = signedPower ? e.signedPower[k] : e.power[k];
                 }
               });
             }
             return py::make_tuple(origins, directions, powers);
           },
-          "u"_a,
+          "u"_a, "signed"_a = false,
           "Photons from uniform numbers u (N, 4): (origins, directions, powers), each (N, 3); origins on S in the "
-          "luminaire frame, unit directions, powers in W per sample (emit N photons with power / N each).")
+          "luminaire frame, unit directions, powers in W per sample (emit N photons with power / N each). "
+          "signed=True gives the signed reconstruction's power instead (not clamped, not scaled): its histogram "
+          "estimates the light field's own projection, where the emitted (clamped, rescaled) photons differ from it "
+          "by what the clamp moves (docs/SAMPLING.md).")
       .def(
           "pdf",
           [](const PySampler& s, const Doubles& origins, const Doubles& directions) {

@@ -1,5 +1,9 @@
 """Emit 1 M photons from a light field and histogram where they land on a plane, against the
-light field's own projection there: the sampler and the reconstruction agree.
+light field's own projection there. The signed photons (sample(u, signed=True)) estimate the
+projection itself; the emitted photons (what a renderer uses) carry the clamped reconstruction
+rescaled to Eq. 10's flux, and differ from the projection by what the clamp moves: nothing for a
+light field without negative coefficients, about 10 % of the demo's Mag-Lite at 250 mm (where the
+signed photons are still 5.6 % off at 4 M photons: docs/PYTHON.md, an open question).
 
     PYTHONPATH=build/python /usr/bin/python3 examples/python/histogram_photons.py out/maglite.lf.exr out/
 """
@@ -21,23 +25,37 @@ n = 200_000 if quick else 1_000_000
 
 lf = luxfield.LightField.open(path)
 sampler = luxfield.EmissionSampler(lf)
-origins, directions, powers = sampler.sample(np.random.default_rng(1).random((n, 4)))
+u = np.random.default_rng(1).random((n, 4))
+origins, directions, powers = sampler.sample(u)
+_, _, signed_powers = sampler.sample(u, signed=True)
 
 distance, size, res = 0.25, 0.4, 40  # the plane z = 250 mm, 400 mm square
 t = (distance - origins[:, 2]) / directions[:, 2]
 hit = origins + directions * t[:, None]
 edges = np.linspace(-size / 2, size / 2, res + 1)
-power = powers.mean(axis=1) / n  # W per photon (mean of RGB)
-counts, _, _ = np.histogram2d(hit[:, 1], hit[:, 0], bins=(edges, edges), weights=power)
-photons = counts[::-1] / (size / res) ** 2  # W/m^2, row 0 at the top (+y)
+
+
+def histogram(p):
+    counts, _, _ = np.histogram2d(hit[:, 1], hit[:, 0], bins=(edges, edges), weights=p.mean(axis=1) / n)
+    return counts[::-1] / (size / res) ** 2  # W/m^2, row 0 at the top (+y)
+
+
+photons, signed = histogram(powers), histogram(signed_powers)
 projected = lf.project(distance, size, res).mean(axis=2)
 
-err = np.sqrt(((photons - projected) ** 2).sum() / (projected ** 2).sum())
-print(f"{n} photons against the projection at {distance * 1e3:.0f} mm: relative RMSE {100 * err:.1f} %")
-fig, axes = plt.subplots(1, 2, figsize=(9, 4))
+
+def rmse(a):
+    return np.sqrt(((a - projected) ** 2).sum() / (projected ** 2).sum())
+
+
+print(f"{n} photons against the projection at {distance * 1e3:.0f} mm: relative RMSE "
+      f"{100 * rmse(signed):.1f} % (signed), {100 * rmse(photons):.1f} % (emitted)")
+fig, axes = plt.subplots(1, 3, figsize=(13, 4))
 vmax = projected.max()
-for ax, img, title in zip(axes, (photons, projected), ("photons", "projection")):
-    ax.imshow(img, vmin=0, vmax=vmax, cmap="inferno")
+for ax, img, title in zip(axes, (signed, photons, projected),
+                          (f"signed photons ({100 * rmse(signed):.1f} %)", f"emitted photons ({100 * rmse(photons):.1f} %)",
+                           "projection")):
+    ax.imshow(np.maximum(img, 0), vmin=0, vmax=vmax, cmap="inferno")
     ax.set_title(title)
-fig.suptitle(f"{os.path.basename(path)}: {100 * err:.1f} % apart")
+fig.suptitle(f"{os.path.basename(path)} at {distance * 1e3:.0f} mm")
 fig.savefig(os.path.join(out, "photon_histogram.png"), dpi=100)

@@ -97,6 +97,23 @@ def test_sampler_powers_add_up_to_the_flux_and_its_pdf_is_its_own(synth_path):
     assert np.median(est / p[:2000][ok].mean(axis=1)) == pytest.approx(1, rel=0.05)
     with pytest.raises(luxfield.Error):
         sampler.sample(np.full((3, 4), 1.0))
+    # Signed photons: for a light field without negative coefficients, the same powers.
+    assert (lf.coefficients >= 0).all()
+    _, _, ps = sampler.sample(u[:1000], signed=True)
+    np.testing.assert_allclose(ps, p[:1000], rtol=1e-9)
+
+
+def test_signed_photons_estimate_the_projection(synth_path):
+    lf = luxfield.LightField.open(synth_path)
+    o, d, p = luxfield.EmissionSampler(lf).sample(np.random.default_rng(5).random((400000, 4)), signed=True)
+    distance, size, res = 0.1, 0.03, 12
+    t = (distance - o[:, 2]) / d[:, 2]
+    hit = o + d * t[:, None]
+    edges = np.linspace(-size / 2, size / 2, res + 1)
+    counts, _, _ = np.histogram2d(hit[:, 1], hit[:, 0], bins=(edges, edges), weights=p.mean(axis=1) / len(p))
+    photons = counts[::-1] / (size / res) ** 2
+    projected = lf.project(distance, size, res).mean(axis=2)
+    assert np.sqrt(((photons - projected) ** 2).sum() / (projected ** 2).sum()) < 0.03
 
 
 def test_tm25_as_the_cli_reads_it_and_round_trip(tmp_path):
