@@ -65,7 +65,10 @@ Image cachedReference(uint64_t seed) {
 
 static void BM_PhotonMapCloisterBikeLight1280x720(benchmark::State& state) {
   setQuiet(true);
-  const Image reference = cachedReference(7), reference2 = cachedReference(8);
+  // LUXFIELD_BENCH_TIME_ONLY=1: the render's time and stages alone, without the reference (which
+  // takes about 26 minutes to path trace the first time): for profiling (perf record).
+  const bool timeOnly = std::getenv("LUXFIELD_BENCH_TIME_ONLY") != nullptr;
+  const Image reference = timeOnly ? Image(160, 90, 3) : cachedReference(7), reference2 = timeOnly ? Image(160, 90, 3) : cachedReference(8);
   auto scene = cloisterScene(1280, 720);
   PhotonRenderOptions o;
   // Direct light from the direct map: the paper's choice for highly directional sources.
@@ -80,6 +83,12 @@ static void BM_PhotonMapCloisterBikeLight1280x720(benchmark::State& state) {
   Image img;
   for (auto _ : state) img = renderPhotonMap(*scene, o, &stats);
   writeExr(benchDataDir() / "cloister_photonmap_last.exr", img);  // to look at
+  if (timeOnly) {
+    state.counters["emit_s"] = stats.emitSeconds;
+    state.counters["precompute_s"] = stats.precomputeSeconds;
+    state.counters["render_s"] = stats.renderSeconds;
+    return;
+  }
   // Regions of 80 x 80 pixels (10 x 10 of the reference); those with at least 5 % of the
   // brightest region's light. The reference is the mean of its halves, its own error per region
   // half their difference. Where that exceeds 1 % the reference has not converged there (say, a

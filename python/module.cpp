@@ -237,13 +237,14 @@ void bindLightField(py::module_& mod) {
           "count or (W, H); row 0 at the top, as `luxfield project` writes it.");
 
   py::class_<PySampler>(mod, "EmissionSampler", "Constant-time importance sampling of a light field's emission (docs/SAMPLING.md).")
-      .def(py::init([](const PyLightField& lf, const std::string& lookup, const std::string& cell) {
-             const SamplerOptions o{parseLookup(lookup), parseCellSampling(cell)};
+      .def(py::init([](const PyLightField& lf, const std::string& lookup, const std::string& cell, const std::string& layout) {
+             const SamplerOptions o{parseLookup(lookup), parseCellSampling(cell), parseTableLayout(layout)};
              py::gil_scoped_release release;
              return PySampler{lf.lf, std::make_unique<EmissionSampler>(*lf.lf, o)};
            }),
-           "light_field"_a, "lookup"_a = "alias", "cell"_a = "exact",
-           "Builds the 4D cell table; lookup 'alias', 'inverted' or 'binary', cell 'exact' or 'uniform'.")
+           "light_field"_a, "lookup"_a = "alias", "cell"_a = "exact", "layout"_a = "views",
+           "Builds the emission table; lookup 'alias', 'inverted' or 'binary', cell 'exact' or 'uniform', layout "
+           "'views' (compact, batched; exact cell sampling) or 'cells' (the paper's 4D cell table).")
       .def(
           "sample",
           [](const PySampler& s, const Doubles& u, bool signedPower) {
@@ -257,12 +258,20 @@ void bindLightField(py::module_& mod) {
             double *o = origins.mutable_data(), *d = directions.mutable_data(), *w = powers.mutable_data();
             {
               py::gil_scoped_release release;
-              parallelFor(0, static_cast<int64_t>(n), [&](int64_t i) {
-                const EmissionSample e = s.sampler->sample({p[4 * i], p[4 * i + 1], p[4 * i + 2], p[4 * i + 3]});
-                for (size_t k = 0; k < 3; ++k) {
-                  o[3 * i + k] = e.origin[static_cast<int>(k)];
-                  d[3 * i + k] = e.direction[static_cast<int>(k)];
-                  w[3 * i + k] = signedPower ? e.signedPower[k] : e.power[k];
+              constexpr int64_t kBatch = 4096;  // photons emitted in batches (EmissionSampler::sample(span, span))
+              parallelFor(0, (static_cast<int64_t>(n) + kBatch - 1) / kBatch, [&](int64_t b) {
+                const size_t first = static_cast<size_t>(b * kBatch), last = std::min(n, first + kBatch);
+                std::vector<Uniform4> batch(last - first);
+                std::vector<EmissionSample> emitted(batch.size());
+                for (size_t i = first; i < last; ++i) batch[i - first] = {p[4 * i], p[4 * i + 1], p[4 * i + 2], p[4 * i + 3]};
+                s.sampler->sample(batch, emitted);
+                for (size_t i = first; i < last; ++i) {
+                  const EmissionSample& e = emitted[i - first];
+                  for (size_t k = 0; k < 3; ++k) {
+                    o[3 * i + k] = e.origin[static_cast<int>(k)];
+                    d[3 * i + k] = e.direction[static_cast<int>(k)];
+                    w[3 * i + k] = signedPower ? e.signedPower[k] : e.power[k];
+                  }
                 }
               });
             }

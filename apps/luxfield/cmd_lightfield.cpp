@@ -240,7 +240,7 @@ void addLightFieldCommands(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand("info", "Summarise a light field, TM-25 ray file or IES file (recognised by content)");
     cmd->add_option("file", a->file, "Light field (.exr), TM-25 ray file (.tm25, .TM25RAY, .ray) or LM-63 file (.ies)")->required();
     cmd->add_flag("--json", a->json, "Print the summary as JSON");
-    cmd->add_option("--storage", a->storage, "Hold the data as float32 or rgbe (memory reported)")->capture_default_str();
+    cmd->add_option("--storage", a->storage, "Hold the data as float32, half, rgbe or auto (half) (memory reported)")->capture_default_str();
     cmd->callback([a] { runInfo(*a); });
   }
   {
@@ -261,7 +261,7 @@ void addLightFieldCommands(CLI::App& app) {
     cmd->add_option("--quadrature", a->quadrature, "approx: Gauss nodes per half grid step")->capture_default_str();
     cmd->add_option("--supersample", a->supersample, "approx: samples per pixel axis")->capture_default_str();
     cmd->add_option("--exposure", a->exposure, "PNG: exposure in stops")->capture_default_str();
-    cmd->add_option("--storage", a->storage, "Hold the data as float32 or rgbe")->capture_default_str();
+    cmd->add_option("--storage", a->storage, "Hold the data as float32, half, rgbe or auto (half)")->capture_default_str();
     cmd->add_flag("--no-clamp", a->noClamp, "Keep negative irradiance (from negative coefficients)");
     cmd->add_option("--out", a->out, "Output image: .exr, .pfm (linear W/m^2) or .png (tone-mapped)")->required();
     cmd->add_option("--preview", a->preview, "Also write the tone-mapped PNG here");
@@ -281,7 +281,7 @@ void addLightFieldCommands(CLI::App& app) {
     cmd->add_option("--spread", a->spread, "Beam angular spread (radians, Gaussian sigma)")->capture_default_str();
     cmd->add_option("--tilt", a->tilt, "Beam tilt XxY (radians)")->capture_default_str();
     cmd->add_option("--basis", a->basis, "Reconstruction basis")->capture_default_str();
-    cmd->add_option("--storage", a->storage, "float32 or rgbe")->capture_default_str();
+    cmd->add_option("--storage", a->storage, "float32, half, rgbe or auto (half)")->capture_default_str();
     cmd->add_flag("--fixed-window", a->fixedWindow, "The sensor does not move with the filter (shift 0)");
     cmd->add_option("--out", a->out, "Light field file (.exr)")->required();
     cmd->callback([a] { runSynth(*a); });

@@ -18,14 +18,18 @@ namespace luxfield::cli {
 namespace {
 
 struct SamplerArgs {
-  std::string file, table, lookup = "alias", cell = "exact";
+  std::string file, table, lookup = "alias", cell = "exact", layout = "views", storage = "auto";
   bool noCache = false, rebuild = false;
   uint64_t photons = 200000, seed = 1;  // sampler: photons for the power statistics
 };
 
 fs::path tablePath(const SamplerArgs& a) { return a.table.empty() ? fs::path(a.file + ".sampler") : fs::path(a.table); }
 
-SamplerOptions samplerOptions(const SamplerArgs& a) { return {parseLookup(a.lookup), parseCellSampling(a.cell)}; }
+SamplerOptions samplerOptions(const SamplerArgs& a) {
+  return {parseLookup(a.lookup), parseCellSampling(a.cell), parseTableLayout(a.layout)};
+}
+
+LightField readSamplerLightField(const SamplerArgs& a) { return readLightField(a.file, parseStorageKind(a.storage)); }
 
 // The table of the light field: cached beside it unless --no-cache.
 EmissionSampler openSampler(const LightField& lf, const SamplerArgs& a) {
@@ -52,12 +56,18 @@ void addSamplerOptions(CLI::App* cmd, SamplerArgs& a) {
       ->capture_default_str();
   cmd->add_option("--cell", a.cell, "Inside a cell: exact (mixture of basis functions, equal-power photons) or uniform (the paper)")
       ->capture_default_str();
+  cmd->add_option("--layout", a.layout,
+                  "Table layout for exact cell sampling: views (compact, photons in batches) or cells (the paper's 4D cell table)")
+      ->capture_default_str();
+  cmd->add_option("--storage", a.storage,
+                  "Coefficients in memory: float32, half, rgbe, or auto (the most compact within 0.1 % of the peak: half)")
+      ->capture_default_str();
   cmd->add_option("--table", a.table, "Emission table file (default: FILE.sampler beside the light field)");
   cmd->add_flag("--no-cache", a.noCache, "Build the table in memory only");
 }
 
 void runSampler(const SamplerArgs& a) {
-  const LightField lf = readLightField(a.file);
+  const LightField lf = readSamplerLightField(a);
   const EmissionSampler s = openSampler(lf, a);
   if (quiet()) return;
   const LightFieldGeometry& g = lf.geometry();
@@ -112,7 +122,7 @@ void runRays(const RaysArgs& a) {
   checkOutputFile(a.out);
   checkNotAnInput(a.out, {a.sampler.file, tablePath(a.sampler)});
   if (!isRayFileExtension(a.out)) fail("--out: {} must end in .tm25, .tm25ray or .ray", a.out);
-  const LightField lf = readLightField(a.sampler.file);
+  const LightField lf = readSamplerLightField(a.sampler);
   const EmissionSampler s = openSampler(lf, a.sampler);
   const RaySet rays = emitRays(s, {.count = a.count, .seed = a.seed, .source = a.sampler.file});
   writeTm25(a.out, rays);
@@ -135,7 +145,7 @@ void runIes(const IesArgs& a) {
   std::optional<LightField> lf;
   std::optional<EmissionSampler> s;
   if (!rayFile) {
-    lf.emplace(readLightField(a.sampler.file));
+    lf.emplace(readSamplerLightField(a.sampler));
     s.emplace(openSampler(*lf, a.sampler));
   }
   FarFieldSpec spec;

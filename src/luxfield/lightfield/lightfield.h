@@ -60,6 +60,8 @@ class LightField {
 
   // E_mn at window pixel (k, j), j from the bottom.
   Color E(int m, int n, int k, int j) const { return store_.get(index(m, n, k, j)); }
+  // Where E_mn(k, j) is stored (to prefetch it).
+  const void* address(int m, int n, int k, int j) const { return store_.address(index(m, n, k, j)); }
   std::vector<float> viewData() const { return store_.toFloat(); }
   // The stored coefficients themselves (the layout of the constructor's views) for float32
   // storage, without a copy; nullptr for other storage.

@@ -314,4 +314,43 @@ TEST(Storage, RgbeUsesAQuarterOfTheMemoryWithinItsError) {
   }
 }
 
+// Issue 20: half storage, the default (`auto`), keeps every coefficient within 2^-11 of itself
+// and within 0.1 % of the peak, in half the memory of float32.
+TEST(Storage, HalfIsWithinItsBoundOfEveryCoefficient) {
+  EXPECT_EQ(parseStorageKind("auto"), StorageKind::Half);
+  EXPECT_EQ(toString(StorageKind::Half), "half");
+  EXPECT_LT(storageErrorBound(StorageKind::Half), 1e-3);
+  EXPECT_GT(storageErrorBound(StorageKind::SignedRgbe), 1e-3);  // why auto is not rgbe
+  // Exact halves come back exactly; a tie rounds to even; subnormals are kept.
+  for (float x : {0.0f, 1.0f, -2.5f, 65504.0f, 0x1p-14f, 0x1p-24f, -0x1p-20f, 1000.0f})
+    EXPECT_EQ(halfToFloat(floatToHalf(x)), x) << x;
+  EXPECT_EQ(halfToFloat(floatToHalf(1.0f + 0x1p-11f)), 1.0f);                  // tie, to even
+  EXPECT_EQ(halfToFloat(floatToHalf(1.0f + 3 * 0x1p-11f)), 1.0f + 0x1p-9f);    // tie, to even (up)
+  EXPECT_EQ(halfToFloat(floatToHalf(1.0f + 0x1.8p-11f)), 1.0f + 0x1p-10f);     // above the tie
+  EXPECT_THROW(floatToHalf(1e5f), Error);
+  // Values over 12 decades, both signs: within 2^-11 relative, or 2^-39 of the peak.
+  Rng rng(4);
+  std::vector<float> v(3 * 4000);
+  double peak = 0;
+  for (float& x : v) {
+    x = static_cast<float>((rng.uniform() < 0.3 ? -1 : 1) * std::pow(10.0, 3 - 12 * rng.uniform()));
+    peak = std::max(peak, std::abs(static_cast<double>(x)));
+  }
+  const PixelStore h(v, StorageKind::Half);
+  EXPECT_EQ(h.bytes(), v.size() * 2);
+  double worst = 0;
+  for (size_t i = 0; i < v.size() / 3; ++i) {
+    const Color c = h.get(i);
+    for (size_t k = 0; k < 3; ++k) {
+      const double a = v[3 * i + k], err = std::abs(c[k] - a);
+      ASSERT_LE(err, std::max(0x1p-11 * std::abs(a), 0x1p-39 * peak)) << a;
+      ASSERT_TRUE(a * c[k] >= 0) << "sign lost";
+      worst = std::max(worst, err / peak);
+    }
+  }
+  EXPECT_LT(worst, 1e-3);
+  const LightFieldGeometry g = smallGeometry();
+  EXPECT_EQ(makeSpanLightField(g, {}, testCoefficients, StorageKind::Half).memoryBytes(), g.viewCount() * g.pixelsPerView() * 6);
+}
+
 }  // namespace luxfield

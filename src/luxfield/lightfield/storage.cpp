@@ -2,16 +2,44 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "luxfield/util/enums.h"
 #include "luxfield/util/error.h"
 
 namespace luxfield {
 
-constexpr EnumNames<StorageKind, 2> kStorageNames{
-    "storage", {{{StorageKind::Float32, "float32"}, {StorageKind::SignedRgbe, "rgbe"}}}};
+constexpr EnumNames<StorageKind, 4> kStorageNames{"storage",
+                                                  {{{StorageKind::Float32, "float32"},
+                                                    {StorageKind::Half, "half"},
+                                                    {StorageKind::SignedRgbe, "rgbe"},
+                                                    {StorageKind::Half, "auto"}}}};
 std::string toString(StorageKind k) { return kStorageNames.name(k); }
 StorageKind parseStorageKind(const std::string& s) { return kStorageNames.parse(s); }
+
+double storageErrorBound(StorageKind k) {
+  switch (k) {
+    case StorageKind::Float32: return 0x1p-24;
+    case StorageKind::Half: return 0x1p-11;
+    case StorageKind::SignedRgbe: return 1.0 / 511;
+  }
+  return 1;
+}
+
+uint16_t floatToHalf(float x) {
+  uint32_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  const uint32_t sign = (bits >> 16) & 0x8000u;
+  bits &= 0x7fffffffu;
+  if (!(std::abs(x) < 65520.0f)) fail("half: value {} is outside the half range", x);
+  if (bits < 0x38800000u) {  // below 2^-14: a subnormal half, m 2^-24 (m = 1024 is the smallest normal)
+    const auto m = static_cast<uint32_t>(std::nearbyint(std::abs(x) * 0x1p24f));
+    return static_cast<uint16_t>(sign | m);
+  }
+  uint32_t h = bits - 0x38000000u;  // exponent rebiased from 127 to 15
+  h = (h + 0xfffu + ((h >> 13) & 1u)) >> 13;  // round the mantissa to 10 bits, to nearest even
+  return static_cast<uint16_t>(sign | h);
+}
 
 int signedRgbeBias(double maxMagnitude) {
   if (!(maxMagnitude > 0) || !std::isfinite(maxMagnitude)) return 0;
@@ -65,18 +93,43 @@ PixelStore::PixelStore(const std::vector<float>& rgb, StorageKind kind)
     : kind_(kind), count_(rgb.size() / 3) {
   LUXFIELD_CHECK(rgb.size() % 3 == 0);
   if (kind == StorageKind::Float32) {
-    floats_ = rgb;
+    floats_ = Buffer<float>::copyOf(rgb);
     return;
   }
   double maxAbs = 0;
   for (float v : rgb) maxAbs = std::max(maxAbs, std::abs(static_cast<double>(v)));
+  if (kind == StorageKind::Half) {
+    int e = 0;
+    if (maxAbs > 0 && std::isfinite(maxAbs)) std::frexp(maxAbs, &e);  // maxAbs = f 2^e, f in [0.5, 1)
+    const int bias = maxAbs > 0 && std::isfinite(maxAbs) ? e - 15 : 0;  // the largest at f 2^15
+    halfScale_ = std::ldexp(1.0, bias);
+    const double inverse = std::ldexp(1.0, -bias);
+    halves_.allocate(rgb.size());
+    for (size_t i = 0; i < rgb.size(); ++i) {
+      if (!std::isfinite(rgb[i])) fail("half storage: coefficient {} is {}", i / 3, rgb[i]);
+      halves_[i] = floatToHalf(static_cast<float>(rgb[i] * inverse));
+    }
+    return;
+  }
   bias_ = signedRgbeBias(maxAbs);
-  codes_.resize(count_);
+  codes_.allocate(count_);
   for (size_t i = 0; i < count_; ++i) codes_[i] = encodeSignedRgbe({rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]}, bias_);
 }
 
+PixelStore& PixelStore::operator=(const PixelStore& o) {
+  if (this == &o) return *this;
+  kind_ = o.kind_;
+  count_ = o.count_;
+  floats_ = Buffer<float>::copyOf(o.floats_);
+  halves_ = Buffer<uint16_t>::copyOf(o.halves_);
+  codes_ = Buffer<uint32_t>::copyOf(o.codes_);
+  halfScale_ = o.halfScale_;
+  bias_ = o.bias_;
+  return *this;
+}
+
 std::vector<float> PixelStore::toFloat() const {
-  if (kind_ == StorageKind::Float32) return floats_;
+  if (kind_ == StorageKind::Float32) return {floats_.begin(), floats_.end()};
   std::vector<float> out(3 * count_);
   for (size_t i = 0; i < count_; ++i) {
     const Color v = get(i);

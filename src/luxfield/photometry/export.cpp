@@ -68,8 +68,15 @@ RaySet emitRays(const EmissionSampler& sampler, const RayExport& options) {
   parallelFor(0, blocks, [&](int64_t b) {
     Rng rng(options.seed, static_cast<uint64_t>(b));
     double sum = 0;
-    for (int64_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
-      const EmissionSample e = sampler.sample({rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()});
+    const int64_t first = b * kBlock, last = std::min(n, (b + 1) * kBlock);
+    thread_local std::vector<Uniform4> u;
+    thread_local std::vector<EmissionSample> emitted;
+    u.resize(static_cast<size_t>(last - first));
+    emitted.resize(u.size());
+    for (Uniform4& x : u) x = {rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()};
+    sampler.sample(u, emitted);  // in one batch
+    for (int64_t i = first; i < last; ++i) {
+      const EmissionSample& e = emitted[static_cast<size_t>(i - first)];
       float* r = &rays.data[static_cast<size_t>(i) * items];
       r[0] = static_cast<float>(e.origin.x * 1e3);
       r[1] = static_cast<float>(e.origin.y * 1e3);
@@ -182,8 +189,15 @@ IesProfile farFieldIes(const EmissionSampler& sampler, const FarFieldSpec& spec)
     std::vector<double> local(bins.size(), 0.0);
     double y = 0;
     const R4Sequence seq(mixBits(spec.seed * 0x9e3779b97f4a7c15ULL));
-    for (int64_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
-      const EmissionSample e = sampler.sample({seq(i, 0), seq(i, 1), seq(i, 2), seq(i, 3)});
+    const int64_t first = b * kBlock, last = std::min(n, (b + 1) * kBlock);
+    thread_local std::vector<Uniform4> u;
+    thread_local std::vector<EmissionSample> emitted;
+    u.resize(static_cast<size_t>(last - first));
+    emitted.resize(u.size());
+    for (int64_t i = first; i < last; ++i) u[static_cast<size_t>(i - first)] = {seq(i, 0), seq(i, 1), seq(i, 2), seq(i, 3)};
+    sampler.sample(u, emitted);  // in one batch
+    for (int64_t i = first; i < last; ++i) {
+      const EmissionSample& e = emitted[static_cast<size_t>(i - first)];
       // The signed reconstruction's power: a far field is an integral of the light field, clamped
       // after integration (bins with net negative light are 0), as projections are.
       const double Y =

@@ -210,7 +210,18 @@ class LightFieldLight final : public Light {
   Color power() const override { return Color(lf_->totalFlux()) * scale_; }
   std::optional<LightEmission> sampleEmission(Rng& rng) const override {
     const std::array<double, 4> u = {rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()};
-    const EmissionSample e = sampler_->sample(u);
+    return emission(sampler_->sample(u));
+  }
+  void sampleEmissions(Rng& rng, std::span<std::optional<LightEmission>> out) const override {
+    thread_local std::vector<Uniform4> u;
+    thread_local std::vector<EmissionSample> emitted;
+    u.resize(out.size());
+    emitted.resize(out.size());
+    for (Uniform4& x : u) x = {rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()};
+    sampler_->sample(u, emitted);
+    for (size_t i = 0; i < out.size(); ++i) out[i] = emission(emitted[i]);
+  }
+  std::optional<LightEmission> emission(const EmissionSample& e) const {
     if (!(e.pdf4 > 0)) return std::nullopt;
     return LightEmission{toWorld_.point(e.origin), normalize(toWorld_.vector(e.direction)), Color(e.power) * scale_};
   }

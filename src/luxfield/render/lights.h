@@ -20,6 +20,7 @@
 #include <array>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 
 #include "luxfield/util/warp.h"
@@ -61,6 +62,11 @@ class Light {
   virtual Color power() const = 0;
   // One emitted photon (for photon tracing and the power tests).
   virtual std::optional<LightEmission> sampleEmission(Rng& rng) const = 0;
+  // Many photons at once (photon tracing): the same as calling sampleEmission for each in turn;
+  // measured light fields override it with their batched emission.
+  virtual void sampleEmissions(Rng& rng, std::span<std::optional<LightEmission>> out) const {
+    for (std::optional<LightEmission>& e : out) e = sampleEmission(rng);
+  }
   virtual bool pathTraceable() const { return true; }
 };
 

@@ -209,10 +209,32 @@ std::vector<Photon> traceMap(const Scene& scene, const Distribution1D& lights, M
   parallelFor(0, blocks, [&](int64_t b) {
     Rng rng(kindSeed, static_cast<uint64_t>(b));
     std::vector<Photon>& stored = parts[static_cast<size_t>(b)];
-    for (int64_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
-      const DiscreteSample pick = lights.sample(rng.uniform());
+    // The block's photons are emitted first, light by light in batches (a measured light field's
+    // batched emission), then traced in turn.
+    const int64_t first = b * kBlock, last = std::min(n, (b + 1) * kBlock);
+    const size_t count = static_cast<size_t>(last - first);
+    std::vector<uint32_t> lightOf(count);
+    std::vector<std::optional<LightEmission>> emitted(count);
+    std::vector<size_t> perLight(lights.size() + 1, 0);
+    // Picks and emissions from a stream of their own; the bounces from rng.
+    Rng emission(kindSeed ^ 0x656d6974u, static_cast<uint64_t>(b));
+    for (uint32_t& l : lightOf) {
+      l = lights.sample(emission.uniform()).index;
+      ++perLight[l + 1];
+    }
+    for (size_t l = 0; l < lights.size(); ++l) perLight[l + 1] += perLight[l];
+    {
+      std::vector<std::optional<LightEmission>> grouped(count);
+      for (size_t l = 0; l < lights.size(); ++l)
+        if (perLight[l + 1] > perLight[l])
+          scene.lights[l]->sampleEmissions(emission, std::span(grouped).subspan(perLight[l], perLight[l + 1] - perLight[l]));
+      std::vector<size_t> next(perLight.begin(), perLight.end() - 1);
+      for (size_t i = 0; i < count; ++i) emitted[i] = std::move(grouped[next[lightOf[i]]++]);
+    }
+    for (int64_t i = first; i < last; ++i) {
+      const DiscreteSample pick{lightOf[static_cast<size_t>(i - first)], 0};
       const double sel = lights.pmf(pick.index);
-      const std::optional<LightEmission> e = scene.lights[pick.index]->sampleEmission(rng);
+      const std::optional<LightEmission>& e = emitted[static_cast<size_t>(i - first)];
       if (!e || e->power.isBlack()) continue;
       Color power = e->power / (static_cast<double>(n) * sel);
       Ray ray{spawnPoint(e->origin, e->direction, e->direction), e->direction, 0, 1e30};

@@ -444,9 +444,13 @@ std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l, const std::fi
   } else if (type == "lightfield") {
     const Transform t = parseTransform(l, "transform", file, true);
     const std::filesystem::path f = resolve(base, l.text("file"));
-    auto lf = std::make_shared<const LightField>(readLightField(f));
+    const StorageKind storage =
+        withContext(file + ": " + l.pathOf("storage"), [&] { return parseStorageKind(l.text("storage", "auto")); });
+    auto lf = std::make_shared<const LightField>(readLightField(f, storage));
     const Lookup lookup = withContext(file + ": " + l.pathOf("lookup"), [&] { return parseLookup(l.text("lookup", "alias")); });
-    const SamplerOptions o{lookup, CellSampling::Exact};
+    const TableLayout layout =
+        withContext(file + ": " + l.pathOf("layout"), [&] { return parseTableLayout(l.text("layout", "views")); });
+    const SamplerOptions o{lookup, CellSampling::Exact, layout};
     const auto t0 = std::chrono::steady_clock::now();
     auto sampler = std::make_shared<const EmissionSampler>(EmissionSampler::open(*lf, f.string() + ".sampler", o));
     scene.tableSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

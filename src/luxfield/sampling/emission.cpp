@@ -20,16 +20,20 @@ constexpr EnumNames<CellSampling, 2> kCellSamplingNames{
     "cell sampling", {{{CellSampling::Uniform, "uniform"}, {CellSampling::Exact, "exact"}}}};
 std::string toString(CellSampling c) { return kCellSamplingNames.name(c); }
 CellSampling parseCellSampling(const std::string& s) { return kCellSamplingNames.parse(s); }
+constexpr EnumNames<TableLayout, 2> kTableLayoutNames{
+    "table layout", {{{TableLayout::Views, "views"}, {TableLayout::Cells, "cells"}}}};
+std::string toString(TableLayout l) { return kTableLayoutNames.name(l); }
+TableLayout parseTableLayout(const std::string& s) { return kTableLayoutNames.parse(s); }
 
 namespace {
 
 constexpr char kMagic[8] = {'L', 'X', 'F', 'S', 'A', 'M', 'P', '1'};
-constexpr uint32_t kTableVersion = 2;  // 2: a checksum of the contents ends the file
+constexpr uint32_t kTableVersion = 3;  // 2: a checksum of the contents ends the file; 3: the layout
 
 // x in [a, b] with F(x) = target for the antiderivative F of phi >= 0 (Newton, kept inside a
 // bisection bracket).
-double solveAntiderivative(const PiecewisePolynomial& phi, double target, double a, double b) {
-  double lo = a, hi = b, x = 0.5 * (a + b);
+double solveAntiderivative(const PiecewisePolynomial& phi, double target, double a, double b, double start = NAN) {
+  double lo = a, hi = b, x = start >= a && start <= b ? start : 0.5 * (a + b);
   for (int it = 0; it < 100; ++it) {
     const double f = phi.antiderivative(x) - target;
     if (f > 0) hi = x;
@@ -48,6 +52,7 @@ double solveAntiderivative(const PiecewisePolynomial& phi, double target, double
 EmissionSampler::EmissionSampler(const LightField& lf, SamplerOptions options) : EmissionSampler(lf, options, true) {}
 
 EmissionSampler::EmissionSampler(const LightField& lf, SamplerOptions options, bool build) : lf_(&lf), options_(options) {
+  if (options_.cell == CellSampling::Uniform) options_.layout = TableLayout::Cells;
   const auto start = std::chrono::steady_clock::now();
   layout();
   if (build) buildTables();
@@ -101,34 +106,166 @@ void EmissionSampler::layout() {
       offset3_[b + 1] = offset3_[b] + static_cast<size_t>(Ws_[static_cast<size_t>(I)]) * Hs_[static_cast<size_t>(J)];
     }
   if (offset3_.back() > (size_t{1} << 34)) fail("emission sampler: {} cells is too many", offset3_.back());
+  // phi's inverse antiderivative at 1025 levels: brackets for the views layout's Newton steps.
+  phi_.build(phi);
+  inversePhiTable_.assign(1025, 0.0);
+  inversePhiTable_.front() = lo;
+  inversePhiTable_.back() = hi;
+  for (size_t i = 1; i + 1 < inversePhiTable_.size(); ++i)
+    inversePhiTable_[i] = phi_.solve(phi_.total * static_cast<double>(i) / 1024.0, inversePhiTable_[i - 1], hi, NAN);
+  inverseSlope_.assign(inversePhiTable_.size(), 0.0);
+  for (size_t i = 0; i < inversePhiTable_.size(); ++i) {
+    const double p = phi_(std::min(inversePhiTable_[i], std::nextafter(hi, lo)));
+    inverseSlope_[i] = p > 1e-6 * phi.maxValue() ? phi_.total / p : 0;  // 0: no slope (phi vanishes there)
+  }
+  if (views()) {
+    rowBlocks_ = (g.W + kViewBlock - 1) / kViewBlock;
+    levels_[0].cdf.allocate(g.viewCount());
+    levels_[1].cdf.allocate(g.viewCount() * static_cast<size_t>(g.H));
+    levels_[2].cdf.allocate(g.viewCount() * static_cast<size_t>(g.H) * static_cast<size_t>(rowBlocks_));
+    levels_[3].cdf.clear();
+    return;
+  }
   levels_[0].cdf.assign(static_cast<size_t>(NI_), 0);
   levels_[1].cdf.assign(static_cast<size_t>(NI_) * NJ_, 0);
   levels_[2].cdf.allocate(offset2_.back());  // filled block by block, in parallel
   levels_[3].cdf.allocate(offset3_.back());
 }
 
+double EmissionSampler::inversePhi(double r) const {
+  const size_t n = inversePhiTable_.size() - 1;
+  const double scaled = r * static_cast<double>(n);
+  const size_t i = std::min(n - 1, static_cast<size_t>(scaled));
+  const double a = inversePhiTable_[i], b = inversePhiTable_[i + 1], t = scaled - static_cast<double>(i);
+  // The start: cubic Hermite in r (the inverse's slope is total / phi at the nodes), linear where
+  // phi vanishes at a node; one or two Newton steps then reach the last bit.
+  double start = a + (b - a) * t;
+  const double sa = inverseSlope_[i], sb = inverseSlope_[i + 1];
+  if (sa > 0 && sb > 0) {
+    const double h = 1.0 / static_cast<double>(n), t2 = t * t, t3 = t2 * t;
+    start = (2 * t3 - 3 * t2 + 1) * a + (t3 - 2 * t2 + t) * h * sa + (-2 * t3 + 3 * t2) * b + (t3 - t2) * h * sb;
+  }
+  return phi_.solve(r * phi_.total, a, b, start);
+}
+
+void EmissionSampler::FlatPhi::build(const PiecewisePolynomial& phi) {
+  breaks = phi.breaks();
+  lo = breaks.front();
+  hi = breaks.back();
+  C = phi.degree() + 1;
+  const size_t pieces = phi.pieceCount(), c = static_cast<size_t>(C);
+  value.assign(pieces * c, 0.0);
+  integral.assign(pieces * (c + 1), 0.0);
+  double cumulative = 0;
+  for (size_t i = 0; i < pieces; ++i) {
+    const std::vector<double>& p = phi.pieceCoefficients(i);
+    double* a = &integral[i * (c + 1)];
+    a[0] = cumulative;
+    for (size_t k = 0; k < c; ++k) {
+      value[i * c + k] = p[k];
+      a[k + 1] = p[k] / static_cast<double>(k + 1);
+    }
+    const double h = breaks[i + 1] - breaks[i];
+    double F = 0;
+    for (size_t k = c + 1; k-- > 1;) F = F * h + a[k];
+    cumulative += F * h;
+  }
+  total = cumulative;
+}
+
+void EmissionSampler::FlatPhi::both(double x, double& v, double& F) const {
+  if (!(x > lo)) {
+    v = F = 0;
+    return;
+  }
+  if (x >= hi) {
+    v = 0;
+    F = total;
+    return;
+  }
+  const int i = piece(x);
+  const size_t c = static_cast<size_t>(C), pi = static_cast<size_t>(i);
+  const double t = x - breaks[pi], *p = &value[pi * c], *a = &integral[pi * (c + 1)];
+  v = 0;
+  double g = 0;
+  for (size_t k = c; k-- > 0;) {
+    v = v * t + p[k];
+    g = g * t + a[k + 1];
+  }
+  F = a[0] + g * t;
+}
+
+double EmissionSampler::FlatPhi::solve(double target, double a, double b, double start) const {
+  double lower = a, upper = b, x = start >= a && start <= b ? start : 0.5 * (a + b);
+  for (int it = 0; it < 100; ++it) {
+    double slope = 0, F = 0;
+    both(x, slope, F);
+    const double f = F - target;
+    if (f > 0) upper = x;
+    else lower = x;
+    if (std::abs(f) <= 1e-15 || upper - lower <= 1e-15 * std::max(1.0, std::abs(x))) break;
+    double next = slope > 0 ? x - f / slope : 0.5 * (lower + upper);
+    if (!(next > lower && next < upper)) next = 0.5 * (lower + upper);
+    // A Newton step this small leaves an error of the order of its square: done.
+    const bool converged = slope > 0 && std::abs(next - x) <= 1e-9 * (b - a);
+    x = next;
+    if (converged) break;
+  }
+  return std::clamp(x, a, b);
+}
+
+bool EmissionSampler::levelHasLookup(int level) const {
+  return options_.lookup != Lookup::Binary && !(views() && level >= 2);
+}
+
+size_t EmissionSampler::lookupEntries(int level) const {
+  return levelHasLookup(level) ? levels_[static_cast<size_t>(level)].cdf.size() : 0;
+}
+
+template <typename F>
+void EmissionSampler::forEachDistribution(F&& f) const {
+  const LightFieldGeometry& g = lf_->geometry();
+  if (views()) {
+    f(0, size_t{0}, g.viewCount());
+    for (size_t v = 0; v < g.viewCount(); ++v) f(1, v * static_cast<size_t>(g.H), static_cast<size_t>(g.H));
+    const size_t rows = g.viewCount() * static_cast<size_t>(g.H);
+    for (size_t r = 0; r < rows; ++r) f(2, r * static_cast<size_t>(rowBlocks_), static_cast<size_t>(rowBlocks_));
+    return;
+  }
+  f(0, size_t{0}, static_cast<size_t>(NI_));
+  for (int I = 0; I < NI_; ++I) {
+    f(1, static_cast<size_t>(I) * NJ_, static_cast<size_t>(NJ_));
+    for (int J = 0; J < NJ_; ++J) {
+      const size_t b = static_cast<size_t>(I) * NJ_ + J;
+      const size_t Ws = static_cast<size_t>(Ws_[static_cast<size_t>(I)]), Hs = static_cast<size_t>(Hs_[static_cast<size_t>(J)]);
+      f(2, offset2_[b], Ws);
+      for (size_t K = 0; K < Ws; ++K) f(3, offset3_[b] + K * Hs, Hs);
+    }
+  }
+}
+
 uint64_t EmissionSampler::dataKey(const LightField& lf) {
   uint64_t h = mixBits(0x6c7866u ^ kTableVersion);
   const std::string header = lightFieldHeader(lf).dump();
   for (char c : header) h = mixBits(h ^ static_cast<unsigned char>(c));
-  // The data in chunks hashed in parallel, then combined in order.
-  const std::vector<float> data = lf.viewData();
-  constexpr size_t kChunk = size_t{1} << 18;
-  const size_t chunks = (data.size() + kChunk - 1) / kChunk;
-  std::vector<uint64_t> parts(chunks);
-  parallelFor(0, static_cast<int64_t>(chunks), [&](int64_t c) {
-    const size_t begin = static_cast<size_t>(c) * kChunk, end = std::min(data.size(), begin + kChunk);
-    uint64_t a = mixBits(static_cast<uint64_t>(c)), b = ~a;
-    size_t i = begin;
-    for (; i + 1 < end; i += 2) {  // two independent lanes
-      a = mixBits(a ^ std::bit_cast<uint32_t>(data[i]));
-      b = mixBits(b ^ std::bit_cast<uint32_t>(data[i + 1]));
-    }
-    if (i < end) a = mixBits(a ^ std::bit_cast<uint32_t>(data[i]));
-    parts[static_cast<size_t>(c)] = mixBits(a ^ (b << 1));
+  // The decoded data view by view, hashed in parallel (without a copy of the whole), then
+  // combined in order.
+  const LightFieldGeometry& g = lf.geometry();
+  std::vector<uint64_t> parts(g.viewCount());
+  parallelFor(0, static_cast<int64_t>(g.viewCount()), [&](int64_t v) {
+    const int m = static_cast<int>(v % g.Nu), n = static_cast<int>(v / g.Nu);
+    uint64_t a = mixBits(static_cast<uint64_t>(v)), b = ~a, c = a ^ 0x5bd1e995u;
+    for (int j = 0; j < g.H; ++j)
+      for (int k = 0; k < g.W; ++k) {  // three independent lanes
+        const Color e = lf.E(m, n, k, j);
+        a = mixBits(a ^ std::bit_cast<uint32_t>(static_cast<float>(e.r)));
+        b = mixBits(b ^ std::bit_cast<uint32_t>(static_cast<float>(e.g)));
+        c = mixBits(c ^ std::bit_cast<uint32_t>(static_cast<float>(e.b)));
+      }
+    parts[static_cast<size_t>(v)] = mixBits(a ^ (b << 1) ^ (c << 2));
   });
   for (uint64_t p : parts) h = mixBits(h ^ p);
-  return mixBits(h ^ data.size());
+  return mixBits(h ^ (g.viewCount() * g.pixelsPerView() * 3) ^ static_cast<uint64_t>(lf.storageKind()));
 }
 
 double EmissionSampler::proposalCoefficient(int m, int n, int K, int L) const {
@@ -148,9 +285,15 @@ void EmissionSampler::buildLookup(int level, size_t offset, size_t n) {
 
 void EmissionSampler::buildTables() {
   const LightFieldGeometry& g = lf_->geometry();
-  for (Level& l : levels_) {
-    l.table.allocate(options_.lookup == Lookup::Binary ? 0 : l.cdf.size());
-    l.probability.allocate(options_.lookup == Lookup::Alias ? l.cdf.size() : 0);
+  for (size_t i = 0; i < levels_.size(); ++i) {
+    Level& l = levels_[i];
+    l.table.allocate(lookupEntries(static_cast<int>(i)));
+    l.probability.allocate(options_.lookup == Lookup::Alias ? lookupEntries(static_cast<int>(i)) : 0);
+  }
+  if (views()) {
+    buildViewTables();
+    computeFluxScale();
+    return;
   }
   // 1. The proposal coefficients E+ (mean of the clamped channels).
   proposal_.allocate(g.viewCount() * g.pixelsPerView());
@@ -207,7 +350,6 @@ void EmissionSampler::buildTables() {
   totalWeight_ = buildCumulative(rows, levels_[0].cdf);
   buildLookup(0, 0, static_cast<size_t>(NI_));
   computeViewMass();
-  computeSweep();
   // Eq. 10 for the proposal: sum of A A E+ ds dt over all cells (grid-unit A, so du dv cancel).
   proposalFlux_ = totalWeight_ * g.ds * g.dt;
   computeFluxScale();
@@ -243,6 +385,7 @@ void EmissionSampler::computeFluxScale() {
 
 void EmissionSampler::computeViewMass() {
   const LightFieldGeometry& g = lf_->geometry();
+  if (views()) return computeViewMassViews();
   viewMass_.assign(g.viewCount(), 0.0);
   for (size_t v = 0; v < g.viewCount(); ++v) {
     double m = 0;
@@ -288,6 +431,14 @@ EmissionSampler::PositionSample EmissionSampler::samplePosition(const Uniform3& 
   const LightFieldGeometry& g = lf_->geometry();
   PositionSample out;
   if (!(totalWeight_ > 0)) return out;
+  if (views()) {  // a view by its mass (level 0), then phi_m and phi_n
+    const DiscreteSample sv = pick(0, 0, g.viewCount(), u[0]);
+    const int m = static_cast<int>(sv.index % static_cast<uint32_t>(g.Nu)), n = static_cast<int>(sv.index / static_cast<uint32_t>(g.Nu));
+    out.u = g.uView(0) + (m + inversePhi(sv.remainder)) * g.du;
+    out.v = g.vView(0) + (n + inversePhi(u[1])) * g.dv;
+    out.pdfArea = positionPdf(out.u, out.v);
+    return out;
+  }
   const DiscreteSample sI = pick(0, 0, static_cast<size_t>(NI_), u[0]);
   const int I = static_cast<int>(sI.index);
   const DiscreteSample sJ = pick(1, static_cast<size_t>(I) * NJ_, static_cast<size_t>(NJ_), u[1]);
@@ -319,13 +470,28 @@ double EmissionSampler::positionPdf(double u, double v) const {
   return sum / (totalWeight_ * g.du * g.dv);
 }
 
-void EmissionSampler::computeSweep() {
+const Buffer<float>& EmissionSampler::sweep() const {
+  std::call_once(*sweepOnce_, [this] { computeSweep(); });
+  return sweep_;
+}
+
+void EmissionSampler::computeSweep() const {
   {
     const LightFieldGeometry& g = lf_->geometry();
     const int hw = std::max(1, std::abs(g.sw)), hh = std::max(1, std::abs(g.sh));
-    sweep_.allocate(proposal_.size());
+    sweep_.allocate(g.viewCount() * g.pixelsPerView());
     parallelFor(0, static_cast<int64_t>(g.viewCount()), [&](int64_t v) {
-      const float* src = &proposal_[static_cast<size_t>(v) * g.pixelsPerView()];
+      std::vector<float> own;
+      const float* src = nullptr;
+      if (views()) {  // E+ from the coefficients
+        own.resize(g.pixelsPerView());
+        const int m = static_cast<int>(v % g.Nu), n = static_cast<int>(v / g.Nu);
+        for (int j = 0; j < g.H; ++j)
+          for (int k = 0; k < g.W; ++k) own[static_cast<size_t>(j) * g.W + k] = static_cast<float>(positivePart(lf_->E(m, n, k, j)));
+        src = own.data();
+      } else {
+        src = &proposal_[static_cast<size_t>(v) * g.pixelsPerView()];
+      }
       float* dst = &sweep_[static_cast<size_t>(v) * g.pixelsPerView()];
       std::vector<double> row(static_cast<size_t>(g.W) * g.H);
       for (int j = 0; j < g.H; ++j)
@@ -350,7 +516,7 @@ double EmissionSampler::towardsWeights(Vec3 x, std::vector<double>& w) const {
   const double h = x.z - g.zS;
   if (!(h > 0)) return 0;
   const double f = g.d / h;
-  const Buffer<float>& sw = sweep_;
+  const Buffer<float>& sw = sweep();
   double total = 0;
   for (int n = 0; n < g.Nv; ++n) {
     const double vn = g.vView(n), t = vn + (x.y - vn) * f;
@@ -446,6 +612,17 @@ double EmissionSampler::cellProbability(int I, int J, int K, int L) const {
   const int k = K - K0_[static_cast<size_t>(I)], l = L - L0_[static_cast<size_t>(J)];
   const int Ws = Ws_[static_cast<size_t>(I)], Hs = Hs_[static_cast<size_t>(J)];
   if (k < 0 || k >= Ws || l < 0 || l >= Hs) return 0;
+  if (views()) {  // w(I, J, K, L) / total, from the coefficients
+    if (!(totalWeight_ > 0)) return 0;
+    const LightFieldGeometry& g = lf_->geometry();
+    double w = 0;
+    for (const Overlap& ou : overlapU_[static_cast<size_t>(I)])
+      for (const Overlap& ov : overlapV_[static_cast<size_t>(J)]) {
+        const int kk = K - g.offsetS(ou.view), jj = L - g.offsetT(ov.view);
+        if (kk >= 0 && kk < g.W && jj >= 0 && jj < g.H) w += ou.area * ov.area * positivePart(lf_->E(ou.view, ov.view, kk, jj));
+      }
+    return w / totalWeight_;
+  }
   const size_t b = static_cast<size_t>(I) * NJ_ + J;
   return pmf(0, 0, static_cast<uint32_t>(I)) * pmf(1, static_cast<size_t>(I) * NJ_, static_cast<uint32_t>(J)) *
          pmf(2, offset2_[b], static_cast<uint32_t>(k)) * pmf(3, offset3_[b] + static_cast<size_t>(k) * Hs, static_cast<uint32_t>(l));
@@ -454,29 +631,47 @@ double EmissionSampler::cellProbability(int I, int J, int K, int L) const {
 void EmissionSampler::evaluate(int I, int J, int K, int L, double gu, double gv, Color& rgb,
                                double* proposal) const {
   const LightFieldGeometry& g = lf_->geometry();
-  const PiecewisePolynomial& phi = lf_->basis().primal.function();
   rgb = {0, 0, 0};
   if (proposal) *proposal = 0;
+  const std::vector<Overlap>& overlapsU = overlapU_[static_cast<size_t>(I)];
+  constexpr size_t kMost = 16;
+  double wu[kMost];
+  const size_t nu = std::min(kMost, overlapsU.size());
+  for (size_t a = 0; a < nu; ++a) wu[a] = phi_(gu - overlapsU[a].view);
   for (const Overlap& ov : overlapV_[static_cast<size_t>(J)]) {
     const int j = L - g.offsetT(ov.view);
-    const double wv = phi(gv - ov.view);
-    if (j < 0 || j >= g.H || wv == 0) continue;
-    for (const Overlap& ou : overlapU_[static_cast<size_t>(I)]) {
+    if (j < 0 || j >= g.H) continue;
+    const double wv = phi_(gv - ov.view);
+    if (wv == 0) continue;
+    for (size_t a = 0; a < overlapsU.size(); ++a) {
+      const Overlap& ou = overlapsU[a];
       const int k = K - g.offsetS(ou.view);
-      const double w = phi(gu - ou.view) * wv;
-      if (k < 0 || k >= g.W || w == 0) continue;
+      if (k < 0 || k >= g.W) continue;
+      const double w = (a < kMost ? wu[a] : phi_(gu - ou.view)) * wv;
+      if (w == 0) continue;
       const Color e = lf_->E(ou.view, ov.view, k, j);
       rgb[0] += w * e.r;
       rgb[1] += w * e.g;
       rgb[2] += w * e.b;
-      if (proposal) *proposal += w * proposal_[((static_cast<size_t>(ov.view) * g.Nu + ou.view) * g.H + j) * g.W + k];
+      if (proposal)
+        *proposal += w * (views() ? positivePart(e) : proposal_[((static_cast<size_t>(ov.view) * g.Nu + ou.view) * g.H + j) * g.W + k]);
     }
   }
+}
+
+void EmissionSampler::sample(std::span<const Uniform4> u, std::span<EmissionSample> out) const {
+  LUXFIELD_CHECK(u.size() == out.size());
+  if (views()) return sampleViews(u, out);
+  for (size_t i = 0; i < u.size(); ++i) out[i] = sample(u[i]);
 }
 
 EmissionSample EmissionSampler::sample(const Uniform4& u) const {
   const LightFieldGeometry& g = lf_->geometry();
   EmissionSample out;
+  if (views()) {
+    sampleViews(std::span<const Uniform4>(&u, 1), std::span<EmissionSample>(&out, 1));
+    return out;
+  }
   if (!(totalWeight_ > 0)) return out;
   const DiscreteSample sI = pick(0, 0, static_cast<size_t>(NI_), u[0]);
   const int I = static_cast<int>(sI.index);
@@ -500,22 +695,38 @@ EmissionSample EmissionSampler::sample(const Uniform4& u) const {
       gv = pick->gv;
       rt = pick->remainder;
     }
+    finish(I, J, gu, gv, K, L, sK.remainder, rt, out);
+    return out;
   }
   out.ray.u = g.uView(0) + gu * g.du;
   out.ray.v = g.vView(0) + gv * g.dv;
   out.ray.s = g.s0() + (K + sK.remainder) * g.ds;
   out.ray.t = g.t0() + (L + rt) * g.dt;
   Color rgb;
+  evaluate(I, J, K, L, gu, gv, rgb, nullptr);
+  // The four conditionals just looked up.
+  out.pdf4 = pmf(0, 0, sI.index) * pmf(1, static_cast<size_t>(I) * NJ_, sJ.index) * pmf(2, offset2_[b], sK.index) *
+             pmf(3, offset3_[b] + static_cast<size_t>(sK.index) * Hs, sL.index) / cellVolume;
+  completeSample(rgb, out);
+  return out;
+}
+
+void EmissionSampler::finish(int I, int J, double gu, double gv, int K, int L, double rs, double rt,
+                             EmissionSample& out) const {
+  const LightFieldGeometry& g = lf_->geometry();
+  out.ray.u = g.uView(0) + gu * g.du;
+  out.ray.v = g.vView(0) + gv * g.dv;
+  out.ray.s = g.s0() + (K + rs) * g.ds;
+  out.ray.t = g.t0() + (L + rt) * g.dt;
+  Color rgb;
   double proposal = 0;
-  const bool exact = options_.cell == CellSampling::Exact;
-  evaluate(I, J, K, L, gu, gv, rgb, exact ? &proposal : nullptr);
-  if (exact) {
-    out.pdf4 = proposal / (totalWeight_ * cellVolume);
-  } else {
-    // The four conditionals just looked up.
-    out.pdf4 = pmf(0, 0, sI.index) * pmf(1, static_cast<size_t>(I) * NJ_, sJ.index) * pmf(2, offset2_[b], sK.index) *
-               pmf(3, offset3_[b] + static_cast<size_t>(sK.index) * Hs, sL.index) / cellVolume;
-  }
+  evaluate(I, J, K, L, gu, gv, rgb, &proposal);
+  out.pdf4 = proposal / (totalWeight_ * g.du * g.dv * g.ds * g.dt);
+  completeSample(rgb, out);
+}
+
+void EmissionSampler::completeSample(const Color& rgb, EmissionSample& out) const {
+  const LightFieldGeometry& g = lf_->geometry();
   // Flux density sum phi phi E / (du dv), clamped, over the pdf.
   for (size_t c = 0; c < 3; ++c) {
     const double f = std::max(0.0, rgb[c]) / (g.du * g.dv);
@@ -527,7 +738,6 @@ EmissionSample EmissionSampler::sample(const Uniform4& u) const {
   out.origin = Vec3(out.ray.u, out.ray.v, g.zS);
   out.direction = d / R;
   out.pdf = out.pdf4 * R * R * R / g.d;
-  return out;
 }
 
 bool EmissionSampler::locate(const TwoPlaneRay& r, int& I, int& J, int& K, int& L, double& gu, double& gv) const {
@@ -590,7 +800,8 @@ std::optional<Uniform4> EmissionSampler::invert(const TwoPlaneRay& r) const {
 }
 
 size_t EmissionSampler::memoryBytes() const {
-  size_t bytes = proposal_.size() * sizeof(float) + (offset2_.size() + offset3_.size()) * sizeof(size_t);
+  size_t bytes = (proposal_.size() + sweep_.size()) * sizeof(float) + (offset2_.size() + offset3_.size()) * sizeof(size_t) +
+                 (viewMass_.size() + inversePhiTable_.size()) * sizeof(double);
   for (const Level& l : levels_)
     bytes += l.cdf.size() * sizeof(double) + l.probability.size() * sizeof(float) + l.table.size() * sizeof(uint32_t);
   return bytes;
@@ -658,9 +869,11 @@ void EmissionSampler::save(const std::filesystem::path& path) const {
   {
     std::ofstream out(output.tempPath(), std::ios::binary);
     out.write(kMagic, sizeof kMagic);
-    const uint32_t version = kTableVersion, lookup = static_cast<uint32_t>(options_.lookup);
+    const uint32_t version = kTableVersion, lookup = static_cast<uint32_t>(options_.lookup),
+                   layout = static_cast<uint32_t>(options_.layout);
     out.write(reinterpret_cast<const char*>(&version), sizeof version);
     out.write(reinterpret_cast<const char*>(&lookup), sizeof lookup);
+    out.write(reinterpret_cast<const char*>(&layout), sizeof layout);
     out.write(reinterpret_cast<const char*>(&key_), sizeof key_);
     out.write(reinterpret_cast<const char*>(&totalWeight_), sizeof totalWeight_);
     uint64_t checksum = hashBytes(&totalWeight_, sizeof totalWeight_, key_);
@@ -686,7 +899,7 @@ std::string EmissionSampler::validate() const {
     if (!(proposal_[i] >= 0) || !std::isfinite(proposal_[i]))
       return fmt::format("proposal entry {} is {} (must be finite and >= 0)", i, proposal_[i]);
   std::string problem;
-  auto check = [&](int level, size_t offset, size_t n) {
+  forEachDistribution([&](int level, size_t offset, size_t n) {
     if (!problem.empty() || n == 0) return;
     const Level& l = levels_[static_cast<size_t>(level)];
     double previous = 0;
@@ -697,31 +910,21 @@ std::string EmissionSampler::validate() const {
         return;
       }
       previous = c;
-      if (options_.lookup == Lookup::Alias) {
+      if (options_.lookup == Lookup::Alias && levelHasLookup(level)) {
         const float q = l.probability[offset + i];
         if (!(q >= 0 && q <= 1)) {
           problem = fmt::format("level {} alias probability {} is {} (must be in [0, 1])", level, offset + i, q);
           return;
         }
       }
-      if (options_.lookup != Lookup::Binary && l.table[offset + i] >= n) {
+      if (levelHasLookup(level) && l.table[offset + i] >= n) {
         problem = fmt::format("level {} {} index {} is {} (the distribution has {} entries)", level,
                               options_.lookup == Lookup::Alias ? "alias" : "guide", offset + i, l.table[offset + i], n);
         return;
       }
     }
     if (previous != 1) problem = fmt::format("level {} distribution at {} ends at {}, not 1", level, offset, previous);
-  };
-  check(0, 0, static_cast<size_t>(NI_));
-  for (int I = 0; I < NI_; ++I) {
-    check(1, static_cast<size_t>(I) * NJ_, static_cast<size_t>(NJ_));
-    for (int J = 0; J < NJ_; ++J) {
-      const size_t b = static_cast<size_t>(I) * NJ_ + J;
-      const size_t Ws = static_cast<size_t>(Ws_[static_cast<size_t>(I)]), Hs = static_cast<size_t>(Hs_[static_cast<size_t>(J)]);
-      check(2, offset2_[b], Ws);
-      for (size_t K = 0; K < Ws; ++K) check(3, offset3_[b] + K * Hs, Hs);
-    }
-  }
+  });
   return problem;
 }
 
@@ -734,31 +937,34 @@ std::optional<EmissionSampler> EmissionSampler::load(const LightField& lf, const
   char magic[8];
   in.read(magic, sizeof magic);
   if (!in || std::memcmp(magic, kMagic, sizeof magic) != 0) fail("{}: not a luxfield emission table", path.string());
-  uint32_t version = 0, lookup = 0;
+  uint32_t version = 0, lookup = 0, layout = 0;
   uint64_t key = 0;
   double total = 0;
   in.read(reinterpret_cast<char*>(&version), sizeof version);
   in.read(reinterpret_cast<char*>(&lookup), sizeof lookup);
+  if (in && version == kTableVersion) in.read(reinterpret_cast<char*>(&layout), sizeof layout);
   in.read(reinterpret_cast<char*>(&key), sizeof key);
   in.read(reinterpret_cast<char*>(&total), sizeof total);
   if (!in) fail("{}: truncated header", path.string());
-  // Another version's table, another light field's or another lookup's: out of date, not damaged.
-  if (version != kTableVersion || key != dataKey(lf) || lookup != static_cast<uint32_t>(options.lookup)) {
+  EmissionSampler s(lf, options, false);
+  // Another version's table, another light field's, lookup's or layout's: out of date, not damaged.
+  if (version != kTableVersion || key != dataKey(lf) || lookup != static_cast<uint32_t>(options.lookup) ||
+      layout != static_cast<uint32_t>(s.options_.layout)) {
     if (stale) *stale = true;
     return std::nullopt;
   }
-  EmissionSampler s(lf, options, false);
   s.key_ = key;
   s.totalWeight_ = total;
   uint64_t checksum = hashBytes(&total, sizeof total, key);
-  readVector(in, s.proposal_, lf.geometry().viewCount() * lf.geometry().pixelsPerView(), "the proposal", path, checksum);
+  readVector(in, s.proposal_, s.views() ? 0 : lf.geometry().viewCount() * lf.geometry().pixelsPerView(), "the proposal", path,
+             checksum);
   for (size_t i = 0; i < 4; ++i) {
     Level& l = s.levels_[i];
-    const size_t n = l.cdf.size();
+    const size_t n = l.cdf.size(), lookups = s.lookupEntries(static_cast<int>(i));
     readVector(in, l.cdf, n, fmt::format("level {} cumulative table", i), path, checksum);
-    readVector(in, l.probability, options.lookup == Lookup::Alias ? n : 0, fmt::format("level {} alias probabilities", i), path,
-               checksum);
-    readVector(in, l.table, options.lookup == Lookup::Binary ? 0 : n, fmt::format("level {} lookup table", i), path, checksum);
+    readVector(in, l.probability, options.lookup == Lookup::Alias ? lookups : 0, fmt::format("level {} alias probabilities", i),
+               path, checksum);
+    readVector(in, l.table, lookups, fmt::format("level {} lookup table", i), path, checksum);
   }
   uint64_t stored = 0;
   in.read(reinterpret_cast<char*>(&stored), sizeof stored);
@@ -768,7 +974,6 @@ std::optional<EmissionSampler> EmissionSampler::load(const LightField& lf, const
   if (stored != checksum) fail("{}: damaged table: checksum mismatch", path.string());
   s.proposalFlux_ = total * lf.geometry().ds * lf.geometry().dt;
   s.computeViewMass();
-  s.computeSweep();
   s.computeFluxScale();
   return s;
 }

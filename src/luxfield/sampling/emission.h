@@ -27,6 +27,21 @@
 //     clamped reconstruction and the power is max(0, reconstruction) / proposal: unbiased for the
 //     clamped light field, with a spread of photon powers.
 //
+// Two table layouts (TableLayout) hold the same exact distribution:
+//   Cells (the paper's, above): the factored 4D cell table, 8 bytes per cell for the cumulative
+//     table and 4 or 8 more for the lookup, plus the proposal E+ per view pixel (4 bytes).
+//   Views (the default for exact cell sampling): the mixture sampled in the other order. A view
+//     (m, n) by (integral phi)^2 M_mn (M_mn = sum of the view's E+), u and v from phi_m and phi_n
+//     on their whole support, a row j of the view by its sum of E+, a block of kViewBlock pixels
+//     of the row by its sum (binary search in the row's cumulative table), the pixel of the block
+//     by E+ read from the coefficients themselves, (s, t) uniform in the pixel. Its density is
+//     sum_mn phi_m phi_n E+_mn / normaliser, exactly the exact cell sampling's, and its pdf is
+//     evaluated the same way (from the coefficients). Its tables: 8 bytes per block of pixels
+//     (about 1 byte a cell at the paper's size), 16 per row and per view; no proposal copy.
+//     Photons emitted in batches (sample(span, span)) walk the levels for a group of photons at
+//     a time and prefetch the next level's table rows and coefficients for the whole group, so
+//     the cache misses of one photon overlap those of the others.
+//
 // Measures. pdf4 is the density in du dv ds dt (m^-4). A ray leaving S at o with direction w
 // has pdf (area on S x solid angle) = pdf4 * R^3 / d, R the distance from S to M along the ray.
 // power is the flux estimate of one sample (W): emit N photons with power / N each.
@@ -35,6 +50,9 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
+#include <mutex>
+#include <span>
 #include <optional>
 #include <string>
 #include <vector>
@@ -64,10 +82,19 @@ struct EmissionSample {
   double pdf = 0;                   // area on S x solid angle
 };
 
+enum class TableLayout { Views, Cells };
+std::string toString(TableLayout l);
+TableLayout parseTableLayout(const std::string& s);  // "views", "cells"
+
 struct SamplerOptions {
   Lookup lookup = Lookup::Alias;
   CellSampling cell = CellSampling::Exact;
+  // Uniform cell sampling always uses the cell table; exact cell sampling either.
+  TableLayout layout = TableLayout::Views;
 };
+
+// Pixels per block of a view row in the views layout's lowest table.
+constexpr int kViewBlock = 8;
 
 // Whether the file starts as a luxfield emission table does (its magic), whatever its state.
 bool isEmissionTableFile(const std::filesystem::path& path);
@@ -94,6 +121,9 @@ class EmissionSampler {
   // From 4 uniform numbers in [0, 1). Photons outside any cell (an all-zero light field) get
   // zero power.
   EmissionSample sample(const Uniform4& u) const;
+  // The same for many photons at once: out[i] = sample(u[i]) exactly, faster (the views layout
+  // overlaps the photons' memory accesses). out.size() must equal u.size().
+  void sample(std::span<const Uniform4> u, std::span<EmissionSample> out) const;
   // Uniform cell sampling only (the exact one mixes views): the numbers that sample() maps to
   // this ray, for binary and inverted lookups. Empty outside the table's support.
   std::optional<Uniform4> invert(const TwoPlaneRay& r) const;
@@ -132,7 +162,8 @@ class EmissionSampler {
   int intervalsV() const { return NJ_; }
   double intervalStartU(int I) const;  // a_I in grid units
   double intervalStartV(int J) const;
-  size_t cellCount() const { return levels_[3].cdf.size(); }
+  // The 4D cells the distribution is defined on (those the cell table stores).
+  size_t cellCount() const { return offset3_.empty() ? 0 : offset3_.back(); }
   size_t memoryBytes() const;
   double buildSeconds() const { return buildSeconds_; }
   uint64_t key() const {
@@ -153,7 +184,56 @@ class EmissionSampler {
     double area;  // A: integral of phi over the interval, grid units
   };
   EmissionSampler(const LightField& lf, SamplerOptions options, bool build);
+  bool views() const { return options_.layout == TableLayout::Views; }
   void layout();
+  // The views layout: its tables, its batched sampling (emission_views.cpp).
+  void buildViewTables();
+  void sampleViews(std::span<const Uniform4> u, std::span<EmissionSample> out) const;
+  // E+ of a coefficient: the mean of its clamped channels.
+  static double positivePart(const Color& e) {
+    return (std::max(0.0, double{e.r}) + std::max(0.0, double{e.g}) + std::max(0.0, double{e.b})) / 3;
+  }
+  // phi and its antiderivative in flat arrays (the sampler evaluates them several times a photon):
+  // the same values as the basis's PiecewisePolynomial to rounding.
+  struct FlatPhi {
+    std::vector<double> breaks, value, integral;  // per piece: C value and C + 1 antiderivative coefficients
+    int C = 0;
+    double lo = 0, hi = 0, total = 0;
+    void build(const PiecewisePolynomial& phi);
+    int piece(double x) const {  // -1 outside [lo, hi)
+      if (!(x >= lo && x < hi)) return -1;
+      int i = 0;
+      while (x >= breaks[static_cast<size_t>(i) + 1]) ++i;
+      return i;
+    }
+    double operator()(double x) const {
+      const int i = piece(x);
+      if (i < 0) return 0;
+      const double t = x - breaks[static_cast<size_t>(i)], *c = &value[static_cast<size_t>(i) * static_cast<size_t>(C)];
+      double v = 0;
+      for (int k = C; k-- > 0;) v = v * t + c[k];
+      return v;
+    }
+    // phi(x) and its integral up to x.
+    void both(double x, double& v, double& F) const;
+    // x in [a, b] with the integral of phi up to x = target (Newton inside a bisection bracket).
+    double solve(double target, double a, double b, double start) const;
+  };
+  FlatPhi phi_;
+  // x in phi's support with (integral of phi up to x) = r * integral phi.
+  double inversePhi(double r) const;
+  std::vector<double> inversePhiTable_;  // x at r = i / (size - 1)
+  std::vector<double> inverseSlope_;     // dx / dr there (0 where phi vanishes)
+  int rowBlocks_ = 0;                    // blocks per view row (views layout)
+  // Finishes a photon at grid point (gu, gv) of S intervals (I, J), global pixel (K, L) + (rs, rt).
+  void finish(int I, int J, double gu, double gv, int K, int L, double rs, double rt, EmissionSample& out) const;
+  // The powers, origin, direction and solid-angle pdf from the reconstruction and pdf4.
+  void completeSample(const Color& rgb, EmissionSample& out) const;
+  // Calls f(level, offset, size) for every distribution of the tables.
+  template <typename F>
+  void forEachDistribution(F&& f) const;
+  size_t lookupEntries(int level) const;  // entries of the level's lookup table
+  bool levelHasLookup(int level) const;
   void computeFluxScale();
   void buildTables();
   std::string validate() const;  // empty when every stored value is in range
@@ -184,12 +264,15 @@ class EmissionSampler {
   Buffer<float> proposal_;                  // E+ per view pixel (view-major like the light field)
   std::vector<double> viewMass_;            // M_mn = sum of E+ over the view's pixels
   void computeViewMass();
+  void computeViewMassViews();  // the views layout's M_mn, as buildViewTables sums them
   // E+_mn in the pixel the line from view (m, n)'s centre to x crosses, for every view; returns the sum.
   double towardsWeights(Vec3 x, std::vector<double>& w) const;
   // E+ box-filtered over the pixels the line to a point sweeps while the filter position moves
   // one grid step either way (half-widths |sw|, |sh|): the weights of light sampling towards a point.
-  void computeSweep();
-  Buffer<float> sweep_;
+  void computeSweep() const;
+  const Buffer<float>& sweep() const;
+  mutable Buffer<float> sweep_;  // computed when first needed (light sampling towards a point)
+  mutable std::unique_ptr<std::once_flag> sweepOnce_ = std::make_unique<std::once_flag>();
   double proposalFlux_ = 0, totalWeight_ = 0;
   Color clampedFlux_{0, 0, 0}, fluxScale_{1, 1, 1};
   double buildSeconds_ = 0;

@@ -20,7 +20,7 @@ using testing::Kind;
 using testing::testLightField;
 
 // Every chi-square test in this file at an overall level of 1 %.
-const double kLevel = sidakLevel(0.01, 24);
+const double kLevel = sidakLevel(0.01, 32);
 
 TEST(ChiSquare, IncompleteGammaKnownValues) {
   for (double x : {0.1, 1.0, 3.0, 10.0, 40.0}) {
@@ -138,9 +138,10 @@ TEST(EmissionSampler, CellProbabilitiesAreThePapersQuarterSums) {
 TEST(EmissionSampler, ExactCellSamplingHasZeroVariance) {
   for (Kind kind : {Kind::Beam, Kind::RandomGrey})
     for (const char* basis : {"bellq", "hat", "box"})
-      for (Lookup lookup : {Lookup::Binary, Lookup::Inverted, Lookup::Alias}) {
+      for (Lookup lookup : {Lookup::Binary, Lookup::Inverted, Lookup::Alias})
+      for (TableLayout layout : {TableLayout::Views, TableLayout::Cells}) {
         const LightField lf = testLightField(kind, basis);
-        const EmissionSampler s(lf, {lookup, CellSampling::Exact});
+        const EmissionSampler s(lf, {lookup, CellSampling::Exact, layout});
         const double flux = lf.totalFlux()[1];
         Rng rng(21);
         for (int i = 0; i < 20000; ++i) {
@@ -148,6 +149,76 @@ TEST(EmissionSampler, ExactCellSamplingHasZeroVariance) {
           for (size_t c = 0; c < 3; ++c) ASSERT_NEAR(e.power[c], flux, 1e-9 * flux) << basis << " " << toString(lookup);
         }
       }
+}
+
+// Issue 20: a batch gives exactly the photons one call each would, for every layout and sampler,
+// in batches of any size (the views layout works in groups of 32).
+TEST(EmissionSampler, ABatchIsThePhotonsOneAfterAnother) {
+  for (Kind kind : {Kind::Beam, Kind::Negative})
+    for (const SamplerOptions o : {SamplerOptions{Lookup::Alias, CellSampling::Exact, TableLayout::Views},
+                                   SamplerOptions{Lookup::Binary, CellSampling::Exact, TableLayout::Views},
+                                   SamplerOptions{Lookup::Alias, CellSampling::Exact, TableLayout::Cells},
+                                   SamplerOptions{Lookup::Inverted, CellSampling::Uniform, TableLayout::Cells}}) {
+      const LightField lf = testLightField(kind, "bellq", -2, 1);
+      const EmissionSampler s(lf, o);
+      Rng rng(5);
+      std::vector<Uniform4> u(1000);
+      for (Uniform4& x : u) x = uniform4(rng);
+      for (size_t size : {size_t{1}, size_t{31}, size_t{32}, size_t{33}, size_t{1000}}) {
+        std::vector<EmissionSample> out(size);
+        s.sample(std::span<const Uniform4>(u.data(), size), out);
+        for (size_t i = 0; i < size; ++i) {
+          const EmissionSample one = s.sample(u[i]);
+          ASSERT_EQ(one.ray.u, out[i].ray.u) << i;
+          ASSERT_EQ(one.ray.v, out[i].ray.v) << i;
+          ASSERT_EQ(one.ray.s, out[i].ray.s) << i;
+          ASSERT_EQ(one.ray.t, out[i].ray.t) << i;
+          ASSERT_EQ(one.pdf4, out[i].pdf4) << i;
+          for (size_t c = 0; c < 3; ++c) ASSERT_EQ(one.power[c], out[i].power[c]) << i;
+        }
+      }
+    }
+}
+
+// The views layout and the cell table hold the same exact distribution: the same pdf for any ray.
+TEST(EmissionSampler, ViewsAndCellsLayoutsHaveTheSamePdf) {
+  for (Kind kind : {Kind::Beam, Kind::RandomGrey, Kind::Negative})
+    for (int sw : {1, -2, 0}) {
+      const LightField lf = testLightField(kind, "bellq", sw, 1);
+      const EmissionSampler views(lf, {Lookup::Alias, CellSampling::Exact, TableLayout::Views});
+      const EmissionSampler cells(lf, {Lookup::Alias, CellSampling::Exact, TableLayout::Cells});
+      EXPECT_NEAR(views.proposalFlux(), cells.proposalFlux(), 1e-6 * cells.proposalFlux());
+      EXPECT_EQ(views.cellCount(), cells.cellCount());
+      // Smaller than the cell table; no copy of the proposal.
+      EXPECT_LT(views.memoryBytes(), cells.memoryBytes() / 2);
+      Rng rng(3);
+      for (int i = 0; i < 3000; ++i) {
+        const EmissionSample e = cells.sample(uniform4(rng));
+        ASSERT_NEAR(views.pdf4(e.ray), e.pdf4, 1e-6 * e.pdf4);
+        const EmissionSample f = views.sample(uniform4(rng));
+        ASSERT_NEAR(cells.pdf4(f.ray), f.pdf4, 1e-6 * f.pdf4);
+        ASSERT_NEAR(views.positionPdf(f.ray.u, f.ray.v), cells.positionPdf(f.ray.u, f.ray.v),
+                    1e-6 * cells.positionPdf(f.ray.u, f.ray.v));
+      }
+    }
+}
+
+// Compact coefficients (issue 20): the photons carry the Eq. 10 flux of what is stored, which is
+// within the storage's bound of the float32 flux.
+TEST(EmissionSampler, CompactStorageKeepsTheFluxAndTheZeroVariance) {
+  const LightField exact = testLightField(Kind::Beam);
+  for (StorageKind k : {StorageKind::Half, StorageKind::SignedRgbe}) {
+    const LightField lf = testLightField(Kind::Beam, "bellq", 1, 1, k);
+    EXPECT_NEAR(lf.totalFlux()[1], exact.totalFlux()[1], storageErrorBound(k) * exact.totalFlux()[1]) << toString(k);
+    const EmissionSampler s(lf);
+    Rng rng(9);
+    const double flux = lf.totalFlux()[1];
+    for (int i = 0; i < 5000; ++i) {
+      const EmissionSample e = s.sample(uniform4(rng));
+      // A grey light field stays grey in either form: every photon carries the flux.
+      ASSERT_NEAR(e.power[1], flux, 1e-9 * flux) << toString(k);
+    }
+  }
 }
 
 TEST(EmissionSampler, MeanPowerIsTheEquation10FluxForBothCellSamplers) {
@@ -377,14 +448,16 @@ struct ChiCase {
   Kind kind;
   CellSampling cell;
   Lookup lookup;
+  TableLayout layout = TableLayout::Views;
+  StorageKind storage = StorageKind::Float32;
 };
 
 class EmissionChiSquare : public ::testing::TestWithParam<ChiCase> {};
 
 TEST_P(EmissionChiSquare, PositionOnSAndDirection) {
   const ChiCase c = GetParam();
-  const LightField lf = testLightField(c.kind);
-  const EmissionSampler s(lf, {c.lookup, c.cell});
+  const LightField lf = testLightField(c.kind, "bellq", 1, 1, c.storage);
+  const EmissionSampler s(lf, {c.lookup, c.cell, c.layout});
   const LightFieldGeometry& g = lf.geometry();
   // Bins deliberately not aligned with the cells.
   Histogram pos(23, 17, s.intervalStartU(0), s.intervalStartU(s.intervalsU()), s.intervalStartV(0),
@@ -414,7 +487,15 @@ INSTANTIATE_TEST_SUITE_P(LightFields, EmissionChiSquare,
                                            ChiCase{Kind::RandomGrey, CellSampling::Exact, Lookup::Inverted},
                                            ChiCase{Kind::RandomGrey, CellSampling::Uniform, Lookup::Binary},
                                            ChiCase{Kind::Negative, CellSampling::Exact, Lookup::Alias},
-                                           ChiCase{Kind::Negative, CellSampling::Uniform, Lookup::Alias}));
+                                           ChiCase{Kind::Negative, CellSampling::Uniform, Lookup::Alias},
+                                           // The paper's cell table for exact sampling (the views layout above).
+                                           ChiCase{Kind::Beam, CellSampling::Exact, Lookup::Alias, TableLayout::Cells},
+                                           ChiCase{Kind::Negative, CellSampling::Exact, Lookup::Inverted, TableLayout::Cells},
+                                           // Compact coefficients (issue 20).
+                                           ChiCase{Kind::Negative, CellSampling::Exact, Lookup::Alias, TableLayout::Views,
+                                                   StorageKind::Half},
+                                           ChiCase{Kind::Beam, CellSampling::Exact, Lookup::Alias, TableLayout::Views,
+                                                   StorageKind::SignedRgbe}));
 
 TEST(EmissionChiSquareFails, WhenTheWrongCellSamplerIsTested) {
   // The exact sampler's samples against the uniform sampler's expectation: the test must see it.
@@ -577,12 +658,24 @@ TEST(EmissionSampler, SavedTableIsLoadedAndAStaleOneRebuilt) {
 // Issue 18, class 1: a table whose header and key are intact but whose contents are damaged was
 // used as it was (segfaults, NaN or zero-direction photons). Each damage is refused by load()
 // naming the file and what is wrong, and open() rebuilds the table, whose photons are then right.
-TEST(EmissionSampler, ADamagedTableIsRefusedAndRebuilt) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "luxfield_sampler_damage_test";
+// The stored arrays, in order: [0] the proposal, then per level (cumulative, alias probabilities,
+// alias indices) at [1 + 3 level ...]; which array each damage goes to, per layout (the views
+// layout has no proposal and no lookup below level 1), and the byte of the flipped bit.
+struct DamageSites {
+  TableLayout layout;
+  size_t aliasIndex, cumulative, aliasProbability, count, flip, flipOffset;
+};
+
+class DamagedTable : public ::testing::TestWithParam<DamageSites> {};
+
+TEST_P(DamagedTable, IsRefusedAndRebuilt) {
+  const DamageSites site = GetParam();
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("luxfield_sampler_damage_test_" + toString(site.layout));
   std::filesystem::create_directories(dir);
   const std::filesystem::path table = dir / "lf.sampler";
   const LightField lf = testLightField(Kind::Beam);
-  const SamplerOptions o{Lookup::Alias, CellSampling::Exact};
+  const SamplerOptions o{Lookup::Alias, CellSampling::Exact, site.layout};
   std::filesystem::remove(table);
   const EmissionSampler reference = EmissionSampler::open(lf, table, o);
   std::string pristine;
@@ -590,10 +683,10 @@ TEST(EmissionSampler, ADamagedTableIsRefusedAndRebuilt) {
     std::ifstream in(table, std::ios::binary);
     pristine.assign(std::istreambuf_iterator<char>(in), {});
   }
-  // Offsets of the stored arrays: the 32-byte header, then (count, entries) for the proposal and
+  // Offsets of the stored arrays: the 36-byte header, then (count, entries) for the proposal and
   // per level the cumulative table (8 bytes), alias probabilities (4) and alias indices (4).
   std::vector<size_t> begin;
-  size_t at = 32;
+  size_t at = 36;
   const size_t sizes[13] = {4, 8, 4, 4, 8, 4, 4, 8, 4, 4, 8, 4, 4};
   for (size_t a = 0; a < 13; ++a) {
     uint64_t n = 0;
@@ -630,16 +723,23 @@ TEST(EmissionSampler, ADamagedTableIsRefusedAndRebuilt) {
   };
   auto put = [](std::string& bytes, size_t offset, auto value) { std::memcpy(bytes.data() + offset, &value, sizeof value); };
   const uint32_t huge = 0xfffffff0u;
-  damaged("alias index out of range", [&](std::string& b) { put(b, begin[12] + 4, huge); }, "alias index");
-  damaged("NaN in a cumulative entry", [&](std::string& b) { put(b, begin[10] + 8, std::nan("")); }, "cumulative entry");
-  damaged("NaN in the proposal", [&](std::string& b) { put(b, begin[0] + 4, std::nanf("")); }, "proposal entry");
-  damaged("alias probability > 1", [&](std::string& b) { put(b, begin[11], 7.0f); }, "alias probability");
-  damaged("count changed", [&](std::string& b) { put(b, begin[4] - 8, uint64_t{1} << 60); }, "entries");
-  damaged("a flipped low bit", [&](std::string& b) { b[begin[0] + 4 * 5] ^= 1; }, "checksum");
+  damaged("alias index out of range", [&](std::string& b) { put(b, begin[site.aliasIndex] + 4, huge); }, "alias index");
+  damaged("NaN in a cumulative entry", [&](std::string& b) { put(b, begin[site.cumulative] + 8, std::nan("")); },
+          "cumulative entry");
+  if (site.layout == TableLayout::Cells)
+    damaged("NaN in the proposal", [&](std::string& b) { put(b, begin[0] + 4, std::nanf("")); }, "proposal entry");
+  damaged("alias probability > 1", [&](std::string& b) { put(b, begin[site.aliasProbability], 7.0f); }, "alias probability");
+  damaged("count changed", [&](std::string& b) { put(b, begin[site.count] - 8, uint64_t{1} << 60); }, "entries");
+  damaged("a flipped low bit", [&](std::string& b) { b[begin[site.flip] + site.flipOffset] ^= 1; }, "checksum");
   damaged("trailing bytes", [&](std::string& b) { b += "xyz"; }, "trailing bytes");
   damaged("truncated", [&](std::string& b) { b.resize(b.size() - 100); }, "truncated");
   std::filesystem::remove_all(dir);
 }
+
+INSTANTIATE_TEST_SUITE_P(Layouts, DamagedTable,
+                         ::testing::Values(DamageSites{TableLayout::Cells, 12, 10, 11, 4, 0, 20},
+                                           DamageSites{TableLayout::Views, 6, 7, 5, 4, 7, 32}),
+                         [](const auto& p) { return toString(p.param.layout); });
 
 }  // namespace
 }  // namespace luxfield

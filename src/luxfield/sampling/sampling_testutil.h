@@ -30,12 +30,13 @@ enum class Kind { Beam, RandomGrey, Negative };
 
 // Beam: a tilted Gaussian beam in the span (grey, >= 0). RandomGrey: independent positive
 // coefficients. Negative: coloured, about a quarter of the coefficients negative.
-inline LightField testLightField(Kind kind, const std::string& basis = "bellq", int sw = 1, int sh = 1) {
+inline LightField testLightField(Kind kind, const std::string& basis = "bellq", int sw = 1, int sh = 1,
+                                 StorageKind storage = StorageKind::Float32) {
   const LightFieldGeometry g = smallGeometry(sw, sh);
   LightFieldInfo info;
   info.basis = basis;
   info.dualSpec = makeBasis(basis).defaultDualSpec();
-  if (kind == Kind::Beam) return makeSpanLightField(g, info, beamCoefficients(4e-3, 0.25, g.d, 0.08, -0.05));
+  if (kind == Kind::Beam) return makeSpanLightField(g, info, beamCoefficients(4e-3, 0.25, g.d, 0.08, -0.05), storage);
   Rng rng(kind == Kind::RandomGrey ? 7 : 11);
   std::vector<float> views(g.viewCount() * g.pixelsPerView() * 3);
   for (size_t i = 0; i < views.size(); i += 3) {
@@ -47,7 +48,7 @@ inline LightField testLightField(Kind kind, const std::string& basis = "bellq", 
       for (size_t c = 0; c < 3; ++c) views[i + c] = static_cast<float>(sign * (0.05 + base) * (0.6 + 0.4 * rng.uniform()));
     }
   }
-  return LightField(g, info, views);
+  return LightField(g, info, views, storage);
 }
 
 // The integral over grid-unit interval [a, b] of f(gu) times the fraction of M-pixel [p0, p1]
