@@ -1,6 +1,7 @@
 // Capture folders across the layers: the camera simulator (acquire) -> process round trip in
 // both setups (against the direct simulation and the exact answer), and every malformed folder.
 #include "luxfield/process/capture.h"
+#include "luxfield/process/check.h"
 
 #include <gtest/gtest.h>
 
@@ -208,12 +209,84 @@ TEST_F(Capture, EveryMalformedFolderNamesTheFile) {
     } catch (const Error& e) {
       const std::string msg = e.what();
       EXPECT_NE(msg.find(c.expect), std::string::npos) << msg;
+      // The file and key once (issue 22: "capture.json: geometry.gap: capture.json: geometry.gap: ...").
+      const size_t first = msg.find("capture.json:");
+      EXPECT_TRUE(first == std::string::npos || msg.find("capture.json:", first + 1) == std::string::npos) << msg;
       EXPECT_NE(msg.find(c.name == "wrong size" || c.name.find("image") != std::string::npos || c.name.find("16") != std::string::npos
                              ? firstImage.substr(6) : std::string("capture.json")),
                 std::string::npos) << msg;
     }
   }
   EXPECT_THROW(readCapture(root / "nothing-here"), Error);
+}
+
+// Issue 22: `luxfield check` (process/check.h) passes a good capture and finds what processing
+// would get wrong or refuse: every malformed folder above as an error (never an exception), and
+// what readCapture accepts but a lab gets wrong.
+TEST_F(Capture, CheckPassesAGoodFolderAndFindsWhatIsWrong) {
+  const SimulationSpec spec = spanSpec(Setup::A);
+  const SpanLuminaire lum = spanLuminaire(Setup::A);
+  CameraSimSpec cam;
+  cam.width = cam.height = 20;
+  cam.oversample = 1;
+  cam.exposures = 3;
+  const fs::path good = root / "good";
+  writeSimulatedCapture(lum, spec, cam, good);
+  const CaptureCheck ok = checkCapture(good);
+  for (const CheckFinding& f : ok.errors) ADD_FAILURE() << f.line();
+  for (const CheckFinding& f : ok.warnings) ADD_FAILURE() << "warning: " << f.line();
+  ASSERT_TRUE(ok.spec);
+  EXPECT_EQ(ok.shots.size(), ok.spec->shots.size());
+  EXPECT_EQ(ok.cameraWidth, 20);
+  EXPECT_EQ(ok.bitDepth, 8);
+  EXPECT_NEAR(ok.expectedScalePositive, ok.spec->scalePositive, 1e-6 * ok.spec->scalePositive);
+  EXPECT_NEAR(ok.expectedScaleNegative, ok.spec->scaleNegative, 1e-6 * ok.spec->scaleNegative);
+  for (const ShotCheck& s : ok.shots) {
+    EXPECT_GT(s.coverage, 0.5);
+    EXPECT_NEAR(s.smallestRatio, 4, 1e-9);  // the simulator's 2-stop brackets
+  }
+  EXPECT_GT(ok.estimatedSeconds, 0);
+  EXPECT_GT(ok.contactSheet.width(), 0);
+  const nlohmann::json original = nlohmann::json::parse(readTextFile(good / "capture.json"));
+  struct Case {
+    std::string name, expect;
+    bool error;
+    std::function<void(nlohmann::json&)> mutate;
+  };
+  const std::vector<Case> cases = {
+      {"another print's scale factors", "does not belong to", true,
+       [](nlohmann::json& j) { j["slides"]["scalePositive"] = 1.6507; j["slides"]["scaleNegative"] = 0.6507; }},
+      {"another print resolution", "slides.scale", true, [](nlohmann::json& j) { j["slides"]["dpi"] = 30; }},
+      {"scale factors rounded", "slides.scalePositive", false,
+       [](nlohmann::json& j) { j["slides"]["scalePositive"] = j["slides"]["scalePositive"].get<double>() * 1.004; }},
+      {"the same exposure twice", "the same exposure twice", true,
+       [](nlohmann::json& j) { j["images"][0]["exposures"][1]["time"] = j["images"][0]["exposures"][0]["time"]; }},
+      {"one image for two exposures", "used twice", true,
+       [](nlohmann::json& j) { j["images"][1]["exposures"][0]["file"] = j["images"][0]["exposures"][0]["file"]; }},
+      {"a gap of 5 stops", "stops", false, [](nlohmann::json& j) {
+         const double t = j["images"][0]["exposures"][2]["time"].get<double>();
+         j["images"][0]["exposures"][2]["time"] = t * 8;  // 2 + 3 stops above the middle one
+         j["darkFrames"].push_back({{"file", j["darkFrames"][0]["file"]}, {"time", t * 8}});
+       }},
+      {"unknown key (readCapture's errors)", "geometry.colour", true, [](nlohmann::json& j) { j["geometry"]["colour"] = 1; }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const fs::path dir = root / "bad";
+    fs::remove_all(dir);
+    fs::copy(good, dir, fs::copy_options::recursive);
+    nlohmann::json j = original;
+    c.mutate(j);
+    writeTextFileAtomic(dir / "capture.json", j.dump(1));
+    CaptureCheck r;
+    ASSERT_NO_THROW(r = checkCapture(dir));
+    const std::vector<CheckFinding>& found = c.error ? r.errors : r.warnings;
+    ASSERT_FALSE(found.empty()) << (c.error ? "no error" : "no warning");
+    EXPECT_NE(found.front().line().find(c.expect), std::string::npos) << found.front().line();
+    EXPECT_EQ(r.ok(), !c.error);
+  }
+  // Nothing in the folder changed.
+  EXPECT_EQ(nlohmann::json::parse(readTextFile(good / "capture.json")), original);
 }
 
 }  // namespace luxfield

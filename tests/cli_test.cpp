@@ -13,6 +13,7 @@
 #include <string>
 
 #include "luxfield/image/io.h"
+#include "luxfield/util/fileio.h"
 
 namespace fs = std::filesystem;
 
@@ -270,6 +271,33 @@ TEST_F(Cli, WriteCaptureThenProcess) {
   EXPECT_TRUE(fs::exists(dir / "cap" / "calibration.png"));
   // The folder is never overwritten.
   expectOneLineError(run(sim + "--write-capture " + cap), "not an empty folder");
+  // Issue 22: check it first: ok, the slides' scale factors those of the print, the pictures.
+  const std::string sheets = (dir / "sheets").string();
+  const Result c = run("check " + cap + " --out " + sheets);
+  ASSERT_EQ(c.status, 0) << c.err << c.out;
+  EXPECT_NE(c.out.find("ok: 0 errors, 0 warnings"), std::string::npos) << c.out;
+  EXPECT_EQ(luxfield::readImageHeader(dir / "sheets" / "contact_sheet.png").width, 3 * 98);
+  EXPECT_TRUE(fs::exists(dir / "sheets" / "coverage.png"));
+  const nlohmann::json cj = nlohmann::json::parse(run("check " + cap + " --json").out);
+  EXPECT_EQ(cj["ok"], true);
+  EXPECT_EQ(cj["images"], 54);
+  EXPECT_EQ(cj["shots"].size(), 18u);
+  EXPECT_NEAR(cj["slides"]["scalePositive"].get<double>(), cj["slides"]["expectedScalePositive"].get<double>(), 1e-4);
+  // Scale factors of another print (docs/CAPTURE.md's old example): refused by check and process.
+  {
+    const std::string wrong = (dir / "wrong").string();
+    fs::copy(cap, wrong, fs::copy_options::recursive);
+    nlohmann::json j = nlohmann::json::parse(luxfield::readTextFile(fs::path(wrong) / "capture.json"));
+    j["slides"]["scalePositive"] = 1.6507;
+    j["slides"]["scaleNegative"] = 0.6507;
+    luxfield::writeTextFileAtomic(fs::path(wrong) / "capture.json", j.dump(1));
+    const Result bad = run("check " + wrong);
+    EXPECT_EQ(bad.status, 1);
+    EXPECT_NE(bad.out.find("slides.scalePositive: 1.6507 does not belong to the bellq dual"), std::string::npos) << bad.out;
+    expectOneLineError(run("process " + wrong + " --out " + (dir / "w.lf.exr").string()), "slides.scalePositive");
+    expectOneLineError(run("process " + wrong + " --accept-warnings --out " + (dir / "w.lf.exr").string()), "slides.scalePositive");
+    EXPECT_FALSE(fs::exists(dir / "w.lf.exr"));
+  }
   const Result p = run("process " + cap + " --out " + lf + " --json");
   ASSERT_EQ(p.status, 0) << p.err;
   const nlohmann::json j = nlohmann::json::parse(p.out);

@@ -33,6 +33,7 @@ std::unique_ptr<CLI::App> makeApp() {
   addLightFieldCommands(*app);
   addAcquireCommands(*app);
   addProcessCommand(*app);
+  addCheckCommand(*app);
   addSamplingCommands(*app);
   addRenderCommand(*app);
   addPlanCommand(*app);

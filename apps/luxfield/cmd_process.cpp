@@ -1,11 +1,14 @@
 // luxfield process CAPTURE_DIR --out FILE: a capture folder (capture.json and camera images)
 // into a light field: HDR merge, dark frames, rectification (B), downsampling, assembly.
+// luxfield check CAPTURE_DIR [--json] [--out DIR]: what can be known before processing.
 #include <cstdio>
 #include <memory>
 
 #include "commands.h"
 #include "luxfield/lightfield/format.h"
+#include "luxfield/image/io.h"
 #include "luxfield/process/capture.h"
+#include "luxfield/process/check.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/progress.h"
@@ -16,21 +19,35 @@ namespace {
 
 struct ProcessArgs {
   std::string dir, out, response, weighting = "exposure", resolution;
-  bool median = false, json = false, snapPitch = false;
+  bool median = false, json = false, snapPitch = false, acceptWarnings = false;
   int supersample = 0;
 };
 
+// Every file of the capture folder: nothing of it is written over.
+std::vector<fs::path> captureFiles(const std::string& dir) {
+  std::vector<fs::path> inputs;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+    if (it->is_regular_file(ec)) inputs.push_back(it->path());
+  return inputs;
+}
+
 void runProcess(const ProcessArgs& a) {
-  {
-    // Nothing of the capture folder is written over (capture.json, any image or dark frame).
-    std::vector<fs::path> inputs;
-    std::error_code ec;
-    for (auto it = fs::recursive_directory_iterator(a.dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
-      if (it->is_regular_file(ec)) inputs.push_back(it->path());
-    checkNotAnInput(a.out, inputs);
-  }
+  checkNotAnInput(a.out, captureFiles(a.dir));
   checkLightFieldOutput(a.out);
-  const CaptureSpec spec = readCapture(a.dir);
+  // The checks of `luxfield check` that need no pixels first: an error refuses the folder, a
+  // warning too unless accepted (the merge itself counts saturated and underexposed pixels).
+  const CaptureCheck check = checkCapture(a.dir, {.pixels = false});
+  if (!check.ok())
+    fail("{}{}", check.errors.front().line(),
+         check.errors.size() > 1 ? fmt::format(" (and {} more: luxfield check {})", check.errors.size() - 1, a.dir) : "");
+  for (const CheckFinding& w : check.warnings) {
+    if (a.snapPitch && w.what.find("--snap-pitch") != std::string::npos) continue;
+    if (!a.acceptWarnings)
+      fail("{} (a warning: --accept-warnings processes the capture anyway)", w.line());
+    if (!quiet()) std::fprintf(stderr, "warning: %s\n", w.line().c_str());
+  }
+  const CaptureSpec& spec = *check.spec;
   ProcessReport rep;
   ProcessOptions opt{a.median, std::nullopt, a.supersample, a.snapPitch};
   if (!a.response.empty()) opt.response = parseResponseMethod(a.response);
@@ -69,8 +86,69 @@ void addProcessCommand(CLI::App& app) {
       ->check(CLI::Range(0, 64));
   cmd->add_option("--resolution", a->resolution, "Output pixels WxH instead of capture.json's geometry.resolution (the window shift must stay whole pixels)");
   cmd->add_flag("--snap-pitch", a->snapPitch, "Setup B: resample the screen at a pitch that makes the window shift whole pixels");
+  cmd->add_flag("--accept-warnings", a->acceptWarnings, "Process even when `luxfield check` warns (never when it finds an error)");
   cmd->add_flag("--json", a->json, "Print the summary as JSON");
   cmd->callback([a] { runProcess(*a); });
+}
+
+namespace {
+
+struct CheckArgs {
+  std::string dir, out;
+  bool json = false;
+};
+
+void runCheck(const CheckArgs& a) {
+  if (!a.out.empty()) {
+    for (const char* name : {"contact_sheet.png", "coverage.png"}) checkNotAnInput(fs::path(a.out) / name, captureFiles(a.dir));
+  }
+  const CaptureCheck c = checkCapture(a.dir);
+  if (!a.out.empty() && c.ok()) {
+    fs::create_directories(a.out);
+    writePng(fs::path(a.out) / "contact_sheet.png", c.contactSheet);
+    writePng(fs::path(a.out) / "coverage.png", c.coveragePlot);
+  }
+  if (a.json) {
+    std::printf("%s\n", c.toJson().dump(2).c_str());
+  } else {
+    for (const CheckFinding& e : c.errors) std::printf("error: %s\n", e.line().c_str());
+    for (const CheckFinding& w : c.warnings) std::printf("warning: %s\n", w.line().c_str());
+    if (c.spec) {
+      const LightFieldGeometry& g = c.spec->geometry;
+      std::printf("%s: setup %s, %d x %d views, %d images and %d dark frames of %d x %d pixels", a.dir.c_str(),
+                  toString(c.spec->setup).c_str(), g.Nu, g.Nv, c.images, c.darkFrames, c.cameraWidth, c.cameraHeight);
+      if (c.bitDepth > 0) std::printf(" (%d-bit)", c.bitDepth);
+      std::printf("\n");
+      if (c.spec->prefilter == Prefilter::Dual)
+        std::printf("  slides: scale factors %.4f / %.4f (the basis and print give %.4f / %.4f)\n", c.spec->scalePositive,
+                    c.spec->scaleNegative, c.expectedScalePositive, c.expectedScaleNegative);
+      if (!c.shots.empty()) {
+        double worst = 1, sat = 0;
+        for (const ShotCheck& s : c.shots) {
+          worst = std::min(worst, s.coverage);
+          sat = std::max(sat, s.saturated);
+        }
+        std::printf("  exposure coverage: lowest %.1f %% of a view's pixels; saturated in a shortest exposure: at most %.2f %%\n",
+                    100 * worst, 100 * sat);
+      }
+      std::printf("  processing: about %.0f s and %.2f GB on this machine\n", c.estimatedSeconds, c.estimatedBytes / 1e9);
+      if (!a.out.empty() && c.ok()) std::printf("  wrote %s/contact_sheet.png and %s/coverage.png\n", a.out.c_str(), a.out.c_str());
+    }
+    std::printf("%s: %zu errors, %zu warnings\n", c.ok() ? "ok" : "not ready", c.errors.size(), c.warnings.size());
+  }
+  if (!c.ok()) fail("{}: not ready for processing: {} error{} ({})", a.dir, c.errors.size(), c.errors.size() == 1 ? "" : "s",
+                    a.json ? "in the JSON above" : "listed above");
+}
+
+}  // namespace
+
+void addCheckCommand(CLI::App& app) {
+  auto a = std::make_shared<CheckArgs>();
+  CLI::App* cmd = app.add_subcommand("check", "Check a capture folder before processing it: files, brackets, slides, geometry, exposure coverage");
+  cmd->add_option("capture", a->dir, "Capture folder (docs/CAPTURE.md)")->required();
+  cmd->add_option("--out", a->out, "Folder for contact_sheet.png (every view's middle exposure) and coverage.png (per view and slide)");
+  cmd->add_flag("--json", a->json, "Print the findings and statistics as JSON");
+  cmd->callback([a] { runCheck(*a); });
 }
 
 }  // namespace luxfield::cli

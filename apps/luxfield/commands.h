@@ -30,6 +30,7 @@ void addDemoCommand(CLI::App& app);
 void addLightFieldCommands(CLI::App& app);
 void addAcquireCommands(CLI::App& app);
 void addProcessCommand(CLI::App& app);
+void addCheckCommand(CLI::App& app);
 void addSamplingCommands(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 void addPlanCommand(CLI::App& app);

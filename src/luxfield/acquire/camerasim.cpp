@@ -367,7 +367,12 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
         {"samplingRelativeRmse", parts.relativeError},
         {"noise", cam.noise}}},
   };
-  if (dual) j["slides"] = {{"scalePositive", parts.scalePositive}, {"scaleNegative", parts.scaleNegative}};
+  if (dual) {
+    j["slides"] = {{"scalePositive", parts.scalePositive}, {"scaleNegative", parts.scaleNegative}};
+    // The print they belong to (luxfield check compares them), or the exact signed filter.
+    if (simIn.idealFilter) j["slides"]["ideal"] = true;
+    else j["slides"]["dpi"] = simIn.printDpi;
+  }
   if (B) j["screen"] = {{"albedo", simIn.screenAlbedo}};
   writeTextFileAtomic(dir / "capture.json", j.dump(1) + "\n");
   if (report) {

@@ -263,9 +263,12 @@ CaptureSpec readCapture(const fs::path& dir) {
   c.geometry = readGeometry(root.at("geometry"), c.basis);
   if (root.has("slides")) {
     const JsonNode s = root.at("slides");
-    s.onlyKeys({"scalePositive", "scaleNegative", "dpi", "dualWidth"});
+    s.onlyKeys({"scalePositive", "scaleNegative", "dpi", "dualWidth", "ideal"});
     c.scalePositive = s.at("scalePositive").positive();
     c.scaleNegative = s.at("scaleNegative").positive();
+    if (s.has("dpi")) c.slidesDpi = s.at("dpi").positive();
+    if (s.has("dualWidth")) c.slidesDualWidth = s.at("dualWidth").length();
+    if (s.has("ideal")) c.idealSlides = s.at("ideal").boolean();
   } else if (c.prefilter == Prefilter::Dual) {
     root.error("slides: missing (the dual prefilter needs the slides' scale factors from `luxfield filters`)");
   }

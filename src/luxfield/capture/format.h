@@ -8,7 +8,8 @@
 //   "geometry": {"views": [Nu, Nv], "dualWidth": "5.068mm" (or "spacing": grid step),
 //                "gap": "20mm", "distance": "35mm" (S to the sensor / screen),
 //                "window": ["27.15mm", "18.1mm"], "resolution": [150, 100]},
-//   "slides": {"scalePositive": sP, "scaleNegative": sN},          (dual; from `luxfield filters`)
+//   "slides": {"scalePositive": sP, "scaleNegative": sN,           (dual; from `luxfield filters`)
+//              "dpi": 1016, "dualWidth": "5.068mm"},              (the print they belong to; optional)
 //   "camera": {"response": "debevec" | "robertson" | "linear", "smoothness": 50,
 //              "aperture": 8, "iso": 100,                            (defaults for every shot)
 //              "gain": K,  (linear value per unit exposure per W/m^2 (A) or W/(m^2 sr) (B);
@@ -74,6 +75,12 @@ struct CaptureSpec {
   Prefilter prefilter = Prefilter::Dual;
   LightFieldGeometry geometry;
   double scalePositive = 1, scaleNegative = 1;
+  // The print the scale factors belong to (checked against them, process/check.h): slides.dpi
+  // (default 1016, `luxfield filters`' default), slides.dualWidth (default: the geometry's dual
+  // width), slides.ideal (the camera simulator's exact signed filter: scales 1 and 1).
+  double slidesDpi = 1016;
+  std::optional<double> slidesDualWidth;
+  bool idealSlides = false;
   ResponseMethod response = ResponseMethod::Debevec;
   double smoothness = 50;
   double gain = 0;  // 0: relative units
