@@ -16,7 +16,9 @@
 #include "luxfield/acquire/camerasim.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
+#include "luxfield/util/parallel.h"
 #include "luxfield/util/rng.h"
+#include "luxfield/lightfield/format.h"
 
 namespace luxfield {
 namespace {
@@ -287,6 +289,56 @@ TEST_F(Capture, CheckPassesAGoodFolderAndFindsWhatIsWrong) {
   }
   // Nothing in the folder changed.
   EXPECT_EQ(nlohmann::json::parse(readTextFile(good / "capture.json")), original);
+}
+
+
+// Issue 22: an interrupted processing, resumed, gives the same light field file, byte for byte,
+// as an uninterrupted one; a damaged or stale part is processed again.
+
+std::string fileBytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+TEST_F(Capture, AnInterruptedProcessingResumedGivesTheSameBytes) {
+  for (const luxfield::Setup setup : {luxfield::Setup::A, luxfield::Setup::B}) {
+    SCOPED_TRACE(toString(setup));
+    const SimulationSpec spec = spanSpec(setup);
+    const SpanLuminaire lum = spanLuminaire(setup);
+    CameraSimSpec cam;
+    cam.width = cam.height = setup == luxfield::Setup::A ? 20 : 60;
+    cam.oversample = 1;
+    const fs::path dir = root / toString(setup);
+    const CaptureSpec capture = writeSimulatedCapture(lum, spec, cam, dir / "capture");
+    writeLightField(dir / "whole.lf.exr", processCapture(capture, {}));
+    ProcessOptions o;
+    o.workDir = dir / "work";
+    o.stopAfter = static_cast<int>(capture.shots.size() / 2);  // as an interruption would
+    EXPECT_THROW((void)processCapture(capture, o), Interrupted);
+    o.stopAfter = 0;
+    size_t parts = 0;
+    for (const auto& e : fs::directory_iterator(*o.workDir)) parts += e.path().extension() == ".part";
+    EXPECT_GE(parts, capture.shots.size() / 2);
+    ASSERT_LT(parts, capture.shots.size());
+    // One part damaged: its checksum fails and it is processed again.
+    const fs::path first = fs::directory_iterator(*o.workDir)->path();
+    {
+      std::string b = fileBytes(first);
+      b[b.size() / 2] ^= 1;
+      std::ofstream(first, std::ios::binary | std::ios::trunc) << b;
+    }
+    o.resume = true;
+    ProcessReport rep;
+    writeLightField(dir / "resumed.lf.exr", processCapture(capture, o, &rep));
+    EXPECT_EQ(rep.resumed, static_cast<int>(parts) - 1);
+    EXPECT_TRUE(fileBytes(dir / "whole.lf.exr") == fileBytes(dir / "resumed.lf.exr"));
+    // Another option changes every part's key: nothing is reused.
+    ProcessOptions median = o;
+    median.median5x5 = true;
+    ProcessReport rm;
+    (void)processCapture(capture, median, &rm);
+    EXPECT_EQ(rm.resumed, 0);
+  }
 }
 
 }  // namespace luxfield

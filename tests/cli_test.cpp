@@ -306,6 +306,24 @@ TEST_F(Cli, WriteCaptureThenProcess) {
   EXPECT_EQ(j["response"], "debevec");
   const nlohmann::json info = nlohmann::json::parse(run("info " + lf + " --json").out);
   EXPECT_EQ(info["summary"]["views"], nlohmann::json::array({3, 3}));
+  // Issue 22: a run stopped on purpose (or interrupted) keeps its views beside the output and is
+  // finished by --resume into the same file, byte for byte; the capture is never written.
+  {
+    const std::string r = (dir / "r.lf.exr").string();
+    expectOneLineError(run("process " + cap + " --stop-after 7 --out " + r), "--resume");
+    EXPECT_TRUE(fs::exists(r + ".work"));
+    EXPECT_FALSE(fs::exists(r));
+    expectOneLineError(run("process " + cap + " --out " + r), "holds");  // nothing thrown away by accident
+    const Result resumed = run("process " + cap + " --resume --json --out " + r);
+    ASSERT_EQ(resumed.status, 0) << resumed.err;
+    EXPECT_GE(nlohmann::json::parse(resumed.out)["resumed"].get<int>(), 7);
+    EXPECT_FALSE(fs::exists(r + ".work"));
+    auto bytes = [](const std::string& f) {
+      std::ifstream in(f, std::ios::binary);
+      return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    EXPECT_TRUE(bytes(r) == bytes(lf));
+  }
   EXPECT_EQ(info["provenance"]["simulated"]["luminaire"], "maglite");
   // Bad folders: one line naming the file, and no output.
   const std::string bad = (dir / "bad.lf.exr").string();

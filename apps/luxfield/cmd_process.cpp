@@ -11,6 +11,7 @@
 #include "luxfield/process/check.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
+#include "luxfield/util/parallel.h"
 #include "luxfield/util/progress.h"
 #include "luxfield/util/units.h"
 
@@ -19,8 +20,8 @@ namespace {
 
 struct ProcessArgs {
   std::string dir, out, response, weighting = "exposure", resolution;
-  bool median = false, json = false, snapPitch = false, acceptWarnings = false;
-  int supersample = 0;
+  bool median = false, json = false, snapPitch = false, acceptWarnings = false, resume = false;
+  int supersample = 0, stopAfter = 0;
 };
 
 // Every file of the capture folder: nothing of it is written over.
@@ -53,15 +54,44 @@ void runProcess(const ProcessArgs& a) {
   if (!a.response.empty()) opt.response = parseResponseMethod(a.response);
   opt.weighting = parseMergeWeighting(a.weighting);
   if (!a.resolution.empty()) opt.resolution = parseCountPair(a.resolution, "--resolution");
-  const LightField lf = processCapture(spec, opt, &rep);
+  // The work folder beside the output keeps every view as it is done (an interrupted run loses
+  // nothing with --resume); it is removed once the light field is written.
+  const fs::path work = a.out + ".work";
+  const fs::path marker = work / "luxfield-process-work";
+  if (fs::exists(work)) {
+    if (!fs::exists(marker)) fail("--out: {} exists and is not a luxfield work folder; it is not replaced", work.string());
+    if (!a.resume) {
+      size_t parts = 0;
+      for (const auto& e : fs::directory_iterator(work)) parts += e.path().extension() == ".part";
+      fail("--out: {} holds {} views of an interrupted run: add --resume to keep them (or remove the folder)", work.string(), parts);
+    }
+  }
+  checkNotAnInput(marker, captureFiles(a.dir));
+  fs::create_directories(work);
+  writeTextFileAtomic(marker, "luxfield process work folder of " + fs::absolute(a.dir).string() + "\n");
+  opt.workDir = work;
+  opt.resume = a.resume;
+  opt.stopAfter = a.stopAfter;
+  const LightField lf = [&] {
+    try {
+      return processCapture(spec, opt, &rep);
+    } catch (const Interrupted&) {
+      size_t parts = 0;
+      for (const auto& e : fs::directory_iterator(work)) parts += e.path().extension() == ".part";
+      fail("{} stopped{} with {} of {} views and slides kept in {}: run it again with --resume to finish", a.dir,
+           a.stopAfter > 0 ? fmt::format(" after {} (--stop-after)", a.stopAfter) : std::string(), parts,
+           spec.shots.size(), work.string());
+    }
+  }();
   writeLightField(a.out, lf);
+  fs::remove_all(work);
   if (a.json) {
     const nlohmann::json j = {{"out", a.out},           {"views", rep.views},
                               {"images", rep.images},   {"darkFrames", rep.darkFrames},
                               {"response", rep.response}, {"homographyRmsPixels", rep.homographyRmsPixels},
                               {"pixels", rep.pixels},   {"saturatedEverywhere", rep.saturatedEverywhere},
                               {"underexposedEverywhere", rep.underexposedEverywhere},
-                              {"seconds", rep.seconds}, {"notes", rep.notes}};
+                              {"seconds", rep.seconds}, {"resumed", rep.resumed}, {"notes", rep.notes}};
     std::printf("%s\n", j.dump(2).c_str());
     return;
   }
@@ -86,6 +116,9 @@ void addProcessCommand(CLI::App& app) {
       ->check(CLI::Range(0, 64));
   cmd->add_option("--resolution", a->resolution, "Output pixels WxH instead of capture.json's geometry.resolution (the window shift must stay whole pixels)");
   cmd->add_flag("--snap-pitch", a->snapPitch, "Setup B: resample the screen at a pitch that makes the window shift whole pixels");
+  cmd->add_flag("--resume", a->resume, "Keep the views an interrupted run left in OUT.work (each verified) and process the rest");
+  cmd->add_option("--stop-after", a->stopAfter, "Stop after processing this many views and slides (kept for --resume): a long run in sessions")
+      ->check(CLI::Range(0, 1 << 30));
   cmd->add_flag("--accept-warnings", a->acceptWarnings, "Process even when `luxfield check` warns (never when it finds an error)");
   cmd->add_flag("--json", a->json, "Print the summary as JSON");
   cmd->callback([a] { runProcess(*a); });

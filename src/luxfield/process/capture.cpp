@@ -4,6 +4,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <set>
@@ -173,7 +175,7 @@ ResponseCurve captureResponse(const CaptureSpec& spec, const ProcessOptions& opt
   }
   const size_t count = std::min<size_t>(24, spec.shots.size());
   ResponseSamples data;
-  std::mutex dataMutex;
+  std::vector<ResponseSamples> perShot(count);  // gathered in bracket order: the same curve every run
   const bool debevec = method == ResponseMethod::Debevec;
   const int perBracket = debevec ? std::max(16, 400 / static_cast<int>(count)) : std::max(200, 40000 / static_cast<int>(count));
   parallelFor(0, static_cast<int64_t>(count), [&](int64_t b) {
@@ -187,11 +189,13 @@ ResponseCurve captureResponse(const CaptureSpec& spec, const ProcessOptions& opt
     } catch (const Error& e) {
       fail("{}: {}", (spec.dir / shot.exposures.front().file).string(), e.what());
     }
-    std::lock_guard lock(dataMutex);
+    perShot[static_cast<size_t>(b)] = std::move(local);
+  });
+  for (ResponseSamples& local : perShot) {
     for (int c = 0; c < 3; ++c)
       for (auto& s : local.series[static_cast<size_t>(c)]) data.series[static_cast<size_t>(c)].push_back(std::move(s));
     ++data.brackets;
-  });
+  }
   const ResponseOptions ro{.smoothness = spec.smoothness};
   ResponseCurve response;
   try {
@@ -299,6 +303,81 @@ LightFieldInfo processedInfo(const CaptureSpec& spec, const ProcessOptions& opt,
   return info;
 }
 
+// ---- the work folder (resumable processing) ---------------------------------------------------
+
+constexpr char kPartMagic[8] = {'L', 'X', 'F', 'P', 'A', 'R', 'T', '1'};
+
+uint64_t hashBytes(const void* data, size_t n, uint64_t h) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001b3ull;  // FNV-1a
+  return h;
+}
+
+// What one view-and-slide part depends on: capture.json, the options that change its values, the
+// response, and its own images (size and modification time).
+uint64_t partKey(const CaptureSpec& spec, const ProcessOptions& opt, const LightFieldGeometry& g, const ResponseCurve& response,
+                 const CaptureShot& shot) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  const std::string text = spec.raw.dump();
+  h = hashBytes(text.data(), text.size(), h);
+  const std::string options = fmt::format("{} {} {} {} {} {}x{} {}", opt.median5x5, opt.supersample, opt.snapPitch,
+                                          static_cast<int>(opt.weighting), g.W, g.H, g.ds, g.dt);
+  h = hashBytes(options.data(), options.size(), h);
+  h = hashBytes(response.linear.data(), response.linear.size() * sizeof(response.linear[0]), h);
+  h = hashBytes(response.method.data(), response.method.size(), h);
+  for (const CaptureExposure& x : shot.exposures) {
+    std::error_code ec;
+    const auto size = fs::file_size(spec.dir / x.file, ec);
+    const auto time = fs::last_write_time(spec.dir / x.file, ec).time_since_epoch().count();
+    const std::string f = fmt::format("{} {} {}", x.file.string(), size, time);
+    h = hashBytes(f.data(), f.size(), h);
+  }
+  return h;
+}
+
+fs::path partPath(const fs::path& dir, const CaptureShot& shot) {
+  return dir / fmt::format("view_{:04d}_{:04d}_{}.part", shot.m, shot.n, shot.slide);
+}
+
+// A part written before, if it is complete, of this key and size, and its checksum matches.
+// The merge's counts travel with the part, so a resumed run reports what an uninterrupted one does.
+struct PartStats {
+  uint64_t saturated = 0, underexposed = 0, pixels = 0;
+};
+
+bool loadPart(const fs::path& path, uint64_t key, size_t n, std::vector<double>& out, PartStats& stats) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  char magic[8];
+  uint64_t k = 0, count = 0, sum = 0;
+  in.read(magic, sizeof magic);
+  in.read(reinterpret_cast<char*>(&k), sizeof k);
+  in.read(reinterpret_cast<char*>(&count), sizeof count);
+  in.read(reinterpret_cast<char*>(&stats), sizeof stats);
+  if (!in || std::memcmp(magic, kPartMagic, sizeof magic) != 0 || k != key || count != n) return false;
+  out.resize(n);
+  in.read(reinterpret_cast<char*>(out.data()), static_cast<std::streamsize>(n * sizeof(double)));
+  in.read(reinterpret_cast<char*>(&sum), sizeof sum);
+  if (!in || in.peek() != std::char_traits<char>::eof()) return false;
+  return sum == hashBytes(out.data(), n * sizeof(double), hashBytes(&stats, sizeof stats, key));
+}
+
+void savePart(const fs::path& path, uint64_t key, const std::vector<double>& v, const PartStats& stats) {
+  AtomicOutput output(path);
+  {
+    std::ofstream o(output.tempPath(), std::ios::binary);
+    const uint64_t count = v.size(), sum = hashBytes(v.data(), v.size() * sizeof(double), hashBytes(&stats, sizeof stats, key));
+    o.write(kPartMagic, sizeof kPartMagic);
+    o.write(reinterpret_cast<const char*>(&key), sizeof key);
+    o.write(reinterpret_cast<const char*>(&count), sizeof count);
+    o.write(reinterpret_cast<const char*>(&stats), sizeof stats);
+    o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(double)));
+    o.write(reinterpret_cast<const char*>(&sum), sizeof sum);
+    if (!o) fail("{}: write failed", path.string());
+  }
+  output.commit();
+}
+
 }  // namespace
 
 LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt, ProcessReport* report) {
@@ -327,9 +406,11 @@ LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt, Pr
   const double gain = spec.gain > 0 ? spec.gain : 1;
   if (spec.gain <= 0) rep.notes.push_back("no camera.gain: the light field is in relative units");
 
-  // 2. Setup B's samples, once the camera's size is known (from the first image loaded).
+  // 2. Setup B's samples, for the camera's size (from the first image's header: every image is
+  //    checked against it as it is loaded).
+  const ImageHeader camera = readImageHeader(spec.dir / spec.shots.front().exposures.front().file);
   ScreenSamples screen;
-  std::once_flag screenOnce;
+  if (spec.setup == Setup::B) screen = screenSamples(spec, g, opt, gain, camera.width, camera.height, rep);
 
   // 3. Every view: merge, correct, resample; E = sP E+ - sN E-.
   std::vector<float> views(g.viewCount() * W * H * 3, 0.0f);
@@ -338,22 +419,40 @@ LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt, Pr
   std::mutex accumulate;
   Progress progress("process", static_cast<int64_t>(spec.shots.size()));
   const bool dual = spec.prefilter == Prefilter::Dual;
+  if (opt.workDir) fs::create_directories(*opt.workDir);
+  std::atomic<int> resumed{0}, processedNow{0};
+  std::atomic<bool> stopping{false};
   parallelFor(0, static_cast<int64_t>(spec.shots.size()), [&](int64_t si) {
     const CaptureShot& shot = spec.shots[static_cast<size_t>(si)];
-    std::vector<Shot> shots;
-    std::vector<const Image*> darks;
-    images.bracket(shot, shots, darks);
-    imageCount += static_cast<int>(shots.size());
-    MergeStats ms;
-    Image hdr = mergeHdr(shots, response, darks, mo, &ms);
-    shots.clear();
-    sat += ms.saturatedEverywhere;
-    under += ms.underexposedEverywhere;
-    pixels += ms.pixels;
-    if (opt.median5x5) hdr = median5x5(hdr);
-    if (spec.setup == Setup::B)
-      std::call_once(screenOnce, [&] { screen = screenSamples(spec, g, opt, gain, images.width(), images.height(), rep); });
-    const std::vector<double> E = windowIrradiance(hdr, g, spec.setup == Setup::B ? &screen : nullptr, gain);
+    if (stopping) return;  // --stop-after reached: the rest waits for --resume
+    std::vector<double> E;
+    const uint64_t key = opt.workDir ? partKey(spec, opt, g, response, shot) : 0;
+    PartStats ps;
+    imageCount += static_cast<int>(shot.exposures.size());
+    if (opt.workDir && opt.resume && loadPart(partPath(*opt.workDir, shot), key, W * H * 3, E, ps)) {
+      ++resumed;
+      sat += ps.saturated;
+      under += ps.underexposed;
+      pixels += ps.pixels;
+    } else {
+      std::vector<Shot> shots;
+      std::vector<const Image*> darks;
+      images.bracket(shot, shots, darks);
+      MergeStats ms;
+      Image hdr = mergeHdr(shots, response, darks, mo, &ms);
+      shots.clear();
+      sat += ms.saturatedEverywhere;
+      under += ms.underexposedEverywhere;
+      pixels += ms.pixels;
+      if (opt.median5x5) hdr = median5x5(hdr);
+      E = windowIrradiance(hdr, g, spec.setup == Setup::B ? &screen : nullptr, gain);
+      ps = {ms.saturatedEverywhere, ms.underexposedEverywhere, ms.pixels};
+      // Kept only when complete: if another index threw (an error, Ctrl-C), the nested loops of
+      // this one may have stopped early.
+      if (parallelCancelled()) return;
+      if (opt.workDir) savePart(partPath(*opt.workDir, shot), key, E, ps);
+      if (opt.stopAfter > 0 && ++processedNow >= opt.stopAfter) stopping = true;
+    }
     const double sign = !dual ? 1.0 : shot.slide == "positive" ? spec.scalePositive : -spec.scaleNegative;
     const size_t v = static_cast<size_t>(shot.n) * static_cast<size_t>(g.Nu) + static_cast<size_t>(shot.m);
     float* out = &views[v * W * H * 3];
@@ -364,17 +463,22 @@ LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt, Pr
     progress.advance();
   });
   progress.done();
+  if (stopping) throw Interrupted();
   rep.views = static_cast<int>(g.viewCount());
+  rep.resumed = resumed;
   rep.images = imageCount;
   rep.pixels = pixels;
   rep.saturatedEverywhere = sat;
   rep.underexposedEverywhere = under;
   rep.notes.push_back(fmt::format("{} views from {} images and {} dark frames; camera {}x{} -> {}x{} per view", rep.views,
-                                  rep.images, rep.darkFrames, images.width(), images.height(), g.W, g.H));
+                                  rep.images, rep.darkFrames, camera.width, camera.height, g.W, g.H));
   rep.notes.push_back(fmt::format("rejected: {} pixels saturated in every exposure (lower bounds kept), {} too dark in "
                                   "every exposure, of {}", rep.saturatedEverywhere, rep.underexposedEverywhere, rep.pixels));
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // The light field does not say whether the run was resumed: the same bytes either way.
   LightFieldInfo info = processedInfo(spec, opt, responseMethod, rep);
+  if (resumed > 0)
+    rep.notes.push_back(fmt::format("resumed: {} of {} views and slides from {}", rep.resumed, spec.shots.size(), opt.workDir->string()));
   if (report) *report = rep;
   return LightField(g, info, views);
 }

@@ -22,6 +22,15 @@ struct ProcessOptions {
   std::optional<ResponseCurve> knownResponse;  // a response calibrated before (skips recovery)
   std::optional<std::pair<int, int>> resolution;  // output pixels instead of geometry.resolution (same window)
   MergeWeighting weighting = MergeWeighting::HatExposure;
+  // Hours of work are not lost (issue 22): each view and slide, once merged and resampled, is
+  // kept in workDir (one verified file each); with resume, those already there (their key: the
+  // capture.json, the options, the images' sizes and times, the response) are used instead of
+  // processed again. The caller removes workDir once the light field is written.
+  std::optional<std::filesystem::path> workDir;
+  bool resume = false;
+  // Stop (throw Interrupted) once this many views and slides have been processed in this run
+  // (0: no limit): a long processing split into sessions, each resumed from the work folder.
+  int stopAfter = 0;
 };
 
 struct ProcessReport {
@@ -30,6 +39,7 @@ struct ProcessReport {
   double homographyRmsPixels = 0;        // B: residual of the reference points
   size_t pixels = 0, saturatedEverywhere = 0, underexposedEverywhere = 0;
   double seconds = 0;
+  int resumed = 0;                       // views and slides taken from the work folder
   std::vector<std::string> notes;        // what was used and rejected, one line each
 };
 

@@ -4,6 +4,7 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task.h>
 
 #include <atomic>
 #include <chrono>
@@ -51,6 +52,8 @@ int threadCount() {
   return static_cast<int>(
       tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
 }
+
+bool parallelCancelled() { return tbb::is_current_task_group_canceling(); }
 
 void parallelForRange(int64_t begin, int64_t end, int64_t grain,
                       const std::function<void(int64_t, int64_t)>& body) {

@@ -22,6 +22,12 @@ class Interrupted : public Error {
 // Throws Interrupted when the check installed says so (a no-op on other threads or without one).
 void checkInterrupt();
 
+// Whether the parallel loop this thread works for is being cancelled (another index threw). A
+// nested loop inside a cancelled one stops early and returns normally, so a result computed
+// while this is true may be incomplete: anything kept beyond the loop (a cache, a work file) must
+// not be written then.
+bool parallelCancelled();
+
 // Limits the worker threads for the rest of the process (0 = all cores).
 void setThreadCount(int threads);
 int threadCount();
