@@ -388,6 +388,8 @@ TEST_F(Cli, RaysAndIesRejectBadInput) {
   expectOneLineError(run("rays " + lf + " --count 10 --out " + (dir / "r.txt").string()), "r.txt");
   expectOneLineError(run("rays " + lf + " --count 0 --out " + (dir / "r.tm25").string()), "--count");
   expectOneLineError(run("rays " + lf + " --lookup fast --out " + (dir / "r.tm25").string()), "fast");
+  expectOneLineError(run("rays " + lf + " --layout rows --out " + (dir / "r.tm25").string()), "--layout: unknown table layout 'rows'");
+  expectOneLineError(run("rays " + lf + " --storage int8 --out " + (dir / "r.tm25").string()), "--storage: unknown storage 'int8'");
   expectOneLineError(run("ies " + lf + " --resolution 7deg --out " + (dir / "l.ies").string()), "divide 90");
   expectOneLineError(run("ies " + lf + " --resolution 1 --out " + (dir / "l.ies").string()), "unit");
   expectOneLineError(run("ies " + lf + " --luminous-flux 250W --out " + (dir / "l.ies").string()), "lm");

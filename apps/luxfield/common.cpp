@@ -107,7 +107,8 @@ std::string flagOf(const std::string& parameter) {
       {"max samples per pixel", "--max-samples"}, {"median filter", "--median"},        {"lost share", "--lost"},
       {"capture folder", "--write-capture"},      {"camera resolution", "--camera-res"}, {"plane resolution", "--res"},
       {"direct mode", "--direct"},                {"angular resolution", "--resolution"},
-      {"reconstruction", "--method"},             {"cell sampling", "--cell"}};
+      {"reconstruction", "--method"},             {"cell sampling", "--cell"},
+      {"table layout", "--layout"}};
   if (const auto it = kSpelledOtherwise.find(parameter); it != kSpelledOtherwise.end()) return it->second;
   std::string flag = "--" + parameter;
   std::replace(flag.begin(), flag.end(), ' ', '-');
