@@ -33,6 +33,13 @@ std::vector<fs::path> captureFiles(const std::string& dir) {
   return inputs;
 }
 
+// The views and slides a work folder holds.
+size_t keptParts(const fs::path& work) {
+  size_t parts = 0;
+  for (const auto& e : fs::directory_iterator(work)) parts += e.path().extension() == ".part";
+  return parts;
+}
+
 void runProcess(const ProcessArgs& a) {
   checkNotAnInput(a.out, captureFiles(a.dir));
   checkLightFieldOutput(a.out);
@@ -61,8 +68,7 @@ void runProcess(const ProcessArgs& a) {
   if (fs::exists(work)) {
     if (!fs::exists(marker)) fail("--out: {} exists and is not a luxfield work folder; it is not replaced", work.string());
     if (!a.resume) {
-      size_t parts = 0;
-      for (const auto& e : fs::directory_iterator(work)) parts += e.path().extension() == ".part";
+      const size_t parts = keptParts(work);
       fail("--out: {} holds {} views of an interrupted run: add --resume to keep them (or remove the folder)", work.string(), parts);
     }
   }
@@ -76,8 +82,7 @@ void runProcess(const ProcessArgs& a) {
     try {
       return processCapture(spec, opt, &rep);
     } catch (const Interrupted&) {
-      size_t parts = 0;
-      for (const auto& e : fs::directory_iterator(work)) parts += e.path().extension() == ".part";
+      const size_t parts = keptParts(work);
       fail("{} stopped{} with {} of {} views and slides kept in {}: run it again with --resume to finish", a.dir,
            a.stopAfter > 0 ? fmt::format(" after {} (--stop-after)", a.stopAfter) : std::string(), parts,
            spec.shots.size(), work.string());
