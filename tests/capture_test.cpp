@@ -1,5 +1,6 @@
 // Capture folders across the layers: the camera simulator (acquire) -> process round trip in
 // both setups (against the direct simulation and the exact answer), and every malformed folder.
+#include "luxfield/process/calibrate.h"
 #include "luxfield/process/capture.h"
 #include "luxfield/process/check.h"
 
@@ -338,6 +339,112 @@ TEST_F(Capture, AnInterruptedProcessingResumedGivesTheSameBytes) {
     ProcessReport rm;
     (void)processCapture(capture, median, &rm);
     EXPECT_EQ(rm.resumed, 0);
+  }
+}
+
+// camera.blackLevel: a camera whose codes of no light are not 0. Without dark frames the black
+// level is all that removes the pedestal; with them, it anchors the recovered curve (v = 0 at
+// the black level, 1 at code 128), the unit the gain refers to.
+TEST_F(Capture, ABlackLevelCaptureWithAKnownGainComesBackWithinOnePercentFlux) {
+  struct Case {
+    luxfield::Setup setup;
+    std::string format;
+    double black;
+    bool noise;
+    int camera;
+  };
+  for (const Case& c : {Case{Setup::A, "tiff16", 2048, false, 40}, Case{Setup::A, "png8", 16, true, 40},
+                        Case{Setup::B, "png8", 16, true, 240}, Case{Setup::B, "exr", 0.05, false, 240}}) {
+    SCOPED_TRACE(toString(c.setup) + " " + c.format);
+    const SimulationSpec spec = spanSpec(c.setup);
+    const SpanLuminaire lum = spanLuminaire(c.setup);
+    CameraSimSpec cam;
+    cam.width = cam.height = c.camera;
+    cam.format = c.format;
+    cam.oversample = 1;
+    cam.noise = c.noise;
+    cam.blackLevel = c.black;
+    const fs::path dir = root / (toString(c.setup) + c.format);
+    const CaptureSpec capture = writeSimulatedCapture(lum, spec, cam, dir);
+    EXPECT_EQ(capture.blackLevel, c.black);
+    EXPECT_EQ(capture.darks.empty(), !c.noise);
+    const LightField direct = simulate(lum, spec);
+    ProcessReport rep;
+    const LightField processed = processCapture(capture, {}, &rep);
+    EXPECT_NEAR(processed.totalFlux()[1] / direct.totalFlux()[1], 1, 0.01);
+    EXPECT_LT(relativeL2(processed.viewData(), direct.viewData()), c.format == "png8" ? 0.04 : 0.012);
+    // The same images read as if the camera had no black level: the pedestal stays in.
+    if (!c.noise) {
+      CaptureSpec without = capture;
+      without.blackLevel = 0;
+      EXPECT_GT(std::abs(processCapture(without, {}).totalFlux()[1] / direct.totalFlux()[1] - 1), 0.05);
+    }
+  }
+  // Measured: flux +0.0 % (A, 16 bit, no dark frames), +0.55 % (A, 8 bit), -0.07 % (B, 8 bit),
+  // -0.04 % (B, float, no dark frames); without the black level subtracted 4-30 % off.
+  // Bad black levels name the key.
+  const fs::path dir = root / "Apng8";
+  nlohmann::json j = nlohmann::json::parse(fileBytes(dir / "capture.json"));
+  EXPECT_TRUE(checkCapture(dir).warnings.empty());
+  // check sees the pedestal in the dark frames when capture.json does not declare it.
+  j["camera"].erase("blackLevel");
+  writeTextFileAtomic(dir / "capture.json", j.dump());
+  const CaptureCheck undeclared = checkCapture(dir);
+  ASSERT_EQ(undeclared.warnings.size(), 1u);
+  EXPECT_NE(undeclared.warnings[0].what.find("camera.blackLevel"), std::string::npos) << undeclared.warnings[0].what;
+  EXPECT_NEAR(undeclared.darkMedianCode, 16, 2);
+  for (const double bad : {-1.0, 200.0}) {
+    j["camera"]["blackLevel"] = bad;
+    writeTextFileAtomic(dir / "capture.json", j.dump());
+    try {
+      (void)readCapture(dir);
+      ADD_FAILURE() << bad;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("camera.blackLevel"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// luxfield calibrate: the gain from photographs of a reference of known irradiance (A) or of the
+// screen under a known irradiance (B), with the response recovered jointly, against the camera
+// simulator's true gain; the calibrated capture then comes back within 1 % flux.
+TEST_F(Capture, CalibrateFindsTheTrueGainFromAReference) {
+  for (const luxfield::Setup setup : {luxfield::Setup::A, luxfield::Setup::B}) {
+    SCOPED_TRACE(toString(setup));
+    const SimulationSpec spec = spanSpec(setup);
+    const SpanLuminaire lum = spanLuminaire(setup);
+    CameraSimSpec cam;
+    cam.width = cam.height = setup == Setup::A ? 40 : 240;
+    cam.oversample = 1;
+    cam.blackLevel = 12;
+    const fs::path dir = root / toString(setup);
+    cam.referenceDir = dir / "reference";
+    const CaptureSpec original = writeSimulatedCapture(lum, spec, cam, dir / "capture");
+    const double truth = original.raw["simulated"]["gain"].get<double>();
+    // The lab's capture.json has no gain yet.
+    nlohmann::json j = original.raw;
+    j["camera"].erase("gain");
+    writeTextFileAtomic(dir / "capture" / "capture.json", j.dump(1));
+    const CaptureSpec capture = readCapture(dir / "capture");
+    EXPECT_EQ(capture.gain, 0);
+    const ReferenceSpec ref = readReference(cam.referenceDir, capture);
+    const CalibrationResult r = calibrateCapture(capture, ref);
+    // Measured: -0.18 % (A), -0.58 % (B); the calibrated flux +0.68 % (A), +0.57 % (B).
+    EXPECT_NEAR(r.gain / truth, 1, 0.01);
+    EXPECT_GT(r.pixels, 100u);
+    const std::string before = fileBytes(dir / "capture" / "capture.json");
+    writeCalibratedCapture(capture, ref, r, dir / "calibrated");
+    EXPECT_EQ(fileBytes(dir / "capture" / "capture.json"), before);  // the capture folder is only read
+    EXPECT_THROW(writeCalibratedCapture(capture, ref, r, dir / "calibrated"), Error);  // not overwritten
+    EXPECT_THROW(writeCalibratedCapture(capture, ref, r, dir / "capture"), Error);
+    const CaptureSpec calibrated = readCapture(dir / "calibrated");
+    EXPECT_EQ(calibrated.gain, r.gain);
+    EXPECT_EQ(calibrated.responseCurve, fs::path("response.json"));
+    ProcessReport rep;
+    const LightField processed = processCapture(calibrated, {}, &rep);
+    const LightField direct = simulate(lum, spec);
+    EXPECT_NEAR(processed.totalFlux()[1] / direct.totalFlux()[1], 1, 0.01);
+    EXPECT_EQ(processed.info().unit, "W/m^2");
   }
 }
 

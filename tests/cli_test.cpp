@@ -260,6 +260,47 @@ TEST_F(Cli, SimulateRejectsBadInput) {
   EXPECT_FALSE(fs::exists(dir / "x.exr"));
 }
 
+// Issue 22: a capture with a black level and a reference photographed by the same camera; the
+// gain calibrated into a new capture folder that process reads; every mistake one line.
+TEST_F(Cli, CalibrateTheGainFromAReference) {
+  const std::string cap = (dir / "cap").string(), ref = (dir / "ref").string(), cal = (dir / "cal").string();
+  const std::string sim = "simulate --luminaire maglite --setup A --views 3x3 --dual-width 8mm --sensor 12mmx12mm "
+                          "--sensor-res 12x12 --max-samples 32 --camera-res 24x24 --capture-oversample 1 ";
+  expectOneLineError(run(sim + "--write-capture " + cap + " --write-reference " + ref + " --reference-irradiance 2lx"), "--reference-irradiance");
+  expectOneLineError(run(sim + "--write-capture " + cap + " --black-level 300"), "black level");
+  // Too bright for the camera's fastest shutter: said before anything is written.
+  expectOneLineError(run(sim + "--write-capture " + cap + " --write-reference " + ref + " --reference-irradiance 1e9W/m^2"), "1/8000 s");
+  EXPECT_FALSE(fs::exists(dir / "ref" / "reference.json"));
+  const Result w = run(sim + "--black-level 12 --write-capture " + cap + " --write-reference " + ref + " --reference-irradiance 0.002W/m^2");
+  ASSERT_EQ(w.status, 0) << w.err;
+  EXPECT_TRUE(fs::exists(dir / "ref" / "reference.json"));
+  const nlohmann::json original = nlohmann::json::parse(luxfield::readTextFile(dir / "cap" / "capture.json"));
+  EXPECT_EQ(original["camera"]["blackLevel"], 12);
+  const nlohmann::json rj = nlohmann::json::parse(luxfield::readTextFile(dir / "ref" / "reference.json"));
+  EXPECT_EQ(rj["irradiance"], 0.002);
+  const Result c = run("calibrate " + cap + " --reference " + ref + " --out " + cal + " --json");
+  ASSERT_EQ(c.status, 0) << c.err;
+  const nlohmann::json cj = nlohmann::json::parse(c.out);
+  EXPECT_NEAR(cj["gain"].get<double>() / original["simulated"]["gain"].get<double>(), 1, 0.01);
+  EXPECT_TRUE(fs::exists(dir / "cal" / "response.json"));
+  EXPECT_EQ(luxfield::readTextFile(dir / "cap" / "capture.json"), original.dump(1) + "\n");  // only read
+  // The new folder is a capture folder: check and process read it, with its curve.
+  EXPECT_EQ(run("check " + cal).status, 0);
+  const Result p = run("process " + cal + " --out " + (dir / "cal.lf.exr").string() + " --json");
+  ASSERT_EQ(p.status, 0) << p.err;
+  EXPECT_NE(p.out.find("camera.responseCurve"), std::string::npos) << p.out;
+  // Mistakes: an existing output, a missing reference, a reference of the other setup.
+  expectOneLineError(run("calibrate " + cap + " --reference " + ref + " --out " + cal), "not an empty folder");
+  expectOneLineError(run("calibrate " + cap + " --reference " + ref + " --out " + cap), "capture.json");
+  expectOneLineError(run("calibrate " + cap + " --reference " + (dir / "nope").string() + " --out " + (dir / "x").string()), "nope");
+  nlohmann::json other = rj;
+  other["setup"] = "B";
+  luxfield::writeTextFileAtomic(dir / "ref" / "other.json", other.dump());
+  expectOneLineError(run("calibrate " + cap + " --reference " + (dir / "ref" / "other.json").string() + " --out " + (dir / "x").string()),
+                     "other.json: setup");
+  EXPECT_FALSE(fs::exists(dir / "x"));
+}
+
 TEST_F(Cli, WriteCaptureThenProcess) {
   const std::string cap = (dir / "cap").string(), lf = (dir / "p.lf.exr").string();
   const std::string sim = "simulate --luminaire maglite --setup B --views 3x3 --dual-width 8mm --screen-distance 100mm "

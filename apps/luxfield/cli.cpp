@@ -34,6 +34,7 @@ std::unique_ptr<CLI::App> makeApp() {
   addAcquireCommands(*app);
   addProcessCommand(*app);
   addCheckCommand(*app);
+  addCalibrateCommand(*app);
   addSamplingCommands(*app);
   addRenderCommand(*app);
   addPlanCommand(*app);

@@ -41,7 +41,9 @@ struct SimulateArgs {
   std::string writeCapture, cameraRes, captureFormat = "png8", captureCameraDistance = "1.5m", tilt = "5deg";
   int exposures = 3, captureOversample = 2;
   double exposureRatio = 4, k1 = -0.06, k2 = 0.015, darkRate = 200, aperture = 8, iso = 100;
-  bool noCaptureNoise = false;
+  bool noCaptureNoise = false, captureGrey = false;
+  double blackLevel = 0;
+  std::string writeReference, referenceIrradiance;
   // The error budget (--budget).
   bool budget = false, json = false;
   std::string evaluate;
@@ -157,6 +159,14 @@ void runSimulate(const SimulateArgs& a) {
     cam.k1 = a.k1;
     cam.k2 = a.k2;
     cam.seed = a.seed;
+    cam.blackLevel = a.blackLevel;
+    cam.channels = a.captureGrey ? 1 : 3;
+    cam.referenceDir = a.writeReference;
+    if (!a.referenceIrradiance.empty()) {
+      cam.referenceIrradiance = parseQuantity(a.referenceIrradiance, "W/m^2", "--reference-irradiance");
+      if (!(cam.referenceIrradiance > 0)) fail("--reference-irradiance: must be positive, got '{}'", a.referenceIrradiance);
+    }
+    if (!a.writeReference.empty()) checkNotAnInput(a.writeReference, {a.writeCapture}, "--write-reference");
     CameraSimReport cr;
     writeSimulatedCapture(*lum, spec, cam, a.writeCapture, &cr);
     if (!quiet())
@@ -164,6 +174,8 @@ void runSimulate(const SimulateArgs& a) {
                   "camera %.1f s; sampling error %.3g%%\n",
                   a.writeCapture.c_str(), cr.images, cr.darkFrames, a.captureFormat.c_str(), a.setup.c_str(),
                   cr.measureSeconds, cr.writeSeconds, 100 * cr.samplingError);
+    if (!quiet() && !a.writeReference.empty())
+      std::printf("wrote %s: reference photographs for `luxfield calibrate` (reference.json)\n", a.writeReference.c_str());
     if (a.out.empty()) return;
   }
   // The budget's planes are checked before any work, and the budget computed before the file is
@@ -380,6 +392,10 @@ void addAcquireCommands(CLI::App& app) {
     cmd->add_option("--exposure-ratio", a->exposureRatio, "Capture: ratio between successive exposures")->capture_default_str();
     cmd->add_option("--capture-format", a->captureFormat, "Capture: png8 (nonlinear response), png16, tiff16 or exr (linear)")->capture_default_str();
     cmd->add_flag("--no-capture-noise", a->noCaptureNoise, "Capture: no shot, read or dark noise");
+    cmd->add_flag("--capture-grey", a->captureGrey, "Capture: a grey camera (1 channel) instead of RGB");
+    cmd->add_option("--black-level", a->blackLevel, "Capture: the code of no light (8-bit codes for png8, 16-bit codes, the value for exr)")->capture_default_str();
+    cmd->add_option("--write-reference", a->writeReference, "Capture: also photograph a uniform reference irradiance into this folder (new or empty) for `luxfield calibrate`");
+    cmd->add_option("--reference-irradiance", a->referenceIrradiance, "Capture: the reference's irradiance on the sensor (A) or screen (B), e.g. 2.5W/m^2 (default: a quarter of the capture's brightest)");
     cmd->add_option("--dark-rate", a->darkRate, "Capture: dark current, electrons per second")->capture_default_str();
     cmd->add_option("--f-number", a->aperture, "Capture: the camera lens's f-number")->capture_default_str();
     cmd->add_option("--iso", a->iso, "Capture: ISO")->capture_default_str();

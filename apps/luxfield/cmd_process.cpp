@@ -1,12 +1,14 @@
 // luxfield process CAPTURE_DIR --out FILE: a capture folder (capture.json and camera images)
 // into a light field: HDR merge, dark frames, rectification (B), downsampling, assembly.
 // luxfield check CAPTURE_DIR [--json] [--out DIR]: what can be known before processing.
+// luxfield calibrate CAPTURE_DIR --reference REF --out NEW_DIR: the gain from a reference.
 #include <cstdio>
 #include <memory>
 
 #include "commands.h"
 #include "luxfield/lightfield/format.h"
 #include "luxfield/image/io.h"
+#include "luxfield/process/calibrate.h"
 #include "luxfield/process/capture.h"
 #include "luxfield/process/check.h"
 #include "luxfield/util/error.h"
@@ -187,6 +189,49 @@ void addCheckCommand(CLI::App& app) {
   cmd->add_option("--out", a->out, "Folder for contact_sheet.png (every view's middle exposure) and coverage.png (per view and slide)");
   cmd->add_flag("--json", a->json, "Print the findings and statistics as JSON");
   cmd->callback([a] { runCheck(*a); });
+}
+
+namespace {
+
+struct CalibrateArgs {
+  std::string dir, reference, out;
+  bool json = false;
+};
+
+void runCalibrate(const CalibrateArgs& a) {
+  const CaptureCheck check = checkCapture(a.dir, {.pixels = false});
+  if (!check.ok())
+    fail("{}{}", check.errors.front().line(),
+         check.errors.size() > 1 ? fmt::format(" (and {} more: luxfield check {})", check.errors.size() - 1, a.dir) : "");
+  const CaptureSpec& spec = *check.spec;
+  const ReferenceSpec ref = readReference(a.reference, spec);
+  checkNotAnInput(fs::path(a.out) / "capture.json", captureFiles(a.dir));
+  const CalibrationResult r = calibrateCapture(spec, ref);
+  writeCalibratedCapture(spec, ref, r, a.out);
+  if (a.json) {
+    const nlohmann::json j = {{"out", a.out},         {"gain", r.gain},          {"channelGain", r.channelGain},
+                              {"pixels", r.pixels},   {"pixelSpread", r.spread}, {"region", r.region},
+                              {"previousGain", spec.gain}, {"notes", r.notes}};
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  if (quiet()) return;
+  for (const std::string& n : r.notes) std::printf("  %s\n", n.c_str());
+  if (spec.gain > 0) std::printf("  capture.json had gain %.6g: %+.2f %%\n", spec.gain, 100 * (r.gain / spec.gain - 1));
+  std::printf("wrote %s/capture.json%s: camera.gain %.6g; next: luxfield process %s --out LIGHTFIELD.exr\n", a.out.c_str(),
+              r.response.linear.empty() ? "" : " and response.json", r.gain, a.out.c_str());
+}
+
+}  // namespace
+
+void addCalibrateCommand(CLI::App& app) {
+  auto a = std::make_shared<CalibrateArgs>();
+  CLI::App* cmd = app.add_subcommand("calibrate", "Derive a capture's camera.gain from photographs of a reference of known irradiance");
+  cmd->add_option("capture", a->dir, "Capture folder (docs/CAPTURE.md); only read")->required();
+  cmd->add_option("--reference", a->reference, "Reference folder (reference.json) or its JSON file")->required();
+  cmd->add_option("--out", a->out, "New capture folder: capture.json with the gain (and response.json), pointing at the original images")->required();
+  cmd->add_flag("--json", a->json, "Print the result as JSON");
+  cmd->callback([a] { runCalibrate(*a); });
 }
 
 }  // namespace luxfield::cli

@@ -31,6 +31,7 @@ void addLightFieldCommands(CLI::App& app);
 void addAcquireCommands(CLI::App& app);
 void addProcessCommand(CLI::App& app);
 void addCheckCommand(CLI::App& app);
+void addCalibrateCommand(CLI::App& app);
 void addSamplingCommands(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 void addPlanCommand(CLI::App& app);

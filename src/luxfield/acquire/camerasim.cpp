@@ -93,6 +93,23 @@ void checkCameraSpec(const CameraSimSpec& cam, const fs::path& dir) {
   if (!png8 && cam.format != "png16" && cam.format != "tiff16" && cam.format != "exr")
     failParameter("capture format", "png8, png16, tiff16 or exr, got '{}'", cam.format);
   if (png8 && cam.exposures < 2) failParameter("exposures", "png8 needs at least 2 (the response is recovered from brackets)");
+  if (!(cam.blackLevel >= 0) || cam.blackLevel >= (png8 ? 64 : cam.format == "exr" ? 0.25 : 16384))
+    failParameter("black level", "{} is not a black level of {} images (the code of no light, >= 0 and below {})",
+                  cam.blackLevel, cam.format, png8 ? 64 : cam.format == "exr" ? 0.25 : 16384);
+  if (cam.channels != 1 && cam.channels != 3) failParameter("camera channels", "1 (grey) or 3 (RGB), got {}", cam.channels);
+  if (!(cam.referenceIrradiance >= 0)) failParameter("reference irradiance", "must be >= 0 W/m^2");
+  if (!cam.referenceDir.empty()) {
+    const fs::path& r = cam.referenceDir;
+    if (fs::exists(r) && !(fs::is_directory(r) && fs::is_empty(r)))
+      failParameter("reference folder", "{} exists and is not an empty folder (nothing is overwritten)", r.string());
+    if (fs::weakly_canonical(r) == fs::weakly_canonical(dir)) failParameter("reference folder", "must not be the capture folder");
+  }
+}
+
+// The sensor's value of no light (a fraction of full scale): the pedestal the black level is.
+double blackPedestal(const CameraSimSpec& cam) {
+  if (cam.format == "png8") return cam.blackLevel > 0 ? inverseSimulatedResponse(cam.blackLevel / 255) : 0.0;
+  return cam.format == "exr" ? cam.blackLevel : cam.blackLevel / 65535;
 }
 
 // The irradiance through every slide, `f` times finer than the output, without sensor noise
@@ -155,9 +172,10 @@ CameraView cameraView(const SimulationSpec& simIn, const CameraSimSpec& cam, int
 // simulated response for png8.
 void writeCameraImage(const fs::path& path, const Image& electrons, const CameraSimSpec& cam) {
   const bool png8 = cam.format == "png8";
-  Image out(electrons.width(), electrons.height(), 3);
+  const double pedestal = blackPedestal(cam);
+  Image out(electrons.width(), electrons.height(), electrons.channels());
   for (size_t i = 0; i < out.data().size(); ++i) {
-    const double x = std::clamp(static_cast<double>(electrons.data()[i]), 0.0, cam.fullWell) / cam.fullWell;
+    const double x = std::clamp(static_cast<double>(electrons.data()[i]) / cam.fullWell + pedestal, 0.0, 1.0);
     out.data()[i] = static_cast<float>(png8 ? std::round(255 * simulatedResponse(x)) / 255 : x);
   }
   if (cam.format == "png8") writePng(path, out, {.bitDepth = 8});
@@ -176,23 +194,12 @@ struct ShotToShoot {
   int m, n;
   std::string slide;
 };
-nlohmann::json photographShot(const ShotToShoot& job, uint64_t index, const float* view, const LightFieldGeometry& gf,
-                              const CameraView& cv, const CameraSimSpec& cam, double K, double Xref, const fs::path& dir,
-                              std::vector<double>& times) {
-  const int camW = cv.width, camH = cv.height;
-  Image signal(camW, camH, 3);  // electrons per unit relative exposure
+// A bracket of one signal image (electrons per unit relative exposure) photographed: its
+// exposures written as NAME_k, their entries returned, their times added to `times`.
+nlohmann::json photographBracket(const Image& signal, const std::string& name, uint64_t index, const CameraSimSpec& cam,
+                                 double Xref, const fs::path& dir, std::vector<double>& times) {
   double imgPeak = 0;
-  for (int y = 0; y < camH; ++y)
-    for (int x = 0; x < camW; ++x) {
-      const size_t i = static_cast<size_t>(y) * camW + x;
-      float e[3] = {0, 0, 0};
-      if (cv.onScreen[i]) sampleWindow(view, gf.W, gf.H, gf.ds, gf.dt, cv.screenAt[i].x, cv.screenAt[i].y, e);
-      for (int c = 0; c < 3; ++c) {
-        const double s = K * cv.vignette[i] * std::max(0.0f, e[c]);
-        signal.at(x, y, c) = static_cast<float>(s);
-        imgPeak = std::max(imgPeak, s);
-      }
-    }
+  for (float s : signal.data()) imgPeak = std::max(imgPeak, static_cast<double>(s));
   // The bracket: the shortest exposure puts the brightest pixel at 70 % of the full well (below
   // the response's shoulder, where a recovered curve is least certain).
   const double Xs = imgPeak > 0 ? 0.7 * cam.fullWell / imgPeak : Xref;
@@ -202,7 +209,7 @@ nlohmann::json photographShot(const ShotToShoot& job, uint64_t index, const floa
   for (int k = 0; k < cam.exposures; ++k) {
     const double t = ladder(tShort * std::pow(cam.ratio, k) * 1.0001);
     const double X = t * (cam.iso / 100) / (cam.aperture * cam.aperture);
-    Image e(camW, camH, 3);
+    Image e(signal.width(), signal.height(), signal.channels());
     for (size_t i = 0; i < e.data().size(); ++i) {
       double el = signal.data()[i] * X;
       if (cam.noise) {
@@ -211,23 +218,40 @@ nlohmann::json photographShot(const ShotToShoot& job, uint64_t index, const floa
       }
       e.data()[i] = static_cast<float>(el);
     }
-    const std::string name = fmt::format("views/v{:02}_{:02}_{}_{}{}", job.m, job.n, job.slide, k, imageExtension(cam));
-    writeCameraImage(dir / name, e, cam);
-    exposures.push_back({{"file", name}, {"time", t}});
+    const std::string file = fmt::format("{}_{}{}", name, k, imageExtension(cam));
+    writeCameraImage(dir / file, e, cam);
+    exposures.push_back({{"file", file}, {"time", t}});
     times.push_back(t);
   }
-  return {{"view", {job.m, job.n}}, {"slide", job.slide}, {"exposures", exposures}};
+  return exposures;
+}
+
+nlohmann::json photographShot(const ShotToShoot& job, uint64_t index, const float* view, const LightFieldGeometry& gf,
+                              const CameraView& cv, const CameraSimSpec& cam, double K, double Xref, const fs::path& dir,
+                              std::vector<double>& times) {
+  const int camW = cv.width, camH = cv.height;
+  Image signal(camW, camH, cam.channels);  // electrons per unit relative exposure
+  for (int y = 0; y < camH; ++y)
+    for (int x = 0; x < camW; ++x) {
+      const size_t i = static_cast<size_t>(y) * camW + x;
+      float e[3] = {0, 0, 0};
+      if (cv.onScreen[i]) sampleWindow(view, gf.W, gf.H, gf.ds, gf.dt, cv.screenAt[i].x, cv.screenAt[i].y, e);
+      for (int c = 0; c < cam.channels; ++c)
+        signal.at(x, y, c) = static_cast<float>(K * cv.vignette[i] * std::max(0.0f, e[cam.channels == 1 ? 1 : c]));
+    }
+  const std::string name = fmt::format("views/v{:02}_{:02}_{}", job.m, job.n, job.slide);
+  return {{"view", {job.m, job.n}}, {"slide", job.slide}, {"exposures", photographBracket(signal, name, index, cam, Xref, dir, times)}};
 }
 
 // Dark frames, the shutter closed, one per exposure time, numbered from the shortest (so that
 // the same seed gives the same files whatever order the views were photographed in).
 nlohmann::json photographDarkFrames(const std::set<double>& times, int camW, int camH, const CameraSimSpec& cam,
-                                    const fs::path& dir) {
+                                    const fs::path& dir, uint64_t stream = 0xda4c) {
   nlohmann::json darks = nlohmann::json::array();
   int index = 0;
   for (const double t : times) {
-    Rng rng(cam.seed ^ 0xda4c, static_cast<uint64_t>(index));
-    Image e(camW, camH, 3);
+    Rng rng(cam.seed ^ stream, static_cast<uint64_t>(index));
+    Image e(camW, camH, cam.channels);
     for (float& x : e.data())
       x = static_cast<float>(cam.darkRate * t + std::sqrt(cam.darkRate * t) * rng.normal() + cam.readNoise * rng.normal());
     const std::string name = fmt::format("dark/t{:02}{}", index, imageExtension(cam));
@@ -265,6 +289,40 @@ void calibrateScreen(const SimulationSpec& simIn, const CameraView& cv, const fs
       for (int c = 0; c < 3; ++c) target.at(x, y, c) = static_cast<float>(simulatedResponse(v));
     }
   writePng(dir / "calibration.png", target, {.bitDepth = 8});
+}
+
+// The reference for `luxfield calibrate`: the same camera photographing a uniform irradiance E
+// on the sensor (A) or on a screen of the capture's albedo (B, the whole frame), a bracket and
+// its dark frames, described by reference.json.
+void photographReference(const SimulationSpec& sim, const CameraView& cv, const CameraSimSpec& cam, double K, double E,
+                         double Xref, double gain, uint64_t index) {
+  const fs::path& dir = cam.referenceDir;
+  fs::create_directories(dir);
+  Image signal(cv.width, cv.height, cam.channels);
+  for (int y = 0; y < cv.height; ++y)
+    for (int x = 0; x < cv.width; ++x)
+      for (int c = 0; c < cam.channels; ++c)
+        signal.at(x, y, c) = static_cast<float>(K * cv.vignette[static_cast<size_t>(y) * cv.width + x] * E);
+  std::vector<double> times;
+  const nlohmann::json exposures = photographBracket(signal, "reference", index, cam, Xref, dir, times);
+  nlohmann::json j = {{"format", "luxfield-reference"},
+                      {"version", 1},
+                      {"description", fmt::format("a uniform irradiance of {:.6g} W/m^2 on the {}, photographed by the "
+                                                  "luxfield camera simulator", E, sim.setup == Setup::B ? "screen" : "sensor")},
+                      {"setup", toString(sim.setup)},
+                      {"irradiance", E},
+                      {"exposures", nlohmann::json::array()},
+                      {"simulated", {{"gain", gain}, {"seed", cam.seed}}}};
+  for (const auto& e : exposures) j["exposures"].push_back({{"file", e["file"]}, {"time", e["time"]}, {"aperture", cam.aperture}, {"iso", cam.iso}});
+  if (sim.setup == Setup::B) j["reflectance"] = sim.screenAlbedo;
+  if (cam.noise) {
+    fs::create_directories(dir / "dark");
+    const std::set<double> darkTimes(times.begin(), times.end());
+    nlohmann::json darks = photographDarkFrames(darkTimes, cv.width, cv.height, cam, dir, 0x4ef5);
+    for (auto& d : darks) d["iso"] = cam.iso;
+    j["darkFrames"] = darks;
+  }
+  writeTextFileAtomic(dir / "reference.json", j.dump(1) + "\n");
 }
 
 nlohmann::json geometryJson(const LightFieldGeometry& g) {
@@ -309,8 +367,23 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
   if (!(peak > 0)) failParameter("capture folder", "the luminaire sends no light through the filters");
   const double Xref = (1.0 / 60) * (cam.iso / 100) / (cam.aperture * cam.aperture);
   const double K = 0.5 * cam.fullWell / (peak * Xref);
-  const double norm = png8 ? inverseSimulatedResponse(128.0 / 255) : 1.0;
+  // The gain in the unit docs/CAPTURE.md defines: the linear value, 0 at the black level and (8
+  // bits) 1 at code 128, per unit exposure per unit irradiance (A) or radiance (B).
+  const double pedestal = blackPedestal(cam);
+  const double norm = png8 ? inverseSimulatedResponse(128.0 / 255) - pedestal : 1.0;
   const double gain = K / (cam.fullWell * norm);
+
+  // The reference's irradiance, checked before anything is photographed: its bracket must fit
+  // the camera's shutter speeds.
+  const double referenceE = cam.referenceIrradiance > 0 ? cam.referenceIrradiance : 0.25 * peak / (B ? simIn.screenAlbedo / kPi : 1.0);
+  if (!cam.referenceDir.empty()) {
+    const double brightest = K * referenceE * *std::max_element(cv.vignette.begin(), cv.vignette.end());
+    const double t = 0.7 * cam.fullWell / brightest * cam.aperture * cam.aperture / (cam.iso / 100);
+    if (t < 1.0 / 8000 || t > 30)
+      failParameter("reference irradiance", "{:.4g} W/m^2 needs a {:.3g} s exposure at f/{} (the shutter has 1/8000 s to 30 s; "
+                    "the capture's brightest is {:.4g} W/m^2)", referenceE, t, cam.aperture,
+                    peak / (B ? simIn.screenAlbedo / kPi : 1.0));
+  }
 
   // 4. Every view's slides photographed, then the dark frames for the times used.
   fs::create_directories(dir / "views");
@@ -342,10 +415,13 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
   });
   progress.done();
   const nlohmann::json darks = photographDarkFrames(darkTimes, camW, camH, cam, dir);
+  if (!cam.referenceDir.empty())
+    photographReference(simIn, cv, cam, K, referenceE, Xref, gain, jobs.size());
 
   // 5. capture.json.
   nlohmann::json camera = {{"response", png8 ? "debevec" : "linear"}, {"aperture", cam.aperture}, {"iso", cam.iso},
                            {"gain", gain}, {"model", fmt::format("luxfield camera simulator, {}", cam.format)}};
+  if (cam.blackLevel > 0) camera["blackLevel"] = cam.blackLevel;
   if (!png8) camera["saturation"] = 0.999;
   if (B) calibrateScreen(simIn, cv, dir, camera);
   nlohmann::json j = {
@@ -363,6 +439,7 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
        {{"luminaire", lum.name()},
         {"parameters", lum.parameters()},
         {"seed", cam.seed},
+        {"gain", gain},
         {"oversample", cam.oversample},
         {"samplingRelativeRmse", parts.relativeError},
         {"noise", cam.noise}}},

@@ -31,9 +31,18 @@ struct CameraSimSpec {
   int exposures = 3;           // per slide
   double ratio = 4;            // between successive exposures
   std::string format = "png8"; // png8 (nonlinear response), png16, tiff16 (linear), exr (linear float)
+  int channels = 3;            // 1: a grey camera (the green channel's light), 3: RGB
   bool noise = true;
   double fullWell = 40000, readNoise = 8, darkRate = 200;  // electrons, electrons RMS, electrons / s
   double aperture = 8, iso = 100;
+  // The code of no light (a pedestal the sensor adds before the response): 8-bit codes for png8,
+  // 16-bit codes for png16 / tiff16, the value for exr; written as camera.blackLevel.
+  double blackLevel = 0;
+  // A reference for `luxfield calibrate`, photographed by the same camera (same sensitivity,
+  // response, black level and noise): a uniform irradiance on the sensor (A) or on the screen
+  // (B), written to referenceDir (new or empty) as reference.json, its bracket and dark frames.
+  std::filesystem::path referenceDir;  // empty: none
+  double referenceIrradiance = 0;      // W/m^2; 0: a quarter of the capture's brightest
   // Setup B camera.
   double cameraDistance = 1.5;  // metres in front of the screen
   double cameraHeight = 0.35;   // above the window centre, in window heights
@@ -49,8 +58,9 @@ struct CameraSimReport {
   double samplingError = 0;
 };
 
-// Writes DIR/capture.json, DIR/views/*, DIR/dark/* (and DIR/calibration.png for B). DIR must
-// not exist or be empty. Returns the capture as readCapture would read it.
+// Writes DIR/capture.json, DIR/views/*, DIR/dark/* (and DIR/calibration.png for B; the reference
+// folder when asked). DIR must not exist or be empty. Returns the capture as readCapture would
+// read it; its camera.gain is the true one, also kept in simulated.gain.
 CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& sim, const CameraSimSpec& cam,
                                   const std::filesystem::path& dir, CameraSimReport* report = nullptr);
 

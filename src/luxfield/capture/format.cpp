@@ -102,8 +102,8 @@ struct ShotDefaults {
   double aperture = 0, iso = 0;
 };
 ShotDefaults readCamera(const JsonNode& cam, CaptureSpec& c) {
-  cam.onlyKeys({"response", "smoothness", "aperture", "iso", "gain", "saturation", "underexposure", "intrinsics",
-                "screenCorners", "referencePoints", "model", "note"});
+  cam.onlyKeys({"response", "smoothness", "aperture", "iso", "gain", "blackLevel", "responseCurve", "saturation",
+                "underexposure", "intrinsics", "screenCorners", "referencePoints", "model", "note"});
   ShotDefaults d;
   {
     const JsonNode response = cam.at("response");
@@ -119,8 +119,26 @@ ShotDefaults readCamera(const JsonNode& cam, CaptureSpec& c) {
   if (cam.has("aperture")) d.aperture = cam.at("aperture").positive();
   if (cam.has("iso")) d.iso = cam.at("iso").positive();
   if (cam.has("gain")) c.gain = cam.at("gain").positive();
+  if (cam.has("blackLevel")) {
+    const JsonNode b = cam.at("blackLevel");
+    c.blackLevel = b.number();
+    if (c.blackLevel < 0) b.error(fmt::format("must be >= 0 (the code of no light), got {}", c.blackLevel));
+    if (!linear && c.blackLevel >= 64)
+      b.error(fmt::format("{} is not an 8-bit black level (the code of no light, below 64)", c.blackLevel));
+  }
+  if (cam.has("responseCurve")) {
+    const JsonNode r = cam.at("responseCurve");
+    if (linear) r.error("a response curve belongs to 8-bit images (camera.response is \"linear\")");
+    c.responseCurve = r.string();
+    if (c.responseCurve.empty()) r.error("empty file name");
+    if (!fs::is_regular_file(c.dir / c.responseCurve))
+      r.error(fmt::format("{} does not exist", (c.dir / c.responseCurve).string()));
+  }
   c.saturation = cam.has("saturation") ? cam.at("saturation").number() : (linear ? 0.98 : 252);
-  c.underexposure = cam.has("underexposure") ? cam.at("underexposure").number() : (linear ? 0.0 : 3);
+  // Underexposed: at or below this code; for 8 bits 3 codes above the black level by default.
+  c.underexposure = cam.has("underexposure") ? cam.at("underexposure").number() : (linear ? 0.0 : c.blackLevel + 3);
+  if (!linear && c.underexposure >= c.saturation)
+    cam.error(fmt::format("underexposure {} is not below saturation {}", c.underexposure, c.saturation));
   if (c.setup != Setup::B) {
     if (cam.has("intrinsics") || cam.has("screenCorners") || cam.has("referencePoints"))
       cam.error("intrinsics and screen points belong to Setup B");
@@ -241,7 +259,7 @@ CaptureSpec readCapture(const fs::path& dir) {
   const std::string fname = file.string();
   const JsonNode root(j, fname);
   root.onlyKeys({"format", "version", "setup", "basis", "prefilter", "geometry", "slides", "camera", "screen",
-                 "darkFrames", "images", "description", "simulated"});
+                 "darkFrames", "images", "description", "simulated", "calibration"});
   CaptureSpec c;
   c.dir = dir;
   c.raw = j;

@@ -14,6 +14,8 @@
 //              "aperture": 8, "iso": 100,                            (defaults for every shot)
 //              "gain": K,  (linear value per unit exposure per W/m^2 (A) or W/(m^2 sr) (B);
 //                           absent: the light field is in relative units)
+//              "blackLevel": 16,  (the code of no light; the linear value is 0 there)
+//              "responseCurve": "response.json",  (a curve to use instead of recovering one)
 //              "saturation": 252, "underexposure": 3,                 (codes, or raw values for linear)
 //              "intrinsics": {"focalLength": px, "principalPoint": [cx, cy], "k1": 0, "k2": 0},  (B)
 //              "screenCorners": [[x, y] x 4]  (window corners in the image: bottom-left,
@@ -22,7 +24,8 @@
 //   "screen": {"albedo": 0.8, "size": ["1.2m", "1.2m"]},              (B; size optional)
 //   "darkFrames": [{"file": "dark/t0.01.png", "time": 0.01, "iso": 100}, ...],
 //   "images": [{"view": [m, n], "slide": "positive" | "negative" | "open",
-//               "exposures": [{"file": "...", "time": 0.01, "aperture": 8, "iso": 100}, ...]}, ...]
+//               "exposures": [{"file": "...", "time": 0.01, "aperture": 8, "iso": 100}, ...]}, ...],
+//   "calibration": {...}  (written by `luxfield calibrate`: where the gain came from; not read)
 // }
 // Every problem is reported with the file (and JSON key) it is in; nothing is guessed.
 #pragma once
@@ -84,6 +87,11 @@ struct CaptureSpec {
   ResponseMethod response = ResponseMethod::Debevec;
   double smoothness = 50;
   double gain = 0;  // 0: relative units
+  // The code of no light: 8-bit codes (0 .. 255) for a recovered response, the images' own codes
+  // for linear ones (0 .. 65535 for 16 bits, the value for float). Subtracted: the linear value
+  // of a pixel is 0 at the black level (docs/CAPTURE.md, "Absolute units").
+  double blackLevel = 0;
+  std::filesystem::path responseCurve;  // relative to dir; empty: recover the response
   double saturation = 252, underexposure = 3;
   // Setup B.
   Intrinsics intrinsics;

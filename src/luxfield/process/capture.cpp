@@ -7,6 +7,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <set>
 
@@ -29,7 +30,7 @@ namespace {
 
 // Camera images as the merge wants them: 8-bit codes (0..255) for a nonlinear response, raw
 // values for linear inputs. Problems name the file.
-Image loadCameraImage(const fs::path& path, bool linear, int& width, int& height, std::mutex& sizeMutex) {
+Image loadCameraImage(const fs::path& path, bool linear, int& width, int& height, int& depth, std::mutex& sizeMutex) {
   const std::string ext = lowerExtension(path);
   // The size from the header first: an image of another size (or a huge one) is refused before
   // anything is decoded.
@@ -67,13 +68,20 @@ Image loadCameraImage(const fs::path& path, bool linear, int& width, int& height
     if (width == 0) {
       width = img.width();
       height = img.height();
+      depth = bits;
     } else if (img.width() != width || img.height() != height) {
       fail("{}: {}x{} pixels, but the other images of this capture are {}x{}", path.string(), img.width(), img.height(),
            width, height);
+    } else if (bits != depth) {
+      // The black level is a code of one bit depth.
+      fail("{}: a {}-bit image, but the other images of this capture are {}-bit", path.string(), bits, depth);
     }
   }
   return img;
 }
+
+// The raw value (as loaded, full scale 1) of an integer code of a linear image of this depth.
+double rawOfCode(double code, int bits) { return bits >= 32 ? code : code / (std::ldexp(1.0, bits) - 1); }
 
 // Box-filter resampling weights of n input cells onto m output cells covering the same extent:
 // each output cell averages the input cells it overlaps, weighted by the overlap.
@@ -132,8 +140,12 @@ LightFieldGeometry outputGeometry(const CaptureSpec& spec, const ProcessOptions&
   return g;
 }
 
-// The capture's camera images, all of one size: the dark frames loaded once, every shot's
-// bracket on demand.
+}  // namespace
+
+namespace detail {
+
+// The capture's camera images, all of one size and bit depth: the dark frames loaded once,
+// every shot's bracket on demand.
 class CameraImages {
  public:
   CameraImages(const CaptureSpec& spec, bool linear) : spec_(spec), linear_(linear) {
@@ -150,9 +162,15 @@ class CameraImages {
   }
   int width() const { return width_; }
   int height() const { return height_; }
+  // The images' bit depth (32: float), from the first image loaded (loading one if none was).
+  int bitDepth() {
+    if (width_ == 0) (void)load(spec_.shots.front().exposures.front().file);
+    return depth_;
+  }
+  // Any photograph of this camera (relative to the capture folder, or absolute).
+  Image load(const fs::path& file) { return loadCameraImage(spec_.dir / file, linear_, width_, height_, depth_, sizeMutex_); }
 
  private:
-  Image load(const fs::path& file) { return loadCameraImage(spec_.dir / file, linear_, width_, height_, sizeMutex_); }
   const Image* darkFor(const CaptureExposure& x) const {
     for (size_t i = 0; i < spec_.darks.size(); ++i)
       if (std::abs(spec_.darks[i].time - x.time) <= 1e-6 * x.time && spec_.darks[i].iso == x.iso) return &darks_[i];
@@ -160,19 +178,56 @@ class CameraImages {
   }
   const CaptureSpec& spec_;
   bool linear_;
-  int width_ = 0, height_ = 0;
+  int width_ = 0, height_ = 0, depth_ = 0;
   std::mutex sizeMutex_;
   std::vector<Image> darks_;
 };
 
-// The camera's response: given, or recovered from pixels of up to 24 brackets spread over the
-// capture (views differ in brightness, so together they cover the codes better than any one).
+}  // namespace detail
+
+using detail::CameraImages;
+
+namespace {
+
+ResponseCurve recoverFromBrackets(const CaptureSpec& spec, ResponseMethod method, CameraImages& images,
+                                  const std::vector<std::vector<Shot>>& extra, std::string& note);
+
+// The camera's response, anchored at the black level (the linear value is 0 for no light):
+// given (the options, or camera.responseCurve), or recovered from pixels of up to 24 brackets
+// spread over the capture (views differ in brightness, so together they cover the codes better
+// than any one) and `extra` brackets; linear inputs only subtract the black level.
 ResponseCurve captureResponse(const CaptureSpec& spec, const ProcessOptions& opt, ResponseMethod method,
-                              CameraImages& images, ProcessReport& rep) {
-  if (opt.knownResponse) {
-    rep.notes.push_back(fmt::format("response: the given {} curve", opt.knownResponse->method));
-    return *opt.knownResponse;
+                              CameraImages& images, const std::vector<std::vector<Shot>>& extra,
+                              std::vector<std::string>& notes) {
+  ResponseCurve curve;
+  if (method == ResponseMethod::Linear) {
+    notes.push_back("response: linear inputs, no response recovery");
+    if (spec.blackLevel > 0) anchorAtBlack(curve, rawOfCode(spec.blackLevel, images.bitDepth()));
+  } else {
+    if (opt.knownResponse) {
+      curve = *opt.knownResponse;
+      notes.push_back(fmt::format("response: the given {} curve", curve.method));
+    } else if (!spec.responseCurve.empty()) {
+      // The curve a gain was calibrated with (luxfield calibrate): recovering another one would
+      // move the unit the gain refers to by about 1 %.
+      curve = readResponseFile(spec.dir / spec.responseCurve);
+      notes.push_back(fmt::format("response: the {} curve of {} (camera.responseCurve)", curve.method,
+                                  spec.responseCurve.string()));
+    } else {
+      std::string note;
+      curve = recoverFromBrackets(spec, method, images, extra, note);
+      notes.push_back(note);
+    }
+    withContext((spec.dir / "capture.json").string(), [&] { anchorAtBlack(curve, spec.blackLevel); });
   }
+  if (spec.blackLevel > 0) notes.push_back(fmt::format("black level: code {} is no light", spec.blackLevel));
+  return curve;
+}
+
+// Pixels of up to 24 of the capture's brackets, in bracket order, and `extra` brackets after
+// them (calibrate's reference), into one curve.
+ResponseCurve recoverFromBrackets(const CaptureSpec& spec, ResponseMethod method, CameraImages& images,
+                                  const std::vector<std::vector<Shot>>& extra, std::string& note) {
   const size_t count = std::min<size_t>(24, spec.shots.size());
   ResponseSamples data;
   std::vector<ResponseSamples> perShot(count);  // gathered in bracket order: the same curve every run
@@ -196,6 +251,7 @@ ResponseCurve captureResponse(const CaptureSpec& spec, const ProcessOptions& opt
       for (auto& s : local.series[static_cast<size_t>(c)]) data.series[static_cast<size_t>(c)].push_back(std::move(s));
     ++data.brackets;
   }
+  for (size_t b = 0; b < extra.size(); ++b) data.add(extra[b], perBracket, debevec, count + b + 1);
   const ResponseOptions ro{.smoothness = spec.smoothness};
   ResponseCurve response;
   try {
@@ -203,8 +259,7 @@ ResponseCurve captureResponse(const CaptureSpec& spec, const ProcessOptions& opt
   } catch (const Error& e) {
     fail("{}: {}", (spec.dir / "capture.json").string(), e.what());
   }
-  rep.notes.push_back(
-      fmt::format("response: {} from {} pixels of {} brackets", toString(method), data.series[1].size(), data.brackets));
+  note = fmt::format("response: {} from {} pixels of {} brackets", toString(method), data.series[1].size(), data.brackets);
   return response;
 }
 
@@ -325,6 +380,7 @@ uint64_t partKey(const CaptureSpec& spec, const ProcessOptions& opt, const Light
   h = hashBytes(options.data(), options.size(), h);
   h = hashBytes(response.linear.data(), response.linear.size() * sizeof(response.linear[0]), h);
   h = hashBytes(response.method.data(), response.method.size(), h);
+  h = hashBytes(&response.black, sizeof response.black, h);
   for (const CaptureExposure& x : shot.exposures) {
     std::error_code ec;
     const auto size = fs::file_size(spec.dir / x.file, ec);
@@ -380,6 +436,15 @@ void savePart(const fs::path& path, uint64_t key, const std::vector<double>& v, 
 
 }  // namespace
 
+CaptureCamera::CaptureCamera(const CaptureSpec& spec)
+    : spec_(spec), images_(std::make_unique<CameraImages>(spec, spec.response == ResponseMethod::Linear)) {}
+CaptureCamera::~CaptureCamera() = default;
+Image CaptureCamera::load(const fs::path& path) { return images_->load(path); }
+ResponseCurve CaptureCamera::response(const std::vector<std::vector<Shot>>& extra, std::vector<std::string>& notes) {
+  return captureResponse(spec_, {}, spec_.response, *images_, extra, notes);
+}
+int CaptureCamera::bitDepth() { return images_->bitDepth(); }
+
 LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt, ProcessReport* report) {
   const auto start = std::chrono::steady_clock::now();
   ProcessReport rep;
@@ -397,9 +462,7 @@ LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt, Pr
   if (spec.darks.empty()) rep.notes.push_back("no dark frames: dark current is not subtracted");
 
   // 1. The response.
-  ResponseCurve response;
-  if (!linear) response = captureResponse(spec, opt, responseMethod, images, rep);
-  else rep.notes.push_back("response: linear inputs, no response recovery");
+  const ResponseCurve response = captureResponse(spec, opt, responseMethod, images, {}, rep.notes);
   rep.response = toString(responseMethod);
   const MergeOptions mo{.underexposed = spec.underexposure, .saturated = spec.saturation, .linearInputs = linear,
                         .weighting = opt.weighting};

@@ -3,6 +3,7 @@
 // window, and the slides combined E = sP E+ - sN E-.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -44,5 +45,29 @@ struct ProcessReport {
 };
 
 LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt, ProcessReport* report = nullptr);
+
+namespace detail {
+class CameraImages;
+}
+
+// The capture's camera as `process` reads it, for other photographs taken with it (calibrate's
+// reference): images loaded as the merge wants them (8-bit codes, or raw values for linear
+// inputs), checked to be of the capture's size and bit depth, and its response: given
+// (camera.responseCurve) or recovered as process does, from the capture's brackets and `extra`
+// ones, anchored at camera.blackLevel.
+class CaptureCamera {
+ public:
+  explicit CaptureCamera(const CaptureSpec& spec);
+  ~CaptureCamera();
+  // Relative to the capture folder, or absolute; checked against the other images loaded here.
+  Image load(const std::filesystem::path& path);
+  // What it did goes into `notes`, one line each.
+  ResponseCurve response(const std::vector<std::vector<Shot>>& extra, std::vector<std::string>& notes);
+  int bitDepth();  // of the capture's images (32: float)
+
+ private:
+  const CaptureSpec& spec_;
+  std::unique_ptr<detail::CameraImages> images_;
+};
 
 }  // namespace luxfield

@@ -226,7 +226,7 @@ void checkPixels(const CaptureSpec& spec, const CheckOptions& o, CaptureCheck& o
       const int slideIndex = shot.slide == "negative" ? 1 : 0;
       const int x0 = (shot.m * slides + slideIndex) * kCell, y0 = (g.Nv - 1 - shot.n) * kCell;
       for (int y = 2; y < kCell - 2; ++y)
-        for (int x = slideIndex == 0 ? 2 : 0; x < kCell - (slideIndex == 0 && slides == 2 ? 0 : 2); ++x) {
+        for (int x = slideIndex == 0 ? 2 : 1; x < kCell - (slideIndex == 0 && slides == 2 ? 1 : 2); ++x) {  // a view's two cells 2 px apart
           out.coveragePlot.at(x0 + x, y0 + y, 0) = static_cast<float>(std::min(1.0, 20 * sc.saturated));
           out.coveragePlot.at(x0 + x, y0 + y, 1) = static_cast<float>(sc.coverage);
           out.coveragePlot.at(x0 + x, y0 + y, 2) = static_cast<float>(sc.underexposed);
@@ -243,6 +243,30 @@ void checkPixels(const CaptureSpec& spec, const CheckOptions& o, CaptureCheck& o
     }
   });
   std::sort(out.warnings.begin(), out.warnings.end(), [](const auto& a, const auto& b) { return a.where < b.where; });
+}
+
+// The dark frames against camera.blackLevel (8-bit codes): a pedestal nobody declared, or a
+// black level above what the camera shows with the shutter closed.
+void checkBlackLevel(const CaptureSpec& spec, CaptureCheck& out) {
+  if (spec.darks.empty() || spec.response == ResponseMethod::Linear) return;
+  const CaptureDark* shortest = &spec.darks.front();
+  for (const CaptureDark& d : spec.darks)
+    if (d.time < shortest->time) shortest = &d;
+  const fs::path file = spec.dir / shortest->file;
+  try {
+    const Image dark = decodeGrey(file, false);
+    std::vector<float> v(dark.data().begin(), dark.data().end());
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    out.darkMedianCode = v[v.size() / 2];
+    if (spec.blackLevel == 0 && out.darkMedianCode >= 6)
+      out.warnings.push_back({file.string(), fmt::format("the shortest dark frame sits at code {:g}: if the camera has a black level, "
+                                                         "declare it (camera.blackLevel)", out.darkMedianCode)});
+    else if (spec.blackLevel > 0 && out.darkMedianCode < spec.blackLevel - 2)
+      out.warnings.push_back({file.string(), fmt::format("the shortest dark frame sits at code {:g}, below camera.blackLevel {:g}",
+                                                         out.darkMedianCode, spec.blackLevel)});
+  } catch (const Error& e) {
+    out.errors.push_back({"", e.what()});
+  }
 }
 
 void estimate(const CaptureSpec& spec, CaptureCheck& out) {
@@ -273,7 +297,10 @@ CaptureCheck checkCapture(const fs::path& dir, const CheckOptions& options) {
   checkHeaders(spec, out);
   checkGeometry(spec, out);
   estimate(spec, out);
-  if (options.pixels && out.errors.empty()) checkPixels(spec, options, out);
+  if (options.pixels && out.errors.empty()) {
+    checkBlackLevel(spec, out);
+    checkPixels(spec, options, out);
+  }
   return out;
 }
 
@@ -300,6 +327,7 @@ nlohmann::json CaptureCheck::toJson() const {
                       {"darkFrames", darkFrames},
                       {"camera", {cameraWidth, cameraHeight}},
                       {"bitDepth", bitDepth},
+                      {"darkMedianCode", darkMedianCode},
                       {"estimatedSeconds", estimatedSeconds},
                       {"estimatedBytes", estimatedBytes},
                       {"shots", shotsJson}};

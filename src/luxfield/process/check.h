@@ -48,6 +48,7 @@ struct CaptureCheck {
   std::optional<CaptureSpec> spec;  // when capture.json could be read
   std::vector<ShotCheck> shots;     // with pixels
   int images = 0, darkFrames = 0, cameraWidth = 0, cameraHeight = 0, bitDepth = 0;
+  double darkMedianCode = 0;  // 8 bits, with pixels: the shortest dark frame's median (vs camera.blackLevel)
   double expectedScalePositive = 0, expectedScaleNegative = 0;  // dual: from the basis and the print
   double estimatedSeconds = 0, estimatedBytes = 0;               // processing, on this machine's cores
   Image contactSheet;  // every view's middle exposure (positive or open slide), with pixels

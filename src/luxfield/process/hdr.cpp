@@ -9,6 +9,8 @@
 
 #include "luxfield/util/enums.h"
 #include "luxfield/util/error.h"
+#include "luxfield/util/fileio.h"
+#include "luxfield/util/json.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/rng.h"
 
@@ -219,6 +221,58 @@ ResponseCurve recoverResponseRobertson(const std::vector<Shot>& shots, const Res
   ResponseSamples data;
   data.add(shots, std::max(opt.samples, 16) * 100, false, opt.seed);
   return recoverResponseRobertson(data, opt);
+}
+
+void anchorAtBlack(ResponseCurve& curve, double black) {
+  if (!(black >= 0)) fail("response: the black level {} is negative", black);
+  if (curve.linear.empty()) {
+    curve.black = black;
+    return;
+  }
+  const int levels = static_cast<int>(curve.linear.size());
+  if (!(black < kMid)) fail("response: the black level {} is not below the middle code {}", black, kMid);
+  const int z0 = static_cast<int>(std::floor(black));
+  const double f = black - z0;
+  for (size_t c = 0; c < 3; ++c) {
+    const double rb = curve.linear[static_cast<size_t>(z0)][c] * (1 - f) +
+                      (f > 0 && z0 + 1 < levels ? curve.linear[static_cast<size_t>(z0 + 1)][c] * f : 0.0);
+    const double scale = curve.linear[kMid][c] - rb;
+    if (!(scale > 0)) fail("response: the curve does not rise from the black level {} to the middle code", black);
+    for (auto& v : curve.linear) v[c] = (v[c] - rb) / scale;
+  }
+}
+
+nlohmann::json responseToJson(const ResponseCurve& curve) {
+  nlohmann::json j = {{"format", "luxfield-response"}, {"version", 1}, {"method", curve.method}, {"levels", curve.levels}};
+  nlohmann::json table = nlohmann::json::array();
+  for (const auto& v : curve.linear) table.push_back({v[0], v[1], v[2]});
+  j["linear"] = table;
+  return j;
+}
+
+ResponseCurve readResponseFile(const std::filesystem::path& file) {
+  const std::string name = file.string();
+  if (!std::filesystem::is_regular_file(file)) fail("{}: no such response file", name);
+  const nlohmann::json j = parseJsonText(readTextFile(file), name);
+  const JsonNode root(j, name);
+  root.onlyKeys({"format", "version", "method", "levels", "linear", "note"});
+  if (root.at("format").string() != "luxfield-response") root.at("format").error("must be \"luxfield-response\"");
+  if (root.at("version").integer(1, 1000) != 1) root.at("version").error("only version 1 is known");
+  ResponseCurve curve;
+  curve.method = root.at("method").string();
+  curve.levels = root.at("levels").integer(kLevels, kLevels);
+  const JsonNode table = root.at("linear");
+  if (table.size() != static_cast<size_t>(kLevels)) table.error(fmt::format("must hold {} entries, one per code", kLevels));
+  for (size_t z = 0; z < table.size(); ++z) {
+    const JsonNode e = table.item(z);
+    if (e.size() != 3) e.error("must be [r, g, b]");
+    curve.linear.push_back({e.item(0).number(), e.item(1).number(), e.item(2).number()});
+  }
+  for (size_t z = 1; z < curve.linear.size(); ++z)
+    for (size_t c = 0; c < 3; ++c)
+      if (!(curve.linear[z][c] > curve.linear[z - 1][c]))
+        table.item(z).error(fmt::format("channel {} does not increase from code {} to {}", c, z - 1, z));
+  return curve;
 }
 
 constexpr EnumNames<MergeWeighting, 3> kMergeWeightingNames{

@@ -11,14 +11,19 @@
 //     I(m) = mean of E_i X_j over the observations with code m, normalised I(mid) = 1,
 //   with their Gaussian weight, on a random subset of pixels.
 // Both give a curve normalised to 1 at the middle code: the linear value of code z is
-// "relative exposure" with f^-1(mid) = 1. A capture's radiometric gain refers to that unit.
+// "relative exposure" with f^-1(mid) = 1. A capture with a black level (the code of no light)
+// anchors the curve there too (anchorAtBlack): v(black) = 0, v(128) = 1, the only normalisation
+// a recovered curve has and the unit a capture's radiometric gain refers to (docs/CAPTURE.md).
 #pragma once
 
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "luxfield/image/image.h"
 
@@ -28,9 +33,10 @@ struct ResponseCurve {
   std::string method = "linear";  // debevec, robertson or linear
   int levels = 256;
   std::vector<std::array<double, 3>> linear;  // per code and channel; empty for "linear"
-  // The linear value of code z in channel c (for "linear": z itself).
+  double black = 0;  // "linear": the raw value of no light, subtracted (a table has it built in)
+  // The linear value of code z in channel c (for "linear": z minus the black level).
   double value(double z, int c) const {
-    if (linear.empty()) return z;
+    if (linear.empty()) return z - black;
     const int i = std::clamp(static_cast<int>(z + 0.5), 0, levels - 1);
     return linear[static_cast<size_t>(i)][static_cast<size_t>(c)];
   }
@@ -63,6 +69,17 @@ struct ResponseSamples {
 };
 ResponseCurve recoverResponseDebevec(const ResponseSamples& data, const ResponseOptions& opt = {});
 ResponseCurve recoverResponseRobertson(const ResponseSamples& data, const ResponseOptions& opt = {});
+
+// Anchors a curve at the camera's black level (a code, 0 .. levels - 1, fractional allowed):
+// every channel becomes (R(z) - R(black)) / (R(mid) - R(black)), so that no light reads 0 and
+// the middle code 1; codes below the black level (noise around it) read negative. Idempotent.
+// For "linear" it sets `black` (there in raw values, the caller converts the code).
+void anchorAtBlack(ResponseCurve& curve, double black);
+
+// A curve as a file (docs/CAPTURE.md, `luxfield calibrate` writes it): {"format":
+// "luxfield-response", "version": 1, "method", "levels": 256, "linear": [[r, g, b] x 256]}.
+nlohmann::json responseToJson(const ResponseCurve& curve);
+ResponseCurve readResponseFile(const std::filesystem::path& file);  // errors name the file and key
 
 // From one bracket. Both need 8-bit codes (levels 256) and at least two shots of the same size,
 // in order of exposure or not. Fail with a clear message otherwise.

@@ -6,6 +6,7 @@
 
 #include "luxfield/capture/camera.h"
 #include "luxfield/util/error.h"
+#include "luxfield/util/fileio.h"
 #include "luxfield/util/rng.h"
 
 namespace luxfield {
@@ -122,6 +123,53 @@ TEST(Hdr, DarkFramesAreSubtractedAndLinearInputsMergeByExposure) {
   // Without the dark frames the darkest pixels are far too bright.
   const Image biased = mergeHdr(shots, linear, {}, {.underexposed = -1, .saturated = 0.99, .linearInputs = true});
   EXPECT_GT(biased.at(0, 0, 0) / truth.at(0, 0, 0), 1.2);
+}
+
+// The black level anchors a curve: no light reads 0, code 128 reads 1, the shape between kept;
+// a second anchoring changes nothing; a curve file round-trips and a damaged one names its key.
+TEST(Hdr, AResponseAnchoredAtTheBlackLevelReadsZeroThereAndOneAtTheMiddle) {
+  ResponseCurve r;
+  r.method = "debevec";
+  for (int z = 0; z < 256; ++z) r.linear.push_back({0.01 + z / 128.0, 0.02 + std::pow(z / 128.0, 2), 0.5 + z / 64.0});
+  ResponseCurve a = r;
+  anchorAtBlack(a, 16);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(a.value(16, c), 0, 1e-12);
+    EXPECT_NEAR(a.value(128, c), 1, 1e-12);
+    // Affine in the original: (R(z) - R(16)) / (R(128) - R(16)).
+    const double R200 = r.value(200, c), R16 = r.value(16, c), R128 = r.value(128, c);
+    EXPECT_NEAR(a.value(200, c), (R200 - R16) / (R128 - R16), 1e-12);
+    EXPECT_LT(a.value(4, c), 0);  // noise below the black level reads negative
+  }
+  ResponseCurve twice = a;
+  anchorAtBlack(twice, 16);
+  for (int z = 0; z < 256; ++z) EXPECT_NEAR(twice.value(z, 1), a.value(z, 1), 1e-12);
+  // A fractional black level interpolates between codes.
+  ResponseCurve half = r;
+  anchorAtBlack(half, 16.5);
+  EXPECT_NEAR(half.value(16, 0), -0.5 * (a.value(17, 0) - a.value(16, 0)) / (1 - 0.5 * a.value(17, 0)) , 1e-9);
+  // Linear inputs: the raw value of no light is subtracted.
+  ResponseCurve lin;
+  anchorAtBlack(lin, 0.03);
+  EXPECT_NEAR(lin.value(0.53, 0), 0.5, 1e-12);
+  EXPECT_THROW(anchorAtBlack(r, 200), Error);
+  EXPECT_THROW(anchorAtBlack(r, -1), Error);
+
+  const fs::path file = fs::temp_directory_path() / ("luxfield_response_" + std::to_string(::getpid()) + ".json");
+  writeTextFileAtomic(file, responseToJson(a).dump());
+  const ResponseCurve back = readResponseFile(file);
+  EXPECT_EQ(back.method, "debevec");
+  for (int z = 0; z < 256; ++z) EXPECT_EQ(back.value(z, 2), a.value(z, 2));
+  nlohmann::json j = responseToJson(a);
+  j["linear"][100][1] = -5.0;
+  writeTextFileAtomic(file, j.dump());
+  try {
+    (void)readResponseFile(file);
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("linear[100]"), std::string::npos) << e.what();
+  }
+  fs::remove(file);
 }
 
 TEST(Hdr, BadInputFailsClearly) {
