@@ -13,6 +13,7 @@ struct PngWriteOptions {
   int bitDepth = 8;         // 8 or 16
   bool srgbEncode = false;  // apply the sRGB curve to linear values (for display images)
   double dpi = 0;           // > 0: record the resolution in the pHYs chunk (pixels per metre)
+  int compression = -1;     // zlib level 0-9 (-1: zlib's default); 1 for noisy camera images
 };
 
 struct PngInfo {

@@ -97,6 +97,7 @@ void writePng(const fs::path& path, const Image& image, const PngWriteOptions& o
     png_set_pHYs(png, info, ppm, ppm, PNG_RESOLUTION_METER);
   }
   if (opt.srgbEncode) png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+  if (opt.compression >= 0) png_set_compression_level(png, std::min(opt.compression, 9));
   png_write_info(png, info);
   png_write_image(png, rows.data());
   png_write_end(png, info);
