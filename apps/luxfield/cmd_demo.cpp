@@ -243,7 +243,7 @@ void Demo::bases() {
       writeBasisPlot(pair, (out_ / fmt::format("basis_{}.png", name)).string());
     });
   report_.figure({{"basis_bellq.svg", "bellq and its dual (Fig. 4)"}, {"basis_hat.svg", "hat and its dual"}},
-                 "Basis functions (solid) and their duals (dashed), in grid units.", 420);
+                 "Basis functions (blue) and their duals (red), in grid units.", 420);
   FilterSlides slides;
   stage("bellq filter slides, 30 mm at 1016 dpi (filters/)", "", [&] {
     FiltersArgs f;

@@ -13,6 +13,7 @@ docs/PYTHON.md.
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import tempfile
@@ -39,7 +40,7 @@ from . import _core
 __all__ = [
     "EmissionSampler", "Error", "LightField", "Luminaire", "luminaire", "luminaire_names", "read_ies",
     "read_image", "read_tm25", "run", "set_quiet", "set_threads", "write_ies", "write_tm25", "command",
-    "simulate", "process", "render", "project",
+    "simulate", "process", "calibrate", "render", "project",
 ]
 
 _LENGTH = re.compile(r"-?[0-9.]+(e-?[0-9]+)?(nm|um|mm|cm|m|in|ft)\b")
@@ -125,6 +126,15 @@ def simulate(**options: Any) -> LightField:
 def process(capture: str, **options: Any) -> LightField:
     """`luxfield process CAPTURE` (a capture folder, docs/CAPTURE.md); returns the light field."""
     return _with_out("process", ".lf.exr", (capture,), options, _open_copy)
+
+
+def calibrate(capture: str, reference: str, out: str, **options: Any) -> dict:
+    """`luxfield calibrate CAPTURE --reference REFERENCE --out OUT` (docs/CAPTURE.md 4b): writes the
+    calibrated capture folder OUT and returns its capture.json's `calibration` record (the gain,
+    per channel, the pixels used)."""
+    command("calibrate", capture, reference=reference, out=out, **options)
+    with open(os.path.join(str(out), "capture.json"), encoding="utf-8") as f:
+        return json.load(f)["calibration"]
 
 
 def render(scene: str, **options: Any):

@@ -159,6 +159,19 @@ def test_simulate_from_keywords_is_the_clis_command(tmp_path):
     np.testing.assert_array_equal(lf2.coefficients, ref.coefficients)
 
 
+def test_calibrate_returns_the_gain_it_wrote(tmp_path):
+    cap, ref, cal = tmp_path / "cap", tmp_path / "ref", tmp_path / "cal"
+    luxfield.command("simulate", luminaire="maglite", setup="A", views=(3, 3), dual_width="8mm", sensor="12mmx12mm",
+                     sensor_res=(12, 12), max_samples=32, camera_res=(24, 24), capture_oversample=1, black_level=12,
+                     write_capture=str(cap), write_reference=str(ref))
+    record = luxfield.calibrate(str(cap), str(ref), str(cal))
+    with open(cap / "capture.json", encoding="utf-8") as f:
+        truth = json.load(f)["simulated"]["gain"]
+    assert record["gain"] == pytest.approx(truth, rel=0.01)
+    lf = luxfield.process(str(cal))
+    assert lf.unit == "W/m^2"
+
+
 def test_luminaire_ground_truth_and_parameters():
     names = luxfield.luminaire_names()
     assert set(names) >= {"slide-projector", "maglite", "led-flashlight", "bike-light"}

@@ -16,6 +16,7 @@
 #include "luxfield/image/io.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
+#include "luxfield/util/hash.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/progress.h"
 #include "luxfield/util/units.h"
@@ -361,12 +362,6 @@ LightFieldInfo processedInfo(const CaptureSpec& spec, const ProcessOptions& opt,
 // ---- the work folder (resumable processing) ---------------------------------------------------
 
 constexpr char kPartMagic[8] = {'L', 'X', 'F', 'P', 'A', 'R', 'T', '1'};
-
-uint64_t hashBytes(const void* data, size_t n, uint64_t h) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001b3ull;  // FNV-1a
-  return h;
-}
 
 // What one view-and-slide part depends on: capture.json, the options that change its values, the
 // response, and its own images (size and modification time).

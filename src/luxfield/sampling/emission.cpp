@@ -11,6 +11,7 @@
 #include "luxfield/util/enums.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
+#include "luxfield/util/hash.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/qmc.h"
 
@@ -816,28 +817,6 @@ size_t EmissionSampler::memoryBytes() const {
 // checksum, no trailing bytes) before anything samples from it, and open() rebuilds a damaged one.
 
 namespace {
-
-// A hash of a byte range: 8-byte words in chunks hashed in parallel, combined in order.
-uint64_t hashBytes(const void* data, size_t bytes, uint64_t h) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  constexpr size_t kChunk = size_t{1} << 20;
-  const size_t chunks = (bytes + kChunk - 1) / kChunk;
-  std::vector<uint64_t> parts(chunks);
-  parallelFor(0, static_cast<int64_t>(chunks), [&](int64_t c) {
-    const size_t begin = static_cast<size_t>(c) * kChunk, end = std::min(bytes, begin + kChunk);
-    uint64_t a = mixBits(static_cast<uint64_t>(c) + 1);
-    size_t i = begin;
-    for (; i + 8 <= end; i += 8) {
-      uint64_t w;
-      std::memcpy(&w, p + i, 8);
-      a = mixBits(a ^ w);
-    }
-    for (; i < end; ++i) a = mixBits(a ^ p[i]);
-    parts[static_cast<size_t>(c)] = a;
-  });
-  for (uint64_t x : parts) h = mixBits(h ^ x);
-  return mixBits(h ^ bytes);
-}
 
 template <typename V>
 void writeVector(std::ofstream& out, const V& v, uint64_t& checksum) {

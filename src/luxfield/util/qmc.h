@@ -7,15 +7,9 @@
 #include <cmath>
 #include <cstdint>
 
-namespace luxfield {
+#include "luxfield/util/hash.h"
 
-// splitmix64's finaliser: a well-mixed 64-bit hash.
-inline uint64_t mixBits(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
+namespace luxfield {
 
 class R4Sequence {
  public:
