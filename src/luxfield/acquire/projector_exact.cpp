@@ -160,10 +160,13 @@ double rowK(int r, double xi, double w) {
   return (c2(xi + 0.5 * w - r) - c2(xi - 0.5 * w - r)) / w;
 }
 
-// The inner loops, compiled for AVX2 + FMA (Haswell and later) as well where the compiler can,
-// picked at run time.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define LUXFIELD_SIMD_CLONES __attribute__((target_clones("arch=haswell", "default")))
+// The inner loops, compiled for x86-64-v3 (AVX2, FMA) as well where the compiler can, picked at
+// run time by the CPU's features. ("arch=haswell" clones are picked by the CPU's model, so an AMD
+// EPYC or an unnamed Xeon never ran them: measured on this machine, an AMD EPYC.)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 12
+#define LUXFIELD_SIMD_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#elif defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define LUXFIELD_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define LUXFIELD_SIMD_CLONES
 #endif
@@ -228,6 +231,14 @@ inline __attribute__((always_inline)) void dotRowsN(float* __restrict acc, const
     for (int i = 0; i < NB * 8; ++i) s[i] += wr[i] * xr[i];
   }
   for (int i = 0; i < NB * 8; ++i) acc[i] += s[i] + t[i];
+}
+
+// acc[i] += w[i] * (C_r[i] - C_l[i]), each cumulative value C = lo + f (hi - lo) interpolated in
+// a row's cumulative table: one chord's X integral weighted and summed in one pass.
+LUXFIELD_SIMD_CLONES void addChord(float* __restrict acc, const float* __restrict w, const float* __restrict loR,
+                                   const float* __restrict hiR, float fR, const float* __restrict loL,
+                                   const float* __restrict hiL, float fL, int n) {
+  for (int i = 0; i < n; ++i) acc[i] += w[i] * ((loR[i] + fR * (hiR[i] - loR[i])) - (loL[i] + fL * (hiL[i] - loL[i])));
 }
 
 // The same for n a multiple of 8.
@@ -496,7 +507,10 @@ struct Column {
   static size_t rowStride(const ExactSetup& s) { return static_cast<size_t>(s.Ex + 1) * s.n8; }
 
   void integrate(const ExactSetup& s, const LightFieldGeometry& g, const SeparableFilter& filter, int mk);
-  void cumulative(const ExactSetup& s, const std::vector<double>& ex, int r, double x, float* out);
+  // acc += w x (the X integral of row r from filter-local xl to xr), from the row's cumulative
+  // table (built the first time a row is asked for; linear within an interval).
+  void addChordIntegral(const ExactSetup& s, const std::vector<double>& ex, int r, double xl, double xr, const float* w,
+                        float* acc);
 };
 
 void Column::integrate(const ExactSetup& s, const LightFieldGeometry& g, const SeparableFilter& filter, int mk) {
@@ -552,28 +566,34 @@ void Column::integrate(const ExactSetup& s, const LightFieldGeometry& g, const S
   }
 }
 
-// The cumulative X integral of row r up to filter-local x (linear within an interval); the row's
-// table is built the first time it is asked for.
-void Column::cumulative(const ExactSetup& s, const std::vector<double>& ex, int r, double x, float* out) {
+void Column::addChordIntegral(const ExactSetup& s, const std::vector<double>& ex, int r, double xl, double xr,
+                              const float* w, float* acc) {
   const int Ex = s.Ex, n8 = s.n8;
-  float* table = &cd[static_cast<size_t>(r) * rowStride(s)];
+  const float* table = &cd[static_cast<size_t>(r) * rowStride(s)];
   if (state[static_cast<size_t>(r)] == 1) {
-    cumulativeRow(table, coef.data(), vals.data() + static_cast<size_t>(r) * Ex * 3, Ex, s.nf3, n8);
+    cumulativeRow(&cd[static_cast<size_t>(r) * rowStride(s)], coef.data(), vals.data() + static_cast<size_t>(r) * Ex * 3, Ex,
+                  s.nf3, n8);
     state[static_cast<size_t>(r)] = 2;
   }
-  if (x <= ex.front()) {
-    std::fill(out, out + n8, 0.0f);
-    return;
-  }
-  if (x >= ex.back()) {
-    std::copy(table + static_cast<size_t>(Ex) * n8, table + rowStride(s), out);
-    return;
-  }
-  const int e = std::clamp(static_cast<int>(std::upper_bound(ex.begin(), ex.end(), x) - ex.begin()) - 1, 0, Ex - 1);
-  const float f = static_cast<float>((x - ex[static_cast<size_t>(e)]) / (ex[static_cast<size_t>(e) + 1] - ex[static_cast<size_t>(e)]));
-  const float* lo = table + static_cast<size_t>(e) * n8;
-  const float* hi = lo + n8;
-  for (int i = 0; i < n8; ++i) out[i] = lo[i] + f * (hi[i] - lo[i]);
+  // Where x falls: interval e and fraction f (row 0 of the table is 0, before the filter; the
+  // last row is the whole integral, after it).
+  auto locate = [&](double x, const float*& lo, float& f) {
+    int e = 0;
+    f = 0;
+    if (x >= ex.back()) {
+      e = Ex - 1;
+      f = 1;
+    } else if (x > ex.front()) {
+      e = std::clamp(static_cast<int>(std::upper_bound(ex.begin(), ex.end(), x) - ex.begin()) - 1, 0, Ex - 1);
+      f = static_cast<float>((x - ex[static_cast<size_t>(e)]) / (ex[static_cast<size_t>(e) + 1] - ex[static_cast<size_t>(e)]));
+    }
+    lo = table + static_cast<size_t>(e) * n8;
+  };
+  const float *loR = nullptr, *loL = nullptr;
+  float fR = 0, fL = 0;
+  locate(xr, loR, fR);
+  locate(xl, loL, fL);
+  addChord(acc, w, loR, loR + n8, fR, loL, loL + n8, fL, n8);
 }
 
 // Where the aperture edge falls for one pixel-view.
@@ -581,7 +601,7 @@ enum class ApertureCut { Outside, Inside, Clipped };
 
 // A worker's scratch for pixelIrradiance.
 struct PixelScratch {
-  std::vector<float> clippedRows, cLo, accF;
+  std::vector<float> accF;
 };
 
 // One pixel-view's irradiance through the positive and the negative part: the sum over slide
@@ -600,23 +620,15 @@ ApertureCut pixelIrradiance(const ExactSetup& s, const std::vector<double>& ex, 
   if (inside) {
     dotRows(accF.data(), rw.w.data(), &col.rx[static_cast<size_t>(rw.r0) * n8], rw.count, n8);
   } else {
+    // Each segment's chord of the lens disc, integrated along the row and weighted in one pass.
     const int nSeg = static_cast<int>(rw.segRow.size());
-    scratch.clippedRows.resize(static_cast<size_t>(nSeg) * n8);
-    scratch.cLo.resize(static_cast<size_t>(n8));
     for (int sg = 0; sg < nSeg; ++sg) {
       const int r = rw.segRow[static_cast<size_t>(sg)];
-      float* x = &scratch.clippedRows[static_cast<size_t>(sg) * n8];
       const double qy = rw.segQy[static_cast<size_t>(sg)], h2 = R * R - qy * qy;
       const double h = std::sqrt(std::max(h2, 0.0)), xl = (-h - col.q0) / s.beta, xr = (h - col.q0) / s.beta;
-      if (col.state[static_cast<size_t>(r)] == 0 || h2 <= 0 || xr <= ex.front() || xl >= ex.back()) {
-        std::fill(x, x + n8, 0.0f);
-        continue;
-      }
-      col.cumulative(s, ex, r, xr, x);
-      col.cumulative(s, ex, r, xl, scratch.cLo.data());
-      for (int i = 0; i < n8; ++i) x[i] -= scratch.cLo[static_cast<size_t>(i)];
+      if (col.state[static_cast<size_t>(r)] == 0 || h2 <= 0 || xr <= ex.front() || xl >= ex.back()) continue;
+      col.addChordIntegral(s, ex, r, xl, xr, &rw.segW[static_cast<size_t>(sg) * n8], accF.data());
     }
-    dotRows(accF.data(), rw.segW.data(), scratch.clippedRows.data(), nSeg, n8);
   }
   for (int p = 0; p < 2; ++p)
     for (int ch = 0; ch < 3; ++ch) out[p][ch] = 0;
