@@ -267,7 +267,12 @@ TEST_F(Cli, CalibrateTheGainFromAReference) {
   const std::string sim = "simulate --luminaire maglite --setup A --views 3x3 --dual-width 8mm --sensor 12mmx12mm "
                           "--sensor-res 12x12 --max-samples 32 --camera-res 24x24 --capture-oversample 1 ";
   expectOneLineError(run(sim + "--write-capture " + cap + " --write-reference " + ref + " --reference-irradiance 2lx"), "--reference-irradiance");
-  expectOneLineError(run(sim + "--write-capture " + cap + " --black-level 300"), "black level");
+  expectOneLineError(run(sim + "--write-capture " + cap + " --black-level 300"), "--black-level");
+  // The camera's options without the capture they describe: an error, not ignored.
+  expectOneLineError(run(sim + "--out " + (dir / "x.lf.exr").string() + " --black-level 12"), "--write-capture");
+  expectOneLineError(run(sim + "--write-capture " + cap + " --reference-irradiance 0.002W/m^2"), "--write-reference");
+  EXPECT_FALSE(fs::exists(dir / "x.lf.exr"));
+  EXPECT_FALSE(fs::exists(dir / "cap"));
   // Too bright for the camera's fastest shutter: said before anything is written.
   expectOneLineError(run(sim + "--write-capture " + cap + " --write-reference " + ref + " --reference-irradiance 1e9W/m^2"), "1/8000 s");
   EXPECT_FALSE(fs::exists(dir / "ref" / "reference.json"));

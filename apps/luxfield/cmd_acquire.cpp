@@ -385,7 +385,8 @@ void addAcquireCommands(CLI::App& app) {
     cmd->add_option("--evaluate-res", a->evaluateRes, "--budget: evaluation pixels across each plane")->capture_default_str();
     cmd->add_option("--truth-accuracy", a->truthAccuracy, "--budget: relative RMSE of the ground truth")->capture_default_str();
     cmd->add_flag("--json", a->json, "Print the summary (and budget) as JSON");
-    cmd->add_option("--write-capture", a->writeCapture, "Camera simulator: write a capture folder (new or empty) for `luxfield process`");
+    CLI::Option* writeCapture =
+        cmd->add_option("--write-capture", a->writeCapture, "Camera simulator: write a capture folder (new or empty) for `luxfield process`");
     cmd->add_option("--camera-res", a->cameraRes, "Capture: camera pixels (default A: output x oversample, B: 2000x2000)");
     cmd->add_option("--capture-oversample", a->captureOversample, "Capture: simulated irradiance resolution / output")->capture_default_str();
     cmd->add_option("--exposures", a->exposures, "Capture: bracketed exposures per slide")->capture_default_str();
@@ -403,6 +404,12 @@ void addAcquireCommands(CLI::App& app) {
     cmd->add_option("--tilt", a->tilt, "Capture, setup B: camera tilt")->capture_default_str();
     cmd->add_option("--k1", a->k1, "Capture, setup B: radial distortion k1")->capture_default_str();
     cmd->add_option("--k2", a->k2, "Capture, setup B: radial distortion k2")->capture_default_str();
+    // The camera's options mean nothing without the capture they describe: an error, not ignored.
+    for (const char* name : {"--camera-res", "--capture-oversample", "--exposures", "--exposure-ratio", "--capture-format",
+                             "--no-capture-noise", "--capture-grey", "--black-level", "--write-reference", "--dark-rate",
+                             "--f-number", "--iso", "--capture-camera-distance", "--tilt", "--k1", "--k2"})
+      cmd->get_option(name)->needs(writeCapture);
+    cmd->get_option("--reference-irradiance")->needs(cmd->get_option("--write-reference"));
     cmd->callback([a] { runSimulate(*a); });
   }
   {

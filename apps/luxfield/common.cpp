@@ -108,7 +108,8 @@ std::string flagOf(const std::string& parameter) {
       {"capture folder", "--write-capture"},      {"camera resolution", "--camera-res"}, {"plane resolution", "--res"},
       {"direct mode", "--direct"},                {"angular resolution", "--resolution"},
       {"reconstruction", "--method"},             {"cell sampling", "--cell"},
-      {"table layout", "--layout"}};
+      {"table layout", "--layout"},               {"reference folder", "--write-reference"},
+      {"camera channels", "--capture-grey"}};
   if (const auto it = kSpelledOtherwise.find(parameter); it != kSpelledOtherwise.end()) return it->second;
   std::string flag = "--" + parameter;
   std::replace(flag.begin(), flag.end(), ' ', '-');
