@@ -35,6 +35,15 @@ std::vector<fs::path> captureFiles(const std::string& dir) {
   return inputs;
 }
 
+// `luxfield check`'s checks that need no pixels: the first error refuses the folder.
+CaptureCheck checkedCapture(const std::string& dir) {
+  CaptureCheck check = checkCapture(dir, {.pixels = false});
+  if (!check.ok())
+    fail("{}{}", check.errors.front().line(),
+         check.errors.size() > 1 ? fmt::format(" (and {} more: luxfield check {})", check.errors.size() - 1, dir) : "");
+  return check;
+}
+
 // The views and slides a work folder holds.
 size_t keptParts(const fs::path& work) {
   size_t parts = 0;
@@ -47,10 +56,7 @@ void runProcess(const ProcessArgs& a) {
   checkLightFieldOutput(a.out);
   // The checks of `luxfield check` that need no pixels first: an error refuses the folder, a
   // warning too unless accepted (the merge itself counts saturated and underexposed pixels).
-  const CaptureCheck check = checkCapture(a.dir, {.pixels = false});
-  if (!check.ok())
-    fail("{}{}", check.errors.front().line(),
-         check.errors.size() > 1 ? fmt::format(" (and {} more: luxfield check {})", check.errors.size() - 1, a.dir) : "");
+  const CaptureCheck check = checkedCapture(a.dir);
   for (const CheckFinding& w : check.warnings) {
     if (a.snapPitch && w.what.find("--snap-pitch") != std::string::npos) continue;
     if (!a.acceptWarnings)
@@ -199,10 +205,7 @@ struct CalibrateArgs {
 };
 
 void runCalibrate(const CalibrateArgs& a) {
-  const CaptureCheck check = checkCapture(a.dir, {.pixels = false});
-  if (!check.ok())
-    fail("{}{}", check.errors.front().line(),
-         check.errors.size() > 1 ? fmt::format(" (and {} more: luxfield check {})", check.errors.size() - 1, a.dir) : "");
+  const CaptureCheck check = checkedCapture(a.dir);
   const CaptureSpec& spec = *check.spec;
   const ReferenceSpec ref = readReference(a.reference, spec);
   checkNotAnInput(fs::path(a.out) / "capture.json", captureFiles(a.dir));

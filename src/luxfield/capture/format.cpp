@@ -201,9 +201,7 @@ CaptureExposure readExposure(const JsonNode& e, const CaptureSpec& c, const Shot
   if (!(x.aperture > 0)) e.error("aperture: missing (and no camera.aperture default)");
   if (!(x.iso > 0)) e.error("iso: missing (and no camera.iso default)");
   if (!c.darks.empty()) {
-    const bool found = std::any_of(c.darks.begin(), c.darks.end(), [&](const CaptureDark& d) {
-      return std::abs(d.time - x.time) <= 1e-6 * x.time && d.iso == x.iso;
-    });
+    const bool found = std::any_of(c.darks.begin(), c.darks.end(), [&](const CaptureDark& d) { return d.matches(x); });
     if (!found) e.error(fmt::format("no dark frame for time {} s at ISO {} (add one to darkFrames)", x.time, x.iso));
   }
   return x;

@@ -30,6 +30,7 @@
 // Every problem is reported with the file (and JSON key) it is in; nothing is guessed.
 #pragma once
 
+#include <cmath>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -69,6 +70,8 @@ struct CaptureShot {
 struct CaptureDark {
   std::filesystem::path file;
   double time = 0, iso = 0;
+  // Taken for this exposure: the same time (to 1e-6) and ISO.
+  bool matches(const CaptureExposure& x) const { return std::abs(time - x.time) <= 1e-6 * x.time && iso == x.iso; }
 };
 
 struct CaptureSpec {

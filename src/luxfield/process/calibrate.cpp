@@ -22,8 +22,6 @@ double cameraDefault(const CaptureSpec& c, const char* key) {
   return cam.contains(key) && cam[key].is_number() ? cam[key].get<double>() : 0.0;
 }
 
-bool sameTime(double a, double b) { return std::abs(a - b) <= 1e-6 * b; }
-
 }  // namespace
 
 ReferenceSpec readReference(const fs::path& path, const CaptureSpec& capture) {
@@ -95,7 +93,7 @@ ReferenceSpec readReference(const fs::path& path, const CaptureSpec& capture) {
     if (!(x.aperture > 0)) e.error("aperture: missing (and no camera.aperture in the capture)");
     if (!(x.iso > 0)) e.error("iso: missing (and no camera.iso in the capture)");
     // Dark frames: the reference's own, else the capture's; needed when either has any.
-    const auto matches = [&](const CaptureDark& d) { return sameTime(d.time, x.time) && d.iso == x.iso; };
+    const auto matches = [&](const CaptureDark& d) { return d.matches(x); };
     if ((!r.darks.empty() || !capture.darks.empty()) && std::none_of(r.darks.begin(), r.darks.end(), matches) &&
         std::none_of(capture.darks.begin(), capture.darks.end(), matches))
       e.error(fmt::format("no dark frame for time {} s at ISO {} (in the reference's darkFrames or the capture's)", x.time, x.iso));
@@ -116,7 +114,7 @@ CalibrationResult calibrateCapture(const CaptureSpec& capture, const ReferenceSp
   darkImages.reserve(ref.exposures.size());
   for (const CaptureExposure& x : ref.exposures) {
     shots.push_back({camera.load(x.file), x.relative()});
-    const auto matches = [&](const CaptureDark& d) { return sameTime(d.time, x.time) && d.iso == x.iso; };
+    const auto matches = [&](const CaptureDark& d) { return d.matches(x); };
     auto it = std::find_if(ref.darks.begin(), ref.darks.end(), matches);
     if (it != ref.darks.end()) {
       darkImages.push_back(camera.load(it->file));

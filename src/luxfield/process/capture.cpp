@@ -174,7 +174,7 @@ class CameraImages {
  private:
   const Image* darkFor(const CaptureExposure& x) const {
     for (size_t i = 0; i < spec_.darks.size(); ++i)
-      if (std::abs(spec_.darks[i].time - x.time) <= 1e-6 * x.time && spec_.darks[i].iso == x.iso) return &darks_[i];
+      if (spec_.darks[i].matches(x)) return &darks_[i];
     return nullptr;
   }
   const CaptureSpec& spec_;
