@@ -51,61 +51,150 @@ Vec3 decodeNormal(uint32_t e) {
 
 }  // namespace
 
-PhotonMap::PhotonMap(std::vector<Photon> photons) : photons_(std::move(photons)), axis_(photons_.size(), 0) {
-  build(0, photons_.size());
-  nodes_.resize(photons_.size());
-  for (size_t i = 0; i < photons_.size(); ++i) {
-    const Photon& p = photons_[i];
-    nodes_[i] = {{static_cast<float>(p.p.x), static_cast<float>(p.p.y), static_cast<float>(p.p.z)},
-                 {static_cast<float>(p.d.x), static_cast<float>(p.d.y), static_cast<float>(p.d.z)},
-                 axis_[i], encodeNormal(p.n)};
-  }
-  axis_ = {};  // the nodes hold the split axes now
-}
+namespace {
 
-void PhotonMap::build(size_t lo, size_t hi) {
-  if (hi - lo <= 1) return;
-  Vec3 a(1e300, 1e300, 1e300), b(-1e300, -1e300, -1e300);
+// The tree is built on compact items (float position and the photon's index, 16 bytes), not on the
+// photons (104 bytes): the partitions move a sixth of the memory.
+struct BuildItem {
+  float p[3];
+  uint32_t index;
+};
+
+// Balanced kd-tree in median order over items[lo, hi): the median on the widest axis of the
+// range's bounding box at mid, the two halves below and above it; spans of at most `leaf` items
+// are searched by a scan and stay as they are.
+void buildTree(std::vector<BuildItem>& items, std::vector<uint8_t>& axes, size_t leaf, size_t lo, size_t hi) {
+  if (hi - lo <= leaf) return;
+  float a[3] = {1e30f, 1e30f, 1e30f}, b[3] = {-1e30f, -1e30f, -1e30f};
   for (size_t i = lo; i < hi; ++i)
     for (int k = 0; k < 3; ++k) {
-      a[k] = std::min(a[k], photons_[i].p[k]);
-      b[k] = std::max(b[k], photons_[i].p[k]);
+      a[k] = std::min(a[k], items[i].p[k]);
+      b[k] = std::max(b[k], items[i].p[k]);
     }
-  const Vec3 e = b - a;
-  const int axis = e.x >= e.y && e.x >= e.z ? 0 : e.y >= e.z ? 1 : 2;
+  const float ex = b[0] - a[0], ey = b[1] - a[1], ez = b[2] - a[2];
+  const int axis = ex >= ey && ex >= ez ? 0 : ey >= ez ? 1 : 2;
   const size_t mid = lo + (hi - lo) / 2;
-  std::nth_element(photons_.begin() + static_cast<long>(lo), photons_.begin() + static_cast<long>(mid),
-                   photons_.begin() + static_cast<long>(hi), [axis](const Photon& x, const Photon& y) { return x.p[axis] < y.p[axis]; });
-  axis_[mid] = static_cast<uint8_t>(axis);
-  build(lo, mid);
-  build(mid + 1, hi);
+  std::nth_element(items.begin() + static_cast<long>(lo), items.begin() + static_cast<long>(mid), items.begin() + static_cast<long>(hi),
+                   [axis](const BuildItem& x, const BuildItem& y) { return x.p[axis] < y.p[axis]; });
+  axes[mid] = static_cast<uint8_t>(axis);
+  // The two halves are disjoint: large ones in parallel (the maps of millions of photons).
+  if (hi - lo > (size_t{1} << 16)) {
+    parallelInvoke([&] { buildTree(items, axes, leaf, lo, mid); }, [&] { buildTree(items, axes, leaf, mid + 1, hi); });
+    return;
+  }
+  buildTree(items, axes, leaf, lo, mid);
+  buildTree(items, axes, leaf, mid + 1, hi);
 }
 
+}  // namespace
+
+PhotonMap::PhotonMap(std::vector<Photon> photons) {
+  const size_t n = photons.size();
+  if (n >= (size_t{1} << 32)) fail("photon map: {} photons, at most 2^32 - 1", n);
+  std::vector<BuildItem> items(n);
+  parallelFor(0, static_cast<int64_t>(n), [&](int64_t i) {
+    const Vec3& p = photons[static_cast<size_t>(i)].p;
+    items[static_cast<size_t>(i)] = {{static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)}, static_cast<uint32_t>(i)};
+  }, 65536);
+  std::vector<uint8_t> axes(n, 0);
+  buildTree(items, axes, kLeaf, 0, n);
+  photons_.resize(n);
+  nodes_.resize(n);
+  parallelFor(0, static_cast<int64_t>(n), [&](int64_t j) {
+    const size_t i = static_cast<size_t>(j);
+    const Photon& p = photons[items[i].index];
+    photons_[i] = p;
+    nodes_[i] = {{items[i].p[0], items[i].p[1], items[i].p[2]},
+                 {static_cast<float>(p.d.x), static_cast<float>(p.d.y), static_cast<float>(p.d.z)},
+                 axes[i], encodeNormal(p.n)};
+  }, 65536);
+}
+
+// The photons within a radius that visit(i, dist2) shrinks as the search goes (to the k-th
+// distance so far; a fixed radius when it returns r2): near side first, each pending far side kept
+// with its splitting plane's distance and skipped when it is popped if the radius has shrunk
+// below it by then (docs/PERFORMANCE.md, issue 20: the cloister's rendering 1.2 times faster than
+// testing it when pushed, and the k = 1 lookups no longer restart from the root in growing balls).
 template <typename F>
-void PhotonMap::rangeSearch(size_t lo, size_t hi, Vec3 x, double r2, F&& visit) const {
-  // visit(i, dist2) returns the (possibly shrunk) squared radius.
-  struct Span {
+void PhotonMap::shrinkingSearch(Vec3 x, double r2, F&& visit) const {
+  struct Pending {
     size_t lo, hi;
+    double plane2;
   };
-  Span stack[64];
+  Pending stack[64];
   int top = 0;
-  stack[top++] = {lo, hi};
+  stack[top++] = {0, nodes_.size(), 0.0};
   const double q[3] = {x.x, x.y, x.z};
   while (top > 0) {
-    const Span f = stack[--top];
-    if (f.lo >= f.hi) continue;
-    const size_t mid = f.lo + (f.hi - f.lo) / 2;
-    const Node& nd = nodes_[mid];
-    const double dx = q[0] - nd.p[0], dy = q[1] - nd.p[1], dz = q[2] - nd.p[2];
-    const double d2 = dx * dx + dy * dy + dz * dz;
-    if (d2 <= r2) r2 = visit(mid, d2);
-    if (f.hi - f.lo == 1) continue;
-    const uint32_t axis = nd.axis;
-    const double delta = q[axis] - nd.p[axis];
-    const Span nearSide = delta < 0 ? Span{f.lo, mid} : Span{mid + 1, f.hi};
-    const Span farSide = delta < 0 ? Span{mid + 1, f.hi} : Span{f.lo, mid};
-    if (delta * delta <= r2) stack[top++] = farSide;
-    stack[top++] = nearSide;
+    Pending f = stack[--top];
+    if (f.plane2 > r2) continue;
+    while (f.lo < f.hi) {
+      if (f.hi - f.lo <= kLeaf) {  // a leaf: its nodes side by side in memory, scanned in turn
+        for (size_t i = f.lo; i < f.hi; ++i) {
+          const Node& nd = nodes_[i];
+          const double dx = q[0] - nd.p[0], dy = q[1] - nd.p[1], dz = q[2] - nd.p[2];
+          const double d2 = dx * dx + dy * dy + dz * dz;
+          if (d2 <= r2) r2 = visit(i, d2);
+        }
+        break;
+      }
+      const size_t mid = f.lo + (f.hi - f.lo) / 2;
+      // Both children's nodes, known from the span alone: their loads overlap this node's.
+      __builtin_prefetch(&nodes_[f.lo + (mid - f.lo) / 2]);
+      __builtin_prefetch(&nodes_[mid + 1 + (f.hi - mid - 1) / 2]);
+      const Node& nd = nodes_[mid];
+      const double dx = q[0] - nd.p[0], dy = q[1] - nd.p[1], dz = q[2] - nd.p[2];
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      if (d2 <= r2) r2 = visit(mid, d2);
+      if (f.hi - f.lo == 1) break;
+      const double delta = q[nd.axis] - nd.p[nd.axis];
+      if (delta * delta <= r2) stack[top++] = delta < 0 ? Pending{mid + 1, f.hi, delta * delta} : Pending{f.lo, mid, delta * delta};
+      f = delta < 0 ? Pending{f.lo, mid, 0.0} : Pending{mid + 1, f.hi, 0.0};
+    }
+  }
+}
+
+// Which photons a search at a point of normal n counts.
+struct PhotonMap::Filter {
+  Filter(Vec3 normal, const DensityOptions& options)
+      : n(normal), o(options), nx(static_cast<float>(n.x)), ny(static_cast<float>(n.y)), nz(static_cast<float>(n.z)) {}
+  // The photon's direction against the normal: < 0 for photons arriving from the side n points to.
+  float facing(const Node& nd) const { return nd.d[0] * nx + nd.d[1] * ny + nd.d[2] * nz; }
+  // The photon's own surface agrees with the query's (both normals on the side light arrives from;
+  // two-sided lookups accept either orientation).
+  bool sameSurface(const Node& nd) const {
+    if (o.minNormalCos <= -1) return true;
+    const double c = dot(decodeNormal(nd.normal), n);
+    return (o.oneSided ? c : std::abs(c)) >= o.minNormalCos;
+  }
+  Vec3 n;
+  const DensityOptions& o;
+  float nx, ny, nz;
+};
+
+// The nearest one (final gathering's lookups, k = 1, 3D distance): one descent, near side first,
+// each pending far side kept with its splitting plane's distance and skipped once the best
+// distance is below it. The growing balls of nearest() would search again from the root for every
+// doubling.
+void PhotonMap::nearestOne(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out) const {
+  const double r2max = o.maxRadius * o.maxRadius;
+  const Filter filter(n, o);
+  double best2 = r2max;
+  bool found = false;
+  uint32_t best = 0;
+  shrinkingSearch(x, r2max, [&](size_t i, double d2) {
+    // Ties: the first one found stays.
+    if ((found ? d2 < best2 : d2 <= best2) && (!o.oneSided || filter.facing(nodes_[i]) < 0) && filter.sameSurface(nodes_[i])) {
+      best2 = d2;
+      best = static_cast<uint32_t>(i);
+      found = true;
+    }
+    return best2;
+  });
+  out.radius2 = found ? best2 : r2max;
+  if (found) {
+    out.index.push_back(best);
+    out.dist2.push_back(best2);
   }
 }
 
@@ -114,6 +203,10 @@ void PhotonMap::nearest(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out
   out.dist2.clear();
   out.radius2 = 0;
   if (nodes_.empty()) return;
+  if (o.k <= 1 && !o.tangentPlane) {
+    nearestOne(x, n, o, out);
+    return;
+  }
   const size_t k = static_cast<size_t>(std::max(1, o.k));
   using Entry = std::pair<double, uint32_t>;  // (distance^2, index), a max-heap
   thread_local std::vector<Entry> heap;
@@ -129,36 +222,26 @@ void PhotonMap::nearest(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out
       std::push_heap(heap.begin(), heap.end());
     }
   };
-  const float nx = static_cast<float>(n.x), ny = static_cast<float>(n.y), nz = static_cast<float>(n.z);
-  auto facing = [&](const Node& nd) { return nd.d[0] * nx + nd.d[1] * ny + nd.d[2] * nz; };
-  // The photon's own surface agrees with the query's (both normals on the side light arrives from;
-  // two-sided lookups accept either orientation).
-  auto sameSurface = [&](const Node& nd) {
-    if (o.minNormalCos <= -1) return true;
-    const double c = dot(decodeNormal(nd.normal), n);
-    return (o.oneSided ? c : std::abs(c)) >= o.minNormalCos;
-  };
-  // Pass 1: the k nearest by 3D distance, in growing balls (a sixteenth of the largest radius,
-  // doubling): a search in the largest ball at once visits far more nodes.
+  const Filter filter(n, o);
+  auto counts = [&](const Node& nd) { return (!o.oneSided || filter.facing(nd) < 0) && filter.sameSurface(nd); };
   const double r2max = o.maxRadius * o.maxRadius;
-  for (double r = o.maxRadius / 16;; r = std::min(2 * r, o.maxRadius)) {
-    heap.clear();
-    const double r2 = r * r;
-    rangeSearch(0, nodes_.size(), x, r2, [&](size_t i, double d2) {
-      if ((!o.oneSided || facing(nodes_[i]) < 0) && sameSurface(nodes_[i])) push(d2, static_cast<uint32_t>(i));
-      return heap.size() == k ? heap.front().first : r2;
-    });
-    if (heap.size() == k || r >= o.maxRadius) break;
-  }
+  // Pass 1: the k nearest counted photons by 3D distance.
+  shrinkingSearch(x, r2max, [&](size_t i, double d2) {
+    if (counts(nodes_[i])) push(d2, static_cast<uint32_t>(i));
+    return heap.size() == k ? heap.front().first : r2max;
+  });
   if (o.tangentPlane && !heap.empty()) {
-    // Pass 2: within 1.5 times that radius, the k nearest by the tangent-plane distance.
+    // Pass 2: within 1.5 times that radius, the k nearest by the tangent-plane distance: each
+    // photon moved along its direction onto the tangent plane at x (photons near grazing keep
+    // their 3D distance). Collecting the candidates within 1.5 times the shrinking radius in pass
+    // 1 instead was measured slower (it visits more while the radius is still large).
     const double R2 = std::min(r2max, 2.25 * (heap.size() == k ? heap.front().first : r2max));
     heap.clear();
     const double minCos = std::max(1e-6, o.tangentMinCos);
-    rangeSearch(0, nodes_.size(), x, R2, [&](size_t i, double d2) {
+    shrinkingSearch(x, R2, [&](size_t i, double d2) {
       const Node& nd = nodes_[i];
-      const double dn = facing(nd);
-      if ((o.oneSided && !(dn < 0)) || !sameSurface(nd)) return R2;
+      if (!counts(nd)) return R2;
+      const double dn = filter.facing(nd);
       double t2 = d2;
       if (std::abs(dn) > minCos) {
         const double vx = x.x - nd.p[0], vy = x.y - nd.p[1], vz = x.z - nd.p[2];

@@ -64,6 +64,48 @@ TEST(PhotonMap, KdTreeFindsTheTrueNearestNeighbours) {
   }
 }
 
+// Final gathering's lookups (k = 1, one-sided, 3D distance) take their own descent: the nearest
+// photon arriving from the query's side, or none within the radius.
+TEST(PhotonMap, NearestOneIsTheTrueNearestFacingPhoton) {
+  Rng rng(2);
+  std::vector<Photon> ph(20000);
+  for (Photon& p : ph) {
+    const bool down = rng.uniform() < 0.5;
+    p = {{rng.uniform(), rng.uniform(), 0.1 * rng.uniform()}, {0, 0, down ? -1.0 : 1.0}, {0, 0, down ? 1.0 : -1.0}, Color(1), 0};
+  }
+  const PhotonMap map(ph);
+  DensityOptions o;
+  o.k = 1;
+  o.maxRadius = 0.02;
+  o.tangentPlane = false;
+  PhotonMap::Neighbours nb;
+  int none = 0;
+  for (int t = 0; t < 2000; ++t) {
+    // Some queries well above the slab: nothing within the radius.
+    const Vec3 x(rng.uniform(), rng.uniform(), t % 10 == 0 ? 0.2 : 0.1 * rng.uniform());
+    const Vec3 n(0, 0, t % 2 == 0 ? 1.0 : -1.0);
+    map.nearest(x, n, o, nb);
+    double best = o.maxRadius * o.maxRadius;
+    bool found = false;
+    for (const Photon& p : ph) {
+      const double d2 = dot(p.p - x, p.p - x);
+      if (dot(p.d, n) < 0 && d2 <= best) {
+        best = d2;
+        found = true;
+      }
+    }
+    ASSERT_EQ(nb.index.size(), found ? 1u : 0u) << "query " << t;
+    ASSERT_NEAR(nb.radius2, best, 1e-6);
+    if (!found) {
+      ++none;
+      continue;
+    }
+    ASSERT_NEAR(nb.dist2[0], best, 1e-6);
+    ASSERT_LT(dot(map.photons()[nb.index[0]].d, n), 0);  // from the query's side
+  }
+  EXPECT_GT(none, 100);
+}
+
 TEST(PhotonMap, ClosedRoomIdentity) {
   setQuiet(true);
   for (double albedo : {0.5, 0.8}) {

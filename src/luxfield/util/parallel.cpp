@@ -4,6 +4,7 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/task.h>
 
 #include <atomic>
@@ -63,6 +64,18 @@ void parallelForRange(int64_t begin, int64_t end, int64_t grain,
                       checkInterrupt();
                       body(r.begin(), r.end());
                     });
+}
+
+void parallelInvoke(const std::function<void()>& a, const std::function<void()>& b) {
+  tbb::parallel_invoke(
+      [&] {
+        checkInterrupt();
+        a();
+      },
+      [&] {
+        checkInterrupt();
+        b();
+      });
 }
 
 }  // namespace luxfield

@@ -36,6 +36,9 @@ int threadCount();
 void parallelForRange(int64_t begin, int64_t end, int64_t grain,
                       const std::function<void(int64_t, int64_t)>& body);
 
+// Runs a() and b() in parallel: a fork into two disjoint pieces of work (recursive splits).
+void parallelInvoke(const std::function<void()>& a, const std::function<void()>& b);
+
 // Calls body(i) for every i in [begin, end), in parallel.
 template <typename F>
 void parallelFor(int64_t begin, int64_t end, F&& body, int64_t grain = 1) {
