@@ -22,8 +22,9 @@ const std::vector<Photon>& photons() {
         {"lights", {{{"type", "point"}, {"position", {0.3, 0.8, 0.5}}, {"power", 1}}}}};
     const auto scene = parseScene(j, ".", "bench");
     const PhotonMaps maps = tracePhotons(*scene, {.direct = 250000, .global = 250000, .caustic = 0}, 1);
-    std::vector<Photon> all = maps.direct.photons();
-    all.insert(all.end(), maps.global.photons().begin(), maps.global.photons().end());
+    std::vector<Photon> all;
+    for (const PhotonMap* m : {&maps.direct, &maps.global})
+      for (size_t i = 0; i < m->size(); ++i) all.push_back(m->photon(i));
     return all;
   }();
   return p;

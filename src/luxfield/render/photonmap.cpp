@@ -88,26 +88,62 @@ void buildTree(std::vector<BuildItem>& items, std::vector<uint8_t>& axes, size_t
 
 }  // namespace
 
-PhotonMap::PhotonMap(std::vector<Photon> photons) {
-  const size_t n = photons.size();
+PhotonMap::PhotonMap(std::vector<Photon> photons) : PhotonMap(std::span<const std::vector<Photon>>(&photons, 1)) {}
+
+PhotonMap::PhotonMap(std::span<const std::vector<Photon>> parts) {
+  std::vector<size_t> first(parts.size() + 1, 0);
+  for (size_t k = 0; k < parts.size(); ++k) first[k + 1] = first[k] + parts[k].size();
+  std::vector<Node> nodes(first.back());
+  std::vector<Data> data(first.back());
+  parallelFor(0, static_cast<int64_t>(parts.size()), [&](int64_t k) {
+    const std::vector<Photon>& part = parts[static_cast<size_t>(k)];
+    for (size_t j = 0; j < part.size(); ++j) {
+      const Photon& p = part[j];
+      const size_t i = first[static_cast<size_t>(k)] + j;
+      nodes[i] = {{static_cast<float>(p.p.x), static_cast<float>(p.p.y), static_cast<float>(p.p.z)},
+                  {static_cast<float>(p.d.x), static_cast<float>(p.d.y), static_cast<float>(p.d.z)},
+                  0, encodeNormal(p.n)};
+      data[i] = {{static_cast<float>(p.power.r), static_cast<float>(p.power.g), static_cast<float>(p.power.b)}, p.light};
+    }
+  });
+  build(std::move(nodes), std::move(data));
+}
+
+PhotonMap PhotonMap::merge(std::span<const PhotonMap* const> maps) {
+  std::vector<Node> nodes;
+  std::vector<Data> data;
+  for (const PhotonMap* m : maps) {
+    nodes.insert(nodes.end(), m->nodes_.begin(), m->nodes_.end());
+    data.insert(data.end(), m->data_.begin(), m->data_.end());
+  }
+  PhotonMap out;
+  out.build(std::move(nodes), std::move(data));
+  return out;
+}
+
+void PhotonMap::build(std::vector<Node> nodes, std::vector<Data> data) {
+  const size_t n = nodes.size();
   if (n >= (size_t{1} << 32)) fail("photon map: {} photons, at most 2^32 - 1", n);
   std::vector<BuildItem> items(n);
-  parallelFor(0, static_cast<int64_t>(n), [&](int64_t i) {
-    const Vec3& p = photons[static_cast<size_t>(i)].p;
-    items[static_cast<size_t>(i)] = {{static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)}, static_cast<uint32_t>(i)};
+  parallelFor(0, static_cast<int64_t>(n), [&](int64_t j) {
+    const size_t i = static_cast<size_t>(j);
+    items[i] = {{nodes[i].p[0], nodes[i].p[1], nodes[i].p[2]}, static_cast<uint32_t>(i)};
   }, 65536);
   std::vector<uint8_t> axes(n, 0);
   buildTree(items, axes, kLeaf, 0, n);
-  photons_.resize(n);
   nodes_.resize(n);
+  data_.resize(n);
   parallelFor(0, static_cast<int64_t>(n), [&](int64_t j) {
     const size_t i = static_cast<size_t>(j);
-    const Photon& p = photons[items[i].index];
-    photons_[i] = p;
-    nodes_[i] = {{items[i].p[0], items[i].p[1], items[i].p[2]},
-                 {static_cast<float>(p.d.x), static_cast<float>(p.d.y), static_cast<float>(p.d.z)},
-                 axes[i], encodeNormal(p.n)};
+    nodes_[i] = nodes[items[i].index];
+    nodes_[i].axis = axes[i];
+    data_[i] = data[items[i].index];
   }, 65536);
+}
+
+Photon PhotonMap::photon(size_t i) const {
+  const Node& nd = nodes_[i];
+  return {{nd.p[0], nd.p[1], nd.p[2]}, direction(i), decodeNormal(nd.normal), power(i), light(i)};
 }
 
 // The photons within a radius that visit(i, dist2) shrinks as the search goes (to the k-th
@@ -271,7 +307,7 @@ Color PhotonMap::irradiance(Vec3 x, Vec3 n, const DensityOptions& o) const {
   nearest(x, n, o, nb);
   if (nb.index.empty() || !(nb.radius2 > 0)) return {};
   Color sum;
-  for (uint32_t i : nb.index) sum += photons_[i].power;
+  for (uint32_t i : nb.index) sum += power(i);
   return sum / (kPi * nb.radius2);
 }
 
@@ -281,10 +317,10 @@ namespace {
 
 enum class MapKind { Direct, Global, Caustic };
 
-std::vector<Photon> traceMap(const Scene& scene, const Distribution1D& lights, MapKind kind, int64_t n, uint64_t seed,
-                             int maxDepth, Progress& progress) {
-  std::vector<Photon> out;
-  if (n <= 0 || lights.size() == 0 || !(lights.total() > 0)) return out;
+// The stored photons, in blocks of emitted photons (the map is built from them in turn).
+std::vector<std::vector<Photon>> traceMap(const Scene& scene, const Distribution1D& lights, MapKind kind, int64_t n,
+                                          uint64_t seed, int maxDepth, Progress& progress) {
+  if (n <= 0 || lights.size() == 0 || !(lights.total() > 0)) return {};
   constexpr int64_t kBlock = 4096;
   const int64_t blocks = (n + kBlock - 1) / kBlock;
   std::vector<std::vector<Photon>> parts(static_cast<size_t>(blocks));
@@ -359,8 +395,7 @@ std::vector<Photon> traceMap(const Scene& scene, const Distribution1D& lights, M
     }
     progress.advance();
   });
-  for (auto& p : parts) out.insert(out.end(), p.begin(), p.end());
-  return out;
+  return parts;
 }
 
 }  // namespace
@@ -401,16 +436,15 @@ class PhotonRenderer {
   // gets the total irradiance of the three maps there, for the final gathering lookups; with
   // more than o_.irradiancePoints of them, every n-th, n chosen to keep to that number.
   void precompute() {
-    std::vector<Photon> points, all;
+    std::vector<Photon> points;
+    const PhotonMap* const maps[] = {&maps_.direct, &maps_.global, &maps_.caustic};
     size_t total = 0;
-    for (const PhotonMap* m : {&maps_.direct, &maps_.global, &maps_.caustic}) total += m->size();
+    for (const PhotonMap* m : maps) total += m->size();
     const size_t stride = std::max<size_t>(4, o_.irradiancePoints > 0 ? (total + o_.irradiancePoints - 1) / o_.irradiancePoints : 4);
-    for (const PhotonMap* m : {&maps_.direct, &maps_.global, &maps_.caustic}) {
-      all.insert(all.end(), m->photons().begin(), m->photons().end());
-      for (size_t i = 0; i < m->size(); i += stride) points.push_back(m->photons()[i]);
-    }
+    for (const PhotonMap* m : maps)
+      for (size_t i = 0; i < m->size(); i += stride) points.push_back(m->photon(i));
     // The three maps' irradiance is the irradiance of their union: one search per point.
-    const PhotonMap union_(std::move(all));
+    const PhotonMap union_ = PhotonMap::merge(maps);
     parallelFor(0, static_cast<int64_t>(points.size()), [&](int64_t i) {
       Photon& p = points[static_cast<size_t>(i)];
       p.power = union_.irradiance(p.p, p.n, o_.density);
@@ -425,10 +459,7 @@ class PhotonRenderer {
     map.nearest(h.p, frame.n, o_.density, nb);
     if (nb.index.empty() || !(nb.radius2 > 0)) return {};
     Color sum;
-    for (uint32_t i : nb.index) {
-      const Photon& p = map.photons()[i];
-      sum += h.material->eval(wo, frame.toLocal(-p.d), h.uv) * p.power;
-    }
+    for (uint32_t i : nb.index) sum += h.material->eval(wo, frame.toLocal(-map.direction(i)), h.uv) * map.power(i);
     return sum / (kPi * nb.radius2);
   }
 
@@ -447,9 +478,9 @@ class PhotonRenderer {
       fromPhotons.assign(nLights, 0.0);
       double total = 0;
       for (uint32_t i : nb.index) {
-        const Photon& p = maps_.direct.photons()[i];
-        fromPhotons[static_cast<size_t>(p.light)] += p.power.luminance();
-        total += p.power.luminance();
+        const double l = maps_.direct.power(i).luminance();
+        fromPhotons[static_cast<size_t>(maps_.direct.light(i))] += l;
+        total += l;
       }
       if (total > 0)
         for (size_t i = 0; i < nLights; ++i) weights[i] = 0.2 * weights[i] + 0.8 * fromPhotons[i] / total;
@@ -486,7 +517,7 @@ class PhotonRenderer {
     irradiance_.nearest(y.p, frame.n, one, nb);
     if (nb.index.empty()) return {};
     // The surface's diffuse reflectance over pi times the irradiance there.
-    return y.material->albedo(y.uv) * irradiance_.photons()[nb.index[0]].power / kPi;
+    return y.material->albedo(y.uv) * irradiance_.power(nb.index[0]) / kPi;
   }
 
   Color indirect(const SurfaceHit& h, const Frame& frame, Vec3 wo, Rng& rng) const {

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -49,10 +50,18 @@ struct DensityOptions {
 class PhotonMap {
  public:
   PhotonMap() = default;
-  explicit PhotonMap(std::vector<Photon> photons);  // builds the balanced kd-tree
+  // Builds the balanced kd-tree over the photons (of all the parts, in turn).
+  explicit PhotonMap(std::vector<Photon> photons);
+  explicit PhotonMap(std::span<const std::vector<Photon>> parts);
+  // One map of the photons of several (the union of their photons).
+  static PhotonMap merge(std::span<const PhotonMap* const> maps);
 
-  size_t size() const { return photons_.size(); }
-  const std::vector<Photon>& photons() const { return photons_; }
+  size_t size() const { return nodes_.size(); }
+  // Photon i as stored: single-precision position, direction and power, the normal to 0.01 deg.
+  Photon photon(size_t i) const;
+  Vec3 direction(size_t i) const { return {nodes_[i].d[0], nodes_[i].d[1], nodes_[i].d[2]}; }
+  Color power(size_t i) const { return {data_[i].power[0], data_[i].power[1], data_[i].power[2]}; }
+  int light(size_t i) const { return data_[i].light; }
 
   // The k nearest photons to x (surface normal n) by the chosen metric: indices and squared
   // distances, nearest first; radius2 is the squared distance of the k-th, or the largest
@@ -72,9 +81,10 @@ class PhotonMap {
   template <typename F>
   void shrinkingSearch(Vec3 x, double r2, F&& visit) const;
 
-  // The tree in compact form for the searches (32 bytes a node, same order as photons_): the
-  // photon's surface normal octahedrally encoded in 2 x 16 bits (error below 0.01 deg). Spans of
-  // at most kLeaf nodes are leaves, scanned in turn (1.2 times faster than descending them).
+  // A photon in 48 bytes, in two arrays in the tree's order. The nodes are what the searches
+  // read (32 bytes): position, direction, split axis, and the photon's surface normal
+  // octahedrally encoded in 2 x 16 bits (error below 0.01 deg). Spans of at most kLeaf nodes are
+  // leaves, scanned in turn (1.2 times faster than descending them).
   static constexpr size_t kLeaf = 16;
   struct Node {
     float p[3];
@@ -82,8 +92,14 @@ class PhotonMap {
     uint32_t axis;
     uint32_t normal;
   };
-  std::vector<Photon> photons_;
+  struct Data {
+    float power[3];
+    int32_t light;
+  };
+  // Orders nodes and data (the same photons, any order) into the tree.
+  void build(std::vector<Node> nodes, std::vector<Data> data);
   std::vector<Node> nodes_;
+  std::vector<Data> data_;
 };
 
 struct PhotonCounts {

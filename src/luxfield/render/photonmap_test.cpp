@@ -101,7 +101,7 @@ TEST(PhotonMap, NearestOneIsTheTrueNearestFacingPhoton) {
       continue;
     }
     ASSERT_NEAR(nb.dist2[0], best, 1e-6);
-    ASSERT_LT(dot(map.photons()[nb.index[0]].d, n), 0);  // from the query's side
+    ASSERT_LT(dot(map.direction(nb.index[0]), n), 0);  // from the query's side
   }
   EXPECT_GT(none, 100);
 }
