@@ -1,6 +1,7 @@
 // Issue 8: the photon kd-tree (our balanced one, photons in median order) against nanoflann
 // (a well-known kd-tree library, used here only for this comparison): build time and k = 64
-// nearest-neighbour queries on 500k photons traced in a room, plain 3D distance, no side test.
+// nearest-neighbour queries on 500k photons traced in a room, plain 3D distance, no side test;
+// and (issue 20) final gathering's one-sided k = 1 lookups.
 #include <benchmark/benchmark.h>
 
 #include <nanoflann.hpp>
@@ -97,9 +98,34 @@ static void BM_KdTreeKnn64Nanoflann(benchmark::State& state) {
     }
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(q.size()));
 }
+// Final gathering's lookups: the nearest point on the query's side (k = 1, one-sided, 3D
+// distance) among every 4th photon, as the irradiance precomputation keeps them (direction -n),
+// queried at the other photons with their normals.
+static void BM_KdTreeNearestOneOurs(benchmark::State& state) {
+  std::vector<Photon> points;
+  for (size_t i = 0; i < photons().size(); i += 4) {
+    Photon p = photons()[i];
+    p.d = -p.n;
+    points.push_back(p);
+  }
+  const PhotonMap map(points);
+  std::vector<std::pair<Vec3, Vec3>> q;
+  for (size_t i = 1; i < photons().size(); i += 7) q.emplace_back(photons()[i].p, photons()[i].n);
+  DensityOptions o;
+  o.k = 1;
+  o.tangentPlane = false;
+  PhotonMap::Neighbours nb;
+  for (auto _ : state)
+    for (const auto& [x, n] : q) {
+      map.nearest(x, n, o, nb);
+      benchmark::DoNotOptimize(nb.radius2);
+    }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(q.size()));
+}
 BENCHMARK(BM_KdTreeBuildOurs)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_KdTreeBuildNanoflann)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_KdTreeKnn64Ours);
 BENCHMARK(BM_KdTreeKnn64Nanoflann);
+BENCHMARK(BM_KdTreeNearestOneOurs);
 
 }  // namespace luxfield

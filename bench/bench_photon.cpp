@@ -79,6 +79,9 @@ static void BM_PhotonMapCloisterBikeLight1280x720(benchmark::State& state) {
   o.gatherRays = 32;
   o.density.k = 32;
   o.direct = DirectMode::Map;
+  // LUXFIELD_BENCH_SEED=N: another photon and camera sample set, to see how much of a region's
+  // error is the noise of one set.
+  if (const char* seed = std::getenv("LUXFIELD_BENCH_SEED")) o.seed = std::stoull(seed);
   PhotonRenderStats stats;
   Image img;
   for (auto _ : state) img = renderPhotonMap(*scene, o, &stats);
