@@ -106,6 +106,55 @@ TEST(PhotonMap, NearestOneIsTheTrueNearestFacingPhoton) {
   EXPECT_GT(none, 100);
 }
 
+// The map keeps each photon's direction, normal, power and light with its position through the
+// tree's reordering, from several parts or merged from several maps.
+TEST(PhotonMap, StoredPhotonsKeepTheirRecordsThroughTheBuildAndMerge) {
+  Rng rng(4);
+  auto make = [&](int light, size_t n) {
+    std::vector<Photon> ph(n);
+    for (Photon& p : ph) {
+      const Vec3 x(rng.uniform(), rng.uniform(), rng.uniform());
+      // Direction, normal and power are functions of the position, so any mix-up shows.
+      const Vec3 d = normalize(Vec3(x.x - 0.5, x.y - 0.5, -1.0));
+      p = {x, d, -d, Color(x.x, x.y, x.z + 1), light};
+    }
+    return ph;
+  };
+  const std::vector<std::vector<Photon>> parts = {make(0, 3000), make(1, 5000)};
+  auto check = [](const PhotonMap& map) {
+    for (size_t i = 0; i < map.size(); ++i) {
+      const Photon p = map.photon(i);
+      const Vec3 d = normalize(Vec3(p.p.x - 0.5, p.p.y - 0.5, -1.0));
+      ASSERT_NEAR(dot(p.d, d), 1, 1e-6) << i;
+      ASSERT_NEAR(dot(p.n, -d), 1, 1e-6) << i;
+      ASSERT_NEAR(p.power.r, p.p.x, 1e-6) << i;
+      ASSERT_NEAR(p.power.b, p.p.z + 1, 1e-6) << i;
+      ASSERT_TRUE(p.light == 0 || p.light == 1);
+      ASSERT_EQ(map.light(i), p.light);
+    }
+  };
+  const PhotonMap both(parts);
+  ASSERT_EQ(both.size(), 8000u);
+  check(both);
+  int ones = 0;
+  for (size_t i = 0; i < both.size(); ++i) ones += both.light(i);
+  EXPECT_EQ(ones, 5000);
+  const PhotonMap a(parts[0]), b(parts[1]);
+  const PhotonMap* const maps[] = {&a, &b};
+  const PhotonMap merged = PhotonMap::merge(maps);
+  ASSERT_EQ(merged.size(), 8000u);
+  check(merged);
+  // The union's estimates are those of the map built from all the photons at once.
+  DensityOptions o;
+  o.k = 16;
+  o.oneSided = false;
+  for (int t = 0; t < 50; ++t) {
+    const Vec3 x(rng.uniform(), rng.uniform(), rng.uniform());
+    const Color e1 = merged.irradiance(x, {0, 0, 1}, o), e2 = both.irradiance(x, {0, 0, 1}, o);
+    ASSERT_NEAR(e1.g, e2.g, 1e-9 * std::max(1.0, e2.g)) << t;
+  }
+}
+
 TEST(PhotonMap, ClosedRoomIdentity) {
   setQuiet(true);
   for (double albedo : {0.5, 0.8}) {
