@@ -161,28 +161,25 @@ void PhotonMap::shrinkingSearch(Vec3 x, double r2, F&& visit) const {
   int top = 0;
   stack[top++] = {0, nodes_.size(), 0.0};
   const double q[3] = {x.x, x.y, x.z};
+  auto dist2 = [&](const Node& nd) {
+    const double dx = q[0] - nd.p[0], dy = q[1] - nd.p[1], dz = q[2] - nd.p[2];
+    return dx * dx + dy * dy + dz * dz;
+  };
   while (top > 0) {
     Pending f = stack[--top];
     if (f.plane2 > r2) continue;
     while (f.lo < f.hi) {
       if (f.hi - f.lo <= kLeaf) {  // a leaf: its nodes side by side in memory, scanned in turn
-        for (size_t i = f.lo; i < f.hi; ++i) {
-          const Node& nd = nodes_[i];
-          const double dx = q[0] - nd.p[0], dy = q[1] - nd.p[1], dz = q[2] - nd.p[2];
-          const double d2 = dx * dx + dy * dy + dz * dz;
-          if (d2 <= r2) r2 = visit(i, d2);
-        }
+        for (size_t i = f.lo; i < f.hi; ++i)
+          if (const double d2 = dist2(nodes_[i]); d2 <= r2) r2 = visit(i, d2);
         break;
       }
       const size_t mid = f.lo + (f.hi - f.lo) / 2;
       // Both children's nodes, known from the span alone: their loads overlap this node's.
       __builtin_prefetch(&nodes_[f.lo + (mid - f.lo) / 2]);
       __builtin_prefetch(&nodes_[mid + 1 + (f.hi - mid - 1) / 2]);
-      const Node& nd = nodes_[mid];
-      const double dx = q[0] - nd.p[0], dy = q[1] - nd.p[1], dz = q[2] - nd.p[2];
-      const double d2 = dx * dx + dy * dy + dz * dz;
-      if (d2 <= r2) r2 = visit(mid, d2);
-      if (f.hi - f.lo == 1) break;
+      const Node& nd = nodes_[mid];  // spans of more than kLeaf nodes: both halves are non-empty
+      if (const double d2 = dist2(nd); d2 <= r2) r2 = visit(mid, d2);
       const double delta = q[nd.axis] - nd.p[nd.axis];
       if (delta * delta <= r2) stack[top++] = delta < 0 ? Pending{mid + 1, f.hi, delta * delta} : Pending{f.lo, mid, delta * delta};
       f = delta < 0 ? Pending{f.lo, mid, 0.0} : Pending{mid + 1, f.hi, 0.0};
@@ -203,6 +200,8 @@ struct PhotonMap::Filter {
     const double c = dot(decodeNormal(nd.normal), n);
     return (o.oneSided ? c : std::abs(c)) >= o.minNormalCos;
   }
+  // The photon counts in the estimate: from the query's side (one-sided) and of the same surface.
+  bool counts(const Node& nd) const { return (!o.oneSided || facing(nd) < 0) && sameSurface(nd); }
   Vec3 n;
   const DensityOptions& o;
   float nx, ny, nz;
@@ -220,7 +219,7 @@ void PhotonMap::nearestOne(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& 
   uint32_t best = 0;
   shrinkingSearch(x, r2max, [&](size_t i, double d2) {
     // Ties: the first one found stays.
-    if ((found ? d2 < best2 : d2 <= best2) && (!o.oneSided || filter.facing(nodes_[i]) < 0) && filter.sameSurface(nodes_[i])) {
+    if ((found ? d2 < best2 : d2 <= best2) && filter.counts(nodes_[i])) {
       best2 = d2;
       best = static_cast<uint32_t>(i);
       found = true;
@@ -259,11 +258,10 @@ void PhotonMap::nearest(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out
     }
   };
   const Filter filter(n, o);
-  auto counts = [&](const Node& nd) { return (!o.oneSided || filter.facing(nd) < 0) && filter.sameSurface(nd); };
   const double r2max = o.maxRadius * o.maxRadius;
   // Pass 1: the k nearest counted photons by 3D distance.
   shrinkingSearch(x, r2max, [&](size_t i, double d2) {
-    if (counts(nodes_[i])) push(d2, static_cast<uint32_t>(i));
+    if (filter.counts(nodes_[i])) push(d2, static_cast<uint32_t>(i));
     return heap.size() == k ? heap.front().first : r2max;
   });
   if (o.tangentPlane && !heap.empty()) {
@@ -276,7 +274,7 @@ void PhotonMap::nearest(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out
     const double minCos = std::max(1e-6, o.tangentMinCos);
     shrinkingSearch(x, R2, [&](size_t i, double d2) {
       const Node& nd = nodes_[i];
-      if (!counts(nd)) return R2;
+      if (!filter.counts(nd)) return R2;
       const double dn = filter.facing(nd);
       double t2 = d2;
       if (std::abs(dn) > minCos) {
