@@ -30,48 +30,50 @@ SeparableFilter separableFilter(const SimulationSpec& spec, const BasisPair& pai
       const double eu = 1e-6 * g.du, ev = 1e-6 * g.dv;
       f.edgesX = {-eu, eu};
       f.edgesY = {-ev, ev};
-      f.terms.push_back({{g.du / (2 * eu)}, {g.dv / (2 * ev)}, false});
+      f.terms.push_back({{g.du / (2 * eu)}, {g.dv / (2 * ev)}});
       return f;
     }
     case Prefilter::Box: {
       f.edgesX = uniform(-0.5 * g.du, 0.5 * g.du, 64);
       f.edgesY = uniform(-0.5 * g.dv, 0.5 * g.dv, 64);
-      f.terms.push_back({std::vector<double>(64, 1.0), std::vector<double>(64, 1.0), false});
+      f.terms.push_back({std::vector<double>(64, 1.0), std::vector<double>(64, 1.0)});
       return f;
     }
     case Prefilter::Dual: break;
   }
   if (!slides) {
-    // The ideal signed dual phi(x) phi(y): positive part phi+ phi+ + phi- phi-, negative part
-    // phi+ phi- + phi- phi+, on intervals of 1/64 grid step (the dual's knots among the edges).
+    // The ideal signed dual phi(x) phi(y): its slides' sum |phi| |phi| and difference phi phi
+    // (positive part phi+ phi+ + phi- phi-, negative part phi+ phi- + phi- phi+), on intervals
+    // of 1/64 grid step (the dual's knots among the edges).
     const auto [lo, hi] = pair.dual.phiDual.support();
     const int n = static_cast<int>(std::lround((hi - lo) * 64));
     f.edgesX = uniform(lo * g.du, hi * g.du, n);
     f.edgesY = uniform(lo * g.dv, hi * g.dv, n);
-    std::vector<double> plus(static_cast<size_t>(n)), minus(static_cast<size_t>(n));
+    std::vector<double> value(static_cast<size_t>(n)), magnitude(static_cast<size_t>(n));
     for (int i = 0; i < n; ++i) {
-      const double v = pair.dual.phiDual(lo + (hi - lo) * (i + 0.5) / n);
-      plus[static_cast<size_t>(i)] = std::max(v, 0.0);
-      minus[static_cast<size_t>(i)] = std::max(-v, 0.0);
+      value[static_cast<size_t>(i)] = pair.dual.phiDual(lo + (hi - lo) * (i + 0.5) / n);
+      magnitude[static_cast<size_t>(i)] = std::abs(value[static_cast<size_t>(i)]);
     }
-    f.terms = {{plus, plus, false}, {minus, minus, false}, {plus, minus, true}, {minus, plus, true}};
+    f.terms = {{magnitude, magnitude, 0.5, 0.5}, {value, value, 0.5, -0.5}};
     return f;
   }
-  // Printed slides: each one's singular value decomposition, as many terms (up to 4) as it takes
-  // to leave less than 1e-4 of its norm. What is left is the quantization (16-bit: ~1e-5, white,
-  // so its effect on a measurement averages down further); film's coarser levels leave more, and
-  // the residual is reported.
+  // Printed slides: the singular value decomposition of their sum P + N and their difference
+  // P - N (rank 1 each but for the quantization, where P and N are rank 2 each), as many terms
+  // (up to 4 each) as it takes to leave less than 1e-4 of its norm. What is left is the
+  // quantization (16-bit: ~1e-5, white, so its effect on a measurement averages down further);
+  // film's coarser levels leave more, and the residual is reported (relative to |P + N|^2 +
+  // |P - N|^2 = 2 (|P|^2 + |N|^2), the same share of P and N).
   const int n = slides->side;
   const double w = slides->dualWidth;
   f.edgesX = uniform(-w / 2, w / 2, n);
   f.edgesY = f.edgesX;
   double leftSq = 0, totalSq = 0;
-  for (const bool negative : {false, true}) {
-    const Image& img = negative ? slides->negative : slides->positive;
-    const double scale = negative ? slides->scaleNegative : slides->scalePositive;
+  for (const bool difference : {false, true}) {
+    const double sign = difference ? -1 : 1;
     Eigen::MatrixXd M(n, n);  // (row from the top, column)
     for (int r = 0; r < n; ++r)
-      for (int c = 0; c < n; ++c) M(r, c) = scale * img.at(c, r);
+      for (int c = 0; c < n; ++c)
+        M(r, c) = slides->scalePositive * slides->positive.at(c, r) + sign * slides->scaleNegative * slides->negative.at(c, r);
     const Eigen::BDCSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeThinU | Eigen::ComputeThinV);
     const Eigen::VectorXd& sv = svd.singularValues();
     const double norm2 = sv.squaredNorm();
@@ -81,7 +83,8 @@ SeparableFilter separableFilter(const SimulationSpec& spec, const BasisPair& pai
     for (int k = 0; k < std::min<int>(4, static_cast<int>(sv.size())); ++k) {
       if (1 - kept / norm2 < 1e-8) break;
       SeparableFilter::Term t;
-      t.negative = negative;
+      t.toPositive = 0.5;
+      t.toNegative = 0.5 * sign;
       const double root = std::sqrt(sv(k));
       t.x.resize(static_cast<size_t>(n));
       t.y.resize(static_cast<size_t>(n));
@@ -272,8 +275,7 @@ struct ExactSetup {
   ExpSum es;
   std::vector<double> termWeight;  // d^2 w_i e^{-t_i d^2}
   int K = 0;                        // exponential terms
-  std::vector<int> order;           // filter terms, positive-slide terms first
-  int nT = 0, nf = 0, nfPos = 0;    // filter terms, functions, functions of the positive slide
+  int nT = 0, nf = 0;               // filter terms, functions (term t's are t K ... t K + K - 1)
   int nf3 = 0, n8 = 0;              // nf x 3 channels, padded to a multiple of 8 floats
   int Ex = 0, Ey = 0;               // filter intervals per axis
   std::vector<double> midX, midY;   // their middles
@@ -356,12 +358,8 @@ ExactSetup exactSetup(const SlideProjector& projector, const LightFieldGeometry&
   for (int i = 0; i < s.K; ++i)
     s.termWeight[static_cast<size_t>(i)] = d2 * s.es.w[static_cast<size_t>(i)] * std::exp(-s.es.t[static_cast<size_t>(i)] * d2);
 
-  for (int pass = 0; pass < 2; ++pass)
-    for (size_t t = 0; t < filter.terms.size(); ++t)
-      if (filter.terms[t].negative == (pass == 1)) s.order.push_back(static_cast<int>(t));
-  s.nT = static_cast<int>(s.order.size());
+  s.nT = static_cast<int>(filter.terms.size());
   s.nf = s.nT * s.K;
-  for (int t : s.order) s.nfPos += filter.terms[static_cast<size_t>(t)].negative ? 0 : s.K;
   // Per row: nf functions x 3 channels, padded to a multiple of 8 floats (zero weights) for the
   // vector loops.
   s.nf3 = s.nf * 3;
@@ -391,7 +389,7 @@ struct RowWeights {
   int r0 = 0, count = 0;
   std::vector<float> w;       // [row - r0][f][rgb]: the weight of f, repeated per channel
   std::vector<int> segRow;    // per segment: its slide row
-  std::vector<double> segQy;  // per segment: lens y of its middle
+  std::vector<double> segH;   // per segment: half the lens disc's chord at the lens y of its middle
   std::vector<float> segW;    // [segment][f][rgb]
   double qLo = 0, qHi = 0;    // lens y range of the filter
 };
@@ -433,8 +431,18 @@ RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g, const Se
       bool any = false;
       for (int f = 0; f < nf; ++f) any = any || ga[f] != 0;
       if (!any) continue;
+      // A segment whose lens y misses the disc has no chord: it is left out (its weight is in
+      // the whole row's, for pixels inside the disc).
+      const double qy = q0 + s.beta * segmentY(r0 + rr, ya, yb), h2 = s.R * s.R - qy * qy;
+      if (h2 <= 0) {
+        for (int f = 0; f < nf; ++f) {
+          acc[static_cast<size_t>(rr) * nf + f] += ga[f];
+          ga[f] = 0;
+        }
+        continue;
+      }
       rw.segRow.push_back(r0 + rr);
-      rw.segQy.push_back(q0 + s.beta * segmentY(r0 + rr, ya, yb));
+      rw.segH.push_back(std::sqrt(h2));
       const size_t at = rw.segW.size();
       rw.segW.resize(at + static_cast<size_t>(n8), 0.0f);
       for (int f = 0; f < nf; ++f) {
@@ -453,7 +461,7 @@ RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g, const Se
     bool any = false;
     for (int t = 0; t < s.nT; ++t)
       for (int i = 0; i < s.K; ++i) {
-        const double v = filter.terms[static_cast<size_t>(s.order[static_cast<size_t>(t)])].y[static_cast<size_t>(e)] *
+        const double v = filter.terms[static_cast<size_t>(t)].y[static_cast<size_t>(e)] *
                          s.termWeight[static_cast<size_t>(i)] *
                          std::exp(-s.es.t[static_cast<size_t>(i)] * (b0 - ym) * (b0 - ym));
         coef[static_cast<size_t>(t * s.K + i)] = v;
@@ -507,10 +515,9 @@ struct Column {
   static size_t rowStride(const ExactSetup& s) { return static_cast<size_t>(s.Ex + 1) * s.n8; }
 
   void integrate(const ExactSetup& s, const LightFieldGeometry& g, const SeparableFilter& filter, int mk);
-  // acc += w x (the X integral of row r from filter-local xl to xr), from the row's cumulative
-  // table (built the first time a row is asked for; linear within an interval).
-  void addChordIntegral(const ExactSetup& s, const std::vector<double>& ex, int r, double xl, double xr, const float* w,
-                        float* acc);
+  // Row r's cumulative table ([edge][n8]: the X integral from the filter's left edge to each
+  // edge), built the first time a row is asked for.
+  const float* table(const ExactSetup& s, int r);
 };
 
 void Column::integrate(const ExactSetup& s, const LightFieldGeometry& g, const SeparableFilter& filter, int mk) {
@@ -531,7 +538,7 @@ void Column::integrate(const ExactSetup& s, const LightFieldGeometry& g, const S
       for (int i = 0; i < s.K; ++i)
         for (int ch = 0; ch < 3; ++ch)
           coef[static_cast<size_t>(e) * n8 + (t * s.K + i) * 3 + ch] =
-              filter.terms[static_cast<size_t>(s.order[static_cast<size_t>(t)])].x[static_cast<size_t>(e)] *
+              filter.terms[static_cast<size_t>(t)].x[static_cast<size_t>(e)] *
               std::exp(-s.es.t[static_cast<size_t>(i)] * (a0 - xm) * (a0 - xm));
   }
   double* xs = xi.data();
@@ -566,34 +573,13 @@ void Column::integrate(const ExactSetup& s, const LightFieldGeometry& g, const S
   }
 }
 
-void Column::addChordIntegral(const ExactSetup& s, const std::vector<double>& ex, int r, double xl, double xr,
-                              const float* w, float* acc) {
-  const int Ex = s.Ex, n8 = s.n8;
-  const float* table = &cd[static_cast<size_t>(r) * rowStride(s)];
+const float* Column::table(const ExactSetup& s, int r) {
+  float* t = &cd[static_cast<size_t>(r) * rowStride(s)];
   if (state[static_cast<size_t>(r)] == 1) {
-    cumulativeRow(&cd[static_cast<size_t>(r) * rowStride(s)], coef.data(), vals.data() + static_cast<size_t>(r) * Ex * 3, Ex,
-                  s.nf3, n8);
+    cumulativeRow(t, coef.data(), vals.data() + static_cast<size_t>(r) * s.Ex * 3, s.Ex, s.nf3, s.n8);
     state[static_cast<size_t>(r)] = 2;
   }
-  // Where x falls: interval e and fraction f (row 0 of the table is 0, before the filter; the
-  // last row is the whole integral, after it).
-  auto locate = [&](double x, const float*& lo, float& f) {
-    int e = 0;
-    f = 0;
-    if (x >= ex.back()) {
-      e = Ex - 1;
-      f = 1;
-    } else if (x > ex.front()) {
-      e = std::clamp(static_cast<int>(std::upper_bound(ex.begin(), ex.end(), x) - ex.begin()) - 1, 0, Ex - 1);
-      f = static_cast<float>((x - ex[static_cast<size_t>(e)]) / (ex[static_cast<size_t>(e) + 1] - ex[static_cast<size_t>(e)]));
-    }
-    lo = table + static_cast<size_t>(e) * n8;
-  };
-  const float *loR = nullptr, *loL = nullptr;
-  float fR = 0, fL = 0;
-  locate(xr, loR, fR);
-  locate(xl, loL, fL);
-  addChord(acc, w, loR, loR + n8, fR, loL, loL + n8, fL, n8);
+  return t;
 }
 
 // Where the aperture edge falls for one pixel-view.
@@ -602,13 +588,21 @@ enum class ApertureCut { Outside, Inside, Clipped };
 // A worker's scratch for pixelIrradiance.
 struct PixelScratch {
   std::vector<float> accF;
+  // A clipped pixel-view's chord along one segment's row: the table rows below its two ends
+  // (the rows above follow them), the fractions within, the segment's weights.
+  struct Chord {
+    const float *loR = nullptr, *loL = nullptr, *w = nullptr;
+    float fR = 0, fL = 0;
+  };
+  std::vector<Chord> chords;
 };
 
 // One pixel-view's irradiance through the positive and the negative part: the sum over slide
 // rows of Y weight x X integral per (function, channel), over the lens disc's chord at each
 // segment where the aperture clips the filter, then the functions summed per slide.
-ApertureCut pixelIrradiance(const ExactSetup& s, const std::vector<double>& ex, const RowWeights& rw, Column& col,
+ApertureCut pixelIrradiance(const ExactSetup& s, const SeparableFilter& filter, const RowWeights& rw, Column& col,
                             PixelScratch& scratch, double out[2][3]) {
+  const std::vector<double>& ex = filter.edgesX;
   const int n8 = s.n8;
   const double R = s.R;
   const double qyFar = std::max(std::abs(rw.qLo), std::abs(rw.qHi));
@@ -616,24 +610,84 @@ ApertureCut pixelIrradiance(const ExactSetup& s, const std::vector<double>& ex, 
   if (col.qxNear * col.qxNear + qyNear * qyNear >= R * R) return ApertureCut::Outside;
   const bool inside = col.qxFar * col.qxFar + qyFar * qyFar <= R * R;
   std::vector<float>& accF = scratch.accF;
-  accF.assign(static_cast<size_t>(n8), 0.0f);
+  accF.resize(static_cast<size_t>(n8));
+  std::fill(accF.begin(), accF.end(), 0.0f);
   if (inside) {
     dotRows(accF.data(), rw.w.data(), &col.rx[static_cast<size_t>(rw.r0) * n8], rw.count, n8);
   } else {
-    // Each segment's chord of the lens disc, integrated along the row and weighted in one pass.
+    // Each segment's chord of the lens disc, integrated along its row: the cumulative table's
+    // rows at the chord's two ends, interpolated, weighted and summed in one pass (addChord).
+    // The ends are found first and their table rows prefetched a few segments ahead: the tables
+    // are too large for the caches, and each chord needs four of their rows.
+    std::vector<PixelScratch::Chord>& chords = scratch.chords;
+    chords.clear();
+    const int Ex = s.Ex;
+    const double x0 = ex.front(), x1 = ex.back(), step = (x1 - x0) / Ex, invStep = 1 / step;
+    // Where x falls: interval e and fraction f (the table's row 0 is 0, before the filter; its
+    // last row the whole integral, after it). The edges are uniform for every filter made here;
+    // the guess is corrected against the edges themselves, so any increasing edges work.
+    auto locate = [&](double x, int& e, float& f) {
+      if (x >= x1) {
+        e = Ex - 1;
+        f = 1;
+        return;
+      }
+      if (x <= x0) {
+        e = 0;
+        f = 0;
+        return;
+      }
+      e = std::clamp(static_cast<int>((x - x0) * invStep), 0, Ex - 1);
+      while (e > 0 && x < ex[static_cast<size_t>(e)]) --e;
+      while (e < Ex - 1 && x >= ex[static_cast<size_t>(e) + 1]) ++e;
+      f = static_cast<float>((x - ex[static_cast<size_t>(e)]) / (ex[static_cast<size_t>(e) + 1] - ex[static_cast<size_t>(e)]));
+    };
+    const double invBeta = 1 / s.beta;
     const int nSeg = static_cast<int>(rw.segRow.size());
     for (int sg = 0; sg < nSeg; ++sg) {
       const int r = rw.segRow[static_cast<size_t>(sg)];
-      const double qy = rw.segQy[static_cast<size_t>(sg)], h2 = R * R - qy * qy;
-      const double h = std::sqrt(std::max(h2, 0.0)), xl = (-h - col.q0) / s.beta, xr = (h - col.q0) / s.beta;
-      if (col.state[static_cast<size_t>(r)] == 0 || h2 <= 0 || xr <= ex.front() || xl >= ex.back()) continue;
-      col.addChordIntegral(s, ex, r, xl, xr, &rw.segW[static_cast<size_t>(sg) * n8], accF.data());
+      const double h = rw.segH[static_cast<size_t>(sg)], xl = (-h - col.q0) * invBeta, xr = (h - col.q0) * invBeta;
+      if (col.state[static_cast<size_t>(r)] == 0 || xr <= x0 || xl >= x1) continue;
+      PixelScratch::Chord c;
+      const float* t = col.table(s, r);
+      int eR = 0, eL = 0;
+      locate(xr, eR, c.fR);
+      locate(xl, eL, c.fL);
+      c.loR = t + static_cast<size_t>(eR) * n8;
+      c.loL = t + static_cast<size_t>(eL) * n8;
+      c.w = &rw.segW[static_cast<size_t>(sg) * n8];
+      chords.push_back(c);
+    }
+    constexpr size_t kAhead = 4;
+    const size_t lines = (static_cast<size_t>(2 * n8) * sizeof(float) + 63) / 64;  // two table rows
+    auto prefetch = [&](const PixelScratch::Chord& c) {
+      for (size_t l = 0; l < lines; ++l) {
+        __builtin_prefetch(reinterpret_cast<const char*>(c.loR) + 64 * l);
+        __builtin_prefetch(reinterpret_cast<const char*>(c.loL) + 64 * l);
+      }
+    };
+    for (size_t i = 0; i < std::min(kAhead, chords.size()); ++i) prefetch(chords[i]);
+    for (size_t i = 0; i < chords.size(); ++i) {
+      if (i + kAhead < chords.size()) prefetch(chords[i + kAhead]);
+      const PixelScratch::Chord& c = chords[i];
+      addChord(accF.data(), c.w, c.loR, c.loR + n8, c.fR, c.loL, c.loL + n8, c.fL, n8);
     }
   }
   for (int p = 0; p < 2; ++p)
     for (int ch = 0; ch < 3; ++ch) out[p][ch] = 0;
-  for (int f = 0; f < s.nf; ++f)
-    for (int ch = 0; ch < 3; ++ch) out[f < s.nfPos ? 0 : 1][ch] += accF[static_cast<size_t>(f) * 3 + ch];
+  for (int t = 0; t < s.nT; ++t) {
+    const SeparableFilter::Term& term = filter.terms[static_cast<size_t>(t)];
+    for (int ch = 0; ch < 3; ++ch) {
+      double sum = 0;
+      for (int i = 0; i < s.K; ++i) sum += accF[static_cast<size_t>(t * s.K + i) * 3 + ch];
+      out[0][ch] += term.toPositive * sum;
+      out[1][ch] += term.toNegative * sum;
+    }
+  }
+  // A slide passes no negative light: where the sum and the difference cancel (no light through
+  // one slide), rounding leaves a few 1e-7 of the other either side of 0.
+  for (int p = 0; p < 2; ++p)
+    for (int ch = 0; ch < 3; ++ch) out[p][ch] = std::max(out[p][ch], 0.0);
   return inside ? ApertureCut::Inside : ApertureCut::Clipped;
 }
 
@@ -690,7 +744,7 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
           for (int ci = 0; ci < nc; ++ci) {
             Column& col = cols[static_cast<size_t>(ci)];
             double e[2][3];
-            const ApertureCut cut = pixelIrradiance(s, filter.edgesX, rw, col, scratch, e);
+            const ApertureCut cut = pixelIrradiance(s, filter, rw, col, scratch, e);
             ++count[static_cast<int>(cut)];
             if (cut == ApertureCut::Outside) continue;
             const size_t v = static_cast<size_t>(n) * g.Nu + static_cast<size_t>(col.m);

@@ -12,8 +12,9 @@
 //
 // a = s - u, b = t - v. Three facts make it a short sum of exact one-dimensional integrals:
 //  1. The filter is a sum of separable terms T = sum_r X_r(x) Y_r(y), constant on intervals: the
-//     printed slides' singular value decomposition (rank 2 each, the quantization left over is
-//     reported), the ideal dual's positive and negative parts, the box or the pinhole.
+//     singular value decomposition of the printed slides' sum and difference (rank 1 each, the
+//     quantization left over is reported), the ideal dual's |phi| |phi| and phi phi, the box or
+//     the pinhole.
 //  2. The geometry term is separable through an exponential sum 1 / z^2 = sum_i w_i e^{-t_i z}
 //     (util/quadrature.h, positive weights, relative error ~1e-7), z = d^2 + a^2 + b^2.
 //  3. The slide is piecewise constant: averaged over the pixel (a box of |As| ds cells in xi) and
@@ -40,7 +41,11 @@ struct SeparableFilter {
   std::vector<double> edgesX, edgesY;  // filter-local metres, increasing
   struct Term {
     std::vector<double> x, y;  // value per interval (x: edgesX.size() - 1 values)
-    bool negative = false;     // belongs to the negative slide
+    // The term's share of the positive and of the negative slide's irradiance. A dual filter is
+    // written as its two slides' sum (P + N, shares 1/2 and 1/2) and difference (P - N, shares
+    // 1/2 and -1/2): rank 1 each for the ideal dual (|phi| |phi| and phi phi), where the slides
+    // themselves are rank 2 each (phi+ phi+ + phi- phi-, phi+ phi- + phi- phi+), so half the terms.
+    double toPositive = 1, toNegative = 0;
   };
   std::vector<Term> terms;
   double residual = 0;  // relative Frobenius norm of what the terms leave out (printed slides)

@@ -77,15 +77,19 @@ TEST(ProjectorExact, SeparableTermsRebuildThePrintedSlides) {
   const BasisPair pair = makeBasisPair("bellq");
   const FilterSlides slides = makeFilterSlides(pair, {.dualWidth = 5.068e-3, .dpi = 1016});
   const SeparableFilter f = separableFilter(spec, pair, &slides);
-  EXPECT_EQ(f.terms.size(), 4u);  // rank 2 each: phi+ phi+ + phi- phi-, phi+ phi- + phi- phi+
+  // The slides are rank 2 each (phi+ phi+ + phi- phi-, phi+ phi- + phi- phi+); their sum and
+  // difference, |phi| |phi| and phi phi, rank 1 each.
+  EXPECT_EQ(f.terms.size(), 2u);
   EXPECT_LT(f.residual, 1e-4);
   const int n = slides.side;
   double worst = 0;
   for (int r = 0; r < n; ++r)
     for (int c = 0; c < n; ++c) {
       double p = 0, q = 0;
-      for (const auto& t : f.terms)
-        (t.negative ? q : p) += t.x[static_cast<size_t>(c)] * t.y[static_cast<size_t>(n - 1 - r)];
+      for (const auto& t : f.terms) {
+        p += t.toPositive * t.x[static_cast<size_t>(c)] * t.y[static_cast<size_t>(n - 1 - r)];
+        q += t.toNegative * t.x[static_cast<size_t>(c)] * t.y[static_cast<size_t>(n - 1 - r)];
+      }
       worst = std::max(worst, std::abs(p - slides.scalePositive * slides.positive.at(c, r)));
       worst = std::max(worst, std::abs(q - slides.scaleNegative * slides.negative.at(c, r)));
     }
