@@ -236,15 +236,107 @@ inline __attribute__((always_inline)) void dotRowsN(float* __restrict acc, const
   for (int i = 0; i < NB * 8; ++i) acc[i] += s[i] + t[i];
 }
 
-// acc[i] += w[i] * (C_r[i] - C_l[i]), each cumulative value C = lo + f (hi - lo) interpolated in
-// a row's cumulative table: one chord's X integral weighted and summed in one pass.
-LUXFIELD_SIMD_CLONES void addChord(float* __restrict acc, const float* __restrict w, const float* __restrict loR,
-                                   const float* __restrict hiR, float fR, const float* __restrict loL,
-                                   const float* __restrict hiL, float fL, int n) {
-  for (int i = 0; i < n; ++i) acc[i] += w[i] * ((loR[i] + fR * (hiR[i] - loR[i])) - (loL[i] + fL * (hiL[i] - loL[i])));
+// A clipped pixel-view's chord along one segment's row: the cumulative values at its two ends,
+// each C = lo + f (hi - lo) between two rows of the row's cumulative table (or a row at hand, with
+// f = 0, for an end beyond the filter's), and the segment's weights.
+struct Chord {
+  const float *loR = nullptr, *hiR = nullptr, *loL = nullptr, *hiL = nullptr, *w = nullptr;
+  float fR = 0, fL = 0;
+  bool tableR = false, tableL = false;  // the end reads the cumulative table (prefetched)
+};
+
+inline __attribute__((always_inline)) void prefetchChord(const Chord& c, int n) {
+  for (int l = 0; l < 2 * n * static_cast<int>(sizeof(float)); l += 64) {
+    if (c.tableR) __builtin_prefetch(reinterpret_cast<const char*>(c.loR) + l);
+    if (c.tableL) __builtin_prefetch(reinterpret_cast<const char*>(c.loL) + l);
+  }
 }
 
-// The same for n a multiple of 8.
+// acc[i] += sum over the chords of w[i] * (C_r[i] - C_l[i]), i < NB * 8, in registers: two
+// chords at a time into separate accumulators, the table rows of the chords kAhead on
+// prefetched.
+template <int NB>
+inline __attribute__((always_inline)) void sumChordsN(float* __restrict acc, const Chord* __restrict c, size_t count) {
+  constexpr size_t kAhead = 4;
+  constexpr int n = NB * 8;
+  float s[n] = {}, t[n] = {};
+  auto add = [](float* __restrict a, const Chord& ch) {
+    for (int i = 0; i < n; ++i)
+      a[i] += ch.w[i] * ((ch.loR[i] + ch.fR * (ch.hiR[i] - ch.loR[i])) - (ch.loL[i] + ch.fL * (ch.hiL[i] - ch.loL[i])));
+  };
+  for (size_t i = 0; i < std::min(kAhead, count); ++i) prefetchChord(c[i], n);
+  size_t i = 0;
+  for (; i + 2 <= count; i += 2) {
+    if (i + kAhead < count) prefetchChord(c[i + kAhead], n);
+    if (i + kAhead + 1 < count) prefetchChord(c[i + kAhead + 1], n);
+    add(s, c[i]);
+    add(t, c[i + 1]);
+  }
+  if (i < count) add(s, c[i]);
+  for (int k = 0; k < n; ++k) acc[k] += s[k] + t[k];
+}
+
+LUXFIELD_SIMD_CLONES void sumChords(float* __restrict acc, const Chord* __restrict c, size_t count, int n) {
+  switch (n / 8) {
+    case 1: return sumChordsN<1>(acc, c, count);
+    case 2: return sumChordsN<2>(acc, c, count);
+    case 3: return sumChordsN<3>(acc, c, count);
+    case 4: return sumChordsN<4>(acc, c, count);
+    case 5: return sumChordsN<5>(acc, c, count);
+    case 6: return sumChordsN<6>(acc, c, count);
+    case 7: return sumChordsN<7>(acc, c, count);
+    case 8: return sumChordsN<8>(acc, c, count);
+    default:
+      for (size_t k = 0; k < count; ++k) {
+        const Chord& ch = c[k];
+        for (int i = 0; i < n; ++i)
+          acc[i] += ch.w[i] * ((ch.loR[i] + ch.fR * (ch.hiR[i] - ch.loR[i])) - (ch.loL[i] + ch.fL * (ch.hiL[i] - ch.loL[i])));
+      }
+  }
+}
+
+// acc[i] += sum over the segments of w[seg][i] * rx[row[seg]][i] (rows of n floats), i < NB * 8:
+// the segments whose chord spans the whole filter.
+template <int NB>
+inline __attribute__((always_inline)) void sumWholeRowsN(float* __restrict acc, const float* __restrict w,
+                                                         const int* __restrict row, const float* __restrict rx, int count) {
+  constexpr int n = NB * 8;
+  float s[n] = {}, t[n] = {};
+  int k = 0;
+  for (; k + 2 <= count; k += 2) {
+    const float* wa = w + static_cast<ptrdiff_t>(k) * n;
+    const float* xa = rx + static_cast<ptrdiff_t>(row[k]) * n;
+    const float* xb = rx + static_cast<ptrdiff_t>(row[k + 1]) * n;
+    for (int i = 0; i < n; ++i) s[i] += wa[i] * xa[i];
+    for (int i = 0; i < n; ++i) t[i] += wa[n + i] * xb[i];
+  }
+  if (k < count) {
+    const float* wa = w + static_cast<ptrdiff_t>(k) * n;
+    const float* xa = rx + static_cast<ptrdiff_t>(row[k]) * n;
+    for (int i = 0; i < n; ++i) s[i] += wa[i] * xa[i];
+  }
+  for (int i = 0; i < n; ++i) acc[i] += s[i] + t[i];
+}
+
+LUXFIELD_SIMD_CLONES void sumWholeRows(float* __restrict acc, const float* __restrict w, const int* __restrict row,
+                                       const float* __restrict rx, int count, int n) {
+  switch (n / 8) {
+    case 1: return sumWholeRowsN<1>(acc, w, row, rx, count);
+    case 2: return sumWholeRowsN<2>(acc, w, row, rx, count);
+    case 3: return sumWholeRowsN<3>(acc, w, row, rx, count);
+    case 4: return sumWholeRowsN<4>(acc, w, row, rx, count);
+    case 5: return sumWholeRowsN<5>(acc, w, row, rx, count);
+    case 6: return sumWholeRowsN<6>(acc, w, row, rx, count);
+    case 7: return sumWholeRowsN<7>(acc, w, row, rx, count);
+    case 8: return sumWholeRowsN<8>(acc, w, row, rx, count);
+    default:
+      for (int k = 0; k < count; ++k)
+        for (int i = 0; i < n; ++i)
+          acc[i] += w[static_cast<ptrdiff_t>(k) * n + i] * rx[static_cast<ptrdiff_t>(row[k]) * n + i];
+  }
+}
+
+// acc[i] += sum over rows of w[r][i] * x[r][i] (dotRowsN) for n a multiple of 8.
 LUXFIELD_SIMD_CLONES void dotRows(float* __restrict acc, const float* __restrict w, const float* __restrict x,
                                   int count, int n) {
   switch (n / 8) {
@@ -269,7 +361,8 @@ namespace {
 // Everything the two passes share: the slide's tables, the two axes, the geometry term as an
 // exponential sum and the layout of the functions f = (filter term, exponential term) in a row.
 struct ExactSetup {
-  SlideRows rows;
+  std::shared_ptr<const ProjectorSlideTables> ownTables;  // when the caller passed none
+  const SlideRows* rows = nullptr;
   Axis ax, ay;
   double beta = 0, zeta = 0, R = 0;  // lens q = beta u - zeta s; the aperture radius
   ExpSum es;
@@ -307,6 +400,20 @@ SlideRows slideRows(const SlideProjector& projector) {
   return rows;
 }
 
+}  // namespace
+
+struct ProjectorSlideTables {
+  SlideRows rows;
+};
+
+std::shared_ptr<const ProjectorSlideTables> projectorSlideTables(const SlideProjector& projector) {
+  auto t = std::make_shared<ProjectorSlideTables>();
+  t->rows = slideRows(projector);
+  return t;
+}
+
+namespace {
+
 // The geometry term d^2 / z^2, z = d^2 + a^2 + b^2, as an exponential sum over the range of z
 // that the views' pixels and the filter reach.
 ExpSum geometryTermSum(const LightFieldGeometry& g, const SeparableFilter& filter) {
@@ -333,14 +440,19 @@ ExpSum geometryTermSum(const LightFieldGeometry& g, const SeparableFilter& filte
   return inverseSquareExpSum(d2 + aMin * aMin + bMin * bMin, d2 + aMax * aMax + bMax * bMax, 1e-6);
 }
 
-ExactSetup exactSetup(const SlideProjector& projector, const LightFieldGeometry& g, const SeparableFilter& filter) {
+ExactSetup exactSetup(const SlideProjector& projector, const LightFieldGeometry& g, const SeparableFilter& filter,
+                      const ProjectorSlideTables* tables) {
   const SlideProjectorParams& p = projector.params();
   const double zf = p.focus, a = projector.slideDistance();
   if (!(g.zS >= 0)) fail("simulate: the exact projector integrator needs S in front of the lens (zS >= 0)");
   ExactSetup s;
-  s.rows = slideRows(projector);
+  if (!tables) {
+    s.ownTables = projectorSlideTables(projector);
+    tables = s.ownTables.get();
+  }
+  s.rows = &tables->rows;
   s.R = 0.5 * p.aperture;
-  const double pw = p.slideWidth / s.rows.W, ph = projector.slideHeight() / s.rows.H;
+  const double pw = p.slideWidth / s.rows->W, ph = projector.slideHeight() / s.rows->H;
 
   // The axes (docs/METHOD.md section 1: S at zS, M at zS + d; the lens at z = 0 images the slide
   // plane onto the focus plane z = zf with the slide point p = -(a / zf) p').
@@ -388,6 +500,7 @@ ExactSetup exactSetup(const SlideProjector& projector, const LightFieldGeometry&
 struct RowWeights {
   int r0 = 0, count = 0;
   std::vector<float> w;       // [row - r0][f][rgb]: the weight of f, repeated per channel
+  // The segments, by segH decreasing.
   std::vector<int> segRow;    // per segment: its slide row
   std::vector<double> segH;   // per segment: half the lens disc's chord at the lens y of its middle
   std::vector<float> segW;    // [segment][f][rgb]
@@ -403,7 +516,7 @@ RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g, const Se
   RowWeights rw;
   const double x0 = xic + ay.Au * filter.edgesY.front(), x1 = xic + ay.Au * filter.edgesY.back();
   const int r0 = std::max(0, static_cast<int>(std::floor(std::min(x0, x1) - 0.5 * ay.box)));
-  const int r1 = std::min(s.rows.H - 1, static_cast<int>(std::floor(std::max(x0, x1) + 0.5 * ay.box)));
+  const int r1 = std::min(s.rows->H - 1, static_cast<int>(std::floor(std::max(x0, x1) + 0.5 * ay.box)));
   rw.qLo = q0 + s.beta * filter.edgesY.front();
   rw.qHi = q0 + s.beta * filter.edgesY.back();
   if (r1 < r0) return rw;
@@ -485,6 +598,25 @@ RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g, const Se
     }
   }
   flushGroup((s.Ey - 1) / kGroup * kGroup, s.Ey);
+  // The segments by their chord, longest first: for a column, those whose chord spans the whole
+  // filter come first (their rows' whole X integrals), those whose chord misses it last.
+  {
+    const size_t nSeg = rw.segRow.size();
+    std::vector<size_t> order(nSeg);
+    for (size_t i = 0; i < nSeg; ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return rw.segH[a] > rw.segH[b]; });
+    std::vector<int> row(nSeg);
+    std::vector<double> h(nSeg);
+    std::vector<float> w(rw.segW.size());
+    for (size_t i = 0; i < nSeg; ++i) {
+      row[i] = rw.segRow[order[i]];
+      h[i] = rw.segH[order[i]];
+      std::copy_n(&rw.segW[order[i] * static_cast<size_t>(n8)], n8, &w[i * static_cast<size_t>(n8)]);
+    }
+    rw.segRow = std::move(row);
+    rw.segH = std::move(h);
+    rw.segW = std::move(w);
+  }
   for (int rr = 0; rr < rw.count; ++rr)
     for (int f = 0; f < nf; ++f)
       for (int ch = 0; ch < 3; ++ch)
@@ -498,6 +630,9 @@ RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g, const Se
 struct Column {
   int m = 0, k = 0;
   double q0 = 0, qxNear = 0, qxFar = 0;  // lens x of the filter's centre, nearest and farthest
+  // A chord of half-width h (on the lens) spans the whole filter where h >= hWhole and misses it
+  // where h <= hMiss.
+  double hWhole = 0, hMiss = 0;
   std::vector<float> rx;                 // [row][n8]: whole X integrals
   std::vector<double> coef, vals;        // [interval][n8], [row][interval][rgb]
   std::vector<double> xi;                // per filter edge: its slide cell
@@ -505,12 +640,12 @@ struct Column {
   std::unique_ptr<float[]> cd;           // [row][edge][n8], built row by row on demand
 
   void allocate(const ExactSetup& s) {
-    rx.assign(static_cast<size_t>(s.rows.H) * s.n8, 0.0f);
+    rx.assign(static_cast<size_t>(s.rows->H) * s.n8, 0.0f);
     coef.assign(static_cast<size_t>(s.Ex) * s.n8, 0.0);
-    vals.resize(static_cast<size_t>(s.rows.H) * s.Ex * 3);
+    vals.resize(static_cast<size_t>(s.rows->H) * s.Ex * 3);
     xi.resize(static_cast<size_t>(s.Ex) + 1);
-    state.assign(static_cast<size_t>(s.rows.H), 0);
-    cd.reset(new float[static_cast<size_t>(s.rows.H) * rowStride(s)]);
+    state.assign(static_cast<size_t>(s.rows->H), 0);
+    cd.reset(new float[static_cast<size_t>(s.rows->H) * rowStride(s)]);
   }
   static size_t rowStride(const ExactSetup& s) { return static_cast<size_t>(s.Ex + 1) * s.n8; }
 
@@ -520,7 +655,8 @@ struct Column {
   const float* table(const ExactSetup& s, int r);
 };
 
-void Column::integrate(const ExactSetup& s, const LightFieldGeometry& g, const SeparableFilter& filter, int mk) {
+// noinline (and pixelIrradiance): their shares stay apart in a profile; no slower, measured.
+__attribute__((noinline)) void Column::integrate(const ExactSetup& s, const LightFieldGeometry& g, const SeparableFilter& filter, int mk) {
   const Axis& ax = s.ax;
   const std::vector<double>& ex = filter.edgesX;
   const int Ex = s.Ex, n8 = s.n8;
@@ -532,6 +668,8 @@ void Column::integrate(const ExactSetup& s, const LightFieldGeometry& g, const S
   const double qxLo = q0 + s.beta * ex.front(), qxHi = q0 + s.beta * ex.back();
   qxFar = std::max(std::abs(qxLo), std::abs(qxHi));
   qxNear = qxLo > 0 ? qxLo : qxHi < 0 ? -qxHi : 0.0;
+  hWhole = std::max(qxHi, -qxLo);
+  hMiss = std::max(qxLo, -qxHi);
   for (int e = 0; e < Ex; ++e) {
     const double xm = s.midX[static_cast<size_t>(e)];
     for (int t = 0; t < s.nT; ++t)
@@ -544,26 +682,26 @@ void Column::integrate(const ExactSetup& s, const LightFieldGeometry& g, const S
   double* xs = xi.data();
   for (int e = 0; e <= Ex; ++e) xs[e] = xic + ax.Au * ex[static_cast<size_t>(e)];
   double kPrev[3], kNext[3];
-  for (int r = 0; r < s.rows.H; ++r) {
+  for (int r = 0; r < s.rows->H; ++r) {
     float* sum = &rx[static_cast<size_t>(r) * n8];
-    if (s.rows.empty[static_cast<size_t>(r)] || std::max(xs[0], xs[Ex]) + ax.box < 0 ||
-        std::min(xs[0], xs[Ex]) - ax.box > s.rows.W) {
+    if (s.rows->empty[static_cast<size_t>(r)] || std::max(xs[0], xs[Ex]) + ax.box < 0 ||
+        std::min(xs[0], xs[Ex]) - ax.box > s.rows->W) {
       std::fill(sum, sum + n8, 0.0f);
       state[static_cast<size_t>(r)] = 0;
       continue;
     }
-    s.rows.k(r, xs[0], ax.box, kPrev);
+    s.rows->k(r, xs[0], ax.box, kPrev);
     for (int e = 0; e < Ex; ++e) {
       double* v = &vals[(static_cast<size_t>(r) * Ex + e) * 3];
       const double xa = xs[e], xb = xs[e + 1];
-      s.rows.k(r, xb, ax.box, kNext);
+      s.rows->k(r, xb, ax.box, kNext);
       if (std::abs(xb - xa) > 1e-7) {
         for (int ch = 0; ch < 3; ++ch) v[ch] = (kNext[ch] - kPrev[ch]) / ax.Au;
       } else {  // the interval does not move across the slide: the box average at its centre
         double hi[3], lo[3];
         const double xm = 0.5 * (xa + xb), h = 1e-4, len = ex[static_cast<size_t>(e) + 1] - ex[static_cast<size_t>(e)];
-        s.rows.k(r, xm + h, ax.box, hi);
-        s.rows.k(r, xm - h, ax.box, lo);
+        s.rows->k(r, xm + h, ax.box, hi);
+        s.rows->k(r, xm - h, ax.box, lo);
         for (int ch = 0; ch < 3; ++ch) v[ch] = (hi[ch] - lo[ch]) / (2 * h) * len;
       }
       std::copy(kNext, kNext + 3, kPrev);
@@ -588,19 +726,14 @@ enum class ApertureCut { Outside, Inside, Clipped };
 // A worker's scratch for pixelIrradiance.
 struct PixelScratch {
   std::vector<float> accF;
-  // A clipped pixel-view's chord along one segment's row: the table rows below its two ends
-  // (the rows above follow them), the fractions within, the segment's weights.
-  struct Chord {
-    const float *loR = nullptr, *loL = nullptr, *w = nullptr;
-    float fR = 0, fL = 0;
-  };
-  std::vector<Chord> chords;
+  std::vector<Chord> chords;  // a clipped pixel-view's
+  std::vector<float> zeros;  // n8 zeros: the cumulative value left of the filter
 };
 
 // One pixel-view's irradiance through the positive and the negative part: the sum over slide
 // rows of Y weight x X integral per (function, channel), over the lens disc's chord at each
 // segment where the aperture clips the filter, then the functions summed per slide.
-ApertureCut pixelIrradiance(const ExactSetup& s, const SeparableFilter& filter, const RowWeights& rw, Column& col,
+__attribute__((noinline)) ApertureCut pixelIrradiance(const ExactSetup& s, const SeparableFilter& filter, const RowWeights& rw, Column& col,
                             PixelScratch& scratch, double out[2][3]) {
   const std::vector<double>& ex = filter.edgesX;
   const int n8 = s.n8;
@@ -616,62 +749,64 @@ ApertureCut pixelIrradiance(const ExactSetup& s, const SeparableFilter& filter, 
     dotRows(accF.data(), rw.w.data(), &col.rx[static_cast<size_t>(rw.r0) * n8], rw.count, n8);
   } else {
     // Each segment's chord of the lens disc, integrated along its row: the cumulative table's
-    // rows at the chord's two ends, interpolated, weighted and summed in one pass (addChord).
+    // rows at the chord's two ends, interpolated, weighted and summed in one pass (sumChords).
     // The ends are found first and their table rows prefetched a few segments ahead: the tables
     // are too large for the caches, and each chord needs four of their rows.
-    std::vector<PixelScratch::Chord>& chords = scratch.chords;
+    std::vector<Chord>& chords = scratch.chords;
     chords.clear();
     const int Ex = s.Ex;
     const double x0 = ex.front(), x1 = ex.back(), step = (x1 - x0) / Ex, invStep = 1 / step;
-    // Where x falls: interval e and fraction f (the table's row 0 is 0, before the filter; its
-    // last row the whole integral, after it). The edges are uniform for every filter made here;
-    // the guess is corrected against the edges themselves, so any increasing edges work.
+    // Where x, inside the filter, falls: interval e and fraction f. The edges are uniform for
+    // every filter made here; the guess is corrected against the edges themselves, so any
+    // increasing edges work.
     auto locate = [&](double x, int& e, float& f) {
-      if (x >= x1) {
-        e = Ex - 1;
-        f = 1;
-        return;
-      }
-      if (x <= x0) {
-        e = 0;
-        f = 0;
-        return;
-      }
       e = std::clamp(static_cast<int>((x - x0) * invStep), 0, Ex - 1);
       while (e > 0 && x < ex[static_cast<size_t>(e)]) --e;
       while (e < Ex - 1 && x >= ex[static_cast<size_t>(e) + 1]) ++e;
       f = static_cast<float>((x - ex[static_cast<size_t>(e)]) / (ex[static_cast<size_t>(e) + 1] - ex[static_cast<size_t>(e)]));
     };
+    // Almost every chord has an end beyond the filter's (in the paper's configuration a third
+    // have both, two thirds one): the cumulative value there is 0 on the left and the row's
+    // whole integral on the right, both at hand, so only the ends inside the filter read the
+    // table.
+    scratch.zeros.assign(static_cast<size_t>(n8), 0.0f);
+    const float* zeros = scratch.zeros.data();
     const double invBeta = 1 / s.beta;
-    const int nSeg = static_cast<int>(rw.segRow.size());
-    for (int sg = 0; sg < nSeg; ++sg) {
+    // The segments come longest chord first: those spanning the whole filter (a third of all
+    // in the paper's configuration) are their rows' whole X integrals, summed apart; those
+    // missing it are at the end.
+    const int whole = static_cast<int>(std::partition_point(rw.segH.begin(), rw.segH.end(), [&](double h) { return h >= col.hWhole; }) -
+                                       rw.segH.begin());
+    const int end = static_cast<int>(std::partition_point(rw.segH.begin() + whole, rw.segH.end(), [&](double h) { return h > col.hMiss; }) -
+                                     rw.segH.begin());
+    sumWholeRows(accF.data(), rw.segW.data(), rw.segRow.data(), col.rx.data(), whole, n8);
+    for (int sg = whole; sg < end; ++sg) {
       const int r = rw.segRow[static_cast<size_t>(sg)];
       const double h = rw.segH[static_cast<size_t>(sg)], xl = (-h - col.q0) * invBeta, xr = (h - col.q0) * invBeta;
       if (col.state[static_cast<size_t>(r)] == 0 || xr <= x0 || xl >= x1) continue;
-      PixelScratch::Chord c;
-      const float* t = col.table(s, r);
-      int eR = 0, eL = 0;
-      locate(xr, eR, c.fR);
-      locate(xl, eL, c.fL);
-      c.loR = t + static_cast<size_t>(eR) * n8;
-      c.loL = t + static_cast<size_t>(eL) * n8;
+      Chord c;
       c.w = &rw.segW[static_cast<size_t>(sg) * n8];
+      c.tableR = xr < x1;
+      c.tableL = xl > x0;
+      const float* t = c.tableR || c.tableL ? col.table(s, r) : nullptr;
+      int e = 0;
+      if (c.tableR) {
+        locate(xr, e, c.fR);
+        c.loR = t + static_cast<size_t>(e) * n8;
+        c.hiR = c.loR + n8;
+      } else {
+        c.loR = c.hiR = &col.rx[static_cast<size_t>(r) * n8];
+      }
+      if (c.tableL) {
+        locate(xl, e, c.fL);
+        c.loL = t + static_cast<size_t>(e) * n8;
+        c.hiL = c.loL + n8;
+      } else {
+        c.loL = c.hiL = zeros;
+      }
       chords.push_back(c);
     }
-    constexpr size_t kAhead = 4;
-    const size_t lines = (static_cast<size_t>(2 * n8) * sizeof(float) + 63) / 64;  // two table rows
-    auto prefetch = [&](const PixelScratch::Chord& c) {
-      for (size_t l = 0; l < lines; ++l) {
-        __builtin_prefetch(reinterpret_cast<const char*>(c.loR) + 64 * l);
-        __builtin_prefetch(reinterpret_cast<const char*>(c.loL) + 64 * l);
-      }
-    };
-    for (size_t i = 0; i < std::min(kAhead, chords.size()); ++i) prefetch(chords[i]);
-    for (size_t i = 0; i < chords.size(); ++i) {
-      if (i + kAhead < chords.size()) prefetch(chords[i + kAhead]);
-      const PixelScratch::Chord& c = chords[i];
-      addChord(accF.data(), c.w, c.loR, c.loR + n8, c.fR, c.loL, c.loL + n8, c.fL, n8);
-    }
+    sumChords(accF.data(), chords.data(), chords.size(), n8);
   }
   for (int p = 0; p < 2; ++p)
     for (int ch = 0; ch < 3; ++ch) out[p][ch] = 0;
@@ -692,8 +827,9 @@ ApertureCut pixelIrradiance(const ExactSetup& s, const SeparableFilter& filter, 
 }
 
 void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, const SeparableFilter& filter,
-                 std::vector<float>& pos, std::vector<float>& neg, ExactStats* stats, bool showProgress) {
-  const ExactSetup s = exactSetup(projector, g, filter);
+                 std::vector<float>& pos, std::vector<float>& neg, ExactStats* stats, bool showProgress,
+                 const ProjectorSlideTables* tables) {
+  const ExactSetup s = exactSetup(projector, g, filter, tables);
 
   const int NJ = g.Nv * g.H;
   std::vector<RowWeights> yw(static_cast<size_t>(NJ));
@@ -779,9 +915,9 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
 
 void measureSlideProjectorExact(const SlideProjector& projector, const LightFieldGeometry& g,
                                 const SeparableFilter& filter, std::vector<float>& pos, std::vector<float>& neg,
-                                ExactStats* stats, bool showProgress, int split) {
+                                ExactStats* stats, bool showProgress, int split, const ProjectorSlideTables* tables) {
   if (split < 1 || split > 64) fail("simulate: pixel split {} out of range [1, 64]", split);
-  if (split == 1) return measureCore(projector, g, filter, pos, neg, stats, showProgress);
+  if (split == 1) return measureCore(projector, g, filter, pos, neg, stats, showProgress, tables);
   // Every pixel as split x split smaller ones (the same windows and shifts), averaged.
   LightFieldGeometry fine = g;
   fine.W *= split;
@@ -791,7 +927,7 @@ void measureSlideProjectorExact(const SlideProjector& projector, const LightFiel
   fine.sw *= split;
   fine.sh *= split;
   std::vector<float> fp, fn;
-  measureCore(projector, fine, filter, fp, fn, stats, showProgress);
+  measureCore(projector, fine, filter, fp, fn, stats, showProgress, tables);
   const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H), FW = W * split, FH = H * split;
   pos.assign(g.viewCount() * W * H * 3, 0.0f);
   neg.assign(pos.size(), 0.0f);

@@ -27,6 +27,7 @@
 // pixel (zeta ds, 0.07 mm on S in the paper's setup A) and across one slide row.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "luxfield/acquire/simulate.h"
@@ -64,12 +65,20 @@ struct ExactStats {
   int64_t inside = 0, clipped = 0, outside = 0;  // pixel-views by where the aperture edge falls
 };
 
+// The slide's rows (radiance times transmittance) and their cumulative sums, which every exact
+// measurement of a projector reads: made once and passed to each of many small measurements
+// (the simulator's check pixels) rather than made again for each.
+struct ProjectorSlideTables;
+std::shared_ptr<const ProjectorSlideTables> projectorSlideTables(const SlideProjector& projector);
+
 // Every view's irradiance through the positive and the negative part ([view][row][col][rgb] as
 // LightField's views). `split` > 1 integrates every pixel as split x split smaller ones (what the
 // per-pixel approximations cost falls roughly as 1 / split^2). Fails for a geometry it does not
-// cover (the filter behind the lens).
+// cover (the filter behind the lens). `tables`: the projector's, made by projectorSlideTables
+// (made here when null).
 void measureSlideProjectorExact(const SlideProjector& projector, const LightFieldGeometry& g,
                                 const SeparableFilter& filter, std::vector<float>& pos, std::vector<float>& neg,
-                                ExactStats* stats = nullptr, bool showProgress = true, int split = 1);
+                                ExactStats* stats = nullptr, bool showProgress = true, int split = 1,
+                                const ProjectorSlideTables* tables = nullptr);
 
 }  // namespace luxfield

@@ -212,6 +212,7 @@ MeasuredSlides measureExact(const SlideProjector& projector, const SimulationSpe
                             std::chrono::steady_clock::time_point start) {
   const LightFieldGeometry& g = spec.geometry;
   const SeparableFilter sf = separableFilter(spec, pair, filter.slides);
+  const std::shared_ptr<const ProjectorSlideTables> tables = projectorSlideTables(projector);
   MeasuredSlides out;
   out.geometry = g;
   const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
@@ -231,7 +232,7 @@ MeasuredSlides measureExact(const SlideProjector& projector, const SimulationSpe
     one.sw = one.sh = 0;
     one.mCentre = {g.s0() + (g.offsetS(m) + k + 0.5) * g.ds, g.t0() + (g.offsetT(n) + j + 0.5) * g.dt};
     std::vector<float> sp, sn;
-    measureSlideProjectorExact(projector, one, sf, sp, sn, nullptr, false, split);
+    measureSlideProjectorExact(projector, one, sf, sp, sn, nullptr, false, split, tables.get());
     return std::pair{(static_cast<double>(sp[0]) + sp[1] + sp[2]) / 3,
                      (static_cast<double>(sp[0]) - sn[0] + sp[1] - sn[1] + sp[2] - sn[2]) / 3};
   };
@@ -280,7 +281,7 @@ MeasuredSlides measureExact(const SlideProjector& projector, const SimulationSpe
                          "splitting {} x {}\n", 100 * refine, split, split, 2 * split, 2 * split);
   }
   out.pixelSplit = split;
-  measureSlideProjectorExact(projector, g, sf, out.positive, out.negative, &stats, true, split);
+  measureSlideProjectorExact(projector, g, sf, out.positive, out.negative, &stats, true, split, tables.get());
   // Monte Carlo on the same pixels.
   std::vector<double> mc(picks.size()), mcVar(picks.size());
   parallelFor(0, static_cast<int64_t>(picks.size()), [&](int64_t p) {
