@@ -2,12 +2,17 @@
 // with 17 x 9 views, as a measurement would give it): photons emitted and traced per second, and
 // the photon-map render time, with the image's error over 16 x 9 regions against a converged
 // path-traced reference: 160 x 90 pixels (10 x 10 per region), two independent halves of 24,576
-// samples per pixel each (seeds 7 and 8; 0.7 G paths, about 10 minutes here the first time, then
-// kept in the benchmark data folder). The halves' difference gives the reference's own error.
+// samples per pixel each (seeds 7 and 8; 0.7 G paths, 13 to 26 minutes here the first time, then
+// kept in the benchmark data folder under the light field's hash). The halves' difference gives
+// the reference's own error.
 // The paper needed 30 minutes on a 1 GHz Pentium III.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+#include <vector>
 
 #include <fmt/core.h>
 
@@ -16,14 +21,17 @@
 #include "luxfield/render/pathtracer.h"
 #include "luxfield/render/photonmap.h"
 #include "luxfield/image/io.h"
+#include "luxfield/util/hash.h"
 #include "luxfield/util/progress.h"
 #include "bench_data.h"
 
 namespace luxfield {
 namespace {
 
+// The bike light's light field, simulated once and kept in the benchmark data folder (beside
+// this build's executable, so another build, a worktree of older code say, makes its own).
 std::filesystem::path bikeLightField() {
-  const std::filesystem::path p = std::filesystem::temp_directory_path() / "luxfield_bench_bike.lf.exr";
+  const std::filesystem::path p = benchDataDir() / "cloister_bike.lf.exr";
   if (std::filesystem::exists(p)) return p;
   SimulationSpec sim;
   LightFieldGeometry& g = sim.geometry;
@@ -36,8 +44,19 @@ std::filesystem::path bikeLightField() {
   g.ds = g.dt = 0.5e-3;
   g.sw = g.sh = 6;
   sim.maxSamplesPerPixel = 64;
-  writeLightField(p, simulate(*makeLuminaire("bike-light"), sim));
+  const std::filesystem::path part = benchDataDir() / "cloister_bike.part.lf.exr";
+  writeLightField(part, simulate(*makeLuminaire("bike-light"), sim));
+  std::filesystem::rename(part, p);
   return p;
+}
+
+// A hash of a file's bytes: the reference is path traced from the light field in that file, so
+// its name carries the file's hash, and a light field written by other code gets its own.
+uint64_t fileHash(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in.good() && !in.eof()) throw std::runtime_error("cannot read " + p.string());
+  return hashBytes(bytes.data(), bytes.size(), 0);
 }
 
 std::unique_ptr<Scene> cloisterScene(int w, int h) {
@@ -53,11 +72,14 @@ std::unique_ptr<Scene> cloisterScene(int w, int h) {
 // One half of the reference, rendered once and kept.
 Image cachedReference(uint64_t seed) {
   constexpr int kSpp = 24576;
-  const std::filesystem::path p = benchDataDir() / fmt::format("cloister_bike_ref_rh_transparent_160x90_{}spp_seed{}.exr", kSpp, seed);
+  const std::filesystem::path p = benchDataDir() / fmt::format("cloister_bike_ref_rh_transparent_lf{:016x}_160x90_{}spp_seed{}.exr",
+                                                                 fileHash(bikeLightField()), kSpp, seed);
   if (std::filesystem::exists(p)) return readExr(p);
   auto scene = cloisterScene(160, 90);
   const Image img = renderPath(*scene, {.spp = kSpp, .seed = seed});
-  writeExr(p, img);
+  const std::filesystem::path part = p.string() + ".part.exr";
+  writeExr(part, img);
+  std::filesystem::rename(part, p);
   return img;
 }
 
