@@ -109,18 +109,6 @@ PhotonMap::PhotonMap(std::span<const std::vector<Photon>> parts) {
   build(std::move(nodes), std::move(data));
 }
 
-PhotonMap PhotonMap::merge(std::span<const PhotonMap* const> maps) {
-  std::vector<Node> nodes;
-  std::vector<Data> data;
-  for (const PhotonMap* m : maps) {
-    nodes.insert(nodes.end(), m->nodes_.begin(), m->nodes_.end());
-    data.insert(data.end(), m->data_.begin(), m->data_.end());
-  }
-  PhotonMap out;
-  out.build(std::move(nodes), std::move(data));
-  return out;
-}
-
 void PhotonMap::build(std::vector<Node> nodes, std::vector<Data> data) {
   const size_t n = nodes.size();
   if (n >= (size_t{1} << 32)) fail("photon map: {} photons, at most 2^32 - 1", n);
@@ -242,49 +230,76 @@ void PhotonMap::nearest(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out
     nearestOne(x, n, o, out);
     return;
   }
+  const PhotonMap* const self[] = {this};
+  out.radius2 = nearestAmong(self, x, n, o, [&](size_t, uint32_t i, double d2) {
+    out.dist2.push_back(d2);
+    out.index.push_back(i);
+  });
+}
+
+// The k nearest counted photons among the maps, as in one map of their union: each map searched
+// in turn, from the radius the ones before it left. Calls found(map, index, distance^2) for each,
+// nearest first, and returns the estimate's radius^2.
+template <typename Found>
+double PhotonMap::nearestAmong(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o,
+                               Found&& found) {
   const size_t k = static_cast<size_t>(std::max(1, o.k));
-  using Entry = std::pair<double, uint32_t>;  // (distance^2, index), a max-heap
-  thread_local std::vector<Entry> heap;
+  struct Entry {
+    double d2;
+    uint32_t map, index;
+    bool operator<(const Entry& e) const { return d2 < e.d2 || (d2 == e.d2 && (map < e.map || (map == e.map && index < e.index))); }
+  };
+  thread_local std::vector<Entry> heap;  // a max-heap
   heap.clear();
   heap.reserve(k + 1);
-  auto push = [&](double d2, uint32_t i) {
+  auto push = [&](double d2, size_t map, size_t i) {
+    const Entry e{d2, static_cast<uint32_t>(map), static_cast<uint32_t>(i)};
     if (heap.size() < k) {
-      heap.emplace_back(d2, i);
+      heap.push_back(e);
       std::push_heap(heap.begin(), heap.end());
-    } else if (d2 < heap.front().first) {
+    } else if (d2 < heap.front().d2) {
       std::pop_heap(heap.begin(), heap.end());
-      heap.back() = {d2, i};
+      heap.back() = e;
       std::push_heap(heap.begin(), heap.end());
     }
   };
   const Filter filter(n, o);
   const double r2max = o.maxRadius * o.maxRadius;
+  auto current = [&] { return heap.size() == k ? heap.front().d2 : r2max; };
   // Pass 1: the k nearest counted photons by 3D distance.
-  shrinkingSearch(x, r2max, [&](size_t i, double d2) {
-    if (filter.counts(nodes_[i])) push(d2, static_cast<uint32_t>(i));
-    return heap.size() == k ? heap.front().first : r2max;
-  });
+  for (size_t m = 0; m < maps.size(); ++m) {
+    const PhotonMap& map = *maps[m];
+    if (map.nodes_.empty()) continue;
+    map.shrinkingSearch(x, current(), [&](size_t i, double d2) {
+      if (filter.counts(map.nodes_[i])) push(d2, m, i);
+      return current();
+    });
+  }
   if (o.tangentPlane && !heap.empty()) {
     // Pass 2: within 1.5 times that radius, the k nearest by the tangent-plane distance: each
     // photon moved along its direction onto the tangent plane at x (photons near grazing keep
     // their 3D distance). Collecting the candidates within 1.5 times the shrinking radius in pass
     // 1 instead was measured slower (it visits more while the radius is still large).
-    const double R2 = std::min(r2max, 2.25 * (heap.size() == k ? heap.front().first : r2max));
+    const double R2 = std::min(r2max, 2.25 * current());
     heap.clear();
     const double minCos = std::max(1e-6, o.tangentMinCos);
-    shrinkingSearch(x, R2, [&](size_t i, double d2) {
-      const Node& nd = nodes_[i];
-      if (!filter.counts(nd)) return R2;
-      const double dn = filter.facing(nd);
-      double t2 = d2;
-      if (std::abs(dn) > minCos) {
-        const double vx = x.x - nd.p[0], vy = x.y - nd.p[1], vz = x.z - nd.p[2];
-        const double alpha = (vx * n.x + vy * n.y + vz * n.z) / dn;
-        t2 = alpha * alpha - 2 * alpha * (vx * nd.d[0] + vy * nd.d[1] + vz * nd.d[2]) + d2;
-      }
-      if (t2 <= R2) push(std::max(0.0, t2), static_cast<uint32_t>(i));
-      return R2;
-    });
+    for (size_t m = 0; m < maps.size(); ++m) {
+      const PhotonMap& map = *maps[m];
+      if (map.nodes_.empty()) continue;
+      map.shrinkingSearch(x, R2, [&](size_t i, double d2) {
+        const Node& nd = map.nodes_[i];
+        if (!filter.counts(nd)) return R2;
+        const double dn = filter.facing(nd);
+        double t2 = d2;
+        if (std::abs(dn) > minCos) {
+          const double vx = x.x - nd.p[0], vy = x.y - nd.p[1], vz = x.z - nd.p[2];
+          const double alpha = (vx * n.x + vy * n.y + vz * n.z) / dn;
+          t2 = alpha * alpha - 2 * alpha * (vx * nd.d[0] + vy * nd.d[1] + vz * nd.d[2]) + d2;
+        }
+        if (t2 <= R2) push(std::max(0.0, t2), m, i);
+        return R2;
+      });
+    }
   }
   std::sort_heap(heap.begin(), heap.end());
   // Fewer than k photons within the largest radius: the estimate's area is the search disc
@@ -292,21 +307,26 @@ void PhotonMap::nearest(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out
   // reaches the k-th photon, which then lies on its edge and is left out: k / (pi r_k^2)
   // overestimates a uniform density by k / (k - 1) (1.6 % at k = 64), (k - 1) / (pi r_k^2) is
   // unbiased for it.
-  out.radius2 = heap.size() < k ? r2max : heap.back().first;
+  const double radius2 = heap.size() < k ? r2max : heap.back().d2;
   if (heap.size() == k && k > 1) heap.pop_back();
-  for (const Entry& e : heap) {
-    out.dist2.push_back(e.first);
-    out.index.push_back(e.second);
-  }
+  for (const Entry& e : heap) found(e.map, e.index, e.d2);
+  return radius2;
 }
 
 Color PhotonMap::irradiance(Vec3 x, Vec3 n, const DensityOptions& o) const {
-  thread_local Neighbours nb;
-  nearest(x, n, o, nb);
-  if (nb.index.empty() || !(nb.radius2 > 0)) return {};
+  const PhotonMap* const self[] = {this};
+  return irradiance(self, x, n, o);
+}
+
+Color PhotonMap::irradiance(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o) {
   Color sum;
-  for (uint32_t i : nb.index) sum += power(i);
-  return sum / (kPi * nb.radius2);
+  bool any = false;
+  const double radius2 = nearestAmong(maps, x, n, o, [&](size_t map, uint32_t i, double) {
+    sum += maps[map]->power(i);
+    any = true;
+  });
+  if (!any || !(radius2 > 0)) return {};
+  return sum / (kPi * radius2);
 }
 
 // ---- photon tracing --------------------------------------------------------------------------
@@ -436,16 +456,37 @@ class PhotonRenderer {
   void precompute() {
     std::vector<Photon> points;
     const PhotonMap* const maps[] = {&maps_.direct, &maps_.global, &maps_.caustic};
-    size_t total = 0;
-    for (const PhotonMap* m : maps) total += m->size();
-    const size_t stride = std::max<size_t>(4, o_.irradiancePoints > 0 ? (total + o_.irradiancePoints - 1) / o_.irradiancePoints : 4);
-    for (const PhotonMap* m : maps)
-      for (size_t i = 0; i < m->size(); i += stride) points.push_back(m->photon(i));
-    // The three maps' irradiance is the irradiance of their union: one search per point.
-    const PhotonMap union_ = PhotonMap::merge(maps);
+    // The points: a share of them from the global map, the rest from the direct and caustic
+    // maps, each every n-th photon (n at least kMinStride). The direct map's photons crowd
+    // into the lit patches, so points taken from all photons alike leave the surfaces lit only
+    // indirectly with few, and a gather ray that hits one there finds its nearest point in the
+    // light beside it (docs/PHOTONS.md: the cloister's dim regions +20-30 % with 11 % of the
+    // points from the global map, its worst region 3.4 % -> 2.6 % with half).
+    constexpr size_t kMinStride = 4;
+    const size_t others = maps_.direct.size() + maps_.caustic.size(), global = maps_.global.size();
+    const double share = global == 0 ? 0 : others == 0 ? 1 : std::clamp(o_.irradianceGlobalShare, 0.0, 1.0);
+    auto stride = [&](size_t photons, double want) {
+      if (o_.irradiancePoints == 0) return kMinStride;
+      want = std::max(1.0, std::floor(want * static_cast<double>(o_.irradiancePoints)));
+      return std::max(kMinStride, static_cast<size_t>(std::ceil(static_cast<double>(photons) / want)));
+    };
+    const size_t strideGlobal = stride(global, share), strideOthers = stride(others, 1 - share);
+    std::vector<uint8_t> origin;  // the map each point is a photon of
+    for (size_t m = 0; m < 3; ++m) {
+      const size_t st = maps[m] == &maps_.global ? strideGlobal : strideOthers;
+      for (size_t i = 0; i < maps[m]->size(); i += st) {
+        points.push_back(maps[m]->photon(i));
+        origin.push_back(static_cast<uint8_t>(m));
+      }
+    }
+    // The three maps' irradiance is the irradiance of their union: one search among them per
+    // point (building the union's tree instead took 3.8 s of the cloister's 6.2), the point's own
+    // map first: its photons are the ones close by, so the search of the others starts from a
+    // small radius (in the cloister 2.6 s; the direct map first, 7.7 s).
+    const PhotonMap* const orders[3][3] = {{maps[0], maps[1], maps[2]}, {maps[1], maps[0], maps[2]}, {maps[2], maps[0], maps[1]}};
     parallelFor(0, static_cast<int64_t>(points.size()), [&](int64_t i) {
       Photon& p = points[static_cast<size_t>(i)];
-      p.power = union_.irradiance(p.p, p.n, o_.density);
+      p.power = PhotonMap::irradiance(orders[origin[static_cast<size_t>(i)]], p.p, p.n, o_.density);
       p.d = -p.n;  // one-sided lookups then require matching normals
     }, 256);
     irradiance_ = PhotonMap(std::move(points));

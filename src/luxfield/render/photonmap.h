@@ -53,8 +53,6 @@ class PhotonMap {
   // Builds the balanced kd-tree over the photons (of all the parts, in turn).
   explicit PhotonMap(std::vector<Photon> photons);
   explicit PhotonMap(std::span<const std::vector<Photon>> parts);
-  // One map of the photons of several (the union of their photons).
-  static PhotonMap merge(std::span<const PhotonMap* const> maps);
 
   size_t size() const { return nodes_.size(); }
   // Photon i as stored: single-precision position, direction and power, the normal to 0.01 deg.
@@ -74,9 +72,15 @@ class PhotonMap {
   void nearest(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out) const;
   // Irradiance sum power / (pi r^2) of the photons arriving at x (the flux density).
   Color irradiance(Vec3 x, Vec3 n, const DensityOptions& o) const;
+  // The same from several maps' photons, as from one map of their union (the same photons
+  // counted), without building it.
+  static Color irradiance(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o);
 
  private:
   void nearestOne(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out) const;
+  template <typename Found>
+  static double nearestAmong(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o,
+                             Found&& found);
   struct Filter;
   template <typename F>
   void shrinkingSearch(Vec3 x, double r2, F&& visit) const;
@@ -133,6 +137,9 @@ struct PhotonRenderOptions {
   // Precomputed irradiance for final gathering: at every 4th stored photon, thinned further to
   // at most this many points (0: no limit).
   size_t irradiancePoints = 500000;
+  // The share of those points taken from the global map (the rest from the direct and caustic
+  // maps): 0.5 measured in the cloister (docs/PHOTONS.md).
+  double irradianceGlobalShare = 0.5;
 };
 
 struct PhotonRenderStats {

@@ -107,8 +107,9 @@ TEST(PhotonMap, NearestOneIsTheTrueNearestFacingPhoton) {
 }
 
 // The map keeps each photon's direction, normal, power and light with its position through the
-// tree's reordering, from several parts or merged from several maps.
-TEST(PhotonMap, StoredPhotonsKeepTheirRecordsThroughTheBuildAndMerge) {
+// tree's reordering, from several parts; several maps searched together count what their union
+// would.
+TEST(PhotonMap, StoredPhotonsKeepTheirRecordsAndSeveralMapsEstimateAsTheirUnion) {
   Rng rng(4);
   auto make = [&](int light, size_t n) {
     std::vector<Photon> ph(n);
@@ -139,20 +140,25 @@ TEST(PhotonMap, StoredPhotonsKeepTheirRecordsThroughTheBuildAndMerge) {
   int ones = 0;
   for (size_t i = 0; i < both.size(); ++i) ones += both.light(i);
   EXPECT_EQ(ones, 5000);
-  const PhotonMap a(parts[0]), b(parts[1]);
-  const PhotonMap* const maps[] = {&a, &b};
-  const PhotonMap merged = PhotonMap::merge(maps);
-  ASSERT_EQ(merged.size(), 8000u);
-  check(merged);
-  // The union's estimates are those of the map built from all the photons at once.
-  DensityOptions o;
-  o.k = 16;
-  o.oneSided = false;
-  for (int t = 0; t < 50; ++t) {
-    const Vec3 x(rng.uniform(), rng.uniform(), rng.uniform());
-    const Color e1 = merged.irradiance(x, {0, 0, 1}, o), e2 = both.irradiance(x, {0, 0, 1}, o);
-    ASSERT_NEAR(e1.g, e2.g, 1e-9 * std::max(1.0, e2.g)) << t;
-  }
+  // The estimate among several maps is that of the map built from all their photons at once:
+  // the same photons counted (both passes, one- and two-sided, k = 1 to 64, with an empty map
+  // among them and the larger map first or last).
+  const PhotonMap a(parts[0]), b(parts[1]), empty;
+  const PhotonMap* const orders[][3] = {{&a, &b, &empty}, {&empty, &b, &a}};
+  for (const auto& maps : orders)
+    for (const int k : {1, 16, 64})
+      for (const bool oneSided : {false, true}) {
+        DensityOptions o;
+        o.k = k;
+        o.oneSided = oneSided;
+        for (int t = 0; t < 50; ++t) {
+          const Vec3 x(rng.uniform(), rng.uniform(), rng.uniform());
+          const Vec3 n = normalize(Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, 1.0));
+          const Color e1 = PhotonMap::irradiance(maps, x, n, o), e2 = both.irradiance(x, n, o);
+          ASSERT_GT(e2.g, 0) << t;
+          ASSERT_NEAR(e1.g, e2.g, 1e-9 * e2.g) << "k " << k << (oneSided ? " one-sided " : " two-sided ") << t;
+        }
+      }
 }
 
 TEST(PhotonMap, ClosedRoomIdentity) {
