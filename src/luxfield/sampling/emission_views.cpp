@@ -83,7 +83,7 @@ void EmissionSampler::sampleViews(std::span<const Uniform4> u, std::span<Emissio
       s.r0 = sv.remainder;
       s.rows = static_cast<size_t>(sv.index) * H;
       const size_t slot = s.rows + std::min(H - 1, static_cast<size_t>(u[base + i][1] * static_cast<double>(H)));
-      prefetch(&l1.cdf[slot]);
+      if (options_.lookup != Lookup::Alias) prefetch(&l1.cdf[slot]);  // the alias lookup reads no cdf
       if (!l1.table.empty()) prefetch(&l1.table[slot]);
       if (!l1.probability.empty()) prefetch(&l1.probability[slot]);
     }
