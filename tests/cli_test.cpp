@@ -470,6 +470,21 @@ TEST_F(Cli, RenderWritesExrAndPngAndRejectsBadScenes) {
   expectOneLineError(run("render " + (dir / "screen.json").string() + " --integrator photon --out " + (dir / "b.exr").string()),
                      "photon");
   expectOneLineError(run("render " + (dir / "screen.json").string() + " --out " + (dir / "b.png").string()), "b.png");
+  // Final gathering's points: where they come from reaches the image; a share beyond [0, 1] is
+  // refused.
+  std::ofstream(dir / "room.json") << R"({
+    "camera": {"type": "orthographic", "eye": [0, 0, 0.3], "target": [0, 0, 1], "width": 0.3, "resolution": [16, 16]},
+    "materials": {"screen": {"type": "diffuse", "albedo": 0.8}},
+    "shapes": [{"type": "quad", "corner": [-1, -1, 0.6], "edge1": [2, 0, 0], "edge2": [0, 2, 0], "material": "screen"},
+               {"type": "quad", "corner": [0.2, -1, 0.3], "edge1": [0, 0, 0.7], "edge2": [0, 2, 0], "material": "screen"}],
+    "lights": [{"type": "lightfield", "file": "beam.lf.exr"}]
+  })";
+  const std::string pm = "render " + (dir / "room.json").string() +
+                         " --integrator photonmap --photons 20000 --spp 1 --gather 4 --irradiance-points 50 --out ";
+  ASSERT_EQ(run(pm + (dir / "g0.exr").string() + " --irradiance-global-share 0").status, 0);
+  ASSERT_EQ(run(pm + (dir / "g1.exr").string() + " --irradiance-global-share 1").status, 0);
+  EXPECT_NE(luxfield::readExr(dir / "g0.exr").data(), luxfield::readExr(dir / "g1.exr").data());
+  expectOneLineError(run(pm + (dir / "b.exr").string() + " --irradiance-global-share 1.5"), "--irradiance-global-share");
   EXPECT_FALSE(fs::exists(dir / "b.exr"));
   EXPECT_FALSE(fs::exists(dir / "b.png"));
 }

@@ -26,7 +26,8 @@ struct RenderArgs {
   int64_t photons = 200000, globalPhotons = -1, causticPhotons = -1;
   std::string direct = "sample", radius = "0.25m";
   int k = 64, gather = 64, lightSamples = 1;
-  double normalCos = -1;
+  double normalCos = -1, irradianceGlobalShare = 0.5;
+  int64_t irradiancePoints = 500000;
   bool noFinalGather = false, plainDistance = false, twoSided = false;
 };
 
@@ -98,6 +99,8 @@ void runRender(const RenderArgs& a) {
     o.gatherRays = a.gather;
     o.lightSamples = a.lightSamples;
     o.finalGather = !a.noFinalGather;
+    o.irradiancePoints = static_cast<size_t>(a.irradiancePoints);
+    o.irradianceGlobalShare = a.irradianceGlobalShare;
     o.seed = a.seed;
     o.maxDepth = a.maxDepth;
     img = renderPhotonMap(*scene, o, &stats);
@@ -147,6 +150,12 @@ void addRenderCommand(CLI::App& app) {
   cmd->add_option("--gather", a->gather, "photonmap: final-gathering rays per camera sample")->capture_default_str()->check(CLI::Range(1, 1 << 16));
   cmd->add_option("--light-samples", a->lightSamples, "photonmap: light samples per camera sample")->capture_default_str()->check(CLI::Range(1, 1 << 16));
   cmd->add_flag("--no-final-gather", a->noFinalGather, "photonmap: read the global map at the first diffuse hit");
+  cmd->add_option("--irradiance-points", a->irradiancePoints,
+                  "photonmap: final gathering's precomputed irradiance at most at this many photons (0: every 4th)")
+      ->capture_default_str()->check(CLI::Range(int64_t{0}, int64_t{1} << 40));
+  cmd->add_option("--irradiance-global-share", a->irradianceGlobalShare,
+                  "photonmap: the share of those points taken from the global map (the rest from the direct and caustic maps)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--normal-cos", a->normalCos, "photonmap: count only photons whose surface normal is within acos(C) "
                                                "of the query's (Jensen's test; -1, the default, counts all)")
       ->capture_default_str()->check(CLI::Range(-1.0, 1.0));
