@@ -629,10 +629,10 @@ RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g, const Se
 // (allocate) and refilled for every column it takes (integrate).
 struct Column {
   int m = 0, k = 0;
-  double q0 = 0, qxNear = 0, qxFar = 0;  // lens x of the filter's centre, nearest and farthest
-  // A chord of half-width h (on the lens) spans the whole filter where h >= hWhole and misses it
-  // where h <= hMiss.
-  double hWhole = 0, hMiss = 0;
+  // Lens x of the filter's centre, and the distances from the lens axis to the filter's nearest
+  // and farthest x: a chord of half-width h (on the lens) spans the whole filter where
+  // h >= qxFar and misses it where h <= qxNear.
+  double q0 = 0, qxNear = 0, qxFar = 0;
   std::vector<float> rx;                 // [row][n8]: whole X integrals
   std::vector<double> coef, vals;        // [interval][n8], [row][interval][rgb]
   std::vector<double> xi;                // per filter edge: its slide cell
@@ -668,8 +668,6 @@ __attribute__((noinline)) void Column::integrate(const ExactSetup& s, const Ligh
   const double qxLo = q0 + s.beta * ex.front(), qxHi = q0 + s.beta * ex.back();
   qxFar = std::max(std::abs(qxLo), std::abs(qxHi));
   qxNear = qxLo > 0 ? qxLo : qxHi < 0 ? -qxHi : 0.0;
-  hWhole = std::max(qxHi, -qxLo);
-  hMiss = std::max(qxLo, -qxHi);
   for (int e = 0; e < Ex; ++e) {
     const double xm = s.midX[static_cast<size_t>(e)];
     for (int t = 0; t < s.nT; ++t)
@@ -743,8 +741,7 @@ __attribute__((noinline)) ApertureCut pixelIrradiance(const ExactSetup& s, const
   if (col.qxNear * col.qxNear + qyNear * qyNear >= R * R) return ApertureCut::Outside;
   const bool inside = col.qxFar * col.qxFar + qyFar * qyFar <= R * R;
   std::vector<float>& accF = scratch.accF;
-  accF.resize(static_cast<size_t>(n8));
-  std::fill(accF.begin(), accF.end(), 0.0f);
+  accF.assign(static_cast<size_t>(n8), 0.0f);
   if (inside) {
     dotRows(accF.data(), rw.w.data(), &col.rx[static_cast<size_t>(rw.r0) * n8], rw.count, n8);
   } else {
@@ -769,15 +766,15 @@ __attribute__((noinline)) ApertureCut pixelIrradiance(const ExactSetup& s, const
     // have both, two thirds one): the cumulative value there is 0 on the left and the row's
     // whole integral on the right, both at hand, so only the ends inside the filter read the
     // table.
-    scratch.zeros.assign(static_cast<size_t>(n8), 0.0f);
+    if (scratch.zeros.size() != static_cast<size_t>(n8)) scratch.zeros.assign(static_cast<size_t>(n8), 0.0f);
     const float* zeros = scratch.zeros.data();
     const double invBeta = 1 / s.beta;
     // The segments come longest chord first: those spanning the whole filter (a third of all
     // in the paper's configuration) are their rows' whole X integrals, summed apart; those
     // missing it are at the end.
-    const int whole = static_cast<int>(std::partition_point(rw.segH.begin(), rw.segH.end(), [&](double h) { return h >= col.hWhole; }) -
+    const int whole = static_cast<int>(std::partition_point(rw.segH.begin(), rw.segH.end(), [&](double h) { return h >= col.qxFar; }) -
                                        rw.segH.begin());
-    const int end = static_cast<int>(std::partition_point(rw.segH.begin() + whole, rw.segH.end(), [&](double h) { return h > col.hMiss; }) -
+    const int end = static_cast<int>(std::partition_point(rw.segH.begin() + whole, rw.segH.end(), [&](double h) { return h > col.qxNear; }) -
                                      rw.segH.begin());
     sumWholeRows(accF.data(), rw.segW.data(), rw.segRow.data(), col.rx.data(), whole, n8);
     for (int sg = whole; sg < end; ++sg) {

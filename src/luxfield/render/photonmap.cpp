@@ -471,24 +471,23 @@ class PhotonRenderer {
       return std::max(kMinStride, static_cast<size_t>(std::ceil(static_cast<double>(photons) / want)));
     };
     const size_t strideGlobal = stride(global, share), strideOthers = stride(others, 1 - share);
-    std::vector<uint8_t> origin;  // the map each point is a photon of
+    size_t first[4] = {0, 0, 0, 0};  // the points of map m: [first[m], first[m + 1])
     for (size_t m = 0; m < 3; ++m) {
       const size_t st = maps[m] == &maps_.global ? strideGlobal : strideOthers;
-      for (size_t i = 0; i < maps[m]->size(); i += st) {
-        points.push_back(maps[m]->photon(i));
-        origin.push_back(static_cast<uint8_t>(m));
-      }
+      for (size_t i = 0; i < maps[m]->size(); i += st) points.push_back(maps[m]->photon(i));
+      first[m + 1] = points.size();
     }
     // The three maps' irradiance is the irradiance of their union: one search among them per
     // point (building the union's tree instead took 3.8 s of the cloister's 6.2), the point's own
     // map first: its photons are the ones close by, so the search of the others starts from a
     // small radius (in the cloister 2.6 s; the direct map first, 7.7 s).
     const PhotonMap* const orders[3][3] = {{maps[0], maps[1], maps[2]}, {maps[1], maps[0], maps[2]}, {maps[2], maps[0], maps[1]}};
-    parallelFor(0, static_cast<int64_t>(points.size()), [&](int64_t i) {
-      Photon& p = points[static_cast<size_t>(i)];
-      p.power = PhotonMap::irradiance(orders[origin[static_cast<size_t>(i)]], p.p, p.n, o_.density);
-      p.d = -p.n;  // one-sided lookups then require matching normals
-    }, 256);
+    for (size_t m = 0; m < 3; ++m)
+      parallelFor(static_cast<int64_t>(first[m]), static_cast<int64_t>(first[m + 1]), [&](int64_t i) {
+        Photon& p = points[static_cast<size_t>(i)];
+        p.power = PhotonMap::irradiance(orders[m], p.p, p.n, o_.density);
+        p.d = -p.n;  // one-sided lookups then require matching normals
+      }, 256);
     irradiance_ = PhotonMap(std::move(points));
   }
 
