@@ -485,6 +485,10 @@ TEST_F(Cli, RenderWritesExrAndPngAndRejectsBadScenes) {
   ASSERT_EQ(run(pm + (dir / "g1.exr").string() + " --irradiance-global-share 1").status, 0);
   EXPECT_NE(luxfield::readExr(dir / "g0.exr").data(), luxfield::readExr(dir / "g1.exr").data());
   expectOneLineError(run(pm + (dir / "b.exr").string() + " --irradiance-global-share 1.5"), "--irradiance-global-share");
+  // The density kernel reaches the image; an unknown one is named.
+  ASSERT_EQ(run(pm + (dir / "ke.exr").string() + " --irradiance-global-share 1 --kernel epanechnikov").status, 0);
+  EXPECT_NE(luxfield::readExr(dir / "ke.exr").data(), luxfield::readExr(dir / "g1.exr").data());
+  expectOneLineError(run(pm + (dir / "b.exr").string() + " --kernel gauss"), "--kernel: unknown kernel 'gauss'");
   EXPECT_FALSE(fs::exists(dir / "b.exr"));
   EXPECT_FALSE(fs::exists(dir / "b.png"));
 }

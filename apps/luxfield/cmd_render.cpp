@@ -24,7 +24,7 @@ struct RenderArgs {
   uint64_t seed = 1;
   // Photon mapping.
   int64_t photons = 200000, globalPhotons = -1, causticPhotons = -1;
-  std::string direct = "sample", radius = "0.25m";
+  std::string direct = "sample", radius = "0.25m", kernel = "box";
   int k = 64, gather = 64, lightSamples = 1;
   double normalCos = -1, irradianceGlobalShare = 0.5;
   int64_t irradiancePoints = 500000;
@@ -91,6 +91,7 @@ void runRender(const RenderArgs& a) {
     o.photons.caustic = a.causticPhotons >= 0 ? a.causticPhotons : a.photons / 4;
     o.direct = parseDirectMode(a.direct);
     o.density.k = a.k;
+    o.density.kernel = parseDensityKernel(a.kernel);
     o.density.maxRadius = parsePositiveLength(a.radius, "--radius");
     o.density.tangentPlane = !a.plainDistance;
     o.density.minNormalCos = a.normalCos;
@@ -146,6 +147,8 @@ void addRenderCommand(CLI::App& app) {
       ->check(CLI::Range(int64_t{0}, static_cast<int64_t>(kMaxStoredPhotons)));
   cmd->add_option("--direct", a->direct, "photonmap: direct light from the map, by light sampling, or guided by the direct map")->capture_default_str();
   cmd->add_option("--k", a->k, "photonmap: photons per density estimate")->capture_default_str()->check(CLI::Range(1, 1 << 16));
+  cmd->add_option("--kernel", a->kernel, "photonmap: density estimate's kernel over the disc: box (the paper's), epanechnikov or cone")
+      ->capture_default_str();
   cmd->add_option("--radius", a->radius, "photonmap: largest search radius")->capture_default_str();
   cmd->add_option("--gather", a->gather, "photonmap: final-gathering rays per camera sample")->capture_default_str()->check(CLI::Range(1, 1 << 16));
   cmd->add_option("--light-samples", a->lightSamples, "photonmap: light samples per camera sample")->capture_default_str()->check(CLI::Range(1, 1 << 16));

@@ -20,6 +20,10 @@ constexpr EnumNames<DirectMode, 3> kDirectModeNames{
     "direct mode", {{{DirectMode::Map, "map"}, {DirectMode::Sample, "sample"}, {DirectMode::Guided, "guided"}}}};
 std::string toString(DirectMode m) { return kDirectModeNames.name(m); }
 DirectMode parseDirectMode(const std::string& s) { return kDirectModeNames.parse(s); }
+constexpr EnumNames<DensityKernel, 3> kDensityKernelNames{
+    "kernel", {{{DensityKernel::Box, "box"}, {DensityKernel::Epanechnikov, "epanechnikov"}, {DensityKernel::Cone, "cone"}}}};
+std::string toString(DensityKernel k) { return kDensityKernelNames.name(k); }
+DensityKernel parseDensityKernel(const std::string& s) { return kDensityKernelNames.parse(s); }
 
 // ---- the kd-tree -----------------------------------------------------------------------------
 
@@ -318,14 +322,40 @@ Color PhotonMap::irradiance(Vec3 x, Vec3 n, const DensityOptions& o) const {
   return irradiance(self, x, n, o);
 }
 
+double PhotonMap::kernelWeight(DensityKernel kernel, double d2, double r2) {
+  switch (kernel) {
+    case DensityKernel::Box: return 1;
+    case DensityKernel::Epanechnikov: return std::max(0.0, 2 * (1 - d2 / r2));
+    case DensityKernel::Cone: return std::max(0.0, 3 * (1 - std::sqrt(d2 / r2)));
+  }
+  return 1;
+}
+
 Color PhotonMap::irradiance(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o) {
-  Color sum;
-  bool any = false;
-  const double radius2 = nearestAmong(maps, x, n, o, [&](size_t map, uint32_t i, double) {
-    sum += maps[map]->power(i);
-    any = true;
+  return irradianceAtPhoton(maps, nullptr, 0, x, n, o);
+}
+
+Color PhotonMap::irradianceAtPhoton(std::span<const PhotonMap* const> maps, const PhotonMap* selfMap, uint32_t self, Vec3 x,
+                                    Vec3 n, const DensityOptions& o) {
+  // The photons and their distances first: the kernel's weights need the disc's radius, known
+  // once the search is done. At a photon, k + 1 are searched and the photon itself is dropped:
+  // the disc then reaches the (k + 1)-th, and the k - 1 others inside it estimate the density
+  // as at any other point (and if the photon itself was not among them, the k inside do).
+  thread_local std::vector<std::pair<const PhotonMap*, uint32_t>> found;
+  thread_local std::vector<double> dist2;
+  found.clear();
+  dist2.clear();
+  DensityOptions search = o;
+  if (selfMap) search.k = o.k + 1;
+  const double radius2 = nearestAmong(maps, x, n, search, [&](size_t map, uint32_t i, double d2) {
+    if (maps[map] == selfMap && i == self) return;
+    found.emplace_back(maps[map], i);
+    dist2.push_back(d2);
   });
-  if (!any || !(radius2 > 0)) return {};
+  if (found.empty() || !(radius2 > 0)) return {};
+  Color sum;
+  for (size_t j = 0; j < found.size(); ++j)
+    sum += found[j].first->power(found[j].second) * kernelWeight(o.kernel, dist2[j], radius2);
   return sum / (kPi * radius2);
 }
 
@@ -471,10 +501,11 @@ class PhotonRenderer {
       return std::max(kMinStride, static_cast<size_t>(std::ceil(static_cast<double>(photons) / want)));
     };
     const size_t strideGlobal = stride(global, share), strideOthers = stride(others, 1 - share);
-    size_t first[4] = {0, 0, 0, 0};  // the points of map m: [first[m], first[m + 1])
+    size_t first[4] = {0, 0, 0, 0};  // the points of map m: [first[m], first[m + 1]), every strides[m]-th photon
+    size_t strides[3];
     for (size_t m = 0; m < 3; ++m) {
-      const size_t st = maps[m] == &maps_.global ? strideGlobal : strideOthers;
-      for (size_t i = 0; i < maps[m]->size(); i += st) points.push_back(maps[m]->photon(i));
+      strides[m] = maps[m] == &maps_.global ? strideGlobal : strideOthers;
+      for (size_t i = 0; i < maps[m]->size(); i += strides[m]) points.push_back(maps[m]->photon(i));
       first[m + 1] = points.size();
     }
     // The three maps' irradiance is the irradiance of their union: one search among them per
@@ -485,7 +516,11 @@ class PhotonRenderer {
     for (size_t m = 0; m < 3; ++m)
       parallelFor(static_cast<int64_t>(first[m]), static_cast<int64_t>(first[m + 1]), [&](int64_t i) {
         Photon& p = points[static_cast<size_t>(i)];
-        p.power = PhotonMap::irradiance(orders[m], p.p, p.n, o_.density);
+        // The point is a photon of map m: it is left out of its own estimate, which would
+        // otherwise read (k - 1) / (k - 2) of the density (3.3 % at k = 32, all of the final
+        // gathering's light too bright by that; docs/PHOTONS.md).
+        const uint32_t self = static_cast<uint32_t>((static_cast<size_t>(i) - first[m]) * strides[m]);
+        p.power = PhotonMap::irradianceAtPhoton(orders[m], maps[m], self, p.p, p.n, o_.density);
         p.d = -p.n;  // one-sided lookups then require matching normals
       }, 256);
     irradiance_ = PhotonMap(std::move(points));
@@ -497,7 +532,11 @@ class PhotonRenderer {
     map.nearest(h.p, frame.n, o_.density, nb);
     if (nb.index.empty() || !(nb.radius2 > 0)) return {};
     Color sum;
-    for (uint32_t i : nb.index) sum += h.material->eval(wo, frame.toLocal(-map.direction(i)), h.uv) * map.power(i);
+    for (size_t j = 0; j < nb.index.size(); ++j) {
+      const uint32_t i = nb.index[j];
+      sum += h.material->eval(wo, frame.toLocal(-map.direction(i)), h.uv) * map.power(i) *
+             PhotonMap::kernelWeight(o_.density.kernel, nb.dist2[j], nb.radius2);
+    }
     return sum / (kPi * nb.radius2);
   }
 

@@ -28,8 +28,21 @@ struct Photon {
   int light = -1;  // the light it came from (for guided light sampling)
 };
 
+// The density estimate's kernel over the disc of the k nearest photons. The paper's (and
+// Jensen's) estimate counts every photon in the disc alike (box); a kernel that falls to 0 at the
+// disc's edge lets the photons far from the query, which are the ones from across a light or
+// shadow edge, count less, at the price of more noise (variance 4/3 of the box's for Epanechnikov,
+// 3/2 for the cone). Every kernel integrates to 1 over the disc, so a uniform density is estimated
+// without bias (docs/PHOTONS.md).
+enum class DensityKernel {
+  Box,           // 1 / (pi r^2)
+  Epanechnikov,  // 2 (1 - d^2 / r^2) / (pi r^2)
+  Cone,          // 3 (1 - d / r) / (pi r^2), Jensen's cone filter with k = 1
+};
+
 struct DensityOptions {
   int k = 64;                 // photons per estimate
+  DensityKernel kernel = DensityKernel::Box;
   double maxRadius = 0.25;    // metres; no photon beyond it counts
   bool oneSided = true;       // only photons with d . n < 0
   bool tangentPlane = true;   // the paper's distance; false: plain 3D distance
@@ -75,6 +88,15 @@ class PhotonMap {
   // The same from several maps' photons, as from one map of their union (the same photons
   // counted), without building it.
   static Color irradiance(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o);
+  // At a stored photon (photon `self` of map `selfMap`, one of `maps`): that photon is left out
+  // and the k nearest others give the estimate. Counted, it would always lie at the query, and
+  // the estimate would read (k - 1) / (k - 2) of the density (3.3 % too much at k = 32; twice that
+  // for the Epanechnikov kernel, which weighs it 2).
+  static Color irradianceAtPhoton(std::span<const PhotonMap* const> maps, const PhotonMap* selfMap, uint32_t self, Vec3 x,
+                                  Vec3 n, const DensityOptions& o);
+  // The kernel's weight of a photon at (tangent-plane) distance^2 d2 in a disc of radius^2 r2,
+  // times pi r^2: 1 for the box, so that an estimate is sum weight * power / (pi r^2).
+  static double kernelWeight(DensityKernel kernel, double d2, double r2);
 
  private:
   void nearestOne(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out) const;
@@ -122,6 +144,8 @@ PhotonMaps tracePhotons(const Scene& scene, const PhotonCounts& counts, uint64_t
 
 enum class DirectMode { Map, Sample, Guided };
 DirectMode parseDirectMode(const std::string& s);  // "map", "sample", "guided"
+DensityKernel parseDensityKernel(const std::string& s);  // "box", "epanechnikov", "cone"
+std::string toString(DensityKernel k);
 std::string toString(DirectMode m);
 
 struct PhotonRenderOptions {

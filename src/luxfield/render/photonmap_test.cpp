@@ -64,6 +64,69 @@ TEST(PhotonMap, KdTreeFindsTheTrueNearestNeighbours) {
   }
 }
 
+// Every kernel integrates to 1 over the disc, so each estimates a uniform density without bias
+// (the k-th photon on the disc's edge left out, as for the box); beside a light's edge (photons
+// on one side only) the kernels that fall to 0 at the disc's edge read less of the light across it.
+TEST(PhotonMap, EveryKernelEstimatesAUniformDensityAndTheTaperedOnesLeakLessAcrossAnEdge) {
+  Rng rng(9);
+  std::vector<Photon> uniform(400000), half;
+  for (Photon& p : uniform) {
+    p = {{2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 0}, {0, 0, -1}, {0, 0, 1}, Color(1), 0};
+    if (p.p.x < 0) half.push_back(p);
+  }
+  const PhotonMap map(uniform), edge(half);
+  const double density = 400000 / 4.0;  // photons of power 1 per m^2
+  double leak[3];
+  for (DensityKernel kernel : {DensityKernel::Box, DensityKernel::Epanechnikov, DensityKernel::Cone}) {
+    DensityOptions o;
+    o.k = 32;
+    o.kernel = kernel;
+    double sum = 0, sumEdge = 0;
+    const int n = 4000;
+    for (int t = 0; t < n; ++t) {
+      const Vec3 x(rng.uniform() - 0.5, rng.uniform() - 0.5, 0);
+      sum += map.irradiance(x, {0, 0, 1}, o).g / density;
+      // 5 mm beyond the edge: the disc of 32 photons has a radius of about 10 mm inside.
+      sumEdge += edge.irradiance({0.005, x.y, 0}, {0, 0, 1}, o).g / density;
+    }
+    EXPECT_NEAR(sum / n, 1, 0.015) << "kernel " << static_cast<int>(kernel);
+    leak[static_cast<int>(kernel)] = sumEdge / n;
+  }
+  EXPECT_GT(leak[0], 0.05);  // the box's blur across the edge
+  // Measured: box 0.31 of the light inside, Epanechnikov 0.25, cone 0.23.
+  EXPECT_LT(leak[1], 0.9 * leak[0]);
+  EXPECT_LT(leak[2], 0.85 * leak[0]);
+}
+
+// Final gathering's points are photons: a photon always lies at such a query, and counted it
+// makes the estimate (k - 1) / (k - 2) of the density (with the k-th on the disc's edge left
+// out). irradianceAtPhoton leaves it out.
+TEST(PhotonMap, TheIrradianceAtAPhotonLeavesThePhotonOut) {
+  Rng rng(10);
+  std::vector<Photon> ph(400000);
+  for (Photon& p : ph) p = {{2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 0}, {0, 0, -1}, {0, 0, 1}, Color(1), 0};
+  const PhotonMap map(ph);
+  const PhotonMap* const maps[] = {&map};
+  const double density = 400000 / 4.0;
+  for (DensityKernel kernel : {DensityKernel::Box, DensityKernel::Epanechnikov}) {
+    DensityOptions o;
+    o.k = 16;
+    o.kernel = kernel;
+    double with = 0, without = 0;
+    int n = 0;
+    for (uint32_t i = 0; i < map.size(); i += 97) {
+      const Vec3 x = map.photon(i).p;
+      if (std::abs(x.x) > 0.9 || std::abs(x.y) > 0.9) continue;
+      with += map.irradiance(x, {0, 0, 1}, o).g / density;
+      without += PhotonMap::irradianceAtPhoton(maps, &map, i, x, {0, 0, 1}, o).g / density;
+      ++n;
+    }
+    // Counted, the photon adds 1 / 14 (box) or 2 / 14 (Epanechnikov, which weighs it 2).
+    EXPECT_NEAR(with / n, kernel == DensityKernel::Box ? 15.0 / 14 : 16.0 / 14, 0.015) << static_cast<int>(kernel);
+    EXPECT_NEAR(without / n, 1, 0.015) << static_cast<int>(kernel);
+  }
+}
+
 // Final gathering's lookups (k = 1, one-sided, 3D distance) take their own descent: the nearest
 // photon arriving from the query's side, or none within the radius.
 TEST(PhotonMap, NearestOneIsTheTrueNearestFacingPhoton) {
