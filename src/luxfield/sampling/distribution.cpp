@@ -37,8 +37,17 @@ double buildCumulative(std::span<const double> weights, std::span<double> cdf) {
 }
 
 DiscreteSample sampleBinary(std::span<const double> cdf, double u) {
-  const auto it = std::upper_bound(cdf.begin(), cdf.end() - 1, u);
-  const auto i = static_cast<uint32_t>(it - cdf.begin());
+  // std::upper_bound over cdf[0, n - 1) without a branch on the comparisons (each is a coin
+  // toss, so a branch mispredicts about half of them): the same index.
+  const double* first = cdf.data();
+  size_t len = cdf.size() - 1;
+  while (len > 0) {
+    const size_t half = len / 2;
+    const bool right = first[half] <= u;
+    first = right ? first + half + 1 : first;
+    len = right ? len - half - 1 : half;
+  }
+  const auto i = static_cast<uint32_t>(first - cdf.data());
   const double lo = i == 0 ? 0.0 : cdf[i - 1];
   return {i, clampRemainder((u - lo) / (cdf[i] - lo))};
 }
@@ -99,8 +108,10 @@ DiscreteSample sampleAlias(std::span<const float> probability, std::span<const u
   const double x = u * static_cast<double>(n);
   const size_t i = std::min(n - 1, static_cast<size_t>(x));
   const double f = x - static_cast<double>(i), q = probability[i];
-  if (f < q) return {static_cast<uint32_t>(i), clampRemainder(f / q)};
-  return {alias[i], clampRemainder((f - q) / (1 - q))};
+  // Selected without a branch (f < q is a coin toss).
+  const bool own = f < q;
+  const uint32_t to = alias[i];
+  return {own ? static_cast<uint32_t>(i) : to, clampRemainder(own ? f / q : (f - q) / (1 - q))};
 }
 
 double invertCumulative(std::span<const double> cdf, uint32_t index, double remainder) {

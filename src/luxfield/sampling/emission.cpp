@@ -119,6 +119,23 @@ void EmissionSampler::layout() {
     const double p = phi_(std::min(inversePhiTable_[i], std::nextafter(hi, lo)));
     inverseSlope_[i] = p > 1e-6 * phi.maxValue() ? phi_.total / p : 0;  // 0: no slope (phi vanishes there)
   }
+  // The intervals where the Newton steps alone suffice: inside one piece, phi above 0 at both
+  // ends, and the steps' result equal to the bracketed solve's at nine points of the interval.
+  inversePiece_.assign(inversePhiTable_.size() - 1, -1);
+  for (size_t i = 0; i + 1 < inversePhiTable_.size(); ++i) {
+    const double a = inversePhiTable_[i], b = inversePhiTable_[i + 1];
+    const int p = phi_.piece(a);
+    if (p < 0 || !(inverseSlope_[i] > 0 && inverseSlope_[i + 1] > 0) || !(b < phi_.breaks[static_cast<size_t>(p) + 1])) continue;
+    bool same = true;
+    for (int q = 0; q <= 8 && same; ++q) {
+      const double r = (static_cast<double>(i) + q / 8.0) / static_cast<double>(inversePhiTable_.size() - 1);
+      inversePiece_[i] = p;
+      const double fast = inversePhi(r);
+      inversePiece_[i] = -1;
+      same = std::abs(fast - inversePhi(r)) <= 1e-14 * (hi - lo);
+    }
+    if (same) inversePiece_[i] = p;
+  }
   if (views()) {
     rowBlocks_ = (g.W + kViewBlock - 1) / kViewBlock;
     levels_[0].cdf.allocate(g.viewCount());
@@ -146,7 +163,23 @@ double EmissionSampler::inversePhi(double r) const {
     const double h = 1.0 / static_cast<double>(n), t2 = t * t, t3 = t2 * t;
     start = (2 * t3 - 3 * t2 + 1) * a + (t3 - 2 * t2 + t) * h * sa + (-2 * t3 + 3 * t2) * b + (t3 - t2) * h * sb;
   }
+  if (const int p = inversePiece_[i]; p >= 0) return phi_.newtonOnPiece(p, r * phi_.total, a, b, start);
   return phi_.solve(r * phi_.total, a, b, start);
+}
+
+double EmissionSampler::FlatPhi::newtonOnPiece(int p, double target, double a, double b, double x) const {
+  const size_t c = static_cast<size_t>(C), pi = static_cast<size_t>(p);
+  const double x0 = breaks[pi], *v = &value[pi * c], *A = &integral[pi * (c + 1)];
+  for (int step = 0; step < 2; ++step) {
+    const double t = x - x0;
+    double slope = 0, g = 0;
+    for (size_t k = c; k-- > 0;) {
+      slope = slope * t + v[k];
+      g = g * t + A[k + 1];
+    }
+    x -= (A[0] + g * t - target) / slope;
+  }
+  return std::clamp(x, a, b);
 }
 
 void EmissionSampler::FlatPhi::build(const PiecewisePolynomial& phi) {

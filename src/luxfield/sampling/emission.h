@@ -202,14 +202,17 @@ class EmissionSampler {
     void build(const PiecewisePolynomial& phi);
     int piece(double x) const {  // -1 outside [lo, hi)
       if (!(x >= lo && x < hi)) return -1;
+      // The breaks below x counted without a branch on each (x falls in any piece alike, so a
+      // scan that stops at the first break above x mispredicts about once a call).
       int i = 0;
-      while (x >= breaks[static_cast<size_t>(i) + 1]) ++i;
+      for (size_t j = 1; j + 1 < breaks.size(); ++j) i += x >= breaks[j];
       return i;
     }
     double operator()(double x) const {
       const int i = piece(x);
       if (i < 0) return 0;
       const double t = x - breaks[static_cast<size_t>(i)], *c = &value[static_cast<size_t>(i) * static_cast<size_t>(C)];
+      if (C == 3) return c[0] + t * (c[1] + t * c[2]);  // the quadratic bases, unrolled
       double v = 0;
       for (int k = C; k-- > 0;) v = v * t + c[k];
       return v;
@@ -218,12 +221,19 @@ class EmissionSampler {
     void both(double x, double& v, double& F) const;
     // x in [a, b] with the integral of phi up to x = target (Newton inside a bisection bracket).
     double solve(double target, double a, double b, double start) const;
+    // The same by two Newton steps on piece p without a bracket, for a start close to the root
+    // in a part of the piece where phi is well above 0 (the inverse table's inner intervals).
+    double newtonOnPiece(int p, double target, double a, double b, double start) const;
   };
   FlatPhi phi_;
   // x in phi's support with (integral of phi up to x) = r * integral phi.
   double inversePhi(double r) const;
   std::vector<double> inversePhiTable_;  // x at r = i / (size - 1)
   std::vector<double> inverseSlope_;     // dx / dr there (0 where phi vanishes)
+  // Per interval of that table: the piece of phi it lies in, where two Newton steps from the
+  // Hermite start reach what the bracketed solve reaches (checked when the table is built); -1
+  // where not (an interval across a break, or where phi vanishes at an end).
+  std::vector<int> inversePiece_;
   int rowBlocks_ = 0;                    // blocks per view row (views layout)
   // Finishes a photon at grid point (gu, gv) of S intervals (I, J), global pixel (K, L) + (rs, rt).
   void finish(int I, int J, double gu, double gv, int K, int L, double rs, double rt, EmissionSample& out) const;

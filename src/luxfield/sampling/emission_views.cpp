@@ -113,22 +113,21 @@ void EmissionSampler::sampleViews(std::span<const Uniform4> u, std::span<Emissio
     for (size_t i = 0; i < count; ++i) {
       State& s = st[i];
       if (!s.alive) continue;
-      double e[kViewBlock], total = 0;
-      const int end = std::min(g.W, s.k + kViewBlock);
-      for (int k = s.k; k < end; ++k) total += (e[k - s.k] = positivePart(lf_->E(s.m, s.n, k, s.j)));
+      // The first pixel whose running sum exceeds the target (it has light, since the sum
+      // before it did not), counted without a branch per pixel.
+      double e[kViewBlock], cum[kViewBlock], total = 0;
+      const int end = std::min(g.W, s.k + kViewBlock), pixels = end - s.k;
+      for (int k = 0; k < pixels; ++k) cum[k] = (total += (e[k] = positivePart(lf_->E(s.m, s.n, s.k + k, s.j))));
       if (!(total > 0)) {  // only a damaged table leads here
         s.alive = false;
         continue;
       }
       const double target = s.r2 * total;
-      double before = 0;
-      int k = s.k;
-      for (; k + 1 < end; ++k) {
-        if (e[k - s.k] > 0 && before + e[k - s.k] > target) break;
-        before += e[k - s.k];
-      }
-      while (!(e[k - s.k] > 0)) before -= e[--k - s.k];  // the last pixel with light
-      s.rs = std::clamp((target - before) / e[k - s.k], 0.0, kOneBelow);
+      int k = 0;
+      for (int q = 0; q + 1 < pixels; ++q) k += cum[q] <= target;
+      while (!(e[k] > 0)) --k;  // the last pixel with light (target at the block's very end)
+      s.rs = std::clamp((target - (k > 0 ? cum[k - 1] : 0.0)) / e[k], 0.0, kOneBelow);
+      k += s.k;
       s.K = k + g.offsetS(s.m);
       s.L = s.j + g.offsetT(s.n);
       s.gu = s.m + inversePhi(s.r0);
