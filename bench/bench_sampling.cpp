@@ -13,6 +13,7 @@
 
 #include "luxfield/lightfield/synthetic.h"
 #include "luxfield/sampling/emission.h"
+#include "luxfield/util/buffer.h"
 #include "luxfield/util/rng.h"
 #include "paper_geometry.h"
 
@@ -25,9 +26,9 @@ struct Size {
 };
 constexpr Size kSizes[] = {{8, 32, 32}, {16, 64, 64}, {24, 100, 80}, {41, 150, 100}};
 
-const LightField& lightField(int index) {
-  static std::map<int, std::unique_ptr<LightField>> cache;
-  auto& slot = cache[index];
+const LightField& lightField(int index, StorageKind storage = StorageKind::Float32) {
+  static std::map<std::pair<int, int>, std::unique_ptr<LightField>> cache;
+  auto& slot = cache[{index, static_cast<int>(storage)}];
   if (!slot) {
     const Size s = kSizes[index];
     LightFieldGeometry g = paperGeometry(s.views);
@@ -35,7 +36,7 @@ const LightField& lightField(int index) {
     g.H = s.H;
     // A wide beam over the whole S extent, so every cell is used.
     const double aperture = 0.5 * s.views * g.du;
-    slot = std::make_unique<LightField>(makeSpanLightField(g, {}, beamCoefficients(aperture, 0.3, g.d)));
+    slot = std::make_unique<LightField>(makeSpanLightField(g, {}, beamCoefficients(aperture, 0.3, g.d), storage));
   }
   return *slot;
 }
@@ -60,16 +61,16 @@ double residentBytes() {
   return resident * static_cast<double>(sysconf(_SC_PAGESIZE));
 }
 
-const EmissionSampler& sampler(int size, SamplerOptions o) {
-  static std::map<std::tuple<int, int, int, int>, std::unique_ptr<EmissionSampler>> samplers;
-  auto& s = samplers[{size, static_cast<int>(o.lookup), static_cast<int>(o.cell), static_cast<int>(o.layout)}];
-  if (!s) s = std::make_unique<EmissionSampler>(lightField(size), o);
+const EmissionSampler& sampler(int size, SamplerOptions o, StorageKind storage = StorageKind::Float32) {
+  static std::map<std::tuple<int, int, int, int, int>, std::unique_ptr<EmissionSampler>> samplers;
+  auto& s = samplers[{size, static_cast<int>(o.lookup), static_cast<int>(o.cell), static_cast<int>(o.layout), static_cast<int>(storage)}];
+  if (!s) s = std::make_unique<EmissionSampler>(lightField(size, storage), o);
   return *s;
 }
 
 // Batches of 4096 photons; the time per photon.
-void batchPhotons(benchmark::State& state, SamplerOptions o) {
-  const EmissionSampler& s = sampler(static_cast<int>(state.range(0)), o);
+void batchPhotons(benchmark::State& state, SamplerOptions o, StorageKind storage = StorageKind::Float32) {
+  const EmissionSampler& s = sampler(static_cast<int>(state.range(0)), o, storage);
   constexpr size_t kBatch = 4096;
   std::vector<Uniform4> u(kBatch);
   std::vector<EmissionSample> out(kBatch);
@@ -125,6 +126,92 @@ BENCHMARK(BM_PhotonBinaryUniform)->DenseRange(0, 3);
 static void BM_PhotonBatchViewsExact(benchmark::State& s) { batchPhotons(s, {Lookup::Alias, CellSampling::Exact, TableLayout::Views}); }
 static void BM_PhotonBatchCellsExact(benchmark::State& s) { batchPhotons(s, {Lookup::Alias, CellSampling::Exact, TableLayout::Cells}); }
 BENCHMARK(BM_PhotonBatchViewsExact)->DenseRange(0, 3);
+// The same with the coefficients in half floats, the storage a light field file gets by default.
+static void BM_PhotonBatchViewsExactHalf(benchmark::State& s) {
+  batchPhotons(s, {Lookup::Alias, CellSampling::Exact, TableLayout::Views}, StorageKind::Half);
+}
+BENCHMARK(BM_PhotonBatchViewsExactHalf)->Arg(3);
+
+// What bounds the batched emission (docs/PERFORMANCE.md, issue 20, section 1): the machine's
+// memory latency, by pointer chases through 512 MB in 1 to 32 independent chains (ns a load;
+// with enough chains, the most lines the core keeps in flight), and the sampler's memory pattern
+// alone, without its arithmetic: per photon 2 random lines (the row table's alias entry), 4
+// consecutive ones (the row's block table), 2 consecutive ones (the block's coefficients) and
+// 3 random ones (the overlapping views' coefficients), each level's address from the data the
+// level before it read, in groups of 32 photons prefetched level by level as sampleViews does,
+// over arrays of the paper's sizes (16, 26 and 354 MB).
+static void BM_MemoryChase(benchmark::State& state) {
+  const size_t lines = (size_t{512} << 20) / 64, chains = static_cast<size_t>(state.range(0));
+  Buffer<uint64_t> a;
+  a.allocate(lines * 8);
+  std::vector<uint32_t> order(lines);
+  for (size_t i = 0; i < lines; ++i) order[i] = static_cast<uint32_t>(i);
+  Rng rng(3);
+  for (size_t i = lines; i-- > 1;) std::swap(order[i], order[static_cast<size_t>(rng.uniform() * static_cast<double>(i + 1)) % (i + 1)]);
+  for (size_t i = 0; i < lines; ++i) a[size_t{order[i]} * 8] = size_t{order[(i + 1) % lines]} * 8;
+  std::vector<uint64_t> p(chains);
+  for (size_t c = 0; c < chains; ++c) p[c] = size_t{order[lines / chains * c]} * 8;
+  const size_t steps = 1000000 / chains;
+  for (auto _ : state) {
+    for (size_t s = 0; s < steps; ++s)
+      for (size_t c = 0; c < chains; ++c) p[c] = a[p[c]];
+    benchmark::DoNotOptimize(p.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(steps * chains));
+  state.counters["ns_per_load"] = benchmark::Counter(static_cast<double>(state.iterations() * steps * chains),
+                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_MemoryChase)->Arg(1)->Arg(8)->Arg(24)->Unit(benchmark::kMillisecond);
+
+static void BM_MemoryEmissionPatternPaper(benchmark::State& state) {
+  constexpr size_t kA = size_t{16} << 17, kB = size_t{26} << 17, kC = size_t{354} << 17;  // 8-byte words
+  auto filled = [](size_t n) {
+    Buffer<uint64_t> b;
+    b.allocate(n);
+    for (size_t i = 0; i < n; ++i) b[i] = i * 0x9E3779B97F4A7C15ull;
+    return b;
+  };
+  const Buffer<uint64_t> a1 = filled(kA), a2 = filled(kA), b = filled(kB), c = filled(kC);
+  auto mix = [](uint64_t x) {
+    x ^= x >> 31;
+    x *= 0xbf58476d1ce4e5b9ull;
+    return x ^ (x >> 29);
+  };
+  constexpr size_t kGroup = 32, kPhotons = 1 << 18;
+  uint64_t acc = 1, st[kGroup];
+  for (auto _ : state) {
+    for (size_t base = 0; base < kPhotons; base += kGroup) {
+      for (size_t i = 0; i < kGroup; ++i) {
+        st[i] = mix(acc + base + i);
+        __builtin_prefetch(&a1[(st[i] % kA) & ~7ull]);
+        __builtin_prefetch(&a2[(st[i] % kA) & ~7ull]);
+      }
+      for (size_t i = 0; i < kGroup; ++i) {
+        const size_t k = (st[i] % kA) & ~7ull;
+        st[i] = mix(a1[k] + a2[k]);
+        const size_t o = st[i] % (kB - 32);
+        for (size_t l = 0; l < 4; ++l) __builtin_prefetch(&b[o + 8 * l]);
+      }
+      for (size_t i = 0; i < kGroup; ++i) {
+        const size_t o = st[i] % (kB - 32);
+        st[i] = mix(b[o] + b[o + 9] + b[o + 17]);
+        const size_t q = st[i] % (kC - 16);
+        __builtin_prefetch(&c[q]);
+        __builtin_prefetch(&c[q + 8]);
+      }
+      for (size_t i = 0; i < kGroup; ++i) {
+        const size_t q = st[i] % (kC - 16);
+        st[i] = mix(c[q] + c[q + 8]);
+        for (uint64_t l = 0; l < 3; ++l) __builtin_prefetch(&c[mix(st[i] + l) % kC]);
+      }
+      for (size_t i = 0; i < kGroup; ++i)
+        for (uint64_t l = 0; l < 3; ++l) acc += c[mix(st[i] + l) % kC];
+    }
+    benchmark::DoNotOptimize(acc);
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(kPhotons));
+}
+BENCHMARK(BM_MemoryEmissionPatternPaper)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PhotonBatchCellsExact)->DenseRange(0, 3);
 
 // Issue 20: the paper's light field (41 x 41 views of 150 x 100) and its emission table, resident:

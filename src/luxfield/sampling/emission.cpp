@@ -173,9 +173,14 @@ double EmissionSampler::FlatPhi::newtonOnPiece(int p, double target, double a, d
   for (int step = 0; step < 2; ++step) {
     const double t = x - x0;
     double slope = 0, g = 0;
-    for (size_t k = c; k-- > 0;) {
-      slope = slope * t + v[k];
-      g = g * t + A[k + 1];
+    if (c == 3) {  // the quadratic bases, unrolled
+      slope = v[0] + t * (v[1] + t * v[2]);
+      g = A[1] + t * (A[2] + t * A[3]);
+    } else {
+      for (size_t k = c; k-- > 0;) {
+        slope = slope * t + v[k];
+        g = g * t + A[k + 1];
+      }
     }
     x -= (A[0] + g * t - target) / slope;
   }
@@ -665,13 +670,14 @@ double EmissionSampler::cellProbability(int I, int J, int K, int L) const {
 void EmissionSampler::evaluate(int I, int J, int K, int L, double gu, double gv, Color& rgb,
                                double* proposal) const {
   const LightFieldGeometry& g = lf_->geometry();
-  rgb = {0, 0, 0};
-  if (proposal) *proposal = 0;
   const std::vector<Overlap>& overlapsU = overlapU_[static_cast<size_t>(I)];
   constexpr size_t kMost = 16;
   double wu[kMost];
   const size_t nu = std::min(kMost, overlapsU.size());
   for (size_t a = 0; a < nu; ++a) wu[a] = phi_(gu - overlapsU[a].view);
+  // Sums in locals (through rgb and *proposal every term was a store and a load).
+  double r = 0, gr = 0, b = 0, q = 0;
+  const bool wantProposal = proposal != nullptr, fromCoefficients = views();
   for (const Overlap& ov : overlapV_[static_cast<size_t>(J)]) {
     const int j = L - g.offsetT(ov.view);
     if (j < 0 || j >= g.H) continue;
@@ -684,13 +690,15 @@ void EmissionSampler::evaluate(int I, int J, int K, int L, double gu, double gv,
       const double w = (a < kMost ? wu[a] : phi_(gu - ou.view)) * wv;
       if (w == 0) continue;
       const Color e = lf_->E(ou.view, ov.view, k, j);
-      rgb[0] += w * e.r;
-      rgb[1] += w * e.g;
-      rgb[2] += w * e.b;
-      if (proposal)
-        *proposal += w * (views() ? positivePart(e) : proposal_[((static_cast<size_t>(ov.view) * g.Nu + ou.view) * g.H + j) * g.W + k]);
+      r += w * e.r;
+      gr += w * e.g;
+      b += w * e.b;
+      if (wantProposal)
+        q += w * (fromCoefficients ? positivePart(e) : proposal_[((static_cast<size_t>(ov.view) * g.Nu + ou.view) * g.H + j) * g.W + k]);
     }
   }
+  rgb = {r, gr, b};
+  if (proposal) *proposal = q;
 }
 
 void EmissionSampler::sample(std::span<const Uniform4> u, std::span<EmissionSample> out) const {
