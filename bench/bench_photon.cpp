@@ -94,11 +94,13 @@ static void BM_PhotonMapCloisterBikeLight1280x720(benchmark::State& state) {
   auto scene = cloisterScene(1280, 720);
   PhotonRenderOptions o;
   // Direct light from the direct map: the paper's choice for highly directional sources.
-  // 6 M direct photons, k = 32: the direct map's blur at the beam's edges stays within 2.5 % in
-  // every region (2 M and k = 64 left +8 % beside the lit column), and 3 M global photons: with
-  // 1 M the dim faces lit only indirectly read 2-3 % dark (measured at three seeds in
-  // docs/PERFORMANCE.md, issue 20, section 3).
-  o.photons = {.direct = 6000000, .global = 3000000, .caustic = 0};
+  // 8 M direct photons, k = 32, within 1 cm: the direct map's blur at the beam's edges within
+  // 2.5 % in every region (2 M and k = 64 left +8 % beside the lit column; without the 1 cm the
+  // k-nearest discs in the dark beside the lit column read it up to 4 % too bright at some
+  // seeds), and 4 M global photons: with 1 M the dim faces lit only indirectly read 2-3 % dark
+  // (measured at five seeds in docs/PERFORMANCE.md, issue 20, section 3).
+  o.photons = {.direct = 8000000, .global = 4000000, .caustic = 0};
+  o.directRadius = 0.01;
   o.spp = 1;
   o.gatherRays = 32;
   o.density.k = 32;

@@ -489,6 +489,11 @@ TEST_F(Cli, RenderWritesExrAndPngAndRejectsBadScenes) {
   ASSERT_EQ(run(pm + (dir / "ke.exr").string() + " --irradiance-global-share 1 --kernel epanechnikov").status, 0);
   EXPECT_NE(luxfield::readExr(dir / "ke.exr").data(), luxfield::readExr(dir / "g1.exr").data());
   expectOneLineError(run(pm + (dir / "b.exr").string() + " --kernel gauss"), "--kernel: unknown kernel 'gauss'");
+  // The direct map's radius reaches the image; a length needs its unit.
+  ASSERT_EQ(run(pm + (dir / "dr.exr").string() + " --irradiance-global-share 1 --direct map --direct-radius 1mm").status, 0);
+  ASSERT_EQ(run(pm + (dir / "dw.exr").string() + " --irradiance-global-share 1 --direct map").status, 0);
+  EXPECT_NE(luxfield::readExr(dir / "dr.exr").data(), luxfield::readExr(dir / "dw.exr").data());
+  expectOneLineError(run(pm + (dir / "b.exr").string() + " --direct-radius 5"), "--direct-radius");
   EXPECT_FALSE(fs::exists(dir / "b.exr"));
   EXPECT_FALSE(fs::exists(dir / "b.png"));
 }

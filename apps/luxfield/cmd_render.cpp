@@ -24,7 +24,7 @@ struct RenderArgs {
   uint64_t seed = 1;
   // Photon mapping.
   int64_t photons = 200000, globalPhotons = -1, causticPhotons = -1;
-  std::string direct = "sample", radius = "0.25m", kernel = "box";
+  std::string direct = "sample", radius = "0.25m", kernel = "box", directRadius;
   int k = 64, gather = 64, lightSamples = 1;
   double normalCos = -1, irradianceGlobalShare = 0.5;
   int64_t irradiancePoints = 500000;
@@ -93,6 +93,7 @@ void runRender(const RenderArgs& a) {
     o.density.k = a.k;
     o.density.kernel = parseDensityKernel(a.kernel);
     o.density.maxRadius = parsePositiveLength(a.radius, "--radius");
+    if (!a.directRadius.empty()) o.directRadius = parsePositiveLength(a.directRadius, "--direct-radius");
     o.density.tangentPlane = !a.plainDistance;
     o.density.minNormalCos = a.normalCos;
     o.density.oneSided = !a.twoSided;
@@ -150,6 +151,8 @@ void addRenderCommand(CLI::App& app) {
   cmd->add_option("--kernel", a->kernel, "photonmap: density estimate's kernel over the disc: box (the paper's), epanechnikov or cone")
       ->capture_default_str();
   cmd->add_option("--radius", a->radius, "photonmap: largest search radius")->capture_default_str();
+  cmd->add_option("--direct-radius", a->directRadius,
+                  "photonmap: largest search radius of the direct and caustic maps' estimates (default: --radius)");
   cmd->add_option("--gather", a->gather, "photonmap: final-gathering rays per camera sample")->capture_default_str()->check(CLI::Range(1, 1 << 16));
   cmd->add_option("--light-samples", a->lightSamples, "photonmap: light samples per camera sample")->capture_default_str()->check(CLI::Range(1, 1 << 16));
   cmd->add_flag("--no-final-gather", a->noFinalGather, "photonmap: read the global map at the first diffuse hit");

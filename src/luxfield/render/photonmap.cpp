@@ -474,7 +474,8 @@ namespace {
 class PhotonRenderer {
  public:
   PhotonRenderer(const Scene& scene, const PhotonMaps& maps, const PhotonRenderOptions& o)
-      : scene_(scene), maps_(maps), o_(o) {
+      : scene_(scene), maps_(maps), o_(o), sharp_(o.density) {
+    if (o.directRadius > 0) sharp_.maxRadius = o.directRadius;
     for (size_t i = 0; i < scene.lights.size(); ++i)
       if (!scene.lights[i]->pathTraceable() && o.direct != DirectMode::Map)
         failParameter("direct mode", "lights[{}] ({}) can only be emitted: direct light from the direct photon map (map) is the only mode for it", i, scene.lights[i]->kind());
@@ -526,22 +527,22 @@ class PhotonRenderer {
     irradiance_ = PhotonMap(std::move(points));
   }
 
-  // Radiance estimate f * power / (pi r^2) from one map.
-  Color estimate(const PhotonMap& map, const SurfaceHit& h, const Frame& frame, Vec3 wo) const {
+  // Radiance estimate f * power / (pi r^2) from one map, searched with the density options d.
+  Color estimate(const PhotonMap& map, const SurfaceHit& h, const Frame& frame, Vec3 wo, const DensityOptions& d) const {
     thread_local PhotonMap::Neighbours nb;
-    map.nearest(h.p, frame.n, o_.density, nb);
+    map.nearest(h.p, frame.n, d, nb);
     if (nb.index.empty() || !(nb.radius2 > 0)) return {};
     Color sum;
     for (size_t j = 0; j < nb.index.size(); ++j) {
       const uint32_t i = nb.index[j];
       sum += h.material->eval(wo, frame.toLocal(-map.direction(i)), h.uv) * map.power(i) *
-             PhotonMap::kernelWeight(o_.density.kernel, nb.dist2[j], nb.radius2);
+             PhotonMap::kernelWeight(d.kernel, nb.dist2[j], nb.radius2);
     }
     return sum / (kPi * nb.radius2);
   }
 
   Color directLight(const SurfaceHit& h, const Frame& frame, Vec3 wo, Rng& rng) const {
-    if (o_.direct == DirectMode::Map) return estimate(maps_.direct, h, frame, wo);
+    if (o_.direct == DirectMode::Map) return estimate(maps_.direct, h, frame, wo, sharp_);
     const size_t nLights = scene_.lights.size();
     if (nLights == 0) return {};
     // Light selection: by power (sample), or by the nearby direct photons' lights (guided,
@@ -598,7 +599,7 @@ class PhotonRenderer {
   }
 
   Color indirect(const SurfaceHit& h, const Frame& frame, Vec3 wo, Rng& rng) const {
-    if (!o_.finalGather) return estimate(maps_.global, h, frame, wo);
+    if (!o_.finalGather) return estimate(maps_.global, h, frame, wo, o_.density);
     Color sum;
     for (int g = 0; g < o_.gatherRays; ++g) {
       const auto bs = h.material->sample(wo, h.uv, rng.uniform(), {rng.uniform(), rng.uniform()});
@@ -620,7 +621,7 @@ class PhotonRenderer {
           // Glossy: what it sends towards h depends on where its light comes from, which the
           // irradiance (and the albedo, 0) cannot say. Its direct light and caustics as at a camera
           // hit, then the gather path goes on by its BSDF to the surface its reflection sees.
-          sum += beta * (directLight(y, fy, woY, rng) + estimate(maps_.caustic, y, fy, woY));
+          sum += beta * (directLight(y, fy, woY, rng) + estimate(maps_.caustic, y, fy, woY, sharp_));
         }
         const auto b2 = y.material->sample(woY, y.uv, rng.uniform(), {rng.uniform(), rng.uniform()});
         if (!b2 || !(b2->pdf > 0)) break;
@@ -646,7 +647,7 @@ class PhotonRenderer {
       const Frame frame = Frame::fromNormal(shadingNormal(h, ray.d));
       const Vec3 wo = frame.toLocal(-ray.d);
       if (!h.material->delta()) {
-        L += beta * (directLight(h, frame, wo, rng) + estimate(maps_.caustic, h, frame, wo) + indirect(h, frame, wo, rng));
+        L += beta * (directLight(h, frame, wo, rng) + estimate(maps_.caustic, h, frame, wo, sharp_) + indirect(h, frame, wo, rng));
         break;
       }
       const auto bs = h.material->sample(wo, h.uv, rng.uniform(), {rng.uniform(), rng.uniform()});
@@ -662,6 +663,7 @@ class PhotonRenderer {
   const Scene& scene_;
   const PhotonMaps& maps_;
   const PhotonRenderOptions& o_;
+  DensityOptions sharp_;  // the direct and caustic maps' estimates: o_.density within o_.directRadius
   PhotonMap irradiance_;
 };
 

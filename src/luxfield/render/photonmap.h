@@ -164,6 +164,14 @@ struct PhotonRenderOptions {
   // The share of those points taken from the global map (the rest from the direct and caustic
   // maps): 0.5 measured in the cloister (docs/PHOTONS.md).
   double irradianceGlobalShare = 0.5;
+  // The largest search radius of the direct and caustic maps' estimates (metres; 0: that of
+  // density). A k-nearest disc in the dark beside a beam's edge grows until it reaches k photons
+  // in the light, so the dark side reads too bright: the estimates fall off as k / (pi d^2) with
+  // the distance d from the edge. Within a fixed disc of radius r that blur is a plain average
+  // (as much light moved out of the beam as into the dark), and beyond r from the edge there is
+  // none. The final gathering's lookups and points keep density's radius (docs/PHOTONS.md: 1 cm in the
+  // cloister benchmark).
+  double directRadius = 0;
 };
 
 struct PhotonRenderStats {

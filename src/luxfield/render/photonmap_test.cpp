@@ -275,6 +275,48 @@ TEST(PhotonMap, AgreesWithThePathTracerRegionByRegion) {
   EXPECT_LT(worst, 0.03);
 }
 
+// The direct map's estimate within directRadius: in the box's umbra (no direct light at all,
+// by the path tracer's one-bounce image), the k-nearest discs reach across the shadow's edge
+// into the light; within a small radius they do much less, and the lit floor keeps its light.
+TEST(PhotonMap, TheDirectRadiusKeepsTheLightOutOfTheShadow) {
+  setQuiet(true);
+  json j = room(0.6, true);
+  j["camera"]["resolution"] = {64, 48};
+  auto scene = sceneFrom(j);
+  const Image direct = renderPath(*scene, {.spp = 16, .maxDepth = 1, .seed = 1});
+  PhotonRenderOptions o;
+  o.photons = {.direct = 200000, .global = 0, .caustic = 0};
+  o.spp = 4;
+  o.direct = DirectMode::Map;
+  o.finalGather = false;
+  o.density.k = 32;
+  const Image wide = renderPhotonMap(*scene, o);
+  o.directRadius = 0.01;
+  const Image sharp = renderPhotonMap(*scene, o);
+  double umbraWide = 0, umbraSharp = 0, litWide = 0, litSharp = 0, lit = 0;
+  int umbra = 0;
+  for (int y = 0; y < direct.height(); ++y)
+    for (int x = 0; x < direct.width(); ++x) {
+      if (direct.at(x, y, 0) == 0) {
+        ++umbra;
+        umbraWide += wide.at(x, y, 0);
+        umbraSharp += sharp.at(x, y, 0);
+      } else {
+        lit += direct.at(x, y, 0);
+        litWide += wide.at(x, y, 0);
+        litSharp += sharp.at(x, y, 0);
+      }
+    }
+  ASSERT_GT(umbra, 50);
+  EXPECT_GT(umbraWide, 0);
+  EXPECT_LT(umbraSharp, 0.5 * umbraWide);
+  // The lit pixels: within 5 % of the path tracer either way (a 1 cm disc holds enough photons).
+  EXPECT_NEAR(litWide / lit, 1, 0.05);
+  EXPECT_NEAR(litSharp / lit, 1, 0.05);
+  std::printf("[ umbra ] %d pixels: %.3g (k-nearest) against %.3g (within 1 cm), lit %.4f and %.4f of the path tracer\n",
+              umbra, umbraWide, umbraSharp, litWide / lit, litSharp / lit);
+}
+
 // Relative error of the sums over blocks of bw x bh pixels (channel 0), the worst block.
 double worstBlock(const Image& a, const Image& b, int bw, int bh) {
   double worst = 0;
