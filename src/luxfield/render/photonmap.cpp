@@ -341,12 +341,22 @@ Color PhotonMap::irradianceAtPhoton(std::span<const PhotonMap* const> maps, cons
   // once the search is done. At a photon, k + 1 are searched and the photon itself is dropped:
   // the disc then reaches the (k + 1)-th, and the k - 1 others inside it estimate the density
   // as at any other point (and if the photon itself was not among them, the k inside do).
+  DensityOptions search = o;
+  if (selfMap) search.k = o.k + 1;
+  if (o.kernel == DensityKernel::Box) {  // every photon alike: summed as found
+    Color sum;
+    bool any = false;
+    const double radius2 = nearestAmong(maps, x, n, search, [&](size_t map, uint32_t i, double) {
+      if (maps[map] == selfMap && i == self) return;
+      sum += maps[map]->power(i);
+      any = true;
+    });
+    return any && radius2 > 0 ? sum / (kPi * radius2) : Color{};
+  }
   thread_local std::vector<std::pair<const PhotonMap*, uint32_t>> found;
   thread_local std::vector<double> dist2;
   found.clear();
   dist2.clear();
-  DensityOptions search = o;
-  if (selfMap) search.k = o.k + 1;
   const double radius2 = nearestAmong(maps, x, n, search, [&](size_t map, uint32_t i, double d2) {
     if (maps[map] == selfMap && i == self) return;
     found.emplace_back(maps[map], i);
