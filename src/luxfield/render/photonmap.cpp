@@ -390,6 +390,7 @@ std::vector<std::vector<Photon>> traceMap(const Scene& scene, const Distribution
     // batched emission), then traced in turn.
     const int64_t first = b * kBlock, last = std::min(n, (b + 1) * kBlock);
     const size_t count = static_cast<size_t>(last - first);
+    stored.reserve(count);  // a direct or caustic photon is stored at most once, a global one about as often
     std::vector<uint32_t> lightOf(count);
     std::vector<std::optional<LightEmission>> emitted(count);
     std::vector<size_t> perLight(lights.size() + 1, 0);
