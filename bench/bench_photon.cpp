@@ -9,10 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
-#include <stdexcept>
-#include <vector>
+#include <string>
 
 #include <fmt/core.h>
 
@@ -21,6 +18,7 @@
 #include "luxfield/render/pathtracer.h"
 #include "luxfield/render/photonmap.h"
 #include "luxfield/image/io.h"
+#include "luxfield/util/fileio.h"
 #include "luxfield/util/hash.h"
 #include "luxfield/util/progress.h"
 #include "bench_data.h"
@@ -44,18 +42,16 @@ std::filesystem::path bikeLightField() {
   g.ds = g.dt = 0.5e-3;
   g.sw = g.sh = 6;
   sim.maxSamplesPerPixel = 64;
-  const std::filesystem::path part = benchDataDir() / "cloister_bike.part.lf.exr";
-  writeLightField(part, simulate(*makeLuminaire("bike-light"), sim));
-  std::filesystem::rename(part, p);
+  OutputBatch out;  // complete or absent
+  writeLightField(out.stage(p), simulate(*makeLuminaire("bike-light"), sim));
+  out.commitAll();
   return p;
 }
 
 // A hash of a file's bytes: the reference is path traced from the light field in that file, so
 // its name carries the file's hash, and a light field written by other code gets its own.
 uint64_t fileHash(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (!in.good() && !in.eof()) throw std::runtime_error("cannot read " + p.string());
+  const std::string bytes = readTextFile(p);  // read as binary
   return hashBytes(bytes.data(), bytes.size(), 0);
 }
 
@@ -77,9 +73,9 @@ Image cachedReference(uint64_t seed) {
   if (std::filesystem::exists(p)) return readExr(p);
   auto scene = cloisterScene(160, 90);
   const Image img = renderPath(*scene, {.spp = kSpp, .seed = seed});
-  const std::filesystem::path part = p.string() + ".part.exr";
-  writeExr(part, img);
-  std::filesystem::rename(part, p);
+  OutputBatch out;
+  writeExr(out.stage(p), img);
+  out.commitAll();
   return img;
 }
 

@@ -245,6 +245,12 @@ struct Chord {
   bool tableR = false, tableL = false;  // the end reads the cumulative table (prefetched)
 };
 
+// a[i] += w[i] * (C_r[i] - C_l[i]) for one chord, i < n.
+inline __attribute__((always_inline)) void addChord(float* __restrict a, const Chord& ch, int n) {
+  for (int i = 0; i < n; ++i)
+    a[i] += ch.w[i] * ((ch.loR[i] + ch.fR * (ch.hiR[i] - ch.loR[i])) - (ch.loL[i] + ch.fL * (ch.hiL[i] - ch.loL[i])));
+}
+
 inline __attribute__((always_inline)) void prefetchChord(const Chord& c, int n) {
   for (int l = 0; l < 2 * n * static_cast<int>(sizeof(float)); l += 64) {
     if (c.tableR) __builtin_prefetch(reinterpret_cast<const char*>(c.loR) + l);
@@ -260,19 +266,15 @@ inline __attribute__((always_inline)) void sumChordsN(float* __restrict acc, con
   constexpr size_t kAhead = 4;
   constexpr int n = NB * 8;
   float s[n] = {}, t[n] = {};
-  auto add = [](float* __restrict a, const Chord& ch) {
-    for (int i = 0; i < n; ++i)
-      a[i] += ch.w[i] * ((ch.loR[i] + ch.fR * (ch.hiR[i] - ch.loR[i])) - (ch.loL[i] + ch.fL * (ch.hiL[i] - ch.loL[i])));
-  };
   for (size_t i = 0; i < std::min(kAhead, count); ++i) prefetchChord(c[i], n);
   size_t i = 0;
   for (; i + 2 <= count; i += 2) {
     if (i + kAhead < count) prefetchChord(c[i + kAhead], n);
     if (i + kAhead + 1 < count) prefetchChord(c[i + kAhead + 1], n);
-    add(s, c[i]);
-    add(t, c[i + 1]);
+    addChord(s, c[i], n);
+    addChord(t, c[i + 1], n);
   }
-  if (i < count) add(s, c[i]);
+  if (i < count) addChord(s, c[i], n);
   for (int k = 0; k < n; ++k) acc[k] += s[k] + t[k];
 }
 
@@ -287,11 +289,7 @@ LUXFIELD_SIMD_CLONES void sumChords(float* __restrict acc, const Chord* __restri
     case 7: return sumChordsN<7>(acc, c, count);
     case 8: return sumChordsN<8>(acc, c, count);
     default:
-      for (size_t k = 0; k < count; ++k) {
-        const Chord& ch = c[k];
-        for (int i = 0; i < n; ++i)
-          acc[i] += ch.w[i] * ((ch.loR[i] + ch.fR * (ch.hiR[i] - ch.loR[i])) - (ch.loL[i] + ch.fL * (ch.hiL[i] - ch.loL[i])));
-      }
+      for (size_t k = 0; k < count; ++k) addChord(acc, c[k], n);
   }
 }
 

@@ -22,7 +22,6 @@ std::string toString(DirectMode m) { return kDirectModeNames.name(m); }
 DirectMode parseDirectMode(const std::string& s) { return kDirectModeNames.parse(s); }
 constexpr EnumNames<DensityKernel, 3> kDensityKernelNames{
     "kernel", {{{DensityKernel::Box, "box"}, {DensityKernel::Epanechnikov, "epanechnikov"}, {DensityKernel::Cone, "cone"}}}};
-std::string toString(DensityKernel k) { return kDensityKernelNames.name(k); }
 DensityKernel parseDensityKernel(const std::string& s) { return kDensityKernelNames.parse(s); }
 
 // ---- the kd-tree -----------------------------------------------------------------------------
@@ -235,15 +234,15 @@ void PhotonMap::nearest(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out
     return;
   }
   const PhotonMap* const self[] = {this};
-  out.radius2 = nearestAmong(self, x, n, o, [&](size_t, uint32_t i, double d2) {
+  out.radius2 = nearestAmong(self, x, n, o, [&](size_t, uint32_t i, double d2, double) {
     out.dist2.push_back(d2);
     out.index.push_back(i);
   });
 }
 
 // The k nearest counted photons among the maps, as in one map of their union: each map searched
-// in turn, from the radius the ones before it left. Calls found(map, index, distance^2) for each,
-// nearest first, and returns the estimate's radius^2.
+// in turn, from the radius the ones before it left. Calls found(map, index, distance^2, the
+// estimate's radius^2) for each, nearest first, and returns the estimate's radius^2.
 template <typename Found>
 double PhotonMap::nearestAmong(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o,
                                Found&& found) {
@@ -313,7 +312,7 @@ double PhotonMap::nearestAmong(std::span<const PhotonMap* const> maps, Vec3 x, V
   // unbiased for it.
   const double radius2 = heap.size() < k ? r2max : heap.back().d2;
   if (heap.size() == k && k > 1) heap.pop_back();
-  for (const Entry& e : heap) found(e.map, e.index, e.d2);
+  for (const Entry& e : heap) found(e.map, e.index, e.d2, radius2);
   return radius2;
 }
 
@@ -337,36 +336,19 @@ Color PhotonMap::irradiance(std::span<const PhotonMap* const> maps, Vec3 x, Vec3
 
 Color PhotonMap::irradianceAtPhoton(std::span<const PhotonMap* const> maps, const PhotonMap* selfMap, uint32_t self, Vec3 x,
                                     Vec3 n, const DensityOptions& o) {
-  // The photons and their distances first: the kernel's weights need the disc's radius, known
-  // once the search is done. At a photon, k + 1 are searched and the photon itself is dropped:
-  // the disc then reaches the (k + 1)-th, and the k - 1 others inside it estimate the density
-  // as at any other point (and if the photon itself was not among them, the k inside do).
+  // At a photon, k + 1 are searched and the photon itself is dropped: the disc then reaches the
+  // (k + 1)-th, and the k - 1 others inside it estimate the density as at any other point (and
+  // if the photon itself was not among them, the k inside do).
   DensityOptions search = o;
   if (selfMap) search.k = o.k + 1;
-  if (o.kernel == DensityKernel::Box) {  // every photon alike: summed as found
-    Color sum;
-    bool any = false;
-    const double radius2 = nearestAmong(maps, x, n, search, [&](size_t map, uint32_t i, double) {
-      if (maps[map] == selfMap && i == self) return;
-      sum += maps[map]->power(i);
-      any = true;
-    });
-    return any && radius2 > 0 ? sum / (kPi * radius2) : Color{};
-  }
-  thread_local std::vector<std::pair<const PhotonMap*, uint32_t>> found;
-  thread_local std::vector<double> dist2;
-  found.clear();
-  dist2.clear();
-  const double radius2 = nearestAmong(maps, x, n, search, [&](size_t map, uint32_t i, double d2) {
-    if (maps[map] == selfMap && i == self) return;
-    found.emplace_back(maps[map], i);
-    dist2.push_back(d2);
-  });
-  if (found.empty() || !(radius2 > 0)) return {};
   Color sum;
-  for (size_t j = 0; j < found.size(); ++j)
-    sum += found[j].first->power(found[j].second) * kernelWeight(o.kernel, dist2[j], radius2);
-  return sum / (kPi * radius2);
+  bool any = false;
+  const double radius2 = nearestAmong(maps, x, n, search, [&](size_t map, uint32_t i, double d2, double r2) {
+    if (maps[map] == selfMap && i == self) return;
+    sum += maps[map]->power(i) * kernelWeight(o.kernel, d2, r2);
+    any = true;
+  });
+  return any && radius2 > 0 ? sum / (kPi * radius2) : Color{};
 }
 
 // ---- photon tracing --------------------------------------------------------------------------

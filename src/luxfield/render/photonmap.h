@@ -145,7 +145,6 @@ PhotonMaps tracePhotons(const Scene& scene, const PhotonCounts& counts, uint64_t
 enum class DirectMode { Map, Sample, Guided };
 DirectMode parseDirectMode(const std::string& s);  // "map", "sample", "guided"
 DensityKernel parseDensityKernel(const std::string& s);  // "box", "epanechnikov", "cone"
-std::string toString(DensityKernel k);
 std::string toString(DirectMode m);
 
 struct PhotonRenderOptions {

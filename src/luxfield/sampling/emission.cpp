@@ -120,19 +120,19 @@ void EmissionSampler::layout() {
     inverseSlope_[i] = p > 1e-6 * phi.maxValue() ? phi_.total / p : 0;  // 0: no slope (phi vanishes there)
   }
   // The intervals where the Newton steps alone suffice: inside one piece, phi above 0 at both
-  // ends, and the steps' result equal to the bracketed solve's at nine points of the interval.
+  // ends, and the steps' result equal to the bracketed solve's at eight points of the interval
+  // (its start and every eighth of it on).
   inversePiece_.assign(inversePhiTable_.size() - 1, -1);
   for (size_t i = 0; i + 1 < inversePhiTable_.size(); ++i) {
     const double a = inversePhiTable_[i], b = inversePhiTable_[i + 1];
     const int p = phi_.piece(a);
     if (p < 0 || !(inverseSlope_[i] > 0 && inverseSlope_[i + 1] > 0) || !(b < phi_.breaks[static_cast<size_t>(p) + 1])) continue;
     bool same = true;
-    for (int q = 0; q <= 8 && same; ++q) {
+    for (int q = 0; q < 8 && same; ++q) {
       const double r = (static_cast<double>(i) + q / 8.0) / static_cast<double>(inversePhiTable_.size() - 1);
-      inversePiece_[i] = p;
-      const double fast = inversePhi(r);
-      inversePiece_[i] = -1;
-      same = std::abs(fast - inversePhi(r)) <= 1e-14 * (hi - lo);
+      const InverseStart st = inverseStart(r);
+      const double target = r * phi_.total;
+      same = std::abs(phi_.newtonOnPiece(p, target, st.a, st.b, st.x) - phi_.solve(target, st.a, st.b, st.x)) <= 1e-14 * (hi - lo);
     }
     if (same) inversePiece_[i] = p;
   }
@@ -150,21 +150,28 @@ void EmissionSampler::layout() {
   levels_[3].cdf.allocate(offset3_.back());
 }
 
-double EmissionSampler::inversePhi(double r) const {
+EmissionSampler::InverseStart EmissionSampler::inverseStart(double r) const {
   const size_t n = inversePhiTable_.size() - 1;
   const double scaled = r * static_cast<double>(n);
   const size_t i = std::min(n - 1, static_cast<size_t>(scaled));
   const double a = inversePhiTable_[i], b = inversePhiTable_[i + 1], t = scaled - static_cast<double>(i);
-  // The start: cubic Hermite in r (the inverse's slope is total / phi at the nodes), linear where
-  // phi vanishes at a node; one or two Newton steps then reach the last bit.
+  // Cubic Hermite in r (the inverse's slope is total / phi at the nodes), linear where phi
+  // vanishes at a node.
   double start = a + (b - a) * t;
   const double sa = inverseSlope_[i], sb = inverseSlope_[i + 1];
   if (sa > 0 && sb > 0) {
     const double h = 1.0 / static_cast<double>(n), t2 = t * t, t3 = t2 * t;
     start = (2 * t3 - 3 * t2 + 1) * a + (t3 - 2 * t2 + t) * h * sa + (-2 * t3 + 3 * t2) * b + (t3 - t2) * h * sb;
   }
-  if (const int p = inversePiece_[i]; p >= 0) return phi_.newtonOnPiece(p, r * phi_.total, a, b, start);
-  return phi_.solve(r * phi_.total, a, b, start);
+  return {i, a, b, start};
+}
+
+double EmissionSampler::inversePhi(double r) const {
+  // From the start, Newton steps reach the last bit: two on phi's piece where they suffice,
+  // otherwise the bracketed solve.
+  const InverseStart s = inverseStart(r);
+  if (const int p = inversePiece_[s.interval]; p >= 0) return phi_.newtonOnPiece(p, r * phi_.total, s.a, s.b, s.x);
+  return phi_.solve(r * phi_.total, s.a, s.b, s.x);
 }
 
 double EmissionSampler::FlatPhi::newtonOnPiece(int p, double target, double a, double b, double x) const {

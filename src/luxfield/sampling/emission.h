@@ -228,6 +228,12 @@ class EmissionSampler {
   FlatPhi phi_;
   // x in phi's support with (integral of phi up to x) = r * integral phi.
   double inversePhi(double r) const;
+  // The inverse table's interval of r, its ends and the Hermite start for the Newton steps.
+  struct InverseStart {
+    size_t interval;
+    double a, b, x;
+  };
+  InverseStart inverseStart(double r) const;
   std::vector<double> inversePhiTable_;  // x at r = i / (size - 1)
   std::vector<double> inverseSlope_;     // dx / dr there (0 where phi vanishes)
   // Per interval of that table: the piece of phi it lies in, where two Newton steps from the
