@@ -60,12 +60,23 @@ class LightField {
 
   // E_mn at window pixel (k, j), j from the bottom.
   Color E(int m, int n, int k, int j) const { return store_.get(index(m, n, k, j)); }
+  // The same by the coefficient's index in the layout of the constructor's views (index()).
+  Color coefficient(size_t i) const { return store_.get(i); }
+  size_t index(int m, int n, int k, int j) const {
+    return ((static_cast<size_t>(n) * static_cast<size_t>(g_.Nu) + static_cast<size_t>(m)) *
+                static_cast<size_t>(g_.H) + static_cast<size_t>(j)) * static_cast<size_t>(g_.W) +
+           static_cast<size_t>(k);
+  }
   // Where E_mn(k, j) is stored (to prefetch it).
   const void* address(int m, int n, int k, int j) const { return store_.address(index(m, n, k, j)); }
+  const void* address(size_t i) const { return store_.address(i); }
   std::vector<float> viewData() const { return store_.toFloat(); }
   // The stored coefficients themselves (the layout of the constructor's views) for float32
   // storage, without a copy; nullptr for other storage.
   const float* floatData() const { return store_.kind() == StorageKind::Float32 ? store_.floatData() : nullptr; }
+  // The same for half storage: the halves (E = half * halfScale()); nullptr for other storage.
+  const uint16_t* halfData() const { return store_.kind() == StorageKind::Half ? store_.halfData() : nullptr; }
+  double halfScale() const { return store_.halfScale(); }
 
   // Radiance along (u, v, s, t): Eq. 8 (exact) or Eq. 16 with the deconvolution of Eq. 15
   // (approximate). Unclamped: negative coefficients may give negative values.
@@ -80,11 +91,6 @@ class LightField {
   Color totalFlux() const;
 
  private:
-  size_t index(int m, int n, int k, int j) const {
-    return ((static_cast<size_t>(n) * static_cast<size_t>(g_.Nu) + static_cast<size_t>(m)) *
-                static_cast<size_t>(g_.H) + static_cast<size_t>(j)) * static_cast<size_t>(g_.W) +
-           static_cast<size_t>(k);
-  }
 
   LightFieldGeometry g_;
   LightFieldInfo info_;

@@ -82,6 +82,9 @@ class PixelStore {
   }
   // Only for float32 storage (direct access for bulk work).
   const float* floatData() const { return floats_.data(); }
+  // Only for half storage: the halves (3 a pixel) and the scale they are multiplied by.
+  const uint16_t* halfData() const { return halves_.data(); }
+  double halfScale() const { return halfScale_; }
   std::vector<float> toFloat() const;
 
  private:

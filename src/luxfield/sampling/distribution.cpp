@@ -72,25 +72,23 @@ DiscreteSample sampleGuided(std::span<const double> cdf, std::span<const uint32_
   return {i, clampRemainder((u - lo) / (cdf[i] - lo))};
 }
 
-void buildAlias(std::span<const double> cdf, std::span<float> probability, std::span<uint32_t> alias) {
-  const size_t n = cdf.size();
-  LUXFIELD_CHECK(probability.size() == n && alias.size() == n);
-  // Vose: scaled probabilities q_i = n p_i (in double while the table is built), worklists of
-  // the entries below and above 1.
+namespace {
+
+// Vose's construction on the scaled probabilities q_i = n p_i (in double while the table is
+// built), with worklists of the entries below and above 1.
+void vose(std::vector<double>& q, std::span<AliasEntry> table) {
+  const size_t n = q.size();
   thread_local std::vector<uint32_t> small, large;
-  thread_local std::vector<double> q;
   small.clear();
   large.clear();
-  q.resize(n);
   for (size_t i = 0; i < n; ++i) {
-    q[i] = pmfFromCumulative(cdf, static_cast<uint32_t>(i)) * static_cast<double>(n);
-    alias[i] = static_cast<uint32_t>(i);
+    table[i].alias = static_cast<uint32_t>(i);
     (q[i] < 1 ? small : large).push_back(static_cast<uint32_t>(i));
   }
   while (!small.empty() && !large.empty()) {
     const uint32_t s = small.back(), l = large.back();
     small.pop_back();
-    alias[s] = l;
+    table[s].alias = l;
     q[l] -= 1 - q[s];
     if (q[l] < 1) {
       large.pop_back();
@@ -100,18 +98,34 @@ void buildAlias(std::span<const double> cdf, std::span<float> probability, std::
   // What is left is 1 up to rounding.
   for (uint32_t i : large) q[i] = 1;
   for (uint32_t i : small) q[i] = 1;
-  for (size_t i = 0; i < n; ++i) probability[i] = static_cast<float>(q[i]);
+  for (size_t i = 0; i < n; ++i) table[i].probability = static_cast<float>(q[i]);
 }
 
-DiscreteSample sampleAlias(std::span<const float> probability, std::span<const uint32_t> alias, double u) {
-  const size_t n = probability.size();
-  const double x = u * static_cast<double>(n);
-  const size_t i = std::min(n - 1, static_cast<size_t>(x));
-  const double f = x - static_cast<double>(i), q = probability[i];
-  // Selected without a branch (f < q is a coin toss).
-  const bool own = f < q;
-  const uint32_t to = alias[i];
-  return {own ? static_cast<uint32_t>(i) : to, clampRemainder(own ? f / q : (f - q) / (1 - q))};
+}  // namespace
+
+void buildAlias(std::span<const double> cdf, std::span<AliasEntry> table) {
+  const size_t n = cdf.size();
+  LUXFIELD_CHECK(table.size() == n);
+  thread_local std::vector<double> q;
+  q.resize(n);
+  for (size_t i = 0; i < n; ++i) q[i] = pmfFromCumulative(cdf, static_cast<uint32_t>(i)) * static_cast<double>(n);
+  vose(q, table);
+}
+
+double buildAliasFromWeights(std::span<const double> weights, std::span<AliasEntry> table) {
+  const size_t n = weights.size();
+  LUXFIELD_CHECK(table.size() == n && n > 0);
+  double total = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (!(weights[i] >= 0) || !std::isfinite(weights[i])) fail("distribution: weight {} is {}", i, weights[i]);
+    total += weights[i];
+  }
+  thread_local std::vector<double> q;
+  q.resize(n);
+  const double scale = total > 0 ? static_cast<double>(n) / total : 0;
+  for (size_t i = 0; i < n; ++i) q[i] = total > 0 ? weights[i] * scale : 1.0;
+  vose(q, table);
+  return total;
 }
 
 double invertCumulative(std::span<const double> cdf, uint32_t index, double remainder) {
@@ -125,20 +139,19 @@ Distribution1D::Distribution1D(std::span<const double> weights, Lookup lookup) :
   cdf_.resize(weights.size());
   total_ = buildCumulative(weights, cdf_);
   if (lookup == Lookup::Inverted) {
-    table_.resize(cdf_.size());
-    buildGuide(cdf_, table_);
+    guide_.resize(cdf_.size());
+    buildGuide(cdf_, guide_);
   } else if (lookup == Lookup::Alias) {
-    table_.resize(cdf_.size());
-    probability_.resize(cdf_.size());
-    buildAlias(cdf_, probability_, table_);
+    alias_.resize(cdf_.size());
+    buildAlias(cdf_, alias_);
   }
 }
 
 DiscreteSample Distribution1D::sample(double u) const {
   switch (lookup_) {
     case Lookup::Binary: return sampleBinary(cdf_, u);
-    case Lookup::Inverted: return sampleGuided(cdf_, table_, u);
-    case Lookup::Alias: return sampleAlias(probability_, table_, u);
+    case Lookup::Inverted: return sampleGuided(cdf_, guide_, u);
+    case Lookup::Alias: return sampleAlias(alias_, u);
   }
   return {};
 }

@@ -18,6 +18,7 @@
 // arrays (sampling/celltable.h); Distribution1D owns one.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -47,10 +48,31 @@ DiscreteSample sampleBinary(std::span<const double> cdf, double u);
 void buildGuide(std::span<const double> cdf, std::span<uint32_t> guide);
 DiscreteSample sampleGuided(std::span<const double> cdf, std::span<const uint32_t> guide, double u);
 
+// One entry of an alias table: the probability of keeping the bin (float: 24 bits, so the
+// selection frequencies match the pmf to ~1e-7) and the bin it gives otherwise, side by side so
+// that a lookup reads one 8-byte entry, one cache line.
+struct AliasEntry {
+  float probability;
+  uint32_t alias;
+};
+static_assert(sizeof(AliasEntry) == 8);
+
 // Vose's construction from the probabilities the cumulative table defines.
-// Probabilities in float (24 bits: the selection frequencies match the pmf to ~1e-7).
-void buildAlias(std::span<const double> cdf, std::span<float> probability, std::span<uint32_t> alias);
-DiscreteSample sampleAlias(std::span<const float> probability, std::span<const uint32_t> alias, double u);
+void buildAlias(std::span<const double> cdf, std::span<AliasEntry> table);
+// The same from the weights themselves, without a cumulative table (finite and >= 0; all zero
+// gives the uniform distribution). Returns the sum of the weights.
+double buildAliasFromWeights(std::span<const double> weights, std::span<AliasEntry> table);
+inline DiscreteSample sampleAlias(std::span<const AliasEntry> table, double u) {
+  const size_t n = table.size();
+  const double x = u * static_cast<double>(n);
+  const size_t i = std::min(n - 1, static_cast<size_t>(x));
+  const AliasEntry e = table[i];
+  const double f = x - static_cast<double>(i), q = e.probability;
+  // Selected without a branch (f < q is a coin toss).
+  const bool own = f < q;
+  const double r = own ? f / q : (f - q) / (1 - q);
+  return {own ? static_cast<uint32_t>(i) : e.alias, std::clamp(r, 0.0, 1.0 - 0x1.0p-53)};
+}
 
 // The u that binary search or the guide table maps to (index, remainder).
 double invertCumulative(std::span<const double> cdf, uint32_t index, double remainder);
@@ -70,8 +92,8 @@ class Distribution1D {
  private:
   Lookup lookup_ = Lookup::Alias;
   std::vector<double> cdf_;
-  std::vector<float> probability_;
-  std::vector<uint32_t> table_;  // guide or alias
+  std::vector<AliasEntry> alias_;
+  std::vector<uint32_t> guide_;
   double total_ = 0;
 };
 

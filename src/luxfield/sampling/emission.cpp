@@ -29,7 +29,9 @@ TableLayout parseTableLayout(const std::string& s) { return kTableLayoutNames.pa
 namespace {
 
 constexpr char kMagic[8] = {'L', 'X', 'F', 'S', 'A', 'M', 'P', '1'};
-constexpr uint32_t kTableVersion = 3;  // 2: a checksum of the contents ends the file; 3: the layout
+// 2: a checksum of the contents ends the file; 3: the layout; 4: alias entries (probability and
+// alias side by side), the views layout's rows and blocks in one level.
+constexpr uint32_t kTableVersion = 4;
 
 // x in [a, b] with F(x) = target for the antiderivative F of phi >= 0 (Newton, kept inside a
 // bisection bracket).
@@ -65,7 +67,7 @@ void EmissionSampler::layout() {
   const Basis1D& basis = lf_->basis().primal;
   const double lo = basis.support().first, hi = basis.support().second;
   const PiecewisePolynomial& phi = basis.function();
-  auto axis = [&](int views, double& first, std::vector<std::vector<Overlap>>& overlaps) {
+  auto axis = [&](int views, double& first, std::vector<std::vector<Overlap>>& overlaps, auto offset) {
     first = std::floor(lo);
     const int count = static_cast<int>(std::ceil(views - 1 + hi) - first);
     overlaps.assign(static_cast<size_t>(count), {});
@@ -73,13 +75,13 @@ void EmissionSampler::layout() {
       const double a = first + I;
       for (int m = 0; m < views; ++m) {
         const double area = phi.integral(a - m, a + 1 - m);
-        if (area > 0) overlaps[static_cast<size_t>(I)].push_back({m, area});
+        if (area > 0) overlaps[static_cast<size_t>(I)].push_back({m, area, offset(m)});
       }
     }
     return count;
   };
-  NI_ = axis(g.Nu, firstU_, overlapU_);
-  NJ_ = axis(g.Nv, firstV_, overlapV_);
+  NI_ = axis(g.Nu, firstU_, overlapU_, [&](int m) { return g.offsetS(m); });
+  NJ_ = axis(g.Nv, firstV_, overlapV_, [&](int n) { return g.offsetT(n); });
   if (static_cast<int64_t>(NI_) * NJ_ > (1 << 24)) fail("emission sampler: {} x {} S intervals is too many", NI_, NJ_);
   auto windows = [](const std::vector<std::vector<Overlap>>& overlaps, int size, auto offset, std::vector<int>& first,
                     std::vector<int>& width) {
@@ -107,29 +109,30 @@ void EmissionSampler::layout() {
       offset3_[b + 1] = offset3_[b] + static_cast<size_t>(Ws_[static_cast<size_t>(I)]) * Hs_[static_cast<size_t>(J)];
     }
   if (offset3_.back() > (size_t{1} << 34)) fail("emission sampler: {} cells is too many", offset3_.back());
-  // phi's inverse antiderivative at 1025 levels: brackets for the views layout's Newton steps.
+  // phi's inverse antiderivative at kInverseNodes levels: brackets and starts for the Newton step.
   phi_.build(phi);
-  inversePhiTable_.assign(1025, 0.0);
-  inversePhiTable_.front() = lo;
-  inversePhiTable_.back() = hi;
-  for (size_t i = 1; i + 1 < inversePhiTable_.size(); ++i)
-    inversePhiTable_[i] = phi_.solve(phi_.total * static_cast<double>(i) / 1024.0, inversePhiTable_[i - 1], hi, NAN);
-  inverseSlope_.assign(inversePhiTable_.size(), 0.0);
-  for (size_t i = 0; i < inversePhiTable_.size(); ++i) {
-    const double p = phi_(std::min(inversePhiTable_[i], std::nextafter(hi, lo)));
-    inverseSlope_[i] = p > 1e-6 * phi.maxValue() ? phi_.total / p : 0;  // 0: no slope (phi vanishes there)
+  constexpr size_t n = kInverseNodes - 1;
+  inverseNodes_.assign(kInverseNodes, {0.0, 0.0});
+  inverseNodes_.front().x = lo;
+  inverseNodes_.back().x = hi;
+  for (size_t i = 1; i < n; ++i)
+    inverseNodes_[i].x = phi_.solve(phi_.total * static_cast<double>(i) / static_cast<double>(n), inverseNodes_[i - 1].x, hi, NAN);
+  for (InverseNode& node : inverseNodes_) {
+    const double p = phi_(std::min(node.x, std::nextafter(hi, lo)));
+    node.slope = p > 1e-6 * phi.maxValue() ? phi_.total / p / static_cast<double>(n) : 0;  // 0: phi vanishes there
   }
-  // The intervals where the Newton steps alone suffice: inside one piece, phi above 0 at both
-  // ends, and the steps' result equal to the bracketed solve's at eight points of the interval
+  // The intervals where the Newton step alone suffices: inside one piece, phi above 0 at both
+  // ends, and the step's result equal to the bracketed solve's at eight points of the interval
   // (its start and every eighth of it on).
-  inversePiece_.assign(inversePhiTable_.size() - 1, -1);
-  for (size_t i = 0; i + 1 < inversePhiTable_.size(); ++i) {
-    const double a = inversePhiTable_[i], b = inversePhiTable_[i + 1];
+  inversePiece_.assign(n, -1);
+  for (size_t i = 0; i < n; ++i) {
+    const double a = inverseNodes_[i].x, b = inverseNodes_[i + 1].x;
     const int p = phi_.piece(a);
-    if (p < 0 || !(inverseSlope_[i] > 0 && inverseSlope_[i + 1] > 0) || !(b < phi_.breaks[static_cast<size_t>(p) + 1])) continue;
+    if (p < 0 || !(inverseNodes_[i].slope > 0 && inverseNodes_[i + 1].slope > 0) || !(b < phi_.breaks[static_cast<size_t>(p) + 1]))
+      continue;
     bool same = true;
     for (int q = 0; q < 8 && same; ++q) {
-      const double r = (static_cast<double>(i) + q / 8.0) / static_cast<double>(inversePhiTable_.size() - 1);
+      const double r = (static_cast<double>(i) + q / 8.0) / static_cast<double>(n);
       const InverseStart st = inverseStart(r);
       const double target = r * phi_.total;
       same = std::abs(phi_.newtonOnPiece(p, target, st.a, st.b, st.x) - phi_.solve(target, st.a, st.b, st.x)) <= 1e-14 * (hi - lo);
@@ -138,10 +141,8 @@ void EmissionSampler::layout() {
   }
   if (views()) {
     rowBlocks_ = (g.W + kViewBlock - 1) / kViewBlock;
-    levels_[0].cdf.allocate(g.viewCount());
-    levels_[1].cdf.allocate(g.viewCount() * static_cast<size_t>(g.H));
-    levels_[2].cdf.allocate(g.viewCount() * static_cast<size_t>(g.H) * static_cast<size_t>(rowBlocks_));
-    levels_[3].cdf.clear();
+    for (int level = 0; level < 4; ++level)
+      levels_[static_cast<size_t>(level)].cdf.allocate(levelHasCumulative(level) ? levelEntries(level) : 0);
     return;
   }
   levels_[0].cdf.assign(static_cast<size_t>(NI_), 0);
@@ -150,67 +151,60 @@ void EmissionSampler::layout() {
   levels_[3].cdf.allocate(offset3_.back());
 }
 
-EmissionSampler::InverseStart EmissionSampler::inverseStart(double r) const {
-  const size_t n = inversePhiTable_.size() - 1;
-  const double scaled = r * static_cast<double>(n);
-  const size_t i = std::min(n - 1, static_cast<size_t>(scaled));
-  const double a = inversePhiTable_[i], b = inversePhiTable_[i + 1], t = scaled - static_cast<double>(i);
-  // Cubic Hermite in r (the inverse's slope is total / phi at the nodes), linear where phi
-  // vanishes at a node.
-  double start = a + (b - a) * t;
-  const double sa = inverseSlope_[i], sb = inverseSlope_[i + 1];
-  if (sa > 0 && sb > 0) {
-    const double h = 1.0 / static_cast<double>(n), t2 = t * t, t3 = t2 * t;
-    start = (2 * t3 - 3 * t2 + 1) * a + (t3 - 2 * t2 + t) * h * sa + (-2 * t3 + 3 * t2) * b + (t3 - t2) * h * sb;
-  }
-  return {i, a, b, start};
-}
-
-double EmissionSampler::inversePhi(double r) const {
-  // From the start, Newton steps reach the last bit: two on phi's piece where they suffice,
-  // otherwise the bracketed solve.
-  const InverseStart s = inverseStart(r);
-  if (const int p = inversePiece_[s.interval]; p >= 0) return phi_.newtonOnPiece(p, r * phi_.total, s.a, s.b, s.x);
-  return phi_.solve(r * phi_.total, s.a, s.b, s.x);
-}
-
-double EmissionSampler::FlatPhi::newtonOnPiece(int p, double target, double a, double b, double x) const {
-  const size_t c = static_cast<size_t>(C), pi = static_cast<size_t>(p);
-  const double x0 = breaks[pi], *v = &value[pi * c], *A = &integral[pi * (c + 1)];
-  for (int step = 0; step < 2; ++step) {
-    const double t = x - x0;
-    double slope = 0, g = 0;
-    if (c == 3) {  // the quadratic bases, unrolled
-      slope = v[0] + t * (v[1] + t * v[2]);
-      g = A[1] + t * (A[2] + t * A[3]);
-    } else {
-      for (size_t k = c; k-- > 0;) {
-        slope = slope * t + v[k];
-        g = g * t + A[k + 1];
-      }
-    }
-    x -= (A[0] + g * t - target) / slope;
-  }
-  return std::clamp(x, a, b);
-}
-
 void EmissionSampler::FlatPhi::build(const PiecewisePolynomial& phi) {
-  breaks = phi.breaks();
-  lo = breaks.front();
-  hi = breaks.back();
+  const std::vector<double>& own = phi.breaks();
+  lo = own.front();
+  hi = own.back();
   C = phi.degree() + 1;
-  const size_t pieces = phi.pieceCount(), c = static_cast<size_t>(C);
-  value.assign(pieces * c, 0.0);
-  integral.assign(pieces * (c + 1), 0.0);
+  const size_t c = static_cast<size_t>(C);
+  // The pieces: phi's own, or the cells of a uniform grid through every break (at most 64),
+  // each with the polynomial of phi's piece it lies in, re-expanded about the cell's start.
+  double width = hi - lo;
+  for (size_t i = 0; i + 1 < own.size(); ++i) width = std::min(width, own[i + 1] - own[i]);
+  const double cells = std::round((hi - lo) / width);
+  bool uniform = cells >= 1 && cells <= 64;
+  for (size_t i = 0; i < own.size() && uniform; ++i) {
+    const double k = (own[i] - lo) / width;
+    uniform = std::abs(k - std::round(k)) <= 1e-9;
+  }
+  std::vector<size_t> source;  // per piece: phi's piece
+  if (uniform) {
+    breaks.clear();
+    for (int k = 0; k < static_cast<int>(cells); ++k) breaks.push_back(lo + k * width);
+    breaks.push_back(hi);
+    for (size_t k = 0; k + 1 < breaks.size(); ++k) {
+      size_t i = 0;
+      while (i + 2 < own.size() && own[i + 1] <= breaks[k] + 1e-9 * width) ++i;
+      source.push_back(i);
+    }
+    inverseCellWidth = cells / (hi - lo);
+  } else {
+    breaks = own;
+    for (size_t i = 0; i + 1 < own.size(); ++i) source.push_back(i);
+    inverseCellWidth = 0;
+  }
+  pieces = static_cast<int>(source.size());
+  const size_t count = source.size();
+  value.assign(count * c, 0.0);
+  integral.assign(count * (c + 1), 0.0);
   double cumulative = 0;
-  for (size_t i = 0; i < pieces; ++i) {
-    const std::vector<double>& p = phi.pieceCoefficients(i);
+  for (size_t i = 0; i < count; ++i) {
+    const std::vector<double>& p = phi.pieceCoefficients(source[i]);
+    // sum_k p_k (t + delta)^k = sum_j t^j sum_{k >= j} binom(k, j) delta^(k - j) p_k
+    const double delta = breaks[i] - own[source[i]];
+    double* v = &value[i * c];
+    for (size_t j = 0; j < c; ++j) {
+      double sum = 0, binomial = 1, power = 1;  // binom(k, j) and delta^(k - j) for k = j
+      for (size_t k = j; k < c; ++k) {
+        sum += binomial * power * p[k];
+        binomial = binomial * static_cast<double>(k + 1) / static_cast<double>(k + 1 - j);
+        power *= delta;
+      }
+      v[j] = sum;
+    }
     double* a = &integral[i * (c + 1)];
     a[0] = cumulative;
-    for (size_t k = 0; k < c; ++k) {
-      value[i * c + k] = p[k];
-      a[k + 1] = p[k] / static_cast<double>(k + 1);
-    }
+    for (size_t k = 0; k < c; ++k) a[k + 1] = v[k] / static_cast<double>(k + 1);
     const double h = breaks[i + 1] - breaks[i];
     double F = 0;
     for (size_t k = c + 1; k-- > 1;) F = F * h + a[k];
@@ -260,22 +254,36 @@ double EmissionSampler::FlatPhi::solve(double target, double a, double b, double
   return std::clamp(x, a, b);
 }
 
+size_t EmissionSampler::levelEntries(int level) const {
+  const LightFieldGeometry& g = lf_->geometry();
+  if (views()) {
+    if (level == 0) return g.viewCount();
+    if (level == 1) return g.viewCount() * static_cast<size_t>(g.H) * static_cast<size_t>(rowBlocks_);
+    return 0;
+  }
+  if (level == 0) return static_cast<size_t>(NI_);
+  if (level == 1) return static_cast<size_t>(NI_) * NJ_;
+  return level == 2 ? offset2_.back() : offset3_.back();
+}
+
 bool EmissionSampler::levelHasLookup(int level) const {
   return options_.lookup != Lookup::Binary && !(views() && level >= 2);
 }
 
-size_t EmissionSampler::lookupEntries(int level) const {
-  return levelHasLookup(level) ? levels_[static_cast<size_t>(level)].cdf.size() : 0;
+// The views layout's alias lookups need no cumulative table (its pdf comes from the coefficients).
+bool EmissionSampler::levelHasCumulative(int level) const {
+  return !views() || (level < 2 && options_.lookup != Lookup::Alias);
 }
+
+size_t EmissionSampler::lookupEntries(int level) const { return levelHasLookup(level) ? levelEntries(level) : 0; }
 
 template <typename F>
 void EmissionSampler::forEachDistribution(F&& f) const {
   const LightFieldGeometry& g = lf_->geometry();
   if (views()) {
     f(0, size_t{0}, g.viewCount());
-    for (size_t v = 0; v < g.viewCount(); ++v) f(1, v * static_cast<size_t>(g.H), static_cast<size_t>(g.H));
-    const size_t rows = g.viewCount() * static_cast<size_t>(g.H);
-    for (size_t r = 0; r < rows; ++r) f(2, r * static_cast<size_t>(rowBlocks_), static_cast<size_t>(rowBlocks_));
+    const size_t perView = static_cast<size_t>(g.H) * static_cast<size_t>(rowBlocks_);
+    for (size_t v = 0; v < g.viewCount(); ++v) f(1, v * perView, perView);
     return;
   }
   f(0, size_t{0}, static_cast<size_t>(NI_));
@@ -324,17 +332,16 @@ double EmissionSampler::proposalCoefficient(int m, int n, int K, int L) const {
 void EmissionSampler::buildLookup(int level, size_t offset, size_t n) {
   Level& l = levels_[static_cast<size_t>(level)];
   std::span<const double> cdf(&l.cdf[offset], n);
-  if (options_.lookup == Lookup::Inverted) buildGuide(cdf, std::span<uint32_t>(&l.table[offset], n));
-  else if (options_.lookup == Lookup::Alias)
-    buildAlias(cdf, std::span<float>(&l.probability[offset], n), std::span<uint32_t>(&l.table[offset], n));
+  if (options_.lookup == Lookup::Inverted) buildGuide(cdf, std::span<uint32_t>(&l.guide[offset], n));
+  else if (options_.lookup == Lookup::Alias) buildAlias(cdf, std::span<AliasEntry>(&l.alias[offset], n));
 }
 
 void EmissionSampler::buildTables() {
   const LightFieldGeometry& g = lf_->geometry();
   for (size_t i = 0; i < levels_.size(); ++i) {
     Level& l = levels_[i];
-    l.table.allocate(lookupEntries(static_cast<int>(i)));
-    l.probability.allocate(options_.lookup == Lookup::Alias ? lookupEntries(static_cast<int>(i)) : 0);
+    l.alias.allocate(options_.lookup == Lookup::Alias ? lookupEntries(static_cast<int>(i)) : 0);
+    l.guide.allocate(options_.lookup == Lookup::Inverted ? lookupEntries(static_cast<int>(i)) : 0);
   }
   if (views()) {
     buildViewTables();
@@ -635,12 +642,11 @@ double EmissionSampler::positionPdfTowards(Vec3 x, double u, double v) const {
 
 DiscreteSample EmissionSampler::pick(int level, size_t offset, size_t n, double u) const {
   const Level& l = levels_[static_cast<size_t>(level)];
-  std::span<const double> cdf(&l.cdf[offset], n);
   switch (options_.lookup) {
-    case Lookup::Binary: return sampleBinary(cdf, u);
-    case Lookup::Inverted: return sampleGuided(cdf, std::span<const uint32_t>(&l.table[offset], n), u);
-    case Lookup::Alias:
-      return sampleAlias(std::span<const float>(&l.probability[offset], n), std::span<const uint32_t>(&l.table[offset], n), u);
+    case Lookup::Binary: return sampleBinary(std::span<const double>(&l.cdf[offset], n), u);
+    case Lookup::Inverted:
+      return sampleGuided(std::span<const double>(&l.cdf[offset], n), std::span<const uint32_t>(&l.guide[offset], n), u);
+    case Lookup::Alias: return sampleAlias(std::span<const AliasEntry>(&l.alias[offset], n), u);
   }
   return {};
 }
@@ -678,30 +684,48 @@ void EmissionSampler::evaluate(int I, int J, int K, int L, double gu, double gv,
                                double* proposal) const {
   const LightFieldGeometry& g = lf_->geometry();
   const std::vector<Overlap>& overlapsU = overlapU_[static_cast<size_t>(I)];
-  constexpr size_t kMost = 16;
-  double wu[kMost];
-  const size_t nu = std::min(kMost, overlapsU.size());
-  for (size_t a = 0; a < nu; ++a) wu[a] = phi_(gu - overlapsU[a].view);
   // Sums in locals (through rgb and *proposal every term was a store and a load).
   double r = 0, gr = 0, b = 0, q = 0;
   const bool wantProposal = proposal != nullptr, fromCoefficients = views();
+  auto add = [&](int m, int n, int k, int j, double w) {
+    const Color e = lf_->E(m, n, k, j);
+    r += w * e.r;
+    gr += w * e.g;
+    b += w * e.b;
+    if (wantProposal)
+      q += w * (fromCoefficients ? positivePart(e) : proposal_[((static_cast<size_t>(n) * g.Nu + m) * g.H + j) * g.W + k]);
+  };
+  // The views along u whose window holds column K and whose phi is not 0 at gu, with their
+  // weight and column, found once for every view along v.
+  constexpr size_t kMost = 16;
+  double wu[kMost];
+  int mu[kMost], ku[kMost];
+  size_t nu = 0;
+  const bool cached = overlapsU.size() <= kMost;
+  if (cached)
+    for (const Overlap& ou : overlapsU) {
+      const int k = K - ou.offset;
+      if (k < 0 || k >= g.W) continue;
+      const double w = phi_(gu - ou.view);
+      if (w == 0) continue;
+      wu[nu] = w;
+      mu[nu] = ou.view;
+      ku[nu++] = k;
+    }
   for (const Overlap& ov : overlapV_[static_cast<size_t>(J)]) {
-    const int j = L - g.offsetT(ov.view);
+    const int j = L - ov.offset;
     if (j < 0 || j >= g.H) continue;
     const double wv = phi_(gv - ov.view);
     if (wv == 0) continue;
-    for (size_t a = 0; a < overlapsU.size(); ++a) {
-      const Overlap& ou = overlapsU[a];
-      const int k = K - g.offsetS(ou.view);
+    if (cached) {
+      for (size_t a = 0; a < nu; ++a) add(mu[a], ov.view, ku[a], j, wu[a] * wv);
+      continue;
+    }
+    for (const Overlap& ou : overlapsU) {
+      const int k = K - ou.offset;
       if (k < 0 || k >= g.W) continue;
-      const double w = (a < kMost ? wu[a] : phi_(gu - ou.view)) * wv;
-      if (w == 0) continue;
-      const Color e = lf_->E(ou.view, ov.view, k, j);
-      r += w * e.r;
-      gr += w * e.g;
-      b += w * e.b;
-      if (wantProposal)
-        q += w * (fromCoefficients ? positivePart(e) : proposal_[((static_cast<size_t>(ov.view) * g.Nu + ou.view) * g.H + j) * g.W + k]);
+      const double w = phi_(gu - ou.view) * wv;
+      if (w != 0) add(ou.view, ov.view, k, j, w);
     }
   }
   rgb = {r, gr, b};
@@ -776,16 +800,16 @@ void EmissionSampler::finish(int I, int J, double gu, double gv, int K, int L, d
 
 void EmissionSampler::completeSample(const Color& rgb, EmissionSample& out) const {
   const LightFieldGeometry& g = lf_->geometry();
-  // Flux density sum phi phi E / (du dv), clamped, over the pdf.
+  // Flux density sum phi phi E / (du dv), clamped, over the pdf (one division for all six).
+  const double scale = out.pdf4 > 0 ? 1 / (g.du * g.dv * out.pdf4) : 0;
   for (size_t c = 0; c < 3; ++c) {
-    const double f = std::max(0.0, rgb[c]) / (g.du * g.dv);
-    out.power[c] = out.pdf4 > 0 ? fluxScale_[c] * f / out.pdf4 : 0;
-    out.signedPower[c] = out.pdf4 > 0 ? rgb[c] / (g.du * g.dv) / out.pdf4 : 0;
+    out.power[c] = fluxScale_[c] * std::max(0.0, rgb[c]) * scale;
+    out.signedPower[c] = rgb[c] * scale;
   }
   const Vec3 d(out.ray.s - out.ray.u, out.ray.t - out.ray.v, g.d);
-  const double R = length(d);
+  const double R = length(d), inverseR = 1 / R;
   out.origin = Vec3(out.ray.u, out.ray.v, g.zS);
-  out.direction = d / R;
+  out.direction = d * inverseR;
   out.pdf = out.pdf4 * R * R * R / g.d;
 }
 
@@ -850,17 +874,17 @@ std::optional<Uniform4> EmissionSampler::invert(const TwoPlaneRay& r) const {
 
 size_t EmissionSampler::memoryBytes() const {
   size_t bytes = (proposal_.size() + sweep_.size()) * sizeof(float) + (offset2_.size() + offset3_.size()) * sizeof(size_t) +
-                 (viewMass_.size() + inversePhiTable_.size()) * sizeof(double);
+                 viewMass_.size() * sizeof(double) + inverseNodes_.size() * sizeof(InverseNode);
   for (const Level& l : levels_)
-    bytes += l.cdf.size() * sizeof(double) + l.probability.size() * sizeof(float) + l.table.size() * sizeof(uint32_t);
+    bytes += l.cdf.size() * sizeof(double) + l.alias.size() * sizeof(AliasEntry) + l.guide.size() * sizeof(uint32_t);
   return bytes;
 }
 
 // ---- persistence ---------------------------------------------------------------------------
 //
 // Layout: magic, version, lookup, key (the light field's data hash), the total weight, then the
-// proposal and per level the cumulative table, the alias probabilities and the lookup table (each
-// as a 64-bit count and its entries), then a 64-bit checksum of everything after the key. A table
+// proposal and per level the cumulative table, the alias entries and the guide table (each as a
+// 64-bit count and its entries), then a 64-bit checksum of everything after the key. A table
 // is a cache: load() validates it completely (every count, every value's range, every index, the
 // checksum, no trailing bytes) before anything samples from it, and open() rebuilds a damaged one.
 
@@ -907,8 +931,8 @@ void EmissionSampler::save(const std::filesystem::path& path) const {
     writeVector(out, proposal_, checksum);
     for (const Level& l : levels_) {
       writeVector(out, l.cdf, checksum);
-      writeVector(out, l.probability, checksum);
-      writeVector(out, l.table, checksum);
+      writeVector(out, l.alias, checksum);
+      writeVector(out, l.guide, checksum);
     }
     out.write(reinterpret_cast<const char*>(&checksum), sizeof checksum);
     if (!out) fail("{}: write failed", path.string());
@@ -929,28 +953,33 @@ std::string EmissionSampler::validate() const {
   forEachDistribution([&](int level, size_t offset, size_t n) {
     if (!problem.empty() || n == 0) return;
     const Level& l = levels_[static_cast<size_t>(level)];
+    const bool cumulative = levelHasCumulative(level), lookup = levelHasLookup(level);
+    const bool alias = lookup && options_.lookup == Lookup::Alias;
     double previous = 0;
     for (size_t i = 0; i < n; ++i) {
-      const double c = l.cdf[offset + i];
-      if (!(c >= previous) || !(c <= 1)) {
-        problem = fmt::format("level {} cumulative entry {} is {} (must rise from 0 to 1)", level, offset + i, c);
-        return;
+      if (cumulative) {
+        const double c = l.cdf[offset + i];
+        if (!(c >= previous) || !(c <= 1)) {
+          problem = fmt::format("level {} cumulative entry {} is {} (must rise from 0 to 1)", level, offset + i, c);
+          return;
+        }
+        previous = c;
       }
-      previous = c;
-      if (options_.lookup == Lookup::Alias && levelHasLookup(level)) {
-        const float q = l.probability[offset + i];
+      if (alias) {
+        const float q = l.alias[offset + i].probability;
         if (!(q >= 0 && q <= 1)) {
           problem = fmt::format("level {} alias probability {} is {} (must be in [0, 1])", level, offset + i, q);
           return;
         }
       }
-      if (levelHasLookup(level) && l.table[offset + i] >= n) {
-        problem = fmt::format("level {} {} index {} is {} (the distribution has {} entries)", level,
-                              options_.lookup == Lookup::Alias ? "alias" : "guide", offset + i, l.table[offset + i], n);
+      const uint32_t index = !lookup ? 0 : alias ? l.alias[offset + i].alias : l.guide[offset + i];
+      if (index >= n) {
+        problem = fmt::format("level {} {} index {} is {} (the distribution has {} entries)", level, alias ? "alias" : "guide",
+                              offset + i, index, n);
         return;
       }
     }
-    if (previous != 1) problem = fmt::format("level {} distribution at {} ends at {}, not 1", level, offset, previous);
+    if (cumulative && previous != 1) problem = fmt::format("level {} distribution at {} ends at {}, not 1", level, offset, previous);
   });
   return problem;
 }
@@ -989,9 +1018,10 @@ std::optional<EmissionSampler> EmissionSampler::load(const LightField& lf, const
     Level& l = s.levels_[i];
     const size_t n = l.cdf.size(), lookups = s.lookupEntries(static_cast<int>(i));
     readVector(in, l.cdf, n, fmt::format("level {} cumulative table", i), path, checksum);
-    readVector(in, l.probability, options.lookup == Lookup::Alias ? lookups : 0, fmt::format("level {} alias probabilities", i),
-               path, checksum);
-    readVector(in, l.table, lookups, fmt::format("level {} lookup table", i), path, checksum);
+    readVector(in, l.alias, options.lookup == Lookup::Alias ? lookups : 0, fmt::format("level {} alias table", i), path,
+               checksum);
+    readVector(in, l.guide, options.lookup == Lookup::Inverted ? lookups : 0, fmt::format("level {} guide table", i), path,
+               checksum);
   }
   uint64_t stored = 0;
   in.read(reinterpret_cast<char*>(&stored), sizeof stored);

@@ -32,15 +32,16 @@
 //     table and 4 or 8 more for the lookup, plus the proposal E+ per view pixel (4 bytes).
 //   Views (the default for exact cell sampling): the mixture sampled in the other order. A view
 //     (m, n) by (integral phi)^2 M_mn (M_mn = sum of the view's E+), u and v from phi_m and phi_n
-//     on their whole support, a row j of the view by its sum of E+, a block of kViewBlock pixels
-//     of the row by its sum (binary search in the row's cumulative table), the pixel of the block
+//     on their whole support, a block of kViewBlock pixels of one of the view's rows by its sum of
+//     E+ (one distribution over all the view's blocks, the chosen lookup), the pixel of the block
 //     by E+ read from the coefficients themselves, (s, t) uniform in the pixel. Its density is
 //     sum_mn phi_m phi_n E+_mn / normaliser, exactly the exact cell sampling's, and its pdf is
 //     evaluated the same way (from the coefficients). Its tables: 8 bytes per block of pixels
-//     (about 1 byte a cell at the paper's size), 16 per row and per view; no proposal copy.
-//     Photons emitted in batches (sample(span, span)) walk the levels for a group of photons at
-//     a time and prefetch the next level's table rows and coefficients for the whole group, so
-//     the cache misses of one photon overlap those of the others.
+//     with the alias lookup (an alias entry; about 1 byte a cell at the paper's size), 8 per view;
+//     a cumulative table (8 bytes an entry) and a guide table (4) instead for the others; no
+//     proposal copy. Photons emitted in batches (sample(span, span)) walk the levels for a group
+//     of photons at a time and prefetch the next level's table entries and coefficients for the
+//     whole group, so the cache misses of one photon overlap those of the others.
 //
 // Measures. pdf4 is the density in du dv ds dt (m^-4). A ray leaving S at o with direction w
 // has pdf (area on S x solid angle) = pdf4 * R^3 / d, R the distance from S to M along the ray.
@@ -175,13 +176,14 @@ class EmissionSampler {
 
  private:
   struct Level {
-    Buffer<double> cdf;
-    Buffer<float> probability;  // alias only
-    Buffer<uint32_t> table;     // guide or alias
+    Buffer<double> cdf;        // the cells layout's every level; the views layout's binary and inverted lookups
+    Buffer<AliasEntry> alias;  // alias lookup
+    Buffer<uint32_t> guide;    // inverted lookup
   };
   struct Overlap {
     int view;
     double area;  // A: integral of phi over the interval, grid units
+    int offset;   // the view's window offset on M along the axis (offsetS or offsetT)
   };
   EmissionSampler(const LightField& lf, SamplerOptions options, bool build);
   bool views() const { return options_.layout == TableLayout::Views; }
@@ -189,6 +191,8 @@ class EmissionSampler {
   // The views layout: its tables, its batched sampling (emission_views.cpp).
   void buildViewTables();
   void sampleViews(std::span<const Uniform4> u, std::span<EmissionSample> out) const;
+  template <typename Pixels>
+  void sampleViewsWith(const Pixels& pixels, std::span<const Uniform4> u, std::span<EmissionSample> out) const;
   // E+ of a coefficient: the mean of its clamped channels.
   static double positivePart(const Color& e) {
     return (std::max(0.0, double{e.r}) + std::max(0.0, double{e.g}) + std::max(0.0, double{e.b})) / 3;
@@ -197,11 +201,16 @@ class EmissionSampler {
   // the same values as the basis's PiecewisePolynomial to rounding.
   struct FlatPhi {
     std::vector<double> breaks, value, integral;  // per piece: C value and C + 1 antiderivative coefficients
-    int C = 0;
+    int C = 0, pieces = 0;
     double lo = 0, hi = 0, total = 0;
+    // When the breaks lie on a uniform grid (every basis here: bellq's on multiples of 1/2), the
+    // pieces are that grid's cells (a polynomial re-expanded about each cell's start), found by
+    // one multiplication; 0 otherwise.
+    double inverseCellWidth = 0;
     void build(const PiecewisePolynomial& phi);
     int piece(double x) const {  // -1 outside [lo, hi)
       if (!(x >= lo && x < hi)) return -1;
+      if (inverseCellWidth > 0) return std::min(pieces - 1, static_cast<int>((x - lo) * inverseCellWidth));
       // The breaks below x counted without a branch on each (x falls in any piece alike, so a
       // scan that stops at the first break above x mispredicts about once a call).
       int i = 0;
@@ -221,25 +230,61 @@ class EmissionSampler {
     void both(double x, double& v, double& F) const;
     // x in [a, b] with the integral of phi up to x = target (Newton inside a bisection bracket).
     double solve(double target, double a, double b, double start) const;
-    // The same by two Newton steps on piece p without a bracket, for a start close to the root
-    // in a part of the piece where phi is well above 0 (the inverse table's inner intervals).
-    double newtonOnPiece(int p, double target, double a, double b, double start) const;
+    // The same by one Newton step on piece p without a bracket, for a start close to the root in
+    // a part of the piece where phi is well above 0 (the inverse table's inner intervals).
+    double newtonOnPiece(int p, double target, double a, double b, double x) const {
+      const size_t c = static_cast<size_t>(C), pi = static_cast<size_t>(p);
+      const double t = x - breaks[pi], *v = &value[pi * c], *A = &integral[pi * (c + 1)];
+      double slope = 0, g = 0;
+      if (c == 3) {  // the quadratic bases, unrolled
+        slope = v[0] + t * (v[1] + t * v[2]);
+        g = A[1] + t * (A[2] + t * A[3]);
+      } else {
+        for (size_t k = c; k-- > 0;) {
+          slope = slope * t + v[k];
+          g = g * t + A[k + 1];
+        }
+      }
+      return std::clamp(x - (A[0] + g * t - target) / slope, a, b);
+    }
   };
   FlatPhi phi_;
-  // x in phi's support with (integral of phi up to x) = r * integral phi.
-  double inversePhi(double r) const;
-  // The inverse table's interval of r, its ends and the Hermite start for the Newton steps.
+  // phi's inverse antiderivative at kInverseNodes levels r = i / (kInverseNodes - 1): x and
+  // dx / dr / (kInverseNodes - 1) (0 where phi vanishes).
+  static constexpr size_t kInverseNodes = 1025;
+  struct InverseNode {
+    double x, slope;
+  };
+  std::vector<InverseNode> inverseNodes_;
+  // Per interval of that table: the piece of phi it lies in, where one Newton step from the
+  // Hermite start reaches what the bracketed solve reaches (checked when the table is built); -1
+  // where not (an interval across a break, or where phi vanishes at an end).
+  std::vector<int> inversePiece_;
+  // The inverse table's interval of r, its ends and the Hermite start for the Newton step.
   struct InverseStart {
     size_t interval;
     double a, b, x;
   };
-  InverseStart inverseStart(double r) const;
-  std::vector<double> inversePhiTable_;  // x at r = i / (size - 1)
-  std::vector<double> inverseSlope_;     // dx / dr there (0 where phi vanishes)
-  // Per interval of that table: the piece of phi it lies in, where two Newton steps from the
-  // Hermite start reach what the bracketed solve reaches (checked when the table is built); -1
-  // where not (an interval across a break, or where phi vanishes at an end).
-  std::vector<int> inversePiece_;
+  InverseStart inverseStart(double r) const {
+    constexpr size_t n = kInverseNodes - 1;
+    const double scaled = r * static_cast<double>(n);
+    const size_t i = std::min(n - 1, static_cast<size_t>(scaled));
+    const InverseNode& a = inverseNodes_[i];
+    const InverseNode& b = inverseNodes_[i + 1];
+    const double t = scaled - static_cast<double>(i);
+    // Cubic Hermite in r (the inverse's slope is total / phi at the nodes), linear where phi
+    // vanishes at a node.
+    if (!(a.slope > 0 && b.slope > 0)) return {i, a.x, b.x, a.x + (b.x - a.x) * t};
+    const double s = 1 - t;
+    return {i, a.x, b.x, a.x + t * t * (3 - 2 * t) * (b.x - a.x) + t * s * (s * a.slope - t * b.slope)};
+  }
+  // x in phi's support with (integral of phi up to x) = r * integral phi: one Newton step from
+  // the Hermite start where it suffices, otherwise the bracketed solve.
+  double inversePhi(double r) const {
+    const InverseStart s = inverseStart(r);
+    if (const int p = inversePiece_[s.interval]; p >= 0) return phi_.newtonOnPiece(p, r * phi_.total, s.a, s.b, s.x);
+    return phi_.solve(r * phi_.total, s.a, s.b, s.x);
+  }
   int rowBlocks_ = 0;                    // blocks per view row (views layout)
   // Finishes a photon at grid point (gu, gv) of S intervals (I, J), global pixel (K, L) + (rs, rt).
   void finish(int I, int J, double gu, double gv, int K, int L, double rs, double rt, EmissionSample& out) const;
@@ -248,8 +293,10 @@ class EmissionSampler {
   // Calls f(level, offset, size) for every distribution of the tables.
   template <typename F>
   void forEachDistribution(F&& f) const;
+  size_t levelEntries(int level) const;   // entries of the level's distributions, all together
   size_t lookupEntries(int level) const;  // entries of the level's lookup table
   bool levelHasLookup(int level) const;
+  bool levelHasCumulative(int level) const;
   void computeFluxScale();
   void buildTables();
   std::string validate() const;  // empty when every stored value is in range

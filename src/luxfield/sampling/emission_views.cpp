@@ -1,10 +1,12 @@
 // The views layout of the emission sampler (emission.h): its tables and its batched sampling.
 //
-// Levels: 0 the views (weights M_mn, the chosen lookup), 1 the rows of each view (their sums of
-// E+, the chosen lookup), 2 the blocks of kViewBlock pixels of each row (their sums, binary
-// search), then the pixel of the block by E+ read from the coefficients. A batch walks the
-// levels for a group of photons at a time; before each level it prefetches, for every photon of
-// the group, what that level will read, so the misses of the group overlap.
+// Levels: 0 the views (weights M_mn, the chosen lookup), 1 the blocks of kViewBlock pixels of
+// each view's rows, all rows of a view in one distribution (their sums of E+, the chosen lookup;
+// an alias lookup reads one 8-byte entry, one cache line), then the pixel of the block by E+ read
+// from the coefficients. A batch walks the levels for a group of photons at a time; before each
+// level it prefetches, for every photon of the group, what that level will read, so the misses
+// of the group overlap, and it places the point of S (phi's inverses) while the first of them
+// are in flight.
 #include <algorithm>
 #include <cmath>
 
@@ -32,122 +34,211 @@ void blockSums(const LightField& lf, int m, int n, int j, int blocks, Positive&&
   }
 }
 
+// floor(i / n) for i, n below 2^40 from n's reciprocal: (i + 1/2) / n lies at least 1 / (2 n) from
+// an integer, far beyond the product's rounding (an integer division takes tens of cycles).
+inline size_t quotient(size_t i, double reciprocal) {
+  return static_cast<size_t>((static_cast<double>(i) + 0.5) * reciprocal);
+}
+
 }  // namespace
 
 void EmissionSampler::buildViewTables() {
   const LightFieldGeometry& g = lf_->geometry();
-  const size_t H = static_cast<size_t>(g.H), blocks = static_cast<size_t>(rowBlocks_);
+  const size_t blocks = static_cast<size_t>(rowBlocks_), perView = static_cast<size_t>(g.H) * blocks;
+  const bool alias = options_.lookup == Lookup::Alias;
   viewMass_.assign(g.viewCount(), 0.0);
   parallelFor(0, static_cast<int64_t>(g.viewCount()), [&](int64_t vi) {
     const size_t v = static_cast<size_t>(vi);
     const int m = static_cast<int>(v % static_cast<size_t>(g.Nu)), n = static_cast<int>(v / static_cast<size_t>(g.Nu));
-    thread_local std::vector<double> rows, sums;
-    rows.resize(H);
-    sums.resize(blocks);
-    for (size_t j = 0; j < H; ++j) {
-      blockSums(*lf_, m, n, static_cast<int>(j), rowBlocks_, positivePart, sums.data());
-      rows[j] = buildCumulative(sums, std::span<double>(&levels_[2].cdf[(v * H + j) * blocks], blocks));
+    thread_local std::vector<double> sums;
+    sums.resize(perView);
+    for (int j = 0; j < g.H; ++j) blockSums(*lf_, m, n, j, rowBlocks_, positivePart, &sums[static_cast<size_t>(j) * blocks]);
+    if (alias) {
+      viewMass_[v] = buildAliasFromWeights(sums, std::span<AliasEntry>(&levels_[1].alias[v * perView], perView));
+    } else {
+      viewMass_[v] = buildCumulative(sums, std::span<double>(&levels_[1].cdf[v * perView], perView));
+      buildLookup(1, v * perView, perView);
     }
-    viewMass_[v] = buildCumulative(rows, std::span<double>(&levels_[1].cdf[v * H], H));
-    buildLookup(1, v * H, H);
   });
-  const double mass = buildCumulative(viewMass_, std::span<double>(levels_[0].cdf.data(), g.viewCount()));
-  buildLookup(0, 0, g.viewCount());
+  double mass = 0;
+  if (alias) {
+    mass = buildAliasFromWeights(viewMass_, std::span<AliasEntry>(levels_[0].alias.data(), g.viewCount()));
+  } else {
+    mass = buildCumulative(viewMass_, std::span<double>(levels_[0].cdf.data(), g.viewCount()));
+    buildLookup(0, 0, g.viewCount());
+  }
   const double phiIntegral = lf_->basis().primal.function().integral();
   totalWeight_ = phiIntegral * phiIntegral * mass;
   proposalFlux_ = totalWeight_ * g.ds * g.dt;
 }
 
+namespace {
+
+// The coefficients by their index, read as LightField::coefficient() reads them, without its
+// dispatch on the storage: float32, half, and any storage through the light field.
+struct FloatPixels {
+  const float* data;
+  Color operator()(size_t i) const {
+    const float* p = data + 3 * i;
+    return {p[0], p[1], p[2]};
+  }
+  const void* address(size_t i) const { return data + 3 * i; }
+};
+struct HalfPixels {
+  const uint16_t* data;
+  double scale;
+  Color operator()(size_t i) const {
+    const uint16_t* h = data + 3 * i;
+    return {halfToFloat(h[0]) * scale, halfToFloat(h[1]) * scale, halfToFloat(h[2]) * scale};
+  }
+  const void* address(size_t i) const { return data + 3 * i; }
+};
+struct StoredPixels {
+  const LightField* lf;
+  Color operator()(size_t i) const { return lf->coefficient(i); }
+  const void* address(size_t i) const { return lf->address(i); }
+};
+
+}  // namespace
+
 void EmissionSampler::sampleViews(std::span<const Uniform4> u, std::span<EmissionSample> out) const {
+  if (const float* f = lf_->floatData()) return sampleViewsWith(FloatPixels{f}, u, out);
+  if (const uint16_t* h = lf_->halfData()) return sampleViewsWith(HalfPixels{h, lf_->halfScale()}, u, out);
+  sampleViewsWith(StoredPixels{lf_}, u, out);
+}
+
+template <typename Pixels>
+void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Uniform4> u, std::span<EmissionSample> out) const {
   const LightFieldGeometry& g = lf_->geometry();
-  const size_t H = static_cast<size_t>(g.H), blocks = static_cast<size_t>(rowBlocks_), views = g.viewCount();
-  const Level &l1 = levels_[1], &l2 = levels_[2];
+  const size_t blocks = static_cast<size_t>(rowBlocks_), perView = static_cast<size_t>(g.H) * blocks, views = g.viewCount();
+  const size_t W = static_cast<size_t>(g.W), viewPixels = g.pixelsPerView(), viewRow = static_cast<size_t>(g.Nu) * viewPixels;
+  const double perViewReal = static_cast<double>(perView), reciprocalNu = 1.0 / g.Nu, reciprocalBlocks = 1.0 / static_cast<double>(blocks);
+  const double u0 = g.uView(0), v0 = g.vView(0), s0 = g.s0(), t0 = g.t0();
+  const double pdfScale = 1 / (totalWeight_ * g.du * g.dv * g.ds * g.dt);
+  const Level& l1 = levels_[1];
+  const Lookup lookup = options_.lookup;
+  constexpr size_t kMost = 16;  // overlapping views along u kept in locals (more: the general evaluate())
   struct State {
+    size_t view, pixel;  // the chosen view and the index of its chosen pixel's coefficient
     int m, n, j, k, K, L, I, J;
-    size_t rows, row;
-    double r0, r1, r2, rs, gu, gv;
+    double r1, rs, gu, gv;
     bool alive;
   };
+  // 1. The view; prefetch the entry of its block table that the block lookup starts from; the
+  //    point of S from phi_m and phi_n while it is in flight.
+  auto viewStage = [&](State& s, size_t p) {
+    const Uniform4& x = u[p];
+    s.alive = totalWeight_ > 0;
+    if (!s.alive) {
+      out[p] = EmissionSample{};
+      return;
+    }
+    const DiscreteSample sv = pick(0, 0, views, x[0]);
+    s.view = sv.index;
+    s.n = static_cast<int>(quotient(s.view, reciprocalNu));
+    s.m = static_cast<int>(s.view) - s.n * g.Nu;
+    const size_t slot = s.view * perView + std::min(perView - 1, static_cast<size_t>(x[1] * perViewReal));
+    if (lookup == Lookup::Alias) prefetch(&l1.alias[slot]);
+    else prefetch(&l1.cdf[slot]);
+    if (lookup == Lookup::Inverted) prefetch(&l1.guide[slot]);
+    s.gu = s.m + inversePhi(sv.remainder);
+    s.gv = s.n + inversePhi(x[2]);
+    s.I = std::clamp(static_cast<int>(std::floor(s.gu - firstU_)), 0, NI_ - 1);
+    s.J = std::clamp(static_cast<int>(std::floor(s.gv - firstV_)), 0, NJ_ - 1);
+  };
+  // 2. The block (a row and a block of it); prefetch its coefficients.
+  auto blockStage = [&](State& s, size_t p) {
+    if (!s.alive) return;
+    const DiscreteSample sb = pick(1, s.view * perView, perView, u[p][1]);
+    const size_t row = quotient(sb.index, reciprocalBlocks);
+    s.j = static_cast<int>(row);
+    s.k = static_cast<int>(sb.index - row * blocks) * kViewBlock;
+    s.r1 = sb.remainder;
+    s.pixel = s.view * viewPixels + row * W + static_cast<size_t>(s.k);
+    prefetch(pixels.address(s.pixel));
+    prefetch(pixels.address(s.pixel + static_cast<size_t>(std::min(g.W - 1 - s.k, kViewBlock - 1))));
+  };
+  // 3. The pixel of the block by its E+; prefetch the coefficients of every view that overlaps
+  //    there.
+  auto pixelStage = [&](State& s, size_t p) {
+    if (!s.alive) return;
+    // The first pixel whose running sum exceeds the target (it has light, since the sum before
+    // it did not), counted without a branch per pixel.
+    double e[kViewBlock], cum[kViewBlock], total = 0;
+    const int pixelCount = std::min(g.W - s.k, kViewBlock);
+    for (int k = 0; k < pixelCount; ++k) cum[k] = (total += (e[k] = positivePart(pixels(s.pixel + static_cast<size_t>(k)))));
+    if (!(total > 0)) {  // only a damaged table leads here
+      s.alive = false;
+      out[p] = EmissionSample{};
+      return;
+    }
+    const double target = s.r1 * total;
+    int k = 0;
+    for (int q = 0; q + 1 < pixelCount; ++q) k += cum[q] <= target;
+    while (!(e[k] > 0)) --k;  // the last pixel with light (target at the block's very end)
+    s.rs = std::clamp((target - (k > 0 ? cum[k - 1] : 0.0)) / e[k], 0.0, kOneBelow);
+    s.K = s.k + k + g.offsetS(s.m);
+    s.L = s.j + g.offsetT(s.n);
+    for (const Overlap& ov : overlapV_[static_cast<size_t>(s.J)]) {
+      const int jj = s.L - ov.offset;
+      if (jj < 0 || jj >= g.H) continue;
+      const size_t row = static_cast<size_t>(ov.view) * viewRow + static_cast<size_t>(jj) * W;
+      for (const Overlap& ou : overlapU_[static_cast<size_t>(s.I)]) {
+        const int kk = s.K - ou.offset;
+        if (kk >= 0 && kk < g.W) prefetch(pixels.address(row + static_cast<size_t>(ou.view) * viewPixels + static_cast<size_t>(kk)));
+      }
+    }
+  };
+  // 4. The reconstruction sum_mn phi_m phi_n E_mn (RGB and E+, as evaluate() sums it), its pdf and
+  //    the photon.
+  auto photonStage = [&](const State& s, size_t p) {
+    if (!s.alive) return;
+    const double rt = u[p][3];
+    EmissionSample& o = out[p];
+    const std::vector<Overlap>& overlapsU = overlapU_[static_cast<size_t>(s.I)];
+    if (overlapsU.size() > kMost) return finish(s.I, s.J, s.gu, s.gv, s.K, s.L, s.rs, rt, o);
+    double wu[kMost];
+    size_t column[kMost], nu = 0;  // per view along u with light at gu: its weight, and the index of its column
+    for (const Overlap& ou : overlapsU) {
+      const int k = s.K - ou.offset;
+      if (k < 0 || k >= g.W) continue;
+      const double w = phi_(s.gu - ou.view);
+      if (w == 0) continue;
+      wu[nu] = w;
+      column[nu++] = static_cast<size_t>(ou.view) * viewPixels + static_cast<size_t>(k);
+    }
+    double r = 0, gr = 0, b = 0, q = 0;
+    for (const Overlap& ov : overlapV_[static_cast<size_t>(s.J)]) {
+      const int j = s.L - ov.offset;
+      if (j < 0 || j >= g.H) continue;
+      const double wv = phi_(s.gv - ov.view);
+      if (wv == 0) continue;
+      const size_t row = static_cast<size_t>(ov.view) * viewRow + static_cast<size_t>(j) * W;
+      for (size_t a = 0; a < nu; ++a) {
+        const double w = wu[a] * wv;
+        const Color e = pixels(row + column[a]);
+        r += w * e.r;
+        gr += w * e.g;
+        b += w * e.b;
+        q += w * positivePart(e);
+      }
+    }
+    o.ray.u = u0 + s.gu * g.du;
+    o.ray.v = v0 + s.gv * g.dv;
+    o.ray.s = s0 + (s.K + s.rs) * g.ds;
+    o.ray.t = t0 + (s.L + rt) * g.dt;
+    o.pdf4 = q * pdfScale;
+    completeSample({r, gr, b}, o);
+  };
+  // Each stage for a group of photons in turn, so that the misses of one stage's prefetches
+  // overlap across the group and have arrived when the next stage reads them.
   State st[kGroup];
   for (size_t base = 0; base < u.size(); base += kGroup) {
     const size_t count = std::min(kGroup, u.size() - base);
-    // 1. The view; prefetch the entry of its row table that the row lookup starts from.
-    for (size_t i = 0; i < count; ++i) {
-      State& s = st[i];
-      out[base + i] = EmissionSample{};
-      s.alive = totalWeight_ > 0;
-      if (!s.alive) continue;
-      const DiscreteSample sv = pick(0, 0, views, u[base + i][0]);
-      s.m = static_cast<int>(sv.index % static_cast<uint32_t>(g.Nu));
-      s.n = static_cast<int>(sv.index / static_cast<uint32_t>(g.Nu));
-      s.r0 = sv.remainder;
-      s.rows = static_cast<size_t>(sv.index) * H;
-      const size_t slot = s.rows + std::min(H - 1, static_cast<size_t>(u[base + i][1] * static_cast<double>(H)));
-      if (options_.lookup != Lookup::Alias) prefetch(&l1.cdf[slot]);  // the alias lookup reads no cdf
-      if (!l1.table.empty()) prefetch(&l1.table[slot]);
-      if (!l1.probability.empty()) prefetch(&l1.probability[slot]);
-    }
-    // 2. The row; prefetch the row's block table.
-    for (size_t i = 0; i < count; ++i) {
-      State& s = st[i];
-      if (!s.alive) continue;
-      const DiscreteSample sj = pick(1, s.rows, H, u[base + i][1]);
-      s.j = static_cast<int>(sj.index);
-      s.r1 = sj.remainder;
-      s.row = (s.rows + sj.index) * blocks;
-      for (size_t b = 0; b < blocks; b += 8) prefetch(&l2.cdf[s.row + b]);
-      prefetch(&l2.cdf[s.row + blocks - 1]);
-    }
-    // 3. The block; prefetch its coefficients.
-    for (size_t i = 0; i < count; ++i) {
-      State& s = st[i];
-      if (!s.alive) continue;
-      const DiscreteSample sb = sampleBinary(std::span<const double>(&l2.cdf[s.row], blocks), u[base + i][2]);
-      s.k = static_cast<int>(sb.index) * kViewBlock;
-      s.r2 = sb.remainder;
-      prefetch(lf_->address(s.m, s.n, s.k, s.j));
-      prefetch(lf_->address(s.m, s.n, std::min(g.W - 1, s.k + kViewBlock - 1), s.j));
-    }
-    // 4. The pixel of the block by its E+, the point of S from phi_m and phi_n; prefetch the
-    //    coefficients of every view that overlaps there.
-    for (size_t i = 0; i < count; ++i) {
-      State& s = st[i];
-      if (!s.alive) continue;
-      // The first pixel whose running sum exceeds the target (it has light, since the sum
-      // before it did not), counted without a branch per pixel.
-      double e[kViewBlock], cum[kViewBlock], total = 0;
-      const int end = std::min(g.W, s.k + kViewBlock), pixels = end - s.k;
-      for (int k = 0; k < pixels; ++k) cum[k] = (total += (e[k] = positivePart(lf_->E(s.m, s.n, s.k + k, s.j))));
-      if (!(total > 0)) {  // only a damaged table leads here
-        s.alive = false;
-        continue;
-      }
-      const double target = s.r2 * total;
-      int k = 0;
-      for (int q = 0; q + 1 < pixels; ++q) k += cum[q] <= target;
-      while (!(e[k] > 0)) --k;  // the last pixel with light (target at the block's very end)
-      s.rs = std::clamp((target - (k > 0 ? cum[k - 1] : 0.0)) / e[k], 0.0, kOneBelow);
-      k += s.k;
-      s.K = k + g.offsetS(s.m);
-      s.L = s.j + g.offsetT(s.n);
-      s.gu = s.m + inversePhi(s.r0);
-      s.gv = s.n + inversePhi(s.r1);
-      s.I = std::clamp(static_cast<int>(std::floor(s.gu - firstU_)), 0, NI_ - 1);
-      s.J = std::clamp(static_cast<int>(std::floor(s.gv - firstV_)), 0, NJ_ - 1);
-      for (const Overlap& ov : overlapV_[static_cast<size_t>(s.J)]) {
-        const int jj = s.L - g.offsetT(ov.view);
-        if (jj < 0 || jj >= g.H) continue;
-        for (const Overlap& ou : overlapU_[static_cast<size_t>(s.I)]) {
-          const int kk = s.K - g.offsetS(ou.view);
-          if (kk >= 0 && kk < g.W) prefetch(lf_->address(ou.view, ov.view, kk, jj));
-        }
-      }
-    }
-    // 5. The reconstruction, its pdf and the photon.
-    for (size_t i = 0; i < count; ++i) {
-      const State& s = st[i];
-      if (s.alive) finish(s.I, s.J, s.gu, s.gv, s.K, s.L, s.rs, u[base + i][3], out[base + i]);
-    }
+    for (size_t i = 0; i < count; ++i) viewStage(st[i], base + i);
+    for (size_t i = 0; i < count; ++i) blockStage(st[i], base + i);
+    for (size_t i = 0; i < count; ++i) pixelStage(st[i], base + i);
+    for (size_t i = 0; i < count; ++i) photonStage(st[i], base + i);
   }
 }
 
@@ -161,9 +252,7 @@ void EmissionSampler::computeViewMassViews() {
     double mass = 0;
     for (int j = 0; j < g.H; ++j) {  // the sums in buildViewTables' order
       blockSums(*lf_, m, n, j, rowBlocks_, positivePart, sums.data());
-      double row = 0;
-      for (double x : sums) row += x;
-      mass += row;
+      for (double x : sums) mass += x;
     }
     viewMass_[v] = mass;
   });

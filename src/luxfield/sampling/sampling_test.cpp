@@ -658,12 +658,14 @@ TEST(EmissionSampler, SavedTableIsLoadedAndAStaleOneRebuilt) {
 // Issue 18, class 1: a table whose header and key are intact but whose contents are damaged was
 // used as it was (segfaults, NaN or zero-direction photons). Each damage is refused by load()
 // naming the file and what is wrong, and open() rebuilds the table, whose photons are then right.
-// The stored arrays, in order: [0] the proposal, then per level (cumulative, alias probabilities,
-// alias indices) at [1 + 3 level ...]; which array each damage goes to, per layout (the views
-// layout has no proposal and no lookup below level 1), and the byte of the flipped bit.
+// The stored arrays, in order: [0] the proposal, then per level (cumulative, alias entries, guide)
+// at [1 + 3 level ...]; which array each damage goes to, per layout (the views layout has no
+// proposal, no cumulative table with the alias lookup and only two levels), and the byte of the
+// flipped bit.
 struct DamageSites {
   TableLayout layout;
-  size_t aliasIndex, cumulative, aliasProbability, count, flip, flipOffset;
+  size_t alias, cumulative, count, flip, flipOffset;
+  bool hasCumulative;
 };
 
 class DamagedTable : public ::testing::TestWithParam<DamageSites> {};
@@ -684,10 +686,11 @@ TEST_P(DamagedTable, IsRefusedAndRebuilt) {
     pristine.assign(std::istreambuf_iterator<char>(in), {});
   }
   // Offsets of the stored arrays: the 36-byte header, then (count, entries) for the proposal and
-  // per level the cumulative table (8 bytes), alias probabilities (4) and alias indices (4).
+  // per level the cumulative table (8 bytes), the alias entries (8: probability, index) and the
+  // guide table (4).
   std::vector<size_t> begin;
   size_t at = 36;
-  const size_t sizes[13] = {4, 8, 4, 4, 8, 4, 4, 8, 4, 4, 8, 4, 4};
+  const size_t sizes[13] = {4, 8, 8, 4, 8, 8, 4, 8, 8, 4, 8, 8, 4};
   for (size_t a = 0; a < 13; ++a) {
     uint64_t n = 0;
     std::memcpy(&n, pristine.data() + at, 8);
@@ -723,12 +726,13 @@ TEST_P(DamagedTable, IsRefusedAndRebuilt) {
   };
   auto put = [](std::string& bytes, size_t offset, auto value) { std::memcpy(bytes.data() + offset, &value, sizeof value); };
   const uint32_t huge = 0xfffffff0u;
-  damaged("alias index out of range", [&](std::string& b) { put(b, begin[site.aliasIndex] + 4, huge); }, "alias index");
-  damaged("NaN in a cumulative entry", [&](std::string& b) { put(b, begin[site.cumulative] + 8, std::nan("")); },
-          "cumulative entry");
+  damaged("alias index out of range", [&](std::string& b) { put(b, begin[site.alias] + 4, huge); }, "alias index");
+  if (site.hasCumulative)
+    damaged("NaN in a cumulative entry", [&](std::string& b) { put(b, begin[site.cumulative] + 8, std::nan("")); },
+            "cumulative entry");
   if (site.layout == TableLayout::Cells)
     damaged("NaN in the proposal", [&](std::string& b) { put(b, begin[0] + 4, std::nanf("")); }, "proposal entry");
-  damaged("alias probability > 1", [&](std::string& b) { put(b, begin[site.aliasProbability], 7.0f); }, "alias probability");
+  damaged("alias probability > 1", [&](std::string& b) { put(b, begin[site.alias] + 8, 7.0f); }, "alias probability");
   damaged("count changed", [&](std::string& b) { put(b, begin[site.count] - 8, uint64_t{1} << 60); }, "entries");
   damaged("a flipped low bit", [&](std::string& b) { b[begin[site.flip] + site.flipOffset] ^= 1; }, "checksum");
   damaged("trailing bytes", [&](std::string& b) { b += "xyz"; }, "trailing bytes");
@@ -737,8 +741,10 @@ TEST_P(DamagedTable, IsRefusedAndRebuilt) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Layouts, DamagedTable,
-                         ::testing::Values(DamageSites{TableLayout::Cells, 12, 10, 11, 4, 0, 20},
-                                           DamageSites{TableLayout::Views, 6, 7, 5, 4, 7, 32}),
+                         ::testing::Values(DamageSites{TableLayout::Cells, 11, 10, 4, 0, 20, true},
+                                           // the flipped bit in an alias index (one in a probability
+                                           // of 1 could make it exceed 1)
+                                           DamageSites{TableLayout::Views, 5, 0, 5, 5, 36, false}),
                          [](const auto& p) { return toString(p.param.layout); });
 
 }  // namespace
