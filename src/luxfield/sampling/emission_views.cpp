@@ -155,8 +155,11 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
     s.k = static_cast<int>(sb.index - row * blocks) * kViewBlock;
     s.r1 = sb.remainder;
     s.pixel = s.view * viewPixels + row * W + static_cast<size_t>(s.k);
-    prefetch(pixels.address(s.pixel));
-    prefetch(pixels.address(s.pixel + static_cast<size_t>(std::min(g.W - 1 - s.k, kViewBlock - 1))));
+    // Every line of the block (8 float pixels can span three).
+    const char* first = static_cast<const char*>(pixels.address(s.pixel));
+    const char* last = static_cast<const char*>(pixels.address(s.pixel + static_cast<size_t>(std::min(g.W - 1 - s.k, kViewBlock - 1))));
+    for (const char* line = first; line <= last; line += 64) prefetch(line);
+    prefetch(last);
   };
   // 3. The pixel of the block by its E+; prefetch the coefficients of every view that overlaps
   //    there.
