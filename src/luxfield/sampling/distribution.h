@@ -63,10 +63,12 @@ void buildAlias(std::span<const double> cdf, std::span<AliasEntry> table);
 // gives the uniform distribution). Returns the sum of the weights.
 double buildAliasFromWeights(std::span<const double> weights, std::span<AliasEntry> table);
 inline DiscreteSample sampleAlias(std::span<const AliasEntry> table, double u) {
-  const size_t n = table.size();
+  // Through signed integers: x86-64 converts between double and int64 in one instruction, but
+  // not between double and uint64 (tables here are far below 2^63 entries).
+  const auto n = static_cast<int64_t>(table.size());
   const double x = u * static_cast<double>(n);
-  const size_t i = std::min(n - 1, static_cast<size_t>(x));
-  const AliasEntry e = table[i];
+  const int64_t i = std::min(n - 1, static_cast<int64_t>(x));
+  const AliasEntry e = table[static_cast<size_t>(i)];
   const double f = x - static_cast<double>(i), q = e.probability;
   // Selected without a branch (f < q is a coin toss).
   const bool own = f < q;

@@ -798,21 +798,6 @@ void EmissionSampler::finish(int I, int J, double gu, double gv, int K, int L, d
   completeSample(rgb, out);
 }
 
-void EmissionSampler::completeSample(const Color& rgb, EmissionSample& out) const {
-  const LightFieldGeometry& g = lf_->geometry();
-  // Flux density sum phi phi E / (du dv), clamped, over the pdf (one division for all six).
-  const double scale = out.pdf4 > 0 ? 1 / (g.du * g.dv * out.pdf4) : 0;
-  for (size_t c = 0; c < 3; ++c) {
-    out.power[c] = fluxScale_[c] * std::max(0.0, rgb[c]) * scale;
-    out.signedPower[c] = rgb[c] * scale;
-  }
-  const Vec3 d(out.ray.s - out.ray.u, out.ray.t - out.ray.v, g.d);
-  const double R = length(d), inverseR = 1 / R;
-  out.origin = Vec3(out.ray.u, out.ray.v, g.zS);
-  out.direction = d * inverseR;
-  out.pdf = out.pdf4 * R * R * R / g.d;
-}
-
 bool EmissionSampler::locate(const TwoPlaneRay& r, int& I, int& J, int& K, int& L, double& gu, double& gv) const {
   const LightFieldGeometry& g = lf_->geometry();
   gu = (r.u - g.uView(0)) / g.du;

@@ -266,12 +266,12 @@ class EmissionSampler {
     double a, b, x;
   };
   InverseStart inverseStart(double r) const {
-    constexpr size_t n = kInverseNodes - 1;
+    constexpr int64_t n = kInverseNodes - 1;
     const double scaled = r * static_cast<double>(n);
-    const size_t i = std::min(n - 1, static_cast<size_t>(scaled));
+    const auto i = static_cast<size_t>(std::clamp(static_cast<int64_t>(scaled), int64_t{0}, n - 1));  // signed: one instruction
     const InverseNode& a = inverseNodes_[i];
     const InverseNode& b = inverseNodes_[i + 1];
-    const double t = scaled - static_cast<double>(i);
+    const double t = scaled - static_cast<double>(static_cast<int64_t>(i));
     // Cubic Hermite in r (the inverse's slope is total / phi at the nodes), linear where phi
     // vanishes at a node.
     if (!(a.slope > 0 && b.slope > 0)) return {i, a.x, b.x, a.x + (b.x - a.x) * t};
@@ -289,7 +289,20 @@ class EmissionSampler {
   // Finishes a photon at grid point (gu, gv) of S intervals (I, J), global pixel (K, L) + (rs, rt).
   void finish(int I, int J, double gu, double gv, int K, int L, double rs, double rt, EmissionSample& out) const;
   // The powers, origin, direction and solid-angle pdf from the reconstruction and pdf4.
-  void completeSample(const Color& rgb, EmissionSample& out) const;
+  void completeSample(const Color& rgb, EmissionSample& out) const {
+    const LightFieldGeometry& g = lf_->geometry();
+    // Flux density sum phi phi E / (du dv), clamped, over the pdf (one division for all six).
+    const double scale = out.pdf4 > 0 ? 1 / (g.du * g.dv * out.pdf4) : 0;
+    for (size_t c = 0; c < 3; ++c) {
+      out.power[c] = fluxScale_[c] * std::max(0.0, rgb[c]) * scale;
+      out.signedPower[c] = rgb[c] * scale;
+    }
+    const Vec3 d(out.ray.s - out.ray.u, out.ray.t - out.ray.v, g.d);
+    const double R = length(d), inverseR = 1 / R;
+    out.origin = Vec3(out.ray.u, out.ray.v, g.zS);
+    out.direction = d * inverseR;
+    out.pdf = out.pdf4 * R * R * R / g.d;
+  }
   // Calls f(level, offset, size) for every distribution of the tables.
   template <typename F>
   void forEachDistribution(F&& f) const;

@@ -22,6 +22,12 @@ constexpr double kOneBelow = 1.0 - 0x1.0p-53;
 constexpr size_t kGroup = 32;  // photons in flight: enough misses to cover the memory latency
 
 inline void prefetch(const void* p) { __builtin_prefetch(p, 0, 3); }
+// Every cache line of [p, p + bytes): a 12-byte float pixel spans two lines one time in eight,
+// and a miss on its second line costs what the prefetch of the first saved.
+inline void prefetchRange(const void* p, size_t bytes) {
+  const auto first = reinterpret_cast<uintptr_t>(p) & ~uintptr_t{63}, last = reinterpret_cast<uintptr_t>(p) + bytes - 1;
+  for (uintptr_t line = first; line <= last; line += 64) prefetch(reinterpret_cast<const void*>(line));
+}
 
 // The sums of E+ over the blocks of row j of view (m, n), in the order sampling reads them.
 template <typename Positive>
@@ -35,10 +41,13 @@ void blockSums(const LightField& lf, int m, int n, int j, int blocks, Positive&&
 }
 
 // floor(i / n) for i, n below 2^40 from n's reciprocal: (i + 1/2) / n lies at least 1 / (2 n) from
-// an integer, far beyond the product's rounding (an integer division takes tens of cycles).
+// an integer, far beyond the product's rounding (an integer division takes tens of cycles). Through
+// int64, which x86-64 converts to and from double in one instruction (uint64 takes several).
 inline size_t quotient(size_t i, double reciprocal) {
-  return static_cast<size_t>((static_cast<double>(i) + 0.5) * reciprocal);
+  return static_cast<size_t>(static_cast<int64_t>((static_cast<double>(static_cast<int64_t>(i)) + 0.5) * reciprocal));
 }
+// floor(x) for x >= 0 below 2^31 (std::floor is a call without SSE 4.1), clamped to [0, n - 1].
+inline int floorIndex(double x, int n) { return std::min(n - 1, static_cast<int>(std::max(0.0, x))); }
 
 }  // namespace
 
@@ -75,8 +84,9 @@ void EmissionSampler::buildViewTables() {
 namespace {
 
 // The coefficients by their index, read as LightField::coefficient() reads them, without its
-// dispatch on the storage: float32, half, and any storage through the light field.
+// dispatch on the storage: float32, half, and the rest (signed RGBE) through the light field.
 struct FloatPixels {
+  static constexpr size_t kBytes = 12;  // stored bytes a pixel
   const float* data;
   Color operator()(size_t i) const {
     const float* p = data + 3 * i;
@@ -85,6 +95,7 @@ struct FloatPixels {
   const void* address(size_t i) const { return data + 3 * i; }
 };
 struct HalfPixels {
+  static constexpr size_t kBytes = 6;
   const uint16_t* data;
   double scale;
   Color operator()(size_t i) const {
@@ -94,6 +105,7 @@ struct HalfPixels {
   const void* address(size_t i) const { return data + 3 * i; }
 };
 struct StoredPixels {
+  static constexpr size_t kBytes = 4;  // signed RGBE, the storage left
   const LightField* lf;
   Color operator()(size_t i) const { return lf->coefficient(i); }
   const void* address(size_t i) const { return lf->address(i); }
@@ -112,10 +124,11 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
   const LightFieldGeometry& g = lf_->geometry();
   const size_t blocks = static_cast<size_t>(rowBlocks_), perView = static_cast<size_t>(g.H) * blocks, views = g.viewCount();
   const size_t W = static_cast<size_t>(g.W), viewPixels = g.pixelsPerView(), viewRow = static_cast<size_t>(g.Nu) * viewPixels;
-  const double perViewReal = static_cast<double>(perView), reciprocalNu = 1.0 / g.Nu, reciprocalBlocks = 1.0 / static_cast<double>(blocks);
+  const int64_t perViewLast = static_cast<int64_t>(perView) - 1;
+  const double perViewReal = static_cast<double>(perViewLast + 1), reciprocalNu = 1.0 / g.Nu, reciprocalBlocks = 1.0 / static_cast<double>(blocks);
   const double u0 = g.uView(0), v0 = g.vView(0), s0 = g.s0(), t0 = g.t0();
   const double pdfScale = 1 / (totalWeight_ * g.du * g.dv * g.ds * g.dt);
-  const Level& l1 = levels_[1];
+  const Level &l0 = levels_[0], &l1 = levels_[1];
   const Lookup lookup = options_.lookup;
   constexpr size_t kMost = 16;  // overlapping views along u kept in locals (more: the general evaluate())
   struct State {
@@ -133,33 +146,31 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
       out[p] = EmissionSample{};
       return;
     }
-    const DiscreteSample sv = pick(0, 0, views, x[0]);
+    const DiscreteSample sv = lookup == Lookup::Alias ? sampleAlias(std::span<const AliasEntry>(l0.alias.data(), views), x[0])
+                                                      : pick(0, 0, views, x[0]);
     s.view = sv.index;
     s.n = static_cast<int>(quotient(s.view, reciprocalNu));
     s.m = static_cast<int>(s.view) - s.n * g.Nu;
-    const size_t slot = s.view * perView + std::min(perView - 1, static_cast<size_t>(x[1] * perViewReal));
+    const size_t slot = s.view * perView + static_cast<size_t>(std::min(perViewLast, static_cast<int64_t>(x[1] * perViewReal)));
     if (lookup == Lookup::Alias) prefetch(&l1.alias[slot]);
     else prefetch(&l1.cdf[slot]);
     if (lookup == Lookup::Inverted) prefetch(&l1.guide[slot]);
     s.gu = s.m + inversePhi(sv.remainder);
     s.gv = s.n + inversePhi(x[2]);
-    s.I = std::clamp(static_cast<int>(std::floor(s.gu - firstU_)), 0, NI_ - 1);
-    s.J = std::clamp(static_cast<int>(std::floor(s.gv - firstV_)), 0, NJ_ - 1);
+    s.I = floorIndex(s.gu - firstU_, NI_);
+    s.J = floorIndex(s.gv - firstV_, NJ_);
   };
   // 2. The block (a row and a block of it); prefetch its coefficients.
   auto blockStage = [&](State& s, size_t p) {
     if (!s.alive) return;
-    const DiscreteSample sb = pick(1, s.view * perView, perView, u[p][1]);
+    const DiscreteSample sb = lookup == Lookup::Alias ? sampleAlias(std::span<const AliasEntry>(&l1.alias[s.view * perView], perView), u[p][1])
+                                                      : pick(1, s.view * perView, perView, u[p][1]);
     const size_t row = quotient(sb.index, reciprocalBlocks);
     s.j = static_cast<int>(row);
     s.k = static_cast<int>(sb.index - row * blocks) * kViewBlock;
     s.r1 = sb.remainder;
     s.pixel = s.view * viewPixels + row * W + static_cast<size_t>(s.k);
-    // Every line of the block (8 float pixels can span three).
-    const char* first = static_cast<const char*>(pixels.address(s.pixel));
-    const char* last = static_cast<const char*>(pixels.address(s.pixel + static_cast<size_t>(std::min(g.W - 1 - s.k, kViewBlock - 1))));
-    for (const char* line = first; line <= last; line += 64) prefetch(line);
-    prefetch(last);
+    prefetchRange(pixels.address(s.pixel), Pixels::kBytes * static_cast<size_t>(std::min(g.W - s.k, kViewBlock)));
   };
   // 3. The pixel of the block by its E+; prefetch the coefficients of every view that overlaps
   //    there.
@@ -188,7 +199,8 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
       const size_t row = static_cast<size_t>(ov.view) * viewRow + static_cast<size_t>(jj) * W;
       for (const Overlap& ou : overlapU_[static_cast<size_t>(s.I)]) {
         const int kk = s.K - ou.offset;
-        if (kk >= 0 && kk < g.W) prefetch(pixels.address(row + static_cast<size_t>(ou.view) * viewPixels + static_cast<size_t>(kk)));
+        if (kk >= 0 && kk < g.W)
+          prefetchRange(pixels.address(row + static_cast<size_t>(ou.view) * viewPixels + static_cast<size_t>(kk)), Pixels::kBytes);
       }
     }
   };
@@ -234,14 +246,23 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
     completeSample({r, gr, b}, o);
   };
   // Each stage for a group of photons in turn, so that the misses of one stage's prefetches
-  // overlap across the group and have arrived when the next stage reads them.
-  State st[kGroup];
-  for (size_t base = 0; base < u.size(); base += kGroup) {
-    const size_t count = std::min(kGroup, u.size() - base);
-    for (size_t i = 0; i < count; ++i) viewStage(st[i], base + i);
-    for (size_t i = 0; i < count; ++i) blockStage(st[i], base + i);
-    for (size_t i = 0; i < count; ++i) pixelStage(st[i], base + i);
-    for (size_t i = 0; i < count; ++i) photonStage(st[i], base + i);
+  // overlap across the group; the last stage a group later, so that the misses of the
+  // overlapping views' coefficients (the most) overlap the next group's first three stages.
+  State st[2][kGroup];
+  const size_t groups = (u.size() + kGroup - 1) / kGroup;
+  for (size_t group = 0; group <= groups; ++group) {
+    State* now = st[group % 2];
+    if (group < groups) {
+      const size_t base = group * kGroup, count = std::min(kGroup, u.size() - base);
+      for (size_t i = 0; i < count; ++i) viewStage(now[i], base + i);
+      for (size_t i = 0; i < count; ++i) blockStage(now[i], base + i);
+      for (size_t i = 0; i < count; ++i) pixelStage(now[i], base + i);
+    }
+    if (group > 0) {
+      State* before = st[(group + 1) % 2];
+      const size_t base = (group - 1) * kGroup, count = std::min(kGroup, u.size() - base);
+      for (size_t i = 0; i < count; ++i) photonStage(before[i], base + i);
+    }
   }
 }
 
