@@ -265,24 +265,40 @@ class EmissionSampler {
     size_t interval;
     double a, b, x;
   };
-  InverseStart inverseStart(double r) const {
+  // The interval of r and its position t in it.
+  static size_t inverseInterval(double r, double& t) {
     constexpr int64_t n = kInverseNodes - 1;
     const double scaled = r * static_cast<double>(n);
-    const auto i = static_cast<size_t>(std::clamp(static_cast<int64_t>(scaled), int64_t{0}, n - 1));  // signed: one instruction
+    const int64_t i = std::clamp(static_cast<int64_t>(scaled), int64_t{0}, n - 1);  // signed: one instruction
+    t = scaled - static_cast<double>(i);
+    return static_cast<size_t>(i);
+  }
+  // Cubic Hermite in r (the inverse's slope is total / phi at the nodes).
+  static double hermite(const InverseNode& a, const InverseNode& b, double t) {
+    const double s = 1 - t;
+    return a.x + t * t * (3 - 2 * t) * (b.x - a.x) + t * s * (s * a.slope - t * b.slope);
+  }
+  InverseStart inverseStart(double r) const {
+    double t = 0;
+    const size_t i = inverseInterval(r, t);
     const InverseNode& a = inverseNodes_[i];
     const InverseNode& b = inverseNodes_[i + 1];
-    const double t = scaled - static_cast<double>(static_cast<int64_t>(i));
-    // Cubic Hermite in r (the inverse's slope is total / phi at the nodes), linear where phi
-    // vanishes at a node.
+    // Linear where phi vanishes at a node.
     if (!(a.slope > 0 && b.slope > 0)) return {i, a.x, b.x, a.x + (b.x - a.x) * t};
-    const double s = 1 - t;
-    return {i, a.x, b.x, a.x + t * t * (3 - 2 * t) * (b.x - a.x) + t * s * (s * a.slope - t * b.slope)};
+    return {i, a.x, b.x, hermite(a, b, t)};
   }
   // x in phi's support with (integral of phi up to x) = r * integral phi: one Newton step from
-  // the Hermite start where it suffices, otherwise the bracketed solve.
+  // the Hermite start where it suffices (there phi is above 0 at both nodes: the start is
+  // inverseStart's), otherwise the bracketed solve.
   double inversePhi(double r) const {
+    double t = 0;
+    const size_t i = inverseInterval(r, t);
+    if (const int p = inversePiece_[i]; p >= 0) {
+      const InverseNode& a = inverseNodes_[i];
+      const InverseNode& b = inverseNodes_[i + 1];
+      return phi_.newtonOnPiece(p, r * phi_.total, a.x, b.x, hermite(a, b, t));
+    }
     const InverseStart s = inverseStart(r);
-    if (const int p = inversePiece_[s.interval]; p >= 0) return phi_.newtonOnPiece(p, r * phi_.total, s.a, s.b, s.x);
     return phi_.solve(r * phi_.total, s.a, s.b, s.x);
   }
   int rowBlocks_ = 0;                    // blocks per view row (views layout)

@@ -19,7 +19,6 @@ namespace luxfield {
 namespace {
 
 constexpr double kOneBelow = 1.0 - 0x1.0p-53;
-constexpr size_t kGroup = 32;  // photons in flight: enough misses to cover the memory latency
 
 inline void prefetch(const void* p) { __builtin_prefetch(p, 0, 3); }
 // Every cache line of [p, p + bytes): a 12-byte float pixel spans two lines one time in eight,
@@ -27,6 +26,12 @@ inline void prefetch(const void* p) { __builtin_prefetch(p, 0, 3); }
 inline void prefetchRange(const void* p, size_t bytes) {
   const auto first = reinterpret_cast<uintptr_t>(p) & ~uintptr_t{63}, last = reinterpret_cast<uintptr_t>(p) + bytes - 1;
   for (uintptr_t line = first; line <= last; line += 64) prefetch(reinterpret_cast<const void*>(line));
+}
+// The same for one pixel (at most 64 bytes): its first and last byte, without a loop.
+template <size_t kBytes>
+inline void prefetchPixel(const void* p) {
+  prefetch(p);
+  if constexpr (kBytes > 1) prefetch(static_cast<const char*>(p) + kBytes - 1);
 }
 
 // The sums of E+ over the blocks of row j of view (m, n), in the order sampling reads them.
@@ -130,12 +135,17 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
   const double pdfScale = 1 / (totalWeight_ * g.du * g.dv * g.ds * g.dt);
   const Level &l0 = levels_[0], &l1 = levels_[1];
   const Lookup lookup = options_.lookup;
-  constexpr size_t kMost = 16;  // overlapping views along u kept in locals (more: the general evaluate())
+  // The overlapping views along each axis with light at the photon, kept in the state for the
+  // last stage (more than kMost along an axis: the general finish()).
+  constexpr size_t kMost = 4;
   struct State {
     size_t view, pixel;  // the chosen view and the index of its chosen pixel's coefficient
     int m, n, j, k, K, L, I, J;
     double r1, rs, gu, gv;
-    bool alive;
+    bool alive, general;
+    uint32_t nu, nv;
+    double wu[kMost], wv[kMost];      // phi_m(gu), phi_n(gv)
+    size_t column[kMost], row[kMost];  // coefficient index = row[b] + column[a]
   };
   // 1. The view; prefetch the entry of its block table that the block lookup starts from; the
   //    point of S from phi_m and phi_n while it is in flight.
@@ -193,15 +203,28 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
     s.rs = std::clamp((target - (k > 0 ? cum[k - 1] : 0.0)) / e[k], 0.0, kOneBelow);
     s.K = s.k + k + g.offsetS(s.m);
     s.L = s.j + g.offsetT(s.n);
-    for (const Overlap& ov : overlapV_[static_cast<size_t>(s.J)]) {
+    const std::vector<Overlap>& overlapsU = overlapU_[static_cast<size_t>(s.I)];
+    const std::vector<Overlap>& overlapsV = overlapV_[static_cast<size_t>(s.J)];
+    s.general = overlapsU.size() > kMost || overlapsV.size() > kMost;
+    if (s.general) return;
+    s.nu = s.nv = 0;
+    for (const Overlap& ov : overlapsV) {
       const int jj = s.L - ov.offset;
       if (jj < 0 || jj >= g.H) continue;
-      const size_t row = static_cast<size_t>(ov.view) * viewRow + static_cast<size_t>(jj) * W;
-      for (const Overlap& ou : overlapU_[static_cast<size_t>(s.I)]) {
-        const int kk = s.K - ou.offset;
-        if (kk >= 0 && kk < g.W)
-          prefetchRange(pixels.address(row + static_cast<size_t>(ou.view) * viewPixels + static_cast<size_t>(kk)), Pixels::kBytes);
-      }
+      const double w = phi_(s.gv - ov.view);
+      if (w == 0) continue;
+      s.wv[s.nv] = w;
+      s.row[s.nv++] = static_cast<size_t>(ov.view) * viewRow + static_cast<size_t>(jj) * W;
+    }
+    for (const Overlap& ou : overlapsU) {
+      const int kk = s.K - ou.offset;
+      if (kk < 0 || kk >= g.W) continue;
+      const double w = phi_(s.gu - ou.view);
+      if (w == 0) continue;
+      s.wu[s.nu] = w;
+      s.column[s.nu] = static_cast<size_t>(ou.view) * viewPixels + static_cast<size_t>(kk);
+      for (uint32_t b = 0; b < s.nv; ++b) prefetchPixel<Pixels::kBytes>(pixels.address(s.row[b] + s.column[s.nu]));
+      ++s.nu;
     }
   };
   // 4. The reconstruction sum_mn phi_m phi_n E_mn (RGB and E+, as evaluate() sums it), its pdf and
@@ -210,34 +233,17 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
     if (!s.alive) return;
     const double rt = u[p][3];
     EmissionSample& o = out[p];
-    const std::vector<Overlap>& overlapsU = overlapU_[static_cast<size_t>(s.I)];
-    if (overlapsU.size() > kMost) return finish(s.I, s.J, s.gu, s.gv, s.K, s.L, s.rs, rt, o);
-    double wu[kMost];
-    size_t column[kMost], nu = 0;  // per view along u with light at gu: its weight, and the index of its column
-    for (const Overlap& ou : overlapsU) {
-      const int k = s.K - ou.offset;
-      if (k < 0 || k >= g.W) continue;
-      const double w = phi_(s.gu - ou.view);
-      if (w == 0) continue;
-      wu[nu] = w;
-      column[nu++] = static_cast<size_t>(ou.view) * viewPixels + static_cast<size_t>(k);
-    }
+    if (s.general) return finish(s.I, s.J, s.gu, s.gv, s.K, s.L, s.rs, rt, o);
     double r = 0, gr = 0, b = 0, q = 0;
-    for (const Overlap& ov : overlapV_[static_cast<size_t>(s.J)]) {
-      const int j = s.L - ov.offset;
-      if (j < 0 || j >= g.H) continue;
-      const double wv = phi_(s.gv - ov.view);
-      if (wv == 0) continue;
-      const size_t row = static_cast<size_t>(ov.view) * viewRow + static_cast<size_t>(j) * W;
-      for (size_t a = 0; a < nu; ++a) {
-        const double w = wu[a] * wv;
-        const Color e = pixels(row + column[a]);
+    for (uint32_t c = 0; c < s.nv; ++c)
+      for (uint32_t a = 0; a < s.nu; ++a) {
+        const double w = s.wu[a] * s.wv[c];
+        const Color e = pixels(s.row[c] + s.column[a]);
         r += w * e.r;
         gr += w * e.g;
         b += w * e.b;
         q += w * positivePart(e);
       }
-    }
     o.ray.u = u0 + s.gu * g.du;
     o.ray.v = v0 + s.gv * g.dv;
     o.ray.s = s0 + (s.K + s.rs) * g.ds;
@@ -245,24 +251,18 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
     o.pdf4 = q * pdfScale;
     completeSample({r, gr, b}, o);
   };
-  // Each stage for a group of photons in turn, so that the misses of one stage's prefetches
-  // overlap across the group; the last stage a group later, so that the misses of the
-  // overlapping views' coefficients (the most) overlap the next group's first three stages.
-  State st[2][kGroup];
-  const size_t groups = (u.size() + kGroup - 1) / kGroup;
-  for (size_t group = 0; group <= groups; ++group) {
-    State* now = st[group % 2];
-    if (group < groups) {
-      const size_t base = group * kGroup, count = std::min(kGroup, u.size() - base);
-      for (size_t i = 0; i < count; ++i) viewStage(now[i], base + i);
-      for (size_t i = 0; i < count; ++i) blockStage(now[i], base + i);
-      for (size_t i = 0; i < count; ++i) pixelStage(now[i], base + i);
-    }
-    if (group > 0) {
-      State* before = st[(group + 1) % 2];
-      const size_t base = (group - 1) * kGroup, count = std::min(kGroup, u.size() - base);
-      for (size_t i = 0; i < count; ++i) photonStage(before[i], base + i);
-    }
+  // A software pipeline: at step t photon t enters the first stage, and the photons kLag, 2 kLag
+  // and 3 kLag steps before it go through the next three, so that every stage's prefetches have
+  // kLag photons' work to arrive in and the misses spread evenly over the arithmetic (the stages
+  // for a whole group at a time, each prefetching for the next, were 10 % slower: their misses
+  // came in bursts that filled the core's miss buffers).
+  constexpr size_t kLag = 8, kRing = 32;  // kRing > 3 kLag, a power of 2
+  State st[kRing];
+  for (size_t t = 0; t < u.size() + 3 * kLag; ++t) {
+    if (t >= 3 * kLag) photonStage(st[(t - 3 * kLag) % kRing], t - 3 * kLag);
+    if (t >= 2 * kLag && t - 2 * kLag < u.size()) pixelStage(st[(t - 2 * kLag) % kRing], t - 2 * kLag);
+    if (t >= kLag && t - kLag < u.size()) blockStage(st[(t - kLag) % kRing], t - kLag);
+    if (t < u.size()) viewStage(st[t % kRing], t);
   }
 }
 
