@@ -30,8 +30,9 @@ namespace {
 
 constexpr char kMagic[8] = {'L', 'X', 'F', 'S', 'A', 'M', 'P', '1'};
 // 2: a checksum of the contents ends the file; 3: the layout; 4: alias entries (probability and
-// alias side by side), the views layout's rows and blocks in one level.
-constexpr uint32_t kTableVersion = 4;
+// alias side by side), the views layout's rows and blocks in one level; 5: the views layout's
+// weights are sums of the clamped channels (three times the means).
+constexpr uint32_t kTableVersion = 5;
 
 // x in [a, b] with F(x) = target for the antiderivative F of phi >= 0 (Newton, kept inside a
 // bisection bracket).
@@ -540,7 +541,7 @@ void EmissionSampler::computeSweep() const {
         own.resize(g.pixelsPerView());
         const int m = static_cast<int>(v % g.Nu), n = static_cast<int>(v / g.Nu);
         for (int j = 0; j < g.H; ++j)
-          for (int k = 0; k < g.W; ++k) own[static_cast<size_t>(j) * g.W + k] = static_cast<float>(positivePart(lf_->E(m, n, k, j)));
+          for (int k = 0; k < g.W; ++k) own[static_cast<size_t>(j) * g.W + k] = static_cast<float>(positiveSum(lf_->E(m, n, k, j)));
         src = own.data();
       } else {
         src = &proposal_[static_cast<size_t>(v) * g.pixelsPerView()];
@@ -671,7 +672,7 @@ double EmissionSampler::cellProbability(int I, int J, int K, int L) const {
     for (const Overlap& ou : overlapU_[static_cast<size_t>(I)])
       for (const Overlap& ov : overlapV_[static_cast<size_t>(J)]) {
         const int kk = K - g.offsetS(ou.view), jj = L - g.offsetT(ov.view);
-        if (kk >= 0 && kk < g.W && jj >= 0 && jj < g.H) w += ou.area * ov.area * positivePart(lf_->E(ou.view, ov.view, kk, jj));
+        if (kk >= 0 && kk < g.W && jj >= 0 && jj < g.H) w += ou.area * ov.area * positiveSum(lf_->E(ou.view, ov.view, kk, jj));
       }
     return w / totalWeight_;
   }
@@ -693,7 +694,7 @@ void EmissionSampler::evaluate(int I, int J, int K, int L, double gu, double gv,
     gr += w * e.g;
     b += w * e.b;
     if (wantProposal)
-      q += w * (fromCoefficients ? positivePart(e) : proposal_[((static_cast<size_t>(n) * g.Nu + m) * g.H + j) * g.W + k]);
+      q += w * (fromCoefficients ? positiveSum(e) : proposal_[((static_cast<size_t>(n) * g.Nu + m) * g.H + j) * g.W + k]);
   };
   // The views along u whose window holds column K and whose phi is not 0 at gu, with their
   // weight and column, found once for every view along v.
@@ -1014,7 +1015,7 @@ std::optional<EmissionSampler> EmissionSampler::load(const LightField& lf, const
   if (in.peek() != std::char_traits<char>::eof()) fail("{}: trailing bytes after the table", path.string());
   if (const std::string problem = s.validate(); !problem.empty()) fail("{}: damaged table: {}", path.string(), problem);
   if (stored != checksum) fail("{}: damaged table: checksum mismatch", path.string());
-  s.proposalFlux_ = total * lf.geometry().ds * lf.geometry().dt;
+  s.proposalFlux_ = total * lf.geometry().ds * lf.geometry().dt / s.weightScale();
   s.computeViewMass();
   s.computeFluxScale();
   return s;

@@ -194,9 +194,15 @@ class EmissionSampler {
   template <typename Pixels>
   void sampleViewsWith(const Pixels& pixels, std::span<const Uniform4> u, std::span<EmissionSample> out) const;
   // E+ of a coefficient: the mean of its clamped channels.
-  static double positivePart(const Color& e) {
-    return (std::max(0.0, double{e.r}) + std::max(0.0, double{e.g}) + std::max(0.0, double{e.b})) / 3;
+  static double positivePart(const Color& e) { return positiveSum(e) / 3; }
+  // Three times that: the views layout's weights, pdf and totalWeight_ (three times the cell
+  // table's) all take the sum, which spares a division a coefficient read.
+  static double positiveSum(const Color& e) {
+    return std::max(0.0, double{e.r}) + std::max(0.0, double{e.g}) + std::max(0.0, double{e.b});
   }
+  // totalWeight_ over the proposal's Eq. 10 weight (the integral of E+ in grid units): 3 for the
+  // views layout's sums, 1 for the cell table's means.
+  double weightScale() const { return views() ? 3.0 : 1.0; }
   // phi and its antiderivative in flat arrays (the sampler evaluates them several times a photon):
   // the same values as the basis's PiecewisePolynomial to rounding.
   struct FlatPhi {

@@ -66,7 +66,7 @@ void EmissionSampler::buildViewTables() {
     const int m = static_cast<int>(v % static_cast<size_t>(g.Nu)), n = static_cast<int>(v / static_cast<size_t>(g.Nu));
     thread_local std::vector<double> sums;
     sums.resize(perView);
-    for (int j = 0; j < g.H; ++j) blockSums(*lf_, m, n, j, rowBlocks_, positivePart, &sums[static_cast<size_t>(j) * blocks]);
+    for (int j = 0; j < g.H; ++j) blockSums(*lf_, m, n, j, rowBlocks_, positiveSum, &sums[static_cast<size_t>(j) * blocks]);
     if (alias) {
       viewMass_[v] = buildAliasFromWeights(sums, std::span<AliasEntry>(&levels_[1].alias[v * perView], perView));
     } else {
@@ -83,7 +83,7 @@ void EmissionSampler::buildViewTables() {
   }
   const double phiIntegral = lf_->basis().primal.function().integral();
   totalWeight_ = phiIntegral * phiIntegral * mass;
-  proposalFlux_ = totalWeight_ * g.ds * g.dt;
+  proposalFlux_ = totalWeight_ * g.ds * g.dt / weightScale();
 }
 
 namespace {
@@ -190,7 +190,7 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
     // it did not), counted without a branch per pixel.
     double e[kViewBlock], cum[kViewBlock], total = 0;
     const int pixelCount = std::min(g.W - s.k, kViewBlock);
-    for (int k = 0; k < pixelCount; ++k) cum[k] = (total += (e[k] = positivePart(pixels(s.pixel + static_cast<size_t>(k)))));
+    for (int k = 0; k < pixelCount; ++k) cum[k] = (total += (e[k] = positiveSum(pixels(s.pixel + static_cast<size_t>(k)))));
     if (!(total > 0)) {  // only a damaged table leads here
       s.alive = false;
       out[p] = EmissionSample{};
@@ -242,7 +242,7 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
         r += w * e.r;
         gr += w * e.g;
         b += w * e.b;
-        q += w * positivePart(e);
+        q += w * positiveSum(e);
       }
     o.ray.u = u0 + s.gu * g.du;
     o.ray.v = v0 + s.gv * g.dv;
@@ -275,7 +275,7 @@ void EmissionSampler::computeViewMassViews() {
     std::vector<double> sums(static_cast<size_t>(rowBlocks_));
     double mass = 0;
     for (int j = 0; j < g.H; ++j) {  // the sums in buildViewTables' order
-      blockSums(*lf_, m, n, j, rowBlocks_, positivePart, sums.data());
+      blockSums(*lf_, m, n, j, rowBlocks_, positiveSum, sums.data());
       for (double x : sums) mass += x;
     }
     viewMass_[v] = mass;
