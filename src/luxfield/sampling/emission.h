@@ -58,6 +58,10 @@
 #include <string>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "luxfield/util/warp.h"
 #include "luxfield/lightfield/lightfield.h"
 #include "luxfield/sampling/distribution.h"
@@ -190,6 +194,7 @@ class EmissionSampler {
   void layout();
   // The views layout: its tables, its batched sampling (emission_views.cpp).
   void buildViewTables();
+  static void blockSums(const LightField& lf, int m, int n, int j, int blocks, double* out);
   void sampleViews(std::span<const Uniform4> u, std::span<EmissionSample> out) const;
   template <typename Pixels>
   void sampleViewsWith(const Pixels& pixels, std::span<const Uniform4> u, std::span<EmissionSample> out) const;
@@ -197,8 +202,17 @@ class EmissionSampler {
   static double positivePart(const Color& e) { return positiveSum(e) / 3; }
   // Three times that: the views layout's weights, pdf and totalWeight_ (three times the cell
   // table's) all take the sum, which spares a division a coefficient read.
-  static double positiveSum(const Color& e) {
-    return std::max(0.0, double{e.r}) + std::max(0.0, double{e.g}) + std::max(0.0, double{e.b});
+  static double positiveSum(const Color& e) { return positiveSum(e.r, e.g, e.b); }
+  static double positiveSum(double r, double g, double b) {
+#if defined(__SSE2__)
+    // maxsd: the same values as std::max(0.0, x) (0 for NaN and -0), without the branch on each
+    // channel's sign that the compiler makes of std::max.
+    const __m128d zero = _mm_setzero_pd();
+    const double pr = _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(r), zero)), pg = _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(g), zero));
+    return pr + pg + _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(b), zero));
+#else
+    return std::max(0.0, r) + std::max(0.0, g) + std::max(0.0, b);
+#endif
   }
   // totalWeight_ over the proposal's Eq. 10 weight (the integral of E+ in grid units): 3 for the
   // views layout's sums, 1 for the cell table's means.

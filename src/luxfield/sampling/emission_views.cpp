@@ -34,17 +34,6 @@ inline void prefetchPixel(const void* p) {
   if constexpr (kBytes > 1) prefetch(static_cast<const char*>(p) + kBytes - 1);
 }
 
-// The sums of E+ over the blocks of row j of view (m, n), in the order sampling reads them.
-template <typename Positive>
-void blockSums(const LightField& lf, int m, int n, int j, int blocks, Positive&& positive, double* out) {
-  const int W = lf.geometry().W;
-  for (int b = 0; b < blocks; ++b) {
-    double sum = 0;
-    for (int k = b * kViewBlock; k < std::min(W, (b + 1) * kViewBlock); ++k) sum += positive(lf.E(m, n, k, j));
-    out[b] = sum;
-  }
-}
-
 // floor(i / n) for i, n below 2^40 from n's reciprocal: (i + 1/2) / n lies at least 1 / (2 n) from
 // an integer, far beyond the product's rounding (an integer division takes tens of cycles). Through
 // int64, which x86-64 converts to and from double in one instruction (uint64 takes several).
@@ -56,6 +45,17 @@ inline int floorIndex(double x, int n) { return std::min(n - 1, static_cast<int>
 
 }  // namespace
 
+// The sums of E+ (3 E+: positiveSum) over the blocks of row j of view (m, n), in the order
+// sampling reads them.
+void EmissionSampler::blockSums(const LightField& lf, int m, int n, int j, int blocks, double* out) {
+  const int W = lf.geometry().W;
+  for (int b = 0; b < blocks; ++b) {
+    double sum = 0;
+    for (int k = b * kViewBlock; k < std::min(W, (b + 1) * kViewBlock); ++k) sum += positiveSum(lf.E(m, n, k, j));
+    out[b] = sum;
+  }
+}
+
 void EmissionSampler::buildViewTables() {
   const LightFieldGeometry& g = lf_->geometry();
   const size_t blocks = static_cast<size_t>(rowBlocks_), perView = static_cast<size_t>(g.H) * blocks;
@@ -66,7 +66,7 @@ void EmissionSampler::buildViewTables() {
     const int m = static_cast<int>(v % static_cast<size_t>(g.Nu)), n = static_cast<int>(v / static_cast<size_t>(g.Nu));
     thread_local std::vector<double> sums;
     sums.resize(perView);
-    for (int j = 0; j < g.H; ++j) blockSums(*lf_, m, n, j, rowBlocks_, positiveSum, &sums[static_cast<size_t>(j) * blocks]);
+    for (int j = 0; j < g.H; ++j) blockSums(*lf_, m, n, j, rowBlocks_, &sums[static_cast<size_t>(j) * blocks]);
     if (alias) {
       viewMass_[v] = buildAliasFromWeights(sums, std::span<AliasEntry>(&levels_[1].alias[v * perView], perView));
     } else {
@@ -275,7 +275,7 @@ void EmissionSampler::computeViewMassViews() {
     std::vector<double> sums(static_cast<size_t>(rowBlocks_));
     double mass = 0;
     for (int j = 0; j < g.H; ++j) {  // the sums in buildViewTables' order
-      blockSums(*lf_, m, n, j, rowBlocks_, positiveSum, sums.data());
+      blockSums(*lf_, m, n, j, rowBlocks_, sums.data());
       for (double x : sums) mass += x;
     }
     viewMass_[v] = mass;
