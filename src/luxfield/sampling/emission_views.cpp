@@ -21,13 +21,8 @@ namespace {
 constexpr double kOneBelow = 1.0 - 0x1.0p-53;
 
 inline void prefetch(const void* p) { __builtin_prefetch(p, 0, 3); }
-// Every cache line of [p, p + bytes): a 12-byte float pixel spans two lines one time in eight,
-// and a miss on its second line costs what the prefetch of the first saved.
-inline void prefetchRange(const void* p, size_t bytes) {
-  const auto first = reinterpret_cast<uintptr_t>(p) & ~uintptr_t{63}, last = reinterpret_cast<uintptr_t>(p) + bytes - 1;
-  for (uintptr_t line = first; line <= last; line += 64) prefetch(reinterpret_cast<const void*>(line));
-}
-// The same for one pixel (at most 64 bytes): its first and last byte, without a loop.
+// Every cache line of a pixel (a 12-byte float pixel spans two lines one time in eight, and a
+// miss on its second line costs what the prefetch of the first saved): its first and last byte.
 template <size_t kBytes>
 inline void prefetchPixel(const void* p) {
   prefetch(p);
@@ -180,7 +175,13 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
     s.k = static_cast<int>(sb.index - row * blocks) * kViewBlock;
     s.r1 = sb.remainder;
     s.pixel = s.view * viewPixels + row * W + static_cast<size_t>(s.k);
-    prefetchRange(pixels.address(s.pixel), Pixels::kBytes * static_cast<size_t>(std::min(g.W - s.k, kViewBlock)));
+    // Every line of the block's coefficients (8 float pixels, 96 bytes, span two or three), by its
+    // first byte, the byte 64 on where that is inside it, and its last byte, without a loop.
+    const char* first = static_cast<const char*>(pixels.address(s.pixel));
+    const size_t bytes = Pixels::kBytes * static_cast<size_t>(std::min(g.W - s.k, kViewBlock));
+    prefetch(first);
+    if constexpr (Pixels::kBytes * kViewBlock > 64) prefetch(first + std::min<size_t>(64, bytes - 1));
+    prefetch(first + bytes - 1);
   };
   // 3. The pixel of the block by its E+; prefetch the coefficients of every view that overlaps
   //    there.
