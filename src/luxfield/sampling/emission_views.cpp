@@ -3,10 +3,9 @@
 // Levels: 0 the views (weights M_mn, the chosen lookup), 1 the blocks of kViewBlock pixels of
 // each view's rows, all rows of a view in one distribution (their sums of E+, the chosen lookup;
 // an alias lookup reads one 8-byte entry, one cache line), then the pixel of the block by E+ read
-// from the coefficients. A batch walks the levels for a group of photons at a time; before each
-// level it prefetches, for every photon of the group, what that level will read, so the misses
-// of the group overlap, and it places the point of S (phi's inverses) while the first of them
-// are in flight.
+// from the coefficients. A batch runs each photon through four stages, each prefetching what the
+// next will read, as a software pipeline over the photons (sampleViewsWith), so that the misses of
+// one photon overlap the arithmetic of the others.
 #include <algorithm>
 #include <cmath>
 
