@@ -91,6 +91,45 @@ TEST(Distribution, GuideTableAgreesWithBinarySearchAndBothInvert) {
   }
 }
 
+// Issue 20: an alias table built from the weights themselves (the views layout's, without a
+// cumulative table). The probability each entry is chosen with, read off the table (its own
+// share q_i / n plus (1 - q_j) / n from every entry j aliased to it), is its weight's share to
+// float precision; a zero weight is never chosen; all-zero weights give the uniform distribution;
+// and bad weights are refused.
+TEST(Distribution, AnAliasTableFromTheWeightsChoosesEachInProportion) {
+  Rng rng(13);
+  std::vector<double> w(1900);
+  for (double& x : w) x = rng.uniform() < 0.2 ? 0 : rng.uniform() * (rng.uniform() < 0.01 ? 1e4 : 1);
+  std::vector<AliasEntry> table(w.size());
+  const double total = buildAliasFromWeights(w, table);
+  double sum = 0;
+  for (double x : w) sum += x;
+  EXPECT_DOUBLE_EQ(total, sum);
+  auto chosen = [](const std::vector<AliasEntry>& t) {
+    std::vector<double> p(t.size(), 0);
+    for (size_t i = 0; i < t.size(); ++i) {
+      p[i] += t[i].probability / static_cast<double>(t.size());
+      p[t[i].alias] += (1 - static_cast<double>(t[i].probability)) / static_cast<double>(t.size());
+    }
+    return p;
+  };
+  const std::vector<double> p = chosen(table);
+  for (size_t i = 0; i < w.size(); ++i) {
+    ASSERT_NEAR(p[i], w[i] / sum, 1e-7 * (w[i] / sum) + 1e-12) << i;
+    if (w[i] == 0) {
+      ASSERT_EQ(p[i], 0) << i;
+    }
+  }
+  for (int i = 0; i < 20000; ++i) ASSERT_GT(w[sampleAlias(table, rng.uniform()).index], 0);
+  std::vector<double> zero(7, 0.0);
+  std::vector<AliasEntry> uniform(zero.size());
+  EXPECT_EQ(buildAliasFromWeights(zero, uniform), 0);
+  for (double q : chosen(uniform)) EXPECT_NEAR(q, 1.0 / 7, 1e-15);
+  const std::vector<double> bad = {1, -1};
+  std::vector<AliasEntry> two(2);
+  EXPECT_THROW(buildAliasFromWeights(bad, two), Error);
+}
+
 TEST(Distribution, RejectsBadWeights) {
   const std::vector<double> bad = {1, -1};
   EXPECT_THROW(Distribution1D(bad, Lookup::Alias), Error);
@@ -450,13 +489,14 @@ struct ChiCase {
   Lookup lookup;
   TableLayout layout = TableLayout::Views;
   StorageKind storage = StorageKind::Float32;
+  const char* basis = "bellq";
 };
 
 class EmissionChiSquare : public ::testing::TestWithParam<ChiCase> {};
 
 TEST_P(EmissionChiSquare, PositionOnSAndDirection) {
   const ChiCase c = GetParam();
-  const LightField lf = testLightField(c.kind, "bellq", 1, 1, c.storage);
+  const LightField lf = testLightField(c.kind, c.basis, 1, 1, c.storage);
   const EmissionSampler s(lf, {c.lookup, c.cell, c.layout});
   const LightFieldGeometry& g = lf.geometry();
   // Bins deliberately not aligned with the cells.
@@ -495,7 +535,12 @@ INSTANTIATE_TEST_SUITE_P(LightFields, EmissionChiSquare,
                                            ChiCase{Kind::Negative, CellSampling::Exact, Lookup::Alias, TableLayout::Views,
                                                    StorageKind::Half},
                                            ChiCase{Kind::Beam, CellSampling::Exact, Lookup::Alias, TableLayout::Views,
-                                                   StorageKind::SignedRgbe}));
+                                                   StorageKind::SignedRgbe},
+                                           // The other bases (phi's pieces on their own uniform grids).
+                                           ChiCase{Kind::RandomGrey, CellSampling::Exact, Lookup::Alias, TableLayout::Views,
+                                                   StorageKind::Float32, "hat"},
+                                           ChiCase{Kind::Beam, CellSampling::Exact, Lookup::Binary, TableLayout::Views,
+                                                   StorageKind::Float32, "box"}));
 
 TEST(EmissionChiSquareFails, WhenTheWrongCellSamplerIsTested) {
   // The exact sampler's samples against the uniform sampler's expectation: the test must see it.
