@@ -256,7 +256,7 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
   // kLag photons' work to arrive in and the misses spread evenly over the arithmetic (the stages
   // for a whole group at a time, each prefetching for the next, were 10 % slower: their misses
   // came in bursts that filled the core's miss buffers).
-  constexpr size_t kLag = 8, kRing = 32;  // kRing > 3 kLag, a power of 2
+  constexpr size_t kLag = 4, kRing = 16;  // kRing > 3 kLag, a power of 2 (lags 3 to 5 measured best, 8 and more 4 % slower)
   State st[kRing];
   for (size_t t = 0; t < u.size() + 3 * kLag; ++t) {
     if (t >= 3 * kLag) photonStage(st[(t - 3 * kLag) % kRing], t - 3 * kLag);
