@@ -39,9 +39,9 @@
 //     evaluated the same way (from the coefficients). Its tables: 8 bytes per block of pixels
 //     with the alias lookup (an alias entry; about 1 byte a cell at the paper's size), 8 per view;
 //     a cumulative table (8 bytes an entry) and a guide table (4) instead for the others; no
-//     proposal copy. Photons emitted in batches (sample(span, span)) walk the levels for a group
-//     of photons at a time and prefetch the next level's table entries and coefficients for the
-//     whole group, so the cache misses of one photon overlap those of the others.
+//     proposal copy. Photons emitted in batches (sample(span, span)) go through the levels as a
+//     software pipeline, each level prefetching the next one's table entry and coefficients a few
+//     photons ahead, so the cache misses of one photon overlap the others' arithmetic.
 //
 // Measures. pdf4 is the density in du dv ds dt (m^-4). A ray leaving S at o with direction w
 // has pdf (area on S x solid angle) = pdf4 * R^3 / d, R the distance from S to M along the ray.
