@@ -8,11 +8,6 @@
 
 namespace luxfield {
 
-namespace {
-constexpr double kOneBelow = 1.0 - 0x1.0p-53;
-double clampRemainder(double r) { return std::clamp(r, 0.0, kOneBelow); }
-}  // namespace
-
 constexpr EnumNames<Lookup, 3> kLookupNames{
     "lookup", {{{Lookup::Binary, "binary"}, {Lookup::Inverted, "inverted"}, {Lookup::Alias, "alias"}}}};
 std::string toString(Lookup l) { return kLookupNames.name(l); }

@@ -48,6 +48,9 @@ DiscreteSample sampleBinary(std::span<const double> cdf, double u);
 void buildGuide(std::span<const double> cdf, std::span<uint32_t> guide);
 DiscreteSample sampleGuided(std::span<const double> cdf, std::span<const uint32_t> guide, double u);
 
+// A remainder kept in [0, 1) against rounding.
+inline double clampRemainder(double r) { return std::clamp(r, 0.0, 1.0 - 0x1.0p-53); }
+
 // One entry of an alias table: the probability of keeping the bin (float: 24 bits, so the
 // selection frequencies match the pmf to ~1e-7) and the bin it gives otherwise, side by side so
 // that a lookup reads one 8-byte entry, one cache line.
@@ -73,7 +76,7 @@ inline DiscreteSample sampleAlias(std::span<const AliasEntry> table, double u) {
   // Selected without a branch (f < q is a coin toss).
   const bool own = f < q;
   const double r = own ? f / q : (f - q) / (1 - q);
-  return {own ? static_cast<uint32_t>(i) : e.alias, std::clamp(r, 0.0, 1.0 - 0x1.0p-53)};
+  return {own ? static_cast<uint32_t>(i) : e.alias, clampRemainder(r)};
 }
 
 // The u that binary search or the guide table maps to (index, remainder).

@@ -84,23 +84,22 @@ void EmissionSampler::layout() {
   NI_ = axis(g.Nu, firstU_, overlapU_, [&](int m) { return g.offsetS(m); });
   NJ_ = axis(g.Nv, firstV_, overlapV_, [&](int n) { return g.offsetT(n); });
   if (static_cast<int64_t>(NI_) * NJ_ > (1 << 24)) fail("emission sampler: {} x {} S intervals is too many", NI_, NJ_);
-  auto windows = [](const std::vector<std::vector<Overlap>>& overlaps, int size, auto offset, std::vector<int>& first,
-                    std::vector<int>& width) {
+  auto windows = [](const std::vector<std::vector<Overlap>>& overlaps, int size, std::vector<int>& first, std::vector<int>& width) {
     first.assign(overlaps.size(), 0);
     width.assign(overlaps.size(), 1);
     for (size_t I = 0; I < overlaps.size(); ++I) {
       if (overlaps[I].empty()) continue;
       int a = INT32_MAX, b = INT32_MIN;
       for (const Overlap& o : overlaps[I]) {
-        a = std::min(a, offset(o.view));
-        b = std::max(b, offset(o.view) + size);
+        a = std::min(a, o.offset);
+        b = std::max(b, o.offset + size);
       }
       first[I] = a;
       width[I] = b - a;
     }
   };
-  windows(overlapU_, g.W, [&](int m) { return g.offsetS(m); }, K0_, Ws_);
-  windows(overlapV_, g.H, [&](int n) { return g.offsetT(n); }, L0_, Hs_);
+  windows(overlapU_, g.W, K0_, Ws_);
+  windows(overlapV_, g.H, L0_, Hs_);
   offset2_.assign(static_cast<size_t>(NI_) * NJ_ + 1, 0);
   offset3_.assign(static_cast<size_t>(NI_) * NJ_ + 1, 0);
   for (int I = 0; I < NI_; ++I)
@@ -478,7 +477,7 @@ std::optional<EmissionSampler::MixturePick> EmissionSampler::pickViews(int I, in
   const double x0 = firstU_ + I - cu->view, y0 = firstV_ + J - cv->view;
   return MixturePick{cu->view + solveAntiderivative(phi, phi.antiderivative(x0) + ru * cu->area, x0, x0 + 1),
                      cv->view + solveAntiderivative(phi, phi.antiderivative(y0) + rv * cv->area, y0, y0 + 1),
-                     std::clamp((target - before) / chosen, 0.0, 1.0 - 0x1.0p-53)};
+                     clampRemainder((target - before) / chosen)};
 }
 
 EmissionSampler::PositionSample EmissionSampler::samplePosition(const Uniform3& u) const {
@@ -671,7 +670,7 @@ double EmissionSampler::cellProbability(int I, int J, int K, int L) const {
     double w = 0;
     for (const Overlap& ou : overlapU_[static_cast<size_t>(I)])
       for (const Overlap& ov : overlapV_[static_cast<size_t>(J)]) {
-        const int kk = K - g.offsetS(ou.view), jj = L - g.offsetT(ov.view);
+        const int kk = K - ou.offset, jj = L - ov.offset;
         if (kk >= 0 && kk < g.W && jj >= 0 && jj < g.H) w += ou.area * ov.area * positiveSum(lf_->E(ou.view, ov.view, kk, jj));
       }
     return w / totalWeight_;

@@ -17,8 +17,6 @@ namespace luxfield {
 
 namespace {
 
-constexpr double kOneBelow = 1.0 - 0x1.0p-53;
-
 inline void prefetch(const void* p) { __builtin_prefetch(p, 0, 3); }
 // Every cache line of a pixel (a 12-byte float pixel spans two lines one time in eight, and a
 // miss on its second line costs what the prefetch of the first saved): its first and last byte.
@@ -200,32 +198,32 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
     int k = 0;
     for (int q = 0; q + 1 < pixelCount; ++q) k += cum[q] <= target;
     while (!(e[k] > 0)) --k;  // the last pixel with light (target at the block's very end)
-    s.rs = std::clamp((target - (k > 0 ? cum[k - 1] : 0.0)) / e[k], 0.0, kOneBelow);
+    s.rs = clampRemainder((target - (k > 0 ? cum[k - 1] : 0.0)) / e[k]);
     s.K = s.k + k + g.offsetS(s.m);
     s.L = s.j + g.offsetT(s.n);
     const std::vector<Overlap>& overlapsU = overlapU_[static_cast<size_t>(s.I)];
     const std::vector<Overlap>& overlapsV = overlapV_[static_cast<size_t>(s.J)];
     s.general = overlapsU.size() > kMost || overlapsV.size() > kMost;
     if (s.general) return;
-    s.nu = s.nv = 0;
-    for (const Overlap& ov : overlapsV) {
-      const int jj = s.L - ov.offset;
-      if (jj < 0 || jj >= g.H) continue;
-      const double w = phi_(s.gv - ov.view);
-      if (w == 0) continue;
-      s.wv[s.nv] = w;
-      s.row[s.nv++] = static_cast<size_t>(ov.view) * viewRow + static_cast<size_t>(jj) * W;
-    }
-    for (const Overlap& ou : overlapsU) {
-      const int kk = s.K - ou.offset;
-      if (kk < 0 || kk >= g.W) continue;
-      const double w = phi_(s.gu - ou.view);
-      if (w == 0) continue;
-      s.wu[s.nu] = w;
-      s.column[s.nu] = static_cast<size_t>(ou.view) * viewPixels + static_cast<size_t>(kk);
-      for (uint32_t b = 0; b < s.nv; ++b) prefetchPixel<Pixels::kBytes>(pixels.address(s.row[b] + s.column[s.nu]));
-      ++s.nu;
-    }
+    // Per overlapping view along an axis with light at the photon: phi's weight, and its part of
+    // the coefficient's index (row[b] + column[a]).
+    auto weigh = [&](const std::vector<Overlap>& overlaps, int at, int size, double g0, size_t viewStride, size_t pixelStride,
+                     double* w, size_t* index) {
+      uint32_t count = 0;
+      for (const Overlap& o : overlaps) {
+        const int local = at - o.offset;
+        if (local < 0 || local >= size) continue;
+        const double weight = phi_(g0 - o.view);
+        if (weight == 0) continue;
+        w[count] = weight;
+        index[count++] = static_cast<size_t>(o.view) * viewStride + static_cast<size_t>(local) * pixelStride;
+      }
+      return count;
+    };
+    s.nv = weigh(overlapsV, s.L, g.H, s.gv, viewRow, W, s.wv, s.row);
+    s.nu = weigh(overlapsU, s.K, g.W, s.gu, viewPixels, 1, s.wu, s.column);
+    for (uint32_t a = 0; a < s.nu; ++a)
+      for (uint32_t b = 0; b < s.nv; ++b) prefetchPixel<Pixels::kBytes>(pixels.address(s.row[b] + s.column[a]));
   };
   // 4. The reconstruction sum_mn phi_m phi_n E_mn (RGB and E+, as evaluate() sums it), its pdf and
   //    the photon.
