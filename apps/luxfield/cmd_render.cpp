@@ -157,7 +157,7 @@ void addRenderCommand(CLI::App& app) {
   cmd->add_option("--light-samples", a->lightSamples, "photonmap: light samples per camera sample")->capture_default_str()->check(CLI::Range(1, 1 << 16));
   cmd->add_flag("--no-final-gather", a->noFinalGather, "photonmap: read the global map at the first diffuse hit");
   cmd->add_option("--irradiance-points", a->irradiancePoints,
-                  "photonmap: final gathering's precomputed irradiance at most at this many photons (0: every 4th)")
+                  "photonmap: final gathering's precomputed irradiance at about this many photons, chosen at random (0: a quarter of them)")
       ->capture_default_str()->check(CLI::Range(int64_t{0}, int64_t{1} << 40));
   cmd->add_option("--irradiance-global-share", a->irradianceGlobalShare,
                   "photonmap: the share of those points taken from the global map (the rest from the direct and caustic maps)")

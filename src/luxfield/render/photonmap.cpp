@@ -52,6 +52,9 @@ Vec3 decodeNormal(uint32_t e) {
   return normalize(n);
 }
 
+// Every photon counts (nearestAmong's skip).
+constexpr auto kSkipNone = [](size_t, uint32_t) { return false; };
+
 }  // namespace
 
 namespace {
@@ -234,7 +237,7 @@ void PhotonMap::nearest(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out
     return;
   }
   const PhotonMap* const self[] = {this};
-  out.radius2 = nearestAmong(self, x, n, o, [&](size_t, uint32_t i, double d2, double) {
+  out.radius2 = nearestAmong(self, x, n, o, kSkipNone, [&](size_t, uint32_t i, double d2, double) {
     out.dist2.push_back(d2);
     out.index.push_back(i);
   });
@@ -243,8 +246,8 @@ void PhotonMap::nearest(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out
 // The k nearest counted photons among the maps, as in one map of their union: each map searched
 // in turn, from the radius the ones before it left. Calls found(map, index, distance^2, the
 // estimate's radius^2) for each, nearest first, and returns the estimate's radius^2.
-template <typename Found>
-double PhotonMap::nearestAmong(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o,
+template <typename Skip, typename Found>
+double PhotonMap::nearestAmong(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o, Skip&& skip,
                                Found&& found) {
   const size_t k = static_cast<size_t>(std::max(1, o.k));
   struct Entry {
@@ -274,7 +277,7 @@ double PhotonMap::nearestAmong(std::span<const PhotonMap* const> maps, Vec3 x, V
     const PhotonMap& map = *maps[m];
     if (map.nodes_.empty()) continue;
     map.shrinkingSearch(x, current(), [&](size_t i, double d2) {
-      if (filter.counts(map.nodes_[i])) push(d2, m, i);
+      if (filter.counts(map.nodes_[i]) && !skip(m, static_cast<uint32_t>(i))) push(d2, m, i);
       return current();
     });
   }
@@ -291,7 +294,7 @@ double PhotonMap::nearestAmong(std::span<const PhotonMap* const> maps, Vec3 x, V
       if (map.nodes_.empty()) continue;
       map.shrinkingSearch(x, R2, [&](size_t i, double d2) {
         const Node& nd = map.nodes_[i];
-        if (!filter.counts(nd)) return R2;
+        if (!filter.counts(nd) || skip(m, static_cast<uint32_t>(i))) return R2;
         const double dn = filter.facing(nd);
         double t2 = d2;
         if (std::abs(dn) > minCos) {
@@ -331,24 +334,35 @@ double PhotonMap::kernelWeight(DensityKernel kernel, double d2, double r2) {
 }
 
 Color PhotonMap::irradiance(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o) {
-  return irradianceAtPhoton(maps, nullptr, 0, x, n, o);
-}
-
-Color PhotonMap::irradianceAtPhoton(std::span<const PhotonMap* const> maps, const PhotonMap* selfMap, uint32_t self, Vec3 x,
-                                    Vec3 n, const DensityOptions& o) {
-  // At a photon, k + 1 are searched and the photon itself is dropped: the disc then reaches the
-  // (k + 1)-th, and the k - 1 others inside it estimate the density as at any other point (and
-  // if the photon itself was not among them, the k inside do).
-  DensityOptions search = o;
-  if (selfMap) search.k = o.k + 1;
   Color sum;
   bool any = false;
-  const double radius2 = nearestAmong(maps, x, n, search, [&](size_t map, uint32_t i, double d2, double r2) {
-    if (maps[map] == selfMap && i == self) return;
+  const double radius2 = nearestAmong(maps, x, n, o, kSkipNone, [&](size_t map, uint32_t i, double d2, double r2) {
     sum += maps[map]->power(i) * kernelWeight(o.kernel, d2, r2);
     any = true;
   });
   return any && radius2 > 0 ? sum / (kPi * radius2) : Color{};
+}
+
+Color PhotonMap::irradianceWithout(std::span<const PhotonMap* const> maps, std::span<const PhotonSubset> leftOut, Vec3 x,
+                                   Vec3 n, const DensityOptions& o) {
+  if (leftOut.size() != maps.size()) fail("photonmap: one subset for each map");
+  double scale[8];
+  if (maps.size() > std::size(scale)) fail("photonmap: at most 8 maps in one estimate");
+  for (size_t m = 0; m < maps.size(); ++m) scale[m] = 1 / (1 - leftOut[m].share());
+  Color sum;
+  bool any = false;
+  const double radius2 = nearestAmong(
+      maps, x, n, o, [&](size_t map, uint32_t i) { return leftOut[map].contains(i); },
+      [&](size_t map, uint32_t i, double d2, double r2) {
+        sum += maps[map]->power(i) * (scale[map] * kernelWeight(o.kernel, d2, r2));
+        any = true;
+      });
+  return any && radius2 > 0 ? sum / (kPi * radius2) : Color{};
+}
+
+PhotonSubset::PhotonSubset(double share, uint64_t salt) : share_(share), salt_(mixBits(salt)) {
+  if (!(share >= 0 && share <= 0.5)) failParameter("photon subset", "share {} is not in [0, 0.5]", share);
+  below_ = static_cast<uint64_t>(std::ldexp(share, 64));  // at most 2^63
 }
 
 // ---- photon tracing --------------------------------------------------------------------------
@@ -460,6 +474,61 @@ PhotonMaps tracePhotons(const Scene& scene, const PhotonCounts& counts, uint64_t
   return maps;
 }
 
+// ---- final gathering's points ------------------------------------------------------------------
+
+IrradiancePoints::IrradiancePoints(const PhotonMaps& maps, size_t points, double globalShare, const DensityOptions& density)
+    : lookup_(density) {
+  // The nearest point on the same side, by 3D distance.
+  lookup_.k = 1;
+  lookup_.tangentPlane = false;
+  const PhotonMap* const all[] = {&maps.direct, &maps.global, &maps.caustic};
+  // The subsets: a share of the points from the global map, the rest from the direct and caustic
+  // maps. The direct map's photons crowd into the lit patches, so points taken from all photons
+  // alike leave the surfaces lit only indirectly with few, and a gather ray that hits one there
+  // finds its nearest point in the light beside it (docs/PHOTONS.md: the cloister's dim regions
+  // +20-30 % with 11 % of the points from the global map, its worst region 3.4 % -> 2.6 % with
+  // half). At most a quarter of a map's photons are points, so the estimates keep 3/4 of them.
+  constexpr double kMaxShare = 0.25;
+  const size_t others = maps.direct.size() + maps.caustic.size(), global = maps.global.size();
+  const double toGlobal = global == 0 ? 0 : others == 0 ? 1 : std::clamp(globalShare, 0.0, 1.0);
+  auto share = [&](size_t photons, double want) {
+    if (photons == 0) return 0.0;
+    if (points == 0) return kMaxShare;
+    return std::min(kMaxShare, want * static_cast<double>(points) / static_cast<double>(photons));
+  };
+  const double shareOthers = share(others, 1 - toGlobal), shareGlobal = share(global, toGlobal);
+  const PhotonSubset subsets[3] = {PhotonSubset(shareOthers, 0x706f696e74730001ULL), PhotonSubset(shareGlobal, 0x706f696e74730002ULL),
+                                   PhotonSubset(shareOthers, 0x706f696e74730003ULL)};
+  std::vector<Photon> pts;
+  size_t first[4] = {0, 0, 0, 0};  // map m's points: [first[m], first[m + 1])
+  for (size_t m = 0; m < 3; ++m) {
+    for (uint32_t i = 0; i < all[m]->size(); ++i)
+      if (subsets[m].contains(i)) pts.push_back(all[m]->photon(i));
+    first[m + 1] = pts.size();
+  }
+  // Each point's irradiance is that of the three maps' photons outside the subsets, searched
+  // among them as in their union, the point's own map first: its photons are the ones close by,
+  // so the search of the others starts from a small radius (in the cloister 2.6 s; the direct
+  // map first, 7.7 s; building the union's tree instead, 3.8 s more).
+  const size_t orders[3][3] = {{0, 1, 2}, {1, 0, 2}, {2, 0, 1}};
+  for (size_t m = 0; m < 3; ++m) {
+    const PhotonMap* const ordered[3] = {all[orders[m][0]], all[orders[m][1]], all[orders[m][2]]};
+    const PhotonSubset leftOut[3] = {subsets[orders[m][0]], subsets[orders[m][1]], subsets[orders[m][2]]};
+    parallelFor(static_cast<int64_t>(first[m]), static_cast<int64_t>(first[m + 1]), [&](int64_t i) {
+      Photon& p = pts[static_cast<size_t>(i)];
+      p.power = PhotonMap::irradianceWithout(ordered, leftOut, p.p, p.n, density);
+      p.d = -p.n;  // one-sided lookups then require matching normals
+    }, 256);
+  }
+  points_ = PhotonMap(std::move(pts));
+}
+
+Color IrradiancePoints::lookup(Vec3 x, Vec3 n) const {
+  thread_local PhotonMap::Neighbours nb;
+  points_.nearest(x, n, lookup_, nb);
+  return nb.index.empty() ? Color{} : points_.power(nb.index[0]);
+}
+
 // ---- rendering -------------------------------------------------------------------------------
 
 namespace {
@@ -474,51 +543,7 @@ class PhotonRenderer {
         failParameter("direct mode", "lights[{}] ({}) can only be emitted: direct light from the direct photon map (map) is the only mode for it", i, scene.lights[i]->kind());
   }
 
-  // Irradiance at photon positions (Christensen 1999): every 4th stored photon of all maps
-  // gets the total irradiance of the three maps there, for the final gathering lookups; with
-  // more than o_.irradiancePoints of them, every n-th, n chosen to keep to that number.
-  void precompute() {
-    std::vector<Photon> points;
-    const PhotonMap* const maps[] = {&maps_.direct, &maps_.global, &maps_.caustic};
-    // The points: a share of them from the global map, the rest from the direct and caustic
-    // maps, each every n-th photon (n at least kMinStride). The direct map's photons crowd
-    // into the lit patches, so points taken from all photons alike leave the surfaces lit only
-    // indirectly with few, and a gather ray that hits one there finds its nearest point in the
-    // light beside it (docs/PHOTONS.md: the cloister's dim regions +20-30 % with 11 % of the
-    // points from the global map, its worst region 3.4 % -> 2.6 % with half).
-    constexpr size_t kMinStride = 4;
-    const size_t others = maps_.direct.size() + maps_.caustic.size(), global = maps_.global.size();
-    const double share = global == 0 ? 0 : others == 0 ? 1 : std::clamp(o_.irradianceGlobalShare, 0.0, 1.0);
-    auto stride = [&](size_t photons, double want) {
-      if (o_.irradiancePoints == 0) return kMinStride;
-      want = std::max(1.0, std::floor(want * static_cast<double>(o_.irradiancePoints)));
-      return std::max(kMinStride, static_cast<size_t>(std::ceil(static_cast<double>(photons) / want)));
-    };
-    const size_t strideGlobal = stride(global, share), strideOthers = stride(others, 1 - share);
-    size_t first[4] = {0, 0, 0, 0};  // the points of map m: [first[m], first[m + 1]), every strides[m]-th photon
-    size_t strides[3];
-    for (size_t m = 0; m < 3; ++m) {
-      strides[m] = maps[m] == &maps_.global ? strideGlobal : strideOthers;
-      for (size_t i = 0; i < maps[m]->size(); i += strides[m]) points.push_back(maps[m]->photon(i));
-      first[m + 1] = points.size();
-    }
-    // The three maps' irradiance is the irradiance of their union: one search among them per
-    // point (building the union's tree instead took 3.8 s of the cloister's 6.2), the point's own
-    // map first: its photons are the ones close by, so the search of the others starts from a
-    // small radius (in the cloister 2.6 s; the direct map first, 7.7 s).
-    const PhotonMap* const orders[3][3] = {{maps[0], maps[1], maps[2]}, {maps[1], maps[0], maps[2]}, {maps[2], maps[0], maps[1]}};
-    for (size_t m = 0; m < 3; ++m)
-      parallelFor(static_cast<int64_t>(first[m]), static_cast<int64_t>(first[m + 1]), [&](int64_t i) {
-        Photon& p = points[static_cast<size_t>(i)];
-        // The point is a photon of map m: it is left out of its own estimate, which would
-        // otherwise read (k - 1) / (k - 2) of the density (3.3 % at k = 32, all of the final
-        // gathering's light too bright by that; docs/PHOTONS.md).
-        const uint32_t self = static_cast<uint32_t>((static_cast<size_t>(i) - first[m]) * strides[m]);
-        p.power = PhotonMap::irradianceAtPhoton(orders[m], maps[m], self, p.p, p.n, o_.density);
-        p.d = -p.n;  // one-sided lookups then require matching normals
-      }, 256);
-    irradiance_ = PhotonMap(std::move(points));
-  }
+  void precompute() { irradiance_ = IrradiancePoints(maps_, o_.irradiancePoints, o_.irradianceGlobalShare, o_.density); }
 
   // Radiance estimate f * power / (pi r^2) from one map, searched with the density options d.
   Color estimate(const PhotonMap& map, const SurfaceHit& h, const Frame& frame, Vec3 wo, const DensityOptions& d) const {
@@ -578,17 +603,10 @@ class PhotonRenderer {
     return L / o_.lightSamples;
   }
 
-  // Radiance leaving y towards the gather ray's origin, from the precomputed irradiance.
+  // Radiance leaving y towards the gather ray's origin: the surface's diffuse reflectance over pi
+  // times the precomputed irradiance there.
   Color gatherLookup(const SurfaceHit& y, const Frame& frame) const {
-    // The nearest irradiance point on the same side.
-    DensityOptions one = o_.density;
-    one.k = 1;
-    one.tangentPlane = false;
-    thread_local PhotonMap::Neighbours nb;
-    irradiance_.nearest(y.p, frame.n, one, nb);
-    if (nb.index.empty()) return {};
-    // The surface's diffuse reflectance over pi times the irradiance there.
-    return y.material->albedo(y.uv) * irradiance_.power(nb.index[0]) / kPi;
+    return y.material->albedo(y.uv) * irradiance_.lookup(y.p, frame.n) / kPi;
   }
 
   Color indirect(const SurfaceHit& h, const Frame& frame, Vec3 wo, Rng& rng) const {
@@ -657,7 +675,7 @@ class PhotonRenderer {
   const PhotonMaps& maps_;
   const PhotonRenderOptions& o_;
   DensityOptions sharp_;  // the direct and caustic maps' estimates: o_.density within o_.directRadius
-  PhotonMap irradiance_;
+  IrradiancePoints irradiance_;
 };
 
 }  // namespace

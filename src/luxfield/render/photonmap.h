@@ -17,6 +17,7 @@
 
 #include "luxfield/image/image.h"
 #include "luxfield/render/scene.h"
+#include "luxfield/util/hash.h"
 
 namespace luxfield {
 
@@ -60,6 +61,23 @@ struct DensityOptions {
   double minNormalCos = -1;
 };
 
+// A subset of a map's photons chosen at random, whatever their positions: photon i (its index in
+// the map) belongs to it when a hash of i and the salt falls below share * 2^64. The photons in
+// it and those outside it are then two independent samples of the same light (thinning a Poisson
+// process), with share and 1 - share of its density. Final gathering's points are such a subset,
+// their irradiance estimated from the photons outside it (IrradiancePoints).
+class PhotonSubset {
+ public:
+  PhotonSubset() = default;
+  PhotonSubset(double share, uint64_t salt);  // share in [0, 0.5]
+  bool contains(uint32_t i) const { return below_ != 0 && mixBits(i ^ salt_) < below_; }
+  double share() const { return share_; }
+
+ private:
+  double share_ = 0;
+  uint64_t salt_ = 0, below_ = 0;
+};
+
 class PhotonMap {
  public:
   PhotonMap() = default;
@@ -88,20 +106,21 @@ class PhotonMap {
   // The same from several maps' photons, as from one map of their union (the same photons
   // counted), without building it.
   static Color irradiance(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o);
-  // At a stored photon (photon `self` of map `selfMap`, one of `maps`): that photon is left out
-  // and the k nearest others give the estimate. Counted, it would always lie at the query, and
-  // the estimate would read (k - 1) / (k - 2) of the density (3.3 % too much at k = 32; twice that
-  // for the Epanechnikov kernel, which weighs it 2).
-  static Color irradianceAtPhoton(std::span<const PhotonMap* const> maps, const PhotonMap* selfMap, uint32_t self, Vec3 x,
-                                  Vec3 n, const DensityOptions& o);
+  // The same from the photons outside the subsets (leftOut[m] of maps[m]): the k nearest of
+  // them, each map's weighed by 1 / (1 - its subset's share), which keeps the estimate unbiased.
+  // At one of the left-out photons that photon is not counted: counted, it would always lie at the
+  // query, and the estimate would read (k - 1) / (k - 2) of the density (3.3 % too much at k = 32).
+  static Color irradianceWithout(std::span<const PhotonMap* const> maps, std::span<const PhotonSubset> leftOut, Vec3 x,
+                                 Vec3 n, const DensityOptions& o);
   // The kernel's weight of a photon at (tangent-plane) distance^2 d2 in a disc of radius^2 r2,
   // times pi r^2: 1 for the box, so that an estimate is sum weight * power / (pi r^2).
   static double kernelWeight(DensityKernel kernel, double d2, double r2);
 
  private:
   void nearestOne(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out) const;
-  template <typename Found>
-  static double nearestAmong(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o,
+  // skip(map, index): a photon that does not count (and does not set the radius).
+  template <typename Skip, typename Found>
+  static double nearestAmong(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o, Skip&& skip,
                              Found&& found);
   struct Filter;
   template <typename F>
@@ -139,6 +158,32 @@ struct PhotonMaps {
   size_t stored() const { return direct.size() + global.size() + caustic.size(); }
 };
 
+// Final gathering's precomputed irradiance (Christensen 1999): points at a random subset of the
+// stored photons (PhotonSubset), each holding the irradiance of all three maps there, estimated
+// from the photons outside the subset. A gather ray reads the nearest point's irradiance. Points
+// that are photons chosen in any way that depends on where the photons lie (every n-th in the
+// kd-tree's order, as until 2026-12-22), with the estimate from the same photons, are not: a point
+// whose neighbourhood happens to hold few photons also has few points around it, so it answers
+// for more of the surface, and its estimate is low by the same chance. Every lookup then read
+// low: the cloister's indirect light 1.6 % dark at 500,000 points, 3.4 % at 2 M
+// (docs/PHOTONS.md; `IrradiancePoints.LookupsReadAUniformDensityWithoutBias`).
+class IrradiancePoints {
+ public:
+  IrradiancePoints() = default;
+  // About `points` points (0: a quarter of the photons), globalShare of them from the global map
+  // and the rest from the direct and caustic maps, at most a quarter of each map's photons.
+  IrradiancePoints(const PhotonMaps& maps, size_t points, double globalShare, const DensityOptions& density);
+  // The irradiance at the nearest point (3D distance, within density.maxRadius) whose surface
+  // faces the side n points to; black where there is none.
+  Color lookup(Vec3 x, Vec3 n) const;
+  size_t size() const { return points_.size(); }
+  const PhotonMap& points() const { return points_; }  // power: the irradiance there (W/m^2)
+
+ private:
+  PhotonMap points_;
+  DensityOptions lookup_;
+};
+
 // Deterministic for a seed (one random stream per block of photons), parallel.
 PhotonMaps tracePhotons(const Scene& scene, const PhotonCounts& counts, uint64_t seed, int maxDepth = 32);
 
@@ -157,8 +202,8 @@ struct PhotonRenderOptions {
   uint64_t seed = 1;
   int maxDepth = 32;
   bool finalGather = true;   // false: read the maps straight at the first diffuse hit
-  // Precomputed irradiance for final gathering: at every 4th stored photon, thinned further to
-  // at most this many points (0: no limit).
+  // Precomputed irradiance for final gathering (IrradiancePoints): at about this many photons,
+  // chosen at random, at most a quarter of each map's (0: a quarter).
   size_t irradiancePoints = 500000;
   // The share of those points taken from the global map (the rest from the direct and caustic
   // maps): 0.5 measured in the cloister (docs/PHOTONS.md).

@@ -100,30 +100,73 @@ TEST(PhotonMap, EveryKernelEstimatesAUniformDensityAndTheTaperedOnesLeakLessAcro
 
 // Final gathering's points are photons: a photon always lies at such a query, and counted it
 // makes the estimate (k - 1) / (k - 2) of the density (with the k-th on the disc's edge left
-// out). irradianceAtPhoton leaves it out.
-TEST(PhotonMap, TheIrradianceAtAPhotonLeavesThePhotonOut) {
+// out). irradianceWithout leaves the subset's photons out and weighs the others by
+// 1 / (1 - share): at the subset's photons and anywhere else it reads the density.
+TEST(PhotonMap, TheIrradianceWithoutASubsetLeavesItsPhotonsOutAndReadsTheDensity) {
   Rng rng(10);
   std::vector<Photon> ph(400000);
   for (Photon& p : ph) p = {{2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 0}, {0, 0, -1}, {0, 0, 1}, Color(1), 0};
   const PhotonMap map(ph);
   const PhotonMap* const maps[] = {&map};
+  const PhotonSubset subset[] = {PhotonSubset(0.25, 7)};
   const double density = 400000 / 4.0;
+  size_t inSubset = 0;
+  for (uint32_t i = 0; i < map.size(); ++i) inSubset += subset[0].contains(i);
+  EXPECT_NEAR(static_cast<double>(inSubset) / static_cast<double>(map.size()), 0.25, 0.003);
   for (DensityKernel kernel : {DensityKernel::Box, DensityKernel::Epanechnikov}) {
     DensityOptions o;
     o.k = 16;
     o.kernel = kernel;
-    double with = 0, without = 0;
+    double with = 0, without = 0, elsewhere = 0;
     int n = 0;
-    for (uint32_t i = 0; i < map.size(); i += 97) {
+    for (uint32_t i = 0; i < map.size(); i += 7) {
       const Vec3 x = map.photon(i).p;
-      if (std::abs(x.x) > 0.9 || std::abs(x.y) > 0.9) continue;
+      if (!subset[0].contains(i) || std::abs(x.x) > 0.9 || std::abs(x.y) > 0.9) continue;
       with += map.irradiance(x, {0, 0, 1}, o).g / density;
-      without += PhotonMap::irradianceAtPhoton(maps, &map, i, x, {0, 0, 1}, o).g / density;
+      without += PhotonMap::irradianceWithout(maps, subset, x, {0, 0, 1}, o).g / density;
+      elsewhere += PhotonMap::irradianceWithout(maps, subset, {1.8 * rng.uniform() - 0.9, 1.8 * rng.uniform() - 0.9, 0}, {0, 0, 1}, o).g / density;
       ++n;
     }
     // Counted, the photon adds 1 / 14 (box) or 2 / 14 (Epanechnikov, which weighs it 2).
     EXPECT_NEAR(with / n, kernel == DensityKernel::Box ? 15.0 / 14 : 16.0 / 14, 0.015) << static_cast<int>(kernel);
     EXPECT_NEAR(without / n, 1, 0.015) << static_cast<int>(kernel);
+    EXPECT_NEAR(elsewhere / n, 1, 0.015) << static_cast<int>(kernel);
+  }
+  EXPECT_THROW(PhotonSubset(0.6, 1), Error);
+}
+
+// Final gathering reads the irradiance at the nearest point. Where the points and their estimates
+// depend on the same photons, the lookups read low: a point with few photons around it also has
+// few points around it, so it answers for more of the surface, and its estimate is low by the same
+// chance. Measured here with one map of 600,000 photons: every 4th photon as a point, each
+// estimate leaving out only its own photon (the code until 2026-12-22), read 0.971 of the density,
+// every 20th 0.984, and alike with the points chosen at random; the cloister's indirect light read
+// 1.6 % dark with 500,000 points and 3.4 % with 2 M. Points at a random subset, estimated from the
+// photons outside it, read 0.999 and 1.001 here (150,000 and 30,000 points).
+TEST(IrradiancePoints, LookupsReadAUniformDensityWithoutBias) {
+  Rng rng(11);
+  std::vector<Photon> direct(300000), global(300000);
+  for (std::vector<Photon>* v : {&direct, &global})
+    for (Photon& p : *v) p = {{2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 0}, {0, 0, -1}, {0, 0, 1}, Color(1), 0};
+  PhotonMaps maps;
+  maps.direct = PhotonMap(direct);
+  maps.global = PhotonMap(global);
+  DensityOptions o;
+  o.k = 32;
+  // The photons' own density in the queries' square (their count there, not its expectation).
+  double inside = 0;
+  for (const std::vector<Photon>* v : {&direct, &global})
+    for (const Photon& p : *v) inside += std::abs(p.p.x) < 0.8 && std::abs(p.p.y) < 0.8;
+  const double density = inside / (1.6 * 1.6);
+  for (size_t points : {size_t{150000}, size_t{30000}}) {
+    const IrradiancePoints irr(maps, points, 0.5, o);
+    EXPECT_NEAR(static_cast<double>(irr.size()), static_cast<double>(points), 4 * std::sqrt(static_cast<double>(points)));
+    double sum = 0;
+    const int n = 200000;
+    for (int t = 0; t < n; ++t) sum += irr.lookup({1.6 * rng.uniform() - 0.8, 1.6 * rng.uniform() - 0.8, 0}, {0, 0, 1}).g;
+    EXPECT_NEAR(sum / n / density, 1, 0.006) << points << " points";
+    // The other side of the plane has no points.
+    EXPECT_TRUE(irr.lookup({0, 0, 0}, {0, 0, -1}).isBlack());
   }
 }
 
