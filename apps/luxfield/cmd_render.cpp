@@ -28,7 +28,7 @@ struct RenderArgs {
   int k = 64, gather = 64, lightSamples = 1;
   double normalCos = -1, irradianceGlobalShare = 0.5;
   int64_t irradiancePoints = 500000;
-  bool noFinalGather = false, plainDistance = false, twoSided = false;
+  bool noFinalGather = false, plainDistance = false, twoSided = false, noEdgeCorrection = false;
 };
 
 // Tone mapping (docs/SCENE.md): radiance x 2^exposure, clipped to [0, 1], sRGB-encoded; with
@@ -101,6 +101,7 @@ void runRender(const RenderArgs& a) {
     o.gatherRays = a.gather;
     o.lightSamples = a.lightSamples;
     o.finalGather = !a.noFinalGather;
+    o.edgeCorrection = !a.noEdgeCorrection;
     o.irradiancePoints = static_cast<size_t>(a.irradiancePoints);
     o.irradianceGlobalShare = a.irradianceGlobalShare;
     o.seed = a.seed;
@@ -156,6 +157,8 @@ void addRenderCommand(CLI::App& app) {
   cmd->add_option("--gather", a->gather, "photonmap: final-gathering rays per camera sample")->capture_default_str()->check(CLI::Range(1, 1 << 16));
   cmd->add_option("--light-samples", a->lightSamples, "photonmap: light samples per camera sample")->capture_default_str()->check(CLI::Range(1, 1 << 16));
   cmd->add_flag("--no-final-gather", a->noFinalGather, "photonmap: read the global map at the first diffuse hit");
+  cmd->add_flag("--no-edge-correction", a->noEdgeCorrection,
+                "photonmap: divide the direct and caustic maps' estimates by the whole disc, also where the surface ends within it");
   cmd->add_option("--irradiance-points", a->irradiancePoints,
                   "photonmap: final gathering's precomputed irradiance at about this many photons, chosen at random (0: a quarter of them)")
       ->capture_default_str()->check(CLI::Range(int64_t{0}, int64_t{1} << 40));

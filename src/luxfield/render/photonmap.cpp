@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <mutex>
@@ -545,22 +546,86 @@ class PhotonRenderer {
 
   void precompute() { irradiance_ = IrradiancePoints(maps_, o_.irradiancePoints, o_.irradianceGlobalShare, o_.density); }
 
-  // Radiance estimate f * power / (pi r^2) from one map, searched with the density options d.
-  Color estimate(const PhotonMap& map, const SurfaceHit& h, const Frame& frame, Vec3 wo, const DensityOptions& d) const {
+  // Radiance estimate f * power / (pi r^2) from one map, searched with the density options d;
+  // with edges, only the disc's sectors that lie on the surface count (offSectors).
+  Color estimate(const PhotonMap& map, const SurfaceHit& h, const Frame& frame, Vec3 wo, const DensityOptions& d,
+                 bool edges = false) const {
     thread_local PhotonMap::Neighbours nb;
+    thread_local std::vector<uint8_t> sector;
     map.nearest(h.p, frame.n, d, nb);
     if (nb.index.empty() || !(nb.radius2 > 0)) return {};
+    const uint32_t off = edges ? offSectors(map, nb, h, frame, d, sector) : 0;
     Color sum;
     for (size_t j = 0; j < nb.index.size(); ++j) {
+      if (off != 0 && (off >> sector[j] & 1u)) continue;
       const uint32_t i = nb.index[j];
       sum += h.material->eval(wo, frame.toLocal(-map.direction(i)), h.uv) * map.power(i) *
              PhotonMap::kernelWeight(d.kernel, nb.dist2[j], nb.radius2);
     }
-    return sum / (kPi * nb.radius2);
+    const double share = 1 - std::popcount(off) / 8.0;
+    return sum / (kPi * nb.radius2 * share);
+  }
+
+  // The sectors (eighths of the estimate's disc on the tangent plane at h, bit s for sector s)
+  // that lie off the surface, where it ends within the disc (a lit face's open edge). Photons are
+  // put in their sectors (sector[j]). Where every sector holds one, the surface is taken to go
+  // on (and none is off). Otherwise each sector is probed at 3/4 of the radius on its middle: a
+  // ray from 0.3 r above the tangent plane to 0.3 r below it, which meets the surface there if
+  // it goes on (facets within about 15 degrees of the plane included). A sector whose ray meets
+  // nothing, or a surface at more than 60 degrees, and which no wall separates from x (a ray
+  // across, 0.1 r above the plane: a concave corner keeps the tangent plane's photons from the
+  // wall), is off: its area and its photons (photons of another face, moved onto the plane) are
+  // left out, so the estimate is that of the surface within the disc. With all sectors probed, whatever lies beyond counts alike: a uniform
+  // density reads 1.00 at the edge, 0.99, 0.87 and 0.93 at 1/4, 1/2 and 3/4 of a k-nearest
+  // radius in (0.50, 0.64, 0.78 and 0.92 divided by pi r^2), and 1.00 with photons beyond it
+  // (docs/PHOTONS.md). Estimates from fewer than a quarter of k photons are left as they are
+  // (they are small, and probing them costs most); at least one sector stays on.
+  uint32_t offSectors(const PhotonMap& map, const PhotonMap::Neighbours& nb, const SurfaceHit& h, const Frame& frame,
+                      const DensityOptions& d, std::vector<uint8_t>& sector) const {
+    if (4 * nb.index.size() < static_cast<size_t>(d.k)) return 0;
+    const Vec3 x = h.p, n = frame.n;
+    const double minCos = std::max(1e-6, d.tangentMinCos);
+    sector.resize(nb.index.size());
+    uint32_t occupied = 0;
+    for (size_t j = 0; j < nb.index.size(); ++j) {
+      const uint32_t i = nb.index[j];
+      const Vec3 p = map.position(i), dir = map.direction(i);
+      Vec3 v = p - x;
+      const double dn = dot(dir, n);
+      // On the tangent plane as the search measured it: moved along the photon's direction, or
+      // (near grazing, or with 3D distance) straight onto it.
+      if (d.tangentPlane && std::abs(dn) > minCos) v = v + dir * (dot(x - p, n) / dn);
+      else v = v - n * dot(v, n);
+      sector[j] = static_cast<uint8_t>(octant(dot(v, frame.s), dot(v, frame.t)));
+      occupied |= 1u << sector[j];
+    }
+    if (occupied == 0xffu) return 0;
+    const double r = std::sqrt(nb.radius2), eps = 0.3 * r;
+    uint32_t off = 0;
+    for (int s = 0; s < 8; ++s) {
+      const double angle = (s + 0.5) * (kPi / 4);
+      const Vec3 q = x + (frame.s * std::cos(angle) + frame.t * std::sin(angle)) * (0.75 * r);
+      SurfaceHit hit;
+      double t = 0;
+      const Ray probe{q + n * eps, -n, 0, 2 * eps};
+      if (scene_.intersect(probe, hit, t) && std::abs(dot(hit.ng, n)) >= 0.5) continue;
+      // A wall between x and the probe (a concave corner): the photons the tangent plane moved
+      // there from the wall stand for that part, as without the correction.
+      const Ray across{x + n * (0.1 * r), q - x, 0, 1};
+      if (scene_.intersect(across, hit, t)) continue;
+      off |= 1u << s;
+    }
+    return off == 0xffu ? 0 : off;
+  }
+
+  // The sector of angle atan2(b, a) in eighths of a turn, 0-7.
+  static int octant(double a, double b) {
+    if (b >= 0) return a > 0 ? (b < a ? 0 : 1) : (b > -a ? 2 : 3);
+    return a < 0 ? (-b < -a ? 4 : 5) : (-b > a ? 6 : 7);
   }
 
   Color directLight(const SurfaceHit& h, const Frame& frame, Vec3 wo, Rng& rng) const {
-    if (o_.direct == DirectMode::Map) return estimate(maps_.direct, h, frame, wo, sharp_);
+    if (o_.direct == DirectMode::Map) return estimate(maps_.direct, h, frame, wo, sharp_, o_.edgeCorrection);
     const size_t nLights = scene_.lights.size();
     if (nLights == 0) return {};
     // Light selection: by power (sample), or by the nearby direct photons' lights (guided,
@@ -632,7 +697,7 @@ class PhotonRenderer {
           // Glossy: what it sends towards h depends on where its light comes from, which the
           // irradiance (and the albedo, 0) cannot say. Its direct light and caustics as at a camera
           // hit, then the gather path goes on by its BSDF to the surface its reflection sees.
-          sum += beta * (directLight(y, fy, woY, rng) + estimate(maps_.caustic, y, fy, woY, sharp_));
+          sum += beta * (directLight(y, fy, woY, rng) + estimate(maps_.caustic, y, fy, woY, sharp_, o_.edgeCorrection));
         }
         const auto b2 = y.material->sample(woY, y.uv, rng.uniform(), {rng.uniform(), rng.uniform()});
         if (!b2 || !(b2->pdf > 0)) break;
@@ -658,7 +723,7 @@ class PhotonRenderer {
       const Frame frame = Frame::fromNormal(shadingNormal(h, ray.d));
       const Vec3 wo = frame.toLocal(-ray.d);
       if (!h.material->delta()) {
-        L += beta * (directLight(h, frame, wo, rng) + estimate(maps_.caustic, h, frame, wo, sharp_) + indirect(h, frame, wo, rng));
+        L += beta * (directLight(h, frame, wo, rng) + estimate(maps_.caustic, h, frame, wo, sharp_, o_.edgeCorrection) + indirect(h, frame, wo, rng));
         break;
       }
       const auto bs = h.material->sample(wo, h.uv, rng.uniform(), {rng.uniform(), rng.uniform()});

@@ -88,6 +88,7 @@ class PhotonMap {
   size_t size() const { return nodes_.size(); }
   // Photon i as stored: single-precision position, direction and power, the normal to 0.01 deg.
   Photon photon(size_t i) const;
+  Vec3 position(size_t i) const { return {nodes_[i].p[0], nodes_[i].p[1], nodes_[i].p[2]}; }
   Vec3 direction(size_t i) const { return {nodes_[i].d[0], nodes_[i].d[1], nodes_[i].d[2]}; }
   Color power(size_t i) const { return {data_[i].power[0], data_[i].power[1], data_[i].power[2]}; }
   int light(size_t i) const { return data_[i].light; }
@@ -216,6 +217,14 @@ struct PhotonRenderOptions {
   // none. The final gathering's lookups and points keep density's radius (docs/PHOTONS.md: 1 cm in the
   // cloister benchmark).
   double directRadius = 0;
+  // The direct and caustic maps' estimates from the part of the disc that lies on the surface,
+  // where the surface ends within it (a lit face's open edge), not from all of pi r^2: where a
+  // sector of the disc (an eighth) holds no photon, every sector is probed by a short ray across
+  // the tangent plane, and those with no surface there do not count. Where every sector holds a
+  // photon, or the surface goes on, the estimate is unchanged. Without it, a disc within a
+  // k-nearest radius of such an edge reads up to half too low (docs/PHOTONS.md: the cloister's
+  // narrow lit pier face 1.2-1.6 % dark in its regions).
+  bool edgeCorrection = true;
 };
 
 struct PhotonRenderStats {

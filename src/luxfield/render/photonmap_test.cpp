@@ -407,6 +407,55 @@ TEST(PhotonMap, TheDirectMapAgreesWithThePathTracerBelowAConvexEdge) {
   EXPECT_LT(rRegions, 0.05);  // measured, not better: see DensityOptions::minNormalCos
 }
 
+// A plate in empty space, lit by a spot light: every disc within a k-nearest radius of its open
+// edges has no surface beyond them, yet pi r^2 divided the estimate. Measured: the plate 0.984 of
+// the path tracer's light, its outer ring of pixels (within 0.2-0.5 of a disc's radius of the
+// edge) 0.67. With the edge correction, where the sectors of the disc beyond an edge do not count:
+// 0.995 and 0.94.
+TEST(PhotonMap, TheDirectMapReadsTheLightUpToAnOpenEdge) {
+  setQuiet(true);
+  const json j = {{"camera", {{"eye", {0, 0, 0.5}}, {"target", {0, 0, 0}}, {"up", {0, 1, 0}}, {"fov", 30}, {"resolution", {256, 256}}}},
+                  {"materials", {{"plate", diffuse(0.5)}}},
+                  {"shapes", {{{"type", "quad"}, {"corner", {-0.1, -0.1, 0}}, {"edge1", {0.2, 0, 0}}, {"edge2", {0, 0.2, 0}}, {"material", "plate"}}}},
+                  {"lights", {{{"type", "spot"}, {"position", {0, 0, 0.3}}, {"direction", {0, 0, -1}}, {"intensity", 1}, {"angle", 35}, {"inner", 30}}}}};
+  auto scene = sceneFrom(j);
+  const Image ref = renderPath(*scene, {.spp = 16, .maxDepth = 1, .seed = 1});
+  PhotonRenderOptions o;
+  o.photons = {.direct = 100000, .global = 0, .caustic = 0};
+  o.spp = 4;
+  o.gatherRays = 1;
+  o.direct = DirectMode::Map;
+  o.density.k = 32;
+  const Image corrected = renderPhotonMap(*scene, o);
+  o.edgeCorrection = false;
+  const Image plain = renderPhotonMap(*scene, o);
+  // The whole plate, and its outer ring of pixels (their centres within 1.6 pixels of an edge,
+  // all of each pixel on the plate).
+  const Camera& cam = scene->camera;
+  double all[3] = {0, 0, 0}, ring[3] = {0, 0, 0};
+  int ringPixels = 0;
+  for (int y = 0; y < 256; ++y)
+    for (int x = 0; x < 256; ++x) {
+      const double v[3] = {ref.at(x, y, 0), corrected.at(x, y, 0), plain.at(x, y, 0)};
+      for (int c = 0; c < 3; ++c) all[c] += v[c];
+      SurfaceHit h;
+      double t = 0;
+      if (!scene->intersect(cam.generate(x + 0.5, y + 0.5, {0.5, 0.5}), h, t)) continue;
+      const double pixel = 2 * 0.5 * std::tan(15 * kPi / 180) / 256, edge = 0.1 - std::max(std::abs(h.p.x), std::abs(h.p.y));
+      if (edge < 0.6 * pixel || edge > 1.6 * pixel) continue;
+      ++ringPixels;
+      for (int c = 0; c < 3; ++c) ring[c] += v[c];
+    }
+  ASSERT_GT(ringPixels, 100);
+  std::printf("[ open edge ] plate: %.4f corrected, %.4f divided by pi r^2; outer ring (%d pixels): %.4f and %.4f\n",
+              all[1] / all[0], all[2] / all[0], ringPixels, ring[1] / ring[0], ring[2] / ring[0]);
+  EXPECT_NEAR(all[1] / all[0], 1, 0.012);
+  EXPECT_NEAR(ring[1] / ring[0], 1, 0.1);
+  // The same photons without it: darker by what the edges lost.
+  EXPECT_GT(all[1] / all[0] - all[2] / all[0], 0.006);
+  EXPECT_GT(ring[1] / ring[0] - ring[2] / ring[0], 0.15);
+}
+
 // Light that reaches a diffuse surface over glossy walls (issue 19): final gathering reflected the
 // precomputed irradiance with albedo(), 0 for glossy, so gather rays that met a glossy wall
 // returned nothing. Now they take its direct light and go on by its BSDF.
