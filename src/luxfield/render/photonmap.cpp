@@ -334,31 +334,28 @@ double PhotonMap::kernelWeight(DensityKernel kernel, double d2, double r2) {
   return 1;
 }
 
-Color PhotonMap::irradiance(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o) {
+template <typename Skip, typename Scale>
+Color PhotonMap::irradianceAmong(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o, Skip&& skip,
+                                 Scale&& scale) {
   Color sum;
   bool any = false;
-  const double radius2 = nearestAmong(maps, x, n, o, kSkipNone, [&](size_t map, uint32_t i, double d2, double r2) {
-    sum += maps[map]->power(i) * kernelWeight(o.kernel, d2, r2);
+  const double radius2 = nearestAmong(maps, x, n, o, skip, [&](size_t map, uint32_t i, double d2, double r2) {
+    sum += maps[map]->power(i) * (scale(map) * kernelWeight(o.kernel, d2, r2));
     any = true;
   });
   return any && radius2 > 0 ? sum / (kPi * radius2) : Color{};
 }
 
+Color PhotonMap::irradiance(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o) {
+  return irradianceAmong(maps, x, n, o, kSkipNone, [](size_t) { return 1.0; });
+}
+
 Color PhotonMap::irradianceWithout(std::span<const PhotonMap* const> maps, std::span<const PhotonSubset> leftOut, Vec3 x,
                                    Vec3 n, const DensityOptions& o) {
   if (leftOut.size() != maps.size()) fail("photonmap: one subset for each map");
-  double scale[8];
-  if (maps.size() > std::size(scale)) fail("photonmap: at most 8 maps in one estimate");
-  for (size_t m = 0; m < maps.size(); ++m) scale[m] = 1 / (1 - leftOut[m].share());
-  Color sum;
-  bool any = false;
-  const double radius2 = nearestAmong(
+  return irradianceAmong(
       maps, x, n, o, [&](size_t map, uint32_t i) { return leftOut[map].contains(i); },
-      [&](size_t map, uint32_t i, double d2, double r2) {
-        sum += maps[map]->power(i) * (scale[map] * kernelWeight(o.kernel, d2, r2));
-        any = true;
-      });
-  return any && radius2 > 0 ? sum / (kPi * radius2) : Color{};
+      [&](size_t map) { return 1 / (1 - leftOut[map].share()); });
 }
 
 PhotonSubset::PhotonSubset(double share, uint64_t salt) : share_(share), salt_(mixBits(salt)) {
@@ -557,7 +554,7 @@ class PhotonRenderer {
     const uint32_t off = edges ? offSectors(map, nb, h, frame, d, sector) : 0;
     Color sum;
     for (size_t j = 0; j < nb.index.size(); ++j) {
-      if (off != 0 && (off >> sector[j] & 1u)) continue;
+      if (off != 0 && (off >> sector[j] & 1u)) continue;  // sector is filled only where some sector is off
       const uint32_t i = nb.index[j];
       sum += h.material->eval(wo, frame.toLocal(-map.direction(i)), h.uv) * map.power(i) *
              PhotonMap::kernelWeight(d.kernel, nb.dist2[j], nb.radius2);

@@ -123,6 +123,10 @@ class PhotonMap {
   template <typename Skip, typename Found>
   static double nearestAmong(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o, Skip&& skip,
                              Found&& found);
+  // The estimate sum scale(map) * power * kernel / (pi r^2) over the photons skip does not name.
+  template <typename Skip, typename Scale>
+  static Color irradianceAmong(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o, Skip&& skip,
+                               Scale&& scale);
   struct Filter;
   template <typename F>
   void shrinkingSearch(Vec3 x, double r2, F&& visit) const;
