@@ -90,12 +90,16 @@ static void BM_PhotonMapCloisterBikeLight1280x720(benchmark::State& state) {
   auto scene = cloisterScene(1280, 720);
   PhotonRenderOptions o;
   // Direct light from the direct map: the paper's choice for highly directional sources.
-  // 8 M direct photons, k = 32, within 1 cm: the direct map's blur at the beam's edges within
-  // 2.5 % in every region (2 M and k = 64 left +8 % beside the lit column; without the 1 cm the
-  // k-nearest discs in the dark beside the lit column read it up to 4 % too bright at some
-  // seeds), and 4 M global photons: with 1 M the dim faces lit only indirectly read 2-3 % dark
-  // (measured at five seeds in docs/PERFORMANCE.md, issue 20, section 3).
-  o.photons = {.direct = 8000000, .global = 4000000, .caustic = 0};
+  // 6 M quasi-random direct photons (PhotonNumbers::QuasiRandom: Owen-scrambled Sobol), k = 32
+  // with the epanechnikov kernel (which reads such evenly spread photons without bias, where the
+  // box reads them about 1 / (2k) low), within 1 cm, and 4 M global photons: worst region 0.86-1.78 %
+  // at five seeds, where 8 M random photons with the box gave 1.91-2.66 % (with 2 M and k = 64
+  // the direct map's blur left +8 % beside the lit column; without the 1 cm the k-nearest discs
+  // in the dark beside it read up to 4 % too bright; with 1 M global photons the dim faces lit
+  // only indirectly read 2-3 % dark: docs/PERFORMANCE.md, issue 20, section 3).
+  o.photons = {.direct = 6000000, .global = 4000000, .caustic = 0};
+  o.photonNumbers = PhotonNumbers::QuasiRandom;
+  o.density.kernel = DensityKernel::Epanechnikov;
   o.directRadius = 0.01;
   o.spp = 1;
   o.gatherRays = 32;
@@ -104,6 +108,12 @@ static void BM_PhotonMapCloisterBikeLight1280x720(benchmark::State& state) {
   // LUXFIELD_BENCH_SEED=N: another photon and camera sample set, to see how much of a region's
   // error is the noise of one set.
   if (const char* seed = std::getenv("LUXFIELD_BENCH_SEED")) o.seed = std::stoull(seed);
+  // LUXFIELD_BENCH_DIRECT_PHOTONS=N, LUXFIELD_BENCH_PHOTON_NUMBERS=random,
+  // LUXFIELD_BENCH_KERNEL=box: the eleventh session's setting (8000000, random, box), to compare
+  // in one run.
+  if (const char* n = std::getenv("LUXFIELD_BENCH_DIRECT_PHOTONS")) o.photons.direct = std::stoll(n);
+  if (const char* numbers = std::getenv("LUXFIELD_BENCH_PHOTON_NUMBERS")) o.photonNumbers = parsePhotonNumbers(numbers);
+  if (const char* k = std::getenv("LUXFIELD_BENCH_KERNEL")) o.density.kernel = parseDensityKernel(k);
   PhotonRenderStats stats;
   Image img;
   for (auto _ : state) img = renderPhotonMap(*scene, o, &stats);

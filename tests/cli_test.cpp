@@ -494,6 +494,12 @@ TEST_F(Cli, RenderWritesExrAndPngAndRejectsBadScenes) {
   ASSERT_EQ(run(pm + (dir / "dw.exr").string() + " --irradiance-global-share 1 --direct map").status, 0);
   EXPECT_NE(luxfield::readExr(dir / "dr.exr").data(), luxfield::readExr(dir / "dw.exr").data());
   expectOneLineError(run(pm + (dir / "b.exr").string() + " --direct-radius 5"), "--direct-radius");
+  // Quasi-random photons reach the image, the same for the same seed; an unknown kind is named.
+  ASSERT_EQ(run(pm + (dir / "q1.exr").string() + " --irradiance-global-share 1 --photon-numbers quasi-random").status, 0);
+  ASSERT_EQ(run(pm + (dir / "q2.exr").string() + " --irradiance-global-share 1 --photon-numbers quasi-random").status, 0);
+  EXPECT_EQ(luxfield::readExr(dir / "q1.exr").data(), luxfield::readExr(dir / "q2.exr").data());
+  EXPECT_NE(luxfield::readExr(dir / "q1.exr").data(), luxfield::readExr(dir / "g1.exr").data());
+  expectOneLineError(run(pm + (dir / "b.exr").string() + " --photon-numbers sobol"), "--photon-numbers: unknown photon numbers 'sobol'");
   EXPECT_FALSE(fs::exists(dir / "b.exr"));
   EXPECT_FALSE(fs::exists(dir / "b.png"));
 }

@@ -24,7 +24,7 @@ struct RenderArgs {
   uint64_t seed = 1;
   // Photon mapping.
   int64_t photons = 200000, globalPhotons = -1, causticPhotons = -1;
-  std::string direct = "sample", radius = "0.25m", kernel = "box", directRadius;
+  std::string direct = "sample", radius = "0.25m", kernel = "box", directRadius, photonNumbers = "random";
   int k = 64, gather = 64, lightSamples = 1;
   double normalCos = -1, irradianceGlobalShare = 0.5;
   int64_t irradiancePoints = 500000;
@@ -102,6 +102,11 @@ void runRender(const RenderArgs& a) {
     o.lightSamples = a.lightSamples;
     o.finalGather = !a.noFinalGather;
     o.edgeCorrection = !a.noEdgeCorrection;
+    o.photonNumbers = parsePhotonNumbers(a.photonNumbers);
+    if (o.photonNumbers == PhotonNumbers::QuasiRandom && o.density.kernel == DensityKernel::Box && !quiet())
+      std::fprintf(stderr, "luxfield: note: the box kernel reads quasi-random photons about 1/(2k) low (%.1f %% at --k %d); "
+                           "--kernel epanechnikov reads them without bias (docs/PHOTONS.md)\n",
+                   50.0 / o.density.k, o.density.k);
     o.irradiancePoints = static_cast<size_t>(a.irradiancePoints);
     o.irradianceGlobalShare = a.irradianceGlobalShare;
     o.seed = a.seed;
@@ -159,6 +164,11 @@ void addRenderCommand(CLI::App& app) {
   cmd->add_flag("--no-final-gather", a->noFinalGather, "photonmap: read the global map at the first diffuse hit");
   cmd->add_flag("--no-edge-correction", a->noEdgeCorrection,
                 "photonmap: divide the direct and caustic maps' estimates by the whole disc, also where the surface ends within it");
+  cmd->add_option("--photon-numbers", a->photonNumbers,
+                  "photonmap: each emitted photon's first numbers (the light's pick, its origin and direction): random (the paper's) "
+                  "or quasi-random (an Owen-scrambled Sobol sequence: the photons cover the lights' rays evenly, far less noise; "
+                  "use it with a tapered --kernel, which reads such photons without bias)")
+      ->capture_default_str();
   cmd->add_option("--irradiance-points", a->irradiancePoints,
                   "photonmap: final gathering's precomputed irradiance at about this many photons, chosen at random (0: a quarter of them)")
       ->capture_default_str()->check(CLI::Range(int64_t{0}, int64_t{1} << 40));

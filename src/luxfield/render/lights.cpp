@@ -30,8 +30,7 @@ class PointLight final : public Light {
   }
   double pdfLi(Vec3, Vec3) const override { return 0; }
   Color power() const override { return I_ * (4 * kPi); }
-  std::optional<LightEmission> sampleEmission(Rng& rng) const override {
-    const std::array<double, 4> u = {rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()};
+  std::optional<LightEmission> sampleEmission(const Uniform4& u, Rng&) const override {
     return LightEmission{p_, sampleUniformSphere({u[0], u[1]}), I_ * (4 * kPi)};
   }
 
@@ -59,8 +58,7 @@ class SpotLight final : public Light {
   double pdfLi(Vec3, Vec3) const override { return 0; }
   // 2 pi I [(1 - cos inner) + (cos inner - cos outer) / 2]: smoothstep integrates to 1/2.
   Color power() const override { return I_ * (2 * kPi * ((1 - cosInner_) + 0.5 * (cosInner_ - cosOuter_))); }
-  std::optional<LightEmission> sampleEmission(Rng& rng) const override {
-    const std::array<double, 4> u = {rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()};
+  std::optional<LightEmission> sampleEmission(const Uniform4& u, Rng&) const override {
     const Vec3 w = sampleUniformCone({u[0], u[1]}, cosOuter_);
     const double pdf = uniformConePdf(w, cosOuter_);
     return LightEmission{p_, frame_.toWorld(w), I_ * (falloff(w) / pdf)};
@@ -105,8 +103,7 @@ class AreaLight final : public Light {
   }
   Color surfaceLe(Vec3 normal, Vec3 d) const override { return dot(d, n_) < 0 && dot(normal, n_) != 0 ? L_ : Color(); }
   Color power() const override { return L_ * (kPi * area_); }
-  std::optional<LightEmission> sampleEmission(Rng& rng) const override {
-    const std::array<double, 4> u = {rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()};
+  std::optional<LightEmission> sampleEmission(const Uniform4& u, Rng&) const override {
     const Vec3 p = c_ + e1_ * u[0] + e2_ * u[1];
     const Vec3 w = Frame::fromNormal(n_).toWorld(sampleCosineHemisphere({u[2], u[3]}));
     return LightEmission{p, w, L_ * (kPi * area_)};
@@ -138,8 +135,7 @@ class IesLight final : public Light {
   }
   double pdfLi(Vec3, Vec3) const override { return 0; }
   Color power() const override { return Color(scale_ * profile_->totalFlux()); }
-  std::optional<LightEmission> sampleEmission(Rng& rng) const override {
-    const std::array<double, 4> u = {rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()};
+  std::optional<LightEmission> sampleEmission(const Uniform4& u, Rng&) const override {
     const Vec3 w = sampleUniformSphere({u[0], u[1]});
     return LightEmission{centre_, w, Color(intensity(w) * 4 * kPi)};
   }
@@ -208,16 +204,13 @@ class LightFieldLight final : public Light {
     return true;
   }
   Color power() const override { return Color(lf_->totalFlux()) * scale_; }
-  std::optional<LightEmission> sampleEmission(Rng& rng) const override {
-    const std::array<double, 4> u = {rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()};
+  std::optional<LightEmission> sampleEmission(const Uniform4& u, Rng&) const override {
     return emission(sampler_->sample(u));
   }
-  void sampleEmissions(Rng& rng, std::span<std::optional<LightEmission>> out) const override {
-    thread_local std::vector<Uniform4> u;
+  void sampleEmissions(std::span<const Uniform4> u, Rng&, std::span<std::optional<LightEmission>> out) const override {
+    LUXFIELD_CHECK(u.size() == out.size());
     thread_local std::vector<EmissionSample> emitted;
-    u.resize(out.size());
     emitted.resize(out.size());
-    for (Uniform4& x : u) x = {rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()};
     sampler_->sample(u, emitted);
     for (size_t i = 0; i < out.size(); ++i) out[i] = emission(emitted[i]);
   }
@@ -267,7 +260,7 @@ class LuminaireLight final : public Light {
     return true;
   }
   Color power() const override { return Color(lum_->totalFlux()) * scale_; }
-  std::optional<LightEmission> sampleEmission(Rng& rng) const override {
+  std::optional<LightEmission> sampleEmission(const Uniform4&, Rng& rng) const override {
     const std::optional<EmittedRay> e = lum_->sample(rng);
     if (!e) return std::nullopt;
     return LightEmission{toWorld_.point(e->origin), normalize(toWorld_.vector(e->direction)), Color(e->power) * scale_};
@@ -292,8 +285,7 @@ class Tm25Light final : public Light {
   double pdfLi(Vec3, Vec3) const override { return 0; }
   Color power() const override { return Color(total_ * scale_); }
   // A ray chosen uniformly, carrying flux * N (its share times the count: the flux estimate).
-  std::optional<LightEmission> sampleEmission(Rng& rng) const override {
-    const std::array<double, 4> u = {rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()};
+  std::optional<LightEmission> sampleEmission(const Uniform4& u, Rng&) const override {
     const size_t n = rays_->size(), i = std::min(n - 1, static_cast<size_t>(u[0] * static_cast<double>(n)));
     return LightEmission{toWorld_.point(rays_->position(i)), normalize(toWorld_.vector(rays_->direction(i))),
                          Color(rays_->flux(i) * static_cast<double>(n) * scale_)};

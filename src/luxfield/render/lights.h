@@ -60,12 +60,19 @@ class Light {
   // Radiance of an area light's surface seen from direction -d (area lights only).
   virtual Color surfaceLe(Vec3 /*normal*/, Vec3 /*d*/) const { return {}; }
   virtual Color power() const = 0;
-  // One emitted photon (for photon tracing and the power tests).
-  virtual std::optional<LightEmission> sampleEmission(Rng& rng) const = 0;
-  // Many photons at once (photon tracing): the same as calling sampleEmission for each in turn;
-  // measured light fields override it with their batched emission.
-  virtual void sampleEmissions(Rng& rng, std::span<std::optional<LightEmission>> out) const {
-    for (std::optional<LightEmission>& e : out) e = sampleEmission(rng);
+  // One emitted photon from four numbers u in [0, 1)^4, and from rng for any more the light needs
+  // (a virtual luminaire traces its own paths through its optics, from rng alone). Photon tracing
+  // gives u from a quasi-random sequence, so that the photons cover the light's rays evenly.
+  virtual std::optional<LightEmission> sampleEmission(const Uniform4& u, Rng& rng) const = 0;
+  // The same with u from rng (the power tests).
+  std::optional<LightEmission> sampleEmission(Rng& rng) const {
+    const Uniform4 u = {rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()};
+    return sampleEmission(u, rng);
+  }
+  // Many photons at once (photon tracing): the same as calling sampleEmission(u[i], rng) for each
+  // in turn; measured light fields override it with their batched emission.
+  virtual void sampleEmissions(std::span<const Uniform4> u, Rng& rng, std::span<std::optional<LightEmission>> out) const {
+    for (size_t i = 0; i < out.size(); ++i) out[i] = sampleEmission(u[i], rng);
   }
   virtual bool pathTraceable() const { return true; }
 };

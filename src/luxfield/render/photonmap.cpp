@@ -24,6 +24,10 @@ DirectMode parseDirectMode(const std::string& s) { return kDirectModeNames.parse
 constexpr EnumNames<DensityKernel, 3> kDensityKernelNames{
     "kernel", {{{DensityKernel::Box, "box"}, {DensityKernel::Epanechnikov, "epanechnikov"}, {DensityKernel::Cone, "cone"}}}};
 DensityKernel parseDensityKernel(const std::string& s) { return kDensityKernelNames.parse(s); }
+constexpr EnumNames<PhotonNumbers, 2> kPhotonNumberNames{
+    "photon numbers", {{{PhotonNumbers::Random, "random"}, {PhotonNumbers::QuasiRandom, "quasi-random"}}}};
+std::string toString(PhotonNumbers n) { return kPhotonNumberNames.name(n); }
+PhotonNumbers parsePhotonNumbers(const std::string& s) { return kPhotonNumberNames.parse(s); }
 
 // ---- the kd-tree -----------------------------------------------------------------------------
 
@@ -371,12 +375,13 @@ enum class MapKind { Direct, Global, Caustic };
 
 // The stored photons, in blocks of emitted photons (the map is built from them in turn).
 std::vector<std::vector<Photon>> traceMap(const Scene& scene, const Distribution1D& lights, MapKind kind, int64_t n,
-                                          uint64_t seed, int maxDepth, Progress& progress) {
+                                          uint64_t seed, int maxDepth, PhotonNumbers numbers, Progress& progress) {
   if (n <= 0 || lights.size() == 0 || !(lights.total() > 0)) return {};
   constexpr int64_t kBlock = 4096;
   const int64_t blocks = (n + kBlock - 1) / kBlock;
   std::vector<std::vector<Photon>> parts(static_cast<size_t>(blocks));
   const uint64_t kindSeed = seed ^ mixBits(static_cast<uint64_t>(kind) + 0x70686f74);
+  const SobolSequence sequence(mixBits(kindSeed ^ 0x7175617369ULL));
   parallelFor(0, blocks, [&](int64_t b) {
     Rng rng(kindSeed, static_cast<uint64_t>(b));
     std::vector<Photon>& stored = parts[static_cast<size_t>(b)];
@@ -388,20 +393,41 @@ std::vector<std::vector<Photon>> traceMap(const Scene& scene, const Distribution
     std::vector<uint32_t> lightOf(count);
     std::vector<std::optional<LightEmission>> emitted(count);
     std::vector<size_t> perLight(lights.size() + 1, 0);
-    // Picks and emissions from a stream of their own; the bounces from rng.
+    // Picks and the lights' numbers: the photon's point of the sequence (its index among all the
+    // map's photons), or a stream of their own; the bounces from rng.
     Rng emission(kindSeed ^ 0x656d6974u, static_cast<uint64_t>(b));
-    for (uint32_t& l : lightOf) {
-      l = lights.sample(emission.uniform()).index;
-      ++perLight[l + 1];
+    // Dimensions 0-3 for the light's numbers (2 and 3 a light field's direction), 4 for the pick;
+    // photon i takes the sequence's point i ^ (i >> 1) (Gray-code order: one direction number a
+    // coordinate, SobolSequence::grayCodeRun).
+    thread_local std::vector<double> quasi;
+    if (numbers == PhotonNumbers::QuasiRandom) {
+      quasi.resize(5 * count);
+      for (int dim = 0; dim < 5; ++dim)
+        sequence.grayCodeRun(static_cast<uint32_t>(first), dim, std::span(quasi).subspan(static_cast<size_t>(dim) * count, count));
+    }
+    const auto number = [&](size_t i, int dim) {
+      return numbers == PhotonNumbers::QuasiRandom ? quasi[static_cast<size_t>(dim) * count + i] : emission.uniform();
+    };
+    for (size_t i = 0; i < count; ++i) {
+      lightOf[i] = static_cast<uint32_t>(lights.sample(number(i, 4)).index);
+      ++perLight[lightOf[i] + 1];
     }
     for (size_t l = 0; l < lights.size(); ++l) perLight[l + 1] += perLight[l];
     {
+      std::vector<size_t> slot(count), next(perLight.begin(), perLight.end() - 1);
+      std::vector<Uniform4> u(count);
+      for (size_t i = 0; i < count; ++i) {
+        slot[i] = next[lightOf[i]]++;
+        u[slot[i]] = {number(i, 0), number(i, 1), number(i, 2), number(i, 3)};
+      }
       std::vector<std::optional<LightEmission>> grouped(count);
-      for (size_t l = 0; l < lights.size(); ++l)
-        if (perLight[l + 1] > perLight[l])
-          scene.lights[l]->sampleEmissions(emission, std::span(grouped).subspan(perLight[l], perLight[l + 1] - perLight[l]));
-      std::vector<size_t> next(perLight.begin(), perLight.end() - 1);
-      for (size_t i = 0; i < count; ++i) emitted[i] = std::move(grouped[next[lightOf[i]]++]);
+      for (size_t l = 0; l < lights.size(); ++l) {
+        const size_t at = perLight[l], size = perLight[l + 1] - perLight[l];
+        if (size > 0)
+          scene.lights[l]->sampleEmissions(std::span<const Uniform4>(u).subspan(at, size), emission,
+                                           std::span(grouped).subspan(at, size));
+      }
+      for (size_t i = 0; i < count; ++i) emitted[i] = std::move(grouped[slot[i]]);
     }
     for (int64_t i = first; i < last; ++i) {
       const DiscreteSample pick{lightOf[static_cast<size_t>(i - first)], 0};
@@ -453,7 +479,7 @@ std::vector<std::vector<Photon>> traceMap(const Scene& scene, const Distribution
 
 }  // namespace
 
-PhotonMaps tracePhotons(const Scene& scene, const PhotonCounts& counts, uint64_t seed, int maxDepth) {
+PhotonMaps tracePhotons(const Scene& scene, const PhotonCounts& counts, uint64_t seed, int maxDepth, PhotonNumbers numbers) {
   if (counts.direct < 0 || counts.global < 0 || counts.caustic < 0) fail("photons: counts must not be negative");
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<double> w;
@@ -463,9 +489,9 @@ PhotonMaps tracePhotons(const Scene& scene, const PhotonCounts& counts, uint64_t
   const Distribution1D lights(w, Lookup::Alias);
   const int64_t blocks = (counts.direct + 4095) / 4096 + (counts.global + 4095) / 4096 + (counts.caustic + 4095) / 4096;
   Progress progress("photons", blocks);
-  maps.direct = PhotonMap(traceMap(scene, lights, MapKind::Direct, counts.direct, seed, maxDepth, progress));
-  maps.global = PhotonMap(traceMap(scene, lights, MapKind::Global, counts.global, seed, maxDepth, progress));
-  maps.caustic = PhotonMap(traceMap(scene, lights, MapKind::Caustic, counts.caustic, seed, maxDepth, progress));
+  maps.direct = PhotonMap(traceMap(scene, lights, MapKind::Direct, counts.direct, seed, maxDepth, numbers, progress));
+  maps.global = PhotonMap(traceMap(scene, lights, MapKind::Global, counts.global, seed, maxDepth, numbers, progress));
+  maps.caustic = PhotonMap(traceMap(scene, lights, MapKind::Caustic, counts.caustic, seed, maxDepth, numbers, progress));
   progress.done();
   maps.emitted = counts.direct + counts.global + counts.caustic;
   maps.emitSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -745,7 +771,7 @@ class PhotonRenderer {
 Image renderPhotonMap(const Scene& scene, const PhotonRenderOptions& o, PhotonRenderStats* stats) {
   if (o.spp < 1 || o.gatherRays < 1 || o.lightSamples < 1) failParameter("spp", "camera samples, gather rays and light samples must each be at least 1");
   if (o.density.k < 1 || !(o.density.maxRadius > 0)) fail("photonmap: k must be at least 1 and the radius positive");
-  const PhotonMaps maps = tracePhotons(scene, o.photons, o.seed, o.maxDepth);
+  const PhotonMaps maps = tracePhotons(scene, o.photons, o.seed, o.maxDepth, o.photonNumbers);
   PhotonRenderer renderer(scene, maps, o);
   const auto t1 = std::chrono::steady_clock::now();
   if (o.finalGather) renderer.precompute();

@@ -189,8 +189,22 @@ class IrradiancePoints {
   DensityOptions lookup_;
 };
 
+// How photon tracing draws each emitted photon's first five numbers (the light's pick and the
+// light's four, Light::sampleEmission). Random (the paper's): from a random stream. Quasi-random:
+// photon i of a map takes point i ^ (i >> 1) of an Owen-scrambled Sobol sequence (util/qmc.h), so
+// the photons cover the lights' rays, and every surface the light reaches directly, evenly. Both
+// are unbiased, and the bounces are random in both. The quasi-random photons' density estimates
+// are far less noisy, but they lie more evenly than a Poisson pattern, so the box kernel's
+// (k - 1) / (pi r_k^2), exact for random photons, reads them about 1 / (2k) low (the k-th photon
+// on the disc's edge stands for half a photon, not none); a tapered kernel (epanechnikov, cone),
+// whose weight vanishes at the edge, reads both without bias (docs/PHOTONS.md).
+enum class PhotonNumbers { Random, QuasiRandom };
+PhotonNumbers parsePhotonNumbers(const std::string& s);  // "random", "quasi-random"
+std::string toString(PhotonNumbers n);
+
 // Deterministic for a seed (one random stream per block of photons), parallel.
-PhotonMaps tracePhotons(const Scene& scene, const PhotonCounts& counts, uint64_t seed, int maxDepth = 32);
+PhotonMaps tracePhotons(const Scene& scene, const PhotonCounts& counts, uint64_t seed, int maxDepth = 32,
+                        PhotonNumbers numbers = PhotonNumbers::Random);
 
 enum class DirectMode { Map, Sample, Guided };
 DirectMode parseDirectMode(const std::string& s);  // "map", "sample", "guided"
@@ -229,6 +243,7 @@ struct PhotonRenderOptions {
   // k-nearest radius of such an edge reads up to half too low (docs/PHOTONS.md: the cloister's
   // narrow lit pier face 1.2-1.6 % dark in its regions).
   bool edgeCorrection = true;
+  PhotonNumbers photonNumbers = PhotonNumbers::Random;  // the emitted photons' first numbers
 };
 
 struct PhotonRenderStats {

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 
 #include "luxfield/lightfield/format.h"
 #include "luxfield/photometry/export.h"
@@ -636,6 +638,107 @@ TEST(PhotonMap, Tm25RayFilesAreLightSources) {
   }
   EXPECT_NEAR(sa, sb, 0.03 * sb);
   EXPECT_THROW(PathTracer(*rays, 8), Error);
+}
+
+// Quasi-random photons (PhotonNumbers::QuasiRandom) are unbiased and read the light with less
+// noise than random ones: a floor lit by a point light (two of the light's numbers) and by an area
+// light (all four), eight photon sets of each kind. Figures on a 20 cm patch: the flux of the
+// photons that land on it (its expectation is exact), and the mean of the direct map's estimates
+// (k = 32) at 25 points in it, each against the true irradiance (a quadrature over the light).
+// The estimates with the epanechnikov kernel read both kinds without bias; with the box kernel,
+// whose (k - 1) / (pi r^2) is exact for random photons, the evenly spread quasi-random ones read
+// about 1 / (2k) low (measured: -2.3 % for the point light, where the epanechnikov kernel reads
+// -0.65 %, the light's own curvature over the disc).
+TEST(PhotonMap, QuasiRandomPhotonsReadTheLightWithoutBiasAndWithLessNoise) {
+  setQuiet(true);
+  struct Case {
+    json light;
+    std::function<double(Vec3)> truth;  // irradiance on the floor (normal +y)
+  };
+  const Vec3 point(0.45, 0.6, 0.55);
+  const double I = 1 / (4 * kPi);
+  const Vec3 corner(0.35, 0.7, 0.4), e1(0.3, 0, 0), e2(0, 0, 0.2);
+  const double L = 1;
+  const std::vector<Case> cases = {
+      {{{"type", "point"}, {"position", {point.x, point.y, point.z}}, {"power", 1}},
+       [&](Vec3 p) {
+         const Vec3 d = point - p;
+         const double r2 = dot(d, d);
+         return I * d.y / std::sqrt(r2) / r2;
+       }},
+      {{{"type", "area"}, {"corner", {corner.x, corner.y, corner.z}}, {"edge1", {e1.x, e1.y, e1.z}}, {"edge2", {e2.x, e2.y, e2.z}},
+        {"radiance", L}},
+       [&](Vec3 p) {  // the quad faces -y (edge1 x edge2): L cos cos' / r^2 over it, midpoint rule
+         constexpr int n = 96;
+         double sum = 0;
+         for (int i = 0; i < n; ++i)
+           for (int j = 0; j < n; ++j) {
+             const Vec3 d = corner + e1 * ((i + 0.5) / n) + e2 * ((j + 0.5) / n) - p;
+             const double r2 = dot(d, d);
+             sum += d.y * d.y / (r2 * r2);
+           }
+         return L * sum * length(e1) * length(e2) / (n * n);
+       }}};
+  const double x0 = 0.4, z0 = 0.4, side = 0.2;
+  for (size_t c = 0; c < cases.size(); ++c) {
+    auto scene = sceneFrom({{"camera", {{"eye", {0.5, 0.5, 0.02}}, {"target", {0.5, 0.5, 1}}}},
+                            {"materials", {{"wall", diffuse(0.5)}}},
+                            {"shapes", {{{"type", "box"}, {"min", {0, 0, 0}}, {"max", {1, 1, 1}}, {"inward", true}, {"material", "wall"}}}},
+                            {"lights", {cases[c].light}}});
+    // The true flux onto the patch, and the true irradiance at the 25 points.
+    double trueFlux = 0;
+    constexpr int q = 40;
+    for (int i = 0; i < q; ++i)
+      for (int j = 0; j < q; ++j) trueFlux += cases[c].truth({x0 + side * (i + 0.5) / q, 0, z0 + side * (j + 0.5) / q});
+    trueFlux *= side * side / (q * q);
+    DensityOptions tapered, box;
+    tapered.k = box.k = 32;
+    tapered.kernel = DensityKernel::Epanechnikov;
+    std::array<std::array<double, 3>, 2> mean{}, spread{};  // [numbers][flux, estimate, box estimate]
+    for (const PhotonNumbers numbers : {PhotonNumbers::Random, PhotonNumbers::QuasiRandom}) {
+      const size_t m = numbers == PhotonNumbers::QuasiRandom;
+      constexpr int seeds = 8;
+      std::array<std::vector<double>, 3> v;
+      for (int seed = 1; seed <= seeds; ++seed) {
+        const PhotonMaps maps = tracePhotons(*scene, {.direct = 20000, .global = 0, .caustic = 0}, static_cast<uint64_t>(seed), 32, numbers);
+        double flux = 0;
+        for (size_t i = 0; i < maps.direct.size(); ++i) {
+          const Vec3 p = maps.direct.position(i);
+          if (p.y < 1e-6 && p.x >= x0 && p.x < x0 + side && p.z >= z0 && p.z < z0 + side) flux += maps.direct.power(i).r;
+        }
+        double estimate = 0, boxEstimate = 0;
+        for (int i = 0; i < 5; ++i)
+          for (int j = 0; j < 5; ++j) {
+            const Vec3 p(x0 + side * (i + 0.5) / 5, 0, z0 + side * (j + 0.5) / 5);
+            estimate += maps.direct.irradiance(p, {0, 1, 0}, tapered).r / cases[c].truth(p) / 25;
+            boxEstimate += maps.direct.irradiance(p, {0, 1, 0}, box).r / cases[c].truth(p) / 25;
+          }
+        v[0].push_back(flux / trueFlux);
+        v[1].push_back(estimate);
+        v[2].push_back(boxEstimate);
+      }
+      for (size_t f = 0; f < 3; ++f) {
+        double s = 0, s2 = 0;
+        for (double x : v[f]) s += x;
+        mean[m][f] = s / seeds;
+        for (double x : v[f]) s2 += (x - mean[m][f]) * (x - mean[m][f]);
+        spread[m][f] = std::sqrt(s2 / (seeds - 1));
+      }
+    }
+    std::printf("[ quasi-random ] %s light: patch flux random %.4f +- %.4f, quasi-random %.4f +- %.4f; epanechnikov "
+                "estimates random %.4f +- %.4f, quasi-random %.4f +- %.4f; box estimates random %.4f +- %.4f, quasi-random "
+                "%.4f +- %.4f\n",
+                c == 0 ? "point" : "area", mean[0][0], spread[0][0], mean[1][0], spread[1][0], mean[0][1], spread[0][1],
+                mean[1][1], spread[1][1], mean[0][2], spread[0][2], mean[1][2], spread[1][2]);
+    // Unbiased (the random sets' means are within their own noise, 0.05 / sqrt(8) per figure)...
+    EXPECT_NEAR(mean[1][0], 1, 0.012);
+    EXPECT_NEAR(mean[1][1], 1, 0.015);
+    EXPECT_NEAR(mean[0][0], 1, 0.06);
+    EXPECT_NEAR(mean[0][1], 1, 0.06);
+    // ... and at most half as noisy (measured: a third to a half).
+    EXPECT_LT(spread[1][0], 0.5 * spread[0][0]);
+    EXPECT_LT(spread[1][1], 0.6 * spread[0][1]);
+  }
 }
 
 TEST(PhotonMap, DeterministicForASeedWhateverTheThreads) {

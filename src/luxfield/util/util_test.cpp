@@ -1,14 +1,18 @@
 // RNG, maths, quadrature, parallel loops, errors and progress.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <set>
+#include <vector>
 
 #include "luxfield/util/error.h"
 #include "luxfield/util/math.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/progress.h"
+#include "luxfield/util/qmc.h"
 #include "luxfield/util/quadrature.h"
 #include "luxfield/util/rng.h"
 
@@ -56,6 +60,90 @@ TEST(Rng, UniformMomentsAndRange) {
     seen.insert(k);
   }
   EXPECT_EQ(seen.size(), 7u);
+}
+
+// The unscrambled points are the published ones (Joe and Kuo's direction numbers, natural order).
+TEST(SobolSequence, UnscrambledPointsAreSobols) {
+  const std::array<std::array<double, 8>, 6> expected = {{{0, .5, .25, .75, .125, .625, .375, .875},
+                                                          {0, .5, .75, .25, .625, .125, .375, .875},
+                                                          {0, .5, .75, .25, .375, .875, .625, .125},
+                                                          {0, .5, .75, .25, .125, .625, .875, .375},
+                                                          {0, .5, .25, .75, .125, .625, .375, .875},
+                                                          {0, .5, .25, .75, .375, .875, .125, .625}}};
+  for (int d = 0; d < 6; ++d)
+    for (uint32_t i = 0; i < 8; ++i) EXPECT_EQ(SobolSequence::unscrambled(i, d) * 0x1.0p-32, expected[d][i]) << d << " " << i;
+  // Beyond the initial direction numbers (the recurrence), as SciPy's scipy.stats.qmc.Sobol gives
+  // them (its points in Gray-code order: index 16 is its point 31, index 1000 its point 688).
+  const std::array<double, 6> at16 = {0.03125, 0.53125, 0.90625, 0.96875, 0.96875, 0.78125};
+  const std::array<double, 6> at1000 = {95 / 1024.0, 165 / 1024.0, 461 / 1024.0, 931 / 1024.0, 1017 / 1024.0, 167 / 1024.0};
+  for (int d = 0; d < 6; ++d) {
+    EXPECT_EQ(SobolSequence::unscrambled(16, d) * 0x1.0p-32, at16[d]) << d;
+    EXPECT_EQ(SobolSequence::unscrambled(1000, d) * 0x1.0p-32, at1000[d]) << d;
+  }
+}
+
+// Scrambled, every aligned block of 2^m indices is still a net: one point in each 2^-m interval
+// of every dimension and in each elementary box of dimensions 0 and 1 (t = 0); other keys give
+// other points.
+TEST(SobolSequence, ScrambledBlocksAreNets) {
+  constexpr int m = 10;
+  constexpr uint32_t n = 1u << m;
+  const SobolSequence q(12345), other(12346);
+  for (uint32_t block : {0u, 3u, 1000u}) {
+    const uint32_t first = block * n;
+    for (int d = 0; d < 6; ++d) {
+      std::vector<int> count(n, 0);
+      for (uint32_t i = first; i < first + n; ++i) {
+        const double x = q(i, d);
+        ASSERT_GE(x, 0.0);
+        ASSERT_LT(x, 1.0);
+        ++count[static_cast<size_t>(x * n)];
+      }
+      EXPECT_EQ(*std::min_element(count.begin(), count.end()), 1) << "dimension " << d << ", block " << block;
+    }
+    for (int a = 0; a <= m; ++a) {
+      std::vector<int> count(n, 0);
+      for (uint32_t i = first; i < first + n; ++i)
+        ++count[(static_cast<size_t>(q(i, 0) * (1 << a)) << (m - a)) | static_cast<size_t>(q(i, 1) * (1 << (m - a)))];
+      EXPECT_EQ(*std::min_element(count.begin(), count.end()), 1) << "boxes 2^-" << a << " x 2^-" << m - a << ", block " << block;
+    }
+  }
+  int differ = 0;
+  for (uint32_t i = 0; i < 1000; ++i) differ += q(i, 2) != other(i, 2);
+  EXPECT_GT(differ, 990);
+  // A run in Gray-code order is the points i ^ (i >> 1), from any start.
+  for (uint32_t first : {0u, 4096u, 12345u}) {
+    std::vector<double> run(3000);
+    for (int d = 0; d < 6; ++d) {
+      q.grayCodeRun(first, d, run);
+      for (uint32_t j = 0; j < run.size(); ++j) {
+        const uint32_t i = first + j;
+        ASSERT_EQ(run[j], q(i ^ (i >> 1), d)) << "dimension " << d << ", index " << i;
+      }
+    }
+  }
+}
+
+// The scrambling makes each point uniform: one point's coordinate over many keys has the moments
+// and the spread of a uniform variable (an unscrambled or merely shifted digit pattern would not).
+TEST(SobolSequence, EachScrambledPointIsUniform) {
+  constexpr int keys = 20000;
+  for (int d : {0, 3, 5})
+    for (uint32_t i : {0u, 5u, 777u}) {
+      double sum = 0, sumSq = 0;
+      std::vector<int> bins(16, 0);
+      for (int k = 0; k < keys; ++k) {
+        const double x = SobolSequence(static_cast<uint64_t>(k) * 7919 + 1)(i, d);
+        sum += x;
+        sumSq += x * x;
+        ++bins[static_cast<size_t>(x * 16)];
+      }
+      EXPECT_NEAR(sum / keys, 0.5, 6 * std::sqrt(1.0 / 12 / keys)) << d << " " << i;
+      EXPECT_NEAR(sumSq / keys - (sum / keys) * (sum / keys), 1.0 / 12, 4e-3) << d << " " << i;
+      double chi2 = 0;
+      for (int c : bins) chi2 += (c - keys / 16.0) * (c - keys / 16.0) / (keys / 16.0);
+      EXPECT_LT(chi2, 45.0) << d << " " << i;  // 15 degrees of freedom: p ~ 1e-4
+    }
 }
 
 TEST(Math, TransformInverseAndComposition) {
