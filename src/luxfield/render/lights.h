@@ -62,7 +62,8 @@ class Light {
   virtual Color power() const = 0;
   // One emitted photon from four numbers u in [0, 1)^4, and from rng for any more the light needs
   // (a virtual luminaire traces its own paths through its optics, from rng alone). Photon tracing
-  // gives u from a quasi-random sequence, so that the photons cover the light's rays evenly.
+  // gives u from a random stream or from a quasi-random sequence (PhotonNumbers), which covers
+  // the light's rays evenly.
   virtual std::optional<LightEmission> sampleEmission(const Uniform4& u, Rng& rng) const = 0;
   // The same with u from rng (the power tests).
   std::optional<LightEmission> sampleEmission(Rng& rng) const {

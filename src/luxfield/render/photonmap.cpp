@@ -393,8 +393,8 @@ std::vector<std::vector<Photon>> traceMap(const Scene& scene, const Distribution
     std::vector<uint32_t> lightOf(count);
     std::vector<std::optional<LightEmission>> emitted(count);
     std::vector<size_t> perLight(lights.size() + 1, 0);
-    // Picks and the lights' numbers: the photon's point of the sequence (its index among all the
-    // map's photons), or a stream of their own; the bounces from rng.
+    // Picks and the lights' numbers: from the sequence, by the photon's index among all the map's
+    // photons, or from a stream of their own; the bounces from rng.
     Rng emission(kindSeed ^ 0x656d6974u, static_cast<uint64_t>(b));
     // Dimensions 0-3 for the light's numbers (2 and 3 a light field's direction), 4 for the pick;
     // photon i takes the sequence's point i ^ (i >> 1) (Gray-code order: one direction number a
