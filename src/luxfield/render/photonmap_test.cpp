@@ -741,6 +741,43 @@ TEST(PhotonMap, QuasiRandomPhotonsReadTheLightWithoutBiasAndWithLessNoise) {
   }
 }
 
+// The light's pick is the sequence's fifth dimension: with quasi-random photons each light of a
+// closed room (two point lights and a spot light, none in another's way) gets its share of the
+// photons to within a photon or two, so the direct map holds each light's power almost exactly
+// (random picks: within the binomial noise, about 1 %).
+TEST(PhotonMap, QuasiRandomPhotonsShareTheLightsByTheirPower) {
+  setQuiet(true);
+  auto scene = sceneFrom({{"camera", {{"eye", {0.5, 0.5, 0.02}}, {"target", {0.5, 0.5, 1}}}},
+                          {"materials", {{"wall", diffuse(0.5)}}},
+                          {"shapes", {{{"type", "box"}, {"min", {0, 0, 0}}, {"max", {1, 1, 1}}, {"inward", true}, {"material", "wall"}}}},
+                          {"lights", {{{"type", "point"}, {"position", {0.3, 0.6, 0.5}}, {"power", 1}},
+                                      {{"type", "point"}, {"position", {0.7, 0.4, 0.5}}, {"power", 3}},
+                                      {{"type", "spot"}, {"position", {0.5, 0.8, 0.5}}, {"direction", {0, -1, 0}}, {"intensity", 2},
+                                       {"angle", 40}}}}});
+  ASSERT_EQ(scene->lights.size(), 3u);
+  constexpr int64_t n = 30000;
+  std::array<std::array<double, 3>, 2> worst{};
+  for (const PhotonNumbers numbers : {PhotonNumbers::Random, PhotonNumbers::QuasiRandom})
+    for (uint64_t seed = 1; seed <= 4; ++seed) {
+      const PhotonMaps maps = tracePhotons(*scene, {.direct = n, .global = 0, .caustic = 0}, seed, 32, numbers);
+      EXPECT_EQ(maps.direct.size(), static_cast<size_t>(n));  // a closed room: every photon lands
+      std::array<double, 3> power{};
+      for (size_t i = 0; i < maps.direct.size(); ++i) power[static_cast<size_t>(maps.direct.light(i))] += maps.direct.power(i).r;
+      for (size_t l = 0; l < 3; ++l) {
+        const double e = std::abs(power[l] / scene->lights[l]->power().r - 1);
+        auto& w = worst[numbers == PhotonNumbers::QuasiRandom][l];
+        w = std::max(w, e);
+      }
+    }
+  std::printf("[ shares ] worst |power / light's power - 1| over four seeds: random %.4f %.4f %.4f, quasi-random %.5f %.5f %.5f\n",
+              worst[0][0], worst[0][1], worst[0][2], worst[1][0], worst[1][1], worst[1][2]);
+  for (size_t l = 0; l < 3; ++l) {
+    EXPECT_LT(worst[1][l], 0.002) << "light " << l;
+    EXPECT_LT(worst[0][l], 0.05) << "light " << l;
+  }
+  EXPECT_GT(std::max({worst[0][0], worst[0][1], worst[0][2]}), 0.005);  // random picks do scatter
+}
+
 TEST(PhotonMap, DeterministicForASeedWhateverTheThreads) {
   setQuiet(true);
   auto scene = sceneFrom(room(0.6, true));
