@@ -377,6 +377,8 @@ enum class MapKind { Direct, Global, Caustic };
 std::vector<std::vector<Photon>> traceMap(const Scene& scene, const Distribution1D& lights, MapKind kind, int64_t n,
                                           uint64_t seed, int maxDepth, PhotonNumbers numbers, Progress& progress) {
   if (n <= 0 || lights.size() == 0 || !(lights.total() > 0)) return {};
+  if (numbers == PhotonNumbers::QuasiRandom && n > (int64_t{1} << 32))
+    failParameter("photon numbers", "quasi-random photons are indexed in 32 bits: at most 2^32 a map, not {}", n);
   constexpr int64_t kBlock = 4096;
   const int64_t blocks = (n + kBlock - 1) / kBlock;
   std::vector<std::vector<Photon>> parts(static_cast<size_t>(blocks));
