@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <utility>
 
 #include "luxfield/acquire/plan.h"
 #include "luxfield/image/io.h"
@@ -132,11 +134,11 @@ namespace luxfield {
 
 namespace {
 
-// Plans lum for 3 % on planes resX pixels across, simulates the plan as recommended (printed
-// slides) and expects its total error within the target on both planes.
-void expectPlanMeetsThreePercent(const Luminaire& lum, const std::string& name, int resX) {
+// Plans lum for `accuracy` on planes resX pixels across, simulates the plan as recommended
+// (printed slides) and expects its total error within the target on both planes.
+void expectPlanMeets(const Luminaire& lum, const std::string& name, int resX, double accuracy = 0.03) {
   PlanRequest req;
-  req.accuracy = 0.03;
+  req.accuracy = accuracy;
   req.resX = resX;
   const Plan plan = planMeasurement(lum, req);
   const LightField lf = simulate(lum, plan.chosen.spec);
@@ -145,6 +147,7 @@ void expectPlanMeetsThreePercent(const Luminaire& lum, const std::string& name, 
   const ErrorBudget b = errorBudget(lum, plan.chosen.spec, lf, plan.planes, bo);
   for (const PlaneBudget& p : b.planes) {
     ::testing::Test::RecordProperty(name + "_" + p.name, std::to_string(p.total));
+    std::printf("[ plan ] %s for %.0f %%: %s plane %.2f %%\n", name.c_str(), 100 * accuracy, p.name.c_str(), 100 * p.total);
     EXPECT_LE(p.total, req.accuracy) << p.name;
   }
 }
@@ -177,17 +180,37 @@ TEST(Plan, HoldsForASlideAndAFilamentItHasNotSeen) {
       {"slide-projector", {{"slide", slide.string()}}}, {"maglite", {{"focus-offset", "0.4mm"}}}};
   for (const auto& [name, params] : models) {
     SCOPED_TRACE(name);
-    expectPlanMeetsThreePercent(*makeLuminaire(name, params), name, name == "maglite" ? 150 : 300);
+    expectPlanMeets(*makeLuminaire(name, params), name, name == "maglite" ? 150 : 300);
   }
   std::filesystem::remove(slide);
 }
 
-// The other two virtual luminaires, planned for 3 % on planes of 100 pixels (the Mag-Lite and the
-// projector are above and in make demo), verified with printed slides.
+// The other two virtual luminaires on planes of 100 pixels (the Mag-Lite and the projector are
+// above and in make demo). What the planner recommends must meet its target when verified, and
+// what it cannot reach it must refuse. 3 % is out of reach for both at that size: the bike
+// light's cut-off beam leaves 21 % on the near plane even at the finest grid (the blur model
+// alone refuses it, at once). The bike light planned for 30 % is verified (24.3 % on the near
+// plane, 2026-12-22). The LED flashlight's 5 % is refused after two pilots: setup B's first
+// pilot measured 6.26 % where the model predicted 3.45 %, its second, on the finer grid then
+// chosen, 5.99 % where the corrected model predicted 4.46 %, and with both corrections setup B's
+// finest grid reads beyond the target. (Until 2026-12-22 the second correction was lost and the
+// planner recommended the grid its second pilot had just measured at 5.99 %; the verification
+// read 5.99 %.) Should a later planner recommend a plan for it, the plan is verified.
 TEST(Plan, MeetsItsTargetForTheLedFlashlightAndTheBikeLight) {
-  for (const char* name : {"led-flashlight", "bike-light"}) {
-    SCOPED_TRACE(name);
-    expectPlanMeetsThreePercent(*makeLuminaire(name), name, 100);
+  {
+    PlanRequest req;
+    req.accuracy = 0.03;
+    req.resX = 100;
+    req.pilots = 0;
+    EXPECT_THROW(planMeasurement(*makeLuminaire("bike-light"), req), Error);
+  }
+  expectPlanMeets(*makeLuminaire("bike-light"), "bike-light", 100, 0.3);
+  try {
+    expectPlanMeets(*makeLuminaire("led-flashlight"), "led-flashlight", 100, 0.05);
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    std::printf("[ plan ] led-flashlight for 5 %%: refused: %s\n", what.c_str());
+    EXPECT_NE(what.find("cannot be reached (with the pilot's corrections)"), std::string::npos) << what;
   }
 }
 

@@ -77,6 +77,24 @@ TEST(Plan, RecommendsSetupBWithTheScreenOnTheFarPlane) {
   EXPECT_THROW(planMeasurement(*lum, bad), Error);
 }
 
+// The pilots' corrections compound: the LED flashlight's plan for 5 % (measured 2026-12-22), its
+// first pilot 3.45 % predicted and 6.26 % measured on the near plane, its second (on the grid
+// chosen with that factor) 4.46 % and 5.99 %. The second must raise the factor again; a plane
+// predicted ~0 gets a floor; a pilot below its prediction changes nothing.
+TEST(Plan, ThePilotsCorrectionsCompound) {
+  const double a = 0.05;
+  ModelCorrection c = correctModel({}, 0.0345, 0.0626, a);
+  EXPECT_NEAR(c.factor, 0.0626 / 0.0345 * 1.05, 1e-12);
+  EXPECT_EQ(c.floor, 0);
+  const ModelCorrection second = correctModel(c, 0.0446, 0.0599, a);
+  EXPECT_NEAR(second.factor, c.factor * 0.0599 / 0.0446 * 1.05, 1e-12);
+  EXPECT_GT(second.factor * 0.0446 / c.factor, 0.0599);  // it now predicts at least what was measured there
+  EXPECT_EQ(correctModel(c, 0.0446, 0.03, a).factor, c.factor);
+  const ModelCorrection onM = correctModel({}, 0.001, 0.0045, a);
+  EXPECT_EQ(onM.factor, 1);
+  EXPECT_EQ(onM.floor, 0.0045);
+}
+
 TEST(Plan, ConeBeamModelEmitsItsFluxIntoItsCone) {
   const auto cone = makeConeBeam(0.02, 20 * kPi / 180);
   Rng rng(1);

@@ -305,8 +305,15 @@ void Planner::choose(const std::vector<Setup>& setups) {
       best = &o;
   if (!best) {
     std::string why;
-    for (const PlanOption& o : plan_.considered)
-      why += fmt::format("{}setup {}: {}", why.empty() ? "" : "; ", toString(o.setup), o.reason);
+    for (const PlanOption& o : plan_.considered) {
+      // A setup not chosen again after the pilots keeps its blur model's verdict: the pilots'
+      // corrections belong to the setup they simulated.
+      const std::string reason =
+          o.feasible ? fmt::format("{:.3g} % predicted by the blur model alone, not piloted (try --setup {})",
+                                   100 * *std::max_element(o.predicted.begin(), o.predicted.end()), toString(o.setup))
+                     : o.reason;
+      why += fmt::format("{}setup {}: {}", why.empty() ? "" : "; ", toString(o.setup), reason);
+    }
     fail("plan: {:.3g} % at {:.0f} mm and {:.0f} mm cannot be reached{}: {}", 100 * req_.accuracy, 1e3 * zNear_,
          1e3 * zFar_, plan_.pilots.empty() ? "" : " (with the pilot's corrections)", why);
   }
@@ -341,12 +348,14 @@ bool Planner::pilot() {
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   plan_.pilots.push_back(run);
   if (met) return true;
-  // Correct the model where the pilot found more than it predicts: a factor where the prediction
-  // is of the error's size, a floor where it is not (a plane on M, predicted ~0).
+  // Correct the model where the pilot found more than it predicts (correctModel). A later pilot's
+  // ratio multiplies the earlier ones' factor: taking the larger of the two, as until 2026-12-22,
+  // left a second pilot's finding unused (the LED flashlight's plan for 5 % kept the grid its
+  // second pilot had just measured at 5.99 %).
   for (size_t i = 0; i < plan_.planes.size(); ++i) {
-    const double p = run.predicted[i], m = run.measured[i];
-    if (p > 0.1 * req_.accuracy) factor_[i] = std::max(factor_[i], m / p * 1.05);
-    else floor_[i] = std::max(floor_[i], m);
+    const ModelCorrection c = correctModel({factor_[i], floor_[i]}, run.predicted[i], run.measured[i], req_.accuracy);
+    factor_[i] = c.factor;
+    floor_[i] = c.floor;
   }
   share_ = kPilotShare;
   choose({plan_.chosen.setup});
@@ -354,6 +363,12 @@ bool Planner::pilot() {
 }
 
 }  // namespace
+
+ModelCorrection correctModel(ModelCorrection c, double predicted, double measured, double accuracy) {
+  if (predicted > 0.1 * accuracy && predicted > c.floor) c.factor *= std::max(1.0, measured / predicted * 1.05);
+  else c.floor = std::max(c.floor, measured);
+  return c;
+}
 
 Plan planMeasurement(const Luminaire& lum, const PlanRequest& req) {
   Planner planner(lum, req);

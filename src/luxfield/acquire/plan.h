@@ -88,6 +88,16 @@ struct Plan {
 
 Plan planMeasurement(const Luminaire& lum, const PlanRequest& request);
 
+// The blur model's correction on one plane: its error times `factor`, at least `floor`.
+struct ModelCorrection {
+  double factor = 1, floor = 0;
+};
+// After a pilot that predicted `predicted` (the model with correction c) and measured `measured`:
+// where the prediction is of the error's size, the factor grows by their ratio (and 5 %), since the
+// prediction already holds the earlier pilots' factor; where it is ~0 (a plane on M) or the floor,
+// the floor rises to what was measured. Never lower.
+ModelCorrection correctModel(ModelCorrection c, double predicted, double measured, double accuracy);
+
 // The model planned for without a luminaire: a uniform disc of the aperture's diameter in z = 0
 // emitting a uniform radiance into a hard-edged cone of the beam's full angle about +z.
 std::unique_ptr<Luminaire> makeConeBeam(double aperture, double beamFullAngle);
