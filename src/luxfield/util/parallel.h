@@ -39,12 +39,16 @@ void parallelForRange(int64_t begin, int64_t end, int64_t grain,
 // Runs a() and b() in parallel: a fork into two disjoint pieces of work (recursive splits).
 void parallelInvoke(const std::function<void()>& a, const std::function<void()>& b);
 
-// Calls body(i) for every i in [begin, end), in parallel.
+// Calls body(i) for every i in [begin, end), in parallel. Once an index has thrown (an interrupt
+// on the thread that checks for one, or an error), the other threads stop at their next index:
+// without that, a thread holding a long run of indices finished it before the loop could rethrow
+// (Ctrl-C took minutes in a forward simulation, whose worker held half of its chunks).
 template <typename F>
 void parallelFor(int64_t begin, int64_t end, F&& body, int64_t grain = 1) {
   parallelForRange(begin, end, grain, [&](int64_t b, int64_t e) {
     for (int64_t i = b; i < e; ++i) {
       checkInterrupt();
+      if (parallelCancelled()) return;
       body(i);
     }
   });

@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <set>
+#include <thread>
 #include <vector>
 
 #include "luxfield/util/error.h"
@@ -192,6 +194,32 @@ TEST(Quadrature, GaussLegendreIsExactToDegree2nMinus1) {
   // A kink at 0.3 is integrated exactly when it is a breakpoint.
   EXPECT_NEAR(integratePiecewise([](double x) { return std::abs(x - 0.3); }, 0, 1, {0.3}, 2),
               0.5 * (0.09 + 0.49), 1e-15);
+}
+
+// An index that throws stops the other threads at their next index (the loop then rethrows). oneTBB
+// hands each thread runs of about 1/128 of the range; before, a thread finished its run after the
+// throw: some thousands of the indices below (Ctrl-C in a long simulation waited for minutes).
+TEST(Parallel, AThrowStopsTheOtherThreadsAtTheirNextIndex) {
+  if (threadCount() < 2) GTEST_SKIP() << "one thread";
+  try {  // the first throw of a process loads the unwind tables (milliseconds): not in the window
+    throw Error("warm-up");
+  } catch (const Error&) {
+  }
+  std::atomic<bool> thrown{false};
+  std::atomic<int64_t> after{0};
+  EXPECT_THROW(parallelFor(0, 12800000,
+                           [&](int64_t i) {
+                             if (i == 0) {
+                               std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the others are running
+                               thrown = true;
+                               throw Error("stop");
+                             }
+                             if (thrown) ++after;
+                             volatile double x = 0;  // about two microseconds of work
+                             for (int k = 0; k < 600; ++k) x = x + k;
+                           }),
+               Error);
+  EXPECT_LT(after.load(), 1000);  // before, up to a run of 100,000
 }
 
 TEST(Parallel, CoversEveryIndexOnce) {
