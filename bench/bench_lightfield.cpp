@@ -2,6 +2,7 @@
 // pixels (Setup A: grid step 1.267 mm = 7 pixels of 0.181 mm, zS 20 mm, d 35 mm).
 #include <benchmark/benchmark.h>
 
+#include "luxfield/lightfield/nonnegative.h"
 #include "luxfield/lightfield/projection.h"
 #include "paper_geometry.h"
 #include "luxfield/lightfield/synthetic.h"
@@ -54,5 +55,28 @@ static void BM_Project256PaperSized(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(project(lf, p));
 }
 BENCHMARK(BM_Project256PaperSized)->Unit(benchmark::kSecond)->Iterations(1);
+
+// The non-negative field (lightfield/nonnegative.h) of a paper-sized measurement with negative
+// coefficients: the beam with a fifth of its coefficients (one in five, at random) turned into
+// undershoots of -0.3 times their value minus 1 % of the peak (ringing and noise).
+static void BM_NonNegativePaperSized(benchmark::State& state) {
+  static const LightField measured = [] {
+    const LightField& beam = paperLightField(StorageKind::Float32);
+    std::vector<float> v = beam.viewData();
+    float peak = 0;
+    for (float x : v) peak = std::max(peak, x);
+    Rng rng(5);
+    for (size_t i = 0; i < v.size(); i += 3)
+      if (rng.uniform() < 0.2)
+        for (size_t c = 0; c < 3; ++c) v[i + c] = -0.3f * v[i + c] - 0.01f * peak;
+    return LightField(beam.geometry(), beam.info(), v, StorageKind::Half);
+  }();
+  NonNegativeStats stats;
+  for (auto _ : state) benchmark::DoNotOptimize(makeNonNegative(measured, &stats));
+  state.counters["negative share"] = static_cast<double>(stats.negativeCoefficients) / static_cast<double>(stats.coefficients);
+  state.counters["moved flux"] = stats.movedFlux;
+  state.counters["transport s"] = stats.seconds;
+}
+BENCHMARK(BM_NonNegativePaperSized)->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace luxfield

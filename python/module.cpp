@@ -126,6 +126,7 @@ bool pythonInterrupted() {
 struct PyLightField {
   std::shared_ptr<const LightField> lf;
   std::string path;
+  FieldReconstruction reconstruction = FieldReconstruction::NonNegative;
 };
 
 struct PySampler {
@@ -155,12 +156,17 @@ void bindLightField(py::module_& mod) {
   py::class_<PyLightField>(mod, "LightField", "A measured light field (docs/FORMAT.md): views of E_mn on M, reconstructed exactly.")
       .def_static(
           "open",
-          [](const std::string& path, const std::string& storage) {
+          [](const std::string& path, const std::string& storage, const std::string& reconstruction) {
             const StorageKind kind = parseStorageKind(storage);
+            const FieldReconstruction r = parseFieldReconstruction(reconstruction);
             py::gil_scoped_release release;
-            return PyLightField{std::make_shared<const LightField>(readLightField(path, kind)), path};
+            return PyLightField{std::make_shared<const LightField>(readLightField(path, kind, r)), path, r};
           },
-          "path"_a, "storage"_a = "float32", "Reads a light field file (.lf.exr); storage 'float32' or 'rgbe'.")
+          "path"_a, "storage"_a = "float32", "reconstruction"_a = "nonnegative",
+          "Reads a light field file (.lf.exr); storage 'float32', 'half' or 'rgbe'. reconstruction: the field every "
+          "method reads (docs/METHOD.md section 3.1): 'nonnegative' (the measurement made non-negative, its flux kept: "
+          "radiance, projections and photons agree), 'clamped' (the measured coefficients, clamped after each "
+          "reconstruction: the paper) or 'signed' (as measured; projections keep negative irradiance, no sampler).")
       .def(
           "save",
           [](const PyLightField& self, const std::string& path) {
@@ -169,6 +175,10 @@ void bindLightField(py::module_& mod) {
           },
           "path"_a, "Writes the light field (atomically; the folder must exist).")
       .def_property_readonly("path", [](const PyLightField& s) { return s.path; }, "The file it was opened from ('' if none).")
+      .def_property_readonly("reconstruction", [](const PyLightField& s) { return toString(s.reconstruction); },
+                             "The field read: 'nonnegative', 'clamped' or 'signed'.")
+      .def_property_readonly("coefficient_kind", [](const PyLightField& s) { return toString(s.lf->info().coefficients); },
+                             "What the coefficients are: 'measured' or 'nonnegative'.")
       .def_property_readonly("views", [](const PyLightField& s) { return py::make_tuple(s.lf->geometry().Nu, s.lf->geometry().Nv); },
                              "(Nu, Nv): the filter grid on S.")
       .def_property_readonly("window", [](const PyLightField& s) { return py::make_tuple(s.lf->geometry().W, s.lf->geometry().H); },
@@ -214,17 +224,24 @@ void bindLightField(py::module_& mod) {
           [](const PyLightField& s, const Doubles& origins, const Doubles& directions, const std::string& method) {
             const Reconstruction r = parseReconstruction(method);
             const LightField& lf = *s.lf;
-            return colorRows(radianceOf([&](Vec3 o, Vec3 w) { return lf.radiance(o, w, r); }, origins, directions));
+            const bool clamp = s.reconstruction != FieldReconstruction::Signed;
+            return colorRows(radianceOf(
+                [&](Vec3 o, Vec3 w) {
+                  if (clamp) return lf.radiance(o, w, r);
+                  return w.z > 0 ? lf.radianceUnclamped(toTwoPlane(lf.geometry(), o, w), r) : Color{0, 0, 0};
+                },
+                origins, directions));
           },
           "origins"_a, "directions"_a, "method"_a = "exact",
           "Radiance (N, 3) along rays (N, 3 origins and directions in the luminaire frame, directions towards +z; "
-          "normalised here): Eq. 8 ('exact') or Eq. 16 ('approx'), clamped at 0.")
+          "normalised here): Eq. 8 ('exact') or Eq. 16 ('approx') of the field read (clamped at 0 unless 'signed').")
       .def(
           "project",
           [](const PyLightField& s, const py::object& distance, const py::object& size, const py::object& res,
              const std::string& method, const py::object& centre) {
             ProjectionSpec p = plane(distance, size, res, centre);
             p.method = parseReconstruction(method);
+            p.clamp = s.reconstruction != FieldReconstruction::Signed;
             Image img;
             {
               py::gil_scoped_release release;
@@ -234,11 +251,15 @@ void bindLightField(py::module_& mod) {
           },
           "distance"_a, "size"_a, "res"_a = 256, "method"_a = "exact", "centre"_a = py::none(),
           "Irradiance (H, W, 3) on the plane z = distance (metres or '750mm'), size one length or two, res one "
-          "count or (W, H); row 0 at the top, as `luxfield project` writes it.");
+          "count or (W, H); row 0 at the top, as `luxfield project` writes it (negative irradiance kept only for "
+          "'signed').");
 
   py::class_<PySampler>(mod, "EmissionSampler", "Constant-time importance sampling of a light field's emission (docs/SAMPLING.md).")
       .def(py::init([](const PyLightField& lf, const std::string& lookup, const std::string& cell, const std::string& layout) {
              const SamplerOptions o{parseLookup(lookup), parseCellSampling(cell), parseTableLayout(layout)};
+             if (lf.reconstruction == FieldReconstruction::Signed)
+               fail("light_field: opened with reconstruction='signed', whose negative radiance photons cannot carry; "
+                    "open it 'nonnegative' (the default) or 'clamped'");
              py::gil_scoped_release release;
              return PySampler{lf.lf, std::make_unique<EmissionSampler>(*lf.lf, o)};
            }),
@@ -247,7 +268,7 @@ void bindLightField(py::module_& mod) {
            "'views' (compact, batched; exact cell sampling) or 'cells' (the paper's 4D cell table).")
       .def(
           "sample",
-          [](const PySampler& s, const Doubles& u, bool signedPower) {
+          [](const PySampler& s, const Doubles& u) {
             if (u.ndim() != 2 || u.shape(1) != 4) fail("u: must be an (N, 4) array of uniform numbers in [0, 1)");
             const size_t n = static_cast<size_t>(u.shape(0));
             const double* p = u.data();
@@ -270,19 +291,18 @@ void bindLightField(py::module_& mod) {
                   for (size_t k = 0; k < 3; ++k) {
                     o[3 * i + k] = e.origin[static_cast<int>(k)];
                     d[3 * i + k] = e.direction[static_cast<int>(k)];
-                    w[3 * i + k] = signedPower ? e.signedPower[k] : e.power[k];
+                    w[3 * i + k] = e.power[k];
                   }
                 }
               });
             }
             return py::make_tuple(origins, directions, powers);
           },
-          "u"_a, "signed"_a = false,
+          "u"_a,
           "Photons from uniform numbers u (N, 4): (origins, directions, powers), each (N, 3); origins on S in the "
-          "luminaire frame, unit directions, powers in W per sample (emit N photons with power / N each). "
-          "signed=True gives the signed reconstruction's power instead (not clamped, not scaled): its histogram "
-          "estimates the light field's own projection, where the emitted (clamped, rescaled) photons differ from it "
-          "by what the clamp moves (docs/SAMPLING.md).")
+          "luminaire frame, unit directions, powers in W per sample (emit N photons with power / N each). On the "
+          "non-negative field (the default) they are equal-power photons whose histogram estimates its projection; "
+          "on 'clamped' they carry the clamped reconstruction scaled onto Eq. 10's flux (docs/SAMPLING.md).")
       .def(
           "pdf",
           [](const PySampler& s, const Doubles& origins, const Doubles& directions) {

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "luxfield/acquire/rays.h"
+#include "luxfield/lightfield/nonnegative.h"
 #include "luxfield/photometry/export.h"
 #include "luxfield/photometry/tm25.h"
 #include "luxfield/sampling/emission.h"
@@ -33,15 +34,16 @@ TEST(RayFile, TheMakersLedFileIsImportedWithinItsOwnNoise) {
     EXPECT_GE(c.minRaysLit, 400) << k;
     EXPECT_LE(c.error, c.bound) << k << " sizes: noise " << c.referenceNoise;
   }
-  // Round trip: rays emitted from the light field, binned the same way, agree with the file's.
-  // Photons come from the clamped reconstruction (its flux scaled onto Eq. 10): the dual's ringing
-  // at the die's edges and the package's cut-off makes 17 % of the coefficients negative and the
-  // clamp redistributes light, measured 4.2 % and 6.0 % at 5 and 100 sizes (docs/RAYFILES.md).
-  const EmissionSampler sampler(lf);
+  // Round trip: rays emitted from the light field (its non-negative field, what every consumer
+  // reads: 17 % of the measured coefficients are negative, the dual ringing at the die's edges and
+  // the package's cut-off), binned the same way, agree with the file's as well as the light
+  // field's own projection does from 20 sizes on (within its bound and 1 % of its error).
+  const LightField nonneg = makeNonNegative(lf);
+  const EmissionSampler sampler(nonneg);
   const RaySet back = emitRays(sampler, {.count = 400000, .seed = 1, .source = "led"});
   const RayList backList = back.rayList();
   EXPECT_NEAR(back.totalFlux(), rep.capturedFlux[0], 1e-3 * rep.capturedFlux[0]);
-  for (const double k : {5.0, 100.0}) {
+  for (const double k : {1.0, 5.0, 20.0, 100.0}) {
     const RayComparison file = compareWithRays(lf, rays, k * size, 0.5 * size);
     RayProjection emitted = projectRays(backList, file.plane);
     double num = 0, den = 0;
@@ -52,7 +54,14 @@ TEST(RayFile, TheMakersLedFileIsImportedWithinItsOwnNoise) {
     }
     const double e = std::sqrt(num / den);
     RecordProperty("roundtrip_" + std::to_string(static_cast<int>(k)), std::to_string(e));
-    EXPECT_LE(e, 0.07) << k;
+    if (k >= 20) {
+      EXPECT_LE(e, file.bound) << k;
+      EXPECT_LE(e, file.error + 0.01) << k << " sizes: the projection is " << file.error;
+    } else {
+      // Near the package the non-negative field's moved light shows (docs/METHOD.md section 3.1):
+      // measured 15.9 % at 1 size and 4.4 % at 5 (the projection 2.2 %); kept from getting worse.
+      EXPECT_LE(e, k == 1 ? 0.17 : 0.047) << k;
+    }
   }
 }
 

@@ -22,6 +22,7 @@
 #include "luxfield/acquire/plan.h"
 #include "luxfield/acquire/rays.h"
 #include "luxfield/acquire/simulate.h"
+#include "luxfield/lightfield/nonnegative.h"
 #include "luxfield/image/io.h"
 #include "luxfield/image/plot.h"
 #include "luxfield/lightfield/format.h"
@@ -168,6 +169,18 @@ class Demo {
   std::vector<std::vector<std::string>> errorRows_;
   std::unique_ptr<LightField> magliteA_;
   std::unique_ptr<LightField> magliteAccurate_;  // the planned measurement (accurate())
+  // The non-negative fields every consumer reads (docs/METHOD.md section 3.1), made when first needed.
+  std::unique_ptr<LightField> magliteANonNegative_, magliteAccurateNonNegative_;
+  const LightField& magliteANonNegative() {
+    if (!magliteANonNegative_) magliteANonNegative_ = std::make_unique<LightField>(makeNonNegative(*magliteA_));
+    return *magliteANonNegative_;
+  }
+  const LightField& magliteAccurateNonNegative() {
+    if (!magliteAccurateNonNegative_)
+      magliteAccurateNonNegative_ = std::make_unique<LightField>(makeNonNegative(*magliteAccurate_));
+    return *magliteAccurateNonNegative_;
+  }
+  void oneAnswer();
 };
 
 LightField Demo::simulateSetupA(const Luminaire& lum, const std::string& basis, Prefilter pre, double dualWidth,
@@ -556,7 +569,7 @@ void Demo::sampling() {
                   "integrated from the basis) makes a photon in constant time from 4 random numbers. The "
                   "histograms compare sampled photon positions on S with the density the table claims; the "
                   "chi-square test pools bins below 5 expected counts.");
-  const LightField& lf = *magliteA_;
+  const LightField& lf = magliteANonNegative();
   std::unique_ptr<EmissionSampler> sampler;
   stage("maglite: emission table (maglite.lf.exr.sampler)", "2 min (32x32x128x128 table, 1 GHz Pentium III)", [&] {
     sampler = std::make_unique<EmissionSampler>(EmissionSampler::open(lf, out_ / "maglite.lf.exr.sampler", {}));
@@ -638,6 +651,52 @@ void Demo::sampling() {
       ies.totalFlux(), fluxY));
 }
 
+// One light, one answer (docs/METHOD.md section 3.1): the setup-A Mag-Lite's truth beside its
+// signed projection, its non-negative projection and the photons a renderer gets from it.
+void Demo::oneAnswer() {
+  ReconstructionStudy r;
+  stage("maglite: truth, projections and photons at 250 mm and 750 mm (maglite_A_*)", "", [&] {
+    const auto lum = makeLuminaire("maglite");
+    std::vector<EvaluationPlane> planes;
+    for (auto [name, z, w] : {std::tuple{"250mm", 0.25, 0.4}, std::tuple{"750mm", 0.75, 1.2}}) {
+      EvaluationPlane e;
+      e.name = name;
+      e.plane.distance = z;
+      e.plane.width = e.plane.height = w;
+      e.plane.resX = e.plane.resY = q(96, 48);
+      planes.push_back(e);
+    }
+    ReconstructionOptions o;
+    o.photons = static_cast<uint64_t>(q(4000000, 1000000));
+    o.truthAccuracy = quick_ ? 0.03 : 0.01;
+    o.pictures = out_.string();
+    r = studyReconstruction("maglite_A", *lum, *magliteA_, planes, o);
+  });
+  std::vector<Report::Picture> pics;
+  std::vector<std::vector<std::string>> rows;
+  for (const ReconstructionRow& x : r.rows) {
+    const std::string base = "maglite_A_" + x.plane;
+    pics.push_back({base + "_truth.png", x.plane + ": the model's truth"});
+    pics.push_back({base + "_signed.png", fmt::format("signed projection: {:.1f} %", 100 * x.signedError)});
+    pics.push_back({base + "_nonnegative.png", fmt::format("non-negative projection: {:.1f} %", 100 * x.nonnegativeError)});
+    pics.push_back({base + "_photons.png", fmt::format("its photons: {:.1f} %", 100 * x.photonsError)});
+    pics.push_back({base + "_photons_clamped.png", fmt::format("photons of the clamp: {:.1f} %", 100 * x.clampedPhotonsError)});
+    rows.push_back({x.plane, fmt::format("{:.2f} %", 100 * x.signedError), fmt::format("{:.2f} %", 100 * x.nonnegativeError),
+                    fmt::format("{:.2f} %", 100 * x.photonsError), fmt::format("{:.2f} %", 100 * x.photonsAgainstProjection),
+                    fmt::format("{:.2f} %", 100 * x.photonNoise), fmt::format("{:.2f} %", 100 * x.clampedPhotonsError)});
+  }
+  report_.figure(pics, fmt::format(
+      "One light, one answer: the setup-A Mag-Lite (9 x 9 views, {:.1f} % of its coefficients negative, down to "
+      "{:.0f} % of the peak) on planes at 250 mm and 750 mm, one tone scale per plane; the number is the relative "
+      "RMSE of the luminance against the truth. Every consumer reads the non-negative field (the negative light moved "
+      "to its nearest light, {:.1f} % of the flux, the Eq. 10 flux kept: its photons carry {:.4f} of it): its photons "
+      "are its projection up to their own noise. The paper's clamp (last column) adds light where the dual rings.",
+      100 * r.negativeShare, 100 * r.mostNegative, 100 * r.movedFlux, r.eq10 > 0 ? r.photonFlux / r.eq10 : 0.0), 150);
+  report_.table({"plane", "signed projection", "non-negative projection", "its photons", "photons against the projection",
+                 "photon noise", "photons of the clamp"},
+                rows);
+}
+
 void Demo::nearFar() {
   report_.section("nearfar", "8. Near field against far field",
                   "An IES file is a far field: the light of a point at the lamp's centre. The measured light field "
@@ -651,7 +710,7 @@ void Demo::nearFar() {
     stage("maglite: far field of the planned measurement (maglite_planned.ies)", "", [&] {
       // The far field of the same measurement as the light field, so the columns compare the
       // models (a point against the near field), not two measurements.
-      const EmissionSampler sampler(*magliteAccurate_);
+      const EmissionSampler sampler(magliteAccurateNonNegative());
       const Color flux = magliteAccurate_->totalFlux();
       plannedIes = farFieldIes(sampler, {.resolutionDeg = 1, .rays = static_cast<uint64_t>(q(4000000, 400000)),
                                          .luminousFlux = luminance(flux[0], flux[1], flux[2]), .source = "maglite_planned.lf.exr"});
@@ -666,7 +725,7 @@ void Demo::nearFar() {
         sw{{}, {}, "light field against the truth, whole plane", 0x2ca02c, 1.0, true};
     std::vector<std::vector<std::string>> rows;
     // The planned (accurate) measurement of section 4; the setup-A one where that did not run.
-    const LightField& lf = magliteAccurate_ ? *magliteAccurate_ : *magliteA_;
+    const LightField& lf = magliteAccurate_ ? magliteAccurateNonNegative() : magliteANonNegative();
     const double nearPlanned = farPlaneDistance(*lum) / 4;  // the plan's near plane (section 4)
     for (double k : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 300.0}) {
       ProjectionSpec p;
@@ -804,7 +863,8 @@ void Demo::rayFile() {
     spec.resolutionDeg = 5;
     spec.rays = q(4000000, 400000);
     spec.source = "led.lf.exr";
-    const EmissionSampler sampler(*lf);
+    const LightField nonneg = makeNonNegative(*lf);
+    const EmissionSampler sampler(nonneg);
     const IesProfile mine = farFieldIes(sampler, spec);
     spec.source = file.filename().string();
     const IesProfile theirs = farFieldIesOfRays(*set, spec);
@@ -915,6 +975,7 @@ void Demo::run() {
   convergence();
   capture();
   sampling();
+  oneAnswer();
   nearFar();
   rayFile();
   renders();

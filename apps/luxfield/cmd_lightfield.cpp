@@ -20,6 +20,17 @@ namespace luxfield::cli {
 nlohmann::json infoJson(const LightField& lf, const std::string& file) {
   const LightFieldGeometry& g = lf.geometry();
   const auto flux = lf.totalFlux();
+  size_t negative = 0, count = 0;
+  double peak = 0, lowest = 0;
+  for (size_t i = 0; i < g.viewCount() * g.pixelsPerView(); ++i) {
+    const Color e = lf.coefficient(i);
+    for (size_t c = 0; c < 3; ++c) {
+      negative += e[c] < 0;
+      peak = std::max(peak, std::abs(e[c]));
+      lowest = std::min(lowest, e[c]);
+    }
+    count += 3;
+  }
   nlohmann::json j = lightFieldHeader(lf);
   j["file"] = file;
   j["summary"] = {
@@ -38,6 +49,9 @@ nlohmann::json infoJson(const LightField& lf, const std::string& file) {
                                                            : lf.info().unit + " m^2"},
       {"memoryBytes", lf.memoryBytes()},
       {"storage", toString(lf.storageKind())},
+      {"coefficients", toString(lf.info().coefficients)},
+      {"negativeShare", count ? static_cast<double>(negative) / static_cast<double>(count) : 0.0},
+      {"mostNegative", peak > 0 ? lowest / peak : 0.0},
   };
   return j;
 }
@@ -75,6 +89,10 @@ void runInfo(const InfoArgs& a) {
               j["summary"]["totalFluxUnit"].get<std::string>().c_str());
   std::printf("  memory      %.1f MiB as %s\n", static_cast<double>(lf.memoryBytes()) / (1 << 20),
               toString(lf.storageKind()).c_str());
+  std::printf("  coefficients %s, %.3g %% negative (the most negative %.3g %% of the peak); consumers read the "
+              "non-negative field by default (--reconstruction)\n",
+              toString(lf.info().coefficients).c_str(), 100 * j["summary"]["negativeShare"].get<double>(),
+              100 * j["summary"]["mostNegative"].get<double>());
 }
 
 struct ProjectArgs {
@@ -84,6 +102,7 @@ struct ProjectArgs {
   int quadrature = 3, supersample = 2;
   double exposure = 0;
   bool noClamp = false;
+  std::string reconstruction;  // empty: nonnegative, or signed with --no-clamp
   std::string preview;  // also write a tone-mapped PNG
   std::string counts;   // ray files: the rays per pixel (EXR)
   // Ground truth from a luminaire model instead of a light field file.
@@ -179,7 +198,12 @@ void runProject(const ProjectArgs& a) {
                   formatLength(p.height).c_str());
     return;
   }
-  const LightField lf = readLightField(a.file, parseStorageKind(a.storage));
+  const FieldReconstruction r = parseReconstructionOption(
+      a.reconstruction.empty() ? (a.noClamp ? "signed" : "nonnegative") : a.reconstruction, false);
+  // Signed keeps negative irradiance; clamped clamps it at 0 (unless --no-clamp); the non-negative
+  // field has none.
+  p.clamp = r == FieldReconstruction::Clamped && !a.noClamp;
+  const LightField lf = readLightField(a.file, parseStorageKind(a.storage), r);
   const Image img = project(lf, p);
   writeProjection(a.out, img, a.exposure);
   if (!a.preview.empty()) writeProjection(a.preview, img, a.exposure);
@@ -187,10 +211,10 @@ void runProject(const ProjectArgs& a) {
   double sum = 0;
   for (size_t i = 0; i < img.data().size(); i += 3) sum += img.data()[i];
   const double captured = sum * (p.width / p.resX) * (p.height / p.resY);
-  std::printf("wrote %s: %dx%d irradiance on z = %s (%s x %s), %s reconstruction; flux through it %.6g "
-              "of %.6g total (channel 0)\n",
+  std::printf("wrote %s: %dx%d irradiance on z = %s (%s x %s), %s reconstruction of the %s field; flux through it "
+              "%.6g of %.6g total (channel 0)\n",
               a.out.c_str(), p.resX, p.resY, formatLength(p.distance).c_str(), formatLength(p.width).c_str(),
-              formatLength(p.height).c_str(), a.method.c_str(), captured, lf.totalFlux()[0]);
+              formatLength(p.height).c_str(), a.method.c_str(), toString(r).c_str(), captured, lf.totalFlux()[0]);
 }
 
 struct SynthArgs {
@@ -262,7 +286,8 @@ void addLightFieldCommands(CLI::App& app) {
     cmd->add_option("--supersample", a->supersample, "approx: samples per pixel axis")->capture_default_str();
     cmd->add_option("--exposure", a->exposure, "PNG: exposure in stops")->capture_default_str();
     cmd->add_option("--storage", a->storage, "Hold the data as float32, half, rgbe or auto (half)")->capture_default_str();
-    cmd->add_flag("--no-clamp", a->noClamp, "Keep negative irradiance (from negative coefficients)");
+    cmd->add_flag("--no-clamp", a->noClamp, "Keep negative irradiance (from negative coefficients): alone, the same as --reconstruction signed");
+    cmd->add_option("--reconstruction", a->reconstruction, std::string(kReconstructionHelp) + " (default: nonnegative)");
     cmd->add_option("--out", a->out, "Output image: .exr, .pfm (linear W/m^2) or .png (tone-mapped)")->required();
     cmd->add_option("--preview", a->preview, "Also write the tone-mapped PNG here");
     cmd->add_option("--counts", a->counts, "Ray file: also write the rays per pixel (.exr)");

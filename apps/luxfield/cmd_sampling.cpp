@@ -19,6 +19,7 @@ namespace {
 
 struct SamplerArgs {
   std::string file, table, lookup = "alias", cell = "exact", layout = "views", storage = "auto";
+  std::string reconstruction = "nonnegative";
   bool noCache = false, rebuild = false;
   uint64_t photons = 200000, seed = 1;  // sampler: photons for the power statistics
 };
@@ -29,7 +30,9 @@ SamplerOptions samplerOptions(const SamplerArgs& a) {
   return {parseLookup(a.lookup), parseCellSampling(a.cell), parseTableLayout(a.layout)};
 }
 
-LightField readSamplerLightField(const SamplerArgs& a) { return readLightField(a.file, parseStorageKind(a.storage)); }
+LightField readSamplerLightField(const SamplerArgs& a) {
+  return readLightField(a.file, parseStorageKind(a.storage), parseReconstructionOption(a.reconstruction, true));
+}
 
 // The table of the light field: cached beside it unless --no-cache.
 EmissionSampler openSampler(const LightField& lf, const SamplerArgs& a) {
@@ -63,6 +66,8 @@ void addSamplerOptions(CLI::App* cmd, SamplerArgs& a) {
                   "Coefficients in memory: float32, half, rgbe, or auto (the most compact within 0.1 % of the peak: half)")
       ->capture_default_str();
   cmd->add_option("--table", a.table, "Emission table file (default: FILE.sampler beside the light field)");
+  cmd->add_option("--reconstruction", a.reconstruction, std::string(kReconstructionHelp) + "; photons need nonnegative or clamped")
+      ->capture_default_str();
   cmd->add_flag("--no-cache", a.noCache, "Build the table in memory only");
 }
 
@@ -76,10 +81,13 @@ void runSampler(const SamplerArgs& a) {
               static_cast<double>(s.memoryBytes()) / (1 << 20), a.lookup.c_str());
   const auto flux = lf.totalFlux();
   std::printf("  proposal flux %.6g (Eq. 10 flux %.6g %.6g %.6g)\n", s.proposalFlux(), flux[0], flux[1], flux[2]);
-  std::printf("  clamped reconstruction's flux %.6g %.6g %.6g: photon powers scaled by %.6g %.6g %.6g to carry the "
-              "Eq. 10 flux\n",
-              s.clampedFlux()[0], s.clampedFlux()[1], s.clampedFlux()[2], s.fluxScale()[0], s.fluxScale()[1],
-              s.fluxScale()[2]);
+  if (s.fluxScale() == Color{1, 1, 1})
+    std::printf("  %s coefficients: photons carry the Eq. 10 flux as they are\n", toString(lf.info().coefficients).c_str());
+  else
+    std::printf("  clamped reconstruction's flux %.6g %.6g %.6g: photon powers scaled by %.6g %.6g %.6g to carry the "
+                "Eq. 10 flux\n",
+                s.clampedFlux()[0], s.clampedFlux()[1], s.clampedFlux()[2], s.fluxScale()[0], s.fluxScale()[1],
+                s.fluxScale()[2]);
   // Negative coefficients and how far photon powers spread (1 for all photons when there are none).
   size_t negative = 0, total = 0;
   for (int n = 0; n < g.Nv; ++n)

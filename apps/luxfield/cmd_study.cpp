@@ -38,16 +38,78 @@ std::vector<std::string> splitList(const std::string& s, const std::string& what
 
 }  // namespace
 
+StudyLuminaire studyLuminaire(const Luminaire& lum, const ConvergenceOptions& o) {
+  StudyLuminaire s;
+  s.isProjector = dynamic_cast<const SlideProjector*>(&lum) != nullptr;
+  s.far = farPlaneDistance(lum);
+  const BeamExtent planesBeam = beamExtent(lum, o.gap, kCoverageQuantile);
+  s.planes = {evaluationPlane(lum, "far", s.far, o.resolution, planesBeam, o.gap),
+              evaluationPlane(lum, "near", s.far / 4, o.resolution, planesBeam, o.gap)};
+  s.beam = planesBeam;
+  const BeamExtent& b = planesBeam;
+  s.tails = beamExtent(lum, o.gap, 5e-5);
+  s.half = std::max({std::abs(b.uMin), std::abs(b.uMax), std::abs(b.vMin), std::abs(b.vMax)});
+  s.pFar = s.planes[0].plane.width / s.planes[0].plane.resX;
+  return s;
+}
+
+SimulationSpec studySpec(const StudyLuminaire& study, const std::string& setupName, const std::string& preName, int N,
+                         const ConvergenceOptions& o) {
+  const double far = study.far, half = study.half, pFar = study.pFar;
+  const BeamExtent& tails = study.tails;
+  const std::vector<EvaluationPlane>& planes = study.planes;
+  const bool isProjector = study.isProjector;
+  SimulationSpec spec;
+  spec.setup = setupName == "B" ? Setup::B : Setup::A;
+  spec.prefilter = parsePrefilter(preName);
+  spec.basis = spec.prefilter == Prefilter::Dual ? "bellq" : "hat";
+  spec.seed = o.seed;
+  LightFieldGeometry& g = spec.geometry;
+  g.zS = o.gap;
+  g.d = spec.setup == Setup::B ? far - o.gap : o.sensorDistance;
+  // M pixels: the far plane's evaluation pitch (as seen from S) split k times, k the smallest
+  // power of two that makes them no larger than the grid step, so that in setup B they stay
+  // aligned with the far plane's pixels; the grid step a whole number of them.
+  const double need = 2 * half / (N - 1);
+  const double ds0 = pFar * g.d / (far - o.gap);
+  int k = 1;
+  while (ds0 / k > need * (1 + 1e-9)) k *= 2;
+  const double ds = ds0 / k;
+  const int n = std::max(1, static_cast<int>(std::lround(need / ds)));
+  const double du = n * ds;
+  g.Nu = g.Nv = N;
+  g.du = g.dv = du;
+  g.ds = g.dt = ds;
+  g.sw = g.sh = n;
+  spec.idealFilter = true;  // the print's part is negligible (the budget measures it) and the exact integral is faster
+  const double dualHalf = spec.prefilter == Prefilter::Dual ? 2.0 : 0.5;
+  const double slopeX = std::min(std::max(std::abs(tails.sxMin), std::abs(tails.sxMax)),
+                                 (0.5 * planes[0].plane.width + half) / (far - o.gap));
+  const double slopeY = std::min(std::max(std::abs(tails.syMin), std::abs(tails.syMax)),
+                                 (0.5 * planes[0].plane.height + half) / (far - o.gap));
+  g.W = 2 * static_cast<int>(std::ceil((g.d * slopeX + dualHalf * du + 2 * g.ds) / g.ds));
+  g.H = 2 * static_cast<int>(std::ceil((g.d * slopeY + dualHalf * du + 2 * g.ds) / g.ds));
+  if (isProjector) {
+    spec.integrator = Integrator::Exact;
+  } else if (spec.prefilter == Prefilter::Pinhole) {
+    spec.integrator = Integrator::MonteCarlo;
+    spec.accuracy = o.samplingAccuracy;
+    spec.maxSamplesPerPixel = 64;
+  } else {
+    spec.integrator = Integrator::Forward;
+    spec.accuracy = o.samplingAccuracy;
+    spec.maxPhotons = o.maxPhotons;
+  }
+  return spec;
+}
+
 ConvergenceResult runConvergenceStudy(const ConvergenceOptions& o,
                                       const std::function<void(const ConvergenceResult&)>& afterLuminaire) {
   ConvergenceResult result;
   for (const std::string& name : o.luminaires) {
     const auto lum = makeLuminaire(name);
-    const bool isProjector = dynamic_cast<const SlideProjector*>(lum.get()) != nullptr;
-    const double far = farPlaneDistance(*lum);
-    const BeamExtent planesBeam = beamExtent(*lum, o.gap, kCoverageQuantile);
-    const std::vector<EvaluationPlane> planes = {evaluationPlane(*lum, "far", far, o.resolution, planesBeam, o.gap),
-                                                 evaluationPlane(*lum, "near", far / 4, o.resolution, planesBeam, o.gap)};
+    const StudyLuminaire study = studyLuminaire(*lum, o);
+    const std::vector<EvaluationPlane>& planes = study.planes;
     std::vector<Image> truth;
     for (const EvaluationPlane& e : planes) {
       GroundTruthSpec gt;
@@ -56,9 +118,6 @@ ConvergenceResult runConvergenceStudy(const ConvergenceOptions& o,
       gt.maxPhotons = int64_t{1} << 28;
       truth.push_back(projectLuminaire(*lum, gt).irradiance);
     }
-    const BeamExtent b = beamExtent(*lum, o.gap, kCoverageQuantile), tails = beamExtent(*lum, o.gap, 5e-5);
-    const double half = std::max({std::abs(b.uMin), std::abs(b.uMax), std::abs(b.vMin), std::abs(b.vMax)});
-    const double pFar = planes[0].plane.width / planes[0].plane.resX;
     for (const std::string& setupName : o.setups)
       for (const std::string& preName : o.prefilters)
         for (int N : o.levels) {
@@ -67,49 +126,10 @@ ConvergenceResult runConvergenceStudy(const ConvergenceOptions& o,
           run.setup = setupName;
           run.prefilter = preName;
           run.views = N;
-          SimulationSpec spec;
-          spec.setup = setupName == "B" ? Setup::B : Setup::A;
-          spec.prefilter = parsePrefilter(preName);
-          spec.basis = spec.prefilter == Prefilter::Dual ? "bellq" : "hat";
-          spec.seed = o.seed;
-          LightFieldGeometry& g = spec.geometry;
-          g.zS = o.gap;
-          g.d = spec.setup == Setup::B ? far - o.gap : o.sensorDistance;
-          // M pixels: the far plane's evaluation pitch (as seen from S) split k times, k the smallest
-          // power of two that makes them no larger than the grid step, so that in setup B they stay
-          // aligned with the far plane's pixels; the grid step a whole number of them.
-          const double need = 2 * half / (N - 1);
-          const double ds0 = pFar * g.d / (far - o.gap);
-          int k = 1;
-          while (ds0 / k > need * (1 + 1e-9)) k *= 2;
-          const double ds = ds0 / k;
-          const int n = std::max(1, static_cast<int>(std::lround(need / ds)));
-          const double du = n * ds;
-          g.Nu = g.Nv = N;
-          g.du = g.dv = du;
-          g.ds = g.dt = ds;
-          g.sw = g.sh = n;
-          spec.idealFilter = true;  // the print's part is negligible (the budget measures it) and the exact integral is faster
-          const double dualHalf = spec.prefilter == Prefilter::Dual ? 2.0 : 0.5;
-          const double slopeX = std::min(std::max(std::abs(tails.sxMin), std::abs(tails.sxMax)),
-                                         (0.5 * planes[0].plane.width + half) / (far - o.gap));
-          const double slopeY = std::min(std::max(std::abs(tails.syMin), std::abs(tails.syMax)),
-                                         (0.5 * planes[0].plane.height + half) / (far - o.gap));
-          g.W = 2 * static_cast<int>(std::ceil((g.d * slopeX + dualHalf * du + 2 * g.ds) / g.ds));
-          g.H = 2 * static_cast<int>(std::ceil((g.d * slopeY + dualHalf * du + 2 * g.ds) / g.ds));
+          const SimulationSpec spec = studySpec(study, setupName, preName, N, o);
+          const LightFieldGeometry& g = spec.geometry;
           run.photographs = N * N * (spec.prefilter == Prefilter::Dual ? 2 : 1) * 3;
           run.pixelViews = static_cast<double>(N) * N * g.W * g.H;
-          if (isProjector) {
-            spec.integrator = Integrator::Exact;
-          } else if (spec.prefilter == Prefilter::Pinhole) {
-            spec.integrator = Integrator::MonteCarlo;
-            spec.accuracy = o.samplingAccuracy;
-            spec.maxSamplesPerPixel = 64;
-          } else {
-            spec.integrator = Integrator::Forward;
-            spec.accuracy = o.samplingAccuracy;
-            spec.maxPhotons = o.maxPhotons;
-          }
           const double cost = run.pixelViews * (spec.integrator == Integrator::MonteCarlo ? 64.0 : 1.0);
           if (cost > o.maxCost) {
             run.skipped = fmt::format("{:.3g} M view pixels{}: above the study's limit", run.pixelViews / 1e6,
@@ -273,6 +293,7 @@ void runStudy(const StudyArgs& a) {
 void addStudyCommand(CLI::App& app) {
   CLI::App* study = app.add_subcommand("study", "Studies of the method against virtual luminaires");
   study->require_subcommand(1);
+  addReconstructionStudy(study);
   auto a = std::make_shared<StudyArgs>();
   CLI::App* cmd = study->add_subcommand("convergence", "Error against the view grid, per setup and prefilter (docs/RESULTS.md)");
   cmd->add_option("--out", a->out, "Output folder (convergence.json, convergence.md, plots)");

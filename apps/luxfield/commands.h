@@ -108,6 +108,20 @@ struct ConvergenceRun {
 struct ConvergenceResult {
   std::vector<ConvergenceRun> runs;
 };
+// What the studies measure a luminaire against: its far and near evaluation planes, the beam's
+// extent on S and its slopes' tails.
+struct StudyLuminaire {
+  bool isProjector = false;
+  double far = 0, half = 0, pFar = 0;
+  BeamExtent beam, tails;
+  std::vector<EvaluationPlane> planes;  // far, near
+};
+StudyLuminaire studyLuminaire(const Luminaire& lum, const ConvergenceOptions& o);
+// The study's measurement of a luminaire: N x N views covering the beam, M pixels aligned with the
+// far plane's (setup B), the ideal filter, the exact integral for the projector and forward
+// photons otherwise (backward Monte Carlo for the pinhole).
+SimulationSpec studySpec(const StudyLuminaire& study, const std::string& setup, const std::string& prefilter, int N,
+                         const ConvergenceOptions& o);
 // `afterLuminaire` (optional) sees the runs so far after each luminaire (the CLI writes them, so a
 // long study keeps what it has done).
 ConvergenceResult runConvergenceStudy(const ConvergenceOptions& o,
@@ -116,6 +130,43 @@ ConvergenceResult runConvergenceStudy(const ConvergenceOptions& o,
 // convergence_<luminaire>_<setup>_<far|near>{.svg,.png,_photos.svg} in dir.
 void writeConvergence(const ConvergenceOptions& o, const ConvergenceResult& r, const std::filesystem::path& dir);
 double convergenceRate(const std::vector<std::pair<double, double>>& xe);
+
+// The reconstruction study (luxfield study reconstruction): a measured light field's signed,
+// non-negative and clamped readings against its luminaire's truth on the given planes.
+struct ReconstructionOptions {
+  uint64_t photons = 4000000, seed = 1;
+  double truthAccuracy = 0.01;
+  std::string pictures;  // folder for the per-plane pictures; empty: none
+};
+struct ReconstructionRow {
+  std::string plane;
+  double distance = 0, truthError = 0;
+  double signedError = 0, nonnegativeError = 0;          // projections against the truth
+  double signedUnclampedError = 0;                        // the signed one without the irradiance clamp
+  double photonsError = 0, clampedPhotonsError = 0;       // binned photons against the truth
+  double photonsAgainstProjection = 0;                    // non-negative photons against their projection
+  double photonNoise = 0, clampedPhotonNoise = 0;         // the photons' own relative noise
+};
+struct ReconstructionStudy {
+  std::string name;
+  double negativeShare = 0, mostNegative = 0, movedFlux = 0, seconds = 0;
+  int steps = 0;
+  double eq10 = 0, nonnegativeFlux = 0, photonFlux = 0, clampedPhotonFlux = 0;  // luminance
+  std::vector<ReconstructionRow> rows;
+};
+ReconstructionStudy studyReconstruction(const std::string& name, const Luminaire& lum, const LightField& measured,
+                                        const std::vector<EvaluationPlane>& planes, const ReconstructionOptions& o);
+nlohmann::json toJson(const ReconstructionStudy& r);
+std::string reconstructionTable(const std::vector<ReconstructionStudy>& studies);  // markdown
+void addReconstructionStudy(CLI::App* study);
+
+// --reconstruction (nonnegative, clamped or signed; docs/METHOD.md section 3.1): the light field a
+// command reads. A command that emits photons or rays (`emits`) refuses signed.
+FieldReconstruction parseReconstructionOption(const std::string& text, bool emits);
+inline constexpr const char* kReconstructionHelp =
+    "Which field to read: nonnegative (the measurement made non-negative, keeping its flux: every consumer "
+    "agrees), clamped (the paper: each consumer clamps after its own reconstruction) or signed (the measured "
+    "coefficients as they are)";
 
 // "3%" or "0.03".
 double parseFraction(const std::string& text, const std::string& what);

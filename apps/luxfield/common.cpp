@@ -107,13 +107,21 @@ std::string flagOf(const std::string& parameter) {
       {"max samples per pixel", "--max-samples"}, {"median filter", "--median"},        {"lost share", "--lost"},
       {"capture folder", "--write-capture"},      {"camera resolution", "--camera-res"}, {"plane resolution", "--res"},
       {"direct mode", "--direct"},                {"angular resolution", "--resolution"},
-      {"reconstruction", "--method"},             {"cell sampling", "--cell"},
+      {"reconstruction method", "--method"},             {"cell sampling", "--cell"},
       {"table layout", "--layout"},               {"reference folder", "--write-reference"},
       {"camera channels", "--capture-grey"}};
   if (const auto it = kSpelledOtherwise.find(parameter); it != kSpelledOtherwise.end()) return it->second;
   std::string flag = "--" + parameter;
   std::replace(flag.begin(), flag.end(), ' ', '-');
   return flag;
+}
+
+FieldReconstruction parseReconstructionOption(const std::string& text, bool emits) {
+  const FieldReconstruction r = parseFieldReconstruction(text);
+  if (emits && r == FieldReconstruction::Signed)
+    failParameter("reconstruction", "'signed' has negative radiance, which photons and rays cannot carry; use "
+                                    "nonnegative (the default) or clamped (the paper's)");
+  return r;
 }
 
 }  // namespace luxfield::cli

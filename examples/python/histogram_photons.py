@@ -1,9 +1,9 @@
 """Emit 1 M photons from a light field and histogram where they land on a plane, against the
-light field's own projection there. The signed photons (sample(u, signed=True)) estimate the
-projection itself; the emitted photons (what a renderer uses) carry the clamped reconstruction
-rescaled to Eq. 10's flux, and differ from the projection by what the clamp moves: nothing for a
-light field without negative coefficients, about 10 % of the demo's Mag-Lite at 250 mm (where the
-signed photons are still 5.6 % off at 4 M photons: docs/PYTHON.md, an open question).
+light field's own projection there. The light field is read as every consumer reads it, its
+non-negative field (docs/METHOD.md section 3.1): the photons a renderer gets are then the
+projection up to their own noise, also for a measurement with negative coefficients (the demo's
+Mag-Lite: 4.4 % of them). The same photons from the paper's clamped reading are shown beside:
+they differ from the projection by what the clamp moves.
 
     PYTHONPATH=build/python /usr/bin/python3 examples/python/histogram_photons.py out/maglite.lf.exr out/
 """
@@ -23,24 +23,22 @@ out = sys.argv[2] if len(sys.argv) > 2 else "out"
 quick = os.environ.get("LUXFIELD_EXAMPLE_QUICK") == "1"
 n = 200_000 if quick else 1_000_000
 
-lf = luxfield.LightField.open(path)
-sampler = luxfield.EmissionSampler(lf)
+lf = luxfield.LightField.open(path)  # reconstruction="nonnegative", the default
+clamped = luxfield.LightField.open(path, reconstruction="clamped")
 u = np.random.default_rng(1).random((n, 4))
-origins, directions, powers = sampler.sample(u)
-_, _, signed_powers = sampler.sample(u, signed=True)
-
 distance, size, res = 0.25, 0.4, 40  # the plane z = 250 mm, 400 mm square
-t = (distance - origins[:, 2]) / directions[:, 2]
-hit = origins + directions * t[:, None]
 edges = np.linspace(-size / 2, size / 2, res + 1)
 
 
-def histogram(p):
-    counts, _, _ = np.histogram2d(hit[:, 1], hit[:, 0], bins=(edges, edges), weights=p.mean(axis=1) / n)
+def histogram(field):
+    origins, directions, powers = luxfield.EmissionSampler(field).sample(u)
+    t = (distance - origins[:, 2]) / directions[:, 2]
+    hit = origins + directions * t[:, None]
+    counts, _, _ = np.histogram2d(hit[:, 1], hit[:, 0], bins=(edges, edges), weights=powers.mean(axis=1) / n)
     return counts[::-1] / (size / res) ** 2  # W/m^2, row 0 at the top (+y)
 
 
-photons, signed = histogram(powers), histogram(signed_powers)
+photons, photons_clamped = histogram(lf), histogram(clamped)
 projected = lf.project(distance, size, res).mean(axis=2)
 
 
@@ -49,11 +47,11 @@ def rmse(a):
 
 
 print(f"{n} photons against the projection at {distance * 1e3:.0f} mm: relative RMSE "
-      f"{100 * rmse(signed):.1f} % (signed), {100 * rmse(photons):.1f} % (emitted)")
+      f"{100 * rmse(photons):.1f} % (non-negative field), {100 * rmse(photons_clamped):.1f} % (clamped, the paper)")
 fig, axes = plt.subplots(1, 3, figsize=(13, 4))
 vmax = projected.max()
-for ax, img, title in zip(axes, (signed, photons, projected),
-                          (f"signed photons ({100 * rmse(signed):.1f} %)", f"emitted photons ({100 * rmse(photons):.1f} %)",
+for ax, img, title in zip(axes, (photons, photons_clamped, projected),
+                          (f"photons ({100 * rmse(photons):.1f} %)", f"photons of the clamp ({100 * rmse(photons_clamped):.1f} %)",
                            "projection")):
     ax.imshow(np.maximum(img, 0), vmin=0, vmax=vmax, cmap="inferno")
     ax.set_title(title)

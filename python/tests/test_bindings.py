@@ -97,15 +97,17 @@ def test_sampler_powers_add_up_to_the_flux_and_its_pdf_is_its_own(synth_path):
     assert np.median(est / p[:2000][ok].mean(axis=1)) == pytest.approx(1, rel=0.05)
     with pytest.raises(luxfield.Error):
         sampler.sample(np.full((3, 4), 1.0))
-    # Signed photons: for a light field without negative coefficients, the same powers.
+    # The non-negative field's photons carry equal power.
     assert (lf.coefficients >= 0).all()
-    _, _, ps = sampler.sample(u[:1000], signed=True)
-    np.testing.assert_allclose(ps, p[:1000], rtol=1e-9)
+    np.testing.assert_allclose(p[:1000], np.broadcast_to(p[0], (1000, 3)), rtol=1e-9)
+    # The signed reading has no sampler (photons cannot carry negative light).
+    with pytest.raises(luxfield.Error, match="signed"):
+        luxfield.EmissionSampler(luxfield.LightField.open(lf.path, reconstruction="signed"))
 
 
-def test_signed_photons_estimate_the_projection(synth_path):
+def test_photons_estimate_the_projection(synth_path):
     lf = luxfield.LightField.open(synth_path)
-    o, d, p = luxfield.EmissionSampler(lf).sample(np.random.default_rng(5).random((400000, 4)), signed=True)
+    o, d, p = luxfield.EmissionSampler(lf).sample(np.random.default_rng(5).random((400000, 4)))
     distance, size, res = 0.1, 0.03, 12
     t = (distance - o[:, 2]) / d[:, 2]
     hit = o + d * t[:, None]

@@ -1,4 +1,5 @@
 #include "luxfield/lightfield/format.h"
+#include "luxfield/lightfield/nonnegative.h"
 
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
@@ -67,6 +68,7 @@ json lightFieldHeader(const LightField& lf) {
         {"criterion", toString(i.dualSpec.criterion)},
         {"partitionOfUnity", i.dualSpec.partitionOfUnity}}},
       {"prefilter", toString(i.prefilter)},
+      {"coefficients", toString(i.coefficients)},
       {"channels", i.channels},
       {"unit", i.unit},
       {"absoluteScale", i.absoluteScale},
@@ -176,6 +178,9 @@ LightField readLightField(const fs::path& path, StorageKind storage) {
     info.dualSpec.criterion = withContext(dw, [&] { return parseDualCriterion(text(jd, "criterion", dw)); });
     info.dualSpec.partitionOfUnity = JsonNode(jd, dw).at("partitionOfUnity").boolean();
     info.prefilter = withContext(hw, [&] { return parsePrefilter(text(j, "prefilter", hw)); });
+    // Files before the non-negative reconstruction hold the measurement.
+    if (j.contains("coefficients"))
+      info.coefficients = withContext(hw, [&] { return parseCoefficients(text(j, "coefficients", hw)); });
     const json& ch = key(j, "channels", hw);
     if (!ch.is_array() || ch.size() != 3) fail("{}: 'channels' must name three channels", hw);
     for (size_t c = 0; c < 3; ++c) {
@@ -224,6 +229,9 @@ LightField readLightField(const fs::path& path, StorageKind storage) {
             const float* p = &mosaic[(y * static_cast<size_t>(width) + static_cast<size_t>(m * g.W + k)) * 3];
             for (int c = 0; c < 3; ++c) {
               if (!std::isfinite(p[c])) fail("{}: non-finite value in view ({}, {}) pixel ({}, {})", where, m, n, k, jj);
+              if (p[c] < 0 && info.coefficients == Coefficients::NonNegative)
+                fail("{}: header: coefficients: 'nonnegative' but view ({}, {}) pixel ({}, {}) holds {}", where, m, n,
+                     k, jj, p[c]);
               views[i++] = p[c];
             }
           }
@@ -237,6 +245,15 @@ LightField readLightField(const fs::path& path, StorageKind storage) {
     throw;
   } catch (const std::exception& e) {
     fail("{}: cannot read light field: {}", where, e.what());
+  }
+}
+
+LightField readLightField(const fs::path& path, StorageKind storage, FieldReconstruction reconstruction) {
+  LightField lf = readLightField(path, storage);
+  try {
+    return fieldFor(std::move(lf), reconstruction);
+  } catch (const Error& e) {
+    throw e.in(path.string());
   }
 }
 

@@ -8,9 +8,21 @@
 namespace luxfield {
 
 constexpr EnumNames<Reconstruction, 2> kReconstructionNames{
-    "reconstruction", {{{Reconstruction::Exact, "exact"}, {Reconstruction::Approximate, "approx"}}}};
+    "reconstruction method", {{{Reconstruction::Exact, "exact"}, {Reconstruction::Approximate, "approx"}}}};
 std::string toString(Reconstruction r) { return kReconstructionNames.name(r); }
 Reconstruction parseReconstruction(const std::string& s) { return kReconstructionNames.parse(s); }
+
+constexpr EnumNames<Coefficients, 2> kCoefficientsNames{
+    "coefficients", {{{Coefficients::Measured, "measured"}, {Coefficients::NonNegative, "nonnegative"}}}};
+std::string toString(Coefficients c) { return kCoefficientsNames.name(c); }
+Coefficients parseCoefficients(const std::string& s) { return kCoefficientsNames.parse(s); }
+
+constexpr EnumNames<FieldReconstruction, 3> kFieldReconstructionNames{
+    "reconstruction",
+    {{{FieldReconstruction::NonNegative, "nonnegative"}, {FieldReconstruction::Clamped, "clamped"},
+      {FieldReconstruction::Signed, "signed"}}}};
+std::string toString(FieldReconstruction r) { return kFieldReconstructionNames.name(r); }
+FieldReconstruction parseFieldReconstruction(const std::string& s) { return kFieldReconstructionNames.parse(s); }
 
 constexpr EnumNames<Prefilter, 3> kPrefilterNames{
     "prefilter", {{{Prefilter::Dual, "dual"}, {Prefilter::Box, "box"}, {Prefilter::Pinhole, "pinhole"}}}};

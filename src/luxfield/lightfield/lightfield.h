@@ -30,7 +30,27 @@ enum class Prefilter { Dual, Box, Pinhole };
 std::string toString(Prefilter p);
 Prefilter parsePrefilter(const std::string& s);  // "dual", "box", "pinhole"
 
+// What a light field's coefficients are: the measurement itself (signed: the dual's ringing and
+// noise make some negative), or the non-negative ones derived from it (nonnegative.h).
+enum class Coefficients { Measured, NonNegative };
+std::string toString(Coefficients c);
+Coefficients parseCoefficients(const std::string& s);  // "measured", "nonnegative"
+
+// Which field a consumer reads (docs/METHOD.md section 3.1, `--reconstruction`):
+//   NonNegative (default): the non-negative, flux-conserving coefficients (nonnegative.h); every
+//     consumer (projection, radiance, photons, rays, far field, renders) reads the same field,
+//     nothing is clamped, photons carry equal power.
+//   Clamped (the paper): the measured coefficients, each consumer clamping after its own
+//     reconstruction (radiance at 0 for photons and the path tracer, scaled to the Eq. 10 flux;
+//     irradiance at 0 for projections).
+//   Signed: the measured coefficients as they are (projections keep negative irradiance); no
+//     photons can carry it.
+enum class FieldReconstruction { NonNegative, Clamped, Signed };
+std::string toString(FieldReconstruction r);
+FieldReconstruction parseFieldReconstruction(const std::string& s);  // "nonnegative", "clamped", "signed"
+
 struct LightFieldInfo {
+  Coefficients coefficients = Coefficients::Measured;
   std::string basis = "bellq";
   DualSpec dualSpec;            // the dual the filters were made from (provenance)
   Prefilter prefilter = Prefilter::Dual;

@@ -157,6 +157,35 @@ TEST(PathTracer, ScreenRenderOfALightFieldIsItsProjection) {
   EXPECT_GT(relativeRmse(img, truth, kPi / 0.8), 0.1);  // the orientation is tested
 }
 
+// A measurement with negative coefficients (a quarter of them): the scene light reads its
+// non-negative field (the default), so the path-traced screen is albedo / pi times that field's
+// projection, with both the impostor's radiance and light sampling (no rescale factor).
+TEST(PathTracer, ScreenRenderOfANegativeMeasurementIsItsNonNegativeProjection) {
+  const fs::path file = tempDir() / "negative.lf.exr";
+  writeLightField(file, testing::testLightField(testing::Kind::Negative));
+  fs::remove(file.string() + ".sampler");
+  const double distance = 0.09, width = 0.08;
+  const int res = 8;
+  auto scene = sceneFrom(screenScene(distance, {{"type", "lightfield"}, {"file", file.string()}}, width, res));
+  const Image img = renderPath(*scene, {.spp = 8192, .seed = 5});
+  ProjectionSpec spec;
+  spec.distance = distance;
+  spec.width = spec.height = width;
+  spec.resX = spec.resY = res;
+  const Image truth = mirroredLeftRight(project(readLightField(file, StorageKind::Float32, FieldReconstruction::NonNegative), spec));
+  const double e = relativeRmse(img, truth, kPi / 0.8);
+  // The render's own noise: two seeds apart, over sqrt 2.
+  const Image other = renderPath(*scene, {.spp = 8192, .seed = 6});
+  const double noise = relativeRmse(img, other, 1.0) / std::sqrt(2.0);
+  EXPECT_LT(noise, 0.05);
+  EXPECT_LT(e, 2 * noise + 0.005) << "noise " << noise;
+  // The paper's clamp is read when asked; signed is refused (no light emits negative radiance).
+  EXPECT_NO_THROW(sceneFrom(screenScene(distance, {{"type", "lightfield"}, {"file", file.string()}, {"reconstruction", "clamped"}}, width, res)));
+  EXPECT_NE(errorOf([&] { sceneFrom(screenScene(distance, {{"type", "lightfield"}, {"file", file.string()}, {"reconstruction", "signed"}}, width, res)); }).find("signed"),
+            std::string::npos);
+  fs::remove(file.string() + ".sampler");
+}
+
 // Impostors neither block nor reflect, for every kind of ray: a wall behind a light field's S
 // rectangle, lit by a point light, is seen through the rectangle. The render with the wall minus
 // the render with a black wall is the wall's own light, which must equal the render of the wall

@@ -446,7 +446,12 @@ std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l, const std::fi
     const std::filesystem::path f = resolve(base, l.text("file"));
     const StorageKind storage =
         withContext(file + ": " + l.pathOf("storage"), [&] { return parseStorageKind(l.text("storage", "auto")); });
-    auto lf = std::make_shared<const LightField>(readLightField(f, storage));
+    const FieldReconstruction reconstruction = withContext(file + ": " + l.pathOf("reconstruction"), [&] {
+      const FieldReconstruction r = parseFieldReconstruction(l.text("reconstruction", "nonnegative"));
+      if (r == FieldReconstruction::Signed) fail("'signed' has negative radiance, which no light can emit; use nonnegative or clamped");
+      return r;
+    });
+    auto lf = std::make_shared<const LightField>(readLightField(f, storage, reconstruction));
     const Lookup lookup = withContext(file + ": " + l.pathOf("lookup"), [&] { return parseLookup(l.text("lookup", "alias")); });
     const TableLayout layout =
         withContext(file + ": " + l.pathOf("layout"), [&] { return parseTableLayout(l.text("layout", "views")); });

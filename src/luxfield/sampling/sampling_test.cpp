@@ -9,6 +9,8 @@
 #include "luxfield/sampling/chisquare.h"
 #include "luxfield/sampling/distribution.h"
 #include "luxfield/sampling/emission.h"
+#include "luxfield/sampling/splat.h"
+#include "luxfield/image/metrics.h"
 #include "luxfield/sampling/sampling_testutil.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/rng.h"
@@ -186,6 +188,37 @@ TEST(EmissionSampler, ExactCellSamplingHasZeroVariance) {
         for (int i = 0; i < 20000; ++i) {
           const EmissionSample e = s.sample(uniform4(rng));
           for (size_t c = 0; c < 3; ++c) ASSERT_NEAR(e.power[c], flux, 1e-9 * flux) << basis << " " << toString(lookup);
+        }
+      }
+}
+
+// The non-negative field of a measurement with negative coefficients: no clamp, no scale, and
+// every photon carries the same power summed over the channels (the proposal is that sum); the
+// mean per channel is the Eq. 10 flux.
+TEST(EmissionSampler, TheNonNegativeFieldOfANegativeMeasurementHasEqualPowerPhotons) {
+  for (const char* basis : {"bellq", "hat"})
+    for (TableLayout layout : {TableLayout::Views, TableLayout::Cells})
+      for (StorageKind storage : {StorageKind::Float32, StorageKind::Half}) {
+        const LightField measured = testLightField(Kind::Negative, basis, 1, 1, storage);
+        const LightField lf = testLightField(Kind::NonNegative, basis, 1, 1, storage);
+        const EmissionSampler s(lf, {Lookup::Alias, CellSampling::Exact, layout});
+        EXPECT_EQ(s.fluxScale(), (Color{1, 1, 1}));
+        const Color eq10 = measured.totalFlux();
+        const double total = eq10[0] + eq10[1] + eq10[2];
+        Rng rng(23);
+        constexpr int kN = 200000;
+        Color sum{0, 0, 0}, sq{0, 0, 0};
+        for (int i = 0; i < kN; ++i) {
+          const EmissionSample e = s.sample(uniform4(rng));
+          ASSERT_NEAR(e.power[0] + e.power[1] + e.power[2], total, 1e-6 * total) << basis;
+          for (size_t c = 0; c < 3; ++c) {
+            sum[c] += e.power[c];
+            sq[c] += e.power[c] * e.power[c];
+          }
+        }
+        for (size_t c = 0; c < 3; ++c) {
+          const double mean = sum[c] / kN, sigma = std::sqrt(std::max(0.0, sq[c] / kN - mean * mean) / kN);
+          EXPECT_NEAR(mean, eq10[c], 4 * sigma + 2e-3 * eq10[c]) << basis << " channel " << c;
         }
       }
 }
@@ -528,6 +561,10 @@ INSTANTIATE_TEST_SUITE_P(LightFields, EmissionChiSquare,
                                            ChiCase{Kind::RandomGrey, CellSampling::Uniform, Lookup::Binary},
                                            ChiCase{Kind::Negative, CellSampling::Exact, Lookup::Alias},
                                            ChiCase{Kind::Negative, CellSampling::Uniform, Lookup::Alias},
+                                           ChiCase{Kind::NonNegative, CellSampling::Exact, Lookup::Alias},
+                                           ChiCase{Kind::NonNegative, CellSampling::Exact, Lookup::Inverted, TableLayout::Cells},
+                                           ChiCase{Kind::NonNegative, CellSampling::Exact, Lookup::Alias, TableLayout::Views,
+                                                   StorageKind::Half},
                                            // The paper's cell table for exact sampling (the views layout above).
                                            ChiCase{Kind::Beam, CellSampling::Exact, Lookup::Alias, TableLayout::Cells},
                                            ChiCase{Kind::Negative, CellSampling::Exact, Lookup::Inverted, TableLayout::Cells},
@@ -655,6 +692,31 @@ TEST(EmissionSampler, SplattedPhotonsReproduceTheProjection) {
   const double noise = std::sqrt(flux * lf.totalFlux()[0] / n / (pixelArea * pixelArea) / den);
   EXPECT_LT(std::sqrt(num / den), 1.5 * noise) << "noise " << noise;
   EXPECT_GT(flux, 0.5 * lf.totalFlux()[0]);
+}
+
+// The photons a renderer gets (splatPhotons: the sampler's own photons binned, not the projection's
+// code) are the light field's projection within their noise, also for a measurement with negative
+// coefficients once it is read as its non-negative field; read clamped (the paper), they are not.
+TEST(EmissionSampler, PhotonsOfTheNonNegativeFieldAreItsProjection) {
+  for (const char* basis : {"bellq", "hat"}) {
+    const LightField measured = testLightField(Kind::Negative, basis);
+    const LightField lf = makeNonNegative(measured);
+    ProjectionSpec spec;
+    spec.distance = 0.07;
+    spec.width = spec.height = 0.06;
+    spec.resX = spec.resY = 16;
+    const EmissionSampler s(lf);
+    const PhotonProjection photons = splatPhotons(s, spec, 1000000, 3);
+    const double error = relativeRmseY(photons.irradiance, project(lf, spec));
+    EXPECT_LT(error, 1.5 * photons.relativeNoise) << basis;
+    EXPECT_GT(photons.relativeNoise, 0);
+    const Color eq10 = measured.totalFlux();
+    EXPECT_NEAR(photons.flux.luminance(), eq10.luminance(), 2e-3 * eq10.luminance()) << basis;
+    // The paper's clamp: its photons are further from the projection of the same measurement.
+    const EmissionSampler clamped(measured);
+    const PhotonProjection c = splatPhotons(clamped, spec, 1000000, 3);
+    EXPECT_GT(relativeRmseY(c.irradiance, project(measured, spec)), 3 * c.relativeNoise) << basis;
+  }
 }
 
 // ---- the table on disk ---------------------------------------------------------------------

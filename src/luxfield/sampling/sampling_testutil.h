@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "luxfield/lightfield/lightfield.h"
+#include "luxfield/lightfield/nonnegative.h"
 #include "luxfield/lightfield/synthetic.h"
 #include "luxfield/sampling/emission.h"
 #include "luxfield/util/quadrature.h"
@@ -26,10 +27,11 @@ inline LightFieldGeometry smallGeometry(int sw = 1, int sh = 1) {
   return g;
 }
 
-enum class Kind { Beam, RandomGrey, Negative };
+enum class Kind { Beam, RandomGrey, Negative, NonNegative };
 
 // Beam: a tilted Gaussian beam in the span (grey, >= 0). RandomGrey: independent positive
-// coefficients. Negative: coloured, about a quarter of the coefficients negative.
+// coefficients. Negative: coloured, about a quarter of the coefficients negative. NonNegative: the
+// non-negative field of Negative (nonnegative.h), what every consumer reads of it.
 inline LightField testLightField(Kind kind, const std::string& basis = "bellq", int sw = 1, int sh = 1,
                                  StorageKind storage = StorageKind::Float32) {
   const LightFieldGeometry g = smallGeometry(sw, sh);
@@ -37,6 +39,7 @@ inline LightField testLightField(Kind kind, const std::string& basis = "bellq", 
   info.basis = basis;
   info.dualSpec = makeBasis(basis).defaultDualSpec();
   if (kind == Kind::Beam) return makeSpanLightField(g, info, beamCoefficients(4e-3, 0.25, g.d, 0.08, -0.05), storage);
+  if (kind == Kind::NonNegative) return makeNonNegative(testLightField(Kind::Negative, basis, sw, sh, storage));
   Rng rng(kind == Kind::RandomGrey ? 7 : 11);
   std::vector<float> views(g.viewCount() * g.pixelsPerView() * 3);
   for (size_t i = 0; i < views.size(); i += 3) {
