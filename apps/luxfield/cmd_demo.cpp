@@ -657,15 +657,11 @@ void Demo::oneAnswer() {
   ReconstructionStudy r;
   stage("maglite: truth, projections and photons at 250 mm and 750 mm (maglite_A_*)", "", [&] {
     const auto lum = makeLuminaire("maglite");
+    // Planes sized to the beam (what is brighter than 2 % of its peak, docs/ACCURACY.md).
+    const BeamExtent beam = beamExtent(*lum, magliteA_->geometry().zS, kCoverageQuantile);
     std::vector<EvaluationPlane> planes;
-    for (auto [name, z, w] : {std::tuple{"250mm", 0.25, 0.4}, std::tuple{"750mm", 0.75, 1.2}}) {
-      EvaluationPlane e;
-      e.name = name;
-      e.plane.distance = z;
-      e.plane.width = e.plane.height = w;
-      e.plane.resX = e.plane.resY = q(96, 48);
-      planes.push_back(e);
-    }
+    for (auto [name, z] : {std::pair{"250mm", 0.25}, std::pair{"750mm", 0.75}})
+      planes.push_back(evaluationPlane(*lum, name, z, q(96, 48), beam, magliteA_->geometry().zS));
     ReconstructionOptions o;
     o.photons = static_cast<uint64_t>(q(4000000, 1000000));
     o.truthAccuracy = quick_ ? 0.03 : 0.01;
@@ -690,8 +686,9 @@ void Demo::oneAnswer() {
       "{:.0f} % of the peak) on planes at 250 mm and 750 mm, one tone scale per plane; the number is the relative "
       "RMSE of the luminance against the truth. Every consumer reads the non-negative field (the negative light moved "
       "to its nearest light, {:.1f} % of the flux, the Eq. 10 flux kept: its photons carry {:.4f} of it): its photons "
-      "are its projection up to their own noise. The paper's clamp (last column) adds light where the dual rings.",
-      100 * r.negativeShare, 100 * r.mostNegative, 100 * r.movedFlux, r.eq10 > 0 ? r.photonFlux / r.eq10 : 0.0), 150);
+      "are its projection up to their own noise. The paper's clamp (last column) adds light where the dual rings. "
+      "docs/METHOD.md section 3.1; all luminaires and setups: docs/RESULTS.md.",
+      100 * r.negativeShare, 100 * r.mostNegative, 100 * r.movedFlux, r.eq10 > 0 ? r.photonFlux / r.eq10 : 0.0), 180);
   report_.table({"plane", "signed projection", "non-negative projection", "its photons", "photons against the projection",
                  "photon noise", "photons of the clamp"},
                 rows);

@@ -151,7 +151,7 @@ std::vector<std::string> split(const std::string& s, const std::string& what) {
 
 struct Args {
   std::string out, luminaires = "slide-projector,maglite,led-flashlight,bike-light", setups = "A,B", sizes = "1,2,5,20,100";
-  std::string lightfield, luminaire, distances;
+  std::string lightfield, luminaire, distances, widths;
   int views = 9, resolution = 64;
   double truthAccuracy = 0.01, samplingAccuracy = 0.05;
   int64_t photons = 4000000;
@@ -163,12 +163,22 @@ struct Args {
 // at the given distances, each sized to the beam there.
 std::vector<EvaluationPlane> planesFor(const Luminaire& lum, const Args& a, const StudyLuminaire& study, double gap) {
   std::vector<EvaluationPlane> planes;
+  if (!a.widths.empty() && a.distances.empty()) fail("--widths: goes with --distances");
   if (!a.distances.empty()) {
-    for (const std::string& d : split(a.distances, "--distances")) {
-      const double z = parsePositiveLength(d, "--distances");
+    const std::vector<std::string> d = split(a.distances, "--distances");
+    const std::vector<std::string> w = a.widths.empty() ? std::vector<std::string>{} : split(a.widths, "--widths");
+    if (!w.empty() && w.size() != d.size()) fail("--widths: {} widths for {} distances", w.size(), d.size());
+    for (size_t i = 0; i < d.size(); ++i) {
+      const double z = parsePositiveLength(d[i], "--distances");
       std::string name = formatLength(z);
       std::erase(name, ' ');
-      planes.push_back(evaluationPlane(lum, name, z, a.resolution, study.beam, gap));
+      EvaluationPlane e = evaluationPlane(lum, name, z, a.resolution, study.beam, gap);
+      if (!w.empty()) {
+        e.plane.width = e.plane.height = parsePositiveLength(w[i], "--widths");
+        e.plane.resX = e.plane.resY = a.resolution;
+        e.plane.centre = {0, 0};
+      }
+      planes.push_back(e);
     }
     return planes;
   }
@@ -248,6 +258,7 @@ void addReconstructionStudy(CLI::App* study) {
   cmd->add_option("--luminaire", a->luminaire, "--lightfield: the luminaire model it measures");
   cmd->add_option("--sizes", a->sizes, "Planes at these many lamp sizes beyond S")->capture_default_str();
   cmd->add_option("--distances", a->distances, "Planes at these distances from the front plane instead, e.g. 250mm,750mm");
+  cmd->add_option("--widths", a->widths, "--distances: square planes of these widths centred on the axis (default: sized to the beam)");
   cmd->add_option("--resolution", a->resolution, "Pixels across each plane")->capture_default_str();
   cmd->add_option("--photons", a->photons, "Photons binned per reading and plane")->capture_default_str();
   cmd->add_option("--truth-accuracy", a->truthAccuracy, "Ground truth accuracy")->capture_default_str();
