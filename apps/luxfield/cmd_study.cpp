@@ -20,8 +20,6 @@
 
 namespace luxfield::cli {
 
-namespace {
-
 std::vector<std::string> splitList(const std::string& s, const std::string& what) {
   std::vector<std::string> out;
   size_t start = 0;
@@ -35,8 +33,6 @@ std::vector<std::string> splitList(const std::string& s, const std::string& what
   }
   return out;
 }
-
-}  // namespace
 
 StudyLuminaire studyLuminaire(const Luminaire& lum, const ConvergenceOptions& o) {
   StudyLuminaire s;

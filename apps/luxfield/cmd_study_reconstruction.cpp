@@ -52,9 +52,11 @@ ReconstructionStudy studyReconstruction(const std::string& name, const Luminaire
     const GroundTruthResult truth = projectLuminaire(lum, gt);
     row.truthError = truth.relativeRmse;
     ProjectionSpec signedPlane = e.plane;
-    const Image signedImage = project(measured, signedPlane);  // irradiance clamped at 0
     signedPlane.clamp = false;
-    row.signedUnclampedError = relativeRmseY(project(measured, signedPlane), truth.irradiance);
+    const Image signedUnclamped = project(measured, signedPlane);
+    row.signedUnclampedError = relativeRmseY(signedUnclamped, truth.irradiance);
+    Image signedImage = signedUnclamped;  // the irradiance clamped at 0, as `project` shows it
+    for (float& v : signedImage.data()) v = std::max(v, 0.0f);
     const Image nonnegImage = project(nonneg, e.plane);
     const PhotonProjection photons = splatPhotons(sampler, e.plane, o.photons, o.seed);
     const PhotonProjection clampedPhotons = splatPhotons(clampedSampler, e.plane, o.photons, o.seed);
@@ -135,20 +137,6 @@ std::string reconstructionTable(const std::vector<ReconstructionStudy>& studies)
 
 namespace {
 
-std::vector<std::string> split(const std::string& s, const std::string& what) {
-  std::vector<std::string> out;
-  size_t start = 0;
-  while (start <= s.size()) {
-    const size_t c = s.find(',', start);
-    const std::string part = s.substr(start, c == std::string::npos ? std::string::npos : c - start);
-    if (part.empty()) fail("{}: empty item in '{}'", what, s);
-    out.push_back(part);
-    if (c == std::string::npos) break;
-    start = c + 1;
-  }
-  return out;
-}
-
 struct Args {
   std::string out, luminaires = "slide-projector,maglite,led-flashlight,bike-light", setups = "A,B", sizes = "1,2,5,20,100";
   std::string lightfield, luminaire, distances, widths;
@@ -165,8 +153,8 @@ std::vector<EvaluationPlane> planesFor(const Luminaire& lum, const Args& a, cons
   std::vector<EvaluationPlane> planes;
   if (!a.widths.empty() && a.distances.empty()) fail("--widths: goes with --distances");
   if (!a.distances.empty()) {
-    const std::vector<std::string> d = split(a.distances, "--distances");
-    const std::vector<std::string> w = a.widths.empty() ? std::vector<std::string>{} : split(a.widths, "--widths");
+    const std::vector<std::string> d = splitList(a.distances, "--distances");
+    const std::vector<std::string> w = a.widths.empty() ? std::vector<std::string>{} : splitList(a.widths, "--widths");
     if (!w.empty() && w.size() != d.size()) fail("--widths: {} widths for {} distances", w.size(), d.size());
     for (size_t i = 0; i < d.size(); ++i) {
       const double z = parsePositiveLength(d[i], "--distances");
@@ -184,7 +172,7 @@ std::vector<EvaluationPlane> planesFor(const Luminaire& lum, const Args& a, cons
   }
   const ExitRegion e = lum.exitRegion();
   const double size = std::max(e.xMax - e.xMin, e.yMax - e.yMin);
-  for (const std::string& k : split(a.sizes, "--sizes")) {
+  for (const std::string& k : splitList(a.sizes, "--sizes")) {
     const double f = parseNumber(k, "--sizes");
     if (!(f > 0) || f > 1e4) fail("--sizes: '{}' is not a number of lamp sizes in (0, 10000]", k);
     planes.push_back(evaluationPlane(lum, fmt::format("{}x", k), gap + f * size, a.resolution, study.beam, gap));
@@ -227,10 +215,10 @@ void run(const Args& a) {
     save();
   } else {
     if (!a.luminaire.empty()) fail("study reconstruction: --luminaire goes with --lightfield; use --luminaires");
-    for (const std::string& name : split(a.luminaires, "--luminaires")) {
+    for (const std::string& name : splitList(a.luminaires, "--luminaires")) {
       const auto lum = makeLuminaire(name);
       const StudyLuminaire study = studyLuminaire(*lum, o);
-      for (const std::string& setup : split(a.setups, "--setups")) {
+      for (const std::string& setup : splitList(a.setups, "--setups")) {
         if (setup != "A" && setup != "B") fail("--setups: A or B, got '{}'", setup);
         SimulationSpec spec = studySpec(study, setup, "dual", a.views, o);
         const LightField lf = simulate(*lum, spec);

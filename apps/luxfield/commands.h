@@ -168,6 +168,9 @@ inline constexpr const char* kReconstructionHelp =
     "agrees), clamped (the paper: each consumer clamps after its own reconstruction) or signed (the measured "
     "coefficients as they are)";
 
+// "a,b,c" as its items; an empty item is an error naming `what` (the option).
+std::vector<std::string> splitList(const std::string& s, const std::string& what);
+
 // "3%" or "0.03".
 double parseFraction(const std::string& text, const std::string& what);
 // The simulate command line of a planned measurement (every option spelled out, no --out).
