@@ -668,27 +668,34 @@ void Demo::oneAnswer() {
     o.pictures = out_.string();
     r = studyReconstruction("maglite_A", *lum, *magliteA_, planes, o);
   });
-  std::vector<Report::Picture> pics;
   std::vector<std::vector<std::string>> rows;
-  for (const ReconstructionRow& x : r.rows) {
+  for (size_t i = 0; i < r.rows.size(); ++i) {
+    const ReconstructionRow& x = r.rows[i];
     const std::string base = "maglite_A_" + x.plane;
-    pics.push_back({base + "_truth.png", x.plane + ": the model's truth"});
-    pics.push_back({base + "_signed.png", fmt::format("signed projection: {:.1f} %", 100 * x.signedError)});
-    pics.push_back({base + "_nonnegative.png", fmt::format("non-negative projection: {:.1f} %", 100 * x.nonnegativeError)});
-    pics.push_back({base + "_photons.png", fmt::format("its photons: {:.1f} %", 100 * x.photonsError)});
-    pics.push_back({base + "_photons_clamped.png", fmt::format("photons of the clamp: {:.1f} %", 100 * x.clampedPhotonsError)});
+    // One row of pictures a plane.
+    const std::vector<Report::Picture> pics = {
+        {base + "_truth.png", x.plane + ": the model's truth"},
+        {base + "_signed.png", fmt::format("signed projection: {:.1f} %", 100 * x.signedError)},
+        {base + "_nonnegative.png", fmt::format("non-negative projection: {:.1f} %", 100 * x.nonnegativeError)},
+        {base + "_photons.png", fmt::format("its photons: {:.1f} %", 100 * x.photonsError)},
+        {base + "_photons_clamped.png", fmt::format("photons of the clamp: {:.1f} %", 100 * x.clampedPhotonsError)}};
     rows.push_back({x.plane, fmt::format("{:.2f} %", 100 * x.signedError), fmt::format("{:.2f} %", 100 * x.nonnegativeError),
                     fmt::format("{:.2f} %", 100 * x.photonsError), fmt::format("{:.2f} %", 100 * x.photonsAgainstProjection),
                     fmt::format("{:.2f} %", 100 * x.photonNoise), fmt::format("{:.2f} %", 100 * x.clampedPhotonsError)});
+    const std::string caption =
+        i + 1 < r.rows.size()
+            ? fmt::format("The setup-A Mag-Lite at {}: truth, projections and photons, one tone scale.", x.plane)
+            : fmt::format(
+                  "One light, one answer: the setup-A Mag-Lite (9 x 9 views, {:.1f} % of its coefficients negative, down "
+                  "to {:.0f} % of the peak) on planes at 250 mm (above) and 750 mm, one tone scale per plane; the number "
+                  "is the relative RMSE of the luminance against the truth. Every consumer reads the non-negative field "
+                  "(the negative light moved to its nearest light, {:.1f} % of the flux, the Eq. 10 flux kept: its "
+                  "photons carry {:.4f} of it): its photons are its projection up to their own noise. The paper's clamp "
+                  "(last column) adds light where the dual rings. docs/METHOD.md section 3.1; all luminaires and "
+                  "setups: docs/RESULTS.md.",
+                  100 * r.negativeShare, 100 * r.mostNegative, 100 * r.movedFlux, r.eq10 > 0 ? r.photonFlux / r.eq10 : 0.0);
+    report_.figure(pics, caption, 170);
   }
-  report_.figure(pics, fmt::format(
-      "One light, one answer: the setup-A Mag-Lite (9 x 9 views, {:.1f} % of its coefficients negative, down to "
-      "{:.0f} % of the peak) on planes at 250 mm and 750 mm, one tone scale per plane; the number is the relative "
-      "RMSE of the luminance against the truth. Every consumer reads the non-negative field (the negative light moved "
-      "to its nearest light, {:.1f} % of the flux, the Eq. 10 flux kept: its photons carry {:.4f} of it): its photons "
-      "are its projection up to their own noise. The paper's clamp (last column) adds light where the dual rings. "
-      "docs/METHOD.md section 3.1; all luminaires and setups: docs/RESULTS.md.",
-      100 * r.negativeShare, 100 * r.mostNegative, 100 * r.movedFlux, r.eq10 > 0 ? r.photonFlux / r.eq10 : 0.0), 180);
   report_.table({"plane", "signed projection", "non-negative projection", "its photons", "photons against the projection",
                  "photon noise", "photons of the clamp"},
                 rows);
