@@ -485,8 +485,8 @@ TEST_F(Cli, RenderWritesExrAndPngAndRejectsBadScenes) {
   ASSERT_EQ(run(pm + (dir / "g1.exr").string() + " --irradiance-global-share 1").status, 0);
   EXPECT_NE(luxfield::readExr(dir / "g0.exr").data(), luxfield::readExr(dir / "g1.exr").data());
   expectOneLineError(run(pm + (dir / "b.exr").string() + " --irradiance-global-share 1.5"), "--irradiance-global-share");
-  // The density kernel reaches the image; an unknown one is named.
-  ASSERT_EQ(run(pm + (dir / "ke.exr").string() + " --irradiance-global-share 1 --kernel epanechnikov").status, 0);
+  // The density kernel reaches the image (the default is epanechnikov); an unknown one is named.
+  ASSERT_EQ(run(pm + (dir / "ke.exr").string() + " --irradiance-global-share 1 --kernel box").status, 0);
   EXPECT_NE(luxfield::readExr(dir / "ke.exr").data(), luxfield::readExr(dir / "g1.exr").data());
   expectOneLineError(run(pm + (dir / "b.exr").string() + " --kernel gauss"), "--kernel: unknown kernel 'gauss'");
   // The direct map's radius reaches the image; a length needs its unit.
@@ -494,14 +494,62 @@ TEST_F(Cli, RenderWritesExrAndPngAndRejectsBadScenes) {
   ASSERT_EQ(run(pm + (dir / "dw.exr").string() + " --irradiance-global-share 1 --direct map").status, 0);
   EXPECT_NE(luxfield::readExr(dir / "dr.exr").data(), luxfield::readExr(dir / "dw.exr").data());
   expectOneLineError(run(pm + (dir / "b.exr").string() + " --direct-radius 5"), "--direct-radius");
-  // Quasi-random photons reach the image, the same for the same seed; an unknown kind is named.
-  ASSERT_EQ(run(pm + (dir / "q1.exr").string() + " --irradiance-global-share 1 --photon-numbers quasi-random").status, 0);
-  ASSERT_EQ(run(pm + (dir / "q2.exr").string() + " --irradiance-global-share 1 --photon-numbers quasi-random").status, 0);
+  // The photon numbers reach the image, the same for the same seed (the defaults: quasi-random
+  // photons with the epanechnikov kernel; the paper's: random with the box); an unknown kind is
+  // named.
+  ASSERT_EQ(run(pm + (dir / "q1.exr").string() + " --irradiance-global-share 1 --photon-numbers random").status, 0);
+  ASSERT_EQ(run(pm + (dir / "q2.exr").string() + " --irradiance-global-share 1 --photon-numbers random").status, 0);
   EXPECT_EQ(luxfield::readExr(dir / "q1.exr").data(), luxfield::readExr(dir / "q2.exr").data());
   EXPECT_NE(luxfield::readExr(dir / "q1.exr").data(), luxfield::readExr(dir / "g1.exr").data());
+  ASSERT_EQ(run(pm + (dir / "qe.exr").string() + " --irradiance-global-share 1 --photon-numbers quasi-random --kernel epanechnikov").status, 0);
+  EXPECT_EQ(luxfield::readExr(dir / "qe.exr").data(), luxfield::readExr(dir / "g1.exr").data());
   expectOneLineError(run(pm + (dir / "b.exr").string() + " --photon-numbers sobol"), "--photon-numbers: unknown photon numbers 'sobol'");
   EXPECT_FALSE(fs::exists(dir / "b.exr"));
   EXPECT_FALSE(fs::exists(dir / "b.png"));
+}
+
+// render --far-field, --seeds and --tone.
+TEST_F(Cli, RenderFarFieldSeedsAndToneCurve) {
+  const std::string lf = (dir / "beam.lf.exr").string();
+  ASSERT_EQ(run("synth --views 5x5 --window 24x24 --spread 0.2 --out " + lf).status, 0);
+  std::ofstream(dir / "screen.json") << R"({
+    "camera": {"type": "orthographic", "eye": [0, 0, 0.025], "target": [0, 0, 1], "width": 0.04, "resolution": [16, 16]},
+    "materials": {"screen": {"type": "diffuse", "albedo": 0.8}},
+    "shapes": [{"type": "quad", "corner": [-1, -1, 0.03], "edge1": [2, 0, 0], "edge2": [0, 2, 0], "material": "screen"}],
+    "lights": [{"type": "lightfield", "file": "beam.lf.exr"}]
+  })";
+  const std::string base = "render " + (dir / "screen.json").string() + " --spp 16 --out ";
+  Result r = run(base + (dir / "near.exr").string() + " --seeds 2");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("noise (2 seeds"), std::string::npos) << r.out;
+  r = run(base + (dir / "far.exr").string() + " --far-field");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("far field: 1 measured light replaced"), std::string::npos) << r.out;
+  // 1 cm beyond S (zS = 20 mm) the light field's extent shows: the point at its centre lights the
+  // screen otherwise.
+  const auto nearImg = luxfield::readExr(dir / "near.exr"), farImg = luxfield::readExr(dir / "far.exr");
+  double num = 0, den = 0;
+  for (size_t i = 0; i < nearImg.data().size(); ++i) {
+    num += (farImg.data()[i] - nearImg.data()[i]) * (farImg.data()[i] - nearImg.data()[i]);
+    den += nearImg.data()[i] * nearImg.data()[i];
+  }
+  EXPECT_GT(std::sqrt(num / den), 0.1);
+  // A scene without a measured light has nothing to replace.
+  std::ofstream(dir / "point.json") << R"({
+    "camera": {"type": "orthographic", "eye": [0, 0, 0.3], "target": [0, 0, 1], "width": 0.3, "resolution": [8, 8]},
+    "materials": {"screen": {"type": "diffuse", "albedo": 0.8}},
+    "shapes": [{"type": "quad", "corner": [-1, -1, 0.6], "edge1": [2, 0, 0], "edge2": [0, 2, 0], "material": "screen"}],
+    "lights": [{"type": "point", "position": [0, 0, 0], "intensity": 1}]
+  })";
+  expectOneLineError(run("render " + (dir / "point.json").string() + " --far-field --out " + (dir / "b.exr").string()), "--far-field");
+  // The tone curve reaches the PNG only; an unknown one is named.
+  ASSERT_EQ(run(base + (dir / "clip.exr").string() + " --tone clip").status, 0);
+  ASSERT_EQ(run(base + (dir / "filmic.exr").string()).status, 0);
+  EXPECT_EQ(luxfield::readExr(dir / "clip.exr").data(), luxfield::readExr(dir / "filmic.exr").data());
+  EXPECT_NE(luxfield::readImage(dir / "clip.png").data(), luxfield::readImage(dir / "filmic.png").data());
+  expectOneLineError(run(base + (dir / "b.exr").string() + " --tone aces"), "--tone: unknown tone curve 'aces'");
+  expectOneLineError(run(base + (dir / "b.exr").string() + " --seeds 0"), "--seeds");
+  EXPECT_FALSE(fs::exists(dir / "b.exr"));
 }
 
 // issue 16: plan, the budget and the study on the command line.

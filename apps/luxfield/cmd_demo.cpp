@@ -4,7 +4,8 @@
 // A with the dual, box and pinhole prefilters; setup B; a camera-simulator capture processed
 // back) -> exact and approximate reconstruction -> projections beside the ground truth with
 // error maps -> importance table, emission, sampling histograms -> TM-25 and IES export, near
-// against far field -> renders (Cornell room, crypt with photon maps, the beam on a screen).
+// against far field -> the showcase (scenes/showcase/: each measured lamp rendered with photon
+// maps beside its own far field).
 // Every stage reports its time; --quick shrinks every size (the report test uses it).
 #include <algorithm>
 #include <chrono>
@@ -34,8 +35,12 @@
 #include "luxfield/photometry/tm25.h"
 #include "luxfield/acquire/camerasim.h"
 #include "luxfield/process/capture.h"
-#include "luxfield/render/pathtracer.h"
 #include "luxfield/render/photonmap.h"
+#include "luxfield/render/seeds.h"
+#include "luxfield/image/metrics.h"
+#include "luxfield/image/tonemap.h"
+#include "luxfield/util/json.h"
+#include "showcase_scenes.h"
 #include "luxfield/sampling/chisquare.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
@@ -46,12 +51,6 @@
 
 namespace luxfield::cli {
 namespace {
-
-// scenes/cornell.json with the light field beside it.
-constexpr const char* kCornell = R"json({"camera": {"type": "pinhole", "eye": [0, 1.0, 0.25], "target": [0, 0.9, 3], "up": [0, 1, 0], "fov": 62, "resolution": [240, 180]}, "materials": {"white": {"type": "diffuse", "albedo": 0.75}, "red": {"type": "diffuse", "albedo": [0.7, 0.12, 0.1]}, "green": {"type": "diffuse", "albedo": [0.15, 0.6, 0.15]}, "glass": {"type": "dielectric", "eta": 1.5}, "mirror": {"type": "mirror", "reflectance": 0.9}, "metal": {"type": "glossy", "reflectance": [0.9, 0.75, 0.45], "roughness": 0.15}}, "shapes": [{"type": "box", "min": [-1, 0, 0], "max": [1, 2, 3], "inward": true, "material": "white"}, {"type": "quad", "corner": [0.999, 0, 0], "edge1": [0, 2, 0], "edge2": [0, 0, 3], "material": "red"}, {"type": "quad", "corner": [-0.999, 0, 0], "edge1": [0, 0, 3], "edge2": [0, 2, 0], "material": "green"}, {"type": "sphere", "centre": [0.45, 0.35, 2.2], "radius": 0.35, "material": "glass"}, {"type": "sphere", "centre": [-0.5, 0.3, 2.5], "radius": 0.3, "material": "metal"}, {"type": "box", "min": [-0.45, 0, 1.5], "max": [-0.1, 0.5, 1.85], "material": "mirror"}], "lights": [{"type": "lightfield", "file": "maglite.lf.exr", "transform": {"position": [-0.3, 1.6, 0.3], "aim": [0.1, 0.6, 2.9]}}]})json";
-// scenes/crypt.json and scenes/screen.json, likewise.
-constexpr const char* kCrypt = R"json({"camera": {"type": "pinhole", "eye": [1.2, 1.6, 1.0], "target": [9, 2.4, 9], "up": [0, 1, 0], "fov": 70, "resolution": [320, 240]}, "materials": {"stone": {"type": "diffuse", "albedo": [0.62, 0.58, 0.52]}}, "shapes": [{"type": "crypt", "bay": 3, "baysX": 4, "baysZ": 3, "height": 2.6, "tessellation": 24, "material": "stone"}], "lights": [{"type": "lightfield", "file": "maglite.lf.exr", "transform": {"position": [1.5, 1.4, 1.2], "aim": [7.5, 2.2, 7.5]}}]})json";
-constexpr const char* kScreen = R"json({"camera": {"type": "orthographic", "eye": [0, 0, 0.5], "target": [0, 0, 1], "up": [0, 1, 0], "width": 1.2, "resolution": [192, 192]}, "materials": {"screen": {"type": "diffuse", "albedo": 0.8}}, "shapes": [{"type": "quad", "corner": [-5, -5, 0.75], "edge1": [10, 0, 0], "edge2": [0, 10, 0], "material": "screen"}], "lights": [{"type": "lightfield", "file": "maglite.lf.exr", "transform": {"position": [0, 0, 0], "direction": [0, 0, 1]}}]})json";
 
 struct DemoArgs {
   std::string out = "out";
@@ -910,49 +909,152 @@ void Demo::rayFile() {
   });
 }
 
+// The showcase (scenes/showcase/, docs/SCENE.md): each measured lamp where its near field shows,
+// rendered with photon maps (two seeds: their mean, and the noise from their difference) and
+// beside it the same scene lit by the lamp's own far field (`render --far-field`).
+struct ShowcaseSettings {
+  const char* name;
+  const char* title;
+  double directRadius;  // m: the direct map's largest search radius, at the scene's scale
+  const char* farFieldMisses;
+};
+constexpr ShowcaseSettings kShowcase[] = {
+    {"projector", "the planned slide projector 1 m from a wall, a sideboard below the picture", 0.01,
+     "The far field keeps the directions of the light but not where on the lens each ray leaves: a slide point's "
+     "rays cross the whole 50 mm aperture and meet on the wall, while from one point their directions spread over "
+     "about 3 degrees, so the far field blurs the slide by about the aperture (and its 1-degree bins by 17 mm more "
+     "at 1 m). The objects below are lit by the wall's bounce. The slide reads mirrored: the built-in slide is "
+     "drawn for the projection images' convention, the plane seen from beyond it (docs/SCENE.md)."},
+    {"maglite", "the planned Mag-Lite 35 cm from a wall", 0.005,
+     "The far field draws the dark centre of the Mag-Lite's far field (section 8), the filament's shadow in the "
+     "reflector, which forms only at a distance; at 35 cm the near field's spot is filled in. The faint square "
+     "around the spot is the measurement's window: the flux outside it is not measured (section 4)."},
+    {"bike-light", "the planned bike light on a cloister walk at night", 0.01,
+     "The stripes on the floor and the wall come from the lenslet strips at the light's edges, 50 mm apart: each "
+     "strip's own beam lands in its own place near the lamp; from the far field's single point they would be one "
+     "pattern of directions, drawn from the centre."},
+    {"led", "the imported OSRAM LED 3 cm above a plate with a post and a bead", 0.0008,
+     "At 3 cm the LED's emitting area and its ray file's spread of origins shape the pool of light and the "
+     "shadows' penumbrae; the far field's point gives hard shadows and an inverse-square fall-off from one point."},
+};
+
 void Demo::renders() {
   report_.section("renders", "10. Rendering with the measured light",
-                  "The setup-A Mag-Lite as a light in scenes: a Cornell room with glass, metal and a mirror "
-                  "(reference path tracer); the crypt of the paper lit by it through photon maps (direct and global "
-                  "maps, one-sided tangent-plane density estimation, final gathering); and its beam on a screen "
-                  "at 75 cm.");
-  std::vector<Report::Picture> pics;
-  auto writeScene = [&](const char* json, const std::string& name, int w, int h) {
-    nlohmann::json scene = nlohmann::json::parse(json);
-    scene["camera"]["resolution"] = {w, h};
-    writeTextFileAtomic(out_ / (name + ".json"), scene.dump(2) + "\n");
-    return loadScene(out_ / (name + ".json"));
-  };
-  stage("render: cornell room, path tracer (cornell.exr/.png)", "", [&] {
-    const auto s = writeScene(kCornell, "cornell", q(240, 96), q(180, 72));
-    const Image img = renderPath(*s, {.spp = q(32, 4), .seed = 1});
-    writeImage(out_ / "cornell.exr", img);
-    writeProjection(out_ / "cornell.png", img);
-    pics.push_back({"cornell.png", "Cornell room, path traced"});
+                  "Each measured lamp in a scene where its near field shows (<code>scenes/showcase/</code>), rendered "
+                  "with photon maps at full size (direct light from the direct map, the paper's choice for "
+                  "directional sources; quasi-random photons, the epanechnikov kernel, final gathering), beside the "
+                  "same scene lit by the lamp's own far field (<code>luxfield render SCENE --far-field</code>: a "
+                  "point light at its photometric centre with what <code>luxfield ies</code> writes for it). Each "
+                  "frame is two renders with different seeds; the noise is their difference over the 16 x 9 "
+                  "regions holding light (<code>render --seeds 2</code>). The difference image is far field minus "
+                  "near field: red where the far field is brighter, blue where darker, full colour at 50 % of the "
+                  "lit level. Pictures: the filmic tone curve (exposure from the lit pixels), the EXR beside each "
+                  "is linear.");
+  // The bike light has no planned measurement in section 4 (its near field cannot reach 3 %: the
+  // lenslet strips' stripes need views finer than 65 x 65 allow); here it is planned for 20 % on
+  // a coarser evaluation grid, enough to light a scene with its stripes.
+  stage("bike-light: plan for 20 % and simulate it (bike-light_planned.lf.exr)", "", [&] {
+    const auto lum = makeLuminaire("bike-light");
+    PlanRequest req;
+    req.accuracy = quick_ ? 0.3 : 0.2;
+    req.resX = q(60, 24);
+    req.maxViews = q(65, 17);
+    req.pilots = 0;
+    Plan plan = planMeasurement(*lum, req);
+    if (quick_) {
+      plan.chosen.spec.idealFilter = true;
+      plan.chosen.spec.accuracy = std::max(plan.chosen.spec.accuracy, 0.05);
+    }
+    writeLightField(out_ / "bike-light_planned.lf.exr", simulate(*lum, plan.chosen.spec));
   });
-  PhotonRenderStats st;
-  stage("render: crypt, photon maps (crypt.exr/.png)", "crypt: table 20 s, emission 40 s, render 20 min", [&] {
-    const auto s = writeScene(kCrypt, "crypt", q(320, 96), q(240, 72));
+  std::vector<std::vector<std::string>> rows;
+  for (const ShowcaseSettings& sc : kShowcase) {
+    const ShowcaseScene* scene = nullptr;
+    for (const ShowcaseScene& x : kShowcaseScenes)
+      if (std::string(x.name) == sc.name) scene = &x;
+    LUXFIELD_CHECK(scene != nullptr);
+    nlohmann::json j = parseJsonText(scene->json, fmt::format("scenes/showcase/{}.json", sc.name));
+    // The light files are the demo's outputs beside the scene.
+    for (auto& l : j["lights"])
+      if (l.contains("file")) l["file"] = fs::path(l["file"].get<std::string>()).filename().string();
+    const int w = q(1280, 320), h = q(720, 180);
+    j["camera"]["resolution"] = {w, h};
+    const std::string name = fmt::format("showcase_{}", sc.name);
+    const fs::path sceneFile = out_ / (name + ".json");
+    if (!fs::exists(out_ / j["lights"][0]["file"].get<std::string>())) continue;  // a light this run did not make
+    writeTextFileAtomic(sceneFile, j.dump(1) + "\n");
     PhotonRenderOptions o;
-    o.photons = {q(1000000, 20000), q(1000000, 20000), 0};
-    o.spp = q(4, 1);
-    o.gatherRays = q(64, 8);
-    const Image img = renderPhotonMap(*s, o, &st);
-    writeImage(out_ / "crypt.exr", img);
-    writeProjection(out_ / "crypt.png", img);
-    pics.push_back({"crypt.png", fmt::format("crypt, photon maps ({} photons)", st.emitted)});
-  });
-  stage("render: the beam on a screen at 75 cm (screen.exr/.png)", "", [&] {
-    const auto s = writeScene(kScreen, "screen", q(192, 64), q(192, 64));
-    const Image img = renderPath(*s, {.spp = q(16, 2), .seed = 1});
-    writeImage(out_ / "screen.exr", img);
-    writeProjection(out_ / "screen.png", img);
-    pics.push_back({"screen.png", "the beam on a screen"});
-  });
-  report_.figure(pics, fmt::format("Renders (tone-mapped). The crypt's photon map: table {:.2f} s, emission and "
-                                   "tracing {:.2f} s, rendering {:.1f} s on this machine.",
-                                   st.tableSeconds, st.emitSeconds, st.renderSeconds),
-                 320);
+    o.photons = {q(3000000, 100000), q(1500000, 50000), 0};  // per seed
+    o.photonNumbers = PhotonNumbers::QuasiRandom;
+    o.density.kernel = DensityKernel::Epanechnikov;
+    o.density.k = 32;
+    o.directRadius = sc.directRadius;
+    o.direct = DirectMode::Map;
+    o.spp = 1;
+    o.gatherRays = q(32, 8);
+    struct Frame {
+      SeededRender r;
+      double seconds = 0;
+    };
+    auto render = [&](bool farField) {
+      SceneOptions so;
+      so.farField = farField;
+      const auto s = loadScene(sceneFile, so);
+      const auto t0 = std::chrono::steady_clock::now();
+      Frame f;
+      f.r = renderWithSeeds(
+          [&](uint64_t seed) {
+            PhotonRenderOptions os = o;
+            os.seed = seed;
+            return renderPhotonMap(*s, os);
+          },
+          2, 1);
+      f.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      return f;
+    };
+    Frame near, far;
+    stage(fmt::format("showcase: {} ({}x{}, photon maps, two seeds)", sc.name, w, h), "", [&] { near = render(false); });
+    stage(fmt::format("showcase: {}, far field", sc.name), "", [&] { far = render(true); });
+    writeImage(out_ / (name + ".exr"), near.r.image);
+    writeRenderPreview(out_ / (name + ".png"), near.r.image, ToneCurve::Filmic, std::nan(""));
+    writeImage(out_ / (name + "_far.exr"), far.r.image);
+    // One exposure for both: the far field's picture is comparable with the near field's.
+    const double stops = std::log2(litExposureScale(near.r.image));
+    writeRenderPreview(out_ / (name + "_far.png"), far.r.image, ToneCurve::Filmic, stops);
+    // The lit level: the mean luminance of the lit regions of the near field.
+    const std::vector<double> mn = regionMeans(near.r.image, 16, 9), mf = regionMeans(far.r.image, 16, 9);
+    const double peak = *std::max_element(mn.begin(), mn.end());
+    double level = 0;
+    int lit = 0;
+    std::vector<double> diffs;
+    for (size_t i = 0; i < mn.size(); ++i)
+      if (mn[i] >= 0.05 * peak) {
+        level += mn[i];
+        ++lit;
+        diffs.push_back(std::abs(mf[i] / mn[i] - 1));
+      }
+    level /= std::max(1, lit);
+    std::sort(diffs.begin(), diffs.end());
+    writePng(out_ / (name + "_diff.png"), signedDifferenceMap(far.r.image, near.r.image, level, 0.5), {.bitDepth = 8});
+    const double medianDiff = diffs.empty() ? 0 : diffs[diffs.size() / 2], worstDiff = diffs.empty() ? 0 : diffs.back();
+    report_.figure({{name + ".png", "near field (the light field)"},
+                    {name + "_far.png", "far field (its ies, at one point)"},
+                    {name + "_diff.png", "far minus near"}},
+                   fmt::format("<b>{}</b> ({}x{}): near field {:.0f} s, noise median {:.2f} %, worst {:.2f} % over {} lit "
+                               "regions; far field {:.0f} s, noise {:.2f} % / {:.2f} %. The far field's region means "
+                               "differ from the near field's by {:.1f} % (median) and up to {:.0f} %. {}",
+                               sc.title, w, h, near.seconds, 100 * near.r.noise.median, 100 * near.r.noise.worst,
+                               near.r.noise.regions, far.seconds, 100 * far.r.noise.median, 100 * far.r.noise.worst,
+                               100 * medianDiff, 100 * worstDiff, sc.farFieldMisses),
+                   360);
+    rows.push_back({sc.name, fmt::format("{}x{}", w, h), fmt::format("{:.0f} s", near.seconds),
+                    fmt::format("{:.2f} %", 100 * near.r.noise.median), fmt::format("{:.2f} %", 100 * near.r.noise.worst),
+                    std::to_string(near.r.noise.regions), fmt::format("{:.0f} s", far.seconds),
+                    fmt::format("{:.1f} %", 100 * medianDiff), fmt::format("{:.0f} %", 100 * worstDiff)});
+  }
+  report_.table({"scene", "size", "near field", "noise (median)", "noise (worst)", "lit regions", "far field",
+                 "far vs near (median region)", "far vs near (worst region)"},
+                rows);
 }
 
 void Demo::run() {

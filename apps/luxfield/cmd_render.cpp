@@ -7,9 +7,12 @@
 
 #include "commands.h"
 #include "luxfield/image/io.h"
+#include "luxfield/image/metrics.h"
+#include "luxfield/image/tonemap.h"
 #include "luxfield/lightfield/projection.h"
 #include "luxfield/render/pathtracer.h"
 #include "luxfield/render/photonmap.h"
+#include "luxfield/render/seeds.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/progress.h"
@@ -19,23 +22,23 @@ namespace luxfield::cli {
 namespace {
 
 struct RenderArgs {
-  std::string scene, out, integrator = "path", exposure = "auto", res;
-  int spp = 64, maxDepth = 32;
+  std::string scene, out, integrator = "path", exposure = "auto", res, tone = "filmic";
+  int spp = 64, maxDepth = 32, seeds = 1;
+  bool farField = false;
   uint64_t seed = 1;
   // Photon mapping.
   int64_t photons = 200000, globalPhotons = -1, causticPhotons = -1;
-  std::string direct = "sample", radius = "0.25m", kernel = "box", directRadius, photonNumbers = "random";
+  std::string direct = "sample", radius = "0.25m", kernel = "epanechnikov", directRadius, photonNumbers = "quasi-random";
   int k = 64, gather = 64, lightSamples = 1;
   double normalCos = -1, irradianceGlobalShare = 0.5;
   int64_t irradiancePoints = 500000;
   bool noFinalGather = false, plainDistance = false, twoSided = false, noEdgeCorrection = false;
 };
 
-// Tone mapping (docs/SCENE.md): radiance x 2^exposure, clipped to [0, 1], sRGB-encoded; with
-// --exposure auto the 99.5th percentile of the luminance maps to 1.
-void writePreview(const fs::path& png, const Image& img, const std::string& exposure) {
-  if (exposure == "auto") return writeProjection(png, img, 0);
-  writeToneMapped(png, img, std::exp2(parseNumber(exposure, "--exposure")));
+// The PNG (docs/SCENE.md, tonemap.h): --tone filmic (exposure from the lit pixels, a filmic
+// shoulder) or clip (the 99.5th percentile to 1); --exposure in stops replaces the automatic one.
+void writePreview(const fs::path& png, const Image& img, const std::string& exposure, ToneCurve tone) {
+  writeRenderPreview(png, img, tone, exposure == "auto" ? std::nan("") : parseNumber(exposure, "--exposure"));
 }
 
 void runRender(const RenderArgs& a) {
@@ -69,20 +72,27 @@ void runRender(const RenderArgs& a) {
   }
   if (a.integrator != "path" && a.integrator != "photonmap") fail("--integrator: '{}' is unknown (path or photonmap)", a.integrator);
   if (a.exposure != "auto") (void)parseNumber(a.exposure, "--exposure");
-  auto scene = loadScene(a.scene);
+  const ToneCurve tone = parseToneCurve(a.tone);
+  SceneOptions sceneOptions;
+  sceneOptions.farField = a.farField;
+  auto scene = loadScene(a.scene, sceneOptions);
+  if (a.farField && scene->farFieldLights == 0)
+    fail("--far-field: {} has no measured light (lightfield or tm25) to replace by its far field", a.scene);
   if (!a.res.empty()) std::tie(scene->camera.resX, scene->camera.resY) = parseCountPair(a.res, "--res");
   const auto t0 = std::chrono::steady_clock::now();
-  Image img;
   PhotonRenderStats stats;
   int64_t nonFinite = 0;
+  // One render per seed (seed, seed + 1, ...); the image is their mean.
+  auto renderOnce = [&](uint64_t seed) -> Image {
   if (a.integrator == "path") {
     PathOptions o;
     o.spp = a.spp;
     o.maxDepth = a.maxDepth;
-    o.seed = a.seed;
+    o.seed = seed;
     PathRenderStats ps;
-    img = renderPath(*scene, o, &ps);
-    nonFinite = ps.nonFinite;
+    Image img = renderPath(*scene, o, &ps);
+    nonFinite += ps.nonFinite;
+    return img;
   } else {
     PhotonRenderOptions o;
     if (a.photons < 1) fail("--photons: at least 1");
@@ -109,21 +119,44 @@ void runRender(const RenderArgs& a) {
                    50.0 / o.density.k, o.density.k);
     o.irradiancePoints = static_cast<size_t>(a.irradiancePoints);
     o.irradianceGlobalShare = a.irradianceGlobalShare;
-    o.seed = a.seed;
+    o.seed = seed;
     o.maxDepth = a.maxDepth;
-    img = renderPhotonMap(*scene, o, &stats);
-    nonFinite = stats.nonFinite;
+    PhotonRenderStats one;
+    Image img = renderPhotonMap(*scene, o, &one);
+    if (stats.emitted == 0) stats = one;
+    else {
+      stats.tableSeconds += one.tableSeconds;
+      stats.emitSeconds += one.emitSeconds;
+      stats.emitted += one.emitted;
+      stats.precomputeSeconds += one.precomputeSeconds;
+      stats.renderSeconds += one.renderSeconds;
+    }
+    nonFinite += one.nonFinite;
+    return img;
   }
+  };
+  // With several seeds, their mean and its noise (the halves' difference, region by region).
+  SeededRender seeded = renderWithSeeds(renderOnce, a.seeds, a.seed);
+  const Image& img = seeded.image;
+  const RegionNoise& noise = seeded.noise;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const fs::path png = fs::path(a.out).replace_extension(".png");
   OutputBatch batch;
   writeImage(batch.stage(a.out), img);
-  writePreview(batch.stage(png), img, a.exposure);
+  writePreview(batch.stage(png), img, a.exposure, tone);
   batch.commitAll();
   if (!quiet())
     std::printf("wrote %s and %s: %dx%d, %d samples per pixel, %zu primitives, %zu lights, %.2f s (%.3g M samples/s)\n",
                 a.out.c_str(), png.string().c_str(), img.width(), img.height(), a.spp, scene->primitiveCount(),
                 scene->lights.size(), seconds, static_cast<double>(img.width()) * img.height() * a.spp / seconds / 1e6);
+  if (!quiet() && a.farField)
+    std::printf("  far field: %d measured light%s replaced by %s own far field (a point light at the photometric centre)\n",
+                scene->farFieldLights, scene->farFieldLights == 1 ? "" : "s", scene->farFieldLights == 1 ? "its" : "their");
+  // The noise figures go out even with --quiet: they are the result of --seeds.
+  if (a.seeds > 1)
+    std::printf("  noise (%d seeds, the two halves' relative difference over %d lit regions of 16 x 9): median %.2f %%, "
+                "worst %.2f %% (region row %d, column %d)\n",
+                a.seeds, noise.regions, 100 * noise.median, 100 * noise.worst, noise.worstRow, noise.worstColumn);
   if (!quiet() && a.integrator == "photonmap")
     std::printf("  importance tables %.3f s, particle emission %.3f s (%lld emitted, %zu stored, %.3g M/s), "
                 "irradiance precomputation %.3f s, rendering %.3f s\n",
@@ -154,7 +187,7 @@ void addRenderCommand(CLI::App& app) {
       ->check(CLI::Range(int64_t{0}, static_cast<int64_t>(kMaxStoredPhotons)));
   cmd->add_option("--direct", a->direct, "photonmap: direct light from the map, by light sampling, or guided by the direct map")->capture_default_str();
   cmd->add_option("--k", a->k, "photonmap: photons per density estimate")->capture_default_str()->check(CLI::Range(1, 1 << 16));
-  cmd->add_option("--kernel", a->kernel, "photonmap: density estimate's kernel over the disc: box (the paper's), epanechnikov or cone")
+  cmd->add_option("--kernel", a->kernel, "photonmap: density estimate's kernel over the disc: epanechnikov (reads quasi-random photons without bias), box (the paper's) or cone")
       ->capture_default_str();
   cmd->add_option("--radius", a->radius, "photonmap: largest search radius")->capture_default_str();
   cmd->add_option("--direct-radius", a->directRadius,
@@ -165,9 +198,9 @@ void addRenderCommand(CLI::App& app) {
   cmd->add_flag("--no-edge-correction", a->noEdgeCorrection,
                 "photonmap: divide the direct and caustic maps' estimates by the whole disc, also where the surface ends within it");
   cmd->add_option("--photon-numbers", a->photonNumbers,
-                  "photonmap: each emitted photon's first numbers (the light's pick, its origin and direction): random (the paper's) "
-                  "or quasi-random (an Owen-scrambled Sobol sequence: the photons cover the lights' rays evenly, far less noise; "
-                  "use it with a tapered --kernel, which reads such photons without bias)")
+                  "photonmap: each emitted photon's first numbers (the light's pick, its origin and direction): quasi-random (an "
+                  "Owen-scrambled Sobol sequence: the photons cover the lights' rays evenly, far less noise; read them with a tapered "
+                  "--kernel) or random (the paper's)")
       ->capture_default_str();
   cmd->add_option("--irradiance-points", a->irradiancePoints,
                   "photonmap: final gathering's precomputed irradiance at about this many photons, chosen at random (0: a quarter of them)")
@@ -183,7 +216,14 @@ void addRenderCommand(CLI::App& app) {
   cmd->add_option("--max-depth", a->maxDepth, "Longest path (bounces)")->capture_default_str()->check(CLI::Range(0, 1 << 16));
   cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
   cmd->add_option("--res", a->res, "Override the camera's resolution, e.g. 320x240");
-  cmd->add_option("--exposure", a->exposure, "PNG: stops, or auto (99.5th percentile -> white)")->capture_default_str();
+  cmd->add_option("--seeds", a->seeds, "Render with this many seeds (--seed, --seed + 1, ...), write their mean and print the noise: "
+                                       "the relative difference of the halves per lit region (median and worst)")
+      ->capture_default_str()->check(CLI::Range(1, 64));
+  cmd->add_flag("--far-field", a->farField, "Replace every measured light (lightfield, tm25) by a point light with its own far field "
+                                           "(what `luxfield ies` writes for it) at its photometric centre");
+  cmd->add_option("--tone", a->tone, "PNG: filmic (exposure from the lit pixels, a shoulder that keeps highlights) or clip "
+                                     "(the 99.5th percentile to white, the rest clipped)")->capture_default_str();
+  cmd->add_option("--exposure", a->exposure, "PNG: stops, or auto (from the image, by --tone's rule)")->capture_default_str();
   cmd->add_option("--out", a->out, "Image (.exr or .pfm, linear radiance); the PNG goes beside it")->required();
   cmd->callback([a] { runRender(*a); });
 }

@@ -109,7 +109,7 @@ std::string flagOf(const std::string& parameter) {
       {"direct mode", "--direct"},                {"angular resolution", "--resolution"},
       {"reconstruction method", "--method"},             {"cell sampling", "--cell"},
       {"table layout", "--layout"},               {"reference folder", "--write-reference"},
-      {"camera channels", "--capture-grey"}};
+      {"camera channels", "--capture-grey"},        {"tone curve", "--tone"}};
   if (const auto it = kSpelledOtherwise.find(parameter); it != kSpelledOtherwise.end()) return it->second;
   std::string flag = "--" + parameter;
   std::replace(flag.begin(), flag.end(), ' ', '-');

@@ -95,4 +95,48 @@ Image crop(const Image& img, const PixelBox& box) {
   return out;
 }
 
+std::vector<double> regionMeans(const Image& img, int cols, int rows) {
+  if (cols < 1 || rows < 1 || cols > img.width() || rows > img.height())
+    fail("regions: {} x {} regions do not fit a {}x{} image", cols, rows, img.width(), img.height());
+  std::vector<double> sum(static_cast<size_t>(cols) * rows, 0.0);
+  std::vector<int64_t> count(sum.size(), 0);
+  for (int y = 0; y < img.height(); ++y) {
+    const int r = static_cast<int>(static_cast<int64_t>(y) * rows / img.height());
+    for (int x = 0; x < img.width(); ++x) {
+      const size_t i = static_cast<size_t>(r) * cols + static_cast<size_t>(static_cast<int64_t>(x) * cols / img.width());
+      sum[i] += luminanceOf(img.pixel(x, y), img.channels());
+      ++count[i];
+    }
+  }
+  for (size_t i = 0; i < sum.size(); ++i) sum[i] /= static_cast<double>(count[i]);
+  return sum;
+}
+
+RegionNoise regionNoise(const Image& a, const Image& b, int cols, int rows, double litShare) {
+  if (a.width() != b.width() || a.height() != b.height())
+    fail("regions: the two renders differ in size ({}x{} and {}x{})", a.width(), a.height(), b.width(), b.height());
+  const std::vector<double> ma = regionMeans(a, cols, rows), mb = regionMeans(b, cols, rows);
+  double peak = 0;
+  for (size_t i = 0; i < ma.size(); ++i) peak = std::max(peak, 0.5 * (ma[i] + mb[i]));
+  RegionNoise n;
+  if (!(peak > 0)) return n;
+  std::vector<double> d;
+  for (size_t i = 0; i < ma.size(); ++i) {
+    const double mean = 0.5 * (ma[i] + mb[i]);
+    if (!(mean >= litShare * peak)) continue;
+    const double e = std::abs(ma[i] - mb[i]) / mean;
+    if (e > n.worst || d.empty()) {
+      n.worst = e;
+      n.worstColumn = static_cast<int>(i % static_cast<size_t>(cols));
+      n.worstRow = static_cast<int>(i / static_cast<size_t>(cols));
+    }
+    d.push_back(e);
+  }
+  n.regions = static_cast<int>(d.size());
+  std::sort(d.begin(), d.end());
+  const size_t h = d.size() / 2;
+  n.median = d.size() % 2 ? d[h] : 0.5 * (d[h - 1] + d[h]);
+  return n;
+}
+
 }  // namespace luxfield

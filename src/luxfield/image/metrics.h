@@ -3,6 +3,8 @@
 // project is (docs/ACCURACY.md).
 #pragma once
 
+#include <vector>
+
 #include "luxfield/image/image.h"
 
 namespace luxfield {
@@ -35,5 +37,21 @@ double relativeDifferenceY(const Image& a, const Image& b, const Image& referenc
 Image crop(const Image& img, const PixelBox& box);
 // The share of the picture's luminance outside `box` (0 for a black picture).
 double luminanceShareOutside(const Image& img, const PixelBox& box);
+
+// The noise of a render measured the way the showcase is judged (docs/SCENE.md, `render --seeds
+// 2`): the frame cut into `cols` x `rows` regions (the cloister benchmark's 16 x 9), each region's
+// mean luminance in two renders that differ only in their seeds, and their relative difference
+// |a - b| / ((a + b) / 2) over the regions holding at least `litShare` of the brightest region's
+// light (dark regions have no light to be wrong about).
+struct RegionNoise {
+  int regions = 0;      // lit regions counted
+  double median = 0;    // of their relative differences
+  double worst = 0;
+  int worstColumn = -1, worstRow = -1;
+};
+RegionNoise regionNoise(const Image& a, const Image& b, int cols = 16, int rows = 9, double litShare = 0.05);
+
+// Per region (cols x rows, row-major from the top), the mean luminance of an image.
+std::vector<double> regionMeans(const Image& img, int cols, int rows);
 
 }  // namespace luxfield

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "luxfield/image/tonemap.h"
 #include "luxfield/util/error.h"
 
 namespace luxfield {
@@ -81,6 +82,60 @@ TEST(BeamBox, IsTheBoxAboveTheFractionOfThePeakAndTheBoxedErrorIgnoresTheRest) {
   EXPECT_EQ(inner.at(0, 0), 110);
   EXPECT_DOUBLE_EQ(relativeRmseY(inner, crop(truth, box)), relativeRmseY(a, truth, box));
   EXPECT_THROW(crop(a, PixelBox{2, 2, 2, 5}), Error);
+}
+
+// regionNoise: the relative difference of two renders' region means, over the lit regions only.
+TEST(RegionNoise, ComparesTheLitRegionsMeansAndNamesTheWorst) {
+  Image a(32, 18, 1, 1.0f), b(32, 18, 1, 1.0f);  // 16 x 9 regions of 2 x 2 pixels
+  for (int y = 0; y < 18; ++y)
+    for (int x = 0; x < 32; ++x)
+      if (x >= 16) a.pixel(x, y)[0] = b.pixel(x, y)[0] = 0.01f;  // the right half dark: below 5 %
+  // One region 10 % apart ((1.1 - 1) / 1.05), one 2 % apart in a pixel of four (0.08 / 4).
+  for (int y = 4; y < 6; ++y)
+    for (int x = 2; x < 4; ++x) a.pixel(x, y)[0] = 1.1f;
+  a.pixel(10, 10)[0] = 1.08f;
+  const RegionNoise n = regionNoise(a, b);
+  EXPECT_EQ(n.regions, 72);
+  EXPECT_NEAR(n.worst, 0.1 / 1.05, 1e-6);
+  EXPECT_EQ(n.worstColumn, 1);
+  EXPECT_EQ(n.worstRow, 2);
+  EXPECT_DOUBLE_EQ(n.median, 0);
+  // Every lit region apart by 2 %: the median is 2 %.
+  Image c = b;
+  for (int y = 0; y < 18; ++y)
+    for (int x = 0; x < 16; ++x) c.pixel(x, y)[0] = 1.02f;
+  EXPECT_NEAR(regionNoise(c, b).median, 0.02 / 1.01, 1e-6);
+  EXPECT_THROW(regionNoise(a, Image(8, 8, 1)), Error);
+  EXPECT_EQ(regionNoise(Image(32, 18, 1), Image(32, 18, 1)).regions, 0);  // black: nothing lit
+}
+
+// The renders' tone curve: the ACES fit, exposure from the lit pixels, the PNG only.
+TEST(ToneCurve, FilmicKeepsHighlightsAndExposesTheLitPixels) {
+  EXPECT_EQ(filmicCurve(0), 0);
+  EXPECT_NEAR(filmicCurve(0.18), 0.18 * (2.51 * 0.18 + 0.03) / (0.18 * (2.43 * 0.18 + 0.59) + 0.14), 1e-12);
+  // Monotone, with a shoulder: 10 x mid grey is still below white, and highlights stay apart.
+  double last = 0;
+  for (double x = 0.01; x < 7; x *= 1.2) {  // white from x = 7.24 (40 x mid grey) on
+    EXPECT_GT(filmicCurve(x), last);
+    last = filmicCurve(x);
+  }
+  EXPECT_LT(filmicCurve(1.8), 0.95);
+  EXPECT_GT(filmicCurve(4.5) - filmicCurve(1.8), 0.03);
+  // A dark frame with a lit patch: the exposure comes from the patch (its log-average to 0.18),
+  // not from the black around it.
+  Image img(20, 20, 3, 0.0f);
+  for (int y = 0; y < 10; ++y)
+    for (int x = 0; x < 10; ++x)
+      for (int c = 0; c < 3; ++c) img.at(x, y, c) = (x + y) % 2 ? 2.0f : 8.0f;
+  EXPECT_NEAR(litExposureScale(img), 0.18 / 4.0, 1e-6);  // geometric mean of 2 and 8
+  const Image shown = renderPreview(img, ToneCurve::Filmic, std::nan(""));
+  EXPECT_NEAR(shown.at(1, 0, 0), filmicCurve(2 * 0.18 / 4), 1e-6);
+  EXPECT_EQ(shown.at(15, 15, 0), 0);
+  // Given stops, exposure is 2^stops; clip keeps the projections' rule.
+  EXPECT_NEAR(renderPreview(img, ToneCurve::Filmic, -3).at(0, 0, 1), filmicCurve(8.0 / 8), 1e-6);
+  EXPECT_NEAR(renderPreview(img, ToneCurve::Clip, -4).at(0, 0, 1), 0.5, 1e-6);
+  EXPECT_EQ(parseToneCurve("clip"), ToneCurve::Clip);
+  EXPECT_THROW(parseToneCurve("aces"), Error);
 }
 
 }  // namespace

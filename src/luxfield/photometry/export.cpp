@@ -269,7 +269,8 @@ IesProfile farFieldIesOfRays(const RaySet& rays, const FarFieldSpec& spec) {
        {"FILEGENINFO", fmt::format("far field of a TM-25 ray set ({} rays), bins of {} deg; {}", rays.size(), res,
                                    spec.luminousFlux > 0 ? fmt::format("scaled to {} lm", spec.luminousFlux)
                                    : radiometric ? std::string("683 lm/W on the radiant flux")
-                                                 : std::string("luminous flux as in the file"))}},
+                                                 : std::string("luminous flux as in the file"))},
+       {"_LUXFIELD_CENTRE", fmt::format("{} {} {}", 0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y), 0.5 * (lo.z + hi.z))}},
       hi.x - lo.x, hi.y - lo.y);
 }
 

@@ -43,7 +43,7 @@ IesProfile farFieldIes(const EmissionSampler& sampler, const FarFieldSpec& spec)
 
 // The far field a ray set itself implies: its rays binned by direction alone (the same bins and
 // layout as farFieldIes; rays into the -z hemisphere are left out). Luminous opening: the rays'
-// start box. `rays` of the spec is not used.
+// start box; photometric centre ([_LUXFIELD_CENTRE]): its centre. `rays` of the spec is not used.
 IesProfile farFieldIesOfRays(const RaySet& rays, const FarFieldSpec& spec);
 
 }  // namespace luxfield

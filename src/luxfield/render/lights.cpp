@@ -1,5 +1,7 @@
 #include "luxfield/render/lights.h"
 
+#include "luxfield/photometry/export.h"
+
 #include <cmath>
 
 #include "luxfield/util/error.h"
@@ -118,8 +120,8 @@ class AreaLight final : public Light {
 
 class IesLight final : public Light {
  public:
-  IesLight(std::shared_ptr<const IesProfile> p, const Transform& t, double scale)
-      : profile_(std::move(p)), toWorld_(t), toLocal_(t.inverse()), scale_(scale) {
+  IesLight(std::shared_ptr<const IesProfile> p, const Transform& t, double scale, Color tint)
+      : profile_(std::move(p)), toWorld_(t), toLocal_(t.inverse()), scale_(scale), tint_(tint) {
     centre_ = toWorld_.point(profile_->centre());
   }
   std::string kind() const override { return "ies"; }
@@ -131,13 +133,13 @@ class IesLight final : public Light {
     if (!(r2 > 0)) return std::nullopt;
     const double r = std::sqrt(r2), I = intensity(-d / r);
     if (I <= 0) return std::nullopt;
-    return LightSample{d / r, r, Color(I / r2), 1};
+    return LightSample{d / r, r, tint_ * (I / r2), 1};
   }
   double pdfLi(Vec3, Vec3) const override { return 0; }
-  Color power() const override { return Color(scale_ * profile_->totalFlux()); }
+  Color power() const override { return tint_ * (scale_ * profile_->totalFlux()); }
   std::optional<LightEmission> sampleEmission(const Uniform4& u, Rng&) const override {
     const Vec3 w = sampleUniformSphere({u[0], u[1]});
-    return LightEmission{centre_, w, Color(intensity(w) * 4 * kPi)};
+    return LightEmission{centre_, w, tint_ * (intensity(w) * 4 * kPi)};
   }
 
  private:
@@ -145,6 +147,7 @@ class IesLight final : public Light {
   Transform toWorld_, toLocal_;
   Vec3 centre_;
   double scale_;
+  Color tint_;
 };
 
 // A rectangle z = z0 of a luminaire frame, seen from its front (+z side).
@@ -313,9 +316,33 @@ std::unique_ptr<Light> makeSpotLight(Vec3 p, Vec3 axis, Color I, double outer, d
   return std::make_unique<SpotLight>(p, axis, I, outer, inner);
 }
 std::unique_ptr<Light> makeAreaLight(Vec3 c, Vec3 e1, Vec3 e2, Color L) { return std::make_unique<AreaLight>(c, e1, e2, L); }
-std::unique_ptr<Light> makeIesLight(std::shared_ptr<const IesProfile> p, const Transform& t, double scale) {
+std::unique_ptr<Light> makeIesLight(std::shared_ptr<const IesProfile> p, const Transform& t, double scale, Color tint) {
   requireRigid(t, "ies light");
-  return std::make_unique<IesLight>(std::move(p), t, scale);
+  return std::make_unique<IesLight>(std::move(p), t, scale, tint);
+}
+
+std::unique_ptr<Light> makeFarFieldLight(const EmissionSampler& sampler, const Transform& t, double scale, uint64_t rays, uint64_t seed) {
+  const auto flux = sampler.lightField().totalFlux();
+  const double Y = luminance(flux[0], flux[1], flux[2]);
+  if (!(Y > 0)) fail("far field: the light field emits no light");
+  // Candela numbers equal to W/sr of the luminance (the scale's luminous flux is the Y flux in W),
+  // coloured by the light field's mean colour: the point light emits the measured RGB flux.
+  FarFieldSpec spec;
+  spec.rays = rays;
+  spec.seed = seed;
+  spec.luminousFlux = Y;
+  auto profile = std::make_shared<const IesProfile>(farFieldIes(sampler, spec));
+  return makeIesLight(std::move(profile), t, scale, Color(flux[0] / Y, flux[1] / Y, flux[2] / Y));
+}
+
+std::unique_ptr<Light> makeFarFieldLight(const RaySet& rays, const Transform& t, double scale) {
+  double forward = 0;  // the flux the far field keeps: rays into the +z hemisphere
+  for (size_t i = 0; i < rays.size(); ++i)
+    if (rays.direction(i).z > 0) forward += rays.flux(i);
+  if (!(forward > 0)) fail("far field: the ray file sends no light into the +z hemisphere");
+  FarFieldSpec spec;
+  spec.luminousFlux = forward;
+  return makeIesLight(std::make_shared<const IesProfile>(farFieldIesOfRays(rays, spec)), t, scale);
 }
 std::unique_ptr<Light> makeLightFieldLight(std::shared_ptr<const LightField> lf, std::shared_ptr<const EmissionSampler> s,
                                            const Transform& t, double scale) {

@@ -81,7 +81,17 @@ class Light {
 std::unique_ptr<Light> makePointLight(Vec3 position, Color intensity);
 std::unique_ptr<Light> makeSpotLight(Vec3 position, Vec3 axis, Color intensity, double outerRadians, double innerRadians);
 std::unique_ptr<Light> makeAreaLight(Vec3 corner, Vec3 edge1, Vec3 edge2, Color radiance);
-std::unique_ptr<Light> makeIesLight(std::shared_ptr<const IesProfile> profile, const Transform& toWorld, double scale);
+// tint: the colour of the emitted light (an LM-63 profile is grey).
+std::unique_ptr<Light> makeIesLight(std::shared_ptr<const IesProfile> profile, const Transform& toWorld, double scale,
+                                    Color tint = Color(1.0));
+// A measured light replaced by its own far field (`render --far-field`): a point light at the
+// photometric centre (the centre of S; of a ray file, its rays' start box) whose intensity is the
+// far field `luxfield ies` writes for the same light (farFieldIes, farFieldIesOfRays: 1 degree
+// bins), placed by the same transform, emitting the same flux (the light field's RGB flux; a ray
+// file's flux into +z).
+std::unique_ptr<Light> makeFarFieldLight(const EmissionSampler& sampler, const Transform& toWorld, double scale,
+                                         uint64_t rays = 4000000, uint64_t seed = 1);
+std::unique_ptr<Light> makeFarFieldLight(const RaySet& rays, const Transform& toWorld, double scale);
 // The light field (and its sampler) must outlive the light.
 std::unique_ptr<Light> makeLightFieldLight(std::shared_ptr<const LightField> lf, std::shared_ptr<const EmissionSampler> sampler,
                                            const Transform& toWorld, double scale);

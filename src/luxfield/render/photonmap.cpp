@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <array>
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -559,6 +560,11 @@ Color IrradiancePoints::lookup(Vec3 x, Vec3 n) const {
 
 namespace {
 
+// Photons whose own surface normal is within 60 degrees of the query's count as the same surface
+// in the direct and caustic maps' estimates at edges (facets of a tessellated curve and a disc
+// across a sphere of radius down to the disc's pass; faces meeting at a right angle do not).
+constexpr double kSameSurfaceCos = 0.5;
+
 class PhotonRenderer {
  public:
   PhotonRenderer(const Scene& scene, const PhotonMaps& maps, const PhotonRenderOptions& o)
@@ -572,75 +578,155 @@ class PhotonRenderer {
   void precompute() { irradiance_ = IrradiancePoints(maps_, o_.irradiancePoints, o_.irradianceGlobalShare, o_.density); }
 
   // Radiance estimate f * power / (pi r^2) from one map, searched with the density options d;
-  // with edges, only the disc's sectors that lie on the surface count (offSectors).
+  // with edges, only the part of the disc that lies on the surface counts (edgeShare).
   Color estimate(const PhotonMap& map, const SurfaceHit& h, const Frame& frame, Vec3 wo, const DensityOptions& d,
                  bool edges = false) const {
     thread_local PhotonMap::Neighbours nb;
-    thread_local std::vector<uint8_t> sector;
-    map.nearest(h.p, frame.n, d, nb);
+    thread_local std::vector<uint8_t> keep;
+    if (!edges) {
+      map.nearest(h.p, frame.n, d, nb);
+      if (nb.index.empty() || !(nb.radius2 > 0)) return {};
+      Color sum;
+      for (size_t j = 0; j < nb.index.size(); ++j)
+        sum += h.material->eval(wo, frame.toLocal(-map.direction(nb.index[j])), h.uv) * map.power(nb.index[j]) *
+               PhotonMap::kernelWeight(d.kernel, nb.dist2[j], nb.radius2);
+      return sum / (kPi * nb.radius2);
+    }
+    // Photons of this surface only: those of a face meeting it at an edge (the top face above the
+    // front face of a block, a wall beside the floor) would otherwise be moved onto the tangent
+    // plane and counted as this surface's light beyond its edge (+38 % in the pixel row below a
+    // block's lit top edge, TheDirectMapAgreesWithThePathTracerBelowAConvexEdge).
+    DensityOptions own = d;
+    own.minNormalCos = std::max(d.minNormalCos, kSameSurfaceCos);
+    map.nearest(h.p, frame.n, own, nb);
     if (nb.index.empty() || !(nb.radius2 > 0)) return {};
-    const uint32_t off = edges ? offSectors(map, nb, h, frame, d, sector) : 0;
+    const double share = edgeShare(map, nb, h, frame, own, keep);
     Color sum;
     for (size_t j = 0; j < nb.index.size(); ++j) {
-      if (off != 0 && (off >> sector[j] & 1u)) continue;  // sector is filled only where some sector is off
+      if (!keep.empty() && !keep[j]) continue;
       const uint32_t i = nb.index[j];
       sum += h.material->eval(wo, frame.toLocal(-map.direction(i)), h.uv) * map.power(i) *
              PhotonMap::kernelWeight(d.kernel, nb.dist2[j], nb.radius2);
     }
-    const double share = 1 - std::popcount(off) / 8.0;
     return sum / (kPi * nb.radius2 * share);
   }
 
-  // The sectors (eighths of the estimate's disc on the tangent plane at h, bit s for sector s)
-  // that lie off the surface, where it ends within the disc (a lit face's open edge). Photons are
-  // put in their sectors (sector[j]). Where every sector holds one, the surface is taken to go
-  // on (and none is off). Otherwise each sector is probed at 3/4 of the radius on its middle: a
-  // ray from 0.3 r above the tangent plane to 0.3 r below it, which meets the surface there if
-  // it goes on (facets within about 15 degrees of the plane included). A sector whose ray meets
-  // nothing, or a surface at more than 60 degrees, and which no wall separates from x (a ray
-  // across, 0.1 r above the plane: a concave corner keeps the tangent plane's photons from the
-  // wall), is off: its area and its photons (photons of another face, moved onto the plane) are
-  // left out, so the estimate is that of the surface within the disc. With all sectors probed, whatever lies beyond counts alike: a uniform
-  // density reads 1.00 at the edge, 0.99, 0.87 and 0.93 at 1/4, 1/2 and 3/4 of a k-nearest
-  // radius in (0.50, 0.64, 0.78 and 0.92 divided by pi r^2), and 1.00 with photons beyond it
-  // (docs/PHOTONS.md). Estimates from fewer than a quarter of k photons are left as they are
-  // (they are small, and probing them costs most); at least one sector stays on.
-  uint32_t offSectors(const PhotonMap& map, const PhotonMap::Neighbours& nb, const SurfaceHit& h, const Frame& frame,
-                      const DensityOptions& d, std::vector<uint8_t>& sector) const {
-    if (4 * nb.index.size() < static_cast<size_t>(d.k)) return 0;
+  // The surface at the point q of the tangent plane at x (normal n, disc radius r): a probe from
+  // 0.3 r above the plane to 0.3 r below it meets a surface within 60 degrees of the plane
+  // (facets of a curved surface included), and no wall stands between x and q (a ray across,
+  // 0.1 r above the plane: beyond a concave corner the plane runs into the wall, whose photons
+  // are not this surface's).
+  bool surfaceAt(Vec3 x, Vec3 n, Vec3 q, double r) const {
+    SurfaceHit hit;
+    double t = 0;
+    const double eps = 0.3 * r;
+    const Ray probe{q + n * eps, -n, 0, 2 * eps};
+    if (!scene_.intersect(probe, hit, t) || std::abs(dot(hit.ng, n)) < 0.5) return false;
+    const Ray across{x + n * (0.1 * r), q - x, 0, 1};
+    return !scene_.intersect(across, hit, t);
+  }
+
+  // The share of the estimate's disc (weighted by the kernel) that lies on the surface, where it
+  // ends within the disc (an open edge, a convex edge, the foot of a wall); keep[j]: photon j
+  // lies on that part (empty: all do). The photons are put in their eighths of the disc on the
+  // tangent plane (as the search measured them: moved along their direction, or straight onto
+  // it). Where every eighth holds one the surface is taken to go on. Otherwise each eighth is
+  // probed at 3/4 of the radius on its middle (surfaceAt); those without surface are off.
+  //   - One run of at most four off eighths is a straight edge (at any distance h < r from x it
+  //     leaves at most half the disc): its distance is found by bisection along the run's middle
+  //     (six probes, to r / 85), and the share is the kernel's weight below that chord
+  //     (chordShare), exact for a straight edge whatever the kernel. The photons beyond the chord
+  //     are left out.
+  //   - Anything else (a corner, a slot) keeps the eighths: the share is the on eighths' (exact
+  //     for a radial kernel), and the photons in off eighths are left out.
+  // Estimates from fewer than a quarter of k photons are left as they are (they are small, and
+  // probing them costs most); at least one eighth stays on.
+  double edgeShare(const PhotonMap& map, const PhotonMap::Neighbours& nb, const SurfaceHit& h, const Frame& frame,
+                   const DensityOptions& d, std::vector<uint8_t>& keep) const {
+    keep.clear();
+    if (4 * nb.index.size() < static_cast<size_t>(d.k)) return 1;
     const Vec3 x = h.p, n = frame.n;
     const double minCos = std::max(1e-6, d.tangentMinCos);
-    sector.resize(nb.index.size());
+    thread_local std::vector<Vec2> plane;  // the photons' offsets on the tangent plane (s, t)
+    plane.resize(nb.index.size());
     uint32_t occupied = 0;
     for (size_t j = 0; j < nb.index.size(); ++j) {
       const uint32_t i = nb.index[j];
       const Vec3 p = map.position(i), dir = map.direction(i);
       Vec3 v = p - x;
       const double dn = dot(dir, n);
-      // On the tangent plane as the search measured it: moved along the photon's direction, or
-      // (near grazing, or with 3D distance) straight onto it.
       if (d.tangentPlane && std::abs(dn) > minCos) v = v + dir * (dot(x - p, n) / dn);
       else v = v - n * dot(v, n);
-      sector[j] = static_cast<uint8_t>(octant(dot(v, frame.s), dot(v, frame.t)));
-      occupied |= 1u << sector[j];
+      plane[j] = {dot(v, frame.s), dot(v, frame.t)};
+      occupied |= 1u << octant(plane[j].x, plane[j].y);
     }
-    if (occupied == 0xffu) return 0;
-    const double r = std::sqrt(nb.radius2), eps = 0.3 * r;
+    if (occupied == 0xffu) return 1;
+    const double r = std::sqrt(nb.radius2);
+    auto at = [&](double angle, double t) { return x + (frame.s * std::cos(angle) + frame.t * std::sin(angle)) * (t * r); };
     uint32_t off = 0;
-    for (int s = 0; s < 8; ++s) {
-      const double angle = (s + 0.5) * (kPi / 4);
-      const Vec3 q = x + (frame.s * std::cos(angle) + frame.t * std::sin(angle)) * (0.75 * r);
-      SurfaceHit hit;
-      double t = 0;
-      const Ray probe{q + n * eps, -n, 0, 2 * eps};
-      if (scene_.intersect(probe, hit, t) && std::abs(dot(hit.ng, n)) >= 0.5) continue;
-      // A wall between x and the probe (a concave corner): the photons the tangent plane moved
-      // there from the wall stand for that part, as without the correction.
-      const Ray across{x + n * (0.1 * r), q - x, 0, 1};
-      if (scene_.intersect(across, hit, t)) continue;
-      off |= 1u << s;
+    for (int s = 0; s < 8; ++s)
+      if (!surfaceAt(x, n, at((s + 0.5) * (kPi / 4), 0.75), r)) off |= 1u << s;
+    if (off == 0 || off == 0xffu) return 1;
+    // One cyclic run of off eighths: its first eighth and length.
+    int first = -1, runs = 0, count = std::popcount(off);
+    for (int s = 0; s < 8; ++s)
+      if ((off >> s & 1u) && !(off >> ((s + 7) % 8) & 1u)) {
+        first = s;
+        ++runs;
+      }
+    keep.assign(nb.index.size(), 1);
+    if (runs == 1 && count <= 4) {
+      const double angle = (first + 0.5 * count) * (kPi / 4);
+      double lo = 0, hi = 0.75;
+      for (int step = 0; step < 6; ++step) {
+        const double mid = 0.5 * (lo + hi);
+        (surfaceAt(x, n, at(angle, mid), r) ? lo : hi) = mid;
+      }
+      const double edge = 0.5 * (lo + hi), ca = std::cos(angle), sa = std::sin(angle);
+      for (size_t j = 0; j < plane.size(); ++j)
+        if (plane[j].x * ca + plane[j].y * sa > edge * r) keep[j] = 0;
+      return chordShare(d.kernel, edge);
     }
-    return off == 0xffu ? 0 : off;
+    for (size_t j = 0; j < plane.size(); ++j)
+      if (off >> octant(plane[j].x, plane[j].y) & 1u) keep[j] = 0;
+    return 1 - count / 8.0;
+  }
+
+  // The kernel's weight over the part of the unit disc below the chord y = c (0 <= c <= 1),
+  // over its weight on the whole disc: (pi - integral_c^1 g(y) dy) / pi, g the kernel integrated
+  // across the disc at height y (box: 2 w, epanechnikov: 8/3 w^3, cone:
+  // 3 w - 3/2 y^2 ln((1 + w) / (1 - w)), w = sqrt(1 - y^2)), from a table of 257 heights.
+  static double chordShare(DensityKernel kernel, double c) {
+    constexpr int kSteps = 256;
+    static const auto tables = [] {
+      std::array<std::array<double, kSteps + 1>, 3> t{};
+      for (int k = 0; k < 3; ++k) {
+        auto g = [k](double y) {
+          const double w = std::sqrt(std::max(0.0, 1 - y * y));
+          if (k == 0) return 2 * w;
+          if (k == 1) return 8.0 / 3.0 * w * w * w;
+          return w >= 1 ? 3.0 : 3 * w - 1.5 * y * y * std::log((1 + w) / std::max(1e-300, 1 - w));
+        };
+        // Above each height, by Simpson's rule on 64 panels per table step, from the top down.
+        t[static_cast<size_t>(k)][kSteps] = 0;
+        for (int i = kSteps - 1; i >= 0; --i) {
+          const double a = static_cast<double>(i) / kSteps, b = static_cast<double>(i + 1) / kSteps;
+          double sum = 0;
+          constexpr int kPanels = 64;
+          for (int p = 0; p < kPanels; ++p) {
+            const double y0 = a + (b - a) * p / kPanels, y1 = a + (b - a) * (p + 1) / kPanels;
+            sum += (y1 - y0) / 6 * (g(y0) + 4 * g(0.5 * (y0 + y1)) + g(y1));
+          }
+          t[static_cast<size_t>(k)][static_cast<size_t>(i)] = t[static_cast<size_t>(k)][static_cast<size_t>(i) + 1] + sum;
+        }
+      }
+      return t;
+    }();
+    const auto& t = tables[kernel == DensityKernel::Box ? 0 : kernel == DensityKernel::Epanechnikov ? 1 : 2];
+    const double f = std::clamp(c, 0.0, 1.0) * kSteps;
+    const int i = std::min(kSteps - 1, static_cast<int>(f));
+    const double above = t[static_cast<size_t>(i)] + (f - i) * (t[static_cast<size_t>(i) + 1] - t[static_cast<size_t>(i)]);
+    return 1 - above / kPi;
   }
 
   // The sector of angle atan2(b, a) in eighths of a turn, 0-7.

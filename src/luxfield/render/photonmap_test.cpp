@@ -381,10 +381,10 @@ double worstBlock(const Image& a, const Image& b, int bw, int bh) {
 // The paper's direct mode (direct light from the direct photon map) below a block's lit top edge
 // (issue 19 reported 8 % in the worst region and +35 % in the pixel row under the edge, photons of
 // the top face counted on the front face). With the light in front of the block (top and front
-// both lit, so those photons pass the one-sided test) the map agrees with the path tracer in
-// every region and every 8 x 1 strip; Jensen's rejection of photons whose normal disagrees
-// (`minNormalCos`) is no better with this estimator (the disc's area still counts the half
-// beyond the edge), so it stays off by default and is measured here.
+// both lit, so those photons pass the one-sided test), the estimates at edges count photons of
+// their own surface only (normals within 60 degrees) and divide by the part of the disc on the
+// surface (the chord found by bisection): the worst region 2.91 % -> 1.40 % (12 regions of 8 x 8
+// at 32 x 24), the worst 8 x 1 strip 6.08 % either way (it is not at the edge).
 TEST(PhotonMap, TheDirectMapAgreesWithThePathTracerBelowAConvexEdge) {
   setQuiet(true);
   json j = room(0.6, true);
@@ -399,21 +399,19 @@ TEST(PhotonMap, TheDirectMapAgreesWithThePathTracerBelowAConvexEdge) {
   const Image pm = renderPhotonMap(*scene, o);
   const double regions = worstBlock(pm, ref, 8, 8), strips = worstBlock(pm, ref, 8, 1);
   std::printf("[ direct map ] worst region of 12: %.2f %%, worst 8 x 1 strip: %.2f %%\n", 100 * regions, 100 * strips);
-  EXPECT_LT(regions, 0.03);
+  EXPECT_LT(regions, 0.025);
   EXPECT_LT(strips, 0.08);
-  o.density.minNormalCos = 0.5;
-  const Image rejecting = renderPhotonMap(*scene, o);
-  const double rRegions = worstBlock(rejecting, ref, 8, 8), rStrips = worstBlock(rejecting, ref, 8, 1);
-  std::printf("[ direct map ] rejecting photons of other surfaces (cos < 0.5): worst region %.2f %%, strip %.2f %%\n",
-              100 * rRegions, 100 * rStrips);
-  EXPECT_LT(rRegions, 0.05);  // measured, not better: see DensityOptions::minNormalCos
+  o.edgeCorrection = false;
+  const Image whole = renderPhotonMap(*scene, o);
+  std::printf("[ direct map ] without the edge correction (every photon, the whole disc): worst region %.2f %%, strip %.2f %%\n",
+              100 * worstBlock(whole, ref, 8, 8), 100 * worstBlock(whole, ref, 8, 1));
 }
 
 // A plate in empty space, lit by a spot light: every disc within a k-nearest radius of its open
 // edges has no surface beyond them, yet pi r^2 divided the estimate. Measured: the plate 0.984 of
 // the path tracer's light, its outer ring of pixels (within 0.2-0.5 of a disc's radius of the
-// edge) 0.67. With the edge correction, where the sectors of the disc beyond an edge do not count:
-// 0.995 and 0.94.
+// edge) 0.67. With the edge correction, dividing by the part of the disc on the plate (the chord
+// found by bisection): 0.995 and 0.958 (0.94 with whole eighths of the disc).
 TEST(PhotonMap, TheDirectMapReadsTheLightUpToAnOpenEdge) {
   setQuiet(true);
   const json j = {{"camera", {{"eye", {0, 0, 0.5}}, {"target", {0, 0, 0}}, {"up", {0, 1, 0}}, {"fov", 30}, {"resolution", {256, 256}}}},
@@ -452,7 +450,7 @@ TEST(PhotonMap, TheDirectMapReadsTheLightUpToAnOpenEdge) {
   std::printf("[ open edge ] plate: %.4f corrected, %.4f divided by pi r^2; outer ring (%d pixels): %.4f and %.4f\n",
               all[1] / all[0], all[2] / all[0], ringPixels, ring[1] / ring[0], ring[2] / ring[0]);
   EXPECT_NEAR(all[1] / all[0], 1, 0.012);
-  EXPECT_NEAR(ring[1] / ring[0], 1, 0.1);
+  EXPECT_NEAR(ring[1] / ring[0], 1, 0.06);
   // The same photons without it: darker by what the edges lost.
   EXPECT_GT(all[1] / all[0] - all[2] / all[0], 0.006);
   EXPECT_GT(ring[1] / ring[0] - ring[2] / ring[0], 0.15);

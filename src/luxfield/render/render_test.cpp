@@ -186,6 +186,37 @@ TEST(PathTracer, ScreenRenderOfANegativeMeasurementIsItsNonNegativeProjection) {
   fs::remove(file.string() + ".sampler");
 }
 
+// `render --far-field`: the light field replaced by its own far field (a point light at the
+// centre of S). S is 20 mm in front of the frame's origin and about 12 mm across: on a screen one
+// source size beyond it the near field's extent shows and the two differ; at 100 sizes (1.2 m
+// beyond S) they agree within the render's noise and the far field's 1-degree bins (which spill
+// light across the window's sharp edge of the beam: the far field's only misses there).
+TEST(Render, TheFarFieldDiffersNearTheLampAndAgreesFarAway) {
+  setQuiet(true);
+  const json light = {{"type", "lightfield"}, {"file", beamFile().string()}};
+  auto compare = [&](double distance, double width, double& noise) {
+    const json j = screenScene(distance, light, width, 12);
+    const auto nearScene = parseScene(j, tempDir(), "near.json"), farScene = parseScene(j, tempDir(), "far.json", {.farField = true});
+    EXPECT_EQ(farScene->farFieldLights, 1);
+    EXPECT_EQ(farScene->lights[0]->kind(), "ies");
+    const auto nearPower = nearScene->lights[0]->power(), farPower = farScene->lights[0]->power();
+    EXPECT_NEAR(farPower.g / nearPower.g, 1, 0.002);  // the same flux, from one point
+    const Image a = renderPath(*nearScene, {.spp = 512, .seed = 1}), b = renderPath(*nearScene, {.spp = 512, .seed = 2});
+    const Image far = renderPath(*farScene, {.spp = 16, .seed = 1});
+    Image mean = a;
+    for (size_t i = 0; i < mean.data().size(); ++i) mean.data()[i] = 0.5f * (a.data()[i] + b.data()[i]);
+    noise = 0.5 * relativeRmse(a, b, 1.0);  // of the mean of two
+    return relativeRmse(far, mean, 1.0);
+  };
+  double nearNoise = 0, farNoise = 0;
+  const double atNear = compare(0.032, 0.04, nearNoise), atFar = compare(1.22, 0.6, farNoise);
+  std::printf("[ far field ] against the near field: %.1f %% at 1 size (noise %.2f %%), %.2f %% at 100 sizes (noise %.2f %%)\n",
+              100 * atNear, 100 * nearNoise, 100 * atFar, 100 * farNoise);
+  EXPECT_GT(atNear, 0.15);
+  EXPECT_GT(atNear, 10 * nearNoise);
+  EXPECT_LT(atFar, 3 * farNoise + 0.02);
+}
+
 // Impostors neither block nor reflect, for every kind of ray: a wall behind a light field's S
 // rectangle, lit by a point light, is seen through the rectangle. The render with the wall minus
 // the render with a black wall is the wall's own light, which must equal the render of the wall

@@ -419,7 +419,8 @@ void parseShape(Scene& scene, const JsonNode& s, const MaterialNames& materials,
 }
 
 // One light; an area light also adds its emitting quad to the scene's meshes.
-std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l, const std::filesystem::path& base, const std::string& file) {
+std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l, const std::filesystem::path& base, const std::string& file,
+                                  const SceneOptions& options) {
   const std::string type = l.text("type");
   const double scale = l.has("scale") ? l.positive("scale") : 1.0;
   std::unique_ptr<Light> light;
@@ -459,7 +460,12 @@ std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l, const std::fi
     const auto t0 = std::chrono::steady_clock::now();
     auto sampler = std::make_shared<const EmissionSampler>(EmissionSampler::open(*lf, f.string() + ".sampler", o));
     scene.tableSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    light = makeLightFieldLight(lf, sampler, t, scale);
+    if (options.farField) {
+      light = makeFarFieldLight(*sampler, t, scale, options.farFieldRays);
+      ++scene.farFieldLights;
+    } else {
+      light = makeLightFieldLight(lf, sampler, t, scale);
+    }
   } else if (type == "luminaire") {
     const Transform t = parseTransform(l, "transform", file, true);
     nlohmann::json params = l.has("params") ? l.raw("params") : nlohmann::json::object();
@@ -471,7 +477,13 @@ std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l, const std::fi
     light = makeLuminaireLight(std::shared_ptr<const Luminaire>(makeLuminaire(l.text("name"), params)), t, scale);
   } else if (type == "tm25") {
     const Transform t = parseTransform(l, "transform", file, true);
-    light = makeTm25Light(std::make_shared<const RaySet>(readTm25(resolve(base, l.text("file")))), t, scale);
+    auto rays = std::make_shared<const RaySet>(readTm25(resolve(base, l.text("file"))));
+    if (options.farField) {
+      light = makeFarFieldLight(*rays, t, scale);
+      ++scene.farFieldLights;
+    } else {
+      light = makeTm25Light(std::move(rays), t, scale);
+    }
   } else {
     l.error("unknown light type '" + type + "' (point, spot, area, ies, lightfield, luminaire, tm25)");
   }
@@ -481,7 +493,8 @@ std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l, const std::fi
 
 }  // namespace
 
-std::unique_ptr<Scene> parseScene(const nlohmann::json& j, const std::filesystem::path& base, const std::string& file) {
+std::unique_ptr<Scene> parseScene(const nlohmann::json& j, const std::filesystem::path& base, const std::string& file,
+                                  const SceneOptions& options) {
   auto scene = std::make_unique<Scene>();
   const JsonNode top(j, file);
   top.object();
@@ -505,7 +518,7 @@ std::unique_ptr<Scene> parseScene(const nlohmann::json& j, const std::filesystem
     for (size_t i = 0; i < ls.size(); ++i) {
       const JsonNode l(ls[i], file, "lights[" + std::to_string(i) + "]");
       l.object();
-      auto light = parseLight(*scene, l, base, file);
+      auto light = parseLight(*scene, l, base, file, options);
       scene->lights.push_back(std::move(light));
     }
   }
@@ -514,10 +527,10 @@ std::unique_ptr<Scene> parseScene(const nlohmann::json& j, const std::filesystem
   return scene;
 }
 
-std::unique_ptr<Scene> loadScene(const std::filesystem::path& path) {
+std::unique_ptr<Scene> loadScene(const std::filesystem::path& path, const SceneOptions& options) {
   if (!std::filesystem::exists(path)) fail("{}: scene file not found", path.string());
   const nlohmann::json j = parseJsonText(readTextFile(path), path.string());
-  return parseScene(j, path.parent_path(), path.string());
+  return parseScene(j, path.parent_path(), path.string(), options);
 }
 
 }  // namespace luxfield

@@ -81,6 +81,7 @@ class Scene {
   const Accel& accel() const { return accel_; }
   int addMaterial(const std::string& name, std::unique_ptr<Material> m);
   double tableSeconds = 0;  // building or loading the emission tables of measured lights
+  int farFieldLights = 0;   // measured lights replaced by their far fields (SceneOptions::farField)
 
  private:
   Accel accel_;
@@ -103,8 +104,15 @@ Vec3 shadingNormal(const SurfaceHit& h, Vec3 rayDir);
 // Every problem (missing file, bad JSON, unknown key, wrong type, unknown material or light) is
 // an Error naming the scene file and the JSON path. Relative file names are resolved against
 // the scene file's folder.
-std::unique_ptr<Scene> loadScene(const std::filesystem::path& path);
-std::unique_ptr<Scene> parseScene(const nlohmann::json& j, const std::filesystem::path& base, const std::string& name);
+// farField (`render --far-field`): every measured light (lightfield, tm25) replaced by its own far
+// field at its photometric centre (makeFarFieldLight), the rest of the scene as it is.
+struct SceneOptions {
+  bool farField = false;
+  uint64_t farFieldRays = 4000000;  // photons binned into a light field's far field
+};
+std::unique_ptr<Scene> loadScene(const std::filesystem::path& path, const SceneOptions& options = {});
+std::unique_ptr<Scene> parseScene(const nlohmann::json& j, const std::filesystem::path& base, const std::string& name,
+                                  const SceneOptions& options = {});
 
 // Procedural built-in geometry.
 void appendQuad(TriangleMesh& m, Vec3 corner, Vec3 e1, Vec3 e2);
