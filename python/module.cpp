@@ -24,6 +24,7 @@
 #include "luxfield/photometry/tm25.h"
 #include "luxfield/sampling/emission.h"
 #include "luxfield/util/error.h"
+#include "luxfield/util/json.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/progress.h"
 #include "luxfield/util/units.h"
@@ -39,7 +40,7 @@ using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
 // JSON <-> Python through the json module (dicts, lists, numbers, strings as they are).
 py::object toPython(const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
 nlohmann::json toJson(const py::handle& o) {
-  return nlohmann::json::parse(py::module_::import("json").attr("dumps")(o).cast<std::string>());
+  return parseJsonText(py::module_::import("json").attr("dumps")(o).cast<std::string>(), "a Python value");
 }
 
 // A length: a number of metres or a string with its unit ("30mm").

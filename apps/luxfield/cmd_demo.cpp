@@ -506,7 +506,7 @@ bool Demo::ownCaptureFolder() const {
   if (!fs::exists(dir)) return false;
   bool ours = false;
   try {
-    ours = nlohmann::json::parse(readTextFile(dir / "capture.json")).contains("simulated");
+    ours = parseJsonText(readTextFile(dir / "capture.json"), (dir / "capture.json").string()).contains("simulated");
   } catch (const std::exception&) {
   }
   if (!ours) fail("demo: {} exists and is not a capture the demo wrote; move it away", dir.string());
@@ -930,9 +930,10 @@ constexpr ShowcaseSettings kShowcase[] = {
      "reflector, which forms only at a distance; at 35 cm the near field's spot is filled in. The faint square "
      "around the spot is the measurement's window: the flux outside it is not measured (section 4)."},
     {"bike-light", "the planned bike light on a cloister walk at night", 0.01,
-     "The stripes on the floor and the wall come from the lenslet strips at the light's edges, 50 mm apart: each "
-     "strip's own beam lands in its own place near the lamp; from the far field's single point they would be one "
-     "pattern of directions, drawn from the centre."},
+     "Each stripe on the floor and the wall is an LED imaged by one lenslet strip at the light's edges. The far "
+     "field sends the stripes in the same directions from one point, but blurs them by its 1-degree bins (3 cm at "
+     "2 m) and by where on the 50 mm opening each strip sits, and the farthest, dimmest ones lose their edges to "
+     "its photons' noise."},
     {"led", "the imported OSRAM LED 3 cm above a plate with a post and a bead", 0.0008,
      "At 3 cm the LED's emitting area and its ray file's spread of origins shape the pool of light and the "
      "shadows' penumbrae; the far field's point gives hard shadows and an inverse-square fall-off from one point."},

@@ -15,6 +15,7 @@
 #include "luxfield/render/seeds.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
+#include "luxfield/util/json.h"
 #include "luxfield/util/progress.h"
 #include "luxfield/util/units.h"
 
@@ -62,11 +63,7 @@ void runRender(const RenderArgs& a) {
         for (const auto& x : j) collect(x);
       }
     };
-    try {
-      collect(nlohmann::json::parse(readTextFile(a.scene)));
-    } catch (const nlohmann::json::exception&) {
-      // loadScene below reports what is wrong with the file
-    }
+    if (fs::is_regular_file(a.scene, ec)) collect(parseJsonText(readTextFile(a.scene), a.scene));
     checkNotAnInput(a.out, inputs);
     checkNotAnInput(fs::path(a.out).replace_extension(".png"), inputs, "--out (its PNG)");
   }

@@ -136,6 +136,7 @@ LightField readLightField(const fs::path& path, StorageKind storage) {
     const auto* attr = h.findTypedAttribute<Imf::StringAttribute>("luxfield");
     if (!attr) fail("{}: not a luxfield light field (no 'luxfield' header attribute)", where);
     json j;
+    checkJsonDepth(attr->value(), where + ": header JSON");
     try {
       j = json::parse(attr->value());
     } catch (const json::exception& e) {

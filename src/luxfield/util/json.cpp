@@ -1,5 +1,7 @@
 #include "luxfield/util/json.h"
 
+#include "luxfield/util/limits.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -152,7 +154,28 @@ void JsonNode::finish() const {
     if (!used_.count(it.key())) fail("{}: {}: unknown key", file_, pathOf(it.key()));
 }
 
+void checkJsonDepth(const std::string& text, const std::string& file) {
+  int depth = 0, line = 1;
+  bool inString = false, escaped = false;
+  for (char c : text) {
+    if (c == '\n') ++line;
+    if (inString) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') inString = false;
+      continue;
+    }
+    if (c == '"') inString = true;
+    else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth) fail("{}: line {}: nested deeper than {} levels of arrays and objects", file, line, kMaxJsonDepth);
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+}
+
 nlohmann::json parseJsonText(const std::string& text, const std::string& file) {
+  checkJsonDepth(text, file);
   try {
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {

@@ -70,7 +70,9 @@ class JsonNode {
   mutable std::set<std::string> used_;
 };
 
-// Parses JSON text, failing with the file's name.
+// Parses JSON text, failing with the file's name; text nested deeper than kMaxJsonDepth
+// (limits.h) is refused first (checkJsonDepth), naming the line.
 nlohmann::json parseJsonText(const std::string& text, const std::string& file);
+void checkJsonDepth(const std::string& text, const std::string& file);
 
 }  // namespace luxfield

@@ -87,5 +87,29 @@ TEST(EnumNames, BothWaysAndOneErrorNamingTheQuantity) {
   }
 }
 
+// Nesting beyond kMaxJsonDepth is refused before parsing, naming the file and the line: 50,000
+// levels crashed the reader (and anything walking the document) with a stack overflow. Brackets
+// inside strings do not count.
+TEST(Json, DeepNestingIsRefusedBeforeParsing) {
+  const std::string deep = "{\"a\":\n" + std::string(50000, '[') + std::string(50000, ']') + "}";
+  try {
+    parseJsonText(deep, "deep.json");
+    FAIL() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("deep.json: line 2: nested deeper than 128 levels"), std::string::npos) << e.what();
+  }
+  const std::string objects = [] {
+    std::string t;
+    for (int i = 0; i < 200; ++i) t += "{\"a\":";
+    t += "1";
+    for (int i = 0; i < 200; ++i) t += "}";
+    return t;
+  }();
+  EXPECT_THROW(parseJsonText(objects, "o.json"), Error);
+  // 128 levels, and brackets in strings (escaped quotes too), are fine.
+  EXPECT_NO_THROW(parseJsonText(std::string(128, '[') + std::string(128, ']'), "ok.json"));
+  EXPECT_NO_THROW(parseJsonText("{\"a\": \"" + std::string(500, '[') + "\\\"\"}", "s.json"));
+}
+
 }  // namespace
 }  // namespace luxfield

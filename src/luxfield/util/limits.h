@@ -17,5 +17,10 @@ inline constexpr int kMaxImageSide = 16384;
 inline constexpr uint64_t kMaxStreamedPhotons = uint64_t{1} << 36;
 // Photons kept in memory (a photon map, a ray file written from memory): 2^31, tens of GB.
 inline constexpr uint64_t kMaxStoredPhotons = uint64_t{1} << 31;
+// The deepest nesting of arrays and objects in a JSON file luxfield reads (scenes, capture.json,
+// reference.json, a light field's header): every format nests under 10 levels; the provenance a
+// light field carries copies its capture.json's one level down. Deeper text is refused before it
+// is parsed, so nothing (the parser, a dump, a walk over the document) recurses without a bound.
+inline constexpr int kMaxJsonDepth = 128;
 
 }  // namespace luxfield
