@@ -552,6 +552,23 @@ TEST_F(Cli, RenderFarFieldSeedsAndToneCurve) {
   EXPECT_FALSE(fs::exists(dir / "b.exr"));
 }
 
+// Hostile input, third round (issue 39): values that are not finite, a table nobody can write,
+// JSON nested 50,000 deep (a stack overflow before).
+TEST_F(Cli, NonFiniteValuesUnwritableTablesAndDeepJsonAreRefused) {
+  const std::string lf = (dir / "b.lf.exr").string();
+  ASSERT_EQ(run("synth --views 5x5 --window 24x24 --spread 0.2 --out " + lf).status, 0);
+  const std::string project = "project " + lf + " --distance 50mm --size 50mmx50mm --res 8x8 --out " + (dir / "p.exr").string();
+  expectOneLineError(run(project + " --exposure nan"), "--exposure: 'nan' is not a finite number");
+  expectOneLineError(run(project + " --exposure 1e999"), "--exposure: '1e999' is not a finite number");
+  EXPECT_FALSE(fs::exists(dir / "p.exr"));
+  expectOneLineError(run("sampler " + lf + " --table " + (dir / "nodir" / "x.sampler").string()), "--table:");
+  std::ofstream(dir / "deep.json") << "{\"camera\": {\"eye\": [0, 0, 0], \"target\": [0, 0, 1]}, \"shapes\": "
+                                   << std::string(50000, '[') << std::string(50000, ']') << "}";
+  expectOneLineError(run("render " + (dir / "deep.json").string() + " --out " + (dir / "d.exr").string()),
+                     "deep.json: line 1: nested deeper than 128 levels");
+  EXPECT_FALSE(fs::exists(dir / "d.exr"));
+}
+
 // issue 16: plan, the budget and the study on the command line.
 TEST_F(Cli, PlanPrintsARecommendationAndItsSimulateLine) {
   // A lamp without a model: a recommendation, no simulate line (there is nothing to simulate).

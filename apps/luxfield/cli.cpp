@@ -1,6 +1,8 @@
 #include "cli.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 
 #include "commands.h"
 #include "luxfield/util/error.h"
@@ -15,6 +17,20 @@ struct GlobalOptions {
   bool quiet = false;
   int threads = 0;
 };
+// CLI11 reads "nan", "inf" and "1e999" into a double option as they are: no option of luxfield
+// means a value that is not finite, so any value that is a whole number but not a finite one is
+// refused, for every option of the commands given, before a command runs.
+void refuseNonFiniteNumbers(const CLI::App& app) {
+  for (const CLI::Option* o : app.get_options())
+    for (const std::string& r : o->results()) {
+      const char* begin = r.c_str();
+      char* end = nullptr;
+      const double v = std::strtod(begin, &end);
+      if (end != begin && *end == '\0' && !std::isfinite(v))
+        throw CLI::ValidationError(o->get_name(), "'" + r + "' is not a finite number");
+    }
+  for (const CLI::App* sub : app.get_subcommands()) refuseNonFiniteNumbers(*sub);
+}
 }  // namespace
 
 std::unique_ptr<CLI::App> makeApp() {
@@ -24,7 +40,9 @@ std::unique_ptr<CLI::App> makeApp() {
   auto globals = std::make_shared<GlobalOptions>();
   app->add_flag("-q,--quiet", globals->quiet, "No progress bars or summaries");
   app->add_option("--threads", globals->threads, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
-  app->parse_complete_callback([globals] {
+  CLI::App* root = app.get();
+  app->parse_complete_callback([globals, root] {
+    refuseNonFiniteNumbers(*root);
     setQuiet(globals->quiet || quiet());
     setThreadCount(globals->threads);
   });

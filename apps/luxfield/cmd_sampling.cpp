@@ -40,6 +40,15 @@ EmissionSampler openSampler(const LightField& lf, const SamplerArgs& a) {
   if (a.noCache) return EmissionSampler(lf, o);
   // The table is a cache: it may replace only a table (or nothing), never another file.
   checkNotAnInput(tablePath(a), {a.file}, "--table");
+  // A table asked for by name must be writable where it is named (the default one beside the
+  // light field is a cache: where it cannot be written, the table is built in memory).
+  if (!a.table.empty()) {
+    try {
+      checkOutputFile(a.table);
+    } catch (const Error& e) {
+      fail("--table: {}", e.what());
+    }
+  }
   if (fs::exists(tablePath(a)) && !isEmissionTableFile(tablePath(a)))
     fail("--table: {} exists and is not a luxfield emission table; it is not replaced", tablePath(a).string());
   if (a.rebuild && fs::exists(tablePath(a))) {

@@ -503,6 +503,49 @@ TEST(Scene, HugeCoordinatesAreRefusedNamingTheKey) {
   EXPECT_NE(e.find("camera.eye: 1e+30 is not a coordinate"), std::string::npos) << e;
 }
 
+// Meaningless values that were accepted (issue 39, class 8) or that made finite inputs infinite
+// (class 2): a negative power, a sphere of 1e30 m (it vanished from the accelerator), a thin lens
+// of 1e30 m (an Embree assertion aborted the process), a scale of 1e308 (an internal error about
+// a distribution), a NaN vertex in an OBJ file (read as 0 without a word), /dev/zero as an OBJ
+// file (read until memory ran out). Each names its key.
+TEST(Scene, MeaninglessValuesAreRefusedNamingTheKey) {
+  const json cam = {{"eye", {0, 0, 0}}, {"target", {0, 0, 1}}, {"resolution", {8, 8}}};
+  const json mats = {{"w", {{"type", "diffuse"}, {"albedo", 0.5}}}};
+  const json quad = {{"type", "quad"}, {"corner", {-1, -1, 1}}, {"edge1", {2, 0, 0}}, {"edge2", {0, 2, 0}}, {"material", "w"}};
+  const json point = {{"type", "point"}, {"position", {0, 0, 0.5}}, {"power", 3}};
+  auto scene = [&](const json& camera, const json& shape, const json& light) {
+    return errorOf([&] { sceneFrom({{"camera", camera}, {"materials", mats}, {"shapes", {shape}}, {"lights", {light}}}); });
+  };
+  json negative = point;
+  negative["power"] = -3;
+  EXPECT_NE(scene(cam, quad, negative).find("lights[0].power: must not be negative, got -3"), std::string::npos);
+  const json sphere = {{"type", "sphere"}, {"centre", {0, 0, 5}}, {"radius", 1e30}, {"material", "w"}};
+  EXPECT_NE(scene(cam, sphere, point).find("shapes[0]: radius: 1e+30 m is more than 1e+07 m"), std::string::npos) << scene(cam, sphere, point);
+  json lens = cam;
+  lens["type"] = "thinlens";
+  lens["aperture"] = 1e30;
+  EXPECT_NE(scene(lens, quad, point).find("camera: aperture: 1e+30 m is more than"), std::string::npos) << scene(lens, quad, point);
+  const json spot = {{"type", "spot"}, {"position", {0, 0, 0.5}}, {"direction", {0, 0, 1}}, {"intensity", 1}};
+  json rolled = {{"type", "ies"}, {"file", "none.ies"}, {"transform", {{"position", {0, 0, 0.5}}, {"direction", {0, 0, 2}}, {"up", {0, 0, 1}}}}};
+  EXPECT_NE(scene(cam, quad, rolled).find("lights[0].transform: up (0 0 1) is parallel to the direction"), std::string::npos)
+      << scene(cam, quad, rolled);
+  EXPECT_EQ(scene(cam, quad, spot), "");
+  json scaled = point;
+  scaled["scale"] = 1e308;
+  EXPECT_NE(scene(cam, quad, scaled).find("lights[0]: the light's power is not finite"), std::string::npos) << scene(cam, quad, scaled);
+  std::ofstream(tempDir() / "nan.obj") << "v 0 0 1\nv nan 0 1\nv 0 1 1\nf 1 2 3\n";
+  const json obj = {{"type", "obj"}, {"file", "nan.obj"}, {"material", "w"}};
+  EXPECT_NE(scene(cam, obj, point).find("nan.obj: line 2: 'nan' is not a finite number"), std::string::npos) << scene(cam, obj, point);
+  std::ofstream(tempDir() / "inf.obj") << "v 0 0 1\nv 1e400 0 1\nv 0 1 1\nf 1 2 3\n";
+  EXPECT_NE(scene(cam, {{"type", "obj"}, {"file", "inf.obj"}, {"material", "w"}}, point).find("line 2: '1e400' is not a finite number"),
+            std::string::npos);
+  // A far vertex (its transform included), and a device instead of a file (read without end).
+  std::ofstream(tempDir() / "far.obj") << "v 0 0 1\nv 2e7 0 1\nv 0 1 1\nf 1 2 3\n";
+  EXPECT_NE(scene(cam, {{"type", "obj"}, {"file", "far.obj"}, {"material", "w"}}, point).find("far.obj: a vertex at (20000000, 0, 1)"), std::string::npos);
+  EXPECT_NE(scene(cam, {{"type", "obj"}, {"file", "/dev/zero"}, {"material", "w"}}, point).find("/dev/zero is not a regular file"),
+            std::string::npos);
+}
+
 TEST(Scene, StandardCornellBoxObjLoads) {
   // The classic Cornell box (millimetres) scaled to metres; its 18 quads become 36 triangles.
   const fs::path obj = fs::path(LUXFIELD_TEST_DATA) / "obj" / "cornell_box.obj";

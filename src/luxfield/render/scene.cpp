@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <map>
 #include <optional>
 #include <set>
@@ -139,6 +141,10 @@ void appendBox(TriangleMesh& m, Vec3 lo, Vec3 hi, bool inward) {
 
 namespace {
 
+// The largest coordinate, radius or aperture of a scene, in metres (JsonNode's bound on every
+// [x, y, z]): single-precision ray tracing has nothing to do with more.
+constexpr double kMaxSceneCoordinate = 1e7;
+
 std::string trimNewline(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
   std::replace(s.begin(), s.end(), '\n', ' ');
@@ -155,7 +161,11 @@ Color color(const JsonNode& o, const std::string& key, std::optional<Color> def 
   }
   const JsonNode n = o.at(key);
   const auto& v = n.json();
-  if (v.is_number()) return Color(n.number());
+  if (v.is_number()) {
+    const double x = n.number();
+    if (x < 0) n.error(fmt::format("must not be negative, got {}", x));
+    return Color(x);
+  }
   if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
     n.error("must be a number or [r, g, b]");
   const Color c(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
@@ -177,8 +187,13 @@ Transform parseTransform(const JsonNode& parent, const std::string& key, const s
     if (t.has("aim")) dir = t.vec3("aim") - pos;
     if (t.has("direction")) dir = t.vec3("direction");
     if (!(length(dir) > 0)) t.error("the direction is zero");
+    const bool givenUp = t.has("up");
     Vec3 up = t.vec3("up", Vec3(0, 1, 0));
-    if (length(cross(up, dir)) < 1e-9 * length(up) * length(dir)) up = std::abs(dir.y) < 0.9 * length(dir) ? Vec3(0, 1, 0) : Vec3(1, 0, 0);
+    if (length(cross(up, dir)) < 1e-9 * length(up) * length(dir)) {
+      // A given up must fix the roll; the default one (+y) gives way to +x for a light along y.
+      if (givenUp) t.error(fmt::format("up ({} {} {}) is parallel to the direction (or zero): it fixes no roll", up.x, up.y, up.z));
+      up = std::abs(dir.y) < 0.9 * length(dir) ? Vec3(0, 1, 0) : Vec3(1, 0, 0);
+    }
     // lookAt maps local x = up x forward, y up, z forward: the luminaire frame, right-handed.
     out = Transform::lookAt(pos, pos + dir, up);
   } else {
@@ -248,6 +263,33 @@ void transformMesh(TriangleMesh& mesh, const Transform& t) {
   for (Vec3& n : mesh.normals) n = normalize(t.normal(n));
 }
 
+// Before tinyobjloader reads an OBJ file: it is a regular file (not a device or a folder, which
+// would be read without end), and every number of its vertex lines (v, vn, vt) is a finite number
+// (tinyobjloader reads "nan" or "abc" as 0 without a word).
+void checkObjNumbers(const std::filesystem::path& path, const std::string& file, const std::string& where) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) fail("{}: {}: {} is not a regular file", file, where, path.string());
+  std::ifstream in(path);
+  std::string line;
+  for (size_t n = 1; std::getline(in, line); ++n) {
+    if (line.size() < 2 || line[0] != 'v' || !(line[1] == ' ' || line[1] == '\t' || ((line[1] == 'n' || line[1] == 't') && line.size() > 2 && (line[2] == ' ' || line[2] == '\t'))))
+      continue;
+    const char* p = line.c_str() + (line[1] == ' ' || line[1] == '\t' ? 1 : 2);
+    while (true) {
+      while (*p == ' ' || *p == '\t' || *p == '\r') ++p;
+      if (*p == '\0' || *p == '#') break;
+      char* end = nullptr;
+      const double v = std::strtod(p, &end);
+      if (end == p || !std::isfinite(v) || !(*end == '\0' || *end == ' ' || *end == '\t' || *end == '\r' || *end == '#')) {
+        const char* stop = p;
+        while (*stop && *stop != ' ' && *stop != '\t' && *stop != '\r') ++stop;
+        fail("{}: {}: {}: line {}: '{}' is not a finite number", file, where, path.string(), n, std::string(p, stop));
+      }
+      p = end;
+    }
+  }
+}
+
 void loadObj(Scene& scene, const std::filesystem::path& path, int materialOverride, const Transform& t, const std::string& file,
              const std::string& where) {
   tinyobj::ObjReaderConfig cfg;
@@ -255,6 +297,7 @@ void loadObj(Scene& scene, const std::filesystem::path& path, int materialOverri
   cfg.mtl_search_path = path.parent_path().string();
   tinyobj::ObjReader reader;
   if (!std::filesystem::exists(path)) fail("{}: {}: OBJ file {} not found", file, where, path.string());
+  checkObjNumbers(path, file, where);
   if (!reader.ParseFromFile(path.string(), cfg))
     fail("{}: {}: {}: {}", file, where, path.string(), reader.Error().empty() ? "cannot parse" : trimNewline(reader.Error()));
   const auto& attrib = reader.GetAttrib();
@@ -309,6 +352,11 @@ void loadObj(Scene& scene, const std::filesystem::path& path, int materialOverri
     if (m.normals.size() != m.positions.size()) m.normals.clear();
     if (m.uvs.size() != m.positions.size()) m.uvs.clear();
     transformMesh(m, t);
+    // A NaN, infinite or absurdly far vertex would vanish from the accelerator (or abort it).
+    for (const Vec3& p : m.positions)
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) > kMaxSceneCoordinate)
+        fail("{}: {}: {}: a vertex at ({}, {}, {}) (after the transform) is not a coordinate (finite, at most {:g} m)", file, where,
+             path.string(), p.x, p.y, p.z, kMaxSceneCoordinate);
     scene.meshes.push_back(std::move(m));
   }
 }
@@ -344,7 +392,11 @@ Camera parseCamera(const JsonNode& c, const std::string& file) {
   cam.width = c.length("width", 1);
   cam.apertureRadius = c.has("aperture") ? c.at("aperture").signedLength() : c.number("aperture", 0.0);
   if (cam.apertureRadius < 0) c.error("aperture must not be negative");
+  if (cam.apertureRadius > kMaxSceneCoordinate)
+    c.error(fmt::format("aperture: {:g} m is more than {:g} m", cam.apertureRadius, kMaxSceneCoordinate));
   cam.focusDistance = c.length("focus", length(target - eye));
+  if (cam.focusDistance > kMaxSceneCoordinate || cam.width > kMaxSceneCoordinate)
+    c.error(fmt::format("focus ({:g} m) and width ({:g} m) must be at most {:g} m", cam.focusDistance, cam.width, kMaxSceneCoordinate));
   c.finish();
   return cam;
 }
@@ -388,7 +440,10 @@ void parseShape(Scene& scene, const JsonNode& s, const MaterialNames& materials,
     loadObj(scene, resolve(base, s.text("file")), mat, t, file, where);
   } else if (type == "sphere") {
     const int mat = materials.of(s, false);
-    scene.spheres.push_back({s.vec3("centre"), s.length("radius"), mat});
+    const Vec3 centre = s.vec3("centre");
+    const double radius = s.length("radius");
+    if (radius > kMaxSceneCoordinate) s.error(fmt::format("radius: {:g} m is more than {:g} m", radius, kMaxSceneCoordinate));
+    scene.spheres.push_back({centre, radius, mat});
   } else {
     TriangleMesh m;
     m.material = materials.of(s, false);
@@ -488,6 +543,10 @@ std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l, const std::fi
     l.error("unknown light type '" + type + "' (point, spot, area, ies, lightfield, luminaire, tm25)");
   }
   l.finish();
+  // Finite inputs whose product is not (a scale of 1e308 times a power): refused with the values.
+  const Color p = light->power();
+  if (!std::isfinite(p.r) || !std::isfinite(p.g) || !std::isfinite(p.b))
+    l.error(fmt::format("the light's power is not finite ({} {} {} W: scale {:g} times the light's own)", p.r, p.g, p.b, scale));
   return light;
 }
 
