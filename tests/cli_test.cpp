@@ -569,6 +569,23 @@ TEST_F(Cli, NonFiniteValuesUnwritableTablesAndDeepJsonAreRefused) {
   EXPECT_FALSE(fs::exists(dir / "d.exr"));
 }
 
+// Work that cannot finish or fit is refused up front, naming the option (issue 39, class 3): a
+// plan's far plane of 1000 m never finished and 1e9 m ended in an internal error; two billion
+// photons traced for hours before the maps failed to fit.
+TEST_F(Cli, UnboundedWorkIsRefusedUpFront) {
+  expectOneLineError(run("plan --luminaire maglite --distances 250mm..1000m --pilots 0"), "--distances: the far plane at 1000 m is 45455 lamp sizes");
+  expectOneLineError(run("plan --luminaire maglite --distances 250mm..1e9m --pilots 0"), "--distances");
+  expectOneLineError(run("plan --aperture 20mm --beam 20deg --distances 1e6m..2e6m --pilots 0"), "--distances");
+  std::ofstream(dir / "sphere.json") << R"({"camera": {"eye": [0, 0, 0], "target": [0, 0, 1], "resolution": [8, 8]},
+    "materials": {"w": {"type": "diffuse", "albedo": 0.5}},
+    "shapes": [{"type": "sphere", "centre": [0, 0, 5], "radius": 1, "material": "w"}],
+    "lights": [{"type": "point", "position": [0, 0, 0.5], "power": 3}]})";
+  expectOneLineError(run("render " + (dir / "sphere.json").string() + " --integrator photonmap --photons 2000000000 --out " +
+                         (dir / "x.exr").string()),
+                     "--photons: 2000000000 direct, 2000000000 global and 500000000 caustic photons need about 504 GB");
+  EXPECT_FALSE(fs::exists(dir / "x.exr"));
+}
+
 // issue 16: plan, the budget and the study on the command line.
 TEST_F(Cli, PlanPrintsARecommendationAndItsSimulateLine) {
   // A lamp without a model: a recommendation, no simulate line (there is nothing to simulate).

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <memory>
 
+#include <unistd.h>
+
 #include "commands.h"
 #include "luxfield/image/io.h"
 #include "luxfield/image/metrics.h"
@@ -96,6 +98,19 @@ void runRender(const RenderArgs& a) {
     o.photons.direct = a.photons;
     o.photons.global = a.globalPhotons >= 0 ? a.globalPhotons : a.photons;
     o.photons.caustic = a.causticPhotons >= 0 ? a.causticPhotons : a.photons / 4;
+    {
+      // The maps' memory, estimated before any photon is traced: 48 bytes a stored photon (its
+      // node and record), one stored direct or caustic photon per emitted one at most, about four
+      // global ones (the bounces of a bright room). A request beyond 80 % of this machine's memory
+      // is refused, naming the options, instead of tracing for hours and then failing.
+      const double stored = static_cast<double>(o.photons.direct) + static_cast<double>(o.photons.caustic) +
+                            4.0 * static_cast<double>(o.photons.global);
+      const double bytes = 48 * stored, memory = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+      if (memory > 0 && bytes > 0.8 * memory)
+        fail("--photons: {} direct, {} global and {} caustic photons need about {:.0f} GB for their maps, more than this machine's "
+             "{:.0f} GB allow (give fewer --photons or --global-photons)",
+             o.photons.direct, o.photons.global, o.photons.caustic, bytes / 1e9, memory / 1e9);
+    }
     o.direct = parseDirectMode(a.direct);
     o.density.k = a.k;
     o.density.kernel = parseDensityKernel(a.kernel);

@@ -101,6 +101,9 @@ class Planner {
   double share_ = kBlurShare;
 };
 
+// The farthest plane a plan may judge, in lamp sizes (the larger side of the exit region).
+constexpr double kMaxPlanSizes = 1000;
+
 Planner::Planner(const Luminaire& lum, const PlanRequest& req) : lum_(lum), req_(req) {
   if (!(req.accuracy > 0) || req.accuracy >= 1) failParameter("accuracy", "must be in (0, 100%), got {}", req.accuracy);
   if (!(req.gap > 0)) failParameter("gap", "must be positive");
@@ -112,6 +115,17 @@ Planner::Planner(const Luminaire& lum, const PlanRequest& req) : lum_(lum), req_
   zNear_ = req.zNear > 0 ? req.zNear : zFar_ / 4;
   if (!(zNear_ < zFar_)) failParameter("distances", "the near plane ({} m) must be before the far plane ({} m)", zNear_, zFar_);
   if (!(zNear_ > req.gap)) failParameter("distances", "the near plane ({} m) must lie beyond S (the gap, {} m)", zNear_, req.gap);
+  {
+    // Beyond a thousand lamp sizes a plane sees the far field (`luxfield ies`), and the planes,
+    // screens and grids the plan sizes from it grow without end (a far plane of 1000 m never
+    // finished; 1e9 m asked for more memory than exists).
+    const ExitRegion e = lum.exitRegion();
+    const double size = std::max(e.xMax - e.xMin, e.yMax - e.yMin);
+    if (zFar_ > kMaxPlanSizes * size)
+      failParameter("distances", "the far plane at {:g} m is {:.0f} lamp sizes away ({:g} mm): at most {:.0f}, beyond which the "
+                                 "light is its far field (luxfield ies)",
+                    zFar_, zFar_ / size, 1e3 * size, kMaxPlanSizes);
+  }
   plan_.beam = beamExtent(lum, req.gap, kCoverageQuantile);
   plan_.planes = {evaluationPlane(lum, "far", zFar_, req.resX, plan_.beam, req.gap),
                   evaluationPlane(lum, "near", zNear_, req.resX, plan_.beam, req.gap)};

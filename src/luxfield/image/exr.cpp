@@ -124,14 +124,16 @@ ImageHeader checkExrHeader(const fs::path& path) {
 namespace detail {
 ImageHeader readExrHeader(const fs::path& path) {
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) fail("{}: no such file", path.string());
+  if (!fs::is_regular_file(path, ec))
+    fail("{}: {}", path.string(), fs::exists(path, ec) ? "not a regular file (a folder or a device)" : "no such file");
   return checkExrHeader(path);  // the data window, checked, without opening the file twice
 }
 }  // namespace detail
 
 Image readExr(const fs::path& path) {
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) fail("{}: no such file", path.string());
+  if (!fs::is_regular_file(path, ec))
+    fail("{}: {}", path.string(), fs::exists(path, ec) ? "not a regular file (a folder or a device)" : "no such file");
   checkExrHeader(path);  // the data window's size is checked there
   try {
     Imf::InputFile file(path.c_str());

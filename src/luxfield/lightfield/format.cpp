@@ -127,7 +127,8 @@ void writeLightField(const fs::path& path, const LightField& lf) {
 LightField readLightField(const fs::path& path, StorageKind storage) {
   const std::string where = path.string();
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) fail("{}: no such file", where);
+  if (!fs::is_regular_file(path, ec))
+    fail("{}: {}", where, fs::exists(path, ec) ? "not a regular file (a folder or a device)" : "no such file");
   const auto fileSize = fs::file_size(path, ec);
   checkExrHeader(path);
   try {

@@ -530,6 +530,13 @@ TEST(Scene, MeaninglessValuesAreRefusedNamingTheKey) {
   EXPECT_NE(scene(cam, quad, rolled).find("lights[0].transform: up (0 0 1) is parallel to the direction"), std::string::npos)
       << scene(cam, quad, rolled);
   EXPECT_EQ(scene(cam, quad, spot), "");
+  // Procedural shapes and an area light name their key (they named none).
+  EXPECT_NE(scene(cam, {{"type", "cloister"}, {"arches", 1000}, {"material", "w"}}, point).find("test.json: shapes[0]: arches: 1000 is not a whole number in 1-100"),
+            std::string::npos);
+  EXPECT_NE(scene(cam, {{"type", "crypt"}, {"tessellation", 1}, {"material", "w"}}, point).find("shapes[0]: tessellation: 1 is not"), std::string::npos);
+  const json flat = {{"type", "area"}, {"corner", {0, 0, 1}}, {"edge1", {1, 0, 0}}, {"edge2", {2, 0, 0}}, {"radiance", 1}};
+  EXPECT_NE(scene(cam, quad, flat).find("test.json: lights[0].edge1: area light: the edges must span a quad"), std::string::npos)
+      << scene(cam, quad, flat);
   json scaled = point;
   scaled["scale"] = 1e308;
   EXPECT_NE(scene(cam, quad, scaled).find("lights[0]: the light's power is not finite"), std::string::npos) << scene(cam, quad, scaled);

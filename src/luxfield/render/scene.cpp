@@ -456,13 +456,22 @@ void parseShape(Scene& scene, const JsonNode& s, const MaterialNames& materials,
       appendBox(m, lo, hi, s.boolean("inward", false));
     } else if (type == "crypt") {
       const int mat = m.material;
-      m = makeCrypt(s.length("bay", 4), static_cast<int>(s.positive("baysX", 4)), static_cast<int>(s.positive("baysZ", 3)),
-                    s.length("height", 3), static_cast<int>(s.positive("tessellation", 24)));
+      const double bay = s.length("bay", 4), height = s.length("height", 3);
+      const double baysX = s.positive("baysX", 4), baysZ = s.positive("baysZ", 3), tessellation = s.positive("tessellation", 24);
+      if (baysX != std::floor(baysX) || baysZ != std::floor(baysZ) || baysX * baysZ > 400)
+        s.error(fmt::format("baysX, baysZ: {} x {} is not whole numbers of at most 400 bays", baysX, baysZ));
+      if (tessellation < 2 || tessellation > 256 || tessellation != std::floor(tessellation))
+        s.error(fmt::format("tessellation: {} is not a whole number in 2-256", tessellation));
+      m = makeCrypt(bay, static_cast<int>(baysX), static_cast<int>(baysZ), height, static_cast<int>(tessellation));
       m.material = mat;
     } else if (type == "cloister") {
       const int mat = m.material;
-      m = makeCloister(s.length("side", 20), static_cast<int>(s.positive("arches", 7)), s.length("height", 4),
-                       static_cast<int>(s.positive("tessellation", 18)));
+      const double side = s.length("side", 20), height = s.length("height", 4);
+      const double arches = s.positive("arches", 7), tessellation = s.positive("tessellation", 18);
+      if (arches > 100 || arches != std::floor(arches)) s.error(fmt::format("arches: {} is not a whole number in 1-100", arches));
+      if (tessellation < 2 || tessellation > 256 || tessellation != std::floor(tessellation))
+        s.error(fmt::format("tessellation: {} is not a whole number in 2-256", tessellation));
+      m = makeCloister(side, static_cast<int>(arches), height, static_cast<int>(tessellation));
       m.material = mat;
     } else {
       s.error("unknown shape type '" + type + "' (obj, quad, box, sphere, crypt, cloister)");
@@ -489,7 +498,7 @@ std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l, const std::fi
     light = makeSpotLight(l.vec3("position"), l.vec3("direction"), color(l, "intensity") * scale, outer, inner);
   } else if (type == "area") {
     const Vec3 c = l.vec3("corner"), e1 = l.vec3("edge1"), e2 = l.vec3("edge2");
-    light = makeAreaLight(c, e1, e2, color(l, "radiance") * scale);
+    light = withContext(file + ": " + l.pathOf("edge1"), [&] { return makeAreaLight(c, e1, e2, color(l, "radiance") * scale); });
     TriangleMesh m;
     appendQuad(m, c, e1, e2);
     m.light = static_cast<int>(scene.lights.size());
