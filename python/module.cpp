@@ -24,6 +24,7 @@
 #include "luxfield/photometry/tm25.h"
 #include "luxfield/sampling/emission.h"
 #include "luxfield/util/error.h"
+#include "luxfield/util/fileio.h"
 #include "luxfield/util/json.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/progress.h"
@@ -364,6 +365,7 @@ void bindFormats(py::module_& mod) {
       "write_tm25",
       [](const std::string& path, const Doubles& positions, const Doubles& directions, const Doubles& flux, bool luminous,
          const std::string& description) {
+        if (!isRayFileExtension(path)) fail("path: {} must end in .tm25, .tm25ray or .ray (a ray file's names)", path);
         size_t n = 0, k = 0;
         const double* p = rows3(positions, "positions", n);
         const double* d = rows3(directions, "directions", k);
@@ -425,6 +427,7 @@ void bindFormats(py::module_& mod) {
       "write_ies",
       [](const std::string& path, const Doubles& vertical, const Doubles& horizontal, const Doubles& candela,
          const py::dict& keywords, double multiplier, double inputWatts) {
+        if (lowerExtension(path) != ".ies") fail("path: {} must end in .ies", path);
         IesProfile p;
         if (vertical.ndim() != 1 || horizontal.ndim() != 1) fail("vertical and horizontal: must be 1D arrays of degrees");
         p.vertical.assign(vertical.data(), vertical.data() + vertical.shape(0));

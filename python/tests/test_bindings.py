@@ -147,6 +147,39 @@ def test_ies_as_the_cli_reads_it_and_round_trip(tmp_path):
     np.testing.assert_allclose(again["candela"] * again["multiplier"], ies["candela"] * ies["multiplier"], rtol=1e-5)
 
 
+def test_writers_refuse_what_the_readers_refuse(tmp_path):
+    """luxfield writes no file it would refuse to read (issue 39, class 7), and only under its
+    format's names: NaN positions, zero directions and negative flux; NaN candela and decreasing
+    angles; a ray file over a light field's name."""
+    pos = np.zeros((3, 3))
+    dirs = np.tile([0.0, 0.0, 1.0], (3, 1))
+    flux = np.ones(3)
+    out = str(tmp_path / "r.tm25")
+    bad_pos = pos.copy()
+    bad_pos[1, 0] = np.nan
+    with pytest.raises(luxfield.Error, match="ray 1 has a non-finite position"):
+        luxfield.write_tm25(out, bad_pos, dirs, flux)
+    bad_dirs = dirs.copy()
+    bad_dirs[2] = 0
+    with pytest.raises(luxfield.Error, match="ray 2"):
+        luxfield.write_tm25(out, pos, bad_dirs, flux)
+    with pytest.raises(luxfield.Error, match="ray 0 has flux -1"):
+        luxfield.write_tm25(out, pos, dirs, -flux)
+    with pytest.raises(luxfield.Error, match="must end in .tm25"):
+        luxfield.write_tm25(str(tmp_path / "lamp.lf.exr"), pos, dirs, flux)
+    assert not (tmp_path / "r.tm25").exists() and not (tmp_path / "lamp.lf.exr").exists()
+    v, h = np.array([0.0, 45.0, 90.0]), np.array([0.0])
+    with pytest.raises(luxfield.Error, match="not a number"):
+        luxfield.write_ies(str(tmp_path / "a.ies"), v, h, np.array([[1.0, np.nan, 1.0]]))
+    with pytest.raises(luxfield.Error, match="not increasing"):
+        luxfield.write_ies(str(tmp_path / "a.ies"), v[::-1].copy(), h, np.ones((1, 3)))
+    with pytest.raises(luxfield.Error, match="must end in .ies"):
+        luxfield.write_ies(str(tmp_path / "a.txt"), v, h, np.ones((1, 3)))
+    assert not (tmp_path / "a.ies").exists()
+    luxfield.write_tm25(out, pos, dirs, flux)
+    assert cli_json("info", out, "--json")["rays"] == 3
+
+
 def test_simulate_from_keywords_is_the_clis_command(tmp_path):
     opts = dict(luminaire="led-flashlight", views=(3, 3), dual_width="8mm", sensor_res=(30, 20), snap_pitch=True,
                 accuracy=0.05, seed=4, ideal_filter=False)

@@ -368,7 +368,11 @@ void writeIes(const std::filesystem::path& path, const IesProfile& profile) {
   if (profile.candela.size() != profile.vertical.size() * profile.horizontal.size())
     fail("{}: {} candela values for {} x {} angles", path.string(), profile.candela.size(), profile.vertical.size(),
          profile.horizontal.size());
-  writeTextFileAtomic(path, formatIes(profile));
+  // luxfield writes no file it would refuse to read: the text is read back first (NaN candela,
+  // decreasing angles, a multiplier of 0 are refused here, naming the file).
+  const std::string text = formatIes(profile);
+  withContext(path.string() + ": not written", [&] { (void)parseIes(text, "the profile"); });
+  writeTextFileAtomic(path, text);
 }
 
 }  // namespace luxfield

@@ -11,6 +11,7 @@
 #include "luxfield/photometry/tm25.h"
 #include "luxfield/sampling/sampling_testutil.h"
 #include "luxfield/util/error.h"
+#include "luxfield/util/fileio.h"
 
 
 namespace luxfield {
@@ -196,10 +197,22 @@ TEST(Tm25, HugePositionsAreRefused) {
   const LightField lf = testing::testLightField(testing::Kind::Beam);
   const EmissionSampler s(lf);
   RaySet rays = emitRays(s, {.count = 10, .seed = 1, .source = "beam"});
-  rays.data[7 * 3 + 1] = 3e38f;  // ray 3, y
   const fs::path path = tempDir() / "huge.tm25";
+  fs::remove(path);
+  // The writer refuses what the reader would (luxfield writes no file it refuses to read).
+  RaySet huge = rays;
+  huge.data[7 * 3 + 1] = 3e38f;  // ray 3, y
+  EXPECT_NE(errorOf([&] { writeTm25(path, huge); }).find("ray 3 has a position of"), std::string::npos);
+  EXPECT_FALSE(fs::exists(path));
+  // And the reader refuses such a file made otherwise: the float patched in a written file.
   writeTm25(path, rays);
-  EXPECT_NE(errorOf([&] { readTm25(path); }).find("ray 3 has a position of"), std::string::npos);
+  std::string bytes = readTextFile(path);
+  const float y = rays.data[7 * 3 + 1], big = 3e38f;
+  const size_t at = bytes.find(std::string(reinterpret_cast<const char*>(&y), 4));
+  ASSERT_NE(at, std::string::npos);
+  bytes.replace(at, 4, std::string(reinterpret_cast<const char*>(&big), 4));
+  std::ofstream(path, std::ios::binary) << bytes;
+  EXPECT_NE(errorOf([&] { readTm25(path); }).find("has a position of"), std::string::npos);
 }
 
 TEST(Tm25, LightFieldRaysRoundTripAndSumToTheFlux) {

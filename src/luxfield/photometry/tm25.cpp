@@ -149,6 +149,24 @@ double RaySet::totalFlux() const {
   return sum;
 }
 
+// Every ray as the reader requires it (the writer checks the same: luxfield writes no ray file it
+// would refuse to read): finite positions within 1,000 km (finite is not enough: 3e38 mm
+// overflows every ray built from it), a direction, a finite flux of at least 0.
+void checkRays(const std::filesystem::path& path, const RaySet& rays) {
+  const Tm25Header& h = rays.header;
+  const size_t items = static_cast<size_t>(h.itemsPerRay());
+  const int fluxItem = h.radiantFluxFlag ? h.radiantFluxItem() : h.luminousFluxItem();
+  for (uint64_t i = 0; i < h.rayCount; ++i) {
+    const float* ray = &rays.data[i * items];
+    for (int k = 0; k < 6; ++k)
+      if (!std::isfinite(ray[k])) fail("{}: ray {} has a non-finite position or direction", path.string(), i);
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(ray[k]) > 1e9f) fail("{}: ray {} has a position of {} mm (more than 1,000 km)", path.string(), i, ray[k]);
+    if (ray[3] * ray[3] + ray[4] * ray[4] + ray[5] * ray[5] < 1e-12f) fail("{}: ray {} has no direction", path.string(), i);
+    if (!(ray[fluxItem] >= 0) || !std::isfinite(ray[fluxItem])) fail("{}: ray {} has flux {}", path.string(), i, ray[fluxItem]);
+  }
+}
+
 void writeTm25(const std::filesystem::path& path, const RaySet& rays) {
   const Tm25Header& h = rays.header;
   const size_t items = static_cast<size_t>(h.itemsPerRay());
@@ -158,6 +176,9 @@ void writeTm25(const std::filesystem::path& path, const RaySet& rays) {
   if (h.dateTime.size() > 28) fail("{}: the date '{}' is longer than 28 characters", path.string(), h.dateTime);
   if (h.spectralTables != 0 || static_cast<size_t>(h.additionalItems) != h.additionalColumns.size())
     fail("{}: spectral tables are not written; additional columns need names", path.string());
+  checkRays(path, rays);
+  if (!std::isfinite(h.luminousFlux) || !std::isfinite(h.radiantFlux) || h.luminousFlux < 0 || h.radiantFlux < 0)
+    fail("{}: the header's flux ({} lm, {} W) is not finite and at least 0", path.string(), h.luminousFlux, h.radiantFlux);
   AtomicOutput output(path);
   {
     std::ofstream out(output.tempPath(), std::ios::binary);
@@ -273,17 +294,7 @@ RaySet readTm25(const std::filesystem::path& path) {
   rays.data.resize(h.rayCount * items);
   in.read(reinterpret_cast<char*>(rays.data.data()), static_cast<std::streamsize>(rays.data.size() * 4));
   if (!in) fail("{}: truncated in the ray data", path.string());
-  const int fluxItem = h.radiantFluxFlag ? h.radiantFluxItem() : h.luminousFluxItem();
-  for (uint64_t i = 0; i < h.rayCount; ++i) {
-    const float* ray = &rays.data[i * items];
-    for (int k = 0; k < 6; ++k)
-      if (!std::isfinite(ray[k])) fail("{}: ray {} has a non-finite position or direction", path.string(), i);
-    // Positions in mm: within 1,000 km (finite is not enough: 3e38 mm overflows every ray built from it).
-    for (int k = 0; k < 3; ++k)
-      if (std::abs(ray[k]) > 1e9f) fail("{}: ray {} has a position of {} mm (more than 1,000 km)", path.string(), i, ray[k]);
-    if (ray[3] * ray[3] + ray[4] * ray[4] + ray[5] * ray[5] < 1e-12f) fail("{}: ray {} has no direction", path.string(), i);
-    if (!(ray[fluxItem] >= 0) || !std::isfinite(ray[fluxItem])) fail("{}: ray {} has flux {}", path.string(), i, ray[fluxItem]);
-  }
+  checkRays(path, rays);
   return rays;
 }
 

@@ -73,6 +73,9 @@ struct RaySet {
 };
 
 // Atomic. Fails when the header and data disagree.
+// Every ray checked as readTm25 checks it (finite positions within 1,000 km, a direction, a finite
+// flux >= 0), before anything is written.
+void checkRays(const std::filesystem::path& path, const RaySet& rays);
 void writeTm25(const std::filesystem::path& path, const RaySet& rays);
 // Every structural problem (wrong magic, version, flags, sizes, truncation, trailing bytes,
 // non-finite or zero directions, negative flux) is an Error naming the file and the field.
