@@ -296,7 +296,8 @@ TEST_F(Cli, CalibrateTheGainFromAReference) {
   EXPECT_NE(p.out.find("camera.responseCurve"), std::string::npos) << p.out;
   // Mistakes: an existing output, a missing reference, a reference of the other setup.
   expectOneLineError(run("calibrate " + cap + " --reference " + ref + " --out " + cal), "not an empty folder");
-  expectOneLineError(run("calibrate " + cap + " --reference " + ref + " --out " + cap), "capture.json");
+  expectOneLineError(run("calibrate " + cap + " --reference " + ref + " --out " + cap), "is inside the capture folder");
+  expectOneLineError(run("calibrate " + cap + " --reference " + ref + " --out " + cap + "/sub"), "is inside the capture folder");
   expectOneLineError(run("calibrate " + cap + " --reference " + (dir / "nope").string() + " --out " + (dir / "x").string()), "nope");
   nlohmann::json other = rj;
   other["setup"] = "B";
@@ -698,7 +699,7 @@ TEST_F(Cli, NoCommandWritesOverItsInput) {
   // process: nothing of the capture folder.
   fs::create_directories(dir / "cap");
   std::ofstream(dir / "cap" / "capture.json") << "{}";
-  expectOneLineError(run("process " + (dir / "cap").string() + " --out " + (dir / "cap" / "capture.json").string()), "is an input");
+  expectOneLineError(run("process " + (dir / "cap").string() + " --out " + (dir / "cap" / "capture.json").string()), "is inside the capture folder");
   EXPECT_EQ(fs::file_size(dir / "cap" / "capture.json"), 2u);
   EXPECT_EQ(fs::file_size(lf), size);
   std::ifstream notes(dir / "notes.txt");

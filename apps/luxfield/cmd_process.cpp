@@ -52,6 +52,8 @@ size_t keptParts(const fs::path& work) {
 }
 
 void runProcess(const ProcessArgs& a) {
+  // The light field and its work folder (FILE.work beside it) stay out of the capture folder.
+  checkOutsideFolder(a.out, a.dir, "--out", "the capture folder");
   checkNotAnInput(a.out, captureFiles(a.dir));
   checkLightFieldOutput(a.out);
   // The checks of `luxfield check` that need no pixels first: an error refuses the folder, a
@@ -208,6 +210,7 @@ void runCalibrate(const CalibrateArgs& a) {
   const CaptureCheck check = checkedCapture(a.dir);
   const CaptureSpec& spec = *check.spec;
   const ReferenceSpec ref = readReference(a.reference, spec);
+  checkOutsideFolder(a.out, a.dir, "--out", "the capture folder");
   checkNotAnInput(fs::path(a.out) / "capture.json", captureFiles(a.dir));
   const CalibrationResult r = calibrateCapture(spec, ref);
   writeCalibratedCapture(spec, ref, r, a.out);

@@ -31,6 +31,20 @@ void checkOutputFile(const fs::path& path) {
     fail("{}: folder '{}' is not writable ({})", path.string(), dir.string(), std::strerror(errno));
 }
 
+void checkOutsideFolder(const fs::path& output, const fs::path& folder, const std::string& option, const std::string& what) {
+  std::error_code ec;
+  const fs::path inside = fs::weakly_canonical(fs::absolute(folder, ec), ec);
+  if (ec || inside.empty()) return;  // a folder that cannot be resolved is refused by its reader
+  const fs::path out = fs::weakly_canonical(fs::absolute(output, ec), ec);
+  if (ec) return;
+  auto o = out.begin();
+  for (auto f = inside.begin(); f != inside.end(); ++f, ++o) {
+    if (f->empty()) continue;  // a trailing separator
+    if (o == out.end() || *o != *f) return;
+  }
+  fail("{}: {} is inside {} {}: luxfield never writes into it (write beside it)", option, output.string(), what, folder.string());
+}
+
 void checkNotAnInput(const fs::path& output, const std::vector<fs::path>& inputs, const std::string& option) {
   std::error_code ec;
   const fs::path out = fs::weakly_canonical(output, ec);

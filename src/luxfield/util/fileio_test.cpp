@@ -61,4 +61,26 @@ TEST_F(FileIo, ClearErrorsForImpossibleOutputs) {
   EXPECT_THROW(readTextFile(dir / "nope"), Error);
 }
 
+// Nothing is written into a capture folder (issue 39, class 6): the light field, its work folder
+// and a calibrated capture are refused there, also through a symbolic link or "..", and allowed
+// beside it (a sibling whose name starts alike included).
+TEST_F(FileIo, OutputsInsideAFolderAreRefusedAsResolvedPaths) {
+  const fs::path capture = dir / "capture";
+  fs::create_directories(capture / "views");
+  fs::remove(dir / "link");
+  fs::create_directory_symlink(capture, dir / "link");
+  for (const fs::path& out : {capture / "lamp.lf.exr", capture / "views" / ".." / "lamp.lf.exr", dir / "link" / "lamp.lf.exr",
+                              capture / "sub" / "deeper"}) {
+    try {
+      checkOutsideFolder(out, capture, "--out", "the capture folder");
+      ADD_FAILURE() << out << " accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("--out: " + out.string() + " is inside the capture folder"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NO_THROW(checkOutsideFolder(dir / "lamp.lf.exr", capture, "--out", "the capture folder"));
+  EXPECT_NO_THROW(checkOutsideFolder(dir / "capture2" / "lamp.lf.exr", capture, "--out", "the capture folder"));
+  EXPECT_NO_THROW(checkOutsideFolder(dir / "capture.lf.exr", capture / "", "--out", "the capture folder"));
+}
+
 }  // namespace luxfield
