@@ -585,6 +585,14 @@ TEST_F(Cli, UnboundedWorkIsRefusedUpFront) {
                          (dir / "x.exr").string()),
                      "--photons: 2000000000 direct, 2000000000 global and 500000000 caustic photons need about 504 GB");
   EXPECT_FALSE(fs::exists(dir / "x.exr"));
+  // import's grid named by its option (a geometry error named none): a step of 1000 m for a 10 mm
+  // footprint, and a distance beyond the geometry's 1000 m.
+  const std::string rays = (fs::path(LUXFIELD_TEST_DATA) / "tm25" / "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY").string();
+  expectOneLineError(run("import " + rays + " --spacing 1000m --out " + (dir / "i.lf.exr").string()),
+                     "--spacing: 1e+06 mm is more than 4 times the rays' footprint on S");
+  expectOneLineError(run("import " + rays + " --distance 1e6m --out " + (dir / "i.lf.exr").string()),
+                     "--spacing, --views, --distance: geometry: d (distance S to M) must be a positive length of at most 1000 m, got 1e+06 m");
+  EXPECT_FALSE(fs::exists(dir / "i.lf.exr"));
 }
 
 // issue 16: plan, the budget and the study on the command line.

@@ -130,7 +130,13 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
   }
   // Spacing and views.
   double du = 0;
-  if (o.spacing > 0) du = o.spacing;
+  if (o.spacing > 0) {
+    // A grid step many times the footprint measures nothing (1000 m for a 2 mm LED ended in a
+    // geometry error naming no option).
+    if (o.spacing > 4 * fMax)
+      failParameter("spacing", "{:g} mm is more than 4 times the rays' footprint on S ({:g} mm across)", 1e3 * o.spacing, 1e3 * fMax);
+    du = o.spacing;
+  }
   else if (o.viewsX > 0) du = std::max(fu / std::max(1, o.viewsX - 1), o.viewsY > 0 ? fv / std::max(1, o.viewsY - 1) : 0.0);
   else du = fMax / ns;
   g.du = g.dv = du;
@@ -154,7 +160,7 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
   g.W = 2 * static_cast<int>(std::ceil((g.d * plan.slopeX + (0.5 * support) * du) / g.ds)) + 2;
   g.H = 2 * static_cast<int>(std::ceil((g.d * plan.slopeY + (0.5 * support) * du) / g.dt)) + 2;
   g.mCentre = {g.centre.x + slopeCx * g.d, g.centre.y + slopeCy * g.d};
-  g.validate();
+  withContext("the geometry planned from the rays and --spacing, --views, --distance", [&] { g.validate(); });
   const double coefficients = static_cast<double>(g.viewCount()) * g.W * g.H;
   plan.raysPerCoefficient = static_cast<double>(rays.size()) * (1 - plan.backwardShare - plan.steepShare) *
                             support * support / coefficients;

@@ -10,8 +10,7 @@ namespace {
 
 void checkLength(double v, const char* name, bool allowZero = false) {
   if (!std::isfinite(v) || (allowZero ? v < 0 : v <= 0) || v > 1e3)
-    fail("geometry: {} must be a {} length in metres, got {}", name,
-         allowZero ? "non-negative" : "positive", v);
+    fail("geometry: {} must be a {} length of at most 1000 m, got {:g} m", name, allowZero ? "non-negative" : "positive", v);
 }
 
 }  // namespace
