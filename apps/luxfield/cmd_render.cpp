@@ -81,62 +81,68 @@ void runRender(const RenderArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   PhotonRenderStats stats;
   int64_t nonFinite = 0;
-  // One render per seed (seed, seed + 1, ...); the image is their mean.
-  auto renderOnce = [&](uint64_t seed) -> Image {
-  if (a.integrator == "path") {
-    PathOptions o;
-    o.spp = a.spp;
-    o.maxDepth = a.maxDepth;
-    o.seed = seed;
-    PathRenderStats ps;
-    Image img = renderPath(*scene, o, &ps);
-    nonFinite += ps.nonFinite;
-    return img;
-  } else {
-    PhotonRenderOptions o;
+  // The options are read once; each seed (seed, seed + 1, ...) renders with them, and the image
+  // is the renders' mean.
+  PathOptions pathOptions;
+  pathOptions.spp = a.spp;
+  pathOptions.maxDepth = a.maxDepth;
+  PhotonRenderOptions po;
+  if (a.integrator == "photonmap") {
     if (a.photons < 1) fail("--photons: at least 1");
-    o.photons.direct = a.photons;
-    o.photons.global = a.globalPhotons >= 0 ? a.globalPhotons : a.photons;
-    o.photons.caustic = a.causticPhotons >= 0 ? a.causticPhotons : a.photons / 4;
+    po.photons.direct = a.photons;
+    po.photons.global = a.globalPhotons >= 0 ? a.globalPhotons : a.photons;
+    po.photons.caustic = a.causticPhotons >= 0 ? a.causticPhotons : a.photons / 4;
     {
       // The maps' memory, estimated before any photon is traced: 48 bytes a stored photon (its
       // node and record), one stored direct or caustic photon per emitted one at most, about four
       // global ones (the bounces of a bright room). A request beyond 80 % of this machine's memory
       // is refused, naming the options, instead of tracing for hours and then failing.
-      const double stored = static_cast<double>(o.photons.direct) + static_cast<double>(o.photons.caustic) +
-                            4.0 * static_cast<double>(o.photons.global);
+      const double stored = static_cast<double>(po.photons.direct) + static_cast<double>(po.photons.caustic) +
+                            4.0 * static_cast<double>(po.photons.global);
       const double bytes = 48 * stored, memory = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
       if (memory > 0 && bytes > 0.8 * memory)
         fail("--photons: {} direct, {} global and {} caustic photons need about {:.0f} GB for their maps, more than this machine's "
              "{:.0f} GB allow (give fewer --photons or --global-photons)",
-             o.photons.direct, o.photons.global, o.photons.caustic, bytes / 1e9, memory / 1e9);
+             po.photons.direct, po.photons.global, po.photons.caustic, bytes / 1e9, memory / 1e9);
     }
-    o.direct = parseDirectMode(a.direct);
-    o.density.k = a.k;
-    o.density.kernel = parseDensityKernel(a.kernel);
-    o.density.maxRadius = parsePositiveLength(a.radius, "--radius");
-    if (!a.directRadius.empty()) o.directRadius = parsePositiveLength(a.directRadius, "--direct-radius");
-    o.density.tangentPlane = !a.plainDistance;
-    o.density.minNormalCos = a.normalCos;
-    o.density.oneSided = !a.twoSided;
-    o.spp = a.spp;
-    o.gatherRays = a.gather;
-    o.lightSamples = a.lightSamples;
-    o.finalGather = !a.noFinalGather;
-    o.edgeCorrection = !a.noEdgeCorrection;
-    o.photonNumbers = parsePhotonNumbers(a.photonNumbers);
-    if (o.photonNumbers == PhotonNumbers::QuasiRandom && o.density.kernel == DensityKernel::Box && !quiet())
+    po.direct = parseDirectMode(a.direct);
+    po.density.k = a.k;
+    po.density.kernel = parseDensityKernel(a.kernel);
+    po.density.maxRadius = parsePositiveLength(a.radius, "--radius");
+    if (!a.directRadius.empty()) po.directRadius = parsePositiveLength(a.directRadius, "--direct-radius");
+    po.density.tangentPlane = !a.plainDistance;
+    po.density.minNormalCos = a.normalCos;
+    po.density.oneSided = !a.twoSided;
+    po.spp = a.spp;
+    po.gatherRays = a.gather;
+    po.lightSamples = a.lightSamples;
+    po.finalGather = !a.noFinalGather;
+    po.edgeCorrection = !a.noEdgeCorrection;
+    po.photonNumbers = parsePhotonNumbers(a.photonNumbers);
+    if (po.photonNumbers == PhotonNumbers::QuasiRandom && po.density.kernel == DensityKernel::Box && !quiet())
       std::fprintf(stderr, "luxfield: note: the box kernel reads quasi-random photons about 1/(2k) low (%.1f %% at --k %d); "
                            "--kernel epanechnikov reads them without bias (docs/PHOTONS.md)\n",
-                   50.0 / o.density.k, o.density.k);
-    o.irradiancePoints = static_cast<size_t>(a.irradiancePoints);
-    o.irradianceGlobalShare = a.irradianceGlobalShare;
+                   50.0 / po.density.k, po.density.k);
+    po.irradiancePoints = static_cast<size_t>(a.irradiancePoints);
+    po.irradianceGlobalShare = a.irradianceGlobalShare;
+    po.maxDepth = a.maxDepth;
+  }
+  auto renderOnce = [&](uint64_t seed) -> Image {
+    if (a.integrator == "path") {
+      PathOptions o = pathOptions;
+      o.seed = seed;
+      PathRenderStats ps;
+      Image img = renderPath(*scene, o, &ps);
+      nonFinite += ps.nonFinite;
+      return img;
+    }
+    PhotonRenderOptions o = po;
     o.seed = seed;
-    o.maxDepth = a.maxDepth;
     PhotonRenderStats one;
     Image img = renderPhotonMap(*scene, o, &one);
-    if (stats.emitted == 0) stats = one;
-    else {
+    if (stats.emitted == 0) {
+      stats = one;
+    } else {
       stats.tableSeconds += one.tableSeconds;
       stats.emitSeconds += one.emitSeconds;
       stats.emitted += one.emitted;
@@ -145,7 +151,6 @@ void runRender(const RenderArgs& a) {
     }
     nonFinite += one.nonFinite;
     return img;
-  }
   };
   // With several seeds, their mean and its noise (the halves' difference, region by region).
   SeededRender seeded = renderWithSeeds(renderOnce, a.seeds, a.seed);

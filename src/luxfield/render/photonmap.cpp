@@ -583,24 +583,16 @@ class PhotonRenderer {
                  bool edges = false) const {
     thread_local PhotonMap::Neighbours nb;
     thread_local std::vector<uint8_t> keep;
-    if (!edges) {
-      map.nearest(h.p, frame.n, d, nb);
-      if (nb.index.empty() || !(nb.radius2 > 0)) return {};
-      Color sum;
-      for (size_t j = 0; j < nb.index.size(); ++j)
-        sum += h.material->eval(wo, frame.toLocal(-map.direction(nb.index[j])), h.uv) * map.power(nb.index[j]) *
-               PhotonMap::kernelWeight(d.kernel, nb.dist2[j], nb.radius2);
-      return sum / (kPi * nb.radius2);
-    }
-    // Photons of this surface only: those of a face meeting it at an edge (the top face above the
-    // front face of a block, a wall beside the floor) would otherwise be moved onto the tangent
-    // plane and counted as this surface's light beyond its edge (+38 % in the pixel row below a
-    // block's lit top edge, TheDirectMapAgreesWithThePathTracerBelowAConvexEdge).
+    // At edges, photons of this surface only: those of a face meeting it at an edge (the top face
+    // above the front face of a block, a wall beside the floor) would otherwise be moved onto the
+    // tangent plane and counted as this surface's light beyond its edge (+38 % in the pixel row
+    // below a block's lit top edge, TheDirectMapAgreesWithThePathTracerBelowAConvexEdge).
     DensityOptions own = d;
-    own.minNormalCos = std::max(d.minNormalCos, kSameSurfaceCos);
+    if (edges) own.minNormalCos = std::max(d.minNormalCos, kSameSurfaceCos);
     map.nearest(h.p, frame.n, own, nb);
     if (nb.index.empty() || !(nb.radius2 > 0)) return {};
-    const double share = edgeShare(map, nb, h, frame, own, keep);
+    keep.clear();
+    const double share = edges ? edgeShare(map, nb, h, frame, own, keep) : 1.0;
     Color sum;
     for (size_t j = 0; j < nb.index.size(); ++j) {
       if (!keep.empty() && !keep[j]) continue;
