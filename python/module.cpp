@@ -44,10 +44,53 @@ nlohmann::json toJson(const py::handle& o) {
   return parseJsonText(py::module_::import("json").attr("dumps")(o).cast<std::string>(), "a Python value");
 }
 
+// Arguments of the wrong type raise TypeError naming the parameter and what it got (never
+// pybind11's "Unable to cast"); values of the right type but out of range raise luxfield.Error.
+[[noreturn]] void typeError(const py::handle& v, const char* what, const char* expected) {
+  throw py::type_error(fmt::format("{}: expected {}, got {} {}", what, expected,
+                                   py::str(py::type::handle_of(v).attr("__name__")).cast<std::string>(),
+                                   py::repr(v).cast<std::string>()));
+}
+
+// A real number: a Python or numpy int or float (not a bool, not a string).
+double real(const py::handle& v, const char* what, const char* expected = "a number") {
+  if (v.is_none() || py::isinstance<py::bool_>(v) || py::isinstance<py::str>(v) || !PyNumber_Check(v.ptr()))
+    typeError(v, what, expected);
+  const double x = PyFloat_AsDouble(v.ptr());
+  if (x == -1.0 && PyErr_Occurred()) {
+    PyErr_Clear();
+    fail("{}: {} is beyond a double", what, py::repr(v).cast<std::string>());
+  }
+  return x;
+}
+
+// A whole number in [lo, hi]: a Python or numpy integer (a float, even 3.0, is a TypeError).
+int integer(const py::handle& v, const char* what, long long lo, long long hi) {
+  if (v.is_none() || py::isinstance<py::bool_>(v) || !PyIndex_Check(v.ptr())) typeError(v, what, "an integer");
+  int overflow = 0;
+  const py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(v.ptr()));
+  if (!index) throw py::error_already_set();
+  const long long n = PyLong_AsLongLongAndOverflow(index.ptr(), &overflow);
+  if (overflow != 0 || n < lo || n > hi) fail("{}: {} is outside {} .. {}", what, py::repr(v).cast<std::string>(), lo, hi);
+  return static_cast<int>(n);
+}
+
+// f's errors under the keyword's name ("method: unknown ground truth 'abc' ...").
+template <typename F>
+auto named(const char* key, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const ParameterError& e) {
+    throw ParameterError(key, e.problem());  // the library's name for it is not the keyword's
+  } catch (const Error& e) {
+    throw ParameterError(key, e.what());
+  }
+}
+
 // A length: a number of metres or a string with its unit ("30mm").
 double length(const py::handle& v, const char* what) {
   if (py::isinstance<py::str>(v)) return parseLength(v.cast<std::string>(), what);
-  const double x = v.cast<double>();
+  const double x = real(v, what, "a length (metres, or a string such as '30mm')");
   if (!std::isfinite(x)) fail("{}: must be finite, got {}", what, x);
   return x;
 }
@@ -62,18 +105,19 @@ std::pair<double, double> size2(const py::handle& v, const char* what) {
   if (py::isinstance<py::sequence>(v)) {
     const auto seq = v.cast<py::sequence>();
     if (seq.size() != 2) fail("{}: give one length or two", what);
+    // "1.2m" is one length; ["1.2m", "0.8m"] two.
     return {length(seq[0], what), length(seq[1], what)};
   }
   const double x = length(v, what);
   return {x, x};
 }
 std::pair<int, int> res2(const py::handle& v) {
-  if (py::isinstance<py::sequence>(v)) {
+  if (py::isinstance<py::sequence>(v) && !py::isinstance<py::str>(v)) {
     const auto seq = v.cast<py::sequence>();
     if (seq.size() != 2) fail("res: give one count of pixels or two");
-    return {seq[0].cast<int>(), seq[1].cast<int>()};
+    return {integer(seq[0], "res", 1, kMaxImageSide), integer(seq[1], "res", 1, kMaxImageSide)};
   }
-  const int n = v.cast<int>();
+  const int n = integer(v, "res", 1, kMaxImageSide);
   return {n, n};
 }
 
@@ -159,8 +203,8 @@ void bindLightField(py::module_& mod) {
       .def_static(
           "open",
           [](const std::string& path, const std::string& storage, const std::string& reconstruction) {
-            const StorageKind kind = parseStorageKind(storage);
-            const FieldReconstruction r = parseFieldReconstruction(reconstruction);
+            const StorageKind kind = named("storage", [&] { return parseStorageKind(storage); });
+            const FieldReconstruction r = named("reconstruction", [&] { return parseFieldReconstruction(reconstruction); });
             py::gil_scoped_release release;
             return PyLightField{std::make_shared<const LightField>(readLightField(path, kind, r)), path, r};
           },
@@ -224,7 +268,7 @@ void bindLightField(py::module_& mod) {
       .def(
           "radiance",
           [](const PyLightField& s, const Doubles& origins, const Doubles& directions, const std::string& method) {
-            const Reconstruction r = parseReconstruction(method);
+            const Reconstruction r = named("method", [&] { return parseReconstruction(method); });
             const LightField& lf = *s.lf;
             const bool clamp = s.reconstruction != FieldReconstruction::Signed;
             return colorRows(radianceOf(
@@ -242,7 +286,7 @@ void bindLightField(py::module_& mod) {
           [](const PyLightField& s, const py::object& distance, const py::object& size, const py::object& res,
              const std::string& method, const py::object& centre) {
             ProjectionSpec p = plane(distance, size, res, centre);
-            p.method = parseReconstruction(method);
+            p.method = named("method", [&] { return parseReconstruction(method); });
             p.clamp = s.reconstruction != FieldReconstruction::Signed;
             Image img;
             {
@@ -258,7 +302,8 @@ void bindLightField(py::module_& mod) {
 
   py::class_<PySampler>(mod, "EmissionSampler", "Constant-time importance sampling of a light field's emission (docs/SAMPLING.md).")
       .def(py::init([](const PyLightField& lf, const std::string& lookup, const std::string& cell, const std::string& layout) {
-             const SamplerOptions o{parseLookup(lookup), parseCellSampling(cell), parseTableLayout(layout)};
+             const SamplerOptions o{named("lookup", [&] { return parseLookup(lookup); }), named("cell", [&] { return parseCellSampling(cell); }),
+                                   named("layout", [&] { return parseTableLayout(layout); })};
              if (lf.reconstruction == FieldReconstruction::Signed)
                fail("light_field: opened with reconstruction='signed', whose negative radiance photons cannot carry; "
                     "open it 'nonnegative' (the default) or 'clamped'");
@@ -477,7 +522,7 @@ void bindLuminaires(py::module_& mod) {
              double accuracy, const std::string& method, uint64_t seed, const py::object& centre) {
             GroundTruthSpec gt;
             gt.plane = plane(distance, size, res, centre);
-            gt.method = parseGroundTruthMethod(method);
+            gt.method = named("method", [&] { return parseGroundTruthMethod(method); });
             gt.targetRelativeRmse = accuracy;
             gt.seed = seed;
             GroundTruthResult r;
@@ -500,6 +545,9 @@ void bindLuminaires(py::module_& mod) {
           std::replace(key.begin(), key.end(), '_', '-');
           j[key] = toJson(v);
         }
+        const auto& known = luminaireRegistry();
+        if (std::none_of(known.begin(), known.end(), [&](const auto& e) { return e.name == name; }))
+          named("name", [&] { return makeLuminaire(name, j); });  // the registry's message, under the keyword
         py::gil_scoped_release release;
         return PyLuminaire{std::shared_ptr<const Luminaire>(makeLuminaire(name, j))};
       },
@@ -520,7 +568,11 @@ void bindCli(py::module_& mod) {
       "run",
       [](const std::vector<std::string>& args) {
         py::gil_scoped_release release;
-        cli::run(args);
+        try {
+          cli::run(args);
+        } catch (const ParameterError& e) {
+          throw Error(cli::errorMessage(e));  // the CLI's message: the --flag
+        }
       },
       "args"_a,
       "Runs one luxfield command line (the arguments after 'luxfield'), in this process. Errors raise luxfield.Error "
@@ -556,6 +608,8 @@ PYBIND11_MODULE(_core, m) {
       if (p) std::rethrow_exception(p);
     } catch (const Interrupted&) {
       if (!PyErr_Occurred()) PyErr_SetNone(PyExc_KeyboardInterrupt);
+    } catch (const ParameterError& e) {
+      error(e.what());  // the keyword's name, not the CLI's --flag
     } catch (const Error& e) {
       error(cli::errorMessage(e).c_str());
     } catch (const CLI::CallForHelp&) {
@@ -565,7 +619,7 @@ PYBIND11_MODULE(_core, m) {
     }
   });
   m.def("set_quiet", &setQuiet, "quiet"_a, "Progress bars off (True, the default in Python) or on.");
-  m.def("set_threads", &setThreadCount, "threads"_a, "Worker threads (0 = all cores).");
+  m.def("set_threads", [](int threads) { python::named("threads", [&] { setThreadCount(threads); }); }, "threads"_a, "Worker threads (0 = all cores).");
   python::bindLightField(m);
   python::bindFormats(m);
   python::bindLuminaires(m);

@@ -197,6 +197,17 @@ TEST_F(Capture, EveryMalformedFolderNamesTheFile) {
          j["screen"] = {{"albedo", 0.8}, {"size", {"5mm", "5mm"}}};
        }},
       {"invalid JSON", "capture.json", [](const fs::path& d, nlohmann::json&) { std::ofstream(d / "capture.json") << "{ nope"; }},
+      {"an absurd distance", "geometry.distance", [](const fs::path&, nlohmann::json& j) { j["geometry"]["distance"] = "1e7m"; }},
+      {"an absurd gap", "geometry.gap", [](const fs::path&, nlohmann::json& j) { j["geometry"]["gap"] = "1e9m"; }},
+      {"responseCurve is the capture.json", "camera.responseCurve",
+       [](const fs::path&, nlohmann::json& j) { j["camera"]["responseCurve"] = "capture.json"; }},
+      {"responseCurve that does not rise", "camera.responseCurve", [](const fs::path& d, nlohmann::json& j) {
+         nlohmann::json curve = {{"format", "luxfield-response"}, {"version", 1}, {"method", "debevec"}, {"levels", 256}};
+         curve["linear"] = nlohmann::json::array();
+         for (int z = 0; z < 256; ++z) curve["linear"].push_back({1.0, 1.0, 1.0});
+         std::ofstream(d / "flat.json") << curve.dump();
+         j["camera"]["responseCurve"] = "flat.json";
+       }},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
@@ -206,6 +217,8 @@ TEST_F(Capture, EveryMalformedFolderNamesTheFile) {
     nlohmann::json j = original;
     c.mutate(dir, j);
     if (j != original) writeTextFileAtomic(dir / "capture.json", j.dump(1));
+    // `check` reports whatever `process` refuses.
+    EXPECT_FALSE(checkCapture(dir).ok()) << "check passed what process refuses";
     try {
       processCapture(readCapture(dir), {});
       ADD_FAILURE() << "accepted";
@@ -221,6 +234,72 @@ TEST_F(Capture, EveryMalformedFolderNamesTheFile) {
     }
   }
   EXPECT_THROW(readCapture(root / "nothing-here"), Error);
+}
+
+// Setup B's refusals of `process` are `check`'s errors too (process/capture.h preflightCapture):
+// reference points that are collinear or repeated, a window outside the camera image, a camera
+// model that puts it there.
+TEST_F(Capture, CheckReportsWhatProcessRefusesInSetupB) {
+  const SimulationSpec spec = spanSpec(Setup::B);
+  const SpanLuminaire lum = spanLuminaire(Setup::B);
+  CameraSimSpec cam;
+  cam.width = cam.height = 120;
+  cam.oversample = 1;
+  cam.exposures = 2;
+  const fs::path good = root / "good";
+  writeSimulatedCapture(lum, spec, cam, good);
+  ASSERT_TRUE(checkCapture(good, {.pixels = false}).ok());
+  const nlohmann::json original = nlohmann::json::parse(readTextFile(good / "capture.json"));
+  auto corners = [](nlohmann::json& j, nlohmann::json points) {
+    j["camera"].erase("referencePoints");
+    j["camera"]["screenCorners"] = std::move(points);
+  };
+  struct Case {
+    std::string name, expect;
+    std::function<void(nlohmann::json&)> mutate;
+  };
+  const std::vector<Case> cases = {
+      {"collinear corners", "camera.screenCorners",
+       [&](nlohmann::json& j) { corners(j, {{10, 10}, {50, 50}, {90, 90}, {110, 110}}); }},
+      {"a repeated corner", "camera.screenCorners",
+       [&](nlohmann::json& j) { corners(j, {{10, 110}, {10, 110}, {110, 10}, {10, 10}}); }},
+      {"collinear reference points", "camera.referencePoints", [](nlohmann::json& j) {
+         j["camera"].erase("screenCorners");
+         j["camera"]["referencePoints"] = nlohmann::json::array();
+         for (int i = 0; i < 5; ++i)
+           j["camera"]["referencePoints"].push_back({{"image", {10 + 20 * i, 10 + 20 * i}},
+                                                     {"screen", {fmt::format("{}mm", 2 * i), fmt::format("{}mm", 2 * i)}}});
+       }},
+      {"the window beyond the image", "outside the",
+       [&](nlohmann::json& j) { corners(j, {{-400, 520}, {520, 520}, {520, -400}, {-400, -400}}); }},
+      {"a distortion that folds the image", "distortion", [](nlohmann::json& j) { j["camera"]["intrinsics"]["k1"] = -1e5; }},
+      {"a distortion that folds outside the points", "camera.intrinsics", [](nlohmann::json& j) {
+         // The model r (1 + k1 r^2) folds at r = 1 / sqrt(-3 k1), whose image is 2/3 of that: put it between the
+         // farthest reference point (0.08820 focal lengths from the principal point) and the image's corner (0.08891).
+         const double fold = 1.5 * 0.08855;
+         j["camera"]["intrinsics"]["k1"] = -1 / (3 * fold * fold);
+         j["camera"]["intrinsics"]["k2"] = 0;
+       }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const fs::path dir = root / "bad";
+    fs::remove_all(dir);
+    fs::copy(good, dir, fs::copy_options::recursive);
+    nlohmann::json j = original;
+    c.mutate(j);
+    writeTextFileAtomic(dir / "capture.json", j.dump(1));
+    std::string refused;
+    try {
+      processCapture(readCapture(dir), {});
+    } catch (const Error& e) {
+      refused = e.what();
+    }
+    EXPECT_NE(refused.find(c.expect), std::string::npos) << (refused.empty() ? "process accepted" : refused);
+    const CaptureCheck r = checkCapture(dir, {.pixels = false});
+    ASSERT_FALSE(r.ok()) << "check passed what process refuses: " << refused;
+    EXPECT_NE(r.errors.front().line().find(c.expect), std::string::npos) << r.errors.front().line();
+  }
 }
 
 // Issue 22: `luxfield check` (process/check.h) passes a good capture and finds what processing
@@ -445,6 +524,74 @@ TEST_F(Capture, CalibrateFindsTheTrueGainFromAReference) {
     const LightField direct = simulate(lum, spec);
     EXPECT_NEAR(processed.totalFlux()[1] / direct.totalFlux()[1], 1, 0.01);
     EXPECT_EQ(processed.info().unit, "W/m^2");
+  }
+}
+
+}  // namespace luxfield
+
+namespace luxfield {
+
+// calibrate reads its reference as check reads a capture: a bracket of one exposure given three
+// times (the gain came out 75 % low), an irradiance of 1e-300 or 1e300 W/m^2 (inf or null in
+// the written capture.json), dark frames brighter than the exposures (a negative gain) are
+// refused naming reference.json and the key; a capture's camera.gain of 1e-300 too.
+TEST_F(Capture, CalibrateRefusesAReferenceThatCannotGiveAGain) {
+  const SimulationSpec spec = spanSpec(Setup::A);
+  const SpanLuminaire lum = spanLuminaire(Setup::A);
+  CameraSimSpec cam;
+  cam.width = cam.height = 40;
+  cam.oversample = 1;
+  cam.blackLevel = 12;
+  cam.referenceDir = root / "reference";
+  writeSimulatedCapture(lum, spec, cam, root / "capture");
+  nlohmann::json j = nlohmann::json::parse(readTextFile(root / "capture" / "capture.json"));
+  j["camera"].erase("gain");
+  writeTextFileAtomic(root / "capture" / "capture.json", j.dump(1));
+  const CaptureSpec capture = readCapture(root / "capture");
+  const nlohmann::json original = nlohmann::json::parse(readTextFile(cam.referenceDir / "reference.json"));
+  ASSERT_TRUE(original.contains("darkFrames"));
+  ASSERT_NO_THROW(calibrateCapture(capture, readReference(cam.referenceDir, capture)));
+  struct Case {
+    std::string name, expect;
+    std::function<void(const fs::path&, nlohmann::json&)> mutate;
+  };
+  const std::vector<Case> cases = {
+      {"one exposure three times", "exposures: the same exposure twice", [](const fs::path&, nlohmann::json& r) {
+         for (auto& e : r["exposures"]) e["time"] = r["exposures"][0]["time"];
+       }},
+      {"an irradiance of 1e-300", "irradiance: must be between", [](const fs::path&, nlohmann::json& r) { r["irradiance"] = 1e-300; }},
+      {"an irradiance of 1e300", "irradiance: must be between", [](const fs::path&, nlohmann::json& r) { r["irradiance"] = 1e300; }},
+      {"dark frames brighter than the exposures", "dark frames", [](const fs::path& d, nlohmann::json& r) {
+         for (const auto& f : r["darkFrames"]) writePng(d / f["file"].get<std::string>(), Image(40, 40, 3, 0.9f));
+       }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const fs::path dir = root / "bad";
+    fs::remove_all(dir);
+    fs::copy(cam.referenceDir, dir, fs::copy_options::recursive);
+    nlohmann::json r = original;
+    c.mutate(dir, r);
+    writeTextFileAtomic(dir / "reference.json", r.dump(1));
+    try {
+      const CalibrationResult result = calibrateCapture(capture, readReference(dir, capture));
+      ADD_FAILURE() << "accepted, gain " << result.gain;
+    } catch (const Error& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(c.expect), std::string::npos) << msg;
+      EXPECT_NE(msg.find("reference.json"), std::string::npos) << msg;
+    }
+  }
+  // A capture's gain whose quotient overflows.
+  for (const double gain : {1e-300, 1e300}) {
+    j["camera"]["gain"] = gain;
+    writeTextFileAtomic(root / "capture" / "capture.json", j.dump(1));
+    try {
+      (void)readCapture(root / "capture");
+      ADD_FAILURE() << "accepted camera.gain " << gain;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("camera.gain: must be between"), std::string::npos) << e.what();
+    }
   }
 }
 

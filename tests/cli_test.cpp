@@ -361,10 +361,18 @@ TEST_F(Cli, WriteCaptureThenProcess) {
     EXPECT_TRUE(fs::exists(r + ".work"));
     EXPECT_FALSE(fs::exists(r));
     expectOneLineError(run("process " + cap + " --out " + r), "holds");  // nothing thrown away by accident
+    std::ofstream(r + ".work/notes.txt") << "a user's file";  // removing the finished folder keeps it
     const Result resumed = run("process " + cap + " --resume --json --out " + r);
     ASSERT_EQ(resumed.status, 0) << resumed.err;
     EXPECT_GE(nlohmann::json::parse(resumed.out)["resumed"].get<int>(), 7);
-    EXPECT_FALSE(fs::exists(r + ".work"));
+    EXPECT_TRUE(fs::exists(r + ".work/notes.txt"));
+    EXPECT_EQ(std::distance(fs::directory_iterator(r + ".work"), fs::directory_iterator()), 1);
+    fs::remove_all(r + ".work");
+    // A run refused before any work (a half-pixel window shift) leaves no work folder behind, so the
+    // corrected command needs no --resume.
+    const std::string h = (dir / "h.lf.exr").string();
+    expectOneLineError(run("process " + cap + " --resolution 7x7 --out " + h), "not an integer");
+    EXPECT_FALSE(fs::exists(h + ".work"));
     auto bytes = [](const std::string& f) {
       std::ifstream in(f, std::ios::binary);
       return std::string(std::istreambuf_iterator<char>(in), {});

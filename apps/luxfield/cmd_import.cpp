@@ -73,12 +73,13 @@ void runImport(const ImportArgs& a) {
   const RayImportPlan plan = planRayImport(rays, o);
   const std::string unit = rayFluxUnit(set) + "/m^2";
   RayImportReport rep;
-  const LightField lf =
-      importRays(rays, plan, o, unit,
-                 fmt::format("{} imported from the TM-25 ray file {} ({} rays)",
-                             set.header.description[0].empty() ? "ray set" : set.header.description[0],
-                             fs::path(a.file).filename().string(), set.size()),
-                 rayFileProvenance(a.file, set), &rep);
+  const LightField lf = withContext(a.file, [&] {
+    return importRays(rays, plan, o, unit,
+                      fmt::format("{} imported from the TM-25 ray file {} ({} rays)",
+                                  set.header.description[0].empty() ? "ray set" : set.header.description[0],
+                                  fs::path(a.file).filename().string(), set.size()),
+                      rayFileProvenance(a.file, set), &rep);
+  });
   writeLightField(a.out, lf);
   const double kept = meanOf3(plan.totalFlux) * (1 - plan.backwardShare - plan.steepShare);
   const double captured = (rep.capturedFlux[0] + rep.capturedFlux[1] + rep.capturedFlux[2]) / 3;

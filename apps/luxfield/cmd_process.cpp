@@ -51,6 +51,28 @@ size_t keptParts(const fs::path& work) {
   return parts;
 }
 
+// A finished work folder: the parts and the marker luxfield wrote (view_MMMM_NNNN_SLIDE.part,
+// their temporary files, luxfield-process-work) are removed, then the folder if nothing else is
+// left in it; anything else someone put there stays, and is named.
+void removeWorkFolder(const fs::path& work) {
+  std::error_code ec;
+  std::vector<fs::path> others;
+  for (const auto& e : fs::directory_iterator(work, ec)) {
+    const std::string name = e.path().filename().string();
+    const bool ours = name == "luxfield-process-work" ||
+                      ((name.rfind("view_", 0) == 0 || name.rfind(".view_", 0) == 0) &&
+                       name.find(".part") != std::string::npos && e.is_regular_file(ec));
+    if (ours) fs::remove(e.path(), ec);
+    else others.push_back(e.path());
+  }
+  if (others.empty()) {
+    fs::remove(work, ec);
+  } else if (!quiet()) {
+    std::fprintf(stderr, "note: %s is kept: it holds %zu files luxfield did not write (%s%s)\n", work.string().c_str(),
+                 others.size(), others.front().filename().string().c_str(), others.size() > 1 ? ", ..." : "");
+  }
+}
+
 void runProcess(const ProcessArgs& a) {
   // The light field and its work folder (FILE.work beside it) stay out of the capture folder.
   checkOutsideFolder(a.out, a.dir, "--out", "the capture folder");
@@ -73,6 +95,9 @@ void runProcess(const ProcessArgs& a) {
   if (!a.resolution.empty()) opt.resolution = parseCountPair(a.resolution, "--resolution");
   // The work folder beside the output keeps every view as it is done (an interrupted run loses
   // nothing with --resume); it is removed once the light field is written.
+  // What process refuses before reading a pixel is refused before the work folder exists: a
+  // corrected command then runs without --resume.
+  preflightCapture(spec, opt, check.cameraWidth, check.cameraHeight);
   const fs::path work = a.out + ".work";
   const fs::path marker = work / "luxfield-process-work";
   if (fs::exists(work)) {
@@ -99,7 +124,7 @@ void runProcess(const ProcessArgs& a) {
     }
   }();
   writeLightField(a.out, lf);
-  fs::remove_all(work);
+  removeWorkFolder(work);
   if (a.json) {
     const nlohmann::json j = {{"out", a.out},           {"views", rep.views},
                               {"images", rep.images},   {"darkFrames", rep.darkFrames},

@@ -258,3 +258,39 @@ def test_render_and_project_commands_return_the_image(tmp_path, synth_path):
     np.testing.assert_array_equal(img, ref)
     p = luxfield.project(synth_path, distance=0.1, size=(0.04, 0.03), res=(32, 24))
     np.testing.assert_allclose(p, luxfield.LightField.open(synth_path).project(0.1, (0.04, 0.03), (32, 24)), rtol=1e-6)
+
+
+BAD_VALUES = [None, float("nan"), float("inf"), 2**31, 2**70, -1, "abc", (1, 2, 3), [], {}, object()]
+
+
+def test_wrong_argument_types_and_ranges_name_the_parameter(synth_path):
+    """Every argument of the bound functions, replaced in turn by a value of the wrong type or range,
+    raises luxfield.Error or TypeError with the parameter's name; never pybind11's "Unable to
+    cast" (a RuntimeError), never a crash. (Issue 39: project(..., res=2**31), res=None, NaN.)"""
+    lf = luxfield.LightField.open(synth_path)
+    lum = luxfield.luminaire("maglite")
+    rays = np.array([[0.0, 0.0, 0.0]]), np.array([[0.0, 0.0, 1.0]])
+    sampler = luxfield.EmissionSampler(lf)
+    calls = [
+        (lf.project, dict(distance=0.3, size=0.2, res=4, method="exact", centre=(0.0, 0.0))),
+        (lum.project, dict(distance=0.3, size=0.2, res=2, accuracy=0.9, method="forward", seed=1, centre=None)),
+        (lf.radiance, dict(origins=rays[0], directions=rays[1], method="exact")),
+        (lum.radiance, dict(origins=rays[0], directions=rays[1])),
+        (sampler.sample, dict(u=np.full((4, 4), 0.5))),
+        (sampler.pdf, dict(origins=rays[0], directions=rays[1])),
+        (luxfield.luminaire, dict(name="maglite")),
+        (luxfield.set_threads, dict(threads=0)),
+    ]
+    for function, good in calls:
+        function(**good)
+        for key in good:
+            for bad in BAD_VALUES:
+                args = dict(good, **{key: bad})
+                try:
+                    function(**args)
+                except (luxfield.Error, TypeError) as e:
+                    message = str(e)
+                    assert "Unable to cast" not in message, (function.__name__, key, bad, message)
+                    assert key in message or "incompatible function arguments" in message, (function.__name__, key, bad, message)
+                except RuntimeError as e:  # pybind11's cast error, or anything else unexplained
+                    raise AssertionError((function.__name__, key, repr(bad), str(e)))

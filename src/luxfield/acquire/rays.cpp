@@ -190,8 +190,16 @@ LightField importRays(const RayList& rays, const RayImportPlan& plan, const RayI
   }
   const MeasuredSlides parts = measureRays(kept, spec);
   std::vector<float> views(parts.positive.size());
-  for (size_t i = 0; i < views.size(); ++i)
+  double largest = 0;
+  for (const Color& f : kept.flux) largest = std::max({largest, f[0], f[1], f[2]});
+  for (size_t i = 0; i < views.size(); ++i) {
     views[i] = static_cast<float>(parts.scalePositive * parts.positive[i] - parts.scaleNegative * parts.negative[i]);
+    // Finite in, finite out: irradiance on M is flux over a pixel's area, which overflows a float
+    // for rays of 1e30 W (the format stores float32).
+    if (!std::isfinite(views[i]))
+      fail("the ray file's flux overflows the light field's float irradiance (its largest ray carries {:g} {}, on M's "
+           "pixels of {}): scale the flux down", largest, unit == "lm/m^2" ? "lm" : "W", formatLength(plan.geometry.ds));
+  }
   const BasisPair pair = makeBasisPair(options.basis);
   LightFieldInfo info;
   info.basis = options.basis;

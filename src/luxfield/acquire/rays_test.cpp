@@ -174,4 +174,29 @@ TEST(ImportRays, BadRaySetsAreRefused) {
   EXPECT_THROW(planRayImport(deep, o), Error);
 }
 
+// Finite in, infinite out: rays of 1e34 W (or one of 1e30 W among a thousand of 1 W) are finite,
+// but their irradiance on M's pixels overflows the light field's floats. Refused with the
+// largest ray's flux, never written as a file that luxfield then refuses to read.
+TEST(ImportRays, FluxThatOverflowsTheLightFieldIsRefused) {
+  for (const bool single : {false, true}) {
+    SCOPED_TRACE(single ? "one ray of 1e30 W" : "rays of 1e34 W");
+    Rng rng(9);
+    RayList rays;
+    for (int i = 0; i < 1000; ++i) {
+      rays.origins.push_back({0.002 * (rng.uniform() - 0.5), 0.002 * (rng.uniform() - 0.5), 0});
+      rays.directions.push_back(normalize(Vec3(0.4 * (rng.uniform() - 0.5), 0.4 * (rng.uniform() - 0.5), 1)));
+      const double f = single ? (i == 500 ? 1e30 : 1.0) : 1e34;
+      rays.flux.push_back({f, f, f});
+    }
+    const RayImportOptions options;
+    const RayImportPlan plan = planRayImport(rays, options);
+    try {
+      (void)importRays(rays, plan, options, "W/m^2", "huge", {});
+      ADD_FAILURE() << "accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(single ? "1e+30 W" : "1e+34 W"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace luxfield

@@ -49,6 +49,26 @@ Vec2 Intrinsics::undistort(Vec2 pixel) const {
   return d * (r / rd);
 }
 
+void Intrinsics::checkInvertible(int width, int height) const {
+  if (k1 == 0 && k2 == 0) return;
+  double farthest = 0;  // the distorted normalised radius of the image's farthest corner
+  for (const Vec2 c : {Vec2{0, 0}, Vec2{static_cast<double>(width), 0}, Vec2{0, static_cast<double>(height)},
+                       Vec2{static_cast<double>(width), static_cast<double>(height)}}) {
+    const Vec2 d = fromIdealPixel(c);
+    farthest = std::max(farthest, std::hypot(d.x, d.y));
+  }
+  // Walk the undistorted radius out until its image reaches that corner: the model must grow
+  // all the way (a fold maps two radii to one pixel).
+  const double step = farthest / 2000;
+  for (double r = 0; r < 1e3 * farthest; r += step) {
+    const double r2 = r * r;
+    if (r * (1 + k1 * r2 + k2 * r2 * r2) >= farthest) return;
+    if (!(1 + 3 * k1 * r2 + 5 * k2 * r2 * r2 > 1e-6))
+      fail("camera: the distortion (k1 {}, k2 {}) folds the image {:.0f} pixels from the principal point, inside the {} x {} "
+           "image", k1, k2, focal * r * (1 + k1 * r2 + k2 * r2 * r2), width, height);
+  }
+}
+
 Vec2 Homography::apply(Vec2 p) const {
   const Eigen::Vector3d q = H * Eigen::Vector3d(p.x, p.y, 1);
   return {q.x() / q.z(), q.y() / q.z()};
@@ -73,9 +93,43 @@ Eigen::Matrix3d normaliser(const std::vector<Vec2>& pts) {
 
 }  // namespace
 
-Homography fitHomography(const std::vector<Vec2>& from, const std::vector<Vec2>& to) {
+// Points that span a plane: four with no three nearly on a line (a triangle of them at least 1 %
+// of the square of their spread), more with a spread in both directions of at least 1 % of the
+// larger. Nearly collinear points still give a well-conditioned system once a lens's distortion
+// is undone, and a map that squeezes the window onto a line.
+namespace {
+
+void checkSpread(const std::vector<Vec2>& points, const char* which) {
+  Vec2 c{0, 0};
+  for (Vec2 p : points) c = c + p;
+  c = c * (1.0 / static_cast<double>(points.size()));
+  double sxx = 0, syy = 0, sxy = 0;
+  for (Vec2 p : points) {
+    const Vec2 d = p - c;
+    sxx += d.x * d.x;
+    syy += d.y * d.y;
+    sxy += d.x * d.y;
+  }
+  const double n = static_cast<double>(points.size()), tr = (sxx + syy) / n, det = (sxx * syy - sxy * sxy) / (n * n);
+  const double disc = std::sqrt(std::max(0.0, tr * tr / 4 - det));
+  const double big = tr / 2 + disc, small = tr / 2 - disc;
+  if (!(big > 0) || !(small > 1e-4 * big)) fail("homography: the {} points are degenerate (collinear or repeated)", which);
+  if (points.size() != 4) return;
+  for (size_t i = 0; i < 4; ++i) {
+    const Vec2 a = points[(i + 1) % 4], b = points[(i + 2) % 4], d = points[(i + 3) % 4];
+    const double area = 0.5 * std::abs((b.x - a.x) * (d.y - a.y) - (b.y - a.y) * (d.x - a.x));
+    if (!(area > 0.01 * tr)) fail("homography: the {} points are degenerate (three of them on a line)", which);
+  }
+}
+
+}  // namespace
+
+Homography fitHomography(const std::vector<Vec2>& from, const std::vector<Vec2>& to, const char* fromName,
+                         const char* toName) {
   if (from.size() != to.size()) fail("homography: {} source and {} target points", from.size(), to.size());
   if (from.size() < 4) fail("homography: needs at least 4 point pairs, got {}", from.size());
+  checkSpread(from, fromName);
+  checkSpread(to, toName);
   const Eigen::Matrix3d Tf = normaliser(from), Tt = normaliser(to);
   const auto n = static_cast<Eigen::Index>(from.size());
   Eigen::MatrixXd A(2 * n, 9);
@@ -129,7 +183,7 @@ ScreenMapping fitScreenMapping(const Intrinsics& K, const std::vector<Vec2>& ima
                                const std::vector<Vec2>& screenPoints) {
   std::vector<Vec2> ideal;
   for (Vec2 p : imagePoints) ideal.push_back(K.toIdealPixel(K.undistort(p)));
-  ScreenMapping m{K, fitHomography(screenPoints, ideal), 0};
+  ScreenMapping m{K, fitHomography(screenPoints, ideal, "screen", "image"), 0};
   double sq = 0;
   for (size_t i = 0; i < imagePoints.size(); ++i) {
     const Vec2 d = m.toImage(screenPoints[i]) - imagePoints[i];

@@ -34,6 +34,8 @@ struct Intrinsics {
   // Distorted pixel -> normalised undistorted coordinates (Newton iteration on the radius).
   // Fails for a pixel outside the range where the model is invertible.
   Vec2 undistort(Vec2 pixel) const;
+  // Fails when the model folds (is not invertible) somewhere inside a width x height image.
+  void checkInvertible(int width, int height) const;
   // The pixel without distortion: f (x, y) + (cx, cy), and back.
   Vec2 toIdealPixel(Vec2 normalised) const { return {focal * normalised.x + cx, focal * normalised.y + cy}; }
   Vec2 fromIdealPixel(Vec2 p) const { return {(p.x - cx) / focal, (p.y - cy) / focal}; }
@@ -55,7 +57,9 @@ struct Homography {
 // Direct linear transform with Hartley's normalisation, from four or more correspondences
 // from[i] -> to[i] (least squares for more than four). Fails when the points are degenerate
 // (three of four on a line, coincident points).
-Homography fitHomography(const std::vector<Vec2>& from, const std::vector<Vec2>& to);
+// fromName, toName: what the points are, for the message when they are degenerate.
+Homography fitHomography(const std::vector<Vec2>& from, const std::vector<Vec2>& to, const char* fromName = "source",
+                         const char* toName = "target");
 
 // Bilinear interpolation of an image at a continuous pixel position (pixel centres at + 0.5);
 // outside the image: false.

@@ -51,9 +51,16 @@ LightFieldGeometry readGeometry(const JsonNode& g, const std::string& basis) {
   G.Nv = views.item(1).integer(1, 4096);
   if (g.has("dualWidth") == g.has("spacing")) g.error("give exactly one of dualWidth and spacing");
   const BasisPair pair = makeBasisPair(basis);
-  G.du = G.dv = g.has("spacing") ? g.at("spacing").length() : g.at("dualWidth").length() / pair.dualWidthInSteps();
-  G.zS = g.at("gap").length();
-  G.d = g.at("distance").length();
+  // The geometry's lengths are at most 1000 m (LightFieldGeometry::validate): refused here
+  // naming the key.
+  auto bounded = [](const JsonNode& n) {
+    const double v = n.length();
+    if (v > 1000) n.error(fmt::format("{} is beyond the geometry's 1000 m", formatLength(v)));
+    return v;
+  };
+  G.du = G.dv = g.has("spacing") ? bounded(g.at("spacing")) : bounded(g.at("dualWidth")) / pair.dualWidthInSteps();
+  G.zS = bounded(g.at("gap"));
+  G.d = bounded(g.at("distance"));
   const JsonNode win = g.at("window");
   if (win.size() != 2) win.error("must be [width, height] with units");
   const JsonNode res = g.at("resolution");
@@ -70,6 +77,16 @@ LightFieldGeometry readGeometry(const JsonNode& g, const std::string& basis) {
   return G;
 }
 
+// The points fit a homography (not collinear, not repeated), with the intrinsics' distortion
+// undone: what `process` and `calibrate` fit, refused here naming the key.
+void checkScreenMapping(const JsonNode& points, const CaptureSpec& c) {
+  try {
+    (void)fitScreenMapping(c.intrinsics, c.imagePoints, c.screenPoints);
+  } catch (const Error& e) {
+    points.error(e.what());
+  }
+}
+
 // Setup B: the points that tie the camera image to the window (its corners or reference points).
 void readScreenPoints(const JsonNode& cam, CaptureSpec& c) {
   if (cam.has("screenCorners") == cam.has("referencePoints"))
@@ -83,6 +100,7 @@ void readScreenPoints(const JsonNode& cam, CaptureSpec& c) {
       c.imagePoints.push_back(pair2(corners.item(i)));
       c.screenPoints.push_back(sc[i]);
     }
+    checkScreenMapping(corners, c);
     return;
   }
   const JsonNode refs = cam.at("referencePoints");
@@ -95,6 +113,7 @@ void readScreenPoints(const JsonNode& cam, CaptureSpec& c) {
     if (s.size() != 2) s.error("must be [x, y] with units, from the window's bottom-left corner");
     c.screenPoints.push_back({s.item(0).signedLength(), s.item(1).signedLength()});
   }
+  checkScreenMapping(refs, c);
 }
 
 // The camera section; the per-shot defaults (aperture, ISO) go to `defaults`.
@@ -118,7 +137,7 @@ ShotDefaults readCamera(const JsonNode& cam, CaptureSpec& c) {
   if (cam.has("smoothness")) c.smoothness = cam.at("smoothness").positive();
   if (cam.has("aperture")) d.aperture = cam.at("aperture").positive();
   if (cam.has("iso")) d.iso = cam.at("iso").positive();
-  if (cam.has("gain")) c.gain = cam.at("gain").positive();
+  if (cam.has("gain")) c.gain = cam.at("gain").between(kMinGain, kMaxGain);
   if (cam.has("blackLevel")) {
     const JsonNode b = cam.at("blackLevel");
     c.blackLevel = b.number();
@@ -133,6 +152,10 @@ ShotDefaults readCamera(const JsonNode& cam, CaptureSpec& c) {
     if (c.responseCurve.empty()) r.error("empty file name");
     if (!fs::is_regular_file(c.dir / c.responseCurve))
       r.error(fmt::format("{} does not exist", (c.dir / c.responseCurve).string()));
+    std::error_code ec;
+    if (fs::equivalent(c.dir / c.responseCurve, c.dir / "capture.json", ec))
+      r.error(fmt::format("\"{}\" is capture.json itself, not a response file (luxfield calibrate writes response.json)",
+                          c.responseCurve.string()));
   }
   c.saturation = cam.has("saturation") ? cam.at("saturation").number() : (linear ? 0.98 : 252);
   // Underexposed: at or below this code; for 8 bits 3 codes above the black level by default.
@@ -248,6 +271,18 @@ std::vector<CaptureShot> readShots(const JsonNode& imgs, const CaptureSpec& c, c
 }
 
 }  // namespace
+
+std::string repeatedExposure(const std::vector<CaptureExposure>& bracket) {
+  std::vector<const CaptureExposure*> order;
+  for (const CaptureExposure& e : bracket) order.push_back(&e);
+  std::sort(order.begin(), order.end(), [](auto* a, auto* b) { return a->relative() < b->relative(); });
+  for (size_t i = 1; i < order.size(); ++i)
+    if (order[i]->relative() / order[i - 1]->relative() < 1.01)
+      return fmt::format("the same exposure twice ({} s at f/{} ISO {}, relative {:.6g}, and {} s at f/{} ISO {}): a bracket "
+                         "needs distinct exposures", order[i - 1]->time, order[i - 1]->aperture, order[i - 1]->iso,
+                         order[i]->relative(), order[i]->time, order[i]->aperture, order[i]->iso);
+  return "";
+}
 
 CaptureSpec readCapture(const fs::path& dir) {
   if (!fs::is_directory(dir)) fail("{}: not a capture folder (no such directory)", dir.string());

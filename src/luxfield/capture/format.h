@@ -89,7 +89,7 @@ struct CaptureSpec {
   bool idealSlides = false;
   ResponseMethod response = ResponseMethod::Debevec;
   double smoothness = 50;
-  double gain = 0;  // 0: relative units
+  double gain = 0;  // 0: relative units; else within [kMinGain, kMaxGain]
   // The code of no light: 8-bit codes (0 .. 255) for a recovered response, the images' own codes
   // for linear ones (0 .. 65535 for 16 bits, the value for float). Subtracted: the linear value
   // of a pixel is 0 at the black level (docs/CAPTURE.md, "Absolute units").
@@ -105,6 +105,14 @@ struct CaptureSpec {
   std::vector<CaptureShot> shots;
   nlohmann::json raw;  // the file as read (kept in the light field's provenance)
 };
+
+// camera.gain's range (merged value per W/m^2): wide enough for any camera, narrow enough that
+// irradiance = value / gain stays far inside a float.
+inline constexpr double kMinGain = 1e-12, kMaxGain = 1e24;
+
+// A bracket's exposures must be distinct (relative exposures at least 1 % apart): "" when they
+// are, else what is repeated ("the same exposure twice (1/8 s at f/8 ISO 100 ...)").
+std::string repeatedExposure(const std::vector<CaptureExposure>& bracket);
 
 // Reads and validates DIR/capture.json: every key, the grid's completeness (each view has the
 // slides its prefilter needs, exactly once), files present, dark frames for every exposure.

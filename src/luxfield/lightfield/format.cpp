@@ -19,6 +19,21 @@
 namespace luxfield {
 namespace {
 
+// A stored field's windows either stay (shift 0: a fixed sensor) or move with their views (the
+// moving window: spacing / pitch pixels per grid step), along each axis with more than one view
+// (docs/FORMAT.md); a header whose shift is anything else places every window somewhere the
+// measurement did not put it.
+void checkStoredShift(const LightFieldGeometry& g) {
+  for (const auto& [axis, views, step, pitch, shift] :
+       {std::tuple{"s", g.Nu, g.du, g.ds, g.sw}, std::tuple{"t", g.Nv, g.dv, g.dt, g.sh}}) {
+    if (views < 2 || shift == 0) continue;
+    const double expected = step / pitch;
+    if (!(std::abs(shift - expected) <= 1e-6 * std::max(1.0, expected)))
+      fail("geometry: shift {} along {} is neither 0 (a fixed sensor) nor spacing / pitch = {:g} / {:g} = {:.6g} pixels "
+           "(the window moving with the view)", shift, axis, step, pitch, expected);
+  }
+}
+
 using nlohmann::json;
 
 // The header's members through the one JSON reader (util/json.h); `where` is "file: header".
@@ -88,6 +103,7 @@ void checkLightFieldOutput(const fs::path& path) {
 void writeLightField(const fs::path& path, const LightField& lf) {
   checkLightFieldOutput(path);
   const LightFieldGeometry& g = lf.geometry();
+  withContext(path.string(), [&] { checkStoredShift(g); });
   const int width = g.Nu * g.W, height = g.Nv * g.H;
   // Mosaic in image order: tile (m, Nv - 1 - n), row H - 1 - j within the tile.
   std::vector<float> mosaic(static_cast<size_t>(width) * static_cast<size_t>(height) * 3);
@@ -101,6 +117,15 @@ void writeLightField(const fs::path& path, const LightField& lf) {
           p[0] = static_cast<float>(e.r);
           p[1] = static_cast<float>(e.g);
           p[2] = static_cast<float>(e.b);
+          // What the reader refuses is not written.
+          for (int c = 0; c < 3; ++c) {
+            if (!std::isfinite(p[c]))
+              fail("{}: cannot write view ({}, {}) pixel ({}, {}): {:g} is not finite as a float", path.string(), m, n, k, j,
+                   c == 0 ? e.r : c == 1 ? e.g : e.b);
+            if (p[c] < 0 && lf.info().coefficients == Coefficients::NonNegative)
+              fail("{}: cannot write view ({}, {}) pixel ({}, {}): {} in a field of non-negative coefficients", path.string(),
+                   m, n, k, j, p[c]);
+          }
         }
       }
   AtomicOutput out(path);
@@ -165,6 +190,7 @@ LightField readLightField(const fs::path& path, StorageKind storage) {
     g.mCentre = {mx, my};
     try {
       g.validate();
+      checkStoredShift(g);
     } catch (const Error& e) {
       throw e.in(where);
     }

@@ -139,6 +139,13 @@ TEST_F(LightFieldFile, RejectsBadHeaders) {
   expectRejected(rawFile("zero.exr", with([](auto& j) { j["geometry"]["pitch"] = {0.0, 1e-4}; }), w, h), "pitch");
   expectRejected(rawFile("frac.exr", with([](auto& j) { j["geometry"]["views"] = {4.5, 3}; }), w, h), "views");
   expectRejected(rawFile("mismatch.exr", good.dump(), w + 1, h), "41x24");
+  // A shift that is neither a fixed sensor's 0 nor the moving window's spacing / pitch (4 here);
+  // its windows would lie where the measurement did not put them.
+  expectRejected(rawFile("shift.exr", with([](auto& j) { j["geometry"]["shift"] = {3, 4}; }), w, h), "shift 3 along s");
+  LightFieldGeometry skew = geometry();
+  skew.sw = 2;
+  EXPECT_THROW(writeLightField(dir / "skew.lf.exr", makeSpanLightField(skew, {}, signedPattern)), Error);
+  EXPECT_FALSE(fs::exists(dir / "skew.lf.exr"));
   expectRejected(rawFile("basis.exr", with([](auto& j) { j["basis"] = "gauss"; }), w, h), "gauss");
   expectRejected(rawFile("prefilter.exr", with([](auto& j) { j["prefilter"] = "lens"; }), w, h), "lens");
   expectRejected(rawFile("json.exr", "{not json", w, h), "malformed");
@@ -217,6 +224,20 @@ TEST_F(LightFieldFile, FuzzFindingsAreRefusedQuickly) {
 TEST_F(LightFieldFile, WriteIsAtomic) {
   const LightField lf = makeSpanLightField(geometry(), {}, signedPattern);
   EXPECT_THROW(writeLightField(dir / "nodir" / "x.exr", lf), Error);
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
+// The writer refuses what the reader refuses: a value that is not finite as a float (1e39 is a
+// finite double), a negative one in a field declared non-negative. Nothing is written.
+TEST_F(LightFieldFile, TheWriterRefusesWhatTheReaderRefuses) {
+  const LightField good = makeSpanLightField(geometry(), {}, signedPattern);
+  std::vector<float> views = good.viewData();
+  views[7] = std::numeric_limits<float>::infinity();
+  EXPECT_THROW(writeLightField(dir / "inf.lf.exr", LightField(good.geometry(), good.info(), views)), Error);
+  views[7] = -1;
+  LightFieldInfo info = good.info();
+  info.coefficients = Coefficients::NonNegative;
+  EXPECT_THROW(writeLightField(dir / "neg.lf.exr", LightField(good.geometry(), info, views)), Error);
   EXPECT_TRUE(fs::is_empty(dir));
 }
 

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <algorithm>
 #include <filesystem>
 #include <unistd.h>
@@ -159,9 +161,31 @@ TEST(NonNegative, TheFileRecordsWhatItHoldsAndANegativeNonNegativeFileIsRefused)
   EXPECT_EQ(readLightField(dir / "m.lf.exr", StorageKind::Float32, FieldReconstruction::NonNegative).viewData(),
             back.viewData());
   // A header that claims non-negative coefficients over negative ones.
+  // luxfield does not write one (the writer refuses it): made by editing a measured file's header
+  // in place, "measured" plus a 3-letter description into "nonnegative" and an empty one.
   LightFieldInfo lie = info();
-  lie.coefficients = Coefficients::NonNegative;
+  EXPECT_THROW(writeLightField(dir / "lie.lf.exr", [&] {
+                 LightFieldInfo claim = lie;
+                 claim.coefficients = Coefficients::NonNegative;
+                 return LightField(g, claim, noisyViews(g, 5));
+               }()),
+               Error);
+  EXPECT_FALSE(std::filesystem::exists(dir / "lie.lf.exr"));
+  lie.description = "xxx";
   writeLightField(dir / "lie.lf.exr", LightField(g, lie, noisyViews(g, 5)));
+  {
+    std::string bytes;
+    {
+      std::ifstream in(dir / "lie.lf.exr", std::ios::binary);
+      bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    const std::string from = R"("coefficients":"measured","description":"xxx")",
+                      to = R"("coefficients":"nonnegative","description":"")";
+    const size_t at = bytes.find(from);
+    ASSERT_NE(at, std::string::npos);
+    bytes.replace(at, from.size(), to);
+    std::ofstream(dir / "lie.lf.exr", std::ios::binary) << bytes;
+  }
   try {
     (void)readLightField(dir / "lie.lf.exr");
     ADD_FAILURE() << "a negative coefficient in a non-negative file was read";

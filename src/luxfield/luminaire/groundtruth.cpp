@@ -85,6 +85,9 @@ GroundTruthResult projectForward(const Luminaire& lum, const GroundTruthSpec& sp
 
 GroundTruthResult projectLuminaire(const Luminaire& lum, const GroundTruthSpec& spec) {
   checkPlane(spec.plane);
+  // 0, a negative or NaN target would run to the photon budget before stopping.
+  if (!(spec.targetRelativeRmse > 0 && spec.targetRelativeRmse <= 1))
+    failParameter("accuracy", "must be a relative RMSE in (0, 1], got {}", spec.targetRelativeRmse);
   if (spec.method == GroundTruthMethod::Forward) return projectForward(lum, spec);
   const ProjectionSpec& p = spec.plane;
   if (spec.minSamplesPerPixel < kReplicates || spec.maxSamplesPerPixel < spec.minSamplesPerPixel)

@@ -16,6 +16,10 @@ using nlohmann::json;
 
 namespace {
 
+// A reference's irradiance: from starlight to a thousand suns, with room on both sides; the gain
+// that comes from it stays far from overflow.
+constexpr double kMinIrradiance = 1e-9, kMaxIrradiance = 1e9;
+
 // The capture's per-shot defaults, for exposures that give none.
 double cameraDefault(const CaptureSpec& c, const char* key) {
   const json& cam = c.raw.contains("camera") ? c.raw["camera"] : json::object();
@@ -43,9 +47,9 @@ ReferenceSpec readReference(const fs::path& path, const CaptureSpec& capture) {
     const JsonNode e = root.at("irradiance");
     if (e.json().is_array()) {
       if (e.size() != 3) e.error("must be a number or [r, g, b] in W/m^2");
-      for (size_t c = 0; c < 3; ++c) r.irradiance[c] = e.item(c).positive();
+      for (size_t c = 0; c < 3; ++c) r.irradiance[c] = e.item(c).between(kMinIrradiance, kMaxIrradiance, " W/m^2");
     } else {
-      r.irradiance.fill(e.positive());
+      r.irradiance.fill(e.between(kMinIrradiance, kMaxIrradiance, " W/m^2"));
     }
   }
   if (root.has("reflectance")) {
@@ -99,6 +103,8 @@ ReferenceSpec readReference(const fs::path& path, const CaptureSpec& capture) {
       e.error(fmt::format("no dark frame for time {} s at ISO {} (in the reference's darkFrames or the capture's)", x.time, x.iso));
     r.exposures.push_back(x);
   }
+  // The bracket's rules are the capture's (process/check.cpp): distinct exposures.
+  if (const std::string repeated = repeatedExposure(r.exposures); !repeated.empty()) ex.error(repeated);
   return r;
 }
 
@@ -198,6 +204,16 @@ CalibrationResult calibrateCapture(const CaptureSpec& capture, const ReferenceSp
     out.channelGain[c] = sum / static_cast<double>(v.size() - 2 * cut);
   }
   out.gain = (out.channelGain[0] + out.channelGain[1] + out.channelGain[2]) / 3;
+  for (size_t c = 0; c < 3; ++c)
+    if (!(std::isfinite(out.channelGain[c]) && out.channelGain[c] > 0))
+      fail("{}: the gain of channel {} comes out {:g} from {} pixels: {}", ref.file.string(), "RGB"[c], out.channelGain[c],
+           out.pixels,
+           out.channelGain[c] <= 0 ? "the dark frames are as bright as the exposures or brighter (are they of this camera, "
+                                     "with the shutter closed?)"
+                                   : "the irradiance and the images disagree by more than a number can hold");
+  if (!(out.gain >= kMinGain && out.gain <= kMaxGain))
+    fail("{}: the gain comes out {:g}, outside camera.gain's {:g} .. {:g} (is the irradiance in W/m^2?)", ref.file.string(),
+         out.gain, kMinGain, kMaxGain);
   double var = 0;
   for (double v : gains[1]) var += (v - out.channelGain[1]) * (v - out.channelGain[1]);
   out.spread = std::sqrt(var / static_cast<double>(gains[1].size())) / out.channelGain[1];

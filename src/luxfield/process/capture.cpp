@@ -193,6 +193,12 @@ namespace {
 ResponseCurve recoverFromBrackets(const CaptureSpec& spec, ResponseMethod method, CameraImages& images,
                                   const std::vector<std::vector<Shot>>& extra, std::string& note);
 
+// camera.responseCurve's file, its errors under that key.
+ResponseCurve readCaptureResponse(const CaptureSpec& spec) {
+  return withContext((spec.dir / "capture.json").string() + ": camera.responseCurve",
+                     [&] { return readResponseFile(spec.dir / spec.responseCurve); });
+}
+
 // The camera's response, anchored at the black level (the linear value is 0 for no light):
 // given (the options, or camera.responseCurve), or recovered from pixels of up to 24 brackets
 // spread over the capture (views differ in brightness, so together they cover the codes better
@@ -211,7 +217,7 @@ ResponseCurve captureResponse(const CaptureSpec& spec, const ProcessOptions& opt
     } else if (!spec.responseCurve.empty()) {
       // The curve a gain was calibrated with (luxfield calibrate): recovering another one would
       // move the unit the gain refers to by about 1 %.
-      curve = readResponseFile(spec.dir / spec.responseCurve);
+      curve = readCaptureResponse(spec);
       notes.push_back(fmt::format("response: the {} curve of {} (camera.responseCurve)", curve.method,
                                   spec.responseCurve.string()));
     } else {
@@ -277,6 +283,7 @@ struct ScreenSamples {
 
 ScreenSamples screenSamples(const CaptureSpec& spec, const LightFieldGeometry& g, const ProcessOptions& opt,
                             double gain, int camW, int camH, ProcessReport& rep) {
+  withContext((spec.dir / "capture.json").string() + ": camera.intrinsics", [&] { spec.intrinsics.checkInvertible(camW, camH); });
   const ScreenMapping mapping = fitScreenMapping(spec.intrinsics, spec.imagePoints, spec.screenPoints);
   rep.homographyRmsPixels = mapping.rmsResidual;
   rep.notes.push_back(fmt::format("rectification: homography from {} reference points, RMS residual {:.3f} px",
@@ -440,15 +447,37 @@ ResponseCurve CaptureCamera::response(const std::vector<std::vector<Shot>>& extr
 }
 int CaptureCamera::bitDepth() { return images_->bitDepth(); }
 
-LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt, ProcessReport* report) {
-  const auto start = std::chrono::steady_clock::now();
-  ProcessReport rep;
+namespace {
+
+ResponseMethod responseMethodFor(const CaptureSpec& spec, const ProcessOptions& opt) {
   const ResponseMethod responseMethod = opt.response.value_or(spec.response);
   const bool linear = responseMethod == ResponseMethod::Linear;
   if (linear != (spec.response == ResponseMethod::Linear))
     failParameter("response", "{}: {}'s images are {}", toString(responseMethod), (spec.dir / "capture.json").string(),
                   spec.response == ResponseMethod::Linear ? "linear (no response to recover)"
                                                           : "nonlinear (their response must be recovered)");
+  return responseMethod;
+}
+
+}  // namespace
+
+void preflightCapture(const CaptureSpec& spec, const ProcessOptions& opt, int cameraWidth, int cameraHeight) {
+  ProcessReport rep;
+  const ResponseMethod method = responseMethodFor(spec, opt);
+  const LightFieldGeometry g = outputGeometry(spec, opt, rep);
+  if (method != ResponseMethod::Linear && !opt.knownResponse && !spec.responseCurve.empty()) {
+    ResponseCurve curve = readCaptureResponse(spec);
+    withContext((spec.dir / "capture.json").string(), [&] { anchorAtBlack(curve, spec.blackLevel); });
+  }
+  if (spec.setup == Setup::B)
+    (void)screenSamples(spec, g, opt, spec.gain > 0 ? spec.gain : 1, cameraWidth, cameraHeight, rep);
+}
+
+LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt, ProcessReport* report) {
+  const auto start = std::chrono::steady_clock::now();
+  ProcessReport rep;
+  const ResponseMethod responseMethod = responseMethodFor(spec, opt);
+  const bool linear = responseMethod == ResponseMethod::Linear;
   const LightFieldGeometry g = outputGeometry(spec, opt, rep);
   const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
 
@@ -522,6 +551,10 @@ LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt, Pr
   });
   progress.done();
   if (stopping) throw Interrupted();
+  // Finite in, finite out: a float EXR of 1e38 over a small gain overflows.
+  if (const auto bad = std::find_if(views.begin(), views.end(), [](float v) { return !std::isfinite(v); }); bad != views.end())
+    fail("{}: the light field's values overflow a float ({} at sample {}): the images' values over camera.gain {:g} are "
+         "beyond 3.4e38 W/m^2", (spec.dir / "capture.json").string(), *bad, bad - views.begin(), gain);
   rep.views = static_cast<int>(g.viewCount());
   rep.resumed = resumed;
   rep.images = imageCount;

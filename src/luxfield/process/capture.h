@@ -46,6 +46,12 @@ struct ProcessReport {
 
 LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt, ProcessReport* report = nullptr);
 
+// What processCapture refuses before it reads a pixel, for a camera of this size: the options
+// against the images, the output geometry (a whole-pixel window shift), camera.responseCurve and
+// the black level on it, Setup B's samples inside the camera image. `luxfield check` calls it,
+// so whatever these steps of `process` refuse, `check` reports as an error.
+void preflightCapture(const CaptureSpec& spec, const ProcessOptions& opt, int cameraWidth, int cameraHeight);
+
 namespace detail {
 class CameraImages;
 }

@@ -11,6 +11,7 @@
 #include "luxfield/basis/dual.h"
 #include "luxfield/basis/filters.h"
 #include "luxfield/image/io.h"
+#include "luxfield/process/capture.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/parallel.h"
@@ -98,14 +99,11 @@ void checkBrackets(const CaptureSpec& spec, CaptureCheck& out) {
       rel.push_back(e.relative());
     }
     std::sort(rel.begin(), rel.end());
+    if (const std::string repeated = repeatedExposure(shot.exposures); !repeated.empty())
+      out.errors.push_back({at(spec, "images"), fmt::format("the {} has {}", what, repeated)});
     for (size_t i = 1; i < rel.size(); ++i) {
       const double ratio = rel[i] / rel[i - 1];
-      if (ratio < 1.01)
-        out.errors.push_back({at(spec, "images"), fmt::format("the {} has the same exposure twice ({} s at f/{} ISO {} "
-                                                                  "relative {:.6g}): a bracket needs distinct exposures",
-                                                                  what, shot.exposures[i].time, shot.exposures[i].aperture,
-                                                                  shot.exposures[i].iso, rel[i])});
-      else if (ratio > 16.5)
+      if (ratio > 16.5)
         out.warnings.push_back({at(spec, "images"), fmt::format("the {} has a gap of {:.1f} stops between exposures "
                                                                     "(pixels between them may have no well-exposed sample)",
                                                                     what, std::log2(ratio))});
@@ -269,6 +267,22 @@ void checkBlackLevel(const CaptureSpec& spec, CaptureCheck& out) {
   }
 }
 
+// What `process` refuses before it reads a pixel (process/capture.h): the same code. Setup B's
+// window shift that is not whole is a warning above (process --snap-pitch), so the rest is
+// checked as that option would process it.
+void checkPreflight(const CaptureSpec& spec, CaptureCheck& out) {
+  ProcessOptions opt;
+  const LightFieldGeometry& g = spec.geometry;
+  for (const auto& [step, pitch] : {std::pair{g.du, g.ds}, std::pair{g.dv, g.dt}})
+    if (spec.setup == Setup::B && std::abs(step / pitch - std::round(step / pitch)) > 1e-6 * std::max(1.0, step / pitch))
+      opt.snapPitch = true;
+  try {
+    preflightCapture(spec, opt, out.cameraWidth, out.cameraHeight);
+  } catch (const Error& e) {
+    out.errors.push_back({"", e.what()});  // names the file and key
+  }
+}
+
 void estimate(const CaptureSpec& spec, CaptureCheck& out) {
   // docs/PERFORMANCE.md: about 30 M camera pixels a second on 2 cores (BM_ProcessSetupB9x7Views2000px).
   const double cores = std::max(1u, std::thread::hardware_concurrency());
@@ -296,6 +310,7 @@ CaptureCheck checkCapture(const fs::path& dir, const CheckOptions& options) {
   checkBrackets(spec, out);
   checkHeaders(spec, out);
   checkGeometry(spec, out);
+  if (out.errors.empty() && out.cameraWidth > 0) checkPreflight(spec, out);
   estimate(spec, out);
   if (options.pixels && out.errors.empty()) {
     checkBlackLevel(spec, out);

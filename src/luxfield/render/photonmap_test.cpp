@@ -568,7 +568,7 @@ TEST(PhotonMap, TheThreeDirectModesAgreeWithThePathTracerOnTheScreen) {
   setQuiet(true);
   const fs::path lfPath = fs::temp_directory_path() / "luxfield_photon_test" / "beam.lf.exr";
   fs::create_directories(lfPath.parent_path());
-  writeLightField(lfPath, testing::testLightField(testing::Kind::Beam));
+  writeLightField(lfPath, testing::testLightField(testing::Kind::Beam, "bellq", 2, 2));
   const json j = {{"camera", {{"type", "orthographic"}, {"eye", {0, 0, 0.06}}, {"target", {0, 0, 1}}, {"width", 0.08}, {"resolution", {16, 16}}}},
                   {"materials", {{"screen", diffuse(0.8)}}},
                   {"shapes", {{{"type", "quad"}, {"corner", {-1, -1, 0.12}}, {"edge1", {2, 0, 0}}, {"edge2", {0, 2, 0}}, {"material", "screen"}}}},
@@ -608,7 +608,7 @@ TEST(PhotonMap, Tm25RayFilesAreLightSources) {
   // The beam light field's own photons as a TM-25 file light the screen as the light field does.
   const fs::path dir = fs::temp_directory_path() / "luxfield_photon_test";
   fs::create_directories(dir);
-  const LightField lf = testing::testLightField(testing::Kind::Beam);
+  const LightField lf = testing::testLightField(testing::Kind::Beam, "bellq", 2, 2);
   writeLightField(dir / "beam2.lf.exr", lf);
   const EmissionSampler sampler(lf);
   writeTm25(dir / "beam.tm25", emitRays(sampler, {.count = 400000, .seed = 4}));

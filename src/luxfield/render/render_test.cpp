@@ -45,7 +45,7 @@ std::string errorOf(const std::function<void()>& f) {
 const fs::path& beamFile() {
   static const fs::path p = [] {
     const fs::path f = tempDir() / "beam.lf.exr";
-    writeLightField(f, testing::testLightField(testing::Kind::Beam));
+    writeLightField(f, testing::testLightField(testing::Kind::Beam, "bellq", 2, 2));
     fs::remove(f.string() + ".sampler");
     return f;
   }();
@@ -162,7 +162,7 @@ TEST(PathTracer, ScreenRenderOfALightFieldIsItsProjection) {
 // projection, with both the impostor's radiance and light sampling (no rescale factor).
 TEST(PathTracer, ScreenRenderOfANegativeMeasurementIsItsNonNegativeProjection) {
   const fs::path file = tempDir() / "negative.lf.exr";
-  writeLightField(file, testing::testLightField(testing::Kind::Negative));
+  writeLightField(file, testing::testLightField(testing::Kind::Negative, "bellq", 2, 2));
   fs::remove(file.string() + ".sampler");
   const double distance = 0.09, width = 0.08;
   const int res = 8;

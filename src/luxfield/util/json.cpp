@@ -39,6 +39,12 @@ double JsonNode::positive() const {
   return v;
 }
 
+double JsonNode::between(double lo, double hi, const char* unit) const {
+  const double v = number();
+  if (!(v >= lo && v <= hi)) error(fmt::format("must be between {:g} and {:g}{}, got {:g}", lo, hi, unit, v));
+  return v;
+}
+
 int JsonNode::integer(int lo, int hi) const {
   if (!j_->is_number_integer()) error(fmt::format("must be an integer, got {}", j_->dump()));
   // Read as what JSON holds (64-bit) before narrowing: 4294967297 must not wrap to 1.

@@ -37,6 +37,8 @@ class JsonNode {
   const JsonNode& object() const;  // must be an object
   double number() const;           // finite
   double positive() const;         // > 0
+  // In [lo, hi] (a range whose products stay finite); unit: appended to the bounds (" W/m^2").
+  double between(double lo, double hi, const char* unit = "") const;
   int integer(int lo, int hi) const;
   std::string string() const;
   bool boolean() const;
