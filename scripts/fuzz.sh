@@ -21,9 +21,13 @@ export LSAN_OPTIONS=suppressions=$root/scripts/lsan.supp:print_suppressions=0
 # Seeds kept elsewhere in the repository, used as they are.
 extra=()
 [ "$harness" = ies ] && extra+=("$root/tests/data/ies")
+# The JSON harnesses' dictionaries (tokens and their readers' keys): libFuzzer cannot build deep
+# nesting or a known key byte by byte in a campaign's time without them.
+dict=()
+[ -f "$root/fuzz/dict/$harness.dict" ] && dict+=("-dict=$root/fuzz/dict/$harness.dict")
 set +e
 "$bin" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=4096 -malloc_limit_mb=3072 -max_len=65536 \
-  -print_final_stats=1 -artifact_prefix="$findings/" "$@" "$work" "$root/fuzz/corpus/$harness" "${extra[@]}" > "$log" 2>&1
+  "${dict[@]}" -print_final_stats=1 -artifact_prefix="$findings/" "$@" "$work" "$root/fuzz/corpus/$harness" "${extra[@]}" > "$log" 2>&1
 status=$?
 set -e
 runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1 || true)

@@ -5,8 +5,6 @@
 #include <cstdio>
 #include <memory>
 
-#include <unistd.h>
-
 #include "commands.h"
 #include "luxfield/image/io.h"
 #include "luxfield/image/metrics.h"
@@ -18,6 +16,7 @@
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/json.h"
+#include "luxfield/util/parallel.h"
 #include "luxfield/util/progress.h"
 #include "luxfield/util/units.h"
 
@@ -99,7 +98,7 @@ void runRender(const RenderArgs& a) {
       // is refused, naming the options, instead of tracing for hours and then failing.
       const double stored = static_cast<double>(po.photons.direct) + static_cast<double>(po.photons.caustic) +
                             4.0 * static_cast<double>(po.photons.global);
-      const double bytes = 48 * stored, memory = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+      const double bytes = 48 * stored, memory = physicalMemoryBytes();
       if (memory > 0 && bytes > 0.8 * memory)
         fail("--photons: {} direct, {} global and {} caustic photons need about {:.0f} GB for their maps, more than this machine's "
              "{:.0f} GB allow (give fewer --photons or --global-photons)",

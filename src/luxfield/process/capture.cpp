@@ -461,10 +461,31 @@ ResponseMethod responseMethodFor(const CaptureSpec& spec, const ProcessOptions& 
 
 }  // namespace
 
+namespace {
+
+// The views in memory and every worker's bracket, against this machine's memory: a geometry that
+// cannot fit is refused before anything is loaded, naming the keys.
+void checkProcessingMemory(const CaptureSpec& spec, const LightFieldGeometry& g, int cameraWidth, int cameraHeight) {
+  size_t bracket = 0;
+  for (const CaptureShot& s : spec.shots) bracket = std::max(bracket, s.exposures.size());
+  const double pixels = static_cast<double>(cameraWidth) * cameraHeight;
+  const double views = static_cast<double>(g.viewCount()) * g.W * g.H * 3 * 4;
+  const double bytes = views + std::max(1, threadCount()) * (static_cast<double>(bracket) + 2) * pixels * 3 * 4 +
+                       static_cast<double>(spec.darks.size()) * pixels * 3 * 4;
+  const double memory = physicalMemoryBytes();
+  if (memory > 0 && bytes > 0.8 * memory)
+    fail("{}: geometry: {} x {} views of {} x {} pixels from {} x {} camera images need about {:.1f} GB, more than this "
+         "machine's {:.1f} GB allow", (spec.dir / "capture.json").string(), g.Nu, g.Nv, g.W, g.H, cameraWidth, cameraHeight,
+         bytes / 1e9, memory / 1e9);
+}
+
+}  // namespace
+
 void preflightCapture(const CaptureSpec& spec, const ProcessOptions& opt, int cameraWidth, int cameraHeight) {
   ProcessReport rep;
   const ResponseMethod method = responseMethodFor(spec, opt);
   const LightFieldGeometry g = outputGeometry(spec, opt, rep);
+  checkProcessingMemory(spec, g, cameraWidth, cameraHeight);
   if (method != ResponseMethod::Linear && !opt.knownResponse && !spec.responseCurve.empty()) {
     ResponseCurve curve = readCaptureResponse(spec);
     withContext((spec.dir / "capture.json").string(), [&] { anchorAtBlack(curve, spec.blackLevel); });
@@ -496,6 +517,7 @@ LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt, Pr
   // 2. Setup B's samples, for the camera's size (from the first image's header: every image is
   //    checked against it as it is loaded).
   const ImageHeader camera = readImageHeader(spec.dir / spec.shots.front().exposures.front().file);
+  checkProcessingMemory(spec, g, camera.width, camera.height);
   ScreenSamples screen;
   if (spec.setup == Setup::B) screen = screenSamples(spec, g, opt, gain, camera.width, camera.height, rep);
 

@@ -166,7 +166,10 @@ void checkHeaders(const CaptureSpec& spec, CaptureCheck& out) {
       out.errors.push_back({"", e.what()});  // names the file
     }
   }
-  if (depths.size() > 1) out.warnings.push_back({at(spec, "images"), fmt::format("images of {} different bit depths", depths.size())});
+  // process refuses a capture of mixed depths (the black level is a code of one depth).
+  if (depths.size() > 1)
+    out.errors.push_back({at(spec, "images"), fmt::format("images of {} different bit depths ({}-bit and {}-bit)", depths.size(),
+                                                          depths.begin()->first, depths.rbegin()->first)});
 }
 
 // The brackets' pixels: coverage per shot, the contact sheet, the coverage plot.

@@ -32,6 +32,10 @@ bool parallelCancelled();
 void setThreadCount(int threads);
 int threadCount();
 
+// This machine's physical memory in bytes (0 when unknown): what a job's estimated memory is
+// compared with before it starts (render's photon maps, process's views).
+double physicalMemoryBytes();
+
 // Calls body(begin, end) on disjoint subranges covering [begin, end), in parallel.
 void parallelForRange(int64_t begin, int64_t end, int64_t grain,
                       const std::function<void(int64_t, int64_t)>& body);
