@@ -1,7 +1,7 @@
-// Issue 8: the photon kd-tree (our balanced one, photons in median order) against nanoflann
+// The photon kd-tree (our balanced one, photons in median order) against nanoflann
 // (a well-known kd-tree library, used here only for this comparison): build time and k = 64
 // nearest-neighbour queries on 500k photons traced in a room, plain 3D distance, no side test;
-// and (issue 20) final gathering's one-sided k = 1 lookups.
+// and final gathering's one-sided k = 1 lookups.
 #include <benchmark/benchmark.h>
 
 #include <nanoflann.hpp>

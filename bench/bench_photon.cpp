@@ -1,4 +1,4 @@
-// Issue 8: the cloister at 1280 x 720 lit by the bike light (its light field, simulated in setup A
+// The cloister at 1280 x 720 lit by the bike light (its light field, simulated in setup A
 // with 17 x 9 views, as a measurement would give it): photons emitted and traced per second, and
 // the photon-map render time, with the image's error over 16 x 9 regions against a converged
 // path-traced reference: 160 x 90 pixels (10 x 10 per region), two independent halves of 24,576
@@ -96,7 +96,7 @@ static void BM_PhotonMapCloisterBikeLight1280x720(benchmark::State& state) {
   // at five seeds, where 8 M random photons with the box gave 1.91-2.66 % (with 2 M and k = 64
   // the direct map's blur left +8 % beside the lit column; without the 1 cm the k-nearest discs
   // in the dark beside it read up to 4 % too bright; with 1 M global photons the dim faces lit
-  // only indirectly read 2-3 % dark: docs/PERFORMANCE.md, issue 20, section 3).
+  // only indirectly read 2-3 % dark: docs/PERFORMANCE.md).
   o.photons = {.direct = 6000000, .global = 4000000, .caustic = 0};
   o.photonNumbers = PhotonNumbers::QuasiRandom;
   o.density.kernel = DensityKernel::Epanechnikov;

@@ -1,4 +1,4 @@
-// Processing a real-size capture (issue 9): 9 x 7 views of Setup B, 2 slides per view, 3
+// Processing a real-size capture: 9 x 7 views of Setup B, 2 slides per view, 3
 // exposures per slide (378 camera images of 2000 x 2000, 8-bit PNG), 300 x 300 output. The
 // capture is written once by the camera simulator into bench/data/ (a few minutes; kept for the
 // next run) and then processed: response recovery, HDR merge with dark frames, rectification,

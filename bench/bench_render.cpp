@@ -1,4 +1,4 @@
-// Issue 7: rays per second through Embree on the cloister (about 14,000 triangles), and path
+// Rays per second through Embree on the cloister (about 14,000 triangles), and path
 // tracer samples per second, on this machine.
 #include <benchmark/benchmark.h>
 

@@ -1,8 +1,8 @@
-// The emission sampler (issue 6): table build time for the paper's light field (41 x 41 views of
+// The emission sampler: table build time for the paper's light field (41 x 41 views of
 // 150 x 100 pixels; the paper needed 2 minutes for a 32 x 32 x 128 x 128 table on a 1 GHz
 // Pentium III), and nanoseconds per photon from 8 x 8 views of 32 x 32 pixels up to the paper's
 // size, for the three lookups and both ways of sampling inside a cell; the views layout with
-// batched emission (issue 20) beside the cell table, and the resident memory of the paper's
+// batched emission beside the cell table, and the resident memory of the paper's
 // light field and its table in compact form.
 #include <benchmark/benchmark.h>
 
@@ -121,7 +121,7 @@ BENCHMARK(BM_PhotonAliasUniform)->DenseRange(0, 3);
 BENCHMARK(BM_PhotonInvertedUniform)->DenseRange(0, 3);
 BENCHMARK(BM_PhotonBinaryUniform)->DenseRange(0, 3);
 
-// Issue 20: the views layout, photons in batches of 4096 (every emitter's path), beside the cell
+// The views layout, photons in batches of 4096 (every emitter's path), beside the cell
 // table's exact sampling in the same batches (today's path: one photon after another).
 static void BM_PhotonBatchViewsExact(benchmark::State& s) { batchPhotons(s, {Lookup::Alias, CellSampling::Exact, TableLayout::Views}); }
 static void BM_PhotonBatchCellsExact(benchmark::State& s) { batchPhotons(s, {Lookup::Alias, CellSampling::Exact, TableLayout::Cells}); }
@@ -132,7 +132,7 @@ static void BM_PhotonBatchViewsExactHalf(benchmark::State& s) {
 }
 BENCHMARK(BM_PhotonBatchViewsExactHalf)->Arg(3);
 
-// What bounds the batched emission (docs/PERFORMANCE.md, issue 20, section 1): the machine's
+// What bounds the batched emission (docs/PERFORMANCE.md): the machine's
 // memory latency, by pointer chases through 512 MB in 1 to 32 independent chains (ns a load;
 // with enough chains, the most lines the core keeps in flight), and the sampler's memory pattern
 // alone, without its arithmetic: per photon 2 random lines (the row table's alias entry), 4
@@ -214,7 +214,7 @@ static void BM_MemoryEmissionPatternPaper(benchmark::State& state) {
 BENCHMARK(BM_MemoryEmissionPatternPaper)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PhotonBatchCellsExact)->DenseRange(0, 3);
 
-// Issue 20: the paper's light field (41 x 41 views of 150 x 100) and its emission table, resident:
+// The paper's light field (41 x 41 views of 150 x 100) and its emission table, resident:
 // the growth of the resident set from before the light field is made to after the table is built,
 // with the coefficients as `storage` and the table in `layout`.
 void paperResident(benchmark::State& state, StorageKind storage, TableLayout layout) {

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The time and memory of processing a capture of the paper's full size (issue 22): 41 x 41 views
+# The time and memory of processing a capture of the paper's full size: 41 x 41 views
 # x 2 slides x 3 exposures = 10,086 photographs of 2000 x 2000 pixels, plus dark frames.
 #
 # Simulating 10,086 such photographs takes 80 minutes on 2 cores, so the camera simulator writes

@@ -1,5 +1,5 @@
 // Emission tables (FILE.sampler): a cache that must be validated completely before anything
-// samples from it (issue 18, class 1). The light field is fixed (fuzz/data/sampler.lf.exr), so a
+// samples from it. The light field is fixed (fuzz/data/sampler.lf.exr), so a
 // mutated table keeps its key and reaches the validation; every lookup is tried, and what loads
 // must emit finite photons with unit directions.
 #include <cmath>

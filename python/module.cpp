@@ -399,8 +399,8 @@ void bindFormats(py::module_& mod) {
         out["positions"] = pos;
         out["directions"] = dir;
         out["flux"] = flux;
-        out["flux_unit"] = cli::rayFluxUnit(set);
-        out["header"] = toPython(cli::rayFileProvenance(path, set));
+        out["flux_unit"] = rayFluxUnit(set);
+        out["header"] = toPython(rayFileProvenance(path, set));
         return out;
       },
       "path"_a,

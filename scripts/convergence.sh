@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates the convergence section of docs/RESULTS.md (issue 16): `luxfield study convergence`
+# Regenerates the convergence section of docs/RESULTS.md: `luxfield study convergence`
 # over the virtual luminaires, setups A and B, the dual, box and pinhole prefilters and the view
 # grids N x N of --levels, on the far plane and a quarter of it.
 # Usage: scripts/convergence.sh [BUILD_DIR] [extra study options, e.g. --luminaires maglite --setups B]

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates docs/RESULTS.md: the prefilter comparison (the paper's section 8, issue 5).
+# Regenerates docs/RESULTS.md: the prefilter comparison (the paper's section 8).
 # For the slide projector and the Mag-Lite: simulate setup A with dual/bellq, box/hat and
 # pinhole/hat at equal view counts (and two dual filter widths), reconstruct projections at
 # the focus plane (or 75 cm) and a quarter of that distance, and compare them with the ground
@@ -108,5 +108,5 @@ reconstructed quadrilinearly (\`hat\`).
 | Mag-Lite, 18.75 cm | ![](images/results_maglite_near_truth.png) | ![](images/results_maglite_dual_12mm_near.png) | ![](images/results_maglite_box_12mm_near.png) | ![](images/results_maglite_pinhole_12mm_near.png) |
 MD
 echo "wrote docs/RESULTS.md"
-# The near field against the far field (issue 6), appended as its own section.
+# The near field against the far field, appended as its own section.
 bash scripts/results_nearfar.sh "$build"

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Near field against far field (issues 6, 16): the Mag-Lite measured as `luxfield plan` recommends
+# Near field against far field: the Mag-Lite measured as `luxfield plan` recommends
 # for 3 % (as the demo's section 4), its IES LM-63 far field (a point source at the centre of S,
 # I cos / r^2), and the ground truth from the model, on planes from 1x
 # to 300x the luminaire size (the IES luminous opening) beyond S; judged in the beam (where the

@@ -20,6 +20,10 @@ add_test(NAME Architecture.LayersOnlyLookDown
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
 set_tests_properties(Architecture.LayersOnlyLookDown PROPERTIES LABELS unit)
 
+# Every test a document cites exists (scripts/check_doc_tests.py).
+add_test(NAME Docs.CitedTestsExist COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_doc_tests.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Docs.CitedTestsExist PROPERTIES LABELS unit)
+
 # The demo's report in headless Chromium (label `report`, part of `make test`): the quick demo
 # writes it, scripts/check_report.sh checks that it loads without errors with every image.
 add_test(NAME Report.DemoReportLoadsInChromium

@@ -225,7 +225,7 @@ TEST_F(Capture, EveryMalformedFolderNamesTheFile) {
     } catch (const Error& e) {
       const std::string msg = e.what();
       EXPECT_NE(msg.find(c.expect), std::string::npos) << msg;
-      // The file and key once (issue 22: "capture.json: geometry.gap: capture.json: geometry.gap: ...").
+      // The file and key once ("capture.json: geometry.gap: capture.json: geometry.gap: ...").
       const size_t first = msg.find("capture.json:");
       EXPECT_TRUE(first == std::string::npos || msg.find("capture.json:", first + 1) == std::string::npos) << msg;
       EXPECT_NE(msg.find(c.name == "wrong size" || c.name.find("image") != std::string::npos || c.name.find("16") != std::string::npos
@@ -302,7 +302,7 @@ TEST_F(Capture, CheckReportsWhatProcessRefusesInSetupB) {
   }
 }
 
-// Issue 22: `luxfield check` (process/check.h) passes a good capture and finds what processing
+// `luxfield check` (process/check.h) passes a good capture and finds what processing
 // would get wrong or refuse: every malformed folder above as an error (never an exception), and
 // what readCapture accepts but a lab gets wrong.
 TEST_F(Capture, CheckPassesAGoodFolderAndFindsWhatIsWrong) {
@@ -372,7 +372,7 @@ TEST_F(Capture, CheckPassesAGoodFolderAndFindsWhatIsWrong) {
 }
 
 
-// Issue 22: an interrupted processing, resumed, gives the same light field file, byte for byte,
+// An interrupted processing, resumed, gives the same light field file, byte for byte,
 // as an uninterrupted one; a damaged or stale part is processed again.
 
 std::string fileBytes(const fs::path& p) {

@@ -260,7 +260,7 @@ TEST_F(Cli, SimulateRejectsBadInput) {
   EXPECT_FALSE(fs::exists(dir / "x.exr"));
 }
 
-// Issue 22: a capture with a black level and a reference photographed by the same camera; the
+// A capture with a black level and a reference photographed by the same camera; the
 // gain calibrated into a new capture folder that process reads; every mistake one line.
 TEST_F(Cli, CalibrateTheGainFromAReference) {
   const std::string cap = (dir / "cap").string(), ref = (dir / "ref").string(), cal = (dir / "cal").string();
@@ -318,7 +318,7 @@ TEST_F(Cli, WriteCaptureThenProcess) {
   EXPECT_TRUE(fs::exists(dir / "cap" / "calibration.png"));
   // The folder is never overwritten.
   expectOneLineError(run(sim + "--write-capture " + cap), "not an empty folder");
-  // Issue 22: check it first: ok, the slides' scale factors those of the print, the pictures.
+  // Check it first: ok, the slides' scale factors those of the print, the pictures.
   const std::string sheets = (dir / "sheets").string();
   const Result c = run("check " + cap + " --out " + sheets);
   ASSERT_EQ(c.status, 0) << c.err << c.out;
@@ -353,7 +353,7 @@ TEST_F(Cli, WriteCaptureThenProcess) {
   EXPECT_EQ(j["response"], "debevec");
   const nlohmann::json info = nlohmann::json::parse(run("info " + lf + " --json").out);
   EXPECT_EQ(info["summary"]["views"], nlohmann::json::array({3, 3}));
-  // Issue 22: a run stopped on purpose (or interrupted) keeps its views beside the output and is
+  // A run stopped on purpose (or interrupted) keeps its views beside the output and is
   // finished by --resume into the same file, byte for byte; the capture is never written.
   {
     const std::string r = (dir / "r.lf.exr").string();
@@ -561,7 +561,7 @@ TEST_F(Cli, RenderFarFieldSeedsAndToneCurve) {
   EXPECT_FALSE(fs::exists(dir / "b.exr"));
 }
 
-// Hostile input, third round (issue 39): values that are not finite, a table nobody can write,
+// Hostile input, third round: values that are not finite, a table nobody can write,
 // JSON nested 50,000 deep (a stack overflow before).
 TEST_F(Cli, NonFiniteValuesUnwritableTablesAndDeepJsonAreRefused) {
   const std::string lf = (dir / "b.lf.exr").string();
@@ -578,7 +578,7 @@ TEST_F(Cli, NonFiniteValuesUnwritableTablesAndDeepJsonAreRefused) {
   EXPECT_FALSE(fs::exists(dir / "d.exr"));
 }
 
-// Work that cannot finish or fit is refused up front, naming the option (issue 39, class 3): a
+// Work that cannot finish or fit is refused up front, naming the option: a
 // plan's far plane of 1000 m never finished and 1e9 m ended in an internal error; two billion
 // photons traced for hours before the maps failed to fit.
 TEST_F(Cli, UnboundedWorkIsRefusedUpFront) {
@@ -599,11 +599,11 @@ TEST_F(Cli, UnboundedWorkIsRefusedUpFront) {
   expectOneLineError(run("import " + rays + " --spacing 1000m --out " + (dir / "i.lf.exr").string()),
                      "--spacing: 1e+06 mm is more than 4 times the rays' footprint on S");
   expectOneLineError(run("import " + rays + " --distance 1e6m --out " + (dir / "i.lf.exr").string()),
-                     "--spacing, --views, --distance: geometry: d (distance S to M) must be a positive length of at most 1000 m, got 1e+06 m");
+                     "the geometry planned from the rays and the spacing, views and distance asked for: geometry: d (distance S to M) must be a positive length of at most 1000 m, got 1e+06 m");
   EXPECT_FALSE(fs::exists(dir / "i.lf.exr"));
 }
 
-// issue 16: plan, the budget and the study on the command line.
+// Plan, the budget and the study on the command line.
 TEST_F(Cli, PlanPrintsARecommendationAndItsSimulateLine) {
   // A lamp without a model: a recommendation, no simulate line (there is nothing to simulate).
   Result r = run("plan --aperture 20mm --beam 20deg --accuracy 20% --resolution 24 --max-views 9 --json");
@@ -695,7 +695,7 @@ TEST_F(Cli, RayFilesAreRecognisedByContentImportedAndProjected) {
   EXPECT_FALSE(fs::exists(dir / "again.lf.exr"));
 }
 
-// No command writes over one of its inputs (issue 18 class 4), whatever the path's spelling; the
+// No command writes over one of its inputs, whatever the path's spelling; the
 // table cache replaces only a table.
 TEST_F(Cli, NoCommandWritesOverItsInput) {
   const std::string lf = (dir / "a.lf.exr").string();
@@ -724,8 +724,8 @@ TEST_F(Cli, NoCommandWritesOverItsInput) {
   EXPECT_EQ(text, "mine");
 }
 
-// Every size has an upper bound where it is parsed, the same from the CLI and from files (issue 18
-// class 6: these ended in bad_alloc naming nothing, wrapped to 1 x 1, or ran for ever).
+// Every size has an upper bound where it is parsed, the same from the CLI and from files (these
+// ended in bad_alloc naming nothing, wrapped to 1 x 1, or ran for ever).
 TEST_F(Cli, EverySizeIsBoundedWhereItIsParsed) {
   const std::string lf = (dir / "a.lf.exr").string();
   ASSERT_EQ(run("synth --views 3x3 --window 12x12 --out " + lf).status, 0);
@@ -755,8 +755,8 @@ TEST_F(Cli, EverySizeIsBoundedWhereItIsParsed) {
   EXPECT_FALSE(fs::exists(out + ".tm25"));
 }
 
-// An output's extension matches what is written: a light field is an .exr (issue 18 class 4:
-// synth --out a.png wrote an OpenEXR file named .png), refused before any work.
+// An output's extension matches what is written: a light field is an .exr
+// (synth --out a.png wrote an OpenEXR file named .png), refused before any work.
 TEST_F(Cli, ALightFieldIsWrittenOnlyUnderAnExrName) {
   expectOneLineError(run("synth --views 3x3 --window 8x8 --out " + (dir / "a.png").string()), ".exr");
   expectOneLineError(run("simulate --luminaire maglite --out " + (dir / "a.txt").string()), ".exr");
@@ -769,7 +769,7 @@ TEST_F(Cli, ALightFieldIsWrittenOnlyUnderAnExrName) {
 }
 
 // What bounds cannot catch (a request larger than this machine) is still one line naming the
-// command, exit 1 (issue 18 class 6: "internal error: std::bad_alloc"). Not under ASan, which
+// command, exit 1 ("internal error: std::bad_alloc"). Not under ASan, which
 // reserves more address space than the limit.
 #if !defined(__SANITIZE_ADDRESS__)
 TEST_F(Cli, OutOfMemoryIsOneLineNamingTheCommand) {
@@ -790,7 +790,7 @@ TEST_F(Cli, OutOfMemoryIsOneLineNamingTheCommand) {
 }
 #endif
 
-// Every option of every subcommand appears in the README or docs/ (issue 19: 21 were documented
+// Every option of every subcommand appears in the README or docs/ (21 were documented
 // nowhere). Subcommands come from `luxfield --help`, options from each one's `--help`.
 TEST_F(Cli, EveryOptionOfEverySubcommandIsDocumented) {
   const fs::path root = fs::path(LUXFIELD_TEST_DATA).parent_path().parent_path();

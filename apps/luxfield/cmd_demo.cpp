@@ -571,7 +571,7 @@ void Demo::sampling() {
   const LightField& lf = magliteANonNegative();
   std::unique_ptr<EmissionSampler> sampler;
   stage("maglite: emission table (maglite.lf.exr.sampler)", "2 min (32x32x128x128 table, 1 GHz Pentium III)", [&] {
-    sampler = std::make_unique<EmissionSampler>(EmissionSampler::open(lf, out_ / "maglite.lf.exr.sampler", {}));
+    sampler = std::make_unique<EmissionSampler>(EmissionSampler::open(lf, defaultTablePath(out_ / "maglite.lf.exr"), {}));
   });
   const int N = q(1000000, 100000);
   stage(fmt::format("maglite: {} photons to a TM-25 ray file (maglite.tm25)", N), "4 s per 40,000 photons", [&] {

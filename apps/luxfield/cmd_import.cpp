@@ -17,31 +17,8 @@
 
 namespace luxfield::cli {
 namespace {
+
 double meanOf3(const Color& s) { return (s[0] + s[1] + s[2]) / 3; }
-}  // namespace
-
-std::string rayFluxUnit(const RaySet& set) { return set.header.radiantFluxFlag ? "W" : "lm"; }
-
-nlohmann::json rayFileProvenance(const std::string& file, const RaySet& set) {
-  const Tm25Header& h = set.header;
-  static const char* names[9] = {"name", "manufacturer", "modelCreator", "rayFileCreator", "equipment", "camera",
-                                 "lightSourceOperation", "additionalInformation", "dataReference"};
-  nlohmann::json desc = nlohmann::json::object();
-  for (size_t i = 0; i < 9; ++i)
-    if (!h.description[i].empty()) desc[names[i]] = h.description[i];
-  return {{"source", {{"file", fs::path(file).filename().string()},
-                      {"format", "IES TM-25-13"},
-                      {"creationMethod", h.creationMethod == 0 ? "simulation" : h.creationMethod == 1 ? "measurement" : "other"},
-                      {"date", h.dateTime},
-                      {"rays", h.rayCount},
-                      {"luminousFluxHeader", h.luminousFlux},
-                      {"radiantFluxHeader", h.radiantFlux},
-                      {"fluxOfRays", set.totalFlux()},
-                      {"fluxUnit", rayFluxUnit(set)},
-                      {"description", desc}}}};
-}
-
-namespace {
 
 struct ImportArgs {
   std::string file, out, gap, views, spacing, distance, lost = "1%", maxAngle = "80deg", basis = "bellq";

@@ -122,8 +122,8 @@ void runProject(const ProjectArgs& a) {
   }
   if (a.file.empty() == a.lum.name.empty()) fail("project: give either a light field FILE or --luminaire NAME");
   checkNotAnInput(a.out, {a.file});
-  if (!a.preview.empty()) checkNotAnInput(a.preview, {a.file, a.out}, "--preview");
-  if (!a.counts.empty()) checkNotAnInput(a.counts, {a.file, a.out, a.preview}, "--counts");
+  if (!a.preview.empty()) checkNotAnInput(a.preview, {a.file, a.out}, "preview");
+  if (!a.counts.empty()) checkNotAnInput(a.counts, {a.file, a.out, a.preview}, "counts");
   ProjectionSpec p;
   p.distance = parseLength(a.distance, "--distance");
   std::tie(p.width, p.height) = parseLengthPair(a.size, "--size");

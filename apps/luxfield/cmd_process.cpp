@@ -35,6 +35,11 @@ std::vector<fs::path> captureFiles(const std::string& dir) {
   return inputs;
 }
 
+// A finding as the CLI prints it: with the flag of the option that resolves it.
+std::string findingLine(const CheckFinding& f) {
+  return f.option.empty() ? f.line() : f.line() + "; process needs " + flagOf(f.option);
+}
+
 // `luxfield check`'s checks that need no pixels: the first error refuses the folder.
 CaptureCheck checkedCapture(const std::string& dir) {
   CaptureCheck check = checkCapture(dir, {.pixels = false});
@@ -82,10 +87,10 @@ void runProcess(const ProcessArgs& a) {
   // warning too unless accepted (the merge itself counts saturated and underexposed pixels).
   const CaptureCheck check = checkedCapture(a.dir);
   for (const CheckFinding& w : check.warnings) {
-    if (a.snapPitch && w.what.find("--snap-pitch") != std::string::npos) continue;
+    if (a.snapPitch && w.option == "snap pitch") continue;
     if (!a.acceptWarnings)
-      fail("{} (a warning: --accept-warnings processes the capture anyway)", w.line());
-    if (!quiet()) std::fprintf(stderr, "warning: %s\n", w.line().c_str());
+      fail("{} (a warning: --accept-warnings processes the capture anyway)", findingLine(w));
+    if (!quiet()) std::fprintf(stderr, "warning: %s\n", findingLine(w).c_str());
   }
   const CaptureSpec& spec = *check.spec;
   ProcessReport rep;
@@ -185,7 +190,7 @@ void runCheck(const CheckArgs& a) {
     std::printf("%s\n", c.toJson().dump(2).c_str());
   } else {
     for (const CheckFinding& e : c.errors) std::printf("error: %s\n", e.line().c_str());
-    for (const CheckFinding& w : c.warnings) std::printf("warning: %s\n", w.line().c_str());
+    for (const CheckFinding& w : c.warnings) std::printf("warning: %s\n", findingLine(w).c_str());
     if (c.spec) {
       const LightFieldGeometry& g = c.spec->geometry;
       std::printf("%s: setup %s, %d x %d views, %d images and %d dark frames of %d x %d pixels", a.dir.c_str(),

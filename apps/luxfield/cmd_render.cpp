@@ -58,7 +58,7 @@ void runRender(const RenderArgs& a) {
         const fs::path f = fs::path(j.get<std::string>()).is_absolute() ? fs::path(j.get<std::string>()) : base / j.get<std::string>();
         if (fs::is_regular_file(f, ec)) {
           inputs.push_back(f);
-          inputs.push_back(fs::path(f.string() + ".sampler"));
+          inputs.push_back(defaultTablePath(f));
         }
       } else if (j.is_object() || j.is_array()) {
         for (const auto& x : j) collect(x);

@@ -24,7 +24,7 @@ struct SamplerArgs {
   uint64_t photons = 200000, seed = 1;  // sampler: photons for the power statistics
 };
 
-fs::path tablePath(const SamplerArgs& a) { return a.table.empty() ? fs::path(a.file + ".sampler") : fs::path(a.table); }
+fs::path tablePath(const SamplerArgs& a) { return a.table.empty() ? defaultTablePath(a.file) : fs::path(a.table); }
 
 SamplerOptions samplerOptions(const SamplerArgs& a) {
   return {parseLookup(a.lookup), parseCellSampling(a.cell), parseTableLayout(a.layout)};
@@ -39,7 +39,7 @@ EmissionSampler openSampler(const LightField& lf, const SamplerArgs& a) {
   const SamplerOptions o = samplerOptions(a);
   if (a.noCache) return EmissionSampler(lf, o);
   // The table is a cache: it may replace only a table (or nothing), never another file.
-  checkNotAnInput(tablePath(a), {a.file}, "--table");
+  checkNotAnInput(tablePath(a), {a.file}, "table");
   // A table asked for by name must be writable where it is named (the default one beside the
   // light field is a cache: where it cannot be written, the table is built in memory).
   if (!a.table.empty()) {

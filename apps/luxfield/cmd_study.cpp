@@ -1,5 +1,5 @@
 // luxfield study convergence --out DIR: how fast the measured light field converges to the
-// virtual luminaire's truth as the view grid is refined, per setup and prefilter (issue 16).
+// virtual luminaire's truth as the view grid is refined, per setup and prefilter.
 #include <chrono>
 #include <cmath>
 #include <cstdio>

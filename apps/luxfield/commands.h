@@ -40,8 +40,6 @@ void addStudyCommand(CLI::App& app);
 void addImportCommand(CLI::App& app);
 void printRaysInfo(const std::string& file, bool json);
 // A TM-25 ray set's flux unit ("W" or "lm") and its provenance (the file's header fields).
-std::string rayFluxUnit(const RaySet& set);
-nlohmann::json rayFileProvenance(const std::string& file, const RaySet& set);
 void printIesInfo(const std::string& file, bool json);
 // What `luxfield info --json` prints for a light field (its header and a summary).
 nlohmann::json infoJson(const LightField& lf, const std::string& file);

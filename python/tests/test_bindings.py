@@ -148,7 +148,7 @@ def test_ies_as_the_cli_reads_it_and_round_trip(tmp_path):
 
 
 def test_writers_refuse_what_the_readers_refuse(tmp_path):
-    """luxfield writes no file it would refuse to read (issue 39, class 7), and only under its
+    """luxfield writes no file it would refuse to read, and only under its
     format's names: NaN positions, zero directions and negative flux; NaN candela and decreasing
     angles; a ray file over a light field's name."""
     pos = np.zeros((3, 3))
@@ -266,7 +266,7 @@ BAD_VALUES = [None, float("nan"), float("inf"), 2**31, 2**70, -1, "abc", (1, 2, 
 def test_wrong_argument_types_and_ranges_name_the_parameter(synth_path):
     """Every argument of the bound functions, replaced in turn by a value of the wrong type or range,
     raises luxfield.Error or TypeError with the parameter's name; never pybind11's "Unable to
-    cast" (a RuntimeError), never a crash. (Issue 39: project(..., res=2**31), res=None, NaN.)"""
+    cast" (a RuntimeError), never a crash: project(..., res=2**31), res=None, NaN."""
     lf = luxfield.LightField.open(synth_path)
     lum = luxfield.luminaire("maglite")
     rays = np.array([[0.0, 0.0, 0.0]]), np.array([[0.0, 0.0, 1.0]])

@@ -1,4 +1,4 @@
-// How accurate a simulated measurement is, and why (issue 16).
+// How accurate a simulated measurement is, and why.
 //
 //  - Evaluation planes: where a light field is judged against its luminaire's ground truth (the
 //    far plane: a projector's focus plane or 75 cm; the near plane a quarter of that), sized to

@@ -190,11 +190,11 @@ TEST(Plan, HoldsForASlideAndAFilamentItHasNotSeen) {
 // what it cannot reach it must refuse. 3 % is out of reach for both at that size: the bike
 // light's cut-off beam leaves 21 % on the near plane even at the finest grid (the blur model
 // alone refuses it, at once). The bike light planned for 30 % is verified (24.3 % on the near
-// plane, 2026-12-22). The LED flashlight's 5 % is refused after two pilots: setup B's first
+// plane). The LED flashlight's 5 % is refused after two pilots: setup B's first
 // pilot measured 6.26 % where the model predicted 3.45 %, its second, on the finer grid then
 // chosen, 5.99 % where the corrected model predicted 4.46 %, and with both corrections setup B's
-// finest grid reads beyond the target. (Until 2026-12-22 the second correction was lost and the
-// planner recommended the grid its second pilot had just measured at 5.99 %; the verification
+// finest grid reads beyond the target. (A planner that lost the second correction
+// recommended the grid its second pilot had just measured at 5.99 %; the verification
 // read 5.99 %.) Should a later planner recommend a plan for it, the plan is verified.
 TEST(Plan, MeetsItsTargetForTheLedFlashlightAndTheBikeLight) {
   {

@@ -1,4 +1,4 @@
-// The blur model and the planner (issue 16): the blur model is the identity where it must be
+// The blur model and the planner: the blur model is the identity where it must be
 // and blurs where it must; the planner's quick case chooses setup B with the screen on the far
 // plane and a finer grid for a tighter target. The budget and a verified plan: accuracy_stattest.cpp.
 #include "luxfield/acquire/accuracy.h"
@@ -77,7 +77,7 @@ TEST(Plan, RecommendsSetupBWithTheScreenOnTheFarPlane) {
   EXPECT_THROW(planMeasurement(*lum, bad), Error);
 }
 
-// The pilots' corrections compound: the LED flashlight's plan for 5 % (measured 2026-12-22), its
+// The pilots' corrections compound: the LED flashlight's plan for 5 %, its
 // first pilot 3.45 % predicted and 6.26 % measured on the near plane, its second (on the grid
 // chosen with that factor) 4.46 % and 5.99 %. The second must raise the factor again; a plane
 // predicted ~0 gets a floor; a pilot below its prediction changes nothing.

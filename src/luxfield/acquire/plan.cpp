@@ -323,7 +323,7 @@ void Planner::choose(const std::vector<Setup>& setups) {
       // A setup not chosen again after the pilots keeps its blur model's verdict: the pilots'
       // corrections belong to the setup they simulated.
       const std::string reason =
-          o.feasible ? fmt::format("{:.3g} % predicted by the blur model alone, not piloted (try --setup {})",
+          o.feasible ? fmt::format("{:.3g} % predicted by the blur model alone, not piloted (plan setup {} alone)",
                                    100 * *std::max_element(o.predicted.begin(), o.predicted.end()), toString(o.setup))
                      : o.reason;
       why += fmt::format("{}setup {}: {}", why.empty() ? "" : "; ", toString(o.setup), reason);
@@ -363,8 +363,8 @@ bool Planner::pilot() {
   plan_.pilots.push_back(run);
   if (met) return true;
   // Correct the model where the pilot found more than it predicts (correctModel). A later pilot's
-  // ratio multiplies the earlier ones' factor: taking the larger of the two, as until 2026-12-22,
-  // left a second pilot's finding unused (the LED flashlight's plan for 5 % kept the grid its
+  // ratio multiplies the earlier ones' factor: taking the larger of the two instead would leave a
+  // second pilot's finding unused (the LED flashlight's plan for 5 % would keep the grid its
   // second pilot had just measured at 5.99 %).
   for (size_t i = 0; i < plan_.planes.size(); ++i) {
     const ModelCorrection c = correctModel({factor_[i], floor_[i]}, run.predicted[i], run.measured[i], req_.accuracy);

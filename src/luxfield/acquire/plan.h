@@ -1,4 +1,4 @@
-// Planning a measurement (issue 16, docs/ACCURACY.md): the setup, view grid, filter width, gap,
+// Planning a measurement (docs/ACCURACY.md): the setup, view grid, filter width, gap,
 // sensor or screen distance, window size and resolution that reach a target relative RMSE of
 // the luminance on the planes a user cares about, and what that costs.
 //

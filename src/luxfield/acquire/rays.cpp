@@ -160,7 +160,7 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
   g.W = 2 * static_cast<int>(std::ceil((g.d * plan.slopeX + (0.5 * support) * du) / g.ds)) + 2;
   g.H = 2 * static_cast<int>(std::ceil((g.d * plan.slopeY + (0.5 * support) * du) / g.dt)) + 2;
   g.mCentre = {g.centre.x + slopeCx * g.d, g.centre.y + slopeCy * g.d};
-  withContext("the geometry planned from the rays and --spacing, --views, --distance", [&] { g.validate(); });
+  withContext("the geometry planned from the rays and the spacing, views and distance asked for", [&] { g.validate(); });
   const double coefficients = static_cast<double>(g.viewCount()) * g.W * g.H;
   plan.raysPerCoefficient = static_cast<double>(rays.size()) * (1 - plan.backwardShare - plan.steepShare) *
                             support * support / coefficients;

@@ -1,5 +1,5 @@
 // A measured ray set (a manufacturer's TM-25 ray file) measured into the light field's basis the
-// way the paper measures a lamp, in software (issue 17, docs/RAYFILES.md): each ray crosses S
+// way the paper measures a lamp, in software (docs/RAYFILES.md): each ray crosses S
 // and M and adds its flux times the dual filter's weight at its point on S to the M pixel it
 // crosses, in every view whose filter it passes (measureRays, the forward estimator of
 // simulate). The geometric normalisation is the light field's own (Eq. 8), as for simulate.

@@ -8,13 +8,13 @@
 #include "luxfield/image/io.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
+#include "luxfield/util/limits.h"
 #include "luxfield/util/parallel.h"
 
 namespace luxfield {
 namespace {
 
 constexpr double kMetresPerInch = 0.0254;
-constexpr int kMaxSide = 16384;
 
 // max_kl |sum_ij f_ij B_k[i] B_l[j] - delta_kl| where B_k[i] = integral of phi(x - k) over
 // pixel i (grid units): the biorthogonality of a pixel-constant filter f against the primal.
@@ -62,9 +62,9 @@ FilterSlides makeFilterSlides(const BasisPair& basis, const FilterOptions& o) {
   if (side < 8)
     failParameter("dpi", "{} dpi gives only {} pixels across a {} mm filter; need at least 8", o.dpi, side,
          o.dualWidth * 1e3);
-  if (side > kMaxSide)
+  if (side > kMaxImageSide)
     failParameter("dpi", "{} dpi gives {} pixels across a {} mm filter; at most {} are supported", o.dpi,
-         side, o.dualWidth * 1e3, kMaxSide);
+         side, o.dualWidth * 1e3, kMaxImageSide);
   if (o.filmDensityRange && !(*o.filmDensityRange > 1))
     failParameter("film density range", "must be 1:N with N > 1");
   if (o.filmLevels < 2 || o.filmLevels > 1 << 20)

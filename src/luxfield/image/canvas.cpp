@@ -3,6 +3,7 @@
 #include <cairo.h>
 
 #include "luxfield/util/error.h"
+#include "luxfield/util/limits.h"
 #include "luxfield/util/math.h"
 
 namespace luxfield {
@@ -14,7 +15,7 @@ struct Canvas::Impl {
 };
 
 Canvas::Canvas(int width, int height, double background) : impl_(std::make_unique<Impl>()) {
-  if (width < 1 || height < 1 || width > 16384 || height > 16384) fail("canvas size {}x{} is invalid", width, height);
+  if (width < 1 || height < 1 || width > kMaxImageSide || height > kMaxImageSide) fail("canvas size {}x{} is invalid", width, height);
   impl_->width = width;
   impl_->height = height;
   impl_->surface = cairo_image_surface_create(CAIRO_FORMAT_A8, width, height);

@@ -149,7 +149,7 @@ TEST_F(ImageIo, CorruptOrMissingFilesFailWithTheirName) {
   EXPECT_THROW(writeImage(dir / "x.bmp", Image(2, 2, 1)), Error);
 }
 
-// The header's size is known and checked before anything is decoded (issue 18: a 2.6 MB PNG that
+// The header's size is known and checked before anything is decoded (a 2.6 MB PNG that
 // declared 30000 x 30000 pixels was decoded in full, 15-20 s, then bad_alloc).
 TEST_F(ImageIo, HeadersAreReadAloneAndHugeImagesRefusedBeforeDecoding) {
   for (const char* name : {"h.png", "h.exr", "h.pfm"}) writeImage(dir / name, randomImage(13, 7, 3, 0, 1, 2));

@@ -94,7 +94,7 @@ json lightFieldHeader(const LightField& lf) {
 }
 
 void checkLightFieldOutput(const fs::path& path) {
-  // A light field is an OpenEXR file: its name says so (issue 18: an output's extension matches what is written).
+  // A light field is an OpenEXR file: its name says so (an output's extension matches what is written).
   if (lowerExtension(path) != ".exr")
     fail("{}: a light field is written as OpenEXR; name it .exr (e.g. lamp.lf.exr)", path.string());
   checkOutputFile(path);
@@ -161,13 +161,7 @@ LightField readLightField(const fs::path& path, StorageKind storage) {
     const Imf::Header& h = file.header();
     const auto* attr = h.findTypedAttribute<Imf::StringAttribute>("luxfield");
     if (!attr) fail("{}: not a luxfield light field (no 'luxfield' header attribute)", where);
-    json j;
-    checkJsonDepth(attr->value(), where + ": header JSON");
-    try {
-      j = json::parse(attr->value());
-    } catch (const json::exception& e) {
-      fail("{}: header JSON is malformed: {}", where, e.what());
-    }
+    const json j = parseJsonText(attr->value(), where + ": header JSON");
     const std::string hw = where + ": header";
     if (text(j, "format", hw) != kLightFieldFormat) fail("{}: 'format' is not '{}'", hw, kLightFieldFormat);
     const double version = number(j, "version", hw);

@@ -148,7 +148,7 @@ TEST_F(LightFieldFile, RejectsBadHeaders) {
   EXPECT_FALSE(fs::exists(dir / "skew.lf.exr"));
   expectRejected(rawFile("basis.exr", with([](auto& j) { j["basis"] = "gauss"; }), w, h), "gauss");
   expectRejected(rawFile("prefilter.exr", with([](auto& j) { j["prefilter"] = "lens"; }), w, h), "lens");
-  expectRejected(rawFile("json.exr", "{not json", w, h), "malformed");
+  expectRejected(rawFile("json.exr", "{not json", w, h), "header JSON: not valid JSON");
   expectRejected(rawFile("array.exr", "[1,2,3]", w, h), "header: (top level): must be an object");
   // A plain EXR without our attribute, and files that are not EXR at all.
   writeImage(dir / "plain.exr", Image(4, 4, 3));

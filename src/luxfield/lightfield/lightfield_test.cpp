@@ -55,7 +55,7 @@ TEST(Geometry, WindowShiftMustBeAnIntegerNumberOfPixels) {
   g = smallGeometry();
   g.ds = -1;
   EXPECT_THROW(g.validate(), Error);
-  // Finite is not enough for a centre (issue 18: 1e308 reached Embree).
+  // Finite is not enough for a centre (1e308 reached Embree).
   g = smallGeometry();
   g.centre.x = 1e308;
   EXPECT_THROW(g.validate(), Error);
@@ -314,7 +314,7 @@ TEST(Storage, RgbeUsesAQuarterOfTheMemoryWithinItsError) {
   }
 }
 
-// Issue 20: half storage, the default (`auto`), keeps every coefficient within 2^-11 of itself
+// Half storage, the default (`auto`), keeps every coefficient within 2^-11 of itself
 // and within 0.1 % of the peak, in half the memory of float32.
 TEST(Storage, HalfIsWithinItsBoundOfEveryCoefficient) {
   EXPECT_EQ(parseStorageKind("auto"), StorageKind::Half);

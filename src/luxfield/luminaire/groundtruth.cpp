@@ -5,6 +5,7 @@
 
 #include "luxfield/util/enums.h"
 #include "luxfield/util/error.h"
+#include "luxfield/util/limits.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/progress.h"
 #include "luxfield/util/qmc.h"
@@ -27,7 +28,8 @@ void checkPlane(const ProjectionSpec& p) {
   if (!(p.distance > 0) || !std::isfinite(p.distance))
     failParameter("distance", "the ground truth needs a plane in front of the luminaire (z > 0), got {} m", p.distance);
   if (!(p.width > 0) || !(p.height > 0)) failParameter("size", "must be positive");
-  if (p.resX < 1 || p.resY < 1 || p.resX > 8192 || p.resY > 8192) failParameter("plane resolution", "must be between 1x1 and 8192x8192");
+  if (p.resX < 1 || p.resY < 1 || p.resX > kMaxImageSide || p.resY > kMaxImageSide)
+    failParameter("plane resolution", "must be between 1x1 and {}x{}", kMaxImageSide, kMaxImageSide);
 }
 
 // Mean and standard error per pixel from K replicate images; relative RMSE of the mean.

@@ -162,7 +162,7 @@ TEST(Tm25, RaysOfALightFieldWithNegativeCoefficientsSumToItsEq10Flux) {
   }
 }
 
-// A description holding what is not a Unicode scalar value (issue 18: info --json failed with a
+// A description holding what is not a Unicode scalar value (info --json failed with a
 // JSON type error) is read as valid UTF-8 with U+FFFD in its place.
 TEST(Tm25, InvalidUtf32InTheDescriptionIsReplaced) {
   const LightField lf = testing::testLightField(testing::Kind::Beam);
@@ -183,7 +183,7 @@ TEST(Tm25, InvalidUtf32InTheDescriptionIsReplaced) {
   }
 }
 
-// A light field with no emission is refused (issue 18: it wrote zero-direction rays, exit 0).
+// A light field with no emission is refused (it wrote zero-direction rays, exit 0).
 TEST(Tm25, ALightFieldThatEmitsNothingHasNoRays) {
   const LightField beam = testing::testLightField(testing::Kind::Beam);
   const LightField dark(beam.geometry(), beam.info(), std::vector<float>(beam.viewData().size(), 0.0f));
@@ -192,7 +192,7 @@ TEST(Tm25, ALightFieldThatEmitsNothingHasNoRays) {
             std::string::npos);
 }
 
-// A position of 3e38 mm is finite but no position (issue 18: Embree asserted on it).
+// A position of 3e38 mm is finite but no position (Embree asserted on it).
 TEST(Tm25, HugePositionsAreRefused) {
   const LightField lf = testing::testLightField(testing::Kind::Beam);
   const EmissionSampler s(lf);

@@ -298,4 +298,25 @@ RaySet readTm25(const std::filesystem::path& path) {
   return rays;
 }
 
+std::string rayFluxUnit(const RaySet& set) { return set.header.radiantFluxFlag ? "W" : "lm"; }
+
+nlohmann::json rayFileProvenance(const std::string& file, const RaySet& set) {
+  const Tm25Header& h = set.header;
+  static const char* names[9] = {"name", "manufacturer", "modelCreator", "rayFileCreator", "equipment", "camera",
+                                 "lightSourceOperation", "additionalInformation", "dataReference"};
+  nlohmann::json desc = nlohmann::json::object();
+  for (size_t i = 0; i < 9; ++i)
+    if (!h.description[i].empty()) desc[names[i]] = h.description[i];
+  return {{"source", {{"file", std::filesystem::path(file).filename().string()},
+                      {"format", "IES TM-25-13"},
+                      {"creationMethod", h.creationMethod == 0 ? "simulation" : h.creationMethod == 1 ? "measurement" : "other"},
+                      {"date", h.dateTime},
+                      {"rays", h.rayCount},
+                      {"luminousFluxHeader", h.luminousFlux},
+                      {"radiantFluxHeader", h.radiantFlux},
+                      {"fluxOfRays", set.totalFlux()},
+                      {"fluxUnit", rayFluxUnit(set)},
+                      {"description", desc}}}};
+}
+
 }  // namespace luxfield

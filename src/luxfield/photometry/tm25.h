@@ -31,6 +31,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "luxfield/lightfield/raylist.h"
 #include "luxfield/util/math.h"
 
@@ -80,5 +82,11 @@ void writeTm25(const std::filesystem::path& path, const RaySet& rays);
 // Every structural problem (wrong magic, version, flags, sizes, truncation, trailing bytes,
 // non-finite or zero directions, negative flux) is an Error naming the file and the field.
 RaySet readTm25(const std::filesystem::path& path);
+
+// The unit of the rays' flux: "W" (radiant) or "lm" (luminous), as the header flags it.
+std::string rayFluxUnit(const RaySet& set);
+// The header as JSON, for a light field's provenance and `info --json`: the file's name, the
+// creation method, date, ray count, the header's and the rays' flux, the description fields.
+nlohmann::json rayFileProvenance(const std::string& file, const RaySet& set);
 
 }  // namespace luxfield

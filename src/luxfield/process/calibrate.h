@@ -1,4 +1,4 @@
-// Calibrating a capture's units (issue 22, docs/CAPTURE.md "Absolute units"): the camera's gain
+// Calibrating a capture's units (docs/CAPTURE.md "Absolute units"): the camera's gain
 // from photographs of a reference of known irradiance, taken with the capture's camera.
 //
 // A reference folder holds reference.json and its images:

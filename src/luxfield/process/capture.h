@@ -23,7 +23,7 @@ struct ProcessOptions {
   std::optional<ResponseCurve> knownResponse;  // a response calibrated before (skips recovery)
   std::optional<std::pair<int, int>> resolution;  // output pixels instead of geometry.resolution (same window)
   MergeWeighting weighting = MergeWeighting::HatExposure;
-  // Hours of work are not lost (issue 22): each view and slide, once merged and resampled, is
+  // Hours of work are not lost: each view and slide, once merged and resampled, is
   // kept in workDir (one verified file each); with resume, those already there (their key: the
   // capture.json, the options, the images' sizes and times, the response) are used instead of
   // processed again. The caller removes workDir once the light field is written.

@@ -117,7 +117,7 @@ void checkGeometry(const CaptureSpec& spec, CaptureCheck& out) {
     const double shift = step / pitch;
     if (std::abs(shift - std::round(shift)) > 1e-6 * std::max(1.0, shift)) {
       const std::string what = fmt::format("the window moves {:.4f} output pixels per grid step along {} (must be whole)", shift, axis);
-      if (spec.setup == Setup::B) out.warnings.push_back({at(spec, "geometry"), what + "; process needs --snap-pitch"});
+      if (spec.setup == Setup::B) out.warnings.push_back({at(spec, "geometry"), what, "snap pitch"});
       else out.errors.push_back({at(spec, "geometry"), what});
     }
   }
@@ -325,7 +325,10 @@ CaptureCheck checkCapture(const fs::path& dir, const CheckOptions& options) {
 nlohmann::json CaptureCheck::toJson() const {
   auto list = [](const std::vector<CheckFinding>& v) {
     nlohmann::json a = nlohmann::json::array();
-    for (const CheckFinding& f : v) a.push_back({{"where", f.where}, {"what", f.what}});
+    for (const CheckFinding& f : v) {
+      a.push_back({{"where", f.where}, {"what", f.what}});
+      if (!f.option.empty()) a.back()["option"] = f.option;
+    }
     return a;
   };
   nlohmann::json shotsJson = nlohmann::json::array();

@@ -1,4 +1,4 @@
-// Checking a capture folder before processing it (issue 22, docs/CAPTURE.md "Checking a
+// Checking a capture folder before processing it (docs/CAPTURE.md "Checking a
 // capture"): everything that can be known in seconds, from capture.json, the images' headers and,
 // when asked, a subsample of the pixels of each bracket's shortest, middle and longest exposure.
 //
@@ -21,6 +21,9 @@ namespace luxfield {
 struct CheckFinding {
   std::string where;  // a file, or capture.json with its key (empty: `what` names it)
   std::string what;
+  // A warning that a processing option resolves ("snap pitch": ProcessOptions::snapPitch); the
+  // CLI names its flag.
+  std::string option = {};
   std::string line() const { return where.empty() ? what : where + ": " + what; }
 };
 

@@ -10,7 +10,7 @@
 //               position marginal and evaluates the reconstruction along the shadow ray.
 //   luminaire:  a virtual luminaire traced directly (the ground truth inside a scene); its exit
 //               rectangle on z = 0 is the impostor, sampled uniformly.
-//   tm25:       a ray file as a source: emission only (photon tracing, issue 8); the path tracer
+//   tm25:       a ray file as a source: emission only (photon tracing); the path tracer
 //               cannot evaluate it and says so.
 // Impostors (lightfield, luminaire) are seen from their front only and neither block nor
 // reflect light, for every ray (Scene::forEachImpostor): the luminaire's body is not part of the

@@ -1,4 +1,4 @@
-// The materials tested as Mitsuba 3 tests its BSDFs (issue 19): for every material and several
+// The materials tested as Mitsuba 3 tests its BSDFs: for every material and several
 // outgoing directions, sample() against pdf() by a chi-square test over the sphere, sample()'s
 // value and pdf against eval() and pdf(), reciprocity, energy conservation (a white furnace:
 // albedo <= 1, and exactly 1 where nothing is lost), and the GGX directional albedo by sampling

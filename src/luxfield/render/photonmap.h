@@ -167,7 +167,7 @@ struct PhotonMaps {
 // stored photons (PhotonSubset), each holding the irradiance of all three maps there, estimated
 // from the photons outside the subset. A gather ray reads the nearest point's irradiance. Points
 // that are photons chosen in any way that depends on where the photons lie (every n-th in the
-// kd-tree's order, as until 2026-12-22), with the estimate from the same photons, are not: a point
+// kd-tree's order), with the estimate from the same photons, are not: a point
 // whose neighbourhood happens to hold few photons also has few points around it, so it answers
 // for more of the surface, and its estimate is low by the same chance. Every lookup then read
 // low: the cloister's indirect light 1.6 % dark at 500,000 points, 3.4 % at 2 M

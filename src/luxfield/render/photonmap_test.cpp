@@ -141,7 +141,7 @@ TEST(PhotonMap, TheIrradianceWithoutASubsetLeavesItsPhotonsOutAndReadsTheDensity
 // depend on the same photons, the lookups read low: a point with few photons around it also has
 // few points around it, so it answers for more of the surface, and its estimate is low by the same
 // chance. Measured here with one map of 600,000 photons: every 4th photon as a point, each
-// estimate leaving out only its own photon (the code until 2026-12-22), read 0.971 of the density,
+// estimate leaving out only its own photon , read 0.971 of the density,
 // every 20th 0.984, and alike with the points chosen at random; the cloister's indirect light read
 // 1.6 % dark with 500,000 points and 3.4 % with 2 M. Points at a random subset, estimated from the
 // photons outside it, read 0.999 and 1.001 here (150,000 and 30,000 points).
@@ -379,7 +379,7 @@ double worstBlock(const Image& a, const Image& b, int bw, int bh) {
 }
 
 // The paper's direct mode (direct light from the direct photon map) below a block's lit top edge
-// (issue 19 reported 8 % in the worst region and +35 % in the pixel row under the edge, photons of
+// (a review reported 8 % in the worst region and +35 % in the pixel row under the edge, photons of
 // the top face counted on the front face). With the light in front of the block (top and front
 // both lit, so those photons pass the one-sided test), the estimates at edges count photons of
 // their own surface only (normals within 60 degrees) and divide by the part of the disc on the
@@ -456,7 +456,7 @@ TEST(PhotonMap, TheDirectMapReadsTheLightUpToAnOpenEdge) {
   EXPECT_GT(ring[1] / ring[0] - ring[2] / ring[0], 0.15);
 }
 
-// Light that reaches a diffuse surface over glossy walls (issue 19): final gathering reflected the
+// Light that reaches a diffuse surface over glossy walls: final gathering reflected the
 // precomputed irradiance with albedo(), 0 for glossy, so gather rays that met a glossy wall
 // returned nothing. Now they take its direct light and go on by its BSDF.
 TEST(PhotonMap, FinalGatheringSeesLightOverGlossyWalls) {

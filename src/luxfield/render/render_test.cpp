@@ -410,7 +410,7 @@ TEST(Scene, ObjWithMtlLoads) {
 }
 
 // A luminaire light's slide is opened relative to the scene file's folder, like every file a
-// scene names (issue 19: it was opened relative to the current folder).
+// scene names (it was opened relative to the current folder).
 TEST(Scene, ALuminaireSlideIsRelativeToTheSceneFile) {
   const fs::path d = tempDir() / "slide_scene";
   fs::create_directories(d);
@@ -426,7 +426,7 @@ TEST(Scene, ALuminaireSlideIsRelativeToTheSceneFile) {
 }
 
 // No camera sample of the built-in OBJ scene or the test room is NaN or infinite, in either
-// renderer (issue 19: they were dropped silently; now they are counted and reported).
+// renderer (they were dropped silently; now they are counted and reported).
 TEST(Render, NoSampleIsNonFiniteOnTheBuiltInScenes) {
   setQuiet(true);
   auto obj = loadScene(fs::path(LUXFIELD_TEST_DATA).parent_path().parent_path() / "scenes" / "cornell_obj.json");
@@ -445,7 +445,7 @@ TEST(Render, NoSampleIsNonFiniteOnTheBuiltInScenes) {
 
 // The standard Cornell box OBJ renders as every published image shows it: the red wall (x = 556 mm)
 // on the left, the green one (x = 0) on the right, seen from z = -800 mm looking along +z
-// (issue 19: the left-handed camera mirrored it).
+// (the left-handed camera mirrored it).
 TEST(Scene, TheCornellBoxObjRendersAsPublished) {
   setQuiet(true);
   auto scene = loadScene(fs::path(LUXFIELD_TEST_DATA).parent_path().parent_path() / "scenes" / "cornell_obj.json");
@@ -461,7 +461,7 @@ TEST(Scene, TheCornellBoxObjRendersAsPublished) {
   EXPECT_GT(mean(21, 24, 1), 2 * mean(21, 24, 0));  // right edge: green
 }
 
-// Face indices past the vertex, normal or texture lists (issue 18: heap reads, garbage geometry)
+// Face indices past the vertex, normal or texture lists (heap reads, garbage geometry)
 // are an error naming the file, the face and the index.
 TEST(Scene, ObjIndicesOutOfRangeAreRefused) {
   const fs::path dir = tempDir();
@@ -480,7 +480,7 @@ TEST(Scene, ObjIndicesOutOfRangeAreRefused) {
   }
 }
 
-// A flag that is not true or false names its key (issue 18: "inward": "yes" was an internal error).
+// A flag that is not true or false names its key ("inward": "yes" was an internal error).
 TEST(Scene, AFlagThatIsNotABooleanNamesItsKey) {
   const nlohmann::json cam = {{"eye", {0.5, 0.5, 0.5}}, {"target", {0.5, 0.5, 0}}};
   const std::string e = errorOf([&] {
@@ -492,7 +492,7 @@ TEST(Scene, AFlagThatIsNotABooleanNamesItsKey) {
   EXPECT_NE(e.find("inward: must be true or false"), std::string::npos) << e;
 }
 
-// Huge but finite coordinates are refused where they are read (issue 18: Embree's assertion).
+// Huge but finite coordinates are refused where they are read (Embree's assertion).
 TEST(Scene, HugeCoordinatesAreRefusedNamingTheKey) {
   const std::string e = errorOf([&] {
     sceneFrom({{"camera", {{"eye", {1e30, 0, 0}}, {"target", {0, 0, 0}}}},
@@ -503,7 +503,7 @@ TEST(Scene, HugeCoordinatesAreRefusedNamingTheKey) {
   EXPECT_NE(e.find("camera.eye: 1e+30 is not a coordinate"), std::string::npos) << e;
 }
 
-// Meaningless values that were accepted (issue 39, class 8) or that made finite inputs infinite
+// Meaningless values that were accepted or that made finite inputs infinite
 // (class 2): a negative power, a sphere of 1e30 m (it vanished from the accelerator), a thin lens
 // of 1e30 m (an Embree assertion aborted the process), a scale of 1e308 (an internal error about
 // a distribution), a NaN vertex in an OBJ file (read as 0 without a word), /dev/zero as an OBJ

@@ -522,7 +522,7 @@ std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l, const std::fi
         withContext(file + ": " + l.pathOf("layout"), [&] { return parseTableLayout(l.text("layout", "views")); });
     const SamplerOptions o{lookup, CellSampling::Exact, layout};
     const auto t0 = std::chrono::steady_clock::now();
-    auto sampler = std::make_shared<const EmissionSampler>(EmissionSampler::open(*lf, f.string() + ".sampler", o));
+    auto sampler = std::make_shared<const EmissionSampler>(EmissionSampler::open(*lf, defaultTablePath(f), o));
     scene.tableSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (options.farField) {
       light = makeFarFieldLight(*sampler, t, scale, options.farFieldRays);

@@ -104,6 +104,11 @@ constexpr int kViewBlock = 8;
 // Whether the file starts as a luxfield emission table does (its magic), whatever its state.
 bool isEmissionTableFile(const std::filesystem::path& path);
 
+// Where a light field's table is kept unless told otherwise: beside it, FILE.sampler.
+inline std::filesystem::path defaultTablePath(const std::filesystem::path& lightField) {
+  return std::filesystem::path(lightField.string() + ".sampler");
+}
+
 class EmissionSampler {
  public:
   // Builds the table (in parallel). The light field must outlive the sampler.

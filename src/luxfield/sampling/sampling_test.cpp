@@ -93,7 +93,7 @@ TEST(Distribution, GuideTableAgreesWithBinarySearchAndBothInvert) {
   }
 }
 
-// Issue 20: an alias table built from the weights themselves (the views layout's, without a
+// An alias table built from the weights themselves (the views layout's, without a
 // cumulative table). The probability each entry is chosen with, read off the table (its own
 // share q_i / n plus (1 - q_j) / n from every entry j aliased to it), is its weight's share to
 // float precision; a zero weight is never chosen; all-zero weights give the uniform distribution;
@@ -223,7 +223,7 @@ TEST(EmissionSampler, TheNonNegativeFieldOfANegativeMeasurementHasEqualPowerPhot
       }
 }
 
-// Issue 20: a batch gives exactly the photons one call each would, for every layout and sampler,
+// A batch gives exactly the photons one call each would, for every layout and sampler,
 // in batches of any size (the views layout works in groups of 32).
 TEST(EmissionSampler, ABatchIsThePhotonsOneAfterAnother) {
   for (Kind kind : {Kind::Beam, Kind::Negative})
@@ -275,7 +275,7 @@ TEST(EmissionSampler, ViewsAndCellsLayoutsHaveTheSamePdf) {
     }
 }
 
-// Compact coefficients (issue 20): the photons carry the Eq. 10 flux of what is stored, which is
+// Compact coefficients: the photons carry the Eq. 10 flux of what is stored, which is
 // within the storage's bound of the float32 flux.
 TEST(EmissionSampler, CompactStorageKeepsTheFluxAndTheZeroVariance) {
   const LightField exact = testLightField(Kind::Beam);
@@ -568,7 +568,7 @@ INSTANTIATE_TEST_SUITE_P(LightFields, EmissionChiSquare,
                                            // The paper's cell table for exact sampling (the views layout above).
                                            ChiCase{Kind::Beam, CellSampling::Exact, Lookup::Alias, TableLayout::Cells},
                                            ChiCase{Kind::Negative, CellSampling::Exact, Lookup::Inverted, TableLayout::Cells},
-                                           // Compact coefficients (issue 20).
+                                           // Compact coefficients.
                                            ChiCase{Kind::Negative, CellSampling::Exact, Lookup::Alias, TableLayout::Views,
                                                    StorageKind::Half},
                                            ChiCase{Kind::Beam, CellSampling::Exact, Lookup::Alias, TableLayout::Views,
@@ -762,7 +762,7 @@ TEST(EmissionSampler, SavedTableIsLoadedAndAStaleOneRebuilt) {
   std::filesystem::remove_all(dir);
 }
 
-// Issue 18, class 1: a table whose header and key are intact but whose contents are damaged was
+// A table whose header and key are intact but whose contents are damaged was
 // used as it was (segfaults, NaN or zero-direction photons). Each damage is refused by load()
 // naming the file and what is wrong, and open() rebuilds the table, whose photons are then right.
 // The stored arrays, in order: [0] the proposal, then per level (cumulative, alias entries, guide)

@@ -2,7 +2,7 @@
 // the pages are first touched by the threads that fill them, not zeroed by one thread
 // beforehand. Arrays of 4 MiB or more are aligned to 2 MiB and asked for transparent huge pages
 // (madvise): random reads of a table of hundreds of MB then cost a cache miss, not also a page
-// walk (issue 20: the emission sampler's batched prefetches stalled on TLB misses).
+// walk (the emission sampler's batched prefetches stalled on TLB misses).
 #pragma once
 
 #include <algorithm>

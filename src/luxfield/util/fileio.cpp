@@ -53,7 +53,7 @@ void checkNotAnInput(const fs::path& output, const std::vector<fs::path>& inputs
     std::error_code e1, e2;
     const bool same = (fs::exists(output, e1) && fs::exists(in, e2) && fs::equivalent(output, in, ec)) ||
                       (!out.empty() && fs::weakly_canonical(in, e1) == out);
-    if (same) fail("{}: {} is an input of this command ({}); write to another file", option, output.string(), in.string());
+    if (same) failParameter(option, "{} is an input of this command ({}); write to another file", output.string(), in.string());
   }
 }
 

@@ -69,6 +69,6 @@ void checkOutputFile(const fs::path& path);
 // Fails when `output` (a file or a folder to be made) lies inside `folder`, compared as resolved
 // paths (symbolic links and .. resolved): `what` names the folder ("the capture folder").
 void checkOutsideFolder(const fs::path& output, const fs::path& folder, const std::string& option, const std::string& what);
-void checkNotAnInput(const fs::path& output, const std::vector<fs::path>& inputs, const std::string& option = "--out");
+void checkNotAnInput(const fs::path& output, const std::vector<fs::path>& inputs, const std::string& option = "out");
 
 }  // namespace luxfield

@@ -61,7 +61,7 @@ TEST_F(FileIo, ClearErrorsForImpossibleOutputs) {
   EXPECT_THROW(readTextFile(dir / "nope"), Error);
 }
 
-// Nothing is written into a capture folder (issue 39, class 6): the light field, its work folder
+// Nothing is written into a capture folder: the light field, its work folder
 // and a calibrated capture are refused there, also through a symbolic link or "..", and allowed
 // beside it (a sibling whose name starts alike included).
 TEST_F(FileIo, OutputsInsideAFolderAreRefusedAsResolvedPaths) {

@@ -1,4 +1,4 @@
-// The upper bounds of every size a user can ask for, in one place (issue 18, class 6). A size is
+// The upper bounds of every size a user can ask for, in one place. A size is
 // checked against its bound where it is parsed, with the same bound whether it comes from the
 // command line, a scene or capture file or the library's API, so no request ends in an
 // allocation failure or a run that never ends.
