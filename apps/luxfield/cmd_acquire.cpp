@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "luxfield/acquire/accuracy.h"
+#include "luxfield/acquire/setup.h"
 #include "luxfield/acquire/simulate.h"
 #include "luxfield/image/io.h"
 #include "luxfield/lightfield/format.h"
@@ -101,9 +102,22 @@ void runSimulate(const SimulateArgs& a) {
   if (a.lum.name.empty()) fail("simulate: --luminaire NAME is required");
   if (a.setup != "A" && a.setup != "B") fail("--setup: A or B, got '{}'", a.setup);
   const bool b = a.setup == "B";
-  SimulationSpec spec;
-  spec.setup = b ? Setup::B : Setup::A;
-  spec.basis = a.basis;
+  // The geometry from the flags (acquire/setup.h); its errors name the parameters, which the CLI
+  // shows as flags.
+  SetupRequest request;
+  request.setup = b ? Setup::B : Setup::A;
+  request.basis = a.basis;
+  std::tie(request.viewsU, request.viewsV) = parseCountPair(a.views, "--views");
+  request.dualWidth = parsePositiveLength(a.dualWidth, "--dual-width");
+  request.gap = parsePositiveLength(a.gap, "--gap");
+  request.distance = parsePositiveLength(b ? a.screenDistance : a.sensorDistance, b ? "--screen-distance" : "--sensor-distance");
+  std::tie(request.windowWidth, request.windowHeight) = parseLengthPair(b ? a.screen : a.sensor, b ? "--screen" : "--sensor");
+  std::tie(request.resX, request.resY) = parseCountPair(b ? a.screenRes : a.sensorRes, b ? "--screen-res" : "--sensor-res");
+  request.snapPitch = a.snapPitch;
+  std::vector<std::string> snapped;
+  SimulationSpec spec = setupSimulation(request, &snapped);
+  if (!quiet())
+    for (const std::string& n : snapped) std::printf("--snap-pitch: %s\n", n.c_str());
   spec.prefilter = parsePrefilter(a.prefilter);
   spec.idealFilter = a.idealFilter;
   spec.printDpi = a.printDpi;
@@ -117,28 +131,7 @@ void runSimulate(const SimulateArgs& a) {
   spec.screenAlbedo = a.albedo;
   spec.cameraDistance = parsePositiveLength(a.cameraDistance, "--camera-distance");
 
-  LightFieldGeometry& g = spec.geometry;
-  std::tie(g.Nu, g.Nv) = parseCountPair(a.views, "--views");
-  const BasisPair pair = makeBasisPair(a.basis);
-  g.du = g.dv = parsePositiveLength(a.dualWidth, "--dual-width") / pair.dualWidthInSteps();
-  g.zS = parsePositiveLength(a.gap, "--gap");
-  g.d = parsePositiveLength(b ? a.screenDistance : a.sensorDistance, b ? "--screen-distance" : "--sensor-distance");
-  const auto [sw, sh] = parseLengthPair(b ? a.screen : a.sensor, b ? "--screen" : "--sensor");
-  std::tie(g.W, g.H) = parseCountPair(b ? a.screenRes : a.sensorRes, b ? "--screen-res" : "--sensor-res");
-  g.ds = sw / g.W;
-  g.dt = sh / g.H;
-  if (a.snapPitch) {
-    for (auto [pitch, axis] : {std::pair{&g.ds, "s"}, std::pair{&g.dt, "t"}}) {
-      const double n = std::max(1.0, std::round(g.du / *pitch));
-      const double snapped = g.du / n;
-      if (std::abs(snapped - *pitch) > 1e-12 && !quiet())
-        std::printf("--snap-pitch: pixel pitch along %s %s -> %s (%g pixels per grid step)\n", axis,
-                    formatLength(*pitch).c_str(), formatLength(snapped).c_str(), n);
-      *pitch = snapped;
-    }
-  }
-  g.sw = movingWindowShift(g.du, g.ds, "s");
-  g.sh = movingWindowShift(g.dv, g.dt, "t");
+  const LightFieldGeometry& g = spec.geometry;
 
   const auto lum = makeLuminaire(a.lum.name, a.lum.params());
   if (!a.writeCapture.empty()) {

@@ -22,6 +22,7 @@
 #include "luxfield/acquire/accuracy.h"
 #include "luxfield/acquire/plan.h"
 #include "luxfield/acquire/rays.h"
+#include "luxfield/acquire/setup.h"
 #include "luxfield/acquire/simulate.h"
 #include "luxfield/lightfield/nonnegative.h"
 #include "luxfield/image/io.h"
@@ -95,17 +96,8 @@ Image viewMosaic(const LightField& lf, int gap) {
 // Setup B: the filter (grid step du) in a board, a screen window of `window` metres at W x W
 // pixels, d behind S, the luminaire 20 mm in front; optionally with sensor noise and the median.
 SimulationSpec setupB(double d, int views, double du, int W, double window, int maxSamples, bool noisy, uint64_t seed) {
-  SimulationSpec b;
-  b.setup = Setup::B;
-  LightFieldGeometry& g = b.geometry;
-  g.zS = 0.02;
-  g.d = d;
-  g.Nu = g.Nv = views;
-  g.du = g.dv = du;
-  g.W = g.H = W;
-  g.ds = g.dt = window / W;
-  g.sw = movingWindowShift(g.du, g.ds, "s");
-  g.sh = movingWindowShift(g.dv, g.dt, "t");
+  SimulationSpec b = setupSimulation({.setup = Setup::B, .viewsU = views, .viewsV = views, .spacing = du, .gap = 0.02,
+                                      .distance = d, .windowWidth = window, .windowHeight = window, .resX = W, .resY = W});
   b.maxSamplesPerPixel = maxSamples;
   b.accuracy = 0.01;  // as setup A's runs (the noise is larger still)
   b.noise.enabled = noisy;
@@ -184,18 +176,13 @@ class Demo {
 
 LightField Demo::simulateSetupA(const Luminaire& lum, const std::string& basis, Prefilter pre, double dualWidth,
                                 double sensor, int res, int views) {
-  SimulationSpec sim;
+  // The grid step of the bellq dual of this width, whatever basis is simulated: the same views for
+  // every basis compared.
+  SimulationSpec sim = setupSimulation({.setup = Setup::A, .viewsU = views, .viewsV = views,
+                                        .spacing = dualWidth / makeBasisPair("bellq").dualWidthInSteps(), .gap = 0.02,
+                                        .distance = 0.035, .windowWidth = sensor, .windowHeight = sensor, .resX = res, .resY = res});
   sim.basis = basis;
   sim.prefilter = pre;
-  LightFieldGeometry& g = sim.geometry;
-  g.zS = 0.02;
-  g.d = 0.035;
-  g.Nu = g.Nv = views;
-  g.du = g.dv = dualWidth / makeBasisPair("bellq").dualWidthInSteps();
-  g.W = g.H = res;
-  g.ds = g.dt = sensor / res;
-  g.sw = movingWindowShift(g.du, g.ds, "s");
-  g.sh = movingWindowShift(g.dv, g.dt, "t");
   sim.accuracy = 0.01;
   sim.maxSamplesPerPixel = q(128, 32);
   return simulate(lum, sim);

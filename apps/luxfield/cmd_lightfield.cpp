@@ -234,10 +234,7 @@ void runSynth(const SynthArgs& a) {
   g.ds = g.dt = parsePositiveLength(a.pitch, "--pitch");
   g.zS = parsePositiveLength(a.gap, "--gap");
   g.d = parsePositiveLength(a.distance, "--sensor-distance");
-  if (!a.fixedWindow) {
-    g.sw = movingWindowShift(g.du, g.ds, "s");
-    g.sh = movingWindowShift(g.dv, g.dt, "t");
-  }
+  if (!a.fixedWindow) setMovingWindow(g);
   const auto tx = a.tilt.find('x');
   if (tx == std::string::npos) fail("--tilt: write XxY in radians, e.g. 0.05x0");
   const double tiltX = parseNumber(a.tilt.substr(0, tx), "--tilt"), tiltY = parseNumber(a.tilt.substr(tx + 1), "--tilt");

@@ -157,8 +157,14 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
     g.ds = g.dt = du;
   }
   g.sw = g.sh = static_cast<int>(std::lround(du / g.ds));
-  g.W = 2 * static_cast<int>(std::ceil((g.d * plan.slopeX + (0.5 * support) * du) / g.ds)) + 2;
-  g.H = 2 * static_cast<int>(std::ceil((g.d * plan.slopeY + (0.5 * support) * du) / g.dt)) + 2;
+  // In double until bounded: an absurd distance asks for billions of pixels (signed overflow as
+  // int, found by UBSan); the bound keeps it a number validate() then refuses with its reason.
+  const auto window = [&](double slope, double pitch) {
+    const double half = std::ceil((g.d * slope + (0.5 * support) * du) / pitch);
+    return 2 * static_cast<int>(std::min(half, double{1 << 24})) + 2;
+  };
+  g.W = window(plan.slopeX, g.ds);
+  g.H = window(plan.slopeY, g.dt);
   g.mCentre = {g.centre.x + slopeCx * g.d, g.centre.y + slopeCy * g.d};
   withContext("the geometry planned from the rays and the spacing, views and distance asked for", [&] { g.validate(); });
   const double coefficients = static_cast<double>(g.viewCount()) * g.W * g.H;

@@ -1,6 +1,8 @@
 #include "luxfield/lightfield/geometry.h"
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "luxfield/util/error.h"
 #include "luxfield/util/units.h"
@@ -49,6 +51,28 @@ int movingWindowShift(double gridStep, double pixelPitch, const std::string& axi
        formatLength(gridStep), formatLength(pixelPitch), ratio, axis,
        formatLength(gridStep / static_cast<double>(lo)), lo, formatLength(gridStep / static_cast<double>(hi)), hi,
        formatLength(pixelPitch * static_cast<double>(lo)), lo, formatLength(pixelPitch * static_cast<double>(hi)), hi);
+}
+
+void setMovingWindow(LightFieldGeometry& g) {
+  g.sw = movingWindowShift(g.du, g.ds, "s");
+  g.sh = movingWindowShift(g.dv, g.dt, "t");
+}
+
+std::vector<std::string> snapPitchToGridStep(LightFieldGeometry& g, SnapKeeps keep) {
+  std::vector<std::string> notes;
+  for (auto [pitch, count, step, axis] : {std::tuple{&g.ds, &g.W, g.du, "s"}, std::tuple{&g.dt, &g.H, g.dv, "t"}}) {
+    const double size = *pitch * *count, before = *pitch;
+    const double n = std::max(1.0, std::round(step / *pitch));
+    *pitch = step / n;
+    if (keep == SnapKeeps::Window) *count = std::max(1, static_cast<int>(std::lround(size / *pitch)));
+    if (keep == SnapKeeps::Window)
+      notes.push_back(fmt::format("pitch along {} {} ({} pixels, window {})", axis, formatLength(*pitch), *count,
+                                  formatLength(*pitch * *count)));
+    else if (std::abs(*pitch - before) > 1e-12)
+      notes.push_back(fmt::format("pixel pitch along {} {} -> {} ({:g} pixels per grid step)", axis, formatLength(before),
+                                  formatLength(*pitch), n));
+  }
+  return notes;
 }
 
 TwoPlaneRay toTwoPlane(const LightFieldGeometry& g, Vec3 o, Vec3 w) {

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "luxfield/util/math.h"
 
@@ -48,6 +49,16 @@ struct LightFieldGeometry {
 // gridStep / pixelPitch, which must be an integer. Otherwise fails with a message naming the
 // pitches and grid steps that would make it one. `axis` is "s" or "t" for the message.
 int movingWindowShift(double gridStep, double pixelPitch, const std::string& axis);
+// Both shifts of the moving window (sw along s, sh along t) from the grid step and the pitch.
+void setMovingWindow(LightFieldGeometry& g);
+
+// The pixel pitch along each axis made a whole fraction of the grid step (du / n, n the nearest
+// whole number of pixels per step, at least 1), so the window can move by whole pixels. `keep`
+// says what stays: the pixel count (the window's size follows; the simulator's --snap-pitch) or
+// the window's size (the count follows; processing a capture at another pitch). Returns one line
+// per axis that changed, for the notes.
+enum class SnapKeeps { Pixels, Window };
+std::vector<std::string> snapPitchToGridStep(LightFieldGeometry& g, SnapKeeps keep);
 
 // A ray in the luminaire frame (origin o, direction w with w.z > 0) in two-plane coordinates.
 struct TwoPlaneRay {

@@ -121,19 +121,10 @@ LightFieldGeometry outputGeometry(const CaptureSpec& spec, const ProcessOptions&
   }
   if (opt.snapPitch) {
     if (spec.setup != Setup::B) failParameter("snap pitch", "only Setup B's screen can be resampled at another pitch");
-    for (auto [pitch, count, step, axis] :
-         {std::tuple{&g.ds, &g.W, g.du, "s"}, std::tuple{&g.dt, &g.H, g.dv, "t"}}) {
-      const double size = *pitch * *count;
-      const double n = std::max(1.0, std::round(step / *pitch));
-      *pitch = step / n;
-      *count = std::max(1, static_cast<int>(std::lround(size / *pitch)));
-      rep.notes.push_back(fmt::format("snap pitch: pitch along {} {} ({} pixels, window {})", axis, formatLength(*pitch),
-                                      *count, formatLength(*pitch * *count)));
-    }
+    for (const std::string& note : snapPitchToGridStep(g, SnapKeeps::Window)) rep.notes.push_back("snap pitch: " + note);
   }
   try {
-    g.sw = movingWindowShift(g.du, g.ds, "s");
-    g.sh = movingWindowShift(g.dv, g.dt, "t");
+    setMovingWindow(g);
     g.validate();
   } catch (const Error& e) {
     fail("{}: {}", (spec.dir / "capture.json").string(), e.what());
