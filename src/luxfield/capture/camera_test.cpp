@@ -22,3 +22,44 @@ TEST(HomographyTest, FourPointsGiveTheExactMap) {
 }
 
 }  // namespace luxfield
+
+namespace luxfield {
+
+// Nearly collinear points still give a well-conditioned linear system (a lens's distortion bends
+// a line of points a little), but a map that squeezes the window onto a line: refused, naming
+// which points, as are repeated ones; points that spread in both directions are not.
+TEST(HomographyTest, PointsMustSpreadInBothDirections) {
+  const std::vector<Vec2> square = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  const std::vector<Vec2> bent = {{0, 0}, {100, 100.4}, {200, 200}, {300, 300.3}};  // 0.4 px off a line
+  try {
+    (void)fitHomography(square, bent, "screen", "image");
+    ADD_FAILURE() << "a window mapped onto a line was fitted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("the image points are degenerate"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(fitHomography(square, {{0, 0}, {0, 0}, {10, 10}, {0, 10}}), Error);  // a repeated point
+  // Five reference points on a line, and five that are a grid's corners and centre.
+  EXPECT_THROW(fitHomography({{0, 0}, {1, 1}, {2, 2}, {3, 3}, {4, 4}}, {{0, 0}, {1, 1}, {2, 2}, {3, 3}, {4, 4}}), Error);
+  const std::vector<Vec2> five = {{0, 0}, {2, 0}, {2, 2}, {0, 2}, {1, 1}};
+  EXPECT_NO_THROW(fitHomography(five, five));
+}
+
+// The radial model r (1 + k1 r^2 + k2 r^4) folds where its derivative 1 + 3 k1 r^2 + 5 k2 r^4
+// reaches 0; inside the image that maps two radii to one pixel.
+TEST(IntrinsicsTest, ALensModelThatFoldsInsideTheImageIsRefused) {
+  Intrinsics k;
+  k.focal = 100;
+  k.cx = k.cy = 50;
+  k.k1 = -0.06;
+  k.k2 = 0.015;
+  EXPECT_NO_THROW(k.checkInvertible(100, 100));  // a mild barrel lens
+  // Folds at r = 1 / sqrt(-3 k1) = 0.577 focal lengths, whose image is 2/3 of it: 38.5 px from
+  // the centre: inside a 100 x 100 image (its corners 70.7 px away), outside a 50 x 50 one (35.4).
+  k.k1 = -1;
+  k.k2 = 0;
+  EXPECT_THROW(k.checkInvertible(100, 100), Error);
+  k.cx = k.cy = 25;
+  EXPECT_NO_THROW(k.checkInvertible(50, 50));
+}
+
+}  // namespace luxfield
