@@ -58,24 +58,6 @@ struct DemoArgs {
   bool quick = false;
 };
 
-// |Y(a) - Y(truth)| / max Y(truth), 0 to 25 % mapped black -> blue -> red -> yellow -> white.
-void writeErrorMap(const fs::path& path, const Image& a, const Image& truth) {
-  double peak = 0;
-  for (int y = 0; y < truth.height(); ++y)
-    for (int x = 0; x < truth.width(); ++x) peak = std::max(peak, luminanceOf(truth.pixel(x, y), truth.channels()));
-  Image o(a.width(), a.height(), 3);
-  const double stops[5][3] = {{0, 0, 0}, {0.1, 0.2, 0.9}, {0.9, 0.1, 0.1}, {1, 0.85, 0.1}, {1, 1, 1}};
-  for (int y = 0; y < a.height(); ++y)
-    for (int x = 0; x < a.width(); ++x) {
-      const double e = peak > 0 ? std::abs(luminanceOf(a.pixel(x, y), a.channels()) - luminanceOf(truth.pixel(x, y), truth.channels())) / peak : 0;
-      const double t = std::clamp(e / 0.25, 0.0, 1.0) * 4;
-      const int i = std::min(3, static_cast<int>(t));
-      const double f = t - i;
-      for (int c = 0; c < 3; ++c) o.at(x, y, c) = static_cast<float>((1 - f) * stops[i][c] + f * stops[i + 1][c]);
-    }
-  writePng(path, o, {.bitDepth = 8});
-}
-
 // All views of a light field side by side (view (0, 0) bottom-left), one tone scale.
 Image viewMosaic(const LightField& lf, int gap) {
   const LightFieldGeometry& g = lf.geometry();
@@ -216,7 +198,7 @@ std::vector<double> Demo::compareOnPlane(const std::string& prefix, const Lumina
     paste(img, pics.size());
     writeExr(out_ / fmt::format("{}_{}.exr", prefix, name), img);
     writeToneMapped(out_ / fmt::format("{}_{}.png", prefix, name), img, scale);
-    writeErrorMap(out_ / fmt::format("{}_{}_error.png", prefix, name), img, truth);
+    writePng(out_ / fmt::format("{}_{}_error.png", prefix, name), errorMap(img, truth), {.bitDepth = 8});
     e.push_back(relativeRmseY(img, truth));
     pics.push_back({fmt::format("{}_{}.png", prefix, name), fmt::format("{}: {:.3f}", name, e.back())});
     errs.push_back({fmt::format("{}_{}_error.png", prefix, name), fmt::format("{} error", name)});

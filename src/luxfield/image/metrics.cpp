@@ -139,4 +139,23 @@ RegionNoise regionNoise(const Image& a, const Image& b, int cols, int rows, doub
   return n;
 }
 
+Image errorMap(const Image& a, const Image& truth, double fullScale) {
+  double peak = 0;
+  for (int y = 0; y < truth.height(); ++y)
+    for (int x = 0; x < truth.width(); ++x) peak = std::max(peak, luminanceOf(truth.pixel(x, y), truth.channels()));
+  Image o(a.width(), a.height(), 3);
+  const double stops[5][3] = {{0, 0, 0}, {0.1, 0.2, 0.9}, {0.9, 0.1, 0.1}, {1, 0.85, 0.1}, {1, 1, 1}};
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x) {
+      const double e =
+          peak > 0 ? std::abs(luminanceOf(a.pixel(x, y), a.channels()) - luminanceOf(truth.pixel(x, y), truth.channels())) / peak
+                   : 0;
+      const double t = std::clamp(e / fullScale, 0.0, 1.0) * 4;
+      const int i = std::min(3, static_cast<int>(t));
+      const double f = t - i;
+      for (int c = 0; c < 3; ++c) o.at(x, y, c) = static_cast<float>((1 - f) * stops[i][c] + f * stops[i + 1][c]);
+    }
+  return o;
+}
+
 }  // namespace luxfield

@@ -18,6 +18,10 @@ struct ImageComparison {
 };
 ImageComparison compareImages(const Image& a, const Image& ref);
 
+// The error picture: |Y(a) - Y(truth)| / max Y(truth) per pixel, 0 to `fullScale` mapped
+// black -> blue -> red -> yellow -> white (RGB, for a PNG).
+Image errorMap(const Image& a, const Image& truth, double fullScale = 0.25);
+
 // ||Y(a) - Y(b)|| / ||Y(b)||, Y the luminance of RGB (the one channel otherwise).
 double relativeRmseY(const Image& a, const Image& b);
 

@@ -139,4 +139,18 @@ TEST(ToneCurve, FilmicKeepsHighlightsAndExposesTheLitPixels) {
 }
 
 }  // namespace
+// The error picture: black where a matches the truth, white at the full scale (25 % of the
+// truth's brightest pixel) and beyond, red at half of it.
+TEST(ImageMetrics, ErrorMapRunsFromBlackToWhite) {
+  Image truth(3, 1, 1, 1.0f), a = truth;
+  a.at(1, 0, 0) = 1.125f;  // 12.5 % of the peak: half the scale
+  a.at(2, 0, 0) = 0.5f;    // 50 %: beyond it
+  const Image m = errorMap(a, truth);
+  ASSERT_EQ(m.channels(), 3);
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(m.at(0, 0, c), 0.0f);
+  EXPECT_FLOAT_EQ(m.at(1, 0, 0), 0.9f);
+  EXPECT_FLOAT_EQ(m.at(1, 0, 1), 0.1f);
+  for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(m.at(2, 0, c), 1.0f);
+}
+
 }  // namespace luxfield
