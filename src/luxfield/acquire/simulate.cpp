@@ -171,13 +171,7 @@ MeasuredSlides measureMonteCarlo(const Simulator& sim, const SimulationSpec& spe
   });
   progress.done();
 
-  MeasuredSlides out;
-  out.geometry = g;
-  out.hasNegative = spec.prefilter == Prefilter::Dual;
-  if (filter.slides) {
-    out.scalePositive = filter.slides->scalePositive;
-    out.scaleNegative = filter.slides->scaleNegative;
-  }
+  MeasuredSlides out = emptyMeasurement(spec, filter);
   const float invP = static_cast<float>(1 / out.scalePositive), invN = static_cast<float>(1 / out.scaleNegative);
   for (float& x : pos) x *= invP;
   for (float& x : neg) x *= invN;

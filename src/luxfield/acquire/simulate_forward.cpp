@@ -112,13 +112,7 @@ MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& 
   const int64_t pilotPhotons =
       fixed ? static_cast<int64_t>(source.rays->size()) : std::min<int64_t>(spec.maxPhotons, int64_t{1} << 18);
   const double maxContribution = largestContribution(src, splatter, pilotPhotons, spec.seed, pixelArea);
-  MeasuredSlides out;
-  out.geometry = g;
-  out.hasNegative = spec.prefilter == Prefilter::Dual;
-  if (filter.slides) {
-    out.scalePositive = filter.slides->scalePositive;
-    out.scaleNegative = filter.slides->scaleNegative;
-  }
+  MeasuredSlides out = emptyMeasurement(spec, filter);
   out.positive.assign(n, 0.0f);
   out.negative.assign(n, 0.0f);
   if (!(maxContribution > 0)) {  // no light reaches any view

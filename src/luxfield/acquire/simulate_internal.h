@@ -207,6 +207,19 @@ struct PhotonSource {
   }
 };
 
+// A measurement of spec's geometry before any value is in it: whether it has a negative part (the
+// dual prefilter) and the printed slides' scale factors (1 and 1 without slides).
+inline MeasuredSlides emptyMeasurement(const SimulationSpec& spec, const FilterModel& filter) {
+  MeasuredSlides out;
+  out.geometry = spec.geometry;
+  out.hasNegative = spec.prefilter == Prefilter::Dual;
+  if (filter.slides) {
+    out.scalePositive = filter.slides->scalePositive;
+    out.scaleNegative = filter.slides->scaleNegative;
+  }
+  return out;
+}
+
 // The exact integral for the slide projector, with its checks (simulate_exact.cpp).
 MeasuredSlides measureExact(const SlideProjector& projector, const SimulationSpec& spec, const BasisPair& pair,
                             const FilterModel& filter, const Simulator& sim,
