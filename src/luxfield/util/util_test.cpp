@@ -199,27 +199,28 @@ TEST(Quadrature, GaussLegendreIsExactToDegree2nMinus1) {
 // An index that throws stops the other threads at their next index (the loop then rethrows). oneTBB
 // hands each thread runs of about 1/128 of the range; before, a thread finished its run after the
 // throw: some thousands of the indices below (Ctrl-C in a long simulation waited for minutes).
+// What is counted is the indices whose body ran while the loop was already cancelling: with the
+// check at every index that is at most one per thread (the cancel landing between the check and
+// the body), whatever the machine's load; a count of the indices after the throw (as this test
+// once did) also counts the time the thrower takes to unwind, which a loaded machine stretches.
 TEST(Parallel, AThrowStopsTheOtherThreadsAtTheirNextIndex) {
   if (threadCount() < 2) GTEST_SKIP() << "one thread";
-  try {  // the first throw of a process loads the unwind tables (milliseconds): not in the window
-    throw Error("warm-up");
-  } catch (const Error&) {
-  }
-  std::atomic<bool> thrown{false};
-  std::atomic<int64_t> after{0};
+  std::atomic<int64_t> whileCancelling{0};
+  std::atomic<int64_t> ran{0};
   EXPECT_THROW(parallelFor(0, 12800000,
                            [&](int64_t i) {
                              if (i == 0) {
                                std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the others are running
-                               thrown = true;
                                throw Error("stop");
                              }
-                             if (thrown) ++after;
+                             if (parallelCancelled()) ++whileCancelling;
+                             ++ran;
                              volatile double x = 0;  // about two microseconds of work
                              for (int k = 0; k < 600; ++k) x = x + k;
                            }),
                Error);
-  EXPECT_LT(after.load(), 1000);  // before, up to a run of 100,000
+  EXPECT_LE(whileCancelling.load(), threadCount());  // before, the rest of a run of 100,000
+  EXPECT_LT(ran.load(), 12800000 - 1);               // the loop did stop early
 }
 
 TEST(Parallel, CoversEveryIndexOnce) {
