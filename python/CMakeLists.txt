@@ -11,7 +11,7 @@ find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.6 CONFIG REQUIRED)
 
 set(package ${PROJECT_BINARY_DIR}/python/luxfield)
-pybind11_add_module(luxfield_python MODULE NO_EXTRAS module.cpp)  # NO_EXTRAS: no LTO, as the layers
+pybind11_add_module(luxfield_python MODULE NO_EXTRAS module.cpp bind_commands.cpp bind_formats.cpp bind_luminaires.cpp)  # NO_EXTRAS: no LTO, as the layers
 target_link_libraries(luxfield_python PRIVATE luxfield_cli)
 set_target_properties(luxfield_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${package})
 foreach(file __init__.py __init__.pyi py.typed)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <set>
 
 #include "commands.h"
 #include "luxfield/util/error.h"
@@ -31,6 +32,24 @@ void refuseNonFiniteNumbers(const CLI::App& app) {
     }
   for (const CLI::App* sub : app.get_subcommands()) refuseNonFiniteNumbers(*sub);
 }
+// The options that take a length (a number with its unit, "30mm") or a pair of lengths
+// ("27.15mmx18.1mm"), shown as such in --help and read so by Python's luxfield.command, which
+// gives a float for one as metres.
+void markLengthOptions(CLI::App& app) {
+  static const std::set<std::string> kLength = {
+      "--aperture", "--camera-distance", "--capture-camera-distance", "--direct-radius", "--distance",
+      "--distances", "--dual-width", "--focal-length", "--focus", "--focus-offset", "--gap", "--radius",
+      "--screen-distance", "--sensor-distance", "--sizes", "--slide-width", "--widths", "--pitch", "--spacing"};
+  static const std::set<std::string> kLengthPair = {"--screen", "--sensor", "--size", "--centre"};
+  for (CLI::Option* o : app.get_options()) {
+    if (o->get_lnames().empty()) continue;
+    const std::string name = "--" + o->get_lnames().front();
+    if (kLength.count(name)) o->type_name("LENGTH");
+    if (kLengthPair.count(name)) o->type_name("LENGTHxLENGTH");
+  }
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) markLengthOptions(*sub);
+}
+
 }  // namespace
 
 std::unique_ptr<CLI::App> makeApp() {
@@ -59,6 +78,7 @@ std::unique_ptr<CLI::App> makeApp() {
   addStudyCommand(*app);
   addImportCommand(*app);
   addDemoCommand(*app);
+  markLengthOptions(*app);
   return app;
 }
 

@@ -12,7 +12,7 @@
 #include "luxfield/lightfield/projection.h"
 #include "luxfield/render/pathtracer.h"
 #include "luxfield/render/photonmap.h"
-#include "luxfield/render/seeds.h"
+#include "luxfield/render/render_job.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/json.h"
@@ -43,136 +43,75 @@ void writePreview(const fs::path& png, const Image& img, const std::string& expo
   writeRenderPreview(png, img, tone, exposure == "auto" ? std::nan("") : parseNumber(exposure, "--exposure"));
 }
 
-void runRender(const RenderArgs& a) {
+// The scene and every file it names (light fields, their tables, meshes, textures, IES and ray
+// files) are inputs: neither the image nor its PNG may replace one.
+void checkRenderOutputs(const RenderArgs& a) {
   const std::string ext = lowerExtension(a.out);
   if (ext != ".exr" && ext != ".pfm") fail("--out: {} must be .exr or .pfm (a tone-mapped .png is written beside it)", a.out);
   checkOutputFile(a.out);
-  {
-    // The scene and every file it names (light fields, their tables, meshes, textures, IES and
-    // ray files) are inputs: neither the image nor its PNG may replace one.
-    std::vector<fs::path> inputs{a.scene};
-    std::error_code ec;
-    const fs::path base = fs::path(a.scene).parent_path();
-    std::function<void(const nlohmann::json&)> collect = [&](const nlohmann::json& j) {
-      if (j.is_string()) {
-        const fs::path f = fs::path(j.get<std::string>()).is_absolute() ? fs::path(j.get<std::string>()) : base / j.get<std::string>();
-        if (fs::is_regular_file(f, ec)) {
-          inputs.push_back(f);
-          inputs.push_back(defaultTablePath(f));
-        }
-      } else if (j.is_object() || j.is_array()) {
-        for (const auto& x : j) collect(x);
+  std::vector<fs::path> inputs{a.scene};
+  std::error_code ec;
+  const fs::path base = fs::path(a.scene).parent_path();
+  std::function<void(const nlohmann::json&)> collect = [&](const nlohmann::json& j) {
+    if (j.is_string()) {
+      const fs::path f = fs::path(j.get<std::string>()).is_absolute() ? fs::path(j.get<std::string>()) : base / j.get<std::string>();
+      if (fs::is_regular_file(f, ec)) {
+        inputs.push_back(f);
+        inputs.push_back(defaultTablePath(f));
       }
-    };
-    if (fs::is_regular_file(a.scene, ec)) collect(parseJsonText(readTextFile(a.scene), a.scene));
-    checkNotAnInput(a.out, inputs);
-    checkNotAnInput(fs::path(a.out).replace_extension(".png"), inputs, "--out (its PNG)");
-  }
-  if (a.integrator != "path" && a.integrator != "photonmap") fail("--integrator: '{}' is unknown (path or photonmap)", a.integrator);
-  if (a.exposure != "auto") (void)parseNumber(a.exposure, "--exposure");
-  const ToneCurve tone = parseToneCurve(a.tone);
-  SceneOptions sceneOptions;
-  sceneOptions.farField = a.farField;
-  auto scene = loadScene(a.scene, sceneOptions);
-  if (a.farField && scene->farFieldLights == 0)
-    fail("--far-field: {} has no measured light (lightfield or tm25) to replace by its far field", a.scene);
-  if (!a.res.empty()) std::tie(scene->camera.resX, scene->camera.resY) = parseCountPair(a.res, "--res");
-  const auto t0 = std::chrono::steady_clock::now();
-  PhotonRenderStats stats;
-  int64_t nonFinite = 0;
-  // The options are read once; each seed (seed, seed + 1, ...) renders with them, and the image
-  // is the renders' mean.
-  PathOptions pathOptions;
-  pathOptions.spp = a.spp;
-  pathOptions.maxDepth = a.maxDepth;
-  PhotonRenderOptions po;
-  if (a.integrator == "photonmap") {
-    if (a.photons < 1) fail("--photons: at least 1");
-    po.photons.direct = a.photons;
-    po.photons.global = a.globalPhotons >= 0 ? a.globalPhotons : a.photons;
-    po.photons.caustic = a.causticPhotons >= 0 ? a.causticPhotons : a.photons / 4;
-    {
-      // The maps' memory, estimated before any photon is traced: 48 bytes a stored photon (its
-      // node and record), one stored direct or caustic photon per emitted one at most, about four
-      // global ones (the bounces of a bright room). A request beyond 80 % of this machine's memory
-      // is refused, naming the options, instead of tracing for hours and then failing.
-      const double stored = static_cast<double>(po.photons.direct) + static_cast<double>(po.photons.caustic) +
-                            4.0 * static_cast<double>(po.photons.global);
-      const double bytes = 48 * stored, memory = physicalMemoryBytes();
-      if (memory > 0 && bytes > 0.8 * memory)
-        fail("--photons: {} direct, {} global and {} caustic photons need about {:.0f} GB for their maps, more than this machine's "
-             "{:.0f} GB allow (give fewer --photons or --global-photons)",
-             po.photons.direct, po.photons.global, po.photons.caustic, bytes / 1e9, memory / 1e9);
+    } else if (j.is_object() || j.is_array()) {
+      for (const auto& x : j) collect(x);
     }
-    po.direct = parseDirectMode(a.direct);
-    po.density.k = a.k;
-    po.density.kernel = parseDensityKernel(a.kernel);
-    po.density.maxRadius = parsePositiveLength(a.radius, "--radius");
-    if (!a.directRadius.empty()) po.directRadius = parsePositiveLength(a.directRadius, "--direct-radius");
-    po.density.tangentPlane = !a.plainDistance;
-    po.density.minNormalCos = a.normalCos;
-    po.density.oneSided = !a.twoSided;
-    po.spp = a.spp;
-    po.gatherRays = a.gather;
-    po.lightSamples = a.lightSamples;
-    po.finalGather = !a.noFinalGather;
-    po.edgeCorrection = !a.noEdgeCorrection;
-    po.photonNumbers = parsePhotonNumbers(a.photonNumbers);
-    if (po.photonNumbers == PhotonNumbers::QuasiRandom && po.density.kernel == DensityKernel::Box && !quiet())
-      std::fprintf(stderr, "luxfield: note: the box kernel reads quasi-random photons about 1/(2k) low (%.1f %% at --k %d); "
-                           "--kernel epanechnikov reads them without bias (docs/PHOTONS.md)\n",
-                   50.0 / po.density.k, po.density.k);
-    po.irradiancePoints = static_cast<size_t>(a.irradiancePoints);
-    po.irradianceGlobalShare = a.irradianceGlobalShare;
-    po.maxDepth = a.maxDepth;
-  }
-  auto renderOnce = [&](uint64_t seed) -> Image {
-    if (a.integrator == "path") {
-      PathOptions o = pathOptions;
-      o.seed = seed;
-      PathRenderStats ps;
-      Image img = renderPath(*scene, o, &ps);
-      nonFinite += ps.nonFinite;
-      return img;
-    }
-    PhotonRenderOptions o = po;
-    o.seed = seed;
-    PhotonRenderStats one;
-    Image img = renderPhotonMap(*scene, o, &one);
-    if (stats.emitted == 0) {
-      stats = one;
-    } else {
-      stats.tableSeconds += one.tableSeconds;
-      stats.emitSeconds += one.emitSeconds;
-      stats.emitted += one.emitted;
-      stats.precomputeSeconds += one.precomputeSeconds;
-      stats.renderSeconds += one.renderSeconds;
-    }
-    nonFinite += one.nonFinite;
-    return img;
   };
-  // With several seeds, their mean and its noise (the halves' difference, region by region).
-  SeededRender seeded = renderWithSeeds(renderOnce, a.seeds, a.seed);
-  const Image& img = seeded.image;
-  const RegionNoise& noise = seeded.noise;
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const fs::path png = fs::path(a.out).replace_extension(".png");
-  OutputBatch batch;
-  writeImage(batch.stage(a.out), img);
-  writePreview(batch.stage(png), img, a.exposure, tone);
-  batch.commitAll();
+  if (fs::is_regular_file(a.scene, ec)) collect(parseJsonText(readTextFile(a.scene), a.scene));
+  checkNotAnInput(a.out, inputs);
+  checkNotAnInput(fs::path(a.out).replace_extension(".png"), inputs, "--out (its PNG)");
+}
+
+PhotonRenderOptions photonOptions(const RenderArgs& a) {
+  PhotonRenderOptions po;
+  po.photons.direct = a.photons;
+  po.photons.global = a.globalPhotons >= 0 ? a.globalPhotons : a.photons;
+  po.photons.caustic = a.causticPhotons >= 0 ? a.causticPhotons : a.photons / 4;
+  po.direct = parseDirectMode(a.direct);
+  po.density.k = a.k;
+  po.density.kernel = parseDensityKernel(a.kernel);
+  po.density.maxRadius = parsePositiveLength(a.radius, "--radius");
+  if (!a.directRadius.empty()) po.directRadius = parsePositiveLength(a.directRadius, "--direct-radius");
+  po.density.tangentPlane = !a.plainDistance;
+  po.density.minNormalCos = a.normalCos;
+  po.density.oneSided = !a.twoSided;
+  po.spp = a.spp;
+  po.gatherRays = a.gather;
+  po.lightSamples = a.lightSamples;
+  po.finalGather = !a.noFinalGather;
+  po.edgeCorrection = !a.noEdgeCorrection;
+  po.photonNumbers = parsePhotonNumbers(a.photonNumbers);
+  if (po.photonNumbers == PhotonNumbers::QuasiRandom && po.density.kernel == DensityKernel::Box && !quiet())
+    std::fprintf(stderr, "luxfield: note: the box kernel reads quasi-random photons about 1/(2k) low (%.1f %% at --k %d); "
+                         "--kernel epanechnikov reads them without bias (docs/PHOTONS.md)\n",
+                 50.0 / po.density.k, po.density.k);
+  po.irradiancePoints = static_cast<size_t>(a.irradiancePoints);
+  po.irradianceGlobalShare = a.irradianceGlobalShare;
+  po.maxDepth = a.maxDepth;
+  return po;
+}
+
+void printRenderSummary(const RenderArgs& a, const Scene& scene, const Image& img, const fs::path& png,
+                        const RenderJobReport& r) {
   if (!quiet())
     std::printf("wrote %s and %s: %dx%d, %d samples per pixel, %zu primitives, %zu lights, %.2f s (%.3g M samples/s)\n",
-                a.out.c_str(), png.string().c_str(), img.width(), img.height(), a.spp, scene->primitiveCount(),
-                scene->lights.size(), seconds, static_cast<double>(img.width()) * img.height() * a.spp / seconds / 1e6);
+                a.out.c_str(), png.string().c_str(), img.width(), img.height(), a.spp, scene.primitiveCount(),
+                scene.lights.size(), r.seconds, static_cast<double>(img.width()) * img.height() * a.spp / r.seconds / 1e6);
   if (!quiet() && a.farField)
     std::printf("  far field: %d measured light%s replaced by %s own far field (a point light at the photometric centre)\n",
-                scene->farFieldLights, scene->farFieldLights == 1 ? "" : "s", scene->farFieldLights == 1 ? "its" : "their");
+                scene.farFieldLights, scene.farFieldLights == 1 ? "" : "s", scene.farFieldLights == 1 ? "its" : "their");
   // The noise figures go out even with --quiet: they are the result of --seeds.
   if (a.seeds > 1)
     std::printf("  noise (%d seeds, the two halves' relative difference over %d lit regions of 16 x 9): median %.2f %%, "
                 "worst %.2f %% (region row %d, column %d)\n",
-                a.seeds, noise.regions, 100 * noise.median, 100 * noise.worst, noise.worstRow, noise.worstColumn);
+                a.seeds, r.noise.regions, 100 * r.noise.median, 100 * r.noise.worst, r.noise.worstRow, r.noise.worstColumn);
+  const PhotonRenderStats& stats = r.photons;
   if (!quiet() && a.integrator == "photonmap")
     std::printf("  importance tables %.3f s, particle emission %.3f s (%lld emitted, %zu stored, %.3g M/s), "
                 "irradiance precomputation %.3f s, rendering %.3f s\n",
@@ -180,11 +119,42 @@ void runRender(const RenderArgs& a) {
                 stats.emitSeconds > 0 ? static_cast<double>(stats.emitted) / stats.emitSeconds / 1e6 : 0.0,
                 stats.precomputeSeconds, stats.renderSeconds);
   // A NaN or infinite sample is a bug (a pdf of 0, a division by a zero cosine): never silent.
-  if (nonFinite > 0)
+  if (r.nonFinite > 0)
     std::fprintf(stderr, "luxfield: warning: %lld camera samples were NaN or infinite and were dropped\n",
-                 static_cast<long long>(nonFinite));
+                 static_cast<long long>(r.nonFinite));
   else if (!quiet())
     std::printf("  non-finite samples: 0\n");
+}
+
+void runRender(const RenderArgs& a) {
+  checkRenderOutputs(a);
+  RenderJob job;
+  job.integrator = parseRenderIntegrator(a.integrator);
+  if (a.exposure != "auto") (void)parseNumber(a.exposure, "--exposure");
+  const ToneCurve tone = parseToneCurve(a.tone);
+  job.path.spp = a.spp;
+  job.path.maxDepth = a.maxDepth;
+  if (job.integrator == RenderIntegrator::PhotonMap) {
+    if (a.photons < 1) fail("--photons: at least 1");
+    job.photonMap = photonOptions(a);
+    checkPhotonMemory(job.photonMap.photons);  // before the scene's tables are built
+  }
+  job.seeds = a.seeds;
+  job.seed = a.seed;
+  SceneOptions sceneOptions;
+  sceneOptions.farField = a.farField;
+  auto scene = loadScene(a.scene, sceneOptions);
+  if (a.farField && scene->farFieldLights == 0)
+    fail("--far-field: {} has no measured light (lightfield or tm25) to replace by its far field", a.scene);
+  if (!a.res.empty()) std::tie(scene->camera.resX, scene->camera.resY) = parseCountPair(a.res, "--res");
+  RenderJobReport report;
+  const Image img = render(*scene, job, &report);
+  const fs::path png = fs::path(a.out).replace_extension(".png");
+  OutputBatch batch;
+  writeImage(batch.stage(a.out), img);
+  writePreview(batch.stage(png), img, a.exposure, tone);
+  batch.commitAll();
+  printRenderSummary(a, *scene, img, png, report);
 }
 
 }  // namespace

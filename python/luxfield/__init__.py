@@ -15,8 +15,6 @@ from __future__ import annotations
 
 import json
 import os
-import re
-import tempfile
 from typing import Any
 
 from ._core import (  # noqa: F401
@@ -43,7 +41,6 @@ __all__ = [
     "simulate", "process", "calibrate", "render", "project",
 ]
 
-_LENGTH = re.compile(r"-?[0-9.]+(e-?[0-9]+)?(nm|um|mm|cm|m|in|ft)\b")
 _options_cache: dict[str, dict[str, tuple]] = {}
 
 
@@ -53,17 +50,13 @@ def _options(name: str) -> dict[str, tuple]:
     return _options_cache[name]
 
 
-def _is_length(option: tuple) -> bool:
-    _, _, default, description, _ = option
-    text = default if default else description
-    return bool(_LENGTH.search(text))
-
-
-def _format(value: Any, length: bool) -> str:
+def _format(value: Any, kind: str) -> str:
+    """A value as the CLI reads it; kind is the option's type: LENGTH, LENGTHxLENGTH or other."""
     if isinstance(value, str):
         return value
+    length = kind.startswith("LENGTH")
     if isinstance(value, (tuple, list)):
-        return "x".join(_format(v, length) for v in value)
+        return "x".join(_format(v, kind) for v in value)
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, float) or (length and isinstance(value, int)):
@@ -80,52 +73,44 @@ def command(name: str, *positionals: Any, **options: Any) -> None:
     option; params={"focus-offset": "1mm"} is --param focus-offset=1mm.
     """
     known = _options(name)
+    if not known:
+        raise Error(f"{name}: not a luxfield command (luxfield --help lists them)")
     args = [name] + [str(p) for p in positionals]
     for key, value in options.items():
         flag = "--" + key.replace("_", "-")
         if key == "params":
             for k, v in dict(value).items():
-                args += ["--param", f"{k}={_format(v, False)}"]
+                args += ["--param", f"{k}={_format(v, '')}"]
             continue
         if flag not in known:
             raise Error(f"{name}: unknown option {flag} (luxfield {name} --help lists them)")
         option = known[flag]
-        is_flag, repeatable = option[1], option[4]
+        is_flag, repeatable, kind = option[1], option[4], option[5]
         if value is None or value is False and is_flag:
             continue
         if is_flag:
             args.append(flag)
         elif repeatable and isinstance(value, list):
             args.append(flag)
-            args += [_format(v, _is_length(option)) for v in value]
+            args += [_format(v, kind) for v in value]
         else:
-            args += [flag, _format(value, _is_length(option))]
+            args += [flag, _format(value, kind)]
     run(args)
 
 
-def _with_out(name: str, suffix: str, positionals: tuple, options: dict, read):
-    if options.get("out"):
-        command(name, *positionals, **options)
-        return read(str(options["out"]))
-    with tempfile.TemporaryDirectory(prefix="luxfield_") as tmp:
-        options["out"] = os.path.join(tmp, "out" + suffix)
-        command(name, *positionals, **options)
-        return read(options["out"])
-
-
-def _open_copy(path: str) -> LightField:
-    return LightField.open(path)
-
-
 def simulate(**options: Any) -> LightField:
-    """`luxfield simulate` with the same options as keywords; returns the measured light field
-    (written to `out` when given, else to a temporary file)."""
-    return _with_out("simulate", ".lf.exr", (), options, _open_copy)
+    """Measures a virtual luminaire as setup A or B would (`luxfield simulate`, in this process):
+    the command's options as keywords (dual_width="20mm", views=(9, 9), sensor_res=(30, 20)),
+    luminaire a name or a Luminaire, params a dict of its parameters. Returns the LightField;
+    out="m.lf.exr" also writes it. The camera simulator and the error budget: command("simulate", ...)."""
+    return _core.simulate(**options)
 
 
 def process(capture: str, **options: Any) -> LightField:
-    """`luxfield process CAPTURE` (a capture folder, docs/CAPTURE.md); returns the light field."""
-    return _with_out("process", ".lf.exr", (capture,), options, _open_copy)
+    """A capture folder (docs/CAPTURE.md) into a light field, in memory (`luxfield process`):
+    response, weighting, median, supersample, snap_pitch, resolution, accept_warnings, out.
+    --resume and --stop-after: command("process", ...)."""
+    return _core.process(capture, **options)
 
 
 def calibrate(capture: str, reference: str, out: str, **options: Any) -> dict:
@@ -138,10 +123,15 @@ def calibrate(capture: str, reference: str, out: str, **options: Any) -> dict:
 
 
 def render(scene: str, **options: Any):
-    """`luxfield render SCENE` (docs/SCENE.md); returns the linear radiance image (H, W, 3)."""
-    return _with_out("render", ".exr", (scene,), options, read_image)
+    """Renders a scene (docs/SCENE.md, `luxfield render`): integrator, spp, max_depth, seed, seeds,
+    res, far_field and the photon map's photons, global_photons, caustic_photons, k, radius,
+    gather, direct, kernel, photon_numbers; out also writes the EXR. Returns the linear radiance
+    (H, W, 3), row 0 at the top."""
+    return _core.render(scene, **options)
 
 
-def project(file: str, **options: Any):
-    """`luxfield project FILE` (a light field, ray file or IES file); returns the irradiance (H, W, 3)."""
-    return _with_out("project", ".exr", (file,), options, read_image)
+def project(file: str, distance: Any, size: Any, res: Any = 256, method: str = "exact", centre: Any = None,
+            reconstruction: str = "nonnegative"):
+    """The irradiance (H, W, 3) of a light field, ray file or IES file on the plane z = distance
+    (`luxfield project`): size one length or two, res one count or (W, H), row 0 at the top."""
+    return _core.project(file, distance, size, res, method, centre, reconstruction)

@@ -294,3 +294,46 @@ def test_wrong_argument_types_and_ranges_name_the_parameter(synth_path):
                     assert key in message or "incompatible function arguments" in message, (function.__name__, key, bad, message)
                 except RuntimeError as e:  # pybind11's cast error, or anything else unexplained
                     raise AssertionError((function.__name__, key, repr(bad), str(e)))
+
+
+def test_the_typed_calls_name_their_keyword_before_any_work(tmp_path, synth_path):
+    """simulate, process, render and project are library calls with typed keywords: a wrong type is a
+    TypeError naming it, a wrong value a luxfield.Error naming it, an unknown keyword an error that
+    lists the call's keywords; each is refused before any work and leaves no file."""
+    small = dict(luminaire="led-flashlight", views=(3, 3), dual_width="8mm", sensor_res=(30, 20), snap_pitch=True,
+                 accuracy=0.5, max_samples=16)
+    for key, bad, error in [("views", 2**31, luxfield.Error), ("dual_width", float("nan"), luxfield.Error),
+                            ("snap_pitch", "yes", TypeError), ("seed", 1.5, TypeError), ("setup", "C", luxfield.Error),
+                            ("integrator", "abc", luxfield.Error), ("max_samples", 0, luxfield.Error),
+                            ("max_samples", 8, luxfield.Error),
+                            ("luminaire", "no-such-lamp", luxfield.Error), ("params", [1], TypeError)]:
+        with pytest.raises(error, match=key):
+            luxfield.simulate(**dict(small, **{key: bad}), out=str(tmp_path / "x.lf.exr"))
+    with pytest.raises(luxfield.Error, match="unknown keyword write_capture.*dual_width.*command"):
+        luxfield.simulate(**small, write_capture=str(tmp_path / "cap"))
+    assert list(tmp_path.iterdir()) == []
+    # The returned field is the one LightField.open reads from out; a Luminaire object is a luminaire.
+    lf = luxfield.simulate(**dict(small, luminaire=luxfield.luminaire("led-flashlight")), out=str(tmp_path / "m.lf.exr"))
+    again = luxfield.LightField.open(str(tmp_path / "m.lf.exr"))
+    np.testing.assert_array_equal(lf.coefficients, again.coefficients)
+    assert lf.path == str(tmp_path / "m.lf.exr") and lf.reconstruction == "nonnegative"
+    signed = luxfield.simulate(**small, reconstruction="signed")
+    assert signed.reconstruction == "signed" and signed.coefficients.min() < 0
+    with pytest.raises(TypeError, match="spp"):
+        luxfield.render(str(tmp_path / "missing.json"), spp=2.0)
+    with pytest.raises(luxfield.Error, match="integrator"):
+        luxfield.render(str(tmp_path / "missing.json"), integrator="abc")
+    with pytest.raises(luxfield.Error, match="res"):
+        luxfield.project(synth_path, 0.1, 0.04, res=2**31)
+    with pytest.raises(luxfield.Error, match="unknown keyword resume"):
+        luxfield.process(str(tmp_path), resume=True)
+
+
+def test_command_formats_lengths_by_the_options_type():
+    """command() knows a length option by its type (LENGTH, LENGTHxLENGTH in --help), not its help text."""
+    options = luxfield._core._options("simulate")
+    kinds = {o[0]: o[5] for o in options}
+    assert kinds["--dual-width"] == "LENGTH" and kinds["--sensor"] == "LENGTHxLENGTH"
+    assert kinds["--views"] != "LENGTH" and kinds["--accuracy"] != "LENGTH"
+    assert luxfield._format(0.008, "LENGTH") == "0.008m" and luxfield._format((0.02, 0.01), "LENGTHxLENGTH") == "0.02mx0.01m"
+    assert luxfield._format(3, "UINT") == "3"

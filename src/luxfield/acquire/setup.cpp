@@ -5,6 +5,26 @@
 
 namespace luxfield {
 
+SetupRequest defaultSetupRequest(Setup setup) {
+  SetupRequest r;
+  r.setup = setup;
+  r.viewsU = r.viewsV = 41;
+  r.dualWidth = 0.005068;
+  r.gap = 0.02;
+  if (setup == Setup::A) {
+    r.distance = 0.035;
+    r.windowWidth = 0.02715;
+    r.windowHeight = 0.0181;
+    r.resX = 150;
+    r.resY = 100;
+  } else {
+    r.distance = 0.75;
+    r.windowWidth = r.windowHeight = 1.2;
+    r.resX = r.resY = 300;
+  }
+  return r;
+}
+
 LightFieldGeometry setupGeometry(const SetupRequest& r, std::vector<std::string>* notes) {
   LightFieldGeometry g;
   if (r.viewsU < 1 || r.viewsV < 1) failParameter("views", "{}x{} is not a view grid", r.viewsU, r.viewsV);

@@ -27,6 +27,11 @@ struct SetupRequest {
   bool snapPitch = false;  // make the pitch a whole fraction of the grid step (pixels kept)
 };
 
+// The CLI's defaults for setup A (a 41 x 41 Mag-Lite-sized grid of 5.068 mm duals, a 27.15 x
+// 18.1 mm sensor of 150 x 100 pixels 35 mm behind S) or B (a 1.2 m screen of 300 x 300 pixels
+// 750 mm behind S); Python's simulate starts from them.
+SetupRequest defaultSetupRequest(Setup setup);
+
 // The geometry: grid step, pitch, the moving window's shift, validated. `notes`: what snapping
 // changed, one line per axis.
 LightFieldGeometry setupGeometry(const SetupRequest& request, std::vector<std::string>* notes = nullptr);
