@@ -85,4 +85,32 @@ Image median5x5(const Image& src) {
   return out;
 }
 
+Image sideBySide(const std::vector<Image>& images, int gap, float background, double scale) {
+  if (images.empty()) return Image();
+  const int h = images.front().height(), c = images.front().channels();
+  int w = -gap;
+  for (const Image& img : images) {
+    if (img.height() != h || img.channels() != c) fail("side by side: images of {} rows and {} channels, got {} and {}", h, c, img.height(), img.channels());
+    w += img.width() + gap;
+  }
+  Image row(w, h, c, background);
+  int x0 = 0;
+  for (const Image& img : images) {
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < img.width(); ++x)
+        for (int k = 0; k < c; ++k) row.at(x0 + x, y, k) = static_cast<float>(scale * img.at(x, y, k));
+    x0 += img.width() + gap;
+  }
+  return row;
+}
+
+Image enlargeNearest(const Image& img, int factor) {
+  if (factor < 1) fail("enlarge: factor {} is below 1", factor);
+  Image big(img.width() * factor, img.height() * factor, img.channels(), 0.0f);
+  for (int y = 0; y < big.height(); ++y)
+    for (int x = 0; x < big.width(); ++x)
+      for (int k = 0; k < img.channels(); ++k) big.at(x, y, k) = img.at(x / factor, y / factor, k);
+  return big;
+}
+
 }  // namespace luxfield

@@ -63,6 +63,13 @@ Image luminanceImage(const Image& img);
 // camera's filter against dark-current noise (setup B, the paper's section 5.2).
 Image median5x5(const Image& src);
 
+// Pictures for people: images side by side, `gap` pixels apart on a background of `background`,
+// each multiplied by `scale` (one tone scale for a row of comparisons); all of one height and
+// channel count.
+Image sideBySide(const std::vector<Image>& images, int gap, float background = 1.0f, double scale = 1.0);
+// Every pixel repeated factor x factor times (nearest neighbour): coarse comparisons shown large.
+Image enlargeNearest(const Image& img, int factor);
+
 // sRGB transfer function (IEC 61966-2-1).
 double srgbToLinear(double v);
 double linearToSrgb(double v);

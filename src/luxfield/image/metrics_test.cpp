@@ -153,4 +153,28 @@ TEST(ImageMetrics, ErrorMapRunsFromBlackToWhite) {
   for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(m.at(2, 0, c), 1.0f);
 }
 
+
+TEST(ImageCompose, SideBySideScalesEachAndLeavesTheGap) {
+  Image a(2, 2, 3, 1.0f), b(3, 2, 3, 2.0f);
+  const Image row = sideBySide({a, b}, 1, 0.5f, 0.25);
+  ASSERT_EQ(row.width(), 6);
+  ASSERT_EQ(row.height(), 2);
+  EXPECT_FLOAT_EQ(row.at(1, 1, 0), 0.25f);
+  EXPECT_FLOAT_EQ(row.at(2, 0, 2), 0.5f);  // the gap's background, not scaled
+  EXPECT_FLOAT_EQ(row.at(5, 1, 1), 0.5f);
+  EXPECT_THROW(sideBySide({a, Image(2, 3, 3)}, 1), Error);
+}
+
+TEST(ImageCompose, EnlargeNearestRepeatsEveryPixel) {
+  Image a(2, 1, 1);
+  a.at(0, 0, 0) = 1;
+  a.at(1, 0, 0) = 2;
+  const Image big = enlargeNearest(a, 3);
+  ASSERT_EQ(big.width(), 6);
+  ASSERT_EQ(big.height(), 3);
+  EXPECT_FLOAT_EQ(big.at(2, 2, 0), 1.0f);
+  EXPECT_FLOAT_EQ(big.at(3, 0, 0), 2.0f);
+  EXPECT_THROW(enlargeNearest(a, 0), Error);
+}
+
 }  // namespace luxfield

@@ -213,4 +213,20 @@ void writeProjection(const std::filesystem::path& path, const Image& irradiance,
   writeToneMapped(path, irradiance, toneMapScale(irradiance) * std::exp2(exposure));
 }
 
+Image viewMosaic(const LightField& lf, int gap) {
+  const LightFieldGeometry& g = lf.geometry();
+  Image m(g.Nu * (g.W + gap) - gap, g.Nv * (g.H + gap) - gap, 3, 0.0f);
+  for (int n = 0; n < g.Nv; ++n)
+    for (int mm = 0; mm < g.Nu; ++mm)
+      for (int j = 0; j < g.H; ++j)
+        for (int k = 0; k < g.W; ++k) {
+          const Color e = lf.E(mm, n, k, j);
+          float* p = m.pixel(mm * (g.W + gap) + k, (g.Nv - 1 - n) * (g.H + gap) + (g.H - 1 - j));
+          p[0] = static_cast<float>(std::max(0.0, e.r));
+          p[1] = static_cast<float>(std::max(0.0, e.g));
+          p[2] = static_cast<float>(std::max(0.0, e.b));
+        }
+  return m;
+}
+
 }  // namespace luxfield

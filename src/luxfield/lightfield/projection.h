@@ -39,6 +39,10 @@ Image project(const LightField& lf, const ProjectionSpec& spec);
 // Writes the projection: .exr and .pfm hold linear float irradiance; .png is tone-mapped
 // (docs/FORMAT.md: scaled so the 99.5th percentile of the luminance is 1, times 2^exposure,
 // clamped, sRGB-encoded, 8 bit).
+// Every view of a light field side by side as a picture (view (0, 0) at the bottom left, rows of
+// each window from the bottom), `gap` black pixels apart, clamped at 0.
+Image viewMosaic(const LightField& lf, int gap);
+
 void writeProjection(const std::filesystem::path& path, const Image& irradiance, double exposure = 0);
 
 }  // namespace luxfield
