@@ -16,7 +16,7 @@ export LSAN_OPTIONS := suppressions=$(CURDIR)/scripts/lsan.supp:print_suppressio
 export UBSAN_OPTIONS := print_stacktrace=1
 endif
 
-.PHONY: all deps configure build demo test test-all bench fuzz fuzz-build clean install
+.PHONY: all deps configure build demo test test-all bench fuzz fuzz-build clean install format
 
 all: build
 
@@ -41,6 +41,11 @@ test: build
 # Everything, including the heavy statistical tests.
 test-all: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# Every C++ source formatted by .clang-format (Debian's clang-format); the default suite checks it
+# (Format.TreeIsFormatted).
+format: deps
+	@bash scripts/format.sh
 
 # The Python package into /usr/bin/python3's site-packages (docs/PYTHON.md).
 install: build

@@ -23,6 +23,7 @@ packages=(
   chromium               # headless check that out/report.html loads with every image (label report)
   pybind11-dev python3-dev  # the Python module (import luxfield), against Debian's /usr/bin/python3
   python3-numpy python3-pytest python3-matplotlib  # its arrays, its tests, its examples' plots
+  clang-format           # make format, and the default suite's check that the tree is formatted
 )
 
 # `install-deps.sh --fuzz` (make fuzz): also clang with libFuzzer and the sanitizer runtimes.

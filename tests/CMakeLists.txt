@@ -24,6 +24,10 @@ set_tests_properties(Architecture.LayersOnlyLookDown PROPERTIES LABELS unit)
 add_test(NAME Docs.CitedTestsExist COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_doc_tests.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(Docs.CitedTestsExist PROPERTIES LABELS unit)
 
+# Every C++ file is formatted by .clang-format (make format; scripts/format.sh --check).
+add_test(NAME Format.TreeIsFormatted COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/format.sh --check)
+set_tests_properties(Format.TreeIsFormatted PROPERTIES LABELS unit)
+
 # The demo's report in headless Chromium (label `report`, part of `make test`): the quick demo
 # writes it, scripts/check_report.sh checks that it loads without errors with every image.
 add_test(NAME Report.DemoReportLoadsInChromium

@@ -96,11 +96,9 @@ void printBudget(const ErrorBudget& b) {
 
 namespace {
 
-void runSimulate(const SimulateArgs& a) {
-  if (a.out.empty() && a.writeCapture.empty()) fail("simulate: --out FILE (or --write-capture DIR) is required");
-  if (!a.out.empty()) checkLightFieldOutput(a.out);
-  if (a.lum.name.empty()) fail("simulate: --luminaire NAME is required");
-  if (a.setup != "A" && a.setup != "B") fail("--setup: A or B, got '{}'", a.setup);
+// The simulation the flags ask for: the geometry through acquire/setup.h (its errors name the
+// parameters, which the CLI shows as flags), then the simulator's settings.
+SimulationSpec simulationFromArgs(const SimulateArgs& a) {
   const bool b = a.setup == "B";
   // The geometry from the flags (acquire/setup.h); its errors name the parameters, which the CLI
   // shows as flags.
@@ -131,60 +129,50 @@ void runSimulate(const SimulateArgs& a) {
   spec.screenAlbedo = a.albedo;
   spec.cameraDistance = parsePositiveLength(a.cameraDistance, "--camera-distance");
 
-  const LightFieldGeometry& g = spec.geometry;
+  return spec;
+}
 
-  const auto lum = makeLuminaire(a.lum.name, a.lum.params());
-  if (!a.writeCapture.empty()) {
-    CameraSimSpec cam;
-    if (!a.cameraRes.empty()) std::tie(cam.width, cam.height) = parseCountPair(a.cameraRes, "--camera-res");
-    cam.oversample = a.captureOversample;
-    cam.exposures = a.exposures;
-    cam.ratio = a.exposureRatio;
-    cam.format = a.captureFormat;
-    cam.noise = !a.noCaptureNoise;
-    cam.fullWell = a.fullWell;
-    cam.readNoise = a.readNoise;
-    cam.darkRate = a.darkRate;
-    cam.aperture = a.aperture;
-    cam.iso = a.iso;
-    cam.cameraDistance = parsePositiveLength(a.captureCameraDistance, "--capture-camera-distance");
-    cam.tilt = parseAngle(a.tilt, "--tilt");
-    cam.k1 = a.k1;
-    cam.k2 = a.k2;
-    cam.seed = a.seed;
-    cam.blackLevel = a.blackLevel;
-    cam.channels = a.captureGrey ? 1 : 3;
-    cam.referenceDir = a.writeReference;
-    if (!a.referenceIrradiance.empty()) {
-      cam.referenceIrradiance = parseQuantity(a.referenceIrradiance, "W/m^2", "--reference-irradiance");
-      if (!(cam.referenceIrradiance > 0)) fail("--reference-irradiance: must be positive, got '{}'", a.referenceIrradiance);
-    }
-    if (!a.writeReference.empty()) checkNotAnInput(a.writeReference, {a.writeCapture}, "--write-reference");
-    CameraSimReport cr;
-    writeSimulatedCapture(*lum, spec, cam, a.writeCapture, &cr);
-    if (!quiet())
-      std::printf("wrote %s: capture folder of %d images and %d dark frames (%s, setup %s); simulation %.1f s, "
-                  "camera %.1f s; sampling error %.3g%%\n",
-                  a.writeCapture.c_str(), cr.images, cr.darkFrames, a.captureFormat.c_str(), a.setup.c_str(),
-                  cr.measureSeconds, cr.writeSeconds, 100 * cr.samplingError);
-    if (!quiet() && !a.writeReference.empty())
-      std::printf("wrote %s: reference photographs for `luxfield calibrate` (reference.json)\n", a.writeReference.c_str());
-    if (a.out.empty()) return;
+// --write-capture: the camera simulator photographs the measurement into a capture folder.
+void writeCaptureFromArgs(const SimulateArgs& a, const Luminaire& lum, const SimulationSpec& spec) {
+  CameraSimSpec cam;
+  if (!a.cameraRes.empty()) std::tie(cam.width, cam.height) = parseCountPair(a.cameraRes, "--camera-res");
+  cam.oversample = a.captureOversample;
+  cam.exposures = a.exposures;
+  cam.ratio = a.exposureRatio;
+  cam.format = a.captureFormat;
+  cam.noise = !a.noCaptureNoise;
+  cam.fullWell = a.fullWell;
+  cam.readNoise = a.readNoise;
+  cam.darkRate = a.darkRate;
+  cam.aperture = a.aperture;
+  cam.iso = a.iso;
+  cam.cameraDistance = parsePositiveLength(a.captureCameraDistance, "--capture-camera-distance");
+  cam.tilt = parseAngle(a.tilt, "--tilt");
+  cam.k1 = a.k1;
+  cam.k2 = a.k2;
+  cam.seed = a.seed;
+  cam.blackLevel = a.blackLevel;
+  cam.channels = a.captureGrey ? 1 : 3;
+  cam.referenceDir = a.writeReference;
+  if (!a.referenceIrradiance.empty()) {
+    cam.referenceIrradiance = parseQuantity(a.referenceIrradiance, "W/m^2", "--reference-irradiance");
+    if (!(cam.referenceIrradiance > 0)) fail("--reference-irradiance: must be positive, got '{}'", a.referenceIrradiance);
   }
-  // The budget's planes are checked before any work, and the budget computed before the file is
-  // written: a failure leaves no output.
-  std::vector<EvaluationPlane> planes;
-  if (a.budget) planes = budgetPlanes(*lum, a.evaluate, a.evaluateRes, g.zS);
-  else if (!a.evaluate.empty()) fail("--evaluate: needs --budget");
-  SimulationReport report;
-  const LightField lf = simulate(*lum, spec, &report);
-  std::optional<ErrorBudget> budget;
-  if (a.budget) {
-    BudgetOptions bo;
-    bo.truthAccuracy = a.truthAccuracy;
-    budget = errorBudget(*lum, spec, lf, planes, bo);
-  }
-  writeLightField(a.out, lf);
+  if (!a.writeReference.empty()) checkNotAnInput(a.writeReference, {a.writeCapture}, "--write-reference");
+  CameraSimReport cr;
+  writeSimulatedCapture(lum, spec, cam, a.writeCapture, &cr);
+  if (!quiet())
+    std::printf("wrote %s: capture folder of %d images and %d dark frames (%s, setup %s); simulation %.1f s, "
+                "camera %.1f s; sampling error %.3g%%\n",
+                a.writeCapture.c_str(), cr.images, cr.darkFrames, a.captureFormat.c_str(), a.setup.c_str(),
+                cr.measureSeconds, cr.writeSeconds, 100 * cr.samplingError);
+  if (!quiet() && !a.writeReference.empty())
+    std::printf("wrote %s: reference photographs for `luxfield calibrate` (reference.json)\n", a.writeReference.c_str());
+}
+
+void printSimulateSummary(const SimulateArgs& a, const LightField& lf, const SimulationReport& report,
+                          const std::optional<ErrorBudget>& budget) {
+  const LightFieldGeometry& g = lf.geometry();
   if (a.json) {
     nlohmann::json j = {{"out", a.out},
                         {"luminaire", a.lum.name},
@@ -221,6 +209,35 @@ void runSimulate(const SimulateArgs& a) {
                 100 * report.relativeError, report.samplesPerPixel,
                 report.relativeError > a.accuracy ? "; above the target: raise --max-samples" : "", report.seconds);
   if (budget && !quiet()) printBudget(*budget);
+}
+
+void runSimulate(const SimulateArgs& a) {
+  if (a.out.empty() && a.writeCapture.empty()) fail("simulate: --out FILE (or --write-capture DIR) is required");
+  if (!a.out.empty()) checkLightFieldOutput(a.out);
+  if (a.lum.name.empty()) fail("simulate: --luminaire NAME is required");
+  if (a.setup != "A" && a.setup != "B") fail("--setup: A or B, got '{}'", a.setup);
+  SimulationSpec spec = simulationFromArgs(a);
+  const LightFieldGeometry& g = spec.geometry;
+  const auto lum = makeLuminaire(a.lum.name, a.lum.params());
+  if (!a.writeCapture.empty()) {
+    writeCaptureFromArgs(a, *lum, spec);
+    if (a.out.empty()) return;
+  }
+  // The budget's planes are checked before any work, and the budget computed before the file is
+  // written: a failure leaves no output.
+  std::vector<EvaluationPlane> planes;
+  if (a.budget) planes = budgetPlanes(*lum, a.evaluate, a.evaluateRes, g.zS);
+  else if (!a.evaluate.empty()) fail("--evaluate: needs --budget");
+  SimulationReport report;
+  const LightField lf = simulate(*lum, spec, &report);
+  std::optional<ErrorBudget> budget;
+  if (a.budget) {
+    BudgetOptions bo;
+    bo.truthAccuracy = a.truthAccuracy;
+    budget = errorBudget(*lum, spec, lf, planes, bo);
+  }
+  writeLightField(a.out, lf);
+  printSimulateSummary(a, lf, report, budget);
 }
 
 struct CompareArgs {
@@ -315,112 +332,122 @@ void runCompare(const CompareArgs& c) {
 
 }  // namespace
 
-void addAcquireCommands(CLI::App& app) {
-  {
-    CLI::App* cmd = app.add_subcommand("luminaires", "List the virtual luminaires and their parameters");
-    auto json = std::make_shared<bool>(false);
-    cmd->add_flag("--json", *json, "Print as JSON");
-    cmd->callback([json] {
-      nlohmann::json all = nlohmann::json::array();
-      for (const LuminaireEntry& e : luminaireRegistry()) {
-        const auto lum = e.make(nlohmann::json::object());
-        const Color flux = lum->totalFlux();
-        all.push_back({{"name", e.name}, {"description", e.description}, {"parameters", lum->parameters()},
-                       {"totalFlux", flux}});
-        if (!*json) {
-          std::printf("%-16s %s\n", e.name.c_str(), e.description.c_str());
-          std::printf("%-16s defaults: %s\n", "", lum->parameters().dump().c_str());
-        }
+namespace {
+
+void addLuminairesCommand(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand("luminaires", "List the virtual luminaires and their parameters");
+  auto json = std::make_shared<bool>(false);
+  cmd->add_flag("--json", *json, "Print as JSON");
+  cmd->callback([json] {
+    nlohmann::json all = nlohmann::json::array();
+    for (const LuminaireEntry& e : luminaireRegistry()) {
+      const auto lum = e.make(nlohmann::json::object());
+      const Color flux = lum->totalFlux();
+      all.push_back({{"name", e.name}, {"description", e.description}, {"parameters", lum->parameters()},
+                     {"totalFlux", flux}});
+      if (!*json) {
+        std::printf("%-16s %s\n", e.name.c_str(), e.description.c_str());
+        std::printf("%-16s defaults: %s\n", "", lum->parameters().dump().c_str());
       }
-      if (*json) std::printf("%s\n", all.dump(2).c_str());
-    });
-  }
-  {
-    auto a = std::make_shared<SimulateArgs>();
-    CLI::App* cmd = app.add_subcommand("simulate", "Measure a virtual luminaire in setup A or B");
-    addLuminaireOptions(cmd, a->lum, "The luminaire to measure (slide-projector, maglite, led-flashlight, bike-light)");
-    cmd->add_option("--setup", a->setup, "A (camera with the filter as lens) or B (screen + camera)")->capture_default_str();
-    cmd->add_option("--views", a->views, "View grid")->capture_default_str();
-    cmd->add_option("--dual-width", a->dualWidth, "Width of the dual filter (grid step = width / 4 for bellq)")->capture_default_str();
-    cmd->add_option("--gap", a->gap, "zS: front reference plane to S")->capture_default_str();
-    cmd->add_option("--sensor-distance", a->sensorDistance, "Setup A: S to the sensor")->capture_default_str();
-    cmd->add_option("--sensor", a->sensor, "Setup A: sensor size")->capture_default_str();
-    cmd->add_option("--sensor-res", a->sensorRes, "Setup A: output pixels")->capture_default_str();
-    cmd->add_option("--screen-distance", a->screenDistance, "Setup B: S to the screen")->capture_default_str();
-    cmd->add_option("--screen", a->screen, "Setup B: screen window size")->capture_default_str();
-    cmd->add_option("--screen-res", a->screenRes, "Setup B: output pixels")->capture_default_str();
-    cmd->add_flag("--snap-pitch", a->snapPitch, "Adjust the pixel pitch so one grid step is a whole number of pixels");
-    cmd->add_option("--basis", a->basis, "Reconstruction basis (hat for the quadrilinear baselines)")->capture_default_str();
-    cmd->add_option("--prefilter", a->prefilter, "dual, box or pinhole")->capture_default_str();
-    cmd->add_flag("--ideal-filter", a->idealFilter, "dual: the exact signed filter instead of the printed slides");
-    cmd->add_option("--print-dpi", a->printDpi, "dual: print resolution of the slides")->capture_default_str();
-    cmd->add_option("--accuracy", a->accuracy, "Target relative RMSE of the sampling")->capture_default_str();
-    cmd->add_option("--integrator", a->integrator,
-                    "auto (exact where it exists: the slide projector; mc otherwise), exact, mc (backward Monte "
-                    "Carlo per pixel) or forward (the model's photons splatted into every view they pass)")
-        ->capture_default_str();
-    cmd->add_option("--max-samples", a->maxSamples, "Sample limit per pixel")->capture_default_str()->check(CLI::Range(1, 1 << 24));
-    cmd->add_option("--max-photons", a->maxPhotons, "forward: photon limit")->capture_default_str()
-        ->check(CLI::Range(int64_t{1}, static_cast<int64_t>(kMaxStreamedPhotons)));
-    cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
-    cmd->add_flag("--noise", a->noise, "Add sensor noise (shot, dark current, read noise, ADC)");
-    cmd->add_option("--full-well", a->fullWell, "Noise: electrons at saturation")->capture_default_str();
-    cmd->add_option("--read-noise", a->readNoise, "Noise: read noise, electrons RMS")->capture_default_str();
-    cmd->add_option("--dark-current", a->darkCurrent, "Noise: dark electrons per exposure")->capture_default_str();
-    cmd->add_option("--bits", a->bits, "Noise: ADC bit depth")->capture_default_str();
-    cmd->add_flag("--median", a->median, "Noise, setup B: 5x5 median filter");
-    cmd->add_option("--albedo", a->albedo, "Setup B: screen albedo")->capture_default_str();
-    cmd->add_option("--camera-distance", a->cameraDistance, "Setup B: camera above the screen")->capture_default_str();
-    cmd->add_option("--out", a->out, "Light field file (.exr)");
-    cmd->add_flag("--budget", a->budget, "Error budget against the model's truth: total, basis limit, print, noise, "
-                                          "sampling, truncation (docs/ACCURACY.md)");
-    cmd->add_option("--evaluate", a->evaluate, "--budget: planes, e.g. 250mm,1m (default: the far plane and a quarter)");
-    cmd->add_option("--evaluate-res", a->evaluateRes, "--budget: evaluation pixels across each plane")->capture_default_str();
-    cmd->add_option("--truth-accuracy", a->truthAccuracy, "--budget: relative RMSE of the ground truth")->capture_default_str();
-    cmd->add_flag("--json", a->json, "Print the summary (and budget) as JSON");
-    CLI::Option* writeCapture =
-        cmd->add_option("--write-capture", a->writeCapture, "Camera simulator: write a capture folder (new or empty) for `luxfield process`");
-    cmd->add_option("--camera-res", a->cameraRes, "Capture: camera pixels (default A: output x oversample, B: 2000x2000)");
-    cmd->add_option("--capture-oversample", a->captureOversample, "Capture: simulated irradiance resolution / output")->capture_default_str();
-    cmd->add_option("--exposures", a->exposures, "Capture: bracketed exposures per slide")->capture_default_str();
-    cmd->add_option("--exposure-ratio", a->exposureRatio, "Capture: ratio between successive exposures")->capture_default_str();
-    cmd->add_option("--capture-format", a->captureFormat, "Capture: png8 (nonlinear response), png16, tiff16 or exr (linear)")->capture_default_str();
-    cmd->add_flag("--no-capture-noise", a->noCaptureNoise, "Capture: no shot, read or dark noise");
-    cmd->add_flag("--capture-grey", a->captureGrey, "Capture: a grey camera (1 channel) instead of RGB");
-    cmd->add_option("--black-level", a->blackLevel, "Capture: the code of no light (8-bit codes for png8, 16-bit codes, the value for exr)")->capture_default_str();
-    cmd->add_option("--write-reference", a->writeReference, "Capture: also photograph a uniform reference irradiance into this folder (new or empty) for `luxfield calibrate`");
-    cmd->add_option("--reference-irradiance", a->referenceIrradiance, "Capture: the reference's irradiance on the sensor (A) or screen (B), e.g. 2.5W/m^2 (default: a quarter of the capture's brightest)");
-    cmd->add_option("--dark-rate", a->darkRate, "Capture: dark current, electrons per second")->capture_default_str();
-    cmd->add_option("--f-number", a->aperture, "Capture: the camera lens's f-number")->capture_default_str();
-    cmd->add_option("--iso", a->iso, "Capture: ISO")->capture_default_str();
-    cmd->add_option("--capture-camera-distance", a->captureCameraDistance, "Capture, setup B: camera in front of the screen")->capture_default_str();
-    cmd->add_option("--tilt", a->tilt, "Capture, setup B: camera tilt")->capture_default_str();
-    cmd->add_option("--k1", a->k1, "Capture, setup B: radial distortion k1")->capture_default_str();
-    cmd->add_option("--k2", a->k2, "Capture, setup B: radial distortion k2")->capture_default_str();
-    // The camera's options mean nothing without the capture they describe: an error, not ignored.
-    for (const char* name : {"--camera-res", "--capture-oversample", "--exposures", "--exposure-ratio", "--capture-format",
-                             "--no-capture-noise", "--capture-grey", "--black-level", "--write-reference", "--dark-rate",
-                             "--f-number", "--iso", "--capture-camera-distance", "--tilt", "--k1", "--k2"})
-      cmd->get_option(name)->needs(writeCapture);
-    cmd->get_option("--reference-irradiance")->needs(cmd->get_option("--write-reference"));
-    cmd->callback([a] { runSimulate(*a); });
-  }
-  {
-    auto c = std::make_shared<CompareArgs>();
-    CLI::App* cmd = app.add_subcommand("compare", "Relative RMSE (||A-B|| / ||B||), PSNR and max error of two images");
-    cmd->add_option("a", c->a, "Image A (.exr, .pfm, .png), or a light field with --luminaire")->required();
-    cmd->add_option("b", c->b, "Image B, the reference (not with --luminaire)");
-    cmd->add_flag("--json", c->json, "Print as JSON");
-    addLuminaireOptions(cmd, c->lum, "A is a light field: compare it with this virtual luminaire's truth (error budget)");
-    cmd->add_option("--evaluate", c->evaluate, "--luminaire: planes, e.g. 250mm,1m (default: the far plane and a quarter)");
-    cmd->add_option("--evaluate-res", c->evaluateRes, "--luminaire: evaluation pixels across each plane")->capture_default_str();
-    cmd->add_option("--truth-accuracy", c->truthAccuracy, "--luminaire: relative RMSE of the ground truth")->capture_default_str();
-    cmd->add_flag("--luminance", c->luminance, "Compare the luminance Y = 0.2126 R + 0.7152 G + 0.0722 B only");
-    cmd->add_option("--beam", c->beam,
-                    "Compare only the box where B's luminance is above this share of its peak (e.g. 0.02, the planner's beam)")
-        ->check(CLI::Range(0.0, 1.0));
-    cmd->callback([c] { runCompare(*c); });
-  }
+    }
+    if (*json) std::printf("%s\n", all.dump(2).c_str());
+  });
+}
+
+void addSimulateCommand(CLI::App& app) {
+  auto a = std::make_shared<SimulateArgs>();
+  CLI::App* cmd = app.add_subcommand("simulate", "Measure a virtual luminaire in setup A or B");
+  addLuminaireOptions(cmd, a->lum, "The luminaire to measure (slide-projector, maglite, led-flashlight, bike-light)");
+  cmd->add_option("--setup", a->setup, "A (camera with the filter as lens) or B (screen + camera)")->capture_default_str();
+  cmd->add_option("--views", a->views, "View grid")->capture_default_str();
+  cmd->add_option("--dual-width", a->dualWidth, "Width of the dual filter (grid step = width / 4 for bellq)")->capture_default_str();
+  cmd->add_option("--gap", a->gap, "zS: front reference plane to S")->capture_default_str();
+  cmd->add_option("--sensor-distance", a->sensorDistance, "Setup A: S to the sensor")->capture_default_str();
+  cmd->add_option("--sensor", a->sensor, "Setup A: sensor size")->capture_default_str();
+  cmd->add_option("--sensor-res", a->sensorRes, "Setup A: output pixels")->capture_default_str();
+  cmd->add_option("--screen-distance", a->screenDistance, "Setup B: S to the screen")->capture_default_str();
+  cmd->add_option("--screen", a->screen, "Setup B: screen window size")->capture_default_str();
+  cmd->add_option("--screen-res", a->screenRes, "Setup B: output pixels")->capture_default_str();
+  cmd->add_flag("--snap-pitch", a->snapPitch, "Adjust the pixel pitch so one grid step is a whole number of pixels");
+  cmd->add_option("--basis", a->basis, "Reconstruction basis (hat for the quadrilinear baselines)")->capture_default_str();
+  cmd->add_option("--prefilter", a->prefilter, "dual, box or pinhole")->capture_default_str();
+  cmd->add_flag("--ideal-filter", a->idealFilter, "dual: the exact signed filter instead of the printed slides");
+  cmd->add_option("--print-dpi", a->printDpi, "dual: print resolution of the slides")->capture_default_str();
+  cmd->add_option("--accuracy", a->accuracy, "Target relative RMSE of the sampling")->capture_default_str();
+  cmd->add_option("--integrator", a->integrator,
+                  "auto (exact where it exists: the slide projector; mc otherwise), exact, mc (backward Monte "
+                  "Carlo per pixel) or forward (the model's photons splatted into every view they pass)")
+      ->capture_default_str();
+  cmd->add_option("--max-samples", a->maxSamples, "Sample limit per pixel")->capture_default_str()->check(CLI::Range(1, 1 << 24));
+  cmd->add_option("--max-photons", a->maxPhotons, "forward: photon limit")->capture_default_str()
+      ->check(CLI::Range(int64_t{1}, static_cast<int64_t>(kMaxStreamedPhotons)));
+  cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
+  cmd->add_flag("--noise", a->noise, "Add sensor noise (shot, dark current, read noise, ADC)");
+  cmd->add_option("--full-well", a->fullWell, "Noise: electrons at saturation")->capture_default_str();
+  cmd->add_option("--read-noise", a->readNoise, "Noise: read noise, electrons RMS")->capture_default_str();
+  cmd->add_option("--dark-current", a->darkCurrent, "Noise: dark electrons per exposure")->capture_default_str();
+  cmd->add_option("--bits", a->bits, "Noise: ADC bit depth")->capture_default_str();
+  cmd->add_flag("--median", a->median, "Noise, setup B: 5x5 median filter");
+  cmd->add_option("--albedo", a->albedo, "Setup B: screen albedo")->capture_default_str();
+  cmd->add_option("--camera-distance", a->cameraDistance, "Setup B: camera above the screen")->capture_default_str();
+  cmd->add_option("--out", a->out, "Light field file (.exr)");
+  cmd->add_flag("--budget", a->budget, "Error budget against the model's truth: total, basis limit, print, noise, "
+                                        "sampling, truncation (docs/ACCURACY.md)");
+  cmd->add_option("--evaluate", a->evaluate, "--budget: planes, e.g. 250mm,1m (default: the far plane and a quarter)");
+  cmd->add_option("--evaluate-res", a->evaluateRes, "--budget: evaluation pixels across each plane")->capture_default_str();
+  cmd->add_option("--truth-accuracy", a->truthAccuracy, "--budget: relative RMSE of the ground truth")->capture_default_str();
+  cmd->add_flag("--json", a->json, "Print the summary (and budget) as JSON");
+  CLI::Option* writeCapture =
+      cmd->add_option("--write-capture", a->writeCapture, "Camera simulator: write a capture folder (new or empty) for `luxfield process`");
+  cmd->add_option("--camera-res", a->cameraRes, "Capture: camera pixels (default A: output x oversample, B: 2000x2000)");
+  cmd->add_option("--capture-oversample", a->captureOversample, "Capture: simulated irradiance resolution / output")->capture_default_str();
+  cmd->add_option("--exposures", a->exposures, "Capture: bracketed exposures per slide")->capture_default_str();
+  cmd->add_option("--exposure-ratio", a->exposureRatio, "Capture: ratio between successive exposures")->capture_default_str();
+  cmd->add_option("--capture-format", a->captureFormat, "Capture: png8 (nonlinear response), png16, tiff16 or exr (linear)")->capture_default_str();
+  cmd->add_flag("--no-capture-noise", a->noCaptureNoise, "Capture: no shot, read or dark noise");
+  cmd->add_flag("--capture-grey", a->captureGrey, "Capture: a grey camera (1 channel) instead of RGB");
+  cmd->add_option("--black-level", a->blackLevel, "Capture: the code of no light (8-bit codes for png8, 16-bit codes, the value for exr)")->capture_default_str();
+  cmd->add_option("--write-reference", a->writeReference, "Capture: also photograph a uniform reference irradiance into this folder (new or empty) for `luxfield calibrate`");
+  cmd->add_option("--reference-irradiance", a->referenceIrradiance, "Capture: the reference's irradiance on the sensor (A) or screen (B), e.g. 2.5W/m^2 (default: a quarter of the capture's brightest)");
+  cmd->add_option("--dark-rate", a->darkRate, "Capture: dark current, electrons per second")->capture_default_str();
+  cmd->add_option("--f-number", a->aperture, "Capture: the camera lens's f-number")->capture_default_str();
+  cmd->add_option("--iso", a->iso, "Capture: ISO")->capture_default_str();
+  cmd->add_option("--capture-camera-distance", a->captureCameraDistance, "Capture, setup B: camera in front of the screen")->capture_default_str();
+  cmd->add_option("--tilt", a->tilt, "Capture, setup B: camera tilt")->capture_default_str();
+  cmd->add_option("--k1", a->k1, "Capture, setup B: radial distortion k1")->capture_default_str();
+  cmd->add_option("--k2", a->k2, "Capture, setup B: radial distortion k2")->capture_default_str();
+  // The camera's options mean nothing without the capture they describe: an error, not ignored.
+  for (const char* name : {"--camera-res", "--capture-oversample", "--exposures", "--exposure-ratio", "--capture-format",
+                           "--no-capture-noise", "--capture-grey", "--black-level", "--write-reference", "--dark-rate",
+                           "--f-number", "--iso", "--capture-camera-distance", "--tilt", "--k1", "--k2"})
+    cmd->get_option(name)->needs(writeCapture);
+  cmd->get_option("--reference-irradiance")->needs(cmd->get_option("--write-reference"));
+  cmd->callback([a] { runSimulate(*a); });
+}
+
+void addCompareCommand(CLI::App& app) {
+  auto c = std::make_shared<CompareArgs>();
+  CLI::App* cmd = app.add_subcommand("compare", "Relative RMSE (||A-B|| / ||B||), PSNR and max error of two images");
+  cmd->add_option("a", c->a, "Image A (.exr, .pfm, .png), or a light field with --luminaire")->required();
+  cmd->add_option("b", c->b, "Image B, the reference (not with --luminaire)");
+  cmd->add_flag("--json", c->json, "Print as JSON");
+  addLuminaireOptions(cmd, c->lum, "A is a light field: compare it with this virtual luminaire's truth (error budget)");
+  cmd->add_option("--evaluate", c->evaluate, "--luminaire: planes, e.g. 250mm,1m (default: the far plane and a quarter)");
+  cmd->add_option("--evaluate-res", c->evaluateRes, "--luminaire: evaluation pixels across each plane")->capture_default_str();
+  cmd->add_option("--truth-accuracy", c->truthAccuracy, "--luminaire: relative RMSE of the ground truth")->capture_default_str();
+  cmd->add_flag("--luminance", c->luminance, "Compare the luminance Y = 0.2126 R + 0.7152 G + 0.0722 B only");
+  cmd->add_option("--beam", c->beam,
+                  "Compare only the box where B's luminance is above this share of its peak (e.g. 0.02, the planner's beam)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->callback([c] { runCompare(*c); });
+}
+
+}  // namespace
+
+void addAcquireCommands(CLI::App& app) {
+  addLuminairesCommand(app);
+  addSimulateCommand(app);
+  addCompareCommand(app);
 }
 
 }  // namespace luxfield::cli

@@ -114,6 +114,88 @@ struct ProjectArgs {
   uint64_t seed = 1;
 };
 
+// --luminaire: the model's ground truth on the plane.
+void projectGroundTruth(const ProjectArgs& a, const ProjectionSpec& p) {
+  const auto lum = makeLuminaire(a.lum.name, a.lum.params());
+  GroundTruthSpec spec;
+  spec.plane = p;
+  if (!(a.accuracy > 0) || a.accuracy > 1) fail("--accuracy: a relative RMSE in (0, 1], got {}", a.accuracy);
+  spec.targetRelativeRmse = a.accuracy;
+  spec.maxSamplesPerPixel = a.maxSamples;
+  spec.minSamplesPerPixel = std::min(64, a.maxSamples);
+  spec.seed = a.seed;
+  spec.method = parseGroundTruthMethod(a.groundTruth);
+  if (a.maxPhotons < 8) fail("--max-photons: at least 8, got {}", a.maxPhotons);
+  spec.maxPhotons = a.maxPhotons;
+  spec.minPhotons = std::min<int64_t>(spec.minPhotons, a.maxPhotons);
+  const GroundTruthResult gt = projectLuminaire(*lum, spec);
+  writeProjection(a.out, gt.irradiance, a.exposure);
+  if (!a.preview.empty()) writeProjection(a.preview, gt.irradiance, a.exposure);
+  if (!quiet())
+    std::printf("wrote %s: %dx%d ground-truth irradiance of %s on z = %s (%s x %s), %s; estimated relative "
+                "RMSE %.3g%% with %lld %s%s\n",
+                a.out.c_str(), p.resX, p.resY, a.lum.name.c_str(), formatLength(p.distance).c_str(),
+                formatLength(p.width).c_str(), formatLength(p.height).c_str(), a.groundTruth.c_str(),
+                100 * gt.relativeRmse, static_cast<long long>(gt.samples),
+                spec.method == GroundTruthMethod::Forward ? "photons" : "samples per pixel",
+                gt.relativeRmse > a.accuracy ? " (limit reached: above the target)" : "");
+}
+
+// A ray file: every ray propagated straight to the plane, binned with its flux.
+void projectRayFile(const ProjectArgs& a, const ProjectionSpec& p) {
+  if (!a.counts.empty()) {
+    checkOutputFile(a.counts);
+    if (lowerExtension(a.counts) != ".exr") fail("--counts: {} must be an .exr", a.counts);
+  }
+  const RaySet set = readTm25(a.file);
+  const RayProjection rp = projectRays(set.rayList(), p);
+  OutputBatch batch;
+  writeProjection(batch.stage(a.out), rp.irradiance, a.exposure);
+  if (!a.preview.empty()) writeProjection(batch.stage(a.preview), rp.irradiance, a.exposure);
+  if (!a.counts.empty()) writeImage(batch.stage(a.counts), rp.counts);
+  batch.commitAll();
+  if (!quiet())
+    std::printf("wrote %s: %dx%d irradiance (%s/m^2, %s) of the %llu rays of %s on z = %s (%s x %s): %lld rays on "
+                "it, %g to %g (median) per lit pixel; estimated relative RMSE %.3g%% (the rays' own noise)\n",
+                a.out.c_str(), p.resX, p.resY, rayFluxUnit(set).c_str(),
+                set.header.radiantFluxFlag ? "radiometric" : "photometric",
+                static_cast<unsigned long long>(set.size()), a.file.c_str(), formatLength(p.distance).c_str(),
+                formatLength(p.width).c_str(), formatLength(p.height).c_str(), static_cast<long long>(rp.raysOnPlane),
+                rp.minRaysLit, rp.medianRaysLit, 100 * rp.relativeNoise);
+}
+
+// An IES file: a far-field point light at the file's photometric centre, I cos / r^2.
+void projectIesFile(const ProjectArgs& a, const ProjectionSpec& p) {
+  const Image img = projectIes(readIes(a.file), p);
+  writeProjection(a.out, img, a.exposure);
+  if (!a.preview.empty()) writeProjection(a.preview, img, a.exposure);
+  if (!quiet())
+    std::printf("wrote %s: %dx%d illuminance (lx) of the far-field point light %s on z = %s (%s x %s)\n", a.out.c_str(),
+                p.resX, p.resY, a.file.c_str(), formatLength(p.distance).c_str(), formatLength(p.width).c_str(),
+                formatLength(p.height).c_str());
+}
+
+// A light field, in the reconstruction asked for.
+void projectLightFieldFile(const ProjectArgs& a, ProjectionSpec p) {
+  const FieldReconstruction r = parseReconstructionOption(
+      a.reconstruction.empty() ? (a.noClamp ? "signed" : "nonnegative") : a.reconstruction, false);
+  // Signed keeps negative irradiance; clamped clamps it at 0 (unless --no-clamp); the non-negative
+  // field has none.
+  p.clamp = r == FieldReconstruction::Clamped && !a.noClamp;
+  const LightField lf = readLightField(a.file, parseStorageKind(a.storage), r);
+  const Image img = project(lf, p);
+  writeProjection(a.out, img, a.exposure);
+  if (!a.preview.empty()) writeProjection(a.preview, img, a.exposure);
+  if (quiet()) return;
+  double sum = 0;
+  for (size_t i = 0; i < img.data().size(); i += 3) sum += img.data()[i];
+  const double captured = sum * (p.width / p.resX) * (p.height / p.resY);
+  std::printf("wrote %s: %dx%d irradiance on z = %s (%s x %s), %s reconstruction of the %s field; flux through it "
+              "%.6g of %.6g total (channel 0)\n",
+              a.out.c_str(), p.resX, p.resY, formatLength(p.distance).c_str(), formatLength(p.width).c_str(),
+              formatLength(p.height).c_str(), a.method.c_str(), toString(r).c_str(), captured, lf.totalFlux()[0]);
+}
+
 void runProject(const ProjectArgs& a) {
   checkOutputFile(a.out);
   if (!a.preview.empty()) {
@@ -135,86 +217,13 @@ void runProject(const ProjectArgs& a) {
   p.quadrature = a.quadrature;
   p.supersample = a.supersample;
   p.clamp = !a.noClamp;
-  if (!a.lum.name.empty()) {
-    const auto lum = makeLuminaire(a.lum.name, a.lum.params());
-    GroundTruthSpec spec;
-    spec.plane = p;
-    if (!(a.accuracy > 0) || a.accuracy > 1) fail("--accuracy: a relative RMSE in (0, 1], got {}", a.accuracy);
-    spec.targetRelativeRmse = a.accuracy;
-    spec.maxSamplesPerPixel = a.maxSamples;
-    spec.minSamplesPerPixel = std::min(64, a.maxSamples);
-    spec.seed = a.seed;
-    spec.method = parseGroundTruthMethod(a.groundTruth);
-    if (a.maxPhotons < 8) fail("--max-photons: at least 8, got {}", a.maxPhotons);
-    spec.maxPhotons = a.maxPhotons;
-    spec.minPhotons = std::min<int64_t>(spec.minPhotons, a.maxPhotons);
-    const GroundTruthResult gt = projectLuminaire(*lum, spec);
-    writeProjection(a.out, gt.irradiance, a.exposure);
-    if (!a.preview.empty()) writeProjection(a.preview, gt.irradiance, a.exposure);
-    if (!quiet())
-      std::printf("wrote %s: %dx%d ground-truth irradiance of %s on z = %s (%s x %s), %s; estimated relative "
-                  "RMSE %.3g%% with %lld %s%s\n",
-                  a.out.c_str(), p.resX, p.resY, a.lum.name.c_str(), formatLength(p.distance).c_str(),
-                  formatLength(p.width).c_str(), formatLength(p.height).c_str(), a.groundTruth.c_str(),
-                  100 * gt.relativeRmse, static_cast<long long>(gt.samples),
-                  spec.method == GroundTruthMethod::Forward ? "photons" : "samples per pixel",
-                  gt.relativeRmse > a.accuracy ? " (limit reached: above the target)" : "");
-    return;
-  }
+  if (!a.lum.name.empty()) return projectGroundTruth(a, p);
   if (a.lum.anyModelOption()) fail("project: model options need --luminaire");
   const InputKind kind = inputKind(a.file);
   if (!a.counts.empty() && kind != InputKind::RayFile) fail("--counts: only for a ray file");
-  if (kind == InputKind::RayFile) {
-    // The rays' own irradiance: every ray propagated straight to the plane, binned with its flux.
-    if (!a.counts.empty()) {
-      checkOutputFile(a.counts);
-      if (lowerExtension(a.counts) != ".exr") fail("--counts: {} must be an .exr", a.counts);
-    }
-    const RaySet set = readTm25(a.file);
-    const RayProjection rp = projectRays(set.rayList(), p);
-    OutputBatch batch;
-    writeProjection(batch.stage(a.out), rp.irradiance, a.exposure);
-    if (!a.preview.empty()) writeProjection(batch.stage(a.preview), rp.irradiance, a.exposure);
-    if (!a.counts.empty()) writeImage(batch.stage(a.counts), rp.counts);
-    batch.commitAll();
-    if (!quiet())
-      std::printf("wrote %s: %dx%d irradiance (%s/m^2, %s) of the %llu rays of %s on z = %s (%s x %s): %lld rays on "
-                  "it, %g to %g (median) per lit pixel; estimated relative RMSE %.3g%% (the rays' own noise)\n",
-                  a.out.c_str(), p.resX, p.resY, rayFluxUnit(set).c_str(),
-                  set.header.radiantFluxFlag ? "radiometric" : "photometric",
-                  static_cast<unsigned long long>(set.size()), a.file.c_str(), formatLength(p.distance).c_str(),
-                  formatLength(p.width).c_str(), formatLength(p.height).c_str(), static_cast<long long>(rp.raysOnPlane),
-                  rp.minRaysLit, rp.medianRaysLit, 100 * rp.relativeNoise);
-    return;
-  }
-  if (kind == InputKind::Ies) {
-    // A far-field point light at the file's photometric centre: I cos / r^2.
-    const Image img = projectIes(readIes(a.file), p);
-    writeProjection(a.out, img, a.exposure);
-    if (!a.preview.empty()) writeProjection(a.preview, img, a.exposure);
-    if (!quiet())
-      std::printf("wrote %s: %dx%d illuminance (lx) of the far-field point light %s on z = %s (%s x %s)\n", a.out.c_str(),
-                  p.resX, p.resY, a.file.c_str(), formatLength(p.distance).c_str(), formatLength(p.width).c_str(),
-                  formatLength(p.height).c_str());
-    return;
-  }
-  const FieldReconstruction r = parseReconstructionOption(
-      a.reconstruction.empty() ? (a.noClamp ? "signed" : "nonnegative") : a.reconstruction, false);
-  // Signed keeps negative irradiance; clamped clamps it at 0 (unless --no-clamp); the non-negative
-  // field has none.
-  p.clamp = r == FieldReconstruction::Clamped && !a.noClamp;
-  const LightField lf = readLightField(a.file, parseStorageKind(a.storage), r);
-  const Image img = project(lf, p);
-  writeProjection(a.out, img, a.exposure);
-  if (!a.preview.empty()) writeProjection(a.preview, img, a.exposure);
-  if (quiet()) return;
-  double sum = 0;
-  for (size_t i = 0; i < img.data().size(); i += 3) sum += img.data()[i];
-  const double captured = sum * (p.width / p.resX) * (p.height / p.resY);
-  std::printf("wrote %s: %dx%d irradiance on z = %s (%s x %s), %s reconstruction of the %s field; flux through it "
-              "%.6g of %.6g total (channel 0)\n",
-              a.out.c_str(), p.resX, p.resY, formatLength(p.distance).c_str(), formatLength(p.width).c_str(),
-              formatLength(p.height).c_str(), a.method.c_str(), toString(r).c_str(), captured, lf.totalFlux()[0]);
+  if (kind == InputKind::RayFile) return projectRayFile(a, p);
+  if (kind == InputKind::Ies) return projectIesFile(a, p);
+  projectLightFieldFile(a, p);
 }
 
 struct SynthArgs {

@@ -76,7 +76,8 @@ std::string bytes(double b) {
   return fmt::format("{:.1f} GB", b / 1e9);
 }
 
-void runPlan(const PlanArgs& a) {
+// The request the flags describe, checked.
+PlanRequest planRequestFromArgs(const PlanArgs& a) {
   PlanRequest req;
   req.accuracy = parseFraction(a.accuracy, "--accuracy");
   if (!a.distances.empty()) {
@@ -101,8 +102,13 @@ void runPlan(const PlanArgs& a) {
   req.seed = a.seed;
   if (a.pilots < 0 || a.pilots > 5) fail("--pilots: {} is outside [0, 5]", a.pilots);
   req.pilots = a.pilots;
+  return req;
+}
+
+// The lamp: a virtual luminaire, or a cone beam of the given aperture and angle (a lamp without a
+// model); `params` gets the model's parameters.
+std::unique_ptr<Luminaire> planLuminaire(const PlanArgs& a, nlohmann::json& params) {
   std::unique_ptr<Luminaire> lum;
-  nlohmann::json params = nlohmann::json::object();
   if (!a.lum.name.empty()) {
     if (!a.beam.empty()) fail("plan: --beam describes a lamp without a model; with --luminaire the model says it");
     params = a.lum.params();
@@ -114,11 +120,70 @@ void runPlan(const PlanArgs& a) {
       fail("plan: model options need --luminaire");
     lum = makeConeBeam(parsePositiveLength(a.lum.aperture, "--aperture"), parseAngle(a.beam, "--beam"));
   }
+  return lum;
+}
+
+void printPlan(const Plan& plan, const PlanRequest& req, const nlohmann::json& j, const std::optional<ErrorBudget>& budget,
+               bool met) {
+  const PlanOption& o = plan.chosen;
+  const LightFieldGeometry& g = o.spec.geometry;
+  std::printf("plan for %s: %.3g %% relative RMSE of the luminance on %s (%d x %d px) and %s (%d x %d px)\n",
+              plan.luminaire.c_str(), 100 * req.accuracy, formatLength(plan.planes[1].plane.distance).c_str(),
+              plan.planes[1].plane.resX, plan.planes[1].plane.resY, formatLength(plan.planes[0].plane.distance).c_str(),
+              plan.planes[0].plane.resX, plan.planes[0].plane.resY);
+  std::printf("  beam on S: %s to %s x %s to %s; slopes %.3g to %.3g x %.3g to %.3g\n",
+              formatLength(plan.beam.uMin).c_str(), formatLength(plan.beam.uMax).c_str(),
+              formatLength(plan.beam.vMin).c_str(), formatLength(plan.beam.vMax).c_str(), plan.beam.sxMin,
+              plan.beam.sxMax, plan.beam.syMin, plan.beam.syMax);
+  for (const PlanOption& c : plan.considered)
+    std::printf("  setup %s: %s\n", toString(c.setup).c_str(),
+                c.feasible ? fmt::format("{} x {} views, predicted {:.3g} % / {:.3g} %, {} photographs", c.spec.geometry.Nu,
+                                         c.spec.geometry.Nv, 100 * c.predicted[0], 100 * c.predicted[1], c.photographs)
+                                 .c_str()
+                           : c.reason.c_str());
+  std::printf("recommended: setup %s, %d x %d views %s apart (dual width %s), S %s in front, %s %s behind S: "
+              "%s x %s at %d x %d pixels of %s\n",
+              toString(o.setup).c_str(), g.Nu, g.Nv, formatLength(g.du).c_str(),
+              formatLength(g.du * makeBasisPair(req.basis).dualWidthInSteps()).c_str(), formatLength(g.zS).c_str(),
+              o.setup == Setup::B ? "screen" : "sensor", formatLength(g.d).c_str(), formatLength(g.W * g.ds).c_str(),
+              formatLength(g.H * g.dt).c_str(), g.W, g.H, formatLength(g.ds).c_str());
+  for (const PilotRun& r : plan.pilots)
+    std::printf("  pilot (ideal filter, no sensor noise; %d views %s apart, %.0f s): predicted %.3g %% far, %.3g %% "
+                "near; simulated %.3g %% far, %.3g %% near\n",
+                r.views, formatLength(r.du).c_str(), r.seconds, 100 * r.predicted[0], 100 * r.predicted[1],
+                100 * r.measured[0], 100 * r.measured[1]);
+  if (plan.pilots.empty())
+    std::printf("  predicted by the blur model: %.3g %% far, %.3g %% near (its share: 70 %% of the target)\n",
+                100 * o.predicted[0], 100 * o.predicted[1]);
+  else
+    std::printf("  predicted: %.3g %% far, %.3g %% near (%s; its share: 90 %% of the target)\n", 100 * o.predicted[0],
+                100 * o.predicted[1],
+                plan.pilotConfirmed ? "confirmed by the last pilot"
+                                    : "the blur model corrected by the last pilot, not simulated again: --verify checks it");
+  std::printf("  cost: %d photographs (%d views x %d slides x %d exposures), light field %s, photographs %s; "
+              "acquisition about %s at %g s per photograph, processing about %s, simulation about %s\n",
+              o.photographs, g.Nu * g.Nv, req.prefilter == Prefilter::Dual ? 2 : 1, req.exposures,
+              bytes(o.lightFieldBytes).c_str(), bytes(o.cameraBytes).c_str(), duration(o.acquisitionSeconds).c_str(),
+              req.secondsPerPhoto, duration(o.processingSeconds).c_str(), duration(o.simulationSeconds).c_str());
+  if (j.contains("simulate")) {
+    std::string line;
+    for (const auto& x : j["simulate"]) line += (line.empty() ? "" : " ") + x.get<std::string>();
+    std::printf("  %s --out FILE\n", line.c_str());
+  }
+  if (budget) {
+    printBudget(*budget);
+    std::printf("verified: %s\n", met ? "the target is met on every plane" : "the target is NOT met");
+  }
+}
+
+void runPlan(const PlanArgs& a) {
+  const PlanRequest req = planRequestFromArgs(a);
+  nlohmann::json params = nlohmann::json::object();
+  const std::unique_ptr<Luminaire> lum = planLuminaire(a, params);
   if (a.verify && a.lum.name.empty()) fail("plan --verify: needs a virtual luminaire (--luminaire NAME) to check against");
   if (!a.verifyOut.empty()) checkLightFieldOutput(a.verifyOut);
   const Plan plan = planMeasurement(*lum, req);
   const PlanOption& o = plan.chosen;
-  const LightFieldGeometry& g = o.spec.geometry;
   nlohmann::json j = plan.toJson();
   if (!a.lum.name.empty()) j["simulate"] = simulateCommandLine(a.lum.name, params, o.spec);
 
@@ -137,53 +202,7 @@ void runPlan(const PlanArgs& a) {
   if (a.json) {
     std::printf("%s\n", j.dump(2).c_str());
   } else if (!quiet()) {
-    std::printf("plan for %s: %.3g %% relative RMSE of the luminance on %s (%d x %d px) and %s (%d x %d px)\n",
-                plan.luminaire.c_str(), 100 * req.accuracy, formatLength(plan.planes[1].plane.distance).c_str(),
-                plan.planes[1].plane.resX, plan.planes[1].plane.resY, formatLength(plan.planes[0].plane.distance).c_str(),
-                plan.planes[0].plane.resX, plan.planes[0].plane.resY);
-    std::printf("  beam on S: %s to %s x %s to %s; slopes %.3g to %.3g x %.3g to %.3g\n",
-                formatLength(plan.beam.uMin).c_str(), formatLength(plan.beam.uMax).c_str(),
-                formatLength(plan.beam.vMin).c_str(), formatLength(plan.beam.vMax).c_str(), plan.beam.sxMin,
-                plan.beam.sxMax, plan.beam.syMin, plan.beam.syMax);
-    for (const PlanOption& c : plan.considered)
-      std::printf("  setup %s: %s\n", toString(c.setup).c_str(),
-                  c.feasible ? fmt::format("{} x {} views, predicted {:.3g} % / {:.3g} %, {} photographs", c.spec.geometry.Nu,
-                                           c.spec.geometry.Nv, 100 * c.predicted[0], 100 * c.predicted[1], c.photographs)
-                                   .c_str()
-                             : c.reason.c_str());
-    std::printf("recommended: setup %s, %d x %d views %s apart (dual width %s), S %s in front, %s %s behind S: "
-                "%s x %s at %d x %d pixels of %s\n",
-                toString(o.setup).c_str(), g.Nu, g.Nv, formatLength(g.du).c_str(),
-                formatLength(g.du * makeBasisPair(req.basis).dualWidthInSteps()).c_str(), formatLength(g.zS).c_str(),
-                o.setup == Setup::B ? "screen" : "sensor", formatLength(g.d).c_str(), formatLength(g.W * g.ds).c_str(),
-                formatLength(g.H * g.dt).c_str(), g.W, g.H, formatLength(g.ds).c_str());
-    for (const PilotRun& r : plan.pilots)
-      std::printf("  pilot (ideal filter, no sensor noise; %d views %s apart, %.0f s): predicted %.3g %% far, %.3g %% "
-                  "near; simulated %.3g %% far, %.3g %% near\n",
-                  r.views, formatLength(r.du).c_str(), r.seconds, 100 * r.predicted[0], 100 * r.predicted[1],
-                  100 * r.measured[0], 100 * r.measured[1]);
-    if (plan.pilots.empty())
-      std::printf("  predicted by the blur model: %.3g %% far, %.3g %% near (its share: 70 %% of the target)\n",
-                  100 * o.predicted[0], 100 * o.predicted[1]);
-    else
-      std::printf("  predicted: %.3g %% far, %.3g %% near (%s; its share: 90 %% of the target)\n", 100 * o.predicted[0],
-                  100 * o.predicted[1],
-                  plan.pilotConfirmed ? "confirmed by the last pilot"
-                                      : "the blur model corrected by the last pilot, not simulated again: --verify checks it");
-    std::printf("  cost: %d photographs (%d views x %d slides x %d exposures), light field %s, photographs %s; "
-                "acquisition about %s at %g s per photograph, processing about %s, simulation about %s\n",
-                o.photographs, g.Nu * g.Nv, req.prefilter == Prefilter::Dual ? 2 : 1, req.exposures,
-                bytes(o.lightFieldBytes).c_str(), bytes(o.cameraBytes).c_str(), duration(o.acquisitionSeconds).c_str(),
-                req.secondsPerPhoto, duration(o.processingSeconds).c_str(), duration(o.simulationSeconds).c_str());
-    if (j.contains("simulate")) {
-      std::string line;
-      for (const auto& x : j["simulate"]) line += (line.empty() ? "" : " ") + x.get<std::string>();
-      std::printf("  %s --out FILE\n", line.c_str());
-    }
-    if (budget) {
-      printBudget(*budget);
-      std::printf("verified: %s\n", met ? "the target is met on every plane" : "the target is NOT met");
-    }
+    printPlan(plan, req, j, budget, met);
   }
   if (a.verify && !met) fail("plan --verify: the planned measurement missed {:.3g} %", 100 * req.accuracy);
 }

@@ -94,7 +94,11 @@ class Demo {
   void sampling();
   void nearFar();
   void rayFile();
+  void rayFileProjections(const LightField& lf, const RayList& rays, const RayImportPlan& plan);
+  void rayFileFarField(const LightField& lf, const RaySet& set, const fs::path& file);
   void renders();
+  void planBikeLight();
+  std::vector<std::string> showcaseScene(const nlohmann::json& settings);
 
   struct PrefilterRun {
     std::string name;  // dual_8mm, box, pinhole

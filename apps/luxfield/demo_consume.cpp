@@ -221,44 +221,13 @@ void Demo::nearFar() {
 
 // A manufacturer's measured ray file (tests/data/tm25, kept in the repository): imported into the
 // basis, its projections beside the rays' own binned irradiance, its far field beside the rays'.
-void Demo::rayFile() {
-  section("rayfile");
-  const fs::path file = fs::path(LUXFIELD_SOURCE_DATA) / "tm25" / "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY";
-  std::error_code ec;
-  if (!fs::exists(file, ec)) {
-    report_.paragraph(fmt::format("The ray file {} is not there (a binary moved away from its source tree): skipped.",
-                                  htmlEscape(file.string())));
-    return;
-  }
-  std::optional<RaySet> set;
-  std::optional<RayList> rays;
-  std::optional<RayImportPlan> plan;
-  std::unique_ptr<LightField> lf;
-  RayImportReport rep;
-  const RayImportOptions options;
-  stage("ray file: import the OSRAM LED (led.lf.exr)", "", [&] {
-    set.emplace(readTm25(file));
-    rays.emplace(set->rayList());
-    plan.emplace(planRayImport(*rays, options));
-    lf = std::make_unique<LightField>(importRays(*rays, *plan, options, "lm/m^2", "OSRAM LERTDUW S2WP (maker's ray file)",
-                                                 rayFileProvenance(file.string(), *set), &rep));
-    writeLightField(out_ / "led.lf.exr", *lf);
-  });
-  const LightFieldGeometry& g = plan->geometry;
-  const double total = set->totalFlux(), captured = rep.capturedFlux[0];
-  report_.paragraph(fmt::format(
-      "Chosen from the data: S {} beyond the rays' start box ({} across), {} x {} views {} apart, M {} beyond S with "
-      "windows of {} x {} pixels of {} (slopes to &plusmn;{:.2f}); {:.1f} rays per coefficient, {:.1f} % noise per "
-      "view pixel. Flux: {:.2f} lm of the file's {:.2f} lm captured ({:.2f} %); {:.2f} % go backward or steeper than "
-      "80&deg; (outside the two-plane parameterisation).",
-      formatLength(g.zS - plan->sourceZMax), formatLength(plan->sourceSize), g.Nu, g.Nv, formatLength(g.du),
-      formatLength(g.d), g.W, g.H, formatLength(g.ds), plan->slopeX, plan->raysPerCoefficient, 100 * rep.relativeNoise,
-      captured, total, 100 * captured / total, 100 * (plan->backwardShare + plan->steepShare)));
+// The imported LED's projections at 1, 5, 20 and 100 source sizes against its rays binned.
+void Demo::rayFileProjections(const LightField& lf, const RayList& rays, const RayImportPlan& plan) {
   std::vector<std::vector<std::string>> rows;
   std::vector<Report::Picture> pics;
   stage("ray file: projections at 1, 5, 20 and 100 source sizes against the binned rays", "", [&] {
     for (const double k : {1.0, 5.0, 20.0, 100.0}) {
-      const RayComparison c = compareWithRays(*lf, *rays, k * plan->sourceSize, 0.5 * plan->sourceSize);
+      const RayComparison c = compareWithRays(lf, rays, k * plan.sourceSize, 0.5 * plan.sourceSize);
       const double scale = toneMapScale(c.reference);
       const std::string name = fmt::format("led_{:g}", k);
       writeExr(out_ / (name + "_rays.exr"), c.reference);
@@ -282,17 +251,21 @@ void Demo::rayFile() {
   report_.table({"sizes k", "plane", "pixels", "rays per lit pixel (min)", "rays' own noise", "light field vs rays",
                  "bound sqrt(n&sup2; + 3 %&sup2;)", ""},
                 rows);
+}
+
+// The imported LED's far field against the rays binned by direction.
+void Demo::rayFileFarField(const LightField& lf, const RaySet& set, const fs::path& file) {
   // The far field: the imported light field's IES against the rays binned by direction.
   stage("ray file: far field of the light field against the rays' (led.ies, led_rays.ies)", "", [&] {
     FarFieldSpec spec;
     spec.resolutionDeg = 5;
     spec.rays = q(4000000, 400000);
     spec.source = "led.lf.exr";
-    const LightField nonneg = makeNonNegative(*lf);
+    const LightField nonneg = makeNonNegative(lf);
     const EmissionSampler sampler(nonneg);
     const IesProfile mine = farFieldIes(sampler, spec);
     spec.source = file.filename().string();
-    const IesProfile theirs = farFieldIesOfRays(*set, spec);
+    const IesProfile theirs = farFieldIesOfRays(set, spec);
     writeIes(out_ / "led.ies", mine);
     writeIes(out_ / "led_rays.ies", theirs);
     PlotSeries a{{}, {}, "rays binned by direction", 0x1f77b4, 2.0, false}, b{{}, {}, "imported light field", 0xd62728, 2.0, true};
@@ -331,14 +304,50 @@ void Demo::rayFile() {
   });
 }
 
+void Demo::rayFile() {
+  section("rayfile");
+  const fs::path file = fs::path(LUXFIELD_SOURCE_DATA) / "tm25" / "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY";
+  std::error_code ec;
+  if (!fs::exists(file, ec)) {
+    report_.paragraph(fmt::format("The ray file {} is not there (a binary moved away from its source tree): skipped.",
+                                  htmlEscape(file.string())));
+    return;
+  }
+  std::optional<RaySet> set;
+  std::optional<RayList> rays;
+  std::optional<RayImportPlan> plan;
+  std::unique_ptr<LightField> lf;
+  RayImportReport rep;
+  const RayImportOptions options;
+  stage("ray file: import the OSRAM LED (led.lf.exr)", "", [&] {
+    set.emplace(readTm25(file));
+    rays.emplace(set->rayList());
+    plan.emplace(planRayImport(*rays, options));
+    lf = std::make_unique<LightField>(importRays(*rays, *plan, options, "lm/m^2", "OSRAM LERTDUW S2WP (maker's ray file)",
+                                                 rayFileProvenance(file.string(), *set), &rep));
+    writeLightField(out_ / "led.lf.exr", *lf);
+  });
+  const LightFieldGeometry& g = plan->geometry;
+  const double total = set->totalFlux(), captured = rep.capturedFlux[0];
+  report_.paragraph(fmt::format(
+      "Chosen from the data: S {} beyond the rays' start box ({} across), {} x {} views {} apart, M {} beyond S with "
+      "windows of {} x {} pixels of {} (slopes to &plusmn;{:.2f}); {:.1f} rays per coefficient, {:.1f} % noise per "
+      "view pixel. Flux: {:.2f} lm of the file's {:.2f} lm captured ({:.2f} %); {:.2f} % go backward or steeper than "
+      "80&deg; (outside the two-plane parameterisation).",
+      formatLength(g.zS - plan->sourceZMax), formatLength(plan->sourceSize), g.Nu, g.Nv, formatLength(g.du),
+      formatLength(g.d), g.W, g.H, formatLength(g.ds), plan->slopeX, plan->raysPerCoefficient, 100 * rep.relativeNoise,
+      captured, total, 100 * captured / total, 100 * (plan->backwardShare + plan->steepShare)));
+  rayFileProjections(*lf, *rays, *plan);
+  rayFileFarField(*lf, *set, file);
+}
+
 // The showcase (scenes/showcase/, docs/SCENE.md): each measured lamp where its near field shows,
 // rendered with photon maps (two seeds: their mean, and the noise from their difference) and
 // beside it the same scene lit by the lamp's own far field (`render --far-field`).
-void Demo::renders() {
-  section("renders");
-  // The bike light has no planned measurement in section 4 (its near field cannot reach 3 %: the
-  // lenslet strips' stripes need views finer than 65 x 65 allow); here it is planned for 20 % on
-  // a coarser evaluation grid, enough to light a scene with its stripes.
+// The bike light has no planned measurement in section 4 (its near field cannot reach 3 %: the
+// lenslet strips' stripes need views finer than 65 x 65 allow); here it is planned for 20 % on
+// a coarser evaluation grid, enough to light a scene with its stripes.
+void Demo::planBikeLight() {
   stage("bike-light: plan for 20 % and simulate it (bike-light_planned.lf.exr)", "", [&] {
     const auto lum = makeLuminaire("bike-light");
     PlanRequest req;
@@ -353,92 +362,102 @@ void Demo::renders() {
     }
     writeLightField(out_ / "bike-light_planned.lf.exr", simulate(*lum, plan.chosen.spec));
   });
+}
+
+// One showcase scene rendered near and far, its pictures and caption; its table row (none when
+// its light was not made by this run).
+std::vector<std::string> Demo::showcaseScene(const nlohmann::json& sc) {
+  const std::string scName = sc["name"].get<std::string>();
+  const ShowcaseScene* scene = nullptr;
+  for (const ShowcaseScene& x : kShowcaseScenes)
+    if (scName == x.name) scene = &x;
+  LUXFIELD_CHECK(scene != nullptr);
+  nlohmann::json j = parseJsonText(scene->json, fmt::format("scenes/showcase/{}.json", scName));
+  // The light files are the demo's outputs beside the scene.
+  for (auto& l : j["lights"])
+    if (l.contains("file")) l["file"] = fs::path(l["file"].get<std::string>()).filename().string();
+  const int w = q(1280, 320), h = q(720, 180);
+  j["camera"]["resolution"] = {w, h};
+  const std::string name = fmt::format("showcase_{}", scName);
+  const fs::path sceneFile = out_ / (name + ".json");
+  if (!fs::exists(out_ / j["lights"][0]["file"].get<std::string>())) return {};  // a light this run did not make
+  writeTextFileAtomic(sceneFile, j.dump(1) + "\n");
+  PhotonRenderOptions o;
+  o.photons = {q(3000000, 100000), q(1500000, 50000), 0};  // per seed
+  o.photonNumbers = PhotonNumbers::QuasiRandom;
+  o.density.kernel = DensityKernel::Epanechnikov;
+  o.density.k = 32;
+  o.directRadius = sc["directRadius"].get<double>();
+  o.direct = DirectMode::Map;
+  o.spp = 1;
+  o.gatherRays = q(32, 8);
+  struct Frame {
+    SeededRender r;
+    double seconds = 0;
+  };
+  auto render = [&](bool farField) {
+    SceneOptions so;
+    so.farField = farField;
+    const auto s = loadScene(sceneFile, so);
+    const auto t0 = std::chrono::steady_clock::now();
+    Frame f;
+    f.r = renderWithSeeds(
+        [&](uint64_t seed) {
+          PhotonRenderOptions os = o;
+          os.seed = seed;
+          return renderPhotonMap(*s, os);
+        },
+        2, 1);
+    f.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return f;
+  };
+  Frame near, far;
+  stage(fmt::format("showcase: {} ({}x{}, photon maps, two seeds)", scName, w, h), "", [&] { near = render(false); });
+  stage(fmt::format("showcase: {}, far field", scName), "", [&] { far = render(true); });
+  writeImage(out_ / (name + ".exr"), near.r.image);
+  writeRenderPreview(out_ / (name + ".png"), near.r.image, ToneCurve::Filmic, std::nan(""));
+  writeImage(out_ / (name + "_far.exr"), far.r.image);
+  // One exposure for both: the far field's picture is comparable with the near field's.
+  const double stops = std::log2(litExposureScale(near.r.image));
+  writeRenderPreview(out_ / (name + "_far.png"), far.r.image, ToneCurve::Filmic, stops);
+  // The lit level: the mean luminance of the lit regions of the near field.
+  const std::vector<double> mn = regionMeans(near.r.image, 16, 9), mf = regionMeans(far.r.image, 16, 9);
+  const double peak = *std::max_element(mn.begin(), mn.end());
+  double level = 0;
+  int lit = 0;
+  std::vector<double> diffs;
+  for (size_t i = 0; i < mn.size(); ++i)
+    if (mn[i] >= 0.05 * peak) {
+      level += mn[i];
+      ++lit;
+      diffs.push_back(std::abs(mf[i] / mn[i] - 1));
+    }
+  level /= std::max(1, lit);
+  std::sort(diffs.begin(), diffs.end());
+  writePng(out_ / (name + "_diff.png"), signedDifferenceMap(far.r.image, near.r.image, level, 0.5), {.bitDepth = 8});
+  const double medianDiff = diffs.empty() ? 0 : diffs[diffs.size() / 2], worstDiff = diffs.empty() ? 0 : diffs.back();
+  report_.figure({{name + ".png", "near field (the light field)"},
+                  {name + "_far.png", "far field (its ies, at one point)"},
+                  {name + "_diff.png", "far minus near"}},
+                 fmt::format("<b>{}</b> ({}x{}): near field {:.0f} s, noise median {:.2f} %, worst {:.2f} % over {} lit "
+                             "regions; far field {:.0f} s, noise {:.2f} % / {:.2f} %. The far field's region means "
+                             "differ from the near field's by {:.1f} % (median) and up to {:.0f} %. {}",
+                             sc["title"].get<std::string>(), w, h, near.seconds, 100 * near.r.noise.median, 100 * near.r.noise.worst,
+                             near.r.noise.regions, far.seconds, 100 * far.r.noise.median, 100 * far.r.noise.worst,
+                             100 * medianDiff, 100 * worstDiff, sc["farFieldMisses"].get<std::string>()),
+                 360);
+  return std::vector<std::string>{scName, fmt::format("{}x{}", w, h), fmt::format("{:.0f} s", near.seconds),
+                  fmt::format("{:.2f} %", 100 * near.r.noise.median), fmt::format("{:.2f} %", 100 * near.r.noise.worst),
+                  std::to_string(near.r.noise.regions), fmt::format("{:.0f} s", far.seconds),
+                  fmt::format("{:.1f} %", 100 * medianDiff), fmt::format("{:.0f} %", 100 * worstDiff)};
+}
+
+void Demo::renders() {
+  section("renders");
+  planBikeLight();
   std::vector<std::vector<std::string>> rows;
-  for (const nlohmann::json& sc : demoText()["showcase"]) {
-    const std::string scName = sc["name"].get<std::string>();
-    const ShowcaseScene* scene = nullptr;
-    for (const ShowcaseScene& x : kShowcaseScenes)
-      if (scName == x.name) scene = &x;
-    LUXFIELD_CHECK(scene != nullptr);
-    nlohmann::json j = parseJsonText(scene->json, fmt::format("scenes/showcase/{}.json", scName));
-    // The light files are the demo's outputs beside the scene.
-    for (auto& l : j["lights"])
-      if (l.contains("file")) l["file"] = fs::path(l["file"].get<std::string>()).filename().string();
-    const int w = q(1280, 320), h = q(720, 180);
-    j["camera"]["resolution"] = {w, h};
-    const std::string name = fmt::format("showcase_{}", scName);
-    const fs::path sceneFile = out_ / (name + ".json");
-    if (!fs::exists(out_ / j["lights"][0]["file"].get<std::string>())) continue;  // a light this run did not make
-    writeTextFileAtomic(sceneFile, j.dump(1) + "\n");
-    PhotonRenderOptions o;
-    o.photons = {q(3000000, 100000), q(1500000, 50000), 0};  // per seed
-    o.photonNumbers = PhotonNumbers::QuasiRandom;
-    o.density.kernel = DensityKernel::Epanechnikov;
-    o.density.k = 32;
-    o.directRadius = sc["directRadius"].get<double>();
-    o.direct = DirectMode::Map;
-    o.spp = 1;
-    o.gatherRays = q(32, 8);
-    struct Frame {
-      SeededRender r;
-      double seconds = 0;
-    };
-    auto render = [&](bool farField) {
-      SceneOptions so;
-      so.farField = farField;
-      const auto s = loadScene(sceneFile, so);
-      const auto t0 = std::chrono::steady_clock::now();
-      Frame f;
-      f.r = renderWithSeeds(
-          [&](uint64_t seed) {
-            PhotonRenderOptions os = o;
-            os.seed = seed;
-            return renderPhotonMap(*s, os);
-          },
-          2, 1);
-      f.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      return f;
-    };
-    Frame near, far;
-    stage(fmt::format("showcase: {} ({}x{}, photon maps, two seeds)", scName, w, h), "", [&] { near = render(false); });
-    stage(fmt::format("showcase: {}, far field", scName), "", [&] { far = render(true); });
-    writeImage(out_ / (name + ".exr"), near.r.image);
-    writeRenderPreview(out_ / (name + ".png"), near.r.image, ToneCurve::Filmic, std::nan(""));
-    writeImage(out_ / (name + "_far.exr"), far.r.image);
-    // One exposure for both: the far field's picture is comparable with the near field's.
-    const double stops = std::log2(litExposureScale(near.r.image));
-    writeRenderPreview(out_ / (name + "_far.png"), far.r.image, ToneCurve::Filmic, stops);
-    // The lit level: the mean luminance of the lit regions of the near field.
-    const std::vector<double> mn = regionMeans(near.r.image, 16, 9), mf = regionMeans(far.r.image, 16, 9);
-    const double peak = *std::max_element(mn.begin(), mn.end());
-    double level = 0;
-    int lit = 0;
-    std::vector<double> diffs;
-    for (size_t i = 0; i < mn.size(); ++i)
-      if (mn[i] >= 0.05 * peak) {
-        level += mn[i];
-        ++lit;
-        diffs.push_back(std::abs(mf[i] / mn[i] - 1));
-      }
-    level /= std::max(1, lit);
-    std::sort(diffs.begin(), diffs.end());
-    writePng(out_ / (name + "_diff.png"), signedDifferenceMap(far.r.image, near.r.image, level, 0.5), {.bitDepth = 8});
-    const double medianDiff = diffs.empty() ? 0 : diffs[diffs.size() / 2], worstDiff = diffs.empty() ? 0 : diffs.back();
-    report_.figure({{name + ".png", "near field (the light field)"},
-                    {name + "_far.png", "far field (its ies, at one point)"},
-                    {name + "_diff.png", "far minus near"}},
-                   fmt::format("<b>{}</b> ({}x{}): near field {:.0f} s, noise median {:.2f} %, worst {:.2f} % over {} lit "
-                               "regions; far field {:.0f} s, noise {:.2f} % / {:.2f} %. The far field's region means "
-                               "differ from the near field's by {:.1f} % (median) and up to {:.0f} %. {}",
-                               sc["title"].get<std::string>(), w, h, near.seconds, 100 * near.r.noise.median, 100 * near.r.noise.worst,
-                               near.r.noise.regions, far.seconds, 100 * far.r.noise.median, 100 * far.r.noise.worst,
-                               100 * medianDiff, 100 * worstDiff, sc["farFieldMisses"].get<std::string>()),
-                   360);
-    rows.push_back({scName, fmt::format("{}x{}", w, h), fmt::format("{:.0f} s", near.seconds),
-                    fmt::format("{:.2f} %", 100 * near.r.noise.median), fmt::format("{:.2f} %", 100 * near.r.noise.worst),
-                    std::to_string(near.r.noise.regions), fmt::format("{:.0f} s", far.seconds),
-                    fmt::format("{:.1f} %", 100 * medianDiff), fmt::format("{:.0f} %", 100 * worstDiff)});
-  }
+  for (const nlohmann::json& sc : demoText()["showcase"])
+    if (std::vector<std::string> row = showcaseScene(sc); !row.empty()) rows.push_back(std::move(row));
   report_.table({"scene", "size", "near field", "noise (median)", "noise (worst)", "lit regions", "far field",
                  "far vs near (median region)", "far vs near (worst region)"},
                 rows);
