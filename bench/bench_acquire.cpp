@@ -23,7 +23,10 @@ static void BM_SimulateProjectorPaper41x41Exact(benchmark::State& state) {
   state.counters["mc_check_diff"] = report.checkDifference;
   state.counters["mc_check_noise"] = report.checkNoise;
 }
-BENCHMARK(BM_SimulateProjectorPaper41x41Exact)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_SimulateProjectorPaper41x41Exact)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 static void BM_SimulateProjector5x5ViewsMonteCarlo(benchmark::State& state) {
   setQuiet(true);
@@ -36,10 +39,16 @@ static void BM_SimulateProjector5x5ViewsMonteCarlo(benchmark::State& state) {
   spec.maxSamplesPerPixel = static_cast<int>(state.range(0));
   SimulationReport report;
   for (auto _ : state) benchmark::DoNotOptimize(simulate(*lum, spec, &report));
-  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(g.viewCount() * g.pixelsPerView()) *
+  state.SetItemsProcessed(state.iterations() *
+                          static_cast<int64_t>(g.viewCount() * g.pixelsPerView()) *
                           report.samplesPerPixel);
   state.counters["relative_error"] = report.relativeError;
 }
-BENCHMARK(BM_SimulateProjector5x5ViewsMonteCarlo)->Arg(64)->Arg(256)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_SimulateProjector5x5ViewsMonteCarlo)
+    ->Arg(64)
+    ->Arg(256)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 }  // namespace luxfield

@@ -38,7 +38,8 @@ BENCHMARK(BM_SolveDual)->Unit(benchmark::kMillisecond);
 // The print-ready slides of a 30 mm dual filter at 1016 dpi (1200 x 1200 pixels).
 static void BM_FilterSlides30mm1016dpi(benchmark::State& state) {
   const BasisPair p = makeBasisPair("bellq");
-  for (auto _ : state) benchmark::DoNotOptimize(makeFilterSlides(p, {.dualWidth = 0.03, .dpi = 1016}));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(makeFilterSlides(p, {.dualWidth = 0.03, .dpi = 1016}));
 }
 BENCHMARK(BM_FilterSlides30mm1016dpi)->Unit(benchmark::kMillisecond);
 

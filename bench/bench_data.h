@@ -10,7 +10,8 @@ namespace luxfield {
 inline std::filesystem::path benchDataDir() {
   const char* env = std::getenv("LUXFIELD_BENCH_DATA");
   const std::filesystem::path base =
-      env ? std::filesystem::path(env) : std::filesystem::read_symlink("/proc/self/exe").parent_path() / "data";
+      env ? std::filesystem::path(env)
+          : std::filesystem::read_symlink("/proc/self/exe").parent_path() / "data";
   std::filesystem::create_directories(base);
   return base;
 }

@@ -18,11 +18,20 @@ const std::vector<Photon>& photons() {
     const nlohmann::json j = {
         {"camera", {{"eye", {0.5, 0.5, 0.02}}, {"target", {0.5, 0.5, 1}}}},
         {"materials", {{"wall", {{"type", "diffuse"}, {"albedo", 0.6}}}}},
-        {"shapes", {{{"type", "box"}, {"min", {0, 0, 0}}, {"max", {1, 1, 1}}, {"inward", true}, {"material", "wall"}},
-                    {{"type", "sphere"}, {"centre", {0.5, 0.3, 0.5}}, {"radius", 0.2}, {"material", "wall"}}}},
+        {"shapes",
+         {{{"type", "box"},
+           {"min", {0, 0, 0}},
+           {"max", {1, 1, 1}},
+           {"inward", true},
+           {"material", "wall"}},
+          {{"type", "sphere"},
+           {"centre", {0.5, 0.3, 0.5}},
+           {"radius", 0.2},
+           {"material", "wall"}}}},
         {"lights", {{{"type", "point"}, {"position", {0.3, 0.8, 0.5}}, {"power", 1}}}}};
     const auto scene = parseScene(j, ".", "bench");
-    const PhotonMaps maps = tracePhotons(*scene, {.direct = 250000, .global = 250000, .caustic = 0}, 1);
+    const PhotonMaps maps =
+        tracePhotons(*scene, {.direct = 250000, .global = 250000, .caustic = 0}, 1);
     std::vector<Photon> all;
     for (const PhotonMap* m : {&maps.direct, &maps.global})
       for (size_t i = 0; i < m->size(); ++i) all.push_back(m->photon(i));
@@ -36,9 +45,12 @@ struct Cloud {
   size_t kdtree_get_point_count() const { return pts.size(); }
   double kdtree_get_pt(size_t i, size_t dim) const { return pts[i].p[static_cast<int>(dim)]; }
   template <class Box>
-  bool kdtree_get_bbox(Box&) const { return false; }
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
 };
-using NanoTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3>;
+using NanoTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3>;
 
 std::vector<Vec3> queries() {
   const std::vector<Photon>& p = photons();

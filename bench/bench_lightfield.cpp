@@ -4,9 +4,9 @@
 
 #include "luxfield/lightfield/nonnegative.h"
 #include "luxfield/lightfield/projection.h"
-#include "paper_geometry.h"
 #include "luxfield/lightfield/synthetic.h"
 #include "luxfield/util/rng.h"
+#include "paper_geometry.h"
 
 namespace luxfield {
 namespace {
@@ -38,9 +38,15 @@ void radianceQueries(benchmark::State& state, Reconstruction method, StorageKind
 
 }  // namespace
 
-static void BM_RadianceExactFloat32(benchmark::State& s) { radianceQueries(s, Reconstruction::Exact, StorageKind::Float32); }
-static void BM_RadianceApproxFloat32(benchmark::State& s) { radianceQueries(s, Reconstruction::Approximate, StorageKind::Float32); }
-static void BM_RadianceExactRgbe(benchmark::State& s) { radianceQueries(s, Reconstruction::Exact, StorageKind::SignedRgbe); }
+static void BM_RadianceExactFloat32(benchmark::State& s) {
+  radianceQueries(s, Reconstruction::Exact, StorageKind::Float32);
+}
+static void BM_RadianceApproxFloat32(benchmark::State& s) {
+  radianceQueries(s, Reconstruction::Approximate, StorageKind::Float32);
+}
+static void BM_RadianceExactRgbe(benchmark::State& s) {
+  radianceQueries(s, Reconstruction::Exact, StorageKind::SignedRgbe);
+}
 BENCHMARK(BM_RadianceExactFloat32);
 BENCHMARK(BM_RadianceApproxFloat32);
 BENCHMARK(BM_RadianceExactRgbe);
@@ -73,7 +79,8 @@ static void BM_NonNegativePaperSized(benchmark::State& state) {
   }();
   NonNegativeStats stats;
   for (auto _ : state) benchmark::DoNotOptimize(makeNonNegative(measured, &stats));
-  state.counters["negative share"] = static_cast<double>(stats.negativeCoefficients) / static_cast<double>(stats.coefficients);
+  state.counters["negative share"] =
+      static_cast<double>(stats.negativeCoefficients) / static_cast<double>(stats.coefficients);
   state.counters["moved flux"] = stats.movedFlux;
   state.counters["transport s"] = stats.seconds;
 }

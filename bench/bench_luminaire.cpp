@@ -21,7 +21,8 @@ void backward(benchmark::State& state, const char* name) {
   Rng rng(1);
   std::vector<std::pair<Vec3, Vec3>> rays(4096);
   for (auto& [o, w] : rays) {
-    o = Vec3(ex.xMin + (ex.xMax - ex.xMin) * rng.uniform(), ex.yMin + (ex.yMax - ex.yMin) * rng.uniform(), 0);
+    o = Vec3(ex.xMin + (ex.xMax - ex.xMin) * rng.uniform(),
+             ex.yMin + (ex.yMax - ex.yMin) * rng.uniform(), 0);
     w = normalize(Vec3(0.6 * (rng.uniform() - 0.5), 0.6 * (rng.uniform() - 0.5), 1));
   }
   for (auto _ : state)

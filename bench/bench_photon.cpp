@@ -13,15 +13,15 @@
 
 #include <fmt/core.h>
 
+#include "bench_data.h"
 #include "luxfield/acquire/simulate.h"
+#include "luxfield/image/io.h"
 #include "luxfield/lightfield/format.h"
 #include "luxfield/render/pathtracer.h"
 #include "luxfield/render/photonmap.h"
-#include "luxfield/image/io.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/hash.h"
 #include "luxfield/util/progress.h"
-#include "bench_data.h"
 
 namespace luxfield {
 namespace {
@@ -57,19 +57,24 @@ uint64_t fileHash(const std::filesystem::path& p) {
 
 std::unique_ptr<Scene> cloisterScene(int w, int h) {
   const nlohmann::json j = {
-      {"camera", {{"eye", {2.0, 1.7, 2.0}}, {"target", {17, 1.2, 3.4}}, {"fov", 60}, {"resolution", {w, h}}}},
+      {"camera",
+       {{"eye", {2.0, 1.7, 2.0}}, {"target", {17, 1.2, 3.4}}, {"fov", 60}, {"resolution", {w, h}}}},
       {"materials", {{"stone", {{"type", "diffuse"}, {"albedo", {0.7, 0.66, 0.6}}}}}},
       {"shapes", {{{"type", "cloister"}, {"material", "stone"}}}},
-      {"lights", {{{"type", "lightfield"}, {"file", bikeLightField().string()},
-                   {"transform", {{"position", {2.2, 1.0, 2.2}}, {"aim", {12, 0.0, 3.0}}}}}}}};
+      {"lights",
+       {{{"type", "lightfield"},
+         {"file", bikeLightField().string()},
+         {"transform", {{"position", {2.2, 1.0, 2.2}}, {"aim", {12, 0.0, 3.0}}}}}}}};
   return parseScene(j, ".", "bench");
 }
 
 // One half of the reference, rendered once and kept.
 Image cachedReference(uint64_t seed) {
   constexpr int kSpp = 24576;
-  const std::filesystem::path p = benchDataDir() / fmt::format("cloister_bike_ref_rh_transparent_lf{:016x}_160x90_{}spp_seed{}.exr",
-                                                                 fileHash(bikeLightField()), kSpp, seed);
+  const std::filesystem::path p =
+      benchDataDir() /
+      fmt::format("cloister_bike_ref_rh_transparent_lf{:016x}_160x90_{}spp_seed{}.exr",
+                  fileHash(bikeLightField()), kSpp, seed);
   if (std::filesystem::exists(p)) return readExr(p);
   auto scene = cloisterScene(160, 90);
   const Image img = renderPath(*scene, {.spp = kSpp, .seed = seed});
@@ -86,14 +91,15 @@ static void BM_PhotonMapCloisterBikeLight1280x720(benchmark::State& state) {
   // LUXFIELD_BENCH_TIME_ONLY=1: the render's time and stages alone, without the reference (which
   // takes about 26 minutes to path trace the first time): for profiling (perf record).
   const bool timeOnly = std::getenv("LUXFIELD_BENCH_TIME_ONLY") != nullptr;
-  const Image reference = timeOnly ? Image(160, 90, 3) : cachedReference(7), reference2 = timeOnly ? Image(160, 90, 3) : cachedReference(8);
+  const Image reference = timeOnly ? Image(160, 90, 3) : cachedReference(7),
+              reference2 = timeOnly ? Image(160, 90, 3) : cachedReference(8);
   auto scene = cloisterScene(1280, 720);
   PhotonRenderOptions o;
   // Direct light from the direct map: the paper's choice for highly directional sources.
   // 6 M quasi-random direct photons (PhotonNumbers::QuasiRandom: Owen-scrambled Sobol), k = 32
   // with the epanechnikov kernel (which reads such evenly spread photons without bias, where the
-  // box reads them about 1 / (2k) low), within 1 cm, and 4 M global photons: worst region 0.86-1.78 %
-  // at five seeds, where 8 M random photons with the box gave 1.91-2.66 % (with 2 M and k = 64
+  // box reads them about 1 / (2k) low), within 1 cm, and 4 M global photons: worst region 0.86-1.78
+  // % at five seeds, where 8 M random photons with the box gave 1.91-2.66 % (with 2 M and k = 64
   // the direct map's blur left +8 % beside the lit column; without the 1 cm the k-nearest discs
   // in the dark beside it read up to 4 % too bright; with 1 M global photons the dim faces lit
   // only indirectly read 2-3 % dark: docs/PERFORMANCE.md).
@@ -111,9 +117,12 @@ static void BM_PhotonMapCloisterBikeLight1280x720(benchmark::State& state) {
   // LUXFIELD_BENCH_DIRECT_PHOTONS=N, LUXFIELD_BENCH_PHOTON_NUMBERS=random,
   // LUXFIELD_BENCH_KERNEL=box: the eleventh session's setting (8000000, random, box), to compare
   // in one run.
-  if (const char* n = std::getenv("LUXFIELD_BENCH_DIRECT_PHOTONS")) o.photons.direct = std::stoll(n);
-  if (const char* numbers = std::getenv("LUXFIELD_BENCH_PHOTON_NUMBERS")) o.photonNumbers = parsePhotonNumbers(numbers);
-  if (const char* k = std::getenv("LUXFIELD_BENCH_KERNEL")) o.density.kernel = parseDensityKernel(k);
+  if (const char* n = std::getenv("LUXFIELD_BENCH_DIRECT_PHOTONS"))
+    o.photons.direct = std::stoll(n);
+  if (const char* numbers = std::getenv("LUXFIELD_BENCH_PHOTON_NUMBERS"))
+    o.photonNumbers = parsePhotonNumbers(numbers);
+  if (const char* k = std::getenv("LUXFIELD_BENCH_KERNEL"))
+    o.density.kernel = parseDensityKernel(k);
   PhotonRenderStats stats;
   Image img;
   for (auto _ : state) img = renderPhotonMap(*scene, o, &stats);
@@ -131,7 +140,8 @@ static void BM_PhotonMapCloisterBikeLight1280x720(benchmark::State& state) {
   // (unconverged_regions, with the photon map's error against each half), not judged.
   std::vector<double> a(16 * 9, 0), b(16 * 9, 0), c(16 * 9, 0);
   for (int y = 0; y < 720; ++y)
-    for (int x = 0; x < 1280; ++x) a[static_cast<size_t>(y / 80) * 16 + x / 80] += img.at(x, y, 1) / 16.0;
+    for (int x = 0; x < 1280; ++x)
+      a[static_cast<size_t>(y / 80) * 16 + x / 80] += img.at(x, y, 1) / 16.0;
   for (int y = 0; y < 90; ++y)
     for (int x = 0; x < 160; ++x) {
       b[static_cast<size_t>(y / 10) * 16 + x / 10] += 4 * reference.at(x, y, 1);
@@ -146,13 +156,18 @@ static void BM_PhotonMapCloisterBikeLight1280x720(benchmark::State& state) {
       const double ref = 0.5 * (b[i] + c[i]);
       const double e = std::abs(a[i] / ref - 1), r = 0.5 * std::abs(c[i] / b[i] - 1);
       if (verbose)
-        fmt::print(stderr, "region {:3d} (row {}, column {}): reference {:.4g} (halves {:.4g} {:.4g}, +-{:.2f} %), photon map {:+.2f} %\n",
+        fmt::print(stderr,
+                   "region {:3d} (row {}, column {}): reference {:.4g} (halves {:.4g} {:.4g}, "
+                   "+-{:.2f} %), photon map {:+.2f} %\n",
                    i, i / 16, i % 16, ref, b[i], c[i], 100 * r, 100 * (a[i] / ref - 1));
       if (r > 0.01) {
         ++unconverged;
-        fmt::print(stderr, "region {} (row {}, column {}): reference not converged (halves differ by {:.1f} %); photon map "
-                           "{:+.1f} % / {:+.1f} % against the halves\n",
-                   i, i / 16, i % 16, 100 * std::abs(c[i] / b[i] - 1), 100 * (a[i] / b[i] - 1), 100 * (a[i] / c[i] - 1));
+        fmt::print(stderr,
+                   "region {} (row {}, column {}): reference not converged (halves differ by "
+                   "{:.1f} %); photon map "
+                   "{:+.1f} % / {:+.1f} % against the halves\n",
+                   i, i / 16, i % 16, 100 * std::abs(c[i] / b[i] - 1), 100 * (a[i] / b[i] - 1),
+                   100 * (a[i] / c[i] - 1));
         continue;
       }
       worst = std::max(worst, e);
@@ -172,6 +187,9 @@ static void BM_PhotonMapCloisterBikeLight1280x720(benchmark::State& state) {
   state.counters["region_err_mean_pct"] = 100 * mean / std::max(1, n);
   state.counters["region_err_worst_pct"] = 100 * worst;
 }
-BENCHMARK(BM_PhotonMapCloisterBikeLight1280x720)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_PhotonMapCloisterBikeLight1280x720)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 }  // namespace luxfield

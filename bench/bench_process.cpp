@@ -7,11 +7,11 @@
 
 #include <filesystem>
 
-#include "luxfield/luminaire/luminaire.h"
+#include "bench_data.h"
 #include "luxfield/acquire/camerasim.h"
+#include "luxfield/luminaire/luminaire.h"
 #include "luxfield/process/capture.h"
 #include "luxfield/util/progress.h"
-#include "bench_data.h"
 
 namespace luxfield {
 namespace fs = std::filesystem;
@@ -50,8 +50,8 @@ static void BM_ProcessSetupB9x7Views2000px(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * rep.images);  // camera images per second
   state.counters["images"] = rep.images;
-  state.counters["camera_Mpx_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()) * rep.images * 4.0,
-                                                          benchmark::Counter::kIsRate);
+  state.counters["camera_Mpx_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * rep.images * 4.0, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ProcessSetupB9x7Views2000px)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 

@@ -12,14 +12,22 @@ namespace {
 
 std::unique_ptr<Scene> cloister(const nlohmann::json& lights) {
   const nlohmann::json j = {
-      {"camera", {{"eye", {2.0, 1.7, 2.0}}, {"target", {17, 2.2, 3.4}}, {"fov", 65}, {"resolution", {160, 120}}}},
+      {"camera",
+       {{"eye", {2.0, 1.7, 2.0}},
+        {"target", {17, 2.2, 3.4}},
+        {"fov", 65},
+        {"resolution", {160, 120}}}},
       {"materials", {{"stone", {{"type", "diffuse"}, {"albedo", {0.7, 0.66, 0.6}}}}}},
       {"shapes", {{{"type", "cloister"}, {"material", "stone"}}}},
       {"lights", lights}};
   return parseScene(j, ".", "bench");
 }
 
-const nlohmann::json kSky = {{{"type", "area"}, {"corner", {3.4, 14, 3.4}}, {"edge1", {13.2, 0, 0}}, {"edge2", {0, 0, 13.2}}, {"radiance", 1}}};
+const nlohmann::json kSky = {{{"type", "area"},
+                              {"corner", {3.4, 14, 3.4}},
+                              {"edge1", {13.2, 0, 0}},
+                              {"edge2", {0, 0, 13.2}},
+                              {"radiance", 1}}};
 
 void rays(benchmark::State& state, bool shadow) {
   auto scene = cloister(kSky);
@@ -34,8 +42,10 @@ void rays(benchmark::State& state, bool shadow) {
   AccelHit h;
   for (auto _ : state)
     for (const Ray& r : rs) {
-      if (shadow) benchmark::DoNotOptimize(scene->accel().occluded(r));
-      else benchmark::DoNotOptimize(scene->accel().intersect(r, h));
+      if (shadow)
+        benchmark::DoNotOptimize(scene->accel().occluded(r));
+      else
+        benchmark::DoNotOptimize(scene->accel().intersect(r, h));
     }
   state.counters["triangles"] = static_cast<double>(scene->primitiveCount());
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(rs.size()));
@@ -48,7 +58,8 @@ static void BM_EmbreeOcclusionCloister(benchmark::State& s) { rays(s, true); }
 BENCHMARK(BM_EmbreeClosestHitCloister);
 BENCHMARK(BM_EmbreeOcclusionCloister);
 
-// Full path-traced samples (camera ray, all bounces, NEE) per second, 160 x 120 x 4 spp on both cores.
+// Full path-traced samples (camera ray, all bounces, NEE) per second, 160 x 120 x 4 spp on both
+// cores.
 static void BM_PathSamplesCloisterSky(benchmark::State& state) {
   setQuiet(true);
   auto scene = cloister(kSky);

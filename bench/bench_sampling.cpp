@@ -6,10 +6,10 @@
 // light field and its table in compact form.
 #include <benchmark/benchmark.h>
 
+#include <unistd.h>
 #include <fstream>
 #include <map>
 #include <memory>
-#include <unistd.h>
 
 #include "luxfield/lightfield/synthetic.h"
 #include "luxfield/sampling/emission.h"
@@ -36,7 +36,8 @@ const LightField& lightField(int index, StorageKind storage = StorageKind::Float
     g.H = s.H;
     // A wide beam over the whole S extent, so every cell is used.
     const double aperture = 0.5 * s.views * g.du;
-    slot = std::make_unique<LightField>(makeSpanLightField(g, {}, beamCoefficients(aperture, 0.3, g.d), storage));
+    slot = std::make_unique<LightField>(
+        makeSpanLightField(g, {}, beamCoefficients(aperture, 0.3, g.d), storage));
   }
   return *slot;
 }
@@ -61,15 +62,18 @@ double residentBytes() {
   return resident * static_cast<double>(sysconf(_SC_PAGESIZE));
 }
 
-const EmissionSampler& sampler(int size, SamplerOptions o, StorageKind storage = StorageKind::Float32) {
+const EmissionSampler& sampler(int size, SamplerOptions o,
+                               StorageKind storage = StorageKind::Float32) {
   static std::map<std::tuple<int, int, int, int, int>, std::unique_ptr<EmissionSampler>> samplers;
-  auto& s = samplers[{size, static_cast<int>(o.lookup), static_cast<int>(o.cell), static_cast<int>(o.layout), static_cast<int>(storage)}];
+  auto& s = samplers[{size, static_cast<int>(o.lookup), static_cast<int>(o.cell),
+                      static_cast<int>(o.layout), static_cast<int>(storage)}];
   if (!s) s = std::make_unique<EmissionSampler>(lightField(size, storage), o);
   return *s;
 }
 
 // Batches of 4096 photons; the time per photon.
-void batchPhotons(benchmark::State& state, SamplerOptions o, StorageKind storage = StorageKind::Float32) {
+void batchPhotons(benchmark::State& state, SamplerOptions o,
+                  StorageKind storage = StorageKind::Float32) {
   const EmissionSampler& s = sampler(static_cast<int>(state.range(0)), o, storage);
   constexpr size_t kBatch = 4096;
   std::vector<Uniform4> u(kBatch);
@@ -83,15 +87,18 @@ void batchPhotons(benchmark::State& state, SamplerOptions o, StorageKind storage
     benchmark::DoNotOptimize(out.data());
   }
   state.counters["cells"] = static_cast<double>(s.cellCount());
-  state.counters["table_bytes_per_cell"] = static_cast<double>(s.memoryBytes()) / static_cast<double>(s.cellCount());
+  state.counters["table_bytes_per_cell"] =
+      static_cast<double>(s.memoryBytes()) / static_cast<double>(s.cellCount());
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(kBatch));
 }
 
 void photons(benchmark::State& state, Lookup lookup, CellSampling cell) {
-  const EmissionSampler* s = &sampler(static_cast<int>(state.range(0)), {lookup, cell, TableLayout::Cells});
+  const EmissionSampler* s =
+      &sampler(static_cast<int>(state.range(0)), {lookup, cell, TableLayout::Cells});
   Rng rng(1);
   for (auto _ : state) {
-    const EmissionSample e = s->sample(Uniform4{rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()});
+    const EmissionSample e =
+        s->sample(Uniform4{rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()});
     benchmark::DoNotOptimize(e.power);
   }
   state.counters["cells"] = static_cast<double>(s->cellCount());
@@ -108,12 +115,24 @@ BENCHMARK(BM_TableBuildPaperInverted)->Unit(benchmark::kMillisecond)->Iterations
 BENCHMARK(BM_TableBuildPaperBinary)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // Argument: the size index (0: 8x8 views of 32x32 px ... 3: the paper's 41x41 of 150x100).
-static void BM_PhotonAliasExact(benchmark::State& s) { photons(s, Lookup::Alias, CellSampling::Exact); }
-static void BM_PhotonInvertedExact(benchmark::State& s) { photons(s, Lookup::Inverted, CellSampling::Exact); }
-static void BM_PhotonBinaryExact(benchmark::State& s) { photons(s, Lookup::Binary, CellSampling::Exact); }
-static void BM_PhotonAliasUniform(benchmark::State& s) { photons(s, Lookup::Alias, CellSampling::Uniform); }
-static void BM_PhotonInvertedUniform(benchmark::State& s) { photons(s, Lookup::Inverted, CellSampling::Uniform); }
-static void BM_PhotonBinaryUniform(benchmark::State& s) { photons(s, Lookup::Binary, CellSampling::Uniform); }
+static void BM_PhotonAliasExact(benchmark::State& s) {
+  photons(s, Lookup::Alias, CellSampling::Exact);
+}
+static void BM_PhotonInvertedExact(benchmark::State& s) {
+  photons(s, Lookup::Inverted, CellSampling::Exact);
+}
+static void BM_PhotonBinaryExact(benchmark::State& s) {
+  photons(s, Lookup::Binary, CellSampling::Exact);
+}
+static void BM_PhotonAliasUniform(benchmark::State& s) {
+  photons(s, Lookup::Alias, CellSampling::Uniform);
+}
+static void BM_PhotonInvertedUniform(benchmark::State& s) {
+  photons(s, Lookup::Inverted, CellSampling::Uniform);
+}
+static void BM_PhotonBinaryUniform(benchmark::State& s) {
+  photons(s, Lookup::Binary, CellSampling::Uniform);
+}
 BENCHMARK(BM_PhotonAliasExact)->DenseRange(0, 3);
 BENCHMARK(BM_PhotonInvertedExact)->DenseRange(0, 3);
 BENCHMARK(BM_PhotonBinaryExact)->DenseRange(0, 3);
@@ -123,8 +142,12 @@ BENCHMARK(BM_PhotonBinaryUniform)->DenseRange(0, 3);
 
 // The views layout, photons in batches of 4096 (every emitter's path), beside the cell
 // table's exact sampling in the same batches (today's path: one photon after another).
-static void BM_PhotonBatchViewsExact(benchmark::State& s) { batchPhotons(s, {Lookup::Alias, CellSampling::Exact, TableLayout::Views}); }
-static void BM_PhotonBatchCellsExact(benchmark::State& s) { batchPhotons(s, {Lookup::Alias, CellSampling::Exact, TableLayout::Cells}); }
+static void BM_PhotonBatchViewsExact(benchmark::State& s) {
+  batchPhotons(s, {Lookup::Alias, CellSampling::Exact, TableLayout::Views});
+}
+static void BM_PhotonBatchCellsExact(benchmark::State& s) {
+  batchPhotons(s, {Lookup::Alias, CellSampling::Exact, TableLayout::Cells});
+}
 BENCHMARK(BM_PhotonBatchViewsExact)->DenseRange(0, 3);
 // The same with the coefficients in half floats, the storage a light field file gets by default.
 static void BM_PhotonBatchViewsExactHalf(benchmark::State& s) {
@@ -147,7 +170,9 @@ static void BM_MemoryChase(benchmark::State& state) {
   std::vector<uint32_t> order(lines);
   for (size_t i = 0; i < lines; ++i) order[i] = static_cast<uint32_t>(i);
   Rng rng(3);
-  for (size_t i = lines; i-- > 1;) std::swap(order[i], order[static_cast<size_t>(rng.uniform() * static_cast<double>(i + 1)) % (i + 1)]);
+  for (size_t i = lines; i-- > 1;)
+    std::swap(order[i],
+              order[static_cast<size_t>(rng.uniform() * static_cast<double>(i + 1)) % (i + 1)]);
   for (size_t i = 0; i < lines; ++i) a[size_t{order[i]} * 8] = size_t{order[(i + 1) % lines]} * 8;
   std::vector<uint64_t> p(chains);
   for (size_t c = 0; c < chains; ++c) p[c] = size_t{order[lines / chains * c]} * 8;
@@ -158,13 +183,15 @@ static void BM_MemoryChase(benchmark::State& state) {
     benchmark::DoNotOptimize(p.data());
   }
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(steps * chains));
-  state.counters["ns_per_load"] = benchmark::Counter(static_cast<double>(state.iterations() * steps * chains),
-                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_load"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * steps * chains),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_MemoryChase)->Arg(1)->Arg(8)->Arg(24)->Unit(benchmark::kMillisecond);
 
 static void BM_MemoryEmissionPatternPaper(benchmark::State& state) {
-  constexpr size_t kA = size_t{16} << 17, kB = size_t{26} << 17, kC = size_t{354} << 17;  // 8-byte words
+  constexpr size_t kA = size_t{16} << 17, kB = size_t{26} << 17,
+                   kC = size_t{354} << 17;  // 8-byte words
   auto filled = [](size_t n) {
     Buffer<uint64_t> b;
     b.allocate(n);
@@ -230,7 +257,8 @@ void paperResident(benchmark::State& state, StorageKind storage, TableLayout lay
     state.counters["field_resident_MB"] = (afterField - before) / 1e6;
     state.counters["field_MB"] = static_cast<double>(lf.memoryBytes()) / 1e6;
     state.counters["table_MB"] = static_cast<double>(s.memoryBytes()) / 1e6;
-    state.counters["table_bytes_per_cell"] = static_cast<double>(s.memoryBytes()) / static_cast<double>(s.cellCount());
+    state.counters["table_bytes_per_cell"] =
+        static_cast<double>(s.memoryBytes()) / static_cast<double>(s.cellCount());
     // The storage's error: the largest coefficient error relative to the peak.
     const LightField exact = makeSpanLightField(g, {}, beamCoefficients(aperture, 0.3, g.d));
     double peak = 0, err = 0;
@@ -247,9 +275,15 @@ void paperResident(benchmark::State& state, StorageKind storage, TableLayout lay
     state.counters["max_error_of_peak"] = err / peak;
   }
 }
-static void BM_PaperResidentHalfViews(benchmark::State& s) { paperResident(s, StorageKind::Half, TableLayout::Views); }
-static void BM_PaperResidentRgbeViews(benchmark::State& s) { paperResident(s, StorageKind::SignedRgbe, TableLayout::Views); }
-static void BM_PaperResidentFloat32Cells(benchmark::State& s) { paperResident(s, StorageKind::Float32, TableLayout::Cells); }
+static void BM_PaperResidentHalfViews(benchmark::State& s) {
+  paperResident(s, StorageKind::Half, TableLayout::Views);
+}
+static void BM_PaperResidentRgbeViews(benchmark::State& s) {
+  paperResident(s, StorageKind::SignedRgbe, TableLayout::Views);
+}
+static void BM_PaperResidentFloat32Cells(benchmark::State& s) {
+  paperResident(s, StorageKind::Float32, TableLayout::Cells);
+}
 BENCHMARK(BM_PaperResidentHalfViews)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_PaperResidentRgbeViews)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_PaperResidentFloat32Cells)->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -15,14 +15,16 @@ namespace {
 const std::filesystem::path& folder(const char* name) {
   static const std::filesystem::path a = [] {
     const auto d = luxfield::fuzz::scratch() / "captureA";
-    std::filesystem::copy(LUXFIELD_FUZZ_DIR "/data/captureA", d, std::filesystem::copy_options::recursive |
-                                                                     std::filesystem::copy_options::overwrite_existing);
+    std::filesystem::copy(LUXFIELD_FUZZ_DIR "/data/captureA", d,
+                          std::filesystem::copy_options::recursive |
+                              std::filesystem::copy_options::overwrite_existing);
     return d;
   }();
   static const std::filesystem::path b = [] {
     const auto d = luxfield::fuzz::scratch() / "captureB";
-    std::filesystem::copy(LUXFIELD_FUZZ_DIR "/data/captureB", d, std::filesystem::copy_options::recursive |
-                                                                     std::filesystem::copy_options::overwrite_existing);
+    std::filesystem::copy(LUXFIELD_FUZZ_DIR "/data/captureB", d,
+                          std::filesystem::copy_options::recursive |
+                              std::filesystem::copy_options::overwrite_existing);
     return d;
   }();
   return name[0] == 'A' ? a : b;
@@ -43,7 +45,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (!check.ok() || !check.warnings.empty()) continue;
     try {
       const LightField lf = processCapture(*check.spec, {});
-      for (const float v : lf.viewData()) fuzz::check(std::isfinite(v), "process wrote a light field that is not finite");
+      for (const float v : lf.viewData())
+        fuzz::check(std::isfinite(v), "process wrote a light field that is not finite");
     } catch (const Error& e) {
       std::fprintf(stderr, "luxfield fuzz: check passed, process refused: %s\n", e.what());
       std::abort();

@@ -11,7 +11,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fuzz::expectCleanFailure([&] {
     const LightField lf = readLightField(path);
     const auto flux = lf.totalFlux();
-    fuzz::check(std::isfinite(flux[0]) && std::isfinite(flux[1]) && std::isfinite(flux[2]), "non-finite flux of a light field read");
+    fuzz::check(std::isfinite(flux[0]) && std::isfinite(flux[1]) && std::isfinite(flux[2]),
+                "non-finite flux of a light field read");
     (void)lightFieldHeader(lf).dump();
     const LightFieldGeometry& g = lf.geometry();
     (void)lf.radiance(TwoPlaneRay{g.centre.x, g.centre.y, g.centre.x, g.centre.y});

@@ -10,8 +10,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fuzz::setUp();
   static const CaptureSpec capture = [] {
     const auto d = fuzz::scratch() / "capture";
-    std::filesystem::copy(LUXFIELD_FUZZ_DIR "/data/captureA", d, std::filesystem::copy_options::recursive |
-                                                                     std::filesystem::copy_options::overwrite_existing);
+    std::filesystem::copy(LUXFIELD_FUZZ_DIR "/data/captureA", d,
+                          std::filesystem::copy_options::recursive |
+                              std::filesystem::copy_options::overwrite_existing);
     std::filesystem::create_directories(fuzz::scratch() / "reference");
     return readCapture(d);
   }();
@@ -23,7 +24,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fuzz::expectCleanFailure([&] {
     const ReferenceSpec ref = readReference(path, capture);
     const CalibrationResult r = calibrateCapture(capture, ref);
-    fuzz::check(std::isfinite(r.gain) && r.gain > 0, "calibrate gave a gain that is not finite and positive");
+    fuzz::check(std::isfinite(r.gain) && r.gain > 0,
+                "calibrate gave a gain that is not finite and positive");
   });
   return 0;
 }

@@ -12,10 +12,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fuzz::expectCleanFailure([&] {
     ResponseCurve curve = readResponseFile(path);
     for (const auto& v : curve.linear)
-      for (const double x : v) fuzz::check(std::isfinite(x), "a response curve read with a value that is not finite");
+      for (const double x : v)
+        fuzz::check(std::isfinite(x), "a response curve read with a value that is not finite");
     anchorAtBlack(curve, 8);
     for (const auto& v : curve.linear)
-      for (const double x : v) fuzz::check(std::isfinite(x), "a response curve anchored into a value that is not finite");
+      for (const double x : v)
+        fuzz::check(std::isfinite(x), "a response curve anchored into a value that is not finite");
   });
   return 0;
 }

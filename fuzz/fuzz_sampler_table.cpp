@@ -21,10 +21,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         if (!s) return;
         for (int i = 0; i < 64; ++i) {
           const double a = (i + 0.5) / 64;
-          const EmissionSample e = s->sample({a, std::fmod(a * 7.31, 1.0), std::fmod(a * 3.17, 1.0), std::fmod(a * 5.77, 1.0)});
-          fuzz::check(std::isfinite(e.power[0]) && std::isfinite(e.power[1]) && std::isfinite(e.power[2]), "non-finite photon power");
+          const EmissionSample e = s->sample(
+              {a, std::fmod(a * 7.31, 1.0), std::fmod(a * 3.17, 1.0), std::fmod(a * 5.77, 1.0)});
+          fuzz::check(
+              std::isfinite(e.power[0]) && std::isfinite(e.power[1]) && std::isfinite(e.power[2]),
+              "non-finite photon power");
           if (e.power[0] != 0 || e.power[1] != 0 || e.power[2] != 0)
-            fuzz::check(std::abs(length(e.direction) - 1) < 1e-9, "a photon direction that is not unit");
+            fuzz::check(std::abs(length(e.direction) - 1) < 1e-9,
+                        "a photon direction that is not unit");
         }
       });
   return 0;

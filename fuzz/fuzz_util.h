@@ -24,7 +24,8 @@ namespace luxfield::fuzz {
 // A folder of this process's own (the fuzzer may run jobs side by side).
 inline const std::filesystem::path& scratch() {
   static const std::filesystem::path dir = [] {
-    const std::filesystem::path d = std::filesystem::temp_directory_path() / ("luxfield_fuzz_" + std::to_string(::getpid()));
+    const std::filesystem::path d =
+        std::filesystem::temp_directory_path() / ("luxfield_fuzz_" + std::to_string(::getpid()));
     std::filesystem::create_directories(d);
     return d;
   }();

@@ -56,7 +56,9 @@ class Keywords {
   long long whole(const char* key, long long fallback, long long lo, long long hi) {
     return has(key) ? integer64(get(key), key, lo, hi) : fallback;
   }
-  double metres(const char* key, double fallback) { return has(key) ? length(get(key), key) : fallback; }
+  double metres(const char* key, double fallback) {
+    return has(key) ? length(get(key), key) : fallback;
+  }
   std::pair<double, double> lengths(const char* key, std::pair<double, double> fallback) {
     return has(key) ? size2(get(key), key) : fallback;
   }
@@ -64,7 +66,8 @@ class Keywords {
   std::pair<int, int> counts(const char* key, std::pair<int, int> fallback, int hi) {
     if (!has(key)) return fallback;
     const py::object v = get(key);
-    if (py::isinstance<py::str>(v)) return named(key, [&] { return parseCountPair(v.cast<std::string>(), key); });
+    if (py::isinstance<py::str>(v))
+      return named(key, [&] { return parseCountPair(v.cast<std::string>(), key); });
     if (py::isinstance<py::sequence>(v)) {
       const auto seq = v.cast<py::sequence>();
       if (seq.size() != 2) fail("{}: give one count or two", key);
@@ -77,7 +80,8 @@ class Keywords {
   void finish(const char* elsewhere) const {
     std::vector<std::string> unknown;
     for (const auto& [k, v] : kwargs_)
-      if (!known_.count(py::str(k).cast<std::string>())) unknown.push_back(py::str(k).cast<std::string>());
+      if (!known_.count(py::str(k).cast<std::string>()))
+        unknown.push_back(py::str(k).cast<std::string>());
     if (unknown.empty()) return;
     std::string all;
     for (const std::string& k : known_) all += (all.empty() ? "" : ", ") + k;
@@ -106,25 +110,29 @@ auto keywordErrors(F&& f) -> decltype(f()) {
 // The field the returned LightField reads, as LightField.open's reconstruction (the file written
 // to out holds the measurement itself).
 FieldReconstruction reconstructionOf(Keywords& k) {
-  return named("reconstruction", [&] { return parseFieldReconstruction(k.text("reconstruction", "nonnegative")); });
+  return named("reconstruction",
+               [&] { return parseFieldReconstruction(k.text("reconstruction", "nonnegative")); });
 }
 
 std::shared_ptr<const Luminaire> luminaireOf(Keywords& k) {
-  if (!k.has("luminaire")) fail("luminaire: required (a name: luxfield.luminaire_names(), or a luxfield.Luminaire)");
+  if (!k.has("luminaire"))
+    fail("luminaire: required (a name: luxfield.luminaire_names(), or a luxfield.Luminaire)");
   const py::object v = k.get("luminaire");
   if (py::isinstance<PyLuminaire>(v)) return v.cast<const PyLuminaire&>().lum;
   const std::string name = k.text("luminaire", "");
   nlohmann::json params = nlohmann::json::object();
   if (k.has("params")) {
     const py::object p = k.get("params");
-    if (!py::isinstance<py::dict>(p)) typeError(p, "params", "a dict of the luminaire's parameters");
+    if (!py::isinstance<py::dict>(p))
+      typeError(p, "params", "a dict of the luminaire's parameters");
     for (const auto& [key, value] : p.cast<py::dict>()) {
       std::string s = py::str(key).cast<std::string>();
       std::replace(s.begin(), s.end(), '_', '-');
       params[s] = toJson(value);
     }
   }
-  return named("luminaire", [&] { return std::shared_ptr<const Luminaire>(makeLuminaire(name, params)); });
+  return named("luminaire",
+               [&] { return std::shared_ptr<const Luminaire>(makeLuminaire(name, params)); });
 }
 
 // simulate's keywords: the geometry (acquire/setup.h) with each setup's defaults, then the
@@ -143,18 +151,24 @@ SimulationSpec simulationOf(Keywords& k) {
   if (k.has("dual_width")) r.dualWidth = k.metres("dual_width", 0);
   r.gap = k.metres("gap", r.gap);
   r.distance = k.metres(b ? "screen_distance" : "sensor_distance", r.distance);
-  std::tie(r.windowWidth, r.windowHeight) = k.lengths(b ? "screen" : "sensor", {r.windowWidth, r.windowHeight});
-  std::tie(r.resX, r.resY) = k.counts(b ? "screen_res" : "sensor_res", {r.resX, r.resY}, kMaxImageSide);
+  std::tie(r.windowWidth, r.windowHeight) =
+      k.lengths(b ? "screen" : "sensor", {r.windowWidth, r.windowHeight});
+  std::tie(r.resX, r.resY) =
+      k.counts(b ? "screen_res" : "sensor_res", {r.resX, r.resY}, kMaxImageSide);
   r.snapPitch = k.flag("snap_pitch", false);
   SimulationSpec spec = keywordErrors([&] { return setupSimulation(r); });
   spec.prefilter = named("prefilter", [&] { return parsePrefilter(k.text("prefilter", "dual")); });
   spec.idealFilter = k.flag("ideal_filter", spec.idealFilter);
   spec.printDpi = k.number("print_dpi", spec.printDpi);
   spec.accuracy = k.number("accuracy", spec.accuracy);
-  spec.integrator = named("integrator", [&] { return parseIntegrator(k.text("integrator", "auto")); });
-  spec.maxSamplesPerPixel = static_cast<int>(k.whole("max_samples", spec.maxSamplesPerPixel, 1, 1 << 24));
-  spec.maxPhotons = k.whole("max_photons", spec.maxPhotons, 1, static_cast<long long>(kMaxStreamedPhotons));
-  spec.seed = static_cast<uint64_t>(k.whole("seed", static_cast<long long>(spec.seed), 0, std::numeric_limits<long long>::max()));
+  spec.integrator =
+      named("integrator", [&] { return parseIntegrator(k.text("integrator", "auto")); });
+  spec.maxSamplesPerPixel =
+      static_cast<int>(k.whole("max_samples", spec.maxSamplesPerPixel, 1, 1 << 24));
+  spec.maxPhotons =
+      k.whole("max_photons", spec.maxPhotons, 1, static_cast<long long>(kMaxStreamedPhotons));
+  spec.seed = static_cast<uint64_t>(
+      k.whole("seed", static_cast<long long>(spec.seed), 0, std::numeric_limits<long long>::max()));
   NoiseSpec& n = spec.noise;
   n.enabled = k.flag("noise", n.enabled);
   n.fullWell = k.number("full_well", n.fullWell);
@@ -165,7 +179,8 @@ SimulationSpec simulationOf(Keywords& k) {
   if (n.median5x5 && !n.enabled) fail("median: needs noise=True");
   spec.screenAlbedo = k.number("albedo", spec.screenAlbedo);
   spec.cameraDistance = k.metres("camera_distance", spec.cameraDistance);
-  (void)k.has(b ? "sensor_distance" : "screen_distance");  // the other setup's keywords are known, and unused
+  (void)k.has(b ? "sensor_distance"
+                : "screen_distance");  // the other setup's keywords are known, and unused
   (void)k.has(b ? "sensor" : "screen");
   (void)k.has(b ? "sensor_res" : "screen_res");
   return spec;
@@ -189,8 +204,10 @@ PyLightField processCall(const std::string& capture, const py::kwargs& kwargs) {
   Keywords k("process", kwargs);
   ProcessOptions opt;
   opt.median5x5 = k.flag("median", false);
-  if (k.has("response")) opt.response = named("response", [&] { return parseResponseMethod(k.text("response", "")); });
-  opt.weighting = named("weighting", [&] { return parseMergeWeighting(k.text("weighting", "exposure")); });
+  if (k.has("response"))
+    opt.response = named("response", [&] { return parseResponseMethod(k.text("response", "")); });
+  opt.weighting =
+      named("weighting", [&] { return parseMergeWeighting(k.text("weighting", "exposure")); });
   opt.supersample = static_cast<int>(k.whole("supersample", 0, 0, 64));
   opt.snapPitch = k.flag("snap_pitch", false);
   if (k.has("resolution")) opt.resolution = k.counts("resolution", {0, 0}, kMaxImageSide);
@@ -219,24 +236,31 @@ PyLightField processCall(const std::string& capture, const py::kwargs& kwargs) {
 py::array_t<float> renderCall(const std::string& scenePath, const py::kwargs& kwargs) {
   Keywords k("render", kwargs);
   RenderJob job;
-  job.integrator = named("integrator", [&] { return parseRenderIntegrator(k.text("integrator", "path")); });
+  job.integrator =
+      named("integrator", [&] { return parseRenderIntegrator(k.text("integrator", "path")); });
   job.path.spp = static_cast<int>(k.whole("spp", job.path.spp, 1, 1 << 20));
   job.path.maxDepth = static_cast<int>(k.whole("max_depth", job.path.maxDepth, 1, 1024));
   job.seeds = static_cast<int>(k.whole("seeds", 1, 1, 1024));
   job.seed = static_cast<uint64_t>(k.whole("seed", 1, 0, std::numeric_limits<long long>::max()));
   PhotonRenderOptions& po = job.photonMap;
-  const long long photons = k.whole("photons", 200000, 1, static_cast<long long>(kMaxStoredPhotons));
+  const long long photons =
+      k.whole("photons", 200000, 1, static_cast<long long>(kMaxStoredPhotons));
   po.photons.direct = photons;
-  po.photons.global = k.whole("global_photons", photons, 0, static_cast<long long>(kMaxStoredPhotons));
-  po.photons.caustic = k.whole("caustic_photons", photons / 4, 0, static_cast<long long>(kMaxStoredPhotons));
+  po.photons.global =
+      k.whole("global_photons", photons, 0, static_cast<long long>(kMaxStoredPhotons));
+  po.photons.caustic =
+      k.whole("caustic_photons", photons / 4, 0, static_cast<long long>(kMaxStoredPhotons));
   po.spp = job.path.spp;
   po.maxDepth = job.path.maxDepth;
   po.density.k = static_cast<int>(k.whole("k", po.density.k, 1, 1 << 16));
   po.density.maxRadius = k.metres("radius", 0.25);
   po.gatherRays = static_cast<int>(k.whole("gather", 64, 1, 1 << 16));
   po.direct = named("direct", [&] { return parseDirectMode(k.text("direct", "sample")); });
-  po.density.kernel = named("kernel", [&] { return parseDensityKernel(k.text("kernel", "epanechnikov")); });
-  po.photonNumbers = named("photon_numbers", [&] { return parsePhotonNumbers(k.text("photon_numbers", "quasi-random")); });
+  po.density.kernel =
+      named("kernel", [&] { return parseDensityKernel(k.text("kernel", "epanechnikov")); });
+  po.photonNumbers = named("photon_numbers", [&] {
+    return parsePhotonNumbers(k.text("photon_numbers", "quasi-random"));
+  });
   SceneOptions sceneOptions;
   sceneOptions.farField = k.flag("far_field", false);
   const bool resGiven = k.has("res");
@@ -254,7 +278,8 @@ py::array_t<float> renderCall(const std::string& scenePath, const py::kwargs& kw
     py::gil_scoped_release release;
     auto scene = loadScene(scenePath, sceneOptions);
     if (sceneOptions.farField && scene->farFieldLights == 0)
-      fail("far_field: {} has no measured light (lightfield or tm25) to replace by its far field", scenePath);
+      fail("far_field: {} has no measured light (lightfield or tm25) to replace by its far field",
+           scenePath);
     if (resGiven) std::tie(scene->camera.resX, scene->camera.resY) = res;
     img = keywordErrors([&] { return render(*scene, job); });
     if (!out.empty()) writeImage(out, img);
@@ -263,12 +288,14 @@ py::array_t<float> renderCall(const std::string& scenePath, const py::kwargs& kw
 }
 
 // project: a light field, a ray file or an IES file, recognised by content (as the CLI does).
-py::array_t<float> projectCall(const std::string& file, const py::object& distance, const py::object& size,
-                               const py::object& res, const std::string& method, const py::object& centre,
+py::array_t<float> projectCall(const std::string& file, const py::object& distance,
+                               const py::object& size, const py::object& res,
+                               const std::string& method, const py::object& centre,
                                const std::string& reconstruction) {
   ProjectionSpec p = plane(distance, size, res, centre);
   p.method = named("method", [&] { return parseReconstruction(method); });
-  const FieldReconstruction r = named("reconstruction", [&] { return parseFieldReconstruction(reconstruction); });
+  const FieldReconstruction r =
+      named("reconstruction", [&] { return parseFieldReconstruction(reconstruction); });
   Image img;
   py::gil_scoped_release release;
   switch (inputKind(file)) {
@@ -290,21 +317,31 @@ py::array_t<float> projectCall(const std::string& file, const py::object& distan
 
 void bindCommands(py::module_& mod) {
   mod.def("simulate", &simulateCall,
-          "Measures a virtual luminaire as setup A or B would (`luxfield simulate`); keywords are the command's "
-          "options with '_' for '-' (luminaire, setup, views, dual_width, gap, sensor_distance, sensor, sensor_res, "
-          "screen_distance, screen, screen_res, snap_pitch, basis, prefilter, ideal_filter, print_dpi, accuracy, "
-          "integrator, max_samples, max_photons, seed, noise, full_well, read_noise, dark_current, bits, median, "
-          "albedo, camera_distance, params, out). Returns the LightField (also written to out when given).");
-  mod.def("process", &processCall, "capture"_a,
-          "A capture folder into a light field (`luxfield process`), in memory: keywords response, weighting, "
-          "median, supersample, snap_pitch, resolution, accept_warnings, out. Returns the LightField.");
+          "Measures a virtual luminaire as setup A or B would (`luxfield simulate`); keywords are "
+          "the command's "
+          "options with '_' for '-' (luminaire, setup, views, dual_width, gap, sensor_distance, "
+          "sensor, sensor_res, "
+          "screen_distance, screen, screen_res, snap_pitch, basis, prefilter, ideal_filter, "
+          "print_dpi, accuracy, "
+          "integrator, max_samples, max_photons, seed, noise, full_well, read_noise, dark_current, "
+          "bits, median, "
+          "albedo, camera_distance, params, out). Returns the LightField (also written to out when "
+          "given).");
+  mod.def(
+      "process", &processCall, "capture"_a,
+      "A capture folder into a light field (`luxfield process`), in memory: keywords response, "
+      "weighting, "
+      "median, supersample, snap_pitch, resolution, accept_warnings, out. Returns the LightField.");
   mod.def("render", &renderCall, "scene"_a,
-          "Renders a scene (`luxfield render`): keywords integrator, spp, max_depth, seed, seeds, res, far_field, "
-          "photons, global_photons, caustic_photons, k, radius, gather, direct, kernel, photon_numbers, out. "
+          "Renders a scene (`luxfield render`): keywords integrator, spp, max_depth, seed, seeds, "
+          "res, far_field, "
+          "photons, global_photons, caustic_photons, k, radius, gather, direct, kernel, "
+          "photon_numbers, out. "
           "Returns the linear radiance (H, W, 3), row 0 at the top.");
-  mod.def("project", &projectCall, "file"_a, "distance"_a, "size"_a, "res"_a = 256, "method"_a = "exact",
-          "centre"_a = py::none(), "reconstruction"_a = "nonnegative",
-          "Irradiance (H, W, 3) of a light field, ray file or IES file on the plane z = distance (`luxfield "
+  mod.def("project", &projectCall, "file"_a, "distance"_a, "size"_a, "res"_a = 256,
+          "method"_a = "exact", "centre"_a = py::none(), "reconstruction"_a = "nonnegative",
+          "Irradiance (H, W, 3) of a light field, ray file or IES file on the plane z = distance "
+          "(`luxfield "
           "project`), row 0 at the top.");
 }
 

@@ -20,8 +20,8 @@ void bindRayFiles(py::module_& mod) {
           set = readTm25(path);
         }
         const size_t n = set.size();
-        py::array_t<double> pos({static_cast<py::ssize_t>(n), py::ssize_t{3}}), dir({static_cast<py::ssize_t>(n), py::ssize_t{3}}),
-            flux(static_cast<py::ssize_t>(n));
+        py::array_t<double> pos({static_cast<py::ssize_t>(n), py::ssize_t{3}}),
+            dir({static_cast<py::ssize_t>(n), py::ssize_t{3}}), flux(static_cast<py::ssize_t>(n));
         double *p = pos.mutable_data(), *d = dir.mutable_data(), *f = flux.mutable_data();
         for (size_t i = 0; i < n; ++i) {
           const Vec3 a = set.position(i), b = set.direction(i);
@@ -40,13 +40,15 @@ void bindRayFiles(py::module_& mod) {
         return out;
       },
       "path"_a,
-      "Reads an IES TM-25 ray file: a dict with positions (N, 3, metres), unit directions (N, 3), flux (N,), "
+      "Reads an IES TM-25 ray file: a dict with positions (N, 3, metres), unit directions (N, 3), "
+      "flux (N,), "
       "flux_unit ('W' or 'lm') and header (the file's fields).");
   mod.def(
       "write_tm25",
-      [](const std::string& path, const Doubles& positions, const Doubles& directions, const Doubles& flux, bool luminous,
-         const std::string& description) {
-        if (!isRayFileExtension(path)) fail("path: {} must end in .tm25, .tm25ray or .ray (a ray file's names)", path);
+      [](const std::string& path, const Doubles& positions, const Doubles& directions,
+         const Doubles& flux, bool luminous, const std::string& description) {
+        if (!isRayFileExtension(path))
+          fail("path: {} must end in .tm25, .tm25ray or .ray (a ray file's names)", path);
         size_t n = 0, k = 0;
         const double* p = rows3(positions, "positions", n);
         const double* d = rows3(directions, "directions", k);
@@ -58,14 +60,16 @@ void bindRayFiles(py::module_& mod) {
         set.header.rayCount = n;
         set.header.description[0] = description;
         const int items = set.header.itemsPerRay();
-        const int fluxItem = luminous ? set.header.luminousFluxItem() : set.header.radiantFluxItem();
+        const int fluxItem =
+            luminous ? set.header.luminousFluxItem() : set.header.radiantFluxItem();
         set.data.assign(n * static_cast<size_t>(items), 0.0f);
         double total = 0;
         for (size_t i = 0; i < n; ++i) {
           float* r = &set.data[i * static_cast<size_t>(items)];
           const Vec3 w = normalize(Vec3(d[3 * i], d[3 * i + 1], d[3 * i + 2]));
           for (int c = 0; c < 3; ++c) {
-            r[c] = static_cast<float>(p[3 * i + static_cast<size_t>(c)] * 1e3);  // the file's millimetres
+            r[c] = static_cast<float>(p[3 * i + static_cast<size_t>(c)] *
+                                      1e3);  // the file's millimetres
             r[3 + c] = static_cast<float>(w[c]);
           }
           r[fluxItem] = static_cast<float>(flux.data()[i]);
@@ -76,7 +80,8 @@ void bindRayFiles(py::module_& mod) {
         writeTm25(path, set);
       },
       "path"_a, "positions"_a, "directions"_a, "flux"_a, "luminous"_a = false, "description"_a = "",
-      "Writes an IES TM-25 ray file (positions in metres, stored as the format's millimetres; flux in W, or lm "
+      "Writes an IES TM-25 ray file (positions in metres, stored as the format's millimetres; flux "
+      "in W, or lm "
       "with luminous=True).");
 }
 
@@ -90,9 +95,12 @@ void bindIesFiles(py::module_& mod) {
         py::dict kw;
         for (const auto& [k, v] : p.keywords) kw[py::str(k)] = v;
         out["keywords"] = kw;
-        out["vertical"] = py::array_t<double>(static_cast<py::ssize_t>(p.vertical.size()), p.vertical.data());
-        out["horizontal"] = py::array_t<double>(static_cast<py::ssize_t>(p.horizontal.size()), p.horizontal.data());
-        out["candela"] = py::array_t<double>({static_cast<py::ssize_t>(p.horizontal.size()), static_cast<py::ssize_t>(p.vertical.size())},
+        out["vertical"] =
+            py::array_t<double>(static_cast<py::ssize_t>(p.vertical.size()), p.vertical.data());
+        out["horizontal"] =
+            py::array_t<double>(static_cast<py::ssize_t>(p.horizontal.size()), p.horizontal.data());
+        out["candela"] = py::array_t<double>({static_cast<py::ssize_t>(p.horizontal.size()),
+                                              static_cast<py::ssize_t>(p.vertical.size())},
                                              p.candela.data());
         out["multiplier"] = p.multiplier;
         out["lumens_per_lamp"] = p.lumensPerLamp;
@@ -105,27 +113,33 @@ void bindIesFiles(py::module_& mod) {
         return out;
       },
       "path"_a,
-      "Reads an IES LM-63 file (1986-2019, types B and C): a dict with vertical and horizontal angles (degrees), "
-      "candela (H, V), keywords, multiplier, photometric_type, opening, units and lumens (the exact integral).");
+      "Reads an IES LM-63 file (1986-2019, types B and C): a dict with vertical and horizontal "
+      "angles (degrees), "
+      "candela (H, V), keywords, multiplier, photometric_type, opening, units and lumens (the "
+      "exact integral).");
   mod.def(
       "write_ies",
-      [](const std::string& path, const Doubles& vertical, const Doubles& horizontal, const Doubles& candela,
-         const py::dict& keywords, double multiplier, double inputWatts) {
+      [](const std::string& path, const Doubles& vertical, const Doubles& horizontal,
+         const Doubles& candela, const py::dict& keywords, double multiplier, double inputWatts) {
         if (lowerExtension(path) != ".ies") fail("path: {} must end in .ies", path);
         IesProfile p;
-        if (vertical.ndim() != 1 || horizontal.ndim() != 1) fail("vertical and horizontal: must be 1D arrays of degrees");
+        if (vertical.ndim() != 1 || horizontal.ndim() != 1)
+          fail("vertical and horizontal: must be 1D arrays of degrees");
         p.vertical.assign(vertical.data(), vertical.data() + vertical.shape(0));
         p.horizontal.assign(horizontal.data(), horizontal.data() + horizontal.shape(0));
-        if (candela.ndim() != 2 || candela.shape(0) != horizontal.shape(0) || candela.shape(1) != vertical.shape(0))
+        if (candela.ndim() != 2 || candela.shape(0) != horizontal.shape(0) ||
+            candela.shape(1) != vertical.shape(0))
           fail("candela: must be a (len(horizontal), len(vertical)) array");
         p.candela.assign(candela.data(), candela.data() + candela.size());
-        for (const auto& [k, v] : keywords) p.keywords.emplace_back(py::str(k).cast<std::string>(), py::str(v).cast<std::string>());
+        for (const auto& [k, v] : keywords)
+          p.keywords.emplace_back(py::str(k).cast<std::string>(), py::str(v).cast<std::string>());
         p.multiplier = multiplier;
         p.inputWatts = inputWatts;
         writeIes(path, p);
       },
-      "path"_a, "vertical"_a, "horizontal"_a, "candela"_a, "keywords"_a = py::dict(), "multiplier"_a = 1.0,
-      "input_watts"_a = 0.0, "Writes an IES LM-63-2019 file, type C, absolute photometry (candela (H, V)).");
+      "path"_a, "vertical"_a, "horizontal"_a, "candela"_a, "keywords"_a = py::dict(),
+      "multiplier"_a = 1.0, "input_watts"_a = 0.0,
+      "Writes an IES LM-63-2019 file, type C, absolute photometry (candela (H, V)).");
 }
 
 void bindImages(py::module_& mod) {
@@ -139,7 +153,9 @@ void bindImages(py::module_& mod) {
         }
         return imageArray(img);
       },
-      "path"_a, "Reads an EXR, PFM, PNG or TIFF image as an (H, W, C) float32 array, row 0 at the top (PNG: sRGB decoded to [0, 1]).");
+      "path"_a,
+      "Reads an EXR, PFM, PNG or TIFF image as an (H, W, C) float32 array, row 0 at the top (PNG: "
+      "sRGB decoded to [0, 1]).");
 }
 
 void bindFormats(py::module_& mod) {

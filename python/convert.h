@@ -34,22 +34,27 @@ namespace luxfield::python {
 using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 // JSON <-> Python through the json module (dicts, lists, numbers, strings as they are).
-inline py::object toPython(const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
+inline py::object toPython(const nlohmann::json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
 inline nlohmann::json toJson(const py::handle& o) {
-  return parseJsonText(py::module_::import("json").attr("dumps")(o).cast<std::string>(), "a Python value");
+  return parseJsonText(py::module_::import("json").attr("dumps")(o).cast<std::string>(),
+                       "a Python value");
 }
 
 // Arguments of the wrong type raise TypeError naming the parameter and what it got (never
 // pybind11's "Unable to cast"); values of the right type but out of range raise luxfield.Error.
 [[noreturn]] inline void typeError(const py::handle& v, const char* what, const char* expected) {
-  throw py::type_error(fmt::format("{}: expected {}, got {} {}", what, expected,
-                                   py::str(py::type::handle_of(v).attr("__name__")).cast<std::string>(),
-                                   py::repr(v).cast<std::string>()));
+  throw py::type_error(
+      fmt::format("{}: expected {}, got {} {}", what, expected,
+                  py::str(py::type::handle_of(v).attr("__name__")).cast<std::string>(),
+                  py::repr(v).cast<std::string>()));
 }
 
 // A real number: a Python or numpy int or float (not a bool, not a string).
 inline double real(const py::handle& v, const char* what, const char* expected = "a number") {
-  if (v.is_none() || py::isinstance<py::bool_>(v) || py::isinstance<py::str>(v) || !PyNumber_Check(v.ptr()))
+  if (v.is_none() || py::isinstance<py::bool_>(v) || py::isinstance<py::str>(v) ||
+      !PyNumber_Check(v.ptr()))
     typeError(v, what, expected);
   const double x = PyFloat_AsDouble(v.ptr());
   if (x == -1.0 && PyErr_Occurred()) {
@@ -61,12 +66,14 @@ inline double real(const py::handle& v, const char* what, const char* expected =
 
 // A whole number in [lo, hi]: a Python or numpy integer (a float, even 3.0, is a TypeError).
 inline long long integer64(const py::handle& v, const char* what, long long lo, long long hi) {
-  if (v.is_none() || py::isinstance<py::bool_>(v) || !PyIndex_Check(v.ptr())) typeError(v, what, "an integer");
+  if (v.is_none() || py::isinstance<py::bool_>(v) || !PyIndex_Check(v.ptr()))
+    typeError(v, what, "an integer");
   int overflow = 0;
   const py::object index = py::reinterpret_steal<py::object>(PyNumber_Index(v.ptr()));
   if (!index) throw py::error_already_set();
   const long long n = PyLong_AsLongLongAndOverflow(index.ptr(), &overflow);
-  if (overflow != 0 || n < lo || n > hi) fail("{}: {} is outside {} .. {}", what, py::repr(v).cast<std::string>(), lo, hi);
+  if (overflow != 0 || n < lo || n > hi)
+    fail("{}: {} is outside {} .. {}", what, py::repr(v).cast<std::string>(), lo, hi);
   return n;
 }
 inline int integer(const py::handle& v, const char* what, long long lo, long long hi) {
@@ -119,7 +126,8 @@ inline std::pair<int, int> res2(const py::handle& v) {
   return {n, n};
 }
 
-inline ProjectionSpec plane(const py::handle& distance, const py::handle& size, const py::handle& res, const py::handle& centre) {
+inline ProjectionSpec plane(const py::handle& distance, const py::handle& size,
+                            const py::handle& res, const py::handle& centre) {
   ProjectionSpec p;
   p.distance = length(distance, "distance");
   std::tie(p.width, p.height) = size2(size, "size");
@@ -136,7 +144,8 @@ inline ProjectionSpec plane(const py::handle& distance, const py::handle& size, 
 
 // An image as an (H, W, C) float32 array (row 0 at the top), a copy.
 inline py::array_t<float> imageArray(const Image& img) {
-  py::array_t<float> out({static_cast<py::ssize_t>(img.height()), static_cast<py::ssize_t>(img.width()),
+  py::array_t<float> out({static_cast<py::ssize_t>(img.height()),
+                          static_cast<py::ssize_t>(img.width()),
                           static_cast<py::ssize_t>(img.channels())});
   std::copy(img.data().begin(), img.data().end(), out.mutable_data());
   return out;
@@ -182,7 +191,8 @@ struct PyLuminaire {
   std::shared_ptr<const Luminaire> lum;
 };
 
-inline std::vector<Color> radianceOf(const std::function<Color(Vec3, Vec3)>& f, const Doubles& origins, const Doubles& directions) {
+inline std::vector<Color> radianceOf(const std::function<Color(Vec3, Vec3)>& f,
+                                     const Doubles& origins, const Doubles& directions) {
   size_t n = 0, m = 0;
   const double* o = rows3(origins, "origins", n);
   const double* d = rows3(directions, "directions", m);
@@ -195,7 +205,6 @@ inline std::vector<Color> radianceOf(const std::function<Color(Vec3, Vec3)>& f, 
   });
   return out;
 }
-
 
 void bindLightField(py::module_& mod);
 void bindFormats(py::module_& mod);

@@ -16,18 +16,25 @@ using LightFieldClass = py::class_<PyLightField>;
 // Opening and saving.
 void addLightFieldFiles(LightFieldClass& cls) {
   cls.def_static(
-          "open",
-          [](const std::string& path, const std::string& storage, const std::string& reconstruction) {
-            const StorageKind kind = named("storage", [&] { return parseStorageKind(storage); });
-            const FieldReconstruction r = named("reconstruction", [&] { return parseFieldReconstruction(reconstruction); });
-            py::gil_scoped_release release;
-            return PyLightField{std::make_shared<const LightField>(readLightField(path, kind, r)), path, r};
-          },
-          "path"_a, "storage"_a = "float32", "reconstruction"_a = "nonnegative",
-          "Reads a light field file (.lf.exr); storage 'float32', 'half' or 'rgbe'. reconstruction: the field every "
-          "method reads (docs/METHOD.md section 3.1): 'nonnegative' (the measurement made non-negative, its flux kept: "
-          "radiance, projections and photons agree), 'clamped' (the measured coefficients, clamped after each "
-          "reconstruction: the paper) or 'signed' (as measured; projections keep negative irradiance, no sampler).")
+         "open",
+         [](const std::string& path, const std::string& storage,
+            const std::string& reconstruction) {
+           const StorageKind kind = named("storage", [&] { return parseStorageKind(storage); });
+           const FieldReconstruction r =
+               named("reconstruction", [&] { return parseFieldReconstruction(reconstruction); });
+           py::gil_scoped_release release;
+           return PyLightField{std::make_shared<const LightField>(readLightField(path, kind, r)),
+                               path, r};
+         },
+         "path"_a, "storage"_a = "float32", "reconstruction"_a = "nonnegative",
+         "Reads a light field file (.lf.exr); storage 'float32', 'half' or 'rgbe'. reconstruction: "
+         "the field every "
+         "method reads (docs/METHOD.md section 3.1): 'nonnegative' (the measurement made "
+         "non-negative, its flux kept: "
+         "radiance, projections and photons agree), 'clamped' (the measured coefficients, clamped "
+         "after each "
+         "reconstruction: the paper) or 'signed' (as measured; projections keep negative "
+         "irradiance, no sampler).")
       .def(
           "save",
           [](const PyLightField& self, const std::string& path) {
@@ -39,75 +46,117 @@ void addLightFieldFiles(LightFieldClass& cls) {
 
 // The geometry and header.
 void addLightFieldProperties(LightFieldClass& cls) {
-  cls.def_property_readonly("path", [](const PyLightField& s) { return s.path; }, "The file it was opened from ('' if none).")
-      .def_property_readonly("reconstruction", [](const PyLightField& s) { return toString(s.reconstruction); },
-                             "The field read: 'nonnegative', 'clamped' or 'signed'.")
-      .def_property_readonly("coefficient_kind", [](const PyLightField& s) { return toString(s.lf->info().coefficients); },
-                             "What the coefficients are: 'measured' or 'nonnegative'.")
-      .def_property_readonly("views", [](const PyLightField& s) { return py::make_tuple(s.lf->geometry().Nu, s.lf->geometry().Nv); },
-                             "(Nu, Nv): the filter grid on S.")
-      .def_property_readonly("window", [](const PyLightField& s) { return py::make_tuple(s.lf->geometry().W, s.lf->geometry().H); },
-                             "(W, H): pixels of each view's window on M.")
-      .def_property_readonly("pitch", [](const PyLightField& s) { return py::make_tuple(s.lf->geometry().ds, s.lf->geometry().dt); },
-                             "(ds, dt): the pixel pitch on M, metres.")
-      .def_property_readonly("spacing", [](const PyLightField& s) { return py::make_tuple(s.lf->geometry().du, s.lf->geometry().dv); },
-                             "(du, dv): the grid step on S, metres.")
-      .def_property_readonly("shift", [](const PyLightField& s) { return py::make_tuple(s.lf->geometry().sw, s.lf->geometry().sh); },
-                             "(sw, sh): pixels the window moves per view.")
-      .def_property_readonly("zS", [](const PyLightField& s) { return s.lf->geometry().zS; }, "S's distance from the front reference plane, metres.")
-      .def_property_readonly("d", [](const PyLightField& s) { return s.lf->geometry().d; }, "S to M, metres.")
-      .def_property_readonly("basis", [](const PyLightField& s) { return s.lf->info().basis; }, "The reconstruction basis ('bellq', 'hat', ...).")
-      .def_property_readonly("prefilter", [](const PyLightField& s) { return toString(s.lf->info().prefilter); }, "'dual', 'box' or 'pinhole'.")
-      .def_property_readonly("storage", [](const PyLightField& s) { return toString(s.lf->storageKind()); }, "'float32' or 'rgbe'.")
-      .def_property_readonly("unit", [](const PyLightField& s) { return s.lf->info().unit; }, "Unit of E on M ('W/m^2', 'relative').")
-      .def_property_readonly("total_flux", [](const PyLightField& s) { return colorTuple(s.lf->totalFlux()); },
-                             "(R, G, B): Eq. 10's flux in closed form, in the unit of E times m^2.");
+  cls.def_property_readonly(
+         "path", [](const PyLightField& s) { return s.path; },
+         "The file it was opened from ('' if none).")
+      .def_property_readonly(
+          "reconstruction", [](const PyLightField& s) { return toString(s.reconstruction); },
+          "The field read: 'nonnegative', 'clamped' or 'signed'.")
+      .def_property_readonly(
+          "coefficient_kind",
+          [](const PyLightField& s) { return toString(s.lf->info().coefficients); },
+          "What the coefficients are: 'measured' or 'nonnegative'.")
+      .def_property_readonly(
+          "views",
+          [](const PyLightField& s) {
+            return py::make_tuple(s.lf->geometry().Nu, s.lf->geometry().Nv);
+          },
+          "(Nu, Nv): the filter grid on S.")
+      .def_property_readonly(
+          "window",
+          [](const PyLightField& s) {
+            return py::make_tuple(s.lf->geometry().W, s.lf->geometry().H);
+          },
+          "(W, H): pixels of each view's window on M.")
+      .def_property_readonly(
+          "pitch",
+          [](const PyLightField& s) {
+            return py::make_tuple(s.lf->geometry().ds, s.lf->geometry().dt);
+          },
+          "(ds, dt): the pixel pitch on M, metres.")
+      .def_property_readonly(
+          "spacing",
+          [](const PyLightField& s) {
+            return py::make_tuple(s.lf->geometry().du, s.lf->geometry().dv);
+          },
+          "(du, dv): the grid step on S, metres.")
+      .def_property_readonly(
+          "shift",
+          [](const PyLightField& s) {
+            return py::make_tuple(s.lf->geometry().sw, s.lf->geometry().sh);
+          },
+          "(sw, sh): pixels the window moves per view.")
+      .def_property_readonly(
+          "zS", [](const PyLightField& s) { return s.lf->geometry().zS; },
+          "S's distance from the front reference plane, metres.")
+      .def_property_readonly(
+          "d", [](const PyLightField& s) { return s.lf->geometry().d; }, "S to M, metres.")
+      .def_property_readonly(
+          "basis", [](const PyLightField& s) { return s.lf->info().basis; },
+          "The reconstruction basis ('bellq', 'hat', ...).")
+      .def_property_readonly(
+          "prefilter", [](const PyLightField& s) { return toString(s.lf->info().prefilter); },
+          "'dual', 'box' or 'pinhole'.")
+      .def_property_readonly(
+          "storage", [](const PyLightField& s) { return toString(s.lf->storageKind()); },
+          "'float32' or 'rgbe'.")
+      .def_property_readonly(
+          "unit", [](const PyLightField& s) { return s.lf->info().unit; },
+          "Unit of E on M ('W/m^2', 'relative').")
+      .def_property_readonly(
+          "total_flux", [](const PyLightField& s) { return colorTuple(s.lf->totalFlux()); },
+          "(R, G, B): Eq. 10's flux in closed form, in the unit of E times m^2.");
 }
 
 // The coefficients, the header as a dict, radiance and projections.
 void addLightFieldQueries(LightFieldClass& cls) {
   cls.def_property_readonly(
-          "coefficients",
-          [](py::object self) {
-            const PyLightField& s = self.cast<const PyLightField&>();
-            const LightFieldGeometry& g = s.lf->geometry();
-            const std::vector<py::ssize_t> shape = {g.Nv, g.Nu, g.H, g.W, 3};
-            if (const float* data = s.lf->floatData()) {
-              // No copy: a read-only view that keeps the light field alive.
-              py::array_t<float> a(shape, data, self);
-              py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
-              return a;
-            }
-            const std::vector<float> v = s.lf->viewData();
-            py::array_t<float> a(shape);
-            std::copy(v.begin(), v.end(), a.mutable_data());
-            return a;
-          },
-          "E_mn as an (Nv, Nu, H, W, 3) float32 array, rows from the bottom of the window: read-only and "
-          "without a copy for float32 storage, a decoded copy for rgbe.")
+         "coefficients",
+         [](py::object self) {
+           const PyLightField& s = self.cast<const PyLightField&>();
+           const LightFieldGeometry& g = s.lf->geometry();
+           const std::vector<py::ssize_t> shape = {g.Nv, g.Nu, g.H, g.W, 3};
+           if (const float* data = s.lf->floatData()) {
+             // No copy: a read-only view that keeps the light field alive.
+             py::array_t<float> a(shape, data, self);
+             py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+             return a;
+           }
+           const std::vector<float> v = s.lf->viewData();
+           py::array_t<float> a(shape);
+           std::copy(v.begin(), v.end(), a.mutable_data());
+           return a;
+         },
+         "E_mn as an (Nv, Nu, H, W, 3) float32 array, rows from the bottom of the window: "
+         "read-only and "
+         "without a copy for float32 storage, a decoded copy for rgbe.")
       .def(
           "info", [](const PyLightField& s) { return toPython(cli::infoJson(*s.lf, s.path)); },
           "The header and summary as a dict: what `luxfield info --json` prints.")
       .def(
           "radiance",
-          [](const PyLightField& s, const Doubles& origins, const Doubles& directions, const std::string& method) {
+          [](const PyLightField& s, const Doubles& origins, const Doubles& directions,
+             const std::string& method) {
             const Reconstruction r = named("method", [&] { return parseReconstruction(method); });
             const LightField& lf = *s.lf;
             const bool clamp = s.reconstruction != FieldReconstruction::Signed;
             return colorRows(radianceOf(
                 [&](Vec3 o, Vec3 w) {
                   if (clamp) return lf.radiance(o, w, r);
-                  return w.z > 0 ? lf.radianceUnclamped(toTwoPlane(lf.geometry(), o, w), r) : Color{0, 0, 0};
+                  return w.z > 0 ? lf.radianceUnclamped(toTwoPlane(lf.geometry(), o, w), r)
+                                 : Color{0, 0, 0};
                 },
                 origins, directions));
           },
           "origins"_a, "directions"_a, "method"_a = "exact",
-          "Radiance (N, 3) along rays (N, 3 origins and directions in the luminaire frame, directions towards +z; "
-          "normalised here): Eq. 8 ('exact') or Eq. 16 ('approx') of the field read (clamped at 0 unless 'signed').")
+          "Radiance (N, 3) along rays (N, 3 origins and directions in the luminaire frame, "
+          "directions towards +z; "
+          "normalised here): Eq. 8 ('exact') or Eq. 16 ('approx') of the field read (clamped at 0 "
+          "unless 'signed').")
       .def(
           "project",
-          [](const PyLightField& s, const py::object& distance, const py::object& size, const py::object& res,
-             const std::string& method, const py::object& centre) {
+          [](const PyLightField& s, const py::object& distance, const py::object& size,
+             const py::object& res, const std::string& method, const py::object& centre) {
             ProjectionSpec p = plane(distance, size, res, centre);
             p.method = named("method", [&] { return parseReconstruction(method); });
             p.clamp = s.reconstruction != FieldReconstruction::Signed;
@@ -119,44 +168,60 @@ void addLightFieldQueries(LightFieldClass& cls) {
             return imageArray(img);
           },
           "distance"_a, "size"_a, "res"_a = 256, "method"_a = "exact", "centre"_a = py::none(),
-          "Irradiance (H, W, 3) on the plane z = distance (metres or '750mm'), size one length or two, res one "
-          "count or (W, H); row 0 at the top, as `luxfield project` writes it (negative irradiance kept only for "
+          "Irradiance (H, W, 3) on the plane z = distance (metres or '750mm'), size one length or "
+          "two, res one "
+          "count or (W, H); row 0 at the top, as `luxfield project` writes it (negative irradiance "
+          "kept only for "
           "'signed').");
 }
 
 void bindSampler(py::module_& mod) {
-  py::class_<PySampler>(mod, "EmissionSampler", "Constant-time importance sampling of a light field's emission (docs/SAMPLING.md).")
-      .def(py::init([](const PyLightField& lf, const std::string& lookup, const std::string& cell, const std::string& layout) {
-             const SamplerOptions o{named("lookup", [&] { return parseLookup(lookup); }), named("cell", [&] { return parseCellSampling(cell); }),
+  py::class_<PySampler>(
+      mod, "EmissionSampler",
+      "Constant-time importance sampling of a light field's emission (docs/SAMPLING.md).")
+      .def(
+          py::init([](const PyLightField& lf, const std::string& lookup, const std::string& cell,
+                      const std::string& layout) {
+            const SamplerOptions o{named("lookup", [&] { return parseLookup(lookup); }),
+                                   named("cell", [&] { return parseCellSampling(cell); }),
                                    named("layout", [&] { return parseTableLayout(layout); })};
-             if (lf.reconstruction == FieldReconstruction::Signed)
-               fail("light_field: opened with reconstruction='signed', whose negative radiance photons cannot carry; "
-                    "open it 'nonnegative' (the default) or 'clamped'");
-             py::gil_scoped_release release;
-             return PySampler{lf.lf, std::make_unique<EmissionSampler>(*lf.lf, o)};
-           }),
-           "light_field"_a, "lookup"_a = "alias", "cell"_a = "exact", "layout"_a = "views",
-           "Builds the emission table; lookup 'alias', 'inverted' or 'binary', cell 'exact' or 'uniform', layout "
-           "'views' (compact, batched; exact cell sampling) or 'cells' (the paper's 4D cell table).")
+            if (lf.reconstruction == FieldReconstruction::Signed)
+              fail(
+                  "light_field: opened with reconstruction='signed', whose negative radiance "
+                  "photons cannot carry; "
+                  "open it 'nonnegative' (the default) or 'clamped'");
+            py::gil_scoped_release release;
+            return PySampler{lf.lf, std::make_unique<EmissionSampler>(*lf.lf, o)};
+          }),
+          "light_field"_a, "lookup"_a = "alias", "cell"_a = "exact", "layout"_a = "views",
+          "Builds the emission table; lookup 'alias', 'inverted' or 'binary', cell 'exact' or "
+          "'uniform', layout "
+          "'views' (compact, batched; exact cell sampling) or 'cells' (the paper's 4D cell table).")
       .def(
           "sample",
           [](const PySampler& s, const Doubles& u) {
-            if (u.ndim() != 2 || u.shape(1) != 4) fail("u: must be an (N, 4) array of uniform numbers in [0, 1)");
+            if (u.ndim() != 2 || u.shape(1) != 4)
+              fail("u: must be an (N, 4) array of uniform numbers in [0, 1)");
             const size_t n = static_cast<size_t>(u.shape(0));
             const double* p = u.data();
             for (size_t i = 0; i < 4 * n; ++i)
               if (!(p[i] >= 0 && p[i] < 1)) fail("u: {} is not in [0, 1)", p[i]);
             py::array_t<double> origins({static_cast<py::ssize_t>(n), py::ssize_t{3}}),
-                directions({static_cast<py::ssize_t>(n), py::ssize_t{3}}), powers({static_cast<py::ssize_t>(n), py::ssize_t{3}});
-            double *o = origins.mutable_data(), *d = directions.mutable_data(), *w = powers.mutable_data();
+                directions({static_cast<py::ssize_t>(n), py::ssize_t{3}}),
+                powers({static_cast<py::ssize_t>(n), py::ssize_t{3}});
+            double *o = origins.mutable_data(), *d = directions.mutable_data(),
+                   *w = powers.mutable_data();
             {
               py::gil_scoped_release release;
-              constexpr int64_t kBatch = 4096;  // photons emitted in batches (EmissionSampler::sample(span, span))
+              constexpr int64_t kBatch =
+                  4096;  // photons emitted in batches (EmissionSampler::sample(span, span))
               parallelFor(0, (static_cast<int64_t>(n) + kBatch - 1) / kBatch, [&](int64_t b) {
-                const size_t first = static_cast<size_t>(b * kBatch), last = std::min(n, first + kBatch);
+                const size_t first = static_cast<size_t>(b * kBatch),
+                             last = std::min(n, first + kBatch);
                 std::vector<Uniform4> batch(last - first);
                 std::vector<EmissionSample> emitted(batch.size());
-                for (size_t i = first; i < last; ++i) batch[i - first] = {p[4 * i], p[4 * i + 1], p[4 * i + 2], p[4 * i + 3]};
+                for (size_t i = first; i < last; ++i)
+                  batch[i - first] = {p[4 * i], p[4 * i + 1], p[4 * i + 2], p[4 * i + 3]};
                 s.sampler->sample(batch, emitted);
                 for (size_t i = first; i < last; ++i) {
                   const EmissionSample& e = emitted[i - first];
@@ -171,10 +236,14 @@ void bindSampler(py::module_& mod) {
             return py::make_tuple(origins, directions, powers);
           },
           "u"_a,
-          "Photons from uniform numbers u (N, 4): (origins, directions, powers), each (N, 3); origins on S in the "
-          "luminaire frame, unit directions, powers in W per sample (emit N photons with power / N each). On the "
-          "non-negative field (the default) they are equal-power photons whose histogram estimates its projection; "
-          "on 'clamped' they carry the clamped reconstruction scaled onto Eq. 10's flux (docs/SAMPLING.md).")
+          "Photons from uniform numbers u (N, 4): (origins, directions, powers), each (N, 3); "
+          "origins on S in the "
+          "luminaire frame, unit directions, powers in W per sample (emit N photons with power / N "
+          "each). On the "
+          "non-negative field (the default) they are equal-power photons whose histogram estimates "
+          "its projection; "
+          "on 'clamped' they carry the clamped reconstruction scaled onto Eq. 10's flux "
+          "(docs/SAMPLING.md).")
       .def(
           "pdf",
           [](const PySampler& s, const Doubles& origins, const Doubles& directions) {
@@ -191,14 +260,20 @@ void bindSampler(py::module_& mod) {
             });
             return out;
           },
-          "origins"_a, "directions"_a, "The density (N,) of rays leaving S: per m^2 of S and per steradian.")
-      .def_property_readonly("proposal_flux", [](const PySampler& s) { return s.sampler->proposalFlux(); },
-                             "The proposal's integral (W, mean of RGB).")
-      .def_property_readonly("cells", [](const PySampler& s) { return s.sampler->cellCount(); }, "Cells in the table.");
+          "origins"_a, "directions"_a,
+          "The density (N,) of rays leaving S: per m^2 of S and per steradian.")
+      .def_property_readonly(
+          "proposal_flux", [](const PySampler& s) { return s.sampler->proposalFlux(); },
+          "The proposal's integral (W, mean of RGB).")
+      .def_property_readonly(
+          "cells", [](const PySampler& s) { return s.sampler->cellCount(); },
+          "Cells in the table.");
 }
 
 void bindLightField(py::module_& mod) {
-  LightFieldClass cls(mod, "LightField", "A measured light field (docs/FORMAT.md): views of E_mn on M, reconstructed exactly.");
+  LightFieldClass cls(
+      mod, "LightField",
+      "A measured light field (docs/FORMAT.md): views of E_mn on M, reconstructed exactly.");
   addLightFieldFiles(cls);
   addLightFieldProperties(cls);
   addLightFieldQueries(cls);
@@ -217,7 +292,8 @@ void bindCli(py::module_& mod) {
         }
       },
       "args"_a,
-      "Runs one luxfield command line (the arguments after 'luxfield'), in this process. Errors raise luxfield.Error "
+      "Runs one luxfield command line (the arguments after 'luxfield'), in this process. Errors "
+      "raise luxfield.Error "
       "with the CLI's message.");
   mod.def(
       "_options",
@@ -227,14 +303,14 @@ void bindCli(py::module_& mod) {
         py::list out;
         for (const CLI::Option* o : sub->get_options()) {
           if (o->get_lnames().empty()) continue;
-          out.append(py::make_tuple("--" + o->get_lnames().front(), o->get_expected_max() == 0, o->get_default_str(),
-                                    o->get_description(), o->get_expected_max() > 1, o->get_type_name()));
+          out.append(py::make_tuple("--" + o->get_lnames().front(), o->get_expected_max() == 0,
+                                    o->get_default_str(), o->get_description(),
+                                    o->get_expected_max() > 1, o->get_type_name()));
         }
         return out;
       },
       "command"_a);
 }
-
 
 }  // namespace luxfield::python
 
@@ -260,8 +336,12 @@ PYBIND11_MODULE(_core, m) {
       error(e.what());
     }
   });
-  m.def("set_quiet", &setQuiet, "quiet"_a, "Progress bars off (True, the default in Python) or on.");
-  m.def("set_threads", [](int threads) { python::named("threads", [&] { setThreadCount(threads); }); }, "threads"_a, "Worker threads (0 = all cores).");
+  m.def("set_quiet", &setQuiet, "quiet"_a,
+        "Progress bars off (True, the default in Python) or on.");
+  m.def(
+      "set_threads",
+      [](int threads) { python::named("threads", [&] { setThreadCount(threads); }); }, "threads"_a,
+      "Worker threads (0 = all cores).");
   python::bindLightField(m);
   python::bindFormats(m);
   python::bindLuminaires(m);

@@ -4,9 +4,9 @@
 #include <gtest/gtest.h>
 
 #include "luxfield/acquire/acquire_testutil.h"
+#include "luxfield/acquire/camerasim.h"
 #include "luxfield/lightfield/synthetic.h"
 #include "luxfield/luminaire/luminaire.h"
-#include "luxfield/acquire/camerasim.h"
 #include "luxfield/process/capture.h"
 #include "luxfield/util/fileio.h"
 
@@ -16,11 +16,11 @@ namespace {
 using testing::relativeL2;
 using testing::SpanLuminaire;
 
-
 }  // namespace
 
 TEST(CaptureStat, OversampledCaptureMatchesAnIndependentDirectSimulation) {
-  const fs::path root = fs::temp_directory_path() / ("luxfield_capture_stat_" + std::to_string(::getpid()));
+  const fs::path root =
+      fs::temp_directory_path() / ("luxfield_capture_stat_" + std::to_string(::getpid()));
   fs::remove_all(root);
   for (luxfield::Setup setup : {luxfield::Setup::A, luxfield::Setup::B}) {
     SCOPED_TRACE(toString(setup));
@@ -42,7 +42,6 @@ TEST(CaptureStat, OversampledCaptureMatchesAnIndependentDirectSimulation) {
     EXPECT_LT(relativeL2(processed.viewData(), lf.viewData()),
               camera + 3 * std::hypot(cr.samplingError, direct.relativeError));
     EXPECT_NEAR(processed.totalFlux()[1] / lf.totalFlux()[1], 1, 0.02);
-
   }
   fs::remove_all(root);
 }

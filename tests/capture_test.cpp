@@ -1,7 +1,7 @@
 // Capture folders across the layers: the camera simulator (acquire) -> process round trip in
 // both setups (against the direct simulation and the exact answer), and every malformed folder.
-#include "luxfield/process/calibrate.h"
 #include "luxfield/process/capture.h"
+#include "luxfield/process/calibrate.h"
 #include "luxfield/process/check.h"
 
 #include <gtest/gtest.h>
@@ -9,17 +9,17 @@
 #include <fstream>
 #include <functional>
 
-#include "luxfield/image/io.h"
-#include "luxfield/lightfield/projection.h"
 #include "luxfield/acquire/acquire_testutil.h"
+#include "luxfield/acquire/camerasim.h"
+#include "luxfield/image/io.h"
+#include "luxfield/lightfield/format.h"
+#include "luxfield/lightfield/projection.h"
 #include "luxfield/lightfield/synthetic.h"
 #include "luxfield/luminaire/luminaire.h"
-#include "luxfield/acquire/camerasim.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/rng.h"
-#include "luxfield/lightfield/format.h"
 
 namespace luxfield {
 namespace {
@@ -27,14 +27,16 @@ namespace {
 using testing::relativeL2;
 using testing::SpanLuminaire;
 
-LightFieldGeometry smallGeometry(Setup setup) { return testing::smallGeometry(setup == Setup::A ? 0.03 : 0.06); }
-
+LightFieldGeometry smallGeometry(Setup setup) {
+  return testing::smallGeometry(setup == Setup::A ? 0.03 : 0.06);
+}
 
 class Capture : public ::testing::Test {
  protected:
   void SetUp() override {
-    root = fs::temp_directory_path() / ("luxfield_capture_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    root = fs::temp_directory_path() /
+           ("luxfield_capture_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(root);
     fs::create_directories(root);
   }
@@ -96,10 +98,12 @@ TEST_F(Capture, EndToEndInBothSetupsMatchesTheDirectSimulationWithinTheCameraNoi
     EXPECT_LT(views, c.tolerance);
     // Flux (Eq. 10) within 1 % for linear images, 2 % through a recovered response (its
     // curve is good to about 1 % between codes 24 and 240).
-    EXPECT_NEAR(processed.totalFlux()[1] / direct.totalFlux()[1], 1, c.format == "png8" ? 0.02 : 0.01);
+    EXPECT_NEAR(processed.totalFlux()[1] / direct.totalFlux()[1], 1,
+                c.format == "png8" ? 0.02 : 0.01);
     // The projections at the sensor distance and four times it, against the exact answer (the
     // light field itself): within the camera tolerance on top of the direct simulation's error.
-    for (double z : {spec.geometry.zS + spec.geometry.d, 4 * (spec.geometry.zS + spec.geometry.d)}) {
+    for (double z :
+         {spec.geometry.zS + spec.geometry.d, 4 * (spec.geometry.zS + spec.geometry.d)}) {
       const Image truth = projectAt(lum.lightField(), z);
       const double ep = relativeL2(projectAt(processed, z).data(), truth.data());
       const double ed = relativeL2(projectAt(direct, z).data(), truth.data());
@@ -108,7 +112,6 @@ TEST_F(Capture, EndToEndInBothSetupsMatchesTheDirectSimulationWithinTheCameraNoi
     if (c.setup == Setup::B) {
       EXPECT_LT(rep.homographyRmsPixels, 1e-3);
     }
-
   }
 }
 
@@ -170,39 +173,74 @@ TEST_F(Capture, EveryMalformedFolderNamesTheFile) {
     std::function<void(const fs::path&, nlohmann::json&)> mutate;
   };
   const std::vector<Case> cases = {
-      {"missing image", firstImage, [&](const fs::path& d, nlohmann::json&) { fs::remove(d / firstImage); }},
-      {"unreadable image", firstImage, [&](const fs::path& d, nlohmann::json&) { std::ofstream(d / firstImage) << "garbage"; }},
-      {"wrong size", firstImage, [&](const fs::path& d, nlohmann::json&) { writePng(d / firstImage, Image(7, 5, 3, 0.5f)); }},
+      {"missing image", firstImage,
+       [&](const fs::path& d, nlohmann::json&) { fs::remove(d / firstImage); }},
+      {"unreadable image", firstImage,
+       [&](const fs::path& d, nlohmann::json&) { std::ofstream(d / firstImage) << "garbage"; }},
+      {"wrong size", firstImage,
+       [&](const fs::path& d, nlohmann::json&) { writePng(d / firstImage, Image(7, 5, 3, 0.5f)); }},
       {"16-bit for a recovered response", firstImage,
-       [&](const fs::path& d, nlohmann::json&) { writePng(d / firstImage, Image(20, 20, 3, 0.5f), {.bitDepth = 16}); }},
-      {"exposure time missing", "images[0].exposures[0].time", [](const fs::path&, nlohmann::json& j) { j["images"][0]["exposures"][0].erase("time"); }},
-      {"negative time", "images[0].exposures[0].time", [](const fs::path&, nlohmann::json& j) { j["images"][0]["exposures"][0]["time"] = -1; }},
-      {"view missing", "has no negative slide", [](const fs::path&, nlohmann::json& j) { j["images"].erase(1); }},
-      {"duplicate slide", "second", [](const fs::path&, nlohmann::json& j) { j["images"][1]["slide"] = "positive"; }},
-      {"view outside the grid", "images[0].view[0]", [](const fs::path&, nlohmann::json& j) { j["images"][0]["view"] = {7, 0}; }},
-      {"grid too small", "images[", [](const fs::path&, nlohmann::json& j) { j["geometry"]["views"] = {3, 3}; }},
-      {"one exposure for debevec", "images[0].exposures", [](const fs::path&, nlohmann::json& j) { j["images"][0]["exposures"].erase(1); }},
-      {"no dark frame", "no dark frame", [](const fs::path&, nlohmann::json& j) { j["darkFrames"].erase(0); }},
-      {"unknown key", "geometry.colour", [](const fs::path&, nlohmann::json& j) { j["geometry"]["colour"] = 1; }},
-      {"length without unit", "geometry.gap", [](const fs::path&, nlohmann::json& j) { j["geometry"]["gap"] = "20"; }},
+       [&](const fs::path& d, nlohmann::json&) {
+         writePng(d / firstImage, Image(20, 20, 3, 0.5f), {.bitDepth = 16});
+       }},
+      {"exposure time missing", "images[0].exposures[0].time",
+       [](const fs::path&, nlohmann::json& j) { j["images"][0]["exposures"][0].erase("time"); }},
+      {"negative time", "images[0].exposures[0].time",
+       [](const fs::path&, nlohmann::json& j) { j["images"][0]["exposures"][0]["time"] = -1; }},
+      {"view missing", "has no negative slide",
+       [](const fs::path&, nlohmann::json& j) { j["images"].erase(1); }},
+      {"duplicate slide", "second",
+       [](const fs::path&, nlohmann::json& j) { j["images"][1]["slide"] = "positive"; }},
+      {"view outside the grid", "images[0].view[0]",
+       [](const fs::path&, nlohmann::json& j) {
+         j["images"][0]["view"] = {7, 0};
+       }},
+      {"grid too small", "images[",
+       [](const fs::path&, nlohmann::json& j) {
+         j["geometry"]["views"] = {3, 3};
+       }},
+      {"one exposure for debevec", "images[0].exposures",
+       [](const fs::path&, nlohmann::json& j) { j["images"][0]["exposures"].erase(1); }},
+      {"no dark frame", "no dark frame",
+       [](const fs::path&, nlohmann::json& j) { j["darkFrames"].erase(0); }},
+      {"unknown key", "geometry.colour",
+       [](const fs::path&, nlohmann::json& j) { j["geometry"]["colour"] = 1; }},
+      {"length without unit", "geometry.gap",
+       [](const fs::path&, nlohmann::json& j) { j["geometry"]["gap"] = "20"; }},
       {"bad setup", "setup", [](const fs::path&, nlohmann::json& j) { j["setup"] = "C"; }},
       {"no slides", "slides", [](const fs::path&, nlohmann::json& j) { j.erase("slides"); }},
-      {"bad response", "camera.response", [](const fs::path&, nlohmann::json& j) { j["camera"]["response"] = "magic"; }},
-      {"B without intrinsics", "camera.intrinsics", [](const fs::path&, nlohmann::json& j) { j["setup"] = "B"; j["screen"] = {{"albedo", 0.8}}; }},
-      {"non-integer window shift", "not an integer", [](const fs::path&, nlohmann::json& j) { j["geometry"]["resolution"] = {21, 20}; }},
-      {"window larger than the screen", "does not fit", [](const fs::path&, nlohmann::json& j) {
+      {"bad response", "camera.response",
+       [](const fs::path&, nlohmann::json& j) { j["camera"]["response"] = "magic"; }},
+      {"B without intrinsics", "camera.intrinsics",
+       [](const fs::path&, nlohmann::json& j) {
+         j["setup"] = "B";
+         j["screen"] = {{"albedo", 0.8}};
+       }},
+      {"non-integer window shift", "not an integer",
+       [](const fs::path&, nlohmann::json& j) {
+         j["geometry"]["resolution"] = {21, 20};
+       }},
+      {"window larger than the screen", "does not fit",
+       [](const fs::path&, nlohmann::json& j) {
          j["setup"] = "B";
          j["camera"]["intrinsics"] = {{"focalLength", 100}, {"principalPoint", {10, 10}}};
          j["camera"]["screenCorners"] = {{0, 20}, {20, 20}, {20, 0}, {0, 0}};
          j["screen"] = {{"albedo", 0.8}, {"size", {"5mm", "5mm"}}};
        }},
-      {"invalid JSON", "capture.json", [](const fs::path& d, nlohmann::json&) { std::ofstream(d / "capture.json") << "{ nope"; }},
-      {"an absurd distance", "geometry.distance", [](const fs::path&, nlohmann::json& j) { j["geometry"]["distance"] = "1e7m"; }},
-      {"an absurd gap", "geometry.gap", [](const fs::path&, nlohmann::json& j) { j["geometry"]["gap"] = "1e9m"; }},
+      {"invalid JSON", "capture.json",
+       [](const fs::path& d, nlohmann::json&) { std::ofstream(d / "capture.json") << "{ nope"; }},
+      {"an absurd distance", "geometry.distance",
+       [](const fs::path&, nlohmann::json& j) { j["geometry"]["distance"] = "1e7m"; }},
+      {"an absurd gap", "geometry.gap",
+       [](const fs::path&, nlohmann::json& j) { j["geometry"]["gap"] = "1e9m"; }},
       {"responseCurve is the capture.json", "camera.responseCurve",
        [](const fs::path&, nlohmann::json& j) { j["camera"]["responseCurve"] = "capture.json"; }},
-      {"responseCurve that does not rise", "camera.responseCurve", [](const fs::path& d, nlohmann::json& j) {
-         nlohmann::json curve = {{"format", "luxfield-response"}, {"version", 1}, {"method", "debevec"}, {"levels", 256}};
+      {"responseCurve that does not rise", "camera.responseCurve",
+       [](const fs::path& d, nlohmann::json& j) {
+         nlohmann::json curve = {{"format", "luxfield-response"},
+                                 {"version", 1},
+                                 {"method", "debevec"},
+                                 {"levels", 256}};
          curve["linear"] = nlohmann::json::array();
          for (int z = 0; z < 256; ++z) curve["linear"].push_back({1.0, 1.0, 1.0});
          std::ofstream(d / "flat.json") << curve.dump();
@@ -227,10 +265,15 @@ TEST_F(Capture, EveryMalformedFolderNamesTheFile) {
       EXPECT_NE(msg.find(c.expect), std::string::npos) << msg;
       // The file and key once ("capture.json: geometry.gap: capture.json: geometry.gap: ...").
       const size_t first = msg.find("capture.json:");
-      EXPECT_TRUE(first == std::string::npos || msg.find("capture.json:", first + 1) == std::string::npos) << msg;
-      EXPECT_NE(msg.find(c.name == "wrong size" || c.name.find("image") != std::string::npos || c.name.find("16") != std::string::npos
-                             ? firstImage.substr(6) : std::string("capture.json")),
-                std::string::npos) << msg;
+      EXPECT_TRUE(first == std::string::npos ||
+                  msg.find("capture.json:", first + 1) == std::string::npos)
+          << msg;
+      EXPECT_NE(msg.find(c.name == "wrong size" || c.name.find("image") != std::string::npos ||
+                                 c.name.find("16") != std::string::npos
+                             ? firstImage.substr(6)
+                             : std::string("capture.json")),
+                std::string::npos)
+          << msg;
     }
   }
   EXPECT_THROW(readCapture(root / "nothing-here"), Error);
@@ -260,22 +303,33 @@ TEST_F(Capture, CheckReportsWhatProcessRefusesInSetupB) {
   };
   const std::vector<Case> cases = {
       {"collinear corners", "camera.screenCorners",
-       [&](nlohmann::json& j) { corners(j, {{10, 10}, {50, 50}, {90, 90}, {110, 110}}); }},
+       [&](nlohmann::json& j) {
+         corners(j, {{10, 10}, {50, 50}, {90, 90}, {110, 110}});
+       }},
       {"a repeated corner", "camera.screenCorners",
-       [&](nlohmann::json& j) { corners(j, {{10, 110}, {10, 110}, {110, 10}, {10, 10}}); }},
-      {"collinear reference points", "camera.referencePoints", [](nlohmann::json& j) {
+       [&](nlohmann::json& j) {
+         corners(j, {{10, 110}, {10, 110}, {110, 10}, {10, 10}});
+       }},
+      {"collinear reference points", "camera.referencePoints",
+       [](nlohmann::json& j) {
          j["camera"].erase("screenCorners");
          j["camera"]["referencePoints"] = nlohmann::json::array();
          for (int i = 0; i < 5; ++i)
-           j["camera"]["referencePoints"].push_back({{"image", {10 + 20 * i, 10 + 20 * i}},
-                                                     {"screen", {fmt::format("{}mm", 2 * i), fmt::format("{}mm", 2 * i)}}});
+           j["camera"]["referencePoints"].push_back(
+               {{"image", {10 + 20 * i, 10 + 20 * i}},
+                {"screen", {fmt::format("{}mm", 2 * i), fmt::format("{}mm", 2 * i)}}});
        }},
       {"the window beyond the image", "outside the",
-       [&](nlohmann::json& j) { corners(j, {{-400, 520}, {520, 520}, {520, -400}, {-400, -400}}); }},
-      {"a distortion that folds the image", "distortion", [](nlohmann::json& j) { j["camera"]["intrinsics"]["k1"] = -1e5; }},
-      {"a distortion that folds outside the points", "camera.intrinsics", [](nlohmann::json& j) {
-         // The model r (1 + k1 r^2) folds at r = 1 / sqrt(-3 k1), whose image is 2/3 of that: put it between the
-         // farthest reference point (0.08820 focal lengths from the principal point) and the image's corner (0.08891).
+       [&](nlohmann::json& j) {
+         corners(j, {{-400, 520}, {520, 520}, {520, -400}, {-400, -400}});
+       }},
+      {"a distortion that folds the image", "distortion",
+       [](nlohmann::json& j) { j["camera"]["intrinsics"]["k1"] = -1e5; }},
+      {"a distortion that folds outside the points", "camera.intrinsics",
+       [](nlohmann::json& j) {
+         // The model r (1 + k1 r^2) folds at r = 1 / sqrt(-3 k1), whose image is 2/3 of that: put
+         // it between the farthest reference point (0.08820 focal lengths from the principal point)
+         // and the image's corner (0.08891).
          const double fold = 1.5 * 0.08855;
          j["camera"]["intrinsics"]["k1"] = -1 / (3 * fold * fold);
          j["camera"]["intrinsics"]["k2"] = 0;
@@ -295,7 +349,8 @@ TEST_F(Capture, CheckReportsWhatProcessRefusesInSetupB) {
     } catch (const Error& e) {
       refused = e.what();
     }
-    EXPECT_NE(refused.find(c.expect), std::string::npos) << (refused.empty() ? "process accepted" : refused);
+    EXPECT_NE(refused.find(c.expect), std::string::npos)
+        << (refused.empty() ? "process accepted" : refused);
     const CaptureCheck r = checkCapture(dir, {.pixels = false});
     ASSERT_FALSE(r.ok()) << "check passed what process refuses: " << refused;
     EXPECT_NE(r.errors.front().line().find(c.expect), std::string::npos) << r.errors.front().line();
@@ -337,20 +392,32 @@ TEST_F(Capture, CheckPassesAGoodFolderAndFindsWhatIsWrong) {
   };
   const std::vector<Case> cases = {
       {"another print's scale factors", "does not belong to", true,
-       [](nlohmann::json& j) { j["slides"]["scalePositive"] = 1.6507; j["slides"]["scaleNegative"] = 0.6507; }},
-      {"another print resolution", "slides.scale", true, [](nlohmann::json& j) { j["slides"]["dpi"] = 30; }},
+       [](nlohmann::json& j) {
+         j["slides"]["scalePositive"] = 1.6507;
+         j["slides"]["scaleNegative"] = 0.6507;
+       }},
+      {"another print resolution", "slides.scale", true,
+       [](nlohmann::json& j) { j["slides"]["dpi"] = 30; }},
       {"scale factors rounded", "slides.scalePositive", false,
-       [](nlohmann::json& j) { j["slides"]["scalePositive"] = j["slides"]["scalePositive"].get<double>() * 1.004; }},
+       [](nlohmann::json& j) {
+         j["slides"]["scalePositive"] = j["slides"]["scalePositive"].get<double>() * 1.004;
+       }},
       {"the same exposure twice", "the same exposure twice", true,
-       [](nlohmann::json& j) { j["images"][0]["exposures"][1]["time"] = j["images"][0]["exposures"][0]["time"]; }},
+       [](nlohmann::json& j) {
+         j["images"][0]["exposures"][1]["time"] = j["images"][0]["exposures"][0]["time"];
+       }},
       {"one image for two exposures", "used twice", true,
-       [](nlohmann::json& j) { j["images"][1]["exposures"][0]["file"] = j["images"][0]["exposures"][0]["file"]; }},
-      {"a gap of 5 stops", "stops", false, [](nlohmann::json& j) {
+       [](nlohmann::json& j) {
+         j["images"][1]["exposures"][0]["file"] = j["images"][0]["exposures"][0]["file"];
+       }},
+      {"a gap of 5 stops", "stops", false,
+       [](nlohmann::json& j) {
          const double t = j["images"][0]["exposures"][2]["time"].get<double>();
          j["images"][0]["exposures"][2]["time"] = t * 8;  // 2 + 3 stops above the middle one
          j["darkFrames"].push_back({{"file", j["darkFrames"][0]["file"]}, {"time", t * 8}});
        }},
-      {"unknown key (readCapture's errors)", "geometry.colour", true, [](nlohmann::json& j) { j["geometry"]["colour"] = 1; }},
+      {"unknown key (readCapture's errors)", "geometry.colour", true,
+       [](nlohmann::json& j) { j["geometry"]["colour"] = 1; }},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
@@ -370,7 +437,6 @@ TEST_F(Capture, CheckPassesAGoodFolderAndFindsWhatIsWrong) {
   // Nothing in the folder changed.
   EXPECT_EQ(nlohmann::json::parse(readTextFile(good / "capture.json")), original);
 }
-
 
 // An interrupted processing, resumed, gives the same light field file, byte for byte,
 // as an uninterrupted one; a damaged or stale part is processed again.
@@ -397,7 +463,8 @@ TEST_F(Capture, AnInterruptedProcessingResumedGivesTheSameBytes) {
     EXPECT_THROW((void)processCapture(capture, o), Interrupted);
     o.stopAfter = 0;
     size_t parts = 0;
-    for (const auto& e : fs::directory_iterator(*o.workDir)) parts += e.path().extension() == ".part";
+    for (const auto& e : fs::directory_iterator(*o.workDir))
+      parts += e.path().extension() == ".part";
     EXPECT_GE(parts, capture.shots.size() / 2);
     ASSERT_LT(parts, capture.shots.size());
     // One part damaged: its checksum fails and it is processed again.
@@ -432,8 +499,9 @@ TEST_F(Capture, ABlackLevelCaptureWithAKnownGainComesBackWithinOnePercentFlux) {
     bool noise;
     int camera;
   };
-  for (const Case& c : {Case{Setup::A, "tiff16", 2048, false, 40}, Case{Setup::A, "png8", 16, true, 40},
-                        Case{Setup::B, "png8", 16, true, 240}, Case{Setup::B, "exr", 0.05, false, 240}}) {
+  for (const Case& c :
+       {Case{Setup::A, "tiff16", 2048, false, 40}, Case{Setup::A, "png8", 16, true, 40},
+        Case{Setup::B, "png8", 16, true, 240}, Case{Setup::B, "exr", 0.05, false, 240}}) {
     SCOPED_TRACE(toString(c.setup) + " " + c.format);
     const SimulationSpec spec = spanSpec(c.setup);
     const SpanLuminaire lum = spanLuminaire(c.setup);
@@ -451,12 +519,14 @@ TEST_F(Capture, ABlackLevelCaptureWithAKnownGainComesBackWithinOnePercentFlux) {
     ProcessReport rep;
     const LightField processed = processCapture(capture, {}, &rep);
     EXPECT_NEAR(processed.totalFlux()[1] / direct.totalFlux()[1], 1, 0.01);
-    EXPECT_LT(relativeL2(processed.viewData(), direct.viewData()), c.format == "png8" ? 0.04 : 0.012);
+    EXPECT_LT(relativeL2(processed.viewData(), direct.viewData()),
+              c.format == "png8" ? 0.04 : 0.012);
     // The same images read as if the camera had no black level: the pedestal stays in.
     if (!c.noise) {
       CaptureSpec without = capture;
       without.blackLevel = 0;
-      EXPECT_GT(std::abs(processCapture(without, {}).totalFlux()[1] / direct.totalFlux()[1] - 1), 0.05);
+      EXPECT_GT(std::abs(processCapture(without, {}).totalFlux()[1] / direct.totalFlux()[1] - 1),
+                0.05);
     }
   }
   // Measured: flux +0.0 % (A, 16 bit, no dark frames), +0.55 % (A, 8 bit), -0.07 % (B, 8 bit),
@@ -470,7 +540,8 @@ TEST_F(Capture, ABlackLevelCaptureWithAKnownGainComesBackWithinOnePercentFlux) {
   writeTextFileAtomic(dir / "capture.json", j.dump());
   const CaptureCheck undeclared = checkCapture(dir);
   ASSERT_EQ(undeclared.warnings.size(), 1u);
-  EXPECT_NE(undeclared.warnings[0].what.find("camera.blackLevel"), std::string::npos) << undeclared.warnings[0].what;
+  EXPECT_NE(undeclared.warnings[0].what.find("camera.blackLevel"), std::string::npos)
+      << undeclared.warnings[0].what;
   EXPECT_NEAR(undeclared.darkMedianCode, 16, 2);
   for (const double bad : {-1.0, 200.0}) {
     j["camera"]["blackLevel"] = bad;
@@ -513,8 +584,10 @@ TEST_F(Capture, CalibrateFindsTheTrueGainFromAReference) {
     EXPECT_GT(r.pixels, 100u);
     const std::string before = fileBytes(dir / "capture" / "capture.json");
     writeCalibratedCapture(capture, ref, r, dir / "calibrated");
-    EXPECT_EQ(fileBytes(dir / "capture" / "capture.json"), before);  // the capture folder is only read
-    EXPECT_THROW(writeCalibratedCapture(capture, ref, r, dir / "calibrated"), Error);  // not overwritten
+    EXPECT_EQ(fileBytes(dir / "capture" / "capture.json"),
+              before);  // the capture folder is only read
+    EXPECT_THROW(writeCalibratedCapture(capture, ref, r, dir / "calibrated"),
+                 Error);  // not overwritten
     EXPECT_THROW(writeCalibratedCapture(capture, ref, r, dir / "capture"), Error);
     const CaptureSpec calibrated = readCapture(dir / "calibrated");
     EXPECT_EQ(calibrated.gain, r.gain);
@@ -548,7 +621,8 @@ TEST_F(Capture, CalibrateRefusesAReferenceThatCannotGiveAGain) {
   j["camera"].erase("gain");
   writeTextFileAtomic(root / "capture" / "capture.json", j.dump(1));
   const CaptureSpec capture = readCapture(root / "capture");
-  const nlohmann::json original = nlohmann::json::parse(readTextFile(cam.referenceDir / "reference.json"));
+  const nlohmann::json original =
+      nlohmann::json::parse(readTextFile(cam.referenceDir / "reference.json"));
   ASSERT_TRUE(original.contains("darkFrames"));
   ASSERT_NO_THROW(calibrateCapture(capture, readReference(cam.referenceDir, capture)));
   struct Case {
@@ -556,13 +630,18 @@ TEST_F(Capture, CalibrateRefusesAReferenceThatCannotGiveAGain) {
     std::function<void(const fs::path&, nlohmann::json&)> mutate;
   };
   const std::vector<Case> cases = {
-      {"one exposure three times", "exposures: the same exposure twice", [](const fs::path&, nlohmann::json& r) {
+      {"one exposure three times", "exposures: the same exposure twice",
+       [](const fs::path&, nlohmann::json& r) {
          for (auto& e : r["exposures"]) e["time"] = r["exposures"][0]["time"];
        }},
-      {"an irradiance of 1e-300", "irradiance: must be between", [](const fs::path&, nlohmann::json& r) { r["irradiance"] = 1e-300; }},
-      {"an irradiance of 1e300", "irradiance: must be between", [](const fs::path&, nlohmann::json& r) { r["irradiance"] = 1e300; }},
-      {"dark frames brighter than the exposures", "dark frames", [](const fs::path& d, nlohmann::json& r) {
-         for (const auto& f : r["darkFrames"]) writePng(d / f["file"].get<std::string>(), Image(40, 40, 3, 0.9f));
+      {"an irradiance of 1e-300", "irradiance: must be between",
+       [](const fs::path&, nlohmann::json& r) { r["irradiance"] = 1e-300; }},
+      {"an irradiance of 1e300", "irradiance: must be between",
+       [](const fs::path&, nlohmann::json& r) { r["irradiance"] = 1e300; }},
+      {"dark frames brighter than the exposures", "dark frames",
+       [](const fs::path& d, nlohmann::json& r) {
+         for (const auto& f : r["darkFrames"])
+           writePng(d / f["file"].get<std::string>(), Image(40, 40, 3, 0.9f));
        }},
   };
   for (const Case& c : cases) {
@@ -590,7 +669,8 @@ TEST_F(Capture, CalibrateRefusesAReferenceThatCannotGiveAGain) {
       (void)readCapture(root / "capture");
       ADD_FAILURE() << "accepted camera.gain " << gain;
     } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("camera.gain: must be between"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("camera.gain: must be between"), std::string::npos)
+          << e.what();
     }
   }
 }

@@ -1,9 +1,9 @@
 // The CLI as a user meets it: the documented outputs, and bad arguments that must fail with
 // one clear line, a non-zero exit and no output files.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <array>
 #include <cstdio>
@@ -25,7 +25,8 @@ struct Result {
 };
 
 Result run(const std::string& args) {
-  const fs::path errFile = fs::temp_directory_path() / ("luxfield_cli_err_" + std::to_string(::getpid()));
+  const fs::path errFile =
+      fs::temp_directory_path() / ("luxfield_cli_err_" + std::to_string(::getpid()));
   const std::string cmd = std::string(LUXFIELD_BIN) + " " + args + " 2>" + errFile.string();
   Result r;
   FILE* pipe = ::popen(cmd.c_str(), "r");
@@ -109,7 +110,8 @@ TEST_F(Cli, BasisPlotWritesSvgAndPng) {
 }
 
 TEST_F(Cli, FiltersWritesTheSlidesAndJson) {
-  const Result r = run("filters --basis bellq --dual-width 30mm --dpi 1016 --out " + (dir / "f").string());
+  const Result r =
+      run("filters --basis bellq --dual-width 30mm --dpi 1016 --out " + (dir / "f").string());
   ASSERT_EQ(r.status, 0) << r.err;
   for (const char* f : {"dual_positive.png", "dual_negative.png", "filters.json"})
     EXPECT_TRUE(fs::exists(dir / "f" / f)) << f;
@@ -132,7 +134,8 @@ TEST_F(Cli, BadArgumentsFailCleanlyAndWriteNothing) {
   expectOneLineError(run("basis bellq --dual-criterion prettiest"), "prettiest");
   expectOneLineError(run("basis bellq --plot " + (dir / "p.jpg").string()), "p.jpg");
   EXPECT_NE(run("frobnicate").status, 0);
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // only "file"
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()),
+            1);  // only "file"
 }
 
 TEST_F(Cli, QuietPrintsNothing) {
@@ -161,18 +164,23 @@ TEST_F(Cli, SynthInfoProjectPipeline) {
   EXPECT_EQ(run("info " + lf).status, 0);
   for (const char* ext : {"exr", "pfm", "png"}) {
     const std::string out = (dir / (std::string("p.") + ext)).string();
-    const Result p = run("project " + lf + " --distance 750mm --size 0.2mx0.1m --res 32x16 --out " + out);
+    const Result p =
+        run("project " + lf + " --distance 750mm --size 0.2mx0.1m --res 32x16 --out " + out);
     ASSERT_EQ(p.status, 0) << p.err;
     EXPECT_TRUE(fs::exists(out));
   }
-  EXPECT_EQ(run("project " + lf + " --method approx --distance 300mm --size 0.1mx0.1m --res 8x8 --out " +
-                (dir / "a.exr").string()).status, 0);
+  EXPECT_EQ(
+      run("project " + lf + " --method approx --distance 300mm --size 0.1mx0.1m --res 8x8 --out " +
+          (dir / "a.exr").string())
+          .status,
+      0);
 }
 
 TEST_F(Cli, LightFieldCommandsRejectBadInput) {
   const std::string lf = (dir / "beam.lf.exr").string();
   ASSERT_EQ(run("synth --views 3x3 --window 12x12 --out " + lf).status, 0);
-  expectOneLineError(run("synth --spacing 1mm --pitch 0.3mm --out " + (dir / "x.exr").string()), "not an integer");
+  expectOneLineError(run("synth --spacing 1mm --pitch 0.3mm --out " + (dir / "x.exr").string()),
+                     "not an integer");
   expectOneLineError(run("info " + (dir / "nope.exr").string()), "nope.exr");
   std::ofstream(dir / "junk.exr") << "junk";
   expectOneLineError(run("info " + (dir / "junk.exr").string()), "junk.exr");
@@ -198,25 +206,39 @@ TEST_F(Cli, LuminairesAreListed) {
 
 TEST_F(Cli, GroundTruthProjectionOfLuminaireModels) {
   const std::string out = (dir / "gt.exr").string();
-  const Result r = run("project --luminaire slide-projector --focus 1m --distance 1m --size 0.6mx0.4m "
-                       "--res 24x16 --out " + out);
+  const Result r =
+      run("project --luminaire slide-projector --focus 1m --distance 1m --size 0.6mx0.4m "
+          "--res 24x16 --out " +
+          out);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("estimated relative RMSE"), std::string::npos) << r.out;
   EXPECT_TRUE(fs::exists(out));
-  EXPECT_EQ(run("project --luminaire bike-light --ground-truth backward --max-samples 256 --distance 750mm "
-                "--size 1mx1m --res 8x8 --out " + (dir / "b.pfm").string()).status, 0);
+  EXPECT_EQ(run("project --luminaire bike-light --ground-truth backward --max-samples 256 "
+                "--distance 750mm "
+                "--size 1mx1m --res 8x8 --out " +
+                (dir / "b.pfm").string())
+                .status,
+            0);
   expectOneLineError(run("project --luminaire lantern --distance 1m --out " + out), "lantern");
-  expectOneLineError(run("project --luminaire maglite --param colour=red --distance 1m --out " + out), "colour");
-  expectOneLineError(run("project --luminaire maglite --focus-offset 30mm --distance 1m --out " + out), "filament");
+  expectOneLineError(
+      run("project --luminaire maglite --param colour=red --distance 1m --out " + out), "colour");
+  expectOneLineError(
+      run("project --luminaire maglite --focus-offset 30mm --distance 1m --out " + out),
+      "filament");
   expectOneLineError(run("project --luminaire maglite --distance 0m --out " + out), "--distance");
-  expectOneLineError(run("project --luminaire maglite --ground-truth sideways --distance 1m --out " + out), "sideways");
-  expectOneLineError(run("project " + out + " --luminaire maglite --distance 1m --out " + out), "either");
+  expectOneLineError(
+      run("project --luminaire maglite --ground-truth sideways --distance 1m --out " + out),
+      "sideways");
+  expectOneLineError(run("project " + out + " --luminaire maglite --distance 1m --out " + out),
+                     "either");
 }
 
 TEST_F(Cli, SimulateAndCompare) {
   const std::string lf = (dir / "sim.lf.exr").string();
-  const Result r = run("simulate --luminaire maglite --setup A --views 3x3 --dual-width 8mm --gap 10mm "
-                       "--sensor-distance 30mm --sensor 10mmx10mm --sensor-res 20x20 --max-samples 64 --out " + lf);
+  const Result r =
+      run("simulate --luminaire maglite --setup A --views 3x3 --dual-width 8mm --gap 10mm "
+          "--sensor-distance 30mm --sensor 10mmx10mm --sensor-res 20x20 --max-samples 64 --out " +
+          lf);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("sampling error"), std::string::npos) << r.out;
   const nlohmann::json j = nlohmann::json::parse(run("info " + lf + " --json").out);
@@ -224,23 +246,33 @@ TEST_F(Cli, SimulateAndCompare) {
   EXPECT_EQ(j["provenance"]["luminaire"], "maglite");
   EXPECT_EQ(j["provenance"]["simulator"]["setup"], "A");
   // Setup B, pinhole prefilter, snapped pitch and noise.
-  const Result b = run("simulate --luminaire maglite --setup B --views 3x3 --dual-width 8mm --screen-distance 100mm "
-                       "--screen 30mmx30mm --screen-res 16x16 --snap-pitch --prefilter pinhole --basis hat --noise --median "
-                       "--max-samples 16 --out " + (dir / "b.lf.exr").string());
+  const Result b = run(
+      "simulate --luminaire maglite --setup B --views 3x3 --dual-width 8mm --screen-distance 100mm "
+      "--screen 30mmx30mm --screen-res 16x16 --snap-pitch --prefilter pinhole --basis hat --noise "
+      "--median "
+      "--max-samples 16 --out " +
+      (dir / "b.lf.exr").string());
   ASSERT_EQ(b.status, 0) << b.err;
   EXPECT_NE(b.out.find("--snap-pitch"), std::string::npos) << b.out;
   // compare: an image against itself, and against another.
   const std::string p1 = (dir / "p1.exr").string(), p2 = (dir / "p2.exr").string();
-  ASSERT_EQ(run("project " + lf + " --distance 200mm --size 0.2mx0.2m --res 16x16 --out " + p1).status, 0);
-  ASSERT_EQ(run("project " + lf + " --distance 210mm --size 0.2mx0.2m --res 16x16 --out " + p2).status, 0);
-  const nlohmann::json same = nlohmann::json::parse(run("compare " + p1 + " " + p1 + " --json").out);
+  ASSERT_EQ(
+      run("project " + lf + " --distance 200mm --size 0.2mx0.2m --res 16x16 --out " + p1).status,
+      0);
+  ASSERT_EQ(
+      run("project " + lf + " --distance 210mm --size 0.2mx0.2m --res 16x16 --out " + p2).status,
+      0);
+  const nlohmann::json same =
+      nlohmann::json::parse(run("compare " + p1 + " " + p1 + " --json").out);
   EXPECT_EQ(same["relativeRmse"], 0.0);
   EXPECT_EQ(same["maxError"], 0.0);
-  const nlohmann::json diff = nlohmann::json::parse(run("compare " + p1 + " " + p2 + " --json").out);
+  const nlohmann::json diff =
+      nlohmann::json::parse(run("compare " + p1 + " " + p2 + " --json").out);
   EXPECT_GT(diff["relativeRmse"].get<double>(), 0);
   EXPECT_TRUE(diff["psnr"].is_number());
   // --beam: only the box where B is brighter than the share of its peak; the box is reported.
-  const nlohmann::json beam = nlohmann::json::parse(run("compare " + p1 + " " + p2 + " --json --beam 0.5").out);
+  const nlohmann::json beam =
+      nlohmann::json::parse(run("compare " + p1 + " " + p2 + " --json --beam 0.5").out);
   ASSERT_TRUE(beam.contains("beam")) << beam.dump();
   const auto box = beam["beam"]["box"];
   EXPECT_LT(box[2].get<int>() - box[0].get<int>(), 16);
@@ -253,64 +285,87 @@ TEST_F(Cli, SimulateRejectsBadInput) {
   const std::string out = " --out " + (dir / "x.exr").string();
   expectOneLineError(run("simulate --luminaire maglite --setup C" + out), "--setup");
   expectOneLineError(run("simulate --luminaire maglite --prefilter lens" + out), "lens");
-  expectOneLineError(run("simulate --luminaire maglite --sensor-res 151x100" + out), "not an integer");
+  expectOneLineError(run("simulate --luminaire maglite --sensor-res 151x100" + out),
+                     "not an integer");
   expectOneLineError(run("simulate --setup A" + out), "--luminaire");
   expectOneLineError(run("simulate --luminaire maglite --median" + out), "--median");
-  expectOneLineError(run("compare " + (dir / "nope.exr").string() + " " + (dir / "nope2.exr").string()), "nope.exr");
+  expectOneLineError(
+      run("compare " + (dir / "nope.exr").string() + " " + (dir / "nope2.exr").string()),
+      "nope.exr");
   EXPECT_FALSE(fs::exists(dir / "x.exr"));
 }
 
 // A capture with a black level and a reference photographed by the same camera; the
 // gain calibrated into a new capture folder that process reads; every mistake one line.
 TEST_F(Cli, CalibrateTheGainFromAReference) {
-  const std::string cap = (dir / "cap").string(), ref = (dir / "ref").string(), cal = (dir / "cal").string();
-  const std::string sim = "simulate --luminaire maglite --setup A --views 3x3 --dual-width 8mm --sensor 12mmx12mm "
-                          "--sensor-res 12x12 --max-samples 32 --camera-res 24x24 --capture-oversample 1 ";
-  expectOneLineError(run(sim + "--write-capture " + cap + " --write-reference " + ref + " --reference-irradiance 2lx"), "--reference-irradiance");
+  const std::string cap = (dir / "cap").string(), ref = (dir / "ref").string(),
+                    cal = (dir / "cal").string();
+  const std::string sim =
+      "simulate --luminaire maglite --setup A --views 3x3 --dual-width 8mm --sensor 12mmx12mm "
+      "--sensor-res 12x12 --max-samples 32 --camera-res 24x24 --capture-oversample 1 ";
+  expectOneLineError(run(sim + "--write-capture " + cap + " --write-reference " + ref +
+                         " --reference-irradiance 2lx"),
+                     "--reference-irradiance");
   expectOneLineError(run(sim + "--write-capture " + cap + " --black-level 300"), "--black-level");
   // The camera's options without the capture they describe: an error, not ignored.
-  expectOneLineError(run(sim + "--out " + (dir / "x.lf.exr").string() + " --black-level 12"), "--write-capture");
-  expectOneLineError(run(sim + "--write-capture " + cap + " --reference-irradiance 0.002W/m^2"), "--write-reference");
+  expectOneLineError(run(sim + "--out " + (dir / "x.lf.exr").string() + " --black-level 12"),
+                     "--write-capture");
+  expectOneLineError(run(sim + "--write-capture " + cap + " --reference-irradiance 0.002W/m^2"),
+                     "--write-reference");
   EXPECT_FALSE(fs::exists(dir / "x.lf.exr"));
   EXPECT_FALSE(fs::exists(dir / "cap"));
   // Too bright for the camera's fastest shutter: said before anything is written.
-  expectOneLineError(run(sim + "--write-capture " + cap + " --write-reference " + ref + " --reference-irradiance 1e9W/m^2"), "1/8000 s");
+  expectOneLineError(run(sim + "--write-capture " + cap + " --write-reference " + ref +
+                         " --reference-irradiance 1e9W/m^2"),
+                     "1/8000 s");
   EXPECT_FALSE(fs::exists(dir / "ref" / "reference.json"));
-  const Result w = run(sim + "--black-level 12 --write-capture " + cap + " --write-reference " + ref + " --reference-irradiance 0.002W/m^2");
+  const Result w = run(sim + "--black-level 12 --write-capture " + cap + " --write-reference " +
+                       ref + " --reference-irradiance 0.002W/m^2");
   ASSERT_EQ(w.status, 0) << w.err;
   EXPECT_TRUE(fs::exists(dir / "ref" / "reference.json"));
-  const nlohmann::json original = nlohmann::json::parse(luxfield::readTextFile(dir / "cap" / "capture.json"));
+  const nlohmann::json original =
+      nlohmann::json::parse(luxfield::readTextFile(dir / "cap" / "capture.json"));
   EXPECT_EQ(original["camera"]["blackLevel"], 12);
-  const nlohmann::json rj = nlohmann::json::parse(luxfield::readTextFile(dir / "ref" / "reference.json"));
+  const nlohmann::json rj =
+      nlohmann::json::parse(luxfield::readTextFile(dir / "ref" / "reference.json"));
   EXPECT_EQ(rj["irradiance"], 0.002);
   const Result c = run("calibrate " + cap + " --reference " + ref + " --out " + cal + " --json");
   ASSERT_EQ(c.status, 0) << c.err;
   const nlohmann::json cj = nlohmann::json::parse(c.out);
   EXPECT_NEAR(cj["gain"].get<double>() / original["simulated"]["gain"].get<double>(), 1, 0.01);
   EXPECT_TRUE(fs::exists(dir / "cal" / "response.json"));
-  EXPECT_EQ(luxfield::readTextFile(dir / "cap" / "capture.json"), original.dump(1) + "\n");  // only read
+  EXPECT_EQ(luxfield::readTextFile(dir / "cap" / "capture.json"),
+            original.dump(1) + "\n");  // only read
   // The new folder is a capture folder: check and process read it, with its curve.
   EXPECT_EQ(run("check " + cal).status, 0);
   const Result p = run("process " + cal + " --out " + (dir / "cal.lf.exr").string() + " --json");
   ASSERT_EQ(p.status, 0) << p.err;
   EXPECT_NE(p.out.find("camera.responseCurve"), std::string::npos) << p.out;
   // Mistakes: an existing output, a missing reference, a reference of the other setup.
-  expectOneLineError(run("calibrate " + cap + " --reference " + ref + " --out " + cal), "not an empty folder");
-  expectOneLineError(run("calibrate " + cap + " --reference " + ref + " --out " + cap), "is inside the capture folder");
-  expectOneLineError(run("calibrate " + cap + " --reference " + ref + " --out " + cap + "/sub"), "is inside the capture folder");
-  expectOneLineError(run("calibrate " + cap + " --reference " + (dir / "nope").string() + " --out " + (dir / "x").string()), "nope");
+  expectOneLineError(run("calibrate " + cap + " --reference " + ref + " --out " + cal),
+                     "not an empty folder");
+  expectOneLineError(run("calibrate " + cap + " --reference " + ref + " --out " + cap),
+                     "is inside the capture folder");
+  expectOneLineError(run("calibrate " + cap + " --reference " + ref + " --out " + cap + "/sub"),
+                     "is inside the capture folder");
+  expectOneLineError(run("calibrate " + cap + " --reference " + (dir / "nope").string() +
+                         " --out " + (dir / "x").string()),
+                     "nope");
   nlohmann::json other = rj;
   other["setup"] = "B";
   luxfield::writeTextFileAtomic(dir / "ref" / "other.json", other.dump());
-  expectOneLineError(run("calibrate " + cap + " --reference " + (dir / "ref" / "other.json").string() + " --out " + (dir / "x").string()),
+  expectOneLineError(run("calibrate " + cap + " --reference " +
+                         (dir / "ref" / "other.json").string() + " --out " + (dir / "x").string()),
                      "other.json: setup");
   EXPECT_FALSE(fs::exists(dir / "x"));
 }
 
 TEST_F(Cli, WriteCaptureThenProcess) {
   const std::string cap = (dir / "cap").string(), lf = (dir / "p.lf.exr").string();
-  const std::string sim = "simulate --luminaire maglite --setup B --views 3x3 --dual-width 8mm --screen-distance 100mm "
-                          "--screen 24mmx24mm --screen-res 12x12 --max-samples 32 --camera-res 120x120 --capture-oversample 1 ";
+  const std::string sim =
+      "simulate --luminaire maglite --setup B --views 3x3 --dual-width 8mm --screen-distance 100mm "
+      "--screen 24mmx24mm --screen-res 12x12 --max-samples 32 --camera-res 120x120 "
+      "--capture-oversample 1 ";
   const Result w = run(sim + "--write-capture " + cap);
   ASSERT_EQ(w.status, 0) << w.err;
   EXPECT_NE(w.out.find("54 images"), std::string::npos) << w.out;
@@ -329,20 +384,27 @@ TEST_F(Cli, WriteCaptureThenProcess) {
   EXPECT_EQ(cj["ok"], true);
   EXPECT_EQ(cj["images"], 54);
   EXPECT_EQ(cj["shots"].size(), 18u);
-  EXPECT_NEAR(cj["slides"]["scalePositive"].get<double>(), cj["slides"]["expectedScalePositive"].get<double>(), 1e-4);
+  EXPECT_NEAR(cj["slides"]["scalePositive"].get<double>(),
+              cj["slides"]["expectedScalePositive"].get<double>(), 1e-4);
   // Scale factors of another print (docs/CAPTURE.md's old example): refused by check and process.
   {
     const std::string wrong = (dir / "wrong").string();
     fs::copy(cap, wrong, fs::copy_options::recursive);
-    nlohmann::json j = nlohmann::json::parse(luxfield::readTextFile(fs::path(wrong) / "capture.json"));
+    nlohmann::json j =
+        nlohmann::json::parse(luxfield::readTextFile(fs::path(wrong) / "capture.json"));
     j["slides"]["scalePositive"] = 1.6507;
     j["slides"]["scaleNegative"] = 0.6507;
     luxfield::writeTextFileAtomic(fs::path(wrong) / "capture.json", j.dump(1));
     const Result bad = run("check " + wrong);
     EXPECT_EQ(bad.status, 1);
-    EXPECT_NE(bad.out.find("slides.scalePositive: 1.6507 does not belong to the bellq dual"), std::string::npos) << bad.out;
-    expectOneLineError(run("process " + wrong + " --out " + (dir / "w.lf.exr").string()), "slides.scalePositive");
-    expectOneLineError(run("process " + wrong + " --accept-warnings --out " + (dir / "w.lf.exr").string()), "slides.scalePositive");
+    EXPECT_NE(bad.out.find("slides.scalePositive: 1.6507 does not belong to the bellq dual"),
+              std::string::npos)
+        << bad.out;
+    expectOneLineError(run("process " + wrong + " --out " + (dir / "w.lf.exr").string()),
+                       "slides.scalePositive");
+    expectOneLineError(
+        run("process " + wrong + " --accept-warnings --out " + (dir / "w.lf.exr").string()),
+        "slides.scalePositive");
     EXPECT_FALSE(fs::exists(dir / "w.lf.exr"));
   }
   const Result p = run("process " + cap + " --out " + lf + " --json");
@@ -360,16 +422,18 @@ TEST_F(Cli, WriteCaptureThenProcess) {
     expectOneLineError(run("process " + cap + " --stop-after 7 --out " + r), "--resume");
     EXPECT_TRUE(fs::exists(r + ".work"));
     EXPECT_FALSE(fs::exists(r));
-    expectOneLineError(run("process " + cap + " --out " + r), "holds");  // nothing thrown away by accident
-    std::ofstream(r + ".work/notes.txt") << "a user's file";  // removing the finished folder keeps it
+    expectOneLineError(run("process " + cap + " --out " + r),
+                       "holds");  // nothing thrown away by accident
+    std::ofstream(r + ".work/notes.txt")
+        << "a user's file";  // removing the finished folder keeps it
     const Result resumed = run("process " + cap + " --resume --json --out " + r);
     ASSERT_EQ(resumed.status, 0) << resumed.err;
     EXPECT_GE(nlohmann::json::parse(resumed.out)["resumed"].get<int>(), 7);
     EXPECT_TRUE(fs::exists(r + ".work/notes.txt"));
     EXPECT_EQ(std::distance(fs::directory_iterator(r + ".work"), fs::directory_iterator()), 1);
     fs::remove_all(r + ".work");
-    // A run refused before any work (a half-pixel window shift) leaves no work folder behind, so the
-    // corrected command needs no --resume.
+    // A run refused before any work (a half-pixel window shift) leaves no work folder behind, so
+    // the corrected command needs no --resume.
     const std::string h = (dir / "h.lf.exr").string();
     expectOneLineError(run("process " + cap + " --resolution 7x7 --out " + h), "not an integer");
     EXPECT_FALSE(fs::exists(h + ".work"));
@@ -392,7 +456,8 @@ TEST_F(Cli, WriteCaptureThenProcess) {
 TEST_F(Cli, DemoNeverReplacesAFolderItDidNotWrite) {
   fs::create_directories(dir / "out" / "capture");
   std::ofstream(dir / "out" / "capture" / "mine.txt") << "a user's file";
-  expectOneLineError(run("demo --quick --out " + (dir / "out").string()), "not a capture the demo wrote");
+  expectOneLineError(run("demo --quick --out " + (dir / "out").string()),
+                     "not a capture the demo wrote");
   EXPECT_TRUE(fs::exists(dir / "out" / "capture" / "mine.txt"));
   EXPECT_FALSE(fs::exists(dir / "out" / "report.html"));
 }
@@ -421,11 +486,14 @@ TEST_F(Cli, RaysIesAndTheirInfo) {
   const std::string again = (dir / "again.tm25").string();
   ASSERT_EQ(run("--quiet rays " + lf + " --count 5000 --seed 2 --out " + again).status, 0);
   std::ifstream a(rays, std::ios::binary), b(again, std::ios::binary);
-  std::string sa((std::istreambuf_iterator<char>(a)), {}), sb((std::istreambuf_iterator<char>(b)), {});
+  std::string sa((std::istreambuf_iterator<char>(a)), {}),
+      sb((std::istreambuf_iterator<char>(b)), {});
   ASSERT_EQ(sa.size(), sb.size());
-  EXPECT_EQ(sa.substr(0, 28) + sa.substr(56), sb.substr(0, 28) + sb.substr(56));  // all but the date (bytes 28-55)
+  EXPECT_EQ(sa.substr(0, 28) + sa.substr(56),
+            sb.substr(0, 28) + sb.substr(56));  // all but the date (bytes 28-55)
   const std::string ies = (dir / "beam.ies").string();
-  const Result ri2 = run("ies " + lf + " --resolution 1deg --rays 400000 --luminous-flux 250lm --out " + ies);
+  const Result ri2 =
+      run("ies " + lf + " --resolution 1deg --rays 400000 --luminous-flux 250lm --out " + ies);
   ASSERT_EQ(ri2.status, 0) << ri2.err;
   const Result ii = run("info " + ies + " --json");
   ASSERT_EQ(ii.status, 0) << ii.err;
@@ -433,7 +501,10 @@ TEST_F(Cli, RaysIesAndTheirInfo) {
   EXPECT_NEAR(k["zonalLumens"].get<double>(), 250, 2.5);
   EXPECT_EQ(k["type"], "C");
   // The far field projects like any source.
-  ASSERT_EQ(run("project " + ies + " --distance 1m --size 0.5mx0.5m --res 16x16 --out " + (dir / "ies.exr").string()).status, 0);
+  ASSERT_EQ(run("project " + ies + " --distance 1m --size 0.5mx0.5m --res 16x16 --out " +
+                (dir / "ies.exr").string())
+                .status,
+            0);
   EXPECT_TRUE(fs::exists(dir / "ies.exr"));
 }
 
@@ -441,20 +512,28 @@ TEST_F(Cli, RaysAndIesRejectBadInput) {
   const std::string lf = (dir / "beam.lf.exr").string();
   ASSERT_EQ(run("synth --views 3x3 --window 12x12 --out " + lf).status, 0);
   expectOneLineError(run("rays " + lf + " --count 10 --out " + (dir / "r.txt").string()), "r.txt");
-  expectOneLineError(run("rays " + lf + " --count 0 --out " + (dir / "r.tm25").string()), "--count");
-  expectOneLineError(run("rays " + lf + " --lookup fast --out " + (dir / "r.tm25").string()), "fast");
-  expectOneLineError(run("rays " + lf + " --layout rows --out " + (dir / "r.tm25").string()), "--layout: unknown table layout 'rows'");
-  expectOneLineError(run("rays " + lf + " --storage int8 --out " + (dir / "r.tm25").string()), "--storage: unknown storage 'int8'");
-  expectOneLineError(run("ies " + lf + " --resolution 7deg --out " + (dir / "l.ies").string()), "divide 90");
-  expectOneLineError(run("ies " + lf + " --resolution 1 --out " + (dir / "l.ies").string()), "unit");
-  expectOneLineError(run("ies " + lf + " --luminous-flux 250W --out " + (dir / "l.ies").string()), "lm");
+  expectOneLineError(run("rays " + lf + " --count 0 --out " + (dir / "r.tm25").string()),
+                     "--count");
+  expectOneLineError(run("rays " + lf + " --lookup fast --out " + (dir / "r.tm25").string()),
+                     "fast");
+  expectOneLineError(run("rays " + lf + " --layout rows --out " + (dir / "r.tm25").string()),
+                     "--layout: unknown table layout 'rows'");
+  expectOneLineError(run("rays " + lf + " --storage int8 --out " + (dir / "r.tm25").string()),
+                     "--storage: unknown storage 'int8'");
+  expectOneLineError(run("ies " + lf + " --resolution 7deg --out " + (dir / "l.ies").string()),
+                     "divide 90");
+  expectOneLineError(run("ies " + lf + " --resolution 1 --out " + (dir / "l.ies").string()),
+                     "unit");
+  expectOneLineError(run("ies " + lf + " --luminous-flux 250W --out " + (dir / "l.ies").string()),
+                     "lm");
   std::ofstream(dir / "bad.tm25") << "TM25 not really";
   expectOneLineError(run("info " + (dir / "bad.tm25").string()), "bad.tm25");
   std::ofstream(dir / "bad.ies") << "IESNA:LM-63-2002\n[TEST] x\n";
   expectOneLineError(run("info " + (dir / "bad.ies").string()), "bad.ies");
   // A damaged cached table is an error naming it, and the light field is untouched.
   std::ofstream(lf + ".sampler") << "junk";
-  expectOneLineError(run("rays " + lf + " --count 10 --out " + (dir / "r.tm25").string()), ".sampler");
+  expectOneLineError(run("rays " + lf + " --count 10 --out " + (dir / "r.tm25").string()),
+                     ".sampler");
   EXPECT_FALSE(fs::exists(dir / "r.tm25"));
   EXPECT_FALSE(fs::exists(dir / "l.ies"));
 }
@@ -469,16 +548,25 @@ TEST_F(Cli, RenderWritesExrAndPngAndRejectsBadScenes) {
     "lights": [{"type": "lightfield", "file": "beam.lf.exr"}]
   })";
   const std::string out = (dir / "img.exr").string();
-  const Result r = run("render " + (dir / "screen.json").string() + " --integrator path --spp 4 --seed 2 --out " + out);
+  const Result r = run("render " + (dir / "screen.json").string() +
+                       " --integrator path --spp 4 --seed 2 --out " + out);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(out));
   EXPECT_TRUE(fs::exists(dir / "img.png"));
-  std::ofstream(dir / "bad.json") << R"({"camera": {"eye": [0, 0, 0], "target": [0, 0, 1]}, "shapes": [], "lights": []})";
-  expectOneLineError(run("render " + (dir / "bad.json").string() + " --out " + (dir / "b.exr").string()), "bad.json: shapes");
-  expectOneLineError(run("render " + (dir / "nope.json").string() + " --out " + (dir / "b.exr").string()), "nope.json");
-  expectOneLineError(run("render " + (dir / "screen.json").string() + " --integrator photon --out " + (dir / "b.exr").string()),
+  std::ofstream(dir / "bad.json")
+      << R"({"camera": {"eye": [0, 0, 0], "target": [0, 0, 1]}, "shapes": [], "lights": []})";
+  expectOneLineError(
+      run("render " + (dir / "bad.json").string() + " --out " + (dir / "b.exr").string()),
+      "bad.json: shapes");
+  expectOneLineError(
+      run("render " + (dir / "nope.json").string() + " --out " + (dir / "b.exr").string()),
+      "nope.json");
+  expectOneLineError(run("render " + (dir / "screen.json").string() +
+                         " --integrator photon --out " + (dir / "b.exr").string()),
                      "photon");
-  expectOneLineError(run("render " + (dir / "screen.json").string() + " --out " + (dir / "b.png").string()), "b.png");
+  expectOneLineError(
+      run("render " + (dir / "screen.json").string() + " --out " + (dir / "b.png").string()),
+      "b.png");
   // Final gathering's points: where they come from reaches the image; a share beyond [0, 1] is
   // refused.
   std::ofstream(dir / "room.json") << R"({
@@ -488,31 +576,49 @@ TEST_F(Cli, RenderWritesExrAndPngAndRejectsBadScenes) {
                {"type": "quad", "corner": [0.2, -1, 0.3], "edge1": [0, 0, 0.7], "edge2": [0, 2, 0], "material": "screen"}],
     "lights": [{"type": "lightfield", "file": "beam.lf.exr"}]
   })";
-  const std::string pm = "render " + (dir / "room.json").string() +
-                         " --integrator photonmap --photons 20000 --spp 1 --gather 4 --irradiance-points 50 --out ";
+  const std::string pm =
+      "render " + (dir / "room.json").string() +
+      " --integrator photonmap --photons 20000 --spp 1 --gather 4 --irradiance-points 50 --out ";
   ASSERT_EQ(run(pm + (dir / "g0.exr").string() + " --irradiance-global-share 0").status, 0);
   ASSERT_EQ(run(pm + (dir / "g1.exr").string() + " --irradiance-global-share 1").status, 0);
   EXPECT_NE(luxfield::readExr(dir / "g0.exr").data(), luxfield::readExr(dir / "g1.exr").data());
-  expectOneLineError(run(pm + (dir / "b.exr").string() + " --irradiance-global-share 1.5"), "--irradiance-global-share");
+  expectOneLineError(run(pm + (dir / "b.exr").string() + " --irradiance-global-share 1.5"),
+                     "--irradiance-global-share");
   // The density kernel reaches the image (the default is epanechnikov); an unknown one is named.
-  ASSERT_EQ(run(pm + (dir / "ke.exr").string() + " --irradiance-global-share 1 --kernel box").status, 0);
+  ASSERT_EQ(
+      run(pm + (dir / "ke.exr").string() + " --irradiance-global-share 1 --kernel box").status, 0);
   EXPECT_NE(luxfield::readExr(dir / "ke.exr").data(), luxfield::readExr(dir / "g1.exr").data());
-  expectOneLineError(run(pm + (dir / "b.exr").string() + " --kernel gauss"), "--kernel: unknown kernel 'gauss'");
+  expectOneLineError(run(pm + (dir / "b.exr").string() + " --kernel gauss"),
+                     "--kernel: unknown kernel 'gauss'");
   // The direct map's radius reaches the image; a length needs its unit.
-  ASSERT_EQ(run(pm + (dir / "dr.exr").string() + " --irradiance-global-share 1 --direct map --direct-radius 1mm").status, 0);
-  ASSERT_EQ(run(pm + (dir / "dw.exr").string() + " --irradiance-global-share 1 --direct map").status, 0);
+  ASSERT_EQ(run(pm + (dir / "dr.exr").string() +
+                " --irradiance-global-share 1 --direct map --direct-radius 1mm")
+                .status,
+            0);
+  ASSERT_EQ(
+      run(pm + (dir / "dw.exr").string() + " --irradiance-global-share 1 --direct map").status, 0);
   EXPECT_NE(luxfield::readExr(dir / "dr.exr").data(), luxfield::readExr(dir / "dw.exr").data());
   expectOneLineError(run(pm + (dir / "b.exr").string() + " --direct-radius 5"), "--direct-radius");
   // The photon numbers reach the image, the same for the same seed (the defaults: quasi-random
   // photons with the epanechnikov kernel; the paper's: random with the box); an unknown kind is
   // named.
-  ASSERT_EQ(run(pm + (dir / "q1.exr").string() + " --irradiance-global-share 1 --photon-numbers random").status, 0);
-  ASSERT_EQ(run(pm + (dir / "q2.exr").string() + " --irradiance-global-share 1 --photon-numbers random").status, 0);
+  ASSERT_EQ(
+      run(pm + (dir / "q1.exr").string() + " --irradiance-global-share 1 --photon-numbers random")
+          .status,
+      0);
+  ASSERT_EQ(
+      run(pm + (dir / "q2.exr").string() + " --irradiance-global-share 1 --photon-numbers random")
+          .status,
+      0);
   EXPECT_EQ(luxfield::readExr(dir / "q1.exr").data(), luxfield::readExr(dir / "q2.exr").data());
   EXPECT_NE(luxfield::readExr(dir / "q1.exr").data(), luxfield::readExr(dir / "g1.exr").data());
-  ASSERT_EQ(run(pm + (dir / "qe.exr").string() + " --irradiance-global-share 1 --photon-numbers quasi-random --kernel epanechnikov").status, 0);
+  ASSERT_EQ(run(pm + (dir / "qe.exr").string() +
+                " --irradiance-global-share 1 --photon-numbers quasi-random --kernel epanechnikov")
+                .status,
+            0);
   EXPECT_EQ(luxfield::readExr(dir / "qe.exr").data(), luxfield::readExr(dir / "g1.exr").data());
-  expectOneLineError(run(pm + (dir / "b.exr").string() + " --photon-numbers sobol"), "--photon-numbers: unknown photon numbers 'sobol'");
+  expectOneLineError(run(pm + (dir / "b.exr").string() + " --photon-numbers sobol"),
+                     "--photon-numbers: unknown photon numbers 'sobol'");
   EXPECT_FALSE(fs::exists(dir / "b.exr"));
   EXPECT_FALSE(fs::exists(dir / "b.png"));
 }
@@ -536,7 +642,8 @@ TEST_F(Cli, RenderFarFieldSeedsAndToneCurve) {
   EXPECT_NE(r.out.find("far field: 1 measured light replaced"), std::string::npos) << r.out;
   // 1 cm beyond S (zS = 20 mm) the light field's extent shows: the point at its centre lights the
   // screen otherwise.
-  const auto nearImg = luxfield::readExr(dir / "near.exr"), farImg = luxfield::readExr(dir / "far.exr");
+  const auto nearImg = luxfield::readExr(dir / "near.exr"),
+             farImg = luxfield::readExr(dir / "far.exr");
   double num = 0, den = 0;
   for (size_t i = 0; i < nearImg.data().size(); ++i) {
     num += (farImg.data()[i] - nearImg.data()[i]) * (farImg.data()[i] - nearImg.data()[i]);
@@ -550,13 +657,18 @@ TEST_F(Cli, RenderFarFieldSeedsAndToneCurve) {
     "shapes": [{"type": "quad", "corner": [-1, -1, 0.6], "edge1": [2, 0, 0], "edge2": [0, 2, 0], "material": "screen"}],
     "lights": [{"type": "point", "position": [0, 0, 0], "intensity": 1}]
   })";
-  expectOneLineError(run("render " + (dir / "point.json").string() + " --far-field --out " + (dir / "b.exr").string()), "--far-field");
+  expectOneLineError(run("render " + (dir / "point.json").string() + " --far-field --out " +
+                         (dir / "b.exr").string()),
+                     "--far-field");
   // The tone curve reaches the PNG only; an unknown one is named.
   ASSERT_EQ(run(base + (dir / "clip.exr").string() + " --tone clip").status, 0);
   ASSERT_EQ(run(base + (dir / "filmic.exr").string()).status, 0);
-  EXPECT_EQ(luxfield::readExr(dir / "clip.exr").data(), luxfield::readExr(dir / "filmic.exr").data());
-  EXPECT_NE(luxfield::readImage(dir / "clip.png").data(), luxfield::readImage(dir / "filmic.png").data());
-  expectOneLineError(run(base + (dir / "b.exr").string() + " --tone aces"), "--tone: unknown tone curve 'aces'");
+  EXPECT_EQ(luxfield::readExr(dir / "clip.exr").data(),
+            luxfield::readExr(dir / "filmic.exr").data());
+  EXPECT_NE(luxfield::readImage(dir / "clip.png").data(),
+            luxfield::readImage(dir / "filmic.png").data());
+  expectOneLineError(run(base + (dir / "b.exr").string() + " --tone aces"),
+                     "--tone: unknown tone curve 'aces'");
   expectOneLineError(run(base + (dir / "b.exr").string() + " --seeds 0"), "--seeds");
   EXPECT_FALSE(fs::exists(dir / "b.exr"));
 }
@@ -566,15 +678,21 @@ TEST_F(Cli, RenderFarFieldSeedsAndToneCurve) {
 TEST_F(Cli, NonFiniteValuesUnwritableTablesAndDeepJsonAreRefused) {
   const std::string lf = (dir / "b.lf.exr").string();
   ASSERT_EQ(run("synth --views 5x5 --window 24x24 --spread 0.2 --out " + lf).status, 0);
-  const std::string project = "project " + lf + " --distance 50mm --size 50mmx50mm --res 8x8 --out " + (dir / "p.exr").string();
+  const std::string project = "project " + lf +
+                              " --distance 50mm --size 50mmx50mm --res 8x8 --out " +
+                              (dir / "p.exr").string();
   expectOneLineError(run(project + " --exposure nan"), "--exposure: 'nan' is not a finite number");
-  expectOneLineError(run(project + " --exposure 1e999"), "--exposure: '1e999' is not a finite number");
+  expectOneLineError(run(project + " --exposure 1e999"),
+                     "--exposure: '1e999' is not a finite number");
   EXPECT_FALSE(fs::exists(dir / "p.exr"));
-  expectOneLineError(run("sampler " + lf + " --table " + (dir / "nodir" / "x.sampler").string()), "--table:");
-  std::ofstream(dir / "deep.json") << "{\"camera\": {\"eye\": [0, 0, 0], \"target\": [0, 0, 1]}, \"shapes\": "
-                                   << std::string(50000, '[') << std::string(50000, ']') << "}";
-  expectOneLineError(run("render " + (dir / "deep.json").string() + " --out " + (dir / "d.exr").string()),
-                     "deep.json: line 1: nested deeper than 128 levels");
+  expectOneLineError(run("sampler " + lf + " --table " + (dir / "nodir" / "x.sampler").string()),
+                     "--table:");
+  std::ofstream(dir / "deep.json")
+      << "{\"camera\": {\"eye\": [0, 0, 0], \"target\": [0, 0, 1]}, \"shapes\": "
+      << std::string(50000, '[') << std::string(50000, ']') << "}";
+  expectOneLineError(
+      run("render " + (dir / "deep.json").string() + " --out " + (dir / "d.exr").string()),
+      "deep.json: line 1: nested deeper than 128 levels");
   EXPECT_FALSE(fs::exists(dir / "d.exr"));
 }
 
@@ -582,43 +700,58 @@ TEST_F(Cli, NonFiniteValuesUnwritableTablesAndDeepJsonAreRefused) {
 // plan's far plane of 1000 m never finished and 1e9 m ended in an internal error; two billion
 // photons traced for hours before the maps failed to fit.
 TEST_F(Cli, UnboundedWorkIsRefusedUpFront) {
-  expectOneLineError(run("plan --luminaire maglite --distances 250mm..1000m --pilots 0"), "--distances: the far plane at 1000 m is 45455 lamp sizes");
-  expectOneLineError(run("plan --luminaire maglite --distances 250mm..1e9m --pilots 0"), "--distances");
-  expectOneLineError(run("plan --aperture 20mm --beam 20deg --distances 1e6m..2e6m --pilots 0"), "--distances");
-  std::ofstream(dir / "sphere.json") << R"({"camera": {"eye": [0, 0, 0], "target": [0, 0, 1], "resolution": [8, 8]},
+  expectOneLineError(run("plan --luminaire maglite --distances 250mm..1000m --pilots 0"),
+                     "--distances: the far plane at 1000 m is 45455 lamp sizes");
+  expectOneLineError(run("plan --luminaire maglite --distances 250mm..1e9m --pilots 0"),
+                     "--distances");
+  expectOneLineError(run("plan --aperture 20mm --beam 20deg --distances 1e6m..2e6m --pilots 0"),
+                     "--distances");
+  std::ofstream(dir / "sphere.json")
+      << R"({"camera": {"eye": [0, 0, 0], "target": [0, 0, 1], "resolution": [8, 8]},
     "materials": {"w": {"type": "diffuse", "albedo": 0.5}},
     "shapes": [{"type": "sphere", "centre": [0, 0, 5], "radius": 1, "material": "w"}],
     "lights": [{"type": "point", "position": [0, 0, 0.5], "power": 3}]})";
-  expectOneLineError(run("render " + (dir / "sphere.json").string() + " --integrator photonmap --photons 2000000000 --out " +
-                         (dir / "x.exr").string()),
-                     "--photons: 2000000000 direct, 2000000000 global and 500000000 caustic photons need about 504 GB");
+  expectOneLineError(
+      run("render " + (dir / "sphere.json").string() +
+          " --integrator photonmap --photons 2000000000 --out " + (dir / "x.exr").string()),
+      "--photons: 2000000000 direct, 2000000000 global and 500000000 caustic photons need about "
+      "504 GB");
   EXPECT_FALSE(fs::exists(dir / "x.exr"));
   // import's grid named by its option (a geometry error named none): a step of 1000 m for a 10 mm
   // footprint, and a distance beyond the geometry's 1000 m.
-  const std::string rays = (fs::path(LUXFIELD_TEST_DATA) / "tm25" / "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY").string();
-  expectOneLineError(run("import " + rays + " --spacing 1000m --out " + (dir / "i.lf.exr").string()),
-                     "--spacing: 1e+06 mm is more than 4 times the rays' footprint on S");
-  expectOneLineError(run("import " + rays + " --distance 1e6m --out " + (dir / "i.lf.exr").string()),
-                     "the geometry planned from the rays and the spacing, views and distance asked for: geometry: d (distance S to M) must be a positive length of at most 1000 m, got 1e+06 m");
+  const std::string rays = (fs::path(LUXFIELD_TEST_DATA) / "tm25" /
+                            "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY")
+                               .string();
+  expectOneLineError(
+      run("import " + rays + " --spacing 1000m --out " + (dir / "i.lf.exr").string()),
+      "--spacing: 1e+06 mm is more than 4 times the rays' footprint on S");
+  expectOneLineError(
+      run("import " + rays + " --distance 1e6m --out " + (dir / "i.lf.exr").string()),
+      "the geometry planned from the rays and the spacing, views and distance asked for: geometry: "
+      "d (distance S to M) must be a positive length of at most 1000 m, got 1e+06 m");
   EXPECT_FALSE(fs::exists(dir / "i.lf.exr"));
 }
 
 // Plan, the budget and the study on the command line.
 TEST_F(Cli, PlanPrintsARecommendationAndItsSimulateLine) {
   // A lamp without a model: a recommendation, no simulate line (there is nothing to simulate).
-  Result r = run("plan --aperture 20mm --beam 20deg --accuracy 20% --resolution 24 --max-views 9 --json");
+  Result r =
+      run("plan --aperture 20mm --beam 20deg --accuracy 20% --resolution 24 --max-views 9 --json");
   ASSERT_EQ(r.status, 0) << r.err;
   nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["luminaire"], "cone");
   EXPECT_TRUE(j["recommended"]["feasible"].get<bool>());
   EXPECT_FALSE(j.contains("simulate"));
   // A virtual luminaire: the simulate line runs as it is (with --out appended).
-  r = run("plan --luminaire maglite --focus-offset 0.5mm --accuracy 20% --resolution 24 --max-views 9 --json");
+  r =
+      run("plan --luminaire maglite --focus-offset 0.5mm --accuracy 20% --resolution 24 "
+          "--max-views 9 --json");
   ASSERT_EQ(r.status, 0) << r.err;
   j = nlohmann::json::parse(r.out);
   ASSERT_TRUE(j.contains("simulate"));
   std::string line;
-  for (size_t i = 1; i < j["simulate"].size(); ++i) line += " " + j["simulate"][i].get<std::string>();
+  for (size_t i = 1; i < j["simulate"].size(); ++i)
+    line += " " + j["simulate"][i].get<std::string>();
   EXPECT_NE(line.find("--param focus-offset=0.5mm"), std::string::npos) << line;
   const Result s = run(line + " --out " + (dir / "p.lf.exr").string());
   EXPECT_EQ(s.status, 0) << s.err;
@@ -630,19 +763,22 @@ TEST_F(Cli, PlanPrintsARecommendationAndItsSimulateLine) {
   expectOneLineError(run("plan --luminaire maglite --distances 1m..250mm"), "near plane");
   expectOneLineError(run("plan --aperture 20mm --beam 20deg --verify"), "--verify");
   expectOneLineError(run("plan --luminaire maglite --setup C"), "--setup");
-  expectOneLineError(run("simulate --luminaire maglite --views 3x3 --budget --evaluate 1cubit --out " +
-                         (dir / "b.lf.exr").string()),
-                     "--evaluate");
+  expectOneLineError(
+      run("simulate --luminaire maglite --views 3x3 --budget --evaluate 1cubit --out " +
+          (dir / "b.lf.exr").string()),
+      "--evaluate");
   EXPECT_FALSE(fs::exists(dir / "b.lf.exr"));
   expectOneLineError(run("study convergence --levels 5 --out " + (dir / "c").string()), "--levels");
-  expectOneLineError(run("compare " + (dir / "p.lf.exr").string() + " x.exr --luminaire maglite"), "one light field");
+  expectOneLineError(run("compare " + (dir / "p.lf.exr").string() + " x.exr --luminaire maglite"),
+                     "one light field");
 }
 
 // Ray files are recognised by what they are, whatever their name; a manufacturer's measured file
 // is imported into a light field that keeps its flux and its header; the rays' own irradiance is
 // `project RAYFILE`.
 TEST_F(Cli, RayFilesAreRecognisedByContentImportedAndProjected) {
-  const fs::path real = fs::path(LUXFIELD_TEST_DATA) / "tm25" / "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY";
+  const fs::path real = fs::path(LUXFIELD_TEST_DATA) / "tm25" /
+                        "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY";
   const Result info = run("info " + real.string() + " --json");
   ASSERT_EQ(info.status, 0) << info.err;
   EXPECT_EQ(nlohmann::json::parse(info.out)["rays"], 100000);
@@ -666,8 +802,9 @@ TEST_F(Cli, RayFilesAreRecognisedByContentImportedAndProjected) {
   EXPECT_EQ(prov["creationMethod"], "measurement");
   EXPECT_NEAR(prov["luminousFluxHeader"].get<double>(), 337, 1e-3);
   // The rays' own irradiance, with their counts.
-  const Result pr = run("project " + real.string() + " --distance 100mm --size 150mmx150mm --res 8x8 --out " +
-                        (dir / "rays.exr").string() + " --counts " + (dir / "counts.exr").string());
+  const Result pr =
+      run("project " + real.string() + " --distance 100mm --size 150mmx150mm --res 8x8 --out " +
+          (dir / "rays.exr").string() + " --counts " + (dir / "counts.exr").string());
   ASSERT_EQ(pr.status, 0) << pr.err;
   EXPECT_NE(pr.out.find("lm/m^2, photometric"), std::string::npos) << pr.out;
   EXPECT_TRUE(fs::exists(dir / "counts.exr"));
@@ -678,7 +815,8 @@ TEST_F(Cli, RayFilesAreRecognisedByContentImportedAndProjected) {
     "shapes": [{"type": "quad", "corner": [-1, -1, 0.1], "edge1": [2, 0, 0], "edge2": [0, 2, 0], "material": "screen"}],
     "lights": [{"type": "lightfield", "file": "led.lf.exr"}]
   })";
-  const Result rr = run("--quiet render " + (dir / "led_screen.json").string() + " --spp 8 --out " + (dir / "led.exr").string());
+  const Result rr = run("--quiet render " + (dir / "led_screen.json").string() + " --spp 8 --out " +
+                        (dir / "led.exr").string());
   ASSERT_EQ(rr.status, 0) << rr.err;
   EXPECT_TRUE(fs::exists(dir / "led.png"));
   // Its mean radiance is albedo / pi times the mean irradiance the rays themselves put there.
@@ -687,11 +825,15 @@ TEST_F(Cli, RayFilesAreRecognisedByContentImportedAndProjected) {
     for (float x : img.data()) sum += x;
     return sum / static_cast<double>(img.data().size());
   };
-  const double rendered = mean(luxfield::readExr(dir / "led.exr")), binned = mean(luxfield::readExr(dir / "rays.exr"));
+  const double rendered = mean(luxfield::readExr(dir / "led.exr")),
+               binned = mean(luxfield::readExr(dir / "rays.exr"));
   EXPECT_NEAR(rendered, 0.8 / 3.14159265358979 * binned, 0.05 * 0.8 / 3.14159265358979 * binned);
   // Refused: an output over the input, a light field as a ray file.
-  expectOneLineError(run("import " + (dir / "led.ray").string() + " --out " + (dir / "led.ray").string()), "--out");
-  expectOneLineError(run("import " + lf + " --out " + (dir / "again.lf.exr").string()), "not a TM-25 ray file");
+  expectOneLineError(
+      run("import " + (dir / "led.ray").string() + " --out " + (dir / "led.ray").string()),
+      "--out");
+  expectOneLineError(run("import " + lf + " --out " + (dir / "again.lf.exr").string()),
+                     "not a TM-25 ray file");
   EXPECT_FALSE(fs::exists(dir / "again.lf.exr"));
 }
 
@@ -702,20 +844,26 @@ TEST_F(Cli, NoCommandWritesOverItsInput) {
   ASSERT_EQ(run("synth --views 3x3 --window 12x12 --out " + lf).status, 0);
   const auto size = fs::file_size(lf);
   expectOneLineError(run("project " + lf + " --out " + lf), "is an input");
-  expectOneLineError(run("project " + lf + " --out " + (dir / "." / "a.lf.exr").string()), "is an input");
+  expectOneLineError(run("project " + lf + " --out " + (dir / "." / "a.lf.exr").string()),
+                     "is an input");
   fs::create_hard_link(lf, dir / "b.lf.exr");
   expectOneLineError(run("project " + lf + " --out " + (dir / "b.lf.exr").string()), "is an input");
   // The scene's own light field is an input of render.
   std::ofstream(dir / "s.json") << screenScene("8, 8");
-  expectOneLineError(run("render " + (dir / "s.json").string() + " --spp 1 --out " + lf), "is an input");
+  expectOneLineError(run("render " + (dir / "s.json").string() + " --spp 1 --out " + lf),
+                     "is an input");
   // A table may not replace another file.
   std::ofstream(dir / "notes.txt") << "mine";
-  expectOneLineError(run("sampler " + lf + " --table " + (dir / "notes.txt").string() + " --rebuild"), "not a luxfield emission table");
+  expectOneLineError(
+      run("sampler " + lf + " --table " + (dir / "notes.txt").string() + " --rebuild"),
+      "not a luxfield emission table");
   expectOneLineError(run("sampler " + lf + " --table " + lf + " --rebuild"), "is an input");
   // process: nothing of the capture folder.
   fs::create_directories(dir / "cap");
   std::ofstream(dir / "cap" / "capture.json") << "{}";
-  expectOneLineError(run("process " + (dir / "cap").string() + " --out " + (dir / "cap" / "capture.json").string()), "is inside the capture folder");
+  expectOneLineError(run("process " + (dir / "cap").string() + " --out " +
+                         (dir / "cap" / "capture.json").string()),
+                     "is inside the capture folder");
   EXPECT_EQ(fs::file_size(dir / "cap" / "capture.json"), 2u);
   EXPECT_EQ(fs::file_size(lf), size);
   std::ifstream notes(dir / "notes.txt");
@@ -730,22 +878,39 @@ TEST_F(Cli, EverySizeIsBoundedWhereItIsParsed) {
   const std::string lf = (dir / "a.lf.exr").string();
   ASSERT_EQ(run("synth --views 3x3 --window 12x12 --out " + lf).status, 0);
   const std::string out = (dir / "x").string();
-  expectOneLineError(run("ies " + lf + " --resolution 0.001deg --out " + out + ".ies"), "--resolution");
-  expectOneLineError(run("ies " + lf + " --rays 18446744073709551615 --out " + out + ".ies"), "--rays");
+  expectOneLineError(run("ies " + lf + " --resolution 0.001deg --out " + out + ".ies"),
+                     "--resolution");
+  expectOneLineError(run("ies " + lf + " --rays 18446744073709551615 --out " + out + ".ies"),
+                     "--rays");
   expectOneLineError(run("sampler " + lf + " --photons 18446744073709551615"), "--photons");
-  expectOneLineError(run("rays " + lf + " --count 18446744073709551615 --out " + out + ".tm25"), "--count");
-  expectOneLineError(run("project " + lf + " --distance 1m --size 1mx1m --res 4294967297x1 --out " + out + ".exr"), "--res");
-  expectOneLineError(run("simulate --luminaire maglite --sensor-res 100000x100 --out " + out + ".lf.exr"), "--sensor-res");
-  expectOneLineError(run("simulate --luminaire maglite --max-photons 9223372036854775807 --out " + out + ".lf.exr"),
+  expectOneLineError(run("rays " + lf + " --count 18446744073709551615 --out " + out + ".tm25"),
+                     "--count");
+  expectOneLineError(
+      run("project " + lf + " --distance 1m --size 1mx1m --res 4294967297x1 --out " + out + ".exr"),
+      "--res");
+  expectOneLineError(
+      run("simulate --luminaire maglite --sensor-res 100000x100 --out " + out + ".lf.exr"),
+      "--sensor-res");
+  expectOneLineError(run("simulate --luminaire maglite --max-photons 9223372036854775807 --out " +
+                         out + ".lf.exr"),
                      "--max-photons");
-  expectOneLineError(run("process " + dir.string() + " --supersample 100000 --out " + out + ".lf.exr"), "--supersample");
+  expectOneLineError(
+      run("process " + dir.string() + " --supersample 100000 --out " + out + ".lf.exr"),
+      "--supersample");
   std::ofstream(dir / "s.json") << screenScene("8, 8");
-  expectOneLineError(run("render " + (dir / "s.json").string() + " --res 100000x100000 --out " + out + ".exr"), "16384");
-  expectOneLineError(run("render " + (dir / "s.json").string() + " --integrator photonmap --photons 18446744073709551615 --out " +
-                         out + ".exr"), "--photons");
-  // The scene file's resolution is read as 64-bit before it is narrowed: [4294967297, 1] wrapped to 1 x 1.
+  expectOneLineError(
+      run("render " + (dir / "s.json").string() + " --res 100000x100000 --out " + out + ".exr"),
+      "16384");
+  expectOneLineError(
+      run("render " + (dir / "s.json").string() +
+          " --integrator photonmap --photons 18446744073709551615 --out " + out + ".exr"),
+      "--photons");
+  // The scene file's resolution is read as 64-bit before it is narrowed: [4294967297, 1] wrapped to
+  // 1 x 1.
   std::ofstream(dir / "wrap.json") << screenScene("4294967297, 1");
-  expectOneLineError(run("render " + (dir / "wrap.json").string() + " --spp 1 --out " + out + ".exr"), "camera.resolution");
+  expectOneLineError(
+      run("render " + (dir / "wrap.json").string() + " --spp 1 --out " + out + ".exr"),
+      "camera.resolution");
   // A bad option is one line and exit 1, like every other error.
   const Result bad = run("sampler " + lf + " --photons -3");
   EXPECT_EQ(bad.status, 1);
@@ -758,10 +923,15 @@ TEST_F(Cli, EverySizeIsBoundedWhereItIsParsed) {
 // An output's extension matches what is written: a light field is an .exr
 // (synth --out a.png wrote an OpenEXR file named .png), refused before any work.
 TEST_F(Cli, ALightFieldIsWrittenOnlyUnderAnExrName) {
-  expectOneLineError(run("synth --views 3x3 --window 8x8 --out " + (dir / "a.png").string()), ".exr");
+  expectOneLineError(run("synth --views 3x3 --window 8x8 --out " + (dir / "a.png").string()),
+                     ".exr");
   expectOneLineError(run("simulate --luminaire maglite --out " + (dir / "a.txt").string()), ".exr");
-  expectOneLineError(run("import " + (fs::path(LUXFIELD_TEST_DATA) / "tm25" / "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY").string() + " --out " +
-                         (dir / "a.tm25").string()), ".exr");
+  expectOneLineError(run("import " +
+                         (fs::path(LUXFIELD_TEST_DATA) / "tm25" /
+                          "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY")
+                             .string() +
+                         " --out " + (dir / "a.tm25").string()),
+                     ".exr");
   EXPECT_FALSE(fs::exists(dir / "a.png"));
   EXPECT_FALSE(fs::exists(dir / "a.txt"));
   EXPECT_FALSE(fs::exists(dir / "a.tm25"));
@@ -777,8 +947,8 @@ TEST_F(Cli, OutOfMemoryIsOneLineNamingTheCommand) {
   ASSERT_EQ(run("synth --views 3x3 --window 12x12 --out " + lf).status, 0);
   const fs::path err = dir / "err.txt";
   const std::string cmd = "ulimit -v 1500000; " + std::string(LUXFIELD_BIN) + " -q project " + lf +
-                          " --distance 1m --size 1mx1m --res 16384x16384 --out " + (dir / "big.exr").string() + " 2>" +
-                          err.string();
+                          " --distance 1m --size 1mx1m --res 16384x16384 --out " +
+                          (dir / "big.exr").string() + " 2>" + err.string();
   const int status = std::system(("sh -c '" + cmd + "'").c_str());
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 1);
@@ -815,7 +985,8 @@ TEST_F(Cli, EveryOptionOfEverySubcommandIsDocumented) {
       }
       std::istringstream words(line);
       std::string first;
-      if (listing && line.size() > 2 && line[0] == ' ' && (words >> first)) subcommands.push_back(first);
+      if (listing && line.size() > 2 && line[0] == ' ' && (words >> first))
+        subcommands.push_back(first);
     }
   }
   ASSERT_GE(subcommands.size(), 15u) << top.out;
@@ -831,7 +1002,8 @@ TEST_F(Cli, EveryOptionOfEverySubcommandIsDocumented) {
       std::string first;
       if (line.empty() || line[0] != ' ' || !(words >> first)) continue;
       if (first.size() == 3 && first[0] == '-' && first[2] == ',' && !(words >> first)) continue;
-      if (first.rfind("--", 0) != 0 || first.find(':') != std::string::npos) continue;  // not a wrapped description
+      if (first.rfind("--", 0) != 0 || first.find(':') != std::string::npos)
+        continue;  // not a wrapped description
       const std::string name = first.substr(0, first.find_first_of(" ="));
       if (name == "--help") continue;
       ++options;

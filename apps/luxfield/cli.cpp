@@ -36,10 +36,25 @@ void refuseNonFiniteNumbers(const CLI::App& app) {
 // ("27.15mmx18.1mm"), shown as such in --help and read so by Python's luxfield.command, which
 // gives a float for one as metres.
 void markLengthOptions(CLI::App& app) {
-  static const std::set<std::string> kLength = {
-      "--aperture", "--camera-distance", "--capture-camera-distance", "--direct-radius", "--distance",
-      "--distances", "--dual-width", "--focal-length", "--focus", "--focus-offset", "--gap", "--radius",
-      "--screen-distance", "--sensor-distance", "--sizes", "--slide-width", "--widths", "--pitch", "--spacing"};
+  static const std::set<std::string> kLength = {"--aperture",
+                                                "--camera-distance",
+                                                "--capture-camera-distance",
+                                                "--direct-radius",
+                                                "--distance",
+                                                "--distances",
+                                                "--dual-width",
+                                                "--focal-length",
+                                                "--focus",
+                                                "--focus-offset",
+                                                "--gap",
+                                                "--radius",
+                                                "--screen-distance",
+                                                "--sensor-distance",
+                                                "--sizes",
+                                                "--slide-width",
+                                                "--widths",
+                                                "--pitch",
+                                                "--spacing"};
   static const std::set<std::string> kLengthPair = {"--screen", "--sensor", "--size", "--centre"};
   for (CLI::Option* o : app.get_options()) {
     if (o->get_lnames().empty()) continue;
@@ -53,12 +68,14 @@ void markLengthOptions(CLI::App& app) {
 }  // namespace
 
 std::unique_ptr<CLI::App> makeApp() {
-  auto app = std::make_unique<CLI::App>("luxfield: accurate light source acquisition and rendering (Goesele et al. 2003)");
+  auto app = std::make_unique<CLI::App>(
+      "luxfield: accurate light source acquisition and rendering (Goesele et al. 2003)");
   app->require_subcommand(1);
   app->set_version_flag("--version", "luxfield 0.1.0");
   auto globals = std::make_shared<GlobalOptions>();
   app->add_flag("-q,--quiet", globals->quiet, "No progress bars or summaries");
-  app->add_option("--threads", globals->threads, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  app->add_option("--threads", globals->threads, "Worker threads (0 = all cores)")
+      ->check(CLI::NonNegativeNumber);
   CLI::App* root = app.get();
   app->parse_complete_callback([globals, root] {
     refuseNonFiniteNumbers(*root);
@@ -89,7 +106,8 @@ void run(const std::vector<std::string>& args) {
 }
 
 std::string errorMessage(const std::exception& e) {
-  if (const auto* p = dynamic_cast<const ParameterError*>(&e)) return flagOf(p->parameter()) + ": " + p->problem();
+  if (const auto* p = dynamic_cast<const ParameterError*>(&e))
+    return flagOf(p->parameter()) + ": " + p->problem();
   return e.what();
 }
 

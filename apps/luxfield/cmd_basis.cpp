@@ -34,7 +34,8 @@ nlohmann::json sampled(const PiecewisePolynomial& f, int samples) {
 
 void run(const BasisArgs& a) {
   if (a.list) {
-    for (const std::string& n : basisNames()) std::printf("%-8s %s\n", n.c_str(), makeBasis(n).description().c_str());
+    for (const std::string& n : basisNames())
+      std::printf("%-8s %s\n", n.c_str(), makeBasis(n).description().c_str());
     return;
   }
   if (a.name.empty()) fail("basis: give a basis name (known: {})", fmt::join(basisNames(), ", "));
@@ -54,12 +55,16 @@ void run(const BasisArgs& a) {
   const auto [d0, d1] = d.phiDual.support();
   std::printf("basis      %s: %s\n", a.name.c_str(), pair.primal.description().c_str());
   std::printf("primal     support [%g, %g], integral %.12g\n", p0, p1, pair.primal.integral());
-  std::printf("dual       support [%g, %g] (%g grid steps), degree %d, C^%d, %d knots per step, "
-              "criterion %s%s\n", d0, d1, d1 - d0, d.spec.degree, d.spec.continuity,
-              d.spec.knotsPerUnit, toString(d.spec.criterion).c_str(),
-              d.spec.partitionOfUnity ? "" : ", WITHOUT partition of unity");
-  std::printf("           %d unknowns, %d independent conditions, %d degrees of freedom chosen by "
-              "the criterion\n", d.unknowns, d.constraintRank, d.freedom);
+  std::printf(
+      "dual       support [%g, %g] (%g grid steps), degree %d, C^%d, %d knots per step, "
+      "criterion %s%s\n",
+      d0, d1, d1 - d0, d.spec.degree, d.spec.continuity, d.spec.knotsPerUnit,
+      toString(d.spec.criterion).c_str(),
+      d.spec.partitionOfUnity ? "" : ", WITHOUT partition of unity");
+  std::printf(
+      "           %d unknowns, %d independent conditions, %d degrees of freedom chosen by "
+      "the criterion\n",
+      d.unknowns, d.constraintRank, d.freedom);
   std::printf("           peak %.6f, lowest %.6f, integral %.12g\n", d.phiDual.maxValue(),
               d.phiDual.minValue(), d.phiDual.integral());
   std::printf("checks     biorthogonality error %.3g, partition-of-unity error %.3g\n",
@@ -75,7 +80,8 @@ void addBasisCommand(CLI::App& app) {
   cmd->add_flag("--list", args->list, "List the registered bases");
   cmd->add_flag("--json", args->json,
                 "Print {basis, primal:{x,y}, dual:{x,y}} sampled over each whole support");
-  cmd->add_option("--plot", args->plot, "Draw the basis and its dual (like the paper's Fig. 4): .svg or .png");
+  cmd->add_option("--plot", args->plot,
+                  "Draw the basis and its dual (like the paper's Fig. 4): .svg or .png");
   cmd->add_option("--samples", args->samples, "Samples per function in --json (>= 2001)");
   addDualOptions(cmd, args->dual);
   cmd->callback([args] { run(*args); });

@@ -11,7 +11,6 @@
 
 namespace luxfield::cli {
 
-
 FilterSlides writeFilters(const FiltersArgs& a) {
   if (a.out.empty()) fail("filters: --out DIR is required");
   FilterOptions o;
@@ -33,24 +32,29 @@ void run(const FiltersArgs& a) {
               a.out.c_str());
   std::printf("  %d x %d pixels at %g dpi (pitch %s), grid step %s\n", s.side, s.side, s.dpi,
               formatLength(s.pixelPitch).c_str(), formatLength(s.gridStep).c_str());
-  std::printf("  combine: E = %.6f * E_positive - %.6f * E_negative\n", s.scalePositive, s.scaleNegative);
-  std::printf("  printed vs ideal: max %.3g (%.3g of peak), rms %.3g, integral error %.3g, "
-              "biorthogonality error %.3g (pixelation alone %.3g)\n",
-              s.errors.maxAbs, s.errors.relativeToPeak, s.errors.rms, s.errors.integralError,
-              s.errors.biorthogonality, s.pixelBiorthogonality);
+  std::printf("  combine: E = %.6f * E_positive - %.6f * E_negative\n", s.scalePositive,
+              s.scaleNegative);
+  std::printf(
+      "  printed vs ideal: max %.3g (%.3g of peak), rms %.3g, integral error %.3g, "
+      "biorthogonality error %.3g (pixelation alone %.3g)\n",
+      s.errors.maxAbs, s.errors.relativeToPeak, s.errors.rms, s.errors.integralError,
+      s.errors.biorthogonality, s.pixelBiorthogonality);
 }
 }  // namespace
 
 void addFiltersCommand(CLI::App& app) {
   auto a = std::make_shared<FiltersArgs>();
-  CLI::App* cmd = app.add_subcommand("filters", "Write print-ready positive/negative dual filter slides");
+  CLI::App* cmd =
+      app.add_subcommand("filters", "Write print-ready positive/negative dual filter slides");
   cmd->add_option("--basis", a->basis, "Reconstruction basis")->capture_default_str();
-  cmd->add_option("--dual-width", a->dualWidth, "Side of the printed dual filter, with unit")->capture_default_str();
+  cmd->add_option("--dual-width", a->dualWidth, "Side of the printed dual filter, with unit")
+      ->capture_default_str();
   cmd->add_option("--dpi", a->dpi, "Print resolution in dots per inch")->capture_default_str();
   cmd->add_option("--out", a->out, "Output folder")->required();
   cmd->add_option("--film-density-range", a->filmRange,
                   "Quantize as a film recorder of this dynamic range would, e.g. 1:50000");
-  cmd->add_option("--film-levels", a->filmLevels, "Density steps of the film recorder")->capture_default_str();
+  cmd->add_option("--film-levels", a->filmLevels, "Density steps of the film recorder")
+      ->capture_default_str();
   addDualOptions(cmd, a->dual);
   cmd->callback([a] { run(*a); });
 }

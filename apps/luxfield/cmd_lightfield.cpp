@@ -4,6 +4,7 @@
 #include <optional>
 
 #include "commands.h"
+#include "luxfield/image/io.h"
 #include "luxfield/lightfield/format.h"
 #include "luxfield/lightfield/projection.h"
 #include "luxfield/lightfield/synthetic.h"
@@ -13,7 +14,6 @@
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/progress.h"
 #include "luxfield/util/units.h"
-#include "luxfield/image/io.h"
 
 namespace luxfield::cli {
 
@@ -45,8 +45,9 @@ nlohmann::json infoJson(const LightField& lf, const std::string& file) {
       {"basis", lf.info().basis},
       {"prefilter", toString(lf.info().prefilter)},
       {"totalFlux", flux},
-      {"totalFluxUnit", lf.info().unit.ends_with("/m^2") ? lf.info().unit.substr(0, lf.info().unit.size() - 4)
-                                                           : lf.info().unit + " m^2"},
+      {"totalFluxUnit", lf.info().unit.ends_with("/m^2")
+                            ? lf.info().unit.substr(0, lf.info().unit.size() - 4)
+                            : lf.info().unit + " m^2"},
       {"memoryBytes", lf.memoryBytes()},
       {"storage", toString(lf.storageKind())},
       {"coefficients", toString(lf.info().coefficients)},
@@ -62,7 +63,6 @@ struct InfoArgs {
   std::string file, storage = "float32";
   bool json = false;
 };
-
 
 void runInfo(const InfoArgs& a) {
   const InputKind kind = inputKind(a.file);
@@ -84,15 +84,18 @@ void runInfo(const InfoArgs& a) {
               g.W, g.H, formatLength(g.ds).c_str(), formatLength(g.dt).c_str(),
               formatLength(g.d).c_str(), g.sw, g.sh);
   std::printf("  basis       %s (dual: %s), prefilter %s\n", lf.info().basis.c_str(),
-              toString(lf.info().dualSpec.criterion).c_str(), toString(lf.info().prefilter).c_str());
+              toString(lf.info().dualSpec.criterion).c_str(),
+              toString(lf.info().prefilter).c_str());
   std::printf("  total flux  %.6g %.6g %.6g %s (Eq. 10)\n", flux[0], flux[1], flux[2],
               j["summary"]["totalFluxUnit"].get<std::string>().c_str());
   std::printf("  memory      %.1f MiB as %s\n", static_cast<double>(lf.memoryBytes()) / (1 << 20),
               toString(lf.storageKind()).c_str());
-  std::printf("  coefficients %s, %.3g %% negative (the most negative %.3g %% of the peak); consumers read the "
-              "non-negative field by default (--reconstruction)\n",
-              toString(lf.info().coefficients).c_str(), 100 * j["summary"]["negativeShare"].get<double>(),
-              100 * j["summary"]["mostNegative"].get<double>());
+  std::printf(
+      "  coefficients %s, %.3g %% negative (the most negative %.3g %% of the peak); consumers read "
+      "the "
+      "non-negative field by default (--reconstruction)\n",
+      toString(lf.info().coefficients).c_str(), 100 * j["summary"]["negativeShare"].get<double>(),
+      100 * j["summary"]["mostNegative"].get<double>());
 }
 
 struct ProjectArgs {
@@ -103,8 +106,8 @@ struct ProjectArgs {
   double exposure = 0;
   bool noClamp = false;
   std::string reconstruction;  // empty: nonnegative, or signed with --no-clamp
-  std::string preview;  // also write a tone-mapped PNG
-  std::string counts;   // ray files: the rays per pixel (EXR)
+  std::string preview;         // also write a tone-mapped PNG
+  std::string counts;          // ray files: the rays per pixel (EXR)
   // Ground truth from a luminaire model instead of a light field file.
   LuminaireOptions lum;
   double accuracy = 0.005;
@@ -119,7 +122,8 @@ void projectGroundTruth(const ProjectArgs& a, const ProjectionSpec& p) {
   const auto lum = makeLuminaire(a.lum.name, a.lum.params());
   GroundTruthSpec spec;
   spec.plane = p;
-  if (!(a.accuracy > 0) || a.accuracy > 1) fail("--accuracy: a relative RMSE in (0, 1], got {}", a.accuracy);
+  if (!(a.accuracy > 0) || a.accuracy > 1)
+    fail("--accuracy: a relative RMSE in (0, 1], got {}", a.accuracy);
   spec.targetRelativeRmse = a.accuracy;
   spec.maxSamplesPerPixel = a.maxSamples;
   spec.minSamplesPerPixel = std::min(64, a.maxSamples);
@@ -132,13 +136,14 @@ void projectGroundTruth(const ProjectArgs& a, const ProjectionSpec& p) {
   writeProjection(a.out, gt.irradiance, a.exposure);
   if (!a.preview.empty()) writeProjection(a.preview, gt.irradiance, a.exposure);
   if (!quiet())
-    std::printf("wrote %s: %dx%d ground-truth irradiance of %s on z = %s (%s x %s), %s; estimated relative "
-                "RMSE %.3g%% with %lld %s%s\n",
-                a.out.c_str(), p.resX, p.resY, a.lum.name.c_str(), formatLength(p.distance).c_str(),
-                formatLength(p.width).c_str(), formatLength(p.height).c_str(), a.groundTruth.c_str(),
-                100 * gt.relativeRmse, static_cast<long long>(gt.samples),
-                spec.method == GroundTruthMethod::Forward ? "photons" : "samples per pixel",
-                gt.relativeRmse > a.accuracy ? " (limit reached: above the target)" : "");
+    std::printf(
+        "wrote %s: %dx%d ground-truth irradiance of %s on z = %s (%s x %s), %s; estimated relative "
+        "RMSE %.3g%% with %lld %s%s\n",
+        a.out.c_str(), p.resX, p.resY, a.lum.name.c_str(), formatLength(p.distance).c_str(),
+        formatLength(p.width).c_str(), formatLength(p.height).c_str(), a.groundTruth.c_str(),
+        100 * gt.relativeRmse, static_cast<long long>(gt.samples),
+        spec.method == GroundTruthMethod::Forward ? "photons" : "samples per pixel",
+        gt.relativeRmse > a.accuracy ? " (limit reached: above the target)" : "");
 }
 
 // A ray file: every ray propagated straight to the plane, binned with its flux.
@@ -155,13 +160,17 @@ void projectRayFile(const ProjectArgs& a, const ProjectionSpec& p) {
   if (!a.counts.empty()) writeImage(batch.stage(a.counts), rp.counts);
   batch.commitAll();
   if (!quiet())
-    std::printf("wrote %s: %dx%d irradiance (%s/m^2, %s) of the %llu rays of %s on z = %s (%s x %s): %lld rays on "
-                "it, %g to %g (median) per lit pixel; estimated relative RMSE %.3g%% (the rays' own noise)\n",
-                a.out.c_str(), p.resX, p.resY, rayFluxUnit(set).c_str(),
-                set.header.radiantFluxFlag ? "radiometric" : "photometric",
-                static_cast<unsigned long long>(set.size()), a.file.c_str(), formatLength(p.distance).c_str(),
-                formatLength(p.width).c_str(), formatLength(p.height).c_str(), static_cast<long long>(rp.raysOnPlane),
-                rp.minRaysLit, rp.medianRaysLit, 100 * rp.relativeNoise);
+    std::printf(
+        "wrote %s: %dx%d irradiance (%s/m^2, %s) of the %llu rays of %s on z = %s (%s x %s): %lld "
+        "rays on "
+        "it, %g to %g (median) per lit pixel; estimated relative RMSE %.3g%% (the rays' own "
+        "noise)\n",
+        a.out.c_str(), p.resX, p.resY, rayFluxUnit(set).c_str(),
+        set.header.radiantFluxFlag ? "radiometric" : "photometric",
+        static_cast<unsigned long long>(set.size()), a.file.c_str(),
+        formatLength(p.distance).c_str(), formatLength(p.width).c_str(),
+        formatLength(p.height).c_str(), static_cast<long long>(rp.raysOnPlane), rp.minRaysLit,
+        rp.medianRaysLit, 100 * rp.relativeNoise);
 }
 
 // An IES file: a far-field point light at the file's photometric centre, I cos / r^2.
@@ -170,9 +179,10 @@ void projectIesFile(const ProjectArgs& a, const ProjectionSpec& p) {
   writeProjection(a.out, img, a.exposure);
   if (!a.preview.empty()) writeProjection(a.preview, img, a.exposure);
   if (!quiet())
-    std::printf("wrote %s: %dx%d illuminance (lx) of the far-field point light %s on z = %s (%s x %s)\n", a.out.c_str(),
-                p.resX, p.resY, a.file.c_str(), formatLength(p.distance).c_str(), formatLength(p.width).c_str(),
-                formatLength(p.height).c_str());
+    std::printf(
+        "wrote %s: %dx%d illuminance (lx) of the far-field point light %s on z = %s (%s x %s)\n",
+        a.out.c_str(), p.resX, p.resY, a.file.c_str(), formatLength(p.distance).c_str(),
+        formatLength(p.width).c_str(), formatLength(p.height).c_str());
 }
 
 // A light field, in the reconstruction asked for.
@@ -190,10 +200,13 @@ void projectLightFieldFile(const ProjectArgs& a, ProjectionSpec p) {
   double sum = 0;
   for (size_t i = 0; i < img.data().size(); i += 3) sum += img.data()[i];
   const double captured = sum * (p.width / p.resX) * (p.height / p.resY);
-  std::printf("wrote %s: %dx%d irradiance on z = %s (%s x %s), %s reconstruction of the %s field; flux through it "
-              "%.6g of %.6g total (channel 0)\n",
-              a.out.c_str(), p.resX, p.resY, formatLength(p.distance).c_str(), formatLength(p.width).c_str(),
-              formatLength(p.height).c_str(), a.method.c_str(), toString(r).c_str(), captured, lf.totalFlux()[0]);
+  std::printf(
+      "wrote %s: %dx%d irradiance on z = %s (%s x %s), %s reconstruction of the %s field; flux "
+      "through it "
+      "%.6g of %.6g total (channel 0)\n",
+      a.out.c_str(), p.resX, p.resY, formatLength(p.distance).c_str(),
+      formatLength(p.width).c_str(), formatLength(p.height).c_str(), a.method.c_str(),
+      toString(r).c_str(), captured, lf.totalFlux()[0]);
 }
 
 void runProject(const ProjectArgs& a) {
@@ -202,7 +215,8 @@ void runProject(const ProjectArgs& a) {
     checkOutputFile(a.preview);
     if (fs::path(a.preview).extension() != ".png") fail("--preview: {} must be a .png", a.preview);
   }
-  if (a.file.empty() == a.lum.name.empty()) fail("project: give either a light field FILE or --luminaire NAME");
+  if (a.file.empty() == a.lum.name.empty())
+    fail("project: give either a light field FILE or --luminaire NAME");
   checkNotAnInput(a.out, {a.file});
   if (!a.preview.empty()) checkNotAnInput(a.preview, {a.file, a.out}, "preview");
   if (!a.counts.empty()) checkNotAnInput(a.counts, {a.file, a.out, a.preview}, "counts");
@@ -212,7 +226,8 @@ void runProject(const ProjectArgs& a) {
   std::tie(p.resX, p.resY) = parseCountPair(a.res, "--res");
   const auto cx = a.centre.find('x');
   if (cx == std::string::npos) fail("--centre: write XxY with units, e.g. 10mmx0mm");
-  p.centre = {parseLength(a.centre.substr(0, cx), "--centre"), parseLength(a.centre.substr(cx + 1), "--centre")};
+  p.centre = {parseLength(a.centre.substr(0, cx), "--centre"),
+              parseLength(a.centre.substr(cx + 1), "--centre")};
   p.method = parseReconstruction(a.method);
   p.quadrature = a.quadrature;
   p.supersample = a.supersample;
@@ -246,20 +261,25 @@ void runSynth(const SynthArgs& a) {
   if (!a.fixedWindow) setMovingWindow(g);
   const auto tx = a.tilt.find('x');
   if (tx == std::string::npos) fail("--tilt: write XxY in radians, e.g. 0.05x0");
-  const double tiltX = parseNumber(a.tilt.substr(0, tx), "--tilt"), tiltY = parseNumber(a.tilt.substr(tx + 1), "--tilt");
+  const double tiltX = parseNumber(a.tilt.substr(0, tx), "--tilt"),
+               tiltY = parseNumber(a.tilt.substr(tx + 1), "--tilt");
   if (!(a.spread > 0)) fail("--spread: must be positive radians, got {}", a.spread);
   LightFieldInfo info;
   info.basis = a.basis;
   info.dualSpec = makeBasis(a.basis).defaultDualSpec();
   info.unit = "relative";
   info.description = "synthetic beam in the span of the basis (ground truth known exactly)";
-  info.provenance = {{"generator", "luxfield synth"}, {"aperture", a.aperture}, {"spread", a.spread},
+  info.provenance = {{"generator", "luxfield synth"},
+                     {"aperture", a.aperture},
+                     {"spread", a.spread},
                      {"tilt", {tiltX, tiltY}}};
   const LightField lf = makeSpanLightField(
-      g, info, beamCoefficients(parsePositiveLength(a.aperture, "--aperture"), a.spread, g.d, tiltX, tiltY),
+      g, info,
+      beamCoefficients(parsePositiveLength(a.aperture, "--aperture"), a.spread, g.d, tiltX, tiltY),
       parseStorageKind(a.storage));
   writeLightField(a.out, lf);
-  if (!quiet()) std::printf("wrote %s: %d x %d views of %d x %d pixels\n", a.out.c_str(), g.Nu, g.Nv, g.W, g.H);
+  if (!quiet())
+    std::printf("wrote %s: %d x %d views of %d x %d pixels\n", a.out.c_str(), g.Nu, g.Nv, g.W, g.H);
 }
 
 }  // namespace
@@ -267,41 +287,66 @@ void runSynth(const SynthArgs& a) {
 void addLightFieldCommands(CLI::App& app) {
   {
     auto a = std::make_shared<InfoArgs>();
-    CLI::App* cmd = app.add_subcommand("info", "Summarise a light field, TM-25 ray file or IES file (recognised by content)");
-    cmd->add_option("file", a->file, "Light field (.exr), TM-25 ray file (.tm25, .TM25RAY, .ray) or LM-63 file (.ies)")->required();
+    CLI::App* cmd = app.add_subcommand(
+        "info", "Summarise a light field, TM-25 ray file or IES file (recognised by content)");
+    cmd->add_option(
+           "file", a->file,
+           "Light field (.exr), TM-25 ray file (.tm25, .TM25RAY, .ray) or LM-63 file (.ies)")
+        ->required();
     cmd->add_flag("--json", a->json, "Print the summary as JSON");
-    cmd->add_option("--storage", a->storage, "Hold the data as float32, half, rgbe or auto (half) (memory reported)")->capture_default_str();
+    cmd->add_option("--storage", a->storage,
+                    "Hold the data as float32, half, rgbe or auto (half) (memory reported)")
+        ->capture_default_str();
     cmd->callback([a] { runInfo(*a); });
   }
   {
     auto a = std::make_shared<ProjectArgs>();
-    CLI::App* cmd = app.add_subcommand("project", "Irradiance of a light field on a plane parallel to S");
-    cmd->add_option("file", a->file, "Light field (.exr), TM-25 ray file (the rays binned) or far-field IES file; or use --luminaire");
+    CLI::App* cmd =
+        app.add_subcommand("project", "Irradiance of a light field on a plane parallel to S");
+    cmd->add_option("file", a->file,
+                    "Light field (.exr), TM-25 ray file (the rays binned) or far-field IES file; "
+                    "or use --luminaire");
     addLuminaireOptions(cmd, a->lum, "Ground truth straight from a luminaire model instead");
-    cmd->add_option("--accuracy", a->accuracy, "Ground truth: target relative RMSE")->capture_default_str();
-    cmd->add_option("--ground-truth", a->groundTruth, "Ground truth estimator: forward (photons) or backward (traced radiance)")->capture_default_str();
-    cmd->add_option("--max-samples", a->maxSamples, "Backward ground truth: sample limit per pixel")->capture_default_str();
-    cmd->add_option("--max-photons", a->maxPhotons, "Forward ground truth: photon limit")->capture_default_str();
+    cmd->add_option("--accuracy", a->accuracy, "Ground truth: target relative RMSE")
+        ->capture_default_str();
+    cmd->add_option("--ground-truth", a->groundTruth,
+                    "Ground truth estimator: forward (photons) or backward (traced radiance)")
+        ->capture_default_str();
+    cmd->add_option("--max-samples", a->maxSamples, "Backward ground truth: sample limit per pixel")
+        ->capture_default_str();
+    cmd->add_option("--max-photons", a->maxPhotons, "Forward ground truth: photon limit")
+        ->capture_default_str();
     cmd->add_option("--seed", a->seed, "Ground truth: random seed")->capture_default_str();
-    cmd->add_option("--distance", a->distance, "Plane's z from the front reference plane")->capture_default_str();
+    cmd->add_option("--distance", a->distance, "Plane's z from the front reference plane")
+        ->capture_default_str();
     cmd->add_option("--size", a->size, "Plane's width x height")->capture_default_str();
     cmd->add_option("--res", a->res, "Pixels, e.g. 256x256")->capture_default_str();
     cmd->add_option("--centre", a->centre, "Plane centre XxY")->capture_default_str();
-    cmd->add_option("--method", a->method, "Reconstruction: exact (Eq. 8) or approx (Eq. 16)")->capture_default_str();
-    cmd->add_option("--quadrature", a->quadrature, "approx: Gauss nodes per half grid step")->capture_default_str();
-    cmd->add_option("--supersample", a->supersample, "approx: samples per pixel axis")->capture_default_str();
+    cmd->add_option("--method", a->method, "Reconstruction: exact (Eq. 8) or approx (Eq. 16)")
+        ->capture_default_str();
+    cmd->add_option("--quadrature", a->quadrature, "approx: Gauss nodes per half grid step")
+        ->capture_default_str();
+    cmd->add_option("--supersample", a->supersample, "approx: samples per pixel axis")
+        ->capture_default_str();
     cmd->add_option("--exposure", a->exposure, "PNG: exposure in stops")->capture_default_str();
-    cmd->add_option("--storage", a->storage, "Hold the data as float32, half, rgbe or auto (half)")->capture_default_str();
-    cmd->add_flag("--no-clamp", a->noClamp, "Keep negative irradiance (from negative coefficients): alone, the same as --reconstruction signed");
-    cmd->add_option("--reconstruction", a->reconstruction, std::string(kReconstructionHelp) + " (default: nonnegative)");
-    cmd->add_option("--out", a->out, "Output image: .exr, .pfm (linear W/m^2) or .png (tone-mapped)")->required();
+    cmd->add_option("--storage", a->storage, "Hold the data as float32, half, rgbe or auto (half)")
+        ->capture_default_str();
+    cmd->add_flag("--no-clamp", a->noClamp,
+                  "Keep negative irradiance (from negative coefficients): alone, the same as "
+                  "--reconstruction signed");
+    cmd->add_option("--reconstruction", a->reconstruction,
+                    std::string(kReconstructionHelp) + " (default: nonnegative)");
+    cmd->add_option("--out", a->out,
+                    "Output image: .exr, .pfm (linear W/m^2) or .png (tone-mapped)")
+        ->required();
     cmd->add_option("--preview", a->preview, "Also write the tone-mapped PNG here");
     cmd->add_option("--counts", a->counts, "Ray file: also write the rays per pixel (.exr)");
     cmd->callback([a] { runProject(*a); });
   }
   {
     auto a = std::make_shared<SynthArgs>();
-    CLI::App* cmd = app.add_subcommand("synth", "Write a synthetic light field whose true radiance is known");
+    CLI::App* cmd =
+        app.add_subcommand("synth", "Write a synthetic light field whose true radiance is known");
     cmd->add_option("--views", a->views, "View grid")->capture_default_str();
     cmd->add_option("--spacing", a->spacing, "Filter spacing on S")->capture_default_str();
     cmd->add_option("--window", a->window, "Pixels per view")->capture_default_str();
@@ -309,11 +354,14 @@ void addLightFieldCommands(CLI::App& app) {
     cmd->add_option("--gap", a->gap, "zS: front reference plane to S")->capture_default_str();
     cmd->add_option("--sensor-distance", a->distance, "d: S to M")->capture_default_str();
     cmd->add_option("--aperture", a->aperture, "Beam aperture radius on S")->capture_default_str();
-    cmd->add_option("--spread", a->spread, "Beam angular spread (radians, Gaussian sigma)")->capture_default_str();
+    cmd->add_option("--spread", a->spread, "Beam angular spread (radians, Gaussian sigma)")
+        ->capture_default_str();
     cmd->add_option("--tilt", a->tilt, "Beam tilt XxY (radians)")->capture_default_str();
     cmd->add_option("--basis", a->basis, "Reconstruction basis")->capture_default_str();
-    cmd->add_option("--storage", a->storage, "float32, half, rgbe or auto (half)")->capture_default_str();
-    cmd->add_flag("--fixed-window", a->fixedWindow, "The sensor does not move with the filter (shift 0)");
+    cmd->add_option("--storage", a->storage, "float32, half, rgbe or auto (half)")
+        ->capture_default_str();
+    cmd->add_flag("--fixed-window", a->fixedWindow,
+                  "The sensor does not move with the filter (shift 0)");
     cmd->add_option("--out", a->out, "Light field file (.exr)")->required();
     cmd->callback([a] { runSynth(*a); });
   }

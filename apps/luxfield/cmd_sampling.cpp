@@ -1,5 +1,5 @@
-// luxfield sampler FILE; luxfield rays FILE --count N --out rays.tm25; luxfield ies FILE --out lamp.ies;
-// and the summaries of ray files and IES files for `luxfield info`.
+// luxfield sampler FILE; luxfield rays FILE --count N --out rays.tm25; luxfield ies FILE --out
+// lamp.ies; and the summaries of ray files and IES files for `luxfield info`.
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -24,14 +24,17 @@ struct SamplerArgs {
   uint64_t photons = 200000, seed = 1;  // sampler: photons for the power statistics
 };
 
-fs::path tablePath(const SamplerArgs& a) { return a.table.empty() ? defaultTablePath(a.file) : fs::path(a.table); }
+fs::path tablePath(const SamplerArgs& a) {
+  return a.table.empty() ? defaultTablePath(a.file) : fs::path(a.table);
+}
 
 SamplerOptions samplerOptions(const SamplerArgs& a) {
   return {parseLookup(a.lookup), parseCellSampling(a.cell), parseTableLayout(a.layout)};
 }
 
 LightField readSamplerLightField(const SamplerArgs& a) {
-  return readLightField(a.file, parseStorageKind(a.storage), parseReconstructionOption(a.reconstruction, true));
+  return readLightField(a.file, parseStorageKind(a.storage),
+                        parseReconstructionOption(a.reconstruction, true));
 }
 
 // The table of the light field: cached beside it unless --no-cache.
@@ -50,11 +53,14 @@ EmissionSampler openSampler(const LightField& lf, const SamplerArgs& a) {
     }
   }
   if (fs::exists(tablePath(a)) && !isEmissionTableFile(tablePath(a)))
-    fail("--table: {} exists and is not a luxfield emission table; it is not replaced", tablePath(a).string());
+    fail("--table: {} exists and is not a luxfield emission table; it is not replaced",
+         tablePath(a).string());
   if (a.rebuild && fs::exists(tablePath(a))) {
     EmissionSampler s(lf, o);
     s.save(tablePath(a));
-    if (!quiet()) std::printf("emission table rebuilt in %.3f s, saved %s\n", s.buildSeconds(), tablePath(a).string().c_str());
+    if (!quiet())
+      std::printf("emission table rebuilt in %.3f s, saved %s\n", s.buildSeconds(),
+                  tablePath(a).string().c_str());
     return s;
   }
   std::string status;
@@ -64,18 +70,26 @@ EmissionSampler openSampler(const LightField& lf, const SamplerArgs& a) {
 }
 
 void addSamplerOptions(CLI::App* cmd, SamplerArgs& a) {
-  cmd->add_option("--lookup", a.lookup, "Table lookup: alias (Walker/Vose), inverted (the paper's pre-inverted CDF) or binary")
+  cmd->add_option(
+         "--lookup", a.lookup,
+         "Table lookup: alias (Walker/Vose), inverted (the paper's pre-inverted CDF) or binary")
       ->capture_default_str();
-  cmd->add_option("--cell", a.cell, "Inside a cell: exact (mixture of basis functions, equal-power photons) or uniform (the paper)")
+  cmd->add_option("--cell", a.cell,
+                  "Inside a cell: exact (mixture of basis functions, equal-power photons) or "
+                  "uniform (the paper)")
       ->capture_default_str();
   cmd->add_option("--layout", a.layout,
-                  "Table layout for exact cell sampling: views (compact, photons in batches) or cells (the paper's 4D cell table)")
+                  "Table layout for exact cell sampling: views (compact, photons in batches) or "
+                  "cells (the paper's 4D cell table)")
       ->capture_default_str();
   cmd->add_option("--storage", a.storage,
-                  "Coefficients in memory: float32, half, rgbe, or auto (the most compact within 0.1 % of the peak: half)")
+                  "Coefficients in memory: float32, half, rgbe, or auto (the most compact within "
+                  "0.1 % of the peak: half)")
       ->capture_default_str();
-  cmd->add_option("--table", a.table, "Emission table file (default: FILE.sampler beside the light field)");
-  cmd->add_option("--reconstruction", a.reconstruction, std::string(kReconstructionHelp) + "; photons need nonnegative or clamped")
+  cmd->add_option("--table", a.table,
+                  "Emission table file (default: FILE.sampler beside the light field)");
+  cmd->add_option("--reconstruction", a.reconstruction,
+                  std::string(kReconstructionHelp) + "; photons need nonnegative or clamped")
       ->capture_default_str();
   cmd->add_flag("--no-cache", a.noCache, "Build the table in memory only");
 }
@@ -85,18 +99,23 @@ void runSampler(const SamplerArgs& a) {
   const EmissionSampler s = openSampler(lf, a);
   if (quiet()) return;
   const LightFieldGeometry& g = lf.geometry();
-  std::printf("%s: %d x %d S intervals x global M %d x %d: %zu cells stored, %.1f MiB (%s lookup)\n", a.file.c_str(),
-              s.intervalsU(), s.intervalsV(), g.globalWidth(), g.globalHeight(), s.cellCount(),
-              static_cast<double>(s.memoryBytes()) / (1 << 20), a.lookup.c_str());
+  std::printf(
+      "%s: %d x %d S intervals x global M %d x %d: %zu cells stored, %.1f MiB (%s lookup)\n",
+      a.file.c_str(), s.intervalsU(), s.intervalsV(), g.globalWidth(), g.globalHeight(),
+      s.cellCount(), static_cast<double>(s.memoryBytes()) / (1 << 20), a.lookup.c_str());
   const auto flux = lf.totalFlux();
-  std::printf("  proposal flux %.6g (Eq. 10 flux %.6g %.6g %.6g)\n", s.proposalFlux(), flux[0], flux[1], flux[2]);
+  std::printf("  proposal flux %.6g (Eq. 10 flux %.6g %.6g %.6g)\n", s.proposalFlux(), flux[0],
+              flux[1], flux[2]);
   if (s.fluxScale() == Color{1, 1, 1})
-    std::printf("  %s coefficients: photons carry the Eq. 10 flux as they are\n", toString(lf.info().coefficients).c_str());
+    std::printf("  %s coefficients: photons carry the Eq. 10 flux as they are\n",
+                toString(lf.info().coefficients).c_str());
   else
-    std::printf("  clamped reconstruction's flux %.6g %.6g %.6g: photon powers scaled by %.6g %.6g %.6g to carry the "
-                "Eq. 10 flux\n",
-                s.clampedFlux()[0], s.clampedFlux()[1], s.clampedFlux()[2], s.fluxScale()[0], s.fluxScale()[1],
-                s.fluxScale()[2]);
+    std::printf(
+        "  clamped reconstruction's flux %.6g %.6g %.6g: photon powers scaled by %.6g %.6g %.6g to "
+        "carry the "
+        "Eq. 10 flux\n",
+        s.clampedFlux()[0], s.clampedFlux()[1], s.clampedFlux()[2], s.fluxScale()[0],
+        s.fluxScale()[1], s.fluxScale()[2]);
   // Negative coefficients and how far photon powers spread (1 for all photons when there are none).
   size_t negative = 0, total = 0;
   for (int n = 0; n < g.Nv; ++n)
@@ -122,11 +141,14 @@ void runSampler(const SamplerArgs& a) {
   }
   const double n = static_cast<double>(a.photons), sd = std::sqrt(m2 / n);
   const double sum = mean * n, sum2 = n * (m2 / n + mean * mean);
-  std::printf("  %.3g %% of the coefficients are negative; over %llu photons (%s cells): power sd / mean %.4g, "
-              "max / mean %.4g, %.3g %% with zero power, efficiency %.4g\n",
-              100.0 * static_cast<double>(negative) / static_cast<double>(total), static_cast<unsigned long long>(a.photons),
-              a.cell.c_str(), mean > 0 ? sd / mean : 0.0, mean > 0 ? maxPower / mean : 0.0,
-              100.0 * static_cast<double>(zero) / n, sum2 > 0 ? sum * sum / (n * sum2) : 0.0);
+  std::printf(
+      "  %.3g %% of the coefficients are negative; over %llu photons (%s cells): power sd / mean "
+      "%.4g, "
+      "max / mean %.4g, %.3g %% with zero power, efficiency %.4g\n",
+      100.0 * static_cast<double>(negative) / static_cast<double>(total),
+      static_cast<unsigned long long>(a.photons), a.cell.c_str(), mean > 0 ? sd / mean : 0.0,
+      mean > 0 ? maxPower / mean : 0.0, 100.0 * static_cast<double>(zero) / n,
+      sum2 > 0 ? sum * sum / (n * sum2) : 0.0);
 }
 
 struct RaysArgs {
@@ -144,8 +166,9 @@ void runRays(const RaysArgs& a) {
   const RaySet rays = emitRays(s, {.count = a.count, .seed = a.seed, .source = a.sampler.file});
   writeTm25(a.out, rays);
   if (!quiet())
-    std::printf("wrote %s: %llu rays starting on S (z = %s), radiant flux %.6g in total\n", a.out.c_str(),
-                static_cast<unsigned long long>(rays.size()), formatLength(lf.geometry().zS).c_str(), rays.totalFlux());
+    std::printf("wrote %s: %llu rays starting on S (z = %s), radiant flux %.6g in total\n",
+                a.out.c_str(), static_cast<unsigned long long>(rays.size()),
+                formatLength(lf.geometry().zS).c_str(), rays.totalFlux());
 }
 
 struct IesArgs {
@@ -175,12 +198,14 @@ void runIes(const IesArgs& a) {
     if (!(spec.luminousFlux > 0)) fail("--luminous-flux: must be positive, got {}", a.luminousFlux);
   }
   // A ray file's own far field: its rays binned by direction.
-  const IesProfile p = rayFile ? farFieldIesOfRays(readTm25(a.sampler.file), spec) : farFieldIes(*s, spec);
+  const IesProfile p =
+      rayFile ? farFieldIesOfRays(readTm25(a.sampler.file), spec) : farFieldIes(*s, spec);
   writeIes(a.out, p);
   if (!quiet())
-    std::printf("wrote %s: type C, %zu x %zu angles, zonal flux %.6g lm, luminous opening %s x %s\n", a.out.c_str(),
-                p.vertical.size(), p.horizontal.size(), p.totalFlux(), formatLength(p.length).c_str(),
-                formatLength(p.width).c_str());
+    std::printf(
+        "wrote %s: type C, %zu x %zu angles, zonal flux %.6g lm, luminous opening %s x %s\n",
+        a.out.c_str(), p.vertical.size(), p.horizontal.size(), p.totalFlux(),
+        formatLength(p.length).c_str(), formatLength(p.width).c_str());
 }
 
 }  // namespace
@@ -198,7 +223,9 @@ void printRaysInfo(const std::string& file, bool json) {
                       {"format", "IES TM-25-13"},
                       {"rays", h.rayCount},
                       {"itemsPerRay", h.itemsPerRay()},
-                      {"creationMethod", h.creationMethod == 0 ? "simulation" : h.creationMethod == 1 ? "measurement" : "other"},
+                      {"creationMethod", h.creationMethod == 0   ? "simulation"
+                                         : h.creationMethod == 1 ? "measurement"
+                                                                 : "other"},
                       {"date", h.dateTime},
                       {"radiantFluxHeader", h.radiantFlux},
                       {"luminousFluxHeader", h.luminousFlux},
@@ -212,13 +239,15 @@ void printRaysInfo(const std::string& file, bool json) {
     std::printf("%s\n", j.dump(2).c_str());
     return;
   }
-  std::printf("%s: TM-25-13 ray file, %llu rays (%s)\n", file.c_str(), static_cast<unsigned long long>(h.rayCount),
+  std::printf("%s: TM-25-13 ray file, %llu rays (%s)\n", file.c_str(),
+              static_cast<unsigned long long>(h.rayCount),
               j["creationMethod"].get<std::string>().c_str());
   if (!h.description[0].empty()) std::printf("  %s\n", h.description[0].c_str());
-  std::printf("  flux        %.6g %s (header says %.6g)\n", rays.totalFlux(), h.radiantFluxFlag ? "W" : "lm",
-              h.radiantFluxFlag ? h.radiantFlux : h.luminousFlux);
-  std::printf("  start box   x %s..%s, y %s..%s, z %s..%s\n", formatLength(lo.x).c_str(), formatLength(hi.x).c_str(),
-              formatLength(lo.y).c_str(), formatLength(hi.y).c_str(), formatLength(lo.z).c_str(), formatLength(hi.z).c_str());
+  std::printf("  flux        %.6g %s (header says %.6g)\n", rays.totalFlux(),
+              h.radiantFluxFlag ? "W" : "lm", h.radiantFluxFlag ? h.radiantFlux : h.luminousFlux);
+  std::printf("  start box   x %s..%s, y %s..%s, z %s..%s\n", formatLength(lo.x).c_str(),
+              formatLength(hi.x).c_str(), formatLength(lo.y).c_str(), formatLength(hi.y).c_str(),
+              formatLength(lo.z).c_str(), formatLength(hi.z).c_str());
   if (!h.additionalText.empty()) std::printf("  %s\n", h.additionalText.c_str());
 }
 
@@ -228,36 +257,40 @@ void printIesInfo(const std::string& file, bool json) {
   std::string symmetry = "none";
   if (p.photometricType == 1) {
     const double h1 = p.horizontal.back();
-    symmetry = p.horizontal.size() == 1 ? "about the axis"
-               : h1 == 90               ? "quadrants"
-               : h1 == 180              ? "bilateral (C0-C180)"
+    symmetry = p.horizontal.size() == 1     ? "about the axis"
+               : h1 == 90                   ? "quadrants"
+               : h1 == 180                  ? "bilateral (C0-C180)"
                : p.horizontal.front() == 90 ? "bilateral (C90-C270)"
                                             : "none";
   }
   double peak = 0;
   for (double c : p.candela) peak = std::max(peak, c * p.scale());
-  const nlohmann::json j = {{"file", file},
-                            {"version", p.version.empty() ? "LM-63-1986" : p.version},
-                            {"type", type},
-                            {"vertical", {p.vertical.front(), p.vertical.back(), p.vertical.size()}},
-                            {"horizontal", {p.horizontal.front(), p.horizontal.back(), p.horizontal.size()}},
-                            {"symmetry", symmetry},
-                            {"tilt", p.tilt.mode},
-                            {"zonalLumens", p.totalFlux()},
-                            {"peakCandela", peak},
-                            {"lumensPerLamp", p.lumensPerLamp},
-                            {"multiplier", p.multiplier},
-                            {"openingMetres", {p.length * (p.unitsType == 1 ? 0.3048 : 1.0), p.width * (p.unitsType == 1 ? 0.3048 : 1.0)}},
-                            {"centreMetres", {p.centre().x, p.centre().y, p.centre().z}},
-                            {"manufacturer", p.keyword("MANUFAC")}};
+  const nlohmann::json j = {
+      {"file", file},
+      {"version", p.version.empty() ? "LM-63-1986" : p.version},
+      {"type", type},
+      {"vertical", {p.vertical.front(), p.vertical.back(), p.vertical.size()}},
+      {"horizontal", {p.horizontal.front(), p.horizontal.back(), p.horizontal.size()}},
+      {"symmetry", symmetry},
+      {"tilt", p.tilt.mode},
+      {"zonalLumens", p.totalFlux()},
+      {"peakCandela", peak},
+      {"lumensPerLamp", p.lumensPerLamp},
+      {"multiplier", p.multiplier},
+      {"openingMetres",
+       {p.length * (p.unitsType == 1 ? 0.3048 : 1.0), p.width * (p.unitsType == 1 ? 0.3048 : 1.0)}},
+      {"centreMetres", {p.centre().x, p.centre().y, p.centre().z}},
+      {"manufacturer", p.keyword("MANUFAC")}};
   if (json) {
     std::printf("%s\n", j.dump(2).c_str());
     return;
   }
-  std::printf("%s: %s, type %s, %zu vertical (%g..%g deg) x %zu horizontal (%g..%g deg) angles, symmetry %s, TILT=%s\n",
-              file.c_str(), j["version"].get<std::string>().c_str(), type, p.vertical.size(), p.vertical.front(),
-              p.vertical.back(), p.horizontal.size(), p.horizontal.front(), p.horizontal.back(), symmetry.c_str(),
-              p.tilt.mode.c_str());
+  std::printf(
+      "%s: %s, type %s, %zu vertical (%g..%g deg) x %zu horizontal (%g..%g deg) angles, symmetry "
+      "%s, TILT=%s\n",
+      file.c_str(), j["version"].get<std::string>().c_str(), type, p.vertical.size(),
+      p.vertical.front(), p.vertical.back(), p.horizontal.size(), p.horizontal.front(),
+      p.horizontal.back(), symmetry.c_str(), p.tilt.mode.c_str());
   std::printf("  zonal flux  %.6g lm, peak %.6g cd%s\n", p.totalFlux(), peak,
               p.lumensPerLamp < 0 ? " (absolute photometry)" : "");
   if (!p.keyword("MANUFAC").empty()) std::printf("  %s\n", p.keyword("MANUFAC").c_str());
@@ -266,20 +299,25 @@ void printIesInfo(const std::string& file, bool json) {
 void addSamplingCommands(CLI::App& app) {
   {
     auto a = std::make_shared<SamplerArgs>();
-    CLI::App* cmd = app.add_subcommand("sampler", "Build (or check) the emission table of a light field and save it beside it");
+    CLI::App* cmd = app.add_subcommand(
+        "sampler", "Build (or check) the emission table of a light field and save it beside it");
     cmd->add_option("file", a->file, "Light field (.exr)")->required();
     addSamplerOptions(cmd, *a);
     cmd->add_flag("--rebuild", a->rebuild, "Rebuild even when a valid table exists");
-    cmd->add_option("--photons", a->photons, "Photons for the power statistics (0: none)")->capture_default_str()
+    cmd->add_option("--photons", a->photons, "Photons for the power statistics (0: none)")
+        ->capture_default_str()
         ->check(CLI::Range(uint64_t{0}, kMaxStreamedPhotons));
     cmd->add_option("--seed", a->seed, "Random seed of those photons")->capture_default_str();
     cmd->callback([a] { runSampler(*a); });
   }
   {
     auto a = std::make_shared<RaysArgs>();
-    CLI::App* cmd = app.add_subcommand("rays", "Write an IES TM-25 ray file of photons from a light field");
+    CLI::App* cmd =
+        app.add_subcommand("rays", "Write an IES TM-25 ray file of photons from a light field");
     cmd->add_option("file", a->sampler.file, "Light field (.exr)")->required();
-    cmd->add_option("--count", a->count, "Number of rays")->capture_default_str()->check(CLI::Range(uint64_t{1}, kMaxStoredPhotons));
+    cmd->add_option("--count", a->count, "Number of rays")
+        ->capture_default_str()
+        ->check(CLI::Range(uint64_t{1}, kMaxStoredPhotons));
     cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
     cmd->add_option("--out", a->out, "Ray file (.tm25, .tm25ray or .ray)")->required();
     addSamplerOptions(cmd, a->sampler);
@@ -287,14 +325,22 @@ void addSamplingCommands(CLI::App& app) {
   }
   {
     auto a = std::make_shared<IesArgs>();
-    CLI::App* cmd = app.add_subcommand("ies", "Write the far field of a light field (or of a TM-25 ray file's rays) as an IES LM-63-2019 file");
-    cmd->add_option("file", a->sampler.file, "Light field (.exr), or a TM-25 ray file (its rays binned by direction)")->required();
+    CLI::App* cmd = app.add_subcommand("ies",
+                                       "Write the far field of a light field (or of a TM-25 ray "
+                                       "file's rays) as an IES LM-63-2019 file");
+    cmd->add_option("file", a->sampler.file,
+                    "Light field (.exr), or a TM-25 ray file (its rays binned by direction)")
+        ->required();
     cmd->add_option("--out", a->out, "Photometric file (.ies)")->required();
-    cmd->add_option("--resolution", a->resolution, "Angular step (must divide 90 deg)")->capture_default_str();
-    cmd->add_option("--luminous-flux", a->luminousFlux, "Absolute scale, e.g. 250lm (default: 683 lm/W on Y)");
-    cmd->add_option("--rays", a->rays, "Photons binned into directions")->capture_default_str()
+    cmd->add_option("--resolution", a->resolution, "Angular step (must divide 90 deg)")
+        ->capture_default_str();
+    cmd->add_option("--luminous-flux", a->luminousFlux,
+                    "Absolute scale, e.g. 250lm (default: 683 lm/W on Y)");
+    cmd->add_option("--rays", a->rays, "Photons binned into directions")
+        ->capture_default_str()
         ->check(CLI::Range(uint64_t{1000}, kMaxStreamedPhotons));
-    cmd->add_option("--seed", a->seed, "Random seed of the quasi-Monte Carlo shift")->capture_default_str();
+    cmd->add_option("--seed", a->seed, "Random seed of the quasi-Monte Carlo shift")
+        ->capture_default_str();
     addSamplerOptions(cmd, a->sampler);
     cmd->callback([a] { runIes(*a); });
   }

@@ -25,7 +25,8 @@ std::vector<std::string> splitList(const std::string& s, const std::string& what
   size_t start = 0;
   while (start <= s.size()) {
     const size_t c = s.find(',', start);
-    const std::string part = s.substr(start, c == std::string::npos ? std::string::npos : c - start);
+    const std::string part =
+        s.substr(start, c == std::string::npos ? std::string::npos : c - start);
     if (part.empty()) fail("{}: empty item in '{}'", what, s);
     out.push_back(part);
     if (c == std::string::npos) break;
@@ -49,8 +50,8 @@ StudyLuminaire studyLuminaire(const Luminaire& lum, const ConvergenceOptions& o)
   return s;
 }
 
-SimulationSpec studySpec(const StudyLuminaire& study, const std::string& setupName, const std::string& preName, int N,
-                         const ConvergenceOptions& o) {
+SimulationSpec studySpec(const StudyLuminaire& study, const std::string& setupName,
+                         const std::string& preName, int N, const ConvergenceOptions& o) {
   const double far = study.far, half = study.half, pFar = study.pFar;
   const BeamExtent& tails = study.tails;
   const std::vector<EvaluationPlane>& planes = study.planes;
@@ -77,7 +78,8 @@ SimulationSpec studySpec(const StudyLuminaire& study, const std::string& setupNa
   g.du = g.dv = du;
   g.ds = g.dt = ds;
   g.sw = g.sh = n;
-  spec.idealFilter = true;  // the print's part is negligible (the budget measures it) and the exact integral is faster
+  spec.idealFilter = true;  // the print's part is negligible (the budget measures it) and the exact
+                            // integral is faster
   const double dualHalf = spec.prefilter == Prefilter::Dual ? 2.0 : 0.5;
   const double slopeX = std::min(std::max(std::abs(tails.sxMin), std::abs(tails.sxMax)),
                                  (0.5 * planes[0].plane.width + half) / (far - o.gap));
@@ -99,8 +101,9 @@ SimulationSpec studySpec(const StudyLuminaire& study, const std::string& setupNa
   return spec;
 }
 
-ConvergenceResult runConvergenceStudy(const ConvergenceOptions& o,
-                                      const std::function<void(const ConvergenceResult&)>& afterLuminaire) {
+ConvergenceResult runConvergenceStudy(
+    const ConvergenceOptions& o,
+    const std::function<void(const ConvergenceResult&)>& afterLuminaire) {
   ConvergenceResult result;
   for (const std::string& name : o.luminaires) {
     const auto lum = makeLuminaire(name);
@@ -126,20 +129,25 @@ ConvergenceResult runConvergenceStudy(const ConvergenceOptions& o,
           const LightFieldGeometry& g = spec.geometry;
           run.photographs = N * N * (spec.prefilter == Prefilter::Dual ? 2 : 1) * 3;
           run.pixelViews = static_cast<double>(N) * N * g.W * g.H;
-          const double cost = run.pixelViews * (spec.integrator == Integrator::MonteCarlo ? 64.0 : 1.0);
+          const double cost =
+              run.pixelViews * (spec.integrator == Integrator::MonteCarlo ? 64.0 : 1.0);
           if (cost > o.maxCost) {
-            run.skipped = fmt::format("{:.3g} M view pixels{}: above the study's limit", run.pixelViews / 1e6,
-                                      spec.integrator == Integrator::MonteCarlo ? " by backward Monte Carlo" : "");
+            run.skipped = fmt::format(
+                "{:.3g} M view pixels{}: above the study's limit", run.pixelViews / 1e6,
+                spec.integrator == Integrator::MonteCarlo ? " by backward Monte Carlo" : "");
             result.runs.push_back(run);
             continue;
           }
           const auto t0 = std::chrono::steady_clock::now();
           const LightField lf = simulate(*lum, spec);
-          run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-          for (size_t i = 0; i < planes.size(); ++i) run.error.push_back(relativeRmseY(project(lf, planes[i].plane), truth[i]));
+          run.seconds =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          for (size_t i = 0; i < planes.size(); ++i)
+            run.error.push_back(relativeRmseY(project(lf, planes[i].plane), truth[i]));
           if (!quiet())
-            std::printf("  %-16s setup %s %-8s %2d x %-2d views: far %.4f near %.4f (%.1f s)\n", name.c_str(), setupName.c_str(),
-                        preName.c_str(), N, N, run.error[0], run.error[1], run.seconds);
+            std::printf("  %-16s setup %s %-8s %2d x %-2d views: far %.4f near %.4f (%.1f s)\n",
+                        name.c_str(), setupName.c_str(), preName.c_str(), N, N, run.error[0],
+                        run.error[1], run.seconds);
           result.runs.push_back(run);
         }
     if (afterLuminaire) afterLuminaire(result);
@@ -164,14 +172,17 @@ double convergenceRate(const std::vector<std::pair<double, double>>& xe) {
   return (n * sxy - sx * sy) / (n * sxx - sx * sx);
 }
 
-void writeConvergence(const ConvergenceOptions& o, const ConvergenceResult& r, const std::filesystem::path& dir) {
+void writeConvergence(const ConvergenceOptions& o, const ConvergenceResult& r,
+                      const std::filesystem::path& dir) {
   ensureOutputDirectory(dir);
   OutputBatch batch;
   nlohmann::json runs = nlohmann::json::array();
   for (const ConvergenceRun& x : r.runs) {
-    nlohmann::json j = {{"luminaire", x.luminaire}, {"setup", x.setup}, {"prefilter", x.prefilter},
-                        {"views", x.views},         {"photographs", x.photographs}, {"viewPixels", x.pixelViews}};
-    if (!x.skipped.empty()) j["skipped"] = x.skipped;
+    nlohmann::json j = {{"luminaire", x.luminaire},     {"setup", x.setup},
+                        {"prefilter", x.prefilter},     {"views", x.views},
+                        {"photographs", x.photographs}, {"viewPixels", x.pixelViews}};
+    if (!x.skipped.empty())
+      j["skipped"] = x.skipped;
     else {
       j["far"] = x.error[0];
       j["near"] = x.error[1];
@@ -179,7 +190,7 @@ void writeConvergence(const ConvergenceOptions& o, const ConvergenceResult& r, c
     }
     runs.push_back(j);
   }
-  std::string md = "| luminaire | setup | prefilter | plane | " ;
+  std::string md = "| luminaire | setup | prefilter | plane | ";
   for (int N : o.levels) md += fmt::format("{0} x {0} | ", N);
   md += "rate (error ~ N^rate) |\n|---|---|---|---|";
   for (size_t i = 0; i < o.levels.size(); ++i) md += "---|";
@@ -199,11 +210,13 @@ void writeConvergence(const ConvergenceOptions& o, const ConvergenceResult& r, c
           const std::string& pre = o.prefilters[k];
           PlotSeries sn, sp;
           std::vector<std::pair<double, double>> xe;
-          std::string row = fmt::format("| {} | {} | {} | {} |", lum, setup, pre, plane == 0 ? "far" : "near");
+          std::string row =
+              fmt::format("| {} | {} | {} | {} |", lum, setup, pre, plane == 0 ? "far" : "near");
           for (int N : o.levels) {
             const ConvergenceRun* run = nullptr;
             for (const ConvergenceRun& x : r.runs)
-              if (x.luminaire == lum && x.setup == setup && x.prefilter == pre && x.views == N) run = &x;
+              if (x.luminaire == lum && x.setup == setup && x.prefilter == pre && x.views == N)
+                run = &x;
             if (!run || !run->skipped.empty()) {
               row += " - |";
               continue;
@@ -219,7 +232,11 @@ void writeConvergence(const ConvergenceOptions& o, const ConvergenceResult& r, c
           const double rate = convergenceRate(xe);
           row += fmt::format(" {:.2f} |\n", rate);
           md += row;
-          rates.push_back({{"luminaire", lum}, {"setup", setup}, {"prefilter", pre}, {"plane", plane == 0 ? "far" : "near"}, {"rate", rate}});
+          rates.push_back({{"luminaire", lum},
+                           {"setup", setup},
+                           {"prefilter", pre},
+                           {"plane", plane == 0 ? "far" : "near"},
+                           {"rate", rate}});
           sn.label = sp.label = fmt::format("{} (rate {:.2f})", pre, rate);
           sn.rgb = sp.rgb = colours[k % 3];
           pn.series.push_back(sn);
@@ -230,13 +247,18 @@ void writeConvergence(const ConvergenceOptions& o, const ConvergenceResult& r, c
           p->height = 360;
           p->zeroLine = false;
         }
-        const std::string base = fmt::format("convergence_{}_{}_{}", lum, setup, plane == 0 ? "far" : "near");
+        const std::string base =
+            fmt::format("convergence_{}_{}_{}", lum, setup, plane == 0 ? "far" : "near");
         writePlot(dir / (base + ".svg"), pn);
         writePlot(dir / (base + ".png"), pn);
         writePlot(dir / (base + "_photos.svg"), pp);
       }
-  const nlohmann::json all = {{"levels", o.levels}, {"runs", runs}, {"rates", rates}, {"resolution", o.resolution},
-                              {"samplingAccuracy", o.samplingAccuracy}, {"truthAccuracy", o.truthAccuracy}};
+  const nlohmann::json all = {{"levels", o.levels},
+                              {"runs", runs},
+                              {"rates", rates},
+                              {"resolution", o.resolution},
+                              {"samplingAccuracy", o.samplingAccuracy},
+                              {"truthAccuracy", o.truthAccuracy}};
   writeTextFileAtomic(dir / "convergence.json", all.dump(2) + "\n");
   writeTextFileAtomic(dir / "convergence.md", md);
   (void)batch;
@@ -265,11 +287,13 @@ void runStudy(const StudyArgs& a) {
   for (const std::string& p : o.prefilters) parsePrefilter(p);
   for (const std::string& l : splitList(a.levels, "--levels")) {
     const int n = static_cast<int>(parseNumber(l, "--levels"));
-    if (n < 3 || n > 129 || n != parseNumber(l, "--levels")) fail("--levels: '{}' is not a view count in [3, 129]", l);
+    if (n < 3 || n > 129 || n != parseNumber(l, "--levels"))
+      fail("--levels: '{}' is not a view count in [3, 129]", l);
     o.levels.push_back(n);
   }
   if (o.levels.size() < 2) fail("--levels: at least two levels to fit a rate");
-  if (a.resolution < 16 || a.resolution > 1024) fail("--resolution: {} is outside [16, 1024]", a.resolution);
+  if (a.resolution < 16 || a.resolution > 1024)
+    fail("--resolution: {} is outside [16, 1024]", a.resolution);
   o.resolution = a.resolution;
   o.gap = parsePositiveLength(a.gap, "--gap");
   o.samplingAccuracy = a.samplingAccuracy;
@@ -279,7 +303,8 @@ void runStudy(const StudyArgs& a) {
   ensureOutputDirectory(a.out);
   if (a.maxPhotons < (int64_t{1} << 16)) fail("--max-photons: at least 65536");
   o.maxPhotons = a.maxPhotons;
-  const ConvergenceResult r = runConvergenceStudy(o, [&](const ConvergenceResult& sofar) { writeConvergence(o, sofar, a.out); });
+  const ConvergenceResult r = runConvergenceStudy(
+      o, [&](const ConvergenceResult& sofar) { writeConvergence(o, sofar, a.out); });
   writeConvergence(o, r, a.out);
   if (!quiet()) std::printf("wrote %s/convergence.{json,md} and the plots\n", a.out.c_str());
 }
@@ -291,18 +316,27 @@ void addStudyCommand(CLI::App& app) {
   study->require_subcommand(1);
   addReconstructionStudy(study);
   auto a = std::make_shared<StudyArgs>();
-  CLI::App* cmd = study->add_subcommand("convergence", "Error against the view grid, per setup and prefilter (docs/RESULTS.md)");
+  CLI::App* cmd = study->add_subcommand(
+      "convergence", "Error against the view grid, per setup and prefilter (docs/RESULTS.md)");
   cmd->add_option("--out", a->out, "Output folder (convergence.json, convergence.md, plots)");
-  cmd->add_option("--luminaires", a->luminaires, "Comma-separated virtual luminaires")->capture_default_str();
+  cmd->add_option("--luminaires", a->luminaires, "Comma-separated virtual luminaires")
+      ->capture_default_str();
   cmd->add_option("--setups", a->setups, "A,B")->capture_default_str();
   cmd->add_option("--prefilters", a->prefilters, "dual,box,pinhole")->capture_default_str();
   cmd->add_option("--levels", a->levels, "Views per axis, comma-separated")->capture_default_str();
-  cmd->add_option("--resolution", a->resolution, "Evaluation pixels across each plane")->capture_default_str();
+  cmd->add_option("--resolution", a->resolution, "Evaluation pixels across each plane")
+      ->capture_default_str();
   cmd->add_option("--gap", a->gap, "S in front of the lamp")->capture_default_str();
-  cmd->add_option("--sampling-accuracy", a->samplingAccuracy, "Monte Carlo / photon accuracy per view pixel")->capture_default_str();
-  cmd->add_option("--truth-accuracy", a->truthAccuracy, "Ground truth accuracy")->capture_default_str();
-  cmd->add_option("--max-cost", a->maxCost, "Skip runs above this many view pixels (x64 for backward Monte Carlo)")->capture_default_str();
-  cmd->add_option("--max-photons", a->maxPhotons, "Forward photons per run at most")->capture_default_str();
+  cmd->add_option("--sampling-accuracy", a->samplingAccuracy,
+                  "Monte Carlo / photon accuracy per view pixel")
+      ->capture_default_str();
+  cmd->add_option("--truth-accuracy", a->truthAccuracy, "Ground truth accuracy")
+      ->capture_default_str();
+  cmd->add_option("--max-cost", a->maxCost,
+                  "Skip runs above this many view pixels (x64 for backward Monte Carlo)")
+      ->capture_default_str();
+  cmd->add_option("--max-photons", a->maxPhotons, "Forward photons per run at most")
+      ->capture_default_str();
   cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
   cmd->callback([a] { runStudy(*a); });
 }

@@ -25,13 +25,17 @@
 
 namespace luxfield::cli {
 
-ReconstructionStudy studyReconstruction(const std::string& name, const Luminaire& lum, const LightField& measured,
-                                        const std::vector<EvaluationPlane>& planes, const ReconstructionOptions& o) {
+ReconstructionStudy studyReconstruction(const std::string& name, const Luminaire& lum,
+                                        const LightField& measured,
+                                        const std::vector<EvaluationPlane>& planes,
+                                        const ReconstructionOptions& o) {
   ReconstructionStudy r;
   r.name = name;
   NonNegativeStats stats;
   const LightField nonneg = makeNonNegative(measured, &stats);
-  r.negativeShare = stats.coefficients ? static_cast<double>(stats.negativeCoefficients) / static_cast<double>(stats.coefficients) : 0;
+  r.negativeShare = stats.coefficients ? static_cast<double>(stats.negativeCoefficients) /
+                                             static_cast<double>(stats.coefficients)
+                                       : 0;
   r.mostNegative = stats.mostNegative;
   r.movedFlux = stats.movedFlux;
   r.seconds = stats.seconds;
@@ -59,7 +63,8 @@ ReconstructionStudy studyReconstruction(const std::string& name, const Luminaire
     for (float& v : signedImage.data()) v = std::max(v, 0.0f);
     const Image nonnegImage = project(nonneg, e.plane);
     const PhotonProjection photons = splatPhotons(sampler, e.plane, o.photons, o.seed);
-    const PhotonProjection clampedPhotons = splatPhotons(clampedSampler, e.plane, o.photons, o.seed);
+    const PhotonProjection clampedPhotons =
+        splatPhotons(clampedSampler, e.plane, o.photons, o.seed);
     row.signedError = relativeRmseY(signedImage, truth.irradiance);
     row.nonnegativeError = relativeRmseY(nonnegImage, truth.irradiance);
     row.photonsError = relativeRmseY(photons.irradiance, truth.irradiance);
@@ -86,9 +91,12 @@ ReconstructionStudy studyReconstruction(const std::string& name, const Luminaire
       writeExr(dir / (base + "_nonnegative.exr"), nonnegImage);
     }
     if (!quiet())
-      std::printf("  %-24s %-6s z = %-9s (%s wide) signed %.4f (unclamped %.4f) nonnegative %.4f  photons %.4f (clamped %.4f; noise %.4f)\n",
-                  name.c_str(), e.name.c_str(), formatLength(e.plane.distance).c_str(), formatLength(e.plane.width).c_str(), row.signedError, row.signedUnclampedError,
-                  row.nonnegativeError, row.photonsError, row.clampedPhotonsError, row.photonNoise);
+      std::printf(
+          "  %-24s %-6s z = %-9s (%s wide) signed %.4f (unclamped %.4f) nonnegative %.4f  photons "
+          "%.4f (clamped %.4f; noise %.4f)\n",
+          name.c_str(), e.name.c_str(), formatLength(e.plane.distance).c_str(),
+          formatLength(e.plane.width).c_str(), row.signedError, row.signedUnclampedError,
+          row.nonnegativeError, row.photonsError, row.clampedPhotonsError, row.photonNoise);
     r.rows.push_back(row);
   }
   return r;
@@ -123,22 +131,26 @@ nlohmann::json toJson(const ReconstructionStudy& r) {
 
 std::string reconstructionTable(const std::vector<ReconstructionStudy>& studies) {
   std::string md =
-      "| measurement | negative coefficients | plane | z | signed projection | non-negative projection | photons "
+      "| measurement | negative coefficients | plane | z | signed projection | non-negative "
+      "projection | photons "
       "(non-negative) | photons (clamped, the paper) | photon noise | photon flux / Eq. 10 |\n"
       "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const ReconstructionStudy& r : studies)
     for (const ReconstructionRow& x : r.rows)
-      md += fmt::format("| {} | {:.1f} % (down to {:.0f} %) | {} | {} | {:.2f} % | {:.2f} % | {:.2f} % | {:.2f} % | {:.2f} % | {:.4f} |\n",
-                        r.name, 100 * r.negativeShare, 100 * r.mostNegative, x.plane, formatLength(x.distance),
-                        100 * x.signedError, 100 * x.nonnegativeError, 100 * x.photonsError,
-                        100 * x.clampedPhotonsError, 100 * x.photonNoise, r.eq10 > 0 ? r.photonFlux / r.eq10 : 0);
+      md += fmt::format(
+          "| {} | {:.1f} % (down to {:.0f} %) | {} | {} | {:.2f} % | {:.2f} % | {:.2f} % | {:.2f} "
+          "% | {:.2f} % | {:.4f} |\n",
+          r.name, 100 * r.negativeShare, 100 * r.mostNegative, x.plane, formatLength(x.distance),
+          100 * x.signedError, 100 * x.nonnegativeError, 100 * x.photonsError,
+          100 * x.clampedPhotonsError, 100 * x.photonNoise, r.eq10 > 0 ? r.photonFlux / r.eq10 : 0);
   return md;
 }
 
 namespace {
 
 struct Args {
-  std::string out, luminaires = "slide-projector,maglite,led-flashlight,bike-light", setups = "A,B", sizes = "1,2,5,20,100";
+  std::string out, luminaires = "slide-projector,maglite,led-flashlight,bike-light", setups = "A,B",
+                   sizes = "1,2,5,20,100";
   std::string lightfield, luminaire, distances, widths;
   int views = 9, resolution = 64;
   double truthAccuracy = 0.01, samplingAccuracy = 0.05;
@@ -149,13 +161,16 @@ struct Args {
 
 // Planes at k lamp sizes beyond S (the size: the larger side of the luminaire's exit region), or
 // at the given distances, each sized to the beam there.
-std::vector<EvaluationPlane> planesFor(const Luminaire& lum, const Args& a, const StudyLuminaire& study, double gap) {
+std::vector<EvaluationPlane> planesFor(const Luminaire& lum, const Args& a,
+                                       const StudyLuminaire& study, double gap) {
   std::vector<EvaluationPlane> planes;
   if (!a.widths.empty() && a.distances.empty()) fail("--widths: goes with --distances");
   if (!a.distances.empty()) {
     const std::vector<std::string> d = splitList(a.distances, "--distances");
-    const std::vector<std::string> w = a.widths.empty() ? std::vector<std::string>{} : splitList(a.widths, "--widths");
-    if (!w.empty() && w.size() != d.size()) fail("--widths: {} widths for {} distances", w.size(), d.size());
+    const std::vector<std::string> w =
+        a.widths.empty() ? std::vector<std::string>{} : splitList(a.widths, "--widths");
+    if (!w.empty() && w.size() != d.size())
+      fail("--widths: {} widths for {} distances", w.size(), d.size());
     for (size_t i = 0; i < d.size(); ++i) {
       const double z = parsePositiveLength(d[i], "--distances");
       std::string name = formatLength(z);
@@ -175,16 +190,20 @@ std::vector<EvaluationPlane> planesFor(const Luminaire& lum, const Args& a, cons
   for (const std::string& k : splitList(a.sizes, "--sizes")) {
     const double f = parseNumber(k, "--sizes");
     if (!(f > 0) || f > 1e4) fail("--sizes: '{}' is not a number of lamp sizes in (0, 10000]", k);
-    planes.push_back(evaluationPlane(lum, fmt::format("{}x", k), gap + f * size, a.resolution, study.beam, gap));
+    planes.push_back(
+        evaluationPlane(lum, fmt::format("{}x", k), gap + f * size, a.resolution, study.beam, gap));
   }
   return planes;
 }
 
 void run(const Args& a) {
   if (a.out.empty()) fail("study reconstruction: --out DIR is required");
-  if (a.photons < 1000 || a.photons > (int64_t{1} << 32)) fail("--photons: {} is outside [1000, 2^32]", a.photons);
-  if (a.resolution < 8 || a.resolution > 1024) fail("--resolution: {} is outside [8, 1024]", a.resolution);
-  if (!(a.truthAccuracy > 0) || a.truthAccuracy > 1) fail("--truth-accuracy: a relative RMSE in (0, 1], got {}", a.truthAccuracy);
+  if (a.photons < 1000 || a.photons > (int64_t{1} << 32))
+    fail("--photons: {} is outside [1000, 2^32]", a.photons);
+  if (a.resolution < 8 || a.resolution > 1024)
+    fail("--resolution: {} is outside [8, 1024]", a.resolution);
+  if (!(a.truthAccuracy > 0) || a.truthAccuracy > 1)
+    fail("--truth-accuracy: a relative RMSE in (0, 1], got {}", a.truthAccuracy);
   ReconstructionOptions ro;
   ro.photons = static_cast<uint64_t>(a.photons);
   ro.seed = a.seed;
@@ -196,8 +215,10 @@ void run(const Args& a) {
     nlohmann::json all = nlohmann::json::array();
     for (const ReconstructionStudy& s : studies) all.push_back(toJson(s));
     OutputBatch batch;
-    writeTextFileAtomic(batch.stage(std::filesystem::path(a.out) / "reconstruction.json"), all.dump(2) + "\n");
-    writeTextFileAtomic(batch.stage(std::filesystem::path(a.out) / "reconstruction.md"), reconstructionTable(studies));
+    writeTextFileAtomic(batch.stage(std::filesystem::path(a.out) / "reconstruction.json"),
+                        all.dump(2) + "\n");
+    writeTextFileAtomic(batch.stage(std::filesystem::path(a.out) / "reconstruction.md"),
+                        reconstructionTable(studies));
     batch.commitAll();
   };
   ConvergenceOptions o;
@@ -205,16 +226,18 @@ void run(const Args& a) {
   o.samplingAccuracy = a.samplingAccuracy;
   o.seed = a.seed;
   if (!a.lightfield.empty()) {
-    if (a.luminaire.empty()) fail("study reconstruction: --lightfield needs --luminaire (the model it measures)");
+    if (a.luminaire.empty())
+      fail("study reconstruction: --lightfield needs --luminaire (the model it measures)");
     const LightField lf = readLightField(a.lightfield);
     const auto lum = makeLuminaire(a.luminaire);
     o.gap = lf.geometry().zS;
     const StudyLuminaire study = studyLuminaire(*lum, o);
-    studies.push_back(studyReconstruction(std::filesystem::path(a.lightfield).filename().string(), *lum, lf,
-                                          planesFor(*lum, a, study, o.gap), ro));
+    studies.push_back(studyReconstruction(std::filesystem::path(a.lightfield).filename().string(),
+                                          *lum, lf, planesFor(*lum, a, study, o.gap), ro));
     save();
   } else {
-    if (!a.luminaire.empty()) fail("study reconstruction: --luminaire goes with --lightfield; use --luminaires");
+    if (!a.luminaire.empty())
+      fail("study reconstruction: --luminaire goes with --lightfield; use --luminaires");
     for (const std::string& name : splitList(a.luminaires, "--luminaires")) {
       const auto lum = makeLuminaire(name);
       const StudyLuminaire study = studyLuminaire(*lum, o);
@@ -222,7 +245,9 @@ void run(const Args& a) {
         if (setup != "A" && setup != "B") fail("--setups: A or B, got '{}'", setup);
         SimulationSpec spec = studySpec(study, setup, "dual", a.views, o);
         const LightField lf = simulate(*lum, spec);
-        if (a.save) writeLightField(std::filesystem::path(a.out) / fmt::format("{}_{}.lf.exr", name, setup), lf);
+        if (a.save)
+          writeLightField(std::filesystem::path(a.out) / fmt::format("{}_{}.lf.exr", name, setup),
+                          lf);
         studies.push_back(studyReconstruction(fmt::format("{}_{}", name, setup), *lum, lf,
                                               planesFor(*lum, a, study, o.gap), ro));
         save();
@@ -236,24 +261,38 @@ void run(const Args& a) {
 
 void addReconstructionStudy(CLI::App* study) {
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = study->add_subcommand(
-      "reconstruction", "Signed, clamped and non-negative readings of measured light fields against the truth (docs/RESULTS.md)");
+  CLI::App* cmd = study->add_subcommand("reconstruction",
+                                        "Signed, clamped and non-negative readings of measured "
+                                        "light fields against the truth (docs/RESULTS.md)");
   cmd->add_option("--out", a->out, "Output folder (reconstruction.json, reconstruction.md)");
-  cmd->add_option("--luminaires", a->luminaires, "Comma-separated virtual luminaires, each measured in every setup")->capture_default_str();
+  cmd->add_option("--luminaires", a->luminaires,
+                  "Comma-separated virtual luminaires, each measured in every setup")
+      ->capture_default_str();
   cmd->add_option("--setups", a->setups, "A,B")->capture_default_str();
   cmd->add_option("--views", a->views, "Views per axis of the measurements")->capture_default_str();
-  cmd->add_option("--lightfield", a->lightfield, "Study this light field file instead (with --luminaire, the model it measures)");
+  cmd->add_option("--lightfield", a->lightfield,
+                  "Study this light field file instead (with --luminaire, the model it measures)");
   cmd->add_option("--luminaire", a->luminaire, "--lightfield: the luminaire model it measures");
-  cmd->add_option("--sizes", a->sizes, "Planes at these many lamp sizes beyond S")->capture_default_str();
-  cmd->add_option("--distances", a->distances, "Planes at these distances from the front plane instead, e.g. 250mm,750mm");
-  cmd->add_option("--widths", a->widths, "--distances: square planes of these widths centred on the axis (default: sized to the beam)");
+  cmd->add_option("--sizes", a->sizes, "Planes at these many lamp sizes beyond S")
+      ->capture_default_str();
+  cmd->add_option("--distances", a->distances,
+                  "Planes at these distances from the front plane instead, e.g. 250mm,750mm");
+  cmd->add_option("--widths", a->widths,
+                  "--distances: square planes of these widths centred on the axis (default: sized "
+                  "to the beam)");
   cmd->add_option("--resolution", a->resolution, "Pixels across each plane")->capture_default_str();
-  cmd->add_option("--photons", a->photons, "Photons binned per reading and plane")->capture_default_str();
-  cmd->add_option("--truth-accuracy", a->truthAccuracy, "Ground truth accuracy")->capture_default_str();
-  cmd->add_option("--sampling-accuracy", a->samplingAccuracy, "Simulation: photon accuracy per view pixel")->capture_default_str();
+  cmd->add_option("--photons", a->photons, "Photons binned per reading and plane")
+      ->capture_default_str();
+  cmd->add_option("--truth-accuracy", a->truthAccuracy, "Ground truth accuracy")
+      ->capture_default_str();
+  cmd->add_option("--sampling-accuracy", a->samplingAccuracy,
+                  "Simulation: photon accuracy per view pixel")
+      ->capture_default_str();
   cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
-  cmd->add_flag("--save", a->save, "Also write each simulated measurement (NAME_SETUP.lf.exr) into the output folder");
-  cmd->add_flag("--pictures", a->pictures, "Also write truth, projections and photons per plane (PNG, EXR)");
+  cmd->add_flag("--save", a->save,
+                "Also write each simulated measurement (NAME_SETUP.lf.exr) into the output folder");
+  cmd->add_flag("--pictures", a->pictures,
+                "Also write truth, projections and photons per plane (PNG, EXR)");
   cmd->callback([a] { run(*a); });
 }
 

@@ -11,12 +11,12 @@
 #include <string>
 
 #include "luxfield/acquire/accuracy.h"
-#include "luxfield/util/limits.h"
 #include "luxfield/acquire/rays.h"
-#include "luxfield/lightfield/lightfield.h"
-#include "luxfield/photometry/tm25.h"
 #include "luxfield/basis/dual.h"
 #include "luxfield/basis/filters.h"
+#include "luxfield/lightfield/lightfield.h"
+#include "luxfield/photometry/tm25.h"
+#include "luxfield/util/limits.h"
 
 namespace luxfield::cli {
 
@@ -43,8 +43,6 @@ void printRaysInfo(const std::string& file, bool json);
 void printIesInfo(const std::string& file, bool json);
 // What `luxfield info --json` prints for a light field (its header and a summary).
 nlohmann::json infoJson(const LightField& lf, const std::string& file);
-
-
 
 // Options that override a basis's default dual space (shared by basis and filters).
 struct DualOptions {
@@ -86,15 +84,18 @@ void writeBasisPlot(const BasisPair& pair, const std::string& path);
 
 // The error budget (acquire/accuracy.h) on the command line: the planes from --evaluate (or the
 // luminaire's far plane and a quarter), and the printed table.
-std::vector<EvaluationPlane> budgetPlanes(const Luminaire& lum, const std::string& evaluate, int res, double zS);
+std::vector<EvaluationPlane> budgetPlanes(const Luminaire& lum, const std::string& evaluate,
+                                          int res, double zS);
 void printBudget(const ErrorBudget& b);
 // The convergence study (luxfield study convergence; the demo runs a small one).
 struct ConvergenceOptions {
   std::vector<std::string> luminaires, setups, prefilters;
   std::vector<int> levels;
   int resolution = 100;
-  double gap = 0.02, sensorDistance = 0.035, samplingAccuracy = 0.05, truthAccuracy = 0.01, maxCost = 2e8;
-  int64_t maxPhotons = int64_t{1} << 25;  // forward photons per run (the sampling accuracy is reached or this)
+  double gap = 0.02, sensorDistance = 0.035, samplingAccuracy = 0.05, truthAccuracy = 0.01,
+         maxCost = 2e8;
+  int64_t maxPhotons =
+      int64_t{1} << 25;  // forward photons per run (the sampling accuracy is reached or this)
   uint64_t seed = 1;
 };
 struct ConvergenceRun {
@@ -118,15 +119,17 @@ StudyLuminaire studyLuminaire(const Luminaire& lum, const ConvergenceOptions& o)
 // The study's measurement of a luminaire: N x N views covering the beam, M pixels aligned with the
 // far plane's (setup B), the ideal filter, the exact integral for the projector and forward
 // photons otherwise (backward Monte Carlo for the pinhole).
-SimulationSpec studySpec(const StudyLuminaire& study, const std::string& setup, const std::string& prefilter, int N,
-                         const ConvergenceOptions& o);
+SimulationSpec studySpec(const StudyLuminaire& study, const std::string& setup,
+                         const std::string& prefilter, int N, const ConvergenceOptions& o);
 // `afterLuminaire` (optional) sees the runs so far after each luminaire (the CLI writes them, so a
 // long study keeps what it has done).
-ConvergenceResult runConvergenceStudy(const ConvergenceOptions& o,
-                                      const std::function<void(const ConvergenceResult&)>& afterLuminaire = {});
+ConvergenceResult runConvergenceStudy(
+    const ConvergenceOptions& o,
+    const std::function<void(const ConvergenceResult&)>& afterLuminaire = {});
 // convergence.json, convergence.md (tables with the fitted rates) and the log-log plots
 // convergence_<luminaire>_<setup>_<far|near>{.svg,.png,_photos.svg} in dir.
-void writeConvergence(const ConvergenceOptions& o, const ConvergenceResult& r, const std::filesystem::path& dir);
+void writeConvergence(const ConvergenceOptions& o, const ConvergenceResult& r,
+                      const std::filesystem::path& dir);
 double convergenceRate(const std::vector<std::pair<double, double>>& xe);
 
 // The reconstruction study (luxfield study reconstruction): a measured light field's signed,
@@ -139,11 +142,11 @@ struct ReconstructionOptions {
 struct ReconstructionRow {
   std::string plane;
   double distance = 0, truthError = 0;
-  double signedError = 0, nonnegativeError = 0;          // projections against the truth
-  double signedUnclampedError = 0;                        // the signed one without the irradiance clamp
-  double photonsError = 0, clampedPhotonsError = 0;       // binned photons against the truth
-  double photonsAgainstProjection = 0;                    // non-negative photons against their projection
-  double photonNoise = 0, clampedPhotonNoise = 0;         // the photons' own relative noise
+  double signedError = 0, nonnegativeError = 0;      // projections against the truth
+  double signedUnclampedError = 0;                   // the signed one without the irradiance clamp
+  double photonsError = 0, clampedPhotonsError = 0;  // binned photons against the truth
+  double photonsAgainstProjection = 0;             // non-negative photons against their projection
+  double photonNoise = 0, clampedPhotonNoise = 0;  // the photons' own relative noise
 };
 struct ReconstructionStudy {
   std::string name;
@@ -152,8 +155,10 @@ struct ReconstructionStudy {
   double eq10 = 0, nonnegativeFlux = 0, photonFlux = 0, clampedPhotonFlux = 0;  // luminance
   std::vector<ReconstructionRow> rows;
 };
-ReconstructionStudy studyReconstruction(const std::string& name, const Luminaire& lum, const LightField& measured,
-                                        const std::vector<EvaluationPlane>& planes, const ReconstructionOptions& o);
+ReconstructionStudy studyReconstruction(const std::string& name, const Luminaire& lum,
+                                        const LightField& measured,
+                                        const std::vector<EvaluationPlane>& planes,
+                                        const ReconstructionOptions& o);
 nlohmann::json toJson(const ReconstructionStudy& r);
 std::string reconstructionTable(const std::vector<ReconstructionStudy>& studies);  // markdown
 void addReconstructionStudy(CLI::App* study);
@@ -162,8 +167,10 @@ void addReconstructionStudy(CLI::App* study);
 // command reads. A command that emits photons or rays (`emits`) refuses signed.
 FieldReconstruction parseReconstructionOption(const std::string& text, bool emits);
 inline constexpr const char* kReconstructionHelp =
-    "Which field to read: nonnegative (the measurement made non-negative, keeping its flux: every consumer "
-    "agrees), clamped (the paper: each consumer clamps after its own reconstruction) or signed (the measured "
+    "Which field to read: nonnegative (the measurement made non-negative, keeping its flux: every "
+    "consumer "
+    "agrees), clamped (the paper: each consumer clamps after its own reconstruction) or signed "
+    "(the measured "
     "coefficients as they are)";
 
 // "a,b,c" as its items; an empty item is an error naming `what` (the option).
@@ -172,7 +179,8 @@ std::vector<std::string> splitList(const std::string& s, const std::string& what
 // "3%" or "0.03".
 double parseFraction(const std::string& text, const std::string& what);
 // The simulate command line of a planned measurement (every option spelled out, no --out).
-std::vector<std::string> simulateCommandLine(const std::string& luminaire, const nlohmann::json& params,
+std::vector<std::string> simulateCommandLine(const std::string& luminaire,
+                                             const nlohmann::json& params,
                                              const SimulationSpec& spec);
 
 }  // namespace luxfield::cli

@@ -12,7 +12,8 @@ void addDualOptions(CLI::App* cmd, DualOptions& o) {
   cmd->add_option("--dual-support", o.halfWidth,
                   "Half-width of the dual's support in grid steps (bellq: 2)");
   cmd->add_option("--dual-degree", o.degree, "Polynomial degree of the dual's pieces");
-  cmd->add_option("--dual-continuity", o.continuity, "Continuity C^k of the dual (-1: jumps allowed)");
+  cmd->add_option("--dual-continuity", o.continuity,
+                  "Continuity C^k of the dual (-1: jumps allowed)");
   cmd->add_option("--dual-knots", o.knotsPerUnit, "Knots per grid step of the dual's pieces");
   cmd->add_option("--dual-criterion", o.criterion,
                   "Which dual to pick among all biorthogonal ones: min-norm, smooth, smoothest");
@@ -66,14 +67,16 @@ bool LuminaireOptions::anyModelOption() const {
 
 void addLuminaireOptions(CLI::App* cmd, LuminaireOptions& o, const std::string& nameHelp) {
   cmd->add_option("--luminaire", o.name, nameHelp);
-  cmd->add_option("--param", o.keyValues, "Model parameter key=value (repeatable; docs/LUMINAIRES.md)");
+  cmd->add_option("--param", o.keyValues,
+                  "Model parameter key=value (repeatable; docs/LUMINAIRES.md)");
   cmd->add_option("--focal-length", o.focalLength, "slide-projector: lens focal length (59mm)");
   cmd->add_option("--aperture", o.aperture, "slide-projector: aperture diameter (50mm)");
   cmd->add_option("--slide-width", o.slideWidth, "slide-projector: slide width (36mm)");
   cmd->add_option("--focus", o.focus, "slide-projector: focus distance (1m)");
   cmd->add_option("--radiance", o.radiance, "slide-projector / models: radiance scale (1)");
   cmd->add_option("--slide", o.slide, "slide-projector: slide image (PNG, sRGB)");
-  cmd->add_option("--focus-offset", o.focusOffset, "maglite: filament offset from the reflector focus (0.8mm)");
+  cmd->add_option("--focus-offset", o.focusOffset,
+                  "maglite: filament offset from the reflector focus (0.8mm)");
 }
 
 void writeBasisPlot(const BasisPair& pair, const std::string& path) {
@@ -104,13 +107,22 @@ void writeBasisPlot(const BasisPair& pair, const std::string& path) {
 
 std::string flagOf(const std::string& parameter) {
   static const std::map<std::string, std::string> kSpelledOtherwise = {
-      {"max samples per pixel", "--max-samples"}, {"median filter", "--median"},        {"lost share", "--lost"},
-      {"capture folder", "--write-capture"},      {"camera resolution", "--camera-res"}, {"plane resolution", "--res"},
-      {"direct mode", "--direct"},                {"angular resolution", "--resolution"},
-      {"reconstruction method", "--method"},             {"cell sampling", "--cell"},
-      {"table layout", "--layout"},               {"reference folder", "--write-reference"},
-      {"camera channels", "--capture-grey"},        {"tone curve", "--tone"}};
-  if (const auto it = kSpelledOtherwise.find(parameter); it != kSpelledOtherwise.end()) return it->second;
+      {"max samples per pixel", "--max-samples"},
+      {"median filter", "--median"},
+      {"lost share", "--lost"},
+      {"capture folder", "--write-capture"},
+      {"camera resolution", "--camera-res"},
+      {"plane resolution", "--res"},
+      {"direct mode", "--direct"},
+      {"angular resolution", "--resolution"},
+      {"reconstruction method", "--method"},
+      {"cell sampling", "--cell"},
+      {"table layout", "--layout"},
+      {"reference folder", "--write-reference"},
+      {"camera channels", "--capture-grey"},
+      {"tone curve", "--tone"}};
+  if (const auto it = kSpelledOtherwise.find(parameter); it != kSpelledOtherwise.end())
+    return it->second;
   std::string flag = "--" + parameter;
   std::replace(flag.begin(), flag.end(), ' ', '-');
   return flag;
@@ -119,8 +131,9 @@ std::string flagOf(const std::string& parameter) {
 FieldReconstruction parseReconstructionOption(const std::string& text, bool emits) {
   const FieldReconstruction r = parseFieldReconstruction(text);
   if (emits && r == FieldReconstruction::Signed)
-    failParameter("reconstruction", "'signed' has negative radiance, which photons and rays cannot carry; use "
-                                    "nonnegative (the default) or clamped (the paper's)");
+    failParameter("reconstruction",
+                  "'signed' has negative radiance, which photons and rays cannot carry; use "
+                  "nonnegative (the default) or clamped (the paper's)");
   return r;
 }
 

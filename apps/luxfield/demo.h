@@ -18,48 +18,51 @@
 
 #include "commands.h"
 #include "luxfield/acquire/accuracy.h"
+#include "luxfield/acquire/camerasim.h"
 #include "luxfield/acquire/plan.h"
 #include "luxfield/acquire/rays.h"
 #include "luxfield/acquire/setup.h"
 #include "luxfield/acquire/simulate.h"
-#include "luxfield/lightfield/nonnegative.h"
 #include "luxfield/image/io.h"
+#include "luxfield/image/metrics.h"
 #include "luxfield/image/plot.h"
+#include "luxfield/image/tonemap.h"
 #include "luxfield/lightfield/format.h"
+#include "luxfield/lightfield/nonnegative.h"
 #include "luxfield/lightfield/projection.h"
 #include "luxfield/lightfield/synthetic.h"
 #include "luxfield/luminaire/groundtruth.h"
 #include "luxfield/photometry/export.h"
 #include "luxfield/photometry/ies.h"
 #include "luxfield/photometry/tm25.h"
-#include "luxfield/acquire/camerasim.h"
 #include "luxfield/process/capture.h"
 #include "luxfield/render/photonmap.h"
 #include "luxfield/render/seeds.h"
-#include "luxfield/image/metrics.h"
-#include "luxfield/image/tonemap.h"
-#include "luxfield/util/json.h"
 #include "luxfield/sampling/chisquare.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
+#include "luxfield/util/json.h"
 #include "luxfield/util/progress.h"
 #include "luxfield/util/rng.h"
 #include "luxfield/util/units.h"
 #include "report.h"
 
-
 namespace luxfield::cli {
 
 // Setup B: the filter (grid step du) in a board, a screen window of `window` metres at W x W
 // pixels, d behind S, the luminaire 20 mm in front; optionally with sensor noise and the median.
-SimulationSpec setupB(double d, int views, double du, int W, double window, int maxSamples, bool noisy, uint64_t seed);
+SimulationSpec setupB(double d, int views, double du, int W, double window, int maxSamples,
+                      bool noisy, uint64_t seed);
 // The report's prose (apps/luxfield/demo_sections.json), read once.
 const nlohmann::json& demoText();
 std::string fmtSeconds(double s);
 
 class Demo {
  public:
-  Demo(fs::path out, bool quick) : out_(std::move(out)), quick_(quick), report_("luxfield: accurate light source acquisition and rendering") {}
+  Demo(fs::path out, bool quick)
+      : out_(std::move(out)),
+        quick_(quick),
+        report_("luxfield: accurate light source acquisition and rendering") {}
 
   // A timed stage; `paper` is the paper's figure for the same step, where it has one.
   void stage(const std::string& what, const std::string& paper, const std::function<void()>& f) {
@@ -76,7 +79,8 @@ class Demo {
   void section(const std::string& id) {
     const nlohmann::json& sections = demoText()["sections"];
     LUXFIELD_CHECK(sections.contains(id));
-    report_.section(id, sections[id]["title"].get<std::string>(), sections[id]["intro"].get<std::string>());
+    report_.section(id, sections[id]["title"].get<std::string>(),
+                    sections[id]["intro"].get<std::string>());
   }
   const fs::path& out() const { return out_; }
   Report& report() { return report_; }
@@ -104,12 +108,13 @@ class Demo {
     std::string name;  // dual_8mm, box, pinhole
     LightField lf;
   };
-  LightField simulateSetupA(const Luminaire& lum, const std::string& basis, Prefilter pre, double dualWidth,
-                            double sensor, int res, int views);
+  LightField simulateSetupA(const Luminaire& lum, const std::string& basis, Prefilter pre,
+                            double dualWidth, double sensor, int res, int views);
   // Truth, reconstructions and error maps on one plane; returns the errors in order.
-  std::vector<double> compareOnPlane(const std::string& prefix, const Luminaire& lum, const ProjectionSpec& plane,
-                                     const std::vector<std::pair<std::string, const LightField*>>& lfs,
-                                     const std::string& label, double truthAccuracy = 0);
+  std::vector<double> compareOnPlane(
+      const std::string& prefix, const Luminaire& lum, const ProjectionSpec& plane,
+      const std::vector<std::pair<std::string, const LightField*>>& lfs, const std::string& label,
+      double truthAccuracy = 0);
 
   fs::path out_;
   bool quick_;
@@ -119,15 +124,18 @@ class Demo {
   std::vector<std::vector<std::string>> errorRows_;
   std::unique_ptr<LightField> magliteA_;
   std::unique_ptr<LightField> magliteAccurate_;  // the planned measurement (accurate())
-  // The non-negative fields every consumer reads (docs/METHOD.md section 3.1), made when first needed.
+  // The non-negative fields every consumer reads (docs/METHOD.md section 3.1), made when first
+  // needed.
   std::unique_ptr<LightField> magliteANonNegative_, magliteAccurateNonNegative_;
   const LightField& magliteANonNegative() {
-    if (!magliteANonNegative_) magliteANonNegative_ = std::make_unique<LightField>(makeNonNegative(*magliteA_));
+    if (!magliteANonNegative_)
+      magliteANonNegative_ = std::make_unique<LightField>(makeNonNegative(*magliteA_));
     return *magliteANonNegative_;
   }
   const LightField& magliteAccurateNonNegative() {
     if (!magliteAccurateNonNegative_)
-      magliteAccurateNonNegative_ = std::make_unique<LightField>(makeNonNegative(*magliteAccurate_));
+      magliteAccurateNonNegative_ =
+          std::make_unique<LightField>(makeNonNegative(*magliteAccurate_));
     return *magliteAccurateNonNegative_;
   }
   void oneAnswer();

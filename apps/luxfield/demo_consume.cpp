@@ -9,20 +9,28 @@ void Demo::sampling() {
   section("sampling");
   const LightField& lf = magliteANonNegative();
   std::unique_ptr<EmissionSampler> sampler;
-  stage("maglite: emission table (maglite.lf.exr.sampler)", "2 min (32x32x128x128 table, 1 GHz Pentium III)", [&] {
-    sampler = std::make_unique<EmissionSampler>(EmissionSampler::open(lf, defaultTablePath(out_ / "maglite.lf.exr"), {}));
-  });
+  stage("maglite: emission table (maglite.lf.exr.sampler)",
+        "2 min (32x32x128x128 table, 1 GHz Pentium III)", [&] {
+          sampler = std::make_unique<EmissionSampler>(
+              EmissionSampler::open(lf, defaultTablePath(out_ / "maglite.lf.exr"), {}));
+        });
   const int N = q(1000000, 100000);
-  stage(fmt::format("maglite: {} photons to a TM-25 ray file (maglite.tm25)", N), "4 s per 40,000 photons", [&] {
-    writeTm25(out_ / "maglite.tm25", emitRays(*sampler, {.count = static_cast<uint64_t>(N), .seed = 1, .source = "maglite.lf.exr"}));
-  });
+  stage(fmt::format("maglite: {} photons to a TM-25 ray file (maglite.tm25)", N),
+        "4 s per 40,000 photons", [&] {
+          writeTm25(out_ / "maglite.tm25", emitRays(*sampler, {.count = static_cast<uint64_t>(N),
+                                                               .seed = 1,
+                                                               .source = "maglite.lf.exr"}));
+        });
   const Color flux = lf.totalFlux();
   const double fluxY = luminance(flux[0], flux[1], flux[2]);
   stage("maglite: far field as IES LM-63-2019 (maglite.ies)", "", [&] {
     // Scaled so that its luminous flux in lm is numerically the light field's Y flux in W: the
     // far and near fields then compare in the same numbers (section 6).
-    writeIes(out_ / "maglite.ies", farFieldIes(*sampler, {.resolutionDeg = 1, .rays = static_cast<uint64_t>(q(4000000, 400000)),
-                                                          .luminousFlux = fluxY, .source = "maglite.lf.exr"}));
+    writeIes(out_ / "maglite.ies",
+             farFieldIes(*sampler, {.resolutionDeg = 1,
+                                    .rays = static_cast<uint64_t>(q(4000000, 400000)),
+                                    .luminousFlux = fluxY,
+                                    .source = "maglite.lf.exr"}));
   });
   stage("maglite: sampling histograms and chi-square", "", [&] {
     const LightFieldGeometry& g = lf.geometry();
@@ -32,9 +40,12 @@ void Demo::sampling() {
     std::vector<double> hist(static_cast<size_t>(bins * bins), 0.0), expected(hist.size(), 0.0);
     Rng rng(7);
     for (int i = 0; i < n; ++i) {
-      const EmissionSample s = sampler->sample({rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()});
-      const int bx = static_cast<int>((s.ray.u - u0) / (u1 - u0) * bins), by = static_cast<int>((s.ray.v - v0) / (v1 - v0) * bins);
-      if (bx >= 0 && bx < bins && by >= 0 && by < bins) hist[static_cast<size_t>(by * bins + bx)] += 1;
+      const EmissionSample s =
+          sampler->sample({rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()});
+      const int bx = static_cast<int>((s.ray.u - u0) / (u1 - u0) * bins),
+                by = static_cast<int>((s.ray.v - v0) / (v1 - v0) * bins);
+      if (bx >= 0 && bx < bins && by >= 0 && by < bins)
+        hist[static_cast<size_t>(by * bins + bx)] += 1;
     }
     const int sub = 6;
     const double cell = (u1 - u0) / bins * (v1 - v0) / bins / (sub * sub);
@@ -42,7 +53,8 @@ void Demo::sampling() {
       for (int bx = 0; bx < bins; ++bx)
         for (int b = 0; b < sub; ++b)
           for (int a = 0; a < sub; ++a) {
-            const double u = u0 + (bx + (a + 0.5) / sub) * (u1 - u0) / bins, v = v0 + (by + (b + 0.5) / sub) * (v1 - v0) / bins;
+            const double u = u0 + (bx + (a + 0.5) / sub) * (u1 - u0) / bins,
+                         v = v0 + (by + (b + 0.5) / sub) * (v1 - v0) / bins;
             expected[static_cast<size_t>(by * bins + bx)] += n * sampler->positionPdf(u, v) * cell;
           }
     const ChiSquareResult chi = chiSquareTest(hist, expected);
@@ -52,16 +64,19 @@ void Demo::sampling() {
       plot.title = axis == 0 ? "Photon positions on S along u" : "Photon positions on S along v";
       plot.xLabel = axis == 0 ? "u (mm)" : "v (mm)";
       plot.yLabel = "photons per bin";
-      PlotSeries h{{}, {}, "sampled", 0x1f77b4, 2.0, false}, d{{}, {}, "density of the table", 0xd62728, 2.0, true};
+      PlotSeries h{{}, {}, "sampled", 0x1f77b4, 2.0, false},
+          d{{}, {}, "density of the table", 0xd62728, 2.0, true};
       const double lo = axis == 0 ? u0 : v0, hi = axis == 0 ? u1 : v1;
       for (int i = 0; i < bins; ++i) {
         double sh = 0, se = 0;
         for (int j = 0; j < bins; ++j) {
-          const size_t k = axis == 0 ? static_cast<size_t>(j * bins + i) : static_cast<size_t>(i * bins + j);
+          const size_t k =
+              axis == 0 ? static_cast<size_t>(j * bins + i) : static_cast<size_t>(i * bins + j);
           sh += hist[k];
           se += expected[k];
         }
-        const double x0 = (lo + i * (hi - lo) / bins) * 1e3, x1 = (lo + (i + 1) * (hi - lo) / bins) * 1e3;
+        const double x0 = (lo + i * (hi - lo) / bins) * 1e3,
+                     x1 = (lo + (i + 1) * (hi - lo) / bins) * 1e3;
         for (double x : {x0, x1}) {
           h.x.push_back(x);
           h.y.push_back(sh);
@@ -72,20 +87,25 @@ void Demo::sampling() {
       plot.series = {h, d};
       writePlot(out_ / (axis == 0 ? "sampling_u.svg" : "sampling_v.svg"), plot);
     }
-    report_.figure({{"sampling_u.svg", "u marginal"}, {"sampling_v.svg", "v marginal"}},
-                   fmt::format("{} photons from the table of the setup-A Mag-Lite, binned on S ({} x {} bins), "
-                               "against the position density the sampler reports (its pdf integrated over each bin). "
-                               "Chi-square: {:.1f} with {} degrees of freedom, p = {:.3f}.",
-                               n, bins, bins, chi.statistic, chi.degreesOfFreedom, chi.pValue),
-                   420);
+    report_.figure(
+        {{"sampling_u.svg", "u marginal"}, {"sampling_v.svg", "v marginal"}},
+        fmt::format(
+            "{} photons from the table of the setup-A Mag-Lite, binned on S ({} x {} bins), "
+            "against the position density the sampler reports (its pdf integrated over each bin). "
+            "Chi-square: {:.1f} with {} degrees of freedom, p = {:.3f}.",
+            n, bins, bins, chi.statistic, chi.degreesOfFreedom, chi.pValue),
+        420);
   });
   const IesProfile ies = readIes(out_ / "maglite.ies");
   const RaySet rays = readTm25(out_ / "maglite.tm25");
   report_.paragraph(fmt::format(
-      "Export: <code>maglite.tm25</code> ({} equal-power rays starting on S, IES TM-25-13, {:.1f} MB; {} of "
-      "the file's own header) and <code>maglite.ies</code> (LM-63-2019, type C, 1 degree steps, its centre on S "
+      "Export: <code>maglite.tm25</code> ({} equal-power rays starting on S, IES TM-25-13, {:.1f} "
+      "MB; {} of "
+      "the file's own header) and <code>maglite.ies</code> (LM-63-2019, type C, 1 degree steps, "
+      "its centre on S "
       "recorded; scaled so its zonal flux, {:.4g}, is the light field's Eq. 10 flux in Y, {:.4g}).",
-      N, static_cast<double>(fs::file_size(out_ / "maglite.tm25")) / 1e6, rays.header.rayCount == static_cast<uint64_t>(N) ? "the ray count" : "NOT the ray count",
+      N, static_cast<double>(fs::file_size(out_ / "maglite.tm25")) / 1e6,
+      rays.header.rayCount == static_cast<uint64_t>(N) ? "the ray count" : "NOT the ray count",
       ies.totalFlux(), fluxY));
 }
 
@@ -114,28 +134,42 @@ void Demo::oneAnswer() {
     const std::vector<Report::Picture> pics = {
         {base + "_truth.png", x.plane + ": the model's truth"},
         {base + "_signed.png", fmt::format("signed projection: {:.1f} %", 100 * x.signedError)},
-        {base + "_nonnegative.png", fmt::format("non-negative projection: {:.1f} %", 100 * x.nonnegativeError)},
+        {base + "_nonnegative.png",
+         fmt::format("non-negative projection: {:.1f} %", 100 * x.nonnegativeError)},
         {base + "_photons.png", fmt::format("its photons: {:.1f} %", 100 * x.photonsError)},
-        {base + "_photons_clamped.png", fmt::format("photons of the clamp: {:.1f} %", 100 * x.clampedPhotonsError)}};
-    rows.push_back({x.plane, fmt::format("{:.2f} %", 100 * x.signedError), fmt::format("{:.2f} %", 100 * x.nonnegativeError),
-                    fmt::format("{:.2f} %", 100 * x.photonsError), fmt::format("{:.2f} %", 100 * x.photonsAgainstProjection),
-                    fmt::format("{:.2f} %", 100 * x.photonNoise), fmt::format("{:.2f} %", 100 * x.clampedPhotonsError)});
+        {base + "_photons_clamped.png",
+         fmt::format("photons of the clamp: {:.1f} %", 100 * x.clampedPhotonsError)}};
+    rows.push_back({x.plane, fmt::format("{:.2f} %", 100 * x.signedError),
+                    fmt::format("{:.2f} %", 100 * x.nonnegativeError),
+                    fmt::format("{:.2f} %", 100 * x.photonsError),
+                    fmt::format("{:.2f} %", 100 * x.photonsAgainstProjection),
+                    fmt::format("{:.2f} %", 100 * x.photonNoise),
+                    fmt::format("{:.2f} %", 100 * x.clampedPhotonsError)});
     const std::string caption =
         i + 1 < r.rows.size()
-            ? fmt::format("The setup-A Mag-Lite at {}: truth, projections and photons, one tone scale.", x.plane)
+            ? fmt::format(
+                  "The setup-A Mag-Lite at {}: truth, projections and photons, one tone scale.",
+                  x.plane)
             : fmt::format(
-                  "One light, one answer: the setup-A Mag-Lite (9 x 9 views, {:.1f} % of its coefficients negative, down "
-                  "to {:.0f} % of the peak) on planes at 250 mm (above) and 750 mm, one tone scale per plane; the number "
-                  "is the relative RMSE of the luminance against the truth. Every consumer reads the non-negative field "
-                  "(the negative light moved to its nearest light, {:.1f} % of the flux, the Eq. 10 flux kept: its "
-                  "photons carry {:.4f} of it): its photons are its projection up to their own noise. The paper's clamp "
-                  "(last column) adds light where the dual rings. docs/METHOD.md section 3.1; all luminaires and "
+                  "One light, one answer: the setup-A Mag-Lite (9 x 9 views, {:.1f} % of its "
+                  "coefficients negative, down "
+                  "to {:.0f} % of the peak) on planes at 250 mm (above) and 750 mm, one tone scale "
+                  "per plane; the number "
+                  "is the relative RMSE of the luminance against the truth. Every consumer reads "
+                  "the non-negative field "
+                  "(the negative light moved to its nearest light, {:.1f} % of the flux, the Eq. "
+                  "10 flux kept: its "
+                  "photons carry {:.4f} of it): its photons are its projection up to their own "
+                  "noise. The paper's clamp "
+                  "(last column) adds light where the dual rings. docs/METHOD.md section 3.1; all "
+                  "luminaires and "
                   "setups: docs/RESULTS.md.",
-                  100 * r.negativeShare, 100 * r.mostNegative, 100 * r.movedFlux, r.eq10 > 0 ? r.photonFlux / r.eq10 : 0.0);
+                  100 * r.negativeShare, 100 * r.mostNegative, 100 * r.movedFlux,
+                  r.eq10 > 0 ? r.photonFlux / r.eq10 : 0.0);
     report_.figure(pics, caption, 170);
   }
-  report_.table({"plane", "signed projection", "non-negative projection", "its photons", "photons against the projection",
-                 "photon noise", "photons of the clamp"},
+  report_.table({"plane", "signed projection", "non-negative projection", "its photons",
+                 "photons against the projection", "photon noise", "photons of the clamp"},
                 rows);
 }
 
@@ -148,8 +182,10 @@ void Demo::nearFar() {
       // models (a point against the near field), not two measurements.
       const EmissionSampler sampler(magliteAccurateNonNegative());
       const Color flux = magliteAccurate_->totalFlux();
-      plannedIes = farFieldIes(sampler, {.resolutionDeg = 1, .rays = static_cast<uint64_t>(q(4000000, 400000)),
-                                         .luminousFlux = luminance(flux[0], flux[1], flux[2]), .source = "maglite_planned.lf.exr"});
+      plannedIes = farFieldIes(sampler, {.resolutionDeg = 1,
+                                         .rays = static_cast<uint64_t>(q(4000000, 400000)),
+                                         .luminousFlux = luminance(flux[0], flux[1], flux[2]),
+                                         .source = "maglite_planned.lf.exr"});
       writeIes(out_ / "maglite_planned.ies", *plannedIes);
     });
   stage("near field against far field, with the truth (nearfar.svg)", "", [&] {
@@ -170,7 +206,8 @@ void Demo::nearFar() {
       p.resX = p.resY = q(64, 24);
       GroundTruthSpec gt;
       gt.plane = p;
-      gt.targetRelativeRmse = quick_ ? 0.05 : 0.01;  // the truth's own noise is part of every column
+      gt.targetRelativeRmse =
+          quick_ ? 0.05 : 0.01;  // the truth's own noise is part of every column
       gt.maxPhotons = int64_t{1} << (quick_ ? 22 : 28);
       const Image truth = projectLuminaire(*lum, gt).irradiance;
       const Image near = project(lf, p), far = projectIes(ies, p);
@@ -180,16 +217,19 @@ void Demo::nearFar() {
       const PixelBox beam = beamBox(truth);
       const double ef = relativeRmseY(far, truth, beam), en = relativeRmseY(near, truth, beam),
                    efn = relativeRmseY(far, near, beam), whole = relativeRmseY(near, truth);
-      for (auto [series, e] : {std::pair{&sf, ef}, std::pair{&sn, en}, std::pair{&sfn, efn}, std::pair{&sw, whole}}) {
+      for (auto [series, e] :
+           {std::pair{&sf, ef}, std::pair{&sn, en}, std::pair{&sfn, efn}, std::pair{&sw, whole}}) {
         series->x.push_back(std::log10(k));
         series->y.push_back(e);
       }
-      rows.push_back({fmt::format("{:g}", k), fmt::format("{:.0f} mm", p.distance * 1e3),
-                      fmt::format("{:.0f} x {:.0f} mm", (beam.x1 - beam.x0) * p.width / p.resX * 1e3,
-                                  (beam.y1 - beam.y0) * p.height / p.resY * 1e3),
-                      fmt::format("{:.3f}", en), fmt::format("{:.3f}", ef), fmt::format("{:.3f}", efn),
-                      fmt::format("{:.3f}", whole), fmt::format("{:.1f} %", 100 * luminanceShareOutside(truth, beam)),
-                      p.distance >= nearPlanned - 1e-9 ? "yes" : "no: nearer than its near plane"});
+      rows.push_back(
+          {fmt::format("{:g}", k), fmt::format("{:.0f} mm", p.distance * 1e3),
+           fmt::format("{:.0f} x {:.0f} mm", (beam.x1 - beam.x0) * p.width / p.resX * 1e3,
+                       (beam.y1 - beam.y0) * p.height / p.resY * 1e3),
+           fmt::format("{:.3f}", en), fmt::format("{:.3f}", ef), fmt::format("{:.3f}", efn),
+           fmt::format("{:.3f}", whole),
+           fmt::format("{:.1f} %", 100 * luminanceShareOutside(truth, beam)),
+           p.distance >= nearPlanned - 1e-9 ? "yes" : "no: nearer than its near plane"});
     }
     Plot plot;
     plot.title = "Near field and far field against distance (Mag-Lite)";
@@ -199,22 +239,33 @@ void Demo::nearFar() {
     plot.series = {sn, sw, sf, sfn};
     writePlot(out_ / "nearfar.svg", plot);
     report_.figure({{"nearfar.svg", "error against distance"}},
-                   "Relative RMSE of the luminance in the beam on planes at k lamp sizes (each plane 1 + 1.6 k "
-                   "sizes wide; the beam: the box brighter than 2 % of the truth's peak).", 560);
-    report_.table({"lamp sizes k", "plane (from the front)", "beam box", "light field vs truth", "far field vs truth",
-                   "far vs light field", "light field vs truth, whole plane", "truth's light beyond the beam box",
-                   "within the plan's distances"},
+                   "Relative RMSE of the luminance in the beam on planes at k lamp sizes (each "
+                   "plane 1 + 1.6 k "
+                   "sizes wide; the beam: the box brighter than 2 % of the truth's peak).",
+                   560);
+    report_.table({"lamp sizes k", "plane (from the front)", "beam box", "light field vs truth",
+                   "far field vs truth", "far vs light field", "light field vs truth, whole plane",
+                   "truth's light beyond the beam box", "within the plan's distances"},
                   rows);
     report_.paragraph(
-        "The planned measurement's windows hold the beam (what is brighter than 2 % of the peak on its far plane, "
-        "as the planner's evaluation planes); the bare filament's direct light leaves the lamp's opening at up to "
-        "50 degrees, dim but wide, and lies beyond them. It is the difference between the beam column and the "
-        "whole plane's (the last but one): a truncation, which the error budget reports as the share of the flux "
-        "outside the measured windows (section 4), not an error of the reconstruction. A plan for the whole "
-        "plane needs windows to the plane's edge (<code>luxfield plan --distances</code> with a far plane that "
-        "wide, or setup B with the screen nearer). The plan was made for its far plane and a quarter of it "
-        "(187.5 mm from the front, k = 5.6): nearer than that (k = 5 and below, the last column) its grid step "
-        "blurs the reflector's structure and the error grows as the plane nears the lamp; a plan for 3 % at 50 mm is beyond the 65-view limit (<code>luxfield plan "
+        "The planned measurement's windows hold the beam (what is brighter than 2 % of the peak on "
+        "its far plane, "
+        "as the planner's evaluation planes); the bare filament's direct light leaves the lamp's "
+        "opening at up to "
+        "50 degrees, dim but wide, and lies beyond them. It is the difference between the beam "
+        "column and the "
+        "whole plane's (the last but one): a truncation, which the error budget reports as the "
+        "share of the flux "
+        "outside the measured windows (section 4), not an error of the reconstruction. A plan for "
+        "the whole "
+        "plane needs windows to the plane's edge (<code>luxfield plan --distances</code> with a "
+        "far plane that "
+        "wide, or setup B with the screen nearer). The plan was made for its far plane and a "
+        "quarter of it "
+        "(187.5 mm from the front, k = 5.6): nearer than that (k = 5 and below, the last column) "
+        "its grid step "
+        "blurs the reflector's structure and the error grows as the plane nears the lamp; a plan "
+        "for 3 % at 50 mm is beyond the 65-view limit (<code>luxfield plan "
         "--distances 50mm..750mm</code> says so and why).");
   });
 }
@@ -222,7 +273,8 @@ void Demo::nearFar() {
 // A manufacturer's measured ray file (tests/data/tm25, kept in the repository): imported into the
 // basis, its projections beside the rays' own binned irradiance, its far field beside the rays'.
 // The imported LED's projections at 1, 5, 20 and 100 source sizes against its rays binned.
-void Demo::rayFileProjections(const LightField& lf, const RayList& rays, const RayImportPlan& plan) {
+void Demo::rayFileProjections(const LightField& lf, const RayList& rays,
+                              const RayImportPlan& plan) {
   std::vector<std::vector<std::string>> rows;
   std::vector<Report::Picture> pics;
   stage("ray file: projections at 1, 5, 20 and 100 source sizes against the binned rays", "", [&] {
@@ -232,85 +284,104 @@ void Demo::rayFileProjections(const LightField& lf, const RayList& rays, const R
       const std::string name = fmt::format("led_{:g}", k);
       writeExr(out_ / (name + "_rays.exr"), c.reference);
       writeExr(out_ / (name + "_lf.exr"), c.measured);
-      // Each picture enlarged to 192 pixels (nearest neighbour): the comparison's pixels are coarse.
-      const auto enlarged = [](const Image& img) { return enlargeNearest(img, std::max(1, 192 / img.width())); };
+      // Each picture enlarged to 192 pixels (nearest neighbour): the comparison's pixels are
+      // coarse.
+      const auto enlarged = [](const Image& img) {
+        return enlargeNearest(img, std::max(1, 192 / img.width()));
+      };
       writeToneMapped(out_ / (name + "_rays.png"), enlarged(c.reference), scale);
       writeToneMapped(out_ / (name + "_lf.png"), enlarged(c.measured), scale);
       pics.push_back({name + "_rays.png", fmt::format("{:g} sizes: the rays binned", k)});
-      pics.push_back({name + "_lf.png", fmt::format("{:g} sizes: the light field ({:.1f} %)", k, 100 * c.error)});
-      rows.push_back({fmt::format("{:g}", k), formatLength(c.plane.distance), fmt::format("{} x {}", c.plane.resX, c.plane.resY),
-                      fmt::format("{:.0f}", c.minRaysLit), fmt::format("{:.2f} %", 100 * c.referenceNoise),
-                      fmt::format("{:.2f} %", 100 * c.error), fmt::format("{:.2f} %", 100 * c.bound),
-                      std::string(c.error <= c.bound ? "met" : "MISSED")});
+      pics.push_back({name + "_lf.png",
+                      fmt::format("{:g} sizes: the light field ({:.1f} %)", k, 100 * c.error)});
+      rows.push_back(
+          {fmt::format("{:g}", k), formatLength(c.plane.distance),
+           fmt::format("{} x {}", c.plane.resX, c.plane.resY), fmt::format("{:.0f}", c.minRaysLit),
+           fmt::format("{:.2f} %", 100 * c.referenceNoise), fmt::format("{:.2f} %", 100 * c.error),
+           fmt::format("{:.2f} %", 100 * c.bound),
+           std::string(c.error <= c.bound ? "met" : "MISSED")});
     }
   });
-  report_.figure(pics, "The LED's irradiance (lm/m<sup>2</sup>) on planes at k source sizes, each reaching 40&deg; "
-                       "off the axis: the maker's rays binned beside the imported light field (exact reconstruction), "
-                       "one tone scale per plane, at the finest resolution where every lit pixel of the binned rays "
-                       "holds at least 400 rays.", 192);
-  report_.table({"sizes k", "plane", "pixels", "rays per lit pixel (min)", "rays' own noise", "light field vs rays",
-                 "bound sqrt(n&sup2; + 3 %&sup2;)", ""},
+  report_.figure(
+      pics,
+      "The LED's irradiance (lm/m<sup>2</sup>) on planes at k source sizes, each reaching 40&deg; "
+      "off the axis: the maker's rays binned beside the imported light field (exact "
+      "reconstruction), "
+      "one tone scale per plane, at the finest resolution where every lit pixel of the binned rays "
+      "holds at least 400 rays.",
+      192);
+  report_.table({"sizes k", "plane", "pixels", "rays per lit pixel (min)", "rays' own noise",
+                 "light field vs rays", "bound sqrt(n&sup2; + 3 %&sup2;)", ""},
                 rows);
 }
 
 // The imported LED's far field against the rays binned by direction.
 void Demo::rayFileFarField(const LightField& lf, const RaySet& set, const fs::path& file) {
   // The far field: the imported light field's IES against the rays binned by direction.
-  stage("ray file: far field of the light field against the rays' (led.ies, led_rays.ies)", "", [&] {
-    FarFieldSpec spec;
-    spec.resolutionDeg = 5;
-    spec.rays = q(4000000, 400000);
-    spec.source = "led.lf.exr";
-    const LightField nonneg = makeNonNegative(lf);
-    const EmissionSampler sampler(nonneg);
-    const IesProfile mine = farFieldIes(sampler, spec);
-    spec.source = file.filename().string();
-    const IesProfile theirs = farFieldIesOfRays(set, spec);
-    writeIes(out_ / "led.ies", mine);
-    writeIes(out_ / "led_rays.ies", theirs);
-    PlotSeries a{{}, {}, "rays binned by direction", 0x1f77b4, 2.0, false}, b{{}, {}, "imported light field", 0xd62728, 2.0, true};
-    const size_t nv = mine.vertical.size(), nh = mine.horizontal.size();
-    double num = 0, den = 0;
-    for (size_t i = 0; i < nv; ++i) {
-      double sa = 0, sb = 0;
-      for (size_t j = 0; j + 1 < nh; ++j) {
-        sa += theirs.candela[j * nv + i];
-        sb += mine.candela[j * nv + i];
-      }
-      sa /= static_cast<double>(nh - 1);
-      sb /= static_cast<double>(nh - 1);
-      a.x.push_back(mine.vertical[i]);
-      a.y.push_back(sa);
-      b.x.push_back(mine.vertical[i]);
-      b.y.push_back(sb);
-      if (mine.vertical[i] <= 80) {
-        num += (sa - sb) * (sa - sb);
-        den += sa * sa;
-      }
-    }
-    Plot plot;
-    plot.title = "OSRAM LERTDUW S2WP: intensity against the angle from the axis (mean over azimuth)";
-    plot.xLabel = "angle from the axis (deg)";
-    plot.yLabel = "intensity (cd)";
-    plot.yMin = 0;
-    plot.series = {a, b};
-    writePlot(out_ / "led_farfield.svg", plot);
-    report_.figure({{"led_farfield.svg", "far field"}},
-                   fmt::format("Far field (5&deg; bins) of the imported light field (<code>luxfield ies led.lf.exr</code>, "
-                               "{:.1f} lm) against the maker's rays binned by direction (<code>luxfield ies RAYFILE</code>, "
-                               "{:.1f} lm): they differ by {:.2f} % (relative RMS of the azimuth mean up to 80&deg;).",
-                               mine.totalFlux(), theirs.totalFlux(), 100 * std::sqrt(num / den)),
-                   560);
-  });
+  stage("ray file: far field of the light field against the rays' (led.ies, led_rays.ies)", "",
+        [&] {
+          FarFieldSpec spec;
+          spec.resolutionDeg = 5;
+          spec.rays = q(4000000, 400000);
+          spec.source = "led.lf.exr";
+          const LightField nonneg = makeNonNegative(lf);
+          const EmissionSampler sampler(nonneg);
+          const IesProfile mine = farFieldIes(sampler, spec);
+          spec.source = file.filename().string();
+          const IesProfile theirs = farFieldIesOfRays(set, spec);
+          writeIes(out_ / "led.ies", mine);
+          writeIes(out_ / "led_rays.ies", theirs);
+          PlotSeries a{{}, {}, "rays binned by direction", 0x1f77b4, 2.0, false},
+              b{{}, {}, "imported light field", 0xd62728, 2.0, true};
+          const size_t nv = mine.vertical.size(), nh = mine.horizontal.size();
+          double num = 0, den = 0;
+          for (size_t i = 0; i < nv; ++i) {
+            double sa = 0, sb = 0;
+            for (size_t j = 0; j + 1 < nh; ++j) {
+              sa += theirs.candela[j * nv + i];
+              sb += mine.candela[j * nv + i];
+            }
+            sa /= static_cast<double>(nh - 1);
+            sb /= static_cast<double>(nh - 1);
+            a.x.push_back(mine.vertical[i]);
+            a.y.push_back(sa);
+            b.x.push_back(mine.vertical[i]);
+            b.y.push_back(sb);
+            if (mine.vertical[i] <= 80) {
+              num += (sa - sb) * (sa - sb);
+              den += sa * sa;
+            }
+          }
+          Plot plot;
+          plot.title =
+              "OSRAM LERTDUW S2WP: intensity against the angle from the axis (mean over azimuth)";
+          plot.xLabel = "angle from the axis (deg)";
+          plot.yLabel = "intensity (cd)";
+          plot.yMin = 0;
+          plot.series = {a, b};
+          writePlot(out_ / "led_farfield.svg", plot);
+          report_.figure(
+              {{"led_farfield.svg", "far field"}},
+              fmt::format("Far field (5&deg; bins) of the imported light field (<code>luxfield ies "
+                          "led.lf.exr</code>, "
+                          "{:.1f} lm) against the maker's rays binned by direction (<code>luxfield "
+                          "ies RAYFILE</code>, "
+                          "{:.1f} lm): they differ by {:.2f} % (relative RMS of the azimuth mean "
+                          "up to 80&deg;).",
+                          mine.totalFlux(), theirs.totalFlux(), 100 * std::sqrt(num / den)),
+              560);
+        });
 }
 
 void Demo::rayFile() {
   section("rayfile");
-  const fs::path file = fs::path(LUXFIELD_SOURCE_DATA) / "tm25" / "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY";
+  const fs::path file = fs::path(LUXFIELD_SOURCE_DATA) / "tm25" /
+                        "rayfile_LERTDUW_S2WP_green_100k_20161013_IES_TM25.TM25RAY";
   std::error_code ec;
   if (!fs::exists(file, ec)) {
-    report_.paragraph(fmt::format("The ray file {} is not there (a binary moved away from its source tree): skipped.",
-                                  htmlEscape(file.string())));
+    report_.paragraph(fmt::format(
+        "The ray file {} is not there (a binary moved away from its source tree): skipped.",
+        htmlEscape(file.string())));
     return;
   }
   std::optional<RaySet> set;
@@ -323,20 +394,25 @@ void Demo::rayFile() {
     set.emplace(readTm25(file));
     rays.emplace(set->rayList());
     plan.emplace(planRayImport(*rays, options));
-    lf = std::make_unique<LightField>(importRays(*rays, *plan, options, "lm/m^2", "OSRAM LERTDUW S2WP (maker's ray file)",
+    lf = std::make_unique<LightField>(importRays(*rays, *plan, options, "lm/m^2",
+                                                 "OSRAM LERTDUW S2WP (maker's ray file)",
                                                  rayFileProvenance(file.string(), *set), &rep));
     writeLightField(out_ / "led.lf.exr", *lf);
   });
   const LightFieldGeometry& g = plan->geometry;
   const double total = set->totalFlux(), captured = rep.capturedFlux[0];
-  report_.paragraph(fmt::format(
-      "Chosen from the data: S {} beyond the rays' start box ({} across), {} x {} views {} apart, M {} beyond S with "
-      "windows of {} x {} pixels of {} (slopes to &plusmn;{:.2f}); {:.1f} rays per coefficient, {:.1f} % noise per "
-      "view pixel. Flux: {:.2f} lm of the file's {:.2f} lm captured ({:.2f} %); {:.2f} % go backward or steeper than "
-      "80&deg; (outside the two-plane parameterisation).",
-      formatLength(g.zS - plan->sourceZMax), formatLength(plan->sourceSize), g.Nu, g.Nv, formatLength(g.du),
-      formatLength(g.d), g.W, g.H, formatLength(g.ds), plan->slopeX, plan->raysPerCoefficient, 100 * rep.relativeNoise,
-      captured, total, 100 * captured / total, 100 * (plan->backwardShare + plan->steepShare)));
+  report_.paragraph(
+      fmt::format("Chosen from the data: S {} beyond the rays' start box ({} across), {} x {} "
+                  "views {} apart, M {} beyond S with "
+                  "windows of {} x {} pixels of {} (slopes to &plusmn;{:.2f}); {:.1f} rays per "
+                  "coefficient, {:.1f} % noise per "
+                  "view pixel. Flux: {:.2f} lm of the file's {:.2f} lm captured ({:.2f} %); {:.2f} "
+                  "% go backward or steeper than "
+                  "80&deg; (outside the two-plane parameterisation).",
+                  formatLength(g.zS - plan->sourceZMax), formatLength(plan->sourceSize), g.Nu, g.Nv,
+                  formatLength(g.du), formatLength(g.d), g.W, g.H, formatLength(g.ds), plan->slopeX,
+                  plan->raysPerCoefficient, 100 * rep.relativeNoise, captured, total,
+                  100 * captured / total, 100 * (plan->backwardShare + plan->steepShare)));
   rayFileProjections(*lf, *rays, *plan);
   rayFileFarField(*lf, *set, file);
 }
@@ -380,7 +456,8 @@ std::vector<std::string> Demo::showcaseScene(const nlohmann::json& sc) {
   j["camera"]["resolution"] = {w, h};
   const std::string name = fmt::format("showcase_{}", scName);
   const fs::path sceneFile = out_ / (name + ".json");
-  if (!fs::exists(out_ / j["lights"][0]["file"].get<std::string>())) return {};  // a light this run did not make
+  if (!fs::exists(out_ / j["lights"][0]["file"].get<std::string>()))
+    return {};  // a light this run did not make
   writeTextFileAtomic(sceneFile, j.dump(1) + "\n");
   PhotonRenderOptions o;
   o.photons = {q(3000000, 100000), q(1500000, 50000), 0};  // per seed
@@ -412,7 +489,8 @@ std::vector<std::string> Demo::showcaseScene(const nlohmann::json& sc) {
     return f;
   };
   Frame near, far;
-  stage(fmt::format("showcase: {} ({}x{}, photon maps, two seeds)", scName, w, h), "", [&] { near = render(false); });
+  stage(fmt::format("showcase: {} ({}x{}, photon maps, two seeds)", scName, w, h), "",
+        [&] { near = render(false); });
   stage(fmt::format("showcase: {}, far field", scName), "", [&] { far = render(true); });
   writeImage(out_ / (name + ".exr"), near.r.image);
   writeRenderPreview(out_ / (name + ".png"), near.r.image, ToneCurve::Filmic, std::nan(""));
@@ -421,7 +499,8 @@ std::vector<std::string> Demo::showcaseScene(const nlohmann::json& sc) {
   const double stops = std::log2(litExposureScale(near.r.image));
   writeRenderPreview(out_ / (name + "_far.png"), far.r.image, ToneCurve::Filmic, stops);
   // The lit level: the mean luminance of the lit regions of the near field.
-  const std::vector<double> mn = regionMeans(near.r.image, 16, 9), mf = regionMeans(far.r.image, 16, 9);
+  const std::vector<double> mn = regionMeans(near.r.image, 16, 9),
+                            mf = regionMeans(far.r.image, 16, 9);
   const double peak = *std::max_element(mn.begin(), mn.end());
   double level = 0;
   int lit = 0;
@@ -434,22 +513,33 @@ std::vector<std::string> Demo::showcaseScene(const nlohmann::json& sc) {
     }
   level /= std::max(1, lit);
   std::sort(diffs.begin(), diffs.end());
-  writePng(out_ / (name + "_diff.png"), signedDifferenceMap(far.r.image, near.r.image, level, 0.5), {.bitDepth = 8});
-  const double medianDiff = diffs.empty() ? 0 : diffs[diffs.size() / 2], worstDiff = diffs.empty() ? 0 : diffs.back();
-  report_.figure({{name + ".png", "near field (the light field)"},
-                  {name + "_far.png", "far field (its ies, at one point)"},
-                  {name + "_diff.png", "far minus near"}},
-                 fmt::format("<b>{}</b> ({}x{}): near field {:.0f} s, noise median {:.2f} %, worst {:.2f} % over {} lit "
-                             "regions; far field {:.0f} s, noise {:.2f} % / {:.2f} %. The far field's region means "
-                             "differ from the near field's by {:.1f} % (median) and up to {:.0f} %. {}",
-                             sc["title"].get<std::string>(), w, h, near.seconds, 100 * near.r.noise.median, 100 * near.r.noise.worst,
-                             near.r.noise.regions, far.seconds, 100 * far.r.noise.median, 100 * far.r.noise.worst,
-                             100 * medianDiff, 100 * worstDiff, sc["farFieldMisses"].get<std::string>()),
-                 360);
-  return std::vector<std::string>{scName, fmt::format("{}x{}", w, h), fmt::format("{:.0f} s", near.seconds),
-                  fmt::format("{:.2f} %", 100 * near.r.noise.median), fmt::format("{:.2f} %", 100 * near.r.noise.worst),
-                  std::to_string(near.r.noise.regions), fmt::format("{:.0f} s", far.seconds),
-                  fmt::format("{:.1f} %", 100 * medianDiff), fmt::format("{:.0f} %", 100 * worstDiff)};
+  writePng(out_ / (name + "_diff.png"), signedDifferenceMap(far.r.image, near.r.image, level, 0.5),
+           {.bitDepth = 8});
+  const double medianDiff = diffs.empty() ? 0 : diffs[diffs.size() / 2],
+               worstDiff = diffs.empty() ? 0 : diffs.back();
+  report_.figure(
+      {{name + ".png", "near field (the light field)"},
+       {name + "_far.png", "far field (its ies, at one point)"},
+       {name + "_diff.png", "far minus near"}},
+      fmt::format(
+          "<b>{}</b> ({}x{}): near field {:.0f} s, noise median {:.2f} %, worst {:.2f} % over {} "
+          "lit "
+          "regions; far field {:.0f} s, noise {:.2f} % / {:.2f} %. The far field's region means "
+          "differ from the near field's by {:.1f} % (median) and up to {:.0f} %. {}",
+          sc["title"].get<std::string>(), w, h, near.seconds, 100 * near.r.noise.median,
+          100 * near.r.noise.worst, near.r.noise.regions, far.seconds, 100 * far.r.noise.median,
+          100 * far.r.noise.worst, 100 * medianDiff, 100 * worstDiff,
+          sc["farFieldMisses"].get<std::string>()),
+      360);
+  return std::vector<std::string>{scName,
+                                  fmt::format("{}x{}", w, h),
+                                  fmt::format("{:.0f} s", near.seconds),
+                                  fmt::format("{:.2f} %", 100 * near.r.noise.median),
+                                  fmt::format("{:.2f} %", 100 * near.r.noise.worst),
+                                  std::to_string(near.r.noise.regions),
+                                  fmt::format("{:.0f} s", far.seconds),
+                                  fmt::format("{:.1f} %", 100 * medianDiff),
+                                  fmt::format("{:.0f} %", 100 * worstDiff)};
 }
 
 void Demo::renders() {
@@ -457,11 +547,11 @@ void Demo::renders() {
   planBikeLight();
   std::vector<std::vector<std::string>> rows;
   for (const nlohmann::json& sc : demoText()["showcase"])
-    if (std::vector<std::string> row = showcaseScene(sc); !row.empty()) rows.push_back(std::move(row));
-  report_.table({"scene", "size", "near field", "noise (median)", "noise (worst)", "lit regions", "far field",
-                 "far vs near (median region)", "far vs near (worst region)"},
+    if (std::vector<std::string> row = showcaseScene(sc); !row.empty())
+      rows.push_back(std::move(row));
+  report_.table({"scene", "size", "near field", "noise (median)", "noise (worst)", "lit regions",
+                 "far field", "far vs near (median region)", "far vs near (worst region)"},
                 rows);
 }
-
 
 }  // namespace luxfield::cli

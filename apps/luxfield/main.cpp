@@ -31,7 +31,9 @@ int main(int argc, char** argv) {
     // machine: name the command line that asked for it.
     std::string command = "luxfield";
     for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
-    std::fprintf(stderr, "luxfield: error: out of memory running `%s` (ask for fewer views, pixels, photons or rays)\n",
+    std::fprintf(stderr,
+                 "luxfield: error: out of memory running `%s` (ask for fewer views, pixels, "
+                 "photons or rays)\n",
                  command.c_str());
     return 1;
   } catch (const std::exception& e) {

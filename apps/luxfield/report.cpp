@@ -10,17 +10,27 @@ std::string htmlEscape(const std::string& s) {
   std::string o;
   for (char c : s) {
     switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
 }
 
-void Report::section(const std::string& id, const std::string& title, const std::string& introHtml) {
+void Report::section(const std::string& id, const std::string& title,
+                     const std::string& introHtml) {
   toc_ += fmt::format("<li><a href=\"#{}\">{}</a></li>\n", id, htmlEscape(title));
   body_ += fmt::format("<section id=\"{}\">\n<h2>{}</h2>\n", id, htmlEscape(title));
   if (!introHtml.empty()) body_ += "<p>" + introHtml + "</p>\n";
@@ -32,16 +42,17 @@ void Report::paragraph(const std::string& html) { body_ += "<p>" + html + "</p>\
 void Report::figure(const std::vector<Picture>& pictures, const std::string& caption, int width) {
   body_ += "<figure><div class=\"row\">\n";
   for (const Picture& p : pictures)
-    body_ += fmt::format("<div class=\"pic\"><a href=\"{0}\"><img src=\"{0}\" alt=\"{1}\" style=\"width:{2}px\"></a>"
-                         "<div class=\"sub\">{1}</div></div>\n",
-                         htmlEscape(p.file), htmlEscape(p.caption), width);
+    body_ += fmt::format(
+        "<div class=\"pic\"><a href=\"{0}\"><img src=\"{0}\" alt=\"{1}\" style=\"width:{2}px\"></a>"
+        "<div class=\"sub\">{1}</div></div>\n",
+        htmlEscape(p.file), htmlEscape(p.caption), width);
   body_ += "</div>";
   if (!caption.empty()) body_ += "<figcaption>" + caption + "</figcaption>";
   body_ += "</figure>\n";
 }
 
-void Report::table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
-                   const std::string& caption) {
+void Report::table(const std::vector<std::string>& header,
+                   const std::vector<std::vector<std::string>>& rows, const std::string& caption) {
   body_ += "<table>";
   if (!caption.empty()) body_ += "<caption>" + caption + "</caption>";
   body_ += "<tr>";
@@ -85,9 +96,10 @@ nav ol { columns: 2; } code { background: #f3f3f3; padding: 0 .2em; }
   });
 })();
 )js";
-  std::string html = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" + htmlEscape(title_) +
-                     "</title>\n<style>" + kStyle + "</style>\n<script>" + kCheck + "</script>\n</head>\n<body>\n<h1>" +
-                     htmlEscape(title_) + "</h1>\n<nav><ol>\n" + toc_ + "</ol></nav>\n" + body_ + "</body></html>\n";
+  std::string html = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>" +
+                     htmlEscape(title_) + "</title>\n<style>" + kStyle + "</style>\n<script>" +
+                     kCheck + "</script>\n</head>\n<body>\n<h1>" + htmlEscape(title_) +
+                     "</h1>\n<nav><ol>\n" + toc_ + "</ol></nav>\n" + body_ + "</body></html>\n";
   writeTextFileAtomic(file, html);
 }
 

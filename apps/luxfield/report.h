@@ -23,8 +23,8 @@ class Report {
   };
   // A row of pictures shown `width` CSS pixels wide each, with a caption under the row.
   void figure(const std::vector<Picture>& pictures, const std::string& caption, int width = 240);
-  void table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
-             const std::string& caption = "");
+  void table(const std::vector<std::string>& header,
+             const std::vector<std::vector<std::string>>& rows, const std::string& caption = "");
   void write(const std::filesystem::path& file) const;  // atomic
 
  private:

@@ -35,16 +35,17 @@ std::pair<double, double> weightedRange(std::vector<std::pair<double, double>>& 
 
 double BeamExtent::halfWidthAt(double z, double zS) const {
   const double t = z - zS;
-  return std::max({std::abs(uMin + sxMin * t), std::abs(uMax + sxMax * t), std::abs(uMin + sxMax * t),
-                   std::abs(uMax + sxMin * t)});
+  return std::max({std::abs(uMin + sxMin * t), std::abs(uMax + sxMax * t),
+                   std::abs(uMin + sxMax * t), std::abs(uMax + sxMin * t)});
 }
 double BeamExtent::halfHeightAt(double z, double zS) const {
   const double t = z - zS;
-  return std::max({std::abs(vMin + syMin * t), std::abs(vMax + syMax * t), std::abs(vMin + syMax * t),
-                   std::abs(vMax + syMin * t)});
+  return std::max({std::abs(vMin + syMin * t), std::abs(vMax + syMax * t),
+                   std::abs(vMin + syMax * t), std::abs(vMax + syMin * t)});
 }
 
-BeamExtent beamExtent(const Luminaire& lum, double zS, double quantile, int64_t photons, uint64_t seed) {
+BeamExtent beamExtent(const Luminaire& lum, double zS, double quantile, int64_t photons,
+                      uint64_t seed) {
   std::vector<std::pair<double, double>> u, v, sx, sy;
   Rng rng(seed, 0xbea3);
   for (int64_t i = 0; i < photons; ++i) {
@@ -73,8 +74,8 @@ double farPlaneDistance(const Luminaire& lum) {
   return 0.75;
 }
 
-EvaluationPlane evaluationPlane(const Luminaire& lum, const std::string& name, double z, int resX, const BeamExtent& beam,
-                                double zS) {
+EvaluationPlane evaluationPlane(const Luminaire& lum, const std::string& name, double z, int resX,
+                                const BeamExtent& beam, double zS) {
   if (resX < 8) fail("evaluation resolution: at least 8 pixels wide, got {}", resX);
   EvaluationPlane e;
   e.name = name;
@@ -91,9 +92,12 @@ EvaluationPlane evaluationPlane(const Luminaire& lum, const std::string& name, d
     const PixelBox box = beamBox(img);
     double bx = 0, by = 0;
     if (!box.empty()) {
-      auto edge = [](int i, int n, double size) { return std::abs(static_cast<double>(i) / n - 0.5) * size; };
+      auto edge = [](int i, int n, double size) {
+        return std::abs(static_cast<double>(i) / n - 0.5) * size;
+      };
       bx = std::max(edge(box.x0, img.width(), wide.width), edge(box.x1, img.width(), wide.width));
-      by = std::max(edge(box.y0, img.height(), wide.height), edge(box.y1, img.height(), wide.height));
+      by = std::max(edge(box.y0, img.height(), wide.height),
+                    edge(box.y1, img.height(), wide.height));
     }
     if (bx > 0 && by > 0) {
       hw = bx;
@@ -114,14 +118,16 @@ EvaluationPlane evaluationPlane(const Luminaire& lum, const std::string& name, d
 std::vector<EvaluationPlane> defaultEvaluationPlanes(const Luminaire& lum, int resX, double zS) {
   const BeamExtent beam = beamExtent(lum, zS, kCoverageQuantile);
   const double far = farPlaneDistance(lum);
-  return {evaluationPlane(lum, "far", far, resX, beam, zS), evaluationPlane(lum, "near", far / 4, resX, beam, zS)};
+  return {evaluationPlane(lum, "far", far, resX, beam, zS),
+          evaluationPlane(lum, "near", far / 4, resX, beam, zS)};
 }
 
-double truncatedFlux(const Luminaire& lum, const LightFieldGeometry& g, const std::string& basis, Prefilter prefilter,
-                     int64_t photons, uint64_t seed) {
+double truncatedFlux(const Luminaire& lum, const LightFieldGeometry& g, const std::string& basis,
+                     Prefilter prefilter, int64_t photons, uint64_t seed) {
   const BasisPair pair = makeBasisPair(basis);
   const bool dual = prefilter == Prefilter::Dual;
-  const double half = dual ? std::max(-pair.dual.phiDual.support().first, pair.dual.phiDual.support().second) : 0.5;
+  const double half =
+      dual ? std::max(-pair.dual.phiDual.support().first, pair.dual.phiDual.support().second) : 0.5;
   constexpr int64_t kChunk = 1 << 14;
   const int64_t chunks = std::max<int64_t>(1, photons / kChunk);
   std::vector<double> held(static_cast<size_t>(chunks)), all(static_cast<size_t>(chunks));
@@ -135,19 +141,24 @@ double truncatedFlux(const Luminaire& lum, const LightFieldGeometry& g, const st
       a += p;
       if (!(ray->direction.z > 0)) continue;
       const TwoPlaneRay r = toTwoPlane(g, ray->origin, ray->direction);
-      const int K = static_cast<int>(std::floor((r.s - g.s0()) / g.ds)), J = static_cast<int>(std::floor((r.t - g.t0()) / g.dt));
+      const int K = static_cast<int>(std::floor((r.s - g.s0()) / g.ds)),
+                J = static_cast<int>(std::floor((r.t - g.t0()) / g.dt));
       double w = 0;
       const int m0 = std::max(0, static_cast<int>(std::ceil((r.u - g.uView(0)) / g.du - half)));
-      const int m1 = std::min(g.Nu - 1, static_cast<int>(std::floor((r.u - g.uView(0)) / g.du + half)));
+      const int m1 =
+          std::min(g.Nu - 1, static_cast<int>(std::floor((r.u - g.uView(0)) / g.du + half)));
       const int n0 = std::max(0, static_cast<int>(std::ceil((r.v - g.vView(0)) / g.dv - half)));
-      const int n1 = std::min(g.Nv - 1, static_cast<int>(std::floor((r.v - g.vView(0)) / g.dv + half)));
+      const int n1 =
+          std::min(g.Nv - 1, static_cast<int>(std::floor((r.v - g.vView(0)) / g.dv + half)));
       for (int nn = n0; nn <= n1; ++nn)
         for (int m = m0; m <= m1; ++m) {
           const int k = K - g.offsetS(m), j = J - g.offsetT(nn);
           if (k < 0 || k >= g.W || j < 0 || j >= g.H) continue;
           const double x = (r.u - g.uView(m)) / g.du, y = (r.v - g.vView(nn)) / g.dv;
-          if (dual) w += pair.dual.phiDual(x) * pair.dual.phiDual(y);
-          else if (std::abs(x) < 0.5 && std::abs(y) < 0.5) w += 1;
+          if (dual)
+            w += pair.dual.phiDual(x) * pair.dual.phiDual(y);
+          else if (std::abs(x) < 0.5 && std::abs(y) < 0.5)
+            w += 1;
         }
       h += p * w;
     }
@@ -190,18 +201,21 @@ SimulationSpec simulationSpecFromJson(const nlohmann::json& j, const LightFieldG
     s.geometry = geometry;
     s.setup = j.at("setup").get<std::string>() == "B" ? Setup::B : Setup::A;
     s.basis = j.at("basis").get<std::string>();
-    s.prefilter = withContext("provenance: simulator.spec", [&] { return parsePrefilter(j.at("prefilter").get<std::string>()); });
+    s.prefilter = withContext("provenance: simulator.spec",
+                              [&] { return parsePrefilter(j.at("prefilter").get<std::string>()); });
     s.idealFilter = j.at("idealFilter").get<bool>();
     s.printDpi = j.at("printDpi").get<double>();
     s.accuracy = j.at("accuracy").get<double>();
-    s.integrator =
-        withContext("provenance: simulator.spec", [&] { return parseIntegrator(j.at("integrator").get<std::string>()); });
+    s.integrator = withContext("provenance: simulator.spec", [&] {
+      return parseIntegrator(j.at("integrator").get<std::string>());
+    });
     s.maxSamplesPerPixel = j.at("maxSamplesPerPixel").get<int>();
     s.maxPhotons = j.at("maxPhotons").get<int64_t>();
     s.seed = j.at("seed").get<uint64_t>();
     const auto& n = j.at("noise");
-    s.noise = {n.at("enabled").get<bool>(), n.at("fullWell").get<double>(), n.at("readNoise").get<double>(),
-               n.at("darkCurrent").get<double>(), n.at("bits").get<int>(), n.at("median5x5").get<bool>()};
+    s.noise = {n.at("enabled").get<bool>(),     n.at("fullWell").get<double>(),
+               n.at("readNoise").get<double>(), n.at("darkCurrent").get<double>(),
+               n.at("bits").get<int>(),         n.at("median5x5").get<bool>()};
     s.screenAlbedo = j.at("screenAlbedo").get<double>();
     s.cameraDistance = j.at("cameraDistance").get<double>();
     return s;
@@ -229,15 +243,20 @@ nlohmann::json ErrorBudget::toJson() const {
           {"seconds", seconds}};
 }
 
-ErrorBudget errorBudget(const Luminaire& lum, const SimulationSpec& spec, const LightField& measured,
-                        const std::vector<EvaluationPlane>& planes, const BudgetOptions& options) {
+ErrorBudget errorBudget(const Luminaire& lum, const SimulationSpec& spec,
+                        const LightField& measured, const std::vector<EvaluationPlane>& planes,
+                        const BudgetOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   ErrorBudget out;
-  out.samplingRelativeRmse = measured.info().provenance.value("simulator", nlohmann::json::object())
+  out.samplingRelativeRmse = measured.info()
+                                 .provenance.value("simulator", nlohmann::json::object())
                                  .value("samplingRelativeRmse",
-                                        measured.info().provenance.value("simulator", nlohmann::json::object())
+                                        measured.info()
+                                            .provenance.value("simulator", nlohmann::json::object())
                                             .value("integralRelativeError", 0.0));
-  out.integrator = measured.info().provenance.value("simulator", nlohmann::json::object()).value("integrator", "");
+  out.integrator = measured.info()
+                       .provenance.value("simulator", nlohmann::json::object())
+                       .value("integrator", "");
   const bool exact = out.integrator == "exact";
   std::vector<Image> truth, total;
   for (const EvaluationPlane& e : planes) {
@@ -270,7 +289,8 @@ ErrorBudget errorBudget(const Luminaire& lum, const SimulationSpec& spec, const 
       s.noise.median5x5 = false;
       quiet = projections(simulate(lum, s));
       ++out.simulations;
-      for (size_t i = 0; i < planes.size(); ++i) out.planes[i].noise = relativeDifferenceY(total[i], quiet[i], truth[i]);
+      for (size_t i = 0; i < planes.size(); ++i)
+        out.planes[i].noise = relativeDifferenceY(total[i], quiet[i], truth[i]);
     }
     // The ideal dual instead of the printed slides.
     std::vector<Image> ideal = quiet;
@@ -278,7 +298,8 @@ ErrorBudget errorBudget(const Luminaire& lum, const SimulationSpec& spec, const 
       s.idealFilter = true;
       ideal = projections(simulate(lum, s));
       ++out.simulations;
-      for (size_t i = 0; i < planes.size(); ++i) out.planes[i].print = relativeDifferenceY(quiet[i], ideal[i], truth[i]);
+      for (size_t i = 0; i < planes.size(); ++i)
+        out.planes[i].print = relativeDifferenceY(quiet[i], ideal[i], truth[i]);
     }
     // The sampling error: the ideal measurement again with another seed.
     if (!exact) {
@@ -293,7 +314,8 @@ ErrorBudget errorBudget(const Luminaire& lum, const SimulationSpec& spec, const 
     for (size_t i = 0; i < planes.size(); ++i) {
       PlaneBudget& b = out.planes[i];
       const double e = relativeRmseY(ideal[i], truth[i]);
-      b.basisLimit = std::sqrt(std::max(0.0, e * e - b.sampling * b.sampling - b.truthError * b.truthError));
+      b.basisLimit =
+          std::sqrt(std::max(0.0, e * e - b.sampling * b.sampling - b.truthError * b.truthError));
     }
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -341,7 +363,8 @@ std::vector<double> pixelTaps(const BlurKernel& ks, double alpha, double beta, d
   double reach = 0;
   const int half = static_cast<int>(ks.k.size() / 2);
   for (int i = 0; i < static_cast<int>(ks.k.size()); ++i)
-    if (ks.k[static_cast<size_t>(i)] != 0) reach = std::max(reach, std::abs((i - half) * ks.step) * alpha);
+    if (ks.k[static_cast<size_t>(i)] != 0)
+      reach = std::max(reach, std::abs((i - half) * ks.step) * alpha);
   reach += beta + p;
   const int nb = static_cast<int>(std::ceil(reach / h));
   std::vector<double> fine(2 * static_cast<size_t>(nb) + 1, 0.0);
@@ -360,7 +383,8 @@ std::vector<double> pixelTaps(const BlurKernel& ks, double alpha, double beta, d
   std::vector<double> taps(2 * static_cast<size_t>(nt) + 1, 0.0);
   for (int n = -nt; n <= nt; ++n) {
     double w = 0;
-    for (int b = -nb; b <= nb; ++b) w += fine[static_cast<size_t>(b + nb)] * std::max(0.0, 1 - std::abs(n * p - b * h) / p);
+    for (int b = -nb; b <= nb; ++b)
+      w += fine[static_cast<size_t>(b + nb)] * std::max(0.0, 1 - std::abs(n * p - b * h) / p);
     taps[static_cast<size_t>(n + nt)] = w;
   }
   return taps;
@@ -368,8 +392,9 @@ std::vector<double> pixelTaps(const BlurKernel& ks, double alpha, double beta, d
 
 }  // namespace
 
-Image predictedReconstruction(const Image& truth, const ProjectionSpec& plane, const BlurKernel& kernelS, double du,
-                              double ds, double d, double zS, bool alignedM) {
+Image predictedReconstruction(const Image& truth, const ProjectionSpec& plane,
+                              const BlurKernel& kernelS, double du, double ds, double d, double zS,
+                              bool alignedM) {
   const double D = plane.distance - zS;
   const double alpha = std::abs(1 - D / d) * du, beta = alignedM ? 0.0 : D / d * ds;
   const std::vector<double> tx = pixelTaps(kernelS, alpha, beta, plane.width / plane.resX);

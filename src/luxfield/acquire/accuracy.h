@@ -21,9 +21,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "luxfield/image/metrics.h"
 #include "luxfield/acquire/simulate.h"
 #include "luxfield/image/image.h"
+#include "luxfield/image/metrics.h"
 #include "luxfield/lightfield/projection.h"
 #include "luxfield/luminaire/luminaire.h"
 
@@ -33,8 +33,8 @@ namespace luxfield {
 // [q, 1 - q] quantiles of the position on the plane z = zS and of the direction's slopes
 // (dx/dz, dy/dz), per axis.
 struct BeamExtent {
-  double uMin = 0, uMax = 0, vMin = 0, vMax = 0;        // on z = zS
-  double sxMin = 0, sxMax = 0, syMin = 0, syMax = 0;    // slopes
+  double uMin = 0, uMax = 0, vMin = 0, vMax = 0;      // on z = zS
+  double sxMin = 0, sxMax = 0, syMin = 0, syMax = 0;  // slopes
   // The quantile box of the beam on the plane z, symmetric about the axis: half width, height.
   double halfWidthAt(double z, double zS) const;
   double halfHeightAt(double z, double zS) const;
@@ -42,9 +42,8 @@ struct BeamExtent {
 // The flux-weighted q and 1 - q quantiles of values with weights (value, weight); sorts vw.
 std::pair<double, double> weightedRange(std::vector<std::pair<double, double>>& vw, double q);
 
-BeamExtent beamExtent(const Luminaire& lum, double zS, double quantile = 5e-4, int64_t photons = 1 << 18,
-                      uint64_t seed = 7);
-
+BeamExtent beamExtent(const Luminaire& lum, double zS, double quantile = 5e-4,
+                      int64_t photons = 1 << 18, uint64_t seed = 7);
 
 // The views cover the beam's [q, 1 - q] extent on S with this q (the planner, the study and the
 // default evaluation planes use the same).
@@ -62,25 +61,27 @@ double farPlaneDistance(const Luminaire& lum);
 EvaluationPlane evaluationPlane(const Luminaire& lum, const std::string& name, double z, int resX,
                                 const BeamExtent& beam, double zS);
 // far and near (a quarter of far) planes.
-std::vector<EvaluationPlane> defaultEvaluationPlanes(const Luminaire& lum, int resX = 300, double zS = 0.02);
+std::vector<EvaluationPlane> defaultEvaluationPlanes(const Luminaire& lum, int resX = 300,
+                                                     double zS = 0.02);
 
 struct PlaneBudget {
   std::string name;
   double distance = 0;
-  double total = 0;       // the measurement against the truth
-  double basisLimit = 0;  // ideal dual, no noise, sampling noise and truth noise taken out in quadrature
-  double print = 0;       // printed slides against the ideal dual (0 when not printed)
-  double noise = 0;       // sensor noise and median (0 without noise)
-  double sampling = 0;    // the simulation's sampling noise on this plane (0 for the exact integral)
+  double total = 0;  // the measurement against the truth
+  double basisLimit =
+      0;             // ideal dual, no noise, sampling noise and truth noise taken out in quadrature
+  double print = 0;  // printed slides against the ideal dual (0 when not printed)
+  double noise = 0;  // sensor noise and median (0 without noise)
+  double sampling = 0;  // the simulation's sampling noise on this plane (0 for the exact integral)
   double truthError = 0;  // the ground truth's own estimated error
 };
 
 struct ErrorBudget {
   std::vector<PlaneBudget> planes;
-  double truncation = 0;             // share of the model's flux outside the measured views and windows
-  double samplingRelativeRmse = 0;   // the simulation's own estimate per view pixel (its provenance)
+  double truncation = 0;  // share of the model's flux outside the measured views and windows
+  double samplingRelativeRmse = 0;  // the simulation's own estimate per view pixel (its provenance)
   std::string integrator;
-  int simulations = 1;               // runs it took
+  int simulations = 1;  // runs it took
   double seconds = 0;
   nlohmann::json toJson() const;
 };
@@ -88,18 +89,19 @@ struct ErrorBudget {
 struct BudgetOptions {
   double truthAccuracy = 0.005;  // of the ground truth on each plane
   int64_t truthMaxPhotons = int64_t{1} << 29;
-  bool parts = true;             // the re-simulations (false: total and truncation only)
+  bool parts = true;  // the re-simulations (false: total and truncation only)
 };
 
 // The budget of `measured`, the result of simulate(lum, spec). Re-simulates as described above.
-ErrorBudget errorBudget(const Luminaire& lum, const SimulationSpec& spec, const LightField& measured,
-                        const std::vector<EvaluationPlane>& planes, const BudgetOptions& options = {});
+ErrorBudget errorBudget(const Luminaire& lum, const SimulationSpec& spec,
+                        const LightField& measured, const std::vector<EvaluationPlane>& planes,
+                        const BudgetOptions& options = {});
 
 // The share of the model's flux that the measurement's views and windows do not hold: each
 // forward photon weighted by 1 - sum_mn T_mn(u) [s in window mn] with the ideal dual (the box for
 // box and pinhole), whose shifts sum to one.
-double truncatedFlux(const Luminaire& lum, const LightFieldGeometry& g, const std::string& basis, Prefilter prefilter,
-                     int64_t photons = 1 << 20, uint64_t seed = 11);
+double truncatedFlux(const Luminaire& lum, const LightFieldGeometry& g, const std::string& basis,
+                     Prefilter prefilter, int64_t photons = 1 << 20, uint64_t seed = 11);
 
 // The simulation spec as JSON (stored in a simulated light field's provenance) and back.
 nlohmann::json simulationSpecToJson(const SimulationSpec& spec);
@@ -108,8 +110,8 @@ SimulationSpec simulationSpecFromJson(const nlohmann::json& j, const LightFieldG
 // The blur model: the averaged-over-shifts kernel of measuring with `prefilter` and reconstructing
 // with `basis`, k(x) = integral phi(y) phiDual(y - x) dy in grid units, tabulated on [-4, 4].
 struct BlurKernel {
-  double step = 0;         // grid units per tap
-  std::vector<double> k;   // taps, centred, integrating to 1
+  double step = 0;        // grid units per tap
+  std::vector<double> k;  // taps, centred, integrating to 1
 };
 BlurKernel basisKernel(const std::string& basis, Prefilter prefilter);
 // The truth blurred as a light field on S-grid du and M pitch ds (d from S to M) would show it on
@@ -117,7 +119,8 @@ BlurKernel basisKernel(const std::string& basis, Prefilter prefilter);
 // their shift-averaged kernel (a triangle of half width (D / d) ds), except where they fall on
 // the plane's own pixels (`alignedM`: D = d with ds the plane's pitch and the grids aligned, where
 // the reconstruction is the truth averaged over the same pixels).
-Image predictedReconstruction(const Image& truth, const ProjectionSpec& plane, const BlurKernel& kernelS, double du,
-                              double ds, double d, double zS, bool alignedM = false);
+Image predictedReconstruction(const Image& truth, const ProjectionSpec& plane,
+                              const BlurKernel& kernelS, double du, double ds, double d, double zS,
+                              bool alignedM = false);
 
 }  // namespace luxfield

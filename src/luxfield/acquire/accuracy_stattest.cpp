@@ -58,15 +58,15 @@ TEST(ErrorBudget, EveryPartIsMeasuredAndAddsUpToTheTotal) {
   for (const PlaneBudget& p : b.planes) {
     SCOPED_TRACE(p.name);
     EXPECT_GT(p.total, 0);
-    EXPECT_GT(p.noise, 0.002);   // strong noise shows
-    EXPECT_GT(p.print, 0);       // printed slides differ from the ideal dual
+    EXPECT_GT(p.noise, 0.002);  // strong noise shows
+    EXPECT_GT(p.print, 0);      // printed slides differ from the ideal dual
     EXPECT_LT(p.print, 0.01);
     EXPECT_GT(p.basisLimit, 0);
-    EXPECT_EQ(p.sampling, 0);    // the exact integral
+    EXPECT_EQ(p.sampling, 0);  // the exact integral
     EXPECT_GT(p.truthError, 0);
     // The parts explain the total (they are not independent, so within a factor).
-    const double parts = std::sqrt(p.basisLimit * p.basisLimit + p.noise * p.noise + p.print * p.print +
-                                   p.truthError * p.truthError);
+    const double parts = std::sqrt(p.basisLimit * p.basisLimit + p.noise * p.noise +
+                                   p.print * p.print + p.truthError * p.truthError);
     EXPECT_GT(parts, 0.7 * p.total);
     EXPECT_LT(parts, 1.4 * p.total);
   }
@@ -82,7 +82,8 @@ TEST(ErrorBudget, EveryPartIsMeasuredAndAddsUpToTheTotal) {
     EXPECT_TRUE(j["planes"][0].contains(key)) << key;
   EXPECT_TRUE(j.contains("truncation"));
   // The spec travels in the provenance and comes back.
-  const SimulationSpec back = simulationSpecFromJson(lf.info().provenance["simulator"]["spec"], lf.geometry());
+  const SimulationSpec back =
+      simulationSpecFromJson(lf.info().provenance["simulator"]["spec"], lf.geometry());
   EXPECT_EQ(back.noise.fullWell, spec.noise.fullWell);
   EXPECT_EQ(back.integrator, Integrator::Exact);
 }
@@ -136,7 +137,8 @@ namespace {
 
 // Plans lum for `accuracy` on planes resX pixels across, simulates the plan as recommended
 // (printed slides) and expects its total error within the target on both planes.
-void expectPlanMeets(const Luminaire& lum, const std::string& name, int resX, double accuracy = 0.03) {
+void expectPlanMeets(const Luminaire& lum, const std::string& name, int resX,
+                     double accuracy = 0.03) {
   PlanRequest req;
   req.accuracy = accuracy;
   req.resX = resX;
@@ -147,7 +149,8 @@ void expectPlanMeets(const Luminaire& lum, const std::string& name, int resX, do
   const ErrorBudget b = errorBudget(lum, plan.chosen.spec, lf, plan.planes, bo);
   for (const PlaneBudget& p : b.planes) {
     ::testing::Test::RecordProperty(name + "_" + p.name, std::to_string(p.total));
-    std::printf("[ plan ] %s for %.0f %%: %s plane %.2f %%\n", name.c_str(), 100 * accuracy, p.name.c_str(), 100 * p.total);
+    std::printf("[ plan ] %s for %.0f %%: %s plane %.2f %%\n", name.c_str(), 100 * accuracy,
+                p.name.c_str(), 100 * p.total);
     EXPECT_LE(p.total, req.accuracy) << p.name;
   }
 }
@@ -158,13 +161,16 @@ void expectPlanMeets(const Luminaire& lum, const std::string& name, int resX, do
 // rectangles and bars, another aspect ratio) and another filament offset, each planned for 3 % and
 // verified on both planes.
 TEST(Plan, HoldsForASlideAndAFilamentItHasNotSeen) {
-  const std::filesystem::path slide = std::filesystem::temp_directory_path() / "luxfield_unseen_slide.png";
+  const std::filesystem::path slide =
+      std::filesystem::temp_directory_path() / "luxfield_unseen_slide.png";
   {
     Image img(360, 270, 3, 0.0f);
     Rng rng(77);
     for (int k = 0; k < 40; ++k) {
-      const int x0 = static_cast<int>(rng.uniform() * 330), y0 = static_cast<int>(rng.uniform() * 240);
-      const int w = 4 + static_cast<int>(rng.uniform() * 60), h = 4 + static_cast<int>(rng.uniform() * 40);
+      const int x0 = static_cast<int>(rng.uniform() * 330),
+                y0 = static_cast<int>(rng.uniform() * 240);
+      const int w = 4 + static_cast<int>(rng.uniform() * 60),
+                h = 4 + static_cast<int>(rng.uniform() * 40);
       const float v = static_cast<float>(0.2 + 0.8 * rng.uniform());
       for (int y = y0; y < std::min(270, y0 + h); ++y)
         for (int x = x0; x < std::min(360, x0 + w); ++x)
@@ -210,7 +216,8 @@ TEST(Plan, MeetsItsTargetForTheLedFlashlightAndTheBikeLight) {
   } catch (const Error& e) {
     const std::string what = e.what();
     std::printf("[ plan ] led-flashlight for 5 %%: refused: %s\n", what.c_str());
-    EXPECT_NE(what.find("cannot be reached (with the pilot's corrections)"), std::string::npos) << what;
+    EXPECT_NE(what.find("cannot be reached (with the pilot's corrections)"), std::string::npos)
+        << what;
   }
 }
 

@@ -1,6 +1,7 @@
 // The blur model and the planner: the blur model is the identity where it must be
 // and blurs where it must; the planner's quick case chooses setup B with the screen on the far
-// plane and a finer grid for a tighter target. The budget and a verified plan: accuracy_stattest.cpp.
+// plane and a finer grid for a tighter target. The budget and a verified plan:
+// accuracy_stattest.cpp.
 #include "luxfield/acquire/accuracy.h"
 
 #include <gtest/gtest.h>
@@ -14,7 +15,8 @@
 namespace luxfield {
 
 TEST(BlurModel, KernelsIntegrateToOneAndTheAlignedFarPlaneIsUnblurred) {
-  for (auto [basis, pre] : {std::pair{"bellq", Prefilter::Dual}, std::pair{"hat", Prefilter::Box}, std::pair{"hat", Prefilter::Pinhole}}) {
+  for (auto [basis, pre] : {std::pair{"bellq", Prefilter::Dual}, std::pair{"hat", Prefilter::Box},
+                            std::pair{"hat", Prefilter::Pinhole}}) {
     const BlurKernel k = basisKernel(basis, pre);
     double sum = 0, second = 0;
     const int half = static_cast<int>(k.k.size() / 2);
@@ -26,8 +28,10 @@ TEST(BlurModel, KernelsIntegrateToOneAndTheAlignedFarPlaneIsUnblurred) {
     EXPECT_NEAR(sum, 1, 1e-9) << basis;
     // Point sampling and the box blur to second order; the bellq dual projection reproduces
     // quadratics, so its kernel's second moment vanishes (it still blurs detail, below).
-    if (pre == Prefilter::Dual) EXPECT_NEAR(second, 0, 0.01) << basis;
-    else EXPECT_GT(second, 0.05) << basis;
+    if (pre == Prefilter::Dual)
+      EXPECT_NEAR(second, 0, 0.01) << basis;
+    else
+      EXPECT_GT(second, 0.05) << basis;
   }
   // An image with detail: identity on the plane D = d with aligned pixels, blurred elsewhere.
   ProjectionSpec plane;
@@ -40,8 +44,10 @@ TEST(BlurModel, KernelsIntegrateToOneAndTheAlignedFarPlaneIsUnblurred) {
       for (int c = 0; c < 3; ++c) img.at(x, y, c) = ((x / 2 + y / 3) % 2) ? 1.0f : 0.2f;
   const BlurKernel k = basisKernel("bellq", Prefilter::Dual);
   const double d = 0.98, zS = 0.02, ds = 0.01;
-  EXPECT_LT(relativeRmseY(predictedReconstruction(img, plane, k, 0.02, ds, d, zS, true), img), 1e-6);
-  EXPECT_GT(relativeRmseY(predictedReconstruction(img, plane, k, 0.02, ds, d, zS, false), img), 0.05);
+  EXPECT_LT(relativeRmseY(predictedReconstruction(img, plane, k, 0.02, ds, d, zS, true), img),
+            1e-6);
+  EXPECT_GT(relativeRmseY(predictedReconstruction(img, plane, k, 0.02, ds, d, zS, false), img),
+            0.05);
   // Off M the grid step blurs: a coarser grid blurs more.
   plane.distance = 0.3;
   const double fine = relativeRmseY(predictedReconstruction(img, plane, k, 0.005, ds, d, zS), img);
@@ -88,7 +94,8 @@ TEST(Plan, ThePilotsCorrectionsCompound) {
   EXPECT_EQ(c.floor, 0);
   const ModelCorrection second = correctModel(c, 0.0446, 0.0599, a);
   EXPECT_NEAR(second.factor, c.factor * 0.0599 / 0.0446 * 1.05, 1e-12);
-  EXPECT_GT(second.factor * 0.0446 / c.factor, 0.0599);  // it now predicts at least what was measured there
+  EXPECT_GT(second.factor * 0.0446 / c.factor,
+            0.0599);  // it now predicts at least what was measured there
   EXPECT_EQ(correctModel(c, 0.0446, 0.03, a).factor, c.factor);
   const ModelCorrection onM = correctModel({}, 0.001, 0.0045, a);
   EXPECT_EQ(onM.factor, 1);

@@ -27,7 +27,8 @@ double ladder(double t) {
 // One view's window image (rows bottom first) at screen metres (X, Y): the simulated pixels are
 // box-filtered irradiance, so the field is taken as constant over each of them (interpolating
 // would blur it once more).
-bool sampleWindow(const float* view, int W, int H, double ds, double dt, double X, double Y, float out[3]) {
+bool sampleWindow(const float* view, int W, int H, double ds, double dt, double X, double Y,
+                  float out[3]) {
   const double x = X / ds, y = Y / dt;
   if (!(x >= 0 && y >= 0 && x <= W && y <= H)) return false;
   const int k = std::min(static_cast<int>(x), W - 1), j = std::min(static_cast<int>(y), H - 1);
@@ -36,7 +37,8 @@ bool sampleWindow(const float* view, int W, int H, double ds, double dt, double 
 }
 
 struct CameraPose {
-  Vec3 C, x, y, z;  // centre and axes in the screen frame (X along s, Y along t, Z towards the lamp)
+  Vec3 C, x, y,
+      z;  // centre and axes in the screen frame (X along s, Y along t, Z towards the lamp)
   Vec2 project(Vec2 P) const {  // normalised coordinates of a screen point
     const Vec3 d = Vec3(P.x, P.y, 0) - C;
     return {dot(d, x) / dot(d, z), dot(d, y) / dot(d, z)};
@@ -56,7 +58,8 @@ CameraPose pose(const LightFieldGeometry& g, const CameraSimSpec& cam) {
 
 }  // namespace
 
-ScreenMapping simulatedScreenMapping(const LightFieldGeometry& g, const CameraSimSpec& cam, int width, int height) {
+ScreenMapping simulatedScreenMapping(const LightFieldGeometry& g, const CameraSimSpec& cam,
+                                     int width, int height) {
   const CameraPose p = pose(g, cam);
   const double Wm = g.W * g.ds, Hm = g.H * g.dt;
   const std::vector<Vec2> corners = {{0, 0}, {Wm, 0}, {Wm, Hm}, {0, Hm}};
@@ -85,36 +88,48 @@ namespace {
 
 void checkCameraSpec(const CameraSimSpec& cam, const fs::path& dir) {
   if (fs::exists(dir) && !(fs::is_directory(dir) && fs::is_empty(dir)))
-    failParameter("capture folder", "{} exists and is not an empty folder (nothing is overwritten)", dir.string());
-  if (cam.oversample < 1 || cam.oversample > 16) failParameter("capture oversample", "must be in [1, 16]");
+    failParameter("capture folder", "{} exists and is not an empty folder (nothing is overwritten)",
+                  dir.string());
+  if (cam.oversample < 1 || cam.oversample > 16)
+    failParameter("capture oversample", "must be in [1, 16]");
   if (cam.exposures < 1 || cam.exposures > 12) failParameter("exposures", "must be in [1, 12]");
   if (!(cam.ratio > 1)) failParameter("exposure ratio", "must be > 1");
   const bool png8 = cam.format == "png8";
   if (!png8 && cam.format != "png16" && cam.format != "tiff16" && cam.format != "exr")
     failParameter("capture format", "png8, png16, tiff16 or exr, got '{}'", cam.format);
-  if (png8 && cam.exposures < 2) failParameter("exposures", "png8 needs at least 2 (the response is recovered from brackets)");
+  if (png8 && cam.exposures < 2)
+    failParameter("exposures", "png8 needs at least 2 (the response is recovered from brackets)");
   if (!(cam.blackLevel >= 0) || cam.blackLevel >= (png8 ? 64 : cam.format == "exr" ? 0.25 : 16384))
-    failParameter("black level", "{} is not a black level of {} images (the code of no light, >= 0 and below {})",
-                  cam.blackLevel, cam.format, png8 ? 64 : cam.format == "exr" ? 0.25 : 16384);
-  if (cam.channels != 1 && cam.channels != 3) failParameter("camera channels", "1 (grey) or 3 (RGB), got {}", cam.channels);
+    failParameter("black level",
+                  "{} is not a black level of {} images (the code of no light, >= 0 and below {})",
+                  cam.blackLevel, cam.format,
+                  png8                  ? 64
+                  : cam.format == "exr" ? 0.25
+                                        : 16384);
+  if (cam.channels != 1 && cam.channels != 3)
+    failParameter("camera channels", "1 (grey) or 3 (RGB), got {}", cam.channels);
   if (!(cam.referenceIrradiance >= 0)) failParameter("reference irradiance", "must be >= 0 W/m^2");
   if (!cam.referenceDir.empty()) {
     const fs::path& r = cam.referenceDir;
     if (fs::exists(r) && !(fs::is_directory(r) && fs::is_empty(r)))
-      failParameter("reference folder", "{} exists and is not an empty folder (nothing is overwritten)", r.string());
-    if (fs::weakly_canonical(r) == fs::weakly_canonical(dir)) failParameter("reference folder", "must not be the capture folder");
+      failParameter("reference folder",
+                    "{} exists and is not an empty folder (nothing is overwritten)", r.string());
+    if (fs::weakly_canonical(r) == fs::weakly_canonical(dir))
+      failParameter("reference folder", "must not be the capture folder");
   }
 }
 
 // The sensor's value of no light (a fraction of full scale): the pedestal the black level is.
 double blackPedestal(const CameraSimSpec& cam) {
-  if (cam.format == "png8") return cam.blackLevel > 0 ? inverseSimulatedResponse(cam.blackLevel / 255) : 0.0;
+  if (cam.format == "png8")
+    return cam.blackLevel > 0 ? inverseSimulatedResponse(cam.blackLevel / 255) : 0.0;
   return cam.format == "exr" ? cam.blackLevel : cam.blackLevel / 65535;
 }
 
 // The irradiance through every slide, `f` times finer than the output, without sensor noise
 // (the camera adds its own).
-MeasuredSlides measureFine(const Luminaire& lum, const SimulationSpec& simIn, int f, LightFieldGeometry& fine) {
+MeasuredSlides measureFine(const Luminaire& lum, const SimulationSpec& simIn, int f,
+                           LightFieldGeometry& fine) {
   SimulationSpec sim = simIn;
   sim.noise.enabled = false;
   sim.geometry.W *= f;
@@ -151,7 +166,8 @@ CameraView cameraView(const SimulationSpec& simIn, const CameraSimSpec& cam, int
   if (simIn.setup != Setup::B) {
     for (int y = 0; y < camH; ++y)
       for (int x = 0; x < camW; ++x)
-        v.screenAt[static_cast<size_t>(y) * camW + x] = {(x + 0.5) / camW * Wm, (1 - (y + 0.5) / camH) * Hm};
+        v.screenAt[static_cast<size_t>(y) * camW + x] = {(x + 0.5) / camW * Wm,
+                                                         (1 - (y + 0.5) / camH) * Hm};
     return v;
   }
   v.mapping = simulatedScreenMapping(g, cam, camW, camH);
@@ -162,7 +178,8 @@ CameraView cameraView(const SimulationSpec& simIn, const CameraSimSpec& cam, int
       const Vec2 n = v.mapping.intrinsics.undistort({x + 0.5, static_cast<double>(y) + 0.5});
       v.screenAt[i] = idealToScreen.apply(v.mapping.intrinsics.toIdealPixel(n));
       v.vignette[i] = static_cast<float>(Intrinsics::cos4(n) * simIn.screenAlbedo / kPi);
-      v.onScreen[i] = v.screenAt[i].x >= 0 && v.screenAt[i].y >= 0 && v.screenAt[i].x <= Wm && v.screenAt[i].y <= Hm;
+      v.onScreen[i] = v.screenAt[i].x >= 0 && v.screenAt[i].y >= 0 && v.screenAt[i].x <= Wm &&
+                      v.screenAt[i].y <= Hm;
     }
   });
   return v;
@@ -175,14 +192,20 @@ void writeCameraImage(const fs::path& path, const Image& electrons, const Camera
   const double pedestal = blackPedestal(cam);
   Image out(electrons.width(), electrons.height(), electrons.channels());
   for (size_t i = 0; i < out.data().size(); ++i) {
-    const double x = std::clamp(static_cast<double>(electrons.data()[i]) / cam.fullWell + pedestal, 0.0, 1.0);
+    const double x =
+        std::clamp(static_cast<double>(electrons.data()[i]) / cam.fullWell + pedestal, 0.0, 1.0);
     out.data()[i] = static_cast<float>(png8 ? std::round(255 * simulatedResponse(x)) / 255 : x);
   }
-  // Sensor noise barely compresses: zlib's fastest level writes a capture 1.8 times faster in 16 % more bytes.
-  if (cam.format == "png8") writePng(path, out, {.bitDepth = 8, .compression = 1});
-  else if (cam.format == "png16") writePng(path, out, {.bitDepth = 16, .compression = 1});
-  else if (cam.format == "tiff16") writeTiff(path, out, 16);
-  else writeExr(path, out);
+  // Sensor noise barely compresses: zlib's fastest level writes a capture 1.8 times faster in 16 %
+  // more bytes.
+  if (cam.format == "png8")
+    writePng(path, out, {.bitDepth = 8, .compression = 1});
+  else if (cam.format == "png16")
+    writePng(path, out, {.bitDepth = 16, .compression = 1});
+  else if (cam.format == "tiff16")
+    writeTiff(path, out, 16);
+  else
+    writeExr(path, out);
 }
 
 std::string imageExtension(const CameraSimSpec& cam) {
@@ -197,8 +220,9 @@ struct ShotToShoot {
 };
 // A bracket of one signal image (electrons per unit relative exposure) photographed: its
 // exposures written as NAME_k, their entries returned, their times added to `times`.
-nlohmann::json photographBracket(const Image& signal, const std::string& name, uint64_t index, const CameraSimSpec& cam,
-                                 double Xref, const fs::path& dir, std::vector<double>& times) {
+nlohmann::json photographBracket(const Image& signal, const std::string& name, uint64_t index,
+                                 const CameraSimSpec& cam, double Xref, const fs::path& dir,
+                                 std::vector<double>& times) {
   double imgPeak = 0;
   for (float s : signal.data()) imgPeak = std::max(imgPeak, static_cast<double>(s));
   // The bracket: the shortest exposure puts the brightest pixel at 70 % of the full well (below
@@ -227,8 +251,9 @@ nlohmann::json photographBracket(const Image& signal, const std::string& name, u
   return exposures;
 }
 
-nlohmann::json photographShot(const ShotToShoot& job, uint64_t index, const float* view, const LightFieldGeometry& gf,
-                              const CameraView& cv, const CameraSimSpec& cam, double K, double Xref, const fs::path& dir,
+nlohmann::json photographShot(const ShotToShoot& job, uint64_t index, const float* view,
+                              const LightFieldGeometry& gf, const CameraView& cv,
+                              const CameraSimSpec& cam, double K, double Xref, const fs::path& dir,
                               std::vector<double>& times) {
   const int camW = cv.width, camH = cv.height;
   Image signal(camW, camH, cam.channels);  // electrons per unit relative exposure
@@ -236,25 +261,31 @@ nlohmann::json photographShot(const ShotToShoot& job, uint64_t index, const floa
     for (int x = 0; x < camW; ++x) {
       const size_t i = static_cast<size_t>(y) * camW + x;
       float e[3] = {0, 0, 0};
-      if (cv.onScreen[i]) sampleWindow(view, gf.W, gf.H, gf.ds, gf.dt, cv.screenAt[i].x, cv.screenAt[i].y, e);
+      if (cv.onScreen[i])
+        sampleWindow(view, gf.W, gf.H, gf.ds, gf.dt, cv.screenAt[i].x, cv.screenAt[i].y, e);
       for (int c = 0; c < cam.channels; ++c)
-        signal.at(x, y, c) = static_cast<float>(K * cv.vignette[i] * std::max(0.0f, e[cam.channels == 1 ? 1 : c]));
+        signal.at(x, y, c) =
+            static_cast<float>(K * cv.vignette[i] * std::max(0.0f, e[cam.channels == 1 ? 1 : c]));
     }
   const std::string name = fmt::format("views/v{:02}_{:02}_{}", job.m, job.n, job.slide);
-  return {{"view", {job.m, job.n}}, {"slide", job.slide}, {"exposures", photographBracket(signal, name, index, cam, Xref, dir, times)}};
+  return {{"view", {job.m, job.n}},
+          {"slide", job.slide},
+          {"exposures", photographBracket(signal, name, index, cam, Xref, dir, times)}};
 }
 
 // Dark frames, the shutter closed, one per exposure time, numbered from the shortest (so that
 // the same seed gives the same files whatever order the views were photographed in).
-nlohmann::json photographDarkFrames(const std::set<double>& times, int camW, int camH, const CameraSimSpec& cam,
-                                    const fs::path& dir, uint64_t stream = 0xda4c) {
+nlohmann::json photographDarkFrames(const std::set<double>& times, int camW, int camH,
+                                    const CameraSimSpec& cam, const fs::path& dir,
+                                    uint64_t stream = 0xda4c) {
   nlohmann::json darks = nlohmann::json::array();
   int index = 0;
   for (const double t : times) {
     Rng rng(cam.seed ^ stream, static_cast<uint64_t>(index));
     Image e(camW, camH, cam.channels);
     for (float& x : e.data())
-      x = static_cast<float>(cam.darkRate * t + std::sqrt(cam.darkRate * t) * rng.normal() + cam.readNoise * rng.normal());
+      x = static_cast<float>(cam.darkRate * t + std::sqrt(cam.darkRate * t) * rng.normal() +
+                             cam.readNoise * rng.normal());
     const std::string name = fmt::format("dark/t{:02}{}", index, imageExtension(cam));
     writeCameraImage(dir / name, e, cam);
     darks.push_back({{"file", name}, {"time", t}});
@@ -265,18 +296,21 @@ nlohmann::json photographDarkFrames(const std::set<double>& times, int camW, int
 
 // Setup B's calibration: the intrinsics and 3 x 3 reference points in capture.json, and the
 // photographed target (the lit screen with a dot on every reference point) as calibration.png.
-void calibrateScreen(const SimulationSpec& simIn, const CameraView& cv, const fs::path& dir, nlohmann::json& camera) {
+void calibrateScreen(const SimulationSpec& simIn, const CameraView& cv, const fs::path& dir,
+                     nlohmann::json& camera) {
   const LightFieldGeometry& g = simIn.geometry;
   const double Wm = g.W * g.ds, Hm = g.H * g.dt;
   const Intrinsics& Kc = cv.mapping.intrinsics;
-  camera["intrinsics"] = {{"focalLength", Kc.focal}, {"principalPoint", {Kc.cx, Kc.cy}}, {"k1", Kc.k1}, {"k2", Kc.k2}};
+  camera["intrinsics"] = {
+      {"focalLength", Kc.focal}, {"principalPoint", {Kc.cx, Kc.cy}}, {"k1", Kc.k1}, {"k2", Kc.k2}};
   nlohmann::json refs = nlohmann::json::array();
   std::vector<Vec2> pts;
   for (int b = 0; b <= 2; ++b)
     for (int a = 0; a <= 2; ++a) pts.push_back({a * 0.5 * Wm, b * 0.5 * Hm});
   for (Vec2 P : pts) {
     const Vec2 p = cv.mapping.toImage(P);
-    refs.push_back({{"image", {p.x, p.y}}, {"screen", {fmt::format("{:.9g}m", P.x), fmt::format("{:.9g}m", P.y)}}});
+    refs.push_back({{"image", {p.x, p.y}},
+                    {"screen", {fmt::format("{:.9g}m", P.x), fmt::format("{:.9g}m", P.y)}}});
   }
   camera["referencePoints"] = refs;
   Image target(cv.width, cv.height, 3);
@@ -295,26 +329,33 @@ void calibrateScreen(const SimulationSpec& simIn, const CameraView& cv, const fs
 // The reference for `luxfield calibrate`: the same camera photographing a uniform irradiance E
 // on the sensor (A) or on a screen of the capture's albedo (B, the whole frame), a bracket and
 // its dark frames, described by reference.json.
-void photographReference(const SimulationSpec& sim, const CameraView& cv, const CameraSimSpec& cam, double K, double E,
-                         double Xref, double gain, uint64_t index) {
+void photographReference(const SimulationSpec& sim, const CameraView& cv, const CameraSimSpec& cam,
+                         double K, double E, double Xref, double gain, uint64_t index) {
   const fs::path& dir = cam.referenceDir;
   fs::create_directories(dir);
   Image signal(cv.width, cv.height, cam.channels);
   for (int y = 0; y < cv.height; ++y)
     for (int x = 0; x < cv.width; ++x)
       for (int c = 0; c < cam.channels; ++c)
-        signal.at(x, y, c) = static_cast<float>(K * cv.vignette[static_cast<size_t>(y) * cv.width + x] * E);
+        signal.at(x, y, c) =
+            static_cast<float>(K * cv.vignette[static_cast<size_t>(y) * cv.width + x] * E);
   std::vector<double> times;
-  const nlohmann::json exposures = photographBracket(signal, "reference", index, cam, Xref, dir, times);
-  nlohmann::json j = {{"format", "luxfield-reference"},
-                      {"version", 1},
-                      {"description", fmt::format("a uniform irradiance of {:.6g} W/m^2 on the {}, photographed by the "
-                                                  "luxfield camera simulator", E, sim.setup == Setup::B ? "screen" : "sensor")},
-                      {"setup", toString(sim.setup)},
-                      {"irradiance", E},
-                      {"exposures", nlohmann::json::array()},
-                      {"simulated", {{"gain", gain}, {"seed", cam.seed}}}};
-  for (const auto& e : exposures) j["exposures"].push_back({{"file", e["file"]}, {"time", e["time"]}, {"aperture", cam.aperture}, {"iso", cam.iso}});
+  const nlohmann::json exposures =
+      photographBracket(signal, "reference", index, cam, Xref, dir, times);
+  nlohmann::json j = {
+      {"format", "luxfield-reference"},
+      {"version", 1},
+      {"description",
+       fmt::format("a uniform irradiance of {:.6g} W/m^2 on the {}, photographed by the "
+                   "luxfield camera simulator",
+                   E, sim.setup == Setup::B ? "screen" : "sensor")},
+      {"setup", toString(sim.setup)},
+      {"irradiance", E},
+      {"exposures", nlohmann::json::array()},
+      {"simulated", {{"gain", gain}, {"seed", cam.seed}}}};
+  for (const auto& e : exposures)
+    j["exposures"].push_back(
+        {{"file", e["file"]}, {"time", e["time"]}, {"aperture", cam.aperture}, {"iso", cam.iso}});
   if (sim.setup == Setup::B) j["reflectance"] = sim.screenAlbedo;
   if (cam.noise) {
     fs::create_directories(dir / "dark");
@@ -339,8 +380,9 @@ nlohmann::json geometryJson(const LightFieldGeometry& g) {
 
 }  // namespace
 
-CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& simIn, const CameraSimSpec& cam,
-                                  const fs::path& dir, CameraSimReport* report) {
+CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& simIn,
+                                  const CameraSimSpec& cam, const fs::path& dir,
+                                  CameraSimReport* report) {
   const auto start = std::chrono::steady_clock::now();
   checkCameraSpec(cam, dir);
   const bool png8 = cam.format == "png8";
@@ -349,7 +391,8 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
   const bool B = simIn.setup == Setup::B;
   const int camW = cam.width > 0 ? cam.width : (B ? 2000 : g.W * cam.oversample);
   const int camH = cam.height > 0 ? cam.height : (B ? 2000 : g.H * cam.oversample);
-  if (camW < 8 || camH < 8 || camW > 20000 || camH > 20000) failParameter("camera resolution", "{}x{} is out of range", camW, camH);
+  if (camW < 8 || camH < 8 || camW > 20000 || camH > 20000)
+    failParameter("camera resolution", "{}x{} is out of range", camW, camH);
 
   // 1. The irradiance through every slide, finer than the output.
   LightFieldGeometry gf;
@@ -365,7 +408,8 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
   for (float v : parts.positive) peak = std::max(peak, static_cast<double>(v));
   for (float v : parts.negative) peak = std::max(peak, static_cast<double>(v));
   if (B) peak *= simIn.screenAlbedo / kPi;
-  if (!(peak > 0)) failParameter("capture folder", "the luminaire sends no light through the filters");
+  if (!(peak > 0))
+    failParameter("capture folder", "the luminaire sends no light through the filters");
   const double Xref = (1.0 / 60) * (cam.iso / 100) / (cam.aperture * cam.aperture);
   const double K = 0.5 * cam.fullWell / (peak * Xref);
   // The gain in the unit docs/CAPTURE.md defines: the linear value, 0 at the black level and (8
@@ -376,14 +420,19 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
 
   // The reference's irradiance, checked before anything is photographed: its bracket must fit
   // the camera's shutter speeds.
-  const double referenceE = cam.referenceIrradiance > 0 ? cam.referenceIrradiance : 0.25 * peak / (B ? simIn.screenAlbedo / kPi : 1.0);
+  const double referenceE = cam.referenceIrradiance > 0
+                                ? cam.referenceIrradiance
+                                : 0.25 * peak / (B ? simIn.screenAlbedo / kPi : 1.0);
   if (!cam.referenceDir.empty()) {
-    const double brightest = K * referenceE * *std::max_element(cv.vignette.begin(), cv.vignette.end());
+    const double brightest =
+        K * referenceE * *std::max_element(cv.vignette.begin(), cv.vignette.end());
     const double t = 0.7 * cam.fullWell / brightest * cam.aperture * cam.aperture / (cam.iso / 100);
     if (t < 1.0 / 8000 || t > 30)
-      failParameter("reference irradiance", "{:.4g} W/m^2 needs a {:.3g} s exposure at f/{} (the shutter has 1/8000 s to 30 s; "
-                    "the capture's brightest is {:.4g} W/m^2)", referenceE, t, cam.aperture,
-                    peak / (B ? simIn.screenAlbedo / kPi : 1.0));
+      failParameter(
+          "reference irradiance",
+          "{:.4g} W/m^2 needs a {:.3g} s exposure at f/{} (the shutter has 1/8000 s to 30 s; "
+          "the capture's brightest is {:.4g} W/m^2)",
+          referenceE, t, cam.aperture, peak / (B ? simIn.screenAlbedo / kPi : 1.0));
   }
 
   // 4. Every view's slides photographed, then the dark frames for the times used.
@@ -393,7 +442,8 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
   const bool dual = simIn.prefilter == Prefilter::Dual;
   for (int n = 0; n < g.Nv; ++n)
     for (int m = 0; m < g.Nu; ++m)
-      for (const char* s : dual ? std::vector<const char*>{"positive", "negative"} : std::vector<const char*>{"open"})
+      for (const char* s : dual ? std::vector<const char*>{"positive", "negative"}
+                                : std::vector<const char*>{"open"})
         jobs.push_back({m, n, s});
   const size_t viewFloats = static_cast<size_t>(gf.W) * gf.H * 3;
   std::set<double> darkTimes;
@@ -404,9 +454,11 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
   parallelFor(0, static_cast<int64_t>(jobs.size()), [&](int64_t ji) {
     const ShotToShoot& job = jobs[static_cast<size_t>(ji)];
     const size_t v = static_cast<size_t>(job.n) * g.Nu + static_cast<size_t>(job.m);
-    const float* view = (job.slide == "negative" ? parts.negative.data() : parts.positive.data()) + v * viewFloats;
+    const float* view =
+        (job.slide == "negative" ? parts.negative.data() : parts.positive.data()) + v * viewFloats;
     std::vector<double> times;
-    shotJson[static_cast<size_t>(ji)] = photographShot(job, static_cast<uint64_t>(ji), view, gf, cv, cam, K, Xref, dir, times);
+    shotJson[static_cast<size_t>(ji)] =
+        photographShot(job, static_cast<uint64_t>(ji), view, gf, cv, cam, K, Xref, dir, times);
     written += static_cast<int>(times.size());
     if (cam.noise) {
       std::lock_guard lock(darkMutex);
@@ -420,15 +472,19 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
     photographReference(simIn, cv, cam, K, referenceE, Xref, gain, jobs.size());
 
   // 5. capture.json.
-  nlohmann::json camera = {{"response", png8 ? "debevec" : "linear"}, {"aperture", cam.aperture}, {"iso", cam.iso},
-                           {"gain", gain}, {"model", fmt::format("luxfield camera simulator, {}", cam.format)}};
+  nlohmann::json camera = {{"response", png8 ? "debevec" : "linear"},
+                           {"aperture", cam.aperture},
+                           {"iso", cam.iso},
+                           {"gain", gain},
+                           {"model", fmt::format("luxfield camera simulator, {}", cam.format)}};
   if (cam.blackLevel > 0) camera["blackLevel"] = cam.blackLevel;
   if (!png8) camera["saturation"] = 0.999;
   if (B) calibrateScreen(simIn, cv, dir, camera);
   nlohmann::json j = {
       {"format", "luxfield-capture"},
       {"version", 1},
-      {"description", fmt::format("{} photographed in setup {} by the luxfield camera simulator", lum.name(), toString(simIn.setup))},
+      {"description", fmt::format("{} photographed in setup {} by the luxfield camera simulator",
+                                  lum.name(), toString(simIn.setup))},
       {"setup", toString(simIn.setup)},
       {"basis", simIn.basis},
       {"prefilter", toString(simIn.prefilter)},
@@ -448,8 +504,10 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
   if (dual) {
     j["slides"] = {{"scalePositive", parts.scalePositive}, {"scaleNegative", parts.scaleNegative}};
     // The print they belong to (luxfield check compares them), or the exact signed filter.
-    if (simIn.idealFilter) j["slides"]["ideal"] = true;
-    else j["slides"]["dpi"] = simIn.printDpi;
+    if (simIn.idealFilter)
+      j["slides"]["ideal"] = true;
+    else
+      j["slides"]["dpi"] = simIn.printDpi;
   }
   if (B) j["screen"] = {{"albedo", simIn.screenAlbedo}};
   writeTextFileAtomic(dir / "capture.json", j.dump(1) + "\n");
@@ -457,7 +515,8 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
     report->images = written;
     report->darkFrames = static_cast<int>(darks.size());
     report->measureSeconds = std::chrono::duration<double>(measured - start).count();
-    report->writeSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - measured).count();
+    report->writeSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - measured).count();
     report->samplingError = parts.relativeError;
   }
   return readCapture(dir);

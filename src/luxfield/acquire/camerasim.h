@@ -26,14 +26,16 @@
 namespace luxfield {
 
 struct CameraSimSpec {
-  int width = 0, height = 0;   // camera pixels; 0: A the output x oversample, B 2000 x 2000
-  int oversample = 2;          // resolution of the simulated irradiance, times the output's
-  int exposures = 3;           // per slide
-  double ratio = 4;            // between successive exposures
-  std::string format = "png8"; // png8 (nonlinear response), png16, tiff16 (linear), exr (linear float)
-  int channels = 3;            // 1: a grey camera (the green channel's light), 3: RGB
+  int width = 0, height = 0;  // camera pixels; 0: A the output x oversample, B 2000 x 2000
+  int oversample = 2;         // resolution of the simulated irradiance, times the output's
+  int exposures = 3;          // per slide
+  double ratio = 4;           // between successive exposures
+  std::string format =
+      "png8";        // png8 (nonlinear response), png16, tiff16 (linear), exr (linear float)
+  int channels = 3;  // 1: a grey camera (the green channel's light), 3: RGB
   bool noise = true;
-  double fullWell = 40000, readNoise = 8, darkRate = 200;  // electrons, electrons RMS, electrons / s
+  double fullWell = 40000, readNoise = 8,
+         darkRate = 200;  // electrons, electrons RMS, electrons / s
   double aperture = 8, iso = 100;
   // The code of no light (a pedestal the sensor adds before the response): 8-bit codes for png8,
   // 16-bit codes for png16 / tiff16, the value for exr; written as camera.blackLevel.
@@ -51,7 +53,6 @@ struct CameraSimSpec {
   uint64_t seed = 1;
 };
 
-
 struct CameraSimReport {
   int images = 0, darkFrames = 0;
   double measureSeconds = 0, writeSeconds = 0;
@@ -61,10 +62,12 @@ struct CameraSimReport {
 // Writes DIR/capture.json, DIR/views/*, DIR/dark/* (and DIR/calibration.png for B; the reference
 // folder when asked). DIR must not exist or be empty. Returns the capture as readCapture would
 // read it; its camera.gain is the true one, also kept in simulated.gain.
-CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& sim, const CameraSimSpec& cam,
-                                  const std::filesystem::path& dir, CameraSimReport* report = nullptr);
+CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& sim,
+                                  const CameraSimSpec& cam, const std::filesystem::path& dir,
+                                  CameraSimReport* report = nullptr);
 
 // The camera mapping the simulator uses for Setup B (exact: a plane seen by a pinhole).
-ScreenMapping simulatedScreenMapping(const LightFieldGeometry& g, const CameraSimSpec& cam, int width, int height);
+ScreenMapping simulatedScreenMapping(const LightFieldGeometry& g, const CameraSimSpec& cam,
+                                     int width, int height);
 
 }  // namespace luxfield

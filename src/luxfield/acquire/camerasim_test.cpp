@@ -35,7 +35,8 @@ TEST(ScreenMappingTest, RectificationPutsKnownScreenPointsWithinAFractionOfAPixe
       for (int a = 0; a <= n; ++a) {
         const Vec2 P{1.2 * a / n, 1.2 * b / n};
         screen.push_back(P);
-        image.push_back(truth.toImage(P) + Vec2{0.1 * (rng.uniform() - 0.5), 0.1 * (rng.uniform() - 0.5)});
+        image.push_back(truth.toImage(P) +
+                        Vec2{0.1 * (rng.uniform() - 0.5), 0.1 * (rng.uniform() - 0.5)});
       }
     const ScreenMapping fit = fitScreenMapping(truth.intrinsics, image, screen);
     EXPECT_LT(fit.rmsResidual, 0.1);
@@ -50,7 +51,9 @@ TEST(ScreenMappingTest, RectificationPutsKnownScreenPointsWithinAFractionOfAPixe
     EXPECT_LT(worst, 0.1) << "layout " << layout;
   }
   // Degenerate reference points are an error.
-  EXPECT_THROW(fitScreenMapping(truth.intrinsics, {{0, 0}, {1, 1}, {2, 2}, {3, 3}}, {{0, 0}, {1, 1}, {2, 2}, {3, 3}}), Error);
+  EXPECT_THROW(fitScreenMapping(truth.intrinsics, {{0, 0}, {1, 1}, {2, 2}, {3, 3}},
+                                {{0, 0}, {1, 1}, {2, 2}, {3, 3}}),
+               Error);
 }
 
 }  // namespace luxfield

@@ -49,7 +49,6 @@ class ConeBeam final : public Luminaire {
   double R_, beta_;
 };
 
-
 // The share of the target the blur model's prediction may take; the rest (in quadrature) is for
 // sampling, print, truncation and what the model leaves out.
 constexpr double kBlurShare = 0.7;
@@ -60,8 +59,10 @@ constexpr double kPilotShare = 0.9;
 }  // namespace
 
 std::unique_ptr<Luminaire> makeConeBeam(double aperture, double beamFullAngle) {
-  if (!(aperture > 0) || !std::isfinite(aperture)) failParameter("aperture", "must be a positive length");
-  if (!(beamFullAngle > 0) || !(beamFullAngle < kPi * 0.9)) failParameter("beam", "must be in (0, 162deg)");
+  if (!(aperture > 0) || !std::isfinite(aperture))
+    failParameter("aperture", "must be a positive length");
+  if (!(beamFullAngle > 0) || !(beamFullAngle < kPi * 0.9))
+    failParameter("beam", "must be in (0, 162deg)");
   return std::make_unique<ConeBeam>(aperture, beamFullAngle);
 }
 
@@ -105,16 +106,22 @@ class Planner {
 constexpr double kMaxPlanSizes = 1000;
 
 Planner::Planner(const Luminaire& lum, const PlanRequest& req) : lum_(lum), req_(req) {
-  if (!(req.accuracy > 0) || req.accuracy >= 1) failParameter("accuracy", "must be in (0, 100%), got {}", req.accuracy);
+  if (!(req.accuracy > 0) || req.accuracy >= 1)
+    failParameter("accuracy", "must be in (0, 100%), got {}", req.accuracy);
   if (!(req.gap > 0)) failParameter("gap", "must be positive");
   if (req.maxViews < 3) failParameter("max views", "at least 3");
-  if (req.setup != "auto" && req.setup != "A" && req.setup != "B") failParameter("setup", "auto, A or B, got '{}'", req.setup);
+  if (req.setup != "auto" && req.setup != "A" && req.setup != "B")
+    failParameter("setup", "auto, A or B, got '{}'", req.setup);
   plan_.request = req;
   plan_.luminaire = lum.name();
   zFar_ = req.zFar > 0 ? req.zFar : farPlaneDistance(lum);
   zNear_ = req.zNear > 0 ? req.zNear : zFar_ / 4;
-  if (!(zNear_ < zFar_)) failParameter("distances", "the near plane ({} m) must be before the far plane ({} m)", zNear_, zFar_);
-  if (!(zNear_ > req.gap)) failParameter("distances", "the near plane ({} m) must lie beyond S (the gap, {} m)", zNear_, req.gap);
+  if (!(zNear_ < zFar_))
+    failParameter("distances", "the near plane ({} m) must be before the far plane ({} m)", zNear_,
+                  zFar_);
+  if (!(zNear_ > req.gap))
+    failParameter("distances", "the near plane ({} m) must lie beyond S (the gap, {} m)", zNear_,
+                  req.gap);
   {
     // Beyond a thousand lamp sizes a plane sees the far field (`luxfield ies`), and the planes,
     // screens and grids the plan sizes from it grow without end (a far plane of 1000 m never
@@ -122,8 +129,10 @@ Planner::Planner(const Luminaire& lum, const PlanRequest& req) : lum_(lum), req_
     const ExitRegion e = lum.exitRegion();
     const double size = std::max(e.xMax - e.xMin, e.yMax - e.yMin);
     if (zFar_ > kMaxPlanSizes * size)
-      failParameter("distances", "the far plane at {:g} m is {:.0f} lamp sizes away ({:g} mm): at most {:.0f}, beyond which the "
-                                 "light is its far field (luxfield ies)",
+      failParameter("distances",
+                    "the far plane at {:g} m is {:.0f} lamp sizes away ({:g} mm): at most {:.0f}, "
+                    "beyond which the "
+                    "light is its far field (luxfield ies)",
                     zFar_, zFar_ / size, 1e3 * size, kMaxPlanSizes);
   }
   plan_.beam = beamExtent(lum, req.gap, kCoverageQuantile);
@@ -171,18 +180,25 @@ std::vector<double> Planner::predict(Setup setup, double d, double ds, int n) co
   std::vector<double> e;
   for (size_t i = 0; i < plan_.planes.size(); ++i) {
     const bool aligned = setup == Setup::B && i == 0;
-    const double blur = relativeRmseY(
-        predictedReconstruction(truth_[i], plan_.planes[i].plane, kernel_, n * ds, ds, d, req_.gap, aligned), truth_[i]);
-    const double gain = relativeRmseY(
-        predictedReconstruction(noise_[i], plan_.planes[i].plane, kernel_, n * ds, ds, d, req_.gap, aligned), noise_[i]);
-    const double model = std::sqrt(std::max(0.0, blur * blur - gain * gain * truthError_[i] * truthError_[i]));
+    const double blur =
+        relativeRmseY(predictedReconstruction(truth_[i], plan_.planes[i].plane, kernel_, n * ds, ds,
+                                              d, req_.gap, aligned),
+                      truth_[i]);
+    const double gain =
+        relativeRmseY(predictedReconstruction(noise_[i], plan_.planes[i].plane, kernel_, n * ds, ds,
+                                              d, req_.gap, aligned),
+                      noise_[i]);
+    const double model =
+        std::sqrt(std::max(0.0, blur * blur - gain * gain * truthError_[i] * truthError_[i]));
     e.push_back(std::max(factor_[i] * model, floor_[i]));
   }
   return e;
 }
 
 // Views per axis for a grid step of n pixels of ds covering the beam's half width.
-int viewCount(int n, double ds, double half) { return 2 * static_cast<int>(std::ceil(half / (n * ds) - 1e-9)) + 1; }
+int viewCount(int n, double ds, double half) {
+  return 2 * static_cast<int>(std::ceil(half / (n * ds) - 1e-9)) + 1;
+}
 
 void Planner::setGeometry(PlanOption& o, double d, double ds, int n) const {
   SimulationSpec& s = o.spec;
@@ -210,7 +226,8 @@ void Planner::setGeometry(PlanOption& o, double d, double ds, int n) const {
     // A plane's pixel sums the views whose filters pass its light (about sqrt(Nu Nv) / 8 of the
     // grid's views per axis for a lamp that fills it): the per-pixel noise averages down by that.
     s.integrator = Integrator::Forward;
-    s.accuracy = std::min(0.2, 0.5 * req_.accuracy * std::max(1.0, std::sqrt(static_cast<double>(g.Nu) * g.Nv) / 8));
+    s.accuracy = std::min(
+        0.2, 0.5 * req_.accuracy * std::max(1.0, std::sqrt(static_cast<double>(g.Nu) * g.Nv) / 8));
     s.maxPhotons = int64_t{1} << 30;
   }
 }
@@ -241,8 +258,8 @@ void Planner::setCosts(PlanOption& o) const {
   const double memory = o.lightFieldBytes * (s.integrator == Integrator::Forward ? 7 : 3);
   if (memory > 8e9 && o.feasible) {
     o.feasible = false;
-    o.reason = fmt::format("{} x {} views of {} x {} pixels: the simulation would need {:.1f} GB", g.Nu, g.Nv, g.W, g.H,
-                           memory / 1e9);
+    o.reason = fmt::format("{} x {} views of {} x {} pixels: the simulation would need {:.1f} GB",
+                           g.Nu, g.Nv, g.W, g.H, memory / 1e9);
   }
 }
 
@@ -268,10 +285,11 @@ PlanOption Planner::tryOption(Setup setup, int k) const {
   std::vector<double> pred = eMin;
   if (!ok(eMin)) {
     o.feasible = false;
-    o.reason = fmt::format("{:.3g} % predicted (more than the {:.3g} % the model may take of the {:.3g} % target) at "
-                           "the finest grid the {} x {} view limit allows ({} views of {:.3g} mm)",
-                           100 * *std::max_element(eMin.begin(), eMin.end()), 100 * share_ * req_.accuracy,
-                           100 * req_.accuracy, req_.maxViews, req_.maxViews, views(nMin), 1e3 * nMin * ds);
+    o.reason = fmt::format(
+        "{:.3g} % predicted (more than the {:.3g} % the model may take of the {:.3g} % target) at "
+        "the finest grid the {} x {} view limit allows ({} views of {:.3g} mm)",
+        100 * *std::max_element(eMin.begin(), eMin.end()), 100 * share_ * req_.accuracy,
+        100 * req_.accuracy, req_.maxViews, req_.maxViews, views(nMin), 1e3 * nMin * ds);
   } else {
     o.feasible = true;
     int lo = nMin, hi = nMax;  // ok(lo) holds
@@ -298,7 +316,8 @@ PlanOption Planner::tryOption(Setup setup, int k) const {
 // steps are possible); per setup the feasible option with the fewest photographs (then the least
 // simulation) is kept, or the last one tried when none is.
 bool better(const PlanOption& x, const PlanOption& y) {
-  return x.photographs < y.photographs || (x.photographs == y.photographs && x.simulationSeconds < y.simulationSeconds);
+  return x.photographs < y.photographs ||
+         (x.photographs == y.photographs && x.simulationSeconds < y.simulationSeconds);
 }
 
 void Planner::choose(const std::vector<Setup>& setups) {
@@ -310,12 +329,15 @@ void Planner::choose(const std::vector<Setup>& setups) {
     }
     auto same = std::find_if(plan_.considered.begin(), plan_.considered.end(),
                              [&](const PlanOption& c) { return c.setup == s; });
-    if (same != plan_.considered.end()) *same = *keep;
-    else plan_.considered.push_back(*keep);
+    if (same != plan_.considered.end())
+      *same = *keep;
+    else
+      plan_.considered.push_back(*keep);
   }
   const PlanOption* best = nullptr;
   for (const PlanOption& o : plan_.considered)
-    if (o.feasible && std::find(setups.begin(), setups.end(), o.setup) != setups.end() && (!best || better(o, *best)))
+    if (o.feasible && std::find(setups.begin(), setups.end(), o.setup) != setups.end() &&
+        (!best || better(o, *best)))
       best = &o;
   if (!best) {
     std::string why;
@@ -323,13 +345,17 @@ void Planner::choose(const std::vector<Setup>& setups) {
       // A setup not chosen again after the pilots keeps its blur model's verdict: the pilots'
       // corrections belong to the setup they simulated.
       const std::string reason =
-          o.feasible ? fmt::format("{:.3g} % predicted by the blur model alone, not piloted (plan setup {} alone)",
-                                   100 * *std::max_element(o.predicted.begin(), o.predicted.end()), toString(o.setup))
-                     : o.reason;
+          o.feasible
+              ? fmt::format(
+                    "{:.3g} % predicted by the blur model alone, not piloted (plan setup {} alone)",
+                    100 * *std::max_element(o.predicted.begin(), o.predicted.end()),
+                    toString(o.setup))
+              : o.reason;
       why += fmt::format("{}setup {}: {}", why.empty() ? "" : "; ", toString(o.setup), reason);
     }
-    fail("plan: {:.3g} % at {:.0f} mm and {:.0f} mm cannot be reached{}: {}", 100 * req_.accuracy, 1e3 * zNear_,
-         1e3 * zFar_, plan_.pilots.empty() ? "" : " (with the pilot's corrections)", why);
+    fail("plan: {:.3g} % at {:.0f} mm and {:.0f} mm cannot be reached{}: {}", 100 * req_.accuracy,
+         1e3 * zNear_, 1e3 * zFar_, plan_.pilots.empty() ? "" : " (with the pilot's corrections)",
+         why);
   }
   plan_.chosen = *best;
 }
@@ -367,7 +393,8 @@ bool Planner::pilot() {
   // second pilot's finding unused (the LED flashlight's plan for 5 % would keep the grid its
   // second pilot had just measured at 5.99 %).
   for (size_t i = 0; i < plan_.planes.size(); ++i) {
-    const ModelCorrection c = correctModel({factor_[i], floor_[i]}, run.predicted[i], run.measured[i], req_.accuracy);
+    const ModelCorrection c =
+        correctModel({factor_[i], floor_[i]}, run.predicted[i], run.measured[i], req_.accuracy);
     factor_[i] = c.factor;
     floor_[i] = c.floor;
   }
@@ -378,9 +405,12 @@ bool Planner::pilot() {
 
 }  // namespace
 
-ModelCorrection correctModel(ModelCorrection c, double predicted, double measured, double accuracy) {
-  if (predicted > 0.1 * accuracy && predicted > c.floor) c.factor *= std::max(1.0, measured / predicted * 1.05);
-  else c.floor = std::max(c.floor, measured);
+ModelCorrection correctModel(ModelCorrection c, double predicted, double measured,
+                             double accuracy) {
+  if (predicted > 0.1 * accuracy && predicted > c.floor)
+    c.factor *= std::max(1.0, measured / predicted * 1.05);
+  else
+    c.floor = std::max(c.floor, measured);
   return c;
 }
 
@@ -393,9 +423,10 @@ Plan planMeasurement(const Luminaire& lum, const PlanRequest& req) {
   for (int round = 0; round < req.pilots; ++round)
     if (planner.pilot()) break;
   Plan& plan = planner.plan();
-  plan.pilotConfirmed = !plan.pilots.empty() &&
-                        std::all_of(plan.pilots.back().measured.begin(), plan.pilots.back().measured.end(),
-                                    [&](double m) { return m <= kPilotShare * req.accuracy; });
+  plan.pilotConfirmed =
+      !plan.pilots.empty() &&
+      std::all_of(plan.pilots.back().measured.begin(), plan.pilots.back().measured.end(),
+                  [&](double m) { return m <= kPilotShare * req.accuracy; });
   return std::move(plan);
 }
 
@@ -428,14 +459,17 @@ nlohmann::json Plan::toJson() const {
   nlohmann::json jp = nlohmann::json::array();
   for (const EvaluationPlane& e : planes)
     jp.push_back({{"name", e.name},
-                      {"distance", e.plane.distance},
-                      {"size", {e.plane.width, e.plane.height}},
-                      {"res", {e.plane.resX, e.plane.resY}}});
+                  {"distance", e.plane.distance},
+                  {"size", {e.plane.width, e.plane.height}},
+                  {"res", {e.plane.resX, e.plane.resY}}});
   nlohmann::json jc = nlohmann::json::array();
   for (const PlanOption& o : considered) jc.push_back(option(o));
   nlohmann::json jpil = nlohmann::json::array();
   for (const PilotRun& r : pilots)
-    jpil.push_back({{"gridStep", r.du}, {"views", r.views}, {"predicted", r.predicted}, {"measured", r.measured},
+    jpil.push_back({{"gridStep", r.du},
+                    {"views", r.views},
+                    {"predicted", r.predicted},
+                    {"measured", r.measured},
                     {"seconds", r.seconds}});
   return {{"luminaire", luminaire},
           {"accuracy", request.accuracy},

@@ -34,9 +34,9 @@
 namespace luxfield {
 
 struct PlanRequest {
-  double accuracy = 0.03;   // target relative RMSE of the luminance on every plane
+  double accuracy = 0.03;      // target relative RMSE of the luminance on every plane
   double zNear = 0, zFar = 0;  // planes, metres from the front plane (0: the model's defaults)
-  int resX = 300;           // evaluation pixels across the far plane
+  int resX = 300;              // evaluation pixels across the far plane
   std::string setup = "auto";  // auto, A or B
   std::string basis = "bellq";
   Prefilter prefilter = Prefilter::Dual;
@@ -44,7 +44,7 @@ struct PlanRequest {
   double sensorDistance = 0.035;  // setup A's sensor behind S
   int maxViews = 65;              // per axis
   int exposures = 3;
-  double secondsPerPhoto = 20;    // acquisition: positioning and exposure per photograph
+  double secondsPerPhoto = 20;  // acquisition: positioning and exposure per photograph
   uint64_t seed = 1;
   // Pilot simulations (the chosen measurement with the ideal filter, judged on the planes) that
   // correct the blur model where it under-predicts, the grid chosen again after each; 0: the
@@ -71,18 +71,18 @@ struct PlanOption {
   double lightFieldBytes = 0;     // float32 views
   double cameraBytes = 0;         // 16-bit RGB photographs at twice the output resolution
   double acquisitionSeconds = 0, processingSeconds = 0, simulationSeconds = 0;
-  int64_t photons = 0;            // forward: the estimated photon count
+  int64_t photons = 0;  // forward: the estimated photon count
 };
 
 struct Plan {
   PlanRequest request;
-  std::string luminaire;                 // the model's name, or "cone" for aperture + beam
-  std::vector<EvaluationPlane> planes;   // far, near
+  std::string luminaire;                // the model's name, or "cone" for aperture + beam
+  std::vector<EvaluationPlane> planes;  // far, near
   BeamExtent beam;
   PlanOption chosen;
-  std::vector<PlanOption> considered;    // every setup tried, the chosen one among them
-  std::vector<PilotRun> pilots;          // in order; the chosen option follows the last one
-  bool pilotConfirmed = false;           // the last pilot simulated the chosen option and met the target
+  std::vector<PlanOption> considered;  // every setup tried, the chosen one among them
+  std::vector<PilotRun> pilots;        // in order; the chosen option follows the last one
+  bool pilotConfirmed = false;  // the last pilot simulated the chosen option and met the target
   nlohmann::json toJson() const;
 };
 

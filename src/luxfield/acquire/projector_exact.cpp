@@ -16,7 +16,8 @@
 
 namespace luxfield {
 
-SeparableFilter separableFilter(const SimulationSpec& spec, const BasisPair& pair, const FilterSlides* slides) {
+SeparableFilter separableFilter(const SimulationSpec& spec, const BasisPair& pair,
+                                const FilterSlides* slides) {
   const LightFieldGeometry& g = spec.geometry;
   SeparableFilter f;
   auto uniform = [](double lo, double hi, int n) {
@@ -39,7 +40,8 @@ SeparableFilter separableFilter(const SimulationSpec& spec, const BasisPair& pai
       f.terms.push_back({std::vector<double>(64, 1.0), std::vector<double>(64, 1.0)});
       return f;
     }
-    case Prefilter::Dual: break;
+    case Prefilter::Dual:
+      break;
   }
   if (!slides) {
     // The ideal signed dual phi(x) phi(y): its slides' sum |phi| |phi| and difference phi phi
@@ -73,7 +75,8 @@ SeparableFilter separableFilter(const SimulationSpec& spec, const BasisPair& pai
     Eigen::MatrixXd M(n, n);  // (row from the top, column)
     for (int r = 0; r < n; ++r)
       for (int c = 0; c < n; ++c)
-        M(r, c) = slides->scalePositive * slides->positive.at(c, r) + sign * slides->scaleNegative * slides->negative.at(c, r);
+        M(r, c) = slides->scalePositive * slides->positive.at(c, r) +
+                  sign * slides->scaleNegative * slides->negative.at(c, r);
     const Eigen::BDCSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeThinU | Eigen::ComputeThinV);
     const Eigen::VectorXd& sv = svd.singularValues();
     const double norm2 = sv.squaredNorm();
@@ -90,7 +93,8 @@ SeparableFilter separableFilter(const SimulationSpec& spec, const BasisPair& pai
       t.y.resize(static_cast<size_t>(n));
       for (int i = 0; i < n; ++i) {
         t.x[static_cast<size_t>(i)] = root * svd.matrixV()(i, k);
-        t.y[static_cast<size_t>(i)] = root * svd.matrixU()(n - 1 - i, k);  // interval i from the bottom
+        t.y[static_cast<size_t>(i)] =
+            root * svd.matrixU()(n - 1 - i, k);  // interval i from the bottom
       }
       f.terms.push_back(std::move(t));
       kept += sv(k) * sv(k);
@@ -103,8 +107,8 @@ SeparableFilter separableFilter(const SimulationSpec& spec, const BasisPair& pai
 
 namespace {
 
-// One axis of the measurement: slide cell xi = Au u + As s + B, lens coordinate q = beta u - zeta s,
-// the pixel's box |As| ds cells wide.
+// One axis of the measurement: slide cell xi = Au u + As s + B, lens coordinate q = beta u - zeta
+// s, the pixel's box |As| ds cells wide.
 struct Axis {
   double Au = 0, As = 0, B = 0, box = 0;
 };
@@ -142,7 +146,8 @@ struct SlideRows {
     const int i = std::min(W, static_cast<int>(xi));
     const double f = i < W ? xi - i : 0;
     for (int c = 0; c < 3; ++c)
-      out[c] = C1[(base + i) * 3 + c] + (i < W ? f * S[(static_cast<size_t>(r) * W + i) * 3 + c] : 0);
+      out[c] =
+          C1[(base + i) * 3 + c] + (i < W ? f * S[(static_cast<size_t>(r) * W + i) * 3 + c] : 0);
   }
   // Integral of the box-averaged slide row (box `w` cells, centred) from -inf to xi.
   void k(int r, double xi, double w, double out[3]) const {
@@ -178,11 +183,11 @@ struct ExactSetup {
   double beta = 0, zeta = 0, R = 0;  // lens q = beta u - zeta s; the aperture radius
   ExpSum es;
   std::vector<double> termWeight;  // d^2 w_i e^{-t_i d^2}
-  int K = 0;                        // exponential terms
-  int nT = 0, nf = 0;               // filter terms, functions (term t's are t K ... t K + K - 1)
-  int nf3 = 0, n8 = 0;              // nf x 3 channels, padded to a multiple of 8 floats
-  int Ex = 0, Ey = 0;               // filter intervals per axis
-  std::vector<double> midX, midY;   // their middles
+  int K = 0;                       // exponential terms
+  int nT = 0, nf = 0;              // filter terms, functions (term t's are t K ... t K + K - 1)
+  int nf3 = 0, n8 = 0;             // nf x 3 channels, padded to a multiple of 8 floats
+  int Ex = 0, Ey = 0;              // filter intervals per axis
+  std::vector<double> midX, midY;  // their middles
 };
 
 // The slide's rows (radiance times transmittance) with their cumulative sums.
@@ -251,11 +256,12 @@ ExpSum geometryTermSum(const LightFieldGeometry& g, const SeparableFilter& filte
   return inverseSquareExpSum(d2 + aMin * aMin + bMin * bMin, d2 + aMax * aMax + bMax * bMax, 1e-6);
 }
 
-ExactSetup exactSetup(const SlideProjector& projector, const LightFieldGeometry& g, const SeparableFilter& filter,
-                      const ProjectorSlideTables* tables) {
+ExactSetup exactSetup(const SlideProjector& projector, const LightFieldGeometry& g,
+                      const SeparableFilter& filter, const ProjectorSlideTables* tables) {
   const SlideProjectorParams& p = projector.params();
   const double zf = p.focus, a = projector.slideDistance();
-  if (!(g.zS >= 0)) fail("simulate: the exact projector integrator needs S in front of the lens (zS >= 0)");
+  if (!(g.zS >= 0))
+    fail("simulate: the exact projector integrator needs S in front of the lens (zS >= 0)");
   ExactSetup s;
   if (!tables) {
     s.ownTables = projectorSlideTables(projector);
@@ -272,14 +278,16 @@ ExactSetup exactSetup(const SlideProjector& projector, const LightFieldGeometry&
   s.zeta = g.zS / g.d;
   const double alphaX = -(a / zf) / pw, alphaY = (a / zf) / ph;
   s.ax = {alphaX * (1 - c), alphaX * c, 0.5 * p.slideWidth / pw, std::abs(alphaX * c) * g.ds};
-  s.ay = {alphaY * (1 - c), alphaY * c, 0.5 * projector.slideHeight() / ph, std::abs(alphaY * c) * g.dt};
+  s.ay = {alphaY * (1 - c), alphaY * c, 0.5 * projector.slideHeight() / ph,
+          std::abs(alphaY * c) * g.dt};
 
   s.es = geometryTermSum(g, filter);
   s.K = static_cast<int>(s.es.w.size());
   const double d2 = g.d * g.d;
   s.termWeight.resize(static_cast<size_t>(s.K));
   for (int i = 0; i < s.K; ++i)
-    s.termWeight[static_cast<size_t>(i)] = d2 * s.es.w[static_cast<size_t>(i)] * std::exp(-s.es.t[static_cast<size_t>(i)] * d2);
+    s.termWeight[static_cast<size_t>(i)] =
+        d2 * s.es.w[static_cast<size_t>(i)] * std::exp(-s.es.t[static_cast<size_t>(i)] * d2);
 
   s.nT = static_cast<int>(filter.terms.size());
   s.nf = s.nT * s.K;
@@ -294,9 +302,11 @@ ExactSetup exactSetup(const SlideProjector& projector, const LightFieldGeometry&
   s.midX.resize(static_cast<size_t>(s.Ex));
   s.midY.resize(static_cast<size_t>(s.Ey));
   for (int e = 0; e < s.Ex; ++e)
-    s.midX[static_cast<size_t>(e)] = 0.5 * (filter.edgesX[static_cast<size_t>(e)] + filter.edgesX[static_cast<size_t>(e) + 1]);
+    s.midX[static_cast<size_t>(e)] =
+        0.5 * (filter.edgesX[static_cast<size_t>(e)] + filter.edgesX[static_cast<size_t>(e) + 1]);
   for (int e = 0; e < s.Ey; ++e)
-    s.midY[static_cast<size_t>(e)] = 0.5 * (filter.edgesY[static_cast<size_t>(e)] + filter.edgesY[static_cast<size_t>(e) + 1]);
+    s.midY[static_cast<size_t>(e)] =
+        0.5 * (filter.edgesY[static_cast<size_t>(e)] + filter.edgesY[static_cast<size_t>(e) + 1]);
   return s;
 }
 
@@ -310,15 +320,16 @@ ExactSetup exactSetup(const SlideProjector& projector, const LightFieldGeometry&
 // wrong by the whole change of the disc's width over it.
 struct RowWeights {
   int r0 = 0, count = 0;
-  std::vector<float> w;       // [row - r0][f][rgb]: the weight of f, repeated per channel
+  std::vector<float> w;  // [row - r0][f][rgb]: the weight of f, repeated per channel
   // The segments, by segH decreasing.
-  std::vector<int> segRow;    // per segment: its slide row
-  std::vector<double> segH;   // per segment: half the lens disc's chord at the lens y of its middle
-  std::vector<float> segW;    // [segment][f][rgb]
-  double qLo = 0, qHi = 0;    // lens y range of the filter
+  std::vector<int> segRow;   // per segment: its slide row
+  std::vector<double> segH;  // per segment: half the lens disc's chord at the lens y of its middle
+  std::vector<float> segW;   // [segment][f][rgb]
+  double qLo = 0, qHi = 0;   // lens y range of the filter
 };
 
-RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g, const SeparableFilter& filter, int n, int j) {
+RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g,
+                      const SeparableFilter& filter, int n, int j) {
   constexpr int kGroup = 4;
   const Axis& ay = s.ay;
   const int nf = s.nf, n8 = s.n8;
@@ -327,7 +338,8 @@ RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g, const Se
   RowWeights rw;
   const double x0 = xic + ay.Au * filter.edgesY.front(), x1 = xic + ay.Au * filter.edgesY.back();
   const int r0 = std::max(0, static_cast<int>(std::floor(std::min(x0, x1) - 0.5 * ay.box)));
-  const int r1 = std::min(s.rows->H - 1, static_cast<int>(std::floor(std::max(x0, x1) + 0.5 * ay.box)));
+  const int r1 =
+      std::min(s.rows->H - 1, static_cast<int>(std::floor(std::max(x0, x1) + 0.5 * ay.box)));
   rw.qLo = q0 + s.beta * filter.edgesY.front();
   rw.qHi = q0 + s.beta * filter.edgesY.back();
   if (r1 < r0) return rw;
@@ -349,7 +361,8 @@ RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g, const Se
     return 0.5 * (ya + yb);
   };
   auto flushGroup = [&](int e0, int e1) {
-    const double ya = filter.edgesY[static_cast<size_t>(e0)], yb = filter.edgesY[static_cast<size_t>(e1)];
+    const double ya = filter.edgesY[static_cast<size_t>(e0)],
+                 yb = filter.edgesY[static_cast<size_t>(e1)];
     for (int rr = gLo; rr <= gHi; ++rr) {
       double* ga = &gacc[static_cast<size_t>(rr) * nf];
       bool any = false;
@@ -370,7 +383,8 @@ RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g, const Se
       const size_t at = rw.segW.size();
       rw.segW.resize(at + static_cast<size_t>(n8), 0.0f);
       for (int f = 0; f < nf; ++f) {
-        for (int ch = 0; ch < 3; ++ch) rw.segW[at + static_cast<size_t>(f) * 3 + ch] = static_cast<float>(ga[f]);
+        for (int ch = 0; ch < 3; ++ch)
+          rw.segW[at + static_cast<size_t>(f) * 3 + ch] = static_cast<float>(ga[f]);
         acc[static_cast<size_t>(rr) * nf + f] += ga[f];
         ga[f] = 0;
       }
@@ -380,7 +394,8 @@ RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g, const Se
   };
   for (int e = 0; e < s.Ey; ++e) {
     if (e > 0 && e % kGroup == 0) flushGroup(e - kGroup, e);
-    const double y0 = filter.edgesY[static_cast<size_t>(e)], y1 = filter.edgesY[static_cast<size_t>(e) + 1];
+    const double y0 = filter.edgesY[static_cast<size_t>(e)],
+                 y1 = filter.edgesY[static_cast<size_t>(e) + 1];
     const double xa = xic + ay.Au * y0, xb = xic + ay.Au * y1, ym = s.midY[static_cast<size_t>(e)];
     bool any = false;
     for (int t = 0; t < s.nT; ++t)
@@ -396,7 +411,8 @@ RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g, const Se
     const int rb = std::min(r1, static_cast<int>(std::floor(std::max(xa, xb) + 0.5 * ay.box)));
     for (int r = ra; r <= rb; ++r) {
       double integral;
-      if (std::abs(xb - xa) > 1e-7) integral = (rowK(r, xb, ay.box) - rowK(r, xa, ay.box)) / ay.Au;
+      if (std::abs(xb - xa) > 1e-7)
+        integral = (rowK(r, xb, ay.box) - rowK(r, xa, ay.box)) / ay.Au;
       else {  // the filter interval does not move across the slide: the box average at its centre
         const double xm = 0.5 * (xa + xb), h = 1e-4;
         integral = (rowK(r, xm + h, ay.box) - rowK(r, xm - h, ay.box)) / (2 * h) * (y1 - y0);
@@ -415,14 +431,16 @@ RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g, const Se
     const size_t nSeg = rw.segRow.size();
     std::vector<size_t> order(nSeg);
     for (size_t i = 0; i < nSeg; ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return rw.segH[a] > rw.segH[b]; });
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t a, size_t b) { return rw.segH[a] > rw.segH[b]; });
     std::vector<int> row(nSeg);
     std::vector<double> h(nSeg);
     std::vector<float> w(rw.segW.size());
     for (size_t i = 0; i < nSeg; ++i) {
       row[i] = rw.segRow[order[i]];
       h[i] = rw.segH[order[i]];
-      std::copy_n(&rw.segW[order[i] * static_cast<size_t>(n8)], n8, &w[i * static_cast<size_t>(n8)]);
+      std::copy_n(&rw.segW[order[i] * static_cast<size_t>(n8)], n8,
+                  &w[i * static_cast<size_t>(n8)]);
     }
     rw.segRow = std::move(row);
     rw.segH = std::move(h);
@@ -431,7 +449,8 @@ RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g, const Se
   for (int rr = 0; rr < rw.count; ++rr)
     for (int f = 0; f < nf; ++f)
       for (int ch = 0; ch < 3; ++ch)
-        rw.w[static_cast<size_t>(rr) * n8 + f * 3 + ch] = static_cast<float>(acc[static_cast<size_t>(rr) * nf + f]);
+        rw.w[static_cast<size_t>(rr) * n8 + f * 3 + ch] =
+            static_cast<float>(acc[static_cast<size_t>(rr) * nf + f]);
   return rw;
 }
 
@@ -444,11 +463,11 @@ struct Column {
   // and farthest x: a chord of half-width h (on the lens) spans the whole filter where
   // h >= qxFar and misses it where h <= qxNear.
   double q0 = 0, qxNear = 0, qxFar = 0;
-  std::vector<float> rx;                 // [row][n8]: whole X integrals
-  std::vector<double> coef, vals;        // [interval][n8], [row][interval][rgb]
-  std::vector<double> xi;                // per filter edge: its slide cell
-  std::vector<char> state;               // per row: 0 nothing, 1 sum only, 2 cumulative table built
-  std::unique_ptr<float[]> cd;           // [row][edge][n8], built row by row on demand
+  std::vector<float> rx;           // [row][n8]: whole X integrals
+  std::vector<double> coef, vals;  // [interval][n8], [row][interval][rgb]
+  std::vector<double> xi;          // per filter edge: its slide cell
+  std::vector<char> state;         // per row: 0 nothing, 1 sum only, 2 cumulative table built
+  std::unique_ptr<float[]> cd;     // [row][edge][n8], built row by row on demand
 
   void allocate(const ExactSetup& s) {
     rx.assign(static_cast<size_t>(s.rows->H) * s.n8, 0.0f);
@@ -460,14 +479,16 @@ struct Column {
   }
   static size_t rowStride(const ExactSetup& s) { return static_cast<size_t>(s.Ex + 1) * s.n8; }
 
-  void integrate(const ExactSetup& s, const LightFieldGeometry& g, const SeparableFilter& filter, int mk);
+  void integrate(const ExactSetup& s, const LightFieldGeometry& g, const SeparableFilter& filter,
+                 int mk);
   // Row r's cumulative table ([edge][n8]: the X integral from the filter's left edge to each
   // edge), built the first time a row is asked for.
   const float* table(const ExactSetup& s, int r);
 };
 
 // noinline (and pixelIrradiance): their shares stay apart in a profile; no slower, measured.
-__attribute__((noinline)) void Column::integrate(const ExactSetup& s, const LightFieldGeometry& g, const SeparableFilter& filter, int mk) {
+__attribute__((noinline)) void Column::integrate(const ExactSetup& s, const LightFieldGeometry& g,
+                                                 const SeparableFilter& filter, int mk) {
   const Axis& ax = s.ax;
   const std::vector<double>& ex = filter.edgesX;
   const int Ex = s.Ex, n8 = s.n8;
@@ -508,7 +529,8 @@ __attribute__((noinline)) void Column::integrate(const ExactSetup& s, const Ligh
         for (int ch = 0; ch < 3; ++ch) v[ch] = (kNext[ch] - kPrev[ch]) / ax.Au;
       } else {  // the interval does not move across the slide: the box average at its centre
         double hi[3], lo[3];
-        const double xm = 0.5 * (xa + xb), h = 1e-4, len = ex[static_cast<size_t>(e) + 1] - ex[static_cast<size_t>(e)];
+        const double xm = 0.5 * (xa + xb), h = 1e-4,
+                     len = ex[static_cast<size_t>(e) + 1] - ex[static_cast<size_t>(e)];
         s.rows->k(r, xm + h, ax.box, hi);
         s.rows->k(r, xm - h, ax.box, lo);
         for (int ch = 0; ch < 3; ++ch) v[ch] = (hi[ch] - lo[ch]) / (2 * h) * len;
@@ -523,7 +545,8 @@ __attribute__((noinline)) void Column::integrate(const ExactSetup& s, const Ligh
 const float* Column::table(const ExactSetup& s, int r) {
   float* t = &cd[static_cast<size_t>(r) * rowStride(s)];
   if (state[static_cast<size_t>(r)] == 1) {
-    cumulativeRow(t, coef.data(), vals.data() + static_cast<size_t>(r) * s.Ex * 3, s.Ex, s.nf3, s.n8);
+    cumulativeRow(t, coef.data(), vals.data() + static_cast<size_t>(r) * s.Ex * 3, s.Ex, s.nf3,
+                  s.n8);
     state[static_cast<size_t>(r)] = 2;
   }
   return t;
@@ -536,14 +559,16 @@ enum class ApertureCut { Outside, Inside, Clipped };
 struct PixelScratch {
   std::vector<float> accF;
   std::vector<Chord> chords;  // a clipped pixel-view's
-  std::vector<float> zeros;  // n8 zeros: the cumulative value left of the filter
+  std::vector<float> zeros;   // n8 zeros: the cumulative value left of the filter
 };
 
 // One pixel-view's irradiance through the positive and the negative part: the sum over slide
 // rows of Y weight x X integral per (function, channel), over the lens disc's chord at each
 // segment where the aperture clips the filter, then the functions summed per slide.
-__attribute__((noinline)) ApertureCut pixelIrradiance(const ExactSetup& s, const SeparableFilter& filter, const RowWeights& rw, Column& col,
-                            PixelScratch& scratch, double out[2][3]) {
+__attribute__((noinline)) ApertureCut pixelIrradiance(const ExactSetup& s,
+                                                      const SeparableFilter& filter,
+                                                      const RowWeights& rw, Column& col,
+                                                      PixelScratch& scratch, double out[2][3]) {
   const std::vector<double>& ex = filter.edgesX;
   const int n8 = s.n8;
   const double R = s.R;
@@ -571,26 +596,33 @@ __attribute__((noinline)) ApertureCut pixelIrradiance(const ExactSetup& s, const
       e = std::clamp(static_cast<int>((x - x0) * invStep), 0, Ex - 1);
       while (e > 0 && x < ex[static_cast<size_t>(e)]) --e;
       while (e < Ex - 1 && x >= ex[static_cast<size_t>(e) + 1]) ++e;
-      f = static_cast<float>((x - ex[static_cast<size_t>(e)]) / (ex[static_cast<size_t>(e) + 1] - ex[static_cast<size_t>(e)]));
+      f = static_cast<float>((x - ex[static_cast<size_t>(e)]) /
+                             (ex[static_cast<size_t>(e) + 1] - ex[static_cast<size_t>(e)]));
     };
     // Almost every chord has an end beyond the filter's (in the paper's configuration a third
     // have both, two thirds one): the cumulative value there is 0 on the left and the row's
     // whole integral on the right, both at hand, so only the ends inside the filter read the
     // table.
-    if (scratch.zeros.size() != static_cast<size_t>(n8)) scratch.zeros.assign(static_cast<size_t>(n8), 0.0f);
+    if (scratch.zeros.size() != static_cast<size_t>(n8))
+      scratch.zeros.assign(static_cast<size_t>(n8), 0.0f);
     const float* zeros = scratch.zeros.data();
     const double invBeta = 1 / s.beta;
     // The segments come longest chord first: those spanning the whole filter (a third of all
     // in the paper's configuration) are their rows' whole X integrals, summed apart; those
     // missing it are at the end.
-    const int whole = static_cast<int>(std::partition_point(rw.segH.begin(), rw.segH.end(), [&](double h) { return h >= col.qxFar; }) -
-                                       rw.segH.begin());
-    const int end = static_cast<int>(std::partition_point(rw.segH.begin() + whole, rw.segH.end(), [&](double h) { return h > col.qxNear; }) -
-                                     rw.segH.begin());
+    const int whole =
+        static_cast<int>(std::partition_point(rw.segH.begin(), rw.segH.end(),
+                                              [&](double h) { return h >= col.qxFar; }) -
+                         rw.segH.begin());
+    const int end =
+        static_cast<int>(std::partition_point(rw.segH.begin() + whole, rw.segH.end(),
+                                              [&](double h) { return h > col.qxNear; }) -
+                         rw.segH.begin());
     sumWholeRows(accF.data(), rw.segW.data(), rw.segRow.data(), col.rx.data(), whole, n8);
     for (int sg = whole; sg < end; ++sg) {
       const int r = rw.segRow[static_cast<size_t>(sg)];
-      const double h = rw.segH[static_cast<size_t>(sg)], xl = (-h - col.q0) * invBeta, xr = (h - col.q0) * invBeta;
+      const double h = rw.segH[static_cast<size_t>(sg)], xl = (-h - col.q0) * invBeta,
+                   xr = (h - col.q0) * invBeta;
       if (col.state[static_cast<size_t>(r)] == 0 || xr <= x0 || xl >= x1) continue;
       Chord c;
       c.w = &rw.segW[static_cast<size_t>(sg) * n8];
@@ -634,15 +666,16 @@ __attribute__((noinline)) ApertureCut pixelIrradiance(const ExactSetup& s, const
   return inside ? ApertureCut::Inside : ApertureCut::Clipped;
 }
 
-void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, const SeparableFilter& filter,
-                 std::vector<float>& pos, std::vector<float>& neg, ExactStats* stats, bool showProgress,
-                 const ProjectorSlideTables* tables) {
+void measureCore(const SlideProjector& projector, const LightFieldGeometry& g,
+                 const SeparableFilter& filter, std::vector<float>& pos, std::vector<float>& neg,
+                 ExactStats* stats, bool showProgress, const ProjectorSlideTables* tables) {
   const ExactSetup s = exactSetup(projector, g, filter, tables);
 
   const int NJ = g.Nv * g.H;
   std::vector<RowWeights> yw(static_cast<size_t>(NJ));
   parallelFor(0, NJ, [&](int64_t idx) {
-    yw[static_cast<size_t>(idx)] = rowWeights(s, g, filter, static_cast<int>(idx / g.H), static_cast<int>(idx % g.H));
+    yw[static_cast<size_t>(idx)] =
+        rowWeights(s, g, filter, static_cast<int>(idx / g.H), static_cast<int>(idx % g.H));
   });
 
   // Columns go in blocks of kBlock so that each (n, j)'s Y weights are read once per block, not
@@ -680,7 +713,8 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
     int64_t count[3] = {0, 0, 0};  // by ApertureCut
     for (int64_t blk = begin; blk < end; ++blk) {
       const int c0 = static_cast<int>(blk) * kBlock, nc = std::min(kBlock, MK - c0);
-      for (int ci = 0; ci < nc; ++ci) cols[static_cast<size_t>(ci)].integrate(s, g, filter, c0 + ci);
+      for (int ci = 0; ci < nc; ++ci)
+        cols[static_cast<size_t>(ci)].integrate(s, g, filter, c0 + ci);
       for (int n = 0; n < g.Nv; ++n)
         for (int j = 0; j < g.H; ++j) {
           const RowWeights& rw = yw[static_cast<size_t>(n) * g.H + static_cast<size_t>(j)];
@@ -692,7 +726,8 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
             ++count[static_cast<int>(cut)];
             if (cut == ApertureCut::Outside) continue;
             const size_t v = static_cast<size_t>(n) * g.Nu + static_cast<size_t>(col.m);
-            const size_t o = ((v * H + static_cast<size_t>(j)) * W + static_cast<size_t>(col.k)) * 3;
+            const size_t o =
+                ((v * H + static_cast<size_t>(j)) * W + static_cast<size_t>(col.k)) * 3;
             for (int ch = 0; ch < 3; ++ch) {
               pos[o + static_cast<size_t>(ch)] = static_cast<float>(e[0][ch]);
               neg[o + static_cast<size_t>(ch)] = static_cast<float>(e[1][ch]);
@@ -722,8 +757,9 @@ void measureCore(const SlideProjector& projector, const LightFieldGeometry& g, c
 }  // namespace
 
 void measureSlideProjectorExact(const SlideProjector& projector, const LightFieldGeometry& g,
-                                const SeparableFilter& filter, std::vector<float>& pos, std::vector<float>& neg,
-                                ExactStats* stats, bool showProgress, int split, const ProjectorSlideTables* tables) {
+                                const SeparableFilter& filter, std::vector<float>& pos,
+                                std::vector<float>& neg, ExactStats* stats, bool showProgress,
+                                int split, const ProjectorSlideTables* tables) {
   if (split < 1 || split > 64) fail("simulate: pixel split {} out of range [1, 64]", split);
   if (split == 1) return measureCore(projector, g, filter, pos, neg, stats, showProgress, tables);
   // Every pixel as split x split smaller ones (the same windows and shifts), averaged.
@@ -736,7 +772,8 @@ void measureSlideProjectorExact(const SlideProjector& projector, const LightFiel
   fine.sh *= split;
   std::vector<float> fp, fn;
   measureCore(projector, fine, filter, fp, fn, stats, showProgress, tables);
-  const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H), FW = W * split, FH = H * split;
+  const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H), FW = W * split,
+               FH = H * split;
   pos.assign(g.viewCount() * W * H * 3, 0.0f);
   neg.assign(pos.size(), 0.0f);
   const float scale = 1.0f / static_cast<float>(split * split);

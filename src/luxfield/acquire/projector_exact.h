@@ -55,7 +55,8 @@ struct SeparableFilter {
 // The prefilter of `spec` as separable terms, with the printed slides' scale factors in them
 // (so that the positive and negative parts are what measureSlides' positive and negative hold
 // before it divides the scale factors out).
-SeparableFilter separableFilter(const SimulationSpec& spec, const BasisPair& pair, const FilterSlides* slides);
+SeparableFilter separableFilter(const SimulationSpec& spec, const BasisPair& pair,
+                                const FilterSlides* slides);
 
 struct ExactStats {
   int geometryTerms = 0;
@@ -77,8 +78,9 @@ std::shared_ptr<const ProjectorSlideTables> projectorSlideTables(const SlideProj
 // cover (the filter behind the lens). `tables`: the projector's, made by projectorSlideTables
 // (made here when null).
 void measureSlideProjectorExact(const SlideProjector& projector, const LightFieldGeometry& g,
-                                const SeparableFilter& filter, std::vector<float>& pos, std::vector<float>& neg,
-                                ExactStats* stats = nullptr, bool showProgress = true, int split = 1,
+                                const SeparableFilter& filter, std::vector<float>& pos,
+                                std::vector<float>& neg, ExactStats* stats = nullptr,
+                                bool showProgress = true, int split = 1,
                                 const ProjectorSlideTables* tables = nullptr);
 
 }  // namespace luxfield

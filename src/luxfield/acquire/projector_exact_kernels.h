@@ -42,8 +42,8 @@ LUXFIELD_SIMD_CLONES void cumulativeRow(float* __restrict table, const double* _
 }
 
 // sum[i] = sum over the Ex intervals of coef[e][i] * v[e][i % 3] (a row's whole X integral).
-LUXFIELD_SIMD_CLONES void sumRow(float* __restrict sum, const double* __restrict coef, const double* __restrict v,
-                                 int Ex, int n3, int stride) {
+LUXFIELD_SIMD_CLONES void sumRow(float* __restrict sum, const double* __restrict coef,
+                                 const double* __restrict v, int Ex, int n3, int stride) {
   double run[kMaxFunctions3];
   for (int i = 0; i < n3; ++i) run[i] = 0;
   for (int e = 0; e < Ex; ++e) {
@@ -60,7 +60,8 @@ LUXFIELD_SIMD_CLONES void sumRow(float* __restrict sum, const double* __restrict
 
 // acc[i] += sum over rows of w[r][i] * x[r][i], i < NB * 8: NB independent accumulators of 8.
 template <int NB>
-inline __attribute__((always_inline)) void dotRowsN(float* __restrict acc, const float* __restrict w,
+inline __attribute__((always_inline)) void dotRowsN(float* __restrict acc,
+                                                    const float* __restrict w,
                                                     const float* __restrict x, int count) {
   // Two rows at a time into separate accumulators: twice the independent chains for the
   // multiply-add latency.
@@ -92,7 +93,8 @@ struct Chord {
 // a[i] += w[i] * (C_r[i] - C_l[i]) for one chord, i < n.
 inline __attribute__((always_inline)) void addChord(float* __restrict a, const Chord& ch, int n) {
   for (int i = 0; i < n; ++i)
-    a[i] += ch.w[i] * ((ch.loR[i] + ch.fR * (ch.hiR[i] - ch.loR[i])) - (ch.loL[i] + ch.fL * (ch.hiL[i] - ch.loL[i])));
+    a[i] += ch.w[i] * ((ch.loR[i] + ch.fR * (ch.hiR[i] - ch.loR[i])) -
+                       (ch.loL[i] + ch.fL * (ch.hiL[i] - ch.loL[i])));
 }
 
 inline __attribute__((always_inline)) void prefetchChord(const Chord& c, int n) {
@@ -106,7 +108,8 @@ inline __attribute__((always_inline)) void prefetchChord(const Chord& c, int n) 
 // chords at a time into separate accumulators, the table rows of the chords kAhead on
 // prefetched.
 template <int NB>
-inline __attribute__((always_inline)) void sumChordsN(float* __restrict acc, const Chord* __restrict c, size_t count) {
+inline __attribute__((always_inline)) void sumChordsN(float* __restrict acc,
+                                                      const Chord* __restrict c, size_t count) {
   constexpr size_t kAhead = 4;
   constexpr int n = NB * 8;
   float s[n] = {}, t[n] = {};
@@ -122,16 +125,25 @@ inline __attribute__((always_inline)) void sumChordsN(float* __restrict acc, con
   for (int k = 0; k < n; ++k) acc[k] += s[k] + t[k];
 }
 
-LUXFIELD_SIMD_CLONES void sumChords(float* __restrict acc, const Chord* __restrict c, size_t count, int n) {
+LUXFIELD_SIMD_CLONES void sumChords(float* __restrict acc, const Chord* __restrict c, size_t count,
+                                    int n) {
   switch (n / 8) {
-    case 1: return sumChordsN<1>(acc, c, count);
-    case 2: return sumChordsN<2>(acc, c, count);
-    case 3: return sumChordsN<3>(acc, c, count);
-    case 4: return sumChordsN<4>(acc, c, count);
-    case 5: return sumChordsN<5>(acc, c, count);
-    case 6: return sumChordsN<6>(acc, c, count);
-    case 7: return sumChordsN<7>(acc, c, count);
-    case 8: return sumChordsN<8>(acc, c, count);
+    case 1:
+      return sumChordsN<1>(acc, c, count);
+    case 2:
+      return sumChordsN<2>(acc, c, count);
+    case 3:
+      return sumChordsN<3>(acc, c, count);
+    case 4:
+      return sumChordsN<4>(acc, c, count);
+    case 5:
+      return sumChordsN<5>(acc, c, count);
+    case 6:
+      return sumChordsN<6>(acc, c, count);
+    case 7:
+      return sumChordsN<7>(acc, c, count);
+    case 8:
+      return sumChordsN<8>(acc, c, count);
     default:
       for (size_t k = 0; k < count; ++k) addChord(acc, c[k], n);
   }
@@ -140,8 +152,10 @@ LUXFIELD_SIMD_CLONES void sumChords(float* __restrict acc, const Chord* __restri
 // acc[i] += sum over the segments of w[seg][i] * rx[row[seg]][i] (rows of n floats), i < NB * 8:
 // the segments whose chord spans the whole filter.
 template <int NB>
-inline __attribute__((always_inline)) void sumWholeRowsN(float* __restrict acc, const float* __restrict w,
-                                                         const int* __restrict row, const float* __restrict rx, int count) {
+inline __attribute__((always_inline)) void sumWholeRowsN(float* __restrict acc,
+                                                         const float* __restrict w,
+                                                         const int* __restrict row,
+                                                         const float* __restrict rx, int count) {
   constexpr int n = NB * 8;
   float s[n] = {}, t[n] = {};
   int k = 0;
@@ -160,38 +174,57 @@ inline __attribute__((always_inline)) void sumWholeRowsN(float* __restrict acc, 
   for (int i = 0; i < n; ++i) acc[i] += s[i] + t[i];
 }
 
-LUXFIELD_SIMD_CLONES void sumWholeRows(float* __restrict acc, const float* __restrict w, const int* __restrict row,
-                                       const float* __restrict rx, int count, int n) {
+LUXFIELD_SIMD_CLONES void sumWholeRows(float* __restrict acc, const float* __restrict w,
+                                       const int* __restrict row, const float* __restrict rx,
+                                       int count, int n) {
   switch (n / 8) {
-    case 1: return sumWholeRowsN<1>(acc, w, row, rx, count);
-    case 2: return sumWholeRowsN<2>(acc, w, row, rx, count);
-    case 3: return sumWholeRowsN<3>(acc, w, row, rx, count);
-    case 4: return sumWholeRowsN<4>(acc, w, row, rx, count);
-    case 5: return sumWholeRowsN<5>(acc, w, row, rx, count);
-    case 6: return sumWholeRowsN<6>(acc, w, row, rx, count);
-    case 7: return sumWholeRowsN<7>(acc, w, row, rx, count);
-    case 8: return sumWholeRowsN<8>(acc, w, row, rx, count);
+    case 1:
+      return sumWholeRowsN<1>(acc, w, row, rx, count);
+    case 2:
+      return sumWholeRowsN<2>(acc, w, row, rx, count);
+    case 3:
+      return sumWholeRowsN<3>(acc, w, row, rx, count);
+    case 4:
+      return sumWholeRowsN<4>(acc, w, row, rx, count);
+    case 5:
+      return sumWholeRowsN<5>(acc, w, row, rx, count);
+    case 6:
+      return sumWholeRowsN<6>(acc, w, row, rx, count);
+    case 7:
+      return sumWholeRowsN<7>(acc, w, row, rx, count);
+    case 8:
+      return sumWholeRowsN<8>(acc, w, row, rx, count);
     default:
       for (int k = 0; k < count; ++k)
         for (int i = 0; i < n; ++i)
-          acc[i] += w[static_cast<ptrdiff_t>(k) * n + i] * rx[static_cast<ptrdiff_t>(row[k]) * n + i];
+          acc[i] +=
+              w[static_cast<ptrdiff_t>(k) * n + i] * rx[static_cast<ptrdiff_t>(row[k]) * n + i];
   }
 }
 
 // acc[i] += sum over rows of w[r][i] * x[r][i] (dotRowsN) for n a multiple of 8.
-LUXFIELD_SIMD_CLONES void dotRows(float* __restrict acc, const float* __restrict w, const float* __restrict x,
-                                  int count, int n) {
+LUXFIELD_SIMD_CLONES void dotRows(float* __restrict acc, const float* __restrict w,
+                                  const float* __restrict x, int count, int n) {
   switch (n / 8) {
-    case 1: return dotRowsN<1>(acc, w, x, count);
-    case 2: return dotRowsN<2>(acc, w, x, count);
-    case 3: return dotRowsN<3>(acc, w, x, count);
-    case 4: return dotRowsN<4>(acc, w, x, count);
-    case 5: return dotRowsN<5>(acc, w, x, count);
-    case 6: return dotRowsN<6>(acc, w, x, count);
-    case 7: return dotRowsN<7>(acc, w, x, count);
-    case 8: return dotRowsN<8>(acc, w, x, count);
+    case 1:
+      return dotRowsN<1>(acc, w, x, count);
+    case 2:
+      return dotRowsN<2>(acc, w, x, count);
+    case 3:
+      return dotRowsN<3>(acc, w, x, count);
+    case 4:
+      return dotRowsN<4>(acc, w, x, count);
+    case 5:
+      return dotRowsN<5>(acc, w, x, count);
+    case 6:
+      return dotRowsN<6>(acc, w, x, count);
+    case 7:
+      return dotRowsN<7>(acc, w, x, count);
+    case 8:
+      return dotRowsN<8>(acc, w, x, count);
     default:
       for (int r = 0; r < count; ++r)
-        for (int i = 0; i < n; ++i) acc[i] += w[static_cast<ptrdiff_t>(r) * n + i] * x[static_cast<ptrdiff_t>(r) * n + i];
+        for (int i = 0; i < n; ++i)
+          acc[i] += w[static_cast<ptrdiff_t>(r) * n + i] * x[static_cast<ptrdiff_t>(r) * n + i];
   }
 }

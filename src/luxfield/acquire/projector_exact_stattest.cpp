@@ -11,7 +11,8 @@ namespace luxfield {
 
 TEST(ProjectorExactStat, AgreesWithMonteCarloAtThePapersPixelSize) {
   const auto lum = makeLuminaire("slide-projector");
-  for (const auto& [u, v] : {std::pair{0.0, 0.0}, std::pair{-0.019, 0.006}, std::pair{0.014, -0.016}}) {
+  for (const auto& [u, v] :
+       {std::pair{0.0, 0.0}, std::pair{-0.019, 0.006}, std::pair{0.014, -0.016}}) {
     SimulationSpec spec;
     LightFieldGeometry& g = spec.geometry;
     g.zS = 0.02;
@@ -32,7 +33,8 @@ TEST(ProjectorExactStat, AgreesWithMonteCarloAtThePapersPixelSize) {
     const MeasuredSlides mc = measureSlides(*lum, spec);
     double num = 0, den = 0;
     for (size_t i = 0; i < exact.positive.size(); ++i) {
-      const double a = exact.scalePositive * exact.positive[i] - exact.scaleNegative * exact.negative[i];
+      const double a =
+          exact.scalePositive * exact.positive[i] - exact.scaleNegative * exact.negative[i];
       const double b = mc.scalePositive * mc.positive[i] - mc.scaleNegative * mc.negative[i];
       num += (a - b) * (a - b);
       den += b * b;
@@ -41,8 +43,8 @@ TEST(ProjectorExactStat, AgreesWithMonteCarloAtThePapersPixelSize) {
     RecordProperty("difference", std::to_string(diff));
     EXPECT_LT(diff, std::sqrt(mc.relativeError * mc.relativeError * 1.5 + 0.0025 * 0.0025))
         << u << " " << v << ": Monte Carlo's own error " << mc.relativeError;
-    std::printf("view (%g, %g) mm: exact - Monte Carlo %.3f %%, Monte Carlo's own error %.3f %%\n", 1e3 * u, 1e3 * v,
-                100 * diff, 100 * mc.relativeError);
+    std::printf("view (%g, %g) mm: exact - Monte Carlo %.3f %%, Monte Carlo's own error %.3f %%\n",
+                1e3 * u, 1e3 * v, 100 * diff, 100 * mc.relativeError);
   }
 }
 

@@ -45,7 +45,8 @@ Comparison compare(const Luminaire& lum, SimulationSpec spec, int samples) {
   const MeasuredSlides mc = measureSlides(lum, spec);
   double num = 0, den = 0, sum = 0, sumMc = 0;
   for (size_t i = 0; i < exact.positive.size(); ++i) {
-    const double a = exact.scalePositive * exact.positive[i] - exact.scaleNegative * exact.negative[i];
+    const double a =
+        exact.scalePositive * exact.positive[i] - exact.scaleNegative * exact.negative[i];
     const double b = mc.scalePositive * mc.positive[i] - mc.scaleNegative * mc.negative[i];
     num += (a - b) * (a - b);
     den += b * b;
@@ -58,11 +59,13 @@ Comparison compare(const Luminaire& lum, SimulationSpec spec, int samples) {
 }  // namespace
 
 TEST(ProjectorExact, ExponentialSumOfTheGeometryTerm) {
-  for (const auto& [z0, z1] : {std::pair{1.2e-3, 1.7e-3}, std::pair{0.5625, 1.3}, std::pair{1.0, 10.0}}) {
+  for (const auto& [z0, z1] :
+       {std::pair{1.2e-3, 1.7e-3}, std::pair{0.5625, 1.3}, std::pair{1.0, 10.0}}) {
     const ExpSum e = inverseSquareExpSum(z0, z1, 1e-6);
     EXPECT_LT(e.maxRelativeError, 1e-6) << z0 << " " << z1;
     for (double w : e.w) EXPECT_GT(w, 0);
-    for (double z : {z0, 0.3 * z0 + 0.7 * z1, z1}) EXPECT_NEAR(e(z) * z * z, 1, 1.01 * e.maxRelativeError);
+    for (double z : {z0, 0.3 * z0 + 0.7 * z1, z1})
+      EXPECT_NEAR(e(z) * z * z, 1, 1.01 * e.maxRelativeError);
   }
   // Gauss-Laguerre: integral of x e^-x x^2 = 3! with 2 nodes (degree 3 exact).
   const QuadratureRule r = gaussLaguerre(2, 1);
@@ -100,7 +103,8 @@ TEST(ProjectorExact, SeparableTermsRebuildThePrintedSlides) {
 // filter for some pixels) and outside it; the dual printed at 1016 dpi.
 TEST(ProjectorExact, AgreesWithMonteCarloInsideAndAcrossTheApertureEdge) {
   const auto lum = makeLuminaire("slide-projector");
-  for (const auto& [u, v] : {std::pair{0.0, 0.0}, std::pair{-0.0155, 0.004}, std::pair{0.011, -0.0125}}) {
+  for (const auto& [u, v] :
+       {std::pair{0.0, 0.0}, std::pair{-0.0155, 0.004}, std::pair{0.011, -0.0125}}) {
     SimulationSpec spec;
     spec.geometry = oneView(u, v);
     const Comparison c = compare(*lum, spec, 1 << 15);

@@ -40,7 +40,8 @@ nlohmann::json RayImportPlan::toJson() const {
 
 RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
   if (rays.size() == 0) fail("import: the ray set has no rays");
-  if (!(o.lost >= 0) || o.lost >= 0.5) failParameter("lost share", "must be in [0, 50%), got {}", o.lost);
+  if (!(o.lost >= 0) || o.lost >= 0.5)
+    failParameter("lost share", "must be in [0, 50%), got {}", o.lost);
   if (!(o.maxAngle > 0) || o.maxAngle >= 0.5 * 3.14159265358979323846)
     failParameter("max angle", "must be in (0, 90deg)");
   if (!(o.raysPerCoefficient > 0)) failParameter("rays per coefficient", "must be positive");
@@ -61,26 +62,32 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
     y0 = std::min(y0, p.y);
     y1 = std::max(y1, p.y);
     zMax = std::max(zMax, p.z);
-    for (int c = 0; c < 3; ++c) plan.totalFlux[static_cast<size_t>(c)] += rays.flux[i][static_cast<size_t>(c)];
+    for (int c = 0; c < 3; ++c)
+      plan.totalFlux[static_cast<size_t>(c)] += rays.flux[i][static_cast<size_t>(c)];
     const double f = meanOf(rays.flux[i]);
     total += f;
     const Vec3& w = rays.directions[i];
-    if (!(w.z > 0)) backward += f;
-    else if (std::hypot(w.x, w.y) > maxSlope * w.z) steep += f;
+    if (!(w.z > 0))
+      backward += f;
+    else if (std::hypot(w.x, w.y) > maxSlope * w.z)
+      steep += f;
   }
   if (!(total > 0)) fail("import: the ray set carries no flux");
   plan.backwardShare = backward / total;
   plan.steepShare = steep / total;
-  if (!(total - backward - steep > 0)) failParameter("max angle", "no ray goes forward within it of the +z axis");
+  if (!(total - backward - steep > 0))
+    failParameter("max angle", "no ray goes forward within it of the +z axis");
   plan.sourceSize = std::max({x1 - x0, y1 - y0, 1e-6});
   plan.sourceZMax = zMax;
   LightFieldGeometry& g = plan.geometry;
   const double gap = o.gap >= 0 ? o.gap : 0.05 * plan.sourceSize;
   g.zS = zMax + gap;
   if (!(g.zS > 0))
-    fail("import: S would lie at z = {} (the rays start up to z = {} and the gap is {}): the front plane z = 0 "
-         "must lie behind S; give a larger gap",
-         formatLength(g.zS), formatLength(zMax), formatLength(gap));
+    fail(
+        "import: S would lie at z = {} (the rays start up to z = {} and the gap is {}): the front "
+        "plane z = 0 "
+        "must lie behind S; give a larger gap",
+        formatLength(g.zS), formatLength(zMax), formatLength(gap));
 
   // Footprint on S and the slopes of the kept rays.
   std::vector<std::pair<double, double>> sx, sy, pu, pv;
@@ -119,12 +126,16 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
   // each ray reaches about support^2 views, one pixel in each, and a view's lit window is about
   // all of it.
   const double fMax = std::max(fu, fv);
-  const double budget = static_cast<double>(rays.size()) * (1 - plan.backwardShare - plan.steepShare) * support * support /
+  const double budget = static_cast<double>(rays.size()) *
+                        (1 - plan.backwardShare - plan.steepShare) * support * support /
                         o.raysPerCoefficient;
   double ns = 1;
   for (double n = 1; n <= 64; n += 0.25) {
     const double views = (n + 1 + 2 * h) * (n * std::min(fu, fv) / fMax + 1 + 2 * h);
-    const double pixels = (kDirectional * n + 2 * h) * (kDirectional * n * std::min(plan.slopeX, plan.slopeY) / std::max(plan.slopeX, plan.slopeY) + 2 * h);
+    const double pixels =
+        (kDirectional * n + 2 * h) * (kDirectional * n * std::min(plan.slopeX, plan.slopeY) /
+                                          std::max(plan.slopeX, plan.slopeY) +
+                                      2 * h);
     if (views * pixels > budget) break;
     ns = n;
   }
@@ -134,19 +145,26 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
     // A grid step many times the footprint measures nothing (1000 m for a 2 mm LED ended in a
     // geometry error naming no option).
     if (o.spacing > 4 * fMax)
-      failParameter("spacing", "{:g} mm is more than 4 times the rays' footprint on S ({:g} mm across)", 1e3 * o.spacing, 1e3 * fMax);
+      failParameter("spacing",
+                    "{:g} mm is more than 4 times the rays' footprint on S ({:g} mm across)",
+                    1e3 * o.spacing, 1e3 * fMax);
     du = o.spacing;
-  }
-  else if (o.viewsX > 0) du = std::max(fu / std::max(1, o.viewsX - 1), o.viewsY > 0 ? fv / std::max(1, o.viewsY - 1) : 0.0);
-  else du = fMax / ns;
+  } else if (o.viewsX > 0)
+    du = std::max(fu / std::max(1, o.viewsX - 1),
+                  o.viewsY > 0 ? fv / std::max(1, o.viewsY - 1) : 0.0);
+  else
+    du = fMax / ns;
   g.du = g.dv = du;
-  auto cover = [&](double f) { return 2 * static_cast<int>(std::ceil((0.5 * f + h * du) / du - 1e-9)) + 1; };
+  auto cover = [&](double f) {
+    return 2 * static_cast<int>(std::ceil((0.5 * f + h * du) / du - 1e-9)) + 1;
+  };
   g.Nu = o.viewsX > 0 ? o.viewsX : cover(fu);
   g.Nv = o.viewsY > 0 ? o.viewsY : o.viewsX > 0 ? o.viewsX : cover(fv);
   // Directions: nd pixels across the wider slope range; M at the distance that makes a pixel one
   // grid step (or, with --distance, the pixel a whole fraction of the step).
   const double sMax = std::max(plan.slopeX, plan.slopeY);
-  const int nd = o.windowPixels > 0 ? o.windowPixels : std::max(4, static_cast<int>(std::lround(kDirectional * ns)));
+  const int nd = o.windowPixels > 0 ? o.windowPixels
+                                    : std::max(4, static_cast<int>(std::lround(kDirectional * ns)));
   const double slopePitch = 2 * sMax / nd;
   if (o.distance > 0) {
     g.d = o.distance;
@@ -166,15 +184,18 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
   g.W = window(plan.slopeX, g.ds);
   g.H = window(plan.slopeY, g.dt);
   g.mCentre = {g.centre.x + slopeCx * g.d, g.centre.y + slopeCy * g.d};
-  withContext("the geometry planned from the rays and the spacing, views and distance asked for", [&] { g.validate(); });
+  withContext("the geometry planned from the rays and the spacing, views and distance asked for",
+              [&] { g.validate(); });
   const double coefficients = static_cast<double>(g.viewCount()) * g.W * g.H;
-  plan.raysPerCoefficient = static_cast<double>(rays.size()) * (1 - plan.backwardShare - plan.steepShare) *
-                            support * support / coefficients;
+  plan.raysPerCoefficient = static_cast<double>(rays.size()) *
+                            (1 - plan.backwardShare - plan.steepShare) * support * support /
+                            coefficients;
   return plan;
 }
 
-LightField importRays(const RayList& rays, const RayImportPlan& plan, const RayImportOptions& options,
-                      const std::string& unit, const std::string& description, nlohmann::json provenance,
+LightField importRays(const RayList& rays, const RayImportPlan& plan,
+                      const RayImportOptions& options, const std::string& unit,
+                      const std::string& description, nlohmann::json provenance,
                       RayImportReport* report) {
   const auto start = std::chrono::steady_clock::now();
   SimulationSpec spec;
@@ -199,12 +220,16 @@ LightField importRays(const RayList& rays, const RayImportPlan& plan, const RayI
   double largest = 0;
   for (const Color& f : kept.flux) largest = std::max({largest, f[0], f[1], f[2]});
   for (size_t i = 0; i < views.size(); ++i) {
-    views[i] = static_cast<float>(parts.scalePositive * parts.positive[i] - parts.scaleNegative * parts.negative[i]);
+    views[i] = static_cast<float>(parts.scalePositive * parts.positive[i] -
+                                  parts.scaleNegative * parts.negative[i]);
     // Finite in, finite out: irradiance on M is flux over a pixel's area, which overflows a float
     // for rays of 1e30 W (the format stores float32).
     if (!std::isfinite(views[i]))
-      fail("the ray file's flux overflows the light field's float irradiance (its largest ray carries {:g} {}, on M's "
-           "pixels of {}): scale the flux down", largest, unit == "lm/m^2" ? "lm" : "W", formatLength(plan.geometry.ds));
+      fail(
+          "the ray file's flux overflows the light field's float irradiance (its largest ray "
+          "carries {:g} {}, on M's "
+          "pixels of {}): scale the flux down",
+          largest, unit == "lm/m^2" ? "lm" : "W", formatLength(plan.geometry.ds));
   }
   const BasisPair pair = makeBasisPair(options.basis);
   LightFieldInfo info;
@@ -214,13 +239,15 @@ LightField importRays(const RayList& rays, const RayImportPlan& plan, const RayI
   info.unit = unit;
   info.description = description;
   if (!provenance.is_object()) provenance = nlohmann::json::object();
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   provenance["import"] = plan.toJson();
   provenance["import"]["relativeNoisePerViewPixel"] = parts.relativeError;
   provenance["import"]["seconds"] = seconds;
   provenance["import"]["lost"] = options.lost;
   provenance["import"]["maxAngle"] = options.maxAngle;
-  info.provenance = provenance;  // the captured flux is the light field's own (Eq. 10, info's totalFlux)
+  info.provenance =
+      provenance;  // the captured flux is the light field's own (Eq. 10, info's totalFlux)
   LightField out(plan.geometry, info, views);
   const auto captured = out.totalFlux();
   if (report) {
@@ -232,14 +259,16 @@ LightField importRays(const RayList& rays, const RayImportPlan& plan, const RayI
 }
 
 RayProjection projectRays(const RayList& rays, const ProjectionSpec& p) {
-  if (!(p.width > 0) || !(p.height > 0) || p.resX < 1 || p.resY < 1) fail("project: the plane needs a size and a resolution");
+  if (!(p.width > 0) || !(p.height > 0) || p.resX < 1 || p.resY < 1)
+    fail("project: the plane needs a size and a resolution");
   RayProjection out;
   const int W = p.resX, H = p.resY;
   out.irradiance = Image(W, H, 3, 0.0f);
   out.counts = Image(W, H, 1, 0.0f);
   std::vector<double> sum(static_cast<size_t>(W) * H * 3, 0.0), sq(static_cast<size_t>(W) * H, 0.0);
   std::vector<int64_t> count(static_cast<size_t>(W) * H, 0);
-  const double px = p.width / W, py = p.height / H, left = p.centre.x - 0.5 * p.width, top = p.centre.y + 0.5 * p.height;
+  const double px = p.width / W, py = p.height / H, left = p.centre.x - 0.5 * p.width,
+               top = p.centre.y + 0.5 * p.height;
   for (size_t i = 0; i < rays.size(); ++i) {
     const Vec3& o = rays.origins[i];
     const Vec3& w = rays.directions[i];
@@ -259,7 +288,8 @@ RayProjection projectRays(const RayList& rays, const ProjectionSpec& p) {
   double num = 0, den = 0;
   std::vector<double> lit;
   for (size_t k = 0; k < count.size(); ++k) {
-    for (int c = 0; c < 3; ++c) out.irradiance.data()[k * 3 + c] = static_cast<float>(sum[k * 3 + c] / area);
+    for (int c = 0; c < 3; ++c)
+      out.irradiance.data()[k * 3 + c] = static_cast<float>(sum[k * 3 + c] / area);
     out.counts.data()[k] = static_cast<float>(count[k]);
     const double m = (sum[k * 3] + sum[k * 3 + 1] + sum[k * 3 + 2]) / 3;
     num += sq[k];
@@ -275,8 +305,8 @@ RayProjection projectRays(const RayList& rays, const ProjectionSpec& p) {
   return out;
 }
 
-RayComparison compareWithRays(const LightField& lf, const RayList& rays, double distance, double sourceHalf,
-                              double halfAngle, double minRays) {
+RayComparison compareWithRays(const LightField& lf, const RayList& rays, double distance,
+                              double sourceHalf, double halfAngle, double minRays) {
   RayComparison c;
   c.plane.distance = distance;
   c.plane.width = c.plane.height = 2 * (sourceHalf + distance * std::tan(halfAngle));

@@ -14,9 +14,9 @@
 #include <nlohmann/json.hpp>
 
 #include "luxfield/acquire/simulate.h"
+#include "luxfield/image/image.h"
 #include "luxfield/lightfield/lightfield.h"
 #include "luxfield/lightfield/projection.h"
-#include "luxfield/image/image.h"
 
 namespace luxfield {
 
@@ -26,23 +26,24 @@ struct RayImportOptions {
   double spacing = 0;          // grid step on S (0: from the ray count)
   double distance = 0;         // M beyond S (0: from the directional pitch)
   int windowPixels = 0;        // window pixels across its wider axis (0: from the ray count)
-  double lost = 0.01;          // share of the flux the window may leave out (the tails of the slopes)
+  double lost = 0.01;  // share of the flux the window may leave out (the tails of the slopes)
   double maxAngle = 80.0 * 3.14159265358979323846 / 180;  // from the axis: steeper rays are lost
-  double raysPerCoefficient = 20;   // the automatic grid: rays (with their overlap) per coefficient
+  double raysPerCoefficient = 20;  // the automatic grid: rays (with their overlap) per coefficient
   std::string basis = "bellq";
 };
 
 // The geometry chosen for a ray set and what it leaves out.
 struct RayImportPlan {
   LightFieldGeometry geometry;
-  double sourceSize = 0;              // the larger side of the rays' start box (x, y), metres
-  double sourceZMax = 0;              // the start box's front, metres
-  double slopeX = 0, slopeY = 0;      // half ranges of the window's slopes
-  Color totalFlux{0, 0, 0};        // every ray
-  double backwardShare = 0;           // flux of rays that do not go forward (dz <= 0)
-  double steepShare = 0;              // flux of forward rays steeper than maxAngle
-  double outsideShare = 0;            // flux of the rest outside the views and windows
-  double raysPerCoefficient = 0;      // the rays (each counted once per view it reaches) per lit coefficient
+  double sourceSize = 0;          // the larger side of the rays' start box (x, y), metres
+  double sourceZMax = 0;          // the start box's front, metres
+  double slopeX = 0, slopeY = 0;  // half ranges of the window's slopes
+  Color totalFlux{0, 0, 0};       // every ray
+  double backwardShare = 0;       // flux of rays that do not go forward (dz <= 0)
+  double steepShare = 0;          // flux of forward rays steeper than maxAngle
+  double outsideShare = 0;        // flux of the rest outside the views and windows
+  double raysPerCoefficient =
+      0;  // the rays (each counted once per view it reaches) per lit coefficient
   int64_t rays = 0;
   nlohmann::json toJson() const;
 };
@@ -51,15 +52,16 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& options
 
 struct RayImportReport {
   double seconds = 0;
-  double relativeNoise = 0;  // per view pixel (the rays' own photon noise)
+  double relativeNoise = 0;     // per view pixel (the rays' own photon noise)
   Color capturedFlux{0, 0, 0};  // the light field's Eq. 10 flux
 };
 
 // The light field of the ray set on the plan's geometry (ideal dual, no camera): unit is the rays'
 // (W/m^2 for radiometric sets, lm/m^2 for photometric ones); provenance as given, with the plan
 // and the import's figures added.
-LightField importRays(const RayList& rays, const RayImportPlan& plan, const RayImportOptions& options,
-                      const std::string& unit, const std::string& description, nlohmann::json provenance,
+LightField importRays(const RayList& rays, const RayImportPlan& plan,
+                      const RayImportOptions& options, const std::string& unit,
+                      const std::string& description, nlohmann::json provenance,
                       RayImportReport* report = nullptr);
 
 // The rays' own irradiance on the plane z = plane.distance (rays propagated straight from their
@@ -70,7 +72,7 @@ struct RayProjection {
   Image counts;
   int64_t raysOnPlane = 0;
   double minRaysLit = 0, medianRaysLit = 0;  // over pixels with at least one ray
-  double relativeNoise = 0;                  // estimated relative RMSE of the picture (its own noise)
+  double relativeNoise = 0;  // estimated relative RMSE of the picture (its own noise)
 };
 RayProjection projectRays(const RayList& rays, const ProjectionSpec& plane);
 
@@ -87,7 +89,9 @@ struct RayComparison {
   double minRaysLit = 0;
   Image reference, measured;
 };
-RayComparison compareWithRays(const LightField& lf, const RayList& rays, double distance, double sourceHalf,
-                              double halfAngle = 40.0 * 3.14159265358979323846 / 180, double minRays = 400);
+RayComparison compareWithRays(const LightField& lf, const RayList& rays, double distance,
+                              double sourceHalf,
+                              double halfAngle = 40.0 * 3.14159265358979323846 / 180,
+                              double minRays = 400);
 
 }  // namespace luxfield

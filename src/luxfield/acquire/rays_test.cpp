@@ -8,8 +8,8 @@
 
 #include <cmath>
 
-#include "luxfield/acquire/acquire_testutil.h"
 #include "luxfield/acquire/accuracy.h"
+#include "luxfield/acquire/acquire_testutil.h"
 #include "luxfield/acquire/plan.h"
 #include "luxfield/lightfield/synthetic.h"
 #include "luxfield/luminaire/groundtruth.h"
@@ -29,13 +29,14 @@ RayList raysOf(const LightField& lf, int64_t n, uint64_t seed) {
   const auto [lo, hi] = lf.basis().primal.support();
   const double u0 = g.uView(0) + lo * g.du, u1 = g.uView(g.Nu - 1) + hi * g.du;
   const double v0 = g.vView(0) + lo * g.dv, v1 = g.vView(g.Nv - 1) + hi * g.dv;
-  const double s0 = g.s0(), s1 = s0 + g.globalWidth() * g.ds, t0 = g.t0(), t1 = t0 + g.globalHeight() * g.dt;
+  const double s0 = g.s0(), s1 = s0 + g.globalWidth() * g.ds, t0 = g.t0(),
+               t1 = t0 + g.globalHeight() * g.dt;
   const double area = (u1 - u0) * (v1 - v0) * (s1 - s0) * (t1 - t0);
   RayList r;
   Rng rng(seed);
   for (int64_t i = 0; i < n; ++i) {
-    const TwoPlaneRay tp{u0 + (u1 - u0) * rng.uniform(), v0 + (v1 - v0) * rng.uniform(), s0 + (s1 - s0) * rng.uniform(),
-                         t0 + (t1 - t0) * rng.uniform()};
+    const TwoPlaneRay tp{u0 + (u1 - u0) * rng.uniform(), v0 + (v1 - v0) * rng.uniform(),
+                         s0 + (s1 - s0) * rng.uniform(), t0 + (t1 - t0) * rng.uniform()};
     const auto L = lf.radianceUnclamped(tp, Reconstruction::Exact);
     if (L[0] == 0 && L[1] == 0 && L[2] == 0) continue;
     const Vec3 d(tp.s - tp.u, tp.t - tp.v, g.d);
@@ -53,7 +54,8 @@ RayList raysOf(const LightField& lf, int64_t n, uint64_t seed) {
 
 TEST(ImportRays, ARaySetOfALightFieldInTheSpanComesBackAsThatLightField) {
   const LightFieldGeometry g = testing::smallGeometry();
-  const LightField truth = makeSpanLightField(g, {}, beamCoefficients(4e-3, 0.15, g.d, 0.05, -0.03));
+  const LightField truth =
+      makeSpanLightField(g, {}, beamCoefficients(4e-3, 0.15, g.d, 0.05, -0.03));
   const RayList rays = raysOf(truth, 1500000, 3);
   RayImportPlan plan;
   plan.geometry = g;
@@ -81,7 +83,8 @@ TEST(ImportRays, ARaySetOfALightFieldInTheSpanComesBackAsThatLightField) {
 }
 
 TEST(ImportRays, AutomaticGeometryCoversABeamAndReportsWhatItLeavesOut) {
-  // A 10 mm disc emitting a 40 degree cone, plus 1 % of its flux going backward and 2 % at 85 degrees.
+  // A 10 mm disc emitting a 40 degree cone, plus 1 % of its flux going backward and 2 % at 85
+  // degrees.
   const auto cone = makeConeBeam(0.01, 40 * kPi / 180);
   Rng rng(5);
   constexpr int64_t kN = 400000;
@@ -126,7 +129,8 @@ TEST(ImportRays, AutomaticGeometryCoversABeamAndReportsWhatItLeavesOut) {
   gt.targetRelativeRmse = 0.01;
   const Image truth = projectLuminaire(*cone, gt).irradiance;
   const RayProjection binned = projectRays(rays, p);
-  const double eRays = relativeRmseY(binned.irradiance, truth), eLf = relativeRmseY(project(lf, p), truth);
+  const double eRays = relativeRmseY(binned.irradiance, truth),
+               eLf = relativeRmseY(project(lf, p), truth);
   RecordProperty("rays_vs_truth", std::to_string(eRays));
   RecordProperty("lf_vs_truth", std::to_string(eLf));
   EXPECT_LT(eRays, 3 * binned.relativeNoise + 0.02);
@@ -184,7 +188,8 @@ TEST(ImportRays, FluxThatOverflowsTheLightFieldIsRefused) {
     RayList rays;
     for (int i = 0; i < 1000; ++i) {
       rays.origins.push_back({0.002 * (rng.uniform() - 0.5), 0.002 * (rng.uniform() - 0.5), 0});
-      rays.directions.push_back(normalize(Vec3(0.4 * (rng.uniform() - 0.5), 0.4 * (rng.uniform() - 0.5), 1)));
+      rays.directions.push_back(
+          normalize(Vec3(0.4 * (rng.uniform() - 0.5), 0.4 * (rng.uniform() - 0.5), 1)));
       const double f = single ? (i == 500 ? 1e30 : 1.0) : 1e34;
       rays.flux.push_back({f, f, f});
     }
@@ -194,7 +199,8 @@ TEST(ImportRays, FluxThatOverflowsTheLightFieldIsRefused) {
       (void)importRays(rays, plan, options, "W/m^2", "huge", {});
       ADD_FAILURE() << "accepted";
     } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(single ? "1e+30 W" : "1e+34 W"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(single ? "1e+30 W" : "1e+34 W"), std::string::npos)
+          << e.what();
     }
   }
 }

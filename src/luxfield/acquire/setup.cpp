@@ -27,20 +27,24 @@ SetupRequest defaultSetupRequest(Setup setup) {
 
 LightFieldGeometry setupGeometry(const SetupRequest& r, std::vector<std::string>* notes) {
   LightFieldGeometry g;
-  if (r.viewsU < 1 || r.viewsV < 1) failParameter("views", "{}x{} is not a view grid", r.viewsU, r.viewsV);
+  if (r.viewsU < 1 || r.viewsV < 1)
+    failParameter("views", "{}x{} is not a view grid", r.viewsU, r.viewsV);
   g.Nu = r.viewsU;
   g.Nv = r.viewsV;
-  if (r.dualWidth.has_value() == r.spacing.has_value()) failParameter("dual width", "give exactly one of the dual's width and the grid step");
+  if (r.dualWidth.has_value() == r.spacing.has_value())
+    failParameter("dual width", "give exactly one of the dual's width and the grid step");
   const auto positive = [](double v, const char* name) {
     if (!(v > 0)) failParameter(name, "must be a positive length, got {} m", v);
     return v;
   };
-  g.du = g.dv = r.spacing ? positive(*r.spacing, "spacing")
-                          : positive(*r.dualWidth, "dual width") / makeBasisPair(r.basis).dualWidthInSteps();
+  g.du = g.dv =
+      r.spacing ? positive(*r.spacing, "spacing")
+                : positive(*r.dualWidth, "dual width") / makeBasisPair(r.basis).dualWidthInSteps();
   g.zS = positive(r.gap, "gap");
   const bool b = r.setup == Setup::B;
   g.d = positive(r.distance, b ? "screen distance" : "sensor distance");
-  if (r.resX < 1 || r.resY < 1) failParameter(b ? "screen res" : "sensor res", "{}x{} is not a resolution", r.resX, r.resY);
+  if (r.resX < 1 || r.resY < 1)
+    failParameter(b ? "screen res" : "sensor res", "{}x{} is not a resolution", r.resX, r.resY);
   g.W = r.resX;
   g.H = r.resY;
   g.ds = positive(r.windowWidth, b ? "screen" : "sensor") / g.W;

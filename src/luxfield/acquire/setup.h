@@ -20,11 +20,12 @@ struct SetupRequest {
   // Exactly one: the printed dual's width (the grid step is width / the basis's dual width in
   // steps) or the grid step itself.
   std::optional<double> dualWidth, spacing;
-  double gap = 0.02;         // front plane to S, m
-  double distance = 0.035;   // S to the sensor (A) or the screen (B), m
-  double windowWidth = 0.02715, windowHeight = 0.0181;  // the sensor's or the screen window's size, m
-  int resX = 150, resY = 100;                            // its pixels
-  bool snapPitch = false;  // make the pitch a whole fraction of the grid step (pixels kept)
+  double gap = 0.02;        // front plane to S, m
+  double distance = 0.035;  // S to the sensor (A) or the screen (B), m
+  double windowWidth = 0.02715,
+         windowHeight = 0.0181;  // the sensor's or the screen window's size, m
+  int resX = 150, resY = 100;    // its pixels
+  bool snapPitch = false;        // make the pitch a whole fraction of the grid step (pixels kept)
 };
 
 // The CLI's defaults for setup A (a 41 x 41 Mag-Lite-sized grid of 5.068 mm duals, a 27.15 x
@@ -34,9 +35,11 @@ SetupRequest defaultSetupRequest(Setup setup);
 
 // The geometry: grid step, pitch, the moving window's shift, validated. `notes`: what snapping
 // changed, one line per axis.
-LightFieldGeometry setupGeometry(const SetupRequest& request, std::vector<std::string>* notes = nullptr);
+LightFieldGeometry setupGeometry(const SetupRequest& request,
+                                 std::vector<std::string>* notes = nullptr);
 
 // The simulation of that geometry with the simulator's other settings at their defaults.
-SimulationSpec setupSimulation(const SetupRequest& request, std::vector<std::string>* notes = nullptr);
+SimulationSpec setupSimulation(const SetupRequest& request,
+                               std::vector<std::string>* notes = nullptr);
 
 }  // namespace luxfield

@@ -3,8 +3,8 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <mutex>
 
@@ -20,9 +20,11 @@
 
 namespace luxfield {
 
-constexpr EnumNames<Integrator, 4> kIntegratorNames{
-    "integrator",
-    {{{Integrator::Auto, "auto"}, {Integrator::Exact, "exact"}, {Integrator::MonteCarlo, "mc"}, {Integrator::Forward, "forward"}}}};
+constexpr EnumNames<Integrator, 4> kIntegratorNames{"integrator",
+                                                    {{{Integrator::Auto, "auto"},
+                                                      {Integrator::Exact, "exact"},
+                                                      {Integrator::MonteCarlo, "mc"},
+                                                      {Integrator::Forward, "forward"}}}};
 std::string toString(Integrator i) { return kIntegratorNames.name(i); }
 Integrator parseIntegrator(const std::string& s) { return kIntegratorNames.parse(s); }
 
@@ -42,15 +44,19 @@ void median5x5(float* view, int W, int H) {
 
 void checkSimulationSpec(const SimulationSpec& spec) {
   spec.geometry.validate();
-  if (!(spec.accuracy > 0) || spec.accuracy > 1) failParameter("accuracy", "must be in (0, 1], got {}", spec.accuracy);
+  if (!(spec.accuracy > 0) || spec.accuracy > 1)
+    failParameter("accuracy", "must be in (0, 1], got {}", spec.accuracy);
   if (spec.maxSamplesPerPixel < 16) failParameter("max samples per pixel", "at least 16");
-  if (spec.noise.enabled && (spec.noise.bits < 1 || spec.noise.bits > 24)) failParameter("bits", "must be in [1, 24]");
-  if (spec.noise.median5x5 && spec.setup != Setup::B) failParameter("median filter", "the 5x5 median filter belongs to Setup B");
+  if (spec.noise.enabled && (spec.noise.bits < 1 || spec.noise.bits > 24))
+    failParameter("bits", "must be in [1, 24]");
+  if (spec.noise.median5x5 && spec.setup != Setup::B)
+    failParameter("median filter", "the 5x5 median filter belongs to Setup B");
 }
 
 // The prefilter as the estimators see it: its support, the printed slides (made into `slides`)
 // or the ideal dual, and its exact positive and negative integrals (for the control variate).
-FilterModel filterModel(const SimulationSpec& spec, const BasisPair& pair, std::optional<FilterSlides>& slides) {
+FilterModel filterModel(const SimulationSpec& spec, const BasisPair& pair,
+                        std::optional<FilterSlides>& slides) {
   const LightFieldGeometry& g = spec.geometry;
   FilterModel filter{spec.prefilter, g.du, g.dv, 0, 0};
   if (spec.prefilter != Prefilter::Dual) {
@@ -65,7 +71,8 @@ FilterModel filterModel(const SimulationSpec& spec, const BasisPair& pair, std::
   filter.dual = &pair.dual.phiDual;
   if (!spec.idealFilter) {
     if (std::abs(g.du - g.dv) > 1e-12 * g.du)
-      failParameter("ideal filter", "printed slides are square: use equal filter spacing or ideal filters");
+      failParameter("ideal filter",
+                    "printed slides are square: use equal filter spacing or ideal filters");
     slides = makeFilterSlides(pair, {.dualWidth = (hi - lo) * g.du, .dpi = spec.printDpi});
     filter.slides = &*slides;
     const FilterSlides& fs = *filter.slides;
@@ -124,12 +131,14 @@ MonteCarloPlan planMonteCarlo(const Simulator& sim, const SimulationSpec& spec) 
   const double errorCv = spec.prefilter == Prefilter::Pinhole ? errorPlain : pilot(true);
   MonteCarloPlan plan;
   // The control variate costs a second radiance query per sample: worth it below 1/sqrt(2).
-  plan.controlVariate = spec.prefilter != Prefilter::Pinhole && errorCv < errorPlain / std::sqrt(2.0);
+  plan.controlVariate =
+      spec.prefilter != Prefilter::Pinhole && errorCv < errorPlain / std::sqrt(2.0);
   const double pilotError = plan.controlVariate ? errorCv : errorPlain;
   plan.samples = pilotSamples;
   if (pilotError > spec.accuracy) {
     const double factor = (pilotError / spec.accuracy) * (pilotError / spec.accuracy);
-    while (plan.samples < pilotSamples * factor && plan.samples * kReplicates * 2 <= spec.maxSamplesPerPixel)
+    while (plan.samples < pilotSamples * factor &&
+           plan.samples * kReplicates * 2 <= spec.maxSamplesPerPixel)
       plan.samples *= 2;
   }
   return plan;
@@ -137,7 +146,8 @@ MonteCarloPlan planMonteCarlo(const Simulator& sim, const SimulationSpec& spec) 
 
 // Every view, every pixel by backward Monte Carlo: the positive and negative parts measured
 // separately.
-MeasuredSlides measureMonteCarlo(const Simulator& sim, const SimulationSpec& spec, const FilterModel& filter,
+MeasuredSlides measureMonteCarlo(const Simulator& sim, const SimulationSpec& spec,
+                                 const FilterModel& filter,
                                  std::chrono::steady_clock::time_point start) {
   const LightFieldGeometry& g = spec.geometry;
   const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
@@ -145,15 +155,18 @@ MeasuredSlides measureMonteCarlo(const Simulator& sim, const SimulationSpec& spe
   std::vector<float> pos(g.viewCount() * W * H * 3), neg(pos.size());
   double totalVar = 0, totalSq = 0;
   std::mutex mutex;
-  Progress progress(fmt::format("simulate setup {} ({})", toString(spec.setup), toString(spec.prefilter)),
-                    static_cast<int64_t>(g.viewCount()));
+  Progress progress(
+      fmt::format("simulate setup {} ({})", toString(spec.setup), toString(spec.prefilter)),
+      static_cast<int64_t>(g.viewCount()));
   parallelFor(0, static_cast<int64_t>(g.viewCount()), [&](int64_t v) {
     const int m = static_cast<int>(v % g.Nu), n = static_cast<int>(v / g.Nu);
     double var = 0, sq = 0;
     for (int j = 0; j < g.H; ++j)
       for (int k = 0; k < g.W; ++k) {
         const PixelEstimate e = sim.pixel(m, n, k, j, plan.samples, plan.controlVariate);
-        const size_t i = ((static_cast<size_t>(v) * H + static_cast<size_t>(j)) * W + static_cast<size_t>(k)) * 3;
+        const size_t i =
+            ((static_cast<size_t>(v) * H + static_cast<size_t>(j)) * W + static_cast<size_t>(k)) *
+            3;
         for (int c = 0; c < 3; ++c) {
           pos[i + static_cast<size_t>(c)] = static_cast<float>(e.pos[c]);
           neg[i + static_cast<size_t>(c)] = static_cast<float>(e.neg[c]);
@@ -172,12 +185,15 @@ MeasuredSlides measureMonteCarlo(const Simulator& sim, const SimulationSpec& spe
   progress.done();
 
   MeasuredSlides out = emptyMeasurement(spec, filter);
-  const float invP = static_cast<float>(1 / out.scalePositive), invN = static_cast<float>(1 / out.scaleNegative);
+  const float invP = static_cast<float>(1 / out.scalePositive),
+              invN = static_cast<float>(1 / out.scaleNegative);
   for (float& x : pos) x *= invP;
   for (float& x : neg) x *= invN;
   out.positive = std::move(pos);
-  if (out.hasNegative) out.negative = std::move(neg);
-  else out.negative.assign(out.positive.size(), 0.0f);
+  if (out.hasNegative)
+    out.negative = std::move(neg);
+  else
+    out.negative.assign(out.positive.size(), 0.0f);
   out.relativeError = totalSq > 0 ? std::sqrt(totalVar / totalSq) : 0;
   out.samplesPerPixel = plan.samples * kReplicates;
   out.controlVariate = plan.controlVariate;
@@ -187,7 +203,8 @@ MeasuredSlides measureMonteCarlo(const Simulator& sim, const SimulationSpec& spe
 
 // The measurement of a luminaire model (lum) or of a fixed ray set (rays, forward splatting
 // only), by the integrator the spec picks.
-MeasuredSlides measureSlidesFrom(const Luminaire* lumPtr, const RayList* rays, const SimulationSpec& spec) {
+MeasuredSlides measureSlidesFrom(const Luminaire* lumPtr, const RayList* rays,
+                                 const SimulationSpec& spec) {
   const auto start = std::chrono::steady_clock::now();
   checkSimulationSpec(spec);
   const BasisPair pair = makeBasisPair(spec.basis);
@@ -198,9 +215,13 @@ MeasuredSlides measureSlidesFrom(const Luminaire* lumPtr, const RayList* rays, c
   const Simulator sim(lum, spec, filter);
   const auto* projector = dynamic_cast<const SlideProjector*>(&lum);
   if (spec.integrator == Integrator::Exact && !projector)
-    failParameter("integrator", "exact: only the slide projector has an exact integral (its thin lens makes Eq. 5 "
-         "separable); use auto or mc for '{}'", lum.name());
-  if (spec.integrator == Integrator::Forward) return measureForward(PhotonSource{&lum, nullptr}, spec, filter, start);
+    failParameter(
+        "integrator",
+        "exact: only the slide projector has an exact integral (its thin lens makes Eq. 5 "
+        "separable); use auto or mc for '{}'",
+        lum.name());
+  if (spec.integrator == Integrator::Forward)
+    return measureForward(PhotonSource{&lum, nullptr}, spec, filter, start);
   if (projector && spec.integrator != Integrator::MonteCarlo)
     return measureExact(*projector, spec, pair, filter, sim, start);
   return measureMonteCarlo(sim, spec, filter, start);
@@ -213,8 +234,10 @@ MeasuredSlides measureSlides(const Luminaire& lum, const SimulationSpec& spec) {
 }
 
 MeasuredSlides measureRays(const RayList& rays, const SimulationSpec& spec) {
-  LUXFIELD_CHECK(rays.origins.size() == rays.directions.size() && rays.origins.size() == rays.flux.size());
-  if (spec.prefilter == Prefilter::Pinhole) fail("import: a pinhole has no area for rays to pass through");
+  LUXFIELD_CHECK(rays.origins.size() == rays.directions.size() &&
+                 rays.origins.size() == rays.flux.size());
+  if (spec.prefilter == Prefilter::Pinhole)
+    fail("import: a pinhole has no area for rays to pass through");
   return measureSlidesFrom(nullptr, &rays, spec);
 }
 
@@ -227,7 +250,8 @@ LightField simulate(const Luminaire& lum, const SimulationSpec& spec, Simulation
   std::vector<float>& pos = parts.positive;
   std::vector<float>& neg = parts.negative;
   {
-    const float sp = static_cast<float>(parts.scalePositive), sn = static_cast<float>(parts.scaleNegative);
+    const float sp = static_cast<float>(parts.scalePositive),
+                sn = static_cast<float>(parts.scaleNegative);
     for (float& x : pos) x *= sp;
     for (float& x : neg) x *= sn;
   }
@@ -238,9 +262,11 @@ LightField simulate(const Luminaire& lum, const SimulationSpec& spec, Simulation
   //    vignetting), noise on that signal, then the calibration back to irradiance on M.
   auto cameraFactor = [&](size_t v, size_t j, size_t k) {
     if (spec.setup != Setup::B) return 1.0;
-    const double x = (static_cast<double>(k) + 0.5 - 0.5 * g.W) * g.ds, y = (static_cast<double>(j) + 0.5 - 0.5 * g.H) * g.dt;
+    const double x = (static_cast<double>(k) + 0.5 - 0.5 * g.W) * g.ds,
+                 y = (static_cast<double>(j) + 0.5 - 0.5 * g.H) * g.dt;
     (void)v;
-    const double c = spec.cameraDistance / std::sqrt(x * x + y * y + spec.cameraDistance * spec.cameraDistance);
+    const double c =
+        spec.cameraDistance / std::sqrt(x * x + y * y + spec.cameraDistance * spec.cameraDistance);
     return spec.screenAlbedo / kPi * c * c * c * c;
   };
   for (std::vector<float>* part : {&pos, &neg})
@@ -267,7 +293,8 @@ LightField simulate(const Luminaire& lum, const SimulationSpec& spec, Simulation
         float* view = &(*part)[static_cast<size_t>(v) * W * H * 3];
         for (size_t i = 0; i < W * H * 3; ++i) {
           const double electrons = view[i] * gain + ns.darkCurrent;
-          double raw = electrons + std::sqrt(electrons) * rng.normal() + ns.readNoise * rng.normal();
+          double raw =
+              electrons + std::sqrt(electrons) * rng.normal() + ns.readNoise * rng.normal();
           raw = std::clamp(raw, 0.0, ns.fullWell);
           const double adc = std::round(raw / ns.fullWell * levels) * ns.fullWell / levels;
           view[i] = static_cast<float>((adc - ns.darkCurrent) / gain);
@@ -285,21 +312,30 @@ LightField simulate(const Luminaire& lum, const SimulationSpec& spec, Simulation
       for (size_t k = 0; k < W; ++k)
         for (size_t c = 0; c < 3; ++c) {
           const size_t i = ((v * H + j) * W + k) * 3 + c;
-          views[i] = static_cast<float>((static_cast<double>(pos[i]) - neg[i]) / cameraFactor(v, j, k));
+          views[i] =
+              static_cast<float>((static_cast<double>(pos[i]) - neg[i]) / cameraFactor(v, j, k));
         }
 
   const double error = parts.relativeError;
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (report)
-    *report = {error, parts.exact ? 0 : samples * kReplicates, seconds, parts.exact, parts.checkDifference,
-               parts.checkNoise, parts.checkPixels, parts.pixelSplit, parts.photons};
+    *report = {error,
+               parts.exact ? 0 : samples * kReplicates,
+               seconds,
+               parts.exact,
+               parts.checkDifference,
+               parts.checkNoise,
+               parts.checkPixels,
+               parts.pixelSplit,
+               parts.photons};
   LightFieldInfo info;
   info.basis = spec.basis;
   info.dualSpec = pair.dual.spec;
   info.prefilter = spec.prefilter;
   info.unit = "W/m^2";
-  info.description = fmt::format("{} measured in setup {} with the {} prefilter (simulated)", lum.name(),
-                                 toString(spec.setup), toString(spec.prefilter));
+  info.description = fmt::format("{} measured in setup {} with the {} prefilter (simulated)",
+                                 lum.name(), toString(spec.setup), toString(spec.prefilter));
   info.provenance = {
       {"luminaire", lum.name()},
       {"luminaireParameters", lum.parameters()},
@@ -308,7 +344,9 @@ LightField simulate(const Luminaire& lum, const SimulationSpec& spec, Simulation
         {"prefilter", toString(spec.prefilter)},
         {"printedSlides", spec.prefilter == Prefilter::Dual && !spec.idealFilter},
         {"printDpi", spec.printDpi},
-        {"integrator", parts.exact ? "exact" : parts.photons > 0 ? "forward" : "mc"},
+        {"integrator", parts.exact         ? "exact"
+                       : parts.photons > 0 ? "forward"
+                                           : "mc"},
         {"photons", parts.photons},
         {"pixelSplit", parts.pixelSplit},
         {"samplesPerPixel", parts.exact ? 0 : samples * kReplicates},

@@ -7,11 +7,13 @@
 // stage, so relative to it the filter and the screen window move together. In both, view
 // (m, n) integrates Eq. 5 over the whole filter support and each sensor pixel's area:
 //
-//   E_mn[k, j] = 1 / A_pixel  integral_pixel integral_S  T_mn(u, v) L(u, v, s, t) cos^2 / R^2  du dv ds dt
+//   E_mn[k, j] = 1 / A_pixel  integral_pixel integral_S  T_mn(u, v) L(u, v, s, t) cos^2 / R^2  du
+//   dv ds dt
 //
 // with the prefilter's transmittance T_mn:
 //   dual:    the basis's dual, printed as a positive and a negative slide (filters.h) measured
-//            separately and combined E = sP E+ - sN E- (or the ideal signed filter, --ideal-filter);
+//            separately and combined E = sP E+ - sN E- (or the ideal signed filter,
+//            --ideal-filter);
 //   box:     an open square aperture one grid step wide (Levoy-Hanrahan / Halle's low-pass);
 //   pinhole: a point aperture at the filter centre (classical near-field photometry), scaled
 //            by du dv so that all three estimate the same quantity.
@@ -42,11 +44,11 @@ Integrator parseIntegrator(const std::string& s);
 
 struct NoiseSpec {
   bool enabled = false;
-  double fullWell = 40000;   // electrons at saturation; the brightest pixel is exposed to 80 %
-  double readNoise = 8;      // electrons RMS
-  double darkCurrent = 20;   // electrons per pixel per exposure (subtracted by a dark frame)
-  int bits = 12;             // ADC over the full well
-  bool median5x5 = false;    // Setup B's 5x5 median filter against dark-current noise
+  double fullWell = 40000;  // electrons at saturation; the brightest pixel is exposed to 80 %
+  double readNoise = 8;     // electrons RMS
+  double darkCurrent = 20;  // electrons per pixel per exposure (subtracted by a dark frame)
+  int bits = 12;            // ADC over the full well
+  bool median5x5 = false;   // Setup B's 5x5 median filter against dark-current noise
 };
 
 struct SimulationSpec {
@@ -76,7 +78,7 @@ struct SimulationReport {
   // difference and the Monte Carlo estimate's own relative error there.
   double checkDifference = 0, checkNoise = 0;
   int checkPixels = 0;
-  int pixelSplit = 1;  // exact: every pixel integrated as pixelSplit x pixelSplit
+  int pixelSplit = 1;   // exact: every pixel integrated as pixelSplit x pixelSplit
   int64_t photons = 0;  // forward: photons emitted
 };
 
@@ -97,7 +99,7 @@ struct MeasuredSlides {
   bool exact = false;
   double checkDifference = 0, checkNoise = 0;
   int checkPixels = 0;
-  int pixelSplit = 1;  // exact: every pixel integrated as pixelSplit x pixelSplit
+  int pixelSplit = 1;   // exact: every pixel integrated as pixelSplit x pixelSplit
   int64_t photons = 0;  // forward: photons emitted
 };
 MeasuredSlides measureSlides(const Luminaire& lum, const SimulationSpec& spec);
@@ -109,6 +111,7 @@ MeasuredSlides measureSlides(const Luminaire& lum, const SimulationSpec& spec);
 MeasuredSlides measureRays(const RayList& rays, const SimulationSpec& spec);
 
 // Fails with a clear error for an impossible geometry or option.
-LightField simulate(const Luminaire& lum, const SimulationSpec& spec, SimulationReport* report = nullptr);
+LightField simulate(const Luminaire& lum, const SimulationSpec& spec,
+                    SimulationReport* report = nullptr);
 
 }  // namespace luxfield

@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <mutex>
 
@@ -26,8 +26,8 @@ namespace luxfield::detail {
 // projector_exact.h), and Monte Carlo (independent, with its own noise). Where the first says the
 // error is above half the target accuracy (large pixels), every pixel is split 2 x 2, 4 x 4, ...
 // until it is not.
-MeasuredSlides measureExact(const SlideProjector& projector, const SimulationSpec& spec, const BasisPair& pair,
-                            const FilterModel& filter, const Simulator& sim,
+MeasuredSlides measureExact(const SlideProjector& projector, const SimulationSpec& spec,
+                            const BasisPair& pair, const FilterModel& filter, const Simulator& sim,
                             std::chrono::steady_clock::time_point start) {
   const LightFieldGeometry& g = spec.geometry;
   const SeparableFilter sf = separableFilter(spec, pair, filter.slides);
@@ -49,7 +49,8 @@ MeasuredSlides measureExact(const SlideProjector& projector, const SimulationSpe
     one.centre = {g.uView(m), g.vView(n)};
     one.W = one.H = 1;
     one.sw = one.sh = 0;
-    one.mCentre = {g.s0() + (g.offsetS(m) + k + 0.5) * g.ds, g.t0() + (g.offsetT(n) + j + 0.5) * g.dt};
+    one.mCentre = {g.s0() + (g.offsetS(m) + k + 0.5) * g.ds,
+                   g.t0() + (g.offsetT(n) + j + 0.5) * g.dt};
     std::vector<float> sp, sn;
     measureSlideProjectorExact(projector, one, sf, sp, sn, nullptr, false, split, tables.get());
     return std::pair{(static_cast<double>(sp[0]) + sp[1] + sp[2]) / 3,
@@ -60,13 +61,18 @@ MeasuredSlides measureExact(const SlideProjector& projector, const SimulationSpe
     Rng rng(spec.seed, 0xe4ac7);
     std::vector<std::array<int, 4>> candidates(100 * kCheckPixels);
     for (auto& c : candidates)
-      c = {std::min(g.Nu - 1, static_cast<int>(rng.uniform() * g.Nu)), std::min(g.Nv - 1, static_cast<int>(rng.uniform() * g.Nv)),
-           std::min(g.W - 1, static_cast<int>(rng.uniform() * g.W)), std::min(g.H - 1, static_cast<int>(rng.uniform() * g.H))};
-    for (size_t first = 0; first < candidates.size() && static_cast<int>(picks.size()) < kCheckPixels;
+      c = {std::min(g.Nu - 1, static_cast<int>(rng.uniform() * g.Nu)),
+           std::min(g.Nv - 1, static_cast<int>(rng.uniform() * g.Nv)),
+           std::min(g.W - 1, static_cast<int>(rng.uniform() * g.W)),
+           std::min(g.H - 1, static_cast<int>(rng.uniform() * g.H))};
+    for (size_t first = 0;
+         first < candidates.size() && static_cast<int>(picks.size()) < kCheckPixels;
          first += 2 * kCheckPixels) {
       const size_t count = std::min(candidates.size() - first, size_t{2} * kCheckPixels);
       std::vector<std::pair<double, double>> v(count);
-      parallelFor(0, static_cast<int64_t>(count), [&](int64_t i) { v[static_cast<size_t>(i)] = onePixel(candidates[first + static_cast<size_t>(i)], 1); });
+      parallelFor(0, static_cast<int64_t>(count), [&](int64_t i) {
+        v[static_cast<size_t>(i)] = onePixel(candidates[first + static_cast<size_t>(i)], 1);
+      });
       for (size_t i = 0; i < count && static_cast<int>(picks.size()) < kCheckPixels; ++i)
         if (v[i].first > 0) {
           picks.push_back(candidates[first + i]);
@@ -96,17 +102,22 @@ MeasuredSlides measureExact(const SlideProjector& projector, const SimulationSpe
         g.viewCount() * W * H * static_cast<size_t>(4 * split * split) > (size_t{1} << 28))
       break;
     if (!quiet())
-      fmt::print(stderr, "simulate: the exact integral's per-pixel error is {:.2g} % with pixels split {} x {}; "
-                         "splitting {} x {}\n", 100 * refine, split, split, 2 * split, 2 * split);
+      fmt::print(
+          stderr,
+          "simulate: the exact integral's per-pixel error is {:.2g} % with pixels split {} x {}; "
+          "splitting {} x {}\n",
+          100 * refine, split, split, 2 * split, 2 * split);
   }
   out.pixelSplit = split;
-  measureSlideProjectorExact(projector, g, sf, out.positive, out.negative, &stats, true, split, tables.get());
+  measureSlideProjectorExact(projector, g, sf, out.positive, out.negative, &stats, true, split,
+                             tables.get());
   // Monte Carlo on the same pixels.
   std::vector<double> mc(picks.size()), mcVar(picks.size());
   parallelFor(0, static_cast<int64_t>(picks.size()), [&](int64_t p) {
     const auto [m, n, k, j] = picks[static_cast<size_t>(p)];
     const PixelEstimate e = sim.pixel(m, n, k, j, kCheckSamples, false);
-    mc[static_cast<size_t>(p)] = (e.pos[0] + e.pos[1] + e.pos[2] - e.neg[0] - e.neg[1] - e.neg[2]) / 3;
+    mc[static_cast<size_t>(p)] =
+        (e.pos[0] + e.pos[1] + e.pos[2] - e.neg[0] - e.neg[1] - e.neg[2]) / 3;
     mcVar[static_cast<size_t>(p)] = e.variance;
   });
   double sq = 0, dMc = 0, var = 0;
@@ -126,7 +137,8 @@ MeasuredSlides measureExact(const SlideProjector& projector, const SimulationSpe
     out.scalePositive = filter.slides->scalePositive;
     out.scaleNegative = filter.slides->scaleNegative;
   }
-  const float invP = static_cast<float>(1 / out.scalePositive), invN = static_cast<float>(1 / out.scaleNegative);
+  const float invP = static_cast<float>(1 / out.scalePositive),
+              invN = static_cast<float>(1 / out.scaleNegative);
   for (float& x : out.positive) x *= invP;
   for (float& x : out.negative) x *= invN;
   if (!out.hasNegative) std::fill(out.negative.begin(), out.negative.end(), 0.0f);

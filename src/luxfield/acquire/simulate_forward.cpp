@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <mutex>
 
@@ -38,7 +38,8 @@ struct Splat {
 };
 class ForwardSplatter {
  public:
-  ForwardSplatter(const LightFieldGeometry& g, const FilterModel& filter) : g_(g), filter_(filter) {}
+  ForwardSplatter(const LightFieldGeometry& g, const FilterModel& filter)
+      : g_(g), filter_(filter) {}
   void splats(const Vec3& o, const Vec3& w, std::vector<Splat>& out) const {
     const LightFieldGeometry& g = g_;
     out.clear();
@@ -49,9 +50,11 @@ class ForwardSplatter {
     const double s = u + w.x * g.d / w.z, t = v + w.y * g.d / w.z;
     const double u0 = g.uView(0), v0 = g.vView(0);
     const int m0 = std::max(0, static_cast<int>(std::ceil((u - filter_.halfU - u0) / g.du))),
-              m1 = std::min(g.Nu - 1, static_cast<int>(std::floor((u + filter_.halfU - u0) / g.du)));
+              m1 =
+                  std::min(g.Nu - 1, static_cast<int>(std::floor((u + filter_.halfU - u0) / g.du)));
     const int n0 = std::max(0, static_cast<int>(std::ceil((v - filter_.halfV - v0) / g.dv))),
-              n1 = std::min(g.Nv - 1, static_cast<int>(std::floor((v + filter_.halfV - v0) / g.dv)));
+              n1 =
+                  std::min(g.Nv - 1, static_cast<int>(std::floor((v + filter_.halfV - v0) / g.dv)));
     const double ks = std::floor((s - g.s0()) / g.ds), jt = std::floor((t - g.t0()) / g.dt);
     if (!std::isfinite(ks) || !std::isfinite(jt)) return;
     for (int nn = n0; nn <= n1; ++nn) {
@@ -64,7 +67,8 @@ class ForwardSplatter {
         filter_.eval(u - g.uView(mm), v - g.vView(nn), wp, wn);
         if (wp == 0 && wn == 0) continue;
         const size_t view = static_cast<size_t>(nn) * g.Nu + static_cast<size_t>(mm);
-        out.push_back({((view * H + static_cast<size_t>(j)) * W + static_cast<size_t>(k)) * 3, wp, wn});
+        out.push_back(
+            {((view * H + static_cast<size_t>(j)) * W + static_cast<size_t>(k)) * 3, wp, wn});
       }
     }
   }
@@ -76,8 +80,8 @@ class ForwardSplatter {
 
 // The largest irradiance one photon adds to one pixel, over a pilot run (for the fixed-point
 // quantum of the sums).
-double largestContribution(const PhotonSource& src, const ForwardSplatter& splatter, int64_t photons, uint64_t seed,
-                           double pixelArea) {
+double largestContribution(const PhotonSource& src, const ForwardSplatter& splatter,
+                           int64_t photons, uint64_t seed, double pixelArea) {
   double maxContribution = 0;
   Rng rng(seed, 0xf0a1d);
   std::vector<Splat> sp;
@@ -86,18 +90,21 @@ double largestContribution(const PhotonSource& src, const ForwardSplatter& splat
     if (!src.next(rng, i, r)) continue;
     splatter.splats(r.origin, r.direction, sp);
     const double p = std::max({r.power[0], r.power[1], r.power[2]});
-    for (const Splat& x : sp) maxContribution = std::max(maxContribution, p * std::max(x.pos, x.neg) / pixelArea);
+    for (const Splat& x : sp)
+      maxContribution = std::max(maxContribution, p * std::max(x.pos, x.neg) / pixelArea);
   }
   return maxContribution;
 }
 
 }  // namespace
 
-MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& spec, const FilterModel& filter,
+MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& spec,
+                              const FilterModel& filter,
                               std::chrono::steady_clock::time_point start) {
   const LightFieldGeometry& g = spec.geometry;
   if (spec.prefilter == Prefilter::Pinhole)
-    failParameter("integrator", "forward: a pinhole has no area for photons to pass through; use mc or auto");
+    failParameter("integrator",
+                  "forward: a pinhole has no area for photons to pass through; use mc or auto");
   if (spec.maxPhotons < (int64_t{1} << 16)) failParameter("max photons", "at least 65536");
   const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
   const size_t n = g.viewCount() * W * H * 3;
@@ -106,12 +113,16 @@ MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& 
   const ForwardSplatter splatter(g, filter);
   // Pilot: the largest contribution (for the fixed-point quantum) and the error per photon count.
   const bool fixed = source.rays != nullptr;
-  const int64_t fixedChunks = fixed ? std::max<int64_t>(1, (static_cast<int64_t>(source.rays->size()) + kChunk - 1) / kChunk) : 0;
+  const int64_t fixedChunks =
+      fixed
+          ? std::max<int64_t>(1, (static_cast<int64_t>(source.rays->size()) + kChunk - 1) / kChunk)
+          : 0;
   PhotonSource src = source;
   if (fixed) src.rayScale = static_cast<double>(fixedChunks * kChunk);
-  const int64_t pilotPhotons =
-      fixed ? static_cast<int64_t>(source.rays->size()) : std::min<int64_t>(spec.maxPhotons, int64_t{1} << 18);
-  const double maxContribution = largestContribution(src, splatter, pilotPhotons, spec.seed, pixelArea);
+  const int64_t pilotPhotons = fixed ? static_cast<int64_t>(source.rays->size())
+                                     : std::min<int64_t>(spec.maxPhotons, int64_t{1} << 18);
+  const double maxContribution =
+      largestContribution(src, splatter, pilotPhotons, spec.seed, pixelArea);
   MeasuredSlides out = emptyMeasurement(spec, filter);
   out.positive.assign(n, 0.0f);
   out.negative.assign(n, 0.0f);
@@ -164,7 +175,8 @@ MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& 
       double m = 0;
       for (int ch = 0; ch < 3; ++ch)
         m += static_cast<double>(pos[i + static_cast<size_t>(ch)].load(std::memory_order_relaxed) -
-                                 neg[i + static_cast<size_t>(ch)].load(std::memory_order_relaxed)) / 3;
+                                 neg[i + static_cast<size_t>(ch)].load(std::memory_order_relaxed)) /
+             3;
       m *= quantum;  // sum_i x_i
       sumMean2 += m * m;
     }
@@ -182,9 +194,11 @@ MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& 
   }
   double err = error(chunks);
   if (!fixed && err > spec.accuracy && chunks < maxChunks) {
-    const double need = static_cast<double>(chunks) * (err / spec.accuracy) * (err / spec.accuracy) * 1.1;
+    const double need =
+        static_cast<double>(chunks) * (err / spec.accuracy) * (err / spec.accuracy) * 1.1;
     const int64_t target = std::min<int64_t>(maxChunks, static_cast<int64_t>(std::ceil(need)));
-    Progress progress(fmt::format("simulate setup {} ({}, forward photons)", toString(spec.setup), toString(spec.prefilter)),
+    Progress progress(fmt::format("simulate setup {} ({}, forward photons)", toString(spec.setup),
+                                  toString(spec.prefilter)),
                       target - chunks);
     emit(chunks, target, &progress);
     progress.done();
@@ -193,10 +207,13 @@ MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& 
   }
   const double scale = quantum / static_cast<double>(chunks * kChunk);
   for (size_t i = 0; i < n; ++i) {
-    out.positive[i] = static_cast<float>(static_cast<double>(pos[i].load(std::memory_order_relaxed)) * scale / out.scalePositive);
-    out.negative[i] = out.hasNegative
-                          ? static_cast<float>(static_cast<double>(neg[i].load(std::memory_order_relaxed)) * scale / out.scaleNegative)
-                          : 0.0f;
+    out.positive[i] = static_cast<float>(
+        static_cast<double>(pos[i].load(std::memory_order_relaxed)) * scale / out.scalePositive);
+    out.negative[i] =
+        out.hasNegative
+            ? static_cast<float>(static_cast<double>(neg[i].load(std::memory_order_relaxed)) *
+                                 scale / out.scaleNegative)
+            : 0.0f;
   }
   out.relativeError = err;
   out.photons = fixed ? static_cast<int64_t>(source.rays->size()) : chunks * kChunk;

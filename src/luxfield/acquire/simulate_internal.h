@@ -24,8 +24,8 @@ struct FilterModel {
   Prefilter kind;
   double du, dv, halfU, halfV;
   const PiecewisePolynomial* dual = nullptr;  // ideal dual
-  const FilterSlides* slides = nullptr;        // printed dual
-  double integralPos = 0, integralNeg = 0;     // of pos and neg over the filter, m^2
+  const FilterSlides* slides = nullptr;       // printed dual
+  double integralPos = 0, integralNeg = 0;    // of pos and neg over the filter, m^2
 
   void eval(double x, double y, double& pos, double& neg) const {
     pos = neg = 0;
@@ -43,8 +43,10 @@ struct FilterModel {
       return;
     }
     const double t = (*dual)(x / du) * (*dual)(y / dv);
-    if (t >= 0) pos = t;
-    else neg = -t;
+    if (t >= 0)
+      pos = t;
+    else
+      neg = -t;
   }
 };
 
@@ -76,7 +78,8 @@ struct AxisSampler {
   double sample(double u, double& pdf) const {
     const double target = u * cdf.back();
     const auto it = std::upper_bound(cdf.begin(), cdf.end(), target);
-    const size_t i = std::min(density.size() - 1, static_cast<size_t>(std::max<long>(0, it - cdf.begin() - 1)));
+    const size_t i =
+        std::min(density.size() - 1, static_cast<size_t>(std::max<long>(0, it - cdf.begin() - 1)));
     const double w = 2 * h / static_cast<double>(density.size());
     pdf = density[i];
     return -h + (static_cast<double>(i) + (target - cdf[i]) / (density[i] * w)) * w;
@@ -100,10 +103,12 @@ class Simulator {
 
   // With the control variate, each sample also evaluates the ray from the filter centre to the
   // same sensor point, whose filter integral is known exactly:
-  //   E = I T f(centre) + integral T (f - f(centre)):  no variance when f is constant over the filter.
+  //   E = I T f(centre) + integral T (f - f(centre)):  no variance when f is constant over the
+  //   filter.
   PixelEstimate pixel(int m, int n, int k, int j, int samples, bool controlVariate) const {
     const double um = g_.uView(m), vn = g_.vView(n);
-    const double sk = g_.s0() + (g_.offsetS(m) + k) * g_.ds, tj = g_.t0() + (g_.offsetT(n) + j) * g_.dt;
+    const double sk = g_.s0() + (g_.offsetS(m) + k) * g_.ds,
+                 tj = g_.t0() + (g_.offsetT(n) + j) * g_.dt;
     const double d = g_.d, d2 = d * d;
     const uint64_t id = ((static_cast<uint64_t>(n) * g_.Nu + m) * g_.H + j) * g_.W + k;
     PixelEstimate e{};
@@ -111,7 +116,8 @@ class Simulator {
     const double filterArea = 4 * f_.halfU * f_.halfV;
     const bool importance = f_.kind == Prefilter::Dual;
     for (int rep = 0; rep < kReplicates; ++rep) {
-      const R4Sequence seq(mixBits(s_.seed ^ mixBits(id * kReplicates + static_cast<uint64_t>(rep))));
+      const R4Sequence seq(
+          mixBits(s_.seed ^ mixBits(id * kReplicates + static_cast<uint64_t>(rep))));
       double pos[3] = {0, 0, 0}, neg[3] = {0, 0, 0};
       for (int i = 0; i < samples; ++i) {
         const double s = sk + seq(i, 0) * g_.ds;
@@ -221,11 +227,12 @@ inline MeasuredSlides emptyMeasurement(const SimulationSpec& spec, const FilterM
 }
 
 // The exact integral for the slide projector, with its checks (simulate_exact.cpp).
-MeasuredSlides measureExact(const SlideProjector& projector, const SimulationSpec& spec, const BasisPair& pair,
-                            const FilterModel& filter, const Simulator& sim,
+MeasuredSlides measureExact(const SlideProjector& projector, const SimulationSpec& spec,
+                            const BasisPair& pair, const FilterModel& filter, const Simulator& sim,
                             std::chrono::steady_clock::time_point start);
 // Forward photon splatting (simulate_forward.cpp).
-MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& spec, const FilterModel& filter,
+MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& spec,
+                              const FilterModel& filter,
                               std::chrono::steady_clock::time_point start);
 
 }  // namespace luxfield::detail

@@ -32,12 +32,12 @@ LightFieldGeometry magliteGeometry() {
   return g;
 }
 
-
 }  // namespace
 
 TEST(Simulate, ALightFieldInTheBasisSpanIsMeasuredExactly) {
   const LightFieldGeometry g = smallGeometry();
-  const SpanLuminaire lum(makeSpanLightField(g, {}, beamCoefficients(4e-3, 0.15, g.d, 0.05, -0.03)));
+  const SpanLuminaire lum(
+      makeSpanLightField(g, {}, beamCoefficients(4e-3, 0.15, g.d, 0.05, -0.03)));
   SimulationSpec spec;
   spec.geometry = g;
   spec.idealFilter = true;
@@ -69,7 +69,8 @@ static ParameterError parameterErrorOf(const Luminaire& lum, const SimulationSpe
 // The library names the quantity in its own terms, not a CLI flag (the CLI maps it: --max-samples).
 TEST(Simulate, BadParametersNameTheQuantityNotAFlag) {
   const LightFieldGeometry g = smallGeometry();
-  const SpanLuminaire lum(makeSpanLightField(g, {}, beamCoefficients(4e-3, 0.15, g.d, 0.05, -0.03)));
+  const SpanLuminaire lum(
+      makeSpanLightField(g, {}, beamCoefficients(4e-3, 0.15, g.d, 0.05, -0.03)));
   SimulationSpec spec;
   spec.geometry = g;
   spec.maxSamplesPerPixel = 8;
@@ -104,13 +105,15 @@ TEST(Simulate, FluxEqualsTheLuminairesLightThroughTheMeasuredRegion) {
     const auto ray = lum->sample(rng);
     if (!ray) continue;
     const TwoPlaneRay r = toTwoPlane(g, ray->origin, ray->direction);
-    const int K = static_cast<int>(std::floor((r.s - g.s0()) / g.ds)), J = static_cast<int>(std::floor((r.t - g.t0()) / g.dt));
+    const int K = static_cast<int>(std::floor((r.s - g.s0()) / g.ds)),
+              J = static_cast<int>(std::floor((r.t - g.t0()) / g.dt));
     double w = 0;
     for (int nn = 0; nn < g.Nv; ++nn)
       for (int m = 0; m < g.Nu; ++m) {
         const int k = K - g.offsetS(m), j = J - g.offsetT(nn);
         if (k < 0 || k >= g.W || j < 0 || j >= g.H) continue;
-        w += pair.dual.phiDual((r.u - g.uView(m)) / g.du) * pair.dual.phiDual((r.v - g.vView(nn)) / g.dv);
+        w += pair.dual.phiDual((r.u - g.uView(m)) / g.du) *
+             pair.dual.phiDual((r.v - g.vView(nn)) / g.dv);
       }
     sum += w * ray->power[1];
   }

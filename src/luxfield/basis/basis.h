@@ -35,7 +35,9 @@ struct DualSpec {
 class Basis1D {
  public:
   Basis1D(std::string name, std::string description, PiecewisePolynomial phi, DualSpec dualSpec)
-      : name_(std::move(name)), description_(std::move(description)), phi_(std::move(phi)),
+      : name_(std::move(name)),
+        description_(std::move(description)),
+        phi_(std::move(phi)),
         dualSpec_(dualSpec) {}
 
   const std::string& name() const { return name_; }

@@ -74,7 +74,8 @@ TEST(PiecewisePolynomial, AntiderivativeAndExtremes) {
   Rng rng(5);
   for (int i = 0; i < 100; ++i) {
     const double x = -1.5 + 3 * rng.uniform();
-    const double numeric = simpson([&](double t) { return f(t); }, -1.5, x, 20000);  // x is off-grid: 1e-9
+    const double numeric =
+        simpson([&](double t) { return f(t); }, -1.5, x, 20000);  // x is off-grid: 1e-9
     ASSERT_NEAR(f.antiderivative(x), numeric, 1e-9);
   }
   EXPECT_DOUBLE_EQ(f.maxValue(), 1.0);

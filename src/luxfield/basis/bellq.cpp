@@ -16,10 +16,14 @@ Basis1D makeBellqBasis() {
   //  [-1, -1/2): 2 (x + 1)^2 = 2 t^2
   //  [-1/2, 1/2): 1 - 2 x^2 = 1 - 2 (t - 1/2)^2 = 1/2 + 2 t - 2 t^2
   //  [1/2, 1):   2 (x - 1)^2 = 2 (t - 1/2)^2 = 1/2 - 2 t + 2 t^2
-  return Basis1D("bellq", "C1 piecewise-quadratic bell (Goesele et al. 2003, Eq. 9), support [-1, 1]",
+  return Basis1D("bellq",
+                 "C1 piecewise-quadratic bell (Goesele et al. 2003, Eq. 9), support [-1, 1]",
                  PiecewisePolynomial({-1.0, -0.5, 0.5, 1.0},
                                      {{0.0, 0.0, 2.0}, {0.5, 2.0, -2.0}, {0.5, -2.0, 2.0}}),
-                 DualSpec{.halfWidth = 2, .degree = 2, .continuity = 1, .knotsPerUnit = 4,
+                 DualSpec{.halfWidth = 2,
+                          .degree = 2,
+                          .continuity = 1,
+                          .knotsPerUnit = 4,
                           .criterion = DualCriterion::MinNorm});
 }
 

@@ -7,7 +7,10 @@ Basis1D makeBoxBasis() {
   // minimum-norm biorthogonal element there is the box itself (Cauchy-Schwarz).
   return Basis1D("box", "box (nearest neighbour), one grid step wide, support [-1/2, 1/2)",
                  PiecewisePolynomial({-0.5, 0.5}, {{1.0}}),
-                 DualSpec{.halfWidth = 0.5, .degree = 0, .continuity = -1, .knotsPerUnit = 2,
+                 DualSpec{.halfWidth = 0.5,
+                          .degree = 0,
+                          .continuity = -1,
+                          .knotsPerUnit = 2,
                           .criterion = DualCriterion::MinNorm});
 }
 

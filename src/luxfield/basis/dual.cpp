@@ -39,12 +39,14 @@ double biorthogonalityError(const PiecewisePolynomial& f, const PiecewisePolynom
   const int points = (f.degree() + g.degree()) / 2 + 2;
   double worst = 0;
   // Shifts k whose g(x - k) overlaps f: g0 + k < f1 and g1 + k > f0.
-  for (long k = static_cast<long>(std::floor(f0 - g1)); k <= static_cast<long>(std::ceil(f1 - g0)); ++k) {
+  for (long k = static_cast<long>(std::floor(f0 - g1)); k <= static_cast<long>(std::ceil(f1 - g0));
+       ++k) {
     const double kk = static_cast<double>(k);
     std::vector<double> br = f.breaks();
     for (double b : g.breaks()) br.push_back(b + kk);
-    const double value = integratePiecewise([&](double x) { return f(x) * g(x - kk); },
-                                            std::max(f0, g0 + kk), std::min(f1, g1 + kk), br, points);
+    const double value =
+        integratePiecewise([&](double x) { return f(x) * g(x - kk); }, std::max(f0, g0 + kk),
+                           std::min(f1, g1 + kk), br, points);
     worst = std::max(worst, std::abs(value - (k == 0 ? 1.0 : 0.0)));
   }
   return worst;
@@ -56,7 +58,8 @@ double partitionOfUnityError(const PiecewisePolynomial& f, int samples) {
   for (int i = 0; i < samples; ++i) {
     const double x = static_cast<double>(i) / samples;
     double sum = 0;
-    for (long k = static_cast<long>(std::floor(x - hi)); k <= static_cast<long>(std::ceil(x - lo)); ++k)
+    for (long k = static_cast<long>(std::floor(x - hi)); k <= static_cast<long>(std::ceil(x - lo));
+         ++k)
       sum += f(x - static_cast<double>(k));
     worst = std::max(worst, std::abs(sum - 1));
   }
@@ -69,7 +72,8 @@ DualSolution solveDual(const Basis1D& primal, const DualSpec& spec) {
   if (N < 1 || N > 64) fail("dual: knots per grid step must be in [1, 64], got {}", N);
   if (p < 0 || p > 7) fail("dual: degree must be in [0, 7], got {}", p);
   if (r < -1 || r > p - 1)
-    fail("dual: continuity C^{} is impossible for degree {} (use -1..{})", r, p, std::max(-1, p - 1));
+    fail("dual: continuity C^{} is impossible for degree {} (use -1..{})", r, p,
+         std::max(-1, p - 1));
   if (!(a > 0) || a > 16) fail("dual: support half-width must be in (0, 16] grid steps, got {}", a);
   const double aN = a * N;
   if (std::abs(aN - std::round(aN)) > 1e-9)
@@ -103,7 +107,8 @@ DualSolution solveDual(const Basis1D& primal, const DualSpec& spec) {
   const PiecewisePolynomial& phi = primal.function();
   const auto [p0, p1] = phi.support();
   const int gaussPoints = (p + phi.degree()) / 2 + 2;
-  for (long k = static_cast<long>(std::floor(-a - p1)); k <= static_cast<long>(std::ceil(a - p0)); ++k) {
+  for (long k = static_cast<long>(std::floor(-a - p1)); k <= static_cast<long>(std::ceil(a - p0));
+       ++k) {
     const double kk = static_cast<double>(k);
     if (p0 + kk >= a || p1 + kk <= -a) continue;
     Eigen::VectorXd row = Eigen::VectorXd::Zero(unknowns);
@@ -111,9 +116,9 @@ DualSolution solveDual(const Basis1D& primal, const DualSpec& spec) {
       std::vector<double> br;
       for (double b : phi.breaks()) br.push_back(b + kk);
       for (int m = 0; m < nc; ++m)
-        row[col(i, m)] = integratePiecewise(
-            [&](double x) { return std::pow(x - left(i), m) * phi(x - kk); }, left(i),
-            left(i) + h, br, gaussPoints);
+        row[col(i, m)] =
+            integratePiecewise([&](double x) { return std::pow(x - left(i), m) * phi(x - kk); },
+                               left(i), left(i) + h, br, gaussPoints);
     }
     addRow(std::move(row), k == 0 ? 1.0 : 0.0);
   }
@@ -150,14 +155,16 @@ DualSolution solveDual(const Basis1D& primal, const DualSpec& spec) {
     c0 += svd.matrixV().col(i) * (svd.matrixU().col(i).dot(b) / sigma[i]);
   const double residual = (A * c0 - b).cwiseAbs().maxCoeff();
   if (residual > 1e-9)
-    fail("basis '{}': no dual exists with support [-{}, {}], degree {}, C^{}, {} knots per step "
-         "(residual {:.2g}); widen the support, raise the degree or add knots",
-         primal.name(), a, a, p, r, N, residual);
+    fail(
+        "basis '{}': no dual exists with support [-{}, {}], degree {}, C^{}, {} knots per step "
+        "(residual {:.2g}); widen the support, raise the degree or add knots",
+        primal.name(), a, a, p, r, N, residual);
   const Eigen::MatrixXd Z = svd.matrixV().rightCols(unknowns - rank);
 
   // 5. The criterion: c^T Q c, with Q the Gram matrix of the q-th derivatives.
-  const int q = spec.criterion == DualCriterion::MinNorm ? 0
-                : spec.criterion == DualCriterion::Smooth ? 1 : 2;
+  const int q = spec.criterion == DualCriterion::MinNorm  ? 0
+                : spec.criterion == DualCriterion::Smooth ? 1
+                                                          : 2;
   if (q > p && Z.cols() > 0)
     fail("dual: criterion '{}' needs degree >= {}, got {}", toString(spec.criterion), q, p);
   Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(unknowns, unknowns);

@@ -16,9 +16,9 @@ namespace luxfield {
 struct DualSolution {
   PiecewisePolynomial phiDual;
   DualSpec spec;
-  int unknowns = 0;          // coefficients in the space
-  int constraintRank = 0;    // independent linear conditions
-  int freedom = 0;           // unknowns - rank: what the criterion chose among
+  int unknowns = 0;        // coefficients in the space
+  int constraintRank = 0;  // independent linear conditions
+  int freedom = 0;         // unknowns - rank: what the criterion chose among
   double criterionValue = 0;
   // Checks on the result with exact piecewise integration (quadrature.h):
   double biorthogonalityError = 0;  // max_k |integral phiDual phi_k - delta_k|
@@ -27,7 +27,9 @@ struct DualSolution {
 
 // Fails (Error) when the space holds no dual, saying which setting to enlarge.
 DualSolution solveDual(const Basis1D& primal, const DualSpec& spec);
-inline DualSolution solveDual(const Basis1D& primal) { return solveDual(primal, primal.defaultDualSpec()); }
+inline DualSolution solveDual(const Basis1D& primal) {
+  return solveDual(primal, primal.defaultDualSpec());
+}
 
 // max_k |integral f(x) g(x - k) dx - delta_k| with exact piecewise Gauss-Legendre integration.
 double biorthogonalityError(const PiecewisePolynomial& f, const PiecewisePolynomial& g);

@@ -1,5 +1,6 @@
 // The computed duals: biorthogonality, partition of unity, flux conservation of narrow beams,
-// and exact reproduction of every function in the primal span (docs/METHOD.md, Eq. 4-8 in 1D and 2D).
+// and exact reproduction of every function in the primal span (docs/METHOD.md, Eq. 4-8 in 1D and
+// 2D).
 #include "luxfield/basis/dual.h"
 
 #include <gtest/gtest.h>
@@ -40,7 +41,8 @@ TEST(Dual, BiorthogonalToEveryShiftForEveryBasis) {
 }
 
 TEST(Dual, BiorthogonalForEveryCriterion) {
-  for (DualCriterion c : {DualCriterion::MinNorm, DualCriterion::Smooth, DualCriterion::Smoothest}) {
+  for (DualCriterion c :
+       {DualCriterion::MinNorm, DualCriterion::Smooth, DualCriterion::Smoothest}) {
     DualSpec spec = makeBasis("bellq").defaultDualSpec();
     spec.criterion = c;
     const DualSolution d = solveDual(makeBasis("bellq"), spec);
@@ -67,7 +69,9 @@ TEST(Dual, BellqDualHasThePapersShape) {
   EXPECT_NEAR(pair.dual.phiDual(0.3), pair.dual.phiDual(-0.3), 1e-12);  // symmetric
   // C1 everywhere, also where it meets zero at +-2.
   for (double k = -2; k <= 2; k += 0.25)
-    EXPECT_NEAR(pair.dual.phiDual.derivative(k - 1e-9), pair.dual.phiDual.derivative(k + 1e-9), 1e-6) << k;
+    EXPECT_NEAR(pair.dual.phiDual.derivative(k - 1e-9), pair.dual.phiDual.derivative(k + 1e-9),
+                1e-6)
+        << k;
   // The box is its own dual.
   const BasisPair box = makeBasisPair("box");
   for (double x = -0.6; x < 0.6; x += 0.01) EXPECT_NEAR(box.dual.phiDual(x), box.primal(x), 1e-12);
@@ -92,7 +96,8 @@ TEST(Dual, NarrowBeamFluxIsConservedWhereverItFalls) {
     const double x0 = i / 1000.0;
     for (double width : {0.01, 0.1, 0.37}) {
       worst = std::max(worst, std::abs(measuredFlux(pair.dual.phiDual, x0, width) - 1));
-      worstWithout = std::max(worstWithout, std::abs(measuredFlux(oscillating.phiDual, x0, width) - 1));
+      worstWithout =
+          std::max(worstWithout, std::abs(measuredFlux(oscillating.phiDual, x0, width) - 1));
     }
   }
   EXPECT_LE(worst, 1e-9);
@@ -115,9 +120,10 @@ TEST(Dual, ProjectionThenReconstructionReproducesThePrimalSpan1D) {
     // Measurement: c_k = integral f(x) phiDual(x - k) dx.
     std::vector<double> c(J);
     for (int k = 0; k < J; ++k)
-      c[static_cast<size_t>(k)] =
-          simpson([&](double x) { return f(x) * pair.dual.phiDual(x - k); }, k - 4.0, k + 4.0, 1 << 15);
-    for (int k = 0; k < J; ++k) EXPECT_NEAR(c[static_cast<size_t>(k)], a[static_cast<size_t>(k)], 1e-9) << name;
+      c[static_cast<size_t>(k)] = simpson([&](double x) { return f(x) * pair.dual.phiDual(x - k); },
+                                          k - 4.0, k + 4.0, 1 << 15);
+    for (int k = 0; k < J; ++k)
+      EXPECT_NEAR(c[static_cast<size_t>(k)], a[static_cast<size_t>(k)], 1e-9) << name;
     for (int i = 0; i <= 2000; ++i) {
       const double x = (J - 1) * i / 2000.0;
       double rec = 0;

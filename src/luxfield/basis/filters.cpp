@@ -23,13 +23,15 @@ double pixelBiorthogonality(const Image& f, const PiecewisePolynomial& phi,
   const int n = f.width();
   const auto [p0, p1] = phi.support();
   const double lo = edges.front(), hi = edges.back();
-  const long kMin = static_cast<long>(std::floor(lo - p1)), kMax = static_cast<long>(std::ceil(hi - p0));
+  const long kMin = static_cast<long>(std::floor(lo - p1)),
+             kMax = static_cast<long>(std::ceil(hi - p0));
   std::vector<std::vector<double>> B;
   for (long k = kMin; k <= kMax; ++k) {
     std::vector<double> w(static_cast<size_t>(n));
     for (int i = 0; i < n; ++i)
-      w[static_cast<size_t>(i)] = phi.integral(edges[static_cast<size_t>(i)] - static_cast<double>(k),
-                                               edges[static_cast<size_t>(i) + 1] - static_cast<double>(k));
+      w[static_cast<size_t>(i)] =
+          phi.integral(edges[static_cast<size_t>(i)] - static_cast<double>(k),
+                       edges[static_cast<size_t>(i) + 1] - static_cast<double>(k));
     B.push_back(std::move(w));
   }
   double worst = 0;
@@ -43,8 +45,10 @@ double pixelBiorthogonality(const Image& f, const PiecewisePolynomial& phi,
     }
     for (size_t kv = 0; kv < B.size(); ++kv) {
       double s = 0;
-      for (int j = 0; j < n; ++j) s += rowSums[static_cast<size_t>(j)] * B[kv][static_cast<size_t>(j)];
-      const double expected = (static_cast<long>(ku) + kMin == 0 && static_cast<long>(kv) + kMin == 0) ? 1 : 0;
+      for (int j = 0; j < n; ++j)
+        s += rowSums[static_cast<size_t>(j)] * B[kv][static_cast<size_t>(j)];
+      const double expected =
+          (static_cast<long>(ku) + kMin == 0 && static_cast<long>(kv) + kMin == 0) ? 1 : 0;
       worst = std::max(worst, std::abs(s - expected));
     }
   }
@@ -60,11 +64,11 @@ FilterSlides makeFilterSlides(const BasisPair& basis, const FilterOptions& o) {
     failParameter("dpi", "must be in (0, 100000], got {}", o.dpi);
   const long side = std::lround(o.dualWidth * o.dpi / kMetresPerInch);
   if (side < 8)
-    failParameter("dpi", "{} dpi gives only {} pixels across a {} mm filter; need at least 8", o.dpi, side,
-         o.dualWidth * 1e3);
+    failParameter("dpi", "{} dpi gives only {} pixels across a {} mm filter; need at least 8",
+                  o.dpi, side, o.dualWidth * 1e3);
   if (side > kMaxImageSide)
-    failParameter("dpi", "{} dpi gives {} pixels across a {} mm filter; at most {} are supported", o.dpi,
-         side, o.dualWidth * 1e3, kMaxImageSide);
+    failParameter("dpi", "{} dpi gives {} pixels across a {} mm filter; at most {} are supported",
+                  o.dpi, side, o.dualWidth * 1e3, kMaxImageSide);
   if (o.filmDensityRange && !(*o.filmDensityRange > 1))
     failParameter("film density range", "must be 1:N with N > 1");
   if (o.filmLevels < 2 || o.filmLevels > 1 << 20)
@@ -105,7 +109,8 @@ FilterSlides makeFilterSlides(const BasisPair& basis, const FilterOptions& o) {
 
   // 2. Split and quantize: 16-bit transmittance, or a film recorder's density steps.
   const double minT = o.filmDensityRange ? 1.0 / *o.filmDensityRange : 0.0;
-  const double densityStep = o.filmDensityRange ? std::log10(*o.filmDensityRange) / (o.filmLevels - 1) : 0.0;
+  const double densityStep =
+      o.filmDensityRange ? std::log10(*o.filmDensityRange) / (o.filmLevels - 1) : 0.0;
   auto print = [&](double t) {
     if (o.filmDensityRange) {
       t = std::max(t, minT);
@@ -203,9 +208,10 @@ void writeFilterFolder(const fs::path& dir, const BasisPair& pair, const FilterS
        {{"formula", "E = scalePositive * E_positive - scaleNegative * E_negative"},
         {"scalePositive", s.scalePositive},
         {"scaleNegative", s.scaleNegative},
-        {"note", s.scaleNegative > 0
-                     ? "measure once through each slide with identical exposure, then combine"
-                     : "the dual has no negative part: one measurement through the positive slide"}}},
+        {"note",
+         s.scaleNegative > 0
+             ? "measure once through each slide with identical exposure, then combine"
+             : "the dual has no negative part: one measurement through the positive slide"}}},
       {"printedError", errorsJson(s.errors)},
       {"pixelationBiorthogonalityError", s.pixelBiorthogonality},
       {"idealImage", "dual_ideal.exr: the signed dual per pixel (dual units), float32"},
@@ -219,6 +225,5 @@ void writeFilterFolder(const fs::path& dir, const BasisPair& pair, const FilterS
   writeTextFileAtomic(batch.stage(dir / "filters.json"), j.dump(2) + "\n");
   batch.commitAll();
 }
-
 
 }  // namespace luxfield

@@ -25,7 +25,7 @@ struct FilterOptions {
 
 // The printed (recombined) filter against the ideal one, per pixel, in dual units.
 struct FilterErrors {
-  double maxAbs = 0;           // max |printed - ideal|
+  double maxAbs = 0;  // max |printed - ideal|
   double rms = 0;
   double relativeToPeak = 0;   // maxAbs / max |ideal|
   double integralError = 0;    // |integral printed - 1| (the dual integrates to 1)
@@ -33,16 +33,16 @@ struct FilterErrors {
 };
 
 struct FilterSlides {
-  int side = 0;            // pixels per side
-  double pixelPitch = 0;   // metres
-  double gridStep = 0;     // metres between filter centres on S
+  int side = 0;           // pixels per side
+  double pixelPitch = 0;  // metres
+  double gridStep = 0;    // metres between filter centres on S
   double dualWidth = 0, dpi = 0;
   double scalePositive = 0, scaleNegative = 0;
   std::optional<double> filmDensityRange;
   int filmLevels = 0;
-  Image ideal;             // pixel averages of phiDual(u) phiDual(v), dual units, signed
-  Image positive, negative;  // transmittances as printed (after 16-bit or film quantization)
-  FilterErrors errors;          // printed (recombined) against `ideal`
+  Image ideal;                      // pixel averages of phiDual(u) phiDual(v), dual units, signed
+  Image positive, negative;         // transmittances as printed (after 16-bit or film quantization)
+  FilterErrors errors;              // printed (recombined) against `ideal`
   double pixelBiorthogonality = 0;  // the same check on `ideal`: the error of pixelation alone
 };
 
@@ -52,7 +52,8 @@ FilterSlides makeFilterSlides(const BasisPair& basis, const FilterOptions& optio
 // Writes dir/dual_positive.png and dir/dual_negative.png (16-bit grey, pHYs = dpi),
 // dir/dual_ideal.exr (the signed dual per pixel) and dir/filters.json: all or nothing.
 // Creates dir when missing.
-void writeFilterFolder(const std::filesystem::path& dir, const BasisPair& basis, const FilterSlides& slides);
+void writeFilterFolder(const std::filesystem::path& dir, const BasisPair& basis,
+                       const FilterSlides& slides);
 
 // The software correction: the measurement through phiDual from those through the two slides.
 inline double combineMeasurements(double ePositive, double eNegative, double scalePositive,

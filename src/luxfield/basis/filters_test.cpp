@@ -52,8 +52,8 @@ TEST(Filters, SplitRecombinesToTheDual) {
 TEST(Filters, FilmQuantizationCostsAccuracyAndIsReported) {
   const BasisPair pair = makeBasisPair("bellq");
   const FilterSlides exact = makeFilterSlides(pair, {.dualWidth = 0.01, .dpi = 1016});
-  const FilterSlides film =
-      makeFilterSlides(pair, {.dualWidth = 0.01, .dpi = 1016, .filmDensityRange = 50000, .filmLevels = 256});
+  const FilterSlides film = makeFilterSlides(
+      pair, {.dualWidth = 0.01, .dpi = 1016, .filmDensityRange = 50000, .filmLevels = 256});
   EXPECT_GT(film.errors.maxAbs, 10 * exact.errors.maxAbs);
   EXPECT_LT(film.errors.relativeToPeak, 0.05);
   // Film never reaches full opacity: the darkest transmittance is 1/50000.
@@ -66,12 +66,13 @@ TEST(Filters, BadOptionsFail) {
   const BasisPair pair = makeBasisPair("bellq");
   EXPECT_THROW(makeFilterSlides(pair, {.dualWidth = -0.01}), Error);
   EXPECT_THROW(makeFilterSlides(pair, {.dualWidth = 0.03, .dpi = 0}), Error);
-  EXPECT_THROW(makeFilterSlides(pair, {.dualWidth = 0.03, .dpi = 1}), Error);  // 1 pixel
+  EXPECT_THROW(makeFilterSlides(pair, {.dualWidth = 0.03, .dpi = 1}), Error);     // 1 pixel
   EXPECT_THROW(makeFilterSlides(pair, {.dualWidth = 0.5, .dpi = 10000}), Error);  // too large
 }
 
 TEST(Filters, FolderHoldsPrintReadySlides) {
-  const fs::path dir = fs::temp_directory_path() / ("luxfield_filters_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("luxfield_filters_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const BasisPair pair = makeBasisPair("bellq");
   const FilterSlides s = makeFilterSlides(pair, {.dualWidth = 0.03, .dpi = 1016});

@@ -55,7 +55,8 @@ long PiecewisePolynomial::pieceIndex(double x) const {
 
 double PiecewisePolynomial::eval(double x) const {
   const long i = pieceIndex(x);
-  return i < 0 ? 0.0 : evalPoly(coeffs_[static_cast<size_t>(i)], x - breaks_[static_cast<size_t>(i)]);
+  return i < 0 ? 0.0
+               : evalPoly(coeffs_[static_cast<size_t>(i)], x - breaks_[static_cast<size_t>(i)]);
 }
 
 double PiecewisePolynomial::derivative(double x, int order) const {
@@ -80,7 +81,8 @@ double PiecewisePolynomial::maxValue() const {
     const std::vector<double> d = derivePoly(coeffs_[i], 1);
     // Stationary points of pieces up to cubic (derivative up to quadratic); higher degrees
     // fall back to dense sampling.
-    if (d.size() == 2 && d[1] != 0) candidates.push_back(-d[0] / d[1]);
+    if (d.size() == 2 && d[1] != 0)
+      candidates.push_back(-d[0] / d[1]);
     else if (d.size() == 3 && d[2] != 0) {
       const double disc = d[1] * d[1] - 4 * d[2] * d[0];
       if (disc >= 0) {

@@ -39,8 +39,12 @@ Basis1D makeBasis(const std::string& name) {
 
 constexpr EnumNames<DualCriterion, 3> kDualCriterionNames{
     "dual criterion",
-    {{{DualCriterion::MinNorm, "min-norm"}, {DualCriterion::Smooth, "smooth"}, {DualCriterion::Smoothest, "smoothest"}}}};
+    {{{DualCriterion::MinNorm, "min-norm"},
+      {DualCriterion::Smooth, "smooth"},
+      {DualCriterion::Smoothest, "smoothest"}}}};
 std::string toString(DualCriterion c) { return kDualCriterionNames.name(c); }
-DualCriterion parseDualCriterion(const std::string& name) { return kDualCriterionNames.parse(name); }
+DualCriterion parseDualCriterion(const std::string& name) {
+  return kDualCriterionNames.parse(name);
+}
 
 }  // namespace luxfield

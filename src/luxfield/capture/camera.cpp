@@ -40,8 +40,11 @@ Vec2 Intrinsics::undistort(Vec2 pixel) const {
     const double r2 = r * r;
     const double g = r * (1 + k1 * r2 + k2 * r2 * r2) - rd;
     const double dg = 1 + 3 * k1 * r2 + 5 * k2 * r2 * r2;
-    if (!(dg > 1e-6)) fail("camera: pixel ({:.1f}, {:.1f}) is outside the range where the distortion (k1 {}, k2 {}) is invertible",
-                           pixel.x, pixel.y, k1, k2);
+    if (!(dg > 1e-6))
+      fail(
+          "camera: pixel ({:.1f}, {:.1f}) is outside the range where the distortion (k1 {}, k2 {}) "
+          "is invertible",
+          pixel.x, pixel.y, k1, k2);
     const double step = g / dg;
     r -= step;
     if (std::abs(step) < 1e-15 * (1 + r)) break;
@@ -52,8 +55,9 @@ Vec2 Intrinsics::undistort(Vec2 pixel) const {
 void Intrinsics::checkInvertible(int width, int height) const {
   if (k1 == 0 && k2 == 0) return;
   double farthest = 0;  // the distorted normalised radius of the image's farthest corner
-  for (const Vec2 c : {Vec2{0, 0}, Vec2{static_cast<double>(width), 0}, Vec2{0, static_cast<double>(height)},
-                       Vec2{static_cast<double>(width), static_cast<double>(height)}}) {
+  for (const Vec2 c :
+       {Vec2{0, 0}, Vec2{static_cast<double>(width), 0}, Vec2{0, static_cast<double>(height)},
+        Vec2{static_cast<double>(width), static_cast<double>(height)}}) {
     const Vec2 d = fromIdealPixel(c);
     farthest = std::max(farthest, std::hypot(d.x, d.y));
   }
@@ -64,8 +68,11 @@ void Intrinsics::checkInvertible(int width, int height) const {
     const double r2 = r * r;
     if (r * (1 + k1 * r2 + k2 * r2 * r2) >= farthest) return;
     if (!(1 + 3 * k1 * r2 + 5 * k2 * r2 * r2 > 1e-6))
-      fail("camera: the distortion (k1 {}, k2 {}) folds the image {:.0f} pixels from the principal point, inside the {} x {} "
-           "image", k1, k2, focal * r * (1 + k1 * r2 + k2 * r2 * r2), width, height);
+      fail(
+          "camera: the distortion (k1 {}, k2 {}) folds the image {:.0f} pixels from the principal "
+          "point, inside the {} x {} "
+          "image",
+          k1, k2, focal * r * (1 + k1 * r2 + k2 * r2 * r2), width, height);
   }
 }
 
@@ -110,23 +117,27 @@ void checkSpread(const std::vector<Vec2>& points, const char* which) {
     syy += d.y * d.y;
     sxy += d.x * d.y;
   }
-  const double n = static_cast<double>(points.size()), tr = (sxx + syy) / n, det = (sxx * syy - sxy * sxy) / (n * n);
+  const double n = static_cast<double>(points.size()), tr = (sxx + syy) / n,
+               det = (sxx * syy - sxy * sxy) / (n * n);
   const double disc = std::sqrt(std::max(0.0, tr * tr / 4 - det));
   const double big = tr / 2 + disc, small = tr / 2 - disc;
-  if (!(big > 0) || !(small > 1e-4 * big)) fail("homography: the {} points are degenerate (collinear or repeated)", which);
+  if (!(big > 0) || !(small > 1e-4 * big))
+    fail("homography: the {} points are degenerate (collinear or repeated)", which);
   if (points.size() != 4) return;
   for (size_t i = 0; i < 4; ++i) {
     const Vec2 a = points[(i + 1) % 4], b = points[(i + 2) % 4], d = points[(i + 3) % 4];
     const double area = 0.5 * std::abs((b.x - a.x) * (d.y - a.y) - (b.y - a.y) * (d.x - a.x));
-    if (!(area > 0.01 * tr)) fail("homography: the {} points are degenerate (three of them on a line)", which);
+    if (!(area > 0.01 * tr))
+      fail("homography: the {} points are degenerate (three of them on a line)", which);
   }
 }
 
 }  // namespace
 
-Homography fitHomography(const std::vector<Vec2>& from, const std::vector<Vec2>& to, const char* fromName,
-                         const char* toName) {
-  if (from.size() != to.size()) fail("homography: {} source and {} target points", from.size(), to.size());
+Homography fitHomography(const std::vector<Vec2>& from, const std::vector<Vec2>& to,
+                         const char* fromName, const char* toName) {
+  if (from.size() != to.size())
+    fail("homography: {} source and {} target points", from.size(), to.size());
   if (from.size() < 4) fail("homography: needs at least 4 point pairs, got {}", from.size());
   checkSpread(from, fromName);
   checkSpread(to, toName);
@@ -134,8 +145,10 @@ Homography fitHomography(const std::vector<Vec2>& from, const std::vector<Vec2>&
   const auto n = static_cast<Eigen::Index>(from.size());
   Eigen::MatrixXd A(2 * n, 9);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Vector3d p = Tf * Eigen::Vector3d(from[static_cast<size_t>(i)].x, from[static_cast<size_t>(i)].y, 1);
-    const Eigen::Vector3d q = Tt * Eigen::Vector3d(to[static_cast<size_t>(i)].x, to[static_cast<size_t>(i)].y, 1);
+    const Eigen::Vector3d p =
+        Tf * Eigen::Vector3d(from[static_cast<size_t>(i)].x, from[static_cast<size_t>(i)].y, 1);
+    const Eigen::Vector3d q =
+        Tt * Eigen::Vector3d(to[static_cast<size_t>(i)].x, to[static_cast<size_t>(i)].y, 1);
     const double x = p.x() / p.z(), y = p.y() / p.z(), u = q.x() / q.z(), v = q.y() / q.z();
     A.row(2 * i) << -x, -y, -1, 0, 0, 0, u * x, u * y, u;
     A.row(2 * i + 1) << 0, 0, 0, -x, -y, -1, v * x, v * y, v;
@@ -143,7 +156,8 @@ Homography fitHomography(const std::vector<Vec2>& from, const std::vector<Vec2>&
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
   const Eigen::VectorXd sv = svd.singularValues();
   // A unique solution needs rank 8: the second-smallest singular value clearly above zero.
-  if (!(sv(7) > 1e-8 * sv(0))) fail("homography: the points are degenerate (collinear or repeated)");
+  if (!(sv(7) > 1e-8 * sv(0)))
+    fail("homography: the points are degenerate (collinear or repeated)");
   const Eigen::VectorXd h = svd.matrixV().col(8);
   Eigen::Matrix3d Hn;
   Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
@@ -174,7 +188,9 @@ bool sampleBilinear(const Image& img, Vec2 p, float* out) {
 // ---- Setup B's camera mapping ----------------------------------------------------------------
 
 Vec2 ScreenMapping::toImage(Vec2 screen) const { return intrinsics.distort(normalised(screen)); }
-Vec2 ScreenMapping::normalised(Vec2 screen) const { return intrinsics.fromIdealPixel(screenToIdeal.apply(screen)); }
+Vec2 ScreenMapping::normalised(Vec2 screen) const {
+  return intrinsics.fromIdealPixel(screenToIdeal.apply(screen));
+}
 Vec2 ScreenMapping::toScreen(Vec2 pixel) const {
   return screenToIdeal.inverse().apply(intrinsics.toIdealPixel(intrinsics.undistort(pixel)));
 }

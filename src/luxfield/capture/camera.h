@@ -37,7 +37,9 @@ struct Intrinsics {
   // Fails when the model folds (is not invertible) somewhere inside a width x height image.
   void checkInvertible(int width, int height) const;
   // The pixel without distortion: f (x, y) + (cx, cy), and back.
-  Vec2 toIdealPixel(Vec2 normalised) const { return {focal * normalised.x + cx, focal * normalised.y + cy}; }
+  Vec2 toIdealPixel(Vec2 normalised) const {
+    return {focal * normalised.x + cx, focal * normalised.y + cy};
+  }
   Vec2 fromIdealPixel(Vec2 p) const { return {(p.x - cx) / focal, (p.y - cy) / focal}; }
   // cos^4 of the angle between the ray through a normalised point and the optical axis: the
   // natural vignetting of a lens focused at a plane.
@@ -58,8 +60,8 @@ struct Homography {
 // from[i] -> to[i] (least squares for more than four). Fails when the points are degenerate
 // (three of four on a line, coincident points).
 // fromName, toName: what the points are, for the message when they are degenerate.
-Homography fitHomography(const std::vector<Vec2>& from, const std::vector<Vec2>& to, const char* fromName = "source",
-                         const char* toName = "target");
+Homography fitHomography(const std::vector<Vec2>& from, const std::vector<Vec2>& to,
+                         const char* fromName = "source", const char* toName = "target");
 
 // Bilinear interpolation of an image at a continuous pixel position (pixel centres at + 0.5);
 // outside the image: false.
@@ -69,11 +71,11 @@ bool sampleBilinear(const Image& img, Vec2 pixel, float* out);
 // fitted from the reference points (undistorted first, then a least-squares homography).
 struct ScreenMapping {
   Intrinsics intrinsics;
-  Homography screenToIdeal;  // screen metres -> undistorted pixels
-  Vec2 toImage(Vec2 screen) const;             // screen metres -> distorted pixel
-  Vec2 toScreen(Vec2 imagePixel) const;        // distorted pixel -> screen metres
-  Vec2 normalised(Vec2 screen) const;          // screen metres -> normalised camera coordinates
-  double rmsResidual = 0;                      // pixels, over the reference points
+  Homography screenToIdeal;              // screen metres -> undistorted pixels
+  Vec2 toImage(Vec2 screen) const;       // screen metres -> distorted pixel
+  Vec2 toScreen(Vec2 imagePixel) const;  // distorted pixel -> screen metres
+  Vec2 normalised(Vec2 screen) const;    // screen metres -> normalised camera coordinates
+  double rmsResidual = 0;                // pixels, over the reference points
 };
 ScreenMapping fitScreenMapping(const Intrinsics& K, const std::vector<Vec2>& imagePoints,
                                const std::vector<Vec2>& screenPoints);

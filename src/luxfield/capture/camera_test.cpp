@@ -30,16 +30,21 @@ namespace luxfield {
 // which points, as are repeated ones; points that spread in both directions are not.
 TEST(HomographyTest, PointsMustSpreadInBothDirections) {
   const std::vector<Vec2> square = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
-  const std::vector<Vec2> bent = {{0, 0}, {100, 100.4}, {200, 200}, {300, 300.3}};  // 0.4 px off a line
+  const std::vector<Vec2> bent = {
+      {0, 0}, {100, 100.4}, {200, 200}, {300, 300.3}};  // 0.4 px off a line
   try {
     (void)fitHomography(square, bent, "screen", "image");
     ADD_FAILURE() << "a window mapped onto a line was fitted";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("the image points are degenerate"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("the image points are degenerate"), std::string::npos)
+        << e.what();
   }
-  EXPECT_THROW(fitHomography(square, {{0, 0}, {0, 0}, {10, 10}, {0, 10}}), Error);  // a repeated point
+  EXPECT_THROW(fitHomography(square, {{0, 0}, {0, 0}, {10, 10}, {0, 10}}),
+               Error);  // a repeated point
   // Five reference points on a line, and five that are a grid's corners and centre.
-  EXPECT_THROW(fitHomography({{0, 0}, {1, 1}, {2, 2}, {3, 3}, {4, 4}}, {{0, 0}, {1, 1}, {2, 2}, {3, 3}, {4, 4}}), Error);
+  EXPECT_THROW(fitHomography({{0, 0}, {1, 1}, {2, 2}, {3, 3}, {4, 4}},
+                             {{0, 0}, {1, 1}, {2, 2}, {3, 3}, {4, 4}}),
+               Error);
   const std::vector<Vec2> five = {{0, 0}, {2, 0}, {2, 2}, {0, 2}, {1, 1}};
   EXPECT_NO_THROW(fitHomography(five, five));
 }

@@ -21,15 +21,16 @@ constexpr EnumNames<Setup, 2> kSetupNames{"setup", {{{Setup::A, "A"}, {Setup::B,
 std::string toString(Setup s) { return kSetupNames.name(s); }
 Setup parseSetup(const std::string& s) { return kSetupNames.parse(s); }
 
-constexpr EnumNames<ResponseMethod, 3> kResponseNames{
-    "response", {{{ResponseMethod::Debevec, "debevec"}, {ResponseMethod::Robertson, "robertson"}, {ResponseMethod::Linear, "linear"}}}};
+constexpr EnumNames<ResponseMethod, 3> kResponseNames{"response",
+                                                      {{{ResponseMethod::Debevec, "debevec"},
+                                                        {ResponseMethod::Robertson, "robertson"},
+                                                        {ResponseMethod::Linear, "linear"}}}};
 std::string toString(ResponseMethod m) { return kResponseNames.name(m); }
 ResponseMethod parseResponseMethod(const std::string& s) { return kResponseNames.parse(s); }
 
 // ---- capture.json ----------------------------------------------------------------------------
 
 namespace {
-
 
 Vec2 pair2(const JsonNode& n) {
   if (n.size() != 2) n.error("must be [x, y]");
@@ -43,7 +44,8 @@ namespace {
 // The steps of readCapture, one section of capture.json each.
 
 LightFieldGeometry readGeometry(const JsonNode& g, const std::string& basis) {
-  g.onlyKeys({"views", "dualWidth", "spacing", "gap", "distance", "window", "resolution", "centre"});
+  g.onlyKeys(
+      {"views", "dualWidth", "spacing", "gap", "distance", "window", "resolution", "centre"});
   LightFieldGeometry G;
   const JsonNode views = g.at("views");
   if (views.size() != 2) views.error("must be [Nu, Nv]");
@@ -58,7 +60,8 @@ LightFieldGeometry readGeometry(const JsonNode& g, const std::string& basis) {
     if (v > 1000) n.error(fmt::format("{} is beyond the geometry's 1000 m", formatLength(v)));
     return v;
   };
-  G.du = G.dv = g.has("spacing") ? bounded(g.at("spacing")) : bounded(g.at("dualWidth")) / pair.dualWidthInSteps();
+  G.du = G.dv = g.has("spacing") ? bounded(g.at("spacing"))
+                                 : bounded(g.at("dualWidth")) / pair.dualWidthInSteps();
   G.zS = bounded(g.at("gap"));
   G.d = bounded(g.at("distance"));
   const JsonNode win = g.at("window");
@@ -94,7 +97,8 @@ void readScreenPoints(const JsonNode& cam, CaptureSpec& c) {
   const double Wm = c.geometry.W * c.geometry.ds, Hm = c.geometry.H * c.geometry.dt;
   if (cam.has("screenCorners")) {
     const JsonNode corners = cam.at("screenCorners");
-    if (corners.size() != 4) corners.error("must list 4 corners: bottom-left, bottom-right, top-right, top-left");
+    if (corners.size() != 4)
+      corners.error("must list 4 corners: bottom-left, bottom-right, top-right, top-left");
     const Vec2 sc[4] = {{0, 0}, {Wm, 0}, {Wm, Hm}, {0, Hm}};
     for (size_t i = 0; i < 4; ++i) {
       c.imagePoints.push_back(pair2(corners.item(i)));
@@ -121,8 +125,9 @@ struct ShotDefaults {
   double aperture = 0, iso = 0;
 };
 ShotDefaults readCamera(const JsonNode& cam, CaptureSpec& c) {
-  cam.onlyKeys({"response", "smoothness", "aperture", "iso", "gain", "blackLevel", "responseCurve", "saturation",
-                "underexposure", "intrinsics", "screenCorners", "referencePoints", "model", "note"});
+  cam.onlyKeys({"response", "smoothness", "aperture", "iso", "gain", "blackLevel", "responseCurve",
+                "saturation", "underexposure", "intrinsics", "screenCorners", "referencePoints",
+                "model", "note"});
   ShotDefaults d;
   {
     const JsonNode response = cam.at("response");
@@ -141,9 +146,11 @@ ShotDefaults readCamera(const JsonNode& cam, CaptureSpec& c) {
   if (cam.has("blackLevel")) {
     const JsonNode b = cam.at("blackLevel");
     c.blackLevel = b.number();
-    if (c.blackLevel < 0) b.error(fmt::format("must be >= 0 (the code of no light), got {}", c.blackLevel));
+    if (c.blackLevel < 0)
+      b.error(fmt::format("must be >= 0 (the code of no light), got {}", c.blackLevel));
     if (!linear && c.blackLevel >= 64)
-      b.error(fmt::format("{} is not an 8-bit black level (the code of no light, below 64)", c.blackLevel));
+      b.error(fmt::format("{} is not an 8-bit black level (the code of no light, below 64)",
+                          c.blackLevel));
   }
   if (cam.has("responseCurve")) {
     const JsonNode r = cam.at("responseCurve");
@@ -154,14 +161,18 @@ ShotDefaults readCamera(const JsonNode& cam, CaptureSpec& c) {
       r.error(fmt::format("{} does not exist", (c.dir / c.responseCurve).string()));
     std::error_code ec;
     if (fs::equivalent(c.dir / c.responseCurve, c.dir / "capture.json", ec))
-      r.error(fmt::format("\"{}\" is capture.json itself, not a response file (luxfield calibrate writes response.json)",
-                          c.responseCurve.string()));
+      r.error(
+          fmt::format("\"{}\" is capture.json itself, not a response file (luxfield calibrate "
+                      "writes response.json)",
+                      c.responseCurve.string()));
   }
   c.saturation = cam.has("saturation") ? cam.at("saturation").number() : (linear ? 0.98 : 252);
   // Underexposed: at or below this code; for 8 bits 3 codes above the black level by default.
-  c.underexposure = cam.has("underexposure") ? cam.at("underexposure").number() : (linear ? 0.0 : c.blackLevel + 3);
+  c.underexposure = cam.has("underexposure") ? cam.at("underexposure").number()
+                                             : (linear ? 0.0 : c.blackLevel + 3);
   if (!linear && c.underexposure >= c.saturation)
-    cam.error(fmt::format("underexposure {} is not below saturation {}", c.underexposure, c.saturation));
+    cam.error(
+        fmt::format("underexposure {} is not below saturation {}", c.underexposure, c.saturation));
   if (c.setup != Setup::B) {
     if (cam.has("intrinsics") || cam.has("screenCorners") || cam.has("referencePoints"))
       cam.error("intrinsics and screen points belong to Setup B");
@@ -189,19 +200,22 @@ void readScreen(const JsonNode& s, CaptureSpec& c) {
   c.screenSize = Vec2{sz.item(0).length(), sz.item(1).length()};
   const double Wm = c.geometry.W * c.geometry.ds, Hm = c.geometry.H * c.geometry.dt;
   if (Wm > c.screenSize->x * (1 + 1e-9) || Hm > c.screenSize->y * (1 + 1e-9))
-    sz.error(fmt::format("the window ({} x {}) does not fit on the screen ({} x {})", formatLength(Wm),
-                         formatLength(Hm), formatLength(c.screenSize->x), formatLength(c.screenSize->y)));
+    sz.error(fmt::format("the window ({} x {}) does not fit on the screen ({} x {})",
+                         formatLength(Wm), formatLength(Hm), formatLength(c.screenSize->x),
+                         formatLength(c.screenSize->y)));
 }
 
 // A file named in capture.json, relative to the folder, that must exist.
 fs::path existingFile(const JsonNode& n, const fs::path& dir) {
   const fs::path rel = n.string();
   if (rel.empty()) n.error("empty file name");
-  if (!fs::exists(dir / rel)) fail("{}: {}: image {} does not exist", n.file(), n.path(), (dir / rel).string());
+  if (!fs::exists(dir / rel))
+    fail("{}: {}: image {} does not exist", n.file(), n.path(), (dir / rel).string());
   return rel;
 }
 
-std::vector<CaptureDark> readDarkFrames(const JsonNode& d, const fs::path& dir, const ShotDefaults& defaults) {
+std::vector<CaptureDark> readDarkFrames(const JsonNode& d, const fs::path& dir,
+                                        const ShotDefaults& defaults) {
   std::vector<CaptureDark> darks;
   for (size_t i = 0; i < d.size(); ++i) {
     const JsonNode f = d.item(i);
@@ -214,7 +228,8 @@ std::vector<CaptureDark> readDarkFrames(const JsonNode& d, const fs::path& dir, 
   return darks;
 }
 
-CaptureExposure readExposure(const JsonNode& e, const CaptureSpec& c, const ShotDefaults& defaults) {
+CaptureExposure readExposure(const JsonNode& e, const CaptureSpec& c,
+                             const ShotDefaults& defaults) {
   e.onlyKeys({"file", "time", "aperture", "iso"});
   CaptureExposure x;
   x.file = existingFile(e.at("file"), c.dir);
@@ -224,8 +239,11 @@ CaptureExposure readExposure(const JsonNode& e, const CaptureSpec& c, const Shot
   if (!(x.aperture > 0)) e.error("aperture: missing (and no camera.aperture default)");
   if (!(x.iso > 0)) e.error("iso: missing (and no camera.iso default)");
   if (!c.darks.empty()) {
-    const bool found = std::any_of(c.darks.begin(), c.darks.end(), [&](const CaptureDark& d) { return d.matches(x); });
-    if (!found) e.error(fmt::format("no dark frame for time {} s at ISO {} (add one to darkFrames)", x.time, x.iso));
+    const bool found = std::any_of(c.darks.begin(), c.darks.end(),
+                                   [&](const CaptureDark& d) { return d.matches(x); });
+    if (!found)
+      e.error(fmt::format("no dark frame for time {} s at ISO {} (add one to darkFrames)", x.time,
+                          x.iso));
   }
   return x;
 }
@@ -236,7 +254,8 @@ std::vector<std::string> slidesOfView(bool dual) {
 }
 
 // Every shot, each view's slides exactly once, and the grid complete.
-std::vector<CaptureShot> readShots(const JsonNode& imgs, const CaptureSpec& c, const ShotDefaults& defaults) {
+std::vector<CaptureShot> readShots(const JsonNode& imgs, const CaptureSpec& c,
+                                   const ShotDefaults& defaults) {
   const bool dual = c.prefilter == Prefilter::Dual;
   std::vector<CaptureShot> shots;
   std::map<std::pair<int, int>, std::set<std::string>> seen;
@@ -250,23 +269,28 @@ std::vector<CaptureShot> readShots(const JsonNode& imgs, const CaptureSpec& c, c
     shot.n = v.item(1).integer(0, c.geometry.Nv - 1);
     shot.slide = s.at("slide").string();
     if (dual ? (shot.slide != "positive" && shot.slide != "negative") : shot.slide != "open")
-      s.at("slide").error(dual ? fmt::format("must be positive or negative for the dual prefilter, got \"{}\"", shot.slide)
-                               : fmt::format("must be open for the {} prefilter, got \"{}\"", toString(c.prefilter), shot.slide));
+      s.at("slide").error(
+          dual ? fmt::format("must be positive or negative for the dual prefilter, got \"{}\"",
+                             shot.slide)
+               : fmt::format("must be open for the {} prefilter, got \"{}\"", toString(c.prefilter),
+                             shot.slide));
     if (!seen[{shot.m, shot.n}].insert(shot.slide).second)
       s.error(fmt::format("view [{}, {}] has a second {} slide", shot.m, shot.n, shot.slide));
     const JsonNode ex = s.at("exposures");
     if (ex.size() < 1) ex.error("needs at least one exposure");
     if (c.response != ResponseMethod::Linear && ex.size() < 2)
-      ex.error(fmt::format("needs at least 2 bracketed exposures for the {} response", toString(c.response)));
-    for (size_t k = 0; k < ex.size(); ++k) shot.exposures.push_back(readExposure(ex.item(k), c, defaults));
+      ex.error(fmt::format("needs at least 2 bracketed exposures for the {} response",
+                           toString(c.response)));
+    for (size_t k = 0; k < ex.size(); ++k)
+      shot.exposures.push_back(readExposure(ex.item(k), c, defaults));
     shots.push_back(std::move(shot));
   }
   for (int n = 0; n < c.geometry.Nv; ++n)
     for (int m = 0; m < c.geometry.Nu; ++m)
       for (const std::string& want : slidesOfView(dual))
         if (!seen[{m, n}].count(want))
-          fail("{}: images: view [{}, {}] has no {} slide (the grid is {} x {})", imgs.file(), m, n, want, c.geometry.Nu,
-               c.geometry.Nv);
+          fail("{}: images: view [{}, {}] has no {} slide (the grid is {} x {})", imgs.file(), m, n,
+               want, c.geometry.Nu, c.geometry.Nv);
   return shots;
 }
 
@@ -275,31 +299,38 @@ std::vector<CaptureShot> readShots(const JsonNode& imgs, const CaptureSpec& c, c
 std::string repeatedExposure(const std::vector<CaptureExposure>& bracket) {
   std::vector<const CaptureExposure*> order;
   for (const CaptureExposure& e : bracket) order.push_back(&e);
-  std::sort(order.begin(), order.end(), [](auto* a, auto* b) { return a->relative() < b->relative(); });
+  std::sort(order.begin(), order.end(),
+            [](auto* a, auto* b) { return a->relative() < b->relative(); });
   for (size_t i = 1; i < order.size(); ++i)
     if (order[i]->relative() / order[i - 1]->relative() < 1.01)
-      return fmt::format("the same exposure twice ({} s at f/{} ISO {}, relative {:.6g}, and {} s at f/{} ISO {}): a bracket "
-                         "needs distinct exposures", order[i - 1]->time, order[i - 1]->aperture, order[i - 1]->iso,
-                         order[i]->relative(), order[i]->time, order[i]->aperture, order[i]->iso);
+      return fmt::format(
+          "the same exposure twice ({} s at f/{} ISO {}, relative {:.6g}, and {} s at f/{} ISO "
+          "{}): a bracket "
+          "needs distinct exposures",
+          order[i - 1]->time, order[i - 1]->aperture, order[i - 1]->iso, order[i]->relative(),
+          order[i]->time, order[i]->aperture, order[i]->iso);
   return "";
 }
 
 CaptureSpec readCapture(const fs::path& dir) {
   if (!fs::is_directory(dir)) fail("{}: not a capture folder (no such directory)", dir.string());
   const fs::path file = dir / "capture.json";
-  if (!fs::exists(file)) fail("{}: missing (every capture folder has one, docs/CAPTURE.md)", file.string());
+  if (!fs::exists(file))
+    fail("{}: missing (every capture folder has one, docs/CAPTURE.md)", file.string());
   const json j = parseJsonText(readTextFile(file), file.string());
   const std::string fname = file.string();
   const JsonNode root(j, fname);
-  root.onlyKeys({"format", "version", "setup", "basis", "prefilter", "geometry", "slides", "camera", "screen",
-                 "darkFrames", "images", "description", "simulated", "calibration"});
+  root.onlyKeys({"format", "version", "setup", "basis", "prefilter", "geometry", "slides", "camera",
+                 "screen", "darkFrames", "images", "description", "simulated", "calibration"});
   CaptureSpec c;
   c.dir = dir;
   c.raw = j;
-  if (root.at("format").string() != "luxfield-capture") root.at("format").error("must be \"luxfield-capture\"");
+  if (root.at("format").string() != "luxfield-capture")
+    root.at("format").error("must be \"luxfield-capture\"");
   if (root.at("version").integer(1, 1000) != 1) root.at("version").error("only version 1 is known");
   const std::string setup = root.at("setup").string();
-  if (setup != "A" && setup != "B") root.at("setup").error(fmt::format("must be \"A\" or \"B\", got \"{}\"", setup));
+  if (setup != "A" && setup != "B")
+    root.at("setup").error(fmt::format("must be \"A\" or \"B\", got \"{}\"", setup));
   c.setup = setup == "A" ? Setup::A : Setup::B;
   if (root.has("basis")) c.basis = root.at("basis").string();
   if (root.has("prefilter")) {
@@ -321,7 +352,9 @@ CaptureSpec readCapture(const fs::path& dir) {
     if (s.has("dualWidth")) c.slidesDualWidth = s.at("dualWidth").length();
     if (s.has("ideal")) c.idealSlides = s.at("ideal").boolean();
   } else if (c.prefilter == Prefilter::Dual) {
-    root.error("slides: missing (the dual prefilter needs the slides' scale factors from `luxfield filters`)");
+    root.error(
+        "slides: missing (the dual prefilter needs the slides' scale factors from `luxfield "
+        "filters`)");
   }
   const ShotDefaults defaults = readCamera(root.at("camera"), c);
   if (c.setup == Setup::B) readScreen(root.at("screen"), c);

@@ -9,22 +9,24 @@
 //                "gap": "20mm", "distance": "35mm" (S to the sensor / screen),
 //                "window": ["27.15mm", "18.1mm"], "resolution": [150, 100]},
 //   "slides": {"scalePositive": sP, "scaleNegative": sN,           (dual; from `luxfield filters`)
-//              "dpi": 1016, "dualWidth": "5.068mm"},              (the print they belong to; optional)
+//              "dpi": 1016, "dualWidth": "5.068mm"},              (the print they belong to;
+//              optional)
 //   "camera": {"response": "debevec" | "robertson" | "linear", "smoothness": 50,
 //              "aperture": 8, "iso": 100,                            (defaults for every shot)
 //              "gain": K,  (linear value per unit exposure per W/m^2 (A) or W/(m^2 sr) (B);
 //                           absent: the light field is in relative units)
 //              "blackLevel": 16,  (the code of no light; the linear value is 0 there)
 //              "responseCurve": "response.json",  (a curve to use instead of recovering one)
-//              "saturation": 252, "underexposure": 3,                 (codes, or raw values for linear)
-//              "intrinsics": {"focalLength": px, "principalPoint": [cx, cy], "k1": 0, "k2": 0},  (B)
-//              "screenCorners": [[x, y] x 4]  (window corners in the image: bottom-left,
+//              "saturation": 252, "underexposure": 3,                 (codes, or raw values for
+//              linear) "intrinsics": {"focalLength": px, "principalPoint": [cx, cy], "k1": 0, "k2":
+//              0},  (B) "screenCorners": [[x, y] x 4]  (window corners in the image: bottom-left,
 //                                              bottom-right, top-right, top-left as seen on M)
 //              or "referencePoints": [{"image": [x, y], "screen": ["0.1m", "0.2m"]}, ...]},  (B)
 //   "screen": {"albedo": 0.8, "size": ["1.2m", "1.2m"]},              (B; size optional)
 //   "darkFrames": [{"file": "dark/t0.01.png", "time": 0.01, "iso": 100}, ...],
 //   "images": [{"view": [m, n], "slide": "positive" | "negative" | "open",
-//               "exposures": [{"file": "...", "time": 0.01, "aperture": 8, "iso": 100}, ...]}, ...],
+//               "exposures": [{"file": "...", "time": 0.01, "aperture": 8, "iso": 100}, ...]},
+//               ...],
 //   "calibration": {...}  (written by `luxfield calibrate`: where the gain came from; not read)
 // }
 // Every problem is reported with the file (and JSON key) it is in; nothing is guessed.
@@ -71,7 +73,9 @@ struct CaptureDark {
   std::filesystem::path file;
   double time = 0, iso = 0;
   // Taken for this exposure: the same time (to 1e-6) and ISO.
-  bool matches(const CaptureExposure& x) const { return std::abs(time - x.time) <= 1e-6 * x.time && iso == x.iso; }
+  bool matches(const CaptureExposure& x) const {
+    return std::abs(time - x.time) <= 1e-6 * x.time && iso == x.iso;
+  }
 };
 
 struct CaptureSpec {
@@ -98,7 +102,8 @@ struct CaptureSpec {
   double saturation = 252, underexposure = 3;
   // Setup B.
   Intrinsics intrinsics;
-  std::vector<Vec2> imagePoints, screenPoints;  // screen: metres from the window's bottom-left corner
+  std::vector<Vec2> imagePoints,
+      screenPoints;  // screen: metres from the window's bottom-left corner
   double albedo = 0.8;
   std::optional<Vec2> screenSize;  // B: the screen's physical size (the window must fit on it)
   std::vector<CaptureDark> darks;

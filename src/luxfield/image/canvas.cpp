@@ -15,7 +15,8 @@ struct Canvas::Impl {
 };
 
 Canvas::Canvas(int width, int height, double background) : impl_(std::make_unique<Impl>()) {
-  if (width < 1 || height < 1 || width > kMaxImageSide || height > kMaxImageSide) fail("canvas size {}x{} is invalid", width, height);
+  if (width < 1 || height < 1 || width > kMaxImageSide || height > kMaxImageSide)
+    fail("canvas size {}x{} is invalid", width, height);
   impl_->width = width;
   impl_->height = height;
   impl_->surface = cairo_image_surface_create(CAIRO_FORMAT_A8, width, height);

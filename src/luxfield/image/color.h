@@ -30,11 +30,33 @@ struct Color {
   constexpr Color operator*(double s) const { return {r * s, g * s, b * s}; }
   constexpr Color operator/(double s) const { return {r / s, g / s, b / s}; }
   constexpr Color operator-() const { return {-r, -g, -b}; }
-  constexpr Color& operator+=(Color o) { r += o.r; g += o.g; b += o.b; return *this; }
-  constexpr Color& operator-=(Color o) { r -= o.r; g -= o.g; b -= o.b; return *this; }
-  constexpr Color& operator*=(Color o) { r *= o.r; g *= o.g; b *= o.b; return *this; }
-  constexpr Color& operator*=(double s) { r *= s; g *= s; b *= s; return *this; }
-  constexpr Color positivePart() const { return {std::max(r, 0.0), std::max(g, 0.0), std::max(b, 0.0)}; }
+  constexpr Color& operator+=(Color o) {
+    r += o.r;
+    g += o.g;
+    b += o.b;
+    return *this;
+  }
+  constexpr Color& operator-=(Color o) {
+    r -= o.r;
+    g -= o.g;
+    b -= o.b;
+    return *this;
+  }
+  constexpr Color& operator*=(Color o) {
+    r *= o.r;
+    g *= o.g;
+    b *= o.b;
+    return *this;
+  }
+  constexpr Color& operator*=(double s) {
+    r *= s;
+    g *= s;
+    b *= s;
+    return *this;
+  }
+  constexpr Color positivePart() const {
+    return {std::max(r, 0.0), std::max(g, 0.0), std::max(b, 0.0)};
+  }
   constexpr double max() const { return std::max({r, g, b}); }
   constexpr double mean() const { return (r + g + b) / 3; }
   constexpr double luminance() const { return luxfield::luminance(r, g, b); }
@@ -42,6 +64,8 @@ struct Color {
 };
 constexpr Color operator*(double s, Color c) { return c * s; }
 // As JSON: [r, g, b].
-inline void to_json(nlohmann::json& j, const Color& c) { j = nlohmann::json::array({c.r, c.g, c.b}); }
+inline void to_json(nlohmann::json& j, const Color& c) {
+  j = nlohmann::json::array({c.r, c.g, c.b});
+}
 
 }  // namespace luxfield

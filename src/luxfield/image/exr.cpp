@@ -29,8 +29,9 @@ void writeExr(const fs::path& path, const Image& image) {
     const size_t yStride = xStride * static_cast<size_t>(image.width());
     auto* base = const_cast<char*>(reinterpret_cast<const char*>(image.data().data()));
     for (int c = 0; c < image.channels(); ++c)
-      fb.insert(names[static_cast<size_t>(c)],
-                Imf::Slice(Imf::FLOAT, base + sizeof(float) * static_cast<size_t>(c), xStride, yStride));
+      fb.insert(
+          names[static_cast<size_t>(c)],
+          Imf::Slice(Imf::FLOAT, base + sizeof(float) * static_cast<size_t>(c), xStride, yStride));
     file.setFrameBuffer(fb);
     file.writePixels(image.height());
   } catch (const Error&) {
@@ -48,7 +49,8 @@ ImageHeader checkExrHeader(const fs::path& path) {
   const auto size = static_cast<long long>(fs::file_size(path, ec));
   if (ec) fail("{}: cannot read its size", path.string());
   unsigned char head[8];
-  if (!in.read(reinterpret_cast<char*>(head), 8) || head[0] != 0x76 || head[1] != 0x2f || head[2] != 0x31 || head[3] != 0x01)
+  if (!in.read(reinterpret_cast<char*>(head), 8) || head[0] != 0x76 || head[1] != 0x2f ||
+      head[2] != 0x31 || head[3] != 0x01)
     fail("{}: not an OpenEXR file", path.string());
   long long at = 8;
   ImageHeader header;
@@ -64,7 +66,9 @@ ImageHeader checkExrHeader(const fs::path& path) {
   };
   for (int count = 0;; ++count) {
     std::string attribute, type;
-    if (!name(attribute)) fail("{}: damaged EXR header (an attribute name runs past 255 bytes or the file)", path.string());
+    if (!name(attribute))
+      fail("{}: damaged EXR header (an attribute name runs past 255 bytes or the file)",
+           path.string());
     if (attribute.empty()) {  // the end of the (first part's) header
       if (header.width == 0) fail("{}: damaged EXR header: no dataWindow", path.string());
       return header;
@@ -77,18 +81,37 @@ ImageHeader checkExrHeader(const fs::path& path) {
       fail("{}: damaged EXR header at attribute '{}'", path.string(), attribute);
     at += 4;
     if (bytes < 0 || bytes > size - at)
-      fail("{}: damaged EXR header: attribute '{}' declares {} bytes, the file has {} left", path.string(), attribute, bytes,
-           size - at);
+      fail("{}: damaged EXR header: attribute '{}' declares {} bytes, the file has {} left",
+           path.string(), attribute, bytes, size - at);
     // OpenEXR reads fixed-size attribute types by their type, whatever size the header declares:
     // a lineOrder declared 9 bytes long made its reading part from ours (found by fuzzing).
-    static const std::map<std::string, int32_t> fixedSize = {
-        {"box2i", 16}, {"box2f", 16}, {"compression", 1}, {"lineOrder", 1}, {"envmap", 1}, {"int", 4},
-        {"float", 4}, {"double", 8}, {"v2i", 8}, {"v2f", 8}, {"v2d", 16}, {"v3i", 12}, {"v3f", 12}, {"v3d", 24},
-        {"m33f", 36}, {"m33d", 72}, {"m44f", 64}, {"m44d", 128}, {"rational", 8}, {"timecode", 8}, {"keycode", 28},
-        {"tiledesc", 9}, {"chromaticities", 32}, {"deepImageState", 1}};
+    static const std::map<std::string, int32_t> fixedSize = {{"box2i", 16},
+                                                             {"box2f", 16},
+                                                             {"compression", 1},
+                                                             {"lineOrder", 1},
+                                                             {"envmap", 1},
+                                                             {"int", 4},
+                                                             {"float", 4},
+                                                             {"double", 8},
+                                                             {"v2i", 8},
+                                                             {"v2f", 8},
+                                                             {"v2d", 16},
+                                                             {"v3i", 12},
+                                                             {"v3f", 12},
+                                                             {"v3d", 24},
+                                                             {"m33f", 36},
+                                                             {"m33d", 72},
+                                                             {"m44f", 64},
+                                                             {"m44d", 128},
+                                                             {"rational", 8},
+                                                             {"timecode", 8},
+                                                             {"keycode", 28},
+                                                             {"tiledesc", 9},
+                                                             {"chromaticities", 32},
+                                                             {"deepImageState", 1}};
     if (const auto it = fixedSize.find(type); it != fixedSize.end() && bytes != it->second)
-      fail("{}: damaged EXR header: attribute '{}' of type {} declares {} bytes, the type has {}", path.string(), attribute,
-           type, bytes, it->second);
+      fail("{}: damaged EXR header: attribute '{}' of type {} declares {} bytes, the type has {}",
+           path.string(), attribute, type, bytes, it->second);
     if (type == "chlist") {
       // OpenEXR reads a channel list up to its terminating empty name whatever its declared
       // size: it must end exactly there, or the two readings of the header part ways.
@@ -105,11 +128,14 @@ ImageHeader checkExrHeader(const fs::path& path) {
         }
         p = end + 1 + 16;  // pixel type, pLinear + 3 reserved, x and y sampling
       }
-      if (!ok) fail("{}: damaged EXR header: the channel list does not end where its size says", path.string());
+      if (!ok)
+        fail("{}: damaged EXR header: the channel list does not end where its size says",
+             path.string());
     } else if (attribute == "dataWindow" && type == "box2i" && bytes == 16) {
       int32_t box[4];
       in.read(reinterpret_cast<char*>(box), 16);
-      const long long w = static_cast<long long>(box[2]) - box[0] + 1, h = static_cast<long long>(box[3]) - box[1] + 1;
+      const long long w = static_cast<long long>(box[2]) - box[0] + 1,
+                      h = static_cast<long long>(box[3]) - box[1] + 1;
       checkImageSize(path, w, h);
       checkDeclaredPixels(path, w, h);
       header = {static_cast<int>(w), static_cast<int>(h)};
@@ -125,7 +151,8 @@ namespace detail {
 ImageHeader readExrHeader(const fs::path& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
-    fail("{}: {}", path.string(), fs::exists(path, ec) ? "not a regular file (a folder or a device)" : "no such file");
+    fail("{}: {}", path.string(),
+         fs::exists(path, ec) ? "not a regular file (a folder or a device)" : "no such file");
   return checkExrHeader(path);  // the data window, checked, without opening the file twice
 }
 }  // namespace detail
@@ -133,7 +160,8 @@ ImageHeader readExrHeader(const fs::path& path) {
 Image readExr(const fs::path& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
-    fail("{}: {}", path.string(), fs::exists(path, ec) ? "not a regular file (a folder or a device)" : "no such file");
+    fail("{}: {}", path.string(),
+         fs::exists(path, ec) ? "not a regular file (a folder or a device)" : "no such file");
   checkExrHeader(path);  // the data window's size is checked there
   try {
     Imf::InputFile file(path.c_str());
@@ -145,7 +173,8 @@ Image readExr(const fs::path& path) {
     for (auto it = file.header().channels().begin(); it != file.header().channels().end(); ++it)
       names.emplace_back(it.name());
     if (names.empty()) fail("{}: EXR has no channels", path.string());
-    static const std::map<std::string, int> order = {{"R", 0}, {"G", 1}, {"B", 2}, {"Y", 0}, {"A", 3}};
+    static const std::map<std::string, int> order = {
+        {"R", 0}, {"G", 1}, {"B", 2}, {"Y", 0}, {"A", 3}};
     std::stable_sort(names.begin(), names.end(), [](const std::string& a, const std::string& b) {
       const auto ia = order.find(a), ib = order.find(b);
       const int ra = ia == order.end() ? 4 : ia->second, rb = ib == order.end() ? 4 : ib->second;

@@ -10,10 +10,14 @@ namespace luxfield {
 
 std::vector<std::string> defaultChannelNames(int channels) {
   switch (channels) {
-    case 1: return {"Y"};
-    case 2: return {"Y", "A"};
-    case 3: return {"R", "G", "B"};
-    case 4: return {"R", "G", "B", "A"};
+    case 1:
+      return {"Y"};
+    case 2:
+      return {"Y", "A"};
+    case 3:
+      return {"R", "G", "B"};
+    case 4:
+      return {"R", "G", "B", "A"};
     default: {
       std::vector<std::string> n;
       for (int c = 0; c < channels; ++c) n.push_back(fmt::format("C{}", c));
@@ -63,7 +67,8 @@ double linearToSrgb(double v) {
 Image luminanceImage(const Image& img) {
   Image y(img.width(), img.height(), 1);
   for (int r = 0; r < img.height(); ++r)
-    for (int c = 0; c < img.width(); ++c) y.at(c, r, 0) = static_cast<float>(luminanceOf(img.pixel(c, r), img.channels()));
+    for (int c = 0; c < img.width(); ++c)
+      y.at(c, r, 0) = static_cast<float>(luminanceOf(img.pixel(c, r), img.channels()));
   return y;
 }
 
@@ -77,7 +82,8 @@ Image median5x5(const Image& src) {
       for (int c = 0; c < src.channels(); ++c) {
         int k = 0;
         for (int dy = -2; dy <= 2; ++dy)
-          for (int dx = -2; dx <= 2; ++dx) window[k++] = src.at(std::clamp(x + dx, 0, W - 1), std::clamp(y + dy, 0, H - 1), c);
+          for (int dx = -2; dx <= 2; ++dx)
+            window[k++] = src.at(std::clamp(x + dx, 0, W - 1), std::clamp(y + dy, 0, H - 1), c);
         std::nth_element(window, window + 12, window + 25);
         out.at(x, y, c) = window[12];
       }
@@ -90,7 +96,9 @@ Image sideBySide(const std::vector<Image>& images, int gap, float background, do
   const int h = images.front().height(), c = images.front().channels();
   int w = -gap;
   for (const Image& img : images) {
-    if (img.height() != h || img.channels() != c) fail("side by side: images of {} rows and {} channels, got {} and {}", h, c, img.height(), img.channels());
+    if (img.height() != h || img.channels() != c)
+      fail("side by side: images of {} rows and {} channels, got {} and {}", h, c, img.height(),
+           img.channels());
     w += img.width() + gap;
   }
   Image row(w, h, c, background);
@@ -98,7 +106,8 @@ Image sideBySide(const std::vector<Image>& images, int gap, float background, do
   for (const Image& img : images) {
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < img.width(); ++x)
-        for (int k = 0; k < c; ++k) row.at(x0 + x, y, k) = static_cast<float>(scale * img.at(x, y, k));
+        for (int k = 0; k < c; ++k)
+          row.at(x0 + x, y, k) = static_cast<float>(scale * img.at(x, y, k));
     x0 += img.width() + gap;
   }
   return row;

@@ -53,9 +53,13 @@ std::vector<std::string> defaultChannelNames(int channels);
 // The luminance Y of linear Rec. 709 / sRGB primaries (ITU-R BT.709), the one place its weights
 // are written: every relative RMSE "of the luminance", the photometric exports' lumens and the
 // tone mapping use it.
-constexpr double luminance(double r, double g, double b) { return 0.2126 * r + 0.7152 * g + 0.0722 * b; }
+constexpr double luminance(double r, double g, double b) {
+  return 0.2126 * r + 0.7152 * g + 0.0722 * b;
+}
 // Y of one pixel of `channels` channels: RGB (the first three), or the only channel itself.
-inline double luminanceOf(const float* p, int channels) { return channels >= 3 ? luminance(p[0], p[1], p[2]) : p[0]; }
+inline double luminanceOf(const float* p, int channels) {
+  return channels >= 3 ? luminance(p[0], p[1], p[2]) : p[0];
+}
 // Y of an RGB image as a one-channel image (an image of fewer channels: its first channel).
 Image luminanceImage(const Image& img);
 
@@ -66,7 +70,8 @@ Image median5x5(const Image& src);
 // Pictures for people: images side by side, `gap` pixels apart on a background of `background`,
 // each multiplied by `scale` (one tone scale for a row of comparisons); all of one height and
 // channel count.
-Image sideBySide(const std::vector<Image>& images, int gap, float background = 1.0f, double scale = 1.0);
+Image sideBySide(const std::vector<Image>& images, int gap, float background = 1.0f,
+                 double scale = 1.0);
 // Every pixel repeated factor x factor times (nearest neighbour): coarse comparisons shown large.
 Image enlargeNearest(const Image& img, int factor);
 

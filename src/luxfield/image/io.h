@@ -1,6 +1,7 @@
 // Image files: OpenEXR (float32, any channels), PNG (8 or 16 bit, grey/grey+alpha/RGB/RGBA,
-// with the pHYs resolution chunk), TIFF (8/16-bit, float) and PFM (float32 grey or RGB). Every write is atomic.
-// Every read validates sizes against the file and reports problems with the file name.
+// with the pHYs resolution chunk), TIFF (8/16-bit, float) and PFM (float32 grey or RGB). Every
+// write is atomic. Every read validates sizes against the file and reports problems with the file
+// name.
 #pragma once
 
 #include <filesystem>
@@ -53,7 +54,8 @@ ImageHeader readExrHeader(const std::filesystem::path& path);
 void writeExr(const std::filesystem::path& path, const Image& image);
 Image readExr(const std::filesystem::path& path);
 
-void writePng(const std::filesystem::path& path, const Image& image, const PngWriteOptions& opt = {});
+void writePng(const std::filesystem::path& path, const Image& image,
+              const PngWriteOptions& opt = {});
 // Values are scaled to [0,1] (value / (2^bitDepth - 1)); no transfer function is undone.
 Image readPng(const std::filesystem::path& path, PngInfo* info = nullptr);
 
@@ -63,7 +65,8 @@ struct TiffInfo {
   bool isFloat = false;
 };
 Image readTiff(const std::filesystem::path& path, TiffInfo* info = nullptr);
-void writeTiff(const std::filesystem::path& path, const Image& image, int bitDepth = 16);  // 8, 16, 32 (float)
+void writeTiff(const std::filesystem::path& path, const Image& image,
+               int bitDepth = 16);  // 8, 16, 32 (float)
 
 void writePfm(const std::filesystem::path& path, const Image& image);
 Image readPfm(const std::filesystem::path& path);

@@ -85,7 +85,8 @@ TEST_F(ImageIo, TiffRoundTripFor8And16BitAndFloat) {
       EXPECT_EQ(info.bitDepth, bits);
       EXPECT_EQ(info.isFloat, bits == 32);
       const double tol = bits == 32 ? 0 : 0.5 / ((1 << bits) - 1) + 1e-7;
-      for (size_t i = 0; i < img.data().size(); ++i) ASSERT_NEAR(back.data()[i], img.data()[i], tol);
+      for (size_t i = 0; i < img.data().size(); ++i)
+        ASSERT_NEAR(back.data()[i], img.data()[i], tol);
     }
   // The same through readImage, and a damaged file names itself.
   writeTiff(dir / "a.tiff", randomImage(8, 8, 3, 0, 1, 3), 16);
@@ -152,7 +153,8 @@ TEST_F(ImageIo, CorruptOrMissingFilesFailWithTheirName) {
 // The header's size is known and checked before anything is decoded (a 2.6 MB PNG that
 // declared 30000 x 30000 pixels was decoded in full, 15-20 s, then bad_alloc).
 TEST_F(ImageIo, HeadersAreReadAloneAndHugeImagesRefusedBeforeDecoding) {
-  for (const char* name : {"h.png", "h.exr", "h.pfm"}) writeImage(dir / name, randomImage(13, 7, 3, 0, 1, 2));
+  for (const char* name : {"h.png", "h.exr", "h.pfm"})
+    writeImage(dir / name, randomImage(13, 7, 3, 0, 1, 2));
   writeTiff(dir / "h.tif", randomImage(13, 7, 3, 0, 1, 2), 16);
   for (const char* name : {"h.png", "h.exr", "h.pfm", "h.tif"}) {
     const ImageHeader h = readImageHeader(dir / name);
@@ -166,7 +168,8 @@ TEST_F(ImageIo, HeadersAreReadAloneAndHugeImagesRefusedBeforeDecoding) {
     png.assign(std::istreambuf_iterator<char>(in), {});
   }
   auto be32 = [&](size_t at, uint32_t v) {
-    for (int i = 0; i < 4; ++i) png[at + static_cast<size_t>(i)] = static_cast<char>((v >> (24 - 8 * i)) & 0xff);
+    for (int i = 0; i < 4; ++i)
+      png[at + static_cast<size_t>(i)] = static_cast<char>((v >> (24 - 8 * i)) & 0xff);
   };
   be32(16, 30000);
   be32(20, 30000);
@@ -176,8 +179,10 @@ TEST_F(ImageIo, HeadersAreReadAloneAndHugeImagesRefusedBeforeDecoding) {
     for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
   }
   be32(29, ~crc);
-  std::ofstream(dir / "huge.png", std::ios::binary).write(png.data(), static_cast<std::streamsize>(png.size()));
-  for (auto read : {+[](const fs::path& p) { (void)readImageHeader(p); }, +[](const fs::path& p) { (void)readPng(p); }}) {
+  std::ofstream(dir / "huge.png", std::ios::binary)
+      .write(png.data(), static_cast<std::streamsize>(png.size()));
+  for (auto read : {+[](const fs::path& p) { (void)readImageHeader(p); },
+                    +[](const fs::path& p) { (void)readPng(p); }}) {
     try {
       read(dir / "huge.png");
       ADD_FAILURE() << "no error";
@@ -196,7 +201,8 @@ TEST_F(ImageIo, HeadersAreReadAloneAndHugeImagesRefusedBeforeDecoding) {
     for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
   }
   be32(29, ~crc);
-  std::ofstream(dir / "big.png", std::ios::binary).write(png.data(), static_cast<std::streamsize>(png.size()));
+  std::ofstream(dir / "big.png", std::ios::binary)
+      .write(png.data(), static_cast<std::streamsize>(png.size()));
   try {
     (void)readPng(dir / "big.png");
     ADD_FAILURE() << "no error";
@@ -217,7 +223,8 @@ TEST_F(ImageIo, FuzzFoundExrHeadersAreRefusedAtOnce) {
     const auto start = std::chrono::steady_clock::now();
     EXPECT_THROW((void)readExr(file), Error) << name;
     EXPECT_THROW((void)readImageHeader(file), Error) << name;
-    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0) << name;
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0)
+        << name;
   }
 }
 

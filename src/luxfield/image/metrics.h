@@ -48,12 +48,13 @@ double luminanceShareOutside(const Image& img, const PixelBox& box);
 // |a - b| / ((a + b) / 2) over the regions holding at least `litShare` of the brightest region's
 // light (dark regions have no light to be wrong about).
 struct RegionNoise {
-  int regions = 0;      // lit regions counted
-  double median = 0;    // of their relative differences
+  int regions = 0;    // lit regions counted
+  double median = 0;  // of their relative differences
   double worst = 0;
   int worstColumn = -1, worstRow = -1;
 };
-RegionNoise regionNoise(const Image& a, const Image& b, int cols = 16, int rows = 9, double litShare = 0.05);
+RegionNoise regionNoise(const Image& a, const Image& b, int cols = 16, int rows = 9,
+                        double litShare = 0.05);
 
 // Per region (cols x rows, row-major from the top), the mean luminance of an image.
 std::vector<double> regionMeans(const Image& img, int cols, int rows);

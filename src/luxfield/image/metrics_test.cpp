@@ -51,7 +51,7 @@ TEST(ImageMetrics, Median5x5RemovesAnOutlierAndKeepsAnEdge) {
   Image img(9, 9, 1);
   for (int y = 0; y < 9; ++y)
     for (int x = 5; x < 9; ++x) img.at(x, y) = 1;  // an edge between columns 4 and 5
-  img.at(2, 4) = 100;                                // a hot pixel
+  img.at(2, 4) = 100;                              // a hot pixel
   const Image m = median5x5(img);
   EXPECT_EQ(m.at(2, 4), 0);
   EXPECT_EQ(m.at(4, 4), 0);
@@ -112,7 +112,8 @@ TEST(RegionNoise, ComparesTheLitRegionsMeansAndNamesTheWorst) {
 // The renders' tone curve: the ACES fit, exposure from the lit pixels, the PNG only.
 TEST(ToneCurve, FilmicKeepsHighlightsAndExposesTheLitPixels) {
   EXPECT_EQ(filmicCurve(0), 0);
-  EXPECT_NEAR(filmicCurve(0.18), 0.18 * (2.51 * 0.18 + 0.03) / (0.18 * (2.43 * 0.18 + 0.59) + 0.14), 1e-12);
+  EXPECT_NEAR(filmicCurve(0.18), 0.18 * (2.51 * 0.18 + 0.03) / (0.18 * (2.43 * 0.18 + 0.59) + 0.14),
+              1e-12);
   // Monotone, with a shoulder: 10 x mid grey is still below white, and highlights stay apart.
   double last = 0;
   for (double x = 0.01; x < 7; x *= 1.2) {  // white from x = 7.24 (40 x mid grey) on
@@ -152,7 +153,6 @@ TEST(ImageMetrics, ErrorMapRunsFromBlackToWhite) {
   EXPECT_FLOAT_EQ(m.at(1, 0, 1), 0.1f);
   for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(m.at(2, 0, c), 1.0f);
 }
-
 
 TEST(ImageCompose, SideBySideScalesEachAndLeavesTheGap) {
   Image a(2, 2, 3, 1.0f), b(3, 2, 3, 2.0f);

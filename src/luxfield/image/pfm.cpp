@@ -48,7 +48,8 @@ Image readPfm(const fs::path& path) {
   header.get();  // the single whitespace byte after the scale
   const auto offset = static_cast<size_t>(header.tellg());
   const int channels = magic == "PF" ? 3 : 1;
-  const size_t expected = static_cast<size_t>(w) * static_cast<size_t>(h) * static_cast<size_t>(channels) * 4;
+  const size_t expected =
+      static_cast<size_t>(w) * static_cast<size_t>(h) * static_cast<size_t>(channels) * 4;
   if (bytes.size() - offset != expected)
     fail("{}: PFM data is {} bytes, header says {}x{}x{} floats ({} bytes)", path.string(),
          bytes.size() - offset, w, h, channels, expected);
@@ -79,19 +80,23 @@ void writeImage(const fs::path& path, const Image& image) {
 
 void checkImageSize(const fs::path& path, long long width, long long height) {
   if (width < 1 || height < 1 || width > (1 << 20) || height > (1 << 20) ||
-      static_cast<unsigned long long>(width) * static_cast<unsigned long long>(height) > kMaxImagePixels)
-    fail("{}: {}x{} pixels: not an image luxfield decodes (at most {} pixels, 2^28)", path.string(), width, height,
-         kMaxImagePixels);
+      static_cast<unsigned long long>(width) * static_cast<unsigned long long>(height) >
+          kMaxImagePixels)
+    fail("{}: {}x{} pixels: not an image luxfield decodes (at most {} pixels, 2^28)", path.string(),
+         width, height, kMaxImagePixels);
 }
 
 void checkDeclaredPixels(const fs::path& path, long long width, long long height) {
   std::error_code ec;
   const auto bytes = fs::file_size(path, ec);
   if (ec) fail("{}: cannot read its size ({})", path.string(), ec.message());
-  const unsigned long long pixels = static_cast<unsigned long long>(width) * static_cast<unsigned long long>(height);
+  const unsigned long long pixels =
+      static_cast<unsigned long long>(width) * static_cast<unsigned long long>(height);
   if (pixels > 2048ull * bytes + (1ull << 16))
-    fail("{}: the header declares {}x{} pixels, more than a file of {} bytes can hold: the file is damaged", path.string(),
-         width, height, bytes);
+    fail(
+        "{}: the header declares {}x{} pixels, more than a file of {} bytes can hold: the file is "
+        "damaged",
+        path.string(), width, height, bytes);
 }
 
 ImageHeader readImageHeader(const fs::path& path) {
@@ -102,18 +107,23 @@ ImageHeader readImageHeader(const fs::path& path) {
   const size_t n = static_cast<size_t>(in.gcount());
   const auto* u = reinterpret_cast<const unsigned char*>(head);
   auto be32 = [&](size_t at) {
-    return (uint32_t{u[at]} << 24) | (uint32_t{u[at + 1]} << 16) | (uint32_t{u[at + 2]} << 8) | uint32_t{u[at + 3]};
+    return (uint32_t{u[at]} << 24) | (uint32_t{u[at + 1]} << 16) | (uint32_t{u[at + 2]} << 8) |
+           uint32_t{u[at + 3]};
   };
   static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (n >= 8 && std::memcmp(u, kPng, 8) == 0) {  // the IHDR chunk comes first: length, "IHDR", width, height
-    if (n < 24 || std::memcmp(head + 12, "IHDR", 4) != 0) fail("{}: corrupt PNG: no IHDR chunk", path.string());
+  if (n >= 8 &&
+      std::memcmp(u, kPng, 8) == 0) {  // the IHDR chunk comes first: length, "IHDR", width, height
+    if (n < 24 || std::memcmp(head + 12, "IHDR", 4) != 0)
+      fail("{}: corrupt PNG: no IHDR chunk", path.string());
     const long long w = be32(16), h = be32(20);
     checkImageSize(path, w, h);
     checkDeclaredPixels(path, w, h);
     return {static_cast<int>(w), static_cast<int>(h)};
   }
-  if (n >= 4 && (std::memcmp(head, "II*\0", 4) == 0 || std::memcmp(head, "MM\0*", 4) == 0)) return detail::readTiffHeader(path);
-  if (n >= 4 && u[0] == 0x76 && u[1] == 0x2f && u[2] == 0x31 && u[3] == 0x01) return detail::readExrHeader(path);
+  if (n >= 4 && (std::memcmp(head, "II*\0", 4) == 0 || std::memcmp(head, "MM\0*", 4) == 0))
+    return detail::readTiffHeader(path);
+  if (n >= 4 && u[0] == 0x76 && u[1] == 0x2f && u[2] == 0x31 && u[3] == 0x01)
+    return detail::readExrHeader(path);
   if (n >= 2 && head[0] == 'P' && (head[1] == 'F' || head[1] == 'f')) {
     std::istringstream header(std::string(head, n));
     std::string magic;

@@ -55,14 +55,24 @@ void draw(cairo_t* cr, const Plot& p) {
   for (const auto& s : p.series)
     for (size_t i = 0; i < s.x.size(); ++i) {
       if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
-      x0 = std::min(x0, s.x[i]); x1 = std::max(x1, s.x[i]);
-      y0 = std::min(y0, s.y[i]); y1 = std::max(y1, s.y[i]);
+      x0 = std::min(x0, s.x[i]);
+      x1 = std::max(x1, s.x[i]);
+      y0 = std::min(y0, s.y[i]);
+      y1 = std::max(y1, s.y[i]);
     }
-  if (!(x1 > x0)) { x0 = 0; x1 = 1; }
-  if (!(y1 > y0)) { y0 -= 0.5; y1 += 0.5; }
+  if (!(x1 > x0)) {
+    x0 = 0;
+    x1 = 1;
+  }
+  if (!(y1 > y0)) {
+    y0 -= 0.5;
+    y1 += 0.5;
+  }
   const double padY = 0.06 * (y1 - y0);
-  x0 = p.xMin.value_or(x0); x1 = p.xMax.value_or(x1);
-  y0 = p.yMin.value_or(y0 - padY); y1 = p.yMax.value_or(y1 + padY);
+  x0 = p.xMin.value_or(x0);
+  x1 = p.xMax.value_or(x1);
+  y0 = p.yMin.value_or(y0 - padY);
+  y1 = p.yMax.value_or(y1 + padY);
 
   const double left = 78, right = W - 24, top = p.title.empty() ? 20 : 48, bottom = H - 62;
   auto X = [&](double x) { return left + (x - x0) / (x1 - x0) * (right - left); };
@@ -74,21 +84,31 @@ void draw(cairo_t* cr, const Plot& p) {
   const double sx = niceStep(x1 - x0, 8), sy = niceStep(y1 - y0, 6);
   for (double v = std::ceil(x0 / sx) * sx; v <= x1 + 1e-9 * sx; v += sx) {
     setRgb(cr, 0xe6e6e6);
-    cairo_move_to(cr, X(v), top); cairo_line_to(cr, X(v), bottom); cairo_stroke(cr);
+    cairo_move_to(cr, X(v), top);
+    cairo_line_to(cr, X(v), bottom);
+    cairo_stroke(cr);
     setRgb(cr, 0x333333);
-    cairo_move_to(cr, X(v), bottom); cairo_line_to(cr, X(v), bottom + 5); cairo_stroke(cr);
+    cairo_move_to(cr, X(v), bottom);
+    cairo_line_to(cr, X(v), bottom + 5);
+    cairo_stroke(cr);
     drawText(cr, tickLabel(v, sx), X(v), bottom + 9, 0.5, 0);
   }
   for (double v = std::ceil(y0 / sy) * sy; v <= y1 + 1e-9 * sy; v += sy) {
     setRgb(cr, 0xe6e6e6);
-    cairo_move_to(cr, left, Y(v)); cairo_line_to(cr, right, Y(v)); cairo_stroke(cr);
+    cairo_move_to(cr, left, Y(v));
+    cairo_line_to(cr, right, Y(v));
+    cairo_stroke(cr);
     setRgb(cr, 0x333333);
-    cairo_move_to(cr, left - 5, Y(v)); cairo_line_to(cr, left, Y(v)); cairo_stroke(cr);
+    cairo_move_to(cr, left - 5, Y(v));
+    cairo_line_to(cr, left, Y(v));
+    cairo_stroke(cr);
     drawText(cr, tickLabel(v, sy), left - 9, Y(v), 1, 0.5);
   }
   if (p.zeroLine && y0 < 0 && y1 > 0) {
     setRgb(cr, 0x888888);
-    cairo_move_to(cr, left, Y(0)); cairo_line_to(cr, right, Y(0)); cairo_stroke(cr);
+    cairo_move_to(cr, left, Y(0));
+    cairo_line_to(cr, right, Y(0));
+    cairo_stroke(cr);
   }
   setRgb(cr, 0x333333);
   cairo_rectangle(cr, left, top, right - left, bottom - top);
@@ -115,9 +135,14 @@ void draw(cairo_t* cr, const Plot& p) {
     cairo_set_dash(cr, dash, s.dashed ? 2 : 0, 0);
     bool pen = false;
     for (size_t i = 0; i < s.x.size(); ++i) {
-      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) { pen = false; continue; }
-      if (pen) cairo_line_to(cr, X(s.x[i]), Y(s.y[i]));
-      else cairo_move_to(cr, X(s.x[i]), Y(s.y[i]));
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
+        pen = false;
+        continue;
+      }
+      if (pen)
+        cairo_line_to(cr, X(s.x[i]), Y(s.y[i]));
+      else
+        cairo_move_to(cr, X(s.x[i]), Y(s.y[i]));
       pen = true;
     }
     cairo_stroke(cr);
@@ -140,7 +165,9 @@ void draw(cairo_t* cr, const Plot& p) {
     cairo_set_line_width(cr, s.lineWidth);
     const double dash[] = {7, 5};
     cairo_set_dash(cr, dash, s.dashed ? 2 : 0, 0);
-    cairo_move_to(cr, lx, ly); cairo_line_to(cr, lx + 30, ly); cairo_stroke(cr);
+    cairo_move_to(cr, lx, ly);
+    cairo_line_to(cr, lx + 30, ly);
+    cairo_stroke(cr);
     cairo_set_dash(cr, dash, 0, 0);
     setRgb(cr, 0x222222);
     drawText(cr, s.label, lx + 38, ly, 0, 0.5);

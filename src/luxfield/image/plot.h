@@ -21,7 +21,7 @@ struct PlotSeries {
 struct Plot {
   std::string title, xLabel, yLabel;
   std::vector<PlotSeries> series;
-  int width = 800, height = 500;  // pixels (PNG) or points (SVG)
+  int width = 800, height = 500;                 // pixels (PNG) or points (SVG)
   std::optional<double> xMin, xMax, yMin, yMax;  // default: the data's range, padded
   bool zeroLine = true;                          // draw y = 0 when it is in range
 };

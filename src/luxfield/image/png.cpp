@@ -2,8 +2,8 @@
 // changes after setjmp (their buffers live in the caller), and the error branch then throws.
 #include <png.h>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
@@ -42,7 +42,8 @@ void writePng(const fs::path& path, const Image& image, const PngWriteOptions& o
   if (opt.bitDepth != 8 && opt.bitDepth != 16)
     fail("{}: PNG bit depth must be 8 or 16, got {}", path.string(), opt.bitDepth);
   if (image.empty()) fail("{}: refusing to write an empty image", path.string());
-  if (image.channels() > 4) fail("{}: PNG holds at most 4 channels, image has {}", path.string(), image.channels());
+  if (image.channels() > 4)
+    fail("{}: PNG holds at most 4 channels, image has {}", path.string(), image.channels());
   AtomicOutput out(path);
 
   // Quantize first (no libpng state yet).
@@ -71,7 +72,8 @@ void writePng(const fs::path& path, const Image& image, const PngWriteOptions& o
       }
   std::vector<png_bytep> rows(static_cast<size_t>(h));
   const size_t rowBytes = static_cast<size_t>(w) * static_cast<size_t>(nc * bytesPerSample);
-  for (int y = 0; y < h; ++y) rows[static_cast<size_t>(y)] = bytes.data() + rowBytes * static_cast<size_t>(y);
+  for (int y = 0; y < h; ++y)
+    rows[static_cast<size_t>(y)] = bytes.data() + rowBytes * static_cast<size_t>(y);
 
   std::unique_ptr<FILE, FileCloser> file(std::fopen(out.tempPath().c_str(), "wb"));
   if (!file) fail("{}: cannot open for writing ({})", path.string(), std::strerror(errno));
@@ -102,7 +104,8 @@ void writePng(const fs::path& path, const Image& image, const PngWriteOptions& o
   png_write_image(png, rows.data());
   png_write_end(png, info);
   png_destroy_write_struct(&png, &info);
-  if (std::fflush(file.get()) != 0) fail("{}: write failed ({})", path.string(), std::strerror(errno));
+  if (std::fflush(file.get()) != 0)
+    fail("{}: write failed ({})", path.string(), std::strerror(errno));
   file.reset();
   out.commit();
 }
@@ -137,9 +140,12 @@ bool readPngRaw(FILE* file, PngReadBuffers& buf, PngErrorState& state) {
   png_read_info(png, info);
   buf.width = png_get_image_width(png, info);
   buf.height = png_get_image_height(png, info);
-  if (static_cast<uint64_t>(buf.width) * buf.height > kMaxImagePixels) {  // before anything is allocated or decoded
-    std::snprintf(state.message, sizeof(state.message), "%ux%u pixels, more than the %zu pixels luxfield decodes",
-                  static_cast<unsigned>(buf.width), static_cast<unsigned>(buf.height), kMaxImagePixels);
+  if (static_cast<uint64_t>(buf.width) * buf.height >
+      kMaxImagePixels) {  // before anything is allocated or decoded
+    std::snprintf(state.message, sizeof(state.message),
+                  "%ux%u pixels, more than the %zu pixels luxfield decodes",
+                  static_cast<unsigned>(buf.width), static_cast<unsigned>(buf.height),
+                  kMaxImagePixels);
     png_destroy_read_struct(&png, &info, nullptr);
     return false;
   }
@@ -182,7 +188,8 @@ Image readPng(const fs::path& path, PngInfo* infoOut) {
   (void)readImageHeader(path);  // the size, checked before libpng allocates or decodes anything
   PngErrorState state;
   PngReadBuffers buf;
-  if (!readPngRaw(file.get(), buf, state)) fail("{}: corrupt PNG: {}", path.string(), state.message);
+  if (!readPngRaw(file.get(), buf, state))
+    fail("{}: corrupt PNG: {}", path.string(), state.message);
   if (buf.channels < 1 || buf.channels > 4) fail("{}: unsupported PNG layout", path.string());
 
   Image image(static_cast<int>(buf.width), static_cast<int>(buf.height), buf.channels);

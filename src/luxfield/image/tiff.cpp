@@ -34,7 +34,8 @@ struct TiffCloser {
 
 struct HandlerScope {
   TIFFErrorHandler oldError, oldWarning;
-  HandlerScope() : oldError(TIFFSetErrorHandler(tiffHandler)), oldWarning(TIFFSetWarningHandler(tiffSilent)) {
+  HandlerScope()
+      : oldError(TIFFSetErrorHandler(tiffHandler)), oldWarning(TIFFSetWarningHandler(tiffSilent)) {
     tiffMessage.clear();
   }
   ~HandlerScope() {
@@ -49,7 +50,9 @@ namespace detail {
 ImageHeader readTiffHeader(const fs::path& path) {
   const HandlerScope handlers;
   std::unique_ptr<TIFF, TiffCloser> tif(TIFFOpen(path.c_str(), "r"));
-  if (!tif) fail("{}: not a readable TIFF file ({})", path.string(), tiffMessage.empty() ? "open failed" : tiffMessage);
+  if (!tif)
+    fail("{}: not a readable TIFF file ({})", path.string(),
+         tiffMessage.empty() ? "open failed" : tiffMessage);
   uint32_t w = 0, h = 0;
   TIFFGetField(tif.get(), TIFFTAG_IMAGEWIDTH, &w);
   TIFFGetField(tif.get(), TIFFTAG_IMAGELENGTH, &h);
@@ -64,7 +67,9 @@ Image readTiff(const fs::path& path, TiffInfo* info) {
   const HandlerScope scope;
   if (!fs::exists(path)) fail("{}: no such file", path.string());
   std::unique_ptr<TIFF, TiffCloser> tif(TIFFOpen(path.c_str(), "r"));
-  if (!tif) fail("{}: not a readable TIFF file ({})", path.string(), tiffMessage.empty() ? "open failed" : tiffMessage);
+  if (!tif)
+    fail("{}: not a readable TIFF file ({})", path.string(),
+         tiffMessage.empty() ? "open failed" : tiffMessage);
   uint32_t w = 0, h = 0;
   uint16_t spp = 1, bps = 8, format = SAMPLEFORMAT_UINT, planar = PLANARCONFIG_CONTIG;
   TIFFGetField(tif.get(), TIFFTAG_IMAGEWIDTH, &w);
@@ -76,26 +81,30 @@ Image readTiff(const fs::path& path, TiffInfo* info) {
   if (w == 0 || h == 0) fail("{}: TIFF has no pixels", path.string());
   checkImageSize(path, w, h);
   checkDeclaredPixels(path, w, h);
-  if (spp < 1 || spp > 4) fail("{}: TIFF with {} samples per pixel (1 to 4 supported)", path.string(), spp);
+  if (spp < 1 || spp > 4)
+    fail("{}: TIFF with {} samples per pixel (1 to 4 supported)", path.string(), spp);
   const bool isFloat = format == SAMPLEFORMAT_IEEEFP;
   if (isFloat ? bps != 32 : !((bps == 8 || bps == 16) && format == SAMPLEFORMAT_UINT))
-    fail("{}: TIFF samples of {} bits, format {} (8/16-bit unsigned or 32-bit float supported)", path.string(), bps,
-         format);
+    fail("{}: TIFF samples of {} bits, format {} (8/16-bit unsigned or 32-bit float supported)",
+         path.string(), bps, format);
   if (info) *info = {bps, isFloat};
   Image img(static_cast<int>(w), static_cast<int>(h), spp);
   const double scale = isFloat ? 1.0 : 1.0 / (bps == 16 ? 65535.0 : 255.0);
   const int planes = planar == PLANARCONFIG_SEPARATE ? spp : 1;
   const int perPixel = planar == PLANARCONFIG_SEPARATE ? 1 : spp;
-  auto store = [&](const unsigned char* buf, uint32_t x0, uint32_t y0, uint32_t bw, uint32_t bh, uint32_t rowLen,
-                   int plane) {
+  auto store = [&](const unsigned char* buf, uint32_t x0, uint32_t y0, uint32_t bw, uint32_t bh,
+                   uint32_t rowLen, int plane) {
     for (uint32_t y = 0; y < bh && y0 + y < h; ++y)
       for (uint32_t x = 0; x < bw && x0 + x < w; ++x)
         for (int c = 0; c < perPixel; ++c) {
           const size_t i = (static_cast<size_t>(y) * rowLen + x) * perPixel + c;
           double v;
-          if (isFloat) v = reinterpret_cast<const float*>(buf)[i];
-          else if (bps == 16) v = reinterpret_cast<const uint16_t*>(buf)[i];
-          else v = buf[i];
+          if (isFloat)
+            v = reinterpret_cast<const float*>(buf)[i];
+          else if (bps == 16)
+            v = reinterpret_cast<const uint16_t*>(buf)[i];
+          else
+            v = buf[i];
           img.at(static_cast<int>(x0 + x), static_cast<int>(y0 + y), planes > 1 ? plane : c) =
               static_cast<float>(v * scale);
         }
@@ -128,7 +137,8 @@ void writeTiff(const fs::path& path, const Image& image, int bitDepth) {
   if (bitDepth != 8 && bitDepth != 16 && bitDepth != 32)
     fail("{}: TIFF bit depth must be 8, 16 or 32 (float), got {}", path.string(), bitDepth);
   if (image.empty()) fail("{}: refusing to write an empty image", path.string());
-  if (image.channels() > 4) fail("{}: TIFF here holds at most 4 channels, image has {}", path.string(), image.channels());
+  if (image.channels() > 4)
+    fail("{}: TIFF here holds at most 4 channels, image has {}", path.string(), image.channels());
   AtomicOutput out(path);
   const HandlerScope scope;
   {
@@ -163,8 +173,10 @@ void writeTiff(const fs::path& path, const Image& image, int bitDepth) {
             reinterpret_cast<float*>(row.data())[i] = static_cast<float>(v);
           } else {
             const double q = std::round(std::clamp(v, 0.0, 1.0) * maxValue);
-            if (bitDepth == 16) reinterpret_cast<uint16_t*>(row.data())[i] = static_cast<uint16_t>(q);
-            else row[i] = static_cast<unsigned char>(q);
+            if (bitDepth == 16)
+              reinterpret_cast<uint16_t*>(row.data())[i] = static_cast<uint16_t>(q);
+            else
+              row[i] = static_cast<unsigned char>(q);
           }
         }
       if (TIFFWriteScanline(tif.get(), row.data(), static_cast<uint32_t>(y), 0) < 0)

@@ -14,7 +14,8 @@ double toneMapScale(const Image& linear) {
   std::vector<float> lum;
   lum.reserve(linear.pixelCount());
   for (int y = 0; y < linear.height(); ++y)
-    for (int x = 0; x < linear.width(); ++x) lum.push_back(static_cast<float>(luminanceOf(linear.pixel(x, y), linear.channels())));
+    for (int x = 0; x < linear.width(); ++x)
+      lum.push_back(static_cast<float>(luminanceOf(linear.pixel(x, y), linear.channels())));
   if (lum.empty()) return 1;
   const auto k = static_cast<size_t>(0.995 * static_cast<double>(lum.size() - 1));
   std::nth_element(lum.begin(), lum.begin() + static_cast<long>(k), lum.end());
@@ -26,7 +27,8 @@ Image scaled(const Image& linear, double scale) {
   for (int y = 0; y < linear.height(); ++y)
     for (int x = 0; x < linear.width(); ++x)
       for (int c = 0; c < 3; ++c)
-        o.at(x, y, c) = static_cast<float>(std::max(0.0, scale * linear.at(x, y, linear.channels() >= 3 ? c : 0)));
+        o.at(x, y, c) = static_cast<float>(
+            std::max(0.0, scale * linear.at(x, y, linear.channels() >= 3 ? c : 0)));
   return o;
 }
 
@@ -34,7 +36,8 @@ void writeToneMapped(const std::filesystem::path& png, const Image& linear, doub
   writePng(png, scaled(linear, scale), {.bitDepth = 8, .srgbEncode = true});
 }
 
-constexpr EnumNames<ToneCurve, 2> kToneCurveNames{"tone curve", {{{ToneCurve::Filmic, "filmic"}, {ToneCurve::Clip, "clip"}}}};
+constexpr EnumNames<ToneCurve, 2> kToneCurveNames{
+    "tone curve", {{{ToneCurve::Filmic, "filmic"}, {ToneCurve::Clip, "clip"}}}};
 ToneCurve parseToneCurve(const std::string& s) { return kToneCurveNames.parse(s); }
 std::string toString(ToneCurve t) { return kToneCurveNames.name(t); }
 
@@ -42,7 +45,8 @@ double litExposureScale(const Image& linear) {
   std::vector<float> lum;
   lum.reserve(linear.pixelCount());
   for (int y = 0; y < linear.height(); ++y)
-    for (int x = 0; x < linear.width(); ++x) lum.push_back(static_cast<float>(luminanceOf(linear.pixel(x, y), linear.channels())));
+    for (int x = 0; x < linear.width(); ++x)
+      lum.push_back(static_cast<float>(luminanceOf(linear.pixel(x, y), linear.channels())));
   if (lum.empty()) return 1;
   std::vector<float> sorted = lum;
   const auto k = static_cast<size_t>(0.999 * static_cast<double>(sorted.size() - 1));
@@ -66,7 +70,8 @@ double filmicCurve(double x) {
 
 Image renderPreview(const Image& linear, ToneCurve curve, double stops) {
   const bool automatic = std::isnan(stops);
-  if (curve == ToneCurve::Clip) return scaled(linear, automatic ? toneMapScale(linear) : std::exp2(stops));
+  if (curve == ToneCurve::Clip)
+    return scaled(linear, automatic ? toneMapScale(linear) : std::exp2(stops));
   Image o = scaled(linear, automatic ? litExposureScale(linear) : std::exp2(stops));
   for (int y = 0; y < o.height(); ++y)
     for (int x = 0; x < o.width(); ++x)
@@ -76,12 +81,16 @@ Image renderPreview(const Image& linear, ToneCurve curve, double stops) {
 
 Image signedDifferenceMap(const Image& a, const Image& b, double level, double range) {
   if (a.width() != b.width() || a.height() != b.height())
-    fail("difference map: the pictures differ in size ({}x{} and {}x{})", a.width(), a.height(), b.width(), b.height());
+    fail("difference map: the pictures differ in size ({}x{} and {}x{})", a.width(), a.height(),
+         b.width(), b.height());
   Image o(a.width(), a.height(), 3);
   const double scale = level > 0 && range > 0 ? 1 / (level * range) : 0;
   for (int y = 0; y < a.height(); ++y)
     for (int x = 0; x < a.width(); ++x) {
-      const double t = std::clamp((luminanceOf(a.pixel(x, y), a.channels()) - luminanceOf(b.pixel(x, y), b.channels())) * scale, -1.0, 1.0);
+      const double t = std::clamp(
+          (luminanceOf(a.pixel(x, y), a.channels()) - luminanceOf(b.pixel(x, y), b.channels())) *
+              scale,
+          -1.0, 1.0);
       const double m = std::abs(t);
       // 0 -> black, 0.5 -> red (blue), 1 -> yellow (cyan).
       const double hi = std::clamp(2 * m, 0.0, 1.0), lo = std::clamp(2 * m - 1, 0.0, 1.0);
@@ -99,7 +108,8 @@ Image signedDifferenceMap(const Image& a, const Image& b, double level, double r
   return o;
 }
 
-void writeRenderPreview(const std::filesystem::path& png, const Image& linear, ToneCurve curve, double stops) {
+void writeRenderPreview(const std::filesystem::path& png, const Image& linear, ToneCurve curve,
+                        double stops) {
   writePng(png, renderPreview(linear, curve, stops), {.bitDepth = 8, .srgbEncode = true});
 }
 

@@ -41,7 +41,8 @@ double filmicCurve(double x);
 // toneMapScale), else the linear image times 2^stops; three channels in [0, 1], linear (writePng
 // encodes sRGB).
 Image renderPreview(const Image& linear, ToneCurve curve, double stops);
-void writeRenderPreview(const std::filesystem::path& png, const Image& linear, ToneCurve curve, double stops);
+void writeRenderPreview(const std::filesystem::path& png, const Image& linear, ToneCurve curve,
+                        double stops);
 
 // The signed difference of two pictures of one scene as false colour: t = (Y(a) - Y(b)) / level,
 // black at 0, towards red-yellow where a is brighter and towards blue-cyan where it is darker,

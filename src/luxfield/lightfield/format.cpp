@@ -29,17 +29,24 @@ void checkStoredShift(const LightFieldGeometry& g) {
     if (views < 2 || shift == 0) continue;
     const double expected = step / pitch;
     if (!(std::abs(shift - expected) <= 1e-6 * std::max(1.0, expected)))
-      fail("geometry: shift {} along {} is neither 0 (a fixed sensor) nor spacing / pitch = {:g} / {:g} = {:.6g} pixels "
-           "(the window moving with the view)", shift, axis, step, pitch, expected);
+      fail(
+          "geometry: shift {} along {} is neither 0 (a fixed sensor) nor spacing / pitch = {:g} / "
+          "{:g} = {:.6g} pixels "
+          "(the window moving with the view)",
+          shift, axis, step, pitch, expected);
   }
 }
 
 using nlohmann::json;
 
 // The header's members through the one JSON reader (util/json.h); `where` is "file: header".
-const json& key(const json& j, const char* name, const std::string& where) { return JsonNode(j, where).raw(name); }
+const json& key(const json& j, const char* name, const std::string& where) {
+  return JsonNode(j, where).raw(name);
+}
 
-double number(const json& j, const char* name, const std::string& where) { return JsonNode(j, where).at(name).number(); }
+double number(const json& j, const char* name, const std::string& where) {
+  return JsonNode(j, where).at(name).number();
+}
 
 std::pair<double, double> numberPair(const json& j, const char* name, const std::string& where) {
   const JsonNode v = JsonNode(j, where).at(name);
@@ -53,7 +60,9 @@ std::pair<int, int> intPair(const json& j, const char* name, const std::string& 
   return {v.item(0).integer(-(1 << 20), 1 << 20), v.item(1).integer(-(1 << 20), 1 << 20)};
 }
 
-std::string text(const json& j, const char* name, const std::string& where) { return JsonNode(j, where).at(name).string(); }
+std::string text(const json& j, const char* name, const std::string& where) {
+  return JsonNode(j, where).at(name).string();
+}
 
 }  // namespace
 
@@ -94,7 +103,8 @@ json lightFieldHeader(const LightField& lf) {
 }
 
 void checkLightFieldOutput(const fs::path& path) {
-  // A light field is an OpenEXR file: its name says so (an output's extension matches what is written).
+  // A light field is an OpenEXR file: its name says so (an output's extension matches what is
+  // written).
   if (lowerExtension(path) != ".exr")
     fail("{}: a light field is written as OpenEXR; name it .exr (e.g. lamp.lf.exr)", path.string());
   checkOutputFile(path);
@@ -113,18 +123,24 @@ void writeLightField(const fs::path& path, const LightField& lf) {
         const size_t y = static_cast<size_t>((g.Nv - 1 - n) * g.H + (g.H - 1 - j));
         for (int k = 0; k < g.W; ++k) {
           const Color e = lf.E(m, n, k, j);
-          float* p = &mosaic[(y * static_cast<size_t>(width) + static_cast<size_t>(m * g.W + k)) * 3];
+          float* p =
+              &mosaic[(y * static_cast<size_t>(width) + static_cast<size_t>(m * g.W + k)) * 3];
           p[0] = static_cast<float>(e.r);
           p[1] = static_cast<float>(e.g);
           p[2] = static_cast<float>(e.b);
           // What the reader refuses is not written.
           for (int c = 0; c < 3; ++c) {
             if (!std::isfinite(p[c]))
-              fail("{}: cannot write view ({}, {}) pixel ({}, {}): {:g} is not finite as a float", path.string(), m, n, k, j,
-                   c == 0 ? e.r : c == 1 ? e.g : e.b);
+              fail("{}: cannot write view ({}, {}) pixel ({}, {}): {:g} is not finite as a float",
+                   path.string(), m, n, k, j,
+                   c == 0   ? e.r
+                   : c == 1 ? e.g
+                            : e.b);
             if (p[c] < 0 && lf.info().coefficients == Coefficients::NonNegative)
-              fail("{}: cannot write view ({}, {}) pixel ({}, {}): {} in a field of non-negative coefficients", path.string(),
-                   m, n, k, j, p[c]);
+              fail(
+                  "{}: cannot write view ({}, {}) pixel ({}, {}): {} in a field of non-negative "
+                  "coefficients",
+                  path.string(), m, n, k, j, p[c]);
           }
         }
       }
@@ -153,7 +169,8 @@ LightField readLightField(const fs::path& path, StorageKind storage) {
   const std::string where = path.string();
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
-    fail("{}: {}", where, fs::exists(path, ec) ? "not a regular file (a folder or a device)" : "no such file");
+    fail("{}: {}", where,
+         fs::exists(path, ec) ? "not a regular file (a folder or a device)" : "no such file");
   const auto fileSize = fs::file_size(path, ec);
   checkExrHeader(path);
   try {
@@ -163,10 +180,12 @@ LightField readLightField(const fs::path& path, StorageKind storage) {
     if (!attr) fail("{}: not a luxfield light field (no 'luxfield' header attribute)", where);
     const json j = parseJsonText(attr->value(), where + ": header JSON");
     const std::string hw = where + ": header";
-    if (text(j, "format", hw) != kLightFieldFormat) fail("{}: 'format' is not '{}'", hw, kLightFieldFormat);
+    if (text(j, "format", hw) != kLightFieldFormat)
+      fail("{}: 'format' is not '{}'", hw, kLightFieldFormat);
     const double version = number(j, "version", hw);
     if (version != kLightFieldVersion)
-      fail("{}: version {} is not supported (this build reads version {})", hw, version, kLightFieldVersion);
+      fail("{}: version {} is not supported (this build reads version {})", hw, version,
+           kLightFieldVersion);
 
     const json& jg = key(j, "geometry", hw);
     const std::string gw = hw + ": geometry";
@@ -197,12 +216,14 @@ LightField readLightField(const fs::path& path, StorageKind storage) {
     info.dualSpec.degree = static_cast<int>(number(jd, "degree", dw));
     info.dualSpec.continuity = static_cast<int>(number(jd, "continuity", dw));
     info.dualSpec.knotsPerUnit = static_cast<int>(number(jd, "knotsPerGridStep", dw));
-    info.dualSpec.criterion = withContext(dw, [&] { return parseDualCriterion(text(jd, "criterion", dw)); });
+    info.dualSpec.criterion =
+        withContext(dw, [&] { return parseDualCriterion(text(jd, "criterion", dw)); });
     info.dualSpec.partitionOfUnity = JsonNode(jd, dw).at("partitionOfUnity").boolean();
     info.prefilter = withContext(hw, [&] { return parsePrefilter(text(j, "prefilter", hw)); });
     // Files before the non-negative reconstruction hold the measurement.
     if (j.contains("coefficients"))
-      info.coefficients = withContext(hw, [&] { return parseCoefficients(text(j, "coefficients", hw)); });
+      info.coefficients =
+          withContext(hw, [&] { return parseCoefficients(text(j, "coefficients", hw)); });
     const json& ch = key(j, "channels", hw);
     if (!ch.is_array() || ch.size() != 3) fail("{}: 'channels' must name three channels", hw);
     for (size_t c = 0; c < 3; ++c) {
@@ -212,27 +233,32 @@ LightField readLightField(const fs::path& path, StorageKind storage) {
     info.unit = text(j, "unit", hw);
     info.absoluteScale = number(j, "absoluteScale", hw);
     if (j.contains("provenance")) info.provenance = j["provenance"];
-    if (j.contains("description") && j["description"].is_string()) info.description = j["description"];
+    if (j.contains("description") && j["description"].is_string())
+      info.description = j["description"];
 
     // The image must be the mosaic the header describes, and the file large enough to hold it.
     const Imath::Box2i dw2 = h.dataWindow();
-    const long width = static_cast<long>(dw2.max.x) - dw2.min.x + 1, height = static_cast<long>(dw2.max.y) - dw2.min.y + 1;
+    const long width = static_cast<long>(dw2.max.x) - dw2.min.x + 1,
+               height = static_cast<long>(dw2.max.y) - dw2.min.y + 1;
     if (width != static_cast<long>(g.Nu) * g.W || height != static_cast<long>(g.Nv) * g.H)
       fail("{}: image is {}x{} pixels but {}x{} views of {}x{} need {}x{}", where, width, height,
            g.Nu, g.Nv, g.W, g.H, static_cast<long>(g.Nu) * g.W, static_cast<long>(g.Nv) * g.H);
     for (const char* c : {"R", "G", "B"}) {
       const Imf::Channel* channel = h.channels().findChannel(c);
       if (!channel) fail("{}: channel {} is missing", where, c);
-      if (channel->xSampling != 1 || channel->ySampling != 1) fail("{}: channel {} is subsampled", where, c);
+      if (channel->xSampling != 1 || channel->ySampling != 1)
+        fail("{}: channel {} is subsampled", where, c);
     }
     const double raw = static_cast<double>(width) * static_cast<double>(height) * 12.0;
     if (raw > 1100.0 * static_cast<double>(fileSize))  // zlib cannot compress beyond ~1032:1
-      fail("{}: {} bytes cannot hold {}x{} float pixels (truncated?)", where, fileSize, width, height);
+      fail("{}: {} bytes cannot hold {}x{} float pixels (truncated?)", where, fileSize, width,
+           height);
 
     std::vector<float> mosaic(static_cast<size_t>(width) * static_cast<size_t>(height) * 3);
     Imf::FrameBuffer fb;
     const size_t xs = 3 * sizeof(float), ys = xs * static_cast<size_t>(width);
-    char* base = reinterpret_cast<char*>(mosaic.data()) - (static_cast<long>(dw2.min.x) * static_cast<long>(xs)) -
+    char* base = reinterpret_cast<char*>(mosaic.data()) -
+                 (static_cast<long>(dw2.min.x) * static_cast<long>(xs)) -
                  (static_cast<long>(dw2.min.y) * static_cast<long>(ys));
     fb.insert("R", Imf::Slice(Imf::FLOAT, base, xs, ys));
     fb.insert("G", Imf::Slice(Imf::FLOAT, base + 4, xs, ys));
@@ -248,12 +274,16 @@ LightField readLightField(const fs::path& path, StorageKind storage) {
         for (int jj = 0; jj < g.H; ++jj) {
           const size_t y = static_cast<size_t>((g.Nv - 1 - n) * g.H + (g.H - 1 - jj));
           for (int k = 0; k < g.W; ++k) {
-            const float* p = &mosaic[(y * static_cast<size_t>(width) + static_cast<size_t>(m * g.W + k)) * 3];
+            const float* p =
+                &mosaic[(y * static_cast<size_t>(width) + static_cast<size_t>(m * g.W + k)) * 3];
             for (int c = 0; c < 3; ++c) {
-              if (!std::isfinite(p[c])) fail("{}: non-finite value in view ({}, {}) pixel ({}, {})", where, m, n, k, jj);
+              if (!std::isfinite(p[c]))
+                fail("{}: non-finite value in view ({}, {}) pixel ({}, {})", where, m, n, k, jj);
               if (p[c] < 0 && info.coefficients == Coefficients::NonNegative)
-                fail("{}: header: coefficients: 'nonnegative' but view ({}, {}) pixel ({}, {}) holds {}", where, m, n,
-                     k, jj, p[c]);
+                fail(
+                    "{}: header: coefficients: 'nonnegative' but view ({}, {}) pixel ({}, {}) "
+                    "holds {}",
+                    where, m, n, k, jj, p[c]);
               views[i++] = p[c];
             }
           }
@@ -270,7 +300,8 @@ LightField readLightField(const fs::path& path, StorageKind storage) {
   }
 }
 
-LightField readLightField(const fs::path& path, StorageKind storage, FieldReconstruction reconstruction) {
+LightField readLightField(const fs::path& path, StorageKind storage,
+                          FieldReconstruction reconstruction) {
   LightField lf = readLightField(path, storage);
   try {
     return fieldFor(std::move(lf), reconstruction);

@@ -14,15 +14,17 @@ inline constexpr const char* kLightFieldFormat = "luxfield-lightfield";
 inline constexpr int kLightFieldVersion = 1;
 
 void writeLightField(const std::filesystem::path& path, const LightField& lf);
-// What writeLightField checks before it writes (an .exr name in a writable folder): commands call it
-// before their work so a bad --out fails in a second, not after the measurement.
+// What writeLightField checks before it writes (an .exr name in a writable folder): commands call
+// it before their work so a bad --out fails in a second, not after the measurement.
 void checkLightFieldOutput(const std::filesystem::path& path);
 // Validates the header against the file before allocating; every problem is an Error naming
 // the file and the key or value.
-LightField readLightField(const std::filesystem::path& path, StorageKind storage = StorageKind::Float32);
+LightField readLightField(const std::filesystem::path& path,
+                          StorageKind storage = StorageKind::Float32);
 // The same, as a consumer reads it (nonnegative.h: fieldFor): the non-negative field is derived
 // at load from the measured coefficients (the file keeps the measurement).
-LightField readLightField(const std::filesystem::path& path, StorageKind storage, FieldReconstruction reconstruction);
+LightField readLightField(const std::filesystem::path& path, StorageKind storage,
+                          FieldReconstruction reconstruction);
 
 // The JSON header on its own (for `luxfield info` and tests).
 nlohmann::json lightFieldHeader(const LightField& lf);

@@ -36,7 +36,8 @@ LightFieldGeometry geometry() {
 }
 
 Color signedPattern(double u, double v, double s, double t) {
-  return {static_cast<float>(1e3 * s + u), static_cast<float>(-2e3 * t + v), static_cast<float>(0.5 - 1e6 * s * t)};
+  return {static_cast<float>(1e3 * s + u), static_cast<float>(-2e3 * t + v),
+          static_cast<float>(0.5 - 1e6 * s * t)};
 }
 
 }  // namespace
@@ -130,24 +131,50 @@ TEST_F(LightFieldFile, RejectsBadHeaders) {
     edit(j);
     return j.dump();
   };
-  expectRejected(rawFile("magic.exr", with([](auto& j) { j["format"] = "something-else"; }), w, h), "format");
-  expectRejected(rawFile("version.exr", with([](auto& j) { j["version"] = 2; }), w, h), "version 2");
-  expectRejected(rawFile("nokey.exr", with([](auto& j) { j["geometry"].erase("d"); }), w, h), "geometry: d: missing");
-  expectRejected(rawFile("nan.exr", with([](auto& j) { j["geometry"]["d"] = nullptr; }), w, h), "geometry: d: must be a number");
-  expectRejected(rawFile("negative.exr", with([](auto& j) { j["geometry"]["views"] = {-4, 3}; }), w, h), "views");
-  expectRejected(rawFile("huge.exr", with([](auto& j) { j["geometry"]["window"] = {100000, 8}; }), w, h), "window");
-  expectRejected(rawFile("zero.exr", with([](auto& j) { j["geometry"]["pitch"] = {0.0, 1e-4}; }), w, h), "pitch");
-  expectRejected(rawFile("frac.exr", with([](auto& j) { j["geometry"]["views"] = {4.5, 3}; }), w, h), "views");
+  expectRejected(rawFile("magic.exr", with([](auto& j) { j["format"] = "something-else"; }), w, h),
+                 "format");
+  expectRejected(rawFile("version.exr", with([](auto& j) { j["version"] = 2; }), w, h),
+                 "version 2");
+  expectRejected(rawFile("nokey.exr", with([](auto& j) { j["geometry"].erase("d"); }), w, h),
+                 "geometry: d: missing");
+  expectRejected(rawFile("nan.exr", with([](auto& j) { j["geometry"]["d"] = nullptr; }), w, h),
+                 "geometry: d: must be a number");
+  expectRejected(rawFile("negative.exr", with([](auto& j) {
+                           j["geometry"]["views"] = {-4, 3};
+                         }),
+                         w, h),
+                 "views");
+  expectRejected(rawFile("huge.exr", with([](auto& j) {
+                           j["geometry"]["window"] = {100000, 8};
+                         }),
+                         w, h),
+                 "window");
+  expectRejected(rawFile("zero.exr", with([](auto& j) {
+                           j["geometry"]["pitch"] = {0.0, 1e-4};
+                         }),
+                         w, h),
+                 "pitch");
+  expectRejected(rawFile("frac.exr", with([](auto& j) {
+                           j["geometry"]["views"] = {4.5, 3};
+                         }),
+                         w, h),
+                 "views");
   expectRejected(rawFile("mismatch.exr", good.dump(), w + 1, h), "41x24");
   // A shift that is neither a fixed sensor's 0 nor the moving window's spacing / pitch (4 here);
   // its windows would lie where the measurement did not put them.
-  expectRejected(rawFile("shift.exr", with([](auto& j) { j["geometry"]["shift"] = {3, 4}; }), w, h), "shift 3 along s");
+  expectRejected(rawFile("shift.exr", with([](auto& j) {
+                           j["geometry"]["shift"] = {3, 4};
+                         }),
+                         w, h),
+                 "shift 3 along s");
   LightFieldGeometry skew = geometry();
   skew.sw = 2;
-  EXPECT_THROW(writeLightField(dir / "skew.lf.exr", makeSpanLightField(skew, {}, signedPattern)), Error);
+  EXPECT_THROW(writeLightField(dir / "skew.lf.exr", makeSpanLightField(skew, {}, signedPattern)),
+               Error);
   EXPECT_FALSE(fs::exists(dir / "skew.lf.exr"));
   expectRejected(rawFile("basis.exr", with([](auto& j) { j["basis"] = "gauss"; }), w, h), "gauss");
-  expectRejected(rawFile("prefilter.exr", with([](auto& j) { j["prefilter"] = "lens"; }), w, h), "lens");
+  expectRejected(rawFile("prefilter.exr", with([](auto& j) { j["prefilter"] = "lens"; }), w, h),
+                 "lens");
   expectRejected(rawFile("json.exr", "{not json", w, h), "header JSON: not valid JSON");
   expectRejected(rawFile("array.exr", "[1,2,3]", w, h), "header: (top level): must be an object");
   // A plain EXR without our attribute, and files that are not EXR at all.
@@ -178,9 +205,11 @@ TEST_F(LightFieldFile, RejectsTruncatedAndMutatedFilesWithoutCrashing) {
     std::string mutated = bytes;
     const int flips = 1 + static_cast<int>(rng.uniformInt(4));
     for (int f = 0; f < flips; ++f)
-      mutated[rng.uniformInt(static_cast<uint32_t>(mutated.size()))] = static_cast<char>(rng.uniformInt(256));
+      mutated[rng.uniformInt(static_cast<uint32_t>(mutated.size()))] =
+          static_cast<char>(rng.uniformInt(256));
     const fs::path p = dir / "mut.exr";
-    std::ofstream(p, std::ios::binary).write(mutated.data(), static_cast<std::streamsize>(mutated.size()));
+    std::ofstream(p, std::ios::binary)
+        .write(mutated.data(), static_cast<std::streamsize>(mutated.size()));
     try {
       readLightField(p);
       ++accepted;
@@ -233,11 +262,13 @@ TEST_F(LightFieldFile, TheWriterRefusesWhatTheReaderRefuses) {
   const LightField good = makeSpanLightField(geometry(), {}, signedPattern);
   std::vector<float> views = good.viewData();
   views[7] = std::numeric_limits<float>::infinity();
-  EXPECT_THROW(writeLightField(dir / "inf.lf.exr", LightField(good.geometry(), good.info(), views)), Error);
+  EXPECT_THROW(writeLightField(dir / "inf.lf.exr", LightField(good.geometry(), good.info(), views)),
+               Error);
   views[7] = -1;
   LightFieldInfo info = good.info();
   info.coefficients = Coefficients::NonNegative;
-  EXPECT_THROW(writeLightField(dir / "neg.lf.exr", LightField(good.geometry(), info, views)), Error);
+  EXPECT_THROW(writeLightField(dir / "neg.lf.exr", LightField(good.geometry(), info, views)),
+               Error);
   EXPECT_TRUE(fs::is_empty(dir));
 }
 

@@ -39,7 +39,7 @@ struct LightFieldGeometry {
   int globalHeight() const { return H + (Nv - 1) * std::abs(sh); }
   int offsetS(int m) const { return sw >= 0 ? m * sw : (Nu - 1 - m) * -sw; }
   int offsetT(int n) const { return sh >= 0 ? n * sh : (Nv - 1 - n) * -sh; }
-  double s0() const { return mCentre.x - 0.5 * globalWidth() * ds; }  // left edge of global M
+  double s0() const { return mCentre.x - 0.5 * globalWidth() * ds; }   // left edge of global M
   double t0() const { return mCentre.y - 0.5 * globalHeight() * dt; }  // bottom edge
   size_t viewCount() const { return static_cast<size_t>(Nu) * static_cast<size_t>(Nv); }
   size_t pixelsPerView() const { return static_cast<size_t>(W) * static_cast<size_t>(H); }

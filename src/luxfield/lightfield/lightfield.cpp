@@ -8,24 +8,30 @@
 namespace luxfield {
 
 constexpr EnumNames<Reconstruction, 2> kReconstructionNames{
-    "reconstruction method", {{{Reconstruction::Exact, "exact"}, {Reconstruction::Approximate, "approx"}}}};
+    "reconstruction method",
+    {{{Reconstruction::Exact, "exact"}, {Reconstruction::Approximate, "approx"}}}};
 std::string toString(Reconstruction r) { return kReconstructionNames.name(r); }
 Reconstruction parseReconstruction(const std::string& s) { return kReconstructionNames.parse(s); }
 
 constexpr EnumNames<Coefficients, 2> kCoefficientsNames{
-    "coefficients", {{{Coefficients::Measured, "measured"}, {Coefficients::NonNegative, "nonnegative"}}}};
+    "coefficients",
+    {{{Coefficients::Measured, "measured"}, {Coefficients::NonNegative, "nonnegative"}}}};
 std::string toString(Coefficients c) { return kCoefficientsNames.name(c); }
 Coefficients parseCoefficients(const std::string& s) { return kCoefficientsNames.parse(s); }
 
 constexpr EnumNames<FieldReconstruction, 3> kFieldReconstructionNames{
     "reconstruction",
-    {{{FieldReconstruction::NonNegative, "nonnegative"}, {FieldReconstruction::Clamped, "clamped"},
+    {{{FieldReconstruction::NonNegative, "nonnegative"},
+      {FieldReconstruction::Clamped, "clamped"},
       {FieldReconstruction::Signed, "signed"}}}};
 std::string toString(FieldReconstruction r) { return kFieldReconstructionNames.name(r); }
-FieldReconstruction parseFieldReconstruction(const std::string& s) { return kFieldReconstructionNames.parse(s); }
+FieldReconstruction parseFieldReconstruction(const std::string& s) {
+  return kFieldReconstructionNames.parse(s);
+}
 
 constexpr EnumNames<Prefilter, 3> kPrefilterNames{
-    "prefilter", {{{Prefilter::Dual, "dual"}, {Prefilter::Box, "box"}, {Prefilter::Pinhole, "pinhole"}}}};
+    "prefilter",
+    {{{Prefilter::Dual, "dual"}, {Prefilter::Box, "box"}, {Prefilter::Pinhole, "pinhole"}}}};
 std::string toString(Prefilter p) { return kPrefilterNames.name(p); }
 Prefilter parsePrefilter(const std::string& s) { return kPrefilterNames.parse(s); }
 
@@ -46,8 +52,10 @@ Color LightField::radianceUnclamped(const TwoPlaneRay& r, Reconstruction method)
   const PiecewisePolynomial& phi = basis_.primal.function();
   // Grid coordinates on S: view m sits at gu = m.
   const double gu = (r.u - g_.uView(0)) / g_.du, gv = (r.v - g_.vView(0)) / g_.dv;
-  const int m0 = std::max(0, static_cast<int>(std::ceil(gu - hi))), m1 = std::min(g_.Nu - 1, static_cast<int>(std::floor(gu - lo)));
-  const int n0 = std::max(0, static_cast<int>(std::ceil(gv - hi))), n1 = std::min(g_.Nv - 1, static_cast<int>(std::floor(gv - lo)));
+  const int m0 = std::max(0, static_cast<int>(std::ceil(gu - hi))),
+            m1 = std::min(g_.Nu - 1, static_cast<int>(std::floor(gu - lo)));
+  const int n0 = std::max(0, static_cast<int>(std::ceil(gv - hi))),
+            n1 = std::min(g_.Nv - 1, static_cast<int>(std::floor(gv - lo)));
   Color sum{0, 0, 0};
   if (m0 > m1 || n0 > n1) return sum;
   // Global M pixel of (s, t).

@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "luxfield/basis/dual.h"
-#include "luxfield/lightfield/geometry.h"
 #include "luxfield/image/color.h"
+#include "luxfield/lightfield/geometry.h"
 #include "luxfield/lightfield/storage.h"
 
 namespace luxfield {
@@ -47,16 +47,17 @@ Coefficients parseCoefficients(const std::string& s);  // "measured", "nonnegati
 //     photons can carry it.
 enum class FieldReconstruction { NonNegative, Clamped, Signed };
 std::string toString(FieldReconstruction r);
-FieldReconstruction parseFieldReconstruction(const std::string& s);  // "nonnegative", "clamped", "signed"
+FieldReconstruction parseFieldReconstruction(
+    const std::string& s);  // "nonnegative", "clamped", "signed"
 
 struct LightFieldInfo {
   Coefficients coefficients = Coefficients::Measured;
   std::string basis = "bellq";
-  DualSpec dualSpec;            // the dual the filters were made from (provenance)
+  DualSpec dualSpec;  // the dual the filters were made from (provenance)
   Prefilter prefilter = Prefilter::Dual;
   std::array<std::string, 3> channels{"R", "G", "B"};
-  std::string unit = "W/m^2";   // of E on M; radiance is this per steradian
-  double absoluteScale = 1;     // multiply E by this for absolute units (1 when already absolute)
+  std::string unit = "W/m^2";  // of E on M; radiance is this per steradian
+  double absoluteScale = 1;    // multiply E by this for absolute units (1 when already absolute)
   nlohmann::json provenance = nlohmann::json::object();
   std::string description;
 };
@@ -84,18 +85,26 @@ class LightField {
   Color coefficient(size_t i) const { return store_.get(i); }
   size_t index(int m, int n, int k, int j) const {
     return ((static_cast<size_t>(n) * static_cast<size_t>(g_.Nu) + static_cast<size_t>(m)) *
-                static_cast<size_t>(g_.H) + static_cast<size_t>(j)) * static_cast<size_t>(g_.W) +
+                static_cast<size_t>(g_.H) +
+            static_cast<size_t>(j)) *
+               static_cast<size_t>(g_.W) +
            static_cast<size_t>(k);
   }
   // Where E_mn(k, j) is stored (to prefetch it).
-  const void* address(int m, int n, int k, int j) const { return store_.address(index(m, n, k, j)); }
+  const void* address(int m, int n, int k, int j) const {
+    return store_.address(index(m, n, k, j));
+  }
   const void* address(size_t i) const { return store_.address(i); }
   std::vector<float> viewData() const { return store_.toFloat(); }
   // The stored coefficients themselves (the layout of the constructor's views) for float32
   // storage, without a copy; nullptr for other storage.
-  const float* floatData() const { return store_.kind() == StorageKind::Float32 ? store_.floatData() : nullptr; }
+  const float* floatData() const {
+    return store_.kind() == StorageKind::Float32 ? store_.floatData() : nullptr;
+  }
   // The same for half storage: the halves (E = half * halfScale()); nullptr for other storage.
-  const uint16_t* halfData() const { return store_.kind() == StorageKind::Half ? store_.halfData() : nullptr; }
+  const uint16_t* halfData() const {
+    return store_.kind() == StorageKind::Half ? store_.halfData() : nullptr;
+  }
   double halfScale() const { return store_.halfScale(); }
 
   // Radiance along (u, v, s, t): Eq. 8 (exact) or Eq. 16 with the deconvolution of Eq. 15
@@ -111,7 +120,6 @@ class LightField {
   Color totalFlux() const;
 
  private:
-
   LightFieldGeometry g_;
   LightFieldInfo info_;
   BasisPair basis_;

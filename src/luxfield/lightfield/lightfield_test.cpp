@@ -86,8 +86,9 @@ TEST(SignedRgbe, RelativeErrorWithinHalfAMantissaStep) {
   double worst = 0;
   for (int i = 0; i < 100000; ++i) {
     const double mag = std::pow(10.0, -5 + 8 * rng.uniform());  // within 2^27 of the bias's top
-    Color v{static_cast<float>(mag * (2 * rng.uniform() - 1)), static_cast<float>(mag * (2 * rng.uniform() - 1)),
-          static_cast<float>(mag * (2 * rng.uniform() - 1))};
+    Color v{static_cast<float>(mag * (2 * rng.uniform() - 1)),
+            static_cast<float>(mag * (2 * rng.uniform() - 1)),
+            static_cast<float>(mag * (2 * rng.uniform() - 1))};
     const Color back = decodeSignedRgbe(encodeSignedRgbe(v, bias), bias);
     const double maxAbs = std::max({std::abs(v.r), std::abs(v.g), std::abs(v.b)});
     if (maxAbs < std::ldexp(1.0, bias)) {  // below the range: flushed to black
@@ -99,7 +100,8 @@ TEST(SignedRgbe, RelativeErrorWithinHalfAMantissaStep) {
       ASSERT_TRUE(a * b >= 0) << "sign lost";
     }
   }
-  EXPECT_LE(worst, 1 / 255.5);  // half a step of 2^(e-8), e one higher when the largest rounds to 256
+  EXPECT_LE(worst,
+            1 / 255.5);  // half a step of 2^(e-8), e one higher when the largest rounds to 256
   EXPECT_GT(worst, std::ldexp(1.0, -10));  // the bound is not vacuous
   EXPECT_EQ(encodeSignedRgbe({0, 0, 0}, bias), 0u);
   const Color neg = decodeSignedRgbe(encodeSignedRgbe({-1, 0.5f, -0.25f}, bias), bias);
@@ -114,13 +116,15 @@ TEST(SignedRgbe, RelativeErrorWithinHalfAMantissaStep) {
 // Eq. 6 evaluated by brute force over every view: the truth the reconstruction must return.
 Color spanTruth(const LightFieldGeometry& g, const Basis1D& phi, const TwoPlaneRay& r) {
   Color L{0, 0, 0};
-  const int K = static_cast<int>(std::floor((r.s - g.s0()) / g.ds)), J = static_cast<int>(std::floor((r.t - g.t0()) / g.dt));
+  const int K = static_cast<int>(std::floor((r.s - g.s0()) / g.ds)),
+            J = static_cast<int>(std::floor((r.t - g.t0()) / g.dt));
   for (int n = 0; n < g.Nv; ++n)
     for (int m = 0; m < g.Nu; ++m) {
       const int k = K - g.offsetS(m), j = J - g.offsetT(n);
       if (k < 0 || k >= g.W || j < 0 || j >= g.H) continue;
       const double w = phi((r.u - g.uView(m)) / g.du) * phi((r.v - g.vView(n)) / g.dv);
-      const Color c = testCoefficients(g.uView(m), g.vView(n), g.s0() + (K + 0.5) * g.ds, g.t0() + (J + 0.5) * g.dt);
+      const Color c = testCoefficients(g.uView(m), g.vView(n), g.s0() + (K + 0.5) * g.ds,
+                                       g.t0() + (J + 0.5) * g.dt);
       L[0] += w * c.r;
       L[1] += w * c.g;
       L[2] += w * c.b;
@@ -182,12 +186,14 @@ TEST(Reconstruction, MeasurementThroughAPrintedFilterInMetres) {
   for (double& x : b) x = 0.5 + rng.uniform();
   auto f = [&](double u) {
     double sum = 0;
-    for (int i = 0; i < g.Nu; ++i) sum += a[static_cast<size_t>(i)] * pair.primal((u - g.uView(i)) / g.du);
+    for (int i = 0; i < g.Nu; ++i)
+      sum += a[static_cast<size_t>(i)] * pair.primal((u - g.uView(i)) / g.du);
     return sum;
   };
   auto gv = [&](double v) {
     double sum = 0;
-    for (int j = 0; j < g.Nv; ++j) sum += b[static_cast<size_t>(j)] * pair.primal((v - g.vView(j)) / g.dv);
+    for (int j = 0; j < g.Nv; ++j)
+      sum += b[static_cast<size_t>(j)] * pair.primal((v - g.vView(j)) / g.dv);
     return sum;
   };
   auto c = [&](int K, int J) { return 1.0 + 0.01 * K + 0.02 * J; };  // per global M pixel
@@ -207,8 +213,11 @@ TEST(Reconstruction, MeasurementThroughAPrintedFilterInMetres) {
       const double Ef = measure(f, g.uView(m), g.du), Eg = measure(gv, g.vView(n), g.dv);
       for (int j = 0; j < g.H; ++j)
         for (int k = 0; k < g.W; ++k) {
-          const size_t i = ((static_cast<size_t>(n * g.Nu + m) * static_cast<size_t>(g.H) + static_cast<size_t>(j)) *
-                                static_cast<size_t>(g.W) + static_cast<size_t>(k)) * 3;
+          const size_t i = ((static_cast<size_t>(n * g.Nu + m) * static_cast<size_t>(g.H) +
+                             static_cast<size_t>(j)) *
+                                static_cast<size_t>(g.W) +
+                            static_cast<size_t>(k)) *
+                           3;
           views[i] = views[i + 1] = views[i + 2] =
               static_cast<float>(c(k + g.offsetS(m), j + g.offsetT(n)) * Ef * Eg);
         }
@@ -217,9 +226,12 @@ TEST(Reconstruction, MeasurementThroughAPrintedFilterInMetres) {
   double worst = 0;
   for (int i = 0; i < 2000; ++i) {
     // Rays from the central S region into the region of M every overlapping window covers.
-    const TwoPlaneRay r{g.uView(1) + 2 * g.du * rng.uniform(), g.vView(1) + 2 * g.dv * rng.uniform(),
-                        g.uView(2) + 0.5 * g.du * (rng.uniform() - 0.5), g.vView(2) + 0.5 * g.dv * (rng.uniform() - 0.5)};
-    const int K = static_cast<int>(std::floor((r.s - g.s0()) / g.ds)), J = static_cast<int>(std::floor((r.t - g.t0()) / g.dt));
+    const TwoPlaneRay r{g.uView(1) + 2 * g.du * rng.uniform(),
+                        g.vView(1) + 2 * g.dv * rng.uniform(),
+                        g.uView(2) + 0.5 * g.du * (rng.uniform() - 0.5),
+                        g.vView(2) + 0.5 * g.dv * (rng.uniform() - 0.5)};
+    const int K = static_cast<int>(std::floor((r.s - g.s0()) / g.ds)),
+              J = static_cast<int>(std::floor((r.t - g.t0()) / g.dt));
     const double R2 = (r.s - r.u) * (r.s - r.u) + (r.t - r.v) * (r.t - r.v) + g.d * g.d;
     const double truth = R2 * R2 / (g.d * g.d) * f(r.u) * gv(r.v) * c(K, J);
     worst = std::max(worst, std::abs(lf.radiance(r)[0] / truth - 1));
@@ -277,8 +289,10 @@ TEST(Reconstruction, ApproximateMethodFollowsAppendixA) {
   RecordProperty("error_at_0.2", std::to_string(e20));
   RecordProperty("error_at_0.1", std::to_string(e10));
   RecordProperty("error_at_0.02", std::to_string(e2));
-  std::printf("approximate vs exact, mean relative difference: filter/d 0.2: %.4f  0.1: %.4f  "
-              "0.05: %.4f  0.02: %.4f\n", e20, e10, e5, e2);
+  std::printf(
+      "approximate vs exact, mean relative difference: filter/d 0.2: %.4f  0.1: %.4f  "
+      "0.05: %.4f  0.02: %.4f\n",
+      e20, e10, e5, e2);
   EXPECT_GT(e20, e10);
   EXPECT_GT(e10, e5);
   EXPECT_GT(e5, e2);
@@ -324,9 +338,9 @@ TEST(Storage, HalfIsWithinItsBoundOfEveryCoefficient) {
   // Exact halves come back exactly; a tie rounds to even; subnormals are kept.
   for (float x : {0.0f, 1.0f, -2.5f, 65504.0f, 0x1p-14f, 0x1p-24f, -0x1p-20f, 1000.0f})
     EXPECT_EQ(halfToFloat(floatToHalf(x)), x) << x;
-  EXPECT_EQ(halfToFloat(floatToHalf(1.0f + 0x1p-11f)), 1.0f);                  // tie, to even
-  EXPECT_EQ(halfToFloat(floatToHalf(1.0f + 3 * 0x1p-11f)), 1.0f + 0x1p-9f);    // tie, to even (up)
-  EXPECT_EQ(halfToFloat(floatToHalf(1.0f + 0x1.8p-11f)), 1.0f + 0x1p-10f);     // above the tie
+  EXPECT_EQ(halfToFloat(floatToHalf(1.0f + 0x1p-11f)), 1.0f);                // tie, to even
+  EXPECT_EQ(halfToFloat(floatToHalf(1.0f + 3 * 0x1p-11f)), 1.0f + 0x1p-9f);  // tie, to even (up)
+  EXPECT_EQ(halfToFloat(floatToHalf(1.0f + 0x1.8p-11f)), 1.0f + 0x1p-10f);   // above the tie
   EXPECT_THROW(floatToHalf(1e5f), Error);
   // Values over 12 decades, both signs: within 2^-11 relative, or 2^-39 of the peak.
   Rng rng(4);
@@ -350,7 +364,8 @@ TEST(Storage, HalfIsWithinItsBoundOfEveryCoefficient) {
   }
   EXPECT_LT(worst, 1e-3);
   const LightFieldGeometry g = smallGeometry();
-  EXPECT_EQ(makeSpanLightField(g, {}, testCoefficients, StorageKind::Half).memoryBytes(), g.viewCount() * g.pixelsPerView() * 6);
+  EXPECT_EQ(makeSpanLightField(g, {}, testCoefficients, StorageKind::Half).memoryBytes(),
+            g.viewCount() * g.pixelsPerView() * 6);
 }
 
 }  // namespace luxfield

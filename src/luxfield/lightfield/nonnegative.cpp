@@ -51,9 +51,11 @@ struct Stencil {
 // The stencil of a geometry: a grid step is q = du / ds pixels of M (rounded), the window moves
 // sw per view, so the same direction from the next view is q - sw window pixels on.
 Stencil stencilOf(const LightFieldGeometry& g) {
-  const int qs = std::max(1, static_cast<int>(std::lround(g.du / g.ds))), qt = std::max(1, static_cast<int>(std::lround(g.dv / g.dt)));
-  return {g.W, g.H, g.Nu, g.Nv, static_cast<long>(g.pixelsPerView()), qs - g.sw, qt - g.sh, qs - 1 - g.sw, qt - 1 - g.sh,
-          qs > 1, qt > 1};
+  const int qs = std::max(1, static_cast<int>(std::lround(g.du / g.ds))),
+            qt = std::max(1, static_cast<int>(std::lround(g.dv / g.dt)));
+  return {g.W,       g.H,       g.Nu,          g.Nv,          static_cast<long>(g.pixelsPerView()),
+          qs - g.sw, qt - g.sh, qs - 1 - g.sw, qt - 1 - g.sh, qs > 1,
+          qt > 1};
 }
 
 }  // namespace
@@ -151,7 +153,8 @@ std::vector<float> nonNegativeCoefficients(const LightField& lf, NonNegativeStat
   }
   for (size_t i = 0; i < views.size(); ++i) {
     const size_t c = i % 3;
-    views[i] = before[c] > 0 && after[c] > 0 ? static_cast<float>(views[i] * (before[c] / after[c])) : 0.0f;
+    views[i] = before[c] > 0 && after[c] > 0 ? static_cast<float>(views[i] * (before[c] / after[c]))
+                                             : 0.0f;
   }
   s.movedFlux = total > 0 ? moved / total : 0;
   return finish();

@@ -35,12 +35,12 @@ inline constexpr int kStencilSize = 8;
 inline constexpr int kMaxTransportSteps = 4;
 
 struct NonNegativeStats {
-  size_t coefficients = 0;           // all of them, every channel
-  size_t negativeCoefficients = 0;   // measured < 0
-  double movedFlux = 0;              // negative light moved, relative to the sum (mean over channels)
-  double unreachedFlux = 0;          // of it, what found no light in reach (largest channel)
-  double mostNegative = 0;           // the most negative coefficient over the largest |coefficient|
-  int farthest = 0;                  // the most moves a deficit went
+  size_t coefficients = 0;          // all of them, every channel
+  size_t negativeCoefficients = 0;  // measured < 0
+  double movedFlux = 0;      // negative light moved, relative to the sum (mean over channels)
+  double unreachedFlux = 0;  // of it, what found no light in reach (largest channel)
+  double mostNegative = 0;   // the most negative coefficient over the largest |coefficient|
+  int farthest = 0;          // the most moves a deficit went
   double seconds = 0;
 };
 

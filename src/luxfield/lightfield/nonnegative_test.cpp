@@ -7,9 +7,9 @@
 
 #include <fstream>
 
+#include <unistd.h>
 #include <algorithm>
 #include <filesystem>
-#include <unistd.h>
 
 #include "luxfield/lightfield/format.h"
 #include "luxfield/lightfield/projection.h"
@@ -47,7 +47,8 @@ std::vector<float> noisyViews(const LightFieldGeometry& g, uint64_t seed) {
   std::vector<float> v(g.viewCount() * g.pixelsPerView() * 3);
   for (size_t i = 0; i < v.size(); i += 3) {
     const double base = 0.05 + rng.uniform(), sign = rng.uniform() < 0.25 ? -0.5 : 1.0;
-    for (size_t c = 0; c < 3; ++c) v[i + c] = static_cast<float>(sign * base * (0.6 + 0.4 * rng.uniform()));
+    for (size_t c = 0; c < 3; ++c)
+      v[i + c] = static_cast<float>(sign * base * (0.6 + 0.4 * rng.uniform()));
   }
   return v;
 }
@@ -101,9 +102,9 @@ TEST(NonNegative, MovesANegativeCoefficientOnlyToItsNearestLight) {
                               probe.index(m, n - 1, k, j + 1), probe.index(m, n + 1, k, j - 1)};
   // The 0.4 is taken from the eight alike: the channel's sum is unchanged.
   for (size_t i = 0; i < g.viewCount() * g.pixelsPerView(); ++i) {
-    const double expected = i == probe.index(m, n, k, j) ? 0.0
+    const double expected = i == probe.index(m, n, k, j)                           ? 0.0
                             : std::find(near.begin(), near.end(), i) != near.end() ? 1.0 - 0.4 / 8
-                                                                                  : 1.0;
+                                                                                   : 1.0;
     ASSERT_NEAR(nn.coefficient(i)[1], expected, 1e-6) << i;
   }
 }
@@ -120,8 +121,10 @@ TEST(NonNegative, ReturnsTheTruthWhereRingingIsADipoleOnTheStencil) {
   struct Lit {
     int m, n, k, j, dm, dn;
   };
-  for (const Lit& l : {Lit{1, 1, 3, 3, 1, 0}, Lit{4, 1, 10, 4, 0, 1}, Lit{2, 3, 6, 9, -1, 0}, Lit{4, 3, 11, 8, 0, -1}}) {
-    const size_t i = probe.index(l.m, l.n, l.k, l.j), q = probe.index(l.m + l.dm, l.n + l.dn, l.k, l.j);
+  for (const Lit& l : {Lit{1, 1, 3, 3, 1, 0}, Lit{4, 1, 10, 4, 0, 1}, Lit{2, 3, 6, 9, -1, 0},
+                       Lit{4, 3, 11, 8, 0, -1}}) {
+    const size_t i = probe.index(l.m, l.n, l.k, l.j),
+                 q = probe.index(l.m + l.dm, l.n + l.dn, l.k, l.j);
     for (size_t c = 0; c < 3; ++c) {
       truth[3 * i + c] = 1.0f + 0.5f * static_cast<float>(c);
       measured[3 * i + c] = truth[3 * i + c] + 0.35f;
@@ -131,7 +134,8 @@ TEST(NonNegative, ReturnsTheTruthWhereRingingIsADipoleOnTheStencil) {
   const LightField t(g, info(), truth), signedField(g, info(), measured);
   const LightField nn = makeNonNegative(signedField);
   for (size_t i = 0; i < truth.size() / 3; ++i)
-    for (size_t c = 0; c < 3; ++c) ASSERT_NEAR(nn.coefficient(i)[c], t.coefficient(i)[c], 1e-6) << i;
+    for (size_t c = 0; c < 3; ++c)
+      ASSERT_NEAR(nn.coefficient(i)[c], t.coefficient(i)[c], 1e-6) << i;
   ProjectionSpec p;
   p.distance = 0.1;
   p.width = p.height = 0.06;
@@ -149,7 +153,8 @@ TEST(NonNegative, ReturnsTheTruthWhereRingingIsADipoleOnTheStencil) {
 
 TEST(NonNegative, TheFileRecordsWhatItHoldsAndANegativeNonNegativeFileIsRefused) {
   const LightFieldGeometry g = geometry();
-  const auto dir = std::filesystem::temp_directory_path() / ("luxfield_nn_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("luxfield_nn_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const LightField measured(g, info(), noisyViews(g, 5));
   writeLightField(dir / "m.lf.exr", measured);
@@ -158,17 +163,19 @@ TEST(NonNegative, TheFileRecordsWhatItHoldsAndANegativeNonNegativeFileIsRefused)
   const LightField back = readLightField(dir / "nn.lf.exr");
   EXPECT_EQ(back.info().coefficients, Coefficients::NonNegative);
   EXPECT_EQ(readLightField(dir / "m.lf.exr").info().coefficients, Coefficients::Measured);
-  EXPECT_EQ(readLightField(dir / "m.lf.exr", StorageKind::Float32, FieldReconstruction::NonNegative).viewData(),
+  EXPECT_EQ(readLightField(dir / "m.lf.exr", StorageKind::Float32, FieldReconstruction::NonNegative)
+                .viewData(),
             back.viewData());
   // A header that claims non-negative coefficients over negative ones.
   // luxfield does not write one (the writer refuses it): made by editing a measured file's header
   // in place, "measured" plus a 3-letter description into "nonnegative" and an empty one.
   LightFieldInfo lie = info();
-  EXPECT_THROW(writeLightField(dir / "lie.lf.exr", [&] {
-                 LightFieldInfo claim = lie;
-                 claim.coefficients = Coefficients::NonNegative;
-                 return LightField(g, claim, noisyViews(g, 5));
-               }()),
+  EXPECT_THROW(writeLightField(dir / "lie.lf.exr",
+                               [&] {
+                                 LightFieldInfo claim = lie;
+                                 claim.coefficients = Coefficients::NonNegative;
+                                 return LightField(g, claim, noisyViews(g, 5));
+                               }()),
                Error);
   EXPECT_FALSE(std::filesystem::exists(dir / "lie.lf.exr"));
   lie.description = "xxx";

@@ -5,8 +5,8 @@
 
 #include "luxfield/image/io.h"
 #include "luxfield/util/error.h"
-#include "luxfield/util/limits.h"
 #include "luxfield/util/fileio.h"
+#include "luxfield/util/limits.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/progress.h"
 #include "luxfield/util/quadrature.h"
@@ -22,24 +22,26 @@ struct AxisWeights {
 };
 
 struct AxisSetup {
-  int res;            // output pixels
-  double lo, pitch;   // output pixel X covers [lo + X pitch, lo + (X + 1) pitch]
-  int views;          // Nu
-  double spacing;     // du
-  double view0;       // u_0
-  int window;         // W
-  double m0, mPitch;  // global M grid origin and pitch
-  double alpha;       // D / d
+  int res;                   // output pixels
+  double lo, pitch;          // output pixel X covers [lo + X pitch, lo + (X + 1) pitch]
+  int views;                 // Nu
+  double spacing;            // du
+  double view0;              // u_0
+  int window;                // W
+  double m0, mPitch;         // global M grid origin and pitch
+  double alpha;              // D / d
   std::vector<int> offsets;  // window offset of each view
 };
 
 // A[X, m, k] = 1 / (pitch du) * integral over u and x in pixel X of phi_m(u) [s(u, x) in pixel k],
 // with s = (x + (alpha - 1) u) / alpha.
-std::vector<std::vector<AxisWeights>> axisWeights(const AxisSetup& a, const PiecewisePolynomial& phi) {
+std::vector<std::vector<AxisWeights>> axisWeights(const AxisSetup& a,
+                                                  const PiecewisePolynomial& phi) {
   const double plo = phi.support().first, phi1 = phi.support().second;
   const double beta = a.alpha - 1;
   const int points = phi.degree() / 2 + 2;
-  std::vector<std::vector<AxisWeights>> out(static_cast<size_t>(a.res), std::vector<AxisWeights>(static_cast<size_t>(a.views)));
+  std::vector<std::vector<AxisWeights>> out(static_cast<size_t>(a.res),
+                                            std::vector<AxisWeights>(static_cast<size_t>(a.views)));
   parallelFor(0, a.res, [&](int64_t X) {
     const double xa = a.lo + static_cast<double>(X) * a.pitch, xb = xa + a.pitch;
     for (int m = 0; m < a.views; ++m) {
@@ -55,7 +57,8 @@ std::vector<std::vector<AxisWeights>> axisWeights(const AxisSetup& a, const Piec
         }
       const int off = a.offsets[static_cast<size_t>(m)];
       const int K0 = std::max(off, static_cast<int>(std::floor((smin - a.m0) / a.mPitch)));
-      const int K1 = std::min(off + a.window - 1, static_cast<int>(std::floor((smax - a.m0) / a.mPitch)));
+      const int K1 =
+          std::min(off + a.window - 1, static_cast<int>(std::floor((smax - a.m0) / a.mPitch)));
       if (K0 > K1) continue;
       AxisWeights& aw = out[static_cast<size_t>(X)][static_cast<size_t>(m)];
       aw.k0 = K0 - off;
@@ -85,15 +88,34 @@ std::vector<std::vector<AxisWeights>> axisWeights(const AxisSetup& a, const Piec
 Image projectExact(const LightField& lf, const ProjectionSpec& p, double D) {
   const LightFieldGeometry& g = lf.geometry();
   const PiecewisePolynomial& phi = lf.basis().primal.function();
-  AxisSetup ax{p.resX, p.centre.x - 0.5 * p.width, p.width / p.resX, g.Nu, g.du, g.uView(0), g.W,
-               g.s0(), g.ds, D / g.d, {}};
-  AxisSetup ay{p.resY, p.centre.y - 0.5 * p.height, p.height / p.resY, g.Nv, g.dv, g.vView(0), g.H,
-               g.t0(), g.dt, D / g.d, {}};
+  AxisSetup ax{p.resX,
+               p.centre.x - 0.5 * p.width,
+               p.width / p.resX,
+               g.Nu,
+               g.du,
+               g.uView(0),
+               g.W,
+               g.s0(),
+               g.ds,
+               D / g.d,
+               {}};
+  AxisSetup ay{p.resY,
+               p.centre.y - 0.5 * p.height,
+               p.height / p.resY,
+               g.Nv,
+               g.dv,
+               g.vView(0),
+               g.H,
+               g.t0(),
+               g.dt,
+               D / g.d,
+               {}};
   for (int m = 0; m < g.Nu; ++m) ax.offsets.push_back(g.offsetS(m));
   for (int n = 0; n < g.Nv; ++n) ay.offsets.push_back(g.offsetT(n));
   const auto A = axisWeights(ax, phi), B = axisWeights(ay, phi);
   const std::vector<float> E = lf.viewData();
-  const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H), Nu = static_cast<size_t>(g.Nu);
+  const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H),
+               Nu = static_cast<size_t>(g.Nu);
 
   Image out(p.resX, p.resY, 3);
   const double scale = g.d * g.d / (D * D);
@@ -105,7 +127,8 @@ Image projectExact(const LightField& lf, const ProjectionSpec& p, double D) {
       for (int m = 0; m < g.Nu; ++m) {
         const AxisWeights& a = A[static_cast<size_t>(X)][static_cast<size_t>(m)];
         if (a.w.empty()) continue;
-        const float* view = &E[((static_cast<size_t>(n) * Nu + static_cast<size_t>(m)) * H) * W * 3];
+        const float* view =
+            &E[((static_cast<size_t>(n) * Nu + static_cast<size_t>(m)) * H) * W * 3];
         double* f = &F[static_cast<size_t>(n) * H * 3];
         for (size_t j = 0; j < H; ++j) {
           const float* row = view + (j * W + static_cast<size_t>(a.k0)) * 3;
@@ -128,7 +151,8 @@ Image projectExact(const LightField& lf, const ProjectionSpec& p, double D) {
         for (size_t i = 0; i < bw.w.size(); ++i)
           for (int c = 0; c < 3; ++c) sum[c] += bw.w[i] * f[3 * i + static_cast<size_t>(c)];
       }
-      for (int c = 0; c < 3; ++c) out.at(static_cast<int>(X), p.resY - 1 - Y, c) = static_cast<float>(scale * sum[c]);
+      for (int c = 0; c < 3; ++c)
+        out.at(static_cast<int>(X), p.resY - 1 - Y, c) = static_cast<float>(scale * sum[c]);
     }
     progress.advance();
   });
@@ -147,7 +171,8 @@ Image projectByQuadrature(const LightField& lf, const ProjectionSpec& p, double 
     for (int c = 0; c < cells; ++c) {
       const double lo = a + c * 0.5 * spacing, hi = std::min(b, lo + 0.5 * spacing);
       for (size_t q = 0; q < rule.nodes.size(); ++q)
-        uw.emplace_back(0.5 * (lo + hi) + 0.5 * (hi - lo) * rule.nodes[q], 0.5 * (hi - lo) * rule.weights[q]);
+        uw.emplace_back(0.5 * (lo + hi) + 0.5 * (hi - lo) * rule.nodes[q],
+                        0.5 * (hi - lo) * rule.weights[q]);
     }
     return uw;
   };
@@ -162,7 +187,8 @@ Image projectByQuadrature(const LightField& lf, const ProjectionSpec& p, double 
       double sum[3] = {0, 0, 0};
       for (int sy = 0; sy < ss; ++sy)
         for (int sx = 0; sx < ss; ++sx) {
-          const double x = x0 + (X + (sx + 0.5) / ss) * px, y = y0 + (static_cast<double>(Y) + (sy + 0.5) / ss) * py;
+          const double x = x0 + (X + (sx + 0.5) / ss) * px,
+                       y = y0 + (static_cast<double>(Y) + (sy + 0.5) / ss) * py;
           for (const auto& [v, wv] : vn)
             for (const auto& [u, wu] : un) {
               // The ray from (u, v) on S to (x, y) on P, and where it meets M.
@@ -187,19 +213,24 @@ Image projectByQuadrature(const LightField& lf, const ProjectionSpec& p, double 
 
 Image project(const LightField& lf, const ProjectionSpec& p) {
   const LightFieldGeometry& g = lf.geometry();
-  if (!std::isfinite(p.distance) || p.distance < 0) failParameter("distance", "must be >= 0, got {} m", p.distance);
+  if (!std::isfinite(p.distance) || p.distance < 0)
+    failParameter("distance", "must be >= 0, got {} m", p.distance);
   const double D = p.distance - g.zS;
   if (std::abs(D) < 1e-6 * g.d)
-    failParameter("distance", "{} m is the sampling plane S itself, where every ray through a point of S "
-         "meets; choose another distance", p.distance);
+    failParameter("distance",
+                  "{} m is the sampling plane S itself, where every ray through a point of S "
+                  "meets; choose another distance",
+                  p.distance);
   if (!(p.width > 0) || !(p.height > 0) || !std::isfinite(p.width) || !std::isfinite(p.height))
     failParameter("size", "must be positive, got {}x{} m", p.width, p.height);
   if (p.resX < 1 || p.resY < 1 || p.resX > kMaxImageSide || p.resY > kMaxImageSide)
-    failParameter("plane resolution", "must be between 1x1 and {}x{}, got {}x{}", kMaxImageSide, kMaxImageSide, p.resX, p.resY);
+    failParameter("plane resolution", "must be between 1x1 and {}x{}, got {}x{}", kMaxImageSide,
+                  kMaxImageSide, p.resX, p.resY);
   if (p.quadrature < 1 || p.quadrature > 16) failParameter("quadrature", "must be in [1, 16]");
   if (p.supersample < 1 || p.supersample > 16) failParameter("supersample", "must be in [1, 16]");
-  Image img = p.method == Reconstruction::Exact && !p.forceQuadrature ? projectExact(lf, p, D)
-                                                                      : projectByQuadrature(lf, p, D);
+  Image img = p.method == Reconstruction::Exact && !p.forceQuadrature
+                  ? projectExact(lf, p, D)
+                  : projectByQuadrature(lf, p, D);
   if (p.clamp)
     for (float& v : img.data()) v = std::max(v, 0.0f);
   return img;

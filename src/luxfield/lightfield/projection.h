@@ -6,7 +6,8 @@
 // Exact method. Parametrize the rays reaching point x of the plane P (at distance D = z - zS
 // beyond S) by their point u on S; they cross M at s = u + (x - u) d / D. With Eq. 8 the
 // geometric terms cancel exactly:
-//   E_P(x) = integral L cos^2 / R_P^2 du dv = d^2 / (D^2 du dv) sum_mn integral phi_mn(u, v) E_mn(s(u, x)) du dv.
+//   E_P(x) = integral L cos^2 / R_P^2 du dv = d^2 / (D^2 du dv) sum_mn integral phi_mn(u, v)
+//   E_mn(s(u, x)) du dv.
 // E_mn is constant on each M pixel, so the integral splits over the preimages of the M pixels,
 // is separable in (u, x) and (v, y), and each piece is an integral of the piecewise-polynomial
 // basis times a piecewise-linear overlap length: exact with Gauss-Legendre on its pieces.
@@ -23,14 +24,14 @@
 namespace luxfield {
 
 struct ProjectionSpec {
-  double distance = 0.75;          // z of the plane, metres from the front reference plane
+  double distance = 0.75;            // z of the plane, metres from the front reference plane
   double width = 1.2, height = 1.2;  // metres
   int resX = 256, resY = 256;
   Vec2 centre{0, 0};
   Reconstruction method = Reconstruction::Exact;
-  int quadrature = 3;   // approx only
-  int supersample = 2;  // approx only
-  bool clamp = true;    // clamp negative irradiance (from negative coefficients) at 0
+  int quadrature = 3;            // approx only
+  int supersample = 2;           // approx only
+  bool clamp = true;             // clamp negative irradiance (from negative coefficients) at 0
   bool forceQuadrature = false;  // integrate the exact method by quadrature too (for checks)
 };
 
@@ -43,6 +44,7 @@ Image project(const LightField& lf, const ProjectionSpec& spec);
 // each window from the bottom), `gap` black pixels apart, clamped at 0.
 Image viewMosaic(const LightField& lf, int gap);
 
-void writeProjection(const std::filesystem::path& path, const Image& irradiance, double exposure = 0);
+void writeProjection(const std::filesystem::path& path, const Image& irradiance,
+                     double exposure = 0);
 
 }  // namespace luxfield

@@ -193,7 +193,6 @@ TEST(Projection, WritesLinearAndToneMappedFiles) {
   fs::remove_all(dir);
 }
 
-
 // The mosaic puts view (m, n) at column m and row Nv - 1 - n, window row j at H - 1 - j inside it,
 // gap pixels of black between, negative values at 0.
 TEST(ViewMosaic, PlacesEveryViewAndPixelAsDocumented) {
@@ -207,7 +206,8 @@ TEST(ViewMosaic, PlacesEveryViewAndPixelAsDocumented) {
     for (int mm : {0, g.Nu / 2})
       for (int j : {0, g.H / 2})
         for (int k : {0, g.W - 1}) {
-          const float* p = m.pixel(mm * (g.W + gap) + k, (g.Nv - 1 - n) * (g.H + gap) + (g.H - 1 - j));
+          const float* p =
+              m.pixel(mm * (g.W + gap) + k, (g.Nv - 1 - n) * (g.H + gap) + (g.H - 1 - j));
           EXPECT_FLOAT_EQ(p[0], static_cast<float>(std::max(0.0, lf.E(mm, n, k, j).r)));
         }
   EXPECT_EQ(m.at(g.W, 0, 0), 0.0f);  // the gap

@@ -3,17 +3,17 @@
 // (photometry/tm25.h, RaySet::rayList).
 #pragma once
 
-#include "luxfield/image/color.h"
 #include <array>
 #include <vector>
+#include "luxfield/image/color.h"
 
 #include "luxfield/util/math.h"
 
 namespace luxfield {
 
 struct RayList {
-  std::vector<Vec3> origins, directions;        // metres; unit directions
-  std::vector<Color> flux;      // per ray and channel, in the set's unit (W, or lm)
+  std::vector<Vec3> origins, directions;  // metres; unit directions
+  std::vector<Color> flux;                // per ray and channel, in the set's unit (W, or lm)
   size_t size() const { return origins.size(); }
 };
 

@@ -19,9 +19,12 @@ StorageKind parseStorageKind(const std::string& s) { return kStorageNames.parse(
 
 double storageErrorBound(StorageKind k) {
   switch (k) {
-    case StorageKind::Float32: return 0x1p-24;
-    case StorageKind::Half: return 0x1p-11;
-    case StorageKind::SignedRgbe: return 1.0 / 511;
+    case StorageKind::Float32:
+      return 0x1p-24;
+    case StorageKind::Half:
+      return 0x1p-11;
+    case StorageKind::SignedRgbe:
+      return 1.0 / 511;
   }
   return 1;
 }
@@ -32,11 +35,12 @@ uint16_t floatToHalf(float x) {
   const uint32_t sign = (bits >> 16) & 0x8000u;
   bits &= 0x7fffffffu;
   if (!(std::abs(x) < 65520.0f)) fail("half: value {} is outside the half range", x);
-  if (bits < 0x38800000u) {  // below 2^-14: a subnormal half, m 2^-24 (m = 1024 is the smallest normal)
+  if (bits <
+      0x38800000u) {  // below 2^-14: a subnormal half, m 2^-24 (m = 1024 is the smallest normal)
     const auto m = static_cast<uint32_t>(std::nearbyint(std::abs(x) * 0x1p24f));
     return static_cast<uint16_t>(sign | m);
   }
-  uint32_t h = bits - 0x38000000u;  // exponent rebiased from 127 to 15
+  uint32_t h = bits - 0x38000000u;            // exponent rebiased from 127 to 15
   h = (h + 0xfffu + ((h >> 13) & 1u)) >> 13;  // round the mantissa to 10 bits, to nearest even
   return static_cast<uint16_t>(sign | h);
 }
@@ -67,7 +71,7 @@ uint32_t encodeSignedRgbe(Color v, int bias) {
     ++e;  // the largest channel rounded up to 256
   }
   const int code = e - bias;
-  if (code < 1) return 0;                     // more than 2^30 below the data set's maximum
+  if (code < 1) return 0;  // more than 2^30 below the data set's maximum
   if (code > 31) fail("signed RGBE: value {} exceeds the range of bias {}", maxAbs, bias);
   uint32_t out = m[0] | (m[1] << 8) | (m[2] << 16);
   uint32_t top = static_cast<uint32_t>(code);
@@ -100,7 +104,8 @@ PixelStore::PixelStore(const std::vector<float>& rgb, StorageKind kind)
   for (float v : rgb) maxAbs = std::max(maxAbs, std::abs(static_cast<double>(v)));
   if (kind == StorageKind::Half) {
     int e = 0;
-    if (maxAbs > 0 && std::isfinite(maxAbs)) std::frexp(maxAbs, &e);  // maxAbs = f 2^e, f in [0.5, 1)
+    if (maxAbs > 0 && std::isfinite(maxAbs))
+      std::frexp(maxAbs, &e);  // maxAbs = f 2^e, f in [0.5, 1)
     const int bias = maxAbs > 0 && std::isfinite(maxAbs) ? e - 15 : 0;  // the largest at f 2^15
     halfScale_ = std::ldexp(1.0, bias);
     const double inverse = std::ldexp(1.0, -bias);
@@ -113,7 +118,8 @@ PixelStore::PixelStore(const std::vector<float>& rgb, StorageKind kind)
   }
   bias_ = signedRgbeBias(maxAbs);
   codes_.allocate(count_);
-  for (size_t i = 0; i < count_; ++i) codes_[i] = encodeSignedRgbe({rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]}, bias_);
+  for (size_t i = 0; i < count_; ++i)
+    codes_[i] = encodeSignedRgbe({rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]}, bias_);
 }
 
 PixelStore& PixelStore::operator=(const PixelStore& o) {

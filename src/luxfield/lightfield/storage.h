@@ -14,7 +14,8 @@
 //
 // The exponent is shared (that of the largest |channel|), so every channel is exact to half a
 // mantissa step: |decoded - value| <= max(|R|, |G|, |B|) / 255.5 of that pixel. The per-data-set
-// bias puts the largest pixel at e5 = 30 (31 is kept for rounding up); pixels 2^30 times darker than it become 0.
+// bias puts the largest pixel at e5 = 30 (31 is kept for rounding up); pixels 2^30 times darker
+// than it become 0.
 #pragma once
 
 #include <array>
@@ -45,7 +46,6 @@ inline float halfToFloat(uint16_t h) {
   return (h & 0x8000u) ? -f : f;
 }
 
-
 // Signed RGBE for one pixel with the given bias.
 uint32_t encodeSignedRgbe(Color v, int bias);
 Color decodeSignedRgbe(uint32_t code, int bias);
@@ -67,10 +67,12 @@ class PixelStore {
   size_t bytes() const { return floats_.size() * 4 + halves_.size() * 2 + codes_.size() * 4; }
 
   Color get(size_t i) const {
-    if (kind_ == StorageKind::Float32) return {floats_[3 * i], floats_[3 * i + 1], floats_[3 * i + 2]};
+    if (kind_ == StorageKind::Float32)
+      return {floats_[3 * i], floats_[3 * i + 1], floats_[3 * i + 2]};
     if (kind_ == StorageKind::Half) {
       const uint16_t* h = &halves_[3 * i];
-      return {halfToFloat(h[0]) * halfScale_, halfToFloat(h[1]) * halfScale_, halfToFloat(h[2]) * halfScale_};
+      return {halfToFloat(h[0]) * halfScale_, halfToFloat(h[1]) * halfScale_,
+              halfToFloat(h[2]) * halfScale_};
     }
     return decodeSignedRgbe(codes_[i], bias_);
   }

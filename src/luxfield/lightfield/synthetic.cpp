@@ -19,9 +19,13 @@ LightField makeSpanLightField(const LightFieldGeometry& g, const LightFieldInfo&
           const double s = g.s0() + (g.offsetS(m) + k + 0.5) * g.ds;
           const double t = g.t0() + (g.offsetT(n) + j + 0.5) * g.dt;
           const Color c = l(g.uView(m), g.vView(n), s, t);
-          const size_t i = (((static_cast<size_t>(n) * static_cast<size_t>(g.Nu) + static_cast<size_t>(m)) *
-                                 static_cast<size_t>(g.H) + static_cast<size_t>(j)) * static_cast<size_t>(g.W) +
-                            static_cast<size_t>(k)) * 3;
+          const size_t i =
+              (((static_cast<size_t>(n) * static_cast<size_t>(g.Nu) + static_cast<size_t>(m)) *
+                    static_cast<size_t>(g.H) +
+                static_cast<size_t>(j)) *
+                   static_cast<size_t>(g.W) +
+               static_cast<size_t>(k)) *
+              3;
           views[i] = static_cast<float>(area * c.r);
           views[i + 1] = static_cast<float>(area * c.g);
           views[i + 2] = static_cast<float>(area * c.b);
@@ -30,7 +34,8 @@ LightField makeSpanLightField(const LightFieldGeometry& g, const LightFieldInfo&
   return LightField(g, info, views, storage);
 }
 
-CoefficientFunction beamCoefficients(double apertureRadius, double spread, double d, double tiltX, double tiltY) {
+CoefficientFunction beamCoefficients(double apertureRadius, double spread, double d, double tiltX,
+                                     double tiltY) {
   return [=](double u, double v, double s, double t) {
     const double r2 = u * u + v * v;
     if (r2 > apertureRadius * apertureRadius) return Color{};

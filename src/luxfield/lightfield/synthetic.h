@@ -15,7 +15,8 @@ namespace luxfield {
 using CoefficientFunction = std::function<Color(double ui, double vj, double s, double t)>;
 
 LightField makeSpanLightField(const LightFieldGeometry& g, const LightFieldInfo& info,
-                              const CoefficientFunction& l, StorageKind storage = StorageKind::Float32);
+                              const CoefficientFunction& l,
+                              StorageKind storage = StorageKind::Float32);
 
 // A beam: radiance from a disc of `apertureRadius` on S, with a Gaussian angular profile of
 // `spreadRadians` around a direction tilted by (tiltX, tiltY) radians, white, peak radiance 1.

@@ -20,7 +20,9 @@ void requirePositive(const char* lum, const char* key, double v) {
 }  // namespace
 
 LampLuminaire::LampLuminaire(std::string name, nlohmann::json params, ReflectorLamp lamp)
-    : name_(std::move(name)), params_(std::move(params)), lamp_(std::move(lamp)),
+    : name_(std::move(name)),
+      params_(std::move(params)),
+      lamp_(std::move(lamp)),
       flux_(lamp_.estimateFlux(kFluxSamples, kFluxSeed)) {}
 
 ExitRegion LampLuminaire::exitRegion() const {
@@ -39,10 +41,13 @@ std::unique_ptr<Luminaire> makeMaglite(const nlohmann::json& params) {
   const double reflectance = p.number("reflectance", 0.88);
   const double L = p.number("radiance", 1.0);
   p.finish();
-  for (auto [k, v] : {std::pair{"reflector-focal-length", focal}, {"reflector-radius", rim},
-                      {"filament-radius", filament}, {"glass-thickness", glass}})
+  for (auto [k, v] : {std::pair{"reflector-focal-length", focal},
+                      {"reflector-radius", rim},
+                      {"filament-radius", filament},
+                      {"glass-thickness", glass}})
     requirePositive("maglite", k, v);
-  if (hole < 0 || hole >= rim) fail("luminaire maglite: socket-radius must be in [0, reflector-radius)");
+  if (hole < 0 || hole >= rim)
+    fail("luminaire maglite: socket-radius must be in [0, reflector-radius)");
   if (reflectance < 0 || reflectance > 1) fail("luminaire maglite: reflectance must be in [0, 1]");
   ReflectorLamp lamp;
   lamp.glassThickness = glass;
@@ -51,12 +56,16 @@ std::unique_ptr<Luminaire> makeMaglite(const nlohmann::json& params) {
   const double vertexZ = lamp.rimZ - rim * rim / (4 * focal);
   lamp.cups.push_back({{0, 0, vertexZ}, {0, 0, 1}, focal, hole, rim, reflectance});
   const double filamentZ = vertexZ + focal + offset;
-  if (filamentZ + filament >= -glass) fail("luminaire maglite: the filament would touch the glass (focus-offset too large)");
-  if (filamentZ - filament <= vertexZ) fail("luminaire maglite: the filament would sit behind the reflector");
+  if (filamentZ + filament >= -glass)
+    fail("luminaire maglite: the filament would touch the glass (focus-offset too large)");
+  if (filamentZ - filament <= vertexZ)
+    fail("luminaire maglite: the filament would sit behind the reflector");
   lamp.spheres.push_back({{0, 0, filamentZ}, filament, scaled(kWarmWhite, L)});
-  nlohmann::json j = {{"reflector-focal-length", focal}, {"reflector-radius", rim}, {"socket-radius", hole},
-                      {"filament-radius", filament}, {"focus-offset", offset}, {"glass-thickness", glass},
-                      {"reflectance", reflectance}, {"radiance", L}, {"filamentZ", filamentZ}, {"vertexZ", vertexZ}};
+  nlohmann::json j = {{"reflector-focal-length", focal}, {"reflector-radius", rim},
+                      {"socket-radius", hole},           {"filament-radius", filament},
+                      {"focus-offset", offset},          {"glass-thickness", glass},
+                      {"reflectance", reflectance},      {"radiance", L},
+                      {"filamentZ", filamentZ},          {"vertexZ", vertexZ}};
   return std::make_unique<LampLuminaire>("maglite", j, std::move(lamp));
 }
 
@@ -72,8 +81,12 @@ std::unique_ptr<Luminaire> makeLedFlashlight(const nlohmann::json& params) {
   const double reflectance = p.number("reflectance", 0.9);
   const double L = p.number("radiance", 1.0);
   p.finish();
-  for (auto [k, v] : {std::pair{"led-ring-radius", ring}, {"cup-focal-length", focal}, {"cup-radius", rim},
-                      {"led-size", led}, {"glass-radius", glassR}, {"glass-thickness", glass}})
+  for (auto [k, v] : {std::pair{"led-ring-radius", ring},
+                      {"cup-focal-length", focal},
+                      {"cup-radius", rim},
+                      {"led-size", led},
+                      {"glass-radius", glassR},
+                      {"glass-thickness", glass}})
     requirePositive("led-flashlight", k, v);
   if (ring + rim > glassR) fail("luminaire led-flashlight: the cups do not fit under the glass");
   ReflectorLamp lamp;
@@ -91,31 +104,49 @@ std::unique_ptr<Luminaire> makeLedFlashlight(const nlohmann::json& params) {
     lamp.cups.push_back({vertex, axis, focal, 0.6 * led, rim, reflectance});
     lamp.squares.push_back({vertex + axis * focal, axis, led / 2, scaled(kCoolWhite, L)});
   }
-  nlohmann::json j = {{"led-ring-radius", ring}, {"cup-focal-length", focal}, {"cup-radius", rim},
-                      {"led-size", led}, {"cup-tilt-degrees", tilt * 180 / kPi}, {"glass-radius", glassR},
-                      {"glass-thickness", glass}, {"reflectance", reflectance}, {"radiance", L}};
+  nlohmann::json j = {{"led-ring-radius", ring},
+                      {"cup-focal-length", focal},
+                      {"cup-radius", rim},
+                      {"led-size", led},
+                      {"cup-tilt-degrees", tilt * 180 / kPi},
+                      {"glass-radius", glassR},
+                      {"glass-thickness", glass},
+                      {"reflectance", reflectance},
+                      {"radiance", L}};
   return std::make_unique<LampLuminaire>("led-flashlight", j, std::move(lamp));
 }
 
 BikeLight::BikeLight(const Params& p) : p_(p) {
-  for (auto [k, v] : {std::pair{"width", p.width}, {"height", p.height}, {"slot", p.slot},
-                      {"lenslet-focal-length", p.lensletFocal}, {"led-distance", p.ledDistance},
+  for (auto [k, v] : {std::pair{"width", p.width},
+                      {"height", p.height},
+                      {"slot", p.slot},
+                      {"lenslet-focal-length", p.lensletFocal},
+                      {"led-distance", p.ledDistance},
                       {"led-radius", p.ledRadius}})
     requirePositive("bike-light", k, v);
-  if (p.lenslets < 1 || p.lenslets > 1000) fail("luminaire bike-light: lenslets must be in [1, 1000]");
-  if (2 * p.slot > p.height) fail("luminaire bike-light: two slots of {} m do not fit in the height", p.slot);
+  if (p.lenslets < 1 || p.lenslets > 1000)
+    fail("luminaire bike-light: lenslets must be in [1, 1000]");
+  if (2 * p.slot > p.height)
+    fail("luminaire bike-light: two slots of {} m do not fit in the height", p.slot);
   // Flux by forward sampling: every sample has a valid path, so this converges quickly.
   flux_ = meanSampledPower([this](Rng& rng) { return sample(rng); }, int64_t{1} << 21, kFluxSeed);
 }
 
 nlohmann::json BikeLight::parameters() const {
-  return {{"width", p_.width}, {"height", p_.height}, {"slot", p_.slot}, {"lenslets", p_.lenslets},
-          {"lenslet-focal-length", p_.lensletFocal}, {"led-distance", p_.ledDistance},
-          {"led-radius", p_.ledRadius}, {"radiance", p_.radiance}};
+  return {{"width", p_.width},
+          {"height", p_.height},
+          {"slot", p_.slot},
+          {"lenslets", p_.lenslets},
+          {"lenslet-focal-length", p_.lensletFocal},
+          {"led-distance", p_.ledDistance},
+          {"led-radius", p_.ledRadius},
+          {"radiance", p_.radiance}};
 }
 
 bool BikeLight::lensletAt(double x, double y, double& centreX) const {
-  if (std::abs(x) >= p_.width / 2 || std::abs(y) > p_.height / 2 || std::abs(y) < p_.height / 2 - p_.slot) return false;
+  if (std::abs(x) >= p_.width / 2 || std::abs(y) > p_.height / 2 ||
+      std::abs(y) < p_.height / 2 - p_.slot)
+    return false;
   const double pitch = p_.width / p_.lenslets;
   const int k = std::min(p_.lenslets - 1, static_cast<int>((x + p_.width / 2) / pitch));
   centreX = -p_.width / 2 + (k + 0.5) * pitch;
@@ -146,7 +177,8 @@ std::optional<EmittedRay> BikeLight::sample(Rng& rng) const {
   if (!lensletAt(qx, qy, xc)) return std::nullopt;  // measure-zero edge
   const double pdf = 1 / (kPi * p_.ledRadius * p_.ledRadius) / (2 * p_.slot * p_.width);
   // 2. The lenslet bends the slope in x; the outgoing direction.
-  const double sx = (qx - px) / p_.ledDistance - (qx - xc) / p_.lensletFocal, sy = (qy - py) / p_.ledDistance;
+  const double sx = (qx - px) / p_.ledDistance - (qx - xc) / p_.lensletFocal,
+               sy = (qy - py) / p_.ledDistance;
   const Vec3 w = normalize(Vec3(sx, sy, 1));
   // 3. Power: cos dOmega_out dA_q = cos^4(theta_out) / h^2 dA_led dA_q (the slopes move with the
   //    LED point at rate 1/h in both axes), so the radiance of the backward trace is honoured.
@@ -157,9 +189,11 @@ std::optional<EmittedRay> BikeLight::sample(Rng& rng) const {
 }
 
 ExitRegion BikeLight::exitRegion() const {
-  const double sx = (p_.width / 2 + p_.ledRadius) / p_.ledDistance + 0.5 * p_.width / p_.lenslets / p_.lensletFocal;
+  const double sx = (p_.width / 2 + p_.ledRadius) / p_.ledDistance +
+                    0.5 * p_.width / p_.lenslets / p_.lensletFocal;
   const double sy = (p_.height / 2 + p_.ledRadius) / p_.ledDistance;
-  return {-p_.width / 2, p_.width / 2, -p_.height / 2, p_.height / 2, std::atan(std::hypot(sx, sy))};
+  return {-p_.width / 2, p_.width / 2, -p_.height / 2, p_.height / 2,
+          std::atan(std::hypot(sx, sy))};
 }
 
 std::unique_ptr<Luminaire> makeBikeLight(const nlohmann::json& params) {

@@ -24,7 +24,8 @@ TEST_P(ModelsConverged, ForwardAndBackwardProjectionsAgreeToThreePercent) {
   GroundTruthSpec f = b;
   f.method = GroundTruthMethod::Forward;
   f.maxPhotons = int64_t{1} << 27;
-  const Image back = projectLuminaire(*lum, b).irradiance, fwd = projectLuminaire(*lum, f).irradiance;
+  const Image back = projectLuminaire(*lum, b).irradiance,
+              fwd = projectLuminaire(*lum, f).irradiance;
   double num = 0, den = 0;
   for (size_t i = 1; i < back.data().size(); i += 3) {
     num += std::abs(back.data()[i] - fwd.data()[i]);
@@ -34,6 +35,7 @@ TEST_P(ModelsConverged, ForwardAndBackwardProjectionsAgreeToThreePercent) {
 }
 
 INSTANTIATE_TEST_SUITE_P(All, ModelsConverged,
-                         ::testing::Values("slide-projector", "maglite", "led-flashlight", "bike-light"));
+                         ::testing::Values("slide-projector", "maglite", "led-flashlight",
+                                           "bike-light"));
 
 }  // namespace luxfield

@@ -25,14 +25,15 @@ ProjectionSpec catchAll(const Luminaire& lum, double z, int res) {
   const ExitRegion ex = lum.exitRegion();
   ProjectionSpec p;
   p.distance = z;
-  const double reach = std::max(std::max(-ex.xMin, ex.xMax), std::max(-ex.yMin, ex.yMax)) + z * std::tan(ex.maxAngle);
+  const double reach = std::max(std::max(-ex.xMin, ex.xMax), std::max(-ex.yMin, ex.yMax)) +
+                       z * std::tan(ex.maxAngle);
   p.width = p.height = 2 * reach * 1.02;
   p.resX = p.resY = res;
   return p;
 }
 
-GroundTruthResult truth(const Luminaire& lum, const ProjectionSpec& p, double target, int maxSamples,
-                        GroundTruthMethod method = GroundTruthMethod::Backward) {
+GroundTruthResult truth(const Luminaire& lum, const ProjectionSpec& p, double target,
+                        int maxSamples, GroundTruthMethod method = GroundTruthMethod::Backward) {
   GroundTruthSpec s;
   s.plane = p;
   s.method = method;
@@ -62,9 +63,9 @@ TEST(Optics, ReflectionRefractionFresnel) {
   EXPECT_NEAR(std::hypot(t->x, t->y), std::sin(kPi / 4) / 1.5, 1e-12);
   EXPECT_LT(t->z, 0);
   EXPECT_FALSE(refract(normalize(Vec3(1, 0, -0.2)), {0, 0, 1}, 1.5));  // total internal reflection
-  EXPECT_NEAR(fresnelDielectric(1, 1 / 1.5), 0.04, 1e-12);            // ((n - 1) / (n + 1))^2
-  EXPECT_NEAR(fresnelDielectric(1e-9, 1 / 1.5), 1, 1e-6);             // grazing
-  EXPECT_EQ(fresnelDielectric(0.1, 1.5), 1);                          // beyond the critical angle
+  EXPECT_NEAR(fresnelDielectric(1, 1 / 1.5), 0.04, 1e-12);             // ((n - 1) / (n + 1))^2
+  EXPECT_NEAR(fresnelDielectric(1e-9, 1 / 1.5), 1, 1e-6);              // grazing
+  EXPECT_EQ(fresnelDielectric(0.1, 1.5), 1);                           // beyond the critical angle
 }
 
 class Models : public ::testing::TestWithParam<const char*> {};

@@ -18,18 +18,24 @@ constexpr int kReplicates = 8;
 }  // namespace
 
 constexpr EnumNames<GroundTruthMethod, 2> kGroundTruthNames{
-    "ground truth", {{{GroundTruthMethod::Forward, "forward"}, {GroundTruthMethod::Backward, "backward"}}}};
+    "ground truth",
+    {{{GroundTruthMethod::Forward, "forward"}, {GroundTruthMethod::Backward, "backward"}}}};
 std::string toString(GroundTruthMethod m) { return kGroundTruthNames.name(m); }
-GroundTruthMethod parseGroundTruthMethod(const std::string& s) { return kGroundTruthNames.parse(s); }
+GroundTruthMethod parseGroundTruthMethod(const std::string& s) {
+  return kGroundTruthNames.parse(s);
+}
 
 namespace {
 
 void checkPlane(const ProjectionSpec& p) {
   if (!(p.distance > 0) || !std::isfinite(p.distance))
-    failParameter("distance", "the ground truth needs a plane in front of the luminaire (z > 0), got {} m", p.distance);
+    failParameter("distance",
+                  "the ground truth needs a plane in front of the luminaire (z > 0), got {} m",
+                  p.distance);
   if (!(p.width > 0) || !(p.height > 0)) failParameter("size", "must be positive");
   if (p.resX < 1 || p.resY < 1 || p.resX > kMaxImageSide || p.resY > kMaxImageSide)
-    failParameter("plane resolution", "must be between 1x1 and {}x{}", kMaxImageSide, kMaxImageSide);
+    failParameter("plane resolution", "must be between 1x1 and {}x{}", kMaxImageSide,
+                  kMaxImageSide);
 }
 
 // Mean and standard error per pixel from K replicate images; relative RMSE of the mean.
@@ -60,7 +66,8 @@ GroundTruthResult combine(const std::vector<Image>& reps, int64_t samples) {
 
 GroundTruthResult projectForward(const Luminaire& lum, const GroundTruthSpec& spec) {
   const ProjectionSpec& p = spec.plane;
-  if (spec.minPhotons < kReplicates || spec.maxPhotons < spec.minPhotons) fail("ground truth: photon counts invalid");
+  if (spec.minPhotons < kReplicates || spec.maxPhotons < spec.minPhotons)
+    fail("ground truth: photon counts invalid");
   std::vector<Image> reps(kReplicates, Image(p.resX, p.resY, 3));
   int64_t perRep = spec.minPhotons / kReplicates, done = 0;
   GroundTruthResult result;
@@ -68,15 +75,18 @@ GroundTruthResult projectForward(const Luminaire& lum, const GroundTruthSpec& sp
   for (int round = 0;; ++round) {
     for (int k = 0; k < kReplicates; ++k) {
       // A fresh seed per round and replicate; the accumulated image is the photon-weighted mean.
-      const Image add = splatLuminaire(lum, p, perRep, mixBits(spec.seed ^ mixBits(static_cast<uint64_t>(round * kReplicates + k))));
+      const Image add = splatLuminaire(
+          lum, p, perRep,
+          mixBits(spec.seed ^ mixBits(static_cast<uint64_t>(round * kReplicates + k))));
       const double wOld = static_cast<double>(done) / static_cast<double>(done + perRep);
       for (size_t i = 0; i < add.data().size(); ++i)
-        reps[static_cast<size_t>(k)].data()[i] =
-            static_cast<float>(wOld * reps[static_cast<size_t>(k)].data()[i] + (1 - wOld) * add.data()[i]);
+        reps[static_cast<size_t>(k)].data()[i] = static_cast<float>(
+            wOld * reps[static_cast<size_t>(k)].data()[i] + (1 - wOld) * add.data()[i]);
     }
     done += perRep;
     result = combine(reps, done * kReplicates);
-    if (result.relativeRmse <= spec.targetRelativeRmse || 2 * done * kReplicates > spec.maxPhotons) break;
+    if (result.relativeRmse <= spec.targetRelativeRmse || 2 * done * kReplicates > spec.maxPhotons)
+      break;
     perRep = done;
   }
   progress.done();
@@ -110,9 +120,11 @@ GroundTruthResult projectLuminaire(const Luminaire& lum, const GroundTruthSpec& 
     const int from = done, to = done + perReplicate;
     parallelFor(0, p.resY, [&](int64_t Y) {
       for (int X = 0; X < p.resX; ++X) {
-        const size_t pix = static_cast<size_t>(Y) * static_cast<size_t>(p.resX) + static_cast<size_t>(X);
+        const size_t pix =
+            static_cast<size_t>(Y) * static_cast<size_t>(p.resX) + static_cast<size_t>(X);
         for (int rep = 0; rep < kReplicates; ++rep) {
-          const R4Sequence seq(mixBits(spec.seed ^ mixBits(pix * kReplicates + static_cast<uint64_t>(rep))));
+          const R4Sequence seq(
+              mixBits(spec.seed ^ mixBits(pix * kReplicates + static_cast<uint64_t>(rep))));
           double acc[3] = {0, 0, 0};
           for (int i = from; i < to; ++i) {
             const double u0 = seq(i, 0), u1 = seq(i, 1), u2 = seq(i, 2), u3 = seq(i, 3);
@@ -137,17 +149,22 @@ GroundTruthResult projectLuminaire(const Luminaire& lum, const GroundTruthSpec& 
     for (size_t pix = 0; pix < pixels; ++pix)
       for (int rep = 0; rep < kReplicates; ++rep)
         for (int c = 0; c < 3; ++c)
-          reps[static_cast<size_t>(rep)].data()[pix * 3 + static_cast<size_t>(c)] = static_cast<float>(
-              sum[(pix * kReplicates + static_cast<size_t>(rep)) * 3 + static_cast<size_t>(c)] / done);
+          reps[static_cast<size_t>(rep)].data()[pix * 3 + static_cast<size_t>(c)] =
+              static_cast<float>(
+                  sum[(pix * kReplicates + static_cast<size_t>(rep)) * 3 + static_cast<size_t>(c)] /
+                  done);
     result = combine(reps, static_cast<int64_t>(done) * kReplicates);
-    if (result.relativeRmse <= spec.targetRelativeRmse || 2 * result.samples > spec.maxSamplesPerPixel) break;
+    if (result.relativeRmse <= spec.targetRelativeRmse ||
+        2 * result.samples > spec.maxSamplesPerPixel)
+      break;
     perReplicate = done;  // double
   }
   progress.done();
   return result;
 }
 
-Image splatLuminaire(const Luminaire& lum, const ProjectionSpec& p, int64_t photons, uint64_t seed) {
+Image splatLuminaire(const Luminaire& lum, const ProjectionSpec& p, int64_t photons,
+                     uint64_t seed) {
   if (!(p.distance > 0)) fail("splat: plane must be at z > 0");
   constexpr int64_t kChunk = 1 << 16;
   const int64_t chunks = (photons + kChunk - 1) / kChunk;
@@ -163,10 +180,14 @@ Image splatLuminaire(const Luminaire& lum, const ProjectionSpec& p, int64_t phot
       const auto ray = lum.sample(rng);
       if (!ray) continue;
       const double t = p.distance / ray->direction.z;
-      const double x = ray->origin.x + ray->direction.x * t, y = ray->origin.y + ray->direction.y * t;
-      const int X = static_cast<int>(std::floor((x - x0) / px)), Y = static_cast<int>(std::floor((yTop - y) / py));
+      const double x = ray->origin.x + ray->direction.x * t,
+                   y = ray->origin.y + ray->direction.y * t;
+      const int X = static_cast<int>(std::floor((x - x0) / px)),
+                Y = static_cast<int>(std::floor((yTop - y) / py));
       if (X < 0 || X >= p.resX || Y < 0 || Y >= p.resY) continue;
-      double* a = &local[(static_cast<size_t>(Y) * static_cast<size_t>(p.resX) + static_cast<size_t>(X)) * 3];
+      double* a =
+          &local[(static_cast<size_t>(Y) * static_cast<size_t>(p.resX) + static_cast<size_t>(X)) *
+                 3];
       for (int c = 0; c < 3; ++c) a[c] += ray->power[static_cast<size_t>(c)];
     }
     std::lock_guard lock(mutex);

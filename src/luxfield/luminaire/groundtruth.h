@@ -26,26 +26,27 @@ std::string toString(GroundTruthMethod m);
 GroundTruthMethod parseGroundTruthMethod(const std::string& s);  // "forward", "backward"
 
 struct GroundTruthSpec {
-  ProjectionSpec plane;             // distance, size, res, centre (method ignored)
+  ProjectionSpec plane;  // distance, size, res, centre (method ignored)
   GroundTruthMethod method = GroundTruthMethod::Forward;
   double targetRelativeRmse = 0.005;
-  int minSamplesPerPixel = 64;      // backward
+  int minSamplesPerPixel = 64;  // backward
   int maxSamplesPerPixel = 1 << 16;
-  int64_t minPhotons = 1 << 20;     // forward
+  int64_t minPhotons = 1 << 20;  // forward
   int64_t maxPhotons = int64_t{1} << 30;
   uint64_t seed = 1;
 };
 
 struct GroundTruthResult {
-  Image irradiance;            // RGB, W/m^2
-  Image standardError;         // per pixel, same layout: the estimate's standard error
-  double relativeRmse = 0;     // the estimate for the returned image
-  int64_t samples = 0;         // backward: samples per pixel; forward: photons
+  Image irradiance;         // RGB, W/m^2
+  Image standardError;      // per pixel, same layout: the estimate's standard error
+  double relativeRmse = 0;  // the estimate for the returned image
+  int64_t samples = 0;      // backward: samples per pixel; forward: photons
 };
 
 GroundTruthResult projectLuminaire(const Luminaire& lum, const GroundTruthSpec& spec);
 
 // Forward splatting of `photons` sampled rays onto the plane (power per pixel area), for one seed.
-Image splatLuminaire(const Luminaire& lum, const ProjectionSpec& plane, int64_t photons, uint64_t seed);
+Image splatLuminaire(const Luminaire& lum, const ProjectionSpec& plane, int64_t photons,
+                     uint64_t seed);
 
 }  // namespace luxfield

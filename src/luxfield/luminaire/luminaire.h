@@ -19,18 +19,17 @@
 #include <string>
 #include <vector>
 
-#include "luxfield/util/math.h"
 #include "luxfield/image/color.h"
-#include "luxfield/util/rng.h"
 #include "luxfield/util/json.h"
+#include "luxfield/util/math.h"
+#include "luxfield/util/rng.h"
 
 namespace luxfield {
-
 
 struct EmittedRay {
   Vec3 origin;     // on z = 0
   Vec3 direction;  // unit, z > 0
-  Color power;  // W (or model units) carried by this sample: flux / pdf of the whole path
+  Color power;     // W (or model units) carried by this sample: flux / pdf of the whole path
   double pdf = 0;  // density of the emitter sample (area x projected solid angle measure)
 };
 
@@ -59,8 +58,8 @@ class Luminaire {
 
 // Mean power of `samples` forward samples (absorbed ones count zero): the flux, by Monte Carlo.
 // Deterministic for the seed (one Rng stream per chunk, whatever the threads).
-Color meanSampledPower(const std::function<std::optional<EmittedRay>(Rng&)>& sample, int64_t samples,
-                          uint64_t seed);
+Color meanSampledPower(const std::function<std::optional<EmittedRay>(Rng&)>& sample,
+                       int64_t samples, uint64_t seed);
 
 // The registry.
 struct LuminaireEntry {
@@ -68,7 +67,8 @@ struct LuminaireEntry {
   std::unique_ptr<Luminaire> (*make)(const nlohmann::json& params);
 };
 const std::vector<LuminaireEntry>& luminaireRegistry();
-std::unique_ptr<Luminaire> makeLuminaire(const std::string& name, const nlohmann::json& params = nlohmann::json::object());
+std::unique_ptr<Luminaire> makeLuminaire(const std::string& name,
+                                         const nlohmann::json& params = nlohmann::json::object());
 
 // Parameter helpers for the models (on the one JSON reader, util/json.h): unknown keys are
 // errors naming the luminaire and key.

@@ -3,7 +3,6 @@
 
 #include <cmath>
 
-
 namespace luxfield {
 namespace {
 constexpr double kEps = 1e-9;
@@ -50,7 +49,8 @@ ReflectorLamp::HitInfo ReflectorLamp::nearest(Vec3 o, Vec3 d) const {
         consider(t, Hit::Absorber, {}, {}, 0);
         continue;
       }
-      consider(t, Hit::Mirror, normalize(fr.toWorld(Vec3(2 * pl.x, 2 * pl.y, -f4))), {}, c.reflectance);
+      consider(t, Hit::Mirror, normalize(fr.toWorld(Vec3(2 * pl.x, 2 * pl.y, -f4))), {},
+               c.reflectance);
     }
   }
   for (const Sphere& s : spheres) {
@@ -69,8 +69,10 @@ ReflectorLamp::HitInfo ReflectorLamp::nearest(Vec3 o, Vec3 d) const {
     const Vec3 pl = fr.toLocal(o + d * t - q.centre);
     if (std::abs(pl.x) > q.halfSize || std::abs(pl.y) > q.halfSize) continue;
     // Emits from its front face only; its back is black.
-    if (dn < 0) consider(t, Hit::Emitter, q.axis, q.radiance, 0);
-    else consider(t, Hit::Absorber, {}, {}, 0);
+    if (dn < 0)
+      consider(t, Hit::Emitter, q.axis, q.radiance, 0);
+    else
+      consider(t, Hit::Absorber, {}, {}, 0);
   }
   // Housing plane at rimZ: black except over the cups' openings.
   if (std::abs(d.z) > 1e-15) {
@@ -81,7 +83,8 @@ ReflectorLamp::HitInfo ReflectorLamp::nearest(Vec3 o, Vec3 d) const {
       for (const Cup& c : cups) {
         // Where the cup's axis crosses the housing plane.
         const Vec3 centre = c.vertex + c.axis * ((rimZ - c.vertex.z) / c.axis.z);
-        open |= (p.x - centre.x) * (p.x - centre.x) + (p.y - centre.y) * (p.y - centre.y) <= c.rimRadius * c.rimRadius;
+        open |= (p.x - centre.x) * (p.x - centre.x) + (p.y - centre.y) * (p.y - centre.y) <=
+                c.rimRadius * c.rimRadius;
       }
       if (!open) consider(t, Hit::Absorber, {}, {}, 0);
     }
@@ -89,8 +92,10 @@ ReflectorLamp::HitInfo ReflectorLamp::nearest(Vec3 o, Vec3 d) const {
     const double tg = (-glassThickness - o.z) / d.z;
     if (tg > kEps && tg < best.t) {
       const Vec3 p = o + d * tg;
-      if (p.x * p.x + p.y * p.y <= glassRadius * glassRadius && d.z > 0) consider(tg, Hit::Exit, {}, {}, 0);
-      else consider(tg, Hit::Absorber, {}, {}, 0);
+      if (p.x * p.x + p.y * p.y <= glassRadius * glassRadius && d.z > 0)
+        consider(tg, Hit::Exit, {}, {}, 0);
+      else
+        consider(tg, Hit::Absorber, {}, {}, 0);
     }
   }
   if (best.type == Hit::None) best.t = 0;
@@ -132,14 +137,17 @@ std::optional<EmittedRay> ReflectorLamp::sample(Rng& rng) const {
   //    uniformly, a cosine-weighted direction about its normal.
   std::vector<double> weights;
   double total = 0;
-  for (const Sphere& s : spheres) total += (s.radiance[0] + s.radiance[1] + s.radiance[2]) / 3 * 4 * kPi * s.radius * s.radius;
-  for (const Square& q : squares) total += (q.radiance[0] + q.radiance[1] + q.radiance[2]) / 3 * 4 * q.halfSize * q.halfSize;
+  for (const Sphere& s : spheres)
+    total += (s.radiance[0] + s.radiance[1] + s.radiance[2]) / 3 * 4 * kPi * s.radius * s.radius;
+  for (const Square& q : squares)
+    total += (q.radiance[0] + q.radiance[1] + q.radiance[2]) / 3 * 4 * q.halfSize * q.halfSize;
   double pick = rng.uniform() * total, prob = 0, area = 0;
   Vec3 p, n;
   Color L{};
   bool chosen = false;
   for (const Sphere& s : spheres) {
-    const double w = (s.radiance[0] + s.radiance[1] + s.radiance[2]) / 3 * 4 * kPi * s.radius * s.radius;
+    const double w =
+        (s.radiance[0] + s.radiance[1] + s.radiance[2]) / 3 * 4 * kPi * s.radius * s.radius;
     if (!chosen && pick < w) {
       n = sampleUniformSphere({rng.uniform(), rng.uniform()});
       p = s.centre + n * s.radius;
@@ -151,10 +159,12 @@ std::optional<EmittedRay> ReflectorLamp::sample(Rng& rng) const {
     pick -= w;
   }
   for (const Square& q : squares) {
-    const double w = (q.radiance[0] + q.radiance[1] + q.radiance[2]) / 3 * 4 * q.halfSize * q.halfSize;
+    const double w =
+        (q.radiance[0] + q.radiance[1] + q.radiance[2]) / 3 * 4 * q.halfSize * q.halfSize;
     if (!chosen && pick < w) {
       const Frame fr = Frame::fromNormal(q.axis);
-      p = q.centre + fr.toWorld(Vec3((2 * rng.uniform() - 1) * q.halfSize, (2 * rng.uniform() - 1) * q.halfSize, 0));
+      p = q.centre + fr.toWorld(Vec3((2 * rng.uniform() - 1) * q.halfSize,
+                                     (2 * rng.uniform() - 1) * q.halfSize, 0));
       n = q.axis;
       L = q.radiance;
       prob = w / total;
@@ -177,7 +187,10 @@ std::optional<EmittedRay> ReflectorLamp::sample(Rng& rng) const {
   const Vec3 top = o + *inGlass * (glassThickness / inGlass->z);
   if (top.x * top.x + top.y * top.y > glassRadius * glassRadius) return std::nullopt;
   throughput *= glassTransmittance(d.z);
-  return EmittedRay{{top.x, top.y, 0}, d, {L[0] * throughput / pdf, L[1] * throughput / pdf, L[2] * throughput / pdf}, pdf};
+  return EmittedRay{{top.x, top.y, 0},
+                    d,
+                    {L[0] * throughput / pdf, L[1] * throughput / pdf, L[2] * throughput / pdf},
+                    pdf};
 }
 
 Color ReflectorLamp::estimateFlux(int64_t samples, uint64_t seed) const {
@@ -188,9 +201,12 @@ double ReflectorLamp::maxExitAngle() const {
   // Bounded by the steepest straight line from any emitter through the glass's rim.
   double best = 0;
   for (const Sphere& s : spheres)
-    best = std::max(best, std::atan2(glassRadius + std::hypot(s.centre.x, s.centre.y) + s.radius, -s.centre.z - glassThickness - s.radius));
+    best = std::max(best, std::atan2(glassRadius + std::hypot(s.centre.x, s.centre.y) + s.radius,
+                                     -s.centre.z - glassThickness - s.radius));
   for (const Square& q : squares)
-    best = std::max(best, std::atan2(glassRadius + std::hypot(q.centre.x, q.centre.y) + 1.5 * q.halfSize, -q.centre.z - glassThickness));
+    best = std::max(best,
+                    std::atan2(glassRadius + std::hypot(q.centre.x, q.centre.y) + 1.5 * q.halfSize,
+                               -q.centre.z - glassThickness));
   return std::min(best, kPi / 2 * 0.999);
 }
 

@@ -12,7 +12,6 @@
 
 namespace luxfield {
 
-
 // A lamp: emitters (spheres and squares, Lambertian; a square emits from its front face along
 // `axis`), paraboloid reflector cups (vertex, axis, focal length; r < holeRadius is the black
 // socket; r <= rimRadius), a black housing plane at rimZ with a hole where each cup's axis

@@ -20,14 +20,18 @@ double pointToDiscIntegral(double h, double rho, double R) {
   return kPi * 0.5 * (1 - (a - R * R) / root);
 }
 
-SlideProjector::SlideProjector(const SlideProjectorParams& p, Image slide) : p_(p), slide_(std::move(slide)) {
+SlideProjector::SlideProjector(const SlideProjectorParams& p, Image slide)
+    : p_(p), slide_(std::move(slide)) {
   if (!(p_.focalLength > 0)) fail("slide-projector: focal length must be positive");
   if (!(p_.aperture > 0)) fail("slide-projector: aperture must be positive");
   if (!(p_.slideWidth > 0)) fail("slide-projector: slide width must be positive");
   if (!(p_.focus > p_.focalLength))
-    fail("slide-projector: focus distance {} m must exceed the focal length {} m", p_.focus, p_.focalLength);
-  if (!(p_.radiance >= 0) || !std::isfinite(p_.radiance)) fail("slide-projector: radiance must be >= 0");
-  if (slide_.channels() != 3 || slide_.empty()) fail("slide-projector: the slide must be an RGB image");
+    fail("slide-projector: focus distance {} m must exceed the focal length {} m", p_.focus,
+         p_.focalLength);
+  if (!(p_.radiance >= 0) || !std::isfinite(p_.radiance))
+    fail("slide-projector: radiance must be >= 0");
+  if (slide_.channels() != 3 || slide_.empty())
+    fail("slide-projector: the slide must be an RGB image");
   a_ = 1 / (1 / p_.focalLength - 1 / p_.focus);  // 1/a + 1/zf = 1/f
   h_ = p_.slideWidth * slide_.height() / slide_.width();
 
@@ -48,7 +52,8 @@ SlideProjector::SlideProjector(const SlideProjectorParams& p, Image slide) : p_(
           form += 0.25 * g.weights[i] * g.weights[j] * magnification2 *
                   pointToDiscIntegral(p_.focus, magnification * std::hypot(x, y), p_.aperture / 2);
         }
-      for (int ch = 0; ch < 3; ++ch) flux_[static_cast<size_t>(ch)] += p_.radiance * t[ch] * form * pw * ph;
+      for (int ch = 0; ch < 3; ++ch)
+        flux_[static_cast<size_t>(ch)] += p_.radiance * t[ch] * form * pw * ph;
       const size_t k = static_cast<size_t>(r) * W + c;
       cdf_[k + 1] = cdf_[k] + (t[0] + t[1] + t[2]) / 3.0;
     }
@@ -56,9 +61,14 @@ SlideProjector::SlideProjector(const SlideProjectorParams& p, Image slide) : p_(
 }
 
 nlohmann::json SlideProjector::parameters() const {
-  return {{"focal-length", p_.focalLength}, {"aperture", p_.aperture}, {"slide-width", p_.slideWidth},
-          {"focus", p_.focus}, {"radiance", p_.radiance}, {"slide", p_.slide.empty() ? "built-in" : p_.slide},
-          {"slideDistance", a_}, {"slidePixels", {slide_.width(), slide_.height()}}};
+  return {{"focal-length", p_.focalLength},
+          {"aperture", p_.aperture},
+          {"slide-width", p_.slideWidth},
+          {"focus", p_.focus},
+          {"radiance", p_.radiance},
+          {"slide", p_.slide.empty() ? "built-in" : p_.slide},
+          {"slideDistance", a_},
+          {"slidePixels", {slide_.width(), slide_.height()}}};
 }
 
 ExitRegion SlideProjector::exitRegion() const {
@@ -94,11 +104,14 @@ std::optional<EmittedRay> SlideProjector::sample(Rng& rng) const {
   if (!(totalWeight_ > 0)) return std::nullopt;
   // 1. A slide pixel by transmittance, a uniform point in it.
   const double target = rng.uniform() * totalWeight_;
-  const size_t k = static_cast<size_t>(std::upper_bound(cdf_.begin(), cdf_.end(), target) - cdf_.begin()) - 1;
+  const size_t k =
+      static_cast<size_t>(std::upper_bound(cdf_.begin(), cdf_.end(), target) - cdf_.begin()) - 1;
   const int W = slide_.width();
-  const int c = static_cast<int>(k % static_cast<size_t>(W)), r = static_cast<int>(k / static_cast<size_t>(W));
+  const int c = static_cast<int>(k % static_cast<size_t>(W)),
+            r = static_cast<int>(k / static_cast<size_t>(W));
   const double pw = p_.slideWidth / W, ph = h_ / slide_.height();
-  const Vec3 p(-p_.slideWidth / 2 + (c + rng.uniform()) * pw, h_ / 2 - (r + rng.uniform()) * ph, -a_);
+  const Vec3 p(-p_.slideWidth / 2 + (c + rng.uniform()) * pw, h_ / 2 - (r + rng.uniform()) * ph,
+               -a_);
   const double pdfP = (cdf_[k + 1] - cdf_[k]) / totalWeight_ / (pw * ph);
   // 2. A uniform point on the aperture.
   const double R = p_.aperture / 2;
@@ -113,7 +126,8 @@ std::optional<EmittedRay> SlideProjector::sample(Rng& rng) const {
   const double G = m * m * p_.focus * p_.focus / (r2 * r2);
   const float* t = slide_.pixel(c, r);
   const double scale = p_.radiance * G / (pdfP * pdfQ);
-  return EmittedRay{q, normalize(image - q), {scale * t[0], scale * t[1], scale * t[2]}, pdfP * pdfQ};
+  return EmittedRay{
+      q, normalize(image - q), {scale * t[0], scale * t[1], scale * t[2]}, pdfP * pdfQ};
 }
 
 Image builtinSlide() {
@@ -122,7 +136,8 @@ Image builtinSlide() {
   Canvas cv(W, H, 0.0);
   cv.text(24, 92, 78, "luxfield", 1.0, true);
   cv.text(26, 122, 15, "Accurate Light Source Acquisition and Rendering", 1.0);
-  cv.text(26, 138, 9, "Goesele, Granier, Heidrich, Seidel - SIGGRAPH 2003 - near-field photometry", 0.9);
+  cv.text(26, 138, 9, "Goesele, Granier, Heidrich, Seidel - SIGGRAPH 2003 - near-field photometry",
+          0.9);
   // Line pairs: periods 16, 8, 4, 2 pixels, vertical bars then horizontal bars.
   double x = 24;
   for (int period : {16, 8, 4, 2}) {

@@ -58,7 +58,8 @@ TEST(SlideProjector, TracedBackRaysLandOnTheRightSlidePixel) {
     const Vec3 q(rad * std::cos(phi), rad * std::sin(phi), 0);
     const Vec3 w = normalize(image - q);
     const Color L = proj.radiance(q + w * 0.37, w);  // any point of the line
-    ASSERT_FLOAT_EQ(static_cast<float>(L[0]), static_cast<float>(3.0 * proj.slide().at(c, r, 0))) << c << "," << r;
+    ASSERT_FLOAT_EQ(static_cast<float>(L[0]), static_cast<float>(3.0 * proj.slide().at(c, r, 0)))
+        << c << "," << r;
     ASSERT_FLOAT_EQ(static_cast<float>(L[2]), static_cast<float>(3.0 * proj.slide().at(c, r, 2)));
   }
   // Outside the aperture: nothing.
@@ -89,7 +90,8 @@ TEST(SlideProjector, FocusPlaneShowsTheSlideMagnifiedInvertedTimesTheApertureFal
         for (size_t j = 0; j < 4; ++j) {
           const double x = -spec.plane.width / 2 + pw * (X + 0.5 * (1 + g.nodes[i]));
           const double y = spec.plane.height / 2 - ph * (Y + 0.5 * (1 + g.nodes[j]));
-          falloff += 0.25 * g.weights[i] * g.weights[j] * pointToDiscIntegral(1.0, std::hypot(x, y), 0.025);
+          falloff += 0.25 * g.weights[i] * g.weights[j] *
+                     pointToDiscIntegral(1.0, std::hypot(x, y), 0.025);
         }
       const double expected = proj.slide().at(W - 1 - X, H - 1 - Y, 0) * falloff;
       EXPECT_NEAR(gt.irradiance.at(X, Y, 0) / expected, 1.0, 0.005) << X << "," << Y;
@@ -118,7 +120,8 @@ TEST(SlideProjector, ForwardPowerEqualsTheFluxAndTheProjectedIntegral) {
   for (double z : {0.5, 1.5}) {
     GroundTruthSpec spec;
     spec.plane.distance = z;
-    spec.plane.width = spec.plane.height = 2 * (0.025 + z * std::tan(proj.exitRegion().maxAngle)) * 1.1;
+    spec.plane.width = spec.plane.height =
+        2 * (0.025 + z * std::tan(proj.exitRegion().maxAngle)) * 1.1;
     spec.plane.resX = spec.plane.resY = 64;
     spec.targetRelativeRmse = 0.005;
     spec.method = GroundTruthMethod::Backward;

@@ -4,16 +4,16 @@
 #include "luxfield/luminaire/flashlights.h"
 #include "luxfield/luminaire/luminaire.h"
 
-#include "luxfield/util/json.h"
 #include "luxfield/luminaire/projector.h"
 #include "luxfield/util/error.h"
+#include "luxfield/util/json.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/units.h"
 
 namespace luxfield {
 
-Color meanSampledPower(const std::function<std::optional<EmittedRay>(Rng&)>& sample, int64_t samples,
-                          uint64_t seed) {
+Color meanSampledPower(const std::function<std::optional<EmittedRay>(Rng&)>& sample,
+                       int64_t samples, uint64_t seed) {
   constexpr int64_t kChunk = 1 << 15;
   const int64_t chunks = (samples + kChunk - 1) / kChunk;
   std::vector<Color> partial(static_cast<size_t>(chunks), Color{0, 0, 0});
@@ -33,10 +33,13 @@ Color meanSampledPower(const std::function<std::optional<EmittedRay>(Rng&)>& sam
 
 const std::vector<LuminaireEntry>& luminaireRegistry() {
   static const std::vector<LuminaireEntry> r = {
-      {"slide-projector", "ideal thin-lens slide projector (the paper's section 6.1)", makeSlideProjector},
-      {"maglite", "incandescent filament in a parabolic reflector, flat glass (Mini Mag-Lite)", makeMaglite},
+      {"slide-projector", "ideal thin-lens slide projector (the paper's section 6.1)",
+       makeSlideProjector},
+      {"maglite", "incandescent filament in a parabolic reflector, flat glass (Mini Mag-Lite)",
+       makeMaglite},
       {"led-flashlight", "three LEDs in parabolic cups: a triangular cone", makeLedFlashlight},
-      {"bike-light", "50 x 25 mm opening, lenslet strips at its edges: vertical stripes", makeBikeLight},
+      {"bike-light", "50 x 25 mm opening, lenslet strips at its edges: vertical stripes",
+       makeBikeLight},
   };
   return r;
 }
@@ -67,7 +70,8 @@ double Params::number(const std::string& key, double def) {
   used_.push_back(key);
   if (!node_.has(key)) return def;
   const JsonNode v = node_.at(key);
-  if (v.json().is_string()) return parseNumber(v.string(), fmt::format("luminaire {}: {}", luminaire_, key));
+  if (v.json().is_string())
+    return parseNumber(v.string(), fmt::format("luminaire {}: {}", luminaire_, key));
   return v.number();
 }
 
@@ -79,7 +83,8 @@ std::string Params::text(const std::string& key, const std::string& def) {
 void Params::finish() const {
   for (auto it = j_.begin(); it != j_.end(); ++it)
     if (std::find(used_.begin(), used_.end(), it.key()) == used_.end())
-      fail("luminaire {}: unknown parameter '{}' (known: {})", luminaire_, it.key(), fmt::join(used_, ", "));
+      fail("luminaire {}: unknown parameter '{}' (known: {})", luminaire_, it.key(),
+           fmt::join(used_, ", "));
 }
 
 }  // namespace luxfield

@@ -28,11 +28,11 @@ struct RayExport {
 RaySet emitRays(const EmissionSampler& sampler, const RayExport& options);
 
 struct FarFieldSpec {
-  double resolutionDeg = 1;   // vertical and horizontal step
-  uint64_t rays = 4000000;    // photons binned (randomized quasi-Monte Carlo)
+  double resolutionDeg = 1;  // vertical and horizontal step
+  uint64_t rays = 4000000;   // photons binned (randomized quasi-Monte Carlo)
   uint64_t seed = 1;
-  double luminousFlux = 0;    // lm; 0: Y times 683 lm/W for W/m^2 light fields, Y as is otherwise
-  std::string source;         // for the keyword block
+  double luminousFlux = 0;  // lm; 0: Y times 683 lm/W for W/m^2 light fields, Y as is otherwise
+  std::string source;       // for the keyword block
 };
 
 // Type C, vertical 0..90 (all light leaves S towards +z, LM-63's nadir), horizontal 0..360;

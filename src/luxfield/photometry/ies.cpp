@@ -34,7 +34,8 @@ double interpolate(const std::vector<double>& nodes, double x, size_t& i0, doubl
   }
   if (x < nodes.front() - 1e-9 || x > nodes.back() + 1e-9) return 0;
   const auto it = std::upper_bound(nodes.begin(), nodes.end(), x);
-  i0 = static_cast<size_t>(std::clamp<long>(it - nodes.begin() - 1, 0, static_cast<long>(nodes.size()) - 2));
+  i0 = static_cast<size_t>(
+      std::clamp<long>(it - nodes.begin() - 1, 0, static_cast<long>(nodes.size()) - 2));
   t = std::clamp((x - nodes[i0]) / (nodes[i0 + 1] - nodes[i0]), 0.0, 1.0);
   return 1;
 }
@@ -45,12 +46,14 @@ bool near(double a, double b) { return std::abs(a - b) < 1e-6; }
 
 double IesProfile::scale() const {
   double s = multiplier * ballastFactor;
-  if (version.find("2019") == std::string::npos) s *= futureUse;  // the ballast-lamp photometric factor
+  if (version.find("2019") == std::string::npos)
+    s *= futureUse;  // the ballast-lamp photometric factor
   if (tilt.mode == "INCLUDE" && !tilt.angles.empty()) {
     size_t i = 0;
     double t = 0;
     if (interpolate(tilt.angles, 0.0, i, t) > 0) {
-      s *= tilt.angles.size() == 1 ? tilt.factors[0] : tilt.factors[i] * (1 - t) + tilt.factors[i + 1] * t;
+      s *= tilt.angles.size() == 1 ? tilt.factors[0]
+                                   : tilt.factors[i] * (1 - t) + tilt.factors[i + 1] * t;
     }
   }
   return s;
@@ -76,8 +79,10 @@ double foldHorizontalC(const std::vector<double>& h, double c) {
   } else if (near(first, 0) && near(last, 180)) {
     if (c > 180) c = 360 - c;
   } else if (near(first, 90) && near(last, 270)) {
-    if (c < 90) c = 180 - c;
-    else if (c > 270) c = 540 - c;
+    if (c < 90)
+      c = 180 - c;
+    else if (c > 270)
+      c = 540 - c;
   }
   return c;
 }
@@ -100,11 +105,15 @@ double IesProfile::intensity(Vec3 d) const {
   }
   size_t hi = 0, vi = 0;
   double ht = 0, vt = 0;
-  if (interpolate(horizontal, hAngle, hi, ht) == 0 || interpolate(vertical, vAngle, vi, vt) == 0) return 0;
+  if (interpolate(horizontal, hAngle, hi, ht) == 0 || interpolate(vertical, vAngle, vi, vt) == 0)
+    return 0;
   const size_t nv = vertical.size();
   auto at = [&](size_t h, size_t v) { return candela[h * nv + v]; };
-  auto column = [&](size_t h) { return nv == 1 ? at(h, 0) : at(h, vi) * (1 - vt) + at(h, vi + 1) * vt; };
-  const double value = horizontal.size() == 1 ? column(0) : column(hi) * (1 - ht) + column(hi + 1) * ht;
+  auto column = [&](size_t h) {
+    return nv == 1 ? at(h, 0) : at(h, vi) * (1 - vt) + at(h, vi + 1) * vt;
+  };
+  const double value =
+      horizontal.size() == 1 ? column(0) : column(hi) * (1 - ht) + column(hi + 1) * ht;
   return value * scale();
 }
 
@@ -113,7 +122,8 @@ Vec3 IesProfile::centre() const {
   if (c.empty()) return {0, 0, 0};
   std::istringstream in(c);
   Vec3 v;
-  if (!(in >> v.x >> v.y >> v.z)) fail("IES keyword [_LUXFIELD_CENTRE] '{}' is not three numbers (metres)", c);
+  if (!(in >> v.x >> v.y >> v.z))
+    fail("IES keyword [_LUXFIELD_CENTRE] '{}' is not three numbers (metres)", c);
   return v;
 }
 
@@ -133,7 +143,8 @@ double IesProfile::totalFlux() const {
     double ht = 0;
     if (interpolate(horizontal, hAngle, hi, ht) == 0) return col;
     for (size_t v = 0; v < nv; ++v)
-      col[v] = nh == 1 ? candela[v] : candela[hi * nv + v] * (1 - ht) + candela[(hi + 1) * nv + v] * ht;
+      col[v] =
+          nh == 1 ? candela[v] : candela[hi * nv + v] * (1 - ht) + candela[(hi + 1) * nv + v] * ht;
     return col;
   };
   std::vector<double> breaks;
@@ -157,7 +168,9 @@ double IesProfile::totalFlux() const {
     breaks.push_back(0);
     breaks.push_back(360);
     std::sort(breaks.begin(), breaks.end());
-    breaks.erase(std::unique(breaks.begin(), breaks.end(), [](double x, double y) { return near(x, y); }), breaks.end());
+    breaks.erase(
+        std::unique(breaks.begin(), breaks.end(), [](double x, double y) { return near(x, y); }),
+        breaks.end());
     for (size_t i = 0; i + 1 < breaks.size(); ++i) {
       // Just inside each sub-interval's ends, so folds at 90 or 180 read the right side.
       const double a = breaks[i], b = breaks[i + 1];
@@ -186,7 +199,9 @@ double IesProfile::totalFlux() const {
       for (size_t v = 0; v + 1 < vnodes.size(); ++v) {
         const double a = vnodes[v] * kDeg, b = vnodes[v + 1] * kDeg, w = b - a;
         const double dc = std::cos(a) - std::cos(b);
-        g += (value(vnodes[v]) * (dc - w * std::sin(a)) + value(vnodes[v + 1]) * (w * std::sin(b) - dc)) / w;
+        g += (value(vnodes[v]) * (dc - w * std::sin(a)) +
+              value(vnodes[v + 1]) * (w * std::sin(b) - dc)) /
+             w;
       }
       return g;
     };
@@ -237,7 +252,8 @@ IesProfile parseIes(const std::string& text, const std::string& name) {
   size_t i = 0;
   if (!lines.empty()) {
     const std::string first = trim(lines[0]);
-    if (first.rfind("IESNA:LM-63-", 0) == 0 || first.rfind("IES:LM-63-", 0) == 0 || first.rfind("IESNA91", 0) == 0) {
+    if (first.rfind("IESNA:LM-63-", 0) == 0 || first.rfind("IES:LM-63-", 0) == 0 ||
+        first.rfind("IESNA91", 0) == 0) {
       p.version = first;
       i = 1;
     } else if (first.rfind("IES", 0) == 0 && first.find("LM-63") != std::string::npos) {
@@ -250,10 +266,13 @@ IesProfile parseIes(const std::string& text, const std::string& name) {
     if (line.empty()) continue;
     if (line[0] == '[') {
       const size_t close = line.find(']');
-      if (close == std::string::npos) fail("{}: line {}: keyword without ']': '{}'", name, i + 1, line);
+      if (close == std::string::npos)
+        fail("{}: line {}: keyword without ']': '{}'", name, i + 1, line);
       const std::string key = line.substr(1, close - 1), value = trim(line.substr(close + 1));
-      if (key == "MORE" && !p.keywords.empty()) p.keywords.back().second += "\n" + value;
-      else p.keywords.emplace_back(key, value);
+      if (key == "MORE" && !p.keywords.empty())
+        p.keywords.back().second += "\n" + value;
+      else
+        p.keywords.emplace_back(key, value);
     } else {
       p.keywords.emplace_back("", line);  // LM-63-1986 free text
     }
@@ -262,7 +281,8 @@ IesProfile parseIes(const std::string& text, const std::string& name) {
   const std::string tiltLine = trim(lines[i]);
   p.tilt.mode = trim(tiltLine.substr(tiltLine.find('=') + 1));
   if (p.tilt.mode != "NONE" && p.tilt.mode != "INCLUDE")
-    fail("{}: TILT={} refers to an external tilt file, which is not supported (use TILT=INCLUDE)", name, p.tilt.mode);
+    fail("{}: TILT={} refers to an external tilt file, which is not supported (use TILT=INCLUDE)",
+         name, p.tilt.mode);
   std::vector<double> values;
   for (size_t k = i + 1; k < lines.size(); ++k) {
     std::string line = lines[k];
@@ -292,14 +312,17 @@ IesProfile parseIes(const std::string& text, const std::string& name) {
     const int n = count("the number of tilt angles", 10000);
     for (int k = 0; k < n; ++k) p.tilt.angles.push_back(next("the tilt angles"));
     for (int k = 0; k < n; ++k) p.tilt.factors.push_back(next("the tilt factors"));
-    if (!std::is_sorted(p.tilt.angles.begin(), p.tilt.angles.end())) fail("{}: tilt angles are not increasing", name);
+    if (!std::is_sorted(p.tilt.angles.begin(), p.tilt.angles.end()))
+      fail("{}: tilt angles are not increasing", name);
   }
   p.lamps = count("the number of lamps", 1e6);
   p.lumensPerLamp = next("the lumens per lamp");
   p.multiplier = next("the candela multiplier");
-  const int nv = count("the number of vertical angles", 100000), nh = count("the number of horizontal angles", 100000);
+  const int nv = count("the number of vertical angles", 100000),
+            nh = count("the number of horizontal angles", 100000);
   p.photometricType = count("the photometric type", 3);
-  if (p.photometricType == 3) fail("{}: photometric type A is not supported (types C and B are)", name);
+  if (p.photometricType == 3)
+    fail("{}: photometric type A is not supported (types C and B are)", name);
   p.unitsType = count("the units type", 2);
   p.width = next("the width");
   p.length = next("the length");
@@ -307,7 +330,8 @@ IesProfile parseIes(const std::string& text, const std::string& name) {
   p.ballastFactor = next("the ballast factor");
   p.futureUse = next("the ballast-lamp factor / file generation type");
   p.inputWatts = next("the input watts");
-  if (static_cast<int64_t>(nv) * nh > 10000000) fail("{}: {} x {} candela values is too many", name, nv, nh);
+  if (static_cast<int64_t>(nv) * nh > 10000000)
+    fail("{}: {} x {} candela values is too many", name, nv, nh);
   for (int k = 0; k < nv; ++k) p.vertical.push_back(next("the vertical angles"));
   for (int k = 0; k < nh; ++k) p.horizontal.push_back(next("the horizontal angles"));
   for (int k = 0; k < nv * nh; ++k) {
@@ -315,29 +339,40 @@ IesProfile parseIes(const std::string& text, const std::string& name) {
     if (c < 0) fail("{}: candela value {} is negative ({})", name, k + 1, c);
     p.candela.push_back(c);
   }
-  if (pos != values.size()) fail("{}: {} numbers after the candela table", name, values.size() - pos);
+  if (pos != values.size())
+    fail("{}: {} numbers after the candela table", name, values.size() - pos);
   if (!(p.multiplier > 0)) fail("{}: candela multiplier {} must be positive", name, p.multiplier);
   auto increasing = [&](const std::vector<double>& a, const char* what) {
     for (size_t k = 1; k < a.size(); ++k)
-      if (!(a[k] > a[k - 1])) fail("{}: {} angles are not increasing ({} then {})", name, what, a[k - 1], a[k]);
+      if (!(a[k] > a[k - 1]))
+        fail("{}: {} angles are not increasing ({} then {})", name, what, a[k - 1], a[k]);
   };
   increasing(p.vertical, "vertical");
   increasing(p.horizontal, "horizontal");
-  const double h0 = p.horizontal.front(), h1 = p.horizontal.back(), v0 = p.vertical.front(), v1 = p.vertical.back();
+  const double h0 = p.horizontal.front(), h1 = p.horizontal.back(), v0 = p.vertical.front(),
+               v1 = p.vertical.back();
   if (p.photometricType == 1) {
-    if (v0 < -1e-6 || v1 > 180 + 1e-6) fail("{}: type C vertical angles {}..{} leave 0..180", name, v0, v1);
+    if (v0 < -1e-6 || v1 > 180 + 1e-6)
+      fail("{}: type C vertical angles {}..{} leave 0..180", name, v0, v1);
     const bool ok = (near(h0, 0) && (nh == 1 || near(h1, 90) || near(h1, 180) || near(h1, 360))) ||
                     (near(h0, 90) && near(h1, 270));
-    if (!ok) fail("{}: type C horizontal angles {}..{} fit no LM-63 symmetry (0, 0-90, 0-180, 0-360, 90-270)", name, h0, h1);
+    if (!ok)
+      fail(
+          "{}: type C horizontal angles {}..{} fit no LM-63 symmetry (0, 0-90, 0-180, 0-360, "
+          "90-270)",
+          name, h0, h1);
   } else {
     if (v0 < -90 - 1e-6 || v1 > 90 + 1e-6 || !(near(v0, -90) || near(v0, 0)))
       fail("{}: type B vertical angles {}..{} (need -90..90 or 0..90)", name, v0, v1);
-    if (!(near(h0, -90) || near(h0, 0)) || !near(h1, 90)) fail("{}: type B horizontal angles {}..{} (need -90..90 or 0..90)", name, h0, h1);
+    if (!(near(h0, -90) || near(h0, 0)) || !near(h1, 90))
+      fail("{}: type B horizontal angles {}..{} (need -90..90 or 0..90)", name, h0, h1);
   }
   return p;
 }
 
-IesProfile readIes(const std::filesystem::path& path) { return parseIes(readTextFile(path), path.string()); }
+IesProfile readIes(const std::filesystem::path& path) {
+  return parseIes(readTextFile(path), path.string());
+}
 
 std::string formatIes(const IesProfile& p) {
   std::string out = "IES:LM-63-2019\n";
@@ -352,22 +387,25 @@ std::string formatIes(const IesProfile& p) {
     if (first) out += fmt::format("[{}]\n", k);
   }
   out += "TILT=NONE\n";
-  out += fmt::format("{} {} {} {} {} {} {} {} {} {}\n", p.lamps, p.lumensPerLamp, p.multiplier, p.vertical.size(),
-                     p.horizontal.size(), p.photometricType, p.unitsType, p.width, p.length, p.height);
+  out += fmt::format("{} {} {} {} {} {} {} {} {} {}\n", p.lamps, p.lumensPerLamp, p.multiplier,
+                     p.vertical.size(), p.horizontal.size(), p.photometricType, p.unitsType,
+                     p.width, p.length, p.height);
   out += fmt::format("{} {:.5f} {}\n", p.ballastFactor, p.futureUse, p.inputWatts);
   auto list = [&](const double* v, size_t n) {
-    for (size_t k = 0; k < n; ++k) out += fmt::format("{:.7g}{}", v[k], (k + 1) % 10 == 0 || k + 1 == n ? "\n" : " ");
+    for (size_t k = 0; k < n; ++k)
+      out += fmt::format("{:.7g}{}", v[k], (k + 1) % 10 == 0 || k + 1 == n ? "\n" : " ");
   };
   list(p.vertical.data(), p.vertical.size());
   list(p.horizontal.data(), p.horizontal.size());
-  for (size_t h = 0; h < p.horizontal.size(); ++h) list(&p.candela[h * p.vertical.size()], p.vertical.size());
+  for (size_t h = 0; h < p.horizontal.size(); ++h)
+    list(&p.candela[h * p.vertical.size()], p.vertical.size());
   return out;
 }
 
 void writeIes(const std::filesystem::path& path, const IesProfile& profile) {
   if (profile.candela.size() != profile.vertical.size() * profile.horizontal.size())
-    fail("{}: {} candela values for {} x {} angles", path.string(), profile.candela.size(), profile.vertical.size(),
-         profile.horizontal.size());
+    fail("{}: {} candela values for {} x {} angles", path.string(), profile.candela.size(),
+         profile.vertical.size(), profile.horizontal.size());
   // luxfield writes no file it would refuse to read: the text is read back first (NaN candela,
   // decreasing angles, a multiplier of 0 are refused here, naming the file).
   const std::string text = formatIes(profile);

@@ -38,11 +38,12 @@ struct IesProfile {
   int lamps = 1;
   double lumensPerLamp = -1;  // -1: absolute photometry
   double multiplier = 1;
-  int photometricType = 1;  // 1 = C, 2 = B, 3 = A (not supported)
-  int unitsType = 2;        // 1 feet, 2 metres
+  int photometricType = 1;                   // 1 = C, 2 = B, 3 = A (not supported)
+  int unitsType = 2;                         // 1 feet, 2 metres
   double width = 0, length = 0, height = 0;  // luminous opening, in unitsType
   double ballastFactor = 1;
-  double futureUse = 1;  // ballast-lamp photometric factor (1995, 2002) or file generation type (2019)
+  double futureUse =
+      1;  // ballast-lamp photometric factor (1995, 2002) or file generation type (2019)
   double inputWatts = 0;
   std::vector<double> vertical, horizontal;  // degrees
   std::vector<double> candela;               // horizontal-major: candela[h * vertical.size() + v]

@@ -10,7 +10,8 @@
 
 namespace luxfield {
 
-static_assert(std::endian::native == std::endian::little, "TM-25 I/O assumes a little-endian machine");
+static_assert(std::endian::native == std::endian::little,
+              "TM-25 I/O assumes a little-endian machine");
 
 namespace {
 
@@ -22,10 +23,18 @@ std::u32string toUtf32(const std::string& s) {
     const auto c = static_cast<unsigned char>(s[i]);
     char32_t cp = c;
     size_t len = 1;
-    if (c >= 0xf0 && i + 3 < s.size()) { cp = c & 0x07u; len = 4; }
-    else if (c >= 0xe0 && i + 2 < s.size()) { cp = c & 0x0fu; len = 3; }
-    else if (c >= 0xc0 && i + 1 < s.size()) { cp = c & 0x1fu; len = 2; }
-    for (size_t k = 1; k < len; ++k) cp = (cp << 6) | (static_cast<unsigned char>(s[i + k]) & 0x3fu);
+    if (c >= 0xf0 && i + 3 < s.size()) {
+      cp = c & 0x07u;
+      len = 4;
+    } else if (c >= 0xe0 && i + 2 < s.size()) {
+      cp = c & 0x0fu;
+      len = 3;
+    } else if (c >= 0xc0 && i + 1 < s.size()) {
+      cp = c & 0x1fu;
+      len = 2;
+    }
+    for (size_t k = 1; k < len; ++k)
+      cp = (cp << 6) | (static_cast<unsigned char>(s[i + k]) & 0x3fu);
     out.push_back(cp);
     i += len;
   }
@@ -39,7 +48,8 @@ std::string toUtf8(const std::u32string& s) {
     // What is not a Unicode scalar value (past U+10FFFF, or a surrogate) becomes U+FFFD, so that
     // the text is valid UTF-8 wherever it goes (JSON, the light field's provenance).
     if (c > 0x10ffff || (c >= 0xd800 && c <= 0xdfff)) c = 0xfffd;
-    if (c < 0x80) out.push_back(static_cast<char>(c));
+    if (c < 0x80)
+      out.push_back(static_cast<char>(c));
     else if (c < 0x800) {
       out.push_back(static_cast<char>(0xc0 | (c >> 6)));
       out.push_back(static_cast<char>(0x80 | (c & 0x3f)));
@@ -61,10 +71,13 @@ class Writer {
  public:
   explicit Writer(std::ofstream& out) : out_(out) {}
   template <typename T>
-  void put(T v) { out_.write(reinterpret_cast<const char*>(&v), sizeof v); }
+  void put(T v) {
+    out_.write(reinterpret_cast<const char*>(&v), sizeof v);
+  }
   void text(const std::string& s, size_t chars, const char* what) {
     std::u32string u = toUtf32(s);
-    if (u.size() > chars) fail("TM-25: {} has {} characters, the field holds {}", what, u.size(), chars);
+    if (u.size() > chars)
+      fail("TM-25: {} has {} characters, the field holds {}", what, u.size(), chars);
     u.resize(chars, U'\0');
     out_.write(reinterpret_cast<const char*>(u.data()), static_cast<std::streamsize>(chars * 4));
   }
@@ -106,8 +119,8 @@ class Reader {
 }  // namespace
 
 int Tm25Header::itemsPerRay() const {
-  return 6 + radiantFluxFlag + wavelengthFlag + luminousFluxFlag + 3 * stokesFlag + 2 * tristimulusFlag +
-         spectrumIndexFlag + additionalItems;
+  return 6 + radiantFluxFlag + wavelengthFlag + luminousFluxFlag + 3 * stokesFlag +
+         2 * tristimulusFlag + spectrumIndexFlag + additionalItems;
 }
 
 int Tm25Header::luminousFluxItem() const {
@@ -159,11 +172,15 @@ void checkRays(const std::filesystem::path& path, const RaySet& rays) {
   for (uint64_t i = 0; i < h.rayCount; ++i) {
     const float* ray = &rays.data[i * items];
     for (int k = 0; k < 6; ++k)
-      if (!std::isfinite(ray[k])) fail("{}: ray {} has a non-finite position or direction", path.string(), i);
+      if (!std::isfinite(ray[k]))
+        fail("{}: ray {} has a non-finite position or direction", path.string(), i);
     for (int k = 0; k < 3; ++k)
-      if (std::abs(ray[k]) > 1e9f) fail("{}: ray {} has a position of {} mm (more than 1,000 km)", path.string(), i, ray[k]);
-    if (ray[3] * ray[3] + ray[4] * ray[4] + ray[5] * ray[5] < 1e-12f) fail("{}: ray {} has no direction", path.string(), i);
-    if (!(ray[fluxItem] >= 0) || !std::isfinite(ray[fluxItem])) fail("{}: ray {} has flux {}", path.string(), i, ray[fluxItem]);
+      if (std::abs(ray[k]) > 1e9f)
+        fail("{}: ray {} has a position of {} mm (more than 1,000 km)", path.string(), i, ray[k]);
+    if (ray[3] * ray[3] + ray[4] * ray[4] + ray[5] * ray[5] < 1e-12f)
+      fail("{}: ray {} has no direction", path.string(), i);
+    if (!(ray[fluxItem] >= 0) || !std::isfinite(ray[fluxItem]))
+      fail("{}: ray {} has flux {}", path.string(), i, ray[fluxItem]);
   }
 }
 
@@ -171,14 +188,19 @@ void writeTm25(const std::filesystem::path& path, const RaySet& rays) {
   const Tm25Header& h = rays.header;
   const size_t items = static_cast<size_t>(h.itemsPerRay());
   if (rays.data.size() != h.rayCount * items)
-    fail("{}: {} values for {} rays of {} items", path.string(), rays.data.size(), h.rayCount, items);
-  if (!h.radiantFluxFlag && !h.luminousFluxFlag) fail("{}: a ray file needs radiant or luminous flux", path.string());
-  if (h.dateTime.size() > 28) fail("{}: the date '{}' is longer than 28 characters", path.string(), h.dateTime);
+    fail("{}: {} values for {} rays of {} items", path.string(), rays.data.size(), h.rayCount,
+         items);
+  if (!h.radiantFluxFlag && !h.luminousFluxFlag)
+    fail("{}: a ray file needs radiant or luminous flux", path.string());
+  if (h.dateTime.size() > 28)
+    fail("{}: the date '{}' is longer than 28 characters", path.string(), h.dateTime);
   if (h.spectralTables != 0 || static_cast<size_t>(h.additionalItems) != h.additionalColumns.size())
     fail("{}: spectral tables are not written; additional columns need names", path.string());
   checkRays(path, rays);
-  if (!std::isfinite(h.luminousFlux) || !std::isfinite(h.radiantFlux) || h.luminousFlux < 0 || h.radiantFlux < 0)
-    fail("{}: the header's flux ({} lm, {} W) is not finite and at least 0", path.string(), h.luminousFlux, h.radiantFlux);
+  if (!std::isfinite(h.luminousFlux) || !std::isfinite(h.radiantFlux) || h.luminousFlux < 0 ||
+      h.radiantFlux < 0)
+    fail("{}: the header's flux ({} lm, {} W) is not finite and at least 0", path.string(),
+         h.luminousFlux, h.radiantFlux);
   AtomicOutput output(path);
   {
     std::ofstream out(output.tempPath(), std::ios::binary);
@@ -203,15 +225,20 @@ void writeTm25(const std::filesystem::path& path, const RaySet& rays) {
     text.resize((text.size() + 7) / 8 * 8, U'\0');  // a multiple of 32 bytes
     w.put<int32_t>(static_cast<int32_t>(text.size() * 4));
     w.zeros(168);
-    for (int flag : {1, 1, int{h.radiantFluxFlag}, int{h.wavelengthFlag}, int{h.luminousFluxFlag}, int{h.stokesFlag},
-                     int{h.tristimulusFlag}, int{h.spectrumIndexFlag}})
+    for (int flag : {1, 1, int{h.radiantFluxFlag}, int{h.wavelengthFlag}, int{h.luminousFluxFlag},
+                     int{h.stokesFlag}, int{h.tristimulusFlag}, int{h.spectrumIndexFlag}})
       w.put<int32_t>(flag);
-    static const char* names[9] = {"name", "manufacturer", "model creator", "ray file creator", "equipment", "camera",
-                                   "light source operation", "additional information", "data reference"};
+    static const char* names[9] = {
+        "name",          "manufacturer", "model creator",          "ray file creator",
+        "equipment",     "camera",       "light source operation", "additional information",
+        "data reference"};
     for (size_t i = 0; i < 9; ++i) w.text(h.description[i], kDescriptionChars, names[i]);
-    for (const std::string& c : h.additionalColumns) w.text(c, kColumnChars, "additional column name");
-    out.write(reinterpret_cast<const char*>(text.data()), static_cast<std::streamsize>(text.size() * 4));
-    out.write(reinterpret_cast<const char*>(rays.data.data()), static_cast<std::streamsize>(rays.data.size() * 4));
+    for (const std::string& c : h.additionalColumns)
+      w.text(c, kColumnChars, "additional column name");
+    out.write(reinterpret_cast<const char*>(text.data()),
+              static_cast<std::streamsize>(text.size() * 4));
+    out.write(reinterpret_cast<const char*>(rays.data.data()),
+              static_cast<std::streamsize>(rays.data.size() * 4));
     if (!out) fail("{}: write failed", path.string());
   }
   output.commit();
@@ -228,12 +255,15 @@ RaySet readTm25(const std::filesystem::path& path) {
   Tm25Header& h = rays.header;
   char magic[4] = {};
   in.read(magic, 4);
-  if (!in || std::memcmp(magic, "TM25", 4) != 0) fail("{}: not a TM-25 ray file (no 'TM25' at the start)", path.string());
+  if (!in || std::memcmp(magic, "TM25", 4) != 0)
+    fail("{}: not a TM-25 ray file (no 'TM25' at the start)", path.string());
   constexpr uint64_t kMinimum = 256 + 32 + 9 * kDescriptionChars * 4;
   if (fileSize < kMinimum)
-    fail("{}: truncated: {} bytes, the header blocks of a TM-25 file alone take {}", path.string(), fileSize, kMinimum);
+    fail("{}: truncated: {} bytes, the header blocks of a TM-25 file alone take {}", path.string(),
+         fileSize, kMinimum);
   const auto version = r.get<int32_t>("version");
-  if (version != 2013) fail("{}: file version {} (TM-25-13 files say 2013)", path.string(), version);
+  if (version != 2013)
+    fail("{}: file version {} (TM-25-13 files say 2013)", path.string(), version);
   h.creationMethod = r.get<int32_t>("creation method");
   h.luminousFlux = r.get<float>("luminous flux");
   h.radiantFlux = r.get<float>("radiant flux");
@@ -246,53 +276,67 @@ RaySet readTm25(const std::filesystem::path& path) {
   }
   h.startPosition = r.get<int32_t>("start position");
   h.spectralId = r.get<int32_t>("spectral data identifier");
-  if (h.spectralId < 0 || h.spectralId > 4) fail("{}: spectral data identifier {} (0 to 4)", path.string(), h.spectralId);
+  if (h.spectralId < 0 || h.spectralId > 4)
+    fail("{}: spectral data identifier {} (0 to 4)", path.string(), h.spectralId);
   h.wavelength = r.get<float>("wavelength");
   h.wavelengthMin = r.get<float>("minimum wavelength");
   h.wavelengthMax = r.get<float>("maximum wavelength");
   h.spectralTables = r.get<int32_t>("number of spectral tables");
   h.additionalItems = r.get<int32_t>("number of additional items");
   const auto textBytes = r.get<int32_t>("text block size");
-  if (h.spectralTables < 0 || h.spectralTables > 1000000) fail("{}: {} spectral tables", path.string(), h.spectralTables);
-  if (h.additionalItems < 0 || h.additionalItems > 1000) fail("{}: {} additional ray items", path.string(), h.additionalItems);
+  if (h.spectralTables < 0 || h.spectralTables > 1000000)
+    fail("{}: {} spectral tables", path.string(), h.spectralTables);
+  if (h.additionalItems < 0 || h.additionalItems > 1000)
+    fail("{}: {} additional ray items", path.string(), h.additionalItems);
   if (textBytes < 0 || textBytes % 32 != 0)
-    fail("{}: text block size {} (must be a non-negative multiple of 32)", path.string(), textBytes);
-  if (static_cast<uint64_t>(textBytes) > fileSize) fail("{}: truncated: the text block of {} bytes is longer than the file", path.string(), textBytes);
+    fail("{}: text block size {} (must be a non-negative multiple of 32)", path.string(),
+         textBytes);
+  if (static_cast<uint64_t>(textBytes) > fileSize)
+    fail("{}: truncated: the text block of {} bytes is longer than the file", path.string(),
+         textBytes);
   r.skip(168, "the reserved bytes");
-  const char* flagNames[8] = {"position flag", "direction flag", "radiant flux flag", "wavelength flag",
-                              "luminous flux flag", "Stokes flag", "tristimulus flag", "spectrum index flag"};
+  const char* flagNames[8] = {"position flag",    "direction flag",     "radiant flux flag",
+                              "wavelength flag",  "luminous flux flag", "Stokes flag",
+                              "tristimulus flag", "spectrum index flag"};
   int flags[8];
   for (int i = 0; i < 8; ++i) {
     flags[i] = r.get<int32_t>(flagNames[i]);
-    if (flags[i] != 0 && flags[i] != 1) fail("{}: {} is {} (0 or 1)", path.string(), flagNames[i], flags[i]);
+    if (flags[i] != 0 && flags[i] != 1)
+      fail("{}: {} is {} (0 or 1)", path.string(), flagNames[i], flags[i]);
   }
-  if (flags[0] != 1 || flags[1] != 1) fail("{}: the position and direction flags must be 1", path.string());
+  if (flags[0] != 1 || flags[1] != 1)
+    fail("{}: the position and direction flags must be 1", path.string());
   h.radiantFluxFlag = flags[2];
   h.wavelengthFlag = flags[3];
   h.luminousFluxFlag = flags[4];
   h.stokesFlag = flags[5];
   h.tristimulusFlag = flags[6];
   h.spectrumIndexFlag = flags[7];
-  if (!h.radiantFluxFlag && !h.luminousFluxFlag) fail("{}: neither radiant nor luminous flux per ray", path.string());
-  for (size_t i = 0; i < 9; ++i) h.description[i] = r.text(kDescriptionChars, "the description block");
+  if (!h.radiantFluxFlag && !h.luminousFluxFlag)
+    fail("{}: neither radiant nor luminous flux per ray", path.string());
+  for (size_t i = 0; i < 9; ++i)
+    h.description[i] = r.text(kDescriptionChars, "the description block");
   uint64_t tableBytes = 0;
   for (int t = 0; t < h.spectralTables; ++t) {
     const auto pairs = r.get<int32_t>("a spectral table size");
-    if (pairs <= 0 || static_cast<uint64_t>(pairs) * 8 > fileSize) fail("{}: spectral table {} has {} pairs", path.string(), t + 1, pairs);
+    if (pairs <= 0 || static_cast<uint64_t>(pairs) * 8 > fileSize)
+      fail("{}: spectral table {} has {} pairs", path.string(), t + 1, pairs);
     r.skip(static_cast<size_t>(pairs) * 8, "a spectral table");
     tableBytes += 4 + static_cast<uint64_t>(pairs) * 8;
   }
   if (tableBytes % 32) r.skip(32 - tableBytes % 32, "the spectral table padding");
-  for (int c = 0; c < h.additionalItems; ++c) h.additionalColumns.push_back(r.text(kColumnChars, "an additional column name"));
+  for (int c = 0; c < h.additionalItems; ++c)
+    h.additionalColumns.push_back(r.text(kColumnChars, "an additional column name"));
   h.additionalText = r.text(static_cast<size_t>(textBytes) / 4, "the text block");
   const auto items = static_cast<uint64_t>(h.itemsPerRay());
   const auto here = static_cast<uint64_t>(in.tellg());
   const uint64_t expected = here + h.rayCount * items * 4;
   if (h.rayCount > fileSize || fileSize != expected)
-    fail("{}: {} rays of {} floats need {} bytes of ray data, the file has {}", path.string(), h.rayCount, items,
-         h.rayCount * items * 4, fileSize - here);
+    fail("{}: {} rays of {} floats need {} bytes of ray data, the file has {}", path.string(),
+         h.rayCount, items, h.rayCount * items * 4, fileSize - here);
   rays.data.resize(h.rayCount * items);
-  in.read(reinterpret_cast<char*>(rays.data.data()), static_cast<std::streamsize>(rays.data.size() * 4));
+  in.read(reinterpret_cast<char*>(rays.data.data()),
+          static_cast<std::streamsize>(rays.data.size() * 4));
   if (!in) fail("{}: truncated in the ray data", path.string());
   checkRays(path, rays);
   return rays;
@@ -302,21 +346,25 @@ std::string rayFluxUnit(const RaySet& set) { return set.header.radiantFluxFlag ?
 
 nlohmann::json rayFileProvenance(const std::string& file, const RaySet& set) {
   const Tm25Header& h = set.header;
-  static const char* names[9] = {"name", "manufacturer", "modelCreator", "rayFileCreator", "equipment", "camera",
-                                 "lightSourceOperation", "additionalInformation", "dataReference"};
+  static const char* names[9] = {
+      "name",   "manufacturer",         "modelCreator",          "rayFileCreator", "equipment",
+      "camera", "lightSourceOperation", "additionalInformation", "dataReference"};
   nlohmann::json desc = nlohmann::json::object();
   for (size_t i = 0; i < 9; ++i)
     if (!h.description[i].empty()) desc[names[i]] = h.description[i];
-  return {{"source", {{"file", std::filesystem::path(file).filename().string()},
-                      {"format", "IES TM-25-13"},
-                      {"creationMethod", h.creationMethod == 0 ? "simulation" : h.creationMethod == 1 ? "measurement" : "other"},
-                      {"date", h.dateTime},
-                      {"rays", h.rayCount},
-                      {"luminousFluxHeader", h.luminousFlux},
-                      {"radiantFluxHeader", h.radiantFlux},
-                      {"fluxOfRays", set.totalFlux()},
-                      {"fluxUnit", rayFluxUnit(set)},
-                      {"description", desc}}}};
+  return {{"source",
+           {{"file", std::filesystem::path(file).filename().string()},
+            {"format", "IES TM-25-13"},
+            {"creationMethod", h.creationMethod == 0   ? "simulation"
+                               : h.creationMethod == 1 ? "measurement"
+                                                       : "other"},
+            {"date", h.dateTime},
+            {"rays", h.rayCount},
+            {"luminousFluxHeader", h.luminousFlux},
+            {"radiantFluxHeader", h.radiantFlux},
+            {"fluxOfRays", set.totalFlux()},
+            {"fluxUnit", rayFluxUnit(set)},
+            {"description", desc}}}};
 }
 
 }  // namespace luxfield

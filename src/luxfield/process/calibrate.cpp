@@ -30,30 +30,37 @@ double cameraDefault(const CaptureSpec& c, const char* key) {
 
 ReferenceSpec readReference(const fs::path& path, const CaptureSpec& capture) {
   const fs::path file = fs::is_directory(path) ? path / "reference.json" : path;
-  if (!fs::is_regular_file(file)) fail("{}: missing (a reference folder holds reference.json, docs/CAPTURE.md)", file.string());
+  if (!fs::is_regular_file(file))
+    fail("{}: missing (a reference folder holds reference.json, docs/CAPTURE.md)", file.string());
   const std::string name = file.string();
   const fs::path dir = fs::absolute(file).parent_path();
   ReferenceSpec r;
   r.file = file;
   r.raw = parseJsonText(readTextFile(file), name);
   const JsonNode root(r.raw, name);
-  root.onlyKeys({"format", "version", "description", "setup", "irradiance", "reflectance", "region", "exposures",
-                 "darkFrames", "simulated", "note"});
-  if (root.at("format").string() != "luxfield-reference") root.at("format").error("must be \"luxfield-reference\"");
+  root.onlyKeys({"format", "version", "description", "setup", "irradiance", "reflectance", "region",
+                 "exposures", "darkFrames", "simulated", "note"});
+  if (root.at("format").string() != "luxfield-reference")
+    root.at("format").error("must be \"luxfield-reference\"");
   if (root.at("version").integer(1, 1000) != 1) root.at("version").error("only version 1 is known");
   if (root.has("setup") && root.at("setup").string() != toString(capture.setup))
-    root.at("setup").error(fmt::format("\"{}\", but the capture is setup {}", root.at("setup").string(), toString(capture.setup)));
+    root.at("setup").error(fmt::format("\"{}\", but the capture is setup {}",
+                                       root.at("setup").string(), toString(capture.setup)));
   {
     const JsonNode e = root.at("irradiance");
     if (e.json().is_array()) {
       if (e.size() != 3) e.error("must be a number or [r, g, b] in W/m^2");
-      for (size_t c = 0; c < 3; ++c) r.irradiance[c] = e.item(c).between(kMinIrradiance, kMaxIrradiance, " W/m^2");
+      for (size_t c = 0; c < 3; ++c)
+        r.irradiance[c] = e.item(c).between(kMinIrradiance, kMaxIrradiance, " W/m^2");
     } else {
       r.irradiance.fill(e.between(kMinIrradiance, kMaxIrradiance, " W/m^2"));
     }
   }
   if (root.has("reflectance")) {
-    if (capture.setup != Setup::B) root.at("reflectance").error("belongs to setup B (a screen); setup A's reference is an irradiance on the sensor");
+    if (capture.setup != Setup::B)
+      root.at("reflectance")
+          .error(
+              "belongs to setup B (a screen); setup A's reference is an irradiance on the sensor");
     r.reflectance = root.at("reflectance").positive();
     if (r.reflectance > 1) root.at("reflectance").error("must be <= 1");
   }
@@ -62,14 +69,16 @@ ReferenceSpec readReference(const fs::path& path, const CaptureSpec& capture) {
     if (g.size() != 4) g.error("must be [x0, y0, x1, y1] in pixels");
     std::array<int, 4> box{};
     for (size_t i = 0; i < 4; ++i) box[i] = g.item(i).integer(0, 1 << 20);
-    if (box[2] <= box[0] || box[3] <= box[1]) g.error("must be [x0, y0, x1, y1] with x1 > x0 and y1 > y0");
+    if (box[2] <= box[0] || box[3] <= box[1])
+      g.error("must be [x0, y0, x1, y1] with x1 > x0 and y1 > y0");
     r.region = box;
   }
   const double aperture = cameraDefault(capture, "aperture"), iso = cameraDefault(capture, "iso");
   auto existing = [&](const JsonNode& n) {
     const fs::path rel = n.string();
     if (rel.empty()) n.error("empty file name");
-    if (!fs::exists(dir / rel)) n.error(fmt::format("image {} does not exist", (dir / rel).string()));
+    if (!fs::exists(dir / rel))
+      n.error(fmt::format("image {} does not exist", (dir / rel).string()));
     return dir / rel;
   };
   if (root.has("darkFrames")) {
@@ -77,7 +86,8 @@ ReferenceSpec readReference(const fs::path& path, const CaptureSpec& capture) {
     for (size_t i = 0; i < d.size(); ++i) {
       const JsonNode f = d.item(i);
       f.onlyKeys({"file", "time", "iso"});
-      CaptureDark dark{existing(f.at("file")), f.at("time").positive(), f.has("iso") ? f.at("iso").positive() : iso};
+      CaptureDark dark{existing(f.at("file")), f.at("time").positive(),
+                       f.has("iso") ? f.at("iso").positive() : iso};
       if (!(dark.iso > 0)) f.error("iso: missing (and no camera.iso in the capture)");
       r.darks.push_back(dark);
     }
@@ -85,7 +95,9 @@ ReferenceSpec readReference(const fs::path& path, const CaptureSpec& capture) {
   const JsonNode ex = root.at("exposures");
   const bool linear = capture.response == ResponseMethod::Linear;
   if (ex.size() < (linear ? 1u : 2u))
-    ex.error(linear ? "needs at least one exposure" : fmt::format("needs a bracket of at least 2 exposures for the {} response", toString(capture.response)));
+    ex.error(linear ? "needs at least one exposure"
+                    : fmt::format("needs a bracket of at least 2 exposures for the {} response",
+                                  toString(capture.response)));
   for (size_t i = 0; i < ex.size(); ++i) {
     const JsonNode e = ex.item(i);
     e.onlyKeys({"file", "time", "aperture", "iso"});
@@ -98,13 +110,17 @@ ReferenceSpec readReference(const fs::path& path, const CaptureSpec& capture) {
     if (!(x.iso > 0)) e.error("iso: missing (and no camera.iso in the capture)");
     // Dark frames: the reference's own, else the capture's; needed when either has any.
     const auto matches = [&](const CaptureDark& d) { return d.matches(x); };
-    if ((!r.darks.empty() || !capture.darks.empty()) && std::none_of(r.darks.begin(), r.darks.end(), matches) &&
+    if ((!r.darks.empty() || !capture.darks.empty()) &&
+        std::none_of(r.darks.begin(), r.darks.end(), matches) &&
         std::none_of(capture.darks.begin(), capture.darks.end(), matches))
-      e.error(fmt::format("no dark frame for time {} s at ISO {} (in the reference's darkFrames or the capture's)", x.time, x.iso));
+      e.error(fmt::format(
+          "no dark frame for time {} s at ISO {} (in the reference's darkFrames or the capture's)",
+          x.time, x.iso));
     r.exposures.push_back(x);
   }
   // The bracket's rules are the capture's (process/check.cpp): distinct exposures.
-  if (const std::string repeated = repeatedExposure(r.exposures); !repeated.empty()) ex.error(repeated);
+  if (const std::string repeated = repeatedExposure(r.exposures); !repeated.empty())
+    ex.error(repeated);
   return r;
 }
 
@@ -124,7 +140,8 @@ CalibrationResult calibrateCapture(const CaptureSpec& capture, const ReferenceSp
     auto it = std::find_if(ref.darks.begin(), ref.darks.end(), matches);
     if (it != ref.darks.end()) {
       darkImages.push_back(camera.load(it->file));
-    } else if (auto ct = std::find_if(capture.darks.begin(), capture.darks.end(), matches); ct != capture.darks.end()) {
+    } else if (auto ct = std::find_if(capture.darks.begin(), capture.darks.end(), matches);
+               ct != capture.darks.end()) {
       darkImages.push_back(camera.load(ct->file));
     } else {
       continue;  // readReference made sure none is needed
@@ -135,7 +152,9 @@ CalibrationResult calibrateCapture(const CaptureSpec& capture, const ReferenceSp
   std::vector<std::vector<Shot>> extra;
   if (!linear && capture.responseCurve.empty()) extra.push_back(shots);
   out.response = camera.response(extra, out.notes);
-  const MergeOptions mo{.underexposed = capture.underexposure, .saturated = capture.saturation, .linearInputs = linear};
+  const MergeOptions mo{.underexposed = capture.underexposure,
+                        .saturated = capture.saturation,
+                        .linearInputs = linear};
   const Image hdr = mergeHdr(shots, out.response, darks, mo);
   const int W = hdr.width(), H = hdr.height();
 
@@ -148,7 +167,8 @@ CalibrationResult calibrateCapture(const CaptureSpec& capture, const ReferenceSp
   if (ref.region) {
     box = *ref.region;
     if (box[2] > W || box[3] > H)
-      fail("{}: region: [{}, {}, {}, {}] reaches outside the {} x {} images", ref.file.string(), box[0], box[1], box[2], box[3], W, H);
+      fail("{}: region: [{}, {}, {}, {}] reaches outside the {} x {} images", ref.file.string(),
+           box[0], box[1], box[2], box[3], W, H);
   } else if (!B) {
     box = {W / 10, H / 10, W - W / 10, H - H / 10};
   } else {
@@ -156,10 +176,12 @@ CalibrationResult calibrateCapture(const CaptureSpec& capture, const ReferenceSp
     double x0 = W, y0 = H, x1 = 0, y1 = 0;
     for (Vec2 P : {Vec2{0, 0}, Vec2{Wm, 0}, Vec2{Wm, Hm}, Vec2{0, Hm}}) {
       const Vec2 p = mapping->toImage(P);
-      x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x), y1 = std::max(y1, p.y);
+      x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x),
+      y1 = std::max(y1, p.y);
     }
     box = {std::clamp(static_cast<int>(x0), 0, W), std::clamp(static_cast<int>(y0), 0, H),
-           std::clamp(static_cast<int>(std::ceil(x1)), 0, W), std::clamp(static_cast<int>(std::ceil(y1)), 0, H)};
+           std::clamp(static_cast<int>(std::ceil(x1)), 0, W),
+           std::clamp(static_cast<int>(std::ceil(y1)), 0, H)};
   }
   out.region = box;
   out.reflectance = B ? (ref.reflectance > 0 ? ref.reflectance : capture.albedo) : 0;
@@ -185,15 +207,20 @@ CalibrationResult calibrateCapture(const CaptureSpec& capture, const ReferenceSp
         const Image& s = shots[shortest].codes;
         const Image& l = shots[longest].codes;
         const int ch = s.channels() == 1 ? 0 : c;
-        good = good && s.at(x, y, ch) < capture.saturation && l.at(x, y, ch) > capture.underexposure;
+        good =
+            good && s.at(x, y, ch) < capture.saturation && l.at(x, y, ch) > capture.underexposure;
       }
       if (!good) continue;
-      for (int c = 0; c < 3; ++c) gains[static_cast<size_t>(c)].push_back(hdr.at(x, y, c) / (ref.irradiance[static_cast<size_t>(c)] * factor));
+      for (int c = 0; c < 3; ++c)
+        gains[static_cast<size_t>(c)].push_back(hdr.at(x, y, c) /
+                                                (ref.irradiance[static_cast<size_t>(c)] * factor));
     }
   out.pixels = gains[1].size();
   if (out.pixels < 16)
-    fail("{}: only {} well-exposed pixels in the region [{}, {}, {}, {}] (saturated or too dark in every exposure?)",
-         ref.file.string(), out.pixels, box[0], box[1], box[2], box[3]);
+    fail(
+        "{}: only {} well-exposed pixels in the region [{}, {}, {}, {}] (saturated or too dark in "
+        "every exposure?)",
+        ref.file.string(), out.pixels, box[0], box[1], box[2], box[3]);
   // Per channel, the mean of the middle 80 % (dust, hot pixels and the region's edge left out).
   for (size_t c = 0; c < 3; ++c) {
     std::vector<double>& v = gains[c];
@@ -206,30 +233,40 @@ CalibrationResult calibrateCapture(const CaptureSpec& capture, const ReferenceSp
   out.gain = (out.channelGain[0] + out.channelGain[1] + out.channelGain[2]) / 3;
   for (size_t c = 0; c < 3; ++c)
     if (!(std::isfinite(out.channelGain[c]) && out.channelGain[c] > 0))
-      fail("{}: the gain of channel {} comes out {:g} from {} pixels: {}", ref.file.string(), "RGB"[c], out.channelGain[c],
-           out.pixels,
-           out.channelGain[c] <= 0 ? "the dark frames are as bright as the exposures or brighter (are they of this camera, "
-                                     "with the shutter closed?)"
-                                   : "the irradiance and the images disagree by more than a number can hold");
+      fail("{}: the gain of channel {} comes out {:g} from {} pixels: {}", ref.file.string(),
+           "RGB"[c], out.channelGain[c], out.pixels,
+           out.channelGain[c] <= 0
+               ? "the dark frames are as bright as the exposures or brighter (are they of this "
+                 "camera, "
+                 "with the shutter closed?)"
+               : "the irradiance and the images disagree by more than a number can hold");
   if (!(out.gain >= kMinGain && out.gain <= kMaxGain))
-    fail("{}: the gain comes out {:g}, outside camera.gain's {:g} .. {:g} (is the irradiance in W/m^2?)", ref.file.string(),
-         out.gain, kMinGain, kMaxGain);
+    fail(
+        "{}: the gain comes out {:g}, outside camera.gain's {:g} .. {:g} (is the irradiance in "
+        "W/m^2?)",
+        ref.file.string(), out.gain, kMinGain, kMaxGain);
   double var = 0;
   for (double v : gains[1]) var += (v - out.channelGain[1]) * (v - out.channelGain[1]);
   out.spread = std::sqrt(var / static_cast<double>(gains[1].size())) / out.channelGain[1];
-  out.notes.push_back(fmt::format("gain {:.6g} from {} pixels of [{}, {}, {}, {}] (channels {:.6g} {:.6g} {:.6g}, pixel spread {:.2f} %)",
-                                  out.gain, out.pixels, box[0], box[1], box[2], box[3], out.channelGain[0],
-                                  out.channelGain[1], out.channelGain[2], 100 * out.spread));
+  out.notes.push_back(
+      fmt::format("gain {:.6g} from {} pixels of [{}, {}, {}, {}] (channels {:.6g} {:.6g} {:.6g}, "
+                  "pixel spread {:.2f} %)",
+                  out.gain, out.pixels, box[0], box[1], box[2], box[3], out.channelGain[0],
+                  out.channelGain[1], out.channelGain[2], 100 * out.spread));
   return out;
 }
 
-void writeCalibratedCapture(const CaptureSpec& capture, const ReferenceSpec& ref, const CalibrationResult& r, const fs::path& out) {
+void writeCalibratedCapture(const CaptureSpec& capture, const ReferenceSpec& ref,
+                            const CalibrationResult& r, const fs::path& out) {
   const fs::path absOut = fs::absolute(out).lexically_normal();
   const fs::path absCapture = fs::absolute(capture.dir).lexically_normal();
   if (fs::exists(out) && !(fs::is_directory(out) && fs::is_empty(out)))
-    failParameter("out", "{} exists and is not an empty folder (nothing is overwritten)", out.string());
+    failParameter("out", "{} exists and is not an empty folder (nothing is overwritten)",
+                  out.string());
   if (absOut == absCapture || fs::weakly_canonical(out) == fs::weakly_canonical(capture.dir))
-    failParameter("out", "{} is the capture folder: the calibrated capture.json goes into a new folder", out.string());
+    failParameter("out",
+                  "{} is the capture folder: the calibrated capture.json goes into a new folder",
+                  out.string());
   // Every file named relative to the new folder, pointing at the original.
   const auto moved = [&](const json& file) {
     const fs::path abs = (absCapture / file.get<std::string>()).lexically_normal();
@@ -245,15 +282,17 @@ void writeCalibratedCapture(const CaptureSpec& capture, const ReferenceSpec& ref
   cam["gain"] = r.gain;
   const bool curve = !r.response.linear.empty();
   if (curve) cam["responseCurve"] = "response.json";
-  json record = {{"reference", fs::absolute(ref.file).lexically_normal().lexically_relative(absOut).generic_string()},
-                 {"irradiance", ref.irradiance},
-                 {"region", r.region},
-                 {"pixels", r.pixels},
-                 {"gain", r.gain},
-                 {"channelGain", r.channelGain},
-                 {"pixelSpread", r.spread},
-                 {"notes", r.notes},
-                 {"from", absCapture.generic_string()}};
+  json record = {
+      {"reference",
+       fs::absolute(ref.file).lexically_normal().lexically_relative(absOut).generic_string()},
+      {"irradiance", ref.irradiance},
+      {"region", r.region},
+      {"pixels", r.pixels},
+      {"gain", r.gain},
+      {"channelGain", r.channelGain},
+      {"pixelSpread", r.spread},
+      {"notes", r.notes},
+      {"from", absCapture.generic_string()}};
   if (capture.setup == Setup::B) record["reflectance"] = r.reflectance;
   if (previous > 0) record["previousGain"] = previous;
   j["calibration"] = record;
@@ -262,8 +301,9 @@ void writeCalibratedCapture(const CaptureSpec& capture, const ReferenceSpec& ref
   try {
     if (curve) {
       json rj = responseToJson(r.response);
-      rj["note"] = fmt::format("recovered by luxfield calibrate from {} and {}; anchored at the black level {}",
-                               capture.dir.string(), ref.file.string(), capture.blackLevel);
+      rj["note"] = fmt::format(
+          "recovered by luxfield calibrate from {} and {}; anchored at the black level {}",
+          capture.dir.string(), ref.file.string(), capture.blackLevel);
       writeTextFileAtomic(out / "response.json", rj.dump(1) + "\n");
     }
     writeTextFileAtomic(out / "capture.json", j.dump(1) + "\n");

@@ -37,7 +37,7 @@ namespace luxfield {
 struct ReferenceSpec {
   std::filesystem::path file;  // reference.json; images relative to its folder
   std::array<double, 3> irradiance{};
-  double reflectance = 0;  // B; 0: the capture's screen albedo
+  double reflectance = 0;                    // B; 0: the capture's screen albedo
   std::optional<std::array<int, 4>> region;  // [x0, y0, x1, y1), pixels
   std::vector<CaptureExposure> exposures;
   std::vector<CaptureDark> darks;
@@ -49,13 +49,13 @@ struct ReferenceSpec {
 ReferenceSpec readReference(const std::filesystem::path& path, const CaptureSpec& capture);
 
 struct CalibrationResult {
-  double gain = 0;                     // the channels' mean
+  double gain = 0;  // the channels' mean
   std::array<double, 3> channelGain{};
-  double spread = 0;                   // relative standard deviation of the pixels' gains (green)
-  size_t pixels = 0;                   // used (well exposed, in the region)
+  double spread = 0;  // relative standard deviation of the pixels' gains (green)
+  size_t pixels = 0;  // used (well exposed, in the region)
   std::array<int, 4> region{};
-  double reflectance = 0;              // B
-  ResponseCurve response;              // anchored at the black level
+  double reflectance = 0;  // B
+  ResponseCurve response;  // anchored at the black level
   std::vector<std::string> notes;
 };
 
@@ -64,7 +64,7 @@ CalibrationResult calibrateCapture(const CaptureSpec& capture, const ReferenceSp
 // A new capture folder OUT (new or empty, not the capture's): capture.json with the gain, the
 // calibration's record and every image path pointing at the original files; response.json (8-bit
 // images) as camera.responseCurve. The capture folder is only read.
-void writeCalibratedCapture(const CaptureSpec& capture, const ReferenceSpec& reference, const CalibrationResult& result,
-                            const std::filesystem::path& out);
+void writeCalibratedCapture(const CaptureSpec& capture, const ReferenceSpec& reference,
+                            const CalibrationResult& result, const std::filesystem::path& out);
 
 }  // namespace luxfield

@@ -16,12 +16,13 @@
 namespace luxfield {
 
 struct ProcessOptions {
-  bool median5x5 = false;    // on each merged camera image (against dark-current noise)
+  bool median5x5 = false;  // on each merged camera image (against dark-current noise)
   std::optional<ResponseMethod> response;  // overrides capture.json's camera.response
-  int supersample = 0;       // B: samples per output pixel and axis (0: enough for every camera pixel)
-  bool snapPitch = false;    // adjust the output pitch so the window shift is whole pixels
+  int supersample = 0;  // B: samples per output pixel and axis (0: enough for every camera pixel)
+  bool snapPitch = false;  // adjust the output pitch so the window shift is whole pixels
   std::optional<ResponseCurve> knownResponse;  // a response calibrated before (skips recovery)
-  std::optional<std::pair<int, int>> resolution;  // output pixels instead of geometry.resolution (same window)
+  std::optional<std::pair<int, int>>
+      resolution;  // output pixels instead of geometry.resolution (same window)
   MergeWeighting weighting = MergeWeighting::HatExposure;
   // Hours of work are not lost: each view and slide, once merged and resampled, is
   // kept in workDir (one verified file each); with resume, those already there (their key: the
@@ -36,21 +37,23 @@ struct ProcessOptions {
 
 struct ProcessReport {
   int views = 0, images = 0, darkFrames = 0;
-  std::string response;                  // method used
-  double homographyRmsPixels = 0;        // B: residual of the reference points
+  std::string response;            // method used
+  double homographyRmsPixels = 0;  // B: residual of the reference points
   size_t pixels = 0, saturatedEverywhere = 0, underexposedEverywhere = 0;
   double seconds = 0;
-  int resumed = 0;                       // views and slides taken from the work folder
-  std::vector<std::string> notes;        // what was used and rejected, one line each
+  int resumed = 0;                 // views and slides taken from the work folder
+  std::vector<std::string> notes;  // what was used and rejected, one line each
 };
 
-LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt, ProcessReport* report = nullptr);
+LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt,
+                          ProcessReport* report = nullptr);
 
 // What processCapture refuses before it reads a pixel, for a camera of this size: the options
 // against the images, the output geometry (a whole-pixel window shift), camera.responseCurve and
 // the black level on it, Setup B's samples inside the camera image. `luxfield check` calls it,
 // so whatever these steps of `process` refuse, `check` reports as an error.
-void preflightCapture(const CaptureSpec& spec, const ProcessOptions& opt, int cameraWidth, int cameraHeight);
+void preflightCapture(const CaptureSpec& spec, const ProcessOptions& opt, int cameraWidth,
+                      int cameraHeight);
 
 namespace detail {
 class CameraImages;
@@ -68,7 +71,8 @@ class CaptureCamera {
   // Relative to the capture folder, or absolute; checked against the other images loaded here.
   Image load(const std::filesystem::path& path);
   // What it did goes into `notes`, one line each.
-  ResponseCurve response(const std::vector<std::vector<Shot>>& extra, std::vector<std::string>& notes);
+  ResponseCurve response(const std::vector<std::vector<Shot>>& extra,
+                         std::vector<std::string>& notes);
   int bitDepth();  // of the capture's images (32: float)
 
  private:

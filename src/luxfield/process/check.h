@@ -33,10 +33,10 @@ struct ShotCheck {
   int m = 0, n = 0;
   std::string slide;
   int exposures = 0;
-  double coverage = 0;            // share of pixels with a well-exposed sample (not saturated in the
-                                  // shortest exposure, not underexposed in the longest)
-  double saturated = 0;           // share saturated in the shortest exposure
-  double underexposed = 0;        // share underexposed in the longest exposure
+  double coverage = 0;      // share of pixels with a well-exposed sample (not saturated in the
+                            // shortest exposure, not underexposed in the longest)
+  double saturated = 0;     // share saturated in the shortest exposure
+  double underexposed = 0;  // share underexposed in the longest exposure
   double smallestRatio = 0, largestRatio = 0;  // between successive relative exposures
 };
 
@@ -51,9 +51,11 @@ struct CaptureCheck {
   std::optional<CaptureSpec> spec;  // when capture.json could be read
   std::vector<ShotCheck> shots;     // with pixels
   int images = 0, darkFrames = 0, cameraWidth = 0, cameraHeight = 0, bitDepth = 0;
-  double darkMedianCode = 0;  // 8 bits, with pixels: the shortest dark frame's median (vs camera.blackLevel)
-  double expectedScalePositive = 0, expectedScaleNegative = 0;  // dual: from the basis and the print
-  double estimatedSeconds = 0, estimatedBytes = 0;               // processing, on this machine's cores
+  double darkMedianCode =
+      0;  // 8 bits, with pixels: the shortest dark frame's median (vs camera.blackLevel)
+  double expectedScalePositive = 0,
+         expectedScaleNegative = 0;                 // dual: from the basis and the print
+  double estimatedSeconds = 0, estimatedBytes = 0;  // processing, on this machine's cores
   Image contactSheet;  // every view's middle exposure (positive or open slide), with pixels
   Image coveragePlot;  // per view and slide, the coverage as a grid of grey cells, with pixels
   bool ok() const { return errors.empty(); }

@@ -27,13 +27,16 @@ void checkShots(const std::vector<Shot>& shots, const char* who) {
       fail("{}: the exposures differ in size", who);
     if (!(s.exposure > 0)) fail("{}: exposure {} is not positive", who, s.exposure);
     for (float z : s.codes.data())
-      if (!(z >= 0 && z <= kLevels - 1 + 1e-3)) fail("{}: code {} is not 8-bit (the response is recovered from 8-bit images)", who, z);
+      if (!(z >= 0 && z <= kLevels - 1 + 1e-3))
+        fail("{}: code {} is not 8-bit (the response is recovered from 8-bit images)", who, z);
   }
 }
 
 int codeAt(const Shot& s, size_t pixel, int c) {
   const int nc = s.codes.channels();
-  return static_cast<int>(s.codes.data()[pixel * static_cast<size_t>(nc) + static_cast<size_t>(nc == 1 ? 0 : c)] + 0.5f);
+  return static_cast<int>(
+      s.codes.data()[pixel * static_cast<size_t>(nc) + static_cast<size_t>(nc == 1 ? 0 : c)] +
+      0.5f);
 }
 
 double hat(int z) { return std::min(z, kLevels - 1 - z) + 1.0; }
@@ -43,13 +46,15 @@ void makeMonotone(std::vector<std::array<double, 3>>& lin) {
   for (int c = 0; c < 3; ++c) {
     auto at = [&](int z) -> double& { return lin[static_cast<size_t>(z)][static_cast<size_t>(c)]; };
     for (int z = kMid + 1; z < kLevels; ++z) at(z) = std::max(at(z), at(z - 1) * (1 + 1e-9));
-    for (int z = kMid - 1; z >= 0; --z) at(z) = std::max(1e-12, std::min(at(z), at(z + 1) * (1 - 1e-9)));
+    for (int z = kMid - 1; z >= 0; --z)
+      at(z) = std::max(1e-12, std::min(at(z), at(z + 1) * (1 - 1e-9)));
   }
 }
 
 }  // namespace
 
-void ResponseSamples::add(const std::vector<Shot>& shots, int count, bool spreadCodes, uint64_t seed) {
+void ResponseSamples::add(const std::vector<Shot>& shots, int count, bool spreadCodes,
+                          uint64_t seed) {
   checkShots(shots, "response recovery");
   const size_t n = shots[0].codes.pixelCount();
   std::vector<double> X;
@@ -59,12 +64,15 @@ void ResponseSamples::add(const std::vector<Shot>& shots, int count, bool spread
   for (int c = 0; c < 3; ++c) {
     std::vector<size_t> chosen;
     if (!spreadCodes) {
-      for (int i = 0; i < count; ++i) chosen.push_back(count >= static_cast<int>(n) ? static_cast<size_t>(i) % n : rng.uniformInt(static_cast<uint32_t>(n)));
+      for (int i = 0; i < count; ++i)
+        chosen.push_back(count >= static_cast<int>(n) ? static_cast<size_t>(i) % n
+                                                      : rng.uniformInt(static_cast<uint32_t>(n)));
     } else {
       // Debevec & Malik's advice: pixels whose codes cover the whole range. For each shot in
       // turn, one random pixel per code bin, from random candidates.
       const int bins = std::max(4, count / static_cast<int>(shots.size()));
-      std::vector<std::vector<std::vector<size_t>>> candidates(shots.size(), std::vector<std::vector<size_t>>(static_cast<size_t>(bins)));
+      std::vector<std::vector<std::vector<size_t>>> candidates(
+          shots.size(), std::vector<std::vector<size_t>>(static_cast<size_t>(bins)));
       const size_t probes = std::min<size_t>(n, static_cast<size_t>(count) * 400);
       for (size_t p = 0; p < probes; ++p) {
         const size_t i = probes == n ? p : rng.uniformInt(static_cast<uint32_t>(n));
@@ -102,7 +110,9 @@ ResponseCurve recoverResponseDebevec(const ResponseSamples& data, const Response
   curve.linear.assign(kLevels, {0, 0, 0});
   for (int c = 0; c < 3; ++c) {
     const auto& S = data.series[static_cast<size_t>(c)];
-    if (S.size() < 16) fail("Debevec-Malik: only {} usable pixels (the exposures are all saturated or black)", S.size());
+    if (S.size() < 16)
+      fail("Debevec-Malik: only {} usable pixels (the exposures are all saturated or black)",
+           S.size());
     const auto N = static_cast<Eigen::Index>(S.size());
     Eigen::Index obs = 0;
     for (const auto& s : S) obs += static_cast<Eigen::Index>(s.z.size());
@@ -134,7 +144,8 @@ ResponseCurve recoverResponseDebevec(const ResponseSamples& data, const Response
       ++k;
     }
     const Eigen::VectorXd x = A.colPivHouseholderQr().solve(b);
-    for (int z = 0; z < kLevels; ++z) curve.linear[static_cast<size_t>(z)][static_cast<size_t>(c)] = std::exp(x(z));
+    for (int z = 0; z < kLevels; ++z)
+      curve.linear[static_cast<size_t>(z)][static_cast<size_t>(c)] = std::exp(x(z));
   }
   makeMonotone(curve.linear);
   return curve;
@@ -186,7 +197,9 @@ ResponseCurve recoverResponseRobertson(const ResponseSamples& data, const Respon
         if (cnt[static_cast<size_t>(z)] == 0) continue;
         if (last >= 0 && z - last > 1)
           for (int q = last + 1; q < z; ++q)
-            I[static_cast<size_t>(q)] = I[static_cast<size_t>(last)] + (I[static_cast<size_t>(z)] - I[static_cast<size_t>(last)]) * (q - last) / (z - last);
+            I[static_cast<size_t>(q)] = I[static_cast<size_t>(last)] +
+                                        (I[static_cast<size_t>(z)] - I[static_cast<size_t>(last)]) *
+                                            (q - last) / (z - last);
         last = z;
       }
       // A light smoothing of ln I (a 5-tap binomial over codes): the fixed point is not unique
@@ -197,14 +210,16 @@ ResponseCurve recoverResponseRobertson(const ResponseSamples& data, const Respon
         for (size_t z = 0; z < kLevels; ++z) lnI[z] = std::log(std::max(I[z], 1e-12));
         for (int z = 2; z < kLevels - 2; ++z) {
           const auto at = [&](int q) { return lnI[static_cast<size_t>(q)]; };
-          I[static_cast<size_t>(z)] = std::exp((at(z - 2) + 4 * at(z - 1) + 6 * at(z) + 4 * at(z + 1) + at(z + 2)) / 16);
+          I[static_cast<size_t>(z)] =
+              std::exp((at(z - 2) + 4 * at(z - 1) + 6 * at(z) + 4 * at(z + 1) + at(z + 2)) / 16);
         }
       }
       const double mid = I[kMid];
       if (!(mid > 0)) fail("Robertson: the middle code is never observed");
       for (double& v : I) v /= mid;
     }
-    for (int z = 0; z < kLevels; ++z) curve.linear[static_cast<size_t>(z)][static_cast<size_t>(c)] = I[static_cast<size_t>(z)];
+    for (int z = 0; z < kLevels; ++z)
+      curve.linear[static_cast<size_t>(z)][static_cast<size_t>(c)] = I[static_cast<size_t>(z)];
   }
   makeMonotone(curve.linear);
   return curve;
@@ -230,20 +245,26 @@ void anchorAtBlack(ResponseCurve& curve, double black) {
     return;
   }
   const int levels = static_cast<int>(curve.linear.size());
-  if (!(black < kMid)) fail("response: the black level {} is not below the middle code {}", black, kMid);
+  if (!(black < kMid))
+    fail("response: the black level {} is not below the middle code {}", black, kMid);
   const int z0 = static_cast<int>(std::floor(black));
   const double f = black - z0;
   for (size_t c = 0; c < 3; ++c) {
-    const double rb = curve.linear[static_cast<size_t>(z0)][c] * (1 - f) +
-                      (f > 0 && z0 + 1 < levels ? curve.linear[static_cast<size_t>(z0 + 1)][c] * f : 0.0);
+    const double rb =
+        curve.linear[static_cast<size_t>(z0)][c] * (1 - f) +
+        (f > 0 && z0 + 1 < levels ? curve.linear[static_cast<size_t>(z0 + 1)][c] * f : 0.0);
     const double scale = curve.linear[kMid][c] - rb;
-    if (!(scale > 0)) fail("response: the curve does not rise from the black level {} to the middle code", black);
+    if (!(scale > 0))
+      fail("response: the curve does not rise from the black level {} to the middle code", black);
     for (auto& v : curve.linear) v[c] = (v[c] - rb) / scale;
   }
 }
 
 nlohmann::json responseToJson(const ResponseCurve& curve) {
-  nlohmann::json j = {{"format", "luxfield-response"}, {"version", 1}, {"method", curve.method}, {"levels", curve.levels}};
+  nlohmann::json j = {{"format", "luxfield-response"},
+                      {"version", 1},
+                      {"method", curve.method},
+                      {"levels", curve.levels}};
   nlohmann::json table = nlohmann::json::array();
   for (const auto& v : curve.linear) table.push_back({v[0], v[1], v[2]});
   j["linear"] = table;
@@ -256,13 +277,15 @@ ResponseCurve readResponseFile(const std::filesystem::path& file) {
   const nlohmann::json j = parseJsonText(readTextFile(file), name);
   const JsonNode root(j, name);
   root.onlyKeys({"format", "version", "method", "levels", "linear", "note"});
-  if (root.at("format").string() != "luxfield-response") root.at("format").error("must be \"luxfield-response\"");
+  if (root.at("format").string() != "luxfield-response")
+    root.at("format").error("must be \"luxfield-response\"");
   if (root.at("version").integer(1, 1000) != 1) root.at("version").error("only version 1 is known");
   ResponseCurve curve;
   curve.method = root.at("method").string();
   curve.levels = root.at("levels").integer(kLevels, kLevels);
   const JsonNode table = root.at("linear");
-  if (table.size() != static_cast<size_t>(kLevels)) table.error(fmt::format("must hold {} entries, one per code", kLevels));
+  if (table.size() != static_cast<size_t>(kLevels))
+    table.error(fmt::format("must hold {} entries, one per code", kLevels));
   for (size_t z = 0; z < table.size(); ++z) {
     const JsonNode e = table.item(z);
     if (e.size() != 3) e.error("must be [r, g, b]");
@@ -271,24 +294,31 @@ ResponseCurve readResponseFile(const std::filesystem::path& file) {
   for (size_t z = 1; z < curve.linear.size(); ++z)
     for (size_t c = 0; c < 3; ++c)
       if (!(curve.linear[z][c] > curve.linear[z - 1][c]))
-        table.item(z).error(fmt::format("channel {} does not increase from code {} to {}", c, z - 1, z));
+        table.item(z).error(
+            fmt::format("channel {} does not increase from code {} to {}", c, z - 1, z));
   return curve;
 }
 
 constexpr EnumNames<MergeWeighting, 3> kMergeWeightingNames{
-    "weighting", {{{MergeWeighting::Hat, "hat"}, {MergeWeighting::HatExposure, "exposure"}, {MergeWeighting::Robertson, "robertson"}}}};
+    "weighting",
+    {{{MergeWeighting::Hat, "hat"},
+      {MergeWeighting::HatExposure, "exposure"},
+      {MergeWeighting::Robertson, "robertson"}}}};
 MergeWeighting parseMergeWeighting(const std::string& s) { return kMergeWeightingNames.parse(s); }
 std::string toString(MergeWeighting w) { return kMergeWeightingNames.name(w); }
 
-Image mergeHdr(const std::vector<Shot>& shots, const ResponseCurve& response, const std::vector<const Image*>& darks,
-               const MergeOptions& opt, MergeStats* stats) {
+Image mergeHdr(const std::vector<Shot>& shots, const ResponseCurve& response,
+               const std::vector<const Image*>& darks, const MergeOptions& opt, MergeStats* stats) {
   if (shots.empty()) fail("HDR merge: no exposures");
-  if (!darks.empty() && darks.size() != shots.size()) fail("HDR merge: {} dark frames for {} exposures", darks.size(), shots.size());
+  if (!darks.empty() && darks.size() != shots.size())
+    fail("HDR merge: {} dark frames for {} exposures", darks.size(), shots.size());
   const int W = shots[0].codes.width(), H = shots[0].codes.height();
   for (size_t j = 0; j < shots.size(); ++j) {
-    if (shots[j].codes.width() != W || shots[j].codes.height() != H) fail("HDR merge: the exposures differ in size");
+    if (shots[j].codes.width() != W || shots[j].codes.height() != H)
+      fail("HDR merge: the exposures differ in size");
     if (!darks.empty() && darks[j] && (darks[j]->width() != W || darks[j]->height() != H))
-      fail("HDR merge: a dark frame is {}x{}, the images {}x{}", darks[j]->width(), darks[j]->height(), W, H);
+      fail("HDR merge: a dark frame is {}x{}, the images {}x{}", darks[j]->width(),
+           darks[j]->height(), W, H);
   }
   size_t shortest = 0, longest = 0;
   for (size_t j = 0; j < shots.size(); ++j) {
@@ -319,9 +349,12 @@ Image mergeHdr(const std::vector<Shot>& shots, const ResponseCurve& response, co
           // Hat weights (Debevec): each valid estimate v / X weighed by the code's distance
           // from the ends. Linear inputs: w = X, i.e. sum v / sum X (Poisson maximum likelihood).
           if (hatWeights) {
-            double w = response.linear.empty() ? 1.0 : std::min(z - opt.underexposed, opt.saturated - z);
-            if (opt.weighting == MergeWeighting::HatExposure) w *= X;
-            else if (opt.weighting == MergeWeighting::Robertson) w *= X * X;
+            double w =
+                response.linear.empty() ? 1.0 : std::min(z - opt.underexposed, opt.saturated - z);
+            if (opt.weighting == MergeWeighting::HatExposure)
+              w *= X;
+            else if (opt.weighting == MergeWeighting::Robertson)
+              w *= X * X;
             num[c] += w * v / X;
             den[c] += w;
           } else {
@@ -336,18 +369,22 @@ Image mergeHdr(const std::vector<Shot>& shots, const ResponseCurve& response, co
           o[c] = static_cast<float>(num[c] / den[c]);
           continue;
         }
-        // No valid exposure in this channel: saturated -> the shortest exposure, dark -> the longest.
+        // No valid exposure in this channel: saturated -> the shortest exposure, dark -> the
+        // longest.
         const Image& sh = shots[shortest].codes;
         const bool saturated = sh.at(x, y, sh.channels() == 1 ? 0 : c) >= opt.saturated;
         (saturated ? saturatedChannel : darkChannel) = true;
         const size_t j = saturated ? shortest : longest;
         const Image& img = shots[j].codes;
         double v = response.value(img.at(x, y, img.channels() == 1 ? 0 : c), c);
-        if (!darks.empty() && darks[j]) v -= response.value(darks[j]->at(x, y, darks[j]->channels() == 1 ? 0 : c), c);
+        if (!darks.empty() && darks[j])
+          v -= response.value(darks[j]->at(x, y, darks[j]->channels() == 1 ? 0 : c), c);
         o[c] = static_cast<float>(v / shots[j].exposure);
       }
-      if (saturatedChannel) ++s;
-      else if (darkChannel) ++u;
+      if (saturatedChannel)
+        ++s;
+      else if (darkChannel)
+        ++u;
     }
     sat += s;
     under += u;

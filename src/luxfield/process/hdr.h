@@ -48,9 +48,9 @@ struct Shot {
 };
 
 struct ResponseOptions {
-  int samples = 250;        // pixel locations (Debevec), or the subset size / 100 (Robertson)
-  double smoothness = 50;   // lambda (Debevec)
-  int iterations = 300;     // Robertson (stops earlier once converged)
+  int samples = 250;       // pixel locations (Debevec), or the subset size / 100 (Robertson)
+  double smoothness = 50;  // lambda (Debevec)
+  int iterations = 300;    // Robertson (stops earlier once converged)
   uint64_t seed = 1;
 };
 
@@ -68,7 +68,8 @@ struct ResponseSamples {
   void add(const std::vector<Shot>& shots, int count, bool spreadCodes, uint64_t seed = 1);
 };
 ResponseCurve recoverResponseDebevec(const ResponseSamples& data, const ResponseOptions& opt = {});
-ResponseCurve recoverResponseRobertson(const ResponseSamples& data, const ResponseOptions& opt = {});
+ResponseCurve recoverResponseRobertson(const ResponseSamples& data,
+                                       const ResponseOptions& opt = {});
 
 // Anchors a curve at the camera's black level (a code, 0 .. levels - 1, fractional allowed):
 // every channel becomes (R(z) - R(black)) / (R(mid) - R(black)), so that no light reads 0 and
@@ -83,8 +84,10 @@ ResponseCurve readResponseFile(const std::filesystem::path& file);  // errors na
 
 // From one bracket. Both need 8-bit codes (levels 256) and at least two shots of the same size,
 // in order of exposure or not. Fail with a clear message otherwise.
-ResponseCurve recoverResponseDebevec(const std::vector<Shot>& shots, const ResponseOptions& opt = {});
-ResponseCurve recoverResponseRobertson(const std::vector<Shot>& shots, const ResponseOptions& opt = {});
+ResponseCurve recoverResponseDebevec(const std::vector<Shot>& shots,
+                                     const ResponseOptions& opt = {});
+ResponseCurve recoverResponseRobertson(const std::vector<Shot>& shots,
+                                       const ResponseOptions& opt = {});
 
 // How the merge weighs each exposure's estimate v / X of a pixel (8-bit inputs):
 //   Hat:         Debevec & Malik's hat w(z) alone;
@@ -114,7 +117,8 @@ struct MergeStats {
 // The merged image in units of linear value per unit exposure (3 channels). darks, when not
 // empty, holds one dark frame (codes) per shot, taken at the same exposure with the shutter
 // closed, whose linear value is subtracted before dividing by X.
-Image mergeHdr(const std::vector<Shot>& shots, const ResponseCurve& response, const std::vector<const Image*>& darks,
-               const MergeOptions& opt, MergeStats* stats = nullptr);
+Image mergeHdr(const std::vector<Shot>& shots, const ResponseCurve& response,
+               const std::vector<const Image*>& darks, const MergeOptions& opt,
+               MergeStats* stats = nullptr);
 
 }  // namespace luxfield

@@ -23,7 +23,8 @@ struct Scene {
 
 // A scene whose radiance spans `range` (log-uniform over pixels, with per-channel tints),
 // photographed at the given relative exposures with shot and read noise, 8 bits.
-Scene makeScene(int W, int H, double range, const std::vector<double>& exposures, uint64_t seed, double noise = 1) {
+Scene makeScene(int W, int H, double range, const std::vector<double>& exposures, uint64_t seed,
+                double noise = 1) {
   Scene s;
   s.radiance = Image(W, H, 3);
   Rng rng(seed);
@@ -31,7 +32,8 @@ Scene makeScene(int W, int H, double range, const std::vector<double>& exposures
     for (int x = 0; x < W; ++x) {
       const double t = (y * W + x + rng.uniform()) / (W * H);
       const double L = std::pow(range, t) / range;  // in (1 / range, 1]
-      for (int c = 0; c < 3; ++c) s.radiance.at(x, y, c) = static_cast<float>(L * (0.85 + 0.075 * c));
+      for (int c = 0; c < 3; ++c)
+        s.radiance.at(x, y, c) = static_cast<float>(L * (0.85 + 0.075 * c));
     }
   const double fullWell = 60000;
   for (double X : exposures) {
@@ -41,7 +43,8 @@ Scene makeScene(int W, int H, double range, const std::vector<double>& exposures
         for (int c = 0; c < 3; ++c) {
           double e = s.radiance.at(x, y, c) * X * fullWell;  // electrons
           e += noise * std::sqrt(e + 25) * rng.normal();
-          shot.codes.at(x, y, c) = static_cast<float>(std::round(255 * simulatedResponse(e / fullWell)));
+          shot.codes.at(x, y, c) =
+              static_cast<float>(std::round(255 * simulatedResponse(e / fullWell)));
         }
     s.shots.push_back(std::move(shot));
   }
@@ -51,7 +54,8 @@ Scene makeScene(int W, int H, double range, const std::vector<double>& exposures
 TEST(Hdr, DebevecMalikAndRobertsonRecoverAKnownResponse) {
   const Scene s = makeScene(200, 150, 2000, {0.002, 0.0093, 0.05, 0.21, 1.0}, 3);
   for (int method = 0; method < 2; ++method) {
-    const ResponseCurve r = method == 0 ? recoverResponseDebevec(s.shots) : recoverResponseRobertson(s.shots);
+    const ResponseCurve r =
+        method == 0 ? recoverResponseDebevec(s.shots) : recoverResponseRobertson(s.shots);
     const double norm = inverseResponse(128);
     double worst = 0;
     // Codes below 24 are dominated by shot and read noise in every exposure.
@@ -61,7 +65,8 @@ TEST(Hdr, DebevecMalikAndRobertsonRecoverAKnownResponse) {
         worst = std::max(worst, std::abs(r.value(z, c) / truth - 1));
       }
     EXPECT_LT(worst, method == 0 ? 0.04 : 0.10) << r.method;
-    for (int z = 1; z < 256; ++z) EXPECT_GT(r.value(z, 1), r.value(z - 1, 1)) << "monotone, " << r.method;
+    for (int z = 1; z < 256; ++z)
+      EXPECT_GT(r.value(z, 1), r.value(z - 1, 1)) << "monotone, " << r.method;
   }
 }
 
@@ -104,7 +109,8 @@ TEST(Hdr, DarkFramesAreSubtractedAndLinearInputsMergeByExposure) {
   Image truth(W, H, 3);
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x)
-      for (int c = 0; c < 3; ++c) truth.at(x, y, c) = static_cast<float>(std::pow(10.0, -4 + 4.0 * x / W));
+      for (int c = 0; c < 3; ++c)
+        truth.at(x, y, c) = static_cast<float>(std::pow(10.0, -4 + 4.0 * x / W));
   std::vector<Shot> shots;
   std::vector<Image> darkImgs;
   for (double X : {0.5, 8.0, 128.0}) {
@@ -118,10 +124,13 @@ TEST(Hdr, DarkFramesAreSubtractedAndLinearInputsMergeByExposure) {
   std::vector<const Image*> darks;
   for (const Image& d : darkImgs) darks.push_back(&d);
   const ResponseCurve linear;
-  const Image hdr = mergeHdr(shots, linear, darks, {.underexposed = -1, .saturated = 0.99, .linearInputs = true});
-  for (size_t i = 0; i < hdr.data().size(); ++i) ASSERT_NEAR(hdr.data()[i] / truth.data()[i], 1.0, 1e-4);
+  const Image hdr =
+      mergeHdr(shots, linear, darks, {.underexposed = -1, .saturated = 0.99, .linearInputs = true});
+  for (size_t i = 0; i < hdr.data().size(); ++i)
+    ASSERT_NEAR(hdr.data()[i] / truth.data()[i], 1.0, 1e-4);
   // Without the dark frames the darkest pixels are far too bright.
-  const Image biased = mergeHdr(shots, linear, {}, {.underexposed = -1, .saturated = 0.99, .linearInputs = true});
+  const Image biased =
+      mergeHdr(shots, linear, {}, {.underexposed = -1, .saturated = 0.99, .linearInputs = true});
   EXPECT_GT(biased.at(0, 0, 0) / truth.at(0, 0, 0), 1.2);
 }
 
@@ -130,7 +139,8 @@ TEST(Hdr, DarkFramesAreSubtractedAndLinearInputsMergeByExposure) {
 TEST(Hdr, AResponseAnchoredAtTheBlackLevelReadsZeroThereAndOneAtTheMiddle) {
   ResponseCurve r;
   r.method = "debevec";
-  for (int z = 0; z < 256; ++z) r.linear.push_back({0.01 + z / 128.0, 0.02 + std::pow(z / 128.0, 2), 0.5 + z / 64.0});
+  for (int z = 0; z < 256; ++z)
+    r.linear.push_back({0.01 + z / 128.0, 0.02 + std::pow(z / 128.0, 2), 0.5 + z / 64.0});
   ResponseCurve a = r;
   anchorAtBlack(a, 16);
   for (int c = 0; c < 3; ++c) {
@@ -147,7 +157,8 @@ TEST(Hdr, AResponseAnchoredAtTheBlackLevelReadsZeroThereAndOneAtTheMiddle) {
   // A fractional black level interpolates between codes.
   ResponseCurve half = r;
   anchorAtBlack(half, 16.5);
-  EXPECT_NEAR(half.value(16, 0), -0.5 * (a.value(17, 0) - a.value(16, 0)) / (1 - 0.5 * a.value(17, 0)) , 1e-9);
+  EXPECT_NEAR(half.value(16, 0),
+              -0.5 * (a.value(17, 0) - a.value(16, 0)) / (1 - 0.5 * a.value(17, 0)), 1e-9);
   // Linear inputs: the raw value of no light is subtracted.
   ResponseCurve lin;
   anchorAtBlack(lin, 0.03);
@@ -155,7 +166,8 @@ TEST(Hdr, AResponseAnchoredAtTheBlackLevelReadsZeroThereAndOneAtTheMiddle) {
   EXPECT_THROW(anchorAtBlack(r, 200), Error);
   EXPECT_THROW(anchorAtBlack(r, -1), Error);
 
-  const fs::path file = fs::temp_directory_path() / ("luxfield_response_" + std::to_string(::getpid()) + ".json");
+  const fs::path file =
+      fs::temp_directory_path() / ("luxfield_response_" + std::to_string(::getpid()) + ".json");
   writeTextFileAtomic(file, responseToJson(a).dump());
   const ResponseCurve back = readResponseFile(file);
   EXPECT_EQ(back.method, "debevec");

@@ -27,13 +27,15 @@ struct Accel::Impl {
 namespace {
 void onError(void* user, RTCError code, const char* message) {
   auto* impl = static_cast<Accel::Impl*>(user);
-  if (impl->error.empty()) impl->error = std::string(message ? message : "") + " (code " + std::to_string(code) + ")";
+  if (impl->error.empty())
+    impl->error = std::string(message ? message : "") + " (code " + std::to_string(code) + ")";
 }
 }  // namespace
 
 Accel::Accel() : impl_(std::make_unique<Impl>()) {
   impl_->device = rtcNewDevice(nullptr);
-  if (!impl_->device) fail("Embree: cannot create a device (error {})", static_cast<int>(rtcGetDeviceError(nullptr)));
+  if (!impl_->device)
+    fail("Embree: cannot create a device (error {})", static_cast<int>(rtcGetDeviceError(nullptr)));
   rtcSetDeviceErrorFunction(impl_->device, onError, impl_.get());
   impl_->scene = rtcNewScene(impl_->device);
   rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
@@ -46,16 +48,18 @@ Accel::~Accel() {
   if (impl_->device) rtcReleaseDevice(impl_->device);
 }
 
-uint32_t Accel::addTriangles(const std::vector<Vec3>& vertices, const std::vector<uint32_t>& indices) {
+uint32_t Accel::addTriangles(const std::vector<Vec3>& vertices,
+                             const std::vector<uint32_t>& indices) {
   if (impl_->committed) fail("Accel: geometry added after commit");
   if (indices.size() % 3 != 0 || indices.empty()) fail("Accel: a mesh needs whole triangles");
   for (uint32_t i : indices)
-    if (i >= vertices.size()) fail("Accel: vertex index {} out of range ({} vertices)", i, vertices.size());
+    if (i >= vertices.size())
+      fail("Accel: vertex index {} out of range ({} vertices)", i, vertices.size());
   RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                        3 * sizeof(float), vertices.size()));
-  auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                             3 * sizeof(uint32_t), indices.size() / 3));
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+      g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), vertices.size()));
+  auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+      g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), indices.size() / 3));
   impl_->check("mesh buffers");
   for (size_t i = 0; i < vertices.size(); ++i) {
     v[3 * i] = static_cast<float>(vertices[i].x);
@@ -75,7 +79,8 @@ uint32_t Accel::addSphere(Vec3 c, double r) {
   if (impl_->committed) fail("Accel: geometry added after commit");
   if (!(r > 0)) fail("Accel: sphere radius must be positive");
   RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
-  auto* p = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1));
+  auto* p = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                        RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1));
   impl_->check("sphere buffer");
   p[0] = static_cast<float>(c.x);
   p[1] = static_cast<float>(c.y);

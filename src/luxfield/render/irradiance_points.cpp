@@ -3,8 +3,8 @@
 #include "luxfield/render/photonmap.h"
 
 #include <algorithm>
-#include <atomic>
 #include <array>
+#include <atomic>
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -20,7 +20,8 @@
 
 namespace luxfield {
 
-IrradiancePoints::IrradiancePoints(const PhotonMaps& maps, size_t points, double globalShare, const DensityOptions& density)
+IrradiancePoints::IrradiancePoints(const PhotonMaps& maps, size_t points, double globalShare,
+                                   const DensityOptions& density)
     : lookup_(density) {
   // The nearest point on the same side, by 3D distance.
   lookup_.k = 1;
@@ -41,7 +42,8 @@ IrradiancePoints::IrradiancePoints(const PhotonMaps& maps, size_t points, double
     return std::min(kMaxShare, want * static_cast<double>(points) / static_cast<double>(photons));
   };
   const double shareOthers = share(others, 1 - toGlobal), shareGlobal = share(global, toGlobal);
-  const PhotonSubset subsets[3] = {PhotonSubset(shareOthers, 0x706f696e74730001ULL), PhotonSubset(shareGlobal, 0x706f696e74730002ULL),
+  const PhotonSubset subsets[3] = {PhotonSubset(shareOthers, 0x706f696e74730001ULL),
+                                   PhotonSubset(shareGlobal, 0x706f696e74730002ULL),
                                    PhotonSubset(shareOthers, 0x706f696e74730003ULL)};
   std::vector<Photon> pts;
   size_t first[4] = {0, 0, 0, 0};  // map m's points: [first[m], first[m + 1])
@@ -57,12 +59,16 @@ IrradiancePoints::IrradiancePoints(const PhotonMaps& maps, size_t points, double
   const size_t orders[3][3] = {{0, 1, 2}, {1, 0, 2}, {2, 0, 1}};
   for (size_t m = 0; m < 3; ++m) {
     const PhotonMap* const ordered[3] = {all[orders[m][0]], all[orders[m][1]], all[orders[m][2]]};
-    const PhotonSubset leftOut[3] = {subsets[orders[m][0]], subsets[orders[m][1]], subsets[orders[m][2]]};
-    parallelFor(static_cast<int64_t>(first[m]), static_cast<int64_t>(first[m + 1]), [&](int64_t i) {
-      Photon& p = pts[static_cast<size_t>(i)];
-      p.power = PhotonMap::irradianceWithout(ordered, leftOut, p.p, p.n, density);
-      p.d = -p.n;  // one-sided lookups then require matching normals
-    }, 256);
+    const PhotonSubset leftOut[3] = {subsets[orders[m][0]], subsets[orders[m][1]],
+                                     subsets[orders[m][2]]};
+    parallelFor(
+        static_cast<int64_t>(first[m]), static_cast<int64_t>(first[m + 1]),
+        [&](int64_t i) {
+          Photon& p = pts[static_cast<size_t>(i)];
+          p.power = PhotonMap::irradianceWithout(ordered, leftOut, p.p, p.n, density);
+          p.d = -p.n;  // one-sided lookups then require matching normals
+        },
+        256);
   }
   points_ = PhotonMap(std::move(pts));
 }

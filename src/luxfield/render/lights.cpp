@@ -44,7 +44,11 @@ class PointLight final : public Light {
 class SpotLight final : public Light {
  public:
   SpotLight(Vec3 p, Vec3 axis, Color I, double outer, double inner)
-      : p_(p), frame_(Frame::fromNormal(normalize(axis))), I_(I), cosOuter_(std::cos(outer)), cosInner_(std::cos(inner)) {}
+      : p_(p),
+        frame_(Frame::fromNormal(normalize(axis))),
+        I_(I),
+        cosOuter_(std::cos(outer)),
+        cosInner_(std::cos(inner)) {}
   std::string kind() const override { return "spot"; }
   bool delta() const override { return true; }
   double falloff(Vec3 wLocal) const { return smoothstep(wLocal.z, cosOuter_, cosInner_); }
@@ -59,7 +63,9 @@ class SpotLight final : public Light {
   }
   double pdfLi(Vec3, Vec3) const override { return 0; }
   // 2 pi I [(1 - cos inner) + (cos inner - cos outer) / 2]: smoothstep integrates to 1/2.
-  Color power() const override { return I_ * (2 * kPi * ((1 - cosInner_) + 0.5 * (cosInner_ - cosOuter_))); }
+  Color power() const override {
+    return I_ * (2 * kPi * ((1 - cosInner_) + 0.5 * (cosInner_ - cosOuter_)));
+  }
   std::optional<LightEmission> sampleEmission(const Uniform4& u, Rng&) const override {
     const Vec3 w = sampleUniformCone({u[0], u[1]}, cosOuter_);
     const double pdf = uniformConePdf(w, cosOuter_);
@@ -103,7 +109,9 @@ class AreaLight final : public Light {
     if (a < 0 || a > 1 || b < 0 || b > 1) return 0;
     return t * t / (area_ * -denom);
   }
-  Color surfaceLe(Vec3 normal, Vec3 d) const override { return dot(d, n_) < 0 && dot(normal, n_) != 0 ? L_ : Color(); }
+  Color surfaceLe(Vec3 normal, Vec3 d) const override {
+    return dot(d, n_) < 0 && dot(normal, n_) != 0 ? L_ : Color();
+  }
   Color power() const override { return L_ * (kPi * area_); }
   std::optional<LightEmission> sampleEmission(const Uniform4& u, Rng&) const override {
     const Vec3 p = c_ + e1_ * u[0] + e2_ * u[1];
@@ -126,7 +134,9 @@ class IesLight final : public Light {
   }
   std::string kind() const override { return "ies"; }
   bool delta() const override { return true; }
-  double intensity(Vec3 wWorld) const { return scale_ * profile_->intensity(toLocal_.vector(wWorld)); }
+  double intensity(Vec3 wWorld) const {
+    return scale_ * profile_->intensity(toLocal_.vector(wWorld));
+  }
   std::optional<LightSample> sampleLi(Vec3 x, const Uniform3&) const override {
     const Vec3 d = centre_ - x;
     const double r2 = dot(d, d);
@@ -165,11 +175,17 @@ struct Impostor {
 
 class LightFieldLight final : public Light {
  public:
-  LightFieldLight(std::shared_ptr<const LightField> lf, std::shared_ptr<const EmissionSampler> s, const Transform& t, double scale)
-      : lf_(std::move(lf)), sampler_(std::move(s)), toWorld_(t), toLocal_(t.inverse()), scale_(scale) {
+  LightFieldLight(std::shared_ptr<const LightField> lf, std::shared_ptr<const EmissionSampler> s,
+                  const Transform& t, double scale)
+      : lf_(std::move(lf)),
+        sampler_(std::move(s)),
+        toWorld_(t),
+        toLocal_(t.inverse()),
+        scale_(scale) {
     const LightFieldGeometry& g = lf_->geometry();
     const auto [lo, hi] = lf_->basis().primal.support();
-    box_ = {g.uView(0) + lo * g.du, g.uView(g.Nu - 1) + hi * g.du, g.vView(0) + lo * g.dv, g.vView(g.Nv - 1) + hi * g.dv, g.zS};
+    box_ = {g.uView(0) + lo * g.du, g.uView(g.Nu - 1) + hi * g.du, g.vView(0) + lo * g.dv,
+            g.vView(g.Nv - 1) + hi * g.dv, g.zS};
   }
   std::string kind() const override { return "lightfield"; }
   // The clamped reconstruction scaled onto the Eq. 10 flux (EmissionSampler::fluxScale: 1 without
@@ -210,7 +226,8 @@ class LightFieldLight final : public Light {
   std::optional<LightEmission> sampleEmission(const Uniform4& u, Rng&) const override {
     return emission(sampler_->sample(u));
   }
-  void sampleEmissions(std::span<const Uniform4> u, Rng&, std::span<std::optional<LightEmission>> out) const override {
+  void sampleEmissions(std::span<const Uniform4> u, Rng&,
+                       std::span<std::optional<LightEmission>> out) const override {
     LUXFIELD_CHECK(u.size() == out.size());
     thread_local std::vector<EmissionSample> emitted;
     emitted.resize(out.size());
@@ -219,7 +236,8 @@ class LightFieldLight final : public Light {
   }
   std::optional<LightEmission> emission(const EmissionSample& e) const {
     if (!(e.pdf4 > 0)) return std::nullopt;
-    return LightEmission{toWorld_.point(e.origin), normalize(toWorld_.vector(e.direction)), Color(e.power) * scale_};
+    return LightEmission{toWorld_.point(e.origin), normalize(toWorld_.vector(e.direction)),
+                         Color(e.power) * scale_};
   }
 
  private:
@@ -239,7 +257,9 @@ class LuminaireLight final : public Light {
     area_ = (e.xMax - e.xMin) * (e.yMax - e.yMin);
   }
   std::string kind() const override { return "luminaire"; }
-  Color radiance(Vec3 pLocal, Vec3 wLocal) const { return Color(lum_->radiance(pLocal, wLocal)) * scale_; }
+  Color radiance(Vec3 pLocal, Vec3 wLocal) const {
+    return Color(lum_->radiance(pLocal, wLocal)) * scale_;
+  }
   std::optional<LightSample> sampleLi(Vec3 x, const Uniform3& u) const override {
     const Vec3 p(box_.x0 + u[0] * (box_.x1 - box_.x0), box_.y0 + u[1] * (box_.y1 - box_.y0), 0);
     const Vec3 d = toLocal_.point(x) - p;
@@ -266,7 +286,8 @@ class LuminaireLight final : public Light {
   std::optional<LightEmission> sampleEmission(const Uniform4&, Rng& rng) const override {
     const std::optional<EmittedRay> e = lum_->sample(rng);
     if (!e) return std::nullopt;
-    return LightEmission{toWorld_.point(e->origin), normalize(toWorld_.vector(e->direction)), Color(e->power) * scale_};
+    return LightEmission{toWorld_.point(e->origin), normalize(toWorld_.vector(e->direction)),
+                         Color(e->power) * scale_};
   }
 
  private:
@@ -278,7 +299,8 @@ class LuminaireLight final : public Light {
 
 class Tm25Light final : public Light {
  public:
-  Tm25Light(std::shared_ptr<const RaySet> r, const Transform& t, double scale) : rays_(std::move(r)), toWorld_(t), scale_(scale) {
+  Tm25Light(std::shared_ptr<const RaySet> r, const Transform& t, double scale)
+      : rays_(std::move(r)), toWorld_(t), scale_(scale) {
     if (rays_->size() == 0) fail("tm25 light: the ray file has no rays");
     total_ = rays_->totalFlux();
   }
@@ -289,8 +311,10 @@ class Tm25Light final : public Light {
   Color power() const override { return Color(total_ * scale_); }
   // A ray chosen uniformly, carrying flux * N (its share times the count: the flux estimate).
   std::optional<LightEmission> sampleEmission(const Uniform4& u, Rng&) const override {
-    const size_t n = rays_->size(), i = std::min(n - 1, static_cast<size_t>(u[0] * static_cast<double>(n)));
-    return LightEmission{toWorld_.point(rays_->position(i)), normalize(toWorld_.vector(rays_->direction(i))),
+    const size_t n = rays_->size(),
+                 i = std::min(n - 1, static_cast<size_t>(u[0] * static_cast<double>(n)));
+    return LightEmission{toWorld_.point(rays_->position(i)),
+                         normalize(toWorld_.vector(rays_->direction(i))),
                          Color(rays_->flux(i) * static_cast<double>(n) * scale_)};
   }
 
@@ -304,24 +328,33 @@ class Tm25Light final : public Light {
 
 void requireRigid(const Transform& t, const std::string& what) {
   const Vec3 x = t.vector({1, 0, 0}), y = t.vector({0, 1, 0}), z = t.vector({0, 0, 1});
-  const double e = std::abs(length(x) - 1) + std::abs(length(y) - 1) + std::abs(length(z) - 1) + std::abs(dot(x, y)) +
-                   std::abs(dot(y, z)) + std::abs(dot(x, z));
-  if (e > 1e-6) fail("{}: the transform must be a rotation and translation (lights keep their size and units)", what);
+  const double e = std::abs(length(x) - 1) + std::abs(length(y) - 1) + std::abs(length(z) - 1) +
+                   std::abs(dot(x, y)) + std::abs(dot(y, z)) + std::abs(dot(x, z));
+  if (e > 1e-6)
+    fail("{}: the transform must be a rotation and translation (lights keep their size and units)",
+         what);
 }
 
-std::unique_ptr<Light> makePointLight(Vec3 p, Color I) { return std::make_unique<PointLight>(p, I); }
+std::unique_ptr<Light> makePointLight(Vec3 p, Color I) {
+  return std::make_unique<PointLight>(p, I);
+}
 std::unique_ptr<Light> makeSpotLight(Vec3 p, Vec3 axis, Color I, double outer, double inner) {
-  if (!(outer > 0 && outer < kPi) || !(inner >= 0 && inner <= outer)) fail("spot light: need 0 <= inner <= outer < 180 deg");
+  if (!(outer > 0 && outer < kPi) || !(inner >= 0 && inner <= outer))
+    fail("spot light: need 0 <= inner <= outer < 180 deg");
   if (!(length(axis) > 0)) fail("spot light: the direction must not be zero");
   return std::make_unique<SpotLight>(p, axis, I, outer, inner);
 }
-std::unique_ptr<Light> makeAreaLight(Vec3 c, Vec3 e1, Vec3 e2, Color L) { return std::make_unique<AreaLight>(c, e1, e2, L); }
-std::unique_ptr<Light> makeIesLight(std::shared_ptr<const IesProfile> p, const Transform& t, double scale, Color tint) {
+std::unique_ptr<Light> makeAreaLight(Vec3 c, Vec3 e1, Vec3 e2, Color L) {
+  return std::make_unique<AreaLight>(c, e1, e2, L);
+}
+std::unique_ptr<Light> makeIesLight(std::shared_ptr<const IesProfile> p, const Transform& t,
+                                    double scale, Color tint) {
   requireRigid(t, "ies light");
   return std::make_unique<IesLight>(std::move(p), t, scale, tint);
 }
 
-std::unique_ptr<Light> makeFarFieldLight(const EmissionSampler& sampler, const Transform& t, double scale, uint64_t rays, uint64_t seed) {
+std::unique_ptr<Light> makeFarFieldLight(const EmissionSampler& sampler, const Transform& t,
+                                         double scale, uint64_t rays, uint64_t seed) {
   const auto flux = sampler.lightField().totalFlux();
   const double Y = luminance(flux[0], flux[1], flux[2]);
   if (!(Y > 0)) fail("far field: the light field emits no light");
@@ -344,16 +377,19 @@ std::unique_ptr<Light> makeFarFieldLight(const RaySet& rays, const Transform& t,
   spec.luminousFlux = forward;
   return makeIesLight(std::make_shared<const IesProfile>(farFieldIesOfRays(rays, spec)), t, scale);
 }
-std::unique_ptr<Light> makeLightFieldLight(std::shared_ptr<const LightField> lf, std::shared_ptr<const EmissionSampler> s,
+std::unique_ptr<Light> makeLightFieldLight(std::shared_ptr<const LightField> lf,
+                                           std::shared_ptr<const EmissionSampler> s,
                                            const Transform& t, double scale) {
   requireRigid(t, "lightfield light");
   return std::make_unique<LightFieldLight>(std::move(lf), std::move(s), t, scale);
 }
-std::unique_ptr<Light> makeLuminaireLight(std::shared_ptr<const Luminaire> l, const Transform& t, double scale) {
+std::unique_ptr<Light> makeLuminaireLight(std::shared_ptr<const Luminaire> l, const Transform& t,
+                                          double scale) {
   requireRigid(t, "luminaire light");
   return std::make_unique<LuminaireLight>(std::move(l), t, scale);
 }
-std::unique_ptr<Light> makeTm25Light(std::shared_ptr<const RaySet> r, const Transform& t, double scale) {
+std::unique_ptr<Light> makeTm25Light(std::shared_ptr<const RaySet> r, const Transform& t,
+                                     double scale) {
   requireRigid(t, "tm25 light");
   return std::make_unique<Tm25Light>(std::move(r), t, scale);
 }

@@ -23,15 +23,15 @@
 #include <span>
 #include <string>
 
-#include "luxfield/util/warp.h"
+#include "luxfield/image/color.h"
 #include "luxfield/lightfield/lightfield.h"
 #include "luxfield/luminaire/luminaire.h"
 #include "luxfield/photometry/ies.h"
 #include "luxfield/photometry/tm25.h"
 #include "luxfield/render/accel.h"
-#include "luxfield/image/color.h"
 #include "luxfield/sampling/emission.h"
 #include "luxfield/util/rng.h"
+#include "luxfield/util/warp.h"
 
 namespace luxfield {
 
@@ -72,31 +72,38 @@ class Light {
   }
   // Many photons at once (photon tracing): the same as calling sampleEmission(u[i], rng) for each
   // in turn; measured light fields override it with their batched emission.
-  virtual void sampleEmissions(std::span<const Uniform4> u, Rng& rng, std::span<std::optional<LightEmission>> out) const {
+  virtual void sampleEmissions(std::span<const Uniform4> u, Rng& rng,
+                               std::span<std::optional<LightEmission>> out) const {
     for (size_t i = 0; i < out.size(); ++i) out[i] = sampleEmission(u[i], rng);
   }
   virtual bool pathTraceable() const { return true; }
 };
 
 std::unique_ptr<Light> makePointLight(Vec3 position, Color intensity);
-std::unique_ptr<Light> makeSpotLight(Vec3 position, Vec3 axis, Color intensity, double outerRadians, double innerRadians);
+std::unique_ptr<Light> makeSpotLight(Vec3 position, Vec3 axis, Color intensity, double outerRadians,
+                                     double innerRadians);
 std::unique_ptr<Light> makeAreaLight(Vec3 corner, Vec3 edge1, Vec3 edge2, Color radiance);
 // tint: the colour of the emitted light (an LM-63 profile is grey).
-std::unique_ptr<Light> makeIesLight(std::shared_ptr<const IesProfile> profile, const Transform& toWorld, double scale,
+std::unique_ptr<Light> makeIesLight(std::shared_ptr<const IesProfile> profile,
+                                    const Transform& toWorld, double scale,
                                     Color tint = Color(1.0));
 // A measured light replaced by its own far field (`render --far-field`): a point light at the
 // photometric centre (the centre of S; of a ray file, its rays' start box) whose intensity is the
 // far field `luxfield ies` writes for the same light (farFieldIes, farFieldIesOfRays: 1 degree
 // bins), placed by the same transform, emitting the same flux (the light field's RGB flux; a ray
 // file's flux into +z).
-std::unique_ptr<Light> makeFarFieldLight(const EmissionSampler& sampler, const Transform& toWorld, double scale,
-                                         uint64_t rays = 4000000, uint64_t seed = 1);
-std::unique_ptr<Light> makeFarFieldLight(const RaySet& rays, const Transform& toWorld, double scale);
+std::unique_ptr<Light> makeFarFieldLight(const EmissionSampler& sampler, const Transform& toWorld,
+                                         double scale, uint64_t rays = 4000000, uint64_t seed = 1);
+std::unique_ptr<Light> makeFarFieldLight(const RaySet& rays, const Transform& toWorld,
+                                         double scale);
 // The light field (and its sampler) must outlive the light.
-std::unique_ptr<Light> makeLightFieldLight(std::shared_ptr<const LightField> lf, std::shared_ptr<const EmissionSampler> sampler,
+std::unique_ptr<Light> makeLightFieldLight(std::shared_ptr<const LightField> lf,
+                                           std::shared_ptr<const EmissionSampler> sampler,
                                            const Transform& toWorld, double scale);
-std::unique_ptr<Light> makeLuminaireLight(std::shared_ptr<const Luminaire> lum, const Transform& toWorld, double scale);
-std::unique_ptr<Light> makeTm25Light(std::shared_ptr<const RaySet> rays, const Transform& toWorld, double scale);
+std::unique_ptr<Light> makeLuminaireLight(std::shared_ptr<const Luminaire> lum,
+                                          const Transform& toWorld, double scale);
+std::unique_ptr<Light> makeTm25Light(std::shared_ptr<const RaySet> rays, const Transform& toWorld,
+                                     double scale);
 
 // Area light geometry for the scene's surfaces: the quad as two triangles.
 struct QuadGeometry {

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "luxfield/util/optics.h"
 #include "luxfield/util/error.h"
+#include "luxfield/util/optics.h"
 #include "luxfield/util/warp.h"
 
 namespace luxfield {
@@ -13,13 +13,15 @@ namespace {
 
 Color textureLookup(const Image& t, Vec2 uv) {
   // Bilinear, repeating; v = 0 at the bottom of the image.
-  const double x = (uv.x - std::floor(uv.x)) * t.width() - 0.5, y = (1 - (uv.y - std::floor(uv.y))) * t.height() - 0.5;
+  const double x = (uv.x - std::floor(uv.x)) * t.width() - 0.5,
+               y = (1 - (uv.y - std::floor(uv.y))) * t.height() - 0.5;
   const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
   const double fx = x - x0, fy = y - y0;
   Color c;
   for (int dy = 0; dy < 2; ++dy)
     for (int dx = 0; dx < 2; ++dx) {
-      const int xi = ((x0 + dx) % t.width() + t.width()) % t.width(), yi = ((y0 + dy) % t.height() + t.height()) % t.height();
+      const int xi = ((x0 + dx) % t.width() + t.width()) % t.width(),
+                yi = ((y0 + dy) % t.height() + t.height()) % t.height();
       const double w = (dx ? fx : 1 - fx) * (dy ? fy : 1 - fy);
       const float* p = t.pixel(xi, yi);
       c += (t.channels() >= 3 ? Color(p[0], p[1], p[2]) : Color(p[0])) * w;
@@ -30,12 +32,16 @@ Color textureLookup(const Image& t, Vec2 uv) {
 class Diffuse final : public Material {
  public:
   Diffuse(Color a, std::shared_ptr<const Image> t) : albedo_(a), texture_(std::move(t)) {}
-  Color albedo(Vec2 uv) const override { return texture_ ? albedo_ * textureLookup(*texture_, uv) : albedo_; }
+  Color albedo(Vec2 uv) const override {
+    return texture_ ? albedo_ * textureLookup(*texture_, uv) : albedo_;
+  }
   Color eval(Vec3 wo, Vec3 wi, Vec2 uv) const override {
     if (wo.z <= 0 || wi.z <= 0) return {};
     return albedo(uv) / kPi;
   }
-  double pdf(Vec3 wo, Vec3 wi, Vec2) const override { return wo.z > 0 && wi.z > 0 ? wi.z / kPi : 0; }
+  double pdf(Vec3 wo, Vec3 wi, Vec2) const override {
+    return wo.z > 0 && wi.z > 0 ? wi.z / kPi : 0;
+  }
   std::optional<BsdfSample> sample(Vec3 wo, Vec2 uv, double, Vec2 u2) const override {
     if (wo.z <= 0) return std::nullopt;
     const Vec3 wi = sampleCosineHemisphere(u2);
@@ -131,7 +137,8 @@ class Glossy final : public Material {
   std::optional<BsdfSample> sample(Vec3 wo, Vec2 uv, double, Vec2 u2) const override {
     if (wo.z <= 0) return std::nullopt;
     // Normals by D(h) cos(theta_h): tan^2 theta = a^2 u / (1 - u).
-    const double t2 = a_ * a_ * u2.x / (1 - u2.x), c = 1 / std::sqrt(1 + t2), s = std::sqrt(std::max(0.0, 1 - c * c));
+    const double t2 = a_ * a_ * u2.x / (1 - u2.x), c = 1 / std::sqrt(1 + t2),
+                 s = std::sqrt(std::max(0.0, 1 - c * c));
     const double phi = 2 * kPi * u2.y;
     const Vec3 h(s * std::cos(phi), s * std::sin(phi), c);
     const Vec3 wi = h * (2 * dot(wo, h)) - wo;
@@ -151,11 +158,13 @@ class Glossy final : public Material {
 }  // namespace
 
 std::unique_ptr<Material> makeDiffuse(Color albedo, std::shared_ptr<const Image> texture) {
-  if (albedo.max() > 1 || albedo.r < 0 || albedo.g < 0 || albedo.b < 0) fail("diffuse: albedo must be within [0, 1]");
+  if (albedo.max() > 1 || albedo.r < 0 || albedo.g < 0 || albedo.b < 0)
+    fail("diffuse: albedo must be within [0, 1]");
   return std::make_unique<Diffuse>(albedo, std::move(texture));
 }
 std::unique_ptr<Material> makeMirror(Color r) {
-  if (r.max() > 1 || r.r < 0 || r.g < 0 || r.b < 0) fail("mirror: reflectance must be within [0, 1]");
+  if (r.max() > 1 || r.r < 0 || r.g < 0 || r.b < 0)
+    fail("mirror: reflectance must be within [0, 1]");
   return std::make_unique<Mirror>(r);
 }
 std::unique_ptr<Material> makeDielectric(double eta, Color tint) {
@@ -164,7 +173,8 @@ std::unique_ptr<Material> makeDielectric(double eta, Color tint) {
 }
 std::unique_ptr<Material> makeGlossy(Color r, double alpha) {
   if (!(alpha > 1e-4 && alpha <= 1)) fail("glossy: roughness must be in (1e-4, 1], got {}", alpha);
-  if (r.max() > 1 || r.r < 0 || r.g < 0 || r.b < 0) fail("glossy: reflectance must be within [0, 1]");
+  if (r.max() > 1 || r.r < 0 || r.g < 0 || r.b < 0)
+    fail("glossy: reflectance must be within [0, 1]");
   return std::make_unique<Glossy>(r, alpha);
 }
 

@@ -14,16 +14,17 @@
 #include <optional>
 #include <string>
 
-#include "luxfield/image/image.h"
 #include "luxfield/image/color.h"
+#include "luxfield/image/image.h"
 #include "luxfield/util/math.h"
 
 namespace luxfield {
 
 struct BsdfSample {
   Vec3 wi;
-  Color f;          // BSDF value (for delta lobes: the lobe's weight divided by |cos|, so f |cos| / pdf works)
-  double pdf = 0;   // solid angle (1 for delta lobes)
+  Color f;  // BSDF value (for delta lobes: the lobe's weight divided by |cos|, so f |cos| / pdf
+            // works)
+  double pdf = 0;  // solid angle (1 for delta lobes)
   bool delta = false;
 };
 
@@ -49,6 +50,5 @@ std::unique_ptr<Material> makeDiffuse(Color albedo, std::shared_ptr<const Image>
 std::unique_ptr<Material> makeMirror(Color reflectance);
 std::unique_ptr<Material> makeDielectric(double eta, Color tint = Color(1));
 std::unique_ptr<Material> makeGlossy(Color reflectance, double alpha);
-
 
 }  // namespace luxfield

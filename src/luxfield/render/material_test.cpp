@@ -28,7 +28,8 @@ std::shared_ptr<const Image> checkerTexture() {
   auto t = std::make_shared<Image>(4, 4, 3);
   for (int y = 0; y < 4; ++y)
     for (int x = 0; x < 4; ++x)
-      for (int c = 0; c < 3; ++c) t->at(x, y, c) = ((x + y) % 2 ? 0.9f : 0.2f) * (c == 0 ? 1.0f : 0.7f);
+      for (int c = 0; c < 3; ++c)
+        t->at(x, y, c) = ((x + y) % 2 ? 0.9f : 0.2f) * (c == 0 ? 1.0f : 0.7f);
   return t;
 }
 
@@ -49,7 +50,8 @@ Vec3 direction(double thetaDeg, double phiDeg) {
 const Vec2 kUv(0.37, 0.61);
 
 TEST(Material, SamplingMatchesThePdfByChiSquare) {
-  std::vector<Vec3> wos = {direction(0, 0), direction(35, 20), direction(70, 200), direction(85, 300)};
+  std::vector<Vec3> wos = {direction(0, 0), direction(35, 20), direction(70, 200),
+                           direction(85, 300)};
   const int tests = static_cast<int>(smoothCases().size() * wos.size());
   for (const Case& c : smoothCases())
     for (const Vec3 wo : wos) {
@@ -67,7 +69,8 @@ TEST(Material, SamplingMatchesThePdfByChiSquare) {
             return s->wi;
           },
           [&](Vec3 wi) { return c.m->pdf(wo, wi, kUv); }, t);
-      EXPECT_GT(r.pValue, sidakLevel(0.01, tests)) << c.name << " wo.z " << wo.z << ": " << r.summary();
+      EXPECT_GT(r.pValue, sidakLevel(0.01, tests))
+          << c.name << " wo.z " << wo.z << ": " << r.summary();
       EXPECT_EQ(r.outsideMass, 0) << c.name;
     }
 }
@@ -76,7 +79,9 @@ TEST(Material, SamplingMatchesThePdfByChiSquare) {
 TEST(Material, TheChiSquareTestRejectsAWrongPdf) {
   const auto m = makeDiffuse(Color(0.5));
   const ChiSquareResult r = chiSquareDirections(
-      [&](double u1, Vec2 u2) -> std::optional<Vec3> { return m->sample(Vec3(0, 0, 1), kUv, u1, u2)->wi; },
+      [&](double u1, Vec2 u2) -> std::optional<Vec3> {
+        return m->sample(Vec3(0, 0, 1), kUv, u1, u2)->wi;
+      },
       [](Vec3 wi) { return wi.z > 0 ? 3 * wi.z * wi.z / (2 * kPi) : 0; });
   EXPECT_LT(r.pValue, 1e-6) << r.summary();
 }
@@ -101,7 +106,8 @@ TEST(Material, ReflectionIsReciprocal) {
   Rng rng(6);
   for (const Case& c : smoothCases())
     for (int i = 0; i < 5000; ++i) {
-      const Vec3 a = sampleCosineHemisphere({rng.uniform(), rng.uniform()}), b = sampleCosineHemisphere({rng.uniform(), rng.uniform()});
+      const Vec3 a = sampleCosineHemisphere({rng.uniform(), rng.uniform()}),
+                 b = sampleCosineHemisphere({rng.uniform(), rng.uniform()});
       const Color fab = c.m->eval(a, b, kUv), fba = c.m->eval(b, a, kUv);
       ASSERT_NEAR(fab.r, fba.r, 1e-9 * std::max(1.0, fab.r)) << c.name;
       ASSERT_NEAR(fab.g, fba.g, 1e-9 * std::max(1.0, fab.g)) << c.name;
@@ -124,7 +130,8 @@ Color sampledAlbedo(const Material& m, Vec3 wo, int n, uint64_t seed, bool flux)
 
 TEST(Material, WhiteFurnace) {
   // Lossless materials keep exactly all the energy; every sample's weight is 1.
-  const auto white = makeDiffuse(Color(1)), mirror = makeMirror(Color(1)), glass = makeDielectric(1.5);
+  const auto white = makeDiffuse(Color(1)), mirror = makeMirror(Color(1)),
+             glass = makeDielectric(1.5);
   for (const Vec3 wo : {direction(0, 0), direction(45, 30), direction(89, 100)}) {
     EXPECT_NEAR(sampledAlbedo(*white, wo, 1000, 1, false).g, 1, 1e-12);
     EXPECT_NEAR(sampledAlbedo(*mirror, wo, 1000, 2, false).g, 1, 1e-12);
@@ -138,8 +145,10 @@ TEST(Material, WhiteFurnace) {
       const Color a = sampledAlbedo(*c.m, wo, 200000, 7, false);
       EXPECT_LE(a.max(), 1.0 + 0.01) << c.name << " wo.z " << wo.z;
     }
-  // A smooth perfect conductor (F = 1) at normal incidence loses nothing: the GGX albedo tends to 1.
-  EXPECT_NEAR(sampledAlbedo(*makeGlossy(Color(1), 0.01), direction(0, 0), 100000, 8, false).g, 1, 0.005);
+  // A smooth perfect conductor (F = 1) at normal incidence loses nothing: the GGX albedo tends
+  // to 1.
+  EXPECT_NEAR(sampledAlbedo(*makeGlossy(Color(1), 0.01), direction(0, 0), 100000, 8, false).g, 1,
+              0.005);
 }
 
 // The GGX directional albedo, by sampling and by a deterministic integral of eval() over the
@@ -153,7 +162,8 @@ TEST(Material, GgxAlbedoAgreesWithAnIndependentIntegral) {
       const Vec3 wo = direction(theta, 0);
       double integral = 0;
       for (size_t i = 0; i < rule.nodes.size(); ++i) {
-        const double u = 0.5 * (rule.nodes[i] + 1);  // tan^2 = a^2 u / (1 - u): d(tan^2) = a^2 / (1 - u)^2 du
+        const double u =
+            0.5 * (rule.nodes[i] + 1);  // tan^2 = a^2 u / (1 - u): d(tan^2) = a^2 / (1 - u)^2 du
         const double t2 = alpha * alpha * u / (1 - u), c = 1 / std::sqrt(1 + t2);
         // d omega_h = sin theta d theta d phi = d(cos theta) d phi; d cos / d tan^2 = -c^3 / 2.
         const double jac = 0.5 * c * c * c * alpha * alpha / ((1 - u) * (1 - u)) * 0.5;
@@ -165,11 +175,13 @@ TEST(Material, GgxAlbedoAgreesWithAnIndependentIntegral) {
           if (oh <= 0) continue;
           const Vec3 wi = h * (2 * oh) - wo;
           if (wi.z <= 0) continue;
-          integral += rule.weights[i] * rule.weights[j] * kPi * jac * m->eval(wo, wi, kUv).g * wi.z * 4 * oh;
+          integral += rule.weights[i] * rule.weights[j] * kPi * jac * m->eval(wo, wi, kUv).g *
+                      wi.z * 4 * oh;
         }
       }
       const double sampled = sampledAlbedo(*m, wo, 400000, 9, false).g;
-      std::printf("[ ggx ] alpha %.1f theta %2.0f deg: albedo %.4f (integral), %.4f (sampled)\n", alpha, theta, integral, sampled);
+      std::printf("[ ggx ] alpha %.1f theta %2.0f deg: albedo %.4f (integral), %.4f (sampled)\n",
+                  alpha, theta, integral, sampled);
       EXPECT_NEAR(sampled, integral, 0.01 * integral) << "alpha " << alpha << " theta " << theta;
       EXPECT_LE(integral, 1.0 + 1e-6);
       // Rougher surfaces lose more to the single-scattering model's missing interreflections.

@@ -14,7 +14,10 @@ namespace luxfield {
 PathTracer::PathTracer(const Scene& scene, int maxDepth) : scene_(scene), maxDepth_(maxDepth) {
   for (size_t i = 0; i < scene.lights.size(); ++i)
     if (!scene.lights[i]->pathTraceable())
-      fail("scene: lights[{}] ({}) can only be emitted, not evaluated: render it with photon mapping", i, scene.lights[i]->kind());
+      fail(
+          "scene: lights[{}] ({}) can only be emitted, not evaluated: render it with photon "
+          "mapping",
+          i, scene.lights[i]->kind());
 }
 
 Color PathTracer::deltaIrradiance(Vec3 p, Vec3 n) const {
@@ -44,7 +47,8 @@ Color PathTracer::Li(Ray ray, Rng& rng) const {
     auto emitted = [&](int light, Color Le) {
       double w = 1;
       if (!specular) {
-        const double pl = scene_.lightSelectionPdf(light) * scene_.lights[static_cast<size_t>(light)]->pdfLi(prevP, ray.d);
+        const double pl = scene_.lightSelectionPdf(light) *
+                          scene_.lights[static_cast<size_t>(light)]->pdfLi(prevP, ray.d);
         w = powerHeuristic(prevPdf, pl);
       }
       L += beta * Le * w;
@@ -65,7 +69,8 @@ Color PathTracer::Li(Ray ray, Rng& rng) const {
       const DiscreteSample pick = scene_.lightSelection().sample(rng.uniform());
       const double sel = scene_.lightSelectionPdf(static_cast<int>(pick.index));
       const Light& light = *scene_.lights[pick.index];
-      const auto s = sel > 0 ? light.sampleLi(h.p, {rng.uniform(), rng.uniform(), rng.uniform()}) : std::nullopt;
+      const auto s = sel > 0 ? light.sampleLi(h.p, {rng.uniform(), rng.uniform(), rng.uniform()})
+                             : std::nullopt;
       if (s && s->pdf > 0 && !s->Li.isBlack()) {
         const Vec3 wi = frame.toLocal(s->wi);
         const Color f = m->eval(wo, wi, h.uv);
@@ -82,7 +87,8 @@ Color PathTracer::Li(Ray ray, Rng& rng) const {
       (void)rng.uniform();  // keep the random stream's layout independent of the material
     }
     // Continue the path.
-    const std::optional<BsdfSample> bs = m->sample(wo, h.uv, rng.uniform(), {rng.uniform(), rng.uniform()});
+    const std::optional<BsdfSample> bs =
+        m->sample(wo, h.uv, rng.uniform(), {rng.uniform(), rng.uniform()});
     if (!bs || !(bs->pdf > 0)) break;
     beta *= bs->f * (std::abs(bs->wi.z) / bs->pdf);
     if (beta.isBlack()) break;
@@ -119,13 +125,17 @@ Image renderPath(const Scene& scene, const PathOptions& o, PathRenderStats* stat
     const uint64_t passSeed = o.seed ^ mixBits(static_cast<uint64_t>(pass) + 0x51ed);
     parallelFor(0, H, [&](int64_t y) {
       for (int x = 0; x < W; ++x) {
-        Rng rng(passSeed, static_cast<uint64_t>(y) * static_cast<uint64_t>(W) + static_cast<uint64_t>(x));
+        Rng rng(passSeed,
+                static_cast<uint64_t>(y) * static_cast<uint64_t>(W) + static_cast<uint64_t>(x));
         Color c;
         for (int s = 0; s < spp; ++s) {
-          const Ray r = cam.generate(x + rng.uniform(), static_cast<double>(y) + rng.uniform(), {rng.uniform(), rng.uniform()});
+          const Ray r = cam.generate(x + rng.uniform(), static_cast<double>(y) + rng.uniform(),
+                                     {rng.uniform(), rng.uniform()});
           const Color l = pt.Li(r, rng);
-          if (std::isfinite(l.r) && std::isfinite(l.g) && std::isfinite(l.b)) c += l;
-          else nonFinite.fetch_add(1, std::memory_order_relaxed);
+          if (std::isfinite(l.r) && std::isfinite(l.g) && std::isfinite(l.b))
+            c += l;
+          else
+            nonFinite.fetch_add(1, std::memory_order_relaxed);
         }
         double* p = &sum[(static_cast<size_t>(y) * W + static_cast<size_t>(x)) * 3];
         p[0] += c.r;

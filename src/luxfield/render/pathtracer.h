@@ -36,7 +36,8 @@ class PathTracer {
 };
 
 struct PathRenderStats {
-  int64_t nonFinite = 0;  // camera samples whose radiance was NaN or infinite (dropped; a bug if not 0)
+  int64_t nonFinite =
+      0;  // camera samples whose radiance was NaN or infinite (dropped; a bug if not 0)
 };
 
 // Mean radiance per pixel (W / (m^2 sr)), RGB.

@@ -3,8 +3,8 @@
 #include "luxfield/render/photonmap.h"
 
 #include <algorithm>
-#include <atomic>
 #include <array>
+#include <atomic>
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -34,15 +34,21 @@ class PhotonRenderer {
     if (o.directRadius > 0) sharp_.maxRadius = o.directRadius;
     for (size_t i = 0; i < scene.lights.size(); ++i)
       if (!scene.lights[i]->pathTraceable() && o.direct != DirectMode::Map)
-        failParameter("direct mode", "lights[{}] ({}) can only be emitted: direct light from the direct photon map (map) is the only mode for it", i, scene.lights[i]->kind());
+        failParameter("direct mode",
+                      "lights[{}] ({}) can only be emitted: direct light from the direct photon "
+                      "map (map) is the only mode for it",
+                      i, scene.lights[i]->kind());
   }
 
-  void precompute() { irradiance_ = IrradiancePoints(maps_, o_.irradiancePoints, o_.irradianceGlobalShare, o_.density); }
+  void precompute() {
+    irradiance_ =
+        IrradiancePoints(maps_, o_.irradiancePoints, o_.irradianceGlobalShare, o_.density);
+  }
 
   // Radiance estimate f * power / (pi r^2) from one map, searched with the density options d;
   // with edges, only the part of the disc that lies on the surface counts (edgeShare).
-  Color estimate(const PhotonMap& map, const SurfaceHit& h, const Frame& frame, Vec3 wo, const DensityOptions& d,
-                 bool edges = false) const {
+  Color estimate(const PhotonMap& map, const SurfaceHit& h, const Frame& frame, Vec3 wo,
+                 const DensityOptions& d, bool edges = false) const {
     thread_local PhotonMap::Neighbours nb;
     thread_local std::vector<uint8_t> keep;
     // At edges, photons of this surface only: those of a face meeting it at an edge (the top face
@@ -95,8 +101,8 @@ class PhotonRenderer {
   //     for a radial kernel), and the photons in off eighths are left out.
   // Estimates from fewer than a quarter of k photons are left as they are (they are small, and
   // probing them costs most); at least one eighth stays on.
-  double edgeShare(const PhotonMap& map, const PhotonMap::Neighbours& nb, const SurfaceHit& h, const Frame& frame,
-                   const DensityOptions& d, std::vector<uint8_t>& keep) const {
+  double edgeShare(const PhotonMap& map, const PhotonMap::Neighbours& nb, const SurfaceHit& h,
+                   const Frame& frame, const DensityOptions& d, std::vector<uint8_t>& keep) const {
     keep.clear();
     if (4 * nb.index.size() < static_cast<size_t>(d.k)) return 1;
     const Vec3 x = h.p, n = frame.n;
@@ -109,14 +115,18 @@ class PhotonRenderer {
       const Vec3 p = map.position(i), dir = map.direction(i);
       Vec3 v = p - x;
       const double dn = dot(dir, n);
-      if (d.tangentPlane && std::abs(dn) > minCos) v = v + dir * (dot(x - p, n) / dn);
-      else v = v - n * dot(v, n);
+      if (d.tangentPlane && std::abs(dn) > minCos)
+        v = v + dir * (dot(x - p, n) / dn);
+      else
+        v = v - n * dot(v, n);
       plane[j] = {dot(v, frame.s), dot(v, frame.t)};
       occupied |= 1u << octant(plane[j].x, plane[j].y);
     }
     if (occupied == 0xffu) return 1;
     const double r = std::sqrt(nb.radius2);
-    auto at = [&](double angle, double t) { return x + (frame.s * std::cos(angle) + frame.t * std::sin(angle)) * (t * r); };
+    auto at = [&](double angle, double t) {
+      return x + (frame.s * std::cos(angle) + frame.t * std::sin(angle)) * (t * r);
+    };
     uint32_t off = 0;
     for (int s = 0; s < 8; ++s)
       if (!surfaceAt(x, n, at((s + 0.5) * (kPi / 4), 0.75), r)) off |= 1u << s;
@@ -171,15 +181,19 @@ class PhotonRenderer {
             const double y0 = a + (b - a) * p / kPanels, y1 = a + (b - a) * (p + 1) / kPanels;
             sum += (y1 - y0) / 6 * (g(y0) + 4 * g(0.5 * (y0 + y1)) + g(y1));
           }
-          t[static_cast<size_t>(k)][static_cast<size_t>(i)] = t[static_cast<size_t>(k)][static_cast<size_t>(i) + 1] + sum;
+          t[static_cast<size_t>(k)][static_cast<size_t>(i)] =
+              t[static_cast<size_t>(k)][static_cast<size_t>(i) + 1] + sum;
         }
       }
       return t;
     }();
-    const auto& t = tables[kernel == DensityKernel::Box ? 0 : kernel == DensityKernel::Epanechnikov ? 1 : 2];
+    const auto& t = tables[kernel == DensityKernel::Box            ? 0
+                           : kernel == DensityKernel::Epanechnikov ? 1
+                                                                   : 2];
     const double f = std::clamp(c, 0.0, 1.0) * kSteps;
     const int i = std::min(kSteps - 1, static_cast<int>(f));
-    const double above = t[static_cast<size_t>(i)] + (f - i) * (t[static_cast<size_t>(i) + 1] - t[static_cast<size_t>(i)]);
+    const double above = t[static_cast<size_t>(i)] +
+                         (f - i) * (t[static_cast<size_t>(i) + 1] - t[static_cast<size_t>(i)]);
     return 1 - above / kPi;
   }
 
@@ -190,7 +204,8 @@ class PhotonRenderer {
   }
 
   Color directLight(const SurfaceHit& h, const Frame& frame, Vec3 wo, Rng& rng) const {
-    if (o_.direct == DirectMode::Map) return estimate(maps_.direct, h, frame, wo, sharp_, o_.edgeCorrection);
+    if (o_.direct == DirectMode::Map)
+      return estimate(maps_.direct, h, frame, wo, sharp_, o_.edgeCorrection);
     const size_t nLights = scene_.lights.size();
     if (nLights == 0) return {};
     // Light selection: by power (sample), or by the nearby direct photons' lights (guided,
@@ -209,7 +224,8 @@ class PhotonRenderer {
         total += l;
       }
       if (total > 0)
-        for (size_t i = 0; i < nLights; ++i) weights[i] = 0.2 * weights[i] + 0.8 * fromPhotons[i] / total;
+        for (size_t i = 0; i < nLights; ++i)
+          weights[i] = 0.2 * weights[i] + 0.8 * fromPhotons[i] / total;
     }
     Color L;
     for (int s = 0; s < o_.lightSamples; ++s) {
@@ -221,7 +237,8 @@ class PhotonRenderer {
       }
       const double sel = weights[li];
       if (!(sel > 0)) continue;
-      const auto ls = scene_.lights[li]->sampleLi(h.p, {rng.uniform(), rng.uniform(), rng.uniform()});
+      const auto ls =
+          scene_.lights[li]->sampleLi(h.p, {rng.uniform(), rng.uniform(), rng.uniform()});
       if (!ls || !(ls->pdf > 0) || ls->Li.isBlack()) continue;
       const Vec3 wi = frame.toLocal(ls->wi);
       const Color f = h.material->eval(wo, wi, h.uv);
@@ -255,16 +272,19 @@ class PhotonRenderer {
         const Frame fy = Frame::fromNormal(shadingNormal(y, ray.d));
         const Vec3 woY = fy.toLocal(-ray.d);
         if (!y.material->delta()) {
-          if (!y.material->albedo(y.uv).isBlack()) {  // diffuse: the precomputed irradiance, reflected
+          if (!y.material->albedo(y.uv)
+                   .isBlack()) {  // diffuse: the precomputed irradiance, reflected
             sum += beta * gatherLookup(y, fy);
             break;
           }
           // Glossy: what it sends towards h depends on where its light comes from, which the
           // irradiance (and the albedo, 0) cannot say. Its direct light and caustics as at a camera
           // hit, then the gather path goes on by its BSDF to the surface its reflection sees.
-          sum += beta * (directLight(y, fy, woY, rng) + estimate(maps_.caustic, y, fy, woY, sharp_, o_.edgeCorrection));
+          sum += beta * (directLight(y, fy, woY, rng) +
+                         estimate(maps_.caustic, y, fy, woY, sharp_, o_.edgeCorrection));
         }
-        const auto b2 = y.material->sample(woY, y.uv, rng.uniform(), {rng.uniform(), rng.uniform()});
+        const auto b2 =
+            y.material->sample(woY, y.uv, rng.uniform(), {rng.uniform(), rng.uniform()});
         if (!b2 || !(b2->pdf > 0)) break;
         beta *= b2->f * (std::abs(b2->wi.z) / b2->pdf);
         dir = fy.toWorld(b2->wi);
@@ -281,14 +301,18 @@ class PhotonRenderer {
       double tSurf = 0;
       const bool hitSurf = scene_.intersect(ray, h, tSurf);
       // Impostors seen directly or through specular surfaces; the ray goes on through them.
-      scene_.forEachImpostor(ray, hitSurf ? tSurf : ray.tmax, [&](int, Color Le) { L += beta * Le; });
+      scene_.forEachImpostor(ray, hitSurf ? tSurf : ray.tmax,
+                             [&](int, Color Le) { L += beta * Le; });
       if (!hitSurf) break;
-      if (h.light >= 0) return L + beta * scene_.lights[static_cast<size_t>(h.light)]->surfaceLe(h.ng, ray.d);
+      if (h.light >= 0)
+        return L + beta * scene_.lights[static_cast<size_t>(h.light)]->surfaceLe(h.ng, ray.d);
       if (!h.material) break;
       const Frame frame = Frame::fromNormal(shadingNormal(h, ray.d));
       const Vec3 wo = frame.toLocal(-ray.d);
       if (!h.material->delta()) {
-        L += beta * (directLight(h, frame, wo, rng) + estimate(maps_.caustic, h, frame, wo, sharp_, o_.edgeCorrection) + indirect(h, frame, wo, rng));
+        L += beta * (directLight(h, frame, wo, rng) +
+                     estimate(maps_.caustic, h, frame, wo, sharp_, o_.edgeCorrection) +
+                     indirect(h, frame, wo, rng));
         break;
       }
       const auto bs = h.material->sample(wo, h.uv, rng.uniform(), {rng.uniform(), rng.uniform()});
@@ -304,15 +328,18 @@ class PhotonRenderer {
   const Scene& scene_;
   const PhotonMaps& maps_;
   const PhotonRenderOptions& o_;
-  DensityOptions sharp_;  // the direct and caustic maps' estimates: o_.density within o_.directRadius
+  DensityOptions
+      sharp_;  // the direct and caustic maps' estimates: o_.density within o_.directRadius
   IrradiancePoints irradiance_;
 };
 
 }  // namespace
 
 Image renderPhotonMap(const Scene& scene, const PhotonRenderOptions& o, PhotonRenderStats* stats) {
-  if (o.spp < 1 || o.gatherRays < 1 || o.lightSamples < 1) failParameter("spp", "camera samples, gather rays and light samples must each be at least 1");
-  if (o.density.k < 1 || !(o.density.maxRadius > 0)) fail("photonmap: k must be at least 1 and the radius positive");
+  if (o.spp < 1 || o.gatherRays < 1 || o.lightSamples < 1)
+    failParameter("spp", "camera samples, gather rays and light samples must each be at least 1");
+  if (o.density.k < 1 || !(o.density.maxRadius > 0))
+    fail("photonmap: k must be at least 1 and the radius positive");
   const PhotonMaps maps = tracePhotons(scene, o.photons, o.seed, o.maxDepth, o.photonNumbers);
   PhotonRenderer renderer(scene, maps, o);
   const auto t1 = std::chrono::steady_clock::now();
@@ -329,10 +356,13 @@ Image renderPhotonMap(const Scene& scene, const PhotonRenderOptions& o, PhotonRe
       Rng rng(seed, static_cast<uint64_t>(y) * static_cast<uint64_t>(W) + static_cast<uint64_t>(x));
       Color c;
       for (int s = 0; s < o.spp; ++s) {
-        const Ray r = cam.generate(x + rng.uniform(), static_cast<double>(y) + rng.uniform(), {rng.uniform(), rng.uniform()});
+        const Ray r = cam.generate(x + rng.uniform(), static_cast<double>(y) + rng.uniform(),
+                                   {rng.uniform(), rng.uniform()});
         const Color l = renderer.Li(r, rng);
-        if (std::isfinite(l.r) && std::isfinite(l.g) && std::isfinite(l.b)) c += l;
-        else nonFinite.fetch_add(1, std::memory_order_relaxed);
+        if (std::isfinite(l.r) && std::isfinite(l.g) && std::isfinite(l.b))
+          c += l;
+        else
+          nonFinite.fetch_add(1, std::memory_order_relaxed);
       }
       c = c / o.spp;
       float* p = img.pixel(x, static_cast<int>(y));

@@ -3,8 +3,8 @@
 #include "luxfield/render/photonmap.h"
 
 #include <algorithm>
-#include <atomic>
 #include <array>
+#include <atomic>
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -25,11 +25,13 @@ namespace {
 enum class MapKind { Direct, Global, Caustic };
 
 // The stored photons, in blocks of emitted photons (the map is built from them in turn).
-std::vector<std::vector<Photon>> traceMap(const Scene& scene, const Distribution1D& lights, MapKind kind, int64_t n,
-                                          uint64_t seed, int maxDepth, PhotonNumbers numbers, Progress& progress) {
+std::vector<std::vector<Photon>> traceMap(const Scene& scene, const Distribution1D& lights,
+                                          MapKind kind, int64_t n, uint64_t seed, int maxDepth,
+                                          PhotonNumbers numbers, Progress& progress) {
   if (n <= 0 || lights.size() == 0 || !(lights.total() > 0)) return {};
   if (numbers == PhotonNumbers::QuasiRandom && n > (int64_t{1} << 32))
-    failParameter("photon numbers", "quasi-random photons are indexed in 32 bits: at most 2^32 a map, not {}", n);
+    failParameter("photon numbers",
+                  "quasi-random photons are indexed in 32 bits: at most 2^32 a map, not {}", n);
   constexpr int64_t kBlock = 4096;
   const int64_t blocks = (n + kBlock - 1) / kBlock;
   std::vector<std::vector<Photon>> parts(static_cast<size_t>(blocks));
@@ -42,7 +44,8 @@ std::vector<std::vector<Photon>> traceMap(const Scene& scene, const Distribution
     // batched emission), then traced in turn.
     const int64_t first = b * kBlock, last = std::min(n, (b + 1) * kBlock);
     const size_t count = static_cast<size_t>(last - first);
-    stored.reserve(count);  // a direct or caustic photon is stored at most once, a global one about as often
+    stored.reserve(
+        count);  // a direct or caustic photon is stored at most once, a global one about as often
     std::vector<uint32_t> lightOf(count);
     std::vector<std::optional<LightEmission>> emitted(count);
     std::vector<size_t> perLight(lights.size() + 1, 0);
@@ -56,10 +59,12 @@ std::vector<std::vector<Photon>> traceMap(const Scene& scene, const Distribution
     if (numbers == PhotonNumbers::QuasiRandom) {
       quasi.resize(5 * count);
       for (int dim = 0; dim < 5; ++dim)
-        sequence.grayCodeRun(static_cast<uint32_t>(first), dim, std::span(quasi).subspan(static_cast<size_t>(dim) * count, count));
+        sequence.grayCodeRun(static_cast<uint32_t>(first), dim,
+                             std::span(quasi).subspan(static_cast<size_t>(dim) * count, count));
     }
     const auto number = [&](size_t i, int dim) {
-      return numbers == PhotonNumbers::QuasiRandom ? quasi[static_cast<size_t>(dim) * count + i] : emission.uniform();
+      return numbers == PhotonNumbers::QuasiRandom ? quasi[static_cast<size_t>(dim) * count + i]
+                                                   : emission.uniform();
     };
     for (size_t i = 0; i < count; ++i) {
       lightOf[i] = static_cast<uint32_t>(lights.sample(number(i, 4)).index);
@@ -98,7 +103,8 @@ std::vector<std::vector<Photon>> traceMap(const Scene& scene, const Distribution
         const Material* m = h.material;
         const Vec3 nrm = shadingNormal(h, ray.d);
         if (!m->delta()) {
-          const Photon ph{h.p, ray.d, dot(h.ng, ray.d) < 0 ? h.ng : -h.ng, power, static_cast<int>(pick.index)};
+          const Photon ph{h.p, ray.d, dot(h.ng, ray.d) < 0 ? h.ng : -h.ng, power,
+                          static_cast<int>(pick.index)};
           if (kind == MapKind::Direct) {
             if (depth == 0) stored.push_back(ph);
             break;
@@ -114,9 +120,11 @@ std::vector<std::vector<Photon>> traceMap(const Scene& scene, const Distribution
         }
         const Frame frame = Frame::fromNormal(nrm);
         const Vec3 wo = frame.toLocal(-ray.d);
-        const std::optional<BsdfSample> bs = m->sample(wo, h.uv, rng.uniform(), {rng.uniform(), rng.uniform()});
+        const std::optional<BsdfSample> bs =
+            m->sample(wo, h.uv, rng.uniform(), {rng.uniform(), rng.uniform()});
         if (!bs || !(bs->pdf > 0)) break;
-        const Color next = power * bs->f * (std::abs(bs->wi.z) / bs->pdf * m->photonScale(wo, bs->wi));
+        const Color next =
+            power * bs->f * (std::abs(bs->wi.z) / bs->pdf * m->photonScale(wo, bs->wi));
         // Russian roulette on the change of power.
         const double q = std::min(1.0, next.max() / std::max(1e-300, power.max()));
         if (rng.uniform() >= q) break;
@@ -132,19 +140,25 @@ std::vector<std::vector<Photon>> traceMap(const Scene& scene, const Distribution
 
 }  // namespace
 
-PhotonMaps tracePhotons(const Scene& scene, const PhotonCounts& counts, uint64_t seed, int maxDepth, PhotonNumbers numbers) {
-  if (counts.direct < 0 || counts.global < 0 || counts.caustic < 0) fail("photons: counts must not be negative");
+PhotonMaps tracePhotons(const Scene& scene, const PhotonCounts& counts, uint64_t seed, int maxDepth,
+                        PhotonNumbers numbers) {
+  if (counts.direct < 0 || counts.global < 0 || counts.caustic < 0)
+    fail("photons: counts must not be negative");
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<double> w;
   for (const auto& l : scene.lights) w.push_back(std::max(0.0, l->power().luminance()));
   PhotonMaps maps;
   if (w.empty()) return maps;
   const Distribution1D lights(w, Lookup::Alias);
-  const int64_t blocks = (counts.direct + 4095) / 4096 + (counts.global + 4095) / 4096 + (counts.caustic + 4095) / 4096;
+  const int64_t blocks = (counts.direct + 4095) / 4096 + (counts.global + 4095) / 4096 +
+                         (counts.caustic + 4095) / 4096;
   Progress progress("photons", blocks);
-  maps.direct = PhotonMap(traceMap(scene, lights, MapKind::Direct, counts.direct, seed, maxDepth, numbers, progress));
-  maps.global = PhotonMap(traceMap(scene, lights, MapKind::Global, counts.global, seed, maxDepth, numbers, progress));
-  maps.caustic = PhotonMap(traceMap(scene, lights, MapKind::Caustic, counts.caustic, seed, maxDepth, numbers, progress));
+  maps.direct = PhotonMap(
+      traceMap(scene, lights, MapKind::Direct, counts.direct, seed, maxDepth, numbers, progress));
+  maps.global = PhotonMap(
+      traceMap(scene, lights, MapKind::Global, counts.global, seed, maxDepth, numbers, progress));
+  maps.caustic = PhotonMap(
+      traceMap(scene, lights, MapKind::Caustic, counts.caustic, seed, maxDepth, numbers, progress));
   progress.done();
   maps.emitted = counts.direct + counts.global + counts.caustic;
   maps.emitSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -1,8 +1,8 @@
 #include "luxfield/render/photonmap.h"
 
 #include <algorithm>
-#include <atomic>
 #include <array>
+#include <atomic>
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -19,14 +19,19 @@
 namespace luxfield {
 
 constexpr EnumNames<DirectMode, 3> kDirectModeNames{
-    "direct mode", {{{DirectMode::Map, "map"}, {DirectMode::Sample, "sample"}, {DirectMode::Guided, "guided"}}}};
+    "direct mode",
+    {{{DirectMode::Map, "map"}, {DirectMode::Sample, "sample"}, {DirectMode::Guided, "guided"}}}};
 std::string toString(DirectMode m) { return kDirectModeNames.name(m); }
 DirectMode parseDirectMode(const std::string& s) { return kDirectModeNames.parse(s); }
 constexpr EnumNames<DensityKernel, 3> kDensityKernelNames{
-    "kernel", {{{DensityKernel::Box, "box"}, {DensityKernel::Epanechnikov, "epanechnikov"}, {DensityKernel::Cone, "cone"}}}};
+    "kernel",
+    {{{DensityKernel::Box, "box"},
+      {DensityKernel::Epanechnikov, "epanechnikov"},
+      {DensityKernel::Cone, "cone"}}}};
 DensityKernel parseDensityKernel(const std::string& s) { return kDensityKernelNames.parse(s); }
 constexpr EnumNames<PhotonNumbers, 2> kPhotonNumberNames{
-    "photon numbers", {{{PhotonNumbers::Random, "random"}, {PhotonNumbers::QuasiRandom, "quasi-random"}}}};
+    "photon numbers",
+    {{{PhotonNumbers::Random, "random"}, {PhotonNumbers::QuasiRandom, "quasi-random"}}}};
 std::string toString(PhotonNumbers n) { return kPhotonNumberNames.name(n); }
 PhotonNumbers parsePhotonNumbers(const std::string& s) { return kPhotonNumberNames.parse(s); }
 
@@ -39,11 +44,14 @@ uint32_t encodeNormal(Vec3 n) {
   const double l1 = std::abs(n.x) + std::abs(n.y) + std::abs(n.z);
   double u = l1 > 0 ? n.x / l1 : 0, v = l1 > 0 ? n.y / l1 : 0;
   if (n.z < 0) {
-    const double uu = (1 - std::abs(v)) * (u >= 0 ? 1 : -1), vv = (1 - std::abs(u)) * (v >= 0 ? 1 : -1);
+    const double uu = (1 - std::abs(v)) * (u >= 0 ? 1 : -1),
+                 vv = (1 - std::abs(u)) * (v >= 0 ? 1 : -1);
     u = uu;
     v = vv;
   }
-  auto q = [](double x) { return static_cast<uint32_t>(std::lround((std::clamp(x, -1.0, 1.0) * 0.5 + 0.5) * 65535)); };
+  auto q = [](double x) {
+    return static_cast<uint32_t>(std::lround((std::clamp(x, -1.0, 1.0) * 0.5 + 0.5) * 65535));
+  };
   return q(u) | (q(v) << 16);
 }
 
@@ -51,7 +59,8 @@ Vec3 decodeNormal(uint32_t e) {
   const double u = (e & 0xffff) / 65535.0 * 2 - 1, v = (e >> 16) / 65535.0 * 2 - 1;
   Vec3 n(u, v, 1 - std::abs(u) - std::abs(v));
   if (n.z < 0) {
-    const double x = (1 - std::abs(v)) * (u >= 0 ? 1 : -1), y = (1 - std::abs(u)) * (v >= 0 ? 1 : -1);
+    const double x = (1 - std::abs(v)) * (u >= 0 ? 1 : -1),
+                 y = (1 - std::abs(u)) * (v >= 0 ? 1 : -1);
     n.x = x;
     n.y = y;
   }
@@ -75,7 +84,8 @@ struct BuildItem {
 // Balanced kd-tree in median order over items[lo, hi): the median on the widest axis of the
 // range's bounding box at mid, the two halves below and above it; spans of at most `leaf` items
 // are searched by a scan and stay as they are.
-void buildTree(std::vector<BuildItem>& items, std::vector<uint8_t>& axes, size_t leaf, size_t lo, size_t hi) {
+void buildTree(std::vector<BuildItem>& items, std::vector<uint8_t>& axes, size_t leaf, size_t lo,
+               size_t hi) {
   if (hi - lo <= leaf) return;
   float a[3] = {1e30f, 1e30f, 1e30f}, b[3] = {-1e30f, -1e30f, -1e30f};
   for (size_t i = lo; i < hi; ++i)
@@ -86,12 +96,15 @@ void buildTree(std::vector<BuildItem>& items, std::vector<uint8_t>& axes, size_t
   const float ex = b[0] - a[0], ey = b[1] - a[1], ez = b[2] - a[2];
   const int axis = ex >= ey && ex >= ez ? 0 : ey >= ez ? 1 : 2;
   const size_t mid = lo + (hi - lo) / 2;
-  std::nth_element(items.begin() + static_cast<long>(lo), items.begin() + static_cast<long>(mid), items.begin() + static_cast<long>(hi),
-                   [axis](const BuildItem& x, const BuildItem& y) { return x.p[axis] < y.p[axis]; });
+  std::nth_element(
+      items.begin() + static_cast<long>(lo), items.begin() + static_cast<long>(mid),
+      items.begin() + static_cast<long>(hi),
+      [axis](const BuildItem& x, const BuildItem& y) { return x.p[axis] < y.p[axis]; });
   axes[mid] = static_cast<uint8_t>(axis);
   // The two halves are disjoint: large ones in parallel (the maps of millions of photons).
   if (hi - lo > (size_t{1} << 16)) {
-    parallelInvoke([&] { buildTree(items, axes, leaf, lo, mid); }, [&] { buildTree(items, axes, leaf, mid + 1, hi); });
+    parallelInvoke([&] { buildTree(items, axes, leaf, lo, mid); },
+                   [&] { buildTree(items, axes, leaf, mid + 1, hi); });
     return;
   }
   buildTree(items, axes, leaf, lo, mid);
@@ -100,7 +113,8 @@ void buildTree(std::vector<BuildItem>& items, std::vector<uint8_t>& axes, size_t
 
 }  // namespace
 
-PhotonMap::PhotonMap(std::vector<Photon> photons) : PhotonMap(std::span<const std::vector<Photon>>(&photons, 1)) {}
+PhotonMap::PhotonMap(std::vector<Photon> photons)
+    : PhotonMap(std::span<const std::vector<Photon>>(&photons, 1)) {}
 
 PhotonMap::PhotonMap(std::span<const std::vector<Photon>> parts) {
   std::vector<size_t> first(parts.size() + 1, 0);
@@ -114,8 +128,11 @@ PhotonMap::PhotonMap(std::span<const std::vector<Photon>> parts) {
       const size_t i = first[static_cast<size_t>(k)] + j;
       nodes[i] = {{static_cast<float>(p.p.x), static_cast<float>(p.p.y), static_cast<float>(p.p.z)},
                   {static_cast<float>(p.d.x), static_cast<float>(p.d.y), static_cast<float>(p.d.z)},
-                  0, encodeNormal(p.n)};
-      data[i] = {{static_cast<float>(p.power.r), static_cast<float>(p.power.g), static_cast<float>(p.power.b)}, p.light};
+                  0,
+                  encodeNormal(p.n)};
+      data[i] = {{static_cast<float>(p.power.r), static_cast<float>(p.power.g),
+                  static_cast<float>(p.power.b)},
+                 p.light};
     }
   });
   build(std::move(nodes), std::move(data));
@@ -125,20 +142,26 @@ void PhotonMap::build(std::vector<Node> nodes, std::vector<Data> data) {
   const size_t n = nodes.size();
   if (n >= (size_t{1} << 32)) fail("photon map: {} photons, at most 2^32 - 1", n);
   std::vector<BuildItem> items(n);
-  parallelFor(0, static_cast<int64_t>(n), [&](int64_t j) {
-    const size_t i = static_cast<size_t>(j);
-    items[i] = {{nodes[i].p[0], nodes[i].p[1], nodes[i].p[2]}, static_cast<uint32_t>(i)};
-  }, 65536);
+  parallelFor(
+      0, static_cast<int64_t>(n),
+      [&](int64_t j) {
+        const size_t i = static_cast<size_t>(j);
+        items[i] = {{nodes[i].p[0], nodes[i].p[1], nodes[i].p[2]}, static_cast<uint32_t>(i)};
+      },
+      65536);
   std::vector<uint8_t> axes(n, 0);
   buildTree(items, axes, kLeaf, 0, n);
   nodes_.resize(n);
   data_.resize(n);
-  parallelFor(0, static_cast<int64_t>(n), [&](int64_t j) {
-    const size_t i = static_cast<size_t>(j);
-    nodes_[i] = nodes[items[i].index];
-    nodes_[i].axis = axes[i];
-    data_[i] = data[items[i].index];
-  }, 65536);
+  parallelFor(
+      0, static_cast<int64_t>(n),
+      [&](int64_t j) {
+        const size_t i = static_cast<size_t>(j);
+        nodes_[i] = nodes[items[i].index];
+        nodes_[i].axis = axes[i];
+        data_[i] = data[items[i].index];
+      },
+      65536);
 }
 
 Photon PhotonMap::photon(size_t i) const {
@@ -181,7 +204,9 @@ void PhotonMap::shrinkingSearch(Vec3 x, double r2, F&& visit) const {
       const Node& nd = nodes_[mid];  // spans of more than kLeaf nodes: both halves are non-empty
       if (const double d2 = dist2(nd); d2 <= r2) r2 = visit(mid, d2);
       const double delta = q[nd.axis] - nd.p[nd.axis];
-      if (delta * delta <= r2) stack[top++] = delta < 0 ? Pending{mid + 1, f.hi, delta * delta} : Pending{f.lo, mid, delta * delta};
+      if (delta * delta <= r2)
+        stack[top++] =
+            delta < 0 ? Pending{mid + 1, f.hi, delta * delta} : Pending{f.lo, mid, delta * delta};
       f = delta < 0 ? Pending{f.lo, mid, 0.0} : Pending{mid + 1, f.hi, 0.0};
     }
   }
@@ -190,7 +215,11 @@ void PhotonMap::shrinkingSearch(Vec3 x, double r2, F&& visit) const {
 // Which photons a search at a point of normal n counts.
 struct PhotonMap::Filter {
   Filter(Vec3 normal, const DensityOptions& options)
-      : n(normal), o(options), nx(static_cast<float>(n.x)), ny(static_cast<float>(n.y)), nz(static_cast<float>(n.z)) {}
+      : n(normal),
+        o(options),
+        nx(static_cast<float>(n.x)),
+        ny(static_cast<float>(n.y)),
+        nz(static_cast<float>(n.z)) {}
   // The photon's direction against the normal: < 0 for photons arriving from the side n points to.
   float facing(const Node& nd) const { return nd.d[0] * nx + nd.d[1] * ny + nd.d[2] * nz; }
   // The photon's own surface agrees with the query's (both normals on the side light arrives from;
@@ -253,13 +282,15 @@ void PhotonMap::nearest(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out
 // in turn, from the radius the ones before it left. Calls found(map, index, distance^2, the
 // estimate's radius^2) for each, nearest first, and returns the estimate's radius^2.
 template <typename Skip, typename Found>
-double PhotonMap::nearestAmong(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o, Skip&& skip,
-                               Found&& found) {
+double PhotonMap::nearestAmong(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n,
+                               const DensityOptions& o, Skip&& skip, Found&& found) {
   const size_t k = static_cast<size_t>(std::max(1, o.k));
   struct Entry {
     double d2;
     uint32_t map, index;
-    bool operator<(const Entry& e) const { return d2 < e.d2 || (d2 == e.d2 && (map < e.map || (map == e.map && index < e.index))); }
+    bool operator<(const Entry& e) const {
+      return d2 < e.d2 || (d2 == e.d2 && (map < e.map || (map == e.map && index < e.index)));
+    }
   };
   thread_local std::vector<Entry> heap;  // a max-heap
   heap.clear();
@@ -332,31 +363,37 @@ Color PhotonMap::irradiance(Vec3 x, Vec3 n, const DensityOptions& o) const {
 
 double PhotonMap::kernelWeight(DensityKernel kernel, double d2, double r2) {
   switch (kernel) {
-    case DensityKernel::Box: return 1;
-    case DensityKernel::Epanechnikov: return std::max(0.0, 2 * (1 - d2 / r2));
-    case DensityKernel::Cone: return std::max(0.0, 3 * (1 - std::sqrt(d2 / r2)));
+    case DensityKernel::Box:
+      return 1;
+    case DensityKernel::Epanechnikov:
+      return std::max(0.0, 2 * (1 - d2 / r2));
+    case DensityKernel::Cone:
+      return std::max(0.0, 3 * (1 - std::sqrt(d2 / r2)));
   }
   return 1;
 }
 
 template <typename Skip, typename Scale>
-Color PhotonMap::irradianceAmong(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o, Skip&& skip,
-                                 Scale&& scale) {
+Color PhotonMap::irradianceAmong(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n,
+                                 const DensityOptions& o, Skip&& skip, Scale&& scale) {
   Color sum;
   bool any = false;
-  const double radius2 = nearestAmong(maps, x, n, o, skip, [&](size_t map, uint32_t i, double d2, double r2) {
-    sum += maps[map]->power(i) * (scale(map) * kernelWeight(o.kernel, d2, r2));
-    any = true;
-  });
+  const double radius2 =
+      nearestAmong(maps, x, n, o, skip, [&](size_t map, uint32_t i, double d2, double r2) {
+        sum += maps[map]->power(i) * (scale(map) * kernelWeight(o.kernel, d2, r2));
+        any = true;
+      });
   return any && radius2 > 0 ? sum / (kPi * radius2) : Color{};
 }
 
-Color PhotonMap::irradiance(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o) {
+Color PhotonMap::irradiance(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n,
+                            const DensityOptions& o) {
   return irradianceAmong(maps, x, n, o, kSkipNone, [](size_t) { return 1.0; });
 }
 
-Color PhotonMap::irradianceWithout(std::span<const PhotonMap* const> maps, std::span<const PhotonSubset> leftOut, Vec3 x,
-                                   Vec3 n, const DensityOptions& o) {
+Color PhotonMap::irradianceWithout(std::span<const PhotonMap* const> maps,
+                                   std::span<const PhotonSubset> leftOut, Vec3 x, Vec3 n,
+                                   const DensityOptions& o) {
   if (leftOut.size() != maps.size()) fail("photonmap: one subset for each map");
   return irradianceAmong(
       maps, x, n, o, [&](size_t map, uint32_t i) { return leftOut[map].contains(i); },
@@ -364,7 +401,8 @@ Color PhotonMap::irradianceWithout(std::span<const PhotonMap* const> maps, std::
 }
 
 PhotonSubset::PhotonSubset(double share, uint64_t salt) : share_(share), salt_(mixBits(salt)) {
-  if (!(share >= 0 && share <= 0.5)) failParameter("photon subset", "share {} is not in [0, 0.5]", share);
+  if (!(share >= 0 && share <= 0.5))
+    failParameter("photon subset", "share {} is not in [0, 0.5]", share);
   below_ = static_cast<uint64_t>(std::ldexp(share, 64));  // at most 2^63
 }
 

@@ -22,10 +22,10 @@
 namespace luxfield {
 
 struct Photon {
-  Vec3 p;       // position
-  Vec3 d;       // direction of travel (unit)
-  Vec3 n;       // surface normal at p, on the side the photon came from
-  Color power;  // W
+  Vec3 p;          // position
+  Vec3 d;          // direction of travel (unit)
+  Vec3 n;          // surface normal at p, on the side the photon came from
+  Color power;     // W
   int light = -1;  // the light it came from (for guided light sampling)
 };
 
@@ -42,14 +42,14 @@ enum class DensityKernel {
 };
 
 struct DensityOptions {
-  int k = 64;                 // photons per estimate
+  int k = 64;  // photons per estimate
   DensityKernel kernel = DensityKernel::Box;
-  double maxRadius = 0.25;    // metres; no photon beyond it counts
-  bool oneSided = true;       // only photons with d . n < 0
-  bool tangentPlane = true;   // the paper's distance; false: plain 3D distance
-  // Photons arriving within asin(this) of grazing (30 deg at 0.5: |cos| <= this) keep their 3D distance: moving them along
-  // their direction onto the tangent plane is unstable there (measured in docs/PHOTONS.md).
-  // 0 gives the paper's rule for every photon.
+  double maxRadius = 0.25;   // metres; no photon beyond it counts
+  bool oneSided = true;      // only photons with d . n < 0
+  bool tangentPlane = true;  // the paper's distance; false: plain 3D distance
+  // Photons arriving within asin(this) of grazing (30 deg at 0.5: |cos| <= this) keep their 3D
+  // distance: moving them along their direction onto the tangent plane is unstable there (measured
+  // in docs/PHOTONS.md). 0 gives the paper's rule for every photon.
   double tangentMinCos = 0.5;
   // Photons whose own surface normal is further than acos(this) from the query's are not
   // counted (Jensen 2001: photons on another surface, e.g. the top face of a block seen from its
@@ -106,13 +106,15 @@ class PhotonMap {
   Color irradiance(Vec3 x, Vec3 n, const DensityOptions& o) const;
   // The same from several maps' photons, as from one map of their union (the same photons
   // counted), without building it.
-  static Color irradiance(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o);
+  static Color irradiance(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n,
+                          const DensityOptions& o);
   // The same from the photons outside the subsets (leftOut[m] of maps[m]): the k nearest of
   // them, each map's weighed by 1 / (1 - its subset's share), which keeps the estimate unbiased.
   // At one of the left-out photons that photon is not counted: counted, it would always lie at the
   // query, and the estimate would read (k - 1) / (k - 2) of the density (3.3 % too much at k = 32).
-  static Color irradianceWithout(std::span<const PhotonMap* const> maps, std::span<const PhotonSubset> leftOut, Vec3 x,
-                                 Vec3 n, const DensityOptions& o);
+  static Color irradianceWithout(std::span<const PhotonMap* const> maps,
+                                 std::span<const PhotonSubset> leftOut, Vec3 x, Vec3 n,
+                                 const DensityOptions& o);
   // The kernel's weight of a photon at (tangent-plane) distance^2 d2 in a disc of radius^2 r2,
   // times pi r^2: 1 for the box, so that an estimate is sum weight * power / (pi r^2).
   static double kernelWeight(DensityKernel kernel, double d2, double r2);
@@ -121,12 +123,12 @@ class PhotonMap {
   void nearestOne(Vec3 x, Vec3 n, const DensityOptions& o, Neighbours& out) const;
   // skip(map, index): a photon that does not count (and does not set the radius).
   template <typename Skip, typename Found>
-  static double nearestAmong(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o, Skip&& skip,
-                             Found&& found);
+  static double nearestAmong(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n,
+                             const DensityOptions& o, Skip&& skip, Found&& found);
   // The estimate sum scale(map) * power * kernel / (pi r^2) over the photons skip does not name.
   template <typename Skip, typename Scale>
-  static Color irradianceAmong(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n, const DensityOptions& o, Skip&& skip,
-                               Scale&& scale);
+  static Color irradianceAmong(std::span<const PhotonMap* const> maps, Vec3 x, Vec3 n,
+                               const DensityOptions& o, Skip&& skip, Scale&& scale);
   struct Filter;
   template <typename F>
   void shrinkingSearch(Vec3 x, double r2, F&& visit) const;
@@ -177,7 +179,8 @@ class IrradiancePoints {
   IrradiancePoints() = default;
   // About `points` points (0: a quarter of the photons), globalShare of them from the global map
   // and the rest from the direct and caustic maps, at most a quarter of each map's photons.
-  IrradiancePoints(const PhotonMaps& maps, size_t points, double globalShare, const DensityOptions& density);
+  IrradiancePoints(const PhotonMaps& maps, size_t points, double globalShare,
+                   const DensityOptions& density);
   // The irradiance at the nearest point (3D distance, within density.maxRadius) whose surface
   // faces the side n points to; black where there is none.
   Color lookup(Vec3 x, Vec3 n) const;
@@ -203,11 +206,11 @@ PhotonNumbers parsePhotonNumbers(const std::string& s);  // "random", "quasi-ran
 std::string toString(PhotonNumbers n);
 
 // Deterministic for a seed (one random stream per block of photons), parallel.
-PhotonMaps tracePhotons(const Scene& scene, const PhotonCounts& counts, uint64_t seed, int maxDepth = 32,
-                        PhotonNumbers numbers = PhotonNumbers::Random);
+PhotonMaps tracePhotons(const Scene& scene, const PhotonCounts& counts, uint64_t seed,
+                        int maxDepth = 32, PhotonNumbers numbers = PhotonNumbers::Random);
 
 enum class DirectMode { Map, Sample, Guided };
-DirectMode parseDirectMode(const std::string& s);  // "map", "sample", "guided"
+DirectMode parseDirectMode(const std::string& s);        // "map", "sample", "guided"
 DensityKernel parseDensityKernel(const std::string& s);  // "box", "epanechnikov", "cone"
 std::string toString(DirectMode m);
 
@@ -215,12 +218,12 @@ struct PhotonRenderOptions {
   PhotonCounts photons;
   DirectMode direct = DirectMode::Sample;
   DensityOptions density;
-  int spp = 4;               // camera samples per pixel
-  int gatherRays = 64;       // final-gathering rays per camera sample
-  int lightSamples = 1;      // direct: light samples per camera sample (sample, guided)
+  int spp = 4;           // camera samples per pixel
+  int gatherRays = 64;   // final-gathering rays per camera sample
+  int lightSamples = 1;  // direct: light samples per camera sample (sample, guided)
   uint64_t seed = 1;
   int maxDepth = 32;
-  bool finalGather = true;   // false: read the maps straight at the first diffuse hit
+  bool finalGather = true;  // false: read the maps straight at the first diffuse hit
   // Precomputed irradiance for final gathering (IrradiancePoints): at about this many photons,
   // chosen at random, at most a quarter of each map's (0: a quarter).
   size_t irradiancePoints = 500000;
@@ -232,8 +235,8 @@ struct PhotonRenderOptions {
   // in the light, so the dark side reads too bright: the estimates fall off as k / (pi d^2) with
   // the distance d from the edge. Within a fixed disc of radius r that blur is a plain average
   // (as much light moved out of the beam as into the dark), and beyond r from the edge there is
-  // none. The final gathering's lookups and points keep density's radius (docs/PHOTONS.md: 1 cm in the
-  // cloister benchmark).
+  // none. The final gathering's lookups and points keep density's radius (docs/PHOTONS.md: 1 cm in
+  // the cloister benchmark).
   double directRadius = 0;
   // The direct and caustic maps' estimates from the part of the disc that lies on the surface,
   // where the surface ends within it (a lit face's open edge), not from all of pi r^2: where a
@@ -247,15 +250,17 @@ struct PhotonRenderOptions {
 };
 
 struct PhotonRenderStats {
-  double tableSeconds = 0;   // importance tables of measured lights (built when the scene loads)
-  double emitSeconds = 0;    // particle emission and tracing
+  double tableSeconds = 0;  // importance tables of measured lights (built when the scene loads)
+  double emitSeconds = 0;   // particle emission and tracing
   double precomputeSeconds = 0;  // irradiance at photon positions
   double renderSeconds = 0;
   int64_t emitted = 0;
   size_t stored = 0;
-  int64_t nonFinite = 0;  // camera samples whose radiance was NaN or infinite (dropped; a bug if not 0)
+  int64_t nonFinite =
+      0;  // camera samples whose radiance was NaN or infinite (dropped; a bug if not 0)
 };
 
-Image renderPhotonMap(const Scene& scene, const PhotonRenderOptions& o, PhotonRenderStats* stats = nullptr);
+Image renderPhotonMap(const Scene& scene, const PhotonRenderOptions& o,
+                      PhotonRenderStats* stats = nullptr);
 
 }  // namespace luxfield

@@ -7,11 +7,11 @@
 
 #include "luxfield/lightfield/format.h"
 #include "luxfield/photometry/export.h"
-#include "luxfield/util/error.h"
 #include "luxfield/render/pathtracer.h"
 #include "luxfield/render/photonmap.h"
 #include "luxfield/render/scene.h"
 #include "luxfield/sampling/sampling_testutil.h"
+#include "luxfield/util/error.h"
 #include "luxfield/util/parallel.h"
 #include "luxfield/util/progress.h"
 
@@ -31,22 +31,36 @@ json diffuse(double a) { return {{"type", "diffuse"}, {"albedo", a}}; }
 
 // A room of albedo a lit by a point light, with a box inside (the region test's scene).
 json room(double albedo, bool withBox, double power = 3) {
-  json shapes = {{{"type", "box"}, {"min", {0, 0, 0}}, {"max", {1, 1, 1}}, {"inward", true}, {"material", "wall"}}};
-  if (withBox) shapes.push_back({{"type", "box"}, {"min", {0.55, 0, 0.4}}, {"max", {0.85, 0.35, 0.7}}, {"material", "wall"}});
-  return {{"camera", {{"eye", {0.5, 0.5, 0.02}}, {"target", {0.5, 0.45, 1}}, {"fov", 80}, {"resolution", {32, 24}}}},
+  json shapes = {{{"type", "box"},
+                  {"min", {0, 0, 0}},
+                  {"max", {1, 1, 1}},
+                  {"inward", true},
+                  {"material", "wall"}}};
+  if (withBox)
+    shapes.push_back({{"type", "box"},
+                      {"min", {0.55, 0, 0.4}},
+                      {"max", {0.85, 0.35, 0.7}},
+                      {"material", "wall"}});
+  return {{"camera",
+           {{"eye", {0.5, 0.5, 0.02}},
+            {"target", {0.5, 0.45, 1}},
+            {"fov", 80},
+            {"resolution", {32, 24}}}},
           {"materials", {{"wall", diffuse(albedo)}}},
           {"shapes", shapes},
           {"lights", {{{"type", "point"}, {"position", {0.35, 0.85, 0.5}}, {"power", power}}}}};
 }
 
 Color totalIrradiance(const PhotonMaps& m, Vec3 p, Vec3 n, const DensityOptions& o) {
-  return m.direct.irradiance(p, n, o) + m.global.irradiance(p, n, o) + m.caustic.irradiance(p, n, o);
+  return m.direct.irradiance(p, n, o) + m.global.irradiance(p, n, o) +
+         m.caustic.irradiance(p, n, o);
 }
 
 TEST(PhotonMap, KdTreeFindsTheTrueNearestNeighbours) {
   Rng rng(1);
   std::vector<Photon> ph(5000);
-  for (Photon& p : ph) p = {{rng.uniform(), rng.uniform(), rng.uniform()}, {0, 0, -1}, {0, 0, 1}, Color(1), 0};
+  for (Photon& p : ph)
+    p = {{rng.uniform(), rng.uniform(), rng.uniform()}, {0, 0, -1}, {0, 0, 1}, Color(1), 0};
   const PhotonMap map(ph);
   DensityOptions o;
   o.k = 20;
@@ -79,7 +93,8 @@ TEST(PhotonMap, EveryKernelEstimatesAUniformDensityAndTheTaperedOnesLeakLessAcro
   const PhotonMap map(uniform), edge(half);
   const double density = 400000 / 4.0;  // photons of power 1 per m^2
   double leak[3];
-  for (DensityKernel kernel : {DensityKernel::Box, DensityKernel::Epanechnikov, DensityKernel::Cone}) {
+  for (DensityKernel kernel :
+       {DensityKernel::Box, DensityKernel::Epanechnikov, DensityKernel::Cone}) {
     DensityOptions o;
     o.k = 32;
     o.kernel = kernel;
@@ -107,7 +122,8 @@ TEST(PhotonMap, EveryKernelEstimatesAUniformDensityAndTheTaperedOnesLeakLessAcro
 TEST(PhotonMap, TheIrradianceWithoutASubsetLeavesItsPhotonsOutAndReadsTheDensity) {
   Rng rng(10);
   std::vector<Photon> ph(400000);
-  for (Photon& p : ph) p = {{2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 0}, {0, 0, -1}, {0, 0, 1}, Color(1), 0};
+  for (Photon& p : ph)
+    p = {{2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 0}, {0, 0, -1}, {0, 0, 1}, Color(1), 0};
   const PhotonMap map(ph);
   const PhotonMap* const maps[] = {&map};
   const PhotonSubset subset[] = {PhotonSubset(0.25, 7)};
@@ -126,11 +142,16 @@ TEST(PhotonMap, TheIrradianceWithoutASubsetLeavesItsPhotonsOutAndReadsTheDensity
       if (!subset[0].contains(i) || std::abs(x.x) > 0.9 || std::abs(x.y) > 0.9) continue;
       with += map.irradiance(x, {0, 0, 1}, o).g / density;
       without += PhotonMap::irradianceWithout(maps, subset, x, {0, 0, 1}, o).g / density;
-      elsewhere += PhotonMap::irradianceWithout(maps, subset, {1.8 * rng.uniform() - 0.9, 1.8 * rng.uniform() - 0.9, 0}, {0, 0, 1}, o).g / density;
+      elsewhere +=
+          PhotonMap::irradianceWithout(
+              maps, subset, {1.8 * rng.uniform() - 0.9, 1.8 * rng.uniform() - 0.9, 0}, {0, 0, 1}, o)
+              .g /
+          density;
       ++n;
     }
     // Counted, the photon adds 1 / 14 (box) or 2 / 14 (Epanechnikov, which weighs it 2).
-    EXPECT_NEAR(with / n, kernel == DensityKernel::Box ? 15.0 / 14 : 16.0 / 14, 0.015) << static_cast<int>(kernel);
+    EXPECT_NEAR(with / n, kernel == DensityKernel::Box ? 15.0 / 14 : 16.0 / 14, 0.015)
+        << static_cast<int>(kernel);
     EXPECT_NEAR(without / n, 1, 0.015) << static_cast<int>(kernel);
     EXPECT_NEAR(elsewhere / n, 1, 0.015) << static_cast<int>(kernel);
   }
@@ -149,7 +170,8 @@ TEST(IrradiancePoints, LookupsReadAUniformDensityWithoutBias) {
   Rng rng(11);
   std::vector<Photon> direct(300000), global(300000);
   for (std::vector<Photon>* v : {&direct, &global})
-    for (Photon& p : *v) p = {{2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 0}, {0, 0, -1}, {0, 0, 1}, Color(1), 0};
+    for (Photon& p : *v)
+      p = {{2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 0}, {0, 0, -1}, {0, 0, 1}, Color(1), 0};
   PhotonMaps maps;
   maps.direct = PhotonMap(direct);
   maps.global = PhotonMap(global);
@@ -162,10 +184,12 @@ TEST(IrradiancePoints, LookupsReadAUniformDensityWithoutBias) {
   const double density = inside / (1.6 * 1.6);
   for (size_t points : {size_t{150000}, size_t{30000}}) {
     const IrradiancePoints irr(maps, points, 0.5, o);
-    EXPECT_NEAR(static_cast<double>(irr.size()), static_cast<double>(points), 4 * std::sqrt(static_cast<double>(points)));
+    EXPECT_NEAR(static_cast<double>(irr.size()), static_cast<double>(points),
+                4 * std::sqrt(static_cast<double>(points)));
     double sum = 0;
     const int n = 200000;
-    for (int t = 0; t < n; ++t) sum += irr.lookup({1.6 * rng.uniform() - 0.8, 1.6 * rng.uniform() - 0.8, 0}, {0, 0, 1}).g;
+    for (int t = 0; t < n; ++t)
+      sum += irr.lookup({1.6 * rng.uniform() - 0.8, 1.6 * rng.uniform() - 0.8, 0}, {0, 0, 1}).g;
     EXPECT_NEAR(sum / n / density, 1, 0.006) << points << " points";
     // The other side of the plane has no points.
     EXPECT_TRUE(irr.lookup({0, 0, 0}, {0, 0, -1}).isBlack());
@@ -179,7 +203,11 @@ TEST(PhotonMap, NearestOneIsTheTrueNearestFacingPhoton) {
   std::vector<Photon> ph(20000);
   for (Photon& p : ph) {
     const bool down = rng.uniform() < 0.5;
-    p = {{rng.uniform(), rng.uniform(), 0.1 * rng.uniform()}, {0, 0, down ? -1.0 : 1.0}, {0, 0, down ? 1.0 : -1.0}, Color(1), 0};
+    p = {{rng.uniform(), rng.uniform(), 0.1 * rng.uniform()},
+         {0, 0, down ? -1.0 : 1.0},
+         {0, 0, down ? 1.0 : -1.0},
+         Color(1),
+         0};
   }
   const PhotonMap map(ph);
   DensityOptions o;
@@ -264,7 +292,8 @@ TEST(PhotonMap, StoredPhotonsKeepTheirRecordsAndSeveralMapsEstimateAsTheirUnion)
           const Vec3 n = normalize(Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, 1.0));
           const Color e1 = PhotonMap::irradiance(maps, x, n, o), e2 = both.irradiance(x, n, o);
           ASSERT_GT(e2.g, 0) << t;
-          ASSERT_NEAR(e1.g, e2.g, 1e-9 * e2.g) << "k " << k << (oneSided ? " one-sided " : " two-sided ") << t;
+          ASSERT_NEAR(e1.g, e2.g, 1e-9 * e2.g)
+              << "k " << k << (oneSided ? " one-sided " : " two-sided ") << t;
         }
       }
 }
@@ -273,7 +302,8 @@ TEST(PhotonMap, ClosedRoomIdentity) {
   setQuiet(true);
   for (double albedo : {0.5, 0.8}) {
     auto scene = sceneFrom(room(albedo, false));
-    const PhotonMaps maps = tracePhotons(*scene, {.direct = 400000, .global = 400000, .caustic = 0}, 7);
+    const PhotonMaps maps =
+        tracePhotons(*scene, {.direct = 400000, .global = 400000, .caustic = 0}, 7);
     DensityOptions o;
     o.k = 100;
     Rng rng(3);
@@ -289,7 +319,8 @@ TEST(PhotonMap, ClosedRoomIdentity) {
       sum += totalIrradiance(maps, p, nrm, o).r / n;
     }
     const double expected = 3.0 / (6 * (1 - albedo));
-    std::printf("[ room ] albedo %.1f: photon map %.4g, P / (A (1 - a)) %.4g\n", albedo, sum, expected);
+    std::printf("[ room ] albedo %.1f: photon map %.4g, P / (A (1 - a)) %.4g\n", albedo, sum,
+                expected);
     EXPECT_NEAR(sum, expected, 0.03 * expected) << "albedo " << albedo;
   }
 }
@@ -358,8 +389,10 @@ TEST(PhotonMap, TheDirectRadiusKeepsTheLightOutOfTheShadow) {
   // The lit pixels: within 5 % of the path tracer either way (a 1 cm disc holds enough photons).
   EXPECT_NEAR(litWide / lit, 1, 0.05);
   EXPECT_NEAR(litSharp / lit, 1, 0.05);
-  std::printf("[ umbra ] %d pixels: %.3g (k-nearest) against %.3g (within 1 cm), lit %.4f and %.4f of the path tracer\n",
-              umbra, umbraWide, umbraSharp, litWide / lit, litSharp / lit);
+  std::printf(
+      "[ umbra ] %d pixels: %.3g (k-nearest) against %.3g (within 1 cm), lit %.4f and %.4f of the "
+      "path tracer\n",
+      umbra, umbraWide, umbraSharp, litWide / lit, litSharp / lit);
 }
 
 // Relative error of the sums over blocks of bw x bh pixels (channel 0), the worst block.
@@ -398,13 +431,16 @@ TEST(PhotonMap, TheDirectMapAgreesWithThePathTracerBelowAConvexEdge) {
   o.direct = DirectMode::Map;
   const Image pm = renderPhotonMap(*scene, o);
   const double regions = worstBlock(pm, ref, 8, 8), strips = worstBlock(pm, ref, 8, 1);
-  std::printf("[ direct map ] worst region of 12: %.2f %%, worst 8 x 1 strip: %.2f %%\n", 100 * regions, 100 * strips);
+  std::printf("[ direct map ] worst region of 12: %.2f %%, worst 8 x 1 strip: %.2f %%\n",
+              100 * regions, 100 * strips);
   EXPECT_LT(regions, 0.025);
   EXPECT_LT(strips, 0.08);
   o.edgeCorrection = false;
   const Image whole = renderPhotonMap(*scene, o);
-  std::printf("[ direct map ] without the edge correction (every photon, the whole disc): worst region %.2f %%, strip %.2f %%\n",
-              100 * worstBlock(whole, ref, 8, 8), 100 * worstBlock(whole, ref, 8, 1));
+  std::printf(
+      "[ direct map ] without the edge correction (every photon, the whole disc): worst region "
+      "%.2f %%, strip %.2f %%\n",
+      100 * worstBlock(whole, ref, 8, 8), 100 * worstBlock(whole, ref, 8, 1));
 }
 
 // A plate in empty space, lit by a spot light: every disc within a k-nearest radius of its open
@@ -414,10 +450,26 @@ TEST(PhotonMap, TheDirectMapAgreesWithThePathTracerBelowAConvexEdge) {
 // found by bisection): 0.995 and 0.958 (0.94 with whole eighths of the disc).
 TEST(PhotonMap, TheDirectMapReadsTheLightUpToAnOpenEdge) {
   setQuiet(true);
-  const json j = {{"camera", {{"eye", {0, 0, 0.5}}, {"target", {0, 0, 0}}, {"up", {0, 1, 0}}, {"fov", 30}, {"resolution", {256, 256}}}},
+  const json j = {{"camera",
+                   {{"eye", {0, 0, 0.5}},
+                    {"target", {0, 0, 0}},
+                    {"up", {0, 1, 0}},
+                    {"fov", 30},
+                    {"resolution", {256, 256}}}},
                   {"materials", {{"plate", diffuse(0.5)}}},
-                  {"shapes", {{{"type", "quad"}, {"corner", {-0.1, -0.1, 0}}, {"edge1", {0.2, 0, 0}}, {"edge2", {0, 0.2, 0}}, {"material", "plate"}}}},
-                  {"lights", {{{"type", "spot"}, {"position", {0, 0, 0.3}}, {"direction", {0, 0, -1}}, {"intensity", 1}, {"angle", 35}, {"inner", 30}}}}};
+                  {"shapes",
+                   {{{"type", "quad"},
+                     {"corner", {-0.1, -0.1, 0}},
+                     {"edge1", {0.2, 0, 0}},
+                     {"edge2", {0, 0.2, 0}},
+                     {"material", "plate"}}}},
+                  {"lights",
+                   {{{"type", "spot"},
+                     {"position", {0, 0, 0.3}},
+                     {"direction", {0, 0, -1}},
+                     {"intensity", 1},
+                     {"angle", 35},
+                     {"inner", 30}}}}};
   auto scene = sceneFrom(j);
   const Image ref = renderPath(*scene, {.spp = 16, .maxDepth = 1, .seed = 1});
   PhotonRenderOptions o;
@@ -441,14 +493,17 @@ TEST(PhotonMap, TheDirectMapReadsTheLightUpToAnOpenEdge) {
       SurfaceHit h;
       double t = 0;
       if (!scene->intersect(cam.generate(x + 0.5, y + 0.5, {0.5, 0.5}), h, t)) continue;
-      const double pixel = 2 * 0.5 * std::tan(15 * kPi / 180) / 256, edge = 0.1 - std::max(std::abs(h.p.x), std::abs(h.p.y));
+      const double pixel = 2 * 0.5 * std::tan(15 * kPi / 180) / 256,
+                   edge = 0.1 - std::max(std::abs(h.p.x), std::abs(h.p.y));
       if (edge < 0.6 * pixel || edge > 1.6 * pixel) continue;
       ++ringPixels;
       for (int c = 0; c < 3; ++c) ring[c] += v[c];
     }
   ASSERT_GT(ringPixels, 100);
-  std::printf("[ open edge ] plate: %.4f corrected, %.4f divided by pi r^2; outer ring (%d pixels): %.4f and %.4f\n",
-              all[1] / all[0], all[2] / all[0], ringPixels, ring[1] / ring[0], ring[2] / ring[0]);
+  std::printf(
+      "[ open edge ] plate: %.4f corrected, %.4f divided by pi r^2; outer ring (%d pixels): %.4f "
+      "and %.4f\n",
+      all[1] / all[0], all[2] / all[0], ringPixels, ring[1] / ring[0], ring[2] / ring[0]);
   EXPECT_NEAR(all[1] / all[0], 1, 0.012);
   EXPECT_NEAR(ring[1] / ring[0], 1, 0.06);
   // The same photons without it: darker by what the edges lost.
@@ -464,7 +519,11 @@ TEST(PhotonMap, FinalGatheringSeesLightOverGlossyWalls) {
   json j = room(0.6, true);
   j["materials"]["gloss"] = {{"type", "glossy"}, {"reflectance", 0.8}, {"roughness", 0.3}};
   for (const double x : {0.002, 0.998})
-    j["shapes"].push_back({{"type", "quad"}, {"corner", {x, 0.0, 0.0}}, {"edge1", {0, 0, 1}}, {"edge2", {0, 1, 0}}, {"material", "gloss"}});
+    j["shapes"].push_back({{"type", "quad"},
+                           {"corner", {x, 0.0, 0.0}},
+                           {"edge1", {0, 0, 1}},
+                           {"edge2", {0, 1, 0}},
+                           {"material", "gloss"}});
   auto scene = sceneFrom(j);
   const Image ref = renderPath(*scene, {.spp = 1024, .seed = 1});
   PhotonRenderOptions o;
@@ -480,12 +539,23 @@ TEST(PhotonMap, FinalGatheringSeesLightOverGlossyWalls) {
 TEST(PhotonMap, OneSidedSearchStopsLeaksThroughAThinWall) {
   setQuiet(true);
   // Two rooms split by a zero-thickness wall at x = 0.5; the light is in the left one.
-  auto scene = sceneFrom({{"camera", {{"eye", {0.5, 0.5, 0.02}}, {"target", {0.5, 0.5, 1}}}},
-                          {"materials", {{"wall", diffuse(0.7)}}},
-                          {"shapes", {{{"type", "box"}, {"min", {0, 0, 0}}, {"max", {1, 1, 1}}, {"inward", true}, {"material", "wall"}},
-                                      {{"type", "quad"}, {"corner", {0.5, 0, 0}}, {"edge1", {0, 1, 0}}, {"edge2", {0, 0, 1}}, {"material", "wall"}}}},
-                          {"lights", {{{"type", "point"}, {"position", {0.3, 0.5, 0.5}}, {"power", 1}}}}});
-  const PhotonMaps maps = tracePhotons(*scene, {.direct = 200000, .global = 200000, .caustic = 0}, 2);
+  auto scene =
+      sceneFrom({{"camera", {{"eye", {0.5, 0.5, 0.02}}, {"target", {0.5, 0.5, 1}}}},
+                 {"materials", {{"wall", diffuse(0.7)}}},
+                 {"shapes",
+                  {{{"type", "box"},
+                    {"min", {0, 0, 0}},
+                    {"max", {1, 1, 1}},
+                    {"inward", true},
+                    {"material", "wall"}},
+                   {{"type", "quad"},
+                    {"corner", {0.5, 0, 0}},
+                    {"edge1", {0, 1, 0}},
+                    {"edge2", {0, 0, 1}},
+                    {"material", "wall"}}}},
+                 {"lights", {{{"type", "point"}, {"position", {0.3, 0.5, 0.5}}, {"power", 1}}}}});
+  const PhotonMaps maps =
+      tracePhotons(*scene, {.direct = 200000, .global = 200000, .caustic = 0}, 2);
   DensityOptions oneSided, twoSided;
   oneSided.k = twoSided.k = 64;
   twoSided.oneSided = false;
@@ -496,10 +566,12 @@ TEST(PhotonMap, OneSidedSearchStopsLeaksThroughAThinWall) {
       darkOne += totalIrradiance(maps, {0.5, y, z}, {1, 0, 0}, oneSided).r;
       darkTwo += totalIrradiance(maps, {0.5, y, z}, {1, 0, 0}, twoSided).r;
     }
-  // Measured (docs/PHOTONS.md): the plain search lends the dark side about half the lit side's light.
+  // Measured (docs/PHOTONS.md): the plain search lends the dark side about half the lit side's
+  // light.
   EXPECT_LT(darkOne, 0.01 * lit);
   EXPECT_GT(darkTwo, 0.2 * lit);
-  std::printf("[ leak ] lit %.4g, dark side one-sided %.4g, two-sided %.4g\n", lit / 9, darkOne / 9, darkTwo / 9);
+  std::printf("[ leak ] lit %.4g, dark side one-sided %.4g, two-sided %.4g\n", lit / 9, darkOne / 9,
+              darkTwo / 9);
 }
 
 TEST(PhotonMap, TangentPlaneDistanceInCornersAndOnCurvedSurfaces) {
@@ -507,11 +579,20 @@ TEST(PhotonMap, TangentPlaneDistanceInCornersAndOnCurvedSurfaces) {
   // Direct photons only, a point light: the true irradiance is I cos / r^2.
   const Vec3 light(0.5, 0.9, 0.5);
   const double I = 1 / (4 * kPi);
-  auto scene = sceneFrom({{"camera", {{"eye", {0.5, 0.5, 0.02}}, {"target", {0.5, 0.5, 1}}}},
-                          {"materials", {{"wall", diffuse(0.7)}}},
-                          {"shapes", {{{"type", "box"}, {"min", {0, 0, 0}}, {"max", {1, 1, 1}}, {"inward", true}, {"material", "wall"}},
-                                      {{"type", "sphere"}, {"centre", {0.5, 0.3, 0.5}}, {"radius", 0.15}, {"material", "wall"}}}},
-                          {"lights", {{{"type", "point"}, {"position", {light.x, light.y, light.z}}, {"power", 1}}}}});
+  auto scene = sceneFrom(
+      {{"camera", {{"eye", {0.5, 0.5, 0.02}}, {"target", {0.5, 0.5, 1}}}},
+       {"materials", {{"wall", diffuse(0.7)}}},
+       {"shapes",
+        {{{"type", "box"},
+          {"min", {0, 0, 0}},
+          {"max", {1, 1, 1}},
+          {"inward", true},
+          {"material", "wall"}},
+         {{"type", "sphere"},
+          {"centre", {0.5, 0.3, 0.5}},
+          {"radius", 0.15},
+          {"material", "wall"}}}},
+       {"lights", {{{"type", "point"}, {"position", {light.x, light.y, light.z}}, {"power", 1}}}}});
   const PhotonMaps maps = tracePhotons(*scene, {.direct = 300000, .global = 0, .caustic = 0}, 5);
   DensityOptions tangent, plain, paper;
   tangent.k = plain.k = paper.k = 200;
@@ -535,7 +616,10 @@ TEST(PhotonMap, TangentPlaneDistanceInCornersAndOnCurvedSurfaces) {
   // Curved: the sphere's lit cap.
   double curvedT = 0, curvedP = 0, curvedPaper = 0, cornerPaper = 0;
   int ns = 0;
-  for (double z = 0.1; z < 0.9; z += 0.1) cornerPaper += maps.direct.irradiance({0.01, 0, z}, {0, 1, 0}, paper).r / truth({0.01, 0, z}, {0, 1, 0}) - 1;
+  for (double z = 0.1; z < 0.9; z += 0.1)
+    cornerPaper +=
+        maps.direct.irradiance({0.01, 0, z}, {0, 1, 0}, paper).r / truth({0.01, 0, z}, {0, 1, 0}) -
+        1;
   cornerPaper /= nc;
   for (double th = 0.1; th < 1.2; th += 0.15)
     for (double ph = 0; ph < 2 * kPi; ph += kPi / 3) {
@@ -552,10 +636,12 @@ TEST(PhotonMap, TangentPlaneDistanceInCornersAndOnCurvedSurfaces) {
   curvedT /= ns;
   curvedP /= ns;
   curvedPaper /= ns;
-  std::printf("[ bias ] corner mean error: tangent %+.3f, paper's tangent %+.3f, plain %+.3f; curved mean |error|: "
-              "tangent %.3f, paper's tangent %.3f, plain %.3f\n",
-              cornerT, cornerPaper, cornerP, curvedT, curvedPaper, curvedP);
-  EXPECT_LT(cornerP, -0.05);                             // the plain estimate darkens the corner
+  std::printf(
+      "[ bias ] corner mean error: tangent %+.3f, paper's tangent %+.3f, plain %+.3f; curved mean "
+      "|error|: "
+      "tangent %.3f, paper's tangent %.3f, plain %.3f\n",
+      cornerT, cornerPaper, cornerP, curvedT, curvedPaper, curvedP);
+  EXPECT_LT(cornerP, -0.05);                              // the plain estimate darkens the corner
   EXPECT_LT(std::abs(cornerT), 0.5 * std::abs(cornerP));  // the tangent plane distance much less
   // On a sphere the plain 3D ball cuts exactly pi r^2 of surface (Archimedes), so there is no
   // curvature darkening to remove; the paper's projection of grazing photons adds error, which
@@ -569,9 +655,19 @@ TEST(PhotonMap, TheThreeDirectModesAgreeWithThePathTracerOnTheScreen) {
   const fs::path lfPath = fs::temp_directory_path() / "luxfield_photon_test" / "beam.lf.exr";
   fs::create_directories(lfPath.parent_path());
   writeLightField(lfPath, testing::testLightField(testing::Kind::Beam, "bellq", 2, 2));
-  const json j = {{"camera", {{"type", "orthographic"}, {"eye", {0, 0, 0.06}}, {"target", {0, 0, 1}}, {"width", 0.08}, {"resolution", {16, 16}}}},
+  const json j = {{"camera",
+                   {{"type", "orthographic"},
+                    {"eye", {0, 0, 0.06}},
+                    {"target", {0, 0, 1}},
+                    {"width", 0.08},
+                    {"resolution", {16, 16}}}},
                   {"materials", {{"screen", diffuse(0.8)}}},
-                  {"shapes", {{{"type", "quad"}, {"corner", {-1, -1, 0.12}}, {"edge1", {2, 0, 0}}, {"edge2", {0, 2, 0}}, {"material", "screen"}}}},
+                  {"shapes",
+                   {{{"type", "quad"},
+                     {"corner", {-1, -1, 0.12}},
+                     {"edge1", {2, 0, 0}},
+                     {"edge2", {0, 2, 0}},
+                     {"material", "screen"}}}},
                   {"lights", {{{"type", "lightfield"}, {"file", lfPath.string()}}}}};
   auto scene = sceneFrom(j);
   const Image ref = renderPath(*scene, {.spp = 512, .seed = 2});
@@ -593,8 +689,8 @@ TEST(PhotonMap, TheThreeDirectModesAgreeWithThePathTracerOnTheScreen) {
       num += (img.data()[i] - ref.data()[i]) * (img.data()[i] - ref.data()[i]);
       den += ref.data()[i] * ref.data()[i];
     }
-    std::printf("[ screen ] direct %s: sum %+.2f %% of the path tracer's, relative RMSE %.3f\n", toString(mode).c_str(),
-                100 * (sum / refSum - 1), std::sqrt(num / den));
+    std::printf("[ screen ] direct %s: sum %+.2f %% of the path tracer's, relative RMSE %.3f\n",
+                toString(mode).c_str(), 100 * (sum / refSum - 1), std::sqrt(num / den));
     EXPECT_NEAR(sum, refSum, 0.03 * refSum) << toString(mode);
     EXPECT_LT(std::sqrt(num / den), 0.08) << toString(mode);
     sums.push_back(sum);
@@ -613,13 +709,24 @@ TEST(PhotonMap, Tm25RayFilesAreLightSources) {
   const EmissionSampler sampler(lf);
   writeTm25(dir / "beam.tm25", emitRays(sampler, {.count = 400000, .seed = 4}));
   auto screen = [&](const json& light) {
-    return json{{"camera", {{"type", "orthographic"}, {"eye", {0, 0, 0.06}}, {"target", {0, 0, 1}}, {"width", 0.08}, {"resolution", {8, 8}}}},
+    return json{{"camera",
+                 {{"type", "orthographic"},
+                  {"eye", {0, 0, 0.06}},
+                  {"target", {0, 0, 1}},
+                  {"width", 0.08},
+                  {"resolution", {8, 8}}}},
                 {"materials", {{"screen", diffuse(0.8)}}},
-                {"shapes", {{{"type", "quad"}, {"corner", {-1, -1, 0.12}}, {"edge1", {2, 0, 0}}, {"edge2", {0, 2, 0}}, {"material", "screen"}}}},
+                {"shapes",
+                 {{{"type", "quad"},
+                   {"corner", {-1, -1, 0.12}},
+                   {"edge1", {2, 0, 0}},
+                   {"edge2", {0, 2, 0}},
+                   {"material", "screen"}}}},
                 {"lights", {light}}};
   };
   auto rays = sceneFrom(screen({{"type", "tm25"}, {"file", (dir / "beam.tm25").string()}}));
-  auto field = sceneFrom(screen({{"type", "lightfield"}, {"file", (dir / "beam2.lf.exr").string()}}));
+  auto field =
+      sceneFrom(screen({{"type", "lightfield"}, {"file", (dir / "beam2.lf.exr").string()}}));
   EXPECT_NEAR(rays->lights[0]->power().r, lf.totalFlux()[0], 1e-4 * lf.totalFlux()[0]);
   PhotonRenderOptions o;
   o.photons = {.direct = 200000, .global = 0, .caustic = 0};
@@ -664,7 +771,10 @@ TEST(PhotonMap, QuasiRandomPhotonsReadTheLightWithoutBiasAndWithLessNoise) {
          const double r2 = dot(d, d);
          return I * d.y / std::sqrt(r2) / r2;
        }},
-      {{{"type", "area"}, {"corner", {corner.x, corner.y, corner.z}}, {"edge1", {e1.x, e1.y, e1.z}}, {"edge2", {e2.x, e2.y, e2.z}},
+      {{{"type", "area"},
+        {"corner", {corner.x, corner.y, corner.z}},
+        {"edge1", {e1.x, e1.y, e1.z}},
+        {"edge2", {e2.x, e2.y, e2.z}},
         {"radiance", L}},
        [&](Vec3 p) {  // the quad faces -y (edge1 x edge2): L cos cos' / r^2 over it, midpoint rule
          constexpr int n = 96;
@@ -681,28 +791,37 @@ TEST(PhotonMap, QuasiRandomPhotonsReadTheLightWithoutBiasAndWithLessNoise) {
   for (size_t c = 0; c < cases.size(); ++c) {
     auto scene = sceneFrom({{"camera", {{"eye", {0.5, 0.5, 0.02}}, {"target", {0.5, 0.5, 1}}}},
                             {"materials", {{"wall", diffuse(0.5)}}},
-                            {"shapes", {{{"type", "box"}, {"min", {0, 0, 0}}, {"max", {1, 1, 1}}, {"inward", true}, {"material", "wall"}}}},
+                            {"shapes",
+                             {{{"type", "box"},
+                               {"min", {0, 0, 0}},
+                               {"max", {1, 1, 1}},
+                               {"inward", true},
+                               {"material", "wall"}}}},
                             {"lights", {cases[c].light}}});
     // The true flux onto the patch, and the true irradiance at the 25 points.
     double trueFlux = 0;
     constexpr int q = 40;
     for (int i = 0; i < q; ++i)
-      for (int j = 0; j < q; ++j) trueFlux += cases[c].truth({x0 + side * (i + 0.5) / q, 0, z0 + side * (j + 0.5) / q});
+      for (int j = 0; j < q; ++j)
+        trueFlux += cases[c].truth({x0 + side * (i + 0.5) / q, 0, z0 + side * (j + 0.5) / q});
     trueFlux *= side * side / (q * q);
     DensityOptions tapered, box;
     tapered.k = box.k = 32;
     tapered.kernel = DensityKernel::Epanechnikov;
-    std::array<std::array<double, 3>, 2> mean{}, spread{};  // [numbers][flux, estimate, box estimate]
+    std::array<std::array<double, 3>, 2> mean{},
+        spread{};  // [numbers][flux, estimate, box estimate]
     for (const PhotonNumbers numbers : {PhotonNumbers::Random, PhotonNumbers::QuasiRandom}) {
       const size_t m = numbers == PhotonNumbers::QuasiRandom;
       constexpr int seeds = 8;
       std::array<std::vector<double>, 3> v;
       for (int seed = 1; seed <= seeds; ++seed) {
-        const PhotonMaps maps = tracePhotons(*scene, {.direct = 20000, .global = 0, .caustic = 0}, static_cast<uint64_t>(seed), 32, numbers);
+        const PhotonMaps maps = tracePhotons(*scene, {.direct = 20000, .global = 0, .caustic = 0},
+                                             static_cast<uint64_t>(seed), 32, numbers);
         double flux = 0;
         for (size_t i = 0; i < maps.direct.size(); ++i) {
           const Vec3 p = maps.direct.position(i);
-          if (p.y < 1e-6 && p.x >= x0 && p.x < x0 + side && p.z >= z0 && p.z < z0 + side) flux += maps.direct.power(i).r;
+          if (p.y < 1e-6 && p.x >= x0 && p.x < x0 + side && p.z >= z0 && p.z < z0 + side)
+            flux += maps.direct.power(i).r;
         }
         double estimate = 0, boxEstimate = 0;
         for (int i = 0; i < 5; ++i)
@@ -723,11 +842,14 @@ TEST(PhotonMap, QuasiRandomPhotonsReadTheLightWithoutBiasAndWithLessNoise) {
         spread[m][f] = std::sqrt(s2 / (seeds - 1));
       }
     }
-    std::printf("[ quasi-random ] %s light: patch flux random %.4f +- %.4f, quasi-random %.4f +- %.4f; epanechnikov "
-                "estimates random %.4f +- %.4f, quasi-random %.4f +- %.4f; box estimates random %.4f +- %.4f, quasi-random "
-                "%.4f +- %.4f\n",
-                c == 0 ? "point" : "area", mean[0][0], spread[0][0], mean[1][0], spread[1][0], mean[0][1], spread[0][1],
-                mean[1][1], spread[1][1], mean[0][2], spread[0][2], mean[1][2], spread[1][2]);
+    std::printf(
+        "[ quasi-random ] %s light: patch flux random %.4f +- %.4f, quasi-random %.4f +- %.4f; "
+        "epanechnikov "
+        "estimates random %.4f +- %.4f, quasi-random %.4f +- %.4f; box estimates random %.4f +- "
+        "%.4f, quasi-random "
+        "%.4f +- %.4f\n",
+        c == 0 ? "point" : "area", mean[0][0], spread[0][0], mean[1][0], spread[1][0], mean[0][1],
+        spread[0][1], mean[1][1], spread[1][1], mean[0][2], spread[0][2], mean[1][2], spread[1][2]);
     // Unbiased (the random sets' means are within their own noise, 0.05 / sqrt(8) per figure)...
     EXPECT_NEAR(mean[1][0], 1, 0.012);
     EXPECT_NEAR(mean[1][1], 1, 0.015);
@@ -747,28 +869,41 @@ TEST(PhotonMap, QuasiRandomPhotonsShareTheLightsByTheirPower) {
   setQuiet(true);
   auto scene = sceneFrom({{"camera", {{"eye", {0.5, 0.5, 0.02}}, {"target", {0.5, 0.5, 1}}}},
                           {"materials", {{"wall", diffuse(0.5)}}},
-                          {"shapes", {{{"type", "box"}, {"min", {0, 0, 0}}, {"max", {1, 1, 1}}, {"inward", true}, {"material", "wall"}}}},
-                          {"lights", {{{"type", "point"}, {"position", {0.3, 0.6, 0.5}}, {"power", 1}},
-                                      {{"type", "point"}, {"position", {0.7, 0.4, 0.5}}, {"power", 3}},
-                                      {{"type", "spot"}, {"position", {0.5, 0.8, 0.5}}, {"direction", {0, -1, 0}}, {"intensity", 2},
-                                       {"angle", 40}}}}});
+                          {"shapes",
+                           {{{"type", "box"},
+                             {"min", {0, 0, 0}},
+                             {"max", {1, 1, 1}},
+                             {"inward", true},
+                             {"material", "wall"}}}},
+                          {"lights",
+                           {{{"type", "point"}, {"position", {0.3, 0.6, 0.5}}, {"power", 1}},
+                            {{"type", "point"}, {"position", {0.7, 0.4, 0.5}}, {"power", 3}},
+                            {{"type", "spot"},
+                             {"position", {0.5, 0.8, 0.5}},
+                             {"direction", {0, -1, 0}},
+                             {"intensity", 2},
+                             {"angle", 40}}}}});
   ASSERT_EQ(scene->lights.size(), 3u);
   constexpr int64_t n = 30000;
   std::array<std::array<double, 3>, 2> worst{};
   for (const PhotonNumbers numbers : {PhotonNumbers::Random, PhotonNumbers::QuasiRandom})
     for (uint64_t seed = 1; seed <= 4; ++seed) {
-      const PhotonMaps maps = tracePhotons(*scene, {.direct = n, .global = 0, .caustic = 0}, seed, 32, numbers);
+      const PhotonMaps maps =
+          tracePhotons(*scene, {.direct = n, .global = 0, .caustic = 0}, seed, 32, numbers);
       EXPECT_EQ(maps.direct.size(), static_cast<size_t>(n));  // a closed room: every photon lands
       std::array<double, 3> power{};
-      for (size_t i = 0; i < maps.direct.size(); ++i) power[static_cast<size_t>(maps.direct.light(i))] += maps.direct.power(i).r;
+      for (size_t i = 0; i < maps.direct.size(); ++i)
+        power[static_cast<size_t>(maps.direct.light(i))] += maps.direct.power(i).r;
       for (size_t l = 0; l < 3; ++l) {
         const double e = std::abs(power[l] / scene->lights[l]->power().r - 1);
         auto& w = worst[numbers == PhotonNumbers::QuasiRandom][l];
         w = std::max(w, e);
       }
     }
-  std::printf("[ shares ] worst |power / light's power - 1| over four seeds: random %.4f %.4f %.4f, quasi-random %.5f %.5f %.5f\n",
-              worst[0][0], worst[0][1], worst[0][2], worst[1][0], worst[1][1], worst[1][2]);
+  std::printf(
+      "[ shares ] worst |power / light's power - 1| over four seeds: random %.4f %.4f %.4f, "
+      "quasi-random %.5f %.5f %.5f\n",
+      worst[0][0], worst[0][1], worst[0][2], worst[1][0], worst[1][1], worst[1][2]);
   for (size_t l = 0; l < 3; ++l) {
     EXPECT_LT(worst[1][l], 0.002) << "light " << l;
     EXPECT_LT(worst[0][l], 0.05) << "light " << l;

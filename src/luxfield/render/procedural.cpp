@@ -15,10 +15,12 @@ template <typename F>
 void appendGrid(TriangleMesh& mesh, int n, int m, F&& p) {
   const auto base = static_cast<uint32_t>(mesh.positions.size());
   for (int j = 0; j <= m; ++j)
-    for (int i = 0; i <= n; ++i) mesh.positions.push_back(p(static_cast<double>(i) / n, static_cast<double>(j) / m));
+    for (int i = 0; i <= n; ++i)
+      mesh.positions.push_back(p(static_cast<double>(i) / n, static_cast<double>(j) / m));
   for (int j = 0; j < m; ++j)
     for (int i = 0; i < n; ++i) {
-      const uint32_t a = base + static_cast<uint32_t>(j * (n + 1) + i), b = a + 1, c = a + static_cast<uint32_t>(n + 1), d = c + 1;
+      const uint32_t a = base + static_cast<uint32_t>(j * (n + 1) + i), b = a + 1,
+                     c = a + static_cast<uint32_t>(n + 1), d = c + 1;
       mesh.indices.insert(mesh.indices.end(), {a, b, d, a, d, c});
     }
 }
@@ -34,10 +36,14 @@ void appendColumn(TriangleMesh& mesh, Vec3 base, double radius, double height, i
 }  // namespace
 
 TriangleMesh makeCrypt(double bay, int baysX, int baysZ, double height, int tess) {
-  if (baysX < 1 || baysZ < 1 || baysX * baysZ > 400 || tess < 2 || tess > 256) fail("crypt: 1-400 bays and tessellation 2-256");
+  if (baysX < 1 || baysZ < 1 || baysX * baysZ > 400 || tess < 2 || tess > 256)
+    fail("crypt: 1-400 bays and tessellation 2-256");
   TriangleMesh m;
   const double rise = 0.5 * bay, W = bay * baysX, D = bay * baysZ;
-  auto vault = [&](double a, double b) { return height + rise * std::max(std::sqrt(std::max(0.0, 1 - a * a)), std::sqrt(std::max(0.0, 1 - b * b))); };
+  auto vault = [&](double a, double b) {
+    return height + rise * std::max(std::sqrt(std::max(0.0, 1 - a * a)),
+                                    std::sqrt(std::max(0.0, 1 - b * b)));
+  };
   // Floor.
   appendQuad(m, {0, 0, 0}, {0, 0, D}, {W, 0, 0});
   // Groin vaults.
@@ -69,7 +75,8 @@ TriangleMesh makeCrypt(double bay, int baysX, int baysZ, double height, int tess
 }
 
 TriangleMesh makeCloister(double side, int arches, double height, int tess) {
-  if (arches < 1 || arches > 100 || tess < 2 || tess > 256) fail("cloister: 1-100 arches per side and tessellation 2-256");
+  if (arches < 1 || arches > 100 || tess < 2 || tess > 256)
+    fail("cloister: 1-100 arches per side and tessellation 2-256");
   TriangleMesh m;
   const double walk = side / 6, inner = side - 2 * walk, span = inner / arches;
   const double r = 0.4 * span, spring = height - r - 0.15 * height, thick = 0.12 * walk;
@@ -90,7 +97,9 @@ TriangleMesh makeCloister(double side, int arches, double height, int tess) {
                          {{side - walk, 0, side - walk}, {-1, 0, 0}, {0, 0, 1}},
                          {{walk, 0, side - walk}, {0, 0, -1}, {-1, 0, 0}}};
   for (const Side& s : sides) {
-    auto at = [&](double along, double up, double out) { return s.c + s.t * along + Vec3(0, up, 0) + s.n * out; };
+    auto at = [&](double along, double up, double out) {
+      return s.c + s.t * along + Vec3(0, up, 0) + s.n * out;
+    };
     for (int a = 0; a < arches; ++a) {
       const double x0 = a * span, xc = x0 + 0.5 * span;
       // Spandrel on both faces of the arcade wall: from the arch curve up to the wall top.
@@ -104,8 +113,12 @@ TriangleMesh makeCloister(double side, int arches, double height, int tess) {
         });
       // Piers between arches, below the springing line (both faces and the sides).
       for (double out : {0.0, thick})
-        appendGrid(m, 1, 1, [&](double u, double v) { return at(x0 + u * (span / 2 - r), v * spring, out); }),
-            appendGrid(m, 1, 1, [&](double u, double v) { return at(xc + r + u * (span / 2 - r), v * spring, out); });
+        appendGrid(
+            m, 1, 1,
+            [&](double u, double v) { return at(x0 + u * (span / 2 - r), v * spring, out); }),
+            appendGrid(m, 1, 1, [&](double u, double v) {
+              return at(xc + r + u * (span / 2 - r), v * spring, out);
+            });
       // The arch's soffit.
       appendGrid(m, tess, 1, [&](double u, double v) {
         const double th = kPi * (1 - u);
@@ -117,7 +130,8 @@ TriangleMesh makeCloister(double side, int arches, double height, int tess) {
       appendGrid(m, tess / 2, tess, [&](double u, double v) {
         const double th = kPi * v;
         const double half = 0.5 * (walk - thick);
-        return at(x0 + u * span, height + 0.6 * half * std::sin(th), thick + half - half * std::cos(th));
+        return at(x0 + u * span, height + 0.6 * half * std::sin(th),
+                  thick + half - half * std::cos(th));
       });
     }
   }

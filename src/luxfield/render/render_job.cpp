@@ -15,11 +15,13 @@ RenderIntegrator parseRenderIntegrator(const std::string& s) {
 }
 
 void checkPhotonMemory(const PhotonCounts& c) {
-  const double stored = static_cast<double>(c.direct) + static_cast<double>(c.caustic) + 4.0 * static_cast<double>(c.global);
+  const double stored = static_cast<double>(c.direct) + static_cast<double>(c.caustic) +
+                        4.0 * static_cast<double>(c.global);
   const double bytes = 48 * stored, memory = physicalMemoryBytes();
   if (memory > 0 && bytes > 0.8 * memory)
     failParameter("photons",
-                  "{} direct, {} global and {} caustic photons need about {:.0f} GB for their maps, more than this "
+                  "{} direct, {} global and {} caustic photons need about {:.0f} GB for their "
+                  "maps, more than this "
                   "machine's {:.0f} GB allow (give fewer photons or global photons)",
                   c.direct, c.global, c.caustic, bytes / 1e9, memory / 1e9);
 }

@@ -15,8 +15,8 @@
 #include "luxfield/sampling/sampling_testutil.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/parallel.h"
-#include "luxfield/util/warp.h"
 #include "luxfield/util/progress.h"
+#include "luxfield/util/warp.h"
 
 namespace luxfield {
 namespace {
@@ -53,13 +53,22 @@ const fs::path& beamFile() {
 }
 
 json cameraOrtho(double z, double width, int res) {
-  return {{"type", "orthographic"}, {"eye", {0, 0, z}}, {"target", {0, 0, z + 1}}, {"width", width}, {"resolution", {res, res}}};
+  return {{"type", "orthographic"},
+          {"eye", {0, 0, z}},
+          {"target", {0, 0, z + 1}},
+          {"width", width},
+          {"resolution", {res, res}}};
 }
 
 json screenScene(double distance, const json& light, double width, int res) {
   return {{"camera", cameraOrtho(0.5 * distance, width, res)},
           {"materials", {{"screen", {{"type", "diffuse"}, {"albedo", 0.8}}}}},
-          {"shapes", {{{"type", "quad"}, {"corner", {-50, -50, distance}}, {"edge1", {100, 0, 0}}, {"edge2", {0, 100, 0}}, {"material", "screen"}}}},
+          {"shapes",
+           {{{"type", "quad"},
+             {"corner", {-50, -50, distance}},
+             {"edge1", {100, 0, 0}},
+             {"edge2", {0, 100, 0}},
+             {"material", "screen"}}}},
           {"lights", {light}}};
 }
 
@@ -94,10 +103,16 @@ double relativeRmse(const Image& a, const Image& b, double scaleA) {
 TEST(PathTracer, ClosedRoomIrradianceIsPowerOverAreaTimesOneMinusAlbedo) {
   for (double albedo : {0.5, 0.8}) {
     const double P = 3.0;
-    auto scene = sceneFrom({{"camera", {{"eye", {0.5, 0.5, 0.1}}, {"target", {0.5, 0.5, 1}}}},
-                            {"materials", {{"wall", {{"type", "diffuse"}, {"albedo", albedo}}}}},
-                            {"shapes", {{{"type", "box"}, {"min", {0, 0, 0}}, {"max", {1, 1, 1}}, {"inward", true}, {"material", "wall"}}}},
-                            {"lights", {{{"type", "point"}, {"position", {0.3, 0.6, 0.45}}, {"power", P}}}}});
+    auto scene = sceneFrom(
+        {{"camera", {{"eye", {0.5, 0.5, 0.1}}, {"target", {0.5, 0.5, 1}}}},
+         {"materials", {{"wall", {{"type", "diffuse"}, {"albedo", albedo}}}}},
+         {"shapes",
+          {{{"type", "box"},
+            {"min", {0, 0, 0}},
+            {"max", {1, 1, 1}},
+            {"inward", true},
+            {"material", "wall"}}}},
+         {"lights", {{{"type", "point"}, {"position", {0.3, 0.6, 0.45}}, {"power", P}}}}});
     const PathTracer pt(*scene, 200);
     Rng rng(5);
     const int points = 4000, dirs = 8;
@@ -145,7 +160,8 @@ Image mirroredLeftRight(const Image& a) {
 TEST(PathTracer, ScreenRenderOfALightFieldIsItsProjection) {
   const double distance = 0.12, width = 0.08;
   const int res = 24;
-  auto scene = sceneFrom(screenScene(distance, {{"type", "lightfield"}, {"file", beamFile().string()}}, width, res));
+  auto scene = sceneFrom(
+      screenScene(distance, {{"type", "lightfield"}, {"file", beamFile().string()}}, width, res));
   const Image img = renderPath(*scene, {.spp = 256, .seed = 3});
   ProjectionSpec spec;
   spec.distance = distance;
@@ -166,13 +182,15 @@ TEST(PathTracer, ScreenRenderOfANegativeMeasurementIsItsNonNegativeProjection) {
   fs::remove(file.string() + ".sampler");
   const double distance = 0.09, width = 0.08;
   const int res = 8;
-  auto scene = sceneFrom(screenScene(distance, {{"type", "lightfield"}, {"file", file.string()}}, width, res));
+  auto scene = sceneFrom(
+      screenScene(distance, {{"type", "lightfield"}, {"file", file.string()}}, width, res));
   const Image img = renderPath(*scene, {.spp = 8192, .seed = 5});
   ProjectionSpec spec;
   spec.distance = distance;
   spec.width = spec.height = width;
   spec.resX = spec.resY = res;
-  const Image truth = mirroredLeftRight(project(readLightField(file, StorageKind::Float32, FieldReconstruction::NonNegative), spec));
+  const Image truth = mirroredLeftRight(
+      project(readLightField(file, StorageKind::Float32, FieldReconstruction::NonNegative), spec));
   const double e = relativeRmse(img, truth, kPi / 0.8);
   // The render's own noise: two seeds apart, over sqrt 2.
   const Image other = renderPath(*scene, {.spp = 8192, .seed = 6});
@@ -180,8 +198,15 @@ TEST(PathTracer, ScreenRenderOfANegativeMeasurementIsItsNonNegativeProjection) {
   EXPECT_LT(noise, 0.05);
   EXPECT_LT(e, 2 * noise + 0.005) << "noise " << noise;
   // The paper's clamp is read when asked; signed is refused (no light emits negative radiance).
-  EXPECT_NO_THROW(sceneFrom(screenScene(distance, {{"type", "lightfield"}, {"file", file.string()}, {"reconstruction", "clamped"}}, width, res)));
-  EXPECT_NE(errorOf([&] { sceneFrom(screenScene(distance, {{"type", "lightfield"}, {"file", file.string()}, {"reconstruction", "signed"}}, width, res)); }).find("signed"),
+  EXPECT_NO_THROW(sceneFrom(screenScene(
+      distance, {{"type", "lightfield"}, {"file", file.string()}, {"reconstruction", "clamped"}},
+      width, res)));
+  EXPECT_NE(errorOf([&] {
+              sceneFrom(screenScene(
+                  distance,
+                  {{"type", "lightfield"}, {"file", file.string()}, {"reconstruction", "signed"}},
+                  width, res));
+            }).find("signed"),
             std::string::npos);
   fs::remove(file.string() + ".sampler");
 }
@@ -196,22 +221,27 @@ TEST(Render, TheFarFieldDiffersNearTheLampAndAgreesFarAway) {
   const json light = {{"type", "lightfield"}, {"file", beamFile().string()}};
   auto compare = [&](double distance, double width, double& noise) {
     const json j = screenScene(distance, light, width, 12);
-    const auto nearScene = parseScene(j, tempDir(), "near.json"), farScene = parseScene(j, tempDir(), "far.json", {.farField = true});
+    const auto nearScene = parseScene(j, tempDir(), "near.json"),
+               farScene = parseScene(j, tempDir(), "far.json", {.farField = true});
     EXPECT_EQ(farScene->farFieldLights, 1);
     EXPECT_EQ(farScene->lights[0]->kind(), "ies");
     const auto nearPower = nearScene->lights[0]->power(), farPower = farScene->lights[0]->power();
     EXPECT_NEAR(farPower.g / nearPower.g, 1, 0.002);  // the same flux, from one point
-    const Image a = renderPath(*nearScene, {.spp = 512, .seed = 1}), b = renderPath(*nearScene, {.spp = 512, .seed = 2});
+    const Image a = renderPath(*nearScene, {.spp = 512, .seed = 1}),
+                b = renderPath(*nearScene, {.spp = 512, .seed = 2});
     const Image far = renderPath(*farScene, {.spp = 16, .seed = 1});
     Image mean = a;
-    for (size_t i = 0; i < mean.data().size(); ++i) mean.data()[i] = 0.5f * (a.data()[i] + b.data()[i]);
+    for (size_t i = 0; i < mean.data().size(); ++i)
+      mean.data()[i] = 0.5f * (a.data()[i] + b.data()[i]);
     noise = 0.5 * relativeRmse(a, b, 1.0);  // of the mean of two
     return relativeRmse(far, mean, 1.0);
   };
   double nearNoise = 0, farNoise = 0;
   const double atNear = compare(0.032, 0.04, nearNoise), atFar = compare(1.22, 0.6, farNoise);
-  std::printf("[ far field ] against the near field: %.1f %% at 1 size (noise %.2f %%), %.2f %% at 100 sizes (noise %.2f %%)\n",
-              100 * atNear, 100 * nearNoise, 100 * atFar, 100 * farNoise);
+  std::printf(
+      "[ far field ] against the near field: %.1f %% at 1 size (noise %.2f %%), %.2f %% at 100 "
+      "sizes (noise %.2f %%)\n",
+      100 * atNear, 100 * nearNoise, 100 * atFar, 100 * farNoise);
   EXPECT_GT(atNear, 0.15);
   EXPECT_GT(atNear, 10 * nearNoise);
   EXPECT_LT(atFar, 3 * farNoise + 0.02);
@@ -224,13 +254,22 @@ TEST(Render, TheFarFieldDiffersNearTheLampAndAgreesFarAway) {
 // the wall was missing behind it).
 TEST(Render, ImpostorsAreTransparentToCameraRaysInBothRenderers) {
   auto sceneOf = [&](double albedo, bool withLightField) {
-    json lights = json::array({{{"type", "point"}, {"position", {0.004, 0.003, 0.3}}, {"intensity", 2.0}}});
+    json lights =
+        json::array({{{"type", "point"}, {"position", {0.004, 0.003, 0.3}}, {"intensity", 2.0}}});
     if (withLightField) lights.push_back({{"type", "lightfield"}, {"file", beamFile().string()}});
-    return sceneFrom({{"camera", {{"type", "orthographic"}, {"eye", {0, 0, 0.5}}, {"target", {0, 0, -0.5}},
-                                  {"width", 0.02}, {"resolution", {16, 16}}}},
+    return sceneFrom({{"camera",
+                       {{"type", "orthographic"},
+                        {"eye", {0, 0, 0.5}},
+                        {"target", {0, 0, -0.5}},
+                        {"width", 0.02},
+                        {"resolution", {16, 16}}}},
                       {"materials", {{"wall", {{"type", "diffuse"}, {"albedo", albedo}}}}},
-                      {"shapes", {{{"type", "quad"}, {"corner", {-1, -1, -0.05}}, {"edge1", {2, 0, 0}},
-                                   {"edge2", {0, 2, 0}}, {"material", "wall"}}}},
+                      {"shapes",
+                       {{{"type", "quad"},
+                         {"corner", {-1, -1, -0.05}},
+                         {"edge1", {2, 0, 0}},
+                         {"edge2", {0, 2, 0}},
+                         {"material", "wall"}}}},
                       {"lights", lights}});
   };
   const auto lit = sceneOf(0.8, true), black = sceneOf(0, true), alone = sceneOf(0.8, false);
@@ -248,7 +287,9 @@ TEST(Render, ImpostorsAreTransparentToCameraRaysInBothRenderers) {
     o.photons = {.direct = 0, .global = 2000, .caustic = 0};
     o.finalGather = false;
     o.spp = 16;
-    EXPECT_LT(wallError(renderPhotonMap(*lit, o), renderPhotonMap(*black, o), renderPhotonMap(*alone, o)), 0.05);
+    EXPECT_LT(
+        wallError(renderPhotonMap(*lit, o), renderPhotonMap(*black, o), renderPhotonMap(*alone, o)),
+        0.05);
   }
 }
 
@@ -256,8 +297,10 @@ TEST(PathTracer, ScreenRenderWithALuminaireLightIsItsGroundTruth) {
   // The slide projector at its focus plane: every aperture point reaches every lit screen point.
   const double distance = 1.0, width = 0.6;
   const int res = 24;
-  auto scene = sceneFrom(screenScene(distance, {{"type", "luminaire"}, {"name", "slide-projector"}}, width, res));
-  const Image img = renderPath(*scene, {.spp = 256, .seed = 4}), img2 = renderPath(*scene, {.spp = 256, .seed = 5});
+  auto scene = sceneFrom(
+      screenScene(distance, {{"type", "luminaire"}, {"name", "slide-projector"}}, width, res));
+  const Image img = renderPath(*scene, {.spp = 256, .seed = 4}),
+              img2 = renderPath(*scene, {.spp = 256, .seed = 5});
   GroundTruthSpec gt;
   gt.plane.distance = distance;
   gt.plane.width = gt.plane.height = width;
@@ -274,14 +317,21 @@ TEST(PathTracer, FarIesLightAndFarLightFieldAgree) {
   const LightField lf = readLightField(beamFile());
   const EmissionSampler s(lf);
   const auto flux = lf.totalFlux();
-  const IesProfile ies = farFieldIes(s, {.resolutionDeg = 1, .rays = 4000000, .luminousFlux = luminance(flux[0], flux[1], flux[2])});
+  const IesProfile ies = farFieldIes(
+      s,
+      {.resolutionDeg = 1, .rays = 4000000, .luminousFlux = luminance(flux[0], flux[1], flux[2])});
   writeIes(tempDir() / "beam.ies", ies);
-  const double size = std::max(ies.length, ies.width), distance = lf.geometry().zS + 40 * size, width = 0.3;
+  const double size = std::max(ies.length, ies.width), distance = lf.geometry().zS + 40 * size,
+               width = 0.3;
   const int res = 12;
-  auto a = sceneFrom(screenScene(distance, {{"type", "lightfield"}, {"file", beamFile().string()}}, width, res));
-  auto b = sceneFrom(screenScene(distance, {{"type", "ies"}, {"file", (tempDir() / "beam.ies").string()}}, width, res));
-  const Image ia = renderPath(*a, {.spp = 256, .seed = 1}), ia2 = renderPath(*a, {.spp = 256, .seed = 2});
-  const Image ib = renderPath(*b, {.spp = 256, .seed = 1});  // a point light: noise only from the pixel position
+  auto a = sceneFrom(
+      screenScene(distance, {{"type", "lightfield"}, {"file", beamFile().string()}}, width, res));
+  auto b = sceneFrom(screenScene(
+      distance, {{"type", "ies"}, {"file", (tempDir() / "beam.ies").string()}}, width, res));
+  const Image ia = renderPath(*a, {.spp = 256, .seed = 1}),
+              ia2 = renderPath(*a, {.spp = 256, .seed = 2});
+  const Image ib =
+      renderPath(*b, {.spp = 256, .seed = 1});  // a point light: noise only from the pixel position
   // The light field is grey (R = G = B), the IES light's candela are its luminance.
   const NoisyComparison c = compareNoisy(ia, ia2, ib, 1.0);
   EXPECT_LT(c.error, 1.5 * c.noise + 0.02) << "noise " << c.noise;
@@ -307,7 +357,8 @@ TEST(Lights, PowerEqualsAnIndependentIntegral) {
   };
   const auto point = makePointLight({1, 2, 3}, Color(2));
   EXPECT_NEAR(sphereIntegral(*point, {1, 2, 3}), point->power().r, 1e-3 * point->power().r);
-  const auto spot = makeSpotLight({0, 0, 0}, {0.3, -1, 0.2}, Color(5), 40 * kPi / 180, 25 * kPi / 180);
+  const auto spot =
+      makeSpotLight({0, 0, 0}, {0.3, -1, 0.2}, Color(5), 40 * kPi / 180, 25 * kPi / 180);
   EXPECT_NEAR(sphereIntegral(*spot, {0, 0, 0}), spot->power().r, 2e-3 * spot->power().r);
   // IES: the same quadrature against the closed-form zonal integral.
   const IesProfile profile = readIes(fs::path(LUXFIELD_TEST_DATA) / "ies" / "1.ies");
@@ -336,7 +387,8 @@ TEST(Lights, PowerEqualsAnIndependentIntegral) {
     const int n = 400000;
     const double uw = (g.Nu + 1) * g.du, vw = (g.Nv + 1) * g.dv;
     for (int i = 0; i < n; ++i) {
-      const Vec3 p(g.uView(0) - g.du + rng.uniform() * uw, g.vView(0) - g.dv + rng.uniform() * vw, g.zS);
+      const Vec3 p(g.uView(0) - g.du + rng.uniform() * uw, g.vView(0) - g.dv + rng.uniform() * vw,
+                   g.zS);
       const double z = rng.uniform(), phi = 2 * kPi * rng.uniform(), r = std::sqrt(1 - z * z);
       const Vec3 w(r * std::cos(phi), r * std::sin(phi), z);
       sum += lf.radiance(p, w)[0] * z * 2 * kPi * uw * vw / n;
@@ -354,7 +406,8 @@ TEST(Lights, EmissionSamplingCarriesThePower) {
   lights.push_back(makeSpotLight({0, 0, 0}, {0, 0, 1}, Color(1), 0.5, 0.3));
   lights.push_back(makeAreaLight({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, Color(0.5)));
   lights.push_back(makeLightFieldLight(lf, sampler, Transform::translate({0, 1, 0}), 2.0));
-  lights.push_back(makeLuminaireLight(std::shared_ptr<const Luminaire>(makeLuminaire("bike-light")), Transform(), 1.0));
+  lights.push_back(makeLuminaireLight(std::shared_ptr<const Luminaire>(makeLuminaire("bike-light")),
+                                      Transform(), 1.0));
   for (const auto& l : lights) {
     Rng rng(3);
     const int n = 200000;
@@ -371,8 +424,10 @@ TEST(Lights, LightSamplingPdfsAgreeWithPdfLiSoMisWeightsSumToOne) {
   auto sampler = std::make_shared<const EmissionSampler>(*lf);
   std::vector<std::unique_ptr<Light>> lights;
   lights.push_back(makeAreaLight({-0.5, 2, -0.5}, {1, 0, 0}, {0, 0, 1}, Color(1)));
-  lights.push_back(makeLightFieldLight(lf, sampler, Transform::lookAt({0, 0, 0}, {0, 0, 1}, {0, 1, 0}), 1.0));
-  lights.push_back(makeLuminaireLight(std::shared_ptr<const Luminaire>(makeLuminaire("maglite")), Transform(), 1.0));
+  lights.push_back(
+      makeLightFieldLight(lf, sampler, Transform::lookAt({0, 0, 0}, {0, 0, 1}, {0, 1, 0}), 1.0));
+  lights.push_back(makeLuminaireLight(std::shared_ptr<const Luminaire>(makeLuminaire("maglite")),
+                                      Transform(), 1.0));
   Rng rng(6);
   for (const auto& l : lights) {
     int checked = 0;
@@ -395,10 +450,12 @@ TEST(Lights, LightSamplingPdfsAgreeWithPdfLiSoMisWeightsSumToOne) {
 TEST(Scene, ObjWithMtlLoads) {
   const fs::path dir = tempDir();
   std::ofstream(dir / "tri.mtl") << "newmtl red\nKd 0.8 0.1 0.1\n";
-  std::ofstream(dir / "tri.obj") << "mtllib tri.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nusemtl red\nf 1 2 3\nf 2 4 3\n";
-  auto scene = sceneFrom({{"camera", {{"eye", {0.3, 0.3, 1}}, {"target", {0.3, 0.3, 0}}}},
-                          {"shapes", {{{"type", "obj"}, {"file", "tri.obj"}}}},
-                          {"lights", {{{"type", "point"}, {"position", {0, 0, 1}}, {"intensity", 1}}}}});
+  std::ofstream(dir / "tri.obj")
+      << "mtllib tri.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nusemtl red\nf 1 2 3\nf 2 4 3\n";
+  auto scene =
+      sceneFrom({{"camera", {{"eye", {0.3, 0.3, 1}}, {"target", {0.3, 0.3, 0}}}},
+                 {"shapes", {{{"type", "obj"}, {"file", "tri.obj"}}}},
+                 {"lights", {{{"type", "point"}, {"position", {0, 0, 1}}, {"intensity", 1}}}}});
   EXPECT_EQ(scene->primitiveCount(), 2u);
   SurfaceHit h;
   double t = 0;
@@ -417,7 +474,10 @@ TEST(Scene, ALuminaireSlideIsRelativeToTheSceneFile) {
   Image slide(8, 4, 3, 0.5f);
   slide.at(1, 1, 0) = 1.0f;
   writePng(d / "my_slide.png", slide);
-  const json j = screenScene(1.0, {{"type", "luminaire"}, {"name", "slide-projector"}, {"params", {{"slide", "my_slide.png"}}}}, 0.6, 8);
+  const json j = screenScene(
+      1.0,
+      {{"type", "luminaire"}, {"name", "slide-projector"}, {"params", {{"slide", "my_slide.png"}}}},
+      0.6, 8);
   std::ofstream(d / "scene.json") << j.dump();
   ASSERT_NE(fs::current_path(), d);
   const auto scene = loadScene(d / "scene.json");
@@ -429,7 +489,8 @@ TEST(Scene, ALuminaireSlideIsRelativeToTheSceneFile) {
 // renderer (they were dropped silently; now they are counted and reported).
 TEST(Render, NoSampleIsNonFiniteOnTheBuiltInScenes) {
   setQuiet(true);
-  auto obj = loadScene(fs::path(LUXFIELD_TEST_DATA).parent_path().parent_path() / "scenes" / "cornell_obj.json");
+  auto obj = loadScene(fs::path(LUXFIELD_TEST_DATA).parent_path().parent_path() / "scenes" /
+                       "cornell_obj.json");
   obj->camera.resX = obj->camera.resY = 24;
   PathRenderStats ps;
   (void)renderPath(*obj, {.spp = 16, .seed = 2}, &ps);
@@ -448,7 +509,8 @@ TEST(Render, NoSampleIsNonFiniteOnTheBuiltInScenes) {
 // (the left-handed camera mirrored it).
 TEST(Scene, TheCornellBoxObjRendersAsPublished) {
   setQuiet(true);
-  auto scene = loadScene(fs::path(LUXFIELD_TEST_DATA).parent_path().parent_path() / "scenes" / "cornell_obj.json");
+  auto scene = loadScene(fs::path(LUXFIELD_TEST_DATA).parent_path().parent_path() / "scenes" /
+                         "cornell_obj.json");
   scene->camera.resX = scene->camera.resY = 24;
   const Image img = renderPath(*scene, {.spp = 16, .seed = 3});
   auto mean = [&](int x0, int x1, int c) {
@@ -457,7 +519,7 @@ TEST(Scene, TheCornellBoxObjRendersAsPublished) {
       for (int x = x0; x < x1; ++x) s += img.at(x, y, c);
     return s;
   };
-  EXPECT_GT(mean(0, 3, 0), 2 * mean(0, 3, 1));    // left edge: red
+  EXPECT_GT(mean(0, 3, 0), 2 * mean(0, 3, 1));      // left edge: red
   EXPECT_GT(mean(21, 24, 1), 2 * mean(21, 24, 0));  // right edge: green
 }
 
@@ -469,11 +531,14 @@ TEST(Scene, ObjIndicesOutOfRangeAreRefused) {
   const nlohmann::json light = {{{"type", "point"}, {"position", {0, 0, 1}}, {"intensity", 1}}};
   for (const auto& [name, text, mention] :
        {std::tuple{"v.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "names vertex 9 of 3"},
-        std::tuple{"n.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//5\n", "names normal 5 of 1"},
-        std::tuple{"t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/7 3/1\n", "names texture coordinate 7 of 1"}}) {
+        std::tuple{"n.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//5\n",
+                   "names normal 5 of 1"},
+        std::tuple{"t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/7 3/1\n",
+                   "names texture coordinate 7 of 1"}}) {
     std::ofstream(dir / name) << text;
     const std::string e = errorOf([&] {
-      sceneFrom({{"camera", cam}, {"shapes", {{{"type", "obj"}, {"file", name}}}}, {"lights", light}});
+      sceneFrom(
+          {{"camera", cam}, {"shapes", {{{"type", "obj"}, {"file", name}}}}, {"lights", light}});
     });
     EXPECT_NE(e.find(mention), std::string::npos) << e;
     EXPECT_NE(e.find(name), std::string::npos) << e;
@@ -486,7 +551,12 @@ TEST(Scene, AFlagThatIsNotABooleanNamesItsKey) {
   const std::string e = errorOf([&] {
     sceneFrom({{"camera", cam},
                {"materials", {{"wall", {{"type", "diffuse"}, {"albedo", 0.5}}}}},
-               {"shapes", {{{"type", "box"}, {"min", {0, 0, 0}}, {"max", {1, 1, 1}}, {"inward", "yes"}, {"material", "wall"}}}},
+               {"shapes",
+                {{{"type", "box"},
+                  {"min", {0, 0, 0}},
+                  {"max", {1, 1, 1}},
+                  {"inward", "yes"},
+                  {"material", "wall"}}}},
                {"lights", {{{"type", "point"}, {"position", {0.5, 0.5, 0.5}}, {"intensity", 1}}}}});
   });
   EXPECT_NE(e.find("inward: must be true or false"), std::string::npos) << e;
@@ -497,7 +567,8 @@ TEST(Scene, HugeCoordinatesAreRefusedNamingTheKey) {
   const std::string e = errorOf([&] {
     sceneFrom({{"camera", {{"eye", {1e30, 0, 0}}, {"target", {0, 0, 0}}}},
                {"materials", {{"wall", {{"type", "diffuse"}, {"albedo", 0.5}}}}},
-               {"shapes", {{{"type", "box"}, {"min", {0, 0, 0}}, {"max", {1, 1, 1}}, {"material", "wall"}}}},
+               {"shapes",
+                {{{"type", "box"}, {"min", {0, 0, 0}}, {"max", {1, 1, 1}}, {"material", "wall"}}}},
                {"lights", {{{"type", "point"}, {"position", {0.5, 0.5, 0.5}}, {"intensity", 1}}}}});
   });
   EXPECT_NE(e.find("camera.eye: 1e+30 is not a coordinate"), std::string::npos) << e;
@@ -511,54 +582,100 @@ TEST(Scene, HugeCoordinatesAreRefusedNamingTheKey) {
 TEST(Scene, MeaninglessValuesAreRefusedNamingTheKey) {
   const json cam = {{"eye", {0, 0, 0}}, {"target", {0, 0, 1}}, {"resolution", {8, 8}}};
   const json mats = {{"w", {{"type", "diffuse"}, {"albedo", 0.5}}}};
-  const json quad = {{"type", "quad"}, {"corner", {-1, -1, 1}}, {"edge1", {2, 0, 0}}, {"edge2", {0, 2, 0}}, {"material", "w"}};
+  const json quad = {{"type", "quad"},
+                     {"corner", {-1, -1, 1}},
+                     {"edge1", {2, 0, 0}},
+                     {"edge2", {0, 2, 0}},
+                     {"material", "w"}};
   const json point = {{"type", "point"}, {"position", {0, 0, 0.5}}, {"power", 3}};
   auto scene = [&](const json& camera, const json& shape, const json& light) {
-    return errorOf([&] { sceneFrom({{"camera", camera}, {"materials", mats}, {"shapes", {shape}}, {"lights", {light}}}); });
+    return errorOf([&] {
+      sceneFrom(
+          {{"camera", camera}, {"materials", mats}, {"shapes", {shape}}, {"lights", {light}}});
+    });
   };
   json negative = point;
   negative["power"] = -3;
-  EXPECT_NE(scene(cam, quad, negative).find("lights[0].power: must not be negative, got -3"), std::string::npos);
-  const json sphere = {{"type", "sphere"}, {"centre", {0, 0, 5}}, {"radius", 1e30}, {"material", "w"}};
-  EXPECT_NE(scene(cam, sphere, point).find("shapes[0]: radius: 1e+30 m is more than 1e+07 m"), std::string::npos) << scene(cam, sphere, point);
+  EXPECT_NE(scene(cam, quad, negative).find("lights[0].power: must not be negative, got -3"),
+            std::string::npos);
+  const json sphere = {
+      {"type", "sphere"}, {"centre", {0, 0, 5}}, {"radius", 1e30}, {"material", "w"}};
+  EXPECT_NE(scene(cam, sphere, point).find("shapes[0]: radius: 1e+30 m is more than 1e+07 m"),
+            std::string::npos)
+      << scene(cam, sphere, point);
   json lens = cam;
   lens["type"] = "thinlens";
   lens["aperture"] = 1e30;
-  EXPECT_NE(scene(lens, quad, point).find("camera: aperture: 1e+30 m is more than"), std::string::npos) << scene(lens, quad, point);
-  const json spot = {{"type", "spot"}, {"position", {0, 0, 0.5}}, {"direction", {0, 0, 1}}, {"intensity", 1}};
-  json rolled = {{"type", "ies"}, {"file", "none.ies"}, {"transform", {{"position", {0, 0, 0.5}}, {"direction", {0, 0, 2}}, {"up", {0, 0, 1}}}}};
-  EXPECT_NE(scene(cam, quad, rolled).find("lights[0].transform: up (0 0 1) is parallel to the direction"), std::string::npos)
+  EXPECT_NE(scene(lens, quad, point).find("camera: aperture: 1e+30 m is more than"),
+            std::string::npos)
+      << scene(lens, quad, point);
+  const json spot = {
+      {"type", "spot"}, {"position", {0, 0, 0.5}}, {"direction", {0, 0, 1}}, {"intensity", 1}};
+  json rolled = {
+      {"type", "ies"},
+      {"file", "none.ies"},
+      {"transform", {{"position", {0, 0, 0.5}}, {"direction", {0, 0, 2}}, {"up", {0, 0, 1}}}}};
+  EXPECT_NE(
+      scene(cam, quad, rolled).find("lights[0].transform: up (0 0 1) is parallel to the direction"),
+      std::string::npos)
       << scene(cam, quad, rolled);
   EXPECT_EQ(scene(cam, quad, spot), "");
   // Procedural shapes and an area light name their key (they named none).
-  EXPECT_NE(scene(cam, {{"type", "cloister"}, {"arches", 1000}, {"material", "w"}}, point).find("test.json: shapes[0]: arches: 1000 is not a whole number in 1-100"),
+  EXPECT_NE(scene(cam, {{"type", "cloister"}, {"arches", 1000}, {"material", "w"}}, point)
+                .find("test.json: shapes[0]: arches: 1000 is not a whole number in 1-100"),
             std::string::npos);
-  EXPECT_NE(scene(cam, {{"type", "crypt"}, {"tessellation", 1}, {"material", "w"}}, point).find("shapes[0]: tessellation: 1 is not"), std::string::npos);
-  const json flat = {{"type", "area"}, {"corner", {0, 0, 1}}, {"edge1", {1, 0, 0}}, {"edge2", {2, 0, 0}}, {"radiance", 1}};
-  EXPECT_NE(scene(cam, quad, flat).find("test.json: lights[0].edge1: area light: the edges must span a quad"), std::string::npos)
+  EXPECT_NE(scene(cam, {{"type", "crypt"}, {"tessellation", 1}, {"material", "w"}}, point)
+                .find("shapes[0]: tessellation: 1 is not"),
+            std::string::npos);
+  const json flat = {{"type", "area"},
+                     {"corner", {0, 0, 1}},
+                     {"edge1", {1, 0, 0}},
+                     {"edge2", {2, 0, 0}},
+                     {"radiance", 1}};
+  EXPECT_NE(scene(cam, quad, flat)
+                .find("test.json: lights[0].edge1: area light: the edges must span a quad"),
+            std::string::npos)
       << scene(cam, quad, flat);
   json scaled = point;
   scaled["scale"] = 1e308;
-  EXPECT_NE(scene(cam, quad, scaled).find("lights[0]: the light's power is not finite"), std::string::npos) << scene(cam, quad, scaled);
+  EXPECT_NE(scene(cam, quad, scaled).find("lights[0]: the light's power is not finite"),
+            std::string::npos)
+      << scene(cam, quad, scaled);
   std::ofstream(tempDir() / "nan.obj") << "v 0 0 1\nv nan 0 1\nv 0 1 1\nf 1 2 3\n";
   const json obj = {{"type", "obj"}, {"file", "nan.obj"}, {"material", "w"}};
-  EXPECT_NE(scene(cam, obj, point).find("nan.obj: line 2: 'nan' is not a finite number"), std::string::npos) << scene(cam, obj, point);
+  EXPECT_NE(scene(cam, obj, point).find("nan.obj: line 2: 'nan' is not a finite number"),
+            std::string::npos)
+      << scene(cam, obj, point);
   std::ofstream(tempDir() / "inf.obj") << "v 0 0 1\nv 1e400 0 1\nv 0 1 1\nf 1 2 3\n";
-  EXPECT_NE(scene(cam, {{"type", "obj"}, {"file", "inf.obj"}, {"material", "w"}}, point).find("line 2: '1e400' is not a finite number"),
+  EXPECT_NE(scene(cam, {{"type", "obj"}, {"file", "inf.obj"}, {"material", "w"}}, point)
+                .find("line 2: '1e400' is not a finite number"),
             std::string::npos);
   // A far vertex (its transform included), and a device instead of a file (read without end).
   std::ofstream(tempDir() / "far.obj") << "v 0 0 1\nv 2e7 0 1\nv 0 1 1\nf 1 2 3\n";
-  EXPECT_NE(scene(cam, {{"type", "obj"}, {"file", "far.obj"}, {"material", "w"}}, point).find("far.obj: a vertex at (20000000, 0, 1)"), std::string::npos);
-  EXPECT_NE(scene(cam, {{"type", "obj"}, {"file", "/dev/zero"}, {"material", "w"}}, point).find("/dev/zero is not a regular file"),
+  EXPECT_NE(scene(cam, {{"type", "obj"}, {"file", "far.obj"}, {"material", "w"}}, point)
+                .find("far.obj: a vertex at (20000000, 0, 1)"),
+            std::string::npos);
+  EXPECT_NE(scene(cam, {{"type", "obj"}, {"file", "/dev/zero"}, {"material", "w"}}, point)
+                .find("/dev/zero is not a regular file"),
             std::string::npos);
 }
 
 TEST(Scene, StandardCornellBoxObjLoads) {
   // The classic Cornell box (millimetres) scaled to metres; its 18 quads become 36 triangles.
   const fs::path obj = fs::path(LUXFIELD_TEST_DATA) / "obj" / "cornell_box.obj";
-  auto scene = sceneFrom({{"camera", {{"eye", {0.278, 0.273, -0.8}}, {"target", {0.278, 0.273, 0}}, {"fov", 39}, {"resolution", {32, 32}}}},
-                          {"shapes", {{{"type", "obj"}, {"file", obj.string()}, {"transform", {{"scale", 0.001}}}}}},
-                          {"lights", {{{"type", "area"}, {"corner", {0.343, 0.5479, 0.227}}, {"edge1", {0, 0, 0.105}}, {"edge2", {-0.13, 0, 0}}, {"radiance", 10}}}}});
+  auto scene = sceneFrom(
+      {{"camera",
+        {{"eye", {0.278, 0.273, -0.8}},
+         {"target", {0.278, 0.273, 0}},
+         {"fov", 39},
+         {"resolution", {32, 32}}}},
+       {"shapes", {{{"type", "obj"}, {"file", obj.string()}, {"transform", {{"scale", 0.001}}}}}},
+       {"lights",
+        {{{"type", "area"},
+          {"corner", {0.343, 0.5479, 0.227}},
+          {"edge1", {0, 0, 0.105}},
+          {"edge2", {-0.13, 0, 0}},
+          {"radiance", 10}}}}});
   EXPECT_EQ(scene->primitiveCount(), 36u + 2u);  // + the area light's quad
   // The red wall is at x = 0.55 m, the green one at x = 0.
   SurfaceHit h;
@@ -595,13 +712,20 @@ TEST(Scene, ThinLensRaysMeetAtTheFocusDistanceAndTexturesAreSampled) {
   Image tex(2, 1, 3);
   for (int c = 0; c < 3; ++c) tex.at(1, 0, c) = 1;
   writeImage(tempDir() / "tex.exr", tex);
-  auto scene = sceneFrom({{"camera", {{"eye", {0.5, 0.5, 1}}, {"target", {0.5, 0.5, 0}}}},
-                          {"materials", {{"t", {{"type", "diffuse"}, {"albedo", 1}, {"texture", "tex.exr"}}}}},
-                          {"shapes", {{{"type", "quad"}, {"corner", {0, 0, 0}}, {"edge1", {1, 0, 0}}, {"edge2", {0, 1, 0}}, {"material", "t"}}}},
-                          {"lights", {{{"type", "point"}, {"position", {0.5, 0.5, 1}}, {"intensity", 1}}}}});
+  auto scene = sceneFrom(
+      {{"camera", {{"eye", {0.5, 0.5, 1}}, {"target", {0.5, 0.5, 0}}}},
+       {"materials", {{"t", {{"type", "diffuse"}, {"albedo", 1}, {"texture", "tex.exr"}}}}},
+       {"shapes",
+        {{{"type", "quad"},
+          {"corner", {0, 0, 0}},
+          {"edge1", {1, 0, 0}},
+          {"edge2", {0, 1, 0}},
+          {"material", "t"}}}},
+       {"lights", {{{"type", "point"}, {"position", {0.5, 0.5, 1}}, {"intensity", 1}}}}});
   SurfaceHit h;
   double t = 0;
-  ASSERT_TRUE(scene->intersect({{0.25, 0.5, 1}, {0, 0, -1}, 0, 10}, h, t));  // the black texel centre
+  ASSERT_TRUE(
+      scene->intersect({{0.25, 0.5, 1}, {0, 0, -1}, 0, 10}, h, t));  // the black texel centre
   EXPECT_LT(h.material->albedo(h.uv).r, 0.1);
   ASSERT_TRUE(scene->intersect({{0.75, 0.5, 1}, {0, 0, -1}, 0, 10}, h, t));  // the white one
   EXPECT_GT(h.material->albedo(h.uv).r, 0.9);
@@ -645,58 +769,97 @@ TEST(Scene, PartialVertexAttributesAreDroppedAtBuild) {
 
 TEST(Scene, LengthsTakeTheirUnitOrAreMetres) {
   const json mats = {{"m", {{"type", "diffuse"}}}};
-  auto withUnits = sceneFrom({{"camera", {{"eye", {0, 0, 0}}, {"target", {0, 0, 1}}, {"focus", "75cm"}, {"aperture", "5mm"}}},
-                              {"materials", mats},
-                              {"shapes", {{{"type", "sphere"}, {"centre", {0, 0, 2}}, {"radius", "25cm"}, {"material", "m"}}}}});
-  auto inMetres = sceneFrom({{"camera", {{"eye", {0, 0, 0}}, {"target", {0, 0, 1}}, {"focus", 0.75}, {"aperture", 0.005}}},
-                             {"materials", mats},
-                             {"shapes", {{{"type", "sphere"}, {"centre", {0, 0, 2}}, {"radius", 0.25}, {"material", "m"}}}}});
+  auto withUnits = sceneFrom(
+      {{"camera",
+        {{"eye", {0, 0, 0}}, {"target", {0, 0, 1}}, {"focus", "75cm"}, {"aperture", "5mm"}}},
+       {"materials", mats},
+       {"shapes",
+        {{{"type", "sphere"}, {"centre", {0, 0, 2}}, {"radius", "25cm"}, {"material", "m"}}}}});
+  auto inMetres = sceneFrom(
+      {{"camera",
+        {{"eye", {0, 0, 0}}, {"target", {0, 0, 1}}, {"focus", 0.75}, {"aperture", 0.005}}},
+       {"materials", mats},
+       {"shapes",
+        {{{"type", "sphere"}, {"centre", {0, 0, 2}}, {"radius", 0.25}, {"material", "m"}}}}});
   EXPECT_DOUBLE_EQ(withUnits->spheres.at(0).radius, 0.25);
   EXPECT_DOUBLE_EQ(withUnits->spheres.at(0).radius, inMetres->spheres.at(0).radius);
   EXPECT_DOUBLE_EQ(withUnits->camera.focusDistance, inMetres->camera.focusDistance);
   EXPECT_DOUBLE_EQ(withUnits->camera.apertureRadius, 0.005);
-  EXPECT_NE(errorOf([&] {
-              sceneFrom({{"camera", {{"eye", {0, 0, 0}}, {"target", {0, 0, 1}}}},
-                         {"materials", mats},
-                         {"shapes", {{{"type", "sphere"}, {"centre", {0, 0, 2}}, {"radius", "25"}, {"material", "m"}}}}});
-            }).find("test.json"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf([&] {
+        sceneFrom(
+            {{"camera", {{"eye", {0, 0, 0}}, {"target", {0, 0, 1}}}},
+             {"materials", mats},
+             {"shapes",
+              {{{"type", "sphere"}, {"centre", {0, 0, 2}}, {"radius", "25"}, {"material", "m"}}}}});
+      }).find("test.json"),
+      std::string::npos);
 }
 
 TEST(Scene, BadScenesGiveClearErrors) {
   const json cam = {{"eye", {0, 0, 0}}, {"target", {0, 0, 1}}};
-  const json quad = {{"type", "quad"}, {"corner", {0, 0, 1}}, {"edge1", {1, 0, 0}}, {"edge2", {0, 1, 0}}, {"material", "m"}};
+  const json quad = {{"type", "quad"},
+                     {"corner", {0, 0, 1}},
+                     {"edge1", {1, 0, 0}},
+                     {"edge2", {0, 1, 0}},
+                     {"material", "m"}};
   const json mats = {{"m", {{"type", "diffuse"}}}};
-  EXPECT_NE(errorOf([&] { loadScene(tempDir() / "missing.json"); }).find("missing.json: scene file not found"), std::string::npos);
+  EXPECT_NE(errorOf([&] {
+              loadScene(tempDir() / "missing.json");
+            }).find("missing.json: scene file not found"),
+            std::string::npos);
   std::ofstream(tempDir() / "broken.json") << "{ \"camera\": ";
-  EXPECT_NE(errorOf([&] { loadScene(tempDir() / "broken.json"); }).find("broken.json: not valid JSON"), std::string::npos);
-  EXPECT_NE(errorOf([&] { sceneFrom({{"camera", cam}, {"materials", mats}, {"shapes", {quad}}, {"colour", 1}}); }).find("test.json: colour: unknown key"),
+  EXPECT_NE(
+      errorOf([&] { loadScene(tempDir() / "broken.json"); }).find("broken.json: not valid JSON"),
+      std::string::npos);
+  EXPECT_NE(errorOf([&] {
+              sceneFrom({{"camera", cam}, {"materials", mats}, {"shapes", {quad}}, {"colour", 1}});
+            }).find("test.json: colour: unknown key"),
             std::string::npos);
   json badQuad = quad;
   badQuad["material"] = "gold";
-  EXPECT_NE(errorOf([&] { sceneFrom({{"camera", cam}, {"materials", mats}, {"shapes", {badQuad}}}); }).find("shapes[0].material: unknown material 'gold'"),
+  EXPECT_NE(errorOf([&] {
+              sceneFrom({{"camera", cam}, {"materials", mats}, {"shapes", {badQuad}}});
+            }).find("shapes[0].material: unknown material 'gold'"),
             std::string::npos);
-  EXPECT_NE(errorOf([&] { sceneFrom({{"camera", cam}, {"materials", {{"m", {{"type", "velvet"}}}}}, {"shapes", {quad}}}); })
-                .find("materials.m: unknown material type 'velvet'"),
-            std::string::npos);
-  EXPECT_NE(errorOf([&] { sceneFrom({{"camera", cam}, {"materials", mats}, {"shapes", {quad}}, {"lights", {{{"type", "laser"}}}}}); })
-                .find("lights[0]: unknown light type 'laser'"),
+  EXPECT_NE(
+      errorOf([&] {
+        sceneFrom(
+            {{"camera", cam}, {"materials", {{"m", {{"type", "velvet"}}}}}, {"shapes", {quad}}});
+      }).find("materials.m: unknown material type 'velvet'"),
+      std::string::npos);
+  EXPECT_NE(errorOf([&] {
+              sceneFrom({{"camera", cam},
+                         {"materials", mats},
+                         {"shapes", {quad}},
+                         {"lights", {{{"type", "laser"}}}}});
+            }).find("lights[0]: unknown light type 'laser'"),
             std::string::npos);
   EXPECT_NE(errorOf([&] {
-              sceneFrom({{"camera", cam}, {"materials", mats}, {"shapes", {quad}}, {"lights", {{{"type", "point"}, {"position", {0, 0}}, {"power", 1}}}}});
+              sceneFrom({{"camera", cam},
+                         {"materials", mats},
+                         {"shapes", {quad}},
+                         {"lights", {{{"type", "point"}, {"position", {0, 0}}, {"power", 1}}}}});
             }).find("lights[0].position: must be [x, y, z]"),
             std::string::npos);
-  EXPECT_NE(errorOf([&] { sceneFrom({{"camera", cam}, {"materials", mats}, {"shapes", {{{"type", "obj"}, {"file", "nope.obj"}}}}}); })
-                .find("shapes[0]: OBJ file"),
+  EXPECT_NE(errorOf([&] {
+              sceneFrom({{"camera", cam},
+                         {"materials", mats},
+                         {"shapes", {{{"type", "obj"}, {"file", "nope.obj"}}}}});
+            }).find("shapes[0]: OBJ file"),
             std::string::npos);
   EXPECT_NE(errorOf([&] {
-              sceneFrom({{"camera", cam}, {"materials", mats}, {"shapes", {quad}}, {"lights", {{{"type", "lightfield"}, {"file", "none.lf.exr"}}}}});
+              sceneFrom({{"camera", cam},
+                         {"materials", mats},
+                         {"shapes", {quad}},
+                         {"lights", {{{"type", "lightfield"}, {"file", "none.lf.exr"}}}}});
             }).find("none.lf.exr"),
             std::string::npos);
 }
 
 TEST(PathTracer, DeterministicForASeedWhateverTheThreads) {
-  auto scene = sceneFrom(screenScene(0.12, {{"type", "lightfield"}, {"file", beamFile().string()}}, 0.08, 16));
+  auto scene = sceneFrom(
+      screenScene(0.12, {{"type", "lightfield"}, {"file", beamFile().string()}}, 0.08, 16));
   setThreadCount(1);
   const Image a = renderPath(*scene, {.spp = 8, .seed = 11});
   setThreadCount(2);

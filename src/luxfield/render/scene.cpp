@@ -14,9 +14,9 @@
 #include "luxfield/image/io.h"
 #include "luxfield/lightfield/format.h"
 #include "luxfield/util/error.h"
+#include "luxfield/util/fileio.h"
 #include "luxfield/util/json.h"
 #include "luxfield/util/limits.h"
-#include "luxfield/util/fileio.h"
 #include "luxfield/util/warp.h"
 
 namespace luxfield {
@@ -36,7 +36,8 @@ Ray Camera::generate(double px, double py, Vec2 u) const {
   }
   const double th = std::tan(0.5 * fovY);
   const Vec3 dir(sx * th * aspect, sy * th, 1);
-  if (type == Type::Pinhole || apertureRadius <= 0) return {toWorld.point({0, 0, 0}), normalize(toWorld.vector(dir)), 0, 1e30};
+  if (type == Type::Pinhole || apertureRadius <= 0)
+    return {toWorld.point({0, 0, 0}), normalize(toWorld.vector(dir)), 0, 1e30};
   // Thin lens: through a point of the aperture towards the point in focus.
   const Vec2 disk = sampleUniformDisk(u);
   const Vec3 lens(apertureRadius * disk.x, apertureRadius * disk.y, 0), focus = dir * focusDistance;
@@ -60,7 +61,9 @@ void Scene::build() {
     if (mesh.uvs.size() != mesh.positions.size()) mesh.uvs.clear();
     if (mesh.normals.size() != mesh.positions.size()) mesh.normals.clear();
     for (uint32_t v : mesh.indices)
-      if (v >= mesh.positions.size()) fail("scene: mesh {} has a triangle index {} beyond its {} vertices", i, v, mesh.positions.size());
+      if (v >= mesh.positions.size())
+        fail("scene: mesh {} has a triangle index {} beyond its {} vertices", i, v,
+             mesh.positions.size());
     const uint32_t id = accel_.addTriangles(meshes[i].positions, meshes[i].indices);
     if (id != geometry_.size()) fail("scene: unexpected Embree geometry id");
     geometry_.push_back({false, i});
@@ -73,7 +76,8 @@ void Scene::build() {
   if (geometry_.empty()) fail("scene: no shapes");
   accel_.commit();
   std::vector<double> w;
-  for (const auto& l : lights) w.push_back(l->pathTraceable() ? std::max(0.0, l->power().luminance()) : 0.0);
+  for (const auto& l : lights)
+    w.push_back(l->pathTraceable() ? std::max(0.0, l->power().luminance()) : 0.0);
   if (!w.empty()) lightSelection_ = Distribution1D(w, Lookup::Alias);
   built_ = true;
 }
@@ -88,15 +92,19 @@ bool Scene::intersect(const Ray& ray, SurfaceHit& h, double& t) const {
     const Sphere& s = spheres[g.index];
     h.ng = normalize(h.p - s.centre);
     h.ns = h.ng;
-    h.uv = {0.5 + std::atan2(h.ng.y, h.ng.x) / (2 * kPi), std::acos(std::clamp(h.ng.z, -1.0, 1.0)) / kPi};
+    h.uv = {0.5 + std::atan2(h.ng.y, h.ng.x) / (2 * kPi),
+            std::acos(std::clamp(h.ng.z, -1.0, 1.0)) / kPi};
     h.material = s.material >= 0 ? materials[static_cast<size_t>(s.material)].get() : nullptr;
     h.light = -1;
   } else {
     const TriangleMesh& m = meshes[g.index];
-    const uint32_t i0 = m.indices[3 * a.primitive], i1 = m.indices[3 * a.primitive + 1], i2 = m.indices[3 * a.primitive + 2];
+    const uint32_t i0 = m.indices[3 * a.primitive], i1 = m.indices[3 * a.primitive + 1],
+                   i2 = m.indices[3 * a.primitive + 2];
     const double b1 = a.u, b2 = a.v, b0 = 1 - b1 - b2;
     h.ng = normalize(cross(m.positions[i1] - m.positions[i0], m.positions[i2] - m.positions[i0]));
-    h.ns = m.normals.empty() ? h.ng : normalize(m.normals[i0] * b0 + m.normals[i1] * b1 + m.normals[i2] * b2);
+    h.ns = m.normals.empty()
+               ? h.ng
+               : normalize(m.normals[i0] * b0 + m.normals[i1] * b1 + m.normals[i2] * b2);
     if (dot(h.ns, h.ng) < 0) h.ns = -h.ns;
     h.uv = m.uvs.empty() ? Vec2(b1, b2) : m.uvs[i0] * b0 + m.uvs[i1] * b1 + m.uvs[i2] * b2;
     h.material = m.material >= 0 ? materials[static_cast<size_t>(m.material)].get() : nullptr;
@@ -123,20 +131,23 @@ bool Scene::visible(Vec3 from, Vec3 to) const {
 void appendQuad(TriangleMesh& m, Vec3 c, Vec3 e1, Vec3 e2) {
   const auto base = static_cast<uint32_t>(m.positions.size());
   m.positions.insert(m.positions.end(), {c, c + e1, c + e1 + e2, c + e2});
-  if (!m.uvs.empty() || m.positions.size() == 4) m.uvs.insert(m.uvs.end(), {{0, 0}, {1, 0}, {1, 1}, {0, 1}});
+  if (!m.uvs.empty() || m.positions.size() == 4)
+    m.uvs.insert(m.uvs.end(), {{0, 0}, {1, 0}, {1, 1}, {0, 1}});
   m.indices.insert(m.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
 }
 
 void appendBox(TriangleMesh& m, Vec3 lo, Vec3 hi, bool inward) {
   const Vec3 dx(hi.x - lo.x, 0, 0), dy(0, hi.y - lo.y, 0), dz(0, 0, hi.z - lo.z);
   // Outward-facing quads (counter-clockwise seen from outside); inward swaps the edges.
-  auto quad = [&](Vec3 c, Vec3 a, Vec3 b) { inward ? appendQuad(m, c, b, a) : appendQuad(m, c, a, b); };
-  quad(lo, dy, dx);            // z = lo.z, normal -z
-  quad(lo + dz, dx, dy);       // z = hi.z, normal +z
-  quad(lo, dz, dy);            // x = lo.x, normal -x
-  quad(lo + dx, dy, dz);       // x = hi.x, normal +x
-  quad(lo, dx, dz);            // y = lo.y, normal -y
-  quad(lo + dy, dz, dx);       // y = hi.y, normal +y
+  auto quad = [&](Vec3 c, Vec3 a, Vec3 b) {
+    inward ? appendQuad(m, c, b, a) : appendQuad(m, c, a, b);
+  };
+  quad(lo, dy, dx);       // z = lo.z, normal -z
+  quad(lo + dz, dx, dy);  // z = hi.z, normal +z
+  quad(lo, dz, dy);       // x = lo.x, normal -x
+  quad(lo + dx, dy, dz);  // x = hi.x, normal +x
+  quad(lo, dx, dz);       // y = lo.y, normal -y
+  quad(lo + dy, dz, dx);  // y = hi.y, normal +y
 }
 
 namespace {
@@ -174,7 +185,8 @@ Color color(const JsonNode& o, const std::string& key, std::optional<Color> def 
   return c;
 }
 
-Transform parseTransform(const JsonNode& parent, const std::string& key, const std::string& file, bool rigidLight) {
+Transform parseTransform(const JsonNode& parent, const std::string& key, const std::string& file,
+                         bool rigidLight) {
   if (!parent.has(key)) return Transform();
   const JsonNode t(parent.raw(key), file, parent.pathOf(key));
   t.object();
@@ -191,7 +203,10 @@ Transform parseTransform(const JsonNode& parent, const std::string& key, const s
     Vec3 up = t.vec3("up", Vec3(0, 1, 0));
     if (length(cross(up, dir)) < 1e-9 * length(up) * length(dir)) {
       // A given up must fix the roll; the default one (+y) gives way to +x for a light along y.
-      if (givenUp) t.error(fmt::format("up ({} {} {}) is parallel to the direction (or zero): it fixes no roll", up.x, up.y, up.z));
+      if (givenUp)
+        t.error(
+            fmt::format("up ({} {} {}) is parallel to the direction (or zero): it fixes no roll",
+                        up.x, up.y, up.z));
       up = std::abs(dir.y) < 0.9 * length(dir) ? Vec3(0, 1, 0) : Vec3(1, 0, 0);
     }
     // lookAt maps local x = up x forward, y up, z forward: the luminaire frame, right-handed.
@@ -201,7 +216,8 @@ Transform parseTransform(const JsonNode& parent, const std::string& key, const s
     Transform rot;
     if (t.has("rotate")) {
       const auto& list = t.raw("rotate");
-      if (!list.is_array()) fail("{}: {}: rotate must be a list of {{\"axis\", \"angle\"}}", file, t.pathOf("rotate"));
+      if (!list.is_array())
+        fail("{}: {}: rotate must be a list of {{\"axis\", \"angle\"}}", file, t.pathOf("rotate"));
       for (size_t i = 0; i < list.size(); ++i) {
         const JsonNode r(list[i], file, t.pathOf("rotate") + "[" + std::to_string(i) + "]");
         r.object();
@@ -215,8 +231,10 @@ Transform parseTransform(const JsonNode& parent, const std::string& key, const s
     Vec3 sc(1, 1, 1);
     if (t.has("scale")) {
       const auto& v = t.raw("scale");
-      if (v.is_number()) sc = Vec3(v.get<double>(), v.get<double>(), v.get<double>());
-      else sc = t.vec3("scale");
+      if (v.is_number())
+        sc = Vec3(v.get<double>(), v.get<double>(), v.get<double>());
+      else
+        sc = t.vec3("scale");
       if (!(sc.x > 0 && sc.y > 0 && sc.z > 0)) t.error("scale must be positive");
     }
     out = Transform::translate(tr) * rot * Transform::scale(sc);
@@ -266,13 +284,18 @@ void transformMesh(TriangleMesh& mesh, const Transform& t) {
 // Before tinyobjloader reads an OBJ file: it is a regular file (not a device or a folder, which
 // would be read without end), and every number of its vertex lines (v, vn, vt) is a finite number
 // (tinyobjloader reads "nan" or "abc" as 0 without a word).
-void checkObjNumbers(const std::filesystem::path& path, const std::string& file, const std::string& where) {
+void checkObjNumbers(const std::filesystem::path& path, const std::string& file,
+                     const std::string& where) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) fail("{}: {}: {} is not a regular file", file, where, path.string());
+  if (!std::filesystem::is_regular_file(path, ec))
+    fail("{}: {}: {} is not a regular file", file, where, path.string());
   std::ifstream in(path);
   std::string line;
   for (size_t n = 1; std::getline(in, line); ++n) {
-    if (line.size() < 2 || line[0] != 'v' || !(line[1] == ' ' || line[1] == '\t' || ((line[1] == 'n' || line[1] == 't') && line.size() > 2 && (line[2] == ' ' || line[2] == '\t'))))
+    if (line.size() < 2 || line[0] != 'v' ||
+        !(line[1] == ' ' || line[1] == '\t' ||
+          ((line[1] == 'n' || line[1] == 't') && line.size() > 2 &&
+           (line[2] == ' ' || line[2] == '\t'))))
       continue;
     const char* p = line.c_str() + (line[1] == ' ' || line[1] == '\t' ? 1 : 2);
     while (true) {
@@ -280,26 +303,30 @@ void checkObjNumbers(const std::filesystem::path& path, const std::string& file,
       if (*p == '\0' || *p == '#') break;
       char* end = nullptr;
       const double v = std::strtod(p, &end);
-      if (end == p || !std::isfinite(v) || !(*end == '\0' || *end == ' ' || *end == '\t' || *end == '\r' || *end == '#')) {
+      if (end == p || !std::isfinite(v) ||
+          !(*end == '\0' || *end == ' ' || *end == '\t' || *end == '\r' || *end == '#')) {
         const char* stop = p;
         while (*stop && *stop != ' ' && *stop != '\t' && *stop != '\r') ++stop;
-        fail("{}: {}: {}: line {}: '{}' is not a finite number", file, where, path.string(), n, std::string(p, stop));
+        fail("{}: {}: {}: line {}: '{}' is not a finite number", file, where, path.string(), n,
+             std::string(p, stop));
       }
       p = end;
     }
   }
 }
 
-void loadObj(Scene& scene, const std::filesystem::path& path, int materialOverride, const Transform& t, const std::string& file,
-             const std::string& where) {
+void loadObj(Scene& scene, const std::filesystem::path& path, int materialOverride,
+             const Transform& t, const std::string& file, const std::string& where) {
   tinyobj::ObjReaderConfig cfg;
   cfg.triangulate = true;
   cfg.mtl_search_path = path.parent_path().string();
   tinyobj::ObjReader reader;
-  if (!std::filesystem::exists(path)) fail("{}: {}: OBJ file {} not found", file, where, path.string());
+  if (!std::filesystem::exists(path))
+    fail("{}: {}: OBJ file {} not found", file, where, path.string());
   checkObjNumbers(path, file, where);
   if (!reader.ParseFromFile(path.string(), cfg))
-    fail("{}: {}: {}: {}", file, where, path.string(), reader.Error().empty() ? "cannot parse" : trimNewline(reader.Error()));
+    fail("{}: {}: {}: {}", file, where, path.string(),
+         reader.Error().empty() ? "cannot parse" : trimNewline(reader.Error()));
   const auto& attrib = reader.GetAttrib();
   const auto& mats = reader.GetMaterials();
   // MTL materials become diffuse materials (Kd, map_Kd) unless the shape names one.
@@ -307,42 +334,55 @@ void loadObj(Scene& scene, const std::filesystem::path& path, int materialOverri
   if (materialOverride < 0) {
     for (const auto& m : mats) {
       std::shared_ptr<const Image> tex;
-      if (!m.diffuse_texname.empty()) tex = loadTexture(resolve(path.parent_path(), m.diffuse_texname));
-      const Color kd(std::clamp(m.diffuse[0], 0.0f, 1.0f), std::clamp(m.diffuse[1], 0.0f, 1.0f), std::clamp(m.diffuse[2], 0.0f, 1.0f));
-      mtl.push_back(scene.addMaterial(path.filename().string() + ":" + m.name, makeDiffuse(kd, tex)));
+      if (!m.diffuse_texname.empty())
+        tex = loadTexture(resolve(path.parent_path(), m.diffuse_texname));
+      const Color kd(std::clamp(m.diffuse[0], 0.0f, 1.0f), std::clamp(m.diffuse[1], 0.0f, 1.0f),
+                     std::clamp(m.diffuse[2], 0.0f, 1.0f));
+      mtl.push_back(
+          scene.addMaterial(path.filename().string() + ":" + m.name, makeDiffuse(kd, tex)));
     }
   }
   int fallback = materialOverride;
-  if (fallback < 0) fallback = scene.addMaterial(path.filename().string() + ":default", makeDiffuse(Color(0.8)));
+  if (fallback < 0)
+    fallback = scene.addMaterial(path.filename().string() + ":default", makeDiffuse(Color(0.8)));
   std::map<int, TriangleMesh> byMaterial;
   for (const auto& shape : reader.GetShapes()) {
     const auto& ix = shape.mesh.indices;
     for (size_t f = 0; f < ix.size() / 3; ++f) {
       const int mid = shape.mesh.material_ids.empty() ? -1 : shape.mesh.material_ids[f];
-      const int material = materialOverride >= 0 ? materialOverride : (mid >= 0 && static_cast<size_t>(mid) < mtl.size() ? mtl[static_cast<size_t>(mid)] : fallback);
+      const int material =
+          materialOverride >= 0
+              ? materialOverride
+              : (mid >= 0 && static_cast<size_t>(mid) < mtl.size() ? mtl[static_cast<size_t>(mid)]
+                                                                   : fallback);
       TriangleMesh& m = byMaterial[material];
       m.material = material;
       for (int k = 0; k < 3; ++k) {
         const tinyobj::index_t id = ix[3 * f + static_cast<size_t>(k)];
         // Every index within its list (tinyobjloader resolves negative ones but checks nothing).
-        const auto within = [](int i, size_t count) { return i >= 0 && static_cast<size_t>(i) < count; };
+        const auto within = [](int i, size_t count) {
+          return i >= 0 && static_cast<size_t>(i) < count;
+        };
         if (!within(id.vertex_index, attrib.vertices.size() / 3))
-          fail("{}: {}: {}: face {} of shape '{}' names vertex {} of {}", file, where, path.string(), f + 1, shape.name,
-               id.vertex_index + 1, attrib.vertices.size() / 3);
+          fail("{}: {}: {}: face {} of shape '{}' names vertex {} of {}", file, where,
+               path.string(), f + 1, shape.name, id.vertex_index + 1, attrib.vertices.size() / 3);
         if (id.normal_index >= 0 && !within(id.normal_index, attrib.normals.size() / 3))
-          fail("{}: {}: {}: face {} of shape '{}' names normal {} of {}", file, where, path.string(), f + 1, shape.name,
-               id.normal_index + 1, attrib.normals.size() / 3);
+          fail("{}: {}: {}: face {} of shape '{}' names normal {} of {}", file, where,
+               path.string(), f + 1, shape.name, id.normal_index + 1, attrib.normals.size() / 3);
         if (id.texcoord_index >= 0 && !within(id.texcoord_index, attrib.texcoords.size() / 2))
-          fail("{}: {}: {}: face {} of shape '{}' names texture coordinate {} of {}", file, where, path.string(), f + 1,
-               shape.name, id.texcoord_index + 1, attrib.texcoords.size() / 2);
+          fail("{}: {}: {}: face {} of shape '{}' names texture coordinate {} of {}", file, where,
+               path.string(), f + 1, shape.name, id.texcoord_index + 1,
+               attrib.texcoords.size() / 2);
         m.positions.emplace_back(attrib.vertices[3 * static_cast<size_t>(id.vertex_index)],
                                  attrib.vertices[3 * static_cast<size_t>(id.vertex_index) + 1],
                                  attrib.vertices[3 * static_cast<size_t>(id.vertex_index) + 2]);
         if (id.normal_index >= 0)
-          m.normals.emplace_back(attrib.normals[3 * static_cast<size_t>(id.normal_index)], attrib.normals[3 * static_cast<size_t>(id.normal_index) + 1],
+          m.normals.emplace_back(attrib.normals[3 * static_cast<size_t>(id.normal_index)],
+                                 attrib.normals[3 * static_cast<size_t>(id.normal_index) + 1],
                                  attrib.normals[3 * static_cast<size_t>(id.normal_index) + 2]);
         if (id.texcoord_index >= 0)
-          m.uvs.emplace_back(attrib.texcoords[2 * static_cast<size_t>(id.texcoord_index)], attrib.texcoords[2 * static_cast<size_t>(id.texcoord_index) + 1]);
+          m.uvs.emplace_back(attrib.texcoords[2 * static_cast<size_t>(id.texcoord_index)],
+                             attrib.texcoords[2 * static_cast<size_t>(id.texcoord_index) + 1]);
         m.indices.push_back(static_cast<uint32_t>(m.positions.size() - 1));
       }
     }
@@ -354,9 +394,12 @@ void loadObj(Scene& scene, const std::filesystem::path& path, int materialOverri
     transformMesh(m, t);
     // A NaN, infinite or absurdly far vertex would vanish from the accelerator (or abort it).
     for (const Vec3& p : m.positions)
-      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) > kMaxSceneCoordinate)
-        fail("{}: {}: {}: a vertex at ({}, {}, {}) (after the transform) is not a coordinate (finite, at most {:g} m)", file, where,
-             path.string(), p.x, p.y, p.z, kMaxSceneCoordinate);
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) ||
+          std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) > kMaxSceneCoordinate)
+        fail(
+            "{}: {}: {}: a vertex at ({}, {}, {}) (after the transform) is not a coordinate "
+            "(finite, at most {:g} m)",
+            file, where, path.string(), p.x, p.y, p.z, kMaxSceneCoordinate);
     scene.meshes.push_back(std::move(m));
   }
 }
@@ -366,12 +409,17 @@ void loadObj(Scene& scene, const std::filesystem::path& path, int materialOverri
 Camera parseCamera(const JsonNode& c, const std::string& file) {
   Camera cam;
   const std::string type = c.text("type", "pinhole");
-  if (type == "pinhole") cam.type = Camera::Type::Pinhole;
-  else if (type == "thinlens") cam.type = Camera::Type::ThinLens;
-  else if (type == "orthographic") cam.type = Camera::Type::Orthographic;
-  else c.error("unknown camera type '" + type + "' (pinhole, thinlens, orthographic)");
+  if (type == "pinhole")
+    cam.type = Camera::Type::Pinhole;
+  else if (type == "thinlens")
+    cam.type = Camera::Type::ThinLens;
+  else if (type == "orthographic")
+    cam.type = Camera::Type::Orthographic;
+  else
+    c.error("unknown camera type '" + type + "' (pinhole, thinlens, orthographic)");
   const Vec3 eye = c.vec3("eye"), target = c.vec3("target"), up = c.vec3("up", Vec3(0, 1, 0));
-  if (!(length(target - eye) > 0) || length(cross(up, target - eye)) < 1e-12) c.error("eye, target and up must define a view");
+  if (!(length(target - eye) > 0) || length(cross(up, target - eye)) < 1e-12)
+    c.error("eye, target and up must define a view");
   cam.toWorld = Transform::lookAt(eye, target, up);
   cam.fovY = c.positive("fov", 40) * kPi / 180;
   if (cam.fovY >= kPi) c.error("fov must be below 180 degrees");
@@ -379,24 +427,30 @@ Camera parseCamera(const JsonNode& c, const std::string& file) {
     const auto& r = c.raw("resolution");
     // Read as what JSON holds (64-bit) before narrowing: [4294967297, 1] wrapped to 1 x 1.
     auto side = [&](const nlohmann::json& x) -> int {
-      if (!x.is_number_integer() || (x.is_number_unsigned() && x.get<uint64_t>() > uint64_t{kMaxImageSide}) ||
+      if (!x.is_number_integer() ||
+          (x.is_number_unsigned() && x.get<uint64_t>() > uint64_t{kMaxImageSide}) ||
           x.get<int64_t>() < 1 || x.get<int64_t>() > kMaxImageSide)
-        fail("{}: camera.resolution: must be [width, height] in 1..{}, got {}", file, kMaxImageSide, r.dump());
+        fail("{}: camera.resolution: must be [width, height] in 1..{}, got {}", file, kMaxImageSide,
+             r.dump());
       return static_cast<int>(x.get<int64_t>());
     };
     if (!r.is_array() || r.size() != 2)
-      fail("{}: camera.resolution: must be [width, height] in 1..{}, got {}", file, kMaxImageSide, r.dump());
+      fail("{}: camera.resolution: must be [width, height] in 1..{}, got {}", file, kMaxImageSide,
+           r.dump());
     cam.resX = side(r[0]);
     cam.resY = side(r[1]);
   }
   cam.width = c.length("width", 1);
-  cam.apertureRadius = c.has("aperture") ? c.at("aperture").signedLength() : c.number("aperture", 0.0);
+  cam.apertureRadius =
+      c.has("aperture") ? c.at("aperture").signedLength() : c.number("aperture", 0.0);
   if (cam.apertureRadius < 0) c.error("aperture must not be negative");
   if (cam.apertureRadius > kMaxSceneCoordinate)
-    c.error(fmt::format("aperture: {:g} m is more than {:g} m", cam.apertureRadius, kMaxSceneCoordinate));
+    c.error(fmt::format("aperture: {:g} m is more than {:g} m", cam.apertureRadius,
+                        kMaxSceneCoordinate));
   cam.focusDistance = c.length("focus", length(target - eye));
   if (cam.focusDistance > kMaxSceneCoordinate || cam.width > kMaxSceneCoordinate)
-    c.error(fmt::format("focus ({:g} m) and width ({:g} m) must be at most {:g} m", cam.focusDistance, cam.width, kMaxSceneCoordinate));
+    c.error(fmt::format("focus ({:g} m) and width ({:g} m) must be at most {:g} m",
+                        cam.focusDistance, cam.width, kMaxSceneCoordinate));
   c.finish();
   return cam;
 }
@@ -404,7 +458,9 @@ Camera parseCamera(const JsonNode& c, const std::string& file) {
 // The scene's named materials, by name -> index.
 class MaterialNames {
  public:
-  MaterialNames(Scene& scene, const JsonNode& top, const std::filesystem::path& base, const std::string& file) : file_(file) {
+  MaterialNames(Scene& scene, const JsonNode& top, const std::filesystem::path& base,
+                const std::string& file)
+      : file_(file) {
     if (!top.has("materials")) return;
     const auto& ms = top.raw("materials");
     if (!ms.is_object()) fail("{}: materials: must be an object of named materials", file);
@@ -431,8 +487,9 @@ class MaterialNames {
   std::map<std::string, int> ids_;
 };
 
-void parseShape(Scene& scene, const JsonNode& s, const MaterialNames& materials, const std::filesystem::path& base,
-                const std::string& file, const std::string& where) {
+void parseShape(Scene& scene, const JsonNode& s, const MaterialNames& materials,
+                const std::filesystem::path& base, const std::string& file,
+                const std::string& where) {
   const std::string type = s.text("type");
   if (type == "obj") {
     const int mat = materials.of(s, true);
@@ -442,33 +499,40 @@ void parseShape(Scene& scene, const JsonNode& s, const MaterialNames& materials,
     const int mat = materials.of(s, false);
     const Vec3 centre = s.vec3("centre");
     const double radius = s.length("radius");
-    if (radius > kMaxSceneCoordinate) s.error(fmt::format("radius: {:g} m is more than {:g} m", radius, kMaxSceneCoordinate));
+    if (radius > kMaxSceneCoordinate)
+      s.error(fmt::format("radius: {:g} m is more than {:g} m", radius, kMaxSceneCoordinate));
     scene.spheres.push_back({centre, radius, mat});
   } else {
     TriangleMesh m;
     m.material = materials.of(s, false);
     if (type == "quad") {
       appendQuad(m, s.vec3("corner"), s.vec3("edge1"), s.vec3("edge2"));
-      if (!(length(cross(m.positions[1] - m.positions[0], m.positions[3] - m.positions[0])) > 0)) s.error("degenerate quad");
+      if (!(length(cross(m.positions[1] - m.positions[0], m.positions[3] - m.positions[0])) > 0))
+        s.error("degenerate quad");
     } else if (type == "box") {
       const Vec3 lo = s.vec3("min"), hi = s.vec3("max");
-      if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z)) s.error("max must exceed min on every axis");
+      if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
+        s.error("max must exceed min on every axis");
       appendBox(m, lo, hi, s.boolean("inward", false));
     } else if (type == "crypt") {
       const int mat = m.material;
       const double bay = s.length("bay", 4), height = s.length("height", 3);
-      const double baysX = s.positive("baysX", 4), baysZ = s.positive("baysZ", 3), tessellation = s.positive("tessellation", 24);
+      const double baysX = s.positive("baysX", 4), baysZ = s.positive("baysZ", 3),
+                   tessellation = s.positive("tessellation", 24);
       if (baysX != std::floor(baysX) || baysZ != std::floor(baysZ) || baysX * baysZ > 400)
-        s.error(fmt::format("baysX, baysZ: {} x {} is not whole numbers of at most 400 bays", baysX, baysZ));
+        s.error(fmt::format("baysX, baysZ: {} x {} is not whole numbers of at most 400 bays", baysX,
+                            baysZ));
       if (tessellation < 2 || tessellation > 256 || tessellation != std::floor(tessellation))
         s.error(fmt::format("tessellation: {} is not a whole number in 2-256", tessellation));
-      m = makeCrypt(bay, static_cast<int>(baysX), static_cast<int>(baysZ), height, static_cast<int>(tessellation));
+      m = makeCrypt(bay, static_cast<int>(baysX), static_cast<int>(baysZ), height,
+                    static_cast<int>(tessellation));
       m.material = mat;
     } else if (type == "cloister") {
       const int mat = m.material;
       const double side = s.length("side", 20), height = s.length("height", 4);
       const double arches = s.positive("arches", 7), tessellation = s.positive("tessellation", 18);
-      if (arches > 100 || arches != std::floor(arches)) s.error(fmt::format("arches: {} is not a whole number in 1-100", arches));
+      if (arches > 100 || arches != std::floor(arches))
+        s.error(fmt::format("arches: {} is not a whole number in 1-100", arches));
       if (tessellation < 2 || tessellation > 256 || tessellation != std::floor(tessellation))
         s.error(fmt::format("tessellation: {} is not a whole number in 2-256", tessellation));
       m = makeCloister(side, static_cast<int>(arches), height, static_cast<int>(tessellation));
@@ -483,7 +547,8 @@ void parseShape(Scene& scene, const JsonNode& s, const MaterialNames& materials,
 }
 
 // One light; an area light also adds its emitting quad to the scene's meshes.
-std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l, const std::filesystem::path& base, const std::string& file,
+std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l,
+                                  const std::filesystem::path& base, const std::string& file,
                                   const SceneOptions& options) {
   const std::string type = l.text("type");
   const double scale = l.has("scale") ? l.positive("scale") : 1.0;
@@ -494,36 +559,50 @@ std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l, const std::fi
     light = makePointLight(l.vec3("position"), I * scale);
   } else if (type == "spot") {
     const double outer = l.positive("angle", 30) * kPi / 180,
-                 inner = l.number("inner", l.has("angle") ? 0.8 * outer * 180 / kPi : 24) * kPi / 180;
-    light = makeSpotLight(l.vec3("position"), l.vec3("direction"), color(l, "intensity") * scale, outer, inner);
+                 inner =
+                     l.number("inner", l.has("angle") ? 0.8 * outer * 180 / kPi : 24) * kPi / 180;
+    light = makeSpotLight(l.vec3("position"), l.vec3("direction"), color(l, "intensity") * scale,
+                          outer, inner);
   } else if (type == "area") {
     const Vec3 c = l.vec3("corner"), e1 = l.vec3("edge1"), e2 = l.vec3("edge2");
-    light = withContext(file + ": " + l.pathOf("edge1"), [&] { return makeAreaLight(c, e1, e2, color(l, "radiance") * scale); });
+    light = withContext(file + ": " + l.pathOf("edge1"),
+                        [&] { return makeAreaLight(c, e1, e2, color(l, "radiance") * scale); });
     TriangleMesh m;
     appendQuad(m, c, e1, e2);
     m.light = static_cast<int>(scene.lights.size());
     scene.meshes.push_back(std::move(m));
   } else if (type == "ies") {
     const Transform t = parseTransform(l, "transform", file, true);
-    light = makeIesLight(std::make_shared<const IesProfile>(readIes(resolve(base, l.text("file")))), t, scale);
+    light = makeIesLight(std::make_shared<const IesProfile>(readIes(resolve(base, l.text("file")))),
+                         t, scale);
   } else if (type == "lightfield") {
     const Transform t = parseTransform(l, "transform", file, true);
     const std::filesystem::path f = resolve(base, l.text("file"));
-    const StorageKind storage =
-        withContext(file + ": " + l.pathOf("storage"), [&] { return parseStorageKind(l.text("storage", "auto")); });
-    const FieldReconstruction reconstruction = withContext(file + ": " + l.pathOf("reconstruction"), [&] {
-      const FieldReconstruction r = parseFieldReconstruction(l.text("reconstruction", "nonnegative"));
-      if (r == FieldReconstruction::Signed) fail("'signed' has negative radiance, which no light can emit; use nonnegative or clamped");
-      return r;
+    const StorageKind storage = withContext(file + ": " + l.pathOf("storage"), [&] {
+      return parseStorageKind(l.text("storage", "auto"));
     });
+    const FieldReconstruction reconstruction =
+        withContext(file + ": " + l.pathOf("reconstruction"), [&] {
+          const FieldReconstruction r =
+              parseFieldReconstruction(l.text("reconstruction", "nonnegative"));
+          if (r == FieldReconstruction::Signed)
+            fail(
+                "'signed' has negative radiance, which no light can emit; use nonnegative or "
+                "clamped");
+          return r;
+        });
     auto lf = std::make_shared<const LightField>(readLightField(f, storage, reconstruction));
-    const Lookup lookup = withContext(file + ": " + l.pathOf("lookup"), [&] { return parseLookup(l.text("lookup", "alias")); });
-    const TableLayout layout =
-        withContext(file + ": " + l.pathOf("layout"), [&] { return parseTableLayout(l.text("layout", "views")); });
+    const Lookup lookup = withContext(file + ": " + l.pathOf("lookup"),
+                                      [&] { return parseLookup(l.text("lookup", "alias")); });
+    const TableLayout layout = withContext(file + ": " + l.pathOf("layout"), [&] {
+      return parseTableLayout(l.text("layout", "views"));
+    });
     const SamplerOptions o{lookup, CellSampling::Exact, layout};
     const auto t0 = std::chrono::steady_clock::now();
-    auto sampler = std::make_shared<const EmissionSampler>(EmissionSampler::open(*lf, defaultTablePath(f), o));
-    scene.tableSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    auto sampler =
+        std::make_shared<const EmissionSampler>(EmissionSampler::open(*lf, defaultTablePath(f), o));
+    scene.tableSeconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (options.farField) {
       light = makeFarFieldLight(*sampler, t, scale, options.farFieldRays);
       ++scene.farFieldLights;
@@ -538,7 +617,8 @@ std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l, const std::fi
     if (params.is_object() && params.contains("slide") && params["slide"].is_string() &&
         !params["slide"].get<std::string>().empty())
       params["slide"] = resolve(base, params["slide"].get<std::string>()).string();
-    light = makeLuminaireLight(std::shared_ptr<const Luminaire>(makeLuminaire(l.text("name"), params)), t, scale);
+    light = makeLuminaireLight(
+        std::shared_ptr<const Luminaire>(makeLuminaire(l.text("name"), params)), t, scale);
   } else if (type == "tm25") {
     const Transform t = parseTransform(l, "transform", file, true);
     auto rays = std::make_shared<const RaySet>(readTm25(resolve(base, l.text("file"))));
@@ -549,20 +629,23 @@ std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l, const std::fi
       light = makeTm25Light(std::move(rays), t, scale);
     }
   } else {
-    l.error("unknown light type '" + type + "' (point, spot, area, ies, lightfield, luminaire, tm25)");
+    l.error("unknown light type '" + type +
+            "' (point, spot, area, ies, lightfield, luminaire, tm25)");
   }
   l.finish();
   // Finite inputs whose product is not (a scale of 1e308 times a power): refused with the values.
   const Color p = light->power();
   if (!std::isfinite(p.r) || !std::isfinite(p.g) || !std::isfinite(p.b))
-    l.error(fmt::format("the light's power is not finite ({} {} {} W: scale {:g} times the light's own)", p.r, p.g, p.b, scale));
+    l.error(fmt::format(
+        "the light's power is not finite ({} {} {} W: scale {:g} times the light's own)", p.r, p.g,
+        p.b, scale));
   return light;
 }
 
 }  // namespace
 
-std::unique_ptr<Scene> parseScene(const nlohmann::json& j, const std::filesystem::path& base, const std::string& file,
-                                  const SceneOptions& options) {
+std::unique_ptr<Scene> parseScene(const nlohmann::json& j, const std::filesystem::path& base,
+                                  const std::string& file, const SceneOptions& options) {
   auto scene = std::make_unique<Scene>();
   const JsonNode top(j, file);
   top.object();

@@ -18,12 +18,13 @@ namespace luxfield {
 struct Camera {
   enum class Type { Pinhole, ThinLens, Orthographic };
   Type type = Type::Pinhole;
-  Transform toWorld;      // local: x right, y up, z forward
-  double fovY = 0.7;      // radians (pinhole, thin lens)
-  double width = 1;       // metres across (orthographic)
+  Transform toWorld;                             // local: x right, y up, z forward
+  double fovY = 0.7;                             // radians (pinhole, thin lens)
+  double width = 1;                              // metres across (orthographic)
   double apertureRadius = 0, focusDistance = 1;  // thin lens
   int resX = 256, resY = 256;
-  // A primary ray through film position (px, py) in pixels (0..resX, 0..resY, y down), lens sample u.
+  // A primary ray through film position (px, py) in pixels (0..resX, 0..resY, y down), lens sample
+  // u.
   Ray generate(double px, double py, Vec2 u) const;
 };
 
@@ -36,7 +37,8 @@ struct TriangleMesh {
 };
 
 struct SurfaceHit {
-  Vec3 p, ng, ns;  // geometric and shading normal (unit, facing the incoming ray's side: see `front`)
+  Vec3 p, ng,
+      ns;  // geometric and shading normal (unit, facing the incoming ray's side: see `front`)
   Vec2 uv;
   const Material* material = nullptr;  // nullptr: an absorbing emitter
   int light = -1;
@@ -76,7 +78,9 @@ class Scene {
     }
   }
   const Distribution1D& lightSelection() const { return lightSelection_; }
-  double lightSelectionPdf(int light) const { return lightSelection_.pmf(static_cast<uint32_t>(light)); }
+  double lightSelectionPdf(int light) const {
+    return lightSelection_.pmf(static_cast<uint32_t>(light));
+  }
   size_t primitiveCount() const { return accel_.primitiveCount(); }
   const Accel& accel() const { return accel_; }
   int addMaterial(const std::string& name, std::unique_ptr<Material> m);
@@ -110,9 +114,10 @@ struct SceneOptions {
   bool farField = false;
   uint64_t farFieldRays = 4000000;  // photons binned into a light field's far field
 };
-std::unique_ptr<Scene> loadScene(const std::filesystem::path& path, const SceneOptions& options = {});
-std::unique_ptr<Scene> parseScene(const nlohmann::json& j, const std::filesystem::path& base, const std::string& name,
-                                  const SceneOptions& options = {});
+std::unique_ptr<Scene> loadScene(const std::filesystem::path& path,
+                                 const SceneOptions& options = {});
+std::unique_ptr<Scene> parseScene(const nlohmann::json& j, const std::filesystem::path& base,
+                                  const std::string& name, const SceneOptions& options = {});
 
 // Procedural built-in geometry.
 void appendQuad(TriangleMesh& m, Vec3 corner, Vec3 e1, Vec3 e2);

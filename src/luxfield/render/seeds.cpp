@@ -4,7 +4,8 @@
 
 namespace luxfield {
 
-SeededRender renderWithSeeds(const std::function<Image(uint64_t)>& render, int seeds, uint64_t first) {
+SeededRender renderWithSeeds(const std::function<Image(uint64_t)>& render, int seeds,
+                             uint64_t first) {
   if (seeds < 1) failParameter("seeds", "{} renders: at least 1", seeds);
   SeededRender out;
   out.image = render(first);
@@ -15,7 +16,8 @@ SeededRender renderWithSeeds(const std::function<Image(uint64_t)>& render, int s
     const Image next = render(first + static_cast<uint64_t>(k));
     Image& half = k % 2 ? odd : even;
     const double w = 1.0 / (k / 2 + 1);
-    for (size_t i = 0; i < half.data().size(); ++i) half.data()[i] = static_cast<float>((1 - w) * half.data()[i] + w * next.data()[i]);
+    for (size_t i = 0; i < half.data().size(); ++i)
+      half.data()[i] = static_cast<float>((1 - w) * half.data()[i] + w * next.data()[i]);
   }
   out.noise = regionNoise(even, odd);
   const double we = static_cast<double>((seeds + 1) / 2) / seeds;

@@ -16,6 +16,7 @@ struct SeededRender {
 };
 
 // render(seed) for seed = first, first + 1, ..., first + seeds - 1, in turn.
-SeededRender renderWithSeeds(const std::function<Image(uint64_t)>& render, int seeds, uint64_t first);
+SeededRender renderWithSeeds(const std::function<Image(uint64_t)>& render, int seeds,
+                             uint64_t first);
 
 }  // namespace luxfield

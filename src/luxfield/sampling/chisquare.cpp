@@ -13,7 +13,8 @@
 namespace luxfield {
 
 double regularizedGammaQ(double a, double x) {
-  if (!(a > 0) || !(x >= 0)) fail("regularizedGammaQ: needs a > 0 and x >= 0 (a = {}, x = {})", a, x);
+  if (!(a > 0) || !(x >= 0))
+    fail("regularizedGammaQ: needs a > 0 and x >= 0 (a = {}, x = {})", a, x);
   if (x == 0) return 1;
   const double logPrefix = a * std::log(x) - x - std::lgamma(a);
   constexpr double kEps = 1e-15;
@@ -46,12 +47,16 @@ double regularizedGammaQ(double a, double x) {
 }
 
 std::string ChiSquareResult::summary() const {
-  return fmt::format("chi2 = {:.2f}, dof = {}, p = {:.4g}, pooled bins = {}{}", statistic, degreesOfFreedom, pValue,
-                     pooledBins, outsideMass > 0 ? fmt::format(", {} samples where none are expected", outsideMass) : "");
+  return fmt::format(
+      "chi2 = {:.2f}, dof = {}, p = {:.4g}, pooled bins = {}{}", statistic, degreesOfFreedom,
+      pValue, pooledBins,
+      outsideMass > 0 ? fmt::format(", {} samples where none are expected", outsideMass) : "");
 }
 
-ChiSquareResult chiSquareTest(std::span<const double> observed, std::span<const double> expected, double minExpected) {
-  if (observed.size() != expected.size()) fail("chi-square: {} observed bins, {} expected", observed.size(), expected.size());
+ChiSquareResult chiSquareTest(std::span<const double> observed, std::span<const double> expected,
+                              double minExpected) {
+  if (observed.size() != expected.size())
+    fail("chi-square: {} observed bins, {} expected", observed.size(), expected.size());
   ChiSquareResult r;
   std::vector<std::pair<double, double>> bins;  // (observed, expected) after pooling
   double poolObs = 0, poolExp = 0;
@@ -71,7 +76,8 @@ ChiSquareResult chiSquareTest(std::span<const double> observed, std::span<const 
   if (poolExp >= minExpected || (bins.empty() && poolExp > 0)) {
     bins.emplace_back(poolObs, poolExp);
   } else if (poolExp > 0) {
-    auto smallest = std::min_element(bins.begin(), bins.end(), [](auto& a, auto& b) { return a.second < b.second; });
+    auto smallest = std::min_element(bins.begin(), bins.end(),
+                                     [](auto& a, auto& b) { return a.second < b.second; });
     smallest->first += poolObs;
     smallest->second += poolExp;
   }
@@ -82,7 +88,8 @@ ChiSquareResult chiSquareTest(std::span<const double> observed, std::span<const 
   }
   for (const auto& [o, e] : bins) r.statistic += (o - e) * (o - e) / e;
   r.degreesOfFreedom = static_cast<int>(bins.size()) - 1;
-  r.pValue = r.degreesOfFreedom > 0 ? regularizedGammaQ(0.5 * r.degreesOfFreedom, 0.5 * r.statistic) : 1.0;
+  r.pValue =
+      r.degreesOfFreedom > 0 ? regularizedGammaQ(0.5 * r.degreesOfFreedom, 0.5 * r.statistic) : 1.0;
   return r;
 }
 
@@ -91,7 +98,8 @@ double sidakLevel(double alpha, int tests) {
   return 1 - std::pow(1 - alpha, 1.0 / tests);
 }
 
-ChiSquareResult chiSquareDirections(const DirectionSampler& sample, const DirectionPdf& pdf, const DirectionTest& t) {
+ChiSquareResult chiSquareDirections(const DirectionSampler& sample, const DirectionPdf& pdf,
+                                    const DirectionTest& t) {
   const size_t bins = static_cast<size_t>(t.cosBins) * static_cast<size_t>(t.phiBins);
   auto binOf = [&](Vec3 w) {
     const double z = std::clamp(w.z, -1.0, 1.0);
@@ -108,7 +116,8 @@ ChiSquareResult chiSquareDirections(const DirectionSampler& sample, const Direct
     const Vec2 u2(rng.uniform(), rng.uniform());
     if (const std::optional<Vec3> w = sample(u1, u2)) observed[binOf(*w)] += 1;
   }
-  // d omega = d(cos theta) d phi: the midpoint rule in those coordinates integrates the pdf over the bin.
+  // d omega = d(cos theta) d phi: the midpoint rule in those coordinates integrates the pdf over
+  // the bin.
   const double dz = 2.0 / t.cosBins, dphi = 2 * kPi / t.phiBins;
   const int q = t.quadrature;
   for (int i = 0; i < t.cosBins; ++i)

@@ -51,6 +51,7 @@ struct DirectionTest {
 };
 using DirectionSampler = std::function<std::optional<Vec3>(double u1, Vec2 u2)>;
 using DirectionPdf = std::function<double(Vec3)>;
-ChiSquareResult chiSquareDirections(const DirectionSampler& sample, const DirectionPdf& pdf, const DirectionTest& t = {});
+ChiSquareResult chiSquareDirections(const DirectionSampler& sample, const DirectionPdf& pdf,
+                                    const DirectionTest& t = {});
 
 }  // namespace luxfield

@@ -9,7 +9,8 @@
 namespace luxfield {
 
 constexpr EnumNames<Lookup, 3> kLookupNames{
-    "lookup", {{{Lookup::Binary, "binary"}, {Lookup::Inverted, "inverted"}, {Lookup::Alias, "alias"}}}};
+    "lookup",
+    {{{Lookup::Binary, "binary"}, {Lookup::Inverted, "inverted"}, {Lookup::Alias, "alias"}}}};
 std::string toString(Lookup l) { return kLookupNames.name(l); }
 Lookup parseLookup(const std::string& s) { return kLookupNames.parse(s); }
 
@@ -17,7 +18,8 @@ double buildCumulative(std::span<const double> weights, std::span<double> cdf) {
   LUXFIELD_CHECK(weights.size() == cdf.size() && !cdf.empty());
   double total = 0;
   for (size_t i = 0; i < weights.size(); ++i) {
-    if (!(weights[i] >= 0) || !std::isfinite(weights[i])) fail("distribution: weight {} is {}", i, weights[i]);
+    if (!(weights[i] >= 0) || !std::isfinite(weights[i]))
+      fail("distribution: weight {} is {}", i, weights[i]);
     total += weights[i];
     cdf[i] = total;
   }
@@ -58,7 +60,8 @@ void buildGuide(std::span<const double> cdf, std::span<uint32_t> guide) {
   }
 }
 
-DiscreteSample sampleGuided(std::span<const double> cdf, std::span<const uint32_t> guide, double u) {
+DiscreteSample sampleGuided(std::span<const double> cdf, std::span<const uint32_t> guide,
+                            double u) {
   const size_t n = cdf.size();
   const size_t k = std::min(n - 1, static_cast<size_t>(u * static_cast<double>(n)));
   uint32_t i = guide[k];
@@ -103,7 +106,8 @@ void buildAlias(std::span<const double> cdf, std::span<AliasEntry> table) {
   LUXFIELD_CHECK(table.size() == n);
   thread_local std::vector<double> q;
   q.resize(n);
-  for (size_t i = 0; i < n; ++i) q[i] = pmfFromCumulative(cdf, static_cast<uint32_t>(i)) * static_cast<double>(n);
+  for (size_t i = 0; i < n; ++i)
+    q[i] = pmfFromCumulative(cdf, static_cast<uint32_t>(i)) * static_cast<double>(n);
   vose(q, table);
 }
 
@@ -112,7 +116,8 @@ double buildAliasFromWeights(std::span<const double> weights, std::span<AliasEnt
   LUXFIELD_CHECK(table.size() == n && n > 0);
   double total = 0;
   for (size_t i = 0; i < n; ++i) {
-    if (!(weights[i] >= 0) || !std::isfinite(weights[i])) fail("distribution: weight {} is {}", i, weights[i]);
+    if (!(weights[i] >= 0) || !std::isfinite(weights[i]))
+      fail("distribution: weight {} is {}", i, weights[i]);
     total += weights[i];
   }
   thread_local std::vector<double> q;
@@ -144,9 +149,12 @@ Distribution1D::Distribution1D(std::span<const double> weights, Lookup lookup) :
 
 DiscreteSample Distribution1D::sample(double u) const {
   switch (lookup_) {
-    case Lookup::Binary: return sampleBinary(cdf_, u);
-    case Lookup::Inverted: return sampleGuided(cdf_, guide_, u);
-    case Lookup::Alias: return sampleAlias(alias_, u);
+    case Lookup::Binary:
+      return sampleBinary(cdf_, u);
+    case Lookup::Inverted:
+      return sampleGuided(cdf_, guide_, u);
+    case Lookup::Alias:
+      return sampleAlias(alias_, u);
   }
   return {};
 }

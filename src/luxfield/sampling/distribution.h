@@ -91,7 +91,9 @@ class Distribution1D {
   double total() const { return total_; }  // sum of the weights it was built from
   double pmf(uint32_t i) const { return pmfFromCumulative(cdf_, i); }
   DiscreteSample sample(double u) const;
-  double invert(uint32_t index, double remainder) const { return invertCumulative(cdf_, index, remainder); }
+  double invert(uint32_t index, double remainder) const {
+    return invertCumulative(cdf_, index, remainder);
+  }
   Lookup lookup() const { return lookup_; }
 
  private:

@@ -31,12 +31,15 @@ namespace {
 
 // x in [a, b] with F(x) = target for the antiderivative F of phi >= 0 (Newton, kept inside a
 // bisection bracket).
-double solveAntiderivative(const PiecewisePolynomial& phi, double target, double a, double b, double start = NAN) {
+double solveAntiderivative(const PiecewisePolynomial& phi, double target, double a, double b,
+                           double start = NAN) {
   double lo = a, hi = b, x = start >= a && start <= b ? start : 0.5 * (a + b);
   for (int it = 0; it < 100; ++it) {
     const double f = phi.antiderivative(x) - target;
-    if (f > 0) hi = x;
-    else lo = x;
+    if (f > 0)
+      hi = x;
+    else
+      lo = x;
     if (std::abs(f) <= 1e-15 || hi - lo <= 1e-15 * std::max(1.0, std::abs(x))) break;
     const double slope = phi(x);
     double next = slope > 0 ? x - f / slope : 0.5 * (lo + hi);
@@ -48,9 +51,11 @@ double solveAntiderivative(const PiecewisePolynomial& phi, double target, double
 
 }  // namespace
 
-EmissionSampler::EmissionSampler(const LightField& lf, SamplerOptions options) : EmissionSampler(lf, options, true) {}
+EmissionSampler::EmissionSampler(const LightField& lf, SamplerOptions options)
+    : EmissionSampler(lf, options, true) {}
 
-EmissionSampler::EmissionSampler(const LightField& lf, SamplerOptions options, bool build) : lf_(&lf), options_(options) {
+EmissionSampler::EmissionSampler(const LightField& lf, SamplerOptions options, bool build)
+    : lf_(&lf), options_(options) {
   if (options_.cell == CellSampling::Uniform) options_.layout = TableLayout::Cells;
   const auto start = std::chrono::steady_clock::now();
   layout();
@@ -63,7 +68,8 @@ void EmissionSampler::layout() {
   const Basis1D& basis = lf_->basis().primal;
   const double lo = basis.support().first, hi = basis.support().second;
   const PiecewisePolynomial& phi = basis.function();
-  auto axis = [&](int views, double& first, std::vector<std::vector<Overlap>>& overlaps, auto offset) {
+  auto axis = [&](int views, double& first, std::vector<std::vector<Overlap>>& overlaps,
+                  auto offset) {
     first = std::floor(lo);
     const int count = static_cast<int>(std::ceil(views - 1 + hi) - first);
     overlaps.assign(static_cast<size_t>(count), {});
@@ -78,8 +84,10 @@ void EmissionSampler::layout() {
   };
   NI_ = axis(g.Nu, firstU_, overlapU_, [&](int m) { return g.offsetS(m); });
   NJ_ = axis(g.Nv, firstV_, overlapV_, [&](int n) { return g.offsetT(n); });
-  if (static_cast<int64_t>(NI_) * NJ_ > (1 << 24)) fail("emission sampler: {} x {} S intervals is too many", NI_, NJ_);
-  auto windows = [](const std::vector<std::vector<Overlap>>& overlaps, int size, std::vector<int>& first, std::vector<int>& width) {
+  if (static_cast<int64_t>(NI_) * NJ_ > (1 << 24))
+    fail("emission sampler: {} x {} S intervals is too many", NI_, NJ_);
+  auto windows = [](const std::vector<std::vector<Overlap>>& overlaps, int size,
+                    std::vector<int>& first, std::vector<int>& width) {
     first.assign(overlaps.size(), 0);
     width.assign(overlaps.size(), 1);
     for (size_t I = 0; I < overlaps.size(); ++I) {
@@ -101,9 +109,11 @@ void EmissionSampler::layout() {
     for (int J = 0; J < NJ_; ++J) {
       const size_t b = static_cast<size_t>(I) * NJ_ + J;
       offset2_[b + 1] = offset2_[b] + static_cast<size_t>(Ws_[static_cast<size_t>(I)]);
-      offset3_[b + 1] = offset3_[b] + static_cast<size_t>(Ws_[static_cast<size_t>(I)]) * Hs_[static_cast<size_t>(J)];
+      offset3_[b + 1] = offset3_[b] + static_cast<size_t>(Ws_[static_cast<size_t>(I)]) *
+                                          Hs_[static_cast<size_t>(J)];
     }
-  if (offset3_.back() > (size_t{1} << 34)) fail("emission sampler: {} cells is too many", offset3_.back());
+  if (offset3_.back() > (size_t{1} << 34))
+    fail("emission sampler: {} cells is too many", offset3_.back());
   // phi's inverse antiderivative at kInverseNodes levels: brackets and starts for the Newton step.
   phi_.build(phi);
   constexpr size_t n = kInverseNodes - 1;
@@ -111,10 +121,12 @@ void EmissionSampler::layout() {
   inverseNodes_.front().x = lo;
   inverseNodes_.back().x = hi;
   for (size_t i = 1; i < n; ++i)
-    inverseNodes_[i].x = phi_.solve(phi_.total * static_cast<double>(i) / static_cast<double>(n), inverseNodes_[i - 1].x, hi, NAN);
+    inverseNodes_[i].x = phi_.solve(phi_.total * static_cast<double>(i) / static_cast<double>(n),
+                                    inverseNodes_[i - 1].x, hi, NAN);
   for (InverseNode& node : inverseNodes_) {
     const double p = phi_(std::min(node.x, std::nextafter(hi, lo)));
-    node.slope = p > 1e-6 * phi.maxValue() ? phi_.total / p / static_cast<double>(n) : 0;  // 0: phi vanishes there
+    node.slope = p > 1e-6 * phi.maxValue() ? phi_.total / p / static_cast<double>(n)
+                                           : 0;  // 0: phi vanishes there
   }
   // The intervals where the Newton step alone suffices: inside one piece, phi above 0 at both
   // ends, and the step's result equal to the bracketed solve's at eight points of the interval
@@ -123,21 +135,24 @@ void EmissionSampler::layout() {
   for (size_t i = 0; i < n; ++i) {
     const double a = inverseNodes_[i].x, b = inverseNodes_[i + 1].x;
     const int p = phi_.piece(a);
-    if (p < 0 || !(inverseNodes_[i].slope > 0 && inverseNodes_[i + 1].slope > 0) || !(b < phi_.breaks[static_cast<size_t>(p) + 1]))
+    if (p < 0 || !(inverseNodes_[i].slope > 0 && inverseNodes_[i + 1].slope > 0) ||
+        !(b < phi_.breaks[static_cast<size_t>(p) + 1]))
       continue;
     bool same = true;
     for (int q = 0; q < 8 && same; ++q) {
       const double r = (static_cast<double>(i) + q / 8.0) / static_cast<double>(n);
       const InverseStart st = inverseStart(r);
       const double target = r * phi_.total;
-      same = std::abs(phi_.newtonOnPiece(p, target, st.a, st.b, st.x) - phi_.solve(target, st.a, st.b, st.x)) <= 1e-14 * (hi - lo);
+      same = std::abs(phi_.newtonOnPiece(p, target, st.a, st.b, st.x) -
+                      phi_.solve(target, st.a, st.b, st.x)) <= 1e-14 * (hi - lo);
     }
     if (same) inversePiece_[i] = p;
   }
   if (views()) {
     rowBlocks_ = (g.W + kViewBlock - 1) / kViewBlock;
     for (int level = 0; level < 4; ++level)
-      levels_[static_cast<size_t>(level)].cdf.allocate(levelHasCumulative(level) ? levelEntries(level) : 0);
+      levels_[static_cast<size_t>(level)].cdf.allocate(
+          levelHasCumulative(level) ? levelEntries(level) : 0);
     return;
   }
   levels_[0].cdf.assign(static_cast<size_t>(NI_), 0);
@@ -150,7 +165,8 @@ size_t EmissionSampler::levelEntries(int level) const {
   const LightFieldGeometry& g = lf_->geometry();
   if (views()) {
     if (level == 0) return g.viewCount();
-    if (level == 1) return g.viewCount() * static_cast<size_t>(g.H) * static_cast<size_t>(rowBlocks_);
+    if (level == 1)
+      return g.viewCount() * static_cast<size_t>(g.H) * static_cast<size_t>(rowBlocks_);
     return 0;
   }
   if (level == 0) return static_cast<size_t>(NI_);
@@ -167,8 +183,9 @@ bool EmissionSampler::levelHasCumulative(int level) const {
   return !views() || (level < 2 && options_.lookup != Lookup::Alias);
 }
 
-size_t EmissionSampler::lookupEntries(int level) const { return levelHasLookup(level) ? levelEntries(level) : 0; }
-
+size_t EmissionSampler::lookupEntries(int level) const {
+  return levelHasLookup(level) ? levelEntries(level) : 0;
+}
 
 uint64_t EmissionSampler::dataKey(const LightField& lf) {
   uint64_t h = mixBits(0x6c7866u ^ detail::kTableVersion);
@@ -191,7 +208,8 @@ uint64_t EmissionSampler::dataKey(const LightField& lf) {
     parts[static_cast<size_t>(v)] = mixBits(a ^ (b << 1) ^ (c << 2));
   });
   for (uint64_t p : parts) h = mixBits(h ^ p);
-  return mixBits(h ^ (g.viewCount() * g.pixelsPerView() * 3) ^ static_cast<uint64_t>(lf.storageKind()));
+  return mixBits(h ^ (g.viewCount() * g.pixelsPerView() * 3) ^
+                 static_cast<uint64_t>(lf.storageKind()));
 }
 
 double EmissionSampler::proposalCoefficient(int m, int n, int K, int L) const {
@@ -204,8 +222,10 @@ double EmissionSampler::proposalCoefficient(int m, int n, int K, int L) const {
 void EmissionSampler::buildLookup(int level, size_t offset, size_t n) {
   Level& l = levels_[static_cast<size_t>(level)];
   std::span<const double> cdf(&l.cdf[offset], n);
-  if (options_.lookup == Lookup::Inverted) buildGuide(cdf, std::span<uint32_t>(&l.guide[offset], n));
-  else if (options_.lookup == Lookup::Alias) buildAlias(cdf, std::span<AliasEntry>(&l.alias[offset], n));
+  if (options_.lookup == Lookup::Inverted)
+    buildGuide(cdf, std::span<uint32_t>(&l.guide[offset], n));
+  else if (options_.lookup == Lookup::Alias)
+    buildAlias(cdf, std::span<AliasEntry>(&l.alias[offset], n));
 }
 
 void EmissionSampler::buildTables() {
@@ -227,8 +247,9 @@ void EmissionSampler::buildTables() {
     for (int j = 0; j < g.H; ++j)
       for (int k = 0; k < g.W; ++k) {
         const Color e = lf_->E(m, n, k, j);
-        proposal_[((static_cast<size_t>(v)) * g.H + j) * g.W + k] =
-            static_cast<float>((std::max(0.0, double{e.r}) + std::max(0.0, double{e.g}) + std::max(0.0, double{e.b})) / 3);
+        proposal_[((static_cast<size_t>(v)) * g.H + j) * g.W + k] = static_cast<float>(
+            (std::max(0.0, double{e.r}) + std::max(0.0, double{e.g}) + std::max(0.0, double{e.b})) /
+            3);
       }
   });
   // 2. Per block: the cell weights, each column's conditional P(L | I, J, K) and its lookup, the
@@ -245,7 +266,8 @@ void EmissionSampler::buildTables() {
       for (const Overlap& ov : overlapV_[static_cast<size_t>(J)]) {
         const double a = ou.area * ov.area;
         const int dk = g.offsetS(ou.view) - K0, dj = g.offsetT(ov.view) - L0;
-        const float* view = &proposal_[(static_cast<size_t>(ov.view) * g.Nu + ou.view) * g.pixelsPerView()];
+        const float* view =
+            &proposal_[(static_cast<size_t>(ov.view) * g.Nu + ou.view) * g.pixelsPerView()];
         for (int j = 0; j < g.H; ++j) {
           const float* row = view + static_cast<size_t>(j) * g.W;
           double* out = cells + static_cast<size_t>(dk) * Hs + (j + dj);
@@ -261,14 +283,16 @@ void EmissionSampler::buildTables() {
       columns[static_cast<size_t>(K)] = buildCumulative(weights, column);
       buildLookup(3, offset3_[b] + static_cast<size_t>(K) * Hs, static_cast<size_t>(Hs));
     }
-    blockTotal[b] = buildCumulative(columns, std::span<double>(&levels_[2].cdf[offset2_[b]], static_cast<size_t>(Ws)));
+    blockTotal[b] = buildCumulative(
+        columns, std::span<double>(&levels_[2].cdf[offset2_[b]], static_cast<size_t>(Ws)));
     buildLookup(2, offset2_[b], static_cast<size_t>(Ws));
   });
   // 3. P(J | I) and P(I).
   std::vector<double> rows(static_cast<size_t>(NI_));
   for (int I = 0; I < NI_; ++I) {
     rows[static_cast<size_t>(I)] = buildCumulative(
-        std::span<const double>(&blockTotal[static_cast<size_t>(I) * NJ_], static_cast<size_t>(NJ_)),
+        std::span<const double>(&blockTotal[static_cast<size_t>(I) * NJ_],
+                                static_cast<size_t>(NJ_)),
         std::span<double>(&levels_[1].cdf[static_cast<size_t>(I) * NJ_], static_cast<size_t>(NJ_)));
     buildLookup(1, static_cast<size_t>(I) * NJ_, static_cast<size_t>(NJ_));
   }
@@ -286,7 +310,8 @@ void EmissionSampler::computeFluxScale() {
   clampedFlux_ = eq10;
   // Without negative coefficients the proposal (the mean over R, G, B of max(E, 0)) is the mean of
   // E, so its flux is the mean Eq. 10 flux; only a larger one says some coefficient is negative.
-  if (!(totalWeight_ > 0) || proposalFlux_ <= (eq10[0] + eq10[1] + eq10[2]) / 3 * (1 + 1e-6)) return;
+  if (!(totalWeight_ > 0) || proposalFlux_ <= (eq10[0] + eq10[1] + eq10[2]) / 3 * (1 + 1e-6))
+    return;
   // The mean photon power over a fixed quasi-random point set: the clamped light field's flux.
   constexpr int64_t kPoints = int64_t{1} << 18, kBlock = 4096;
   std::vector<Color> partial(static_cast<size_t>(kPoints / kBlock));
@@ -321,8 +346,9 @@ void EmissionSampler::computeViewMass() {
 }
 
 template <typename Weight>
-std::optional<EmissionSampler::MixturePick> EmissionSampler::pickViews(int I, int J, Weight&& weight, double u, double ru,
-                                                                       double rv) const {
+std::optional<EmissionSampler::MixturePick> EmissionSampler::pickViews(int I, int J,
+                                                                       Weight&& weight, double u,
+                                                                       double ru, double rv) const {
   const std::vector<Overlap>& ou = overlapU_[static_cast<size_t>(I)];
   const std::vector<Overlap>& ov = overlapV_[static_cast<size_t>(J)];
   double total = 0;
@@ -347,9 +373,10 @@ std::optional<EmissionSampler::MixturePick> EmissionSampler::pickViews(int I, in
   if (!cu) return std::nullopt;
   const PiecewisePolynomial& phi = lf_->basis().primal.function();
   const double x0 = firstU_ + I - cu->view, y0 = firstV_ + J - cv->view;
-  return MixturePick{cu->view + solveAntiderivative(phi, phi.antiderivative(x0) + ru * cu->area, x0, x0 + 1),
-                     cv->view + solveAntiderivative(phi, phi.antiderivative(y0) + rv * cv->area, y0, y0 + 1),
-                     clampRemainder((target - before) / chosen)};
+  return MixturePick{
+      cu->view + solveAntiderivative(phi, phi.antiderivative(x0) + ru * cu->area, x0, x0 + 1),
+      cv->view + solveAntiderivative(phi, phi.antiderivative(y0) + rv * cv->area, y0, y0 + 1),
+      clampRemainder((target - before) / chosen)};
 }
 
 EmissionSampler::PositionSample EmissionSampler::samplePosition(const Uniform3& u) const {
@@ -358,7 +385,8 @@ EmissionSampler::PositionSample EmissionSampler::samplePosition(const Uniform3& 
   if (!(totalWeight_ > 0)) return out;
   if (views()) {  // a view by its mass (level 0), then phi_m and phi_n
     const DiscreteSample sv = pick(0, 0, g.viewCount(), u[0]);
-    const int m = static_cast<int>(sv.index % static_cast<uint32_t>(g.Nu)), n = static_cast<int>(sv.index / static_cast<uint32_t>(g.Nu));
+    const int m = static_cast<int>(sv.index % static_cast<uint32_t>(g.Nu)),
+              n = static_cast<int>(sv.index / static_cast<uint32_t>(g.Nu));
     out.u = g.uView(0) + (m + inversePhi(sv.remainder)) * g.du;
     out.v = g.vView(0) + (n + inversePhi(u[1])) * g.dv;
     out.pdfArea = positionPdf(out.u, out.v);
@@ -369,7 +397,8 @@ EmissionSampler::PositionSample EmissionSampler::samplePosition(const Uniform3& 
   const DiscreteSample sJ = pick(1, static_cast<size_t>(I) * NJ_, static_cast<size_t>(NJ_), u[1]);
   const int J = static_cast<int>(sJ.index);
   const auto pick = pickViews(
-      I, J, [&](int m, int n) { return viewMass_[static_cast<size_t>(n) * g.Nu + m]; }, u[2], sI.remainder, sJ.remainder);
+      I, J, [&](int m, int n) { return viewMass_[static_cast<size_t>(n) * g.Nu + m]; }, u[2],
+      sI.remainder, sJ.remainder);
   if (!pick) return out;
   const double gu = pick->gu, gv = pick->gv;
   out.u = g.uView(0) + gu * g.du;
@@ -412,7 +441,9 @@ void EmissionSampler::computeSweep() const {
         own.resize(g.pixelsPerView());
         const int m = static_cast<int>(v % g.Nu), n = static_cast<int>(v / g.Nu);
         for (int j = 0; j < g.H; ++j)
-          for (int k = 0; k < g.W; ++k) own[static_cast<size_t>(j) * g.W + k] = static_cast<float>(positiveSum(lf_->E(m, n, k, j)));
+          for (int k = 0; k < g.W; ++k)
+            own[static_cast<size_t>(j) * g.W + k] =
+                static_cast<float>(positiveSum(lf_->E(m, n, k, j)));
         src = own.data();
       } else {
         src = &proposal_[static_cast<size_t>(v) * g.pixelsPerView()];
@@ -422,13 +453,15 @@ void EmissionSampler::computeSweep() const {
       for (int j = 0; j < g.H; ++j)
         for (int k = 0; k < g.W; ++k) {
           double sum = 0;
-          for (int dk = std::max(0, k - hw); dk <= std::min(g.W - 1, k + hw); ++dk) sum += src[static_cast<size_t>(j) * g.W + dk];
+          for (int dk = std::max(0, k - hw); dk <= std::min(g.W - 1, k + hw); ++dk)
+            sum += src[static_cast<size_t>(j) * g.W + dk];
           row[static_cast<size_t>(j) * g.W + k] = sum / (2 * hw + 1);
         }
       for (int j = 0; j < g.H; ++j)
         for (int k = 0; k < g.W; ++k) {
           double sum = 0;
-          for (int dj = std::max(0, j - hh); dj <= std::min(g.H - 1, j + hh); ++dj) sum += row[static_cast<size_t>(dj) * g.W + k];
+          for (int dj = std::max(0, j - hh); dj <= std::min(g.H - 1, j + hh); ++dj)
+            sum += row[static_cast<size_t>(dj) * g.W + k];
           dst[static_cast<size_t>(j) * g.W + k] = static_cast<float>(sum / (2 * hh + 1));
         }
     });
@@ -459,7 +492,8 @@ double EmissionSampler::towardsWeights(Vec3 x, std::vector<double>& w) const {
   return total;
 }
 
-EmissionSampler::PositionSample EmissionSampler::samplePositionTowards(Vec3 x, const Uniform3& u) const {
+EmissionSampler::PositionSample EmissionSampler::samplePositionTowards(Vec3 x,
+                                                                       const Uniform3& u) const {
   const LightFieldGeometry& g = lf_->geometry();
   if (u[2] < 0.5) {
     PositionSample p = samplePosition({u[0], u[1], 2 * u[2]});
@@ -478,11 +512,13 @@ EmissionSampler::PositionSample EmissionSampler::samplePositionTowards(Vec3 x, c
     if (acc > target && w[view] > 0) break;
   }
   if (!(w[view] > 0)) return {};
-  const int m = static_cast<int>(view % static_cast<size_t>(g.Nu)), n = static_cast<int>(view / static_cast<size_t>(g.Nu));
+  const int m = static_cast<int>(view % static_cast<size_t>(g.Nu)),
+            n = static_cast<int>(view / static_cast<size_t>(g.Nu));
   const PiecewisePolynomial& phi = lf_->basis().primal.function();
   const auto [lo, hi] = phi.support();
   const double total1 = phi.integral();
-  const double gu = m + solveAntiderivative(phi, u[0] * total1, lo, hi), gv = n + solveAntiderivative(phi, u[1] * total1, lo, hi);
+  const double gu = m + solveAntiderivative(phi, u[0] * total1, lo, hi),
+               gv = n + solveAntiderivative(phi, u[1] * total1, lo, hi);
   PositionSample p;
   p.u = g.uView(0) + gu * g.du;
   p.v = g.vView(0) + gv * g.dv;
@@ -499,8 +535,10 @@ double EmissionSampler::positionPdfTowards(Vec3 x, double u, double v) const {
     const PiecewisePolynomial& phi = lf_->basis().primal.function();
     const auto [lo, hi] = phi.support();
     const double gu = (u - g.uView(0)) / g.du, gv = (v - g.vView(0)) / g.dv;
-    const int m0 = std::max(0, static_cast<int>(std::ceil(gu - hi))), m1 = std::min(g.Nu - 1, static_cast<int>(std::floor(gu - lo)));
-    const int n0 = std::max(0, static_cast<int>(std::ceil(gv - hi))), n1 = std::min(g.Nv - 1, static_cast<int>(std::floor(gv - lo)));
+    const int m0 = std::max(0, static_cast<int>(std::ceil(gu - hi))),
+              m1 = std::min(g.Nu - 1, static_cast<int>(std::floor(gu - lo)));
+    const int n0 = std::max(0, static_cast<int>(std::ceil(gv - hi))),
+              n1 = std::min(g.Nv - 1, static_cast<int>(std::floor(gv - lo)));
     double sum = 0;
     for (int n = n0; n <= n1; ++n) {
       const double pv = phi(gv - n);
@@ -515,10 +553,13 @@ double EmissionSampler::positionPdfTowards(Vec3 x, double u, double v) const {
 DiscreteSample EmissionSampler::pick(int level, size_t offset, size_t n, double u) const {
   const Level& l = levels_[static_cast<size_t>(level)];
   switch (options_.lookup) {
-    case Lookup::Binary: return sampleBinary(std::span<const double>(&l.cdf[offset], n), u);
+    case Lookup::Binary:
+      return sampleBinary(std::span<const double>(&l.cdf[offset], n), u);
     case Lookup::Inverted:
-      return sampleGuided(std::span<const double>(&l.cdf[offset], n), std::span<const uint32_t>(&l.guide[offset], n), u);
-    case Lookup::Alias: return sampleAlias(std::span<const AliasEntry>(&l.alias[offset], n), u);
+      return sampleGuided(std::span<const double>(&l.cdf[offset], n),
+                          std::span<const uint32_t>(&l.guide[offset], n), u);
+    case Lookup::Alias:
+      return sampleAlias(std::span<const AliasEntry>(&l.alias[offset], n), u);
   }
   return {};
 }
@@ -543,13 +584,16 @@ double EmissionSampler::cellProbability(int I, int J, int K, int L) const {
     for (const Overlap& ou : overlapU_[static_cast<size_t>(I)])
       for (const Overlap& ov : overlapV_[static_cast<size_t>(J)]) {
         const int kk = K - ou.offset, jj = L - ov.offset;
-        if (kk >= 0 && kk < g.W && jj >= 0 && jj < g.H) w += ou.area * ov.area * positiveSum(lf_->E(ou.view, ov.view, kk, jj));
+        if (kk >= 0 && kk < g.W && jj >= 0 && jj < g.H)
+          w += ou.area * ov.area * positiveSum(lf_->E(ou.view, ov.view, kk, jj));
       }
     return w / totalWeight_;
   }
   const size_t b = static_cast<size_t>(I) * NJ_ + J;
-  return pmf(0, 0, static_cast<uint32_t>(I)) * pmf(1, static_cast<size_t>(I) * NJ_, static_cast<uint32_t>(J)) *
-         pmf(2, offset2_[b], static_cast<uint32_t>(k)) * pmf(3, offset3_[b] + static_cast<size_t>(k) * Hs, static_cast<uint32_t>(l));
+  return pmf(0, 0, static_cast<uint32_t>(I)) *
+         pmf(1, static_cast<size_t>(I) * NJ_, static_cast<uint32_t>(J)) *
+         pmf(2, offset2_[b], static_cast<uint32_t>(k)) *
+         pmf(3, offset3_[b] + static_cast<size_t>(k) * Hs, static_cast<uint32_t>(l));
 }
 
 void EmissionSampler::evaluate(int I, int J, int K, int L, double gu, double gv, Color& rgb,
@@ -565,7 +609,9 @@ void EmissionSampler::evaluate(int I, int J, int K, int L, double gu, double gv,
     gr += w * e.g;
     b += w * e.b;
     if (wantProposal)
-      q += w * (fromCoefficients ? positiveSum(e) : proposal_[((static_cast<size_t>(n) * g.Nu + m) * g.H + j) * g.W + k]);
+      q += w * (fromCoefficients
+                    ? positiveSum(e)
+                    : proposal_[((static_cast<size_t>(n) * g.Nu + m) * g.H + j) * g.W + k]);
   };
   // The views along u whose window holds column K and whose phi is not 0 at gu, with their
   // weight and column, found once for every view along v.
@@ -625,7 +671,8 @@ EmissionSample EmissionSampler::sample(const Uniform4& u) const {
   const size_t b = static_cast<size_t>(I) * NJ_ + J;
   const int Ws = Ws_[static_cast<size_t>(I)], Hs = Hs_[static_cast<size_t>(J)];
   const DiscreteSample sK = pick(2, offset2_[b], static_cast<size_t>(Ws), u[2]);
-  const DiscreteSample sL = pick(3, offset3_[b] + static_cast<size_t>(sK.index) * Hs, static_cast<size_t>(Hs), u[3]);
+  const DiscreteSample sL =
+      pick(3, offset3_[b] + static_cast<size_t>(sK.index) * Hs, static_cast<size_t>(Hs), u[3]);
   const int K = K0_[static_cast<size_t>(I)] + static_cast<int>(sK.index);
   const int L = L0_[static_cast<size_t>(J)] + static_cast<int>(sL.index);
   const double aI = firstU_ + I, aJ = firstV_ + J;
@@ -634,7 +681,8 @@ EmissionSample EmissionSampler::sample(const Uniform4& u) const {
   if (options_.cell == CellSampling::Exact) {
     // A view by its weight in the cell, then u and v from its basis function on the intervals.
     const auto pick = pickViews(
-        I, J, [&](int m, int n) { return proposalCoefficient(m, n, K, L); }, rt, sI.remainder, sJ.remainder);
+        I, J, [&](int m, int n) { return proposalCoefficient(m, n, K, L); }, rt, sI.remainder,
+        sJ.remainder);
     if (pick) {
       gu = pick->gu;
       gv = pick->gv;
@@ -650,7 +698,8 @@ EmissionSample EmissionSampler::sample(const Uniform4& u) const {
   Color rgb;
   evaluate(I, J, K, L, gu, gv, rgb, nullptr);
   // The four conditionals just looked up.
-  out.pdf4 = pmf(0, 0, sI.index) * pmf(1, static_cast<size_t>(I) * NJ_, sJ.index) * pmf(2, offset2_[b], sK.index) *
+  out.pdf4 = pmf(0, 0, sI.index) * pmf(1, static_cast<size_t>(I) * NJ_, sJ.index) *
+             pmf(2, offset2_[b], sK.index) *
              pmf(3, offset3_[b] + static_cast<size_t>(sK.index) * Hs, sL.index) / cellVolume;
   completeSample(rgb, out);
   return out;
@@ -670,7 +719,8 @@ void EmissionSampler::finish(int I, int J, double gu, double gv, int K, int L, d
   completeSample(rgb, out);
 }
 
-bool EmissionSampler::locate(const TwoPlaneRay& r, int& I, int& J, int& K, int& L, double& gu, double& gv) const {
+bool EmissionSampler::locate(const TwoPlaneRay& r, int& I, int& J, int& K, int& L, double& gu,
+                             double& gv) const {
   const LightFieldGeometry& g = lf_->geometry();
   gu = (r.u - g.uView(0)) / g.du;
   gv = (r.v - g.vView(0)) / g.dv;
@@ -709,7 +759,9 @@ double EmissionSampler::pdf(Vec3 origin, Vec3 direction) const {
 
 std::optional<Uniform4> EmissionSampler::invert(const TwoPlaneRay& r) const {
   if (options_.cell != CellSampling::Uniform || options_.lookup == Lookup::Alias)
-    fail("emission sampler: only uniform cell sampling with binary or inverted lookups has an inverse");
+    fail(
+        "emission sampler: only uniform cell sampling with binary or inverted lookups has an "
+        "inverse");
   int I, J, K, L;
   double gu, gv;
   if (!locate(r, I, J, K, L, gu, gv) || cellProbability(I, J, K, L) <= 0) return std::nullopt;
@@ -718,22 +770,26 @@ std::optional<Uniform4> EmissionSampler::invert(const TwoPlaneRay& r) const {
   const int k = K - K0_[static_cast<size_t>(I)], l = L - L0_[static_cast<size_t>(J)];
   const size_t Hs = static_cast<size_t>(Hs_[static_cast<size_t>(J)]);
   auto inv = [&](int level, size_t off, size_t n, int index, double rem) {
-    return invertCumulative(std::span<const double>(&levels_[static_cast<size_t>(level)].cdf[off], n),
-                            static_cast<uint32_t>(index), rem);
+    return invertCumulative(
+        std::span<const double>(&levels_[static_cast<size_t>(level)].cdf[off], n),
+        static_cast<uint32_t>(index), rem);
   };
   const double ru = gu - (firstU_ + I), rv = gv - (firstV_ + J);
   const double rs = (r.s - g.s0()) / g.ds - K, rt = (r.t - g.t0()) / g.dt - L;
-  return std::array<double, 4>{inv(0, 0, static_cast<size_t>(NI_), I, ru),
-                               inv(1, static_cast<size_t>(I) * NJ_, static_cast<size_t>(NJ_), J, rv),
-                               inv(2, offset2_[b], static_cast<size_t>(Ws_[static_cast<size_t>(I)]), k, rs),
-                               inv(3, offset3_[b] + static_cast<size_t>(k) * Hs, Hs, l, rt)};
+  return std::array<double, 4>{
+      inv(0, 0, static_cast<size_t>(NI_), I, ru),
+      inv(1, static_cast<size_t>(I) * NJ_, static_cast<size_t>(NJ_), J, rv),
+      inv(2, offset2_[b], static_cast<size_t>(Ws_[static_cast<size_t>(I)]), k, rs),
+      inv(3, offset3_[b] + static_cast<size_t>(k) * Hs, Hs, l, rt)};
 }
 
 size_t EmissionSampler::memoryBytes() const {
-  size_t bytes = (proposal_.size() + sweep_.size()) * sizeof(float) + (offset2_.size() + offset3_.size()) * sizeof(size_t) +
+  size_t bytes = (proposal_.size() + sweep_.size()) * sizeof(float) +
+                 (offset2_.size() + offset3_.size()) * sizeof(size_t) +
                  viewMass_.size() * sizeof(double) + inverseNodes_.size() * sizeof(InverseNode);
   for (const Level& l : levels_)
-    bytes += l.cdf.size() * sizeof(double) + l.alias.size() * sizeof(AliasEntry) + l.guide.size() * sizeof(uint32_t);
+    bytes += l.cdf.size() * sizeof(double) + l.alias.size() * sizeof(AliasEntry) +
+             l.guide.size() * sizeof(uint32_t);
   return bytes;
 }
 

@@ -53,8 +53,8 @@
 #include <filesystem>
 #include <memory>
 #include <mutex>
-#include <span>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -62,11 +62,11 @@
 #include <emmintrin.h>
 #endif
 
-#include "luxfield/util/warp.h"
 #include "luxfield/lightfield/lightfield.h"
 #include "luxfield/sampling/distribution.h"
 #include "luxfield/util/buffer.h"
 #include "luxfield/util/math.h"
+#include "luxfield/util/warp.h"
 
 namespace luxfield {
 
@@ -75,16 +75,16 @@ std::string toString(CellSampling c);
 CellSampling parseCellSampling(const std::string& s);  // "uniform", "exact"
 
 struct EmissionSample {
-  TwoPlaneRay ray;                  // (u, v) on S, (s, t) on M
-  Vec3 origin;                      // on S, luminaire frame (metres)
-  Vec3 direction;                   // unit
+  TwoPlaneRay ray;  // (u, v) on S, (s, t) on M
+  Vec3 origin;      // on S, luminaire frame (metres)
+  Vec3 direction;   // unit
   Color power{};    // W (per channel): flux estimate of this one sample
   // The same for the signed reconstruction (not clamped, not scaled): its expectation is the
   // Eq. 10 flux of any region of rays, so integrals of the light field (a far field, a
   // projection) are estimated from it and clamped only after integration.
   Color signedPower{};
-  double pdf4 = 0;                  // du dv ds dt
-  double pdf = 0;                   // area on S x solid angle
+  double pdf4 = 0;  // du dv ds dt
+  double pdf = 0;   // area on S x solid angle
 };
 
 enum class TableLayout { Views, Cells };
@@ -117,13 +117,14 @@ class EmissionSampler {
   // The table beside a light field file: loaded when it exists and its key matches the light
   // field's data and the lookup, otherwise built and (when the folder is writable) saved there
   // atomically. `status` says which happened.
-  static EmissionSampler open(const LightField& lf, const std::filesystem::path& tablePath, SamplerOptions options,
-                              std::string* status = nullptr);
+  static EmissionSampler open(const LightField& lf, const std::filesystem::path& tablePath,
+                              SamplerOptions options, std::string* status = nullptr);
   void save(const std::filesystem::path& path) const;
   // Empty when the file is missing; fails clearly when it is malformed or damaged (every count,
   // value range and index is validated, then a checksum of the contents; open() rebuilds such a
   // table). `stale` tells whether a file was rejected because its key, lookup or version differ.
-  static std::optional<EmissionSampler> load(const LightField& lf, const std::filesystem::path& path,
+  static std::optional<EmissionSampler> load(const LightField& lf,
+                                             const std::filesystem::path& path,
                                              SamplerOptions options, bool* stale = nullptr);
   // A 64-bit hash of the light field's header and data (the table's key).
   static uint64_t dataKey(const LightField& lf);
@@ -163,7 +164,8 @@ class EmissionSampler {
   // reconstruction that photons are drawn from holds more flux than Eq. 10 (the clamp removes
   // negative light); every photon's power is scaled by fluxScale = Eq. 10 / clamped per channel
   // (clamped estimated at build by 2^18 points of the R4 sequence), so emitted powers sum to the
-  // Eq. 10 flux in expectation. Without negative coefficients the scale is 1 and nothing is estimated.
+  // Eq. 10 flux in expectation. Without negative coefficients the scale is 1 and nothing is
+  // estimated.
   const Color& clampedFlux() const { return clampedFlux_; }
   const Color& fluxScale() const { return fluxScale_; }
   // Cell probability (grid interval I, J; global pixel K, L), for tests.
@@ -185,7 +187,8 @@ class EmissionSampler {
 
  private:
   struct Level {
-    Buffer<double> cdf;        // the cells layout's every level; the views layout's binary and inverted lookups
+    Buffer<double>
+        cdf;  // the cells layout's every level; the views layout's binary and inverted lookups
     Buffer<AliasEntry> alias;  // alias lookup
     Buffer<uint32_t> guide;    // inverted lookup
   };
@@ -202,7 +205,8 @@ class EmissionSampler {
   static void blockSums(const LightField& lf, int m, int n, int j, int blocks, double* out);
   void sampleViews(std::span<const Uniform4> u, std::span<EmissionSample> out) const;
   template <typename Pixels>
-  void sampleViewsWith(const Pixels& pixels, std::span<const Uniform4> u, std::span<EmissionSample> out) const;
+  void sampleViewsWith(const Pixels& pixels, std::span<const Uniform4> u,
+                       std::span<EmissionSample> out) const;
   // E+ of a coefficient: the mean of its clamped channels.
   static double positivePart(const Color& e) { return positiveSum(e) / 3; }
   // Three times that: the views layout's weights, pdf and totalWeight_ (three times the cell
@@ -213,7 +217,8 @@ class EmissionSampler {
     // maxsd: the same values as std::max(0.0, x) (0 for NaN and -0), without the branch on each
     // channel's sign that the compiler makes of std::max.
     const __m128d zero = _mm_setzero_pd();
-    const double pr = _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(r), zero)), pg = _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(g), zero));
+    const double pr = _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(r), zero)),
+                 pg = _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(g), zero));
     return pr + pg + _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(b), zero));
 #else
     return std::max(0.0, r) + std::max(0.0, g) + std::max(0.0, b);
@@ -225,7 +230,8 @@ class EmissionSampler {
   // phi and its antiderivative in flat arrays (the sampler evaluates them several times a photon):
   // the same values as the basis's PiecewisePolynomial to rounding.
   struct FlatPhi {
-    std::vector<double> breaks, value, integral;  // per piece: C value and C + 1 antiderivative coefficients
+    std::vector<double> breaks, value,
+        integral;  // per piece: C value and C + 1 antiderivative coefficients
     int C = 0, pieces = 0;
     double lo = 0, hi = 0, total = 0;
     // When the breaks lie on a uniform grid (every basis here: bellq's on multiples of 1/2), the
@@ -235,7 +241,8 @@ class EmissionSampler {
     void build(const PiecewisePolynomial& phi);
     int piece(double x) const {  // -1 outside [lo, hi)
       if (!(x >= lo && x < hi)) return -1;
-      if (inverseCellWidth > 0) return std::min(pieces - 1, static_cast<int>((x - lo) * inverseCellWidth));
+      if (inverseCellWidth > 0)
+        return std::min(pieces - 1, static_cast<int>((x - lo) * inverseCellWidth));
       // The breaks below x counted without a branch on each (x falls in any piece alike, so a
       // scan that stops at the first break above x mispredicts about once a call).
       int i = 0;
@@ -245,7 +252,8 @@ class EmissionSampler {
     double operator()(double x) const {
       const int i = piece(x);
       if (i < 0) return 0;
-      const double t = x - breaks[static_cast<size_t>(i)], *c = &value[static_cast<size_t>(i) * static_cast<size_t>(C)];
+      const double t = x - breaks[static_cast<size_t>(i)],
+                   *c = &value[static_cast<size_t>(i) * static_cast<size_t>(C)];
       if (C == 3) return c[0] + t * (c[1] + t * c[2]);  // the quadratic bases, unrolled
       double v = 0;
       for (int k = C; k-- > 0;) v = v * t + c[k];
@@ -294,7 +302,8 @@ class EmissionSampler {
   static size_t inverseInterval(double r, double& t) {
     constexpr int64_t n = kInverseNodes - 1;
     const double scaled = r * static_cast<double>(n);
-    const int64_t i = std::clamp(static_cast<int64_t>(scaled), int64_t{0}, n - 1);  // signed: one instruction
+    const int64_t i =
+        std::clamp(static_cast<int64_t>(scaled), int64_t{0}, n - 1);  // signed: one instruction
     t = scaled - static_cast<double>(i);
     return static_cast<size_t>(i);
   }
@@ -326,9 +335,10 @@ class EmissionSampler {
     const InverseStart s = inverseStart(r);
     return phi_.solve(r * phi_.total, s.a, s.b, s.x);
   }
-  int rowBlocks_ = 0;                    // blocks per view row (views layout)
+  int rowBlocks_ = 0;  // blocks per view row (views layout)
   // Finishes a photon at grid point (gu, gv) of S intervals (I, J), global pixel (K, L) + (rs, rt).
-  void finish(int I, int J, double gu, double gv, int K, int L, double rs, double rt, EmissionSample& out) const;
+  void finish(int I, int J, double gu, double gv, int K, int L, double rs, double rt,
+              EmissionSample& out) const;
   // The powers, origin, direction and solid-angle pdf from the reconstruction and pdf4.
   void completeSample(const Color& rgb, EmissionSample& out) const {
     const LightFieldGeometry& g = lf_->geometry();
@@ -357,8 +367,10 @@ class EmissionSampler {
   void buildLookup(int level, size_t offset, size_t n);
   DiscreteSample pick(int level, size_t offset, size_t n, double u) const;
   double pmf(int level, size_t offset, uint32_t i) const;
-  // sum phi_m phi_n E_mn (RGB) and (when asked) sum phi_m phi_n E+_mn at grid point (gu, gv), global pixel (K, L).
-  void evaluate(int I, int J, int K, int L, double gu, double gv, Color& rgb, double* proposal) const;
+  // sum phi_m phi_n E_mn (RGB) and (when asked) sum phi_m phi_n E+_mn at grid point (gu, gv),
+  // global pixel (K, L).
+  void evaluate(int I, int J, int K, int L, double gu, double gv, Color& rgb,
+                double* proposal) const;
   double proposalCoefficient(int m, int n, int K, int L) const;
   // In interval pair (I, J): one pair of overlapping views chosen with probability
   // A_Im A_Jn weight(m, n) / sum by u, then the grid point from their basis functions on the
@@ -367,7 +379,9 @@ class EmissionSampler {
     double gu, gv, remainder;
   };
   template <typename Weight>
-  std::optional<MixturePick> pickViews(int I, int J, Weight&& weight, double u, double ru, double rv) const;  // E+ at a global pixel, 0 outside the window
+  std::optional<MixturePick> pickViews(
+      int I, int J, Weight&& weight, double u, double ru,
+      double rv) const;  // E+ at a global pixel, 0 outside the window
   bool locate(const TwoPlaneRay& r, int& I, int& J, int& K, int& L, double& gu, double& gv) const;
 
   const LightField* lf_ = nullptr;
@@ -375,17 +389,19 @@ class EmissionSampler {
   int NI_ = 0, NJ_ = 0;
   double firstU_ = 0, firstV_ = 0;  // a_0, grid units
   std::vector<std::vector<Overlap>> overlapU_, overlapV_;
-  std::vector<int> K0_, Ws_, L0_, Hs_;      // per I: first global column and width; per J: rows
-  std::vector<size_t> offset2_, offset3_;   // per block I * NJ + J
+  std::vector<int> K0_, Ws_, L0_, Hs_;     // per I: first global column and width; per J: rows
+  std::vector<size_t> offset2_, offset3_;  // per block I * NJ + J
   std::array<Level, 4> levels_;
-  Buffer<float> proposal_;                  // E+ per view pixel (view-major like the light field)
-  std::vector<double> viewMass_;            // M_mn = sum of E+ over the view's pixels
+  Buffer<float> proposal_;        // E+ per view pixel (view-major like the light field)
+  std::vector<double> viewMass_;  // M_mn = sum of E+ over the view's pixels
   void computeViewMass();
   void computeViewMassViews();  // the views layout's M_mn, as buildViewTables sums them
-  // E+_mn in the pixel the line from view (m, n)'s centre to x crosses, for every view; returns the sum.
+  // E+_mn in the pixel the line from view (m, n)'s centre to x crosses, for every view; returns the
+  // sum.
   double towardsWeights(Vec3 x, std::vector<double>& w) const;
   // E+ box-filtered over the pixels the line to a point sweeps while the filter position moves
-  // one grid step either way (half-widths |sw|, |sh|): the weights of light sampling towards a point.
+  // one grid step either way (half-widths |sw|, |sh|): the weights of light sampling towards a
+  // point.
   void computeSweep() const;
   const Buffer<float>& sweep() const;
   mutable Buffer<float> sweep_;  // computed when first needed (light sampling towards a point)

@@ -101,8 +101,10 @@ double EmissionSampler::FlatPhi::solve(double target, double a, double b, double
     double slope = 0, F = 0;
     both(x, slope, F);
     const double f = F - target;
-    if (f > 0) upper = x;
-    else lower = x;
+    if (f > 0)
+      upper = x;
+    else
+      lower = x;
     if (std::abs(f) <= 1e-15 || upper - lower <= 1e-15 * std::max(1.0, std::abs(x))) break;
     double next = slope > 0 ? x - f / slope : 0.5 * (lower + upper);
     if (!(next > lower && next < upper)) next = 0.5 * (lower + upper);

@@ -33,7 +33,8 @@ void EmissionSampler::forEachDistribution(F&& f) const {
     f(1, static_cast<size_t>(I) * NJ_, static_cast<size_t>(NJ_));
     for (int J = 0; J < NJ_; ++J) {
       const size_t b = static_cast<size_t>(I) * NJ_ + J;
-      const size_t Ws = static_cast<size_t>(Ws_[static_cast<size_t>(I)]), Hs = static_cast<size_t>(Hs_[static_cast<size_t>(J)]);
+      const size_t Ws = static_cast<size_t>(Ws_[static_cast<size_t>(I)]),
+                   Hs = static_cast<size_t>(Hs_[static_cast<size_t>(J)]);
       f(2, offset2_[b], Ws);
       for (size_t K = 0; K < Ws; ++K) f(3, offset3_[b] + K * Hs, Hs);
     }

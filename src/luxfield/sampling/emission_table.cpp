@@ -29,12 +29,13 @@ void writeVector(std::ofstream& out, const V& v, uint64_t& checksum) {
 }
 
 template <typename T>
-void readVector(std::ifstream& in, Buffer<T>& v, size_t expected, const std::string& what, const std::filesystem::path& path,
-                uint64_t& checksum) {
+void readVector(std::ifstream& in, Buffer<T>& v, size_t expected, const std::string& what,
+                const std::filesystem::path& path, uint64_t& checksum) {
   uint64_t n = 0;
   in.read(reinterpret_cast<char*>(&n), sizeof n);
   if (!in) fail("{}: truncated before {}", path.string(), what);
-  if (n != expected) fail("{}: {} has {} entries, the light field needs {}", path.string(), what, n, expected);
+  if (n != expected)
+    fail("{}: {} has {} entries, the light field needs {}", path.string(), what, n, expected);
   v.allocate(expected);
   in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(expected * sizeof(T)));
   if (!in) fail("{}: truncated in {}", path.string(), what);
@@ -74,7 +75,8 @@ void EmissionSampler::save(const std::filesystem::path& path) const {
 // in [0, 1] and ending at 1; alias probabilities in [0, 1] and alias or guide indices inside
 // their own distribution. Empty when valid, else what is wrong.
 std::string EmissionSampler::validate() const {
-  if (!std::isfinite(totalWeight_) || totalWeight_ < 0) return fmt::format("total weight {} is not finite and >= 0", totalWeight_);
+  if (!std::isfinite(totalWeight_) || totalWeight_ < 0)
+    return fmt::format("total weight {} is not finite and >= 0", totalWeight_);
   for (size_t i = 0; i < proposal_.size(); ++i)
     if (!(proposal_[i] >= 0) || !std::isfinite(proposal_[i]))
       return fmt::format("proposal entry {} is {} (must be finite and >= 0)", i, proposal_[i]);
@@ -89,7 +91,8 @@ std::string EmissionSampler::validate() const {
       if (cumulative) {
         const double c = l.cdf[offset + i];
         if (!(c >= previous) || !(c <= 1)) {
-          problem = fmt::format("level {} cumulative entry {} is {} (must rise from 0 to 1)", level, offset + i, c);
+          problem = fmt::format("level {} cumulative entry {} is {} (must rise from 0 to 1)", level,
+                                offset + i, c);
           return;
         }
         previous = c;
@@ -97,23 +100,27 @@ std::string EmissionSampler::validate() const {
       if (alias) {
         const float q = l.alias[offset + i].probability;
         if (!(q >= 0 && q <= 1)) {
-          problem = fmt::format("level {} alias probability {} is {} (must be in [0, 1])", level, offset + i, q);
+          problem = fmt::format("level {} alias probability {} is {} (must be in [0, 1])", level,
+                                offset + i, q);
           return;
         }
       }
       const uint32_t index = !lookup ? 0 : alias ? l.alias[offset + i].alias : l.guide[offset + i];
       if (index >= n) {
-        problem = fmt::format("level {} {} index {} is {} (the distribution has {} entries)", level, alias ? "alias" : "guide",
-                              offset + i, index, n);
+        problem = fmt::format("level {} {} index {} is {} (the distribution has {} entries)", level,
+                              alias ? "alias" : "guide", offset + i, index, n);
         return;
       }
     }
-    if (cumulative && previous != 1) problem = fmt::format("level {} distribution at {} ends at {}, not 1", level, offset, previous);
+    if (cumulative && previous != 1)
+      problem =
+          fmt::format("level {} distribution at {} ends at {}, not 1", level, offset, previous);
   });
   return problem;
 }
 
-std::optional<EmissionSampler> EmissionSampler::load(const LightField& lf, const std::filesystem::path& path,
+std::optional<EmissionSampler> EmissionSampler::load(const LightField& lf,
+                                                     const std::filesystem::path& path,
                                                      SamplerOptions options, bool* stale) {
   if (stale) *stale = false;
   if (!std::filesystem::exists(path)) return std::nullopt;
@@ -121,19 +128,22 @@ std::optional<EmissionSampler> EmissionSampler::load(const LightField& lf, const
   if (!in) fail("{}: cannot open", path.string());
   char magic[8];
   in.read(magic, sizeof magic);
-  if (!in || std::memcmp(magic, detail::kTableMagic, sizeof magic) != 0) fail("{}: not a luxfield emission table", path.string());
+  if (!in || std::memcmp(magic, detail::kTableMagic, sizeof magic) != 0)
+    fail("{}: not a luxfield emission table", path.string());
   uint32_t version = 0, lookup = 0, layout = 0;
   uint64_t key = 0;
   double total = 0;
   in.read(reinterpret_cast<char*>(&version), sizeof version);
   in.read(reinterpret_cast<char*>(&lookup), sizeof lookup);
-  if (in && version == detail::kTableVersion) in.read(reinterpret_cast<char*>(&layout), sizeof layout);
+  if (in && version == detail::kTableVersion)
+    in.read(reinterpret_cast<char*>(&layout), sizeof layout);
   in.read(reinterpret_cast<char*>(&key), sizeof key);
   in.read(reinterpret_cast<char*>(&total), sizeof total);
   if (!in) fail("{}: truncated header", path.string());
   EmissionSampler s(lf, options, false);
   // Another version's table, another light field's, lookup's or layout's: out of date, not damaged.
-  if (version != detail::kTableVersion || key != dataKey(lf) || lookup != static_cast<uint32_t>(options.lookup) ||
+  if (version != detail::kTableVersion || key != dataKey(lf) ||
+      lookup != static_cast<uint32_t>(options.lookup) ||
       layout != static_cast<uint32_t>(s.options_.layout)) {
     if (stale) *stale = true;
     return std::nullopt;
@@ -141,22 +151,25 @@ std::optional<EmissionSampler> EmissionSampler::load(const LightField& lf, const
   s.key_ = key;
   s.totalWeight_ = total;
   uint64_t checksum = hashBytes(&total, sizeof total, key);
-  readVector(in, s.proposal_, s.views() ? 0 : lf.geometry().viewCount() * lf.geometry().pixelsPerView(), "the proposal", path,
-             checksum);
+  readVector(in, s.proposal_,
+             s.views() ? 0 : lf.geometry().viewCount() * lf.geometry().pixelsPerView(),
+             "the proposal", path, checksum);
   for (size_t i = 0; i < 4; ++i) {
     Level& l = s.levels_[i];
     const size_t n = l.cdf.size(), lookups = s.lookupEntries(static_cast<int>(i));
     readVector(in, l.cdf, n, fmt::format("level {} cumulative table", i), path, checksum);
-    readVector(in, l.alias, options.lookup == Lookup::Alias ? lookups : 0, fmt::format("level {} alias table", i), path,
-               checksum);
-    readVector(in, l.guide, options.lookup == Lookup::Inverted ? lookups : 0, fmt::format("level {} guide table", i), path,
-               checksum);
+    readVector(in, l.alias, options.lookup == Lookup::Alias ? lookups : 0,
+               fmt::format("level {} alias table", i), path, checksum);
+    readVector(in, l.guide, options.lookup == Lookup::Inverted ? lookups : 0,
+               fmt::format("level {} guide table", i), path, checksum);
   }
   uint64_t stored = 0;
   in.read(reinterpret_cast<char*>(&stored), sizeof stored);
   if (!in) fail("{}: truncated before its checksum", path.string());
-  if (in.peek() != std::char_traits<char>::eof()) fail("{}: trailing bytes after the table", path.string());
-  if (const std::string problem = s.validate(); !problem.empty()) fail("{}: damaged table: {}", path.string(), problem);
+  if (in.peek() != std::char_traits<char>::eof())
+    fail("{}: trailing bytes after the table", path.string());
+  if (const std::string problem = s.validate(); !problem.empty())
+    fail("{}: damaged table: {}", path.string(), problem);
   if (stored != checksum) fail("{}: damaged table: checksum mismatch", path.string());
   s.proposalFlux_ = total * lf.geometry().ds * lf.geometry().dt / s.weightScale();
   s.computeViewMass();
@@ -164,8 +177,8 @@ std::optional<EmissionSampler> EmissionSampler::load(const LightField& lf, const
   return s;
 }
 
-EmissionSampler EmissionSampler::open(const LightField& lf, const std::filesystem::path& tablePath, SamplerOptions options,
-                                      std::string* status) {
+EmissionSampler EmissionSampler::open(const LightField& lf, const std::filesystem::path& tablePath,
+                                      SamplerOptions options, std::string* status) {
   bool stale = false;
   std::string damage;
   try {
@@ -177,7 +190,9 @@ EmissionSampler EmissionSampler::open(const LightField& lf, const std::filesyste
     damage = e.what();  // a damaged cache: rebuilt and replaced below
   }
   EmissionSampler s(lf, options);
-  std::string note = !damage.empty() ? fmt::format("damaged table replaced ({})", damage) : stale ? "stale table replaced" : "built";
+  std::string note = !damage.empty() ? fmt::format("damaged table replaced ({})", damage)
+                     : stale         ? "stale table replaced"
+                                     : "built";
   try {
     s.save(tablePath);
     note += fmt::format(", saved {}", tablePath.string());

@@ -30,45 +30,56 @@ inline void prefetchPixel(const void* p) {
 // an integer, far beyond the product's rounding (an integer division takes tens of cycles). Through
 // int64, which x86-64 converts to and from double in one instruction (uint64 takes several).
 inline size_t quotient(size_t i, double reciprocal) {
-  return static_cast<size_t>(static_cast<int64_t>((static_cast<double>(static_cast<int64_t>(i)) + 0.5) * reciprocal));
+  return static_cast<size_t>(
+      static_cast<int64_t>((static_cast<double>(static_cast<int64_t>(i)) + 0.5) * reciprocal));
 }
 // floor(x) for x >= 0 below 2^31 (std::floor is a call without SSE 4.1), clamped to [0, n - 1].
-inline int floorIndex(double x, int n) { return std::min(n - 1, static_cast<int>(std::max(0.0, x))); }
+inline int floorIndex(double x, int n) {
+  return std::min(n - 1, static_cast<int>(std::max(0.0, x)));
+}
 
 }  // namespace
 
 // The sums of E+ (3 E+: positiveSum) over the blocks of row j of view (m, n), in the order
 // sampling reads them.
-void EmissionSampler::blockSums(const LightField& lf, int m, int n, int j, int blocks, double* out) {
+void EmissionSampler::blockSums(const LightField& lf, int m, int n, int j, int blocks,
+                                double* out) {
   const int W = lf.geometry().W;
   for (int b = 0; b < blocks; ++b) {
     double sum = 0;
-    for (int k = b * kViewBlock; k < std::min(W, (b + 1) * kViewBlock); ++k) sum += positiveSum(lf.E(m, n, k, j));
+    for (int k = b * kViewBlock; k < std::min(W, (b + 1) * kViewBlock); ++k)
+      sum += positiveSum(lf.E(m, n, k, j));
     out[b] = sum;
   }
 }
 
 void EmissionSampler::buildViewTables() {
   const LightFieldGeometry& g = lf_->geometry();
-  const size_t blocks = static_cast<size_t>(rowBlocks_), perView = static_cast<size_t>(g.H) * blocks;
+  const size_t blocks = static_cast<size_t>(rowBlocks_),
+               perView = static_cast<size_t>(g.H) * blocks;
   const bool alias = options_.lookup == Lookup::Alias;
   viewMass_.assign(g.viewCount(), 0.0);
   parallelFor(0, static_cast<int64_t>(g.viewCount()), [&](int64_t vi) {
     const size_t v = static_cast<size_t>(vi);
-    const int m = static_cast<int>(v % static_cast<size_t>(g.Nu)), n = static_cast<int>(v / static_cast<size_t>(g.Nu));
+    const int m = static_cast<int>(v % static_cast<size_t>(g.Nu)),
+              n = static_cast<int>(v / static_cast<size_t>(g.Nu));
     thread_local std::vector<double> sums;
     sums.resize(perView);
-    for (int j = 0; j < g.H; ++j) blockSums(*lf_, m, n, j, rowBlocks_, &sums[static_cast<size_t>(j) * blocks]);
+    for (int j = 0; j < g.H; ++j)
+      blockSums(*lf_, m, n, j, rowBlocks_, &sums[static_cast<size_t>(j) * blocks]);
     if (alias) {
-      viewMass_[v] = buildAliasFromWeights(sums, std::span<AliasEntry>(&levels_[1].alias[v * perView], perView));
+      viewMass_[v] = buildAliasFromWeights(
+          sums, std::span<AliasEntry>(&levels_[1].alias[v * perView], perView));
     } else {
-      viewMass_[v] = buildCumulative(sums, std::span<double>(&levels_[1].cdf[v * perView], perView));
+      viewMass_[v] =
+          buildCumulative(sums, std::span<double>(&levels_[1].cdf[v * perView], perView));
       buildLookup(1, v * perView, perView);
     }
   });
   double mass = 0;
   if (alias) {
-    mass = buildAliasFromWeights(viewMass_, std::span<AliasEntry>(levels_[0].alias.data(), g.viewCount()));
+    mass = buildAliasFromWeights(viewMass_,
+                                 std::span<AliasEntry>(levels_[0].alias.data(), g.viewCount()));
   } else {
     mass = buildCumulative(viewMass_, std::span<double>(levels_[0].cdf.data(), g.viewCount()));
     buildLookup(0, 0, g.viewCount());
@@ -110,19 +121,25 @@ struct StoredPixels {
 
 }  // namespace
 
-void EmissionSampler::sampleViews(std::span<const Uniform4> u, std::span<EmissionSample> out) const {
+void EmissionSampler::sampleViews(std::span<const Uniform4> u,
+                                  std::span<EmissionSample> out) const {
   if (const float* f = lf_->floatData()) return sampleViewsWith(FloatPixels{f}, u, out);
-  if (const uint16_t* h = lf_->halfData()) return sampleViewsWith(HalfPixels{h, lf_->halfScale()}, u, out);
+  if (const uint16_t* h = lf_->halfData())
+    return sampleViewsWith(HalfPixels{h, lf_->halfScale()}, u, out);
   sampleViewsWith(StoredPixels{lf_}, u, out);
 }
 
 template <typename Pixels>
-void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Uniform4> u, std::span<EmissionSample> out) const {
+void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Uniform4> u,
+                                      std::span<EmissionSample> out) const {
   const LightFieldGeometry& g = lf_->geometry();
-  const size_t blocks = static_cast<size_t>(rowBlocks_), perView = static_cast<size_t>(g.H) * blocks, views = g.viewCount();
-  const size_t W = static_cast<size_t>(g.W), viewPixels = g.pixelsPerView(), viewRow = static_cast<size_t>(g.Nu) * viewPixels;
+  const size_t blocks = static_cast<size_t>(rowBlocks_),
+               perView = static_cast<size_t>(g.H) * blocks, views = g.viewCount();
+  const size_t W = static_cast<size_t>(g.W), viewPixels = g.pixelsPerView(),
+               viewRow = static_cast<size_t>(g.Nu) * viewPixels;
   const int64_t perViewLast = static_cast<int64_t>(perView) - 1;
-  const double perViewReal = static_cast<double>(perViewLast + 1), reciprocalNu = 1.0 / g.Nu, reciprocalBlocks = 1.0 / static_cast<double>(blocks);
+  const double perViewReal = static_cast<double>(perViewLast + 1), reciprocalNu = 1.0 / g.Nu,
+               reciprocalBlocks = 1.0 / static_cast<double>(blocks);
   const double u0 = g.uView(0), v0 = g.vView(0), s0 = g.s0(), t0 = g.t0();
   const double pdfScale = 1 / (totalWeight_ * g.du * g.dv * g.ds * g.dt);
   const Level &l0 = levels_[0], &l1 = levels_[1];
@@ -136,7 +153,7 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
     double r1, rs, gu, gv;
     bool alive, general;
     uint32_t nu, nv;
-    double wu[kMost], wv[kMost];      // phi_m(gu), phi_n(gv)
+    double wu[kMost], wv[kMost];       // phi_m(gu), phi_n(gv)
     size_t column[kMost], row[kMost];  // coefficient index = row[b] + column[a]
   };
   // 1. The view; prefetch the entry of its block table that the block lookup starts from; the
@@ -148,14 +165,20 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
       out[p] = EmissionSample{};
       return;
     }
-    const DiscreteSample sv = lookup == Lookup::Alias ? sampleAlias(std::span<const AliasEntry>(l0.alias.data(), views), x[0])
-                                                      : pick(0, 0, views, x[0]);
+    const DiscreteSample sv =
+        lookup == Lookup::Alias
+            ? sampleAlias(std::span<const AliasEntry>(l0.alias.data(), views), x[0])
+            : pick(0, 0, views, x[0]);
     s.view = sv.index;
     s.n = static_cast<int>(quotient(s.view, reciprocalNu));
     s.m = static_cast<int>(s.view) - s.n * g.Nu;
-    const size_t slot = s.view * perView + static_cast<size_t>(std::min(perViewLast, static_cast<int64_t>(x[1] * perViewReal)));
-    if (lookup == Lookup::Alias) prefetch(&l1.alias[slot]);
-    else prefetch(&l1.cdf[slot]);
+    const size_t slot =
+        s.view * perView +
+        static_cast<size_t>(std::min(perViewLast, static_cast<int64_t>(x[1] * perViewReal)));
+    if (lookup == Lookup::Alias)
+      prefetch(&l1.alias[slot]);
+    else
+      prefetch(&l1.cdf[slot]);
     if (lookup == Lookup::Inverted) prefetch(&l1.guide[slot]);
     s.gu = s.m + inversePhi(sv.remainder);
     s.gv = s.n + inversePhi(x[2]);
@@ -165,8 +188,11 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
   // 2. The block (a row and a block of it); prefetch its coefficients.
   auto blockStage = [&](State& s, size_t p) {
     if (!s.alive) return;
-    const DiscreteSample sb = lookup == Lookup::Alias ? sampleAlias(std::span<const AliasEntry>(&l1.alias[s.view * perView], perView), u[p][1])
-                                                      : pick(1, s.view * perView, perView, u[p][1]);
+    const DiscreteSample sb =
+        lookup == Lookup::Alias
+            ? sampleAlias(std::span<const AliasEntry>(&l1.alias[s.view * perView], perView),
+                          u[p][1])
+            : pick(1, s.view * perView, perView, u[p][1]);
     const size_t row = quotient(sb.index, reciprocalBlocks);
     s.j = static_cast<int>(row);
     s.k = static_cast<int>(sb.index - row * blocks) * kViewBlock;
@@ -177,7 +203,8 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
     const char* first = static_cast<const char*>(pixels.address(s.pixel));
     const size_t bytes = Pixels::kBytes * static_cast<size_t>(std::min(g.W - s.k, kViewBlock));
     prefetch(first);
-    if constexpr (Pixels::kBytes * kViewBlock > 64) prefetch(first + std::min<size_t>(64, bytes - 1));
+    if constexpr (Pixels::kBytes * kViewBlock > 64)
+      prefetch(first + std::min<size_t>(64, bytes - 1));
     prefetch(first + bytes - 1);
   };
   // 3. The pixel of the block by its E+; prefetch the coefficients of every view that overlaps
@@ -188,7 +215,8 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
     // it did not), counted without a branch per pixel.
     double e[kViewBlock], cum[kViewBlock], total = 0;
     const int pixelCount = std::min(g.W - s.k, kViewBlock);
-    for (int k = 0; k < pixelCount; ++k) cum[k] = (total += (e[k] = positiveSum(pixels(s.pixel + static_cast<size_t>(k)))));
+    for (int k = 0; k < pixelCount; ++k)
+      cum[k] = (total += (e[k] = positiveSum(pixels(s.pixel + static_cast<size_t>(k)))));
     if (!(total > 0)) {  // only a damaged table leads here
       s.alive = false;
       out[p] = EmissionSample{};
@@ -207,8 +235,8 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
     if (s.general) return;
     // Per overlapping view along an axis with light at the photon: phi's weight, and its part of
     // the coefficient's index (row[b] + column[a]).
-    auto weigh = [&](const std::vector<Overlap>& overlaps, int at, int size, double g0, size_t viewStride, size_t pixelStride,
-                     double* w, size_t* index) {
+    auto weigh = [&](const std::vector<Overlap>& overlaps, int at, int size, double g0,
+                     size_t viewStride, size_t pixelStride, double* w, size_t* index) {
       uint32_t count = 0;
       for (const Overlap& o : overlaps) {
         const int local = at - o.offset;
@@ -216,14 +244,16 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
         const double weight = phi_(g0 - o.view);
         if (weight == 0) continue;
         w[count] = weight;
-        index[count++] = static_cast<size_t>(o.view) * viewStride + static_cast<size_t>(local) * pixelStride;
+        index[count++] =
+            static_cast<size_t>(o.view) * viewStride + static_cast<size_t>(local) * pixelStride;
       }
       return count;
     };
     s.nv = weigh(overlapsV, s.L, g.H, s.gv, viewRow, W, s.wv, s.row);
     s.nu = weigh(overlapsU, s.K, g.W, s.gu, viewPixels, 1, s.wu, s.column);
     for (uint32_t a = 0; a < s.nu; ++a)
-      for (uint32_t b = 0; b < s.nv; ++b) prefetchPixel<Pixels::kBytes>(pixels.address(s.row[b] + s.column[a]));
+      for (uint32_t b = 0; b < s.nv; ++b)
+        prefetchPixel<Pixels::kBytes>(pixels.address(s.row[b] + s.column[a]));
   };
   // 4. The reconstruction sum_mn phi_m phi_n E_mn (RGB and E+, as evaluate() sums it), its pdf and
   //    the photon.
@@ -254,11 +284,13 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
   // kLag photons' work to arrive in and the misses spread evenly over the arithmetic (the stages
   // for a whole group at a time, each prefetching for the next, were 10 % slower: their misses
   // came in bursts that filled the core's miss buffers).
-  constexpr size_t kLag = 4, kRing = 16;  // kRing > 3 kLag, a power of 2 (lags 3 to 5 measured best, 8 and more 4 % slower)
+  constexpr size_t kLag = 4, kRing = 16;  // kRing > 3 kLag, a power of 2 (lags 3 to 5 measured
+                                          // best, 8 and more 4 % slower)
   State st[kRing];
   for (size_t t = 0; t < u.size() + 3 * kLag; ++t) {
     if (t >= 3 * kLag) photonStage(st[(t - 3 * kLag) % kRing], t - 3 * kLag);
-    if (t >= 2 * kLag && t - 2 * kLag < u.size()) pixelStage(st[(t - 2 * kLag) % kRing], t - 2 * kLag);
+    if (t >= 2 * kLag && t - 2 * kLag < u.size())
+      pixelStage(st[(t - 2 * kLag) % kRing], t - 2 * kLag);
     if (t >= kLag && t - kLag < u.size()) blockStage(st[(t - kLag) % kRing], t - kLag);
     if (t < u.size()) viewStage(st[t % kRing], t);
   }
@@ -269,7 +301,8 @@ void EmissionSampler::computeViewMassViews() {
   viewMass_.assign(g.viewCount(), 0.0);
   parallelFor(0, static_cast<int64_t>(g.viewCount()), [&](int64_t vi) {
     const size_t v = static_cast<size_t>(vi);
-    const int m = static_cast<int>(v % static_cast<size_t>(g.Nu)), n = static_cast<int>(v / static_cast<size_t>(g.Nu));
+    const int m = static_cast<int>(v % static_cast<size_t>(g.Nu)),
+              n = static_cast<int>(v / static_cast<size_t>(g.Nu));
     std::vector<double> sums(static_cast<size_t>(rowBlocks_));
     double mass = 0;
     for (int j = 0; j < g.H; ++j) {  // the sums in buildViewTables' order

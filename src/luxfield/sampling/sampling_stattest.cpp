@@ -32,7 +32,8 @@ TEST_P(EmissionChiSquareHeavy, CellsAndPositions) {
   const EmissionSampler s(lf, {c.lookup, c.cell});
   const LightFieldGeometry& g = lf.geometry();
   const int NI = s.intervalsU(), NJ = s.intervalsV(), GW = g.globalWidth(), GH = g.globalHeight();
-  std::vector<double> cells(static_cast<size_t>(NI) * NJ * GW * GH, 0.0), expected(cells.size(), 0.0);
+  std::vector<double> cells(static_cast<size_t>(NI) * NJ * GW * GH, 0.0),
+      expected(cells.size(), 0.0);
   const int n = 3000000;
   Rng rng(101);
   for (int i = 0; i < n; ++i) {
@@ -40,7 +41,8 @@ TEST_P(EmissionChiSquareHeavy, CellsAndPositions) {
     const double gu = (e.ray.u - g.uView(0)) / g.du, gv = (e.ray.v - g.vView(0)) / g.dv;
     const int I = static_cast<int>(std::floor(gu - s.intervalStartU(0)));
     const int J = static_cast<int>(std::floor(gv - s.intervalStartV(0)));
-    const int K = static_cast<int>(std::floor((e.ray.s - g.s0()) / g.ds)), L = static_cast<int>(std::floor((e.ray.t - g.t0()) / g.dt));
+    const int K = static_cast<int>(std::floor((e.ray.s - g.s0()) / g.ds)),
+              L = static_cast<int>(std::floor((e.ray.t - g.t0()) / g.dt));
     ASSERT_TRUE(I >= 0 && I < NI && J >= 0 && J < NJ && K >= 0 && K < GW && L >= 0 && L < GH);
     cells[((static_cast<size_t>(I) * NJ + J) * GW + K) * GH + L] += 1;
   }
@@ -48,7 +50,8 @@ TEST_P(EmissionChiSquareHeavy, CellsAndPositions) {
     for (int J = 0; J < NJ; ++J)
       for (int K = 0; K < GW; ++K)
         for (int L = 0; L < GH; ++L)
-          expected[((static_cast<size_t>(I) * NJ + J) * GW + K) * GH + L] = n * s.cellProbability(I, J, K, L);
+          expected[((static_cast<size_t>(I) * NJ + J) * GW + K) * GH + L] =
+              n * s.cellProbability(I, J, K, L);
   const ChiSquareResult r = chiSquareTest(cells, expected);
   EXPECT_GT(r.pValue, sidakLevel(0.01, 24)) << r.summary();
 }

@@ -1,17 +1,17 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
+#include "luxfield/image/metrics.h"
 #include "luxfield/lightfield/projection.h"
 #include "luxfield/sampling/chisquare.h"
 #include "luxfield/sampling/distribution.h"
 #include "luxfield/sampling/emission.h"
-#include "luxfield/sampling/splat.h"
-#include "luxfield/image/metrics.h"
 #include "luxfield/sampling/sampling_testutil.h"
+#include "luxfield/sampling/splat.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/rng.h"
 
@@ -26,17 +26,20 @@ const double kLevel = sidakLevel(0.01, 32);
 
 TEST(ChiSquare, IncompleteGammaKnownValues) {
   for (double x : {0.1, 1.0, 3.0, 10.0, 40.0}) {
-    EXPECT_NEAR(regularizedGammaQ(1, x), std::exp(-x), 1e-13 * std::max(1.0, std::exp(-x)) + 1e-300);
+    EXPECT_NEAR(regularizedGammaQ(1, x), std::exp(-x),
+                1e-13 * std::max(1.0, std::exp(-x)) + 1e-300);
     EXPECT_NEAR(regularizedGammaQ(0.5, x), std::erfc(std::sqrt(x)), 1e-12);
   }
   // Q(3, x) = e^-x (1 + x + x^2 / 2).
-  for (double x : {0.5, 2.0, 7.0}) EXPECT_NEAR(regularizedGammaQ(3, x), std::exp(-x) * (1 + x + x * x / 2), 1e-13);
+  for (double x : {0.5, 2.0, 7.0})
+    EXPECT_NEAR(regularizedGammaQ(3, x), std::exp(-x) * (1 + x + x * x / 2), 1e-13);
 }
 
 TEST(ChiSquare, AcceptsTheTruthAndRejectsABias) {
   Rng rng(3);
   const int bins = 50, n = 100000;
-  std::vector<double> observed(bins, 0), expected(bins, static_cast<double>(n) / bins), biased(bins, 0);
+  std::vector<double> observed(bins, 0), expected(bins, static_cast<double>(n) / bins),
+      biased(bins, 0);
   for (int i = 0; i < n; ++i) {
     observed[static_cast<size_t>(rng.uniform() * bins)] += 1;
     const double u = rng.uniform();
@@ -101,7 +104,8 @@ TEST(Distribution, GuideTableAgreesWithBinarySearchAndBothInvert) {
 TEST(Distribution, AnAliasTableFromTheWeightsChoosesEachInProportion) {
   Rng rng(13);
   std::vector<double> w(1900);
-  for (double& x : w) x = rng.uniform() < 0.2 ? 0 : rng.uniform() * (rng.uniform() < 0.01 ? 1e4 : 1);
+  for (double& x : w)
+    x = rng.uniform() < 0.2 ? 0 : rng.uniform() * (rng.uniform() < 0.01 ? 1e4 : 1);
   std::vector<AliasEntry> table(w.size());
   const double total = buildAliasFromWeights(w, table);
   double sum = 0;
@@ -142,7 +146,9 @@ TEST(Distribution, RejectsBadWeights) {
 
 // ---- the emission sampler -------------------------------------------------------------------
 
-std::array<double, 4> uniform4(Rng& rng) { return {rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()}; }
+std::array<double, 4> uniform4(Rng& rng) {
+  return {rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()};
+}
 
 TEST(EmissionSampler, CellProbabilitiesAreThePapersQuarterSums) {
   const LightField lf = testLightField(Kind::RandomGrey);
@@ -165,7 +171,9 @@ TEST(EmissionSampler, CellProbabilitiesAreThePapersQuarterSums) {
           for (int m = I - 1; m <= I; ++m)
             for (int n = J - 1; n <= J; ++n) {
               const int k = K - g.offsetS(std::max(0, m)), j = L - g.offsetT(std::max(0, n));
-              if (m < 0 || n < 0 || m >= g.Nu || n >= g.Nv || k < 0 || j < 0 || k >= g.W || j >= g.H) continue;
+              if (m < 0 || n < 0 || m >= g.Nu || n >= g.Nv || k < 0 || j < 0 || k >= g.W ||
+                  j >= g.H)
+                continue;
               quarter += 0.25 * lf.E(m, n, k, j).r;
             }
           const double p = s.cellProbability(I, J, K, L);
@@ -180,16 +188,17 @@ TEST(EmissionSampler, ExactCellSamplingHasZeroVariance) {
   for (Kind kind : {Kind::Beam, Kind::RandomGrey})
     for (const char* basis : {"bellq", "hat", "box"})
       for (Lookup lookup : {Lookup::Binary, Lookup::Inverted, Lookup::Alias})
-      for (TableLayout layout : {TableLayout::Views, TableLayout::Cells}) {
-        const LightField lf = testLightField(kind, basis);
-        const EmissionSampler s(lf, {lookup, CellSampling::Exact, layout});
-        const double flux = lf.totalFlux()[1];
-        Rng rng(21);
-        for (int i = 0; i < 20000; ++i) {
-          const EmissionSample e = s.sample(uniform4(rng));
-          for (size_t c = 0; c < 3; ++c) ASSERT_NEAR(e.power[c], flux, 1e-9 * flux) << basis << " " << toString(lookup);
+        for (TableLayout layout : {TableLayout::Views, TableLayout::Cells}) {
+          const LightField lf = testLightField(kind, basis);
+          const EmissionSampler s(lf, {lookup, CellSampling::Exact, layout});
+          const double flux = lf.totalFlux()[1];
+          Rng rng(21);
+          for (int i = 0; i < 20000; ++i) {
+            const EmissionSample e = s.sample(uniform4(rng));
+            for (size_t c = 0; c < 3; ++c)
+              ASSERT_NEAR(e.power[c], flux, 1e-9 * flux) << basis << " " << toString(lookup);
+          }
         }
-      }
 }
 
 // The non-negative field of a measurement with negative coefficients: no clamp, no scale, and
@@ -217,7 +226,8 @@ TEST(EmissionSampler, TheNonNegativeFieldOfANegativeMeasurementHasEqualPowerPhot
           }
         }
         for (size_t c = 0; c < 3; ++c) {
-          const double mean = sum[c] / kN, sigma = std::sqrt(std::max(0.0, sq[c] / kN - mean * mean) / kN);
+          const double mean = sum[c] / kN,
+                       sigma = std::sqrt(std::max(0.0, sq[c] / kN - mean * mean) / kN);
           EXPECT_NEAR(mean, eq10[c], 4 * sigma + 2e-3 * eq10[c]) << basis << " channel " << c;
         }
       }
@@ -227,10 +237,11 @@ TEST(EmissionSampler, TheNonNegativeFieldOfANegativeMeasurementHasEqualPowerPhot
 // in batches of any size (the views layout works in groups of 32).
 TEST(EmissionSampler, ABatchIsThePhotonsOneAfterAnother) {
   for (Kind kind : {Kind::Beam, Kind::Negative})
-    for (const SamplerOptions o : {SamplerOptions{Lookup::Alias, CellSampling::Exact, TableLayout::Views},
-                                   SamplerOptions{Lookup::Binary, CellSampling::Exact, TableLayout::Views},
-                                   SamplerOptions{Lookup::Alias, CellSampling::Exact, TableLayout::Cells},
-                                   SamplerOptions{Lookup::Inverted, CellSampling::Uniform, TableLayout::Cells}}) {
+    for (const SamplerOptions o :
+         {SamplerOptions{Lookup::Alias, CellSampling::Exact, TableLayout::Views},
+          SamplerOptions{Lookup::Binary, CellSampling::Exact, TableLayout::Views},
+          SamplerOptions{Lookup::Alias, CellSampling::Exact, TableLayout::Cells},
+          SamplerOptions{Lookup::Inverted, CellSampling::Uniform, TableLayout::Cells}}) {
       const LightField lf = testLightField(kind, "bellq", -2, 1);
       const EmissionSampler s(lf, o);
       Rng rng(5);
@@ -281,7 +292,9 @@ TEST(EmissionSampler, CompactStorageKeepsTheFluxAndTheZeroVariance) {
   const LightField exact = testLightField(Kind::Beam);
   for (StorageKind k : {StorageKind::Half, StorageKind::SignedRgbe}) {
     const LightField lf = testLightField(Kind::Beam, "bellq", 1, 1, k);
-    EXPECT_NEAR(lf.totalFlux()[1], exact.totalFlux()[1], storageErrorBound(k) * exact.totalFlux()[1]) << toString(k);
+    EXPECT_NEAR(lf.totalFlux()[1], exact.totalFlux()[1],
+                storageErrorBound(k) * exact.totalFlux()[1])
+        << toString(k);
     const EmissionSampler s(lf);
     Rng rng(9);
     const double flux = lf.totalFlux()[1];
@@ -302,7 +315,8 @@ TEST(EmissionSampler, MeanPowerIsTheEquation10FluxForBothCellSamplers) {
       const int n = 200000;
       double sum = 0;
       for (int i = 0; i < n; ++i) sum += s.sample(uniform4(rng)).power[0] / n;
-      EXPECT_NEAR(sum, lf.totalFlux()[0], 0.005 * lf.totalFlux()[0]) << toString(cell) << " " << toString(lookup);
+      EXPECT_NEAR(sum, lf.totalFlux()[0], 0.005 * lf.totalFlux()[0])
+          << toString(cell) << " " << toString(lookup);
     }
 }
 
@@ -355,7 +369,8 @@ TEST(EmissionSampler, NegativeCoefficientsAreWeightedByTheClampedReconstruction)
     const Vec3 d(e.ray.s - e.ray.u, e.ray.t - e.ray.v, g.d);
     const double R2 = dot(d, d), geo = g.d * g.d / (R2 * R2);
     for (size_t c = 0; c < 3; ++c)
-      ASSERT_NEAR(e.power[c], s.fluxScale()[c] * L[c] * geo / e.pdf4, 1e-6 * (std::abs(e.power[c]) + 1e-12));
+      ASSERT_NEAR(e.power[c], s.fluxScale()[c] * L[c] * geo / e.pdf4,
+                  1e-6 * (std::abs(e.power[c]) + 1e-12));
     lo = std::min(lo, e.power[0]);
     hi = std::max(hi, e.power[0]);
   }
@@ -399,7 +414,8 @@ struct Histogram {
       : nx(nx_), ny(ny_), x0(a), x1(b), y0(c), y1(d), counts(static_cast<size_t>(nx_) * ny_, 0) {}
   void add(double x, double y) {
     const double fx = (x - x0) / (x1 - x0) * nx, fy = (y - y0) / (y1 - y0) * ny;
-    if (fx >= 0 && fx < nx && fy >= 0 && fy < ny) counts[static_cast<size_t>(fy) * nx + static_cast<size_t>(fx)] += 1;
+    if (fx >= 0 && fx < nx && fy >= 0 && fy < ny)
+      counts[static_cast<size_t>(fy) * nx + static_cast<size_t>(fx)] += 1;
   }
   double binLo(double a, double b, int n, int i) const { return a + (b - a) * i / n; }
 };
@@ -411,7 +427,9 @@ std::vector<double> expectedPositions(const EmissionSampler& s, const Histogram&
   const LightFieldGeometry& g = lf.geometry();
   const PiecewisePolynomial& phi = lf.basis().primal.function();
   std::vector<double> p(h.counts.size(), 0);
-  auto overlap = [](double a0, double a1, double b0, double b1) { return std::max(0.0, std::min(a1, b1) - std::max(a0, b0)); };
+  auto overlap = [](double a0, double a1, double b0, double b1) {
+    return std::max(0.0, std::min(a1, b1) - std::max(a0, b0));
+  };
   if (s.options().cell == CellSampling::Exact) {
     std::vector<double> viewMass(g.viewCount(), 0);
     double total = 0;
@@ -431,7 +449,8 @@ std::vector<double> expectedPositions(const EmissionSampler& s, const Histogram&
         double sum = 0;
         for (int n = 0; n < g.Nv; ++n)
           for (int m = 0; m < g.Nu; ++m)
-            sum += viewMass[static_cast<size_t>(n) * g.Nu + m] * phi.integral(xa - m, xb - m) * phi.integral(ya - n, yb - n);
+            sum += viewMass[static_cast<size_t>(n) * g.Nu + m] * phi.integral(xa - m, xb - m) *
+                   phi.integral(ya - n, yb - n);
         p[static_cast<size_t>(by) * h.nx + bx] = samples * sum / total;
       }
   } else {
@@ -444,7 +463,9 @@ std::vector<double> expectedPositions(const EmissionSampler& s, const Histogram&
         for (int by = 0; by < h.ny; ++by)
           for (int bx = 0; bx < h.nx; ++bx)
             p[static_cast<size_t>(by) * h.nx + bx] +=
-                samples * pij * overlap(a, a + 1, h.binLo(h.x0, h.x1, h.nx, bx), h.binLo(h.x0, h.x1, h.nx, bx + 1)) *
+                samples * pij *
+                overlap(a, a + 1, h.binLo(h.x0, h.x1, h.nx, bx),
+                        h.binLo(h.x0, h.x1, h.nx, bx + 1)) *
                 overlap(c, c + 1, h.binLo(h.y0, h.y1, h.ny, by), h.binLo(h.y0, h.y1, h.ny, by + 1));
       }
   }
@@ -461,8 +482,8 @@ std::vector<double> expectedDirections(const EmissionSampler& s, const Histogram
   const int GW = g.globalWidth(), GH = g.globalHeight();
   // X[a][K][bx]: a is a view m (exact) or an interval I (uniform).
   const int NA = exact ? g.Nu : s.intervalsU(), NB = exact ? g.Nv : s.intervalsV();
-  auto table = [&](int count, int pixels, int bins, double lo, double hi, double origin, double step, double p0, double dp,
-                   double first, bool isU) {
+  auto table = [&](int count, int pixels, int bins, double lo, double hi, double origin,
+                   double step, double p0, double dp, double first, bool isU) {
     std::vector<double> X(static_cast<size_t>(count) * pixels * bins, 0);
     for (int a = 0; a < count; ++a)
       for (int K = 0; K < pixels; ++K)
@@ -472,27 +493,32 @@ std::vector<double> expectedDirections(const EmissionSampler& s, const Histogram
           if (exact) {
             std::vector<double> breaks;
             for (double br : phi.breaks()) breaks.push_back(br + a);
-            v = testing::axisOverlap([&](double gu) { return phi(gu - a); }, breaks, a + phi.support().first,
-                                     a + phi.support().second, origin, step, g.d, p0 + K * dp, p0 + (K + 1) * dp, xa, xb);
+            v = testing::axisOverlap([&](double gu) { return phi(gu - a); }, breaks,
+                                     a + phi.support().first, a + phi.support().second, origin,
+                                     step, g.d, p0 + K * dp, p0 + (K + 1) * dp, xa, xb);
           } else {
             const double start = isU ? s.intervalStartU(a) : s.intervalStartV(a);
             (void)first;
-            v = testing::axisOverlap([](double) { return 1.0; }, {}, start, start + 1, origin, step, g.d, p0 + K * dp,
-                                     p0 + (K + 1) * dp, xa, xb);
+            v = testing::axisOverlap([](double) { return 1.0; }, {}, start, start + 1, origin, step,
+                                     g.d, p0 + K * dp, p0 + (K + 1) * dp, xa, xb);
           }
           X[(static_cast<size_t>(a) * pixels + K) * bins + b] = v;
         }
     return X;
   };
-  const std::vector<double> X = table(NA, GW, h.nx, h.x0, h.x1, g.uView(0), g.du, g.s0(), g.ds, 0, true);
-  const std::vector<double> Y = table(NB, GH, h.ny, h.y0, h.y1, g.vView(0), g.dv, g.t0(), g.dt, 0, false);
+  const std::vector<double> X =
+      table(NA, GW, h.nx, h.x0, h.x1, g.uView(0), g.du, g.s0(), g.ds, 0, true);
+  const std::vector<double> Y =
+      table(NB, GH, h.ny, h.y0, h.y1, g.vView(0), g.dv, g.t0(), g.dt, 0, false);
   std::vector<double> p(h.counts.size(), 0);
   auto accumulate = [&](int a, int b, int K, int L, double w) {
     if (w == 0) return;
     for (int by = 0; by < h.ny; ++by) {
       const double y = Y[(static_cast<size_t>(b) * GH + L) * h.ny + by];
       if (y == 0) continue;
-      for (int bx = 0; bx < h.nx; ++bx) p[static_cast<size_t>(by) * h.nx + bx] += w * y * X[(static_cast<size_t>(a) * GW + K) * h.nx + bx];
+      for (int bx = 0; bx < h.nx; ++bx)
+        p[static_cast<size_t>(by) * h.nx + bx] +=
+            w * y * X[(static_cast<size_t>(a) * GW + K) * h.nx + bx];
     }
   };
   if (exact) {
@@ -511,7 +537,8 @@ std::vector<double> expectedDirections(const EmissionSampler& s, const Histogram
     for (int I = 0; I < s.intervalsU(); ++I)
       for (int J = 0; J < s.intervalsV(); ++J)
         for (int K = 0; K < GW; ++K)
-          for (int L = 0; L < GH; ++L) accumulate(I, J, K, L, samples * s.cellProbability(I, J, K, L));
+          for (int L = 0; L < GH; ++L)
+            accumulate(I, J, K, L, samples * s.cellProbability(I, J, K, L));
   }
   return p;
 }
@@ -535,10 +562,12 @@ TEST_P(EmissionChiSquare, PositionOnSAndDirection) {
   // Bins deliberately not aligned with the cells.
   Histogram pos(23, 17, s.intervalStartU(0), s.intervalStartU(s.intervalsU()), s.intervalStartV(0),
                 s.intervalStartV(s.intervalsV()));
-  const double uLo = g.uView(0) + s.intervalStartU(0) * g.du, uHi = g.uView(0) + s.intervalStartU(s.intervalsU()) * g.du;
-  const double vLo = g.vView(0) + s.intervalStartV(0) * g.dv, vHi = g.vView(0) + s.intervalStartV(s.intervalsV()) * g.dv;
-  Histogram dir(19, 21, (g.s0() - uHi) / g.d, (g.s0() + g.globalWidth() * g.ds - uLo) / g.d, (g.t0() - vHi) / g.d,
-                (g.t0() + g.globalHeight() * g.dt - vLo) / g.d);
+  const double uLo = g.uView(0) + s.intervalStartU(0) * g.du,
+               uHi = g.uView(0) + s.intervalStartU(s.intervalsU()) * g.du;
+  const double vLo = g.vView(0) + s.intervalStartV(0) * g.dv,
+               vHi = g.vView(0) + s.intervalStartV(s.intervalsV()) * g.dv;
+  Histogram dir(19, 21, (g.s0() - uHi) / g.d, (g.s0() + g.globalWidth() * g.ds - uLo) / g.d,
+                (g.t0() - vHi) / g.d, (g.t0() + g.globalHeight() * g.dt - vLo) / g.d);
   const int n = 300000;
   Rng rng(31);
   for (int i = 0; i < n; ++i) {
@@ -554,38 +583,41 @@ TEST_P(EmissionChiSquare, PositionOnSAndDirection) {
   EXPECT_GT(rd.degreesOfFreedom, 100);
 }
 
-INSTANTIATE_TEST_SUITE_P(LightFields, EmissionChiSquare,
-                         ::testing::Values(ChiCase{Kind::Beam, CellSampling::Exact, Lookup::Alias},
-                                           ChiCase{Kind::Beam, CellSampling::Uniform, Lookup::Inverted},
-                                           ChiCase{Kind::RandomGrey, CellSampling::Exact, Lookup::Inverted},
-                                           ChiCase{Kind::RandomGrey, CellSampling::Uniform, Lookup::Binary},
-                                           ChiCase{Kind::Negative, CellSampling::Exact, Lookup::Alias},
-                                           ChiCase{Kind::Negative, CellSampling::Uniform, Lookup::Alias},
-                                           ChiCase{Kind::NonNegative, CellSampling::Exact, Lookup::Alias},
-                                           ChiCase{Kind::NonNegative, CellSampling::Exact, Lookup::Inverted, TableLayout::Cells},
-                                           ChiCase{Kind::NonNegative, CellSampling::Exact, Lookup::Alias, TableLayout::Views,
-                                                   StorageKind::Half},
-                                           // The paper's cell table for exact sampling (the views layout above).
-                                           ChiCase{Kind::Beam, CellSampling::Exact, Lookup::Alias, TableLayout::Cells},
-                                           ChiCase{Kind::Negative, CellSampling::Exact, Lookup::Inverted, TableLayout::Cells},
-                                           // Compact coefficients.
-                                           ChiCase{Kind::Negative, CellSampling::Exact, Lookup::Alias, TableLayout::Views,
-                                                   StorageKind::Half},
-                                           ChiCase{Kind::Beam, CellSampling::Exact, Lookup::Alias, TableLayout::Views,
-                                                   StorageKind::SignedRgbe},
-                                           // The other bases (phi's pieces on their own uniform grids).
-                                           ChiCase{Kind::RandomGrey, CellSampling::Exact, Lookup::Alias, TableLayout::Views,
-                                                   StorageKind::Float32, "hat"},
-                                           ChiCase{Kind::Beam, CellSampling::Exact, Lookup::Binary, TableLayout::Views,
-                                                   StorageKind::Float32, "box"}));
+INSTANTIATE_TEST_SUITE_P(
+    LightFields, EmissionChiSquare,
+    ::testing::Values(
+        ChiCase{Kind::Beam, CellSampling::Exact, Lookup::Alias},
+        ChiCase{Kind::Beam, CellSampling::Uniform, Lookup::Inverted},
+        ChiCase{Kind::RandomGrey, CellSampling::Exact, Lookup::Inverted},
+        ChiCase{Kind::RandomGrey, CellSampling::Uniform, Lookup::Binary},
+        ChiCase{Kind::Negative, CellSampling::Exact, Lookup::Alias},
+        ChiCase{Kind::Negative, CellSampling::Uniform, Lookup::Alias},
+        ChiCase{Kind::NonNegative, CellSampling::Exact, Lookup::Alias},
+        ChiCase{Kind::NonNegative, CellSampling::Exact, Lookup::Inverted, TableLayout::Cells},
+        ChiCase{Kind::NonNegative, CellSampling::Exact, Lookup::Alias, TableLayout::Views,
+                StorageKind::Half},
+        // The paper's cell table for exact sampling (the views layout above).
+        ChiCase{Kind::Beam, CellSampling::Exact, Lookup::Alias, TableLayout::Cells},
+        ChiCase{Kind::Negative, CellSampling::Exact, Lookup::Inverted, TableLayout::Cells},
+        // Compact coefficients.
+        ChiCase{Kind::Negative, CellSampling::Exact, Lookup::Alias, TableLayout::Views,
+                StorageKind::Half},
+        ChiCase{Kind::Beam, CellSampling::Exact, Lookup::Alias, TableLayout::Views,
+                StorageKind::SignedRgbe},
+        // The other bases (phi's pieces on their own uniform grids).
+        ChiCase{Kind::RandomGrey, CellSampling::Exact, Lookup::Alias, TableLayout::Views,
+                StorageKind::Float32, "hat"},
+        ChiCase{Kind::Beam, CellSampling::Exact, Lookup::Binary, TableLayout::Views,
+                StorageKind::Float32, "box"}));
 
 TEST(EmissionChiSquareFails, WhenTheWrongCellSamplerIsTested) {
   // The exact sampler's samples against the uniform sampler's expectation: the test must see it.
   const LightField lf = testLightField(Kind::Beam);
-  const EmissionSampler exact(lf, {Lookup::Alias, CellSampling::Exact}), uniform(lf, {Lookup::Alias, CellSampling::Uniform});
+  const EmissionSampler exact(lf, {Lookup::Alias, CellSampling::Exact}),
+      uniform(lf, {Lookup::Alias, CellSampling::Uniform});
   const LightFieldGeometry& g = lf.geometry();
-  Histogram pos(23, 17, exact.intervalStartU(0), exact.intervalStartU(exact.intervalsU()), exact.intervalStartV(0),
-                exact.intervalStartV(exact.intervalsV()));
+  Histogram pos(23, 17, exact.intervalStartU(0), exact.intervalStartU(exact.intervalsU()),
+                exact.intervalStartV(0), exact.intervalStartV(exact.intervalsV()));
   const int n = 300000;
   Rng rng(2);
   for (int i = 0; i < n; ++i) {
@@ -600,8 +632,8 @@ TEST(EmissionSampler, PositionSamplingFollowsTheMarginalOfTheEmission) {
     const LightField lf = testLightField(kind);
     const EmissionSampler s(lf, {Lookup::Alias, CellSampling::Exact});
     const LightFieldGeometry& g = lf.geometry();
-    Histogram pos(23, 17, s.intervalStartU(0), s.intervalStartU(s.intervalsU()), s.intervalStartV(0),
-                  s.intervalStartV(s.intervalsV()));
+    Histogram pos(23, 17, s.intervalStartU(0), s.intervalStartU(s.intervalsU()),
+                  s.intervalStartV(0), s.intervalStartV(s.intervalsV()));
     const int n = 300000;
     Rng rng(41);
     for (int i = 0; i < n; ++i) {
@@ -614,11 +646,13 @@ TEST(EmissionSampler, PositionSamplingFollowsTheMarginalOfTheEmission) {
     EXPECT_GT(r.pValue, kLevel) << r.summary();
     // The area pdf integrates to one over S (midpoint rule on a fine grid).
     double integral = 0;
-    const double u0 = g.uView(0) + s.intervalStartU(0) * g.du, v0 = g.vView(0) + s.intervalStartV(0) * g.dv;
+    const double u0 = g.uView(0) + s.intervalStartU(0) * g.du,
+                 v0 = g.vView(0) + s.intervalStartV(0) * g.dv;
     const int N = 400;
     const double hu = s.intervalsU() * g.du / N, hv = s.intervalsV() * g.dv / N;
     for (int a = 0; a < N; ++a)
-      for (int b = 0; b < N; ++b) integral += s.positionPdf(u0 + (a + 0.5) * hu, v0 + (b + 0.5) * hv) * hu * hv;
+      for (int b = 0; b < N; ++b)
+        integral += s.positionPdf(u0 + (a + 0.5) * hu, v0 + (b + 0.5) * hv) * hu * hv;
     EXPECT_NEAR(integral, 1, 1e-3);
   }
 }
@@ -629,7 +663,8 @@ TEST(EmissionSampler, PositionSamplingTowardsAPointIsADensityWithItsPdf) {
   const LightFieldGeometry& g = lf.geometry();
   Rng rng(44);
   for (const Vec3 x : {Vec3(0, 0, 0.2), Vec3(0.01, -0.005, 0.08), Vec3(-0.02, 0.01, 0.5)}) {
-    Histogram pos(23, 17, s.intervalStartU(0), s.intervalStartU(s.intervalsU()), s.intervalStartV(0), s.intervalStartV(s.intervalsV()));
+    Histogram pos(23, 17, s.intervalStartU(0), s.intervalStartU(s.intervalsU()),
+                  s.intervalStartV(0), s.intervalStartV(s.intervalsV()));
     const int n = 200000;
     for (int i = 0; i < n; ++i) {
       const auto p = s.samplePositionTowards(x, {rng.uniform(), rng.uniform(), rng.uniform()});
@@ -644,9 +679,11 @@ TEST(EmissionSampler, PositionSamplingTowardsAPointIsADensityWithItsPdf) {
       for (int bx = 0; bx < pos.nx; ++bx)
         for (int a = 0; a < 8; ++a)
           for (int b = 0; b < 8; ++b) {
-            const double gu = pos.x0 + (bx + (a + 0.5) / 8) * bu, gv = pos.y0 + (by + (b + 0.5) / 8) * bv;
+            const double gu = pos.x0 + (bx + (a + 0.5) / 8) * bu,
+                         gv = pos.y0 + (by + (b + 0.5) / 8) * bv;
             expected[static_cast<size_t>(by) * pos.nx + bx] +=
-                n * s.positionPdfTowards(x, g.uView(0) + gu * g.du, g.vView(0) + gv * g.dv) * (bu * g.du / 8) * (bv * g.dv / 8);
+                n * s.positionPdfTowards(x, g.uView(0) + gu * g.du, g.vView(0) + gv * g.dv) *
+                (bu * g.du / 8) * (bv * g.dv / 8);
           }
     double total = 0;
     for (double e : expected) total += e;
@@ -676,9 +713,11 @@ TEST(EmissionSampler, SplattedPhotonsReproduceTheProjection) {
     const double t = (spec.distance - e.origin.z) / e.direction.z;
     const double x = e.origin.x + t * e.direction.x, y = e.origin.y + t * e.direction.y;
     const double fx = (x - (spec.centre.x - spec.width / 2)) / spec.width * spec.resX;
-    const double fy = ((spec.centre.y + spec.height / 2) - y) / spec.height * spec.resY;  // row 0 at the top
+    const double fy =
+        ((spec.centre.y + spec.height / 2) - y) / spec.height * spec.resY;  // row 0 at the top
     if (fx >= 0 && fx < spec.resX && fy >= 0 && fy < spec.resY)
-      E[static_cast<size_t>(fy) * spec.resX + static_cast<size_t>(fx)] += e.power[0] / n / pixelArea;
+      E[static_cast<size_t>(fy) * spec.resX + static_cast<size_t>(fx)] +=
+          e.power[0] / n / pixelArea;
   }
   double num = 0, den = 0, flux = 0;
   for (int r = 0; r < spec.resY; ++r)
@@ -722,16 +761,19 @@ TEST(EmissionSampler, PhotonsOfTheNonNegativeFieldAreItsProjection) {
 // ---- the table on disk ---------------------------------------------------------------------
 
 TEST(EmissionSampler, SavedTableIsLoadedAndAStaleOneRebuilt) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "luxfield_sampler_test";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "luxfield_sampler_test";
   std::filesystem::create_directories(dir);
   const std::filesystem::path table = dir / "lf.sampler";
   std::filesystem::remove(table);
   const LightField lf = testLightField(Kind::Beam);
   std::string status;
-  const EmissionSampler built = EmissionSampler::open(lf, table, {Lookup::Alias, CellSampling::Exact}, &status);
+  const EmissionSampler built =
+      EmissionSampler::open(lf, table, {Lookup::Alias, CellSampling::Exact}, &status);
   EXPECT_NE(status.find("built"), std::string::npos) << status;
   ASSERT_TRUE(std::filesystem::exists(table));
-  const EmissionSampler loaded = EmissionSampler::open(lf, table, {Lookup::Alias, CellSampling::Exact}, &status);
+  const EmissionSampler loaded =
+      EmissionSampler::open(lf, table, {Lookup::Alias, CellSampling::Exact}, &status);
   EXPECT_NE(status.find("loaded"), std::string::npos) << status;
   Rng a(1), b(1);
   for (int i = 0; i < 1000; ++i) {
@@ -779,8 +821,8 @@ class DamagedTable : public ::testing::TestWithParam<DamageSites> {};
 
 TEST_P(DamagedTable, IsRefusedAndRebuilt) {
   const DamageSites site = GetParam();
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("luxfield_sampler_damage_test_" + toString(site.layout));
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("luxfield_sampler_damage_test_" + toString(site.layout));
   std::filesystem::create_directories(dir);
   const std::filesystem::path table = dir / "lf.sampler";
   const LightField lf = testLightField(Kind::Beam);
@@ -831,26 +873,42 @@ TEST_P(DamagedTable, IsRefusedAndRebuilt) {
     }
     EXPECT_NO_THROW((void)EmissionSampler::load(lf, table, o));  // the rebuilt table was saved
   };
-  auto put = [](std::string& bytes, size_t offset, auto value) { std::memcpy(bytes.data() + offset, &value, sizeof value); };
+  auto put = [](std::string& bytes, size_t offset, auto value) {
+    std::memcpy(bytes.data() + offset, &value, sizeof value);
+  };
   const uint32_t huge = 0xfffffff0u;
-  damaged("alias index out of range", [&](std::string& b) { put(b, begin[site.alias] + 4, huge); }, "alias index");
+  damaged(
+      "alias index out of range", [&](std::string& b) { put(b, begin[site.alias] + 4, huge); },
+      "alias index");
   if (site.hasCumulative)
-    damaged("NaN in a cumulative entry", [&](std::string& b) { put(b, begin[site.cumulative] + 8, std::nan("")); },
-            "cumulative entry");
+    damaged(
+        "NaN in a cumulative entry",
+        [&](std::string& b) { put(b, begin[site.cumulative] + 8, std::nan("")); },
+        "cumulative entry");
   if (site.layout == TableLayout::Cells)
-    damaged("NaN in the proposal", [&](std::string& b) { put(b, begin[0] + 4, std::nanf("")); }, "proposal entry");
-  damaged("alias probability > 1", [&](std::string& b) { put(b, begin[site.alias] + 8, 7.0f); }, "alias probability");
-  damaged("count changed", [&](std::string& b) { put(b, begin[site.count] - 8, uint64_t{1} << 60); }, "entries");
-  damaged("a flipped low bit", [&](std::string& b) { b[begin[site.flip] + site.flipOffset] ^= 1; }, "checksum");
-  damaged("trailing bytes", [&](std::string& b) { b += "xyz"; }, "trailing bytes");
-  damaged("truncated", [&](std::string& b) { b.resize(b.size() - 100); }, "truncated");
+    damaged(
+        "NaN in the proposal", [&](std::string& b) { put(b, begin[0] + 4, std::nanf("")); },
+        "proposal entry");
+  damaged(
+      "alias probability > 1", [&](std::string& b) { put(b, begin[site.alias] + 8, 7.0f); },
+      "alias probability");
+  damaged(
+      "count changed", [&](std::string& b) { put(b, begin[site.count] - 8, uint64_t{1} << 60); },
+      "entries");
+  damaged(
+      "a flipped low bit", [&](std::string& b) { b[begin[site.flip] + site.flipOffset] ^= 1; },
+      "checksum");
+  damaged(
+      "trailing bytes", [&](std::string& b) { b += "xyz"; }, "trailing bytes");
+  damaged(
+      "truncated", [&](std::string& b) { b.resize(b.size() - 100); }, "truncated");
   std::filesystem::remove_all(dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(Layouts, DamagedTable,
                          ::testing::Values(DamageSites{TableLayout::Cells, 11, 10, 4, 0, 20, true},
-                                           // the flipped bit in an alias index (one in a probability
-                                           // of 1 could make it exceed 1)
+                                           // the flipped bit in an alias index (one in a
+                                           // probability of 1 could make it exceed 1)
                                            DamageSites{TableLayout::Views, 5, 0, 5, 5, 36, false}),
                          [](const auto& p) { return toString(p.param.layout); });
 

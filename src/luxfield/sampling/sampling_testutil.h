@@ -32,14 +32,16 @@ enum class Kind { Beam, RandomGrey, Negative, NonNegative };
 // Beam: a tilted Gaussian beam in the span (grey, >= 0). RandomGrey: independent positive
 // coefficients. Negative: coloured, about a quarter of the coefficients negative. NonNegative: the
 // non-negative field of Negative (nonnegative.h), what every consumer reads of it.
-inline LightField testLightField(Kind kind, const std::string& basis = "bellq", int sw = 1, int sh = 1,
-                                 StorageKind storage = StorageKind::Float32) {
+inline LightField testLightField(Kind kind, const std::string& basis = "bellq", int sw = 1,
+                                 int sh = 1, StorageKind storage = StorageKind::Float32) {
   const LightFieldGeometry g = smallGeometry(sw, sh);
   LightFieldInfo info;
   info.basis = basis;
   info.dualSpec = makeBasis(basis).defaultDualSpec();
-  if (kind == Kind::Beam) return makeSpanLightField(g, info, beamCoefficients(4e-3, 0.25, g.d, 0.08, -0.05), storage);
-  if (kind == Kind::NonNegative) return makeNonNegative(testLightField(Kind::Negative, basis, sw, sh, storage));
+  if (kind == Kind::Beam)
+    return makeSpanLightField(g, info, beamCoefficients(4e-3, 0.25, g.d, 0.08, -0.05), storage);
+  if (kind == Kind::NonNegative)
+    return makeNonNegative(testLightField(Kind::Negative, basis, sw, sh, storage));
   Rng rng(kind == Kind::RandomGrey ? 7 : 11);
   std::vector<float> views(g.viewCount() * g.pixelsPerView() * 3);
   for (size_t i = 0; i < views.size(); i += 3) {
@@ -48,7 +50,8 @@ inline LightField testLightField(Kind kind, const std::string& basis = "bellq", 
       views[i] = views[i + 1] = views[i + 2] = static_cast<float>(0.05 + base);
     } else {
       const double sign = rng.uniform() < 0.25 ? -0.4 : 1.0;
-      for (size_t c = 0; c < 3; ++c) views[i + c] = static_cast<float>(sign * (0.05 + base) * (0.6 + 0.4 * rng.uniform()));
+      for (size_t c = 0; c < 3; ++c)
+        views[i + c] = static_cast<float>(sign * (0.05 + base) * (0.6 + 0.4 * rng.uniform()));
     }
   }
   return LightField(g, info, views, storage);
@@ -58,8 +61,9 @@ inline LightField testLightField(Kind kind, const std::string& basis = "bellq", 
 // (metres) covered by [u + d x0, u + d x1], u = uView(0) + gu du: the pixel-overlap length is
 // piecewise linear in gu, so splitting at its kinks and at f's breaks makes Gauss exact for
 // polynomial f.
-inline double axisOverlap(const std::function<double(double)>& f, const std::vector<double>& breaks, double a, double b,
-                          double u0, double du, double d, double p0, double p1, double x0, double x1) {
+inline double axisOverlap(const std::function<double(double)>& f, const std::vector<double>& breaks,
+                          double a, double b, double u0, double du, double d, double p0, double p1,
+                          double x0, double x1) {
   std::vector<double> cuts = breaks;
   for (double p : {p0, p1})
     for (double x : {x0, x1}) cuts.push_back((p - d * x - u0) / du);

@@ -13,12 +13,15 @@
 
 namespace luxfield {
 
-PhotonProjection splatPhotons(const EmissionSampler& sampler, const ProjectionSpec& spec, uint64_t photons,
-                              uint64_t seed) {
-  if (photons < 1 || photons > kMaxStreamedPhotons) failParameter("photons", "must be in [1, {}], got {}", kMaxStreamedPhotons, photons);
+PhotonProjection splatPhotons(const EmissionSampler& sampler, const ProjectionSpec& spec,
+                              uint64_t photons, uint64_t seed) {
+  if (photons < 1 || photons > kMaxStreamedPhotons)
+    failParameter("photons", "must be in [1, {}], got {}", kMaxStreamedPhotons, photons);
   if (spec.resX < 1 || spec.resY < 1 || spec.resX > kMaxImageSide || spec.resY > kMaxImageSide)
-    failParameter("plane resolution", "must be between 1x1 and {}x{}, got {}x{}", kMaxImageSide, kMaxImageSide, spec.resX, spec.resY);
-  if (!(spec.width > 0) || !(spec.height > 0)) failParameter("size", "must be positive, got {}x{} m", spec.width, spec.height);
+    failParameter("plane resolution", "must be between 1x1 and {}x{}, got {}x{}", kMaxImageSide,
+                  kMaxImageSide, spec.resX, spec.resY);
+  if (!(spec.width > 0) || !(spec.height > 0))
+    failParameter("size", "must be positive, got {}x{} m", spec.width, spec.height);
   const size_t pixels = static_cast<size_t>(spec.resX) * static_cast<size_t>(spec.resY);
   constexpr int64_t kBlock = 1 << 16;
   const auto n = static_cast<int64_t>(photons);
@@ -30,7 +33,8 @@ PhotonProjection splatPhotons(const EmissionSampler& sampler, const ProjectionSp
   const double x0 = spec.centre.x - 0.5 * spec.width, y1 = spec.centre.y + 0.5 * spec.height;
   Progress progress("photons", blocks);
   parallelFor(0, blocks, [&](int64_t b) {
-    Rng rng(mixBits(seed * 0x9e3779b97f4a7c15ULL + static_cast<uint64_t>(b)), static_cast<uint64_t>(b) * 2 + 1);
+    Rng rng(mixBits(seed * 0x9e3779b97f4a7c15ULL + static_cast<uint64_t>(b)),
+            static_cast<uint64_t>(b) * 2 + 1);
     const int64_t first = b * kBlock, last = std::min(n, (b + 1) * kBlock);
     std::vector<Uniform4> u(static_cast<size_t>(last - first));
     for (Uniform4& x : u) x = {rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()};
@@ -46,7 +50,8 @@ PhotonProjection splatPhotons(const EmissionSampler& sampler, const ProjectionSp
       const double fx = (s.origin.x + t * s.direction.x - x0) / spec.width * spec.resX;
       const double fy = (y1 - (s.origin.y + t * s.direction.y)) / spec.height * spec.resY;
       if (!(fx >= 0 && fx < spec.resX && fy >= 0 && fy < spec.resY)) continue;
-      const size_t i = static_cast<size_t>(fy) * static_cast<size_t>(spec.resX) + static_cast<size_t>(fx);
+      const size_t i =
+          static_cast<size_t>(fy) * static_cast<size_t>(spec.resX) + static_cast<size_t>(fx);
       for (size_t c = 0; c < 3; ++c) localSum[3 * i + c] += s.power[c];
       const double y = luminance(s.power[0], s.power[1], s.power[2]);
       localSq[i] += y * y;
@@ -65,7 +70,8 @@ PhotonProjection splatPhotons(const EmissionSampler& sampler, const ProjectionSp
   const double area = spec.width / spec.resX * spec.height / spec.resY, N = static_cast<double>(n);
   double variance = 0, energy = 0;
   for (size_t i = 0; i < pixels; ++i) {
-    for (size_t c = 0; c < 3; ++c) out.irradiance.data()[3 * i + c] = static_cast<float>(sum[3 * i + c] / (N * area));
+    for (size_t c = 0; c < 3; ++c)
+      out.irradiance.data()[3 * i + c] = static_cast<float>(sum[3 * i + c] / (N * area));
     const double meanY = luminance(sum[3 * i], sum[3 * i + 1], sum[3 * i + 2]) / N;
     variance += std::max(0.0, sq[i] / N - meanY * meanY) / N / (area * area);
     energy += meanY * meanY / (area * area);

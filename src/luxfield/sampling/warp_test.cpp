@@ -25,18 +25,22 @@ std::vector<DirectionWarp> directionWarps() {
   // midpoint quadrature cannot integrate a density that jumps inside a bin.
   const double cosMax = 0.8, sin2 = 1 - 0.7 * 0.7;
   return {
-      {"uniform sphere", sampleUniformSphere, [](Vec3) { return uniformSpherePdf(); }, invertUniformSphere},
-      {"uniform cone", [=](Vec2 u) { return sampleUniformCone(u, cosMax); }, [=](Vec3 w) { return uniformConePdf(w, cosMax); },
+      {"uniform sphere", sampleUniformSphere, [](Vec3) { return uniformSpherePdf(); },
+       invertUniformSphere},
+      {"uniform cone", [=](Vec2 u) { return sampleUniformCone(u, cosMax); },
+       [=](Vec3 w) { return uniformConePdf(w, cosMax); },
        [=](Vec3 w) { return invertUniformCone(w, cosMax); }},
       {"cosine hemisphere", sampleCosineHemisphere, cosineHemispherePdf, invertCosineHemisphere},
-      {"cosine cone", [=](Vec2 u) { return sampleCosineCone(u, sin2); }, [=](Vec3 w) { return cosineConePdf(w, sin2); },
+      {"cosine cone", [=](Vec2 u) { return sampleCosineCone(u, sin2); },
+       [=](Vec3 w) { return cosineConePdf(w, sin2); },
        [=](Vec3 w) { return invertCosineCone(w, sin2); }},
   };
 }
 
 TEST(Warp, EveryDirectionWarpPassesChiSquareAgainstItsPdf) {
   for (const DirectionWarp& w : directionWarps()) {
-    const ChiSquareResult r = chiSquareDirections([&](double, Vec2 u) -> std::optional<Vec3> { return w.sample(u); }, w.pdf);
+    const ChiSquareResult r = chiSquareDirections(
+        [&](double, Vec2 u) -> std::optional<Vec3> { return w.sample(u); }, w.pdf);
     EXPECT_GT(r.pValue, 0.001) << w.name << ": " << r.summary();
   }
 }

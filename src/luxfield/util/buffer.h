@@ -36,7 +36,8 @@ inline void* allocateBytes(size_t bytes) {
 
 template <typename T>
 class Buffer {
-  static_assert(std::is_trivially_default_constructible_v<T> && std::is_trivially_destructible_v<T>);
+  static_assert(std::is_trivially_default_constructible_v<T> &&
+                std::is_trivially_destructible_v<T>);
 
  public:
   Buffer() = default;

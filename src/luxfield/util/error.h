@@ -41,7 +41,8 @@ class ParameterError : public Error {
 };
 
 template <typename... Args>
-[[noreturn]] void failParameter(std::string parameter, fmt::format_string<Args...> format, Args&&... args) {
+[[noreturn]] void failParameter(std::string parameter, fmt::format_string<Args...> format,
+                                Args&&... args) {
   throw ParameterError(std::move(parameter), fmt::format(format, std::forward<Args>(args)...));
 }
 

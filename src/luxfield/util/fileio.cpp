@@ -26,12 +26,14 @@ void checkOutputFile(const fs::path& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) fail("{}: is a folder, expected a file name", path.string());
   const fs::path dir = parentOf(path);
-  if (!fs::is_directory(dir, ec)) fail("{}: folder '{}' does not exist", path.string(), dir.string());
+  if (!fs::is_directory(dir, ec))
+    fail("{}: folder '{}' does not exist", path.string(), dir.string());
   if (access(dir.c_str(), W_OK) != 0)
     fail("{}: folder '{}' is not writable ({})", path.string(), dir.string(), std::strerror(errno));
 }
 
-void checkOutsideFolder(const fs::path& output, const fs::path& folder, const std::string& option, const std::string& what) {
+void checkOutsideFolder(const fs::path& output, const fs::path& folder, const std::string& option,
+                        const std::string& what) {
   std::error_code ec;
   const fs::path inside = fs::weakly_canonical(fs::absolute(folder, ec), ec);
   if (ec || inside.empty()) return;  // a folder that cannot be resolved is refused by its reader
@@ -42,18 +44,23 @@ void checkOutsideFolder(const fs::path& output, const fs::path& folder, const st
     if (f->empty()) continue;  // a trailing separator
     if (o == out.end() || *o != *f) return;
   }
-  fail("{}: {} is inside {} {}: luxfield never writes into it (write beside it)", option, output.string(), what, folder.string());
+  fail("{}: {} is inside {} {}: luxfield never writes into it (write beside it)", option,
+       output.string(), what, folder.string());
 }
 
-void checkNotAnInput(const fs::path& output, const std::vector<fs::path>& inputs, const std::string& option) {
+void checkNotAnInput(const fs::path& output, const std::vector<fs::path>& inputs,
+                     const std::string& option) {
   std::error_code ec;
   const fs::path out = fs::weakly_canonical(output, ec);
   for (const fs::path& in : inputs) {
     if (in.empty()) continue;
     std::error_code e1, e2;
-    const bool same = (fs::exists(output, e1) && fs::exists(in, e2) && fs::equivalent(output, in, ec)) ||
-                      (!out.empty() && fs::weakly_canonical(in, e1) == out);
-    if (same) failParameter(option, "{} is an input of this command ({}); write to another file", output.string(), in.string());
+    const bool same =
+        (fs::exists(output, e1) && fs::exists(in, e2) && fs::equivalent(output, in, ec)) ||
+        (!out.empty() && fs::weakly_canonical(in, e1) == out);
+    if (same)
+      failParameter(option, "{} is an input of this command ({}); write to another file",
+                    output.string(), in.string());
   }
 }
 
@@ -138,29 +145,36 @@ bool isRayFileExtension(const fs::path& path) {
 
 InputKind inputKind(const fs::path& path) {
   std::error_code ec;
-  if (fs::is_directory(path, ec)) fail("{}: is a directory, not a light field, ray file or IES file", path.string());
+  if (fs::is_directory(path, ec))
+    fail("{}: is a directory, not a light field, ray file or IES file", path.string());
   std::ifstream in(path, std::ios::binary);
   if (!in) fail("{}: cannot open it for reading", path.string());
   std::string head(65536, '\0');
   in.read(head.data(), static_cast<std::streamsize>(head.size()));
   head.resize(static_cast<size_t>(in.gcount()));
-  if (head.size() >= 4 && static_cast<unsigned char>(head[0]) == 0x76 && static_cast<unsigned char>(head[1]) == 0x2f &&
-      static_cast<unsigned char>(head[2]) == 0x31 && static_cast<unsigned char>(head[3]) == 0x01)
+  if (head.size() >= 4 && static_cast<unsigned char>(head[0]) == 0x76 &&
+      static_cast<unsigned char>(head[1]) == 0x2f && static_cast<unsigned char>(head[2]) == 0x31 &&
+      static_cast<unsigned char>(head[3]) == 0x01)
     return InputKind::LightField;
   if (head.size() >= 4 && head.compare(0, 4, "TM25") == 0) return InputKind::RayFile;
   std::string start = head.substr(0, std::min<size_t>(head.size(), 5));
-  if (head.size() >= 3 && static_cast<unsigned char>(head[0]) == 0xef) start = head.substr(3, 5);  // UTF-8 BOM
+  if (head.size() >= 3 && static_cast<unsigned char>(head[0]) == 0xef)
+    start = head.substr(3, 5);  // UTF-8 BOM
   if (start == "IESNA") return InputKind::Ies;
   for (size_t at = 0; (at = head.find("TILT", at)) != std::string::npos; ++at)
-    if ((at == 0 || head[at - 1] == '\n' || head[at - 1] == '\r') && head.find('=', at) == at + 4) return InputKind::Ies;
+    if ((at == 0 || head[at - 1] == '\n' || head[at - 1] == '\r') && head.find('=', at) == at + 4)
+      return InputKind::Ies;
   const std::string ext = lowerExtension(path);
-  fail("{}: not a file luxfield reads: looked for an OpenEXR light field (magic 76 2f 31 01), an IES TM-25 "
-       "ray file ('TM25' at the start) and an IES LM-63 file (an IESNA first line or a TILT= line){}",
-       path.string(),
-       head.empty() ? " (the file is empty)"
-       : ext == ".exr" || isRayFileExtension(path) || ext == ".ies"
-           ? fmt::format(" (its extension {} says otherwise: damaged or not what it is named)", ext)
-           : "");
+  fail(
+      "{}: not a file luxfield reads: looked for an OpenEXR light field (magic 76 2f 31 01), an "
+      "IES TM-25 "
+      "ray file ('TM25' at the start) and an IES LM-63 file (an IESNA first line or a TILT= "
+      "line){}",
+      path.string(),
+      head.empty() ? " (the file is empty)"
+      : ext == ".exr" || isRayFileExtension(path) || ext == ".ies"
+          ? fmt::format(" (its extension {} says otherwise: damaged or not what it is named)", ext)
+          : "");
 }
 
 }  // namespace luxfield

@@ -68,7 +68,9 @@ void checkOutputFile(const fs::path& path);
 // links, symbolic links, "./a" and "a") or by resolved path. No command writes over its input.
 // Fails when `output` (a file or a folder to be made) lies inside `folder`, compared as resolved
 // paths (symbolic links and .. resolved): `what` names the folder ("the capture folder").
-void checkOutsideFolder(const fs::path& output, const fs::path& folder, const std::string& option, const std::string& what);
-void checkNotAnInput(const fs::path& output, const std::vector<fs::path>& inputs, const std::string& option = "out");
+void checkOutsideFolder(const fs::path& output, const fs::path& folder, const std::string& option,
+                        const std::string& what);
+void checkNotAnInput(const fs::path& output, const std::vector<fs::path>& inputs,
+                     const std::string& option = "out");
 
 }  // namespace luxfield

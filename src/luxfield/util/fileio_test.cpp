@@ -17,7 +17,8 @@ class FileIo : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir); }
   size_t entries() const {
-    return static_cast<size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
+    return static_cast<size_t>(
+        std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
   }
   fs::path dir;
 };
@@ -69,18 +70,23 @@ TEST_F(FileIo, OutputsInsideAFolderAreRefusedAsResolvedPaths) {
   fs::create_directories(capture / "views");
   fs::remove(dir / "link");
   fs::create_directory_symlink(capture, dir / "link");
-  for (const fs::path& out : {capture / "lamp.lf.exr", capture / "views" / ".." / "lamp.lf.exr", dir / "link" / "lamp.lf.exr",
-                              capture / "sub" / "deeper"}) {
+  for (const fs::path& out : {capture / "lamp.lf.exr", capture / "views" / ".." / "lamp.lf.exr",
+                              dir / "link" / "lamp.lf.exr", capture / "sub" / "deeper"}) {
     try {
       checkOutsideFolder(out, capture, "--out", "the capture folder");
       ADD_FAILURE() << out << " accepted";
     } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("--out: " + out.string() + " is inside the capture folder"), std::string::npos) << e.what();
+      EXPECT_NE(
+          std::string(e.what()).find("--out: " + out.string() + " is inside the capture folder"),
+          std::string::npos)
+          << e.what();
     }
   }
   EXPECT_NO_THROW(checkOutsideFolder(dir / "lamp.lf.exr", capture, "--out", "the capture folder"));
-  EXPECT_NO_THROW(checkOutsideFolder(dir / "capture2" / "lamp.lf.exr", capture, "--out", "the capture folder"));
-  EXPECT_NO_THROW(checkOutsideFolder(dir / "capture.lf.exr", capture / "", "--out", "the capture folder"));
+  EXPECT_NO_THROW(
+      checkOutsideFolder(dir / "capture2" / "lamp.lf.exr", capture, "--out", "the capture folder"));
+  EXPECT_NO_THROW(
+      checkOutsideFolder(dir / "capture.lf.exr", capture / "", "--out", "the capture folder"));
 }
 
 }  // namespace luxfield

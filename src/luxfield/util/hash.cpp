@@ -29,7 +29,8 @@ uint64_t hashBytes(const void* data, size_t bytes, uint64_t h) {
     return mixBits(h ^ bytes);
   }
   std::vector<uint64_t> parts(chunks);
-  parallelFor(0, static_cast<int64_t>(chunks), [&](int64_t c) { parts[static_cast<size_t>(c)] = chunk(static_cast<size_t>(c)); });
+  parallelFor(0, static_cast<int64_t>(chunks),
+              [&](int64_t c) { parts[static_cast<size_t>(c)] = chunk(static_cast<size_t>(c)); });
   for (uint64_t x : parts) h = mixBits(h ^ x);
   return mixBits(h ^ bytes);
 }

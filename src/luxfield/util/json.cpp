@@ -11,7 +11,8 @@
 namespace luxfield {
 
 namespace {
-constexpr double kMaxCoordinate = 1e7;  // metres: a ray tracer in single precision has nothing to do with more
+constexpr double kMaxCoordinate =
+    1e7;  // metres: a ray tracer in single precision has nothing to do with more
 }  // namespace
 
 JsonNode::JsonNode(const nlohmann::json& j, std::string file, std::string path)
@@ -41,7 +42,8 @@ double JsonNode::positive() const {
 
 double JsonNode::between(double lo, double hi, const char* unit) const {
   const double v = number();
-  if (!(v >= lo && v <= hi)) error(fmt::format("must be between {:g} and {:g}{}, got {:g}", lo, hi, unit, v));
+  if (!(v >= lo && v <= hi))
+    error(fmt::format("must be between {:g} and {:g}{}, got {:g}", lo, hi, unit, v));
   return v;
 }
 
@@ -67,7 +69,9 @@ bool JsonNode::boolean() const {
 
 double JsonNode::signedLength() const {
   if (j_->is_number()) return number();
-  if (!j_->is_string()) error(fmt::format("must be a length such as \"30mm\" (or a number of metres), got {}", j_->dump()));
+  if (!j_->is_string())
+    error(fmt::format("must be a length such as \"30mm\" (or a number of metres), got {}",
+                      j_->dump()));
   try {
     return parseLength(j_->get<std::string>(), path_);
   } catch (const Error& e) {
@@ -166,14 +170,20 @@ void checkJsonDepth(const std::string& text, const std::string& file) {
   for (char c : text) {
     if (c == '\n') ++line;
     if (inString) {
-      if (escaped) escaped = false;
-      else if (c == '\\') escaped = true;
-      else if (c == '"') inString = false;
+      if (escaped)
+        escaped = false;
+      else if (c == '\\')
+        escaped = true;
+      else if (c == '"')
+        inString = false;
       continue;
     }
-    if (c == '"') inString = true;
+    if (c == '"')
+      inString = true;
     else if (c == '[' || c == '{') {
-      if (++depth > kMaxJsonDepth) fail("{}: line {}: nested deeper than {} levels of arrays and objects", file, line, kMaxJsonDepth);
+      if (++depth > kMaxJsonDepth)
+        fail("{}: line {}: nested deeper than {} levels of arrays and objects", file, line,
+             kMaxJsonDepth);
     } else if (c == ']' || c == '}') {
       --depth;
     }

@@ -29,7 +29,9 @@ class JsonNode {
   const std::string& file() const { return file_; }
   const std::string& path() const { return path_; }
   // The path of a member ("camera.fov").
-  std::string pathOf(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  std::string pathOf(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
   // "file: path: what"
   [[noreturn]] void error(const std::string& what) const;
 

@@ -22,7 +22,8 @@ std::string errorOf(const std::function<void()>& f) {
 }
 
 TEST(JsonNode, LengthsCarryTheirUnitOrAreMetres) {
-  const nlohmann::json j = {{"gap", "20mm"}, {"d", 0.75}, {"inch", "2in"}, {"bare", "20"}, {"neg", "-3cm"}};
+  const nlohmann::json j = {
+      {"gap", "20mm"}, {"d", 0.75}, {"inch", "2in"}, {"bare", "20"}, {"neg", "-3cm"}};
   const JsonNode n(j, "capture.json");
   EXPECT_DOUBLE_EQ(n.length("gap"), 0.02);
   EXPECT_DOUBLE_EQ(n.length("d"), 0.75);
@@ -30,26 +31,33 @@ TEST(JsonNode, LengthsCarryTheirUnitOrAreMetres) {
   EXPECT_DOUBLE_EQ(n.at("neg").signedLength(), -0.03);
   EXPECT_DOUBLE_EQ(n.length("missing", 1.5), 1.5);
   EXPECT_NE(errorOf([&] { (void)n.length("bare"); }).find("capture.json: "), std::string::npos);
-  EXPECT_NE(errorOf([&] { (void)n.length("neg"); }).find("neg: must be a positive length"), std::string::npos);
+  EXPECT_NE(errorOf([&] { (void)n.length("neg"); }).find("neg: must be a positive length"),
+            std::string::npos);
 }
 
 TEST(JsonNode, EveryMessageNamesTheFileAndThePath) {
   const nlohmann::json j = {{"camera", {{"fov", "wide"}, {"eye", {0, 1}}}}, {"list", {1, 2}}};
   const JsonNode top(j, "scene.json");
-  EXPECT_EQ(errorOf([&] { (void)top.at("camera").number("fov"); }), "scene.json: camera.fov: must be a number, got \"wide\"");
-  EXPECT_EQ(errorOf([&] { (void)top.at("camera").vec3("eye"); }), "scene.json: camera.eye: must be [x, y, z]");
+  EXPECT_EQ(errorOf([&] { (void)top.at("camera").number("fov"); }),
+            "scene.json: camera.fov: must be a number, got \"wide\"");
+  EXPECT_EQ(errorOf([&] { (void)top.at("camera").vec3("eye"); }),
+            "scene.json: camera.eye: must be [x, y, z]");
   EXPECT_EQ(errorOf([&] { (void)top.at("camera").at("up"); }), "scene.json: camera.up: missing");
-  EXPECT_EQ(errorOf([&] { (void)top.at("list").item(2); }), "scene.json: list: needs an element [2]");
-  EXPECT_EQ(errorOf([&] { (void)top.at("list").item(1).string(); }), "scene.json: list[1]: must be a string, got 2");
+  EXPECT_EQ(errorOf([&] { (void)top.at("list").item(2); }),
+            "scene.json: list: needs an element [2]");
+  EXPECT_EQ(errorOf([&] { (void)top.at("list").item(1).string(); }),
+            "scene.json: list[1]: must be a string, got 2");
   EXPECT_EQ(errorOf([&] { (void)top.at("list").object(); }), "scene.json: list: must be an object");
 }
 
 TEST(JsonNode, IntegersAreCheckedBeforeTheyNarrow) {
   const nlohmann::json j = {{"n", 4294967297ULL}, {"m", -3}, {"f", 1.5}};
   const JsonNode n(j, "f.json");
-  EXPECT_NE(errorOf([&] { (void)n.at("n").integer(1, 4096); }).find("must be in [1, 4096]"), std::string::npos);
+  EXPECT_NE(errorOf([&] { (void)n.at("n").integer(1, 4096); }).find("must be in [1, 4096]"),
+            std::string::npos);
   EXPECT_NE(errorOf([&] { (void)n.at("m").integer(0, 10); }).find("got -3"), std::string::npos);
-  EXPECT_NE(errorOf([&] { (void)n.at("f").integer(0, 10); }).find("must be an integer"), std::string::npos);
+  EXPECT_NE(errorOf([&] { (void)n.at("f").integer(0, 10); }).find("must be an integer"),
+            std::string::npos);
 }
 
 TEST(JsonNode, UnknownKeysAreRefused) {
@@ -63,7 +71,8 @@ TEST(JsonNode, UnknownKeysAreRefused) {
 }
 
 enum class Fruit { Apple, Pear, Plum };
-constexpr EnumNames<Fruit, 3> kFruitNames{"fruit", {{{Fruit::Apple, "apple"}, {Fruit::Pear, "pear"}, {Fruit::Plum, "plum"}}}};
+constexpr EnumNames<Fruit, 3> kFruitNames{
+    "fruit", {{{Fruit::Apple, "apple"}, {Fruit::Pear, "pear"}, {Fruit::Plum, "plum"}}}};
 
 TEST(EnumNames, BothWaysAndOneErrorNamingTheQuantity) {
   for (const auto& [value, name] : kFruitNames.names) {
@@ -96,7 +105,9 @@ TEST(Json, DeepNestingIsRefusedBeforeParsing) {
     parseJsonText(deep, "deep.json");
     FAIL() << "accepted";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("deep.json: line 2: nested deeper than 128 levels"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("deep.json: line 2: nested deeper than 128 levels"),
+              std::string::npos)
+        << e.what();
   }
   const std::string objects = [] {
     std::string t;

@@ -23,9 +23,21 @@ struct Vec2T {
   constexpr Vec2T operator-() const { return {-x, -y}; }
   constexpr Vec2T operator*(T s) const { return {x * s, y * s}; }
   constexpr Vec2T operator/(T s) const { return {x / s, y / s}; }
-  constexpr Vec2T& operator+=(Vec2T b) { x += b.x; y += b.y; return *this; }
-  constexpr Vec2T& operator-=(Vec2T b) { x -= b.x; y -= b.y; return *this; }
-  constexpr Vec2T& operator*=(T s) { x *= s; y *= s; return *this; }
+  constexpr Vec2T& operator+=(Vec2T b) {
+    x += b.x;
+    y += b.y;
+    return *this;
+  }
+  constexpr Vec2T& operator-=(Vec2T b) {
+    x -= b.x;
+    y -= b.y;
+    return *this;
+  }
+  constexpr Vec2T& operator*=(T s) {
+    x *= s;
+    y *= s;
+    return *this;
+  }
   constexpr bool operator==(const Vec2T&) const = default;
 };
 
@@ -41,27 +53,62 @@ struct Vec3T {
   constexpr Vec3T operator-() const { return {-x, -y, -z}; }
   constexpr Vec3T operator*(T s) const { return {x * s, y * s, z * s}; }
   constexpr Vec3T operator/(T s) const { return {x / s, y / s, z / s}; }
-  constexpr Vec3T& operator+=(Vec3T b) { x += b.x; y += b.y; z += b.z; return *this; }
-  constexpr Vec3T& operator-=(Vec3T b) { x -= b.x; y -= b.y; z -= b.z; return *this; }
-  constexpr Vec3T& operator*=(T s) { x *= s; y *= s; z *= s; return *this; }
+  constexpr Vec3T& operator+=(Vec3T b) {
+    x += b.x;
+    y += b.y;
+    z += b.z;
+    return *this;
+  }
+  constexpr Vec3T& operator-=(Vec3T b) {
+    x -= b.x;
+    y -= b.y;
+    z -= b.z;
+    return *this;
+  }
+  constexpr Vec3T& operator*=(T s) {
+    x *= s;
+    y *= s;
+    z *= s;
+    return *this;
+  }
   constexpr bool operator==(const Vec3T&) const = default;
 };
 
 using Vec2 = Vec2T<double>;
 using Vec3 = Vec3T<double>;
 
-template <typename T> constexpr Vec2T<T> operator*(T s, Vec2T<T> v) { return v * s; }
-template <typename T> constexpr Vec3T<T> operator*(T s, Vec3T<T> v) { return v * s; }
-template <typename T> constexpr T dot(Vec2T<T> a, Vec2T<T> b) { return a.x * b.x + a.y * b.y; }
-template <typename T> constexpr T dot(Vec3T<T> a, Vec3T<T> b) {
+template <typename T>
+constexpr Vec2T<T> operator*(T s, Vec2T<T> v) {
+  return v * s;
+}
+template <typename T>
+constexpr Vec3T<T> operator*(T s, Vec3T<T> v) {
+  return v * s;
+}
+template <typename T>
+constexpr T dot(Vec2T<T> a, Vec2T<T> b) {
+  return a.x * b.x + a.y * b.y;
+}
+template <typename T>
+constexpr T dot(Vec3T<T> a, Vec3T<T> b) {
   return a.x * b.x + a.y * b.y + a.z * b.z;
 }
-template <typename T> constexpr Vec3T<T> cross(Vec3T<T> a, Vec3T<T> b) {
+template <typename T>
+constexpr Vec3T<T> cross(Vec3T<T> a, Vec3T<T> b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
-template <typename T> T length(Vec2T<T> v) { return std::sqrt(dot(v, v)); }
-template <typename T> T length(Vec3T<T> v) { return std::sqrt(dot(v, v)); }
-template <typename T> Vec3T<T> normalize(Vec3T<T> v) { return v / length(v); }
+template <typename T>
+T length(Vec2T<T> v) {
+  return std::sqrt(dot(v, v));
+}
+template <typename T>
+T length(Vec3T<T> v) {
+  return std::sqrt(dot(v, v));
+}
+template <typename T>
+Vec3T<T> normalize(Vec3T<T> v) {
+  return v / length(v);
+}
 
 // Orthonormal frame around a unit normal n (Duff et al. 2017, "Building an orthonormal basis,
 // revisited"): local (x, y, z) with z = n.

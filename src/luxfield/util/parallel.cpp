@@ -32,7 +32,8 @@ void checkInterrupt() {
   const InterruptCheck check = gInterruptCheck.load(std::memory_order_relaxed);
   if (!check || std::this_thread::get_id() != gInterruptThread) return;
   const int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                          std::chrono::steady_clock::now().time_since_epoch()).count();
+                          std::chrono::steady_clock::now().time_since_epoch())
+                          .count();
   if (now - gLastCheck.load(std::memory_order_relaxed) < 50'000'000) return;
   gLastCheck.store(now, std::memory_order_relaxed);
   if (check()) throw Interrupted();
@@ -47,8 +48,8 @@ void setThreadCount(int threads) {
   if (threads < 0) fail("thread count must be >= 0, got {}", threads);
   control().reset();
   if (threads > 0)
-    control() = std::make_unique<tbb::global_control>(
-        tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
+    control() = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                      static_cast<size_t>(threads));
 }
 
 int threadCount() {
@@ -66,11 +67,12 @@ bool parallelCancelled() { return tbb::is_current_task_group_canceling(); }
 void parallelForRange(int64_t begin, int64_t end, int64_t grain,
                       const std::function<void(int64_t, int64_t)>& body) {
   if (end <= begin) return;
-  tbb::parallel_for(tbb::blocked_range<int64_t>(begin, end, static_cast<size_t>(std::max<int64_t>(grain, 1))),
-                    [&](const tbb::blocked_range<int64_t>& r) {
-                      checkInterrupt();
-                      body(r.begin(), r.end());
-                    });
+  tbb::parallel_for(
+      tbb::blocked_range<int64_t>(begin, end, static_cast<size_t>(std::max<int64_t>(grain, 1))),
+      [&](const tbb::blocked_range<int64_t>& r) {
+        checkInterrupt();
+        body(r.begin(), r.end());
+      });
 }
 
 void parallelInvoke(const std::function<void()>& a, const std::function<void()>& b) {

@@ -11,7 +11,6 @@ namespace {
 std::atomic<bool> gQuiet{false};
 }  // namespace
 
-
 void setQuiet(bool q) { gQuiet = q; }
 bool quiet() { return gQuiet; }
 bool progressEnabled() { return !gQuiet && isatty(STDERR_FILENO) == 1; }
@@ -61,8 +60,10 @@ void Progress::draw(int64_t current, bool final) {
   const double eta = fraction > 0 ? elapsed * (1 - fraction) / fraction : 0;
   std::fprintf(stderr, "\r%s [%s] %3d%% %6.1fs", title_.c_str(), bar,
                static_cast<int>(fraction * 100), final ? elapsed : eta);
-  if (!final) std::fprintf(stderr, " left");
-  else std::fprintf(stderr, "     \n");
+  if (!final)
+    std::fprintf(stderr, " left");
+  else
+    std::fprintf(stderr, "     \n");
   std::fflush(stderr);
 }
 

@@ -18,7 +18,6 @@ bool quiet();
 // True when progress bars would be drawn (terminal and not quiet).
 bool progressEnabled();
 
-
 class Progress {
  public:
   Progress(std::string title, int64_t total);

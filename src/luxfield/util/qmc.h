@@ -26,13 +26,15 @@ class R4Sequence {
   }
   // Coordinate `dim` (0..3) of point i, in [0, 1).
   double operator()(int64_t i, int dim) const {
-    const double x = shift_[static_cast<size_t>(dim)] + static_cast<double>(i) * kAlpha[static_cast<size_t>(dim)];
+    const double x = shift_[static_cast<size_t>(dim)] +
+                     static_cast<double>(i) * kAlpha[static_cast<size_t>(dim)];
     return x - std::floor(x);
   }
 
  private:
   static constexpr double kG = 1.1673039782614187;
-  static constexpr std::array<double, 4> kAlpha = {1 / kG, 1 / (kG * kG), 1 / (kG * kG * kG), 1 / (kG * kG * kG * kG)};
+  static constexpr std::array<double, 4> kAlpha = {1 / kG, 1 / (kG * kG), 1 / (kG * kG * kG),
+                                                   1 / (kG * kG * kG * kG)};
   std::array<double, 4> shift_{};
 };
 
@@ -46,8 +48,11 @@ constexpr std::array<std::array<uint32_t, 32>, 6> sobolDirections() {
     uint32_t s, a;
     std::array<uint32_t, 4> m;
   };
-  constexpr std::array<Primitive, 5> p = {
-      {{1, 0, {1, 0, 0, 0}}, {2, 1, {1, 3, 0, 0}}, {3, 1, {1, 3, 1, 0}}, {3, 2, {1, 1, 1, 0}}, {4, 1, {1, 1, 3, 3}}}};
+  constexpr std::array<Primitive, 5> p = {{{1, 0, {1, 0, 0, 0}},
+                                           {2, 1, {1, 3, 0, 0}},
+                                           {3, 1, {1, 3, 1, 0}},
+                                           {3, 2, {1, 1, 1, 0}},
+                                           {4, 1, {1, 1, 3, 3}}}};
   std::array<std::array<uint32_t, 32>, 6> v{};
   for (size_t b = 0; b < 32; ++b) v[0][b] = 1u << (31 - b);
   for (size_t d = 1; d < 6; ++d) {
@@ -85,7 +90,8 @@ class SobolSequence {
   }
   // Coordinate `dim` (0..5) of point i, in [0, 1).
   double operator()(uint32_t i, int dim) const {
-    return static_cast<double>(scramble(unscrambled(i, dim), seed_[static_cast<size_t>(dim)])) * 0x1.0p-32;
+    return static_cast<double>(scramble(unscrambled(i, dim), seed_[static_cast<size_t>(dim)])) *
+           0x1.0p-32;
   }
   // Coordinate `dim` of the points g(i) = i ^ (i >> 1) (Gray-code order) for i = first, first + 1,
   // ..., first + out.size() - 1: successive Gray codes differ in one bit, so each point is its
@@ -127,7 +133,8 @@ class SobolSequence {
     x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
     return (x >> 16) | (x << 16);
   }
-  static constexpr std::array<std::array<uint32_t, 32>, kDimensions> kDirections = detail::sobolDirections();
+  static constexpr std::array<std::array<uint32_t, 32>, kDimensions> kDirections =
+      detail::sobolDirections();
   std::array<uint32_t, kDimensions> seed_{};
 };
 

@@ -28,9 +28,8 @@ struct Unit {
   std::string_view name;
   double metres;
 };
-constexpr Unit kUnits[] = {{"m", 1.0},        {"cm", 1e-2},      {"mm", 1e-3},
-                           {"um", 1e-6},      {"\xc2\xb5m", 1e-6}, {"nm", 1e-9},
-                           {"in", 0.0254},    {"ft", 0.3048}};
+constexpr Unit kUnits[] = {{"m", 1.0},          {"cm", 1e-2}, {"mm", 1e-3},   {"um", 1e-6},
+                           {"\xc2\xb5m", 1e-6}, {"nm", 1e-9}, {"in", 0.0254}, {"ft", 0.3048}};
 
 }  // namespace
 
@@ -59,7 +58,8 @@ double parseQuantity(std::string_view text, std::string_view unit, std::string_v
   const std::string_view s = trim(text);
   double v = 0;
   std::string_view rest;
-  if (!leadingNumber(s, v, rest) || trim(rest) != unit) fail("{}: '{}' is not a value in {} (write e.g. 250{})", what, text, unit, unit);
+  if (!leadingNumber(s, v, rest) || trim(rest) != unit)
+    fail("{}: '{}' is not a value in {} (write e.g. 250{})", what, text, unit, unit);
   return v;
 }
 
@@ -95,7 +95,8 @@ std::pair<int, int> parseCountPair(std::string_view text, std::string_view what,
     part = trim(part);
     long long v = 0;
     const auto [ptr, ec] = std::from_chars(part.data(), part.data() + part.size(), v);
-    if (ec == std::errc::result_out_of_range || (ec == std::errc() && ptr == part.data() + part.size() && v > max))
+    if (ec == std::errc::result_out_of_range ||
+        (ec == std::errc() && ptr == part.data() + part.size() && v > max))
       fail("{}: '{}' is more than {} (the largest allowed)", what, text, max);
     if (ec != std::errc() || ptr != part.data() + part.size() || part.empty())
       fail("{}: '{}' is not a count (write e.g. 41x41)", what, text);

@@ -17,7 +17,8 @@ double parsePositiveLength(std::string_view text, std::string_view what = "lengt
 // "27.15mmx18.1mm" -> {0.02715, 0.0181}; both parts need units, both must be > 0.
 std::pair<double, double> parseLengthPair(std::string_view text, std::string_view what = "size");
 // "41x41" -> {41, 41}; a single "41" means 41x41. Both must be in [1, max].
-std::pair<int, int> parseCountPair(std::string_view text, std::string_view what = "count", int max = kMaxImageSide);
+std::pair<int, int> parseCountPair(std::string_view text, std::string_view what = "count",
+                                   int max = kMaxImageSide);
 // "1:50000" -> 50000 (the second number over the first), must be > 1.
 double parseRatio(std::string_view text, std::string_view what = "ratio");
 // Plain number (no unit) with the same strictness: no trailing garbage, finite.

@@ -66,18 +66,21 @@ TEST(Rng, UniformMomentsAndRange) {
 
 // The unscrambled points are the published ones (Joe and Kuo's direction numbers, natural order).
 TEST(SobolSequence, UnscrambledPointsAreSobols) {
-  const std::array<std::array<double, 8>, 6> expected = {{{0, .5, .25, .75, .125, .625, .375, .875},
-                                                          {0, .5, .75, .25, .625, .125, .375, .875},
-                                                          {0, .5, .75, .25, .375, .875, .625, .125},
-                                                          {0, .5, .75, .25, .125, .625, .875, .375},
-                                                          {0, .5, .25, .75, .125, .625, .375, .875},
-                                                          {0, .5, .25, .75, .375, .875, .125, .625}}};
+  const std::array<std::array<double, 8>, 6> expected = {
+      {{0, .5, .25, .75, .125, .625, .375, .875},
+       {0, .5, .75, .25, .625, .125, .375, .875},
+       {0, .5, .75, .25, .375, .875, .625, .125},
+       {0, .5, .75, .25, .125, .625, .875, .375},
+       {0, .5, .25, .75, .125, .625, .375, .875},
+       {0, .5, .25, .75, .375, .875, .125, .625}}};
   for (int d = 0; d < 6; ++d)
-    for (uint32_t i = 0; i < 8; ++i) EXPECT_EQ(SobolSequence::unscrambled(i, d) * 0x1.0p-32, expected[d][i]) << d << " " << i;
+    for (uint32_t i = 0; i < 8; ++i)
+      EXPECT_EQ(SobolSequence::unscrambled(i, d) * 0x1.0p-32, expected[d][i]) << d << " " << i;
   // Beyond the initial direction numbers (the recurrence), as SciPy's scipy.stats.qmc.Sobol gives
   // them (its points in Gray-code order: index 16 is its point 31, index 1000 its point 688).
   const std::array<double, 6> at16 = {0.03125, 0.53125, 0.90625, 0.96875, 0.96875, 0.78125};
-  const std::array<double, 6> at1000 = {95 / 1024.0, 165 / 1024.0, 461 / 1024.0, 931 / 1024.0, 1017 / 1024.0, 167 / 1024.0};
+  const std::array<double, 6> at1000 = {95 / 1024.0,  165 / 1024.0,  461 / 1024.0,
+                                        931 / 1024.0, 1017 / 1024.0, 167 / 1024.0};
   for (int d = 0; d < 6; ++d) {
     EXPECT_EQ(SobolSequence::unscrambled(16, d) * 0x1.0p-32, at16[d]) << d;
     EXPECT_EQ(SobolSequence::unscrambled(1000, d) * 0x1.0p-32, at1000[d]) << d;
@@ -101,13 +104,16 @@ TEST(SobolSequence, ScrambledBlocksAreNets) {
         ASSERT_LT(x, 1.0);
         ++count[static_cast<size_t>(x * n)];
       }
-      EXPECT_EQ(*std::min_element(count.begin(), count.end()), 1) << "dimension " << d << ", block " << block;
+      EXPECT_EQ(*std::min_element(count.begin(), count.end()), 1)
+          << "dimension " << d << ", block " << block;
     }
     for (int a = 0; a <= m; ++a) {
       std::vector<int> count(n, 0);
       for (uint32_t i = first; i < first + n; ++i)
-        ++count[(static_cast<size_t>(q(i, 0) * (1 << a)) << (m - a)) | static_cast<size_t>(q(i, 1) * (1 << (m - a)))];
-      EXPECT_EQ(*std::min_element(count.begin(), count.end()), 1) << "boxes 2^-" << a << " x 2^-" << m - a << ", block " << block;
+        ++count[(static_cast<size_t>(q(i, 0) * (1 << a)) << (m - a)) |
+                static_cast<size_t>(q(i, 1) * (1 << (m - a)))];
+      EXPECT_EQ(*std::min_element(count.begin(), count.end()), 1)
+          << "boxes 2^-" << a << " x 2^-" << m - a << ", block " << block;
     }
   }
   int differ = 0;
@@ -210,7 +216,8 @@ TEST(Parallel, AThrowStopsTheOtherThreadsAtTheirNextIndex) {
   EXPECT_THROW(parallelFor(0, 12800000,
                            [&](int64_t i) {
                              if (i == 0) {
-                               std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the others are running
+                               std::this_thread::sleep_for(
+                                   std::chrono::milliseconds(20));  // the others are running
                                throw Error("stop");
                              }
                              if (parallelCancelled()) ++whileCancelling;
