@@ -407,12 +407,8 @@ void addLuminairesCommand(CLI::App& app) {
   });
 }
 
-void addSimulateCommand(CLI::App& app) {
-  auto a = std::make_shared<SimulateArgs>();
-  CLI::App* cmd = app.add_subcommand("simulate", "Measure a virtual luminaire in setup A or B");
-  addLuminaireOptions(
-      cmd, a->lum,
-      "The luminaire to measure (slide-projector, maglite, led-flashlight, bike-light)");
+// The measurement's geometry (acquire/setup.h's SetupRequest).
+void addSimulateGeometryOptions(CLI::App* cmd, SimulateArgs* a) {
   cmd->add_option("--setup", a->setup, "A (camera with the filter as lens) or B (screen + camera)")
       ->capture_default_str();
   cmd->add_option("--views", a->views, "View grid")->capture_default_str();
@@ -430,6 +426,10 @@ void addSimulateCommand(CLI::App& app) {
   cmd->add_option("--screen-res", a->screenRes, "Setup B: output pixels")->capture_default_str();
   cmd->add_flag("--snap-pitch", a->snapPitch,
                 "Adjust the pixel pitch so one grid step is a whole number of pixels");
+}
+
+// The simulator's settings and the sensor's noise.
+void addSimulatorOptions(CLI::App* cmd, SimulateArgs* a) {
   cmd->add_option("--basis", a->basis, "Reconstruction basis (hat for the quadrilinear baselines)")
       ->capture_default_str();
   cmd->add_option("--prefilter", a->prefilter, "dual, box or pinhole")->capture_default_str();
@@ -464,18 +464,10 @@ void addSimulateCommand(CLI::App& app) {
   cmd->add_option("--albedo", a->albedo, "Setup B: screen albedo")->capture_default_str();
   cmd->add_option("--camera-distance", a->cameraDistance, "Setup B: camera above the screen")
       ->capture_default_str();
-  cmd->add_option("--out", a->out, "Light field file (.exr)");
-  cmd->add_flag("--budget", a->budget,
-                "Error budget against the model's truth: total, basis limit, print, noise, "
-                "sampling, truncation (docs/ACCURACY.md)");
-  cmd->add_option("--evaluate", a->evaluate,
-                  "--budget: planes, e.g. 250mm,1m (default: the far plane and a quarter)");
-  cmd->add_option("--evaluate-res", a->evaluateRes, "--budget: evaluation pixels across each plane")
-      ->capture_default_str();
-  cmd->add_option("--truth-accuracy", a->truthAccuracy,
-                  "--budget: relative RMSE of the ground truth")
-      ->capture_default_str();
-  cmd->add_flag("--json", a->json, "Print the summary (and budget) as JSON");
+}
+
+// The camera simulator (--write-capture) and its options, which need it.
+void addCameraSimulatorOptions(CLI::App* cmd, SimulateArgs* a) {
   CLI::Option* writeCapture = cmd->add_option(
       "--write-capture", a->writeCapture,
       "Camera simulator: write a capture folder (new or empty) for `luxfield process`");
@@ -524,6 +516,29 @@ void addSimulateCommand(CLI::App& app) {
         "--tilt", "--k1", "--k2"})
     cmd->get_option(name)->needs(writeCapture);
   cmd->get_option("--reference-irradiance")->needs(cmd->get_option("--write-reference"));
+}
+
+void addSimulateCommand(CLI::App& app) {
+  auto a = std::make_shared<SimulateArgs>();
+  CLI::App* cmd = app.add_subcommand("simulate", "Measure a virtual luminaire in setup A or B");
+  addLuminaireOptions(
+      cmd, a->lum,
+      "The luminaire to measure (slide-projector, maglite, led-flashlight, bike-light)");
+  addSimulateGeometryOptions(cmd, a.get());
+  addSimulatorOptions(cmd, a.get());
+  cmd->add_option("--out", a->out, "Light field file (.exr)");
+  cmd->add_flag("--budget", a->budget,
+                "Error budget against the model's truth: total, basis limit, print, noise, "
+                "sampling, truncation (docs/ACCURACY.md)");
+  cmd->add_option("--evaluate", a->evaluate,
+                  "--budget: planes, e.g. 250mm,1m (default: the far plane and a quarter)");
+  cmd->add_option("--evaluate-res", a->evaluateRes, "--budget: evaluation pixels across each plane")
+      ->capture_default_str();
+  cmd->add_option("--truth-accuracy", a->truthAccuracy,
+                  "--budget: relative RMSE of the ground truth")
+      ->capture_default_str();
+  cmd->add_flag("--json", a->json, "Print the summary (and budget) as JSON");
+  addCameraSimulatorOptions(cmd, a.get());
   cmd->callback([a] { runSimulate(*a); });
 }
 

@@ -284,87 +284,95 @@ void runSynth(const SynthArgs& a) {
 
 }  // namespace
 
+namespace {
+
+void addInfoCommand(CLI::App& app) {
+  auto a = std::make_shared<InfoArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "info", "Summarise a light field, TM-25 ray file or IES file (recognised by content)");
+  cmd->add_option("file", a->file,
+                  "Light field (.exr), TM-25 ray file (.tm25, .TM25RAY, .ray) or LM-63 file (.ies)")
+      ->required();
+  cmd->add_flag("--json", a->json, "Print the summary as JSON");
+  cmd->add_option("--storage", a->storage,
+                  "Hold the data as float32, half, rgbe or auto (half) (memory reported)")
+      ->capture_default_str();
+  cmd->callback([a] { runInfo(*a); });
+}
+
+void addProjectCommand(CLI::App& app) {
+  auto a = std::make_shared<ProjectArgs>();
+  CLI::App* cmd =
+      app.add_subcommand("project", "Irradiance of a light field on a plane parallel to S");
+  cmd->add_option("file", a->file,
+                  "Light field (.exr), TM-25 ray file (the rays binned) or far-field IES file; "
+                  "or use --luminaire");
+  addLuminaireOptions(cmd, a->lum, "Ground truth straight from a luminaire model instead");
+  cmd->add_option("--accuracy", a->accuracy, "Ground truth: target relative RMSE")
+      ->capture_default_str();
+  cmd->add_option("--ground-truth", a->groundTruth,
+                  "Ground truth estimator: forward (photons) or backward (traced radiance)")
+      ->capture_default_str();
+  cmd->add_option("--max-samples", a->maxSamples, "Backward ground truth: sample limit per pixel")
+      ->capture_default_str();
+  cmd->add_option("--max-photons", a->maxPhotons, "Forward ground truth: photon limit")
+      ->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Ground truth: random seed")->capture_default_str();
+  cmd->add_option("--distance", a->distance, "Plane's z from the front reference plane")
+      ->capture_default_str();
+  cmd->add_option("--size", a->size, "Plane's width x height")->capture_default_str();
+  cmd->add_option("--res", a->res, "Pixels, e.g. 256x256")->capture_default_str();
+  cmd->add_option("--centre", a->centre, "Plane centre XxY")->capture_default_str();
+  cmd->add_option("--method", a->method, "Reconstruction: exact (Eq. 8) or approx (Eq. 16)")
+      ->capture_default_str();
+  cmd->add_option("--quadrature", a->quadrature, "approx: Gauss nodes per half grid step")
+      ->capture_default_str();
+  cmd->add_option("--supersample", a->supersample, "approx: samples per pixel axis")
+      ->capture_default_str();
+  cmd->add_option("--exposure", a->exposure, "PNG: exposure in stops")->capture_default_str();
+  cmd->add_option("--storage", a->storage, "Hold the data as float32, half, rgbe or auto (half)")
+      ->capture_default_str();
+  cmd->add_flag("--no-clamp", a->noClamp,
+                "Keep negative irradiance (from negative coefficients): alone, the same as "
+                "--reconstruction signed");
+  cmd->add_option("--reconstruction", a->reconstruction,
+                  std::string(kReconstructionHelp) + " (default: nonnegative)");
+  cmd->add_option("--out", a->out, "Output image: .exr, .pfm (linear W/m^2) or .png (tone-mapped)")
+      ->required();
+  cmd->add_option("--preview", a->preview, "Also write the tone-mapped PNG here");
+  cmd->add_option("--counts", a->counts, "Ray file: also write the rays per pixel (.exr)");
+  cmd->callback([a] { runProject(*a); });
+}
+
+void addSynthCommand(CLI::App& app) {
+  auto a = std::make_shared<SynthArgs>();
+  CLI::App* cmd =
+      app.add_subcommand("synth", "Write a synthetic light field whose true radiance is known");
+  cmd->add_option("--views", a->views, "View grid")->capture_default_str();
+  cmd->add_option("--spacing", a->spacing, "Filter spacing on S")->capture_default_str();
+  cmd->add_option("--window", a->window, "Pixels per view")->capture_default_str();
+  cmd->add_option("--pitch", a->pitch, "Pixel pitch on M")->capture_default_str();
+  cmd->add_option("--gap", a->gap, "zS: front reference plane to S")->capture_default_str();
+  cmd->add_option("--sensor-distance", a->distance, "d: S to M")->capture_default_str();
+  cmd->add_option("--aperture", a->aperture, "Beam aperture radius on S")->capture_default_str();
+  cmd->add_option("--spread", a->spread, "Beam angular spread (radians, Gaussian sigma)")
+      ->capture_default_str();
+  cmd->add_option("--tilt", a->tilt, "Beam tilt XxY (radians)")->capture_default_str();
+  cmd->add_option("--basis", a->basis, "Reconstruction basis")->capture_default_str();
+  cmd->add_option("--storage", a->storage, "float32, half, rgbe or auto (half)")
+      ->capture_default_str();
+  cmd->add_flag("--fixed-window", a->fixedWindow,
+                "The sensor does not move with the filter (shift 0)");
+  cmd->add_option("--out", a->out, "Light field file (.exr)")->required();
+  cmd->callback([a] { runSynth(*a); });
+}
+
+}  // namespace
+
 void addLightFieldCommands(CLI::App& app) {
-  {
-    auto a = std::make_shared<InfoArgs>();
-    CLI::App* cmd = app.add_subcommand(
-        "info", "Summarise a light field, TM-25 ray file or IES file (recognised by content)");
-    cmd->add_option(
-           "file", a->file,
-           "Light field (.exr), TM-25 ray file (.tm25, .TM25RAY, .ray) or LM-63 file (.ies)")
-        ->required();
-    cmd->add_flag("--json", a->json, "Print the summary as JSON");
-    cmd->add_option("--storage", a->storage,
-                    "Hold the data as float32, half, rgbe or auto (half) (memory reported)")
-        ->capture_default_str();
-    cmd->callback([a] { runInfo(*a); });
-  }
-  {
-    auto a = std::make_shared<ProjectArgs>();
-    CLI::App* cmd =
-        app.add_subcommand("project", "Irradiance of a light field on a plane parallel to S");
-    cmd->add_option("file", a->file,
-                    "Light field (.exr), TM-25 ray file (the rays binned) or far-field IES file; "
-                    "or use --luminaire");
-    addLuminaireOptions(cmd, a->lum, "Ground truth straight from a luminaire model instead");
-    cmd->add_option("--accuracy", a->accuracy, "Ground truth: target relative RMSE")
-        ->capture_default_str();
-    cmd->add_option("--ground-truth", a->groundTruth,
-                    "Ground truth estimator: forward (photons) or backward (traced radiance)")
-        ->capture_default_str();
-    cmd->add_option("--max-samples", a->maxSamples, "Backward ground truth: sample limit per pixel")
-        ->capture_default_str();
-    cmd->add_option("--max-photons", a->maxPhotons, "Forward ground truth: photon limit")
-        ->capture_default_str();
-    cmd->add_option("--seed", a->seed, "Ground truth: random seed")->capture_default_str();
-    cmd->add_option("--distance", a->distance, "Plane's z from the front reference plane")
-        ->capture_default_str();
-    cmd->add_option("--size", a->size, "Plane's width x height")->capture_default_str();
-    cmd->add_option("--res", a->res, "Pixels, e.g. 256x256")->capture_default_str();
-    cmd->add_option("--centre", a->centre, "Plane centre XxY")->capture_default_str();
-    cmd->add_option("--method", a->method, "Reconstruction: exact (Eq. 8) or approx (Eq. 16)")
-        ->capture_default_str();
-    cmd->add_option("--quadrature", a->quadrature, "approx: Gauss nodes per half grid step")
-        ->capture_default_str();
-    cmd->add_option("--supersample", a->supersample, "approx: samples per pixel axis")
-        ->capture_default_str();
-    cmd->add_option("--exposure", a->exposure, "PNG: exposure in stops")->capture_default_str();
-    cmd->add_option("--storage", a->storage, "Hold the data as float32, half, rgbe or auto (half)")
-        ->capture_default_str();
-    cmd->add_flag("--no-clamp", a->noClamp,
-                  "Keep negative irradiance (from negative coefficients): alone, the same as "
-                  "--reconstruction signed");
-    cmd->add_option("--reconstruction", a->reconstruction,
-                    std::string(kReconstructionHelp) + " (default: nonnegative)");
-    cmd->add_option("--out", a->out,
-                    "Output image: .exr, .pfm (linear W/m^2) or .png (tone-mapped)")
-        ->required();
-    cmd->add_option("--preview", a->preview, "Also write the tone-mapped PNG here");
-    cmd->add_option("--counts", a->counts, "Ray file: also write the rays per pixel (.exr)");
-    cmd->callback([a] { runProject(*a); });
-  }
-  {
-    auto a = std::make_shared<SynthArgs>();
-    CLI::App* cmd =
-        app.add_subcommand("synth", "Write a synthetic light field whose true radiance is known");
-    cmd->add_option("--views", a->views, "View grid")->capture_default_str();
-    cmd->add_option("--spacing", a->spacing, "Filter spacing on S")->capture_default_str();
-    cmd->add_option("--window", a->window, "Pixels per view")->capture_default_str();
-    cmd->add_option("--pitch", a->pitch, "Pixel pitch on M")->capture_default_str();
-    cmd->add_option("--gap", a->gap, "zS: front reference plane to S")->capture_default_str();
-    cmd->add_option("--sensor-distance", a->distance, "d: S to M")->capture_default_str();
-    cmd->add_option("--aperture", a->aperture, "Beam aperture radius on S")->capture_default_str();
-    cmd->add_option("--spread", a->spread, "Beam angular spread (radians, Gaussian sigma)")
-        ->capture_default_str();
-    cmd->add_option("--tilt", a->tilt, "Beam tilt XxY (radians)")->capture_default_str();
-    cmd->add_option("--basis", a->basis, "Reconstruction basis")->capture_default_str();
-    cmd->add_option("--storage", a->storage, "float32, half, rgbe or auto (half)")
-        ->capture_default_str();
-    cmd->add_flag("--fixed-window", a->fixedWindow,
-                  "The sensor does not move with the filter (shift 0)");
-    cmd->add_option("--out", a->out, "Light field file (.exr)")->required();
-    cmd->callback([a] { runSynth(*a); });
-  }
+  addInfoCommand(app);
+  addProjectCommand(app);
+  addSynthCommand(app);
 }
 
 }  // namespace luxfield::cli

@@ -183,16 +183,8 @@ void runRender(const RenderArgs& a) {
 
 }  // namespace
 
-void addRenderCommand(CLI::App& app) {
-  auto a = std::make_shared<RenderArgs>();
-  CLI::App* cmd =
-      app.add_subcommand("render", "Render a scene (docs/SCENE.md) with the reference path tracer");
-  cmd->add_option("scene", a->scene, "Scene (.json)")->required();
-  cmd->add_option("--integrator", a->integrator, "path (the reference) or photonmap")
-      ->capture_default_str();
-  cmd->add_option("--spp", a->spp, "Samples per pixel (camera rays)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1 << 20));
+// The photon mapper's options (--integrator photonmap).
+void addPhotonMapOptions(CLI::App* cmd, RenderArgs* a) {
   cmd->add_option("--photons", a->photons,
                   "photonmap: photons emitted for the direct map (and, by default, the global map)")
       ->capture_default_str()
@@ -255,6 +247,19 @@ void addRenderCommand(CLI::App& app) {
                 "photonmap: 3D distance instead of the tangent-plane distance");
   cmd->add_flag("--two-sided", a->twoSided,
                 "photonmap: accept photons from both sides of a surface");
+}
+
+void addRenderCommand(CLI::App& app) {
+  auto a = std::make_shared<RenderArgs>();
+  CLI::App* cmd =
+      app.add_subcommand("render", "Render a scene (docs/SCENE.md) with the reference path tracer");
+  cmd->add_option("scene", a->scene, "Scene (.json)")->required();
+  cmd->add_option("--integrator", a->integrator, "path (the reference) or photonmap")
+      ->capture_default_str();
+  cmd->add_option("--spp", a->spp, "Samples per pixel (camera rays)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1 << 20));
+  addPhotonMapOptions(cmd, a.get());
   cmd->add_option("--max-depth", a->maxDepth, "Longest path (bounces)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1 << 16));

@@ -165,6 +165,140 @@ void writeLightField(const fs::path& path, const LightField& lf) {
   out.commit();
 }
 
+namespace {
+
+// The header's geometry, validated.
+LightFieldGeometry readStoredGeometry(const json& j, const std::string& hw,
+                                      const std::string& where) {
+  const json& jg = key(j, "geometry", hw);
+  const std::string gw = hw + ": geometry";
+  LightFieldGeometry g;
+  g.zS = number(jg, "zS", gw);
+  g.d = number(jg, "d", gw);
+  std::tie(g.Nu, g.Nv) = intPair(jg, "views", gw);
+  std::tie(g.du, g.dv) = numberPair(jg, "spacing", gw);
+  const auto [cx, cy] = numberPair(jg, "centre", gw);
+  g.centre = {cx, cy};
+  std::tie(g.W, g.H) = intPair(jg, "window", gw);
+  std::tie(g.ds, g.dt) = numberPair(jg, "pitch", gw);
+  std::tie(g.sw, g.sh) = intPair(jg, "shift", gw);
+  const auto [mx, my] = numberPair(jg, "mCentre", gw);
+  g.mCentre = {mx, my};
+  try {
+    g.validate();
+    checkStoredShift(g);
+  } catch (const Error& e) {
+    throw e.in(where);
+  }
+
+  return g;
+}
+
+// The header's basis, dual, prefilter, coefficients, channels, unit and provenance.
+LightFieldInfo readStoredInfo(const json& j, const std::string& hw) {
+  LightFieldInfo info;
+  info.basis = text(j, "basis", hw);
+  const json& jd = key(j, "dual", hw);
+  const std::string dw = hw + ": dual";
+  info.dualSpec.halfWidth = number(jd, "halfWidth", dw);
+  info.dualSpec.degree = static_cast<int>(number(jd, "degree", dw));
+  info.dualSpec.continuity = static_cast<int>(number(jd, "continuity", dw));
+  info.dualSpec.knotsPerUnit = static_cast<int>(number(jd, "knotsPerGridStep", dw));
+  info.dualSpec.criterion =
+      withContext(dw, [&] { return parseDualCriterion(text(jd, "criterion", dw)); });
+  info.dualSpec.partitionOfUnity = JsonNode(jd, dw).at("partitionOfUnity").boolean();
+  info.prefilter = withContext(hw, [&] { return parsePrefilter(text(j, "prefilter", hw)); });
+  // Files before the non-negative reconstruction hold the measurement.
+  if (j.contains("coefficients"))
+    info.coefficients =
+        withContext(hw, [&] { return parseCoefficients(text(j, "coefficients", hw)); });
+  const json& ch = key(j, "channels", hw);
+  if (!ch.is_array() || ch.size() != 3) fail("{}: 'channels' must name three channels", hw);
+  for (size_t c = 0; c < 3; ++c) {
+    if (!ch[c].is_string()) fail("{}: 'channels' must be strings", hw);
+    info.channels[c] = ch[c].get<std::string>();
+  }
+  info.unit = text(j, "unit", hw);
+  info.absoluteScale = number(j, "absoluteScale", hw);
+  if (j.contains("provenance")) info.provenance = j["provenance"];
+  if (j.contains("description") && j["description"].is_string())
+    info.description = j["description"];
+
+  return info;
+}
+
+// The image must be the mosaic the header describes, and the file large enough to hold it.
+void checkMosaicImage(const Imf::Header& h, const LightFieldGeometry& g, uintmax_t fileSize,
+                      const std::string& where) {
+  const Imath::Box2i dw2 = h.dataWindow();
+  const long width = static_cast<long>(dw2.max.x) - dw2.min.x + 1,
+             height = static_cast<long>(dw2.max.y) - dw2.min.y + 1;
+  if (width != static_cast<long>(g.Nu) * g.W || height != static_cast<long>(g.Nv) * g.H)
+    fail("{}: image is {}x{} pixels but {}x{} views of {}x{} need {}x{}", where, width, height,
+         g.Nu, g.Nv, g.W, g.H, static_cast<long>(g.Nu) * g.W, static_cast<long>(g.Nv) * g.H);
+  for (const char* c : {"R", "G", "B"}) {
+    const Imf::Channel* channel = h.channels().findChannel(c);
+    if (!channel) fail("{}: channel {} is missing", where, c);
+    if (channel->xSampling != 1 || channel->ySampling != 1)
+      fail("{}: channel {} is subsampled", where, c);
+  }
+  const double raw = static_cast<double>(width) * static_cast<double>(height) * 12.0;
+  if (raw > 1100.0 * static_cast<double>(fileSize))  // zlib cannot compress beyond ~1032:1
+    fail("{}: {} bytes cannot hold {}x{} float pixels (truncated?)", where, fileSize, width,
+         height);
+}
+
+// The mosaic's pixels (R, G, B floats, row 0 at the top).
+std::vector<float> readMosaic(Imf::InputFile& file, const std::string& where) {
+  const Imath::Box2i dw2 = file.header().dataWindow();
+  const long width = static_cast<long>(dw2.max.x) - dw2.min.x + 1,
+             height = static_cast<long>(dw2.max.y) - dw2.min.y + 1;
+  std::vector<float> mosaic(static_cast<size_t>(width) * static_cast<size_t>(height) * 3);
+  Imf::FrameBuffer fb;
+  const size_t xs = 3 * sizeof(float), ys = xs * static_cast<size_t>(width);
+  char* base = reinterpret_cast<char*>(mosaic.data()) -
+               (static_cast<long>(dw2.min.x) * static_cast<long>(xs)) -
+               (static_cast<long>(dw2.min.y) * static_cast<long>(ys));
+  fb.insert("R", Imf::Slice(Imf::FLOAT, base, xs, ys));
+  fb.insert("G", Imf::Slice(Imf::FLOAT, base + 4, xs, ys));
+  fb.insert("B", Imf::Slice(Imf::FLOAT, base + 8, xs, ys));
+  file.setFrameBuffer(fb);
+  if (!file.isComplete()) fail("{}: file is incomplete (truncated)", where);
+  file.readPixels(dw2.min.y, dw2.max.y);
+
+  return mosaic;
+}
+
+// The mosaic as views (view (0, 0) at the bottom left, window rows from the bottom), each value
+// finite and, in a non-negative field, not negative.
+std::vector<float> mosaicToViews(const std::vector<float>& mosaic, const LightFieldGeometry& g,
+                                 const LightFieldInfo& info, const std::string& where) {
+  const size_t width = static_cast<size_t>(g.Nu) * static_cast<size_t>(g.W);
+  std::vector<float> views(mosaic.size());
+  size_t i = 0;
+  for (int n = 0; n < g.Nv; ++n)
+    for (int m = 0; m < g.Nu; ++m)
+      for (int jj = 0; jj < g.H; ++jj) {
+        const size_t y = static_cast<size_t>((g.Nv - 1 - n) * g.H + (g.H - 1 - jj));
+        for (int k = 0; k < g.W; ++k) {
+          const float* p = &mosaic[(y * width + static_cast<size_t>(m * g.W + k)) * 3];
+          for (int c = 0; c < 3; ++c) {
+            if (!std::isfinite(p[c]))
+              fail("{}: non-finite value in view ({}, {}) pixel ({}, {})", where, m, n, k, jj);
+            if (p[c] < 0 && info.coefficients == Coefficients::NonNegative)
+              fail(
+                  "{}: header: coefficients: 'nonnegative' but view ({}, {}) pixel ({}, {}) "
+                  "holds {}",
+                  where, m, n, k, jj, p[c]);
+            views[i++] = p[c];
+          }
+        }
+      }
+  return views;
+}
+
+}  // namespace
+
 LightField readLightField(const fs::path& path, StorageKind storage) {
   const std::string where = path.string();
   std::error_code ec;
@@ -187,107 +321,10 @@ LightField readLightField(const fs::path& path, StorageKind storage) {
       fail("{}: version {} is not supported (this build reads version {})", hw, version,
            kLightFieldVersion);
 
-    const json& jg = key(j, "geometry", hw);
-    const std::string gw = hw + ": geometry";
-    LightFieldGeometry g;
-    g.zS = number(jg, "zS", gw);
-    g.d = number(jg, "d", gw);
-    std::tie(g.Nu, g.Nv) = intPair(jg, "views", gw);
-    std::tie(g.du, g.dv) = numberPair(jg, "spacing", gw);
-    const auto [cx, cy] = numberPair(jg, "centre", gw);
-    g.centre = {cx, cy};
-    std::tie(g.W, g.H) = intPair(jg, "window", gw);
-    std::tie(g.ds, g.dt) = numberPair(jg, "pitch", gw);
-    std::tie(g.sw, g.sh) = intPair(jg, "shift", gw);
-    const auto [mx, my] = numberPair(jg, "mCentre", gw);
-    g.mCentre = {mx, my};
-    try {
-      g.validate();
-      checkStoredShift(g);
-    } catch (const Error& e) {
-      throw e.in(where);
-    }
-
-    LightFieldInfo info;
-    info.basis = text(j, "basis", hw);
-    const json& jd = key(j, "dual", hw);
-    const std::string dw = hw + ": dual";
-    info.dualSpec.halfWidth = number(jd, "halfWidth", dw);
-    info.dualSpec.degree = static_cast<int>(number(jd, "degree", dw));
-    info.dualSpec.continuity = static_cast<int>(number(jd, "continuity", dw));
-    info.dualSpec.knotsPerUnit = static_cast<int>(number(jd, "knotsPerGridStep", dw));
-    info.dualSpec.criterion =
-        withContext(dw, [&] { return parseDualCriterion(text(jd, "criterion", dw)); });
-    info.dualSpec.partitionOfUnity = JsonNode(jd, dw).at("partitionOfUnity").boolean();
-    info.prefilter = withContext(hw, [&] { return parsePrefilter(text(j, "prefilter", hw)); });
-    // Files before the non-negative reconstruction hold the measurement.
-    if (j.contains("coefficients"))
-      info.coefficients =
-          withContext(hw, [&] { return parseCoefficients(text(j, "coefficients", hw)); });
-    const json& ch = key(j, "channels", hw);
-    if (!ch.is_array() || ch.size() != 3) fail("{}: 'channels' must name three channels", hw);
-    for (size_t c = 0; c < 3; ++c) {
-      if (!ch[c].is_string()) fail("{}: 'channels' must be strings", hw);
-      info.channels[c] = ch[c].get<std::string>();
-    }
-    info.unit = text(j, "unit", hw);
-    info.absoluteScale = number(j, "absoluteScale", hw);
-    if (j.contains("provenance")) info.provenance = j["provenance"];
-    if (j.contains("description") && j["description"].is_string())
-      info.description = j["description"];
-
-    // The image must be the mosaic the header describes, and the file large enough to hold it.
-    const Imath::Box2i dw2 = h.dataWindow();
-    const long width = static_cast<long>(dw2.max.x) - dw2.min.x + 1,
-               height = static_cast<long>(dw2.max.y) - dw2.min.y + 1;
-    if (width != static_cast<long>(g.Nu) * g.W || height != static_cast<long>(g.Nv) * g.H)
-      fail("{}: image is {}x{} pixels but {}x{} views of {}x{} need {}x{}", where, width, height,
-           g.Nu, g.Nv, g.W, g.H, static_cast<long>(g.Nu) * g.W, static_cast<long>(g.Nv) * g.H);
-    for (const char* c : {"R", "G", "B"}) {
-      const Imf::Channel* channel = h.channels().findChannel(c);
-      if (!channel) fail("{}: channel {} is missing", where, c);
-      if (channel->xSampling != 1 || channel->ySampling != 1)
-        fail("{}: channel {} is subsampled", where, c);
-    }
-    const double raw = static_cast<double>(width) * static_cast<double>(height) * 12.0;
-    if (raw > 1100.0 * static_cast<double>(fileSize))  // zlib cannot compress beyond ~1032:1
-      fail("{}: {} bytes cannot hold {}x{} float pixels (truncated?)", where, fileSize, width,
-           height);
-
-    std::vector<float> mosaic(static_cast<size_t>(width) * static_cast<size_t>(height) * 3);
-    Imf::FrameBuffer fb;
-    const size_t xs = 3 * sizeof(float), ys = xs * static_cast<size_t>(width);
-    char* base = reinterpret_cast<char*>(mosaic.data()) -
-                 (static_cast<long>(dw2.min.x) * static_cast<long>(xs)) -
-                 (static_cast<long>(dw2.min.y) * static_cast<long>(ys));
-    fb.insert("R", Imf::Slice(Imf::FLOAT, base, xs, ys));
-    fb.insert("G", Imf::Slice(Imf::FLOAT, base + 4, xs, ys));
-    fb.insert("B", Imf::Slice(Imf::FLOAT, base + 8, xs, ys));
-    file.setFrameBuffer(fb);
-    if (!file.isComplete()) fail("{}: file is incomplete (truncated)", where);
-    file.readPixels(dw2.min.y, dw2.max.y);
-
-    std::vector<float> views(mosaic.size());
-    size_t i = 0;
-    for (int n = 0; n < g.Nv; ++n)
-      for (int m = 0; m < g.Nu; ++m)
-        for (int jj = 0; jj < g.H; ++jj) {
-          const size_t y = static_cast<size_t>((g.Nv - 1 - n) * g.H + (g.H - 1 - jj));
-          for (int k = 0; k < g.W; ++k) {
-            const float* p =
-                &mosaic[(y * static_cast<size_t>(width) + static_cast<size_t>(m * g.W + k)) * 3];
-            for (int c = 0; c < 3; ++c) {
-              if (!std::isfinite(p[c]))
-                fail("{}: non-finite value in view ({}, {}) pixel ({}, {})", where, m, n, k, jj);
-              if (p[c] < 0 && info.coefficients == Coefficients::NonNegative)
-                fail(
-                    "{}: header: coefficients: 'nonnegative' but view ({}, {}) pixel ({}, {}) "
-                    "holds {}",
-                    where, m, n, k, jj, p[c]);
-              views[i++] = p[c];
-            }
-          }
-        }
+    const LightFieldGeometry g = readStoredGeometry(j, hw, where);
+    const LightFieldInfo info = readStoredInfo(j, hw);
+    checkMosaicImage(h, g, fileSize, where);
+    const std::vector<float> views = mosaicToViews(readMosaic(file, where), g, info, where);
     try {
       return LightField(g, info, views, storage);
     } catch (const Error& e) {

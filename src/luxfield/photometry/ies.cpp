@@ -237,18 +237,23 @@ Image projectIes(const IesProfile& ies, const ProjectionSpec& p) {
 
 // ---- parsing -------------------------------------------------------------------------------
 
-IesProfile parseIes(const std::string& text, const std::string& name) {
-  IesProfile p;
-  p.version.clear();
+namespace {
+
+// The lines of a file, without their CR.
+std::vector<std::string> splitLines(const std::string& text) {
   std::vector<std::string> lines;
-  {
-    std::string line;
-    std::istringstream in(text);
-    while (std::getline(in, line)) {
-      if (!line.empty() && line.back() == '\r') line.pop_back();
-      lines.push_back(line);
-    }
+  std::string line;
+  std::istringstream in(text);
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    lines.push_back(line);
   }
+  return lines;
+}
+
+// The format line and the keywords, up to the TILT= line; returns that line's index.
+size_t readIesHeader(const std::vector<std::string>& lines, const std::string& name,
+                     IesProfile& p) {
   size_t i = 0;
   if (!lines.empty()) {
     const std::string first = trim(lines[0]);
@@ -278,70 +283,85 @@ IesProfile parseIes(const std::string& text, const std::string& name) {
     }
   }
   if (i == lines.size()) fail("{}: no TILT= line", name);
-  const std::string tiltLine = trim(lines[i]);
-  p.tilt.mode = trim(tiltLine.substr(tiltLine.find('=') + 1));
-  if (p.tilt.mode != "NONE" && p.tilt.mode != "INCLUDE")
-    fail("{}: TILT={} refers to an external tilt file, which is not supported (use TILT=INCLUDE)",
-         name, p.tilt.mode);
+  return i;
+}
+
+// The numbers after the TILT= line, in order, each checked, and handed out one by one with what
+// they are for the message of a file that ends too soon.
+struct IesNumbers {
   std::vector<double> values;
-  for (size_t k = i + 1; k < lines.size(); ++k) {
-    std::string line = lines[k];
-    std::replace(line.begin(), line.end(), ',', ' ');
-    std::istringstream in(line);
-    std::string token;
-    while (in >> token) {
-      double v = 0;
-      const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
-      if (ec != std::errc() || ptr != token.data() + token.size() || !std::isfinite(v))
-        fail("{}: line {}: '{}' is not a number", name, k + 1, token);
-      values.push_back(v);
+  size_t pos = 0;
+  const std::string& name;
+
+  IesNumbers(const std::vector<std::string>& lines, size_t first, const std::string& file)
+      : name(file) {
+    for (size_t k = first; k < lines.size(); ++k) {
+      std::string line = lines[k];
+      std::replace(line.begin(), line.end(), ',', ' ');
+      std::istringstream in(line);
+      std::string token;
+      while (in >> token) {
+        double v = 0;
+        const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
+        if (ec != std::errc() || ptr != token.data() + token.size() || !std::isfinite(v))
+          fail("{}: line {}: '{}' is not a number", name, k + 1, token);
+        values.push_back(v);
+      }
     }
   }
-  size_t pos = 0;
-  auto next = [&](const char* what) {
+  double next(const char* what) {
     if (pos >= values.size()) fail("{}: the file ends before {}", name, what);
     return values[pos++];
-  };
-  auto count = [&](const char* what, double limit) {
+  }
+  int count(const char* what, double limit) {
     const double v = next(what);
     if (v != std::floor(v) || v < 1 || v > limit) fail("{}: {} is {}", name, what, v);
     return static_cast<int>(v);
-  };
+  }
+};
+
+// The tilt table, the photometric values and the candela table.
+void readIesValues(IesNumbers& in, IesProfile& p) {
+  const std::string& name = in.name;
   if (p.tilt.mode == "INCLUDE") {
-    p.tilt.lampGeometry = count("the tilt lamp-to-luminaire geometry", 3);
-    const int n = count("the number of tilt angles", 10000);
-    for (int k = 0; k < n; ++k) p.tilt.angles.push_back(next("the tilt angles"));
-    for (int k = 0; k < n; ++k) p.tilt.factors.push_back(next("the tilt factors"));
+    p.tilt.lampGeometry = in.count("the tilt lamp-to-luminaire geometry", 3);
+    const int n = in.count("the number of tilt angles", 10000);
+    for (int k = 0; k < n; ++k) p.tilt.angles.push_back(in.next("the tilt angles"));
+    for (int k = 0; k < n; ++k) p.tilt.factors.push_back(in.next("the tilt factors"));
     if (!std::is_sorted(p.tilt.angles.begin(), p.tilt.angles.end()))
       fail("{}: tilt angles are not increasing", name);
   }
-  p.lamps = count("the number of lamps", 1e6);
-  p.lumensPerLamp = next("the lumens per lamp");
-  p.multiplier = next("the candela multiplier");
-  const int nv = count("the number of vertical angles", 100000),
-            nh = count("the number of horizontal angles", 100000);
-  p.photometricType = count("the photometric type", 3);
+  p.lamps = in.count("the number of lamps", 1e6);
+  p.lumensPerLamp = in.next("the lumens per lamp");
+  p.multiplier = in.next("the candela multiplier");
+  const int nv = in.count("the number of vertical angles", 100000),
+            nh = in.count("the number of horizontal angles", 100000);
+  p.photometricType = in.count("the photometric type", 3);
   if (p.photometricType == 3)
     fail("{}: photometric type A is not supported (types C and B are)", name);
-  p.unitsType = count("the units type", 2);
-  p.width = next("the width");
-  p.length = next("the length");
-  p.height = next("the height");
-  p.ballastFactor = next("the ballast factor");
-  p.futureUse = next("the ballast-lamp factor / file generation type");
-  p.inputWatts = next("the input watts");
+  p.unitsType = in.count("the units type", 2);
+  p.width = in.next("the width");
+  p.length = in.next("the length");
+  p.height = in.next("the height");
+  p.ballastFactor = in.next("the ballast factor");
+  p.futureUse = in.next("the ballast-lamp factor / file generation type");
+  p.inputWatts = in.next("the input watts");
   if (static_cast<int64_t>(nv) * nh > 10000000)
     fail("{}: {} x {} candela values is too many", name, nv, nh);
-  for (int k = 0; k < nv; ++k) p.vertical.push_back(next("the vertical angles"));
-  for (int k = 0; k < nh; ++k) p.horizontal.push_back(next("the horizontal angles"));
+  for (int k = 0; k < nv; ++k) p.vertical.push_back(in.next("the vertical angles"));
+  for (int k = 0; k < nh; ++k) p.horizontal.push_back(in.next("the horizontal angles"));
   for (int k = 0; k < nv * nh; ++k) {
-    const double c = next("the candela values");
+    const double c = in.next("the candela values");
     if (c < 0) fail("{}: candela value {} is negative ({})", name, k + 1, c);
     p.candela.push_back(c);
   }
-  if (pos != values.size())
-    fail("{}: {} numbers after the candela table", name, values.size() - pos);
+  if (in.pos != in.values.size())
+    fail("{}: {} numbers after the candela table", name, in.values.size() - in.pos);
   if (!(p.multiplier > 0)) fail("{}: candela multiplier {} must be positive", name, p.multiplier);
+}
+
+// The angles: increasing, and spanning what the photometric type and LM-63's symmetries allow.
+void checkIesAngles(const IesProfile& p, const std::string& name) {
   auto increasing = [&](const std::vector<double>& a, const char* what) {
     for (size_t k = 1; k < a.size(); ++k)
       if (!(a[k] > a[k - 1]))
@@ -349,6 +369,7 @@ IesProfile parseIes(const std::string& text, const std::string& name) {
   };
   increasing(p.vertical, "vertical");
   increasing(p.horizontal, "horizontal");
+  const size_t nh = p.horizontal.size();
   const double h0 = p.horizontal.front(), h1 = p.horizontal.back(), v0 = p.vertical.front(),
                v1 = p.vertical.back();
   if (p.photometricType == 1) {
@@ -367,6 +388,23 @@ IesProfile parseIes(const std::string& text, const std::string& name) {
     if (!(near(h0, -90) || near(h0, 0)) || !near(h1, 90))
       fail("{}: type B horizontal angles {}..{} (need -90..90 or 0..90)", name, h0, h1);
   }
+}
+
+}  // namespace
+
+IesProfile parseIes(const std::string& text, const std::string& name) {
+  IesProfile p;
+  p.version.clear();
+  const std::vector<std::string> lines = splitLines(text);
+  const size_t tilt = readIesHeader(lines, name, p);
+  const std::string tiltLine = trim(lines[tilt]);
+  p.tilt.mode = trim(tiltLine.substr(tiltLine.find('=') + 1));
+  if (p.tilt.mode != "NONE" && p.tilt.mode != "INCLUDE")
+    fail("{}: TILT={} refers to an external tilt file, which is not supported (use TILT=INCLUDE)",
+         name, p.tilt.mode);
+  IesNumbers numbers(lines, tilt + 1, name);
+  readIesValues(numbers, p);
+  checkIesAngles(p, name);
   return p;
 }
 
