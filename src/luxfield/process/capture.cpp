@@ -541,6 +541,59 @@ void preflightCapture(const CaptureSpec& spec, const ProcessOptions& opt, int ca
                         rep);
 }
 
+namespace {
+
+// One view and slide's irradiance on the output window: from the work folder when resuming and its
+// part is there, else merged, corrected and resampled (and kept there). Not complete when another
+// index threw meanwhile (an error, Ctrl-C): the nested loops of this one may have stopped early.
+struct ShotResult {
+  std::vector<double> E;
+  PartStats stats;
+  bool resumed = false, complete = true;
+};
+
+ShotResult processShot(const CaptureSpec& spec, const ProcessOptions& opt,
+                       const LightFieldGeometry& g, const ResponseCurve& response,
+                       CameraImages& images, const MergeOptions& mo, const ScreenSamples* screen,
+                       double gain, const CaptureShot& shot) {
+  ShotResult r;
+  const size_t values = static_cast<size_t>(g.W) * static_cast<size_t>(g.H) * 3;
+  const uint64_t key = opt.workDir ? partKey(spec, opt, g, response, shot) : 0;
+  if (opt.workDir && opt.resume &&
+      loadPart(partPath(*opt.workDir, shot), key, values, r.E, r.stats)) {
+    r.resumed = true;
+    return r;
+  }
+  std::vector<Shot> shots;
+  std::vector<const Image*> darks;
+  images.bracket(shot, shots, darks);
+  MergeStats ms;
+  Image hdr = mergeHdr(shots, response, darks, mo, &ms);
+  shots.clear();
+  if (opt.median5x5) hdr = median5x5(hdr);
+  r.E = windowIrradiance(hdr, g, screen, gain);
+  r.stats = {ms.saturatedEverywhere, ms.underexposedEverywhere, ms.pixels};
+  if (parallelCancelled()) {
+    r.complete = false;
+    return r;
+  }
+  if (opt.workDir) savePart(partPath(*opt.workDir, shot), key, r.E, r.stats);
+  return r;
+}
+
+// What processing used and rejected, for the report's notes.
+void addProcessNotes(ProcessReport& rep, const ImageHeader& camera, const LightFieldGeometry& g) {
+  rep.notes.push_back(
+      fmt::format("{} views from {} images and {} dark frames; camera {}x{} -> {}x{} per view",
+                  rep.views, rep.images, rep.darkFrames, camera.width, camera.height, g.W, g.H));
+  rep.notes.push_back(fmt::format(
+      "rejected: {} pixels saturated in every exposure (lower bounds kept), {} too dark in "
+      "every exposure, of {}",
+      rep.saturatedEverywhere, rep.underexposedEverywhere, rep.pixels));
+}
+
+}  // namespace
+
 LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt,
                           ProcessReport* report) {
   const auto start = std::chrono::steady_clock::now();
@@ -585,35 +638,16 @@ LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt,
   parallelFor(0, static_cast<int64_t>(spec.shots.size()), [&](int64_t si) {
     const CaptureShot& shot = spec.shots[static_cast<size_t>(si)];
     if (stopping) return;  // --stop-after reached: the rest waits for --resume
-    std::vector<double> E;
-    const uint64_t key = opt.workDir ? partKey(spec, opt, g, response, shot) : 0;
-    PartStats ps;
+    const ShotResult r = processShot(spec, opt, g, response, images, mo,
+                                     spec.setup == Setup::B ? &screen : nullptr, gain, shot);
+    if (!r.complete) return;
     imageCount += static_cast<int>(shot.exposures.size());
-    if (opt.workDir && opt.resume &&
-        loadPart(partPath(*opt.workDir, shot), key, W * H * 3, E, ps)) {
-      ++resumed;
-      sat += ps.saturated;
-      under += ps.underexposed;
-      pixels += ps.pixels;
-    } else {
-      std::vector<Shot> shots;
-      std::vector<const Image*> darks;
-      images.bracket(shot, shots, darks);
-      MergeStats ms;
-      Image hdr = mergeHdr(shots, response, darks, mo, &ms);
-      shots.clear();
-      sat += ms.saturatedEverywhere;
-      under += ms.underexposedEverywhere;
-      pixels += ms.pixels;
-      if (opt.median5x5) hdr = median5x5(hdr);
-      E = windowIrradiance(hdr, g, spec.setup == Setup::B ? &screen : nullptr, gain);
-      ps = {ms.saturatedEverywhere, ms.underexposedEverywhere, ms.pixels};
-      // Kept only when complete: if another index threw (an error, Ctrl-C), the nested loops of
-      // this one may have stopped early.
-      if (parallelCancelled()) return;
-      if (opt.workDir) savePart(partPath(*opt.workDir, shot), key, E, ps);
-      if (opt.stopAfter > 0 && ++processedNow >= opt.stopAfter) stopping = true;
-    }
+    resumed += r.resumed;
+    sat += r.stats.saturated;
+    under += r.stats.underexposed;
+    pixels += r.stats.pixels;
+    if (!r.resumed && opt.stopAfter > 0 && ++processedNow >= opt.stopAfter) stopping = true;
+    const std::vector<double>& E = r.E;
     const double sign = !dual                      ? 1.0
                         : shot.slide == "positive" ? spec.scalePositive
                                                    : -spec.scaleNegative;
@@ -643,13 +677,7 @@ LightField processCapture(const CaptureSpec& spec, const ProcessOptions& opt,
   rep.pixels = pixels;
   rep.saturatedEverywhere = sat;
   rep.underexposedEverywhere = under;
-  rep.notes.push_back(
-      fmt::format("{} views from {} images and {} dark frames; camera {}x{} -> {}x{} per view",
-                  rep.views, rep.images, rep.darkFrames, camera.width, camera.height, g.W, g.H));
-  rep.notes.push_back(fmt::format(
-      "rejected: {} pixels saturated in every exposure (lower bounds kept), {} too dark in "
-      "every exposure, of {}",
-      rep.saturatedEverywhere, rep.underexposedEverywhere, rep.pixels));
+  addProcessNotes(rep, camera, g);
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   // The light field does not say whether the run was resumed: the same bytes either way.
   LightFieldInfo info = processedInfo(spec, opt, responseMethod, rep);
