@@ -124,15 +124,21 @@ ReferenceSpec readReference(const fs::path& path, const CaptureSpec& capture) {
   return r;
 }
 
-CalibrationResult calibrateCapture(const CaptureSpec& capture, const ReferenceSpec& ref) {
-  CalibrationResult out;
-  const bool linear = capture.response == ResponseMethod::Linear;
-  const bool B = capture.setup == Setup::B;
-  CaptureCamera camera(capture);
-  // The reference's bracket and dark frames, as the capture's are read (same size and depth).
+namespace {
+
+// The reference's bracket and its dark frames, read as the capture's are (same size and depth).
+struct ReferenceBracket {
   std::vector<Shot> shots;
   std::vector<Image> darkImages;
   std::vector<const Image*> darks;
+};
+
+ReferenceBracket readReferenceBracket(const CaptureSpec& capture, const ReferenceSpec& ref,
+                                      CaptureCamera& camera) {
+  ReferenceBracket b;
+  std::vector<Shot>& shots = b.shots;
+  std::vector<Image>& darkImages = b.darkImages;
+  std::vector<const Image*>& darks = b.darks;
   darkImages.reserve(ref.exposures.size());
   for (const CaptureExposure& x : ref.exposures) {
     shots.push_back({camera.load(x.file), x.relative()});
@@ -148,19 +154,14 @@ CalibrationResult calibrateCapture(const CaptureSpec& capture, const ReferenceSp
     }
     darks.push_back(&darkImages.back());
   }
-  // The response: for 8-bit images recovered from the capture's brackets and this one together.
-  std::vector<std::vector<Shot>> extra;
-  if (!linear && capture.responseCurve.empty()) extra.push_back(shots);
-  out.response = camera.response(extra, out.notes);
-  const MergeOptions mo{.underexposed = capture.underexposure,
-                        .saturated = capture.saturation,
-                        .linearInputs = linear};
-  const Image hdr = mergeHdr(shots, out.response, darks, mo);
-  const int W = hdr.width(), H = hdr.height();
+  return b;
+}
 
-  // The pixels that see the reference.
-  std::optional<ScreenMapping> mapping;
-  if (B) mapping = fitScreenMapping(capture.intrinsics, capture.imagePoints, capture.screenPoints);
+// The pixels that see the reference: its region, or the image's middle (A), or the screen
+// window's footprint (B).
+std::array<int, 4> referenceRegion(const CaptureSpec& capture, const ReferenceSpec& ref,
+                                   const std::optional<ScreenMapping>& mapping, int W, int H) {
+  const bool B = capture.setup == Setup::B;
   const LightFieldGeometry& g = capture.geometry;
   const double Wm = g.W * g.ds, Hm = g.H * g.dt;
   std::array<int, 4> box{};
@@ -183,6 +184,63 @@ CalibrationResult calibrateCapture(const CaptureSpec& capture, const ReferenceSp
            std::clamp(static_cast<int>(std::ceil(x1)), 0, W),
            std::clamp(static_cast<int>(std::ceil(y1)), 0, H)};
   }
+  return box;
+}
+
+// Per channel, the mean of the middle 80 % of the pixels' gains (dust, hot pixels and the
+// region's edge left out), checked finite, positive and within camera.gain's range.
+void channelGains(std::array<std::vector<double>, 3>& gains, const ReferenceSpec& ref,
+                  CalibrationResult& out) {
+  for (size_t c = 0; c < 3; ++c) {
+    std::vector<double>& v = gains[c];
+    std::sort(v.begin(), v.end());
+    const size_t cut = v.size() / 10;
+    double sum = 0;
+    for (size_t i = cut; i < v.size() - cut; ++i) sum += v[i];
+    out.channelGain[c] = sum / static_cast<double>(v.size() - 2 * cut);
+  }
+  out.gain = (out.channelGain[0] + out.channelGain[1] + out.channelGain[2]) / 3;
+  for (size_t c = 0; c < 3; ++c)
+    if (!(std::isfinite(out.channelGain[c]) && out.channelGain[c] > 0))
+      fail("{}: the gain of channel {} comes out {:g} from {} pixels: {}", ref.file.string(),
+           "RGB"[c], out.channelGain[c], out.pixels,
+           out.channelGain[c] <= 0
+               ? "the dark frames are as bright as the exposures or brighter (are they of this "
+                 "camera, "
+                 "with the shutter closed?)"
+               : "the irradiance and the images disagree by more than a number can hold");
+  if (!(out.gain >= kMinGain && out.gain <= kMaxGain))
+    fail(
+        "{}: the gain comes out {:g}, outside camera.gain's {:g} .. {:g} (is the irradiance in "
+        "W/m^2?)",
+        ref.file.string(), out.gain, kMinGain, kMaxGain);
+}
+
+}  // namespace
+
+CalibrationResult calibrateCapture(const CaptureSpec& capture, const ReferenceSpec& ref) {
+  CalibrationResult out;
+  const bool linear = capture.response == ResponseMethod::Linear;
+  const bool B = capture.setup == Setup::B;
+  CaptureCamera camera(capture);
+  ReferenceBracket bracket = readReferenceBracket(capture, ref, camera);
+  std::vector<Shot>& shots = bracket.shots;
+  // The response: for 8-bit images recovered from the capture's brackets and this one together.
+  std::vector<std::vector<Shot>> extra;
+  if (!linear && capture.responseCurve.empty()) extra.push_back(shots);
+  out.response = camera.response(extra, out.notes);
+  const MergeOptions mo{.underexposed = capture.underexposure,
+                        .saturated = capture.saturation,
+                        .linearInputs = linear};
+  const Image hdr = mergeHdr(shots, out.response, bracket.darks, mo);
+  const int W = hdr.width(), H = hdr.height();
+
+  // The pixels that see the reference.
+  std::optional<ScreenMapping> mapping;
+  if (B) mapping = fitScreenMapping(capture.intrinsics, capture.imagePoints, capture.screenPoints);
+  const LightFieldGeometry& g = capture.geometry;
+  const double Wm = g.W * g.ds, Hm = g.H * g.dt;
+  const std::array<int, 4> box = referenceRegion(capture, ref, mapping, W, H);
   out.region = box;
   out.reflectance = B ? (ref.reflectance > 0 ? ref.reflectance : capture.albedo) : 0;
   size_t shortest = 0, longest = 0;
@@ -221,30 +279,7 @@ CalibrationResult calibrateCapture(const CaptureSpec& capture, const ReferenceSp
         "{}: only {} well-exposed pixels in the region [{}, {}, {}, {}] (saturated or too dark in "
         "every exposure?)",
         ref.file.string(), out.pixels, box[0], box[1], box[2], box[3]);
-  // Per channel, the mean of the middle 80 % (dust, hot pixels and the region's edge left out).
-  for (size_t c = 0; c < 3; ++c) {
-    std::vector<double>& v = gains[c];
-    std::sort(v.begin(), v.end());
-    const size_t cut = v.size() / 10;
-    double sum = 0;
-    for (size_t i = cut; i < v.size() - cut; ++i) sum += v[i];
-    out.channelGain[c] = sum / static_cast<double>(v.size() - 2 * cut);
-  }
-  out.gain = (out.channelGain[0] + out.channelGain[1] + out.channelGain[2]) / 3;
-  for (size_t c = 0; c < 3; ++c)
-    if (!(std::isfinite(out.channelGain[c]) && out.channelGain[c] > 0))
-      fail("{}: the gain of channel {} comes out {:g} from {} pixels: {}", ref.file.string(),
-           "RGB"[c], out.channelGain[c], out.pixels,
-           out.channelGain[c] <= 0
-               ? "the dark frames are as bright as the exposures or brighter (are they of this "
-                 "camera, "
-                 "with the shutter closed?)"
-               : "the irradiance and the images disagree by more than a number can hold");
-  if (!(out.gain >= kMinGain && out.gain <= kMaxGain))
-    fail(
-        "{}: the gain comes out {:g}, outside camera.gain's {:g} .. {:g} (is the irradiance in "
-        "W/m^2?)",
-        ref.file.string(), out.gain, kMinGain, kMaxGain);
+  channelGains(gains, ref, out);
   double var = 0;
   for (double v : gains[1]) var += (v - out.channelGain[1]) * (v - out.channelGain[1]);
   out.spread = std::sqrt(var / static_cast<double>(gains[1].size())) / out.channelGain[1];
