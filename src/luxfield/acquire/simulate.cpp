@@ -241,94 +241,51 @@ MeasuredSlides measureRays(const RayList& rays, const SimulationSpec& spec) {
   return measureSlidesFrom(nullptr, &rays, spec);
 }
 
-LightField simulate(const Luminaire& lum, const SimulationSpec& spec, SimulationReport* report) {
-  const auto start = std::chrono::steady_clock::now();
-  MeasuredSlides parts = measureSlides(lum, spec);
+namespace {
+
+// Setup B: the screen's radiance as the camera records it (albedo / pi, natural cos^4
+// vignetting) per unit irradiance at window pixel (k, j); 1 in setup A.
+double cameraFactor(const SimulationSpec& spec, size_t j, size_t k) {
+  const LightFieldGeometry& g = spec.geometry;
+  if (spec.setup != Setup::B) return 1.0;
+  const double x = (static_cast<double>(k) + 0.5 - 0.5 * g.W) * g.ds,
+               y = (static_cast<double>(j) + 0.5 - 0.5 * g.H) * g.dt;
+  const double c =
+      spec.cameraDistance / std::sqrt(x * x + y * y + spec.cameraDistance * spec.cameraDistance);
+  return spec.screenAlbedo / kPi * c * c * c * c;
+}
+
+// Sensor noise on a slide's views: shot noise, dark current (subtracted by a dark frame), read
+// noise, ADC; setup B's 5 x 5 median where asked.
+void addSensorNoise(const SimulationSpec& spec, std::vector<float>& part, uint64_t partSeed) {
   const LightFieldGeometry& g = spec.geometry;
   const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
-  const BasisPair pair = makeBasisPair(spec.basis);
-  std::vector<float>& pos = parts.positive;
-  std::vector<float>& neg = parts.negative;
-  {
-    const float sp = static_cast<float>(parts.scalePositive),
-                sn = static_cast<float>(parts.scaleNegative);
-    for (float& x : pos) x *= sp;
-    for (float& x : neg) x *= sn;
-  }
-  const int samples = parts.samplesPerPixel / kReplicates;
-  const bool controlVariate = parts.controlVariate;
-
-  // 3. Setup B: the screen's radiance as the camera records it (albedo / pi, natural cos^4
-  //    vignetting), noise on that signal, then the calibration back to irradiance on M.
-  auto cameraFactor = [&](size_t v, size_t j, size_t k) {
-    if (spec.setup != Setup::B) return 1.0;
-    const double x = (static_cast<double>(k) + 0.5 - 0.5 * g.W) * g.ds,
-                 y = (static_cast<double>(j) + 0.5 - 0.5 * g.H) * g.dt;
-    (void)v;
-    const double c =
-        spec.cameraDistance / std::sqrt(x * x + y * y + spec.cameraDistance * spec.cameraDistance);
-    return spec.screenAlbedo / kPi * c * c * c * c;
-  };
-  for (std::vector<float>* part : {&pos, &neg})
-    for (size_t v = 0; v < g.viewCount(); ++v)
-      for (size_t j = 0; j < H; ++j)
-        for (size_t k = 0; k < W; ++k)
-          for (size_t c = 0; c < 3; ++c) {
-            float& x = (*part)[((v * H + j) * W + k) * 3 + c];
-            x = static_cast<float>(x * cameraFactor(v, j, k));
-          }
-
-  // 4. Sensor noise: shot noise, dark current (subtracted by a dark frame), read noise, ADC.
-  if (spec.noise.enabled) {
-    const NoiseSpec& ns = spec.noise;
-    for (std::vector<float>* part : {&pos, &neg}) {
-      float peak = 0;
-      for (float x : *part) peak = std::max(peak, x);
-      if (!(peak > 0)) continue;
-      const double gain = 0.8 * ns.fullWell / peak;  // electrons per unit
-      const double levels = std::ldexp(1.0, ns.bits) - 1;
-      const uint64_t partSeed = spec.seed ^ (part == &pos ? 0x9051ULL : 0x4e6ULL);
-      parallelFor(0, static_cast<int64_t>(g.viewCount()), [&](int64_t v) {
-        Rng rng(partSeed, static_cast<uint64_t>(v));
-        float* view = &(*part)[static_cast<size_t>(v) * W * H * 3];
-        for (size_t i = 0; i < W * H * 3; ++i) {
-          const double electrons = view[i] * gain + ns.darkCurrent;
-          double raw =
-              electrons + std::sqrt(electrons) * rng.normal() + ns.readNoise * rng.normal();
-          raw = std::clamp(raw, 0.0, ns.fullWell);
-          const double adc = std::round(raw / ns.fullWell * levels) * ns.fullWell / levels;
-          view[i] = static_cast<float>((adc - ns.darkCurrent) / gain);
-        }
-        if (ns.median5x5) median5x5(view, g.W, g.H);
-      });
+  const NoiseSpec& ns = spec.noise;
+  float peak = 0;
+  for (float x : part) peak = std::max(peak, x);
+  if (!(peak > 0)) return;
+  const double gain = 0.8 * ns.fullWell / peak;  // electrons per unit
+  const double levels = std::ldexp(1.0, ns.bits) - 1;
+  parallelFor(0, static_cast<int64_t>(g.viewCount()), [&](int64_t v) {
+    Rng rng(partSeed, static_cast<uint64_t>(v));
+    float* view = &part[static_cast<size_t>(v) * W * H * 3];
+    for (size_t i = 0; i < W * H * 3; ++i) {
+      const double electrons = view[i] * gain + ns.darkCurrent;
+      double raw = electrons + std::sqrt(electrons) * rng.normal() + ns.readNoise * rng.normal();
+      raw = std::clamp(raw, 0.0, ns.fullWell);
+      const double adc = std::round(raw / ns.fullWell * levels) * ns.fullWell / levels;
+      view[i] = static_cast<float>((adc - ns.darkCurrent) / gain);
     }
-  }
+    if (ns.median5x5) median5x5(view, g.W, g.H);
+  });
+}
 
-  // 5. Calibration (Setup B) and the software correction: E = sP E+ - sN E- (the scale factors
-  //    are already in pos and neg).
-  std::vector<float> views(pos.size());
-  for (size_t v = 0; v < g.viewCount(); ++v)
-    for (size_t j = 0; j < H; ++j)
-      for (size_t k = 0; k < W; ++k)
-        for (size_t c = 0; c < 3; ++c) {
-          const size_t i = ((v * H + j) * W + k) * 3 + c;
-          views[i] =
-              static_cast<float>((static_cast<double>(pos[i]) - neg[i]) / cameraFactor(v, j, k));
-        }
-
-  const double error = parts.relativeError;
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (report)
-    *report = {error,
-               parts.exact ? 0 : samples * kReplicates,
-               seconds,
-               parts.exact,
-               parts.checkDifference,
-               parts.checkNoise,
-               parts.checkPixels,
-               parts.pixelSplit,
-               parts.photons};
+// The simulated light field's header: what was measured, how, and with what error.
+LightFieldInfo simulatedInfo(const Luminaire& lum, const SimulationSpec& spec,
+                             const MeasuredSlides& parts, int samples, double error,
+                             double seconds) {
+  const BasisPair pair = makeBasisPair(spec.basis);
+  const bool controlVariate = parts.controlVariate;
   LightFieldInfo info;
   info.basis = spec.basis;
   info.dualSpec = pair.dual.spec;
@@ -357,7 +314,68 @@ LightField simulate(const Luminaire& lum, const SimulationSpec& spec, Simulation
         {"seconds", seconds},
         {"spec", simulationSpecToJson(spec)}}},
   };
-  return LightField(g, info, views);
+  return info;
+}
+
+}  // namespace
+
+LightField simulate(const Luminaire& lum, const SimulationSpec& spec, SimulationReport* report) {
+  const auto start = std::chrono::steady_clock::now();
+  MeasuredSlides parts = measureSlides(lum, spec);
+  const LightFieldGeometry& g = spec.geometry;
+  const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
+  std::vector<float>& pos = parts.positive;
+  std::vector<float>& neg = parts.negative;
+  {
+    const float sp = static_cast<float>(parts.scalePositive),
+                sn = static_cast<float>(parts.scaleNegative);
+    for (float& x : pos) x *= sp;
+    for (float& x : neg) x *= sn;
+  }
+  const int samples = parts.samplesPerPixel / kReplicates;
+
+  // 3. Setup B: what the camera records of the screen, noise on that signal, then the
+  //    calibration back to irradiance on M.
+  for (std::vector<float>* part : {&pos, &neg})
+    for (size_t v = 0; v < g.viewCount(); ++v)
+      for (size_t j = 0; j < H; ++j)
+        for (size_t k = 0; k < W; ++k)
+          for (size_t c = 0; c < 3; ++c) {
+            float& x = (*part)[((v * H + j) * W + k) * 3 + c];
+            x = static_cast<float>(x * cameraFactor(spec, j, k));
+          }
+  // 4. Sensor noise.
+  if (spec.noise.enabled) {
+    addSensorNoise(spec, pos, spec.seed ^ 0x9051ULL);
+    addSensorNoise(spec, neg, spec.seed ^ 0x4e6ULL);
+  }
+
+  // 5. Calibration (Setup B) and the software correction: E = sP E+ - sN E- (the scale factors
+  //    are already in pos and neg).
+  std::vector<float> views(pos.size());
+  for (size_t v = 0; v < g.viewCount(); ++v)
+    for (size_t j = 0; j < H; ++j)
+      for (size_t k = 0; k < W; ++k)
+        for (size_t c = 0; c < 3; ++c) {
+          const size_t i = ((v * H + j) * W + k) * 3 + c;
+          views[i] =
+              static_cast<float>((static_cast<double>(pos[i]) - neg[i]) / cameraFactor(spec, j, k));
+        }
+
+  const double error = parts.relativeError;
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (report)
+    *report = {error,
+               parts.exact ? 0 : samples * kReplicates,
+               seconds,
+               parts.exact,
+               parts.checkDifference,
+               parts.checkNoise,
+               parts.checkPixels,
+               parts.pixelSplit,
+               parts.photons};
+  return LightField(g, simulatedInfo(lum, spec, parts, samples, error, seconds), views);
 }
 
 }  // namespace luxfield
