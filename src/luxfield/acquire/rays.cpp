@@ -38,30 +38,33 @@ nlohmann::json RayImportPlan::toJson() const {
           {"raysPerCoefficient", raysPerCoefficient}};
 }
 
-RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
+namespace {
+
+void checkRayImportOptions(const RayList& rays, const RayImportOptions& o) {
   if (rays.size() == 0) fail("import: the ray set has no rays");
   if (!(o.lost >= 0) || o.lost >= 0.5)
     failParameter("lost share", "must be in [0, 50%), got {}", o.lost);
   if (!(o.maxAngle > 0) || o.maxAngle >= 0.5 * 3.14159265358979323846)
     failParameter("max angle", "must be in (0, 90deg)");
   if (!(o.raysPerCoefficient > 0)) failParameter("rays per coefficient", "must be positive");
-  RayImportPlan plan;
-  plan.rays = static_cast<int64_t>(rays.size());
-  const BasisPair pair = makeBasisPair(o.basis);
-  const double support = pair.dualWidthInSteps();  // the dual's width in grid steps
-  const double h = 0.5 * support - 0.5;            // views beyond the footprint, in steps
+}
 
-  // The start box.
+// The rays' start box, their flux (into plan.totalFlux), and the shares that go backward or
+// steeper than maxSlope.
+struct StartBox {
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300, zMax = -1e300;
+};
+
+StartBox scanRays(const RayList& rays, double maxSlope, RayImportPlan& plan) {
+  StartBox b;
   double total = 0, backward = 0, steep = 0;
-  const double maxSlope = std::tan(o.maxAngle);
   for (size_t i = 0; i < rays.size(); ++i) {
     const Vec3& p = rays.origins[i];
-    x0 = std::min(x0, p.x);
-    x1 = std::max(x1, p.x);
-    y0 = std::min(y0, p.y);
-    y1 = std::max(y1, p.y);
-    zMax = std::max(zMax, p.z);
+    b.x0 = std::min(b.x0, p.x);
+    b.x1 = std::max(b.x1, p.x);
+    b.y0 = std::min(b.y0, p.y);
+    b.y1 = std::max(b.y1, p.y);
+    b.zMax = std::max(b.zMax, p.z);
     for (int c = 0; c < 3; ++c)
       plan.totalFlux[static_cast<size_t>(c)] += rays.flux[i][static_cast<size_t>(c)];
     const double f = meanOf(rays.flux[i]);
@@ -77,19 +80,17 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
   plan.steepShare = steep / total;
   if (!(total - backward - steep > 0))
     failParameter("max angle", "no ray goes forward within it of the +z axis");
-  plan.sourceSize = std::max({x1 - x0, y1 - y0, 1e-6});
-  plan.sourceZMax = zMax;
-  LightFieldGeometry& g = plan.geometry;
-  const double gap = o.gap >= 0 ? o.gap : 0.05 * plan.sourceSize;
-  g.zS = zMax + gap;
-  if (!(g.zS > 0))
-    fail(
-        "import: S would lie at z = {} (the rays start up to z = {} and the gap is {}): the front "
-        "plane z = 0 "
-        "must lie behind S; give a larger gap",
-        formatLength(g.zS), formatLength(zMax), formatLength(gap));
+  return b;
+}
 
-  // Footprint on S and the slopes of the kept rays.
+// Where the kept rays cross S (all but 0.1 % of their flux: steep rays from deep in a package
+// spread far on S with little flux; the views' filters beyond still catch most of it) and the
+// range of their slopes (all but a quarter of the lost share at each end).
+struct Footprint {
+  double u0, u1, v0, v1, sx0, sx1, sy0, sy1;
+};
+
+Footprint footprintOnS(const RayList& rays, double zS, double maxSlope, double lost) {
   std::vector<std::pair<double, double>> sx, sy, pu, pv;
   sx.reserve(rays.size());
   sy.reserve(rays.size());
@@ -99,7 +100,7 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
     const Vec3& w = rays.directions[i];
     if (!(w.z > 0) || std::hypot(w.x, w.y) > maxSlope * w.z) continue;
     const Vec3& p = rays.origins[i];
-    const double t = (g.zS - p.z) / w.z;
+    const double t = (zS - p.z) / w.z;
     const double u = p.x + w.x * t, v = p.y + w.y * t;
     const double f = meanOf(rays.flux[i]);
     pu.push_back({u, f});
@@ -107,25 +108,21 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
     sx.push_back({w.x / w.z, f});
     sy.push_back({w.y / w.z, f});
   }
-  const auto [sx0, sx1] = weightedRange(sx, 0.25 * o.lost);
-  const auto [sy0, sy1] = weightedRange(sy, 0.25 * o.lost);
-  plan.slopeX = std::min(maxSlope, std::max(0.5 * (sx1 - sx0), 1e-3));
-  plan.slopeY = std::min(maxSlope, std::max(0.5 * (sy1 - sy0), 1e-3));
-  const double slopeCx = std::clamp(0.5 * (sx0 + sx1), -maxSlope, maxSlope);
-  const double slopeCy = std::clamp(0.5 * (sy0 + sy1), -maxSlope, maxSlope);
-  // The footprint: where all but 0.1 % of the kept flux crosses S (steep rays from deep in a
-  // package spread far on S with little flux; the views' filters beyond still catch most of it).
-  const auto [u0, u1] = weightedRange(pu, 5e-4);
-  const auto [v0, v1] = weightedRange(pv, 5e-4);
-  const double fu = std::max(u1 - u0, 1e-6), fv = std::max(v1 - v0, 1e-6);
-  g.centre = {0.5 * (u0 + u1), 0.5 * (v0 + v1)};
+  Footprint fp;
+  std::tie(fp.sx0, fp.sx1) = weightedRange(sx, 0.25 * lost);
+  std::tie(fp.sy0, fp.sy1) = weightedRange(sy, 0.25 * lost);
+  std::tie(fp.u0, fp.u1) = weightedRange(pu, 5e-4);
+  std::tie(fp.v0, fp.v1) = weightedRange(pv, 5e-4);
+  return fp;
+}
 
-  // The automatic grid: ns grid steps across the footprint and nd window pixels across the
-  // slopes (nd = kDirectional ns: a lamp's light varies faster in direction than over its small
-  // opening), as fine as the rays allow at raysPerCoefficient rays per coefficient:
-  // each ray reaches about support^2 views, one pixel in each, and a view's lit window is about
-  // all of it.
-  const double fMax = std::max(fu, fv);
+// The automatic grid: ns grid steps across the footprint and nd window pixels across the slopes
+// (nd = kDirectional ns: a lamp's light varies faster in direction than over its small opening),
+// as fine as the rays allow at raysPerCoefficient rays per coefficient: each ray reaches about
+// support^2 views, one pixel in each, and a view's lit window is about all of it.
+double automaticSteps(const RayList& rays, const RayImportPlan& plan, const RayImportOptions& o,
+                      double fu, double fv, double support) {
+  const double h = 0.5 * support - 0.5, fMax = std::max(fu, fv);
   const double budget = static_cast<double>(rays.size()) *
                         (1 - plan.backwardShare - plan.steepShare) * support * support /
                         o.raysPerCoefficient;
@@ -139,7 +136,13 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
     if (views * pixels > budget) break;
     ns = n;
   }
-  // Spacing and views.
+  return ns;
+}
+
+// The grid step and the views: asked for, or from the automatic steps across the footprint.
+void spacingAndViews(LightFieldGeometry& g, const RayImportOptions& o, double fu, double fv,
+                     double ns, double h) {
+  const double fMax = std::max(fu, fv);
   double du = 0;
   if (o.spacing > 0) {
     // A grid step many times the footprint measures nothing (1000 m for a 2 mm LED ended in a
@@ -160,8 +163,13 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
   };
   g.Nu = o.viewsX > 0 ? o.viewsX : cover(fu);
   g.Nv = o.viewsY > 0 ? o.viewsY : o.viewsX > 0 ? o.viewsX : cover(fv);
-  // Directions: nd pixels across the wider slope range; M at the distance that makes a pixel one
-  // grid step (or, with --distance, the pixel a whole fraction of the step).
+}
+
+// Directions: nd pixels across the wider slope range; M at the distance that makes a pixel one
+// grid step (or, with a distance given, the pixel a whole fraction of the step); the windows.
+void directionsAndWindows(LightFieldGeometry& g, const RayImportPlan& plan,
+                          const RayImportOptions& o, double ns, double support) {
+  const double du = g.du;
   const double sMax = std::max(plan.slopeX, plan.slopeY);
   const int nd = o.windowPixels > 0 ? o.windowPixels
                                     : std::max(4, static_cast<int>(std::lround(kDirectional * ns)));
@@ -183,6 +191,40 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
   };
   g.W = window(plan.slopeX, g.ds);
   g.H = window(plan.slopeY, g.dt);
+}
+
+}  // namespace
+
+RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
+  checkRayImportOptions(rays, o);
+  RayImportPlan plan;
+  plan.rays = static_cast<int64_t>(rays.size());
+  const BasisPair pair = makeBasisPair(o.basis);
+  const double support = pair.dualWidthInSteps();  // the dual's width in grid steps
+  const double h = 0.5 * support - 0.5;            // views beyond the footprint, in steps
+  const double maxSlope = std::tan(o.maxAngle);
+  const StartBox box = scanRays(rays, maxSlope, plan);
+  plan.sourceSize = std::max({box.x1 - box.x0, box.y1 - box.y0, 1e-6});
+  plan.sourceZMax = box.zMax;
+  LightFieldGeometry& g = plan.geometry;
+  const double gap = o.gap >= 0 ? o.gap : 0.05 * plan.sourceSize;
+  g.zS = box.zMax + gap;
+  if (!(g.zS > 0))
+    fail(
+        "import: S would lie at z = {} (the rays start up to z = {} and the gap is {}): the front "
+        "plane z = 0 "
+        "must lie behind S; give a larger gap",
+        formatLength(g.zS), formatLength(box.zMax), formatLength(gap));
+  const Footprint fp = footprintOnS(rays, g.zS, maxSlope, o.lost);
+  plan.slopeX = std::min(maxSlope, std::max(0.5 * (fp.sx1 - fp.sx0), 1e-3));
+  plan.slopeY = std::min(maxSlope, std::max(0.5 * (fp.sy1 - fp.sy0), 1e-3));
+  const double slopeCx = std::clamp(0.5 * (fp.sx0 + fp.sx1), -maxSlope, maxSlope);
+  const double slopeCy = std::clamp(0.5 * (fp.sy0 + fp.sy1), -maxSlope, maxSlope);
+  const double fu = std::max(fp.u1 - fp.u0, 1e-6), fv = std::max(fp.v1 - fp.v0, 1e-6);
+  g.centre = {0.5 * (fp.u0 + fp.u1), 0.5 * (fp.v0 + fp.v1)};
+  const double ns = automaticSteps(rays, plan, o, fu, fv, support);
+  spacingAndViews(g, o, fu, fv, ns, h);
+  directionsAndWindows(g, plan, o, ns, support);
   g.mCentre = {g.centre.x + slopeCx * g.d, g.centre.y + slopeCy * g.d};
   withContext("the geometry planned from the rays and the spacing, views and distance asked for",
               [&] { g.validate(); });
