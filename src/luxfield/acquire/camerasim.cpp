@@ -378,6 +378,116 @@ nlohmann::json geometryJson(const LightFieldGeometry& g) {
           {"centre", {fmt::format("{:.12g}m", g.centre.x), fmt::format("{:.12g}m", g.centre.y)}}};
 }
 
+// The reference's irradiance, checked before anything is photographed: its bracket must fit the
+// camera's shutter speeds.
+void checkReferenceExposure(const SimulationSpec& simIn, const CameraSimSpec& cam,
+                            const CameraView& cv, double K, double peak, double referenceE) {
+  const bool B = simIn.setup == Setup::B;
+  if (!cam.referenceDir.empty()) {
+    const double brightest =
+        K * referenceE * *std::max_element(cv.vignette.begin(), cv.vignette.end());
+    const double t = 0.7 * cam.fullWell / brightest * cam.aperture * cam.aperture / (cam.iso / 100);
+    if (t < 1.0 / 8000 || t > 30)
+      failParameter(
+          "reference irradiance",
+          "{:.4g} W/m^2 needs a {:.3g} s exposure at f/{} (the shutter has 1/8000 s to 30 s; "
+          "the capture's brightest is {:.4g} W/m^2)",
+          referenceE, t, cam.aperture, peak / (B ? simIn.screenAlbedo / kPi : 1.0));
+  }
+}
+
+// Every view's slides photographed into DIR/views; their capture.json records, and the exposure
+// times a dark frame is needed for.
+std::vector<nlohmann::json> photographViews(const LightFieldGeometry& g,
+                                            const LightFieldGeometry& gf,
+                                            const MeasuredSlides& parts, const CameraView& cv,
+                                            const CameraSimSpec& cam, const SimulationSpec& simIn,
+                                            double K, double Xref, const fs::path& dir,
+                                            std::vector<ShotToShoot>& jobs,
+                                            std::set<double>& darkTimes, int& images) {
+  const bool dual = simIn.prefilter == Prefilter::Dual;
+  for (int n = 0; n < g.Nv; ++n)
+    for (int m = 0; m < g.Nu; ++m)
+      for (const char* s : dual ? std::vector<const char*>{"positive", "negative"}
+                                : std::vector<const char*>{"open"})
+        jobs.push_back({m, n, s});
+  const size_t viewFloats = static_cast<size_t>(gf.W) * gf.H * 3;
+  std::mutex darkMutex;
+  std::vector<nlohmann::json> shotJson(jobs.size());
+  Progress progress("write capture", static_cast<int64_t>(jobs.size()));
+  std::atomic<int> written{0};
+  parallelFor(0, static_cast<int64_t>(jobs.size()), [&](int64_t ji) {
+    const ShotToShoot& job = jobs[static_cast<size_t>(ji)];
+    const size_t v = static_cast<size_t>(job.n) * g.Nu + static_cast<size_t>(job.m);
+    const float* view =
+        (job.slide == "negative" ? parts.negative.data() : parts.positive.data()) + v * viewFloats;
+    std::vector<double> times;
+    shotJson[static_cast<size_t>(ji)] =
+        photographShot(job, static_cast<uint64_t>(ji), view, gf, cv, cam, K, Xref, dir, times);
+    written += static_cast<int>(times.size());
+    if (cam.noise) {
+      std::lock_guard lock(darkMutex);
+      darkTimes.insert(times.begin(), times.end());
+    }
+    progress.advance();
+  });
+  progress.done();
+  images = written;
+  return shotJson;
+}
+
+// capture.json: the setup, the geometry, the camera with its gain and calibration, the frames and
+// what was simulated.
+nlohmann::json simulatedCaptureJson(const Luminaire& lum, const SimulationSpec& simIn,
+                                    const CameraSimSpec& cam, const CameraView& cv,
+                                    const MeasuredSlides& parts, double gain,
+                                    const nlohmann::json& darks,
+                                    const std::vector<nlohmann::json>& shotJson,
+                                    const fs::path& dir) {
+  const bool png8 = cam.format == "png8", B = simIn.setup == Setup::B;
+  const bool dual = simIn.prefilter == Prefilter::Dual;
+  const LightFieldGeometry& g = simIn.geometry;
+  nlohmann::json camera = {{"response", png8 ? "debevec" : "linear"},
+                           {"aperture", cam.aperture},
+                           {"iso", cam.iso},
+                           {"gain", gain},
+                           {"model", fmt::format("luxfield camera simulator, {}", cam.format)}};
+  if (cam.blackLevel > 0) camera["blackLevel"] = cam.blackLevel;
+  if (!png8) camera["saturation"] = 0.999;
+  if (B) calibrateScreen(simIn, cv, dir, camera);
+  nlohmann::json j = {
+      {"format", "luxfield-capture"},
+      {"version", 1},
+      {"description", fmt::format("{} photographed in setup {} by the luxfield camera simulator",
+                                  lum.name(), toString(simIn.setup))},
+      {"setup", toString(simIn.setup)},
+      {"basis", simIn.basis},
+      {"prefilter", toString(simIn.prefilter)},
+      {"geometry", geometryJson(g)},
+      {"camera", camera},
+      {"darkFrames", darks},
+      {"images", shotJson},
+      {"simulated",
+       {{"luminaire", lum.name()},
+        {"parameters", lum.parameters()},
+        {"seed", cam.seed},
+        {"gain", gain},
+        {"oversample", cam.oversample},
+        {"samplingRelativeRmse", parts.relativeError},
+        {"noise", cam.noise}}},
+  };
+  if (dual) {
+    j["slides"] = {{"scalePositive", parts.scalePositive}, {"scaleNegative", parts.scaleNegative}};
+    // The print they belong to (luxfield check compares them), or the exact signed filter.
+    if (simIn.idealFilter)
+      j["slides"]["ideal"] = true;
+    else
+      j["slides"]["dpi"] = simIn.printDpi;
+  }
+  if (B) j["screen"] = {{"albedo", simIn.screenAlbedo}};
+  return j;
+}
+
 }  // namespace
 
 CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& simIn,
@@ -418,98 +528,27 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
   const double norm = png8 ? inverseSimulatedResponse(128.0 / 255) - pedestal : 1.0;
   const double gain = K / (cam.fullWell * norm);
 
-  // The reference's irradiance, checked before anything is photographed: its bracket must fit
-  // the camera's shutter speeds.
+  // The reference's irradiance, checked before anything is photographed.
   const double referenceE = cam.referenceIrradiance > 0
                                 ? cam.referenceIrradiance
                                 : 0.25 * peak / (B ? simIn.screenAlbedo / kPi : 1.0);
-  if (!cam.referenceDir.empty()) {
-    const double brightest =
-        K * referenceE * *std::max_element(cv.vignette.begin(), cv.vignette.end());
-    const double t = 0.7 * cam.fullWell / brightest * cam.aperture * cam.aperture / (cam.iso / 100);
-    if (t < 1.0 / 8000 || t > 30)
-      failParameter(
-          "reference irradiance",
-          "{:.4g} W/m^2 needs a {:.3g} s exposure at f/{} (the shutter has 1/8000 s to 30 s; "
-          "the capture's brightest is {:.4g} W/m^2)",
-          referenceE, t, cam.aperture, peak / (B ? simIn.screenAlbedo / kPi : 1.0));
-  }
+  if (!cam.referenceDir.empty()) checkReferenceExposure(simIn, cam, cv, K, peak, referenceE);
 
   // 4. Every view's slides photographed, then the dark frames for the times used.
   fs::create_directories(dir / "views");
   fs::create_directories(dir / "dark");
   std::vector<ShotToShoot> jobs;
-  const bool dual = simIn.prefilter == Prefilter::Dual;
-  for (int n = 0; n < g.Nv; ++n)
-    for (int m = 0; m < g.Nu; ++m)
-      for (const char* s : dual ? std::vector<const char*>{"positive", "negative"}
-                                : std::vector<const char*>{"open"})
-        jobs.push_back({m, n, s});
-  const size_t viewFloats = static_cast<size_t>(gf.W) * gf.H * 3;
   std::set<double> darkTimes;
-  std::mutex darkMutex;
-  std::vector<nlohmann::json> shotJson(jobs.size());
-  Progress progress("write capture", static_cast<int64_t>(jobs.size()));
-  std::atomic<int> written{0};
-  parallelFor(0, static_cast<int64_t>(jobs.size()), [&](int64_t ji) {
-    const ShotToShoot& job = jobs[static_cast<size_t>(ji)];
-    const size_t v = static_cast<size_t>(job.n) * g.Nu + static_cast<size_t>(job.m);
-    const float* view =
-        (job.slide == "negative" ? parts.negative.data() : parts.positive.data()) + v * viewFloats;
-    std::vector<double> times;
-    shotJson[static_cast<size_t>(ji)] =
-        photographShot(job, static_cast<uint64_t>(ji), view, gf, cv, cam, K, Xref, dir, times);
-    written += static_cast<int>(times.size());
-    if (cam.noise) {
-      std::lock_guard lock(darkMutex);
-      darkTimes.insert(times.begin(), times.end());
-    }
-    progress.advance();
-  });
-  progress.done();
+  int written = 0;
+  const std::vector<nlohmann::json> shotJson =
+      photographViews(g, gf, parts, cv, cam, simIn, K, Xref, dir, jobs, darkTimes, written);
   const nlohmann::json darks = photographDarkFrames(darkTimes, camW, camH, cam, dir);
   if (!cam.referenceDir.empty())
     photographReference(simIn, cv, cam, K, referenceE, Xref, gain, jobs.size());
 
   // 5. capture.json.
-  nlohmann::json camera = {{"response", png8 ? "debevec" : "linear"},
-                           {"aperture", cam.aperture},
-                           {"iso", cam.iso},
-                           {"gain", gain},
-                           {"model", fmt::format("luxfield camera simulator, {}", cam.format)}};
-  if (cam.blackLevel > 0) camera["blackLevel"] = cam.blackLevel;
-  if (!png8) camera["saturation"] = 0.999;
-  if (B) calibrateScreen(simIn, cv, dir, camera);
-  nlohmann::json j = {
-      {"format", "luxfield-capture"},
-      {"version", 1},
-      {"description", fmt::format("{} photographed in setup {} by the luxfield camera simulator",
-                                  lum.name(), toString(simIn.setup))},
-      {"setup", toString(simIn.setup)},
-      {"basis", simIn.basis},
-      {"prefilter", toString(simIn.prefilter)},
-      {"geometry", geometryJson(g)},
-      {"camera", camera},
-      {"darkFrames", darks},
-      {"images", shotJson},
-      {"simulated",
-       {{"luminaire", lum.name()},
-        {"parameters", lum.parameters()},
-        {"seed", cam.seed},
-        {"gain", gain},
-        {"oversample", cam.oversample},
-        {"samplingRelativeRmse", parts.relativeError},
-        {"noise", cam.noise}}},
-  };
-  if (dual) {
-    j["slides"] = {{"scalePositive", parts.scalePositive}, {"scaleNegative", parts.scaleNegative}};
-    // The print they belong to (luxfield check compares them), or the exact signed filter.
-    if (simIn.idealFilter)
-      j["slides"]["ideal"] = true;
-    else
-      j["slides"]["dpi"] = simIn.printDpi;
-  }
-  if (B) j["screen"] = {{"albedo", simIn.screenAlbedo}};
+  const nlohmann::json j =
+      simulatedCaptureJson(lum, simIn, cam, cv, parts, gain, darks, shotJson, dir);
   writeTextFileAtomic(dir / "capture.json", j.dump(1) + "\n");
   if (report) {
     report->images = written;
