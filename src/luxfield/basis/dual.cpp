@@ -66,7 +66,9 @@ double partitionOfUnityError(const PiecewisePolynomial& f, int samples) {
   return worst;
 }
 
-DualSolution solveDual(const Basis1D& primal, const DualSpec& spec) {
+namespace {
+
+void checkDualSpec(const DualSpec& spec) {
   const int N = spec.knotsPerUnit, p = spec.degree, r = spec.continuity;
   const double a = spec.halfWidth;
   if (N < 1 || N > 64) fail("dual: knots per grid step must be in [1, 64], got {}", N);
@@ -78,55 +80,69 @@ DualSolution solveDual(const Basis1D& primal, const DualSpec& spec) {
   const double aN = a * N;
   if (std::abs(aN - std::round(aN)) > 1e-9)
     fail("dual: support half-width {} is not a multiple of the knot spacing 1/{}", a, N);
-  const int pieces = 2 * static_cast<int>(std::lround(aN));
-  const int nc = p + 1, unknowns = pieces * nc;
-  const double h = 1.0 / N;
-  auto col = [&](int piece, int k) { return piece * nc + k; };
-  auto left = [&](int piece) { return -a + piece * h; };
+}
 
+// The dual's unknowns: on each of `pieces` knot intervals of [-a, a] the nc = degree + 1
+// coefficients of a polynomial in the local coordinate; and the linear constraints on them.
+struct DualProblem {
+  int N, p, r, pieces, nc, unknowns;
+  double a, h;
   std::vector<Eigen::VectorXd> rows;
   std::vector<double> rhs;
-  auto addRow = [&](Eigen::VectorXd row, double b) {
+
+  explicit DualProblem(const DualSpec& spec)
+      : N(spec.knotsPerUnit), p(spec.degree), r(spec.continuity), a(spec.halfWidth) {
+    pieces = 2 * static_cast<int>(std::lround(a * N));
+    nc = p + 1;
+    unknowns = pieces * nc;
+    h = 1.0 / N;
+  }
+  int col(int piece, int k) const { return piece * nc + k; }
+  double left(int piece) const { return -a + piece * h; }
+  void addRow(Eigen::VectorXd row, double b) {
     rows.push_back(std::move(row));
     rhs.push_back(b);
-  };
+  }
 
   // 1. Continuity C^r at every knot, including the two ends where the dual meets zero.
-  for (int j = 0; j <= pieces; ++j)
-    for (int q = 0; q <= r; ++q) {
-      Eigen::VectorXd row = Eigen::VectorXd::Zero(unknowns);
-      if (j > 0)
-        for (int k = 0; k < nc; ++k) row[col(j - 1, k)] += monomialDerivative(k, q, h);
-      if (j < pieces)
-        for (int k = 0; k < nc; ++k) row[col(j, k)] -= monomialDerivative(k, q, 0);
-      addRow(std::move(row), 0);
-    }
+  void addContinuity() {
+    for (int j = 0; j <= pieces; ++j)
+      for (int q = 0; q <= r; ++q) {
+        Eigen::VectorXd row = Eigen::VectorXd::Zero(unknowns);
+        if (j > 0)
+          for (int k = 0; k < nc; ++k) row[col(j - 1, k)] += monomialDerivative(k, q, h);
+        if (j < pieces)
+          for (int k = 0; k < nc; ++k) row[col(j, k)] -= monomialDerivative(k, q, 0);
+        addRow(std::move(row), 0);
+      }
+  }
 
   // 2. Biorthogonality (Eq. 4): integral phiDual(x) phi(x - k) dx = delta_k for every shift
   //    that overlaps [-a, a]. Exact: Gauss-Legendre on pieces split at phi's breakpoints.
-  const PiecewisePolynomial& phi = primal.function();
-  const auto [p0, p1] = phi.support();
-  const int gaussPoints = (p + phi.degree()) / 2 + 2;
-  for (long k = static_cast<long>(std::floor(-a - p1)); k <= static_cast<long>(std::ceil(a - p0));
-       ++k) {
-    const double kk = static_cast<double>(k);
-    if (p0 + kk >= a || p1 + kk <= -a) continue;
-    Eigen::VectorXd row = Eigen::VectorXd::Zero(unknowns);
-    for (int i = 0; i < pieces; ++i) {
-      std::vector<double> br;
-      for (double b : phi.breaks()) br.push_back(b + kk);
-      for (int m = 0; m < nc; ++m)
-        row[col(i, m)] =
-            integratePiecewise([&](double x) { return std::pow(x - left(i), m) * phi(x - kk); },
-                               left(i), left(i) + h, br, gaussPoints);
+  void addBiorthogonality(const PiecewisePolynomial& phi) {
+    const auto [p0, p1] = phi.support();
+    const int gaussPoints = (p + phi.degree()) / 2 + 2;
+    for (long k = static_cast<long>(std::floor(-a - p1)); k <= static_cast<long>(std::ceil(a - p0));
+         ++k) {
+      const double kk = static_cast<double>(k);
+      if (p0 + kk >= a || p1 + kk <= -a) continue;
+      Eigen::VectorXd row = Eigen::VectorXd::Zero(unknowns);
+      for (int i = 0; i < pieces; ++i) {
+        std::vector<double> br;
+        for (double b : phi.breaks()) br.push_back(b + kk);
+        for (int m = 0; m < nc; ++m)
+          row[col(i, m)] =
+              integratePiecewise([&](double x) { return std::pow(x - left(i), m) * phi(x - kk); },
+                                 left(i), left(i) + h, br, gaussPoints);
+      }
+      addRow(std::move(row), k == 0 ? 1.0 : 0.0);
     }
-    addRow(std::move(row), k == 0 ? 1.0 : 0.0);
   }
 
-  // 3. Partition of unity: on each of the N knot intervals of [0, 1) the shifted pieces add
-  //    up coefficient by coefficient (same local coordinate), and the sum must be 1 + 0 t + ...
-  if (spec.partitionOfUnity) {
-    const int offset = static_cast<int>(std::lround(aN));  // -a = -offset * h
+  // 3. Partition of unity: on each of the N knot intervals of [0, 1) the shifted pieces add up
+  //    coefficient by coefficient (same local coordinate), and the sum must be 1 + 0 t + ...
+  void addPartitionOfUnity() {
+    const int offset = static_cast<int>(std::lround(a * N));  // -a = -offset * h
     for (int residue = 0; residue < N; ++residue)
       for (int m = 0; m < nc; ++m) {
         Eigen::VectorXd row = Eigen::VectorXd::Zero(unknowns);
@@ -136,67 +152,97 @@ DualSolution solveDual(const Basis1D& primal, const DualSpec& spec) {
       }
   }
 
-  Eigen::MatrixXd A(static_cast<long>(rows.size()), unknowns);
-  Eigen::VectorXd b(static_cast<long>(rows.size()));
-  for (size_t i = 0; i < rows.size(); ++i) {
-    A.row(static_cast<long>(i)) = rows[i].transpose();
-    b[static_cast<long>(i)] = rhs[i];
+  // The criterion's matrix: c^T Q c, Q the Gram matrix of the q-th derivatives.
+  Eigen::MatrixXd criterion(int q) const {
+    Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(unknowns, unknowns);
+    for (int i = 0; i < pieces; ++i)
+      for (int m = 0; m < nc; ++m)
+        for (int mp = 0; mp < nc; ++mp) Q(col(i, m), col(i, mp)) = monomialGram(m, mp, q, h);
+    return Q;
   }
 
-  // 4. All solutions: c = c0 + Z y, with c0 the minimum-norm particular solution and Z an
-  //    orthonormal basis of A's null space (SVD; rank-revealing, so redundant rows are fine).
+  PiecewisePolynomial function(const Eigen::VectorXd& c) const {
+    std::vector<double> breaks;
+    std::vector<std::vector<double>> coeffs;
+    for (int i = 0; i <= pieces; ++i) breaks.push_back(left(i));
+    for (int i = 0; i < pieces; ++i) {
+      std::vector<double> piece(static_cast<size_t>(nc));
+      for (int m = 0; m < nc; ++m) {
+        double v = c[col(i, m)];
+        if (std::abs(v) < 1e-15) v = 0;
+        piece[static_cast<size_t>(m)] = v;
+      }
+      coeffs.push_back(std::move(piece));
+    }
+    return PiecewisePolynomial(std::move(breaks), std::move(coeffs));
+  }
+};
+
+// 4. All solutions: c = c0 + Z y, with c0 the minimum-norm particular solution and Z an
+//    orthonormal basis of A's null space (SVD; rank-revealing, so redundant rows are fine).
+struct ConstraintSolutions {
+  Eigen::VectorXd c0;
+  Eigen::MatrixXd Z;
+  int rank = 0;
+  double residual = 0;
+};
+
+ConstraintSolutions solveConstraints(const DualProblem& d) {
+  Eigen::MatrixXd A(static_cast<long>(d.rows.size()), d.unknowns);
+  Eigen::VectorXd b(static_cast<long>(d.rows.size()));
+  for (size_t i = 0; i < d.rows.size(); ++i) {
+    A.row(static_cast<long>(i)) = d.rows[i].transpose();
+    b[static_cast<long>(i)] = d.rhs[i];
+  }
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::VectorXd& sigma = svd.singularValues();
   const double tol = 1e-11 * std::max(1.0, sigma.size() ? sigma[0] : 1.0);
-  int rank = 0;
-  while (rank < sigma.size() && sigma[rank] > tol) ++rank;
-  Eigen::VectorXd c0 = Eigen::VectorXd::Zero(unknowns);
-  for (int i = 0; i < rank; ++i)
-    c0 += svd.matrixV().col(i) * (svd.matrixU().col(i).dot(b) / sigma[i]);
-  const double residual = (A * c0 - b).cwiseAbs().maxCoeff();
-  if (residual > 1e-9)
+  ConstraintSolutions out;
+  while (out.rank < sigma.size() && sigma[out.rank] > tol) ++out.rank;
+  out.c0 = Eigen::VectorXd::Zero(d.unknowns);
+  for (int i = 0; i < out.rank; ++i)
+    out.c0 += svd.matrixV().col(i) * (svd.matrixU().col(i).dot(b) / sigma[i]);
+  out.residual = (A * out.c0 - b).cwiseAbs().maxCoeff();
+  out.Z = svd.matrixV().rightCols(d.unknowns - out.rank);
+  return out;
+}
+
+}  // namespace
+
+DualSolution solveDual(const Basis1D& primal, const DualSpec& spec) {
+  checkDualSpec(spec);
+  DualProblem d(spec);
+  const PiecewisePolynomial& phi = primal.function();
+  d.addContinuity();
+  d.addBiorthogonality(phi);
+  if (spec.partitionOfUnity) d.addPartitionOfUnity();
+  const ConstraintSolutions sol = solveConstraints(d);
+  if (sol.residual > 1e-9)
     fail(
         "basis '{}': no dual exists with support [-{}, {}], degree {}, C^{}, {} knots per step "
         "(residual {:.2g}); widen the support, raise the degree or add knots",
-        primal.name(), a, a, p, r, N, residual);
-  const Eigen::MatrixXd Z = svd.matrixV().rightCols(unknowns - rank);
+        primal.name(), d.a, d.a, d.p, d.r, d.N, sol.residual);
 
-  // 5. The criterion: c^T Q c, with Q the Gram matrix of the q-th derivatives.
+  // 5. The criterion, minimised over the solutions.
   const int q = spec.criterion == DualCriterion::MinNorm  ? 0
                 : spec.criterion == DualCriterion::Smooth ? 1
                                                           : 2;
-  if (q > p && Z.cols() > 0)
-    fail("dual: criterion '{}' needs degree >= {}, got {}", toString(spec.criterion), q, p);
-  Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(unknowns, unknowns);
-  for (int i = 0; i < pieces; ++i)
-    for (int m = 0; m < nc; ++m)
-      for (int mp = 0; mp < nc; ++mp) Q(col(i, m), col(i, mp)) = monomialGram(m, mp, q, h);
-  Eigen::VectorXd c = c0;
-  if (Z.cols() > 0) {
-    const Eigen::MatrixXd ZQZ = Z.transpose() * Q * Z;
-    const Eigen::VectorXd y = ZQZ.ldlt().solve(-Z.transpose() * Q * c0);
-    c = c0 + Z * y;
-  }
-
-  std::vector<double> breaks;
-  std::vector<std::vector<double>> coeffs;
-  for (int i = 0; i <= pieces; ++i) breaks.push_back(left(i));
-  for (int i = 0; i < pieces; ++i) {
-    std::vector<double> piece(static_cast<size_t>(nc));
-    for (int m = 0; m < nc; ++m) {
-      double v = c[col(i, m)];
-      if (std::abs(v) < 1e-15) v = 0;
-      piece[static_cast<size_t>(m)] = v;
-    }
-    coeffs.push_back(std::move(piece));
+  if (q > d.p && sol.Z.cols() > 0)
+    fail("dual: criterion '{}' needs degree >= {}, got {}", toString(spec.criterion), q, d.p);
+  const Eigen::MatrixXd Q = d.criterion(q);
+  Eigen::VectorXd c = sol.c0;
+  if (sol.Z.cols() > 0) {
+    const Eigen::MatrixXd ZQZ = sol.Z.transpose() * Q * sol.Z;
+    const Eigen::VectorXd y = ZQZ.ldlt().solve(-sol.Z.transpose() * Q * sol.c0);
+    c = sol.c0 + sol.Z * y;
   }
 
   DualSolution s;
-  s.phiDual = PiecewisePolynomial(std::move(breaks), std::move(coeffs));
+  s.phiDual = d.function(c);
   s.spec = spec;
-  s.unknowns = unknowns;
-  s.constraintRank = rank;
-  s.freedom = unknowns - rank;
+  s.unknowns = d.unknowns;
+  s.constraintRank = sol.rank;
+  s.freedom = d.unknowns - sol.rank;
   s.criterionValue = c.dot(Q * c);
   s.biorthogonalityError = biorthogonalityError(s.phiDual, phi);
   s.partitionError = partitionOfUnityError(s.phiDual);
