@@ -45,12 +45,16 @@ void drawText(cairo_t* cr, const std::string& s, double x, double y, double ax, 
   cairo_restore(cr);
 }
 
-void draw(cairo_t* cr, const Plot& p) {
-  const double W = p.width, H = p.height;
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_paint(cr);
-  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+// The frame on the canvas and the data range it shows: x0..x1 across left..right, y0..y1 up
+// from bottom to top.
+struct PlotFrame {
+  double x0, x1, y0, y1, left, right, top, bottom;
+  double X(double x) const { return left + (x - x0) / (x1 - x0) * (right - left); }
+  double Y(double y) const { return bottom - (y - y0) / (y1 - y0) * (bottom - top); }
+};
 
+PlotFrame plotFrame(const Plot& p) {
+  const double W = p.width, H = p.height;
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const auto& s : p.series)
     for (size_t i = 0; i < s.x.size(); ++i) {
@@ -74,11 +78,15 @@ void draw(cairo_t* cr, const Plot& p) {
   y0 = p.yMin.value_or(y0 - padY);
   y1 = p.yMax.value_or(y1 + padY);
 
-  const double left = 78, right = W - 24, top = p.title.empty() ? 20 : 48, bottom = H - 62;
-  auto X = [&](double x) { return left + (x - x0) / (x1 - x0) * (right - left); };
-  auto Y = [&](double y) { return bottom - (y - y0) / (y1 - y0) * (bottom - top); };
+  return {x0, x1, y0, y1, 78, W - 24, p.title.empty() ? 20.0 : 48.0, H - 62};
+}
 
-  // Grid and ticks.
+// Grid, ticks and their labels, the zero line, the frame.
+void drawAxes(cairo_t* cr, const Plot& p, const PlotFrame& f) {
+  const double x0 = f.x0, x1 = f.x1, y0 = f.y0, y1 = f.y1, left = f.left, right = f.right,
+               top = f.top, bottom = f.bottom;
+  auto X = [&](double x) { return f.X(x); };
+  auto Y = [&](double y) { return f.Y(y); };
   cairo_set_font_size(cr, 13);
   cairo_set_line_width(cr, 1);
   const double sx = niceStep(x1 - x0, 8), sy = niceStep(y1 - y0, 6);
@@ -113,17 +121,13 @@ void draw(cairo_t* cr, const Plot& p) {
   setRgb(cr, 0x333333);
   cairo_rectangle(cr, left, top, right - left, bottom - top);
   cairo_stroke(cr);
+}
 
-  // Labels.
-  cairo_set_font_size(cr, 15);
-  drawText(cr, p.xLabel, (left + right) / 2, H - 24, 0.5, 0);
-  drawText(cr, p.yLabel, 18, (top + bottom) / 2, 0.5, 0, -kPi / 2);
-  if (!p.title.empty()) {
-    cairo_set_font_size(cr, 17);
-    drawText(cr, p.title, (left + right) / 2, 14, 0.5, 0);
-  }
-
-  // Series, clipped to the frame.
+// The series, clipped to the frame.
+void drawSeries(cairo_t* cr, const Plot& p, const PlotFrame& f) {
+  const double left = f.left, right = f.right, top = f.top, bottom = f.bottom;
+  auto X = [&](double x) { return f.X(x); };
+  auto Y = [&](double y) { return f.Y(y); };
   cairo_save(cr);
   cairo_rectangle(cr, left, top, right - left, bottom - top);
   cairo_clip(cr);
@@ -148,8 +152,11 @@ void draw(cairo_t* cr, const Plot& p) {
     cairo_stroke(cr);
   }
   cairo_restore(cr);
+}
 
-  // Legend, top right, sized to its longest label.
+// The legend, top right, sized to its longest label.
+void drawLegend(cairo_t* cr, const Plot& p, const PlotFrame& f) {
+  const double right = f.right, top = f.top;
   cairo_set_font_size(cr, 13);
   double labelWidth = 0;
   for (const auto& s : p.series) {
@@ -173,6 +180,25 @@ void draw(cairo_t* cr, const Plot& p) {
     drawText(cr, s.label, lx + 38, ly, 0, 0.5);
     ly += 20;
   }
+}
+
+void draw(cairo_t* cr, const Plot& p) {
+  const double H = p.height;
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  const PlotFrame f = plotFrame(p);
+  drawAxes(cr, p, f);
+  // Labels.
+  cairo_set_font_size(cr, 15);
+  drawText(cr, p.xLabel, (f.left + f.right) / 2, H - 24, 0.5, 0);
+  drawText(cr, p.yLabel, 18, (f.top + f.bottom) / 2, 0.5, 0, -kPi / 2);
+  if (!p.title.empty()) {
+    cairo_set_font_size(cr, 17);
+    drawText(cr, p.title, (f.left + f.right) / 2, 14, 0.5, 0);
+  }
+  drawSeries(cr, p, f);
+  drawLegend(cr, p, f);
 }
 
 }  // namespace
