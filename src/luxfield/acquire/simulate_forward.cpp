@@ -98,6 +98,94 @@ double largestContribution(const PhotonSource& src, const ForwardSplatter& splat
 
 }  // namespace
 
+namespace {
+
+constexpr int64_t kChunk = 1 << 15;  // photons a chunk (each chunk its own random stream)
+
+// The views' sums of the splats, in fixed point (quantum per unit: the same sums whatever order
+// the threads add in), and per chunk the sum of its splats' squares for the error estimate.
+class ForwardSums {
+ public:
+  ForwardSums(size_t n, double quantum) : n_(n), quantum_(quantum), pos_(n), neg_(n) {
+    for (size_t i = 0; i < n; ++i) {
+      pos_[i].store(0, std::memory_order_relaxed);
+      neg_[i].store(0, std::memory_order_relaxed);
+    }
+  }
+
+  // Emits chunks [c0, c1) into the sums.
+  void emit(int64_t c0, int64_t c1, const PhotonSource& src, const ForwardSplatter& splatter,
+            uint64_t seed, double pixelArea, Progress* progress) {
+    chunkSq_.resize(static_cast<size_t>(c1), 0.0);
+    parallelFor(c0, c1, [&](int64_t c) {
+      Rng rng(seed, static_cast<uint64_t>(c));
+      std::vector<Splat> sp;
+      double sq = 0;
+      EmittedRay r;
+      for (int64_t i = 0; i < kChunk; ++i) {
+        if (!src.next(rng, c * kChunk + i, r)) continue;
+        splatter.splats(r.origin, r.direction, sp);
+        for (const Splat& x : sp) {
+          double mean = 0;
+          for (int ch = 0; ch < 3; ++ch) {
+            const double e = r.power[static_cast<size_t>(ch)] / pixelArea;
+            mean += e * (x.pos - x.neg) / 3;
+            const auto qp = static_cast<int64_t>(std::llround(e * x.pos / quantum_));
+            const auto qn = static_cast<int64_t>(std::llround(e * x.neg / quantum_));
+            if (qp)
+              pos_[x.index + static_cast<size_t>(ch)].fetch_add(qp, std::memory_order_relaxed);
+            if (qn)
+              neg_[x.index + static_cast<size_t>(ch)].fetch_add(qn, std::memory_order_relaxed);
+          }
+          sq += mean * mean;
+        }
+      }
+      chunkSq_[static_cast<size_t>(c)] = sq;
+      if (progress) progress->advance();
+    });
+  }
+
+  // The relative RMSE after `chunks` chunks.
+  double relativeError(int64_t chunks) const {
+    const double N = static_cast<double>(chunks * kChunk);
+    double sq = 0, sumMean2 = 0;
+    for (int64_t c = 0; c < chunks; ++c) sq += chunkSq_[static_cast<size_t>(c)];
+    for (size_t i = 0; i < n_; i += 3) {
+      double m = 0;
+      for (size_t ch = 0; ch < 3; ++ch)
+        m += static_cast<double>(pos_[i + ch].load(std::memory_order_relaxed) -
+                                 neg_[i + ch].load(std::memory_order_relaxed)) /
+             3;
+      m *= quantum_;  // sum_i x_i
+      sumMean2 += m * m;
+    }
+    const double var = std::max(0.0, sq - sumMean2 / N) / (N * N);
+    return sumMean2 > 0 ? std::sqrt(var / (sumMean2 / (N * N))) : 0.0;
+  }
+
+  // The mean per photon over `chunks` chunks, into the slides' views (per unit scale factor).
+  void into(MeasuredSlides& out, int64_t chunks) const {
+    const double scale = quantum_ / static_cast<double>(chunks * kChunk);
+    for (size_t i = 0; i < n_; ++i) {
+      out.positive[i] = static_cast<float>(
+          static_cast<double>(pos_[i].load(std::memory_order_relaxed)) * scale / out.scalePositive);
+      out.negative[i] =
+          out.hasNegative
+              ? static_cast<float>(static_cast<double>(neg_[i].load(std::memory_order_relaxed)) *
+                                   scale / out.scaleNegative)
+              : 0.0f;
+    }
+  }
+
+ private:
+  size_t n_;
+  double quantum_;
+  std::vector<std::atomic<int64_t>> pos_, neg_;
+  std::vector<double> chunkSq_;
+};
+
+}  // namespace
+
 MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& spec,
                               const FilterModel& filter,
                               std::chrono::steady_clock::time_point start) {
@@ -106,10 +194,8 @@ MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& 
     failParameter("integrator",
                   "forward: a pinhole has no area for photons to pass through; use mc or auto");
   if (spec.maxPhotons < (int64_t{1} << 16)) failParameter("max photons", "at least 65536");
-  const size_t W = static_cast<size_t>(g.W), H = static_cast<size_t>(g.H);
-  const size_t n = g.viewCount() * W * H * 3;
+  const size_t n = g.viewCount() * static_cast<size_t>(g.W) * static_cast<size_t>(g.H) * 3;
   const double pixelArea = g.ds * g.dt;
-  constexpr int64_t kChunk = 1 << 15;
   const ForwardSplatter splatter(g, filter);
   // Pilot: the largest contribution (for the fixed-point quantum) and the error per photon count.
   const bool fixed = source.rays != nullptr;
@@ -130,69 +216,17 @@ MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& 
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return out;
   }
-  const double quantum = maxContribution * std::ldexp(1.0, -30);
-  std::vector<std::atomic<int64_t>> pos(n), neg(n);
-  for (size_t i = 0; i < n; ++i) {
-    pos[i].store(0, std::memory_order_relaxed);
-    neg[i].store(0, std::memory_order_relaxed);
-  }
-  std::vector<double> chunkSq;  // per chunk: sum of x^2 over its splats (channel mean, pos - neg)
-  // Emits chunks [c0, c1) into the sums.
-  auto emit = [&](int64_t c0, int64_t c1, Progress* progress) {
-    chunkSq.resize(static_cast<size_t>(c1), 0.0);
-    parallelFor(c0, c1, [&](int64_t c) {
-      Rng rng(spec.seed, static_cast<uint64_t>(c));
-      std::vector<Splat> sp;
-      double sq = 0;
-      EmittedRay r;
-      const EmittedRay* ray = &r;
-      for (int64_t i = 0; i < kChunk; ++i) {
-        if (!src.next(rng, c * kChunk + i, r)) continue;
-        splatter.splats(ray->origin, ray->direction, sp);
-        for (const Splat& x : sp) {
-          double mean = 0;
-          for (int ch = 0; ch < 3; ++ch) {
-            const double e = ray->power[static_cast<size_t>(ch)] / pixelArea;
-            mean += e * (x.pos - x.neg) / 3;
-            const auto qp = static_cast<int64_t>(std::llround(e * x.pos / quantum));
-            const auto qn = static_cast<int64_t>(std::llround(e * x.neg / quantum));
-            if (qp) pos[x.index + static_cast<size_t>(ch)].fetch_add(qp, std::memory_order_relaxed);
-            if (qn) neg[x.index + static_cast<size_t>(ch)].fetch_add(qn, std::memory_order_relaxed);
-          }
-          sq += mean * mean;
-        }
-      }
-      chunkSq[static_cast<size_t>(c)] = sq;
-      if (progress) progress->advance();
-    });
-  };
-  // The relative RMSE after `chunks` chunks.
-  auto error = [&](int64_t chunks) {
-    const double N = static_cast<double>(chunks * kChunk);
-    double sq = 0, sumMean2 = 0;
-    for (int64_t c = 0; c < chunks; ++c) sq += chunkSq[static_cast<size_t>(c)];
-    for (size_t i = 0; i < n; i += 3) {
-      double m = 0;
-      for (int ch = 0; ch < 3; ++ch)
-        m += static_cast<double>(pos[i + static_cast<size_t>(ch)].load(std::memory_order_relaxed) -
-                                 neg[i + static_cast<size_t>(ch)].load(std::memory_order_relaxed)) /
-             3;
-      m *= quantum;  // sum_i x_i
-      sumMean2 += m * m;
-    }
-    const double var = std::max(0.0, sq - sumMean2 / N) / (N * N);
-    return sumMean2 > 0 ? std::sqrt(var / (sumMean2 / (N * N))) : 0.0;
-  };
+  ForwardSums sums(n, maxContribution * std::ldexp(1.0, -30));
   const int64_t maxChunks = fixed ? fixedChunks : std::max<int64_t>(1, spec.maxPhotons / kChunk);
   int64_t chunks = fixed ? fixedChunks : std::min<int64_t>(maxChunks, 32);
   if (fixed) {
     Progress progress("import (rays through the filters)", chunks);
-    emit(0, chunks, &progress);
+    sums.emit(0, chunks, src, splatter, spec.seed, pixelArea, &progress);
     progress.done();
   } else {
-    emit(0, chunks, nullptr);
+    sums.emit(0, chunks, src, splatter, spec.seed, pixelArea, nullptr);
   }
-  double err = error(chunks);
+  double err = sums.relativeError(chunks);
   if (!fixed && err > spec.accuracy && chunks < maxChunks) {
     const double need =
         static_cast<double>(chunks) * (err / spec.accuracy) * (err / spec.accuracy) * 1.1;
@@ -200,21 +234,12 @@ MeasuredSlides measureForward(const PhotonSource& source, const SimulationSpec& 
     Progress progress(fmt::format("simulate setup {} ({}, forward photons)", toString(spec.setup),
                                   toString(spec.prefilter)),
                       target - chunks);
-    emit(chunks, target, &progress);
+    sums.emit(chunks, target, src, splatter, spec.seed, pixelArea, &progress);
     progress.done();
     chunks = target;
-    err = error(chunks);
+    err = sums.relativeError(chunks);
   }
-  const double scale = quantum / static_cast<double>(chunks * kChunk);
-  for (size_t i = 0; i < n; ++i) {
-    out.positive[i] = static_cast<float>(
-        static_cast<double>(pos[i].load(std::memory_order_relaxed)) * scale / out.scalePositive);
-    out.negative[i] =
-        out.hasNegative
-            ? static_cast<float>(static_cast<double>(neg[i].load(std::memory_order_relaxed)) *
-                                 scale / out.scaleNegative)
-            : 0.0f;
-  }
+  sums.into(out, chunks);
   out.relativeError = err;
   out.photons = fixed ? static_cast<int64_t>(source.rays->size()) : chunks * kChunk;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
