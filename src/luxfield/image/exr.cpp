@@ -42,6 +42,62 @@ void writeExr(const fs::path& path, const Image& image) {
   out.commit();
 }
 
+namespace {
+
+// OpenEXR reads fixed-size attribute types by their type, whatever size the header declares: a
+// lineOrder declared 9 bytes long made its reading part from ours (found by fuzzing).
+int32_t fixedAttributeSize(const std::string& type) {
+  static const std::map<std::string, int32_t> fixedSize = {{"box2i", 16},
+                                                           {"box2f", 16},
+                                                           {"compression", 1},
+                                                           {"lineOrder", 1},
+                                                           {"envmap", 1},
+                                                           {"int", 4},
+                                                           {"float", 4},
+                                                           {"double", 8},
+                                                           {"v2i", 8},
+                                                           {"v2f", 8},
+                                                           {"v2d", 16},
+                                                           {"v3i", 12},
+                                                           {"v3f", 12},
+                                                           {"v3d", 24},
+                                                           {"m33f", 36},
+                                                           {"m33d", 72},
+                                                           {"m44f", 64},
+                                                           {"m44d", 128},
+                                                           {"rational", 8},
+                                                           {"timecode", 8},
+                                                           {"keycode", 28},
+                                                           {"tiledesc", 9},
+                                                           {"chromaticities", 32},
+                                                           {"deepImageState", 1}};
+  const auto it = fixedSize.find(type);
+  return it == fixedSize.end() ? -1 : it->second;
+}
+
+// OpenEXR reads a channel list up to its terminating empty name whatever its declared size: it
+// must end exactly there, or the two readings of the header part ways.
+void checkChannelList(std::istream& in, int32_t bytes, const fs::path& path) {
+  std::string list(static_cast<size_t>(bytes), '\0');
+  in.read(list.data(), bytes);
+  size_t p = 0;
+  bool ok = false;
+  while (p < list.size()) {
+    const size_t end = list.find('\0', p);
+    if (end == std::string::npos || end - p > 255) break;
+    if (end == p) {
+      ok = end + 1 == list.size();
+      break;
+    }
+    p = end + 1 + 16;  // pixel type, pLinear + 3 reserved, x and y sampling
+  }
+  if (!ok)
+    fail("{}: damaged EXR header: the channel list does not end where its size says",
+         path.string());
+}
+
+}  // namespace
+
 ImageHeader checkExrHeader(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) fail("{}: cannot open", path.string());
@@ -85,52 +141,11 @@ ImageHeader checkExrHeader(const fs::path& path) {
            path.string(), attribute, bytes, size - at);
     // OpenEXR reads fixed-size attribute types by their type, whatever size the header declares:
     // a lineOrder declared 9 bytes long made its reading part from ours (found by fuzzing).
-    static const std::map<std::string, int32_t> fixedSize = {{"box2i", 16},
-                                                             {"box2f", 16},
-                                                             {"compression", 1},
-                                                             {"lineOrder", 1},
-                                                             {"envmap", 1},
-                                                             {"int", 4},
-                                                             {"float", 4},
-                                                             {"double", 8},
-                                                             {"v2i", 8},
-                                                             {"v2f", 8},
-                                                             {"v2d", 16},
-                                                             {"v3i", 12},
-                                                             {"v3f", 12},
-                                                             {"v3d", 24},
-                                                             {"m33f", 36},
-                                                             {"m33d", 72},
-                                                             {"m44f", 64},
-                                                             {"m44d", 128},
-                                                             {"rational", 8},
-                                                             {"timecode", 8},
-                                                             {"keycode", 28},
-                                                             {"tiledesc", 9},
-                                                             {"chromaticities", 32},
-                                                             {"deepImageState", 1}};
-    if (const auto it = fixedSize.find(type); it != fixedSize.end() && bytes != it->second)
+    if (const int32_t fixedBytes = fixedAttributeSize(type); fixedBytes >= 0 && bytes != fixedBytes)
       fail("{}: damaged EXR header: attribute '{}' of type {} declares {} bytes, the type has {}",
-           path.string(), attribute, type, bytes, it->second);
+           path.string(), attribute, type, bytes, fixedBytes);
     if (type == "chlist") {
-      // OpenEXR reads a channel list up to its terminating empty name whatever its declared
-      // size: it must end exactly there, or the two readings of the header part ways.
-      std::string list(static_cast<size_t>(bytes), '\0');
-      in.read(list.data(), bytes);
-      size_t p = 0;
-      bool ok = false;
-      while (p < list.size()) {
-        const size_t end = list.find('\0', p);
-        if (end == std::string::npos || end - p > 255) break;
-        if (end == p) {
-          ok = end + 1 == list.size();
-          break;
-        }
-        p = end + 1 + 16;  // pixel type, pLinear + 3 reserved, x and y sampling
-      }
-      if (!ok)
-        fail("{}: damaged EXR header: the channel list does not end where its size says",
-             path.string());
+      checkChannelList(in, bytes, path);
     } else if (attribute == "dataWindow" && type == "box2i" && bytes == 16) {
       int32_t box[4];
       in.read(reinterpret_cast<char*>(box), 16);
