@@ -96,6 +96,9 @@ class Demo {
   void capture();
   bool ownCaptureFolder() const;
   void sampling();
+  void samplingHistograms(const LightField& lf, const EmissionSampler& sampler);
+  void samplingMarginals(const std::vector<double>& hist, const std::vector<double>& expected,
+                         int bins, double u0, double u1, double v0, double v1);
   void nearFar();
   void rayFile();
   void rayFileProjections(const LightField& lf, const RayList& rays, const RayImportPlan& plan);

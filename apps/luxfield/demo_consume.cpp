@@ -5,6 +5,78 @@
 
 namespace luxfield::cli {
 
+// The sampler's photons binned on S against the position density it reports (its pdf
+// integrated over each bin), with their chi-square, and the marginals along u and v as plots.
+void Demo::samplingHistograms(const LightField& lf, const EmissionSampler& sampler) {
+  const LightFieldGeometry& g = lf.geometry();
+  const double u0 = g.uView(0) - 2 * g.du, u1 = g.uView(g.Nu - 1) + 2 * g.du;
+  const double v0 = g.vView(0) - 2 * g.dv, v1 = g.vView(g.Nv - 1) + 2 * g.dv;
+  const int bins = 24, n = q(400000, 60000);
+  std::vector<double> hist(static_cast<size_t>(bins * bins), 0.0), expected(hist.size(), 0.0);
+  Rng rng(7);
+  for (int i = 0; i < n; ++i) {
+    const EmissionSample s =
+        sampler.sample({rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()});
+    const int bx = static_cast<int>((s.ray.u - u0) / (u1 - u0) * bins),
+              by = static_cast<int>((s.ray.v - v0) / (v1 - v0) * bins);
+    if (bx >= 0 && bx < bins && by >= 0 && by < bins)
+      hist[static_cast<size_t>(by * bins + bx)] += 1;
+  }
+  const int sub = 6;
+  const double cell = (u1 - u0) / bins * (v1 - v0) / bins / (sub * sub);
+  for (int by = 0; by < bins; ++by)
+    for (int bx = 0; bx < bins; ++bx)
+      for (int b = 0; b < sub; ++b)
+        for (int a = 0; a < sub; ++a) {
+          const double u = u0 + (bx + (a + 0.5) / sub) * (u1 - u0) / bins,
+                       v = v0 + (by + (b + 0.5) / sub) * (v1 - v0) / bins;
+          expected[static_cast<size_t>(by * bins + bx)] += n * sampler.positionPdf(u, v) * cell;
+        }
+  const ChiSquareResult chi = chiSquareTest(hist, expected);
+  samplingMarginals(hist, expected, bins, u0, u1, v0, v1);
+  report_.figure(
+      {{"sampling_u.svg", "u marginal"}, {"sampling_v.svg", "v marginal"}},
+      fmt::format(
+          "{} photons from the table of the setup-A Mag-Lite, binned on S ({} x {} bins), "
+          "against the position density the sampler reports (its pdf integrated over each bin). "
+          "Chi-square: {:.1f} with {} degrees of freedom, p = {:.3f}.",
+          n, bins, bins, chi.statistic, chi.degreesOfFreedom, chi.pValue),
+      420);
+}
+
+// Marginals along u and v: histogram against density, in photons per bin.
+void Demo::samplingMarginals(const std::vector<double>& hist, const std::vector<double>& expected,
+                             int bins, double u0, double u1, double v0, double v1) {
+  for (int axis = 0; axis < 2; ++axis) {
+    Plot plot;
+    plot.title = axis == 0 ? "Photon positions on S along u" : "Photon positions on S along v";
+    plot.xLabel = axis == 0 ? "u (mm)" : "v (mm)";
+    plot.yLabel = "photons per bin";
+    PlotSeries h{{}, {}, "sampled", 0x1f77b4, 2.0, false},
+        d{{}, {}, "density of the table", 0xd62728, 2.0, true};
+    const double lo = axis == 0 ? u0 : v0, hi = axis == 0 ? u1 : v1;
+    for (int i = 0; i < bins; ++i) {
+      double sh = 0, se = 0;
+      for (int j = 0; j < bins; ++j) {
+        const size_t k =
+            axis == 0 ? static_cast<size_t>(j * bins + i) : static_cast<size_t>(i * bins + j);
+        sh += hist[k];
+        se += expected[k];
+      }
+      const double x0 = (lo + i * (hi - lo) / bins) * 1e3,
+                   x1 = (lo + (i + 1) * (hi - lo) / bins) * 1e3;
+      for (double x : {x0, x1}) {
+        h.x.push_back(x);
+        h.y.push_back(sh);
+      }
+      d.x.push_back(0.5 * (x0 + x1));
+      d.y.push_back(se);
+    }
+    plot.series = {h, d};
+    writePlot(out_ / (axis == 0 ? "sampling_u.svg" : "sampling_v.svg"), plot);
+  }
+}
+
 void Demo::sampling() {
   section("sampling");
   const LightField& lf = magliteANonNegative();
@@ -32,70 +104,8 @@ void Demo::sampling() {
                                     .luminousFlux = fluxY,
                                     .source = "maglite.lf.exr"}));
   });
-  stage("maglite: sampling histograms and chi-square", "", [&] {
-    const LightFieldGeometry& g = lf.geometry();
-    const double u0 = g.uView(0) - 2 * g.du, u1 = g.uView(g.Nu - 1) + 2 * g.du;
-    const double v0 = g.vView(0) - 2 * g.dv, v1 = g.vView(g.Nv - 1) + 2 * g.dv;
-    const int bins = 24, n = q(400000, 60000);
-    std::vector<double> hist(static_cast<size_t>(bins * bins), 0.0), expected(hist.size(), 0.0);
-    Rng rng(7);
-    for (int i = 0; i < n; ++i) {
-      const EmissionSample s =
-          sampler->sample({rng.uniform(), rng.uniform(), rng.uniform(), rng.uniform()});
-      const int bx = static_cast<int>((s.ray.u - u0) / (u1 - u0) * bins),
-                by = static_cast<int>((s.ray.v - v0) / (v1 - v0) * bins);
-      if (bx >= 0 && bx < bins && by >= 0 && by < bins)
-        hist[static_cast<size_t>(by * bins + bx)] += 1;
-    }
-    const int sub = 6;
-    const double cell = (u1 - u0) / bins * (v1 - v0) / bins / (sub * sub);
-    for (int by = 0; by < bins; ++by)
-      for (int bx = 0; bx < bins; ++bx)
-        for (int b = 0; b < sub; ++b)
-          for (int a = 0; a < sub; ++a) {
-            const double u = u0 + (bx + (a + 0.5) / sub) * (u1 - u0) / bins,
-                         v = v0 + (by + (b + 0.5) / sub) * (v1 - v0) / bins;
-            expected[static_cast<size_t>(by * bins + bx)] += n * sampler->positionPdf(u, v) * cell;
-          }
-    const ChiSquareResult chi = chiSquareTest(hist, expected);
-    // Marginals along u and v: histogram against density, in photons per mm.
-    for (int axis = 0; axis < 2; ++axis) {
-      Plot plot;
-      plot.title = axis == 0 ? "Photon positions on S along u" : "Photon positions on S along v";
-      plot.xLabel = axis == 0 ? "u (mm)" : "v (mm)";
-      plot.yLabel = "photons per bin";
-      PlotSeries h{{}, {}, "sampled", 0x1f77b4, 2.0, false},
-          d{{}, {}, "density of the table", 0xd62728, 2.0, true};
-      const double lo = axis == 0 ? u0 : v0, hi = axis == 0 ? u1 : v1;
-      for (int i = 0; i < bins; ++i) {
-        double sh = 0, se = 0;
-        for (int j = 0; j < bins; ++j) {
-          const size_t k =
-              axis == 0 ? static_cast<size_t>(j * bins + i) : static_cast<size_t>(i * bins + j);
-          sh += hist[k];
-          se += expected[k];
-        }
-        const double x0 = (lo + i * (hi - lo) / bins) * 1e3,
-                     x1 = (lo + (i + 1) * (hi - lo) / bins) * 1e3;
-        for (double x : {x0, x1}) {
-          h.x.push_back(x);
-          h.y.push_back(sh);
-        }
-        d.x.push_back(0.5 * (x0 + x1));
-        d.y.push_back(se);
-      }
-      plot.series = {h, d};
-      writePlot(out_ / (axis == 0 ? "sampling_u.svg" : "sampling_v.svg"), plot);
-    }
-    report_.figure(
-        {{"sampling_u.svg", "u marginal"}, {"sampling_v.svg", "v marginal"}},
-        fmt::format(
-            "{} photons from the table of the setup-A Mag-Lite, binned on S ({} x {} bins), "
-            "against the position density the sampler reports (its pdf integrated over each bin). "
-            "Chi-square: {:.1f} with {} degrees of freedom, p = {:.3f}.",
-            n, bins, bins, chi.statistic, chi.degreesOfFreedom, chi.pValue),
-        420);
-  });
+  stage("maglite: sampling histograms and chi-square", "",
+        [&] { samplingHistograms(lf, *sampler); });
   const IesProfile ies = readIes(out_ / "maglite.ies");
   const RaySet rays = readTm25(out_ / "maglite.tm25");
   report_.paragraph(fmt::format(
