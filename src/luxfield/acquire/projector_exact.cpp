@@ -16,95 +16,6 @@
 
 namespace luxfield {
 
-SeparableFilter separableFilter(const SimulationSpec& spec, const BasisPair& pair,
-                                const FilterSlides* slides) {
-  const LightFieldGeometry& g = spec.geometry;
-  SeparableFilter f;
-  auto uniform = [](double lo, double hi, int n) {
-    std::vector<double> e(static_cast<size_t>(n) + 1);
-    for (int i = 0; i <= n; ++i) e[static_cast<size_t>(i)] = lo + (hi - lo) * i / n;
-    return e;
-  };
-  switch (spec.prefilter) {
-    case Prefilter::Pinhole: {
-      // A point, weighted by du dv: one interval too narrow to see anything across it.
-      const double eu = 1e-6 * g.du, ev = 1e-6 * g.dv;
-      f.edgesX = {-eu, eu};
-      f.edgesY = {-ev, ev};
-      f.terms.push_back({{g.du / (2 * eu)}, {g.dv / (2 * ev)}});
-      return f;
-    }
-    case Prefilter::Box: {
-      f.edgesX = uniform(-0.5 * g.du, 0.5 * g.du, 64);
-      f.edgesY = uniform(-0.5 * g.dv, 0.5 * g.dv, 64);
-      f.terms.push_back({std::vector<double>(64, 1.0), std::vector<double>(64, 1.0)});
-      return f;
-    }
-    case Prefilter::Dual:
-      break;
-  }
-  if (!slides) {
-    // The ideal signed dual phi(x) phi(y): its slides' sum |phi| |phi| and difference phi phi
-    // (positive part phi+ phi+ + phi- phi-, negative part phi+ phi- + phi- phi+), on intervals
-    // of 1/64 grid step (the dual's knots among the edges).
-    const auto [lo, hi] = pair.dual.phiDual.support();
-    const int n = static_cast<int>(std::lround((hi - lo) * 64));
-    f.edgesX = uniform(lo * g.du, hi * g.du, n);
-    f.edgesY = uniform(lo * g.dv, hi * g.dv, n);
-    std::vector<double> value(static_cast<size_t>(n)), magnitude(static_cast<size_t>(n));
-    for (int i = 0; i < n; ++i) {
-      value[static_cast<size_t>(i)] = pair.dual.phiDual(lo + (hi - lo) * (i + 0.5) / n);
-      magnitude[static_cast<size_t>(i)] = std::abs(value[static_cast<size_t>(i)]);
-    }
-    f.terms = {{magnitude, magnitude, 0.5, 0.5}, {value, value, 0.5, -0.5}};
-    return f;
-  }
-  // Printed slides: the singular value decomposition of their sum P + N and their difference
-  // P - N (rank 1 each but for the quantization, where P and N are rank 2 each), as many terms
-  // (up to 4 each) as it takes to leave less than 1e-4 of its norm. What is left is the
-  // quantization (16-bit: ~1e-5, white, so its effect on a measurement averages down further);
-  // film's coarser levels leave more, and the residual is reported (relative to |P + N|^2 +
-  // |P - N|^2 = 2 (|P|^2 + |N|^2), the same share of P and N).
-  const int n = slides->side;
-  const double w = slides->dualWidth;
-  f.edgesX = uniform(-w / 2, w / 2, n);
-  f.edgesY = f.edgesX;
-  double leftSq = 0, totalSq = 0;
-  for (const bool difference : {false, true}) {
-    const double sign = difference ? -1 : 1;
-    Eigen::MatrixXd M(n, n);  // (row from the top, column)
-    for (int r = 0; r < n; ++r)
-      for (int c = 0; c < n; ++c)
-        M(r, c) = slides->scalePositive * slides->positive.at(c, r) +
-                  sign * slides->scaleNegative * slides->negative.at(c, r);
-    const Eigen::BDCSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeThinU | Eigen::ComputeThinV);
-    const Eigen::VectorXd& sv = svd.singularValues();
-    const double norm2 = sv.squaredNorm();
-    totalSq += norm2;
-    if (!(norm2 > 0)) continue;
-    double kept = 0;
-    for (int k = 0; k < std::min<int>(4, static_cast<int>(sv.size())); ++k) {
-      if (1 - kept / norm2 < 1e-8) break;
-      SeparableFilter::Term t;
-      t.toPositive = 0.5;
-      t.toNegative = 0.5 * sign;
-      const double root = std::sqrt(sv(k));
-      t.x.resize(static_cast<size_t>(n));
-      t.y.resize(static_cast<size_t>(n));
-      for (int i = 0; i < n; ++i) {
-        t.x[static_cast<size_t>(i)] = root * svd.matrixV()(i, k);
-        t.y[static_cast<size_t>(i)] =
-            root * svd.matrixU()(n - 1 - i, k);  // interval i from the bottom
-      }
-      f.terms.push_back(std::move(t));
-      kept += sv(k) * sv(k);
-    }
-    leftSq += std::max(0.0, norm2 - kept);
-  }
-  f.residual = totalSq > 0 ? std::sqrt(leftSq / totalSq) : 0;
-  return f;
-}
-
 namespace {
 
 // One axis of the measurement: slide cell xi = Au u + As s + B, lens coordinate q = beta u - zeta
@@ -328,6 +239,48 @@ struct RowWeights {
   double qLo = 0, qHi = 0;   // lens y range of the filter
 };
 
+// The segments by their chord, longest first: for a column, those whose chord spans the whole
+// filter come first (their rows' whole X integrals), those whose chord misses it last.
+void sortSegmentsByChord(RowWeights& rw, int n8) {
+  const size_t nSeg = rw.segRow.size();
+  std::vector<size_t> order(nSeg);
+  for (size_t i = 0; i < nSeg; ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return rw.segH[a] > rw.segH[b]; });
+  std::vector<int> row(nSeg);
+  std::vector<double> h(nSeg);
+  std::vector<float> w(rw.segW.size());
+  for (size_t i = 0; i < nSeg; ++i) {
+    row[i] = rw.segRow[order[i]];
+    h[i] = rw.segH[order[i]];
+    std::copy_n(&rw.segW[order[i] * static_cast<size_t>(n8)], n8, &w[i * static_cast<size_t>(n8)]);
+  }
+  rw.segRow = std::move(row);
+  rw.segH = std::move(h);
+  rw.segW = std::move(w);
+}
+
+// The filter y range where row r (box included) and the group [ya, yb] overlap: its middle.
+double segmentMiddle(const Axis& ay, double xic, int r, double ya, double yb) {
+  if (std::abs(ay.Au) > 1e-12) {
+    double lo = (r - 0.5 * ay.box - xic) / ay.Au, hi = (r + 1 + 0.5 * ay.box - xic) / ay.Au;
+    if (lo > hi) std::swap(lo, hi);
+    lo = std::max(lo, ya);
+    hi = std::min(hi, yb);
+    if (lo <= hi) return 0.5 * (lo + hi);
+  }
+  return 0.5 * (ya + yb);
+}
+
+// The whole rows' weights, as floats for the three channels.
+void storeRowWeights(RowWeights& rw, const std::vector<double>& acc, int nf, int n8) {
+  for (int rr = 0; rr < rw.count; ++rr)
+    for (int f = 0; f < nf; ++f)
+      for (int ch = 0; ch < 3; ++ch)
+        rw.w[static_cast<size_t>(rr) * n8 + f * 3 + ch] =
+            static_cast<float>(acc[static_cast<size_t>(rr) * nf + f]);
+}
+
 RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g,
                       const SeparableFilter& filter, int n, int j) {
   constexpr int kGroup = 4;
@@ -349,17 +302,6 @@ RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g,
   std::vector<double> acc(static_cast<size_t>(rw.count) * nf, 0.0), coef(static_cast<size_t>(nf));
   std::vector<double> gacc(static_cast<size_t>(rw.count) * nf, 0.0);  // the current group's
   int gLo = rw.count, gHi = -1;  // rows (- r0) the current group touched
-  // The filter y range where row r (box included) and the group [ya, yb] overlap: its middle.
-  auto segmentY = [&](int r, double ya, double yb) {
-    if (std::abs(ay.Au) > 1e-12) {
-      double lo = (r - 0.5 * ay.box - xic) / ay.Au, hi = (r + 1 + 0.5 * ay.box - xic) / ay.Au;
-      if (lo > hi) std::swap(lo, hi);
-      lo = std::max(lo, ya);
-      hi = std::min(hi, yb);
-      if (lo <= hi) return 0.5 * (lo + hi);
-    }
-    return 0.5 * (ya + yb);
-  };
   auto flushGroup = [&](int e0, int e1) {
     const double ya = filter.edgesY[static_cast<size_t>(e0)],
                  yb = filter.edgesY[static_cast<size_t>(e1)];
@@ -370,7 +312,8 @@ RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g,
       if (!any) continue;
       // A segment whose lens y misses the disc has no chord: it is left out (its weight is in
       // the whole row's, for pixels inside the disc).
-      const double qy = q0 + s.beta * segmentY(r0 + rr, ya, yb), h2 = s.R * s.R - qy * qy;
+      const double qy = q0 + s.beta * segmentMiddle(ay, xic, r0 + rr, ya, yb),
+                   h2 = s.R * s.R - qy * qy;
       if (h2 <= 0) {
         for (int f = 0; f < nf; ++f) {
           acc[static_cast<size_t>(rr) * nf + f] += ga[f];
@@ -425,32 +368,8 @@ RowWeights rowWeights(const ExactSetup& s, const LightFieldGeometry& g,
     }
   }
   flushGroup((s.Ey - 1) / kGroup * kGroup, s.Ey);
-  // The segments by their chord, longest first: for a column, those whose chord spans the whole
-  // filter come first (their rows' whole X integrals), those whose chord misses it last.
-  {
-    const size_t nSeg = rw.segRow.size();
-    std::vector<size_t> order(nSeg);
-    for (size_t i = 0; i < nSeg; ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(),
-                     [&](size_t a, size_t b) { return rw.segH[a] > rw.segH[b]; });
-    std::vector<int> row(nSeg);
-    std::vector<double> h(nSeg);
-    std::vector<float> w(rw.segW.size());
-    for (size_t i = 0; i < nSeg; ++i) {
-      row[i] = rw.segRow[order[i]];
-      h[i] = rw.segH[order[i]];
-      std::copy_n(&rw.segW[order[i] * static_cast<size_t>(n8)], n8,
-                  &w[i * static_cast<size_t>(n8)]);
-    }
-    rw.segRow = std::move(row);
-    rw.segH = std::move(h);
-    rw.segW = std::move(w);
-  }
-  for (int rr = 0; rr < rw.count; ++rr)
-    for (int f = 0; f < nf; ++f)
-      for (int ch = 0; ch < 3; ++ch)
-        rw.w[static_cast<size_t>(rr) * n8 + f * 3 + ch] =
-            static_cast<float>(acc[static_cast<size_t>(rr) * nf + f]);
+  sortSegmentsByChord(rw, n8);
+  storeRowWeights(rw, acc, nf, n8);
   return rw;
 }
 
