@@ -207,6 +207,10 @@ class EmissionSampler {
   template <typename Pixels>
   void sampleViewsWith(const Pixels& pixels, std::span<const Uniform4> u,
                        std::span<EmissionSample> out) const;
+  // That sampling's software pipeline over photons: four stages, each prefetching for the next
+  // (emission_views.cpp).
+  template <typename Pixels>
+  struct ViewsPipeline;
   // E+ of a coefficient: the mean of its clamped channels.
   static double positivePart(const Color& e) { return positiveSum(e) / 3; }
   // Three times that: the views layout's weights, pdf and totalWeight_ (three times the cell

@@ -130,23 +130,10 @@ void EmissionSampler::sampleViews(std::span<const Uniform4> u,
 }
 
 template <typename Pixels>
-void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Uniform4> u,
-                                      std::span<EmissionSample> out) const {
-  const LightFieldGeometry& g = lf_->geometry();
-  const size_t blocks = static_cast<size_t>(rowBlocks_),
-               perView = static_cast<size_t>(g.H) * blocks, views = g.viewCount();
-  const size_t W = static_cast<size_t>(g.W), viewPixels = g.pixelsPerView(),
-               viewRow = static_cast<size_t>(g.Nu) * viewPixels;
-  const int64_t perViewLast = static_cast<int64_t>(perView) - 1;
-  const double perViewReal = static_cast<double>(perViewLast + 1), reciprocalNu = 1.0 / g.Nu,
-               reciprocalBlocks = 1.0 / static_cast<double>(blocks);
-  const double u0 = g.uView(0), v0 = g.vView(0), s0 = g.s0(), t0 = g.t0();
-  const double pdfScale = 1 / (totalWeight_ * g.du * g.dv * g.ds * g.dt);
-  const Level &l0 = levels_[0], &l1 = levels_[1];
-  const Lookup lookup = options_.lookup;
+struct EmissionSampler::ViewsPipeline {
   // The overlapping views along each axis with light at the photon, kept in the state for the
   // last stage (more than kMost along an axis: the general finish()).
-  constexpr size_t kMost = 4;
+  static constexpr size_t kMost = 4;
   struct State {
     size_t view, pixel;  // the chosen view and the index of its chosen pixel's coefficient
     int m, n, j, k, K, L, I, J;
@@ -156,11 +143,49 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
     double wu[kMost], wv[kMost];       // phi_m(gu), phi_n(gv)
     size_t column[kMost], row[kMost];  // coefficient index = row[b] + column[a]
   };
+
+  const EmissionSampler& es;
+  const Pixels& pixels;
+  std::span<const Uniform4> u;
+  std::span<EmissionSample> out;
+  const LightFieldGeometry& g;
+  const size_t blocks, perView, views, W, viewPixels, viewRow;
+  const int64_t perViewLast;
+  const double perViewReal, reciprocalNu, reciprocalBlocks, u0, v0, s0, t0, pdfScale;
+  const Level &l0, &l1;
+  const Lookup lookup;
+
+  ViewsPipeline(const EmissionSampler& sampler, const Pixels& p, std::span<const Uniform4> uniforms,
+                std::span<EmissionSample> emitted)
+      : es(sampler),
+        pixels(p),
+        u(uniforms),
+        out(emitted),
+        g(sampler.lf_->geometry()),
+        blocks(static_cast<size_t>(sampler.rowBlocks_)),
+        perView(static_cast<size_t>(g.H) * blocks),
+        views(g.viewCount()),
+        W(static_cast<size_t>(g.W)),
+        viewPixels(g.pixelsPerView()),
+        viewRow(static_cast<size_t>(g.Nu) * viewPixels),
+        perViewLast(static_cast<int64_t>(perView) - 1),
+        perViewReal(static_cast<double>(perViewLast + 1)),
+        reciprocalNu(1.0 / g.Nu),
+        reciprocalBlocks(1.0 / static_cast<double>(blocks)),
+        u0(g.uView(0)),
+        v0(g.vView(0)),
+        s0(g.s0()),
+        t0(g.t0()),
+        pdfScale(1 / (sampler.totalWeight_ * g.du * g.dv * g.ds * g.dt)),
+        l0(sampler.levels_[0]),
+        l1(sampler.levels_[1]),
+        lookup(sampler.options_.lookup) {}
+
   // 1. The view; prefetch the entry of its block table that the block lookup starts from; the
   //    point of S from phi_m and phi_n while it is in flight.
-  auto viewStage = [&](State& s, size_t p) {
+  void viewStage(State& s, size_t p) const {
     const Uniform4& x = u[p];
-    s.alive = totalWeight_ > 0;
+    s.alive = es.totalWeight_ > 0;
     if (!s.alive) {
       out[p] = EmissionSample{};
       return;
@@ -168,7 +193,7 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
     const DiscreteSample sv =
         lookup == Lookup::Alias
             ? sampleAlias(std::span<const AliasEntry>(l0.alias.data(), views), x[0])
-            : pick(0, 0, views, x[0]);
+            : es.pick(0, 0, views, x[0]);
     s.view = sv.index;
     s.n = static_cast<int>(quotient(s.view, reciprocalNu));
     s.m = static_cast<int>(s.view) - s.n * g.Nu;
@@ -180,19 +205,20 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
     else
       prefetch(&l1.cdf[slot]);
     if (lookup == Lookup::Inverted) prefetch(&l1.guide[slot]);
-    s.gu = s.m + inversePhi(sv.remainder);
-    s.gv = s.n + inversePhi(x[2]);
-    s.I = floorIndex(s.gu - firstU_, NI_);
-    s.J = floorIndex(s.gv - firstV_, NJ_);
-  };
+    s.gu = s.m + es.inversePhi(sv.remainder);
+    s.gv = s.n + es.inversePhi(x[2]);
+    s.I = floorIndex(s.gu - es.firstU_, es.NI_);
+    s.J = floorIndex(s.gv - es.firstV_, es.NJ_);
+  }
+
   // 2. The block (a row and a block of it); prefetch its coefficients.
-  auto blockStage = [&](State& s, size_t p) {
+  void blockStage(State& s, size_t p) const {
     if (!s.alive) return;
     const DiscreteSample sb =
         lookup == Lookup::Alias
             ? sampleAlias(std::span<const AliasEntry>(&l1.alias[s.view * perView], perView),
                           u[p][1])
-            : pick(1, s.view * perView, perView, u[p][1]);
+            : es.pick(1, s.view * perView, perView, u[p][1]);
     const size_t row = quotient(sb.index, reciprocalBlocks);
     s.j = static_cast<int>(row);
     s.k = static_cast<int>(sb.index - row * blocks) * kViewBlock;
@@ -206,10 +232,28 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
     if constexpr (Pixels::kBytes * kViewBlock > 64)
       prefetch(first + std::min<size_t>(64, bytes - 1));
     prefetch(first + bytes - 1);
-  };
+  }
+
+  // Per overlapping view along an axis with light at the photon: phi's weight, and its part of
+  // the coefficient's index (row[b] + column[a]).
+  uint32_t weigh(const std::vector<Overlap>& overlaps, int at, int size, double g0,
+                 size_t viewStride, size_t pixelStride, double* w, size_t* index) const {
+    uint32_t count = 0;
+    for (const Overlap& o : overlaps) {
+      const int local = at - o.offset;
+      if (local < 0 || local >= size) continue;
+      const double weight = es.phi_(g0 - o.view);
+      if (weight == 0) continue;
+      w[count] = weight;
+      index[count++] =
+          static_cast<size_t>(o.view) * viewStride + static_cast<size_t>(local) * pixelStride;
+    }
+    return count;
+  }
+
   // 3. The pixel of the block by its E+; prefetch the coefficients of every view that overlaps
   //    there.
-  auto pixelStage = [&](State& s, size_t p) {
+  void pixelStage(State& s, size_t p) const {
     if (!s.alive) return;
     // The first pixel whose running sum exceeds the target (it has light, since the sum before
     // it did not), counted without a branch per pixel.
@@ -229,39 +273,24 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
     s.rs = clampRemainder((target - (k > 0 ? cum[k - 1] : 0.0)) / e[k]);
     s.K = s.k + k + g.offsetS(s.m);
     s.L = s.j + g.offsetT(s.n);
-    const std::vector<Overlap>& overlapsU = overlapU_[static_cast<size_t>(s.I)];
-    const std::vector<Overlap>& overlapsV = overlapV_[static_cast<size_t>(s.J)];
+    const std::vector<Overlap>& overlapsU = es.overlapU_[static_cast<size_t>(s.I)];
+    const std::vector<Overlap>& overlapsV = es.overlapV_[static_cast<size_t>(s.J)];
     s.general = overlapsU.size() > kMost || overlapsV.size() > kMost;
     if (s.general) return;
-    // Per overlapping view along an axis with light at the photon: phi's weight, and its part of
-    // the coefficient's index (row[b] + column[a]).
-    auto weigh = [&](const std::vector<Overlap>& overlaps, int at, int size, double g0,
-                     size_t viewStride, size_t pixelStride, double* w, size_t* index) {
-      uint32_t count = 0;
-      for (const Overlap& o : overlaps) {
-        const int local = at - o.offset;
-        if (local < 0 || local >= size) continue;
-        const double weight = phi_(g0 - o.view);
-        if (weight == 0) continue;
-        w[count] = weight;
-        index[count++] =
-            static_cast<size_t>(o.view) * viewStride + static_cast<size_t>(local) * pixelStride;
-      }
-      return count;
-    };
     s.nv = weigh(overlapsV, s.L, g.H, s.gv, viewRow, W, s.wv, s.row);
     s.nu = weigh(overlapsU, s.K, g.W, s.gu, viewPixels, 1, s.wu, s.column);
     for (uint32_t a = 0; a < s.nu; ++a)
       for (uint32_t b = 0; b < s.nv; ++b)
         prefetchPixel<Pixels::kBytes>(pixels.address(s.row[b] + s.column[a]));
-  };
+  }
+
   // 4. The reconstruction sum_mn phi_m phi_n E_mn (RGB and E+, as evaluate() sums it), its pdf and
   //    the photon.
-  auto photonStage = [&](const State& s, size_t p) {
+  void photonStage(const State& s, size_t p) const {
     if (!s.alive) return;
     const double rt = u[p][3];
     EmissionSample& o = out[p];
-    if (s.general) return finish(s.I, s.J, s.gu, s.gv, s.K, s.L, s.rs, rt, o);
+    if (s.general) return es.finish(s.I, s.J, s.gu, s.gv, s.K, s.L, s.rs, rt, o);
     double r = 0, gr = 0, b = 0, q = 0;
     for (uint32_t c = 0; c < s.nv; ++c)
       for (uint32_t a = 0; a < s.nu; ++a) {
@@ -277,8 +306,15 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
     o.ray.s = s0 + (s.K + s.rs) * g.ds;
     o.ray.t = t0 + (s.L + rt) * g.dt;
     o.pdf4 = q * pdfScale;
-    completeSample({r, gr, b}, o);
-  };
+    es.completeSample({r, gr, b}, o);
+  }
+};
+
+template <typename Pixels>
+void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Uniform4> u,
+                                      std::span<EmissionSample> out) const {
+  const ViewsPipeline<Pixels> pipe(*this, pixels, u, out);
+  using State = typename ViewsPipeline<Pixels>::State;
   // A software pipeline: at step t photon t enters the first stage, and the photons kLag, 2 kLag
   // and 3 kLag steps before it go through the next three, so that every stage's prefetches have
   // kLag photons' work to arrive in and the misses spread evenly over the arithmetic (the stages
@@ -288,11 +324,11 @@ void EmissionSampler::sampleViewsWith(const Pixels& pixels, std::span<const Unif
                                           // best, 8 and more 4 % slower)
   State st[kRing];
   for (size_t t = 0; t < u.size() + 3 * kLag; ++t) {
-    if (t >= 3 * kLag) photonStage(st[(t - 3 * kLag) % kRing], t - 3 * kLag);
+    if (t >= 3 * kLag) pipe.photonStage(st[(t - 3 * kLag) % kRing], t - 3 * kLag);
     if (t >= 2 * kLag && t - 2 * kLag < u.size())
-      pixelStage(st[(t - 2 * kLag) % kRing], t - 2 * kLag);
-    if (t >= kLag && t - kLag < u.size()) blockStage(st[(t - kLag) % kRing], t - kLag);
-    if (t < u.size()) viewStage(st[t % kRing], t);
+      pipe.pixelStage(st[(t - 2 * kLag) % kRing], t - 2 * kLag);
+    if (t >= kLag && t - kLag < u.size()) pipe.blockStage(st[(t - kLag) % kRing], t - kLag);
+    if (t < u.size()) pipe.viewStage(st[t % kRing], t);
   }
 }
 
