@@ -28,12 +28,7 @@ struct ImportArgs {
   bool json = false;
 };
 
-void runImport(const ImportArgs& a) {
-  checkNotAnInput(a.out, {a.file});
-  checkLightFieldOutput(a.out);
-  if (inputKind(a.file) != InputKind::RayFile) fail("import: {} is not a TM-25 ray file", a.file);
-  const RaySet set = readTm25(a.file);
-  const RayList rays = set.rayList();
+RayImportOptions importOptions(const ImportArgs& a) {
   RayImportOptions o;
   if (!a.gap.empty()) o.gap = parseLength(a.gap, "--gap");
   if (o.gap < -1e-300 && !a.gap.empty()) fail("--gap: must be >= 0, got {}", a.gap);
@@ -50,31 +45,15 @@ void runImport(const ImportArgs& a) {
   o.raysPerCoefficient = a.raysPerCoefficient;
   o.basis = a.basis;
   makeBasisPair(o.basis);
-  const RayImportPlan plan = planRayImport(rays, o);
-  const std::string unit = rayFluxUnit(set) + "/m^2";
-  RayImportReport rep;
-  const LightField lf = withContext(a.file, [&] {
-    return importRays(
-        rays, plan, o, unit,
-        fmt::format("{} imported from the TM-25 ray file {} ({} rays)",
-                    set.header.description[0].empty() ? "ray set" : set.header.description[0],
-                    fs::path(a.file).filename().string(), set.size()),
-        rayFileProvenance(a.file, set), &rep);
-  });
-  writeLightField(a.out, lf);
+  return o;
+}
+
+void printImport(const ImportArgs& a, const RaySet& set, const RayImportPlan& plan,
+                 const RayImportOptions& o, const RayImportReport& rep) {
   const double kept = meanOf3(plan.totalFlux) * (1 - plan.backwardShare - plan.steepShare);
   const double captured = (rep.capturedFlux[0] + rep.capturedFlux[1] + rep.capturedFlux[2]) / 3;
   const double total = meanOf3(plan.totalFlux);
   const LightFieldGeometry& g = plan.geometry;
-  if (a.json) {
-    nlohmann::json j = lf.info().provenance;
-    j["out"] = a.out;
-    j["capturedShare"] = captured / total;
-    j["outsideShare"] = 1 - captured / kept;
-    std::printf("%s\n", j.dump(2).c_str());
-    return;
-  }
-  if (quiet()) return;
   const std::string fu = rayFluxUnit(set);
   std::printf("wrote %s: %s, %llu rays, %.6g %s\n", a.out.c_str(),
               fs::path(a.file).filename().string().c_str(),
@@ -101,6 +80,40 @@ void runImport(const ImportArgs& a) {
       "  header      luminous flux %.6g lm, radiant flux %.6g W (kept in the light field's "
       "provenance); %.1f s\n",
       set.header.luminousFlux, set.header.radiantFlux, rep.seconds);
+}
+
+void runImport(const ImportArgs& a) {
+  checkNotAnInput(a.out, {a.file});
+  checkLightFieldOutput(a.out);
+  if (inputKind(a.file) != InputKind::RayFile) fail("import: {} is not a TM-25 ray file", a.file);
+  const RaySet set = readTm25(a.file);
+  const RayList rays = set.rayList();
+  const RayImportOptions o = importOptions(a);
+  const RayImportPlan plan = planRayImport(rays, o);
+  const std::string unit = rayFluxUnit(set) + "/m^2";
+  RayImportReport rep;
+  const LightField lf = withContext(a.file, [&] {
+    return importRays(
+        rays, plan, o, unit,
+        fmt::format("{} imported from the TM-25 ray file {} ({} rays)",
+                    set.header.description[0].empty() ? "ray set" : set.header.description[0],
+                    fs::path(a.file).filename().string(), set.size()),
+        rayFileProvenance(a.file, set), &rep);
+  });
+  writeLightField(a.out, lf);
+  const double kept = meanOf3(plan.totalFlux) * (1 - plan.backwardShare - plan.steepShare);
+  const double captured = (rep.capturedFlux[0] + rep.capturedFlux[1] + rep.capturedFlux[2]) / 3;
+  const double total = meanOf3(plan.totalFlux);
+  if (a.json) {
+    nlohmann::json j = lf.info().provenance;
+    j["out"] = a.out;
+    j["capturedShare"] = captured / total;
+    j["outsideShare"] = 1 - captured / kept;
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  if (quiet()) return;
+  printImport(a, set, plan, o, rep);
 }
 
 }  // namespace

@@ -84,6 +84,53 @@ void removeWorkFolder(const fs::path& work) {
   }
 }
 
+// The work folder beside the output (FILE.work): a new one, or one of an interrupted run kept
+// with --resume; never a folder luxfield did not make.
+fs::path openWorkFolder(const ProcessArgs& a) {
+  const fs::path work = a.out + ".work";
+  const fs::path marker = work / "luxfield-process-work";
+  if (fs::exists(work)) {
+    if (!fs::exists(marker))
+      fail("--out: {} exists and is not a luxfield work folder; it is not replaced", work.string());
+    if (!a.resume) {
+      const size_t parts = keptParts(work);
+      fail(
+          "--out: {} holds {} views of an interrupted run: add --resume to keep them (or remove "
+          "the folder)",
+          work.string(), parts);
+    }
+  }
+  checkNotAnInput(marker, captureFiles(a.dir));
+  fs::create_directories(work);
+  writeTextFileAtomic(marker,
+                      "luxfield process work folder of " + fs::absolute(a.dir).string() + "\n");
+  return work;
+}
+
+void printProcessReport(const ProcessArgs& a, const LightField& lf, const ProcessReport& rep) {
+  if (a.json) {
+    const nlohmann::json j = {{"out", a.out},
+                              {"views", rep.views},
+                              {"images", rep.images},
+                              {"darkFrames", rep.darkFrames},
+                              {"response", rep.response},
+                              {"homographyRmsPixels", rep.homographyRmsPixels},
+                              {"pixels", rep.pixels},
+                              {"saturatedEverywhere", rep.saturatedEverywhere},
+                              {"underexposedEverywhere", rep.underexposedEverywhere},
+                              {"seconds", rep.seconds},
+                              {"resumed", rep.resumed},
+                              {"notes", rep.notes}};
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  if (quiet()) return;
+  for (const std::string& n : rep.notes) std::printf("  %s\n", n.c_str());
+  const LightFieldGeometry& g = lf.geometry();
+  std::printf("wrote %s: %d x %d views of %d x %d pixels (%s), %.1f s\n", a.out.c_str(), g.Nu, g.Nv,
+              g.W, g.H, lf.info().unit.c_str(), rep.seconds);
+}
+
 void runProcess(const ProcessArgs& a) {
   // The light field and its work folder (FILE.work beside it) stay out of the capture folder.
   checkOutsideFolder(a.out, a.dir, "--out", "the capture folder");
@@ -109,23 +156,7 @@ void runProcess(const ProcessArgs& a) {
   // What process refuses before reading a pixel is refused before the work folder exists: a
   // corrected command then runs without --resume.
   preflightCapture(spec, opt, check.cameraWidth, check.cameraHeight);
-  const fs::path work = a.out + ".work";
-  const fs::path marker = work / "luxfield-process-work";
-  if (fs::exists(work)) {
-    if (!fs::exists(marker))
-      fail("--out: {} exists and is not a luxfield work folder; it is not replaced", work.string());
-    if (!a.resume) {
-      const size_t parts = keptParts(work);
-      fail(
-          "--out: {} holds {} views of an interrupted run: add --resume to keep them (or remove "
-          "the folder)",
-          work.string(), parts);
-    }
-  }
-  checkNotAnInput(marker, captureFiles(a.dir));
-  fs::create_directories(work);
-  writeTextFileAtomic(marker,
-                      "luxfield process work folder of " + fs::absolute(a.dir).string() + "\n");
+  const fs::path work = openWorkFolder(a);
   opt.workDir = work;
   opt.resume = a.resume;
   opt.stopAfter = a.stopAfter;
@@ -144,27 +175,7 @@ void runProcess(const ProcessArgs& a) {
   }();
   writeLightField(a.out, lf);
   removeWorkFolder(work);
-  if (a.json) {
-    const nlohmann::json j = {{"out", a.out},
-                              {"views", rep.views},
-                              {"images", rep.images},
-                              {"darkFrames", rep.darkFrames},
-                              {"response", rep.response},
-                              {"homographyRmsPixels", rep.homographyRmsPixels},
-                              {"pixels", rep.pixels},
-                              {"saturatedEverywhere", rep.saturatedEverywhere},
-                              {"underexposedEverywhere", rep.underexposedEverywhere},
-                              {"seconds", rep.seconds},
-                              {"resumed", rep.resumed},
-                              {"notes", rep.notes}};
-    std::printf("%s\n", j.dump(2).c_str());
-    return;
-  }
-  if (quiet()) return;
-  for (const std::string& n : rep.notes) std::printf("  %s\n", n.c_str());
-  const LightFieldGeometry& g = lf.geometry();
-  std::printf("wrote %s: %d x %d views of %d x %d pixels (%s), %.1f s\n", a.out.c_str(), g.Nu, g.Nv,
-              g.W, g.H, lf.info().unit.c_str(), rep.seconds);
+  printProcessReport(a, lf, rep);
 }
 
 }  // namespace

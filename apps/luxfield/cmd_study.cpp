@@ -172,10 +172,8 @@ double convergenceRate(const std::vector<std::pair<double, double>>& xe) {
   return (n * sxy - sx * sy) / (n * sxx - sx * sx);
 }
 
-void writeConvergence(const ConvergenceOptions& o, const ConvergenceResult& r,
-                      const std::filesystem::path& dir) {
-  ensureOutputDirectory(dir);
-  OutputBatch batch;
+// Every run as JSON.
+nlohmann::json convergenceRuns(const ConvergenceResult& r) {
   nlohmann::json runs = nlohmann::json::array();
   for (const ConvergenceRun& x : r.runs) {
     nlohmann::json j = {{"luminaire", x.luminaire},     {"setup", x.setup},
@@ -190,69 +188,83 @@ void writeConvergence(const ConvergenceOptions& o, const ConvergenceResult& r,
     }
     runs.push_back(j);
   }
+  return runs;
+}
+
+// One luminaire, setup and plane: its table rows (md), rates and the plots against the views per
+// axis and the photographs.
+void convergencePlane(const ConvergenceOptions& o, const ConvergenceResult& r,
+                      const std::string& lum, const std::string& setup, int plane,
+                      const std::filesystem::path& dir, std::string& md, nlohmann::json& rates) {
+  const uint32_t colours[3] = {0x2ca02c, 0x1f77b4, 0xd62728};
+  Plot pn, pp;
+  pn.title = fmt::format("{}, setup {}, {} plane", lum, setup, plane == 0 ? "far" : "near");
+  pn.xLabel = "log10 of the views per axis N";
+  pp.title = pn.title;
+  pp.xLabel = "log10 of the number of photographs";
+  pn.yLabel = pp.yLabel = "log10 of the relative RMSE of the luminance";
+  for (size_t k = 0; k < o.prefilters.size(); ++k) {
+    const std::string& pre = o.prefilters[k];
+    PlotSeries sn, sp;
+    std::vector<std::pair<double, double>> xe;
+    std::string row =
+        fmt::format("| {} | {} | {} | {} |", lum, setup, pre, plane == 0 ? "far" : "near");
+    for (int N : o.levels) {
+      const ConvergenceRun* run = nullptr;
+      for (const ConvergenceRun& x : r.runs)
+        if (x.luminaire == lum && x.setup == setup && x.prefilter == pre && x.views == N) run = &x;
+      if (!run || !run->skipped.empty()) {
+        row += " - |";
+        continue;
+      }
+      const double e = run->error[static_cast<size_t>(plane)];
+      row += fmt::format(" {:.4f} |", e);
+      xe.push_back({static_cast<double>(N), e});
+      sn.x.push_back(std::log10(N));
+      sn.y.push_back(std::log10(std::max(e, 1e-6)));
+      sp.x.push_back(std::log10(run->photographs));
+      sp.y.push_back(std::log10(std::max(e, 1e-6)));
+    }
+    const double rate = convergenceRate(xe);
+    row += fmt::format(" {:.2f} |\n", rate);
+    md += row;
+    rates.push_back({{"luminaire", lum},
+                     {"setup", setup},
+                     {"prefilter", pre},
+                     {"plane", plane == 0 ? "far" : "near"},
+                     {"rate", rate}});
+    sn.label = sp.label = fmt::format("{} (rate {:.2f})", pre, rate);
+    sn.rgb = sp.rgb = colours[k % 3];
+    pn.series.push_back(sn);
+    pp.series.push_back(sp);
+  }
+  for (Plot* p : {&pn, &pp}) {
+    p->width = 520;
+    p->height = 360;
+    p->zeroLine = false;
+  }
+  const std::string base =
+      fmt::format("convergence_{}_{}_{}", lum, setup, plane == 0 ? "far" : "near");
+  writePlot(dir / (base + ".svg"), pn);
+  writePlot(dir / (base + ".png"), pn);
+  writePlot(dir / (base + "_photos.svg"), pp);
+}
+
+void writeConvergence(const ConvergenceOptions& o, const ConvergenceResult& r,
+                      const std::filesystem::path& dir) {
+  ensureOutputDirectory(dir);
+  OutputBatch batch;
+  const nlohmann::json runs = convergenceRuns(r);
   std::string md = "| luminaire | setup | prefilter | plane | ";
   for (int N : o.levels) md += fmt::format("{0} x {0} | ", N);
   md += "rate (error ~ N^rate) |\n|---|---|---|---|";
   for (size_t i = 0; i < o.levels.size(); ++i) md += "---|";
   md += "---|\n";
   nlohmann::json rates = nlohmann::json::array();
-  const uint32_t colours[3] = {0x2ca02c, 0x1f77b4, 0xd62728};
   for (const std::string& lum : o.luminaires)
     for (const std::string& setup : o.setups)
-      for (int plane = 0; plane < 2; ++plane) {
-        Plot pn, pp;
-        pn.title = fmt::format("{}, setup {}, {} plane", lum, setup, plane == 0 ? "far" : "near");
-        pn.xLabel = "log10 of the views per axis N";
-        pp.title = pn.title;
-        pp.xLabel = "log10 of the number of photographs";
-        pn.yLabel = pp.yLabel = "log10 of the relative RMSE of the luminance";
-        for (size_t k = 0; k < o.prefilters.size(); ++k) {
-          const std::string& pre = o.prefilters[k];
-          PlotSeries sn, sp;
-          std::vector<std::pair<double, double>> xe;
-          std::string row =
-              fmt::format("| {} | {} | {} | {} |", lum, setup, pre, plane == 0 ? "far" : "near");
-          for (int N : o.levels) {
-            const ConvergenceRun* run = nullptr;
-            for (const ConvergenceRun& x : r.runs)
-              if (x.luminaire == lum && x.setup == setup && x.prefilter == pre && x.views == N)
-                run = &x;
-            if (!run || !run->skipped.empty()) {
-              row += " - |";
-              continue;
-            }
-            const double e = run->error[static_cast<size_t>(plane)];
-            row += fmt::format(" {:.4f} |", e);
-            xe.push_back({static_cast<double>(N), e});
-            sn.x.push_back(std::log10(N));
-            sn.y.push_back(std::log10(std::max(e, 1e-6)));
-            sp.x.push_back(std::log10(run->photographs));
-            sp.y.push_back(std::log10(std::max(e, 1e-6)));
-          }
-          const double rate = convergenceRate(xe);
-          row += fmt::format(" {:.2f} |\n", rate);
-          md += row;
-          rates.push_back({{"luminaire", lum},
-                           {"setup", setup},
-                           {"prefilter", pre},
-                           {"plane", plane == 0 ? "far" : "near"},
-                           {"rate", rate}});
-          sn.label = sp.label = fmt::format("{} (rate {:.2f})", pre, rate);
-          sn.rgb = sp.rgb = colours[k % 3];
-          pn.series.push_back(sn);
-          pp.series.push_back(sp);
-        }
-        for (Plot* p : {&pn, &pp}) {
-          p->width = 520;
-          p->height = 360;
-          p->zeroLine = false;
-        }
-        const std::string base =
-            fmt::format("convergence_{}_{}_{}", lum, setup, plane == 0 ? "far" : "near");
-        writePlot(dir / (base + ".svg"), pn);
-        writePlot(dir / (base + ".png"), pn);
-        writePlot(dir / (base + "_photos.svg"), pp);
-      }
+      for (int plane = 0; plane < 2; ++plane)
+        convergencePlane(o, r, lum, setup, plane, dir, md, rates);
   const nlohmann::json all = {{"levels", o.levels},
                               {"runs", runs},
                               {"rates", rates},
