@@ -452,6 +452,56 @@ void Demo::planBikeLight() {
 
 // One showcase scene rendered near and far, its pictures and caption; its table row (none when
 // its light was not made by this run).
+namespace {
+
+// A showcase frame: two renders' mean with its noise, and the time both took.
+struct ShowcaseFrame {
+  SeededRender r;
+  double seconds = 0;
+};
+
+ShowcaseFrame renderShowcase(const fs::path& sceneFile, const PhotonRenderOptions& o,
+                             bool farField) {
+  SceneOptions so;
+  so.farField = farField;
+  const auto s = loadScene(sceneFile, so);
+  const auto t0 = std::chrono::steady_clock::now();
+  ShowcaseFrame f;
+  f.r = renderWithSeeds(
+      [&](uint64_t seed) {
+        PhotonRenderOptions os = o;
+        os.seed = seed;
+        return renderPhotonMap(*s, os);
+      },
+      2, 1);
+  f.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return f;
+}
+
+// The far field's region means against the near field's over the lit regions (those with 5 % of
+// the brightest): the median and the largest relative difference; the signed difference map at
+// the lit level (the lit regions' mean luminance) into `diffPng`.
+std::pair<double, double> farAgainstNear(const Image& near, const Image& far,
+                                         const fs::path& diffPng) {
+  const std::vector<double> mn = regionMeans(near, 16, 9), mf = regionMeans(far, 16, 9);
+  const double peak = *std::max_element(mn.begin(), mn.end());
+  double level = 0;
+  int lit = 0;
+  std::vector<double> diffs;
+  for (size_t i = 0; i < mn.size(); ++i)
+    if (mn[i] >= 0.05 * peak) {
+      level += mn[i];
+      ++lit;
+      diffs.push_back(std::abs(mf[i] / mn[i] - 1));
+    }
+  level /= std::max(1, lit);
+  std::sort(diffs.begin(), diffs.end());
+  writePng(diffPng, signedDifferenceMap(far, near, level, 0.5), {.bitDepth = 8});
+  return {diffs.empty() ? 0 : diffs[diffs.size() / 2], diffs.empty() ? 0 : diffs.back()};
+}
+
+}  // namespace
+
 std::vector<std::string> Demo::showcaseScene(const nlohmann::json& sc) {
   const std::string scName = sc["name"].get<std::string>();
   const ShowcaseScene* scene = nullptr;
@@ -478,55 +528,19 @@ std::vector<std::string> Demo::showcaseScene(const nlohmann::json& sc) {
   o.direct = DirectMode::Map;
   o.spp = 1;
   o.gatherRays = q(32, 8);
-  struct Frame {
-    SeededRender r;
-    double seconds = 0;
-  };
-  auto render = [&](bool farField) {
-    SceneOptions so;
-    so.farField = farField;
-    const auto s = loadScene(sceneFile, so);
-    const auto t0 = std::chrono::steady_clock::now();
-    Frame f;
-    f.r = renderWithSeeds(
-        [&](uint64_t seed) {
-          PhotonRenderOptions os = o;
-          os.seed = seed;
-          return renderPhotonMap(*s, os);
-        },
-        2, 1);
-    f.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return f;
-  };
-  Frame near, far;
+  ShowcaseFrame near, far;
   stage(fmt::format("showcase: {} ({}x{}, photon maps, two seeds)", scName, w, h), "",
-        [&] { near = render(false); });
-  stage(fmt::format("showcase: {}, far field", scName), "", [&] { far = render(true); });
+        [&] { near = renderShowcase(sceneFile, o, false); });
+  stage(fmt::format("showcase: {}, far field", scName), "",
+        [&] { far = renderShowcase(sceneFile, o, true); });
   writeImage(out_ / (name + ".exr"), near.r.image);
   writeRenderPreview(out_ / (name + ".png"), near.r.image, ToneCurve::Filmic, std::nan(""));
   writeImage(out_ / (name + "_far.exr"), far.r.image);
   // One exposure for both: the far field's picture is comparable with the near field's.
   const double stops = std::log2(litExposureScale(near.r.image));
   writeRenderPreview(out_ / (name + "_far.png"), far.r.image, ToneCurve::Filmic, stops);
-  // The lit level: the mean luminance of the lit regions of the near field.
-  const std::vector<double> mn = regionMeans(near.r.image, 16, 9),
-                            mf = regionMeans(far.r.image, 16, 9);
-  const double peak = *std::max_element(mn.begin(), mn.end());
-  double level = 0;
-  int lit = 0;
-  std::vector<double> diffs;
-  for (size_t i = 0; i < mn.size(); ++i)
-    if (mn[i] >= 0.05 * peak) {
-      level += mn[i];
-      ++lit;
-      diffs.push_back(std::abs(mf[i] / mn[i] - 1));
-    }
-  level /= std::max(1, lit);
-  std::sort(diffs.begin(), diffs.end());
-  writePng(out_ / (name + "_diff.png"), signedDifferenceMap(far.r.image, near.r.image, level, 0.5),
-           {.bitDepth = 8});
-  const double medianDiff = diffs.empty() ? 0 : diffs[diffs.size() / 2],
-               worstDiff = diffs.empty() ? 0 : diffs.back();
+  const auto [medianDiff, worstDiff] =
+      farAgainstNear(near.r.image, far.r.image, out_ / (name + "_diff.png"));
   report_.figure(
       {{name + ".png", "near field (the light field)"},
        {name + "_far.png", "far field (its ies, at one point)"},
