@@ -75,6 +75,12 @@ class Demo {
   }
 
   int q(int full, int small) const { return quick_ ? small : full; }
+  // A note after a section's figures, from demo_sections.json.
+  void paragraph(const std::string& id) {
+    const nlohmann::json& notes = demoText()["paragraphs"];
+    LUXFIELD_CHECK(notes.contains(id));
+    report_.paragraph(notes[id].get<std::string>());
+  }
   // A section of the report with its title and opening from demo_sections.json.
   void section(const std::string& id) {
     const nlohmann::json& sections = demoText()["sections"];
@@ -100,6 +106,9 @@ class Demo {
   void samplingMarginals(const std::vector<double>& hist, const std::vector<double>& expected,
                          int bins, double u0, double u1, double v0, double v1);
   void nearFar();
+  std::vector<std::string> nearFarPlane(const Luminaire& lum, const LightField& lf,
+                                        const IesProfile& ies, double k,
+                                        std::array<PlotSeries*, 4> series);
   void rayFile();
   void rayFileProjections(const LightField& lf, const RayList& rays, const RayImportPlan& plan);
   void rayFileFarField(const LightField& lf, const RaySet& set, const fs::path& file);

@@ -183,6 +183,45 @@ void Demo::oneAnswer() {
                 rows);
 }
 
+// One plane of the near/far comparison, at k lamp sizes (30 mm) beyond S: the truth, the light
+// field and the far field on it, judged on the beam; its point of each curve and its table row.
+std::vector<std::string> Demo::nearFarPlane(const Luminaire& lum, const LightField& lf,
+                                            const IesProfile& ies, double k,
+                                            std::array<PlotSeries*, 4> series) {
+  const double nearPlanned = farPlaneDistance(lum) / 4;  // the plan's near plane (section 4)
+  ProjectionSpec p;
+  p.distance = lf.geometry().zS + 0.03 * k;
+  p.width = p.height = 0.03 * (1 + 1.6 * k);
+  p.resX = p.resY = q(64, 24);
+  GroundTruthSpec gt;
+  gt.plane = p;
+  gt.targetRelativeRmse = quick_ ? 0.05 : 0.01;  // the truth's own noise is part of every column
+  gt.maxPhotons = int64_t{1} << (quick_ ? 22 : 28);
+  const Image truth = projectLuminaire(lum, gt).irradiance;
+  const Image near = project(lf, p), far = projectIes(ies, p);
+  // Judged on the beam (the box brighter than 2 % of the truth's peak, the rule that sizes the
+  // planner's planes and so its windows); the whole plane also holds the wide spill of the bare
+  // filament, beyond the planned windows.
+  const PixelBox beam = beamBox(truth);
+  const double ef = relativeRmseY(far, truth, beam), en = relativeRmseY(near, truth, beam),
+               efn = relativeRmseY(far, near, beam), whole = relativeRmseY(near, truth);
+  const double errors[4] = {ef, en, efn, whole};
+  for (size_t i = 0; i < 4; ++i) {
+    series[i]->x.push_back(std::log10(k));
+    series[i]->y.push_back(errors[i]);
+  }
+  return {fmt::format("{:g}", k),
+          fmt::format("{:.0f} mm", p.distance * 1e3),
+          fmt::format("{:.0f} x {:.0f} mm", (beam.x1 - beam.x0) * p.width / p.resX * 1e3,
+                      (beam.y1 - beam.y0) * p.height / p.resY * 1e3),
+          fmt::format("{:.3f}", en),
+          fmt::format("{:.3f}", ef),
+          fmt::format("{:.3f}", efn),
+          fmt::format("{:.3f}", whole),
+          fmt::format("{:.1f} %", 100 * luminanceShareOutside(truth, beam)),
+          p.distance >= nearPlanned - 1e-9 ? "yes" : "no: nearer than its near plane"};
+}
+
 void Demo::nearFar() {
   section("nearfar");
   std::optional<IesProfile> plannedIes;
@@ -208,39 +247,8 @@ void Demo::nearFar() {
     std::vector<std::vector<std::string>> rows;
     // The planned (accurate) measurement of section 4; the setup-A one where that did not run.
     const LightField& lf = magliteAccurate_ ? magliteAccurateNonNegative() : magliteANonNegative();
-    const double nearPlanned = farPlaneDistance(*lum) / 4;  // the plan's near plane (section 4)
-    for (double k : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 300.0}) {
-      ProjectionSpec p;
-      p.distance = lf.geometry().zS + 0.03 * k;
-      p.width = p.height = 0.03 * (1 + 1.6 * k);
-      p.resX = p.resY = q(64, 24);
-      GroundTruthSpec gt;
-      gt.plane = p;
-      gt.targetRelativeRmse =
-          quick_ ? 0.05 : 0.01;  // the truth's own noise is part of every column
-      gt.maxPhotons = int64_t{1} << (quick_ ? 22 : 28);
-      const Image truth = projectLuminaire(*lum, gt).irradiance;
-      const Image near = project(lf, p), far = projectIes(ies, p);
-      // Judged on the beam (the box brighter than 2 % of the truth's peak, the rule that sizes the
-      // planner's planes and so its windows); the whole plane also holds the wide spill of the bare
-      // filament, beyond the planned windows.
-      const PixelBox beam = beamBox(truth);
-      const double ef = relativeRmseY(far, truth, beam), en = relativeRmseY(near, truth, beam),
-                   efn = relativeRmseY(far, near, beam), whole = relativeRmseY(near, truth);
-      for (auto [series, e] :
-           {std::pair{&sf, ef}, std::pair{&sn, en}, std::pair{&sfn, efn}, std::pair{&sw, whole}}) {
-        series->x.push_back(std::log10(k));
-        series->y.push_back(e);
-      }
-      rows.push_back(
-          {fmt::format("{:g}", k), fmt::format("{:.0f} mm", p.distance * 1e3),
-           fmt::format("{:.0f} x {:.0f} mm", (beam.x1 - beam.x0) * p.width / p.resX * 1e3,
-                       (beam.y1 - beam.y0) * p.height / p.resY * 1e3),
-           fmt::format("{:.3f}", en), fmt::format("{:.3f}", ef), fmt::format("{:.3f}", efn),
-           fmt::format("{:.3f}", whole),
-           fmt::format("{:.1f} %", 100 * luminanceShareOutside(truth, beam)),
-           p.distance >= nearPlanned - 1e-9 ? "yes" : "no: nearer than its near plane"});
-    }
+    for (double k : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 300.0})
+      rows.push_back(nearFarPlane(*lum, lf, ies, k, {&sf, &sn, &sfn, &sw}));
     Plot plot;
     plot.title = "Near field and far field against distance (Mag-Lite)";
     plot.xLabel = "log10 of the distance beyond S in lamp sizes (30 mm)";
@@ -257,26 +265,7 @@ void Demo::nearFar() {
                    "far field vs truth", "far vs light field", "light field vs truth, whole plane",
                    "truth's light beyond the beam box", "within the plan's distances"},
                   rows);
-    report_.paragraph(
-        "The planned measurement's windows hold the beam (what is brighter than 2 % of the peak on "
-        "its far plane, "
-        "as the planner's evaluation planes); the bare filament's direct light leaves the lamp's "
-        "opening at up to "
-        "50 degrees, dim but wide, and lies beyond them. It is the difference between the beam "
-        "column and the "
-        "whole plane's (the last but one): a truncation, which the error budget reports as the "
-        "share of the flux "
-        "outside the measured windows (section 4), not an error of the reconstruction. A plan for "
-        "the whole "
-        "plane needs windows to the plane's edge (<code>luxfield plan --distances</code> with a "
-        "far plane that "
-        "wide, or setup B with the screen nearer). The plan was made for its far plane and a "
-        "quarter of it "
-        "(187.5 mm from the front, k = 5.6): nearer than that (k = 5 and below, the last column) "
-        "its grid step "
-        "blurs the reflector's structure and the error grows as the plane nears the lamp; a plan "
-        "for 3 % at 50 mm is beyond the 65-view limit (<code>luxfield plan "
-        "--distances 50mm..750mm</code> says so and why).");
+    paragraph("nearfarWindows");
   });
 }
 
