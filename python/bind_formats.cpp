@@ -10,6 +10,41 @@ using namespace pybind11::literals;
 
 namespace luxfield::python {
 
+// The arrays as a TM-25 ray set: positions in metres (the format's millimetres), unit directions,
+// flux in W or lm.
+void writeRayArrays(const std::string& path, const Doubles& positions, const Doubles& directions,
+                    const Doubles& flux, bool luminous, const std::string& description) {
+  if (!isRayFileExtension(path))
+    fail("path: {} must end in .tm25, .tm25ray or .ray (a ray file's names)", path);
+  size_t n = 0, k = 0;
+  const double* p = rows3(positions, "positions", n);
+  const double* d = rows3(directions, "directions", k);
+  if (k != n || flux.ndim() != 1 || static_cast<size_t>(flux.shape(0)) != n)
+    fail("positions (N, 3), directions (N, 3) and flux (N,) must have the same N");
+  RaySet set;
+  set.header.radiantFluxFlag = !luminous;
+  set.header.luminousFluxFlag = luminous;
+  set.header.rayCount = n;
+  set.header.description[0] = description;
+  const int items = set.header.itemsPerRay();
+  const int fluxItem = luminous ? set.header.luminousFluxItem() : set.header.radiantFluxItem();
+  set.data.assign(n * static_cast<size_t>(items), 0.0f);
+  double total = 0;
+  for (size_t i = 0; i < n; ++i) {
+    float* r = &set.data[i * static_cast<size_t>(items)];
+    const Vec3 w = normalize(Vec3(d[3 * i], d[3 * i + 1], d[3 * i + 2]));
+    for (int c = 0; c < 3; ++c) {
+      r[c] = static_cast<float>(p[3 * i + static_cast<size_t>(c)] * 1e3);  // the file's millimetres
+      r[3 + c] = static_cast<float>(w[c]);
+    }
+    r[fluxItem] = static_cast<float>(flux.data()[i]);
+    total += flux.data()[i];
+  }
+  (luminous ? set.header.luminousFlux : set.header.radiantFlux) = static_cast<float>(total);
+  py::gil_scoped_release release;
+  writeTm25(path, set);
+}
+
 void bindRayFiles(py::module_& mod) {
   mod.def(
       "read_tm25",
@@ -44,42 +79,8 @@ void bindRayFiles(py::module_& mod) {
       "flux (N,), "
       "flux_unit ('W' or 'lm') and header (the file's fields).");
   mod.def(
-      "write_tm25",
-      [](const std::string& path, const Doubles& positions, const Doubles& directions,
-         const Doubles& flux, bool luminous, const std::string& description) {
-        if (!isRayFileExtension(path))
-          fail("path: {} must end in .tm25, .tm25ray or .ray (a ray file's names)", path);
-        size_t n = 0, k = 0;
-        const double* p = rows3(positions, "positions", n);
-        const double* d = rows3(directions, "directions", k);
-        if (k != n || flux.ndim() != 1 || static_cast<size_t>(flux.shape(0)) != n)
-          fail("positions (N, 3), directions (N, 3) and flux (N,) must have the same N");
-        RaySet set;
-        set.header.radiantFluxFlag = !luminous;
-        set.header.luminousFluxFlag = luminous;
-        set.header.rayCount = n;
-        set.header.description[0] = description;
-        const int items = set.header.itemsPerRay();
-        const int fluxItem =
-            luminous ? set.header.luminousFluxItem() : set.header.radiantFluxItem();
-        set.data.assign(n * static_cast<size_t>(items), 0.0f);
-        double total = 0;
-        for (size_t i = 0; i < n; ++i) {
-          float* r = &set.data[i * static_cast<size_t>(items)];
-          const Vec3 w = normalize(Vec3(d[3 * i], d[3 * i + 1], d[3 * i + 2]));
-          for (int c = 0; c < 3; ++c) {
-            r[c] = static_cast<float>(p[3 * i + static_cast<size_t>(c)] *
-                                      1e3);  // the file's millimetres
-            r[3 + c] = static_cast<float>(w[c]);
-          }
-          r[fluxItem] = static_cast<float>(flux.data()[i]);
-          total += flux.data()[i];
-        }
-        (luminous ? set.header.luminousFlux : set.header.radiantFlux) = static_cast<float>(total);
-        py::gil_scoped_release release;
-        writeTm25(path, set);
-      },
-      "path"_a, "positions"_a, "directions"_a, "flux"_a, "luminous"_a = false, "description"_a = "",
+      "write_tm25", &writeRayArrays, "path"_a, "positions"_a, "directions"_a, "flux"_a,
+      "luminous"_a = false, "description"_a = "",
       "Writes an IES TM-25 ray file (positions in metres, stored as the format's millimetres; flux "
       "in W, or lm "
       "with luminous=True).");

@@ -175,6 +175,43 @@ void addLightFieldQueries(LightFieldClass& cls) {
           "'signed').");
 }
 
+// Photons from uniform numbers u (N, 4): (origins, directions, powers), each (N, 3), emitted in
+// batches in parallel.
+py::tuple samplePhotons(const PySampler& s, const Doubles& u) {
+  if (u.ndim() != 2 || u.shape(1) != 4)
+    fail("u: must be an (N, 4) array of uniform numbers in [0, 1)");
+  const size_t n = static_cast<size_t>(u.shape(0));
+  const double* p = u.data();
+  for (size_t i = 0; i < 4 * n; ++i)
+    if (!(p[i] >= 0 && p[i] < 1)) fail("u: {} is not in [0, 1)", p[i]);
+  py::array_t<double> origins({static_cast<py::ssize_t>(n), py::ssize_t{3}}),
+      directions({static_cast<py::ssize_t>(n), py::ssize_t{3}}),
+      powers({static_cast<py::ssize_t>(n), py::ssize_t{3}});
+  double *o = origins.mutable_data(), *d = directions.mutable_data(), *w = powers.mutable_data();
+  {
+    py::gil_scoped_release release;
+    constexpr int64_t kBatch =
+        4096;  // photons emitted in batches (EmissionSampler::sample(span, span))
+    parallelFor(0, (static_cast<int64_t>(n) + kBatch - 1) / kBatch, [&](int64_t b) {
+      const size_t first = static_cast<size_t>(b * kBatch), last = std::min(n, first + kBatch);
+      std::vector<Uniform4> batch(last - first);
+      std::vector<EmissionSample> emitted(batch.size());
+      for (size_t i = first; i < last; ++i)
+        batch[i - first] = {p[4 * i], p[4 * i + 1], p[4 * i + 2], p[4 * i + 3]};
+      s.sampler->sample(batch, emitted);
+      for (size_t i = first; i < last; ++i) {
+        const EmissionSample& e = emitted[i - first];
+        for (size_t k = 0; k < 3; ++k) {
+          o[3 * i + k] = e.origin[static_cast<int>(k)];
+          d[3 * i + k] = e.direction[static_cast<int>(k)];
+          w[3 * i + k] = e.power[k];
+        }
+      }
+    });
+  }
+  return py::make_tuple(origins, directions, powers);
+}
+
 void bindSampler(py::module_& mod) {
   py::class_<PySampler>(
       mod, "EmissionSampler",
@@ -198,44 +235,7 @@ void bindSampler(py::module_& mod) {
           "'uniform', layout "
           "'views' (compact, batched; exact cell sampling) or 'cells' (the paper's 4D cell table).")
       .def(
-          "sample",
-          [](const PySampler& s, const Doubles& u) {
-            if (u.ndim() != 2 || u.shape(1) != 4)
-              fail("u: must be an (N, 4) array of uniform numbers in [0, 1)");
-            const size_t n = static_cast<size_t>(u.shape(0));
-            const double* p = u.data();
-            for (size_t i = 0; i < 4 * n; ++i)
-              if (!(p[i] >= 0 && p[i] < 1)) fail("u: {} is not in [0, 1)", p[i]);
-            py::array_t<double> origins({static_cast<py::ssize_t>(n), py::ssize_t{3}}),
-                directions({static_cast<py::ssize_t>(n), py::ssize_t{3}}),
-                powers({static_cast<py::ssize_t>(n), py::ssize_t{3}});
-            double *o = origins.mutable_data(), *d = directions.mutable_data(),
-                   *w = powers.mutable_data();
-            {
-              py::gil_scoped_release release;
-              constexpr int64_t kBatch =
-                  4096;  // photons emitted in batches (EmissionSampler::sample(span, span))
-              parallelFor(0, (static_cast<int64_t>(n) + kBatch - 1) / kBatch, [&](int64_t b) {
-                const size_t first = static_cast<size_t>(b * kBatch),
-                             last = std::min(n, first + kBatch);
-                std::vector<Uniform4> batch(last - first);
-                std::vector<EmissionSample> emitted(batch.size());
-                for (size_t i = first; i < last; ++i)
-                  batch[i - first] = {p[4 * i], p[4 * i + 1], p[4 * i + 2], p[4 * i + 3]};
-                s.sampler->sample(batch, emitted);
-                for (size_t i = first; i < last; ++i) {
-                  const EmissionSample& e = emitted[i - first];
-                  for (size_t k = 0; k < 3; ++k) {
-                    o[3 * i + k] = e.origin[static_cast<int>(k)];
-                    d[3 * i + k] = e.direction[static_cast<int>(k)];
-                    w[3 * i + k] = e.power[k];
-                  }
-                }
-              });
-            }
-            return py::make_tuple(origins, directions, powers);
-          },
-          "u"_a,
+          "sample", &samplePhotons, "u"_a,
           "Photons from uniform numbers u (N, 4): (origins, directions, powers), each (N, 3); "
           "origins on S in the "
           "luminaire frame, unit directions, powers in W per sample (emit N photons with power / N "
