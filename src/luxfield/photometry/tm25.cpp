@@ -244,23 +244,10 @@ void writeTm25(const std::filesystem::path& path, const RaySet& rays) {
   output.commit();
 }
 
-RaySet readTm25(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail("{}: cannot open", path.string());
-  in.seekg(0, std::ios::end);
-  const auto fileSize = static_cast<uint64_t>(in.tellg());
-  in.seekg(0);
-  Reader r(path, in);
-  RaySet rays;
-  Tm25Header& h = rays.header;
-  char magic[4] = {};
-  in.read(magic, 4);
-  if (!in || std::memcmp(magic, "TM25", 4) != 0)
-    fail("{}: not a TM-25 ray file (no 'TM25' at the start)", path.string());
-  constexpr uint64_t kMinimum = 256 + 32 + 9 * kDescriptionChars * 4;
-  if (fileSize < kMinimum)
-    fail("{}: truncated: {} bytes, the header blocks of a TM-25 file alone take {}", path.string(),
-         fileSize, kMinimum);
+// The header block's fixed fields (version to the text block's size), each checked; returns the
+// text block's size in bytes.
+int32_t readTm25Fields(Reader& r, std::ifstream& in, const std::filesystem::path& path,
+                       uint64_t fileSize, Tm25Header& h) {
   const auto version = r.get<int32_t>("version");
   if (version != 2013)
     fail("{}: file version {} (TM-25-13 files say 2013)", path.string(), version);
@@ -294,7 +281,11 @@ RaySet readTm25(const std::filesystem::path& path) {
   if (static_cast<uint64_t>(textBytes) > fileSize)
     fail("{}: truncated: the text block of {} bytes is longer than the file", path.string(),
          textBytes);
-  r.skip(168, "the reserved bytes");
+  return textBytes;
+}
+
+// The eight data flags: which items each ray carries.
+void readTm25Flags(Reader& r, const std::filesystem::path& path, Tm25Header& h) {
   const char* flagNames[8] = {"position flag",    "direction flag",     "radiant flux flag",
                               "wavelength flag",  "luminous flux flag", "Stokes flag",
                               "tristimulus flag", "spectrum index flag"};
@@ -314,8 +305,11 @@ RaySet readTm25(const std::filesystem::path& path) {
   h.spectrumIndexFlag = flags[7];
   if (!h.radiantFluxFlag && !h.luminousFluxFlag)
     fail("{}: neither radiant nor luminous flux per ray", path.string());
-  for (size_t i = 0; i < 9; ++i)
-    h.description[i] = r.text(kDescriptionChars, "the description block");
+}
+
+// The spectral tables (skipped), the additional columns' names and the text block.
+void readTm25Tables(Reader& r, const std::filesystem::path& path, uint64_t fileSize,
+                    int32_t textBytes, Tm25Header& h) {
   uint64_t tableBytes = 0;
   for (int t = 0; t < h.spectralTables; ++t) {
     const auto pairs = r.get<int32_t>("a spectral table size");
@@ -328,6 +322,31 @@ RaySet readTm25(const std::filesystem::path& path) {
   for (int c = 0; c < h.additionalItems; ++c)
     h.additionalColumns.push_back(r.text(kColumnChars, "an additional column name"));
   h.additionalText = r.text(static_cast<size_t>(textBytes) / 4, "the text block");
+}
+
+RaySet readTm25(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail("{}: cannot open", path.string());
+  in.seekg(0, std::ios::end);
+  const auto fileSize = static_cast<uint64_t>(in.tellg());
+  in.seekg(0);
+  Reader r(path, in);
+  RaySet rays;
+  Tm25Header& h = rays.header;
+  char magic[4] = {};
+  in.read(magic, 4);
+  if (!in || std::memcmp(magic, "TM25", 4) != 0)
+    fail("{}: not a TM-25 ray file (no 'TM25' at the start)", path.string());
+  constexpr uint64_t kMinimum = 256 + 32 + 9 * kDescriptionChars * 4;
+  if (fileSize < kMinimum)
+    fail("{}: truncated: {} bytes, the header blocks of a TM-25 file alone take {}", path.string(),
+         fileSize, kMinimum);
+  const int32_t textBytes = readTm25Fields(r, in, path, fileSize, h);
+  r.skip(168, "the reserved bytes");
+  readTm25Flags(r, path, h);
+  for (size_t i = 0; i < 9; ++i)
+    h.description[i] = r.text(kDescriptionChars, "the description block");
+  readTm25Tables(r, path, fileSize, textBytes, h);
   const auto items = static_cast<uint64_t>(h.itemsPerRay());
   const auto here = static_cast<uint64_t>(in.tellg());
   const uint64_t expected = here + h.rayCount * items * 4;
