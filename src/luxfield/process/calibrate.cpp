@@ -28,24 +28,11 @@ double cameraDefault(const CaptureSpec& c, const char* key) {
 
 }  // namespace
 
-ReferenceSpec readReference(const fs::path& path, const CaptureSpec& capture) {
-  const fs::path file = fs::is_directory(path) ? path / "reference.json" : path;
-  if (!fs::is_regular_file(file))
-    fail("{}: missing (a reference folder holds reference.json, docs/CAPTURE.md)", file.string());
-  const std::string name = file.string();
-  const fs::path dir = fs::absolute(file).parent_path();
-  ReferenceSpec r;
-  r.file = file;
-  r.raw = parseJsonText(readTextFile(file), name);
-  const JsonNode root(r.raw, name);
-  root.onlyKeys({"format", "version", "description", "setup", "irradiance", "reflectance", "region",
-                 "exposures", "darkFrames", "simulated", "note"});
-  if (root.at("format").string() != "luxfield-reference")
-    root.at("format").error("must be \"luxfield-reference\"");
-  if (root.at("version").integer(1, 1000) != 1) root.at("version").error("only version 1 is known");
-  if (root.has("setup") && root.at("setup").string() != toString(capture.setup))
-    root.at("setup").error(fmt::format("\"{}\", but the capture is setup {}",
-                                       root.at("setup").string(), toString(capture.setup)));
+namespace {
+
+// The reference's light: its irradiance (one value or per channel), setup B's screen reflectance,
+// the region of the image that sees it.
+void readReferenceLight(const JsonNode& root, const CaptureSpec& capture, ReferenceSpec& r) {
   {
     const JsonNode e = root.at("irradiance");
     if (e.json().is_array()) {
@@ -73,6 +60,12 @@ ReferenceSpec readReference(const fs::path& path, const CaptureSpec& capture) {
       g.error("must be [x0, y0, x1, y1] with x1 > x0 and y1 > y0");
     r.region = box;
   }
+}
+
+// The reference's dark frames and exposures, each file there, each exposure with a dark frame
+// where the capture or the reference has any.
+void readReferenceFrames(const JsonNode& root, const CaptureSpec& capture, const fs::path& dir,
+                         ReferenceSpec& r) {
   const double aperture = cameraDefault(capture, "aperture"), iso = cameraDefault(capture, "iso");
   auto existing = [&](const JsonNode& n) {
     const fs::path rel = n.string();
@@ -118,9 +111,33 @@ ReferenceSpec readReference(const fs::path& path, const CaptureSpec& capture) {
           x.time, x.iso));
     r.exposures.push_back(x);
   }
+}
+
+}  // namespace
+
+ReferenceSpec readReference(const fs::path& path, const CaptureSpec& capture) {
+  const fs::path file = fs::is_directory(path) ? path / "reference.json" : path;
+  if (!fs::is_regular_file(file))
+    fail("{}: missing (a reference folder holds reference.json, docs/CAPTURE.md)", file.string());
+  const std::string name = file.string();
+  const fs::path dir = fs::absolute(file).parent_path();
+  ReferenceSpec r;
+  r.file = file;
+  r.raw = parseJsonText(readTextFile(file), name);
+  const JsonNode root(r.raw, name);
+  root.onlyKeys({"format", "version", "description", "setup", "irradiance", "reflectance", "region",
+                 "exposures", "darkFrames", "simulated", "note"});
+  if (root.at("format").string() != "luxfield-reference")
+    root.at("format").error("must be \"luxfield-reference\"");
+  if (root.at("version").integer(1, 1000) != 1) root.at("version").error("only version 1 is known");
+  if (root.has("setup") && root.at("setup").string() != toString(capture.setup))
+    root.at("setup").error(fmt::format("\"{}\", but the capture is setup {}",
+                                       root.at("setup").string(), toString(capture.setup)));
+  readReferenceLight(root, capture, r);
+  readReferenceFrames(root, capture, dir, r);
   // The bracket's rules are the capture's (process/check.cpp): distinct exposures.
   if (const std::string repeated = repeatedExposure(r.exposures); !repeated.empty())
-    ex.error(repeated);
+    root.at("exposures").error(repeated);
   return r;
 }
 
