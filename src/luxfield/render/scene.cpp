@@ -547,6 +547,49 @@ void parseShape(Scene& scene, const JsonNode& s, const MaterialNames& materials,
 }
 
 // One light; an area light also adds its emitting quad to the scene's meshes.
+// A measured light field as a light (or, with the far-field option, its own far field): the file
+// in its storage and reconstruction, its emission table opened or built beside it.
+std::unique_ptr<Light> parseLightFieldLight(Scene& scene, const JsonNode& l,
+                                            const std::filesystem::path& base,
+                                            const std::string& file, const SceneOptions& options,
+                                            double scale) {
+  std::unique_ptr<Light> light;
+  const Transform t = parseTransform(l, "transform", file, true);
+  const std::filesystem::path f = resolve(base, l.text("file"));
+  const StorageKind storage = withContext(file + ": " + l.pathOf("storage"), [&] {
+    return parseStorageKind(l.text("storage", "auto"));
+  });
+  const FieldReconstruction reconstruction =
+      withContext(file + ": " + l.pathOf("reconstruction"), [&] {
+        const FieldReconstruction r =
+            parseFieldReconstruction(l.text("reconstruction", "nonnegative"));
+        if (r == FieldReconstruction::Signed)
+          fail(
+              "'signed' has negative radiance, which no light can emit; use nonnegative or "
+              "clamped");
+        return r;
+      });
+  auto lf = std::make_shared<const LightField>(readLightField(f, storage, reconstruction));
+  const Lookup lookup = withContext(file + ": " + l.pathOf("lookup"),
+                                    [&] { return parseLookup(l.text("lookup", "alias")); });
+  const TableLayout layout = withContext(file + ": " + l.pathOf("layout"), [&] {
+    return parseTableLayout(l.text("layout", "views"));
+  });
+  const SamplerOptions o{lookup, CellSampling::Exact, layout};
+  const auto t0 = std::chrono::steady_clock::now();
+  auto sampler =
+      std::make_shared<const EmissionSampler>(EmissionSampler::open(*lf, defaultTablePath(f), o));
+  scene.tableSeconds +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (options.farField) {
+    light = makeFarFieldLight(*sampler, t, scale, options.farFieldRays);
+    ++scene.farFieldLights;
+  } else {
+    light = makeLightFieldLight(lf, sampler, t, scale);
+  }
+  return light;
+}
+
 std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l,
                                   const std::filesystem::path& base, const std::string& file,
                                   const SceneOptions& options) {
@@ -576,39 +619,7 @@ std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l,
     light = makeIesLight(std::make_shared<const IesProfile>(readIes(resolve(base, l.text("file")))),
                          t, scale);
   } else if (type == "lightfield") {
-    const Transform t = parseTransform(l, "transform", file, true);
-    const std::filesystem::path f = resolve(base, l.text("file"));
-    const StorageKind storage = withContext(file + ": " + l.pathOf("storage"), [&] {
-      return parseStorageKind(l.text("storage", "auto"));
-    });
-    const FieldReconstruction reconstruction =
-        withContext(file + ": " + l.pathOf("reconstruction"), [&] {
-          const FieldReconstruction r =
-              parseFieldReconstruction(l.text("reconstruction", "nonnegative"));
-          if (r == FieldReconstruction::Signed)
-            fail(
-                "'signed' has negative radiance, which no light can emit; use nonnegative or "
-                "clamped");
-          return r;
-        });
-    auto lf = std::make_shared<const LightField>(readLightField(f, storage, reconstruction));
-    const Lookup lookup = withContext(file + ": " + l.pathOf("lookup"),
-                                      [&] { return parseLookup(l.text("lookup", "alias")); });
-    const TableLayout layout = withContext(file + ": " + l.pathOf("layout"), [&] {
-      return parseTableLayout(l.text("layout", "views"));
-    });
-    const SamplerOptions o{lookup, CellSampling::Exact, layout};
-    const auto t0 = std::chrono::steady_clock::now();
-    auto sampler =
-        std::make_shared<const EmissionSampler>(EmissionSampler::open(*lf, defaultTablePath(f), o));
-    scene.tableSeconds +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (options.farField) {
-      light = makeFarFieldLight(*sampler, t, scale, options.farFieldRays);
-      ++scene.farFieldLights;
-    } else {
-      light = makeLightFieldLight(lf, sampler, t, scale);
-    }
+    light = parseLightFieldLight(scene, l, base, file, options, scale);
   } else if (type == "luminaire") {
     const Transform t = parseTransform(l, "transform", file, true);
     nlohmann::json params = l.has("params") ? l.raw("params") : nlohmann::json::object();
