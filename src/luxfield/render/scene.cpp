@@ -315,6 +315,34 @@ void checkObjNumbers(const std::filesystem::path& path, const std::string& file,
   }
 }
 
+// One corner of an OBJ face into the mesh, its indices checked within their lists
+// (tinyobjloader resolves negative ones but checks nothing).
+void addObjCorner(TriangleMesh& m, const tinyobj::attrib_t& attrib, const tinyobj::index_t& id,
+                  size_t f, const std::string& shape, const std::filesystem::path& path,
+                  const std::string& file, const std::string& where) {
+  const auto within = [](int i, size_t count) { return i >= 0 && static_cast<size_t>(i) < count; };
+  if (!within(id.vertex_index, attrib.vertices.size() / 3))
+    fail("{}: {}: {}: face {} of shape '{}' names vertex {} of {}", file, where, path.string(),
+         f + 1, shape, id.vertex_index + 1, attrib.vertices.size() / 3);
+  if (id.normal_index >= 0 && !within(id.normal_index, attrib.normals.size() / 3))
+    fail("{}: {}: {}: face {} of shape '{}' names normal {} of {}", file, where, path.string(),
+         f + 1, shape, id.normal_index + 1, attrib.normals.size() / 3);
+  if (id.texcoord_index >= 0 && !within(id.texcoord_index, attrib.texcoords.size() / 2))
+    fail("{}: {}: {}: face {} of shape '{}' names texture coordinate {} of {}", file, where,
+         path.string(), f + 1, shape, id.texcoord_index + 1, attrib.texcoords.size() / 2);
+  m.positions.emplace_back(attrib.vertices[3 * static_cast<size_t>(id.vertex_index)],
+                           attrib.vertices[3 * static_cast<size_t>(id.vertex_index) + 1],
+                           attrib.vertices[3 * static_cast<size_t>(id.vertex_index) + 2]);
+  if (id.normal_index >= 0)
+    m.normals.emplace_back(attrib.normals[3 * static_cast<size_t>(id.normal_index)],
+                           attrib.normals[3 * static_cast<size_t>(id.normal_index) + 1],
+                           attrib.normals[3 * static_cast<size_t>(id.normal_index) + 2]);
+  if (id.texcoord_index >= 0)
+    m.uvs.emplace_back(attrib.texcoords[2 * static_cast<size_t>(id.texcoord_index)],
+                       attrib.texcoords[2 * static_cast<size_t>(id.texcoord_index) + 1]);
+  m.indices.push_back(static_cast<uint32_t>(m.positions.size() - 1));
+}
+
 void loadObj(Scene& scene, const std::filesystem::path& path, int materialOverride,
              const Transform& t, const std::string& file, const std::string& where) {
   tinyobj::ObjReaderConfig cfg;
@@ -357,34 +385,8 @@ void loadObj(Scene& scene, const std::filesystem::path& path, int materialOverri
                                                                    : fallback);
       TriangleMesh& m = byMaterial[material];
       m.material = material;
-      for (int k = 0; k < 3; ++k) {
-        const tinyobj::index_t id = ix[3 * f + static_cast<size_t>(k)];
-        // Every index within its list (tinyobjloader resolves negative ones but checks nothing).
-        const auto within = [](int i, size_t count) {
-          return i >= 0 && static_cast<size_t>(i) < count;
-        };
-        if (!within(id.vertex_index, attrib.vertices.size() / 3))
-          fail("{}: {}: {}: face {} of shape '{}' names vertex {} of {}", file, where,
-               path.string(), f + 1, shape.name, id.vertex_index + 1, attrib.vertices.size() / 3);
-        if (id.normal_index >= 0 && !within(id.normal_index, attrib.normals.size() / 3))
-          fail("{}: {}: {}: face {} of shape '{}' names normal {} of {}", file, where,
-               path.string(), f + 1, shape.name, id.normal_index + 1, attrib.normals.size() / 3);
-        if (id.texcoord_index >= 0 && !within(id.texcoord_index, attrib.texcoords.size() / 2))
-          fail("{}: {}: {}: face {} of shape '{}' names texture coordinate {} of {}", file, where,
-               path.string(), f + 1, shape.name, id.texcoord_index + 1,
-               attrib.texcoords.size() / 2);
-        m.positions.emplace_back(attrib.vertices[3 * static_cast<size_t>(id.vertex_index)],
-                                 attrib.vertices[3 * static_cast<size_t>(id.vertex_index) + 1],
-                                 attrib.vertices[3 * static_cast<size_t>(id.vertex_index) + 2]);
-        if (id.normal_index >= 0)
-          m.normals.emplace_back(attrib.normals[3 * static_cast<size_t>(id.normal_index)],
-                                 attrib.normals[3 * static_cast<size_t>(id.normal_index) + 1],
-                                 attrib.normals[3 * static_cast<size_t>(id.normal_index) + 2]);
-        if (id.texcoord_index >= 0)
-          m.uvs.emplace_back(attrib.texcoords[2 * static_cast<size_t>(id.texcoord_index)],
-                             attrib.texcoords[2 * static_cast<size_t>(id.texcoord_index) + 1]);
-        m.indices.push_back(static_cast<uint32_t>(m.positions.size() - 1));
-      }
+      for (size_t k = 0; k < 3; ++k)
+        addObjCorner(m, attrib, ix[3 * f + k], f, shape.name, path, file, where);
     }
   }
   if (byMaterial.empty()) fail("{}: {}: {} has no triangles", file, where, path.string());
