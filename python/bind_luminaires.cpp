@@ -6,6 +6,23 @@ using namespace pybind11::literals;
 
 namespace luxfield::python {
 
+// A virtual luminaire with its parameters as keywords ('_' for '-'); an unknown name raises the
+// registry's message under the keyword.
+PyLuminaire makeLuminaireFromKeywords(const std::string& name, const py::kwargs& params) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [k, v] : params) {
+    std::string key = py::str(k).cast<std::string>();
+    std::replace(key.begin(), key.end(), '_', '-');
+    j[key] = toJson(v);
+  }
+  const auto& known = luminaireRegistry();
+  if (std::none_of(known.begin(), known.end(), [&](const auto& e) { return e.name == name; }))
+    named("name",
+          [&] { return makeLuminaire(name, j); });  // the registry's message, under the keyword
+  py::gil_scoped_release release;
+  return PyLuminaire{std::shared_ptr<const Luminaire>(makeLuminaire(name, j))};
+}
+
 void bindLuminaires(py::module_& mod) {
   py::class_<PyLuminaire>(mod, "Luminaire",
                           "A virtual luminaire with ground truth (docs/LUMINAIRES.md).")
@@ -48,23 +65,7 @@ void bindLuminaires(py::module_& mod) {
           "('forward' photons "
           "or 'backward' traced radiance), row 0 at the top.");
   mod.def(
-      "luminaire",
-      [](const std::string& name, const py::kwargs& params) {
-        nlohmann::json j = nlohmann::json::object();
-        for (const auto& [k, v] : params) {
-          std::string key = py::str(k).cast<std::string>();
-          std::replace(key.begin(), key.end(), '_', '-');
-          j[key] = toJson(v);
-        }
-        const auto& known = luminaireRegistry();
-        if (std::none_of(known.begin(), known.end(), [&](const auto& e) { return e.name == name; }))
-          named("name", [&] {
-            return makeLuminaire(name, j);
-          });  // the registry's message, under the keyword
-        py::gil_scoped_release release;
-        return PyLuminaire{std::shared_ptr<const Luminaire>(makeLuminaire(name, j))};
-      },
-      "name"_a,
+      "luminaire", &makeLuminaireFromKeywords, "name"_a,
       "A virtual luminaire ('slide-projector', 'maglite', 'led-flashlight', 'bike-light') with its "
       "parameters as "
       "keywords (focus_offset='0.8mm' is --param focus-offset=0.8mm).");

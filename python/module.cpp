@@ -45,6 +45,7 @@ void addLightFieldFiles(LightFieldClass& cls) {
 }
 
 // The geometry and header.
+// The geometry: the views on S, the windows on M, their pitch, spacing and shift.
 void addLightFieldProperties(LightFieldClass& cls) {
   cls.def_property_readonly(
          "path", [](const PyLightField& s) { return s.path; },
@@ -85,10 +86,14 @@ void addLightFieldProperties(LightFieldClass& cls) {
           [](const PyLightField& s) {
             return py::make_tuple(s.lf->geometry().sw, s.lf->geometry().sh);
           },
-          "(sw, sh): pixels the window moves per view.")
-      .def_property_readonly(
-          "zS", [](const PyLightField& s) { return s.lf->geometry().zS; },
-          "S's distance from the front reference plane, metres.")
+          "(sw, sh): pixels the window moves per view.");
+}
+
+// The planes' distances and the header: the basis, the prefilter, the storage, the unit, the flux.
+void addLightFieldHeader(LightFieldClass& cls) {
+  cls.def_property_readonly(
+         "zS", [](const PyLightField& s) { return s.lf->geometry().zS; },
+         "S's distance from the front reference plane, metres.")
       .def_property_readonly(
           "d", [](const PyLightField& s) { return s.lf->geometry().d; }, "S to M, metres.")
       .def_property_readonly(
@@ -109,24 +114,27 @@ void addLightFieldProperties(LightFieldClass& cls) {
 }
 
 // The coefficients, the header as a dict, radiance and projections.
+// E_mn as an (Nv, Nu, H, W, 3) array: a read-only view without a copy for float32 storage (it
+// keeps the light field alive), a decoded copy otherwise.
+py::array_t<float> coefficientArray(py::object self) {
+  const PyLightField& s = self.cast<const PyLightField&>();
+  const LightFieldGeometry& g = s.lf->geometry();
+  const std::vector<py::ssize_t> shape = {g.Nv, g.Nu, g.H, g.W, 3};
+  if (const float* data = s.lf->floatData()) {
+    // No copy: a read-only view that keeps the light field alive.
+    py::array_t<float> a(shape, data, self);
+    py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+    return a;
+  }
+  const std::vector<float> v = s.lf->viewData();
+  py::array_t<float> a(shape);
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
 void addLightFieldQueries(LightFieldClass& cls) {
   cls.def_property_readonly(
-         "coefficients",
-         [](py::object self) {
-           const PyLightField& s = self.cast<const PyLightField&>();
-           const LightFieldGeometry& g = s.lf->geometry();
-           const std::vector<py::ssize_t> shape = {g.Nv, g.Nu, g.H, g.W, 3};
-           if (const float* data = s.lf->floatData()) {
-             // No copy: a read-only view that keeps the light field alive.
-             py::array_t<float> a(shape, data, self);
-             py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
-             return a;
-           }
-           const std::vector<float> v = s.lf->viewData();
-           py::array_t<float> a(shape);
-           std::copy(v.begin(), v.end(), a.mutable_data());
-           return a;
-         },
+         "coefficients", &coefficientArray,
          "E_mn as an (Nv, Nu, H, W, 3) float32 array, rows from the bottom of the window: "
          "read-only and "
          "without a copy for float32 storage, a decoded copy for rgbe.")
@@ -276,6 +284,7 @@ void bindLightField(py::module_& mod) {
       "A measured light field (docs/FORMAT.md): views of E_mn on M, reconstructed exactly.");
   addLightFieldFiles(cls);
   addLightFieldProperties(cls);
+  addLightFieldHeader(cls);
   addLightFieldQueries(cls);
   bindSampler(mod);
 }
