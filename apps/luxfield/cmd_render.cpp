@@ -210,6 +210,10 @@ void addPhotonMapOptions(CLI::App* cmd, RenderArgs* a) {
   cmd->add_option("--direct-radius", a->directRadius,
                   "photonmap: largest search radius of the direct and caustic maps' estimates "
                   "(default: --radius)");
+}
+
+// Final gathering, the irradiance points and the density estimate's finer options.
+void addGatherOptions(CLI::App* cmd, RenderArgs* a) {
   cmd->add_option("--gather", a->gather, "photonmap: final-gathering rays per camera sample")
       ->capture_default_str()
       ->check(CLI::Range(1, 1 << 16));
@@ -260,6 +264,7 @@ void addRenderCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1, 1 << 20));
   addPhotonMapOptions(cmd, a.get());
+  addGatherOptions(cmd, a.get());
   cmd->add_option("--max-depth", a->maxDepth, "Longest path (bounces)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1 << 16));
