@@ -98,6 +98,7 @@ class Demo {
   void projector();
   void maglite();
   void accurate();
+  Plan planFor(const std::string& name, const Luminaire& lum, double target, int res);
   void convergence();
   void capture();
   bool ownCaptureFolder() const;
@@ -115,6 +116,7 @@ class Demo {
   void renders();
   void planBikeLight();
   std::vector<std::string> showcaseScene(const nlohmann::json& settings);
+  PhotonRenderOptions showcaseOptions(double directRadius) const;
 
   struct PrefilterRun {
     std::string name;  // dual_8mm, box, pinhole

@@ -491,6 +491,21 @@ std::pair<double, double> farAgainstNear(const Image& near, const Image& far,
 
 }  // namespace
 
+// The showcase's photon maps (per seed; docs/PERFORMANCE.md's frames): quasi-random photons, the
+// epanechnikov kernel, direct light from the direct map within the scene's radius.
+PhotonRenderOptions Demo::showcaseOptions(double directRadius) const {
+  PhotonRenderOptions o;
+  o.photons = {q(3000000, 100000), q(1500000, 50000), 0};  // per seed
+  o.photonNumbers = PhotonNumbers::QuasiRandom;
+  o.density.kernel = DensityKernel::Epanechnikov;
+  o.density.k = 32;
+  o.directRadius = directRadius;
+  o.direct = DirectMode::Map;
+  o.spp = 1;
+  o.gatherRays = q(32, 8);
+  return o;
+}
+
 std::vector<std::string> Demo::showcaseScene(const nlohmann::json& sc) {
   const std::string scName = sc["name"].get<std::string>();
   const ShowcaseScene* scene = nullptr;
@@ -508,15 +523,7 @@ std::vector<std::string> Demo::showcaseScene(const nlohmann::json& sc) {
   if (!fs::exists(out_ / j["lights"][0]["file"].get<std::string>()))
     return {};  // a light this run did not make
   writeTextFileAtomic(sceneFile, j.dump(1) + "\n");
-  PhotonRenderOptions o;
-  o.photons = {q(3000000, 100000), q(1500000, 50000), 0};  // per seed
-  o.photonNumbers = PhotonNumbers::QuasiRandom;
-  o.density.kernel = DensityKernel::Epanechnikov;
-  o.density.k = 32;
-  o.directRadius = sc["directRadius"].get<double>();
-  o.direct = DirectMode::Map;
-  o.spp = 1;
-  o.gatherRays = q(32, 8);
+  const PhotonRenderOptions o = showcaseOptions(sc["directRadius"].get<double>());
   ShowcaseFrame near, far;
   stage(fmt::format("showcase: {} ({}x{}, photon maps, two seeds)", scName, w, h), "",
         [&] { near = renderShowcase(sceneFile, o, false); });

@@ -184,6 +184,24 @@ void Demo::maglite() {
 
 // Planned measurements: `luxfield plan` for 3 % on the far and near planes, the simulation it
 // recommends, and the result beside the truth.
+// The planner's measurement of one luminaire for the target on planes of `res` pixels (one pilot
+// checks the blur model by simulation and corrects it; the measurement that follows verifies).
+Plan Demo::planFor(const std::string& name, const Luminaire& lum, double target, int res) {
+  PlanRequest req;
+  req.accuracy = target;
+  req.resX = res;
+  req.maxViews = q(65, 17);
+  req.pilots = 1;
+  Plan plan;
+  stage(fmt::format("{}: plan for {:.0f} %", name, 100 * target), "",
+        [&] { plan = planMeasurement(lum, req); });
+  if (quick_) {  // the quick report only shows the way: ideal filters, a looser integral
+    plan.chosen.spec.idealFilter = true;
+    plan.chosen.spec.accuracy = std::max(plan.chosen.spec.accuracy, 0.05);
+  }
+  return plan;
+}
+
 void Demo::accurate() {
   section("accurate");
   const double target = quick_ ? 0.15 : 0.03;
@@ -191,19 +209,7 @@ void Demo::accurate() {
   for (auto [name, res] :
        {std::pair{"slide-projector", q(300, 40)}, std::pair{"maglite", q(150, 32)}}) {
     const auto lum = makeLuminaire(name);
-    PlanRequest req;
-    req.accuracy = target;
-    req.resX = res;
-    req.maxViews = q(65, 17);
-    req.pilots = 1;  // one pilot checks the blur model by simulation and corrects it; the
-                     // measurement below verifies
-    Plan plan;
-    stage(fmt::format("{}: plan for {:.0f} %", name, 100 * target), "",
-          [&] { plan = planMeasurement(*lum, req); });
-    if (quick_) {  // the quick report only shows the way: ideal filters, a looser integral
-      plan.chosen.spec.idealFilter = true;
-      plan.chosen.spec.accuracy = std::max(plan.chosen.spec.accuracy, 0.05);
-    }
+    Plan plan = planFor(name, *lum, target, res);
     const LightFieldGeometry& g = plan.chosen.spec.geometry;
     SimulationReport rep;
     std::unique_ptr<LightField> lf;
