@@ -96,7 +96,9 @@ class Demo {
  private:
   void bases();
   void projector();
+  void projectorSequence(const LightField& lf);
   void maglite();
+  void exactAgainstApproximate(const LightField& lf);
   void accurate();
   Plan planFor(const std::string& name, const Luminaire& lum, double target, int res);
   void convergence();

@@ -39,6 +39,29 @@ void Demo::bases() {
       260);
 }
 
+// Fig. 6: a light field's projections from just past the lens to the focus plane at 1 m.
+void Demo::projectorSequence(const LightField& lf) {
+  std::vector<Report::Picture> pics;
+  for (double z : {0.03, 0.06, 0.125, 0.25, 0.5, 1.0}) {
+    ProjectionSpec p;
+    p.distance = z;
+    p.width = std::max(0.04, 0.6 * z);
+    p.height = p.width * 2 / 3;
+    p.resX = q(180, 90);
+    p.resY = q(120, 60);
+    const Image img = project(lf, p);
+    const std::string name = fmt::format("projector_sequence_{:04.0f}mm.png", z * 1e3);
+    writeToneMapped(out_ / name, img, toneMapScale(img));
+    pics.push_back({name, fmt::format("{:.0f} mm ({:.2f} m wide)", z * 1e3, p.width)});
+  }
+  report_.figure(
+      pics,
+      "Projections of the measured light field onto planes from just past the lens to the "
+      "focus plane at 1 m (each tone-mapped on its own): the slide comes into focus only at "
+      "the far end, the directional structure a far-field diagram cannot hold.",
+      180);
+}
+
 void Demo::projector() {
   section("projector");
   const auto lum = makeLuminaire("slide-projector", {{"aperture", "10mm"}});
@@ -61,28 +84,8 @@ void Demo::projector() {
           });
   }
   writeLightField(out_ / "projector.lf.exr", runs[0].lf);
-  // Fig. 6: from the lens to the focus plane.
-  stage("projector: projections from the lens to the focus plane (Fig. 6)", "", [&] {
-    std::vector<Report::Picture> pics;
-    for (double z : {0.03, 0.06, 0.125, 0.25, 0.5, 1.0}) {
-      ProjectionSpec p;
-      p.distance = z;
-      p.width = std::max(0.04, 0.6 * z);
-      p.height = p.width * 2 / 3;
-      p.resX = q(180, 90);
-      p.resY = q(120, 60);
-      const Image img = project(runs[0].lf, p);
-      const std::string name = fmt::format("projector_sequence_{:04.0f}mm.png", z * 1e3);
-      writeToneMapped(out_ / name, img, toneMapScale(img));
-      pics.push_back({name, fmt::format("{:.0f} mm ({:.2f} m wide)", z * 1e3, p.width)});
-    }
-    report_.figure(
-        pics,
-        "Projections of the measured light field onto planes from just past the lens to the "
-        "focus plane at 1 m (each tone-mapped on its own): the slide comes into focus only at "
-        "the far end, the directional structure a far-field diagram cannot hold.",
-        180);
-  });
+  stage("projector: projections from the lens to the focus plane (Fig. 6)", "",
+        [&] { projectorSequence(runs[0].lf); });
   std::vector<std::pair<std::string, const LightField*>> lfs;
   for (const PrefilterRun& r : runs) lfs.push_back({r.name, &r.lf});
   for (auto [label, z, w, h] : {std::tuple{"focus plane, 1 m", 1.0, 0.6, 0.4},
@@ -103,6 +106,32 @@ void Demo::projector() {
                             runs[i].name == "setupB" ? "dual_8mm (setup B)" : runs[i].name,
                             fmt::format("{}x{}", views, views), fmt::format("{:.3f}", e[i])});
   }
+}
+
+// Exact (Eq. 8) against approximate (Eq. 16) reconstruction of a light field at 75 cm, beside the
+// truth compareOnPlane wrote there.
+void Demo::exactAgainstApproximate(const LightField& lf) {
+  ProjectionSpec p;
+  p.distance = 0.75;
+  p.width = p.height = 1.2;
+  p.resX = p.resY = q(128, 48);
+  const Image exact = project(lf, p);
+  p.method = Reconstruction::Approximate;
+  const Image approx = project(lf, p);
+  const Image truth = readExr(out_ / "maglite_0750mm_truth.exr");
+  const double scale = toneMapScale(truth);
+  writeToneMapped(out_ / "maglite_0750mm_approx.png", approx, scale);
+  report_.figure(
+      {{"maglite_0750mm_truth.png", "ground truth"},
+       {"maglite_0750mm_dual.png", fmt::format("exact: {:.3f}", relativeRmseY(exact, truth))},
+       {"maglite_0750mm_approx.png",
+        fmt::format("approximate: {:.3f}", relativeRmseY(approx, truth))}},
+      fmt::format(
+          "Exact (Eq. 8) against approximate (Eq. 16: the measured views taken as the "
+          "coefficients, deconvolved) reconstruction at 75 cm; they differ by {:.3f} (relative "
+          "RMSE).",
+          relativeRmseY(approx, exact)),
+      200);
 }
 
 void Demo::maglite() {
@@ -156,30 +185,8 @@ void Demo::maglite() {
            fmt::format("{}x{}", runs[i].lf.geometry().Nu, runs[i].lf.geometry().Nv),
            fmt::format("{:.3f}", e[i])});
   }
-  // Exact against approximate reconstruction.
-  stage("maglite: approximate reconstruction (Eq. 16) at 75 cm", "", [&] {
-    ProjectionSpec p;
-    p.distance = 0.75;
-    p.width = p.height = 1.2;
-    p.resX = p.resY = q(128, 48);
-    const Image exact = project(runs[0].lf, p);
-    p.method = Reconstruction::Approximate;
-    const Image approx = project(runs[0].lf, p);
-    const Image truth = readExr(out_ / "maglite_0750mm_truth.exr");
-    const double scale = toneMapScale(truth);
-    writeToneMapped(out_ / "maglite_0750mm_approx.png", approx, scale);
-    report_.figure(
-        {{"maglite_0750mm_truth.png", "ground truth"},
-         {"maglite_0750mm_dual.png", fmt::format("exact: {:.3f}", relativeRmseY(exact, truth))},
-         {"maglite_0750mm_approx.png",
-          fmt::format("approximate: {:.3f}", relativeRmseY(approx, truth))}},
-        fmt::format(
-            "Exact (Eq. 8) against approximate (Eq. 16: the measured views taken as the "
-            "coefficients, deconvolved) reconstruction at 75 cm; they differ by {:.3f} (relative "
-            "RMSE).",
-            relativeRmseY(approx, exact)),
-        200);
-  });
+  stage("maglite: approximate reconstruction (Eq. 16) at 75 cm", "",
+        [&] { exactAgainstApproximate(runs[0].lf); });
 }
 
 // Planned measurements: `luxfield plan` for 3 % on the far and near planes, the simulation it
