@@ -148,6 +148,29 @@ std::unique_ptr<Luminaire> planLuminaire(const PlanArgs& a, nlohmann::json& para
   return lum;
 }
 
+// The pilots and what the plan predicts, with what decided it.
+void printPrediction(const Plan& plan) {
+  const PlanOption& o = plan.chosen;
+  for (const PilotRun& r : plan.pilots)
+    std::printf(
+        "  pilot (ideal filter, no sensor noise; %d views %s apart, %.0f s): predicted %.3g %% "
+        "far, %.3g %% "
+        "near; simulated %.3g %% far, %.3g %% near\n",
+        r.views, formatLength(r.du).c_str(), r.seconds, 100 * r.predicted[0], 100 * r.predicted[1],
+        100 * r.measured[0], 100 * r.measured[1]);
+  if (plan.pilots.empty())
+    std::printf(
+        "  predicted by the blur model: %.3g %% far, %.3g %% near (its share: 70 %% of the "
+        "target)\n",
+        100 * o.predicted[0], 100 * o.predicted[1]);
+  else
+    std::printf("  predicted: %.3g %% far, %.3g %% near (%s; its share: 90 %% of the target)\n",
+                100 * o.predicted[0], 100 * o.predicted[1],
+                plan.pilotConfirmed ? "confirmed by the last pilot"
+                                    : "the blur model corrected by the last pilot, not simulated "
+                                      "again: --verify checks it");
+}
+
 void printPlan(const Plan& plan, const PlanRequest& req, const nlohmann::json& j,
                const std::optional<ErrorBudget>& budget, bool met) {
   const PlanOption& o = plan.chosen;
@@ -180,24 +203,7 @@ void printPlan(const Plan& plan, const PlanRequest& req, const nlohmann::json& j
       formatLength(g.zS).c_str(), o.setup == Setup::B ? "screen" : "sensor",
       formatLength(g.d).c_str(), formatLength(g.W * g.ds).c_str(), formatLength(g.H * g.dt).c_str(),
       g.W, g.H, formatLength(g.ds).c_str());
-  for (const PilotRun& r : plan.pilots)
-    std::printf(
-        "  pilot (ideal filter, no sensor noise; %d views %s apart, %.0f s): predicted %.3g %% "
-        "far, %.3g %% "
-        "near; simulated %.3g %% far, %.3g %% near\n",
-        r.views, formatLength(r.du).c_str(), r.seconds, 100 * r.predicted[0], 100 * r.predicted[1],
-        100 * r.measured[0], 100 * r.measured[1]);
-  if (plan.pilots.empty())
-    std::printf(
-        "  predicted by the blur model: %.3g %% far, %.3g %% near (its share: 70 %% of the "
-        "target)\n",
-        100 * o.predicted[0], 100 * o.predicted[1]);
-  else
-    std::printf("  predicted: %.3g %% far, %.3g %% near (%s; its share: 90 %% of the target)\n",
-                100 * o.predicted[0], 100 * o.predicted[1],
-                plan.pilotConfirmed ? "confirmed by the last pilot"
-                                    : "the blur model corrected by the last pilot, not simulated "
-                                      "again: --verify checks it");
+  printPrediction(plan);
   std::printf(
       "  cost: %d photographs (%d views x %d slides x %d exposures), light field %s, photographs "
       "%s; "

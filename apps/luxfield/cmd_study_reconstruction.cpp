@@ -25,6 +25,25 @@
 
 namespace luxfield::cli {
 
+namespace {
+
+// One plane's pictures (tone-mapped on the truth's scale) and EXRs into the pictures folder.
+void writeStudyPictures(const std::filesystem::path& dir, const std::string& base,
+                        const Image& truth, const Image& signedImage, const Image& nonnegImage,
+                        const Image& photons, const Image& clampedPhotons) {
+  const double scale = toneMapScale(truth);
+  writeToneMapped(dir / (base + "_truth.png"), truth, scale);
+  writeToneMapped(dir / (base + "_signed.png"), signedImage, scale);
+  writeToneMapped(dir / (base + "_nonnegative.png"), nonnegImage, scale);
+  writeToneMapped(dir / (base + "_photons.png"), photons, scale);
+  writeToneMapped(dir / (base + "_photons_clamped.png"), clampedPhotons, scale);
+  writeExr(dir / (base + "_truth.exr"), truth);
+  writeExr(dir / (base + "_photons.exr"), photons);
+  writeExr(dir / (base + "_nonnegative.exr"), nonnegImage);
+}
+
+}  // namespace
+
 ReconstructionStudy studyReconstruction(const std::string& name, const Luminaire& lum,
                                         const LightField& measured,
                                         const std::vector<EvaluationPlane>& planes,
@@ -77,19 +96,9 @@ ReconstructionStudy studyReconstruction(const std::string& name, const Luminaire
       r.clampedPhotonFlux = clampedPhotons.flux.luminance();
       fluxDone = true;
     }
-    if (!o.pictures.empty()) {
-      const double scale = toneMapScale(truth.irradiance);
-      const std::string base = fmt::format("{}_{}", name, e.name);
-      const std::filesystem::path dir(o.pictures);
-      writeToneMapped(dir / (base + "_truth.png"), truth.irradiance, scale);
-      writeToneMapped(dir / (base + "_signed.png"), signedImage, scale);
-      writeToneMapped(dir / (base + "_nonnegative.png"), nonnegImage, scale);
-      writeToneMapped(dir / (base + "_photons.png"), photons.irradiance, scale);
-      writeToneMapped(dir / (base + "_photons_clamped.png"), clampedPhotons.irradiance, scale);
-      writeExr(dir / (base + "_truth.exr"), truth.irradiance);
-      writeExr(dir / (base + "_photons.exr"), photons.irradiance);
-      writeExr(dir / (base + "_nonnegative.exr"), nonnegImage);
-    }
+    if (!o.pictures.empty())
+      writeStudyPictures(o.pictures, fmt::format("{}_{}", name, e.name), truth.irradiance,
+                         signedImage, nonnegImage, photons.irradiance, clampedPhotons.irradiance);
     if (!quiet())
       std::printf(
           "  %-24s %-6s z = %-9s (%s wide) signed %.4f (unclamped %.4f) nonnegative %.4f  photons "
