@@ -96,6 +96,18 @@ void checkChannelList(std::istream& in, int32_t bytes, const fs::path& path) {
          path.string());
 }
 
+// A NUL-terminated name of at most 255 bytes; `at` counts the bytes read.
+bool readExrName(std::istream& in, long long& at, std::string& out) {
+  out.clear();
+  for (char c; in.get(c);) {
+    ++at;
+    if (c == 0) return true;
+    if (out.size() >= 255) return false;
+    out += c;
+  }
+  return false;
+}
+
 }  // namespace
 
 ImageHeader checkExrHeader(const fs::path& path) {
@@ -110,19 +122,10 @@ ImageHeader checkExrHeader(const fs::path& path) {
     fail("{}: not an OpenEXR file", path.string());
   long long at = 8;
   ImageHeader header;
-  auto name = [&](std::string& out) {
-    out.clear();
-    for (char c; in.get(c);) {
-      ++at;
-      if (c == 0) return true;
-      if (out.size() >= 255) return false;
-      out += c;
-    }
-    return false;
-  };
+
   for (int count = 0;; ++count) {
     std::string attribute, type;
-    if (!name(attribute))
+    if (!readExrName(in, at, attribute))
       fail("{}: damaged EXR header (an attribute name runs past 255 bytes or the file)",
            path.string());
     if (attribute.empty()) {  // the end of the (first part's) header
@@ -133,7 +136,7 @@ ImageHeader checkExrHeader(const fs::path& path) {
     for (char& c : attribute)
       if (c < 0x20 || c > 0x7e) c = '?';
     int32_t bytes = 0;
-    if (count > 10000 || !name(type) || !in.read(reinterpret_cast<char*>(&bytes), 4))
+    if (count > 10000 || !readExrName(in, at, type) || !in.read(reinterpret_cast<char*>(&bytes), 4))
       fail("{}: damaged EXR header at attribute '{}'", path.string(), attribute);
     at += 4;
     if (bytes < 0 || bytes > size - at)

@@ -343,6 +343,21 @@ void addObjCorner(TriangleMesh& m, const tinyobj::attrib_t& attrib, const tinyob
   m.indices.push_back(static_cast<uint32_t>(m.positions.size() - 1));
 }
 
+// The OBJ's MTL materials as diffuse materials (Kd, map_Kd), their scene indices in order.
+std::vector<int> objMaterials(Scene& scene, const std::filesystem::path& path,
+                              const std::vector<tinyobj::material_t>& mats) {
+  std::vector<int> mtl;
+  for (const auto& m : mats) {
+    std::shared_ptr<const Image> tex;
+    if (!m.diffuse_texname.empty())
+      tex = loadTexture(resolve(path.parent_path(), m.diffuse_texname));
+    const Color kd(std::clamp(m.diffuse[0], 0.0f, 1.0f), std::clamp(m.diffuse[1], 0.0f, 1.0f),
+                   std::clamp(m.diffuse[2], 0.0f, 1.0f));
+    mtl.push_back(scene.addMaterial(path.filename().string() + ":" + m.name, makeDiffuse(kd, tex)));
+  }
+  return mtl;
+}
+
 void loadObj(Scene& scene, const std::filesystem::path& path, int materialOverride,
              const Transform& t, const std::string& file, const std::string& where) {
   tinyobj::ObjReaderConfig cfg;
@@ -358,18 +373,8 @@ void loadObj(Scene& scene, const std::filesystem::path& path, int materialOverri
   const auto& attrib = reader.GetAttrib();
   const auto& mats = reader.GetMaterials();
   // MTL materials become diffuse materials (Kd, map_Kd) unless the shape names one.
-  std::vector<int> mtl;
-  if (materialOverride < 0) {
-    for (const auto& m : mats) {
-      std::shared_ptr<const Image> tex;
-      if (!m.diffuse_texname.empty())
-        tex = loadTexture(resolve(path.parent_path(), m.diffuse_texname));
-      const Color kd(std::clamp(m.diffuse[0], 0.0f, 1.0f), std::clamp(m.diffuse[1], 0.0f, 1.0f),
-                     std::clamp(m.diffuse[2], 0.0f, 1.0f));
-      mtl.push_back(
-          scene.addMaterial(path.filename().string() + ":" + m.name, makeDiffuse(kd, tex)));
-    }
-  }
+  const std::vector<int> mtl =
+      materialOverride < 0 ? objMaterials(scene, path, mats) : std::vector<int>{};
   int fallback = materialOverride;
   if (fallback < 0)
     fallback = scene.addMaterial(path.filename().string() + ":default", makeDiffuse(Color(0.8)));
