@@ -235,6 +235,53 @@ void channelGains(std::array<std::vector<double>, 3>& gains, const ReferenceSpec
 
 }  // namespace
 
+namespace {
+
+// Per channel, every pixel's gain (the merged value over the reference's irradiance, and for setup
+// B the screen's radiance and the lens's cos^4) where the bracket exposes it well in every
+// channel; setup B without a region: inside the window, 5 % from its edges.
+std::array<std::vector<double>, 3> pixelGains(const CaptureSpec& capture, const ReferenceSpec& ref,
+                                              const std::vector<Shot>& shots, const Image& hdr,
+                                              const std::optional<ScreenMapping>& mapping,
+                                              const std::array<int, 4>& box, double reflectance) {
+  const bool B = capture.setup == Setup::B;
+  const LightFieldGeometry& g = capture.geometry;
+  const double Wm = g.W * g.ds, Hm = g.H * g.dt;
+  size_t shortest = 0, longest = 0;
+  for (size_t j = 0; j < shots.size(); ++j) {
+    if (shots[j].exposure < shots[shortest].exposure) shortest = j;
+    if (shots[j].exposure > shots[longest].exposure) longest = j;
+  }
+  std::array<std::vector<double>, 3> gains;
+  for (int y = box[1]; y < box[3]; ++y)
+    for (int x = box[0]; x < box[2]; ++x) {
+      const Vec2 pixel{x + 0.5, y + 0.5};
+      double factor = 1;  // the merged value per unit gain and irradiance
+      if (B) {
+        if (!ref.region) {  // inside the window, 5 % from its edges
+          const Vec2 S = mapping->toScreen(pixel);
+          if (!(S.x > 0.05 * Wm && S.x < 0.95 * Wm && S.y > 0.05 * Hm && S.y < 0.95 * Hm)) continue;
+        }
+        factor = reflectance / kPi * Intrinsics::cos4(capture.intrinsics.undistort(pixel));
+      }
+      bool good = true;  // a well-exposed sample in every channel
+      for (int c = 0; c < 3; ++c) {
+        const Image& s = shots[shortest].codes;
+        const Image& l = shots[longest].codes;
+        const int ch = s.channels() == 1 ? 0 : c;
+        good =
+            good && s.at(x, y, ch) < capture.saturation && l.at(x, y, ch) > capture.underexposure;
+      }
+      if (!good) continue;
+      for (int c = 0; c < 3; ++c)
+        gains[static_cast<size_t>(c)].push_back(hdr.at(x, y, c) /
+                                                (ref.irradiance[static_cast<size_t>(c)] * factor));
+    }
+  return gains;
+}
+
+}  // namespace
+
 CalibrationResult calibrateCapture(const CaptureSpec& capture, const ReferenceSpec& ref) {
   CalibrationResult out;
   const bool linear = capture.response == ResponseMethod::Linear;
@@ -255,41 +302,11 @@ CalibrationResult calibrateCapture(const CaptureSpec& capture, const ReferenceSp
   // The pixels that see the reference.
   std::optional<ScreenMapping> mapping;
   if (B) mapping = fitScreenMapping(capture.intrinsics, capture.imagePoints, capture.screenPoints);
-  const LightFieldGeometry& g = capture.geometry;
-  const double Wm = g.W * g.ds, Hm = g.H * g.dt;
   const std::array<int, 4> box = referenceRegion(capture, ref, mapping, W, H);
   out.region = box;
   out.reflectance = B ? (ref.reflectance > 0 ? ref.reflectance : capture.albedo) : 0;
-  size_t shortest = 0, longest = 0;
-  for (size_t j = 0; j < shots.size(); ++j) {
-    if (shots[j].exposure < shots[shortest].exposure) shortest = j;
-    if (shots[j].exposure > shots[longest].exposure) longest = j;
-  }
-  std::array<std::vector<double>, 3> gains;
-  for (int y = box[1]; y < box[3]; ++y)
-    for (int x = box[0]; x < box[2]; ++x) {
-      const Vec2 pixel{x + 0.5, y + 0.5};
-      double factor = 1;  // the merged value per unit gain and irradiance
-      if (B) {
-        if (!ref.region) {  // inside the window, 5 % from its edges
-          const Vec2 S = mapping->toScreen(pixel);
-          if (!(S.x > 0.05 * Wm && S.x < 0.95 * Wm && S.y > 0.05 * Hm && S.y < 0.95 * Hm)) continue;
-        }
-        factor = out.reflectance / kPi * Intrinsics::cos4(capture.intrinsics.undistort(pixel));
-      }
-      bool good = true;  // a well-exposed sample in every channel
-      for (int c = 0; c < 3; ++c) {
-        const Image& s = shots[shortest].codes;
-        const Image& l = shots[longest].codes;
-        const int ch = s.channels() == 1 ? 0 : c;
-        good =
-            good && s.at(x, y, ch) < capture.saturation && l.at(x, y, ch) > capture.underexposure;
-      }
-      if (!good) continue;
-      for (int c = 0; c < 3; ++c)
-        gains[static_cast<size_t>(c)].push_back(hdr.at(x, y, c) /
-                                                (ref.irradiance[static_cast<size_t>(c)] * factor));
-    }
+  std::array<std::vector<double>, 3> gains =
+      pixelGains(capture, ref, shots, hdr, mapping, box, out.reflectance);
   out.pixels = gains[1].size();
   if (out.pixels < 16)
     fail(
