@@ -42,6 +42,20 @@ void writeStudyPictures(const std::filesystem::path& dir, const std::string& bas
   writeExr(dir / (base + "_nonnegative.exr"), nonnegImage);
 }
 
+// The non-negative field of a measurement, and what making it did, into the study.
+LightField nonNegativeFor(const LightField& measured, ReconstructionStudy& r) {
+  NonNegativeStats stats;
+  LightField nonneg = makeNonNegative(measured, &stats);
+  r.negativeShare = stats.coefficients ? static_cast<double>(stats.negativeCoefficients) /
+                                             static_cast<double>(stats.coefficients)
+                                       : 0;
+  r.mostNegative = stats.mostNegative;
+  r.movedFlux = stats.movedFlux;
+  r.seconds = stats.seconds;
+  r.steps = stats.farthest;
+  return nonneg;
+}
+
 }  // namespace
 
 ReconstructionStudy studyReconstruction(const std::string& name, const Luminaire& lum,
@@ -50,15 +64,7 @@ ReconstructionStudy studyReconstruction(const std::string& name, const Luminaire
                                         const ReconstructionOptions& o) {
   ReconstructionStudy r;
   r.name = name;
-  NonNegativeStats stats;
-  const LightField nonneg = makeNonNegative(measured, &stats);
-  r.negativeShare = stats.coefficients ? static_cast<double>(stats.negativeCoefficients) /
-                                             static_cast<double>(stats.coefficients)
-                                       : 0;
-  r.mostNegative = stats.mostNegative;
-  r.movedFlux = stats.movedFlux;
-  r.seconds = stats.seconds;
-  r.steps = stats.farthest;
+  const LightField nonneg = nonNegativeFor(measured, r);
   const EmissionSampler clampedSampler(measured), sampler(nonneg);
   r.eq10 = measured.totalFlux().luminance();
   r.nonnegativeFlux = nonneg.totalFlux().luminance();

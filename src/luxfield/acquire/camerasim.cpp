@@ -488,6 +488,17 @@ nlohmann::json simulatedCaptureJson(const Luminaire& lum, const SimulationSpec& 
   return j;
 }
 
+// The capture's brightest value: irradiance on M (A) or the screen's radiance (B).
+double capturePeak(const MeasuredSlides& parts, const SimulationSpec& simIn) {
+  double peak = 0;
+  for (float v : parts.positive) peak = std::max(peak, static_cast<double>(v));
+  for (float v : parts.negative) peak = std::max(peak, static_cast<double>(v));
+  if (simIn.setup == Setup::B) peak *= simIn.screenAlbedo / kPi;
+  if (!(peak > 0))
+    failParameter("capture folder", "the luminaire sends no light through the filters");
+  return peak;
+}
+
 }  // namespace
 
 CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& simIn,
@@ -514,12 +525,7 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
 
   // 3. The sensor's sensitivity K: the brightest pixel of the whole capture reaches half the
   //    full well at t = 1/60 s, f/8, ISO 100.
-  double peak = 0;
-  for (float v : parts.positive) peak = std::max(peak, static_cast<double>(v));
-  for (float v : parts.negative) peak = std::max(peak, static_cast<double>(v));
-  if (B) peak *= simIn.screenAlbedo / kPi;
-  if (!(peak > 0))
-    failParameter("capture folder", "the luminaire sends no light through the filters");
+  const double peak = capturePeak(parts, simIn);
   const double Xref = (1.0 / 60) * (cam.iso / 100) / (cam.aperture * cam.aperture);
   const double K = 0.5 * cam.fullWell / (peak * Xref);
   // The gain in the unit docs/CAPTURE.md defines: the linear value, 0 at the black level and (8
