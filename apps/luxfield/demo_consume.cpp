@@ -121,6 +121,36 @@ void Demo::sampling() {
 
 // One light, one answer (docs/METHOD.md section 3.1): the setup-A Mag-Lite's truth beside its
 // signed projection, its non-negative projection and the photons a renderer gets from it.
+namespace {
+
+// The caption of one plane's row of pictures; the last one's tells the whole story.
+std::string oneAnswerCaption(const ReconstructionStudy& r, size_t i) {
+  const ReconstructionRow& x = r.rows[i];
+  return i + 1 < r.rows.size()
+             ? fmt::format(
+                   "The setup-A Mag-Lite at {}: truth, projections and photons, one tone scale.",
+                   x.plane)
+             : fmt::format(
+                   "One light, one answer: the setup-A Mag-Lite (9 x 9 views, {:.1f} % of its "
+                   "coefficients negative, down "
+                   "to {:.0f} % of the peak) on planes at 250 mm (above) and 750 mm, one tone "
+                   "scale "
+                   "per plane; the number "
+                   "is the relative RMSE of the luminance against the truth. Every consumer reads "
+                   "the non-negative field "
+                   "(the negative light moved to its nearest light, {:.1f} % of the flux, the Eq. "
+                   "10 flux kept: its "
+                   "photons carry {:.4f} of it): its photons are its projection up to their own "
+                   "noise. The paper's clamp "
+                   "(last column) adds light where the dual rings. docs/METHOD.md section 3.1; all "
+                   "luminaires and "
+                   "setups: docs/RESULTS.md.",
+                   100 * r.negativeShare, 100 * r.mostNegative, 100 * r.movedFlux,
+                   r.eq10 > 0 ? r.photonFlux / r.eq10 : 0.0);
+}
+
+}  // namespace
+
 void Demo::oneAnswer() {
   ReconstructionStudy r;
   stage("maglite: truth, projections and photons at 250 mm and 750 mm (maglite_A_*)", "", [&] {
@@ -155,27 +185,7 @@ void Demo::oneAnswer() {
                     fmt::format("{:.2f} %", 100 * x.photonsAgainstProjection),
                     fmt::format("{:.2f} %", 100 * x.photonNoise),
                     fmt::format("{:.2f} %", 100 * x.clampedPhotonsError)});
-    const std::string caption =
-        i + 1 < r.rows.size()
-            ? fmt::format(
-                  "The setup-A Mag-Lite at {}: truth, projections and photons, one tone scale.",
-                  x.plane)
-            : fmt::format(
-                  "One light, one answer: the setup-A Mag-Lite (9 x 9 views, {:.1f} % of its "
-                  "coefficients negative, down "
-                  "to {:.0f} % of the peak) on planes at 250 mm (above) and 750 mm, one tone scale "
-                  "per plane; the number "
-                  "is the relative RMSE of the luminance against the truth. Every consumer reads "
-                  "the non-negative field "
-                  "(the negative light moved to its nearest light, {:.1f} % of the flux, the Eq. "
-                  "10 flux kept: its "
-                  "photons carry {:.4f} of it): its photons are its projection up to their own "
-                  "noise. The paper's clamp "
-                  "(last column) adds light where the dual rings. docs/METHOD.md section 3.1; all "
-                  "luminaires and "
-                  "setups: docs/RESULTS.md.",
-                  100 * r.negativeShare, 100 * r.mostNegative, 100 * r.movedFlux,
-                  r.eq10 > 0 ? r.photonFlux / r.eq10 : 0.0);
+    const std::string caption = oneAnswerCaption(r, i);
     report_.figure(pics, caption, 170);
   }
   report_.table({"plane", "signed projection", "non-negative projection", "its photons",

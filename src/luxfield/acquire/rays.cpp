@@ -235,6 +235,21 @@ RayImportPlan planRayImport(const RayList& rays, const RayImportOptions& o) {
   return plan;
 }
 
+// Only the rays the plan keeps: forward, within maxAngle of the axis (the parameterisation's
+// limit; what it leaves out is reported as lost, not half-measured).
+RayList keptRays(const RayList& rays, double maxAngle) {
+  RayList kept;
+  const double maxSlope = std::tan(maxAngle);
+  for (size_t i = 0; i < rays.size(); ++i) {
+    const Vec3& w = rays.directions[i];
+    if (!(w.z > 0) || std::hypot(w.x, w.y) > maxSlope * w.z) continue;
+    kept.origins.push_back(rays.origins[i]);
+    kept.directions.push_back(w);
+    kept.flux.push_back(rays.flux[i]);
+  }
+  return kept;
+}
+
 LightField importRays(const RayList& rays, const RayImportPlan& plan,
                       const RayImportOptions& options, const std::string& unit,
                       const std::string& description, nlohmann::json provenance,
@@ -246,17 +261,7 @@ LightField importRays(const RayList& rays, const RayImportPlan& plan,
   spec.prefilter = Prefilter::Dual;
   spec.idealFilter = true;
   spec.integrator = Integrator::Forward;
-  // Only the rays the plan keeps: forward, within maxAngle of the axis (the parameterisation's
-  // limit; what it leaves out is reported as lost, not half-measured).
-  RayList kept;
-  const double maxSlope = std::tan(options.maxAngle);
-  for (size_t i = 0; i < rays.size(); ++i) {
-    const Vec3& w = rays.directions[i];
-    if (!(w.z > 0) || std::hypot(w.x, w.y) > maxSlope * w.z) continue;
-    kept.origins.push_back(rays.origins[i]);
-    kept.directions.push_back(w);
-    kept.flux.push_back(rays.flux[i]);
-  }
+  const RayList kept = keptRays(rays, options.maxAngle);
   const MeasuredSlides parts = measureRays(kept, spec);
   std::vector<float> views(parts.positive.size());
   double largest = 0;
