@@ -124,6 +124,21 @@ void readScreenPoints(const JsonNode& cam, CaptureSpec& c) {
 struct ShotDefaults {
   double aperture = 0, iso = 0;
 };
+// camera.responseCurve: a response file beside capture.json, for 8-bit images only.
+void readResponseCurve(const JsonNode& r, bool linear, CaptureSpec& c) {
+  if (linear) r.error("a response curve belongs to 8-bit images (camera.response is \"linear\")");
+  c.responseCurve = r.string();
+  if (c.responseCurve.empty()) r.error("empty file name");
+  if (!fs::is_regular_file(c.dir / c.responseCurve))
+    r.error(fmt::format("{} does not exist", (c.dir / c.responseCurve).string()));
+  std::error_code ec;
+  if (fs::equivalent(c.dir / c.responseCurve, c.dir / "capture.json", ec))
+    r.error(
+        fmt::format("\"{}\" is capture.json itself, not a response file (luxfield calibrate "
+                    "writes response.json)",
+                    c.responseCurve.string()));
+}
+
 ShotDefaults readCamera(const JsonNode& cam, CaptureSpec& c) {
   cam.onlyKeys({"response", "smoothness", "aperture", "iso", "gain", "blackLevel", "responseCurve",
                 "saturation", "underexposure", "intrinsics", "screenCorners", "referencePoints",
@@ -152,20 +167,7 @@ ShotDefaults readCamera(const JsonNode& cam, CaptureSpec& c) {
       b.error(fmt::format("{} is not an 8-bit black level (the code of no light, below 64)",
                           c.blackLevel));
   }
-  if (cam.has("responseCurve")) {
-    const JsonNode r = cam.at("responseCurve");
-    if (linear) r.error("a response curve belongs to 8-bit images (camera.response is \"linear\")");
-    c.responseCurve = r.string();
-    if (c.responseCurve.empty()) r.error("empty file name");
-    if (!fs::is_regular_file(c.dir / c.responseCurve))
-      r.error(fmt::format("{} does not exist", (c.dir / c.responseCurve).string()));
-    std::error_code ec;
-    if (fs::equivalent(c.dir / c.responseCurve, c.dir / "capture.json", ec))
-      r.error(
-          fmt::format("\"{}\" is capture.json itself, not a response file (luxfield calibrate "
-                      "writes response.json)",
-                      c.responseCurve.string()));
-  }
+  if (cam.has("responseCurve")) readResponseCurve(cam.at("responseCurve"), linear, c);
   c.saturation = cam.has("saturation") ? cam.at("saturation").number() : (linear ? 0.98 : 252);
   // Underexposed: at or below this code; for 8 bits 3 codes above the black level by default.
   c.underexposure = cam.has("underexposure") ? cam.at("underexposure").number()

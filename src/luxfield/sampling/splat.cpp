@@ -13,8 +13,7 @@
 
 namespace luxfield {
 
-PhotonProjection splatPhotons(const EmissionSampler& sampler, const ProjectionSpec& spec,
-                              uint64_t photons, uint64_t seed) {
+void checkSplatRequest(const ProjectionSpec& spec, uint64_t photons) {
   if (photons < 1 || photons > kMaxStreamedPhotons)
     failParameter("photons", "must be in [1, {}], got {}", kMaxStreamedPhotons, photons);
   if (spec.resX < 1 || spec.resY < 1 || spec.resX > kMaxImageSide || spec.resY > kMaxImageSide)
@@ -22,6 +21,34 @@ PhotonProjection splatPhotons(const EmissionSampler& sampler, const ProjectionSp
                   kMaxImageSide, spec.resX, spec.resY);
   if (!(spec.width > 0) || !(spec.height > 0))
     failParameter("size", "must be positive, got {}x{} m", spec.width, spec.height);
+}
+
+// The irradiance on the plane from the pixels' sums of n photons, and its relative noise (from the
+// sums of the squared luminance).
+PhotonProjection splatResult(const ProjectionSpec& spec, const std::vector<double>& sum,
+                             const std::vector<double>& sq, const Color& flux, uint64_t photons) {
+  const size_t pixels = sq.size();
+  const auto n = static_cast<int64_t>(photons);
+  PhotonProjection out;
+  out.photons = photons;
+  out.flux = flux / static_cast<double>(n);
+  out.irradiance = Image(spec.resX, spec.resY, 3);
+  const double area = spec.width / spec.resX * spec.height / spec.resY, N = static_cast<double>(n);
+  double variance = 0, energy = 0;
+  for (size_t i = 0; i < pixels; ++i) {
+    for (size_t c = 0; c < 3; ++c)
+      out.irradiance.data()[3 * i + c] = static_cast<float>(sum[3 * i + c] / (N * area));
+    const double meanY = luminance(sum[3 * i], sum[3 * i + 1], sum[3 * i + 2]) / N;
+    variance += std::max(0.0, sq[i] / N - meanY * meanY) / N / (area * area);
+    energy += meanY * meanY / (area * area);
+  }
+  out.relativeNoise = energy > 0 ? std::sqrt(variance / energy) : 0;
+  return out;
+}
+
+PhotonProjection splatPhotons(const EmissionSampler& sampler, const ProjectionSpec& spec,
+                              uint64_t photons, uint64_t seed) {
+  checkSplatRequest(spec, photons);
   const size_t pixels = static_cast<size_t>(spec.resX) * static_cast<size_t>(spec.resY);
   constexpr int64_t kBlock = 1 << 16;
   const auto n = static_cast<int64_t>(photons);
@@ -63,21 +90,7 @@ PhotonProjection splatPhotons(const EmissionSampler& sampler, const ProjectionSp
     progress.advance();
   });
   progress.done();
-  PhotonProjection out;
-  out.photons = photons;
-  out.flux = flux / static_cast<double>(n);
-  out.irradiance = Image(spec.resX, spec.resY, 3);
-  const double area = spec.width / spec.resX * spec.height / spec.resY, N = static_cast<double>(n);
-  double variance = 0, energy = 0;
-  for (size_t i = 0; i < pixels; ++i) {
-    for (size_t c = 0; c < 3; ++c)
-      out.irradiance.data()[3 * i + c] = static_cast<float>(sum[3 * i + c] / (N * area));
-    const double meanY = luminance(sum[3 * i], sum[3 * i + 1], sum[3 * i + 2]) / N;
-    variance += std::max(0.0, sq[i] / N - meanY * meanY) / N / (area * area);
-    energy += meanY * meanY / (area * area);
-  }
-  out.relativeNoise = energy > 0 ? std::sqrt(variance / energy) : 0;
-  return out;
+  return splatResult(spec, sum, sq, flux, photons);
 }
 
 }  // namespace luxfield
