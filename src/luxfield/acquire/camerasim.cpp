@@ -499,6 +499,18 @@ double capturePeak(const MeasuredSlides& parts, const SimulationSpec& simIn) {
   return peak;
 }
 
+// The camera's pixels: as given, or setup A's output times the oversampling, or 2000 x 2000 (B).
+std::pair<int, int> cameraPixels(const CameraSimSpec& cam, const SimulationSpec& simIn) {
+  const LightFieldGeometry& g = simIn.geometry;
+  const bool B = simIn.setup == Setup::B;
+  const int camW = cam.width > 0 ? cam.width : (B ? 2000 : g.W * cam.oversample);
+  const int camH = cam.height > 0 ? cam.height : (B ? 2000 : g.H * cam.oversample);
+  if (camW < 8 || camH < 8 || camW > 20000 || camH > 20000)
+    failParameter("camera resolution", "{}x{} is out of range", camW, camH);
+
+  return {camW, camH};
+}
+
 }  // namespace
 
 CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& simIn,
@@ -510,10 +522,7 @@ CaptureSpec writeSimulatedCapture(const Luminaire& lum, const SimulationSpec& si
   const LightFieldGeometry& g = simIn.geometry;
   g.validate();
   const bool B = simIn.setup == Setup::B;
-  const int camW = cam.width > 0 ? cam.width : (B ? 2000 : g.W * cam.oversample);
-  const int camH = cam.height > 0 ? cam.height : (B ? 2000 : g.H * cam.oversample);
-  if (camW < 8 || camH < 8 || camW > 20000 || camH > 20000)
-    failParameter("camera resolution", "{}x{} is out of range", camW, camH);
+  const auto [camW, camH] = cameraPixels(cam, simIn);
 
   // 1. The irradiance through every slide, finer than the output.
   LightFieldGeometry gf;

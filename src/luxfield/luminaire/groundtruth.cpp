@@ -95,6 +95,21 @@ GroundTruthResult projectForward(const Luminaire& lum, const GroundTruthSpec& sp
 
 }  // namespace
 
+// The replicate images of the sums so far (each over `done` samples a pixel).
+std::vector<Image> replicateImages(const std::vector<double>& sum, const ProjectionSpec& p,
+                                   int done) {
+  const size_t pixels = static_cast<size_t>(p.resX) * static_cast<size_t>(p.resY);
+  std::vector<Image> reps(kReplicates, Image(p.resX, p.resY, 3));
+  for (size_t pix = 0; pix < pixels; ++pix)
+    for (int rep = 0; rep < kReplicates; ++rep)
+      for (int c = 0; c < 3; ++c)
+        reps[static_cast<size_t>(rep)].data()[pix * 3 + static_cast<size_t>(c)] =
+            static_cast<float>(
+                sum[(pix * kReplicates + static_cast<size_t>(rep)) * 3 + static_cast<size_t>(c)] /
+                done);
+  return reps;
+}
+
 GroundTruthResult projectLuminaire(const Luminaire& lum, const GroundTruthSpec& spec) {
   checkPlane(spec.plane);
   // 0, a negative or NaN target would run to the photon budget before stopping.
@@ -145,14 +160,7 @@ GroundTruthResult projectLuminaire(const Luminaire& lum, const GroundTruthSpec& 
     });
     done = to;
     // The replicate images so far, and their combined estimate.
-    std::vector<Image> reps(kReplicates, Image(p.resX, p.resY, 3));
-    for (size_t pix = 0; pix < pixels; ++pix)
-      for (int rep = 0; rep < kReplicates; ++rep)
-        for (int c = 0; c < 3; ++c)
-          reps[static_cast<size_t>(rep)].data()[pix * 3 + static_cast<size_t>(c)] =
-              static_cast<float>(
-                  sum[(pix * kReplicates + static_cast<size_t>(rep)) * 3 + static_cast<size_t>(c)] /
-                  done);
+    const std::vector<Image> reps = replicateImages(sum, p, done);
     result = combine(reps, static_cast<int64_t>(done) * kReplicates);
     if (result.relativeRmse <= spec.targetRelativeRmse ||
         2 * result.samples > spec.maxSamplesPerPixel)
