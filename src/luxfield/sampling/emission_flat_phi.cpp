@@ -11,6 +11,24 @@
 
 namespace luxfield {
 
+namespace {
+
+// A polynomial's coefficients re-expanded about a point delta further on:
+// sum_k p_k (t + delta)^k = sum_j t^j sum_{k >= j} binom(k, j) delta^(k - j) p_k.
+void shiftPolynomial(const std::vector<double>& p, double delta, size_t c, double* v) {
+  for (size_t j = 0; j < c; ++j) {
+    double sum = 0, binomial = 1, power = 1;  // binom(k, j) and delta^(k - j) for k = j
+    for (size_t k = j; k < c; ++k) {
+      sum += binomial * power * p[k];
+      binomial = binomial * static_cast<double>(k + 1) / static_cast<double>(k + 1 - j);
+      power *= delta;
+    }
+    v[j] = sum;
+  }
+}
+
+}  // namespace
+
 void EmissionSampler::FlatPhi::build(const PiecewisePolynomial& phi) {
   const std::vector<double>& own = phi.breaks();
   lo = own.front();
@@ -50,18 +68,8 @@ void EmissionSampler::FlatPhi::build(const PiecewisePolynomial& phi) {
   double cumulative = 0;
   for (size_t i = 0; i < count; ++i) {
     const std::vector<double>& p = phi.pieceCoefficients(source[i]);
-    // sum_k p_k (t + delta)^k = sum_j t^j sum_{k >= j} binom(k, j) delta^(k - j) p_k
-    const double delta = breaks[i] - own[source[i]];
     double* v = &value[i * c];
-    for (size_t j = 0; j < c; ++j) {
-      double sum = 0, binomial = 1, power = 1;  // binom(k, j) and delta^(k - j) for k = j
-      for (size_t k = j; k < c; ++k) {
-        sum += binomial * power * p[k];
-        binomial = binomial * static_cast<double>(k + 1) / static_cast<double>(k + 1 - j);
-        power *= delta;
-      }
-      v[j] = sum;
-    }
+    shiftPolynomial(p, breaks[i] - own[source[i]], c, v);
     double* a = &integral[i * (c + 1)];
     a[0] = cumulative;
     for (size_t k = 0; k < c; ++k) a[k + 1] = v[k] / static_cast<double>(k + 1);
