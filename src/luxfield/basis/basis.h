@@ -23,6 +23,8 @@ DualCriterion parseDualCriterion(const std::string& name);  // "min-norm", "smoo
 // 1/knotsPerUnit over [-halfWidth, halfWidth], C^continuity everywhere (also at the support
 // ends, where the function meets 0; continuity -1 allows jumps), biorthogonal to every shift of
 // the primal, and (when partitionOfUnity) with shifts summing to one.
+// The defaults: the dual bellq and hat use (C1 piecewise quadratic on [-2, 2], 4 knots a grid
+// step, the minimum-norm solution, partition of unity).
 struct DualSpec {
   double halfWidth = 2;
   int degree = 2;

@@ -20,11 +20,7 @@ Basis1D makeBellqBasis() {
                  "C1 piecewise-quadratic bell (Goesele et al. 2003, Eq. 9), support [-1, 1]",
                  PiecewisePolynomial({-1.0, -0.5, 0.5, 1.0},
                                      {{0.0, 0.0, 2.0}, {0.5, 2.0, -2.0}, {0.5, -2.0, 2.0}}),
-                 DualSpec{.halfWidth = 2,
-                          .degree = 2,
-                          .continuity = 1,
-                          .knotsPerUnit = 4,
-                          .criterion = DualCriterion::MinNorm});
+                 DualSpec{});  // C1 quadratic on [-2, 2], 4 knots a step, minimum norm
 }
 
 }  // namespace luxfield

@@ -6,11 +6,7 @@ Basis1D makeHatBasis() {
   // Pieces in local coordinates: t = x + 1 on [-1, 0): t; t = x on [0, 1): 1 - t.
   return Basis1D("hat", "linear B-spline (tent), support [-1, 1]",
                  PiecewisePolynomial({-1.0, 0.0, 1.0}, {{0.0, 1.0}, {1.0, -1.0}}),
-                 DualSpec{.halfWidth = 2,
-                          .degree = 2,
-                          .continuity = 1,
-                          .knotsPerUnit = 4,
-                          .criterion = DualCriterion::MinNorm});
+                 DualSpec{});  // C1 quadratic on [-2, 2], 4 knots a step, minimum norm
 }
 
 }  // namespace luxfield

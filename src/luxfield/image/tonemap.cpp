@@ -10,12 +10,22 @@
 
 namespace luxfield {
 
-double toneMapScale(const Image& linear) {
+namespace {
+
+// Every pixel's luminance, in order.
+std::vector<float> pixelLuminances(const Image& linear) {
   std::vector<float> lum;
   lum.reserve(linear.pixelCount());
   for (int y = 0; y < linear.height(); ++y)
     for (int x = 0; x < linear.width(); ++x)
       lum.push_back(static_cast<float>(luminanceOf(linear.pixel(x, y), linear.channels())));
+  return lum;
+}
+
+}  // namespace
+
+double toneMapScale(const Image& linear) {
+  std::vector<float> lum = pixelLuminances(linear);
   if (lum.empty()) return 1;
   const auto k = static_cast<size_t>(0.995 * static_cast<double>(lum.size() - 1));
   std::nth_element(lum.begin(), lum.begin() + static_cast<long>(k), lum.end());
@@ -42,11 +52,7 @@ ToneCurve parseToneCurve(const std::string& s) { return kToneCurveNames.parse(s)
 std::string toString(ToneCurve t) { return kToneCurveNames.name(t); }
 
 double litExposureScale(const Image& linear) {
-  std::vector<float> lum;
-  lum.reserve(linear.pixelCount());
-  for (int y = 0; y < linear.height(); ++y)
-    for (int x = 0; x < linear.width(); ++x)
-      lum.push_back(static_cast<float>(luminanceOf(linear.pixel(x, y), linear.channels())));
+  const std::vector<float> lum = pixelLuminances(linear);
   if (lum.empty()) return 1;
   std::vector<float> sorted = lum;
   const auto k = static_cast<size_t>(0.999 * static_cast<double>(sorted.size() - 1));
