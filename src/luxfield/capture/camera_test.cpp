@@ -68,3 +68,41 @@ TEST(IntrinsicsTest, ALensModelThatFoldsInsideTheImageIsRefused) {
 }
 
 }  // namespace luxfield
+
+namespace luxfield {
+
+// Setup B's rectification: reference points photographed through a known lens (a tilted plane
+// seen by a pinhole, then radial distortion) give a mapping that takes every screen point to its
+// pixel and back, and undistort inverts distort.
+TEST(ScreenMappingTest, TakesTheScreenToItsPixelAndBack) {
+  Intrinsics K;
+  K.focal = 1800;
+  K.cx = 1000;
+  K.cy = 980;
+  K.k1 = -0.06;
+  K.k2 = 0.015;
+  Homography truth;  // screen metres -> normalised camera coordinates (a tilted view)
+  truth.H << 0.55, 0.02, -0.32, -0.01, 0.57, -0.31, 0.03, -0.04, 1;
+  const auto photograph = [&](Vec2 s) { return K.distort(truth.apply(s)); };
+  std::vector<Vec2> screen, image;
+  for (double x : {0.0, 0.4, 0.8, 1.2})
+    for (double y : {0.0, 0.6, 1.2}) {
+      screen.push_back({x, y});
+      image.push_back(photograph({x, y}));
+    }
+  const ScreenMapping map = fitScreenMapping(K, image, screen);
+  EXPECT_LT(map.rmsResidual, 1e-6);
+  for (Vec2 s : {Vec2{0.1, 0.1}, Vec2{0.6, 0.6}, Vec2{1.15, 0.05}, Vec2{0.3, 1.1}}) {
+    const Vec2 p = map.toImage(s), expected = photograph(s);
+    EXPECT_NEAR(p.x, expected.x, 1e-6);
+    EXPECT_NEAR(p.y, expected.y, 1e-6);
+    const Vec2 back = map.toScreen(p);
+    EXPECT_NEAR(back.x, s.x, 1e-9);
+    EXPECT_NEAR(back.y, s.y, 1e-9);
+    const Vec2 n = K.undistort(p), ideal = truth.apply(s);
+    EXPECT_NEAR(n.x, ideal.x, 1e-9);
+    EXPECT_NEAR(n.y, ideal.y, 1e-9);
+  }
+}
+
+}  // namespace luxfield
