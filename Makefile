@@ -66,7 +66,7 @@ fuzz-build:
 	@cmake --build build-fuzz -j $(JOBS)
 
 fuzz: fuzz-build
-	@for h in lightfield sampler_table tm25 ies scene capture image; do \
+	@for h in lightfield sampler_table tm25 ies ldt scene capture image reference response capture_process; do \
 	  bash scripts/fuzz.sh $$h $(FUZZ_SECONDS) || exit 1; done
 
 clean:

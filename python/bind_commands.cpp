@@ -11,6 +11,7 @@
 #include "luxfield/acquire/setup.h"
 #include "luxfield/image/io.h"
 #include "luxfield/lightfield/nonnegative.h"
+#include "luxfield/photometry/eulumdat.h"
 #include "luxfield/photometry/ies.h"
 #include "luxfield/photometry/tm25.h"
 #include "luxfield/process/capture.h"
@@ -303,7 +304,8 @@ py::array_t<float> projectCall(const std::string& file, const py::object& distan
       img = projectRays(readTm25(file).rayList(), p).irradiance;
       break;
     case InputKind::Ies:
-      img = projectIes(readIes(file), p);
+    case InputKind::Eulumdat:
+      img = projectIes(readFarField(file), p);
       break;
     default:
       p.clamp = r == FieldReconstruction::Clamped;

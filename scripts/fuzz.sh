@@ -21,6 +21,7 @@ export LSAN_OPTIONS=suppressions=$root/scripts/lsan.supp:print_suppressions=0
 # Seeds kept elsewhere in the repository, used as they are.
 extra=()
 [ "$harness" = ies ] && extra+=("$root/tests/data/ies")
+[ "$harness" = ldt ] && extra+=("$root/tests/data/ldt")
 # The JSON harnesses' dictionaries (tokens and their readers' keys): libFuzzer cannot build deep
 # nesting or a known key byte by byte in a campaign's time without them.
 dict=()

@@ -1015,3 +1015,47 @@ TEST_F(Cli, EveryOptionOfEverySubcommandIsDocumented) {
   for (const std::string& m : missing) list += "\n  " + m;
   EXPECT_TRUE(missing.empty()) << "options documented nowhere:" << list;
 }
+
+// EULUMDAT files are recognised by content (a copy without its extension too): info names the
+// symmetry and the flux against the stated light output ratio, project draws the far field, a
+// scene's "ies" light takes one, and a file that breaks the format is refused naming its line.
+TEST_F(Cli, EulumdatFilesReadLikeIesFiles) {
+  const fs::path src = fs::path(LUXFIELD_TEST_DATA) / "ldt" / "road_luminaire.ldt";
+  const fs::path copy = dir / "road_without_extension";
+  fs::copy_file(src, copy);
+  const Result info = run("info " + copy.string() + " --json");
+  ASSERT_EQ(info.status, 0) << info.err;
+  const nlohmann::json j = nlohmann::json::parse(info.out);
+  EXPECT_EQ(j["format"], "EULUMDAT");
+  EXPECT_EQ(j["symmetryIndicator"], 3);
+  EXPECT_NEAR(j["lightOutputRatio"].get<double>(), j["statedLightOutputRatio"].get<double>(), 1.0);
+  const std::string out = (dir / "road.exr").string();
+  const Result p =
+      run("project " + src.string() + " --distance 8m --size 30mx30m --res 24x24 --out " + out);
+  ASSERT_EQ(p.status, 0) << p.err;
+  const luxfield::Image img = luxfield::readImage(out);
+  float peak = 0;
+  for (float v : img.data()) peak = std::max(peak, v);
+  EXPECT_GT(peak, 0.0f);
+  // A scene lit by it renders.
+  const fs::path scene = dir / "road.json";
+  std::ofstream(scene) << R"({"camera": {"eye": [0, 0, -3], "target": [0, 0, 0], "fov": 60},
+    "materials": {"white": {"type": "diffuse", "albedo": 0.8}},
+    "shapes": [{"type": "quad", "corner": [-10, -10, 8], "edge1": [20, 0, 0], "edge2": [0, 20, 0], "material": "white"}],
+    "lights": [{"type": "ies", "file": ")" +
+                              src.string() + R"("}]})";
+  const Result r = run("render " + scene.string() + " --spp 1 --res 16x12 --out " +
+                       (dir / "road_render.exr").string());
+  EXPECT_EQ(r.status, 0) << r.err;
+  // Line 4 (Mc) made 10^9: refused with the line.
+  std::ifstream in(src);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  size_t at = 0;
+  for (int i = 1; i < 4; ++i) at = text.find('\n', at) + 1;
+  text.replace(at, text.find('\n', at) - at, "1000000000");
+  const fs::path bad = dir / "bad.ldt";
+  std::ofstream(bad, std::ios::binary) << text;
+  const Result refused = run("info " + bad.string());
+  EXPECT_NE(refused.status, 0);
+  EXPECT_NE(refused.err.find("line 4"), std::string::npos) << refused.err;
+}

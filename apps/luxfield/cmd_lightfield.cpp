@@ -9,6 +9,7 @@
 #include "luxfield/lightfield/projection.h"
 #include "luxfield/lightfield/synthetic.h"
 #include "luxfield/luminaire/groundtruth.h"
+#include "luxfield/photometry/eulumdat.h"
 #include "luxfield/photometry/ies.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
@@ -68,6 +69,7 @@ void runInfo(const InfoArgs& a) {
   const InputKind kind = inputKind(a.file);
   if (kind == InputKind::RayFile) return printRaysInfo(a.file, a.json);
   if (kind == InputKind::Ies) return printIesInfo(a.file, a.json);
+  if (kind == InputKind::Eulumdat) return printLdtInfo(a.file, a.json);
   const LightField lf = readLightField(a.file, parseStorageKind(a.storage));
   const nlohmann::json j = infoJson(lf, a.file);
   if (a.json) {
@@ -175,7 +177,7 @@ void projectRayFile(const ProjectArgs& a, const ProjectionSpec& p) {
 
 // An IES file: a far-field point light at the file's photometric centre, I cos / r^2.
 void projectIesFile(const ProjectArgs& a, const ProjectionSpec& p) {
-  const Image img = projectIes(readIes(a.file), p);
+  const Image img = projectIes(readFarField(a.file), p);
   writeProjection(a.out, img, a.exposure);
   if (!a.preview.empty()) writeProjection(a.preview, img, a.exposure);
   if (!quiet())
@@ -237,7 +239,7 @@ void runProject(const ProjectArgs& a) {
   const InputKind kind = inputKind(a.file);
   if (!a.counts.empty() && kind != InputKind::RayFile) fail("--counts: only for a ray file");
   if (kind == InputKind::RayFile) return projectRayFile(a, p);
-  if (kind == InputKind::Ies) return projectIesFile(a, p);
+  if (kind == InputKind::Ies || kind == InputKind::Eulumdat) return projectIesFile(a, p);
   projectLightFieldFile(a, p);
 }
 

@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "luxfield/lightfield/format.h"
+#include "luxfield/photometry/eulumdat.h"
 #include "luxfield/photometry/export.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
@@ -294,6 +295,66 @@ void printIesInfo(const std::string& file, bool json) {
   std::printf("  zonal flux  %.6g lm, peak %.6g cd%s\n", p.totalFlux(), peak,
               p.lumensPerLamp < 0 ? " (absolute photometry)" : "");
   if (!p.keyword("MANUFAC").empty()) std::printf("  %s\n", p.keyword("MANUFAC").c_str());
+}
+
+// An EULUMDAT file: its header as the file states it, and its far field as luxfield reads it (the
+// type C profile in candela: zonal flux, peak), against the stated light output ratio.
+void printLdtInfo(const std::string& file, bool json) {
+  const EulumdatFile f = readEulumdat(file);
+  const IesProfile p = eulumdatProfile(f);
+  double peak = 0;
+  for (double c : p.candela) peak = std::max(peak, c * p.scale());
+  const double flux = p.totalFlux(), lamps = f.lampFlux();
+  static const char* kSymmetry[] = {"none", "about the vertical axis", "about the C0-C180 plane",
+                                    "about the C90-C270 plane",
+                                    "about the C0-C180 and C90-C270 planes"};
+  nlohmann::json sets = nlohmann::json::array();
+  for (const EulumdatLampSet& l : f.lamps)
+    sets.push_back({{"count", l.count},
+                    {"type", l.type},
+                    {"flux", l.flux},
+                    {"colour", l.colour},
+                    {"colourRendering", l.colourRendering},
+                    {"watts", l.watts}});
+  const nlohmann::json j = {{"file", file},
+                            {"format", "EULUMDAT"},
+                            {"company", f.company},
+                            {"luminaire", f.luminaireName},
+                            {"luminaireNumber", f.luminaireNumber},
+                            {"reportNumber", f.reportNumber},
+                            {"date", f.dateUser},
+                            {"typeIndicator", f.type},
+                            {"symmetryIndicator", f.symmetry},
+                            {"symmetry", kSymmetry[f.symmetry]},
+                            {"cPlanes", {f.planes, f.planeStep}},
+                            {"gamma", {f.gamma.front(), f.gamma.back(), f.gamma.size()}},
+                            {"storedPlanes", f.storedPlanes()},
+                            {"lampSets", sets},
+                            {"statedLightOutputRatio", f.lightOutputRatio},
+                            {"statedDownwardFluxFraction", f.downwardFraction},
+                            {"conversionFactor", f.conversionFactor},
+                            {"luminaireMillimetres", {f.length, f.width, f.height}},
+                            {"luminousAreaMillimetres", {f.areaLength, f.areaWidth}},
+                            {"zonalLumens", flux},
+                            {"lightOutputRatio", lamps > 0 ? 100 * flux / lamps : 0.0},
+                            {"peakCandela", peak}};
+  if (json) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  std::printf(
+      "%s: EULUMDAT, %s, Ityp %d, symmetry %s (Isym %d), %d C planes (%d stored) x %d gamma "
+      "angles (%g..%g deg)\n",
+      file.c_str(), f.luminaireName.empty() ? "unnamed" : f.luminaireName.c_str(), f.type,
+      kSymmetry[f.symmetry], f.symmetry, f.planes, f.storedPlanes(), f.intensities, f.gamma.front(),
+      f.gamma.back());
+  std::printf(
+      "  zonal flux  %.6g lm of the lamps' %.6g lm: light output ratio %.2f %% (the file "
+      "states %.2f %%); peak %.6g cd\n",
+      flux, lamps, lamps > 0 ? 100 * flux / lamps : 0.0, f.lightOutputRatio, peak);
+  std::printf("  lamps       %zu set%s, the first: %d x %s, %.6g lm, %.4g W\n", f.lamps.size(),
+              f.lamps.size() == 1 ? "" : "s", f.lamps.front().count, f.lamps.front().type.c_str(),
+              f.lamps.front().flux, f.lamps.front().watts);
 }
 
 void addSamplingCommands(CLI::App& app) {

@@ -41,6 +41,7 @@ void addImportCommand(CLI::App& app);
 void printRaysInfo(const std::string& file, bool json);
 // A TM-25 ray set's flux unit ("W" or "lm") and its provenance (the file's header fields).
 void printIesInfo(const std::string& file, bool json);
+void printLdtInfo(const std::string& file, bool json);
 // What `luxfield info --json` prints for a light field (its header and a summary).
 nlohmann::json infoJson(const LightField& lf, const std::string& file);
 

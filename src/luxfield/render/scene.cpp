@@ -13,6 +13,7 @@
 
 #include "luxfield/image/io.h"
 #include "luxfield/lightfield/format.h"
+#include "luxfield/photometry/eulumdat.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/json.h"
@@ -623,8 +624,8 @@ std::unique_ptr<Light> parseLight(Scene& scene, const JsonNode& l,
     scene.meshes.push_back(std::move(m));
   } else if (type == "ies") {
     const Transform t = parseTransform(l, "transform", file, true);
-    light = makeIesLight(std::make_shared<const IesProfile>(readIes(resolve(base, l.text("file")))),
-                         t, scale);
+    light = makeIesLight(
+        std::make_shared<const IesProfile>(readFarField(resolve(base, l.text("file")))), t, scale);
   } else if (type == "lightfield") {
     light = parseLightFieldLight(scene, l, base, file, options, scale);
   } else if (type == "luminaire") {

@@ -2,9 +2,12 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cerrno>
+#include <charconv>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -143,6 +146,36 @@ bool isRayFileExtension(const fs::path& path) {
   return e == ".tm25" || e == ".tm25ray" || e == ".ray";
 }
 
+namespace {
+
+// EULUMDAT has no magic number: its lines 2 to 7 are the type (0-3), the symmetry (0-4), the
+// number of C planes (>= 1), their distance (>= 0), the intensities per plane (>= 1) and their
+// distance (>= 0), each alone on its line, with a comma or a point for decimals.
+bool looksLikeEulumdat(const std::string& head) {
+  std::istringstream in(head);
+  std::string line;
+  std::vector<double> v;
+  for (int i = 0; i < 7 && std::getline(in, line); ++i) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (i == 0) continue;
+    std::replace(line.begin(), line.end(), ',', '.');
+    const size_t a = line.find_first_not_of(" \t"), b = line.find_last_not_of(" \t");
+    if (a == std::string::npos) return false;
+    const std::string t = line.substr(a, b - a + 1);
+    double x = 0;
+    const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), x);
+    if (ec != std::errc() || ptr != t.data() + t.size() || !std::isfinite(x)) return false;
+    v.push_back(x);
+  }
+  const auto whole = [](double x, double lo, double hi) {
+    return x == std::floor(x) && x >= lo && x <= hi;
+  };
+  return v.size() == 6 && whole(v[0], 0, 3) && whole(v[1], 0, 4) && whole(v[2], 1, 1e9) &&
+         v[3] >= 0 && whole(v[4], 1, 1e9) && v[5] >= 0;
+}
+
+}  // namespace
+
 InputKind inputKind(const fs::path& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec))
@@ -164,15 +197,15 @@ InputKind inputKind(const fs::path& path) {
   for (size_t at = 0; (at = head.find("TILT", at)) != std::string::npos; ++at)
     if ((at == 0 || head[at - 1] == '\n' || head[at - 1] == '\r') && head.find('=', at) == at + 4)
       return InputKind::Ies;
+  if (looksLikeEulumdat(head)) return InputKind::Eulumdat;
   const std::string ext = lowerExtension(path);
   fail(
       "{}: not a file luxfield reads: looked for an OpenEXR light field (magic 76 2f 31 01), an "
-      "IES TM-25 "
-      "ray file ('TM25' at the start) and an IES LM-63 file (an IESNA first line or a TILT= "
-      "line){}",
+      "IES TM-25 ray file ('TM25' at the start), an IES LM-63 file (an IESNA first line or a "
+      "TILT= line) and an EULUMDAT file (lines 2 to 7: Ityp 0-3, Isym 0-4, Mc, Dc, Ng, Dg){}",
       path.string(),
       head.empty() ? " (the file is empty)"
-      : ext == ".exr" || isRayFileExtension(path) || ext == ".ies"
+      : ext == ".exr" || isRayFileExtension(path) || ext == ".ies" || ext == ".ldt"
           ? fmt::format(" (its extension {} says otherwise: damaged or not what it is named)", ext)
           : "");
 }

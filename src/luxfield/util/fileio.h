@@ -53,7 +53,7 @@ std::string lowerExtension(const fs::path& path);
 // What an input file is, by its content (the extension only breaks a tie): an OpenEXR light
 // field (magic 76 2f 31 01), an IES TM-25 ray file ("TM25" magic), an IES LM-63 photometric file
 // (an "IESNA" first line or a "TILT=" line in its first 64 kB).
-enum class InputKind { LightField, RayFile, Ies };
+enum class InputKind { LightField, RayFile, Ies, Eulumdat };
 // Fails naming the file and what was looked for when it is none of them, or cannot be read.
 InputKind inputKind(const fs::path& path);
 // Ray file extensions, case-insensitive: .tm25, .tm25ray, .ray.

@@ -1,0 +1,259 @@
+#include "luxfield/photometry/eulumdat.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <sstream>
+
+#include "luxfield/util/error.h"
+#include "luxfield/util/fileio.h"
+
+namespace luxfield {
+namespace {
+
+constexpr int kMaxPlanes = 3600, kMaxIntensities = 3600, kMaxLampSets = 100;
+
+// The file's lines (CRLF or LF), read one after another, each number naming its line when it is
+// not one.
+class LdtLines {
+ public:
+  LdtLines(const std::string& text, std::string name) : name_(std::move(name)) {
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line)) {
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      lines_.push_back(line);
+    }
+  }
+  const std::string& name() const { return name_; }
+  size_t next() const { return at_; }  // 0-based index of the next line
+
+  std::string text(const char* what) {
+    if (at_ >= lines_.size()) fail("{}: line {}: the file ends before {}", name_, at_ + 1, what);
+    std::string s = lines_[at_++];
+    const size_t a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t");
+    return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+  }
+  // A number, with a comma or a point for its decimals.
+  double number(const char* what) {
+    const std::string s = text(what);
+    std::string t = s;
+    std::replace(t.begin(), t.end(), ',', '.');
+    double v = 0;
+    const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (t.empty() || ec != std::errc() || ptr != t.data() + t.size() || !std::isfinite(v))
+      fail("{}: line {}: {} '{}' is not a number", name_, at_, what, s);
+    return v;
+  }
+  int integer(const char* what, int lo, int hi) {
+    const double v = number(what);
+    if (v != std::floor(v) || v < lo || v > hi)
+      fail("{}: line {}: {} is {}, not a whole number in {} .. {}", name_, at_, what, v, lo, hi);
+    return static_cast<int>(v);
+  }
+  // What is left must be empty lines.
+  void finish() const {
+    for (size_t i = at_; i < lines_.size(); ++i)
+      if (lines_[i].find_first_not_of(" \t") != std::string::npos)
+        fail("{}: line {}: '{}' after the last intensity (the counts say the file ends at line {})",
+             name_, i + 1, lines_[i], at_);
+  }
+
+ private:
+  std::string name_;
+  std::vector<std::string> lines_;
+  size_t at_ = 0;
+};
+
+void readLdtHeader(LdtLines& in, EulumdatFile& f) {
+  f.company = in.text("the company line");
+  f.type = in.integer("the type indicator Ityp", 0, 3);
+  f.symmetry = in.integer("the symmetry indicator Isym", 0, 4);
+  f.planes = in.integer("the number of C planes Mc", 1, kMaxPlanes);
+  f.planeStep = in.number("the C plane distance Dc");
+  f.intensities = in.integer("the number of intensities per plane Ng", 1, kMaxIntensities);
+  f.gammaStep = in.number("the intensity distance Dg");
+  if (f.planeStep < 0 || f.gammaStep < 0)
+    fail("{}: the C plane distance {} and the intensity distance {} must be >= 0", in.name(),
+         f.planeStep, f.gammaStep);
+  if ((f.symmetry == 2 && f.planes % 2 != 0) ||
+      ((f.symmetry == 3 || f.symmetry == 4) && f.planes % 4 != 0))
+    fail("{}: line 4: {} C planes cannot hold symmetry {} (it needs a multiple of {})", in.name(),
+         f.planes, f.symmetry, f.symmetry == 2 ? 2 : 4);
+  f.reportNumber = in.text("the measurement report number");
+  f.luminaireName = in.text("the luminaire name");
+  f.luminaireNumber = in.text("the luminaire number");
+  f.fileName = in.text("the file name");
+  f.dateUser = in.text("the date and user");
+  f.length = in.number("the luminaire's length");
+  f.width = in.number("the luminaire's width");
+  f.height = in.number("the luminaire's height");
+  f.areaLength = in.number("the luminous area's length");
+  f.areaWidth = in.number("the luminous area's width");
+  for (double& h : f.areaHeight) h = in.number("a luminous area height");
+  f.downwardFraction = in.number("the downward flux fraction");
+  f.lightOutputRatio = in.number("the light output ratio");
+  f.conversionFactor = in.number("the intensities' conversion factor");
+  if (!(f.conversionFactor > 0))
+    fail("{}: line {}: the conversion factor {} must be positive", in.name(), in.next(),
+         f.conversionFactor);
+  f.tilt = in.number("the tilt");
+}
+
+void readLdtLamps(LdtLines& in, EulumdatFile& f) {
+  const int n = in.integer("the number of lamp sets", 1, kMaxLampSets);
+  f.lamps.resize(static_cast<size_t>(n));
+  for (EulumdatLampSet& l : f.lamps) {
+    l.count = in.integer("a lamp set's number of lamps", -1000000, 1000000);
+    if (l.count == 0) fail("{}: line {}: a lamp set of 0 lamps", in.name(), in.next());
+  }
+  for (EulumdatLampSet& l : f.lamps) l.type = in.text("a lamp set's type");
+  for (EulumdatLampSet& l : f.lamps) {
+    l.flux = in.number("a lamp set's flux");
+    if (!(l.flux > 0))
+      fail("{}: line {}: a lamp set's flux {} lm must be positive", in.name(), in.next(), l.flux);
+  }
+  for (EulumdatLampSet& l : f.lamps) l.colour = in.text("a lamp set's colour");
+  for (EulumdatLampSet& l : f.lamps) l.colourRendering = in.text("a lamp set's colour rendering");
+  for (EulumdatLampSet& l : f.lamps) l.watts = in.number("a lamp set's wattage");
+  for (double& r : f.directRatios) r = in.number("a direct ratio");
+}
+
+// Increasing angles within [lo, hi], their first at lo.
+void readAngles(LdtLines& in, std::vector<double>& out, int count, const char* what, double lo,
+                double hi) {
+  out.resize(static_cast<size_t>(count));
+  for (int i = 0; i < count; ++i) {
+    out[static_cast<size_t>(i)] = in.number(what);
+    const double a = out[static_cast<size_t>(i)];
+    if (a < lo - 1e-9 || a > hi + 1e-9)
+      fail("{}: line {}: {} {} is outside {} .. {} degrees", in.name(), in.next(), what, a, lo, hi);
+    if (i > 0 && !(a > out[static_cast<size_t>(i) - 1]))
+      fail("{}: line {}: {} are not increasing ({} then {})", in.name(), in.next(), what,
+           out[static_cast<size_t>(i) - 1], a);
+  }
+  if (std::abs(out.front() - lo) > 1e-9)
+    fail("{}: {} begin at {}, not {} degrees", in.name(), what, out.front(), lo);
+}
+
+// The stored planes span what their symmetry says: C0 to C180 (Isym 2), C270 through C0 to C90
+// (3), C0 to C90 (4).
+void checkStoredPlanes(const EulumdatFile& f, const std::string& name) {
+  const auto at = [&](int k) { return f.c[static_cast<size_t>(k % f.planes)]; };
+  const int first = f.firstPlane(), last = first + f.storedPlanes() - 1;
+  const auto expect = [&](int k, double angle) {
+    if (std::abs(at(k) - angle) > 1e-6)
+      fail("{}: symmetry {} stores the planes from C{} to C{}, but the C angles give {} to {}",
+           name, f.symmetry, f.symmetry == 3 ? 270 : 0, f.symmetry == 2 ? 180 : 90, at(first),
+           at(last));
+  };
+  if (f.symmetry == 2) expect(last, 180);
+  if (f.symmetry == 3) {
+    expect(first, 270);
+    expect(last, 90);
+  }
+  if (f.symmetry == 4) expect(last, 90);
+}
+
+}  // namespace
+
+int EulumdatFile::firstPlane() const { return symmetry == 3 ? 3 * planes / 4 : 0; }
+
+int EulumdatFile::storedPlanes() const {
+  switch (symmetry) {
+    case 1:
+      return 1;
+    case 2:
+    case 3:
+      return planes / 2 + 1;
+    case 4:
+      return planes / 4 + 1;
+    default:
+      return planes;
+  }
+}
+
+EulumdatFile parseEulumdat(const std::string& text, const std::string& name) {
+  LdtLines in(text, name);
+  EulumdatFile f;
+  readLdtHeader(in, f);
+  readLdtLamps(in, f);
+  readAngles(in, f.c, f.planes, "the C angles", 0, 360 - 1e-9);
+  readAngles(in, f.gamma, f.intensities, "the gamma angles", 0, 180);
+  checkStoredPlanes(f, name);
+  const size_t count = static_cast<size_t>(f.storedPlanes()) * static_cast<size_t>(f.intensities);
+  f.values.resize(count);
+  for (size_t i = 0; i < count; ++i) {
+    f.values[i] = in.number("an intensity");
+    if (f.values[i] < 0)
+      fail("{}: line {}: intensity {} is negative ({} cd/klm)", name, in.next(), i + 1,
+           f.values[i]);
+  }
+  in.finish();
+  return f;
+}
+
+EulumdatFile readEulumdat(const std::filesystem::path& path) {
+  return parseEulumdat(readTextFile(path), path.string());
+}
+
+IesProfile eulumdatProfile(const EulumdatFile& f) {
+  IesProfile p;
+  p.photometricType = 1;
+  p.unitsType = 2;
+  p.vertical = f.gamma;
+  const EulumdatLampSet& lamp = f.lamps.front();
+  p.lamps = std::abs(lamp.count);
+  p.lumensPerLamp = lamp.count < 0 ? -1 : lamp.flux / lamp.count;
+  p.multiplier = lamp.flux / 1000 * f.conversionFactor;  // cd/klm -> cd
+  p.width = f.areaWidth > 0 ? f.areaWidth / 1000 : f.areaLength / 1000;
+  p.length = f.areaLength / 1000;
+  p.height = f.areaHeight[0] / 1000;
+  p.inputWatts = lamp.watts;
+  for (const auto& [key, value] : {std::pair<const char*, const std::string&>{"MANUFAC", f.company},
+                                   {"LUMINAIRE", f.luminaireName},
+                                   {"LUMCAT", f.luminaireNumber},
+                                   {"TEST", f.reportNumber},
+                                   {"ISSUEDATE", f.dateUser},
+                                   {"LAMP", lamp.type}})
+    if (!value.empty()) p.keywords.emplace_back(key, value);
+  const size_t ng = f.gamma.size(), first = static_cast<size_t>(f.firstPlane()),
+               stored = static_cast<size_t>(f.storedPlanes()), mc = f.c.size();
+  const auto plane = [&](size_t k) {  // the k-th stored plane's intensities
+    return std::vector<double>(f.values.begin() + static_cast<long>(k * ng),
+                               f.values.begin() + static_cast<long>((k + 1) * ng));
+  };
+  std::vector<std::vector<double>> rows;
+  if (f.symmetry == 3) {
+    // Stored C270 .. C360 = C0 .. C90 (angles c); LM-63's 90 .. 270 is the mirror image about the
+    // C90-C270 plane: h = 180 - c, ascending when the stored planes go in reverse.
+    for (size_t k = stored; k-- > 0;) {
+      double c = f.c[(first + k) % mc];
+      if (c >= 180) c -= 360;  // C270 .. C360 as -90 .. 0
+      p.horizontal.push_back(180 - c);
+      rows.push_back(plane(k));
+    }
+  } else {
+    for (size_t k = 0; k < stored; ++k) {
+      p.horizontal.push_back(f.symmetry == 1 ? 0.0 : f.c[k]);
+      rows.push_back(plane(k));
+    }
+    if (f.symmetry == 0) {  // LM-63 closes the circle: 360 holds C0's intensities
+      p.horizontal.push_back(360);
+      rows.push_back(plane(0));
+    }
+  }
+  for (size_t k = 1; k < p.horizontal.size(); ++k)
+    if (!(p.horizontal[k] > p.horizontal[k - 1]))
+      fail("EULUMDAT: C angles {} and {} of the stored planes are not increasing",
+           p.horizontal[k - 1], p.horizontal[k]);
+  for (const std::vector<double>& r : rows) p.candela.insert(p.candela.end(), r.begin(), r.end());
+  return p;
+}
+
+IesProfile readFarField(const std::filesystem::path& path) {
+  if (inputKind(path) == InputKind::Eulumdat) return eulumdatProfile(readEulumdat(path));
+  return readIes(path);
+}
+
+}  // namespace luxfield
