@@ -769,6 +769,10 @@ TEST_F(Cli, PlanPrintsARecommendationAndItsSimulateLine) {
       "--evaluate");
   EXPECT_FALSE(fs::exists(dir / "b.lf.exr"));
   expectOneLineError(run("study convergence --levels 5 --out " + (dir / "c").string()), "--levels");
+  // Refused after its folder was made (the photon limit is checked there): none is left behind.
+  expectOneLineError(run("study convergence --max-photons 5 --out " + (dir / "c2").string()),
+                     "--max-photons");
+  EXPECT_FALSE(fs::exists(dir / "c2"));
   expectOneLineError(run("compare " + (dir / "p.lf.exr").string() + " x.exr --luminaire maglite"),
                      "one light field");
 }
@@ -1030,6 +1034,11 @@ TEST_F(Cli, EulumdatFilesReadLikeIesFiles) {
   EXPECT_EQ(j["symmetryIndicator"], 3);
   EXPECT_NEAR(j["lightOutputRatio"].get<double>(), j["statedLightOutputRatio"].get<double>(), 1.0);
   const std::string out = (dir / "road.exr").string();
+  // One length is a square plane: the same image as the pair.
+  ASSERT_EQ(run("--quiet project " + src.string() + " --distance 8m --size 30m --res 24x24 --out " +
+                (dir / "square.exr").string())
+                .status,
+            0);
   const Result p =
       run("project " + src.string() + " --distance 8m --size 30mx30m --res 24x24 --out " + out);
   ASSERT_EQ(p.status, 0) << p.err;
@@ -1037,6 +1046,7 @@ TEST_F(Cli, EulumdatFilesReadLikeIesFiles) {
   float peak = 0;
   for (float v : img.data()) peak = std::max(peak, v);
   EXPECT_GT(peak, 0.0f);
+  EXPECT_EQ(luxfield::readImage(dir / "square.exr").data(), img.data());
   // A scene lit by it renders.
   const fs::path scene = dir / "road.json";
   std::ofstream(scene) << R"({"camera": {"eye": [0, 0, -3], "target": [0, 0, 0], "fov": 60},
@@ -1058,4 +1068,18 @@ TEST_F(Cli, EulumdatFilesReadLikeIesFiles) {
   const Result refused = run("info " + bad.string());
   EXPECT_NE(refused.status, 0);
   EXPECT_NE(refused.err.find("line 4"), std::string::npos) << refused.err;
+}
+
+// filters writes a new or empty folder, as calibrate and --write-capture do: the slides already
+// there are not replaced.
+TEST_F(Cli, FiltersRefuseAFolderThatHoldsFiles) {
+  const std::string out = (dir / "slides").string();
+  ASSERT_EQ(run("--quiet filters --dual-width 5mm --dpi 300 --out " + out).status, 0);
+  const auto before = fs::last_write_time(dir / "slides" / "dual_positive.png");
+  expectOneLineError(run("filters --dual-width 6mm --dpi 300 --out " + out), "not an empty folder");
+  EXPECT_EQ(fs::last_write_time(dir / "slides" / "dual_positive.png"), before);
+  fs::create_directories(dir / "empty");
+  EXPECT_EQ(
+      run("--quiet filters --dual-width 5mm --dpi 300 --out " + (dir / "empty").string()).status,
+      0);
 }

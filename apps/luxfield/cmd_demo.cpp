@@ -165,7 +165,7 @@ void addDemoCommand(CLI::App& app) {
       "demo", "Run the whole pipeline on the built-in defaults and write report.html");
   cmd->add_option("--out", a->out, "Output folder")->capture_default_str();
   cmd->add_flag("--quick", a->quick,
-                "Every size reduced (about 100 s on 2 cores; what the report test runs)");
+                "Every size reduced (about a minute on 2 cores; what the report test runs)");
   cmd->callback([a] { Demo(a->out, a->quick).run(); });
 }
 

@@ -1,6 +1,7 @@
 // luxfield filters --basis bellq --dual-width 30mm --dpi 1016 --out DIR
 // Print-ready positive and negative slides of the 2D dual filter, and filters.json.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "commands.h"
@@ -26,6 +27,12 @@ FilterSlides writeFilters(const FiltersArgs& a) {
 
 namespace {
 void run(const FiltersArgs& a) {
+  // The rule of every command that writes a folder (calibrate, --write-capture): a new or empty
+  // one, so that slides already printed from are never replaced unseen.
+  std::error_code ec;
+  namespace fs = std::filesystem;
+  if (fs::exists(a.out, ec) && !(fs::is_directory(a.out, ec) && fs::is_empty(a.out, ec)))
+    fail("--out: {} exists and is not an empty folder (nothing is overwritten)", a.out);
   const FilterSlides s = writeFilters(a);
   if (quiet()) return;
   std::printf("wrote %s/{dual_positive.png, dual_negative.png, dual_ideal.exr, filters.json}\n",

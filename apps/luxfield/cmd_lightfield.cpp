@@ -88,8 +88,12 @@ void runInfo(const InfoArgs& a) {
   std::printf("  basis       %s (dual: %s), prefilter %s\n", lf.info().basis.c_str(),
               toString(lf.info().dualSpec.criterion).c_str(),
               toString(lf.info().prefilter).c_str());
-  std::printf("  total flux  %.6g %.6g %.6g %s (Eq. 10)\n", flux[0], flux[1], flux[2],
-              j["summary"]["totalFluxUnit"].get<std::string>().c_str());
+  // A synthetic field's irradiance has no physical unit ("relative"): its flux is in that unit
+  // times m^2, comparable only with itself and its projections.
+  const bool relative = lf.info().unit == "relative";
+  std::printf("  total flux  %.6g %.6g %.6g %s (Eq. 10)%s\n", flux[0], flux[1], flux[2],
+              j["summary"]["totalFluxUnit"].get<std::string>().c_str(),
+              relative ? "; relative: a synthetic field's irradiance has no physical unit" : "");
   std::printf("  memory      %.1f MiB as %s\n", static_cast<double>(lf.memoryBytes()) / (1 << 20),
               toString(lf.storageKind()).c_str());
   std::printf(
@@ -224,7 +228,11 @@ void runProject(const ProjectArgs& a) {
   if (!a.counts.empty()) checkNotAnInput(a.counts, {a.file, a.out, a.preview}, "counts");
   ProjectionSpec p;
   p.distance = parseLength(a.distance, "--distance");
-  std::tie(p.width, p.height) = parseLengthPair(a.size, "--size");
+  // One length is a square plane (as Python's project takes it), two are width x height.
+  if (a.size.find('x') == std::string::npos)
+    p.width = p.height = parseLength(a.size, "--size");
+  else
+    std::tie(p.width, p.height) = parseLengthPair(a.size, "--size");
   std::tie(p.resX, p.resY) = parseCountPair(a.res, "--res");
   const auto cx = a.centre.find('x');
   if (cx == std::string::npos) fail("--centre: write XxY with units, e.g. 10mmx0mm");
@@ -322,7 +330,8 @@ void addProjectCommand(CLI::App& app) {
   cmd->add_option("--seed", a->seed, "Ground truth: random seed")->capture_default_str();
   cmd->add_option("--distance", a->distance, "Plane's z from the front reference plane")
       ->capture_default_str();
-  cmd->add_option("--size", a->size, "Plane's width x height")->capture_default_str();
+  cmd->add_option("--size", a->size, "Plane's width x height, or one length for a square")
+      ->capture_default_str();
   cmd->add_option("--res", a->res, "Pixels, e.g. 256x256")->capture_default_str();
   cmd->add_option("--centre", a->centre, "Plane centre XxY")->capture_default_str();
   cmd->add_option("--method", a->method, "Reconstruction: exact (Eq. 8) or approx (Eq. 16)")

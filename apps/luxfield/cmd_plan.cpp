@@ -287,7 +287,7 @@ void addPlanCommand(CLI::App& app) {
   cmd->add_option("--seed", a->seed, "Random seed")->capture_default_str();
   cmd->add_option("--pilots", a->pilots,
                   "Pilot simulations that check and correct the blur model (0: the blur model "
-                  "alone, instant)")
+                  "alone, about a minute: its own truths)")
       ->capture_default_str();
   cmd->add_flag("--json", a->json, "Print as JSON, with the simulate command line");
   cmd->add_flag("--verify", a->verify,

@@ -312,7 +312,7 @@ void runStudy(const StudyArgs& a) {
   o.truthAccuracy = a.truthAccuracy;
   o.maxCost = a.maxCost;
   o.seed = a.seed;
-  ensureOutputDirectory(a.out);
+  const OutputFolder folder(a.out);  // none left behind, empty, by an interrupted run
   if (a.maxPhotons < (int64_t{1} << 16)) fail("--max-photons: at least 65536");
   o.maxPhotons = a.maxPhotons;
   const ConvergenceResult r = runConvergenceStudy(

@@ -223,7 +223,7 @@ void run(const Args& a) {
   ro.photons = static_cast<uint64_t>(a.photons);
   ro.seed = a.seed;
   ro.truthAccuracy = a.truthAccuracy;
-  ensureOutputDirectory(a.out);
+  const OutputFolder folder(a.out);  // none left behind, empty, by an interrupted run
   if (a.pictures) ro.pictures = a.out;
   std::vector<ReconstructionStudy> studies;
   auto save = [&] {

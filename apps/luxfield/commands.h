@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
@@ -40,6 +41,21 @@ void addStudyCommand(CLI::App& app);
 void addImportCommand(CLI::App& app);
 void printRaysInfo(const std::string& file, bool json);
 // A TM-25 ray set's flux unit ("W" or "lm") and its provenance (the file's header fields).
+// An output folder made for a long job (ensureOutputDirectory): removed again at the end of the
+// scope if this run created it and it is still empty, so that an interrupted or failed run leaves
+// no empty folder behind (the studies write their results as they go).
+class OutputFolder {
+ public:
+  explicit OutputFolder(const std::filesystem::path& dir);
+  ~OutputFolder();
+  OutputFolder(const OutputFolder&) = delete;
+  OutputFolder& operator=(const OutputFolder&) = delete;
+
+ private:
+  std::filesystem::path dir_;
+  bool created_;
+};
+
 void printIesInfo(const std::string& file, bool json);
 void printLdtInfo(const std::string& file, bool json);
 // What `luxfield info --json` prints for a light field (its header and a summary).

@@ -5,6 +5,7 @@
 #include "commands.h"
 #include "luxfield/image/plot.h"
 #include "luxfield/util/error.h"
+#include "luxfield/util/fileio.h"
 
 namespace luxfield::cli {
 
@@ -135,6 +136,17 @@ FieldReconstruction parseReconstructionOption(const std::string& text, bool emit
                   "'signed' has negative radiance, which photons and rays cannot carry; use "
                   "nonnegative (the default) or clamped (the paper's)");
   return r;
+}
+
+OutputFolder::OutputFolder(const std::filesystem::path& dir)
+    : dir_(dir), created_(!std::filesystem::exists(dir)) {
+  ensureOutputDirectory(dir);
+}
+
+OutputFolder::~OutputFolder() {
+  std::error_code ec;
+  if (created_ && std::filesystem::is_directory(dir_, ec) && std::filesystem::is_empty(dir_, ec))
+    std::filesystem::remove(dir_, ec);
 }
 
 }  // namespace luxfield::cli

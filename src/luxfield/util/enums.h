@@ -26,7 +26,7 @@ struct EnumNames {
   std::string name(E value) const {
     for (const auto& [v, n] : names)
       if (v == value) return std::string(n);
-    LUXFIELD_CHECK(!"enum value without a name");
+    LUXFIELD_CHECK(false && "enum value without a name");
     return {};
   }
   E parse(std::string_view text) const {
