@@ -2,6 +2,7 @@
 // numpy arrays.
 #include "convert.h"
 #include "luxfield/image/io.h"
+#include "luxfield/photometry/eulumdat.h"
 #include "luxfield/photometry/ies.h"
 #include "luxfield/photometry/tm25.h"
 #include "luxfield/util/fileio.h"
@@ -86,7 +87,55 @@ void bindRayFiles(py::module_& mod) {
       "with luminous=True).");
 }
 
+// An EULUMDAT file as a dict: its header as the file states it, the stored planes' intensities
+// (cd/klm), and its far field as read_ies gives one (candela on LM-63's angles).
+py::dict readLdtDict(const std::string& path) {
+  const EulumdatFile f = readEulumdat(path);
+  const IesProfile p = eulumdatProfile(f);
+  const auto array = [](const std::vector<double>& v) {
+    return py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data());
+  };
+  py::dict out;
+  out["company"] = f.company;
+  out["luminaire"] = f.luminaireName;
+  out["luminaire_number"] = f.luminaireNumber;
+  out["report_number"] = f.reportNumber;
+  out["date"] = f.dateUser;
+  out["type"] = f.type;
+  out["symmetry"] = f.symmetry;
+  out["c"] = array(f.c);
+  out["gamma"] = array(f.gamma);
+  out["intensities"] = py::array_t<double>(
+      {static_cast<py::ssize_t>(f.storedPlanes()), static_cast<py::ssize_t>(f.gamma.size())},
+      f.values.data());
+  py::list lamps;
+  for (const EulumdatLampSet& l : f.lamps)
+    lamps.append(py::dict("count"_a = l.count, "type"_a = l.type, "flux"_a = l.flux,
+                          "colour"_a = l.colour, "colour_rendering"_a = l.colourRendering,
+                          "watts"_a = l.watts));
+  out["lamps"] = lamps;
+  out["light_output_ratio"] = f.lightOutputRatio;
+  out["downward_flux_fraction"] = f.downwardFraction;
+  out["conversion_factor"] = f.conversionFactor;
+  out["luminaire_mm"] = py::make_tuple(f.length, f.width, f.height);
+  out["luminous_area_mm"] = py::make_tuple(f.areaLength, f.areaWidth);
+  out["vertical"] = array(p.vertical);
+  out["horizontal"] = array(p.horizontal);
+  std::vector<double> candela(p.candela.size());
+  for (size_t i = 0; i < candela.size(); ++i) candela[i] = p.candela[i] * p.scale();
+  out["candela"] = py::array_t<double>(
+      {static_cast<py::ssize_t>(p.horizontal.size()), static_cast<py::ssize_t>(p.vertical.size())},
+      candela.data());
+  out["lumens"] = p.totalFlux();
+  return out;
+}
+
 void bindIesFiles(py::module_& mod) {
+  mod.def("read_ldt", &readLdtDict, "path"_a,
+          "Reads an EULUMDAT file (every symmetry): a dict with its header (company, luminaire, "
+          "symmetry, lamps, light_output_ratio, ...), c and gamma angles, the stored planes' "
+          "intensities (planes, gamma) in cd/klm, and its far field as read_ies gives one: "
+          "vertical and horizontal angles, candela (H, V) and lumens.");
   mod.def(
       "read_ies",
       [](const std::string& path) {

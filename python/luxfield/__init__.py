@@ -25,6 +25,7 @@ from ._core import (  # noqa: F401
     luminaire,
     luminaire_names,
     read_ies,
+    read_ldt,
     read_image,
     read_tm25,
     run,
@@ -36,7 +37,7 @@ from ._core import (  # noqa: F401
 from . import _core
 
 __all__ = [
-    "EmissionSampler", "Error", "LightField", "Luminaire", "luminaire", "luminaire_names", "read_ies",
+    "EmissionSampler", "Error", "LightField", "Luminaire", "luminaire", "luminaire_names", "read_ies", "read_ldt",
     "read_image", "read_tm25", "run", "set_quiet", "set_threads", "write_ies", "write_tm25", "command",
     "simulate", "process", "calibrate", "render", "project",
 ]

@@ -337,3 +337,18 @@ def test_command_formats_lengths_by_the_options_type():
     assert kinds["--views"] != "LENGTH" and kinds["--accuracy"] != "LENGTH"
     assert luxfield._format(0.008, "LENGTH") == "0.008m" and luxfield._format((0.02, 0.01), "LENGTHxLENGTH") == "0.02mx0.01m"
     assert luxfield._format(3, "UINT") == "3"
+
+
+def test_read_ldt_gives_the_header_and_the_far_field_the_cli_reads():
+    """read_ldt: the file's header and stored planes, and its far field as candela on LM-63's
+    angles, whose flux is what `luxfield info FILE.ldt --json` prints."""
+    path = os.path.join(os.environ["LUXFIELD_SOURCE"], "tests", "data", "ldt", "road_luminaire.ldt")
+    d = luxfield.read_ldt(path)
+    info = cli_json("info", path, "--json")
+    assert d["symmetry"] == 3 and d["lamps"][0]["flux"] == pytest.approx(33200)
+    assert d["intensities"].shape == (52 // 2 + 1, len(d["gamma"]))
+    assert d["horizontal"][0] == pytest.approx(90) and d["horizontal"][-1] == pytest.approx(270)
+    assert d["lumens"] == pytest.approx(info["zonalLumens"], rel=1e-12)
+    assert d["candela"].max() == pytest.approx(info["peakCandela"], rel=1e-12)
+    with pytest.raises(luxfield.Error, match="road_luminaire"):
+        luxfield.read_ldt(path.replace("road_luminaire.ldt", "road_luminaire.ies"))
