@@ -1083,3 +1083,40 @@ TEST_F(Cli, FiltersRefuseAFolderThatHoldsFiles) {
       run("--quiet filters --dual-width 5mm --dpi 300 --out " + (dir / "empty").string()).status,
       0);
 }
+
+// ies writes EULUMDAT by the extension (or --format): a light field's .ldt and .ies describe the
+// same far field, and an LDT converts to IES and back with its flux.
+TEST_F(Cli, IesWritesEulumdatAndConvertsBothWays) {
+  const std::string lf = (dir / "beam.lf.exr").string();
+  ASSERT_EQ(run("--quiet synth --views 5x5 --window 24x24 --spread 0.2 --out " + lf).status, 0);
+  const std::string common = " --resolution 5deg --rays 400000 --luminous-flux 250lm --seed 3";
+  ASSERT_EQ(run("--quiet ies " + lf + common + " --out " + (dir / "beam.ies").string()).status, 0);
+  const Result w = run("ies " + lf + common + " --out " + (dir / "beam.ldt").string());
+  ASSERT_EQ(w.status, 0) << w.err;
+  const auto info = [&](const std::string& f) {
+    const Result r = run("info " + (dir / f).string() + " --json");
+    EXPECT_EQ(r.status, 0) << r.err;
+    return nlohmann::json::parse(r.out);
+  };
+  const nlohmann::json ies = info("beam.ies"), ldt = info("beam.ldt");
+  EXPECT_EQ(ldt["format"], "EULUMDAT");
+  EXPECT_NEAR(ldt["zonalLumens"].get<double>(), ies["zonalLumens"].get<double>(),
+              1e-3 * ies["zonalLumens"].get<double>());
+  EXPECT_NEAR(ldt["peakCandela"].get<double>(), ies["peakCandela"].get<double>(),
+              5e-3 * ies["peakCandela"].get<double>());
+  // Conversion both ways.
+  const fs::path road = fs::path(LUXFIELD_TEST_DATA) / "ldt" / "road_luminaire.ldt";
+  ASSERT_EQ(run("--quiet ies " + road.string() + " --out " + (dir / "road.ies").string()).status,
+            0);
+  ASSERT_EQ(run("--quiet ies " + (dir / "road.ies").string() + " --format ldt --out " +
+                (dir / "road.ldt").string())
+                .status,
+            0);
+  const nlohmann::json back = info("road.ldt");
+  EXPECT_EQ(back["symmetryIndicator"], 3);
+  EXPECT_NEAR(back["zonalLumens"].get<double>(), info("road.ies")["zonalLumens"].get<double>(),
+              1e-3 * back["zonalLumens"].get<double>());
+  expectOneLineError(
+      run("ies " + road.string() + " --format ldt --out " + (dir / "x.ies").string()),
+      "must end in .ldt");
+}

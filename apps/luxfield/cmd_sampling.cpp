@@ -174,18 +174,29 @@ void runRays(const RaysArgs& a) {
 
 struct IesArgs {
   SamplerArgs sampler;
-  std::string out, resolution = "1deg", luminousFlux;
+  std::string out, resolution = "1deg", luminousFlux, format;
   uint64_t rays = 16000000, seed = 1;
 };
 
+// The output's format: --format, else the extension (.ies or .ldt).
+std::string farFieldFormat(const IesArgs& a) {
+  const std::string ext = lowerExtension(a.out);
+  const std::string format = !a.format.empty() ? a.format : ext == ".ldt" ? "ldt" : "ies";
+  if (format != "ies" && format != "ldt") fail("--format: ies or ldt, got '{}'", a.format);
+  if (ext != "." + format) fail("--out: {} must end in .{} (the format written)", a.out, format);
+  return format;
+}
+
 void runIes(const IesArgs& a) {
   checkOutputFile(a.out);
-  if (lowerExtension(a.out) != ".ies") fail("--out: {} must end in .ies", a.out);
+  const std::string format = farFieldFormat(a);
+  const InputKind kind = inputKind(a.sampler.file);
+  const bool rayFile = kind == InputKind::RayFile;
+  const bool photometric = kind == InputKind::Ies || kind == InputKind::Eulumdat;
   checkNotAnInput(a.out, {a.sampler.file, tablePath(a.sampler)});
-  const bool rayFile = inputKind(a.sampler.file) == InputKind::RayFile;
   std::optional<LightField> lf;
   std::optional<EmissionSampler> s;
-  if (!rayFile) {
+  if (!rayFile && !photometric) {
     lf.emplace(readSamplerLightField(a.sampler));
     s.emplace(openSampler(*lf, a.sampler));
   }
@@ -195,12 +206,33 @@ void runIes(const IesArgs& a) {
   spec.seed = a.seed;
   spec.source = fs::path(a.sampler.file).filename().string();
   if (!a.luminousFlux.empty()) {
+    if (photometric) fail("--luminous-flux: an IES or EULUMDAT input keeps its own photometry");
     spec.luminousFlux = parseQuantity(a.luminousFlux, "lm", "--luminous-flux");
     if (!(spec.luminousFlux > 0)) fail("--luminous-flux: must be positive, got {}", a.luminousFlux);
   }
-  // A ray file's own far field: its rays binned by direction.
-  const IesProfile p =
-      rayFile ? farFieldIesOfRays(readTm25(a.sampler.file), spec) : farFieldIes(*s, spec);
+  // A photometric file is converted as it is; a ray file's own far field: its rays binned by
+  // direction; a light field's: its photons.
+  const IesProfile p = photometric ? readFarField(a.sampler.file)
+                       : rayFile   ? farFieldIesOfRays(readTm25(a.sampler.file), spec)
+                                   : farFieldIes(*s, spec);
+  if (format == "ldt") {
+    EulumdatFile f = eulumdatFromProfile(p);
+    if (lf) {  // the luminous area: S's extent, where the light leaves
+      const LightFieldGeometry& g = lf->geometry();
+      f.areaLength = f.length = 1000 * g.Nu * g.du;
+      f.areaWidth = f.width = 1000 * g.Nv * g.dv;
+      if (f.luminaireName.empty()) f.luminaireName = lf->info().description;
+    }
+    if (f.luminaireName.empty()) f.luminaireName = spec.source;
+    writeEulumdat(a.out, f);
+    if (!quiet())
+      std::printf(
+          "wrote %s: EULUMDAT, symmetry Isym %d, %d C planes (%d stored) x %d gamma angles, "
+          "zonal flux %.6g lm, light output ratio %.2f %%, downward %.2f %%\n",
+          a.out.c_str(), f.symmetry, f.planes, f.storedPlanes(), f.intensities, p.totalFlux(),
+          f.lightOutputRatio, f.downwardFraction);
+    return;
+  }
   writeIes(a.out, p);
   if (!quiet())
     std::printf(
@@ -388,11 +420,14 @@ void addSamplingCommands(CLI::App& app) {
     auto a = std::make_shared<IesArgs>();
     CLI::App* cmd = app.add_subcommand("ies",
                                        "Write the far field of a light field (or of a TM-25 ray "
-                                       "file's rays) as an IES LM-63-2019 file");
+                                       "file's rays, or an IES or EULUMDAT file converted) as "
+                                       "IES LM-63-2019 or EULUMDAT");
     cmd->add_option("file", a->sampler.file,
-                    "Light field (.exr), or a TM-25 ray file (its rays binned by direction)")
+                    "Light field (.exr), a TM-25 ray file (its rays binned by direction), or an "
+                    "IES or EULUMDAT file (converted)")
         ->required();
-    cmd->add_option("--out", a->out, "Photometric file (.ies)")->required();
+    cmd->add_option("--out", a->out, "Photometric file (.ies or .ldt)")->required();
+    cmd->add_option("--format", a->format, "ies or ldt (default: by --out's extension)");
     cmd->add_option("--resolution", a->resolution, "Angular step (must divide 90 deg)")
         ->capture_default_str();
     cmd->add_option("--luminous-flux", a->luminousFlux,

@@ -256,4 +256,191 @@ IesProfile readFarField(const std::filesystem::path& path) {
   return readIes(path);
 }
 
+namespace {
+
+// The full circle of C angles (below 360) that a profile's horizontal angles and their images
+// under its symmetry give.
+std::vector<double> fullCircle(const IesProfile& p) {
+  const std::vector<double>& h = p.horizontal;
+  std::vector<double> c;
+  const auto add = [&](double a) {
+    a = std::fmod(a + 720, 360);
+    if (a > 360 - 1e-9) a = 0;
+    c.push_back(a);
+  };
+  const double h0 = h.front(), h1 = h.back();
+  for (double a : h) {
+    add(a);
+    if (h.size() == 1) break;
+    if (std::abs(h1 - 90) < 1e-6 && std::abs(h0) < 1e-6) {  // quadrants
+      add(180 - a);
+      add(180 + a);
+      add(360 - a);
+    } else if (std::abs(h1 - 180) < 1e-6) {  // about C0-C180
+      add(360 - a);
+    } else if (std::abs(h0 - 90) < 1e-6) {  // about C90-C270
+      add(180 - a);
+    }
+  }
+  std::sort(c.begin(), c.end());
+  c.erase(
+      std::unique(c.begin(), c.end(), [](double a, double b) { return std::abs(a - b) < 1e-9; }),
+      c.end());
+  return c;
+}
+
+// The profile's intensity at (C, gamma), by direction. At the poles a direction has no azimuth,
+// but a grid may hold one value per plane there: they are read a hair away from the pole, on
+// their own plane.
+double intensityAt(const IesProfile& p, double c, double gamma) {
+  gamma = std::clamp(gamma, 1e-7, 180 - 1e-7);
+  const double toRad = kPi / 180, s = std::sin(gamma * toRad);
+  return p.intensity({s * std::cos(c * toRad), s * std::sin(c * toRad), std::cos(gamma * toRad)});
+}
+
+// Whether the data has symmetry `isym` on the circle c (within tol cd): the circle must hold the
+// mirror image of every plane and the stored planes where the format puts them.
+bool hasSymmetry(const IesProfile& p, const std::vector<double>& c, int isym, double tol) {
+  const int mc = static_cast<int>(c.size());
+  const auto index = [&](double a) {
+    a = std::fmod(a + 720, 360);
+    for (int i = 0; i < mc; ++i)
+      if (std::abs(c[static_cast<size_t>(i)] - a) < 1e-6 ||
+          std::abs(c[static_cast<size_t>(i)] - a + 360) < 1e-6)
+        return i;
+    return -1;
+  };
+  if (isym == 2 && (mc % 2 != 0 || index(180) != mc / 2)) return false;
+  if ((isym == 3 || isym == 4) && (mc % 4 != 0 || index(90) != mc / 4 || index(270) != 3 * mc / 4))
+    return false;
+  for (double a : c) {
+    std::vector<double> images;
+    if (isym == 1) images = {0};
+    if (isym == 2 || isym == 4) images.push_back(360 - a);
+    if (isym == 3 || isym == 4) images.push_back(180 - a);
+    for (double b : images) {
+      if (isym != 1 && index(b) < 0) return false;
+      for (double g : p.vertical)
+        if (std::abs(intensityAt(p, a, g) - intensityAt(p, b, g)) > tol) return false;
+    }
+  }
+  return true;
+}
+
+bool equidistant(const std::vector<double>& a, double& step) {
+  step = a.size() > 1 ? a[1] - a[0] : 0;
+  for (size_t i = 1; i < a.size(); ++i)
+    if (std::abs(a[i] - a[i - 1] - step) > 1e-6) return false;
+  return a.size() > 1;
+}
+
+}  // namespace
+
+EulumdatFile eulumdatFromProfile(const IesProfile& p, double tolerance) {
+  if (p.photometricType != 1)
+    fail("EULUMDAT: only type C photometry can be written (the profile is type {})",
+         p.photometricType == 2 ? "B" : "A");
+  EulumdatFile f;
+  f.c = fullCircle(p);
+  f.gamma = p.vertical;
+  f.planes = static_cast<int>(f.c.size());
+  f.intensities = static_cast<int>(f.gamma.size());
+  double peak = 0;
+  for (double v : p.candela) peak = std::max(peak, v * p.scale());
+  for (int isym : {1, 4, 2, 3, 0})
+    if (isym == 0 || hasSymmetry(p, f.c, isym, tolerance * peak)) {
+      f.symmetry = isym;
+      break;
+    }
+  if (f.symmetry == 1) {  // one plane: the circle is not needed
+    f.c = {0};
+    f.planes = 1;
+  }
+  f.type = f.symmetry == 1 ? 1 : 3;
+  if (!equidistant(f.c, f.planeStep)) f.planeStep = 0;
+  if (!equidistant(f.gamma, f.gammaStep)) f.gammaStep = 0;
+  const double total = p.totalFlux();
+  EulumdatLampSet lamp;
+  if (p.lumensPerLamp > 0) {
+    lamp.count = p.lamps;
+    lamp.flux = p.lamps * p.lumensPerLamp;
+  } else {
+    lamp.count = -1;  // absolute photometry: the luminaire's own flux
+    lamp.flux = total;
+  }
+  if (!(lamp.flux > 0)) fail("EULUMDAT: the far field carries no flux");
+  lamp.type = p.keyword("LAMP").empty() ? "unknown" : p.keyword("LAMP");
+  lamp.watts = p.inputWatts;
+  f.lamps = {lamp};
+  const double klm = lamp.flux / 1000;
+  for (int k = 0; k < f.storedPlanes(); ++k) {
+    const double c = f.c[static_cast<size_t>((f.firstPlane() + k) % f.planes)];
+    for (double g : f.gamma) f.values.push_back(intensityAt(p, c, g) / klm);
+  }
+  // The downward fraction: the flux at gamma up to 90 degrees (nadir is 0).
+  IesProfile down = p;
+  for (size_t h = 0; h < p.horizontal.size(); ++h)
+    for (size_t v = 0; v < p.vertical.size(); ++v)
+      if (p.vertical[v] > 90 + 1e-9) down.candela[h * p.vertical.size() + v] = 0;
+  f.downwardFraction = total > 0 ? 100 * down.totalFlux() / total : 0;
+  f.lightOutputRatio = 100 * total / lamp.flux;
+  const double toMm = p.unitsType == 1 ? 304.8 : 1000;
+  f.length = f.areaLength = p.length * toMm;
+  f.width = f.areaWidth = p.width * toMm;
+  f.height = p.height * toMm;
+  f.company = p.keyword("MANUFAC").empty() ? "luxfield" : p.keyword("MANUFAC");
+  f.luminaireName = p.keyword("LUMINAIRE");
+  f.luminaireNumber = p.keyword("LUMCAT");
+  f.reportNumber = p.keyword("TEST");
+  f.dateUser = p.keyword("ISSUEDATE");
+  return f;
+}
+
+std::string formatEulumdat(const EulumdatFile& f) {
+  std::string o;
+  // A text field on one line of at most 78 characters (line breaks of a keyword's [MORE] become
+  // spaces).
+  const auto line = [&](std::string s) {
+    std::replace(s.begin(), s.end(), '\n', ' ');
+    std::replace(s.begin(), s.end(), '\r', ' ');
+    if (s.size() > 78) s.resize(78);
+    o += s + "\r\n";
+  };
+  const auto num = [&](double v) { line(fmt::format("{:.7g}", v)); };
+  line(f.company);
+  line(std::to_string(f.type));
+  line(std::to_string(f.symmetry));
+  line(std::to_string(f.planes));
+  num(f.planeStep);
+  line(std::to_string(f.intensities));
+  num(f.gammaStep);
+  for (const std::string* s :
+       {&f.reportNumber, &f.luminaireName, &f.luminaireNumber, &f.fileName, &f.dateUser})
+    line(*s);
+  for (double v : {f.length, f.width, f.height, f.areaLength, f.areaWidth}) num(v);
+  for (double v : f.areaHeight) num(v);
+  for (double v : {f.downwardFraction, f.lightOutputRatio, f.conversionFactor, f.tilt}) num(v);
+  line(std::to_string(f.lamps.size()));
+  for (const EulumdatLampSet& l : f.lamps) line(std::to_string(l.count));
+  for (const EulumdatLampSet& l : f.lamps) line(l.type);
+  for (const EulumdatLampSet& l : f.lamps) num(l.flux);
+  for (const EulumdatLampSet& l : f.lamps) line(l.colour);
+  for (const EulumdatLampSet& l : f.lamps) line(l.colourRendering);
+  for (const EulumdatLampSet& l : f.lamps) num(l.watts);
+  for (double v : f.directRatios) num(v);
+  for (double v : f.c) num(v);
+  for (double v : f.gamma) num(v);
+  for (double v : f.values) num(v);
+  return o;
+}
+
+void writeEulumdat(const std::filesystem::path& path, EulumdatFile f) {
+  if (lowerExtension(path) != ".ldt")
+    fail("{}: an EULUMDAT file's name ends in .ldt", path.string());
+  f.fileName = path.filename().string();
+  const std::string text = formatEulumdat(f);
+  (void)parseEulumdat(text, path.string());  // luxfield never writes what it would refuse to read
+  writeTextFileAtomic(path, text);
+}
+
 }  // namespace luxfield

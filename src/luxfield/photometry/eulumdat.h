@@ -80,3 +80,21 @@ IesProfile eulumdatProfile(const EulumdatFile& file);
 IesProfile readFarField(const std::filesystem::path& path);
 
 }  // namespace luxfield
+
+namespace luxfield {
+
+// A type C far field as EULUMDAT: every C plane the profile's horizontal angles and their mirror
+// images give (the full circle), the gamma angles as they are; the symmetry the data has within
+// `tolerance` of its peak intensity, detected (about the axis, both planes, C0-C180, C90-C270, or
+// none), and only those planes stored; the intensities in cd/klm of the lamps' flux: the profile's
+// lamps where it states them, else absolute photometry (one "lamp" of the profile's own flux, a
+// light output ratio of 100 %). The downward flux fraction and the light output ratio come from
+// the data; the ten direct ratios (CIE 52 utilisation) are not computed and written as 0. Type B
+// profiles are refused.
+EulumdatFile eulumdatFromProfile(const IesProfile& profile, double tolerance = 1e-3);
+
+// EULUMDAT text (CRLF line ends, as DIALux writes it), and the file, atomically.
+std::string formatEulumdat(const EulumdatFile& file);
+void writeEulumdat(const std::filesystem::path& path, EulumdatFile file);
+
+}  // namespace luxfield

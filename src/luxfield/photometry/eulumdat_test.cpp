@@ -197,3 +197,96 @@ TEST(Eulumdat, HostileFilesAreRefusedNamingTheLine) {
 }
 
 }  // namespace luxfield
+
+namespace luxfield {
+namespace {
+
+// The largest relative difference of two profiles' intensities at a's own grid angles, and of
+// their flux.
+std::pair<double, double> difference(const IesProfile& a, const IesProfile& b) {
+  const double toRad = kPi / 180;
+  double peak = 0, worst = 0;
+  for (double v : a.candela) peak = std::max(peak, v * a.scale());
+  for (double h : a.horizontal)
+    for (double g : a.vertical) {
+      const double s = std::sin(g * toRad);
+      const Vec3 d{s * std::cos(h * toRad), s * std::sin(h * toRad), std::cos(g * toRad)};
+      worst = std::max(worst, std::abs(a.intensity(d) - b.intensity(d)) / peak);
+    }
+  return {worst, std::abs(a.totalFlux() - b.totalFlux()) / a.totalFlux()};
+}
+
+}  // namespace
+
+// LDT -> IES -> LDT keeps every shared file's symmetry, flux (0.5 %) and intensities at its own
+// angles (0.1 % of the peak); IES -> LDT -> IES the same for the five real IES files.
+TEST(Eulumdat, RoundTripsKeepTheFarField) {
+  const fs::path data(LUXFIELD_TEST_DATA);
+  for (const auto& e : fs::directory_iterator(data / "ldt")) {
+    if (e.path().extension() != ".ldt") continue;
+    const EulumdatFile f = readEulumdat(e.path());
+    const IesProfile p = eulumdatProfile(f);
+    const IesProfile ies = parseIes(formatIes(p));
+    const EulumdatFile back = parseEulumdat(formatEulumdat(eulumdatFromProfile(ies)));
+    // The symmetry the data has: the file's, or more where the data has more (the two minimal
+    // templates are constant: about the axis).
+    if (back.symmetry != f.symmetry) {
+      EXPECT_EQ(back.symmetry, 1) << e.path().filename();
+      EXPECT_EQ(*std::min_element(f.values.begin(), f.values.end()),
+                *std::max_element(f.values.begin(), f.values.end()))
+          << e.path().filename();
+    }
+    const auto [worst, flux] = difference(p, eulumdatProfile(back));
+    EXPECT_LT(worst, 1e-3) << e.path().filename();
+    EXPECT_LT(flux, 5e-3) << e.path().filename();
+  }
+  for (int i = 1; i <= 5; ++i) {
+    const IesProfile p = readIes(data / "ies" / (std::to_string(i) + ".ies"));
+    const EulumdatFile ldt = parseEulumdat(formatEulumdat(eulumdatFromProfile(p)));
+    const IesProfile back = parseIes(formatIes(eulumdatProfile(ldt)));
+    const auto [worst, flux] = difference(p, back);
+    EXPECT_LT(worst, 1e-3) << i << ".ies";
+    EXPECT_LT(flux, 5e-3) << i << ".ies";
+    // The light output ratio written is the data's: zonal flux over the lamps' flux.
+    if (p.lumensPerLamp > 0) {
+      EXPECT_NEAR(ldt.lightOutputRatio, 100 * p.totalFlux() / (p.lamps * p.lumensPerLamp), 1e-3);
+    }
+  }
+}
+
+// The symmetry written is the one the data has: a full circle of a rotationally symmetric far
+// field is Isym 1, of one symmetric about C0-C180 only Isym 2, of none Isym 0; the downward flux
+// fraction of a field that shines only downwards is 100 %.
+TEST(Eulumdat, TheSymmetryWrittenIsTheDatas) {
+  const auto profile = [](const std::function<double(double, double)>& cd) {
+    IesProfile p;
+    for (int g = 0; g <= 180; g += 10) p.vertical.push_back(g);
+    for (int h = 0; h <= 360; h += 15) p.horizontal.push_back(h);
+    for (double h : p.horizontal)
+      for (double g : p.vertical) p.candela.push_back(cd(h, g));
+    return p;
+  };
+  const double toRad = kPi / 180;
+  const auto down = [&](double g) { return g <= 90 ? 100 * std::cos(g * toRad) + 1 : 0.0; };
+  const EulumdatFile round =
+      eulumdatFromProfile(profile([&](double, double g) { return down(g); }));
+  EXPECT_EQ(round.symmetry, 1);
+  EXPECT_NEAR(round.downwardFraction, 100, 1e-9);
+  EXPECT_EQ(round.lamps.front().count, -1);  // absolute photometry: no lamps stated
+  EXPECT_NEAR(round.lightOutputRatio, 100, 1e-9);
+  const auto bilateral = [&](double h, double g) { return down(g) * (2 + std::cos(h * toRad)); };
+  EXPECT_EQ(eulumdatFromProfile(profile(bilateral)).symmetry, 2);
+  const auto none = [&](double h, double g) {
+    return down(g) * (2 + std::cos(h * toRad) + 0.5 * std::sin(h * toRad));
+  };
+  const EulumdatFile asym = eulumdatFromProfile(profile(none));
+  EXPECT_EQ(asym.symmetry, 0);
+  EXPECT_EQ(asym.planes, 24);
+  EXPECT_DOUBLE_EQ(asym.planeStep, 15);
+  // Type B is refused.
+  IesProfile b = profile(none);
+  b.photometricType = 2;
+  EXPECT_THROW(eulumdatFromProfile(b), Error);
+}
+
+}  // namespace luxfield
