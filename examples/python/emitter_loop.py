@@ -29,23 +29,32 @@ for _ in range(batches):
     # 2. (The renderer transforms them into its scene and traces them.)
     emitted += powers.sum(axis=0) / (batch * batches)
 
-# 3. Rays the renderer found by other means (here: photons jittered a little) get the light
-#    field's radiance and the emission pdf, per m^2 of S and per steradian.
-o, d, _ = sampler.sample(rng.random((1000, 4)))
-d = d + rng.normal(0, 0.01, d.shape)
-d /= np.linalg.norm(d, axis=1, keepdims=True)
+# 3. The light field's radiance and the emission pdf (per m^2 of S and per steradian) for rays the
+#    renderer holds. Over rays drawn from that pdf, L cos / pdf is an unbiased estimate of the
+#    flux (importance sampling): the loop's own check. On the non-negative field (the default)
+#    the sampler is exact, so it is the flux on every ray and its standard error is rounding
+#    (1e-24 W for the demo's Mag-Lite, whose flux is 2.27e-6 W).
+n = 10000 if os.environ.get("LUXFIELD_EXAMPLE_QUICK") else 200000
+o, d, _ = sampler.sample(rng.random((n, 4)))
 L = lf.radiance(o, d)
 pdf = sampler.pdf(o, d)
-# One-sample estimate of the flux through these rays: L cos / pdf, averaging to the total.
 cos = d[:, 2]
 estimate = np.where(pdf > 0, L.mean(axis=1) * cos / np.where(pdf > 0, pdf, 1), 0)
+# Rays found by other means (here: photons jittered a little) are asked the same way; their
+# L cos / pdf does not average to the flux, as they were not drawn from the pdf.
+dj = d + rng.normal(0, 0.01, d.shape)
+dj /= np.linalg.norm(dj, axis=1, keepdims=True)
+jittered_radiance, jittered_pdf = lf.radiance(o, dj), sampler.pdf(o, dj)
 
 result = {
     "light_field": path,
     "photons": batch * batches,
     "emitted_power_W": emitted.tolist(),
     "light_field_flux_W": list(lf.total_flux),
+    "light_field_flux_mean_W": float(np.mean(lf.total_flux)),
     "flux_from_radiance_over_pdf_W": float(estimate.mean()),
+    "its_standard_error_W": float(estimate.std() / np.sqrt(n)),
+    "jittered_rays_with_light": int(np.count_nonzero(jittered_pdf > 0)),
 }
 print(json.dumps(result, indent=1))
 with open(os.path.join(out, "emitter_loop.json"), "w") as f:
