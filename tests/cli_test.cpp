@@ -1033,6 +1033,17 @@ TEST_F(Cli, EulumdatFilesReadLikeIesFiles) {
   EXPECT_EQ(j["format"], "EULUMDAT");
   EXPECT_EQ(j["symmetryIndicator"], 3);
   EXPECT_NEAR(j["lightOutputRatio"].get<double>(), j["statedLightOutputRatio"].get<double>(), 1.0);
+  // The photometric summary: its flux and light output ratio are the header's, its zonal bands
+  // add up to the flux, a road luminaire shines only downwards.
+  const nlohmann::json& ph = j["photometry"];
+  EXPECT_NEAR(ph["flux"].get<double>(), j["zonalLumens"].get<double>(),
+              1e-9 * ph["flux"].get<double>());
+  EXPECT_NEAR(ph["lightOutputRatio"].get<double>(), j["lightOutputRatio"].get<double>(), 1e-9);
+  double bands = 0;
+  for (const auto& z : ph["zonalFlux"]) bands += z.get<double>();
+  EXPECT_NEAR(bands, ph["flux"].get<double>(), 2e-3 * ph["flux"].get<double>());
+  EXPECT_NEAR(ph["downwardFraction"].get<double>(), 100, 1e-6);
+  EXPECT_GT(ph["beamAngle"]["C90-C270"].get<double>(), 0);
   const std::string out = (dir / "road.exr").string();
   // One length is a square plane: the same image as the pair.
   ASSERT_EQ(run("--quiet project " + src.string() + " --distance 8m --size 30m --res 24x24 --out " +

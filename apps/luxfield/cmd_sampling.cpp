@@ -8,6 +8,7 @@
 #include "luxfield/lightfield/format.h"
 #include "luxfield/photometry/eulumdat.h"
 #include "luxfield/photometry/export.h"
+#include "luxfield/photometry/summary.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/progress.h"
@@ -284,6 +285,24 @@ void printRaysInfo(const std::string& file, bool json) {
   if (!h.additionalText.empty()) std::printf("  %s\n", h.additionalText.c_str());
 }
 
+// The photometric summary's lines (docs/PHOTOMETRY.md).
+void printSummary(const PhotometricSummary& s) {
+  std::printf(
+      "  beam        %.1f x %.1f deg (50 %%, C0-C180 x C90-C270), field %.1f x %.1f deg "
+      "(10 %%)\n",
+      s.c0c180.beam, s.c90c270.beam, s.c0c180.field, s.c90c270.field);
+  std::printf("  maximum     %.6g cd at C %g, gamma %g deg; downward flux fraction %.2f %%%s\n",
+              s.maxIntensity, s.maxC, s.maxGamma, s.downwardFraction,
+              s.lightOutputRatio
+                  ? fmt::format("; light output ratio {:.2f} %", *s.lightOutputRatio).c_str()
+                  : "");
+  std::string zones;
+  for (size_t z = 0; z < s.zonalFlux.size(); ++z)
+    if (s.zonalFlux[z] > 1e-9 * s.flux)
+      zones += fmt::format(" {}-{}: {:.4g}", 10 * z, 10 * (z + 1), s.zonalFlux[z]);
+  std::printf("  zonal flux %s\n", zones.c_str());
+}
+
 void printIesInfo(const std::string& file, bool json) {
   const IesProfile p = readIes(file);
   const char* type = p.photometricType == 1 ? "C" : "B";
@@ -314,8 +333,14 @@ void printIesInfo(const std::string& file, bool json) {
        {p.length * (p.unitsType == 1 ? 0.3048 : 1.0), p.width * (p.unitsType == 1 ? 0.3048 : 1.0)}},
       {"centreMetres", {p.centre().x, p.centre().y, p.centre().z}},
       {"manufacturer", p.keyword("MANUFAC")}};
+  nlohmann::json jj = j;
+  std::optional<PhotometricSummary> summary;
+  if (p.photometricType == 1) {
+    summary = photometricSummary(p, p.lumensPerLamp > 0 ? p.lamps * p.lumensPerLamp : 0);
+    jj["photometry"] = summary->toJson();
+  }
   if (json) {
-    std::printf("%s\n", j.dump(2).c_str());
+    std::printf("%s\n", jj.dump(2).c_str());
     return;
   }
   std::printf(
@@ -327,6 +352,7 @@ void printIesInfo(const std::string& file, bool json) {
   std::printf("  zonal flux  %.6g lm, peak %.6g cd%s\n", p.totalFlux(), peak,
               p.lumensPerLamp < 0 ? " (absolute photometry)" : "");
   if (!p.keyword("MANUFAC").empty()) std::printf("  %s\n", p.keyword("MANUFAC").c_str());
+  if (summary) printSummary(*summary);
 }
 
 // An EULUMDAT file: its header as the file states it, and its far field as luxfield reads it (the
@@ -337,6 +363,7 @@ void printLdtInfo(const std::string& file, bool json) {
   double peak = 0;
   for (double c : p.candela) peak = std::max(peak, c * p.scale());
   const double flux = p.totalFlux(), lamps = f.lampFlux();
+  const PhotometricSummary summary = photometricSummary(p, lamps);
   static const char* kSymmetry[] = {"none", "about the vertical axis", "about the C0-C180 plane",
                                     "about the C90-C270 plane",
                                     "about the C0-C180 and C90-C270 planes"};
@@ -369,7 +396,8 @@ void printLdtInfo(const std::string& file, bool json) {
                             {"luminousAreaMillimetres", {f.areaLength, f.areaWidth}},
                             {"zonalLumens", flux},
                             {"lightOutputRatio", lamps > 0 ? 100 * flux / lamps : 0.0},
-                            {"peakCandela", peak}};
+                            {"peakCandela", peak},
+                            {"photometry", summary.toJson()}};
   if (json) {
     std::printf("%s\n", j.dump(2).c_str());
     return;
@@ -387,6 +415,7 @@ void printLdtInfo(const std::string& file, bool json) {
   std::printf("  lamps       %zu set%s, the first: %d x %s, %.6g lm, %.4g W\n", f.lamps.size(),
               f.lamps.size() == 1 ? "" : "s", f.lamps.front().count, f.lamps.front().type.c_str(),
               f.lamps.front().flux, f.lamps.front().watts);
+  printSummary(summary);
 }
 
 void addSamplingCommands(CLI::App& app) {

@@ -1,0 +1,111 @@
+#include "luxfield/photometry/summary.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
+#include "luxfield/util/error.h"
+#include "luxfield/util/math.h"
+
+namespace luxfield {
+namespace {
+
+constexpr double kToRad = kPi / 180;
+
+double intensityAt(const IesProfile& p, double c, double gamma) {
+  const double s = std::sin(gamma * kToRad);
+  return p.intensity(
+      {s * std::cos(c * kToRad), s * std::sin(c * kToRad), std::cos(gamma * kToRad)});
+}
+
+// The beam and field angles in the plane through C = c and C = c + 180: the intensity along the
+// signed angle t (t >= 0: gamma t on the c side; t < 0: gamma -t on the other), its maximum, and
+// on each side of it the angle where it first falls to the fraction of that maximum (linear
+// between samples 0.05 degrees apart). IES LM-63's and CIE's definition: the full angle between
+// the two directions of 50 % (beam) or 10 % (field) of the maximum intensity in the plane.
+PlaneAngles planeAngles(const IesProfile& p, double c) {
+  constexpr double kStep = 0.05;
+  const auto at = [&](double t) {
+    return t >= 0 ? intensityAt(p, c, t) : intensityAt(p, c + 180, -t);
+  };
+  const int n = static_cast<int>(std::lround(180 / kStep));
+  std::vector<double> v(2 * static_cast<size_t>(n) + 1);
+  for (int i = -n; i <= n; ++i) v[static_cast<size_t>(i + n)] = at(i * kStep);
+  const size_t top = static_cast<size_t>(std::max_element(v.begin(), v.end()) - v.begin());
+  const double peak = v[top];
+  PlaneAngles out;
+  if (!(peak > 0)) return out;
+  const auto edge = [&](double fraction, int dir) {
+    const double level = fraction * peak;
+    for (long i = static_cast<long>(top); i + dir >= 0 && i + dir < static_cast<long>(v.size());
+         i += dir) {
+      const double a = v[static_cast<size_t>(i)], b = v[static_cast<size_t>(i + dir)];
+      if (b < level) {
+        const double f = (a - level) / (a - b);
+        return (static_cast<double>(i - n) + dir * f) * kStep;
+      }
+    }
+    return (dir > 0 ? n : -n) * kStep;  // never falls that low within the plane
+  };
+  out.beam = edge(0.5, 1) - edge(0.5, -1);
+  out.field = edge(0.1, 1) - edge(0.1, -1);
+  return out;
+}
+
+// The flux between gamma a and b (degrees) over the whole circle: the midpoint rule on 0.25 x 1
+// degree cells of I sin(gamma).
+double bandFlux(const IesProfile& p, double a, double b) {
+  double sum = 0;
+  const int ng = std::max(1, static_cast<int>(std::lround((b - a) / 0.25)));
+  const double dg = (b - a) / ng;
+  for (int i = 0; i < ng; ++i) {
+    const double g = a + (i + 0.5) * dg;
+    double ring = 0;
+    for (int k = 0; k < 360; ++k) ring += intensityAt(p, k + 0.5, g);
+    sum += ring * kToRad * std::sin(g * kToRad) * dg * kToRad;
+  }
+  return sum;
+}
+
+}  // namespace
+
+PhotometricSummary photometricSummary(const IesProfile& p, double lampFlux) {
+  if (p.photometricType != 1) fail("photometric summary: type C far fields only");
+  PhotometricSummary s;
+  s.flux = p.totalFlux();
+  if (lampFlux > 0) s.lightOutputRatio = 100 * s.flux / lampFlux;
+  for (size_t h = 0; h < p.horizontal.size(); ++h)
+    for (size_t v = 0; v < p.vertical.size(); ++v) {
+      const double cd = p.candela[h * p.vertical.size() + v] * p.scale();
+      if (cd > s.maxIntensity) {
+        s.maxIntensity = cd;
+        s.maxC = p.horizontal[h];
+        s.maxGamma = p.vertical[v];
+      }
+    }
+  s.c0c180 = planeAngles(p, 0);
+  s.c90c270 = planeAngles(p, 90);
+  double total = 0;
+  for (size_t z = 0; z < s.zonalFlux.size(); ++z)
+    total += s.zonalFlux[z] =
+        bandFlux(p, 10.0 * static_cast<double>(z), 10.0 * static_cast<double>(z + 1));
+  double down = 0;
+  for (size_t z = 0; z < 9; ++z) down += s.zonalFlux[z];
+  s.downwardFraction = total > 0 ? 100 * down / total : 0;
+  return s;
+}
+
+nlohmann::json PhotometricSummary::toJson() const {
+  nlohmann::json j = {
+      {"flux", flux},
+      {"downwardFraction", downwardFraction},
+      {"maxIntensity", {{"candela", maxIntensity}, {"c", maxC}, {"gamma", maxGamma}}},
+      {"beamAngle", {{"C0-C180", c0c180.beam}, {"C90-C270", c90c270.beam}}},
+      {"fieldAngle", {{"C0-C180", c0c180.field}, {"C90-C270", c90c270.field}}},
+      {"zonalFlux", zonalFlux},
+      {"zonalBandsDegrees", 10}};
+  j["lightOutputRatio"] = lightOutputRatio ? nlohmann::json(*lightOutputRatio) : nlohmann::json();
+  return j;
+}
+
+}  // namespace luxfield

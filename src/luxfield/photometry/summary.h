@@ -1,0 +1,35 @@
+// The photometric summary a lighting designer reads first (docs/PHOTOMETRY.md, "The photometric
+// summary"): the flux, the light output ratio where the lamps' flux is known, the downward flux
+// fraction, the maximum intensity and its direction, the beam (50 %) and field (10 %) angles in
+// the C0-C180 and C90-C270 planes, and the zonal flux in 10-degree bands of gamma. Of any type C
+// far field: an IES or EULUMDAT file's, a light field's, a ray file's.
+#pragma once
+
+#include <array>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+
+#include "luxfield/photometry/ies.h"
+
+namespace luxfield {
+
+struct PlaneAngles {
+  double beam = 0, field = 0;  // degrees: the full angle between the 50 % (10 %) directions
+};
+
+struct PhotometricSummary {
+  double flux = 0;                         // lm (or W for a radiometric far field)
+  std::optional<double> lightOutputRatio;  // %, of the lamps' flux where it is known
+  double downwardFraction = 0;             // %: the flux at gamma below 90 degrees (nadir is 0)
+  double maxIntensity = 0, maxC = 0, maxGamma = 0;  // cd and its direction (degrees)
+  PlaneAngles c0c180, c90c270;
+  std::array<double, 18> zonalFlux{};  // gamma bands [0, 10), [10, 20), ... [170, 180]
+
+  nlohmann::json toJson() const;
+};
+
+// lampFlux: the lamps' flux (lm), 0 where unknown (absolute photometry).
+PhotometricSummary photometricSummary(const IesProfile& profile, double lampFlux = 0);
+
+}  // namespace luxfield

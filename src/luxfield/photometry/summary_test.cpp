@@ -1,0 +1,61 @@
+// The photometric summary on far fields whose answers are computed by hand.
+#include "luxfield/photometry/summary.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "luxfield/util/math.h"
+
+namespace luxfield {
+
+// I = I0 cos(gamma) below the horizon, the same in every plane: the maximum I0 at nadir, the
+// 50 % and 10 % directions at acos(0.5) = 60 and acos(0.1) = 84.26 degrees each side (beam 120,
+// field 168.52 degrees in both planes), flux pi I0, the first 10-degree band pi I0 sin^2(10),
+// all of it downward, and a light output ratio of flux over the lamps' flux.
+TEST(PhotometricSummary, ACosineDistributionByHand) {
+  const double I0 = 500, toRad = kPi / 180;
+  IesProfile p;
+  for (double g = 0; g <= 180 + 1e-9; g += 0.5) p.vertical.push_back(g);
+  p.horizontal = {0};
+  for (double g : p.vertical) p.candela.push_back(g <= 90 ? I0 * std::cos(g * toRad) : 0);
+  const PhotometricSummary s = photometricSummary(p, 2000);
+  EXPECT_NEAR(s.maxIntensity, I0, 1e-9);
+  EXPECT_NEAR(s.maxGamma, 0, 1e-9);
+  for (const PlaneAngles& a : {s.c0c180, s.c90c270}) {
+    EXPECT_NEAR(a.beam, 120, 0.05);
+    EXPECT_NEAR(a.field, 2 * std::acos(0.1) / toRad, 0.05);
+  }
+  EXPECT_NEAR(s.flux, kPi * I0, 1e-3 * kPi * I0);
+  EXPECT_NEAR(s.zonalFlux[0], kPi * I0 * std::pow(std::sin(10 * toRad), 2), 1e-3 * s.zonalFlux[0]);
+  double sum = 0;
+  for (double z : s.zonalFlux) sum += z;
+  EXPECT_NEAR(sum, s.flux, 1e-3 * s.flux);
+  EXPECT_NEAR(s.downwardFraction, 100, 1e-9);
+  ASSERT_TRUE(s.lightOutputRatio.has_value());
+  EXPECT_NEAR(*s.lightOutputRatio, 100 * s.flux / 2000, 1e-9);
+  EXPECT_FALSE(photometricSummary(p).lightOutputRatio.has_value());
+}
+
+// A beam twice as wide across (C90-C270) as along (C0-C180): I = I0 exp(-(x^2 + (y/2)^2)) in the
+// directions' tangent (x, y) = tan(gamma) (cos C, sin C); the 50 % points at tan = sqrt(ln 2) along
+// and 2 sqrt(ln 2) across.
+TEST(PhotometricSummary, ThePlanesHaveTheirOwnAngles) {
+  const double I0 = 100, toRad = kPi / 180;
+  IesProfile p;
+  for (double g = 0; g <= 90 + 1e-9; g += 0.5) p.vertical.push_back(g);
+  for (double h = 0; h <= 360 + 1e-9; h += 5) p.horizontal.push_back(h);
+  for (double h : p.horizontal)
+    for (double g : p.vertical) {
+      const double t = std::tan(std::min(g, 89.9) * toRad), x = t * std::cos(h * toRad),
+                   y = t * std::sin(h * toRad);
+      p.candela.push_back(I0 * std::exp(-(x * x + y * y / 4)));
+    }
+  const PhotometricSummary s = photometricSummary(p);
+  const double along = 2 * std::atan(std::sqrt(std::log(2.0))) / toRad,
+               across = 2 * std::atan(2 * std::sqrt(std::log(2.0))) / toRad;
+  EXPECT_NEAR(s.c0c180.beam, along, 0.2);
+  EXPECT_NEAR(s.c90c270.beam, across, 0.2);
+}
+
+}  // namespace luxfield
