@@ -289,15 +289,6 @@ std::vector<double> fullCircle(const IesProfile& p) {
   return c;
 }
 
-// The profile's intensity at (C, gamma), by direction. At the poles a direction has no azimuth,
-// but a grid may hold one value per plane there: they are read a hair away from the pole, on
-// their own plane.
-double intensityAt(const IesProfile& p, double c, double gamma) {
-  gamma = std::clamp(gamma, 1e-7, 180 - 1e-7);
-  const double toRad = kPi / 180, s = std::sin(gamma * toRad);
-  return p.intensity({s * std::cos(c * toRad), s * std::sin(c * toRad), std::cos(gamma * toRad)});
-}
-
 // Whether the data has symmetry `isym` on the circle c (within tol cd): the circle must hold the
 // mirror image of every plane and the stored planes where the format puts them.
 bool hasSymmetry(const IesProfile& p, const std::vector<double>& c, int isym, double tol) {
@@ -321,7 +312,7 @@ bool hasSymmetry(const IesProfile& p, const std::vector<double>& c, int isym, do
     for (double b : images) {
       if (isym != 1 && index(b) < 0) return false;
       for (double g : p.vertical)
-        if (std::abs(intensityAt(p, a, g) - intensityAt(p, b, g)) > tol) return false;
+        if (std::abs(p.intensityAt(a, g) - p.intensityAt(b, g)) > tol) return false;
     }
   }
   return true;
@@ -375,7 +366,7 @@ EulumdatFile eulumdatFromProfile(const IesProfile& p, double tolerance) {
   const double klm = lamp.flux / 1000;
   for (int k = 0; k < f.storedPlanes(); ++k) {
     const double c = f.c[static_cast<size_t>((f.firstPlane() + k) % f.planes)];
-    for (double g : f.gamma) f.values.push_back(intensityAt(p, c, g) / klm);
+    for (double g : f.gamma) f.values.push_back(p.intensityAt(c, g) / klm);
   }
   // The downward fraction: the flux at gamma up to 90 degrees (nadir is 0).
   IesProfile down = p;

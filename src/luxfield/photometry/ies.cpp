@@ -44,6 +44,12 @@ bool near(double a, double b) { return std::abs(a - b) < 1e-6; }
 
 }  // namespace
 
+double IesProfile::intensityAt(double c, double gamma) const {
+  gamma = std::clamp(gamma, 1e-7, 180 - 1e-7);
+  const double toRad = kPi / 180, s = std::sin(gamma * toRad);
+  return intensity({s * std::cos(c * toRad), s * std::sin(c * toRad), std::cos(gamma * toRad)});
+}
+
 double IesProfile::scale() const {
   double s = multiplier * ballastFactor;
   if (version.find("2019") == std::string::npos)

@@ -51,6 +51,10 @@ struct IesProfile {
   // cd towards a luminaire-frame direction (normalised here), with the multiplier, ballast
   // factor (and, before 2019, the ballast-lamp factor) and the tilt factor at 0 degrees applied.
   double intensity(Vec3 direction) const;
+  // The same at type C angles (degrees): C about z from +x, gamma from +z. At the poles a
+  // direction has no azimuth, but a grid may hold one value per plane there: they are read a
+  // hair away from the pole, on their own plane.
+  double intensityAt(double c, double gamma) const;
   // Lumens: the exact integral of the bilinear interpolant over the sphere.
   double totalFlux() const;
   double scale() const;

@@ -12,12 +12,6 @@ namespace {
 
 constexpr double kToRad = kPi / 180;
 
-double intensityAt(const IesProfile& p, double c, double gamma) {
-  const double s = std::sin(gamma * kToRad);
-  return p.intensity(
-      {s * std::cos(c * kToRad), s * std::sin(c * kToRad), std::cos(gamma * kToRad)});
-}
-
 // The beam and field angles in the plane through C = c and C = c + 180: the intensity along the
 // signed angle t (t >= 0: gamma t on the c side; t < 0: gamma -t on the other), its maximum, and
 // on each side of it the angle where it first falls to the fraction of that maximum (linear
@@ -26,7 +20,7 @@ double intensityAt(const IesProfile& p, double c, double gamma) {
 PlaneAngles planeAngles(const IesProfile& p, double c) {
   constexpr double kStep = 0.05;
   const auto at = [&](double t) {
-    return t >= 0 ? intensityAt(p, c, t) : intensityAt(p, c + 180, -t);
+    return t >= 0 ? p.intensityAt(c, t) : p.intensityAt(c + 180, -t);
   };
   const int n = static_cast<int>(std::lround(180 / kStep));
   std::vector<double> v(2 * static_cast<size_t>(n) + 1);
@@ -61,7 +55,7 @@ double bandFlux(const IesProfile& p, double a, double b) {
   for (int i = 0; i < ng; ++i) {
     const double g = a + (i + 0.5) * dg;
     double ring = 0;
-    for (int k = 0; k < 360; ++k) ring += intensityAt(p, k + 0.5, g);
+    for (int k = 0; k < 360; ++k) ring += p.intensityAt(k + 0.5, g);
     sum += ring * kToRad * std::sin(g * kToRad) * dg * kToRad;
   }
   return sum;
