@@ -130,12 +130,15 @@ py::dict readLdtDict(const std::string& path) {
   return out;
 }
 
-void bindIesFiles(py::module_& mod) {
+void bindLdtFiles(py::module_& mod) {
   mod.def("read_ldt", &readLdtDict, "path"_a,
           "Reads an EULUMDAT file (every symmetry): a dict with its header (company, luminaire, "
           "symmetry, lamps, light_output_ratio, ...), c and gamma angles, the stored planes' "
           "intensities (planes, gamma) in cd/klm, and its far field as read_ies gives one: "
           "vertical and horizontal angles, candela (H, V) and lumens.");
+}
+
+void bindIesFiles(py::module_& mod) {
   mod.def(
       "read_ies",
       [](const std::string& path) {
@@ -211,6 +214,7 @@ void bindImages(py::module_& mod) {
 void bindFormats(py::module_& mod) {
   bindRayFiles(mod);
   bindIesFiles(mod);
+  bindLdtFiles(mod);
   bindImages(mod);
 }
 
