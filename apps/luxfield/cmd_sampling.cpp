@@ -360,10 +360,9 @@ void printIesInfo(const std::string& file, bool json) {
 void printLdtInfo(const std::string& file, bool json) {
   const EulumdatFile f = readEulumdat(file);
   const IesProfile p = eulumdatProfile(f);
-  double peak = 0;
-  for (double c : p.candela) peak = std::max(peak, c * p.scale());
   const double flux = p.totalFlux(), lamps = f.lampFlux();
   const PhotometricSummary summary = photometricSummary(p, lamps);
+  const double peak = summary.maxIntensity;
   static const char* kSymmetry[] = {"none", "about the vertical axis", "about the C0-C180 plane",
                                     "about the C90-C270 plane",
                                     "about the C0-C180 and C90-C270 planes"};
