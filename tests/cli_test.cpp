@@ -480,8 +480,27 @@ TEST_F(Cli, RaysIesAndTheirInfo) {
   EXPECT_EQ(j["rays"], 5000);
   EXPECT_EQ(j["format"], "IES TM-25-13");
   const Result lfInfo = run("info " + lf + " --json");
-  const double flux = nlohmann::json::parse(lfInfo.out)["summary"]["totalFlux"][0].get<double>();
+  const nlohmann::json lfJson = nlohmann::json::parse(lfInfo.out);
+  const double flux = lfJson["summary"]["totalFlux"][0].get<double>();
   EXPECT_NEAR(j["fluxOfRays"].get<double>(), flux, 1e-5 * flux);
+  // The photometric summaries: the light field's is its own far field (ies), the ray file's its
+  // rays' (5000 rays: 5-degree bins, the widest).
+  const Result lfIes = run("ies " + lf + " --rays 2000000 --out " + (dir / "own.ies").string());
+  ASSERT_EQ(lfIes.status, 0) << lfIes.err;
+  const nlohmann::json own = nlohmann::json::parse(
+      run("info " + (dir / "own.ies").string() + " --json").out)["photometry"];
+  const nlohmann::json& lfPh = lfJson["photometry"];
+  const nlohmann::json& rayPh = j["photometry"];
+  EXPECT_NEAR(lfPh["flux"].get<double>(), own["flux"].get<double>(),
+              1e-3 * own["flux"].get<double>());
+  EXPECT_NEAR(lfPh["beamAngle"]["C0-C180"].get<double>(), own["beamAngle"]["C0-C180"].get<double>(),
+              1.0);
+  EXPECT_EQ(rayPh["binDegrees"], 5);
+  // The rays carry watts (the mean of R, G and B): 683 lm/W, summed from the rays.
+  EXPECT_NEAR(rayPh["flux"].get<double>(), 683 * j["fluxOfRays"].get<double>(),
+              1e-6 * rayPh["flux"].get<double>());
+  EXPECT_EQ(nlohmann::json::parse(run("info " + lf + " --json --rays 0").out).count("photometry"),
+            0u);
   // The same seed gives the same bytes.
   const std::string again = (dir / "again.tm25").string();
   ASSERT_EQ(run("--quiet rays " + lf + " --count 5000 --seed 2 --out " + again).status, 0);

@@ -63,6 +63,7 @@ namespace {
 struct InfoArgs {
   std::string file, storage = "float32";
   bool json = false;
+  uint64_t rays = 2000000;  // a light field's photometric summary (0: none)
 };
 
 void runInfo(const InfoArgs& a) {
@@ -71,7 +72,12 @@ void runInfo(const InfoArgs& a) {
   if (kind == InputKind::Ies) return printIesInfo(a.file, a.json);
   if (kind == InputKind::Eulumdat) return printLdtInfo(a.file, a.json);
   const LightField lf = readLightField(a.file, parseStorageKind(a.storage));
-  const nlohmann::json j = infoJson(lf, a.file);
+  nlohmann::json j = infoJson(lf, a.file);
+  std::optional<PhotometricSummary> summary;
+  if (a.rays > 0) {
+    summary = lightFieldPhotometry(a.file, a.rays);
+    j["photometry"] = summary->toJson();
+  }
   if (a.json) {
     std::printf("%s\n", j.dump(2).c_str());
     return;
@@ -102,6 +108,7 @@ void runInfo(const InfoArgs& a) {
       "non-negative field by default (--reconstruction)\n",
       toString(lf.info().coefficients).c_str(), 100 * j["summary"]["negativeShare"].get<double>(),
       100 * j["summary"]["mostNegative"].get<double>());
+  if (summary) printSummary(*summary);
 }
 
 struct ProjectArgs {
@@ -299,11 +306,19 @@ namespace {
 void addInfoCommand(CLI::App& app) {
   auto a = std::make_shared<InfoArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "info", "Summarise a light field, TM-25 ray file or IES file (recognised by content)");
+      "info",
+      "Summarise a light field, TM-25 ray file, IES or EULUMDAT file (recognised by content), "
+      "with its photometric summary");
   cmd->add_option("file", a->file,
-                  "Light field (.exr), TM-25 ray file (.tm25, .TM25RAY, .ray) or LM-63 file (.ies)")
+                  "Light field (.exr), TM-25 ray file (.tm25, .TM25RAY, .ray), LM-63 file (.ies) "
+                  "or EULUMDAT file (.ldt)")
       ->required();
   cmd->add_flag("--json", a->json, "Print the summary as JSON");
+  cmd->add_option("--rays", a->rays,
+                  "A light field's photometric summary: photons binned into its far field (0: "
+                  "no summary)")
+      ->capture_default_str()
+      ->check(CLI::Range(uint64_t{0}, kMaxStreamedPhotons));
   cmd->add_option("--storage", a->storage,
                   "Hold the data as float32, half, rgbe or auto (half) (memory reported)")
       ->capture_default_str();

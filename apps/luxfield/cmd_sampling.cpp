@@ -269,6 +269,21 @@ void printRaysInfo(const std::string& file, bool json) {
                       {"creator", h.description[3]},
                       {"text", h.additionalText},
                       {"boundsMetres", {{lo.x, lo.y, lo.z}, {hi.x, hi.y, hi.z}}}};
+  // The rays' own far field (ies RAYFILE): their flux binned by direction, in bins wide enough
+  // for about 100 rays each on average over the hemisphere (100,000 rays at 1 degree put one ray
+  // in a bin by the pole, a peak 10 times the true one), the step a divisor of 90 degrees and at
+  // most 5 degrees (wider bins blur a narrow beam's angles). Flux and zones: summed from the rays.
+  FarFieldSpec spec;
+  const double wanted = std::sqrt(90.0 * 360.0 * 100.0 / static_cast<double>(rays.size()));
+  spec.resolutionDeg = 5;
+  for (double step : {1, 2, 3, 5})
+    if (step >= wanted) {
+      spec.resolutionDeg = step;
+      break;
+    }
+  const PhotometricSummary summary = photometricSummaryOfRays(rays, spec.resolutionDeg);
+  j["photometry"] = summary.toJson();
+  j["photometry"]["binDegrees"] = spec.resolutionDeg;
   if (json) {
     std::printf("%s\n", j.dump(2).c_str());
     return;
@@ -283,19 +298,37 @@ void printRaysInfo(const std::string& file, bool json) {
               formatLength(hi.x).c_str(), formatLength(lo.y).c_str(), formatLength(hi.y).c_str(),
               formatLength(lo.z).c_str(), formatLength(hi.z).c_str());
   if (!h.additionalText.empty()) std::printf("  %s\n", h.additionalText.c_str());
+  std::printf("  far field   the rays binned by direction in %g-degree bins\n", spec.resolutionDeg);
+  printSummary(summary);
+}
+
+PhotometricSummary lightFieldPhotometry(const std::string& file, uint64_t rays) {
+  const LightField lf =
+      readLightField(file, StorageKind::Float32, FieldReconstruction::NonNegative);
+  const SamplerOptions o;
+  std::optional<EmissionSampler> s;
+  if (fs::is_regular_file(defaultTablePath(file))) try {
+      s = EmissionSampler::load(lf, defaultTablePath(file), o);
+    } catch (const Error&) {  // a damaged table: built in memory, the file left as it is
+    }
+  if (!s) s.emplace(lf, o);
+  FarFieldSpec spec;
+  spec.rays = rays;
+  return photometricSummary(farFieldIes(*s, spec));
 }
 
 // The photometric summary's lines (docs/PHOTOMETRY.md).
 void printSummary(const PhotometricSummary& s) {
+  std::printf("  photometry  %.6g lm%s\n", s.flux,
+              s.lightOutputRatio
+                  ? fmt::format(", light output ratio {:.2f} %", *s.lightOutputRatio).c_str()
+                  : "");
   std::printf(
       "  beam        %.1f x %.1f deg (50 %%, C0-C180 x C90-C270), field %.1f x %.1f deg "
       "(10 %%)\n",
       s.c0c180.beam, s.c90c270.beam, s.c0c180.field, s.c90c270.field);
-  std::printf("  maximum     %.6g cd at C %g, gamma %g deg; downward flux fraction %.2f %%%s\n",
-              s.maxIntensity, s.maxC, s.maxGamma, s.downwardFraction,
-              s.lightOutputRatio
-                  ? fmt::format("; light output ratio {:.2f} %", *s.lightOutputRatio).c_str()
-                  : "");
+  std::printf("  maximum     %.6g cd at C %g, gamma %g deg; downward flux fraction %.2f %%\n",
+              s.maxIntensity, s.maxC, s.maxGamma, s.downwardFraction);
   std::string zones;
   for (size_t z = 0; z < s.zonalFlux.size(); ++z)
     if (s.zonalFlux[z] > 1e-9 * s.flux)

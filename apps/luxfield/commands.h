@@ -16,6 +16,7 @@
 #include "luxfield/basis/dual.h"
 #include "luxfield/basis/filters.h"
 #include "luxfield/lightfield/lightfield.h"
+#include "luxfield/photometry/summary.h"
 #include "luxfield/photometry/tm25.h"
 #include "luxfield/util/limits.h"
 
@@ -40,7 +41,6 @@ void addStudyCommand(CLI::App& app);
 // `luxfield info` of a TM-25 ray file or an IES LM-63 file.
 void addImportCommand(CLI::App& app);
 void printRaysInfo(const std::string& file, bool json);
-// A TM-25 ray set's flux unit ("W" or "lm") and its provenance (the file's header fields).
 // An output folder made for a long job (ensureOutputDirectory): removed again at the end of the
 // scope if this run created it and it is still empty, so that an interrupted or failed run leaves
 // no empty folder behind (the studies write their results as they go).
@@ -58,6 +58,12 @@ class OutputFolder {
 
 void printIesInfo(const std::string& file, bool json);
 void printLdtInfo(const std::string& file, bool json);
+// The photometric summary of a light field's far field: `rays` photons of its non-negative field
+// binned at 1 degree, as `luxfield ies` does (683 lm/W on Y). The emission table beside the file
+// is used when it is valid, else one is built in memory: `info` writes nothing.
+PhotometricSummary lightFieldPhotometry(const std::string& file, uint64_t rays);
+// The summary's lines as `info` prints them (docs/PHOTOMETRY.md).
+void printSummary(const PhotometricSummary& s);
 // What `luxfield info --json` prints for a light field (its header and a summary).
 nlohmann::json infoJson(const LightField& lf, const std::string& file);
 

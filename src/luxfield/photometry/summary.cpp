@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 
+#include "luxfield/photometry/export.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/math.h"
 
@@ -100,6 +101,26 @@ nlohmann::json PhotometricSummary::toJson() const {
       {"zonalBandsDegrees", 10}};
   j["lightOutputRatio"] = lightOutputRatio ? nlohmann::json(*lightOutputRatio) : nlohmann::json();
   return j;
+}
+
+PhotometricSummary photometricSummaryOfRays(const RaySet& rays, double resolutionDeg) {
+  FarFieldSpec spec;
+  spec.resolutionDeg = resolutionDeg;
+  PhotometricSummary s = photometricSummary(farFieldIesOfRays(rays, spec));
+  const double scale = rays.header.radiantFluxFlag ? kPeakEfficacy : 1.0;
+  s.zonalFlux.fill(0);
+  for (size_t i = 0; i < rays.size(); ++i) {
+    const double gamma = std::acos(std::clamp(rays.direction(i).z, -1.0, 1.0)) / kToRad;
+    s.zonalFlux[std::min<size_t>(17, static_cast<size_t>(gamma / 10))] += scale * rays.flux(i);
+  }
+  double down = 0;
+  s.flux = 0;
+  for (size_t z = 0; z < s.zonalFlux.size(); ++z) {
+    s.flux += s.zonalFlux[z];
+    if (z < 9) down += s.zonalFlux[z];
+  }
+  s.downwardFraction = s.flux > 0 ? 100 * down / s.flux : 0;
+  return s;
 }
 
 }  // namespace luxfield

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "luxfield/photometry/ies.h"
+#include "luxfield/photometry/tm25.h"
 
 namespace luxfield {
 
@@ -31,5 +32,11 @@ struct PhotometricSummary {
 
 // lampFlux: the lamps' flux (lm), 0 where unknown (absolute photometry).
 PhotometricSummary photometricSummary(const IesProfile& profile, double lampFlux = 0);
+
+// A ray set's own far field: the flux, the downward fraction and the zonal flux summed from the
+// rays themselves (exact: gamma is the angle from +z, LM-63's nadir); the maximum, beam and field
+// angles of its rays binned by direction (farFieldIesOfRays) in `resolutionDeg` bins. Watts
+// become lumens at 683 lm/W, as `luxfield ies` does.
+PhotometricSummary photometricSummaryOfRays(const RaySet& rays, double resolutionDeg);
 
 }  // namespace luxfield

@@ -58,4 +58,33 @@ TEST(PhotometricSummary, ThePlanesHaveTheirOwnAngles) {
   EXPECT_NEAR(s.c90c270.beam, across, 0.2);
 }
 
+// A ray set's flux and zones are its rays' own sums (683 lm/W), whatever the bins: rays of 1 W at
+// gamma 5 degrees, 2 W at 25 and 0.5 W at 95 (upward), spread around the axis.
+TEST(PhotometricSummary, ARaySetsZonesAreItsRaysSums) {
+  RaySet rays;
+  rays.header.radiantFluxFlag = true;
+  const double toRad = kPi / 180;
+  const auto add = [&](double gamma, double watts, int n) {
+    for (int k = 0; k < n; ++k) {
+      const double c = 360.0 * k / n * toRad, g = gamma * toRad;
+      for (const double v : {0.0, 0.0, 0.0, std::sin(g) * std::cos(c), std::sin(g) * std::sin(c),
+                             std::cos(g), watts})
+        rays.data.push_back(static_cast<float>(v));
+    }
+    rays.header.rayCount += static_cast<uint64_t>(n);
+  };
+  add(5, 1, 40);
+  add(25, 2, 60);
+  add(95, 0.5, 20);
+  const PhotometricSummary s = photometricSummaryOfRays(rays, 5);
+  EXPECT_NEAR(s.zonalFlux[0], 683 * 40, 1e-6);
+  EXPECT_NEAR(s.zonalFlux[2], 683 * 120, 1e-6);
+  EXPECT_NEAR(s.zonalFlux[9], 683 * 10, 1e-6);
+  EXPECT_NEAR(s.flux, 683 * 170, 1e-6);
+  EXPECT_NEAR(s.downwardFraction, 100.0 * 160 / 170, 1e-9);
+  // The brightest bins: the 5-degree ring's, 40 W over a ring sin 25 / sin 5 = 4.8 times smaller
+  // in solid angle than the 25-degree ring's 120 W.
+  EXPECT_EQ(s.maxGamma, 5);
+}
+
 }  // namespace luxfield
