@@ -130,12 +130,65 @@ py::dict readLdtDict(const std::string& path) {
   return out;
 }
 
+// A far field in candela (H, V) on LM-63's angles, written as EULUMDAT with the header's fields
+// (read_ldt's keys: company, luminaire, luminaire_number, report_number, date, lamps; the first
+// lamp set's flux makes the file's cd/klm, else its photometry is absolute).
+void writeLdtArrays(const std::string& path, const Doubles& vertical, const Doubles& horizontal,
+                    const Doubles& candela, const py::dict& header) {
+  if (lowerExtension(path) != ".ldt") fail("path: {} must end in .ldt", path);
+  if (vertical.ndim() != 1 || horizontal.ndim() != 1)
+    fail("vertical and horizontal: must be 1D arrays of degrees");
+  if (candela.ndim() != 2 || candela.shape(0) != horizontal.shape(0) ||
+      candela.shape(1) != vertical.shape(0))
+    fail("candela: must be a (len(horizontal), len(vertical)) array");
+  IesProfile p;
+  p.vertical.assign(vertical.data(), vertical.data() + vertical.shape(0));
+  p.horizontal.assign(horizontal.data(), horizontal.data() + horizontal.shape(0));
+  p.candela.assign(candela.data(), candela.data() + candela.size());
+  const auto text = [&](const char* key) {
+    return header.contains(key) ? py::str(header[key]).cast<std::string>() : std::string();
+  };
+  std::optional<EulumdatLampSet> lamp;
+  if (header.contains("lamps") && py::len(header["lamps"]) > 0) {
+    const py::dict l = header["lamps"].cast<py::list>()[0].cast<py::dict>();
+    lamp = EulumdatLampSet{};
+    lamp->count = l.contains("count") ? l["count"].cast<int>() : 1;
+    lamp->flux = l.contains("flux") ? l["flux"].cast<double>() : 0;
+    lamp->type = l.contains("type") ? py::str(l["type"]).cast<std::string>() : "";
+    lamp->watts = l.contains("watts") ? l["watts"].cast<double>() : 0;
+    if (lamp->count > 0 && !(lamp->flux > 0 && std::isfinite(lamp->flux)))
+      fail("header: lamps[0].flux: a positive flux in lm, got {}", lamp->flux);
+    if (lamp->count > 0) {
+      p.lamps = lamp->count;
+      p.lumensPerLamp = lamp->flux / lamp->count;
+    }
+    if (!lamp->type.empty()) p.keywords.emplace_back("LAMP", lamp->type);
+    p.inputWatts = lamp->watts;
+  }
+  // Checked as an LM-63 file of it would be (angles increasing and spanning a symmetry, candela
+  // finite and not negative), before the conversion reads it.
+  p = parseIes(formatIes(p), path);
+  EulumdatFile f = eulumdatFromProfile(p);
+  f.company = text("company");
+  f.luminaireName = text("luminaire");
+  f.luminaireNumber = text("luminaire_number");
+  f.reportNumber = text("report_number");
+  f.dateUser = text("date");
+  writeEulumdat(path, f);
+}
+
 void bindLdtFiles(py::module_& mod) {
   mod.def("read_ldt", &readLdtDict, "path"_a,
           "Reads an EULUMDAT file (every symmetry): a dict with its header (company, luminaire, "
           "symmetry, lamps, light_output_ratio, ...), c and gamma angles, the stored planes' "
           "intensities (planes, gamma) in cd/klm, and its far field as read_ies gives one: "
           "vertical and horizontal angles, candela (H, V) and lumens.");
+  mod.def("write_ldt", &writeLdtArrays, "path"_a, "vertical"_a, "horizontal"_a, "candela"_a,
+          "header"_a = py::dict(),
+          "Writes a far field (candela (H, V) on vertical and horizontal angles, as read_ies and "
+          "read_ldt give it) as EULUMDAT: the symmetry it has, cd/klm of header['lamps'][0]'s "
+          "flux (else absolute photometry), the header's company, luminaire, luminaire_number, "
+          "report_number and date (read_ldt's keys). The file is read back before it is written.");
 }
 
 void bindIesFiles(py::module_& mod) {

@@ -1149,4 +1149,18 @@ TEST_F(Cli, IesWritesEulumdatAndConvertsBothWays) {
   expectOneLineError(
       run("ies " + road.string() + " --format ldt --out " + (dir / "x.ies").string()),
       "must end in .ldt");
+  // The polar diagram beside the far field (SVG or PNG); anything else refused before writing.
+  const Result polar = run("ies " + road.string() + " --out " + (dir / "p.ies").string() +
+                           " --polar " + (dir / "road_polar.svg").string());
+  ASSERT_EQ(polar.status, 0) << polar.err;
+  EXPECT_NE(polar.out.find("polar diagram"), std::string::npos);
+  const std::string svg = luxfield::readTextFile(dir / "road_polar.svg");
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  for (const char* bad : {"road_polar.jpg", "p2.ies"}) {
+    const Result r = run("ies " + road.string() + " --out " + (dir / "p2.ies").string() +
+                         " --polar " + (dir / bad).string());
+    EXPECT_NE(r.status, 0) << bad;
+    EXPECT_NE(r.err.find("--polar"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "p2.ies")) << bad;
+  }
 }

@@ -75,8 +75,10 @@ void runInfo(const InfoArgs& a) {
   nlohmann::json j = infoJson(lf, a.file);
   std::optional<PhotometricSummary> summary;
   if (a.rays > 0) {
-    summary = lightFieldPhotometry(a.file, a.rays);
+    double binDegrees = 0;
+    summary = lightFieldPhotometry(a.file, a.rays, &binDegrees);
     j["photometry"] = summary->toJson();
+    j["photometry"]["binDegrees"] = binDegrees;
   }
   if (a.json) {
     std::printf("%s\n", j.dump(2).c_str());

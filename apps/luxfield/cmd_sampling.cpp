@@ -8,6 +8,7 @@
 #include "luxfield/lightfield/format.h"
 #include "luxfield/photometry/eulumdat.h"
 #include "luxfield/photometry/export.h"
+#include "luxfield/photometry/polar_diagram.h"
 #include "luxfield/photometry/summary.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
@@ -176,6 +177,7 @@ void runRays(const RaysArgs& a) {
 struct IesArgs {
   SamplerArgs sampler;
   std::string out, resolution = "1deg", luminousFlux, format;
+  std::string polar;  // also the polar diagram (.svg or .png)
   uint64_t rays = 16000000, seed = 1;
 };
 
@@ -188,9 +190,49 @@ std::string farFieldFormat(const IesArgs& a) {
   return format;
 }
 
+// The far field as EULUMDAT; a light field's luminous area is S's extent, where the light leaves.
+void writeLdtOf(const std::string& out, const IesProfile& p, const LightField* lf,
+                const std::string& source) {
+  EulumdatFile f = eulumdatFromProfile(p);
+  if (lf) {
+    const LightFieldGeometry& g = lf->geometry();
+    f.areaLength = f.length = 1000 * g.Nu * g.du;
+    f.areaWidth = f.width = 1000 * g.Nv * g.dv;
+    if (f.luminaireName.empty()) f.luminaireName = lf->info().description;
+  }
+  if (f.luminaireName.empty()) f.luminaireName = source;
+  writeEulumdat(out, f);
+  if (!quiet())
+    std::printf(
+        "wrote %s: EULUMDAT, symmetry Isym %d, %d C planes (%d stored) x %d gamma angles, "
+        "zonal flux %.6g lm, light output ratio %.2f %%, downward %.2f %%\n",
+        out.c_str(), f.symmetry, f.planes, f.storedPlanes(), f.intensities, p.totalFlux(),
+        f.lightOutputRatio, f.downwardFraction);
+}
+
+// The lamps' flux of an IES or EULUMDAT file (0 where its photometry is absolute).
+double lampFluxOf(const std::string& file) {
+  if (inputKind(file) == InputKind::Eulumdat) return readEulumdat(file).lampFlux();
+  const IesProfile p = readIes(file);
+  return p.lumensPerLamp > 0 ? p.lamps * p.lumensPerLamp : 0;
+}
+
+// --polar: the far field's polar diagram, titled by the file it came from.
+void writeIesPolar(const IesArgs& a, const IesProfile& p, double lampFlux) {
+  writePolarDiagram(a.polar, p, fs::path(a.sampler.file).filename().string(), lampFlux);
+  if (!quiet()) std::printf("wrote %s: polar diagram (cd/klm)\n", a.polar.c_str());
+}
+
 void runIes(const IesArgs& a) {
   checkOutputFile(a.out);
   const std::string format = farFieldFormat(a);
+  if (!a.polar.empty()) {
+    checkOutputFile(a.polar);
+    const std::string ext = lowerExtension(a.polar);
+    if (ext != ".svg" && ext != ".png") fail("--polar: {} must end in .svg or .png", a.polar);
+    if (fs::absolute(a.polar).lexically_normal() == fs::absolute(a.out).lexically_normal())
+      fail("--polar: {} is also --out", a.polar);
+  }
   const InputKind kind = inputKind(a.sampler.file);
   const bool rayFile = kind == InputKind::RayFile;
   const bool photometric = kind == InputKind::Ies || kind == InputKind::Eulumdat;
@@ -216,24 +258,9 @@ void runIes(const IesArgs& a) {
   const IesProfile p = photometric ? readFarField(a.sampler.file)
                        : rayFile   ? farFieldIesOfRays(readTm25(a.sampler.file), spec)
                                    : farFieldIes(*s, spec);
-  if (format == "ldt") {
-    EulumdatFile f = eulumdatFromProfile(p);
-    if (lf) {  // the luminous area: S's extent, where the light leaves
-      const LightFieldGeometry& g = lf->geometry();
-      f.areaLength = f.length = 1000 * g.Nu * g.du;
-      f.areaWidth = f.width = 1000 * g.Nv * g.dv;
-      if (f.luminaireName.empty()) f.luminaireName = lf->info().description;
-    }
-    if (f.luminaireName.empty()) f.luminaireName = spec.source;
-    writeEulumdat(a.out, f);
-    if (!quiet())
-      std::printf(
-          "wrote %s: EULUMDAT, symmetry Isym %d, %d C planes (%d stored) x %d gamma angles, "
-          "zonal flux %.6g lm, light output ratio %.2f %%, downward %.2f %%\n",
-          a.out.c_str(), f.symmetry, f.planes, f.storedPlanes(), f.intensities, p.totalFlux(),
-          f.lightOutputRatio, f.downwardFraction);
-    return;
-  }
+  const double lampFlux = photometric ? lampFluxOf(a.sampler.file) : 0;
+  if (!a.polar.empty()) writeIesPolar(a, p, lampFlux);
+  if (format == "ldt") return writeLdtOf(a.out, p, lf ? &*lf : nullptr, spec.source);
   writeIes(a.out, p);
   if (!quiet())
     std::printf(
@@ -269,21 +296,11 @@ void printRaysInfo(const std::string& file, bool json) {
                       {"creator", h.description[3]},
                       {"text", h.additionalText},
                       {"boundsMetres", {{lo.x, lo.y, lo.z}, {hi.x, hi.y, hi.z}}}};
-  // The rays' own far field (ies RAYFILE): their flux binned by direction, in bins wide enough
-  // for about 100 rays each on average over the hemisphere (100,000 rays at 1 degree put one ray
-  // in a bin by the pole, a peak 10 times the true one), the step a divisor of 90 degrees and at
-  // most 5 degrees (wider bins blur a narrow beam's angles). Flux and zones: summed from the rays.
-  FarFieldSpec spec;
-  const double wanted = std::sqrt(90.0 * 360.0 * 100.0 / static_cast<double>(rays.size()));
-  spec.resolutionDeg = 5;
-  for (double step : {1, 2, 3, 5})
-    if (step >= wanted) {
-      spec.resolutionDeg = step;
-      break;
-    }
-  const PhotometricSummary summary = photometricSummaryOfRays(rays, spec.resolutionDeg);
+  // The rays' own far field (ies RAYFILE); flux and zones summed from the rays.
+  double binDegrees = 0;
+  const PhotometricSummary summary = photometricSummaryOfRays(rays, &binDegrees);
   j["photometry"] = summary.toJson();
-  j["photometry"]["binDegrees"] = spec.resolutionDeg;
+  j["photometry"]["binDegrees"] = binDegrees;
   if (json) {
     std::printf("%s\n", j.dump(2).c_str());
     return;
@@ -298,23 +315,32 @@ void printRaysInfo(const std::string& file, bool json) {
               formatLength(hi.x).c_str(), formatLength(lo.y).c_str(), formatLength(hi.y).c_str(),
               formatLength(lo.z).c_str(), formatLength(hi.z).c_str());
   if (!h.additionalText.empty()) std::printf("  %s\n", h.additionalText.c_str());
-  std::printf("  far field   the rays binned by direction in %g-degree bins\n", spec.resolutionDeg);
+  std::printf("  far field   the rays binned by direction in %g-degree bins\n", binDegrees);
   printSummary(summary);
 }
 
-PhotometricSummary lightFieldPhotometry(const std::string& file, uint64_t rays) {
+PhotometricSummary lightFieldPhotometry(const std::string& file, uint64_t rays,
+                                        double* binDegrees) {
+  // Read as `ies` and `sampler` read it by default (--storage auto), so that their table matches.
   const LightField lf =
-      readLightField(file, StorageKind::Float32, FieldReconstruction::NonNegative);
+      readLightField(file, parseStorageKind("auto"), FieldReconstruction::NonNegative);
   const SamplerOptions o;
   std::optional<EmissionSampler> s;
-  if (fs::is_regular_file(defaultTablePath(file))) try {
+  if (fs::is_regular_file(defaultTablePath(file))) {
+    try {
       s = EmissionSampler::load(lf, defaultTablePath(file), o);
     } catch (const Error&) {  // a damaged table: built in memory, the file left as it is
     }
+  }
   if (!s) s.emplace(lf, o);
-  FarFieldSpec spec;
-  spec.rays = rays;
-  return photometricSummary(farFieldIes(*s, spec));
+  return binnedSummary(
+      [&](double step) {
+        FarFieldSpec spec;
+        spec.rays = rays;
+        spec.resolutionDeg = step;
+        return farFieldIes(*s, spec);
+      },
+      rays, binDegrees);
 }
 
 // The photometric summary's lines (docs/PHOTOMETRY.md).
@@ -489,6 +515,9 @@ void addSamplingCommands(CLI::App& app) {
         ->required();
     cmd->add_option("--out", a->out, "Photometric file (.ies or .ldt)")->required();
     cmd->add_option("--format", a->format, "ies or ldt (default: by --out's extension)");
+    cmd->add_option("--polar", a->polar,
+                    "Also draw the polar intensity diagram (.svg or .png): C0-C180 and C90-C270 "
+                    "in cd/klm, the beam angle marked");
     cmd->add_option("--resolution", a->resolution, "Angular step (must divide 90 deg)")
         ->capture_default_str();
     cmd->add_option("--luminous-flux", a->luminousFlux,

@@ -59,9 +59,11 @@ class OutputFolder {
 void printIesInfo(const std::string& file, bool json);
 void printLdtInfo(const std::string& file, bool json);
 // The photometric summary of a light field's far field: `rays` photons of its non-negative field
-// binned at 1 degree, as `luxfield ies` does (683 lm/W on Y). The emission table beside the file
-// is used when it is valid, else one is built in memory: `info` writes nothing.
-PhotometricSummary lightFieldPhotometry(const std::string& file, uint64_t rays);
+// binned as `luxfield ies` does (683 lm/W on Y), in the bins binnedSummary chooses. The emission
+// table beside the file is used when it is valid, else one is built in memory: `info` writes
+// nothing.
+PhotometricSummary lightFieldPhotometry(const std::string& file, uint64_t rays,
+                                        double* binDegrees = nullptr);
 // The summary's lines as `info` prints them (docs/PHOTOMETRY.md).
 void printSummary(const PhotometricSummary& s);
 // What `luxfield info --json` prints for a light field (its header and a summary).

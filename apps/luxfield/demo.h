@@ -32,8 +32,11 @@
 #include "luxfield/lightfield/projection.h"
 #include "luxfield/lightfield/synthetic.h"
 #include "luxfield/luminaire/groundtruth.h"
+#include "luxfield/photometry/eulumdat.h"
 #include "luxfield/photometry/export.h"
 #include "luxfield/photometry/ies.h"
+#include "luxfield/photometry/polar_diagram.h"
+#include "luxfield/photometry/summary.h"
 #include "luxfield/photometry/tm25.h"
 #include "luxfield/process/capture.h"
 #include "luxfield/render/photonmap.h"
@@ -115,6 +118,13 @@ class Demo {
   void rayFile();
   void rayFileProjections(const LightField& lf, const RayList& rays, const RayImportPlan& plan);
   void rayFileFarField(const LightField& lf, const RaySet& set, const fs::path& file);
+  void rayFilePolar();
+  // A far field's polar diagram (STEM_polar.svg) and its EULUMDAT file (STEM.ldt) beside the IES
+  // file STEM.ies; returns the figure's picture and a caption sentence of its summary.
+  // rMax: the outer ring in cd/klm (0: the diagram's own).
+  std::pair<Report::Picture, std::string> farFieldPolar(const IesProfile& p,
+                                                        const std::string& stem,
+                                                        const std::string& title, double rMax = 0);
   void renders();
   void planBikeLight();
   std::vector<std::string> showcaseScene(const nlohmann::json& settings);

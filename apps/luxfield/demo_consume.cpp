@@ -232,6 +232,25 @@ std::vector<std::string> Demo::nearFarPlane(const Luminaire& lum, const LightFie
           p.distance >= nearPlanned - 1e-9 ? "yes" : "no: nearer than its near plane"};
 }
 
+std::pair<Report::Picture, std::string> Demo::farFieldPolar(const IesProfile& p,
+                                                            const std::string& stem,
+                                                            const std::string& title, double rMax) {
+  PolarPlot plot = polarDiagram(p, title);
+  plot.rMax = rMax;
+  writePolarPlot(out_ / (stem + "_polar.svg"), plot);
+  EulumdatFile ldt = eulumdatFromProfile(p);
+  ldt.luminaireName = title;
+  writeEulumdat(out_ / (stem + ".ldt"), ldt);
+  const PhotometricSummary s = photometricSummary(p);
+  return {
+      {stem + "_polar.svg", title},
+      fmt::format("<a href=\"{0}.ies\">{0}.ies</a> (as EULUMDAT: <a href=\"{0}.ldt\">{0}.ldt</a>): "
+                  "beam {1:.1f}&deg; x {2:.1f}&deg;, field {3:.1f}&deg; x {4:.1f}&deg; "
+                  "(C0-C180 x C90-C270), downward flux fraction {5:.1f} %",
+                  stem, s.c0c180.beam, s.c90c270.beam, s.c0c180.field, s.c90c270.field,
+                  s.downwardFraction)};
+}
+
 void Demo::nearFar() {
   section("nearfar");
   std::optional<IesProfile> plannedIes;
@@ -247,9 +266,22 @@ void Demo::nearFar() {
                                          .source = "maglite_planned.lf.exr"});
       writeIes(out_ / "maglite_planned.ies", *plannedIes);
     });
+  const std::string farStem = plannedIes ? "maglite_planned" : "maglite";
+  stage(fmt::format("the far field's polar diagram ({0}_polar.svg, {0}.ldt)", farStem), "", [&] {
+    const auto [pic, summary] =
+        farFieldPolar(plannedIes ? *plannedIes : readIes(out_ / (farStem + ".ies")), farStem,
+                      plannedIes ? "Mag-Lite, planned measurement" : "Mag-Lite, setup A");
+    report_.figure({pic},
+                   "The far field the near field is compared with below, as a lighting "
+                   "designer's tools draw it (<code>luxfield ies FILE --polar "
+                   "polar.svg</code>; cd per 1000 lm of its flux, which is in the virtual "
+                   "lamp's own scale): " +
+                       summary + ".",
+                   420);
+  });
   stage("near field against far field, with the truth (nearfar.svg)", "", [&] {
     const auto lum = makeLuminaire("maglite");
-    const IesProfile ies = plannedIes ? *plannedIes : readIes(out_ / "maglite.ies");
+    const IesProfile ies = plannedIes ? *plannedIes : readIes(out_ / (farStem + ".ies"));
     PlotSeries sf{{}, {}, "far field (IES) against the truth", 0x1f77b4, 2.0, false},
         sn{{}, {}, "light field against the truth", 0x2ca02c, 2.0, false},
         sfn{{}, {}, "far field against the light field", 0xd62728, 2.0, true},
@@ -382,6 +414,34 @@ void Demo::rayFileFarField(const LightField& lf, const RaySet& set, const fs::pa
         });
 }
 
+// The imported LED's two far fields as polar diagrams, on one scale.
+void Demo::rayFilePolar() {
+  stage(
+      "ray file: the two far fields' polar diagrams (led_polar.svg, led_rays_polar.svg)", "", [&] {
+        const IesProfile lfFar = readIes(out_ / "led.ies"),
+                         raysFar = readIes(out_ / "led_rays.ies");
+        // One scale for both: the larger maximum in cd/klm.
+        double top = 0;
+        for (const IesProfile* p : {&lfFar, &raysFar}) {
+          const PhotometricSummary s = photometricSummary(*p);
+          top = std::max(top, 1000 * s.maxIntensity / s.flux);
+        }
+        const auto [mine, mineText] =
+            farFieldPolar(lfFar, "led", "OSRAM LED, imported light field", polarOuterRing(top));
+        const auto [theirs, theirsText] =
+            farFieldPolar(raysFar, "led_rays", "OSRAM LED, the maker's rays", polarOuterRing(top));
+        report_.figure({mine, theirs},
+                       "The same two far fields as polar diagrams on one scale (cd per 1000 lm "
+                       "of each one's flux): the imported light field's, " +
+                           mineText + "; the rays', " + theirsText +
+                           ". The rays' curves are jagged and their beam narrower because "
+                           "100,000 rays in 5&deg; bins leave about twenty in each bin next to the "
+                           "axis: the spikes there are their noise, which sets the maximum that "
+                           "the beam angle is half of.",
+                       400);
+      });
+}
+
 void Demo::rayFile() {
   section("rayfile");
   const fs::path file = fs::path(LUXFIELD_SOURCE_DATA) / "tm25" /
@@ -424,6 +484,7 @@ void Demo::rayFile() {
                   100 * captured / total, 100 * (plan->backwardShare + plan->steepShare)));
   rayFileProjections(*lf, *rays, *plan);
   rayFileFarField(*lf, *set, file);
+  rayFilePolar();
 }
 
 // The showcase (scenes/showcase/, docs/SCENE.md): each measured lamp where its near field shows,

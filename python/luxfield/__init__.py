@@ -32,13 +32,14 @@ from ._core import (  # noqa: F401
     set_quiet,
     set_threads,
     write_ies,
+    write_ldt,
     write_tm25,
 )
 from . import _core
 
 __all__ = [
     "EmissionSampler", "Error", "LightField", "Luminaire", "luminaire", "luminaire_names", "read_ies", "read_ldt",
-    "read_image", "read_tm25", "run", "set_quiet", "set_threads", "write_ies", "write_tm25", "command",
+    "read_image", "read_tm25", "run", "set_quiet", "set_threads", "write_ies", "write_ldt", "write_tm25", "command",
     "simulate", "process", "calibrate", "render", "project",
 ]
 

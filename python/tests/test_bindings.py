@@ -352,3 +352,33 @@ def test_read_ldt_gives_the_header_and_the_far_field_the_cli_reads():
     assert d["candela"].max() == pytest.approx(info["peakCandela"], rel=1e-12)
     with pytest.raises(luxfield.Error, match="road_luminaire"):
         luxfield.read_ldt(path.replace("road_luminaire.ldt", "road_luminaire.ies"))
+
+
+def test_write_ldt_writes_what_read_ldt_gave_and_refuses_what_the_readers_refuse(tmp_path):
+    """write_ldt of read_ldt's far field and header gives the same file again: the symmetry, the
+    lamps, the flux and the intensities at the file's angles; bad arrays raise luxfield.Error
+    and write nothing."""
+    path = os.path.join(os.environ["LUXFIELD_SOURCE"], "tests", "data", "ldt", "road_luminaire.ldt")
+    d = luxfield.read_ldt(path)
+    out = str(tmp_path / "again.ldt")
+    luxfield.write_ldt(out, d["vertical"], d["horizontal"], d["candela"], header=d)
+    e = luxfield.read_ldt(out)
+    assert e["symmetry"] == d["symmetry"] == 3
+    assert e["luminaire"] == d["luminaire"] and e["company"] == d["company"]
+    assert e["lamps"][0]["flux"] == pytest.approx(d["lamps"][0]["flux"])
+    assert e["lumens"] == pytest.approx(d["lumens"], rel=1e-3)
+    assert np.allclose(e["intensities"], d["intensities"], rtol=1e-3, atol=1e-3 * d["intensities"].max())
+    # Without lamps: absolute photometry, the luminaire's own flux as the lamp set's.
+    luxfield.write_ldt(str(tmp_path / "absolute.ldt"), d["vertical"], d["horizontal"], d["candela"])
+    a = luxfield.read_ldt(str(tmp_path / "absolute.ldt"))
+    assert a["lamps"][0]["count"] < 0 and a["lumens"] == pytest.approx(d["lumens"], rel=1e-3)
+    bad = d["candela"].copy()
+    bad[0, 3] = np.nan
+    for args, match in [((d["vertical"][::-1], d["horizontal"], d["candela"]), "increasing"),
+                        ((d["vertical"], d["horizontal"], bad), "nan|finite|number"),
+                        ((d["vertical"], d["horizontal"], d["candela"][:, :3]), "candela")]:
+        with pytest.raises(luxfield.Error, match=match):
+            luxfield.write_ldt(str(tmp_path / "bad.ldt"), *args)
+        assert not (tmp_path / "bad.ldt").exists()
+    with pytest.raises(luxfield.Error, match="must end in .ldt"):
+        luxfield.write_ldt(str(tmp_path / "x.ies"), d["vertical"], d["horizontal"], d["candela"])

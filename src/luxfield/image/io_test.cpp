@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "luxfield/image/plot.h"
+#include "luxfield/image/polar.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/rng.h"
@@ -270,6 +271,48 @@ TEST_F(ImageIo, PlotsAreWrittenAsSvgAndPng) {
     for (int x = 0; x < png.width(); ++x) dark += png.at(x, y, 0) < 0.5f;
   EXPECT_GT(dark, 1000);
   EXPECT_THROW(writePlot(dir / "p.jpg", plot), Error);
+}
+
+// The polar diagram's orientation: angle 0 (the nadir) straight down, +90 to the right; the rings
+// round values above the data.
+TEST_F(ImageIo, PolarDiagramsPointTheNadirDownAndPositiveAnglesRight) {
+  EXPECT_EQ(polarOuterRing(1267), 1500);
+  EXPECT_EQ(polarOuterRing(0.0204), 0.025);
+  EXPECT_EQ(polarOuterRing(400), 400);
+  EXPECT_NEAR(polarRingStep(1500), 500, 1e-9);
+  EXPECT_NEAR(polarRingStep(400), 100, 1e-9);
+  EXPECT_NEAR(polarRingStep(0.025), 0.005, 1e-12);
+  PolarPlot plot;
+  plot.rMax = 10;
+  plot.series = {{{0, 90}, {0, 10}, "", 0xff0000, 3, false},  // centre to the right
+                 {{0, 0}, {0, 10}, "", 0x0000ff, 3, false}};  // centre downwards
+  writePolarPlot(dir / "polar.png", plot);
+  writePolarPlot(dir / "polar.svg", plot);
+  EXPECT_NE(readTextFile(dir / "polar.svg").find("<svg"), std::string::npos);
+  const Image png = readPng(dir / "polar.png");
+  const double cx = png.width() / 2.0;
+  int red = 0, blue = 0, redLeft = 0, blueAside = 0, redRow = -1;
+  double blueTop = 1e9;
+  for (int y = 0; y < png.height(); ++y)
+    for (int x = 0; x < png.width(); ++x) {
+      const float r = png.at(x, y, 0), g = png.at(x, y, 1), b = png.at(x, y, 2);
+      if (r > 0.9f && g < 0.1f && b < 0.1f) {
+        ++red;
+        redLeft += x < cx - 3;
+        redRow = y;
+      }
+      if (b > 0.9f && r < 0.1f && g < 0.1f) {
+        ++blue;
+        blueAside += std::abs(x - cx) > 3;
+        blueTop = std::min(blueTop, static_cast<double>(y));
+      }
+    }
+  EXPECT_GT(red, 300);
+  EXPECT_GT(blue, 300);
+  EXPECT_EQ(redLeft, 0);
+  EXPECT_EQ(blueAside, 0);
+  EXPECT_GE(blueTop, redRow - 3);  // the blue line starts where the red one runs: the centre
+  EXPECT_THROW(writePolarPlot(dir / "polar.jpg", plot), Error);
 }
 
 }  // namespace luxfield

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "luxfield/image/cairo_draw.h"
 #include "luxfield/util/error.h"
 #include "luxfield/util/fileio.h"
 #include "luxfield/util/math.h"
@@ -22,27 +23,10 @@ double niceStep(double range, int targetTicks) {
   return (f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * p;
 }
 
-void setRgb(cairo_t* cr, uint32_t rgb, double alpha = 1.0) {
-  cairo_set_source_rgba(cr, ((rgb >> 16) & 0xff) / 255.0, ((rgb >> 8) & 0xff) / 255.0,
-                        (rgb & 0xff) / 255.0, alpha);
-}
-
 std::string tickLabel(double v, double step) {
   if (std::abs(v) < step * 1e-6) v = 0;
   const int decimals = std::max(0, -static_cast<int>(std::floor(std::log10(step) + 1e-9)));
   return fmt::format("{:.{}f}", v, decimals);
-}
-
-void drawText(cairo_t* cr, const std::string& s, double x, double y, double ax, double ay,
-              double angle = 0) {
-  cairo_text_extents_t e;
-  cairo_text_extents(cr, s.c_str(), &e);
-  cairo_save(cr);
-  cairo_translate(cr, x, y);
-  cairo_rotate(cr, angle);
-  cairo_move_to(cr, -e.x_bearing - ax * e.width, -e.y_bearing - ay * e.height);
-  cairo_show_text(cr, s.c_str());
-  cairo_restore(cr);
 }
 
 // The frame on the canvas and the data range it shows: x0..x1 across left..right, y0..y1 up
@@ -204,16 +188,38 @@ void draw(cairo_t* cr, const Plot& p) {
 }  // namespace
 
 void writePlot(const fs::path& path, const Plot& plot) {
+  writeDrawing(path, plot.width, plot.height, "plot", [&](cairo_t* cr) { draw(cr, plot); });
+}
+
+void setRgb(cairo_t* cr, uint32_t rgb, double alpha) {
+  cairo_set_source_rgba(cr, ((rgb >> 16) & 0xff) / 255.0, ((rgb >> 8) & 0xff) / 255.0,
+                        (rgb & 0xff) / 255.0, alpha);
+}
+
+void drawText(cairo_t* cr, const std::string& s, double x, double y, double ax, double ay,
+              double angle) {
+  cairo_text_extents_t e;
+  cairo_text_extents(cr, s.c_str(), &e);
+  cairo_save(cr);
+  cairo_translate(cr, x, y);
+  cairo_rotate(cr, angle);
+  cairo_move_to(cr, -e.x_bearing - ax * e.width, -e.y_bearing - ay * e.height);
+  cairo_show_text(cr, s.c_str());
+  cairo_restore(cr);
+}
+
+void writeDrawing(const fs::path& path, int width, int height, const char* what,
+                  const std::function<void(cairo_t*)>& draw) {
   const std::string ext = lowerExtension(path);
   if (ext != ".svg" && ext != ".png")
-    fail("{}: plots are written as .svg or .png, not '{}'", path.string(), ext);
-  if (plot.width < 100 || plot.height < 100) fail("{}: plot too small", path.string());
+    fail("{}: a {} is written as .svg or .png, not '{}'", path.string(), what, ext);
+  if (width < 100 || height < 100) fail("{}: {} too small", path.string(), what);
   AtomicOutput out(path);
-  cairo_surface_t* surface =
-      ext == ".svg" ? cairo_svg_surface_create(out.tempPath().c_str(), plot.width, plot.height)
-                    : cairo_image_surface_create(CAIRO_FORMAT_RGB24, plot.width, plot.height);
+  cairo_surface_t* surface = ext == ".svg"
+                                 ? cairo_svg_surface_create(out.tempPath().c_str(), width, height)
+                                 : cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
   cairo_t* cr = cairo_create(surface);
-  draw(cr, plot);
+  draw(cr);
   cairo_destroy(cr);
   cairo_status_t status = CAIRO_STATUS_SUCCESS;
   if (ext == ".png") status = cairo_surface_write_to_png(surface, out.tempPath().c_str());
@@ -221,7 +227,7 @@ void writePlot(const fs::path& path, const Plot& plot) {
   if (status == CAIRO_STATUS_SUCCESS) status = cairo_surface_status(surface);
   cairo_surface_destroy(surface);
   if (status != CAIRO_STATUS_SUCCESS)
-    fail("{}: cannot write plot: {}", path.string(), cairo_status_to_string(status));
+    fail("{}: cannot write {}: {}", path.string(), what, cairo_status_to_string(status));
   out.commit();
 }
 

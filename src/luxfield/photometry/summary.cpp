@@ -15,9 +15,11 @@ constexpr double kToRad = kPi / 180;
 
 // The beam and field angles in the plane through C = c and C = c + 180: the intensity along the
 // signed angle t (t >= 0: gamma t on the c side; t < 0: gamma -t on the other), its maximum, and
-// on each side of it the angle where it first falls to the fraction of that maximum (linear
+// on each side the outermost angle where it is still at the fraction of that maximum (linear
 // between samples 0.05 degrees apart). IES LM-63's and CIE's definition: the full angle between
-// the two directions of 50 % (beam) or 10 % (field) of the maximum intensity in the plane.
+// the two directions of 50 % (beam) or 10 % (field) of the maximum intensity in the plane; the
+// outermost ones, so that a beam with a dark centre (a flashlight's ring) or a batwing is as wide
+// as the light it spreads, not as one lobe.
 PlaneAngles planeAngles(const IesProfile& p, double c) {
   constexpr double kStep = 0.05;
   const auto at = [&](double t) {
@@ -26,23 +28,26 @@ PlaneAngles planeAngles(const IesProfile& p, double c) {
   const int n = static_cast<int>(std::lround(180 / kStep));
   std::vector<double> v(2 * static_cast<size_t>(n) + 1);
   for (int i = -n; i <= n; ++i) v[static_cast<size_t>(i + n)] = at(i * kStep);
-  const size_t top = static_cast<size_t>(std::max_element(v.begin(), v.end()) - v.begin());
-  const double peak = v[top];
+  const double peak = *std::max_element(v.begin(), v.end());
   PlaneAngles out;
   if (!(peak > 0)) return out;
+  // From the plane's end on the side `dir` inwards, to the first sample at the level.
   const auto edge = [&](double fraction, int dir) {
     const double level = fraction * peak;
-    for (long i = static_cast<long>(top); i + dir >= 0 && i + dir < static_cast<long>(v.size());
-         i += dir) {
+    const long last = static_cast<long>(v.size()) - 1;
+    for (long k = 0; k <= last; ++k) {
+      const long i = dir > 0 ? last - k : k;
+      if (v[static_cast<size_t>(i)] < level) continue;
+      if (k == 0) break;  // at the level at the plane's end
       const double a = v[static_cast<size_t>(i)], b = v[static_cast<size_t>(i + dir)];
-      if (b < level) {
-        const double f = (a - level) / (a - b);
-        return (static_cast<double>(i - n) + dir * f) * kStep;
-      }
+      const double f = (a - level) / (a - b);
+      return (static_cast<double>(i - n) + dir * f) * kStep;
     }
-    return (dir > 0 ? n : -n) * kStep;  // never falls that low within the plane
+    return (dir > 0 ? n : -n) * kStep;
   };
-  out.beam = edge(0.5, 1) - edge(0.5, -1);
+  out.beamHigh = edge(0.5, 1);
+  out.beamLow = edge(0.5, -1);
+  out.beam = out.beamHigh - out.beamLow;
   out.field = edge(0.1, 1) - edge(0.1, -1);
   return out;
 }
@@ -103,10 +108,29 @@ nlohmann::json PhotometricSummary::toJson() const {
   return j;
 }
 
-PhotometricSummary photometricSummaryOfRays(const RaySet& rays, double resolutionDeg) {
-  FarFieldSpec spec;
-  spec.resolutionDeg = resolutionDeg;
-  PhotometricSummary s = photometricSummary(farFieldIesOfRays(rays, spec));
+PhotometricSummary binnedSummary(const std::function<IesProfile(double)>& farField, uint64_t n,
+                                 double* binDegrees) {
+  PhotometricSummary s;
+  for (const double step : {1.0, 2.0, 3.0, 5.0}) {
+    s = photometricSummary(farField(step));
+    if (binDegrees) *binDegrees = step;
+    // The brightest bin's solid angle (the cap by the pole: a disc of half a step), and its share
+    // of the n rays.
+    const double r = step * kToRad, g = s.maxGamma * kToRad;
+    const double solidAngle = s.maxGamma > 0 ? std::sin(g) * r * r : kPi * r * r / 4;
+    if (s.flux > 0 && static_cast<double>(n) * s.maxIntensity * solidAngle / s.flux >= 100) break;
+  }
+  return s;
+}
+
+PhotometricSummary photometricSummaryOfRays(const RaySet& rays, double* binDegrees) {
+  PhotometricSummary s = binnedSummary(
+      [&](double step) {
+        FarFieldSpec spec;
+        spec.resolutionDeg = step;
+        return farFieldIesOfRays(rays, spec);
+      },
+      rays.size(), binDegrees);
   const double scale = rays.header.radiantFluxFlag ? kPeakEfficacy : 1.0;
   s.zonalFlux.fill(0);
   for (size_t i = 0; i < rays.size(); ++i) {

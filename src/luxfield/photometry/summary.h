@@ -6,6 +6,8 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
+#include <functional>
 #include <optional>
 
 #include <nlohmann/json.hpp>
@@ -17,6 +19,8 @@ namespace luxfield {
 
 struct PlaneAngles {
   double beam = 0, field = 0;  // degrees: the full angle between the 50 % (10 %) directions
+  // The beam's edges as signed angles in the plane (degrees; + on the C side, - on C + 180).
+  double beamLow = 0, beamHigh = 0;
 };
 
 struct PhotometricSummary {
@@ -33,10 +37,17 @@ struct PhotometricSummary {
 // lampFlux: the lamps' flux (lm), 0 where unknown (absolute photometry).
 PhotometricSummary photometricSummary(const IesProfile& profile, double lampFlux = 0);
 
+// The summary of a far field binned from n rays or photons, `farField(step)` binning them in bins
+// of `step` degrees: the finest of 1, 2, 3 and 5 degrees whose brightest bin holds about 100 of
+// them (at 1 degree, 100,000 rays of an LED put a few in a bin by the pole, and one ray more or
+// less moves the maximum by half). `binDegrees` receives the step.
+PhotometricSummary binnedSummary(const std::function<IesProfile(double)>& farField, uint64_t n,
+                                 double* binDegrees = nullptr);
+
 // A ray set's own far field: the flux, the downward fraction and the zonal flux summed from the
 // rays themselves (exact: gamma is the angle from +z, LM-63's nadir); the maximum, beam and field
-// angles of its rays binned by direction (farFieldIesOfRays) in `resolutionDeg` bins. Watts
-// become lumens at 683 lm/W, as `luxfield ies` does.
-PhotometricSummary photometricSummaryOfRays(const RaySet& rays, double resolutionDeg);
+// angles of its rays binned by direction (farFieldIesOfRays, bins as binnedSummary chooses them).
+// Watts become lumens at 683 lm/W, as `luxfield ies` does.
+PhotometricSummary photometricSummaryOfRays(const RaySet& rays, double* binDegrees = nullptr);
 
 }  // namespace luxfield

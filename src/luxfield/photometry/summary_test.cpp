@@ -1,5 +1,6 @@
 // The photometric summary on far fields whose answers are computed by hand.
 #include "luxfield/photometry/summary.h"
+#include "luxfield/photometry/polar_diagram.h"
 
 #include <gtest/gtest.h>
 
@@ -58,6 +59,21 @@ TEST(PhotometricSummary, ThePlanesHaveTheirOwnAngles) {
   EXPECT_NEAR(s.c90c270.beam, across, 0.2);
 }
 
+// A beam with a dark centre (a flashlight's ring: I = exp(-((gamma - 5) / 3)^2), 6 % of its
+// maximum on the axis) is as wide as its outer 50 % directions, 2 (5 + 3 sqrt(ln 2)) degrees, not
+// as one side of the ring (3 sqrt(ln 2)); its field angle likewise at 10 %.
+TEST(PhotometricSummary, ARingBeamIsAsWideAsItsOuterEdges) {
+  IesProfile p;
+  for (double g = 0; g <= 90 + 1e-9; g += 0.25) p.vertical.push_back(g);
+  p.horizontal = {0};
+  for (double g : p.vertical) p.candela.push_back(100 * std::exp(-std::pow((g - 5) / 3, 2)));
+  const PhotometricSummary s = photometricSummary(p);
+  EXPECT_NEAR(s.c0c180.beam, 2 * (5 + 3 * std::sqrt(std::log(2.0))), 0.05);
+  EXPECT_NEAR(s.c0c180.field, 2 * (5 + 3 * std::sqrt(std::log(10.0))), 0.05);
+  EXPECT_NEAR(s.c0c180.beamHigh, -s.c0c180.beamLow, 1e-9);
+  EXPECT_NEAR(s.c90c270.beam, s.c0c180.beam, 1e-9);
+}
+
 // A ray set's flux and zones are its rays' own sums (683 lm/W), whatever the bins: rays of 1 W at
 // gamma 5 degrees, 2 W at 25 and 0.5 W at 95 (upward), spread around the axis.
 TEST(PhotometricSummary, ARaySetsZonesAreItsRaysSums) {
@@ -76,7 +92,9 @@ TEST(PhotometricSummary, ARaySetsZonesAreItsRaysSums) {
   add(5, 1, 40);
   add(25, 2, 60);
   add(95, 0.5, 20);
-  const PhotometricSummary s = photometricSummaryOfRays(rays, 5);
+  double bins = 0;
+  const PhotometricSummary s = photometricSummaryOfRays(rays, &bins);
+  EXPECT_EQ(bins, 5);  // 120 rays: no bin holds 100
   EXPECT_NEAR(s.zonalFlux[0], 683 * 40, 1e-6);
   EXPECT_NEAR(s.zonalFlux[2], 683 * 120, 1e-6);
   EXPECT_NEAR(s.zonalFlux[9], 683 * 10, 1e-6);
@@ -85,6 +103,31 @@ TEST(PhotometricSummary, ARaySetsZonesAreItsRaysSums) {
   // The brightest bins: the 5-degree ring's, 40 W over a ring sin 25 / sin 5 = 4.8 times smaller
   // in solid angle than the 25-degree ring's 120 W.
   EXPECT_EQ(s.maxGamma, 5);
+}
+
+// The polar diagram of a cosine distribution of 500 cd from lamps of 2000 lm: 250 cd/klm at the
+// nadir in both planes, nothing above the horizon, the beam's edges marked at -60 and +60 degrees;
+// without the lamps' flux, cd per 1000 lm of its own flux (pi 500 lm).
+TEST(PolarDiagram, ACosineDistributionInCdPerKlm) {
+  const double I0 = 500, toRad = kPi / 180;
+  IesProfile p;
+  for (double g = 0; g <= 90 + 1e-9; g += 0.5) p.vertical.push_back(g);
+  p.horizontal = {0};
+  for (double g : p.vertical) p.candela.push_back(I0 * std::cos(g * toRad));
+  const PolarPlot plot = polarDiagram(p, "cosine", 2000);
+  ASSERT_EQ(plot.series.size(), 2u);
+  for (const PolarSeries& s : plot.series)
+    for (size_t i = 0; i < s.angleDeg.size(); ++i) {
+      const double t = s.angleDeg[i];
+      EXPECT_NEAR(s.value[i], std::abs(t) <= 90 ? 250 * std::cos(t * toRad) : 0, 0.02) << t;
+    }
+  ASSERT_EQ(plot.marks.size(), 2u);
+  EXPECT_NEAR(plot.marks[0].angleDeg, 60, 0.05);
+  EXPECT_NEAR(plot.marks[1].angleDeg, -60, 0.05);
+  EXPECT_NE(plot.note.find("light output ratio"), std::string::npos);
+  const PolarPlot own = polarDiagram(p, "cosine");
+  EXPECT_NEAR(own.series[0].value[own.series[0].value.size() / 2], 1000 / kPi, 0.5);
+  EXPECT_EQ(own.unit, "cd/klm");
 }
 
 }  // namespace luxfield
