@@ -15,7 +15,10 @@ IES = os.path.join(DATA, "ies", "1.ies")
 def test_light_field_attributes_and_info_are_the_clis(synth_path):
     lf = luxfield.LightField.open(synth_path)
     info = cli_json("info", synth_path, "--json")
-    assert lf.info() == info
+    # The CLI adds the photometric summary of the far field (photons binned: --rays); the rest is
+    # the same dict.
+    assert "photometry" in info
+    assert lf.info() == cli_json("info", synth_path, "--json", "--rays", "0")
     s = info["summary"]
     assert lf.views == tuple(s["views"]) == (5, 5)
     assert lf.window == tuple(s["window"])

@@ -29,7 +29,8 @@ PolarFrame polarFrame(const PolarPlot& p) {
     for (double v : s.value)
       if (std::isfinite(v)) top = std::max(top, v);
   const double outer = p.rMax > 0 ? p.rMax : polarOuterRing(top);
-  const double titleSpace = p.title.empty() ? 30 : 56, below = 30 + 22.0 * static_cast<double>(p.series.size()) + 40;
+  const double titleSpace = p.title.empty() ? 30 : 56,
+               below = 30 + 22.0 * static_cast<double>(p.series.size()) + 40;
   const double radius =
       std::max(20.0, std::min(p.width / 2.0 - 44, (p.height - titleSpace - below) / 2 - 20));
   return {p.width / 2.0, titleSpace + 20 + radius, radius, outer};
@@ -155,8 +156,7 @@ double polarOuterRing(double maxValue) {
 double polarRingStep(double outer) {
   const double p = std::pow(10.0, std::floor(std::log10(outer) + 1e-12));
   const double m = outer / p;
-  const int rings = std::abs(m - 1.5) < 1e-9 || std::abs(m - 3) < 1e-9 || std::abs(m - 6) < 1e-9
-                        ? 3
+  const int rings = std::abs(m - 1.5) < 1e-9 || std::abs(m - 3) < 1e-9 || std::abs(m - 6) < 1e-9 ? 3
                     : std::abs(m - 2) < 1e-9 || std::abs(m - 4) < 1e-9 || std::abs(m - 8) < 1e-9
                         ? 4
                         : 5;

@@ -32,7 +32,7 @@ struct PolarPlot {
   std::string note, note2;  // two lines under the diagram
   std::vector<PolarSeries> series;
   std::vector<PolarMark> marks;
-  double rMax = 0;               // the outer ring; 0: a round value above the data
+  double rMax = 0;                // the outer ring; 0: a round value above the data
   int width = 620, height = 700;  // pixels (PNG) or points (SVG)
 };
 
