@@ -38,7 +38,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SHELL_START = re.compile(r"^(luxfield|PYTHONPATH=|/usr/bin/python3|python3|make|bash|cmake)\b")
 PY_START = re.compile(r"^(import |from \w+ import|[A-Za-z_][\w, ]*=\s*luxfield\.|luxfield\.\w+\()")
 MARKER = re.compile(r"<!--\s*docs:\s*(skip|quick)\s+(.*?)\s*-->")
-PLACEHOLDER = re.compile(r"^(\.\.\.|[A-Z][A-Z0-9_]*(\.[a-z]+)?(/)?|[A-Z]x[A-Z]|NAME|.*\|.*)$")
+# FILE, CAPTURE_DIR, SCENE.json, N, WxH, "...", a|b; not setup A or B.
+PLACEHOLDER = re.compile(r"^(\.\.\.|[A-Z][A-Z0-9_]{2,}(\.[a-z]+)?/?|[NSDK]|[A-Z]x[A-Z]|.*\|.*)$")
 OUTPUT_OPTIONS = ("--out", "--plot", "--polar", "--preview", "--counts", "--write-capture",
                   "--write-reference")
 
@@ -103,7 +104,9 @@ def commands(doc, path):
         while k < len(lines):
             raw = lines[k].rstrip()
             body, comment = strip_comment(raw.strip())
-            if PY_START.match(body):
+            # A Python script goes on from its first line to the block's end or the next shell
+            # command (continuation lines, assignments from other objects, comments).
+            if PY_START.match(body) or (python and not SHELL_START.match(body)):
                 python.append((first + k, raw.strip()))
                 k += 1
                 continue
@@ -190,24 +193,28 @@ class Checker:
         self.checked += 1
 
     def prepare(self):
-        self.work = tempfile.mkdtemp(prefix="luxfield-docs-")
+        """The quick demo, once; each document then runs in its own scratch root (new_root)."""
+        self.scratch = tempfile.mkdtemp(prefix="luxfield-docs-")
+        self.demo = self.args.demo
+        if not self.demo:
+            self.demo = os.path.join(self.scratch, "demo")
+            print("the quick demo (about a minute) ...", flush=True)
+            t = time.time()
+            subprocess.run([self.bin, "--quiet", "demo", "--quick", "--out", self.demo], check=True)
+            print(f"  {time.time() - t:.0f} s", flush=True)
+        self.env = dict(os.environ, PATH=os.path.dirname(self.bin) + os.pathsep + os.environ["PATH"],
+                        PYTHONPATH=os.path.abspath(self.args.python_path), MPLBACKEND="Agg")
+
+    def new_root(self, name):
+        self.work = os.path.join(self.scratch, name.replace("/", "_"))
+        os.makedirs(self.work)
         for d in ("tests", "examples", "docs", "python"):
             os.symlink(os.path.join(ROOT, d), os.path.join(self.work, d))
         shutil.copytree(os.path.join(ROOT, "scenes"), os.path.join(self.work, "scenes"))
         os.makedirs(os.path.join(self.work, "build"))
         os.symlink(os.path.dirname(self.bin), os.path.join(self.work, "build", "bin"))
         os.symlink(os.path.abspath(self.args.python_path), os.path.join(self.work, "build", "python"))
-        demo = self.args.demo
-        if not demo:
-            demo = os.path.join(self.work, "out")
-            print("the quick demo (about a minute) ...", flush=True)
-            t = time.time()
-            subprocess.run([self.bin, "--quiet", "demo", "--quick", "--out", demo], check=True)
-            print(f"  {time.time() - t:.0f} s", flush=True)
-        else:
-            shutil.copytree(demo, os.path.join(self.work, "out"), symlinks=True)
-        self.env = dict(os.environ, PATH=os.path.dirname(self.bin) + os.pathsep + os.environ["PATH"],
-                        PYTHONPATH=os.path.abspath(self.args.python_path), MPLBACKEND="Agg")
+        shutil.copytree(self.demo, os.path.join(self.work, "out"), symlinks=True)
 
     def timed(self, cmd, argv, limit, shell=False):
         t = time.time()
@@ -255,6 +262,7 @@ class Checker:
         self.ran += 1
         if r is None:
             return
+        print(f"     {seconds:.1f} s (limit {limit:.0f} s)", flush=True)
         if seconds > limit:
             self.fail(cmd, f"took {seconds:.0f} s, more than {why}")
         toks = shlex.split(text)
@@ -294,24 +302,36 @@ def main():
     ap.add_argument("--options-only", action="store_true", help="only check the options (seconds)")
     ap.add_argument("--demo", help="a quick demo's output folder to copy instead of running it")
     ap.add_argument("--only", help="only the commands whose text holds this")
+    ap.add_argument("--docs", help="only these documents (comma-separated: README.md,docs/CAPTURE.md)")
     ap.add_argument("--keep", action="store_true", help="keep the scratch folder")
     args = ap.parse_args()
     c = Checker(args)
     docs = ["README.md"] + sorted(os.path.relpath(p, ROOT) for p in glob.glob(os.path.join(ROOT, "docs", "*.md")))
+    if args.docs:
+        docs = [d for d in docs if d in args.docs.split(",")]
     cmds = [x for d in docs for x in commands(d, os.path.join(ROOT, d))]
     if args.only:
         cmds = [x for x in cmds if args.only in x.text]
     if not args.options_only:
         c.prepare()
     try:
-        for cmd in cmds:
-            (c.run_shell if cmd.kind == "shell" else c.run_python)(cmd)
-        c.run_examples()
+        for doc in docs:
+            mine = [x for x in cmds if x.doc == doc]
+            if not mine:
+                continue
+            if not args.options_only:
+                c.new_root(doc)
+            for cmd in mine:
+                (c.run_shell if cmd.kind == "shell" else c.run_python)(cmd)
+        if not args.docs or "examples" in args.docs:
+            if not args.options_only:
+                c.new_root("examples")
+            c.run_examples()
     finally:
         if not args.options_only and not args.keep:
-            shutil.rmtree(c.work, ignore_errors=True)
+            shutil.rmtree(c.scratch, ignore_errors=True)
         elif not args.options_only:
-            print(f"scratch folder kept: {c.work}")
+            print(f"scratch folder kept: {c.scratch}")
     print(f"{len(cmds)} commands in {len(docs)} documents: {c.checked} option checks, {c.ran} runs, "
           f"{len(c.skipped)} skipped by a marker, {len(c.failures)} failures")
     for s in c.skipped:

@@ -148,6 +148,15 @@ TEST_F(Cli, QuietPrintsNothing) {
 TEST_F(Cli, SynthInfoProjectPipeline) {
   const std::string lf = (dir / "beam.lf.exr").string();
   ASSERT_EQ(run("synth --views 5x5 --window 24x24 --out " + lf).status, 0);
+  // --window as the window's size on M: whole pixels of --pitch (0.25 mm) only.
+  const std::string lf6 = (dir / "mm.lf.exr").string();
+  ASSERT_EQ(run("synth --views 5x5 --window 6mmx6mm --out " + lf6).status, 0);
+  EXPECT_EQ(nlohmann::json::parse(run("info " + lf6 + " --json --rays 0").out)["summary"]["window"],
+            nlohmann::json::array({24, 24}));
+  expectOneLineError(
+      run("synth --views 5x5 --window 6.1mmx6mm --out " + (dir / "no.lf.exr").string()),
+      "--window");
+  EXPECT_FALSE(fs::exists(dir / "no.lf.exr"));
   const Result info = run("info " + lf + " --json");
   ASSERT_EQ(info.status, 0) << info.err;
   const nlohmann::json j = nlohmann::json::parse(info.out);
@@ -202,6 +211,19 @@ TEST_F(Cli, LuminairesAreListed) {
   EXPECT_EQ(j[0]["name"], "slide-projector");
   EXPECT_DOUBLE_EQ(j[0]["parameters"]["focal-length"].get<double>(), 0.059);
   EXPECT_GT(j[1]["totalFlux"][1].get<double>(), 0);
+  // One key style (the CLI's --param names), lengths with their unit, the derived values apart.
+  for (const nlohmann::json& l : j)
+    for (auto it = l["parameters"].begin(); it != l["parameters"].end(); ++it)
+      EXPECT_EQ(it.key(), [&] {
+        std::string k = it.key();
+        for (char& c : k) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        return k;
+      }()) << it.key();
+  const Result text = run("luminaires");
+  ASSERT_EQ(text.status, 0) << text.err;
+  EXPECT_NE(text.out.find("focal-length 59 mm"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("derived:    slide-distance 62.7 mm"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("filament-radius 400 um"), std::string::npos) << text.out;
 }
 
 TEST_F(Cli, GroundTruthProjectionOfLuminaireModels) {

@@ -384,6 +384,36 @@ void runCompare(const CompareArgs& c) {
 
 namespace {
 
+// A parameter's value as `luminaires` prints it: lengths with their unit (the keys that name one),
+// numbers, text and pairs as they are.
+std::string parameterText(const std::string& key, const nlohmann::json& v) {
+  static const char* kLengths[] = {"radius",   "length", "width", "height",   "thickness", "offset",
+                                   "distance", "size",   "slot",  "aperture", "focus",     "-z"};
+  if (v.is_number()) {
+    for (const char* l : kLengths)
+      if (key.ends_with(l)) return formatLength(v.get<double>());
+    return fmt::format("{:g}", v.get<double>());
+  }
+  if (v.is_array() && v.size() == 2) return fmt::format("{} x {}", v[0].dump(), v[1].dump());
+  return v.is_string() ? v.get<std::string>() : v.dump();
+}
+
+// A luminaire's line, its parameters (settable: --param key=value) and the values derived from
+// them (a key the model does not take).
+void printLuminaire(const LuminaireEntry& e, const nlohmann::json& params) {
+  std::printf("%-16s %s\n", e.name.c_str(), e.description.c_str());
+  std::string settable, derived;
+  const std::vector<std::string> names = luminaireParameterNames(e);
+  for (auto it = params.begin(); it != params.end(); ++it) {
+    const bool takes = std::find(names.begin(), names.end(), it.key()) != names.end();
+    std::string& list = takes ? settable : derived;
+    list += fmt::format("{}{} {}", list.empty() ? "" : ", ", it.key(),
+                        parameterText(it.key(), it.value()));
+  }
+  std::printf("%-16s parameters: %s\n", "", settable.c_str());
+  if (!derived.empty()) std::printf("%-16s derived:    %s\n", "", derived.c_str());
+}
+
 void addLuminairesCommand(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("luminaires", "List the virtual luminaires and their parameters");
@@ -398,10 +428,7 @@ void addLuminairesCommand(CLI::App& app) {
                      {"description", e.description},
                      {"parameters", lum->parameters()},
                      {"totalFlux", flux}});
-      if (!*json) {
-        std::printf("%-16s %s\n", e.name.c_str(), e.description.c_str());
-        std::printf("%-16s defaults: %s\n", "", lum->parameters().dump().c_str());
-      }
+      if (!*json) printLuminaire(e, lum->parameters());
     }
     if (*json) std::printf("%s\n", all.dump(2).c_str());
   });

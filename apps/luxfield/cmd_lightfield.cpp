@@ -268,13 +268,29 @@ struct SynthArgs {
   bool fixedWindow = false;
 };
 
+// --window: pixels per view ("60x60"), or the window's size on M ("15mmx15mm"), a whole number of
+// pixels of --pitch.
+std::pair<int, int> windowPixels(const std::string& text, double pitch) {
+  if (text.find_first_of("abcdefghijklmnopqrstuvwyz") == std::string::npos)
+    return parseCountPair(text, "--window");
+  const auto [w, h] = parseLengthPair(text, "--window");
+  const auto pixels = [&](double size) {
+    const double n = size / pitch;
+    if (!(n >= 1 && n <= kMaxImageSide) || std::abs(n - std::round(n)) > 1e-6 * n)
+      fail("--window: {} is {:.6g} pixels of --pitch {}, not a whole number", text, n,
+           formatLength(pitch));
+    return static_cast<int>(std::lround(n));
+  };
+  return {pixels(w), pixels(h)};
+}
+
 void runSynth(const SynthArgs& a) {
   checkLightFieldOutput(a.out);
   LightFieldGeometry g;
   std::tie(g.Nu, g.Nv) = parseCountPair(a.views, "--views");
-  std::tie(g.W, g.H) = parseCountPair(a.window, "--window");
   g.du = g.dv = parsePositiveLength(a.spacing, "--spacing");
   g.ds = g.dt = parsePositiveLength(a.pitch, "--pitch");
+  std::tie(g.W, g.H) = windowPixels(a.window, g.ds);
   g.zS = parsePositiveLength(a.gap, "--gap");
   g.d = parsePositiveLength(a.distance, "--sensor-distance");
   if (!a.fixedWindow) setMovingWindow(g);
@@ -378,7 +394,10 @@ void addSynthCommand(CLI::App& app) {
       app.add_subcommand("synth", "Write a synthetic light field whose true radiance is known");
   cmd->add_option("--views", a->views, "View grid")->capture_default_str();
   cmd->add_option("--spacing", a->spacing, "Filter spacing on S")->capture_default_str();
-  cmd->add_option("--window", a->window, "Pixels per view")->capture_default_str();
+  cmd->add_option("--window", a->window,
+                  "Pixels per view (60x60), or the window's size on M (15mmx15mm: a whole number "
+                  "of --pitch)")
+      ->capture_default_str();
   cmd->add_option("--pitch", a->pitch, "Pixel pitch on M")->capture_default_str();
   cmd->add_option("--gap", a->gap, "zS: front reference plane to S")->capture_default_str();
   cmd->add_option("--sensor-distance", a->distance, "d: S to M")->capture_default_str();

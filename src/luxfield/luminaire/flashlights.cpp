@@ -65,7 +65,7 @@ std::unique_ptr<Luminaire> makeMaglite(const nlohmann::json& params) {
                       {"socket-radius", hole},           {"filament-radius", filament},
                       {"focus-offset", offset},          {"glass-thickness", glass},
                       {"reflectance", reflectance},      {"radiance", L},
-                      {"filamentZ", filamentZ},          {"vertexZ", vertexZ}};
+                      {"filament-z", filamentZ},         {"vertex-z", vertexZ}};
   return std::make_unique<LampLuminaire>("maglite", j, std::move(lamp));
 }
 

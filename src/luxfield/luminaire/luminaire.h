@@ -67,6 +67,9 @@ struct LuminaireEntry {
   std::unique_ptr<Luminaire> (*make)(const nlohmann::json& params);
 };
 const std::vector<LuminaireEntry>& luminaireRegistry();
+// The parameters a luminaire takes (--param key=value); its parameters() also reports values
+// derived from them (the projector's slide distance, the Mag-Lite's filament position).
+std::vector<std::string> luminaireParameterNames(const LuminaireEntry& entry);
 std::unique_ptr<Luminaire> makeLuminaire(const std::string& name,
                                          const nlohmann::json& params = nlohmann::json::object());
 

@@ -61,14 +61,10 @@ SlideProjector::SlideProjector(const SlideProjectorParams& p, Image slide)
 }
 
 nlohmann::json SlideProjector::parameters() const {
-  return {{"focal-length", p_.focalLength},
-          {"aperture", p_.aperture},
-          {"slide-width", p_.slideWidth},
-          {"focus", p_.focus},
-          {"radiance", p_.radiance},
-          {"slide", p_.slide.empty() ? "built-in" : p_.slide},
-          {"slideDistance", a_},
-          {"slidePixels", {slide_.width(), slide_.height()}}};
+  return {{"focal-length", p_.focalLength}, {"aperture", p_.aperture},
+          {"slide-width", p_.slideWidth},   {"focus", p_.focus},
+          {"radiance", p_.radiance},        {"slide", p_.slide.empty() ? "built-in" : p_.slide},
+          {"slide-distance", a_},           {"slide-pixels", {slide_.width(), slide_.height()}}};
 }
 
 ExitRegion SlideProjector::exitRegion() const {

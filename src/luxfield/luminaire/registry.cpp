@@ -87,4 +87,24 @@ void Params::finish() const {
            fmt::join(used_, ", "));
 }
 
+// The model asked for a key it does not know: finish() lists the ones it read.
+std::vector<std::string> luminaireParameterNames(const LuminaireEntry& entry) {
+  const std::string probe = "(no such parameter)";
+  try {
+    entry.make({{probe, 0}});
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    const size_t at = m.find("(known: ");
+    if (at == std::string::npos || m.back() != ')') throw;
+    std::vector<std::string> names;
+    std::string rest = m.substr(at + 8, m.size() - at - 9);
+    for (size_t p; (p = rest.find(", ")) != std::string::npos; rest = rest.substr(p + 2))
+      names.push_back(rest.substr(0, p));
+    if (!rest.empty()) names.push_back(rest);
+    return names;
+  }
+  LUXFIELD_CHECK(false);  // a model that takes any key
+  return {};
+}
+
 }  // namespace luxfield
