@@ -19,7 +19,11 @@ Markers, on a line of their own before a code block, apply to that block's comma
   <!-- docs: skip PREFIX: REASON -->       commands starting with PREFIX do not run (installs,
                                            what runs this check); their options are still checked
   <!-- docs: quick PREFIX: ARGS: REASON -->  commands starting with PREFIX run with ARGS appended
-                                           (a documented quick variant of a long command)
+                                           (a documented quick variant of a long command); a
+                                           time in REASON ("about 30 s") is the variant's own
+  <!-- docs: fails PREFIX: REASON -->      commands starting with PREFIX must exit non-zero (a
+                                           transcript that shows the error)
+A line "$ luxfield ..." in a transcript is a command; the lines after it are its output.
 
   scripts/check_docs.py [--options-only] [--keep] [--demo DIR] [--only TEXT]
 """
@@ -29,6 +33,7 @@ import os
 import re
 import shlex
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -37,7 +42,7 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SHELL_START = re.compile(r"^(luxfield|PYTHONPATH=|/usr/bin/python3|python3|make|bash|cmake)\b")
 PY_START = re.compile(r"^(import |from \w+ import|[A-Za-z_][\w, ]*=\s*luxfield\.|luxfield\.\w+\()")
-MARKER = re.compile(r"<!--\s*docs:\s*(skip|quick)\s+(.*?)\s*-->")
+MARKER = re.compile(r"<!--\s*docs:\s*(skip|quick|fails)\s+(.*?)\s*-->")
 # FILE, CAPTURE_DIR, SCENE.json, N, WxH, "...", a|b; not setup A or B.
 PLACEHOLDER = re.compile(r"^(\.\.\.|[A-Z][A-Z0-9_]{2,}(\.[a-z]+)?/?|[NSDK]|[A-Z]x[A-Z]|.*\|.*)$")
 OUTPUT_OPTIONS = ("--out", "--plot", "--polar", "--preview", "--counts", "--write-capture",
@@ -103,6 +108,8 @@ def commands(doc, path):
         python = []
         while k < len(lines):
             raw = lines[k].rstrip()
+            if raw.strip().startswith("$ "):  # a transcript's prompt
+                raw = raw.strip()[2:]
             body, comment = strip_comment(raw.strip())
             # A Python script goes on from its first line to the block's end or the next shell
             # command (continuation lines, assignments from other objects, comments).
@@ -147,8 +154,10 @@ def stated_seconds(note):
 
 def without_optional_groups(text):
     """The command without its [optional] groups, and the options those groups name."""
-    optional = re.findall(r"\[([^\]]*)\]", text)
-    return re.sub(r"\s*\[[^\]]*\]", "", text), [o for g in optional for o in re.findall(r"--[\w-]+", g)]
+    # Only groups of options ("[--json]", "[--seed 1]"), not a Python list in a quoted argument.
+    optional = re.findall(r"\s\[(-[^\]]*)\]", text)
+    return (re.sub(r"\s+\[-[^\]]*\]", "", text),
+            [o for g in optional for o in re.findall(r"--[\w-]+", g)])
 
 
 def is_synopsis(tokens):
@@ -216,13 +225,25 @@ class Checker:
         os.symlink(os.path.abspath(self.args.python_path), os.path.join(self.work, "build", "python"))
         shutil.copytree(self.demo, os.path.join(self.work, "out"), symlinks=True)
 
-    def timed(self, cmd, argv, limit, shell=False):
+    def timed(self, cmd, argv, limit, shell=False, fails=False):
         t = time.time()
+        # Its own process group, so that a command past its time is stopped with its children.
+        p = subprocess.Popen(argv, cwd=self.work, env=self.env, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True, shell=shell, start_new_session=True)
         try:
-            r = subprocess.run(argv, cwd=self.work, env=self.env, capture_output=True, text=True,
-                               timeout=limit, shell=shell)
+            out, err = p.communicate(timeout=limit)
         except subprocess.TimeoutExpired:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.communicate()
             self.fail(cmd, f"ran past {limit:.0f} s")
+            return None, time.time() - t
+        except KeyboardInterrupt:
+            os.killpg(p.pid, signal.SIGKILL)
+            raise
+        r = subprocess.CompletedProcess(argv, p.returncode, out, err)
+        if fails:
+            if r.returncode == 0:
+                self.fail(cmd, "exit 0, where the text shows it failing")
             return None, time.time() - t
         if r.returncode != 0:
             last = (r.stderr.strip().splitlines() or r.stdout.strip().splitlines() or [""])[-1]
@@ -253,12 +274,15 @@ class Checker:
             if kind == "skip":
                 self.skipped.append(f"{cmd.where()}: {cmd.text[:60]} ({rest})")
             return
-        if kind == "quick":
-            args, _, _reason = rest.partition(":")
-            text += " " + args.strip()
         limit, why = self.limit_of(cmd)
+        if kind == "quick":
+            args, _, reason = rest.partition(":")
+            text += " " + args.strip()
+            quick = stated_seconds(reason)  # the quick variant's own time, in the marker
+            if quick:
+                limit, why = 3 * quick, f"3 x the {quick:.0f} s its quick variant states"
         print(f"run  {cmd.where()}: {text[:110]}", flush=True)
-        r, seconds = self.timed(cmd, text, limit + 5, shell=True)
+        r, seconds = self.timed(cmd, text, limit + 5, shell=True, fails=kind == "fails")
         self.ran += 1
         if r is None:
             return
@@ -278,6 +302,8 @@ class Checker:
         print(f"run  {cmd.where()}: python ({len(cmd.text.splitlines())} lines)", flush=True)
         r, seconds = self.timed(cmd, ["/usr/bin/python3", "-c", cmd.text], limit + 5)
         self.ran += 1
+        if r is not None:
+            print(f"     {seconds:.1f} s (limit {limit:.0f} s)", flush=True)
         if r is not None and seconds > limit:
             self.fail(cmd, f"took {seconds:.0f} s, more than {why}")
 

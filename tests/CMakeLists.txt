@@ -40,3 +40,16 @@ else()
   set(report_timeout 900)
 endif()
 set_tests_properties(Report.DemoReportLoadsInChromium PROPERTIES LABELS report TIMEOUT ${report_timeout})
+
+# The documents run as written (scripts/check_docs.py, docs/RELIABILITY.md): every option a
+# command in README.md and docs/*.md names exists (label unit, seconds); and every command runs
+# from a scratch root after the quick demo, within 3 times its stated time (label docs, about 20
+# minutes: `make test-all`), alone (its time rule needs the machine to itself).
+add_test(NAME Docs.OptionsExist
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_docs.py --options-only
+                 --bin $<TARGET_FILE:luxfield>)
+set_tests_properties(Docs.OptionsExist PROPERTIES LABELS unit)
+add_test(NAME Docs.RunAsWritten
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_docs.py
+                 --bin $<TARGET_FILE:luxfield> --python-path ${PROJECT_BINARY_DIR}/python)
+set_tests_properties(Docs.RunAsWritten PROPERTIES LABELS docs TIMEOUT 3600 RUN_SERIAL TRUE)
