@@ -258,8 +258,8 @@ class Checker:
                 return kind, rest.strip()
         return None, None
 
-    def limit_of(self, cmd):
-        stated = stated_seconds(cmd.note)
+    def limit_of(self, note):
+        stated = stated_seconds(note)
         return (3 * stated, f"3 x the {stated:.0f} s it states") if stated else (60, "a minute (no time stated)")
 
     def run_shell(self, cmd):
@@ -274,7 +274,7 @@ class Checker:
             if kind == "skip":
                 self.skipped.append(f"{cmd.where()}: {cmd.text[:60]} ({rest})")
             return
-        limit, why = self.limit_of(cmd)
+        limit, why = self.limit_of(cmd.note)
         if kind == "quick":
             args, _, reason = rest.partition(":")
             text += " " + args.strip()
@@ -298,7 +298,7 @@ class Checker:
         kind, rest = self.marker_for(cmd)
         if kind == "skip" or self.args.options_only:
             return
-        limit, why = self.limit_of(Command(cmd.doc, cmd.line, "", cmd.text, "", None))
+        limit, why = self.limit_of(cmd.text)  # a Python block states its time in a comment
         print(f"run  {cmd.where()}: python ({len(cmd.text.splitlines())} lines)", flush=True)
         r, seconds = self.timed(cmd, ["/usr/bin/python3", "-c", cmd.text], limit + 5)
         self.ran += 1

@@ -210,13 +210,6 @@ void writeLdtOf(const std::string& out, const IesProfile& p, const LightField* l
         f.lightOutputRatio, f.downwardFraction);
 }
 
-// The lamps' flux of an IES or EULUMDAT file (0 where its photometry is absolute).
-double lampFluxOf(const std::string& file) {
-  if (inputKind(file) == InputKind::Eulumdat) return readEulumdat(file).lampFlux();
-  const IesProfile p = readIes(file);
-  return p.lumensPerLamp > 0 ? p.lamps * p.lumensPerLamp : 0;
-}
-
 // --polar: the far field's polar diagram, titled by the file it came from.
 void writeIesPolar(const IesArgs& a, const IesProfile& p, double lampFlux) {
   writePolarDiagram(a.polar, p, fs::path(a.sampler.file).filename().string(), lampFlux);
@@ -229,9 +222,8 @@ void runIes(const IesArgs& a) {
   if (!a.polar.empty()) {
     checkOutputFile(a.polar);
     const std::string ext = lowerExtension(a.polar);
+    // Never --out itself: that ends in .ies or .ldt.
     if (ext != ".svg" && ext != ".png") fail("--polar: {} must end in .svg or .png", a.polar);
-    if (fs::absolute(a.polar).lexically_normal() == fs::absolute(a.out).lexically_normal())
-      fail("--polar: {} is also --out", a.polar);
   }
   const InputKind kind = inputKind(a.sampler.file);
   const bool rayFile = kind == InputKind::RayFile;
@@ -258,8 +250,7 @@ void runIes(const IesArgs& a) {
   const IesProfile p = photometric ? readFarField(a.sampler.file)
                        : rayFile   ? farFieldIesOfRays(readTm25(a.sampler.file), spec)
                                    : farFieldIes(*s, spec);
-  const double lampFlux = photometric ? lampFluxOf(a.sampler.file) : 0;
-  if (!a.polar.empty()) writeIesPolar(a, p, lampFlux);
+  if (!a.polar.empty()) writeIesPolar(a, p, p.lampFlux());
   if (format == "ldt") return writeLdtOf(a.out, p, lf ? &*lf : nullptr, spec.source);
   writeIes(a.out, p);
   if (!quiet())
@@ -395,7 +386,7 @@ void printIesInfo(const std::string& file, bool json) {
   nlohmann::json jj = j;
   std::optional<PhotometricSummary> summary;
   if (p.photometricType == 1) {
-    summary = photometricSummary(p, p.lumensPerLamp > 0 ? p.lamps * p.lumensPerLamp : 0);
+    summary = photometricSummary(p, p.lampFlux());
     jj["photometry"] = summary->toJson();
   }
   if (json) {

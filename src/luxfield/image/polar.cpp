@@ -155,12 +155,12 @@ double polarOuterRing(double maxValue) {
 
 double polarRingStep(double outer) {
   const double p = std::pow(10.0, std::floor(std::log10(outer) + 1e-12));
+  // Rings at round values: thirds of 1.5, 3 and 6, quarters of 2, 4 and 8, else fifths.
   const double m = outer / p;
-  const int rings = std::abs(m - 1.5) < 1e-9 || std::abs(m - 3) < 1e-9 || std::abs(m - 6) < 1e-9 ? 3
-                    : std::abs(m - 2) < 1e-9 || std::abs(m - 4) < 1e-9 || std::abs(m - 8) < 1e-9
-                        ? 4
-                        : 5;
-  return outer / rings;
+  for (const auto& [mantissa, rings] :
+       {std::pair{1.5, 3}, {3.0, 3}, {6.0, 3}, {2.0, 4}, {4.0, 4}, {8.0, 4}})
+    if (std::abs(m - mantissa) < 1e-9) return outer / rings;
+  return outer / 5;
 }
 
 void writePolarPlot(const std::filesystem::path& path, const PolarPlot& plot) {

@@ -354,7 +354,7 @@ EulumdatFile eulumdatFromProfile(const IesProfile& p, double tolerance) {
   EulumdatLampSet lamp;
   if (p.lumensPerLamp > 0) {
     lamp.count = p.lamps;
-    lamp.flux = p.lamps * p.lumensPerLamp;
+    lamp.flux = p.lampFlux();
   } else {
     lamp.count = -1;  // absolute photometry: the luminaire's own flux
     lamp.flux = total;

@@ -37,6 +37,8 @@ struct IesProfile {
   IesTilt tilt;
   int lamps = 1;
   double lumensPerLamp = -1;  // -1: absolute photometry
+  // The lamps' flux (lamps x lumens per lamp); 0 for absolute photometry.
+  double lampFlux() const { return lumensPerLamp > 0 ? lamps * lumensPerLamp : 0; }
   double multiplier = 1;
   int photometricType = 1;                   // 1 = C, 2 = B, 3 = A (not supported)
   int unitsType = 2;                         // 1 feet, 2 metres
